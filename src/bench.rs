@@ -1,0 +1,117 @@
+//! The standard workloads behind `damper-explorer bench` (criterion runs the same ones).
+
+use rayon::prelude::*;
+use serde_json::{Map, Value, json};
+use std::hint::black_box;
+use std::time::Instant;
+
+use crate::cli::{CliError, emit};
+use crate::model::closed_form::{ClosedForm, Roots};
+use crate::model::harmonic;
+use crate::model::sweep::GammaGrid;
+use crate::model::{Backbone, Coupling, DamperParams, ModelError};
+
+/// A named workload: one call does the whole job once.
+pub struct Workload {
+    pub name: &'static str,
+    pub run: Box<dyn FnMut() -> Result<(), ModelError>>,
+}
+
+/// The closed form along a grid: every root's (a1, a2) at each γ, in parallel chunks whose
+/// points each start Newton from the previous γ's roots.
+pub fn closed_form_sweep(cf: &ClosedForm, grid: &GammaGrid, out: &mut Vec<AmplitudeSet>) {
+    out.clear();
+    out.resize(grid.n, AmplitudeSet::default());
+    let d = *cf.derived();
+    // one chunk per thread: each chunk's first point starts cold
+    let chunk_len = grid.n.div_ceil(rayon::current_num_threads()).max(1);
+    out.par_chunks_mut(chunk_len)
+        .enumerate()
+        .for_each(|(k, chunk)| {
+            let mut hint = Roots::default();
+            for (j, slot) in chunk.iter_mut().enumerate() {
+                let q = cf.quartic(d.omega(grid.value(k * chunk_len + j)));
+                hint = cf.roots_near(&q, &hint);
+                let sw = q.w.sqrt();
+                slot.len = hint.len;
+                for (r, &x) in slot.a.iter_mut().zip(hint.as_slice()) {
+                    *r = [x * x / d.phi_st, x / sw / d.phi_st];
+                }
+            }
+        });
+}
+
+/// Up to three (a1, a2) pairs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct AmplitudeSet {
+    pub a: [[f64; 2]; 3],
+    pub len: usize,
+}
+
+pub fn workloads() -> Result<Vec<Workload>, ModelError> {
+    let paper = DamperParams::default();
+    let cf = ClosedForm::new(&paper)?;
+    let grid = GammaGrid::new(0.05, 5.0, 2000, false)?;
+    let mut buf = Vec::with_capacity(grid.n);
+    let hb_params = DamperParams {
+        coupling: Coupling::Housing,
+        backbone: Backbone::Capped,
+        ..paper
+    };
+    let hb_grid = GammaGrid::new(0.05, 5.0, 500, false)?;
+    Ok(vec![
+        Workload {
+            name: "closed_form_sweep_2000",
+            run: Box::new(move || {
+                closed_form_sweep(&cf, &grid, &mut buf);
+                black_box(&buf);
+                Ok(())
+            }),
+        },
+        Workload {
+            name: "hb_continuation",
+            run: Box::new(move || {
+                black_box(harmonic::sweep(&hb_params, &hb_grid)?);
+                Ok(())
+            }),
+        },
+    ])
+}
+
+/// Median wall time of `f` over repeated runs: at least 7, and about half a second in all.
+pub fn median_seconds(
+    f: &mut dyn FnMut() -> Result<(), ModelError>,
+) -> Result<(f64, usize), ModelError> {
+    f()?; // warm-up
+    let mut times = Vec::new();
+    let start = Instant::now();
+    while times.len() < 7 || (start.elapsed().as_secs_f64() < 0.5 && times.len() < 100_000) {
+        let t = Instant::now();
+        f()?;
+        times.push(t.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    Ok((times[times.len() / 2], times.len()))
+}
+
+pub fn run_cli(as_json: bool, only: Option<&str>) -> Result<(), CliError> {
+    let mut results = Map::new();
+    let mut table = String::new();
+    for mut w in workloads()? {
+        if only.is_some_and(|o| !w.name.contains(o)) {
+            continue;
+        }
+        let (median, runs) = median_seconds(&mut w.run)?;
+        results.insert(w.name.into(), json!({"median_s": median, "runs": runs}));
+        table.push_str(&format!(
+            "{:<28} median {:>12.3} µs  ({runs} runs)\n",
+            w.name,
+            median * 1e6
+        ));
+    }
+    if as_json {
+        emit(None, &format!("{}\n", Value::Object(results)))
+    } else {
+        emit(None, &table)
+    }
+}

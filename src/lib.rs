@@ -1,0 +1,9 @@
+//! damper-explorer: Z. Skup's frictional torsion damper, solved and drawn.
+//!
+//! `model` is the physics (pure f64), `report` turns results into the files scripts read, `cli`
+//! is the headless command line.
+
+pub mod bench;
+pub mod cli;
+pub mod model;
+pub mod report;

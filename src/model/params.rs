@@ -1,0 +1,568 @@
+//! Damper parameters in SI units, their validation, and the derived quantities of MODEL.md §3–5.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+use std::fmt;
+
+use super::ModelError;
+
+/// How the oil torque couples the ring to the rest of the drivetrain (MODEL.md §2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Coupling {
+    /// The paper's eq. 2.1 as printed: torque C(φ22' − φ33') on bodies 1 and 3.
+    #[default]
+    Printed,
+    /// Torque C(φ11' − φ33') between the housing (body 1) and the ring (body 3).
+    Housing,
+}
+
+/// Shape of the friction element's first-loading curve (MODEL.md §3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backbone {
+    /// The paper's square-root law, unbounded.
+    #[default]
+    Microslip,
+    /// The square-root law capped at the gross-slip torque Ms.
+    Capped,
+}
+
+impl Coupling {
+    pub const ALL: [Coupling; 2] = [Coupling::Printed, Coupling::Housing];
+    pub fn name(self) -> &'static str {
+        match self {
+            Coupling::Printed => "printed",
+            Coupling::Housing => "housing",
+        }
+    }
+    pub fn explanation(self) -> &'static str {
+        match self {
+            Coupling::Printed => "as printed (eq. 2.1): oil torque C(φ22'−φ33') on bodies 1 and 3",
+            Coupling::Housing => "ring in the housing's oil: torque C(φ11'−φ33') on bodies 1 and 3",
+        }
+    }
+}
+
+impl Backbone {
+    pub const ALL: [Backbone; 2] = [Backbone::Microslip, Backbone::Capped];
+    pub fn name(self) -> &'static str {
+        match self {
+            Backbone::Microslip => "microslip",
+            Backbone::Capped => "capped",
+        }
+    }
+    pub fn explanation(self) -> &'static str {
+        match self {
+            Backbone::Microslip => "the paper's √ law: torque grows without bound",
+            Backbone::Capped => "√ law up to the full-slip torque Ms, then gross slip",
+        }
+    }
+}
+
+impl fmt::Display for Coupling {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl fmt::Display for Backbone {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Coupling {
+    type Err = ModelError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Coupling::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| ModelError::UnknownVariant {
+                what: "coupling",
+                value: s.to_string(),
+                allowed: "printed, housing",
+            })
+    }
+}
+
+impl std::str::FromStr for Backbone {
+    type Err = ModelError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Backbone::ALL
+            .into_iter()
+            .find(|b| b.name() == s)
+            .ok_or_else(|| ModelError::UnknownVariant {
+                what: "backbone",
+                value: s.to_string(),
+                allowed: "microslip, capped",
+            })
+    }
+}
+
+/// Every numeric parameter, by the key the CLI, presets and files use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Key {
+    P,
+    Mu,
+    C,
+    M0,
+    Mm,
+    R,
+    H1,
+    H2,
+    L,
+    D,
+    I1,
+    I2,
+    I3,
+    G,
+}
+
+/// What a user needs to know about one parameter: its name, unit, meaning and allowed range.
+#[derive(Clone, Copy, Debug)]
+pub struct KeyInfo {
+    pub key: Key,
+    /// Name on the command line and in files.
+    pub name: &'static str,
+    pub symbol: &'static str,
+    pub unit: &'static str,
+    pub meaning: &'static str,
+    /// Inclusive lower bound; `min_exclusive` makes it strict.
+    pub min: f64,
+    pub min_exclusive: bool,
+    pub max: f64,
+    /// True where the value is the paper's; false where MODEL.md §6 chose it.
+    pub from_paper: bool,
+}
+
+const fn info(
+    key: Key,
+    name: &'static str,
+    symbol: &'static str,
+    unit: &'static str,
+    meaning: &'static str,
+    range: (f64, bool, f64),
+    from_paper: bool,
+) -> KeyInfo {
+    KeyInfo {
+        key,
+        name,
+        symbol,
+        unit,
+        meaning,
+        min: range.0,
+        min_exclusive: range.1,
+        max: range.2,
+        from_paper,
+    }
+}
+
+/// Ranges are generous: they reject what no damper can have (and what would overflow), not
+/// unusual designs.
+pub const KEYS: [KeyInfo; 14] = [
+    info(
+        Key::P,
+        "p",
+        "p",
+        "N/m²",
+        "unit pressure between the discs",
+        (0.0, true, 1e9),
+        true,
+    ),
+    info(
+        Key::Mu,
+        "mu",
+        "μ",
+        "–",
+        "friction coefficient",
+        (0.0, true, 2.0),
+        true,
+    ),
+    info(
+        Key::C,
+        "c",
+        "C",
+        "N m s",
+        "viscous damping coefficient of the ring",
+        (0.0, false, 1e6),
+        false,
+    ),
+    info(
+        Key::M0,
+        "m0",
+        "M0",
+        "N m",
+        "amplitude of the engine torque",
+        (0.0, true, 1e7),
+        true,
+    ),
+    info(
+        Key::Mm,
+        "mm",
+        "Mm",
+        "N m",
+        "mean engine torque",
+        (-1e7, false, 1e7),
+        false,
+    ),
+    info(
+        Key::R,
+        "r",
+        "R",
+        "m",
+        "outer radius of the friction discs",
+        (0.0, true, 10.0),
+        true,
+    ),
+    info(
+        Key::H1,
+        "h1",
+        "h1",
+        "m",
+        "thickness of the discs",
+        (0.0, true, 1.0),
+        true,
+    ),
+    info(
+        Key::H2,
+        "h2",
+        "h2",
+        "m",
+        "thickness of the plunger",
+        (0.0, true, 1.0),
+        true,
+    ),
+    info(
+        Key::L,
+        "l",
+        "l",
+        "m",
+        "length of the damper shaft",
+        (0.0, true, 100.0),
+        true,
+    ),
+    info(
+        Key::D,
+        "d",
+        "d",
+        "m",
+        "diameter of the damper shaft",
+        (0.0, true, 10.0),
+        true,
+    ),
+    info(
+        Key::I1,
+        "i1",
+        "I1",
+        "kg m²",
+        "inertia of the driving part (plunger)",
+        (0.0, true, 1e6),
+        true,
+    ),
+    info(
+        Key::I2,
+        "i2",
+        "I2",
+        "kg m²",
+        "inertia of the friction discs",
+        (0.0, true, 1e6),
+        true,
+    ),
+    info(
+        Key::I3,
+        "i3",
+        "I3",
+        "kg m²",
+        "inertia of the ring in the oil",
+        (0.0, true, 1e6),
+        true,
+    ),
+    info(
+        Key::G,
+        "g",
+        "G",
+        "Pa",
+        "shear modulus of the discs and plunger",
+        (0.0, true, 1e13),
+        false,
+    ),
+];
+
+impl Key {
+    pub fn info(self) -> &'static KeyInfo {
+        KEYS.iter()
+            .find(|i| i.key == self)
+            .expect("KEYS lists every Key")
+    }
+    pub fn name(self) -> &'static str {
+        self.info().name
+    }
+    pub fn parse(name: &str) -> Result<Key, ModelError> {
+        KEYS.iter()
+            .find(|i| i.name == name)
+            .map(|i| i.key)
+            .ok_or_else(|| ModelError::UnknownKey(name.to_string()))
+    }
+}
+
+/// The damper and its drivetrain, SI units throughout.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DamperParams {
+    /// Unit pressure between the discs p [N/m²].
+    pub p: f64,
+    /// Friction coefficient μ [–].
+    pub mu: f64,
+    /// Viscous damping coefficient C [N m s].
+    pub c: f64,
+    /// Engine torque amplitude M0 [N m].
+    pub m0: f64,
+    /// Mean engine torque Mm [N m].
+    pub mm: f64,
+    /// Outer disc radius R [m].
+    pub r: f64,
+    /// Disc thickness h1 [m].
+    pub h1: f64,
+    /// Plunger thickness h2 [m].
+    pub h2: f64,
+    /// Damper shaft length l [m].
+    pub l: f64,
+    /// Damper shaft diameter d [m].
+    pub d: f64,
+    /// Inertia of the driving part I1 [kg m²].
+    pub i1: f64,
+    /// Inertia of the friction discs I2 [kg m²].
+    pub i2: f64,
+    /// Inertia of the ring I3 [kg m²].
+    pub i3: f64,
+    /// Shear modulus G [Pa].
+    pub g: f64,
+    pub coupling: Coupling,
+    pub backbone: Backbone,
+}
+
+impl Default for DamperParams {
+    /// The paper's data, with MODEL.md §6's assumptions for G, C and Mm.
+    fn default() -> Self {
+        DamperParams {
+            p: 0.6e5,
+            mu: 0.20,
+            c: 1.0,
+            m0: 100.0,
+            mm: 0.0,
+            r: 0.08,
+            h1: 0.003,
+            h2: 0.006,
+            l: 0.015,
+            d: 0.055,
+            i1: 0.35,
+            i2: 0.09,
+            i3: 0.002,
+            g: 8.0e10,
+            coupling: Coupling::Printed,
+            backbone: Backbone::Microslip,
+        }
+    }
+}
+
+impl DamperParams {
+    pub fn get(&self, key: Key) -> f64 {
+        match key {
+            Key::P => self.p,
+            Key::Mu => self.mu,
+            Key::C => self.c,
+            Key::M0 => self.m0,
+            Key::Mm => self.mm,
+            Key::R => self.r,
+            Key::H1 => self.h1,
+            Key::H2 => self.h2,
+            Key::L => self.l,
+            Key::D => self.d,
+            Key::I1 => self.i1,
+            Key::I2 => self.i2,
+            Key::I3 => self.i3,
+            Key::G => self.g,
+        }
+    }
+
+    pub fn field_mut(&mut self, key: Key) -> &mut f64 {
+        match key {
+            Key::P => &mut self.p,
+            Key::Mu => &mut self.mu,
+            Key::C => &mut self.c,
+            Key::M0 => &mut self.m0,
+            Key::Mm => &mut self.mm,
+            Key::R => &mut self.r,
+            Key::H1 => &mut self.h1,
+            Key::H2 => &mut self.h2,
+            Key::L => &mut self.l,
+            Key::D => &mut self.d,
+            Key::I1 => &mut self.i1,
+            Key::I2 => &mut self.i2,
+            Key::I3 => &mut self.i3,
+            Key::G => &mut self.g,
+        }
+    }
+
+    /// Sets one parameter after checking it against its range.
+    pub fn set(&mut self, key: Key, value: f64) -> Result<(), ModelError> {
+        check(key.info(), value)?;
+        *self.field_mut(key) = value;
+        Ok(())
+    }
+
+    /// Parses `KEY=VALUE` (as on the command line) and applies it.
+    pub fn apply_assignment(&mut self, text: &str) -> Result<(), ModelError> {
+        let (name, value) = text
+            .split_once('=')
+            .ok_or_else(|| ModelError::Malformed(format!("'{text}' is not KEY=VALUE")))?;
+        let key = Key::parse(name.trim())?;
+        let value: f64 = value.trim().parse().map_err(|_| {
+            ModelError::Malformed(format!(
+                "'{}' is not a number (for {})",
+                value.trim(),
+                key.name()
+            ))
+        })?;
+        self.set(key, value)
+    }
+
+    /// Checks every parameter; the first offending one is named.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        for info in &KEYS {
+            check(info, self.get(info.key))?;
+        }
+        Ok(())
+    }
+
+    /// Validates, then computes every derived quantity.
+    pub fn derived(&self) -> Result<Derived, ModelError> {
+        self.validate()?;
+        let d = Derived::from_valid(self);
+        d.check_finite()?;
+        Ok(d)
+    }
+
+    /// A copy with one parameter changed (and checked).
+    pub fn with(mut self, key: Key, value: f64) -> Result<Self, ModelError> {
+        self.set(key, value)?;
+        Ok(self)
+    }
+}
+
+fn check(info: &KeyInfo, value: f64) -> Result<(), ModelError> {
+    let low_ok = if info.min_exclusive {
+        value > info.min
+    } else {
+        value >= info.min
+    };
+    if value.is_finite() && low_ok && value <= info.max {
+        return Ok(());
+    }
+    let low = if info.min_exclusive { "(" } else { "[" };
+    Err(ModelError::OutOfRange {
+        key: info.name,
+        value,
+        range: format!("{low}{}, {}] {}", info.min, info.max, info.unit),
+    })
+}
+
+/// Quantities that follow from the parameters (MODEL.md §3–5), SI units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Derived {
+    /// Disc stiffness k1 = G h1 [N/m].
+    pub k1: f64,
+    /// Plunger stiffness k2 = G h2 [N/m].
+    pub k2: f64,
+    /// β = μ p R / 6 [N/m].
+    pub beta: f64,
+    /// κ1 = 2β(k1 + k2)/(k1 k2) [rad].
+    pub kappa1: f64,
+    /// ν = 3/(2π μ p R³) [1/(N m)].
+    pub nu: f64,
+    /// η3 = κ1 ν²/6 [rad/(N m)²].
+    pub eta3: f64,
+    /// Full-slip torque Ms = 1/ν [N m].
+    pub ms: f64,
+    /// Twist at which the microslip backbone reaches Ms, φs = κ1/3 [rad].
+    pub phi_s: f64,
+    /// Describing-function coefficient κ = 2√2/(3π√η3) [N m/√rad].
+    pub kappa: f64,
+    /// Iz = I1 I2/(I1 + I2) [kg m²].
+    pub iz: f64,
+    /// p1 = C/I1 [1/s].
+    pub p1: f64,
+    /// n = C/I3 [1/s].
+    pub n: f64,
+    /// z = M0/I1 [rad/s²].
+    pub z: f64,
+    /// B = Mm/I1 [rad/s²].
+    pub b: f64,
+    /// Shaft stiffness k = π G d⁴/(32 l) [N m/rad].
+    pub k: f64,
+    /// ω0 = √(k/Iz) [rad/s].
+    pub omega0: f64,
+    /// φst = M0/k [rad].
+    pub phi_st: f64,
+}
+
+impl Derived {
+    fn from_valid(p: &DamperParams) -> Derived {
+        let k1 = p.g * p.h1;
+        let k2 = p.g * p.h2;
+        let mu_p = p.mu * p.p;
+        let beta = mu_p * p.r / 6.0;
+        let kappa1 = 2.0 * beta * (k1 + k2) / (k1 * k2);
+        let nu = 3.0 / (2.0 * PI * mu_p * p.r.powi(3));
+        let eta3 = kappa1 * nu * nu / 6.0;
+        let iz = p.i1 * p.i2 / (p.i1 + p.i2);
+        let k = PI * p.g * p.d.powi(4) / (32.0 * p.l);
+        Derived {
+            k1,
+            k2,
+            beta,
+            kappa1,
+            nu,
+            eta3,
+            ms: 1.0 / nu,
+            phi_s: kappa1 / 3.0,
+            kappa: 2.0 * 2f64.sqrt() / (3.0 * PI * eta3.sqrt()),
+            iz,
+            p1: p.c / p.i1,
+            n: p.c / p.i3,
+            z: p.m0 / p.i1,
+            b: p.mm / p.i1,
+            k,
+            omega0: (k / iz).sqrt(),
+            phi_st: p.m0 / k,
+        }
+    }
+
+    fn check_finite(&self) -> Result<(), ModelError> {
+        let all = [
+            ("k1", self.k1),
+            ("k2", self.k2),
+            ("κ1", self.kappa1),
+            ("η3", self.eta3),
+            ("Ms", self.ms),
+            ("κ", self.kappa),
+            ("k", self.k),
+            ("ω0", self.omega0),
+            ("φst", self.phi_st),
+        ];
+        for (name, v) in all {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ModelError::Degenerate(format!(
+                    "the parameters give {name} = {v:e}, outside what f64 can carry"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Angular frequency for a frequency ratio γ.
+    pub fn omega(&self, gamma: f64) -> f64 {
+        gamma * self.omega0
+    }
+}

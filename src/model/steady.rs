@@ -1,0 +1,119 @@
+//! One steady state of the reduced system and the readouts every solver reports for it.
+
+use serde::Serialize;
+use std::f64::consts::PI;
+
+use super::friction::Friction;
+use super::params::{Coupling, DamperParams, Derived};
+
+/// A first-harmonic steady state: φ1 = A1 cos θ1, φ2 = A2 cos(θ1 − ϕ2), θ1 = ωt − ϕ1.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SteadyState {
+    pub gamma: f64,
+    /// Angular frequency ω [rad/s].
+    pub omega: f64,
+    /// Amplitude of the disc twist A1 [rad].
+    pub amp1: f64,
+    /// Amplitude of the oil-gap twist A2 [rad].
+    pub amp2: f64,
+    /// Lag of φ1 behind the excitation ϕ1 [rad], in (−π, π].
+    pub phase1: f64,
+    /// Lag of φ2 behind φ1, ϕ2 [rad], in (−π, π].
+    pub phase2: f64,
+    /// a1 = A1/φst.
+    pub a1: f64,
+    /// a2 = A2/φst.
+    pub a2: f64,
+    /// Peak torque of the friction loop [N m].
+    pub torque_amplitude: f64,
+    /// Full-slip torque Ms [N m], for comparison.
+    pub ms: f64,
+    pub within_microslip: bool,
+    /// Share of the period the discs spend in gross slip (Masing increment past 2Ms).
+    pub gross_slip_share: f64,
+    /// Work dissipated per period in the friction discs [J].
+    pub energy_discs: f64,
+    /// Work done per period on the oil [J]; negative where the coupling feeds energy in.
+    pub energy_oil: f64,
+    /// Mean power dissipated in the discs [W].
+    pub heat_discs: f64,
+    /// Mean power taken by the oil [W].
+    pub heat_oil: f64,
+    /// From the slow flow; `None` where it cannot be decided.
+    pub stable: Option<bool>,
+}
+
+impl SteadyState {
+    /// Builds the readouts of a state given by its amplitudes and phases.
+    pub fn new(
+        params: &DamperParams,
+        derived: &Derived,
+        friction: &Friction,
+        omega: f64,
+        [amp1, amp2]: [f64; 2],
+        [phase1, phase2]: [f64; 2],
+    ) -> SteadyState {
+        let energy_discs = friction.energy_per_cycle(amp1);
+        let energy_oil = oil_work(params.coupling, params.c, omega, amp1, amp2, phase2);
+        let to_power = omega / (2.0 * PI);
+        SteadyState {
+            gamma: omega / derived.omega0,
+            omega,
+            amp1,
+            amp2,
+            phase1,
+            phase2,
+            a1: amp1 / derived.phi_st,
+            a2: amp2 / derived.phi_st,
+            torque_amplitude: friction.torque_amplitude(amp1),
+            ms: derived.ms,
+            within_microslip: friction.within_microslip(amp1),
+            gross_slip_share: friction.gross_slip_share(amp1),
+            energy_discs,
+            energy_oil,
+            heat_discs: energy_discs * to_power,
+            heat_oil: energy_oil * to_power,
+            stable: None,
+        }
+    }
+
+    /// Every number finite: what may be shown or written.
+    pub fn is_finite(&self) -> bool {
+        [
+            self.amp1,
+            self.amp2,
+            self.phase1,
+            self.phase2,
+            self.torque_amplitude,
+            self.energy_discs,
+            self.energy_oil,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
+}
+
+/// First-harmonic work done on the oil in one period (MODEL.md §4a) [J].
+pub fn oil_work(coupling: Coupling, c: f64, omega: f64, a1: f64, a2: f64, phase2: f64) -> f64 {
+    let cross = a1 * a2 * phase2.cos();
+    match coupling {
+        Coupling::Printed => PI * c * omega * (a2 * a2 + cross),
+        Coupling::Housing => PI * c * omega * (a1 * a1 + a2 * a2 + 2.0 * cross),
+    }
+}
+
+/// Work of the engine torque M0 cos ωt over one period of the first-harmonic state [J].
+///
+/// The engine drives body 1, so its work needs the absolute φ11 = φ22 + φ1, whose first harmonic
+/// follows from I2 φ22'' = M. A check of the energy readouts: it must equal their sum.
+pub fn engine_work(state: &SteadyState, params: &DamperParams, friction: &Friction) -> f64 {
+    let w = state.omega;
+    let (c1, s1) = (state.phase1.cos(), state.phase1.sin());
+    let (cm, sm) = friction.describing(state.amp1);
+    // sin ωt parts of φ1 and of M in the frame of the excitation
+    let phi1_s = state.amp1 * s1;
+    let m_s = cm * s1 + sm * c1;
+    let phi11_s = phi1_s - m_s / (params.i2 * w * w);
+    // ∮ M0 cos ωt dφ11 = π M0 × (sin ωt part of φ11)
+    PI * params.m0 * phi11_s
+}

@@ -1,0 +1,362 @@
+//! MODEL.md §8 checks of the friction element and the paper's closed form, each against an
+//! independent computation.
+
+use damper_explorer::model::closed_form::ClosedForm;
+use damper_explorer::model::friction::Friction;
+use damper_explorer::model::sweep::{self, CurveSpec, GammaGrid, Solver};
+use damper_explorer::model::{Backbone, DamperParams};
+use std::f64::consts::PI;
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+fn log_gammas(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    GammaGrid::new(lo, hi, n, true).unwrap().values()
+}
+
+/// Every curve of every shipped preset.
+fn family_curves() -> Vec<CurveSpec> {
+    sweep::presets()
+        .unwrap()
+        .iter()
+        .flat_map(|p| p.curves(&DamperParams::default(), &[]).unwrap())
+        .collect()
+}
+
+#[test]
+fn derived_quantities_of_the_paper_by_hand() {
+    let d = DamperParams::default().derived().unwrap();
+    // k1 = G h1 = 8e10 · 0.003, k2 = 8e10 · 0.006
+    assert!(rel(d.k1, 2.4e8) < 1e-14);
+    assert!(rel(d.k2, 4.8e8) < 1e-14);
+    // β = μ p R / 6 = 0.2 · 0.6e5 · 0.08 / 6 = 160
+    assert!(rel(d.beta, 160.0) < 1e-14);
+    // κ1 = 2β(k1 + k2)/(k1 k2) = 320 · 7.2e8 / 1.152e17 = 2e-6
+    assert!(rel(d.kappa1, 2.0e-6) < 1e-14);
+    // ν = 3/(2π μ p R³) = 3/(2π · 12000 · 5.12e-4) = 3/(12.288 π)
+    let nu = 3.0 / (12.288 * PI);
+    assert!(rel(d.nu, nu) < 1e-14);
+    assert!(rel(d.ms, 12.288 * PI / 3.0) < 1e-14); // ≈ 12.868 N m
+    // η3 = κ1 ν²/6
+    assert!(rel(d.eta3, 2.0e-6 * nu * nu / 6.0) < 1e-14);
+    assert!(rel(d.phi_s, 2.0e-6 / 3.0) < 1e-14);
+    // κ = 2√2/(3π√η3)
+    assert!(
+        rel(
+            d.kappa,
+            2.0 * 2f64.sqrt() / (3.0 * PI * (2.0e-6 * nu * nu / 6.0).sqrt())
+        ) < 1e-14
+    );
+    // Iz = 0.35 · 0.09 / 0.44, p1 = C/I1, n = C/I3, z = M0/I1
+    assert!(rel(d.iz, 0.0315 / 0.44) < 1e-14);
+    assert!(rel(d.p1, 1.0 / 0.35) < 1e-14);
+    assert!(rel(d.n, 1.0 / 0.002) < 1e-14);
+    assert!(rel(d.z, 100.0 / 0.35) < 1e-14);
+    // k = π G d⁴/(32 l) = π · 8e10 · 9.150625e-6 / 0.48
+    let k = PI * 8e10 * 9.150625e-6 / 0.48;
+    assert!(rel(d.k, k) < 1e-13);
+    assert!(rel(d.omega0, (k * 0.44 / 0.0315).sqrt()) < 1e-13);
+    assert!(rel(d.phi_st, 100.0 / k) < 1e-13);
+}
+
+/// (1/π)∮ M (cos θ, sin θ) dθ by composite Simpson on each branch, through the public Masing
+/// branch torque: independent of the element's own quadrature and of the closed form.
+fn simpson_describing(f: &Friction, a1: f64, breaks: &[f64]) -> (f64, f64) {
+    let mut edges = vec![0.0];
+    edges.extend(breaks.iter().copied().filter(|&b| b > 0.0 && b < PI));
+    edges.push(PI);
+    let (mut c, mut s) = (0.0, 0.0);
+    for half in 0..2 {
+        for w in edges.windows(2) {
+            let (lo, hi) = (w[0] + half as f64 * PI, w[1] + half as f64 * PI);
+            let n = 2000;
+            let h = (hi - lo) / n as f64;
+            for i in 0..=n {
+                let t = lo + i as f64 * h;
+                let weight = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                // θ in (0, π): φ1 falls (descending); in (π, 2π): it rises
+                let m = f.loop_torque(a1, a1 * t.cos(), half == 1);
+                c += weight * h / 3.0 * m * t.cos();
+                s += weight * h / 3.0 * m * t.sin();
+            }
+        }
+    }
+    (c / PI, s / PI)
+}
+
+#[test]
+fn describing_function_quadrature_equals_closed_form() {
+    let d = DamperParams::default().derived().unwrap();
+    let f = Friction::new(&d, Backbone::Microslip);
+    let kappa = 2.0 * 2f64.sqrt() / (3.0 * PI * d.eta3.sqrt());
+    for a1 in log_gammas(1e-9, 1e-3, 25) {
+        let (cq, sq) = f.describing_quadrature(a1);
+        let (cs, ss) = simpson_describing(&f, a1, &[]);
+        let (c_exact, s_exact) = (2.0 * kappa * a1.sqrt(), -kappa * a1.sqrt());
+        assert!(
+            rel(cq, c_exact) < 1e-9,
+            "Cm at A1 = {a1:e}: {cq} vs {c_exact}"
+        );
+        assert!(
+            rel(sq, s_exact) < 1e-9,
+            "Sm at A1 = {a1:e}: {sq} vs {s_exact}"
+        );
+        assert!(
+            rel(cs, c_exact) < 1e-9,
+            "Simpson Cm at A1 = {a1:e}: {cs} vs {c_exact}"
+        );
+        assert!(
+            rel(ss, s_exact) < 1e-9,
+            "Simpson Sm at A1 = {a1:e}: {ss} vs {s_exact}"
+        );
+    }
+}
+
+#[test]
+fn capped_describing_function_closed_form_equals_quadrature() {
+    let d = DamperParams::default().derived().unwrap();
+    let f = Friction::new(&d, Backbone::Capped);
+    for a1 in log_gammas(1e-9, 1e-3, 25) {
+        let (c, s) = f.describing(a1);
+        let (cq, sq) = f.describing_quadrature(a1);
+        // the kink where the Masing increment reaches 2Ms: A1 sin²(θ/2) = φs
+        let kink = if a1 > d.phi_s {
+            2.0 * (d.phi_s / a1).sqrt().asin()
+        } else {
+            PI
+        };
+        let (cs, ss) = simpson_describing(&f, a1, &[kink]);
+        for (got, want, what) in [
+            (c, cq, "Cm"),
+            (s, sq, "Sm"),
+            (cs, c, "Simpson Cm"),
+            (ss, s, "Simpson Sm"),
+        ] {
+            assert!(
+                rel(got, want) < 1e-9,
+                "{what} at A1 = {a1:e}: {got} vs {want}"
+            );
+        }
+        let (dc, ds) = f.describing_derivative(a1);
+        let (dcq, dsq) = f.describing_derivative_quadrature(a1);
+        assert!(
+            rel(dc, dcq) < 1e-9 && rel(ds, dsq) < 1e-9,
+            "derivative at {a1:e}"
+        );
+        // and against a central difference of the closed form
+        let h = 1e-6 * a1;
+        let (cp, sp) = f.describing(a1 + h);
+        let (cm, sm) = f.describing(a1 - h);
+        assert!(rel(dc, (cp - cm) / (2.0 * h)) < 1e-6, "dCm/dA1 at {a1:e}");
+        assert!(rel(ds, (sp - sm) / (2.0 * h)) < 1e-6, "dSm/dA1 at {a1:e}");
+        // gross slip: never beyond Ms
+        assert!(f.torque_amplitude(a1) <= d.ms * (1.0 + 1e-15));
+    }
+}
+
+#[test]
+fn capped_tends_to_microslip_as_ms_grows() {
+    let d = DamperParams::default().derived().unwrap();
+    let micro = Friction::new(&d, Backbone::Microslip);
+    let a1 = 1e-4; // 150 φs: deep in gross slip for the paper's Ms
+    let mut last_gap = f64::INFINITY;
+    for scale in [1.0, 10.0, 100.0, 1e4] {
+        let mut capped = Friction::new(&d, Backbone::Capped);
+        capped.ms *= scale;
+        capped.phi_s *= scale * scale; // φs = 2η3 Ms²
+        let gap = rel(capped.describing(a1).0, micro.describing(a1).0);
+        assert!(
+            gap < last_gap || gap == 0.0,
+            "gap {gap} did not shrink at ×{scale}"
+        );
+        last_gap = gap;
+    }
+    assert!(last_gap < 1e-12, "{last_gap}");
+}
+
+#[test]
+fn loop_area_equals_pi_s_a1() {
+    let d = DamperParams::default().derived().unwrap();
+    for backbone in [Backbone::Microslip, Backbone::Capped] {
+        let f = Friction::new(&d, backbone);
+        for a1 in [1e-7, 2e-6, 5e-5] {
+            let pts = f.loop_points(a1, 20_000);
+            // shoelace: the loop runs clockwise in (φ, M), so the area is minus the signed one
+            let area: f64 = -0.5
+                * pts
+                    .iter()
+                    .zip(pts.iter().cycle().skip(1))
+                    .map(|(p, q)| p[0] * q[1] - q[0] * p[1])
+                    .sum::<f64>();
+            let want = PI * f.describing_quadrature(a1).1.abs() * a1;
+            assert!(
+                rel(area, want) < 1e-6,
+                "{backbone} A1 = {a1:e}: {area} vs {want}"
+            );
+            assert!(rel(f.energy_per_cycle(a1), want) < 1e-9);
+        }
+    }
+}
+
+/// The four steady-state equations of MODEL.md §4 as printed there (ϕ1, ϕ2 form), each divided
+/// by the sum of its terms' magnitudes.
+fn model_residuals(
+    p: &DamperParams,
+    gamma: f64,
+    s: &damper_explorer::model::steady::SteadyState,
+) -> [f64; 4] {
+    let d = p.derived().unwrap();
+    let kappa = 2.0 * 2f64.sqrt() / (3.0 * PI * d.eta3.sqrt());
+    let (cm, sm) = (2.0 * kappa * s.amp1.sqrt(), -kappa * s.amp1.sqrt());
+    let w = gamma * d.omega0;
+    let (p1, n, iz, z) = (
+        p.c / p.i1,
+        p.c / p.i3,
+        p.i1 * p.i2 / (p.i1 + p.i2),
+        p.m0 / p.i1,
+    );
+    let (a1, a2, f1, f2) = (s.amp1, s.amp2, s.phase1, s.phase2);
+    let eqs = [
+        [p1 * w * a2 * f2.cos(), -sm / iz, -z * f1.sin()],
+        [-a1 * w * w, p1 * w * a2 * f2.sin() + cm / iz, -z * f1.cos()],
+        [n * w * a2, sm * f2.cos() / p.i2, -cm * f2.sin() / p.i2],
+        [w * w * a2, cm * f2.cos() / p.i2, sm * f2.sin() / p.i2],
+    ];
+    eqs.map(|t| (t[0] + t[1] + t[2]).abs() / (t[0].abs() + t[1].abs() + t[2].abs()))
+}
+
+#[test]
+fn every_closed_form_root_satisfies_the_four_equations() {
+    let mut worst = 0.0f64;
+    for spec in family_curves() {
+        let cf = ClosedForm::new(&spec.params).unwrap();
+        for g in log_gammas(1e-3, 1e3, 121) {
+            let states = cf.solve(g);
+            assert!(!states.is_empty(), "{}: no root at γ = {g}", spec.label);
+            for s in &states {
+                for r in model_residuals(&spec.params, g, s) {
+                    worst = worst.max(r);
+                    assert!(r < 1e-12, "{} γ = {g}: residual {r:e}", spec.label);
+                }
+            }
+        }
+    }
+    eprintln!("worst relative residual of the four equations: {worst:e}");
+}
+
+#[test]
+fn the_papers_route_against_the_robust_solver() {
+    // Findings: (1) eq. 3.25 as printed is a root of the second factor of 3.24, which has no real
+    // root for any of the paper's data sets; the first factor, as the text says, holds the
+    // physical root. (2) Past γ ≈ 300 the shifted coefficients of 3.21–3.23 cancel: the route
+    // either loses λ − p0 or returns a wrong root, where the scaled solver does not.
+    let (mut broken_high, mut checked) = (0, 0);
+    for spec in family_curves() {
+        let cf = ClosedForm::new(&spec.params).unwrap();
+        let d = *cf.derived();
+        for g in log_gammas(1e-3, 1e3, 121) {
+            let q = cf.quartic(d.omega(g));
+            let robust: Vec<f64> = cf
+                .roots(q.omega)
+                .as_slice()
+                .iter()
+                .map(|x| x / q.w.sqrt() / d.phi_st)
+                .collect();
+            let route = cf.paper_route(g);
+            let agrees = route.is_ok_and(|root| robust.iter().any(|&r| rel(root.a2, r) < 1e-9));
+            if g <= 100.0 {
+                let root =
+                    route.unwrap_or_else(|e| panic!("{} γ = {g}: route failed: {e:?}", spec.label));
+                assert_eq!(
+                    root.factor, 1,
+                    "{} γ = {g}: printed 3.25 gave a real root",
+                    spec.label
+                );
+                assert!(
+                    agrees,
+                    "{} γ = {g}: paper {} vs robust {robust:?}",
+                    spec.label, root.a2
+                );
+                checked += 1;
+            } else if !agrees {
+                broken_high += 1;
+            }
+        }
+    }
+    assert!(
+        broken_high > 0,
+        "the route was expected to break down at high γ"
+    );
+    eprintln!(
+        "paper's route: agrees at all {checked} points with γ ≤ 100; fails or disagrees at {broken_high} points above"
+    );
+}
+
+#[test]
+fn mu_and_p_enter_only_through_their_product() {
+    let a = DamperParams {
+        mu: 0.2,
+        p: 0.6e5,
+        ..Default::default()
+    };
+    let b = DamperParams {
+        mu: 0.4,
+        p: 0.3e5,
+        ..Default::default()
+    };
+    let grid = GammaGrid::new(0.05, 5.0, 300, false).unwrap();
+    for solver in [Solver::ClosedForm, Solver::HarmonicBalance] {
+        let ca = sweep::solve_curve(
+            &CurveSpec {
+                label: "a".into(),
+                params: a,
+            },
+            &grid,
+            Some(solver),
+        )
+        .unwrap();
+        let cb = sweep::solve_curve(
+            &CurveSpec {
+                label: "b".into(),
+                params: b,
+            },
+            &grid,
+            Some(solver),
+        )
+        .unwrap();
+        for (pa, pb) in ca.points.iter().zip(&cb.points) {
+            assert_eq!(pa.solutions.len(), pb.solutions.len());
+            for (sa, sb) in pa.solutions.iter().zip(&pb.solutions) {
+                assert!(
+                    rel(sa.a1, sb.a1) < 1e-10 && rel(sa.a2, sb.a2) < 1e-10,
+                    "γ = {}",
+                    pa.gamma
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn three_roots_are_found_when_they_exist() {
+    // A heavy ring in very viscous oil (I3 = 1, C = 1000) gives a jump region.
+    let p = DamperParams {
+        i3: 1.0,
+        c: 1000.0,
+        ..Default::default()
+    };
+    let cf = ClosedForm::new(&p).unwrap();
+    let counts: Vec<usize> = log_gammas(0.05, 5.0, 200)
+        .iter()
+        .map(|&g| cf.solve(g).len())
+        .collect();
+    assert!(counts.contains(&3), "{counts:?}");
+    assert!(counts.iter().all(|&c| c == 1 || c == 3), "{counts:?}");
+}
