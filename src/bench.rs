@@ -9,7 +9,9 @@ use crate::cli::{CliError, emit};
 use crate::model::closed_form::{ClosedForm, Roots};
 use crate::model::harmonic;
 use crate::model::sweep::GammaGrid;
+use crate::model::time_domain::{self, SimOptions};
 use crate::model::{Backbone, Coupling, DamperParams, ModelError};
+use std::sync::atomic::AtomicBool;
 
 /// A named workload: one call does the whole job once.
 pub struct Workload {
@@ -65,6 +67,35 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
             run: Box::new(move || {
                 closed_form_sweep(&cf, &grid, &mut buf);
                 black_box(&buf);
+                Ok(())
+            }),
+        },
+        Workload {
+            name: "time_domain_point",
+            run: Box::new(move || {
+                let opts = SimOptions::default();
+                black_box(time_domain::simulate(
+                    &paper,
+                    0.9,
+                    &opts,
+                    &AtomicBool::new(false),
+                )?);
+                Ok(())
+            }),
+        },
+        Workload {
+            name: "time_domain_sweep_50",
+            run: Box::new(move || {
+                let gammas = GammaGrid::new(0.05, 5.0, 50, false)?.values();
+                let opts = SimOptions::default();
+                let none = |_: usize, _: usize| {};
+                black_box(time_domain::sweep(
+                    &paper,
+                    &gammas,
+                    &opts,
+                    &AtomicBool::new(false),
+                    &none,
+                )?);
                 Ok(())
             }),
         },

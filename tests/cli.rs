@@ -184,3 +184,48 @@ fn bench_json_names_each_workload() {
     assert!(w["median_s"].as_f64().unwrap() > 0.0);
     assert!(w["runs"].as_u64().unwrap() >= 7);
 }
+
+#[test]
+fn simulate_prints_one_object_per_gamma_with_the_hb_answer() {
+    let dir = std::env::temp_dir().join(format!("damper-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let trace = dir.join("trace.csv");
+    let o = run(&[
+        "simulate",
+        "--gamma",
+        "0.8:1.2:3",
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let lines: Vec<Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 3);
+    for v in &lines {
+        for k in [
+            "gamma",
+            "a1",
+            "a2",
+            "phase1",
+            "phase2",
+            "a1_half_peak_to_peak",
+            "a2_half_peak_to_peak",
+        ] {
+            assert!(v[k].as_f64().unwrap().is_finite(), "{k}");
+        }
+        assert!(v["harmonics"]["a1_h3"].is_f64() && v["harmonics"]["a1_h5"].is_f64());
+        assert!(v["periods"].as_u64().unwrap() > 0);
+        assert_eq!(v["converged"], true);
+        let gap = (v["a2"].as_f64().unwrap() / v["hb"]["a2"].as_f64().unwrap() - 1.0).abs();
+        assert!(gap < 0.05, "{v}");
+    }
+    let t = std::fs::read_to_string(&trace).unwrap();
+    assert!(t.starts_with("gamma,t,phi1,phi2,torque\n"));
+    assert!(t.lines().count() > 3 * 100);
+    std::fs::remove_dir_all(&dir).unwrap();
+    let bad = run(&["simulate", "--gamma", "-1"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+}

@@ -137,13 +137,14 @@ impl Hb {
         None
     }
 
-    /// Eigenvalues of the slow flow's Jacobian at `u` [1/s].
+    /// Eigenvalues of the slow flow's Jacobian at `u` [1/s]: u' = z F/(2ω φst) there.
     pub fn eigenvalues(&self, u: &Vector4<f64>, omega: f64) -> Vector4<Complex<f64>> {
         let lin = self.linearise(u, omega);
-        (lin.j * (self.derived.z / (2.0 * omega))).complex_eigenvalues()
+        let scale = self.derived.z / (2.0 * omega * self.derived.phi_st);
+        (lin.j * scale).complex_eigenvalues()
     }
 
-    /// Stability from the eigenvalues of the slow flow's Jacobian (J·z/2ω here); `None` where
+    /// Stability from the eigenvalues of the slow flow's Jacobian; `None` where
     /// the largest real part is indistinguishable from zero.
     pub fn stability(&self, u: &Vector4<f64>, omega: f64) -> Option<bool> {
         let eig = self.eigenvalues(u, omega);

@@ -4,9 +4,12 @@ pub mod closed_form;
 pub mod continuation;
 pub mod friction;
 pub mod harmonic;
+pub mod hysteresis;
+pub mod ode;
 pub mod params;
 pub mod steady;
 pub mod sweep;
+pub mod time_domain;
 
 pub use params::{Backbone, Coupling, DamperParams, Derived, KEYS, Key};
 

@@ -1,0 +1,167 @@
+//! The digital simulation against harmonic balance, the energy balance and its own settings.
+
+use damper_explorer::model::closed_form::ClosedForm;
+use damper_explorer::model::time_domain::{SimOptions, SimResult, simulate};
+use damper_explorer::model::{Backbone, Coupling, DamperParams};
+use std::sync::atomic::AtomicBool;
+
+fn sim(p: &DamperParams, gamma: f64, opts: &SimOptions) -> SimResult {
+    let r = simulate(p, gamma, opts, &AtomicBool::new(false)).unwrap();
+    assert!(
+        r.converged,
+        "γ = {gamma}: not converged in {} periods",
+        r.periods
+    );
+    r
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn simulation_agrees_with_the_closed_form_within_the_one_harmonic_error() {
+    // Measured gaps (time domain vs closed form, relative; dead band and tolerance do not move
+    // them in the 4th digit): a1 at γ = 0.5 is 33.6 % off (φ1 carries an 11 % third harmonic
+    // there), 3.7 % at 0.8, 4.2 % at 0.9, 3.0 % at 1.0, 1.7 % at 1.2, 0.5 % at 2.0; a2 is
+    // within 2.6 %, 0.2 %, 2.9 %, 2.1 %, 1.3 %, 0.6 %. Each bound sits just above its gap.
+    let p = DamperParams::default();
+    let cf = ClosedForm::new(&p).unwrap();
+    let cases = [
+        (0.5, 0.35, 0.030),
+        (0.8, 0.040, 0.004),
+        (0.9, 0.045, 0.032),
+        (1.0, 0.033, 0.024),
+        (1.2, 0.019, 0.015),
+        (2.0, 0.007, 0.007),
+    ];
+    for (g, tol1, tol2) in cases {
+        let r = sim(&p, g, &SimOptions::default());
+        let e = cf.solve(g)[0];
+        assert!(rel(r.a1, e.a1) < tol1, "γ = {g}: a1 {} vs {}", r.a1, e.a1);
+        assert!(rel(r.a2, e.a2) < tol2, "γ = {g}: a2 {} vs {}", r.a2, e.a2);
+        // the phases too, to within the same order
+        assert!(
+            (r.phase1 - e.phase1).abs() < 0.35,
+            "γ = {g}: ϕ1 {} vs {}",
+            r.phase1,
+            e.phase1
+        );
+    }
+}
+
+#[test]
+fn the_dead_band_does_not_change_the_result() {
+    let p = DamperParams::default();
+    for g in [0.5, 0.9, 2.0] {
+        let a = sim(
+            &p,
+            g,
+            &SimOptions {
+                dead_band: 1e-9,
+                tol: 1e-9,
+                ..Default::default()
+            },
+        );
+        let b = sim(
+            &p,
+            g,
+            &SimOptions {
+                dead_band: 1e-6,
+                tol: 1e-9,
+                ..Default::default()
+            },
+        );
+        assert!(
+            rel(a.a1, b.a1) < 1e-6 && rel(a.a2, b.a2) < 1e-6,
+            "γ = {g}: {} {} vs {} {}",
+            a.a1,
+            a.a2,
+            b.a1,
+            b.a2
+        );
+    }
+}
+
+#[test]
+fn a_mean_torque_leaves_the_microslip_amplitudes_unchanged() {
+    // Masing loops are shift-invariant: a preload moves the loop, not its size
+    let p = DamperParams::default();
+    let loaded = DamperParams { mm: 30.0, ..p };
+    for g in [0.9, 2.0] {
+        let a = sim(&p, g, &SimOptions::default());
+        let b = sim(&loaded, g, &SimOptions::default());
+        assert!(b.events > 0);
+        assert!(
+            rel(a.a1, b.a1) < 1e-4 && rel(a.a2, b.a2) < 1e-4,
+            "γ = {g}: {} {} vs {} {}",
+            a.a1,
+            a.a2,
+            b.a1,
+            b.a2
+        );
+    }
+}
+
+#[test]
+fn energy_balance_over_a_steady_period() {
+    for coupling in Coupling::ALL {
+        for backbone in Backbone::ALL {
+            let p = DamperParams {
+                coupling,
+                backbone,
+                ..Default::default()
+            };
+            for g in [0.6, 1.0, 2.5] {
+                let r = sim(&p, g, &SimOptions::default());
+                let e = r.energy;
+                let out = e.discs + e.oil + e.kinetic_change;
+                assert!(
+                    rel(out, e.input) < 1e-3,
+                    "{coupling}+{backbone} γ = {g}: in {} out {out}",
+                    e.input
+                );
+                assert!(e.discs > 0.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn capped_simulation_never_exceeds_ms() {
+    let p = DamperParams {
+        backbone: Backbone::Capped,
+        ..Default::default()
+    };
+    let ms = p.derived().unwrap().ms;
+    let r = sim(&p, 0.9, &SimOptions::default());
+    assert!(r.trace.iter().all(|s| s[3].abs() <= ms * (1.0 + 1e-12)));
+    assert!(
+        r.trace.iter().any(|s| (s[3].abs() - ms).abs() < 1e-9 * ms),
+        "never in gross slip"
+    );
+}
+
+#[test]
+fn a_period_cap_is_reported() {
+    let p = DamperParams::default();
+    let r = simulate(
+        &p,
+        0.9,
+        &SimOptions {
+            periods_max: 3,
+            ..Default::default()
+        },
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    assert!(!r.converged);
+    assert_eq!(r.periods, 3);
+}
+
+#[test]
+fn cancel_stops_a_simulation() {
+    let p = DamperParams::default();
+    let r = simulate(&p, 0.9, &SimOptions::default(), &AtomicBool::new(true));
+    assert!(r.is_err());
+}
