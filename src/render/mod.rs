@@ -1,0 +1,384 @@
+//! The wgpu renderer: plots (thick anti-aliased curves, markers, bands, grid), the hysteresis
+//! loop and the damper schematic, drawn offscreen or inside someone else's render pass.
+//!
+//! How it works: every view draws in its own local pixel space, `(0, 0)` at the top left of the
+//! viewport the caller set. Offscreen, [`FrameRenderer`] sets one viewport per [`View`]; inside an
+//! egui paint callback, egui sets it to the callback's rect. Each view keeps its own GPU buffers
+//! ([`CurvesView`], [`SchematicView`]): `prepare` writes them, `paint` only records draws into a
+//! pass it does not own, so two plots can coexist in one pass.
+//!
+//! Colours are sRGB (gamma) with straight alpha. Pipelines are built for one target format; when
+//! that format is sRGB the shaders write linear values, otherwise gamma values (egui's case).
+//! There is no MSAA and no dithering, so offscreen images are deterministic.
+
+mod bench;
+pub mod curves;
+mod offscreen;
+pub mod schematic;
+pub mod ticks;
+
+pub use bench::{bench_frame, bench_scene};
+pub use curves::{
+    Axis, AxisScale, Band, CurvePipeline, CurvesView, GridStyle, LineStyle, LoopView, MarkerStyle,
+    Plot, PlotArea, PlotTransform, Series,
+};
+pub use offscreen::{OffscreenRenderer, RgbaImage, read_png, write_png_atomic};
+pub use schematic::{SchematicPipeline, SchematicState, SchematicView};
+pub use ticks::{Tick, ticks};
+
+/// Errors of the renderer. GPU validation errors are caught in error scopes and returned here
+/// rather than left to wgpu's default handler, which panics.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No adapter for the requested backends (headless Linux needs Mesa's llvmpipe or lavapipe).
+    #[error("no GPU adapter found (backends {backends:?}): {reason}")]
+    NoAdapter {
+        backends: wgpu::Backends,
+        reason: String,
+    },
+    #[error("could not open the GPU device: {0}")]
+    RequestDevice(#[from] wgpu::RequestDeviceError),
+    #[error("GPU error: {0}")]
+    Gpu(String),
+    #[error("waiting for the GPU failed: {0}")]
+    Poll(#[from] wgpu::PollError),
+    #[error("reading the frame back failed: {0}")]
+    Readback(String),
+    #[error("invalid target size {width}x{height} (limit {max})")]
+    InvalidSize { width: u32, height: u32, max: u32 },
+    #[error(
+        "unsupported offscreen format {0:?} (use Rgba8Unorm, Rgba8UnormSrgb, Bgra8Unorm or Bgra8UnormSrgb)"
+    )]
+    UnsupportedFormat(wgpu::TextureFormat),
+    #[error("invalid plot transform: {0}")]
+    InvalidTransform(String),
+    #[error("view rect {0:?} lies outside the {1}x{2} target")]
+    ViewOutside(PixelRect, u32, u32),
+    #[error("PNG encoding failed: {0}")]
+    PngEncode(#[from] png::EncodingError),
+    #[error("PNG decoding failed: {0}")]
+    PngDecode(#[from] png::DecodingError),
+    #[error("PNG has an unsupported layout: {0}")]
+    PngLayout(String),
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// A colour in sRGB (gamma) space with straight (not premultiplied) alpha, components 0..1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rgba(pub [f32; 4]);
+
+impl Rgba {
+    pub const TRANSPARENT: Rgba = Rgba([0.0, 0.0, 0.0, 0.0]);
+    pub const WHITE: Rgba = Rgba([1.0, 1.0, 1.0, 1.0]);
+    pub const BLACK: Rgba = Rgba([0.0, 0.0, 0.0, 1.0]);
+
+    pub const fn new(r: f32, g: f32, b: f32, a: f32) -> Self {
+        Rgba([r, g, b, a])
+    }
+
+    /// From 8-bit sRGB components.
+    pub fn from_srgba_u8(c: [u8; 4]) -> Self {
+        Rgba(c.map(|v| f32::from(v) / 255.0))
+    }
+
+    /// The same colour with another alpha.
+    pub fn with_alpha(self, a: f32) -> Self {
+        Rgba([self.0[0], self.0[1], self.0[2], a])
+    }
+
+    /// In the space the target wants: linear for sRGB formats (the hardware re-encodes).
+    fn for_target(self, srgb_target: bool) -> [f32; 4] {
+        if srgb_target {
+            let [r, g, b, a] = self.0;
+            [srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b), a]
+        } else {
+            self.0
+        }
+    }
+
+    /// As a clear colour for a pass on a target of the given kind.
+    pub fn to_clear_color(self, srgb_target: bool) -> wgpu::Color {
+        let [r, g, b, a] = self.for_target(srgb_target);
+        wgpu::Color {
+            r: f64::from(r),
+            g: f64::from(g),
+            b: f64::from(b),
+            a: f64::from(a),
+        }
+    }
+}
+
+impl From<[u8; 4]> for Rgba {
+    fn from(c: [u8; 4]) -> Self {
+        Rgba::from_srgba_u8(c)
+    }
+}
+
+impl From<[f32; 4]> for Rgba {
+    fn from(c: [f32; 4]) -> Self {
+        Rgba(c)
+    }
+}
+
+fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// A rectangle of whole pixels in the render target, origin top left.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PixelRect {
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl PixelRect {
+    pub const fn new(x: u32, y: u32, width: u32, height: u32) -> Self {
+        PixelRect {
+            x,
+            y,
+            width,
+            height,
+        }
+    }
+
+    fn fits_in(&self, width: u32, height: u32) -> bool {
+        self.width > 0
+            && self.height > 0
+            && u64::from(self.x) + u64::from(self.width) <= u64::from(width)
+            && u64::from(self.y) + u64::from(self.height) <= u64::from(height)
+    }
+}
+
+/// A GPU context: instance, adapter, device and queue.
+#[derive(Clone, Debug)]
+pub struct Gpu {
+    pub instance: wgpu::Instance,
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+}
+
+impl Gpu {
+    /// Opens a device on the backends chosen by the environment (`WGPU_BACKEND`, all by default).
+    pub fn new() -> Result<Self, RenderError> {
+        Self::from_descriptor(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+    }
+
+    /// Opens a device on the given backends only; an empty set yields [`RenderError::NoAdapter`].
+    pub fn with_backends(backends: wgpu::Backends) -> Result<Self, RenderError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends = backends;
+        Self::from_descriptor(desc)
+    }
+
+    fn from_descriptor(desc: wgpu::InstanceDescriptor) -> Result<Self, RenderError> {
+        let backends = desc.backends;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| RenderError::NoAdapter {
+            backends,
+            reason: e.to_string(),
+        })?;
+        // Vertex and uniform buffers only, so WebGL2-level limits suffice; take the adapter's
+        // texture size so large offscreen frames work.
+        let limits = wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits());
+        let (device, queue) =
+            pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+                label: Some("damper-explorer"),
+                required_limits: limits,
+                ..Default::default()
+            }))?;
+        Ok(Gpu {
+            instance,
+            adapter,
+            device,
+            queue,
+        })
+    }
+
+    /// Adapter name and backend, for logs and reports.
+    pub fn describe(&self) -> String {
+        let info = self.adapter.get_info();
+        format!("{} ({:?})", info.name, info.backend)
+    }
+}
+
+/// The pipelines for one target format.
+#[derive(Debug)]
+pub struct Renderer {
+    pub curves: CurvePipeline,
+    pub schematic: SchematicPipeline,
+    format: wgpu::TextureFormat,
+}
+
+impl Renderer {
+    /// Builds every pipeline for `format`; shader or pipeline errors come back as [`RenderError::Gpu`].
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Result<Self, RenderError> {
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let curves = CurvePipeline::new(device, format);
+        let schematic = SchematicPipeline::new(device, format);
+        if let Some(err) = pollster::block_on(scope.pop()) {
+            return Err(RenderError::Gpu(err.to_string()));
+        }
+        Ok(Renderer {
+            curves,
+            schematic,
+            format,
+        })
+    }
+
+    pub fn format(&self) -> wgpu::TextureFormat {
+        self.format
+    }
+}
+
+/// What a view shows.
+#[derive(Clone, Debug)]
+pub enum ViewContent {
+    Plot(Plot),
+    Loop(LoopView),
+    Schematic(SchematicState),
+}
+
+/// One view of a frame: content and where it goes in the target.
+#[derive(Clone, Debug)]
+pub struct View {
+    pub rect: PixelRect,
+    pub content: ViewContent,
+}
+
+/// Everything drawn into one target.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub background: Rgba,
+    pub views: Vec<View>,
+}
+
+/// GPU buffers of one view, kept between frames.
+#[derive(Debug)]
+enum ViewPainter {
+    Curves(CurvesView),
+    Schematic(SchematicView),
+}
+
+/// Draws a [`Frame`] into any texture view of the renderer's format; keeps per-view buffers.
+#[derive(Debug)]
+pub struct FrameRenderer {
+    renderer: Renderer,
+    painters: Vec<ViewPainter>,
+}
+
+impl FrameRenderer {
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Result<Self, RenderError> {
+        Ok(FrameRenderer {
+            renderer: Renderer::new(device, format)?,
+            painters: Vec::new(),
+        })
+    }
+
+    pub fn renderer(&self) -> &Renderer {
+        &self.renderer
+    }
+
+    /// Uploads the frame's data and records one render pass into `encoder` that clears `target`
+    /// (of `size` pixels, in the renderer's format) and draws every view in its rect.
+    pub fn encode(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        size: (u32, u32),
+        frame: &Frame,
+    ) -> Result<(), RenderError> {
+        let (width, height) = size;
+        if let Some(v) = frame.views.iter().find(|v| !v.rect.fits_in(width, height)) {
+            return Err(RenderError::ViewOutside(v.rect, width, height));
+        }
+        let r = &self.renderer;
+        self.painters.truncate(frame.views.len());
+        for (i, view) in frame.views.iter().enumerate() {
+            let viewport = [view.rect.width, view.rect.height];
+            let needs_curves = !matches!(view.content, ViewContent::Schematic(_));
+            let reuse = matches!(
+                (self.painters.get(i), needs_curves),
+                (Some(ViewPainter::Curves(_)), true) | (Some(ViewPainter::Schematic(_)), false)
+            );
+            if !reuse {
+                let p = if needs_curves {
+                    ViewPainter::Curves(CurvesView::new(device, &r.curves))
+                } else {
+                    ViewPainter::Schematic(SchematicView::new(device, &r.schematic))
+                };
+                if i < self.painters.len() {
+                    self.painters[i] = p;
+                } else {
+                    self.painters.push(p);
+                }
+            }
+            match (&mut self.painters[i], &view.content) {
+                (ViewPainter::Curves(p), ViewContent::Plot(plot)) => {
+                    p.prepare(device, queue, &r.curves, plot, viewport)
+                }
+                (ViewPainter::Curves(p), ViewContent::Loop(lv)) => {
+                    p.prepare(device, queue, &r.curves, &lv.to_plot(), viewport)
+                }
+                (ViewPainter::Schematic(p), ViewContent::Schematic(s)) => {
+                    p.prepare(queue, &r.schematic, s, viewport)
+                }
+                // Painters were matched to content kinds just above.
+                _ => return Err(RenderError::Gpu("view painter mismatch".into())),
+            }
+        }
+
+        let srgb = self.renderer.format.is_srgb();
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("frame"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(frame.background.to_clear_color(srgb)),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        for (view, painter) in frame.views.iter().zip(&self.painters) {
+            let rc = view.rect;
+            pass.set_viewport(
+                rc.x as f32,
+                rc.y as f32,
+                rc.width as f32,
+                rc.height as f32,
+                0.0,
+                1.0,
+            );
+            pass.set_scissor_rect(rc.x, rc.y, rc.width, rc.height);
+            match painter {
+                ViewPainter::Curves(p) => p.paint(&self.renderer.curves, &mut pass),
+                ViewPainter::Schematic(p) => p.paint(&self.renderer.schematic, &mut pass),
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,178 @@
+//! The damper schematic seen face-on: housing (body 1), friction discs (body 2) and the ring in
+//! its oil gap (body 3), each with radial marks that make its rotation visible.
+//!
+//! How it works: one triangle covers the viewport and `shaders/schematic.wgsl` evaluates signed
+//! distances to the annuli per pixel (one-pixel coverage ramps, no MSAA). All inputs sit in one
+//! small uniform buffer, so a frame costs a 48-byte upload and a 3-vertex draw.
+
+use bytemuck::{Pod, Zeroable};
+use std::f64::consts::TAU;
+
+/// Friction state of the interface between bodies 1 and 2.
+pub const STUCK: f32 = 0.0;
+pub const MICROSLIP: f32 = 1.0;
+pub const GROSS_SLIP: f32 = 2.0;
+
+/// What the schematic shows at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SchematicState {
+    /// Absolute angles of bodies 1, 2, 3 in radians, counter-clockwise, already exaggerated.
+    pub angles: [f64; 3],
+    /// 0 stuck, 1 microslip, 2 gross slip ([`STUCK`], [`MICROSLIP`], [`GROSS_SLIP`]); between blends.
+    pub friction_state: f32,
+    /// Oil shear rate normalised to 0..1.
+    pub oil_shear: f32,
+}
+
+impl Default for SchematicState {
+    fn default() -> Self {
+        SchematicState {
+            angles: [0.0; 3],
+            friction_state: STUCK,
+            oil_shear: 0.0,
+        }
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct Params {
+    viewport: [f32; 2],
+    srgb_target: u32,
+    _pad0: u32,
+    angles: [f32; 4],
+    friction_state: f32,
+    oil_shear: f32,
+    _pad1: [f32; 2],
+}
+
+/// Reduce in f64 first: large accumulated angles would lose the marks' position in f32.
+fn wrap(a: f64) -> f32 {
+    if a.is_finite() {
+        a.rem_euclid(TAU) as f32
+    } else {
+        0.0
+    }
+}
+
+/// The schematic pipeline for one target format.
+#[derive(Debug)]
+pub struct SchematicPipeline {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    srgb_target: bool,
+}
+
+impl SchematicPipeline {
+    /// Builds the pipeline; errors surface in the caller's error scope (see `Renderer::new`).
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("schematic.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/schematic.wgsl").into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("schematic params"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(size_of::<Params>() as u64),
+                },
+                count: None,
+            }],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("schematic"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("schematic"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        SchematicPipeline {
+            pipeline,
+            layout,
+            srgb_target: format.is_srgb(),
+        }
+    }
+}
+
+/// GPU buffers of one schematic view.
+#[derive(Debug)]
+pub struct SchematicView {
+    params: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+impl SchematicView {
+    pub fn new(device: &wgpu::Device, pipeline: &SchematicPipeline) -> Self {
+        let params = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("schematic params"),
+            size: size_of::<Params>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("schematic params"),
+            layout: &pipeline.layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: params.as_entire_binding(),
+            }],
+        });
+        SchematicView { params, bind_group }
+    }
+
+    /// Uploads the state; `viewport` is the size in pixels of the viewport `paint` runs under.
+    pub fn prepare(
+        &self,
+        queue: &wgpu::Queue,
+        pipeline: &SchematicPipeline,
+        state: &SchematicState,
+        viewport: [u32; 2],
+    ) {
+        let [a1, a2, a3] = state.angles;
+        let finite_or = |v: f32, d: f32| if v.is_finite() { v } else { d };
+        let p = Params {
+            viewport: [viewport[0].max(1) as f32, viewport[1].max(1) as f32],
+            srgb_target: u32::from(pipeline.srgb_target),
+            _pad0: 0,
+            angles: [wrap(a1), wrap(a2), wrap(a3), 0.0],
+            friction_state: finite_or(state.friction_state, 0.0).clamp(0.0, 2.0),
+            oil_shear: finite_or(state.oil_shear, 0.0).clamp(0.0, 1.0),
+            _pad1: [0.0; 2],
+        };
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
+    }
+
+    /// Records the draw into a pass the caller owns, under the viewport it has set.
+    pub fn paint(&self, pipeline: &SchematicPipeline, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_pipeline(&pipeline.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
