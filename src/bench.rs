@@ -16,7 +16,11 @@ use std::sync::atomic::AtomicBool;
 /// A named workload: one call does the whole job once.
 pub struct Workload {
     pub name: &'static str,
-    pub run: Box<dyn FnMut() -> Result<(), ModelError>>,
+    pub run: Box<dyn FnMut() -> Result<(), String>>,
+}
+
+fn model<T>(r: Result<T, ModelError>) -> Result<T, String> {
+    r.map_err(|e| e.to_string())
 }
 
 /// The closed form along a grid: every root's (a1, a2) at each γ, in parallel chunks whose
@@ -74,45 +78,53 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
             name: "time_domain_point",
             run: Box::new(move || {
                 let opts = SimOptions::default();
-                black_box(time_domain::simulate(
+                black_box(model(time_domain::simulate(
                     &paper,
                     0.9,
                     &opts,
                     &AtomicBool::new(false),
-                )?);
+                ))?);
                 Ok(())
             }),
         },
         Workload {
             name: "time_domain_sweep_50",
             run: Box::new(move || {
-                let gammas = GammaGrid::new(0.05, 5.0, 50, false)?.values();
+                let gammas = model(GammaGrid::new(0.05, 5.0, 50, false))?.values();
                 let opts = SimOptions::default();
                 let none = |_: usize, _: usize| {};
-                black_box(time_domain::sweep(
+                black_box(model(time_domain::sweep(
                     &paper,
                     &gammas,
                     &opts,
                     &AtomicBool::new(false),
                     &none,
-                )?);
+                ))?);
                 Ok(())
             }),
         },
         Workload {
             name: "hb_continuation",
             run: Box::new(move || {
-                black_box(harmonic::sweep(&hb_params, &hb_grid)?);
+                black_box(model(harmonic::sweep(&hb_params, &hb_grid))?);
                 Ok(())
             }),
         },
     ])
 }
 
+/// The offscreen frame of the renderer: four curves of 2000 points, the loop and the schematic.
+/// `Err` says why it cannot run here (no adapter).
+pub fn render_workload() -> Result<Workload, String> {
+    let mut frame = crate::render::bench_frame(1600, 1000).map_err(|e| e.to_string())?;
+    Ok(Workload {
+        name: "render_frame_1600x1000",
+        run: Box::new(move || frame().map_err(|e| e.to_string())),
+    })
+}
+
 /// Median wall time of `f` over repeated runs: at least 7, and about half a second in all.
-pub fn median_seconds(
-    f: &mut dyn FnMut() -> Result<(), ModelError>,
-) -> Result<(f64, usize), ModelError> {
+pub fn median_seconds(f: &mut dyn FnMut() -> Result<(), String>) -> Result<(f64, usize), String> {
     f()?; // warm-up
     let mut times = Vec::new();
     let start = Instant::now();
@@ -128,11 +140,22 @@ pub fn median_seconds(
 pub fn run_cli(as_json: bool, only: Option<&str>) -> Result<(), CliError> {
     let mut results = Map::new();
     let mut table = String::new();
-    for mut w in workloads()? {
-        if only.is_some_and(|o| !w.name.contains(o)) {
+    let wanted = |name: &str| only.is_none_or(|o| name.contains(o));
+    let mut all = workloads()?;
+    if wanted("render_frame_1600x1000") {
+        match render_workload() {
+            Ok(w) => all.push(w),
+            Err(why) => {
+                results.insert("render_frame_1600x1000".into(), json!({ "skipped": why }));
+                table.push_str(&format!("render_frame_1600x1000       skipped: {why}\n"));
+            }
+        }
+    }
+    for mut w in all {
+        if !wanted(w.name) {
             continue;
         }
-        let (median, runs) = median_seconds(&mut w.run)?;
+        let (median, runs) = median_seconds(&mut w.run).map_err(CliError::Run)?;
         results.insert(w.name.into(), json!({"median_s": median, "runs": runs}));
         table.push_str(&format!(
             "{:<28} median {:>12.3} µs  ({runs} runs)\n",
