@@ -123,6 +123,25 @@ pub fn render_workload() -> Result<Workload, String> {
     })
 }
 
+/// A whole explorer frame at 1600×1000 offscreen while the pressure slider moves: the solve,
+/// the UI pass, egui's and our pipelines, waiting for the GPU.
+pub fn ui_frame_workload() -> Result<Workload, String> {
+    use crate::app::{headless::Window, state::AppState};
+    let gpu = crate::render::Gpu::new().map_err(|e| e.to_string())?;
+    let mut w = Window::new(&gpu, AppState::default(), 1600, 1000)?;
+    w.frame(&gpu)?;
+    let mut k = 0u32;
+    Ok(Workload {
+        name: "ui_frame_1600x1000",
+        run: Box::new(move || {
+            k = k.wrapping_add(1);
+            // a drag: a new pressure every frame
+            w.explorer.state.params.p = 0.6e5 * (1.0 + 1e-3 * f64::from(k % 200));
+            w.frame(&gpu)
+        }),
+    })
+}
+
 /// Median wall time of `f` over repeated runs: at least 7, and about half a second in all.
 pub fn median_seconds(f: &mut dyn FnMut() -> Result<(), String>) -> Result<(f64, usize), String> {
     f()?; // warm-up
@@ -142,12 +161,19 @@ pub fn run_cli(as_json: bool, only: Option<&str>) -> Result<(), CliError> {
     let mut table = String::new();
     let wanted = |name: &str| only.is_none_or(|o| name.contains(o));
     let mut all = workloads()?;
-    if wanted("render_frame_1600x1000") {
-        match render_workload() {
-            Ok(w) => all.push(w),
-            Err(why) => {
-                results.insert("render_frame_1600x1000".into(), json!({ "skipped": why }));
-                table.push_str(&format!("render_frame_1600x1000       skipped: {why}\n"));
+    type Make = fn() -> Result<Workload, String>;
+    let gpu_workloads: [(&str, Make); 2] = [
+        ("render_frame_1600x1000", render_workload),
+        ("ui_frame_1600x1000", ui_frame_workload),
+    ];
+    for (name, make) in gpu_workloads {
+        if wanted(name) {
+            match make() {
+                Ok(w) => all.push(w),
+                Err(why) => {
+                    results.insert(name.into(), json!({ "skipped": why }));
+                    table.push_str(&format!("{name:<28} skipped: {why}\n"));
+                }
             }
         }
     }

@@ -26,6 +26,8 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Integrate the equations of motion from rest to steady state at one γ or a sweep.
     Simulate(SimulateArgs),
+    /// Render the whole explorer offscreen to a PNG (the same code as the window).
+    Render(RenderArgs),
     /// List the built-in presets.
     Presets,
     /// Run the standard workloads and print each median time.
@@ -202,6 +204,7 @@ pub fn run(command: &Command) -> Result<(), CliError> {
     match command {
         Command::Sweep(a) => sweep(a),
         Command::Simulate(a) => simulate(a),
+        Command::Render(a) => render(a),
         Command::Presets => presets(),
         Command::Bench(a) => bench::run_cli(a.json, a.only.as_deref()),
     }
@@ -337,4 +340,65 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
         emit(Some(path), &trace)?;
     }
     emit(args.out.as_ref(), &text)
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// The PNG to write (atomically).
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, default_value_t = 1600)]
+    pub width: u32,
+    #[arg(long, default_value_t = 1000)]
+    pub height: u32,
+    /// The γ the loop and the schematic show.
+    #[arg(long)]
+    pub gamma: Option<f64>,
+    /// Light theme instead of dark.
+    #[arg(long)]
+    pub light: bool,
+}
+
+pub fn render(args: &RenderArgs) -> Result<(), CliError> {
+    use crate::app::state::{AppState, Family};
+    if !(1..=16384).contains(&args.width) || !(1..=16384).contains(&args.height) {
+        return Err(CliError::Input(format!(
+            "image size {}×{} must be between 1 and 16384 each way",
+            args.width, args.height
+        )));
+    }
+    let curves = args.params.curves()?;
+    let preset = sweep::preset(args.params.preset.as_deref().unwrap_or("paper"))?;
+    // the panel shows the base parameters; the family varies one of them
+    let base = ParamArgs {
+        preset: None,
+        ..args.params.clone()
+    }
+    .single()?;
+    let mut state = AppState {
+        params: base,
+        dark: !args.light,
+        ..AppState::default()
+    };
+    if let Some(key) = preset.vary {
+        // each curve's value of the varied key, after --set
+        let k = crate::model::Key::parse(&key)?;
+        state.family = Some(Family {
+            key,
+            values: curves.iter().map(|c| c.params.get(k)).collect(),
+        });
+    }
+    if let Some(g) = args.gamma {
+        if !(g.is_finite() && g >= state.gamma_min && g <= state.gamma_max) {
+            return Err(CliError::Input(format!(
+                "γ = {g} is outside the plotted range {}..{}",
+                state.gamma_min, state.gamma_max
+            )));
+        }
+        state.selected_gamma = g;
+    }
+    crate::app::headless::render_png(&state, args.width, args.height, &args.out)
+        .map_err(CliError::Run)
 }

@@ -3,6 +3,7 @@
 //! `model` is the physics (pure f64), `report` turns results into the files scripts read, `cli`
 //! is the headless command line.
 
+pub mod app;
 pub mod bench;
 pub mod cli;
 pub mod model;

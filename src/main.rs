@@ -19,10 +19,14 @@ fn main() -> ExitCode {
         }
     };
     let Some(command) = cli.command else {
-        eprintln!(
-            "damper-explorer: no command given; try 'damper-explorer sweep --preset fig3' or --help"
-        );
-        return ExitCode::from(2);
+        // no command: the explorer window
+        return match damper_explorer::app::run_window() {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("damper-explorer: {e}");
+                ExitCode::from(1)
+            }
+        };
     };
     match cli::run(&command) {
         Ok(()) => ExitCode::SUCCESS,

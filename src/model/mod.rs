@@ -1,5 +1,6 @@
 //! The physics of the damper: pure f64, no I/O, no GPU.
 
+pub mod claims;
 pub mod closed_form;
 pub mod continuation;
 pub mod friction;

@@ -1,0 +1,128 @@
+//! Our pipelines inside egui: paint callbacks whose `prepare` uploads into per-view buffers kept
+//! in egui-wgpu's callback resources and whose `paint` only draws.
+
+use std::collections::HashMap;
+
+use crate::render::{CurvesView, Plot, Renderer, SchematicState, SchematicView};
+
+/// Pipelines for egui's target format and the buffers of every view, by view id.
+pub struct GpuResources {
+    pub renderer: Renderer,
+    curves: HashMap<egui::Id, CurvesView>,
+    schematics: HashMap<egui::Id, SchematicView>,
+}
+
+impl GpuResources {
+    pub fn new(renderer: Renderer) -> GpuResources {
+        GpuResources {
+            renderer,
+            curves: HashMap::new(),
+            schematics: HashMap::new(),
+        }
+    }
+}
+
+/// Registers our pipelines with an egui-wgpu renderer; `Err` if they cannot be built.
+pub fn install(
+    device: &wgpu::Device,
+    format: wgpu::TextureFormat,
+    egui_renderer: &mut egui_wgpu::Renderer,
+) -> Result<(), String> {
+    let renderer = Renderer::new(device, format).map_err(|e| e.to_string())?;
+    egui_renderer
+        .callback_resources
+        .insert(GpuResources::new(renderer));
+    Ok(())
+}
+
+/// What one callback draws.
+pub enum Content {
+    Plot(Plot),
+    Schematic(SchematicState),
+}
+
+pub struct ViewCallback {
+    pub id: egui::Id,
+    pub content: Content,
+    /// Size in physical pixels of the viewport egui sets for the callback's rect.
+    pub viewport: [u32; 2],
+}
+
+impl egui_wgpu::CallbackTrait for ViewCallback {
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen: &egui_wgpu::ScreenDescriptor,
+        _encoder: &mut wgpu::CommandEncoder,
+        resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Some(res) = resources.get_mut::<GpuResources>() else {
+            return Vec::new();
+        };
+        match &self.content {
+            Content::Plot(plot) => {
+                let view = res
+                    .curves
+                    .entry(self.id)
+                    .or_insert_with(|| CurvesView::new(device, &res.renderer.curves));
+                view.prepare(device, queue, &res.renderer.curves, plot, self.viewport);
+            }
+            Content::Schematic(s) => {
+                let view = res
+                    .schematics
+                    .entry(self.id)
+                    .or_insert_with(|| SchematicView::new(device, &res.renderer.schematic));
+                view.prepare(queue, &res.renderer.schematic, s, self.viewport);
+            }
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &egui_wgpu::CallbackResources,
+    ) {
+        let Some(res) = resources.get::<GpuResources>() else {
+            return;
+        };
+        match &self.content {
+            Content::Plot(_) => {
+                if let Some(v) = res.curves.get(&self.id) {
+                    v.paint(&res.renderer.curves, pass);
+                }
+            }
+            Content::Schematic(_) => {
+                if let Some(v) = res.schematics.get(&self.id) {
+                    v.paint(&res.renderer.schematic, pass);
+                }
+            }
+        }
+    }
+}
+
+/// Physical pixel size of the viewport egui-wgpu sets for a callback covering `rect`.
+pub fn viewport_px(rect: egui::Rect, pixels_per_point: f32) -> [u32; 2] {
+    let px = |a: f32, b: f32| {
+        ((b * pixels_per_point).round() - (a * pixels_per_point).round()).max(1.0) as u32
+    };
+    [px(rect.min.x, rect.max.x), px(rect.min.y, rect.max.y)]
+}
+
+/// Adds the callback that draws `content` into `rect`, unless the rect is empty.
+pub fn paint(ui: &egui::Ui, id: egui::Id, rect: egui::Rect, content: Content) {
+    if rect.width() < 1.0 || rect.height() < 1.0 {
+        return;
+    }
+    let viewport = viewport_px(rect, ui.ctx().pixels_per_point());
+    ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+        rect,
+        ViewCallback {
+            id,
+            content,
+            viewport,
+        },
+    ));
+}

@@ -1,0 +1,220 @@
+//! The explorer rendered offscreen: the same `Explorer::ui`, egui-wgpu and our pipelines, into a
+//! texture instead of a window. Used by `render`, the PNG export, the frame benchmark and tests.
+
+use std::path::Path;
+
+use super::state::AppState;
+use super::{Explorer, gpu};
+use crate::render::{Gpu, RgbaImage, write_png_atomic};
+
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// Renders the explorer on `state` at `width`×`height` pixels and writes a PNG atomically.
+pub fn render_png(state: &AppState, width: u32, height: u32, out: &Path) -> Result<(), String> {
+    let gpu = Gpu::new().map_err(|e| e.to_string())?;
+    let img = render(&gpu, state, width, height)?;
+    write_png_atomic(out, &img).map_err(|e| e.to_string())
+}
+
+/// The explorer on `state` as an image (animation frozen at its start).
+pub fn render(gpu: &Gpu, state: &AppState, width: u32, height: u32) -> Result<RgbaImage, String> {
+    let mut w = Window::new(
+        gpu,
+        AppState {
+            animate: false,
+            ..state.clone()
+        },
+        width,
+        height,
+    )?;
+    // the first passes settle the layout (panel sizes, fonts); the last one is read back
+    w.frame(gpu)?;
+    w.frame(gpu)?;
+    w.frame(gpu)?;
+    read_texture(gpu, &w.texture, width, height).map_err(|e| e.to_string())
+}
+
+/// A window without a window: the explorer, egui and a target texture.
+pub struct Window {
+    pub explorer: Explorer,
+    ctx: egui::Context,
+    egui_renderer: egui_wgpu::Renderer,
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    size: [u32; 2],
+}
+
+impl Window {
+    pub fn new(gpu: &Gpu, state: AppState, width: u32, height: u32) -> Result<Window, String> {
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(format!(
+                "an image of {width}×{height} pixels cannot be rendered (1 to {max} each way)"
+            ));
+        }
+        let mut egui_renderer =
+            egui_wgpu::Renderer::new(&gpu.device, FORMAT, egui_wgpu::RendererOptions::PREDICTABLE);
+        gpu::install(&gpu.device, FORMAT, &mut egui_renderer)?;
+        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("explorer offscreen"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        Ok(Window {
+            explorer: Explorer::new(state, None),
+            ctx: egui::Context::default(),
+            egui_renderer,
+            texture,
+            view,
+            size: [width, height],
+        })
+    }
+
+    /// One whole frame: UI pass (solving if the inputs changed), tessellation, upload, our
+    /// callbacks' prepare, the render pass; waits for the GPU.
+    pub fn frame(&mut self, gpu: &Gpu) -> Result<(), String> {
+        let [width, height] = self.size;
+        let input = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(width as f32, height as f32),
+            )),
+            ..Default::default()
+        };
+        let explorer = &mut self.explorer;
+        let output = self.ctx.run_ui(input, |ui| explorer.ui(ui));
+        let prims = self.ctx.tessellate(output.shapes, output.pixels_per_point);
+        for (id, deltas) in &output.textures_delta.set {
+            for delta in deltas {
+                self.egui_renderer
+                    .update_texture(&gpu.device, &gpu.queue, *id, delta);
+            }
+        }
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [width, height],
+            pixels_per_point: output.pixels_per_point,
+        };
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        let mut buffers = self.egui_renderer.update_buffers(
+            &gpu.device,
+            &gpu.queue,
+            &mut encoder,
+            &prims,
+            &screen,
+        );
+        {
+            let bg = self
+                .ctx
+                .global_style()
+                .visuals
+                .panel_fill
+                .to_normalized_gamma_f32();
+            let mut pass = encoder
+                .begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("explorer"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &self.view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color {
+                                r: f64::from(bg[0]),
+                                g: f64::from(bg[1]),
+                                b: f64::from(bg[2]),
+                                a: 1.0,
+                            }),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                })
+                .forget_lifetime();
+            self.egui_renderer.render(&mut pass, &prims, &screen);
+        }
+        for id in &output.textures_delta.free {
+            self.egui_renderer.free_texture(id);
+        }
+        buffers.push(encoder.finish());
+        let index = gpu.queue.submit(buffers);
+        gpu.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(index),
+                timeout: None,
+            })
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    }
+}
+
+/// Copies an RGBA8 texture into memory, undoing the 256-byte row alignment of the copy.
+fn read_texture(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    width: u32,
+    height: u32,
+) -> Result<RgbaImage, String> {
+    let row = width * 4;
+    let padded =
+        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("explorer readback"),
+        size: u64::from(padded) * u64::from(height),
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(height),
+            },
+        },
+        wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+    );
+    gpu.queue.submit([encoder.finish()]);
+    let slice = buffer.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| e.to_string())?;
+    rx.recv()
+        .map_err(|e| e.to_string())?
+        .map_err(|e| e.to_string())?;
+    let mut pixels = Vec::with_capacity((row * height) as usize);
+    {
+        let data = slice.get_mapped_range().map_err(|e| e.to_string())?;
+        for chunk in data.chunks(padded as usize).take(height as usize) {
+            pixels.extend_from_slice(&chunk[..row as usize]);
+        }
+    }
+    buffer.unmap();
+    Ok(RgbaImage {
+        width,
+        height,
+        pixels,
+    })
+}

@@ -1,0 +1,658 @@
+//! The interactive explorer: egui panel and views wired to the solver and our wgpu pipelines.
+//!
+//! eframe runs the window (its wgpu backend, winit underneath): it already handles resize,
+//! minimise and lost surfaces, and the same `Explorer::ui` runs under egui_kittest in tests and
+//! offscreen for `render`. Solving happens on the UI thread when the inputs change (the closed
+//! form takes microseconds, continuation a few milliseconds); the time-domain validation runs
+//! on a worker.
+
+pub mod gpu;
+pub mod headless;
+pub mod panel;
+pub mod state;
+pub mod validate;
+pub mod views;
+
+use egui::{Color32, RichText, Ui, Vec2};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::model::DamperParams;
+use crate::model::claims;
+use crate::model::friction::Friction;
+use crate::model::sweep::{self, Curve};
+use crate::model::time_domain::SimResult;
+use crate::report;
+use state::{AppState, SolveInputs};
+use validate::Validation;
+
+/// Most points a validation simulates: the grid is thinned to this.
+const VALIDATION_POINTS: usize = 40;
+
+pub struct Explorer {
+    pub state: AppState,
+    pub curves: Vec<Curve>,
+    solved: Option<SolveInputs>,
+    pub solve_error: Option<String>,
+    pub solve_seconds: f64,
+    family_text: String,
+    status: Option<(String, bool)>,
+    validation: Option<Validation>,
+    pub validated: Option<(DamperParams, Vec<SimResult>)>,
+    file_path: String,
+    png_size: [u32; 2],
+    persist: Option<PathBuf>,
+    saved: Option<AppState>,
+    last_save: Instant,
+    phase: f64,
+    last_frame: Option<f64>,
+    applied_dark: Option<bool>,
+}
+
+impl Explorer {
+    /// A new explorer on `state`; `persist` is where the state is saved as it changes.
+    pub fn new(state: AppState, persist: Option<PathBuf>) -> Explorer {
+        let family_text = panel::family_values_text(&state);
+        let mut app = Explorer {
+            state,
+            curves: Vec::new(),
+            solved: None,
+            solve_error: None,
+            solve_seconds: 0.0,
+            family_text,
+            status: None,
+            validation: None,
+            validated: None,
+            file_path: "damper".into(),
+            png_size: [1600, 1000],
+            persist,
+            saved: None,
+            last_save: Instant::now(),
+            phase: 0.0,
+            last_frame: None,
+            applied_dark: None,
+        };
+        app.solve_if_needed();
+        app
+    }
+
+    /// Restores the last state (reporting a broken file) and saves there from now on.
+    pub fn restored() -> Explorer {
+        let path = state::state_path();
+        let (state, status) = match &path {
+            Some(p) if p.exists() => match AppState::load(p) {
+                Ok(s) => (s, None),
+                Err(e) => (
+                    AppState::default(),
+                    Some(format!("{e}; starting from the paper's data")),
+                ),
+            },
+            _ => (AppState::default(), None),
+        };
+        let mut app = Explorer::new(state, path);
+        if let Some(s) = status {
+            app.status = Some((s, true));
+            // keep the broken file: it is the user's, and saving would overwrite it
+            app.persist = None;
+        }
+        app
+    }
+
+    /// Re-solves when the parameters, the family or the grid changed; keeps the last good curves
+    /// (and says why) when the new inputs cannot be solved.
+    pub fn solve_if_needed(&mut self) {
+        let inputs = match self.state.solve_inputs() {
+            Ok(i) => i,
+            Err(e) => {
+                self.solve_error = Some(e.to_string());
+                return;
+            }
+        };
+        if self.solved.as_ref() == Some(&inputs) {
+            return;
+        }
+        let t = Instant::now();
+        match sweep::solve_family(&inputs.specs, &inputs.grid, None) {
+            Ok(c) => {
+                self.curves = c;
+                self.solve_error = None;
+            }
+            Err(e) => self.solve_error = Some(e.to_string()),
+        }
+        self.solve_seconds = t.elapsed().as_secs_f64();
+        self.solved = Some(inputs);
+        let params = self.state.params;
+        if self.validation.as_ref().is_some_and(|v| v.params != params) {
+            self.validation = None; // dropping cancels it
+            self.status = Some(("validation cancelled: the parameters changed".into(), false));
+        }
+    }
+
+    fn frame_time(&mut self, ui: &Ui) -> f64 {
+        let now = ui.input(|i| i.time);
+        let dt = self.last_frame.map_or(0.0, |t| (now - t).clamp(0.0, 0.1));
+        self.last_frame = Some(now);
+        dt
+    }
+
+    /// The whole UI, for the window, the tests and the offscreen render alike.
+    pub fn ui(&mut self, ui: &mut Ui) {
+        if self.applied_dark != Some(self.state.dark) {
+            ui.ctx().set_visuals(if self.state.dark {
+                egui::Visuals::dark()
+            } else {
+                egui::Visuals::light()
+            });
+            self.applied_dark = Some(self.state.dark);
+        }
+        let dt = self.frame_time(ui);
+        if self.state.animate {
+            // one period in 1.5 s on screen
+            self.phase = (self.phase + dt * std::f64::consts::TAU / 1.5) % std::f64::consts::TAU;
+        }
+        egui::Panel::left("parameters")
+            .resizable(true)
+            .default_size(330.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    if let Some(m) = panel::show(ui, &mut self.state, &mut self.family_text) {
+                        self.status = Some((m, true));
+                    }
+                });
+            });
+        self.solve_if_needed();
+        self.poll_validation();
+        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_line(ui));
+        egui::CentralPanel::default().show(ui, |ui| self.central(ui));
+        if self.state.animate {
+            ui.ctx().request_repaint();
+        }
+        self.autosave();
+    }
+
+    fn toolbar(&mut self, ui: &mut Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.strong("damper-explorer");
+            ui.separator();
+            ui.checkbox(&mut self.state.dark, "dark");
+            ui.checkbox(&mut self.state.animate, "animate");
+            ui.separator();
+            match &self.validation {
+                Some(v) => {
+                    ui.add(
+                        egui::ProgressBar::new(v.progress())
+                            .desired_width(140.0)
+                            .show_percentage(),
+                    );
+                    if ui.button("Cancel").clicked() {
+                        self.validation = None;
+                        self.status = Some(("validation cancelled".into(), false));
+                    }
+                }
+                None => {
+                    if ui
+                        .button("Validate")
+                        .on_hover_text(
+                            "simulate the equations of motion over the γ grid and mark the results",
+                        )
+                        .clicked()
+                    {
+                        self.start_validation(ui.ctx().clone());
+                    }
+                }
+            }
+            ui.separator();
+            ui.add(egui::TextEdit::singleline(&mut self.file_path).desired_width(140.0))
+                .on_hover_text("file name without extension; each button adds its own");
+            for (label, ext) in [
+                ("Save", "toml"),
+                ("Load", "toml"),
+                ("CSV", "csv"),
+                ("JSON", "json"),
+                ("PNG", "png"),
+            ] {
+                if ui.button(label).clicked() {
+                    let path = with_ext(&self.file_path, ext);
+                    let r = match label {
+                        "Save" => self
+                            .state
+                            .save(&path)
+                            .map(|_| format!("saved {}", path.display())),
+                        "Load" => self.load(&path),
+                        "CSV" => write(&path, &report::curves_csv(&self.curves)),
+                        "JSON" => write(&path, &report::curves_json(&self.curves)),
+                        _ => headless::render_png(
+                            &self.state,
+                            self.png_size[0],
+                            self.png_size[1],
+                            &path,
+                        )
+                        .map(|_| format!("wrote {}", path.display())),
+                    };
+                    self.status = Some(match r {
+                        Ok(m) => (m, false),
+                        Err(e) => (e, true),
+                    });
+                }
+            }
+            ui.add(
+                egui::DragValue::new(&mut self.png_size[0])
+                    .range(64..=8192)
+                    .prefix("PNG "),
+            );
+            ui.add(
+                egui::DragValue::new(&mut self.png_size[1])
+                    .range(64..=8192)
+                    .prefix("× "),
+            );
+        });
+    }
+
+    fn load(&mut self, path: &Path) -> Result<String, String> {
+        let s = AppState::load(path)?;
+        self.state = AppState {
+            dark: self.state.dark,
+            ..s
+        };
+        self.family_text = panel::family_values_text(&self.state);
+        Ok(format!("loaded {}", path.display()))
+    }
+
+    fn status_line(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            if let Some(e) = &self.solve_error {
+                ui.colored_label(Color32::from_rgb(230, 90, 80), format!("cannot solve: {e}"));
+            } else if let Some((m, err)) = &self.status {
+                let c = if *err {
+                    Color32::from_rgb(230, 90, 80)
+                } else {
+                    ui.visuals().text_color()
+                };
+                ui.colored_label(c, m);
+            }
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                ui.weak(format!("solved in {:.2} ms", self.solve_seconds * 1e3));
+            });
+        });
+    }
+
+    fn start_validation(&mut self, ctx: egui::Context) {
+        let Some(curve) = self.curves.first() else {
+            return;
+        };
+        let step = curve.points.len().div_ceil(VALIDATION_POINTS).max(1);
+        let gammas: Vec<f64> = curve.points.iter().step_by(step).map(|p| p.gamma).collect();
+        self.validated = None;
+        self.validation = Some(Validation::start(curve.params, gammas, move || {
+            ctx.request_repaint()
+        }));
+    }
+
+    fn poll_validation(&mut self) {
+        let Some(v) = &self.validation else { return };
+        if let Some(r) = v.take() {
+            let params = v.params;
+            self.validation = None;
+            match r {
+                Ok(results) => {
+                    let gap = self.largest_gap(&results);
+                    self.status = Some((gap, false));
+                    self.validated = Some((params, results));
+                }
+                Err(e) => self.status = Some((format!("validation: {e}"), true)),
+            }
+        }
+    }
+
+    /// The largest relative gap between simulation and harmonic balance, as a sentence.
+    fn largest_gap(&self, results: &[SimResult]) -> String {
+        let Some(curve) = self.curves.first() else {
+            return String::new();
+        };
+        let mut worst = (0.0f64, 0.0f64, "a2");
+        for r in results {
+            let Some(p) = curve.points.iter().min_by(|a, b| {
+                (a.gamma - r.gamma)
+                    .abs()
+                    .total_cmp(&(b.gamma - r.gamma).abs())
+            }) else {
+                continue;
+            };
+            let Some(s) = p
+                .solutions
+                .iter()
+                .min_by(|a, b| (a.a2 - r.a2).abs().total_cmp(&(b.a2 - r.a2).abs()))
+            else {
+                continue;
+            };
+            for (name, hb, td) in [("a1", s.a1, r.a1), ("a2", s.a2, r.a2)] {
+                let g = (td / hb - 1.0).abs();
+                if g > worst.0 {
+                    worst = (g, r.gamma, name);
+                }
+            }
+        }
+        let unconverged = results.iter().filter(|r| !r.converged).count();
+        format!(
+            "validated {} points: largest gap between simulation and harmonic balance {:.1} % ({} at γ = {:.3}){}",
+            results.len(),
+            100.0 * worst.0,
+            worst.2,
+            worst.1,
+            if unconverged > 0 {
+                format!("; {unconverged} did not converge")
+            } else {
+                String::new()
+            }
+        )
+    }
+
+    fn central(&mut self, ui: &mut Ui) {
+        let avail = ui.available_size();
+        let dark = self.state.dark;
+        let validation = self
+            .validated
+            .as_ref()
+            .filter(|(p, _)| *p == self.state.params)
+            .map(|(_, r)| r.as_slice());
+        // the resonance curves
+        let plot_h = (avail.y * 0.58).max(160.0);
+        let (rect, resp) = views::allocate_plot(ui, Vec2::new(avail.x, plot_h));
+        let t = views::resonance_transform(&self.curves, &self.state, views::area_px(ui, rect));
+        if (resp.clicked() || resp.dragged())
+            && let Some(pos) = resp.interact_pointer_pos()
+        {
+            let ppp = f64::from(ui.ctx().pixels_per_point());
+            let g = views::gamma_at(&t, f64::from(pos.x - rect.left()) * ppp);
+            self.state.selected_gamma = g.clamp(self.state.gamma_min, self.state.gamma_max);
+        }
+        let plot = views::resonance_plot(&self.curves, &self.state, t, validation, dark);
+        views::paint_plot(ui, ui.scope_id().with("resonance"), rect, plot);
+        views::axes(ui, rect, &t, "γ = ω/ω0", "a = A/φst");
+        if let Some(pos) = resp.hover_pos().filter(|p| rect.contains(*p)) {
+            let ppp = f64::from(ui.ctx().pixels_per_point());
+            let g = views::gamma_at(&t, f64::from(pos.x - rect.left()) * ppp);
+            let text = self.hover_text(g);
+            resp.on_hover_text_at_pointer(text);
+        }
+        views::legend(ui, &self.curves);
+        // the loop, the schematic and the readouts at the selected γ
+        let Some(s) = views::selected_solution(&self.curves, self.state.selected_gamma).copied()
+        else {
+            return;
+        };
+        let Some(curve) = self.curves.first() else {
+            return;
+        };
+        let friction = Friction::of(&curve.params, &curve.derived);
+        let theta = self.phase;
+        let h = (ui.available_height() - 6.0).max(120.0);
+        ui.horizontal(|ui| {
+            let w = (ui.available_width() / 3.0).max(120.0);
+            let (rect, _) = views::allocate_plot(ui, Vec2::new(w, h));
+            let lp = views::loop_plot(&s, &friction, theta, views::area_px(ui, rect), dark);
+            let lt = lp.transform;
+            views::paint_plot(ui, ui.scope_id().with("loop"), rect, lp);
+            views::axes(ui, rect, &lt, "φ1 [µrad]", "M [N m]");
+            let side = h.min(w);
+            let (srect, _) = ui.allocate_exact_size(Vec2::splat(side), egui::Sense::hover());
+            views::paint_schematic(
+                ui,
+                ui.scope_id().with("schematic"),
+                srect,
+                views::schematic_state(&s, &friction, theta),
+            );
+            let label = curve.label.clone();
+            ui.vertical(|ui| {
+                ui.label(RichText::new(format!("γ = {:.3} · {label}", s.gamma)).strong());
+                self.readouts(ui, &s);
+            });
+        });
+    }
+
+    fn hover_text(&self, gamma: f64) -> String {
+        let mut out = format!("γ = {gamma:.4}");
+        for c in &self.curves {
+            let Some(p) = c
+                .points
+                .iter()
+                .min_by(|a, b| (a.gamma - gamma).abs().total_cmp(&(b.gamma - gamma).abs()))
+            else {
+                continue;
+            };
+            out.push_str(&format!(
+                "\n{} ({} solution{})",
+                c.label,
+                p.solutions.len(),
+                if p.solutions.len() == 1 { "" } else { "s" }
+            ));
+            for s in &p.solutions {
+                let stable = match s.stable {
+                    Some(true) => "stable",
+                    Some(false) => "unstable",
+                    None => "stability undecided",
+                };
+                out.push_str(&format!("\n  a1 = {:.4}, a2 = {:.4}, {stable}", s.a1, s.a2));
+                if !s.within_microslip {
+                    out.push_str(&format!(
+                        "\n  outside microslip: torque {:.1} N m > Ms = {:.1} N m",
+                        s.torque_amplitude, s.ms
+                    ));
+                }
+            }
+        }
+        out
+    }
+
+    fn readouts(&self, ui: &mut Ui, s: &crate::model::steady::SteadyState) {
+        egui::Grid::new("readouts")
+            .num_columns(2)
+            .striped(true)
+            .show(ui, |ui| {
+                let row = |ui: &mut Ui, k: &str, v: String| {
+                    ui.label(k);
+                    ui.label(v);
+                    ui.end_row();
+                };
+                row(
+                    ui,
+                    "A1, A2",
+                    format!("{:.2}, {:.2} µrad", s.amp1 * 1e6, s.amp2 * 1e6),
+                );
+                row(
+                    ui,
+                    "phase lags",
+                    format!(
+                        "{:.1}°, {:.1}°",
+                        s.phase1.to_degrees(),
+                        s.phase2.to_degrees()
+                    ),
+                );
+                row(
+                    ui,
+                    "torque / Ms",
+                    format!("{:.1} / {:.1} N m", s.torque_amplitude, s.ms),
+                );
+                row(
+                    ui,
+                    "in gross slip",
+                    format!("{:.0} % of the period", 100.0 * s.gross_slip_share),
+                );
+                row(
+                    ui,
+                    "energy: discs",
+                    format!("{:.3e} J/cycle, {:.2} W", s.energy_discs, s.heat_discs),
+                );
+                row(
+                    ui,
+                    "energy: oil",
+                    format!("{:.3e} J/cycle, {:.2} W", s.energy_oil, s.heat_oil),
+                );
+            });
+        if s.energy_oil < 0.0 {
+            ui.colored_label(
+                Color32::from_rgb(230, 160, 60),
+                "the printed coupling feeds energy in through the oil here",
+            );
+        }
+        ui.collapsing("The paper's claims", |ui| {
+            let values = self.state.family.as_ref().map(|f| f.values.as_slice());
+            for c in claims::evaluate(&self.curves, values) {
+                let (mark, color) = match c.holds {
+                    Some(true) => ("holds", Color32::from_rgb(90, 180, 90)),
+                    Some(false) => ("does not hold", Color32::from_rgb(230, 90, 80)),
+                    None => ("undecided", ui.visuals().weak_text_color()),
+                };
+                ui.horizontal_wrapped(|ui| {
+                    ui.colored_label(color, mark);
+                    ui.label(c.text);
+                });
+                ui.weak(c.evidence);
+            }
+        });
+    }
+
+    fn autosave(&mut self) {
+        let Some(path) = &self.persist else { return };
+        if self.saved.as_ref() == Some(&self.state) || self.last_save.elapsed().as_secs_f64() < 1.0
+        {
+            return;
+        }
+        self.last_save = Instant::now();
+        match self.state.save(path) {
+            Ok(()) => self.saved = Some(self.state.clone()),
+            Err(e) => {
+                self.status = Some((format!("cannot keep the state: {e}"), true));
+                self.persist = None;
+            }
+        }
+    }
+
+    /// Saves now (on exit).
+    pub fn save_now(&mut self) {
+        if let Some(path) = &self.persist
+            && self.saved.as_ref() != Some(&self.state)
+        {
+            let _ = self.state.save(path);
+        }
+    }
+}
+
+fn with_ext(stem: &str, ext: &str) -> PathBuf {
+    let p = PathBuf::from(stem);
+    if p.extension().is_some_and(|e| e == ext) {
+        p
+    } else {
+        p.with_extension(ext)
+    }
+}
+
+fn write(path: &Path, text: &str) -> Result<String, String> {
+    report::write_atomic(path, text.as_bytes())
+        .map(|_| format!("wrote {}", path.display()))
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// The eframe application around the explorer.
+pub struct ExplorerApp {
+    pub explorer: Explorer,
+    /// Set when SIGTERM or SIGINT arrives: the window closes cleanly and the state is kept.
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl ExplorerApp {
+    pub fn new(
+        cc: &eframe::CreationContext<'_>,
+        explorer: Explorer,
+    ) -> Result<ExplorerApp, String> {
+        let rs = cc
+            .wgpu_render_state
+            .as_ref()
+            .ok_or("the window has no wgpu renderer")?;
+        gpu::install(&rs.device, rs.target_format, &mut rs.renderer.write())?;
+        Ok(ExplorerApp {
+            explorer,
+            stop: Default::default(),
+        })
+    }
+
+    /// Closes the window when the process is asked to stop, instead of dying mid-frame.
+    #[cfg(unix)]
+    fn watch_signals(&self, ctx: egui::Context) -> Result<(), String> {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let mut signals =
+            signal_hook::iterator::Signals::new([SIGTERM, SIGINT]).map_err(|e| e.to_string())?;
+        let stop = self.stop.clone();
+        std::thread::spawn(move || {
+            if signals.forever().next().is_some() {
+                stop.store(true, std::sync::atomic::Ordering::Relaxed);
+                ctx.request_repaint();
+            }
+        });
+        Ok(())
+    }
+
+    #[cfg(not(unix))]
+    fn watch_signals(&self, _ctx: egui::Context) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+impl eframe::App for ExplorerApp {
+    fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        if self.stop.load(std::sync::atomic::Ordering::Relaxed) {
+            self.explorer.save_now();
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+
+    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        self.explorer.ui(ui);
+    }
+
+    fn on_exit(&mut self) {
+        self.explorer.save_now();
+    }
+}
+
+/// Opens the window; `Err` is one line saying what is missing and what to do.
+pub fn run_window() -> Result<(), String> {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("damper-explorer")
+            .with_inner_size([1400.0, 900.0])
+            .with_min_inner_size([640.0, 420.0]),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    let explorer = Explorer::restored();
+    eframe::run_native(
+        "damper-explorer",
+        options,
+        Box::new(move |cc| {
+            let app = ExplorerApp::new(cc, explorer)?;
+            app.watch_signals(cc.egui_ctx.clone())?;
+            Ok(Box::new(app) as Box<dyn eframe::App>)
+        }),
+    )
+    .map_err(describe_start_error)
+}
+
+/// One line for each way the window can fail to start.
+fn describe_start_error(e: eframe::Error) -> String {
+    let headless = "the headless commands work without one: damper-explorer sweep | simulate | render --out FILE.png";
+    match e {
+        eframe::Error::WinitEventLoop(err) => match err {
+            winit::error::EventLoopError::NotSupported(_) | winit::error::EventLoopError::Os(_) => {
+                format!("no display to open a window on ({err}); {headless}")
+            }
+            other => format!("the window system failed: {other}; {headless}"),
+        },
+        eframe::Error::Winit(err) => format!("the window could not be created ({err}); {headless}"),
+        eframe::Error::Wgpu(err) => {
+            format!("no usable GPU adapter for the window ({err}); {headless}")
+        }
+        other => format!("the window could not start: {other}; {headless}"),
+    }
+}

@@ -1,0 +1,243 @@
+//! What the explorer remembers: the parameters, the family, the γ grid and the view settings.
+//! Saved as TOML (atomically) and restored on the next start; a broken file is reported and
+//! replaced by the paper's data, never half-applied.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+use crate::model::sweep::{self, CurveSpec, GammaGrid};
+use crate::model::{DamperParams, Key, ModelError};
+use crate::report;
+
+/// A family of curves: one parameter and its values (SI units).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Family {
+    pub key: String,
+    pub values: Vec<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AppState {
+    pub params: DamperParams,
+    pub family: Option<Family>,
+    pub gamma_min: f64,
+    pub gamma_max: f64,
+    pub gamma_points: usize,
+    pub log_gamma: bool,
+    pub log_amplitude: bool,
+    pub show_a1: bool,
+    pub show_a2: bool,
+    pub selected_gamma: f64,
+    pub dark: bool,
+    pub animate: bool,
+}
+
+impl Default for AppState {
+    fn default() -> Self {
+        AppState {
+            params: DamperParams::default(),
+            family: None,
+            gamma_min: 0.05,
+            gamma_max: 5.0,
+            gamma_points: 500,
+            log_gamma: false,
+            log_amplitude: true,
+            show_a1: true,
+            show_a2: true,
+            selected_gamma: 0.9,
+            dark: true,
+            animate: true,
+        }
+    }
+}
+
+/// The inputs of a solve: what must change for the curves to change.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolveInputs {
+    pub specs: Vec<CurveSpec>,
+    pub grid: GammaGrid,
+}
+
+impl AppState {
+    pub fn grid(&self) -> Result<GammaGrid, ModelError> {
+        GammaGrid::new(
+            self.gamma_min,
+            self.gamma_max,
+            self.gamma_points,
+            self.log_gamma,
+        )
+    }
+
+    /// One curve for the current parameters, or one per value of the family.
+    pub fn specs(&self) -> Result<Vec<CurveSpec>, ModelError> {
+        self.params.validate()?;
+        match &self.family {
+            Some(f) if !f.values.is_empty() => {
+                sweep::family(&self.params, Key::parse(&f.key)?, &f.values)
+            }
+            _ => Ok(vec![CurveSpec {
+                label: "current".into(),
+                params: self.params,
+            }]),
+        }
+    }
+
+    pub fn solve_inputs(&self) -> Result<SolveInputs, ModelError> {
+        Ok(SolveInputs {
+            specs: self.specs()?,
+            grid: self.grid()?,
+        })
+    }
+
+    /// Loads a preset: the paper's data (keeping the variant switches) and its family.
+    pub fn apply_preset(&mut self, name: &str) -> Result<(), ModelError> {
+        let p = sweep::preset(name)?;
+        let coupling = self.params.coupling;
+        let backbone = self.params.backbone;
+        self.params = DamperParams {
+            coupling,
+            backbone,
+            ..DamperParams::default()
+        };
+        self.family = p.vary.map(|key| Family {
+            key,
+            values: p.values.clone(),
+        });
+        Ok(())
+    }
+
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+
+    pub fn from_toml(text: &str) -> Result<AppState, String> {
+        let state: AppState = toml::from_str(text).map_err(|e| e.message().to_string())?;
+        state.params.validate().map_err(|e| e.to_string())?;
+        state.grid().map_err(|e| e.to_string())?;
+        if let Some(f) = &state.family {
+            Key::parse(&f.key).map_err(|e| e.to_string())?;
+            for &v in &f.values {
+                state
+                    .params
+                    .with(Key::parse(&f.key).map_err(|e| e.to_string())?, v)
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        Ok(state)
+    }
+
+    pub fn save(&self, path: &Path) -> Result<(), String> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        }
+        report::write_atomic(path, self.to_toml().as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    }
+
+    pub fn load(path: &Path) -> Result<AppState, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        AppState::from_toml(&text)
+            .map_err(|e| format!("{} is not a parameter set: {e}", path.display()))
+    }
+}
+
+/// Where the last state lives: `$DAMPER_EXPLORER_STATE`, else the user's config folder.
+pub fn state_path() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("DAMPER_EXPLORER_STATE") {
+        return Some(PathBuf::from(p));
+    }
+    let base = std::env::var_os("XDG_CONFIG_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config")))?;
+    Some(base.join("damper-explorer").join("state.toml"))
+}
+
+/// How a parameter is shown: engineering unit, scale from SI, slider range, log slider.
+pub struct UiScale {
+    pub unit: &'static str,
+    pub factor: f64,
+    pub min: f64,
+    pub max: f64,
+    pub log: bool,
+}
+
+pub fn ui_scale(key: Key) -> UiScale {
+    let s = |unit, factor, min, max, log| UiScale {
+        unit,
+        factor,
+        min,
+        max,
+        log,
+    };
+    match key {
+        Key::P => s("10⁵ N/m²", 1e-5, 0.05, 10.0, true),
+        Key::Mu => s("–", 1.0, 0.01, 1.0, true),
+        Key::C => s("N m s", 1.0, 0.0, 1000.0, true),
+        Key::M0 => s("N m", 1.0, 1.0, 2000.0, true),
+        Key::Mm => s("N m", 1.0, -500.0, 500.0, false),
+        Key::R => s("mm", 1e3, 10.0, 300.0, true),
+        Key::H1 | Key::H2 => s("mm", 1e3, 0.3, 30.0, true),
+        Key::L => s("mm", 1e3, 1.0, 300.0, true),
+        Key::D => s("mm", 1e3, 5.0, 300.0, true),
+        Key::I1 | Key::I2 => s("kg m²", 1.0, 1e-3, 10.0, true),
+        Key::I3 => s("kg m²", 1.0, 1e-4, 10.0, true),
+        Key::G => s("GPa", 1e-9, 1.0, 400.0, true),
+    }
+}
+
+/// The panel's groups, in order.
+pub const GROUPS: [(&str, &[Key]); 6] = [
+    ("Friction", &[Key::P, Key::Mu]),
+    ("Oil", &[Key::C]),
+    ("Load", &[Key::M0, Key::Mm]),
+    ("Geometry", &[Key::R, Key::H1, Key::H2, Key::D, Key::L]),
+    ("Inertias", &[Key::I1, Key::I2, Key::I3]),
+    ("Material", &[Key::G]),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::KEYS;
+
+    #[test]
+    fn state_round_trips_through_toml() {
+        let mut s = AppState::default();
+        s.apply_preset("fig5").unwrap();
+        s.params.c = 1.7;
+        let back = AppState::from_toml(&s.to_toml()).unwrap();
+        assert_eq!(back, s);
+    }
+
+    #[test]
+    fn broken_files_are_reported() {
+        for text in [
+            "params = 3",
+            "[params]\np = -1.0",
+            "gamma_points = 0",
+            "[family]\nkey = \"zz\"\nvalues = [1.0]",
+            "nonsense ===",
+        ] {
+            assert!(AppState::from_toml(text).is_err(), "{text}");
+        }
+    }
+
+    #[test]
+    fn slider_ranges_lie_inside_the_valid_ranges() {
+        for info in &KEYS {
+            let s = ui_scale(info.key);
+            for v in [s.min / s.factor, s.max / s.factor] {
+                let ok = DamperParams::default().with(info.key, v).is_ok();
+                assert!(ok || (info.key == Key::C && v == 0.0), "{}: {v}", info.name);
+            }
+            assert!(
+                GROUPS.iter().any(|(_, ks)| ks.contains(&info.key)),
+                "{} in no group",
+                info.name
+            );
+        }
+    }
+}

@@ -1,0 +1,209 @@
+//! The paper's claims about its resonance curves (MODEL.md §6), evaluated on computed curves:
+//! each says whether it holds and shows the numbers behind the verdict.
+
+use super::steady::SteadyState;
+use super::sweep::Curve;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Claim {
+    pub text: &'static str,
+    /// `None` where the curves cannot decide it (a single curve for a family claim).
+    pub holds: Option<bool>,
+    pub evidence: String,
+}
+
+/// The resonance peak of one amplitude: its largest interior local maximum (γ, value), if the
+/// curve has one; a curve that only falls from the low end of the range has none.
+fn interior_peak(c: &Curve, amp: fn(&SteadyState) -> f64) -> Option<(f64, f64)> {
+    let top: Vec<(f64, f64)> = c
+        .points
+        .iter()
+        .filter_map(|p| {
+            p.solutions
+                .iter()
+                .map(amp)
+                .reduce(f64::max)
+                .map(|v| (p.gamma, v))
+        })
+        .collect();
+    top.windows(3)
+        .filter(|w| w[1].1 > w[0].1 && w[1].1 >= w[2].1)
+        .map(|w| w[1])
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+fn a1(s: &SteadyState) -> f64 {
+    s.a1
+}
+
+fn a2(s: &SteadyState) -> f64 {
+    s.a2
+}
+
+fn join(v: impl Iterator<Item = f64>) -> String {
+    v.map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(" → ")
+}
+
+/// A family claim about each amplitude's peaks, in order of the varied value: `trend` decides
+/// it from consecutive peaks; amplitudes without a peak on some curve are left out, and said so.
+fn family_claim(
+    text: &'static str,
+    curves: &[Curve],
+    order: &[usize],
+    what: fn((f64, f64)) -> f64,
+    trend: fn(f64, f64) -> bool,
+) -> Claim {
+    let mut verdicts = Vec::new();
+    let mut evidence = Vec::new();
+    for (name, amp) in [("a1", a1 as fn(&SteadyState) -> f64), ("a2", a2)] {
+        let peaks: Option<Vec<(f64, f64)>> = order
+            .iter()
+            .map(|&i| interior_peak(&curves[i], amp))
+            .collect();
+        match peaks {
+            Some(p) => {
+                verdicts.push(p.windows(2).all(|w| trend(what(w[0]), what(w[1]))));
+                evidence.push(format!("{name}: {}", join(p.iter().map(|&x| what(x)))));
+            }
+            None => evidence.push(format!("{name}: no resonance peak on every curve")),
+        }
+    }
+    Claim {
+        text,
+        holds: (!verdicts.is_empty()).then(|| verdicts.iter().all(|&v| v)),
+        evidence: evidence.join("; "),
+    }
+}
+
+/// Evaluates every claim on `curves`; `values` are the varied parameter's values, one per curve.
+pub fn evaluate(curves: &[Curve], values: Option<&[f64]>) -> Vec<Claim> {
+    let mut out = Vec::new();
+    match values {
+        Some(v) if v.len() >= 2 && v.len() == curves.len() => {
+            let mut order: Vec<usize> = (0..v.len()).collect();
+            order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+            out.push(family_claim(
+                "the resonance amplitude falls as the parameter grows (peak values)",
+                curves,
+                &order,
+                |p| p.1,
+                |a, b| b < a,
+            ));
+            out.push(family_claim(
+                "the resonance moves right as the parameter grows (γ at the peak)",
+                curves,
+                &order,
+                |p| p.0,
+                |a, b| b > a,
+            ));
+        }
+        _ => {
+            for text in [
+                "the resonance amplitude falls as the parameter grows (peak values)",
+                "the resonance moves right as the parameter grows (γ at the peak)",
+            ] {
+                out.push(Claim {
+                    text,
+                    holds: None,
+                    evidence: "needs a family of at least two curves".into(),
+                });
+            }
+        }
+    }
+    // "about an order of magnitude": a1/a2 at most 0.3 at a1's peak (or over the whole curve)
+    let ratios: Vec<f64> = curves
+        .iter()
+        .filter_map(|c| {
+            let g = interior_peak(c, a1)?.0;
+            let p = c.points.iter().find(|p| p.gamma == g)?;
+            let s = p.solutions.iter().max_by(|x, y| x.a1.total_cmp(&y.a1))?;
+            Some(s.a1 / s.a2)
+        })
+        .collect();
+    out.push(Claim {
+        text: "a1 is about an order of magnitude below a2 (a1/a2 ≤ 0.3 at the resonance of a1)",
+        holds: (!ratios.is_empty()).then(|| ratios.iter().all(|&r| r <= 0.3)),
+        evidence: if ratios.is_empty() {
+            "a1 has no resonance peak on this range".into()
+        } else {
+            format!(
+                "a1/a2 there: {}",
+                ratios
+                    .iter()
+                    .map(|r| format!("{r:.3}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        },
+    });
+    // after resonance the amplitude falls towards zero: monotone past the last peak of a1, and
+    // a2 at the end of the range below 5 % of its value there
+    let tails: Vec<(bool, f64)> = curves
+        .iter()
+        .filter_map(|c| {
+            let g = interior_peak(c, a1).map_or(c.points.first()?.gamma, |p| p.0);
+            let after: Vec<f64> = c
+                .points
+                .iter()
+                .filter(|p| p.gamma >= g)
+                .filter_map(|p| p.solutions.iter().map(|s| s.a2).reduce(f64::max))
+                .collect();
+            let mono = after.windows(2).all(|w| w[1] <= w[0] * (1.0 + 1e-9));
+            Some((mono, after.last()? / after.first()?))
+        })
+        .collect();
+    out.push(Claim {
+        text: "after resonance the amplitude falls towards zero",
+        holds: (!tails.is_empty()).then(|| tails.iter().all(|&(m, r)| m && r < 0.05)),
+        evidence: format!(
+            "a2 at the end of the range / at the resonance: {}{}",
+            tails
+                .iter()
+                .map(|t| format!("{:.3}", t.1))
+                .collect::<Vec<_>>()
+                .join(", "),
+            if tails.iter().all(|t| t.0) {
+                " (falling throughout)"
+            } else {
+                " (not monotone)"
+            }
+        ),
+    });
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::DamperParams;
+    use crate::model::sweep::{self, GammaGrid};
+
+    #[test]
+    fn claims_are_decided_on_the_paper_families() {
+        let grid = GammaGrid::new(0.05, 5.0, 400, false).unwrap();
+        for name in ["fig3", "fig4", "fig5", "fig6"] {
+            let p = sweep::preset(name).unwrap();
+            let specs = p.curves(&DamperParams::default(), &[]).unwrap();
+            let curves = sweep::solve_family(&specs, &grid, None).unwrap();
+            let claims = evaluate(&curves, Some(&p.values));
+            assert_eq!(claims.len(), 4);
+            assert!(
+                claims.iter().all(|c| c.holds.is_some()),
+                "{name}: {claims:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_single_curve_leaves_family_claims_open() {
+        let grid = GammaGrid::new(0.05, 5.0, 100, false).unwrap();
+        let specs = sweep::preset("paper")
+            .unwrap()
+            .curves(&DamperParams::default(), &[])
+            .unwrap();
+        let curves = sweep::solve_family(&specs, &grid, None).unwrap();
+        let claims = evaluate(&curves, None);
+        assert_eq!(claims[0].holds, None);
+        assert!(claims[2].holds.is_some());
+    }
+}

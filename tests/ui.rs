@@ -1,0 +1,141 @@
+//! The explorer's UI driven headlessly through egui_kittest, rendered by wgpu on llvmpipe.
+
+use damper_explorer::app::state::AppState;
+use damper_explorer::app::{Explorer, ExplorerApp};
+use damper_explorer::model::DamperParams;
+use damper_explorer::model::sweep::Curve;
+use egui::accesskit::Role;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::{Harness, SnapshotOptions};
+
+fn harness(state: AppState) -> Harness<'static, ExplorerApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .wgpu()
+        .build_eframe(move |cc| {
+            ExplorerApp::new(cc, Explorer::new(state, None)).expect("our pipelines build")
+        })
+}
+
+/// Animation off, so frames are reproducible and `run` settles.
+fn still() -> AppState {
+    AppState {
+        animate: false,
+        ..AppState::default()
+    }
+}
+
+/// γ and value of a1's largest interior maximum: the resonance.
+fn a1_peak(c: &Curve) -> (f64, f64) {
+    let top: Vec<(f64, f64)> = c
+        .points
+        .iter()
+        .map(|p| {
+            (
+                p.gamma,
+                p.solutions.iter().map(|s| s.a1).fold(0.0, f64::max),
+            )
+        })
+        .collect();
+    top.windows(3)
+        .filter(|w| w[1].1 > w[0].1 && w[1].1 >= w[2].1)
+        .map(|w| w[1])
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("a resonance peak")
+}
+
+#[test]
+fn starts_on_the_papers_data() {
+    let mut h = harness(still());
+    h.run();
+    let e = &h.state().explorer;
+    assert_eq!(e.state.params, DamperParams::default());
+    assert_eq!(e.curves.len(), 1);
+    assert!(e.solve_error.is_none());
+    assert_eq!(e.curves[0].points.len(), 500);
+}
+
+#[test]
+fn dragging_the_pressure_slider_moves_the_resonance() {
+    let mut h = harness(still());
+    h.run();
+    let (g0, a0) = a1_peak(&h.state().explorer.curves[0]);
+    let p0 = h.state().explorer.state.params.p;
+    let r = h.get_by_role_and_label(Role::Slider, "p").rect();
+    let start = r.center();
+    h.drag_at(start);
+    h.run();
+    for dx in [10.0, 20.0, 30.0] {
+        h.hover_at(start + egui::vec2(dx, 0.0));
+        h.run();
+    }
+    h.drop_at(start + egui::vec2(30.0, 0.0));
+    h.run();
+    let e = &h.state().explorer;
+    assert!(
+        e.state.params.p > p0,
+        "the drag did not raise p ({} → {})",
+        p0,
+        e.state.params.p
+    );
+    let (g1, a1) = a1_peak(&e.curves[0]);
+    // the paper: a higher pressure lowers the resonance and moves it right
+    assert!(g1 > g0, "peak γ {g0} → {g1}");
+    assert!(a1 < a0, "peak a1 {a0} → {a1}");
+}
+
+#[test]
+fn the_fig3_preset_gives_three_curves() {
+    let mut h = harness(still());
+    h.run();
+    h.get_by_label("preset").click();
+    h.run();
+    h.get_by_label("Fig. 3: unit pressure p").click();
+    h.run();
+    let e = &h.state().explorer;
+    assert_eq!(e.curves.len(), 3);
+    let p: Vec<f64> = e.curves.iter().map(|c| c.params.p).collect();
+    assert_eq!(p, [0.8e5, 1.2e5, 1.5e5]);
+}
+
+#[test]
+fn default_view_snapshot() {
+    let mut h = harness(still());
+    h.run();
+    // goldens made on llvmpipe; a small tolerance absorbs rasteriser differences
+    h.snapshot_options(
+        "default_view",
+        &SnapshotOptions::new()
+            .threshold(2.0)
+            .max_failed_pixels(2000),
+    );
+}
+
+#[test]
+fn a_broken_state_file_is_reported_and_kept() {
+    let dir = std::env::temp_dir().join(format!("damper-ui-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("state.toml");
+    std::fs::write(&path, "params = \"broken\"").unwrap();
+    // SAFETY: the only test in this binary that reads the variable
+    unsafe { std::env::set_var("DAMPER_EXPLORER_STATE", &path) };
+    let mut e = Explorer::restored();
+    assert_eq!(e.state.params, DamperParams::default());
+    e.save_now();
+    assert_eq!(
+        std::fs::read_to_string(&path).unwrap(),
+        "params = \"broken\"",
+        "the user's file was overwritten"
+    );
+    // a good file is restored
+    let good = AppState {
+        params: DamperParams {
+            c: 1.7,
+            ..Default::default()
+        },
+        ..AppState::default()
+    };
+    good.save(&path).unwrap();
+    assert_eq!(Explorer::restored().state.params.c, 1.7);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
