@@ -45,7 +45,8 @@ fn sweep_json_has_the_documented_schema() {
                     assert!(s[k].as_f64().unwrap().is_finite(), "{k}");
                 }
                 assert!(s["within_microslip"].is_boolean());
-                assert!(s["stable"].is_null() || s["stable"].is_boolean());
+                // one steady state per γ here: the slow flow decides it
+                assert_eq!(s["stable"], true);
             }
         }
     }

@@ -242,10 +242,22 @@ fn continuation_through_folds_finds_all_three_solutions() {
     let trace = continuation::trace(&hb, grid.min, grid.max).unwrap();
     assert!(trace.folds.len() >= 2, "folds: {:?}", trace.folds);
     let points = continuation::sample(&hb, &trace, &grid);
+    let spec = CurveSpec {
+        label: "cf".into(),
+        params,
+    };
+    let closed = sweep::solve_curve(&spec, &grid, Some(Solver::ClosedForm)).unwrap();
     let (mut seen_three, mut upper_hopf) = (0, 0);
-    for p in &points {
+    for (p, c) in points.iter().zip(&closed.points) {
         let exact = cf.solve(p.gamma);
         assert_eq!(p.solutions.len(), exact.len(), "γ = {}", p.gamma);
+        for (s, ce) in p.solutions.iter().zip(&c.solutions) {
+            assert_eq!(
+                s.stable, ce.stable,
+                "γ = {}: the solvers disagree on stability",
+                p.gamma
+            );
+        }
         for (s, e) in p.solutions.iter().zip(&exact) {
             assert!(
                 rel(s.a2, e.a2) < 1e-7,

@@ -139,3 +139,15 @@ fn a_broken_state_file_is_reported_and_kept() {
     assert_eq!(Explorer::restored().state.params.c, 1.7);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn tiny_and_resized_windows_do_not_panic() {
+    let mut h = harness(still());
+    h.run();
+    for (w, hgt) in [(2.0, 2.0), (40.0, 25.0), (3000.0, 180.0), (300.0, 2000.0), (1400.0, 900.0)] {
+        h.set_size(egui::vec2(w, hgt));
+        h.run();
+        h.render().expect("renders at every size");
+    }
+    assert!(h.state().explorer.solve_error.is_none());
+}

@@ -177,16 +177,19 @@ pub fn solve_curve(
     let points = match solver {
         Solver::ClosedForm => {
             let cf = ClosedForm::new(&spec.params)?;
+            // stability comes from the same slow flow as for harmonic balance
+            let hb = harmonic::Hb::new(&spec.params)?;
             let mut hint = Roots::default();
             (0..grid.n)
                 .map(|i| {
                     let gamma = grid.value(i);
                     let q = cf.quartic(derived.omega(gamma));
                     hint = cf.roots_near(&q, &hint);
-                    Point {
-                        gamma,
-                        solutions: cf.states(&q, &hint),
+                    let mut solutions = cf.states(&q, &hint);
+                    for s in &mut solutions {
+                        s.stable = hb.stability(&hb.vector_of(s), s.omega);
                     }
+                    Point { gamma, solutions }
                 })
                 .collect()
         }
