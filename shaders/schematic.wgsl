@@ -1,7 +1,9 @@
-// Schematic of the damper seen face-on, drawn by one full-viewport triangle and a signed-distance
-// fragment shader: body 1 (housing, outer annulus), the friction interface, body 2 (friction
-// discs), the oil gap and body 3 (the ring). Radial marks turn with each body's angle.
-// Outside the discs the output is fully transparent, so the background stays untouched.
+// Schematic of the damper seen face-on, drawn by a signed-distance fragment shader on a mesh
+// that hugs what is visible: a ring of quads around the annuli (outside the housing and inside
+// the ring's hole nothing is drawn) and a small quad for the hub dot. Body 1 (housing, outer
+// annulus), the friction interface, body 2 (friction discs), the oil gap and body 3 (the ring).
+// Radial marks turn with each body's angle. Where the output is transparent the background
+// stays untouched.
 
 struct Params {
     viewport: vec2<f32>,
@@ -23,14 +25,49 @@ struct VsOut {
     @location(0) local: vec2<f32>,
 };
 
+// Sides of the polygons that bound the ring mesh.
+const SIDES: u32 = 16u;
+// The mesh has 6 * SIDES + 6 vertices (two triangles per side, two for the hub quad); the
+// draw call in schematic.rs uses that count.
+
+// Outer radius of the housing in pixels.
+fn outer_radius(vp: vec2<f32>) -> f32 {
+    return 0.46 * min(vp.x, vp.y);
+}
+
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32) -> VsOut {
-    // One triangle that covers the whole viewport.
-    let x = select(-1.0, 3.0, vi == 1u);
-    let y = select(-1.0, 3.0, vi == 2u);
+    let vp = params.viewport;
+    let big_r = outer_radius(vp);
+    // Visible pixels have r < big_r + 0.5 and r > R_HOLE * big_r - 0.5, or lie on the hub
+    // (r < R_HUB * big_r + 0.5). Polygon corners: outside (circumscribed) on the outer circle,
+    // on the inner one, so the polygons' edges stay beyond each circle by a margin.
+    let half_side = cos(3.14159265 / f32(SIDES));
+    let r_out = (big_r + 1.0) / half_side;
+    var r_in = max(R_HOLE * big_r - 1.0, 0.0);
+    var hub = R_HUB * big_r + 1.0;
+    // On tiny views the hub quad would reach into the ring mesh: close the ring instead.
+    if hub * 1.41421356 > r_in * half_side {
+        r_in = 0.0;
+        hub = 0.0;
+    }
+    var pos: vec2<f32>;
+    let c = vi % 6u;
+    // Corners of a quad as two triangles: (0,0) (1,0) (1,1) / (0,0) (1,1) (0,1).
+    let a = select(0u, 1u, c == 1u || c == 2u || c == 4u);
+    let b = select(0u, 1u, c == 2u || c == 4u || c == 5u);
+    if vi < 6u * SIDES {
+        let k = vi / 6u + a;
+        let ang = f32(k % SIDES) * (TAU / f32(SIDES));
+        let rr = select(r_in, r_out, b == 1u);
+        pos = vec2<f32>(cos(ang), sin(ang)) * rr;
+    } else {
+        pos = (vec2<f32>(f32(a), f32(b)) * 2.0 - vec2<f32>(1.0, 1.0)) * hub;
+    }
+    let local = pos + vp * 0.5;
     var out: VsOut;
-    out.position = vec4<f32>(x, y, 0.0, 1.0);
-    out.local = vec2<f32>((x + 1.0) * 0.5 * params.viewport.x, (1.0 - y) * 0.5 * params.viewport.y);
+    out.position = vec4<f32>(local.x / vp.x * 2.0 - 1.0, 1.0 - local.y / vp.y * 2.0, 0.0, 1.0);
+    out.local = local;
     return out;
 }
 
@@ -92,54 +129,87 @@ fn oil_color(s: f32) -> vec3<f32> {
     return mix(mid, hot, t - 1.0);
 }
 
+// Direction of the light, from the upper left.
+const LIGHT_ANGLE: f32 = 2.356;
+
+// The marks of one body: angle, count and half width of the marks, half width of the index
+// mark, the radial band of the marks [band_a, band_b] and of the index mark [index_a, band_b],
+// and their colours.
+struct Body {
+    rot: f32,
+    n: f32,
+    hw: f32,
+    index_hw: f32,
+    band_a: f32,
+    index_a: f32,
+    band_b: f32,
+    mark: vec3<f32>,
+    index: vec3<f32>,
+};
+
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let vp = params.viewport;
-    let big_r = 0.46 * min(vp.x, vp.y);
+    let big_r = outer_radius(vp);
     let p = in.local - vp * 0.5;
     let r = length(p);
     // Screen y points down; negate so positive angles turn counter-clockwise.
     let ang = atan2(-p.y, p.x);
     // Fixed light from the upper left; shading does not turn with the bodies, the marks do.
-    let light = 0.88 + 0.12 * cos(ang - 2.356);
+    // cos(ang - L) = (x cos L + y sin L) / r, with y = -p.y.
+    let cl = dot(vec2<f32>(p.x, -p.y), vec2<f32>(cos(LIGHT_ANGLE), sin(LIGHT_ANGLE)));
+    let light = 0.88 + 0.12 * cl / max(r, 1e-6);
 
-    let a1 = params.angles.x;
-    let a2 = params.angles.y;
-    let a3 = params.angles.z;
-
-    // Body 1: housing, with 12 notches and one index mark.
-    var col = vec3<f32>(0.55, 0.58, 0.62) * light;
     let r1a = R_FRICTION * big_r;
     let r1b = R_OUTER * big_r;
-    let notch = marks(ang, a1, 12.0, r, 1.5) * band(r, r1a + 0.35 * (r1b - r1a), r1b - 2.0);
-    col = mix(col, vec3<f32>(0.30, 0.32, 0.35), notch);
-    let index1 = marks(ang, a1, 1.0, r, 3.5) * band(r, r1a + 2.0, r1b - 2.0);
-    col = mix(col, vec3<f32>(0.95, 0.95, 0.97), index1);
-
-    // Friction interface, coloured by the friction state.
-    col = mix(col, friction_color(params.friction_state), inside(r, R_FRICTION * big_r));
-
-    // Body 2: friction discs (bronze), 8 spokes and one index mark.
     let r2a = R_OIL * big_r;
     let r2b = R_DISCS * big_r;
+    let r3a = R_HOLE * big_r;
+    let r3b = R_RING * big_r;
+
+    // Each body's marks vanish outside its own band, so only the body whose band the pixel can
+    // be in needs them: split at the middle of the friction interface and of the oil gap.
+    var body: Body;
+    if r >= 0.765 * big_r {
+        // Body 1: housing, with 12 notches and one index mark.
+        body = Body(params.angles.x, 12.0, 1.5, 3.5, r1a + 0.35 * (r1b - r1a), r1a + 2.0,
+            r1b - 2.0, vec3<f32>(0.30, 0.32, 0.35), vec3<f32>(0.95, 0.95, 0.97));
+    } else if r >= 0.46 * big_r {
+        // Body 2: friction discs (bronze), 8 spokes and one index mark.
+        body = Body(params.angles.y, 8.0, 2.0, 3.5, r2a + 3.0, r2a + 3.0, r2b - 3.0,
+            vec3<f32>(0.45, 0.30, 0.16), vec3<f32>(1.0, 0.93, 0.78));
+    } else {
+        // Body 3: the ring, 6 marks and one index mark.
+        body = Body(params.angles.z, 6.0, 1.5, 3.0, r3a + 2.0, r3a + 2.0, r3b - 2.0,
+            vec3<f32>(0.22, 0.24, 0.30), vec3<f32>(0.92, 0.94, 1.0));
+    }
+    let m = marks(ang, body.rot, body.n, r, body.hw) * band(r, body.band_a, body.band_b);
+    let idx = marks(ang, body.rot, 1.0, r, body.index_hw) * band(r, body.index_a, body.band_b);
+    let sel1 = r >= 0.765 * big_r;
+    let sel2 = !sel1 && r >= 0.46 * big_r;
+    let sel3 = !sel1 && !sel2;
+
+    var col = vec3<f32>(0.55, 0.58, 0.62) * light;
+    if sel1 {
+        col = mix(mix(col, body.mark, m), body.index, idx);
+    }
+
+    // Friction interface, coloured by the friction state.
+    col = mix(col, friction_color(params.friction_state), inside(r, r1a));
+
     var disc = vec3<f32>(0.72, 0.52, 0.30) * light;
-    let spokes = marks(ang, a2, 8.0, r, 2.0) * band(r, r2a + 3.0, r2b - 3.0);
-    disc = mix(disc, vec3<f32>(0.45, 0.30, 0.16), spokes);
-    let index2 = marks(ang, a2, 1.0, r, 3.5) * band(r, r2a + 3.0, r2b - 3.0);
-    disc = mix(disc, vec3<f32>(1.0, 0.93, 0.78), index2);
+    if sel2 {
+        disc = mix(mix(disc, body.mark, m), body.index, idx);
+    }
     col = mix(col, disc, inside(r, r2b));
 
     // Oil gap, coloured by the shear rate.
     col = mix(col, oil_color(params.oil_shear), inside(r, r2a));
 
-    // Body 3: the ring, 6 marks and one index mark.
-    let r3a = R_HOLE * big_r;
-    let r3b = R_RING * big_r;
     var ring = vec3<f32>(0.40, 0.44, 0.52) * light;
-    let rmarks = marks(ang, a3, 6.0, r, 1.5) * band(r, r3a + 2.0, r3b - 2.0);
-    ring = mix(ring, vec3<f32>(0.22, 0.24, 0.30), rmarks);
-    let index3 = marks(ang, a3, 1.0, r, 3.0) * band(r, r3a + 2.0, r3b - 2.0);
-    ring = mix(ring, vec3<f32>(0.92, 0.94, 1.0), index3);
+    if sel3 {
+        ring = mix(mix(ring, body.mark, m), body.index, idx);
+    }
     col = mix(col, ring, inside(r, r3b));
 
     // Shaft hole with a small hub dot on the axis.

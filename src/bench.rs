@@ -126,9 +126,10 @@ pub fn render_workload() -> Result<Workload, String> {
 /// A whole explorer frame at 1600×1000 offscreen while the pressure slider moves: the solve,
 /// the UI pass, egui's and our pipelines, waiting for the GPU.
 pub fn ui_frame_workload() -> Result<Workload, String> {
-    use crate::app::{headless::Window, state::AppState};
+    use crate::app::headless::{Rendering, Window};
+    use crate::app::state::AppState;
     let gpu = crate::render::Gpu::new().map_err(|e| e.to_string())?;
-    let mut w = Window::new(&gpu, AppState::default(), 1600, 1000)?;
+    let mut w = Window::new(&gpu, AppState::default(), 1600, 1000, Rendering::AsWindow)?;
     w.frame(&gpu)?;
     let mut k = 0u32;
     Ok(Workload {

@@ -454,3 +454,96 @@ fn bench_frame_median() {
         times[times.len() - 1]
     );
 }
+
+/// Where the benchmark frame's time goes, part by part (medians in ms):
+/// `cargo test --release --test render profile_bench_frame_parts -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn profile_bench_frame_parts() {
+    use damper_explorer::render::LineStyle;
+    let g = gpu();
+    let (w, h) = (1600, 1000);
+    let mut r = OffscreenRenderer::new(g, wgpu::TextureFormat::Rgba8Unorm).unwrap();
+    let mut med = |f: &Frame| {
+        r.render_only(g, f, w, h).unwrap();
+        let mut t: Vec<f64> = (0..25)
+            .map(|_| {
+                let s = std::time::Instant::now();
+                r.render_only(g, f, w, h).unwrap();
+                s.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        t.sort_by(f64::total_cmp);
+        t[t.len() / 2]
+    };
+    let full = damper_explorer::render::bench_scene(w, h);
+    println!("full frame        {:6.2}", med(&full));
+    let only = |views: Vec<View>| Frame {
+        background: full.background,
+        views,
+    };
+    println!("clear only        {:6.2}", med(&only(vec![])));
+    for (i, name) in ["plot", "loop", "schematic"].iter().enumerate() {
+        println!("{name:<18}{:6.2}", med(&only(vec![full.views[i].clone()])));
+    }
+    let ViewContent::Plot(p) = &full.views[0].content else {
+        panic!("first view is the plot")
+    };
+    let rect = full.views[0].rect;
+    let renderer =
+        damper_explorer::render::Renderer::new(&g.device, wgpu::TextureFormat::Rgba8Unorm).unwrap();
+    let mut cv = damper_explorer::render::CurvesView::new(&g.device, &renderer.curves);
+    let t = std::time::Instant::now();
+    cv.prepare(
+        &g.device,
+        &g.queue,
+        &renderer.curves,
+        p,
+        [rect.width, rect.height],
+    );
+    println!(
+        "plot primitives drawn: {} (first prepare, buffers included: {:.2} ms)",
+        cv.instance_count(),
+        t.elapsed().as_secs_f64() * 1e3
+    );
+    let plot = |edit: &dyn Fn(&mut Plot)| {
+        let mut q = p.clone();
+        edit(&mut q);
+        only(vec![View {
+            rect,
+            content: ViewContent::Plot(q),
+        }])
+    };
+    let bare = |q: &mut Plot| {
+        q.background = None;
+        q.grid = None;
+        q.bands.clear();
+    };
+    type Edit<'a> = &'a dyn Fn(&mut Plot);
+    let parts: [(&str, Edit); 5] = [
+        ("plot background", &|q| {
+            q.series.clear();
+            q.grid = None;
+            q.bands.clear();
+        }),
+        ("  + grid, band", &|q| q.series.clear()),
+        ("plot lines", &|q| {
+            bare(q);
+            q.series.iter_mut().for_each(|s| s.markers = None);
+        }),
+        ("plot lines w=0.01", &|q| {
+            bare(q);
+            q.series.iter_mut().for_each(|s| {
+                s.markers = None;
+                s.line = Some(LineStyle::Solid { width: 0.01 });
+            });
+        }),
+        ("plot markers", &|q| {
+            bare(q);
+            q.series.iter_mut().for_each(|s| s.line = None);
+        }),
+    ];
+    for (name, edit) in parts {
+        println!("{name:<18}{:6.2}", med(&plot(edit)));
+    }
+}

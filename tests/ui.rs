@@ -144,10 +144,49 @@ fn a_broken_state_file_is_reported_and_kept() {
 fn tiny_and_resized_windows_do_not_panic() {
     let mut h = harness(still());
     h.run();
-    for (w, hgt) in [(2.0, 2.0), (40.0, 25.0), (3000.0, 180.0), (300.0, 2000.0), (1400.0, 900.0)] {
+    for (w, hgt) in [
+        (2.0, 2.0),
+        (40.0, 25.0),
+        (3000.0, 180.0),
+        (300.0, 2000.0),
+        (1400.0, 900.0),
+    ] {
         h.set_size(egui::vec2(w, hgt));
         h.run();
         h.render().expect("renders at every size");
     }
     assert!(h.state().explorer.solve_error.is_none());
+}
+
+#[test]
+fn render_writes_a_png_of_the_requested_size_showing_the_curves() {
+    let dir = std::env::temp_dir().join(format!("damper-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("explorer.png");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_damper-explorer"))
+        .args([
+            "render", "--preset", "fig3", "--width", "900", "--height", "560", "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let img = damper_explorer::render::read_png(&out).unwrap();
+    assert_eq!((img.width, img.height), (900, 560));
+    // each of the three curves' colours is on the picture
+    for c in &damper_explorer::app::views::PALETTE[..3] {
+        let n = img
+            .pixels
+            .chunks_exact(4)
+            .filter(|p| (0..3).all(|i| (i32::from(p[i]) - i32::from(c[i])).abs() < 30))
+            .count();
+        assert!(n > 200, "colour {c:?}: {n} pixels");
+    }
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_damper-explorer"))
+        .args(["render", "--width", "0", "--out"])
+        .arg(dir.join("x.png"))
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -18,20 +18,25 @@ pub fn render_png(state: &AppState, width: u32, height: u32, out: &Path) -> Resu
 
 /// The explorer on `state` as an image (animation frozen at its start).
 pub fn render(gpu: &Gpu, state: &AppState, width: u32, height: u32) -> Result<RgbaImage, String> {
-    let mut w = Window::new(
-        gpu,
-        AppState {
-            animate: false,
-            ..state.clone()
-        },
-        width,
-        height,
-    )?;
+    let still = AppState {
+        animate: false,
+        ..state.clone()
+    };
+    let mut w = Window::new(gpu, still, width, height, Rendering::Predictable)?;
     // the first passes settle the layout (panel sizes, fonts); the last one is read back
     w.frame(gpu)?;
     w.frame(gpu)?;
     w.frame(gpu)?;
     read_texture(gpu, &w.texture, width, height).map_err(|e| e.to_string())
+}
+
+/// How egui's own pipeline samples its textures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rendering {
+    /// Manual bilinear filtering and no dithering: the same pixels on every GPU (images, tests).
+    Predictable,
+    /// What the window uses (hardware filtering): for frame timings.
+    AsWindow,
 }
 
 /// A window without a window: the explorer, egui and a target texture.
@@ -45,15 +50,24 @@ pub struct Window {
 }
 
 impl Window {
-    pub fn new(gpu: &Gpu, state: AppState, width: u32, height: u32) -> Result<Window, String> {
+    pub fn new(
+        gpu: &Gpu,
+        state: AppState,
+        width: u32,
+        height: u32,
+        rendering: Rendering,
+    ) -> Result<Window, String> {
         let max = gpu.device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(format!(
                 "an image of {width}×{height} pixels cannot be rendered (1 to {max} each way)"
             ));
         }
-        let mut egui_renderer =
-            egui_wgpu::Renderer::new(&gpu.device, FORMAT, egui_wgpu::RendererOptions::PREDICTABLE);
+        let options = match rendering {
+            Rendering::Predictable => egui_wgpu::RendererOptions::PREDICTABLE,
+            Rendering::AsWindow => egui_wgpu::RendererOptions::default(),
+        };
+        let mut egui_renderer = egui_wgpu::Renderer::new(&gpu.device, FORMAT, options);
         gpu::install(&gpu.device, FORMAT, &mut egui_renderer)?;
         let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("explorer offscreen"),

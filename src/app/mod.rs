@@ -150,7 +150,13 @@ impl Explorer {
             // one period in 1.5 s on screen
             self.phase = (self.phase + dt * std::f64::consts::TAU / 1.5) % std::f64::consts::TAU;
         }
+        // Panels draw no fill of their own: the target is cleared to the panel colour already, and
+        // on a software rasteriser every full-window fill costs several milliseconds.
+        let style = ui.style().clone();
+        let side = egui::Frame::side_top_panel(&style).fill(Color32::TRANSPARENT);
+        let central = egui::Frame::central_panel(&style).fill(Color32::TRANSPARENT);
         egui::Panel::left("parameters")
+            .frame(side)
             .resizable(true)
             .default_size(330.0)
             .show(ui, |ui| {
@@ -162,9 +168,15 @@ impl Explorer {
             });
         self.solve_if_needed();
         self.poll_validation();
-        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
-        egui::Panel::bottom("status").show(ui, |ui| self.status_line(ui));
-        egui::CentralPanel::default().show(ui, |ui| self.central(ui));
+        egui::Panel::top("toolbar")
+            .frame(side)
+            .show(ui, |ui| self.toolbar(ui));
+        egui::Panel::bottom("status")
+            .frame(side)
+            .show(ui, |ui| self.status_line(ui));
+        egui::CentralPanel::default()
+            .frame(central)
+            .show(ui, |ui| self.central(ui));
         if self.state.animate {
             ui.ctx().request_repaint();
         }
@@ -609,6 +621,11 @@ impl eframe::App for ExplorerApp {
 
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
         self.explorer.ui(ui);
+    }
+
+    /// The panels leave their fill to the clear (see `Explorer::ui`).
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
     }
 
     fn on_exit(&mut self) {

@@ -4,9 +4,17 @@
 //! How it works: data arrive as f64 and are mapped by a [`PlotTransform`] to view-local pixels,
 //! still in f64; segments are clipped on the CPU to the plot area (so huge or far-away values
 //! never reach f32) and only then stored as f32 instances. Each instance is a quad around one
-//! primitive; the fragment shader computes coverage from the distance to a capsule (round joins),
-//! a circle or a rect. Dashes follow the cumulative arclength in pixels, carried per segment.
-//! Non-finite points, and points ≤ 0 on a log axis, break the polyline.
+//! primitive, reaching half a pixel beyond it (where the coverage ramp ends); the fragment
+//! shader computes coverage from the distance to a capsule (round joins), a circle or a rect.
+//! Dashes follow the cumulative arclength in pixels, carried per segment. Non-finite points, and
+//! points ≤ 0 on a log axis, break the polyline.
+//!
+//! Before upload ([`CurvesView::prepare`]), runs of sub-pixel segments are merged into the fewest
+//! segments within 0.02 px of the polyline, opaque rects are split into a fully covered interior
+//! (drawn without blending) and a blended rim, and each primitive becomes four vertices of an
+//! indexed quad. Each kind has its own pipeline; consecutive primitives of one kind make one
+//! draw, so drawing order is kept. All of this matters on software rasterisers (llvmpipe), where
+//! per-triangle and per-fragment costs dominate; instancing is slow there too.
 
 use super::ticks::{Tick, ticks};
 use super::{RenderError, Rgba};
@@ -490,16 +498,214 @@ struct Globals {
     clip_max: [f32; 2],
 }
 
-/// The curves pipeline for one target format; shared by every [`CurvesView`].
+/// How far (pixels) a merged segment may stray from the polyline it replaces: far below what
+/// an 8-bit coverage ramp can show (at most 0.02 of coverage, about 5 of 255 levels).
+const MERGE_TOLERANCE: f64 = 0.02;
+
+/// Two segment instances continue one polyline: same style and colour, and the second starts
+/// where the first ends (so a clip or a break in the data always ends a chain).
+fn continues(a: &Instance, b: &Instance) -> bool {
+    a.kind == KIND_SEGMENT
+        && b.kind == KIND_SEGMENT
+        && a.p1 == b.p0
+        && a.color == b.color
+        && a.params[..3] == b.params[..3]
+}
+
+/// Distance from `p` to the segment a→b (all in pixels).
+fn distance_to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let pa = [p[0] - a[0], p[1] - a[1]];
+    let len2 = d[0] * d[0] + d[1] * d[1];
+    let t = if len2 > 0.0 {
+        ((pa[0] * d[0] + pa[1] * d[1]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (pa[0] - t * d[0]).hypot(pa[1] - t * d[1])
+}
+
+/// Copies `src` to `out`, replacing each chain of contiguous segments by the fewest segments
+/// that stay within [`MERGE_TOLERANCE`] of it (Douglas–Peucker). Densely sampled curves have
+/// many sub-pixel segments; drawing each one costs a lot on software rasterisers for no visible
+/// gain. Dashes keep their phase: a merged segment takes the arclength of its first piece.
+fn merge_segments(src: &[Instance], out: &mut Vec<Instance>, keep: &mut Vec<bool>) {
+    let mut i = 0;
+    while i < src.len() {
+        let mut j = i + 1;
+        while j < src.len() && continues(&src[j - 1], &src[j]) {
+            j += 1;
+        }
+        let chain = &src[i..j];
+        if chain.len() < 3 {
+            out.extend_from_slice(chain);
+            i = j;
+            continue;
+        }
+        // Vertex k of the chain: the start of piece k, or the end of the last piece.
+        let vertex = |k: usize| {
+            let p = if k < chain.len() {
+                chain[k].p0
+            } else {
+                chain[k - 1].p1
+            };
+            [f64::from(p[0]), f64::from(p[1])]
+        };
+        let n = chain.len() + 1;
+        keep.clear();
+        keep.resize(n, false);
+        keep[0] = true;
+        keep[n - 1] = true;
+        let mut stack = vec![(0usize, n - 1)];
+        while let Some((a, b)) = stack.pop() {
+            let (pa, pb) = (vertex(a), vertex(b));
+            let mut worst = (0.0f64, 0usize);
+            for k in a + 1..b {
+                let d = distance_to_segment(vertex(k), pa, pb);
+                if d > worst.0 {
+                    worst = (d, k);
+                }
+            }
+            if worst.0 > MERGE_TOLERANCE {
+                keep[worst.1] = true;
+                stack.push((a, worst.1));
+                stack.push((worst.1, b));
+            }
+        }
+        let mut start = 0;
+        for k in 1..n {
+            if keep[k] {
+                let mut seg = chain[start];
+                seg.p1 = if k < chain.len() {
+                    chain[k].p0
+                } else {
+                    chain[k - 1].p1
+                };
+                out.push(seg);
+                start = k;
+            }
+        }
+        i = j;
+    }
+}
+
+/// Sets the quads of rect instances (in `params`: min x, min y, max x, max y): the coverage ramp
+/// reaches half a pixel beyond the rect, and the quad is cut half a pixel beyond the clip rect
+/// (the fragment test makes the exact cut). An opaque rect is split into its interior, the
+/// whole pixels it fully covers inside the clip rect (drawn without blending), and up to four
+/// blended pieces around it. Other instances pass through unchanged.
+fn place_rects(src: &[Instance], clip_min: [f32; 2], clip_max: [f32; 2], out: &mut Vec<Instance>) {
+    for inst in src {
+        if inst.kind != KIND_RECT {
+            out.push(*inst);
+            continue;
+        }
+        let f = |v: f32| f64::from(v);
+        let (p0, p1) = (
+            [f(inst.p0[0]), f(inst.p0[1])],
+            [f(inst.p1[0]), f(inst.p1[1])],
+        );
+        let (c0, c1) = (
+            [f(clip_min[0]), f(clip_min[1])],
+            [f(clip_max[0]), f(clip_max[1])],
+        );
+        let mut q0 = [0.0; 2];
+        let mut q1 = [0.0; 2];
+        // Interior pixels [b0, b1) (pixel edges): centres with full coverage, inside the clip.
+        let mut b0 = [0.0; 2];
+        let mut b1 = [0.0; 2];
+        for d in 0..2 {
+            q0[d] = (p0[d] - 0.5).max(c0[d] - 0.5);
+            q1[d] = (p1[d] + 0.5).min(c1[d] + 0.5).max(q0[d]);
+            b0[d] = ((p0[d] + 0.5).max(c0[d]) - 0.5).ceil();
+            b1[d] = ((p1[d] - 0.5).min(c1[d]) - 0.5).floor() + 1.0;
+        }
+        let piece = |lo: [f64; 2], hi: [f64; 2]| Instance {
+            params: [lo[0] as f32, lo[1] as f32, hi[0] as f32, hi[1] as f32],
+            ..*inst
+        };
+        let opaque = inst.color[3] >= 1.0;
+        let interior = (0..2).all(|d| b0[d] < b1[d] && q0[d] <= b0[d] && b1[d] <= q1[d]);
+        if !(opaque && interior) {
+            out.push(piece(q0, q1));
+            continue;
+        }
+        out.push(Instance {
+            kind: KIND_OPAQUE,
+            ..piece(b0, b1)
+        });
+        let bands = [
+            ([q0[0], q0[1]], [q1[0], b0[1]]),
+            ([q0[0], b1[1]], [q1[0], q1[1]]),
+            ([q0[0], b0[1]], [b0[0], b1[1]]),
+            ([b1[0], b0[1]], [q1[0], b1[1]]),
+        ];
+        for (lo, hi) in bands {
+            if lo[0] < hi[0] && lo[1] < hi[1] {
+                out.push(piece(lo, hi));
+            }
+        }
+    }
+}
+
+/// Which pipeline draws an instance: each kind has its own shader entry points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Shape {
+    Segment = 0,
+    Dashed = 1,
+    Circle = 2,
+    Rect = 3,
+    Opaque = 4,
+}
+
+/// Internal kind (never made by [`build_instances`]): the opaque interior of a rect.
+const KIND_OPAQUE: u32 = u32::MAX;
+
+impl Shape {
+    const ALL: [Shape; 5] = [
+        Shape::Segment,
+        Shape::Dashed,
+        Shape::Circle,
+        Shape::Rect,
+        Shape::Opaque,
+    ];
+
+    fn of(i: &Instance) -> Shape {
+        match i.kind {
+            KIND_SEGMENT if i.params[1] > 0.0 => Shape::Dashed,
+            KIND_SEGMENT => Shape::Segment,
+            KIND_CIRCLE => Shape::Circle,
+            KIND_OPAQUE => Shape::Opaque,
+            _ => Shape::Rect,
+        }
+    }
+
+    fn entry_points(self) -> (&'static str, &'static str) {
+        match self {
+            Shape::Segment => ("vs_segment", "fs_segment"),
+            Shape::Dashed => ("vs_segment", "fs_dashed"),
+            Shape::Circle => ("vs_circle", "fs_circle"),
+            Shape::Rect => ("vs_rect", "fs_rect"),
+            Shape::Opaque => ("vs_opaque", "fs_opaque"),
+        }
+    }
+}
+
+/// Vertices per primitive (a quad) and indices per primitive (two triangles).
+const QUAD_VERTICES: usize = 4;
+const QUAD_INDICES: usize = 6;
+
+/// The curves pipelines for one target format; shared by every [`CurvesView`].
 #[derive(Debug)]
 pub struct CurvePipeline {
-    pipeline: wgpu::RenderPipeline,
+    /// Indexed by [`Shape`].
+    pipelines: Vec<wgpu::RenderPipeline>,
     layout: wgpu::BindGroupLayout,
     srgb_target: bool,
 }
 
 impl CurvePipeline {
-    /// Builds the pipeline; errors surface in the caller's error scope (see `Renderer::new`).
+    /// Builds the pipelines; errors surface in the caller's error scope (see `Renderer::new`).
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("curves.wgsl"),
@@ -523,45 +729,61 @@ impl CurvePipeline {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
+        // The instance's `kind` is not read: each kind has its own pipeline.
         let attributes = wgpu::vertex_attr_array![
-            0 => Float32x2, 1 => Float32x2, 2 => Float32x4, 3 => Float32x4, 4 => Uint32
+            0 => Float32x2, 1 => Float32x2, 2 => Float32x4, 3 => Float32x4
         ];
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("curves"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: size_of::<Instance>() as u64,
-                    step_mode: wgpu::VertexStepMode::Instance,
-                    attributes: &attributes,
-                })],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            // Deterministic output: no MSAA, coverage comes from the shader.
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format,
-                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipelines = Shape::ALL
+            .iter()
+            .map(|shape| {
+                let (vs, fs) = shape.entry_points();
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(fs),
+                    layout: Some(&pipeline_layout),
+                    vertex: wgpu::VertexState {
+                        module: &shader,
+                        entry_point: Some(vs),
+                        compilation_options: Default::default(),
+                        buffers: &[Some(wgpu::VertexBufferLayout {
+                            array_stride: size_of::<Instance>() as u64,
+                            step_mode: wgpu::VertexStepMode::Vertex,
+                            attributes: &attributes,
+                        })],
+                    },
+                    primitive: wgpu::PrimitiveState::default(),
+                    depth_stencil: None,
+                    // Deterministic output: no MSAA, coverage comes from the shader.
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &shader,
+                        entry_point: Some(fs),
+                        compilation_options: Default::default(),
+                        targets: &[Some(wgpu::ColorTargetState {
+                            format,
+                            blend: (*shape != Shape::Opaque)
+                                .then_some(wgpu::BlendState::ALPHA_BLENDING),
+                            write_mask: wgpu::ColorWrites::ALL,
+                        })],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            })
+            .collect();
         CurvePipeline {
-            pipeline,
+            pipelines,
             layout,
             srgb_target: format.is_srgb(),
         }
     }
+}
+
+/// A run of consecutive primitives drawn by one pipeline (drawing order is kept).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Run {
+    shape: Shape,
+    start: u32,
+    end: u32,
 }
 
 /// GPU buffers of one plot view. `prepare` uploads, `paint` draws into a pass it does not own.
@@ -569,10 +791,27 @@ impl CurvePipeline {
 pub struct CurvesView {
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
-    instances: Option<wgpu::Buffer>,
+    /// Four vertices per primitive, each a copy of its [`Instance`].
+    vertices: Option<wgpu::Buffer>,
+    /// Two triangles per quad; fixed content, only regrown with the capacity.
+    indices: Option<wgpu::Buffer>,
+    /// In primitives.
     capacity: usize,
     count: u32,
-    scratch: Vec<Instance>,
+    runs: Vec<Run>,
+    /// Reused between frames (boxed: keeps the view small).
+    scratch: Box<Scratch>,
+}
+
+/// Per-frame work vectors of a [`CurvesView`].
+#[derive(Debug, Default)]
+struct Scratch {
+    /// The plot's instances as built, after merging, and with rects placed (what is drawn).
+    built: Vec<Instance>,
+    merged: Vec<Instance>,
+    placed: Vec<Instance>,
+    keep: Vec<bool>,
+    vertices: Vec<Instance>,
 }
 
 impl CurvesView {
@@ -594,10 +833,12 @@ impl CurvesView {
         CurvesView {
             globals,
             bind_group,
-            instances: None,
+            vertices: None,
+            indices: None,
             capacity: 0,
             count: 0,
-            scratch: Vec::new(),
+            runs: Vec::new(),
+            scratch: Box::default(),
         }
     }
 
@@ -611,44 +852,93 @@ impl CurvesView {
         plot: &Plot,
         viewport: [u32; 2],
     ) {
-        self.scratch.clear();
-        build_instances(plot, &mut self.scratch);
+        let sc = &mut *self.scratch;
+        sc.built.clear();
+        build_instances(plot, &mut sc.built);
+        sc.merged.clear();
+        merge_segments(&sc.built, &mut sc.merged, &mut sc.keep);
         let area = plot.transform.area;
+        let (clip_min, clip_max) = (
+            f32x2([area.left, area.top]),
+            f32x2([area.right(), area.bottom()]),
+        );
+        sc.placed.clear();
+        place_rects(&sc.merged, clip_min, clip_max, &mut sc.placed);
+        // Indices must stay below u32::MAX; no real plot comes near this.
+        sc.placed.truncate((u32::MAX as usize) / QUAD_INDICES);
         let globals = Globals {
             viewport: [viewport[0].max(1) as f32, viewport[1].max(1) as f32],
             srgb_target: u32::from(pipeline.srgb_target),
             _pad: 0,
-            clip_min: f32x2([area.left, area.top]),
-            clip_max: f32x2([area.right(), area.bottom()]),
+            clip_min,
+            clip_max,
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
-        if self.scratch.len() > self.capacity || self.instances.is_none() {
-            self.capacity = self.scratch.len().next_power_of_two().max(256);
-            self.instances = Some(device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("curves instances"),
-                size: (self.capacity * size_of::<Instance>()) as u64,
+        let n = sc.placed.len();
+        if n > self.capacity || self.vertices.is_none() || self.indices.is_none() {
+            self.capacity = n.next_power_of_two().max(256);
+            self.vertices = Some(device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("curves vertices"),
+                size: (self.capacity * QUAD_VERTICES * size_of::<Instance>()) as u64,
                 usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }));
+            let indices = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("curves indices"),
+                size: (self.capacity * QUAD_INDICES * size_of::<u32>()) as u64,
+                usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let quads: Vec<u32> = (0..self.capacity as u32)
+                .flat_map(|k| {
+                    let b = k * QUAD_VERTICES as u32;
+                    [b, b + 1, b + 2, b, b + 2, b + 3]
+                })
+                .collect();
+            queue.write_buffer(&indices, 0, bytemuck::cast_slice(&quads));
+            self.indices = Some(indices);
         }
-        if let Some(buf) = &self.instances
-            && !self.scratch.is_empty()
+        self.runs.clear();
+        sc.vertices.clear();
+        sc.vertices.reserve(n * QUAD_VERTICES);
+        for (k, inst) in sc.placed.iter().enumerate() {
+            sc.vertices
+                .extend(std::iter::repeat_n(*inst, QUAD_VERTICES));
+            let shape = Shape::of(inst);
+            let k = k as u32;
+            match self.runs.last_mut() {
+                Some(run) if run.shape == shape => run.end = k + 1,
+                _ => self.runs.push(Run {
+                    shape,
+                    start: k,
+                    end: k + 1,
+                }),
+            }
+        }
+        if let Some(buf) = &self.vertices
+            && !sc.vertices.is_empty()
         {
-            queue.write_buffer(buf, 0, bytemuck::cast_slice(&self.scratch));
+            queue.write_buffer(buf, 0, bytemuck::cast_slice(&sc.vertices));
         }
-        self.count = u32::try_from(self.scratch.len()).unwrap_or(u32::MAX);
+        self.count = n as u32;
     }
 
-    /// Records the draw; the caller owns the pass and has set the viewport (and scissor).
+    /// Records the draws; the caller owns the pass and has set the viewport (and scissor).
     pub fn paint(&self, pipeline: &CurvePipeline, pass: &mut wgpu::RenderPass<'_>) {
-        let Some(buf) = &self.instances else { return };
+        let (Some(vertices), Some(indices)) = (&self.vertices, &self.indices) else {
+            return;
+        };
         if self.count == 0 {
             return;
         }
-        pass.set_pipeline(&pipeline.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
-        pass.set_vertex_buffer(0, buf.slice(..));
-        pass.draw(0..6, 0..self.count);
+        pass.set_vertex_buffer(0, vertices.slice(..));
+        pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+        let q = QUAD_INDICES as u32;
+        for run in &self.runs {
+            pass.set_pipeline(&pipeline.pipelines[run.shape as usize]);
+            pass.draw_indexed(run.start * q..run.end * q, 0, 0..1);
+        }
     }
 
     /// Number of primitives uploaded by the last `prepare`.
@@ -749,5 +1039,109 @@ mod tests {
         assert_eq!(out.len(), 2);
         assert_eq!(out[0].params[3], 0.0);
         assert_eq!(out[1].params[3], 7.0);
+    }
+
+    fn polyline_instances(points: Vec<[f64; 2]>, style: LineStyle) -> Vec<Instance> {
+        let t = PlotTransform::new(
+            Axis::linear(0.0, 100.0),
+            Axis::linear(0.0, 100.0),
+            PlotArea::new(0.0, 0.0, 100.0, 100.0),
+        );
+        let mut plot = Plot::new(t);
+        plot.series.push(Series {
+            points,
+            color: Rgba::BLACK,
+            line: Some(style),
+            markers: None,
+        });
+        let mut out = Vec::new();
+        build_instances(&plot, &mut out);
+        out
+    }
+
+    #[test]
+    fn merging_keeps_the_shape_and_the_dash_phase() {
+        // A dense straight run, a corner, then a dense arc.
+        let mut pts: Vec<[f64; 2]> = (0..=200).map(|i| [f64::from(i) * 0.25, 20.0]).collect();
+        pts.extend((0..=200).map(|i| {
+            let a = f64::from(i) / 200.0 * std::f64::consts::PI;
+            [50.0 + 20.0 * a.sin(), 40.0 - 20.0 * a.cos()]
+        }));
+        let style = LineStyle::Dashed {
+            width: 2.0,
+            dash: 4.0,
+            gap: 3.0,
+        };
+        let src = polyline_instances(pts.clone(), style);
+        let mut merged = Vec::new();
+        merge_segments(&src, &mut merged, &mut Vec::new());
+        assert!(
+            merged.len() < src.len() / 4,
+            "{} of {}",
+            merged.len(),
+            src.len()
+        );
+        // The straight run becomes one segment starting at arclength 0.
+        assert_eq!(merged[0].p0, [0.0, 80.0]);
+        assert_eq!(merged[0].p1, [50.0, 80.0]);
+        assert_eq!(merged[0].params[3], 0.0);
+        // Still one chain, from the first point to the last.
+        assert!(merged.windows(2).all(|w| w[0].p1 == w[1].p0));
+        assert_eq!(merged.last().unwrap().p1, src.last().unwrap().p1);
+        // Every original vertex stays within the tolerance of the merged polyline, and each
+        // merged segment starts with the dash phase of the piece it starts with.
+        let f = |p: [f32; 2]| [f64::from(p[0]), f64::from(p[1])];
+        for inst in &src {
+            let d = merged
+                .iter()
+                .map(|m| distance_to_segment(f(inst.p0), f(m.p0), f(m.p1)))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                d <= MERGE_TOLERANCE + 1e-9,
+                "vertex {:?} off by {d}",
+                inst.p0
+            );
+        }
+        for m in &merged {
+            let piece = src.iter().find(|i| i.p0 == m.p0).unwrap();
+            assert_eq!(piece.params, m.params);
+        }
+        // Different styles or a break are never merged across.
+        let a = polyline_instances(vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]], style);
+        let mut b = a.clone();
+        b[1].color = [1.0, 0.0, 0.0, 1.0];
+        let mut out = Vec::new();
+        merge_segments(&b, &mut out, &mut Vec::new());
+        assert_eq!(out, b);
+    }
+
+    #[test]
+    fn opaque_rects_split_into_interior_and_ramp() {
+        let rect = |color: [f32; 4]| Instance {
+            p0: [10.25, 20.0],
+            p1: [50.0, 40.75],
+            color,
+            params: [0.0; 4],
+            kind: KIND_RECT,
+        };
+        let (c0, c1) = ([0.0, 25.0], [45.5, 100.0]);
+        let mut out = Vec::new();
+        place_rects(&[rect([1.0, 0.0, 0.0, 0.5])], c0, c1, &mut out);
+        // Translucent: one quad, the ramp cut half a pixel beyond the clip rect.
+        assert_eq!(out.len(), 1);
+        assert_eq!(out[0].params, [9.75, 24.5, 46.0, 41.25]);
+        out.clear();
+        place_rects(&[rect([1.0, 0.0, 0.0, 1.0])], c0, c1, &mut out);
+        assert_eq!(out[0].kind, KIND_OPAQUE);
+        // Pixels 11..=45 (centres 11.5..45.5, the clip edge included) and 25..=39 are fully
+        // covered and inside.
+        assert_eq!(out[0].params, [11.0, 25.0, 46.0, 40.0]);
+        // The pieces tile the same quad as before, without overlap.
+        let area: f32 = out
+            .iter()
+            .map(|i| (i.params[2] - i.params[0]) * (i.params[3] - i.params[1]))
+            .sum();
+        assert_eq!(area, (46.0 - 9.75) * (41.25 - 24.5));
+        assert!(out[1..].iter().all(|i| i.kind == KIND_RECT));
     }
 }

@@ -1,9 +1,12 @@
 //! The damper schematic seen face-on: housing (body 1), friction discs (body 2) and the ring in
 //! its oil gap (body 3), each with radial marks that make its rotation visible.
 //!
-//! How it works: one triangle covers the viewport and `shaders/schematic.wgsl` evaluates signed
-//! distances to the annuli per pixel (one-pixel coverage ramps, no MSAA). All inputs sit in one
-//! small uniform buffer, so a frame costs a 48-byte upload and a 3-vertex draw.
+//! How it works: a mesh built in the vertex shader (a 16-sided ring of quads around the annuli,
+//! leaving out the empty corners and the shaft hole, plus a small quad for the hub dot) covers
+//! every visible pixel, and `shaders/schematic.wgsl` evaluates signed distances to the annuli
+//! per pixel (one-pixel coverage ramps, no MSAA); only the marks of the body a pixel can belong
+//! to are evaluated. All inputs sit in one small uniform buffer, so a frame costs a 48-byte
+//! upload and a 102-vertex draw without vertex buffers.
 
 use bytemuck::{Pod, Zeroable};
 use std::f64::consts::TAU;
@@ -45,6 +48,9 @@ struct Params {
     oil_shear: f32,
     _pad1: [f32; 2],
 }
+
+/// Vertices of the schematic's mesh: `6 * SIDES + 6` in `shaders/schematic.wgsl`.
+const MESH_VERTICES: u32 = 6 * 16 + 6;
 
 /// Reduce in f64 first: large accumulated angles would lose the marks' position in f32.
 fn wrap(a: f64) -> f32 {
@@ -173,6 +179,6 @@ impl SchematicView {
     pub fn paint(&self, pipeline: &SchematicPipeline, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_pipeline(&pipeline.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        pass.draw(0..MESH_VERTICES, 0..1);
     }
 }
