@@ -5,7 +5,7 @@ use std::path::Path;
 
 use super::state::AppState;
 use super::{Explorer, gpu};
-use crate::render::{Gpu, RgbaImage, write_png_atomic};
+use crate::render::{Gpu, RgbaImage, read_texture, write_png_atomic};
 
 const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
@@ -27,7 +27,7 @@ pub fn render(gpu: &Gpu, state: &AppState, width: u32, height: u32) -> Result<Rg
     w.frame(gpu)?;
     w.frame(gpu)?;
     w.frame(gpu)?;
-    read_texture(gpu, &w.texture, width, height).map_err(|e| e.to_string())
+    read_texture(gpu, &w.texture).map_err(|e| e.to_string())
 }
 
 /// How egui's own pipeline samples its textures.
@@ -171,64 +171,4 @@ impl Window {
             .map_err(|e| e.to_string())?;
         Ok(())
     }
-}
-
-/// Copies an RGBA8 texture into memory, undoing the 256-byte row alignment of the copy.
-fn read_texture(
-    gpu: &Gpu,
-    texture: &wgpu::Texture,
-    width: u32,
-    height: u32,
-) -> Result<RgbaImage, String> {
-    let row = width * 4;
-    let padded =
-        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("explorer readback"),
-        size: u64::from(padded) * u64::from(height),
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut encoder = gpu.device.create_command_encoder(&Default::default());
-    encoder.copy_texture_to_buffer(
-        texture.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(height),
-            },
-        },
-        wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-    );
-    gpu.queue.submit([encoder.finish()]);
-    let slice = buffer.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    gpu.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| e.to_string())?;
-    rx.recv()
-        .map_err(|e| e.to_string())?
-        .map_err(|e| e.to_string())?;
-    let mut pixels = Vec::with_capacity((row * height) as usize);
-    {
-        let data = slice.get_mapped_range().map_err(|e| e.to_string())?;
-        for chunk in data.chunks(padded as usize).take(height as usize) {
-            pixels.extend_from_slice(&chunk[..row as usize]);
-        }
-    }
-    buffer.unmap();
-    Ok(RgbaImage {
-        width,
-        height,
-        pixels,
-    })
 }

@@ -22,7 +22,7 @@ pub use curves::{
     Axis, AxisScale, Band, CurvePipeline, CurvesView, GridStyle, LineStyle, LoopView, MarkerStyle,
     Plot, PlotArea, PlotTransform, Series,
 };
-pub use offscreen::{OffscreenRenderer, RgbaImage, read_png, write_png_atomic};
+pub use offscreen::{OffscreenRenderer, RgbaImage, read_png, read_texture, write_png_atomic};
 pub use schematic::{SchematicPipeline, SchematicState, SchematicView};
 pub use ticks::{Tick, ticks};
 

@@ -97,8 +97,7 @@ impl OffscreenRenderer {
         });
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         // Buffer rows must be multiples of 256 bytes for texture-to-buffer copies.
-        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let padded_row = (width * 4).div_ceil(align) * align;
+        let padded_row = padded_row(width);
         let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("offscreen readback"),
             size: u64::from(padded_row) * u64::from(height),
@@ -210,38 +209,90 @@ impl OffscreenRenderer {
         let Some(t) = &self.target else {
             return Err(RenderError::Readback("nothing rendered".into()));
         };
-        let slice = t.readback.slice(..);
-        let (tx, rx) = mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            // The receiver only goes away if we returned early; nothing to report then.
-            let _ = tx.send(r);
-        });
-        gpu.device.poll(wgpu::PollType::wait_indefinitely())?;
-        rx.recv()
-            .map_err(|e| RenderError::Readback(e.to_string()))?
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        let row = (t.width * 4) as usize;
-        let mut pixels = Vec::with_capacity(row * t.height as usize);
-        {
-            let data = slice
-                .get_mapped_range()
-                .map_err(|e| RenderError::Readback(e.to_string()))?;
-            for chunk in data.chunks(t.padded_row as usize).take(t.height as usize) {
-                pixels.extend_from_slice(&chunk[..row]);
-            }
-        }
-        t.readback.unmap();
-        if is_bgra(self.format) {
-            for px in pixels.chunks_exact_mut(4) {
-                px.swap(0, 2);
-            }
-        }
-        Ok(RgbaImage {
-            width: t.width,
-            height: t.height,
-            pixels,
-        })
+        map_unpadded(
+            gpu,
+            &t.readback,
+            t.width,
+            t.height,
+            t.padded_row,
+            is_bgra(self.format),
+        )
     }
+}
+
+/// Bytes per row of a texture copy: the row padded to wgpu's 256-byte alignment.
+fn padded_row(width: u32) -> u32 {
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    (width * 4).div_ceil(align) * align
+}
+
+/// Copies a whole 8-bit RGBA or BGRA texture (made with `COPY_SRC`) into memory as RGBA.
+pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Result<RgbaImage, RenderError> {
+    let (width, height) = (texture.width(), texture.height());
+    let row = padded_row(width);
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("texture readback"),
+        size: u64::from(row) * u64::from(height),
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(height),
+            },
+        },
+        texture.size(),
+    );
+    gpu.queue.submit([encoder.finish()]);
+    map_unpadded(gpu, &buffer, width, height, row, is_bgra(texture.format()))
+}
+
+/// Maps a readback buffer and drops the row padding (and swaps BGRA to RGBA).
+fn map_unpadded(
+    gpu: &Gpu,
+    buffer: &wgpu::Buffer,
+    width: u32,
+    height: u32,
+    padded_row: u32,
+    bgra: bool,
+) -> Result<RgbaImage, RenderError> {
+    let slice = buffer.slice(..);
+    let (tx, rx) = mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        // The receiver only goes away if we returned early; nothing to report then.
+        let _ = tx.send(r);
+    });
+    gpu.device.poll(wgpu::PollType::wait_indefinitely())?;
+    rx.recv()
+        .map_err(|e| RenderError::Readback(e.to_string()))?
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    let row = (width * 4) as usize;
+    let mut pixels = Vec::with_capacity(row * height as usize);
+    {
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        for chunk in data.chunks(padded_row as usize).take(height as usize) {
+            pixels.extend_from_slice(&chunk[..row]);
+        }
+    }
+    buffer.unmap();
+    if bgra {
+        for px in pixels.chunks_exact_mut(4) {
+            px.swap(0, 2);
+        }
+    }
+    Ok(RgbaImage {
+        width,
+        height,
+        pixels,
+    })
 }
 
 /// Writes the image as an RGBA PNG: to a temporary file in the same directory, then renamed,
