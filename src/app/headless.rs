@@ -5,7 +5,7 @@ use std::path::Path;
 
 use super::state::AppState;
 use super::{Explorer, gpu};
-use crate::render::{Gpu, RgbaImage, read_texture, write_png_atomic};
+use crate::render::{Gpu, RgbaImage, read_texture, target_texture, write_png_atomic};
 
 const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
@@ -69,20 +69,7 @@ impl Window {
         };
         let mut egui_renderer = egui_wgpu::Renderer::new(&gpu.device, FORMAT, options);
         gpu::install(&gpu.device, FORMAT, &mut egui_renderer)?;
-        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("explorer offscreen"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let texture = target_texture(&gpu.device, "explorer offscreen", width, height, FORMAT);
         let view = texture.create_view(&Default::default());
         Ok(Window {
             explorer: Explorer::new(state, None),

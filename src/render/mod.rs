@@ -22,7 +22,9 @@ pub use curves::{
     Axis, AxisScale, Band, CurvePipeline, CurvesView, GridStyle, LineStyle, LoopView, MarkerStyle,
     Plot, PlotArea, PlotTransform, Series,
 };
-pub use offscreen::{OffscreenRenderer, RgbaImage, read_png, read_texture, write_png_atomic};
+pub use offscreen::{
+    OffscreenRenderer, RgbaImage, read_png, read_texture, target_texture, write_png_atomic,
+};
 pub use schematic::{SchematicPipeline, SchematicState, SchematicView};
 pub use ticks::{Tick, ticks};
 
@@ -65,6 +67,34 @@ pub enum RenderError {
         path: std::path::PathBuf,
         source: std::io::Error,
     },
+}
+
+/// The one bind group layout of our pipelines (a uniform block of `size` bytes, seen by both
+/// stages) and the pipeline layout around it.
+fn uniform_layout(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: wgpu::BufferSize::new(size),
+            },
+            count: None,
+        }],
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    (layout, pipeline_layout)
 }
 
 /// A colour in sRGB (gamma) space with straight (not premultiplied) alpha, components 0..1.

@@ -81,20 +81,7 @@ impl OffscreenRenderer {
         {
             return Ok(());
         }
-        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("offscreen target"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: self.format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let texture = target_texture(&gpu.device, "offscreen target", width, height, self.format);
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         // Buffer rows must be multiples of 256 bytes for texture-to-buffer copies.
         let padded_row = padded_row(width);
@@ -218,6 +205,30 @@ impl OffscreenRenderer {
             is_bgra(self.format),
         )
     }
+}
+
+/// A texture to render into and read back.
+pub fn target_texture(
+    device: &wgpu::Device,
+    label: &str,
+    width: u32,
+    height: u32,
+    format: wgpu::TextureFormat,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
 }
 
 /// Bytes per row of a texture copy: the row padded to wgpu's 256-byte alignment.
