@@ -34,10 +34,11 @@ pub fn closed_form_sweep(cf: &ClosedForm, grid: &GammaGrid, out: &mut Vec<Amplit
     out.par_chunks_mut(chunk_len)
         .enumerate()
         .for_each(|(k, chunk)| {
-            let mut hint = Roots::default();
+            let (mut prev, mut hint) = (Roots::default(), Roots::default());
             for (j, slot) in chunk.iter_mut().enumerate() {
                 let q = cf.quartic(d.omega(grid.value(k * chunk_len + j)));
-                hint = cf.roots_near(&q, &hint);
+                let next = cf.roots_near(&q, &Roots::extrapolate(&prev, &hint));
+                prev = std::mem::replace(&mut hint, next);
                 let sw = q.w.sqrt();
                 slot.len = hint.len;
                 for (r, &x) in slot.a.iter_mut().zip(hint.as_slice()) {

@@ -360,3 +360,33 @@ fn three_roots_are_found_when_they_exist() {
     assert!(counts.contains(&3), "{counts:?}");
     assert!(counts.iter().all(|&c| c == 1 || c == 3), "{counts:?}");
 }
+
+#[test]
+fn warm_started_sweeps_find_the_same_roots_as_cold_solves() {
+    // Newton starts from the previous γ's roots along a sweep; it must land on the same roots
+    let grid = GammaGrid::new(0.05, 5.0, 700, true).unwrap();
+    let heavy = DamperParams {
+        i3: 1.0,
+        c: 1000.0,
+        ..Default::default()
+    };
+    for params in [DamperParams::default(), heavy] {
+        let spec = CurveSpec {
+            label: "w".into(),
+            params,
+        };
+        let curve = sweep::solve_curve(&spec, &grid, Some(Solver::ClosedForm)).unwrap();
+        let cf = ClosedForm::new(&params).unwrap();
+        for p in &curve.points {
+            let cold = cf.solve(p.gamma);
+            assert_eq!(p.solutions.len(), cold.len(), "γ = {}", p.gamma);
+            for (w, c) in p.solutions.iter().zip(&cold) {
+                assert!(
+                    rel(w.a1, c.a1) < 1e-13 && rel(w.a2, c.a2) < 1e-13,
+                    "γ = {}",
+                    p.gamma
+                );
+            }
+        }
+    }
+}

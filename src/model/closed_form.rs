@@ -44,6 +44,22 @@ impl Roots {
     pub fn as_slice(&self) -> &[f64] {
         &self.sqrt_a1[..self.len]
     }
+    /// A start for the next point of a uniform sweep: the line through the last two root sets
+    /// where they have as many roots (Newton then needs one step less), else the last one.
+    pub fn extrapolate(prev: &Roots, last: &Roots) -> Roots {
+        if prev.len != last.len {
+            return *last;
+        }
+        let mut out = *last;
+        for (o, p) in out.sqrt_a1[..out.len].iter_mut().zip(&prev.sqrt_a1) {
+            let next = 2.0 * *o - p;
+            if next > 0.0 {
+                *o = next;
+            }
+        }
+        out
+    }
+
     fn push(&mut self, v: f64) {
         self.sqrt_a1[self.len] = v;
         self.len += 1;

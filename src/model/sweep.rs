@@ -179,12 +179,13 @@ pub fn solve_curve(
             let cf = ClosedForm::new(&spec.params)?;
             // stability comes from the same slow flow as for harmonic balance
             let hb = harmonic::Hb::new(&spec.params)?;
-            let mut hint = Roots::default();
+            let (mut prev, mut hint) = (Roots::default(), Roots::default());
             (0..grid.n)
                 .map(|i| {
                     let gamma = grid.value(i);
                     let q = cf.quartic(derived.omega(gamma));
-                    hint = cf.roots_near(&q, &hint);
+                    let next = cf.roots_near(&q, &Roots::extrapolate(&prev, &hint));
+                    prev = std::mem::replace(&mut hint, next);
                     let mut solutions = cf.states(&q, &hint);
                     for s in &mut solutions {
                         s.stable = hb.stability(&hb.vector_of(s), s.omega);
