@@ -336,10 +336,12 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
             ));
         }
     }
+    // the results first: a trace is of no use without them
+    emit(args.out.as_ref(), &text)?;
     if let Some(path) = &args.trace {
         emit(Some(path), &trace)?;
     }
-    emit(args.out.as_ref(), &text)
+    Ok(())
 }
 
 #[derive(Args, Debug)]
@@ -363,9 +365,10 @@ pub struct RenderArgs {
 
 pub fn render(args: &RenderArgs) -> Result<(), CliError> {
     use crate::app::state::{AppState, Family};
-    if !(1..=16384).contains(&args.width) || !(1..=16384).contains(&args.height) {
+    // 8192² RGBA is the most a WebGL2-level device reads back in one buffer (256 MiB)
+    if !(1..=8192).contains(&args.width) || !(1..=8192).contains(&args.height) {
         return Err(CliError::Input(format!(
-            "image size {}×{} must be between 1 and 16384 each way",
+            "image size {}×{} must be between 1 and 8192 each way",
             args.width, args.height
         )));
     }

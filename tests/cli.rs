@@ -154,6 +154,8 @@ fn bad_input_exits_2_with_one_line() {
             "cannot write",
         ),
         (&["sweep", "--frobnicate"], "unexpected argument"),
+        (&["sweep", "--preset", "fig3", "--set", "p=2e5"], "varies p"),
+        (&["sweep", "--gamma", "1:1e9:10"], "γ range"),
     ];
     for (args, needle) in cases {
         let o = run(args);
@@ -163,6 +165,25 @@ fn bad_input_exits_2_with_one_line() {
         assert!(err.contains(needle), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         assert!(o.stdout.is_empty(), "{args:?}");
+    }
+}
+
+#[test]
+fn harmonic_balance_on_a_one_point_grid() {
+    for extra in [&[][..], &["--coupling", "housing"][..]] {
+        let mut args = vec!["sweep", "--solver", "hb", "--gamma", "1:1:1"];
+        args.extend_from_slice(extra);
+        let o = run(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(
+            v["curves"][0]["points"][0]["solutions"]
+                .as_array()
+                .unwrap()
+                .len(),
+            1,
+            "{extra:?}"
+        );
     }
 }
 

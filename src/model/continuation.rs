@@ -171,7 +171,14 @@ pub fn sample(hb: &Hb, trace: &Trace, grid: &GammaGrid) -> Vec<Point> {
     let omega0 = hb.derived.omega0;
     let mut found: Vec<Vec<Vector4<f64>>> = vec![Vec::new(); gammas.len()];
     for branch in &trace.branches {
-        for pair in branch.points.windows(2) {
+        // a branch of one point (a one-point grid) is a pair with itself
+        let pts = &branch.points;
+        let pairs: Vec<[(Vector4<f64>, f64); 2]> = if pts.len() == 1 {
+            vec![[pts[0], pts[0]]]
+        } else {
+            pts.windows(2).map(|w| [w[0], w[1]]).collect()
+        };
+        for pair in &pairs {
             let ((u0, g0), (u1, g1)) = (pair[0], pair[1]);
             let (lo, hi) = if g0 <= g1 { (g0, g1) } else { (g1, g0) };
             let first = gammas.partition_point(|&g| g < lo);

@@ -31,6 +31,7 @@ impl Default for GammaGrid {
 
 impl GammaGrid {
     pub const MAX_POINTS: usize = 1_000_000;
+    pub const MAX_GAMMA: f64 = 1e6;
 
     pub fn new(min: f64, max: f64, n: usize, log: bool) -> Result<GammaGrid, ModelError> {
         let g = GammaGrid { min, max, n, log };
@@ -62,6 +63,14 @@ impl GammaGrid {
             return Err(ModelError::Malformed(format!(
                 "γ range {}:{} is empty (MIN must be below MAX)",
                 self.min, self.max
+            )));
+        }
+        if self.max > Self::MAX_GAMMA {
+            return Err(ModelError::Malformed(format!(
+                "γ range {}:{} goes past γ = {:e}, beyond any damper",
+                self.min,
+                self.max,
+                Self::MAX_GAMMA
             )));
         }
         if self.n == 0 || self.n > Self::MAX_POINTS {
@@ -305,7 +314,23 @@ impl Preset {
             params.validate()?;
             Ok(CurveSpec { label, params })
         };
-        match self.vary_key()? {
+        let vary = self.vary_key()?;
+        if let Some(k) = vary {
+            // overriding the varied key would give identical curves under the family's labels
+            for o in overrides {
+                if o.split_once('=')
+                    .is_some_and(|(name, _)| name.trim() == k.name())
+                {
+                    return Err(ModelError::Malformed(format!(
+                        "--set {} conflicts with preset '{}', which varies {}",
+                        o,
+                        self.name,
+                        k.name()
+                    )));
+                }
+            }
+        }
+        match vary {
             None => Ok(vec![finish(*base, self.title.clone())?]),
             Some(key) => family(base, key, &self.values)?
                 .into_iter()

@@ -180,6 +180,7 @@ pub fn simulate(
     let mut converged_at: Option<usize> = None;
     let mut done_periods = 0usize;
     let mut quiet_run = 0usize;
+    let mut last_change = f64::INFINITY;
 
     while done_periods < opts.periods_max {
         let s = ode::step(
@@ -204,14 +205,17 @@ pub fn simulate(
         let dir = elem.direction();
         let mut event: Option<(f64, bool)> = None;
         if dir != 0.0 {
+            // the farthest point of the step along the branch: its end, or where it turned
+            let mut th_far = 1.0;
             if s.y1[1] * dir < -eps {
-                let th = bisect(|th| s.at(th)[1] * dir + eps);
-                event = Some((th, true));
+                event = Some((bisect(|th| s.at(th)[1] * dir + eps, 1.0), true));
+                th_far = bisect(|th| s.at(th)[1] * dir, 1.0);
             }
+            // a target passed on the way there comes first, even if the motion turned back
             if let Some(target) = elem.target().map(|t| t / d.phi_st)
-                && (s.y1[0] - target) * dir >= 0.0
+                && (s.at(th_far)[0] - target) * dir >= 0.0
             {
-                let th = bisect(|th| -(s.at(th)[0] - target) * dir);
+                let th = bisect(|th| -(s.at(th)[0] - target) * dir, th_far);
                 if event.is_none_or(|(e, _)| th < e) {
                     event = Some((th, false));
                 }
@@ -260,16 +264,31 @@ pub fn simulate(
                     periods.pop_front();
                 }
                 if converged_at.is_none() {
-                    // three quiet periods in a row: a slowly beating envelope can pause once
-                    let quiet = last_amps.is_some_and(|(p1, p2)| {
-                        ((amps.0 - p1) / amps.0).abs() < opts.tol
-                            && ((amps.1 - p2) / amps.1).abs() < opts.tol
+                    let change = last_amps.map_or(f64::INFINITY, |(p1, p2)| {
+                        ((amps.0 - p1) / amps.0)
+                            .abs()
+                            .max(((amps.1 - p2) / amps.1).abs())
                     });
+                    // A quiet period changes by less than tol and, where the changes shrink
+                    // geometrically, so does all that is left of them (Δ r/(1 − r)); where they
+                    // do not shrink, only a change at the noise floor counts.
+                    let ratio = change / last_change;
+                    let rest = if ratio < 0.9 {
+                        change * ratio / (1.0 - ratio)
+                    } else if change < 1e-3 * opts.tol {
+                        0.0
+                    } else {
+                        f64::INFINITY
+                    };
+                    let quiet = change < opts.tol && rest < opts.tol;
                     quiet_run = if quiet { quiet_run + 1 } else { 0 };
-                    if quiet_run >= 3 {
+                    // a slowly beating envelope pauses at its extremes: the longer the run so
+                    // far, the longer the calm it takes
+                    if quiet_run >= (done_periods / 10).max(3) {
                         converged_at = Some(done_periods);
                     }
                     last_amps = Some(amps);
+                    last_change = change;
                 }
                 if cancel.load(Ordering::Relaxed) {
                     return Err(ModelError::NoSolution("cancelled".into()));
@@ -282,7 +301,7 @@ pub fn simulate(
         match event {
             Some((_, true)) => {
                 // the turn: the extreme twist inside this last piece
-                let th0 = bisect(|th| s.at(th)[1] * dir);
+                let th0 = bisect(|th| s.at(th)[1] * dir, 1.0);
                 let x_ext = if s.h > 0.0 { s.at(th0)[0] } else { y_old[0] };
                 elem.reverse(x_ext * d.phi_st);
                 events += 1;
@@ -319,9 +338,9 @@ pub fn simulate(
     ))
 }
 
-/// θ in [0, 1] where `g` crosses from ≥ 0 to < 0 (g(0) ≥ 0 > g(1) assumed), to 1e-13.
-fn bisect(g: impl Fn(f64) -> f64) -> f64 {
-    let (mut lo, mut hi) = (0.0, 1.0);
+/// θ in [0, hi] where `g` crosses from ≥ 0 to < 0 (g(0) ≥ 0 > g(hi) assumed), to 1e-13.
+fn bisect(g: impl Fn(f64) -> f64, hi: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, hi);
     if g(lo) < 0.0 {
         return 0.0;
     }

@@ -241,6 +241,15 @@ fn padded_row(width: u32) -> u32 {
 pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Result<RgbaImage, RenderError> {
     let (width, height) = (texture.width(), texture.height());
     let row = padded_row(width);
+    let bytes = u64::from(row) * u64::from(height);
+    let max = gpu.device.limits().max_buffer_size;
+    if bytes > max {
+        return Err(RenderError::Readback(format!(
+            "a {width}×{height} image needs {} MiB, more than this device's buffer limit of {} MiB",
+            bytes >> 20,
+            max >> 20
+        )));
+    }
     let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("texture readback"),
         size: u64::from(row) * u64::from(height),
