@@ -121,12 +121,16 @@ fn a_broken_state_file_is_reported_and_kept() {
     unsafe { std::env::set_var("DAMPER_EXPLORER_STATE", &path) };
     let mut e = Explorer::restored();
     assert_eq!(e.state.params, DamperParams::default());
+    e.state.params.c = 1.3;
     e.save_now();
     assert_eq!(
         std::fs::read_to_string(&path).unwrap(),
         "params = \"broken\"",
         "the user's file was overwritten"
     );
+    // the session is kept beside it
+    let beside = AppState::load(&dir.join("state.recovered.toml")).unwrap();
+    assert_eq!(beside.params.c, 1.3);
     // a good file is restored
     let good = AppState {
         params: DamperParams {
@@ -189,4 +193,44 @@ fn render_writes_a_png_of_the_requested_size_showing_the_curves() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn values_outside_a_sliders_range_are_kept() {
+    // valid for the model, beyond the slider's range (p up to 10 × 10⁵ N/m², M0 up to 2000 N m)
+    let params = DamperParams {
+        p: 5e6,
+        m0: 5000.0,
+        ..Default::default()
+    };
+    let mut h = harness(AppState { params, ..still() });
+    h.run();
+    let e = &h.state().explorer;
+    assert_eq!(e.state.params.p, 5e6);
+    assert_eq!(e.state.params.m0, 5000.0);
+    assert_eq!(e.curves[0].params.p, 5e6);
+}
+
+#[test]
+fn validation_marks_the_first_curve_of_a_family() {
+    let mut state = still();
+    state.apply_preset("fig3").unwrap();
+    state.gamma_points = 40;
+    let mut h = harness(state);
+    h.run();
+    h.get_by_label("Validate").click();
+    for _ in 0..600 {
+        h.run();
+        if h.state().explorer.validated.is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let e = &h.state().explorer;
+    let shown = e
+        .validation_shown()
+        .expect("the validation's points are on the plot");
+    assert_eq!(shown.len(), 40);
+    assert!(shown.iter().all(|r| r.converged));
+    assert_eq!(e.validated.as_ref().unwrap().0, e.curves[0].params);
 }

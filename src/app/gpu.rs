@@ -2,13 +2,15 @@
 //! in egui-wgpu's callback resources and whose `paint` only draws.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use crate::render::{CurvesView, Plot, Renderer, SchematicState, SchematicView};
 
 /// Pipelines for egui's target format and the buffers of every view, by view id.
 pub struct GpuResources {
     pub renderer: Renderer,
-    curves: HashMap<egui::Id, CurvesView>,
+    /// The view and the key of what it holds: an unchanged key skips the upload.
+    curves: HashMap<egui::Id, (CurvesView, Option<u64>)>,
     schematics: HashMap<egui::Id, SchematicView>,
 }
 
@@ -35,15 +37,17 @@ pub fn install(
     Ok(())
 }
 
-/// What one callback draws.
+/// What one callback draws (a plot shared with the app's cache, not copied per frame).
 pub enum Content {
-    Plot(Plot),
+    Plot(Arc<Plot>),
     Schematic(SchematicState),
 }
 
 pub struct ViewCallback {
     pub id: egui::Id,
     pub content: Content,
+    /// Identifies the content: a plot whose key is the one uploaded last is not uploaded again.
+    pub key: Option<u64>,
     /// Size in physical pixels of the viewport egui sets for the callback's rect.
     pub viewport: [u32; 2],
 }
@@ -62,11 +66,14 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
         };
         match &self.content {
             Content::Plot(plot) => {
-                let view = res
+                let (view, held) = res
                     .curves
                     .entry(self.id)
-                    .or_insert_with(|| CurvesView::new(device, &res.renderer.curves));
-                view.prepare(device, queue, &res.renderer.curves, plot, self.viewport);
+                    .or_insert_with(|| (CurvesView::new(device, &res.renderer.curves), None));
+                if self.key.is_none() || *held != self.key {
+                    view.prepare(device, queue, &res.renderer.curves, plot, self.viewport);
+                    *held = self.key;
+                }
             }
             Content::Schematic(s) => {
                 let view = res
@@ -90,7 +97,7 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
         };
         match &self.content {
             Content::Plot(_) => {
-                if let Some(v) = res.curves.get(&self.id) {
+                if let Some((v, _)) = res.curves.get(&self.id) {
                     v.paint(&res.renderer.curves, pass);
                 }
             }
@@ -111,8 +118,9 @@ pub fn viewport_px(rect: egui::Rect, pixels_per_point: f32) -> [u32; 2] {
     [px(rect.min.x, rect.max.x), px(rect.min.y, rect.max.y)]
 }
 
-/// Adds the callback that draws `content` into `rect`, unless the rect is empty.
-pub fn paint(ui: &egui::Ui, id: egui::Id, rect: egui::Rect, content: Content) {
+/// Adds the callback that draws `content` into `rect`, unless the rect is empty; `key`, where
+/// given, must change whenever the content or the rect's size does.
+pub fn paint(ui: &egui::Ui, id: egui::Id, rect: egui::Rect, content: Content, key: Option<u64>) {
     if rect.width() < 1.0 || rect.height() < 1.0 {
         return;
     }
@@ -122,6 +130,7 @@ pub fn paint(ui: &egui::Ui, id: egui::Id, rect: egui::Rect, content: Content) {
         ViewCallback {
             id,
             content,
+            key,
             viewport,
         },
     ));

@@ -15,6 +15,7 @@ pub mod views;
 
 use egui::{Color32, RichText, Ui, Vec2};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::model::DamperParams;
@@ -35,6 +36,12 @@ pub struct Explorer {
     solved: Option<SolveInputs>,
     pub solve_error: Option<String>,
     pub solve_seconds: f64,
+    /// The paper's claims on the current curves, evaluated once per solve.
+    pub claims: Vec<claims::Claim>,
+    /// Counts solves and validation results: part of the resonance plot's key.
+    generation: u64,
+    /// The resonance plot last built, with its key.
+    resonance: Option<(u64, Arc<crate::render::Plot>)>,
     family_text: String,
     status: Option<(String, bool)>,
     validation: Option<Validation>,
@@ -59,6 +66,9 @@ impl Explorer {
             solved: None,
             solve_error: None,
             solve_seconds: 0.0,
+            claims: Vec::new(),
+            generation: 0,
+            resonance: None,
             family_text,
             status: None,
             validation: None,
@@ -89,11 +99,22 @@ impl Explorer {
             },
             _ => (AppState::default(), None),
         };
-        let mut app = Explorer::new(state, path);
+        let broken = status.is_some();
+        // keep a broken file (it is the user's): this session saves beside it
+        let persist = match (&path, broken) {
+            (Some(p), true) => Some(p.with_extension("recovered.toml")),
+            _ => path.clone(),
+        };
+        let mut app = Explorer::new(state, persist);
         if let Some(s) = status {
-            app.status = Some((s, true));
-            // keep the broken file: it is the user's, and saving would overwrite it
-            app.persist = None;
+            let beside = app.persist.as_ref().map(|p| p.display().to_string());
+            app.status = Some((
+                format!(
+                    "{s}; this session is kept in {}",
+                    beside.unwrap_or_default()
+                ),
+                true,
+            ));
         }
         app
     }
@@ -111,6 +132,16 @@ impl Explorer {
         if self.solved.as_ref() == Some(&inputs) {
             return;
         }
+        // cancel first: the validation's workers would otherwise delay this solve
+        let first = inputs.specs.first().map(|s| s.params);
+        if self
+            .validation
+            .as_ref()
+            .is_some_and(|v| Some(v.params) != first)
+        {
+            self.validation = None; // dropping cancels it
+            self.status = Some(("validation cancelled: the parameters changed".into(), false));
+        }
         let t = Instant::now();
         match sweep::solve_family(&inputs.specs, &inputs.grid, None) {
             Ok(c) => {
@@ -121,11 +152,11 @@ impl Explorer {
         }
         self.solve_seconds = t.elapsed().as_secs_f64();
         self.solved = Some(inputs);
-        let params = self.state.params;
-        if self.validation.as_ref().is_some_and(|v| v.params != params) {
-            self.validation = None; // dropping cancels it
-            self.status = Some(("validation cancelled: the parameters changed".into(), false));
-        }
+        self.generation += 1;
+        self.claims = claims::evaluate(
+            &self.curves,
+            self.state.family.as_ref().map(|f| f.values.as_slice()),
+        );
     }
 
     fn frame_time(&mut self, ui: &Ui) -> f64 {
@@ -180,7 +211,8 @@ impl Explorer {
         if self.state.animate {
             ui.ctx().request_repaint();
         }
-        self.autosave();
+        let dragging = ui.input(|i| i.pointer.any_down());
+        self.autosave(dragging);
     }
 
     fn toolbar(&mut self, ui: &mut Ui) {
@@ -232,6 +264,10 @@ impl Explorer {
                             .save(&path)
                             .map(|_| format!("saved {}", path.display())),
                         "Load" => self.load(&path),
+                        "CSV" | "JSON" if self.solve_error.is_some() => Err(
+                            "not exported: the curves shown are not those of the current inputs"
+                                .to_string(),
+                        ),
                         "CSV" => write(&path, &report::curves_csv(&self.curves)),
                         "JSON" => write(&path, &report::curves_json(&self.curves)),
                         _ => headless::render_png(
@@ -311,6 +347,7 @@ impl Explorer {
                     let gap = self.largest_gap(&results);
                     self.status = Some((gap, false));
                     self.validated = Some((params, results));
+                    self.generation += 1;
                 }
                 Err(e) => self.status = Some((format!("validation: {e}"), true)),
             }
@@ -360,14 +397,15 @@ impl Explorer {
         )
     }
 
+    /// The simulated points the plot marks: those of the first curve's parameters (a family's
+    /// first curve, too), once they are ready.
+    pub fn validation_shown(&self) -> Option<&[SimResult]> {
+        shown(&self.validated, &self.curves)
+    }
+
     fn central(&mut self, ui: &mut Ui) {
         let avail = ui.available_size();
         let dark = self.state.dark;
-        let validation = self
-            .validated
-            .as_ref()
-            .filter(|(p, _)| *p == self.state.params)
-            .map(|(_, r)| r.as_slice());
         // the resonance curves
         let plot_h = (avail.y * 0.58).max(160.0);
         let (rect, resp) = views::allocate_plot(ui, Vec2::new(avail.x, plot_h));
@@ -379,8 +417,34 @@ impl Explorer {
             let g = views::gamma_at(&t, f64::from(pos.x - rect.left()) * ppp);
             self.state.selected_gamma = g.clamp(self.state.gamma_min, self.state.gamma_max);
         }
-        let plot = views::resonance_plot(&self.curves, &self.state, t, validation, dark);
-        views::paint_plot(ui, ui.scope_id().with("resonance"), rect, plot);
+        let validation = shown(&self.validated, &self.curves);
+        // what the resonance plot shows changes with a solve, a validation, a view setting or
+        // its size, not with the animation: the plot is rebuilt, and uploaded, only then
+        let key = {
+            use std::hash::{Hash, Hasher};
+            let mut h = std::collections::hash_map::DefaultHasher::new();
+            let st = &self.state;
+            (self.generation, validation.map(<[_]>::len), dark).hash(&mut h);
+            (st.show_a1, st.show_a2, st.log_amplitude, st.log_gamma).hash(&mut h);
+            st.selected_gamma.to_bits().hash(&mut h);
+            (t.area.width.to_bits(), t.area.height.to_bits()).hash(&mut h);
+            h.finish()
+        };
+        let plot = match &self.resonance {
+            Some((k, plot)) if *k == key => plot.clone(),
+            _ => {
+                let plot = Arc::new(views::resonance_plot(
+                    &self.curves,
+                    &self.state,
+                    t,
+                    validation,
+                    dark,
+                ));
+                self.resonance = Some((key, plot.clone()));
+                plot
+            }
+        };
+        views::paint_plot(ui, ui.scope_id().with("resonance"), rect, plot, Some(key));
         views::axes(ui, rect, &t, "γ = ω/ω0", "a = A/φst");
         if let Some(pos) = resp.hover_pos().filter(|p| rect.contains(*p)) {
             let ppp = f64::from(ui.ctx().pixels_per_point());
@@ -405,7 +469,7 @@ impl Explorer {
             let (rect, _) = views::allocate_plot(ui, Vec2::new(w, h));
             let lp = views::loop_plot(&s, &friction, theta, views::area_px(ui, rect), dark);
             let lt = lp.transform;
-            views::paint_plot(ui, ui.scope_id().with("loop"), rect, lp);
+            views::paint_plot(ui, ui.scope_id().with("loop"), rect, Arc::new(lp), None);
             views::axes(ui, rect, &lt, "φ1 [µrad]", "M [N m]");
             let side = h.min(w);
             let (srect, _) = ui.allocate_exact_size(Vec2::splat(side), egui::Sense::hover());
@@ -509,8 +573,7 @@ impl Explorer {
             );
         }
         ui.collapsing("The paper's claims", |ui| {
-            let values = self.state.family.as_ref().map(|f| f.values.as_slice());
-            for c in claims::evaluate(&self.curves, values) {
+            for c in &self.claims {
                 let (mark, color) = match c.holds {
                     Some(true) => ("holds", Color32::from_rgb(90, 180, 90)),
                     Some(false) => ("does not hold", Color32::from_rgb(230, 90, 80)),
@@ -520,14 +583,17 @@ impl Explorer {
                     ui.colored_label(color, mark);
                     ui.label(c.text);
                 });
-                ui.weak(c.evidence);
+                ui.weak(&c.evidence);
             }
         });
     }
 
-    fn autosave(&mut self) {
+    fn autosave(&mut self, dragging: bool) {
         let Some(path) = &self.persist else { return };
-        if self.saved.as_ref() == Some(&self.state) || self.last_save.elapsed().as_secs_f64() < 1.0
+        // not in the middle of a drag: the state is saved once the slider is let go
+        if dragging
+            || self.saved.as_ref() == Some(&self.state)
+            || self.last_save.elapsed().as_secs_f64() < 1.0
         {
             return;
         }
@@ -549,6 +615,17 @@ impl Explorer {
             let _ = self.state.save(path);
         }
     }
+}
+
+fn shown<'a>(
+    validated: &'a Option<(DamperParams, Vec<SimResult>)>,
+    curves: &[Curve],
+) -> Option<&'a [SimResult]> {
+    let first = curves.first().map(|c| c.params);
+    validated
+        .as_ref()
+        .filter(|(p, _)| Some(*p) == first)
+        .map(|(_, r)| r.as_slice())
 }
 
 fn with_ext(stem: &str, ext: &str) -> PathBuf {
@@ -662,14 +739,19 @@ fn describe_start_error(e: eframe::Error) -> String {
     match e {
         eframe::Error::WinitEventLoop(err) => match err {
             winit::error::EventLoopError::NotSupported(_) | winit::error::EventLoopError::Os(_) => {
-                format!("no display to open a window on ({err}); {headless}")
+                format!(
+                    "no display to open a window on ({err}); set DISPLAY or WAYLAND_DISPLAY, or \
+                     run under xvfb-run; {headless}"
+                )
             }
             other => format!("the window system failed: {other}; {headless}"),
         },
         eframe::Error::Winit(err) => format!("the window could not be created ({err}); {headless}"),
-        eframe::Error::Wgpu(err) => {
-            format!("no usable GPU adapter for the window ({err}); {headless}")
-        }
+        eframe::Error::Wgpu(err) => format!(
+            "no usable GPU adapter for the window ({err}); install Mesa's GL or Vulkan drivers \
+             (Debian: libegl-mesa0, mesa-vulkan-drivers) or pick a backend with \
+             WGPU_BACKEND=gl|vulkan; {headless}"
+        ),
         other => format!("the window could not start: {other}; {headless}"),
     }
 }

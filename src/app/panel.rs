@@ -6,15 +6,18 @@ use egui::{RichText, Ui};
 use super::state::{AppState, Family, GROUPS, ui_scale};
 use crate::model::{Backbone, Coupling, DamperParams, KEYS, Key};
 
-/// One parameter's slider (typed entry included), tooltip and reset. Returns true on change.
-fn param_slider(ui: &mut Ui, params: &mut DamperParams, key: Key) -> bool {
+/// One parameter's slider (typed entry included), tooltip and reset. The slider never clamps
+/// a value it is shown (a loaded or typed value outside its range stays as it is); a typed
+/// value the model rejects is refused with the reason.
+fn param_slider(ui: &mut Ui, params: &mut DamperParams, key: Key) -> Result<(), String> {
     let info = key.info();
     let sc = ui_scale(key);
     let paper = DamperParams::default().get(key);
     let mut v = params.get(key) * sc.factor;
-    let mut changed = false;
+    let mut result = Ok(());
     ui.horizontal(|ui| {
         let slider = egui::Slider::new(&mut v, sc.min..=sc.max)
+            .clamping(egui::SliderClamping::Never)
             .logarithmic(sc.log)
             .smallest_positive(sc.min.max(1e-3))
             .suffix(format!(" {}", sc.unit))
@@ -32,8 +35,8 @@ fn param_slider(ui: &mut Ui, params: &mut DamperParams, key: Key) -> bool {
                 " (assumed: not given by the paper)"
             }
         ));
-        if r.changed() && params.set(key, v / sc.factor).is_ok() {
-            changed = true;
+        if r.changed() {
+            result = params.set(key, v / sc.factor).map_err(|e| e.to_string());
         }
         if ui
             .add_enabled(params.get(key) != paper, egui::Button::new("reset").small())
@@ -41,10 +44,9 @@ fn param_slider(ui: &mut Ui, params: &mut DamperParams, key: Key) -> bool {
             .clicked()
         {
             *params.field_mut(key) = paper;
-            changed = true;
         }
     });
-    changed
+    result
 }
 
 /// The whole panel; returns a message for the status line where something was refused.
@@ -79,13 +81,17 @@ pub fn show(ui: &mut Ui, state: &mut AppState, family_text: &mut String) -> Opti
     for (group, keys) in GROUPS {
         ui.label(RichText::new(group).strong());
         for &key in keys {
-            if varied == Some(key) {
+            let r = if varied == Some(key) {
                 // the family sets this one per curve
-                ui.add_enabled_ui(false, |ui| param_slider(ui, &mut state.params, key))
-                    .response
+                let r = ui.add_enabled_ui(false, |ui| param_slider(ui, &mut state.params, key));
+                r.response
                     .on_disabled_hover_text("set per curve by the family below");
+                r.inner
             } else {
-                param_slider(ui, &mut state.params, key);
+                param_slider(ui, &mut state.params, key)
+            };
+            if let Err(e) = r {
+                message = Some(e);
             }
         }
     }

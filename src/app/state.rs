@@ -115,6 +115,14 @@ impl AppState {
         let state: AppState = toml::from_str(text).map_err(|e| e.message().to_string())?;
         state.params.validate().map_err(|e| e.to_string())?;
         state.grid().map_err(|e| e.to_string())?;
+        if !state.selected_gamma.is_finite() {
+            return Err(format!(
+                "selected_gamma = {} is not a number",
+                state.selected_gamma
+            ));
+        }
+        let mut state = state;
+        state.selected_gamma = state.selected_gamma.clamp(state.gamma_min, state.gamma_max);
         if let Some(f) = &state.family {
             Key::parse(&f.key).map_err(|e| e.to_string())?;
             for &v in &f.values {

@@ -34,8 +34,15 @@ impl Validation {
                 d.store(n, Ordering::Relaxed);
                 repaint();
             };
-            let out = time_domain::sweep(&params, &g, &SimOptions::default(), &c, &progress)
-                .map_err(|e| e.to_string());
+            let run = || {
+                time_domain::sweep(&params, &g, &SimOptions::default(), &c, &progress)
+                    .map_err(|e| e.to_string())
+            };
+            // its own workers, so the UI's solves never queue behind long simulations
+            let out = match rayon::ThreadPoolBuilder::new().build() {
+                Ok(pool) => pool.install(run),
+                Err(_) => run(),
+            };
             if let Ok(mut slot) = r.lock() {
                 *slot = Some(out);
             }

@@ -3,6 +3,7 @@
 
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Stroke, Ui, Vec2};
 use std::f64::consts::TAU;
+use std::sync::Arc;
 
 use super::gpu::{self, Content};
 use super::state::AppState;
@@ -435,12 +436,12 @@ pub fn area_px(ui: &Ui, rect: Rect) -> [f64; 2] {
     [f64::from(w), f64::from(h)]
 }
 
-pub fn paint_plot(ui: &Ui, id: egui::Id, rect: Rect, plot: Plot) {
-    gpu::paint(ui, id, rect, Content::Plot(plot));
+pub fn paint_plot(ui: &Ui, id: egui::Id, rect: Rect, plot: Arc<Plot>, key: Option<u64>) {
+    gpu::paint(ui, id, rect, Content::Plot(plot), key);
 }
 
 pub fn paint_schematic(ui: &Ui, id: egui::Id, rect: Rect, s: SchematicState) {
-    gpu::paint(ui, id, rect, Content::Schematic(s));
+    gpu::paint(ui, id, rect, Content::Schematic(s), None);
 }
 
 /// A legend entry's colour swatch and label.
