@@ -234,3 +234,20 @@ fn validation_marks_the_first_curve_of_a_family() {
     assert!(shown.iter().all(|r| r.converged));
     assert_eq!(e.validated.as_ref().unwrap().0, e.curves[0].params);
 }
+
+#[test]
+fn an_input_error_clears_when_the_inputs_are_mended() {
+    let mut e = Explorer::new(still(), None);
+    assert!(e.solve_error.is_none());
+    e.state.gamma_points = 0;
+    e.solve_if_needed();
+    assert!(
+        e.solve_error
+            .as_deref()
+            .is_some_and(|m| m.contains("points"))
+    );
+    assert_eq!(e.curves[0].points.len(), 500, "the last good curves stay");
+    e.state.gamma_points = 500;
+    e.solve_if_needed();
+    assert!(e.solve_error.is_none());
+}

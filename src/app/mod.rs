@@ -35,6 +35,9 @@ pub struct Explorer {
     pub curves: Vec<Curve>,
     solved: Option<SolveInputs>,
     pub solve_error: Option<String>,
+    /// The error of the last solve itself, and whether the inputs now cannot be solved at all.
+    last_solve_error: Option<String>,
+    inputs_invalid: bool,
     pub solve_seconds: f64,
     /// The paper's claims on the current curves, evaluated once per solve.
     pub claims: Vec<claims::Claim>,
@@ -65,6 +68,8 @@ impl Explorer {
             curves: Vec::new(),
             solved: None,
             solve_error: None,
+            last_solve_error: None,
+            inputs_invalid: false,
             solve_seconds: 0.0,
             claims: Vec::new(),
             generation: 0,
@@ -126,12 +131,18 @@ impl Explorer {
             Ok(i) => i,
             Err(e) => {
                 self.solve_error = Some(e.to_string());
+                self.inputs_invalid = true;
                 return;
             }
         };
         if self.solved.as_ref() == Some(&inputs) {
+            // back to inputs already solved: their curves are the ones shown
+            if std::mem::take(&mut self.inputs_invalid) {
+                self.solve_error = self.last_solve_error.clone();
+            }
             return;
         }
+        self.inputs_invalid = false;
         // cancel first: the validation's workers would otherwise delay this solve
         let first = inputs.specs.first().map(|s| s.params);
         if self
@@ -150,6 +161,7 @@ impl Explorer {
             }
             Err(e) => self.solve_error = Some(e.to_string()),
         }
+        self.last_solve_error = self.solve_error.clone();
         self.solve_seconds = t.elapsed().as_secs_f64();
         self.solved = Some(inputs);
         self.generation += 1;
