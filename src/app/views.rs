@@ -458,3 +458,72 @@ pub fn legend(ui: &mut Ui, curves: &[Curve]) {
         ui.weak("  thick a2, thin a1, dashed unstable, shaded: outside microslip");
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::DamperParams;
+    use crate::model::sweep::{self, CurveSpec, GammaGrid};
+    use crate::render::LineStyle;
+
+    #[test]
+    fn a_jump_region_draws_its_unstable_branch_dashed() {
+        // heavy ring in viscous oil: three steady states for γ ≈ 0.39–0.82, the middle a saddle
+        let params = DamperParams {
+            i3: 1.0,
+            c: 1000.0,
+            ..Default::default()
+        };
+        let grid = GammaGrid::new(0.05, 2.0, 400, false).unwrap();
+        let curve = sweep::solve_curve(
+            &CurveSpec {
+                label: "j".into(),
+                params,
+            },
+            &grid,
+            None,
+        )
+        .unwrap();
+        let series = branch_series(&curve, Amp::A2, color(0), 2.0);
+        let dashed: Vec<_> = series
+            .iter()
+            .filter(|s| matches!(s.line, Some(LineStyle::Dashed { .. })))
+            .collect();
+        assert!(!dashed.is_empty(), "no dashed branch");
+        // every dashed point lies where three solutions exist
+        for s in &dashed {
+            for p in &s.points {
+                let at = curve.points.iter().find(|q| q.gamma == p[0]).unwrap();
+                assert_eq!(at.solutions.len(), 3, "γ = {}", p[0]);
+            }
+        }
+        assert!(
+            series
+                .iter()
+                .all(|s| s.points.iter().all(|p| p[0].is_finite() && p[1] > 0.0))
+        );
+        // the paper's data: one solid curve per amplitude, shaded where outside microslip
+        let paper = sweep::solve_curve(
+            &CurveSpec {
+                label: "p".into(),
+                params: DamperParams::default(),
+            },
+            &grid,
+            None,
+        )
+        .unwrap();
+        let s = branch_series(&paper, Amp::A2, color(0), 2.0);
+        assert_eq!(s.len(), 1);
+        assert_eq!(s[0].points.len(), 400);
+        // A1 > φs at every γ of this grid, so one band covers all of it
+        let d = paper.derived;
+        assert!(
+            paper
+                .points
+                .iter()
+                .all(|p| p.solutions[0].a1 * d.phi_st > d.phi_s)
+        );
+        let (first, last) = (paper.points[0].gamma, paper.points[399].gamma);
+        assert_eq!(slip_bands(&[paper]), vec![(first, last)]);
+    }
+}
