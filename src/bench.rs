@@ -6,7 +6,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use crate::cli::{CliError, emit};
-use crate::model::closed_form::{ClosedForm, Roots};
+use crate::model::closed_form::ClosedForm;
 use crate::model::harmonic;
 use crate::model::sweep::GammaGrid;
 use crate::model::time_domain::{self, SimOptions};
@@ -34,14 +34,11 @@ pub fn closed_form_sweep(cf: &ClosedForm, grid: &GammaGrid, out: &mut Vec<Amplit
     out.par_chunks_mut(chunk_len)
         .enumerate()
         .for_each(|(k, chunk)| {
-            let (mut prev, mut hint) = (Roots::default(), Roots::default());
-            for (j, slot) in chunk.iter_mut().enumerate() {
-                let q = cf.quartic(d.omega(grid.value(k * chunk_len + j)));
-                let next = cf.roots_near(&q, &Roots::extrapolate(&prev, &hint));
-                prev = std::mem::replace(&mut hint, next);
+            let gammas = (0..chunk.len()).map(|j| grid.value(k * chunk_len + j));
+            for (slot, (_, q, roots)) in chunk.iter_mut().zip(cf.roots_along(gammas)) {
                 let sw = q.w.sqrt();
-                slot.len = hint.len;
-                for (r, &x) in slot.a.iter_mut().zip(hint.as_slice()) {
+                slot.len = roots.len;
+                for (r, &x) in slot.a.iter_mut().zip(roots.as_slice()) {
                     *r = [x * x / d.phi_st, x / sw / d.phi_st];
                 }
             }

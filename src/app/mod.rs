@@ -421,17 +421,18 @@ impl Explorer {
         // the resonance curves
         let plot_h = (avail.y * 0.58).max(160.0);
         let (rect, resp) = views::allocate_plot(ui, Vec2::new(avail.x, plot_h));
-        let t = views::resonance_transform(&self.curves, &self.state, views::area_px(ui, rect));
+        let size = views::area_px(ui, rect);
+        let fraction = |x: f32| f64::from((x - rect.left()) / rect.width().max(1.0));
         if (resp.clicked() || resp.dragged())
             && let Some(pos) = resp.interact_pointer_pos()
         {
-            let ppp = f64::from(ui.ctx().pixels_per_point());
-            let g = views::gamma_at(&t, f64::from(pos.x - rect.left()) * ppp);
+            let g = views::gamma_at(&views::gamma_axis(&self.state), fraction(pos.x));
             self.state.selected_gamma = g.clamp(self.state.gamma_min, self.state.gamma_max);
         }
         let validation = shown(&self.validated, &self.curves);
         // what the resonance plot shows changes with a solve, a validation, a view setting or
-        // its size, not with the animation: the plot is rebuilt, and uploaded, only then
+        // its size, not with the animation: the plot (and its transform) is rebuilt, and
+        // uploaded, only then
         let key = {
             use std::hash::{Hash, Hasher};
             let mut h = std::collections::hash_map::DefaultHasher::new();
@@ -439,12 +440,13 @@ impl Explorer {
             (self.generation, validation.map(<[_]>::len), dark).hash(&mut h);
             (st.show_a1, st.show_a2, st.log_amplitude, st.log_gamma).hash(&mut h);
             st.selected_gamma.to_bits().hash(&mut h);
-            (t.area.width.to_bits(), t.area.height.to_bits()).hash(&mut h);
+            (size[0].to_bits(), size[1].to_bits()).hash(&mut h);
             h.finish()
         };
         let plot = match &self.resonance {
             Some((k, plot)) if *k == key => plot.clone(),
             _ => {
+                let t = views::resonance_transform(&self.curves, &self.state, size);
                 let plot = Arc::new(views::resonance_plot(
                     &self.curves,
                     &self.state,
@@ -456,12 +458,11 @@ impl Explorer {
                 plot
             }
         };
+        let t = plot.transform;
         views::paint_plot(ui, ui.scope_id().with("resonance"), rect, plot, Some(key));
         views::axes(ui, rect, &t, "γ = ω/ω0", "a = A/φst");
         if let Some(pos) = resp.hover_pos().filter(|p| rect.contains(*p)) {
-            let ppp = f64::from(ui.ctx().pixels_per_point());
-            let g = views::gamma_at(&t, f64::from(pos.x - rect.left()) * ppp);
-            let text = self.hover_text(g);
+            let text = self.hover_text(views::gamma_at(&t.x, fraction(pos.x)));
             resp.on_hover_text_at_pointer(text);
         }
         views::legend(ui, &self.curves);

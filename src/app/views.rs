@@ -163,18 +163,23 @@ fn y_range(curves: &[Curve], state: &AppState) -> (f64, f64) {
     }
 }
 
-/// The resonance plot's transform for a data area of `size` physical pixels.
-pub fn resonance_transform(curves: &[Curve], state: &AppState, size: [f64; 2]) -> PlotTransform {
-    let (y0, y1) = y_range(curves, state);
+/// The γ axis of the resonance plot.
+pub fn gamma_axis(state: &AppState) -> Axis {
     let (g0, g1) = (
         state.gamma_min,
         state.gamma_max.max(state.gamma_min * (1.0 + 1e-9)),
     );
-    let x = if state.log_gamma {
+    if state.log_gamma {
         Axis::log10(g0, g1)
     } else {
         Axis::linear(g0, g1)
-    };
+    }
+}
+
+/// The resonance plot's transform for a data area of `size` physical pixels.
+pub fn resonance_transform(curves: &[Curve], state: &AppState, size: [f64; 2]) -> PlotTransform {
+    let (y0, y1) = y_range(curves, state);
+    let x = gamma_axis(state);
     let y = if state.log_amplitude {
         Axis::log10(y0, y1)
     } else {
@@ -247,13 +252,12 @@ pub fn resonance_plot(
     plot
 }
 
-/// The γ at a horizontal pixel position of the plot's data area.
-pub fn gamma_at(t: &PlotTransform, x_px: f64) -> f64 {
-    let f = (x_px - t.area.left) / t.area.width;
-    let (a, b) = (t.x.min, t.x.max);
-    match t.x.scale {
-        crate::render::AxisScale::Linear => a + f * (b - a),
-        crate::render::AxisScale::Log10 => (a.ln() + f * (b.ln() - a.ln())).exp(),
+/// The γ at a fraction (0 left, 1 right) of the γ axis.
+pub fn gamma_at(x: &Axis, fraction: f64) -> f64 {
+    let (a, b) = (x.min, x.max);
+    match x.scale {
+        crate::render::AxisScale::Linear => a + fraction * (b - a),
+        crate::render::AxisScale::Log10 => (a.ln() + fraction * (b.ln() - a.ln())).exp(),
     }
 }
 

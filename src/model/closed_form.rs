@@ -143,6 +143,23 @@ impl ClosedForm {
         out
     }
 
+    /// The roots at each γ of a sweep, in order: Newton at each point starts from the line through
+    /// the roots at the two before (see `Roots::extrapolate`). Yields (γ, quartic, roots).
+    pub fn roots_along<'a>(
+        &'a self,
+        gammas: impl Iterator<Item = f64> + 'a,
+    ) -> impl Iterator<Item = (f64, Quartic, Roots)> + 'a {
+        gammas.scan(
+            (Roots::default(), Roots::default()),
+            move |(prev, last), gamma| {
+                let q = self.quartic(self.derived.omega(gamma));
+                let next = self.roots_near(&q, &Roots::extrapolate(prev, last));
+                *prev = std::mem::replace(last, next);
+                Some((gamma, q, next))
+            },
+        )
+    }
+
     /// Every steady state at the frequency ratio γ, with phases and readouts.
     pub fn solve(&self, gamma: f64) -> Vec<SteadyState> {
         let q = self.quartic(self.derived.omega(gamma));

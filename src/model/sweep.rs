@@ -4,7 +4,7 @@ use rayon::prelude::*;
 use serde::Deserialize;
 
 use super::ModelError;
-use super::closed_form::{ClosedForm, Roots};
+use super::closed_form::ClosedForm;
 use super::harmonic;
 use super::params::{Backbone, Coupling, DamperParams, Derived, Key};
 use super::steady::SteadyState;
@@ -161,19 +161,6 @@ pub struct Curve {
     pub points: Vec<Point>,
 }
 
-impl Curve {
-    /// The largest a2 over the curve and the γ where it occurs.
-    pub fn peak_a2(&self) -> Option<(f64, f64)> {
-        self.points
-            .iter()
-            .flat_map(|p| p.solutions.iter().map(move |s| (p.gamma, s.a2)))
-            .fold(None, |best, (g, a)| match best {
-                Some((_, b)) if b >= a => best,
-                _ => Some((g, a)),
-            })
-    }
-}
-
 /// Solves one curve on a grid with the chosen solver (`None`: the default for its parameters).
 pub fn solve_curve(
     spec: &CurveSpec,
@@ -188,14 +175,9 @@ pub fn solve_curve(
             let cf = ClosedForm::new(&spec.params)?;
             // stability comes from the same slow flow as for harmonic balance
             let hb = harmonic::Hb::new(&spec.params)?;
-            let (mut prev, mut hint) = (Roots::default(), Roots::default());
-            (0..grid.n)
-                .map(|i| {
-                    let gamma = grid.value(i);
-                    let q = cf.quartic(derived.omega(gamma));
-                    let next = cf.roots_near(&q, &Roots::extrapolate(&prev, &hint));
-                    prev = std::mem::replace(&mut hint, next);
-                    let mut solutions = cf.states(&q, &hint);
+            cf.roots_along((0..grid.n).map(|i| grid.value(i)))
+                .map(|(gamma, q, roots)| {
+                    let mut solutions = cf.states(&q, &roots);
                     for s in &mut solutions {
                         s.stable = hb.stability(&hb.vector_of(s), s.omega);
                     }

@@ -16,8 +16,8 @@
 //! draw, so drawing order is kept. All of this matters on software rasterisers (llvmpipe), where
 //! per-triangle and per-fragment costs dominate; instancing is slow there too.
 
+use super::Rgba;
 use super::ticks::{Tick, ticks};
-use super::{RenderError, Rgba};
 use bytemuck::{Pod, Zeroable};
 
 /// Linear or base-10 logarithmic axis.
@@ -800,20 +800,12 @@ struct Scratch {
 
 impl CurvesView {
     pub fn new(device: &wgpu::Device, pipeline: &CurvePipeline) -> Self {
-        let globals = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("curves globals"),
-            size: size_of::<Globals>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("curves globals"),
-            layout: &pipeline.layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
-            }],
-        });
+        let (globals, bind_group) = super::uniform_binding(
+            device,
+            &pipeline.layout,
+            "curves globals",
+            size_of::<Globals>() as u64,
+        );
         CurvesView {
             globals,
             bind_group,
@@ -928,28 +920,6 @@ impl CurvesView {
     /// Number of primitives uploaded by the last `prepare`.
     pub fn instance_count(&self) -> u32 {
         self.count
-    }
-}
-
-/// Validates a plot's transform: finite, non-degenerate ranges, positive bounds on log axes.
-pub fn check_transform(t: &PlotTransform) -> Result<(), RenderError> {
-    let ok_axis = |a: &Axis| {
-        a.min.is_finite()
-            && a.max.is_finite()
-            && a.min != a.max
-            && (a.scale == AxisScale::Linear || (a.min > 0.0 && a.max > 0.0))
-    };
-    let a = t.area;
-    if ok_axis(&t.x)
-        && ok_axis(&t.y)
-        && a.width > 0.0
-        && a.height > 0.0
-        && a.left.is_finite()
-        && a.top.is_finite()
-    {
-        Ok(())
-    } else {
-        Err(RenderError::InvalidTransform(format!("{t:?}")))
     }
 }
 

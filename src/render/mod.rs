@@ -52,8 +52,6 @@ pub enum RenderError {
         "unsupported offscreen format {0:?} (use Rgba8Unorm, Rgba8UnormSrgb, Bgra8Unorm or Bgra8UnormSrgb)"
     )]
     UnsupportedFormat(wgpu::TextureFormat),
-    #[error("invalid plot transform: {0}")]
-    InvalidTransform(String),
     #[error("view rect {0:?} lies outside the {1}x{2} target")]
     ViewOutside(PixelRect, u32, u32),
     #[error("PNG encoding failed: {0}")]
@@ -95,6 +93,30 @@ fn uniform_layout(
         immediate_size: 0,
     });
     (layout, pipeline_layout)
+}
+
+/// A view's uniform buffer of `size` bytes and its bind group in `layout`.
+fn uniform_binding(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    label: &str,
+    size: u64,
+) -> (wgpu::Buffer, wgpu::BindGroup) {
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: buffer.as_entire_binding(),
+        }],
+    });
+    (buffer, bind_group)
 }
 
 /// A colour in sRGB (gamma) space with straight (not premultiplied) alpha, components 0..1.

@@ -120,20 +120,12 @@ pub struct SchematicView {
 
 impl SchematicView {
     pub fn new(device: &wgpu::Device, pipeline: &SchematicPipeline) -> Self {
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("schematic params"),
-            size: size_of::<Params>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("schematic params"),
-            layout: &pipeline.layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: params.as_entire_binding(),
-            }],
-        });
+        let (params, bind_group) = super::uniform_binding(
+            device,
+            &pipeline.layout,
+            "schematic params",
+            size_of::<Params>() as u64,
+        );
         SchematicView { params, bind_group }
     }
 
