@@ -1,27 +1,17 @@
 //! MODEL.md §8 checks of the friction element and the paper's closed form, each against an
 //! independent computation.
 
+mod common;
+use common::*;
+
 use damper_explorer::model::closed_form::ClosedForm;
 use damper_explorer::model::friction::Friction;
 use damper_explorer::model::sweep::{self, CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::{Backbone, DamperParams};
 use std::f64::consts::PI;
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1e-300)
-}
-
 fn log_gammas(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     GammaGrid::new(lo, hi, n, true).unwrap().values()
-}
-
-/// Every curve of every shipped preset.
-fn family_curves() -> Vec<CurveSpec> {
-    sweep::presets()
-        .unwrap()
-        .iter()
-        .flat_map(|p| p.curves(&DamperParams::default(), &[]).unwrap())
-        .collect()
 }
 
 #[test]

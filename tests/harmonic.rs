@@ -1,6 +1,9 @@
 //! The general harmonic balance, continuation and stability (MODEL.md §4, §8) against the
 //! closed form, finite differences and the energy balance.
 
+mod common;
+use common::*;
+
 use damper_explorer::model::closed_form::ClosedForm;
 use damper_explorer::model::continuation;
 use damper_explorer::model::harmonic::Hb;
@@ -8,18 +11,6 @@ use damper_explorer::model::steady::engine_work;
 use damper_explorer::model::sweep::{self, CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::{Backbone, Coupling, DamperParams};
 use nalgebra::Vector4;
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1e-300)
-}
-
-fn family_curves() -> Vec<CurveSpec> {
-    sweep::presets()
-        .unwrap()
-        .iter()
-        .flat_map(|p| p.curves(&DamperParams::default(), &[]).unwrap())
-        .collect()
-}
 
 fn assert_matches_closed_form(hb: &Hb, cf: &ClosedForm, grid: &GammaGrid, tol: f64, what: &str) {
     let trace = continuation::trace(hb, grid.min, grid.max).unwrap();
@@ -111,46 +102,40 @@ fn capped_tends_to_the_microslip_curve_as_ms_grows() {
 
 #[test]
 fn jacobian_equals_finite_differences() {
-    for coupling in Coupling::ALL {
-        for backbone in Backbone::ALL {
-            let p = DamperParams {
-                coupling,
-                backbone,
-                ..Default::default()
-            };
-            let hb = Hb::new(&p).unwrap();
-            let omega = 0.9 * hb.derived.omega0;
-            // a point off the solution, with A1 deep in gross slip and one inside microslip
-            for u in [
-                Vector4::new(3.0, -1.0, 0.5, 2.0),
-                Vector4::new(0.01, 0.02, -0.3, 0.1),
-            ] {
-                let lin = hb.linearise(&u, omega);
-                for k in 0..5 {
-                    let h = 1e-6;
-                    let (fp, fm) = if k < 4 {
-                        let mut e = Vector4::zeros();
-                        e[k] = h * (1.0 + u[k].abs());
-                        let step = e[k];
-                        let (a, b) = (
-                            hb.linearise(&(u + e), omega).f,
-                            hb.linearise(&(u - e), omega).f,
-                        );
-                        ((a - b) / (2.0 * step), lin.j.column(k).into_owned())
-                    } else {
-                        let dw = h * omega;
-                        let (a, b) = (
-                            hb.linearise(&u, omega + dw).f,
-                            hb.linearise(&u, omega - dw).f,
-                        );
-                        ((a - b) / (2.0 * dw), lin.df_domega)
-                    };
-                    let scale = fm.norm().max(lin.j.norm() * 1e-3);
-                    assert!(
-                        (fp - fm).norm() < 1e-6 * scale,
-                        "{coupling}+{backbone} column {k}: fd {fp} vs {fm}"
+    for p in variants() {
+        let (coupling, backbone) = (p.coupling, p.backbone);
+        let hb = Hb::new(&p).unwrap();
+        let omega = 0.9 * hb.derived.omega0;
+        // a point off the solution, with A1 deep in gross slip and one inside microslip
+        for u in [
+            Vector4::new(3.0, -1.0, 0.5, 2.0),
+            Vector4::new(0.01, 0.02, -0.3, 0.1),
+        ] {
+            let lin = hb.linearise(&u, omega);
+            for k in 0..5 {
+                let h = 1e-6;
+                let (fp, fm) = if k < 4 {
+                    let mut e = Vector4::zeros();
+                    e[k] = h * (1.0 + u[k].abs());
+                    let step = e[k];
+                    let (a, b) = (
+                        hb.linearise(&(u + e), omega).f,
+                        hb.linearise(&(u - e), omega).f,
                     );
-                }
+                    ((a - b) / (2.0 * step), lin.j.column(k).into_owned())
+                } else {
+                    let dw = h * omega;
+                    let (a, b) = (
+                        hb.linearise(&u, omega + dw).f,
+                        hb.linearise(&u, omega - dw).f,
+                    );
+                    ((a - b) / (2.0 * dw), lin.df_domega)
+                };
+                let scale = fm.norm().max(lin.j.norm() * 1e-3);
+                assert!(
+                    (fp - fm).norm() < 1e-6 * scale,
+                    "{coupling}+{backbone} column {k}: fd {fp} vs {fm}"
+                );
             }
         }
     }
@@ -159,35 +144,29 @@ fn jacobian_equals_finite_differences() {
 #[test]
 fn energy_balance_of_every_hb_solution() {
     let grid = GammaGrid::new(0.05, 5.0, 60, false).unwrap();
-    for coupling in Coupling::ALL {
-        for backbone in Backbone::ALL {
-            let p = DamperParams {
-                coupling,
-                backbone,
-                ..Default::default()
-            };
-            let hb = Hb::new(&p).unwrap();
-            let curve = sweep::solve_curve(
-                &CurveSpec {
-                    label: "e".into(),
-                    params: p,
-                },
-                &grid,
-                Some(Solver::HarmonicBalance),
-            )
-            .unwrap();
-            for pt in &curve.points {
-                for s in &pt.solutions {
-                    let input = engine_work(s, &p, &hb.friction);
-                    let out = s.energy_discs + s.energy_oil;
-                    assert!(
-                        rel(out, input) < 1e-9,
-                        "{coupling}+{backbone} γ = {}: {out} vs {input}",
-                        pt.gamma
-                    );
-                    if coupling == Coupling::Housing {
-                        assert!(s.energy_oil >= 0.0);
-                    }
+    for p in variants() {
+        let (coupling, backbone) = (p.coupling, p.backbone);
+        let hb = Hb::new(&p).unwrap();
+        let curve = sweep::solve_curve(
+            &CurveSpec {
+                label: "e".into(),
+                params: p,
+            },
+            &grid,
+            Some(Solver::HarmonicBalance),
+        )
+        .unwrap();
+        for pt in &curve.points {
+            for s in &pt.solutions {
+                let input = engine_work(s, &p, &hb.friction);
+                let out = s.energy_discs + s.energy_oil;
+                assert!(
+                    rel(out, input) < 1e-9,
+                    "{coupling}+{backbone} γ = {}: {out} vs {input}",
+                    pt.gamma
+                );
+                if coupling == Coupling::Housing {
+                    assert!(s.energy_oil >= 0.0);
                 }
             }
         }
@@ -304,36 +283,30 @@ fn continuation_through_folds_finds_all_three_solutions() {
 #[test]
 fn hb_works_for_every_coupling_and_backbone() {
     let grid = GammaGrid::new(0.05, 5.0, 120, true).unwrap();
-    for coupling in Coupling::ALL {
-        for backbone in Backbone::ALL {
-            let p = DamperParams {
-                coupling,
-                backbone,
-                ..Default::default()
-            };
-            let c = sweep::solve_curve(
-                &CurveSpec {
-                    label: "x".into(),
-                    params: p,
-                },
-                &grid,
-                Some(Solver::HarmonicBalance),
-            )
-            .unwrap();
-            for pt in &c.points {
+    for p in variants() {
+        let (coupling, backbone) = (p.coupling, p.backbone);
+        let c = sweep::solve_curve(
+            &CurveSpec {
+                label: "x".into(),
+                params: p,
+            },
+            &grid,
+            Some(Solver::HarmonicBalance),
+        )
+        .unwrap();
+        for pt in &c.points {
+            assert!(
+                !pt.solutions.is_empty(),
+                "{coupling}+{backbone}: none at γ = {}",
+                pt.gamma
+            );
+            for s in &pt.solutions {
+                assert!(s.is_finite() && s.a1 > 0.0 && s.a2 > 0.0);
                 assert!(
-                    !pt.solutions.is_empty(),
-                    "{coupling}+{backbone}: none at γ = {}",
+                    s.stable.is_some(),
+                    "{coupling}+{backbone} γ = {}: undecided",
                     pt.gamma
                 );
-                for s in &pt.solutions {
-                    assert!(s.is_finite() && s.a1 > 0.0 && s.a2 > 0.0);
-                    assert!(
-                        s.stable.is_some(),
-                        "{coupling}+{backbone} γ = {}: undecided",
-                        pt.gamma
-                    );
-                }
             }
         }
     }

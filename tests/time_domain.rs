@@ -1,8 +1,11 @@
 //! The digital simulation against harmonic balance, the energy balance and its own settings.
 
+mod common;
+use common::*;
+
 use damper_explorer::model::closed_form::ClosedForm;
 use damper_explorer::model::time_domain::{SimOptions, SimResult, simulate};
-use damper_explorer::model::{Backbone, Coupling, DamperParams};
+use damper_explorer::model::{Backbone, DamperParams};
 use std::sync::atomic::AtomicBool;
 
 fn sim(p: &DamperParams, gamma: f64, opts: &SimOptions) -> SimResult {
@@ -15,8 +18,16 @@ fn sim(p: &DamperParams, gamma: f64, opts: &SimOptions) -> SimResult {
     r
 }
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
+/// a1 and a2 of two simulations agree to `tol` (relative).
+fn assert_same_amplitudes(a: &SimResult, b: &SimResult, tol: f64, gamma: f64) {
+    assert!(
+        rel(a.a1, b.a1) < tol && rel(a.a2, b.a2) < tol,
+        "γ = {gamma}: {} {} vs {} {}",
+        a.a1,
+        a.a2,
+        b.a1,
+        b.a2
+    );
 }
 
 #[test]
@@ -72,14 +83,7 @@ fn the_dead_band_does_not_change_the_result() {
                 ..Default::default()
             },
         );
-        assert!(
-            rel(a.a1, b.a1) < 1e-6 && rel(a.a2, b.a2) < 1e-6,
-            "γ = {g}: {} {} vs {} {}",
-            a.a1,
-            a.a2,
-            b.a1,
-            b.a2
-        );
+        assert_same_amplitudes(&a, &b, 1e-6, g);
     }
 }
 
@@ -92,37 +96,24 @@ fn a_mean_torque_leaves_the_microslip_amplitudes_unchanged() {
         let a = sim(&p, g, &SimOptions::default());
         let b = sim(&loaded, g, &SimOptions::default());
         assert!(b.events > 0);
-        assert!(
-            rel(a.a1, b.a1) < 1e-4 && rel(a.a2, b.a2) < 1e-4,
-            "γ = {g}: {} {} vs {} {}",
-            a.a1,
-            a.a2,
-            b.a1,
-            b.a2
-        );
+        assert_same_amplitudes(&a, &b, 1e-4, g);
     }
 }
 
 #[test]
 fn energy_balance_over_a_steady_period() {
-    for coupling in Coupling::ALL {
-        for backbone in Backbone::ALL {
-            let p = DamperParams {
-                coupling,
-                backbone,
-                ..Default::default()
-            };
-            for g in [0.6, 1.0, 2.5] {
-                let r = sim(&p, g, &SimOptions::default());
-                let e = r.energy;
-                let out = e.discs + e.oil + e.kinetic_change;
-                assert!(
-                    rel(out, e.input) < 1e-3,
-                    "{coupling}+{backbone} γ = {g}: in {} out {out}",
-                    e.input
-                );
-                assert!(e.discs > 0.0);
-            }
+    for p in variants() {
+        let (coupling, backbone) = (p.coupling, p.backbone);
+        for g in [0.6, 1.0, 2.5] {
+            let r = sim(&p, g, &SimOptions::default());
+            let e = r.energy;
+            let out = e.discs + e.oil + e.kinetic_change;
+            assert!(
+                rel(out, e.input) < 1e-3,
+                "{coupling}+{backbone} γ = {g}: in {} out {out}",
+                e.input
+            );
+            assert!(e.discs > 0.0);
         }
     }
 }
