@@ -1,13 +1,27 @@
 //! The same workloads as `damper-explorer bench`, under criterion.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use damper_explorer::bench::workloads;
+use damper_explorer::bench::{
+    Workload, render_workload, ui_frame_egui_wgpu_workload, ui_frame_workload, workloads,
+};
 
 fn solvers(c: &mut Criterion) {
-    let Ok(all) = workloads() else {
+    let Ok(mut all) = workloads() else {
         eprintln!("the standard workloads could not be set up");
         return;
     };
+    type Make = fn() -> Result<Workload, String>;
+    let gpu: [Make; 3] = [
+        render_workload,
+        ui_frame_workload,
+        ui_frame_egui_wgpu_workload,
+    ];
+    for make in gpu {
+        match make() {
+            Ok(w) => all.push(w),
+            Err(why) => eprintln!("a GPU workload is skipped: {why}"),
+        }
+    }
     for mut w in all {
         c.bench_function(w.name, |b| {
             b.iter(|| {

@@ -124,14 +124,30 @@ pub fn render_workload() -> Result<Workload, String> {
 /// A whole explorer frame at 1600×1000 offscreen while the pressure slider moves: the solve,
 /// the UI pass, egui's and our pipelines, waiting for the GPU.
 pub fn ui_frame_workload() -> Result<Workload, String> {
+    ui_frame(true)
+}
+
+/// The same frame with every egui triangle left to egui-wgpu's pipeline (see `app::mesh`).
+pub fn ui_frame_egui_wgpu_workload() -> Result<Workload, String> {
+    ui_frame(false)
+}
+
+fn ui_frame(own_meshes: bool) -> Result<Workload, String> {
     use crate::app::headless::{Rendering, Window};
     use crate::app::state::AppState;
     let gpu = crate::render::Gpu::new().map_err(|e| e.to_string())?;
     let mut w = Window::new(&gpu, AppState::default(), 1600, 1000, Rendering::AsWindow)?;
+    if !own_meshes {
+        w.explorer.ui_meshes = None;
+    }
     w.frame(&gpu)?;
     let mut k = 0u32;
     Ok(Workload {
-        name: "ui_frame_1600x1000",
+        name: if own_meshes {
+            "ui_frame_1600x1000"
+        } else {
+            "ui_frame_1600x1000_egui_wgpu"
+        },
         run: Box::new(move || {
             k = k.wrapping_add(1);
             // a drag: a new pressure every frame
@@ -161,9 +177,10 @@ pub fn run_cli(as_json: bool, only: Option<&str>) -> Result<(), CliError> {
     let wanted = |name: &str| only.is_none_or(|o| name.contains(o));
     let mut all = workloads()?;
     type Make = fn() -> Result<Workload, String>;
-    let gpu_workloads: [(&str, Make); 2] = [
+    let gpu_workloads: [(&str, Make); 3] = [
         ("render_frame_1600x1000", render_workload),
         ("ui_frame_1600x1000", ui_frame_workload),
+        ("ui_frame_1600x1000_egui_wgpu", ui_frame_egui_wgpu_workload),
     ];
     for (name, make) in gpu_workloads {
         if wanted(name) {

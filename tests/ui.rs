@@ -1,5 +1,6 @@
 //! The explorer's UI driven headlessly through egui_kittest, rendered by wgpu on llvmpipe.
 
+use damper_explorer::app::headless::{Rendering, Window};
 use damper_explorer::app::state::AppState;
 use damper_explorer::app::{Explorer, ExplorerApp};
 use damper_explorer::model::DamperParams;
@@ -219,8 +220,9 @@ fn validation_marks_the_first_curve_of_a_family() {
     let mut h = harness(state);
     h.run();
     h.get_by_label("Validate").click();
+    // step, not run: the worker's progress keeps asking for frames until it is done
     for _ in 0..600 {
-        h.run();
+        h.step();
         if h.state().explorer.validated.is_some() {
             break;
         }
@@ -250,4 +252,59 @@ fn an_input_error_clears_when_the_inputs_are_mended() {
     e.state.gamma_points = 500;
     e.solve_if_needed();
     assert!(e.solve_error.is_none());
+}
+
+/// egui's own triangles of the panels are drawn by our pipeline (`app::mesh`), not egui-wgpu's:
+/// the picture must be the one egui-wgpu draws, also after new glyphs enter the font atlas and
+/// at a fractional display scale (clip rects must round to the same pixels).
+#[test]
+fn our_pipeline_draws_egui_s_triangles_as_egui_wgpu_does() {
+    let gpu = damper_explorer::render::Gpu::new().expect("a GPU adapter (llvmpipe in CI)");
+    let (width, height) = (1200, 800);
+    let window = |ppp| {
+        let mut w = Window::new(&gpu, still(), width, height, Rendering::Predictable).unwrap();
+        w.set_pixels_per_point(ppp);
+        w
+    };
+    let cases: [(&[Option<&str>], f32); 2] = [(&[None, Some("fig5")], 1.0), (&[Some("fig3")], 1.5)];
+    for (presets, ppp) in cases {
+        let (mut ours, mut theirs) = (window(ppp), window(ppp));
+        theirs.explorer.ui_meshes = None;
+        let mut versions = Vec::new();
+        for preset in presets {
+            for w in [&mut ours, &mut theirs] {
+                if let Some(p) = preset {
+                    w.explorer.state.apply_preset(p).unwrap();
+                }
+                for _ in 0..3 {
+                    w.frame(&gpu).unwrap();
+                }
+            }
+            let meshes = ours.explorer.ui_meshes.as_ref().unwrap();
+            assert!(meshes.batches() >= 2, "the panels' shapes were taken over");
+            versions.push(meshes.atlas_version());
+            let (a, b) = (ours.image(&gpu).unwrap(), theirs.image(&gpu).unwrap());
+            // the status line shows the solve's own time, which differs between the two
+            let status_top = height - (30.0 * ppp) as u32;
+            let mut differ = 0;
+            let mut sum = 0u64;
+            for y in 0..status_top {
+                for x in 0..width {
+                    let (p, q) = (a.pixel(x, y).unwrap(), b.pixel(x, y).unwrap());
+                    let d = (0..3).map(|k| p[k].abs_diff(q[k])).max().unwrap();
+                    sum += u64::from(d);
+                    differ += usize::from(d > 8);
+                }
+            }
+            let mean = sum as f64 / f64::from(width * status_top);
+            assert!(
+                differ <= 10 && mean < 0.05,
+                "{preset:?} at {ppp}: {differ} pixels differ by more than 8 levels, mean {mean}"
+            );
+        }
+        assert!(
+            versions.windows(2).all(|v| v[1] > v[0]),
+            "each preset's legend brought new glyphs: {versions:?}"
+        );
+    }
 }

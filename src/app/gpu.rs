@@ -31,9 +31,13 @@ pub fn install(
     egui_renderer: &mut egui_wgpu::Renderer,
 ) -> Result<(), String> {
     let renderer = Renderer::new(device, format).map_err(|e| e.to_string())?;
+    let meshes = super::mesh::MeshPipeline::new(device, format);
     egui_renderer
         .callback_resources
         .insert(GpuResources::new(renderer));
+    egui_renderer
+        .callback_resources
+        .insert(super::mesh::MeshResources::new(meshes));
     Ok(())
 }
 

@@ -27,7 +27,7 @@ pub fn render(gpu: &Gpu, state: &AppState, width: u32, height: u32) -> Result<Rg
     w.frame(gpu)?;
     w.frame(gpu)?;
     w.frame(gpu)?;
-    read_texture(gpu, &w.texture).map_err(|e| e.to_string())
+    w.image(gpu)
 }
 
 /// How egui's own pipeline samples its textures.
@@ -47,6 +47,7 @@ pub struct Window {
     texture: wgpu::Texture,
     view: wgpu::TextureView,
     size: [u32; 2],
+    pixels_per_point: f32,
 }
 
 impl Window {
@@ -71,27 +72,46 @@ impl Window {
         gpu::install(&gpu.device, FORMAT, &mut egui_renderer)?;
         let texture = target_texture(&gpu.device, "explorer offscreen", width, height, FORMAT);
         let view = texture.create_view(&Default::default());
+        let mut explorer = Explorer::new(state, None);
+        explorer.ui_meshes = Some(Default::default());
         Ok(Window {
-            explorer: Explorer::new(state, None),
+            explorer,
             ctx: egui::Context::default(),
             egui_renderer,
             texture,
             view,
             size: [width, height],
+            pixels_per_point: 1.0,
         })
+    }
+
+    /// Physical pixels per egui point (a HiDPI display's scale); 1 unless set.
+    pub fn set_pixels_per_point(&mut self, ppp: f32) {
+        self.pixels_per_point = ppp;
+    }
+
+    /// The last frame, read back.
+    pub fn image(&self, gpu: &Gpu) -> Result<RgbaImage, String> {
+        read_texture(gpu, &self.texture).map_err(|e| e.to_string())
     }
 
     /// One whole frame: UI pass (solving if the inputs changed), tessellation, upload, our
     /// callbacks' prepare, the render pass; waits for the GPU.
     pub fn frame(&mut self, gpu: &Gpu) -> Result<(), String> {
         let [width, height] = self.size;
-        let input = egui::RawInput {
+        let ppp = self.pixels_per_point;
+        let mut input = egui::RawInput {
             screen_rect: Some(egui::Rect::from_min_size(
                 egui::Pos2::ZERO,
-                egui::vec2(width as f32, height as f32),
+                egui::vec2(width as f32, height as f32) / ppp,
             )),
             ..Default::default()
         };
+        input
+            .viewports
+            .entry(egui::ViewportId::ROOT)
+            .or_default()
+            .native_pixels_per_point = Some(ppp);
         let explorer = &mut self.explorer;
         let output = self.ctx.run_ui(input, |ui| explorer.ui(ui));
         let prims = self.ctx.tessellate(output.shapes, output.pixels_per_point);

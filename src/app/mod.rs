@@ -8,6 +8,7 @@
 
 pub mod gpu;
 pub mod headless;
+pub mod mesh;
 pub mod panel;
 pub mod state;
 pub mod validate;
@@ -57,6 +58,9 @@ pub struct Explorer {
     phase: f64,
     last_frame: Option<f64>,
     applied_dark: Option<bool>,
+    /// Where set, egui's triangles of the main layer are drawn by our pipeline (see `mesh`);
+    /// only where its GPU resources were installed.
+    pub ui_meshes: Option<mesh::UiMeshes>,
 }
 
 impl Explorer {
@@ -86,6 +90,7 @@ impl Explorer {
             phase: 0.0,
             last_frame: None,
             applied_dark: None,
+            ui_meshes: None,
         };
         app.solve_if_needed();
         app
@@ -225,6 +230,9 @@ impl Explorer {
         }
         let dragging = ui.input(|i| i.pointer.any_down());
         self.autosave(dragging);
+        if let Some(m) = &mut self.ui_meshes {
+            m.take_over(ui.ctx(), ui.layer_id());
+        }
     }
 
     fn toolbar(&mut self, ui: &mut Ui) {
@@ -673,6 +681,8 @@ impl ExplorerApp {
             .as_ref()
             .ok_or("the window has no wgpu renderer")?;
         gpu::install(&rs.device, rs.target_format, &mut rs.renderer.write())?;
+        let mut explorer = explorer;
+        explorer.ui_meshes = Some(Default::default());
         Ok(ExplorerApp {
             explorer,
             stop: Default::default(),
