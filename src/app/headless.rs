@@ -33,7 +33,8 @@ pub fn render(gpu: &Gpu, state: &AppState, width: u32, height: u32) -> Result<Rg
 /// How egui's own pipeline samples its textures.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Rendering {
-    /// Manual bilinear filtering and no dithering: the same pixels on every GPU (images, tests).
+    /// egui-wgpu filters by hand and does not dither: the same pixels on every GPU (images,
+    /// tests). Our mesh pipeline (`mesh`) samples the atlas where texels sit on pixels anyway.
     Predictable,
     /// What the window uses (hardware filtering): for frame timings.
     AsWindow,

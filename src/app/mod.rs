@@ -2,9 +2,10 @@
 //!
 //! eframe runs the window (its wgpu backend, winit underneath): it already handles resize,
 //! minimise and lost surfaces, and the same `Explorer::ui` runs under egui_kittest in tests and
-//! offscreen for `render`. Solving happens on the UI thread when the inputs change (the closed
-//! form takes microseconds, continuation a few milliseconds); the time-domain validation runs
-//! on a worker.
+//! offscreen for `render`. egui's own triangles of the main layer are drawn by our pipeline too
+//! (`mesh`: egui-wgpu's shader is slow on software rasterisers). Solving happens on the UI thread
+//! when the inputs change (the closed form takes microseconds, continuation a few milliseconds);
+//! the time-domain validation runs on a worker.
 
 pub mod gpu;
 pub mod headless;
