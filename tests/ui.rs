@@ -308,3 +308,29 @@ fn our_pipeline_draws_egui_s_triangles_as_egui_wgpu_does() {
         );
     }
 }
+
+#[test]
+fn png_export_renders_on_a_thread_and_writes_the_file() {
+    let dir = std::env::temp_dir().join(format!("damper-explorer-png-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut h = harness(still());
+    h.run();
+    h.state_mut().explorer.file_path = dir.join("shot").display().to_string();
+    h.state_mut().explorer.png_size = [320, 200];
+    h.get_by_role_and_label(Role::Button, "PNG").click();
+    h.step();
+    let status =
+        |h: &Harness<'_, ExplorerApp>| h.state().explorer.status().unwrap_or("").to_owned();
+    assert!(status(&h).starts_with("writing"), "{}", status(&h));
+    for _ in 0..500 {
+        h.step();
+        if status(&h).starts_with("wrote") {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(status(&h).starts_with("wrote"), "{}", status(&h));
+    let img = damper_explorer::render::read_png(&dir.join("shot.png")).unwrap();
+    assert_eq!((img.width, img.height), (320, 200));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

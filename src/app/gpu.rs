@@ -31,7 +31,11 @@ pub fn install(
     egui_renderer: &mut egui_wgpu::Renderer,
 ) -> Result<(), String> {
     let renderer = Renderer::new(device, format).map_err(|e| e.to_string())?;
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let meshes = super::mesh::MeshPipeline::new(device, format);
+    if let Some(err) = pollster::block_on(scope.pop()) {
+        return Err(format!("the UI mesh pipeline could not be built: {err}"));
+    }
     egui_renderer
         .callback_resources
         .insert(GpuResources::new(renderer));

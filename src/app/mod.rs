@@ -51,8 +51,12 @@ pub struct Explorer {
     status: Option<(String, bool)>,
     validation: Option<Validation>,
     pub validated: Option<(DamperParams, Vec<SimResult>)>,
-    file_path: String,
-    png_size: [u32; 2],
+    /// The toolbar's file name (each button adds its own extension).
+    pub file_path: String,
+    /// Size in pixels of the PNG export.
+    pub png_size: [u32; 2],
+    /// The PNG export in progress: it renders offscreen on its own thread.
+    export: Option<(PathBuf, std::sync::mpsc::Receiver<Result<(), String>>)>,
     persist: Option<PathBuf>,
     saved: Option<AppState>,
     last_save: Instant,
@@ -85,6 +89,7 @@ impl Explorer {
             validated: None,
             file_path: "damper".into(),
             png_size: [1600, 1000],
+            export: None,
             persist,
             saved: None,
             last_save: Instant::now(),
@@ -217,6 +222,7 @@ impl Explorer {
             });
         self.solve_if_needed();
         self.poll_validation();
+        self.poll_export();
         egui::Panel::top("toolbar")
             .frame(side)
             .show(ui, |ui| self.toolbar(ui));
@@ -291,13 +297,7 @@ impl Explorer {
                         ),
                         "CSV" => write(&path, &report::curves_csv(&self.curves)),
                         "JSON" => write(&path, &report::curves_json(&self.curves)),
-                        _ => headless::render_png(
-                            &self.state,
-                            self.png_size[0],
-                            self.png_size[1],
-                            &path,
-                        )
-                        .map(|_| format!("wrote {}", path.display())),
+                        _ => self.start_export(ui.ctx().clone(), path),
                     };
                     self.status = Some(match r {
                         Ok(m) => (m, false),
@@ -356,6 +356,52 @@ impl Explorer {
         self.validation = Some(Validation::start(curve.params, gammas, move || {
             ctx.request_repaint()
         }));
+    }
+
+    /// Starts rendering the PNG on a thread: a large image takes seconds on a software
+    /// rasteriser, and the window must not freeze meanwhile.
+    fn start_export(&mut self, ctx: egui::Context, path: PathBuf) -> Result<String, String> {
+        if let Some((p, _)) = &self.export {
+            return Err(format!("still writing {}", p.display()));
+        }
+        let (tx, rx) = std::sync::mpsc::channel();
+        let state = self.state.clone();
+        let [width, height] = self.png_size;
+        let out = path.clone();
+        std::thread::Builder::new()
+            .name("png export".into())
+            .spawn(move || {
+                // the receiver may be gone (the explorer closed): nothing to tell then
+                let _ = tx.send(headless::render_png(&state, width, height, &out));
+                ctx.request_repaint();
+            })
+            .map_err(|e| format!("cannot start the PNG export: {e}"))?;
+        let m = format!("writing {} …", path.display());
+        self.export = Some((path, rx));
+        Ok(m)
+    }
+
+    fn poll_export(&mut self) {
+        let Some((path, rx)) = &self.export else {
+            return;
+        };
+        let r = match rx.try_recv() {
+            Err(std::sync::mpsc::TryRecvError::Empty) => return,
+            Ok(r) => r,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                Err("the export stopped without a result".into())
+            }
+        };
+        self.status = Some(match r {
+            Ok(()) => (format!("wrote {}", path.display()), false),
+            Err(e) => (format!("cannot write {}: {e}", path.display()), true),
+        });
+        self.export = None;
+    }
+
+    /// The status line's message, if any (solve errors are shown instead of it).
+    pub fn status(&self) -> Option<&str> {
+        self.status.as_ref().map(|(m, _)| m.as_str())
     }
 
     fn poll_validation(&mut self) {
