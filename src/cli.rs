@@ -26,7 +26,7 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Integrate the equations of motion from rest to steady state at one γ or a sweep.
     Simulate(SimulateArgs),
-    /// Render the whole explorer offscreen to a PNG (the same code as the window).
+    /// Render the whole explorer (or its resonance plot) offscreen to a PNG, with the window's code.
     Render(RenderArgs),
     /// List the built-in presets.
     Presets,
@@ -361,6 +361,9 @@ pub struct RenderArgs {
     /// Light theme instead of dark.
     #[arg(long)]
     pub light: bool,
+    /// Only the resonance plot (axes, labels, legend), not the whole explorer.
+    #[arg(long)]
+    pub plot_only: bool,
 }
 
 pub fn render(args: &RenderArgs) -> Result<(), CliError> {
@@ -402,6 +405,11 @@ pub fn render(args: &RenderArgs) -> Result<(), CliError> {
         }
         state.selected_gamma = g;
     }
-    crate::app::headless::render_png(&state, args.width, args.height, &args.out)
+    let picture = if args.plot_only {
+        crate::app::headless::Picture::Plot
+    } else {
+        crate::app::headless::Picture::Explorer
+    };
+    crate::app::headless::render_png(&state, args.width, args.height, picture, &args.out)
         .map_err(CliError::Run)
 }

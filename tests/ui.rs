@@ -187,6 +187,23 @@ fn render_writes_a_png_of_the_requested_size_showing_the_curves() {
             .count();
         assert!(n > 200, "colour {c:?}: {n} pixels");
     }
+    let plot = dir.join("plot.png");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_damper-explorer"))
+        .args([
+            "render",
+            "--plot-only",
+            "--width",
+            "640",
+            "--height",
+            "400",
+            "--out",
+        ])
+        .arg(&plot)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let img = damper_explorer::render::read_png(&plot).unwrap();
+    assert_eq!((img.width, img.height), (640, 400));
     let bad = std::process::Command::new(env!("CARGO_BIN_EXE_damper-explorer"))
         .args(["render", "--width", "0", "--out"])
         .arg(dir.join("x.png"))
@@ -194,6 +211,33 @@ fn render_writes_a_png_of_the_requested_size_showing_the_curves() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_plot_alone_fills_the_picture() {
+    use damper_explorer::app::headless::{Picture, render};
+    let gpu = damper_explorer::render::Gpu::new().expect("a GPU adapter (llvmpipe in CI)");
+    let mut state = still();
+    state.apply_preset("fig3").unwrap();
+    let (w, h) = (900, 560);
+    let blue = damper_explorer::app::views::PALETTE[0];
+    // pixels of the first curve's colour in the left quarter, where the explorer has its panel
+    let left_blue = |picture| {
+        let img = render(&gpu, &state, w, h, picture).unwrap();
+        assert_eq!((img.width, img.height), (w, h));
+        (0..h)
+            .flat_map(|y| (0..w / 4).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let p = img.pixel(x, y).unwrap();
+                (0..3).all(|i| p[i].abs_diff(blue[i]) < 30)
+            })
+            .count()
+    };
+    let (plot, explorer) = (left_blue(Picture::Plot), left_blue(Picture::Explorer));
+    assert!(
+        plot > 100 && explorer < plot / 10,
+        "plot {plot}, explorer {explorer}"
+    );
 }
 
 #[test]

@@ -9,20 +9,42 @@ use crate::render::{Gpu, RgbaImage, read_texture, target_texture, write_png_atom
 
 const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
-/// Renders the explorer on `state` at `width`×`height` pixels and writes a PNG atomically.
-pub fn render_png(state: &AppState, width: u32, height: u32, out: &Path) -> Result<(), String> {
+/// What an image shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Picture {
+    /// The whole explorer, as the window shows it.
+    Explorer,
+    /// The resonance plot alone, with its axes, labels and legend.
+    Plot,
+}
+
+/// Renders `picture` on `state` at `width`×`height` pixels and writes a PNG atomically.
+pub fn render_png(
+    state: &AppState,
+    width: u32,
+    height: u32,
+    picture: Picture,
+    out: &Path,
+) -> Result<(), String> {
     let gpu = Gpu::new().map_err(|e| e.to_string())?;
-    let img = render(&gpu, state, width, height)?;
+    let img = render(&gpu, state, width, height, picture)?;
     write_png_atomic(out, &img).map_err(|e| e.to_string())
 }
 
-/// The explorer on `state` as an image (animation frozen at its start).
-pub fn render(gpu: &Gpu, state: &AppState, width: u32, height: u32) -> Result<RgbaImage, String> {
+/// `picture` on `state` as an image (animation frozen at its start).
+pub fn render(
+    gpu: &Gpu,
+    state: &AppState,
+    width: u32,
+    height: u32,
+    picture: Picture,
+) -> Result<RgbaImage, String> {
     let still = AppState {
         animate: false,
         ..state.clone()
     };
     let mut w = Window::new(gpu, still, width, height, Rendering::Predictable)?;
+    w.explorer.plot_only = picture == Picture::Plot;
     // the first passes settle the layout (panel sizes, fonts); the last one is read back
     w.frame(gpu)?;
     w.frame(gpu)?;

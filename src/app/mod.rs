@@ -66,6 +66,8 @@ pub struct Explorer {
     /// Where set, egui's triangles of the main layer are drawn by our pipeline (see `mesh`);
     /// only where its GPU resources were installed.
     pub ui_meshes: Option<mesh::UiMeshes>,
+    /// Only the resonance plot, filling the window (the plot's PNG export).
+    pub plot_only: bool,
 }
 
 impl Explorer {
@@ -97,6 +99,7 @@ impl Explorer {
             last_frame: None,
             applied_dark: None,
             ui_meshes: None,
+            plot_only: false,
         };
         app.solve_if_needed();
         app
@@ -209,6 +212,18 @@ impl Explorer {
         let style = ui.style().clone();
         let side = egui::Frame::side_top_panel(&style).fill(Color32::TRANSPARENT);
         let central = egui::Frame::central_panel(&style).fill(Color32::TRANSPARENT);
+        if self.plot_only {
+            self.solve_if_needed();
+            egui::CentralPanel::default().frame(central).show(ui, |ui| {
+                // room for the legend below the plot
+                let h = (ui.available_height() - 30.0).max(60.0);
+                self.resonance_view(ui, h);
+            });
+            if let Some(m) = &mut self.ui_meshes {
+                m.take_over(ui.ctx(), ui.layer_id());
+            }
+            return;
+        }
         egui::Panel::left("parameters")
             .frame(side)
             .resizable(true)
@@ -282,9 +297,23 @@ impl Explorer {
                 ("CSV", "csv"),
                 ("JSON", "json"),
                 ("PNG", "png"),
+                ("Plot PNG", "png"),
             ] {
-                if ui.button(label).clicked() {
-                    let path = with_ext(&self.file_path, ext);
+                let tip = match label {
+                    "PNG" => "the whole explorer, at the size given on the right",
+                    "Plot PNG" => "the resonance plot alone (NAME-plot.png), at that size",
+                    _ => "",
+                };
+                if ui.button(label).on_hover_text(tip).clicked() {
+                    let path = if label == "Plot PNG" {
+                        let stem = self
+                            .file_path
+                            .strip_suffix(".png")
+                            .unwrap_or(&self.file_path);
+                        with_ext(&format!("{stem}-plot"), ext)
+                    } else {
+                        with_ext(&self.file_path, ext)
+                    };
                     let r = match label {
                         "Save" => self
                             .state
@@ -297,7 +326,10 @@ impl Explorer {
                         ),
                         "CSV" => write(&path, &report::curves_csv(&self.curves)),
                         "JSON" => write(&path, &report::curves_json(&self.curves)),
-                        _ => self.start_export(ui.ctx().clone(), path),
+                        "PNG" => {
+                            self.start_export(ui.ctx().clone(), path, headless::Picture::Explorer)
+                        }
+                        _ => self.start_export(ui.ctx().clone(), path, headless::Picture::Plot),
                     };
                     self.status = Some(match r {
                         Ok(m) => (m, false),
@@ -360,7 +392,12 @@ impl Explorer {
 
     /// Starts rendering the PNG on a thread: a large image takes seconds on a software
     /// rasteriser, and the window must not freeze meanwhile.
-    fn start_export(&mut self, ctx: egui::Context, path: PathBuf) -> Result<String, String> {
+    fn start_export(
+        &mut self,
+        ctx: egui::Context,
+        path: PathBuf,
+        picture: headless::Picture,
+    ) -> Result<String, String> {
         if let Some((p, _)) = &self.export {
             return Err(format!("still writing {}", p.display()));
         }
@@ -372,7 +409,7 @@ impl Explorer {
             .name("png export".into())
             .spawn(move || {
                 // the receiver may be gone (the explorer closed): nothing to tell then
-                let _ = tx.send(headless::render_png(&state, width, height, &out));
+                let _ = tx.send(headless::render_png(&state, width, height, picture, &out));
                 ctx.request_repaint();
             })
             .map_err(|e| format!("cannot start the PNG export: {e}"))?;
@@ -470,12 +507,11 @@ impl Explorer {
         shown(&self.validated, &self.curves)
     }
 
-    fn central(&mut self, ui: &mut Ui) {
-        let avail = ui.available_size();
+    /// The resonance curves `height` points high across the available width, with their axes,
+    /// hover readout and legend; a click or drag selects γ.
+    fn resonance_view(&mut self, ui: &mut Ui, height: f32) {
         let dark = self.state.dark;
-        // the resonance curves
-        let plot_h = (avail.y * 0.58).max(160.0);
-        let (rect, resp) = views::allocate_plot(ui, Vec2::new(avail.x, plot_h));
+        let (rect, resp) = views::allocate_plot(ui, Vec2::new(ui.available_width(), height));
         let size = views::area_px(ui, rect);
         let fraction = |x: f32| f64::from((x - rect.left()) / rect.width().max(1.0));
         if (resp.clicked() || resp.dragged())
@@ -521,6 +557,11 @@ impl Explorer {
             resp.on_hover_text_at_pointer(text);
         }
         views::legend(ui, &self.curves);
+    }
+
+    fn central(&mut self, ui: &mut Ui) {
+        let dark = self.state.dark;
+        self.resonance_view(ui, (ui.available_height() * 0.58).max(160.0));
         // the loop, the schematic and the readouts at the selected γ
         let Some(s) = views::selected_solution(&self.curves, self.state.selected_gamma).copied()
         else {
