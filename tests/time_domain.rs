@@ -4,7 +4,8 @@ mod common;
 use common::*;
 
 use damper_explorer::model::closed_form::ClosedForm;
-use damper_explorer::model::time_domain::{SimOptions, SimResult, simulate};
+use damper_explorer::model::sweep::{self, CurveSpec, GammaGrid, Solver};
+use damper_explorer::model::time_domain::{SimOptions, SimResult, Start, simulate};
 use damper_explorer::model::{Backbone, DamperParams};
 use std::sync::atomic::AtomicBool;
 
@@ -154,5 +155,115 @@ fn a_period_cap_is_reported() {
 fn cancel_stops_a_simulation() {
     let p = DamperParams::default();
     let r = simulate(&p, 0.9, &SimOptions::default(), &AtomicBool::new(true));
+    assert!(r.is_err());
+}
+
+/// A jump region (I3 = 1 kg m², C = 1000 N m s: three steady states for γ ≈ 0.39–0.82). The
+/// slow flow of harmonic balance calls the upper branch stable down to γ ≈ 0.62 and unstable
+/// below (a Hopf point). Started on that branch, the simulation must stay on it where harmonic
+/// balance says stable, and leave it, for the lower branch, deep inside the unstable range.
+#[test]
+fn the_upper_branch_of_a_jump_region_in_the_time_domain() {
+    let params = DamperParams {
+        i3: 1.0,
+        c: 1000.0,
+        ..Default::default()
+    };
+    for (gamma, stable) in [(0.68, true), (0.76, true), (0.48, false)] {
+        let grid = GammaGrid::new(gamma, gamma, 1, false).unwrap();
+        let spec = CurveSpec {
+            label: "jump".into(),
+            params,
+        };
+        let c = sweep::solve_curve(&spec, &grid, Some(Solver::ClosedForm)).unwrap();
+        let sols = &c.points[0].solutions;
+        assert_eq!(sols.len(), 3, "γ = {gamma}");
+        let by_a1 =
+            |a: &&damper_explorer::model::steady::SteadyState,
+             b: &&damper_explorer::model::steady::SteadyState| a.a1.total_cmp(&b.a1);
+        let (upper, lower) = (
+            sols.iter().max_by(by_a1).unwrap(),
+            sols.iter().min_by(by_a1).unwrap(),
+        );
+        assert_eq!(
+            upper.stable,
+            Some(stable),
+            "γ = {gamma}: harmonic balance's verdict"
+        );
+        let start = Start::Harmonic {
+            a1: upper.a1,
+            phase1: upper.phase1,
+            a2: upper.a2,
+            phase2: upper.phase2,
+        };
+        let r = sim(
+            &params,
+            gamma,
+            &SimOptions {
+                start,
+                ..Default::default()
+            },
+        );
+        if stable {
+            assert!(
+                rel(r.a1, upper.a1) < 0.05 && rel(r.a2, upper.a2) < 0.05,
+                "γ = {gamma}: left the upper branch ({} vs {})",
+                r.a1,
+                upper.a1
+            );
+        } else {
+            assert!(
+                r.a1 < 2.0 * lower.a1,
+                "γ = {gamma}: a1 = {} is not on the lower branch ({}; upper {})",
+                r.a1,
+                lower.a1,
+                upper.a1
+            );
+        }
+    }
+}
+
+/// Where there is one steady state, a start on a harmonic motion ends where a start from rest
+/// does (here on the simulation's own answer, slightly perturbed).
+#[test]
+fn a_harmonic_start_ends_where_rest_does() {
+    let p = DamperParams::default();
+    for g in [0.9, 2.0] {
+        let rest = sim(&p, g, &SimOptions::default());
+        let start = Start::Harmonic {
+            a1: rest.a1 * 1.2,
+            phase1: rest.phase1 + 0.3,
+            a2: rest.a2 * 0.8,
+            phase2: rest.phase2,
+        };
+        let moving = sim(
+            &p,
+            g,
+            &SimOptions {
+                start,
+                ..Default::default()
+            },
+        );
+        assert_same_amplitudes(&rest, &moving, 1e-5, g);
+    }
+}
+
+#[test]
+fn a_start_off_any_motion_is_refused() {
+    let bad = Start::Harmonic {
+        a1: 0.0,
+        phase1: 0.0,
+        a2: 1.0,
+        phase2: f64::NAN,
+    };
+    let r = simulate(
+        &DamperParams::default(),
+        1.0,
+        &SimOptions {
+            start: bad,
+            ..Default::default()
+        },
+        &AtomicBool::new(false),
+    );
     assert!(r.is_err());
 }

@@ -19,6 +19,25 @@ use super::hysteresis::Element;
 use super::ode::{self, State};
 use super::params::{Coupling, DamperParams, Derived};
 
+/// Where a simulation starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Start {
+    /// At rest and untwisted, as the paper simulates.
+    #[default]
+    Rest,
+    /// On a first-harmonic motion, in the convention of [`super::steady::SteadyState`]
+    /// (a = A/φst, φ1 = a1 cos(τ − ϕ1), φ2 = a2 cos(τ − ϕ1 − ϕ2)), at the sample nearest φ1's
+    /// maximum, the friction element loaded along its virgin curve to there: from the next
+    /// reversal on, it runs the steady loop of that amplitude. This reaches a branch that
+    /// motion from rest does not (the upper one of a jump region).
+    Harmonic {
+        a1: f64,
+        phase1: f64,
+        a2: f64,
+        phase2: f64,
+    },
+}
+
 /// Settings of one simulation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimOptions {
@@ -34,6 +53,7 @@ pub struct SimOptions {
     pub samples: usize,
     /// Periods averaged once converged.
     pub average_periods: usize,
+    pub start: Start,
 }
 
 impl Default for SimOptions {
@@ -46,6 +66,7 @@ impl Default for SimOptions {
             atol: 1e-11,
             samples: 128,
             average_periods: 4,
+            start: Start::Rest,
         }
     }
 }
@@ -167,11 +188,31 @@ pub fn simulate(
     let dtau = 2.0 * PI / ns as f64;
     let eps = opts.dead_band;
 
-    let mut tau = 0.0;
-    let mut y: State = [0.0; 4];
-    let mut f0 = sys.rhs(tau, &y, 0.0);
+    // samples stay on the grid k·dtau, so every block of `ns` of them is one whole period
+    let (mut tau, mut y, mut next_sample) = match opts.start {
+        Start::Rest => (0.0, [0.0; 4], 1usize),
+        Start::Harmonic {
+            a1,
+            phase1,
+            a2,
+            phase2,
+        } => {
+            if ![a1, phase1, a2, phase2].iter().all(|v| v.is_finite()) || a1 <= 0.0 || a2 < 0.0 {
+                return Err(ModelError::Malformed(format!(
+                    "a start on a1 = {a1}, ϕ1 = {phase1}, a2 = {a2}, ϕ2 = {phase2} needs \
+                     a1 > 0, a2 ≥ 0 and finite phases"
+                )));
+            }
+            let k0 = (phase1.rem_euclid(2.0 * PI) / dtau).round() as usize;
+            let t0 = k0 as f64 * dtau;
+            let (t1, t2) = (t0 - phase1, t0 - phase1 - phase2);
+            let y0 = [a1 * t1.cos(), -a1 * t1.sin(), a2 * t2.cos(), -a2 * t2.sin()];
+            elem.start_moving(1.0);
+            (t0, y0, k0 + 1)
+        }
+    };
+    let mut f0 = sys.rhs(tau, &y, torque(&elem, y[0]));
     let mut h = dtau;
-    let mut next_sample = 1usize;
     let keep = opts.average_periods.max(1) + 1;
     let mut periods: VecDeque<Vec<Sample>> = VecDeque::with_capacity(keep + 1);
     let mut current: Vec<Sample> = Vec::with_capacity(ns);
