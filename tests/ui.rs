@@ -54,6 +54,8 @@ fn starts_on_the_papers_data() {
     assert_eq!(e.curves.len(), 1);
     assert!(e.solve_error.is_none());
     assert_eq!(e.curves[0].points.len(), 500);
+    // under eframe too, our pipeline draws egui's triangles of the window's layer
+    assert!(e.ui_meshes.as_ref().is_some_and(|m| m.batches() >= 2));
 }
 
 #[test]
