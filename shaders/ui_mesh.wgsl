@@ -1,4 +1,4 @@
-// egui's own triangles (text, widget frames) for the layers we draw ourselves.
+// egui's own triangles (text, widget frames) of the layer we draw ourselves.
 // Same vertex format and blending as egui-wgpu, but nothing in the fragment stage that the pixel
 // does not need: a software rasteriser runs every branch of a shader under a mask, so egui-wgpu's
 // optional manual filtering and dithering cost every pixel even when switched off.

@@ -190,6 +190,13 @@ fn the_upper_branch_of_a_jump_region_in_the_time_domain() {
             Some(stable),
             "γ = {gamma}: harmonic balance's verdict"
         );
+        // from rest the motion settles on the lower branch: only the start reaches the upper
+        let rest = sim(&params, gamma, &SimOptions::default());
+        assert!(
+            rest.a1 < 2.0 * lower.a1,
+            "γ = {gamma}: from rest a1 = {}",
+            rest.a1
+        );
         let start = Start::Harmonic {
             a1: upper.a1,
             phase1: upper.phase1,
@@ -223,47 +230,94 @@ fn the_upper_branch_of_a_jump_region_in_the_time_domain() {
     }
 }
 
-/// Where there is one steady state, a start on a harmonic motion ends where a start from rest
-/// does (here on the simulation's own answer, slightly perturbed).
+/// A start on a steady state is already that steady state: within three periods the motion has
+/// the amplitudes and both phases it was started with (a wrong phase convention, or a start
+/// ignored, leaves a transient far from them). Where there is one steady state, a perturbed
+/// start ends where rest does.
 #[test]
-fn a_harmonic_start_ends_where_rest_does() {
+fn a_harmonic_start_starts_on_the_motion_given() {
     let p = DamperParams::default();
     for g in [0.9, 2.0] {
         let rest = sim(&p, g, &SimOptions::default());
-        let start = Start::Harmonic {
-            a1: rest.a1 * 1.2,
-            phase1: rest.phase1 + 0.3,
-            a2: rest.a2 * 0.8,
-            phase2: rest.phase2,
+        let on = |a1: f64, phase1: f64, a2: f64, phase2: f64, periods_max| SimOptions {
+            start: Start::Harmonic {
+                a1,
+                phase1,
+                a2,
+                phase2,
+            },
+            periods_max,
+            ..Default::default()
         };
-        let moving = sim(
+        let early = simulate(
+            &p,
+            g,
+            &on(rest.a1, rest.phase1, rest.a2, rest.phase2, 3),
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        let from_rest = simulate(
             &p,
             g,
             &SimOptions {
-                start,
+                periods_max: 3,
                 ..Default::default()
             },
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        let off = |r: &SimResult| {
+            rel(r.a1, rest.a1)
+                .max(rel(r.a2, rest.a2))
+                .max((r.phase1 - rest.phase1).abs())
+                .max((r.phase2 - rest.phase2).abs())
+        };
+        // measured: 1.3e-3 and 3.8e-4 on the start, 0.22 and 0.07 three periods from rest
+        assert!(off(&early) < 0.01, "γ = {g}: {early:?} against {rest:?}");
+        assert!(
+            off(&from_rest) > 0.05,
+            "γ = {g}: three periods from rest settle already"
         );
-        assert_same_amplitudes(&rest, &moving, 1e-5, g);
+        let perturbed = sim(
+            &p,
+            g,
+            &on(
+                rest.a1 * 1.2,
+                rest.phase1 + 0.3,
+                rest.a2 * 0.8,
+                rest.phase2,
+                5000,
+            ),
+        );
+        assert_same_amplitudes(&rest, &perturbed, 1e-5, g);
     }
 }
 
 #[test]
 fn a_start_off_any_motion_is_refused() {
-    let bad = Start::Harmonic {
-        a1: 0.0,
-        phase1: 0.0,
-        a2: 1.0,
-        phase2: f64::NAN,
-    };
-    let r = simulate(
-        &DamperParams::default(),
-        1.0,
-        &SimOptions {
-            start: bad,
-            ..Default::default()
-        },
-        &AtomicBool::new(false),
-    );
-    assert!(r.is_err());
+    let ok = (1.0, 0.0, 1.0, 0.0);
+    let bad = [
+        (0.0, ok.1, ok.2, ok.3),
+        (ok.0, ok.1, -1.0, ok.3),
+        (f64::INFINITY, ok.1, ok.2, ok.3),
+        (ok.0, f64::NAN, ok.2, ok.3),
+        (ok.0, ok.1, ok.2, f64::NAN),
+    ];
+    for (a1, phase1, a2, phase2) in bad {
+        let r = simulate(
+            &DamperParams::default(),
+            1.0,
+            &SimOptions {
+                start: Start::Harmonic {
+                    a1,
+                    phase1,
+                    a2,
+                    phase2,
+                },
+                ..Default::default()
+            },
+            &AtomicBool::new(false),
+        );
+        assert!(r.is_err(), "{a1} {phase1} {a2} {phase2}");
+    }
 }

@@ -206,6 +206,19 @@ fn render_writes_a_png_of_the_requested_size_showing_the_curves() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let img = damper_explorer::render::read_png(&plot).unwrap();
     assert_eq!((img.width, img.height), (640, 400));
+    // the curve reaches into the left quarter, where the explorer would have its panel
+    let blue = damper_explorer::app::views::PALETTE[0];
+    let left_blue = (0..400)
+        .flat_map(|y| (0..160).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let p = img.pixel(x, y).unwrap();
+            (0..3).all(|i| p[i].abs_diff(blue[i]) < 30)
+        })
+        .count();
+    assert!(
+        left_blue > 50,
+        "{left_blue} pixels of the curve on the left"
+    );
     let bad = std::process::Command::new(env!("CARGO_BIN_EXE_damper-explorer"))
         .args(["render", "--width", "0", "--out"])
         .arg(dir.join("x.png"))
@@ -328,7 +341,7 @@ fn our_pipeline_draws_egui_s_triangles_as_egui_wgpu_does() {
             }
             let meshes = ours.explorer.ui_meshes.as_ref().unwrap();
             assert!(meshes.batches() >= 2, "the panels' shapes were taken over");
-            versions.push(meshes.atlas_version());
+            versions.push(meshes.atlas_copies());
             let (a, b) = (ours.image(&gpu).unwrap(), theirs.image(&gpu).unwrap());
             // the status line shows the solve's own time, which differs between the two
             let status_top = height - (30.0 * ppp) as u32;

@@ -56,7 +56,8 @@ pub fn render(
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Rendering {
     /// egui-wgpu filters by hand and does not dither: the same pixels on every GPU (images,
-    /// tests). Our mesh pipeline (`mesh`) samples the atlas where texels sit on pixels anyway.
+    /// tests). Our mesh pipeline (`mesh`) filters in hardware; glyphs sit on whole texels, so
+    /// only scaled pre-drawn discs (small circles) may differ between GPUs.
     Predictable,
     /// What the window uses (hardware filtering): for frame timings.
     AsWindow,
@@ -71,6 +72,8 @@ pub struct Window {
     view: wgpu::TextureView,
     size: [u32; 2],
     pixels_per_point: f32,
+    /// Largest texture side, told to egui as the window does (it sets the font atlas's width).
+    max_texture_side: usize,
 }
 
 impl Window {
@@ -105,6 +108,8 @@ impl Window {
             view,
             size: [width, height],
             pixels_per_point: 1.0,
+            // eframe opens its device with egui-wgpu's 8192 limit, whatever the adapter offers
+            max_texture_side: max.min(8192) as usize,
         })
     }
 
@@ -128,6 +133,7 @@ impl Window {
                 egui::Pos2::ZERO,
                 egui::vec2(width as f32, height as f32) / ppp,
             )),
+            max_texture_side: Some(self.max_texture_side),
             ..Default::default()
         };
         input

@@ -13,9 +13,14 @@
 //! left to egui-wgpu.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use egui::epaint::{ClippedPrimitive, Primitive, Vertex};
 use egui::{Color32, LayerId, Shape, TextureId};
+
+/// Versions of atlas copies, unique in the process: the GPU side keeps its texture while the
+/// version it was made from is current, whichever `UiMeshes` made it.
+static ATLAS_VERSIONS: AtomicU64 = AtomicU64::new(0);
 
 /// The CPU copy of egui's font atlas that our texture is made from; `version` changes with it.
 struct Atlas {
@@ -28,7 +33,7 @@ struct Atlas {
 #[derive(Default)]
 pub struct UiMeshes {
     atlas: Option<Arc<Atlas>>,
-    versions: u64,
+    copies: u64,
     batches: usize,
 }
 
@@ -39,12 +44,14 @@ impl UiMeshes {
     }
 
     /// Counts the copies of the font atlas made so far (one more each time it changed).
-    pub fn atlas_version(&self) -> u64 {
-        self.versions
+    pub fn atlas_copies(&self) -> u64 {
+        self.copies
     }
 
     /// Replaces the shapes of `layer` (from this pass) by callbacks that draw them; returns how
-    /// many runs were taken over.
+    /// many runs were taken over. Must be the layer's last painter in the pass: a later change
+    /// to one of its shapes is lost (egui's label selection hides a lost selection that way,
+    /// so for one frame such a highlight stays).
     pub fn take_over(&mut self, ctx: &egui::Context, layer: LayerId) -> usize {
         self.sync_atlas(ctx);
         self.batches = 0;
@@ -105,7 +112,7 @@ impl UiMeshes {
 
     /// Copies egui's font atlas when it differs from the copy (new glyphs, a new size).
     fn sync_atlas(&mut self, ctx: &egui::Context) {
-        // egui hands out only a copy of the atlas (2048×32 texels here: copied and compared in µs)
+        // egui hands out only a copy of the atlas: one allocation, copy and compare a frame
         let image = ctx.fonts(|f| f.image());
         let same = self
             .atlas
@@ -113,9 +120,9 @@ impl UiMeshes {
             .is_some_and(|a| a.size == image.size && a.pixels == image.pixels);
         if !same {
             let egui::ColorImage { size, pixels, .. } = image;
-            self.versions += 1;
+            self.copies += 1;
             self.atlas = Some(Arc::new(Atlas {
-                version: self.versions,
+                version: ATLAS_VERSIONS.fetch_add(1, Ordering::Relaxed) + 1,
                 size,
                 pixels,
             }));
@@ -189,6 +196,7 @@ impl MeshPipeline {
                 })],
             },
             primitive: wgpu::PrimitiveState::default(),
+            // one sample, no depth: eframe's pass as the explorer opens it, like our other views
             depth_stencil: None,
             multisample: wgpu::MultisampleState::default(),
             fragment: Some(wgpu::FragmentState {

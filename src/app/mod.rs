@@ -214,10 +214,13 @@ impl Explorer {
         let central = egui::Frame::central_panel(&style).fill(Color32::TRANSPARENT);
         if self.plot_only {
             self.solve_if_needed();
+            // the legend first, so the plot gets what its wrapped lines leave
+            egui::Panel::bottom("legend")
+                .frame(side)
+                .show(ui, |ui| views::legend(ui, &self.curves));
             egui::CentralPanel::default().frame(central).show(ui, |ui| {
-                // room for the legend below the plot
-                let h = (ui.available_height() - 30.0).max(60.0);
-                self.resonance_view(ui, h);
+                let h = ui.available_height().max(60.0);
+                self.resonance_view(ui, h, false);
             });
             if let Some(m) = &mut self.ui_meshes {
                 m.take_over(ui.ctx(), ui.layer_id());
@@ -306,11 +309,7 @@ impl Explorer {
                 };
                 if ui.button(label).on_hover_text(tip).clicked() {
                     let path = if label == "Plot PNG" {
-                        let stem = self
-                            .file_path
-                            .strip_suffix(".png")
-                            .unwrap_or(&self.file_path);
-                        with_ext(&format!("{stem}-plot"), ext)
+                        plot_png_path(&self.file_path)
                     } else {
                         with_ext(&self.file_path, ext)
                     };
@@ -408,9 +407,19 @@ impl Explorer {
         std::thread::Builder::new()
             .name("png export".into())
             .spawn(move || {
+                // wakes the window when the thread ends, also by a panic (the result is then
+                // missing, and the window says so)
+                struct Wake(egui::Context);
+                impl Drop for Wake {
+                    fn drop(&mut self) {
+                        self.0.request_repaint();
+                    }
+                }
+                let _wake = Wake(ctx);
+                // dropped before `_wake`, so the window wakes to a result or a closed channel
+                let tx = tx;
                 // the receiver may be gone (the explorer closed): nothing to tell then
                 let _ = tx.send(headless::render_png(&state, width, height, picture, &out));
-                ctx.request_repaint();
             })
             .map_err(|e| format!("cannot start the PNG export: {e}"))?;
         let m = format!("writing {} …", path.display());
@@ -508,8 +517,8 @@ impl Explorer {
     }
 
     /// The resonance curves `height` points high across the available width, with their axes,
-    /// hover readout and legend; a click or drag selects γ.
-    fn resonance_view(&mut self, ui: &mut Ui, height: f32) {
+    /// hover readout and (where `legend`) the legend below; a click or drag selects γ.
+    fn resonance_view(&mut self, ui: &mut Ui, height: f32, legend: bool) {
         let dark = self.state.dark;
         let (rect, resp) = views::allocate_plot(ui, Vec2::new(ui.available_width(), height));
         let size = views::area_px(ui, rect);
@@ -556,12 +565,14 @@ impl Explorer {
             let text = self.hover_text(views::gamma_at(&t.x, fraction(pos.x)));
             resp.on_hover_text_at_pointer(text);
         }
-        views::legend(ui, &self.curves);
+        if legend {
+            views::legend(ui, &self.curves);
+        }
     }
 
     fn central(&mut self, ui: &mut Ui) {
         let dark = self.state.dark;
-        self.resonance_view(ui, (ui.available_height() * 0.58).max(160.0));
+        self.resonance_view(ui, (ui.available_height() * 0.58).max(160.0), true);
         // the loop, the schematic and the readouts at the selected γ
         let Some(s) = views::selected_solution(&self.curves, self.state.selected_gamma).copied()
         else {
@@ -746,6 +757,15 @@ fn with_ext(stem: &str, ext: &str) -> PathBuf {
     }
 }
 
+/// Where "Plot PNG" writes: NAME-plot.png beside NAME.png, whatever extension NAME was given.
+fn plot_png_path(name: &str) -> PathBuf {
+    let p = PathBuf::from(name);
+    let stem = p
+        .file_stem()
+        .map_or_else(|| "damper".into(), |s| s.to_string_lossy().into_owned());
+    p.with_file_name(format!("{stem}-plot.png"))
+}
+
 fn write(path: &Path, text: &str) -> Result<String, String> {
     report::write_atomic(path, text.as_bytes())
         .map(|_| format!("wrote {}", path.display()))
@@ -864,5 +884,23 @@ fn describe_start_error(e: eframe::Error) -> String {
              WGPU_BACKEND=gl|vulkan; {headless}"
         ),
         other => format!("the window could not start: {other}; {headless}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plot_png_goes_beside_the_explorer_png() {
+        for (name, png, plot) in [
+            ("damper", "damper.png", "damper-plot.png"),
+            ("out/run.json", "out/run.png", "out/run-plot.png"),
+            ("shot.png", "shot.png", "shot-plot.png"),
+            ("a.v2", "a.png", "a-plot.png"),
+        ] {
+            assert_eq!(with_ext(name, "png"), PathBuf::from(png), "{name}");
+            assert_eq!(plot_png_path(name), PathBuf::from(plot), "{name}");
+        }
     }
 }
