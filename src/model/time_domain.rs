@@ -53,6 +53,7 @@ pub struct SimOptions {
     pub samples: usize,
     /// Periods averaged once converged.
     pub average_periods: usize,
+    /// Where the motion starts (at rest unless set).
     pub start: Start,
 }
 
