@@ -2,9 +2,11 @@
 
 use damper_explorer::app::headless::{Rendering, Window};
 use damper_explorer::app::state::AppState;
+use damper_explorer::app::views::PALETTE;
 use damper_explorer::app::{Explorer, ExplorerApp};
 use damper_explorer::model::DamperParams;
 use damper_explorer::model::sweep::Curve;
+use damper_explorer::render::RgbaImage;
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
@@ -24,6 +26,17 @@ fn still() -> AppState {
         animate: false,
         ..AppState::default()
     }
+}
+
+/// Pixels within 30 levels of colour `c` in the columns left of `columns`.
+fn pixels_of(img: &RgbaImage, c: [u8; 4], columns: u32) -> usize {
+    (0..img.height)
+        .flat_map(|y| (0..columns.min(img.width)).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let p = img.pixel(x, y).unwrap();
+            (0..3).all(|i| p[i].abs_diff(c[i]) < 30)
+        })
+        .count()
 }
 
 /// γ and value of a1's largest interior maximum: the resonance.
@@ -181,12 +194,8 @@ fn render_writes_a_png_of_the_requested_size_showing_the_curves() {
     let img = damper_explorer::render::read_png(&out).unwrap();
     assert_eq!((img.width, img.height), (900, 560));
     // each of the three curves' colours is on the picture
-    for c in &damper_explorer::app::views::PALETTE[..3] {
-        let n = img
-            .pixels
-            .chunks_exact(4)
-            .filter(|p| (0..3).all(|i| (i32::from(p[i]) - i32::from(c[i])).abs() < 30))
-            .count();
+    for c in &PALETTE[..3] {
+        let n = pixels_of(&img, *c, img.width);
         assert!(n > 200, "colour {c:?}: {n} pixels");
     }
     let plot = dir.join("plot.png");
@@ -207,14 +216,7 @@ fn render_writes_a_png_of_the_requested_size_showing_the_curves() {
     let img = damper_explorer::render::read_png(&plot).unwrap();
     assert_eq!((img.width, img.height), (640, 400));
     // the curve reaches into the left quarter, where the explorer would have its panel
-    let blue = damper_explorer::app::views::PALETTE[0];
-    let left_blue = (0..400)
-        .flat_map(|y| (0..160).map(move |x| (x, y)))
-        .filter(|&(x, y)| {
-            let p = img.pixel(x, y).unwrap();
-            (0..3).all(|i| p[i].abs_diff(blue[i]) < 30)
-        })
-        .count();
+    let left_blue = pixels_of(&img, PALETTE[0], 160);
     assert!(
         left_blue > 50,
         "{left_blue} pixels of the curve on the left"
@@ -235,18 +237,11 @@ fn the_plot_alone_fills_the_picture() {
     let mut state = still();
     state.apply_preset("fig3").unwrap();
     let (w, h) = (900, 560);
-    let blue = damper_explorer::app::views::PALETTE[0];
     // pixels of the first curve's colour in the left quarter, where the explorer has its panel
     let left_blue = |picture| {
         let img = render(&gpu, &state, w, h, picture).unwrap();
         assert_eq!((img.width, img.height), (w, h));
-        (0..h)
-            .flat_map(|y| (0..w / 4).map(move |x| (x, y)))
-            .filter(|&(x, y)| {
-                let p = img.pixel(x, y).unwrap();
-                (0..3).all(|i| p[i].abs_diff(blue[i]) < 30)
-            })
-            .count()
+        pixels_of(&img, PALETTE[0], w / 4)
     };
     let (plot, explorer) = (left_blue(Picture::Plot), left_blue(Picture::Explorer));
     assert!(
