@@ -28,6 +28,19 @@ fn still() -> AppState {
     }
 }
 
+/// `damper-explorer render ARGS --out OUT`, which must succeed; the PNG it wrote.
+fn render_cli(args: &[&str], out: &std::path::Path) -> RgbaImage {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_damper-explorer"))
+        .arg("render")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    damper_explorer::render::read_png(out).unwrap()
+}
+
 /// Pixels within 30 levels of colour `c` in the columns left of `columns`.
 fn pixels_of(img: &RgbaImage, c: [u8; 4], columns: u32) -> usize {
     (0..img.height)
@@ -183,15 +196,10 @@ fn render_writes_a_png_of_the_requested_size_showing_the_curves() {
     let dir = std::env::temp_dir().join(format!("damper-render-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("explorer.png");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_damper-explorer"))
-        .args([
-            "render", "--preset", "fig3", "--width", "900", "--height", "560", "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let img = damper_explorer::render::read_png(&out).unwrap();
+    let img = render_cli(
+        &["--preset", "fig3", "--width", "900", "--height", "560"],
+        &out,
+    );
     assert_eq!((img.width, img.height), (900, 560));
     // each of the three curves' colours is on the picture
     for c in &PALETTE[..3] {
@@ -199,21 +207,7 @@ fn render_writes_a_png_of_the_requested_size_showing_the_curves() {
         assert!(n > 200, "colour {c:?}: {n} pixels");
     }
     let plot = dir.join("plot.png");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_damper-explorer"))
-        .args([
-            "render",
-            "--plot-only",
-            "--width",
-            "640",
-            "--height",
-            "400",
-            "--out",
-        ])
-        .arg(&plot)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let img = damper_explorer::render::read_png(&plot).unwrap();
+    let img = render_cli(&["--plot-only", "--width", "640", "--height", "400"], &plot);
     assert_eq!((img.width, img.height), (640, 400));
     // the curve reaches into the left quarter, where the explorer would have its panel
     let left_blue = pixels_of(&img, PALETTE[0], 160);

@@ -255,6 +255,11 @@ pub struct MeshResources {
     pipeline: MeshPipeline,
     atlas: Option<(u64, wgpu::BindGroup)>,
     batches: Vec<BatchBuffers>,
+    /// The target size in points last written to the uniform.
+    screen_points: Option<[f32; 2]>,
+    /// Scratch for a batch's vertices and indices, kept to spare the allocations every frame.
+    vertices: Vec<Vertex>,
+    indices: Vec<u32>,
 }
 
 impl MeshResources {
@@ -263,6 +268,9 @@ impl MeshResources {
             pipeline,
             atlas: None,
             batches: Vec::new(),
+            screen_points: None,
+            vertices: Vec::new(),
+            indices: Vec::new(),
         }
     }
 }
@@ -394,11 +402,16 @@ impl egui_wgpu::CallbackTrait for MeshBatch {
         res.sync_atlas(device, queue, &self.atlas);
         let ppp = screen.pixels_per_point;
         let target = screen.size_in_pixels;
-        let points = [target[0] as f32 / ppp, target[1] as f32 / ppp, 0.0, 0.0];
-        queue.write_buffer(&res.pipeline.uniform, 0, bytemuck::cast_slice(&points));
+        let points = [target[0] as f32 / ppp, target[1] as f32 / ppp];
+        if res.screen_points != Some(points) {
+            let uniform = [points[0], points[1], 0.0, 0.0];
+            queue.write_buffer(&res.pipeline.uniform, 0, bytemuck::cast_slice(&uniform));
+            res.screen_points = Some(points);
+        }
 
-        let mut vertices: Vec<Vertex> = Vec::new();
-        let mut indices: Vec<u32> = Vec::new();
+        let (vertices, indices) = (&mut res.vertices, &mut res.indices);
+        vertices.clear();
+        indices.clear();
         let mut draws = Vec::new();
         for p in &self.prims {
             let Primitive::Mesh(m) = &p.primitive else {
@@ -435,14 +448,14 @@ impl egui_wgpu::CallbackTrait for MeshBatch {
                 queue,
                 &mut b.vertices,
                 wgpu::BufferUsages::VERTEX,
-                bytemuck::cast_slice(&vertices),
+                bytemuck::cast_slice(vertices.as_slice()),
             );
             upload(
                 device,
                 queue,
                 &mut b.indices,
                 wgpu::BufferUsages::INDEX,
-                bytemuck::cast_slice(&indices),
+                bytemuck::cast_slice(indices.as_slice()),
             );
         }
         Vec::new()

@@ -194,6 +194,13 @@ impl Explorer {
 
     /// The whole UI, for the window, the tests and the offscreen render alike.
     pub fn ui(&mut self, ui: &mut Ui) {
+        self.layout(ui);
+        if let Some(m) = &mut self.ui_meshes {
+            m.take_over(ui.ctx(), ui.layer_id());
+        }
+    }
+
+    fn layout(&mut self, ui: &mut Ui) {
         if self.applied_dark != Some(self.state.dark) {
             ui.ctx().set_visuals(if self.state.dark {
                 egui::Visuals::dark()
@@ -222,9 +229,6 @@ impl Explorer {
                 let h = ui.available_height().max(60.0);
                 self.resonance_view(ui, h, false);
             });
-            if let Some(m) = &mut self.ui_meshes {
-                m.take_over(ui.ctx(), ui.layer_id());
-            }
             return;
         }
         egui::Panel::left("parameters")
@@ -255,9 +259,6 @@ impl Explorer {
         }
         let dragging = ui.input(|i| i.pointer.any_down());
         self.autosave(dragging);
-        if let Some(m) = &mut self.ui_meshes {
-            m.take_over(ui.ctx(), ui.layer_id());
-        }
     }
 
     fn toolbar(&mut self, ui: &mut Ui) {
