@@ -1,14 +1,12 @@
 //! The standard workloads behind `damper-explorer bench` (criterion runs the same ones).
 
 use rayon::prelude::*;
-use serde_json::{Map, Value, json};
 use std::hint::black_box;
 use std::time::Instant;
 
-use crate::cli::{CliError, emit};
 use crate::model::closed_form::ClosedForm;
+use crate::model::grid::GammaGrid;
 use crate::model::harmonic;
-use crate::model::sweep::GammaGrid;
 use crate::model::time_domain::{self, SimOptions};
 use crate::model::{Backbone, Coupling, DamperParams, ModelError};
 use std::sync::atomic::AtomicBool;
@@ -57,11 +55,11 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
     let cf = ClosedForm::new(&paper)?;
     let grid = GammaGrid::new(0.05, 5.0, 2000, false)?;
     let mut buf = Vec::with_capacity(grid.n);
-    let hb_params = DamperParams {
+    let hb = harmonic::Hb::new(&DamperParams {
         coupling: Coupling::Housing,
         backbone: Backbone::Capped,
         ..paper
-    };
+    })?;
     let hb_grid = GammaGrid::new(0.05, 5.0, 500, false)?;
     Ok(vec![
         Workload {
@@ -104,7 +102,7 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
         Workload {
             name: "hb_continuation",
             run: Box::new(move || {
-                black_box(model(harmonic::sweep(&hb_params, &hb_grid))?);
+                black_box(model(harmonic::sweep(&hb, &hb_grid))?);
                 Ok(())
             }),
         },
@@ -169,45 +167,4 @@ pub fn median_seconds(f: &mut dyn FnMut() -> Result<(), String>) -> Result<(f64,
     }
     times.sort_by(f64::total_cmp);
     Ok((times[times.len() / 2], times.len()))
-}
-
-pub fn run_cli(as_json: bool, only: Option<&str>) -> Result<(), CliError> {
-    let mut results = Map::new();
-    let mut table = String::new();
-    let wanted = |name: &str| only.is_none_or(|o| name.contains(o));
-    let mut all = workloads()?;
-    type Make = fn() -> Result<Workload, String>;
-    let gpu_workloads: [(&str, Make); 3] = [
-        ("render_frame_1600x1000", render_workload),
-        ("ui_frame_1600x1000", ui_frame_workload),
-        ("ui_frame_1600x1000_egui_wgpu", ui_frame_egui_wgpu_workload),
-    ];
-    for (name, make) in gpu_workloads {
-        if wanted(name) {
-            match make() {
-                Ok(w) => all.push(w),
-                Err(why) => {
-                    results.insert(name.into(), json!({ "skipped": why }));
-                    table.push_str(&format!("{name:<28} skipped: {why}\n"));
-                }
-            }
-        }
-    }
-    for mut w in all {
-        if !wanted(w.name) {
-            continue;
-        }
-        let (median, runs) = median_seconds(&mut w.run).map_err(CliError::Run)?;
-        results.insert(w.name.into(), json!({"median_s": median, "runs": runs}));
-        table.push_str(&format!(
-            "{:<28} median {:>12.3} µs  ({runs} runs)\n",
-            w.name,
-            median * 1e6
-        ));
-    }
-    if as_json {
-        emit(None, &format!("{}\n", Value::Object(results)))
-    } else {
-        emit(None, &table)
-    }
 }

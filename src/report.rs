@@ -5,8 +5,8 @@ use std::fs;
 use std::io::Write;
 use std::path::Path;
 
+use crate::model::grid::Curve;
 use crate::model::steady::SteadyState;
-use crate::model::sweep::Curve;
 
 fn solution_json(s: &SteadyState) -> Value {
     json!({

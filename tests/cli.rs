@@ -136,7 +136,7 @@ fn bad_input_exits_2_with_one_line() {
         (&["sweep", "--set", "d=0"], "d = 0"),
         (&["sweep", "--gamma", "2:1:10"], "empty"),
         (&["sweep", "--gamma", "1:2:0"], "points"),
-        (&["sweep", "--gamma", "0:2:10"], "positive"),
+        (&["sweep", "--gamma", "0:2:10"], "γ = 0 is outside"),
         (&["sweep", "--gamma", "1:2"], "MIN:MAX:N"),
         (&["sweep", "--preset", "fig9"], "unknown preset"),
         (&["sweep", "--coupling", "glued"], "unknown coupling"),
@@ -155,7 +155,7 @@ fn bad_input_exits_2_with_one_line() {
         ),
         (&["sweep", "--frobnicate"], "unexpected argument"),
         (&["sweep", "--preset", "fig3", "--set", "p=2e5"], "varies p"),
-        (&["sweep", "--gamma", "1:1e9:10"], "γ range"),
+        (&["sweep", "--gamma", "1:1e9:10"], "γ = 1e9 is outside"),
     ];
     for (args, needle) in cases {
         let o = run(args);

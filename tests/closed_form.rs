@@ -1,4 +1,4 @@
-//! MODEL.md §8 checks of the friction element and the paper's closed form, each against an
+//! model docs §8 checks of the friction element and the paper's closed form, each against an
 //! independent computation.
 
 mod common;
@@ -6,12 +6,16 @@ use common::*;
 
 use damper_explorer::model::closed_form::ClosedForm;
 use damper_explorer::model::friction::Friction;
-use damper_explorer::model::sweep::{self, CurveSpec, GammaGrid, Solver};
+use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
+use damper_explorer::model::solver::{SolverSpec, solve_curve};
 use damper_explorer::model::{Backbone, DamperParams};
 use std::f64::consts::PI;
 
-fn log_gammas(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    GammaGrid::new(lo, hi, n, true).unwrap().values()
+/// `n` values from `lo` to `hi`, evenly spaced in log.
+fn log_spaced(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| (lo.ln() + (hi / lo).ln() * i as f64 / (n - 1) as f64).exp())
+        .collect()
 }
 
 #[test]
@@ -86,7 +90,7 @@ fn describing_function_quadrature_equals_closed_form() {
     let d = DamperParams::default().derived().unwrap();
     let f = Friction::new(&d, Backbone::Microslip);
     let kappa = 2.0 * 2f64.sqrt() / (3.0 * PI * d.eta3.sqrt());
-    for a1 in log_gammas(1e-9, 1e-3, 25) {
+    for a1 in log_spaced(1e-9, 1e-3, 25) {
         let (cq, sq) = f.describing_quadrature(a1);
         let (cs, ss) = simpson_describing(&f, a1, &[]);
         let (c_exact, s_exact) = (2.0 * kappa * a1.sqrt(), -kappa * a1.sqrt());
@@ -113,7 +117,7 @@ fn describing_function_quadrature_equals_closed_form() {
 fn capped_describing_function_closed_form_equals_quadrature() {
     let d = DamperParams::default().derived().unwrap();
     let f = Friction::new(&d, Backbone::Capped);
-    for a1 in log_gammas(1e-9, 1e-3, 25) {
+    for a1 in log_spaced(1e-9, 1e-3, 25) {
         let (c, s) = f.describing(a1);
         let (cq, sq) = f.describing_quadrature(a1);
         // the kink where the Masing increment reaches 2Ms: A1 sin²(θ/2) = φs
@@ -195,7 +199,7 @@ fn loop_area_equals_pi_s_a1() {
     }
 }
 
-/// The four steady-state equations of MODEL.md §4 as printed there (ϕ1, ϕ2 form), each divided
+/// The four steady-state equations of model docs §4 as printed there (ϕ1, ϕ2 form), each divided
 /// by the sum of its terms' magnitudes.
 fn model_residuals(
     p: &DamperParams,
@@ -227,7 +231,7 @@ fn every_closed_form_root_satisfies_the_four_equations() {
     let mut worst = 0.0f64;
     for spec in family_curves() {
         let cf = ClosedForm::new(&spec.params).unwrap();
-        for g in log_gammas(1e-3, 1e3, 121) {
+        for g in log_spaced(1e-3, 1e3, 121) {
             let states = cf.solve(g);
             assert!(!states.is_empty(), "{}: no root at γ = {g}", spec.label);
             for s in &states {
@@ -251,7 +255,7 @@ fn the_papers_route_against_the_robust_solver() {
     for spec in family_curves() {
         let cf = ClosedForm::new(&spec.params).unwrap();
         let d = *cf.derived();
-        for g in log_gammas(1e-3, 1e3, 121) {
+        for g in log_spaced(1e-3, 1e3, 121) {
             let q = cf.quartic(d.omega(g));
             let robust: Vec<f64> = cf
                 .roots(q.omega)
@@ -303,22 +307,22 @@ fn mu_and_p_enter_only_through_their_product() {
     };
     let grid = GammaGrid::new(0.05, 5.0, 300, false).unwrap();
     for solver in [Solver::ClosedForm, Solver::HarmonicBalance] {
-        let ca = sweep::solve_curve(
+        let ca = solve_curve(
             &CurveSpec {
                 label: "a".into(),
                 params: a,
             },
             &grid,
-            Some(solver),
+            &SolverSpec::from(Some(solver)),
         )
         .unwrap();
-        let cb = sweep::solve_curve(
+        let cb = solve_curve(
             &CurveSpec {
                 label: "b".into(),
                 params: b,
             },
             &grid,
-            Some(solver),
+            &SolverSpec::from(Some(solver)),
         )
         .unwrap();
         for (pa, pb) in ca.points.iter().zip(&cb.points) {
@@ -343,7 +347,7 @@ fn three_roots_are_found_when_they_exist() {
         ..Default::default()
     };
     let cf = ClosedForm::new(&p).unwrap();
-    let counts: Vec<usize> = log_gammas(0.05, 5.0, 200)
+    let counts: Vec<usize> = log_spaced(0.05, 5.0, 200)
         .iter()
         .map(|&g| cf.solve(g).len())
         .collect();
@@ -365,7 +369,7 @@ fn warm_started_sweeps_find_the_same_roots_as_cold_solves() {
             label: "w".into(),
             params,
         };
-        let curve = sweep::solve_curve(&spec, &grid, Some(Solver::ClosedForm)).unwrap();
+        let curve = solve_curve(&spec, &grid, &SolverSpec::from(Some(Solver::ClosedForm))).unwrap();
         let cf = ClosedForm::new(&params).unwrap();
         for p in &curve.points {
             let cold = cf.solve(p.gamma);

@@ -1,4 +1,4 @@
-//! The general harmonic balance, continuation and stability (MODEL.md §4, §8) against the
+//! The general harmonic balance, continuation and stability (model docs §4, §8) against the
 //! closed form, finite differences and the energy balance.
 
 mod common;
@@ -6,15 +6,15 @@ use common::*;
 
 use damper_explorer::model::closed_form::ClosedForm;
 use damper_explorer::model::continuation;
-use damper_explorer::model::harmonic::Hb;
+use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
+use damper_explorer::model::harmonic::{self, Hb};
+use damper_explorer::model::solver::{SolverSpec, solve_curve};
 use damper_explorer::model::steady::engine_work;
-use damper_explorer::model::sweep::{self, CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::{Backbone, Coupling, DamperParams};
 use nalgebra::Vector4;
 
 fn assert_matches_closed_form(hb: &Hb, cf: &ClosedForm, grid: &GammaGrid, tol: f64, what: &str) {
-    let trace = continuation::trace(hb, grid.min, grid.max).unwrap();
-    let points = continuation::sample(hb, &trace, grid);
+    let points = harmonic::sweep(hb, grid).unwrap();
     for p in &points {
         let exact = cf.solve(p.gamma);
         assert_eq!(p.solutions.len(), exact.len(), "{what}: γ = {}", p.gamma);
@@ -60,13 +60,13 @@ fn capped_far_inside_microslip_equals_the_closed_form() {
         ..p
     };
     let grid = GammaGrid::new(0.05, 5.0, 100, false).unwrap();
-    let curve = sweep::solve_curve(
+    let curve = solve_curve(
         &CurveSpec {
             label: "c".into(),
             params: capped,
         },
         &grid,
-        None,
+        &SolverSpec::from(None),
     )
     .unwrap();
     assert_eq!(curve.solver, Solver::HarmonicBalance);
@@ -147,13 +147,13 @@ fn energy_balance_of_every_hb_solution() {
     for p in variants() {
         let (coupling, backbone) = (p.coupling, p.backbone);
         let hb = Hb::new(&p).unwrap();
-        let curve = sweep::solve_curve(
+        let curve = solve_curve(
             &CurveSpec {
                 label: "e".into(),
                 params: p,
             },
             &grid,
-            Some(Solver::HarmonicBalance),
+            &SolverSpec::from(Some(Solver::HarmonicBalance)),
         )
         .unwrap();
         for pt in &curve.points {
@@ -175,7 +175,7 @@ fn energy_balance_of_every_hb_solution() {
 
 #[test]
 fn printed_coupling_feeds_energy_in_above_resonance() {
-    // MODEL.md §4a: with the printed equations the oil's work turns negative for γ above ≈ 1
+    // model docs §4a: with the printed equations the oil's work turns negative for γ above ≈ 1
     let cf = ClosedForm::new(&DamperParams::default()).unwrap();
     let low = cf.solve(0.5)[0].energy_oil;
     let high = cf.solve(2.0)[0].energy_oil;
@@ -183,7 +183,7 @@ fn printed_coupling_feeds_energy_in_above_resonance() {
 }
 
 /// A parameter set with three steady states over the widest γ range: a small search over the
-/// directions MODEL.md names (heavy ring, viscous oil, low μp).
+/// directions the model docs name (heavy ring, viscous oil, low μp).
 fn three_root_params() -> (DamperParams, Vec<f64>) {
     let grid = GammaGrid::new(0.05, 2.0, 400, false).unwrap();
     let mut best: Option<(DamperParams, Vec<f64>)> = None;
@@ -218,14 +218,15 @@ fn continuation_through_folds_finds_all_three_solutions() {
     let hb = Hb::new(&params).unwrap();
     let cf = ClosedForm::new(&params).unwrap();
     let grid = GammaGrid::new(0.05, 2.0, 400, false).unwrap();
-    let trace = continuation::trace(&hb, grid.min, grid.max).unwrap();
+    let trace =
+        continuation::trace(&hb, grid.min, grid.max, &continuation::Options::default()).unwrap();
     assert!(trace.folds.len() >= 2, "folds: {:?}", trace.folds);
-    let points = continuation::sample(&hb, &trace, &grid);
+    let points = harmonic::sweep(&hb, &grid).unwrap();
     let spec = CurveSpec {
         label: "cf".into(),
         params,
     };
-    let closed = sweep::solve_curve(&spec, &grid, Some(Solver::ClosedForm)).unwrap();
+    let closed = solve_curve(&spec, &grid, &SolverSpec::from(Some(Solver::ClosedForm))).unwrap();
     let (mut seen_three, mut upper_hopf) = (0, 0);
     for (p, c) in points.iter().zip(&closed.points) {
         let exact = cf.solve(p.gamma);
@@ -285,13 +286,13 @@ fn hb_works_for_every_coupling_and_backbone() {
     let grid = GammaGrid::new(0.05, 5.0, 120, true).unwrap();
     for p in variants() {
         let (coupling, backbone) = (p.coupling, p.backbone);
-        let c = sweep::solve_curve(
+        let c = solve_curve(
             &CurveSpec {
                 label: "x".into(),
                 params: p,
             },
             &grid,
-            Some(Solver::HarmonicBalance),
+            &SolverSpec::from(Some(Solver::HarmonicBalance)),
         )
         .unwrap();
         for pt in &c.points {

@@ -4,7 +4,8 @@ mod common;
 use common::*;
 
 use damper_explorer::model::closed_form::ClosedForm;
-use damper_explorer::model::sweep::{self, CurveSpec, GammaGrid, Solver};
+use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
+use damper_explorer::model::solver::{SolverSpec, solve_curve};
 use damper_explorer::model::time_domain::{SimOptions, SimResult, Start, simulate};
 use damper_explorer::model::{Backbone, DamperParams};
 use std::sync::atomic::AtomicBool;
@@ -49,7 +50,7 @@ fn simulation_agrees_with_the_closed_form_within_the_one_harmonic_error() {
     ];
     for (g, tol1, tol2) in cases {
         let r = sim(&p, g, &SimOptions::default());
-        let e = cf.solve(g)[0];
+        let e = cf.solve(g)[0].clone();
         assert!(rel(r.a1, e.a1) < tol1, "γ = {g}: a1 {} vs {}", r.a1, e.a1);
         assert!(rel(r.a2, e.a2) < tol2, "γ = {g}: a2 {} vs {}", r.a2, e.a2);
         // the phases too, to within the same order
@@ -175,7 +176,7 @@ fn the_upper_branch_of_a_jump_region_in_the_time_domain() {
             label: "jump".into(),
             params,
         };
-        let c = sweep::solve_curve(&spec, &grid, Some(Solver::ClosedForm)).unwrap();
+        let c = solve_curve(&spec, &grid, &SolverSpec::from(Some(Solver::ClosedForm))).unwrap();
         let sols = &c.points[0].solutions;
         assert_eq!(sols.len(), 3, "γ = {gamma}");
         let by_a1 =

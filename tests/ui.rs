@@ -5,7 +5,7 @@ use damper_explorer::app::state::AppState;
 use damper_explorer::app::views::PALETTE;
 use damper_explorer::app::{Explorer, ExplorerApp};
 use damper_explorer::model::DamperParams;
-use damper_explorer::model::sweep::Curve;
+use damper_explorer::model::grid::Curve;
 use damper_explorer::render::RgbaImage;
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;

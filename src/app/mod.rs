@@ -23,7 +23,9 @@ use std::time::Instant;
 use crate::model::DamperParams;
 use crate::model::claims;
 use crate::model::friction::Friction;
-use crate::model::sweep::{self, Curve};
+use crate::model::grid::Curve;
+use crate::model::solver::SolverSpec;
+use crate::model::sweep;
 use crate::model::time_domain::SimResult;
 use crate::report;
 use state::{AppState, SolveInputs};
@@ -168,7 +170,7 @@ impl Explorer {
             self.status = Some(("validation cancelled: the parameters changed".into(), false));
         }
         let t = Instant::now();
-        match sweep::solve_family(&inputs.specs, &inputs.grid, None) {
+        match sweep::solve_family(&inputs.specs, &inputs.grid, &SolverSpec::default()) {
             Ok(c) => {
                 self.curves = c;
                 self.solve_error = None;
@@ -575,7 +577,7 @@ impl Explorer {
         let dark = self.state.dark;
         self.resonance_view(ui, (ui.available_height() * 0.58).max(160.0), true);
         // the loop, the schematic and the readouts at the selected γ
-        let Some(s) = views::selected_solution(&self.curves, self.state.selected_gamma).copied()
+        let Some(s) = views::selected_solution(&self.curves, self.state.selected_gamma).cloned()
         else {
             return;
         };

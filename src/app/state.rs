@@ -5,7 +5,8 @@
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-use crate::model::sweep::{self, CurveSpec, GammaGrid};
+use crate::model::grid::{CurveSpec, GammaGrid};
+use crate::model::sweep;
 use crate::model::{DamperParams, Key, ModelError};
 use crate::report;
 

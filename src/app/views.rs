@@ -8,8 +8,8 @@ use std::sync::Arc;
 use super::gpu::{self, Content};
 use super::state::AppState;
 use crate::model::friction::Friction;
+use crate::model::grid::Curve;
 use crate::model::steady::SteadyState;
-use crate::model::sweep::Curve;
 use crate::model::time_domain::SimResult;
 use crate::render::{
     Axis, Band, GridStyle, LoopView, Plot, PlotArea, PlotTransform, Rgba, SchematicState, Series,
@@ -467,7 +467,8 @@ pub fn legend(ui: &mut Ui, curves: &[Curve]) {
 mod tests {
     use super::*;
     use crate::model::DamperParams;
-    use crate::model::sweep::{self, CurveSpec, GammaGrid};
+    use crate::model::grid::{CurveSpec, GammaGrid};
+    use crate::model::solver::{SolverSpec, solve_curve};
     use crate::render::LineStyle;
 
     #[test]
@@ -479,13 +480,13 @@ mod tests {
             ..Default::default()
         };
         let grid = GammaGrid::new(0.05, 2.0, 400, false).unwrap();
-        let curve = sweep::solve_curve(
+        let curve = solve_curve(
             &CurveSpec {
                 label: "j".into(),
                 params,
             },
             &grid,
-            None,
+            &SolverSpec::default(),
         )
         .unwrap();
         let series = branch_series(&curve, Amp::A2, color(0), 2.0);
@@ -507,13 +508,13 @@ mod tests {
                 .all(|s| s.points.iter().all(|p| p[0].is_finite() && p[1] > 0.0))
         );
         // the paper's data: one solid curve per amplitude, shaded where outside microslip
-        let paper = sweep::solve_curve(
+        let paper = solve_curve(
             &CurveSpec {
                 label: "p".into(),
                 params: DamperParams::default(),
             },
             &grid,
-            None,
+            &SolverSpec::default(),
         )
         .unwrap();
         let s = branch_series(&paper, Amp::A2, color(0), 2.0);

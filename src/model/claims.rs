@@ -1,8 +1,8 @@
-//! The paper's claims about its resonance curves (MODEL.md §6), evaluated on computed curves:
+//! The paper's claims about its resonance curves (model docs §6), evaluated on computed curves:
 //! each says whether it holds and shows the numbers behind the verdict.
 
+use super::grid::Curve;
 use super::steady::SteadyState;
-use super::sweep::Curve;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Claim {
@@ -176,7 +176,9 @@ pub fn evaluate(curves: &[Curve], values: Option<&[f64]>) -> Vec<Claim> {
 mod tests {
     use super::*;
     use crate::model::DamperParams;
-    use crate::model::sweep::{self, GammaGrid};
+    use crate::model::grid::GammaGrid;
+    use crate::model::solver::SolverSpec;
+    use crate::model::sweep;
 
     #[test]
     fn claims_are_decided_on_the_paper_families() {
@@ -184,7 +186,7 @@ mod tests {
         for name in ["fig3", "fig4", "fig5", "fig6"] {
             let p = sweep::preset(name).unwrap();
             let specs = p.curves(&DamperParams::default(), &[]).unwrap();
-            let curves = sweep::solve_family(&specs, &grid, None).unwrap();
+            let curves = sweep::solve_family(&specs, &grid, &SolverSpec::default()).unwrap();
             let claims = evaluate(&curves, Some(&p.values));
             assert_eq!(claims.len(), 4);
             assert!(
@@ -201,7 +203,7 @@ mod tests {
             .unwrap()
             .curves(&DamperParams::default(), &[])
             .unwrap();
-        let curves = sweep::solve_family(&specs, &grid, None).unwrap();
+        let curves = sweep::solve_family(&specs, &grid, &SolverSpec::default()).unwrap();
         let claims = evaluate(&curves, None);
         assert_eq!(claims[0].holds, None);
         assert!(claims[2].holds.is_some());

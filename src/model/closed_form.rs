@@ -1,4 +1,4 @@
-//! The paper's closed-form steady state (MODEL.md §4) for `printed` + `microslip`.
+//! The paper's closed-form steady state (model docs §4) for `printed` + `microslip`.
 //!
 //! Eliminating ϕ2 (eqs. 3.14–3.16) and ϕ1 (eq. 3.8) leaves the quartic 3.17 in A2. With
 //! X = √A1 = √w A2 it reads X²[(ω²X − q)² + r²] = z², and with X = √(z/ω²) Y

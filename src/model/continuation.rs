@@ -1,22 +1,104 @@
-//! Pseudo-arclength continuation of the harmonic-balance solutions in γ.
+//! Pseudo-arclength continuation in γ, and the damped Newton every balance solver corrects with,
+//! written once over [`Residual`] and shared by first-harmonic and multi-harmonic balance.
 //!
-//! The path lives in x = (a, b, c, d, γ). Each step predicts along the unit tangent (the null
-//! vector of [J_u | J_γ], oriented like the last one) and corrects with Newton on the four
-//! equations plus the arclength condition. The tangent's γ part changes sign at a fold, so jump
-//! regions come out as one path that passes the same γ several times; `sample` reads every such
-//! pass off at the grid's γ values.
+//! The path lives in x = (u, γ). Each step predicts along the unit tangent (the null vector of
+//! [J_u | J_γ], oriented like the last one) and corrects with Newton on the equations plus the
+//! arclength condition. The tangent's γ part changes sign at a fold, so a jump region comes out
+//! as one path that passes the same γ several times; [`passes`] reads every such pass off at the
+//! grid's γ values, for the solver to polish.
+//!
+//! Every loop here has a budget: Newton's iterations, the corrector's, and the number of steps,
+//! which the caller sizes to its problem.
 
-use nalgebra::{Matrix5, Vector4, Vector5};
+use nalgebra::{DMatrix, DVector};
 
 use super::ModelError;
-use super::harmonic::Hb;
-use super::steady::SteadyState;
-use super::sweep::{GammaGrid, Point};
+
+/// A residual F(u, γ) = 0 whose solutions are steady states, with its derivatives.
+pub trait Residual {
+    fn dim(&self) -> usize;
+    /// F, ∂F/∂u and ∂F/∂γ at (u, γ).
+    fn linearise(&self, u: &DVector<f64>, gamma: f64) -> Linear;
+    /// Every solution at γ to start a branch from (the low end of a sweep).
+    fn starts(&self, gamma: f64) -> Result<Vec<DVector<f64>>, ModelError>;
+}
+
+/// Residual, Jacobian in the unknowns and derivative in γ.
+pub struct Linear {
+    pub f: DVector<f64>,
+    pub j: DMatrix<f64>,
+    pub df_dgamma: DVector<f64>,
+}
+
+/// A converged Newton solve.
+#[derive(Clone, Debug)]
+pub struct Solved {
+    pub u: DVector<f64>,
+    /// ‖F‖ at `u`.
+    pub residual: f64,
+    pub iterations: usize,
+}
+
+/// Damped Newton at fixed γ: a full step is taken where it lowers ‖F‖, else halved (at most 30
+/// times). Converged when the step is below `1e-13 (1 + ‖u‖)`, within `max_iter` iterations.
+pub fn newton<R: Residual + ?Sized>(
+    r: &R,
+    u0: DVector<f64>,
+    gamma: f64,
+    max_iter: usize,
+) -> Result<Solved, String> {
+    let mut u = u0;
+    let mut lin = r.linearise(&u, gamma);
+    for it in 0..max_iter {
+        let norm0 = lin.f.norm();
+        if !norm0.is_finite() {
+            return Err("the residual is not finite".into());
+        }
+        let Some(step) = lin.j.clone().lu().solve(&(-&lin.f)) else {
+            return Err(format!(
+                "the Jacobian is singular (residual {norm0:.1e} after {it} iterations)"
+            ));
+        };
+        let mut t = 1.0;
+        let mut accepted = false;
+        for _ in 0..30 {
+            let trial = &u + &step * t;
+            let l = r.linearise(&trial, gamma);
+            let n = l.f.norm();
+            if n < norm0 || n < 1e-14 {
+                u = trial;
+                lin = l;
+                accepted = true;
+                break;
+            }
+            t *= 0.5;
+        }
+        if !accepted {
+            return Err(format!(
+                "Newton found no descent direction (residual {norm0:.1e} after {it} iterations)"
+            ));
+        }
+        if (&step * t).norm() <= 1e-13 * (1.0 + u.norm()) {
+            if !u.iter().all(|v| v.is_finite()) {
+                return Err("Newton left the finite numbers".into());
+            }
+            return Ok(Solved {
+                residual: lin.f.norm(),
+                u,
+                iterations: it + 1,
+            });
+        }
+    }
+    Err(format!(
+        "Newton did not converge in {max_iter} iterations (residual {:.1e})",
+        lin.f.norm()
+    ))
+}
 
 /// One continuous branch: points (u, γ) in order of arclength.
 #[derive(Clone, Debug, Default)]
 pub struct Branch {
-    pub points: Vec<(Vector4<f64>, f64)>,
+    pub points: Vec<(DVector<f64>, f64)>,
 }
 
 /// Everything continuation found between two γ.
@@ -27,125 +109,165 @@ pub struct Trace {
     pub folds: Vec<f64>,
 }
 
-const MAX_STEPS: usize = 100_000;
-
-fn pack(u: &Vector4<f64>, gamma: f64) -> Vector5<f64> {
-    Vector5::new(u[0], u[1], u[2], u[3], gamma)
+/// Step control and budget of a trace.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    /// Most continuation steps over all branches.
+    pub max_steps: usize,
+    /// Largest step, as a fraction of the γ span.
+    pub max_step_fraction: f64,
+    /// Corrector tolerance on the step, relative to 1 + ‖x‖.
+    pub tol: f64,
 }
 
-fn unpack(x: &Vector5<f64>) -> (Vector4<f64>, f64) {
-    (Vector4::new(x[0], x[1], x[2], x[3]), x[4])
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            max_steps: 20_000,
+            max_step_fraction: 1.0 / 40.0,
+            tol: 1e-11,
+        }
+    }
 }
 
-/// The 5×5 matrix [J_u J_γ; tᵀ] and the residual [F; tᵀ(x − x_pred)].
-fn bordered(
-    hb: &Hb,
-    x: &Vector5<f64>,
-    t: &Vector5<f64>,
-    x_pred: &Vector5<f64>,
-) -> (Matrix5<f64>, Vector5<f64>) {
+fn pack(u: &DVector<f64>, gamma: f64) -> DVector<f64> {
+    let n = u.len();
+    DVector::from_fn(n + 1, |i, _| if i < n { u[i] } else { gamma })
+}
+
+fn unpack(x: &DVector<f64>) -> (DVector<f64>, f64) {
+    let n = x.len() - 1;
+    (x.rows(0, n).into_owned(), x[n])
+}
+
+/// The bordered matrix [J_u J_γ; tᵀ] and the residual [F; tᵀ(x − x_pred)].
+fn bordered<R: Residual + ?Sized>(
+    r: &R,
+    x: &DVector<f64>,
+    t: &DVector<f64>,
+    x_pred: &DVector<f64>,
+) -> (DMatrix<f64>, DVector<f64>) {
     let (u, gamma) = unpack(x);
-    let omega0 = hb.derived.omega0;
-    let lin = hb.linearise(&u, gamma * omega0);
-    let mut m = Matrix5::zeros();
-    m.fixed_view_mut::<4, 4>(0, 0).copy_from(&lin.j);
-    m.fixed_view_mut::<4, 1>(0, 4)
-        .copy_from(&(lin.df_domega * omega0));
-    m.fixed_view_mut::<1, 5>(4, 0).copy_from(&t.transpose());
-    let mut r = Vector5::zeros();
-    r.fixed_rows_mut::<4>(0).copy_from(&lin.f);
-    r[4] = t.dot(&(x - x_pred));
-    (m, r)
+    let n = u.len();
+    let lin = r.linearise(&u, gamma);
+    let mut m = DMatrix::zeros(n + 1, n + 1);
+    m.view_mut((0, 0), (n, n)).copy_from(&lin.j);
+    m.view_mut((0, n), (n, 1)).copy_from(&lin.df_dgamma);
+    m.view_mut((n, 0), (1, n + 1)).copy_from(&t.transpose());
+    let mut res = DVector::zeros(n + 1);
+    res.rows_mut(0, n).copy_from(&lin.f);
+    res[n] = t.dot(&(x - x_pred));
+    (m, res)
 }
 
-fn tangent(hb: &Hb, x: &Vector5<f64>, prev: &Vector5<f64>) -> Option<Vector5<f64>> {
-    let (mut m, _) = bordered(hb, x, prev, x);
-    m.fixed_view_mut::<1, 5>(4, 0).copy_from(&prev.transpose());
-    let t = m.lu().solve(&Vector5::new(0.0, 0.0, 0.0, 0.0, 1.0))?;
-    let n = t.norm();
-    (n.is_finite() && n > 0.0).then(|| t / n)
+fn tangent<R: Residual + ?Sized>(
+    r: &R,
+    x: &DVector<f64>,
+    prev: &DVector<f64>,
+) -> Option<DVector<f64>> {
+    let n = x.len();
+    let (m, _) = bordered(r, x, prev, x);
+    let mut e = DVector::zeros(n);
+    e[n - 1] = 1.0;
+    let t = m.lu().solve(&e)?;
+    let norm = t.norm();
+    (norm.is_finite() && norm > 0.0).then(|| t / norm)
 }
 
 /// Traces every branch that leaves γ = `g_min` to `g_max` (or back below `g_min`).
-pub fn trace(hb: &Hb, g_min: f64, g_max: f64) -> Result<Trace, ModelError> {
-    let omega0 = hb.derived.omega0;
-    let starts = hb.scan(g_min * omega0);
+pub fn trace<R: Residual + ?Sized>(
+    r: &R,
+    g_min: f64,
+    g_max: f64,
+    opts: &Options,
+) -> Result<Trace, ModelError> {
+    let starts = r.starts(g_min)?;
     if starts.is_empty() {
         return Err(ModelError::NoSolution(format!(
-            "harmonic balance found no steady state at γ = {g_min}"
+            "no steady state was found at γ = {g_min} to start from"
         )));
     }
+    let dim = r.dim();
     let mut used = vec![false; starts.len()];
     let mut out = Trace::default();
-    let span = (g_max - g_min).max(1e-12);
-    let (h_max, h_min) = (span / 40.0, span * 1e-9);
+    let span = (g_max - g_min).max(1e-12 * g_max);
+    let (h_max, h_min) = (span * opts.max_step_fraction, span * 1e-9);
     let mut steps = 0;
+    let along_gamma = {
+        let mut e = DVector::zeros(dim + 1);
+        e[dim] = 1.0;
+        e
+    };
     for k in 0..starts.len() {
         if used[k] {
             continue;
         }
         used[k] = true;
-        let mut x = pack(&starts[k], g_min);
-        let mut t = tangent(hb, &x, &Vector5::new(0.0, 0.0, 0.0, 0.0, 1.0)).ok_or_else(|| {
-            ModelError::NoSolution(format!("singular start of continuation at γ = {g_min}"))
-        })?;
-        if t[4] < 0.0 {
-            t = -t;
-        }
-        let mut h = h_max / 8.0;
         let mut branch = Branch {
-            points: vec![(starts[k], g_min)],
+            points: vec![(starts[k].clone(), g_min)],
         };
         if g_max <= g_min {
             out.branches.push(branch);
             continue;
         }
+        let mut x = pack(&starts[k], g_min);
+        let mut t = tangent(r, &x, &along_gamma).ok_or_else(|| {
+            ModelError::NoSolution(format!("singular start of continuation at γ = {g_min}"))
+        })?;
+        if t[dim] < 0.0 {
+            t = -t;
+        }
+        let mut h = h_max / 8.0;
         loop {
             steps += 1;
-            if steps > MAX_STEPS {
+            if steps > opts.max_steps {
                 return Err(ModelError::NoSolution(format!(
-                    "continuation did not reach γ = {g_max} within {MAX_STEPS} steps"
+                    "continuation did not reach γ = {g_max} within its budget of {} steps \
+                     (stopped at γ = {:.6})",
+                    opts.max_steps, x[dim]
                 )));
             }
-            let x_pred = x + t * h;
-            let mut y = x_pred;
+            let x_pred = &x + &t * h;
+            let mut y = x_pred.clone();
             let mut converged = None;
             for it in 0..8 {
-                let (m, r) = bordered(hb, &y, &t, &x_pred);
-                let Some(dx) = m.lu().solve(&(-r)) else { break };
-                y += dx;
+                let (m, res) = bordered(r, &y, &t, &x_pred);
+                let Some(dx) = m.lu().solve(&(-res)) else {
+                    break;
+                };
+                y += &dx;
                 if !y.iter().all(|v| v.is_finite()) {
                     break;
                 }
-                if dx.norm() <= 1e-11 * (1.0 + y.norm()) {
+                if dx.norm() <= opts.tol * (1.0 + y.norm()) {
                     converged = Some(it + 1);
                     break;
                 }
             }
-            let new_t = converged.and_then(|_| tangent(hb, &y, &t));
+            let new_t = converged.and_then(|_| tangent(r, &y, &t));
             match (converged, new_t) {
                 (Some(iters), Some(nt)) if nt.dot(&t) > 0.9 => {
-                    if (nt[4] > 0.0) != (t[4] > 0.0) {
-                        out.folds.push(y[4]);
+                    if (nt[dim] > 0.0) != (t[dim] > 0.0) {
+                        out.folds.push(y[dim]);
                     }
                     x = y;
                     t = nt;
                     let (u, g) = unpack(&x);
-                    branch.points.push((u, g));
                     if iters <= 3 {
                         h = (h * 1.5).min(h_max);
                     }
-                    if g > g_max {
-                        break;
-                    }
-                    if g < g_min {
+                    let back = g < g_min;
+                    if back {
                         // back at the start: the root it reached needs no trace of its own
                         if let Some(j) = starts
                             .iter()
-                            .position(|s| (s - u).norm() < 1e-3 * (1.0 + s.norm()))
+                            .position(|s| (s - &u).norm() < 1e-3 * (1.0 + s.norm()))
                         {
                             used[j] = true;
                         }
+                    }
+                    branch.points.push((u, g));
+                    if g > g_max || back {
                         break;
                     }
                 }
@@ -154,7 +276,7 @@ pub fn trace(hb: &Hb, g_min: f64, g_max: f64) -> Result<Trace, ModelError> {
                     if h < h_min {
                         return Err(ModelError::NoSolution(format!(
                             "continuation stalled near γ = {:.6} (step below {h_min:e})",
-                            x[4]
+                            x[dim]
                         )));
                     }
                 }
@@ -165,47 +287,91 @@ pub fn trace(hb: &Hb, g_min: f64, g_max: f64) -> Result<Trace, ModelError> {
     Ok(out)
 }
 
-/// Every solution the trace passes at each grid γ, polished by Newton at that γ, sorted by A1.
-pub fn sample(hb: &Hb, trace: &Trace, grid: &GammaGrid) -> Vec<Point> {
-    let gammas = grid.values();
-    let omega0 = hb.derived.omega0;
-    let mut found: Vec<Vec<Vector4<f64>>> = vec![Vec::new(); gammas.len()];
+/// For each γ of `gammas` (ascending), a guess on every pass of the trace through it: the point
+/// interpolated linearly between the two path points around it.
+pub fn passes(trace: &Trace, gammas: &[f64]) -> Vec<Vec<DVector<f64>>> {
+    let mut out: Vec<Vec<DVector<f64>>> = vec![Vec::new(); gammas.len()];
     for branch in &trace.branches {
-        // a branch of one point (a one-point grid) is a pair with itself
         let pts = &branch.points;
-        let pairs: Vec<[(Vector4<f64>, f64); 2]> = if pts.len() == 1 {
-            vec![[pts[0], pts[0]]]
+        // a branch of one point (a one-point grid) is a pair with itself
+        let pairs: Vec<(usize, usize)> = if pts.len() == 1 {
+            vec![(0, 0)]
         } else {
-            pts.windows(2).map(|w| [w[0], w[1]]).collect()
+            (1..pts.len()).map(|i| (i - 1, i)).collect()
         };
-        for pair in &pairs {
-            let ((u0, g0), (u1, g1)) = (pair[0], pair[1]);
-            let (lo, hi) = if g0 <= g1 { (g0, g1) } else { (g1, g0) };
+        for (a, b) in pairs {
+            let ((u0, g0), (u1, g1)) = (&pts[a], &pts[b]);
+            let (lo, hi) = if g0 <= g1 { (*g0, *g1) } else { (*g1, *g0) };
             let first = gammas.partition_point(|&g| g < lo);
             let last = gammas.partition_point(|&g| g <= hi);
-            for i in first..last {
-                let g = gammas[i];
+            for (i, &g) in gammas.iter().enumerate().take(last).skip(first) {
                 let s = if g1 != g0 { (g - g0) / (g1 - g0) } else { 0.0 };
-                let guess = u0 + (u1 - u0) * s;
-                if let Some(u) = hb.newton(guess, g * omega0) {
-                    let dup = found[i]
-                        .iter()
-                        .any(|v| (v - u).norm() <= 1e-7 * (1.0 + u.norm()));
-                    if !dup {
-                        found[i].push(u);
-                    }
-                }
+                out[i].push(u0 + (u1 - u0) * s);
             }
         }
     }
-    gammas
-        .iter()
-        .zip(found)
-        .map(|(&gamma, us)| {
-            let mut solutions: Vec<SteadyState> =
-                us.iter().map(|u| hb.state(u, gamma * omega0)).collect();
-            solutions.sort_by(|a, b| a.amp1.total_cmp(&b.amp1));
-            Point { gamma, solutions }
-        })
-        .collect()
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// u² + (γ − 1)² = 1 bent into a fold: u³ − u − (γ − 1) = 0 has three roots for
+    /// |γ − 1| < 2/(3√3) and folds at γ = 1 ± 2/(3√3).
+    struct Cubic;
+
+    impl Residual for Cubic {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn linearise(&self, u: &DVector<f64>, gamma: f64) -> Linear {
+            let x = u[0];
+            Linear {
+                f: DVector::from_element(1, x * x * x - x - (gamma - 1.0)),
+                j: DMatrix::from_element(1, 1, 3.0 * x * x - 1.0),
+                df_dgamma: DVector::from_element(1, -1.0),
+            }
+        }
+        fn starts(&self, gamma: f64) -> Result<Vec<DVector<f64>>, ModelError> {
+            let s = newton(self, DVector::from_element(1, -2.0), gamma, 50)
+                .map_err(ModelError::NoSolution)?;
+            Ok(vec![s.u])
+        }
+    }
+
+    #[test]
+    fn the_trace_passes_both_folds_and_reads_off_three_roots() {
+        let tr = trace(&Cubic, 0.0, 2.0, &Options::default()).unwrap();
+        let f = 2.0 / (3.0 * 3f64.sqrt());
+        assert_eq!(tr.folds.len(), 2, "{:?}", tr.folds);
+        let mut folds = tr.folds.clone();
+        folds.sort_by(f64::total_cmp);
+        assert!((folds[0] - (1.0 - f)).abs() < 1e-2 && (folds[1] - (1.0 + f)).abs() < 1e-2);
+        let guesses = passes(&tr, &[0.5, 1.0, 1.5]);
+        assert_eq!(guesses.iter().map(Vec::len).collect::<Vec<_>>(), [1, 3, 1]);
+        for g in &guesses[1] {
+            let s = newton(&Cubic, g.clone(), 1.0, 50).unwrap();
+            assert!(s.residual < 1e-14);
+        }
+    }
+
+    #[test]
+    fn a_step_budget_ends_the_trace_with_a_reason() {
+        let opts = Options {
+            max_steps: 5,
+            ..Options::default()
+        };
+        let e = trace(&Cubic, 0.0, 2.0, &opts).unwrap_err();
+        assert!(e.to_string().contains("budget of 5 steps"), "{e}");
+    }
+
+    #[test]
+    fn newton_reports_why_it_stopped() {
+        // x³ − x at γ = 1 from x = 1/√3, where J = 0
+        let e = newton(&Cubic, DVector::from_element(1, 1.0 / 3f64.sqrt()), 1.0, 50);
+        assert!(e.is_err() || e.unwrap().residual < 1e-12);
+        let e = newton(&Cubic, DVector::from_element(1, 3.0), 1.0, 1).unwrap_err();
+        assert!(e.contains("1 iterations"), "{e}");
+    }
 }

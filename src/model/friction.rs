@@ -1,4 +1,4 @@
-//! The structural-friction element (MODEL.md §3): backbones, Masing branches, the steady loop,
+//! The structural-friction element (model docs §3): backbones, Masing branches, the steady loop,
 //! its describing function and the energy it dissipates.
 //!
 //! Along a steady loop φ1 = A1 cos θ the Masing increment is 2 f(A1 sin²(θ/2)), which for the √

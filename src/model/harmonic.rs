@@ -1,4 +1,4 @@
-//! General first-harmonic balance for either coupling and backbone (MODEL.md §4, §8).
+//! General first-harmonic balance for either coupling and backbone (model docs §4, §8).
 //!
 //! Unknowns are the Cartesian parts of both twists in the frame of the excitation, scaled by φst:
 //! φ1 = φst (a cos ωt + b sin ωt), φ2 = φst (c cos ωt + d sin ωt). Averaging the reduced equations
@@ -13,14 +13,14 @@
 //! so one function serves Newton, continuation and the stability test. The slow flow is the
 //! paper's (A1, ϕ1, A2, ϕ2) system in other coordinates: the eigenvalues are the same.
 
-use nalgebra::{Complex, Matrix4, Vector4};
+use nalgebra::{Complex, DMatrix, DVector, Matrix4, Vector4};
 
 use super::ModelError;
-use super::continuation;
+use super::continuation::{self, Linear, Residual};
 use super::friction::Friction;
+use super::grid::{GammaGrid, Point};
 use super::params::{Coupling, DamperParams, Derived};
 use super::steady::SteadyState;
-use super::sweep::{GammaGrid, Point};
 
 /// The harmonic-balance system of one parameter set.
 #[derive(Clone, Copy, Debug)]
@@ -108,33 +108,13 @@ impl Hb {
         }
     }
 
-    /// Newton at fixed ω from `u`, damped where a full step does not reduce the residual.
-    pub fn newton(&self, mut u: Vector4<f64>, omega: f64) -> Option<Vector4<f64>> {
-        let mut lin = self.linearise(&u, omega);
-        for _ in 0..50 {
-            let step = lin.j.lu().solve(&(-lin.f))?;
-            let norm0 = lin.f.norm();
-            let mut t = 1.0;
-            let mut accepted = false;
-            for _ in 0..30 {
-                let trial = u + step * t;
-                let l = self.linearise(&trial, omega);
-                if l.f.norm() < norm0 || l.f.norm() < 1e-14 {
-                    u = trial;
-                    lin = l;
-                    accepted = true;
-                    break;
-                }
-                t *= 0.5;
-            }
-            if !accepted {
-                return None;
-            }
-            if (step * t).norm() <= 1e-13 * (1.0 + u.norm()) {
-                return u.iter().all(|v| v.is_finite()).then_some(u);
-            }
-        }
-        None
+    /// Newton at fixed ω from `u` (see [`continuation::newton`]).
+    pub fn newton(&self, u: Vector4<f64>, omega: f64) -> Result<Solved4, String> {
+        let s = continuation::newton(self, dvec(&u), omega / self.derived.omega0, 50)?;
+        Ok(Solved4 {
+            u: vec4(&s.u),
+            residual: s.residual,
+        })
     }
 
     /// Eigenvalues of the slow flow's Jacobian at `u` [1/s]: u' = z F/(2ω φst) there.
@@ -160,6 +140,13 @@ impl Hb {
         } else {
             None
         }
+    }
+
+    /// The state of a converged solve, with its residual.
+    pub fn state_solved(&self, s: &Solved4, omega: f64) -> SteadyState {
+        let mut st = self.state(&s.u, omega);
+        st.residual = s.residual;
+        st
     }
 
     /// The amplitudes and phases of a solution vector, with readouts and stability.
@@ -216,6 +203,11 @@ impl Hb {
     /// Every solution at ω found by scanning the reduced scalar equation in A1 over 24 decades
     /// around φst and refining each sign change; the start of continuation.
     pub fn scan(&self, omega: f64) -> Vec<Vector4<f64>> {
+        self.scan_solved(omega).into_iter().map(|s| s.u).collect()
+    }
+
+    /// [`Hb::scan`] with each solution's residual.
+    pub fn scan_solved(&self, omega: f64) -> Vec<Solved4> {
         let s = self.derived.phi_st;
         let n = 480;
         let at = |i: usize| s * 10f64.powf(-12.0 + 24.0 * i as f64 / n as f64);
@@ -241,8 +233,8 @@ impl Hb {
                 let amp1 = (lo * hi).sqrt();
                 let (_, phase1, x2, y2) = self.reduced(amp1, omega);
                 let guess = self.vector_from(amp1, phase1, x2, y2);
-                if let Some(u) = self.newton(guess, omega) {
-                    out.push(u);
+                if let Ok(s) = self.newton(guess, omega) {
+                    out.push(s);
                 }
             }
             prev = (x, h);
@@ -251,10 +243,79 @@ impl Hb {
     }
 }
 
+/// A converged first-harmonic solution and its residual ‖F‖ (F scaled by z).
+#[derive(Clone, Copy, Debug)]
+pub struct Solved4 {
+    pub u: Vector4<f64>,
+    pub residual: f64,
+}
+
+fn dvec(u: &Vector4<f64>) -> DVector<f64> {
+    DVector::from_column_slice(u.as_slice())
+}
+
+fn vec4(u: &DVector<f64>) -> Vector4<f64> {
+    Vector4::new(u[0], u[1], u[2], u[3])
+}
+
+impl Residual for Hb {
+    fn dim(&self) -> usize {
+        4
+    }
+
+    fn linearise(&self, u: &DVector<f64>, gamma: f64) -> Linear {
+        let omega0 = self.derived.omega0;
+        let l = Hb::linearise(self, &vec4(u), gamma * omega0);
+        Linear {
+            f: dvec(&l.f),
+            j: DMatrix::from_column_slice(4, 4, l.j.as_slice()),
+            df_dgamma: dvec(&(l.df_domega * omega0)),
+        }
+    }
+
+    fn starts(&self, gamma: f64) -> Result<Vec<DVector<f64>>, ModelError> {
+        Ok(self
+            .scan(gamma * self.derived.omega0)
+            .iter()
+            .map(dvec)
+            .collect())
+    }
+}
+
 /// A harmonic-balance sweep: continuation in γ from the solutions at the low end, every branch
-/// it meets read off at the grid's γ values.
-pub fn sweep(params: &DamperParams, grid: &GammaGrid) -> Result<Vec<Point>, ModelError> {
-    let hb = Hb::new(params)?;
-    let trace = continuation::trace(&hb, grid.min, grid.max)?;
-    Ok(continuation::sample(&hb, &trace, grid))
+/// it meets read off at the grid's γ values and polished there by Newton.
+pub fn sweep(hb: &Hb, grid: &GammaGrid) -> Result<Vec<Point>, ModelError> {
+    let trace = continuation::trace(hb, grid.min, grid.max, &continuation::Options::default())?;
+    let gammas = grid.values();
+    let omega0 = hb.derived.omega0;
+    let guesses = continuation::passes(&trace, &gammas);
+    Ok(gammas
+        .iter()
+        .zip(guesses)
+        .map(|(&gamma, gs)| {
+            let omega = gamma * omega0;
+            let mut found: Vec<Solved4> = Vec::new();
+            let mut failure = None;
+            for g in gs {
+                match hb.newton(vec4(&g), omega) {
+                    Ok(s) => {
+                        if !found
+                            .iter()
+                            .any(|v| (v.u - s.u).norm() <= 1e-7 * (1.0 + s.u.norm()))
+                        {
+                            found.push(s);
+                        }
+                    }
+                    Err(e) => failure = Some(e),
+                }
+            }
+            let mut solutions: Vec<SteadyState> =
+                found.iter().map(|s| hb.state_solved(s, omega)).collect();
+            solutions.sort_by(|a, b| a.amp1.total_cmp(&b.amp1));
+            match (solutions.is_empty(), failure) {
+                (true, Some(why)) => Point::none(gamma, format!("harmonic balance: {why}")),
+                _ => Point::new(gamma, solutions),
+            }
+        })
+        .collect())
 }

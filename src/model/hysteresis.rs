@@ -1,4 +1,4 @@
-//! The friction element with memory, for time stepping (MODEL.md §3).
+//! The friction element with memory, for time stepping (model docs §3).
 //!
 //! The state is the stack of reversal points. The current branch starts at the top one and runs
 //! towards the one below it (or, for the first branch, towards the mirror of the first reversal,

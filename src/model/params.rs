@@ -1,4 +1,4 @@
-//! Damper parameters in SI units, their validation, and the derived quantities of MODEL.md §3–5.
+//! Damper parameters in SI units, their validation, and the derived quantities of model docs §3–5.
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -6,7 +6,7 @@ use std::fmt;
 
 use super::ModelError;
 
-/// How the oil torque couples the ring to the rest of the drivetrain (MODEL.md §2).
+/// How the oil torque couples the ring to the rest of the drivetrain (model docs §2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Coupling {
@@ -17,7 +17,7 @@ pub enum Coupling {
     Housing,
 }
 
-/// Shape of the friction element's first-loading curve (MODEL.md §3).
+/// Shape of the friction element's first-loading curve (model docs §3).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Backbone {
@@ -132,7 +132,7 @@ pub struct KeyInfo {
     pub min: f64,
     pub min_exclusive: bool,
     pub max: f64,
-    /// True where the value is the paper's; false where MODEL.md §6 chose it.
+    /// True where the value is the paper's; false where model docs §6 chose it.
     pub from_paper: bool,
 }
 
@@ -343,7 +343,7 @@ pub struct DamperParams {
 }
 
 impl Default for DamperParams {
-    /// The paper's data, with MODEL.md §6's assumptions for G, C and Mm.
+    /// The paper's data, with model docs §6's assumptions for G, C and Mm.
     fn default() -> Self {
         DamperParams {
             p: 0.6e5,
@@ -468,7 +468,7 @@ fn check(info: &KeyInfo, value: f64) -> Result<(), ModelError> {
     })
 }
 
-/// Quantities that follow from the parameters (MODEL.md §3–5), SI units.
+/// Quantities that follow from the parameters (model docs §3–5), SI units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Derived {
     /// Disc stiffness k1 = G h1 [N/m].

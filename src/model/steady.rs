@@ -2,12 +2,14 @@
 
 use serde::Serialize;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 use super::friction::Friction;
 use super::params::{Coupling, DamperParams, Derived};
 
-/// A first-harmonic steady state: φ1 = A1 cos θ1, φ2 = A2 cos(θ1 − ϕ2), θ1 = ωt − ϕ1.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+/// A steady state, by its first harmonics: φ1 = A1 cos θ1 + …, φ2 = A2 cos(θ1 − ϕ2) + …,
+/// θ1 = ωt − ϕ1. A multi-harmonic solution carries the whole motion in `motion`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SteadyState {
     pub gamma: f64,
     /// Angular frequency ω [rad/s].
@@ -39,8 +41,44 @@ pub struct SteadyState {
     pub heat_discs: f64,
     /// Mean power taken by the oil [W].
     pub heat_oil: f64,
-    /// From the slow flow; `None` where it cannot be decided.
+    /// From the slow flow (first harmonic) or Hill's method (multi-harmonic); `None` where it
+    /// cannot be decided.
     pub stable: Option<bool>,
+    /// ‖F‖ of the solver's equations at this state, scaled so that the excitation is 1: the
+    /// evidence that it is a solution.
+    pub residual: f64,
+    /// The whole periodic motion, where the solver computed more than the first harmonic.
+    #[serde(skip)]
+    pub motion: Option<Arc<Motion>>,
+}
+
+/// A multi-harmonic steady state: the Fourier series of both twists, with drift.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Motion {
+    /// Highest harmonic kept.
+    pub harmonics: usize,
+    /// (cos, sin) parts of harmonic k of φ1/φst and φ2/φst at index k (k = 0 the mean), in the
+    /// frame of the excitation cos ωt.
+    pub phi1: Vec<[f64; 2]>,
+    pub phi2: Vec<[f64; 2]>,
+    /// Mean rates of φ1 and φ2 over φst per radian of ωt (the discs ratchet where the first is
+    /// not zero; the ring lags in its oil where the second is not).
+    pub drift1: f64,
+    pub drift2: f64,
+    /// (ωt, φ1 [rad], M [N m]) over one period, for the loop view.
+    pub loop_points: Vec<[f64; 3]>,
+}
+
+impl Motion {
+    /// Amplitude of harmonic k of a twist over φst, at index k.
+    pub fn amplitudes(series: &[[f64; 2]]) -> Vec<f64> {
+        series.iter().map(|[c, s]| c.hypot(*s)).collect()
+    }
+
+    /// Net slip of φ1 per period over φst.
+    pub fn drift_per_period(&self) -> f64 {
+        2.0 * PI * self.drift1
+    }
 }
 
 impl SteadyState {
@@ -74,6 +112,16 @@ impl SteadyState {
             heat_discs: energy_discs * to_power,
             heat_oil: energy_oil * to_power,
             stable: None,
+            residual: 0.0,
+            motion: None,
+        }
+    }
+
+    /// Harmonic amplitudes of φ1 and φ2 over φst (index k: harmonic k), as far as solved.
+    pub fn harmonics(&self) -> (Vec<f64>, Vec<f64>) {
+        match &self.motion {
+            Some(m) => (Motion::amplitudes(&m.phi1), Motion::amplitudes(&m.phi2)),
+            None => (vec![0.0, self.a1], vec![0.0, self.a2]),
         }
     }
 
@@ -93,7 +141,7 @@ impl SteadyState {
     }
 }
 
-/// First-harmonic work done on the oil in one period (MODEL.md §4a) [J].
+/// First-harmonic work done on the oil in one period (model docs §4a) [J].
 pub fn oil_work(coupling: Coupling, c: f64, omega: f64, a1: f64, a2: f64, phase2: f64) -> f64 {
     let cross = a1 * a2 * phase2.cos();
     match coupling {

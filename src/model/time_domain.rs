@@ -1,5 +1,5 @@
 //! Digital simulation of the reduced equations (2.5, or the `housing` form) from rest, with the
-//! hysteretic element's branch switches as located events (MODEL.md §2, §3, §8).
+//! hysteretic element's branch switches as located events (model docs §2, §3, §8).
 //!
 //! Variables are scaled so that one tolerance serves every γ: τ = ωt, x = φ/φst, u = φ'/(ωφst).
 //! A reversal counts once the velocity against the branch exceeds a dead band; the new branch

@@ -1,7 +1,8 @@
 //! Helpers shared by the physics tests (each test binary uses some of them).
 #![allow(dead_code)]
 
-use damper_explorer::model::sweep::{self, CurveSpec};
+use damper_explorer::model::grid::CurveSpec;
+use damper_explorer::model::sweep;
 use damper_explorer::model::{Backbone, Coupling, DamperParams};
 
 pub fn rel(a: f64, b: f64) -> f64 {

@@ -1,0 +1,212 @@
+//! One interface for every steady-state solver: the closed form, first-harmonic balance and
+//! multi-harmonic balance each answer "every steady state at γ" and "along a grid", and say why
+//! where they have no answer. Callers (sweeps, maps, the explorer) pick one with [`solver_for`]
+//! and bring their own parallelism.
+
+use super::ModelError;
+use super::closed_form::ClosedForm;
+use super::grid::{Curve, CurveSpec, GammaGrid, Point, Solver};
+use super::harmonic::{self, Hb};
+use super::params::{Backbone, DamperParams};
+use super::steady::SteadyState;
+
+/// A steady-state solver of one parameter set.
+pub trait SteadySolver: Send + Sync {
+    fn kind(&self) -> Solver;
+    /// Every steady state at γ; a point without one carries the reason.
+    fn solve_at(&self, gamma: f64) -> Point;
+    /// Every steady state at each γ of the grid, in order.
+    fn sweep(&self, grid: &GammaGrid) -> Vec<Point>;
+}
+
+/// Which solver, and its settings.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolverSpec {
+    /// `None`: the default for the parameters ([`Solver::default_for`]).
+    pub kind: Option<Solver>,
+}
+
+impl From<Option<Solver>> for SolverSpec {
+    fn from(kind: Option<Solver>) -> Self {
+        SolverSpec { kind }
+    }
+}
+
+impl SolverSpec {
+    /// The solver this spec picks for `params`.
+    pub fn resolve(&self, params: &DamperParams) -> Solver {
+        self.kind.unwrap_or_else(|| Solver::default_for(params))
+    }
+}
+
+/// The solver `spec` asks for, for `params`; `Err` names what the user can change.
+pub fn solver_for(
+    params: &DamperParams,
+    spec: &SolverSpec,
+) -> Result<Box<dyn SteadySolver>, ModelError> {
+    let derived = params.derived()?;
+    let mean = params.mm * params.i2 / (params.i1 + params.i2 + params.i3);
+    if params.backbone == Backbone::Capped && mean.abs() >= derived.ms {
+        return Err(ModelError::NoSolution(format!(
+            "no steady state exists: the mean engine torque puts a mean torque of {mean:.4} N m \
+             on the discs (Mm·I2/(I1 + I2 + I3)), at or beyond their slip torque Ms = {:.4} N m, \
+             so they slip ever faster (model docs §9)",
+            derived.ms
+        )));
+    }
+    match spec.resolve(params) {
+        Solver::ClosedForm => Ok(Box::new(ClosedFormSolver {
+            cf: ClosedForm::new(params)?,
+            hb: Hb::new(params)?,
+        })),
+        Solver::HarmonicBalance => Ok(Box::new(HbSolver {
+            hb: Hb::new(params)?,
+            mean_torque: mean,
+        })),
+        Solver::MultiHarmonic => Err(ModelError::Unsupported(
+            "the multi-harmonic solver is not built in yet".into(),
+        )),
+    }
+}
+
+/// Solves one curve on a grid.
+pub fn solve_curve(
+    spec: &CurveSpec,
+    grid: &GammaGrid,
+    solver: &SolverSpec,
+) -> Result<Curve, ModelError> {
+    grid.validate()?;
+    let derived = spec.params.derived()?;
+    let s = solver_for(&spec.params, solver)?;
+    Ok(Curve {
+        label: spec.label.clone(),
+        params: spec.params,
+        derived,
+        solver: s.kind(),
+        points: s.sweep(grid),
+    })
+}
+
+/// Tolerance on the residual ‖F‖ (scaled by the excitation) of an accepted first-harmonic state.
+pub const FIRST_HARMONIC_TOL: f64 = 1e-8;
+
+struct ClosedFormSolver {
+    cf: ClosedForm,
+    hb: Hb,
+}
+
+impl ClosedFormSolver {
+    /// The states of the roots, each checked in the four steady-state equations (as harmonic
+    /// balance writes them, independently of the quartic) and given its slow-flow stability.
+    fn verified(&self, gamma: f64, states: Vec<SteadyState>) -> Point {
+        let mut out = Vec::with_capacity(states.len());
+        let mut worst = 0.0f64;
+        for mut s in states {
+            let u = self.hb.vector_of(&s);
+            s.residual = self.hb.linearise(&u, s.omega).f.norm();
+            if !(s.is_finite() && s.residual <= FIRST_HARMONIC_TOL) {
+                worst = worst.max(if s.residual.is_nan() {
+                    f64::INFINITY
+                } else {
+                    s.residual
+                });
+                continue;
+            }
+            s.stable = self.hb.stability(&u, s.omega);
+            out.push(s);
+        }
+        if out.is_empty() {
+            let why = if worst > 0.0 {
+                format!(
+                    "the closed form's root fails the steady-state equations (residual {worst:.1e}); \
+                     try --solver hb"
+                )
+            } else {
+                "the quartic has no positive root here".into()
+            };
+            return Point::none(gamma, why);
+        }
+        Point::new(gamma, out)
+    }
+}
+
+impl SteadySolver for ClosedFormSolver {
+    fn kind(&self) -> Solver {
+        Solver::ClosedForm
+    }
+
+    fn solve_at(&self, gamma: f64) -> Point {
+        self.verified(gamma, self.cf.solve(gamma))
+    }
+
+    fn sweep(&self, grid: &GammaGrid) -> Vec<Point> {
+        self.cf
+            .roots_along((0..grid.n).map(|i| grid.value(i)))
+            .map(|(gamma, q, roots)| self.verified(gamma, self.cf.states(&q, &roots)))
+            .collect()
+    }
+}
+
+struct HbSolver {
+    hb: Hb,
+    /// Mean friction torque Mm·I2/(I1 + I2 + I3) [N m].
+    mean_torque: f64,
+}
+
+impl HbSolver {
+    /// With a mean torque and the cap, a loop that reaches gross slip ratchets (model docs §9):
+    /// first-harmonic balance ignores Mm, so such points are refused.
+    fn honest(&self, mut p: Point) -> Point {
+        let f = &self.hb.friction;
+        if f.backbone != Backbone::Capped || self.mean_torque == 0.0 || p.solutions.is_empty() {
+            return p;
+        }
+        let m = self.mean_torque.abs();
+        p.solutions
+            .retain(|s| m + s.torque_amplitude.min(f.ms) < f.ms);
+        if p.solutions.is_empty() {
+            p.why = Some(format!(
+                "with the mean torque {:.4} N m the loop reaches gross slip on one side, so the \
+                 discs ratchet (model docs §9), which first-harmonic balance cannot represent: \
+                 use --solver mhb, or simulate",
+                self.mean_torque
+            ));
+        }
+        p
+    }
+}
+
+impl SteadySolver for HbSolver {
+    fn kind(&self) -> Solver {
+        Solver::HarmonicBalance
+    }
+
+    fn solve_at(&self, gamma: f64) -> Point {
+        let omega = gamma * self.hb.derived.omega0;
+        let mut solutions: Vec<SteadyState> = self
+            .hb
+            .scan_solved(omega)
+            .iter()
+            .map(|s| self.hb.state_solved(s, omega))
+            .collect();
+        solutions.sort_by(|a, b| a.amp1.total_cmp(&b.amp1));
+        let p = if solutions.is_empty() {
+            Point::none(
+                gamma,
+                "harmonic balance found no steady state in its scan over 24 decades of A1",
+            )
+        } else {
+            Point::new(gamma, solutions)
+        };
+        self.honest(p)
+    }
+
+    fn sweep(&self, grid: &GammaGrid) -> Vec<Point> {
+        let points = match harmonic::sweep(&self.hb, grid) {
+            Ok(points) => points,
+            // continuation failed as a whole: every point on its own instead
+            Err(_) => grid.values().iter().map(|&g| self.solve_at(g)).collect(),
+        };
+        points.into_iter().map(|p| self.honest(p)).collect()
+    }
+}
