@@ -1,14 +1,24 @@
-//! The files scripts rely on: the sweep's JSON and CSV, and atomic writes.
+//! The files scripts rely on: the sweep's JSON and CSV, written point by point.
+//!
+//! The JSON is the pretty-printed `{"curves": [...]}` that `serde_json` writes for the whole
+//! value (keys in alphabetical order), produced one point at a time so that memory does not grow
+//! with the grid: each point is pretty-printed alone and indented to its depth, which gives the
+//! same bytes (a test compares the two).
 
 use serde_json::{Value, json};
-use std::fs;
-use std::io::Write;
+use std::io::{self, Write};
 use std::path::Path;
 
-use crate::model::grid::Curve;
+use crate::model::grid::{Curve, Point};
+use crate::model::params::{DamperParams, Derived};
 use crate::model::steady::SteadyState;
 
 fn solution_json(s: &SteadyState) -> Value {
+    let (h1, h2) = s.harmonics();
+    let (a1_max, a2_max, drift, kept) = match &s.motion {
+        Some(m) => (m.a1_max(), m.a2_max(), m.drift_per_period(), m.harmonics),
+        None => (s.a1, s.a2, 0.0, 1),
+    };
     json!({
         "a1": s.a1,
         "a2": s.a2,
@@ -25,34 +35,119 @@ fn solution_json(s: &SteadyState) -> Value {
         "energy_oil_j": s.energy_oil,
         "heat_discs_w": s.heat_discs,
         "heat_oil_w": s.heat_oil,
+        "residual": s.residual,
+        "harmonics": {"a1": h1, "a2": h2},
+        "harmonics_kept": kept,
+        "a1_max": a1_max,
+        "a2_max": a2_max,
+        "drift_per_period": drift,
+    })
+}
+
+/// One point as the sweep's JSON object: its solutions, and why where there is none.
+pub fn point_json(p: &Point) -> Value {
+    let mut v = json!({
+        "gamma": p.gamma,
+        "solutions": p.solutions.iter().map(solution_json).collect::<Vec<_>>(),
+    });
+    if let (Some(why), Some(map)) = (&p.why, v.as_object_mut()) {
+        map.insert("why".into(), json!(why));
+    }
+    v
+}
+
+fn derived_json(d: &Derived) -> Value {
+    json!({
+        "eta3": d.eta3, "kappa": d.kappa, "ms": d.ms, "k": d.k, "omega0": d.omega0,
+        "phi_st": d.phi_st, "phi_s": d.phi_s, "kappa1": d.kappa1, "nu": d.nu, "iz": d.iz,
+        "k1": d.k1, "k2": d.k2, "beta": d.beta, "p1": d.p1, "n": d.n, "z": d.z, "b": d.b,
     })
 }
 
 /// One curve as the sweep's JSON object.
 pub fn curve_json(c: &Curve) -> Value {
-    let d = &c.derived;
     json!({
         "label": c.label,
         "solver": c.solver.name(),
         "params": c.params,
-        "derived": {
-            "eta3": d.eta3, "kappa": d.kappa, "ms": d.ms, "k": d.k, "omega0": d.omega0,
-            "phi_st": d.phi_st, "phi_s": d.phi_s, "kappa1": d.kappa1, "nu": d.nu, "iz": d.iz,
-            "k1": d.k1, "k2": d.k2, "beta": d.beta, "p1": d.p1, "n": d.n, "z": d.z, "b": d.b,
-        },
-        "points": c.points.iter().map(|p| json!({
-            "gamma": p.gamma,
-            "solutions": p.solutions.iter().map(solution_json).collect::<Vec<_>>(),
-        })).collect::<Vec<_>>(),
+        "derived": derived_json(&c.derived),
+        "points": c.points.iter().map(point_json).collect::<Vec<_>>(),
     })
 }
 
-/// `{"curves": [...]}`, pretty-printed.
-pub fn curves_json(curves: &[Curve]) -> String {
-    let v = json!({ "curves": curves.iter().map(curve_json).collect::<Vec<_>>() });
-    let mut s = serde_json::to_string_pretty(&v).unwrap_or_else(|_| "{}".into());
-    s.push('\n');
-    s
+/// `value` pretty-printed, every line after the first indented by `indent` spaces.
+fn pretty_at(value: &Value, indent: usize) -> String {
+    let text = serde_json::to_string_pretty(value).unwrap_or_else(|_| "null".into());
+    let pad = format!("\n{}", " ".repeat(indent));
+    text.replace('\n', &pad)
+}
+
+/// What a curve's JSON holds besides its points.
+pub struct CurveHeader<'a> {
+    pub label: &'a str,
+    pub params: &'a DamperParams,
+    pub derived: &'a Derived,
+    pub solver: &'a str,
+}
+
+/// The sweep's JSON, written as it is computed: `begin_curve`, `point`…, `end_curve` per curve,
+/// then `finish`.
+pub struct JsonWriter<W: Write> {
+    w: W,
+    curves: usize,
+    points: usize,
+    solver: String,
+}
+
+impl<W: Write> JsonWriter<W> {
+    pub fn new(mut w: W) -> io::Result<JsonWriter<W>> {
+        w.write_all(b"{\n  \"curves\": [")?;
+        Ok(JsonWriter {
+            w,
+            curves: 0,
+            points: 0,
+            solver: String::new(),
+        })
+    }
+
+    pub fn begin_curve(&mut self, h: &CurveHeader) -> io::Result<()> {
+        let sep = if self.curves > 0 { "," } else { "" };
+        let params = serde_json::to_value(h.params).unwrap_or(Value::Null);
+        write!(
+            self.w,
+            "{sep}\n    {{\n      \"derived\": {},\n      \"label\": {},\n      \"params\": {},\n      \"points\": [",
+            pretty_at(&derived_json(h.derived), 6),
+            Value::from(h.label),
+            pretty_at(&params, 6),
+        )?;
+        self.curves += 1;
+        self.points = 0;
+        self.solver = h.solver.to_string();
+        Ok(())
+    }
+
+    pub fn point(&mut self, p: &Point) -> io::Result<()> {
+        let sep = if self.points > 0 { "," } else { "" };
+        write!(self.w, "{sep}\n        {}", pretty_at(&point_json(p), 8))?;
+        self.points += 1;
+        Ok(())
+    }
+
+    pub fn end_curve(&mut self) -> io::Result<()> {
+        let close = if self.points > 0 { "\n      ]" } else { "]" };
+        write!(
+            self.w,
+            "{close},\n      \"solver\": {}\n    }}",
+            Value::from(self.solver.as_str())
+        )
+    }
+
+    /// Closes the document and hands the writer back.
+    pub fn finish(mut self) -> io::Result<W> {
+        let close = if self.curves > 0 { "\n  ]" } else { "]" };
+        write!(self.w, "{close}\n}}\n")?;
+        Ok(self.w)
+    }
 }
 
 pub const CSV_HEADER: &str =
@@ -67,56 +162,131 @@ pub fn csv_field(s: &str) -> String {
     }
 }
 
-/// One row per solution.
-pub fn curves_csv(curves: &[Curve]) -> String {
-    let mut out = String::from(CSV_HEADER);
-    out.push('\n');
-    for c in curves {
-        let label = csv_field(&c.label);
-        for p in &c.points {
-            for (i, s) in p.solutions.iter().enumerate() {
-                let stable = s.stable.map(|b| b.to_string()).unwrap_or_default();
-                out.push_str(&format!(
-                    "{label},{},{i},{},{},{},{},{},{},{stable}\n",
-                    p.gamma, s.a1, s.a2, s.phase1, s.phase2, s.torque_amplitude, s.within_microslip
-                ));
-            }
-        }
+/// The CSV rows of one point (one per solution) of the curve labelled `label`.
+pub fn csv_rows(out: &mut impl Write, label: &str, p: &Point) -> io::Result<()> {
+    let label = csv_field(label);
+    for (i, s) in p.solutions.iter().enumerate() {
+        let stable = s.stable.map(|b| b.to_string()).unwrap_or_default();
+        writeln!(
+            out,
+            "{label},{},{i},{},{},{},{},{},{},{stable}",
+            p.gamma, s.a1, s.a2, s.phase1, s.phase2, s.torque_amplitude, s.within_microslip
+        )?;
     }
-    out
+    Ok(())
 }
 
-/// Writes through a temporary file in the same folder and a rename, so a reader never sees a
-/// half-written file and a failed write leaves the old one intact; the folder is synced after
-/// the rename so the new name survives a crash.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"))?;
-    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = dir.join(format!(
-        ".{}.tmp-{}-{n}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)?;
-        // best effort: not every platform can open a folder to sync it
-        if let Ok(d) = fs::File::open(dir) {
-            let _ = d.sync_all();
+/// `{"curves": [...]}`, pretty-printed, for curves already computed.
+pub fn curves_json(curves: &[Curve]) -> String {
+    let write = || -> io::Result<Vec<u8>> {
+        let mut w = JsonWriter::new(Vec::new())?;
+        for c in curves {
+            w.begin_curve(&CurveHeader {
+                label: &c.label,
+                params: &c.params,
+                derived: &c.derived,
+                solver: c.solver.name(),
+            })?;
+            for p in &c.points {
+                w.point(p)?;
+            }
+            w.end_curve()?;
         }
-        Ok(())
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+        w.finish()
+    };
+    // writing to memory cannot fail
+    String::from_utf8(write().unwrap_or_default()).unwrap_or_default()
+}
+
+/// One row per solution.
+pub fn curves_csv(curves: &[Curve]) -> String {
+    let mut out = Vec::new();
+    let _ = writeln!(out, "{CSV_HEADER}");
+    for c in curves {
+        for p in &c.points {
+            let _ = csv_rows(&mut out, &c.label, p);
+        }
     }
-    result
+    String::from_utf8(out).unwrap_or_default()
+}
+
+/// Writes `bytes` to `path` atomically (see [`crate::files`]).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    crate::files::write_atomic(path, bytes).map_err(Into::into)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::grid::{CurveSpec, GammaGrid};
+    use crate::model::solver::{SolverSpec, solve_curve};
+    use crate::model::sweep;
+
+    fn curves() -> Vec<Curve> {
+        let grid = GammaGrid::new(0.3, 2.0, 7, false).unwrap();
+        let mut specs = sweep::preset("fig4")
+            .unwrap()
+            .curves(&DamperParams::default(), &[])
+            .unwrap();
+        specs.push(CurveSpec {
+            label: "a \"quoted\", label".into(),
+            params: DamperParams {
+                mm: 30.0,
+                backbone: crate::model::Backbone::Capped,
+                ..Default::default()
+            },
+        });
+        specs
+            .iter()
+            .map(|s| solve_curve(s, &grid, &SolverSpec::default()).unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn streamed_json_is_serde_json_s_pretty_print_of_the_whole() {
+        let cs = curves();
+        // the capped curve with a mean torque has points without a solution, and says why
+        assert!(cs[3].points.iter().any(|p| p.why.is_some()));
+        let whole = json!({ "curves": cs.iter().map(curve_json).collect::<Vec<_>>() });
+        let want = serde_json::to_string_pretty(&whole).unwrap() + "\n";
+        assert_eq!(curves_json(&cs), want);
+        let none = serde_json::to_string_pretty(&json!({ "curves": [] })).unwrap() + "\n";
+        assert_eq!(curves_json(&[]), none);
+    }
+
+    #[test]
+    fn csv_rows_carry_the_json_values() {
+        let cs = curves();
+        let csv = curves_csv(&cs);
+        let json: Value = serde_json::from_str(&curves_json(&cs)).unwrap();
+        let mut rows = csv.lines();
+        assert_eq!(rows.next(), Some(CSV_HEADER));
+        for c in json["curves"].as_array().unwrap() {
+            for p in c["points"].as_array().unwrap() {
+                for (i, s) in p["solutions"].as_array().unwrap().iter().enumerate() {
+                    let row = rows.next().unwrap();
+                    // the label may hold commas: read the numeric fields from the right
+                    let f: Vec<&str> = row.rsplitn(9, ',').collect();
+                    let num = |k: usize| f[k].parse::<f64>().unwrap();
+                    // serde_json reads floats to within an ulp, not exactly
+                    let same = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * b.abs();
+                    assert_eq!(f[7], i.to_string(), "{row}");
+                    let gamma = f[8].rsplit_once(',').unwrap().1.parse::<f64>().unwrap();
+                    assert!(same(gamma, p["gamma"].as_f64().unwrap()), "{row}");
+                    assert!(same(num(6), s["a1"].as_f64().unwrap()), "{row}");
+                    assert!(same(num(5), s["a2"].as_f64().unwrap()), "{row}");
+                    assert!(same(num(4), s["phase1"].as_f64().unwrap()), "{row}");
+                    assert!(same(num(3), s["phase2"].as_f64().unwrap()), "{row}");
+                    assert!(
+                        same(num(2), s["torque_amplitude"].as_f64().unwrap()),
+                        "{row}"
+                    );
+                    assert_eq!(f[1], s["within_microslip"].to_string(), "{row}");
+                    let stable = s["stable"].as_bool().map(|b| b.to_string());
+                    assert_eq!(f[0], stable.unwrap_or_default(), "{row}");
+                }
+            }
+        }
+        assert_eq!(rows.next(), None);
+    }
 }

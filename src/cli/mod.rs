@@ -13,12 +13,12 @@ pub use sweep_cmd::SweepArgs;
 
 use clap::{Args, Parser, Subcommand};
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
+use crate::files::AtomicFile;
 use crate::model::grid::CurveSpec;
 use crate::model::sweep;
 use crate::model::{Backbone, Coupling, DamperParams, ModelError};
-use crate::report;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -62,13 +62,16 @@ pub struct ParamArgs {
     pub backbone: Option<String>,
 }
 
-/// A failure of a command: bad input (exit 2) or a failure while running (exit 1).
+/// A failure of a command: bad input (exit 2), a failure while running (exit 1), or a reader
+/// that closed our standard output (exit 141, as SIGPIPE would, and no message).
 #[derive(Debug, thiserror::Error)]
 pub enum CliError {
     #[error("{0}")]
     Input(String),
     #[error("{0}")]
     Run(String),
+    #[error("standard output was closed")]
+    BrokenPipe,
 }
 
 impl CliError {
@@ -76,6 +79,16 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Run(_) => 1,
+            CliError::BrokenPipe => 141,
+        }
+    }
+
+    /// A failed write of results.
+    pub fn from_write(e: std::io::Error) -> CliError {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            CliError::BrokenPipe
+        } else {
+            CliError::Run(format!("cannot write the results: {e}"))
         }
     }
 }
@@ -132,19 +145,53 @@ impl ParamArgs {
     }
 }
 
-/// Writes `text` to `out` atomically, or to standard output.
-pub fn emit(out: Option<&PathBuf>, text: &str) -> Result<(), CliError> {
-    match out {
-        Some(path) => report::write_atomic(path, text.as_bytes())
-            .map_err(|e| CliError::Input(format!("cannot write {}: {e}", path.display()))),
-        None => {
-            let mut stdout = std::io::stdout().lock();
-            stdout
-                .write_all(text.as_bytes())
-                .and_then(|_| stdout.flush())
-                .map_err(|e| CliError::Run(format!("cannot write to standard output: {e}")))
+/// Where a command's results go: standard output, or a file written atomically. Opened before
+/// any work, so a path that cannot be written is refused first.
+pub enum Output {
+    Stdout(std::io::BufWriter<std::io::Stdout>),
+    File(AtomicFile),
+}
+
+impl Output {
+    pub fn open(path: Option<&Path>) -> Result<Output, CliError> {
+        match path {
+            None => Ok(Output::Stdout(std::io::BufWriter::new(std::io::stdout()))),
+            Some(p) => AtomicFile::create(p)
+                .map(Output::File)
+                .map_err(|e| CliError::Input(e.to_string())),
         }
     }
+
+    /// Flushes standard output, or renames the file into place.
+    pub fn finish(self) -> Result<(), CliError> {
+        match self {
+            Output::Stdout(mut w) => w.flush().map_err(CliError::from_write),
+            Output::File(f) => f.commit().map_err(|e| CliError::Run(e.to_string())),
+        }
+    }
+}
+
+impl Write for Output {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Output::Stdout(w) => w.write(buf),
+            Output::File(f) => f.write(buf),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Output::Stdout(w) => w.flush(),
+            Output::File(f) => f.flush(),
+        }
+    }
+}
+
+/// Writes `text` to `out` atomically, or to standard output.
+pub fn emit(out: Option<&PathBuf>, text: &str) -> Result<(), CliError> {
+    let mut o = Output::open(out.map(PathBuf::as_path))?;
+    o.write_all(text.as_bytes()).map_err(CliError::from_write)?;
+    o.finish()
 }
 
 pub fn presets() -> Result<(), CliError> {

@@ -1,11 +1,13 @@
 //! `sweep`: steady-state resonance curves over a γ grid.
 
 use clap::Args;
+use std::io::Write;
 use std::path::PathBuf;
 
-use super::{CliError, Format, ParamArgs, emit};
-use crate::model::grid::{GammaGrid, Solver};
-use crate::model::solver::SolverSpec;
+use super::{CliError, Format, Output, ParamArgs};
+use crate::model::ModelError;
+use crate::model::grid::{GammaGrid, Point, Solver};
+use crate::model::solver::{SolverSpec, solver_for};
 use crate::model::sweep;
 use crate::report;
 
@@ -16,8 +18,8 @@ pub struct SweepArgs {
     /// closed-form (printed + microslip only) or hb; default: closed form where it applies.
     #[arg(long)]
     pub solver: Option<String>,
-    /// γ grid as MIN:MAX:N.
-    #[arg(long, default_value = "0.05:5:500")]
+    /// γ grid as MIN:MAX:N, or one γ.
+    #[arg(long, default_value = "0.05:5:500", allow_hyphen_values = true)]
     pub gamma: String,
     /// Space the γ grid logarithmically.
     #[arg(long)]
@@ -33,12 +35,55 @@ pub struct SweepArgs {
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let format = Format::parse(&args.format)?;
     let grid = GammaGrid::parse(&args.gamma, args.log_gamma)?;
-    let solver = args.solver.as_deref().map(Solver::parse).transpose()?;
-    let specs = args.params.curves()?;
-    let curves = sweep::solve_family(&specs, &grid, &SolverSpec::from(solver))?;
-    let text = match format {
-        Format::Json => report::curves_json(&curves),
-        Format::Csv => report::curves_csv(&curves),
+    let spec = SolverSpec {
+        kind: args.solver.as_deref().map(Solver::parse).transpose()?,
     };
-    emit(args.out.as_ref(), &text)
+    let curves = args.params.curves()?;
+    // every curve's solver before the first byte: a bad one is refused with nothing written
+    let solvers = curves
+        .iter()
+        .map(|c| Ok((c, c.params.derived()?, solver_for(&c.params, &spec)?)))
+        .collect::<Result<Vec<_>, ModelError>>()?;
+    let mut out = Output::open(args.out.as_deref())?;
+    let mut missing = 0usize;
+    let mut count = |p: &Point| missing += p.solutions.is_empty() as usize;
+    match format {
+        Format::Json => {
+            let mut w = report::JsonWriter::new(&mut out).map_err(CliError::from_write)?;
+            for (c, derived, solver) in &solvers {
+                w.begin_curve(&report::CurveHeader {
+                    label: &c.label,
+                    params: &c.params,
+                    derived,
+                    solver: solver.kind().name(),
+                })
+                .map_err(CliError::from_write)?;
+                sweep::for_each_point(solver.as_ref(), &grid, |p| {
+                    count(p);
+                    w.point(p)
+                })
+                .map_err(CliError::from_write)?;
+                w.end_curve().map_err(CliError::from_write)?;
+            }
+            w.finish().map_err(CliError::from_write)?;
+        }
+        Format::Csv => {
+            writeln!(out, "{}", report::CSV_HEADER).map_err(CliError::from_write)?;
+            for (c, _, solver) in &solvers {
+                sweep::for_each_point(solver.as_ref(), &grid, |p| {
+                    count(p);
+                    report::csv_rows(&mut out, &c.label, p)
+                })
+                .map_err(CliError::from_write)?;
+            }
+        }
+    }
+    out.finish()?;
+    if missing > 0 {
+        eprintln!(
+            "note: no steady state at {missing} of {} points (the JSON says why at each)",
+            grid.n * solvers.len()
+        );
+    }
+    Ok(())
 }

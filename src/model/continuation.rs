@@ -4,8 +4,8 @@
 //! The path lives in x = (u, γ). Each step predicts along the unit tangent (the null vector of
 //! [J_u | J_γ], oriented like the last one) and corrects with Newton on the equations plus the
 //! arclength condition. The tangent's γ part changes sign at a fold, so a jump region comes out
-//! as one path that passes the same γ several times; [`passes`] reads every such pass off at the
-//! grid's γ values, for the solver to polish.
+//! as one path that passes the same γ several times; [`Segments::guesses`] reads every such pass
+//! off at any γ, for the solver to polish.
 //!
 //! Every loop here has a budget: Newton's iterations, the corrector's, and the number of steps,
 //! which the caller sizes to its problem.
@@ -287,30 +287,61 @@ pub fn trace<R: Residual + ?Sized>(
     Ok(out)
 }
 
-/// For each γ of `gammas` (ascending), a guess on every pass of the trace through it: the point
-/// interpolated linearly between the two path points around it.
-pub fn passes(trace: &Trace, gammas: &[f64]) -> Vec<Vec<DVector<f64>>> {
-    let mut out: Vec<Vec<DVector<f64>>> = vec![Vec::new(); gammas.len()];
-    for branch in &trace.branches {
-        let pts = &branch.points;
-        // a branch of one point (a one-point grid) is a pair with itself
-        let pairs: Vec<(usize, usize)> = if pts.len() == 1 {
-            vec![(0, 0)]
-        } else {
-            (1..pts.len()).map(|i| (i - 1, i)).collect()
-        };
-        for (a, b) in pairs {
-            let ((u0, g0), (u1, g1)) = (&pts[a], &pts[b]);
-            let (lo, hi) = if g0 <= g1 { (*g0, *g1) } else { (*g1, *g0) };
-            let first = gammas.partition_point(|&g| g < lo);
-            let last = gammas.partition_point(|&g| g <= hi);
-            for (i, &g) in gammas.iter().enumerate().take(last).skip(first) {
-                let s = if g1 != g0 { (g - g0) / (g1 - g0) } else { 0.0 };
-                out[i].push(u0 + (u1 - u0) * s);
+/// The segments of a trace, indexed by γ, so the passes through any γ are found in time that
+/// does not grow with the trace: a path step never spans more than `max_extent` in γ.
+pub struct Segments {
+    /// (lower γ, upper γ, branch, index of the segment's first point), by lower γ.
+    spans: Vec<(f64, f64, usize, usize)>,
+    max_extent: f64,
+    branches: Vec<Branch>,
+}
+
+impl Segments {
+    pub fn new(trace: Trace) -> Segments {
+        let mut spans = Vec::new();
+        for (b, branch) in trace.branches.iter().enumerate() {
+            let pts = &branch.points;
+            if pts.len() == 1 {
+                spans.push((pts[0].1, pts[0].1, b, 0));
+            }
+            for i in 1..pts.len() {
+                let (g0, g1) = (pts[i - 1].1, pts[i].1);
+                spans.push((g0.min(g1), g0.max(g1), b, i - 1));
             }
         }
+        spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let max_extent = spans.iter().map(|s| s.1 - s.0).fold(0.0, f64::max);
+        Segments {
+            spans,
+            max_extent,
+            branches: trace.branches,
+        }
     }
-    out
+
+    /// A guess on every pass of the trace through γ: the point interpolated linearly between the
+    /// two path points around it.
+    pub fn guesses(&self, gamma: f64) -> Vec<DVector<f64>> {
+        let end = self.spans.partition_point(|s| s.0 <= gamma);
+        let mut out = Vec::new();
+        for &(lo, hi, b, i) in self.spans[..end].iter().rev() {
+            if lo < gamma - self.max_extent {
+                break;
+            }
+            if hi < gamma {
+                continue;
+            }
+            let pts = &self.branches[b].points;
+            let (u0, g0) = &pts[i];
+            let (u1, g1) = pts.get(i + 1).unwrap_or(&pts[i]);
+            let s = if g1 != g0 {
+                (gamma - g0) / (g1 - g0)
+            } else {
+                0.0
+            };
+            out.push(u0 + (u1 - u0) * s);
+        }
+        out
+    }
 }
 
 #[cfg(test)]
@@ -348,9 +379,13 @@ mod tests {
         let mut folds = tr.folds.clone();
         folds.sort_by(f64::total_cmp);
         assert!((folds[0] - (1.0 - f)).abs() < 1e-2 && (folds[1] - (1.0 + f)).abs() < 1e-2);
-        let guesses = passes(&tr, &[0.5, 1.0, 1.5]);
-        assert_eq!(guesses.iter().map(Vec::len).collect::<Vec<_>>(), [1, 3, 1]);
-        for g in &guesses[1] {
+        let segments = Segments::new(tr);
+        let counts: Vec<usize> = [0.5, 1.0, 1.5]
+            .iter()
+            .map(|&g| segments.guesses(g).len())
+            .collect();
+        assert_eq!(counts, [1, 3, 1]);
+        for g in &segments.guesses(1.0) {
             let s = newton(&Cubic, g.clone(), 1.0, 50).unwrap();
             assert!(s.residual < 1e-14);
         }

@@ -285,37 +285,46 @@ impl Residual for Hb {
 /// A harmonic-balance sweep: continuation in γ from the solutions at the low end, every branch
 /// it meets read off at the grid's γ values and polished there by Newton.
 pub fn sweep(hb: &Hb, grid: &GammaGrid) -> Result<Vec<Point>, ModelError> {
-    let trace = continuation::trace(hb, grid.min, grid.max, &continuation::Options::default())?;
-    let gammas = grid.values();
-    let omega0 = hb.derived.omega0;
-    let guesses = continuation::passes(&trace, &gammas);
-    Ok(gammas
+    let segments = hb.trace(grid.min, grid.max)?;
+    Ok(grid
+        .values()
         .iter()
-        .zip(guesses)
-        .map(|(&gamma, gs)| {
-            let omega = gamma * omega0;
-            let mut found: Vec<Solved4> = Vec::new();
-            let mut failure = None;
-            for g in gs {
-                match hb.newton(vec4(&g), omega) {
-                    Ok(s) => {
-                        if !found
-                            .iter()
-                            .any(|v| (v.u - s.u).norm() <= 1e-7 * (1.0 + s.u.norm()))
-                        {
-                            found.push(s);
-                        }
-                    }
-                    Err(e) => failure = Some(e),
-                }
-            }
-            let mut solutions: Vec<SteadyState> =
-                found.iter().map(|s| hb.state_solved(s, omega)).collect();
-            solutions.sort_by(|a, b| a.amp1.total_cmp(&b.amp1));
-            match (solutions.is_empty(), failure) {
-                (true, Some(why)) => Point::none(gamma, format!("harmonic balance: {why}")),
-                _ => Point::new(gamma, solutions),
-            }
-        })
+        .map(|&g| hb.polish(g, segments.guesses(g)))
         .collect())
+}
+
+impl Hb {
+    /// Continuation over [γa, γb], indexed for reading off.
+    pub fn trace(&self, g_min: f64, g_max: f64) -> Result<continuation::Segments, ModelError> {
+        let trace = continuation::trace(self, g_min, g_max, &continuation::Options::default())?;
+        Ok(continuation::Segments::new(trace))
+    }
+
+    /// Every distinct solution Newton reaches at γ from `guesses`, sorted by A1; where none,
+    /// the point says why.
+    pub fn polish(&self, gamma: f64, guesses: Vec<DVector<f64>>) -> Point {
+        let omega = gamma * self.derived.omega0;
+        let mut found: Vec<Solved4> = Vec::new();
+        let mut failure = None;
+        for g in guesses {
+            match self.newton(vec4(&g), omega) {
+                Ok(s) => {
+                    if !found
+                        .iter()
+                        .any(|v| (v.u - s.u).norm() <= 1e-7 * (1.0 + s.u.norm()))
+                    {
+                        found.push(s);
+                    }
+                }
+                Err(e) => failure = Some(e),
+            }
+        }
+        let mut solutions: Vec<SteadyState> =
+            found.iter().map(|s| self.state_solved(s, omega)).collect();
+        solutions.sort_by(|a, b| a.amp1.total_cmp(&b.amp1));
+        match (solutions.is_empty(), failure) {
+            (true, Some(why)) => Point::none(gamma, format!("harmonic balance: {why}")),
+            _ => Point::new(gamma, solutions),
+        }
+    }
 }

@@ -3,10 +3,13 @@
 //! where they have no answer. Callers (sweeps, maps, the explorer) pick one with [`solver_for`]
 //! and bring their own parallelism.
 
+use std::ops::Range;
+
 use super::ModelError;
 use super::closed_form::ClosedForm;
+use super::continuation::Segments;
 use super::grid::{Curve, CurveSpec, GammaGrid, Point, Solver};
-use super::harmonic::{self, Hb};
+use super::harmonic::Hb;
 use super::params::{Backbone, DamperParams};
 use super::steady::SteadyState;
 
@@ -15,8 +18,18 @@ pub trait SteadySolver: Send + Sync {
     fn kind(&self) -> Solver;
     /// Every steady state at γ; a point without one carries the reason.
     fn solve_at(&self, gamma: f64) -> Point;
+    /// Prepares a sweep over `grid` (continuation runs here); the plan then gives any range of
+    /// the grid's points, from any thread.
+    fn plan<'a>(&'a self, grid: &GammaGrid) -> Box<dyn SweepPlan + 'a>;
     /// Every steady state at each γ of the grid, in order.
-    fn sweep(&self, grid: &GammaGrid) -> Vec<Point>;
+    fn sweep(&self, grid: &GammaGrid) -> Vec<Point> {
+        self.plan(grid).points(0..grid.n)
+    }
+}
+
+/// A prepared sweep: the points of any index range of its grid, in order.
+pub trait SweepPlan: Send + Sync {
+    fn points(&self, range: Range<usize>) -> Vec<Point>;
 }
 
 /// Which solver, and its settings.
@@ -139,10 +152,25 @@ impl SteadySolver for ClosedFormSolver {
         self.verified(gamma, self.cf.solve(gamma))
     }
 
-    fn sweep(&self, grid: &GammaGrid) -> Vec<Point> {
-        self.cf
-            .roots_along((0..grid.n).map(|i| grid.value(i)))
-            .map(|(gamma, q, roots)| self.verified(gamma, self.cf.states(&q, &roots)))
+    fn plan<'a>(&'a self, grid: &GammaGrid) -> Box<dyn SweepPlan + 'a> {
+        Box::new(ClosedFormPlan {
+            solver: self,
+            grid: *grid,
+        })
+    }
+}
+
+struct ClosedFormPlan<'a> {
+    solver: &'a ClosedFormSolver,
+    grid: GammaGrid,
+}
+
+impl SweepPlan for ClosedFormPlan<'_> {
+    /// Newton at each point starts from the roots of the two before (`ClosedForm::roots_along`).
+    fn points(&self, range: Range<usize>) -> Vec<Point> {
+        let s = self.solver;
+        s.cf.roots_along(range.map(|i| self.grid.value(i)))
+            .map(|(gamma, q, roots)| s.verified(gamma, s.cf.states(&q, &roots)))
             .collect()
     }
 }
@@ -201,12 +229,33 @@ impl SteadySolver for HbSolver {
         self.honest(p)
     }
 
-    fn sweep(&self, grid: &GammaGrid) -> Vec<Point> {
-        let points = match harmonic::sweep(&self.hb, grid) {
-            Ok(points) => points,
+    fn plan<'a>(&'a self, grid: &GammaGrid) -> Box<dyn SweepPlan + 'a> {
+        Box::new(HbPlan {
+            solver: self,
+            grid: *grid,
             // continuation failed as a whole: every point on its own instead
-            Err(_) => grid.values().iter().map(|&g| self.solve_at(g)).collect(),
-        };
-        points.into_iter().map(|p| self.honest(p)).collect()
+            segments: self.hb.trace(grid.min, grid.max).ok(),
+        })
+    }
+}
+
+struct HbPlan<'a> {
+    solver: &'a HbSolver,
+    grid: GammaGrid,
+    segments: Option<Segments>,
+}
+
+impl SweepPlan for HbPlan<'_> {
+    fn points(&self, range: Range<usize>) -> Vec<Point> {
+        let s = self.solver;
+        range
+            .map(|i| {
+                let g = self.grid.value(i);
+                match &self.segments {
+                    Some(seg) => s.honest(s.hb.polish(g, seg.guesses(g))),
+                    None => s.solve_at(g),
+                }
+            })
+            .collect()
     }
 }

@@ -79,6 +79,56 @@ impl Motion {
     pub fn drift_per_period(&self) -> f64 {
         2.0 * PI * self.drift1
     }
+
+    /// Largest |φ1|/φst over the period, the drift taken out.
+    pub fn a1_max(&self) -> f64 {
+        peak(&self.phi1)
+    }
+
+    /// Largest |φ2|/φst over the period, the drift taken out.
+    pub fn a2_max(&self) -> f64 {
+        peak(&self.phi2)
+    }
+}
+
+/// Largest |x(θ) − x̄| of a Fourier series (index k: harmonic k, the mean left out): the best of
+/// 16 samples per harmonic, refined by Newton on x′ = 0.
+fn peak(series: &[[f64; 2]]) -> f64 {
+    let h = series.len().saturating_sub(1).max(1);
+    // x and its first two derivatives at θ
+    let eval = |t: f64| {
+        let mut d = [0.0; 3];
+        for (k, [c, s]) in series.iter().enumerate().skip(1) {
+            let k = k as f64;
+            let (sn, cs) = (k * t).sin_cos();
+            d[0] += c * cs + s * sn;
+            d[1] += k * (s * cs - c * sn);
+            d[2] -= k * k * (c * cs + s * sn);
+        }
+        d
+    };
+    let n = 16 * h;
+    let (mut best, mut at) = (0.0f64, 0.0);
+    for j in 0..n {
+        let t = 2.0 * PI * j as f64 / n as f64;
+        let v = eval(t)[0].abs();
+        if v > best {
+            (best, at) = (v, t);
+        }
+    }
+    let mut t = at;
+    for _ in 0..8 {
+        let d = eval(t);
+        if d[2] == 0.0 {
+            break;
+        }
+        let step = d[1] / d[2];
+        if step.abs() > PI / n as f64 {
+            break;
+        }
+        t -= step;
+    }
+    best.max(eval(t)[0].abs())
 }
 
 impl SteadyState {

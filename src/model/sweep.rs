@@ -4,9 +4,9 @@ use rayon::prelude::*;
 use serde::Deserialize;
 
 use super::ModelError;
-use super::grid::{Curve, CurveSpec, GammaGrid};
+use super::grid::{Curve, CurveSpec, GammaGrid, Point};
 use super::params::{DamperParams, Key};
-use super::solver::{SolverSpec, solve_curve};
+use super::solver::{SolverSpec, SteadySolver, solve_curve};
 
 /// Solves every curve of a family, the curves in parallel.
 pub fn solve_family(
@@ -18,6 +18,34 @@ pub fn solve_family(
         .par_iter()
         .map(|s| solve_curve(s, grid, solver))
         .collect()
+}
+
+/// Hands every point of a sweep to `sink` in order, computing chunks of the grid in parallel a
+/// few at a time, so memory stays bounded whatever the grid's size. Stops at the sink's first
+/// error.
+pub fn for_each_point<E>(
+    solver: &dyn SteadySolver,
+    grid: &GammaGrid,
+    mut sink: impl FnMut(&Point) -> Result<(), E>,
+) -> Result<(), E> {
+    const CHUNK: usize = 1024;
+    let plan = solver.plan(grid);
+    let batch = CHUNK * rayon::current_num_threads().max(1);
+    let mut start = 0;
+    while start < grid.n {
+        let end = (start + batch).min(grid.n);
+        let chunks: Vec<Vec<Point>> = (start..end)
+            .step_by(CHUNK)
+            .collect::<Vec<_>>()
+            .par_iter()
+            .map(|&a| plan.points(a..(a + CHUNK).min(end)))
+            .collect();
+        for p in chunks.iter().flatten() {
+            sink(p)?;
+        }
+        start = end;
+    }
+    Ok(())
 }
 
 /// A named family of curves kept in `assets/presets.toml`.

@@ -315,37 +315,22 @@ fn map_unpadded(
     })
 }
 
-/// Writes the image as an RGBA PNG: to a temporary file in the same directory, then renamed,
-/// so readers never see a half-written file.
+/// Writes the image as an RGBA PNG, atomically (see [`crate::files`]).
 pub fn write_png_atomic(path: &Path, image: &RgbaImage) -> Result<(), RenderError> {
-    let io = |source| RenderError::Io {
+    let io = |e: crate::files::FileError| RenderError::Io {
         path: path.to_path_buf(),
-        source,
+        source: e.into(),
     };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "image.png".into());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let file = std::fs::File::create(&tmp).map_err(io)?;
-        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), image.width, image.height);
+    let mut file = crate::files::AtomicFile::create(path).map_err(io)?;
+    {
+        let mut enc = png::Encoder::new(&mut file, image.width, image.height);
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
         let mut writer = enc.write_header()?;
         writer.write_image_data(&image.pixels)?;
         writer.finish()?;
-        std::fs::rename(&tmp, path).map_err(io)
-    })();
-    if result.is_err() {
-        // Best effort: leave no temporary behind.
-        let _ = std::fs::remove_file(&tmp);
     }
-    result
+    file.commit().map_err(io)
 }
 
 /// Reads an 8-bit RGBA PNG (as written by [`write_png_atomic`]).

@@ -1,0 +1,318 @@
+//! Every file the program writes goes through here: only regular files, written to a temporary
+//! file beside the target and renamed over it, so a reader never sees half a file and a failure
+//! leaves the old one intact. A symbolic link is followed and its target replaced; a folder, a
+//! device, a FIFO or a socket is refused before any work. Temporary files are removed on every
+//! error path, and on SIGTERM or SIGINT once [`remove_temporaries_on_signal`] is installed.
+
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Temporary files not yet renamed, for the signal handler to remove.
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+static COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Why a path cannot be written; the message names the path.
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    #[error("cannot write {path}: {why}")]
+    Refused { path: String, why: String },
+    #[error("cannot write {path}: {source}")]
+    Io { path: String, source: io::Error },
+}
+
+impl From<FileError> for io::Error {
+    fn from(e: FileError) -> io::Error {
+        match e {
+            FileError::Io { source, .. } => source,
+            FileError::Refused { why, .. } => io::Error::new(io::ErrorKind::InvalidInput, why),
+        }
+    }
+}
+
+/// Where a write to `path` lands: the path itself, or a symbolic link's final target. `Err`
+/// where that is not a regular file or its folder does not exist.
+pub fn resolve_output(path: &Path) -> Result<PathBuf, FileError> {
+    let shown = path.display().to_string();
+    let refuse = |why: String| FileError::Refused {
+        path: shown.clone(),
+        why,
+    };
+    if path.as_os_str().is_empty() {
+        return Err(refuse("the file name is empty".into()));
+    }
+    let mut target = path.to_path_buf();
+    // follow links by hand: a dangling one names the file it would create
+    for _ in 0..40 {
+        match fs::symlink_metadata(&target) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let next = fs::read_link(&target).map_err(|e| refuse(e.to_string()))?;
+                target = match target.parent() {
+                    Some(dir) if next.is_relative() => dir.join(next),
+                    _ => next,
+                };
+            }
+            Ok(m) if m.is_file() => return Ok(target),
+            Ok(m) if m.is_dir() => return Err(refuse("it is a folder".into())),
+            Ok(_) => {
+                return Err(refuse(
+                    "it is not a regular file (a device, FIFO or socket)".into(),
+                ));
+            }
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+                let dir = parent_dir(&target);
+                return match fs::metadata(dir) {
+                    Ok(m) if m.is_dir() => Ok(target),
+                    Ok(_) => Err(refuse(format!("{} is not a folder", dir.display()))),
+                    Err(_) => Err(refuse(format!(
+                        "the folder {} does not exist",
+                        dir.display()
+                    ))),
+                };
+            }
+            Err(e) => return Err(refuse(e.to_string())),
+        }
+    }
+    Err(refuse("too many levels of symbolic links".into()))
+}
+
+fn parent_dir(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// Whether two outputs would land in the same file.
+pub fn same_output(a: &Path, b: &Path) -> bool {
+    let key = |p: &Path| -> Option<PathBuf> {
+        let t = resolve_output(p).ok()?;
+        let dir = fs::canonicalize(parent_dir(&t)).ok()?;
+        Some(dir.join(t.file_name()?))
+    };
+    match (key(a), key(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// A file being written: bytes go to a temporary file beside the target; [`AtomicFile::commit`]
+/// renames it over the target. Dropped uncommitted, the temporary file is removed.
+pub struct AtomicFile {
+    target: PathBuf,
+    tmp: PathBuf,
+    file: Option<BufWriter<File>>,
+    shown: String,
+}
+
+impl AtomicFile {
+    /// Checks `path` and creates the temporary file now, so a bad path fails before any work.
+    pub fn create(path: &Path) -> Result<AtomicFile, FileError> {
+        let target = resolve_output(path)?;
+        let shown = path.display().to_string();
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .ok_or_else(|| FileError::Refused {
+                path: shown.clone(),
+                why: "it names no file".into(),
+            })?;
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let tmp = parent_dir(&target).join(format!(".{name}.tmp-{}-{n}", std::process::id()));
+        let mut pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+        let file = File::create(&tmp).map_err(|source| FileError::Io {
+            path: shown.clone(),
+            source,
+        })?;
+        pending.push(tmp.clone());
+        Ok(AtomicFile {
+            target,
+            tmp,
+            file: Some(BufWriter::new(file)),
+            shown,
+        })
+    }
+
+    /// Flushes, syncs and renames the file into place (and syncs its folder, so the new name
+    /// survives a crash).
+    pub fn commit(mut self) -> Result<(), FileError> {
+        let io = |source| FileError::Io {
+            path: self.shown.clone(),
+            source,
+        };
+        let Some(buf) = self.file.take() else {
+            return Ok(());
+        };
+        let file = buf.into_inner().map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        drop(file);
+        let mut pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+        fs::rename(&self.tmp, &self.target).map_err(io)?;
+        pending.retain(|p| p != &self.tmp);
+        drop(pending);
+        // best effort: not every platform can open a folder to sync it
+        if let Ok(d) = File::open(parent_dir(&self.target)) {
+            let _ = d.sync_all();
+        }
+        Ok(())
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        match &mut self.file {
+            Some(f) => f.write(buf),
+            None => Err(io::Error::other("the file is already committed")),
+        }
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        match &mut self.file {
+            Some(f) => f.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let mut pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+            let _ = fs::remove_file(&self.tmp);
+            pending.retain(|p| p != &self.tmp);
+        }
+    }
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(bytes).map_err(|source| FileError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    f.commit()
+}
+
+/// Reads a text file of at most `limit` bytes; a larger one is refused unread.
+pub fn read_limited(path: &Path, limit: u64) -> Result<String, String> {
+    use std::io::Read;
+    let file = File::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut text = String::new();
+    file.take(limit + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    if text.len() as u64 > limit {
+        return Err(format!(
+            "{} is larger than {} KiB: not a file this program wrote",
+            path.display(),
+            limit / 1024
+        ));
+    }
+    Ok(text)
+}
+
+/// On SIGTERM or SIGINT, removes every temporary file not yet renamed, then exits with
+/// 128 + the signal's number. For the command line; the window closes cleanly instead.
+#[cfg(unix)]
+pub fn remove_temporaries_on_signal() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGTERM, SIGINT]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+            for p in pending.iter() {
+                let _ = fs::remove_file(p);
+            }
+            std::process::exit(128 + sig);
+        }
+    });
+}
+
+#[cfg(not(unix))]
+pub fn remove_temporaries_on_signal() {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("damper-files-{name}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn leftovers(dir: &Path) -> Vec<String> {
+        fs::read_dir(dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".tmp-"))
+            .collect()
+    }
+
+    #[test]
+    fn a_write_replaces_the_file_and_leaves_no_temporary() {
+        let d = scratch("replace");
+        let p = d.join("out.txt");
+        fs::write(&p, "old").unwrap();
+        write_atomic(&p, b"new").unwrap();
+        assert_eq!(fs::read_to_string(&p).unwrap(), "new");
+        assert!(leftovers(&d).is_empty());
+        // dropped before commit: the old file stays, the temporary goes
+        let mut f = AtomicFile::create(&p).unwrap();
+        f.write_all(b"half").unwrap();
+        assert_eq!(leftovers(&d).len(), 1);
+        drop(f);
+        assert_eq!(fs::read_to_string(&p).unwrap(), "new");
+        assert!(leftovers(&d).is_empty());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn links_are_followed_and_folders_refused() {
+        let d = scratch("links");
+        let real = d.join("real.txt");
+        fs::write(&real, "x").unwrap();
+        let link = d.join("link.txt");
+        std::os::unix::fs::symlink("real.txt", &link).unwrap();
+        write_atomic(&link, b"through").unwrap();
+        assert!(
+            fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(fs::read_to_string(&real).unwrap(), "through");
+        assert!(same_output(&link, &real));
+        assert!(!same_output(&link, &d.join("other.txt")));
+        let e = write_atomic(&d, b"x").unwrap_err().to_string();
+        assert!(e.contains("folder"), "{e}");
+        let e = write_atomic(&d.join("no/such/x.txt"), b"x")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("does not exist"), "{e}");
+        let e = write_atomic(Path::new("/dev/null"), b"x")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+    }
+
+    #[test]
+    fn large_files_are_refused_unread() {
+        let d = scratch("large");
+        let p = d.join("big.toml");
+        fs::write(&p, vec![b'['; 3000]).unwrap();
+        assert!(
+            read_limited(&p, 1024)
+                .unwrap_err()
+                .contains("larger than 1 KiB")
+        );
+        assert_eq!(read_limited(&p, 4096).unwrap().len(), 3000);
+    }
+}
