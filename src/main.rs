@@ -11,10 +11,7 @@ fn main() -> ExitCode {
                 let _ = e.print();
                 return ExitCode::SUCCESS;
             }
-            // one line: clap's first, which names the problem
-            let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("error: bad command line");
-            eprintln!("{first} (see --help)");
+            eprintln!("{} (see --help)", one_line(&e.render().to_string()));
             return ExitCode::from(2);
         }
     };
@@ -28,11 +25,29 @@ fn main() -> ExitCode {
             }
         };
     };
+    damper_explorer::files::remove_temporaries_on_signal();
     match cli::run(&command) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(cli::CliError::BrokenPipe) => ExitCode::from(141),
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(e.exit_code() as u8)
         }
+    }
+}
+
+/// clap's message up to its usage line, on one line: the first line alone can leave out what
+/// it is about ("the following required arguments were not provided:" names them below).
+fn one_line(text: &str) -> String {
+    let body: Vec<&str> = text
+        .lines()
+        .take_while(|l| !l.starts_with("Usage:"))
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with("tip:"))
+        .collect();
+    if body.is_empty() {
+        "error: bad command line".into()
+    } else {
+        body.join(" ")
     }
 }

@@ -253,7 +253,7 @@ fn continuation_through_folds_finds_all_three_solutions() {
             let eig: Vec<_> = p
                 .solutions
                 .iter()
-                .map(|s| hb.eigenvalues(&hb.vector_of(s), s.omega))
+                .map(|s| hb.eigenvalues(&hb.vector_of(s), s.omega).unwrap())
                 .collect();
             // the lower branch is stable, the middle one a saddle (a real eigenvalue > 0)
             assert_eq!(st[0], Some(true), "γ = {}: {st:?}", p.gamma);

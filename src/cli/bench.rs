@@ -31,6 +31,18 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         ("ui_frame_1600x1000", ui_frame_workload),
         ("ui_frame_1600x1000_egui_wgpu", ui_frame_egui_wgpu_workload),
     ];
+    let names: Vec<&str> = all
+        .iter()
+        .map(|w| w.name)
+        .chain(gpu_workloads.iter().map(|(n, _)| *n))
+        .collect();
+    if !names.iter().any(|n| wanted(n)) {
+        return Err(CliError::Input(format!(
+            "no workload's name contains '{}' (workloads: {})",
+            only.unwrap_or_default(),
+            names.join(", ")
+        )));
+    }
     for (name, make) in gpu_workloads {
         if wanted(name) {
             match make() {

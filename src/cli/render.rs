@@ -39,6 +39,9 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     }
     let curves = args.params.curves()?;
     let preset = sweep::preset(args.params.preset.as_deref().unwrap_or("paper"))?;
+    // a path that cannot be written is refused before the picture is drawn (the probe's
+    // temporary file is removed as it is dropped)
+    drop(crate::files::AtomicFile::create(&args.out).map_err(|e| CliError::Input(e.to_string()))?);
     // the panel shows the base parameters; the family varies one of them
     let base = ParamArgs {
         preset: None,

@@ -1,18 +1,25 @@
 //! `simulate`: the equations of motion integrated to steady state.
 
 use clap::Args;
+use rayon::prelude::*;
+use serde_json::{Value, json};
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
 
-use super::{CliError, Format, ParamArgs, emit};
-use crate::model::DamperParams;
+use super::{CliError, Format, Output, ParamArgs};
+use crate::files::AtomicFile;
 use crate::model::grid::GammaGrid;
+use crate::model::solver::{SolverSpec, solver_for};
+use crate::model::time_domain::{self, SimOptions, SimResult};
+use crate::model::{DamperParams, ModelError};
 
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
     #[command(flatten)]
     pub params: ParamArgs,
     /// One γ, or a sweep as MIN:MAX:N.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub gamma: String,
     /// Space a γ sweep logarithmically.
     #[arg(long)]
@@ -31,112 +38,142 @@ pub struct SimulateArgs {
     pub out: Option<PathBuf>,
 }
 
-/// The harmonic-balance answer nearest to a simulated state: closed form where it applies.
+/// The steady state nearest to a simulated one, by the default steady-state solver (the closed
+/// form where it applies, first-harmonic balance elsewhere); `None` where it has none.
 pub fn hb_reference(params: &DamperParams, gamma: f64, a1: f64) -> Option<(f64, f64)> {
-    use crate::model::closed_form::ClosedForm;
-    use crate::model::harmonic::Hb;
-    let states = match ClosedForm::new(params) {
-        Ok(cf) => cf.solve(gamma),
-        Err(_) => {
-            let hb = Hb::new(params).ok()?;
-            let omega = hb.derived.omega(gamma);
-            hb.scan(omega).iter().map(|u| hb.state(u, omega)).collect()
-        }
-    };
-    states
+    let solver = solver_for(params, &SolverSpec::default()).ok()?;
+    solver
+        .solve_at(gamma)
+        .solutions
         .iter()
         .min_by(|a, b| (a.a1 - a1).abs().total_cmp(&(b.a1 - a1).abs()))
         .map(|s| (s.a1, s.a2))
 }
 
-pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
-    use crate::model::time_domain::{self, SimOptions};
-    use std::io::IsTerminal;
-    use std::sync::atomic::AtomicBool;
-    let format = Format::parse(&args.format)?;
-    let gammas = if args.gamma.contains(':') {
-        GammaGrid::parse(&args.gamma, args.log_gamma)?.values()
-    } else {
-        let g: f64 = args.gamma.trim().parse().map_err(|_| {
-            CliError::Input(format!(
-                "γ '{}' is neither a number nor MIN:MAX:N",
-                args.gamma
-            ))
-        })?;
-        GammaGrid::new(g, g, 1, false)?.values()
+const CSV_HEADER: &str = "gamma,a1,a2,phase1,phase2,a1_half_peak_to_peak,a2_half_peak_to_peak,a1_h3,a1_h5,periods,converged,hb_a1,hb_a2";
+
+/// One γ's JSON line.
+fn json_line(params: &DamperParams, gamma: f64, r: &Result<SimResult, ModelError>) -> Value {
+    let r = match r {
+        Ok(r) => r,
+        Err(e) => return json!({"gamma": gamma, "converged": false, "why": e.to_string()}),
     };
+    let hb = hb_reference(params, r.gamma, r.a1);
+    let mut v = json!({
+        "gamma": r.gamma, "a1": r.a1, "a2": r.a2, "phase1": r.phase1, "phase2": r.phase2,
+        "a1_half_peak_to_peak": r.a1_half_peak_to_peak,
+        "a2_half_peak_to_peak": r.a2_half_peak_to_peak,
+        "harmonics": {"a1_h3": r.a1_h3, "a1_h5": r.a1_h5, "a1": r.harmonics1, "a2": r.harmonics2},
+        "drift_per_period": r.drift_per_period,
+        "periods": r.periods, "converged": r.converged,
+        "hb": hb.map(|(a1, a2)| json!({"a1": a1, "a2": a2})),
+        "energy_j": {"input": r.energy.input, "discs": r.energy.discs,
+                     "oil": r.energy.oil, "kinetic_change": r.energy.kinetic_change},
+        "steps": r.steps, "events": r.events,
+    });
+    if let (Some(why), Some(m)) = (&r.stopped, v.as_object_mut()) {
+        m.insert("why".into(), json!(why));
+    }
+    v
+}
+
+/// One γ's CSV row (empty fields where the simulation gave no result).
+fn csv_row(params: &DamperParams, gamma: f64, r: &Result<SimResult, ModelError>) -> String {
+    let Ok(r) = r else {
+        return format!("{gamma},,,,,,,,,0,false,,\n");
+    };
+    let (h1, h2) = hb_reference(params, r.gamma, r.a1)
+        .map_or((String::new(), String::new()), |(a, b)| {
+            (a.to_string(), b.to_string())
+        });
+    format!(
+        "{},{},{},{},{},{},{},{},{},{},{},{h1},{h2}\n",
+        r.gamma,
+        r.a1,
+        r.a2,
+        r.phase1,
+        r.phase2,
+        r.a1_half_peak_to_peak,
+        r.a2_half_peak_to_peak,
+        r.a1_h3,
+        r.a1_h5,
+        r.periods,
+        r.converged
+    )
+}
+
+pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
+    let format = Format::parse(&args.format)?;
+    let grid = GammaGrid::parse(&args.gamma, args.log_gamma)?;
     if args.periods_max < 2 {
         return Err(CliError::Input("--periods-max must be at least 2".into()));
     }
     let params = args.params.single()?;
+    params.derived()?;
+    if let (Some(out), Some(trace)) = (&args.out, &args.trace)
+        && crate::files::same_output(out, trace)
+    {
+        return Err(CliError::Input(format!(
+            "--out and --trace both name {}: each needs its own file",
+            out.display()
+        )));
+    }
+    // both files exist (as temporaries) before any work
+    let mut out = Output::open(args.out.as_deref())?;
+    let mut trace = match &args.trace {
+        Some(p) => Some(AtomicFile::create(p).map_err(|e| CliError::Input(e.to_string()))?),
+        None => None,
+    };
     let opts = SimOptions {
         periods_max: args.periods_max,
         ..SimOptions::default()
     };
-    let show = std::io::stderr().is_terminal() && gammas.len() > 1;
-    let progress = |done: usize, total: usize| {
-        if show {
-            eprint!("\rsimulating: {done}/{total}");
+    let show = std::io::stderr().is_terminal() && grid.n > 1;
+    if format == Format::Csv {
+        writeln!(out, "{CSV_HEADER}").map_err(CliError::from_write)?;
+    }
+    if let Some(t) = &mut trace {
+        writeln!(t, "gamma,t,phi1,phi2,torque").map_err(CliError::from_write)?;
+    }
+    let cancel = AtomicBool::new(false);
+    // a few γ at a time, in parallel, written in order
+    let batch = 4 * rayon::current_num_threads().max(1);
+    let mut done = 0;
+    while done < grid.n {
+        let end = (done + batch).min(grid.n);
+        let results: Vec<(f64, Result<SimResult, ModelError>)> = (done..end)
+            .into_par_iter()
+            .map(|i| {
+                let g = grid.value(i);
+                (g, time_domain::simulate(&params, g, &opts, &cancel))
+            })
+            .collect();
+        for (g, r) in &results {
+            let line = match format {
+                Format::Json => format!("{}\n", json_line(&params, *g, r)),
+                Format::Csv => csv_row(&params, *g, r),
+            };
+            out.write_all(line.as_bytes())
+                .map_err(CliError::from_write)?;
+            if let (Some(t), Ok(r)) = (&mut trace, r) {
+                for p in &r.trace {
+                    writeln!(t, "{},{},{},{},{}", r.gamma, p[0], p[1], p[2], p[3])
+                        .map_err(CliError::from_write)?;
+                }
+            }
         }
-    };
-    let results = time_domain::sweep(&params, &gammas, &opts, &AtomicBool::new(false), &progress)?;
+        done = end;
+        if show {
+            eprint!("\rsimulating: {done}/{}", grid.n);
+        }
+    }
     if show {
         eprintln!();
     }
-    let mut text = String::new();
-    if format == Format::Csv {
-        text.push_str("gamma,a1,a2,phase1,phase2,a1_half_peak_to_peak,a2_half_peak_to_peak,a1_h3,a1_h5,periods,converged,hb_a1,hb_a2\n");
-    }
-    let mut trace = String::from("gamma,t,phi1,phi2,torque\n");
-    for r in &results {
-        let hb = hb_reference(&params, r.gamma, r.a1);
-        match format {
-            Format::Json => {
-                let v = serde_json::json!({
-                    "gamma": r.gamma, "a1": r.a1, "a2": r.a2, "phase1": r.phase1, "phase2": r.phase2,
-                    "a1_half_peak_to_peak": r.a1_half_peak_to_peak,
-                    "a2_half_peak_to_peak": r.a2_half_peak_to_peak,
-                    "harmonics": {"a1_h3": r.a1_h3, "a1_h5": r.a1_h5},
-                    "periods": r.periods, "converged": r.converged,
-                    "hb": hb.map(|(a1, a2)| serde_json::json!({"a1": a1, "a2": a2})),
-                    "energy_j": {"input": r.energy.input, "discs": r.energy.discs,
-                                 "oil": r.energy.oil, "kinetic_change": r.energy.kinetic_change},
-                    "steps": r.steps, "events": r.events,
-                });
-                text.push_str(&v.to_string());
-                text.push('\n');
-            }
-            Format::Csv => {
-                let (h1, h2) = hb.map_or((String::new(), String::new()), |(a, b)| {
-                    (a.to_string(), b.to_string())
-                });
-                text.push_str(&format!(
-                    "{},{},{},{},{},{},{},{},{},{},{},{h1},{h2}\n",
-                    r.gamma,
-                    r.a1,
-                    r.a2,
-                    r.phase1,
-                    r.phase2,
-                    r.a1_half_peak_to_peak,
-                    r.a2_half_peak_to_peak,
-                    r.a1_h3,
-                    r.a1_h5,
-                    r.periods,
-                    r.converged
-                ));
-            }
-        }
-        for p in &r.trace {
-            trace.push_str(&format!(
-                "{},{},{},{},{}\n",
-                r.gamma, p[0], p[1], p[2], p[3]
-            ));
-        }
-    }
     // the results first: a trace is of no use without them
-    emit(args.out.as_ref(), &text)?;
-    if let Some(path) = &args.trace {
-        emit(Some(path), &trace)?;
+    out.finish()?;
+    if let Some(t) = trace {
+        t.commit().map_err(|e| CliError::Run(e.to_string()))?;
     }
     Ok(())
 }

@@ -40,7 +40,8 @@ pub struct Solved {
 }
 
 /// Damped Newton at fixed γ: a full step is taken where it lowers ‖F‖, else halved (at most 30
-/// times). Converged when the step is below `1e-13 (1 + ‖u‖)`, within `max_iter` iterations.
+/// times). Converged when the step is below `1e-13 ‖u‖` (the unknowns' own scale: amplitudes
+/// can be far from 1) or ‖F‖ below 1e-15, within `max_iter` iterations.
 pub fn newton<R: Residual + ?Sized>(
     r: &R,
     u0: DVector<f64>,
@@ -74,11 +75,19 @@ pub fn newton<R: Residual + ?Sized>(
             t *= 0.5;
         }
         if !accepted {
+            // at the round-off floor no step lowers ‖F‖ any more: that is convergence
+            if norm0 < 1e-10 && u.iter().all(|v| v.is_finite()) {
+                return Ok(Solved {
+                    residual: norm0,
+                    u,
+                    iterations: it,
+                });
+            }
             return Err(format!(
                 "Newton found no descent direction (residual {norm0:.1e} after {it} iterations)"
             ));
         }
-        if (&step * t).norm() <= 1e-13 * (1.0 + u.norm()) {
+        if (&step * t).norm() <= 1e-13 * u.norm() || lin.f.norm() < 1e-15 {
             if !u.iter().all(|v| v.is_finite()) {
                 return Err("Newton left the finite numbers".into());
             }
@@ -130,48 +139,67 @@ impl Default for Options {
     }
 }
 
-fn pack(u: &DVector<f64>, gamma: f64) -> DVector<f64> {
-    let n = u.len();
-    DVector::from_fn(n + 1, |i, _| if i < n { u[i] } else { gamma })
+/// The path in the coordinates continuation steps in: (u/σ, ln γ), with σ the size of u at
+/// the last accepted point. Amplitudes can be far from 1 and γ spans decades; in these the
+/// tangent weighs both alike.
+struct Scaled<'a, R: ?Sized> {
+    r: &'a R,
+    sigma: f64,
 }
 
-fn unpack(x: &DVector<f64>) -> (DVector<f64>, f64) {
-    let n = x.len() - 1;
-    (x.rows(0, n).into_owned(), x[n])
+impl<R: Residual + ?Sized> Scaled<'_, R> {
+    fn point(&self, x: &DVector<f64>) -> (DVector<f64>, f64) {
+        let n = x.len() - 1;
+        (x.rows(0, n) * self.sigma, x[n].exp())
+    }
+
+    fn coords(&self, u: &DVector<f64>, gamma: f64) -> DVector<f64> {
+        let n = u.len();
+        DVector::from_fn(
+            n + 1,
+            |i, _| {
+                if i < n { u[i] / self.sigma } else { gamma.ln() }
+            },
+        )
+    }
+
+    /// The bordered matrix [J_ũ J_λ; tᵀ] and the residual [F; tᵀ(x − x_pred)].
+    fn bordered(
+        &self,
+        x: &DVector<f64>,
+        t: &DVector<f64>,
+        x_pred: &DVector<f64>,
+    ) -> (DMatrix<f64>, DVector<f64>) {
+        let (u, gamma) = self.point(x);
+        let n = u.len();
+        let lin = self.r.linearise(&u, gamma);
+        let mut m = DMatrix::zeros(n + 1, n + 1);
+        m.view_mut((0, 0), (n, n)).copy_from(&(lin.j * self.sigma));
+        m.view_mut((0, n), (n, 1))
+            .copy_from(&(lin.df_dgamma * gamma));
+        m.view_mut((n, 0), (1, n + 1)).copy_from(&t.transpose());
+        let mut res = DVector::zeros(n + 1);
+        res.rows_mut(0, n).copy_from(&lin.f);
+        res[n] = t.dot(&(x - x_pred));
+        (m, res)
+    }
+
+    /// The unit tangent at x, oriented like `prev`.
+    fn tangent(&self, x: &DVector<f64>, prev: &DVector<f64>) -> Option<DVector<f64>> {
+        let n = x.len();
+        let (m, _) = self.bordered(x, prev, x);
+        let mut e = DVector::zeros(n);
+        e[n - 1] = 1.0;
+        let t = m.lu().solve(&e)?;
+        let norm = t.norm();
+        (norm.is_finite() && norm > 0.0).then(|| t / norm)
+    }
 }
 
-/// The bordered matrix [J_u J_γ; tᵀ] and the residual [F; tᵀ(x − x_pred)].
-fn bordered<R: Residual + ?Sized>(
-    r: &R,
-    x: &DVector<f64>,
-    t: &DVector<f64>,
-    x_pred: &DVector<f64>,
-) -> (DMatrix<f64>, DVector<f64>) {
-    let (u, gamma) = unpack(x);
-    let n = u.len();
-    let lin = r.linearise(&u, gamma);
-    let mut m = DMatrix::zeros(n + 1, n + 1);
-    m.view_mut((0, 0), (n, n)).copy_from(&lin.j);
-    m.view_mut((0, n), (n, 1)).copy_from(&lin.df_dgamma);
-    m.view_mut((n, 0), (1, n + 1)).copy_from(&t.transpose());
-    let mut res = DVector::zeros(n + 1);
-    res.rows_mut(0, n).copy_from(&lin.f);
-    res[n] = t.dot(&(x - x_pred));
-    (m, res)
-}
-
-fn tangent<R: Residual + ?Sized>(
-    r: &R,
-    x: &DVector<f64>,
-    prev: &DVector<f64>,
-) -> Option<DVector<f64>> {
-    let n = x.len();
-    let (m, _) = bordered(r, x, prev, x);
-    let mut e = DVector::zeros(n);
-    e[n - 1] = 1.0;
-    let t = m.lu().solve(&e)?;
-    let norm = t.norm();
-    (norm.is_finite() && norm > 0.0).then(|| t / norm)
+/// The size of u for scaling; never zero.
+fn size_of(u: &DVector<f64>) -> f64 {
+    let s = u.norm() / (u.len().max(1) as f64).sqrt();
+    if s.is_finite() && s > 0.0 { s } else { 1.0 }
 }
 
 /// Traces every branch that leaves γ = `g_min` to `g_max` (or back below `g_min`).
@@ -190,7 +218,8 @@ pub fn trace<R: Residual + ?Sized>(
     let dim = r.dim();
     let mut used = vec![false; starts.len()];
     let mut out = Trace::default();
-    let span = (g_max - g_min).max(1e-12 * g_max);
+    // steps are measured in (u/σ, ln γ)
+    let span = (g_max / g_min).ln().max(1e-9);
     let (h_max, h_min) = (span * opts.max_step_fraction, span * 1e-9);
     let mut steps = 0;
     let along_gamma = {
@@ -210,8 +239,12 @@ pub fn trace<R: Residual + ?Sized>(
             out.branches.push(branch);
             continue;
         }
-        let mut x = pack(&starts[k], g_min);
-        let mut t = tangent(r, &x, &along_gamma).ok_or_else(|| {
+        // σ follows the size of u, but no lower than 1e-3 of its largest on the branch, so
+        // that a component passing through zero does not blow the scaled path up
+        let mut largest = size_of(&starts[k]);
+        let mut sc = Scaled { r, sigma: largest };
+        let mut x = sc.coords(&starts[k], g_min);
+        let mut t = sc.tangent(&x, &along_gamma).ok_or_else(|| {
             ModelError::NoSolution(format!("singular start of continuation at γ = {g_min}"))
         })?;
         if t[dim] < 0.0 {
@@ -224,14 +257,15 @@ pub fn trace<R: Residual + ?Sized>(
                 return Err(ModelError::NoSolution(format!(
                     "continuation did not reach γ = {g_max} within its budget of {} steps \
                      (stopped at γ = {:.6})",
-                    opts.max_steps, x[dim]
+                    opts.max_steps,
+                    x[dim].exp()
                 )));
             }
             let x_pred = &x + &t * h;
             let mut y = x_pred.clone();
             let mut converged = None;
             for it in 0..8 {
-                let (m, res) = bordered(r, &y, &t, &x_pred);
+                let (m, res) = sc.bordered(&y, &t, &x_pred);
                 let Some(dx) = m.lu().solve(&(-res)) else {
                     break;
                 };
@@ -244,15 +278,25 @@ pub fn trace<R: Residual + ?Sized>(
                     break;
                 }
             }
-            let new_t = converged.and_then(|_| tangent(r, &y, &t));
+            let new_t = converged.and_then(|_| sc.tangent(&y, &t));
             match (converged, new_t) {
                 (Some(iters), Some(nt)) if nt.dot(&t) > 0.9 => {
                     if (nt[dim] > 0.0) != (t[dim] > 0.0) {
-                        out.folds.push(y[dim]);
+                        out.folds.push(y[dim].exp());
                     }
+                    let (u, g) = sc.point(&y);
+                    // rescale to the new point's size: x and t keep their meaning
+                    largest = largest.max(size_of(&u));
+                    let sigma = size_of(&u).max(1e-3 * largest);
+                    let ratio = sc.sigma / sigma;
+                    sc.sigma = sigma;
                     x = y;
                     t = nt;
-                    let (u, g) = unpack(&x);
+                    for i in 0..dim {
+                        x[i] *= ratio;
+                        t[i] *= ratio;
+                    }
+                    t /= t.norm();
                     if iters <= 3 {
                         h = (h * 1.5).min(h_max);
                     }
@@ -261,7 +305,7 @@ pub fn trace<R: Residual + ?Sized>(
                         // back at the start: the root it reached needs no trace of its own
                         if let Some(j) = starts
                             .iter()
-                            .position(|s| (s - &u).norm() < 1e-3 * (1.0 + s.norm()))
+                            .position(|s| (s - &u).norm() < 1e-3 * s.norm().max(u.norm()))
                         {
                             used[j] = true;
                         }
@@ -276,7 +320,7 @@ pub fn trace<R: Residual + ?Sized>(
                     if h < h_min {
                         return Err(ModelError::NoSolution(format!(
                             "continuation stalled near γ = {:.6} (step below {h_min:e})",
-                            x[dim]
+                            x[dim].exp()
                         )));
                     }
                 }
@@ -348,8 +392,8 @@ impl Segments {
 mod tests {
     use super::*;
 
-    /// u² + (γ − 1)² = 1 bent into a fold: u³ − u − (γ − 1) = 0 has three roots for
-    /// |γ − 1| < 2/(3√3) and folds at γ = 1 ± 2/(3√3).
+    /// u³ − u − (γ − 2) = 0 has three roots for |γ − 2| < 2/(3√3) and folds at
+    /// γ = 2 ± 2/(3√3).
     struct Cubic;
 
     impl Residual for Cubic {
@@ -359,7 +403,7 @@ mod tests {
         fn linearise(&self, u: &DVector<f64>, gamma: f64) -> Linear {
             let x = u[0];
             Linear {
-                f: DVector::from_element(1, x * x * x - x - (gamma - 1.0)),
+                f: DVector::from_element(1, x * x * x - x - (gamma - 2.0)),
                 j: DMatrix::from_element(1, 1, 3.0 * x * x - 1.0),
                 df_dgamma: DVector::from_element(1, -1.0),
             }
@@ -373,20 +417,20 @@ mod tests {
 
     #[test]
     fn the_trace_passes_both_folds_and_reads_off_three_roots() {
-        let tr = trace(&Cubic, 0.0, 2.0, &Options::default()).unwrap();
+        let tr = trace(&Cubic, 1.0, 3.0, &Options::default()).unwrap();
         let f = 2.0 / (3.0 * 3f64.sqrt());
         assert_eq!(tr.folds.len(), 2, "{:?}", tr.folds);
         let mut folds = tr.folds.clone();
         folds.sort_by(f64::total_cmp);
-        assert!((folds[0] - (1.0 - f)).abs() < 1e-2 && (folds[1] - (1.0 + f)).abs() < 1e-2);
+        assert!((folds[0] - (2.0 - f)).abs() < 1e-2 && (folds[1] - (2.0 + f)).abs() < 1e-2);
         let segments = Segments::new(tr);
-        let counts: Vec<usize> = [0.5, 1.0, 1.5]
+        let counts: Vec<usize> = [1.5, 2.0, 2.5]
             .iter()
             .map(|&g| segments.guesses(g).len())
             .collect();
         assert_eq!(counts, [1, 3, 1]);
-        for g in &segments.guesses(1.0) {
-            let s = newton(&Cubic, g.clone(), 1.0, 50).unwrap();
+        for g in &segments.guesses(2.0) {
+            let s = newton(&Cubic, g.clone(), 2.0, 50).unwrap();
             assert!(s.residual < 1e-14);
         }
     }
@@ -397,16 +441,16 @@ mod tests {
             max_steps: 5,
             ..Options::default()
         };
-        let e = trace(&Cubic, 0.0, 2.0, &opts).unwrap_err();
+        let e = trace(&Cubic, 1.0, 3.0, &opts).unwrap_err();
         assert!(e.to_string().contains("budget of 5 steps"), "{e}");
     }
 
     #[test]
     fn newton_reports_why_it_stopped() {
-        // x³ − x at γ = 1 from x = 1/√3, where J = 0
-        let e = newton(&Cubic, DVector::from_element(1, 1.0 / 3f64.sqrt()), 1.0, 50);
+        // x³ − x at γ = 2 from x = 1/√3, where J = 0
+        let e = newton(&Cubic, DVector::from_element(1, 1.0 / 3f64.sqrt()), 2.0, 50);
         assert!(e.is_err() || e.unwrap().residual < 1e-12);
-        let e = newton(&Cubic, DVector::from_element(1, 3.0), 1.0, 1).unwrap_err();
+        let e = newton(&Cubic, DVector::from_element(1, 3.0), 2.0, 1).unwrap_err();
         assert!(e.contains("1 iterations"), "{e}");
     }
 }

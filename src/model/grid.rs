@@ -95,8 +95,12 @@ impl GammaGrid {
     }
 
     pub fn value(&self, i: usize) -> f64 {
-        if self.n == 1 {
+        // the ends exactly: exp(ln(x)) need not be x
+        if i == 0 || self.n == 1 {
             return self.min;
+        }
+        if i + 1 == self.n {
+            return self.max;
         }
         let t = i as f64 / (self.n - 1) as f64;
         if self.log {

@@ -117,17 +117,23 @@ impl Hb {
         })
     }
 
-    /// Eigenvalues of the slow flow's Jacobian at `u` [1/s]: u' = z F/(2ω φst) there.
-    pub fn eigenvalues(&self, u: &Vector4<f64>, omega: f64) -> Vector4<Complex<f64>> {
+    /// Eigenvalues of the slow flow's Jacobian at `u` [1/s]: u' = z F/(2ω φst) there; `None`
+    /// where the Jacobian is not finite or the QR iteration does not settle within its budget.
+    pub fn eigenvalues(&self, u: &Vector4<f64>, omega: f64) -> Option<Vector4<Complex<f64>>> {
         let lin = self.linearise(u, omega);
         let scale = self.derived.z / (2.0 * omega * self.derived.phi_st);
-        (lin.j * scale).complex_eigenvalues()
+        let m = lin.j * scale;
+        if !m.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        // nalgebra's plain `complex_eigenvalues` iterates without limit
+        nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000).map(|s| s.complex_eigenvalues())
     }
 
     /// Stability from the eigenvalues of the slow flow's Jacobian; `None` where
     /// the largest real part is indistinguishable from zero.
     pub fn stability(&self, u: &Vector4<f64>, omega: f64) -> Option<bool> {
-        let eig = self.eigenvalues(u, omega);
+        let eig = self.eigenvalues(u, omega)?;
         let scale = eig.iter().map(|e| e.norm()).fold(0.0, f64::max);
         let max_re = eig.iter().map(|e| e.re).fold(f64::NEG_INFINITY, f64::max);
         if !(scale.is_finite() && max_re.is_finite()) {
@@ -182,11 +188,12 @@ impl Hb {
         Vector4::new(amp1 * c1, amp1 * s1, x * c1 - y * s1, x * s1 + y * c1) / self.derived.phi_st
     }
 
-    /// With A1 given, the ring's equations are linear in φ2's parts (X, Y) and the disc's two give
-    /// z cos ϕ1 = U, z sin ϕ1 = V: returns (U² + V² − z²)/z², ϕ1, X, Y.
-    fn reduced(&self, amp1: f64, omega: f64) -> (f64, f64, f64, f64) {
+    /// With A1 given, the ring's equations are linear in φ2's parts (X, Y) and the disc's two
+    /// give z cos ϕ1 = U, z sin ϕ1 = V, each the sum of a part linear in A1 (inertia and, for
+    /// `housing`, the oil) and a part linear in the describing function (Cm, Sm): returns
+    /// (U, V) and (X, Y).
+    fn reduced_parts(&self, amp1: f64, (cm, sm): (f64, f64), omega: f64) -> ([f64; 2], [f64; 2]) {
         let d = &self.derived;
-        let (cm, sm) = self.friction.describing(amp1);
         let i2 = self.params.i2;
         let w2 = omega * omega;
         let nw = d.n * omega;
@@ -197,20 +204,64 @@ impl Hb {
         let y = (w2 * r2 - nw * r1) / det;
         let u = -w2 * amp1 + d.p1 * omega * y + cm / d.iz;
         let v = d.p1 * omega * (x + self.housing * amp1) - sm / d.iz;
-        ((u * u + v * v) / (d.z * d.z) - 1.0, v.atan2(u), x, y)
+        ([u, v], [x, y])
     }
 
-    /// Every solution at ω found by scanning the reduced scalar equation in A1 over 24 decades
-    /// around φst and refining each sign change; the start of continuation.
+    /// |(U, V)|/z − 1 (its sign says whether A1 is below or above a solution), ϕ1, X, Y.
+    pub fn reduced(&self, amp1: f64, omega: f64) -> (f64, f64, f64, f64) {
+        let ([u, v], [x, y]) = self.reduced_parts(amp1, self.friction.describing(amp1), omega);
+        (u.hypot(v) / self.derived.z - 1.0, v.atan2(u), x, y)
+    }
+
+    /// The A1 range outside which the reduced equation has no root at ω. |(U, V)| lies within
+    /// L·A1 ± G·b(A1), where L·A1 is the part linear in A1, G bounds the map from (Cm, Sm) to
+    /// (U, V), and b bounds |(Cm, Sm)|: √5 κ√A1 for the √ law, and 2Ms past φs with the cap (a
+    /// torque bounded by Ms has a first harmonic of at most 2Ms). A root needs |(U, V)| = z.
+    pub fn bracket(&self, omega: f64) -> (f64, f64) {
+        let part = |a: f64, cs: (f64, f64)| {
+            let ([u, v], _) = self.reduced_parts(a, cs, omega);
+            u.hypot(v)
+        };
+        let lin = part(1.0, (0.0, 0.0));
+        let (gc, gs) = (part(0.0, (1.0, 0.0)), part(0.0, (0.0, 1.0)));
+        let g = gc.hypot(gs);
+        let z = self.derived.z;
+        let c = g * 5f64.sqrt() * self.friction.kappa;
+        let capped = self.friction.backbone == super::params::Backbone::Capped;
+        let extra = if capped {
+            2.0 * g * self.friction.ms
+        } else {
+            0.0
+        };
+        // L t² ± c t = z ∓ extra in t = √A1
+        let t_lo = 2.0 * z / (c + (c * c + 4.0 * lin * z).sqrt());
+        let zz = z + extra;
+        let t_hi = (c + (c * c + 4.0 * lin * zz).sqrt()) / (2.0 * lin);
+        let mut lo = t_lo * t_lo;
+        if capped {
+            // below φs the capped loop is the √ law's
+            lo = lo.min(self.friction.phi_s);
+        }
+        (lo, t_hi * t_hi)
+    }
+
+    /// Every solution at ω found by scanning the reduced scalar equation in A1 (20 points a
+    /// decade over the range where roots can lie, see `bracket`) and refining each sign change;
+    /// the start of continuation.
     pub fn scan(&self, omega: f64) -> Vec<Vector4<f64>> {
         self.scan_solved(omega).into_iter().map(|s| s.u).collect()
     }
 
     /// [`Hb::scan`] with each solution's residual.
     pub fn scan_solved(&self, omega: f64) -> Vec<Solved4> {
-        let s = self.derived.phi_st;
-        let n = 480;
-        let at = |i: usize| s * 10f64.powf(-12.0 + 24.0 * i as f64 / n as f64);
+        let (lo, hi) = self.bracket(omega);
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
+            return Vec::new();
+        }
+        // a little outside the bracket, so roots at its ends change sign inside the scan
+        let (l0, l1) = ((lo / 2.0).ln(), (hi * 2.0).ln());
+        let n = ((l1 - l0) / 10f64.ln() * 20.0).ceil().clamp(20.0, 20_000.0) as usize;
+        let at = |i: usize| (l0 + (l1 - l0) * i as f64 / n as f64).exp();
         let mut out = Vec::new();
         let mut prev = (at(0), self.reduced(at(0), omega).0);
         for i in 1..=n {

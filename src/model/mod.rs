@@ -189,6 +189,25 @@ pub fn short(v: f64) -> String {
     }
 }
 
+/// A computed number in a message: four significant digits.
+pub fn approx(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    if (1e-3..1e6).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        let t = format!("{v:.decimals$}");
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            t
+        }
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// Why the model cannot answer; every message names what the user can change.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {

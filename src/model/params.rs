@@ -158,8 +158,9 @@ const fn info(
     }
 }
 
-/// Ranges are generous: they reject what no damper can have (and what would overflow), not
-/// unusual designs.
+/// The accepted ranges (model docs §10): generous for any damper on any engine or test rig, and
+/// such that every solver stays computable in f64 anywhere inside them (a property test samples
+/// the whole box). The CLI, state files and the panel all check against this one table.
 pub const KEYS: [KeyInfo; 14] = [
     info(
         Key::P,
@@ -167,7 +168,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "p",
         "N/m²",
         "unit pressure between the discs",
-        (0.0, true, 1e9),
+        (1e2, false, 1e8),
         true,
     ),
     info(
@@ -176,7 +177,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "μ",
         "–",
         "friction coefficient",
-        (0.0, true, 2.0),
+        (1e-3, false, 2.0),
         true,
     ),
     info(
@@ -185,7 +186,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "C",
         "N m s",
         "viscous damping coefficient of the ring",
-        (0.0, false, 1e6),
+        (0.0, false, 1e5),
         false,
     ),
     info(
@@ -194,7 +195,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "M0",
         "N m",
         "amplitude of the engine torque",
-        (0.0, true, 1e7),
+        (1e-2, false, 1e6),
         true,
     ),
     info(
@@ -203,7 +204,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "Mm",
         "N m",
         "mean engine torque",
-        (-1e7, false, 1e7),
+        (-1e6, false, 1e6),
         false,
     ),
     info(
@@ -212,7 +213,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "R",
         "m",
         "outer radius of the friction discs",
-        (0.0, true, 10.0),
+        (1e-3, false, 2.0),
         true,
     ),
     info(
@@ -221,7 +222,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "h1",
         "m",
         "thickness of the discs",
-        (0.0, true, 1.0),
+        (1e-5, false, 0.5),
         true,
     ),
     info(
@@ -230,7 +231,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "h2",
         "m",
         "thickness of the plunger",
-        (0.0, true, 1.0),
+        (1e-5, false, 0.5),
         true,
     ),
     info(
@@ -239,7 +240,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "l",
         "m",
         "length of the damper shaft",
-        (0.0, true, 100.0),
+        (1e-4, false, 10.0),
         true,
     ),
     info(
@@ -248,7 +249,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "d",
         "m",
         "diameter of the damper shaft",
-        (0.0, true, 10.0),
+        (1e-4, false, 2.0),
         true,
     ),
     info(
@@ -257,7 +258,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "I1",
         "kg m²",
         "inertia of the driving part (plunger)",
-        (0.0, true, 1e6),
+        (1e-6, false, 1e4),
         true,
     ),
     info(
@@ -266,7 +267,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "I2",
         "kg m²",
         "inertia of the friction discs",
-        (0.0, true, 1e6),
+        (1e-6, false, 1e4),
         true,
     ),
     info(
@@ -275,7 +276,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "I3",
         "kg m²",
         "inertia of the ring in the oil",
-        (0.0, true, 1e6),
+        (1e-6, false, 1e4),
         true,
     ),
     info(
@@ -284,7 +285,7 @@ pub const KEYS: [KeyInfo; 14] = [
         "G",
         "Pa",
         "shear modulus of the discs and plunger",
-        (0.0, true, 1e13),
+        (1e8, false, 1e12),
         false,
     ),
 ];
@@ -464,7 +465,12 @@ fn check(info: &KeyInfo, value: f64) -> Result<(), ModelError> {
     Err(ModelError::OutOfRange {
         key: info.name,
         value,
-        range: format!("{low}{}, {}] {}", info.min, info.max, info.unit),
+        range: format!(
+            "{low}{}, {}] {}",
+            super::short(info.min),
+            super::short(info.max),
+            info.unit
+        ),
     })
 }
 
@@ -558,8 +564,21 @@ impl Derived {
                 )));
             }
         }
+        if self.phi_st > Self::MAX_PHI_ST {
+            return Err(ModelError::Degenerate(format!(
+                "the shaft twists by φst = M0/k = {} rad under the excitation, beyond the {} rad \
+                 of the model's small twists: lower m0, or stiffen the shaft (larger d, \
+                 shorter l, larger g)",
+                super::approx(self.phi_st),
+                Self::MAX_PHI_ST
+            )));
+        }
         Ok(())
     }
+
+    /// The largest static twist φst the model accepts [rad] (model docs §10): it is a model of
+    /// small elastic twists, and past this its solvers are not verified.
+    pub const MAX_PHI_ST: f64 = 0.01;
 
     /// Angular frequency for a frequency ratio γ.
     pub fn omega(&self, gamma: f64) -> f64 {

@@ -61,10 +61,11 @@ pub fn solver_for(
     let mean = params.mm * params.i2 / (params.i1 + params.i2 + params.i3);
     if params.backbone == Backbone::Capped && mean.abs() >= derived.ms {
         return Err(ModelError::NoSolution(format!(
-            "no steady state exists: the mean engine torque puts a mean torque of {mean:.4} N m \
-             on the discs (Mm·I2/(I1 + I2 + I3)), at or beyond their slip torque Ms = {:.4} N m, \
-             so they slip ever faster (model docs §9)",
-            derived.ms
+            "no steady state exists: the mean engine torque puts a mean torque of {} N m on the \
+             discs (Mm·I2/(I1 + I2 + I3)), at or beyond their slip torque Ms = {} N m, so they \
+             slip ever faster (model docs §9)",
+            super::approx(mean),
+            super::approx(derived.ms)
         )));
     }
     match spec.resolve(params) {
@@ -102,6 +103,30 @@ pub fn solve_curve(
 
 /// Tolerance on the residual ‖F‖ (scaled by the excitation) of an accepted first-harmonic state.
 pub const FIRST_HARMONIC_TOL: f64 = 1e-8;
+
+/// Keeps the solutions whose residual shows them to be solutions; where none is left, says why.
+fn verified(mut p: Point) -> Point {
+    let before = p.solutions.len();
+    let worst = p
+        .solutions
+        .iter()
+        .map(|s| {
+            if s.is_finite() {
+                s.residual
+            } else {
+                f64::INFINITY
+            }
+        })
+        .fold(0.0, f64::max);
+    p.solutions
+        .retain(|s| s.is_finite() && s.residual <= FIRST_HARMONIC_TOL);
+    if before > 0 && p.solutions.is_empty() {
+        p.why = Some(format!(
+            "Newton stopped at a point that fails the steady-state equations (residual {worst:.1e})"
+        ));
+    }
+    p
+}
 
 struct ClosedFormSolver {
     cf: ClosedForm,
@@ -184,7 +209,8 @@ struct HbSolver {
 impl HbSolver {
     /// With a mean torque and the cap, a loop that reaches gross slip ratchets (model docs §9):
     /// first-harmonic balance ignores Mm, so such points are refused.
-    fn honest(&self, mut p: Point) -> Point {
+    fn honest(&self, p: Point) -> Point {
+        let mut p = verified(p);
         let f = &self.hb.friction;
         if f.backbone != Backbone::Capped || self.mean_torque == 0.0 || p.solutions.is_empty() {
             return p;
@@ -194,10 +220,10 @@ impl HbSolver {
             .retain(|s| m + s.torque_amplitude.min(f.ms) < f.ms);
         if p.solutions.is_empty() {
             p.why = Some(format!(
-                "with the mean torque {:.4} N m the loop reaches gross slip on one side, so the \
-                 discs ratchet (model docs §9), which first-harmonic balance cannot represent: \
-                 use --solver mhb, or simulate",
-                self.mean_torque
+                "with the mean friction torque {} N m the loop reaches gross slip on one side, so \
+                 the discs ratchet (model docs §9), which first-harmonic balance cannot \
+                 represent: use --solver mhb, or simulate",
+                super::approx(self.mean_torque)
             ));
         }
         p
@@ -221,7 +247,8 @@ impl SteadySolver for HbSolver {
         let p = if solutions.is_empty() {
             Point::none(
                 gamma,
-                "harmonic balance found no steady state in its scan over 24 decades of A1",
+                "harmonic balance found no steady state: its scan of A1 over the whole range where \
+                 one can lie found no root",
             )
         } else {
             Point::new(gamma, solutions)

@@ -1,0 +1,362 @@
+//! Digital simulation of the reduced equations (2.5, or the `housing` form) from rest, with the
+//! hysteretic element's branch switches as located events (model docs §2, §3, §8).
+//!
+//! Variables are scaled so that one tolerance serves every γ: τ = ωt, x = φ/φst, u = φ'/(ωφst).
+//! A reversal counts once the velocity against the branch exceeds a dead band; the new branch
+//! starts at the extreme twist reached. Below the dead band the element follows its branch back
+//! elastically: without it, the √ law's unbounded stiffness at a turning point makes the motion
+//! chatter through ever smaller reversals. The first harmonics are projected from the velocity,
+//! which stays periodic when a mean torque makes φ2 drift.
+
+mod analysis;
+mod convergence;
+mod events;
+
+use rayon::prelude::*;
+use std::collections::VecDeque;
+use std::f64::consts::PI;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use super::ModelError;
+use super::friction::Friction;
+use super::hysteresis::Element;
+use super::ode::{self, State};
+use super::params::{Coupling, DamperParams, Derived};
+use analysis::{Run, Sample};
+use events::Event;
+
+/// Where a simulation starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Start {
+    /// At rest and untwisted, as the paper simulates.
+    #[default]
+    Rest,
+    /// On a first-harmonic motion, in the convention of [`super::steady::SteadyState`]
+    /// (a = A/φst, φ1 = a1 cos(τ − ϕ1), φ2 = a2 cos(τ − ϕ1 − ϕ2)), at the sample nearest φ1's
+    /// maximum, the friction element loaded along its virgin curve to there: from the next
+    /// reversal on, it runs the steady loop of that amplitude. This reaches a branch that
+    /// motion from rest does not (the upper one of a jump region).
+    Harmonic {
+        a1: f64,
+        phase1: f64,
+        a2: f64,
+        phase2: f64,
+    },
+}
+
+/// Settings of one simulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimOptions {
+    /// Give up after this many periods (the result says it did not converge).
+    pub periods_max: usize,
+    /// Converged when a1 and a2 change by less than this (relative) from one period to the next.
+    pub tol: f64,
+    /// Velocity dead band for a reversal, relative to ω φst.
+    pub dead_band: f64,
+    pub rtol: f64,
+    pub atol: f64,
+    /// Samples per period for the projections and the trace.
+    pub samples: usize,
+    /// Periods averaged once converged.
+    pub average_periods: usize,
+    /// Where the motion starts (at rest unless set).
+    pub start: Start,
+    /// The step budget: give up (not converged, with the reason) once one period takes more
+    /// accepted steps than this.
+    pub max_steps_per_period: usize,
+    /// Highest harmonic reported.
+    pub harmonics: usize,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            periods_max: 5000,
+            tol: 1e-6,
+            dead_band: 1e-7,
+            rtol: 1e-9,
+            atol: 1e-11,
+            samples: 128,
+            average_periods: 4,
+            start: Start::Rest,
+            max_steps_per_period: 20_000,
+            harmonics: 15,
+        }
+    }
+}
+
+/// Work per period in the last simulated period [J].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyBalance {
+    pub input: f64,
+    pub discs: f64,
+    pub oil: f64,
+    /// Kinetic energy at the period's end minus at its start.
+    pub kinetic_change: f64,
+}
+
+/// A steady state found by simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimResult {
+    pub gamma: f64,
+    /// First-harmonic a1 = A1/φst, a2 = A2/φst, averaged over the last periods.
+    pub a1: f64,
+    pub a2: f64,
+    /// Phases as in the steady state of harmonic balance [rad].
+    pub phase1: f64,
+    pub phase2: f64,
+    pub a1_half_peak_to_peak: f64,
+    pub a2_half_peak_to_peak: f64,
+    /// 3rd and 5th harmonic of φ1 relative to its 1st.
+    pub a1_h3: f64,
+    pub a1_h5: f64,
+    /// Amplitude of harmonic k of φ1 and φ2 over φst at index k (0 at index 0), from the
+    /// velocities: the same meaning as multi-harmonic balance's.
+    pub harmonics1: Vec<f64>,
+    pub harmonics2: Vec<f64>,
+    /// Net slip of φ1 per period over φst (the discs ratchet where it is not zero).
+    pub drift_per_period: f64,
+    pub periods: usize,
+    pub converged: bool,
+    /// Why the run stopped before converging, where it did for another reason than the period cap.
+    pub stopped: Option<String>,
+    pub energy: EnergyBalance,
+    /// (t [s], φ1 [rad], φ2 [rad], M [N m]) over the last period.
+    pub trace: Vec<[f64; 4]>,
+    /// Accepted steps and branch events (reversals, rejoins).
+    pub steps: usize,
+    pub events: usize,
+}
+
+struct System<'a> {
+    p: &'a DamperParams,
+    d: &'a Derived,
+    omega: f64,
+    housing: f64,
+}
+
+impl System<'_> {
+    fn rhs(&self, tau: f64, y: &State, m: f64) -> State {
+        let (d, w) = (self.d, self.omega);
+        let s = w * w * d.phi_st;
+        let v_oil = w * d.phi_st * (y[3] + self.housing * y[1]);
+        [
+            y[1],
+            (d.z * tau.cos() + d.b - d.p1 * v_oil - m / d.iz) / s,
+            y[3],
+            (-d.n * v_oil + m / self.p.i2) / s,
+        ]
+    }
+}
+
+/// The state at the start and the first sample index; the element is set up to match.
+fn initial(start: Start, dtau: f64, elem: &mut Element) -> Result<(f64, State, usize), ModelError> {
+    match start {
+        Start::Rest => Ok((0.0, [0.0; 4], 1)),
+        Start::Harmonic {
+            a1,
+            phase1,
+            a2,
+            phase2,
+        } => {
+            if ![a1, phase1, a2, phase2].iter().all(|v| v.is_finite()) || a1 <= 0.0 || a2 < 0.0 {
+                return Err(ModelError::Malformed(format!(
+                    "a start on a1 = {a1}, ϕ1 = {phase1}, a2 = {a2}, ϕ2 = {phase2} needs \
+                     a1 > 0, a2 ≥ 0 and finite phases"
+                )));
+            }
+            let k0 = (phase1.rem_euclid(2.0 * PI) / dtau).round() as usize;
+            let t0 = k0 as f64 * dtau;
+            let (t1, t2) = (t0 - phase1, t0 - phase1 - phase2);
+            elem.start_moving(1.0);
+            Ok((
+                t0,
+                [a1 * t1.cos(), -a1 * t1.sin(), a2 * t2.cos(), -a2 * t2.sin()],
+                k0 + 1,
+            ))
+        }
+    }
+}
+
+/// Simulates at frequency ratio γ until the first harmonics settle, the period cap is reached,
+/// or a period exceeds the step budget.
+pub fn simulate(
+    params: &DamperParams,
+    gamma: f64,
+    opts: &SimOptions,
+    cancel: &AtomicBool,
+) -> Result<SimResult, ModelError> {
+    super::grid::GammaGrid::single(gamma)?;
+    if opts.samples < 8 || opts.average_periods == 0 || opts.periods_max < 2 {
+        return Err(ModelError::Malformed(
+            "simulation needs ≥ 8 samples, ≥ 2 periods".into(),
+        ));
+    }
+    let d = params.derived()?;
+    let omega = d.omega(gamma);
+    let sys = System {
+        p: params,
+        d: &d,
+        omega,
+        housing: if params.coupling == Coupling::Housing {
+            1.0
+        } else {
+            0.0
+        },
+    };
+    let mut elem = Element::new(Friction::of(params, &d));
+    let torque = |e: &Element, x: f64| e.torque(x * d.phi_st);
+    let ns = opts.samples;
+    let dtau = 2.0 * PI / ns as f64;
+    let eps = opts.dead_band;
+    // samples stay on the grid k·dtau, so every block of `ns` of them is one whole period
+    let (mut tau, mut y, mut next_sample) = initial(opts.start, dtau, &mut elem)?;
+    let step = |e: &Element, tau: f64, y: &State, f0: &State, h: f64| {
+        ode::step(
+            &|t, yy| sys.rhs(t, yy, torque(e, yy[0])),
+            tau,
+            y,
+            f0,
+            h,
+            opts.rtol,
+            opts.atol,
+        )
+    };
+    let mut f0 = sys.rhs(tau, &y, torque(&elem, y[0]));
+    let mut h = dtau;
+    let keep = opts.average_periods.max(1) + 1;
+    let mut periods: VecDeque<Vec<Sample>> = VecDeque::with_capacity(keep + 1);
+    let mut current: Vec<Sample> = Vec::with_capacity(ns);
+    let mut monitor = convergence::Monitor::new(opts.tol);
+    let mut run = Run {
+        converged: false,
+        periods: 0,
+        steps: 0,
+        events: 0,
+        stopped: None,
+    };
+    let mut converged_at: Option<usize> = None;
+    let mut steps_this_period = 0usize;
+
+    while run.periods < opts.periods_max {
+        let s = step(&elem, tau, &y, &f0, h);
+        if s.err > 1.0 || !s.err.is_finite() {
+            h = ode::next_h(h, if s.err.is_finite() { s.err } else { 1e10 });
+            if h < 1e-14 {
+                return Err(ModelError::NoSolution(format!(
+                    "the simulation at γ = {gamma} needs a step below 1e-14 of a period"
+                )));
+            }
+            continue;
+        }
+        let event = events::first(&s, &elem, d.phi_st, eps);
+        // cut the step at the event (a step of zero length where it is at the start)
+        let s = match event {
+            Some(e) if e.at() * s.h > 1e-15 => step(&elem, tau, &y, &f0, e.at() * s.h),
+            Some(_) => step(&elem, tau, &y, &f0, 0.0),
+            None => s,
+        };
+        run.steps += 1;
+        steps_this_period += 1;
+        if steps_this_period > opts.max_steps_per_period {
+            run.stopped = Some(format!(
+                "a period needed more than {} integrator steps (the equations are stiff at \
+                 γ = {gamma}: the oil's relaxation rate n/ω is {}, the friction contact far \
+                 stiffer than the excitation), so the simulation gave up",
+                opts.max_steps_per_period,
+                super::approx(d.n / omega)
+            ));
+            break;
+        }
+        // samples inside the step see the branch it was taken on
+        while next_sample as f64 * dtau <= s.t1() {
+            let ts = next_sample as f64 * dtau;
+            let ys = s.at(if s.h > 0.0 { (ts - s.t0) / s.h } else { 1.0 });
+            current.push(Sample {
+                tau: ts,
+                y: ys,
+                m: torque(&elem, ys[0]),
+            });
+            next_sample += 1;
+            if current.len() == ns {
+                run.periods += 1;
+                steps_this_period = 0;
+                let full = std::mem::replace(&mut current, Vec::with_capacity(ns));
+                let (x1, y1) = analysis::harmonic(&full, 1.0, 0);
+                let (x2, y2) = analysis::harmonic(&full, 1.0, 2);
+                periods.push_back(full);
+                if periods.len() > keep {
+                    periods.pop_front();
+                }
+                if converged_at.is_none()
+                    && monitor.settled((x1.hypot(y1), x2.hypot(y2)), run.periods)
+                {
+                    converged_at = Some(run.periods);
+                }
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(ModelError::NoSolution("cancelled".into()));
+                }
+            }
+        }
+        let y_old = y;
+        tau = s.t1();
+        y = s.y1;
+        match event {
+            Some(Event::Reversal(_)) => {
+                // the turn: the extreme twist inside this last piece
+                let dir = elem.direction();
+                let x_ext = if s.h > 0.0 {
+                    s.at(events::turn(&s, dir))[0]
+                } else {
+                    y_old[0]
+                };
+                elem.reverse(x_ext * d.phi_st);
+                run.events += 1;
+                f0 = sys.rhs(tau, &y, torque(&elem, y[0]));
+            }
+            Some(Event::Rejoin(_)) => {
+                elem.rejoin();
+                run.events += 1;
+                f0 = sys.rhs(tau, &y, torque(&elem, y[0]));
+            }
+            None => {
+                if elem.direction() == 0.0 && y[1].abs() > eps {
+                    elem.start_moving(y[1]);
+                }
+                f0 = s.f1;
+                h = ode::next_h(s.h, s.err).min(dtau);
+            }
+        }
+        if converged_at.is_some_and(|c| run.periods >= c + opts.average_periods) {
+            break;
+        }
+    }
+    run.converged = converged_at.is_some() && run.stopped.is_none();
+    if periods.is_empty() {
+        return Err(ModelError::NoSolution(run.stopped.unwrap_or_else(|| {
+            format!("the simulation at γ = {gamma} did not complete one period")
+        })));
+    }
+    Ok(analysis::finish(
+        params, &d, gamma, omega, &periods, opts, run,
+    ))
+}
+
+/// Simulates every γ in parallel; `progress(done, total)` after each, `cancel` stops them.
+pub fn sweep(
+    params: &DamperParams,
+    gammas: &[f64],
+    opts: &SimOptions,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<SimResult>, ModelError> {
+    let done = AtomicUsize::new(0);
+    gammas
+        .par_iter()
+        .map(|&g| {
+            let r = simulate(params, g, opts, cancel);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, gammas.len());
+            r
+        })
+        .collect()
+}
