@@ -169,6 +169,7 @@ pub mod friction;
 pub mod grid;
 pub mod harmonic;
 pub mod hysteresis;
+pub mod mhb;
 pub mod ode;
 pub mod params;
 pub mod solver;

@@ -1,0 +1,774 @@
+//! The friction torque of a multi-harmonic motion: the Masing element with its memory played
+//! over one period (model docs §3), and the Fourier coefficients of the torque with their
+//! derivatives in the motion's unknowns — the "time" half of alternating frequency–time.
+//!
+//! How it works. The reversals of φ1 are located on the motion itself (zeros of its derivative,
+//! a trigonometric polynomial), not on time samples, so a loop's corners fall exactly where
+//! they are. The period is played from an anchor where the element's memory is known: for a
+//! closed loop, the global maximum of φ1, on the outer loop between the period's extremes
+//! centred at a torque level; for ratcheting discs, the record high of the periodic part, where
+//! the discs are in forward gross slip at Ms (or the record low, backward). From there each
+//! monotone piece follows Masing's rule from the last reversal, and Madelung's rules close inner
+//! loops where the motion returns to an earlier reversal. Between these events, and the onsets
+//! of gross slip, the torque is smooth — on each side of a reversal the √ law's torque grows
+//! like |τ − τr| — so Gauss–Legendre on every piece converges fast. The derivatives follow the
+//! same pieces: a reversal's position and torque carry their own derivatives, and the √ law's
+//! unbounded stiffness at a reversal meets a twist increment that vanishes as fast, so their
+//! product is evaluated as one bounded quotient without cancellation. Where the motion moves a
+//! reversal, φ1′ = 0 there: its time drops out to first order.
+
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+use super::series::{Series, trig};
+use crate::model::friction::{Friction, gauss_legendre_rule};
+use crate::model::params::Backbone;
+
+/// What the element's memory holds at the anchor of the period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Regime {
+    /// A closed outer loop between the period's extremes, centred at `level` [N m].
+    Closed { level: f64 },
+    /// The discs ratchet: once a period in gross slip at `dir`·Ms, forward (+1) or backward (−1).
+    Ratchet { dir: f64 },
+}
+
+/// An unknown the torque depends on, for the Jacobian: a coefficient of φ1/φst, its drift rate,
+/// or the level of a closed loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Basis {
+    Cos(usize),
+    Sin(usize),
+    Drift,
+    Level,
+}
+
+/// The torque over one period: its mean and harmonics with their derivatives in the basis.
+#[derive(Clone, Debug, Default)]
+pub struct Torque {
+    /// Mean [N m].
+    pub mean: f64,
+    /// (1/π)∫ M cos kτ dτ and (1/π)∫ M sin kτ dτ for each harmonic asked for [N m].
+    pub cos: Vec<f64>,
+    pub sin: Vec<f64>,
+    pub d_mean: Vec<f64>,
+    /// Row per harmonic, column per basis element.
+    pub d_cos: Vec<Vec<f64>>,
+    pub d_sin: Vec<Vec<f64>>,
+    /// Half the torque range of the outer loop of the periodic part, min(f(Δφ/2), Ms) [N m], and
+    /// its derivatives: what a closed loop's level has room for below Ms.
+    pub half_height: f64,
+    pub d_half_height: Vec<f64>,
+    /// Largest |M| over the period [N m].
+    pub peak: f64,
+    /// Share of the period in gross slip.
+    pub slip_share: f64,
+    /// ∮ M dφ1 over the period [J].
+    pub work: f64,
+    /// (τ, φ1 [rad], M [N m]) along the period, in order, where asked for.
+    pub points: Vec<[f64; 3]>,
+}
+
+/// Gauss–Legendre rules of a few sizes, computed once.
+fn rule(n_needed: usize) -> &'static [(f64, f64)] {
+    const SIZES: [usize; 10] = [8, 12, 16, 24, 32, 48, 64, 96, 128, 192];
+    static RULES: OnceLock<Vec<Vec<(f64, f64)>>> = OnceLock::new();
+    let rules = RULES.get_or_init(|| SIZES.iter().map(|&n| gauss_legendre_rule(n)).collect());
+    let i = SIZES
+        .iter()
+        .position(|&n| n >= n_needed)
+        .unwrap_or(SIZES.len() - 1);
+    &rules[i]
+}
+
+/// A reversal point (or the outer loop's extreme), with the derivatives of its torque.
+#[derive(Clone, Debug)]
+struct Rev {
+    tau: f64,
+    /// φ1/φst there.
+    x: f64,
+    m: f64,
+    dm: Vec<f64>,
+}
+
+/// Where the current branch starts.
+enum Origin<'a> {
+    Rev(&'a Rev),
+    Slip(f64),
+}
+
+/// The element played over a period.
+struct Player<'a> {
+    f: &'a Friction,
+    phi_st: f64,
+    x: &'a Series,
+    basis: &'a [Basis],
+    out: &'a [usize],
+    kq: usize,
+    capped: bool,
+    regime: Regime,
+    stack: Vec<Rev>,
+    outer: Option<(Rev, Rev)>,
+    dir: f64,
+    acc: Torque,
+    want_points: bool,
+    // scratch
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+    dm: Vec<f64>,
+}
+
+/// b(τ) − b(τr) for a basis element, without cancellation (a Level has no twist).
+fn basis_difference(b: Basis, tau: f64, tr: f64) -> f64 {
+    match b {
+        Basis::Cos(k) | Basis::Sin(k) => {
+            let k = k as f64;
+            let sh = (0.5 * k * (tau - tr)).sin();
+            let (sm, cm) = (0.5 * k * (tau + tr)).sin_cos();
+            if matches!(b, Basis::Cos(_)) {
+                -2.0 * sm * sh
+            } else {
+                2.0 * cm * sh
+            }
+        }
+        Basis::Drift => tau - tr,
+        Basis::Level => 0.0,
+    }
+}
+
+impl<'a> Player<'a> {
+    /// The Masing increment 2 f(|Δ|/2) for a twist Δ [rad] from the branch's origin, and
+    /// d(increment)/d|Δ| (zero once saturated).
+    fn increment(&self, delta: f64) -> (f64, f64) {
+        let a = delta.abs();
+        let raw = (a / self.f.eta3).sqrt(); // 2 f(a/2) = √(a/η3)
+        if self.capped && raw >= 2.0 * self.f.ms {
+            (2.0 * self.f.ms, 0.0)
+        } else if a > 0.0 {
+            (raw, 0.5 / (self.f.eta3 * a).sqrt())
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
+    fn origin(&self) -> Origin<'_> {
+        if let Some(r) = self.stack.last() {
+            return Origin::Rev(r);
+        }
+        match (&self.outer, self.regime) {
+            (Some((top, bottom)), _) => Origin::Rev(if self.dir < 0.0 { top } else { bottom }),
+            (None, Regime::Ratchet { dir }) => Origin::Slip(dir),
+            (None, Regime::Closed { .. }) => Origin::Slip(0.0),
+        }
+    }
+
+    /// Where the branch rejoins an earlier one (scaled twist), if it can.
+    fn target(&self) -> Option<f64> {
+        let n = self.stack.len();
+        if n >= 2 {
+            return Some(self.stack[n - 2].x);
+        }
+        match (&self.outer, n) {
+            (Some((top, bottom)), 1) => Some(if self.dir > 0.0 { top.x } else { bottom.x }),
+            _ => None,
+        }
+    }
+
+    /// Torque at τ on the current branch; its derivatives in `self.dm`.
+    fn torque(&mut self, tau: f64) -> (f64, bool) {
+        let nb = self.basis.len();
+        self.dm.clear();
+        self.dm.resize(nb, 0.0);
+        match self.origin() {
+            Origin::Slip(dir) => (dir * self.f.ms, true),
+            Origin::Rev(r) => {
+                let delta = self.phi_st * self.x.difference(r.tau, tau);
+                let (inc, slope) = self.increment(delta);
+                let m = r.m + self.dir * inc;
+                let (rtau, dm_r) = (r.tau, r.dm.clone());
+                self.dm.copy_from_slice(&dm_r);
+                // d(dir·inc)/dΔ = slope: the branch runs in dir, so |Δ| = dir·Δ
+                if slope > 0.0 {
+                    for (j, &b) in self.basis.iter().enumerate() {
+                        self.dm[j] += slope * self.phi_st * basis_difference(b, tau, rtau);
+                    }
+                }
+                (m, slope == 0.0 && self.capped)
+            }
+        }
+    }
+
+    /// Integrates the current branch over [a, b].
+    fn integrate(&mut self, a: f64, b: f64) {
+        if b <= a {
+            return;
+        }
+        let len = b - a;
+        let n = (6.0 + 0.8 * self.kq as f64 * len).ceil() as usize;
+        let (mid, half) = (0.5 * (a + b), 0.5 * len);
+        let mut saturated_any = false;
+        for &(xi, w) in rule(n.clamp(8, 192)) {
+            let tau = mid + half * xi;
+            let (m, saturated) = self.torque(tau);
+            saturated_any |= saturated;
+            trig(tau, self.kq, &mut self.cos, &mut self.sin);
+            let wt = w * half;
+            let v = self.x.eval_with(tau, &self.cos, &self.sin)[1];
+            let acc = &mut self.acc;
+            acc.mean += wt * m;
+            acc.work += wt * m * v * self.phi_st;
+            acc.peak = acc.peak.max(m.abs());
+            for (i, &k) in self.out.iter().enumerate() {
+                let (c, s) = (self.cos[k] * wt, self.sin[k] * wt);
+                acc.cos[i] += m * c;
+                acc.sin[i] += m * s;
+                let (dc, ds) = (&mut acc.d_cos[i], &mut acc.d_sin[i]);
+                for (j, &d) in self.dm.iter().enumerate() {
+                    dc[j] += d * c;
+                    ds[j] += d * s;
+                }
+            }
+            for (j, &d) in self.dm.iter().enumerate() {
+                acc.d_mean[j] += wt * d;
+            }
+            if self.want_points {
+                acc.points.push([
+                    tau,
+                    self.phi_st * self.x.eval_with(tau, &self.cos, &self.sin)[0],
+                    m,
+                ]);
+            }
+        }
+        if saturated_any {
+            self.acc.slip_share += len;
+        }
+    }
+
+    /// The first τ in (a, b] where dir·(x(τ) − level) reaches 0, x monotone in dir there.
+    fn crossing(&self, a: f64, b: f64, level: f64, dir: f64) -> Option<f64> {
+        let g = |t: f64| dir * (self.x.eval(t)[0] - level);
+        if g(b) < 0.0 {
+            return None;
+        }
+        if g(a) >= 0.0 {
+            return Some(a);
+        }
+        let (mut lo, mut hi) = (a, b);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if g(mid) >= 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+            if hi - lo <= 1e-15 * (1.0 + hi.abs()) {
+                break;
+            }
+        }
+        Some(hi)
+    }
+
+    /// Plays the monotone piece (t, t_end] in the current direction, splitting it at rejoins
+    /// and at the onset of gross slip.
+    fn piece(&mut self, mut t: f64, t_end: f64) {
+        for _ in 0..64 {
+            // the onset of gross slip on this branch, if it comes in this piece
+            let sat = match self.origin() {
+                Origin::Rev(r) if self.capped => {
+                    let span = 2.0 * self.f.phi_s / self.phi_st;
+                    let (rx, rtau) = (r.x, r.tau);
+                    let now = self.x.difference(rtau, t) * self.dir;
+                    if now < span {
+                        self.crossing(t, t_end, rx + self.dir * span, self.dir)
+                    } else {
+                        None
+                    }
+                }
+                _ => None,
+            };
+            let rejoin = self
+                .target()
+                .and_then(|x| self.crossing(t, t_end, x, self.dir));
+            let next = [sat, rejoin].into_iter().flatten().fold(t_end, f64::min);
+            self.integrate(t, next);
+            t = next;
+            if rejoin == Some(next) {
+                let n = self.stack.len();
+                self.stack.truncate(n.saturating_sub(2));
+            }
+            if t >= t_end {
+                return;
+            }
+        }
+        self.integrate(t, t_end);
+    }
+
+    fn reverse(&mut self, tau: f64) {
+        let (m, _) = self.torque(tau);
+        let x = self.x.eval(tau)[0];
+        let dm = self.dm.clone();
+        self.stack.push(Rev { tau, x, m, dm });
+        self.dir = -self.dir;
+    }
+}
+
+/// Half the torque range of the outer loop of the periodic part of `x`, with its derivatives,
+/// and where the extremes are: (h, dh, τ_max, τ_min).
+fn half_height(
+    f: &Friction,
+    phi_st: f64,
+    x: &Series,
+    basis: &[Basis],
+) -> (f64, Vec<f64>, f64, f64) {
+    let periodic = Series {
+        drift: 0.0,
+        ..x.clone()
+    };
+    let pts = periodic.stationary_points(0.0);
+    let at = |t: f64| periodic.eval(t)[0];
+    let tmax = pts
+        .iter()
+        .map(|p| p.0)
+        .max_by(|a, b| at(*a).total_cmp(&at(*b)))
+        .unwrap_or(0.0);
+    let tmin = pts
+        .iter()
+        .map(|p| p.0)
+        .min_by(|a, b| at(*a).total_cmp(&at(*b)))
+        .unwrap_or(0.0);
+    let span = phi_st * periodic.difference(tmin, tmax);
+    let raw = (span.max(0.0) / (4.0 * f.eta3)).sqrt(); // f(span/2)
+    let capped = f.backbone == Backbone::Capped;
+    let mut d = vec![0.0; basis.len()];
+    if capped && raw >= f.ms {
+        return (f.ms, d, tmax, tmin);
+    }
+    if span > 0.0 {
+        // f′(span/2)·½ = 1/(4 √(η3 span))
+        let slope = 0.25 / (f.eta3 * span).sqrt();
+        for (j, &b) in basis.iter().enumerate() {
+            if !matches!(b, Basis::Drift | Basis::Level) {
+                d[j] = slope * phi_st * basis_difference(b, tmax, tmin);
+            }
+        }
+    }
+    (raw, d, tmax, tmin)
+}
+
+/// Plays the element over one period of the motion `x` (φ1/φst) in `regime` and returns the
+/// torque's mean and the harmonics `out` (each ≥ 1), with derivatives in `basis`. In the closed
+/// regime the drift of `x` must be zero; in the ratchet regime it sets the slip direction.
+pub fn torque(
+    f: &Friction,
+    phi_st: f64,
+    x: &Series,
+    regime: Regime,
+    out: &[usize],
+    basis: &[Basis],
+    want_points: bool,
+) -> Torque {
+    let nb = basis.len();
+    let kq = out
+        .iter()
+        .copied()
+        .chain(basis.iter().filter_map(|b| match b {
+            Basis::Cos(k) | Basis::Sin(k) => Some(*k),
+            _ => None,
+        }))
+        .chain([x.kmax(), 1])
+        .max()
+        .unwrap_or(1);
+    let (h, dh, tmax, tmin) = half_height(f, phi_st, x, basis);
+    let mut p = Player {
+        f,
+        phi_st,
+        x,
+        basis,
+        out,
+        kq,
+        capped: f.backbone == Backbone::Capped,
+        regime,
+        stack: Vec::new(),
+        outer: None,
+        dir: 1.0,
+        acc: Torque {
+            cos: vec![0.0; out.len()],
+            sin: vec![0.0; out.len()],
+            d_mean: vec![0.0; nb],
+            d_cos: vec![vec![0.0; nb]; out.len()],
+            d_sin: vec![vec![0.0; nb]; out.len()],
+            half_height: h,
+            d_half_height: dh.clone(),
+            ..Torque::default()
+        },
+        want_points,
+        cos: Vec::new(),
+        sin: Vec::new(),
+        dm: Vec::new(),
+    };
+    let (start, global_min) = match regime {
+        Regime::Closed { level } => {
+            let ext = |t: f64, sign: f64| {
+                let mut dm = dh.iter().map(|d| sign * d).collect::<Vec<_>>();
+                for (j, b) in basis.iter().enumerate() {
+                    if *b == Basis::Level {
+                        dm[j] += 1.0;
+                    }
+                }
+                Rev {
+                    tau: t,
+                    x: x.eval(t)[0],
+                    m: level + sign * h,
+                    dm,
+                }
+            };
+            // play from the maximum: the last reversal is the same point a period on
+            let tmin = if tmin < tmax { tmin + 2.0 * PI } else { tmin };
+            p.outer = Some((ext(tmax, 1.0), ext(tmin, -1.0)));
+            p.dir = -1.0;
+            (tmax, Some(tmin))
+        }
+        Regime::Ratchet { dir } => {
+            // the record of the periodic part: beyond every earlier twist, in gross slip
+            let periodic = Series {
+                drift: 0.0,
+                ..x.clone()
+            };
+            let pts = periodic.stationary_points(0.0);
+            let at = |t: f64| periodic.eval(t)[0] * dir;
+            let t0 = pts
+                .iter()
+                .map(|q| q.0)
+                .max_by(|a, b| at(*a).total_cmp(&at(*b)))
+                .unwrap_or(0.0);
+            p.dir = dir;
+            (t0, None)
+        }
+    };
+    let end = start + 2.0 * PI;
+    let mut turns = x.stationary_points(start);
+    // the closed loop's last turn is its anchor again: the period ends there
+    if global_min.is_some() {
+        turns.retain(|t| t.0 < end - 1e-12);
+    }
+    let mut t = start;
+    for &(tr, _) in &turns {
+        if tr <= t {
+            continue;
+        }
+        p.piece(t, tr);
+        t = tr;
+        let at_min = global_min.is_some_and(|m| (m - tr).abs() < 1e-9);
+        if at_min {
+            // every inner loop closed on the way down: the outer loop turns
+            p.stack.clear();
+            p.dir = 1.0;
+        } else {
+            p.reverse(tr);
+        }
+    }
+    p.piece(t, end);
+    let mut acc = p.acc;
+    acc.mean /= 2.0 * PI;
+    for v in acc.d_mean.iter_mut() {
+        *v /= 2.0 * PI;
+    }
+    for i in 0..out.len() {
+        acc.cos[i] /= PI;
+        acc.sin[i] /= PI;
+        for j in 0..nb {
+            acc.d_cos[i][j] /= PI;
+            acc.d_sin[i][j] /= PI;
+        }
+    }
+    acc.slip_share /= 2.0 * PI;
+    acc.points.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::DamperParams;
+    use crate::model::hysteresis::Element;
+
+    fn friction(backbone: Backbone) -> (Friction, f64) {
+        let d = DamperParams::default().derived().unwrap();
+        (Friction::new(&d, backbone), d.phi_st)
+    }
+
+    #[test]
+    fn a_single_harmonic_gives_the_describing_function() {
+        for backbone in [Backbone::Microslip, Backbone::Capped] {
+            let (f, s) = friction(backbone);
+            // amplitudes inside microslip and deep in gross slip
+            for a1 in [0.01, 0.03, 0.5, 3.0] {
+                let amp = a1 * s;
+                let x = Series {
+                    ks: vec![1],
+                    c: vec![a1 * 0.6],
+                    s: vec![a1 * 0.8],
+                    drift: 0.0,
+                };
+                let t = torque(
+                    &f,
+                    s,
+                    &x,
+                    Regime::Closed { level: 0.0 },
+                    &[1, 2, 3],
+                    &[],
+                    false,
+                );
+                let (cm, sm) = f.describing(amp);
+                // in the frame of φ1 = A1 cos(τ − ϕ), ϕ = atan2(0.8, 0.6)
+                let (c, sn) = (0.6, 0.8);
+                let want_cos = cm * c - sm * sn;
+                let want_sin = cm * sn + sm * c;
+                let scale = cm.hypot(sm);
+                assert!(
+                    (t.cos[0] - want_cos).abs() < 1e-12 * scale
+                        && (t.sin[0] - want_sin).abs() < 1e-12 * scale,
+                    "{backbone:?} a1 = {a1}: {} {} vs {want_cos} {want_sin}",
+                    t.cos[0],
+                    t.sin[0]
+                );
+                // a symmetric loop has no even harmonics and no mean
+                assert!(t.cos[1].abs() < 1e-12 * scale && t.mean.abs() < 1e-12 * scale);
+                assert!((t.work - f.energy_per_cycle(amp)).abs() < 1e-10 * f.energy_per_cycle(amp));
+            }
+        }
+    }
+
+    /// The motion with an inner loop: a large first harmonic and a third harmonic strong
+    /// enough to turn φ1 back twice each half period.
+    fn wobbly(a: f64) -> Series {
+        Series {
+            ks: vec![1, 2, 3],
+            c: vec![a, 0.1 * a, 0.45 * a],
+            s: vec![0.2 * a, 0.0, -0.1 * a],
+            drift: 0.0,
+        }
+    }
+
+    /// The time-domain element driven through the same motion at its exact turning points,
+    /// from a history that leaves it on the outer loop at the maximum; its torque at each τ of
+    /// `taus` (ascending, within a period after the maximum), plus `level`.
+    fn element_along(f: &Friction, s: f64, x: &Series, level: f64, taus: &[f64]) -> Vec<f64> {
+        let turns = x.stationary_points(0.0);
+        let val = |t: f64| x.eval(t)[0] * s;
+        let (tmax, _) = *turns
+            .iter()
+            .max_by(|a, b| val(a.0).total_cmp(&val(b.0)))
+            .unwrap();
+        let xmax = val(tmax);
+        let xmin = turns.iter().map(|p| val(p.0)).fold(f64::MAX, f64::min);
+        // virgin, up to A, down to −A, up to A: on the outer loop, which we centre on the motion
+        let (shift, a) = (0.5 * (xmax + xmin), 0.5 * (xmax - xmin));
+        let mut e = Element::new(*f);
+        e.drive(0.0, &[a, -a, a], 4);
+        let mut order: Vec<f64> = x.stationary_points(tmax).iter().map(|p| p.0).collect();
+        order.retain(|&t| t < tmax + 2.0 * PI - 1e-12);
+        let mut next_turn = 0;
+        // the motion leaves the maximum going down
+        e.reverse(xmax - shift);
+        let mut dir = -1.0;
+        taus.iter()
+            .map(|&tau| {
+                // pass every turn before τ, then every target on the way to φ(τ)
+                while next_turn < order.len() && order[next_turn] < tau {
+                    let turn = val(order[next_turn]) - shift;
+                    while let Some(t) = e.target() {
+                        if (turn - t) * dir >= 0.0 {
+                            e.rejoin()
+                        } else {
+                            break;
+                        }
+                    }
+                    e.reverse(turn);
+                    dir = -dir;
+                    next_turn += 1;
+                }
+                let now = val(tau) - shift;
+                while let Some(t) = e.target() {
+                    if (now - t) * dir >= 0.0 {
+                        e.rejoin()
+                    } else {
+                        break;
+                    }
+                }
+                e.torque(now) + level
+            })
+            .collect()
+    }
+
+    #[test]
+    fn an_inner_loop_follows_the_time_domain_element() {
+        for backbone in [Backbone::Microslip, Backbone::Capped] {
+            let (f, s) = friction(backbone);
+            for a in [0.02, 0.4] {
+                let x = wobbly(a);
+                assert!(x.stationary_points(0.0).len() >= 4, "no inner loop");
+                let level = 1.5;
+                let t = torque(&f, s, &x, Regime::Closed { level }, &[1], &[], true);
+                let taus: Vec<f64> = t.points.iter().map(|p| p[0]).collect();
+                let want = element_along(&f, s, &x, level, &taus);
+                let scale = t.peak;
+                let worst = t
+                    .points
+                    .iter()
+                    .zip(&want)
+                    .map(|(p, w)| (p[2] - w).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    worst < 1e-9 * scale,
+                    "{backbone:?} a = {a}: off by {worst} of {scale}"
+                );
+            }
+        }
+    }
+
+    /// The coefficients of `x` moved by `h` along basis element `b` (the level is separate).
+    fn moved(x: &Series, level: f64, b: Basis, h: f64) -> (Series, f64) {
+        let mut y = x.clone();
+        let mut lv = level;
+        match b {
+            Basis::Cos(k) => y.c[x.ks.iter().position(|&j| j == k).unwrap()] += h,
+            Basis::Sin(k) => y.s[x.ks.iter().position(|&j| j == k).unwrap()] += h,
+            Basis::Drift => y.drift += h,
+            Basis::Level => lv += h,
+        }
+        (y, lv)
+    }
+
+    #[test]
+    fn the_jacobian_equals_central_differences() {
+        let ks = [1, 2, 3];
+        let mut basis: Vec<Basis> = ks
+            .iter()
+            .flat_map(|&k| [Basis::Cos(k), Basis::Sin(k)])
+            .collect();
+        let out = [1, 2, 3, 4, 5];
+        for backbone in [Backbone::Microslip, Backbone::Capped] {
+            let (f, s) = friction(backbone);
+            // inside microslip, past gross slip, an inner loop, and ratcheting discs
+            let cases: Vec<(Series, Regime)> = vec![
+                (wobbly(0.02), Regime::Closed { level: 2.0 }),
+                (wobbly(0.4), Regime::Closed { level: -1.0 }),
+                (
+                    Series {
+                        drift: 0.05,
+                        ..wobbly(0.3)
+                    },
+                    Regime::Ratchet { dir: 1.0 },
+                ),
+            ];
+            for (x, regime) in cases {
+                if backbone == Backbone::Microslip && matches!(regime, Regime::Ratchet { .. }) {
+                    continue;
+                }
+                let mut b = basis.clone();
+                b.push(match regime {
+                    Regime::Closed { .. } => Basis::Level,
+                    Regime::Ratchet { .. } => Basis::Drift,
+                });
+                let level = match regime {
+                    Regime::Closed { level } => level,
+                    _ => 0.0,
+                };
+                let t = torque(&f, s, &x, regime, &out, &b, false);
+                let scale = t.peak;
+                for (j, &bj) in b.iter().enumerate() {
+                    let h = 1e-6 * x.c[0].abs();
+                    let h = if bj == Basis::Level { 1e-6 * scale } else { h };
+                    let eval = |sign: f64| {
+                        let (y, lv) = moved(&x, level, bj, sign * h);
+                        let r = match regime {
+                            Regime::Closed { .. } => Regime::Closed { level: lv },
+                            r => r,
+                        };
+                        torque(&f, s, &y, r, &out, &[], false)
+                    };
+                    let (p, m) = (eval(1.0), eval(-1.0));
+                    let fd_mean = (p.mean - m.mean) / (2.0 * h);
+                    let size = scale
+                        / if bj == Basis::Level {
+                            scale
+                        } else {
+                            x.c[0].abs()
+                        };
+                    assert!(
+                        (fd_mean - t.d_mean[j]).abs() < 1e-5 * size,
+                        "{backbone:?} {regime:?} mean/{bj:?}: {fd_mean} vs {}",
+                        t.d_mean[j]
+                    );
+                    for i in 0..out.len() {
+                        let fc = (p.cos[i] - m.cos[i]) / (2.0 * h);
+                        let fs = (p.sin[i] - m.sin[i]) / (2.0 * h);
+                        assert!(
+                            (fc - t.d_cos[i][j]).abs() < 1e-5 * size
+                                && (fs - t.d_sin[i][j]).abs() < 1e-5 * size,
+                            "{backbone:?} {regime:?} k = {} /{bj:?}: {fc} {fs} vs {} {}",
+                            out[i],
+                            t.d_cos[i][j],
+                            t.d_sin[i][j]
+                        );
+                    }
+                }
+                basis.truncate(ks.len() * 2);
+            }
+        }
+    }
+
+    #[test]
+    fn ratcheting_follows_the_time_domain_element() {
+        let (f, s) = friction(Backbone::Capped);
+        for drift in [0.05, -0.08] {
+            let x = Series {
+                drift,
+                ..wobbly(0.3)
+            };
+            let dir = drift.signum();
+            let t = torque(&f, s, &x, Regime::Ratchet { dir }, &[1], &[], true);
+            // the element from far beyond every earlier twist, in gross slip, two periods
+            // before the compared one
+            let t0 = t.points[0][0] - 4.0 * PI;
+            let shift = x.eval(t0)[0] * s - dir * 100.0 * f.phi_s;
+            let mut e = Element::new(f);
+            e.drive(0.0, &[x.eval(t0)[0] * s - shift], 8);
+            let turns = x.stationary_points(t0);
+            let turns2: Vec<f64> = [0.0, 2.0 * PI, 4.0 * PI]
+                .iter()
+                .flat_map(|off| turns.iter().map(move |p| p.0 + off))
+                .collect();
+            let mut next = 0;
+            let mut dir_now = dir;
+            let mut worst = 0.0f64;
+            for p in &t.points {
+                while next < turns2.len() && turns2[next] < p[0] {
+                    let phi = x.eval(turns2[next])[0] * s - shift;
+                    while let Some(tg) = e.target() {
+                        if (phi - tg) * dir_now >= 0.0 {
+                            e.rejoin()
+                        } else {
+                            break;
+                        }
+                    }
+                    e.reverse(phi);
+                    dir_now = -dir_now;
+                    next += 1;
+                }
+                let phi = x.eval(p[0])[0] * s - shift;
+                while let Some(tg) = e.target() {
+                    if (phi - tg) * dir_now >= 0.0 {
+                        e.rejoin()
+                    } else {
+                        break;
+                    }
+                }
+                worst = worst.max((e.torque(phi) - p[2]).abs());
+            }
+            assert!(worst < 1e-9 * f.ms, "drift {drift}: off by {worst}");
+            assert!(t.slip_share > 0.0 && t.peak <= f.ms * (1.0 + 1e-12));
+        }
+    }
+}

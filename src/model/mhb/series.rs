@@ -1,0 +1,222 @@
+//! A twist over one period as a Fourier series with drift, in units of φst and τ = ωt:
+//! x(τ) = Σ_k (c_k cos kτ + s_k sin kτ) + d τ. The mean is left out: nothing the friction
+//! element or the equations of motion compute depends on it (model docs §9).
+
+/// A truncated Fourier series with a drift rate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// Harmonics kept, ascending, each at least 1.
+    pub ks: Vec<usize>,
+    pub c: Vec<f64>,
+    pub s: Vec<f64>,
+    /// Mean rate dx/dτ.
+    pub drift: f64,
+}
+
+/// cos kτ and sin kτ for k = 0..=kmax by rotation, which is accurate enough for kmax in the
+/// hundreds and far cheaper than a sine and cosine each.
+pub fn trig(tau: f64, kmax: usize, cos: &mut Vec<f64>, sin: &mut Vec<f64>) {
+    cos.clear();
+    sin.clear();
+    let (s1, c1) = tau.sin_cos();
+    let (mut c, mut s) = (1.0, 0.0);
+    for k in 0..=kmax {
+        // re-anchor every 16 steps so round-off cannot accumulate
+        if k % 16 == 0 && k > 0 {
+            let (sk, ck) = (k as f64 * tau).sin_cos();
+            c = ck;
+            s = sk;
+        }
+        cos.push(c);
+        sin.push(s);
+        (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
+    }
+}
+
+impl Series {
+    pub fn zeros(ks: Vec<usize>) -> Series {
+        let n = ks.len();
+        Series {
+            ks,
+            c: vec![0.0; n],
+            s: vec![0.0; n],
+            drift: 0.0,
+        }
+    }
+
+    pub fn kmax(&self) -> usize {
+        self.ks.last().copied().unwrap_or(0)
+    }
+
+    /// x(τ) and its first two derivatives, with cos kτ, sin kτ given (index k).
+    pub fn eval_with(&self, tau: f64, cos: &[f64], sin: &[f64]) -> [f64; 3] {
+        let mut d = [self.drift * tau, self.drift, 0.0];
+        for (i, &k) in self.ks.iter().enumerate() {
+            let (c, s) = (self.c[i], self.s[i]);
+            let kf = k as f64;
+            let p = c * cos[k] + s * sin[k];
+            d[0] += p;
+            d[1] += kf * (s * cos[k] - c * sin[k]);
+            d[2] -= kf * kf * p;
+        }
+        d
+    }
+
+    /// x(τ) and its first two derivatives.
+    pub fn eval(&self, tau: f64) -> [f64; 3] {
+        let (mut c, mut s) = (Vec::new(), Vec::new());
+        trig(tau, self.kmax(), &mut c, &mut s);
+        self.eval_with(tau, &c, &s)
+    }
+
+    /// x(b) − x(a) without cancellation when b is near a.
+    pub fn difference(&self, a: f64, b: f64) -> f64 {
+        let mut sum = self.drift * (b - a);
+        for (i, &k) in self.ks.iter().enumerate() {
+            let kf = k as f64;
+            let sh = (0.5 * kf * (b - a)).sin();
+            let (sm, cm) = (0.5 * kf * (b + a)).sin_cos();
+            // cos kb − cos ka = −2 sin(k(b+a)/2) sin(k(b−a)/2), sin kb − sin ka = 2 cos(…) sin(…)
+            sum += 2.0 * sh * (self.s[i] * cm - self.c[i] * sm);
+        }
+        sum
+    }
+
+    /// The zeros of x′ in (t0, t0 + 2π], ascending, each with the direction of the turn (−1: a
+    /// maximum of x). Found as sign changes on a grid of `16 k_max` (at least 64) samples, each
+    /// refined by Newton kept inside its bracket.
+    pub fn stationary_points(&self, t0: f64) -> Vec<(f64, f64)> {
+        let n = (16 * self.kmax()).max(64);
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let h = two_pi / n as f64;
+        let start = self.eval(t0);
+        // is t0 itself a turn? then it belongs to the window's end, not its start
+        let scale = self
+            .ks
+            .iter()
+            .zip(self.c.iter().zip(&self.s))
+            .map(|(&k, (c, s))| k as f64 * c.hypot(*s))
+            .sum::<f64>()
+            + self.drift.abs();
+        let at_turn = start[1].abs() <= 1e-12 * scale && start[2] != 0.0;
+        let mut out = Vec::new();
+        let mut prev = if at_turn { start[2] * h } else { start[1] };
+        for i in 1..=n {
+            let t = t0 + h * i as f64;
+            let v = self.eval(t)[1];
+            if i == n && at_turn {
+                break;
+            }
+            if (prev > 0.0 && v <= 0.0) || (prev < 0.0 && v >= 0.0) {
+                let root = self.refine(t - h, t, prev);
+                // the bracket's direction decides where x″ vanishes too
+                out.push((root, if prev > 0.0 { -1.0 } else { 1.0 }));
+            }
+            prev = v;
+        }
+        if at_turn {
+            out.push((t0 + two_pi, if start[2] < 0.0 { -1.0 } else { 1.0 }));
+        }
+        out
+    }
+
+    /// The zero of x′ between a and b (x′(a) has the sign of `va`), to round-off.
+    fn refine(&self, a: f64, b: f64, va: f64) -> f64 {
+        let (mut lo, mut hi) = (a, b);
+        let rising = va < 0.0;
+        let mut t = 0.5 * (a + b);
+        for _ in 0..100 {
+            let d = self.eval(t);
+            if d[1] == 0.0 {
+                return t;
+            }
+            if (d[1] > 0.0) == rising {
+                hi = t;
+            } else {
+                lo = t;
+            }
+            let step = d[1] / d[2];
+            if d[2] != 0.0 && step.abs() < 1e-15 * (1.0 + t.abs()) {
+                return t - step;
+            }
+            let next = t - step;
+            t = if next > lo && next < hi && d[2] != 0.0 {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+            if hi - lo < 1e-15 * (1.0 + t.abs()) {
+                break;
+            }
+        }
+        t
+    }
+
+    /// Amplitude of harmonic k (0 where not kept).
+    pub fn amplitude(&self, k: usize) -> f64 {
+        self.ks
+            .iter()
+            .position(|&j| j == k)
+            .map_or(0.0, |i| self.c[i].hypot(self.s[i]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn sample() -> Series {
+        Series {
+            ks: vec![1, 3, 5],
+            c: vec![1.0, 0.2, -0.05],
+            s: vec![0.3, -0.1, 0.02],
+            drift: 0.0,
+        }
+    }
+
+    #[test]
+    fn rotation_matches_sin_and_cos() {
+        let (mut c, mut s) = (Vec::new(), Vec::new());
+        trig(1.234, 300, &mut c, &mut s);
+        for k in [0, 1, 7, 15, 16, 17, 160, 300] {
+            let (sk, ck) = (k as f64 * 1.234f64).sin_cos();
+            assert!(
+                (c[k] - ck).abs() < 1e-13 && (s[k] - sk).abs() < 1e-13,
+                "{k}"
+            );
+        }
+    }
+
+    #[test]
+    fn differences_and_derivatives_are_consistent() {
+        let x = sample();
+        let (a, b) = (0.7, 0.7 + 1e-9);
+        let direct = x.eval(b)[0] - x.eval(a)[0];
+        assert!((x.difference(a, b) - direct).abs() < 1e-15);
+        // a central difference of x′ is x″
+        let h = 1e-5;
+        let fd = (x.eval(2.0 + h)[1] - x.eval(2.0 - h)[1]) / (2.0 * h);
+        assert!((fd - x.eval(2.0)[2]).abs() < 1e-8);
+    }
+
+    #[test]
+    fn stationary_points_are_found_and_typed() {
+        let x = sample();
+        let pts = x.stationary_points(0.0);
+        // a dense scan finds the same number of sign changes of x′
+        let n = 100_000;
+        let changes = (0..n)
+            .filter(|&i| {
+                let t = |j: usize| 2.0 * PI * j as f64 / n as f64;
+                (x.eval(t(i))[1] > 0.0) != (x.eval(t(i + 1))[1] > 0.0)
+            })
+            .count();
+        assert_eq!(pts.len(), changes);
+        for &(t, sign) in &pts {
+            assert!(x.eval(t)[1].abs() < 1e-12);
+            assert_eq!(sign, x.eval(t)[2].signum());
+            assert!(t > 0.0 && t <= 2.0 * PI);
+        }
+    }
+}
