@@ -701,14 +701,13 @@ mod tests {
                         "{backbone:?} {regime:?} mean/{bj:?}: {fd_mean} vs {}",
                         t.d_mean[j]
                     );
-                    for i in 0..out.len() {
+                    for (i, &k) in out.iter().enumerate() {
                         let fc = (p.cos[i] - m.cos[i]) / (2.0 * h);
                         let fs = (p.sin[i] - m.sin[i]) / (2.0 * h);
                         assert!(
                             (fc - t.d_cos[i][j]).abs() < 1e-5 * size
                                 && (fs - t.d_sin[i][j]).abs() < 1e-5 * size,
-                            "{backbone:?} {regime:?} k = {} /{bj:?}: {fc} {fs} vs {} {}",
-                            out[i],
+                            "{backbone:?} {regime:?} k = {k} /{bj:?}: {fc} {fs} vs {} {}",
                             t.d_cos[i][j],
                             t.d_sin[i][j]
                         );
