@@ -61,7 +61,8 @@ pub struct Torque {
     pub d_half_height: Vec<f64>,
     /// Largest |M| over the period [N m].
     pub peak: f64,
-    /// Share of the period in gross slip.
+    /// Share of the period in gross slip (for the √ law: where the discs would be in it, the
+    /// Masing increment past 2Ms).
     pub slip_share: f64,
     /// ∮ M dφ1 over the period [J].
     pub work: f64,
@@ -174,7 +175,9 @@ impl<'a> Player<'a> {
         }
     }
 
-    /// Torque at τ on the current branch; its derivatives in `self.dm`.
+    /// Torque at τ on the current branch, and whether the branch is past 2Ms of Masing
+    /// increment there (gross slip, or where the √ law's discs would be in it); its derivatives
+    /// in `self.dm`.
     fn torque(&mut self, tau: f64) -> (f64, bool) {
         let nb = self.basis.len();
         self.dm.clear();
@@ -183,6 +186,7 @@ impl<'a> Player<'a> {
             Origin::Slip(dir) => (dir * self.f.ms, true),
             Origin::Rev(r) => {
                 let delta = self.phi_st * self.x.difference(r.tau, tau);
+                let beyond = delta.abs() >= 2.0 * self.f.phi_s;
                 let (inc, slope) = self.increment(delta);
                 let m = r.m + self.dir * inc;
                 let (rtau, dm_r) = (r.tau, r.dm.clone());
@@ -193,7 +197,7 @@ impl<'a> Player<'a> {
                         self.dm[j] += slope * self.phi_st * basis_difference(b, tau, rtau);
                     }
                 }
-                (m, slope == 0.0 && self.capped)
+                (m, beyond)
             }
         }
     }
@@ -271,15 +275,21 @@ impl<'a> Player<'a> {
     /// Plays the monotone piece (t, t_end] in the current direction, splitting it at rejoins
     /// and at the onset of gross slip.
     fn piece(&mut self, mut t: f64, t_end: f64) {
-        for _ in 0..64 {
-            // the onset of gross slip on this branch, if it comes in this piece
+        // each pass either ends the piece, closes an inner loop (the stack holds at most one
+        // entry per turn, 2 k_max) or passes the onset of gross slip: this bound is never met
+        for _ in 0..(4 * self.kq + 8) {
+            // the onset of gross slip on this branch, if it comes in this piece (for the √ law,
+            // where it would begin: the share is reported, the torque goes on growing)
             let sat = match self.origin() {
-                Origin::Rev(r) if self.capped => {
+                Origin::Rev(r) => {
                     let span = 2.0 * self.f.phi_s / self.phi_st;
                     let (rx, rtau) = (r.x, r.tau);
                     let now = self.x.difference(rtau, t) * self.dir;
                     if now < span {
+                        // only ahead of t: where round-off puts the onset at t itself, it has
+                        // been passed
                         self.crossing(t, t_end, rx + self.dir * span, self.dir)
+                            .filter(|&c| c > t)
                     } else {
                         None
                     }
@@ -314,7 +324,7 @@ impl<'a> Player<'a> {
 
 /// Half the torque range of the outer loop of the periodic part of `x`, with its derivatives,
 /// and where the extremes are: (h, dh, τ_max, τ_min).
-fn half_height(
+pub fn half_height(
     f: &Friction,
     phi_st: f64,
     x: &Series,
