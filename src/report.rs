@@ -236,9 +236,11 @@ mod tests {
                 ..Default::default()
             },
         });
+        // first-harmonic balance refuses the points where that capped loop ratchets
+        let hb = SolverSpec::from(Some(crate::model::grid::Solver::HarmonicBalance));
         specs
             .iter()
-            .map(|s| solve_curve(s, &grid, &SolverSpec::default()).unwrap())
+            .map(|s| solve_curve(s, &grid, &hb).unwrap())
             .collect()
     }
 

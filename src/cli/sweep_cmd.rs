@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use super::{CliError, Format, Output, ParamArgs};
 use crate::model::ModelError;
 use crate::model::grid::{GammaGrid, Point, Solver};
+use crate::model::mhb::MhbSettings;
 use crate::model::solver::{SolverSpec, solver_for};
 use crate::model::sweep;
 use crate::report;
@@ -15,9 +16,13 @@ use crate::report;
 pub struct SweepArgs {
     #[command(flatten)]
     pub params: ParamArgs,
-    /// closed-form (printed + microslip only) or hb; default: closed form where it applies.
+    /// closed-form (printed + microslip only), hb (first harmonic) or mhb (multi-harmonic);
+    /// default: the closed form where it applies, mhb for the capped backbone with a mean
+    /// torque, hb elsewhere.
     #[arg(long)]
     pub solver: Option<String>,
+    #[command(flatten)]
+    pub mhb: MhbArgs,
     /// γ grid as MIN:MAX:N, or one γ.
     #[arg(long, default_value = "0.05:5:500", allow_hyphen_values = true)]
     pub gamma: String,
@@ -32,11 +37,42 @@ pub struct SweepArgs {
     pub out: Option<PathBuf>,
 }
 
+/// The multi-harmonic solver's settings.
+#[derive(Args, Debug, Clone, Default)]
+pub struct MhbArgs {
+    /// mhb: keep exactly the harmonics up to H (default: H chosen per point to --mhb-tol).
+    #[arg(long, value_name = "H")]
+    pub harmonics: Option<usize>,
+    /// mhb: the tolerance H is chosen to (the highest harmonics' share of the first).
+    #[arg(long, value_name = "TOL")]
+    pub mhb_tol: Option<f64>,
+}
+
+impl MhbArgs {
+    pub fn settings(&self) -> Result<MhbSettings, CliError> {
+        if self.harmonics.is_some() && self.mhb_tol.is_some() {
+            return Err(CliError::Input(
+                "--harmonics fixes H and --mhb-tol chooses it: give one of them".into(),
+            ));
+        }
+        let mut s = MhbSettings {
+            harmonics: self.harmonics,
+            ..MhbSettings::default()
+        };
+        if let Some(t) = self.mhb_tol {
+            s.tol = t;
+        }
+        s.validate()?;
+        Ok(s)
+    }
+}
+
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let format = Format::parse(&args.format)?;
     let grid = GammaGrid::parse(&args.gamma, args.log_gamma)?;
     let spec = SolverSpec {
         kind: args.solver.as_deref().map(Solver::parse).transpose()?,
+        mhb: args.mhb.settings()?,
     };
     let curves = args.params.curves()?;
     // every curve's solver before the first byte: a bad one is refused with nothing written

@@ -160,9 +160,13 @@ impl Solver {
             })
     }
 
-    /// The closed form where it applies, first-harmonic balance elsewhere.
+    /// The closed form where it applies, first-harmonic balance elsewhere, and multi-harmonic
+    /// balance for the capped backbone with a mean torque, which the others cannot represent
+    /// where the discs ratchet (model docs §9).
     pub fn default_for(params: &DamperParams) -> Solver {
-        if params.coupling == Coupling::Printed && params.backbone == Backbone::Microslip {
+        if params.backbone == Backbone::Capped && params.mm != 0.0 {
+            Solver::MultiHarmonic
+        } else if params.coupling == Coupling::Printed && params.backbone == Backbone::Microslip {
             Solver::ClosedForm
         } else {
             Solver::HarmonicBalance

@@ -10,6 +10,8 @@ use super::closed_form::ClosedForm;
 use super::continuation::Segments;
 use super::grid::{Curve, CurveSpec, GammaGrid, Point, Solver};
 use super::harmonic::Hb;
+use super::mhb::solve::MhbSolver;
+use super::mhb::{Mhb, MhbSettings};
 use super::params::{Backbone, DamperParams};
 use super::steady::SteadyState;
 
@@ -37,11 +39,16 @@ pub trait SweepPlan: Send + Sync {
 pub struct SolverSpec {
     /// `None`: the default for the parameters ([`Solver::default_for`]).
     pub kind: Option<Solver>,
+    /// How many harmonics multi-harmonic balance keeps.
+    pub mhb: MhbSettings,
 }
 
 impl From<Option<Solver>> for SolverSpec {
     fn from(kind: Option<Solver>) -> Self {
-        SolverSpec { kind }
+        SolverSpec {
+            kind,
+            ..SolverSpec::default()
+        }
     }
 }
 
@@ -77,9 +84,7 @@ pub fn solver_for(
             hb: Hb::new(params)?,
             mean_torque: mean,
         })),
-        Solver::MultiHarmonic => Err(ModelError::Unsupported(
-            "the multi-harmonic solver is not built in yet".into(),
-        )),
+        Solver::MultiHarmonic => Ok(Box::new(MhbSolver::new(Mhb::new(params, spec.mhb)?)?)),
     }
 }
 

@@ -71,15 +71,11 @@ pub struct Torque {
 }
 
 /// Gauss–Legendre rules of a few sizes, computed once.
-fn rule(n_needed: usize) -> &'static [(f64, f64)] {
-    const SIZES: [usize; 10] = [8, 12, 16, 24, 32, 48, 64, 96, 128, 192];
-    static RULES: OnceLock<Vec<Vec<(f64, f64)>>> = OnceLock::new();
-    let rules = RULES.get_or_init(|| SIZES.iter().map(|&n| gauss_legendre_rule(n)).collect());
-    let i = SIZES
-        .iter()
-        .position(|&n| n >= n_needed)
-        .unwrap_or(SIZES.len() - 1);
-    &rules[i]
+fn rule(n: usize) -> &'static [(f64, f64)] {
+    const MAX: usize = 256;
+    static RULES: [OnceLock<Vec<(f64, f64)>>; MAX + 1] = [const { OnceLock::new() }; MAX + 1];
+    let n = n.clamp(8, MAX);
+    RULES[n].get_or_init(|| gauss_legendre_rule(n))
 }
 
 /// A reversal point (or the outer loop's extreme), with the derivatives of its torque.
@@ -93,8 +89,11 @@ struct Rev {
 }
 
 /// Where the current branch starts.
-enum Origin<'a> {
-    Rev(&'a Rev),
+#[derive(Clone, Copy)]
+enum Origin {
+    Stack(usize),
+    Top,
+    Bottom,
     Slip(f64),
 }
 
@@ -117,6 +116,14 @@ struct Player<'a> {
     cos: Vec<f64>,
     sin: Vec<f64>,
     dm: Vec<f64>,
+    hc: Vec<f64>,
+    hs: Vec<f64>,
+    mc: Vec<f64>,
+    ms: Vec<f64>,
+    qc: Vec<f64>,
+    qs: Vec<f64>,
+    rc: Vec<f64>,
+    rs: Vec<f64>,
 }
 
 /// b(τ) − b(τr) for a basis element, without cancellation (a Level has no twist).
@@ -152,14 +159,25 @@ impl<'a> Player<'a> {
         }
     }
 
-    fn origin(&self) -> Origin<'_> {
-        if let Some(r) = self.stack.last() {
-            return Origin::Rev(r);
+    fn origin(&self) -> Origin {
+        if !self.stack.is_empty() {
+            return Origin::Stack(self.stack.len() - 1);
         }
         match (&self.outer, self.regime) {
-            (Some((top, bottom)), _) => Origin::Rev(if self.dir < 0.0 { top } else { bottom }),
+            (Some(_), _) if self.dir < 0.0 => Origin::Top,
+            (Some(_), _) => Origin::Bottom,
             (None, Regime::Ratchet { dir }) => Origin::Slip(dir),
             (None, Regime::Closed { .. }) => Origin::Slip(0.0),
+        }
+    }
+
+    /// The reversal a branch starts at, or `None` in gross slip.
+    fn rev(&self, o: Origin) -> Option<&Rev> {
+        match (o, &self.outer) {
+            (Origin::Stack(i), _) => self.stack.get(i),
+            (Origin::Top, Some((top, _))) => Some(top),
+            (Origin::Bottom, Some((_, bottom))) => Some(bottom),
+            _ => None,
         }
     }
 
@@ -179,27 +197,61 @@ impl<'a> Player<'a> {
     /// increment there (gross slip, or where the √ law's discs would be in it); its derivatives
     /// in `self.dm`.
     fn torque(&mut self, tau: f64) -> (f64, bool) {
+        let o = self.origin();
+        if let Some(r) = self.rev(o) {
+            // sin(kδ/2), sin and cos of kσ/2 (δ = τ − τr, σ = τ + τr) for every k: the
+            // differences cos kτ − cos kτr = −2 sin(kσ/2) sin(kδ/2), sin kτ − sin kτr =
+            // 2 cos(kσ/2) sin(kδ/2) stay accurate as τ nears τr
+            let rtau = r.tau;
+            trig(0.5 * (tau - rtau), self.kq, &mut self.hc, &mut self.hs);
+            trig(0.5 * (tau + rtau), self.kq, &mut self.mc, &mut self.ms);
+        }
+        self.torque_prepared(tau, o)
+    }
+
+    /// `torque` with the half angles of the branch's origin already in the scratch vectors.
+    fn torque_prepared(&mut self, tau: f64, o: Origin) -> (f64, bool) {
         let nb = self.basis.len();
+        let Some(r) = self.rev(o) else {
+            self.dm.clear();
+            self.dm.resize(nb, 0.0);
+            let dir = if let Origin::Slip(d) = o { d } else { 0.0 };
+            return (dir * self.f.ms, true);
+        };
+        let (rtau, rm) = (r.tau, r.m);
+        let mut twist = self.x.drift * (tau - rtau);
+        for (i, &k) in self.x.ks.iter().enumerate() {
+            twist += 2.0 * self.hs[k] * (self.x.s[i] * self.mc[k] - self.x.c[i] * self.ms[k]);
+        }
+        let delta = self.phi_st * twist;
+        let beyond = delta.abs() >= 2.0 * self.f.phi_s;
+        let (inc, slope) = self.increment(delta);
+        let m = rm + self.dir * inc;
+        // the reversal's derivatives, copied into the scratch vector (no allocation)
         self.dm.clear();
+        match o {
+            Origin::Stack(i) => self.dm.extend_from_slice(&self.stack[i].dm),
+            Origin::Top => self
+                .dm
+                .extend_from_slice(self.outer.as_ref().map_or(&[][..], |o| &o.0.dm[..])),
+            _ => self
+                .dm
+                .extend_from_slice(self.outer.as_ref().map_or(&[][..], |o| &o.1.dm[..])),
+        }
         self.dm.resize(nb, 0.0);
-        match self.origin() {
-            Origin::Slip(dir) => (dir * self.f.ms, true),
-            Origin::Rev(r) => {
-                let delta = self.phi_st * self.x.difference(r.tau, tau);
-                let beyond = delta.abs() >= 2.0 * self.f.phi_s;
-                let (inc, slope) = self.increment(delta);
-                let m = r.m + self.dir * inc;
-                let (rtau, dm_r) = (r.tau, r.dm.clone());
-                self.dm.copy_from_slice(&dm_r);
-                // d(dir·inc)/dΔ = slope: the branch runs in dir, so |Δ| = dir·Δ
-                if slope > 0.0 {
-                    for (j, &b) in self.basis.iter().enumerate() {
-                        self.dm[j] += slope * self.phi_st * basis_difference(b, tau, rtau);
-                    }
-                }
-                (m, beyond)
+        // d(dir·inc)/dΔ = slope: the branch runs in dir, so |Δ| = dir·Δ
+        if slope > 0.0 {
+            let g = slope * self.phi_st;
+            for (j, &b) in self.basis.iter().enumerate() {
+                self.dm[j] += g * match b {
+                    Basis::Cos(k) => -2.0 * self.ms[k] * self.hs[k],
+                    Basis::Sin(k) => 2.0 * self.mc[k] * self.hs[k],
+                    Basis::Drift => tau - rtau,
+                    Basis::Level => 0.0,
+                };
             }
         }
+        (m, beyond)
     }
 
     /// Integrates the current branch over [a, b].
@@ -208,14 +260,43 @@ impl<'a> Player<'a> {
             return;
         }
         let len = b - a;
-        let n = (6.0 + 0.8 * self.kq as f64 * len).ceil() as usize;
+        // enough nodes for the highest harmonic asked for over the piece's length, and for the
+        // √ law's smooth growth on each side of a reversal
+        let n = (8.0 + 0.6 * self.kq as f64 * len).ceil() as usize;
         let (mid, half) = (0.5 * (a + b), 0.5 * len);
         let mut saturated_any = false;
-        for &(xi, w) in rule(n.clamp(8, 192)) {
+        // one rotation a node, of τ/2: with the origin's e^{ikτr/2}, its products give kτ,
+        // k(τ − τr)/2 and k(τ + τr)/2 without more sines and cosines
+        let o = self.origin();
+        let rtau = self.rev(o).map(|r| r.tau);
+        if let Some(tr) = rtau {
+            trig(0.5 * tr, self.kq, &mut self.rc, &mut self.rs);
+        }
+        for &(xi, w) in rule(n) {
             let tau = mid + half * xi;
-            let (m, saturated) = self.torque(tau);
+            trig(0.5 * tau, self.kq, &mut self.qc, &mut self.qs);
+            self.cos.clear();
+            self.sin.clear();
+            for k in 0..=self.kq {
+                let (c, s) = (self.qc[k], self.qs[k]);
+                self.cos.push(c * c - s * s);
+                self.sin.push(2.0 * c * s);
+            }
+            if rtau.is_some() {
+                self.hc.clear();
+                self.hs.clear();
+                self.mc.clear();
+                self.ms.clear();
+                for k in 0..=self.kq {
+                    let (c, s, rc, rs) = (self.qc[k], self.qs[k], self.rc[k], self.rs[k]);
+                    self.hc.push(c * rc + s * rs);
+                    self.hs.push(s * rc - c * rs);
+                    self.mc.push(c * rc - s * rs);
+                    self.ms.push(s * rc + c * rs);
+                }
+            }
+            let (m, saturated) = self.torque_prepared(tau, o);
             saturated_any |= saturated;
-            trig(tau, self.kq, &mut self.cos, &mut self.sin);
             let wt = w * half;
             let v = self.x.eval_with(tau, &self.cos, &self.sin)[1];
             let acc = &mut self.acc;
@@ -226,14 +307,15 @@ impl<'a> Player<'a> {
                 let (c, s) = (self.cos[k] * wt, self.sin[k] * wt);
                 acc.cos[i] += m * c;
                 acc.sin[i] += m * s;
-                let (dc, ds) = (&mut acc.d_cos[i], &mut acc.d_sin[i]);
-                for (j, &d) in self.dm.iter().enumerate() {
-                    dc[j] += d * c;
-                    ds[j] += d * s;
+                for (dc, &d) in acc.d_cos[i].iter_mut().zip(&self.dm) {
+                    *dc += d * c;
+                }
+                for (ds, &d) in acc.d_sin[i].iter_mut().zip(&self.dm) {
+                    *ds += d * s;
                 }
             }
-            for (j, &d) in self.dm.iter().enumerate() {
-                acc.d_mean[j] += wt * d;
+            for (dmean, &d) in acc.d_mean.iter_mut().zip(&self.dm) {
+                *dmean += wt * d;
             }
             if self.want_points {
                 acc.points.push([
@@ -248,26 +330,40 @@ impl<'a> Player<'a> {
         }
     }
 
-    /// The first τ in (a, b] where dir·(x(τ) − level) reaches 0, x monotone in dir there.
+    /// The first τ in [a, b] where dir·(x(τ) − level) reaches 0, x monotone in dir there: Newton
+    /// on the motion, kept inside the bracket (bisection where it would leave it).
     fn crossing(&self, a: f64, b: f64, level: f64, dir: f64) -> Option<f64> {
-        let g = |t: f64| dir * (self.x.eval(t)[0] - level);
-        if g(b) < 0.0 {
+        let g = |t: f64| {
+            let e = self.x.eval(t);
+            (dir * (e[0] - level), dir * e[1])
+        };
+        let (gb, _) = g(b);
+        if gb < 0.0 {
             return None;
         }
-        if g(a) >= 0.0 {
+        let (ga, _) = g(a);
+        if ga >= 0.0 {
             return Some(a);
         }
         let (mut lo, mut hi) = (a, b);
+        let mut t = 0.5 * (a + b);
         for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if g(mid) >= 0.0 {
-                hi = mid;
+            let (v, dv) = g(t);
+            if v >= 0.0 {
+                hi = t;
             } else {
-                lo = mid;
+                lo = t;
             }
             if hi - lo <= 1e-15 * (1.0 + hi.abs()) {
                 break;
             }
+            let next = t - v / dv;
+            let newton_ok = dv > 0.0 && next > lo && next < hi;
+            if newton_ok && (v / dv).abs() < 1e-15 * (1.0 + t.abs()) {
+                // converged: the side where g ≥ 0
+                return Some(if v >= 0.0 { t } else { next.min(hi) });
+            }
+            t = if newton_ok { next } else { 0.5 * (lo + hi) };
         }
         Some(hi)
     }
@@ -280,8 +376,8 @@ impl<'a> Player<'a> {
         for _ in 0..(4 * self.kq + 8) {
             // the onset of gross slip on this branch, if it comes in this piece (for the √ law,
             // where it would begin: the share is reported, the torque goes on growing)
-            let sat = match self.origin() {
-                Origin::Rev(r) => {
+            let sat = match self.rev(self.origin()) {
+                Some(r) => {
                     let span = 2.0 * self.f.phi_s / self.phi_st;
                     let (rx, rtau) = (r.x, r.tau);
                     let now = self.x.difference(rtau, t) * self.dir;
@@ -330,6 +426,21 @@ pub fn half_height(
     x: &Series,
     basis: &[Basis],
 ) -> (f64, Vec<f64>, f64, f64) {
+    let o = outer(f, phi_st, x, basis);
+    (o.h, o.dh, o.tmax, o.tmin)
+}
+
+/// The outer loop of the periodic part of a motion: half height, its derivatives, where the
+/// extremes are, and the turns of the periodic part in (0, 2π].
+struct Outer {
+    h: f64,
+    dh: Vec<f64>,
+    tmax: f64,
+    tmin: f64,
+    turns: Vec<(f64, f64)>,
+}
+
+fn outer(f: &Friction, phi_st: f64, x: &Series, basis: &[Basis]) -> Outer {
     let periodic = Series {
         drift: 0.0,
         ..x.clone()
@@ -349,20 +460,28 @@ pub fn half_height(
     let span = phi_st * periodic.difference(tmin, tmax);
     let raw = (span.max(0.0) / (4.0 * f.eta3)).sqrt(); // f(span/2)
     let capped = f.backbone == Backbone::Capped;
-    let mut d = vec![0.0; basis.len()];
-    if capped && raw >= f.ms {
-        return (f.ms, d, tmax, tmin);
-    }
-    if span > 0.0 {
-        // f′(span/2)·½ = 1/(4 √(η3 span))
-        let slope = 0.25 / (f.eta3 * span).sqrt();
-        for (j, &b) in basis.iter().enumerate() {
-            if !matches!(b, Basis::Drift | Basis::Level) {
-                d[j] = slope * phi_st * basis_difference(b, tmax, tmin);
+    let mut dh = vec![0.0; basis.len()];
+    let h = if capped && raw >= f.ms {
+        f.ms
+    } else {
+        if span > 0.0 {
+            // f′(span/2)·½ = 1/(4 √(η3 span))
+            let slope = 0.25 / (f.eta3 * span).sqrt();
+            for (j, &b) in basis.iter().enumerate() {
+                if !matches!(b, Basis::Drift | Basis::Level) {
+                    dh[j] = slope * phi_st * basis_difference(b, tmax, tmin);
+                }
             }
         }
+        raw
+    };
+    Outer {
+        h,
+        dh,
+        tmax,
+        tmin,
+        turns: pts,
     }
-    (raw, d, tmax, tmin)
 }
 
 /// Plays the element over one period of the motion `x` (φ1/φst) in `regime` and returns the
@@ -388,7 +507,8 @@ pub fn torque(
         .chain([x.kmax(), 1])
         .max()
         .unwrap_or(1);
-    let (h, dh, tmax, tmin) = half_height(f, phi_st, x, basis);
+    let o = outer(f, phi_st, x, basis);
+    let (h, dh, tmax, tmin) = (o.h, o.dh.clone(), o.tmax, o.tmin);
     let mut p = Player {
         f,
         phi_st,
@@ -415,6 +535,14 @@ pub fn torque(
         cos: Vec::new(),
         sin: Vec::new(),
         dm: Vec::new(),
+        hc: Vec::new(),
+        hs: Vec::new(),
+        mc: Vec::new(),
+        ms: Vec::new(),
+        qc: Vec::new(),
+        qs: Vec::new(),
+        rc: Vec::new(),
+        rs: Vec::new(),
     };
     let (start, global_min) = match regime {
         Regime::Closed { level } => {
@@ -444,9 +572,9 @@ pub fn torque(
                 drift: 0.0,
                 ..x.clone()
             };
-            let pts = periodic.stationary_points(0.0);
             let at = |t: f64| periodic.eval(t)[0] * dir;
-            let t0 = pts
+            let t0 = o
+                .turns
                 .iter()
                 .map(|q| q.0)
                 .max_by(|a, b| at(*a).total_cmp(&at(*b)))
@@ -456,11 +584,20 @@ pub fn torque(
         }
     };
     let end = start + 2.0 * PI;
-    let mut turns = x.stationary_points(start);
-    // the closed loop's last turn is its anchor again: the period ends there
-    if global_min.is_some() {
-        turns.retain(|t| t.0 < end - 1e-12);
-    }
+    let turns = if global_min.is_some() {
+        // the periodic part's turns, from the maximum on; its last turn is the maximum again,
+        // where the period ends
+        let mut t: Vec<(f64, f64)> = o
+            .turns
+            .iter()
+            .map(|&(tr, d)| (if tr > start { tr } else { tr + 2.0 * PI }, d))
+            .filter(|&(tr, _)| tr > start && tr < end - 1e-12)
+            .collect();
+        t.sort_by(|a, b| a.0.total_cmp(&b.0));
+        t
+    } else {
+        x.stationary_points(start)
+    };
     let mut t = start;
     for &(tr, _) in &turns {
         if tr <= t {

@@ -1,4 +1,553 @@
-//! Multi-harmonic balance (model docs §10).
+//! Multi-harmonic balance (model docs §10): the steady periodic motion of the reduced equations
+//! with every harmonic up to H, the friction torque by alternating frequency–time ([`aft`]),
+//! and, with a mean engine torque, the drift of the ring and of ratcheting discs.
+//!
+//! Unknowns, in units of φst, per twist and per harmonic k kept: the (cos kτ, sin kτ) parts,
+//! τ = ωt. With Mm = 0 the motion is half-wave symmetric and odd harmonics suffice; with Mm ≠ 0
+//! every harmonic is kept, plus two mean unknowns: the ring's drift rate, and σ, which says where
+//! the friction loop sits. The loop has room r = Ms − h above and below (h its half height):
+//! for |σ| ≤ r it is closed and centred at the torque σ; past ±r the discs ratchet, forward or
+//! backward, at a drift rate growing with |σ| − r. (The √ law has no cap: σ is its loop's
+//! centre.) The means of φ1 and φ2 themselves enter nothing and are left out.
+//!
+//! The equations are the Galerkin projections of the reduced equations of motion (model docs
+//! §2) on each harmonic kept, and their means where the mean unknowns are, divided by the
+//! excitation z, so that with H = 1 they are the four steady-state equations of first-harmonic
+//! balance and ‖F‖ reads the same.
 
 pub mod aft;
+pub mod hill;
 pub mod series;
+pub mod solve;
+
+use nalgebra::{DMatrix, DVector};
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use super::ModelError;
+use super::friction::Friction;
+use super::params::{Backbone, Coupling, DamperParams, Derived};
+use super::steady::{Motion, SteadyState};
+use aft::{Basis, Regime};
+use series::Series;
+
+/// How many harmonics: fixed, or chosen per point to a tolerance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MhbSettings {
+    /// Keep exactly the harmonics up to this one; `None`: choose per point.
+    pub harmonics: Option<usize>,
+    /// The tolerance the choice meets (see [`solve`]).
+    pub tol: f64,
+    /// The most harmonics a point may use.
+    pub max_harmonics: usize,
+}
+
+impl Default for MhbSettings {
+    fn default() -> Self {
+        MhbSettings {
+            harmonics: None,
+            tol: solve::DEFAULT_TOL,
+            max_harmonics: 81,
+        }
+    }
+}
+
+impl MhbSettings {
+    pub fn validate(&self) -> Result<(), ModelError> {
+        if let Some(h) = self.harmonics
+            && !(1..=self.max_harmonics.max(1)).contains(&h)
+        {
+            return Err(ModelError::Malformed(format!(
+                "--harmonics {h} is outside 1..={}",
+                self.max_harmonics
+            )));
+        }
+        if !(self.tol.is_finite() && (1e-8..=0.1).contains(&self.tol)) {
+            return Err(ModelError::Malformed(format!(
+                "--mhb-tol {} is outside [1e-8, 0.1]",
+                super::short(self.tol)
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The unknowns at one harmonic order: which harmonics, and whether the mean unknowns are in.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    pub ks: Vec<usize>,
+    pub mean: bool,
+}
+
+impl Layout {
+    /// Harmonics up to `h`: odd ones only for a symmetric motion.
+    pub fn new(h: usize, symmetric: bool) -> Layout {
+        let ks = if symmetric {
+            (1..=h.max(1)).step_by(2).collect()
+        } else {
+            (1..=h.max(1)).collect()
+        };
+        Layout {
+            ks,
+            mean: !symmetric,
+        }
+    }
+
+    pub fn highest(&self) -> usize {
+        self.ks.last().copied().unwrap_or(1)
+    }
+
+    pub fn dim(&self) -> usize {
+        4 * self.ks.len() + if self.mean { 2 } else { 0 }
+    }
+
+    /// Index of the (cos, sin) pair of harmonic position `i` of twist `twist` (0 or 1).
+    fn at(&self, twist: usize, i: usize) -> usize {
+        2 * (twist * self.ks.len() + i)
+    }
+
+    /// The same motion in another layout: shared harmonics copied, new ones zero.
+    pub fn convert(&self, u: &DVector<f64>, to: &Layout) -> DVector<f64> {
+        let mut v = DVector::zeros(to.dim());
+        for (j, k) in to.ks.iter().enumerate() {
+            if let Some(i) = self.ks.iter().position(|q| q == k) {
+                for twist in 0..2 {
+                    let (a, b) = (self.at(twist, i), to.at(twist, j));
+                    v[b] = u[a];
+                    v[b + 1] = u[a + 1];
+                }
+            }
+        }
+        if self.mean && to.mean {
+            let (a, b) = (4 * self.ks.len(), 4 * to.ks.len());
+            v[b] = u[a];
+            v[b + 1] = u[a + 1];
+        }
+        v
+    }
+}
+
+/// The multi-harmonic system of one parameter set.
+#[derive(Clone, Debug)]
+pub struct Mhb {
+    pub params: DamperParams,
+    pub derived: Derived,
+    pub friction: Friction,
+    pub settings: MhbSettings,
+    /// 1 for `housing`, 0 for `printed`.
+    housing: f64,
+    /// Mean friction torque Mm·I2/(I1 + I2 + I3) [N m].
+    pub mean_torque: f64,
+    /// Odd harmonics only: Mm = 0.
+    pub symmetric: bool,
+    /// Torque unit of σ [N m].
+    sigma_unit: f64,
+}
+
+/// What the mean unknown σ means at a point: the regime and, ratcheting, the drift of φ1.
+#[derive(Clone, Copy, Debug)]
+struct Level {
+    regime: Regime,
+    drift: f64,
+    /// ∂drift/∂σ, and the factor on ∂h/∂u in ∂drift/∂u (ratcheting only).
+    d_sigma: f64,
+    d_h: f64,
+}
+
+/// Residual F, its Jacobian, and the torque computed on the way.
+pub struct Evaluation {
+    pub f: DVector<f64>,
+    pub j: Option<DMatrix<f64>>,
+    pub torque: aft::Torque,
+    pub drift1: f64,
+}
+
+impl Mhb {
+    pub fn new(params: &DamperParams, settings: MhbSettings) -> Result<Mhb, ModelError> {
+        settings.validate()?;
+        let derived = params.derived()?;
+        let friction = Friction::of(params, &derived);
+        let mean_torque = params.mm * params.i2 / (params.i1 + params.i2 + params.i3);
+        Ok(Mhb {
+            params: *params,
+            derived,
+            friction,
+            settings,
+            housing: if params.coupling == Coupling::Housing {
+                1.0
+            } else {
+                0.0
+            },
+            mean_torque,
+            symmetric: params.mm == 0.0,
+            sigma_unit: match params.backbone {
+                Backbone::Capped => derived.ms,
+                Backbone::Microslip => params.m0,
+            },
+        })
+    }
+
+    pub fn layout(&self, h: usize) -> Layout {
+        Layout::new(h, self.symmetric)
+    }
+
+    /// φ1/φst as a series (no drift).
+    fn x1(&self, lay: &Layout, u: &DVector<f64>) -> Series {
+        let n = lay.ks.len();
+        Series {
+            ks: lay.ks.clone(),
+            c: (0..n).map(|i| u[2 * i]).collect(),
+            s: (0..n).map(|i| u[2 * i + 1]).collect(),
+            drift: 0.0,
+        }
+    }
+
+    /// The regime and the drift of φ1 that σ stands for, given the loop's half height h.
+    fn level(&self, sigma: f64, h: f64) -> Level {
+        let t = self.sigma_unit;
+        let torque = sigma * t;
+        let closed = Level {
+            regime: Regime::Closed { level: torque },
+            drift: 0.0,
+            d_sigma: 0.0,
+            d_h: 0.0,
+        };
+        if self.friction.backbone != Backbone::Capped {
+            return closed;
+        }
+        let room = (self.friction.ms - h) / t;
+        if sigma > room {
+            Level {
+                regime: Regime::Ratchet { dir: 1.0 },
+                drift: sigma - room,
+                d_sigma: 1.0,
+                d_h: 1.0 / t,
+            }
+        } else if sigma < -room {
+            Level {
+                regime: Regime::Ratchet { dir: -1.0 },
+                drift: sigma + room,
+                d_sigma: 1.0,
+                d_h: -1.0 / t,
+            }
+        } else {
+            closed
+        }
+    }
+
+    /// F (and, where asked, ∂F/∂u) at ω for unknowns `u` in layout `lay`.
+    pub fn evaluate(
+        &self,
+        lay: &Layout,
+        u: &DVector<f64>,
+        omega: f64,
+        jacobian: bool,
+        points: bool,
+    ) -> Evaluation {
+        let d = &self.derived;
+        let nk = lay.ks.len();
+        let dim = lay.dim();
+        let (s, z, hh) = (d.phi_st, d.z, self.housing);
+        let (w, v) = (omega * omega * s, omega * s);
+        let mut x1 = self.x1(lay, u);
+        let (sigma, d2) = if lay.mean {
+            (u[4 * nk], u[4 * nk + 1])
+        } else {
+            (0.0, 0.0)
+        };
+        let mut basis: Vec<Basis> = lay
+            .ks
+            .iter()
+            .flat_map(|&k| [Basis::Cos(k), Basis::Sin(k)])
+            .collect();
+        let level = if lay.mean {
+            let (h, ..) = aft::half_height(&self.friction, s, &x1, &[]);
+            self.level(sigma, h)
+        } else {
+            self.level(0.0, 0.0)
+        };
+        x1.drift = level.drift;
+        if lay.mean {
+            basis.push(match level.regime {
+                Regime::Closed { .. } => Basis::Level,
+                Regime::Ratchet { .. } => Basis::Drift,
+            });
+        }
+        let t = aft::torque(
+            &self.friction,
+            s,
+            &x1,
+            level.regime,
+            &lay.ks,
+            if jacobian { &basis } else { &[] },
+            points,
+        );
+        let d1 = level.drift;
+        let mut f = DVector::zeros(dim);
+        for (i, &k) in lay.ks.iter().enumerate() {
+            let kf = k as f64;
+            let (a1, b1) = (lay.at(0, i), lay.at(1, i));
+            let (c1, s1, c2, s2) = (u[a1], u[a1 + 1], u[b1], u[b1 + 1]);
+            let (mc, ms) = (t.cos[i], t.sin[i]);
+            let vc = kf * (s2 + hh * s1);
+            let vs = -kf * (c2 + hh * c1);
+            let force = if k == 1 { z } else { 0.0 };
+            f[a1] = (-w * kf * kf * c1 + d.p1 * v * vc + mc / d.iz - force) / z;
+            f[a1 + 1] = (-w * kf * kf * s1 + d.p1 * v * vs + ms / d.iz) / z;
+            f[b1] = (-w * kf * kf * c2 + d.n * v * vc - mc / self.params.i2) / z;
+            f[b1 + 1] = (-w * kf * kf * s2 + d.n * v * vs - ms / self.params.i2) / z;
+        }
+        if lay.mean {
+            let vm = d2 + hh * d1;
+            f[4 * nk] = (d.p1 * v * vm + t.mean / d.iz - d.b) / z;
+            f[4 * nk + 1] = (d.n * v * vm - t.mean / self.params.i2) / z;
+        }
+        let j = jacobian.then(|| {
+            let mut j = DMatrix::zeros(dim, dim);
+            // the linear parts
+            for (i, &k) in lay.ks.iter().enumerate() {
+                let kf = k as f64;
+                let (a1, b1) = (lay.at(0, i), lay.at(1, i));
+                let rows = [(a1, d.p1, -1.0 / d.iz), (b1, d.n, 1.0 / self.params.i2)];
+                for (twist, &(r, damp, _)) in rows.iter().enumerate() {
+                    let own = if twist == 0 { a1 } else { b1 };
+                    j[(r, own)] -= w * kf * kf / z;
+                    j[(r + 1, own + 1)] -= w * kf * kf / z;
+                    // v_c = k(s2 + h s1), v_s = −k(c2 + h c1)
+                    j[(r, b1 + 1)] += damp * v * kf / z;
+                    j[(r + 1, b1)] -= damp * v * kf / z;
+                    j[(r, a1 + 1)] += damp * v * kf * hh / z;
+                    j[(r + 1, a1)] -= damp * v * kf * hh / z;
+                }
+            }
+            // the torque's parts: through x1's coefficients and σ
+            let nb = basis.len();
+            let nx = 2 * nk;
+            for (i, _) in lay.ks.iter().enumerate() {
+                let (a1, b1) = (lay.at(0, i), lay.at(1, i));
+                for col in 0..nb {
+                    let (dc, ds) = (t.d_cos[i][col], t.d_sin[i][col]);
+                    let target = if col < nx { col } else { 4 * nk };
+                    let scale = if col < nx {
+                        1.0
+                    } else if level.d_sigma != 0.0 {
+                        level.d_sigma
+                    } else {
+                        self.sigma_unit
+                    };
+                    j[(a1, target)] += scale * dc / (d.iz * z);
+                    j[(a1 + 1, target)] += scale * ds / (d.iz * z);
+                    j[(b1, target)] -= scale * dc / (self.params.i2 * z);
+                    j[(b1 + 1, target)] -= scale * ds / (self.params.i2 * z);
+                }
+            }
+            if lay.mean {
+                let (r1, r2) = (4 * nk, 4 * nk + 1);
+                for col in 0..nb {
+                    let target = if col < nx { col } else { r1 };
+                    let scale = if col < nx {
+                        1.0
+                    } else if level.d_sigma != 0.0 {
+                        level.d_sigma
+                    } else {
+                        self.sigma_unit
+                    };
+                    j[(r1, target)] += scale * t.d_mean[col] / (d.iz * z);
+                    j[(r2, target)] -= scale * t.d_mean[col] / (self.params.i2 * z);
+                }
+                j[(r1, r2)] += d.p1 * v / z;
+                j[(r2, r2)] += d.n * v / z;
+                if level.d_sigma != 0.0 {
+                    // ratcheting: the drift moves with σ and with the loop's height
+                    j[(r1, r1)] += d.p1 * v * hh * level.d_sigma / z;
+                    j[(r2, r1)] += d.n * v * hh * level.d_sigma / z;
+                    let (_, dh, ..) = aft::half_height(&self.friction, s, &x1, &basis[..nx]);
+                    let drift_col = nx; // Basis::Drift
+                    for (col, &dhc) in dh.iter().enumerate() {
+                        let dd = level.d_h * dhc;
+                        if dd == 0.0 {
+                            continue;
+                        }
+                        // through the torque
+                        for (i, _) in lay.ks.iter().enumerate() {
+                            let (a1, b1) = (lay.at(0, i), lay.at(1, i));
+                            let (dc, ds) = (t.d_cos[i][drift_col], t.d_sin[i][drift_col]);
+                            j[(a1, col)] += dd * dc / (d.iz * z);
+                            j[(a1 + 1, col)] += dd * ds / (d.iz * z);
+                            j[(b1, col)] -= dd * dc / (self.params.i2 * z);
+                            j[(b1 + 1, col)] -= dd * ds / (self.params.i2 * z);
+                        }
+                        j[(r1, col)] += dd * (t.d_mean[drift_col] / d.iz + d.p1 * v * hh) / z;
+                        j[(r2, col)] +=
+                            dd * (-t.d_mean[drift_col] / self.params.i2 + d.n * v * hh) / z;
+                    }
+                }
+            }
+            j
+        });
+        Evaluation {
+            f,
+            j,
+            torque: t,
+            drift1: d1,
+        }
+    }
+
+    /// ∂F/∂ω at `u`: only the linear parts depend on ω (the torque is a function of τ).
+    pub fn d_omega(&self, lay: &Layout, u: &DVector<f64>, omega: f64) -> DVector<f64> {
+        let d = &self.derived;
+        let nk = lay.ks.len();
+        let (s, z, hh) = (d.phi_st, d.z, self.housing);
+        let (dw, dv) = (2.0 * omega * s, s);
+        let mut f = DVector::zeros(lay.dim());
+        for (i, &k) in lay.ks.iter().enumerate() {
+            let kf = k as f64;
+            let (a1, b1) = (lay.at(0, i), lay.at(1, i));
+            let (c1, s1, c2, s2) = (u[a1], u[a1 + 1], u[b1], u[b1 + 1]);
+            let vc = kf * (s2 + hh * s1);
+            let vs = -kf * (c2 + hh * c1);
+            f[a1] = (-dw * kf * kf * c1 + d.p1 * dv * vc) / z;
+            f[a1 + 1] = (-dw * kf * kf * s1 + d.p1 * dv * vs) / z;
+            f[b1] = (-dw * kf * kf * c2 + d.n * dv * vc) / z;
+            f[b1 + 1] = (-dw * kf * kf * s2 + d.n * dv * vs) / z;
+        }
+        if lay.mean {
+            let nk4 = 4 * nk;
+            let drift1 = self.evaluate(lay, u, omega, false, false).drift1;
+            let vm = u[nk4 + 1] + hh * drift1;
+            f[nk4] = d.p1 * dv * vm / z;
+            f[nk4 + 1] = d.n * dv * vm / z;
+        }
+        f
+    }
+
+    /// The regime and drift of φ1 at a solution, and its φ1 series: what Hill's method
+    /// linearises about.
+    pub fn motion_of(&self, lay: &Layout, u: &DVector<f64>) -> (Series, Regime) {
+        let mut x1 = self.x1(lay, u);
+        if !lay.mean {
+            return (x1, Regime::Closed { level: 0.0 });
+        }
+        let (h, ..) = aft::half_height(&self.friction, self.derived.phi_st, &x1, &[]);
+        let level = self.level(u[4 * lay.ks.len()], h);
+        x1.drift = level.drift;
+        (x1, level.regime)
+    }
+
+    pub fn housing(&self) -> f64 {
+        self.housing
+    }
+
+    /// A first-harmonic solution (of [`super::harmonic::Hb`]'s unknowns, the same scaling) in
+    /// layout `lay`, with the mean unknowns set where the loop would sit closed.
+    pub fn from_first_harmonic(&self, u4: &[f64; 4], lay: &Layout, omega: f64) -> DVector<f64> {
+        let mut u = DVector::zeros(lay.dim());
+        // Hb: φ1 = φst (a cos ωt + b sin ωt), φ2 = φst (c cos ωt + d sin ωt)
+        u[lay.at(0, 0)] = u4[0];
+        u[lay.at(0, 0) + 1] = u4[1];
+        u[lay.at(1, 0)] = u4[2];
+        u[lay.at(1, 0) + 1] = u4[3];
+        if lay.mean {
+            let nk = lay.ks.len();
+            let closed = self.mean_torque / self.sigma_unit;
+            let (h, ..) =
+                aft::half_height(&self.friction, self.derived.phi_st, &self.x1(lay, &u), &[]);
+            let room = (self.friction.ms - h) / self.sigma_unit;
+            let sigma = if self.friction.backbone == Backbone::Capped && closed.abs() > room {
+                // a loop that cannot sit closed ratchets: start at a drift a tenth of the
+                // oscillation's velocity, so that the motion still turns (at a drift past it the
+                // torque would be Ms all period, and its derivatives nothing)
+                closed.signum() * (room + 0.1 * u4[0].hypot(u4[1]))
+            } else {
+                closed
+            };
+            u[4 * nk] = sigma;
+            let d1 = self.level(sigma, h).drift;
+            u[4 * nk + 1] = self.ring_drift(d1, omega);
+        }
+        u
+    }
+
+    /// The ring's drift rate (φ2/φst per radian of ωt) at which the oil carries the mean
+    /// friction torque, for a drift `d1` of φ1: n ω φst (d2 + h d1) = M̄/I2.
+    fn ring_drift(&self, d1: f64, omega: f64) -> f64 {
+        let d = &self.derived;
+        self.mean_torque / (self.params.i2 * d.n.max(f64::MIN_POSITIVE) * omega * d.phi_st)
+            - self.housing * d1
+    }
+
+    /// The steady state of a converged solution, with its readouts and the whole motion.
+    pub fn state(&self, lay: &Layout, u: &DVector<f64>, omega: f64, residual: f64) -> SteadyState {
+        let e = self.evaluate(lay, u, omega, false, true);
+        let d = &self.derived;
+        let s = d.phi_st;
+        let nk = lay.ks.len();
+        let kmax = lay.highest();
+        let mut phi1 = vec![[0.0; 2]; kmax + 1];
+        let mut phi2 = vec![[0.0; 2]; kmax + 1];
+        for (i, &k) in lay.ks.iter().enumerate() {
+            let (a, b) = (lay.at(0, i), lay.at(1, i));
+            phi1[k] = [u[a], u[a + 1]];
+            phi2[k] = [u[b], u[b + 1]];
+        }
+        let drift2 = if lay.mean { u[4 * nk + 1] } else { 0.0 };
+        let (c1, s1) = (phi1[1][0], phi1[1][1]);
+        let (c2, s2) = (phi2[1][0], phi2[1][1]);
+        let phase1 = s1.atan2(c1);
+        let wrap = |a: f64| {
+            let r = (a + PI).rem_euclid(2.0 * PI) - PI;
+            if r <= -PI { r + 2.0 * PI } else { r }
+        };
+        let phase2 = wrap(s2.atan2(c2) - phase1);
+        let (amp1, amp2) = (s * c1.hypot(s1), s * c2.hypot(s2));
+        let mut st = SteadyState::new(
+            &self.params,
+            d,
+            &self.friction,
+            omega,
+            [amp1, amp2],
+            [phase1, phase2],
+        );
+        let t = &e.torque;
+        st.torque_amplitude = t.peak;
+        st.within_microslip = t.peak < d.ms;
+        st.gross_slip_share = t.slip_share;
+        st.energy_discs = t.work;
+        st.energy_oil = self.oil_work(&phi1, &phi2, e.drift1, drift2, omega);
+        let to_power = omega / (2.0 * PI);
+        st.heat_discs = st.energy_discs * to_power;
+        st.heat_oil = st.energy_oil * to_power;
+        st.residual = residual;
+        st.motion = Some(Arc::new(Motion {
+            harmonics: kmax,
+            phi1,
+            phi2,
+            drift1: e.drift1,
+            drift2,
+            loop_points: t.points.clone(),
+        }));
+        st
+    }
+
+    /// Work done on the oil over a period [J], by Parseval on the velocities (model docs §4a).
+    fn oil_work(&self, p1: &[[f64; 2]], p2: &[[f64; 2]], d1: f64, d2: f64, omega: f64) -> f64 {
+        let s = self.derived.phi_st;
+        let c = self.params.c;
+        // ∫ φa′ φb′ dt over a period = ω φst² [π Σ k² (ca cb + sa sb) + 2π da db]
+        let dot =
+            |a: &dyn Fn(usize) -> [f64; 2], b: &dyn Fn(usize) -> [f64; 2], da: f64, db: f64| {
+                let mut sum = 0.0;
+                for k in 1..p1.len() {
+                    let (x, y) = (a(k), b(k));
+                    sum += (k * k) as f64 * (x[0] * y[0] + x[1] * y[1]);
+                }
+                omega * s * s * (PI * sum + 2.0 * PI * da * db)
+            };
+        let v2 = |k: usize| p2[k];
+        let both = |k: usize| [p1[k][0] + p2[k][0], p1[k][1] + p2[k][1]];
+        match self.params.coupling {
+            Coupling::Printed => c * dot(&v2, &both, d2, d1 + d2),
+            Coupling::Housing => c * dot(&both, &both, d1 + d2, d1 + d2),
+        }
+    }
+}

@@ -62,11 +62,55 @@ impl Series {
         d
     }
 
-    /// x(τ) and its first two derivatives.
+    /// x(τ) and its first two derivatives (cos kτ, sin kτ by rotation, re-anchored every 16).
     pub fn eval(&self, tau: f64) -> [f64; 3] {
-        let (mut c, mut s) = (Vec::new(), Vec::new());
-        trig(tau, self.kmax(), &mut c, &mut s);
-        self.eval_with(tau, &c, &s)
+        let mut d = [self.drift * tau, self.drift, 0.0];
+        let (s1, c1) = tau.sin_cos();
+        let (mut c, mut s) = (1.0, 0.0);
+        let mut k = 0;
+        for (i, &kk) in self.ks.iter().enumerate() {
+            while k < kk {
+                k += 1;
+                if k % 16 == 0 {
+                    (s, c) = (k as f64 * tau).sin_cos();
+                } else {
+                    (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
+                }
+            }
+            let kf = k as f64;
+            let (a, b) = (self.c[i], self.s[i]);
+            let p = a * c + b * s;
+            d[0] += p;
+            d[1] += kf * (b * c - a * s);
+            d[2] -= kf * kf * p;
+        }
+        d
+    }
+
+    /// x′ at t0 + j h for j = 0..=n, by rotating each harmonic's phase from one sample to the
+    /// next (re-anchored every 64 samples).
+    fn slopes(&self, t0: f64, h: f64, n: usize) -> Vec<f64> {
+        let m = self.ks.len();
+        let step: Vec<(f64, f64)> = self.ks.iter().map(|&k| (k as f64 * h).sin_cos()).collect();
+        let mut now: Vec<(f64, f64)> = vec![(0.0, 1.0); m];
+        let mut out = Vec::with_capacity(n + 1);
+        for j in 0..=n {
+            if j % 64 == 0 {
+                let t = t0 + h * j as f64;
+                for (q, &k) in now.iter_mut().zip(&self.ks) {
+                    *q = (k as f64 * t).sin_cos();
+                }
+            }
+            let mut v = self.drift;
+            for (i, &k) in self.ks.iter().enumerate() {
+                let (sn, cs) = now[i];
+                v += k as f64 * (self.s[i] * cs - self.c[i] * sn);
+                let (ds, dc) = step[i];
+                now[i] = (sn * dc + cs * ds, cs * dc - sn * ds);
+            }
+            out.push(v);
+        }
+        out
     }
 
     /// x(b) − x(a) without cancellation when b is near a.
@@ -83,12 +127,15 @@ impl Series {
     }
 
     /// The zeros of x′ in (t0, t0 + 2π], ascending, each with the direction of the turn (−1: a
-    /// maximum of x). Found as sign changes on a grid of `16 k_max` (at least 64) samples, each
-    /// refined by Newton kept inside its bracket.
+    /// maximum of x). Found as sign changes on a grid of `8 k_max` (at least 64) samples, each
+    /// refined by Newton kept inside its bracket: two turns closer than the grid's spacing (an
+    /// inner loop of a 16th of the highest harmonic's period) are not seen, and nor is the
+    /// loop's torque, which is of the order of that twist to the power 3/2.
     pub fn stationary_points(&self, t0: f64) -> Vec<(f64, f64)> {
-        let n = (16 * self.kmax()).max(64);
+        let n = (8 * self.kmax()).max(64);
         let two_pi = 2.0 * std::f64::consts::PI;
         let h = two_pi / n as f64;
+        let slope = self.slopes(t0, h, n);
         let start = self.eval(t0);
         // is t0 itself a turn? then it belongs to the window's end, not its start
         let scale = self
@@ -101,9 +148,8 @@ impl Series {
         let at_turn = start[1].abs() <= 1e-12 * scale && start[2] != 0.0;
         let mut out = Vec::new();
         let mut prev = if at_turn { start[2] * h } else { start[1] };
-        for i in 1..=n {
+        for (i, &v) in slope.iter().enumerate().skip(1) {
             let t = t0 + h * i as f64;
-            let v = self.eval(t)[1];
             if i == n && at_turn {
                 break;
             }

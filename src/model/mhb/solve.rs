@@ -1,0 +1,513 @@
+//! Solving the multi-harmonic balance: Newton at one γ with the number of harmonics chosen to a
+//! tolerance, continuation in γ at a few harmonics to find every branch, and the
+//! [`SteadySolver`] the rest of the program uses.
+//!
+//! The choice of H: a solution is accepted once the highest two harmonics kept carry, for each
+//! twist, less than `tol` of its first harmonic's amplitude and H reaches past the harmonic
+//! that the motion's own stiffness makes resonant (a superharmonic resonance at γ_eff/γ, with
+//! γ_eff the frequency ratio at which the loop's secant stiffness would resonate: below it a
+//! small tail can hide the harmonic that matters); else H grows and Newton goes on from the
+//! solution it has.
+
+use nalgebra::{DMatrix, DVector};
+use std::ops::Range;
+
+use super::{Layout, Mhb, hill};
+use crate::model::ModelError;
+use crate::model::continuation::{self, Linear, Residual, Segments};
+use crate::model::grid::{GammaGrid, Point, Solver};
+use crate::model::harmonic::Hb;
+use crate::model::solver::{SteadySolver, SweepPlan};
+use crate::model::steady::SteadyState;
+
+/// The default tolerance of the harmonic choice (see the module docs).
+pub const DEFAULT_TOL: f64 = 1e-3;
+
+/// The share of the harmonics a stick phase holds that H must reach (see `stick_harmonic`).
+const STICK_SHARE: f64 = 0.6;
+
+/// The most harmonics continuation traces with when H is chosen per point.
+const TRACE_HARMONICS: usize = 3;
+
+/// A residual ‖F‖ below this is a solution (F is scaled by the excitation, as for first-harmonic
+/// balance).
+pub const RESIDUAL_TOL: f64 = 1e-8;
+
+/// A converged solution in its layout.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    pub lay: Layout,
+    pub u: DVector<f64>,
+    pub residual: f64,
+    /// Amplitude of the friction torque's first harmonic there [N m] (NaN until solved).
+    pub m1: f64,
+}
+
+/// The balance at one layout, as continuation sees it.
+struct AtLayout<'a> {
+    mhb: &'a Mhb,
+    lay: Layout,
+}
+
+impl Residual for AtLayout<'_> {
+    fn dim(&self) -> usize {
+        self.lay.dim()
+    }
+
+    fn linearise(&self, u: &DVector<f64>, gamma: f64) -> Linear {
+        let omega0 = self.mhb.derived.omega0;
+        let omega = gamma * omega0;
+        let e = self.mhb.evaluate(&self.lay, u, omega, true, false);
+        Linear {
+            f: e.f,
+            j: e.j.unwrap_or_else(|| DMatrix::zeros(0, 0)),
+            df_dgamma: self.mhb.d_omega(&self.lay, u, omega) * omega0,
+        }
+    }
+
+    fn starts(&self, gamma: f64) -> Result<Vec<DVector<f64>>, ModelError> {
+        let omega = gamma * self.mhb.derived.omega0;
+        Ok(self
+            .mhb
+            .first_harmonic_starts(omega)
+            .into_iter()
+            .filter_map(|u| {
+                let u = self.mhb.first_layout().convert(&u, &self.lay);
+                newton(self.mhb, &self.lay, u, omega, 40).ok().map(|s| s.u)
+            })
+            .collect())
+    }
+}
+
+impl Mhb {
+    /// Every first-harmonic solution at ω (first-harmonic balance's scan), in the first
+    /// harmonic's layout of this system, with the mean unknowns where a closed loop would sit.
+    pub fn first_harmonic_starts(&self, omega: f64) -> Vec<DVector<f64>> {
+        let Ok(hb) = Hb::new(&self.params) else {
+            return Vec::new();
+        };
+        let lay = self.first_layout();
+        hb.scan(omega)
+            .iter()
+            .map(|u| self.from_first_harmonic(&[u[0], u[1], u[2], u[3]], &lay, omega))
+            .collect()
+    }
+}
+
+/// Below this ‖F‖ Newton stops: four orders under [`RESIDUAL_TOL`], where the amplitudes are
+/// settled to far better than any tolerance of the harmonic choice.
+const CONVERGED: f64 = 1e-12;
+
+/// Newton at fixed ω and layout. The full step is evaluated with its Jacobian (it is nearly
+/// always taken, and then that Jacobian serves the next iteration); where it does not lower ‖F‖
+/// the step is halved, on residuals alone.
+pub fn newton(
+    mhb: &Mhb,
+    lay: &Layout,
+    mut u: DVector<f64>,
+    omega: f64,
+    max_iter: usize,
+) -> Result<Solution, String> {
+    let done = |u: DVector<f64>, e: &super::Evaluation| Solution {
+        lay: lay.clone(),
+        u,
+        residual: e.f.norm(),
+        m1: e.torque.cos[0].hypot(e.torque.sin[0]),
+    };
+    let mut e = mhb.evaluate(lay, &u, omega, true, false);
+    for it in 0..max_iter {
+        let norm0 = e.f.norm();
+        if !norm0.is_finite() {
+            return Err("the residual is not finite".into());
+        }
+        if norm0 <= CONVERGED {
+            return Ok(done(u, &e));
+        }
+        let Some(j) = e.j.take() else {
+            return Err("no Jacobian".into());
+        };
+        let Some(step) = j.lu().solve(&(-&e.f)) else {
+            return Err(format!(
+                "the Jacobian is singular (residual {norm0:.1e} after {it} iterations)"
+            ));
+        };
+        let full = &u + &step;
+        let trial = mhb.evaluate(lay, &full, omega, true, false);
+        let small = step.norm() <= 1e-12 * full.norm();
+        if trial.f.norm() < norm0 {
+            u = full;
+            e = trial;
+        } else {
+            let mut t = 0.5;
+            let mut next = None;
+            for _ in 0..30 {
+                let candidate = &u + &step * t;
+                if mhb.evaluate(lay, &candidate, omega, false, false).f.norm() < norm0 {
+                    next = Some(candidate);
+                    break;
+                }
+                t *= 0.5;
+            }
+            let Some(candidate) = next else {
+                if norm0 < RESIDUAL_TOL * 1e-2 {
+                    return Ok(done(u, &e));
+                }
+                return Err(format!(
+                    "Newton found no descent direction (residual {norm0:.1e} after {it} iterations)"
+                ));
+            };
+            u = candidate;
+            e = mhb.evaluate(lay, &u, omega, true, false);
+        }
+        if small {
+            let residual = e.f.norm();
+            return if residual <= RESIDUAL_TOL {
+                Ok(done(u, &e))
+            } else {
+                Err(format!(
+                    "Newton stalled at residual {residual:.1e} after {it} iterations"
+                ))
+            };
+        }
+    }
+    let residual = e.f.norm();
+    if residual <= RESIDUAL_TOL {
+        return Ok(done(u, &e));
+    }
+    Err(format!(
+        "Newton did not converge in {max_iter} iterations (residual {residual:.1e})"
+    ))
+}
+
+impl Mhb {
+    /// The larger, over both twists, of the highest two harmonics' amplitude relative to the
+    /// first harmonic's.
+    pub fn tail(&self, s: &Solution) -> f64 {
+        let nk = s.lay.ks.len();
+        if nk < 2 {
+            return f64::INFINITY;
+        }
+        (0..2)
+            .map(|twist| {
+                let amp = |i: usize| {
+                    let a = 2 * (twist * nk + i);
+                    s.u[a].hypot(s.u[a + 1])
+                };
+                amp(nk - 1).hypot(amp(nk - 2)) / amp(0).max(f64::MIN_POSITIVE)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The harmonic the loop's secant stiffness makes resonant at ω: γ_eff/γ.
+    fn resonant_harmonic(&self, s: &Solution, omega: f64) -> usize {
+        let a1 = s.u[0].hypot(s.u[1]) * self.derived.phi_st;
+        let m1 = if s.m1.is_finite() {
+            s.m1
+        } else {
+            let e = self.evaluate(&s.lay, &s.u, omega, false, false);
+            e.torque.cos[0].hypot(e.torque.sin[0])
+        };
+        if !(a1 > 0.0 && m1.is_finite()) {
+            return 1;
+        }
+        let omega_eff = (m1 / a1 / self.derived.iz).sqrt();
+        (omega_eff / omega).ceil().min(1e6) as usize
+    }
+
+    /// The smallest layout whose highest harmonic is at least `h` (odd ones only where the
+    /// motion is symmetric), within the most allowed.
+    fn layout_reaching(&self, h: usize) -> Layout {
+        let h = h.min(self.settings.max_harmonics).max(1);
+        let lay = self.layout(h);
+        if lay.highest() < h && h < self.settings.max_harmonics {
+            self.layout(h + 1)
+        } else {
+            lay
+        }
+    }
+
+    /// With the cap, the harmonic that resolves the stick after a reversal: the discs go from
+    /// the reversal to gross slip over a twist of 2φs, in Δτ = √(2·2φs/|φ1″|); `STICK_SHARE`
+    /// of the harmonics that period holds, 2π/Δτ, resolve it.
+    fn stick_harmonic(&self, s: &Solution) -> usize {
+        if self.friction.backbone != crate::model::Backbone::Capped {
+            return 1;
+        }
+        let (x1, _) = self.motion_of(&s.lay, &s.u);
+        let span = 2.0 * self.friction.phi_s / self.derived.phi_st;
+        let curv = x1
+            .stationary_points(0.0)
+            .iter()
+            .map(|&(t, _)| x1.eval(t)[2].abs())
+            .fold(0.0, f64::max);
+        if curv.is_nan() || curv <= 0.0 {
+            return 1;
+        }
+        let dtau = (2.0 * span / curv).sqrt();
+        (STICK_SHARE * 2.0 * std::f64::consts::PI / dtau)
+            .ceil()
+            .min(1e6) as usize
+    }
+
+    /// The next layout up from `lay`: half as many harmonics again, at least two more.
+    fn grown(&self, lay: &Layout) -> Layout {
+        let h = lay.highest();
+        let step = if self.symmetric { 4 } else { 2 };
+        self.layout_reaching(h + step.max(h / 2))
+    }
+
+    /// Solves at ω from `start` (any layout), choosing H to the tolerance unless fixed.
+    pub fn solve(&self, start: &Solution, omega: f64) -> Result<Solution, String> {
+        if let Some(h) = self.settings.harmonics {
+            let lay = self.layout(h);
+            return newton(self, &lay, start.lay.convert(&start.u, &lay), omega, 40);
+        }
+        let mut lay = start.lay.clone();
+        let mut u = start.u.clone();
+        // from a neighbour's solution whose highest harmonics are far below the tolerance, one
+        // step fewer: along a sweep H follows what each point needs, down as well as up
+        if start.residual.is_finite() && self.tail(start) < self.settings.tol / 30.0 {
+            let need = (self.resonant_harmonic(start, omega) + 2).max(self.stick_harmonic(start));
+            let step = if self.symmetric { 2 } else { 1 };
+            let h = lay.highest();
+            if h > need.max(3) + step {
+                let smaller = self.layout(h - step);
+                u = lay.convert(&u, &smaller);
+                lay = smaller;
+            }
+        }
+        for _ in 0..64 {
+            let s = newton(self, &lay, u, omega, 40)?;
+            let need = (self.resonant_harmonic(&s, omega) + 2).max(self.stick_harmonic(&s));
+            let short = s.lay.highest() < need.min(self.settings.max_harmonics);
+            if !short && self.tail(&s) <= self.settings.tol {
+                return Ok(s);
+            }
+            if lay.highest() >= self.settings.max_harmonics {
+                return Err(format!(
+                    "{} harmonics do not meet the tolerance {} (the highest carry {:.1e} of the \
+                     first)",
+                    self.settings.max_harmonics,
+                    self.settings.tol,
+                    self.tail(&s)
+                ));
+            }
+            let next = if short {
+                self.layout_reaching(need.max(lay.highest() + 1))
+            } else {
+                self.grown(&lay)
+            };
+            u = s.lay.convert(&s.u, &next);
+            lay = next;
+        }
+        Err("the harmonic choice did not settle".into())
+    }
+
+    /// The state of a solution, with Hill's verdict.
+    fn state_of(&self, s: &Solution, omega: f64) -> SteadyState {
+        let mut st = self.state(&s.lay, &s.u, omega, s.residual);
+        st.stable = hill::stability(self, &s.lay, &s.u, omega, self.resonant_harmonic(s, omega));
+        st
+    }
+
+    /// Every distinct solution reached from the starts, as a point.
+    fn point(&self, gamma: f64, starts: Vec<Solution>) -> (Point, Vec<Solution>) {
+        let omega = gamma * self.derived.omega0;
+        let mut found: Vec<Solution> = Vec::new();
+        let mut failure = None;
+        for s in starts {
+            match self.solve(&s, omega) {
+                Ok(sol) => {
+                    let first = |x: &Solution| {
+                        let nk = x.lay.ks.len();
+                        [x.u[0], x.u[1], x.u[2 * nk], x.u[2 * nk + 1]]
+                    };
+                    let f = first(&sol);
+                    let size = f.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    let dup = found.iter().any(|o| {
+                        let g = first(o);
+                        f.iter()
+                            .zip(g)
+                            .map(|(a, b)| (a - b) * (a - b))
+                            .sum::<f64>()
+                            .sqrt()
+                            <= 1e-6 * size
+                    });
+                    if !dup {
+                        found.push(sol);
+                    }
+                }
+                Err(e) => failure = Some(e),
+            }
+        }
+        let mut solutions: Vec<SteadyState> =
+            found.iter().map(|s| self.state_of(s, omega)).collect();
+        let mut order: Vec<usize> = (0..found.len()).collect();
+        order.sort_by(|&a, &b| solutions[a].amp1.total_cmp(&solutions[b].amp1));
+        solutions = order.iter().map(|&i| solutions[i].clone()).collect();
+        let found = order.into_iter().map(|i| found[i].clone()).collect();
+        let p = match (solutions.is_empty(), failure) {
+            (true, Some(why)) => Point::none(gamma, format!("multi-harmonic balance: {why}")),
+            _ => Point::new(gamma, solutions),
+        };
+        (p, found)
+    }
+
+    /// Every solution at γ, from first-harmonic balance's starts.
+    pub fn solve_at(&self, gamma: f64) -> (Point, Vec<Solution>) {
+        let omega = gamma * self.derived.omega0;
+        let lay = self.first_layout();
+        let starts = self
+            .first_harmonic_starts(omega)
+            .into_iter()
+            .map(|u| Solution {
+                lay: lay.clone(),
+                u,
+                residual: f64::INFINITY,
+                m1: f64::NAN,
+            })
+            .collect();
+        let (p, found) = self.point(gamma, starts);
+        if p.solutions.is_empty() && p.why.is_none() {
+            return (
+                Point::none(
+                    gamma,
+                    "multi-harmonic balance found no start: first-harmonic balance has no \
+                     solution here",
+                ),
+                found,
+            );
+        }
+        (p, found)
+    }
+
+    /// The first harmonic alone (with the mean unknowns where there are any).
+    pub fn first_layout(&self) -> Layout {
+        Layout {
+            ks: vec![1],
+            mean: !self.symmetric,
+        }
+    }
+
+    /// The layout continuation traces with.
+    fn trace_layout(&self) -> Layout {
+        self.layout(self.settings.harmonics.unwrap_or(TRACE_HARMONICS))
+    }
+}
+
+/// The multi-harmonic solver of one parameter set.
+pub struct MhbSolver {
+    pub mhb: Mhb,
+}
+
+impl MhbSolver {
+    /// The solver, or why it cannot be (a mean engine torque with no oil: the ring does not follow
+    /// the drivetrain's mean acceleration, and no motion with periodic velocities exists).
+    pub fn new(mhb: Mhb) -> Result<MhbSolver, ModelError> {
+        if !mhb.symmetric && mhb.params.c == 0.0 {
+            return Err(ModelError::NoSolution(
+                "with a mean engine torque and no oil (c = 0) the ring does not share the \
+                 drivetrain's mean acceleration: no steady state has periodic velocities"
+                    .into(),
+            ));
+        }
+        Ok(MhbSolver { mhb })
+    }
+}
+
+impl SteadySolver for MhbSolver {
+    fn kind(&self) -> Solver {
+        Solver::MultiHarmonic
+    }
+
+    fn solve_at(&self, gamma: f64) -> Point {
+        self.mhb.solve_at(gamma).0
+    }
+
+    fn plan<'a>(&'a self, grid: &GammaGrid) -> Box<dyn SweepPlan + 'a> {
+        let lay = self.mhb.trace_layout();
+        let r = AtLayout {
+            mhb: &self.mhb,
+            lay: lay.clone(),
+        };
+        let opts = continuation::Options {
+            max_steps: 5_000,
+            ..continuation::Options::default()
+        };
+        let segments = continuation::trace(&r, grid.min, grid.max, &opts)
+            .ok()
+            .map(Segments::new);
+        Box::new(MhbPlan {
+            solver: self,
+            grid: *grid,
+            lay,
+            segments,
+        })
+    }
+}
+
+struct MhbPlan<'a> {
+    solver: &'a MhbSolver,
+    grid: GammaGrid,
+    lay: Layout,
+    segments: Option<Segments>,
+}
+
+impl SweepPlan for MhbPlan<'_> {
+    /// Each point polishes the trace's passes, each from the last point's solution nearest to
+    /// it (its harmonics and H included) where there is one.
+    fn points(&self, range: Range<usize>) -> Vec<Point> {
+        let mhb = &self.solver.mhb;
+        let mut last: Vec<Solution> = Vec::new();
+        range
+            .map(|i| {
+                let g = self.grid.value(i);
+                let Some(seg) = &self.segments else {
+                    let (p, found) = mhb.solve_at(g);
+                    last = found;
+                    return p;
+                };
+                let starts = seg
+                    .guesses(g)
+                    .into_iter()
+                    .map(|u| {
+                        let guess = Solution {
+                            lay: self.lay.clone(),
+                            u,
+                            residual: f64::INFINITY,
+                            m1: f64::NAN,
+                        };
+                        nearest(&last, &guess).unwrap_or(guess)
+                    })
+                    .collect();
+                let (p, found) = mhb.point(g, starts);
+                last = found;
+                p
+            })
+            .collect()
+    }
+}
+
+/// The solution of `pool` whose first harmonics lie within 20 % of `guess`'s, nearest first.
+fn nearest(pool: &[Solution], guess: &Solution) -> Option<Solution> {
+    let first = |x: &Solution| {
+        let nk = x.lay.ks.len();
+        [x.u[0], x.u[1], x.u[2 * nk], x.u[2 * nk + 1]]
+    };
+    let g = first(guess);
+    let size = g.iter().map(|v| v * v).sum::<f64>().sqrt();
+    pool.iter()
+        .map(|s| {
+            let f = first(s);
+            let d = f
+                .iter()
+                .zip(g)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+            (d, s)
+        })
+        .filter(|(d, _)| *d <= 0.2 * size)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, s)| s.clone())
+}
