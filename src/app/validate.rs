@@ -1,11 +1,17 @@
 //! Time-domain validation of the current curve on a worker thread: progress, cancel, and a
-//! parameter change cancels it.
+//! parameter change cancels it; once done, a one-line summary of its gap to harmonic balance.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
+use super::Explorer;
+use super::status::Status;
 use crate::model::DamperParams;
+use crate::model::grid::Curve;
 use crate::model::time_domain::{self, SimOptions, SimResult};
+
+/// Most points a validation simulates: the grid is thinned to this.
+const VALIDATION_POINTS: usize = 40;
 
 /// What the worker leaves behind: the simulated points, or why they failed.
 type Outcome = Option<Result<Vec<SimResult>, String>>;
@@ -75,4 +81,95 @@ impl Drop for Validation {
     fn drop(&mut self) {
         self.cancel();
     }
+}
+
+impl Explorer {
+    pub(super) fn start_validation(&mut self, ctx: egui::Context) {
+        let Some(curve) = self.curves.first() else {
+            return;
+        };
+        let step = curve.points.len().div_ceil(VALIDATION_POINTS).max(1);
+        let gammas: Vec<f64> = curve.points.iter().step_by(step).map(|p| p.gamma).collect();
+        self.validated = None;
+        self.validation = Some(Validation::start(curve.params, gammas, move || {
+            ctx.request_repaint()
+        }));
+    }
+
+    pub(super) fn poll_validation(&mut self) {
+        let Some(v) = &self.validation else { return };
+        if let Some(r) = v.take() {
+            let params = v.params;
+            self.validation = None;
+            match r {
+                Ok(results) => {
+                    let gap = largest_gap(self.curves.first(), &results);
+                    self.status = Some(Status::Info(gap));
+                    self.validated = Some((params, results));
+                    self.generation += 1;
+                }
+                Err(e) => self.status = Some(Status::Error(format!("validation: {e}"))),
+            }
+        }
+    }
+
+    /// The simulated points the plot marks: those of the first curve's parameters (a family's
+    /// first curve, too), once they are ready.
+    pub fn validation_shown(&self) -> Option<&[SimResult]> {
+        shown(&self.validated, &self.curves)
+    }
+}
+
+pub(super) fn shown<'a>(
+    validated: &'a Option<(DamperParams, Vec<SimResult>)>,
+    curves: &[Curve],
+) -> Option<&'a [SimResult]> {
+    let first = curves.first().map(|c| c.params);
+    validated
+        .as_ref()
+        .filter(|(p, _)| Some(*p) == first)
+        .map(|(_, r)| r.as_slice())
+}
+
+/// The largest relative gap between simulation and harmonic balance, as a sentence.
+fn largest_gap(curve: Option<&Curve>, results: &[SimResult]) -> String {
+    let Some(curve) = curve else {
+        return String::new();
+    };
+    let mut worst = (0.0f64, 0.0f64, "a2");
+    for r in results {
+        let Some(p) = curve.points.iter().min_by(|a, b| {
+            (a.gamma - r.gamma)
+                .abs()
+                .total_cmp(&(b.gamma - r.gamma).abs())
+        }) else {
+            continue;
+        };
+        let Some(s) = p
+            .solutions
+            .iter()
+            .min_by(|a, b| (a.a2 - r.a2).abs().total_cmp(&(b.a2 - r.a2).abs()))
+        else {
+            continue;
+        };
+        for (name, hb, td) in [("a1", s.a1, r.a1), ("a2", s.a2, r.a2)] {
+            let g = (td / hb - 1.0).abs();
+            if g > worst.0 {
+                worst = (g, r.gamma, name);
+            }
+        }
+    }
+    let unconverged = results.iter().filter(|r| !r.converged).count();
+    format!(
+        "validated {} points: largest gap between simulation and harmonic balance {:.1} % ({} at γ = {:.3}){}",
+        results.len(),
+        100.0 * worst.0,
+        worst.2,
+        worst.1,
+        if unconverged > 0 {
+            format!("; {unconverged} did not converge")
+        } else {
+            String::new()
+        }
+    )
 }

@@ -1,0 +1,52 @@
+//! The status line: the last message (an error in red), or why the inputs cannot be solved.
+
+use egui::{Color32, Ui};
+
+use super::Explorer;
+use super::error::AppError;
+
+/// Red, readable on dark and light backgrounds.
+pub const ERROR_COLOR: Color32 = Color32::from_rgb(230, 90, 80);
+
+/// The status line's message.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Status {
+    Info(String),
+    Error(String),
+}
+
+impl Status {
+    pub fn text(&self) -> &str {
+        match self {
+            Status::Info(m) | Status::Error(m) => m,
+        }
+    }
+}
+
+impl From<Result<String, AppError>> for Status {
+    fn from(r: Result<String, AppError>) -> Self {
+        match r {
+            Ok(m) => Status::Info(m),
+            Err(e) => Status::Error(e.to_string()),
+        }
+    }
+}
+
+impl Explorer {
+    pub(super) fn status_line(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            if let Some(e) = &self.solve_error {
+                ui.colored_label(ERROR_COLOR, format!("cannot solve: {e}"));
+            } else if let Some(s) = &self.status {
+                let c = match s {
+                    Status::Error(_) => ERROR_COLOR,
+                    Status::Info(_) => ui.visuals().text_color(),
+                };
+                ui.colored_label(c, s.text());
+            }
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                ui.weak(format!("solved in {:.2} ms", self.solve_seconds * 1e3));
+            });
+        });
+    }
+}

@@ -1,0 +1,221 @@
+//! The toolbar: view switches, validation, and the file actions (save, load, exports), each an
+//! [`Action`] so that buttons and shortcuts do the same thing.
+
+use egui::Ui;
+use std::path::{Path, PathBuf};
+
+use super::error::AppError;
+use super::headless::Picture;
+use super::state::AppState;
+use super::status::Status;
+use super::{Explorer, panel};
+use crate::report;
+
+/// What the toolbar can do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Action {
+    /// Runs the time-domain validation of the first curve.
+    Validate,
+    CancelValidation,
+    /// Saves the parameter set as NAME.toml.
+    Save,
+    /// Loads NAME.toml.
+    Load,
+    ExportCsv,
+    ExportJson,
+    /// The whole explorer as NAME.png.
+    ExportPng,
+    /// The resonance plot alone as NAME-plot.png.
+    ExportPlotPng,
+}
+
+impl Action {
+    /// The file actions, in toolbar order.
+    pub const FILES: [Action; 6] = [
+        Action::Save,
+        Action::Load,
+        Action::ExportCsv,
+        Action::ExportJson,
+        Action::ExportPng,
+        Action::ExportPlotPng,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Action::Validate => "Validate",
+            Action::CancelValidation => "Cancel",
+            Action::Save => "Save",
+            Action::Load => "Load",
+            Action::ExportCsv => "CSV",
+            Action::ExportJson => "JSON",
+            Action::ExportPng => "PNG",
+            Action::ExportPlotPng => "Plot PNG",
+        }
+    }
+
+    pub fn tooltip(self) -> &'static str {
+        match self {
+            Action::Validate => {
+                "simulate the equations of motion over the γ grid and mark the results"
+            }
+            Action::ExportPng => "the whole explorer, at the size given on the right",
+            Action::ExportPlotPng => "the resonance plot alone (NAME-plot.png), at that size",
+            _ => "",
+        }
+    }
+
+    /// The file a file action reads or writes, from the toolbar's file name.
+    pub fn path(self, name: &str) -> Option<PathBuf> {
+        match self {
+            Action::Save | Action::Load => Some(with_ext(name, "toml")),
+            Action::ExportCsv => Some(with_ext(name, "csv")),
+            Action::ExportJson => Some(with_ext(name, "json")),
+            Action::ExportPng => Some(with_ext(name, "png")),
+            Action::ExportPlotPng => Some(plot_png_path(name)),
+            Action::Validate | Action::CancelValidation => None,
+        }
+    }
+}
+
+impl Explorer {
+    pub(super) fn toolbar(&mut self, ui: &mut Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.strong("damper-explorer");
+            ui.separator();
+            ui.checkbox(&mut self.state.dark, "dark");
+            ui.checkbox(&mut self.state.animate, "animate");
+            ui.separator();
+            match &self.validation {
+                Some(v) => {
+                    ui.add(
+                        egui::ProgressBar::new(v.progress())
+                            .desired_width(140.0)
+                            .show_percentage(),
+                    );
+                    if ui.button(Action::CancelValidation.label()).clicked() {
+                        self.perform(ui.ctx(), Action::CancelValidation);
+                    }
+                }
+                None => {
+                    if ui
+                        .button(Action::Validate.label())
+                        .on_hover_text(Action::Validate.tooltip())
+                        .clicked()
+                    {
+                        self.perform(ui.ctx(), Action::Validate);
+                    }
+                }
+            }
+            ui.separator();
+            ui.add(egui::TextEdit::singleline(&mut self.file_path).desired_width(140.0))
+                .on_hover_text("file name without extension; each button adds its own");
+            for action in Action::FILES {
+                if ui
+                    .button(action.label())
+                    .on_hover_text(action.tooltip())
+                    .clicked()
+                {
+                    self.perform(ui.ctx(), action);
+                }
+            }
+            ui.add(
+                egui::DragValue::new(&mut self.png_size[0])
+                    .range(64..=8192)
+                    .prefix("PNG "),
+            );
+            ui.add(
+                egui::DragValue::new(&mut self.png_size[1])
+                    .range(64..=8192)
+                    .prefix("× "),
+            );
+        });
+    }
+
+    /// Does what the toolbar's `action` button does; the outcome goes to the status line.
+    pub fn perform(&mut self, ctx: &egui::Context, action: Action) {
+        let path = action.path(&self.file_path);
+        let outcome = match (action, path) {
+            (Action::Validate, _) => {
+                self.start_validation(ctx.clone());
+                return;
+            }
+            (Action::CancelValidation, _) => {
+                self.validation = None;
+                Ok("validation cancelled".to_string())
+            }
+            (_, None) => return,
+            (Action::Save, Some(p)) => self
+                .state
+                .save(&p)
+                .map(|_| format!("saved {}", p.display()))
+                .map_err(AppError::State),
+            (Action::Load, Some(p)) => self.load(&p),
+            (Action::ExportCsv | Action::ExportJson, Some(_)) if self.solve_error.is_some() => {
+                Err(AppError::StaleCurves)
+            }
+            (Action::ExportCsv, Some(p)) => write(&p, &report::curves_csv(&self.curves)),
+            (Action::ExportJson, Some(p)) => write(&p, &report::curves_json(&self.curves)),
+            (Action::ExportPng, Some(p)) => self.start_export(ctx.clone(), p, Picture::Explorer),
+            (Action::ExportPlotPng, Some(p)) => self.start_export(ctx.clone(), p, Picture::Plot),
+        };
+        self.status = Some(Status::from(outcome));
+    }
+
+    fn load(&mut self, path: &Path) -> Result<String, AppError> {
+        let s = AppState::load(path).map_err(AppError::State)?;
+        self.state = AppState {
+            dark: self.state.dark,
+            ..s
+        };
+        self.family_text = panel::family_values_text(&self.state);
+        Ok(format!("loaded {}", path.display()))
+    }
+}
+
+fn with_ext(stem: &str, ext: &str) -> PathBuf {
+    let p = PathBuf::from(stem);
+    if p.extension().is_some_and(|e| e == ext) {
+        p
+    } else {
+        p.with_extension(ext)
+    }
+}
+
+/// Where "Plot PNG" writes: NAME-plot.png beside NAME.png, whatever extension NAME was given.
+fn plot_png_path(name: &str) -> PathBuf {
+    let p = PathBuf::from(name);
+    let stem = p
+        .file_stem()
+        .map_or_else(|| "damper".into(), |s| s.to_string_lossy().into_owned());
+    p.with_file_name(format!("{stem}-plot.png"))
+}
+
+/// Writes `text` atomically.
+pub(super) fn write(path: &Path, text: &str) -> Result<String, AppError> {
+    report::write_atomic(path, text.as_bytes())
+        .map(|_| format!("wrote {}", path.display()))
+        .map_err(|e| AppError::Write {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plot_png_goes_beside_the_explorer_png() {
+        for (name, png, plot) in [
+            ("damper", "damper.png", "damper-plot.png"),
+            ("out/run.json", "out/run.png", "out/run-plot.png"),
+            ("shot.png", "shot.png", "shot-plot.png"),
+            ("a.v2", "a.png", "a-plot.png"),
+        ] {
+            assert_eq!(with_ext(name, "png"), PathBuf::from(png), "{name}");
+            assert_eq!(plot_png_path(name), PathBuf::from(plot), "{name}");
+            assert_eq!(Action::ExportPng.path(name), Some(PathBuf::from(png)));
+            assert_eq!(Action::ExportPlotPng.path(name), Some(PathBuf::from(plot)));
+        }
+    }
+}
