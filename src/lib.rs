@@ -1,7 +1,7 @@
 //! damper-explorer: Z. Skup's frictional torsion damper, solved and drawn.
 //!
 //! `model` is the physics (pure f64), `report` turns results into the files scripts read, `cli`
-//! is the headless command line.
+//! is the headless command line, `units` the engineering units the explorer and the CLI show.
 
 pub mod app;
 pub mod bench;
@@ -9,3 +9,4 @@ pub mod cli;
 pub mod model;
 pub mod render;
 pub mod report;
+pub mod units;

@@ -47,9 +47,25 @@ pub fn curve_json(c: &Curve) -> Value {
     })
 }
 
-/// `{"curves": [...]}`, pretty-printed.
+/// The unit of each number in the sweep's JSON and CSV ("1" where it is a pure number).
+pub fn units_json() -> Value {
+    json!({
+        "gamma": "1 (ω/ω0)", "a1": "1 (A1/φst)", "a2": "1 (A2/φst)",
+        "phase1": "rad", "phase2": "rad", "torque_amplitude": "N m", "ms": "N m",
+        "amp1_rad": "rad", "amp2_rad": "rad", "gross_slip_share": "1 (of the period)",
+        "energy_discs_j": "J per cycle", "energy_oil_j": "J per cycle",
+        "heat_discs_w": "W", "heat_oil_w": "W",
+        "params": "SI: p N/m², mu 1, c N m s, m0 and mm N m, r h1 h2 l d m, i1 i2 i3 kg m², g Pa",
+        "derived": "SI: omega0 rad/s, phi_st and phi_s rad, k N m/rad, ms N m",
+    })
+}
+
+/// `{"units": {...}, "curves": [...]}`, pretty-printed.
 pub fn curves_json(curves: &[Curve]) -> String {
-    let v = json!({ "curves": curves.iter().map(curve_json).collect::<Vec<_>>() });
+    let v = json!({
+        "units": units_json(),
+        "curves": curves.iter().map(curve_json).collect::<Vec<_>>(),
+    });
     let mut s = serde_json::to_string_pretty(&v).unwrap_or_else(|_| "{}".into());
     s.push('\n');
     s
@@ -69,15 +85,29 @@ pub fn csv_field(s: &str) -> String {
 
 /// One row per solution.
 pub fn curves_csv(curves: &[Curve]) -> String {
-    let mut out = String::from(CSV_HEADER);
+    curves_csv_with_x(curves, None)
+}
+
+/// A frequency column for the CSV: its name (with its unit) and, for each curve, the factor
+/// from γ to it.
+pub type XColumn<'a> = (&'a str, &'a dyn Fn(&Curve) -> f64);
+
+/// [`curves_csv`], with the frequency column `x` after `curve` where given.
+pub fn curves_csv_with_x(curves: &[Curve], x: Option<XColumn>) -> String {
+    let mut out = match x {
+        Some((name, _)) => CSV_HEADER.replacen("curve,", &format!("curve,{name},"), 1),
+        None => String::from(CSV_HEADER),
+    };
     out.push('\n');
     for c in curves {
         let label = csv_field(&c.label);
+        let factor = x.map(|(_, f)| f(c));
         for p in &c.points {
+            let xcol = factor.map_or(String::new(), |k| format!(",{}", p.gamma * k));
             for (i, s) in p.solutions.iter().enumerate() {
                 let stable = s.stable.map(|b| b.to_string()).unwrap_or_default();
                 out.push_str(&format!(
-                    "{label},{},{i},{},{},{},{},{},{},{stable}\n",
+                    "{label}{xcol},{},{i},{},{},{},{},{},{},{stable}\n",
                     p.gamma, s.a1, s.a2, s.phase1, s.phase2, s.torque_amplitude, s.within_microslip
                 ));
             }

@@ -1,0 +1,253 @@
+//! The units a designer reads: the frequency axis as the paper's γ = ω/ω0, as the excitation
+//! frequency in Hz, or as the engine speed in rpm for an engine order; amplitudes as the paper's
+//! a = A/φst, in µrad or in degrees. Each conversion takes the curve's own ω0 or φst, so a family
+//! that varies them (M0 changes φst, d or I1 change ω0) is shown as the machine would behave.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// What the frequency axis shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum XUnit {
+    /// γ = ω/ω0, the paper's.
+    #[default]
+    Gamma,
+    /// The excitation frequency f = ω/2π.
+    Hz,
+    /// The engine speed at which engine order N excites ω: n = 60 ω/(2π N).
+    Rpm,
+}
+
+/// What the amplitude axis shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AmpUnit {
+    /// a = A/φst, the paper's.
+    #[default]
+    Ratio,
+    Microrad,
+    Degree,
+}
+
+/// The engine orders accepted: a half order is a four-stroke engine's.
+pub const ORDER_RANGE: (f64, f64) = (0.5, 48.0);
+
+impl XUnit {
+    pub const ALL: [XUnit; 3] = [XUnit::Gamma, XUnit::Hz, XUnit::Rpm];
+
+    /// The name on the command line and in links.
+    pub fn name(self) -> &'static str {
+        match self {
+            XUnit::Gamma => "gamma",
+            XUnit::Hz => "hz",
+            XUnit::Rpm => "rpm",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<XUnit, String> {
+        XUnit::ALL
+            .into_iter()
+            .find(|u| u.name() == s)
+            .ok_or_else(|| format!("unknown x unit '{s}' (allowed: gamma, hz, rpm)"))
+    }
+
+    /// The frequency axis value of γ = 1 for a curve with ω0 [rad/s] (the axis is linear in γ).
+    pub fn factor(self, omega0: f64, order: f64) -> f64 {
+        match self {
+            XUnit::Gamma => 1.0,
+            XUnit::Hz => omega0 / (2.0 * PI),
+            XUnit::Rpm => 60.0 * omega0 / (2.0 * PI * order),
+        }
+    }
+
+    /// The axis title, naming the conversion and the ω0 it uses.
+    pub fn axis_label(self, omega0: Option<f64>, order: f64) -> String {
+        let w0 = omega0.map_or(String::new(), |w| format!(", ω0 = {w:.0} rad/s"));
+        match self {
+            XUnit::Gamma => "γ = ω/ω0".into(),
+            XUnit::Hz => format!("f [Hz] = γ ω0/2π{w0}"),
+            XUnit::Rpm => format!("engine speed [rpm], order {}{w0}", order_text(order)),
+        }
+    }
+
+    /// A value on this axis with its unit, e.g. "1234 rpm".
+    pub fn show(self, x: f64) -> String {
+        match self {
+            XUnit::Gamma => format!("γ = {x:.4}"),
+            XUnit::Hz => format!("{} Hz", sig(x, 4)),
+            XUnit::Rpm => format!("{x:.0} rpm"),
+        }
+    }
+
+    /// The CSV column of this unit: `f_hz`, `speed_rpm`; none for γ (already a column).
+    pub fn csv_column(self) -> Option<&'static str> {
+        match self {
+            XUnit::Gamma => None,
+            XUnit::Hz => Some("f_hz"),
+            XUnit::Rpm => Some("speed_rpm"),
+        }
+    }
+}
+
+impl AmpUnit {
+    pub const ALL: [AmpUnit; 3] = [AmpUnit::Ratio, AmpUnit::Microrad, AmpUnit::Degree];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            AmpUnit::Ratio => "a",
+            AmpUnit::Microrad => "urad",
+            AmpUnit::Degree => "deg",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<AmpUnit, String> {
+        AmpUnit::ALL
+            .into_iter()
+            .find(|u| u.name() == s)
+            .ok_or_else(|| format!("unknown amplitude unit '{s}' (allowed: a, urad, deg)"))
+    }
+
+    /// The axis value of a = 1 for a curve with φst [rad].
+    pub fn factor(self, phi_st: f64) -> f64 {
+        match self {
+            AmpUnit::Ratio => 1.0,
+            AmpUnit::Microrad => phi_st * 1e6,
+            AmpUnit::Degree => phi_st.to_degrees(),
+        }
+    }
+
+    pub fn axis_label(self) -> &'static str {
+        match self {
+            AmpUnit::Ratio => "a = A/φst",
+            AmpUnit::Microrad => "A [µrad]",
+            AmpUnit::Degree => "A [°]",
+        }
+    }
+
+    /// The unit after a number ("" for the ratio).
+    pub fn suffix(self) -> &'static str {
+        match self {
+            AmpUnit::Ratio => "",
+            AmpUnit::Microrad => " µrad",
+            AmpUnit::Degree => "°",
+        }
+    }
+
+    /// An amplitude in this unit, with the unit.
+    pub fn show(self, v: f64) -> String {
+        format!("{}{}", sig(v, 4), self.suffix())
+    }
+}
+
+/// An engine order as written: "2", "1.5".
+pub fn order_text(order: f64) -> String {
+    format!("{order}")
+}
+
+/// Checks an engine order.
+pub fn check_order(order: f64) -> Result<f64, String> {
+    let (lo, hi) = ORDER_RANGE;
+    if order.is_finite() && (lo..=hi).contains(&order) {
+        Ok(order)
+    } else {
+        Err(format!(
+            "engine order {order} is outside {lo}..{hi} (a half order is a four-stroke engine's)"
+        ))
+    }
+}
+
+/// `v` with `digits` significant digits, without an exponent for everyday magnitudes.
+pub fn sig(v: f64, digits: usize) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor() as i32;
+    if !(-4..7).contains(&mag) {
+        return format!("{:.*e}", digits.saturating_sub(1), v);
+    }
+    let mut decimals = (digits as i32 - 1 - mag).max(0) as usize;
+    // rounding up to the next power of ten (0.99999 → 1.000) leaves one digit too many
+    let rounded: f64 = format!("{v:.decimals$}").parse().unwrap_or(v);
+    if rounded.abs() >= 10f64.powi(mag + 1) {
+        decimals = decimals.saturating_sub(1);
+    }
+    format!("{v:.decimals$}")
+}
+
+/// The shortest way to write `v` with at least `min_digits` significant digits that reads back
+/// as `v` within a part in 10⁹: the paper's 0.6·10⁵ N/m², scaled to 10⁵ N/m², is "0.60", not
+/// "0.6000000000000001".
+pub fn tidy(v: f64, min_digits: usize) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    for digits in min_digits..=15 {
+        let s = sig(v, digits);
+        if s.parse::<f64>()
+            .is_ok_and(|b| (b - v).abs() <= 1e-9 * v.abs())
+        {
+            return s;
+        }
+    }
+    format!("{v}")
+}
+
+/// An energy or a power with an SI prefix and three significant digits: "138 µJ", "1.90 W".
+pub fn si(v: f64, unit: &str) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v} {unit}");
+    }
+    const PREFIXES: [(f64, &str); 7] = [
+        (1e9, "G"),
+        (1e6, "M"),
+        (1e3, "k"),
+        (1.0, ""),
+        (1e-3, "m"),
+        (1e-6, "µ"),
+        (1e-9, "n"),
+    ];
+    let a = v.abs();
+    let (scale, prefix) = PREFIXES
+        .iter()
+        .copied()
+        .find(|(s, _)| a >= *s * 0.9995)
+        .unwrap_or((1e-9, "n"));
+    format!("{} {prefix}{unit}", sig(v / scale, 3))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speeds_follow_from_the_definitions() {
+        // ω0 = 2π·50 rad/s: γ = 1 is 50 Hz, and order 2 excites it at 1500 rpm
+        let w0 = 2.0 * PI * 50.0;
+        assert!((XUnit::Hz.factor(w0, 2.0) - 50.0).abs() < 1e-12);
+        assert!((XUnit::Rpm.factor(w0, 2.0) - 1500.0).abs() < 1e-9);
+        assert!((XUnit::Rpm.factor(w0, 0.5) - 6000.0).abs() < 1e-9);
+        assert_eq!(XUnit::Gamma.factor(w0, 2.0), 1.0);
+        assert!((AmpUnit::Degree.factor(PI / 180.0) - 1.0).abs() < 1e-15);
+        assert!((AmpUnit::Microrad.factor(2e-6) - 2.0).abs() < 1e-12);
+        for u in XUnit::ALL {
+            assert_eq!(XUnit::parse(u.name()), Ok(u));
+        }
+        assert!(XUnit::parse("rad").is_err());
+        assert!(check_order(0.0).is_err() && check_order(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn numbers_read_as_written() {
+        assert_eq!(tidy(0.6e5 * 1e-5, 2), "0.60");
+        assert_eq!(tidy(0.2, 2), "0.20");
+        assert_eq!(tidy(0.123456, 2), "0.123456");
+        assert_eq!(tidy(100.0, 2), "100");
+        assert_eq!(tidy(80.0, 2), "80");
+        assert_eq!(si(1.378e-4, "J"), "138 µJ");
+        assert_eq!(si(0.0021, "W"), "2.10 mW");
+        assert_eq!(si(-3.2, "W"), "-3.20 W");
+        assert_eq!(si(999.99, "W"), "1.00 kW");
+        assert_eq!(sig(1234.4, 3), "1234");
+    }
+}
