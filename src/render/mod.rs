@@ -15,6 +15,8 @@ mod bench;
 pub mod curves;
 mod offscreen;
 pub mod schematic;
+pub mod section;
+pub mod svg;
 pub mod ticks;
 
 pub use bench::{bench_frame, bench_scene};
@@ -26,6 +28,7 @@ pub use offscreen::{
     OffscreenRenderer, RgbaImage, read_png, read_texture, target_texture, write_png_atomic,
 };
 pub use schematic::{SchematicPipeline, SchematicState, SchematicView};
+pub use section::{SectionFrame, SectionPipeline, SectionView};
 pub use ticks::{Tick, ticks};
 
 /// Errors of the renderer. GPU validation errors are caught in error scopes and returned here

@@ -61,12 +61,14 @@ fn wrap(a: f64) -> f32 {
     }
 }
 
-/// The schematic pipeline for one target format.
+/// The schematic pipelines for one target format: the front view, and the side section
+/// ([`super::section`]).
 #[derive(Debug)]
 pub struct SchematicPipeline {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     srgb_target: bool,
+    section: super::section::SectionPipeline,
 }
 
 impl SchematicPipeline {
@@ -107,7 +109,13 @@ impl SchematicPipeline {
             pipeline,
             layout,
             srgb_target: format.is_srgb(),
+            section: super::section::SectionPipeline::new(device, format),
         }
+    }
+
+    /// The side section's pipeline.
+    pub fn section(&self) -> &super::section::SectionPipeline {
+        &self.section
     }
 }
 
