@@ -19,8 +19,18 @@ fn main() -> ExitCode {
         }
     };
     let Some(command) = cli.command else {
-        // no command: the explorer window
-        return match damper_explorer::app::run_window() {
+        // no command: the explorer window; a bad link is refused before it opens
+        if let Some(link) = &cli.open
+            && let Err(e) = damper_explorer::app::link::decode(link, &Default::default())
+        {
+            eprintln!("error: --open: {e}");
+            return ExitCode::from(2);
+        }
+        let options = damper_explorer::app::WindowOptions {
+            present: cli.present,
+            open: cli.open.clone(),
+        };
+        return match damper_explorer::app::run_window_with(options) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("damper-explorer: {e}");
@@ -28,6 +38,10 @@ fn main() -> ExitCode {
             }
         };
     };
+    if cli.present || cli.open.is_some() {
+        eprintln!("error: --present and --open are for the window, not for a command (see --help)");
+        return ExitCode::from(2);
+    }
     match cli::run(&command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -251,3 +251,363 @@ fn simulate_prints_one_object_per_gamma_with_the_hb_answer() {
     let bad = run(&["simulate", "--gamma", "-1"]);
     assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
 }
+
+/// A temporary folder for one test, removed by the caller.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("damper-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn new_flags_refuse_bad_input_with_one_line() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["sweep", "--format", "csv", "--x-unit", "rad"],
+            "unknown x unit",
+        ),
+        (
+            &["sweep", "--format", "csv", "--x-unit", "rpm"],
+            "needs --order",
+        ),
+        (
+            &[
+                "sweep", "--format", "csv", "--x-unit", "rpm", "--order", "0",
+            ],
+            "engine order 0",
+        ),
+        (
+            &[
+                "sweep", "--format", "csv", "--x-unit", "rpm", "--order", "x",
+            ],
+            "invalid value",
+        ),
+        (&["sweep", "--x-unit", "hz"], "applies to --format csv"),
+        (
+            &["sweep", "--format", "csv", "--order", "2"],
+            "applies to --x-unit rpm",
+        ),
+        (&["link", "--set", "zz=1"], "unknown parameter 'zz'"),
+        (&["link", "--gamma", "99"], "outside the plotted range"),
+        (
+            &["render", "--state", "nonsense", "--out", "x.png"],
+            "not a damper-explorer link",
+        ),
+        (
+            &["render", "--state", "dx2:~000000", "--out", "x.png"],
+            "damaged",
+        ),
+        (
+            &[
+                "render",
+                "--state",
+                "dx2:~4ee0d9",
+                "--preset",
+                "fig3",
+                "--out",
+                "x.png",
+            ],
+            "cannot be used with",
+        ),
+        (
+            &["render", "--format", "gif", "--out", "x.gif"],
+            "unknown format 'gif'",
+        ),
+        (&["--open", "garbage"], "not a damper-explorer link"),
+        (&["--open", "dx7:~000000"], "newer damper-explorer"),
+        (&["--present", "presets"], "for the window"),
+    ];
+    for (args, needle) in cases {
+        let o = run(args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(o.stdout.is_empty(), "{args:?}");
+    }
+}
+
+#[test]
+fn csv_in_rpm_of_an_engine_order_follows_each_curves_omega0() {
+    // fig 3 keeps ω0; a family of shaft diameters changes it, curve by curve
+    let o = run(&[
+        "sweep", "--format", "csv", "--x-unit", "rpm", "--order", "2", "--gamma", "0.5:2:4",
+        "--preset", "fig3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "curve,speed_rpm,gamma,branch,a1,a2,phase1,phase2,torque_amplitude,within_microslip,stable"
+        )
+    );
+    let omega0 = damper_explorer::model::DamperParams::default()
+        .derived()
+        .unwrap()
+        .omega0;
+    let mut rows = 0;
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let (rpm, gamma): (f64, f64) = (f[1].parse().unwrap(), f[2].parse().unwrap());
+        let want = 60.0 * gamma * omega0 / (2.0 * std::f64::consts::PI * 2.0);
+        assert!((rpm / want - 1.0).abs() < 1e-12, "{line}");
+        rows += 1;
+    }
+    assert_eq!(rows, 12);
+    let o = run(&[
+        "sweep", "--format", "csv", "--x-unit", "hz", "--gamma", "1:1:1", "--set", "d=0.04",
+    ]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    let row: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+    let thin = damper_explorer::model::DamperParams {
+        d: 0.04,
+        ..Default::default()
+    };
+    let f = thin.derived().unwrap().omega0 / (2.0 * std::f64::consts::PI);
+    assert!(
+        (row[1].parse::<f64>().unwrap() / f - 1.0).abs() < 1e-12,
+        "{text}"
+    );
+    // without --x-unit the CSV is as before
+    let plain = run(&["sweep", "--format", "csv", "--gamma", "1:1:1"]);
+    assert!(
+        String::from_utf8(plain.stdout)
+            .unwrap()
+            .starts_with("curve,gamma,branch,")
+    );
+}
+
+#[test]
+fn sweep_json_says_its_units() {
+    let o = run(&["sweep", "--gamma", "1:1:1"]);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in [
+        "gamma",
+        "a1",
+        "phase1",
+        "torque_amplitude",
+        "energy_discs_j",
+        "heat_oil_w",
+        "params",
+    ] {
+        assert!(v["units"][k].is_string(), "units.{k}");
+    }
+    assert_eq!(v["units"]["phase1"], "rad");
+}
+
+#[test]
+fn a_link_from_flags_renders_what_the_flags_render() {
+    let dir = scratch("link");
+    let flags = ["--preset", "fig3", "--set", "c=2", "--gamma", "1.2"];
+    let o = run(&[&["link"][..], &flags[..]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let link = String::from_utf8(o.stdout).unwrap().trim().to_string();
+    assert!(link.starts_with("dx2:") && link.len() < 80, "{link}");
+    let size = ["--width", "480", "--height", "300", "--plot-only"];
+    let (a, b) = (dir.join("flags.png"), dir.join("link.png"));
+    let by_flags = run(&[
+        &["render"][..],
+        &flags[..],
+        &size[..],
+        &["--out", a.to_str().unwrap()][..],
+    ]
+    .concat());
+    assert!(by_flags.status.success(), "{}", stderr(&by_flags));
+    let by_link = run(&[
+        &["render", "--state", &link][..],
+        &size[..],
+        &["--out", b.to_str().unwrap()][..],
+    ]
+    .concat());
+    assert!(by_link.status.success(), "{}", stderr(&by_link));
+    let (a, b) = (
+        damper_explorer::render::read_png(&a).unwrap(),
+        damper_explorer::render::read_png(&b).unwrap(),
+    );
+    assert_eq!(a, b, "the link's picture differs from the flags'");
+    // the link is the state render builds from the flags
+    let state = damper_explorer::app::link::decode(&link, &Default::default()).unwrap();
+    assert_eq!(state.family.as_ref().unwrap().values, [0.8e5, 1.2e5, 1.5e5]);
+    assert_eq!(state.params.c, 2.0);
+    assert_eq!(state.selected_gamma, 1.2);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Text content, element names and attributes of an SVG, parsed as XML (an error if it is not).
+struct Svg {
+    elements: Vec<(String, Vec<(String, String)>)>,
+    texts: Vec<String>,
+}
+
+fn parse_svg(text: &str) -> Svg {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(text);
+    let mut open: Vec<String> = Vec::new();
+    let mut svg = Svg {
+        elements: Vec::new(),
+        texts: Vec::new(),
+    };
+    let mut in_text: Option<String> = None;
+    loop {
+        let ev = reader.read_event().expect("well-formed XML");
+        let mut element = |e: &quick_xml::events::BytesStart| {
+            let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
+            let attrs = e
+                .attributes()
+                .map(|a| {
+                    let a = a.expect("a well-formed attribute");
+                    (
+                        String::from_utf8(a.key.as_ref().to_vec()).unwrap(),
+                        a.normalized_value(quick_xml::XmlVersion::Implicit1_0)
+                            .unwrap()
+                            .into_owned(),
+                    )
+                })
+                .collect();
+            svg.elements.push((name.clone(), attrs));
+            name
+        };
+        match ev {
+            Event::Start(e) => {
+                let name = element(&e);
+                if name == "text" {
+                    in_text = Some(String::new());
+                }
+                open.push(name);
+            }
+            Event::Empty(e) => {
+                element(&e);
+            }
+            Event::End(e) => {
+                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
+                assert_eq!(
+                    open.pop().as_deref(),
+                    Some(name.as_str()),
+                    "unbalanced </{name}>"
+                );
+                if name == "text" {
+                    svg.texts.push(in_text.take().unwrap_or_default());
+                }
+            }
+            Event::Text(t) => {
+                if let Some(s) = &mut in_text {
+                    s.push_str(&t.decode().unwrap());
+                }
+            }
+            Event::GeneralRef(r) => {
+                if let Some(s) = &mut in_text {
+                    let name = r.decode().unwrap().into_owned();
+                    s.push_str(match name.as_str() {
+                        "amp" => "&",
+                        "lt" => "<",
+                        "gt" => ">",
+                        "quot" => "\"",
+                        "apos" => "'",
+                        other => panic!("unknown entity {other}"),
+                    });
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    assert!(open.is_empty(), "unclosed elements {open:?}");
+    svg
+}
+
+fn attr<'a>(e: &'a (String, Vec<(String, String)>), name: &str) -> Option<&'a str> {
+    e.1.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str())
+}
+
+#[test]
+fn render_writes_an_svg_of_the_resonance_plot() {
+    let dir = scratch("svg");
+    let out = dir.join("fig3.svg");
+    let o = run(&[
+        "render",
+        "--preset",
+        "fig3",
+        "--format",
+        "svg",
+        "--width",
+        "900",
+        "--height",
+        "520",
+        "--light",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let svg = parse_svg(&text);
+    let root = &svg.elements[0];
+    assert_eq!(root.0, "svg");
+    assert_eq!(attr(root, "width"), Some("900"));
+    assert_eq!(attr(root, "height"), Some("520"));
+    // the axis titles, tick labels, end labels and the legend, as in the window
+    for t in [
+        "γ = ω/ω0",
+        "a = A/φst",
+        "a1",
+        "a2",
+        "p = 80000 N/m² (closed-form)",
+        "0.1",
+        "1",
+    ] {
+        assert!(
+            svg.texts.iter().any(|s| s == t),
+            "no text '{t}' in {:?}",
+            svg.texts
+        );
+    }
+    // one path per curve and amplitude: three curves, a1 and a2 each
+    let series: Vec<_> = svg
+        .elements
+        .iter()
+        .filter(|e| e.0 == "path" && attr(e, "class") == Some("series"))
+        .collect();
+    assert_eq!(series.len(), 6);
+    let colours: std::collections::HashSet<_> = series.iter().map(|e| attr(e, "stroke")).collect();
+    assert_eq!(
+        colours.len(),
+        6,
+        "a1 and a2 of each curve have their own tone"
+    );
+    // the range outside microslip is shaded
+    assert!(
+        svg.elements
+            .iter()
+            .any(|e| attr(e, "class") == Some("band"))
+    );
+    // a jump region's unstable branch is dashed, and the units are the ones asked for
+    let jump = dir.join("jump.svg");
+    let link = run(&["link", "--set", "i3=1", "--set", "c=1000"]);
+    let mut state = String::from_utf8(link.stdout).unwrap().trim().to_string();
+    // the same state in µrad, written by hand with its check
+    let body = state.split('~').next().unwrap().to_string() + ";au=urad";
+    let mut h: u32 = 0x811c_9dc5;
+    for b in body.bytes() {
+        h = (h ^ u32::from(b)).wrapping_mul(16_777_619);
+    }
+    state = format!("{body}~{:06x}", h & 0xff_ffff);
+    let o = run(&[
+        "render",
+        "--state",
+        &state,
+        "--format",
+        "svg",
+        "--out",
+        jump.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = parse_svg(&std::fs::read_to_string(&jump).unwrap());
+    assert!(
+        svg.elements
+            .iter()
+            .any(|e| e.0 == "path" && attr(e, "stroke-dasharray").is_some())
+    );
+    assert!(svg.texts.iter().any(|s| s == "A [µrad]"), "{:?}", svg.texts);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

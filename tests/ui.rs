@@ -382,3 +382,519 @@ fn png_export_renders_on_a_thread_and_writes_the_file() {
     assert_eq!((img.width, img.height), (320, 200));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Drags the slider labelled `label` by `dx` points in several moves (one user gesture).
+fn drag_slider(h: &mut Harness<'static, ExplorerApp>, label: &str, dx: f32) {
+    let start = h.get_by_role_and_label(Role::Slider, label).rect().center();
+    h.drag_at(start);
+    h.run();
+    for k in 1..=3 {
+        h.hover_at(start + egui::vec2(dx * k as f32 / 3.0, 0.0));
+        h.run();
+    }
+    h.drop_at(start + egui::vec2(dx, 0.0));
+    h.run();
+}
+
+/// The interior local maximum with the largest value among the plot's points of `color`.
+fn plot_peak(
+    plot: &damper_explorer::render::Plot,
+    color: damper_explorer::render::Rgba,
+) -> [f64; 2] {
+    plot.series
+        .iter()
+        .filter(|s| s.color == color && s.line.is_some())
+        .flat_map(|s| {
+            s.points
+                .windows(3)
+                .filter(|w| w[1][1] > w[0][1] && w[1][1] >= w[2][1])
+                .map(|w| w[1])
+                .collect::<Vec<_>>()
+        })
+        .max_by(|a, b| a[1].total_cmp(&b[1]))
+        .expect("a peak on the plot")
+}
+
+#[test]
+fn the_rpm_axis_of_order_two_puts_the_resonance_at_the_speed_the_model_predicts() {
+    use damper_explorer::app::resonance::curve_colors;
+    let mut h = harness(still());
+    h.run();
+    h.get_by_label("frequency axis").click();
+    h.run();
+    h.get_by_label("rpm (engine order)").click();
+    h.run();
+    let e = &h.state().explorer;
+    assert_eq!(e.state.x_unit, damper_explorer::units::XUnit::Rpm);
+    assert_eq!(e.state.order, 2.0);
+    // the model: ω = γ ω0, and order 2 excites ω at the engine speed ω/2 rad/s = 60 ω/(2π·2) rpm
+    let omega0 = DamperParams::default().derived().unwrap().omega0;
+    let (gamma, a1) = a1_peak(&e.curves[0]);
+    let predicted = 60.0 * gamma * omega0 / (2.0 * std::f64::consts::PI * 2.0);
+    let a1_color = curve_colors(0, false).1;
+    let plot = e.resonance_plot().expect("the plot was drawn");
+    let [rpm, peak] = plot_peak(&plot, a1_color);
+    assert!(
+        (rpm / predicted - 1.0).abs() < 1e-9,
+        "peak at {rpm} rpm, model {predicted}"
+    );
+    assert!((peak - a1).abs() < 1e-12);
+    // the axis spans the γ range in rpm
+    let top = 60.0 * 5.0 * omega0 / (4.0 * std::f64::consts::PI);
+    assert!((plot.transform.x.max / top - 1.0).abs() < 1e-9);
+    // order 4: the same resonance at half the speed
+    h.state_mut().explorer.state.order = 4.0;
+    h.run();
+    let plot = h.state().explorer.resonance_plot().unwrap();
+    let [rpm4, _] = plot_peak(&plot, a1_color);
+    assert!((rpm4 / (predicted / 2.0) - 1.0).abs() < 1e-9, "{rpm4}");
+}
+
+#[test]
+fn a_pinned_curve_stays_through_a_slider_change() {
+    let mut h = harness(still());
+    h.run();
+    h.get_by_label("Pin").click();
+    h.run();
+    drag_slider(&mut h, "p", 30.0);
+    let e = &h.state().explorer;
+    assert!(e.state.params.p > 0.6e5, "the drag moved p");
+    assert_eq!(e.pinned.len(), 1);
+    assert_eq!(e.pinned[0].params, DamperParams::default());
+    assert_eq!(e.curves[0].params.p, e.state.params.p);
+    // the plot draws the pinned curve's points, as solved before the change
+    let plot = e.resonance_plot().unwrap();
+    let pinned_a2: Vec<[f64; 2]> = e.pinned[0]
+        .points
+        .iter()
+        .map(|p| [p.gamma, p.solutions[0].a2])
+        .collect();
+    assert!(
+        plot.series.iter().any(|s| s.points == pinned_a2),
+        "no series with the pinned a2"
+    );
+    h.get_by_label_contains("pinned: current");
+    // unpinned, it is gone
+    h.get_by_label("Unpin").click();
+    h.run();
+    assert!(h.state().explorer.pinned.is_empty());
+    assert!(h.query_by_label_contains("pinned: current").is_none());
+}
+
+#[test]
+fn undo_restores_the_exact_parameter_set_and_a_drag_is_one_step() {
+    let mut h = harness(still());
+    h.run();
+    let paper = h.state().explorer.state.params;
+    drag_slider(&mut h, "p", 30.0);
+    let after_p = h.state().explorer.state.params;
+    assert!(after_p.p != paper.p);
+    drag_slider(&mut h, "μ", -25.0);
+    let after_mu = h.state().explorer.state.params;
+    assert!(after_mu.mu != paper.mu);
+    let ctrl = egui::Modifiers::COMMAND;
+    h.key_press_modifiers(ctrl, egui::Key::Z);
+    h.run();
+    assert_eq!(
+        h.state().explorer.state.params,
+        after_p,
+        "one undo, one drag"
+    );
+    h.key_press_modifiers(ctrl, egui::Key::Z);
+    h.run();
+    assert_eq!(h.state().explorer.state.params, paper);
+    assert_eq!(h.state().explorer.curves[0].params, paper, "re-solved");
+    // redo with Ctrl+Shift+Z, then the button
+    h.key_press_modifiers(ctrl | egui::Modifiers::SHIFT, egui::Key::Z);
+    h.run();
+    assert_eq!(h.state().explorer.state.params, after_p);
+    h.get_by_label("Redo").click();
+    h.run();
+    assert_eq!(h.state().explorer.state.params, after_mu);
+    h.get_by_label("Undo").click();
+    h.run();
+    assert_eq!(h.state().explorer.state.params, after_p);
+}
+
+#[test]
+fn the_question_mark_opens_the_shortcut_sheet() {
+    let mut h = harness(still());
+    h.run();
+    assert!(h.query_by_label("Keyboard shortcuts").is_none());
+    h.key_press(egui::Key::Questionmark);
+    h.run();
+    h.get_by_label("Keyboard shortcuts");
+    h.get_by_label("undo the last change of the design");
+    h.key_press(egui::Key::Escape);
+    h.run();
+    assert!(h.query_by_label("Keyboard shortcuts").is_none());
+    h.key_press(egui::Key::F1);
+    h.run();
+    h.get_by_label("Keyboard shortcuts");
+}
+
+/// A tour step as the file gives it.
+struct TourStep {
+    /// The paper's data with the step's `set` and variants.
+    params: DamperParams,
+    family: Option<(String, Vec<f64>)>,
+    gamma: Option<f64>,
+    raw: toml::Value,
+}
+
+fn tour_step(i: usize) -> TourStep {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/tour.toml")).unwrap();
+    let file: toml::Value = toml::from_str(&text).unwrap();
+    let step = file["step"][i].clone();
+    let mut p = DamperParams::default();
+    if let Some(set) = step.get("set").and_then(|s| s.as_table()) {
+        for (k, v) in set {
+            let v = v.as_float().or(v.as_integer().map(|i| i as f64)).unwrap();
+            p.apply_assignment(&format!("{k}={v}")).unwrap();
+        }
+    }
+    if let Some(b) = step.get("backbone").and_then(|b| b.as_str()) {
+        p.backbone = b.parse().unwrap();
+    }
+    if let Some(c) = step.get("coupling").and_then(|c| c.as_str()) {
+        p.coupling = c.parse().unwrap();
+    }
+    let family = step.get("family").map(|f| {
+        let values = f["values"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_float().unwrap())
+            .collect();
+        (f["key"].as_str().unwrap().to_string(), values)
+    });
+    TourStep {
+        params: p,
+        family,
+        gamma: step.get("gamma").and_then(|g| g.as_float()),
+        raw: step,
+    }
+}
+
+#[test]
+fn the_arrow_advances_the_tour_and_sets_the_steps_parameters() {
+    let mut h = harness(still());
+    h.run();
+    h.key_press(egui::Key::F11);
+    h.step();
+    assert_eq!(h.state().explorer.presenting().map(|p| p.index), Some(0));
+    // step 2 fans out a family: the values move smoothly from the current one
+    for _ in 0..2 {
+        h.key_press(egui::Key::ArrowRight);
+        h.step();
+    }
+    let TourStep {
+        family, raw: step, ..
+    } = tour_step(2);
+    let (key, values) = family.expect("step 3 of the tour is a family");
+    h.step();
+    let mid: Vec<f64> = h
+        .state()
+        .explorer
+        .state
+        .family
+        .as_ref()
+        .unwrap()
+        .values
+        .clone();
+    assert_eq!(h.state().explorer.state.family.as_ref().unwrap().key, key);
+    assert!(
+        mid.iter().zip(&values).any(|(m, v)| m != v),
+        "{mid:?} jumped to {values:?}"
+    );
+    let seconds = step["seconds"].as_float().unwrap();
+    // kittest's frames are 0.25 s apart
+    for _ in 0..((seconds / 0.25) as usize + 2) {
+        h.step();
+    }
+    let e = &h.state().explorer;
+    assert_eq!(e.presenting().map(|p| p.index), Some(2));
+    assert_eq!(e.state.family.as_ref().unwrap().values, values);
+    assert_eq!(e.curves.len(), values.len());
+    // the panel is folded to the step's sliders, and the caption is the step's
+    let sliders: Vec<&str> = step["sliders"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| k.as_str().unwrap())
+        .collect();
+    assert_eq!(sliders, ["mu"]);
+    h.get_by_role_and_label(Role::Slider, "μ");
+    assert!(h.query_by_role_and_label(Role::Slider, "C").is_none());
+    h.get_by_label(step["title"].as_str().unwrap());
+    // the gross-slip step sets parameters and a backbone: → until there
+    let TourStep {
+        params,
+        gamma,
+        raw: step,
+        ..
+    } = tour_step(6);
+    for _ in 0..4 {
+        h.key_press(egui::Key::ArrowRight);
+        h.step();
+    }
+    let seconds = step["seconds"].as_float().unwrap();
+    for _ in 0..((seconds / 0.25) as usize + 2) {
+        h.step();
+    }
+    let e = &h.state().explorer;
+    assert_eq!(e.presenting().map(|p| p.index), Some(6));
+    assert_eq!(e.state.params, params);
+    assert_eq!(e.state.family, None);
+    assert_eq!(Some(e.state.selected_gamma), gamma);
+    assert_eq!(e.curves[0].params, params);
+    // ← goes back, Esc leaves
+    h.key_press(egui::Key::ArrowLeft);
+    h.step();
+    assert_eq!(h.state().explorer.presenting().map(|p| p.index), Some(5));
+    h.key_press(egui::Key::Escape);
+    h.step();
+    assert!(h.state().explorer.presenting().is_none());
+}
+
+#[test]
+fn the_pressure_tooltip_shows_the_papers_value_as_written() {
+    let mut h = harness(still());
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "p").hover();
+    h.run();
+    h.get_by_label_contains("paper value 0.60 10⁵ N/m²");
+    assert!(h.query_by_label_contains("0.6000000000000001").is_none());
+}
+
+#[test]
+fn the_claims_are_reachable_at_the_default_size() {
+    let mut h = harness(still());
+    h.run();
+    h.get_by_label("The paper's claims").click();
+    h.run();
+    let claims = h.state().explorer.claims.clone();
+    assert!(claims.len() >= 4);
+    let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1400.0, 900.0));
+    for c in &claims {
+        let node = h.get_by_label(c.text);
+        node.scroll_to_me();
+        h.run();
+        let r = h.get_by_label(c.text).rect();
+        assert!(screen.contains_rect(r), "'{}' at {r:?}", c.text);
+    }
+}
+
+#[test]
+fn energy_readouts_use_one_unit_style() {
+    let mut h = harness(still());
+    h.run();
+    h.get_by_label("energy: discs");
+    h.get_by_label("energy: oil");
+    let values: Vec<String> = h
+        .get_all_by_label_contains(" per cycle, ")
+        .map(|n| {
+            use egui_kittest::kittest::NodeT;
+            let n = n.accesskit_node();
+            n.label().or(n.value()).unwrap_or_default()
+        })
+        .collect();
+    assert_eq!(values.len(), 2, "{values:?}");
+    for v in &values {
+        assert!(!v.contains("e-") && !v.contains("e+"), "{v}");
+        assert!(v.contains("J per cycle, ") && v.ends_with('W'), "{v}");
+        // three significant digits on both: "577 µJ", "0.753 W" or "753 mW"
+        for part in v.split(", ") {
+            let num: String = part
+                .chars()
+                .take_while(|c| c.is_ascii_digit() || *c == '.' || *c == '-')
+                .collect();
+            let digits = num.chars().filter(char::is_ascii_digit).collect::<String>();
+            assert_eq!(digits.trim_start_matches('0').len(), 3, "{part}");
+        }
+    }
+}
+
+/// The harness's picture.
+fn rendered(h: &mut Harness<'static, ExplorerApp>) -> RgbaImage {
+    let img = h.render().unwrap();
+    RgbaImage {
+        width: img.width(),
+        height: img.height(),
+        pixels: img.into_raw(),
+    }
+}
+
+/// Pixels of `img` within `tol` levels of `c` in the 5×5 block around `at`.
+fn near_color(img: &RgbaImage, at: [f32; 2], c: [f32; 3], tol: u8) -> usize {
+    let want = c.map(|v| (v * 255.0).round() as u8);
+    let (cx, cy) = (at[0].round() as i64, at[1].round() as i64);
+    let mut n = 0;
+    for y in cy - 2..=cy + 2 {
+        for x in cx - 2..=cx + 2 {
+            if let Some(p) = img
+                .pixel(x.max(0) as u32, y.max(0) as u32)
+                .filter(|_| x >= 0 && y >= 0)
+            {
+                n += usize::from((0..3).all(|k| p[k].abs_diff(want[k]) <= tol));
+            }
+        }
+    }
+    n
+}
+
+/// Mean row of the bright index mark in column `x` above the axis, in the section's picture.
+fn index_mark_row(img: &RgbaImage, x: f32, top: f32, axis: f32) -> f64 {
+    let rows: Vec<u32> = (top.max(0.0) as u32..axis as u32)
+        .filter(|&y| {
+            img.pixel(x.round() as u32, y)
+                .is_some_and(|p| p[0] > 235 && p[1] > 225 && p[2] > 190)
+        })
+        .collect();
+    assert!(!rows.is_empty(), "no index mark in column {x}");
+    rows.iter().map(|&y| f64::from(y)).sum::<f64>() / rows.len() as f64
+}
+
+#[test]
+fn the_section_draws_its_labelled_parts_where_the_layout_puts_them_and_the_disc_turns() {
+    use damper_explorer::render::section::{self, LABELS, Part, SectionFrame};
+    let mut h = harness(still());
+    h.run();
+    let rect = h
+        .state()
+        .explorer
+        .section_rect()
+        .expect("the section is shown");
+    let frame = SectionFrame::new([rect.width(), rect.height()]);
+    let at = |p: [f32; 2]| [rect.min.x + p[0], rect.min.y + p[1]];
+    let img = rendered(&mut h);
+    for l in &LABELS {
+        // the label is the widget the layout places, and the part is drawn where it points
+        let label = h.get_by_label(l.text).rect().center();
+        let want = at(frame.label_pos(l));
+        assert!(
+            (label.x - want[0]).abs() < 2.0 && (label.y - want[1]).abs() < 2.0,
+            "'{}' at {label:?}, the layout says {want:?}",
+            l.text
+        );
+        let anchor = at(frame.anchor(l));
+        match l.part {
+            // coloured by the state: not the plunger around it
+            Part::Oil => assert!(
+                near_color(&img, anchor, section::color(Part::Plunger), 40) < 5,
+                "the oil at {anchor:?} looks like the plunger"
+            ),
+            part => {
+                // a spring's wire is two pixels wide, crossing the block
+                let least = if part == Part::Springs { 5 } else { 13 };
+                let n = near_color(&img, anchor, section::color(part), 40);
+                assert!(n >= least, "'{}' at {anchor:?}: {n} of 25 pixels", l.text);
+            }
+        }
+    }
+    // two instants: the discs' index mark moves against the plunger's
+    let disc_x = at(frame.to_px(0.6575, 0.0))[0];
+    let plunger_x = at(frame.to_px(0.30, 0.0))[0];
+    let top = at(frame.to_px(0.0, 1.0))[1];
+    let axis = at(frame.to_px(0.0, 0.0))[1];
+    let mut rows = Vec::new();
+    for theta in [0.0, std::f64::consts::FRAC_PI_2] {
+        h.state_mut().explorer.set_phase(theta);
+        h.run();
+        let img = rendered(&mut h);
+        rows.push((
+            index_mark_row(&img, disc_x, top, axis),
+            index_mark_row(&img, plunger_x, top, axis),
+        ));
+    }
+    let (a, b) = (rows[0].0 - rows[0].1, rows[1].0 - rows[1].1);
+    assert!(
+        (a - b).abs() > 4.0,
+        "the disc did not turn against the plunger: {rows:?}"
+    );
+    assert!(
+        (rows[0].1 - rows[1].1).abs() < 1.0,
+        "the section turns with the plunger: {rows:?}"
+    );
+    // the front view is the other tab
+    h.get_by_label("front view").click();
+    h.run();
+    assert!(h.state().explorer.section_rect().is_none());
+    assert!(h.query_by_label("2 friction discs").is_none());
+}
+
+#[test]
+fn the_keyboard_and_the_wheel_step_the_sliders_and_a_pasted_link_opens() {
+    use damper_explorer::app::state::ui_scale;
+    use damper_explorer::model::Key;
+    let mut h = harness(still());
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "p").focus();
+    h.run();
+    // End: the rail's end (10 × 10⁵ N/m²); PageDown: a tenth of the (log) rail back
+    h.key_press(egui::Key::End);
+    h.run();
+    let sc = ui_scale(Key::P);
+    assert_eq!(h.state().explorer.state.params.p, sc.max / sc.factor);
+    h.key_press(egui::Key::PageDown);
+    h.run();
+    let want = sc.max / sc.factor * (sc.min / sc.max).powf(0.1);
+    let p = h.state().explorer.state.params.p;
+    assert!((p / want - 1.0).abs() < 1e-9, "{p} vs {want}");
+    h.key_press(egui::Key::Home);
+    h.run();
+    assert_eq!(h.state().explorer.state.params.p, sc.min / sc.factor);
+    // Tab goes to the next slider, μ, past the value field and the reset button
+    h.key_press(egui::Key::Tab);
+    h.run();
+    assert!(h.get_by_role_and_label(Role::Slider, "μ").is_focused());
+    // the wheel over C steps it, without scrolling the panel
+    let c0 = h.state().explorer.state.params.c;
+    let at = h.get_by_role_and_label(Role::Slider, "C").rect().center();
+    h.hover_at(at);
+    h.run_steps(3);
+    h.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Line,
+        delta: egui::vec2(0.0, 1.0),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+        modifiers: egui::Modifiers::NONE,
+    });
+    // the hover tooltip keeps asking for frames: step, not run
+    h.run_steps(3);
+    let c1 = h.state().explorer.state.params.c;
+    assert!(c1 > c0, "the wheel did not step C: {c0} → {c1}");
+    assert_eq!(
+        h.get_by_role_and_label(Role::Slider, "C").rect().center(),
+        at
+    );
+    // Ctrl+V over the window opens a link; a broken one is refused and changes nothing
+    let link = damper_explorer::app::link::encode(&AppState {
+        params: DamperParams {
+            mu: 0.33,
+            ..DamperParams::default()
+        },
+        ..still()
+    });
+    h.state_mut().explorer.state.params.p = 0.6e5;
+    h.run();
+    h.event(egui::Event::Paste(link));
+    h.run();
+    assert_eq!(
+        h.state().explorer.state.params,
+        DamperParams {
+            mu: 0.33,
+            ..Default::default()
+        }
+    );
+    h.event(egui::Event::Paste("dx2:mu=0.5~000000".into()));
+    h.run();
+    let e = &h.state().explorer;
+    assert_eq!(e.state.params.mu, 0.33);
+    assert!(
+        e.status().is_some_and(|s| s.contains("damaged")),
+        "{:?}",
+        e.status()
+    );
+}

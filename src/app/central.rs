@@ -1,72 +1,123 @@
-//! The central view: the resonance plot (cached between frames), and below it the loop, the
-//! schematic and the readouts at the selected γ.
+//! The central view: the resonance plot (cached between frames) with its labels and legend, and
+//! below it the loop, the damper (side section or front view) and the readouts at the selected γ.
 
-use egui::{RichText, Ui, Vec2};
+use egui::{Align2, FontId, Pos2, Rect, RichText, Stroke, Ui, UiBuilder, Vec2};
 use std::sync::Arc;
 
+use super::resonance::{self, LegendEntry, Resonance};
+use super::state::SchematicTab;
 use super::validate::shown;
-use super::{Explorer, views};
+use super::views::{self, color32};
+use super::{Explorer, InfoTab};
 use crate::model::friction::Friction;
+use crate::render::section::{LABELS, SectionFrame};
 
 impl Explorer {
+    /// The line widths' scale: the display's pixels per point (larger in presentation mode).
+    pub(super) fn line_scale(ui: &Ui) -> f32 {
+        ui.ctx().pixels_per_point()
+    }
+
     /// The resonance curves `height` points high across the available width, with their axes,
-    /// hover readout and (where `legend`) the legend below; a click or drag selects γ.
+    /// labels, hover readout and (where `legend`) the legend below; a click or drag selects γ.
     pub(super) fn resonance_view(&mut self, ui: &mut Ui, height: f32, legend: bool) {
         let dark = self.state.dark;
+        let line_scale = Self::line_scale(ui);
         let (rect, resp) = views::allocate_plot(ui, Vec2::new(ui.available_width(), height));
         let size = views::area_px(ui, rect);
         let fraction = |x: f32| f64::from((x - rect.left()) / rect.width().max(1.0));
+        let x_scale = self
+            .curves
+            .first()
+            .map_or(1.0, |c| resonance::Scale::of(c, &self.state).x);
         if (resp.clicked() || resp.dragged())
             && let Some(pos) = resp.interact_pointer_pos()
         {
-            let g = views::gamma_at(&views::gamma_axis(&self.state), fraction(pos.x));
-            self.state.selected_gamma = g.clamp(self.state.gamma_min, self.state.gamma_max);
+            let axis = resonance::x_axis(&self.curves, &self.state);
+            let g = resonance::value_at(&axis, fraction(pos.x)) / x_scale;
+            if g.is_finite() {
+                self.state.selected_gamma = g.clamp(self.state.gamma_min, self.state.gamma_max);
+            }
         }
         let validation = shown(&self.validated, &self.curves);
-        // what the resonance plot shows changes with a solve, a validation, a view setting or
-        // its size, not with the animation: the plot (and its transform) is rebuilt, and
-        // uploaded, only then
+        // what the resonance plot shows changes with a solve, a validation, a pin, a view
+        // setting or its size, not with the animation: the plot (and its transform) is rebuilt,
+        // and uploaded, only then
         let key = {
             use std::hash::{Hash, Hasher};
             let mut h = std::collections::hash_map::DefaultHasher::new();
             let st = &self.state;
             (self.generation, validation.map(<[_]>::len), dark).hash(&mut h);
             (st.show_a1, st.show_a2, st.log_amplitude, st.log_gamma).hash(&mut h);
+            (st.x_unit, st.order.to_bits(), st.amp_unit).hash(&mut h);
+            (self.pin_generation, line_scale.to_bits()).hash(&mut h);
             st.selected_gamma.to_bits().hash(&mut h);
             (size[0].to_bits(), size[1].to_bits()).hash(&mut h);
             h.finish()
         };
-        let plot = match &self.resonance {
-            Some((k, plot)) if *k == key => plot.clone(),
+        let (plot, labels) = match &self.resonance {
+            Some((k, r)) if *k == key => (r.plot.clone(), r.labels.clone()),
             _ => {
-                let t = views::resonance_transform(&self.curves, &self.state, size);
-                let plot = Arc::new(views::resonance_plot(
+                let t = resonance::transform(&self.curves, &self.pinned, &self.state, size);
+                let r: Resonance = resonance::build(
                     &self.curves,
+                    &self.pinned,
                     &self.state,
                     t,
                     validation,
                     dark,
-                ));
-                self.resonance = Some((key, plot.clone()));
-                plot
+                    line_scale,
+                    true,
+                );
+                let out = (r.plot.clone(), r.labels.clone());
+                self.resonance = Some((key, r));
+                out
             }
         };
         let t = plot.transform;
         views::paint_plot(ui, ui.scope_id().with("resonance"), rect, plot, Some(key));
-        views::axes(ui, rect, &t, "γ = ω/ω0", "a = A/φst");
+        let x_label = resonance::x_label(&self.curves, &self.state);
+        views::axes(ui, rect, &t, &x_label, self.state.amp_unit.axis_label());
+        let ppp = f64::from(ui.ctx().pixels_per_point());
+        let painter = ui.painter_at(rect);
+        for l in &labels {
+            let at = Pos2::new(
+                rect.left() + (l.px[0] / ppp) as f32 - 3.0,
+                rect.top() + (l.px[1] / ppp) as f32 - 2.0,
+            );
+            painter.text(
+                at,
+                Align2::RIGHT_BOTTOM,
+                &l.text,
+                FontId::proportional(12.0),
+                color32(l.color),
+            );
+        }
         if let Some(pos) = resp.hover_pos().filter(|p| rect.contains(*p)) {
-            let text = self.hover_text(views::gamma_at(&t.x, fraction(pos.x)));
+            let x = resonance::value_at(&t.x, fraction(pos.x));
+            let y_px = f64::from(pos.y - rect.top()) * ppp;
+            let under = resonance::curve_under(
+                &self.curves,
+                &self.pinned,
+                &self.state,
+                &t,
+                x,
+                y_px,
+                10.0 * ppp,
+            );
+            let text = resonance::hover_text(&self.curves, &self.pinned, &self.state, x, under);
             resp.on_hover_text_at_pointer(text);
         }
         if legend {
-            views::legend(ui, &self.curves);
+            legend_ui(ui, &resonance::legend_entries(&self.curves, &self.pinned));
         }
     }
 
     pub(super) fn central(&mut self, ui: &mut Ui) {
         let dark = self.state.dark;
+        self.section_rect = None;
         self.resonance_view(ui, (ui.available_height() * 0.58).max(160.0), true);
-        // the loop, the schematic and the readouts at the selected γ
+        // the loop, the damper and the readouts at the selected γ
         let Some(s) = views::selected_solution(&self.curves, self.state.selected_gamma).cloned()
         else {
             return;
@@ -77,60 +128,175 @@ impl Explorer {
         let friction = Friction::of(&curve.params, &curve.derived);
         let theta = self.phase;
         let h = (ui.available_height() - 6.0).max(120.0);
-        ui.horizontal(|ui| {
-            let w = (ui.available_width() / 3.0).max(120.0);
-            let (rect, _) = views::allocate_plot(ui, Vec2::new(w, h));
-            let lp = views::loop_plot(&s, &friction, theta, views::area_px(ui, rect), dark);
-            let lt = lp.transform;
-            views::paint_plot(ui, ui.scope_id().with("loop"), rect, Arc::new(lp), None);
-            views::axes(ui, rect, &lt, "φ1 [µrad]", "M [N m]");
-            let side = h.min(w);
-            let (srect, _) = ui.allocate_exact_size(Vec2::splat(side), egui::Sense::hover());
-            views::paint_schematic(
-                ui,
-                ui.scope_id().with("schematic"),
-                srect,
-                views::schematic_state(&s, &friction, theta),
+        let label = curve.label.clone();
+        // three columns, each clipped to its own rect: the loop, the damper, the readouts
+        // (presenting, the damper takes the readouts' room)
+        let (row, _) =
+            ui.allocate_exact_size(Vec2::new(ui.available_width(), h), egui::Sense::hover());
+        let presenting = self.present.is_some();
+        let shares = if presenting {
+            [0.34, 0.66]
+        } else {
+            [0.30, 0.36]
+        };
+        let gap = ui.spacing().item_spacing.x;
+        let w0 = (row.width() * shares[0]).max(120.0);
+        let w1 = (row.width() * shares[1]).max(120.0);
+        let loop_rect = Rect::from_min_size(row.min, Vec2::new(w0, h));
+        let damper_rect = Rect::from_min_size(row.min + Vec2::new(w0 + gap, 0.0), Vec2::new(w1, h));
+        let info_rect =
+            Rect::from_min_max(Pos2::new(damper_rect.right() + gap, row.top()), row.max);
+        let column = |ui: &mut Ui, r: Rect| {
+            let mut c = ui.new_child(
+                UiBuilder::new()
+                    .max_rect(r)
+                    .layout(egui::Layout::top_down(egui::Align::Min)),
             );
-            let label = curve.label.clone();
-            ui.vertical(|ui| {
-                ui.label(RichText::new(format!("γ = {:.3} · {label}", s.gamma)).strong());
-                self.readouts(ui, &s);
-            });
+            c.set_clip_rect(r.intersect(ui.clip_rect()));
+            c
+        };
+        let mut col = column(ui, loop_rect);
+        let (rect, _) = views::allocate_plot(&mut col, loop_rect.size());
+        let lp = views::loop_plot(&s, &friction, theta, views::area_px(&col, rect), dark);
+        let lt = lp.transform;
+        views::paint_plot(&col, col.scope_id().with("loop"), rect, Arc::new(lp), None);
+        views::axes(&col, rect, &lt, "φ1 [µrad]", "M [N m]");
+        let mut col = column(ui, damper_rect);
+        self.damper_view(&mut col, &s, &friction, theta);
+        if presenting || info_rect.width() < 40.0 {
+            return;
+        }
+        let mut ui = column(ui, info_rect);
+        let ui = &mut ui;
+        ui.label(RichText::new(format!("γ = {:.3} · {label}", s.gamma)).strong());
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut self.info_tab, InfoTab::Readouts, "readouts");
+            ui.selectable_value(&mut self.info_tab, InfoTab::Claims, "The paper's claims");
         });
+        egui::ScrollArea::both()
+            .id_salt("info")
+            .auto_shrink([false, false])
+            .show(ui, |ui| match self.info_tab {
+                InfoTab::Readouts => self.readouts(ui, &s),
+                InfoTab::Claims => self.claims_ui(ui),
+            });
     }
 
-    fn hover_text(&self, gamma: f64) -> String {
-        let mut out = format!("γ = {gamma:.4}");
-        for c in &self.curves {
-            let Some(p) = c
-                .points
-                .iter()
-                .min_by(|a, b| (a.gamma - gamma).abs().total_cmp(&(b.gamma - gamma).abs()))
-            else {
-                continue;
-            };
-            out.push_str(&format!(
-                "\n{} ({} solution{})",
-                c.label,
-                p.solutions.len(),
-                if p.solutions.len() == 1 { "" } else { "s" }
-            ));
-            for s in &p.solutions {
-                let stable = match s.stable {
-                    Some(true) => "stable",
-                    Some(false) => "unstable",
-                    None => "stability undecided",
-                };
-                out.push_str(&format!("\n  a1 = {:.4}, a2 = {:.4}, {stable}", s.a1, s.a2));
-                if !s.within_microslip {
-                    out.push_str(&format!(
-                        "\n  outside microslip: torque {:.1} N m > Ms = {:.1} N m",
-                        s.torque_amplitude, s.ms
-                    ));
-                }
+    /// The damper at phase θ: tabs, the picture and its legend.
+    fn damper_view(
+        &mut self,
+        ui: &mut Ui,
+        s: &crate::model::steady::SteadyState,
+        friction: &Friction,
+        theta: f64,
+    ) {
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut self.state.schematic, SchematicTab::Section, "section");
+            ui.selectable_value(&mut self.state.schematic, SchematicTab::Front, "front view");
+        });
+        // two rows of the legend, each as high as a row of widgets
+        let legend_h = 2.0 * (ui.spacing().interact_size.y + ui.spacing().item_spacing.y) + 2.0;
+        let h = (ui.available_height() - legend_h).max(40.0);
+        let w = ui.available_width();
+        let id = ui.scope_id().with("schematic");
+        match self.state.schematic {
+            SchematicTab::Section => {
+                let (rect, _) = ui.allocate_exact_size(Vec2::new(w, h), egui::Sense::hover());
+                let state = views::section_state(s, friction, theta);
+                views::paint_section(ui, id, rect, state);
+                section_labels(ui, rect);
+                self.section_rect = Some(rect);
+            }
+            SchematicTab::Front => {
+                self.section_rect = None;
+                let side = h.min(w);
+                let (rect, _) = ui.allocate_exact_size(Vec2::new(w, side), egui::Sense::hover());
+                let sq = Rect::from_center_size(rect.center(), Vec2::splat(side));
+                views::paint_schematic(ui, id, sq, views::schematic_state(s, friction, theta));
             }
         }
-        out
+        schematic_legend(ui);
     }
+}
+
+/// The resonance plot's legend: each curve's a2 and a1 swatches and its name.
+pub fn legend_ui(ui: &mut Ui, entries: &[LegendEntry]) {
+    ui.horizontal_wrapped(|ui| {
+        let swatch = |ui: &mut Ui, c, w: f32| {
+            let (r, _) = ui.allocate_exact_size(Vec2::new(18.0, 10.0), egui::Sense::hover());
+            ui.painter().line_segment(
+                [r.left_center(), r.right_center()],
+                Stroke::new(w, color32(c)),
+            );
+        };
+        for e in entries {
+            swatch(ui, e.a2, if e.pinned { 2.0 } else { 2.5 });
+            ui.label("a2");
+            swatch(ui, e.a1, 1.5);
+            ui.label("a1");
+            ui.label(&e.text);
+            ui.add_space(10.0);
+        }
+        ui.weak(resonance::LEGEND_NOTE);
+    });
+}
+
+/// The section's part names, each with a leader to the point it names.
+fn section_labels(ui: &mut Ui, rect: Rect) {
+    let ppp = ui.ctx().pixels_per_point();
+    let frame = SectionFrame::new([rect.width() * ppp, rect.height() * ppp]);
+    let to_pt = |p: [f32; 2]| rect.min + Vec2::new(p[0], p[1]) / ppp;
+    let stroke = Stroke::new(1.0, ui.visuals().weak_text_color());
+    let font = egui::TextStyle::Small.resolve(ui.style());
+    let color = ui.visuals().text_color();
+    // the labels' own child: placing them must not move the column's layout
+    let mut labels = ui.new_child(UiBuilder::new().max_rect(rect));
+    for l in &LABELS {
+        let at = to_pt(frame.anchor(l));
+        let centre = to_pt(frame.label_pos(l));
+        let galley = ui
+            .painter()
+            .layout_no_wrap(l.text.to_string(), font.clone(), color);
+        let text_rect = Rect::from_center_size(centre, galley.size());
+        // the leader runs from the label's edge nearest the part
+        let from = if at.y < text_rect.top() {
+            text_rect.center_top()
+        } else {
+            text_rect.center_bottom()
+        };
+        ui.painter().line_segment([from, at], stroke);
+        ui.painter().circle_filled(at, 1.5, color);
+        labels.put(
+            text_rect.expand(1.0),
+            egui::Label::new(RichText::new(l.text).small()).selectable(false),
+        );
+    }
+}
+
+/// What the damper's colours mean.
+fn schematic_legend(ui: &mut Ui) {
+    let text = |ui: &mut Ui, t: &str| {
+        ui.add(egui::Label::new(RichText::new(t).small()).wrap_mode(egui::TextWrapMode::Extend));
+    };
+    let sw = |ui: &mut Ui, c: egui::Color32, t: &str| {
+        let (r, _) = ui.allocate_exact_size(Vec2::new(10.0, 10.0), egui::Sense::hover());
+        ui.painter().rect_filled(r, 2.0, c);
+        text(ui, t);
+    };
+    ui.horizontal(|ui| {
+        ui.spacing_mut().item_spacing.x = 4.0;
+        text(ui, "discs:");
+        sw(ui, egui::Color32::from_rgb(51, 168, 82), "stuck");
+        sw(ui, egui::Color32::from_rgb(245, 184, 41), "microslip");
+        sw(ui, egui::Color32::from_rgb(230, 51, 41), "gross slip");
+        text(ui, "  oil shear:");
+        sw(ui, egui::Color32::from_rgb(31, 61, 133), "slow");
+        sw(ui, egui::Color32::from_rgb(255, 219, 56), "fast");
+    });
+    ui.horizontal(|ui| {
+        text(
+            ui,
+            "bodies: I1 plunger with the engine side, I2 discs, I3 ring",
+        );
+    });
 }

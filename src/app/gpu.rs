@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use crate::render::{CurvesView, Plot, Renderer, SchematicState, SchematicView};
+use crate::render::{CurvesView, Plot, Renderer, SchematicState, SchematicView, SectionView};
 
 /// Pipelines for egui's target format and the buffers of every view, by view id.
 pub struct GpuResources {
@@ -12,6 +12,7 @@ pub struct GpuResources {
     /// The view and the key of what it holds: an unchanged key skips the upload.
     curves: HashMap<egui::Id, (CurvesView, Option<u64>)>,
     schematics: HashMap<egui::Id, SchematicView>,
+    sections: HashMap<egui::Id, SectionView>,
 }
 
 impl GpuResources {
@@ -20,6 +21,7 @@ impl GpuResources {
             renderer,
             curves: HashMap::new(),
             schematics: HashMap::new(),
+            sections: HashMap::new(),
         }
     }
 }
@@ -48,7 +50,10 @@ pub fn install(
 /// What one callback draws (a plot shared with the app's cache, not copied per frame).
 pub enum Content {
     Plot(Arc<Plot>),
+    /// The front view.
     Schematic(SchematicState),
+    /// The side section.
+    Section(SchematicState),
 }
 
 pub struct ViewCallback {
@@ -90,6 +95,14 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
                     .or_insert_with(|| SchematicView::new(device, &res.renderer.schematic));
                 view.prepare(queue, &res.renderer.schematic, s, self.viewport);
             }
+            Content::Section(s) => {
+                let pipeline = res.renderer.schematic.section();
+                let view = res
+                    .sections
+                    .entry(self.id)
+                    .or_insert_with(|| SectionView::new(device, pipeline));
+                view.prepare(queue, pipeline, s, self.viewport);
+            }
         }
         Vec::new()
     }
@@ -112,6 +125,11 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
             Content::Schematic(_) => {
                 if let Some(v) = res.schematics.get(&self.id) {
                     v.paint(&res.renderer.schematic, pass);
+                }
+            }
+            Content::Section(_) => {
+                if let Some(v) = res.sections.get(&self.id) {
+                    v.paint(res.renderer.schematic.section(), pass);
                 }
             }
         }

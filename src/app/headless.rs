@@ -113,6 +113,11 @@ impl Window {
         })
     }
 
+    /// The window's egui context (for what the explorer needs one for: presentation mode).
+    pub fn context(&self) -> &egui::Context {
+        &self.ctx
+    }
+
     /// Physical pixels per egui point (a HiDPI display's scale); 1 unless set.
     pub fn set_pixels_per_point(&mut self, ppp: f32) {
         self.pixels_per_point = ppp;
@@ -128,10 +133,12 @@ impl Window {
     pub fn frame(&mut self, gpu: &Gpu) -> Result<(), String> {
         let [width, height] = self.size;
         let ppp = self.pixels_per_point;
+        // as a window integration does: the zoom (presentation mode) scales points to pixels
+        let points_per_px = 1.0 / (ppp * self.ctx.zoom_factor());
         let mut input = egui::RawInput {
             screen_rect: Some(egui::Rect::from_min_size(
                 egui::Pos2::ZERO,
-                egui::vec2(width as f32, height as f32) / ppp,
+                egui::vec2(width as f32, height as f32) * points_per_px,
             )),
             max_texture_side: Some(self.max_texture_side),
             ..Default::default()

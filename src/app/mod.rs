@@ -15,12 +15,18 @@
 mod central;
 pub mod error;
 mod export;
+pub mod figure;
 pub mod gpu;
 pub mod headless;
+pub mod history;
+mod keys;
+pub mod link;
 pub mod mesh;
 pub mod panel;
 mod persist;
+pub mod present;
 mod readouts;
+pub mod resonance;
 mod solve;
 pub mod state;
 pub mod status;
@@ -31,11 +37,10 @@ mod window;
 
 pub use error::AppError;
 pub use toolbar::Action;
-pub use window::{ExplorerApp, run_window};
+pub use window::{ExplorerApp, WindowOptions, run_window, run_window_with};
 
 use egui::{Color32, Ui};
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::time::Instant;
 
 use crate::model::DamperParams;
@@ -45,6 +50,13 @@ use crate::model::time_domain::SimResult;
 use state::{AppState, SolveInputs};
 use status::Status;
 use validate::Validation;
+
+/// The column beside the damper.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InfoTab {
+    Readouts,
+    Claims,
+}
 
 pub struct Explorer {
     pub state: AppState,
@@ -60,7 +72,23 @@ pub struct Explorer {
     /// Counts solves and validation results: part of the resonance plot's key.
     generation: u64,
     /// The resonance plot last built, with its key.
-    resonance: Option<(u64, Arc<crate::render::Plot>)>,
+    resonance: Option<(u64, resonance::Resonance)>,
+    /// Curves kept for comparison ("Pin"), drawn faded behind the current ones.
+    pub pinned: Vec<Curve>,
+    /// Counts pins: part of the resonance plot's key.
+    pin_generation: u64,
+    /// Undo and redo of the design.
+    history: history::History,
+    /// What the column beside the damper shows.
+    info_tab: InfoTab,
+    /// The tour, while presenting.
+    present: Option<present::Presenting>,
+    /// Whether the keyboard shortcut sheet is open.
+    pub shortcuts_open: bool,
+    /// The panel's sliders in the last frame (Tab moves between them).
+    sliders: panel::Sliders,
+    /// Where the side section was drawn in the last frame (points).
+    section_rect: Option<egui::Rect>,
     family_text: String,
     status: Option<Status>,
     validation: Option<Validation>,
@@ -88,6 +116,7 @@ impl Explorer {
     /// A new explorer on `state`; `persist` is where the state is saved as it changes.
     pub fn new(state: AppState, persist: Option<PathBuf>) -> Explorer {
         let family_text = panel::family_values_text(&state);
+        let history = history::History::new(&state);
         let mut app = Explorer {
             state,
             curves: Vec::new(),
@@ -99,6 +128,14 @@ impl Explorer {
             claims: Vec::new(),
             generation: 0,
             resonance: None,
+            pinned: Vec::new(),
+            pin_generation: 0,
+            history,
+            info_tab: InfoTab::Readouts,
+            present: None,
+            shortcuts_open: false,
+            sliders: panel::Sliders::default(),
+            section_rect: None,
             family_text,
             status: None,
             validation: None,
@@ -117,6 +154,23 @@ impl Explorer {
         };
         app.solve_if_needed();
         app
+    }
+
+    /// The resonance plot last drawn (its data in the units shown).
+    pub fn resonance_plot(&self) -> Option<std::sync::Arc<crate::render::Plot>> {
+        self.resonance.as_ref().map(|(_, r)| r.plot.clone())
+    }
+
+    /// Where the side section was drawn in the last frame, in points.
+    pub fn section_rect(&self) -> Option<egui::Rect> {
+        self.section_rect
+    }
+
+    /// The phase of the animated motion (a picture of one instant).
+    pub fn set_phase(&mut self, theta: f64) {
+        if theta.is_finite() {
+            self.phase = theta.rem_euclid(std::f64::consts::TAU);
+        }
     }
 
     /// The status line's message, if any (solve errors are shown instead of it).
@@ -161,42 +215,73 @@ impl Explorer {
         if self.plot_only {
             self.solve_if_needed();
             // the legend first, so the plot gets what its wrapped lines leave
-            egui::Panel::bottom("legend")
-                .frame(side)
-                .show(ui, |ui| views::legend(ui, &self.curves));
+            egui::Panel::bottom("legend").frame(side).show(ui, |ui| {
+                let entries = resonance::legend_entries(&self.curves, &self.pinned);
+                central::legend_ui(ui, &entries)
+            });
             egui::CentralPanel::default().frame(central).show(ui, |ui| {
                 let h = ui.available_height().max(60.0);
                 self.resonance_view(ui, h, false);
             });
             return;
         }
+        let ctx = ui.ctx().clone();
+        self.shortcuts(&ctx);
+        self.tour_frame(&ctx);
+        // the wheel over a slider steps it: the panel must not scroll then
+        let wheel = egui::containers::scroll_area::ScrollSource {
+            mouse_wheel: !self.sliders.hovered,
+            ..Default::default()
+        };
+        let mut sliders = panel::Sliders::default();
         egui::Panel::left("parameters")
             .frame(side)
             .resizable(true)
-            .default_size(330.0)
+            .default_size(if self.present.is_some() { 300.0 } else { 330.0 })
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    if let Some(m) = panel::show(ui, &mut self.state, &mut self.family_text) {
-                        self.status = Some(Status::Error(m));
-                    }
-                });
+                egui::ScrollArea::vertical()
+                    .scroll_source(wheel)
+                    .show(ui, |ui| {
+                        if self.present.is_some() {
+                            self.tour_panel(ui, &mut sliders);
+                        } else if let Some(m) = panel::show_with(
+                            ui,
+                            &mut self.state,
+                            &mut self.family_text,
+                            &mut sliders,
+                        ) {
+                            self.status = Some(Status::Error(m));
+                        }
+                    });
             });
+        self.sliders = sliders;
         self.solve_if_needed();
         self.poll_validation();
         self.poll_export();
-        egui::Panel::top("toolbar")
-            .frame(side)
-            .show(ui, |ui| self.toolbar(ui));
+        if self.present.is_none() {
+            egui::Panel::top("toolbar")
+                .frame(side)
+                .show(ui, |ui| self.toolbar(ui));
+        }
         egui::Panel::bottom("status")
             .frame(side)
             .show(ui, |ui| self.status_line(ui));
         egui::CentralPanel::default()
             .frame(central)
             .show(ui, |ui| self.central(ui));
+        if self.shortcuts_open {
+            self.shortcut_sheet(&ctx);
+        }
         if self.state.animate {
             ui.ctx().request_repaint();
         }
         let dragging = ui.input(|i| i.pointer.any_down());
+        // a change is one undo step once it is finished: not mid-drag, not mid-typing, not
+        // while the tour moves the parameters
+        let moving = self.present.as_ref().is_some_and(|p| p.moving());
+        if !dragging && !moving && !ctx.text_edit_focused() {
+            self.history.commit(&self.state);
+        }
         self.autosave(dragging);
     }
 }

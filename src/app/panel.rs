@@ -1,15 +1,55 @@
 //! The parameter panel: every parameter as a slider in engineering units, the variant switches,
 //! presets, the family builder, the γ grid and what to show.
 
-use egui::{RichText, Ui};
+use egui::{Key as K, Modifiers, RichText, Ui};
 
-use super::state::{AppState, Family, GROUPS, ui_scale};
+use super::state::{AppState, Family, GROUPS, MAX_CURVES, MAX_POINTS, UiScale, ui_scale};
 use crate::model::{Backbone, Coupling, DamperParams, KEYS, Key};
+use crate::units::{self, AmpUnit, XUnit};
+
+/// What the sliders tell the explorer about the keyboard and the wheel: their ids in panel
+/// order (Tab moves between them) and whether the pointer is over one (the wheel steps it
+/// instead of scrolling the panel).
+#[derive(Clone, Debug, Default)]
+pub struct Sliders {
+    pub ids: Vec<egui::Id>,
+    pub hovered: bool,
+}
+
+/// Share of a slider's rail one small step (the wheel) and one large step (PageUp/PageDown) move.
+pub const WHEEL_STEP: f64 = 0.02;
+pub const PAGE_STEP: f64 = 0.10;
+
+/// Where `v` sits along the slider's rail, 0 at its left end and 1 at its right (beyond them
+/// for a value outside the range).
+pub fn rail_fraction(sc: &UiScale, v: f64) -> f64 {
+    if sc.log && sc.min > 0.0 && v > 0.0 {
+        (v / sc.min).ln() / (sc.max / sc.min).ln()
+    } else {
+        (v - sc.min) / (sc.max - sc.min)
+    }
+}
+
+/// The value at rail fraction `t` (clamped to the rail).
+pub fn rail_value(sc: &UiScale, t: f64) -> f64 {
+    let t = t.clamp(0.0, 1.0);
+    if sc.log && sc.min > 0.0 {
+        sc.min * (sc.max / sc.min).powf(t)
+    } else {
+        sc.min + t * (sc.max - sc.min)
+    }
+}
 
 /// One parameter's slider (typed entry included), tooltip and reset. The slider never clamps
 /// a value it is shown (a loaded or typed value outside its range stays as it is); a typed
-/// value the model rejects is refused with the reason.
-fn param_slider(ui: &mut Ui, params: &mut DamperParams, key: Key) -> Result<(), String> {
+/// value the model rejects is refused with the reason. Focused, PageUp/PageDown move it by a
+/// tenth of its rail, Home/End to its ends; hovered, the wheel steps it.
+fn param_slider(
+    ui: &mut Ui,
+    params: &mut DamperParams,
+    key: Key,
+    sliders: &mut Sliders,
+) -> Result<(), String> {
     let info = key.info();
     let sc = ui_scale(key);
     let paper = DamperParams::default().get(key);
@@ -22,12 +62,12 @@ fn param_slider(ui: &mut Ui, params: &mut DamperParams, key: Key) -> Result<(), 
             .smallest_positive(sc.min.max(1e-3))
             .suffix(format!(" {}", sc.unit))
             .text(info.symbol);
-        let r = ui.add(slider).on_hover_text(format!(
+        let mut r = ui.add(slider).on_hover_text(format!(
             "{} ({}), {} · paper value {} {}{}",
             info.meaning,
             info.name,
             sc.unit,
-            paper * sc.factor,
+            units::tidy(paper * sc.factor, 2),
             sc.unit,
             if info.from_paper {
                 ""
@@ -35,6 +75,43 @@ fn param_slider(ui: &mut Ui, params: &mut DamperParams, key: Key) -> Result<(), 
                 " (assumed: not given by the paper)"
             }
         ));
+        sliders.ids.push(r.id);
+        let mut to = None;
+        if r.has_focus() {
+            ui.input_mut(|i| {
+                let t = rail_fraction(&sc, v);
+                if i.consume_key(Modifiers::NONE, K::PageUp) {
+                    to = Some(rail_value(&sc, t + PAGE_STEP));
+                } else if i.consume_key(Modifiers::NONE, K::PageDown) {
+                    to = Some(rail_value(&sc, t - PAGE_STEP));
+                } else if i.consume_key(Modifiers::NONE, K::Home) {
+                    to = Some(sc.min);
+                } else if i.consume_key(Modifiers::NONE, K::End) {
+                    to = Some(sc.max);
+                }
+            });
+        }
+        if r.hovered() {
+            sliders.hovered = true;
+            let notches: i32 = ui.input(|i| {
+                i.events
+                    .iter()
+                    .map(|e| match e {
+                        egui::Event::MouseWheel { delta, .. } if delta.y > 0.0 => 1,
+                        egui::Event::MouseWheel { delta, .. } if delta.y < 0.0 => -1,
+                        _ => 0,
+                    })
+                    .sum()
+            });
+            if notches != 0 {
+                let t = rail_fraction(&sc, v) + WHEEL_STEP * f64::from(notches);
+                to = Some(rail_value(&sc, t));
+            }
+        }
+        if let Some(x) = to.filter(|x| *x != v) {
+            v = x;
+            r.mark_changed();
+        }
         if r.changed() {
             result = params.set(key, v / sc.factor).map_err(|e| e.to_string());
         }
@@ -51,6 +128,43 @@ fn param_slider(ui: &mut Ui, params: &mut DamperParams, key: Key) -> Result<(), 
 
 /// The whole panel; returns a message for the status line where something was refused.
 pub fn show(ui: &mut Ui, state: &mut AppState, family_text: &mut String) -> Option<String> {
+    show_with(ui, state, family_text, &mut Sliders::default())
+}
+
+/// The sliders of `keys` alone (presentation mode); a family's key stays greyed out.
+pub fn show_sliders(
+    ui: &mut Ui,
+    state: &mut AppState,
+    keys: &[Key],
+    sliders: &mut Sliders,
+) -> Option<String> {
+    let varied = state.family.as_ref().and_then(|f| Key::parse(&f.key).ok());
+    let mut message = None;
+    for &key in keys {
+        let r = if varied == Some(key) {
+            let r = ui.add_enabled_ui(false, |ui| {
+                param_slider(ui, &mut state.params, key, sliders)
+            });
+            r.response
+                .on_disabled_hover_text("set per curve by the family");
+            r.inner
+        } else {
+            param_slider(ui, &mut state.params, key, sliders)
+        };
+        if let Err(e) = r {
+            message = Some(e);
+        }
+    }
+    message
+}
+
+/// [`show`], telling the explorer about its sliders.
+pub fn show_with(
+    ui: &mut Ui,
+    state: &mut AppState,
+    family_text: &mut String,
+    sliders: &mut Sliders,
+) -> Option<String> {
     let mut message = None;
     ui.heading("Damper");
     ui.horizontal(|ui| {
@@ -77,22 +191,10 @@ pub fn show(ui: &mut Ui, state: &mut AppState, family_text: &mut String) -> Opti
             });
     });
     ui.separator();
-    let varied = state.family.as_ref().and_then(|f| Key::parse(&f.key).ok());
     for (group, keys) in GROUPS {
         ui.label(RichText::new(group).strong());
-        for &key in keys {
-            let r = if varied == Some(key) {
-                // the family sets this one per curve
-                let r = ui.add_enabled_ui(false, |ui| param_slider(ui, &mut state.params, key));
-                r.response
-                    .on_disabled_hover_text("set per curve by the family below");
-                r.inner
-            } else {
-                param_slider(ui, &mut state.params, key)
-            };
-            if let Err(e) = r {
-                message = Some(e);
-            }
+        if let Some(m) = show_sliders(ui, state, keys, sliders) {
+            message = Some(m);
         }
     }
     ui.separator();
@@ -174,7 +276,7 @@ pub fn show(ui: &mut Ui, state: &mut AppState, family_text: &mut String) -> Opti
     ui.horizontal(|ui| {
         ui.add(
             egui::DragValue::new(&mut state.gamma_points)
-                .range(2..=20_000)
+                .range(2..=MAX_POINTS)
                 .prefix("points "),
         );
         ui.checkbox(&mut state.log_gamma, "log γ");
@@ -184,7 +286,57 @@ pub fn show(ui: &mut Ui, state: &mut AppState, family_text: &mut String) -> Opti
         ui.checkbox(&mut state.show_a1, "a1");
         ui.checkbox(&mut state.log_amplitude, "log a");
     });
+    units_ui(ui, state);
     message
+}
+
+/// The units of the plot's axes.
+fn units_ui(ui: &mut Ui, state: &mut AppState) {
+    ui.separator();
+    ui.label(RichText::new("Units").strong());
+    ui.horizontal(|ui| {
+        egui::ComboBox::new("x-unit", "frequency axis")
+            .selected_text(x_unit_text(state.x_unit))
+            .show_ui(ui, |ui| {
+                for u in XUnit::ALL {
+                    ui.selectable_value(&mut state.x_unit, u, x_unit_text(u));
+                }
+            });
+        let (lo, hi) = units::ORDER_RANGE;
+        ui.add_enabled(
+            state.x_unit == XUnit::Rpm,
+            egui::DragValue::new(&mut state.order)
+                .range(lo..=hi)
+                .speed(0.05)
+                .prefix("order "),
+        )
+        .on_hover_text(
+            "engine order: excitations per revolution (2 for a four-stroke four-cylinder)",
+        );
+    });
+    egui::ComboBox::new("amp-unit", "amplitude axis")
+        .selected_text(amp_unit_text(state.amp_unit))
+        .show_ui(ui, |ui| {
+            for u in AmpUnit::ALL {
+                ui.selectable_value(&mut state.amp_unit, u, amp_unit_text(u));
+            }
+        });
+}
+
+pub fn x_unit_text(u: XUnit) -> &'static str {
+    match u {
+        XUnit::Gamma => "γ = ω/ω0",
+        XUnit::Hz => "Hz",
+        XUnit::Rpm => "rpm (engine order)",
+    }
+}
+
+pub fn amp_unit_text(u: AmpUnit) -> &'static str {
+    match u {
+        AmpUnit::Ratio => "a = A/φst",
+        AmpUnit::Microrad => "µrad",
+        AmpUnit::Degree => "degrees",
+    }
 }
 
 pub fn family_values_text(state: &AppState) -> String {
@@ -216,8 +368,8 @@ pub fn parse_values(text: &str, key: &str, params: &DamperParams) -> Result<Vec<
     if out.is_empty() {
         return Err("a family needs at least one value".into());
     }
-    if out.len() > 12 {
-        return Err("at most 12 curves in a family".into());
+    if out.len() > MAX_CURVES {
+        return Err(format!("at most {MAX_CURVES} curves in a family"));
     }
     Ok(out)
 }

@@ -5,9 +5,21 @@ use egui::{Color32, Ui};
 use super::Explorer;
 use super::status::ERROR_COLOR;
 use crate::model::steady::SteadyState;
+use crate::units::{self, AmpUnit, XUnit};
+
+/// Work per cycle and mean power, both with an SI prefix and three significant digits.
+pub fn energy(per_cycle: f64, power: f64) -> String {
+    format!(
+        "{} per cycle, {}",
+        units::si(per_cycle, "J"),
+        units::si(power, "W")
+    )
+}
 
 impl Explorer {
     pub(super) fn readouts(&self, ui: &mut Ui, s: &SteadyState) {
+        let st = &self.state;
+        let first = self.curves.first();
         egui::Grid::new("readouts")
             .num_columns(2)
             .striped(true)
@@ -17,11 +29,38 @@ impl Explorer {
                     ui.label(v);
                     ui.end_row();
                 };
+                if let Some(c) = first {
+                    let w0 = c.derived.omega0;
+                    let f = XUnit::Hz.factor(w0, 1.0) * s.gamma;
+                    let rpm = XUnit::Rpm.factor(w0, st.order) * s.gamma;
+                    row(
+                        ui,
+                        "frequency",
+                        format!(
+                            "{} · {} (order {})",
+                            XUnit::Hz.show(f),
+                            XUnit::Rpm.show(rpm),
+                            units::order_text(st.order)
+                        ),
+                    );
+                }
+                row(ui, "a1, a2", format!("{:.4}, {:.4} (A/φst)", s.a1, s.a2));
                 row(
                     ui,
                     "A1, A2",
                     format!("{:.2}, {:.2} µrad", s.amp1 * 1e6, s.amp2 * 1e6),
                 );
+                if st.amp_unit == AmpUnit::Degree {
+                    row(
+                        ui,
+                        "A1, A2 [°]",
+                        format!(
+                            "{}, {}",
+                            units::sig(s.amp1.to_degrees(), 3),
+                            units::sig(s.amp2.to_degrees(), 3)
+                        ),
+                    );
+                }
                 row(
                     ui,
                     "phase lags",
@@ -41,16 +80,8 @@ impl Explorer {
                     "in gross slip",
                     format!("{:.0} % of the period", 100.0 * s.gross_slip_share),
                 );
-                row(
-                    ui,
-                    "energy: discs",
-                    format!("{:.3e} J/cycle, {:.2} W", s.energy_discs, s.heat_discs),
-                );
-                row(
-                    ui,
-                    "energy: oil",
-                    format!("{:.3e} J/cycle, {:.2} W", s.energy_oil, s.heat_oil),
-                );
+                row(ui, "energy: discs", energy(s.energy_discs, s.heat_discs));
+                row(ui, "energy: oil", energy(s.energy_oil, s.heat_oil));
             });
         if s.energy_oil < 0.0 {
             ui.colored_label(
@@ -58,7 +89,11 @@ impl Explorer {
                 "the printed coupling feeds energy in through the oil here",
             );
         }
-        ui.collapsing("The paper's claims", |ui| {
+    }
+
+    /// The paper's claims, evaluated on the curves shown.
+    pub(super) fn claims_ui(&self, ui: &mut Ui) {
+        {
             for c in &self.claims {
                 let (mark, color) = match c.holds {
                     Some(true) => ("holds", Color32::from_rgb(90, 180, 90)),
@@ -71,6 +106,6 @@ impl Explorer {
                 });
                 ui.weak(&c.evidence);
             }
-        });
+        }
     }
 }

@@ -9,6 +9,18 @@ use crate::model::grid::{CurveSpec, GammaGrid};
 use crate::model::sweep;
 use crate::model::{DamperParams, Key, ModelError};
 use crate::report;
+use crate::units::{self, AmpUnit, XUnit};
+
+/// Which picture of the damper the lower row shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SchematicTab {
+    /// The side section after the paper's Fig. 1, parts labelled.
+    #[default]
+    Section,
+    /// The damper seen face-on: concentric rings.
+    Front,
+}
 
 /// A family of curves: one parameter and its values (SI units).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,6 +44,11 @@ pub struct AppState {
     pub selected_gamma: f64,
     pub dark: bool,
     pub animate: bool,
+    /// The frequency axis: γ, Hz, or rpm of engine order `order`.
+    pub x_unit: XUnit,
+    pub order: f64,
+    pub amp_unit: AmpUnit,
+    pub schematic: SchematicTab,
 }
 
 impl Default for AppState {
@@ -49,9 +66,17 @@ impl Default for AppState {
             selected_gamma: 0.9,
             dark: true,
             animate: true,
+            x_unit: XUnit::Gamma,
+            order: 2.0,
+            amp_unit: AmpUnit::Ratio,
+            schematic: SchematicTab::Section,
         }
     }
 }
+
+/// Most γ points and most curves of a family the explorer solves on every change.
+pub const MAX_POINTS: usize = 20_000;
+pub const MAX_CURVES: usize = 12;
 
 /// The inputs of a solve: what must change for the curves to change.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,8 +139,23 @@ impl AppState {
 
     pub fn from_toml(text: &str) -> Result<AppState, String> {
         let state: AppState = toml::from_str(text).map_err(|e| e.message().to_string())?;
+        state.validated()
+    }
+
+    /// The state if every part of it can be shown (the selected γ clamped into the range), or
+    /// the first thing wrong with it.
+    pub fn validated(self) -> Result<AppState, String> {
+        let state = self;
         state.params.validate().map_err(|e| e.to_string())?;
+        units::check_order(state.order)?;
         state.grid().map_err(|e| e.to_string())?;
+        // the panel's limits: more would stall every frame that solves
+        if state.gamma_points > MAX_POINTS {
+            return Err(format!(
+                "gamma_points = {} is more than the explorer draws ({MAX_POINTS})",
+                state.gamma_points
+            ));
+        }
         if !state.selected_gamma.is_finite() {
             return Err(format!(
                 "selected_gamma = {} is not a number",
@@ -126,6 +166,12 @@ impl AppState {
         state.selected_gamma = state.selected_gamma.clamp(state.gamma_min, state.gamma_max);
         if let Some(f) = &state.family {
             Key::parse(&f.key).map_err(|e| e.to_string())?;
+            if f.values.len() > MAX_CURVES {
+                return Err(format!(
+                    "a family of {} curves is more than the explorer draws ({MAX_CURVES})",
+                    f.values.len()
+                ));
+            }
             for &v in &f.values {
                 state
                     .params

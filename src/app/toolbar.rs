@@ -27,15 +27,28 @@ pub enum Action {
     ExportPng,
     /// The resonance plot alone as NAME-plot.png.
     ExportPlotPng,
+    /// The resonance plot as NAME.svg.
+    ExportSvg,
+    Undo,
+    Redo,
+    /// Keeps the current curves for comparison, or lets them go.
+    Pin,
+    /// Puts the state's link on the clipboard.
+    CopyLink,
+    /// Presentation mode on or off.
+    Present,
+    /// The shortcut sheet.
+    Shortcuts,
 }
 
 impl Action {
     /// The file actions, in toolbar order.
-    pub const FILES: [Action; 6] = [
+    pub const FILES: [Action; 7] = [
         Action::Save,
         Action::Load,
         Action::ExportCsv,
         Action::ExportJson,
+        Action::ExportSvg,
         Action::ExportPng,
         Action::ExportPlotPng,
     ];
@@ -50,6 +63,13 @@ impl Action {
             Action::ExportJson => "JSON",
             Action::ExportPng => "PNG",
             Action::ExportPlotPng => "Plot PNG",
+            Action::ExportSvg => "SVG",
+            Action::Undo => "Undo",
+            Action::Redo => "Redo",
+            Action::Pin => "Pin",
+            Action::CopyLink => "Copy link",
+            Action::Present => "Present",
+            Action::Shortcuts => "?",
         }
     }
 
@@ -60,6 +80,18 @@ impl Action {
             }
             Action::ExportPng => "the whole explorer, at the size given on the right",
             Action::ExportPlotPng => "the resonance plot alone (NAME-plot.png), at that size",
+            Action::ExportSvg => "the resonance plot as a vector picture (NAME.svg), at that size",
+            Action::Save => "Ctrl+S",
+            Action::Load => "Ctrl+O",
+            Action::Undo => "undo the last change of the design (Ctrl+Z)",
+            Action::Redo => "redo (Ctrl+Shift+Z)",
+            Action::Pin => "keep the curves shown, faded, to compare with what comes next",
+            Action::CopyLink => {
+                "the whole state as one short line; paste it over the window (Ctrl+V) or open \
+                 it with damper-explorer --open LINK"
+            }
+            Action::Present => "presentation mode: full screen, large type, a guided tour (F11)",
+            Action::Shortcuts => "the keyboard shortcuts (? or F1)",
             _ => "",
         }
     }
@@ -72,7 +104,8 @@ impl Action {
             Action::ExportJson => Some(with_ext(name, "json")),
             Action::ExportPng => Some(with_ext(name, "png")),
             Action::ExportPlotPng => Some(plot_png_path(name)),
-            Action::Validate | Action::CancelValidation => None,
+            Action::ExportSvg => Some(with_ext(name, "svg")),
+            _ => None,
         }
     }
 }
@@ -80,10 +113,32 @@ impl Action {
 impl Explorer {
     pub(super) fn toolbar(&mut self, ui: &mut Ui) {
         ui.horizontal_wrapped(|ui| {
-            ui.strong("damper-explorer");
-            ui.separator();
             ui.checkbox(&mut self.state.dark, "dark");
             ui.checkbox(&mut self.state.animate, "animate");
+            ui.separator();
+            let can_undo = self.history.can_undo(&self.state);
+            let can_redo = self.history.can_redo();
+            for (action, enabled) in [(Action::Undo, can_undo), (Action::Redo, can_redo)] {
+                if ui
+                    .add_enabled(enabled, egui::Button::new(action.label()))
+                    .on_hover_text(action.tooltip())
+                    .clicked()
+                {
+                    self.perform(ui.ctx(), action);
+                }
+            }
+            let pin = if self.pinned.is_empty() {
+                "Pin"
+            } else {
+                "Unpin"
+            };
+            if ui
+                .selectable_label(!self.pinned.is_empty(), pin)
+                .on_hover_text(Action::Pin.tooltip())
+                .clicked()
+            {
+                self.perform(ui.ctx(), Action::Pin);
+            }
             ui.separator();
             match &self.validation {
                 Some(v) => {
@@ -107,7 +162,7 @@ impl Explorer {
                 }
             }
             ui.separator();
-            ui.add(egui::TextEdit::singleline(&mut self.file_path).desired_width(140.0))
+            ui.add(egui::TextEdit::singleline(&mut self.file_path).desired_width(110.0))
                 .on_hover_text("file name without extension; each button adds its own");
             for action in Action::FILES {
                 if ui
@@ -128,6 +183,16 @@ impl Explorer {
                     .range(64..=8192)
                     .prefix("× "),
             );
+            ui.separator();
+            for action in [Action::CopyLink, Action::Present, Action::Shortcuts] {
+                if ui
+                    .button(action.label())
+                    .on_hover_text(action.tooltip())
+                    .clicked()
+                {
+                    self.perform(ui.ctx(), action);
+                }
+            }
         });
     }
 
@@ -137,6 +202,44 @@ impl Explorer {
         let outcome = match (action, path) {
             (Action::Validate, _) => {
                 self.start_validation(ctx.clone());
+                return;
+            }
+            (Action::Undo | Action::Redo, _) => {
+                let moved = if action == Action::Undo {
+                    self.history.undo(&mut self.state)
+                } else {
+                    self.history.redo(&mut self.state)
+                };
+                if moved {
+                    self.family_text = panel::family_values_text(&self.state);
+                }
+                return;
+            }
+            (Action::Pin, _) => {
+                self.pin_generation += 1;
+                if self.pinned.is_empty() {
+                    self.pinned = self.curves.clone();
+                    Ok(format!(
+                        "pinned {} curve{}: they stay, faded, until unpinned",
+                        self.pinned.len(),
+                        if self.pinned.len() == 1 { "" } else { "s" }
+                    ))
+                } else {
+                    self.pinned.clear();
+                    Ok("unpinned".to_string())
+                }
+            }
+            (Action::CopyLink, _) => {
+                let text = super::link::encode(&self.state);
+                ctx.copy_text(text.clone());
+                Ok(format!("copied the link: {text}"))
+            }
+            (Action::Present, _) => {
+                self.set_presenting(ctx, self.present.is_none());
+                return;
+            }
+            (Action::Shortcuts, _) => {
+                self.shortcuts_open = !self.shortcuts_open;
                 return;
             }
             (Action::CancelValidation, _) => {
@@ -150,10 +253,13 @@ impl Explorer {
                 .map(|_| format!("saved {}", p.display()))
                 .map_err(AppError::State),
             (Action::Load, Some(p)) => self.load(&p),
-            (Action::ExportCsv | Action::ExportJson, Some(_)) if self.solve_error.is_some() => {
+            (Action::ExportCsv | Action::ExportJson | Action::ExportSvg, Some(_))
+                if self.solve_error.is_some() =>
+            {
                 Err(AppError::StaleCurves)
             }
-            (Action::ExportCsv, Some(p)) => write(&p, &report::curves_csv(&self.curves)),
+            (Action::ExportCsv, Some(p)) => write(&p, &self.csv()),
+            (Action::ExportSvg, Some(p)) => write(&p, &self.svg(self.png_size)),
             (Action::ExportJson, Some(p)) => write(&p, &report::curves_json(&self.curves)),
             (Action::ExportPng, Some(p)) => self.start_export(ctx.clone(), p, Picture::Explorer),
             (Action::ExportPlotPng, Some(p)) => self.start_export(ctx.clone(), p, Picture::Plot),

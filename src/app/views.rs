@@ -6,13 +6,11 @@ use std::f64::consts::TAU;
 use std::sync::Arc;
 
 use super::gpu::{self, Content};
-use super::state::AppState;
 use crate::model::friction::Friction;
 use crate::model::grid::Curve;
 use crate::model::steady::SteadyState;
-use crate::model::time_domain::SimResult;
 use crate::render::{
-    Axis, Band, GridStyle, LoopView, Plot, PlotArea, PlotTransform, Rgba, SchematicState, Series,
+    Axis, GridStyle, LoopView, Plot, PlotArea, PlotTransform, Rgba, SchematicState, Series,
     schematic,
 };
 
@@ -30,235 +28,9 @@ pub fn color(i: usize) -> Rgba {
     Rgba::from_srgba_u8(PALETTE[i % PALETTE.len()])
 }
 
-fn color32(c: Rgba) -> Color32 {
+pub fn color32(c: Rgba) -> Color32 {
     let [r, g, b, a] = c.0.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
     Color32::from_rgba_unmultiplied(r, g, b, a)
-}
-
-/// Which amplitude a series shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Amp {
-    A1,
-    A2,
-}
-
-fn amp(s: &SteadyState, which: Amp) -> f64 {
-    match which {
-        Amp::A1 => s.a1,
-        Amp::A2 => s.a2,
-    }
-}
-
-/// The polylines of one amplitude of one curve: solutions with the same index at consecutive γ
-/// with the same number of solutions are joined; a piece is dashed where either end is unstable.
-pub fn branch_series(curve: &Curve, which: Amp, color: Rgba, width: f32) -> Vec<Series> {
-    let mut out = Vec::new();
-    let mut push = |pts: Vec<[f64; 2]>, stable: bool| {
-        if pts.len() >= 2 {
-            out.push(if stable {
-                Series::line(pts, color, width)
-            } else {
-                Series::dashed(pts, color, width, 7.0, 5.0)
-            });
-        }
-    };
-    let n_branches = curve
-        .points
-        .iter()
-        .map(|p| p.solutions.len())
-        .max()
-        .unwrap_or(0);
-    for b in 0..n_branches {
-        let mut run: Vec<[f64; 2]> = Vec::new();
-        let mut run_stable = true;
-        for w in curve.points.windows(2) {
-            let (p, q) = (&w[0], &w[1]);
-            let joined = p.solutions.len() == q.solutions.len() && b < p.solutions.len();
-            if !joined {
-                push(std::mem::take(&mut run), run_stable);
-                continue;
-            }
-            let (s, t) = (&p.solutions[b], &q.solutions[b]);
-            let stable = s.stable != Some(false) && t.stable != Some(false);
-            if !run.is_empty() && stable != run_stable {
-                let last = *run.last().unwrap_or(&[p.gamma, amp(s, which)]);
-                push(std::mem::take(&mut run), run_stable);
-                run.push(last);
-            }
-            run_stable = stable;
-            if run.is_empty() {
-                run.push([p.gamma, amp(s, which)]);
-            }
-            run.push([q.gamma, amp(t, which)]);
-        }
-        push(run, run_stable);
-    }
-    out
-}
-
-/// γ ranges where some solution of some curve leaves the microslip range.
-pub fn slip_bands(curves: &[Curve]) -> Vec<(f64, f64)> {
-    let Some(first) = curves.first() else {
-        return Vec::new();
-    };
-    let outside = |i: usize| {
-        curves.iter().any(|c| {
-            c.points
-                .get(i)
-                .is_some_and(|p| p.solutions.iter().any(|s| !s.within_microslip))
-        })
-    };
-    let gammas: Vec<f64> = first.points.iter().map(|p| p.gamma).collect();
-    let mut bands = Vec::new();
-    let mut start: Option<usize> = None;
-    for i in 0..gammas.len() {
-        match (outside(i), start) {
-            (true, None) => start = Some(i),
-            (false, Some(s)) => {
-                bands.push((gammas[s], gammas[i.saturating_sub(1)].max(gammas[s])));
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        bands.push((gammas[s], gammas[gammas.len() - 1]));
-    }
-    bands
-}
-
-/// The y range of everything shown, padded; on a log axis only positive values count.
-fn y_range(curves: &[Curve], state: &AppState) -> (f64, f64) {
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for c in curves {
-        for p in &c.points {
-            for s in &p.solutions {
-                for (show, v) in [(state.show_a1, s.a1), (state.show_a2, s.a2)] {
-                    if show && v.is_finite() && (!state.log_amplitude || v > 0.0) {
-                        lo = lo.min(v);
-                        hi = hi.max(v);
-                    }
-                }
-            }
-        }
-    }
-    if !(lo.is_finite() && hi.is_finite()) {
-        return if state.log_amplitude {
-            (0.01, 10.0)
-        } else {
-            (0.0, 1.0)
-        };
-    }
-    if state.log_amplitude {
-        let (lo, hi) = (lo / 1.5, hi * 1.5);
-        if hi / lo < 10.0 {
-            (lo / 3.0, hi * 3.0)
-        } else {
-            (lo, hi)
-        }
-    } else {
-        let pad = 0.05 * (hi - lo).max(hi.abs() * 1e-3).max(1e-12);
-        (0.0f64.min(lo - pad), hi + pad)
-    }
-}
-
-/// The γ axis of the resonance plot.
-pub fn gamma_axis(state: &AppState) -> Axis {
-    let (g0, g1) = (
-        state.gamma_min,
-        state.gamma_max.max(state.gamma_min * (1.0 + 1e-9)),
-    );
-    if state.log_gamma {
-        Axis::log10(g0, g1)
-    } else {
-        Axis::linear(g0, g1)
-    }
-}
-
-/// The resonance plot's transform for a data area of `size` physical pixels.
-pub fn resonance_transform(curves: &[Curve], state: &AppState, size: [f64; 2]) -> PlotTransform {
-    let (y0, y1) = y_range(curves, state);
-    let x = gamma_axis(state);
-    let y = if state.log_amplitude {
-        Axis::log10(y0, y1)
-    } else {
-        Axis::linear(y0, y1)
-    };
-    PlotTransform::new(x, y, PlotArea::new(0.0, 0.0, size[0], size[1]))
-}
-
-/// Everything the resonance plot draws, given its transform.
-pub fn resonance_plot(
-    curves: &[Curve],
-    state: &AppState,
-    transform: PlotTransform,
-    validation: Option<&[SimResult]>,
-    dark: bool,
-) -> Plot {
-    let mut plot = Plot::new(transform);
-    plot.background = Some(if dark {
-        Rgba::from_srgba_u8([20, 22, 26, 255])
-    } else {
-        Rgba::WHITE
-    });
-    plot.grid = Some(GridStyle {
-        color: if dark {
-            Rgba::new(0.6, 0.6, 0.6, 0.25)
-        } else {
-            Rgba::new(0.4, 0.4, 0.4, 0.25)
-        },
-        ..GridStyle::default()
-    });
-    let band = Rgba::new(0.95, 0.7, 0.2, if dark { 0.10 } else { 0.16 });
-    plot.bands = slip_bands(curves)
-        .into_iter()
-        .map(|(x0, x1)| Band {
-            x0,
-            x1,
-            color: band,
-        })
-        .collect();
-    for (i, c) in curves.iter().enumerate() {
-        if state.show_a2 {
-            plot.series.extend(branch_series(c, Amp::A2, color(i), 2.2));
-        }
-        if state.show_a1 {
-            plot.series
-                .extend(branch_series(c, Amp::A1, color(i).with_alpha(0.75), 1.3));
-        }
-    }
-    if let Some(v) = validation {
-        let marker = if dark { Rgba::WHITE } else { Rgba::BLACK };
-        for (show, which) in [(state.show_a2, Amp::A2), (state.show_a1, Amp::A1)] {
-            if show {
-                let pts = v
-                    .iter()
-                    .map(|r| [r.gamma, if which == Amp::A2 { r.a2 } else { r.a1 }])
-                    .collect();
-                plot.series.push(Series::markers(pts, marker, 3.0));
-            }
-        }
-    }
-    let (y0, y1) = (transform.y.min, transform.y.max);
-    let g = state.selected_gamma;
-    let sel = if dark {
-        Rgba::new(0.9, 0.9, 0.9, 0.6)
-    } else {
-        Rgba::new(0.2, 0.2, 0.2, 0.6)
-    };
-    plot.series
-        .push(Series::line(vec![[g, y0], [g, y1]], sel, 1.0));
-    plot
-}
-
-/// The γ at a fraction (0 left, 1 right) of the γ axis.
-pub fn gamma_at(x: &Axis, fraction: f64) -> f64 {
-    let (a, b) = (x.min, x.max);
-    match x.scale {
-        crate::render::AxisScale::Linear => a + fraction * (b - a),
-        crate::render::AxisScale::Log10 => (a.ln() + fraction * (b.ln() - a.ln())).exp(),
-    }
 }
 
 /// The solution the loop and the schematic follow: at the grid point nearest `gamma` on the
@@ -357,6 +129,17 @@ pub fn schematic_state(s: &SteadyState, friction: &Friction, theta: f64) -> Sche
     }
 }
 
+/// The side section at phase θ: as [`schematic_state`], seen turning with the plunger, each
+/// body's index mark starting part-way up its rim so that it is seen.
+pub fn section_state(s: &SteadyState, friction: &Friction, theta: f64) -> SchematicState {
+    let st = schematic_state(s, friction, theta);
+    let base = st.angles[0];
+    SchematicState {
+        angles: st.angles.map(|a| a - base + 0.6),
+        ..st
+    }
+}
+
 /// Draws axis ticks and labels around a plot's data `rect` (points) from its transform (pixels).
 pub fn axes(ui: &Ui, rect: Rect, t: &PlotTransform, x_label: &str, y_label: &str) {
     let ppp = ui.ctx().pixels_per_point() as f64;
@@ -448,87 +231,6 @@ pub fn paint_schematic(ui: &Ui, id: egui::Id, rect: Rect, s: SchematicState) {
     gpu::paint(ui, id, rect, Content::Schematic(s), None);
 }
 
-/// A legend entry's colour swatch and label.
-pub fn legend(ui: &mut Ui, curves: &[Curve]) {
-    ui.horizontal_wrapped(|ui| {
-        for (i, c) in curves.iter().enumerate() {
-            let (r, _) = ui.allocate_exact_size(Vec2::new(18.0, 10.0), Sense::hover());
-            ui.painter().line_segment(
-                [r.left_center(), r.right_center()],
-                Stroke::new(2.5, color32(color(i))),
-            );
-            ui.label(format!("{} ({})", c.label, c.solver.name()));
-        }
-        ui.weak("  thick a2, thin a1, dashed unstable, shaded: outside microslip");
-    });
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::model::DamperParams;
-    use crate::model::grid::{CurveSpec, GammaGrid};
-    use crate::model::solver::{SolverSpec, solve_curve};
-    use crate::render::LineStyle;
-
-    #[test]
-    fn a_jump_region_draws_its_unstable_branch_dashed() {
-        // heavy ring in viscous oil: three steady states for γ ≈ 0.39–0.82, the middle a saddle
-        let params = DamperParams {
-            i3: 1.0,
-            c: 1000.0,
-            ..Default::default()
-        };
-        let grid = GammaGrid::new(0.05, 2.0, 400, false).unwrap();
-        let curve = solve_curve(
-            &CurveSpec {
-                label: "j".into(),
-                params,
-            },
-            &grid,
-            &SolverSpec::default(),
-        )
-        .unwrap();
-        let series = branch_series(&curve, Amp::A2, color(0), 2.0);
-        let dashed: Vec<_> = series
-            .iter()
-            .filter(|s| matches!(s.line, Some(LineStyle::Dashed { .. })))
-            .collect();
-        assert!(!dashed.is_empty(), "no dashed branch");
-        // every dashed point lies where three solutions exist
-        for s in &dashed {
-            for p in &s.points {
-                let at = curve.points.iter().find(|q| q.gamma == p[0]).unwrap();
-                assert_eq!(at.solutions.len(), 3, "γ = {}", p[0]);
-            }
-        }
-        assert!(
-            series
-                .iter()
-                .all(|s| s.points.iter().all(|p| p[0].is_finite() && p[1] > 0.0))
-        );
-        // the paper's data: one solid curve per amplitude, shaded where outside microslip
-        let paper = solve_curve(
-            &CurveSpec {
-                label: "p".into(),
-                params: DamperParams::default(),
-            },
-            &grid,
-            &SolverSpec::default(),
-        )
-        .unwrap();
-        let s = branch_series(&paper, Amp::A2, color(0), 2.0);
-        assert_eq!(s.len(), 1);
-        assert_eq!(s[0].points.len(), 400);
-        // A1 > φs at every γ of this grid, so one band covers all of it
-        let d = paper.derived;
-        assert!(
-            paper
-                .points
-                .iter()
-                .all(|p| p.solutions[0].a1 * d.phi_st > d.phi_s)
-        );
-        let (first, last) = (paper.points[0].gamma, paper.points[399].gamma);
-        assert_eq!(slip_bands(&[paper]), vec![(first, last)]);
-    }
+pub fn paint_section(ui: &Ui, id: egui::Id, rect: Rect, s: SchematicState) {
+    gpu::paint(ui, id, rect, Content::Section(s), None);
 }

@@ -73,22 +73,43 @@ impl eframe::App for ExplorerApp {
     }
 }
 
+/// How the window opens.
+#[derive(Clone, Debug, Default)]
+pub struct WindowOptions {
+    /// In presentation mode (full screen, the tour).
+    pub present: bool,
+    /// On the state of this link, over the restored one.
+    pub open: Option<String>,
+}
+
 /// Opens the window; `Err` is one line saying what is missing and what to do.
 pub fn run_window() -> Result<(), String> {
+    run_window_with(WindowOptions::default())
+}
+
+/// [`run_window`] with options.
+pub fn run_window_with(opts: WindowOptions) -> Result<(), String> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("damper-explorer")
             .with_inner_size([1400.0, 900.0])
-            .with_min_inner_size([640.0, 420.0]),
+            .with_min_inner_size([640.0, 420.0])
+            .with_fullscreen(opts.present),
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()
     };
-    let explorer = Explorer::restored();
+    let mut explorer = Explorer::restored();
+    if let Some(link) = &opts.open {
+        explorer.open_link(link);
+    }
     eframe::run_native(
         "damper-explorer",
         options,
         Box::new(move |cc| {
-            let app = ExplorerApp::new(cc, explorer)?;
+            let mut app = ExplorerApp::new(cc, explorer)?;
+            if opts.present {
+                app.explorer.set_presenting(&cc.egui_ctx, true);
+            }
             app.watch_signals(cc.egui_ctx.clone())?;
             Ok(Box::new(app) as Box<dyn eframe::App>)
         }),

@@ -2,11 +2,13 @@
 //! subcommand; this one holds what they share.
 
 mod bench;
+mod link;
 mod render;
 mod simulate;
 mod sweep_cmd;
 
 pub use bench::BenchArgs;
+pub use link::LinkArgs;
 pub use render::RenderArgs;
 pub use simulate::{SimulateArgs, hb_reference};
 pub use sweep_cmd::SweepArgs;
@@ -29,6 +31,12 @@ use crate::report;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// Open the window in presentation mode (full screen, large type, the guided tour).
+    #[arg(long)]
+    pub present: bool,
+    /// Open the window on the state of a link (see `link`).
+    #[arg(long, value_name = "LINK")]
+    pub open: Option<String>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -39,6 +47,8 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Render the whole explorer (or its resonance plot) offscreen to a PNG, with the window's code.
     Render(RenderArgs),
+    /// Print the link of the state the parameter flags give (open it with --open LINK).
+    Link(LinkArgs),
     /// List the built-in presets.
     Presets,
     /// Run the standard workloads and print each median time.
@@ -172,6 +182,7 @@ pub fn run(command: &Command) -> Result<(), CliError> {
         Command::Sweep(a) => sweep_cmd::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Render(a) => render::run(a),
+        Command::Link(a) => link::run(a),
         Command::Presets => presets(),
         Command::Bench(a) => bench::run(a),
     }

@@ -1,9 +1,10 @@
-//! `render`: the explorer, or its resonance plot, drawn offscreen to a PNG.
+//! `render`: the explorer, or its resonance plot, drawn offscreen to a PNG, or the plot as SVG.
 
 use clap::Args;
 use std::path::PathBuf;
 
 use super::{CliError, ParamArgs};
+use crate::app::state::{AppState, Family};
 use crate::model::sweep;
 
 #[derive(Args, Debug)]
@@ -26,10 +27,15 @@ pub struct RenderArgs {
     /// Only the resonance plot (axes, labels, legend), not the whole explorer.
     #[arg(long)]
     pub plot_only: bool,
+    /// png, or svg (the resonance plot as a vector picture).
+    #[arg(long, default_value = "png", value_name = "png|svg")]
+    pub format: String,
+    /// The state of a link (see `damper-explorer link`), instead of the parameter flags.
+    #[arg(long, value_name = "LINK", conflicts_with_all = ["preset", "set", "coupling", "backbone", "gamma"])]
+    pub state: Option<String>,
 }
 
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
-    use crate::app::state::{AppState, Family};
     // 8192² RGBA is the most a WebGL2-level device reads back in one buffer (256 MiB)
     if !(1..=8192).contains(&args.width) || !(1..=8192).contains(&args.height) {
         return Err(CliError::Input(format!(
@@ -37,17 +43,53 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             args.width, args.height
         )));
     }
-    let curves = args.params.curves()?;
-    let preset = sweep::preset(args.params.preset.as_deref().unwrap_or("paper"))?;
+    let svg = match args.format.as_str() {
+        "png" => false,
+        "svg" => true,
+        f => {
+            return Err(CliError::Input(format!(
+                "unknown format '{f}' (allowed: png, svg)"
+            )));
+        }
+    };
+    let mut state = match &args.state {
+        Some(link) => crate::app::link::decode(link, &crate::app::state::AppState::default())
+            .map_err(|e| CliError::Input(e.to_string()))?,
+        None => state(&args.params, args.gamma)?,
+    };
+    state.dark = !args.light;
+    if svg {
+        let explorer = crate::app::Explorer::new(state, None);
+        if let Some(e) = &explorer.solve_error {
+            return Err(CliError::Run(format!("cannot solve: {e}")));
+        }
+        let text = explorer.svg([args.width, args.height]);
+        return crate::report::write_atomic(&args.out, text.as_bytes())
+            .map_err(|e| CliError::Input(format!("cannot write {}: {e}", args.out.display())));
+    }
+    let picture = if args.plot_only {
+        crate::app::headless::Picture::Plot
+    } else {
+        crate::app::headless::Picture::Explorer
+    };
+    crate::app::headless::render_png(&state, args.width, args.height, picture, &args.out)
+        .map_err(CliError::Run)
+}
+
+/// The explorer's state for the parameter flags and the selected γ, as `render` draws it and
+/// `link` writes it.
+pub fn state(params: &ParamArgs, gamma: Option<f64>) -> Result<AppState, CliError> {
+    let args = params;
+    let curves = args.curves()?;
+    let preset = sweep::preset(args.preset.as_deref().unwrap_or("paper"))?;
     // the panel shows the base parameters; the family varies one of them
     let base = ParamArgs {
         preset: None,
-        ..args.params.clone()
+        ..args.clone()
     }
     .single()?;
     let mut state = AppState {
         params: base,
-        dark: !args.light,
         ..AppState::default()
     };
     if let Some(key) = preset.vary {
@@ -58,7 +100,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             values: curves.iter().map(|c| c.params.get(k)).collect(),
         });
     }
-    if let Some(g) = args.gamma {
+    if let Some(g) = gamma {
         if !(g.is_finite() && g >= state.gamma_min && g <= state.gamma_max) {
             return Err(CliError::Input(format!(
                 "γ = {g} is outside the plotted range {}..{}",
@@ -67,11 +109,5 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         }
         state.selected_gamma = g;
     }
-    let picture = if args.plot_only {
-        crate::app::headless::Picture::Plot
-    } else {
-        crate::app::headless::Picture::Explorer
-    };
-    crate::app::headless::render_png(&state, args.width, args.height, picture, &args.out)
-        .map_err(CliError::Run)
+    Ok(state)
 }

@@ -1,0 +1,279 @@
+//! The shareable state string ("Copy link"): the parameters, the variants, the family, the γ
+//! range, the selected γ, the units and what the plot shows, in one short versioned line that
+//! names only what differs from the paper's data.
+//!
+//! Format (version 2): `dx2:` then `KEY=VALUE` fields joined by `;`, then `~` and six hex
+//! digits of a check (FNV-1a over everything before the `~`), e.g. `dx2:p=1.2e5;x=rpm~3f09a1`.
+//! Fields: the parameters by their CLI keys (SI), `cp` and `bb` (coupling, backbone), `fam`
+//! (KEY:V1,V2,…), `gr` (γ MIN,MAX,N), `lg` (log γ, 0 or 1), `sel` (selected γ), `x` (gamma, hz,
+//! rpm), `o` (engine order), `au` (a, urad, deg), `la`, `s1`, `s2` (log a, show a1, show a2).
+//! Numbers are written in the shortest form that reads back to the same f64, so a state read
+//! from its string is exactly the state written. Version 1 is the same without the unit and
+//! plot fields (`x`, `o`, `au`, `la`, `s1`, `s2`), which version 2 added; it is still read.
+//! The theme and the animation are the reader's own and are not in the string.
+
+use super::state::{AppState, Family};
+use crate::model::{Backbone, Coupling, KEYS, Key};
+use crate::units::{AmpUnit, XUnit};
+
+/// The version written; versions 1 to this one are read.
+pub const VERSION: u32 = 2;
+const PREFIX: &str = "dx";
+
+/// Why a string is not a state.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum LinkError {
+    #[error("the link is empty")]
+    Empty,
+    #[error("not a damper-explorer link (those start with {PREFIX}{VERSION}:)")]
+    Foreign,
+    #[error(
+        "this link was made by a newer damper-explorer (link version {0}; this one reads versions 1 to {VERSION})"
+    )]
+    Newer(u32),
+    #[error("the link is damaged ({0}): copy it again, whole")]
+    Damaged(String),
+    #[error("the link's state cannot be shown: {0}")]
+    Invalid(String),
+}
+
+/// FNV-1a, 32 bits: a check against a damaged copy, not a secret.
+fn check(text: &str) -> u32 {
+    text.bytes().fold(0x811c_9dc5u32, |h, b| {
+        (h ^ u32::from(b)).wrapping_mul(0x0100_0193)
+    })
+}
+
+/// The shortest text that reads back as exactly `v`.
+fn num(v: f64) -> String {
+    let plain = format!("{v}");
+    let exp = format!("{v:e}");
+    if exp.len() < plain.len() { exp } else { plain }
+}
+
+fn same(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits()
+}
+
+/// The string of `state`.
+pub fn encode(state: &AppState) -> String {
+    let d = AppState::default();
+    let mut f: Vec<String> = Vec::new();
+    for info in &KEYS {
+        let v = state.params.get(info.key);
+        if !same(v, d.params.get(info.key)) {
+            f.push(format!("{}={}", info.name, num(v)));
+        }
+    }
+    if state.params.coupling != d.params.coupling {
+        f.push(format!("cp={}", state.params.coupling.name()));
+    }
+    if state.params.backbone != d.params.backbone {
+        f.push(format!("bb={}", state.params.backbone.name()));
+    }
+    if let Some(fam) = &state.family {
+        let values: Vec<String> = fam.values.iter().map(|v| num(*v)).collect();
+        f.push(format!("fam={}:{}", fam.key, values.join(",")));
+    }
+    if !(same(state.gamma_min, d.gamma_min)
+        && same(state.gamma_max, d.gamma_max)
+        && state.gamma_points == d.gamma_points)
+    {
+        f.push(format!(
+            "gr={},{},{}",
+            num(state.gamma_min),
+            num(state.gamma_max),
+            state.gamma_points
+        ));
+    }
+    let flag = |f: &mut Vec<String>, name: &str, v: bool, default: bool| {
+        if v != default {
+            f.push(format!("{name}={}", u8::from(v)));
+        }
+    };
+    flag(&mut f, "lg", state.log_gamma, d.log_gamma);
+    if !same(state.selected_gamma, d.selected_gamma) {
+        f.push(format!("sel={}", num(state.selected_gamma)));
+    }
+    if state.x_unit != d.x_unit {
+        f.push(format!("x={}", state.x_unit.name()));
+    }
+    if !same(state.order, d.order) {
+        f.push(format!("o={}", num(state.order)));
+    }
+    if state.amp_unit != d.amp_unit {
+        f.push(format!("au={}", state.amp_unit.name()));
+    }
+    flag(&mut f, "la", state.log_amplitude, d.log_amplitude);
+    flag(&mut f, "s1", state.show_a1, d.show_a1);
+    flag(&mut f, "s2", state.show_a2, d.show_a2);
+    let body = format!("{PREFIX}{VERSION}:{}", f.join(";"));
+    format!("{body}~{:06x}", check(&body) & 0xff_ffff)
+}
+
+/// The state a string describes, on top of `base` (whose theme and animation it keeps); nothing
+/// of `base` is changed when the string is refused.
+pub fn decode(text: &str, base: &AppState) -> Result<AppState, LinkError> {
+    let text = text.trim();
+    if text.is_empty() {
+        return Err(LinkError::Empty);
+    }
+    let rest = text.strip_prefix(PREFIX).ok_or(LinkError::Foreign)?;
+    let (version, _) = rest.split_once(':').ok_or(LinkError::Foreign)?;
+    if version.is_empty() || !version.bytes().all(|b| b.is_ascii_digit()) {
+        return Err(LinkError::Foreign);
+    }
+    let version: u32 = version.parse().map_err(|_| LinkError::Foreign)?;
+    if version == 0 {
+        return Err(LinkError::Foreign);
+    }
+    if version > VERSION {
+        return Err(LinkError::Newer(version));
+    }
+    let damaged = |why: String| LinkError::Damaged(why);
+    let (signed, sum) = text
+        .rsplit_once('~')
+        .ok_or_else(|| damaged("its check is missing".into()))?;
+    let sum = Some(sum)
+        .filter(|s| s.len() == 6 && s.bytes().all(|b| b.is_ascii_hexdigit()))
+        .and_then(|s| u32::from_str_radix(s, 16).ok())
+        .ok_or_else(|| damaged("its check is not six hex digits".into()))?;
+    if sum != check(signed) & 0xff_ffff {
+        return Err(damaged("its check does not match".into()));
+    }
+    let (_, body) = signed.split_once(':').ok_or(LinkError::Foreign)?;
+    let d = AppState::default();
+    let mut s = AppState {
+        dark: base.dark,
+        animate: base.animate,
+        ..d.clone()
+    };
+    let mut seen: Vec<&str> = Vec::new();
+    for field in body.split(';').filter(|f| !f.is_empty()) {
+        let (k, v) = field
+            .split_once('=')
+            .ok_or_else(|| damaged(format!("'{field}' is not KEY=VALUE")))?;
+        if seen.contains(&k) {
+            return Err(damaged(format!("'{k}' is given twice")));
+        }
+        seen.push(k);
+        let number = |v: &str| {
+            v.parse::<f64>()
+                .map_err(|_| damaged(format!("{k} = '{v}' is not a number")))
+        };
+        let flag = |v: &str| match v {
+            "0" => Ok(false),
+            "1" => Ok(true),
+            _ => Err(damaged(format!("{k} = '{v}' is neither 0 nor 1"))),
+        };
+        let v2 = |name: &str| {
+            if version < 2 {
+                Err(damaged(format!(
+                    "'{name}' is not part of a version {version} link"
+                )))
+            } else {
+                Ok(())
+            }
+        };
+        let invalid = |e: String| LinkError::Invalid(e);
+        match k {
+            "cp" => {
+                s.params.coupling = v.parse::<Coupling>().map_err(|e| invalid(e.to_string()))?
+            }
+            "bb" => {
+                s.params.backbone = v.parse::<Backbone>().map_err(|e| invalid(e.to_string()))?
+            }
+            "fam" => {
+                let (key, values) = v
+                    .split_once(':')
+                    .ok_or_else(|| damaged(format!("fam = '{v}' is not KEY:V1,V2,…")))?;
+                Key::parse(key).map_err(|e| invalid(e.to_string()))?;
+                let values = values
+                    .split(',')
+                    .filter(|x| !x.is_empty())
+                    .map(number)
+                    .collect::<Result<Vec<f64>, _>>()?;
+                s.family = Some(Family {
+                    key: key.to_string(),
+                    values,
+                });
+            }
+            // not "g": that is the shear modulus
+            "gr" => {
+                let parts: Vec<&str> = v.split(',').collect();
+                let [a, b, n] = parts.as_slice() else {
+                    return Err(damaged(format!("gr = '{v}' is not MIN,MAX,N")));
+                };
+                s.gamma_min = number(a)?;
+                s.gamma_max = number(b)?;
+                s.gamma_points = n
+                    .parse()
+                    .map_err(|_| damaged(format!("gr: '{n}' is not a number of points")))?;
+            }
+            "lg" => s.log_gamma = flag(v)?,
+            "sel" => s.selected_gamma = number(v)?,
+            "x" => {
+                v2(k)?;
+                s.x_unit = XUnit::parse(v).map_err(invalid)?;
+            }
+            "o" => {
+                v2(k)?;
+                s.order = number(v)?;
+            }
+            "au" => {
+                v2(k)?;
+                s.amp_unit = AmpUnit::parse(v).map_err(invalid)?;
+            }
+            "la" => {
+                v2(k)?;
+                s.log_amplitude = flag(v)?;
+            }
+            "s1" => {
+                v2(k)?;
+                s.show_a1 = flag(v)?;
+            }
+            "s2" => {
+                v2(k)?;
+                s.show_a2 = flag(v)?;
+            }
+            name => {
+                let key =
+                    Key::parse(name).map_err(|_| damaged(format!("unknown field '{name}'")))?;
+                *s.params.field_mut(key) = number(v)?;
+            }
+        }
+    }
+    // the selected γ must lie in the range as written: clamping would not read back exactly
+    if !(s.gamma_min..=s.gamma_max).contains(&s.selected_gamma) {
+        return Err(LinkError::Invalid(format!(
+            "the selected γ = {} lies outside the range {}..{}",
+            s.selected_gamma, s.gamma_min, s.gamma_max
+        )));
+    }
+    s.validated().map_err(LinkError::Invalid)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_papers_state_is_a_few_characters() {
+        let s = encode(&AppState::default());
+        assert!(s.starts_with("dx2:~") && s.len() == 11, "{s}");
+        assert_eq!(decode(&s, &AppState::default()), Ok(AppState::default()));
+    }
+
+    #[test]
+    fn the_check_catches_a_changed_character() {
+        let mut st = AppState::default();
+        st.params.p = 1.2e5;
+        let s = encode(&st);
+        assert!(s.contains("p=1.2e5"), "{s}");
+        let bad = s.replace("1.2e5", "1.3e5");
+        assert!(matches!(
+            decode(&bad, &AppState::default()),
+            Err(LinkError::Damaged(_))
+        ));
+    }
+}

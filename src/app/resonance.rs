@@ -1,0 +1,724 @@
+//! The resonance plot as plain data: the curves in the units chosen, a1 in a lighter tone of its
+//! curve's hue, dashed where the slow flow says unstable, shaded where a solution leaves
+//! microslip, pinned curves faded behind, a label at each curve's end, the legend and the hover
+//! readout. The window, the PNG and the SVG draw the same data.
+
+use std::sync::Arc;
+
+use super::state::AppState;
+use super::views::color;
+use crate::model::grid::Curve;
+use crate::model::steady::SteadyState;
+use crate::model::time_domain::SimResult;
+use crate::render::{
+    Axis, AxisScale, Band, GridStyle, Plot, PlotArea, PlotTransform, Rgba, Series,
+};
+
+/// Which amplitude a series shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Amp {
+    A1,
+    A2,
+}
+
+impl Amp {
+    pub fn name(self) -> &'static str {
+        match self {
+            Amp::A1 => "a1",
+            Amp::A2 => "a2",
+        }
+    }
+
+    fn of(self, s: &SteadyState) -> f64 {
+        match self {
+            Amp::A1 => s.a1,
+            Amp::A2 => s.a2,
+        }
+    }
+}
+
+/// How one curve's (γ, a) map to the plot's axes: multiply by these.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scale {
+    pub x: f64,
+    pub y: f64,
+}
+
+impl Scale {
+    pub const ONE: Scale = Scale { x: 1.0, y: 1.0 };
+
+    /// The units `state` asks for, with `curve`'s own ω0 and φst.
+    pub fn of(curve: &Curve, state: &AppState) -> Scale {
+        Scale {
+            x: state.x_unit.factor(curve.derived.omega0, state.order),
+            y: state.amp_unit.factor(curve.derived.phi_st),
+        }
+    }
+}
+
+/// The lighter tone of a curve's hue that a1 is drawn in.
+pub fn a1_color(c: Rgba) -> Rgba {
+    let [r, g, b, a] = c.0;
+    let t = |v: f32| v + (1.0 - v) * 0.45;
+    Rgba::new(t(r), t(g), t(b), a)
+}
+
+/// A pinned curve's colour: its hue greyed and faded, behind the current curves.
+pub fn pinned_color(c: Rgba) -> Rgba {
+    let [r, g, b, _] = c.0;
+    let grey = (r + g + b) / 3.0;
+    let t = |v: f32| 0.5 * v + 0.5 * grey;
+    Rgba::new(t(r), t(g), t(b), 0.55)
+}
+
+/// The colours of curve `i`'s a2 and a1, current or pinned.
+pub fn curve_colors(i: usize, pinned: bool) -> (Rgba, Rgba) {
+    let c = color(i);
+    if pinned {
+        (pinned_color(c), pinned_color(a1_color(c)))
+    } else {
+        (c, a1_color(c))
+    }
+}
+
+/// The polylines of one amplitude of one curve: solutions with the same index at consecutive γ
+/// with the same number of solutions are joined; a piece is dashed where either end is unstable.
+pub fn branch_series(curve: &Curve, which: Amp, color: Rgba, width: f32) -> Vec<Series> {
+    branch_series_scaled(curve, which, color, width, Scale::ONE)
+}
+
+/// [`branch_series`] in the plot's units.
+pub fn branch_series_scaled(
+    curve: &Curve,
+    which: Amp,
+    color: Rgba,
+    width: f32,
+    scale: Scale,
+) -> Vec<Series> {
+    let mut out = Vec::new();
+    let mut push = |pts: Vec<[f64; 2]>, stable: bool| {
+        if pts.len() >= 2 {
+            out.push(if stable {
+                Series::line(pts, color, width)
+            } else {
+                Series::dashed(pts, color, width, 7.0 * width / 2.2, 5.0 * width / 2.2)
+            });
+        }
+    };
+    let at = |gamma: f64, s: &SteadyState| [gamma * scale.x, which.of(s) * scale.y];
+    let n_branches = curve
+        .points
+        .iter()
+        .map(|p| p.solutions.len())
+        .max()
+        .unwrap_or(0);
+    for b in 0..n_branches {
+        let mut run: Vec<[f64; 2]> = Vec::new();
+        let mut run_stable = true;
+        for w in curve.points.windows(2) {
+            let (p, q) = (&w[0], &w[1]);
+            let joined = p.solutions.len() == q.solutions.len() && b < p.solutions.len();
+            if !joined {
+                push(std::mem::take(&mut run), run_stable);
+                continue;
+            }
+            let (s, t) = (&p.solutions[b], &q.solutions[b]);
+            let stable = s.stable != Some(false) && t.stable != Some(false);
+            if !run.is_empty() && stable != run_stable {
+                let last = *run.last().unwrap_or(&at(p.gamma, s));
+                push(std::mem::take(&mut run), run_stable);
+                run.push(last);
+            }
+            run_stable = stable;
+            if run.is_empty() {
+                run.push(at(p.gamma, s));
+            }
+            run.push(at(q.gamma, t));
+        }
+        push(run, run_stable);
+    }
+    out
+}
+
+/// γ ranges where some solution of some curve leaves the microslip range (γ of the curves'
+/// grid, which they share).
+pub fn slip_bands(curves: &[Curve]) -> Vec<(f64, f64)> {
+    let Some(first) = curves.first() else {
+        return Vec::new();
+    };
+    let outside = |i: usize| {
+        curves.iter().any(|c| {
+            c.points
+                .get(i)
+                .is_some_and(|p| p.solutions.iter().any(|s| !s.within_microslip))
+        })
+    };
+    let gammas: Vec<f64> = first.points.iter().map(|p| p.gamma).collect();
+    let mut bands = Vec::new();
+    let mut start: Option<usize> = None;
+    for i in 0..gammas.len() {
+        match (outside(i), start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                bands.push((gammas[s], gammas[i.saturating_sub(1)].max(gammas[s])));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        bands.push((gammas[s], gammas[gammas.len() - 1]));
+    }
+    bands
+}
+
+/// Whether the curves share one frequency scale (a family that varies ω0 does not).
+fn one_x_scale(curves: &[Curve], state: &AppState) -> bool {
+    let mut xs = curves.iter().map(|c| Scale::of(c, state).x);
+    let first = xs.next();
+    xs.all(|x| Some(x) == first)
+}
+
+/// The shaded ranges in plot units: per curve where the curves' frequency scales differ.
+fn bands(curves: &[Curve], state: &AppState) -> Vec<(f64, f64)> {
+    if one_x_scale(curves, state) {
+        let k = curves.first().map_or(1.0, |c| Scale::of(c, state).x);
+        return slip_bands(curves)
+            .into_iter()
+            .map(|(a, b)| (a * k, b * k))
+            .collect();
+    }
+    curves
+        .iter()
+        .flat_map(|c| {
+            let k = Scale::of(c, state).x;
+            slip_bands(std::slice::from_ref(c))
+                .into_iter()
+                .map(move |(a, b)| (a * k, b * k))
+        })
+        .collect()
+}
+
+/// The y range of everything shown, padded; on a log axis only positive values count.
+fn y_range(curves: &[&Curve], state: &AppState) -> (f64, f64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for c in curves {
+        let k = Scale::of(c, state).y;
+        for p in &c.points {
+            for s in &p.solutions {
+                for (show, v) in [(state.show_a1, s.a1), (state.show_a2, s.a2)] {
+                    let v = v * k;
+                    if show && v.is_finite() && (!state.log_amplitude || v > 0.0) {
+                        lo = lo.min(v);
+                        hi = hi.max(v);
+                    }
+                }
+            }
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        return if state.log_amplitude {
+            (0.01, 10.0)
+        } else {
+            (0.0, 1.0)
+        };
+    }
+    if state.log_amplitude {
+        let (lo, hi) = (lo / 1.5, hi * 1.5);
+        if hi / lo < 10.0 {
+            (lo / 3.0, hi * 3.0)
+        } else {
+            (lo, hi)
+        }
+    } else {
+        let pad = 0.05 * (hi - lo).max(hi.abs() * 1e-3).max(1e-12);
+        (0.0f64.min(lo - pad), hi + pad)
+    }
+}
+
+/// The frequency axis: the γ range in the unit chosen (the widest over the curves' scales).
+pub fn x_axis(curves: &[Curve], state: &AppState) -> Axis {
+    let (mut k0, mut k1) = (f64::INFINITY, f64::NEG_INFINITY);
+    for c in curves {
+        let k = Scale::of(c, state).x;
+        if k.is_finite() && k > 0.0 {
+            k0 = k0.min(k);
+            k1 = k1.max(k);
+        }
+    }
+    if !(k0.is_finite() && k1.is_finite()) {
+        // no curve yet: γ itself
+        (k0, k1) = (1.0, 1.0);
+    }
+    let (g0, g1) = (
+        state.gamma_min,
+        state.gamma_max.max(state.gamma_min * (1.0 + 1e-9)),
+    );
+    if state.log_gamma {
+        Axis::log10(g0 * k0, g1 * k1)
+    } else {
+        Axis::linear(g0 * k0, g1 * k1)
+    }
+}
+
+/// The frequency axis' title: its unit, and the ω0 of the current parameters.
+pub fn x_label(curves: &[Curve], state: &AppState) -> String {
+    let omega0 = state.params.derived().ok().map(|d| d.omega0);
+    let mut s = state.x_unit.axis_label(omega0, state.order);
+    if !one_x_scale(curves, state) {
+        s.push_str(" (each curve at its own ω0)");
+    }
+    s
+}
+
+/// The resonance plot's transform for a data area of `size` physical pixels.
+pub fn transform(
+    curves: &[Curve],
+    pinned: &[Curve],
+    state: &AppState,
+    size: [f64; 2],
+) -> PlotTransform {
+    let all: Vec<&Curve> = curves.iter().chain(pinned).collect();
+    let (y0, y1) = y_range(&all, state);
+    let y = if state.log_amplitude {
+        Axis::log10(y0, y1)
+    } else {
+        Axis::linear(y0, y1)
+    };
+    PlotTransform::new(
+        x_axis(curves, state),
+        y,
+        PlotArea::new(0.0, 0.0, size[0], size[1]),
+    )
+}
+
+/// A label at a curve's right end, in the data area's pixels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EndLabel {
+    pub px: [f64; 2],
+    pub text: String,
+    pub color: Rgba,
+}
+
+/// One legend row: a curve's name, its a2 and a1 colours, whether it is pinned.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LegendEntry {
+    pub text: String,
+    pub a2: Rgba,
+    pub a1: Rgba,
+    pub pinned: bool,
+}
+
+/// What the legend says below the entries.
+pub const LEGEND_NOTE: &str = "dashed: unstable · shaded: outside microslip";
+
+/// The resonance plot and what is written on it.
+pub struct Resonance {
+    pub plot: Arc<Plot>,
+    pub labels: Vec<EndLabel>,
+}
+
+/// Everything the resonance plot draws, given its transform; `line_scale` widens every line
+/// (the display's pixels per point); `cursor` draws the line at the selected γ.
+#[allow(clippy::too_many_arguments)]
+pub fn build(
+    curves: &[Curve],
+    pinned: &[Curve],
+    state: &AppState,
+    transform: PlotTransform,
+    validation: Option<&[SimResult]>,
+    dark: bool,
+    line_scale: f32,
+    cursor: bool,
+) -> Resonance {
+    let s = line_scale.max(0.1);
+    let mut plot = Plot::new(transform);
+    plot.background = Some(if dark {
+        Rgba::from_srgba_u8([20, 22, 26, 255])
+    } else {
+        Rgba::WHITE
+    });
+    plot.grid = Some(GridStyle {
+        color: if dark {
+            Rgba::new(0.6, 0.6, 0.6, 0.25)
+        } else {
+            Rgba::new(0.4, 0.4, 0.4, 0.25)
+        },
+        width: GridStyle::default().width * s,
+        ..GridStyle::default()
+    });
+    let band = Rgba::new(0.95, 0.7, 0.2, if dark { 0.10 } else { 0.16 });
+    plot.bands = bands(curves, state)
+        .into_iter()
+        .map(|(x0, x1)| Band {
+            x0,
+            x1,
+            color: band,
+        })
+        .collect();
+    let mut labels = Vec::new();
+    let sets = [(pinned, true), (curves, false)];
+    for (set, is_pinned) in sets {
+        for (i, c) in set.iter().enumerate() {
+            let scale = Scale::of(c, state);
+            let (c2, c1) = curve_colors(i, is_pinned);
+            let (w2, w1) = if is_pinned { (1.8, 1.2) } else { (2.2, 1.5) };
+            for (show, which, col, w) in [
+                (state.show_a2, Amp::A2, c2, w2),
+                (state.show_a1, Amp::A1, c1, w1),
+            ] {
+                if !show {
+                    continue;
+                }
+                let series = branch_series_scaled(c, which, col, w * s, scale);
+                let end = series
+                    .iter()
+                    .filter_map(|s| s.points.last())
+                    .filter(|p| transform.to_pixel(**p).is_some())
+                    .max_by(|a, b| a[0].total_cmp(&b[0]));
+                if let Some(px) = end.and_then(|p| transform.to_pixel(*p)) {
+                    let text = if is_pinned {
+                        format!("{} pinned", which.name())
+                    } else {
+                        which.name().to_string()
+                    };
+                    labels.push(EndLabel {
+                        px,
+                        text,
+                        color: col,
+                    });
+                }
+                plot.series.extend(series);
+            }
+        }
+    }
+    if let (Some(v), Some(first)) = (validation, curves.first()) {
+        let k = Scale::of(first, state);
+        let marker = if dark { Rgba::WHITE } else { Rgba::BLACK };
+        for (show, which) in [(state.show_a2, Amp::A2), (state.show_a1, Amp::A1)] {
+            if show {
+                let pts = v
+                    .iter()
+                    .map(|r| {
+                        let a = if which == Amp::A2 { r.a2 } else { r.a1 };
+                        [r.gamma * k.x, a * k.y]
+                    })
+                    .collect();
+                plot.series.push(Series::markers(pts, marker, 3.0 * s));
+            }
+        }
+    }
+    let (y0, y1) = (transform.y.min, transform.y.max);
+    let g = state.selected_gamma * curves.first().map_or(1.0, |c| Scale::of(c, state).x);
+    let sel = if dark {
+        Rgba::new(0.9, 0.9, 0.9, 0.6)
+    } else {
+        Rgba::new(0.2, 0.2, 0.2, 0.6)
+    };
+    if cursor {
+        plot.series
+            .push(Series::line(vec![[g, y0], [g, y1]], sel, 1.0 * s));
+    }
+    spread(&mut labels, 13.0 * f64::from(s), transform.area.height);
+    Resonance {
+        plot: Arc::new(plot),
+        labels,
+    }
+}
+
+/// Moves labels apart vertically so that none overlaps the next (`gap` pixels), inside the area.
+fn spread(labels: &mut [EndLabel], gap: f64, height: f64) {
+    labels.sort_by(|a, b| a.px[1].total_cmp(&b.px[1]));
+    for i in 1..labels.len() {
+        let min = labels[i - 1].px[1] + gap;
+        if labels[i].px[1] < min {
+            labels[i].px[1] = min;
+        }
+    }
+    // pushed past the bottom: shift the run back up
+    let over = labels.last().map_or(0.0, |l| l.px[1] - height);
+    if over > 0.0 {
+        for l in labels.iter_mut() {
+            l.px[1] -= over;
+        }
+    }
+}
+
+/// The legend's rows: the current curves, then the pinned ones.
+pub fn legend_entries(curves: &[Curve], pinned: &[Curve]) -> Vec<LegendEntry> {
+    let entry = |i: usize, c: &Curve, is_pinned: bool| {
+        let (a2, a1) = curve_colors(i, is_pinned);
+        let name = format!("{} ({})", c.label, c.solver.name());
+        LegendEntry {
+            text: if is_pinned {
+                format!("pinned: {name}")
+            } else {
+                name
+            },
+            a2,
+            a1,
+            pinned: is_pinned,
+        }
+    };
+    let current = curves.iter().enumerate().map(|(i, c)| entry(i, c, false));
+    let old = pinned.iter().enumerate().map(|(i, c)| entry(i, c, true));
+    current.chain(old).collect()
+}
+
+/// The axis value at a fraction (0 left, 1 right) of an axis.
+pub fn value_at(x: &Axis, fraction: f64) -> f64 {
+    let (a, b) = (x.min, x.max);
+    match x.scale {
+        AxisScale::Linear => a + fraction * (b - a),
+        AxisScale::Log10 => (a.ln() + fraction * (b.ln() - a.ln())).exp(),
+    }
+}
+
+/// The grid point of `c` nearest `gamma`.
+fn nearest(c: &Curve, gamma: f64) -> Option<&crate::model::grid::Point> {
+    c.points
+        .iter()
+        .min_by(|a, b| (a.gamma - gamma).abs().total_cmp(&(b.gamma - gamma).abs()))
+}
+
+/// The curve under the pointer at plot x `x` and pixel row `y_px`: "a2 of LABEL", if one passes
+/// within `reach` pixels.
+pub fn curve_under(
+    curves: &[Curve],
+    pinned: &[Curve],
+    state: &AppState,
+    t: &PlotTransform,
+    x: f64,
+    y_px: f64,
+    reach: f64,
+) -> Option<String> {
+    let mut best: Option<(f64, String)> = None;
+    let sets = [(curves, false), (pinned, true)];
+    for (set, is_pinned) in sets {
+        for c in set {
+            let k = Scale::of(c, state);
+            let Some(p) = nearest(c, x / k.x) else {
+                continue;
+            };
+            for s in &p.solutions {
+                for (show, which) in [(state.show_a2, Amp::A2), (state.show_a1, Amp::A1)] {
+                    let Some(py) = t.y_to_pixel(which.of(s) * k.y).filter(|_| show) else {
+                        continue;
+                    };
+                    let d = (py - y_px).abs();
+                    if d <= reach && best.as_ref().is_none_or(|(b, _)| d < *b) {
+                        let pin = if is_pinned { "pinned " } else { "" };
+                        best = Some((d, format!("{} of {pin}{}", which.name(), c.label)));
+                    }
+                }
+            }
+        }
+    }
+    best.map(|(_, s)| s)
+}
+
+/// The hover readout at plot x `x`: the curve under the pointer, the frequency in every unit, and
+/// each curve's solutions there.
+pub fn hover_text(
+    curves: &[Curve],
+    pinned: &[Curve],
+    state: &AppState,
+    x: f64,
+    under: Option<String>,
+) -> String {
+    let mut out = String::new();
+    if let Some(u) = under {
+        out.push_str(&format!("under the pointer: {u}\n"));
+    }
+    let unit = state.amp_unit;
+    let sets = [(curves, false), (pinned, true)];
+    let mut first_line = true;
+    for (set, is_pinned) in sets {
+        for c in set {
+            let k = Scale::of(c, state);
+            let gamma = x / k.x;
+            let Some(p) = nearest(c, gamma) else {
+                continue;
+            };
+            if first_line {
+                let w0 = c.derived.omega0;
+                let f = crate::units::XUnit::Hz.factor(w0, 1.0) * p.gamma;
+                let rpm = crate::units::XUnit::Rpm.factor(w0, state.order) * p.gamma;
+                out.push_str(&format!(
+                    "γ = {:.4} · {} · {} (order {})",
+                    p.gamma,
+                    crate::units::XUnit::Hz.show(f),
+                    crate::units::XUnit::Rpm.show(rpm),
+                    crate::units::order_text(state.order)
+                ));
+                first_line = false;
+            }
+            out.push_str(&format!(
+                "\n{}{} ({} solution{})",
+                if is_pinned { "pinned: " } else { "" },
+                c.label,
+                p.solutions.len(),
+                if p.solutions.len() == 1 { "" } else { "s" }
+            ));
+            for s in &p.solutions {
+                let stable = match s.stable {
+                    Some(true) => "stable",
+                    Some(false) => "unstable",
+                    None => "stability undecided",
+                };
+                out.push_str(&format!(
+                    "\n  a1 = {}, a2 = {}, {stable}",
+                    unit.show(s.a1 * k.y),
+                    unit.show(s.a2 * k.y)
+                ));
+                if !s.within_microslip {
+                    out.push_str(&format!(
+                        "\n  outside microslip: torque {:.1} N m > Ms = {:.1} N m",
+                        s.torque_amplitude, s.ms
+                    ));
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::DamperParams;
+    use crate::model::grid::{CurveSpec, GammaGrid};
+    use crate::model::solver::{SolverSpec, solve_curve};
+    use crate::render::LineStyle;
+
+    fn paper(grid: &GammaGrid) -> Curve {
+        solve_curve(
+            &CurveSpec {
+                label: "p".into(),
+                params: DamperParams::default(),
+            },
+            grid,
+            &SolverSpec::default(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_jump_region_draws_its_unstable_branch_dashed() {
+        // heavy ring in viscous oil: three steady states for γ ≈ 0.39–0.82, the middle a saddle
+        let params = DamperParams {
+            i3: 1.0,
+            c: 1000.0,
+            ..Default::default()
+        };
+        let grid = GammaGrid::new(0.05, 2.0, 400, false).unwrap();
+        let curve = solve_curve(
+            &CurveSpec {
+                label: "j".into(),
+                params,
+            },
+            &grid,
+            &SolverSpec::default(),
+        )
+        .unwrap();
+        let series = branch_series(&curve, Amp::A2, color(0), 2.0);
+        let dashed: Vec<_> = series
+            .iter()
+            .filter(|s| matches!(s.line, Some(LineStyle::Dashed { .. })))
+            .collect();
+        assert!(!dashed.is_empty(), "no dashed branch");
+        // every dashed point lies where three solutions exist
+        for s in &dashed {
+            for p in &s.points {
+                let at = curve.points.iter().find(|q| q.gamma == p[0]).unwrap();
+                assert_eq!(at.solutions.len(), 3, "γ = {}", p[0]);
+            }
+        }
+        assert!(
+            series
+                .iter()
+                .all(|s| s.points.iter().all(|p| p[0].is_finite() && p[1] > 0.0))
+        );
+        // the paper's data: one solid curve per amplitude, shaded where outside microslip
+        let paper = paper(&grid);
+        let s = branch_series(&paper, Amp::A2, color(0), 2.0);
+        assert_eq!(s.len(), 1);
+        assert_eq!(s[0].points.len(), 400);
+        // A1 > φs at every γ of this grid, so one band covers all of it
+        let d = paper.derived;
+        assert!(
+            paper
+                .points
+                .iter()
+                .all(|p| p.solutions[0].a1 * d.phi_st > d.phi_s)
+        );
+        let (first, last) = (paper.points[0].gamma, paper.points[399].gamma);
+        assert_eq!(slip_bands(&[paper]), vec![(first, last)]);
+    }
+
+    #[test]
+    fn units_scale_the_curves_by_their_own_omega0_and_phi_st() {
+        let grid = GammaGrid::new(0.5, 2.0, 50, false).unwrap();
+        let c = paper(&grid);
+        let state = AppState {
+            x_unit: crate::units::XUnit::Hz,
+            amp_unit: crate::units::AmpUnit::Microrad,
+            ..AppState::default()
+        };
+        let d = DamperParams::default().derived().unwrap();
+        let s = branch_series_scaled(&c, Amp::A2, color(0), 2.0, Scale::of(&c, &state));
+        // f = γ ω0/2π and A2 = a2 φst, from the model's own derived quantities
+        for (p, q) in s[0].points.iter().zip(&c.points) {
+            let f = q.gamma * d.omega0 / std::f64::consts::TAU;
+            assert!((p[0] - f).abs() < 1e-9 * f);
+            let a = q.solutions[0].amp2 * 1e6;
+            assert!((p[1] - a).abs() < 1e-9 * a);
+        }
+    }
+
+    #[test]
+    fn end_labels_name_both_amplitudes_apart() {
+        let grid = GammaGrid::new(0.05, 5.0, 200, false).unwrap();
+        let curves = [paper(&grid)];
+        let state = AppState::default();
+        let t = transform(&curves, &[], &state, [800.0, 400.0]);
+        let r = build(&curves, &curves, &state, t, None, true, 1.0, true);
+        let names: Vec<&str> = r.labels.iter().map(|l| l.text.as_str()).collect();
+        for n in ["a1", "a2", "a1 pinned", "a2 pinned"] {
+            assert!(names.contains(&n), "{names:?}");
+        }
+        // at γ = 5 a1 and a2 lie close; their labels are still apart
+        for w in r.labels.windows(2) {
+            assert!(w[1].px[1] - w[0].px[1] >= 13.0 - 1e-9, "{:?}", r.labels);
+        }
+        // the current curve's labels sit at its right end
+        let a2 = r.labels.iter().find(|l| l.text == "a2").unwrap();
+        assert!((a2.px[0] - 800.0).abs() < 1.0, "{a2:?}");
+    }
+
+    #[test]
+    fn the_hover_names_the_curve_under_the_pointer() {
+        let grid = GammaGrid::new(0.05, 5.0, 200, false).unwrap();
+        let curves = [paper(&grid)];
+        let state = AppState::default();
+        let t = transform(&curves, &[], &state, [800.0, 400.0]);
+        // at γ = 0.2 a2 lies far above a1
+        let p = nearest(&curves[0], 0.2).unwrap();
+        let (y1, y2) = (
+            t.y_to_pixel(p.solutions[0].a1).unwrap(),
+            t.y_to_pixel(p.solutions[0].a2).unwrap(),
+        );
+        assert!(y1 - y2 > 50.0);
+        let under = |y: f64| curve_under(&curves, &[], &state, &t, p.gamma, y, 10.0);
+        assert_eq!(under(y2 + 4.0).as_deref(), Some("a2 of p"));
+        assert_eq!(under(y1 - 4.0).as_deref(), Some("a1 of p"));
+        assert_eq!(under(0.5 * (y1 + y2)), None);
+        let text = hover_text(&curves, &[], &state, p.gamma, under(y2));
+        assert!(text.starts_with("under the pointer: a2 of p\n"), "{text}");
+        assert!(
+            text.contains(" Hz") && text.contains(" rpm (order 2)"),
+            "{text}"
+        );
+    }
+}
