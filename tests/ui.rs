@@ -898,3 +898,21 @@ fn the_keyboard_and_the_wheel_step_the_sliders_and_a_pasted_link_opens() {
         e.status()
     );
 }
+
+#[test]
+fn the_window_can_open_presenting() {
+    // as `damper-explorer --present` does: presentation mode set up before the first frame
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .wgpu()
+        .build_eframe(|cc| {
+            let mut app = ExplorerApp::new(cc, Explorer::new(still(), None)).unwrap();
+            app.explorer.set_presenting(&cc.egui_ctx, true);
+            app
+        });
+    h.run_steps(4);
+    let e = &h.state().explorer;
+    assert_eq!(e.presenting().map(|p| p.index), Some(0));
+    assert!(h.ctx.zoom_factor() > 1.5, "type and lines are larger");
+    h.get_by_label("The machine");
+}

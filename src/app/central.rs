@@ -4,6 +4,7 @@
 use egui::{Align2, FontId, Pos2, Rect, RichText, Stroke, Ui, UiBuilder, Vec2};
 use std::sync::Arc;
 
+use super::hover;
 use super::resonance::{self, LegendEntry, Resonance};
 use super::state::SchematicTab;
 use super::validate::shown;
@@ -96,7 +97,7 @@ impl Explorer {
         if let Some(pos) = resp.hover_pos().filter(|p| rect.contains(*p)) {
             let x = resonance::value_at(&t.x, fraction(pos.x));
             let y_px = f64::from(pos.y - rect.top()) * ppp;
-            let under = resonance::curve_under(
+            let under = hover::curve_under(
                 &self.curves,
                 &self.pinned,
                 &self.state,
@@ -105,7 +106,7 @@ impl Explorer {
                 y_px,
                 10.0 * ppp,
             );
-            let text = resonance::hover_text(&self.curves, &self.pinned, &self.state, x, under);
+            let text = hover::hover_text(&self.curves, &self.pinned, &self.state, x, under);
             resp.on_hover_text_at_pointer(text);
         }
         if legend {

@@ -19,6 +19,7 @@ pub mod figure;
 pub mod gpu;
 pub mod headless;
 pub mod history;
+pub mod hover;
 mod keys;
 pub mod link;
 pub mod mesh;

@@ -29,7 +29,7 @@ impl Amp {
         }
     }
 
-    fn of(self, s: &SteadyState) -> f64 {
+    pub fn of(self, s: &SteadyState) -> f64 {
         match self {
             Amp::A1 => s.a1,
             Amp::A2 => s.a2,
@@ -475,115 +475,6 @@ pub fn value_at(x: &Axis, fraction: f64) -> f64 {
     }
 }
 
-/// The grid point of `c` nearest `gamma`.
-fn nearest(c: &Curve, gamma: f64) -> Option<&crate::model::grid::Point> {
-    c.points
-        .iter()
-        .min_by(|a, b| (a.gamma - gamma).abs().total_cmp(&(b.gamma - gamma).abs()))
-}
-
-/// The curve under the pointer at plot x `x` and pixel row `y_px`: "a2 of LABEL", if one passes
-/// within `reach` pixels.
-pub fn curve_under(
-    curves: &[Curve],
-    pinned: &[Curve],
-    state: &AppState,
-    t: &PlotTransform,
-    x: f64,
-    y_px: f64,
-    reach: f64,
-) -> Option<String> {
-    let mut best: Option<(f64, String)> = None;
-    let sets = [(curves, false), (pinned, true)];
-    for (set, is_pinned) in sets {
-        for c in set {
-            let k = Scale::of(c, state);
-            let Some(p) = nearest(c, x / k.x) else {
-                continue;
-            };
-            for s in &p.solutions {
-                for (show, which) in [(state.show_a2, Amp::A2), (state.show_a1, Amp::A1)] {
-                    let Some(py) = t.y_to_pixel(which.of(s) * k.y).filter(|_| show) else {
-                        continue;
-                    };
-                    let d = (py - y_px).abs();
-                    if d <= reach && best.as_ref().is_none_or(|(b, _)| d < *b) {
-                        let pin = if is_pinned { "pinned " } else { "" };
-                        best = Some((d, format!("{} of {pin}{}", which.name(), c.label)));
-                    }
-                }
-            }
-        }
-    }
-    best.map(|(_, s)| s)
-}
-
-/// The hover readout at plot x `x`: the curve under the pointer, the frequency in every unit, and
-/// each curve's solutions there.
-pub fn hover_text(
-    curves: &[Curve],
-    pinned: &[Curve],
-    state: &AppState,
-    x: f64,
-    under: Option<String>,
-) -> String {
-    let mut out = String::new();
-    if let Some(u) = under {
-        out.push_str(&format!("under the pointer: {u}\n"));
-    }
-    let unit = state.amp_unit;
-    let sets = [(curves, false), (pinned, true)];
-    let mut first_line = true;
-    for (set, is_pinned) in sets {
-        for c in set {
-            let k = Scale::of(c, state);
-            let gamma = x / k.x;
-            let Some(p) = nearest(c, gamma) else {
-                continue;
-            };
-            if first_line {
-                let w0 = c.derived.omega0;
-                let f = crate::units::XUnit::Hz.factor(w0, 1.0) * p.gamma;
-                let rpm = crate::units::XUnit::Rpm.factor(w0, state.order) * p.gamma;
-                out.push_str(&format!(
-                    "γ = {:.4} · {} · {} (order {})",
-                    p.gamma,
-                    crate::units::XUnit::Hz.show(f),
-                    crate::units::XUnit::Rpm.show(rpm),
-                    crate::units::order_text(state.order)
-                ));
-                first_line = false;
-            }
-            out.push_str(&format!(
-                "\n{}{} ({} solution{})",
-                if is_pinned { "pinned: " } else { "" },
-                c.label,
-                p.solutions.len(),
-                if p.solutions.len() == 1 { "" } else { "s" }
-            ));
-            for s in &p.solutions {
-                let stable = match s.stable {
-                    Some(true) => "stable",
-                    Some(false) => "unstable",
-                    None => "stability undecided",
-                };
-                out.push_str(&format!(
-                    "\n  a1 = {}, a2 = {}, {stable}",
-                    unit.show(s.a1 * k.y),
-                    unit.show(s.a2 * k.y)
-                ));
-                if !s.within_microslip {
-                    out.push_str(&format!(
-                        "\n  outside microslip: torque {:.1} N m > Ms = {:.1} N m",
-                        s.torque_amplitude, s.ms
-                    ));
-                }
-            }
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -695,30 +586,5 @@ mod tests {
         // the current curve's labels sit at its right end
         let a2 = r.labels.iter().find(|l| l.text == "a2").unwrap();
         assert!((a2.px[0] - 800.0).abs() < 1.0, "{a2:?}");
-    }
-
-    #[test]
-    fn the_hover_names_the_curve_under_the_pointer() {
-        let grid = GammaGrid::new(0.05, 5.0, 200, false).unwrap();
-        let curves = [paper(&grid)];
-        let state = AppState::default();
-        let t = transform(&curves, &[], &state, [800.0, 400.0]);
-        // at γ = 0.2 a2 lies far above a1
-        let p = nearest(&curves[0], 0.2).unwrap();
-        let (y1, y2) = (
-            t.y_to_pixel(p.solutions[0].a1).unwrap(),
-            t.y_to_pixel(p.solutions[0].a2).unwrap(),
-        );
-        assert!(y1 - y2 > 50.0);
-        let under = |y: f64| curve_under(&curves, &[], &state, &t, p.gamma, y, 10.0);
-        assert_eq!(under(y2 + 4.0).as_deref(), Some("a2 of p"));
-        assert_eq!(under(y1 - 4.0).as_deref(), Some("a1 of p"));
-        assert_eq!(under(0.5 * (y1 + y2)), None);
-        let text = hover_text(&curves, &[], &state, p.gamma, under(y2));
-        assert!(text.starts_with("under the pointer: a2 of p\n"), "{text}");
-        assert!(
-            text.contains(" Hz") && text.contains(" rpm (order 2)"),
-            "{text}"
-        );
     }
 }
