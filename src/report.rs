@@ -75,6 +75,24 @@ pub fn curve_json(c: &Curve) -> Value {
     })
 }
 
+/// The unit of each number in the sweep's JSON and CSV ("1" where it is a pure number).
+pub fn units_json() -> Value {
+    json!({
+        "gamma": "1 (ω/ω0)", "a1": "1 (A1/φst)", "a2": "1 (A2/φst)",
+        "phase1": "rad", "phase2": "rad", "torque_amplitude": "N m", "ms": "N m",
+        "amp1_rad": "rad", "amp2_rad": "rad", "gross_slip_share": "1 (of the period)",
+        "energy_discs_j": "J per cycle", "energy_oil_j": "J per cycle",
+        "heat_discs_w": "W", "heat_oil_w": "W",
+        "residual": "1 (‖F‖ of the balance, over the excitation)",
+        "harmonics": "1 (amplitude of harmonic k over φst, at index k)",
+        "harmonics_kept": "1 (the highest harmonic solved)",
+        "a1_max": "1 (largest |φ1| over φst)", "a2_max": "1 (largest |φ2| over φst)",
+        "drift_per_period": "1 (φ1's net slip per period over φst)",
+        "params": "SI: p N/m², mu 1, c N m s, m0 and mm N m, r h1 h2 l d m, i1 i2 i3 kg m², g Pa",
+        "derived": "SI: omega0 rad/s, phi_st and phi_s rad, k N m/rad, ms N m",
+    })
+}
+
 /// `value` pretty-printed, every line after the first indented by `indent` spaces.
 fn pretty_at(value: &Value, indent: usize) -> String {
     let text = serde_json::to_string_pretty(value).unwrap_or_else(|_| "null".into());
@@ -142,10 +160,15 @@ impl<W: Write> JsonWriter<W> {
         )
     }
 
-    /// Closes the document and hands the writer back.
+    /// Closes the document (the units come last, as `serde_json` orders the keys) and hands
+    /// the writer back.
     pub fn finish(mut self) -> io::Result<W> {
         let close = if self.curves > 0 { "\n  ]" } else { "]" };
-        write!(self.w, "{close}\n}}\n")?;
+        write!(
+            self.w,
+            "{close},\n  \"units\": {}\n}}\n",
+            pretty_at(&units_json(), 2)
+        )?;
         Ok(self.w)
     }
 }
@@ -162,19 +185,33 @@ pub fn csv_field(s: &str) -> String {
     }
 }
 
-/// The CSV rows of one point (one per solution) of the curve labelled `label`.
-pub fn csv_rows(out: &mut impl Write, label: &str, p: &Point) -> io::Result<()> {
+/// The CSV header, with the frequency column `x` (its name, with its unit) after `curve`.
+pub fn csv_header(x: Option<&str>) -> String {
+    match x {
+        Some(name) => CSV_HEADER.replacen("curve,", &format!("curve,{name},"), 1),
+        None => String::from(CSV_HEADER),
+    }
+}
+
+/// The CSV rows of one point (one per solution) of the curve labelled `label`; `x` is the
+/// factor from γ to the frequency column, where there is one.
+pub fn csv_rows(out: &mut impl Write, label: &str, x: Option<f64>, p: &Point) -> io::Result<()> {
     let label = csv_field(label);
+    let xcol = x.map_or(String::new(), |k| format!(",{}", p.gamma * k));
     for (i, s) in p.solutions.iter().enumerate() {
         let stable = s.stable.map(|b| b.to_string()).unwrap_or_default();
         writeln!(
             out,
-            "{label},{},{i},{},{},{},{},{},{},{stable}",
+            "{label}{xcol},{},{i},{},{},{},{},{},{},{stable}",
             p.gamma, s.a1, s.a2, s.phase1, s.phase2, s.torque_amplitude, s.within_microslip
         )?;
     }
     Ok(())
 }
+
+/// A frequency column for the CSV: its name (with its unit) and, for each curve, the factor
+/// from γ to it.
+pub type XColumn<'a> = (&'a str, &'a dyn Fn(&Curve) -> f64);
 
 /// `{"curves": [...]}`, pretty-printed, for curves already computed.
 pub fn curves_json(curves: &[Curve]) -> String {
@@ -200,11 +237,17 @@ pub fn curves_json(curves: &[Curve]) -> String {
 
 /// One row per solution.
 pub fn curves_csv(curves: &[Curve]) -> String {
+    curves_csv_with_x(curves, None)
+}
+
+/// [`curves_csv`], with the frequency column `x` after `curve` where given.
+pub fn curves_csv_with_x(curves: &[Curve], x: Option<XColumn>) -> String {
     let mut out = Vec::new();
-    let _ = writeln!(out, "{CSV_HEADER}");
+    let _ = writeln!(out, "{}", csv_header(x.map(|(name, _)| name)));
     for c in curves {
+        let factor = x.map(|(_, f)| f(c));
         for p in &c.points {
-            let _ = csv_rows(&mut out, &c.label, p);
+            let _ = csv_rows(&mut out, &c.label, factor, p);
         }
     }
     String::from_utf8(out).unwrap_or_default()
@@ -249,10 +292,14 @@ mod tests {
         let cs = curves();
         // the capped curve with a mean torque has points without a solution, and says why
         assert!(cs[3].points.iter().any(|p| p.why.is_some()));
-        let whole = json!({ "curves": cs.iter().map(curve_json).collect::<Vec<_>>() });
+        let whole = json!({
+            "units": units_json(),
+            "curves": cs.iter().map(curve_json).collect::<Vec<_>>(),
+        });
         let want = serde_json::to_string_pretty(&whole).unwrap() + "\n";
         assert_eq!(curves_json(&cs), want);
-        let none = serde_json::to_string_pretty(&json!({ "curves": [] })).unwrap() + "\n";
+        let none = json!({ "units": units_json(), "curves": [] });
+        let none = serde_json::to_string_pretty(&none).unwrap() + "\n";
         assert_eq!(curves_json(&[]), none);
     }
 

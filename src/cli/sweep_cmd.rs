@@ -11,6 +11,7 @@ use crate::model::mhb::MhbSettings;
 use crate::model::solver::{SolverSpec, solver_for};
 use crate::model::sweep;
 use crate::report;
+use crate::units::{self, XUnit};
 
 #[derive(Args, Debug)]
 pub struct SweepArgs {
@@ -35,6 +36,13 @@ pub struct SweepArgs {
     /// Write here (atomically) instead of to standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// CSV only: add a frequency column after `curve`, f_hz (hz) or speed_rpm (rpm of the
+    /// engine order given by --order), each curve with its own ω0.
+    #[arg(long, value_name = "gamma|hz|rpm")]
+    pub x_unit: Option<String>,
+    /// The engine order for --x-unit rpm (excitations per revolution; 0.5 to 48).
+    #[arg(long, value_name = "N")]
+    pub order: Option<f64>,
 }
 
 /// The multi-harmonic solver's settings.
@@ -69,6 +77,7 @@ impl MhbArgs {
 
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let format = Format::parse(&args.format)?;
+    let x_unit = x_unit(args, format)?;
     let grid = GammaGrid::parse(&args.gamma, args.log_gamma)?;
     let spec = SolverSpec {
         kind: args.solver.as_deref().map(Solver::parse).transpose()?,
@@ -104,11 +113,16 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             w.finish().map_err(CliError::from_write)?;
         }
         Format::Csv => {
-            writeln!(out, "{}", report::CSV_HEADER).map_err(CliError::from_write)?;
-            for (c, _, solver) in &solvers {
+            let (unit, order) = x_unit;
+            writeln!(out, "{}", report::csv_header(unit.csv_column()))
+                .map_err(CliError::from_write)?;
+            for (c, derived, solver) in &solvers {
+                let factor = unit
+                    .csv_column()
+                    .map(|_| unit.factor(derived.omega0, order));
                 sweep::for_each_point(solver.as_ref(), &grid, |p| {
                     count(p);
-                    report::csv_rows(&mut out, &c.label, p)
+                    report::csv_rows(&mut out, &c.label, factor, p)
                 })
                 .map_err(CliError::from_write)?;
             }
@@ -122,4 +136,28 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// The CSV's frequency unit and engine order, checked before any work.
+fn x_unit(args: &SweepArgs, format: Format) -> Result<(XUnit, f64), CliError> {
+    let unit = args
+        .x_unit
+        .as_deref()
+        .map(XUnit::parse)
+        .transpose()
+        .map_err(CliError::Input)?
+        .unwrap_or(XUnit::Gamma);
+    if unit != XUnit::Gamma && format != Format::Csv {
+        return Err(CliError::Input(
+            "--x-unit applies to --format csv (the JSON gives each curve's omega0)".into(),
+        ));
+    }
+    match (unit, args.order) {
+        (XUnit::Rpm, None) => Err(CliError::Input(
+            "--x-unit rpm needs --order N (the engine order)".into(),
+        )),
+        (XUnit::Rpm, Some(n)) => Ok((unit, units::check_order(n).map_err(CliError::Input)?)),
+        (_, Some(_)) => Err(CliError::Input("--order applies to --x-unit rpm".into())),
+        (_, None) => Ok((unit, 1.0)),
+    }
 }
