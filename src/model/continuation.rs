@@ -116,6 +116,9 @@ pub struct Trace {
     pub branches: Vec<Branch>,
     /// γ of each fold (turning point) met on the way.
     pub folds: Vec<f64>,
+    /// γ where a branch stalled (the step fell below its least, where the residual is not
+    /// smooth enough to follow): the branch ends there, and the caller may start again past it.
+    pub stalls: Vec<f64>,
 }
 
 /// Step control and budget of a trace.
@@ -202,17 +205,30 @@ fn size_of(u: &DVector<f64>) -> f64 {
     if s.is_finite() && s > 0.0 { s } else { 1.0 }
 }
 
-/// Traces every branch that leaves γ = `g_min` to `g_max` (or back below `g_min`).
+/// Traces every branch that leaves γ = `g_min` to `g_max` (or back below `g_min`); a branch
+/// that stalls ends where it stalled (see [`Trace::stalls`]).
 pub fn trace<R: Residual + ?Sized>(
     r: &R,
     g_min: f64,
     g_max: f64,
     opts: &Options,
 ) -> Result<Trace, ModelError> {
-    let starts = r.starts(g_min)?;
+    trace_from(r, g_min, (g_min, g_max), false, opts)
+}
+
+/// Traces every branch through the solutions at γ = `start`, leaving it downwards in γ where
+/// `downward`, until it leaves [lo, hi].
+pub fn trace_from<R: Residual + ?Sized>(
+    r: &R,
+    start: f64,
+    (g_min, g_max): (f64, f64),
+    downward: bool,
+    opts: &Options,
+) -> Result<Trace, ModelError> {
+    let starts = r.starts(start)?;
     if starts.is_empty() {
         return Err(ModelError::NoSolution(format!(
-            "no steady state was found at γ = {g_min} to start from"
+            "no steady state was found at γ = {start} to start from"
         )));
     }
     let dim = r.dim();
@@ -233,7 +249,7 @@ pub fn trace<R: Residual + ?Sized>(
         }
         used[k] = true;
         let mut branch = Branch {
-            points: vec![(starts[k].clone(), g_min)],
+            points: vec![(starts[k].clone(), start)],
         };
         if g_max <= g_min {
             out.branches.push(branch);
@@ -243,11 +259,11 @@ pub fn trace<R: Residual + ?Sized>(
         // that a component passing through zero does not blow the scaled path up
         let mut largest = size_of(&starts[k]);
         let mut sc = Scaled { r, sigma: largest };
-        let mut x = sc.coords(&starts[k], g_min);
+        let mut x = sc.coords(&starts[k], start);
         let mut t = sc.tangent(&x, &along_gamma).ok_or_else(|| {
-            ModelError::NoSolution(format!("singular start of continuation at γ = {g_min}"))
+            ModelError::NoSolution(format!("singular start of continuation at γ = {start}"))
         })?;
-        if t[dim] < 0.0 {
+        if (t[dim] < 0.0) != downward {
             t = -t;
         }
         let mut h = h_max / 8.0;
@@ -301,7 +317,7 @@ pub fn trace<R: Residual + ?Sized>(
                         h = (h * 1.5).min(h_max);
                     }
                     let back = g < g_min;
-                    if back {
+                    if back && start == g_min {
                         // back at the start: the root it reached needs no trace of its own
                         if let Some(j) = starts
                             .iter()
@@ -318,10 +334,8 @@ pub fn trace<R: Residual + ?Sized>(
                 _ => {
                     h *= 0.5;
                     if h < h_min {
-                        return Err(ModelError::NoSolution(format!(
-                            "continuation stalled near γ = {:.6} (step below {h_min:e})",
-                            x[dim].exp()
-                        )));
+                        out.stalls.push(x[dim].exp());
+                        break;
                     }
                 }
             }
@@ -329,6 +343,50 @@ pub fn trace<R: Residual + ?Sized>(
         out.branches.push(branch);
     }
     Ok(out)
+}
+
+/// A trace over [γa, γb] that starts again just past each place where a branch stalled (where
+/// the √ law's torque is continuous but not smooth, as where an inner loop is born), a few times
+/// at most; `None` where not even the first start exists.
+pub fn trace_past_stalls<R: Residual + ?Sized>(
+    r: &R,
+    g_min: f64,
+    g_max: f64,
+    opts: &Options,
+) -> Option<Trace> {
+    let mut all = trace(r, g_min, g_max, opts).ok()?;
+    let mut from = all.stalls.clone();
+    for _ in 0..4 {
+        let Some(stall) = from
+            .iter()
+            .copied()
+            .fold(None, |m: Option<f64>, s| Some(m.map_or(s, |m| m.min(s))))
+        else {
+            break;
+        };
+        let restart = stall * 1.002;
+        if restart >= g_max {
+            break;
+        }
+        // both ways from just past the stall: a branch born at a fold below it (and so never
+        // reached from the low end) is traced down from here
+        let Ok(up) = trace_from(r, restart, (g_min, g_max), false, opts) else {
+            break;
+        };
+        from = up.stalls.iter().copied().filter(|&s| s > restart).collect();
+        for t in [
+            Some(up),
+            trace_from(r, restart, (g_min, g_max), true, opts).ok(),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            all.branches.extend(t.branches);
+            all.folds.extend(t.folds);
+            all.stalls.extend(t.stalls);
+        }
+    }
+    Some(all)
 }
 
 /// The segments of a trace, indexed by γ, so the passes through any γ are found in time that

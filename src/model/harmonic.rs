@@ -347,7 +347,13 @@ pub fn sweep(hb: &Hb, grid: &GammaGrid) -> Result<Vec<Point>, ModelError> {
 impl Hb {
     /// Continuation over [γa, γb], indexed for reading off.
     pub fn trace(&self, g_min: f64, g_max: f64) -> Result<continuation::Segments, ModelError> {
-        let trace = continuation::trace(self, g_min, g_max, &continuation::Options::default())?;
+        let opts = continuation::Options::default();
+        let trace =
+            continuation::trace_past_stalls(self, g_min, g_max, &opts).ok_or_else(|| {
+                ModelError::NoSolution(format!(
+                    "no steady state was found at γ = {g_min} to start from"
+                ))
+            })?;
         Ok(continuation::Segments::new(trace))
     }
 

@@ -283,9 +283,10 @@ impl SweepPlan for HbPlan<'_> {
         range
             .map(|i| {
                 let g = self.grid.value(i);
-                match &self.segments {
-                    Some(seg) => s.honest(s.hb.polish(g, seg.guesses(g))),
-                    None => s.solve_at(g),
+                match self.segments.as_ref().map(|seg| seg.guesses(g)) {
+                    Some(guesses) if !guesses.is_empty() => s.honest(s.hb.polish(g, guesses)),
+                    // no pass of the trace here: every solution from the scan
+                    _ => s.solve_at(g),
                 }
             })
             .collect()

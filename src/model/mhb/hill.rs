@@ -19,11 +19,9 @@ use nalgebra::{Complex, DMatrix, DVector};
 use super::aft::{self, Basis};
 use super::{Layout, Mhb};
 
-/// The fewest and the most harmonics of the perturbation basis: it reaches three past the
-/// harmonic the loop's stiffness makes resonant, within these. The central exponents converge
-/// long before the motion's own harmonics do (within 1e-3 ω from 5 on, where checked), and the
+/// The fewest and the most harmonics of the perturbation basis (see [`stability`]); the
 /// eigenproblem's cost grows as the cube of the basis.
-pub const HILL_HARMONICS: (usize, usize) = (5, 9);
+pub const HILL_HARMONICS: (usize, usize) = (5, 25);
 
 /// How near the imaginary axis, relative to ω, an exponent at a multiple of iω counts as a copy
 /// of the neutral means (a genuine exponent that near zero is marginal anyway).
@@ -111,7 +109,7 @@ pub fn exponents(
         vec![(0..2 * n).collect()]
     };
     let mut all: Vec<Complex<f64>> = Vec::new();
-    for idx in sectors {
+    for idx in sectors.into_iter().filter(|i| !i.is_empty()) {
         let sub = DMatrix::from_fn(idx.len(), idx.len(), |r, c| a[(idx[r], idx[c])]);
         let eig = nalgebra::linalg::Schur::try_new(sub, f64::EPSILON, 20_000)?;
         all.extend(eig.complex_eigenvalues().iter().copied());
@@ -134,7 +132,12 @@ pub fn exponents(
 }
 
 /// Stable where every meaningful Floquet exponent has a negative real part (beyond round-off,
-/// relative to ω); `None` where that cannot be decided.
+/// relative to ω); `None` where that cannot be decided. The basis first reaches three past the
+/// harmonic the loop's secant stiffness makes resonant (at least [`HILL_HARMONICS`].0); a
+/// verdict other than stable is checked again with the motion's own harmonics (at most
+/// [`HILL_HARMONICS`].1): the stiffness of discs that barely slip is far above the secant's, and
+/// a basis short of it shows spurious exponents (seen: +0.005 ω with 7 harmonics where 13 and
+/// more agree on −0.2 ω).
 pub fn stability(
     mhb: &Mhb,
     lay: &Layout,
@@ -142,7 +145,16 @@ pub fn stability(
     omega: f64,
     resonant: usize,
 ) -> Option<bool> {
-    let h = (resonant + 3).clamp(HILL_HARMONICS.0, HILL_HARMONICS.1);
+    let small = (resonant + 3).max(HILL_HARMONICS.0);
+    let large = lay.highest().clamp(HILL_HARMONICS.0, HILL_HARMONICS.1);
+    let first = verdict(mhb, lay, u, omega, small.min(large));
+    if first == Some(true) || small >= large {
+        return first;
+    }
+    verdict(mhb, lay, u, omega, large)
+}
+
+fn verdict(mhb: &Mhb, lay: &Layout, u: &DVector<f64>, omega: f64, h: usize) -> Option<bool> {
     let ex = exponents(mhb, lay, u, omega, h)?;
     if ex.is_empty() {
         return None;

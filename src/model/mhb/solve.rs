@@ -199,7 +199,7 @@ impl Mhb {
     }
 
     /// The harmonic the loop's secant stiffness makes resonant at ω: γ_eff/γ.
-    fn resonant_harmonic(&self, s: &Solution, omega: f64) -> usize {
+    pub fn resonant_harmonic(&self, s: &Solution, omega: f64) -> usize {
         let a1 = s.u[0].hypot(s.u[1]) * self.derived.phi_st;
         let m1 = if s.m1.is_finite() {
             s.m1
@@ -276,8 +276,27 @@ impl Mhb {
                 lay = smaller;
             }
         }
+        // where Newton fails at one H (the √ law's torque is continuous but not smooth where an
+        // inner loop is born, and a start far off can land there), the next H is tried from the
+        // last solution that converged
+        let mut good: Option<Solution> = None;
+        let mut failures = 0;
         for _ in 0..64 {
-            let s = newton(self, &lay, u, omega, 40)?;
+            let s = match newton(self, &lay, u, omega, 40) {
+                Ok(s) => s,
+                Err(e) => {
+                    failures += 1;
+                    let from = good.clone().unwrap_or_else(|| start.clone());
+                    if failures > 6 || lay.highest() >= self.settings.max_harmonics {
+                        return Err(e);
+                    }
+                    let next = self.grown(&lay);
+                    u = from.lay.convert(&from.u, &next);
+                    lay = next;
+                    continue;
+                }
+            };
+            good = Some(s.clone());
             let need = (self.resonant_harmonic(&s, omega) + 2).max(self.stick_harmonic(&s));
             let short = s.lay.highest() < need.min(self.settings.max_harmonics);
             if !short && self.tail(&s) <= self.settings.tol {
@@ -311,33 +330,76 @@ impl Mhb {
     }
 
     /// Every distinct solution reached from the starts, as a point.
-    fn point(&self, gamma: f64, starts: Vec<Solution>) -> (Point, Vec<Solution>) {
+    /// Adds a solve's solution to `found` unless it is one already there; keeps the last error.
+    fn keep(
+        &self,
+        result: Result<Solution, String>,
+        found: &mut Vec<Solution>,
+        failure: &mut Option<String>,
+    ) {
+        match result {
+            Ok(sol) => {
+                let first = |x: &Solution| {
+                    let nk = x.lay.ks.len();
+                    [x.u[0], x.u[1], x.u[2 * nk], x.u[2 * nk + 1]]
+                };
+                let f = first(&sol);
+                let size = f.iter().map(|v| v * v).sum::<f64>().sqrt();
+                let dup = found.iter().any(|o| {
+                    let g = first(o);
+                    f.iter()
+                        .zip(g)
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum::<f64>()
+                        .sqrt()
+                        <= 1e-6 * size
+                });
+                if !dup {
+                    found.push(sol);
+                }
+            }
+            Err(e) => *failure = Some(e),
+        }
+    }
+
+    /// Every distinct solution reached at γ, each pass of `starts` tried from its alternatives
+    /// in turn until one converges.
+    fn point(&self, gamma: f64, starts: Vec<Vec<Solution>>) -> (Point, Vec<Solution>) {
         let omega = gamma * self.derived.omega0;
         let mut found: Vec<Solution> = Vec::new();
         let mut failure = None;
-        for s in starts {
-            match self.solve(&s, omega) {
-                Ok(sol) => {
-                    let first = |x: &Solution| {
-                        let nk = x.lay.ks.len();
-                        [x.u[0], x.u[1], x.u[2 * nk], x.u[2 * nk + 1]]
-                    };
-                    let f = first(&sol);
-                    let size = f.iter().map(|v| v * v).sum::<f64>().sqrt();
-                    let dup = found.iter().any(|o| {
-                        let g = first(o);
-                        f.iter()
-                            .zip(g)
-                            .map(|(a, b)| (a - b) * (a - b))
-                            .sum::<f64>()
-                            .sqrt()
-                            <= 1e-6 * size
-                    });
-                    if !dup {
-                        found.push(sol);
+        let mut failed = false;
+        let mut passes: Vec<Vec<Solution>> = starts;
+        let mut round = 0;
+        while round < 2 {
+            for alternatives in std::mem::take(&mut passes) {
+                let mut result = Err("no start".to_string());
+                for s in &alternatives {
+                    result = self.solve(s, omega);
+                    if result.is_ok() {
+                        break;
                     }
                 }
-                Err(e) => failure = Some(e),
+                failed |= result.is_err();
+                self.keep(result, &mut found, &mut failure);
+            }
+            round += 1;
+            // where a pass found nothing (across a fold the trace did not resolve), first-
+            // harmonic balance's solutions are tried too
+            if round == 1 && failed {
+                let lay = self.first_layout();
+                passes = self
+                    .first_harmonic_starts(omega)
+                    .into_iter()
+                    .map(|u| {
+                        vec![Solution {
+                            lay: lay.clone(),
+                            u,
+                            residual: f64::INFINITY,
+                            m1: f64::NAN,
+                        }]
+                    })
+                    .collect();
             }
         }
         let mut solutions: Vec<SteadyState> =
@@ -360,11 +422,13 @@ impl Mhb {
         let starts = self
             .first_harmonic_starts(omega)
             .into_iter()
-            .map(|u| Solution {
-                lay: lay.clone(),
-                u,
-                residual: f64::INFINITY,
-                m1: f64::NAN,
+            .map(|u| {
+                vec![Solution {
+                    lay: lay.clone(),
+                    u,
+                    residual: f64::INFINITY,
+                    m1: f64::NAN,
+                }]
             })
             .collect();
         let (p, found) = self.point(gamma, starts);
@@ -434,9 +498,8 @@ impl SteadySolver for MhbSolver {
             max_steps: 5_000,
             ..continuation::Options::default()
         };
-        let segments = continuation::trace(&r, grid.min, grid.max, &opts)
-            .ok()
-            .map(Segments::new);
+        let segments =
+            continuation::trace_past_stalls(&r, grid.min, grid.max, &opts).map(Segments::new);
         Box::new(MhbPlan {
             solver: self,
             grid: *grid,
@@ -467,8 +530,14 @@ impl SweepPlan for MhbPlan<'_> {
                     last = found;
                     return p;
                 };
-                let starts = seg
-                    .guesses(g)
+                let guesses = seg.guesses(g);
+                if guesses.is_empty() {
+                    // no pass of the trace here: every solution from first-harmonic balance's
+                    let (p, found) = mhb.solve_at(g);
+                    last = found;
+                    return p;
+                }
+                let starts: Vec<Vec<Solution>> = guesses
                     .into_iter()
                     .map(|u| {
                         let guess = Solution {
@@ -477,7 +546,12 @@ impl SweepPlan for MhbPlan<'_> {
                             residual: f64::INFINITY,
                             m1: f64::NAN,
                         };
-                        nearest(&last, &guess).unwrap_or(guess)
+                        // the neighbour's solution first (its harmonics and H), the trace's
+                        // own guess where that fails (across a fold the trace did not resolve)
+                        match nearest(&last, &guess) {
+                            Some(warm) => vec![warm, guess],
+                            None => vec![guess],
+                        }
                     })
                     .collect();
                 let (p, found) = mhb.point(g, starts);

@@ -1,0 +1,319 @@
+//! Multi-harmonic balance against independent computations: first-harmonic balance at H = 1,
+//! finite differences of its residual, and the time-domain simulation (model docs §8, §9).
+
+mod common;
+use common::*;
+
+use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
+use damper_explorer::model::harmonic::Hb;
+use damper_explorer::model::mhb::{Layout, Mhb, MhbSettings};
+use damper_explorer::model::solver::{SolverSpec, solve_curve, solver_for};
+use damper_explorer::model::steady::SteadyState;
+use damper_explorer::model::time_domain::{SimOptions, SimResult, Start, simulate};
+use damper_explorer::model::{Backbone, DamperParams};
+use nalgebra::DVector;
+use std::sync::atomic::AtomicBool;
+
+fn mhb_spec(harmonics: Option<usize>) -> SolverSpec {
+    SolverSpec {
+        kind: Some(Solver::MultiHarmonic),
+        mhb: MhbSettings {
+            harmonics,
+            ..MhbSettings::default()
+        },
+    }
+}
+
+fn sim(p: &DamperParams, gamma: f64) -> SimResult {
+    simulate(p, gamma, &SimOptions::default(), &AtomicBool::new(false)).unwrap()
+}
+
+/// The solution nearest the simulated one in a1.
+fn nearest<'a>(sols: &'a [SteadyState], r: &SimResult) -> &'a SteadyState {
+    sols.iter()
+        .min_by(|a, b| (a.a1 - r.a1).abs().total_cmp(&(b.a1 - r.a1).abs()))
+        .expect("a solution")
+}
+
+#[test]
+fn one_harmonic_is_first_harmonic_balance() {
+    // with H = 1 the Galerkin equations are the four steady-state equations; the torque's
+    // first harmonic by AFT is the closed-form describing function, so the two solutions agree
+    // to round-off, for every coupling and backbone, in and past gross slip
+    for p in variants() {
+        let hb = solver_for(&p, &SolverSpec::from(Some(Solver::HarmonicBalance))).unwrap();
+        let mhb = solver_for(&p, &mhb_spec(Some(1))).unwrap();
+        for g in [0.2, 0.7, 0.95, 1.3, 3.0] {
+            let (a, b) = (hb.solve_at(g), mhb.solve_at(g));
+            assert_eq!(a.solutions.len(), b.solutions.len(), "{p:?} γ = {g}");
+            for (x, y) in a.solutions.iter().zip(&b.solutions) {
+                assert!(
+                    rel(y.a1, x.a1) < 1e-9 && rel(y.a2, x.a2) < 1e-9,
+                    "{:?}+{:?} γ = {g}: {} {} vs {} {}",
+                    p.coupling,
+                    p.backbone,
+                    y.a1,
+                    y.a2,
+                    x.a1,
+                    x.a2
+                );
+                assert!((y.phase1 - x.phase1).abs() < 1e-9 && (y.phase2 - x.phase2).abs() < 1e-9);
+            }
+        }
+    }
+}
+
+/// The balance's Jacobian against central differences of its residual, at a solution and off
+/// it (where the torque's dependence is a different mix of branches).
+fn check_jacobian(m: &Mhb, lay: &Layout, u: &DVector<f64>, omega: f64, what: &str) {
+    let e = m.evaluate(lay, u, omega, true, false);
+    let j = e.j.unwrap();
+    let scale = j.norm();
+    for col in 0..lay.dim() {
+        let h = 1e-6 * u.norm() / (lay.dim() as f64).sqrt();
+        let mut up = u.clone();
+        up[col] += h;
+        let mut dn = u.clone();
+        dn[col] -= h;
+        let fd = (m.evaluate(lay, &up, omega, false, false).f
+            - m.evaluate(lay, &dn, omega, false, false).f)
+            / (2.0 * h);
+        let err = (fd - j.column(col)).norm();
+        assert!(
+            err < 1e-5 * scale,
+            "{what}: column {col} off by {err:e} (‖J‖ = {scale:e})"
+        );
+    }
+}
+
+#[test]
+fn the_balance_jacobian_equals_central_differences() {
+    let cases = [
+        ("microslip", DamperParams::default(), 0.5),
+        (
+            "capped past gross slip",
+            DamperParams {
+                backbone: Backbone::Capped,
+                ..Default::default()
+            },
+            0.3,
+        ),
+        (
+            "capped ratcheting",
+            DamperParams {
+                backbone: Backbone::Capped,
+                mm: 25.0,
+                ..Default::default()
+            },
+            0.6,
+        ),
+        (
+            "housing, a mean torque, microslip",
+            DamperParams {
+                mm: 20.0,
+                coupling: damper_explorer::model::Coupling::Housing,
+                ..Default::default()
+            },
+            0.8,
+        ),
+    ];
+    for (what, p, g) in cases {
+        let m = Mhb::new(&p, MhbSettings::default()).unwrap();
+        let omega = g * m.derived.omega0;
+        let (_, found) = m.solve_at(g);
+        let s = &found[0];
+        check_jacobian(&m, &s.lay, &s.u, omega, what);
+        // and off the solution: every coefficient moved a little
+        let off = DVector::from_fn(s.u.len(), |i, _| {
+            s.u[i] * (1.0 + 0.03 * ((i * 7919) % 13) as f64 / 13.0)
+        });
+        check_jacobian(&m, &s.lay, &off, omega, what);
+    }
+}
+
+#[test]
+fn multi_harmonic_curves_follow_the_simulation() {
+    // measured worst relative gap of a1 and a2 over 40 log-spaced γ in 0.05–5, default
+    // tolerance: 0.27 % (paper's data, both couplings), 0.25 % (capped); here a few γ of each
+    // family and variant, each to 1 %
+    let gammas = [0.07, 0.25, 0.5, 0.9, 1.6];
+    let mut worst = 0.0f64;
+    let mut specs = family_curves();
+    specs.extend(variants().into_iter().map(|params| CurveSpec {
+        label: "variant".into(),
+        params,
+    }));
+    for spec in specs {
+        let solver = solver_for(&spec.params, &mhb_spec(None)).unwrap();
+        for &g in &gammas {
+            let r = sim(&spec.params, g);
+            assert!(
+                r.converged,
+                "{} γ = {g}: the simulation did not settle",
+                spec.label
+            );
+            let p = solver.solve_at(g);
+            let s = nearest(&p.solutions, &r);
+            let e = rel(s.a1, r.a1).max(rel(s.a2, r.a2));
+            worst = worst.max(e);
+            assert!(
+                e < 0.01,
+                "{} {:?}+{:?} γ = {g}: mhb {} {} sim {} {}",
+                spec.label,
+                spec.params.coupling,
+                spec.params.backbone,
+                s.a1,
+                s.a2,
+                r.a1,
+                r.a2
+            );
+            // the harmonics it reports are the simulation's too
+            let (h1, _) = s.harmonics();
+            if h1.len() > 3 && r.harmonics1[3] > 0.05 * r.a1 {
+                assert!(
+                    rel(h1[3], r.harmonics1[3]) < 0.05,
+                    "{} γ = {g}: third harmonic {} vs {}",
+                    spec.label,
+                    h1[3],
+                    r.harmonics1[3]
+                );
+            }
+        }
+    }
+    eprintln!("worst gap to the simulation: {:.3} %", 100.0 * worst);
+}
+
+#[test]
+fn ratcheting_discs_drift_as_the_simulation_does() {
+    // capped, Mm = 25 and 45 N m (mean friction torque 5.1 and 9.2 N m against Ms = 12.9 N m):
+    // the discs slip once a period; a1, a2 (from the velocities) and the slip per period
+    for mm in [25.0, 45.0] {
+        let p = DamperParams {
+            backbone: Backbone::Capped,
+            mm,
+            ..Default::default()
+        };
+        let solver = solver_for(&p, &SolverSpec::default()).unwrap();
+        assert_eq!(solver.kind(), Solver::MultiHarmonic);
+        let grid = GammaGrid::new(0.3, 1.5, 7, false).unwrap();
+        for pt in solver.sweep(&grid) {
+            let r = sim(&p, pt.gamma);
+            assert!(r.converged);
+            let s = nearest(&pt.solutions, &r);
+            let drift = s.motion.as_ref().unwrap().drift_per_period();
+            assert!(
+                r.drift_per_period > 0.1,
+                "Mm = {mm} γ = {}: no ratchet",
+                pt.gamma
+            );
+            assert!(
+                rel(s.a1, r.a1) < 0.01
+                    && rel(s.a2, r.a2) < 0.01
+                    && rel(drift, r.drift_per_period) < 0.01,
+                "Mm = {mm} γ = {}: mhb {} {} {drift} sim {} {} {}",
+                pt.gamma,
+                s.a1,
+                s.a2,
+                r.a1,
+                r.a2,
+                r.drift_per_period
+            );
+        }
+    }
+}
+
+#[test]
+fn a_mean_torque_the_discs_cannot_carry_has_no_steady_state() {
+    let p = DamperParams {
+        backbone: Backbone::Capped,
+        mm: 70.0, // M̄ = 14.3 N m > Ms = 12.9 N m
+        ..Default::default()
+    };
+    let e = solver_for(&p, &mhb_spec(None)).err().expect("refused");
+    assert!(e.to_string().contains("no steady state"), "{e}");
+}
+
+/// The jump region of a heavy ring in viscous oil: three steady states for γ ≈ 0.39–0.82.
+/// Hill's method must agree with the simulation started on each branch: the lower one stable,
+/// the middle one a saddle, the upper one stable where the simulation stays on it and unstable
+/// where it leaves it (measured: stays within 2.5 % down to γ = 0.56, leaves it at 0.53 and
+/// below; Hill puts the loss of stability between 0.50 and 0.53).
+#[test]
+fn hill_agrees_with_the_simulation_in_the_jump_region() {
+    let p = DamperParams {
+        i3: 1.0,
+        c: 1000.0,
+        ..Default::default()
+    };
+    let solver = solver_for(&p, &mhb_spec(None)).unwrap();
+    for (g, upper_stable) in [
+        (0.45, false),
+        (0.48, false),
+        (0.6, true),
+        (0.68, true),
+        (0.76, true),
+    ] {
+        let pt = solver.solve_at(g);
+        assert_eq!(pt.solutions.len(), 3, "γ = {g}: {:?}", pt.why);
+        let (lower, middle, upper) = (&pt.solutions[0], &pt.solutions[1], &pt.solutions[2]);
+        assert_eq!(lower.stable, Some(true), "γ = {g}: lower");
+        assert_eq!(middle.stable, Some(false), "γ = {g}: middle");
+        assert_eq!(upper.stable, Some(upper_stable), "γ = {g}: upper");
+        // the simulation started on the upper branch
+        let start = Start::Harmonic {
+            a1: upper.a1,
+            phase1: upper.phase1,
+            a2: upper.a2,
+            phase2: upper.phase2,
+        };
+        let r = simulate(
+            &p,
+            g,
+            &SimOptions {
+                start,
+                ..Default::default()
+            },
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        let stayed = rel(r.a1, upper.a1) < 0.05 && rel(r.a2, upper.a2) < 0.05;
+        assert_eq!(
+            stayed, upper_stable,
+            "γ = {g}: Hill says {upper_stable}, the simulation ends at a1 = {} (upper {})",
+            r.a1, upper.a1
+        );
+    }
+}
+
+#[test]
+fn sweeps_find_every_branch_of_the_jump_region() {
+    let p = DamperParams {
+        i3: 1.0,
+        c: 1000.0,
+        ..Default::default()
+    };
+    let grid = GammaGrid::new(0.3, 1.0, 36, false).unwrap();
+    let curve = solve_curve(
+        &CurveSpec {
+            label: "jump".into(),
+            params: p,
+        },
+        &grid,
+        &mhb_spec(None),
+    )
+    .unwrap();
+    // the closed form counts the first-harmonic roots; the multi-harmonic solutions must count
+    // the same away from the folds
+    let hb = Hb::new(&p).unwrap();
+    for pt in &curve.points {
+        let n1 = hb.scan(pt.gamma * hb.derived.omega0).len();
+        if (0.42..0.78).contains(&pt.gamma) {
+            assert_eq!(pt.solutions.len(), 3, "γ = {}", pt.gamma);
+            assert_eq!(n1, 3);
+        }
+        assert!(!pt.solutions.is_empty(), "γ = {}: {:?}", pt.gamma, pt.why);
+        for s in &pt.solutions {
+            assert!(s.residual < 1e-8);
+        }
+    }
+}
