@@ -162,6 +162,7 @@
 //! The one-harmonic solvers are approximations: their error against the simulation is measured
 //! and reported (the README gives the figures), not hidden.
 
+pub mod band_scan;
 pub mod claims;
 pub mod closed_form;
 pub mod continuation;
@@ -169,8 +170,12 @@ pub mod friction;
 pub mod grid;
 pub mod harmonic;
 pub mod hysteresis;
+pub mod map;
+pub mod objective;
 pub mod ode;
+pub mod optimize;
 pub mod params;
+pub mod search;
 pub mod solver;
 pub mod steady;
 pub mod sweep;

@@ -1,0 +1,635 @@
+//! Maps: an objective over a grid of two parameters, computed progressively and in parallel,
+//! cancellable, split into deterministic shards for studies larger than one machine, and merged
+//! back.
+//!
+//! Every cell is the objective computed alone for its parameter set ([`MapSpec::evaluate`]):
+//! the base parameters with the two keys set to the cell's values. The driver ([`compute`]) runs
+//! on the caller's rayon pool (the model has no threads of its own: a caller that wants fewer
+//! cores installs a smaller pool). Cells are computed in passes of halving stride, so a coarse
+//! picture of the whole map comes first and every cell is still computed exactly once.
+
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use super::objective::{Evaluation, Flags, Study};
+use super::params::{DamperParams, Derived, Key};
+use super::{ModelError, short};
+
+/// One axis of a map: a key and its values, linear or log-spaced, both ends exact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MapAxis {
+    pub key: Key,
+    pub min: f64,
+    pub max: f64,
+    pub n: usize,
+    pub log: bool,
+}
+
+impl MapAxis {
+    /// Most points on one axis.
+    pub const MAX_POINTS: usize = 512;
+
+    /// Checks the range against the key's allowed one (on `base`) and the point count.
+    pub fn new(
+        key: Key,
+        min: f64,
+        max: f64,
+        n: usize,
+        log: bool,
+        base: &DamperParams,
+    ) -> Result<MapAxis, ModelError> {
+        let name = key.name();
+        if !(2..=Self::MAX_POINTS).contains(&n) {
+            return Err(ModelError::Malformed(format!(
+                "{name}: a map axis needs between 2 and {} points, not {n}",
+                Self::MAX_POINTS
+            )));
+        }
+        base.with(key, min)?;
+        base.with(key, max)?;
+        if min >= max {
+            return Err(ModelError::Malformed(format!(
+                "{name} range {}:{} is empty (MIN must be below MAX)",
+                short(min),
+                short(max)
+            )));
+        }
+        if log && min <= 0.0 {
+            return Err(ModelError::Malformed(format!(
+                "{name}: a log axis needs MIN > 0, not {}",
+                short(min)
+            )));
+        }
+        Ok(MapAxis {
+            key,
+            min,
+            max,
+            n,
+            log,
+        })
+    }
+
+    /// Parses `KEY=MIN:MAX:N`.
+    pub fn parse(text: &str, log: bool, base: &DamperParams) -> Result<MapAxis, ModelError> {
+        let bad = || ModelError::Malformed(format!("axis '{text}' is not KEY=MIN:MAX:N"));
+        let (key, range) = text.split_once('=').ok_or_else(bad)?;
+        let key = Key::parse(key.trim())?;
+        let parts: Vec<&str> = range.split(':').collect();
+        let [a, b, n] = parts.as_slice() else {
+            return Err(bad());
+        };
+        let num = |s: &str| s.trim().parse::<f64>().map_err(|_| bad());
+        let n: usize = n.trim().parse().map_err(|_| {
+            ModelError::Malformed(format!(
+                "axis '{text}': N = '{}' is not a whole number of points",
+                n.trim()
+            ))
+        })?;
+        MapAxis::new(key, num(a)?, num(b)?, n, log, base)
+    }
+
+    /// The value at index `i` (0 ≤ i < n): the ends exactly MIN and MAX.
+    pub fn value(&self, i: usize) -> f64 {
+        if i == 0 {
+            return self.min;
+        }
+        if i + 1 >= self.n {
+            return self.max;
+        }
+        let t = i as f64 / (self.n - 1) as f64;
+        let v = if self.log {
+            (self.min.ln() + t * (self.max.ln() - self.min.ln())).exp()
+        } else {
+            self.min + t * (self.max - self.min)
+        };
+        v.clamp(self.min, self.max)
+    }
+
+    pub fn values(&self) -> Vec<f64> {
+        (0..self.n).map(|i| self.value(i)).collect()
+    }
+}
+
+/// Whether the model sees keys `a` and `b` only through their product on `base`: scaling one
+/// up and the other down leaves every derived quantity the same, and no solver reads either key
+/// but through them. With the paper's law this holds for μ and p (model docs §8).
+pub fn product_pair(base: &DamperParams, a: Key, b: Key) -> bool {
+    let (va, vb) = (base.get(a), base.get(b));
+    if a == b || va == 0.0 || vb == 0.0 {
+        return false;
+    }
+    let Ok(d0) = base.derived() else {
+        return false;
+    };
+    [1.25, 0.8].iter().all(|&s| {
+        let moved = base.with(a, va * s).and_then(|p| p.with(b, vb / s));
+        moved
+            .and_then(|p| p.derived())
+            .is_ok_and(|d| same_derived(&d0, &d))
+    })
+}
+
+fn same_derived(a: &Derived, b: &Derived) -> bool {
+    let fields = |d: &Derived| {
+        [
+            d.k1, d.k2, d.beta, d.kappa1, d.nu, d.eta3, d.ms, d.phi_s, d.kappa, d.iz, d.p1, d.n,
+            d.z, d.b, d.k, d.omega0, d.phi_st,
+        ]
+    };
+    fields(a)
+        .iter()
+        .zip(fields(b))
+        .all(|(x, y)| (x - y).abs() <= 1e-12 * x.abs().max(y.abs()))
+}
+
+/// What a map computes: an objective over two keys, the other parameters as in `base`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MapSpec {
+    pub x: MapAxis,
+    pub y: MapAxis,
+    pub study: Study,
+    pub base: DamperParams,
+}
+
+impl MapSpec {
+    /// Checks everything a map needs before any work: two different keys that do not enter
+    /// only as a product, and a solver that can handle the parameters.
+    pub fn new(
+        x: MapAxis,
+        y: MapAxis,
+        study: Study,
+        base: DamperParams,
+    ) -> Result<MapSpec, ModelError> {
+        if x.key == y.key {
+            return Err(ModelError::Malformed(format!(
+                "both map axes are {}: give two different keys",
+                x.key.name()
+            )));
+        }
+        if product_pair(&base, x.key, y.key) {
+            let (a, b) = (x.key.info(), y.key.info());
+            return Err(ModelError::Degenerate(format!(
+                "the model sees {} and {} only through their product {}·{} (model docs §8): a \
+                 map over both repeats one curve along every line {}·{} = const. Map one of \
+                 them against another key, or optimise over one",
+                a.symbol, b.symbol, a.symbol, b.symbol, a.symbol, b.symbol
+            )));
+        }
+        study.check(&base)?;
+        Ok(MapSpec { x, y, study, base })
+    }
+
+    pub fn cells(&self) -> usize {
+        self.x.n * self.y.n
+    }
+
+    /// Cell `index` is at x[index % nx], y[index / nx].
+    pub fn position(&self, index: usize) -> (usize, usize) {
+        (index % self.x.n, index / self.x.n)
+    }
+
+    /// The parameters of cell (i, j).
+    pub fn params_at(&self, i: usize, j: usize) -> Result<DamperParams, ModelError> {
+        self.base
+            .with(self.x.key, self.x.value(i))?
+            .with(self.y.key, self.y.value(j))
+    }
+
+    /// The objective at cell `index`, computed alone.
+    pub fn evaluate(&self, index: usize) -> Evaluation {
+        let (i, j) = self.position(index);
+        match self.params_at(i, j) {
+            Ok(p) => self.study.evaluate(&p),
+            Err(e) => Evaluation {
+                value: None,
+                gamma: None,
+                flags: Flags::NO_ANSWER,
+                why: Some(e.to_string()),
+            },
+        }
+    }
+}
+
+/// One computed cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cell {
+    pub value: Option<f64>,
+    /// Where in γ the value is attained.
+    pub gamma: Option<f64>,
+    pub flags: Flags,
+}
+
+impl From<&Evaluation> for Cell {
+    fn from(e: &Evaluation) -> Cell {
+        Cell {
+            value: e.value,
+            gamma: e.gamma,
+            flags: e.flags,
+        }
+    }
+}
+
+/// A deterministic share of a map's cells: shard `k` of `n` (1 ≤ k ≤ n) holds the cells whose
+/// index is k − 1 modulo n, so every shard gets cells from all over the map.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    pub k: usize,
+    pub n: usize,
+}
+
+impl Shard {
+    pub const WHOLE: Shard = Shard { k: 1, n: 1 };
+
+    pub fn new(k: usize, n: usize) -> Result<Shard, ModelError> {
+        if n == 0 || k == 0 || k > n {
+            return Err(ModelError::Malformed(format!(
+                "shard {k}/{n}: K must be between 1 and N"
+            )));
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// Parses `K/N`.
+    pub fn parse(text: &str) -> Result<Shard, ModelError> {
+        let bad = || ModelError::Malformed(format!("shard '{text}' is not K/N (e.g. 3/8)"));
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let k = k.trim().parse().map_err(|_| bad())?;
+        let n = n.trim().parse().map_err(|_| bad())?;
+        Shard::new(k, n)
+    }
+
+    pub fn contains(&self, index: usize) -> bool {
+        index % self.n == self.k - 1
+    }
+
+    pub fn is_whole(&self) -> bool {
+        self.n == 1
+    }
+}
+
+/// At most this many reasons for cells without an answer are kept (the first, in cell order).
+pub const MAX_REASONS: usize = 100;
+
+/// A map, complete or partial (one shard, or cut short by a cancel).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MapResult {
+    pub spec: MapSpec,
+    pub shard: Shard,
+    /// Row-major: index j·nx + i is the cell at x[i], y[j]; `None` where not computed.
+    pub cells: Vec<Option<Cell>>,
+    /// (cell index, why) of the first cells without an answer, ascending.
+    pub reasons: Vec<(usize, String)>,
+}
+
+impl MapResult {
+    pub fn empty(spec: MapSpec, shard: Shard) -> MapResult {
+        MapResult {
+            spec,
+            shard,
+            cells: vec![None; spec.cells()],
+            reasons: Vec::new(),
+        }
+    }
+
+    pub fn cell(&self, i: usize, j: usize) -> Option<&Cell> {
+        self.cells.get(j * self.spec.x.n + i)?.as_ref()
+    }
+
+    /// Every cell of its shard computed, and no other.
+    pub fn is_complete(&self) -> bool {
+        self.cells
+            .iter()
+            .enumerate()
+            .all(|(k, c)| c.is_some() == self.shard.contains(k))
+    }
+
+    /// Cells computed so far.
+    pub fn computed(&self) -> usize {
+        self.cells.iter().filter(|c| c.is_some()).count()
+    }
+
+    /// The best cell in the objective's direction (index, cell); with `clean`, among cells
+    /// without any flag. Ties go to the lowest index.
+    pub fn best(&self, clean: bool) -> Option<(usize, Cell)> {
+        let dir = self.spec.study.objective.direction();
+        let mut best: Option<(usize, Cell, f64)> = None;
+        for (k, c) in self.cells.iter().enumerate() {
+            let Some(c) = c else { continue };
+            let Some(v) = c.value else { continue };
+            if clean && !c.flags.is_empty() {
+                continue;
+            }
+            if best.as_ref().is_none_or(|(_, _, b)| dir.better(v, *b)) {
+                best = Some((k, *c, v));
+            }
+        }
+        best.map(|(k, c, _)| (k, c))
+    }
+
+    /// The smallest and largest value (for a colour scale).
+    pub fn range(&self) -> Option<(f64, f64)> {
+        let mut out: Option<(f64, f64)> = None;
+        for v in self.cells.iter().flatten().filter_map(|c| c.value) {
+            out = Some(out.map_or((v, v), |(a, b)| (a.min(v), b.max(v))));
+        }
+        out
+    }
+
+    fn add_reason(&mut self, index: usize, why: &str) {
+        if self.reasons.len() < MAX_REASONS {
+            self.reasons.push((index, why.to_string()));
+        }
+    }
+}
+
+/// Passes of cell indices: the first on a coarse sub-grid of about 16 × 16 cells (its stride a
+/// power of two), each next one the cells of the half-stride grid not yet done.
+pub fn passes(nx: usize, ny: usize) -> Vec<Vec<usize>> {
+    let mut stride = 1usize;
+    while stride * 32 <= nx.max(ny) {
+        stride *= 2;
+    }
+    let mut out = Vec::new();
+    let mut coarser = None;
+    while stride >= 1 {
+        let mut pass = Vec::new();
+        for j in (0..ny).step_by(stride) {
+            for i in (0..nx).step_by(stride) {
+                let done = coarser.is_some_and(|s: usize| i % s == 0 && j % s == 0);
+                if !done {
+                    pass.push(j * nx + i);
+                }
+            }
+        }
+        out.push(pass);
+        coarser = Some(stride);
+        stride /= 2;
+    }
+    out
+}
+
+/// Shared by a map's computation and whoever watches it: set `cancel` to stop (cells under way
+/// finish; no new one starts); `done` counts the cells computed.
+#[derive(Debug, Default)]
+pub struct Control {
+    pub cancel: AtomicBool,
+    pub done: AtomicUsize,
+}
+
+impl Control {
+    pub fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}
+
+/// How a computation ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    Complete,
+    /// Stopped by [`Control::cancel`]: the result holds the cells done by then.
+    Cancelled,
+}
+
+/// Computes the cells of `shard`, pass by pass, in parallel on the caller's rayon pool.
+/// `progress(done, total)` is called after each cell (from worker threads), `on_pass` after
+/// each pass with the result so far (on the calling thread).
+pub fn compute(
+    spec: &MapSpec,
+    shard: Shard,
+    control: &Control,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    on_pass: &mut dyn FnMut(&MapResult),
+) -> (MapResult, Outcome) {
+    let mut result = MapResult::empty(*spec, shard);
+    let total = (0..spec.cells()).filter(|&k| shard.contains(k)).count();
+    for pass in passes(spec.x.n, spec.y.n) {
+        let mine: Vec<usize> = pass.into_iter().filter(|&k| shard.contains(k)).collect();
+        let done: Vec<(usize, Option<Evaluation>)> = mine
+            .par_iter()
+            .map(|&k| {
+                if control.cancelled() {
+                    return (k, None);
+                }
+                let e = spec.evaluate(k);
+                let n = control.done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress(n, total);
+                (k, Some(e))
+            })
+            .collect();
+        for (k, e) in done {
+            if let Some(e) = e {
+                result.cells[k] = Some(Cell::from(&e));
+                if let (None, Some(why)) = (e.value, &e.why) {
+                    result.add_reason(k, why);
+                }
+            }
+        }
+        result.reasons.sort_by_key(|(k, _)| *k);
+        on_pass(&result);
+        if control.cancelled() {
+            return (result, Outcome::Cancelled);
+        }
+    }
+    (result, Outcome::Complete)
+}
+
+/// Why shards cannot be merged.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MergeError {
+    #[error("nothing to merge")]
+    Empty,
+    #[error(
+        "{0} and {1} are shards of different maps (axes, objective, band, solver or parameters differ)"
+    )]
+    Mismatched(String, String),
+    #[error("{0} and {1} disagree on the number of shards ({2} and {3})")]
+    ShardCount(String, String, usize, usize),
+    #[error("{0} and {1} are both shard {2}/{3}")]
+    Duplicate(String, String, usize, usize),
+    #[error("shard {0} of {1} is missing (have {2})")]
+    Missing(String, usize, String),
+    #[error("{0} is incomplete (it was cancelled, or written by another program)")]
+    Incomplete(String),
+}
+
+/// Joins the shards of one map (each named, for the messages) into the whole map. Refuses
+/// shards of different maps, a shard given twice, a missing shard and an incomplete one.
+pub fn merge(parts: &[(String, MapResult)]) -> Result<MapResult, MergeError> {
+    let Some((name0, first)) = parts.first() else {
+        return Err(MergeError::Empty);
+    };
+    let n = first.shard.n;
+    let mut by_k: Vec<Option<&str>> = vec![None; n];
+    for (name, part) in parts {
+        if part.spec != first.spec || part.cells.len() != first.cells.len() {
+            return Err(MergeError::Mismatched(name0.clone(), name.clone()));
+        }
+        if part.shard.n != n {
+            return Err(MergeError::ShardCount(
+                name0.clone(),
+                name.clone(),
+                n,
+                part.shard.n,
+            ));
+        }
+        let slot = &mut by_k[part.shard.k - 1];
+        if let Some(other) = slot {
+            return Err(MergeError::Duplicate(
+                other.to_string(),
+                name.clone(),
+                part.shard.k,
+                n,
+            ));
+        }
+        *slot = Some(name);
+        if !part.is_complete() {
+            return Err(MergeError::Incomplete(name.clone()));
+        }
+    }
+    let missing: Vec<String> = (1..=n)
+        .filter(|k| by_k[k - 1].is_none())
+        .map(|k| k.to_string())
+        .collect();
+    if !missing.is_empty() {
+        let have: Vec<String> = parts.iter().map(|(_, p)| p.shard.k.to_string()).collect();
+        return Err(MergeError::Missing(missing.join(", "), n, have.join(", ")));
+    }
+    let mut out = MapResult::empty(first.spec, Shard::WHOLE);
+    for (_, part) in parts {
+        for (k, c) in part.cells.iter().enumerate() {
+            if c.is_some() {
+                out.cells[k] = *c;
+            }
+        }
+        out.reasons.extend(part.reasons.iter().cloned());
+    }
+    // each shard kept its own first reasons: together they hold the whole map's first ones
+    out.reasons.sort_by_key(|(k, _)| *k);
+    out.reasons.truncate(MAX_REASONS);
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::objective::{Band, Objective};
+    use crate::model::solver::SolverSpec;
+
+    fn spec(nx: usize, ny: usize) -> MapSpec {
+        let base = DamperParams::default();
+        let x = MapAxis::new(Key::P, 1e4, 1e6, nx, true, &base).unwrap();
+        let y = MapAxis::new(Key::C, 0.1, 10.0, ny, true, &base).unwrap();
+        let study = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default()).unwrap();
+        MapSpec::new(x, y, study, base).unwrap()
+    }
+
+    #[test]
+    fn passes_cover_every_cell_once_coarse_first() {
+        for (nx, ny) in [(1, 1), (2, 3), (17, 5), (64, 64), (100, 37)] {
+            let p = passes(nx, ny);
+            let mut seen = vec![0; nx * ny];
+            for k in p.iter().flatten() {
+                seen[*k] += 1;
+            }
+            assert!(seen.iter().all(|&s| s == 1), "{nx}×{ny}");
+            assert!(p[0].contains(&0));
+        }
+        let p = passes(64, 64);
+        assert_eq!(p.len(), 3);
+        assert_eq!(p[0].len(), 16 * 16);
+    }
+
+    #[test]
+    fn axis_ends_are_exact_and_ranges_checked() {
+        let base = DamperParams::default();
+        let a = MapAxis::new(Key::Mu, 0.01, 2.0, 7, true, &base).unwrap();
+        assert_eq!((a.value(0), a.value(6)), (0.01, 2.0));
+        assert!(a.values().windows(2).all(|w| w[0] < w[1]));
+        assert!(MapAxis::new(Key::Mu, 0.01, 2.5, 7, false, &base).is_err());
+        assert!(MapAxis::new(Key::Mm, -1.0, 1.0, 7, true, &base).is_err());
+        assert!(MapAxis::new(Key::P, 1.0, 1.0, 7, false, &base).is_err());
+        assert!(MapAxis::new(Key::P, 1.0, 2.0, 513, false, &base).is_err());
+        assert!(MapAxis::parse("p=1e4:1e6", false, &base).is_err());
+        assert_eq!(
+            MapAxis::parse("c=0.5:2:3", false, &base).unwrap().value(1),
+            1.25
+        );
+    }
+
+    #[test]
+    fn mu_and_p_are_a_product_and_the_map_refuses_them() {
+        let base = DamperParams::default();
+        assert!(product_pair(&base, Key::Mu, Key::P));
+        assert!(product_pair(&base, Key::P, Key::Mu));
+        for (a, b) in [
+            (Key::P, Key::C),
+            (Key::P, Key::R),
+            (Key::H1, Key::H2),
+            (Key::D, Key::L),
+        ] {
+            assert!(!product_pair(&base, a, b), "{a:?} {b:?}");
+        }
+        let s = spec(4, 4);
+        let x = MapAxis::new(Key::Mu, 0.1, 0.5, 4, false, &base).unwrap();
+        let e = MapSpec::new(x, s.x, s.study, base).unwrap_err();
+        assert!(e.to_string().contains("product μ·p"), "{e}");
+    }
+
+    #[test]
+    fn shards_split_every_cell_once_and_merge_checks_the_set() {
+        let s = spec(5, 3);
+        let control = Control::default();
+        let whole = compute(&s, Shard::WHOLE, &control, &|_, _| {}, &mut |_| {}).0;
+        let parts: Vec<(String, MapResult)> = (1..=4)
+            .map(|k| {
+                let shard = Shard::new(k, 4).unwrap();
+                let r = compute(&s, shard, &Control::default(), &|_, _| {}, &mut |_| {}).0;
+                assert!(r.is_complete());
+                (format!("part{k}"), r)
+            })
+            .collect();
+        let mut count = vec![0; s.cells()];
+        for (_, p) in &parts {
+            for (k, c) in p.cells.iter().enumerate() {
+                count[k] += usize::from(c.is_some());
+            }
+        }
+        assert!(count.iter().all(|&c| c == 1));
+        assert_eq!(merge(&parts).unwrap(), whole);
+        let missing = merge(&parts[..3]).unwrap_err();
+        assert!(matches!(missing, MergeError::Missing(ref m, 4, _) if m == "4"));
+        let mut dup = parts.clone();
+        dup[3] = ("again".into(), parts[2].1.clone());
+        assert!(matches!(
+            merge(&dup).unwrap_err(),
+            MergeError::Duplicate(_, _, 3, 4)
+        ));
+        let mut other = parts.clone();
+        other[1].1.spec.x.max = 2e6;
+        assert!(matches!(
+            merge(&other).unwrap_err(),
+            MergeError::Mismatched(..)
+        ));
+        let mut cut = parts.clone();
+        cut[0].1.cells[0] = None;
+        assert!(matches!(
+            merge(&cut).unwrap_err(),
+            MergeError::Incomplete(_)
+        ));
+    }
+
+    #[test]
+    fn a_cancelled_map_stops_and_says_so() {
+        let s = spec(40, 40);
+        let control = Control::default();
+        let mut passes_seen = 0;
+        let (r, outcome) = compute(&s, Shard::WHOLE, &control, &|_, _| {}, &mut |_| {
+            passes_seen += 1;
+            control.cancel.store(true, Ordering::Relaxed);
+        });
+        assert_eq!(outcome, Outcome::Cancelled);
+        assert_eq!(passes_seen, 1);
+        assert_eq!(r.computed(), passes(40, 40)[0].len());
+        assert!(!r.is_complete());
+    }
+}

@@ -1,0 +1,537 @@
+//! Design figures: named scalar objectives of one parameter set, over a frequency band [γa, γb]
+//! or at one γ, computed by the solver the user chose.
+//!
+//! How a band figure is found: a coarse scan of the band (log-spaced, [`band_scan::SCAN_POINTS`] points,
+//! both ends included), then Brent's method on the best local maxima of the scan, each inside
+//! the bracket of its two neighbours. The answer is the best point evaluated, so it is never
+//! below a scan point; a smooth peak is found to round-off. The state at the answer comes from
+//! the solver's own `solve_at` (for the closed form: its roots checked in the four equations,
+//! with the slow flow's stability), and says whether the figure can be trusted there ([`Flags`]).
+//!
+//! With the closed form the scan and the refinement use the quartic's roots directly (the same
+//! roots `solve_at` returns, without the per-point check and stability), which makes a
+//! 256 × 256 map a fraction of a second. The other solvers scan with their `sweep` (which
+//! follows every branch) and refine with `solve_at`.
+
+use super::band_scan::{self, Candidate, FastScan, Scan};
+use super::closed_form::ClosedForm;
+use super::grid::{GammaGrid, Point, Solver};
+use super::params::{Backbone, DamperParams};
+use super::solver::{SolverSpec, SteadySolver, solver_for};
+use super::steady::SteadyState;
+use super::{ModelError, short};
+
+/// Which way a designer wants an objective to go.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Direction {
+    Minimise,
+    Maximise,
+}
+
+impl Direction {
+    pub fn name(self) -> &'static str {
+        match self {
+            Direction::Minimise => "minimise",
+            Direction::Maximise => "maximise",
+        }
+    }
+
+    /// Whether `a` is better than `b` in this direction.
+    pub fn better(self, a: f64, b: f64) -> bool {
+        match self {
+            Direction::Minimise => a < b,
+            Direction::Maximise => a > b,
+        }
+    }
+}
+
+/// The named design figures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Objective {
+    PeakA1,
+    PeakA2,
+    PeakTorqueRatio,
+    PeakHeatDiscs,
+    PeakHeatOil,
+    WorkDiscs,
+    GammaPeakA1,
+    Solutions,
+}
+
+/// What a user needs to know about an objective.
+#[derive(Clone, Copy, Debug)]
+pub struct ObjectiveInfo {
+    pub objective: Objective,
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub direction: Direction,
+    pub meaning: &'static str,
+}
+
+/// Every objective, in the order `damper-explorer objectives` lists them.
+pub const OBJECTIVES: [ObjectiveInfo; 8] = [
+    ObjectiveInfo {
+        objective: Objective::PeakA1,
+        name: "peak-a1",
+        unit: "–",
+        direction: Direction::Minimise,
+        meaning: "largest disc twist a1 = A1/φst in the band, over every coexisting steady state",
+    },
+    ObjectiveInfo {
+        objective: Objective::PeakA2,
+        name: "peak-a2",
+        unit: "–",
+        direction: Direction::Minimise,
+        meaning: "largest oil-gap twist a2 = A2/φst in the band, over every coexisting steady state",
+    },
+    ObjectiveInfo {
+        objective: Objective::PeakTorqueRatio,
+        name: "peak-torque-ratio",
+        unit: "–",
+        direction: Direction::Minimise,
+        meaning: "largest friction-loop torque over the slip torque Ms; above 1 the discs reach gross slip",
+    },
+    ObjectiveInfo {
+        objective: Objective::PeakHeatDiscs,
+        name: "peak-heat-discs",
+        unit: "W",
+        direction: Direction::Minimise,
+        meaning: "largest mean heat flow into the friction discs (their thermal load)",
+    },
+    ObjectiveInfo {
+        objective: Objective::PeakHeatOil,
+        name: "peak-heat-oil",
+        unit: "W",
+        direction: Direction::Minimise,
+        meaning: "largest mean power taken by the oil (negative where the printed coupling feeds energy in)",
+    },
+    ObjectiveInfo {
+        objective: Objective::WorkDiscs,
+        name: "work-discs",
+        unit: "J",
+        direction: Direction::Maximise,
+        meaning: "largest friction work per cycle: the energy the discs take out of each vibration cycle",
+    },
+    ObjectiveInfo {
+        objective: Objective::GammaPeakA1,
+        name: "gamma-peak-a1",
+        unit: "–",
+        direction: Direction::Maximise,
+        meaning: "frequency ratio γ = ω/ω0 where a1 peaks (a band only); higher keeps the resonance above the running range",
+    },
+    ObjectiveInfo {
+        objective: Objective::Solutions,
+        name: "solutions",
+        unit: "count",
+        direction: Direction::Minimise,
+        meaning: "most coexisting steady states at one γ; above 1 is a jump region, where the response depends on history",
+    },
+];
+
+impl Objective {
+    pub fn info(self) -> &'static ObjectiveInfo {
+        OBJECTIVES
+            .iter()
+            .find(|i| i.objective == self)
+            .expect("OBJECTIVES lists every Objective")
+    }
+
+    pub fn name(self) -> &'static str {
+        self.info().name
+    }
+
+    pub fn direction(self) -> Direction {
+        self.info().direction
+    }
+
+    pub fn parse(name: &str) -> Result<Objective, ModelError> {
+        OBJECTIVES
+            .iter()
+            .find(|i| i.name == name)
+            .map(|i| i.objective)
+            .ok_or_else(|| {
+                ModelError::Malformed(format!(
+                    "unknown objective '{name}' (known: {})",
+                    OBJECTIVES.map(|i| i.name).join(", ")
+                ))
+            })
+    }
+
+    /// The objective's figure of one steady state (every objective but `solutions`).
+    pub fn of_state(self, s: &SteadyState) -> f64 {
+        match self {
+            Objective::PeakA1 | Objective::GammaPeakA1 => s.a1,
+            Objective::PeakA2 => s.a2,
+            Objective::PeakTorqueRatio => s.torque_amplitude / s.ms,
+            Objective::PeakHeatDiscs => s.heat_discs,
+            Objective::PeakHeatOil => s.heat_oil,
+            Objective::WorkDiscs => s.energy_discs,
+            Objective::Solutions => 1.0,
+        }
+    }
+}
+
+/// Where in frequency an objective looks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Band {
+    /// Every γ in [min, max].
+    Range { min: f64, max: f64 },
+    /// One frequency ratio.
+    At(f64),
+}
+
+impl Default for Band {
+    /// The sweep's default γ range.
+    fn default() -> Self {
+        let g = GammaGrid::default();
+        Band::Range {
+            min: g.min,
+            max: g.max,
+        }
+    }
+}
+
+impl Band {
+    /// Parses `GA:GB`.
+    pub fn parse_range(text: &str) -> Result<Band, ModelError> {
+        let bad = || ModelError::Malformed(format!("band '{text}' is not GA:GB (two γ values)"));
+        let (a, b) = text.split_once(':').ok_or_else(bad)?;
+        let num = |s: &str| s.trim().parse::<f64>().map_err(|_| bad());
+        let band = Band::Range {
+            min: num(a)?,
+            max: num(b)?,
+        };
+        band.validate()?;
+        Ok(band)
+    }
+
+    /// Parses one γ.
+    pub fn parse_at(text: &str) -> Result<Band, ModelError> {
+        let g = text
+            .trim()
+            .parse::<f64>()
+            .map_err(|_| ModelError::Malformed(format!("γ '{text}' is not a number")))?;
+        let band = Band::At(g);
+        band.validate()?;
+        Ok(band)
+    }
+
+    pub fn validate(&self) -> Result<(), ModelError> {
+        match *self {
+            Band::Range { min, max } => {
+                GammaGrid::new(min, max, 2, false)?;
+            }
+            Band::At(g) => {
+                GammaGrid::single(g)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why a figure may not be what it seems; a bit set, stored per map cell.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Flags(pub u8);
+
+impl Flags {
+    /// No steady state at all: no value (the reason is in `Evaluation::why`).
+    pub const NO_ANSWER: Flags = Flags(1);
+    /// Some γ of the band has no steady state (the solver failed or refused there).
+    pub const PARTIAL: Flags = Flags(2);
+    /// The microslip law at a state whose torque exceeds Ms: outside the law's validity.
+    pub const GROSS_SLIP: Flags = Flags(4);
+    /// Several steady states coexist in the band: a jump region, the response depends on history.
+    pub const JUMP: Flags = Flags(8);
+    /// The state at the answer is unstable (slow flow): not what the damper settles to.
+    pub const UNSTABLE: Flags = Flags(16);
+
+    /// Each flag: its bit, its name in files and its meaning.
+    pub const ALL: [(Flags, &'static str, &'static str); 5] = [
+        (Flags::NO_ANSWER, "no-answer", "no steady state was found"),
+        (
+            Flags::PARTIAL,
+            "partial",
+            "some γ of the band has no steady state",
+        ),
+        (
+            Flags::GROSS_SLIP,
+            "gross-slip",
+            "the microslip law past its validity: the loop torque exceeds Ms",
+        ),
+        (
+            Flags::JUMP,
+            "jump",
+            "coexisting steady states (a jump region) in the band",
+        ),
+        (
+            Flags::UNSTABLE,
+            "unstable",
+            "the state at the answer is unstable",
+        ),
+    ];
+
+    pub fn contains(self, other: Flags) -> bool {
+        self.0 & other.0 == other.0
+    }
+
+    pub fn insert(&mut self, other: Flags) {
+        self.0 |= other.0;
+    }
+
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+
+    /// The names of the flags set.
+    pub fn names(self) -> Vec<&'static str> {
+        Flags::ALL
+            .iter()
+            .filter(|(f, _, _)| self.contains(*f))
+            .map(|(_, n, _)| *n)
+            .collect()
+    }
+}
+
+/// An objective's answer for one parameter set.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// `None` exactly when [`Flags::NO_ANSWER`] is set.
+    pub value: Option<f64>,
+    /// The γ where the value is attained.
+    pub gamma: Option<f64>,
+    pub flags: Flags,
+    /// Why there is no answer, or where the band has none.
+    pub why: Option<String>,
+}
+
+impl Evaluation {
+    fn none(why: impl Into<String>) -> Evaluation {
+        Evaluation {
+            value: None,
+            gamma: None,
+            flags: Flags::NO_ANSWER,
+            why: Some(why.into()),
+        }
+    }
+}
+
+/// An objective over a band, by a solver: what a map computes for each parameter set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Study {
+    pub objective: Objective,
+    pub band: Band,
+    pub solver: SolverSpec,
+}
+
+impl Study {
+    /// Checks the combination (γ of the peak needs a band) and the band.
+    pub fn new(objective: Objective, band: Band, solver: SolverSpec) -> Result<Study, ModelError> {
+        band.validate()?;
+        if objective == Objective::GammaPeakA1 && matches!(band, Band::At(_)) {
+            return Err(ModelError::Malformed(
+                "gamma-peak-a1 is the γ where a1 peaks in a band: give --band GA:GB, not --at"
+                    .into(),
+            ));
+        }
+        Ok(Study {
+            objective,
+            band,
+            solver,
+        })
+    }
+
+    /// Fails where the chosen solver cannot handle `params` at all (e.g. the closed form with
+    /// the capped backbone): an input error to report before any work.
+    pub fn check(&self, params: &DamperParams) -> Result<(), ModelError> {
+        params.validate()?;
+        match solver_for(params, &self.solver) {
+            Err(e @ (ModelError::Unsupported(_) | ModelError::UnknownVariant { .. })) => Err(e),
+            _ => Ok(()),
+        }
+    }
+
+    /// The objective for one parameter set. Never panics, finishes in bounded time; where the
+    /// model has no answer the evaluation says why.
+    pub fn evaluate(&self, params: &DamperParams) -> Evaluation {
+        let solver = match solver_for(params, &self.solver) {
+            Ok(s) => s,
+            Err(e) => return Evaluation::none(e.to_string()),
+        };
+        let backbone = params.backbone;
+        match self.band {
+            Band::At(g) => {
+                let point = solver.solve_at(g);
+                self.answer(&point, backbone, Flags::default(), None)
+            }
+            Band::Range { min, max } => {
+                let scan = if solver.kind() == Solver::ClosedForm {
+                    match ClosedForm::new(params) {
+                        Ok(cf) => FastScan::new(cf, params, self.objective).run(min, max),
+                        Err(e) => return Evaluation::none(e.to_string()),
+                    }
+                } else {
+                    band_scan::generic(&*solver, self.objective, min, max)
+                };
+                self.confirm(&*solver, scan, backbone)
+            }
+        }
+    }
+
+    /// The answer from a scan's candidates, each confirmed by the solver's `solve_at` (best
+    /// first, until no candidate left can beat the best confirmed value).
+    fn confirm(&self, solver: &dyn SteadySolver, scan: Scan, backbone: Backbone) -> Evaluation {
+        let mut flags = Flags::default();
+        if scan.partial {
+            flags.insert(Flags::PARTIAL);
+        }
+        if scan.most_states > 1 {
+            flags.insert(Flags::JUMP);
+        }
+        let none = |why: Option<String>| {
+            Evaluation::none(why.unwrap_or_else(|| "no steady state anywhere in the band".into()))
+        };
+        if self.objective == Objective::Solutions {
+            return match scan.most_states_at {
+                Some(g) if scan.most_states > 0 => Evaluation {
+                    value: Some(scan.most_states as f64),
+                    gamma: Some(g),
+                    flags,
+                    why: scan.why,
+                },
+                _ => none(scan.why),
+            };
+        }
+        let mut best: Option<(f64, Point)> = None;
+        let mut refused = None;
+        let mut candidates = scan.candidates;
+        let mut reserve = scan.reserve;
+        loop {
+            let c = match candidates.first() {
+                Some(_) => candidates.remove(0),
+                None => {
+                    // every candidate confirmed or refused: the scan's points that could still
+                    // beat the best confirmed value, best first
+                    let floor = best.as_ref().map_or(f64::NEG_INFINITY, |(v, _)| *v);
+                    reserve.retain(|(_, v)| *v > floor);
+                    let Some(k) =
+                        (0..reserve.len()).max_by(|&i, &j| reserve[i].1.total_cmp(&reserve[j].1))
+                    else {
+                        break;
+                    };
+                    let (gamma, value) = reserve.swap_remove(k);
+                    Candidate {
+                        gamma,
+                        value,
+                        point: None,
+                    }
+                }
+            };
+            if best.as_ref().is_some_and(|(v, _)| *v >= c.value) {
+                // the candidates are sorted: none left can win
+                candidates.clear();
+                continue;
+            }
+            let point = c.point.unwrap_or_else(|| solver.solve_at(c.gamma));
+            let v = band_scan::point_value(self.objective, &point);
+            if v.is_none_or(|v| v < c.value * (1.0 - 1e-9)) {
+                refused = refused.or(Some(c.gamma));
+            }
+            if let Some(v) = v
+                && best.as_ref().is_none_or(|(b, _)| v > *b)
+            {
+                best = Some((v, point));
+            }
+        }
+        let why = match refused {
+            Some(g) => {
+                flags.insert(Flags::PARTIAL);
+                Some(format!(
+                    "at γ = {}: the solver refused a steady state its scan had found (it fails \
+                     the steady-state equations)",
+                    short(g)
+                ))
+            }
+            None => scan.why,
+        };
+        match best {
+            Some((_, point)) => self.answer(&point, backbone, flags, why),
+            None => none(why),
+        }
+    }
+
+    /// The answer read off the steady states at one γ.
+    fn answer(
+        &self,
+        point: &Point,
+        backbone: Backbone,
+        mut flags: Flags,
+        why: Option<String>,
+    ) -> Evaluation {
+        let Some(best) = point.solutions.iter().max_by(|a, b| {
+            self.objective
+                .of_state(a)
+                .total_cmp(&self.objective.of_state(b))
+        }) else {
+            let why = point
+                .why
+                .clone()
+                .unwrap_or_else(|| format!("no steady state at γ = {}", short(point.gamma)));
+            return Evaluation::none(why);
+        };
+        if point.solutions.len() > 1 {
+            flags.insert(Flags::JUMP);
+        }
+        let value = match self.objective {
+            Objective::Solutions => point.solutions.len() as f64,
+            Objective::GammaPeakA1 => point.gamma,
+            o => o.of_state(best),
+        };
+        if self.objective != Objective::Solutions {
+            if backbone == Backbone::Microslip && !best.within_microslip {
+                flags.insert(Flags::GROSS_SLIP);
+            }
+            if best.stable == Some(false) {
+                flags.insert(Flags::UNSTABLE);
+            }
+        }
+        Evaluation {
+            value: Some(value),
+            gamma: Some(point.gamma),
+            flags,
+            why,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_parse_and_are_unique() {
+        for info in &OBJECTIVES {
+            assert_eq!(Objective::parse(info.name).unwrap(), info.objective);
+            assert_eq!(info.objective.info().name, info.name);
+        }
+        assert!(Objective::parse("peak-a3").is_err());
+    }
+
+    #[test]
+    fn bad_combinations_are_refused() {
+        let spec = SolverSpec::default();
+        assert!(Study::new(Objective::GammaPeakA1, Band::At(0.5), spec).is_err());
+        assert!(Band::parse_range("2:1").is_err());
+        assert!(Band::parse_range("0.1").is_err());
+        assert!(Band::parse_at("1e9").is_err());
+        let closed = SolverSpec {
+            kind: Some(Solver::ClosedForm),
+        };
+        let s = Study::new(Objective::PeakA1, Band::default(), closed).unwrap();
+        let capped = DamperParams {
+            backbone: Backbone::Capped,
+            ..Default::default()
+        };
+        assert!(s.check(&capped).is_err());
+        assert!(s.check(&DamperParams::default()).is_ok());
+    }
+}

@@ -1,0 +1,297 @@
+//! The best value of one parameter: an objective minimised or maximised over one key within
+//! bounds. A scan over the range (in parallel on the caller's rayon pool) brackets every local
+//! optimum; Brent's method refines each inside its bracket, far below the relative 1e-3 in the
+//! key that is asked for. Every local optimum is reported, best first, with the scan's curve,
+//! so a designer sees a second valley and a flat ridge as well as the winner.
+
+use rayon::prelude::*;
+
+use super::objective::{Direction, Evaluation, Flags, Study};
+use super::params::{DamperParams, Key};
+use super::search::{brent_min, local_maxima};
+use super::{ModelError, short};
+
+/// Points of the scan unless asked otherwise.
+pub const DEFAULT_SCAN: usize = 41;
+/// Most points of a scan.
+pub const MAX_SCAN: usize = 100_000;
+/// Most local optima reported.
+pub const MAX_OPTIMA: usize = 8;
+/// Brent's tolerance, relative in the key (absolute in ln of the key on a log scan).
+const KEY_TOL: f64 = 1e-6;
+const BRENT_EVALS: usize = 80;
+
+/// What to optimise.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OptimizeSpec {
+    pub key: Key,
+    pub min: f64,
+    pub max: f64,
+    /// Scan (and search) in ln of the key.
+    pub log: bool,
+    pub scan_points: usize,
+    pub study: Study,
+    pub base: DamperParams,
+}
+
+impl OptimizeSpec {
+    /// Checks the range against the key's allowed one and the solver against the parameters,
+    /// before any work. `log: None` picks log where the range spans more than a decade.
+    pub fn new(
+        key: Key,
+        (min, max): (f64, f64),
+        log: Option<bool>,
+        scan_points: usize,
+        study: Study,
+        base: DamperParams,
+    ) -> Result<OptimizeSpec, ModelError> {
+        let name = key.name();
+        base.with(key, min)?;
+        base.with(key, max)?;
+        if min >= max {
+            return Err(ModelError::Malformed(format!(
+                "{name} range {}:{} is empty (MIN must be below MAX)",
+                short(min),
+                short(max)
+            )));
+        }
+        let log = log.unwrap_or(min > 0.0 && max / min > 10.0);
+        if log && min <= 0.0 {
+            return Err(ModelError::Malformed(format!(
+                "{name}: a log scan needs MIN > 0, not {}",
+                short(min)
+            )));
+        }
+        if !(3..=MAX_SCAN).contains(&scan_points) {
+            return Err(ModelError::Malformed(format!(
+                "a scan needs between 3 and {MAX_SCAN} points, not {scan_points}"
+            )));
+        }
+        study.check(&base)?;
+        Ok(OptimizeSpec {
+            key,
+            min,
+            max,
+            log,
+            scan_points,
+            study,
+            base,
+        })
+    }
+
+    /// Scan point `i`: the ends exactly MIN and MAX.
+    pub fn scan_value(&self, i: usize) -> f64 {
+        let n = self.scan_points;
+        if i == 0 {
+            return self.min;
+        }
+        if i + 1 >= n {
+            return self.max;
+        }
+        let t = i as f64 / (n - 1) as f64;
+        let v = if self.log {
+            (self.min.ln() + t * (self.max.ln() - self.min.ln())).exp()
+        } else {
+            self.min + t * (self.max - self.min)
+        };
+        v.clamp(self.min, self.max)
+    }
+
+    /// The objective with the key at `x`.
+    pub fn evaluate(&self, x: f64) -> Evaluation {
+        match self.base.with(self.key, x) {
+            Ok(p) => self.study.evaluate(&p),
+            Err(e) => Evaluation {
+                value: None,
+                gamma: None,
+                flags: Flags::NO_ANSWER,
+                why: Some(e.to_string()),
+            },
+        }
+    }
+}
+
+/// Which end of the range an optimum sits at, if any.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bound {
+    Lower,
+    Upper,
+}
+
+impl Bound {
+    pub fn name(self) -> &'static str {
+        match self {
+            Bound::Lower => "lower",
+            Bound::Upper => "upper",
+        }
+    }
+}
+
+/// A local optimum.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Optimum {
+    /// The key's value.
+    pub x: f64,
+    pub evaluation: Evaluation,
+    /// Set where the optimum is an end of the range: the objective still improves beyond it.
+    pub at_bound: Option<Bound>,
+}
+
+impl Optimum {
+    /// The objective's value (every optimum has one).
+    pub fn value(&self) -> f64 {
+        self.evaluation.value.unwrap_or(f64::NAN)
+    }
+}
+
+/// The answer: every local optimum found, best first, and the scan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Optimization {
+    pub spec: OptimizeSpec,
+    pub optima: Vec<Optimum>,
+    /// (key value, evaluation) at each scan point, ascending in the key.
+    pub scan: Vec<(f64, Evaluation)>,
+}
+
+impl Optimization {
+    pub fn direction(&self) -> Direction {
+        self.spec.study.objective.direction()
+    }
+}
+
+/// Finds every local optimum of the objective over the key. Where no scan point has a value,
+/// `Err` says why (the first reason of the scan).
+pub fn optimize(spec: &OptimizeSpec) -> Result<Optimization, ModelError> {
+    let xs: Vec<f64> = (0..spec.scan_points).map(|i| spec.scan_value(i)).collect();
+    let scan: Vec<(f64, Evaluation)> = xs.par_iter().map(|&x| (x, spec.evaluate(x))).collect();
+    let dir = spec.study.objective.direction();
+    // the signed value: larger is better
+    let signed = |e: &Evaluation| {
+        e.value.map(|v| match dir {
+            Direction::Maximise => v,
+            Direction::Minimise => -v,
+        })
+    };
+    let values: Vec<Option<f64>> = scan.iter().map(|(_, e)| signed(e)).collect();
+    if values.iter().all(Option::is_none) {
+        let why = scan
+            .iter()
+            .find_map(|(x, e)| {
+                e.why
+                    .as_ref()
+                    .map(|w| format!("{} = {}: {w}", spec.key.name(), short(*x)))
+            })
+            .unwrap_or_else(|| "no parameter value of the scan has an answer".into());
+        return Err(ModelError::NoSolution(format!(
+            "no answer anywhere in the range ({why})"
+        )));
+    }
+    type Change = fn(f64) -> f64;
+    let (to_t, from_t): (Change, Change) = if spec.log {
+        (f64::ln, f64::exp)
+    } else {
+        (|x| x, |t| t)
+    };
+    let last = xs.len() - 1;
+    let mut optima: Vec<Optimum> = Vec::new();
+    for i in local_maxima(&values, MAX_OPTIMA) {
+        let (lo, hi) = (xs[i.saturating_sub(1)], xs[(i + 1).min(last)]);
+        let mut best = (
+            values[i].unwrap_or(f64::NEG_INFINITY),
+            xs[i],
+            scan[i].1.clone(),
+        );
+        let (tlo, thi) = (to_t(lo), to_t(hi));
+        let abs = if spec.log {
+            KEY_TOL
+        } else {
+            KEY_TOL * lo.abs().max(hi.abs())
+        };
+        brent_min(
+            |t| {
+                let x = from_t(t).clamp(lo, hi);
+                let e = spec.evaluate(x);
+                let v = signed(&e);
+                if let Some(v) = v
+                    && v > best.0
+                {
+                    best = (v, x, e);
+                }
+                v.map_or(f64::INFINITY, |v| -v)
+            },
+            tlo,
+            thi,
+            0.0,
+            abs,
+            BRENT_EVALS,
+        );
+        let (_, x, evaluation) = best;
+        let at_bound = if x == spec.min {
+            Some(Bound::Lower)
+        } else if x == spec.max {
+            Some(Bound::Upper)
+        } else {
+            None
+        };
+        // two brackets can share a plateau: keep one optimum of each place
+        if !optima
+            .iter()
+            .any(|o| (o.x - x).abs() <= 1e-9 * x.abs().max(o.x.abs()))
+        {
+            optima.push(Optimum {
+                x,
+                evaluation,
+                at_bound,
+            });
+        }
+    }
+    optima.sort_by(|a, b| {
+        let (va, vb) = (a.value(), b.value());
+        if dir.better(va, vb) {
+            std::cmp::Ordering::Less
+        } else if dir.better(vb, va) {
+            std::cmp::Ordering::Greater
+        } else {
+            a.x.total_cmp(&b.x)
+        }
+    });
+    Ok(Optimization {
+        spec: *spec,
+        optima,
+        scan,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::objective::{Band, Objective};
+    use crate::model::solver::SolverSpec;
+
+    #[test]
+    fn ranges_and_scans_are_checked_before_work() {
+        let base = DamperParams::default();
+        let study = Study::new(Objective::PeakA1, Band::At(0.9), SolverSpec::default()).unwrap();
+        let ok = |r, log, n| OptimizeSpec::new(Key::P, r, log, n, study, base);
+        assert!(ok((1e4, 1e6), None, 41).unwrap().log);
+        assert!(!ok((1e4, 5e4), None, 41).unwrap().log);
+        assert!(ok((1e6, 1e4), None, 41).is_err());
+        assert!(ok((1e4, 2e9), None, 41).is_err());
+        assert!(ok((1e4, 1e6), None, 2).is_err());
+        let s = ok((1e4, 1e6), Some(true), 5).unwrap();
+        assert_eq!((s.scan_value(0), s.scan_value(4)), (1e4, 1e6));
+        assert!((s.scan_value(2) - 1e5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_minimum_of_a1_at_one_gamma_in_the_damping() {
+        // a1 at γ = 0.9 against C: whatever its shape, every reported optimum must beat its
+        // scan neighbours, and the best must be at least as good as every scan point
+        let base = DamperParams::default();
+        let study = Study::new(Objective::PeakA1, Band::At(0.9), SolverSpec::default()).unwrap();
+        let spec = OptimizeSpec::new(Key::C, (0.1, 10.0), None, 21, study, base).unwrap();
+        let o = optimize(&spec).unwrap();
+        let best = o.optima[0].value();
+        assert!(o.scan.iter().all(|(_, e)| e.value.unwrap() >= best - 1e-15));
+    }
+}
