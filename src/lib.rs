@@ -9,3 +9,4 @@ pub mod cli;
 pub mod model;
 pub mod render;
 pub mod report;
+pub mod study_report;

@@ -2,13 +2,24 @@
 //! subcommand; this one holds what they share.
 
 mod bench;
+mod map;
+mod map_png;
+mod merge;
+mod objectives;
+mod optimize;
 mod render;
 mod simulate;
+mod study_args;
 mod sweep_cmd;
 
 pub use bench::BenchArgs;
+pub use map::{MapArgs, PictureArgs};
+pub use merge::MergeArgs;
+pub use objectives::ObjectivesArgs;
+pub use optimize::OptimizeArgs;
 pub use render::RenderArgs;
 pub use simulate::{SimulateArgs, hb_reference};
+pub use study_args::StudyArgs;
 pub use sweep_cmd::SweepArgs;
 
 use clap::{Args, Parser, Subcommand};
@@ -43,6 +54,14 @@ pub enum Command {
     Presets,
     /// Run the standard workloads and print each median time.
     Bench(BenchArgs),
+    /// List the design objectives (name, unit, direction, meaning) and a map's flags.
+    Objectives(ObjectivesArgs),
+    /// An objective over a grid of two parameters (JSON, CSV or PNG); --shard K/N for one share.
+    Map(MapArgs),
+    /// Join the partial files of `map --shard K/N` into the whole map.
+    Merge(MergeArgs),
+    /// The best value of one parameter for an objective, every local optimum, and the scan.
+    Optimize(OptimizeArgs),
 }
 
 /// Parameter flags shared by every command that solves.
@@ -174,5 +193,9 @@ pub fn run(command: &Command) -> Result<(), CliError> {
         Command::Render(a) => render::run(a),
         Command::Presets => presets(),
         Command::Bench(a) => bench::run(a),
+        Command::Objectives(a) => objectives::run(a),
+        Command::Map(a) => map::run(a),
+        Command::Merge(a) => merge::run(a),
+        Command::Optimize(a) => optimize::run(a),
     }
 }

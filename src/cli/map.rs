@@ -1,0 +1,142 @@
+//! `map`: an objective over a grid of two parameters, as JSON, CSV or a PNG; `--shard K/N`
+//! computes one deterministic share of the cells into a partial file for `merge`.
+
+use clap::Args;
+use std::path::PathBuf;
+
+use super::study_args::{Progress, StudyArgs, check_writable};
+use super::{CliError, emit};
+use crate::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
+use crate::study_report;
+
+#[derive(Args, Debug)]
+pub struct MapArgs {
+    #[command(flatten)]
+    pub study: StudyArgs,
+    /// The x axis: a parameter key (SI units) and MIN:MAX:N (N ≤ 512).
+    #[arg(long, value_name = "KEY=MIN:MAX:N")]
+    pub x: String,
+    /// The y axis, as --x.
+    #[arg(long, value_name = "KEY=MIN:MAX:N")]
+    pub y: String,
+    /// Space the x values logarithmically.
+    #[arg(long)]
+    pub log_x: bool,
+    /// Space the y values logarithmically.
+    #[arg(long)]
+    pub log_y: bool,
+    /// json, csv or png (png needs --out and a GPU adapter).
+    #[arg(long, default_value = "json")]
+    pub format: String,
+    /// Write here (atomically) instead of to standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Compute only shard K of N (1 ≤ K ≤ N) into a partial JSON file for `merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    #[command(flatten)]
+    pub picture: PictureArgs,
+}
+
+/// How a map is drawn to a PNG.
+#[derive(Args, Debug, Clone)]
+pub struct PictureArgs {
+    /// PNG width in pixels.
+    #[arg(long, default_value_t = 1000)]
+    pub width: u32,
+    /// PNG height in pixels.
+    #[arg(long, default_value_t = 760)]
+    pub height: u32,
+    /// Contour lines across the colour scale (0: none).
+    #[arg(long, default_value_t = 10)]
+    pub contours: usize,
+    /// Dark background instead of light.
+    #[arg(long)]
+    pub dark: bool,
+}
+
+/// What a map command writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapFormat {
+    Json,
+    Csv,
+    Png,
+}
+
+impl MapFormat {
+    pub fn parse(s: &str) -> Result<MapFormat, CliError> {
+        match s {
+            "json" => Ok(MapFormat::Json),
+            "csv" => Ok(MapFormat::Csv),
+            "png" => Ok(MapFormat::Png),
+            _ => Err(CliError::Input(format!(
+                "unknown format '{s}' (allowed: json, csv, png)"
+            ))),
+        }
+    }
+}
+
+/// Checks what the output needs before any work; a PNG opens its GPU now (exit 1 without one).
+pub fn prepare_output(
+    format: MapFormat,
+    out: Option<&PathBuf>,
+    picture: &PictureArgs,
+) -> Result<Option<super::map_png::Painter>, CliError> {
+    check_writable(out)?;
+    if format != MapFormat::Png {
+        return Ok(None);
+    }
+    if out.is_none() {
+        return Err(CliError::Input("--format png needs --out FILE.png".into()));
+    }
+    super::map_png::Painter::new(picture).map(Some)
+}
+
+/// Writes a whole map in `format`.
+pub fn write(
+    r: &MapResult,
+    format: MapFormat,
+    out: Option<&PathBuf>,
+    painter: Option<&mut super::map_png::Painter>,
+) -> Result<(), CliError> {
+    match (format, painter, out) {
+        (MapFormat::Json, _, _) => emit(out, &study_report::map_json(r)),
+        (MapFormat::Csv, _, _) => emit(out, &study_report::map_csv(r)),
+        (MapFormat::Png, Some(p), Some(path)) => p.write(r, path),
+        (MapFormat::Png, _, _) => Err(CliError::Run("no GPU to draw the map with".into())),
+    }
+}
+
+pub fn run(args: &MapArgs) -> Result<(), CliError> {
+    let format = MapFormat::parse(&args.format)?;
+    let (study, base) = args.study.study()?;
+    let x = MapAxis::parse(&args.x, args.log_x, &base)?;
+    let y = MapAxis::parse(&args.y, args.log_y, &base)?;
+    let spec = MapSpec::new(x, y, study, base)?;
+    let shard = match &args.shard {
+        Some(s) => Shard::parse(s)?,
+        None => Shard::WHOLE,
+    };
+    if !shard.is_whole() && format != MapFormat::Json {
+        return Err(CliError::Input(
+            "a shard is written as a partial JSON file (--format json); merge the shards, \
+             then choose the format"
+                .into(),
+        ));
+    }
+    let mut painter = prepare_output(format, args.out.as_ref(), &args.picture)?;
+    let progress = Progress::new("map");
+    let control = Control::default();
+    let (result, outcome) = map::compute(
+        &spec,
+        shard,
+        &control,
+        &|done, total| progress.update(done, total),
+        &mut |_| {},
+    );
+    progress.finish();
+    if outcome != Outcome::Complete {
+        return Err(CliError::Run("the map was cancelled".into()));
+    }
+    write(&result, format, args.out.as_ref(), painter.as_mut())
+}

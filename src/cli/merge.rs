@@ -1,0 +1,45 @@
+//! `merge`: joins the partial files of `map --shard K/N` into the whole map.
+
+use clap::Args;
+use std::path::PathBuf;
+
+use super::CliError;
+use super::map::{MapFormat, PictureArgs, prepare_output, write};
+use crate::model::map;
+use crate::study_report;
+
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The partial files, one per shard, in any order.
+    #[arg(required = true, value_name = "PARTS")]
+    pub parts: Vec<PathBuf>,
+    /// json, csv or png.
+    #[arg(long, default_value = "json")]
+    pub format: String,
+    /// Write here (atomically) instead of to standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub picture: PictureArgs,
+}
+
+pub fn run(args: &MergeArgs) -> Result<(), CliError> {
+    let format = MapFormat::parse(&args.format)?;
+    let mut parts = Vec::with_capacity(args.parts.len());
+    for path in &args.parts {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CliError::Input(format!("cannot read {name}: {e}")))?;
+        let part = study_report::read_map(&text)
+            .map_err(|e| CliError::Input(format!("{name} is not a map file: {e}")))?;
+        if part.shard.is_whole() {
+            return Err(CliError::Input(format!(
+                "{name} is a whole map, not a shard of one"
+            )));
+        }
+        parts.push((name, part));
+    }
+    let merged = map::merge(&parts).map_err(|e| CliError::Input(e.to_string()))?;
+    let mut painter = prepare_output(format, args.out.as_ref(), &args.picture)?;
+    write(&merged, format, args.out.as_ref(), painter.as_mut())
+}

@@ -1,0 +1,65 @@
+//! `optimize`: the best value of one parameter for an objective, every local optimum, and the
+//! objective's curve against the parameter.
+
+use clap::Args;
+use std::path::PathBuf;
+
+use super::study_args::{StudyArgs, check_writable};
+use super::{CliError, Format, emit};
+use crate::model::Key;
+use crate::model::optimize::{self, DEFAULT_SCAN, OptimizeSpec};
+use crate::study_report;
+
+#[derive(Args, Debug)]
+pub struct OptimizeArgs {
+    #[command(flatten)]
+    pub study: StudyArgs,
+    /// The parameter to optimise (SI units) and its bounds.
+    #[arg(long, value_name = "KEY=MIN:MAX")]
+    pub over: String,
+    /// Points of the scan that brackets the optima.
+    #[arg(long, default_value_t = DEFAULT_SCAN)]
+    pub scan: usize,
+    /// auto (log where the range spans more than a decade), linear or log.
+    #[arg(long, default_value = "auto")]
+    pub scale: String,
+    /// json or csv.
+    #[arg(long, default_value = "json")]
+    pub format: String,
+    /// Write here (atomically) instead of to standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+fn parse_over(text: &str) -> Result<(Key, f64, f64), CliError> {
+    let bad = || CliError::Input(format!("--over '{text}' is not KEY=MIN:MAX"));
+    let (key, range) = text.split_once('=').ok_or_else(bad)?;
+    let key = Key::parse(key.trim())?;
+    let (a, b) = range.split_once(':').ok_or_else(bad)?;
+    let num = |s: &str| s.trim().parse::<f64>().map_err(|_| bad());
+    Ok((key, num(a)?, num(b)?))
+}
+
+pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
+    let format = Format::parse(&args.format)?;
+    let (study, base) = args.study.study()?;
+    let (key, min, max) = parse_over(&args.over)?;
+    let log = match args.scale.as_str() {
+        "auto" => None,
+        "linear" => Some(false),
+        "log" => Some(true),
+        s => {
+            return Err(CliError::Input(format!(
+                "unknown scale '{s}' (allowed: auto, linear, log)"
+            )));
+        }
+    };
+    let spec = OptimizeSpec::new(key, (min, max), log, args.scan, study, base)?;
+    check_writable(args.out.as_ref())?;
+    let o = optimize::optimize(&spec)?;
+    let text = match format {
+        Format::Json => study_report::optimization_json(&o),
+        Format::Csv => study_report::optimization_csv(&o),
+    };
+    emit(args.out.as_ref(), &text)
+}

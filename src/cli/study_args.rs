@@ -1,0 +1,108 @@
+//! What `map` and `optimize` share: the objective, its band and solver, the parameters, a
+//! check that the output can be written, and a progress line.
+
+use clap::Args;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use super::{CliError, ParamArgs};
+use crate::model::DamperParams;
+use crate::model::grid::Solver;
+use crate::model::objective::{Band, Objective, Study};
+use crate::model::solver::SolverSpec;
+
+#[derive(Args, Debug, Clone)]
+pub struct StudyArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// The objective (`damper-explorer objectives` lists them).
+    #[arg(long)]
+    pub objective: String,
+    /// The frequency band GA:GB the objective looks over (default: the sweep's 0.05:5).
+    #[arg(long, value_name = "GA:GB", conflicts_with = "at")]
+    pub band: Option<String>,
+    /// One frequency ratio γ instead of a band.
+    #[arg(long, value_name = "G")]
+    pub at: Option<String>,
+    /// closed-form (printed + microslip only) or hb; default: closed form where it applies.
+    #[arg(long)]
+    pub solver: Option<String>,
+}
+
+impl StudyArgs {
+    /// The study and the base parameters, checked.
+    pub fn study(&self) -> Result<(Study, DamperParams), CliError> {
+        let objective = Objective::parse(&self.objective)?;
+        let band = match (&self.band, &self.at) {
+            (_, Some(g)) => Band::parse_at(g)?,
+            (Some(b), None) => Band::parse_range(b)?,
+            (None, None) => Band::default(),
+        };
+        let solver = SolverSpec {
+            kind: self.solver.as_deref().map(Solver::parse).transpose()?,
+        };
+        let study = Study::new(objective, band, solver)?;
+        let base = self.params.single()?;
+        study.check(&base)?;
+        Ok((study, base))
+    }
+}
+
+/// Fails unless `out` can be written, before any work: its folder exists and takes a new file.
+pub fn check_writable(out: Option<&PathBuf>) -> Result<(), CliError> {
+    let Some(path) = out else { return Ok(()) };
+    let bad = |why: String| CliError::Input(format!("cannot write {}: {why}", path.display()));
+    if path.is_dir() {
+        return Err(bad("it is a folder".into()));
+    }
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(bad(format!("no folder {}", dir.display())));
+    }
+    let probe = dir.join(format!(".damper-explorer-probe-{}", std::process::id()));
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .map_err(|e| bad(e.to_string()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// A progress line on standard error, where that is a terminal: `label: 42% (n/total)`,
+/// redrawn at each new percent. `finish` ends the line.
+pub struct Progress {
+    label: &'static str,
+    show: bool,
+    shown: AtomicUsize,
+}
+
+impl Progress {
+    pub fn new(label: &'static str) -> Progress {
+        Progress {
+            label,
+            show: std::io::stderr().is_terminal(),
+            shown: AtomicUsize::new(usize::MAX),
+        }
+    }
+
+    pub fn update(&self, done: usize, total: usize) {
+        if !self.show || total == 0 {
+            return;
+        }
+        let percent = done * 100 / total;
+        if self.shown.swap(percent, Ordering::Relaxed) != percent {
+            eprint!("\r{}: {percent:>3}% ({done}/{total})", self.label);
+        }
+    }
+
+    pub fn finish(&self) {
+        if self.show && self.shown.load(Ordering::Relaxed) != usize::MAX {
+            eprintln!();
+        }
+    }
+}

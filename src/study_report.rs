@@ -1,0 +1,350 @@
+//! The files of design studies: a map's JSON and CSV, a shard's partial file and reading it back
+//! for `merge`, and the optimum's JSON and CSV. The JSON shapes are a contract for scripts:
+//! extend, never break.
+//!
+//! A map: `{"x": {"key", "symbol", "unit", "min", "max", "n", "log", "values"}, "y": {…},
+//! "objective": {"name", "unit", "direction", "meaning"}, "band": {"min", "max"} | {"at"},
+//! "solver", "params", "values": [[…]], "gamma": [[…]], "flags": [[…]], "flag_bits",
+//! "best", "best_clean", "reasons"}` with `values[j][i]` the cell at x[i], y[j] (`null` where
+//! there is no answer). A shard's file has the same header, `"shard": {"k", "n"}` and
+//! `"cells": [[index, value, gamma, flags], …]` (its cells only) instead of the three grids.
+
+use serde_json::{Map, Value, json};
+
+use crate::model::grid::Solver;
+use crate::model::map::{Cell, MapAxis, MapResult, MapSpec, Shard};
+use crate::model::objective::{Band, Flags, Objective, Study};
+use crate::model::optimize::Optimization;
+use crate::model::solver::SolverSpec;
+use crate::model::{DamperParams, Key};
+use crate::report::csv_field;
+
+fn axis_json(a: &MapAxis) -> Value {
+    let info = a.key.info();
+    json!({
+        "key": info.name, "symbol": info.symbol, "unit": info.unit,
+        "min": a.min, "max": a.max, "n": a.n, "log": a.log, "values": a.values(),
+    })
+}
+
+fn objective_json(o: Objective) -> Value {
+    let i = o.info();
+    json!({"name": i.name, "unit": i.unit, "direction": i.direction.name(), "meaning": i.meaning})
+}
+
+fn band_json(b: &Band) -> Value {
+    match *b {
+        Band::Range { min, max } => json!({"min": min, "max": max}),
+        Band::At(g) => json!({"at": g}),
+    }
+}
+
+/// The solver a study uses for `base` (the default resolved, so a file says what ran).
+fn solver_name(study: &Study, base: &DamperParams) -> &'static str {
+    study.solver.resolve(base).name()
+}
+
+fn flag_bits() -> Value {
+    let mut m = Map::new();
+    for (f, name, _) in Flags::ALL {
+        m.insert(name.into(), json!(f.0));
+    }
+    Value::Object(m)
+}
+
+fn header(spec: &MapSpec) -> Map<String, Value> {
+    let mut m = Map::new();
+    m.insert("x".into(), axis_json(&spec.x));
+    m.insert("y".into(), axis_json(&spec.y));
+    m.insert("objective".into(), objective_json(spec.study.objective));
+    m.insert("band".into(), band_json(&spec.study.band));
+    m.insert("solver".into(), json!(solver_name(&spec.study, &spec.base)));
+    m.insert("params".into(), json!(spec.base));
+    m.insert("flag_bits".into(), flag_bits());
+    m
+}
+
+fn best_json(r: &MapResult, clean: bool) -> Value {
+    match r.best(clean) {
+        Some((k, c)) => {
+            let (i, j) = r.spec.position(k);
+            json!({
+                "x": r.spec.x.value(i), "y": r.spec.y.value(j), "value": c.value,
+                "gamma": c.gamma, "flags": c.flags.names(), "i": i, "j": j,
+            })
+        }
+        None => Value::Null,
+    }
+}
+
+/// A map as JSON: the whole map, or a shard's partial file.
+pub fn map_json(r: &MapResult) -> String {
+    let spec = &r.spec;
+    let mut m = header(spec);
+    if r.shard.is_whole() {
+        let (nx, ny) = (spec.x.n, spec.y.n);
+        let grid = |f: &dyn Fn(&Cell) -> Value| -> Value {
+            (0..ny)
+                .map(|j| {
+                    (0..nx)
+                        .map(|i| r.cell(i, j).map_or(Value::Null, f))
+                        .collect::<Vec<_>>()
+                })
+                .collect::<Vec<_>>()
+                .into()
+        };
+        m.insert("values".into(), grid(&|c| json!(c.value)));
+        m.insert("gamma".into(), grid(&|c| json!(c.gamma)));
+        m.insert("flags".into(), grid(&|c| json!(c.flags.0)));
+        m.insert("best".into(), best_json(r, false));
+        m.insert("best_clean".into(), best_json(r, true));
+    } else {
+        m.insert("shard".into(), json!({"k": r.shard.k, "n": r.shard.n}));
+        let cells: Vec<Value> = r
+            .cells
+            .iter()
+            .enumerate()
+            .filter_map(|(k, c)| c.map(|c| json!([k, c.value, c.gamma, c.flags.0])))
+            .collect();
+        m.insert("cells".into(), cells.into());
+    }
+    let reasons: Vec<Value> = r
+        .reasons
+        .iter()
+        .map(|(k, why)| {
+            let (i, j) = spec.position(*k);
+            json!({"i": i, "j": j, "x": spec.x.value(i), "y": spec.y.value(j), "why": why})
+        })
+        .collect();
+    m.insert("reasons".into(), reasons.into());
+    let mut s = Value::Object(m).to_string();
+    s.push('\n');
+    s
+}
+
+/// A whole map as CSV: one row per cell, `x`, `y`, the value, γ and the flags' names.
+pub fn map_csv(r: &MapResult) -> String {
+    let spec = &r.spec;
+    let mut out = format!(
+        "{},{},{},gamma,flags\n",
+        spec.x.key.name(),
+        spec.y.key.name(),
+        spec.study.objective.name()
+    );
+    let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+    for j in 0..spec.y.n {
+        for i in 0..spec.x.n {
+            let Some(c) = r.cell(i, j) else { continue };
+            out.push_str(&format!(
+                "{},{},{},{},{}\n",
+                spec.x.value(i),
+                spec.y.value(j),
+                opt(c.value),
+                opt(c.gamma),
+                csv_field(&c.flags.names().join("|"))
+            ));
+        }
+    }
+    out
+}
+
+/// Reads a map file written by [`map_json`] (whole, or a shard's).
+pub fn read_map(text: &str) -> Result<MapResult, String> {
+    let v: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+    let spec = spec_of(&v)?;
+    let shard = match v.get("shard") {
+        None => Shard::WHOLE,
+        Some(s) => Shard::new(uint(&s["k"], "shard.k")?, uint(&s["n"], "shard.n")?)
+            .map_err(|e| e.to_string())?,
+    };
+    let mut r = MapResult::empty(spec, shard);
+    let n = spec.cells();
+    if shard.is_whole() {
+        for (name, _) in [("values", 0), ("gamma", 1), ("flags", 2)] {
+            let rows = v[name]
+                .as_array()
+                .filter(|rows| rows.len() == spec.y.n)
+                .ok_or(format!("'{name}' is not {} rows", spec.y.n))?;
+            if rows
+                .iter()
+                .any(|row| row.as_array().is_none_or(|r| r.len() != spec.x.n))
+            {
+                return Err(format!("a row of '{name}' has not {} cells", spec.x.n));
+            }
+        }
+        for k in 0..n {
+            let (i, j) = spec.position(k);
+            let flags = &v["flags"][j][i];
+            if flags.is_null() {
+                continue;
+            }
+            r.cells[k] = Some(Cell {
+                value: opt_f64(&v["values"][j][i], "values")?,
+                gamma: opt_f64(&v["gamma"][j][i], "gamma")?,
+                flags: Flags(u8::try_from(uint(flags, "flags")?).map_err(|_| "bad flags")?),
+            });
+        }
+    } else {
+        let cells = v["cells"].as_array().ok_or("'cells' is missing")?;
+        for c in cells {
+            let a = c
+                .as_array()
+                .filter(|a| a.len() == 4)
+                .ok_or("a cell is not [index, value, gamma, flags]")?;
+            let k = uint(&a[0], "cell index")?;
+            if k >= n {
+                return Err(format!(
+                    "cell index {k} is outside the {n} cells of the map"
+                ));
+            }
+            if r.cells[k].is_some() {
+                return Err(format!("cell {k} appears twice"));
+            }
+            r.cells[k] = Some(Cell {
+                value: opt_f64(&a[1], "value")?,
+                gamma: opt_f64(&a[2], "gamma")?,
+                flags: Flags(u8::try_from(uint(&a[3], "flags")?).map_err(|_| "bad flags")?),
+            });
+        }
+    }
+    if let Some(reasons) = v["reasons"].as_array() {
+        for why in reasons {
+            let (i, j) = (uint(&why["i"], "reason i")?, uint(&why["j"], "reason j")?);
+            let text = why["why"].as_str().ok_or("a reason has no text")?;
+            if i >= spec.x.n || j >= spec.y.n {
+                return Err(format!("reason for cell ({i}, {j}) outside the map"));
+            }
+            r.reasons.push((j * spec.x.n + i, text.to_string()));
+        }
+    }
+    Ok(r)
+}
+
+fn uint(v: &Value, what: &str) -> Result<usize, String> {
+    v.as_u64()
+        .and_then(|u| usize::try_from(u).ok())
+        .ok_or(format!("{what} is not a whole number"))
+}
+
+fn opt_f64(v: &Value, what: &str) -> Result<Option<f64>, String> {
+    match v {
+        Value::Null => Ok(None),
+        _ => v
+            .as_f64()
+            .map(Some)
+            .ok_or(format!("{what} holds a non-number")),
+    }
+}
+
+fn axis_of(v: &Value, name: &str, base: &DamperParams) -> Result<MapAxis, String> {
+    let a = &v[name];
+    let key = a["key"].as_str().ok_or(format!("{name}.key is missing"))?;
+    let num = |f: &str| a[f].as_f64().ok_or(format!("{name}.{f} is not a number"));
+    let log = a["log"].as_bool().ok_or(format!("{name}.log is missing"))?;
+    let key = Key::parse(key).map_err(|e| e.to_string())?;
+    MapAxis::new(
+        key,
+        num("min")?,
+        num("max")?,
+        uint(&a["n"], &format!("{name}.n"))?,
+        log,
+        base,
+    )
+    .map_err(|e| e.to_string())
+}
+
+fn spec_of(v: &Value) -> Result<MapSpec, String> {
+    let base: DamperParams =
+        serde_json::from_value(v["params"].clone()).map_err(|e| format!("params: {e}"))?;
+    let objective = v["objective"]["name"]
+        .as_str()
+        .ok_or("objective.name is missing")?;
+    let objective = Objective::parse(objective).map_err(|e| e.to_string())?;
+    let band = &v["band"];
+    let band = match (
+        band["at"].as_f64(),
+        band["min"].as_f64(),
+        band["max"].as_f64(),
+    ) {
+        (Some(g), None, None) => Band::At(g),
+        (None, Some(min), Some(max)) => Band::Range { min, max },
+        _ => return Err("band is neither {min, max} nor {at}".into()),
+    };
+    let solver = v["solver"].as_str().ok_or("solver is missing")?;
+    let solver = SolverSpec {
+        kind: Some(Solver::parse(solver).map_err(|e| e.to_string())?),
+    };
+    let study = Study::new(objective, band, solver).map_err(|e| e.to_string())?;
+    let x = axis_of(v, "x", &base)?;
+    let y = axis_of(v, "y", &base)?;
+    MapSpec::new(x, y, study, base).map_err(|e| e.to_string())
+}
+
+/// The optimum as JSON: `{"key", "unit", "range": {"min", "max", "log"}, "objective", "band",
+/// "solver", "params", "best": [{"value", "objective", "gamma", "flags", "at_bound"}],
+/// "scan": [[key, objective], …], "scan_flags": […]}`; `best` is every local optimum, best
+/// first.
+pub fn optimization_json(o: &Optimization) -> String {
+    let s = &o.spec;
+    let info = s.key.info();
+    let best: Vec<Value> = o
+        .optima
+        .iter()
+        .map(|op| {
+            json!({
+                "value": op.x, "objective": op.evaluation.value, "gamma": op.evaluation.gamma,
+                "flags": op.evaluation.flags.names(), "at_bound": op.at_bound.map(|b| b.name()),
+                "why": op.evaluation.why,
+            })
+        })
+        .collect();
+    let scan: Vec<Value> = o.scan.iter().map(|(x, e)| json!([x, e.value])).collect();
+    let flags: Vec<u8> = o.scan.iter().map(|(_, e)| e.flags.0).collect();
+    let v = json!({
+        "key": info.name, "symbol": info.symbol, "unit": info.unit,
+        "range": {"min": s.min, "max": s.max, "log": s.log},
+        "objective": objective_json(s.study.objective),
+        "band": band_json(&s.study.band),
+        "solver": solver_name(&s.study, &s.base),
+        "params": s.base,
+        "best": best,
+        "scan": scan,
+        "scan_flags": flags,
+        "flag_bits": flag_bits(),
+    });
+    let mut text = serde_json::to_string_pretty(&v).unwrap_or_else(|_| "{}".into());
+    text.push('\n');
+    text
+}
+
+/// The optimum's scan as CSV: `KEY,OBJECTIVE,gamma,flags,optimum` (the optimum's rank, 1 the
+/// best, on the rows of the local optima, which follow the scan).
+pub fn optimization_csv(o: &Optimization) -> String {
+    let s = &o.spec;
+    let mut out = format!(
+        "{},{},gamma,flags,optimum\n",
+        s.key.name(),
+        s.study.objective.name()
+    );
+    let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+    for (x, e) in &o.scan {
+        out.push_str(&format!(
+            "{x},{},{},{},\n",
+            opt(e.value),
+            opt(e.gamma),
+            csv_field(&e.flags.names().join("|"))
+        ));
+    }
+    for (rank, op) in o.optima.iter().enumerate() {
+        let e = &op.evaluation;
+        out.push_str(&format!(
+            "{},{},{},{},{}\n",
+            op.x,
+            opt(e.value),
+            opt(e.gamma),
+            csv_field(&e.flags.names().join("|")),
+            rank + 1
+        ));
+    }
+    out
+}

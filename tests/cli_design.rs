@@ -1,0 +1,393 @@
+//! The design commands as scripts use them: `objectives`, `map` (JSON shape, shards and
+//! `merge`, bit for bit), `optimize`, and bad input refused with exit 2 before any work.
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_damper-explorer"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("damper-design-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const MAP: [&str; 7] = [
+    "map",
+    "--x",
+    "p=1e4:1e6:7",
+    "--y",
+    "c=0.1:10:5",
+    "--log-x",
+    "--log-y",
+];
+
+#[test]
+fn objectives_lists_every_name_with_unit_and_direction() {
+    let o = run(&["objectives", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let names: Vec<&str> = v["objectives"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["name"].as_str().unwrap())
+        .collect();
+    for n in [
+        "peak-a1",
+        "peak-a2",
+        "peak-torque-ratio",
+        "peak-heat-discs",
+        "peak-heat-oil",
+        "work-discs",
+        "gamma-peak-a1",
+        "solutions",
+    ] {
+        assert!(names.contains(&n), "{n}");
+    }
+    for o in v["objectives"].as_array().unwrap() {
+        assert!(["minimise", "maximise"].contains(&o["direction"].as_str().unwrap()));
+        assert!(!o["unit"].as_str().unwrap().is_empty());
+        assert!(o["meaning"].as_str().unwrap().len() > 20);
+    }
+    let text = run(&["objectives"]);
+    assert!(String::from_utf8_lossy(&text.stdout).contains("work-discs"));
+}
+
+#[test]
+fn map_json_has_the_documented_shape() {
+    let mut args = MAP.to_vec();
+    args.extend(["--objective", "peak-a1"]);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["x"]["key"], "p");
+    assert_eq!(v["y"]["key"], "c");
+    let xs = v["x"]["values"].as_array().unwrap();
+    assert_eq!(xs.len(), 7);
+    assert_eq!((xs[0].as_f64(), xs[6].as_f64()), (Some(1e4), Some(1e6)));
+    assert_eq!(v["objective"]["name"], "peak-a1");
+    assert_eq!(v["objective"]["direction"], "minimise");
+    assert_eq!(v["band"]["min"], 0.05);
+    assert_eq!(v["band"]["max"], 5.0);
+    assert_eq!(v["solver"], "closed-form");
+    let values = v["values"].as_array().unwrap();
+    assert_eq!(values.len(), 5);
+    assert!(values.iter().all(|row| row.as_array().unwrap().len() == 7));
+    assert_eq!(v["flags"].as_array().unwrap().len(), 5);
+    // values[j][i] is the cell at x[i], y[j]: a1 falls as p grows (along a row)
+    let row = values[2].as_array().unwrap();
+    assert!(row[0].as_f64().unwrap() > row[6].as_f64().unwrap());
+    let best = &v["best"];
+    let min = values
+        .iter()
+        .flat_map(|r| r.as_array().unwrap())
+        .map(|c| c.as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(best["value"].as_f64(), Some(min));
+    assert_eq!(best["x"].as_f64(), Some(1e6));
+    assert!(v["flag_bits"]["gross-slip"].is_u64());
+}
+
+#[test]
+fn shards_merge_into_the_unsharded_map_bit_for_bit() {
+    let d = dir("shards");
+    let whole = d.join("whole.json");
+    let mut args = MAP.to_vec();
+    let out = whole.to_str().unwrap();
+    args.extend(["--objective", "peak-heat-oil", "--out", out]);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let parts: Vec<PathBuf> = (1..=3).map(|k| d.join(format!("part{k}.json"))).collect();
+    for (k, p) in parts.iter().enumerate() {
+        let shard = format!("{}/3", k + 1);
+        let mut a = MAP.to_vec();
+        a.extend([
+            "--objective",
+            "peak-heat-oil",
+            "--shard",
+            &shard,
+            "--out",
+            p.to_str().unwrap(),
+        ]);
+        let o = run(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: Value = serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap();
+        // a shard holds its own cells only: indices k-1, k-1+3, …
+        let cells = v["cells"].as_array().unwrap();
+        assert!(cells.iter().all(|c| c[0].as_u64().unwrap() % 3 == k as u64));
+        assert_eq!(cells.len(), (35 + 2 - k) / 3);
+    }
+    let p: Vec<&str> = parts.iter().map(|p| p.to_str().unwrap()).collect();
+    let merged = d.join("merged.json");
+    let o = run(&["merge", p[2], p[0], p[1], "--out", merged.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(&merged).unwrap(),
+        std::fs::read(&whole).unwrap()
+    );
+    // CSV straight from the merge
+    let o = run(&["merge", p[0], p[1], p[2], "--format", "csv"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 36);
+
+    // refused: a missing shard, a duplicate, another map's shard, a whole map
+    let o = run(&["merge", p[0], p[1]]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("shard 3 of 3 is missing"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["merge", p[0], p[1], p[1], p[2]]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("both shard 2/3"), "{}", stderr(&o));
+    let other = d.join("other.json");
+    let o = run(&[
+        "map",
+        "--x",
+        "p=1e4:1e6:7",
+        "--y",
+        "c=0.1:20:5",
+        "--log-x",
+        "--log-y",
+        "--objective",
+        "peak-heat-oil",
+        "--shard",
+        "3/3",
+        "--out",
+        other.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&["merge", p[0], p[1], other.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("different maps"), "{}", stderr(&o));
+    let o = run(&["merge", whole.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o).lines().count(), 1);
+}
+
+#[test]
+fn optimize_json_has_the_documented_shape() {
+    let o = run(&[
+        "optimize",
+        "--over",
+        "p=1e4:1e6",
+        "--objective",
+        "work-discs",
+        "--at",
+        "0.3",
+        "--backbone",
+        "capped",
+        "--solver",
+        "hb",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["key"], "p");
+    assert_eq!(v["objective"]["direction"], "maximise");
+    let best = v["best"].as_array().unwrap();
+    let p = best[0]["value"].as_f64().unwrap();
+    let w = best[0]["objective"].as_f64().unwrap();
+    assert!(best[0]["at_bound"].is_null());
+    let scan = v["scan"].as_array().unwrap();
+    assert_eq!(scan.len(), 41);
+    assert_eq!(scan[0][0].as_f64(), Some(1e4));
+    // the optimum beats every scan point, and lies between scan points
+    for s in scan {
+        assert!(s[1].as_f64().unwrap() <= w);
+    }
+    assert!(p > 1e4 && p < 1e6);
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line_before_any_work() {
+    let d = dir("bad");
+    let out = d.join("map.json");
+    let out = out.to_str().unwrap();
+    let cases: Vec<Vec<&str>> = vec![
+        // μ and p enter only as a product
+        vec![
+            "map",
+            "--x",
+            "mu=0.1:0.5:4",
+            "--y",
+            "p=1e4:1e5:4",
+            "--objective",
+            "peak-a1",
+            "--out",
+            out,
+        ],
+        vec![
+            "map",
+            "--x",
+            "p=1e4:1e6:4",
+            "--y",
+            "c=1:2:4",
+            "--objective",
+            "nope",
+        ],
+        vec![
+            "map",
+            "--x",
+            "p=1e4:1e6",
+            "--y",
+            "c=1:2:4",
+            "--objective",
+            "peak-a1",
+        ],
+        vec![
+            "map",
+            "--x",
+            "p=1e4:1e6:600",
+            "--y",
+            "c=1:2:4",
+            "--objective",
+            "peak-a1",
+        ],
+        vec![
+            "map",
+            "--x",
+            "p=1e4:1e6:4",
+            "--y",
+            "p=1:2:4",
+            "--objective",
+            "peak-a1",
+        ],
+        vec![
+            "map",
+            "--x",
+            "p=1e4:1e6:4",
+            "--y",
+            "c=1:2:4",
+            "--objective",
+            "peak-a1",
+            "--at",
+            "0.3",
+            "--band",
+            "0.1:1",
+        ],
+        vec![
+            "map",
+            "--x",
+            "p=1e4:1e6:4",
+            "--y",
+            "c=1:2:4",
+            "--objective",
+            "gamma-peak-a1",
+            "--at",
+            "0.3",
+        ],
+        vec![
+            "map",
+            "--x",
+            "p=1e4:1e6:4",
+            "--y",
+            "c=1:2:4",
+            "--objective",
+            "peak-a1",
+            "--shard",
+            "0/4",
+        ],
+        vec![
+            "map",
+            "--x",
+            "p=1e4:1e6:4",
+            "--y",
+            "c=1:2:4",
+            "--objective",
+            "peak-a1",
+            "--shard",
+            "1/4",
+            "--format",
+            "csv",
+        ],
+        vec![
+            "map",
+            "--x",
+            "p=1e4:1e6:4",
+            "--y",
+            "c=1:2:4",
+            "--objective",
+            "peak-a1",
+            "--format",
+            "png",
+        ],
+        vec![
+            "map",
+            "--x",
+            "c=-1:2:4",
+            "--y",
+            "p=1e4:1e6:4",
+            "--objective",
+            "peak-a1",
+            "--log-x",
+        ],
+        vec![
+            "map",
+            "--x",
+            "p=1e4:1e6:4",
+            "--y",
+            "c=1:2:4",
+            "--objective",
+            "peak-a1",
+            "--backbone",
+            "capped",
+            "--solver",
+            "closed-form",
+        ],
+        vec![
+            "map",
+            "--x",
+            "p=1e4:1e6:4",
+            "--y",
+            "c=1:2:4",
+            "--objective",
+            "peak-a1",
+            "--out",
+            "/nonexistent-folder/map.json",
+        ],
+        vec!["optimize", "--over", "p=1e6:1e4", "--objective", "peak-a1"],
+        vec!["optimize", "--over", "p", "--objective", "peak-a1"],
+        vec![
+            "optimize",
+            "--over",
+            "p=1e4:1e6",
+            "--objective",
+            "peak-a1",
+            "--scale",
+            "cubic",
+        ],
+        vec![
+            "optimize",
+            "--over",
+            "p=1e4:1e6",
+            "--objective",
+            "peak-a1",
+            "--band",
+            "3:1",
+        ],
+    ];
+    for args in &cases {
+        let t = std::time::Instant::now();
+        let o = run(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert_eq!(stderr(&o).lines().count(), 1, "{args:?}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "{args:?}");
+        assert!(t.elapsed().as_secs_f64() < 5.0, "{args:?} did work first");
+    }
+    // nothing was written, not even a temporary file
+    assert!(std::fs::read_dir(&d).unwrap().next().is_none());
+    let o = run(&cases[0]);
+    assert!(stderr(&o).contains("product"), "{}", stderr(&o));
+}
