@@ -11,16 +11,17 @@
 //! that format is sRGB the shaders write linear values, otherwise gamma values (egui's case).
 //! There is no MSAA and no dithering, so offscreen images are deterministic.
 
+pub mod axis;
 mod bench;
 pub mod curves;
 mod offscreen;
 pub mod schematic;
 pub mod ticks;
 
+pub use axis::{Axis, AxisScale, PlotArea, PlotTransform};
 pub use bench::{bench_frame, bench_scene};
 pub use curves::{
-    Axis, AxisScale, Band, CurvePipeline, CurvesView, GridStyle, LineStyle, LoopView, MarkerStyle,
-    Plot, PlotArea, PlotTransform, Series,
+    Band, CurvePipeline, CurvesView, GridStyle, LineStyle, LoopView, MarkerStyle, Plot, Series,
 };
 pub use offscreen::{
     OffscreenRenderer, RgbaImage, read_png, read_texture, target_texture, write_png_atomic,

@@ -1,7 +1,7 @@
 //! Tick selection on the CPU: nice 1-2-5 steps on linear axes, decades on log axes. A UI draws
 //! the labels; the renderer uses the same ticks for grid lines.
 
-use super::curves::{Axis, AxisScale};
+use super::axis::{Axis, AxisScale, PlotTransform};
 
 /// One tick: its value in data units, a label (empty for minor ticks) and whether it is major.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,6 +36,24 @@ pub fn ticks(axis: &Axis, target: usize) -> Vec<Tick> {
             }
         }
     }
+}
+
+impl PlotTransform {
+    /// Ticks of the x axis with their pixel positions.
+    pub fn x_ticks(&self, target: usize) -> Vec<(Tick, f64)> {
+        with_pixels(ticks(&self.x, target), |v| self.x_to_pixel(v))
+    }
+
+    /// Ticks of the y axis with their pixel positions.
+    pub fn y_ticks(&self, target: usize) -> Vec<(Tick, f64)> {
+        with_pixels(ticks(&self.y, target), |v| self.y_to_pixel(v))
+    }
+}
+
+fn with_pixels(t: Vec<Tick>, f: impl Fn(f64) -> Option<f64>) -> Vec<(Tick, f64)> {
+    t.into_iter()
+        .filter_map(|t| f(t.value).map(|p| (t, p)))
+        .collect()
 }
 
 /// The nice step (1, 2 or 5 times a power of ten) nearest above `raw`.
