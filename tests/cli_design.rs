@@ -391,3 +391,64 @@ fn bad_input_exits_2_with_one_line_before_any_work() {
     let o = run(&cases[0]);
     assert!(stderr(&o).contains("product"), "{}", stderr(&o));
 }
+
+#[test]
+fn map_png_is_drawn_at_the_size_asked() {
+    let d = dir("png");
+    let out = d.join("map.png");
+    let mut args = MAP.to_vec();
+    args.extend([
+        "--objective",
+        "peak-a1",
+        "--format",
+        "png",
+        "--width",
+        "480",
+        "--height",
+        "360",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = damper_explorer::render::read_png(&out).unwrap();
+    assert_eq!((img.width, img.height), (480, 360));
+    // white paper outside the map; the colour map inside (a1 falls with p: yellow left, dark
+    // violet right)
+    assert_eq!(img.pixel(2, 2), Some([255, 255, 255, 255]));
+    let left = img.pixel(95, 180).unwrap();
+    let right = img.pixel(340, 180).unwrap();
+    assert!(left[1] > 150 && left[2] < 150, "{left:?}");
+    assert!(right[1] < 80 && right[2] > 60, "{right:?}");
+    // the merge draws the same picture from shards
+    let parts: Vec<PathBuf> = (1..=2).map(|k| d.join(format!("p{k}.json"))).collect();
+    for (k, p) in parts.iter().enumerate() {
+        let shard = format!("{}/2", k + 1);
+        let mut a = MAP.to_vec();
+        a.extend([
+            "--objective",
+            "peak-a1",
+            "--shard",
+            &shard,
+            "--out",
+            p.to_str().unwrap(),
+        ]);
+        assert!(run(&a).status.success());
+    }
+    let merged = d.join("merged.png");
+    let o = run(&[
+        "merge",
+        parts[0].to_str().unwrap(),
+        parts[1].to_str().unwrap(),
+        "--format",
+        "png",
+        "--width",
+        "480",
+        "--height",
+        "360",
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(damper_explorer::render::read_png(&merged).unwrap(), img);
+}

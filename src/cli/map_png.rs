@@ -1,19 +1,369 @@
-//! A map drawn to a PNG (placeholder until the renderer's map view exists).
+//! A map drawn to a PNG: the renderer's map view (colour-mapped field, contours, hatching over
+//! flagged cells, colour bar, frame and ticks, the best cell marked) with its labels laid out
+//! and drawn by egui on top, offscreen.
 
+use std::f32::consts::FRAC_PI_2;
 use std::path::Path;
 
 use super::CliError;
 use super::map::PictureArgs;
-use crate::model::map::MapResult;
+use crate::model::map::{MapAxis, MapResult};
+use crate::model::objective::{Band, Flags};
+use crate::model::short;
+use crate::render::{
+    Axis, Frame, FrameRenderer, Gpu, MapField, MapFrame, MapPlot, PixelRect, PlotArea,
+    PlotTransform, Rgba, Series, View, ViewContent, read_texture, target_texture, write_png_atomic,
+};
 
-pub struct Painter;
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// Margins around the map, in pixels: room for the title, tick labels and the colour bar.
+const LEFT: f64 = 88.0;
+const TOP: f64 = 64.0;
+const BOTTOM: f64 = 58.0;
+const RIGHT: f64 = 132.0;
+const BAR_WIDTH: f64 = 18.0;
+
+/// Four significant digits, as a label shows a number.
+fn sig(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() {
+        format!("{v}")
+    } else if !(1e-3..1e5).contains(&a) {
+        format!("{v:.3e}")
+    } else {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{v:.decimals$}")
+    }
+}
+
+/// The GPU and the pictures' settings, opened before any work so that a missing adapter stops
+/// a long map before it starts.
+pub struct Painter {
+    gpu: Gpu,
+    picture: PictureArgs,
+}
+
+fn colour(c: Rgba) -> egui::Color32 {
+    let [r, g, b, a] = c.0.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+    egui::Color32::from_rgba_unmultiplied(r, g, b, a)
+}
+
+fn axis_of(a: &MapAxis) -> Axis {
+    if a.log {
+        Axis::log10(a.min, a.max)
+    } else {
+        Axis::linear(a.min, a.max)
+    }
+}
+
+fn title_of(a: &MapAxis) -> String {
+    let info = a.key.info();
+    format!("{} [{}]", info.symbol, info.unit)
+}
 
 impl Painter {
-    pub fn new(_picture: &PictureArgs) -> Result<Painter, CliError> {
-        Err(CliError::Run("PNG maps are not drawn yet".into()))
+    pub fn new(picture: &PictureArgs) -> Result<Painter, CliError> {
+        let (w, h) = (picture.width, picture.height);
+        if !(320..=8192).contains(&w) || !(240..=8192).contains(&h) {
+            return Err(CliError::Input(format!(
+                "image size {w}×{h}: a map needs 320 to 8192 pixels across and 240 to 8192 down"
+            )));
+        }
+        let gpu = Gpu::new().map_err(|e| CliError::Run(format!("cannot draw the map: {e}")))?;
+        Ok(Painter {
+            gpu,
+            picture: picture.clone(),
+        })
     }
 
-    pub fn write(&mut self, _r: &MapResult, _path: &Path) -> Result<(), CliError> {
-        Err(CliError::Run("PNG maps are not drawn yet".into()))
+    /// The map view of a result, laid out for the picture's size.
+    pub fn plot(&self, r: &MapResult) -> MapPlot {
+        let spec = &r.spec;
+        let (w, h) = (
+            f64::from(self.picture.width),
+            f64::from(self.picture.height),
+        );
+        let area = PlotArea::new(LEFT, TOP, w - LEFT - RIGHT, h - TOP - BOTTOM);
+        let transform = PlotTransform::new(axis_of(&spec.x), axis_of(&spec.y), area);
+        let field = MapField {
+            nx: spec.x.n,
+            ny: spec.y.n,
+            values: r
+                .cells
+                .iter()
+                .map(|c| c.and_then(|c| c.value).unwrap_or(f64::NAN))
+                .collect(),
+            marked: r
+                .cells
+                .iter()
+                .map(|c| c.is_some_and(|c| !c.flags.is_empty()))
+                .collect(),
+        };
+        let mut plot = MapPlot::new(transform, field);
+        if let Some((lo, hi)) = r.range()
+            && lo > 0.0
+            && hi / lo > 20.0
+        {
+            // a range over decades reads in decades
+            plot.scale = Axis::log10(lo, hi);
+        }
+        plot.contours = self.picture.contours;
+        plot.colorbar = Some(PlotArea::new(
+            area.right() + 16.0,
+            area.top,
+            BAR_WIDTH,
+            area.height,
+        ));
+        let (ink, paper) = self.inks();
+        plot.frame = Some(MapFrame {
+            color: ink,
+            ..MapFrame::default()
+        });
+        let at = |k: usize| {
+            let (i, j) = spec.position(k);
+            [spec.x.value(i), spec.y.value(j)]
+        };
+        let ring = |p: [f64; 2], outer: Rgba, inner: Rgba| {
+            [
+                Series::markers(vec![p], outer, 6.0),
+                Series::markers(vec![p], inner, 3.5),
+            ]
+        };
+        if let Some((k, _)) = r.best(true) {
+            plot.overlay
+                .extend(ring(at(k), paper, Rgba::new(0.1, 0.75, 0.95, 1.0)));
+        }
+        if let Some((k, _)) = r.best(false) {
+            plot.overlay.extend(ring(at(k), paper, ink));
+        }
+        plot
     }
+
+    fn inks(&self) -> (Rgba, Rgba) {
+        if self.picture.dark {
+            (
+                Rgba::new(0.85, 0.85, 0.85, 1.0),
+                Rgba::new(0.1, 0.1, 0.1, 1.0),
+            )
+        } else {
+            (Rgba::new(0.12, 0.12, 0.12, 1.0), Rgba::WHITE)
+        }
+    }
+
+    /// Draws the map and its labels and writes the PNG atomically.
+    pub fn write(&mut self, r: &MapResult, path: &Path) -> Result<(), CliError> {
+        let run = |e: String| CliError::Run(format!("cannot draw the map: {e}"));
+        let (w, h) = (self.picture.width, self.picture.height);
+        let plot = self.plot(r);
+        let (ink, paper) = self.inks();
+        let g = &self.gpu;
+        let texture = target_texture(&g.device, "map picture", w, h, FORMAT);
+        let view = texture.create_view(&Default::default());
+        let mut frames = FrameRenderer::new(&g.device, FORMAT).map_err(|e| run(e.to_string()))?;
+        let mut encoder = g.device.create_command_encoder(&Default::default());
+        let frame = Frame {
+            background: paper,
+            views: vec![View {
+                rect: PixelRect::new(0, 0, w, h),
+                content: ViewContent::Map(plot.clone()),
+            }],
+        };
+        frames
+            .encode(&g.device, &g.queue, &mut encoder, &view, (w, h), &frame)
+            .map_err(|e| run(e.to_string()))?;
+        let labels = Labels {
+            r,
+            plot: &plot,
+            ink: colour(ink),
+        };
+        let buffers = draw_labels(g, &mut encoder, &view, (w, h), &labels)?;
+        let mut all = buffers;
+        all.push(encoder.finish());
+        let index = g.queue.submit(all);
+        g.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(index),
+                timeout: None,
+            })
+            .map_err(|e| run(e.to_string()))?;
+        let img = read_texture(g, &texture).map_err(|e| run(e.to_string()))?;
+        write_png_atomic(path, &img)
+            .map_err(|e| CliError::Run(format!("cannot write {}: {e}", path.display())))
+    }
+}
+
+/// What the labels say and where.
+struct Labels<'a> {
+    r: &'a MapResult,
+    plot: &'a MapPlot,
+    ink: egui::Color32,
+}
+
+impl Labels<'_> {
+    fn paint(&self, painter: &egui::Painter) {
+        use egui::{Align2, FontId, Pos2, pos2};
+        let spec = &self.r.spec;
+        let small = FontId::proportional(12.0);
+        let normal = FontId::proportional(14.0);
+        let a = self.plot.transform.area;
+        let p = |x: f64, y: f64| pos2(x as f32, y as f32);
+        let text = |pos: Pos2, anchor: Align2, s: &str, font: &FontId| {
+            painter.text(pos, anchor, s, font.clone(), self.ink);
+        };
+        for (t, x) in self.plot.x_ticks() {
+            if t.major && !t.label.is_empty() {
+                text(p(x, a.bottom() + 8.0), Align2::CENTER_TOP, &t.label, &small);
+            }
+        }
+        for (t, y) in self.plot.y_ticks() {
+            if t.major && !t.label.is_empty() {
+                text(p(a.left - 8.0, y), Align2::RIGHT_CENTER, &t.label, &small);
+            }
+        }
+        if let Some(bar) = self.plot.colorbar {
+            for (t, y) in self.plot.bar_ticks() {
+                if t.major && !t.label.is_empty() {
+                    text(
+                        p(bar.right() + 8.0, y),
+                        Align2::LEFT_CENTER,
+                        &t.label,
+                        &small,
+                    );
+                }
+            }
+        }
+        text(
+            p(a.left + 0.5 * a.width, a.bottom() + 30.0),
+            Align2::CENTER_TOP,
+            &title_of(&spec.x),
+            &normal,
+        );
+        let rotated = |s: String, x: f64| {
+            let galley = painter.layout_no_wrap(s, normal.clone(), self.ink);
+            let width = galley.size().x;
+            let pos = p(x, a.top + 0.5 * a.height + 0.5 * f64::from(width));
+            painter.add(egui::epaint::TextShape::new(pos, galley, self.ink).with_angle(-FRAC_PI_2));
+        };
+        rotated(title_of(&spec.y), 16.0);
+        let o = spec.study.objective.info();
+        if let Some(bar) = self.plot.colorbar {
+            rotated(format!("{} [{}]", o.name, o.unit), bar.right() + 96.0);
+        }
+        let band = match spec.study.band {
+            Band::Range { min, max } => format!("over γ from {} to {}", short(min), short(max)),
+            Band::At(g) => format!("at γ = {}", short(g)),
+        };
+        let solver = spec.study.solver.resolve(&spec.base).name();
+        text(
+            p(a.left, 10.0),
+            Align2::LEFT_TOP,
+            &format!(
+                "{} ({}, {}) {band}, solver {solver}",
+                o.name,
+                o.unit,
+                o.direction.name()
+            ),
+            &normal,
+        );
+        let mut notes = Vec::new();
+        let mut seen = Flags::default();
+        for c in self.r.cells.iter().flatten() {
+            seen.insert(c.flags);
+        }
+        if !seen.is_empty() {
+            notes.push(format!("hatched: {}", seen.names().join(", ")));
+        }
+        let at = |k: usize| {
+            let (i, j) = spec.position(k);
+            format!(
+                "{} = {}, {} = {}",
+                spec.x.key.info().symbol,
+                sig(spec.x.value(i)),
+                spec.y.key.info().symbol,
+                sig(spec.y.value(j))
+            )
+        };
+        let value = |c: &crate::model::map::Cell| c.value.map_or("–".into(), sig);
+        if let Some((k, c)) = self.r.best(false) {
+            notes.push(format!("best (ring): {}: {}", at(k), value(&c)));
+        }
+        if let Some((k, c)) = self.r.best(true)
+            && self.r.best(false).is_some_and(|(b, _)| b != k)
+        {
+            notes.push(format!(
+                "best unflagged (blue dot): {}: {}",
+                at(k),
+                value(&c)
+            ));
+        }
+        text(
+            p(a.left, 32.0),
+            Align2::LEFT_TOP,
+            &notes.join("   "),
+            &small,
+        );
+    }
+}
+
+/// Lays the labels out with egui and records their drawing on top of `view`; returns egui's
+/// upload command buffers (submitted before the encoder).
+fn draw_labels(
+    g: &Gpu,
+    encoder: &mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    (w, h): (u32, u32),
+    labels: &Labels<'_>,
+) -> Result<Vec<wgpu::CommandBuffer>, CliError> {
+    let ctx = egui::Context::default();
+    let mut renderer =
+        egui_wgpu::Renderer::new(&g.device, FORMAT, egui_wgpu::RendererOptions::PREDICTABLE);
+    let input = || egui::RawInput {
+        screen_rect: Some(egui::Rect::from_min_size(
+            egui::Pos2::ZERO,
+            egui::vec2(w as f32, h as f32),
+        )),
+        max_texture_side: Some(g.device.limits().max_texture_dimension_2d.min(8192) as usize),
+        ..Default::default()
+    };
+    // the first pass loads the fonts; both passes' textures are uploaded, the last is drawn
+    let mut output = ctx.run_ui(input(), |ui| labels.paint(ui.painter()));
+    for (id, deltas) in &output.textures_delta.set {
+        for delta in deltas {
+            renderer.update_texture(&g.device, &g.queue, *id, delta);
+        }
+    }
+    output = ctx.run_ui(input(), |ui| labels.paint(ui.painter()));
+    for (id, deltas) in &output.textures_delta.set {
+        for delta in deltas {
+            renderer.update_texture(&g.device, &g.queue, *id, delta);
+        }
+    }
+    let prims = ctx.tessellate(output.shapes, output.pixels_per_point);
+    let screen = egui_wgpu::ScreenDescriptor {
+        size_in_pixels: [w, h],
+        pixels_per_point: output.pixels_per_point,
+    };
+    let buffers = renderer.update_buffers(&g.device, &g.queue, encoder, &prims, &screen);
+    {
+        let mut pass = encoder
+            .begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("map labels"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            })
+            .forget_lifetime();
+        renderer.render(&mut pass, &prims, &screen);
+    }
+    Ok(buffers)
 }

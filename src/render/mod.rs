@@ -1,10 +1,11 @@
 //! The wgpu renderer: plots (thick anti-aliased curves, markers, bands, grid), the hysteresis
-//! loop and the damper schematic, drawn offscreen or inside someone else's render pass.
+//! loop, the damper schematic and maps (a colour-mapped field with contours and a colour bar),
+//! drawn offscreen or inside someone else's render pass.
 //!
 //! How it works: every view draws in its own local pixel space, `(0, 0)` at the top left of the
 //! viewport the caller set. Offscreen, [`FrameRenderer`] sets one viewport per [`View`]; inside an
 //! egui paint callback, egui sets it to the callback's rect. Each view keeps its own GPU buffers
-//! ([`CurvesView`], [`SchematicView`]): `prepare` writes them, `paint` only records draws into a
+//! ([`CurvesView`], [`SchematicView`], [`MapView`]): `prepare` writes them, `paint` only records draws into a
 //! pass it does not own, so two plots can coexist in one pass.
 //!
 //! Colours are sRGB (gamma) with straight alpha. Pipelines are built for one target format; when
@@ -14,6 +15,7 @@
 pub mod axis;
 mod bench;
 pub mod curves;
+pub mod map;
 mod offscreen;
 pub mod schematic;
 pub mod ticks;
@@ -23,6 +25,7 @@ pub use bench::{bench_frame, bench_scene};
 pub use curves::{
     Band, CurvePipeline, CurvesView, GridStyle, LineStyle, LoopView, MarkerStyle, Plot, Series,
 };
+pub use map::{MapField, MapFrame, MapPipeline, MapPlot, MapView, VIRIDIS, colormap};
 pub use offscreen::{
     OffscreenRenderer, RgbaImage, read_png, read_texture, target_texture, write_png_atomic,
 };
@@ -276,6 +279,7 @@ impl Gpu {
 pub struct Renderer {
     pub curves: CurvePipeline,
     pub schematic: SchematicPipeline,
+    pub map: MapPipeline,
     format: wgpu::TextureFormat,
 }
 
@@ -285,12 +289,14 @@ impl Renderer {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let curves = CurvePipeline::new(device, format);
         let schematic = SchematicPipeline::new(device, format);
+        let map = MapPipeline::new(device, format);
         if let Some(err) = pollster::block_on(scope.pop()) {
             return Err(RenderError::Gpu(err.to_string()));
         }
         Ok(Renderer {
             curves,
             schematic,
+            map,
             format,
         })
     }
@@ -306,6 +312,7 @@ pub enum ViewContent {
     Plot(Plot),
     Loop(LoopView),
     Schematic(SchematicState),
+    Map(MapPlot),
 }
 
 /// One view of a frame: content and where it goes in the target.
@@ -327,6 +334,7 @@ pub struct Frame {
 enum ViewPainter {
     Curves(CurvesView),
     Schematic(SchematicView),
+    Map(Box<MapView>),
 }
 
 /// Draws a [`Frame`] into any texture view of the renderer's format; keeps per-view buffers.
@@ -367,16 +375,25 @@ impl FrameRenderer {
         self.painters.truncate(frame.views.len());
         for (i, view) in frame.views.iter().enumerate() {
             let viewport = [view.rect.width, view.rect.height];
-            let needs_curves = !matches!(view.content, ViewContent::Schematic(_));
             let reuse = matches!(
-                (self.painters.get(i), needs_curves),
-                (Some(ViewPainter::Curves(_)), true) | (Some(ViewPainter::Schematic(_)), false)
+                (self.painters.get(i), &view.content),
+                (
+                    Some(ViewPainter::Curves(_)),
+                    ViewContent::Plot(_) | ViewContent::Loop(_)
+                ) | (Some(ViewPainter::Schematic(_)), ViewContent::Schematic(_))
+                    | (Some(ViewPainter::Map(_)), ViewContent::Map(_))
             );
             if !reuse {
-                let p = if needs_curves {
-                    ViewPainter::Curves(CurvesView::new(device, &r.curves))
-                } else {
-                    ViewPainter::Schematic(SchematicView::new(device, &r.schematic))
+                let p = match view.content {
+                    ViewContent::Plot(_) | ViewContent::Loop(_) => {
+                        ViewPainter::Curves(CurvesView::new(device, &r.curves))
+                    }
+                    ViewContent::Schematic(_) => {
+                        ViewPainter::Schematic(SchematicView::new(device, &r.schematic))
+                    }
+                    ViewContent::Map(_) => {
+                        ViewPainter::Map(Box::new(MapView::new(device, &r.curves)))
+                    }
                 };
                 if i < self.painters.len() {
                     self.painters[i] = p;
@@ -393,6 +410,9 @@ impl FrameRenderer {
                 }
                 (ViewPainter::Schematic(p), ViewContent::Schematic(s)) => {
                     p.prepare(queue, &r.schematic, s, viewport)
+                }
+                (ViewPainter::Map(p), ViewContent::Map(m)) => {
+                    p.prepare(device, queue, (&r.map, &r.curves), m, viewport)?
                 }
                 // Painters were matched to content kinds just above.
                 _ => return Err(RenderError::Gpu("view painter mismatch".into())),
@@ -430,6 +450,9 @@ impl FrameRenderer {
             match painter {
                 ViewPainter::Curves(p) => p.paint(&self.renderer.curves, &mut pass),
                 ViewPainter::Schematic(p) => p.paint(&self.renderer.schematic, &mut pass),
+                ViewPainter::Map(p) => {
+                    p.paint((&self.renderer.map, &self.renderer.curves), &mut pass)
+                }
             }
         }
         Ok(())
