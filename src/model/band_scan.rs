@@ -22,7 +22,7 @@ pub const SCAN_POINTS: usize = 48;
 /// Local maxima of the scan refined by Brent's method.
 const REFINED_MAXIMA: usize = 3;
 /// Brent's tolerance in ln γ: far below what moves a smooth peak's value (≈ tol²).
-const LN_GAMMA_TOL: f64 = 1e-9;
+const LN_GAMMA_TOL: f64 = 1e-7;
 const BRENT_EVALS: usize = 60;
 /// The search for a jump region between scan points: regions narrower than this in ln γ are
 /// not looked for.
@@ -218,6 +218,27 @@ impl FastScan {
         }
     }
 
+    /// Whether the figure grows with A1 at fixed γ (every one but the oil's heat): then the
+    /// largest root alone decides it.
+    fn by_largest_root(&self) -> bool {
+        !matches!(
+            self.objective,
+            Objective::PeakHeatOil | Objective::Solutions
+        )
+    }
+
+    /// The roots the objective needs at `q` (as √A1), Newton starting from `hint`.
+    fn roots_of(&self, q: &Quartic, hint: &Roots) -> Roots {
+        if !self.by_largest_root() {
+            return self.cf.roots_near(q, hint);
+        }
+        let start = hint.as_slice().last().map(|x| x / q.scale);
+        Roots {
+            sqrt_a1: [largest_root(q.a, q.c, start) * q.scale, 0.0, 0.0],
+            len: 1,
+        }
+    }
+
     fn value(&self, q: &Quartic, roots: &Roots) -> Option<f64> {
         roots
             .as_slice()
@@ -255,12 +276,23 @@ impl FastScan {
         let mut roots_at = Vec::with_capacity(n);
         let mut margins = Vec::with_capacity(n);
         let mut scan = Scan::default();
-        for (gamma, q, roots) in self.cf.roots_along(gammas.iter().copied()) {
+        let (mut prev, mut last) = (Roots::default(), Roots::default());
+        for &gamma in &gammas {
+            let q = self.quartic_at(gamma);
+            let roots = self.roots_of(&q, &Roots::extrapolate(&prev, &last));
+            (prev, last) = (last, roots);
+            let margin = jump_margin(&q);
             values.push(self.value(&q, &roots));
             roots_at.push(roots);
-            margins.push(Some(jump_margin(&q)));
-            if roots.len > scan.most_states {
-                (scan.most_states, scan.most_states_at) = (roots.len, Some(gamma));
+            margins.push(Some(margin));
+            // three positive roots exactly where the margin is positive
+            let count = if self.by_largest_root() {
+                if margin > 0.0 { 3 } else { 1 }
+            } else {
+                roots.len
+            };
+            if count > scan.most_states {
+                (scan.most_states, scan.most_states_at) = (count, Some(gamma));
             }
         }
         // a jump region (or an isola) narrower than the scan's spacing: the quartic's turning
@@ -313,7 +345,7 @@ impl FastScan {
             let (lo, hi) = bracket(&gammas, i);
             let refined = maximise(lo, hi, |g| {
                 let q = self.quartic_at(g);
-                self.value(&q, &self.cf.roots_near(&q, &hint))
+                self.value(&q, &self.roots_of(&q, &hint))
             });
             scan.candidates
                 .extend(refined.map(|(gamma, value)| Candidate {
@@ -326,7 +358,7 @@ impl FastScan {
             // inside the region the upper roots are smooth in γ; outside they do not exist
             let refined = maximise(lo, hi, |g| {
                 let q = self.quartic_at(g);
-                self.value(&q, &self.cf.roots_near(&q, &Roots::default()))
+                self.value(&q, &self.roots_of(&q, &Roots::default()))
             });
             scan.candidates
                 .extend(refined.map(|(gamma, value)| Candidate {
@@ -345,6 +377,59 @@ impl FastScan {
             .collect();
         scan
     }
+}
+
+/// The largest positive root of P(Y) = Y²[(Y − a)² + c²] − 1: in [Y2, Y(Y − a) = 1] where P
+/// turns and its minimum P(Y2) is not above zero, else below its first turning point Y1 (or
+/// anywhere up to the bound where it does not turn); P rises in that bracket, so Newton
+/// safeguarded by bisection finds it from `start` to round-off (as `positive_roots` does for
+/// every root).
+fn largest_root(a: f64, c: f64, start: Option<f64>) -> f64 {
+    let p = |y: f64| {
+        let t = y - a;
+        let q = t * t + c * c;
+        (y * y * q - 1.0, 2.0 * y * (q + y * t))
+    };
+    let s = (a * a + 4.0).sqrt();
+    let ub = if a >= 0.0 {
+        0.5 * (a + s)
+    } else {
+        2.0 / (s - a)
+    };
+    let disc = a * a - 8.0 * c * c;
+    let (mut lo, mut hi) = if a <= 0.0 || disc <= 0.0 {
+        (0.0, ub)
+    } else {
+        let sd = disc.sqrt();
+        let (y1, y2) = (0.25 * (3.0 * a - sd), 0.25 * (3.0 * a + sd));
+        if p(y2).0 <= 0.0 { (y2, ub) } else { (0.0, y1) }
+    };
+    let mut y = start.unwrap_or(hi).clamp(lo, hi);
+    for _ in 0..100 {
+        let (f, df) = p(y);
+        if f == 0.0 {
+            return y;
+        }
+        if f > 0.0 {
+            hi = y;
+        } else {
+            lo = y;
+        }
+        let step = f / df;
+        // as in `positive_roots`: after a step of relative size 1e-8 Newton's error is ~1e-16
+        if step.abs() <= 1e-8 * y.abs() {
+            return y - step;
+        }
+        let mut next = y - step;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if hi - lo <= 4.0 * f64::EPSILON * hi {
+            return next;
+        }
+        y = next;
+    }
+    y
 }
 
 /// For the scaled quartic P(Y) = Y²[(Y − a)² + c²] − 1: min(P(Y1), −P(Y2)) at the turning points
@@ -419,6 +504,29 @@ mod tests {
             assert_eq!(jump_margin(&q) > 0.0, three, "γ = {gamma}");
         }
         assert_eq!(seen, [true, true]);
+    }
+
+    #[test]
+    fn the_largest_root_is_the_closed_forms_largest() {
+        use crate::model::closed_form::positive_roots;
+        let mut seen_three = false;
+        for i in 0..60 {
+            for j in 0..60 {
+                let a = -5.0 + 0.35 * f64::from(i);
+                let c = -3.0 + 0.1 * f64::from(j);
+                let all = positive_roots(a, c, &Roots::default());
+                seen_three |= all.len == 3;
+                let want = *all.as_slice().last().unwrap();
+                for start in [None, Some(0.5 * want), Some(3.0 * want)] {
+                    let got = largest_root(a, c, start);
+                    assert!(
+                        (got - want).abs() <= 1e-13 * want,
+                        "a = {a}, c = {c}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+        assert!(seen_three);
     }
 
     #[test]
