@@ -23,13 +23,22 @@ fn solvers(c: &mut Criterion) {
         }
     }
     for mut w in all {
-        c.bench_function(w.name, |b| {
+        let mut run = move |b: &mut criterion::Bencher| {
             b.iter(|| {
                 if let Err(e) = (w.run)() {
                     eprintln!("{}: {e}", w.name);
                 }
             })
-        });
+        };
+        // a workload of a good part of a second (the map) takes ten samples, not a hundred
+        if w.name.starts_with("map_") {
+            let mut group = c.benchmark_group("slow");
+            group.sample_size(10);
+            group.bench_function(w.name, &mut run);
+            group.finish();
+        } else {
+            c.bench_function(w.name, run);
+        }
     }
 }
 

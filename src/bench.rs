@@ -5,10 +5,14 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use crate::model::closed_form::ClosedForm;
-use crate::model::grid::GammaGrid;
+use crate::model::grid::{GammaGrid, Solver};
 use crate::model::harmonic;
+use crate::model::map::{self, Control, MapAxis, MapSpec, Outcome, Shard};
+use crate::model::objective::{Band, Objective, Study};
+use crate::model::optimize::{self, DEFAULT_SCAN, OptimizeSpec};
+use crate::model::solver::SolverSpec;
 use crate::model::time_domain::{self, SimOptions};
-use crate::model::{Backbone, Coupling, DamperParams, ModelError};
+use crate::model::{Backbone, Coupling, DamperParams, Key, ModelError};
 use std::sync::atomic::AtomicBool;
 
 /// A named workload: one call does the whole job once.
@@ -106,7 +110,51 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
                 Ok(())
             }),
         },
+        map_workload()?,
+        optimize_workload()?,
     ])
+}
+
+/// peak a1 over γ ∈ [0.05, 5] on 256 × 256 cells of p ∈ [1e4, 1e6] × C ∈ [0.1, 10], both log,
+/// the paper's data otherwise, the closed form, on every core.
+fn map_workload() -> Result<Workload, ModelError> {
+    let base = DamperParams::default();
+    let x = MapAxis::new(Key::P, 1e4, 1e6, 256, true, &base)?;
+    let y = MapAxis::new(Key::C, 0.1, 10.0, 256, true, &base)?;
+    let study = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default())?;
+    let spec = MapSpec::new(x, y, study, base)?;
+    Ok(Workload {
+        name: "map_closed_form_256",
+        run: Box::new(move || {
+            let control = Control::default();
+            let (r, outcome) = map::compute(&spec, Shard::WHOLE, &control, &|_, _| {}, &mut |_| {});
+            if outcome != Outcome::Complete || r.computed() != spec.cells() {
+                return Err("the map did not complete".into());
+            }
+            black_box(r);
+            Ok(())
+        }),
+    })
+}
+
+/// `optimize --over p=1e4:1e6 --objective work-discs --at 0.3 --backbone capped --solver hb`.
+fn optimize_workload() -> Result<Workload, ModelError> {
+    let base = DamperParams {
+        backbone: Backbone::Capped,
+        ..DamperParams::default()
+    };
+    let hb = SolverSpec {
+        kind: Some(Solver::HarmonicBalance),
+    };
+    let study = Study::new(Objective::WorkDiscs, Band::At(0.3), hb)?;
+    let spec = OptimizeSpec::new(Key::P, (1e4, 1e6), None, DEFAULT_SCAN, study, base)?;
+    Ok(Workload {
+        name: "optimize_pressure_capped",
+        run: Box::new(move || {
+            black_box(model(optimize::optimize(&spec))?);
+            Ok(())
+        }),
+    })
 }
 
 /// The offscreen frame of the renderer: four curves of 2000 points, the loop and the schematic.
