@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use super::CliError;
 use super::map::{MapFormat, PictureArgs, prepare_output, write};
-use crate::model::map;
+use crate::model::shards;
 use crate::study_report;
 
 #[derive(Args, Debug)]
@@ -39,7 +39,7 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
         }
         parts.push((name, part));
     }
-    let merged = map::merge(&parts).map_err(|e| CliError::Input(e.to_string()))?;
+    let merged = shards::merge(&parts).map_err(|e| CliError::Input(e.to_string()))?;
     let mut painter = prepare_output(format, args.out.as_ref(), &args.picture)?;
     write(&merged, format, args.out.as_ref(), painter.as_mut())
 }

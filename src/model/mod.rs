@@ -176,6 +176,7 @@ pub mod ode;
 pub mod optimize;
 pub mod params;
 pub mod search;
+pub mod shards;
 pub mod solver;
 pub mod steady;
 pub mod sweep;

@@ -1,17 +1,17 @@
 //! Design figures: named scalar objectives of one parameter set, over a frequency band [γa, γb]
 //! or at one γ, computed by the solver the user chose.
 //!
-//! How a band figure is found: a coarse scan of the band (log-spaced, [`band_scan::SCAN_POINTS`] points,
-//! both ends included), then Brent's method on the best local maxima of the scan, each inside
-//! the bracket of its two neighbours. The answer is the best point evaluated, so it is never
-//! below a scan point; a smooth peak is found to round-off. The state at the answer comes from
-//! the solver's own `solve_at` (for the closed form: its roots checked in the four equations,
-//! with the slow flow's stability), and says whether the figure can be trusted there ([`Flags`]).
+//! A band figure is found by [`band_scan`]: a coarse log-spaced scan of the band (both ends
+//! included), Brent's method on the best local maxima of the scan, and, for the closed form,
+//! jump regions found from the quartic's turning points. The answer is the best point
+//! evaluated, so it is never below a scan point, and a smooth peak is found to round-off. It is
+//! confirmed by the solver's own `solve_at` (for the closed form: its roots checked in the four
+//! equations, with the slow flow's stability), and says whether it can be trusted ([`Flags`]).
 //!
-//! With the closed form the scan and the refinement use the quartic's roots directly (the same
-//! roots `solve_at` returns, without the per-point check and stability), which makes a
-//! 256 × 256 map a fraction of a second. The other solvers scan with their `sweep` (which
-//! follows every branch) and refine with `solve_at`.
+//! With the closed form the scan and the refinement use the quartic's roots directly (the roots
+//! `solve_at` returns, without its per-point check and stability), which makes a 256 × 256 map
+//! a fraction of a second. The other solvers scan with their `sweep` (which follows every
+//! branch) and refine with `solve_at`.
 
 use super::band_scan::{self, Candidate, FastScan, Scan};
 use super::closed_form::ClosedForm;
