@@ -2,7 +2,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use damper_explorer::bench::{
-    Workload, render_workload, ui_frame_egui_wgpu_workload, ui_frame_workload, workloads,
+    Workload, map_gpu_workload, render_workload, ui_frame_egui_wgpu_workload, ui_frame_workload,
+    workloads,
 };
 
 fn solvers(c: &mut Criterion) {
@@ -11,10 +12,11 @@ fn solvers(c: &mut Criterion) {
         return;
     };
     type Make = fn() -> Result<Workload, String>;
-    let gpu: [Make; 3] = [
+    let gpu: [Make; 4] = [
         render_workload,
         ui_frame_workload,
         ui_frame_egui_wgpu_workload,
+        map_gpu_workload,
     ];
     for make in gpu {
         match make() {

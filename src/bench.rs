@@ -137,6 +137,32 @@ fn map_workload() -> Result<Workload, ModelError> {
     })
 }
 
+/// The same map with the band scan on the GPU (`gpu_map`). `Err` says why it cannot run here.
+pub fn map_gpu_workload() -> Result<Workload, String> {
+    let gpu = crate::gpu_map::GpuMaps::new()?;
+    let base = DamperParams::default();
+    let spec = (|| {
+        let x = MapAxis::new(Key::P, 1e4, 1e6, 256, true, &base)?;
+        let y = MapAxis::new(Key::C, 0.1, 10.0, 256, true, &base)?;
+        let study = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default())?;
+        MapSpec::new(x, y, study, base)
+    })()
+    .map_err(|e| e.to_string())?;
+    Ok(Workload {
+        name: "map_closed_form_256_gpu",
+        run: Box::new(move || {
+            let control = Control::default();
+            let (r, outcome, _) =
+                gpu.compute(&spec, Shard::WHOLE, &control, &|_, _| {}, &mut |_| {})?;
+            if outcome != Outcome::Complete || r.computed() != spec.cells() {
+                return Err("the map did not complete".into());
+            }
+            black_box(r);
+            Ok(())
+        }),
+    })
+}
+
 /// `optimize --over p=1e4:1e6 --objective work-discs --at 0.3 --backbone capped --solver hb`.
 fn optimize_workload() -> Result<Workload, ModelError> {
     let base = DamperParams {

@@ -6,6 +6,7 @@
 pub mod app;
 pub mod bench;
 pub mod cli;
+pub mod gpu_map;
 pub mod model;
 pub mod render;
 pub mod report;

@@ -452,3 +452,32 @@ fn map_png_is_drawn_at_the_size_asked() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(damper_explorer::render::read_png(&merged).unwrap(), img);
 }
+
+#[test]
+fn map_on_the_gpu_agrees_with_the_cpu() {
+    let mut args = MAP.to_vec();
+    args.extend(["--objective", "work-discs"]);
+    let cpu: Value = serde_json::from_slice(&run(&args).stdout).unwrap();
+    args.push("--gpu");
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let gpu: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(cpu["flags"], gpu["flags"]);
+    let cells = |v: &Value| -> Vec<f64> {
+        v["values"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| r.as_array().unwrap().iter().map(|c| c.as_f64().unwrap()))
+            .collect()
+    };
+    for (c, g) in cells(&cpu).iter().zip(cells(&gpu)) {
+        assert!((c - g).abs() <= 1e-9 * c.abs(), "{c} vs {g}");
+    }
+    // what the GPU path does not cover is refused before any work
+    let mut args = MAP.to_vec();
+    args.extend(["--objective", "peak-heat-oil", "--gpu"]);
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--gpu"), "{}", stderr(&o));
+}

@@ -5,8 +5,8 @@ use serde_json::{Map, Value, json};
 
 use super::{CliError, emit};
 use crate::bench::{
-    Workload, median_seconds, render_workload, ui_frame_egui_wgpu_workload, ui_frame_workload,
-    workloads,
+    Workload, map_gpu_workload, median_seconds, render_workload, ui_frame_egui_wgpu_workload,
+    ui_frame_workload, workloads,
 };
 
 #[derive(Args, Debug)]
@@ -26,10 +26,11 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let wanted = |name: &str| only.is_none_or(|o| name.contains(o));
     let mut all = workloads()?;
     type Make = fn() -> Result<Workload, String>;
-    let gpu_workloads: [(&str, Make); 3] = [
+    let gpu_workloads: [(&str, Make); 4] = [
         ("render_frame_1600x1000", render_workload),
         ("ui_frame_1600x1000", ui_frame_workload),
         ("ui_frame_1600x1000_egui_wgpu", ui_frame_egui_wgpu_workload),
+        ("map_closed_form_256_gpu", map_gpu_workload),
     ];
     for (name, make) in gpu_workloads {
         if wanted(name) {

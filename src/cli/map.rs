@@ -34,6 +34,10 @@ pub struct MapArgs {
     /// Compute only shard K of N (1 ≤ K ≤ N) into a partial JSON file for `merge`.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
+    /// Scan the band on the GPU (closed form, objectives of the amplitudes, torque and heat in
+    /// the discs): faster, and equal to the CPU's map to round-off rather than bit for bit.
+    #[arg(long)]
+    pub gpu: bool,
     #[command(flatten)]
     pub picture: PictureArgs,
 }
@@ -124,16 +128,28 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
                 .into(),
         ));
     }
+    if args.gpu {
+        crate::gpu_map::kind_of(&spec).map_err(|e| CliError::Input(format!("--gpu: {e}")))?;
+    }
     let mut painter = prepare_output(format, args.out.as_ref(), &args.picture)?;
+    let gpu = if args.gpu {
+        let g = crate::gpu_map::GpuMaps::new().map_err(|e| CliError::Run(format!("--gpu: {e}")))?;
+        Some(g)
+    } else {
+        None
+    };
     let progress = Progress::new("map");
     let control = Control::default();
-    let (result, outcome) = map::compute(
-        &spec,
-        shard,
-        &control,
-        &|done, total| progress.update(done, total),
-        &mut |_| {},
-    );
+    let update = |done, total| progress.update(done, total);
+    let (result, outcome) = match &gpu {
+        Some(g) => {
+            let (r, outcome, _) = g
+                .compute(&spec, shard, &control, &update, &mut |_| {})
+                .map_err(|e| CliError::Run(format!("--gpu: {e}")))?;
+            (r, outcome)
+        }
+        None => map::compute(&spec, shard, &control, &update, &mut |_| {}),
+    };
     progress.finish();
     if outcome != Outcome::Complete {
         return Err(CliError::Run("the map was cancelled".into()));

@@ -22,7 +22,7 @@ pub const SCAN_POINTS: usize = 48;
 /// Local maxima of the scan refined by Brent's method.
 const REFINED_MAXIMA: usize = 3;
 /// Brent's tolerance in ln γ: far below what moves a smooth peak's value (≈ tol²).
-const LN_GAMMA_TOL: f64 = 1e-7;
+pub const LN_GAMMA_TOL: f64 = 1e-7;
 const BRENT_EVALS: usize = 60;
 /// The search for a jump region between scan points: regions narrower than this in ln γ are
 /// not looked for.
@@ -246,6 +246,18 @@ impl FastScan {
             .map(|&x| self.of_root(q, x))
             .filter(|v| v.is_finite())
             .reduce(f64::max)
+    }
+
+    /// The objective's figure at γ, from cold (what a refinement evaluates).
+    pub fn value_at(&self, gamma: f64) -> Option<f64> {
+        self.value_near(gamma, &mut Roots::default())
+    }
+
+    /// The figure at γ, Newton starting from `roots` (the roots at a nearby γ, updated).
+    pub fn value_near(&self, gamma: f64, roots: &mut Roots) -> Option<f64> {
+        let q = self.quartic_at(gamma);
+        *roots = self.roots_of(&q, roots);
+        self.value(&q, roots)
     }
 
     pub fn quartic_at(&self, gamma: f64) -> Quartic {

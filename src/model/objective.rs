@@ -377,6 +377,38 @@ impl Study {
         }
     }
 
+    /// The answer from candidates (γ, the objective's value there) found by another search
+    /// of the band (the GPU's), confirmed as a scan's are. Where several steady states coexist
+    /// in the band, that search must say so: this one assumes there is one.
+    pub fn confirm_candidates(
+        &self,
+        params: &DamperParams,
+        candidates: &[(f64, f64)],
+    ) -> Evaluation {
+        let solver = match solver_for(params, &self.solver) {
+            Ok(s) => s,
+            Err(e) => return Evaluation::none(e.to_string()),
+        };
+        let mut scan = Scan {
+            candidates: candidates
+                .iter()
+                .map(|&(gamma, value)| Candidate {
+                    gamma,
+                    value,
+                    point: None,
+                })
+                .collect(),
+            most_states: 1,
+            ..Scan::default()
+        };
+        scan.candidates.sort_by(|a, b| {
+            b.value
+                .total_cmp(&a.value)
+                .then(a.gamma.total_cmp(&b.gamma))
+        });
+        self.confirm(&*solver, scan, params.backbone)
+    }
+
     /// The answer from a scan's candidates, each confirmed by the solver's `solve_at` (best
     /// first, until no candidate left can beat the best confirmed value).
     fn confirm(&self, solver: &dyn SteadySolver, scan: Scan, backbone: Backbone) -> Evaluation {
