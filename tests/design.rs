@@ -314,7 +314,11 @@ fn a_jump_region_is_counted_and_flagged() {
     assert_eq!(cf.roots(cf.derived().omega(g)).len, 3, "γ = {g}");
     assert_eq!(cf.roots(cf.derived().omega(0.6)).len, 3);
     let peak = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default()).unwrap();
-    assert!(peak.evaluate(&params).flags.contains(Flags::JUMP));
+    let e = peak.evaluate(&params);
+    assert!(e.flags.contains(Flags::JUMP));
+    // the isola's top, against a dense scan of the quartic around it
+    let (dense, _) = dense_peak_a1(&params, 0.09, 0.13, 40_000);
+    assert!(rel(e.value.unwrap(), dense) < 1e-6, "{e:?} vs {dense}");
     // the paper's data has none
     let e = count.evaluate(&DamperParams::default());
     assert_eq!(e.value, Some(1.0));

@@ -310,6 +310,32 @@ impl FastScan {
         // a jump region (or an isola) narrower than the scan's spacing: the quartic's turning
         // points straddle zero near a local maximum of the margin
         let mut regions = Vec::new();
+        // jump regions the scan has seen: each run of scan points with three roots, its edges
+        // found between the run's ends and their outer neighbours
+        let inside = |i: usize| margins[i].is_some_and(|m| m > 0.0);
+        let mut i = 0;
+        while i < n {
+            if !inside(i) {
+                i += 1;
+                continue;
+            }
+            let mut j = i;
+            while j + 1 < n && inside(j + 1) {
+                j += 1;
+            }
+            let lo = if i == 0 {
+                gammas[0]
+            } else {
+                self.edge(gammas[i - 1], gammas[i])
+            };
+            let hi = if j + 1 == n {
+                gammas[n - 1]
+            } else {
+                self.edge(gammas[j + 1], gammas[j])
+            };
+            regions.push((lo, hi));
+            i = j + 1;
+        }
         for i in local_maxima(&margins, REFINED_MAXIMA) {
             if margins[i].is_some_and(|m| m > 0.0) {
                 continue;
