@@ -160,7 +160,7 @@ pub fn read_map(text: &str) -> Result<MapResult, String> {
     let mut r = MapResult::empty(spec, shard);
     let n = spec.cells();
     if shard.is_whole() {
-        for (name, _) in [("values", 0), ("gamma", 1), ("flags", 2)] {
+        for name in ["values", "gamma", "flags"] {
             let rows = v[name]
                 .as_array()
                 .filter(|rows| rows.len() == spec.y.n)
@@ -347,4 +347,58 @@ pub fn optimization_csv(o: &Optimization) -> String {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::map::{Control, compute};
+
+    fn spec() -> MapSpec {
+        let base = DamperParams::default();
+        let x = MapAxis::new(Key::P, 1e4, 1e6, 4, true, &base).unwrap();
+        let y = MapAxis::new(Key::C, 0.5, 2.0, 3, false, &base).unwrap();
+        let study = Study::new(Objective::PeakA2, Band::default(), SolverSpec::default()).unwrap();
+        MapSpec::new(x, y, study, base).unwrap()
+    }
+
+    #[test]
+    fn maps_and_shards_read_back_as_written() {
+        let s = spec();
+        for shard in [Shard::WHOLE, Shard::new(2, 5).unwrap()] {
+            let r = compute(&s, shard, &Control::default(), &|_, _| {}, &mut |_| {}).0;
+            let back = read_map(&map_json(&r)).unwrap();
+            // the default solver is written as the one it resolves to
+            assert_eq!(back.spec.study.solver.kind, Some(Solver::ClosedForm));
+            assert_eq!(back.cells, r.cells);
+            assert_eq!(back.shard, shard);
+        }
+    }
+
+    #[test]
+    fn broken_partial_files_are_refused() {
+        let s = spec();
+        let r = compute(
+            &s,
+            Shard::new(1, 2).unwrap(),
+            &Control::default(),
+            &|_, _| {},
+            &mut |_| {},
+        )
+        .0;
+        let text = map_json(&r);
+        let v: Value = serde_json::from_str(&text).unwrap();
+        let with_cells = |cells: Value| {
+            let mut v = v.clone();
+            v["cells"] = cells;
+            v.to_string()
+        };
+        assert!(read_map(&with_cells(json!([[0, 1.0, 0.5, 0], [0, 1.0, 0.5, 0]]))).is_err());
+        assert!(read_map(&with_cells(json!([[12, 1.0, 0.5, 0]]))).is_err());
+        assert!(read_map(&with_cells(json!([[0, "x", 0.5, 0]]))).is_err());
+        assert!(read_map("{").is_err());
+        let mut other = v.clone();
+        other["objective"]["name"] = json!("peak-a9");
+        assert!(read_map(&other.to_string()).is_err());
+    }
 }
