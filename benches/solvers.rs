@@ -2,7 +2,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use damper_explorer::bench::{
-    Workload, render_workload, ui_frame_egui_wgpu_workload, ui_frame_workload, workloads,
+    Workload, map_gpu_workload, render_workload, ui_frame_egui_wgpu_workload, ui_frame_workload,
+    workloads,
 };
 
 fn solvers(c: &mut Criterion) {
@@ -11,10 +12,11 @@ fn solvers(c: &mut Criterion) {
         return;
     };
     type Make = fn() -> Result<Workload, String>;
-    let gpu: [Make; 3] = [
+    let gpu: [Make; 4] = [
         render_workload,
         ui_frame_workload,
         ui_frame_egui_wgpu_workload,
+        map_gpu_workload,
     ];
     for make in gpu {
         match make() {
@@ -23,13 +25,22 @@ fn solvers(c: &mut Criterion) {
         }
     }
     for mut w in all {
-        c.bench_function(w.name, |b| {
+        let mut run = move |b: &mut criterion::Bencher| {
             b.iter(|| {
                 if let Err(e) = (w.run)() {
                     eprintln!("{}: {e}", w.name);
                 }
             })
-        });
+        };
+        // a workload of a good part of a second (the map) takes ten samples, not a hundred
+        if w.name.starts_with("map_") {
+            let mut group = c.benchmark_group("slow");
+            group.sample_size(10);
+            group.bench_function(w.name, &mut run);
+            group.finish();
+        } else {
+            c.bench_function(w.name, run);
+        }
     }
 }
 
