@@ -194,8 +194,8 @@ fn malformed_links_are_refused_with_a_message_and_change_nothing() {
         ("dx:p=1~000000".into(), |e| matches!(e, LinkError::Foreign)),
         ("dx0:~000000".into(), |e| matches!(e, LinkError::Foreign)),
         ("dxx2:~000000".into(), |e| matches!(e, LinkError::Foreign)),
-        (with_check("dx3:p=1e5"), |e| {
-            matches!(e, LinkError::Newer(3))
+        (with_check("dx9:p=1e5"), |e| {
+            matches!(e, LinkError::Newer(9))
         }),
         ("dx99999999999:~000000".into(), |e| {
             matches!(e, LinkError::Foreign | LinkError::Newer(_))

@@ -98,7 +98,7 @@ impl Window {
         gpu::install(&gpu.device, FORMAT, &mut egui_renderer)?;
         let texture = target_texture(&gpu.device, "explorer offscreen", width, height, FORMAT);
         let view = texture.create_view(&Default::default());
-        let mut explorer = Explorer::new(state, None);
+        let mut explorer = Explorer::offscreen(state);
         explorer.ui_meshes = Some(Default::default());
         Ok(Window {
             explorer,

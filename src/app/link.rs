@@ -8,16 +8,19 @@
 //! (KEY:V1,V2,…), `gr` (γ MIN,MAX,N), `lg` (log γ, 0 or 1), `sel` (selected γ), `x` (gamma, hz,
 //! rpm), `o` (engine order), `au` (a, urad, deg), `la`, `s1`, `s2` (log a, show a1, show a2).
 //! Numbers are written in the shortest form that reads back to the same f64, so a state read
-//! from its string is exactly the state written. Version 1 is the same without the unit and
-//! plot fields (`x`, `o`, `au`, `la`, `s1`, `s2`), which version 2 added; it is still read.
+//! from its string is exactly the state written. A link carries the lowest version that holds its
+//! state, so a link without a solver choice reads in older builds too. Version 3 added `sv` (the solver: `m` for
+//! multi-harmonic, then `,hN` for a fixed highest harmonic N or `,tT` for the tolerance T where it
+//! is not the default); version 1 is without the unit and plot fields (`x`, `o`, `au`, `la`,
+//! `s1`, `s2`), which version 2 added. Both are still read.
 //! The theme and the animation are the reader's own and are not in the string.
 
 use super::state::{AppState, Family};
 use crate::model::{Backbone, Coupling, KEYS, Key};
 use crate::units::{AmpUnit, XUnit};
 
-/// The version written; versions 1 to this one are read.
-pub const VERSION: u32 = 2;
+/// The newest version written; versions 1 to this one are read.
+pub const VERSION: u32 = 3;
 const PREFIX: &str = "dx";
 
 /// Why a string is not a state.
@@ -107,7 +110,19 @@ pub fn encode(state: &AppState) -> String {
     flag(&mut f, "la", state.log_amplitude, d.log_amplitude);
     flag(&mut f, "s1", state.show_a1, d.show_a1);
     flag(&mut f, "s2", state.show_a2, d.show_a2);
-    let body = format!("{PREFIX}{VERSION}:{}", f.join(";"));
+    let mut version = 2;
+    if state.solver != d.solver {
+        version = 3;
+        let mut sv = String::from(if state.solver.multi { "m" } else { "f" });
+        if let Some(h) = state.solver.harmonics {
+            sv.push_str(&format!(",h{h}"));
+        }
+        if !same(state.solver.tol, d.solver.tol) {
+            sv.push_str(&format!(",t{}", num(state.solver.tol)));
+        }
+        f.push(format!("sv={sv}"));
+    }
+    let body = format!("{PREFIX}{version}:{}", f.join(";"));
     format!("{body}~{:06x}", check(&body) & 0xff_ffff)
 }
 
@@ -236,6 +251,24 @@ pub fn decode(text: &str, base: &AppState) -> Result<AppState, LinkError> {
                 v2(k)?;
                 s.show_a2 = flag(v)?;
             }
+            "sv" if version >= 3 => {
+                let mut parts = v.split(',');
+                s.solver.multi = match parts.next() {
+                    Some("m") => true,
+                    Some("f") => false,
+                    _ => return Err(damaged(format!("sv = '{v}' names no solver"))),
+                };
+                for part in parts {
+                    if let Some(h) = part.strip_prefix('h') {
+                        s.solver.harmonics =
+                            Some(h.parse().map_err(|_| damaged(format!("sv: '{part}'")))?);
+                    } else if let Some(t) = part.strip_prefix('t') {
+                        s.solver.tol = number(t)?;
+                    } else {
+                        return Err(damaged(format!("sv: '{part}' is neither hN nor tT")));
+                    }
+                }
+            }
             name => {
                 let key =
                     Key::parse(name).map_err(|_| damaged(format!("unknown field '{name}'")))?;
@@ -275,5 +308,20 @@ mod tests {
             decode(&bad, &AppState::default()),
             Err(LinkError::Damaged(_))
         ));
+    }
+
+    #[test]
+    fn the_solver_choice_travels_and_bumps_the_version() {
+        let mut st = AppState::default();
+        st.solver.multi = true;
+        st.solver.harmonics = Some(9);
+        let s = encode(&st);
+        assert!(s.starts_with("dx3:") && s.contains("sv=m,h9"), "{s}");
+        assert_eq!(decode(&s, &AppState::default()), Ok(st.clone()));
+        st.solver.harmonics = None;
+        st.solver.tol = 2.5e-4;
+        let s = encode(&st);
+        assert!(s.contains("sv=m,t2.5e-4"), "{s}");
+        assert_eq!(decode(&s, &AppState::default()), Ok(st));
     }
 }

@@ -35,6 +35,7 @@ pub mod toolbar;
 pub mod validate;
 pub mod views;
 mod window;
+pub mod worker;
 
 pub use error::AppError;
 pub use toolbar::Action;
@@ -111,11 +112,30 @@ pub struct Explorer {
     pub ui_meshes: Option<mesh::UiMeshes>,
     /// Only the resonance plot, filling the window (the plot's PNG export).
     pub plot_only: bool,
+    /// Solves that do not fit in a frame, off the UI thread (started at the first such solve).
+    worker: Option<worker::SolveWorker>,
+    /// What the worker was last asked for, and whether the curves shown are a preview of it.
+    requested: Option<worker::Job>,
+    pub preview: bool,
+    /// Every solve in the frame (offscreen pictures, benchmarks): the same picture every time.
+    pub synchronous: bool,
+    /// A pointer is down: a slider may be moving.
+    dragging: bool,
 }
 
 impl Explorer {
     /// A new explorer on `state`; `persist` is where the state is saved as it changes.
     pub fn new(state: AppState, persist: Option<PathBuf>) -> Explorer {
+        Explorer::with_solving(state, persist, false)
+    }
+
+    /// An explorer that solves every change in the frame that asks for it: a picture of a state
+    /// is then the same every time (offscreen renders, benchmarks).
+    pub fn offscreen(state: AppState) -> Explorer {
+        Explorer::with_solving(state, None, true)
+    }
+
+    fn with_solving(state: AppState, persist: Option<PathBuf>, synchronous: bool) -> Explorer {
         let family_text = panel::family_values_text(&state);
         let history = history::History::new(&state);
         let mut app = Explorer {
@@ -152,9 +172,19 @@ impl Explorer {
             applied_dark: None,
             ui_meshes: None,
             plot_only: false,
+            worker: None,
+            requested: None,
+            preview: false,
+            synchronous,
+            dragging: false,
         };
         app.solve_if_needed();
         app
+    }
+
+    /// A solve is under way on the worker (the curves shown are older, or a preview).
+    pub fn solving(&self) -> bool {
+        self.worker.as_ref().is_some_and(|w| w.busy()) || self.preview
     }
 
     /// The resonance plot last drawn (its data in the units shown).
@@ -204,6 +234,10 @@ impl Explorer {
             self.applied_dark = Some(self.state.dark);
         }
         let dt = self.frame_time(ui);
+        self.dragging = ui.input(|i| i.pointer.any_down());
+        if let Some(w) = &self.worker {
+            w.set_repaint(ui.ctx());
+        }
         if self.state.animate {
             // one period in 1.5 s on screen
             self.phase = (self.phase + dt * std::f64::consts::TAU / 1.5) % std::f64::consts::TAU;

@@ -199,16 +199,22 @@ pub fn show_with(
     }
     ui.separator();
     ui.label(RichText::new("Model").strong());
-    for c in Coupling::ALL {
-        ui.radio_value(&mut state.params.coupling, c, c.name())
-            .on_hover_text(c.explanation());
-    }
+    // one row each: the panel must show everything down to the units on a 900 px window
+    ui.horizontal(|ui| {
+        for c in Coupling::ALL {
+            ui.radio_value(&mut state.params.coupling, c, c.name())
+                .on_hover_text(c.explanation());
+        }
+    });
     ui.weak(state.params.coupling.explanation());
-    for b in Backbone::ALL {
-        ui.radio_value(&mut state.params.backbone, b, b.name())
-            .on_hover_text(b.explanation());
-    }
+    ui.horizontal(|ui| {
+        for b in Backbone::ALL {
+            ui.radio_value(&mut state.params.backbone, b, b.name())
+                .on_hover_text(b.explanation());
+        }
+    });
     ui.weak(state.params.backbone.explanation());
+    solver_ui(ui, state);
     ui.separator();
     ui.label(RichText::new("Family").strong());
     let current = state.family.as_ref().map(|f| f.key.clone());
@@ -336,6 +342,58 @@ pub fn amp_unit_text(u: AmpUnit) -> &'static str {
         AmpUnit::Ratio => "a = A/φst",
         AmpUnit::Microrad => "µrad",
         AmpUnit::Degree => "degrees",
+    }
+}
+
+/// The solver: first harmonic (closed form where it applies) or multi-harmonic balance, with
+/// its harmonics chosen to a tolerance or fixed.
+fn solver_ui(ui: &mut Ui, state: &mut AppState) {
+    let sv = &mut state.solver;
+    ui.horizontal(|ui| {
+        ui.radio_value(&mut sv.multi, false, "first harmonic")
+            .on_hover_text(
+                "the paper's closed form where it applies, first-harmonic balance elsewhere \
+                 (fast; off by up to a third near superharmonic resonances)",
+            );
+        ui.radio_value(&mut sv.multi, true, "multi-harmonic")
+            .on_hover_text(
+                "multi-harmonic balance: every harmonic the motion needs, stability by Hill's \
+                 method (solved off the frame; a preview while a slider moves)",
+            );
+    });
+    if sv.multi {
+        ui.horizontal(|ui| {
+            let mut fixed = sv.harmonics.is_some();
+            ui.checkbox(&mut fixed, "fixed H")
+                .on_hover_text("keep exactly the harmonics up to H; else H is chosen per point");
+            match (fixed, sv.harmonics) {
+                (true, None) => sv.harmonics = Some(7),
+                (false, Some(_)) => sv.harmonics = None,
+                _ => {}
+            }
+            if let Some(h) = &mut sv.harmonics {
+                ui.add(egui::DragValue::new(h).range(1..=81).prefix("H = "));
+            } else {
+                let mut exp = sv.tol.log10();
+                let r = ui
+                    .add(
+                        egui::DragValue::new(&mut exp)
+                            .range(-6.0..=-1.0)
+                            .speed(0.05)
+                            .prefix("tol 1e")
+                            .fixed_decimals(1),
+                    )
+                    .on_hover_text(
+                        "the highest two harmonics kept carry less than this of the first",
+                    );
+                if r.changed() {
+                    sv.tol = 10f64.powf(exp);
+                }
+            }
+        });
+    }
+    if state.params.mm != 0.0 && state.params.backbone == Backbone::Capped && !state.solver.multi {
+        ui.weak("with the cap and a mean torque the curves are multi-harmonic anyway");
     }
 }
 

@@ -1,16 +1,40 @@
-//! The solve cache: the curves are re-solved only when the inputs of a solve change.
+//! The solve cache: the curves are re-solved only when the inputs of a solve change. A solve
+//! that fits in a frame (the closed form, first-harmonic balance on a moderate grid) runs in
+//! it; the others run on the worker ([`super::worker`]), a preview while a slider is dragged and
+//! the full answer after, with the last curves left on screen meanwhile.
 
 use std::time::Instant;
 
 use super::Explorer;
+use super::state::SolveInputs;
 use super::status::Status;
+use super::worker::{Job, SolveWorker};
 use crate::model::claims;
-use crate::model::solver::SolverSpec;
+use crate::model::grid::{Curve, Solver};
 use crate::model::sweep;
 
+/// The longest solve the frame takes on itself [s]: past it the worker solves.
+const FRAME_BUDGET: f64 = 0.004;
+
+/// A solve's cost before it runs [s], from the bench's medians on this project's 2-core machine
+/// with margin: the closed form 0.04 µs a point, continuation 2.8 µs a point, multi-harmonic
+/// balance 0.5 ms a point.
+fn expected_seconds(inputs: &SolveInputs) -> f64 {
+    let n = inputs.grid.n as f64;
+    inputs
+        .specs
+        .iter()
+        .map(|c| match inputs.solver.resolve(&c.params) {
+            Solver::ClosedForm => 1e-7 * n,
+            Solver::HarmonicBalance => 4e-6 * n + 5e-4,
+            Solver::MultiHarmonic => 5e-4 * n,
+        })
+        .sum()
+}
+
 impl Explorer {
-    /// Re-solves when the parameters, the family or the grid changed; keeps the last good curves
-    /// (and says why) when the new inputs cannot be solved.
+    /// Re-solves when the parameters, the family, the grid or the solver changed; keeps the
+    /// last good curves (and says why) when the new inputs cannot be solved.
     pub fn solve_if_needed(&mut self) {
         let inputs = match self.state.solve_inputs() {
             Ok(i) => i,
@@ -20,6 +44,7 @@ impl Explorer {
                 return;
             }
         };
+        self.adopt_finished(&inputs);
         if self.solved.as_ref() == Some(&inputs) {
             // back to inputs already solved: their curves are the ones shown
             if std::mem::take(&mut self.inputs_invalid) {
@@ -40,21 +65,89 @@ impl Explorer {
                 "validation cancelled: the parameters changed".into(),
             ));
         }
-        let t = Instant::now();
-        match sweep::solve_family(&inputs.specs, &inputs.grid, &SolverSpec::default()) {
+        if self.synchronous || expected_seconds(&inputs) <= FRAME_BUDGET {
+            let t = Instant::now();
+            let result = sweep::solve_family(&inputs.specs, &inputs.grid, &inputs.solver)
+                .map_err(|e| e.to_string());
+            self.show(inputs, result, t.elapsed().as_secs_f64(), false);
+            return;
+        }
+        let job = Job {
+            inputs,
+            preview: self.dragging,
+        };
+        if self.requested.as_ref() != Some(&job) {
+            let w = self.worker.get_or_insert_with(SolveWorker::new);
+            if !w.available() {
+                // no thread to be had: in the frame, as before
+                let t = Instant::now();
+                let result =
+                    sweep::solve_family(&job.inputs.specs, &job.inputs.grid, &job.inputs.solver)
+                        .map_err(|e| e.to_string());
+                self.show(job.inputs, result, t.elapsed().as_secs_f64(), false);
+                return;
+            }
+            w.request(job.clone());
+            self.requested = Some(job);
+        }
+    }
+
+    /// Takes the worker's finished solve: shown if it is of the current inputs (a preview until
+    /// the full one comes), dropped if they have changed since.
+    fn adopt_finished(&mut self, inputs: &SolveInputs) {
+        let Some(done) = self.worker.as_ref().and_then(|w| w.take()) else {
+            return;
+        };
+        if &done.job.inputs != inputs {
+            return;
+        }
+        let preview = done.job.preview;
+        if !preview && self.requested.as_ref() == Some(&done.job) {
+            self.requested = None;
+        }
+        self.show(done.job.inputs, done.result, done.seconds, preview);
+    }
+
+    /// Shows a solve's curves (or keeps the last ones and says why there are none).
+    fn show(
+        &mut self,
+        inputs: SolveInputs,
+        result: Result<Vec<Curve>, String>,
+        seconds: f64,
+        preview: bool,
+    ) {
+        match result {
             Ok(c) => {
                 self.curves = c;
                 self.solve_error = None;
             }
-            Err(e) => self.solve_error = Some(e.to_string()),
+            Err(e) => self.solve_error = Some(e),
         }
         self.last_solve_error = self.solve_error.clone();
-        self.solve_seconds = t.elapsed().as_secs_f64();
-        self.solved = Some(inputs);
+        self.solve_seconds = seconds;
+        self.preview = preview;
+        // a preview leaves the inputs unsolved: the full solve follows once the drag ends
+        self.solved = (!preview).then_some(inputs);
         self.generation += 1;
         self.claims = claims::evaluate(
             &self.curves,
             self.state.family.as_ref().map(|f| f.values.as_slice()),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::state::AppState;
+
+    #[test]
+    fn cheap_solves_fit_in_a_frame_and_multi_harmonic_ones_do_not() {
+        let mut st = AppState::default();
+        assert!(expected_seconds(&st.solve_inputs().unwrap()) < FRAME_BUDGET);
+        st.params.coupling = crate::model::Coupling::Housing;
+        assert!(expected_seconds(&st.solve_inputs().unwrap()) < FRAME_BUDGET);
+        st.solver.multi = true;
+        assert!(expected_seconds(&st.solve_inputs().unwrap()) > 10.0 * FRAME_BUDGET);
     }
 }

@@ -5,7 +5,9 @@
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-use crate::model::grid::{CurveSpec, GammaGrid};
+use crate::model::grid::{CurveSpec, GammaGrid, Solver};
+use crate::model::mhb::MhbSettings;
+use crate::model::solver::SolverSpec;
 use crate::model::sweep;
 use crate::model::{DamperParams, Key, ModelError};
 use crate::report;
@@ -20,6 +22,41 @@ pub enum SchematicTab {
     Section,
     /// The damper seen face-on: concentric rings.
     Front,
+}
+
+/// Which solver draws the curves.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SolverChoice {
+    /// Multi-harmonic balance; else the first harmonic (the closed form where it applies, and
+    /// multi-harmonic balance anyway where only it is right: the cap with a mean torque).
+    pub multi: bool,
+    /// The highest harmonic kept (multi-harmonic only); `None`: chosen per point to `tol`.
+    pub harmonics: Option<usize>,
+    pub tol: f64,
+}
+
+impl Default for SolverChoice {
+    fn default() -> Self {
+        SolverChoice {
+            multi: false,
+            harmonics: None,
+            tol: MhbSettings::default().tol,
+        }
+    }
+}
+
+impl SolverChoice {
+    pub fn spec(&self) -> SolverSpec {
+        SolverSpec {
+            kind: self.multi.then_some(Solver::MultiHarmonic),
+            mhb: MhbSettings {
+                harmonics: self.harmonics,
+                tol: self.tol,
+                ..MhbSettings::default()
+            },
+        }
+    }
 }
 
 /// A family of curves: one parameter and its values (SI units).
@@ -49,6 +86,7 @@ pub struct AppState {
     pub order: f64,
     pub amp_unit: AmpUnit,
     pub schematic: SchematicTab,
+    pub solver: SolverChoice,
 }
 
 impl Default for AppState {
@@ -70,6 +108,7 @@ impl Default for AppState {
             order: 2.0,
             amp_unit: AmpUnit::Ratio,
             schematic: SchematicTab::Section,
+            solver: SolverChoice::default(),
         }
     }
 }
@@ -83,6 +122,7 @@ pub const MAX_CURVES: usize = 12;
 pub struct SolveInputs {
     pub specs: Vec<CurveSpec>,
     pub grid: GammaGrid,
+    pub solver: SolverSpec,
 }
 
 impl AppState {
@@ -113,6 +153,7 @@ impl AppState {
         Ok(SolveInputs {
             specs: self.specs()?,
             grid: self.grid()?,
+            solver: self.solver.spec(),
         })
     }
 
@@ -148,6 +189,12 @@ impl AppState {
         let state = self;
         state.params.validate().map_err(|e| e.to_string())?;
         units::check_order(state.order)?;
+        state
+            .solver
+            .spec()
+            .mhb
+            .validate()
+            .map_err(|e| e.to_string())?;
         state.grid().map_err(|e| e.to_string())?;
         // the panel's limits: more would stall every frame that solves
         if state.gamma_points > MAX_POINTS {

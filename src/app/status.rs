@@ -45,7 +45,22 @@ impl Explorer {
                 ui.colored_label(c, s.text());
             }
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                ui.weak(format!("solved in {:.2} ms", self.solve_seconds * 1e3));
+                // an offscreen picture shows no time: the same state gives the same pixels
+                if self.solving() {
+                    ui.add(egui::Spinner::new());
+                    ui.weak(if self.preview {
+                        format!(
+                            "preview ({} points, H ≤ {}): the full solve follows when the slider \
+                             stops",
+                            super::worker::PREVIEW_POINTS,
+                            super::worker::PREVIEW_HARMONICS
+                        )
+                    } else {
+                        "solving: the curves shown are the last ones".into()
+                    });
+                } else if !self.synchronous {
+                    ui.weak(format!("solved in {:.2} ms", self.solve_seconds * 1e3));
+                }
             });
         });
     }

@@ -62,7 +62,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     };
     state.dark = !args.light;
     if svg {
-        let explorer = crate::app::Explorer::new(state, None);
+        let explorer = crate::app::Explorer::offscreen(state);
         if let Some(e) = &explorer.solve_error {
             return Err(CliError::Run(format!("cannot solve: {e}")));
         }
