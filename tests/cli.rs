@@ -397,19 +397,17 @@ fn sweep_json_says_its_units() {
     assert_eq!(v["units"]["phase1"], "rad");
 }
 
-#[test]
-fn a_link_from_flags_renders_what_the_flags_render() {
-    let dir = scratch("link");
-    let flags = ["--preset", "fig3", "--set", "c=2", "--gamma", "1.2"];
-    let o = run(&[&["link"][..], &flags[..]].concat());
+/// The link `link FLAGS` prints, after checking that `render --state LINK` draws the very
+/// picture `render FLAGS` draws.
+fn link_rendering_as_flags(dir: &std::path::Path, flags: &[&str]) -> String {
+    let o = run(&[&["link"][..], flags].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     let link = String::from_utf8(o.stdout).unwrap().trim().to_string();
-    assert!(link.starts_with("dx2:") && link.len() < 80, "{link}");
     let size = ["--width", "480", "--height", "300", "--plot-only"];
     let (a, b) = (dir.join("flags.png"), dir.join("link.png"));
     let by_flags = run(&[
         &["render"][..],
-        &flags[..],
+        flags,
         &size[..],
         &["--out", a.to_str().unwrap()][..],
     ]
@@ -426,12 +424,31 @@ fn a_link_from_flags_renders_what_the_flags_render() {
         damper_explorer::render::read_png(&a).unwrap(),
         damper_explorer::render::read_png(&b).unwrap(),
     );
-    assert_eq!(a, b, "the link's picture differs from the flags'");
+    assert_eq!(
+        a, b,
+        "the picture of {link} differs from the flags' {flags:?}"
+    );
+    link
+}
+
+#[test]
+fn a_link_from_flags_renders_what_the_flags_render() {
+    let dir = scratch("link");
+    let flags = ["--preset", "fig3", "--set", "c=2", "--gamma", "1.2"];
+    let link = link_rendering_as_flags(&dir, &flags);
+    assert!(link.starts_with("dx2:") && link.len() < 80, "{link}");
     // the link is the state render builds from the flags
     let state = damper_explorer::app::link::decode(&link, &Default::default()).unwrap();
     assert_eq!(state.family.as_ref().unwrap().values, [0.8e5, 1.2e5, 1.5e5]);
     assert_eq!(state.params.c, 2.0);
     assert_eq!(state.selected_gamma, 1.2);
+    // the solver travels too
+    let flags = ["--solver", "mhb", "--harmonics", "5", "--gamma", "0.5"];
+    let link = link_rendering_as_flags(&dir, &flags);
+    assert!(
+        link.starts_with("dx3:") && link.contains("sv=m,h5"),
+        "{link}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

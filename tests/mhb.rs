@@ -317,3 +317,44 @@ fn sweeps_find_every_branch_of_the_jump_region() {
         }
     }
 }
+
+#[test]
+fn the_loop_drawn_is_the_simulated_loop() {
+    // γ = 0.5, the superharmonic resonance: the loop has inner wiggles the first harmonic lacks
+    let p = DamperParams::default();
+    let solver = solver_for(&p, &mhb_spec(None)).unwrap();
+    let pt = solver.solve_at(0.5);
+    let s = &pt.solutions[0];
+    let m = s.motion.as_ref().expect("the whole motion");
+    let r = sim(&p, 0.5);
+    let span = |v: &mut dyn Iterator<Item = f64>| {
+        let (lo, hi) = v.fold((f64::MAX, f64::MIN), |(l, h), x| (l.min(x), h.max(x)));
+        hi - lo
+    };
+    let loop_phi = span(&mut m.loop_points.iter().map(|q| q.phi1));
+    let sim_phi = span(&mut r.trace.iter().map(|q| q[1]));
+    let loop_m = span(&mut m.loop_points.iter().map(|q| q.torque));
+    let sim_m = span(&mut r.trace.iter().map(|q| q[3]));
+    assert!(
+        (loop_phi / sim_phi - 1.0).abs() < 0.01,
+        "{loop_phi} vs {sim_phi}"
+    );
+    assert!((loop_m / sim_m - 1.0).abs() < 0.01, "{loop_m} vs {sim_m}");
+    // the views' series and the loop's points are the same motion; between points, the loop
+    // is interpolated and wraps round the period
+    let phi_st = s.amp1 / s.a1;
+    for q in m.loop_points.iter().step_by(7) {
+        let from_series = phi_st * (m.phi1[0][0] + m.twists_at(q.tau).phi1);
+        assert!(
+            (from_series - q.phi1).abs() < 1e-9 * s.amp1,
+            "τ = {}",
+            q.tau
+        );
+        let at = m.loop_at(q.tau).unwrap();
+        assert!((at.torque - q.torque).abs() < 1e-12 * s.ms);
+    }
+    let (a, b) = (m.loop_points.last().unwrap(), m.loop_points[0]);
+    let mid = 0.5 * (a.tau + b.tau + 2.0 * std::f64::consts::PI);
+    let w = m.loop_at(mid).unwrap();
+    assert!(w.torque >= a.torque.min(b.torque) && w.torque <= a.torque.max(b.torque));
+}

@@ -916,3 +916,67 @@ fn the_window_can_open_presenting() {
     assert!(h.ctx.zoom_factor() > 1.5, "type and lines are larger");
     h.get_by_label("The machine");
 }
+
+#[test]
+fn switching_to_multi_harmonic_balance_moves_the_curve_to_the_simulation() {
+    use damper_explorer::model::grid::Solver;
+    use damper_explorer::model::time_domain::{SimOptions, simulate};
+    // γ = 0.5: the superharmonic resonance, where the first harmonic is a quarter low
+    let start = AppState {
+        gamma_min: 0.3,
+        gamma_max: 0.7,
+        gamma_points: 21,
+        selected_gamma: 0.5,
+        ..still()
+    };
+    let mut h = harness(start);
+    h.run();
+    let a1_at = |c: &Curve| {
+        let p = c
+            .points
+            .iter()
+            .find(|p| (p.gamma - 0.5).abs() < 1e-9)
+            .expect("γ = 0.5 on the grid");
+        p.solutions[0].a1
+    };
+    let sim = simulate(
+        &DamperParams::default(),
+        0.5,
+        &SimOptions::default(),
+        &std::sync::atomic::AtomicBool::new(false),
+    )
+    .unwrap()
+    .a1;
+    let first = a1_at(&h.state().explorer.curves[0]);
+    assert!(
+        (first / sim - 1.0).abs() > 0.1,
+        "first harmonic {first} vs {sim}"
+    );
+    h.get_by_label("multi-harmonic").click();
+    // the worker solves; frames go on meanwhile
+    let mut frames = 0;
+    loop {
+        h.step();
+        frames += 1;
+        let e = &h.state().explorer;
+        if !e.solving() && e.curves[0].solver == Solver::MultiHarmonic {
+            break;
+        }
+        assert!(frames < 3000, "the multi-harmonic solve never arrived");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let e = &h.state().explorer;
+    let multi = a1_at(&e.curves[0]);
+    assert!(
+        (multi / sim - 1.0).abs() < 0.01,
+        "multi-harmonic {multi} vs {sim}"
+    );
+    // the loop and the damper follow the whole motion
+    let s = damper_explorer::app::views::selected_solution(&e.curves, 0.5).unwrap();
+    assert!(
+        s.motion
+            .as_ref()
+            .is_some_and(|m| m.harmonics > 1 && !m.loop_points.is_empty())
+    );
+    h.run();
+}

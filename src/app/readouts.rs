@@ -4,7 +4,7 @@ use egui::{Color32, Ui};
 
 use super::Explorer;
 use super::status::ERROR_COLOR;
-use crate::model::steady::SteadyState;
+use crate::model::steady::{Motion, SteadyState};
 use crate::units::{self, AmpUnit, XUnit};
 
 /// Work per cycle and mean power, both with an SI prefix and three significant digits.
@@ -82,6 +82,41 @@ impl Explorer {
                 );
                 row(ui, "energy: discs", energy(s.energy_discs, s.heat_discs));
                 row(ui, "energy: oil", energy(s.energy_oil, s.heat_oil));
+                if let Some(m) = &s.motion {
+                    let a = Motion::amplitudes(&m.phi1);
+                    let a1 = a.get(1).copied().unwrap_or(0.0).max(f64::MIN_POSITIVE);
+                    let (k, top) = a
+                        .iter()
+                        .enumerate()
+                        .skip(2)
+                        .max_by(|x, y| x.1.total_cmp(y.1))
+                        .map_or((0, 0.0), |(k, v)| (k, *v));
+                    row(
+                        ui,
+                        "harmonics kept",
+                        if k > 0 {
+                            format!(
+                                "up to {} (harmonic {k}: {} %)",
+                                m.harmonics,
+                                units::sig(100.0 * top / a1, 2)
+                            )
+                        } else {
+                            format!("up to {}", m.harmonics)
+                        },
+                    );
+                    row(
+                        ui,
+                        "peak |φ1|, |φ2|",
+                        format!("{:.4}, {:.4} (/φst)", m.a1_max(), m.a2_max()),
+                    );
+                    if m.drift1 != 0.0 {
+                        row(
+                            ui,
+                            "ratcheting",
+                            format!("{:.4} φst per period", m.drift_per_period()),
+                        );
+                    }
+                }
             });
         if s.energy_oil < 0.0 {
             ui.colored_label(

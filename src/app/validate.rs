@@ -1,5 +1,5 @@
 //! Time-domain validation of the current curve on a worker thread: progress, cancel, and a
-//! parameter change cancels it; once done, a one-line summary of its gap to harmonic balance.
+//! parameter change cancels it; once done, a one-line summary of its gap to the curve's solver.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -131,7 +131,7 @@ pub(super) fn shown<'a>(
         .map(|(_, r)| r.as_slice())
 }
 
-/// The largest relative gap between simulation and harmonic balance, as a sentence.
+/// The largest relative gap between simulation and the curve's solver, as a sentence.
 fn largest_gap(curve: Option<&Curve>, results: &[SimResult]) -> String {
     let Some(curve) = curve else {
         return String::new();
@@ -161,8 +161,9 @@ fn largest_gap(curve: Option<&Curve>, results: &[SimResult]) -> String {
     }
     let unconverged = results.iter().filter(|r| !r.converged).count();
     format!(
-        "validated {} points: largest gap between simulation and harmonic balance {:.1} % ({} at γ = {:.3}){}",
+        "validated {} points: largest gap between simulation and {} {:.1} % ({} at γ = {:.3}){}",
         results.len(),
+        curve.solver.description(),
         100.0 * worst.0,
         worst.2,
         worst.1,

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use super::gpu::{self, Content};
 use crate::model::friction::Friction;
 use crate::model::grid::Curve;
-use crate::model::steady::SteadyState;
+use crate::model::steady::{Motion, SteadyState};
 use crate::render::{
     Axis, GridStyle, LoopView, Plot, PlotArea, PlotTransform, Rgba, SchematicState, Series,
     schematic,
@@ -48,7 +48,8 @@ pub fn selected_solution(curves: &[Curve], gamma: f64) -> Option<&SteadyState> {
         .or(p.solutions.first())
 }
 
-/// Twist (µrad) and torque of the steady loop, with the moving point at phase `theta`.
+/// Twist (µrad) and torque of the steady loop, with the moving point at phase `theta`: the
+/// multi-harmonic loop where the solver gave the whole motion, else the first harmonic's.
 pub fn loop_plot(
     s: &SteadyState,
     friction: &Friction,
@@ -56,18 +57,35 @@ pub fn loop_plot(
     size: [f64; 2],
     dark: bool,
 ) -> Plot {
-    let a_urad = s.amp1 * 1e6;
-    let m = friction.torque_amplitude(s.amp1).max(s.ms) * 1.15;
+    let (pts, a_max, m_max): (Vec<[f64; 2]>, f64, f64) = match motion_of(s) {
+        Some(m) => {
+            let mut pts: Vec<[f64; 2]> = m
+                .loop_points
+                .iter()
+                .map(|p| [p.phi1 * 1e6, p.torque])
+                .collect();
+            pts.push(pts[0]);
+            let a = pts.iter().fold(0.0f64, |a, p| a.max(p[0].abs()));
+            let t = pts.iter().fold(0.0f64, |a, p| a.max(p[1].abs()));
+            (pts, a, t)
+        }
+        None => (
+            friction
+                .loop_points(s.amp1, 160)
+                .into_iter()
+                .map(|[x, y]| [x * 1e6, y])
+                .collect(),
+            s.amp1 * 1e6,
+            friction.torque_amplitude(s.amp1),
+        ),
+    };
+    let a_urad = a_max.max(1e-300);
+    let m = m_max.max(s.ms) * 1.15;
     let t = PlotTransform::new(
         Axis::linear(-1.15 * a_urad, 1.15 * a_urad),
         Axis::linear(-m, m),
         PlotArea::new(0.0, 0.0, size[0], size[1]),
     );
-    let pts = friction
-        .loop_points(s.amp1, 160)
-        .into_iter()
-        .map(|[x, y]| [x * 1e6, y])
-        .collect();
     let lv = LoopView {
         transform: t,
         points: pts,
@@ -92,8 +110,16 @@ pub fn loop_plot(
     plot
 }
 
-/// (φ1, M) on the steady loop at phase θ = ωt − ϕ1 of φ1 = A1 cos θ.
+/// The whole motion, where the solver gave one with a loop to draw.
+fn motion_of(s: &SteadyState) -> Option<&Motion> {
+    s.motion.as_deref().filter(|m| !m.loop_points.is_empty())
+}
+
+/// (φ1, M) on the steady loop at phase θ = ωt − ϕ1 (φ1 = A1 cos θ for the first harmonic).
 pub fn loop_point(s: &SteadyState, friction: &Friction, theta: f64) -> (f64, f64) {
+    if let Some(p) = motion_of(s).and_then(|m| m.loop_at(theta + s.phase1)) {
+        return (p.phi1, p.torque);
+    }
     let th = theta.rem_euclid(TAU);
     let phi = s.amp1 * th.cos();
     // θ in (0, π): φ1 falls
@@ -106,6 +132,27 @@ pub fn loop_point(s: &SteadyState, friction: &Friction, theta: f64) -> (f64, f64
 /// The schematic at phase θ: relative twists exaggerated so the largest swing is about 0.35 rad;
 /// the interface coloured by its state, the oil by its shear rate.
 pub fn schematic_state(s: &SteadyState, friction: &Friction, theta: f64) -> SchematicState {
+    let body1 = 0.15 * theta;
+    if let Some(m) = motion_of(s) {
+        // in units of φst, the drift (ratcheting) left out so that the picture repeats
+        let tau = theta + s.phase1;
+        let w = m.twists_at(tau);
+        let (a1, a2) = (m.a1_max(), m.a2_max());
+        let k = 0.35 / (a1 + a2).max(1e-300);
+        let gross = m.loop_at(tau).is_some_and(|p| p.gross_slip);
+        let state = if w.v1.abs() < 0.05 * a1 {
+            schematic::STUCK
+        } else if gross {
+            schematic::GROSS_SLIP
+        } else {
+            schematic::MICROSLIP
+        };
+        return SchematicState {
+            angles: [body1, body1 - k * w.phi1, body1 - k * (w.phi1 + w.phi2)],
+            friction_state: state,
+            oil_shear: (w.v2.abs() / a2.max(1e-300)).min(1.0) as f32,
+        };
+    }
     let k = 0.35 / (s.amp1 + s.amp2).max(1e-300);
     let phi1 = s.amp1 * theta.cos();
     let phi2 = s.amp2 * (theta - s.phase2).cos();
@@ -121,7 +168,6 @@ pub fn schematic_state(s: &SteadyState, friction: &Friction, theta: f64) -> Sche
     } else {
         schematic::MICROSLIP
     };
-    let body1 = 0.15 * theta;
     SchematicState {
         angles: [body1, body1 - k * phi1, body1 - k * (phi1 + phi2)],
         friction_state: state,

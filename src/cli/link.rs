@@ -10,12 +10,14 @@ use super::{CliError, ParamArgs, emit};
 pub struct LinkArgs {
     #[command(flatten)]
     pub params: ParamArgs,
+    #[command(flatten)]
+    pub solver: super::render::ViewSolverArgs,
     /// The selected γ (the one the loop and the damper show).
     #[arg(long)]
     pub gamma: Option<f64>,
 }
 
 pub fn run(args: &LinkArgs) -> Result<(), CliError> {
-    let state = super::render::state(&args.params, args.gamma)?;
+    let state = super::render::state(&args.params, &args.solver, args.gamma)?;
     emit(None, &format!("{}\n", crate::app::link::encode(&state)))
 }

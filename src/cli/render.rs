@@ -3,14 +3,18 @@
 use clap::Args;
 use std::path::PathBuf;
 
+use super::sweep_cmd::MhbArgs;
 use super::{CliError, ParamArgs};
-use crate::app::state::{AppState, Family};
+use crate::app::state::{AppState, Family, SolverChoice};
+use crate::model::grid::Solver;
 use crate::model::sweep;
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
     #[command(flatten)]
     pub params: ParamArgs,
+    #[command(flatten)]
+    pub solver: ViewSolverArgs,
     /// The PNG to write (atomically).
     #[arg(long)]
     pub out: PathBuf,
@@ -31,7 +35,7 @@ pub struct RenderArgs {
     #[arg(long, default_value = "png", value_name = "png|svg")]
     pub format: String,
     /// The state of a link (see `damper-explorer link`), instead of the parameter flags.
-    #[arg(long, value_name = "LINK", conflicts_with_all = ["preset", "set", "coupling", "backbone", "gamma"])]
+    #[arg(long, value_name = "LINK", conflicts_with_all = ["preset", "set", "coupling", "backbone", "gamma", "solver", "harmonics", "mhb_tol"])]
     pub state: Option<String>,
 }
 
@@ -58,7 +62,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let mut state = match &args.state {
         Some(link) => crate::app::link::decode(link, &crate::app::state::AppState::default())
             .map_err(|e| CliError::Input(e.to_string()))?,
-        None => state(&args.params, args.gamma)?,
+        None => state(&args.params, &args.solver, args.gamma)?,
     };
     state.dark = !args.light;
     if svg {
@@ -79,9 +83,40 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         .map_err(CliError::Run)
 }
 
+/// The explorer's solver, as its panel chooses it.
+#[derive(Args, Debug, Clone)]
+pub struct ViewSolverArgs {
+    /// mhb (multi-harmonic balance), or hb or closed-form (the first harmonic: the closed form
+    /// where it applies); default the first harmonic, and mhb anyway for the capped backbone
+    /// with a mean torque.
+    #[arg(long)]
+    pub solver: Option<String>,
+    #[command(flatten)]
+    pub mhb: MhbArgs,
+}
+
+impl ViewSolverArgs {
+    fn choice(&self) -> Result<SolverChoice, CliError> {
+        let multi = match self.solver.as_deref().map(Solver::parse).transpose()? {
+            Some(Solver::MultiHarmonic) => true,
+            Some(_) | None => false,
+        };
+        let mhb = self.mhb.settings()?;
+        Ok(SolverChoice {
+            multi,
+            harmonics: mhb.harmonics,
+            tol: mhb.tol,
+        })
+    }
+}
+
 /// The explorer's state for the parameter flags and the selected γ, as `render` draws it and
 /// `link` writes it.
-pub fn state(params: &ParamArgs, gamma: Option<f64>) -> Result<AppState, CliError> {
+pub fn state(
+    params: &ParamArgs,
+    solver: &ViewSolverArgs,
+    gamma: Option<f64>,
+) -> Result<AppState, CliError> {
     let args = params;
     let curves = args.curves()?;
     let preset = sweep::preset(args.preset.as_deref().unwrap_or("paper"))?;
@@ -93,6 +128,7 @@ pub fn state(params: &ParamArgs, gamma: Option<f64>) -> Result<AppState, CliErro
     .single()?;
     let mut state = AppState {
         params: base,
+        solver: solver.choice()?,
         ..AppState::default()
     };
     if let Some(key) = preset.vary {

@@ -149,6 +149,15 @@ impl Solver {
         }
     }
 
+    /// In words, for messages.
+    pub fn description(self) -> &'static str {
+        match self {
+            Solver::ClosedForm => "the closed form",
+            Solver::HarmonicBalance => "first-harmonic balance",
+            Solver::MultiHarmonic => "multi-harmonic balance",
+        }
+    }
+
     pub fn parse(text: &str) -> Result<Solver, ModelError> {
         Solver::ALL
             .into_iter()

@@ -65,8 +65,30 @@ pub struct Motion {
     /// not zero; the ring lags in its oil where the second is not).
     pub drift1: f64,
     pub drift2: f64,
-    /// (ωt, φ1 [rad], M [N m]) over one period, for the loop view.
-    pub loop_points: Vec<[f64; 3]>,
+    /// The friction loop along one period, in order of ωt, for the loop view.
+    pub loop_points: Vec<LoopPoint>,
+}
+
+/// A point of the friction loop of a multi-harmonic motion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopPoint {
+    /// ωt, in [0, 2π).
+    pub tau: f64,
+    /// φ1 [rad], its drift taken out.
+    pub phi1: f64,
+    /// The friction torque M [N m].
+    pub torque: f64,
+    /// Past 2Ms from the last reversal (the discs in gross slip).
+    pub gross_slip: bool,
+}
+
+/// Both twists over φst and their rates per radian of ωt, the drift taken out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Twists {
+    pub phi1: f64,
+    pub phi2: f64,
+    pub v1: f64,
+    pub v2: f64,
 }
 
 impl Motion {
@@ -88,6 +110,47 @@ impl Motion {
     /// Largest |φ2|/φst over the period, the drift taken out.
     pub fn a2_max(&self) -> f64 {
         peak(&self.phi2)
+    }
+
+    /// Both twists at ωt = `tau`, their means and drifts left out (the views' oscillation).
+    pub fn twists_at(&self, tau: f64) -> Twists {
+        let at = |series: &[[f64; 2]]| {
+            let (mut x, mut v) = (0.0, 0.0);
+            for (k, [c, s]) in series.iter().enumerate().skip(1) {
+                let (sn, cs) = (k as f64 * tau).sin_cos();
+                x += c * cs + s * sn;
+                v += k as f64 * (s * cs - c * sn);
+            }
+            (x, v)
+        };
+        let ((phi1, v1), (phi2, v2)) = (at(&self.phi1), at(&self.phi2));
+        Twists { phi1, phi2, v1, v2 }
+    }
+
+    /// The loop at ωt = `tau`, between its two nearest points (the period wraps round).
+    pub fn loop_at(&self, tau: f64) -> Option<LoopPoint> {
+        let pts = &self.loop_points;
+        let (first, last) = (pts.first()?, pts.last()?);
+        let t = tau.rem_euclid(2.0 * PI);
+        let i = pts.partition_point(|p| p.tau <= t);
+        let (a, b, span) = match i {
+            0 => (last, first, first.tau + 2.0 * PI - last.tau),
+            i if i == pts.len() => (last, first, first.tau + 2.0 * PI - last.tau),
+            i => (&pts[i - 1], &pts[i], pts[i].tau - pts[i - 1].tau),
+        };
+        let from = if i == 0 { a.tau - 2.0 * PI } else { a.tau };
+        let w = if span > 0.0 {
+            ((t - from) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let near = if w < 0.5 { a } else { b };
+        Some(LoopPoint {
+            tau: t,
+            phi1: a.phi1 + w * (b.phi1 - a.phi1),
+            torque: a.torque + w * (b.torque - a.torque),
+            gross_slip: near.gross_slip,
+        })
     }
 }
 

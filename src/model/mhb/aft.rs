@@ -23,6 +23,7 @@ use std::sync::OnceLock;
 use super::series::{Series, trig};
 use crate::model::friction::{Friction, gauss_legendre_rule};
 use crate::model::params::Backbone;
+use crate::model::steady::LoopPoint;
 
 /// What the element's memory holds at the anchor of the period.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -66,8 +67,8 @@ pub struct Torque {
     pub slip_share: f64,
     /// ∮ M dφ1 over the period [J].
     pub work: f64,
-    /// (τ, φ1 [rad], M [N m]) along the period, in order, where asked for.
-    pub points: Vec<[f64; 3]>,
+    /// The loop along the period, in order of τ, where asked for.
+    pub points: Vec<LoopPoint>,
 }
 
 /// Gauss–Legendre rules of a few sizes, computed once.
@@ -318,11 +319,13 @@ impl<'a> Player<'a> {
                 *dmean += wt * d;
             }
             if self.want_points {
-                acc.points.push([
+                let x = self.x.eval_with(tau, &self.cos, &self.sin)[0] - self.x.drift * tau;
+                acc.points.push(LoopPoint {
                     tau,
-                    self.phi_st * self.x.eval_with(tau, &self.cos, &self.sin)[0],
-                    m,
-                ]);
+                    phi1: self.phi_st * x,
+                    torque: m,
+                    gross_slip: saturated,
+                });
             }
         }
         if saturated_any {
@@ -629,7 +632,7 @@ pub fn torque(
         }
     }
     acc.slip_share /= 2.0 * PI;
-    acc.points.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    acc.points.sort_by(|a, b| a.tau.total_cmp(&b.tau));
     acc
 }
 
@@ -757,14 +760,14 @@ mod tests {
                 assert!(x.stationary_points(0.0).len() >= 4, "no inner loop");
                 let level = 1.5;
                 let t = torque(&f, s, &x, Regime::Closed { level }, &[1], &[], true);
-                let taus: Vec<f64> = t.points.iter().map(|p| p[0]).collect();
+                let taus: Vec<f64> = t.points.iter().map(|p| p.tau).collect();
                 let want = element_along(&f, s, &x, level, &taus);
                 let scale = t.peak;
                 let worst = t
                     .points
                     .iter()
                     .zip(&want)
-                    .map(|(p, w)| (p[2] - w).abs())
+                    .map(|(p, w)| (p.torque - w).abs())
                     .fold(0.0, f64::max);
                 assert!(
                     worst < 1e-9 * scale,
@@ -877,7 +880,7 @@ mod tests {
             let t = torque(&f, s, &x, Regime::Ratchet { dir }, &[1], &[], true);
             // the element from far beyond every earlier twist, in gross slip, two periods
             // before the compared one
-            let t0 = t.points[0][0] - 4.0 * PI;
+            let t0 = t.points[0].tau - 4.0 * PI;
             let shift = x.eval(t0)[0] * s - dir * 100.0 * f.phi_s;
             let mut e = Element::new(f);
             e.drive(0.0, &[x.eval(t0)[0] * s - shift], 8);
@@ -890,7 +893,7 @@ mod tests {
             let mut dir_now = dir;
             let mut worst = 0.0f64;
             for p in &t.points {
-                while next < turns2.len() && turns2[next] < p[0] {
+                while next < turns2.len() && turns2[next] < p.tau {
                     let phi = x.eval(turns2[next])[0] * s - shift;
                     while let Some(tg) = e.target() {
                         if (phi - tg) * dir_now >= 0.0 {
@@ -903,7 +906,7 @@ mod tests {
                     dir_now = -dir_now;
                     next += 1;
                 }
-                let phi = x.eval(p[0])[0] * s - shift;
+                let phi = x.eval(p.tau)[0] * s - shift;
                 while let Some(tg) = e.target() {
                     if (phi - tg) * dir_now >= 0.0 {
                         e.rejoin()
@@ -911,7 +914,7 @@ mod tests {
                         break;
                     }
                 }
-                worst = worst.max((e.torque(phi) - p[2]).abs());
+                worst = worst.max((e.torque(phi) - p.torque).abs());
             }
             assert!(worst < 1e-9 * f.ms, "drift {drift}: off by {worst}");
             assert!(t.slip_share > 0.0 && t.peak <= f.ms * (1.0 + 1e-12));

@@ -27,7 +27,7 @@ use std::sync::Arc;
 use super::ModelError;
 use super::friction::Friction;
 use super::params::{Backbone, Coupling, DamperParams, Derived};
-use super::steady::{Motion, SteadyState};
+use super::steady::{LoopPoint, Motion, SteadyState};
 use aft::{Basis, Regime};
 use series::Series;
 
@@ -524,7 +524,18 @@ impl Mhb {
             phi2,
             drift1: e.drift1,
             drift2,
-            loop_points: t.points.clone(),
+            loop_points: {
+                let mut pts: Vec<_> = t
+                    .points
+                    .iter()
+                    .map(|p| LoopPoint {
+                        tau: p.tau.rem_euclid(2.0 * PI),
+                        ..*p
+                    })
+                    .collect();
+                pts.sort_by(|a, b| a.tau.total_cmp(&b.tau));
+                pts
+            },
         }));
         st
     }
