@@ -32,8 +32,9 @@ fn solvers(c: &mut Criterion) {
                 }
             })
         };
-        // a workload of a good part of a second (the map) takes ten samples, not a hundred
-        if w.name.starts_with("map_") {
+        // a workload of a good part of a second (the maps, multi-harmonic balance) takes ten
+        // samples, not a hundred
+        if w.name.starts_with("map_") || w.name.starts_with("mhb_") {
             let mut group = c.benchmark_group("slow");
             group.sample_size(10);
             group.bench_function(w.name, &mut run);

@@ -5,12 +5,12 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use crate::model::closed_form::ClosedForm;
-use crate::model::grid::{GammaGrid, Solver};
+use crate::model::grid::{CurveSpec, GammaGrid, Solver};
 use crate::model::harmonic;
 use crate::model::map::{self, Control, MapAxis, MapSpec, Outcome, Shard};
 use crate::model::objective::{Band, Objective, Study};
 use crate::model::optimize::{self, DEFAULT_SCAN, OptimizeSpec};
-use crate::model::solver::SolverSpec;
+use crate::model::solver::{SolverSpec, solve_curve};
 use crate::model::time_domain::{self, SimOptions};
 use crate::model::{Backbone, Coupling, DamperParams, Key, ModelError};
 use std::sync::atomic::AtomicBool;
@@ -110,9 +110,31 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
                 Ok(())
             }),
         },
+        mhb_workload()?,
         map_workload()?,
         optimize_workload()?,
     ])
+}
+
+/// The explorer's multi-harmonic curve of the paper's data: 500 γ over [0.05, 5], H chosen per
+/// point to the default tolerance, Hill stability, the chunks on every core.
+fn mhb_workload() -> Result<Workload, ModelError> {
+    let spec = CurveSpec {
+        label: "paper".into(),
+        params: DamperParams::default(),
+    };
+    let grid = GammaGrid::new(0.05, 5.0, 500, false)?;
+    let solver = SolverSpec {
+        kind: Some(Solver::MultiHarmonic),
+        ..SolverSpec::default()
+    };
+    Ok(Workload {
+        name: "mhb_continuation",
+        run: Box::new(move || {
+            black_box(model(solve_curve(&spec, &grid, &solver))?);
+            Ok(())
+        }),
+    })
 }
 
 /// peak a1 over γ ∈ [0.05, 5] on 256 × 256 cells of p ∈ [1e4, 1e6] × C ∈ [0.1, 10], both log,

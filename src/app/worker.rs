@@ -1,6 +1,6 @@
 //! The curves solved off the UI thread, for solves that do not fit in a frame (multi-harmonic
 //! balance, large grids): the latest request wins, a newer full solve cancels a running one
-//! (between small chunks of the grid), and the window keeps drawing the curves it has meanwhile.
+//! (between batches of the sweep's chunks), and the window keeps drawing the curves it has meanwhile.
 //! While a slider is dragged the explorer asks for a preview (a thinned grid, few harmonics),
 //! which runs to its end so that the picture follows the drag, and the full answer after it.
 
@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use super::state::SolveInputs;
 use crate::model::grid::{Curve, GammaGrid, Solver};
-use crate::model::solver::{SolverSpec, solver_for};
+use crate::model::solver::{SolverSpec, for_each_chunk, solver_for};
 
 /// Points of a preview, and the most harmonics it keeps.
 pub const PREVIEW_POINTS: usize = 80;
@@ -188,7 +188,6 @@ pub fn plan(job: &Job) -> (GammaGrid, SolverSpec) {
 /// Solves every curve of a job, the curves in parallel, each in chunks of the grid with the
 /// cancel flag read between them.
 pub fn solve(job: &Job, cancel: &AtomicBool) -> Result<Vec<Curve>, String> {
-    const CHUNK: usize = 16;
     let (grid, spec) = plan(job);
     job.inputs
         .specs
@@ -196,17 +195,15 @@ pub fn solve(job: &Job, cancel: &AtomicBool) -> Result<Vec<Curve>, String> {
         .map(|c| {
             let derived = c.params.derived().map_err(|e| e.to_string())?;
             let solver = solver_for(&c.params, &spec).map_err(|e| e.to_string())?;
-            let plan = solver.plan(&grid);
             let mut points = Vec::with_capacity(grid.n);
-            let mut start = 0;
-            while start < grid.n {
+            // the sweep's own chunks, so the numbers are the command line's
+            for_each_chunk(solver.plan(&grid).as_ref(), grid.n, |mut c| {
                 if cancel.load(Ordering::Relaxed) {
-                    return Err("cancelled".into());
+                    return Err("cancelled".to_string());
                 }
-                let end = (start + CHUNK).min(grid.n);
-                points.extend(plan.points(start..end));
-                start = end;
-            }
+                points.append(&mut c);
+                Ok(())
+            })?;
             Ok(Curve {
                 label: c.label.clone(),
                 params: c.params,

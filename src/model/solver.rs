@@ -25,13 +25,53 @@ pub trait SteadySolver: Send + Sync {
     fn plan<'a>(&'a self, grid: &GammaGrid) -> Box<dyn SweepPlan + 'a>;
     /// Every steady state at each γ of the grid, in order.
     fn sweep(&self, grid: &GammaGrid) -> Vec<Point> {
-        self.plan(grid).points(0..grid.n)
+        let mut all = Vec::with_capacity(grid.n);
+        let _ = for_each_chunk(self.plan(grid).as_ref(), grid.n, |mut c| {
+            all.append(&mut c);
+            Ok::<(), ()>(())
+        });
+        all
     }
 }
 
 /// A prepared sweep: the points of any index range of its grid, in order.
 pub trait SweepPlan: Send + Sync {
     fn points(&self, range: Range<usize>) -> Vec<Point>;
+
+    /// The points a range is cut into for parallel work. Each range starts afresh (no warm start
+    /// across its edge), so a sweep's numbers depend on this and on nothing else: not on how
+    /// many threads there are, nor on whether the sweep is streamed.
+    fn chunk(&self) -> usize {
+        1024
+    }
+}
+
+/// Hands the points of indices 0..n to `sink` in order, a chunk at a time, computing as many
+/// chunks in parallel as there are threads; memory stays bounded whatever n. Stops at the sink's
+/// first error, which is checked between batches (so a cancel is seen within one batch).
+pub fn for_each_chunk<E>(
+    plan: &dyn SweepPlan,
+    n: usize,
+    mut sink: impl FnMut(Vec<Point>) -> Result<(), E>,
+) -> Result<(), E> {
+    use rayon::prelude::*;
+    let chunk = plan.chunk().max(1);
+    let batch = chunk * rayon::current_num_threads().max(1);
+    let mut start = 0;
+    while start < n {
+        let end = (start + batch).min(n);
+        let chunks: Vec<Vec<Point>> = (start..end)
+            .step_by(chunk)
+            .collect::<Vec<_>>()
+            .par_iter()
+            .map(|&a| plan.points(a..(a + chunk).min(end)))
+            .collect();
+        for c in chunks {
+            sink(c)?;
+        }
+        start = end;
+    }
+    Ok(())
 }
 
 /// Which solver, and its settings.

@@ -6,7 +6,7 @@ use serde::Deserialize;
 use super::ModelError;
 use super::grid::{Curve, CurveSpec, GammaGrid, Point};
 use super::params::{DamperParams, Key};
-use super::solver::{SolverSpec, SteadySolver, solve_curve};
+use super::solver::{SolverSpec, SteadySolver, for_each_chunk, solve_curve};
 
 /// Solves every curve of a family, the curves in parallel.
 pub fn solve_family(
@@ -21,31 +21,16 @@ pub fn solve_family(
 }
 
 /// Hands every point of a sweep to `sink` in order, computing chunks of the grid in parallel a
-/// few at a time, so memory stays bounded whatever the grid's size. Stops at the sink's first
-/// error.
+/// few at a time ([`for_each_chunk`]), so memory stays bounded whatever the grid's size. Stops at
+/// the sink's first error.
 pub fn for_each_point<E>(
     solver: &dyn SteadySolver,
     grid: &GammaGrid,
     mut sink: impl FnMut(&Point) -> Result<(), E>,
 ) -> Result<(), E> {
-    const CHUNK: usize = 1024;
-    let plan = solver.plan(grid);
-    let batch = CHUNK * rayon::current_num_threads().max(1);
-    let mut start = 0;
-    while start < grid.n {
-        let end = (start + batch).min(grid.n);
-        let chunks: Vec<Vec<Point>> = (start..end)
-            .step_by(CHUNK)
-            .collect::<Vec<_>>()
-            .par_iter()
-            .map(|&a| plan.points(a..(a + CHUNK).min(end)))
-            .collect();
-        for p in chunks.iter().flatten() {
-            sink(p)?;
-        }
-        start = end;
-    }
-    Ok(())
+    for_each_chunk(solver.plan(grid).as_ref(), grid.n, |c| {
+        c.iter().try_for_each(&mut sink)
+    })
 }
 
 /// A named family of curves kept in `assets/presets.toml`.

@@ -517,6 +517,11 @@ struct MhbPlan<'a> {
 }
 
 impl SweepPlan for MhbPlan<'_> {
+    /// Small: a point costs about a millisecond, and the two cores should share a sweep.
+    fn chunk(&self) -> usize {
+        16
+    }
+
     /// Each point polishes the trace's passes, each from the last point's solution nearest to
     /// it (its harmonics and H included) where there is one.
     fn points(&self, range: Range<usize>) -> Vec<Point> {
