@@ -126,8 +126,8 @@ impl Hb {
         if !m.iter().all(|v| v.is_finite()) {
             return None;
         }
-        // nalgebra's plain `complex_eigenvalues` iterates without limit
-        nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000).map(|s| s.complex_eigenvalues())
+        let e = crate::model::eigen::eigenvalues(&DMatrix::from_iterator(4, 4, m.iter().copied()))?;
+        Some(Vector4::from_iterator(e))
     }
 
     /// Stability from the eigenvalues of the slow flow's Jacobian; `None` where

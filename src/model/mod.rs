@@ -166,6 +166,7 @@ pub mod band_scan;
 pub mod claims;
 pub mod closed_form;
 pub mod continuation;
+pub mod eigen;
 pub mod friction;
 pub mod grid;
 pub mod harmonic;

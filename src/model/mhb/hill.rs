@@ -111,11 +111,10 @@ pub fn exponents(
     let mut all: Vec<Complex<f64>> = Vec::new();
     for idx in sectors.into_iter().filter(|i| !i.is_empty()) {
         let sub = DMatrix::from_fn(idx.len(), idx.len(), |r, c| a[(idx[r], idx[c])]);
-        let eig = nalgebra::linalg::Schur::try_new(sub, f64::EPSILON, 20_000)?;
-        all.extend(eig.complex_eigenvalues().iter().copied());
+        all.extend(crate::model::eigen::eigenvalues(&sub)?);
     }
     // the neutral means, which the basis holds only as their copies at multiples of iω: on
-    // the imaginary axis there to within the Schur factorisation's accuracy on them (about
+    // the imaginary axis there to within the QR iteration's accuracy on them (about
     // 1e-6 ω near the middle of the basis, 1e-4 ω at its edge)
     let neutral = |e: &Complex<f64>| {
         let k = (e.im / omega).round();

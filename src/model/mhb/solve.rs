@@ -98,6 +98,9 @@ impl Mhb {
 /// settled to far better than any tolerance of the harmonic choice.
 const CONVERGED: f64 = 1e-12;
 
+/// Below this residual Newton's next step is expected to reach [`CONVERGED`].
+const LAST_STEP: f64 = 1e-6;
+
 /// Newton at fixed ω and layout. The full step is evaluated with its Jacobian (it is nearly
 /// always taken, and then that Jacobian serves the next iteration); where it does not lower ‖F‖
 /// the step is halved, on residuals alone.
@@ -123,6 +126,9 @@ pub fn newton(
         if norm0 <= CONVERGED {
             return Ok(done(u, &e));
         }
+        if e.j.is_none() {
+            e = mhb.evaluate(lay, &u, omega, true, false);
+        }
         let Some(j) = e.j.take() else {
             return Err("no Jacobian".into());
         };
@@ -132,7 +138,9 @@ pub fn newton(
             ));
         };
         let full = &u + &step;
-        let trial = mhb.evaluate(lay, &full, omega, true, false);
+        // from a residual this small the step nearly always converges: its Jacobian would go
+        // unused
+        let trial = mhb.evaluate(lay, &full, omega, norm0 > LAST_STEP, false);
         let small = step.norm() <= 1e-12 * full.norm();
         if trial.f.norm() < norm0 {
             u = full;
@@ -526,20 +534,28 @@ impl SweepPlan for MhbPlan<'_> {
     /// it (its harmonics and H included) where there is one.
     fn points(&self, range: Range<usize>) -> Vec<Point> {
         let mhb = &self.solver.mhb;
-        let mut last: Vec<Solution> = Vec::new();
+        // the solutions at the last two γ, for the warm start and its secant predictor
+        let mut last: (f64, Vec<Solution>) = (f64::NAN, Vec::new());
+        let mut before: (f64, Vec<Solution>) = (f64::NAN, Vec::new());
+        let remember = |last: &mut (f64, Vec<Solution>),
+                        before: &mut (f64, Vec<Solution>),
+                        g: f64,
+                        found: Vec<Solution>| {
+            *before = std::mem::replace(last, (g, found));
+        };
         range
             .map(|i| {
                 let g = self.grid.value(i);
                 let Some(seg) = &self.segments else {
                     let (p, found) = mhb.solve_at(g);
-                    last = found;
+                    remember(&mut last, &mut before, g, found);
                     return p;
                 };
                 let guesses = seg.guesses(g);
                 if guesses.is_empty() {
                     // no pass of the trace here: every solution from first-harmonic balance's
                     let (p, found) = mhb.solve_at(g);
-                    last = found;
+                    remember(&mut last, &mut before, g, found);
                     return p;
                 }
                 let starts: Vec<Vec<Solution>> = guesses
@@ -553,18 +569,37 @@ impl SweepPlan for MhbPlan<'_> {
                         };
                         // the neighbour's solution first (its harmonics and H), the trace's
                         // own guess where that fails (across a fold the trace did not resolve)
-                        match nearest(&last, &guess) {
-                            Some(warm) => vec![warm, guess],
-                            None => vec![guess],
+                        let Some(warm) = nearest(&last.1, &guess) else {
+                            return vec![guess];
+                        };
+                        match nearest(&before.1, &warm)
+                            .and_then(|old| secant(&old, before.0, &warm, last.0, g))
+                        {
+                            Some(ahead) => vec![ahead, warm, guess],
+                            None => vec![warm, guess],
                         }
                     })
                     .collect();
                 let (p, found) = mhb.point(g, starts);
-                last = found;
+                remember(&mut last, &mut before, g, found);
                 p
             })
             .collect()
     }
+}
+
+/// The start at γ = `g` on the line through `old` (at `g0`) and `warm` (at `g1`), in `warm`'s
+/// layout: a step of the sweep ahead of the warm start, its error second order in the step.
+fn secant(old: &Solution, g0: f64, warm: &Solution, g1: f64, g: f64) -> Option<Solution> {
+    let t = (g - g1) / (g1 - g0);
+    if !(t.is_finite() && t > 0.0 && t <= 2.0) {
+        return None;
+    }
+    let o = old.lay.convert(&old.u, &warm.lay);
+    Some(Solution {
+        u: &warm.u + (&warm.u - o) * t,
+        ..warm.clone()
+    })
 }
 
 /// The solution of `pool` whose first harmonics lie within 20 % of `guess`'s, nearest first.
