@@ -229,8 +229,13 @@ fn ui_frame(own_meshes: bool) -> Result<Workload, String> {
     use crate::app::state::AppState;
     let gpu = crate::render::Gpu::new().map_err(|e| e.to_string())?;
     let mut w = Window::new(&gpu, AppState::default(), 1600, 1000, Rendering::AsWindow)?;
+    #[cfg(feature = "own-ui-meshes")]
     if !own_meshes {
         w.explorer.ui_meshes = None;
+    }
+    #[cfg(not(feature = "own-ui-meshes"))]
+    if own_meshes {
+        return Err("built without the own-ui-meshes feature".into());
     }
     w.frame(&gpu)?;
     let mut k = 0u32;

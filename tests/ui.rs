@@ -1,6 +1,5 @@
 //! The explorer's UI driven headlessly through egui_kittest, rendered by wgpu on llvmpipe.
 
-use damper_explorer::app::headless::{Rendering, Window};
 use damper_explorer::app::state::AppState;
 use damper_explorer::app::views::PALETTE;
 use damper_explorer::app::{Explorer, ExplorerApp};
@@ -81,6 +80,7 @@ fn starts_on_the_papers_data() {
     assert!(e.solve_error.is_none());
     assert_eq!(e.curves[0].points.len(), 500);
     // under eframe too, our pipeline draws egui's triangles of the window's layer
+    #[cfg(feature = "own-ui-meshes")]
     assert!(e.ui_meshes.as_ref().is_some_and(|m| m.batches() >= 2));
 }
 
@@ -305,8 +305,10 @@ fn an_input_error_clears_when_the_inputs_are_mended() {
 /// egui's own triangles of the panels are drawn by our pipeline (`app::mesh`), not egui-wgpu's:
 /// the picture must be the one egui-wgpu draws, also after new glyphs enter the font atlas and
 /// at a fractional display scale (clip rects must round to the same pixels).
+#[cfg(feature = "own-ui-meshes")]
 #[test]
 fn our_pipeline_draws_egui_s_triangles_as_egui_wgpu_does() {
+    use damper_explorer::app::headless::{Rendering, Window};
     let gpu = damper_explorer::render::Gpu::new().expect("a GPU adapter (llvmpipe in CI)");
     let (width, height) = (1200, 800);
     let window = |ppp| {

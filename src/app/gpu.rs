@@ -1,10 +1,90 @@
 //! Our pipelines inside egui: paint callbacks whose `prepare` uploads into per-view buffers kept
-//! in egui-wgpu's callback resources and whose `paint` only draws.
+//! in egui-wgpu's callback resources and whose `paint` only draws. Every allocation and upload
+//! in a callback runs inside error scopes: a callback cannot return an error, and wgpu's default
+//! for an error outside a scope is a panic. What a scope catches goes to [`GpuHealth`], the
+//! failed view is dropped (painting nothing rather than an invalid buffer) and the explorer says
+//! so on its next frame.
 
 use std::collections::HashMap;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use crate::render::{CurvesView, Plot, Renderer, SchematicState, SchematicView, SectionView};
+
+/// GPU errors met inside paint callbacks, for the explorer to show; one per context.
+#[derive(Default)]
+pub struct GpuHealth {
+    /// The latest error of a view's upload, until shown.
+    view: Mutex<Option<String>>,
+    /// The error that stopped our drawing of egui's triangles, for good (egui-wgpu draws them
+    /// from then on).
+    #[cfg(feature = "own-ui-meshes")]
+    meshes: Mutex<Option<String>>,
+}
+
+impl GpuHealth {
+    /// The context's record (made on first use).
+    pub fn of(ctx: &egui::Context) -> Arc<GpuHealth> {
+        ctx.data_mut(|d| {
+            d.get_temp_mut_or_default::<Arc<GpuHealth>>(egui::Id::unique("gpu-health"))
+                .clone()
+        })
+    }
+
+    fn set(slot: &Mutex<Option<String>>, error: String) {
+        if let Ok(mut s) = slot.lock() {
+            s.get_or_insert(error);
+        }
+    }
+
+    pub fn view_failed(&self, error: String) {
+        Self::set(&self.view, error);
+    }
+
+    /// The view error not shown yet, once.
+    pub fn take_view_error(&self) -> Option<String> {
+        self.view.lock().ok().and_then(|mut s| s.take())
+    }
+
+    #[cfg(feature = "own-ui-meshes")]
+    pub fn meshes_failed(&self, error: String) {
+        Self::set(&self.meshes, error);
+    }
+
+    /// Why our drawing of egui's triangles stopped, if it did.
+    #[cfg(feature = "own-ui-meshes")]
+    pub fn meshes_error(&self) -> Option<String> {
+        self.meshes.lock().ok().and_then(|s| s.clone())
+    }
+}
+
+/// Set by tests: the next view upload also makes an invalid buffer, which its scope must catch.
+#[doc(hidden)]
+pub static FAULT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Where `switch` is set (by a test), clears it and makes an invalid buffer (mapped for reading
+/// and used as vertices): a GPU error for the scope around the caller to catch.
+#[doc(hidden)]
+pub fn inject_fault(device: &wgpu::Device, switch: &std::sync::atomic::AtomicBool) {
+    if switch.swap(false, std::sync::atomic::Ordering::Relaxed) {
+        drop(device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("injected fault"),
+            size: 16,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::VERTEX,
+            mapped_at_creation: false,
+        }));
+    }
+}
+
+/// Runs `f` (allocations, uploads) inside out-of-memory and validation error scopes; its result
+/// and the first error it raised, in words.
+pub fn scoped<R>(device: &wgpu::Device, f: impl FnOnce() -> R) -> (R, Option<String>) {
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let r = f();
+    let v = pollster::block_on(validation.pop());
+    let o = pollster::block_on(oom.pop());
+    (r, o.or(v).map(|e| e.to_string()))
+}
 
 /// Pipelines for egui's target format and the buffers of every view, by view id.
 pub struct GpuResources {
@@ -33,17 +113,19 @@ pub fn install(
     egui_renderer: &mut egui_wgpu::Renderer,
 ) -> Result<(), String> {
     let renderer = Renderer::new(device, format).map_err(|e| e.to_string())?;
-    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let meshes = super::mesh::MeshPipeline::new(device, format);
-    if let Some(err) = pollster::block_on(scope.pop()) {
-        return Err(format!("the UI mesh pipeline could not be built: {err}"));
+    #[cfg(feature = "own-ui-meshes")]
+    {
+        let (meshes, err) = scoped(device, || super::mesh::MeshPipeline::new(device, format));
+        if let Some(err) = err {
+            return Err(format!("the UI mesh pipeline could not be built: {err}"));
+        }
+        egui_renderer
+            .callback_resources
+            .insert(super::mesh::MeshResources::new(meshes));
     }
     egui_renderer
         .callback_resources
         .insert(GpuResources::new(renderer));
-    egui_renderer
-        .callback_resources
-        .insert(super::mesh::MeshResources::new(meshes));
     Ok(())
 }
 
@@ -63,6 +145,7 @@ pub struct ViewCallback {
     pub key: Option<u64>,
     /// Size in physical pixels of the viewport egui sets for the callback's rect.
     pub viewport: [u32; 2],
+    pub health: Arc<GpuHealth>,
 }
 
 impl egui_wgpu::CallbackTrait for ViewCallback {
@@ -77,32 +160,12 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
         let Some(res) = resources.get_mut::<GpuResources>() else {
             return Vec::new();
         };
-        match &self.content {
-            Content::Plot(plot) => {
-                let (view, held) = res
-                    .curves
-                    .entry(self.id)
-                    .or_insert_with(|| (CurvesView::new(device, &res.renderer.curves), None));
-                if self.key.is_none() || *held != self.key {
-                    view.prepare(device, queue, &res.renderer.curves, plot, self.viewport);
-                    *held = self.key;
-                }
-            }
-            Content::Schematic(s) => {
-                let view = res
-                    .schematics
-                    .entry(self.id)
-                    .or_insert_with(|| SchematicView::new(device, &res.renderer.schematic));
-                view.prepare(queue, &res.renderer.schematic, s, self.viewport);
-            }
-            Content::Section(s) => {
-                let pipeline = res.renderer.schematic.section();
-                let view = res
-                    .sections
-                    .entry(self.id)
-                    .or_insert_with(|| SectionView::new(device, pipeline));
-                view.prepare(queue, pipeline, s, self.viewport);
-            }
+        let ((), err) = scoped(device, || self.upload(device, queue, res));
+        if let Some(err) = err {
+            res.curves.remove(&self.id);
+            res.schematics.remove(&self.id);
+            res.sections.remove(&self.id);
+            self.health.view_failed(err);
         }
         Vec::new()
     }
@@ -136,6 +199,39 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
     }
 }
 
+impl ViewCallback {
+    fn upload(&self, device: &wgpu::Device, queue: &wgpu::Queue, res: &mut GpuResources) {
+        inject_fault(device, &FAULT);
+        match &self.content {
+            Content::Plot(plot) => {
+                let (view, held) = res
+                    .curves
+                    .entry(self.id)
+                    .or_insert_with(|| (CurvesView::new(device, &res.renderer.curves), None));
+                if self.key.is_none() || *held != self.key {
+                    view.prepare(device, queue, &res.renderer.curves, plot, self.viewport);
+                    *held = self.key;
+                }
+            }
+            Content::Schematic(s) => {
+                let view = res
+                    .schematics
+                    .entry(self.id)
+                    .or_insert_with(|| SchematicView::new(device, &res.renderer.schematic));
+                view.prepare(queue, &res.renderer.schematic, s, self.viewport);
+            }
+            Content::Section(s) => {
+                let pipeline = res.renderer.schematic.section();
+                let view = res
+                    .sections
+                    .entry(self.id)
+                    .or_insert_with(|| SectionView::new(device, pipeline));
+                view.prepare(queue, pipeline, s, self.viewport);
+            }
+        }
+    }
+}
+
 /// Physical pixel size of the viewport egui-wgpu sets for a callback covering `rect`.
 pub fn viewport_px(rect: egui::Rect, pixels_per_point: f32) -> [u32; 2] {
     let px = |a: f32, b: f32| {
@@ -158,6 +254,7 @@ pub fn paint(ui: &egui::Ui, id: egui::Id, rect: egui::Rect, content: Content, ke
             content,
             key,
             viewport,
+            health: GpuHealth::of(ui.ctx()),
         },
     ));
 }

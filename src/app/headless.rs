@@ -99,7 +99,7 @@ impl Window {
         let texture = target_texture(&gpu.device, "explorer offscreen", width, height, FORMAT);
         let view = texture.create_view(&Default::default());
         let mut explorer = Explorer::offscreen(state);
-        explorer.ui_meshes = Some(Default::default());
+        explorer.own_ui_meshes();
         Ok(Window {
             explorer,
             ctx: egui::Context::default(),

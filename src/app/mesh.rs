@@ -11,12 +11,35 @@
 //! the run's meshes in the same order, with the same clip rects, blending and font atlas. Runs
 //! that use another texture than the font atlas, and every other layer (tooltips, menus), are
 //! left to egui-wgpu.
+//!
+//! Contained: behind the default cargo feature `own-ui-meshes` (without it egui-wgpu draws
+//! everything); egui's vertex layout is checked at compile time; the uploads run in error scopes
+//! and a GPU error hands the UI back to egui-wgpu for good ([`super::gpu::GpuHealth`]). The font
+//! atlas is uploaded only when it changed; egui 0.37 tells an eframe app of a change only in the
+//! frame's output, after the UI pass that needs it, so the pass compares egui's copy of the atlas
+//! with ours.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use egui::epaint::{ClippedPrimitive, Primitive, Vertex};
 use egui::{Color32, LayerId, Shape, TextureId};
+
+use super::gpu::{self, GpuHealth};
+
+// `shaders/ui_mesh.wgsl` reads egui's vertices as they are: position, uv, then an sRGBA colour
+const _: () = {
+    assert!(std::mem::size_of::<Vertex>() == 20);
+    assert!(std::mem::offset_of!(Vertex, pos) == 0);
+    assert!(std::mem::offset_of!(Vertex, uv) == 8);
+    assert!(std::mem::offset_of!(Vertex, color) == 16);
+    assert!(std::mem::size_of::<Color32>() == 4);
+};
+
+/// Set by tests: the next batch's upload also makes an invalid buffer, which its scope must
+/// catch.
+#[doc(hidden)]
+pub static FAULT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 /// Versions of atlas copies, unique in the process: the GPU side keeps its texture while the
 /// version it was made from is current, whichever `UiMeshes` made it.
@@ -58,6 +81,7 @@ impl UiMeshes {
         let Some(atlas) = self.atlas.clone() else {
             return 0;
         };
+        let health = GpuHealth::of(ctx);
         // runs of shapes between callbacks, each with the index of its first shape
         let mut runs: Vec<(usize, Vec<egui::epaint::ClippedShape>)> = Vec::new();
         ctx.graphics(|g| {
@@ -95,6 +119,7 @@ impl UiMeshes {
                     index: batches,
                     prims,
                     atlas: atlas.clone(),
+                    health: health.clone(),
                 },
             );
             ctx.graphics_mut(|g| {
@@ -293,6 +318,7 @@ struct MeshBatch {
     index: usize,
     prims: Vec<ClippedPrimitive>,
     atlas: Arc<Atlas>,
+    health: Arc<GpuHealth>,
 }
 
 /// egui-wgpu's rounding of a clip rect to a scissor rect, so both clip the same pixels.
@@ -399,6 +425,53 @@ impl egui_wgpu::CallbackTrait for MeshBatch {
         let Some(res) = resources.get_mut::<MeshResources>() else {
             return Vec::new();
         };
+        let ((), err) = gpu::scoped(device, || self.upload(device, queue, screen, res));
+        if let Some(err) = err {
+            // nothing of ours is drawn this frame; egui-wgpu takes the UI from the next
+            res.batches.clear();
+            res.atlas = None;
+            self.health.meshes_failed(err);
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &egui_wgpu::CallbackResources,
+    ) {
+        let Some(res) = resources.get::<MeshResources>() else {
+            return;
+        };
+        let (Some((_, bind_group)), Some(b)) = (&res.atlas, res.batches.get(self.index)) else {
+            return;
+        };
+        let (Some(vb), Some(ib)) = (&b.vertices, &b.indices) else {
+            return;
+        };
+        pass.set_viewport(0.0, 0.0, b.target[0] as f32, b.target[1] as f32, 0.0, 1.0);
+        pass.set_pipeline(&res.pipeline.pipeline);
+        pass.set_bind_group(0, bind_group, &[]);
+        pass.set_vertex_buffer(0, vb.slice(..));
+        pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+        for d in &b.draws {
+            let [x, y, w, h] = d.scissor;
+            pass.set_scissor_rect(x, y, w, h);
+            pass.draw_indexed(d.indices.clone(), 0, 0..1);
+        }
+    }
+}
+
+impl MeshBatch {
+    fn upload(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        screen: &egui_wgpu::ScreenDescriptor,
+        res: &mut MeshResources,
+    ) {
+        gpu::inject_fault(device, &FAULT);
         res.sync_atlas(device, queue, &self.atlas);
         let ppp = screen.pixels_per_point;
         let target = screen.size_in_pixels;
@@ -457,34 +530,6 @@ impl egui_wgpu::CallbackTrait for MeshBatch {
                 wgpu::BufferUsages::INDEX,
                 bytemuck::cast_slice(indices.as_slice()),
             );
-        }
-        Vec::new()
-    }
-
-    fn paint(
-        &self,
-        _info: egui::PaintCallbackInfo,
-        pass: &mut wgpu::RenderPass<'static>,
-        resources: &egui_wgpu::CallbackResources,
-    ) {
-        let Some(res) = resources.get::<MeshResources>() else {
-            return;
-        };
-        let (Some((_, bind_group)), Some(b)) = (&res.atlas, res.batches.get(self.index)) else {
-            return;
-        };
-        let (Some(vb), Some(ib)) = (&b.vertices, &b.indices) else {
-            return;
-        };
-        pass.set_viewport(0.0, 0.0, b.target[0] as f32, b.target[1] as f32, 0.0, 1.0);
-        pass.set_pipeline(&res.pipeline.pipeline);
-        pass.set_bind_group(0, bind_group, &[]);
-        pass.set_vertex_buffer(0, vb.slice(..));
-        pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
-        for d in &b.draws {
-            let [x, y, w, h] = d.scissor;
-            pass.set_scissor_rect(x, y, w, h);
-            pass.draw_indexed(d.indices.clone(), 0, 0..1);
         }
     }
 }

@@ -3,9 +3,11 @@
 //! eframe runs the window (its wgpu backend, winit underneath): it already handles resize,
 //! minimise and lost surfaces, and the same `Explorer::ui` runs under egui_kittest in tests and
 //! offscreen for `render`. egui's own triangles of the main layer are drawn by our pipeline too
-//! (`mesh`: egui-wgpu's shader is slow on software rasterisers). Solving happens on the UI thread
-//! when the inputs change (the closed form takes microseconds, continuation a few milliseconds);
-//! the time-domain validation runs on a worker.
+//! (`mesh`, behind the default feature `own-ui-meshes`: egui-wgpu's shader is slow on software
+//! rasterisers). A solve that fits in a frame's budget runs on the UI thread when the inputs
+//! change (the closed form takes microseconds, continuation a few milliseconds); a longer one
+//! (multi-harmonic balance, large grids) runs on a worker (`worker`) with the last curves on
+//! screen meanwhile, and so does the time-domain validation.
 //!
 //! `Explorer` owns every piece of state; each concern adds its methods in its own file: the solve
 //! cache (`solve`), the toolbar and its files (`toolbar`), image exports (`export`), validation
@@ -22,6 +24,7 @@ pub mod history;
 pub mod hover;
 mod keys;
 pub mod link;
+#[cfg(feature = "own-ui-meshes")]
 pub mod mesh;
 pub mod panel;
 mod persist;
@@ -109,6 +112,7 @@ pub struct Explorer {
     applied_dark: Option<bool>,
     /// Where set, egui's triangles of the main layer are drawn by our pipeline (see `mesh`);
     /// only where its GPU resources were installed.
+    #[cfg(feature = "own-ui-meshes")]
     pub ui_meshes: Option<mesh::UiMeshes>,
     /// Only the resonance plot, filling the window (the plot's PNG export).
     pub plot_only: bool,
@@ -170,6 +174,7 @@ impl Explorer {
             phase: 0.0,
             last_frame: None,
             applied_dark: None,
+            #[cfg(feature = "own-ui-meshes")]
             ui_meshes: None,
             plot_only: false,
             worker: None,
@@ -219,8 +224,39 @@ impl Explorer {
     /// The whole UI, for the window, the tests and the offscreen render alike.
     pub fn ui(&mut self, ui: &mut Ui) {
         self.layout(ui);
+        self.gpu_health(ui.ctx());
+        #[cfg(feature = "own-ui-meshes")]
         if let Some(m) = &mut self.ui_meshes {
             m.take_over(ui.ctx(), ui.layer_id());
+        }
+    }
+
+    /// Draws egui's triangles of the main layer with our pipeline, where the build has it (the
+    /// default feature `own-ui-meshes`); call only once our GPU resources are installed.
+    pub fn own_ui_meshes(&mut self) {
+        #[cfg(feature = "own-ui-meshes")]
+        {
+            self.ui_meshes = Some(Default::default());
+        }
+    }
+
+    /// Shows what the GPU refused in the last frame's callbacks; where our drawing of egui's
+    /// triangles failed, egui-wgpu draws them from now on.
+    fn gpu_health(&mut self, ctx: &egui::Context) {
+        let health = gpu::GpuHealth::of(ctx);
+        if let Some(e) = health.take_view_error() {
+            self.status = Some(Status::Error(format!(
+                "the GPU refused a view's buffers ({e}); it is tried again on the next frame"
+            )));
+        }
+        #[cfg(feature = "own-ui-meshes")]
+        if self.ui_meshes.is_some()
+            && let Some(e) = health.meshes_error()
+        {
+            self.ui_meshes = None;
+            self.status = Some(Status::Error(format!(
+                "the GPU refused the UI's own drawing ({e}); egui-wgpu draws the UI instead"
+            )));
         }
     }
 

@@ -22,7 +22,7 @@ impl ExplorerApp {
             .ok_or("the window has no wgpu renderer")?;
         gpu::install(&rs.device, rs.target_format, &mut rs.renderer.write())?;
         let mut explorer = explorer;
-        explorer.ui_meshes = Some(Default::default());
+        explorer.own_ui_meshes();
         Ok(ExplorerApp {
             explorer,
             stop: Default::default(),
