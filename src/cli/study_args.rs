@@ -3,7 +3,7 @@
 
 use clap::Args;
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::{CliError, ParamArgs};
@@ -54,25 +54,11 @@ impl StudyArgs {
 
 /// Fails unless `out` can be written, before any work: its folder exists and takes a new file.
 pub fn check_writable(out: Option<&PathBuf>) -> Result<(), CliError> {
-    let Some(path) = out else { return Ok(()) };
-    let bad = |why: String| CliError::Input(format!("cannot write {}: {why}", path.display()));
-    if path.is_dir() {
-        return Err(bad("it is a folder".into()));
+    // the writer's own checks (regular file or new, folder there, writable); its temporary
+    // file goes as it is dropped
+    if let Some(path) = out {
+        drop(crate::files::AtomicFile::create(path).map_err(|e| CliError::Input(e.to_string()))?);
     }
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() {
-        return Err(bad(format!("no folder {}", dir.display())));
-    }
-    let probe = dir.join(format!(".damper-explorer-probe-{}", std::process::id()));
-    std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&probe)
-        .map_err(|e| bad(e.to_string()))?;
-    let _ = std::fs::remove_file(&probe);
     Ok(())
 }
 
