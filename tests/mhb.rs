@@ -358,3 +358,39 @@ fn the_loop_drawn_is_the_simulated_loop() {
     let w = m.loop_at(mid).unwrap();
     assert!(w.torque >= a.torque.min(b.torque) && w.torque <= a.torque.max(b.torque));
 }
+
+/// Where the discs slip almost all period (a friction torque of 5 mN m against 10 mN m of
+/// excitation) far below the resonance, Newton cannot close at any H the tolerance asks for:
+/// the point says so, naming the H and how Newton failed, after a bounded number of tries
+/// (more harmonics are tried only while Newton keeps converging). Found by the property tests;
+/// it used to take seconds a point.
+#[test]
+fn a_point_balance_cannot_close_says_why() {
+    let p = DamperParams {
+        backbone: Backbone::Capped,
+        p: 1606.3,
+        mu: 0.0017266,
+        c: 623.37,
+        m0: 0.01,
+        mm: -0.0026204,
+        r: 0.092590,
+        h1: 0.0013091,
+        h2: 1.6893e-5,
+        l: 0.096374,
+        d: 0.0055734,
+        i1: 0.25188,
+        i2: 145.87,
+        i3: 0.82653,
+        g: 2.2131e10,
+        ..Default::default()
+    };
+    let solver = solver_for(&p, &mhb_spec(None)).unwrap();
+    let grid = GammaGrid::new(1.4942e-3, 1.4942e-3, 1, false).unwrap();
+    let points = solver.sweep(&grid);
+    let why = points[0].why.as_deref().unwrap_or("");
+    assert!(points[0].solutions.is_empty(), "{:?}", points[0]);
+    assert!(
+        why.contains("harmonics") && why.contains("Newton"),
+        "the reason names H and Newton: {why}"
+    );
+}

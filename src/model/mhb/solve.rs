@@ -98,6 +98,10 @@ impl Mhb {
 /// settled to far better than any tolerance of the harmonic choice.
 const CONVERGED: f64 = 1e-12;
 
+/// Iterations before Newton's progress is judged, and over how many.
+const STALL_AFTER: usize = 12;
+const STALL_WINDOW: usize = 8;
+
 /// Below this residual Newton's next step is expected to reach [`CONVERGED`].
 const LAST_STEP: f64 = 1e-6;
 
@@ -118,11 +122,25 @@ pub fn newton(
         m1: e.torque.cos[0].hypot(e.torque.sin[0]),
     };
     let mut e = mhb.evaluate(lay, &u, omega, true, false);
+    let mut history = Vec::with_capacity(max_iter);
     for it in 0..max_iter {
         let norm0 = e.f.norm();
         if !norm0.is_finite() {
             return Err("the residual is not finite".into());
         }
+        // damped steps that do not halve ‖F‖ in eight iterations are not closing in (where the
+        // torque has corners Newton can crawl for dozens of costly iterations; the slowest
+        // that converged, from cold starts past gross slip, halved it in every eight)
+        if it >= STALL_AFTER && norm0 > 0.5 * history[it - STALL_WINDOW] {
+            // below the tolerance that verifies a solution, round-off's floor in the samples
+            if norm0 <= RESIDUAL_TOL {
+                return Ok(done(u, &e));
+            }
+            return Err(format!(
+                "Newton stalls (residual {norm0:.1e} after {it} iterations)"
+            ));
+        }
+        history.push(norm0);
         if norm0 <= CONVERGED {
             return Ok(done(u, &e));
         }
@@ -145,6 +163,10 @@ pub fn newton(
         if trial.f.norm() < norm0 {
             u = full;
             e = trial;
+        } else if norm0 <= RESIDUAL_TOL {
+            // round-off's floor in the torque's samples, below the tolerance that verifies a
+            // solution: halving the step only crawls along it
+            return Ok(done(u, &e));
         } else {
             let mut t = 0.5;
             let mut next = None;
@@ -157,9 +179,6 @@ pub fn newton(
                 t *= 0.5;
             }
             let Some(candidate) = next else {
-                if norm0 < RESIDUAL_TOL * 1e-2 {
-                    return Ok(done(u, &e));
-                }
                 return Err(format!(
                     "Newton found no descent direction (residual {norm0:.1e} after {it} iterations)"
                 ));
@@ -295,8 +314,11 @@ impl Mhb {
                 Err(e) => {
                     failures += 1;
                     let from = good.clone().unwrap_or_else(|| start.clone());
-                    if failures > 6 || lay.highest() >= self.settings.max_harmonics {
-                        return Err(e);
+                    // two failures in a row, each from the last solution that converged: more
+                    // harmonics are not bringing Newton closer (seen where the discs slip all
+                    // period and the torque has corners)
+                    if failures >= 2 || lay.highest() >= self.settings.max_harmonics {
+                        return Err(format!("with {} harmonics, {e}", lay.highest()));
                     }
                     let next = self.grown(&lay);
                     u = from.lay.convert(&from.u, &next);
@@ -305,6 +327,7 @@ impl Mhb {
                 }
             };
             good = Some(s.clone());
+            failures = 0;
             let need = (self.resonant_harmonic(&s, omega) + 2).max(self.stick_harmonic(&s));
             let short = s.lay.highest() < need.min(self.settings.max_harmonics);
             if !short && self.tail(&s) <= self.settings.tol {
@@ -319,9 +342,11 @@ impl Mhb {
                     self.tail(&s)
                 ));
             }
-            let next = if short {
+            let next = if short && need <= self.settings.max_harmonics {
                 self.layout_reaching(need.max(lay.highest() + 1))
             } else {
+                // beyond the most allowed (γ far below the resonance) a jump there starts
+                // Newton too far off: up in steps, each from the last
                 self.grown(&lay)
             };
             u = s.lay.convert(&s.u, &next);
@@ -371,8 +396,9 @@ impl Mhb {
     }
 
     /// Every distinct solution reached at γ, each pass of `starts` tried from its alternatives
-    /// in turn until one converges.
-    fn point(&self, gamma: f64, starts: Vec<Vec<Solution>>) -> (Point, Vec<Solution>) {
+    /// in turn until one converges; where one fails and `retry`, first-harmonic balance's
+    /// solutions are tried too (not when they were the starts: the same failures again).
+    fn point(&self, gamma: f64, starts: Vec<Vec<Solution>>, retry: bool) -> (Point, Vec<Solution>) {
         let omega = gamma * self.derived.omega0;
         let mut found: Vec<Solution> = Vec::new();
         let mut failure = None;
@@ -392,9 +418,8 @@ impl Mhb {
                 self.keep(result, &mut found, &mut failure);
             }
             round += 1;
-            // where a pass found nothing (across a fold the trace did not resolve), first-
-            // harmonic balance's solutions are tried too
-            if round == 1 && failed {
+            // where a pass found nothing (across a fold the trace did not resolve)
+            if round == 1 && failed && retry {
                 let lay = self.first_layout();
                 passes = self
                     .first_harmonic_starts(omega)
@@ -439,7 +464,7 @@ impl Mhb {
                 }]
             })
             .collect();
-        let (p, found) = self.point(gamma, starts);
+        let (p, found) = self.point(gamma, starts, false);
         if p.solutions.is_empty() && p.why.is_none() {
             return (
                 Point::none(
@@ -580,7 +605,7 @@ impl SweepPlan for MhbPlan<'_> {
                         }
                     })
                     .collect();
-                let (p, found) = mhb.point(g, starts);
+                let (p, found) = mhb.point(g, starts, true);
                 remember(&mut last, &mut before, g, found);
                 p
             })
