@@ -153,6 +153,13 @@
 //!   stability. It ignores Mm, which is right for `microslip` and for a capped loop that stays
 //!   inside ±Ms around M̄; where a capped loop with a mean torque reaches gross slip it refuses
 //!   the point (the discs ratchet) and names the solvers that can.
+//! - [`mhb`]: multi-harmonic balance, both couplings and backbones, the mean torque included
+//!   (the ring's drift, the loop's level, ratcheting discs): every harmonic up to H, the friction
+//!   torque by the element played along the motion with its reversals located on it, H chosen
+//!   per point to a tolerance (or fixed), stability by Hill's method. Valid wherever the motion
+//!   is periodic (up to the drifts); it agrees with the simulation within a fraction of a
+//!   percent where the one-harmonic solvers are off by up to 25 % (75 % with the cap). Where the
+//!   mean friction torque reaches Ms it refuses the parameter set (no steady state).
 //! - [`continuation`]: pseudo-arclength in γ over any residual, shared by the balance solvers;
 //!   jump regions give all their branches.
 //! - [`time_domain`]: the equations of motion integrated from rest (or from a given motion) to a
@@ -160,7 +167,9 @@
 //!   against, valid everywhere, including ratcheting.
 //!
 //! The one-harmonic solvers are approximations: their error against the simulation is measured
-//! and reported (the README gives the figures), not hidden.
+//! and reported (the README gives the figures), not hidden. Every solution any solver reports
+//! has passed its own residual check (‖F‖ ≤ 10⁻⁸ over the excitation); a point without one says
+//! why.
 
 pub mod band_scan;
 pub mod claims;
