@@ -394,3 +394,34 @@ fn a_point_balance_cannot_close_says_why() {
         "the reason names H and Newton: {why}"
     );
 }
+
+/// With the cap and more pressure (p = 8·10⁴ N/m², Fig. 3's last curve) the discs stick and
+/// slip each half period well below the resonance: the first harmonic converges in H far more
+/// slowly than the highest harmonics shrink (at γ = 0.163, 23 harmonics whose highest carry
+/// 10⁻³ of the first left a1 2.7 % below the simulation). H is raised until the first harmonic
+/// settles too.
+#[test]
+fn where_the_discs_stick_and_slip_h_grows_until_the_first_harmonic_settles() {
+    let p = DamperParams {
+        backbone: Backbone::Capped,
+        p: 8e4,
+        ..Default::default()
+    };
+    let solver = solver_for(&p, &mhb_spec(None)).unwrap();
+    for g in [0.0902, 0.1629, 0.2939] {
+        let r = sim(&p, g);
+        assert!(r.converged);
+        let pts = solver.sweep(&GammaGrid::new(g, g, 1, false).unwrap());
+        let s = nearest(&pts[0].solutions, &r);
+        let e = rel(s.a1, r.a1).max(rel(s.a2, r.a2));
+        assert!(
+            e < 0.01,
+            "γ = {g}: mhb {} {} (H = {}) sim {} {}",
+            s.a1,
+            s.a2,
+            s.motion.as_ref().unwrap().harmonics,
+            r.a1,
+            r.a2
+        );
+    }
+}

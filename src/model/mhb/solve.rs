@@ -23,6 +23,10 @@ use crate::model::steady::SteadyState;
 /// The default tolerance of the harmonic choice (see the module docs).
 pub const DEFAULT_TOL: f64 = 1e-3;
 
+/// How much, in units of the tolerance, the first harmonic may change from a layout two thirds
+/// as large where the discs stick and slip (see `first_settled`).
+const CHANGE_SHARE: f64 = 5.0;
+
 /// The share of the harmonics a stick phase holds that H must reach (see `stick_harmonic`).
 const STICK_SHARE: f64 = 0.6;
 
@@ -101,6 +105,7 @@ const CONVERGED: f64 = 1e-12;
 /// Iterations before Newton's progress is judged, and over how many.
 const STALL_AFTER: usize = 12;
 const STALL_WINDOW: usize = 8;
+const STALL_SHARE: f64 = 0.9;
 
 /// Below this residual Newton's next step is expected to reach [`CONVERGED`].
 const LAST_STEP: f64 = 1e-6;
@@ -131,7 +136,7 @@ pub fn newton(
         // damped steps that do not halve ‖F‖ in eight iterations are not closing in (where the
         // torque has corners Newton can crawl for dozens of costly iterations; the slowest
         // that converged, from cold starts past gross slip, halved it in every eight)
-        if it >= STALL_AFTER && norm0 > 0.5 * history[it - STALL_WINDOW] {
+        if it >= STALL_AFTER && norm0 > STALL_SHARE * history[it - STALL_WINDOW] {
             // below the tolerance that verifies a solution, round-off's floor in the samples
             if norm0 <= RESIDUAL_TOL {
                 return Ok(done(u, &e));
@@ -326,14 +331,24 @@ impl Mhb {
                     continue;
                 }
             };
-            good = Some(s.clone());
+            let prev = good.replace(s.clone());
             failures = 0;
             let need = (self.resonant_harmonic(&s, omega) + 2).max(self.stick_harmonic(&s));
             let short = s.lay.highest() < need.min(self.settings.max_harmonics);
-            if !short && self.tail(&s) <= self.settings.tol {
+            let tail_met = !short && self.tail(&s) <= self.settings.tol;
+            if tail_met && self.first_settled(&s, prev.as_ref(), omega) != Some(false) {
                 return Ok(s);
             }
             if lay.highest() >= self.settings.max_harmonics {
+                if tail_met {
+                    return Err(format!(
+                        "{} harmonics do not meet the tolerance {}: the first harmonic still \
+                         changes by more than {} of itself from two thirds as many",
+                        self.settings.max_harmonics,
+                        self.settings.tol,
+                        CHANGE_SHARE * self.settings.tol
+                    ));
+                }
                 return Err(format!(
                     "{} harmonics do not meet the tolerance {} (the highest carry {:.1e} of the \
                      first)",
@@ -353,6 +368,44 @@ impl Mhb {
             lay = next;
         }
         Err("the harmonic choice did not settle".into())
+    }
+
+    /// With the cap, where the discs both stick and slip, the first harmonic converges in H far
+    /// more slowly than the highest harmonics shrink (corners in the motion; measured: 1.2 % off
+    /// the simulation with the highest at 10⁻⁴ of the first, about H⁻² at first): its change
+    /// from a layout two thirds as large (about 1.25 times its error there) must stay within
+    /// `CHANGE_SHARE`·tol too (tighter shares reject good answers: the change is not monotone
+    /// in H, measured ±0.3 % around 60 harmonics). `None` where that layout does not converge.
+    fn first_settled(&self, s: &Solution, prev: Option<&Solution>, omega: f64) -> Option<bool> {
+        let h = s.lay.highest();
+        if self.friction.backbone != crate::model::Backbone::Capped || h < 5 {
+            return Some(true);
+        }
+        if self
+            .evaluate(&s.lay, &s.u, omega, false, false)
+            .torque
+            .slip_share
+            <= 0.0
+        {
+            return Some(true);
+        }
+        let target = 2 * h / 3;
+        let other = match prev {
+            // the last H tried, where it was about as far below
+            Some(p) if (h / 2..=target).contains(&p.lay.highest()) => p.clone(),
+            _ => {
+                let lay = self.layout_reaching(target);
+                newton(self, &lay, s.lay.convert(&s.u, &lay), omega, 40).ok()?
+            }
+        };
+        let first = |x: &Solution, twist: usize| {
+            let a = 2 * twist * x.lay.ks.len();
+            x.u[a].hypot(x.u[a + 1])
+        };
+        let change = (0..2)
+            .map(|t| (first(s, t) - first(&other, t)).abs() / first(s, t).max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max);
+        Some(change <= CHANGE_SHARE * self.settings.tol)
     }
 
     /// The state of a solution, with Hill's verdict.
