@@ -66,6 +66,12 @@ impl Explorer {
             ));
         }
         if self.synchronous || expected_seconds(&inputs) <= FRAME_BUDGET {
+            // a slower solve of older inputs (another solver, say) would keep the spinner on
+            if self.requested.take().is_some()
+                && let Some(w) = &self.worker
+            {
+                w.cancel();
+            }
             let t = Instant::now();
             let result = sweep::solve_family(&inputs.specs, &inputs.grid, &inputs.solver)
                 .map_err(|e| e.to_string());

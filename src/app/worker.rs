@@ -91,6 +91,19 @@ impl SolveWorker {
         self.shared.wake.notify_one();
     }
 
+    /// Drops the waiting job and cancels the running one, whatever it is (the frame has solved
+    /// newer inputs itself); busy until it has stopped, within one batch of chunks.
+    pub fn cancel(&self) {
+        let Ok(mut q) = self.shared.queue.lock() else {
+            return;
+        };
+        q.next = None;
+        q.done = None;
+        if q.running.is_some() {
+            self.shared.cancel.store(true, Ordering::Relaxed);
+        }
+    }
+
     /// The last finished solve, once.
     pub fn take(&self) -> Option<Done> {
         self.shared.queue.lock().ok()?.done.take()
@@ -264,5 +277,27 @@ mod tests {
             .harmonics;
         assert!(kept <= PREVIEW_HARMONICS, "{kept}");
         assert!(!w.busy());
+    }
+
+    #[test]
+    fn a_cancelled_solve_stops_and_delivers_nothing() {
+        let w = SolveWorker::new();
+        w.request(job(0.7e5, false));
+        // once it runs (a full multi-harmonic sweep takes far longer than this test waits)
+        for _ in 0..400 {
+            if w.shared.queue.lock().unwrap().running.is_some() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        w.cancel();
+        for _ in 0..2000 {
+            if !w.busy() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        assert!(!w.busy(), "the cancelled solve is still running");
+        assert!(w.take().is_none());
     }
 }
