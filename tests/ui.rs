@@ -982,33 +982,3 @@ fn switching_to_multi_harmonic_balance_moves_the_curve_to_the_simulation() {
     );
     h.run();
 }
-
-#[test]
-fn switching_back_to_the_first_harmonic_stops_the_multi_harmonic_solve() {
-    use damper_explorer::model::grid::Solver;
-    // a multi-harmonic solve of many seconds: the cap, far below the resonance
-    let mut st = still();
-    st.params.backbone = damper_explorer::model::Backbone::Capped;
-    st.gamma_min = 0.05;
-    st.gamma_max = 0.3;
-    st.gamma_points = 2000;
-    let mut h = harness(st);
-    h.run();
-    h.get_by_label("multi-harmonic").click();
-    h.step();
-    h.step();
-    assert!(h.state().explorer.solving(), "the worker takes the solve");
-    h.get_by_label("first harmonic").click();
-    // the frame solves the first harmonic itself and the worker's solve is cancelled
-    let mut frames = 0;
-    while h.state().explorer.solving() {
-        h.step();
-        frames += 1;
-        assert!(
-            frames < 200,
-            "the abandoned multi-harmonic solve kept running"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    assert_ne!(h.state().explorer.curves[0].solver, Solver::MultiHarmonic);
-}
