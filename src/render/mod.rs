@@ -14,6 +14,7 @@
 
 pub mod axis;
 mod bench;
+pub mod blit;
 pub mod curves;
 pub mod map;
 mod offscreen;
@@ -24,6 +25,7 @@ pub mod ticks;
 
 pub use axis::{Axis, AxisScale, PlotArea, PlotTransform};
 pub use bench::{bench_frame, bench_scene};
+pub use blit::{BlitPipeline, Picture};
 pub use curves::{
     Band, CurvePipeline, CurvesView, GridStyle, LineStyle, LoopView, MarkerStyle, Plot, Series,
 };
@@ -100,6 +102,58 @@ fn uniform_layout(
         immediate_size: 0,
     });
     (layout, pipeline_layout)
+}
+
+/// A pipeline without vertex buffers (its vertex shader makes the vertices from their index)
+/// drawing into one target of `format`: every view pipeline but the curves'.
+fn screen_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    shader: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+    [vs, fs]: [&str; 2],
+    format: wgpu::TextureFormat,
+    blend: Option<wgpu::BlendState>,
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: shader,
+            entry_point: Some(vs),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: shader,
+            entry_point: Some(fs),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format,
+                blend,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// A fragment-stage binding of an unfiltered 2-D float texture (read with `textureLoad`).
+fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
 }
 
 /// A view's uniform buffer of `size` bytes and its bind group in `layout`.

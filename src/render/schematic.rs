@@ -80,31 +80,15 @@ impl SchematicPipeline {
         });
         let (layout, pipeline_layout) =
             super::uniform_layout(device, "schematic params", size_of::<Params>() as u64);
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("schematic"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format,
-                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline = super::screen_pipeline(
+            device,
+            "schematic",
+            &shader,
+            &pipeline_layout,
+            ["vs_main", "fs_main"],
+            format,
+            Some(wgpu::BlendState::ALPHA_BLENDING),
+        );
         SchematicPipeline {
             pipeline,
             layout,
