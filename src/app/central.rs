@@ -117,7 +117,23 @@ impl Explorer {
     pub(super) fn central(&mut self, ui: &mut Ui) {
         let dark = self.state.dark;
         self.section_rect = None;
+        // the switch to the Design view, at the top right (over the plot's top margin)
+        let tabs = {
+            let r = ui.available_rect_before_wrap();
+            Rect::from_min_max(
+                Pos2::new(r.right() - 200.0, r.top()),
+                Pos2::new(r.right(), r.top() + 18.0),
+            )
+        };
+        if self.present.is_none() && self.design.tab == super::design::CentralTab::Design {
+            self.design_view(ui);
+            self.central_tabs(ui, tabs);
+            return;
+        }
         self.resonance_view(ui, (ui.available_height() * 0.58).max(160.0), true);
+        if self.present.is_none() {
+            self.central_tabs(ui, tabs);
+        }
         // the loop, the damper and the readouts at the selected γ
         let Some(s) = views::selected_solution(&self.curves, self.state.selected_gamma).cloned()
         else {

@@ -13,6 +13,9 @@
 //! persistence (`persist`) and the window (`window`).
 
 mod central;
+pub mod design;
+mod design_gpu;
+pub mod design_view;
 pub mod error;
 mod export;
 pub mod figure;
@@ -31,6 +34,7 @@ pub mod resonance;
 mod solve;
 pub mod state;
 pub mod status;
+pub mod sweet_spot;
 pub mod toolbar;
 pub mod validate;
 pub mod views;
@@ -111,6 +115,8 @@ pub struct Explorer {
     pub ui_meshes: Option<mesh::UiMeshes>,
     /// Only the resonance plot, filling the window (the plot's PNG export).
     pub plot_only: bool,
+    /// The Design view: its settings, its studies on workers and what they found.
+    pub design: design::Design,
 }
 
 impl Explorer {
@@ -152,6 +158,7 @@ impl Explorer {
             applied_dark: None,
             ui_meshes: None,
             plot_only: false,
+            design: design::Design::default(),
         };
         app.solve_if_needed();
         app
@@ -234,7 +241,10 @@ impl Explorer {
             mouse_wheel: !self.sliders.hovered,
             ..Default::default()
         };
-        let mut sliders = panel::Sliders::default();
+        let mut sliders = panel::Sliders {
+            notes: self.sweet_spot_notes(),
+            ..Default::default()
+        };
         egui::Panel::left("parameters")
             .frame(side)
             .resizable(true)
@@ -253,10 +263,12 @@ impl Explorer {
                         ) {
                             self.status = Some(Status::Error(m));
                         }
+                        self.sweet_spot_marker(ui, &sliders);
                     });
             });
         self.sliders = sliders;
         self.solve_if_needed();
+        self.design.update(&self.state.params, &ctx);
         self.poll_validation();
         self.poll_export();
         if self.present.is_none() {

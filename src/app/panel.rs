@@ -14,6 +14,10 @@ use crate::units::{self, AmpUnit, XUnit};
 pub struct Sliders {
     pub ids: Vec<egui::Id>,
     pub hovered: bool,
+    /// Each slider's key and the rect of its row (rail first), for the marks drawn on it.
+    pub rails: Vec<(Key, egui::Rect)>,
+    /// Given to the panel: a note to add to a slider's tooltip (the sweet spot's).
+    pub notes: Vec<(Key, String)>,
 }
 
 /// Share of a slider's rail one small step (the wheel) and one large step (PageUp/PageDown) move.
@@ -62,7 +66,7 @@ fn param_slider(
             .smallest_positive(sc.min.max(1e-3))
             .suffix(format!(" {}", sc.unit))
             .text(info.symbol);
-        let mut r = ui.add(slider).on_hover_text(format!(
+        let mut tip = format!(
             "{} ({}), {} · paper value {} {}{}",
             info.meaning,
             info.name,
@@ -74,8 +78,13 @@ fn param_slider(
             } else {
                 " (assumed: not given by the paper)"
             }
-        ));
+        );
+        if let Some((_, note)) = sliders.notes.iter().find(|(k, _)| *k == key) {
+            tip.push_str(&format!("\n\n{note}"));
+        }
+        let mut r = ui.add(slider).on_hover_text(tip);
         sliders.ids.push(r.id);
+        sliders.rails.push((key, r.rect));
         let mut to = None;
         if r.has_focus() {
             ui.input_mut(|i| {

@@ -1,0 +1,812 @@
+//! The Design view's studies, on worker threads: the map of an objective over two keys and the
+//! best value of one key (its "sweet spot"), each started again when its inputs change.
+//!
+//! How it works: both run on a rayon pool of their own whose threads yield to the UI thread
+//! (`background`), each kind through a [`Runner`] that runs the latest job handed to it: a job
+//! still waiting when a newer one comes is dropped unrun, a job under way is cancelled (a map
+//! stops after the cells in hand; an optimisation, which cannot be stopped, runs out and its
+//! answer is dropped). The UI never waits: once a frame it takes what the workers left, keeps
+//! the last map drawn (marked stale) until the new one's coarse pass arrives, and never shows
+//! a pass of a job it has replaced. The map runs while the Design tab is shown; the sweet spot,
+//! once that tab has been opened, follows every change so that its marker on the slider stays
+//! true.
+
+use std::sync::atomic::Ordering;
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::Instant;
+
+use super::state::ui_scale;
+use crate::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
+use crate::model::objective::{Band, Objective, Study};
+use crate::model::optimize::{self, DEFAULT_SCAN, Optimization, OptimizeSpec};
+use crate::model::solver::SolverSpec;
+use crate::model::{DamperParams, Key, ModelError};
+use crate::render::{MapPlot, Plot};
+use crate::units;
+
+/// Points on each axis of a new map: quick on two cores with any solver.
+pub const DEFAULT_GRID: usize = 48;
+/// Finished maps remembered (for the status line and tests).
+const LOG_LEN: usize = 16;
+
+/// What the upper part of the central view shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CentralTab {
+    #[default]
+    Resonance,
+    Design,
+}
+
+/// One axis of the map as chosen: a key, its range in SI units, its points and spacing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxisChoice {
+    pub key: Key,
+    pub min: f64,
+    pub max: f64,
+    pub n: usize,
+    pub log: bool,
+}
+
+/// An engineering-unit value in SI, to twelve digits: 10 (10⁵ N/m²) is 1e6 N/m², not
+/// 999999.9999999999.
+pub fn to_si(key: Key, v: f64) -> f64 {
+    let si = v / ui_scale(key).factor;
+    format!("{si:.11e}").parse().unwrap_or(si)
+}
+
+impl AxisChoice {
+    /// The key's slider range (SI), log where its slider is; a log range never starts at 0.
+    pub fn slider_range(key: Key) -> AxisChoice {
+        let sc = ui_scale(key);
+        let (mut min, max) = (to_si(key, sc.min), to_si(key, sc.max));
+        if sc.log && min <= 0.0 {
+            min = max * 1e-4;
+        }
+        AxisChoice {
+            key,
+            min,
+            max,
+            n: DEFAULT_GRID,
+            log: sc.log,
+        }
+    }
+
+    pub fn axis(&self, base: &DamperParams) -> Result<MapAxis, ModelError> {
+        MapAxis::new(self.key, self.min, self.max, self.n, self.log, base)
+    }
+}
+
+/// What the Design view studies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DesignSettings {
+    pub x: AxisChoice,
+    pub y: AxisChoice,
+    pub objective: Objective,
+    /// At one γ instead of over the band.
+    pub at_one_gamma: bool,
+    pub band: (f64, f64),
+    pub gamma: f64,
+    /// The key whose best value is sought; its slider carries the marker.
+    pub sweet_key: Key,
+    /// Contour lines across the colour scale.
+    pub contours: usize,
+}
+
+impl Default for DesignSettings {
+    fn default() -> Self {
+        let (min, max) = match Band::default() {
+            Band::Range { min, max } => (min, max),
+            Band::At(g) => (g, g),
+        };
+        DesignSettings {
+            x: AxisChoice::slider_range(Key::P),
+            y: AxisChoice::slider_range(Key::C),
+            objective: Objective::PeakA1,
+            at_one_gamma: false,
+            band: (min, max),
+            gamma: 0.9,
+            sweet_key: Key::P,
+            contours: 10,
+        }
+    }
+}
+
+/// `params` with `keys` at the paper's values: a study's inputs, which moving those keys (the
+/// study's own) does not change.
+fn base_without(params: &DamperParams, keys: &[Key]) -> DamperParams {
+    let paper = DamperParams::default();
+    let mut base = *params;
+    for &k in keys {
+        *base.field_mut(k) = paper.get(k);
+    }
+    base
+}
+
+impl DesignSettings {
+    pub fn band(&self) -> Band {
+        if self.at_one_gamma {
+            Band::At(self.gamma)
+        } else {
+            Band::Range {
+                min: self.band.0,
+                max: self.band.1,
+            }
+        }
+    }
+
+    /// The objective over the band by the explorer's solver.
+    pub fn study(&self) -> Result<Study, ModelError> {
+        Study::new(self.objective, self.band(), SolverSpec::default())
+    }
+
+    /// The map for the current parameters, or why there is none (e.g. μ and p).
+    pub fn map_spec(&self, params: &DamperParams) -> Result<MapSpec, String> {
+        let base = base_without(params, &[self.x.key, self.y.key]);
+        let spec = || -> Result<MapSpec, ModelError> {
+            let x = self.x.axis(&base)?;
+            let y = self.y.axis(&base)?;
+            MapSpec::new(x, y, self.study()?, base)
+        };
+        spec().map_err(|e| e.to_string())
+    }
+
+    /// The range searched for the sweet spot: the map's axis where the key is one, else its
+    /// slider's.
+    pub fn sweet_range(&self) -> AxisChoice {
+        [self.x, self.y]
+            .into_iter()
+            .find(|a| a.key == self.sweet_key)
+            .unwrap_or_else(|| AxisChoice::slider_range(self.sweet_key))
+    }
+
+    /// The 1-D optimisation for the current parameters, or why there is none.
+    pub fn optimize_spec(&self, params: &DamperParams) -> Result<OptimizeSpec, String> {
+        let r = self.sweet_range();
+        let base = base_without(params, &[r.key]);
+        let spec = || -> Result<OptimizeSpec, ModelError> {
+            OptimizeSpec::new(
+                r.key,
+                (r.min, r.max),
+                Some(r.log),
+                DEFAULT_SCAN,
+                self.study()?,
+                base,
+            )
+        };
+        spec().map_err(|e| e.to_string())
+    }
+}
+
+/// An objective's value as a readout shows it, with its unit.
+pub fn show_value(o: Objective, v: f64) -> String {
+    if !v.is_finite() {
+        return "–".into();
+    }
+    let unit = o.info().unit;
+    match unit {
+        "W" | "J" => units::si(v, unit),
+        "count" => format!("{v:.0}"),
+        _ => units::sig(v, 4),
+    }
+}
+
+/// A key's value in its engineering unit, as the sliders show it: "0.600 10⁵ N/m²".
+pub fn show_key(key: Key, si: f64) -> String {
+    let sc = ui_scale(key);
+    format!("{} {}", units::sig(si * sc.factor, 3), sc.unit)
+}
+
+type Job = Box<dyn FnOnce() + Send>;
+
+#[derive(Default)]
+struct Slot {
+    next: Option<Job>,
+    quit: bool,
+}
+
+/// A thread that runs the latest job handed to it on a pool; a job still waiting when a newer
+/// one comes is dropped unrun.
+struct Runner {
+    slot: Arc<(Mutex<Slot>, Condvar)>,
+}
+
+impl Runner {
+    fn new(name: &str, pool: Arc<rayon::ThreadPool>) -> Result<Runner, String> {
+        let slot = Arc::new((Mutex::new(Slot::default()), Condvar::new()));
+        let shared = slot.clone();
+        std::thread::Builder::new()
+            .name(name.into())
+            .spawn(move || {
+                while let Some(job) = next_job(&shared) {
+                    pool.install(job);
+                }
+            })
+            .map_err(|e| format!("cannot start the {name} worker: {e}"))?;
+        Ok(Runner { slot })
+    }
+
+    fn submit(&self, job: Job) {
+        let (lock, wake) = &*self.slot;
+        if let Ok(mut s) = lock.lock() {
+            s.next = Some(job);
+            wake.notify_one();
+        }
+    }
+}
+
+/// Waits for the next job; `None` once the runner is gone.
+fn next_job(slot: &(Mutex<Slot>, Condvar)) -> Option<Job> {
+    let (lock, wake) = slot;
+    let mut s = lock.lock().ok()?;
+    loop {
+        if s.quit {
+            return None;
+        }
+        if let Some(job) = s.next.take() {
+            return Some(job);
+        }
+        s = wake.wait(s).ok()?;
+    }
+}
+
+impl Drop for Runner {
+    fn drop(&mut self) {
+        let (lock, wake) = &*self.slot;
+        if let Ok(mut s) = lock.lock() {
+            s.quit = true;
+            s.next = None;
+        }
+        wake.notify_all();
+    }
+}
+
+/// Lowers the calling thread's scheduling priority, so that a study never takes the cores
+/// from the UI thread (nor from the software rasteriser's threads).
+fn background() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: plain system calls on the calling thread (its id from gettid); no memory is shared
+    unsafe {
+        let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
+        libc::setpriority(libc::PRIO_PROCESS, tid, 15);
+    }
+}
+
+/// The pool and the two runners, started the first time the Design tab opens.
+struct Workers {
+    maps: Runner,
+    optima: Runner,
+}
+
+impl Workers {
+    fn new() -> Result<Workers, String> {
+        let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("design-{i}"))
+            .start_handler(|_| background())
+            .build()
+            .map_err(|e| format!("cannot start the design workers: {e}"))?;
+        let pool = Arc::new(pool);
+        Ok(Workers {
+            maps: Runner::new("design-map", pool.clone())?,
+            optima: Runner::new("design-optimum", pool)?,
+        })
+    }
+}
+
+type Repaint = Arc<dyn Fn() + Send + Sync>;
+
+/// What a map's worker leaves for the UI.
+#[derive(Default)]
+struct MapSlot {
+    /// The result after the latest pass, until the UI takes it.
+    latest: Option<MapResult>,
+    /// How it ended and how long it ran (s).
+    ended: Option<(Outcome, f64)>,
+}
+
+/// A map being computed.
+struct MapJob {
+    spec: MapSpec,
+    control: Arc<Control>,
+    slot: Arc<Mutex<MapSlot>>,
+}
+
+impl MapJob {
+    fn start(runner: &Runner, spec: MapSpec, repaint: Repaint) -> MapJob {
+        let control = Arc::new(Control::default());
+        let slot = Arc::new(Mutex::new(MapSlot::default()));
+        let (c, s) = (control.clone(), slot.clone());
+        runner.submit(Box::new(move || {
+            let t = Instant::now();
+            // a repaint every 2 % of the cells: the progress bar moves, the UI is not flooded
+            let step = (spec.cells() / 50).max(1);
+            let progress = |n: usize, _: usize| {
+                if n.is_multiple_of(step) {
+                    repaint();
+                }
+            };
+            let (_, outcome) = map::compute(&spec, Shard::WHOLE, &c, &progress, &mut |r| {
+                if let Ok(mut slot) = s.lock() {
+                    slot.latest = Some(r.clone());
+                }
+                repaint();
+            });
+            if let Ok(mut slot) = s.lock() {
+                slot.ended = Some((outcome, t.elapsed().as_secs_f64()));
+            }
+            repaint();
+        }));
+        MapJob {
+            spec,
+            control,
+            slot,
+        }
+    }
+
+    fn cancel(&self) {
+        self.control.cancel.store(true, Ordering::Relaxed);
+    }
+
+    fn progress(&self) -> f32 {
+        self.control.done.load(Ordering::Relaxed) as f32 / self.spec.cells().max(1) as f32
+    }
+
+    /// The latest pass not yet taken, and how the job ended if it has; a job dropped unrun
+    /// ended cancelled, with no time.
+    fn take(&self) -> (Option<MapResult>, Option<(Outcome, f64)>) {
+        let unrun = Arc::strong_count(&self.slot) == 1;
+        match self.slot.lock() {
+            Ok(mut s) => {
+                let ended = s.ended.or(unrun.then_some((Outcome::Cancelled, 0.0)));
+                (s.latest.take(), ended)
+            }
+            Err(_) => (None, Some((Outcome::Cancelled, 0.0))),
+        }
+    }
+}
+
+/// One finished (or cancelled) map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MapRecord {
+    pub spec: MapSpec,
+    pub outcome: Outcome,
+    /// Cells computed.
+    pub computed: usize,
+    pub seconds: f64,
+}
+
+/// The map drawn: the latest pass of the latest map that delivered one.
+#[derive(Clone, Debug)]
+pub struct ShownMap {
+    pub result: MapResult,
+    pub complete: bool,
+    /// How long the whole map took, once complete.
+    pub seconds: Option<f64>,
+}
+
+type OptimumSlot = Arc<Mutex<Option<Result<Optimization, String>>>>;
+
+/// A sweet spot being sought.
+struct OptimumJob {
+    spec: OptimizeSpec,
+    slot: OptimumSlot,
+}
+
+impl OptimumJob {
+    fn start(runner: &Runner, spec: OptimizeSpec, repaint: Repaint) -> OptimumJob {
+        let slot: OptimumSlot = Arc::default();
+        let s = slot.clone();
+        runner.submit(Box::new(move || {
+            let r = optimize::optimize(&spec).map_err(|e| e.to_string());
+            if let Ok(mut slot) = s.lock() {
+                *slot = Some(r);
+            }
+            repaint();
+        }));
+        OptimumJob { spec, slot }
+    }
+
+    /// The answer once there is one; `Err(())` where the job was dropped unrun.
+    fn take(&self) -> Result<Option<Result<Optimization, String>>, ()> {
+        let unrun = Arc::strong_count(&self.slot) == 1;
+        let got = self.slot.lock().ok().and_then(|mut s| s.take());
+        match got {
+            None if unrun => Err(()),
+            got => Ok(got),
+        }
+    }
+}
+
+/// Most often a map's picture is rebuilt while its passes come in.
+pub const PASS_INTERVAL: std::time::Duration = std::time::Duration::from_millis(120);
+
+/// A map picture and what it was built from.
+struct CachedPlot {
+    key: u64,
+    settled: u64,
+    built: Instant,
+    plot: Arc<MapPlot>,
+}
+
+/// A map picture, the key it was built for, the map it shows and when it is due again.
+pub(super) type Picture<'a> = (Arc<MapPlot>, u64, &'a ShownMap, Option<std::time::Duration>);
+
+/// The Design view's state: its settings, its workers and what they delivered.
+#[derive(Default)]
+pub struct Design {
+    pub tab: CentralTab,
+    pub settings: DesignSettings,
+    /// Set once the Design tab has been opened: the studies run from then on.
+    active: bool,
+    workers: Option<Result<Workers, String>>,
+    job: Option<MapJob>,
+    /// Replaced jobs still winding down: their passes are never shown.
+    retired: Vec<MapJob>,
+    shown: Option<ShownMap>,
+    /// Counts changes of `shown`: part of the map picture's key.
+    pub(super) generation: u64,
+    /// Why the current settings give no map (e.g. μ and p), if so.
+    map_error: Option<String>,
+    optimum_job: Option<OptimumJob>,
+    optimum: Option<(OptimizeSpec, Result<Optimization, String>)>,
+    optimum_error: Option<String>,
+    log: Vec<MapRecord>,
+    /// Where the map's data area was drawn in the last frame (points).
+    pub(super) map_rect: Option<egui::Rect>,
+    /// The map picture last built, and the objective's curve with its key.
+    plot: Option<CachedPlot>,
+    pub(super) curve: Option<(u64, Arc<Plot>)>,
+}
+
+impl Design {
+    /// The map drawn, if any.
+    pub fn shown(&self) -> Option<&ShownMap> {
+        self.shown.as_ref()
+    }
+
+    /// Why there is no map for the current settings, if there is none.
+    pub fn map_error(&self) -> Option<&str> {
+        self.map_error.as_deref().or(match &self.workers {
+            Some(Err(e)) => Some(e.as_str()),
+            _ => None,
+        })
+    }
+
+    /// The spec of the map under way, and its progress (0 to 1).
+    pub fn computing(&self) -> Option<(&MapSpec, f32)> {
+        self.job.as_ref().map(|j| (&j.spec, j.progress()))
+    }
+
+    /// Whether nothing is being computed or winding down.
+    pub fn idle(&self) -> bool {
+        self.job.is_none() && self.retired.is_empty() && self.optimum_job.is_none()
+    }
+
+    /// Maps finished or cancelled, oldest first (the last few).
+    pub fn log(&self) -> &[MapRecord] {
+        &self.log
+    }
+
+    /// The last sweet spot found, for the parameters it was sought on.
+    pub fn optimum(&self) -> Option<&(OptimizeSpec, Result<Optimization, String>)> {
+        self.optimum.as_ref()
+    }
+
+    /// Why no sweet spot can be sought for the current settings, if so.
+    pub fn optimum_error(&self) -> Option<&str> {
+        self.optimum_error.as_deref()
+    }
+
+    /// Where the map's data area was drawn in the last frame, in points.
+    pub fn map_rect(&self) -> Option<egui::Rect> {
+        self.map_rect
+    }
+
+    /// The map picture for `key` (built by `build` when the key changed), its key, and the map
+    /// it shows. While a map's passes come in, a new pass alone (`settled`, the key without the
+    /// pass, unchanged) rebuilds the picture at most every [`PASS_INTERVAL`]: the GPU then draws
+    /// the map's shader a few times a second, not in every frame; the time left until the next
+    /// rebuild is returned, for a repaint then.
+    pub(super) fn picture(
+        &mut self,
+        key: u64,
+        settled: u64,
+        build: impl FnOnce(&ShownMap) -> MapPlot,
+    ) -> Option<Picture<'_>> {
+        let shown = self.shown.as_ref()?;
+        if let Some(c) = &self.plot {
+            let since = c.built.elapsed();
+            if c.key == key {
+                return Some((c.plot.clone(), c.key, shown, None));
+            }
+            if c.settled == settled && since < PASS_INTERVAL && !shown.complete {
+                return Some((c.plot.clone(), c.key, shown, Some(PASS_INTERVAL - since)));
+            }
+        }
+        let plot = Arc::new(build(shown));
+        self.plot = Some(CachedPlot {
+            key,
+            settled,
+            built: Instant::now(),
+            plot: plot.clone(),
+        });
+        Some((plot, key, shown, None))
+    }
+
+    /// Whether the map drawn is not the one the current inputs ask for.
+    pub fn stale(&self, params: &DamperParams) -> bool {
+        match (&self.shown, self.settings.map_spec(params)) {
+            (Some(s), Ok(spec)) => s.result.spec != spec || !s.complete,
+            _ => false,
+        }
+    }
+
+    /// Takes what the workers delivered and starts what the inputs now ask for. Called once a
+    /// frame; never blocks.
+    pub fn update(&mut self, params: &DamperParams, ctx: &egui::Context) {
+        if self.tab == CentralTab::Design {
+            self.active = true;
+        }
+        self.poll();
+        if !self.active {
+            return;
+        }
+        let repaint: Repaint = {
+            let ctx = ctx.clone();
+            Arc::new(move || ctx.request_repaint())
+        };
+        if self.tab == CentralTab::Design {
+            match self.settings.map_spec(params) {
+                Err(e) => {
+                    self.map_error = Some(e);
+                    self.retire();
+                }
+                Ok(spec) => {
+                    self.map_error = None;
+                    let running = self.job.as_ref().is_some_and(|j| j.spec == spec);
+                    let done = self
+                        .shown
+                        .as_ref()
+                        .is_some_and(|s| s.complete && s.result.spec == spec);
+                    if !running && !done {
+                        self.retire();
+                        if let Some(w) = self.workers() {
+                            self.job = Some(MapJob::start(&w.maps, spec, repaint.clone()));
+                        }
+                    }
+                }
+            }
+        }
+        match self.settings.optimize_spec(params) {
+            Err(e) => {
+                self.optimum_error = Some(e);
+                self.optimum_job = None;
+            }
+            Ok(spec) => {
+                self.optimum_error = None;
+                let running = self.optimum_job.as_ref().is_some_and(|j| j.spec == spec);
+                let done = self.optimum.as_ref().is_some_and(|(s, _)| *s == spec);
+                if !running
+                    && !done
+                    && let Some(w) = self.workers()
+                {
+                    self.optimum_job = Some(OptimumJob::start(&w.optima, spec, repaint));
+                }
+            }
+        }
+    }
+
+    fn workers(&mut self) -> Option<&Workers> {
+        self.workers.get_or_insert_with(Workers::new).as_ref().ok()
+    }
+
+    /// Cancels the map under way; its passes are no longer shown.
+    fn retire(&mut self) {
+        if let Some(j) = self.job.take() {
+            j.cancel();
+            self.retired.push(j);
+        }
+    }
+
+    fn record(&mut self, spec: MapSpec, outcome: Outcome, seconds: f64, computed: usize) {
+        self.log.push(MapRecord {
+            spec,
+            outcome,
+            computed,
+            seconds,
+        });
+        if self.log.len() > LOG_LEN {
+            self.log.remove(0);
+        }
+    }
+
+    fn poll(&mut self) {
+        if let Some(j) = &self.job {
+            let (latest, ended) = j.take();
+            let spec = j.spec;
+            if let Some(r) = latest {
+                self.shown = Some(ShownMap {
+                    complete: r.is_complete(),
+                    result: r,
+                    seconds: None,
+                });
+                self.generation += 1;
+            }
+            if let Some((outcome, seconds)) = ended {
+                let mut computed = 0;
+                if let Some(s) = self.shown.as_mut().filter(|s| s.result.spec == spec) {
+                    computed = s.result.computed();
+                    if s.complete {
+                        s.seconds = Some(seconds);
+                        self.generation += 1;
+                    }
+                }
+                self.record(spec, outcome, seconds, computed);
+                self.job = None;
+            }
+        }
+        let mut ended = Vec::new();
+        self.retired.retain(|j| {
+            // the cells a cancelled job had done are counted, not shown
+            let (latest, end) = j.take();
+            let computed = latest.map_or(0, |r| r.computed());
+            match end {
+                Some((outcome, seconds)) => {
+                    ended.push((j.spec, outcome, seconds, computed));
+                    false
+                }
+                None => true,
+            }
+        });
+        for (spec, outcome, seconds, computed) in ended {
+            self.record(spec, outcome, seconds, computed);
+        }
+        if let Some(j) = &self.optimum_job {
+            match j.take() {
+                Ok(Some(r)) => {
+                    self.optimum = Some((j.spec, r));
+                    self.optimum_job = None;
+                }
+                Ok(None) => {}
+                Err(()) => self.optimum_job = None,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moving_a_study_s_own_keys_leaves_its_inputs_alone() {
+        let s = DesignSettings::default();
+        let a = DamperParams::default();
+        let b = DamperParams {
+            p: 3e5,
+            c: 7.0,
+            ..a
+        };
+        assert_eq!(s.map_spec(&a), s.map_spec(&b));
+        assert_eq!(s.optimize_spec(&a).unwrap(), {
+            let b = DamperParams { p: 3e5, ..a };
+            s.optimize_spec(&b).unwrap()
+        });
+        // the sweet spot of p depends on C, the map's other key
+        assert_ne!(s.optimize_spec(&a), s.optimize_spec(&b));
+        let moved = DamperParams { m0: 20.0, ..a };
+        assert_ne!(s.map_spec(&a), s.map_spec(&moved));
+    }
+
+    #[test]
+    fn default_ranges_are_the_sliders_in_si() {
+        let s = DesignSettings::default();
+        assert_eq!((s.x.min, s.x.max, s.x.log), (5e3, 1e6, true));
+        // C's slider starts at 0, which a log axis cannot
+        assert_eq!((s.y.min, s.y.max), (0.1, 1000.0));
+        assert_eq!((s.x.n, s.y.n), (DEFAULT_GRID, DEFAULT_GRID));
+        assert!(s.map_spec(&DamperParams::default()).is_ok());
+        let mu_p = DesignSettings {
+            y: AxisChoice::slider_range(Key::Mu),
+            ..s
+        };
+        let e = mu_p.map_spec(&DamperParams::default()).unwrap_err();
+        assert!(e.contains("only through their product"), "{e}");
+    }
+
+    fn wait(design: &mut Design, params: &DamperParams, ctx: &egui::Context) {
+        let t = Instant::now();
+        while !design.idle() {
+            assert!(t.elapsed().as_secs() < 60, "the workers never finished");
+            std::thread::sleep(std::time::Duration::from_millis(5));
+            design.update(params, ctx);
+        }
+    }
+
+    #[test]
+    fn a_change_cancels_the_map_under_way_and_only_the_new_one_is_shown() {
+        let ctx = egui::Context::default();
+        let mut d = Design {
+            tab: CentralTab::Design,
+            ..Design::default()
+        };
+        // big enough that it cannot finish before the change below
+        d.settings.x.n = 256;
+        d.settings.y.n = 256;
+        let a = DamperParams::default();
+        d.update(&a, &ctx);
+        let first = d.computing().map(|(s, _)| *s).unwrap();
+        // under way: its coarse pass is shown
+        let t = Instant::now();
+        while d.shown().is_none() {
+            assert!(t.elapsed().as_secs() < 30);
+            std::thread::sleep(std::time::Duration::from_millis(1));
+            d.update(&a, &ctx);
+        }
+        assert!(d.computing().is_some(), "finished too soon to be cancelled");
+        let b = DamperParams { m0: 20.0, ..a };
+        d.update(&b, &ctx);
+        let second = d.computing().map(|(s, _)| *s).unwrap();
+        assert_ne!(first, second);
+        assert_eq!(second.base.m0, 20.0);
+        // the first map stays drawn (stale) until the second's first pass; none of its later
+        // passes is ever shown
+        let (t, mut replaced) = (Instant::now(), false);
+        let coarse = d.shown().map(|s| s.result.computed());
+        while !d.idle() {
+            assert!(t.elapsed().as_secs() < 120);
+            std::thread::sleep(std::time::Duration::from_millis(1));
+            d.update(&b, &ctx);
+            let s = d.shown().unwrap();
+            if s.result.spec == first {
+                assert!(!replaced && Some(s.result.computed()) == coarse);
+                assert!(d.stale(&b));
+            } else {
+                assert_eq!(s.result.spec, second);
+                replaced = true;
+            }
+        }
+        let s = d.shown().unwrap();
+        assert!(s.complete);
+        let log = d.log();
+        let old = log.iter().find(|r| r.spec == first).unwrap();
+        assert_eq!(old.outcome, Outcome::Cancelled);
+        assert!(old.computed < first.cells());
+        let new = log.iter().find(|r| r.spec == second).unwrap();
+        assert_eq!(new.outcome, Outcome::Complete);
+        assert_eq!(new.computed, second.cells());
+        // a cell is the objective computed alone for the new parameters
+        let (i, j) = (100, 200);
+        let p = DamperParams {
+            p: second.x.value(i),
+            c: second.y.value(j),
+            ..b
+        };
+        let e = second.study.evaluate(&p);
+        assert_eq!(s.result.cell(i, j).unwrap().value, e.value);
+    }
+
+    #[test]
+    fn the_sweet_spot_follows_the_parameters() {
+        let ctx = egui::Context::default();
+        let mut d = Design {
+            tab: CentralTab::Design,
+            ..Design::default()
+        };
+        d.settings.x.n = 8;
+        d.settings.y.n = 8;
+        let a = DamperParams::default();
+        d.update(&a, &ctx);
+        wait(&mut d, &a, &ctx);
+        let (spec, r) = d.optimum().unwrap();
+        assert_eq!(spec.key, Key::P);
+        let o = r.as_ref().unwrap();
+        // the microslip law's peak a1 falls with p all the way: the optimum is the upper end
+        assert_eq!(o.optima[0].x, 1e6);
+        let b = DamperParams { c: 50.0, ..a };
+        d.update(&b, &ctx);
+        wait(&mut d, &b, &ctx);
+        assert_eq!(d.optimum().unwrap().0.base.c, 50.0);
+    }
+}

@@ -1,0 +1,258 @@
+//! The sweet spot: the best value of one key for the Design view's objective, as a marker under
+//! that key's slider (its tooltip gives the value, the objective and every other local optimum)
+//! and as the curve of the objective against the key.
+
+use egui::{Rect, Shape, Stroke, Ui, pos2, vec2};
+
+use super::Explorer;
+use super::design::{show_key, show_value};
+use super::panel::Sliders;
+use super::state::{UiScale, ui_scale};
+use crate::model::objective::Band;
+use crate::model::optimize::{Bound, Optimization};
+use crate::render::{Axis, GridStyle, Plot, PlotArea, PlotTransform, Rgba, Series};
+use crate::units;
+
+/// The sweet spot's colour, on the slider and on the curve.
+pub const MARKER: [u8; 4] = [44, 160, 44, 255];
+
+/// Where along egui's slider rail (0 to 1) the handle of value `v` (engineering units) sits:
+/// egui's own mapping, logarithmic from the smallest positive value where the range starts at 0.
+pub fn slider_fraction(sc: &UiScale, v: f64) -> f64 {
+    let (min, max) = (sc.min, sc.max);
+    if v <= min {
+        return 0.0;
+    }
+    if v >= max {
+        return 1.0;
+    }
+    if sc.log && min >= 0.0 {
+        // as the panel tells egui: the smallest positive value is the range's start, or 1e-3
+        let lo = if min > 0.0 { min } else { 1e-3 };
+        let (a, b) = (lo.log10(), max.log10());
+        ((v.log10() - a) / (b - a)).clamp(0.0, 1.0)
+    } else {
+        (v - min) / (max - min)
+    }
+}
+
+/// The x of the handle of value `v` on a rail (points): egui keeps the handle's centre a handle
+/// radius (a 2.5th of the rail's height) inside each end.
+pub fn rail_x(sc: &UiScale, rail: Rect, v: f64) -> f32 {
+    let radius = rail.height() / 2.5;
+    let (a, b) = (rail.left() + radius, rail.right() - radius);
+    a + (b - a) * slider_fraction(sc, v) as f32
+}
+
+/// What the marker's tooltip says.
+pub fn marker_text(o: &Optimization) -> String {
+    let spec = &o.spec;
+    let key = spec.key;
+    let info = spec.study.objective.info();
+    let band = match spec.study.band {
+        Band::Range { min, max } => format!("over γ from {min} to {max}"),
+        Band::At(g) => format!("at γ = {g}"),
+    };
+    let mut s = format!(
+        "sweet spot of {} for {} ({}) {band}",
+        key.info().symbol,
+        info.name,
+        info.direction.name()
+    );
+    for (k, opt) in o.optima.iter().enumerate() {
+        let value = opt
+            .evaluation
+            .value
+            .map_or("–".into(), |v| show_value(info.objective, v));
+        let gamma = opt
+            .evaluation
+            .gamma
+            .map_or(String::new(), |g| format!(" at γ = {}", units::sig(g, 3)));
+        let line = format!(
+            "{} = {}: {} = {value}{gamma}",
+            key.info().symbol,
+            show_key(key, opt.x),
+            info.name
+        );
+        if k == 0 {
+            s.push_str(&format!("\n{line}"));
+            if let Some(b) = opt.at_bound {
+                s.push_str(&format!(
+                    "\nthe {} end of the range searched ({} to {}): the objective still \
+                     improves beyond it",
+                    match b {
+                        Bound::Lower => "lower",
+                        Bound::Upper => "upper",
+                    },
+                    show_key(key, spec.min),
+                    show_key(key, spec.max)
+                ));
+            }
+            let flags = opt.evaluation.flags.names();
+            if !flags.is_empty() {
+                s.push_str(&format!("\nflagged: {}", flags.join(", ")));
+            }
+        } else {
+            if k == 1 {
+                s.push_str("\nother local optima:");
+            }
+            s.push_str(&format!("\n  {line}"));
+        }
+    }
+    s
+}
+
+/// The objective against the key over the range searched (the scan), the optima marked and
+/// a line at the key's current value `current` (SI); `size` in physical pixels.
+pub fn objective_plot(o: &Optimization, current: f64, size: [f64; 2], dark: bool) -> Plot {
+    let spec = &o.spec;
+    let f = ui_scale(spec.key).factor;
+    let x = if spec.log {
+        Axis::log10(spec.min * f, spec.max * f)
+    } else {
+        Axis::linear(spec.min * f, spec.max * f)
+    };
+    let values: Vec<f64> = o
+        .scan
+        .iter()
+        .filter_map(|(_, e)| e.value)
+        .chain(o.optima.iter().filter_map(|p| p.evaluation.value))
+        .filter(|v| v.is_finite())
+        .collect();
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let y = if !(lo.is_finite() && hi.is_finite()) {
+        Axis::linear(0.0, 1.0)
+    } else if lo > 0.0 && hi / lo > 20.0 {
+        Axis::log10(lo / 1.2, hi * 1.2)
+    } else {
+        let pad = 0.06 * (hi - lo).max(hi.abs() * 1e-3).max(1e-12);
+        Axis::linear(lo - pad, hi + pad)
+    };
+    let t = PlotTransform::new(x, y, PlotArea::new(0.0, 0.0, size[0], size[1]));
+    let mut plot = Plot::new(t);
+    plot.background = Some(if dark {
+        Rgba::from_srgba_u8([20, 22, 26, 255])
+    } else {
+        Rgba::WHITE
+    });
+    plot.grid = Some(GridStyle::default());
+    let line = super::views::color(0);
+    let pts: Vec<[f64; 2]> = o
+        .scan
+        .iter()
+        .map(|(k, e)| [k * f, e.value.unwrap_or(f64::NAN)])
+        .collect();
+    plot.series.push(Series::line(pts, line, 2.0));
+    let flagged: Vec<[f64; 2]> = o
+        .scan
+        .iter()
+        .filter(|(_, e)| !e.flags.is_empty())
+        .filter_map(|(k, e)| e.value.map(|v| [k * f, v]))
+        .collect();
+    if !flagged.is_empty() {
+        plot.series
+            .push(Series::markers(flagged, line.with_alpha(0.55), 2.0));
+    }
+    let grey = if dark {
+        Rgba::new(0.85, 0.85, 0.85, 0.7)
+    } else {
+        Rgba::new(0.2, 0.2, 0.2, 0.7)
+    };
+    plot.series.push(Series::line(
+        vec![[current * f, y.min], [current * f, y.max]],
+        grey,
+        1.0,
+    ));
+    let marker = Rgba::from_srgba_u8(MARKER);
+    for (k, opt) in o.optima.iter().enumerate().rev() {
+        if let Some(v) = opt.evaluation.value {
+            let r = if k == 0 { 5.0 } else { 3.5 };
+            plot.series
+                .push(Series::markers(vec![[opt.x * f, v]], marker, r));
+        }
+    }
+    plot
+}
+
+impl Explorer {
+    /// The sweet spot as it stands: its optimisation and whether it is of the current
+    /// parameters (else it is being sought again).
+    fn sweet_spot(&self) -> Option<(&Optimization, bool)> {
+        let (spec, r) = self.design.optimum()?;
+        let o = r.as_ref().ok().filter(|o| !o.optima.is_empty())?;
+        let current = self.design.settings.optimize_spec(&self.state.params).ok() == Some(*spec);
+        Some((o, current))
+    }
+
+    /// The sweet spot's note for its slider's tooltip (the marker under the rail is too small a
+    /// target of its own).
+    pub(super) fn sweet_spot_notes(&self) -> Vec<(crate::model::Key, String)> {
+        let Some((o, current)) = self.sweet_spot() else {
+            return Vec::new();
+        };
+        let mut text = format!("{}\n(the green mark under the rail)", marker_text(o));
+        if !current {
+            text.push_str("\n(the parameters changed: being sought again)");
+        }
+        vec![(o.spec.key, text)]
+    }
+
+    /// The sweet spot's marker under its key's slider (after the panel's sliders are laid out);
+    /// grey while it is sought again for changed parameters.
+    pub(super) fn sweet_spot_marker(&self, ui: &Ui, sliders: &Sliders) {
+        let Some((o, current)) = self.sweet_spot() else {
+            return;
+        };
+        let key = o.spec.key;
+        let Some(&(_, row)) = sliders.rails.iter().find(|(k, _)| *k == key) else {
+            return;
+        };
+        let sc = ui_scale(key);
+        let thickness = ui
+            .text_style_height(&egui::TextStyle::Body)
+            .max(ui.spacing().interact_size.y);
+        let rail = Rect::from_min_size(
+            pos2(row.left(), row.center().y - 0.5 * thickness),
+            vec2(ui.spacing().slider_width, thickness),
+        );
+        let x = rail_x(&sc, rail, o.optima[0].x * sc.factor);
+        let [r, g, b, _] = MARKER;
+        let color = if current {
+            egui::Color32::from_rgb(r, g, b)
+        } else {
+            ui.visuals().weak_text_color()
+        };
+        let (tip, base) = (rail.center().y + 4.0, rail.bottom() + 2.0);
+        let triangle = vec![pos2(x, tip), pos2(x + 5.0, base), pos2(x - 5.0, base)];
+        ui.painter()
+            .add(Shape::convex_polygon(triangle, color, Stroke::NONE));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Key;
+
+    #[test]
+    fn the_marker_follows_egui_s_mapping_of_each_slider() {
+        let p = ui_scale(Key::P);
+        assert_eq!(slider_fraction(&p, 0.05), 0.0);
+        assert_eq!(slider_fraction(&p, 10.0), 1.0);
+        // a decade and a bit: log10(0.6/0.05) / log10(200)
+        let t = slider_fraction(&p, 0.6);
+        assert!((t - (12.0f64).log10() / 200f64.log10()).abs() < 1e-12);
+        // C's rail is logarithmic from egui's smallest positive value 1e-3 up to 1000
+        let c = ui_scale(Key::C);
+        assert!((slider_fraction(&c, 1.0) - 0.5).abs() < 1e-12);
+        let mm = ui_scale(Key::Mm);
+        assert_eq!(slider_fraction(&mm, 0.0), 0.5);
+        let rail = Rect::from_min_size(pos2(10.0, 0.0), vec2(100.0, 20.0));
+        assert_eq!(rail_x(&p, rail, 10.0), 102.0);
+        assert_eq!(rail_x(&p, rail, 0.01), 18.0);
+    }
+}

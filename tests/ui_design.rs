@@ -1,0 +1,263 @@
+//! The explorer's Design view driven through egui_kittest: the map on a worker, a click that
+//! sets both parameters, a change that cancels and restarts the map, the μ·p refusal, the
+//! sweet spot on its slider.
+
+use std::time::{Duration, Instant};
+
+use damper_explorer::app::design::AxisChoice;
+use damper_explorer::app::design_view::cell_pos;
+use damper_explorer::app::state::AppState;
+use damper_explorer::app::{Explorer, ExplorerApp};
+use damper_explorer::model::map::Outcome;
+use damper_explorer::model::{DamperParams, Key};
+use damper_explorer::render::RgbaImage;
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT, Queryable};
+
+type H = Harness<'static, ExplorerApp>;
+
+/// The explorer on the paper's data, animation off, with its Design settings as `set` makes
+/// them.
+fn harness(set: impl FnOnce(&mut Explorer)) -> H {
+    let state = AppState {
+        animate: false,
+        ..AppState::default()
+    };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .wgpu()
+        .build_eframe(move |cc| {
+            ExplorerApp::new(cc, Explorer::new(state, None)).expect("our pipelines build")
+        });
+    set(&mut h.state_mut().explorer);
+    h.run();
+    h
+}
+
+/// Frames until the workers are done and the map drawn is the one the inputs ask for.
+fn settle(h: &mut H) {
+    let t = Instant::now();
+    loop {
+        h.step();
+        let e = &h.state().explorer;
+        let d = &e.design;
+        if d.idle() && d.shown().is_some_and(|s| s.complete) && !d.stale(&e.state.params) {
+            break;
+        }
+        assert!(t.elapsed() < Duration::from_secs(60), "the map never came");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.run();
+}
+
+fn open_design(h: &mut H) {
+    h.get_by_label("Design").click();
+    h.run();
+}
+
+fn click_at(h: &mut H, pos: egui::Pos2) {
+    h.hover_at(pos);
+    h.run();
+    h.drag_at(pos);
+    h.step();
+    h.drop_at(pos);
+    h.run();
+}
+
+fn slider_value(h: &H, label: &str) -> f64 {
+    h.get_by_role_and_label(Role::Slider, label)
+        .accesskit_node()
+        .numeric_value()
+        .expect("a slider has a value")
+}
+
+#[test]
+fn clicking_a_map_cell_sets_both_sliders_to_the_cell_s_values() {
+    let mut h = harness(|_| {});
+    open_design(&mut h);
+    settle(&mut h);
+    let (spec, map) = {
+        let d = &h.state().explorer.design;
+        (d.shown().unwrap().result.spec, d.map_rect().unwrap())
+    };
+    assert_eq!((spec.x.key, spec.y.key), (Key::P, Key::C));
+    let before = h.state().explorer.state.params;
+    let (i, j) = (31, 12);
+    let target = cell_pos(&spec, map, i, j);
+    // the current design's orange marker: at the paper's p and C before the click
+    let frac = |a: &damper_explorer::model::map::MapAxis, v: f64| {
+        ((v / a.min).ln() / (a.max / a.min).ln()) as f32
+    };
+    let paper = egui::pos2(
+        map.left() + frac(&spec.x, before.p) * map.width(),
+        map.bottom() - frac(&spec.y, before.c) * map.height(),
+    );
+    let img = rendered(&mut h);
+    assert!(
+        near(&img, paper, ORANGE, 40) >= 4,
+        "no marker at the paper's design"
+    );
+    assert_eq!(near(&img, target, ORANGE, 40), 0);
+    click_at(&mut h, target);
+    let (p, c) = (spec.x.value(i), spec.y.value(j));
+    let e = &h.state().explorer;
+    assert_eq!(e.state.params.p, p);
+    assert_eq!(e.state.params.c, c);
+    assert_eq!(
+        e.state.params,
+        DamperParams { p, c, ..before },
+        "nothing else moved"
+    );
+    // the curves follow, and the sliders show the cell's values in their units
+    assert_eq!(e.curves[0].params, e.state.params);
+    assert!((slider_value(&h, "p") - p * 1e-5).abs() < 1e-12 * p);
+    assert!((slider_value(&h, "C") - c).abs() < 1e-12 * c);
+    // the marker moved to the cell clicked
+    let img = rendered(&mut h);
+    assert!(
+        near(&img, target, ORANGE, 40) >= 4,
+        "no marker at the cell clicked"
+    );
+    assert_eq!(near(&img, paper, ORANGE, 40), 0);
+    // the map is not recomputed for its own keys
+    settle(&mut h);
+    assert_eq!(h.state().explorer.design.shown().unwrap().result.spec, spec);
+    // one step of the design: undo goes back to where it was
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    assert_eq!(h.state().explorer.state.params, before);
+}
+
+#[test]
+fn a_parameter_change_cancels_the_map_and_the_new_one_belongs_to_the_new_parameters() {
+    // a map that takes far longer than a frame
+    let mut h = harness(|e| {
+        e.design.settings.x.n = 256;
+        e.design.settings.y.n = 256;
+    });
+    open_design(&mut h);
+    let t = Instant::now();
+    while h.state().explorer.design.shown().is_none() {
+        assert!(t.elapsed() < Duration::from_secs(30), "no coarse pass");
+        std::thread::sleep(Duration::from_millis(2));
+        h.step();
+    }
+    let first = h.state().explorer.design.computing().map(|(s, _)| *s);
+    let first = first.expect("the coarse pass is shown while the rest computes");
+    // another parameter than the map's keys, as a slider would set it
+    h.state_mut().explorer.state.params.m0 = 150.0;
+    h.step();
+    let e = &h.state().explorer;
+    let (second, _) = e
+        .design
+        .computing()
+        .expect("restarted, and the frame did not wait");
+    assert_eq!(second.base.m0, 150.0);
+    assert_ne!(*second, first);
+    assert!(
+        e.design.stale(&e.state.params),
+        "the old map is marked stale"
+    );
+    settle(&mut h);
+    let d = &h.state().explorer.design;
+    let shown = d.shown().unwrap();
+    assert_eq!(shown.result.spec.base.m0, 150.0);
+    assert!(shown.complete);
+    let old = d.log().iter().find(|r| r.spec == first).unwrap();
+    assert_eq!(old.outcome, Outcome::Cancelled);
+    assert!(old.computed < first.cells(), "{} cells", old.computed);
+    // a cell is the objective computed alone for the new parameters
+    let spec = shown.result.spec;
+    let (i, j) = (200, 17);
+    let p = DamperParams {
+        p: spec.x.value(i),
+        c: spec.y.value(j),
+        m0: 150.0,
+        ..DamperParams::default()
+    };
+    assert_eq!(
+        shown.result.cell(i, j).unwrap().value,
+        spec.study.evaluate(&p).value
+    );
+}
+
+#[test]
+fn a_map_over_mu_and_p_shows_the_model_s_reason_instead() {
+    let mut h = harness(|_| {});
+    open_design(&mut h);
+    settle(&mut h);
+    h.get_by_label("y").click();
+    h.run();
+    h.get_by_label("μ (mu)").click();
+    h.run();
+    let d = &h.state().explorer.design;
+    assert_eq!(d.settings.y, AxisChoice::slider_range(Key::Mu));
+    assert!(d.computing().is_none(), "no map is computed for μ and p");
+    assert!(d.map_rect().is_none(), "no map is drawn");
+    h.get_by_label_contains("only through their product");
+    // back to C: the map returns
+    h.get_by_label("y").click();
+    h.run();
+    h.get_by_label("C (c)").click();
+    settle(&mut h);
+    assert!(h.state().explorer.design.map_rect().is_some());
+}
+
+/// The current design's marker colour.
+const ORANGE: [u8; 3] = [255, 128, 13];
+
+/// Pixels of `img` within `tol` levels of `c` in the 7×7 block around `at`.
+fn near(img: &RgbaImage, at: egui::Pos2, c: [u8; 3], tol: u8) -> usize {
+    let (cx, cy) = (at.x.round() as i64, at.y.round() as i64);
+    let mut n = 0;
+    for y in cy - 3..=cy + 3 {
+        for x in cx - 3..=cx + 3 {
+            if let Some(p) = img.pixel(x.max(0) as u32, y.max(0) as u32)
+                && x >= 0
+                && y >= 0
+            {
+                n += usize::from((0..3).all(|k| p[k].abs_diff(c[k]) <= tol));
+            }
+        }
+    }
+    n
+}
+
+fn rendered(h: &mut H) -> RgbaImage {
+    let img = h.render().unwrap();
+    RgbaImage {
+        width: img.width(),
+        height: img.height(),
+        pixels: img.into_raw(),
+    }
+}
+
+#[test]
+fn the_sweet_spot_of_p_sits_at_the_upper_end_of_its_slider_and_says_why() {
+    let mut h = harness(|e| {
+        e.design.settings.x.n = 8;
+        e.design.settings.y.n = 8;
+    });
+    open_design(&mut h);
+    settle(&mut h);
+    h.get_by_role_and_label(Role::Slider, "p").hover();
+    h.run();
+    h.get_by_label_contains("sweet spot of p for peak-a1");
+    h.get_by_label_contains("the upper end of the range searched");
+    // the marker: under the rail's right end, where egui puts the handle of the largest p
+    // (a 2.5th of the rail's height inside its end); nowhere near the left end
+    let rail = h.get_by_role_and_label(Role::Slider, "p").rect();
+    let img = rendered(&mut h);
+    let green = [44, 160, 44];
+    let y = rail.bottom() - 1.0;
+    let right = egui::pos2(rail.right() - rail.height() / 2.5, y);
+    let left = egui::pos2(rail.left() + rail.height() / 2.5, y);
+    assert!(
+        near(&img, right, green, 40) >= 4,
+        "no marker at the right end"
+    );
+    assert_eq!(near(&img, left, green, 40), 0);
+    // and the objective's curve is drawn beside the map
+    h.get_by_label("peak-a1 against p");
+}
