@@ -2,8 +2,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use damper_explorer::bench::{
-    Workload, map_gpu_workload, render_workload, ui_frame_egui_wgpu_workload, ui_frame_workload,
-    workloads,
+    Workload, map_gpu_workload, render_workload, ui_frame_design_mapping_workload,
+    ui_frame_design_workload, ui_frame_egui_wgpu_workload, ui_frame_workload, workloads,
 };
 
 fn solvers(c: &mut Criterion) {
@@ -12,10 +12,12 @@ fn solvers(c: &mut Criterion) {
         return;
     };
     type Make = fn() -> Result<Workload, String>;
-    let gpu: [Make; 4] = [
+    let gpu: [Make; 6] = [
         render_workload,
         ui_frame_workload,
         ui_frame_egui_wgpu_workload,
+        ui_frame_design_mapping_workload,
+        ui_frame_design_workload,
         map_gpu_workload,
     ];
     for make in gpu {

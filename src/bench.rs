@@ -227,6 +227,64 @@ fn ui_frame(own_meshes: bool) -> Result<Workload, String> {
     })
 }
 
+/// The explorer with the Design view open on its default map (48 × 48 p × C, peak a1 over the
+/// band), that map finished.
+fn design_window(gpu: &crate::render::Gpu) -> Result<crate::app::headless::Window, String> {
+    use crate::app::design::CentralTab;
+    use crate::app::headless::{Rendering, Window};
+    use crate::app::state::AppState;
+    let mut w = Window::new(gpu, AppState::default(), 1600, 1000, Rendering::AsWindow)?;
+    w.explorer.design.tab = CentralTab::Design;
+    let t = Instant::now();
+    loop {
+        w.frame(gpu)?;
+        let d = &w.explorer.design;
+        if d.idle() && d.shown().is_some_and(|s| s.complete) {
+            return Ok(w);
+        }
+        if t.elapsed().as_secs() > 60 {
+            return Err("the Design view's map never finished".into());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+/// A frame of the Design view with no map computing: a drag of p, one of the map's keys, so
+/// the curves are solved again and the current design's marker moves every frame, but the map
+/// and its picture stay.
+pub fn ui_frame_design_workload() -> Result<Workload, String> {
+    design_frames("ui_frame_design_1600x1000", |e, k| {
+        e.state.params.p = 0.6e5 * (1.0 + 1e-3 * f64::from(k % 200));
+    })
+}
+
+/// The same frame while the map computes: a drag of M0, not one of the map's keys, so every
+/// frame cancels the map under way and starts it again on the design workers (beside the UI
+/// thread, with the sweet spot of p), and draws the latest pass that arrived.
+pub fn ui_frame_design_mapping_workload() -> Result<Workload, String> {
+    design_frames("ui_frame_design_mapping_1600x1000", |e, k| {
+        e.state.params.m0 = 100.0 * (1.0 + 1e-3 * f64::from(k % 200));
+    })
+}
+
+/// Frames of the Design view, `step(explorer, k)` before the k-th.
+fn design_frames(
+    name: &'static str,
+    step: fn(&mut crate::app::Explorer, u32),
+) -> Result<Workload, String> {
+    let gpu = crate::render::Gpu::new().map_err(|e| e.to_string())?;
+    let mut w = design_window(&gpu)?;
+    let mut k = 0u32;
+    Ok(Workload {
+        name,
+        run: Box::new(move || {
+            k = k.wrapping_add(1);
+            step(&mut w.explorer, k);
+            w.frame(&gpu)
+        }),
+    })
+}
+
 /// Median wall time of `f` over repeated runs: at least 7, and about half a second in all.
 pub fn median_seconds(f: &mut dyn FnMut() -> Result<(), String>) -> Result<(f64, usize), String> {
     f()?; // warm-up

@@ -5,8 +5,8 @@ use serde_json::{Map, Value, json};
 
 use super::{CliError, emit};
 use crate::bench::{
-    Workload, map_gpu_workload, median_seconds, render_workload, ui_frame_egui_wgpu_workload,
-    ui_frame_workload, workloads,
+    Workload, map_gpu_workload, median_seconds, render_workload, ui_frame_design_mapping_workload,
+    ui_frame_design_workload, ui_frame_egui_wgpu_workload, ui_frame_workload, workloads,
 };
 
 #[derive(Args, Debug)]
@@ -26,10 +26,15 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let wanted = |name: &str| only.is_none_or(|o| name.contains(o));
     let mut all = workloads()?;
     type Make = fn() -> Result<Workload, String>;
-    let gpu_workloads: [(&str, Make); 4] = [
+    let gpu_workloads: [(&str, Make); 6] = [
         ("render_frame_1600x1000", render_workload),
         ("ui_frame_1600x1000", ui_frame_workload),
         ("ui_frame_1600x1000_egui_wgpu", ui_frame_egui_wgpu_workload),
+        ("ui_frame_design_1600x1000", ui_frame_design_workload),
+        (
+            "ui_frame_design_mapping_1600x1000",
+            ui_frame_design_mapping_workload,
+        ),
         ("map_closed_form_256_gpu", map_gpu_workload),
     ];
     let names: Vec<&str> = all
@@ -50,7 +55,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
                 Ok(w) => all.push(w),
                 Err(why) => {
                     results.insert(name.into(), json!({ "skipped": why }));
-                    table.push_str(&format!("{name:<28} skipped: {why}\n"));
+                    table.push_str(&format!("{name:<34} skipped: {why}\n"));
                 }
             }
         }
@@ -62,7 +67,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         let (median, runs) = median_seconds(&mut w.run).map_err(CliError::Run)?;
         results.insert(w.name.into(), json!({"median_s": median, "runs": runs}));
         table.push_str(&format!(
-            "{:<28} median {:>12.3} µs  ({runs} runs)\n",
+            "{:<34} median {:>12.3} µs  ({runs} runs)\n",
             w.name,
             median * 1e6
         ));
