@@ -1,6 +1,5 @@
 //! The explorer's UI driven headlessly through egui_kittest, rendered by wgpu on llvmpipe.
 
-use damper_explorer::app::headless::{Rendering, Window};
 use damper_explorer::app::state::AppState;
 use damper_explorer::app::views::PALETTE;
 use damper_explorer::app::{Explorer, ExplorerApp};
@@ -81,6 +80,7 @@ fn starts_on_the_papers_data() {
     assert!(e.solve_error.is_none());
     assert_eq!(e.curves[0].points.len(), 500);
     // under eframe too, our pipeline draws egui's triangles of the window's layer
+    #[cfg(feature = "own-ui-meshes")]
     assert!(e.ui_meshes.as_ref().is_some_and(|m| m.batches() >= 2));
 }
 
@@ -305,8 +305,10 @@ fn an_input_error_clears_when_the_inputs_are_mended() {
 /// egui's own triangles of the panels are drawn by our pipeline (`app::mesh`), not egui-wgpu's:
 /// the picture must be the one egui-wgpu draws, also after new glyphs enter the font atlas and
 /// at a fractional display scale (clip rects must round to the same pixels).
+#[cfg(feature = "own-ui-meshes")]
 #[test]
 fn our_pipeline_draws_egui_s_triangles_as_egui_wgpu_does() {
+    use damper_explorer::app::headless::{Rendering, Window};
     let gpu = damper_explorer::render::Gpu::new().expect("a GPU adapter (llvmpipe in CI)");
     let (width, height) = (1200, 800);
     let window = |ppp| {
@@ -915,4 +917,68 @@ fn the_window_can_open_presenting() {
     assert_eq!(e.presenting().map(|p| p.index), Some(0));
     assert!(h.ctx.zoom_factor() > 1.5, "type and lines are larger");
     h.get_by_label("The machine");
+}
+
+#[test]
+fn switching_to_multi_harmonic_balance_moves_the_curve_to_the_simulation() {
+    use damper_explorer::model::grid::Solver;
+    use damper_explorer::model::time_domain::{SimOptions, simulate};
+    // γ = 0.5: the superharmonic resonance, where the first harmonic is a quarter low
+    let start = AppState {
+        gamma_min: 0.3,
+        gamma_max: 0.7,
+        gamma_points: 21,
+        selected_gamma: 0.5,
+        ..still()
+    };
+    let mut h = harness(start);
+    h.run();
+    let a1_at = |c: &Curve| {
+        let p = c
+            .points
+            .iter()
+            .find(|p| (p.gamma - 0.5).abs() < 1e-9)
+            .expect("γ = 0.5 on the grid");
+        p.solutions[0].a1
+    };
+    let sim = simulate(
+        &DamperParams::default(),
+        0.5,
+        &SimOptions::default(),
+        &std::sync::atomic::AtomicBool::new(false),
+    )
+    .unwrap()
+    .a1;
+    let first = a1_at(&h.state().explorer.curves[0]);
+    assert!(
+        (first / sim - 1.0).abs() > 0.1,
+        "first harmonic {first} vs {sim}"
+    );
+    h.get_by_label("multi-harmonic").click();
+    // the worker solves; frames go on meanwhile
+    let mut frames = 0;
+    loop {
+        h.step();
+        frames += 1;
+        let e = &h.state().explorer;
+        if !e.solving() && e.curves[0].solver == Solver::MultiHarmonic {
+            break;
+        }
+        assert!(frames < 3000, "the multi-harmonic solve never arrived");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let e = &h.state().explorer;
+    let multi = a1_at(&e.curves[0]);
+    assert!(
+        (multi / sim - 1.0).abs() < 0.01,
+        "multi-harmonic {multi} vs {sim}"
+    );
+    // the loop and the damper follow the whole motion
+    let s = damper_explorer::app::views::selected_solution(&e.curves, 0.5).unwrap();
+    assert!(
+        s.motion
+            .as_ref()
+            .is_some_and(|m| m.harmonics > 1 && !m.loop_points.is_empty())
+    );
+    h.run();
 }

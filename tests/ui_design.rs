@@ -35,14 +35,19 @@ fn harness(set: impl FnOnce(&mut Explorer)) -> H {
     h
 }
 
-/// Frames until the workers are done and the map drawn is the one the inputs ask for.
+/// Frames until the workers (the design's and the curves') are done and the map drawn is the
+/// one the inputs ask for.
 fn settle(h: &mut H) {
     let t = Instant::now();
     loop {
         h.step();
         let e = &h.state().explorer;
         let d = &e.design;
-        if d.idle() && d.shown().is_some_and(|s| s.complete) && !d.stale(&e.state.params) {
+        if d.idle()
+            && !e.solving()
+            && d.shown().is_some_and(|s| s.complete)
+            && !d.stale(&e.state.params, &e.state.solver.spec())
+        {
             break;
         }
         assert!(t.elapsed() < Duration::from_secs(60), "the map never came");
@@ -51,18 +56,19 @@ fn settle(h: &mut H) {
     h.run();
 }
 
+/// Opens the Design tab; a frame or two, not `run`: the workers ask for repaints until done.
 fn open_design(h: &mut H) {
     h.get_by_label("Design").click();
-    h.run();
+    h.run_steps(2);
 }
 
 fn click_at(h: &mut H, pos: egui::Pos2) {
     h.hover_at(pos);
-    h.run();
+    h.run_steps(2);
     h.drag_at(pos);
     h.step();
     h.drop_at(pos);
-    h.run();
+    h.run_steps(2);
 }
 
 fn slider_value(h: &H, label: &str) -> f64 {
@@ -125,7 +131,7 @@ fn clicking_a_map_cell_sets_both_sliders_to_the_cell_s_values() {
     assert_eq!(h.state().explorer.design.shown().unwrap().result.spec, spec);
     // one step of the design: undo goes back to where it was
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
-    h.run();
+    h.run_steps(2);
     assert_eq!(h.state().explorer.state.params, before);
 }
 
@@ -156,7 +162,7 @@ fn a_parameter_change_cancels_the_map_and_the_new_one_belongs_to_the_new_paramet
     assert_eq!(second.base.m0, 150.0);
     assert_ne!(*second, first);
     assert!(
-        e.design.stale(&e.state.params),
+        e.design.stale(&e.state.params, &e.state.solver.spec()),
         "the old map is marked stale"
     );
     settle(&mut h);

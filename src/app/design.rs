@@ -134,18 +134,18 @@ impl DesignSettings {
         }
     }
 
-    /// The objective over the band by the explorer's solver.
-    pub fn study(&self) -> Result<Study, ModelError> {
-        Study::new(self.objective, self.band(), SolverSpec::default())
+    /// The objective over the band by the explorer's solver (`solver`: the user's choice).
+    pub fn study(&self, solver: &SolverSpec) -> Result<Study, ModelError> {
+        Study::new(self.objective, self.band(), *solver)
     }
 
-    /// The map for the current parameters, or why there is none (e.g. μ and p).
-    pub fn map_spec(&self, params: &DamperParams) -> Result<MapSpec, String> {
+    /// The map for the current parameters and solver, or why there is none (e.g. μ and p).
+    pub fn map_spec(&self, params: &DamperParams, solver: &SolverSpec) -> Result<MapSpec, String> {
         let base = base_without(params, &[self.x.key, self.y.key]);
         let spec = || -> Result<MapSpec, ModelError> {
             let x = self.x.axis(&base)?;
             let y = self.y.axis(&base)?;
-            MapSpec::new(x, y, self.study()?, base)
+            MapSpec::new(x, y, self.study(solver)?, base)
         };
         spec().map_err(|e| e.to_string())
     }
@@ -160,7 +160,11 @@ impl DesignSettings {
     }
 
     /// The 1-D optimisation for the current parameters, or why there is none.
-    pub fn optimize_spec(&self, params: &DamperParams) -> Result<OptimizeSpec, String> {
+    pub fn optimize_spec(
+        &self,
+        params: &DamperParams,
+        solver: &SolverSpec,
+    ) -> Result<OptimizeSpec, String> {
         let r = self.sweet_range();
         let base = base_without(params, &[r.key]);
         let spec = || -> Result<OptimizeSpec, ModelError> {
@@ -169,7 +173,7 @@ impl DesignSettings {
                 (r.min, r.max),
                 Some(r.log),
                 DEFAULT_SCAN,
-                self.study()?,
+                self.study(solver)?,
                 base,
             )
         };
@@ -535,8 +539,8 @@ impl Design {
     }
 
     /// Whether the map drawn is not the one the current inputs ask for.
-    pub fn stale(&self, params: &DamperParams) -> bool {
-        match (&self.shown, self.settings.map_spec(params)) {
+    pub fn stale(&self, params: &DamperParams, solver: &SolverSpec) -> bool {
+        match (&self.shown, self.settings.map_spec(params, solver)) {
             (Some(s), Ok(spec)) => s.result.spec != spec || !s.complete,
             _ => false,
         }
@@ -544,7 +548,7 @@ impl Design {
 
     /// Takes what the workers delivered and starts what the inputs now ask for. Called once a
     /// frame; never blocks.
-    pub fn update(&mut self, params: &DamperParams, ctx: &egui::Context) {
+    pub fn update(&mut self, params: &DamperParams, solver: &SolverSpec, ctx: &egui::Context) {
         if self.tab == CentralTab::Design {
             self.active = true;
         }
@@ -557,7 +561,7 @@ impl Design {
             Arc::new(move || ctx.request_repaint())
         };
         if self.tab == CentralTab::Design {
-            match self.settings.map_spec(params) {
+            match self.settings.map_spec(params, solver) {
                 Err(e) => {
                     self.map_error = Some(e);
                     self.retire();
@@ -578,7 +582,7 @@ impl Design {
                 }
             }
         }
-        match self.settings.optimize_spec(params) {
+        match self.settings.optimize_spec(params, solver) {
             Err(e) => {
                 self.optimum_error = Some(e);
                 self.optimum_job = None;
@@ -679,6 +683,11 @@ impl Design {
 mod tests {
     use super::*;
 
+    /// The explorer's default solver choice.
+    fn paper() -> SolverSpec {
+        crate::app::state::SolverChoice::default().spec()
+    }
+
     #[test]
     fn moving_a_study_s_own_keys_leaves_its_inputs_alone() {
         let s = DesignSettings::default();
@@ -688,15 +697,15 @@ mod tests {
             c: 7.0,
             ..a
         };
-        assert_eq!(s.map_spec(&a), s.map_spec(&b));
-        assert_eq!(s.optimize_spec(&a).unwrap(), {
+        assert_eq!(s.map_spec(&a, &paper()), s.map_spec(&b, &paper()));
+        assert_eq!(s.optimize_spec(&a, &paper()).unwrap(), {
             let b = DamperParams { p: 3e5, ..a };
-            s.optimize_spec(&b).unwrap()
+            s.optimize_spec(&b, &paper()).unwrap()
         });
         // the sweet spot of p depends on C, the map's other key
-        assert_ne!(s.optimize_spec(&a), s.optimize_spec(&b));
+        assert_ne!(s.optimize_spec(&a, &paper()), s.optimize_spec(&b, &paper()));
         let moved = DamperParams { m0: 20.0, ..a };
-        assert_ne!(s.map_spec(&a), s.map_spec(&moved));
+        assert_ne!(s.map_spec(&a, &paper()), s.map_spec(&moved, &paper()));
     }
 
     #[test]
@@ -706,12 +715,14 @@ mod tests {
         // C's slider starts at 0, which a log axis cannot
         assert_eq!((s.y.min, s.y.max), (0.1, 1000.0));
         assert_eq!((s.x.n, s.y.n), (DEFAULT_GRID, DEFAULT_GRID));
-        assert!(s.map_spec(&DamperParams::default()).is_ok());
+        assert!(s.map_spec(&DamperParams::default(), &paper()).is_ok());
         let mu_p = DesignSettings {
             y: AxisChoice::slider_range(Key::Mu),
             ..s
         };
-        let e = mu_p.map_spec(&DamperParams::default()).unwrap_err();
+        let e = mu_p
+            .map_spec(&DamperParams::default(), &paper())
+            .unwrap_err();
         assert!(e.contains("only through their product"), "{e}");
     }
 
@@ -720,7 +731,7 @@ mod tests {
         while !design.idle() {
             assert!(t.elapsed().as_secs() < 60, "the workers never finished");
             std::thread::sleep(std::time::Duration::from_millis(5));
-            design.update(params, ctx);
+            design.update(params, &paper(), ctx);
         }
     }
 
@@ -735,18 +746,18 @@ mod tests {
         d.settings.x.n = 256;
         d.settings.y.n = 256;
         let a = DamperParams::default();
-        d.update(&a, &ctx);
+        d.update(&a, &paper(), &ctx);
         let first = d.computing().map(|(s, _)| *s).unwrap();
         // under way: its coarse pass is shown
         let t = Instant::now();
         while d.shown().is_none() {
             assert!(t.elapsed().as_secs() < 30);
             std::thread::sleep(std::time::Duration::from_millis(1));
-            d.update(&a, &ctx);
+            d.update(&a, &paper(), &ctx);
         }
         assert!(d.computing().is_some(), "finished too soon to be cancelled");
         let b = DamperParams { m0: 20.0, ..a };
-        d.update(&b, &ctx);
+        d.update(&b, &paper(), &ctx);
         let second = d.computing().map(|(s, _)| *s).unwrap();
         assert_ne!(first, second);
         assert_eq!(second.base.m0, 20.0);
@@ -757,11 +768,11 @@ mod tests {
         while !d.idle() {
             assert!(t.elapsed().as_secs() < 120);
             std::thread::sleep(std::time::Duration::from_millis(1));
-            d.update(&b, &ctx);
+            d.update(&b, &paper(), &ctx);
             let s = d.shown().unwrap();
             if s.result.spec == first {
                 assert!(!replaced && Some(s.result.computed()) == coarse);
-                assert!(d.stale(&b));
+                assert!(d.stale(&b, &paper()));
             } else {
                 assert_eq!(s.result.spec, second);
                 replaced = true;
@@ -797,7 +808,7 @@ mod tests {
         d.settings.x.n = 8;
         d.settings.y.n = 8;
         let a = DamperParams::default();
-        d.update(&a, &ctx);
+        d.update(&a, &paper(), &ctx);
         wait(&mut d, &a, &ctx);
         let (spec, r) = d.optimum().unwrap();
         assert_eq!(spec.key, Key::P);
@@ -805,7 +816,7 @@ mod tests {
         // the microslip law's peak a1 falls with p all the way: the optimum is the upper end
         assert_eq!(o.optima[0].x, 1e6);
         let b = DamperParams { c: 50.0, ..a };
-        d.update(&b, &ctx);
+        d.update(&b, &paper(), &ctx);
         wait(&mut d, &b, &ctx);
         assert_eq!(d.optimum().unwrap().0.base.c, 50.0);
     }

@@ -556,7 +556,9 @@ impl Explorer {
         };
         let dark = self.state.dark;
         let ppp = ui.ctx().pixels_per_point();
-        let stale = self.design.stale(&self.state.params);
+        let stale = self
+            .design
+            .stale(&self.state.params, &self.state.solver.spec());
         let contours = self.design.settings.contours;
         let params = self.state.params;
         // the picture's key: what it is drawn at and of (`settled`: redrawn at once when it
@@ -766,13 +768,15 @@ fn map_labels(ui: &Ui, layout: &MapLayout, plot: &MapPlot, spec: &MapSpec) {
 mod tests {
     use super::*;
     use crate::app::design::DesignSettings;
+    use crate::app::state::SolverChoice;
     use crate::model::map::{Control, Shard, compute, passes};
 
     fn spec(n: usize) -> MapSpec {
         let mut s = DesignSettings::default();
         s.x.n = n;
         s.y.n = n;
-        s.map_spec(&DamperParams::default()).unwrap()
+        s.map_spec(&DamperParams::default(), &SolverChoice::default().spec())
+            .unwrap()
     }
 
     #[test]

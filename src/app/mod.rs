@@ -3,9 +3,11 @@
 //! eframe runs the window (its wgpu backend, winit underneath): it already handles resize,
 //! minimise and lost surfaces, and the same `Explorer::ui` runs under egui_kittest in tests and
 //! offscreen for `render`. egui's own triangles of the main layer are drawn by our pipeline too
-//! (`mesh`: egui-wgpu's shader is slow on software rasterisers). Solving happens on the UI thread
-//! when the inputs change (the closed form takes microseconds, continuation a few milliseconds);
-//! the time-domain validation runs on a worker.
+//! (`mesh`, behind the default feature `own-ui-meshes`: egui-wgpu's shader is slow on software
+//! rasterisers). A solve that fits in a frame's budget runs on the UI thread when the inputs
+//! change (the closed form takes microseconds, continuation a few milliseconds); a longer one
+//! (multi-harmonic balance, large grids) runs on a worker (`worker`) with the last curves on
+//! screen meanwhile, and so does the time-domain validation.
 //!
 //! `Explorer` owns every piece of state; each concern adds its methods in its own file: the solve
 //! cache (`solve`), the toolbar and its files (`toolbar`), image exports (`export`), validation
@@ -25,6 +27,7 @@ pub mod history;
 pub mod hover;
 mod keys;
 pub mod link;
+#[cfg(feature = "own-ui-meshes")]
 pub mod mesh;
 pub mod panel;
 mod persist;
@@ -39,6 +42,7 @@ pub mod toolbar;
 pub mod validate;
 pub mod views;
 mod window;
+pub mod worker;
 
 pub use error::AppError;
 pub use toolbar::Action;
@@ -112,16 +116,36 @@ pub struct Explorer {
     applied_dark: Option<bool>,
     /// Where set, egui's triangles of the main layer are drawn by our pipeline (see `mesh`);
     /// only where its GPU resources were installed.
+    #[cfg(feature = "own-ui-meshes")]
     pub ui_meshes: Option<mesh::UiMeshes>,
     /// Only the resonance plot, filling the window (the plot's PNG export).
     pub plot_only: bool,
     /// The Design view: its settings, its studies on workers and what they found.
     pub design: design::Design,
+    /// Solves that do not fit in a frame, off the UI thread (started at the first such solve).
+    worker: Option<worker::SolveWorker>,
+    /// What the worker was last asked for, and whether the curves shown are a preview of it.
+    requested: Option<worker::Job>,
+    pub preview: bool,
+    /// Every solve in the frame (offscreen pictures, benchmarks): the same picture every time.
+    pub synchronous: bool,
+    /// A pointer is down: a slider may be moving.
+    dragging: bool,
 }
 
 impl Explorer {
     /// A new explorer on `state`; `persist` is where the state is saved as it changes.
     pub fn new(state: AppState, persist: Option<PathBuf>) -> Explorer {
+        Explorer::with_solving(state, persist, false)
+    }
+
+    /// An explorer that solves every change in the frame that asks for it: a picture of a state
+    /// is then the same every time (offscreen renders, benchmarks).
+    pub fn offscreen(state: AppState) -> Explorer {
+        Explorer::with_solving(state, None, true)
+    }
+
+    fn with_solving(state: AppState, persist: Option<PathBuf>, synchronous: bool) -> Explorer {
         let family_text = panel::family_values_text(&state);
         let history = history::History::new(&state);
         let mut app = Explorer {
@@ -156,12 +180,23 @@ impl Explorer {
             phase: 0.0,
             last_frame: None,
             applied_dark: None,
+            #[cfg(feature = "own-ui-meshes")]
             ui_meshes: None,
             plot_only: false,
             design: design::Design::default(),
+            worker: None,
+            requested: None,
+            preview: false,
+            synchronous,
+            dragging: false,
         };
         app.solve_if_needed();
         app
+    }
+
+    /// A solve is under way on the worker (the curves shown are older, or a preview).
+    pub fn solving(&self) -> bool {
+        self.worker.as_ref().is_some_and(|w| w.busy()) || self.preview
     }
 
     /// The resonance plot last drawn (its data in the units shown).
@@ -196,8 +231,39 @@ impl Explorer {
     /// The whole UI, for the window, the tests and the offscreen render alike.
     pub fn ui(&mut self, ui: &mut Ui) {
         self.layout(ui);
+        self.gpu_health(ui.ctx());
+        #[cfg(feature = "own-ui-meshes")]
         if let Some(m) = &mut self.ui_meshes {
             m.take_over(ui.ctx(), ui.layer_id());
+        }
+    }
+
+    /// Draws egui's triangles of the main layer with our pipeline, where the build has it (the
+    /// default feature `own-ui-meshes`); call only once our GPU resources are installed.
+    pub fn own_ui_meshes(&mut self) {
+        #[cfg(feature = "own-ui-meshes")]
+        {
+            self.ui_meshes = Some(Default::default());
+        }
+    }
+
+    /// Shows what the GPU refused in the last frame's callbacks; where our drawing of egui's
+    /// triangles failed, egui-wgpu draws them from now on.
+    fn gpu_health(&mut self, ctx: &egui::Context) {
+        let health = gpu::GpuHealth::of(ctx);
+        if let Some(e) = health.take_view_error() {
+            self.status = Some(Status::Error(format!(
+                "the GPU refused a view's buffers ({e}); it is tried again on the next frame"
+            )));
+        }
+        #[cfg(feature = "own-ui-meshes")]
+        if self.ui_meshes.is_some()
+            && let Some(e) = health.meshes_error()
+        {
+            self.ui_meshes = None;
+            self.status = Some(Status::Error(format!(
+                "the GPU refused the UI's own drawing ({e}); egui-wgpu draws the UI instead"
+            )));
         }
     }
 
@@ -211,6 +277,10 @@ impl Explorer {
             self.applied_dark = Some(self.state.dark);
         }
         let dt = self.frame_time(ui);
+        self.dragging = ui.input(|i| i.pointer.any_down());
+        if let Some(w) = &self.worker {
+            w.set_repaint(ui.ctx());
+        }
         if self.state.animate {
             // one period in 1.5 s on screen
             self.phase = (self.phase + dt * std::f64::consts::TAU / 1.5) % std::f64::consts::TAU;
@@ -268,7 +338,8 @@ impl Explorer {
             });
         self.sliders = sliders;
         self.solve_if_needed();
-        self.design.update(&self.state.params, &ctx);
+        self.design
+            .update(&self.state.params, &self.state.solver.spec(), &ctx);
         self.poll_validation();
         self.poll_export();
         if self.present.is_none() {

@@ -184,7 +184,11 @@ impl Explorer {
     fn sweet_spot(&self) -> Option<(&Optimization, bool)> {
         let (spec, r) = self.design.optimum()?;
         let o = r.as_ref().ok().filter(|o| !o.optima.is_empty())?;
-        let current = self.design.settings.optimize_spec(&self.state.params).ok() == Some(*spec);
+        let current = self
+            .design
+            .settings
+            .optimize_spec(&self.state.params, &self.state.solver.spec());
+        let current = current.ok() == Some(*spec);
         Some((o, current))
     }
 
