@@ -8,7 +8,6 @@
 //! cores installs a smaller pool). Cells are computed in passes of halving stride, so a coarse
 //! picture of the whole map comes first and every cell is still computed exactly once.
 
-use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use super::objective::{Evaluation, Flags, Study};
@@ -404,19 +403,13 @@ pub fn compute(
     let total = (0..spec.cells()).filter(|&k| shard.contains(k)).count();
     for pass in passes(spec.x.n, spec.y.n) {
         let mine: Vec<usize> = pass.into_iter().filter(|&k| shard.contains(k)).collect();
-        let done: Vec<(usize, Option<Evaluation>)> = mine
-            .par_iter()
-            .map(|&k| {
-                if control.cancelled() {
-                    return (k, None);
-                }
-                let e = spec.evaluate(k);
-                let n = control.done.fetch_add(1, Ordering::Relaxed) + 1;
-                progress(n, total);
-                (k, Some(e))
-            })
-            .collect();
-        for (k, e) in done {
+        let done = super::batches::map_until(&mine, &control.cancel, |&k| {
+            let e = spec.evaluate(k);
+            let n = control.done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(n, total);
+            e
+        });
+        for (&k, e) in mine.iter().zip(done) {
             if let Some(e) = e {
                 result.cells[k] = Some(Cell::from(&e));
                 if let (None, Some(why)) = (e.value, &e.why) {

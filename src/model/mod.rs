@@ -163,6 +163,7 @@
 //! and reported (the README gives the figures), not hidden.
 
 pub mod band_scan;
+pub mod batches;
 pub mod claims;
 pub mod closed_form;
 pub mod continuation;

@@ -4,8 +4,9 @@
 //! key that is asked for. Every local optimum is reported, best first, with the scan's curve,
 //! so a designer sees a second valley and a flat ridge as well as the winner.
 
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
+use super::batches::map_until;
 use super::objective::{Direction, Evaluation, Flags, Study};
 use super::params::{DamperParams, Key};
 use super::search::{brent_min, local_maxima};
@@ -162,8 +163,22 @@ impl Optimization {
 /// Finds every local optimum of the objective over the key. Where no scan point has a value,
 /// `Err` says why (the first reason of the scan).
 pub fn optimize(spec: &OptimizeSpec) -> Result<Optimization, ModelError> {
+    optimize_until(spec, &AtomicBool::new(false))
+        .unwrap_or_else(|| Err(ModelError::NoSolution("cancelled".into())))
+}
+
+/// [`optimize`], stopped where `cancel` is set (then `None`): between the scan's batches and
+/// between the search's evaluations.
+pub fn optimize_until(
+    spec: &OptimizeSpec,
+    cancel: &AtomicBool,
+) -> Option<Result<Optimization, ModelError>> {
+    let cancelled = || cancel.load(Ordering::Relaxed);
     let xs: Vec<f64> = (0..spec.scan_points).map(|i| spec.scan_value(i)).collect();
-    let scan: Vec<(f64, Evaluation)> = xs.par_iter().map(|&x| (x, spec.evaluate(x))).collect();
+    let scan: Option<Vec<(f64, Evaluation)>> = map_until(&xs, cancel, |&x| (x, spec.evaluate(x)))
+        .into_iter()
+        .collect();
+    let scan = scan?;
     let dir = spec.study.objective.direction();
     // the signed value: larger is better
     let signed = |e: &Evaluation| {
@@ -182,9 +197,9 @@ pub fn optimize(spec: &OptimizeSpec) -> Result<Optimization, ModelError> {
                     .map(|w| format!("{} = {}: {w}", spec.key.name(), short(*x)))
             })
             .unwrap_or_else(|| "no parameter value of the scan has an answer".into());
-        return Err(ModelError::NoSolution(format!(
+        return Some(Err(ModelError::NoSolution(format!(
             "no answer anywhere in the range ({why})"
-        )));
+        ))));
     }
     type Change = fn(f64) -> f64;
     let (to_t, from_t): (Change, Change) = if spec.log {
@@ -209,6 +224,9 @@ pub fn optimize(spec: &OptimizeSpec) -> Result<Optimization, ModelError> {
         };
         brent_min(
             |t| {
+                if cancelled() {
+                    return f64::INFINITY;
+                }
                 let x = from_t(t).clamp(lo, hi);
                 let e = spec.evaluate(x);
                 let v = signed(&e);
@@ -225,6 +243,9 @@ pub fn optimize(spec: &OptimizeSpec) -> Result<Optimization, ModelError> {
             abs,
             BRENT_EVALS,
         );
+        if cancelled() {
+            return None;
+        }
         let (_, x, evaluation) = best;
         let at_bound = if x == spec.min {
             Some(Bound::Lower)
@@ -255,11 +276,11 @@ pub fn optimize(spec: &OptimizeSpec) -> Result<Optimization, ModelError> {
             a.x.total_cmp(&b.x)
         }
     });
-    Ok(Optimization {
+    Some(Ok(Optimization {
         spec: *spec,
         optima,
         scan,
-    })
+    }))
 }
 
 #[cfg(test)]
