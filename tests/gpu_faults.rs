@@ -1,7 +1,7 @@
 //! GPU errors inside egui's paint callbacks are caught by their error scopes, said in the status
-//! line, and never panic: a view's failed upload is retried, a failed UI mesh upload hands the UI
-//! to egui-wgpu. One test, alone in its binary: the faults are injected through process-wide
-//! switches.
+//! line, and never panic: a view's failed upload is retried (the Design view's map too), a failed
+//! UI mesh upload hands the UI to egui-wgpu. One test, alone in its binary: the faults are
+//! injected through process-wide switches.
 
 use damper_explorer::app::headless::{Rendering, Window};
 use damper_explorer::app::state::AppState;
@@ -15,6 +15,20 @@ fn plot_ink(img: &damper_explorer::render::RgbaImage) -> usize {
         .filter(|&(x, y)| {
             let p = img.pixel(x, y).unwrap();
             (0..3).any(|k| p[k].abs_diff(bg[k]) > 40)
+        })
+        .count()
+}
+
+/// Pixels of a map's data area in the colour map's greens and blues (not the panel's greys).
+fn map_ink(img: &damper_explorer::render::RgbaImage, map: egui::Rect) -> usize {
+    let (x0, y0) = (map.left() as u32 + 2, map.top() as u32 + 2);
+    let (x1, y1) = (map.right() as u32 - 2, map.bottom() as u32 - 2);
+    (y0..y1)
+        .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let p = img.pixel(x, y).unwrap();
+            let (lo, hi) = (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]));
+            hi - lo > 60
         })
         .count()
 }
@@ -49,6 +63,35 @@ fn gpu_errors_in_callbacks_are_caught_and_said() {
         again > healthy / 2,
         "the plot came back ({again} of {healthy})"
     );
+
+    // the Design view's map upload fails: said, and the map drawn again on the next frame
+    w.explorer.design.tab = damper_explorer::app::design::CentralTab::Design;
+    let t = std::time::Instant::now();
+    while !(w.explorer.design.idle() && w.explorer.design.shown().is_some_and(|s| s.complete)) {
+        assert!(t.elapsed().as_secs() < 60, "the map never came");
+        w.frame(&gpu).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    w.frame(&gpu).unwrap();
+    let map = w.explorer.design.map_rect().expect("the map is drawn");
+    let drawn = map_ink(&w.image(&gpu).unwrap(), map);
+    assert!(drawn > 1000, "the map was drawn ({drawn})");
+    damper_explorer::app::gpu::FAULT.store(true, Ordering::Relaxed);
+    w.frame(&gpu).unwrap();
+    assert!(!damper_explorer::app::gpu::FAULT.load(Ordering::Relaxed));
+    // the map's was the upload that failed: its view dropped, nothing drawn there this frame
+    let gone = map_ink(&w.image(&gpu).unwrap(), map);
+    assert!(
+        gone < drawn / 10,
+        "the map was still drawn ({gone} of {drawn})"
+    );
+    w.frame(&gpu).unwrap();
+    let status = w.explorer.status().unwrap_or_default().to_string();
+    assert!(status.contains("the GPU refused a view"), "{status}");
+    w.frame(&gpu).unwrap();
+    let again = map_ink(&w.image(&gpu).unwrap(), map);
+    assert!(again > drawn / 2, "the map came back ({again} of {drawn})");
+    w.explorer.design.tab = damper_explorer::app::design::CentralTab::Resonance;
 
     // the UI's own mesh upload fails: egui-wgpu draws the UI from then on
     #[cfg(feature = "own-ui-meshes")]

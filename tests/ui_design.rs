@@ -194,9 +194,9 @@ fn a_map_over_mu_and_p_shows_the_model_s_reason_instead() {
     open_design(&mut h);
     settle(&mut h);
     h.get_by_label("y").click();
-    h.run();
+    h.run_steps(2);
     h.get_by_label("μ (mu)").click();
-    h.run();
+    h.run_steps(2);
     let d = &h.state().explorer.design;
     assert_eq!(d.settings.y, AxisChoice::slider_range(Key::Mu));
     assert!(d.computing().is_none(), "no map is computed for μ and p");
@@ -204,7 +204,7 @@ fn a_map_over_mu_and_p_shows_the_model_s_reason_instead() {
     h.get_by_label_contains("only through their product");
     // back to C: the map returns
     h.get_by_label("y").click();
-    h.run();
+    h.run_steps(2);
     h.get_by_label("C (c)").click();
     settle(&mut h);
     assert!(h.state().explorer.design.map_rect().is_some());
@@ -266,4 +266,44 @@ fn the_sweet_spot_of_p_sits_at_the_upper_end_of_its_slider_and_says_why() {
     assert_eq!(near(&img, left, green, 40), 0);
     // and the objective's curve is drawn beside the map
     h.get_by_label("peak-a1 against p");
+}
+
+#[test]
+fn the_map_and_the_sweet_spot_follow_the_explorer_s_solver_choice() {
+    use damper_explorer::model::grid::Solver;
+    let mut h = harness(|e| {
+        e.design.settings.x.n = 4;
+        e.design.settings.y.n = 4;
+    });
+    open_design(&mut h);
+    settle(&mut h);
+    let first = h.state().explorer.design.shown().unwrap().result.spec;
+    assert_eq!(first.study.solver.resolve(&first.base), Solver::ClosedForm);
+    h.get_by_label("multi-harmonic").click();
+    h.run_steps(2);
+    let e = &h.state().explorer;
+    assert!(e.state.solver.multi);
+    let (spec, _) = e.design.computing().expect("a new map for the new solver");
+    assert_eq!(spec.study.solver, e.state.solver.spec());
+    assert_eq!(spec.study.solver.resolve(&spec.base), Solver::MultiHarmonic);
+    let seeking = e.design.seeking().expect("the sweet spot is sought again");
+    assert_eq!(seeking.study.solver, e.state.solver.spec());
+    // the old map is of another solver: stale, and its cells are not the new map's
+    assert!(e.design.stale(&e.state.params, &e.state.solver.spec()));
+    // back to the first harmonic: the map of the closed form again (computed anew, quickly)
+    h.get_by_label("first harmonic").click();
+    settle(&mut h);
+    let d = &h.state().explorer.design;
+    assert_eq!(d.shown().unwrap().result.spec, first);
+    for r in d.log() {
+        eprintln!(
+            "{:?} {:?} {} {}",
+            r.spec.study.solver.kind, r.outcome, r.computed, r.seconds
+        );
+    }
+    let mhb = d.log().iter().find(|r| r.spec.study.solver.kind.is_some());
+    assert_eq!(mhb.map(|r| r.outcome), Some(Outcome::Cancelled));
+    let (sweet, _) = d.optimum().unwrap();
+    assert_eq!(sweet.study.solver, h.state().explorer.state.solver.spec());
+    assert!(!h.state().explorer.state.solver.multi);
 }

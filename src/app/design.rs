@@ -11,7 +11,7 @@
 //! once that tab has been opened, follows every change so that its marker on the slider stays
 //! true.
 
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::Instant;
 
@@ -194,6 +194,16 @@ pub fn show_value(o: Objective, v: f64) -> String {
     }
 }
 
+/// A duration to come, roughly: "40 s", "12 min", "3 h".
+pub fn about(seconds: f64) -> String {
+    match seconds {
+        s if !s.is_finite() => "–".into(),
+        s if s < 90.0 => format!("{:.0} s", s.max(1.0)),
+        s if s < 5400.0 => format!("{:.0} min", s / 60.0),
+        s => format!("{:.0} h", s / 3600.0),
+    }
+}
+
 /// A key's value in its engineering unit, as the sliders show it: "0.600 10⁵ N/m²".
 pub fn show_key(key: Key, si: f64) -> String {
     let sc = ui_scale(key);
@@ -307,6 +317,8 @@ struct MapSlot {
     latest: Option<MapResult>,
     /// How it ended and how long it ran (s).
     ended: Option<(Outcome, f64)>,
+    /// When a worker took it up (it may wait for the map before it to wind down).
+    began: Option<Instant>,
 }
 
 /// A map being computed.
@@ -323,6 +335,9 @@ impl MapJob {
         let (c, s) = (control.clone(), slot.clone());
         runner.submit(Box::new(move || {
             let t = Instant::now();
+            if let Ok(mut slot) = s.lock() {
+                slot.began = Some(t);
+            }
             // a repaint every 2 % of the cells: the progress bar moves, the UI is not flooded
             let step = (spec.cells() / 50).max(1);
             let progress = |n: usize, _: usize| {
@@ -356,6 +371,14 @@ impl MapJob {
         self.control.done.load(Ordering::Relaxed) as f32 / self.spec.cells().max(1) as f32
     }
 
+    /// Seconds left at the pace so far, once a cell is done.
+    fn remaining(&self) -> Option<f64> {
+        let began = self.slot.lock().ok()?.began?;
+        let done = self.control.done.load(Ordering::Relaxed);
+        let left = self.spec.cells().saturating_sub(done);
+        (done > 0).then(|| began.elapsed().as_secs_f64() * left as f64 / done as f64)
+    }
+
     /// The latest pass not yet taken, and how the job ended if it has; a job dropped unrun
     /// ended cancelled, with no time.
     fn take(&self) -> (Option<MapResult>, Option<(Outcome, f64)>) {
@@ -367,6 +390,13 @@ impl MapJob {
             }
             Err(_) => (None, Some((Outcome::Cancelled, 0.0))),
         }
+    }
+}
+
+impl Drop for MapJob {
+    /// Nobody reads its cells any more.
+    fn drop(&mut self) {
+        self.cancel();
     }
 }
 
@@ -391,34 +421,45 @@ pub struct ShownMap {
 
 type OptimumSlot = Arc<Mutex<Option<Result<Optimization, String>>>>;
 
-/// A sweet spot being sought.
+/// A sweet spot being sought; cancelled once dropped (replaced by a newer one).
 struct OptimumJob {
     spec: OptimizeSpec,
     slot: OptimumSlot,
+    cancel: Arc<AtomicBool>,
 }
 
 impl OptimumJob {
     fn start(runner: &Runner, spec: OptimizeSpec, repaint: Repaint) -> OptimumJob {
         let slot: OptimumSlot = Arc::default();
-        let s = slot.clone();
+        let cancel = Arc::new(AtomicBool::new(false));
+        let (s, c) = (slot.clone(), cancel.clone());
         runner.submit(Box::new(move || {
-            let r = optimize::optimize(&spec).map_err(|e| e.to_string());
-            if let Ok(mut slot) = s.lock() {
-                *slot = Some(r);
+            // cancelled: no answer, and the job reads as ended unanswered
+            if let Some(r) = optimize::optimize_until(&spec, &c)
+                && let Ok(mut slot) = s.lock()
+            {
+                *slot = Some(r.map_err(|e| e.to_string()));
             }
             repaint();
         }));
-        OptimumJob { spec, slot }
+        OptimumJob { spec, slot, cancel }
     }
 
-    /// The answer once there is one; `Err(())` where the job was dropped unrun.
+    /// The answer once there is one; `Err(())` where the job ended without one (dropped unrun
+    /// or cancelled).
     fn take(&self) -> Result<Option<Result<Optimization, String>>, ()> {
-        let unrun = Arc::strong_count(&self.slot) == 1;
+        let ended = Arc::strong_count(&self.slot) == 1;
         let got = self.slot.lock().ok().and_then(|mut s| s.take());
         match got {
-            None if unrun => Err(()),
+            None if ended => Err(()),
             got => Ok(got),
         }
+    }
+}
+
+impl Drop for OptimumJob {
+    fn drop(&mut self) {
+        self.cancel.store(true, Ordering::Relaxed);
     }
 }
 
@@ -482,6 +523,11 @@ impl Design {
         self.job.as_ref().map(|j| (&j.spec, j.progress()))
     }
 
+    /// Seconds the map under way has left at its pace so far, once it has begun.
+    pub fn remaining(&self) -> Option<f64> {
+        self.job.as_ref().and_then(MapJob::remaining)
+    }
+
     /// Whether nothing is being computed or winding down.
     pub fn idle(&self) -> bool {
         self.job.is_none() && self.retired.is_empty() && self.optimum_job.is_none()
@@ -495,6 +541,11 @@ impl Design {
     /// The last sweet spot found, for the parameters it was sought on.
     pub fn optimum(&self) -> Option<&(OptimizeSpec, Result<Optimization, String>)> {
         self.optimum.as_ref()
+    }
+
+    /// The sweet spot being sought, if one is.
+    pub fn seeking(&self) -> Option<&OptimizeSpec> {
+        self.optimum_job.as_ref().map(|j| &j.spec)
     }
 
     /// Why no sweet spot can be sought for the current settings, if so.
@@ -573,11 +624,16 @@ impl Design {
                         .shown
                         .as_ref()
                         .is_some_and(|s| s.complete && s.result.spec == spec);
-                    if !running && !done {
+                    // a map of other inputs under way is of no use now, even where the one
+                    // asked for is already drawn (back to earlier inputs)
+                    if !running {
                         self.retire();
-                        if let Some(w) = self.workers() {
-                            self.job = Some(MapJob::start(&w.maps, spec, repaint.clone()));
-                        }
+                    }
+                    if !running
+                        && !done
+                        && let Some(w) = self.workers()
+                    {
+                        self.job = Some(MapJob::start(&w.maps, spec, repaint.clone()));
                     }
                 }
             }
@@ -591,6 +647,10 @@ impl Design {
                 self.optimum_error = None;
                 let running = self.optimum_job.as_ref().is_some_and(|j| j.spec == spec);
                 let done = self.optimum.as_ref().is_some_and(|(s, _)| *s == spec);
+                if !running {
+                    // dropped: cancelled
+                    self.optimum_job = None;
+                }
                 if !running
                     && !done
                     && let Some(w) = self.workers()

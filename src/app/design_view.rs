@@ -11,7 +11,7 @@ use std::f32::consts::FRAC_PI_2;
 use std::sync::Arc;
 
 use super::Explorer;
-use super::design::{AxisChoice, CentralTab, ShownMap, show_key, show_value, to_si};
+use super::design::{AxisChoice, CentralTab, ShownMap, about, show_key, show_value, to_si};
 use super::design_gpu::paint_map;
 use super::state::ui_scale;
 use super::status::ERROR_COLOR;
@@ -506,10 +506,13 @@ impl Explorer {
         let d = &self.design;
         ui.horizontal(|ui| {
             if let Some((spec, p)) = d.computing() {
+                let left = d
+                    .remaining()
+                    .map_or(String::new(), |t| format!(", about {} left", about(t)));
                 ui.add(
                     egui::ProgressBar::new(p)
-                        .desired_width(180.0)
-                        .text(format!("map {:.0} %", 100.0 * p)),
+                        .desired_width(220.0)
+                        .text(format!("map {:.0} %{left}", 100.0 * p)),
                 );
                 let shown = d.shown().map(|s| &s.result.spec);
                 ui.weak(if shown == Some(spec) {
