@@ -589,10 +589,11 @@ impl Design {
         Some((plot, key, shown, None))
     }
 
-    /// Whether the map drawn is not the one the current inputs ask for.
+    /// Whether the map drawn is of other inputs than the current ones (dimmed); one of the
+    /// current inputs still filling in is not.
     pub fn stale(&self, params: &DamperParams, solver: &SolverSpec) -> bool {
         match (&self.shown, self.settings.map_spec(params, solver)) {
-            (Some(s), Ok(spec)) => s.result.spec != spec || !s.complete,
+            (Some(s), Ok(spec)) => s.result.spec != spec,
             _ => false,
         }
     }
@@ -816,6 +817,8 @@ mod tests {
             d.update(&a, &paper(), &ctx);
         }
         assert!(d.computing().is_some(), "finished too soon to be cancelled");
+        // its own coarse pass is not dimmed
+        assert!(!d.stale(&a, &paper()));
         let b = DamperParams { m0: 20.0, ..a };
         d.update(&b, &paper(), &ctx);
         let second = d.computing().map(|(s, _)| *s).unwrap();
