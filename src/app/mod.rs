@@ -15,6 +15,9 @@
 //! persistence (`persist`) and the window (`window`).
 
 mod central;
+pub mod design;
+mod design_gpu;
+pub mod design_view;
 pub mod error;
 mod export;
 pub mod figure;
@@ -34,6 +37,7 @@ pub mod resonance;
 mod solve;
 pub mod state;
 pub mod status;
+pub mod sweet_spot;
 pub mod toolbar;
 pub mod validate;
 pub mod views;
@@ -116,6 +120,8 @@ pub struct Explorer {
     pub ui_meshes: Option<mesh::UiMeshes>,
     /// Only the resonance plot, filling the window (the plot's PNG export).
     pub plot_only: bool,
+    /// The Design view: its settings, its studies on workers and what they found.
+    pub design: design::Design,
     /// Solves that do not fit in a frame, off the UI thread (started at the first such solve).
     worker: Option<worker::SolveWorker>,
     /// What the worker was last asked for, and whether the curves shown are a preview of it.
@@ -177,6 +183,7 @@ impl Explorer {
             #[cfg(feature = "own-ui-meshes")]
             ui_meshes: None,
             plot_only: false,
+            design: design::Design::default(),
             worker: None,
             requested: None,
             preview: false,
@@ -304,7 +311,10 @@ impl Explorer {
             mouse_wheel: !self.sliders.hovered,
             ..Default::default()
         };
-        let mut sliders = panel::Sliders::default();
+        let mut sliders = panel::Sliders {
+            notes: self.sweet_spot_notes(),
+            ..Default::default()
+        };
         egui::Panel::left("parameters")
             .frame(side)
             .resizable(true)
@@ -323,10 +333,13 @@ impl Explorer {
                         ) {
                             self.status = Some(Status::Error(m));
                         }
+                        self.sweet_spot_marker(ui, &sliders);
                     });
             });
         self.sliders = sliders;
         self.solve_if_needed();
+        self.design
+            .update(&self.state.params, &self.state.solver.spec(), &ctx);
         self.poll_validation();
         self.poll_export();
         if self.present.is_none() {

@@ -172,6 +172,7 @@
 //! why.
 
 pub mod band_scan;
+pub mod batches;
 pub mod claims;
 pub mod closed_form;
 pub mod continuation;
