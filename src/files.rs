@@ -196,9 +196,23 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
     f.commit()
 }
 
-/// Reads a text file of at most `limit` bytes; a larger one is refused unread.
+/// Reads a text file of at most `limit` bytes; a larger one is refused unread, and so is
+/// anything but a regular file (a FIFO would block the open, a device never end).
 pub fn read_limited(path: &Path, limit: u64) -> Result<String, String> {
     use std::io::Read;
+    match fs::metadata(path) {
+        Ok(m) if m.is_dir() => {
+            return Err(format!("cannot read {}: it is a folder", path.display()));
+        }
+        Ok(m) if !m.is_file() => {
+            return Err(format!(
+                "cannot read {}: it is not a regular file (a device, FIFO or socket)",
+                path.display()
+            ));
+        }
+        Ok(_) => {}
+        Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
+    }
     let file = File::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let mut text = String::new();
     file.take(limit + 1)
@@ -314,5 +328,27 @@ mod tests {
                 .contains("larger than 1 KiB")
         );
         assert_eq!(read_limited(&p, 4096).unwrap().len(), 3000);
+        // exactly at the limit is read, one byte past it is not
+        assert_eq!(read_limited(&p, 3000).unwrap().len(), 3000);
+        assert!(read_limited(&p, 2999).is_err());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn reading_refuses_what_is_not_a_regular_file_without_blocking() {
+        let d = scratch("read-special");
+        let e = read_limited(&d, 1024).unwrap_err();
+        assert!(e.contains("folder"), "{e}");
+        // a FIFO with no writer: opening it would block for ever
+        let fifo = d.join("fifo");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let e = read_limited(&fifo, 1024).unwrap_err();
+            assert!(e.contains("not a regular file"), "{e}");
+        }
+        let e = read_limited(Path::new("/dev/zero"), 1024).unwrap_err();
+        assert!(e.contains("not a regular file"), "{e}");
+        let e = read_limited(&d.join("missing.toml"), 1024).unwrap_err();
+        assert!(e.contains("missing.toml"), "{e}");
     }
 }

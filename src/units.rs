@@ -152,7 +152,8 @@ pub fn check_order(order: f64) -> Result<f64, String> {
         Ok(order)
     } else {
         Err(format!(
-            "engine order {order} is outside {lo}..{hi} (a half order is a four-stroke engine's)"
+            "engine order {} is outside {lo}..{hi} (a half order is a four-stroke engine's)",
+            crate::model::short(order)
         ))
     }
 }

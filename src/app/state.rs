@@ -74,6 +74,10 @@ impl Default for AppState {
     }
 }
 
+/// The largest state file read (1 MiB): the explorer writes a few hundred bytes, and a parser
+/// fed a huge file (50 MiB of `[`) takes gigabytes before it fails.
+pub const STATE_FILE_LIMIT: u64 = 1 << 20;
+
 /// Most γ points and most curves of a family the explorer solves on every change.
 pub const MAX_POINTS: usize = 20_000;
 pub const MAX_CURVES: usize = 12;
@@ -191,9 +195,9 @@ impl AppState {
             .map_err(|e| format!("cannot write {}: {e}", path.display()))
     }
 
+    /// Reads a state file; one larger than [`STATE_FILE_LIMIT`] is refused unread.
     pub fn load(path: &Path) -> Result<AppState, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let text = crate::files::read_limited(path, STATE_FILE_LIMIT)?;
         AppState::from_toml(&text)
             .map_err(|e| format!("{} is not a parameter set: {e}", path.display()))
     }

@@ -106,8 +106,10 @@ pub fn state(params: &ParamArgs, gamma: Option<f64>) -> Result<AppState, CliErro
     if let Some(g) = gamma {
         if !(g.is_finite() && g >= state.gamma_min && g <= state.gamma_max) {
             return Err(CliError::Input(format!(
-                "γ = {g} is outside the plotted range {}..{}",
-                state.gamma_min, state.gamma_max
+                "γ = {} is outside the plotted range {}..{}",
+                crate::model::short(g),
+                crate::model::short(state.gamma_min),
+                crate::model::short(state.gamma_max)
             )));
         }
         state.selected_gamma = g;

@@ -196,6 +196,38 @@ pub fn short(v: f64) -> String {
     }
 }
 
+/// `msg` with every decimal number of more than 20 characters (a parser's echo of 1e300 has
+/// 301) rewritten as [`short`] writes it, so a message stays one readable line.
+pub fn tidy_numbers(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len());
+    let mut rest = msg;
+    while let Some(start) = rest.find(|c: char| c.is_ascii_digit()) {
+        out.push_str(&rest[..start]);
+        let tail = &rest[start..];
+        let mut end = tail
+            .find(|c: char| !c.is_ascii_digit())
+            .unwrap_or(tail.len());
+        // a fraction belongs to the number
+        if tail[end..].starts_with('.') {
+            let frac = &tail[end + 1..];
+            let digits = frac
+                .find(|c: char| !c.is_ascii_digit())
+                .unwrap_or(frac.len());
+            if digits > 0 {
+                end += 1 + digits;
+            }
+        }
+        let number = &tail[..end];
+        match number.parse::<f64>() {
+            Ok(v) if number.len() > 20 => out.push_str(&short(v)),
+            _ => out.push_str(number),
+        }
+        rest = &tail[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// A computed number in a message: four significant digits.
 pub fn approx(v: f64) -> String {
     let a = v.abs();
@@ -240,4 +272,34 @@ pub enum ModelError {
     Unsupported(String),
     #[error("{0}")]
     NoSolution(String),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_numbers_in_messages_are_shortened_and_the_rest_kept() {
+        let huge = format!("{}", 1.5e300);
+        assert_eq!(huge.len(), 301);
+        let tiny = format!("{}", -3.25e-81);
+        assert_eq!(
+            tidy_numbers(&format!("value `{huge}` and `{tiny}`, expected usize")),
+            "value `1.5e300` and `-3.25e-81`, expected usize"
+        );
+        // ordinary numbers, versions and dates are left alone
+        for plain in [
+            "line 3, column 14",
+            "0.6 10⁵ N/m² at γ = 0.955",
+            "v1.2.3",
+            "2024-05-27",
+            "",
+        ] {
+            assert_eq!(tidy_numbers(plain), plain);
+        }
+        assert_eq!(
+            tidy_numbers("12345678901234567890123"),
+            "1.2345678901234568e22"
+        );
+    }
 }

@@ -74,9 +74,22 @@ pub fn presets() -> Result<Vec<Preset>, ModelError> {
     parse_presets(PRESETS_TOML)
 }
 
+/// The largest preset file parsed (1 MiB): the shipped one is under 1 KiB.
+pub const PRESET_FILE_LIMIT: usize = 1 << 20;
+
+/// The presets of a preset file's text; a text above [`PRESET_FILE_LIMIT`] is refused unparsed.
 pub fn parse_presets(text: &str) -> Result<Vec<Preset>, ModelError> {
-    let file: PresetFile = toml::from_str(text)
-        .map_err(|e| ModelError::Malformed(format!("broken preset file: {}", e.message())))?;
+    if text.len() > PRESET_FILE_LIMIT {
+        return Err(ModelError::Malformed(format!(
+            "a preset file of {} KiB is larger than the {} KiB one may have",
+            text.len() / 1024,
+            PRESET_FILE_LIMIT / 1024
+        )));
+    }
+    let file: PresetFile = toml::from_str(text).map_err(|e| {
+        let why = super::tidy_numbers(e.message());
+        ModelError::Malformed(format!("broken preset file: {}", why.trim()))
+    })?;
     for p in &file.preset {
         p.vary_key()?;
     }
