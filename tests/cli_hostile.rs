@@ -1,0 +1,543 @@
+//! Issue 11's inputs, as a hostile or careless user types them: what used to hang, answer wrongly
+//! with exit 0, or damage files. Every run has a deadline; past it the test kills the process and
+//! fails (a hang is a failure, not a stuck CI job).
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_damper-explorer");
+
+/// Runs the binary with a deadline; the output and how long it took.
+fn run_within(args: &[&str], deadline: Duration) -> (Output, Duration) {
+    let t = Instant::now();
+    let mut child = Command::new(BIN)
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    // drain both pipes on threads, so a large output cannot block the child
+    let mut out = child.stdout.take().unwrap();
+    let mut err = child.stderr.take().unwrap();
+    let read_out = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        std::io::Read::read_to_end(&mut out, &mut v).map(|_| v)
+    });
+    let read_err = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        std::io::Read::read_to_end(&mut err, &mut v).map(|_| v)
+    });
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if t.elapsed() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{args:?} was still running after {deadline:?}: a hang");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    let o = Output {
+        status,
+        stdout: read_out.join().unwrap().unwrap(),
+        stderr: read_err.join().unwrap().unwrap(),
+    };
+    (o, t.elapsed())
+}
+
+fn run(args: &[&str]) -> Output {
+    run_within(args, Duration::from_secs(60)).0
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// One line on stderr, no number echoed with hundreds of digits.
+fn one_line(o: &Output) -> String {
+    let e = stderr(o);
+    assert_eq!(e.trim_end().lines().count(), 1, "not one line: {e}");
+    let digits = e
+        .split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0);
+    assert!(digits < 30, "a number echoed with {digits} digits: {e}");
+    e
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("damper-hostile-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn leftovers(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp-"))
+        .collect()
+}
+
+/// The issue's hangs, silent wrong answers and unbounded runs, each refused at once by name.
+#[test]
+fn what_used_to_hang_or_fool_it_is_refused_at_once_with_one_line() {
+    let cases: &[(&[&str], &str)] = &[
+        // hung at 100 % CPU
+        (&["sweep", "--set", "m0=1e-300"], "m0 = 1e-300"),
+        (&["sweep", "--set", "i2=1e-300"], "i2 = 1e-300"),
+        (&["sweep", "--gamma", "1e-100:1e-100:1"], "γ = 1e-100"),
+        // silently wrong with exit 0
+        (&["sweep", "--gamma", "1e-16:1e-16:1"], "γ = 1e-16"),
+        (&["sweep", "--set", "i1=1e-300"], "i1 = 1e-300"),
+        (
+            &["sweep", "--backbone", "capped", "--set", "mm=1e7"],
+            "mm = 1e7",
+        ),
+        (
+            &[
+                "sweep",
+                "--coupling",
+                "housing",
+                "--set",
+                "c=1e6",
+                "--gamma",
+                "1e-3:1e3:40",
+            ],
+            "c = 1000000",
+        ),
+        // no time bound
+        (
+            &["simulate", "--gamma", "1e-6", "--periods-max", "2"],
+            "γ = 1e-6",
+        ),
+        // messages
+        (&["simulate"], "--gamma"),
+        (&["sweep", "--gamma", "-1:5:10"], "γ = -1"),
+        (&["bench", "--only", "nosuch"], "nosuch"),
+        (&["sweep", "--set", "p=1e300"], "p = 1e300"),
+        (
+            &["render", "--gamma", "1e300", "--out", "x.png"],
+            "γ = 1e300",
+        ),
+        (&["link", "--gamma", "1e300"], "γ = 1e300"),
+        (
+            &[
+                "sweep", "--format", "csv", "--x-unit", "rpm", "--order", "1e300",
+            ],
+            "engine order 1e300",
+        ),
+        (&["sweep", "--gamma", "1:2:1e300"], "whole number"),
+    ];
+    for (args, names) in cases {
+        let (o, dt) = run_within(args, Duration::from_secs(10));
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = one_line(&o);
+        assert!(e.contains(names), "{args:?}: {e}");
+        assert!(o.stdout.is_empty(), "{args:?} wrote results");
+        assert!(
+            dt < Duration::from_secs(2),
+            "{args:?} took {dt:?} to refuse"
+        );
+    }
+}
+
+/// The extremes of what is accepted: answered within seconds, every point with solutions or a
+/// reason, never a NaN (which JSON would write as null).
+#[test]
+fn the_ends_of_the_accepted_ranges_are_answered_in_bounded_time() {
+    let variants: &[&[&str]] = &[
+        &[],
+        &["--coupling", "housing"],
+        &["--backbone", "capped"],
+        &["--coupling", "housing", "--backbone", "capped"],
+    ];
+    let extremes: &[&[&str]] = &[
+        &["--gamma", "1e-4:1e4:60", "--log-gamma"],
+        &[
+            "--gamma",
+            "1e-4:1e4:60",
+            "--log-gamma",
+            "--set",
+            "m0=0.01",
+            "--set",
+            "i1=1e-6",
+        ],
+        &[
+            "--gamma",
+            "1e-4:1e4:60",
+            "--log-gamma",
+            "--set",
+            "i2=1e4",
+            "--set",
+            "c=1e5",
+        ],
+        &[
+            "--gamma",
+            "1e-4:1e4:60",
+            "--log-gamma",
+            "--set",
+            "p=1e8",
+            "--set",
+            "mu=2",
+        ],
+        &[
+            "--gamma",
+            "1e-4:1e4:60",
+            "--log-gamma",
+            "--set",
+            "p=100",
+            "--set",
+            "mu=1e-3",
+        ],
+    ];
+    for v in variants {
+        for x in extremes {
+            let args: Vec<&str> = ["sweep"]
+                .iter()
+                .chain(v.iter())
+                .chain(x.iter())
+                .copied()
+                .collect();
+            let (o, dt) = run_within(&args, Duration::from_secs(30));
+            assert!(
+                o.status.code() == Some(0) || o.status.code() == Some(1),
+                "{args:?}: {}",
+                stderr(&o)
+            );
+            assert!(dt < Duration::from_secs(10), "{args:?}: {dt:?}");
+            if !o.status.success() {
+                one_line(&o);
+                continue;
+            }
+            let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+            for p in j["curves"][0]["points"].as_array().unwrap() {
+                let sols = p["solutions"].as_array().unwrap();
+                assert!(
+                    !sols.is_empty() || p["why"].as_str().is_some_and(|w| !w.is_empty()),
+                    "{args:?}: {p}"
+                );
+                for s in sols {
+                    for k in [
+                        "a1",
+                        "a2",
+                        "phase1",
+                        "phase2",
+                        "torque_amplitude",
+                        "residual",
+                    ] {
+                        assert!(
+                            s[k].as_f64().is_some_and(f64::is_finite),
+                            "{args:?}: {k} in {s}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The issue's housing case at a large C had no solution at any γ while the simulation
+/// converged; at the largest accepted C harmonic balance answers everywhere and agrees with the
+/// simulation at γ = 0.9 within the one-harmonic error.
+#[test]
+fn harmonic_balance_finds_the_housing_solutions_at_large_c() {
+    let common = ["--coupling", "housing", "--set", "c=1e5"];
+    let sweep: Vec<&str> = ["sweep", "--gamma", "1e-3:1e3:40", "--log-gamma"]
+        .iter()
+        .chain(&common)
+        .copied()
+        .collect();
+    let o = run(&sweep);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let points = j["curves"][0]["points"].as_array().unwrap();
+    assert!(
+        points
+            .iter()
+            .all(|p| !p["solutions"].as_array().unwrap().is_empty())
+    );
+    let at = |args: &[&str]| {
+        let a: Vec<&str> = args.iter().chain(&common).copied().collect();
+        let o = run(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        o.stdout
+    };
+    let hb: Value = serde_json::from_slice(&at(&["sweep", "--gamma", "0.9"])).unwrap();
+    let hb_a1 = hb["curves"][0]["points"][0]["solutions"][0]["a1"]
+        .as_f64()
+        .unwrap();
+    let sim: Value = serde_json::from_slice(&at(&["simulate", "--gamma", "0.9"])).unwrap();
+    assert_eq!(sim["converged"], true, "{sim}");
+    let sim_a1 = sim["a1"].as_f64().unwrap();
+    assert!(
+        (hb_a1 - sim_a1).abs() < 0.1 * sim_a1,
+        "harmonic balance {hb_a1} vs the simulation {sim_a1}"
+    );
+}
+
+/// With the cap, a mean torque is not given the answer without it: beyond Ms there is no
+/// steady state (exit 1, one line), below it first-harmonic balance refuses the ratcheting
+/// points and names the solvers that can.
+#[test]
+fn the_capped_backbone_with_a_mean_torque_is_not_answered_as_without_it() {
+    let o = run(&[
+        "sweep",
+        "--backbone",
+        "capped",
+        "--set",
+        "mm=1e6",
+        "--gamma",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(one_line(&o).contains("no steady state"));
+    let o = run(&[
+        "sweep",
+        "--backbone",
+        "capped",
+        "--set",
+        "mm=30",
+        "--solver",
+        "hb",
+        "--gamma",
+        "0.3:3:10",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let refused: Vec<&Value> = j["curves"][0]["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["solutions"].as_array().unwrap().is_empty())
+        .collect();
+    assert!(!refused.is_empty(), "no point refused: {j}");
+    for p in refused {
+        let why = p["why"].as_str().unwrap();
+        assert!(why.contains("mhb") && why.contains("simulate"), "{why}");
+    }
+}
+
+/// The slowest accepted input found: the simulation at the lowest γ is stiff, and its step
+/// budget ends it (not converged, with the reason) in well under a second.
+#[test]
+fn the_simulation_at_the_lowest_gamma_is_ended_by_its_step_budget() {
+    let (o, dt) = run_within(
+        &["simulate", "--gamma", "1e-4", "--periods-max", "5000"],
+        Duration::from_secs(60),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["converged"], false, "{j}");
+    assert!(j["why"].as_str().unwrap().contains("steps"), "{j}");
+    assert!(dt < Duration::from_secs(10), "{dt:?}");
+}
+
+/// The simulation's CSV holds the values of its JSON, read by the columns' names.
+#[test]
+fn simulate_csv_carries_the_json_values() {
+    let args = ["simulate", "--gamma", "0.5:1.5:3", "--set", "p=8e4"];
+    let json = run(&args);
+    let csv = run(&[&args[..], &["--format", "csv"]].concat());
+    assert!(json.status.success() && csv.status.success());
+    let text = String::from_utf8(csv.stdout).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let objects: Vec<Value> = String::from_utf8(json.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    assert_eq!(objects.len(), 3);
+    for (row, j) in rows.iter().zip(&objects) {
+        let same = |name: &str, v: &Value| {
+            let a: f64 = row[col(name)].parse().unwrap();
+            let b = v.as_f64().unwrap();
+            assert!(
+                (a - b).abs() <= 4.0 * f64::EPSILON * b.abs(),
+                "{name}: {a} vs {b}"
+            );
+        };
+        for k in ["gamma", "a1", "a2", "phase1", "phase2"] {
+            same(k, &j[k]);
+        }
+        same("a1_half_peak_to_peak", &j["a1_half_peak_to_peak"]);
+        same("a1_h3", &j["harmonics"]["a1_h3"]);
+        same("hb_a1", &j["hb"]["a1"]);
+        same("hb_a2", &j["hb"]["a2"]);
+        assert_eq!(row[col("periods")], j["periods"].to_string());
+        assert_eq!(row[col("converged")], j["converged"].to_string());
+        assert_ne!(j["a1"], j["a2"]);
+    }
+}
+
+/// `--out` writes only regular files: a device, a FIFO, a folder or a missing folder is refused
+/// with exit 2 before any work; a symbolic link is followed and its target replaced.
+#[cfg(unix)]
+#[test]
+fn outputs_are_regular_files_and_links_are_followed() {
+    let dir = scratch("out");
+    let fast = Duration::from_secs(2);
+    let refused = |out: &Path, what: &str, args: &[&str]| {
+        let out = out.to_str().unwrap();
+        let all: Vec<&str> = args.iter().copied().chain(["--out", out]).collect();
+        let (o, dt) = run_within(&all, Duration::from_secs(20));
+        assert_eq!(o.status.code(), Some(2), "{all:?}: {}", stderr(&o));
+        assert!(one_line(&o).contains(what), "{all:?}: {}", stderr(&o));
+        // refused before any work: the render would take far longer than this
+        assert!(dt < fast, "{all:?} took {dt:?} to refuse");
+    };
+    let render = ["render", "--width", "1600", "--height", "1000"];
+    refused(Path::new("/dev/null"), "not a regular file", &["sweep"]);
+    refused(Path::new("/dev/null"), "not a regular file", &render);
+    refused(&dir, "folder", &["sweep"]);
+    refused(&dir.join("missing/x.png"), "does not exist", &render);
+    let fifo = dir.join("fifo");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        refused(&fifo, "not a regular file", &["sweep"]);
+        refused(&fifo, "not a regular file", &["simulate", "--gamma", "1"]);
+        use std::os::unix::fs::FileTypeExt;
+        assert!(
+            std::fs::symlink_metadata(&fifo)
+                .unwrap()
+                .file_type()
+                .is_fifo()
+        );
+    }
+    // a link is followed: the target gets the results, the link stays a link
+    let target = dir.join("target.csv");
+    std::fs::write(&target, "old").unwrap();
+    let link = dir.join("link.csv");
+    std::os::unix::fs::symlink("target.csv", &link).unwrap();
+    let o = run(&[
+        "sweep",
+        "--gamma",
+        "1",
+        "--format",
+        "csv",
+        "--out",
+        link.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(&target)
+            .unwrap()
+            .starts_with("curve,gamma")
+    );
+    // a dangling link names the file it creates
+    let dangling = dir.join("dangling.csv");
+    std::os::unix::fs::symlink("created.csv", &dangling).unwrap();
+    let o = run(&["sweep", "--gamma", "1", "--out", dangling.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("created.csv").is_file());
+    // two outputs that are one file, through a link, are refused
+    let o = run(&[
+        "simulate",
+        "--gamma",
+        "1",
+        "--out",
+        target.to_str().unwrap(),
+        "--trace",
+        link.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(one_line(&o).contains("its own file"));
+    assert!(leftovers(&dir).is_empty(), "{:?}", leftovers(&dir));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A SIGTERM or SIGINT in the middle of a long write: exit 128 + the signal, the old file
+/// intact, no temporary left.
+#[cfg(unix)]
+#[test]
+fn a_signal_during_a_write_leaves_the_old_file_and_no_temporary() {
+    let dir = scratch("signal");
+    for (sig, name) in [(15, "TERM"), (2, "INT")] {
+        let out = dir.join("big.json");
+        std::fs::write(&out, "old").unwrap();
+        let mut child = Command::new(BIN)
+            .args([
+                "sweep",
+                "--gamma",
+                "0.05:5:1000000",
+                "--preset",
+                "fig3",
+                "--out",
+            ])
+            .arg(&out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        // wait until the temporary holds something: the write is under way
+        let t = Instant::now();
+        loop {
+            let busy = std::fs::read_dir(&dir)
+                .unwrap()
+                .filter_map(|e| e.ok())
+                .any(|e| {
+                    e.file_name().to_string_lossy().contains(".tmp-")
+                        && e.metadata().is_ok_and(|m| m.len() > 1 << 20)
+                });
+            if busy {
+                break;
+            }
+            assert!(
+                t.elapsed() < Duration::from_secs(20),
+                "the write never started"
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let killed = Command::new("kill")
+            .arg(format!("-{name}"))
+            .arg(child.id().to_string())
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(128 + sig), "SIG{name}: {status:?}");
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "old", "SIG{name}");
+        assert!(
+            leftovers(&dir).is_empty(),
+            "SIG{name}: {:?}",
+            leftovers(&dir)
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The issue: "the no-display message carries a build path".
+#[test]
+#[ignore = "bug (src/app/window.rs, not fixed here): without a display the one line quotes \
+            winit's error with its source path: 'no display to open a window on (os error at \
+            /root/.cargo/registry/src/…/winit-0.30.13/src/platform_impl/linux/mod.rs:765: \
+            neither WAYLAND_DISPLAY nor …)'. Reproduction: env -u DISPLAY -u WAYLAND_DISPLAY \
+            damper-explorer"]
+fn without_a_display_the_message_names_no_build_path() {
+    let o = Command::new(BIN)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let e = one_line(&o);
+    assert!(!e.contains(".rs:") && !e.contains("/.cargo/"), "{e}");
+}
