@@ -279,6 +279,13 @@ mod tests {
                 ..Default::default()
             },
         });
+        specs.push(CurveSpec {
+            label: "p = 1.2e5, \"quoted\"".into(),
+            params: DamperParams {
+                p: 1.2e5,
+                ..Default::default()
+            },
+        });
         // first-harmonic balance refuses the points where that capped loop ratchets
         let hb = SolverSpec::from(Some(crate::model::grid::Solver::HarmonicBalance));
         specs
@@ -303,39 +310,74 @@ mod tests {
         assert_eq!(curves_json(&[]), none);
     }
 
+    /// The fields of one CSV record (RFC 4180: quoted fields, doubled quotes), read here
+    /// without the writer's code.
+    fn csv_record(line: &str) -> Vec<String> {
+        let mut out = vec![String::new()];
+        let (mut quoted, mut chars) = (false, line.chars().peekable());
+        while let Some(c) = chars.next() {
+            match (c, quoted) {
+                ('"', true) if chars.peek() == Some(&'"') => {
+                    chars.next();
+                    out.last_mut().unwrap().push('"');
+                }
+                ('"', _) => quoted = !quoted,
+                (',', false) => out.push(String::new()),
+                _ => out.last_mut().unwrap().push(c),
+            }
+        }
+        out
+    }
+
+    /// Every CSV value is the JSON's, read by its column's name: a column swapped in the rows
+    /// or in the header is caught.
     #[test]
     fn csv_rows_carry_the_json_values() {
         let cs = curves();
         let csv = curves_csv(&cs);
         let json: Value = serde_json::from_str(&curves_json(&cs)).unwrap();
         let mut rows = csv.lines();
-        assert_eq!(rows.next(), Some(CSV_HEADER));
+        let header = csv_record(rows.next().unwrap());
+        // the README's documented header, word for word
+        assert_eq!(
+            header.join(","),
+            "curve,gamma,branch,a1,a2,phase1,phase2,torque_amplitude,within_microslip,stable"
+        );
+        let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+        let mut n = 0;
         for c in json["curves"].as_array().unwrap() {
             for p in c["points"].as_array().unwrap() {
                 for (i, s) in p["solutions"].as_array().unwrap().iter().enumerate() {
-                    let row = rows.next().unwrap();
-                    // the label may hold commas: read the numeric fields from the right
-                    let f: Vec<&str> = row.rsplitn(9, ',').collect();
-                    let num = |k: usize| f[k].parse::<f64>().unwrap();
+                    let row = csv_record(rows.next().unwrap());
+                    assert_eq!(row.len(), header.len(), "{row:?}");
+                    assert_eq!(row[col("curve")], c["label"].as_str().unwrap());
+                    assert_eq!(row[col("branch")], i.to_string());
+                    let num = |name: &str| row[col(name)].parse::<f64>().unwrap();
                     // serde_json reads floats to within an ulp, not exactly
-                    let same = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * b.abs();
-                    assert_eq!(f[7], i.to_string(), "{row}");
-                    let gamma = f[8].rsplit_once(',').unwrap().1.parse::<f64>().unwrap();
-                    assert!(same(gamma, p["gamma"].as_f64().unwrap()), "{row}");
-                    assert!(same(num(6), s["a1"].as_f64().unwrap()), "{row}");
-                    assert!(same(num(5), s["a2"].as_f64().unwrap()), "{row}");
-                    assert!(same(num(4), s["phase1"].as_f64().unwrap()), "{row}");
-                    assert!(same(num(3), s["phase2"].as_f64().unwrap()), "{row}");
-                    assert!(
-                        same(num(2), s["torque_amplitude"].as_f64().unwrap()),
-                        "{row}"
+                    let same = |a: f64, b: &Value| {
+                        let b = b.as_f64().unwrap();
+                        (a - b).abs() <= 4.0 * f64::EPSILON * b.abs()
+                    };
+                    assert!(same(num("gamma"), &p["gamma"]), "{row:?}");
+                    // a1 and a2 differ, so a swap cannot go unseen
+                    assert_ne!(s["a1"], s["a2"]);
+                    for name in ["a1", "a2", "phase1", "phase2", "torque_amplitude"] {
+                        assert!(same(num(name), &s[name]), "{name}: {row:?} vs {s}");
+                    }
+                    assert_eq!(
+                        row[col("within_microslip")],
+                        s["within_microslip"].to_string()
                     );
-                    assert_eq!(f[1], s["within_microslip"].to_string(), "{row}");
                     let stable = s["stable"].as_bool().map(|b| b.to_string());
-                    assert_eq!(f[0], stable.unwrap_or_default(), "{row}");
+                    assert_eq!(row[col("stable")], stable.unwrap_or_default());
+                    n += 1;
                 }
             }
         }
         assert_eq!(rows.next(), None);
+        assert!(
+            n >= 28 && csv.contains("\"p = 1.2e5, \"\"quoted\"\"\""),
+            "{n} rows"
+        );
     }
 }

@@ -196,6 +196,94 @@ mod tests {
         }
     }
 
+    /// The verdicts the README gives for the paper's data ("What the curves show"): (a) Fig. 3,
+    /// p: the peak falls and moves right, as the paper says; (b) Fig. 4, C: it does not; (c)
+    /// Fig. 5, μ: as the paper says; (d) Fig. 6, M0: it does not; (e) a1 an order of magnitude
+    /// below a2: not at the resonance; (f) the fall towards zero after resonance: it holds.
+    #[test]
+    fn the_papers_claims_get_the_papers_verdicts() {
+        let grid = GammaGrid::new(0.05, 5.0, 500, false).unwrap();
+        let verdicts = |name: &str| {
+            let p = sweep::preset(name).unwrap();
+            let specs = p.curves(&DamperParams::default(), &[]).unwrap();
+            let curves = sweep::solve_family(&specs, &grid, &SolverSpec::default()).unwrap();
+            evaluate(&curves, Some(&p.values))
+                .iter()
+                .map(|c| c.holds)
+                .collect::<Vec<_>>()
+        };
+        let (t, f) = (Some(true), Some(false));
+        // falls, moves right, a1 an order below a2, falls towards zero after resonance
+        assert_eq!(verdicts("fig3"), [t, t, f, t], "(a) p");
+        assert_eq!(verdicts("fig4"), [f, f, f, t], "(b) C");
+        assert_eq!(verdicts("fig5"), [t, t, f, t], "(c) μ");
+        assert_eq!(verdicts("fig6"), [f, f, f, t], "(d) M0");
+    }
+
+    /// The same verdicts from the numbers alone, by another solver (first-harmonic balance) and
+    /// peaks found here: what the claims module decides must be what the curves show.
+    #[test]
+    fn the_verdicts_follow_from_peaks_found_independently() {
+        use crate::model::grid::Solver;
+        let hb = SolverSpec::from(Some(Solver::HarmonicBalance));
+        let grid = GammaGrid::new(0.05, 5.0, 500, false).unwrap();
+        // the largest of each amplitude at each γ
+        let top = |c: &Curve, f: fn(&SteadyState) -> f64| -> Vec<(f64, f64)> {
+            c.points
+                .iter()
+                .map(|p| (p.gamma, p.solutions.iter().map(f).fold(f64::MIN, f64::max)))
+                .collect()
+        };
+        // the resonance: the highest point above both neighbours (not an end of the range)
+        let resonance = |v: &[(f64, f64)]| {
+            (1..v.len() - 1)
+                .filter(|&i| v[i].1 > v[i - 1].1 && v[i].1 >= v[i + 1].1)
+                .max_by(|&i, &j| v[i].1.total_cmp(&v[j].1))
+                .expect("a resonance on the paper's range")
+        };
+        for name in ["fig3", "fig4", "fig5", "fig6"] {
+            let p = sweep::preset(name).unwrap();
+            let specs = p.curves(&DamperParams::default(), &[]).unwrap();
+            let curves = sweep::solve_family(&specs, &grid, &hb).unwrap();
+            // per curve: (γ, a1) and (γ, a2) at their resonances, a1/a2 at a1's, and whether a2
+            // falls monotonically after a1's resonance to under 5 % of its value there
+            let pk: Vec<_> = curves
+                .iter()
+                .map(|c| {
+                    let (v1, v2) = (top(c, |s| s.a1), top(c, |s| s.a2));
+                    let (i1, i2) = (resonance(&v1), resonance(&v2));
+                    let s = c.points[i1]
+                        .solutions
+                        .iter()
+                        .max_by(|x, y| x.a1.total_cmp(&y.a1))
+                        .unwrap();
+                    let after = &v2[i1..];
+                    let falls = after.windows(2).all(|w| w[1].1 <= w[0].1 * (1.0 + 1e-9));
+                    let to_zero = falls && after.last().unwrap().1 < 0.05 * after[0].1;
+                    (v1[i1], v2[i2], s.a1 / s.a2, to_zero)
+                })
+                .collect();
+            let falls = pk
+                .windows(2)
+                .all(|w| w[1].0.1 < w[0].0.1 && w[1].1.1 < w[0].1.1);
+            let right = pk
+                .windows(2)
+                .all(|w| w[1].0.0 > w[0].0.0 && w[1].1.0 > w[0].1.0);
+            let order_below = pk.iter().all(|p| p.2 <= 0.3);
+            let to_zero = pk.iter().all(|p| p.3);
+            let claims = {
+                let curves = sweep::solve_family(&specs, &grid, &SolverSpec::default()).unwrap();
+                evaluate(&curves, Some(&p.values))
+            };
+            let got: Vec<_> = claims.iter().map(|c| c.holds).collect();
+            assert_eq!(
+                got,
+                [Some(falls), Some(right), Some(order_below), Some(to_zero)],
+                "{name}: {pk:?}"
+            );
+        }
+    }
+
     #[test]
     fn a_single_curve_leaves_family_claims_open() {
         let grid = GammaGrid::new(0.05, 5.0, 100, false).unwrap();

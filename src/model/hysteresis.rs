@@ -152,6 +152,53 @@ mod tests {
         assert!((e.torque(0.7 * a) - fresh.torque(0.7 * a)).abs() < 1e-12 * scale);
     }
 
+    /// Madelung's rule step by step, without `drive` (whose loop passes every target it can and
+    /// so would also pass one left behind by a rejoin that forgot too little): reaching the
+    /// point an inner branch started from forgets exactly that loop's two reversal points, and
+    /// the motion goes on on the branch they interrupted, towards that branch's own target.
+    #[test]
+    fn a_rejoin_forgets_exactly_the_two_points_of_the_closed_loop() {
+        let mut e = element(Backbone::Microslip);
+        // the √ law written out: f(x) = √(x/2η3)
+        let eta3 = e.friction.eta3;
+        let f = |x: f64| (x / (2.0 * eta3)).sqrt();
+        let a = 5e-6;
+        e.start_moving(1.0);
+        e.reverse(a); // down from a
+        e.reverse(-0.5 * a); // up from −a/2
+        e.reverse(0.2 * a); // down from a/5
+        e.reverse(-0.3 * a); // up from −0.3a: its target is a/5
+        assert_eq!((e.depth(), e.target()), (4, Some(0.2 * a)));
+        // up through a/5: the inner loop (a/5, −0.3a) closes
+        e.rejoin();
+        assert_eq!(
+            e.depth(),
+            2,
+            "a rejoin must forget both points of the loop it closes"
+        );
+        assert_eq!(
+            e.target(),
+            Some(a),
+            "the branch up from −a/2 runs towards a"
+        );
+        assert_eq!(e.direction(), 1.0);
+        // on the branch up from (−a/2, M(−a/2)), M(−a/2) = f(a) − 2 f(3a/4) by Masing's rule
+        let m_half = f(a) - 2.0 * f(0.75 * a);
+        let want = m_half + 2.0 * f(0.4 * a);
+        let got = e.torque(0.3 * a);
+        assert!((got - want).abs() < 1e-12 * f(a), "{got} vs {want}");
+        // up through a: the outer loop closes and the virgin curve goes on
+        e.rejoin();
+        assert_eq!((e.depth(), e.target()), (0, None));
+        assert!((e.torque(1.2 * a) - f(1.2 * a)).abs() < 1e-12 * f(a));
+        // the first branch rejoins the virgin curve at the mirror of its start
+        e.reverse(1.2 * a);
+        assert_eq!((e.depth(), e.target()), (1, Some(-1.2 * a)));
+        e.rejoin();
+        assert_eq!(e.depth(), 0);
+        assert!((e.torque(-1.5 * a) + f(1.5 * a)).abs() < 1e-12 * f(a));
+    }
+
     #[test]
     fn gross_slip_sits_at_ms_when_capped() {
         let mut e = element(Backbone::Capped);
