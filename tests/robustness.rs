@@ -165,7 +165,10 @@ fn every_number_finite(s: &SteadyState) -> Result<(), String> {
     }
     if let Some(m) = &s.motion {
         let series = m.phi1.iter().chain(&m.phi2).flatten();
-        let loops = m.loop_points.iter().flatten();
+        let loops = m
+            .loop_points
+            .iter()
+            .flat_map(|p| [&p.tau, &p.phi1, &p.torque]);
         if !series
             .chain(loops)
             .chain([&m.drift1, &m.drift2])

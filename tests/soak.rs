@@ -259,17 +259,14 @@ fn the_explorer_soaked_for_ten_thousand_frames() {
 }
 
 /// Issue 11, item 5: "the window never blocks on a solve". A frame that has to solve the capped
-/// backbone with a mean torque (multi-harmonic balance, the default there) must not take
-/// seconds.
+/// backbone with a mean torque (multi-harmonic balance, the default there, seconds for the
+/// paper's data) hands it to the worker: the frame stays short and the curves arrive later.
 #[test]
-#[ignore = "bug (src/app/solve.rs, not fixed here): the explorer solves on the UI thread, and \
-            multi-harmonic balance for the capped backbone with a mean torque takes seconds: with \
-            the paper's data, backbone capped, Mm = 30 N m (one slider move) and the default 500 \
-            points, one frame takes 3 s (sweep --backbone capped --set mm=30: 3.3 s; with \
-            --coupling housing 6.5 s), a family of three three times that"]
 fn a_frame_that_needs_multi_harmonic_balance_does_not_block() {
     let gpu = Gpu::new().expect("a GPU adapter (llvmpipe in CI)");
     let mut w = Window::new(&gpu, AppState::default(), 320, 200, Rendering::AsWindow).unwrap();
+    // as the real window solves, not as offscreen pictures do (every solve in the frame)
+    w.explorer.synchronous = false;
     w.frame(&gpu).unwrap();
     w.explorer.state.params.backbone = Backbone::Capped;
     w.explorer.state.params.mm = 30.0;
@@ -277,4 +274,17 @@ fn a_frame_that_needs_multi_harmonic_balance_does_not_block() {
     w.frame(&gpu).unwrap();
     let dt = t.elapsed();
     assert!(dt.as_secs_f64() < 0.5, "one frame took {dt:?}");
+    assert!(w.explorer.solving(), "the solve did not go to the worker");
+    let start = Instant::now();
+    while w.explorer.solving() {
+        assert!(start.elapsed().as_secs() < 60, "the worker never finished");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        w.frame(&gpu).unwrap();
+    }
+    let c = &w.explorer.curves[0];
+    assert_eq!(
+        c.solver,
+        damper_explorer::model::grid::Solver::MultiHarmonic
+    );
+    assert!(c.points.iter().any(|p| !p.solutions.is_empty()));
 }

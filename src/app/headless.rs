@@ -98,8 +98,8 @@ impl Window {
         gpu::install(&gpu.device, FORMAT, &mut egui_renderer)?;
         let texture = target_texture(&gpu.device, "explorer offscreen", width, height, FORMAT);
         let view = texture.create_view(&Default::default());
-        let mut explorer = Explorer::new(state, None);
-        explorer.ui_meshes = Some(Default::default());
+        let mut explorer = Explorer::offscreen(state);
+        explorer.own_ui_meshes();
         Ok(Window {
             explorer,
             ctx: egui::Context::default(),
