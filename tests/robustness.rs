@@ -1050,16 +1050,10 @@ fn state_and_preset_files_above_a_mebibyte_are_refused_unparsed() {
     big.pop();
     assert_eq!(sweep::parse_presets(&big).unwrap().len(), 1);
 }
+
 /// Messages that echo a huge number echo it short (issue 11: "huge values are echoed as
-/// 300-digit decimals"); the preset file's are (`model::tidy_numbers`), these two are not.
+/// 300-digit decimals"): the state file's TOML errors and the link's γ checks too.
 #[test]
-#[ignore = "bug (src/app/state.rs and src/app/link.rs, not fixed here): the state file's TOML \
-            errors and the link's γ checks print an f64 with Display. Reproduction: \
-            AppState::from_toml(\"gamma_points = -1.041530639083137e107\") says 'invalid type: \
-            floating point `-104153063908313700000…0.0`, expected usize' (108 digits); \
-            link::decode of dx2:sel=1e300 (signed) says 'the selected γ = 1000…000 lies outside \
-            the range 0.05..5' (301 digits), and dx2:gr=1e300,1e301,5 likewise. Fix: \
-            crate::model::tidy_numbers(e.message()) in AppState::from_toml, model::short in link.rs"]
 fn state_and_link_messages_echo_huge_numbers_short() {
     let e = AppState::from_toml("gamma_points = -1.041530639083137e107").unwrap_err();
     assert!(short_numbers(&e), "{e}");

@@ -16,7 +16,7 @@
 //! The theme and the animation are the reader's own and are not in the string.
 
 use super::state::{AppState, Family};
-use crate::model::{Backbone, Coupling, KEYS, Key};
+use crate::model::{Backbone, Coupling, KEYS, Key, short};
 use crate::units::{AmpUnit, XUnit};
 
 /// The newest version written; versions 1 to this one are read.
@@ -280,7 +280,9 @@ pub fn decode(text: &str, base: &AppState) -> Result<AppState, LinkError> {
     if !(s.gamma_min..=s.gamma_max).contains(&s.selected_gamma) {
         return Err(LinkError::Invalid(format!(
             "the selected γ = {} lies outside the range {}..{}",
-            s.selected_gamma, s.gamma_min, s.gamma_max
+            short(s.selected_gamma),
+            short(s.gamma_min),
+            short(s.gamma_max)
         )));
     }
     s.validated().map_err(LinkError::Invalid)

@@ -183,7 +183,9 @@ impl AppState {
     }
 
     pub fn from_toml(text: &str) -> Result<AppState, String> {
-        let state: AppState = toml::from_str(text).map_err(|e| e.message().to_string())?;
+        // toml echoes a number as Display writes it: 1e107 with 108 digits
+        let state: AppState =
+            toml::from_str(text).map_err(|e| crate::model::tidy_numbers(e.message()))?;
         state.validated()
     }
 
