@@ -524,13 +524,11 @@ fn a_signal_during_a_write_leaves_the_old_file_and_no_temporary() {
 
 /// The issue: "the no-display message carries a build path".
 #[test]
-#[ignore = "bug (src/app/window.rs, not fixed here): without a display the one line quotes \
-            winit's error with its source path: 'no display to open a window on (os error at \
-            /root/.cargo/registry/src/…/winit-0.30.13/src/platform_impl/linux/mod.rs:765: \
-            neither WAYLAND_DISPLAY nor …)'. Reproduction: env -u DISPLAY -u WAYLAND_DISPLAY \
-            damper-explorer"]
 fn without_a_display_the_message_names_no_build_path() {
+    let dir = scratch("nodisplay");
     let o = Command::new(BIN)
+        // not the user's own state file
+        .env("DAMPER_EXPLORER_STATE", dir.join("state.toml"))
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
         .env_remove("WAYLAND_SOCKET")
@@ -540,4 +538,11 @@ fn without_a_display_the_message_names_no_build_path() {
     assert_eq!(o.status.code(), Some(1));
     let e = one_line(&o);
     assert!(!e.contains(".rs:") && !e.contains("/.cargo/"), "{e}");
+    // what is missing, and what works without it
+    assert!(
+        e.contains("no display") && e.contains("DISPLAY is set"),
+        "{e}"
+    );
+    assert!(e.contains("damper-explorer sweep"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

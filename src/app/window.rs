@@ -120,22 +120,77 @@ pub fn run_window_with(opts: WindowOptions) -> Result<(), String> {
 /// One line for each way the window can fail to start.
 fn describe_start_error(e: eframe::Error) -> String {
     let headless = "the headless commands work without one: damper-explorer sweep | simulate | render --out FILE.png";
+    let reason = |err: &dyn std::fmt::Display| without_source_location(&err.to_string());
     match e {
         eframe::Error::WinitEventLoop(err) => match err {
             winit::error::EventLoopError::NotSupported(_) | winit::error::EventLoopError::Os(_) => {
                 format!(
-                    "no display to open a window on ({err}); set DISPLAY or WAYLAND_DISPLAY, or \
-                     run under xvfb-run; {headless}"
+                    "no display to open a window on ({}); set DISPLAY or WAYLAND_DISPLAY, or \
+                     run under xvfb-run; {headless}",
+                    reason(&err)
                 )
             }
-            other => format!("the window system failed: {other}; {headless}"),
+            other => format!("the window system failed: {}; {headless}", reason(&other)),
         },
-        eframe::Error::Winit(err) => format!("the window could not be created ({err}); {headless}"),
-        eframe::Error::Wgpu(err) => format!(
-            "no usable GPU adapter for the window ({err}); install Mesa's GL or Vulkan drivers \
-             (Debian: libegl-mesa0, mesa-vulkan-drivers) or pick a backend with \
-             WGPU_BACKEND=gl|vulkan; {headless}"
+        eframe::Error::Winit(err) => format!(
+            "the window could not be created ({}); {headless}",
+            reason(&err)
         ),
-        other => format!("the window could not start: {other}; {headless}"),
+        eframe::Error::Wgpu(err) => format!(
+            "no usable GPU adapter for the window ({}); install Mesa's GL or Vulkan drivers \
+             (Debian: libegl-mesa0, mesa-vulkan-drivers) or pick a backend with \
+             WGPU_BACKEND=gl|vulkan; {headless}",
+            reason(&err)
+        ),
+        other => format!("the window could not start: {}; {headless}", reason(&other)),
+    }
+}
+
+/// winit's OS errors read "os error at /…/winit-0.30.13/src/…/mod.rs:765: WHAT.": only WHAT is
+/// for the user (the rest is winit's source file), on one line, without its full stop.
+fn without_source_location(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len());
+    let mut rest = msg;
+    while let Some(at) = rest.find("os error at ") {
+        let after = &rest[at + "os error at ".len()..];
+        // the location ends at ".rs:LINE: "
+        let Some(end) = after.find(".rs:").and_then(|i| {
+            let line = &after[i + 4..];
+            let digits = line.find(|c: char| !c.is_ascii_digit())?;
+            (digits > 0 && line[digits..].starts_with(": ")).then_some(i + 4 + digits + 2)
+        }) else {
+            break;
+        };
+        out.push_str(&rest[..at]);
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    let one_line = out.split_whitespace().collect::<Vec<_>>().join(" ");
+    one_line.trim_end_matches('.').to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::without_source_location;
+
+    #[test]
+    fn winit_s_source_location_is_cut_and_the_reason_kept() {
+        let winit = "os error at /root/.cargo/registry/src/index.crates.io-1949cf8c6b5b557f/\
+                     winit-0.30.13/src/platform_impl/linux/mod.rs:765: neither WAYLAND_DISPLAY \
+                     nor WAYLAND_SOCKET nor DISPLAY is set.";
+        assert_eq!(
+            without_source_location(winit),
+            "neither WAYLAND_DISPLAY nor WAYLAND_SOCKET nor DISPLAY is set"
+        );
+        // a message without a location is left as it is, on one line
+        assert_eq!(
+            without_source_location("the requested operation is not\nsupported by Winit"),
+            "the requested operation is not supported by Winit"
+        );
+        // a path that is not winit's location stays: it may be what the user needs
+        assert_eq!(
+            without_source_location("os error at /tmp/sock: refused"),
+            "os error at /tmp/sock: refused"
+        );
     }
 }
