@@ -35,6 +35,7 @@ mod solve;
 pub mod state;
 pub mod status;
 pub mod toolbar;
+mod torture;
 pub mod validate;
 pub mod views;
 mod window;

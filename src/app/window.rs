@@ -2,13 +2,15 @@
 
 use egui::Ui;
 
-use super::{Explorer, gpu};
+use super::{Explorer, gpu, torture};
 
 /// The eframe application around the explorer.
 pub struct ExplorerApp {
     pub explorer: Explorer,
     /// Set when SIGTERM or SIGINT arrives: the window closes cleanly and the state is kept.
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    /// CI's window torture, only where its variable asks for it.
+    torture: Option<torture::Torture>,
 }
 
 impl ExplorerApp {
@@ -26,6 +28,7 @@ impl ExplorerApp {
         Ok(ExplorerApp {
             explorer,
             stop: Default::default(),
+            torture: None,
         })
     }
 
@@ -57,10 +60,16 @@ impl eframe::App for ExplorerApp {
             self.explorer.save_now();
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
+        if let Some(t) = &mut self.torture {
+            t.tick(ctx);
+        }
     }
 
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
         self.explorer.ui(ui);
+        if let Some(t) = &mut self.torture {
+            t.drawn(ui.ctx(), self.explorer.status());
+        }
     }
 
     /// The panels leave their fill to the clear (see `Explorer::ui`).
@@ -102,6 +111,8 @@ pub fn run_window_with(opts: WindowOptions) -> Result<(), String> {
     if let Some(link) = &opts.open {
         explorer.open_link(link);
     }
+    let torture = torture::requested().then(torture::Torture::new);
+    let report = torture.as_ref().map(|t| t.report.clone());
     eframe::run_native(
         "damper-explorer",
         options,
@@ -111,10 +122,16 @@ pub fn run_window_with(opts: WindowOptions) -> Result<(), String> {
                 app.explorer.set_presenting(&cc.egui_ctx, true);
             }
             app.watch_signals(cc.egui_ctx.clone())?;
+            app.torture = torture;
             Ok(Box::new(app) as Box<dyn eframe::App>)
         }),
     )
-    .map_err(describe_start_error)
+    .map_err(describe_start_error)?;
+    if let Some(report) = report {
+        let line = report.lock().unwrap_or_else(|e| e.into_inner()).verdict()?;
+        eprintln!("{line}");
+    }
+    Ok(())
 }
 
 /// One line for each way the window can fail to start.
