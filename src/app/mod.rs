@@ -39,6 +39,7 @@ pub mod state;
 pub mod status;
 pub mod sweet_spot;
 pub mod toolbar;
+mod torture;
 pub mod validate;
 pub mod views;
 mod window;
