@@ -399,15 +399,12 @@ fn multi_harmonic_balance_with_h_chosen_per_point_answers_or_says_why() {
 
 /// The same over short sweeps with the 2 s tripwire of the other solvers.
 #[test]
-#[ignore = "bug (mhb, not fixed here): with H chosen per point a point where Newton fails takes \
-            about 2 s, so a 12-point sweep takes 23 s. Reproduction: damper-explorer sweep \
-            --solver mhb --gamma 1.4942044882006863e-3 --coupling printed --backbone capped \
-            --set p=1606.3007861213212 --set mu=0.0017266405299776225 --set c=623.3679515169298 \
-            --set m0=0.01 --set mm=-0.002620374882175391 --set r=0.09259029784940545 \
-            --set h1=0.0013090501370966925 --set h2=1.689349796193496e-5 \
-            --set l=0.09637382631449574 --set d=0.005573443280226816 \
-            --set i1=0.2518829531085867 --set i2=145.86714457887237 --set i3=0.8265285605853182 \
-            --set g=22131438973.56375 (2.2 s, no solution: 'Newton found no descent direction')"]
+#[ignore = "open (mhb): a point Newton cannot close now fails in bounded work (the case this test \
+            first found, 2.2 s, takes 0.5 s), but far below the resonance H climbs in steps to \
+            the most allowed (81) and a point takes up to about 0.8 s. Reproduction: \
+            microslip, printed, γ = 1e-4, p = 1.6866e7, mu = 0.7944, c = 0.4049, m0 = 0.01, \
+            mm = 0.001, r = 0.17285, h1 = h2 = 1e-5, l = 0.0954, d = 0.26053, i1 = i3 = 1e-6, \
+            i2 = 3197.4, g = 1e8: a 3-point sweep 2.4 s under load"]
 fn multi_harmonic_balance_with_h_chosen_per_point_stays_within_the_tripwire() {
     run_solvers(40, 5, accepted_params(), mhb_auto, true, SOLVE_BOUND);
 }
