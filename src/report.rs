@@ -308,6 +308,14 @@ mod tests {
         let none = json!({ "units": units_json(), "curves": [] });
         let none = serde_json::to_string_pretty(&none).unwrap() + "\n";
         assert_eq!(curves_json(&[]), none);
+        // a curve without points closes its list as serde_json does: "[]"
+        let empty = vec![Curve {
+            points: Vec::new(),
+            ..cs[0].clone()
+        }];
+        let whole = json!({ "units": units_json(), "curves": [curve_json(&empty[0])] });
+        let want = serde_json::to_string_pretty(&whole).unwrap() + "\n";
+        assert_eq!(curves_json(&empty), want);
     }
 
     /// The fields of one CSV record (RFC 4180: quoted fields, doubled quotes), read here

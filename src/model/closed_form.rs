@@ -375,3 +375,39 @@ fn bracketed_root(
     }
     x
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn roots(v: &[f64]) -> Roots {
+        let mut r = Roots::default();
+        for &x in v {
+            r.push(x);
+        }
+        r
+    }
+
+    /// A sweep's Newton start: the line through the last two root sets, 2·last − prev, where
+    /// they have as many roots and the line stays positive (a start must lie in P's bracket
+    /// (0, ub]); the last set as it is otherwise.
+    #[test]
+    fn the_start_extrapolates_the_last_two_root_sets() {
+        let prev = roots(&[1.0, 2.0, 4.0]);
+        let last = roots(&[1.5, 2.0, 3.0]);
+        assert_eq!(
+            Roots::extrapolate(&prev, &last).as_slice(),
+            &[2.0, 2.0, 2.0]
+        );
+        // a line reaching 0 or below keeps the last root: 2·1 − 2 = 0, 2·1 − 3 < 0
+        let last = roots(&[1.0, 1.0, 5.0]);
+        let prev = roots(&[2.0, 3.0, 4.0]);
+        assert_eq!(
+            Roots::extrapolate(&prev, &last).as_slice(),
+            &[1.0, 1.0, 6.0]
+        );
+        // a fold between them (another count of roots): the last set
+        let prev = roots(&[0.5]);
+        assert_eq!(Roots::extrapolate(&prev, &last), last);
+    }
+}

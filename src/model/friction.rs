@@ -253,6 +253,63 @@ mod tests {
         assert!((m - 2.0 / 47.0).abs() < 1e-14, "{m}");
     }
 
+    /// The drawn loop runs from (A, f(A)) down to (−A, −f(A)) and back, every point on its
+    /// branch by the √ law written out (f(x) = √(x/2η3)), φ = A cos θ at even steps of θ.
+    #[test]
+    fn the_loop_s_points_close_the_loop_on_its_branches() {
+        let d = DamperParams::default().derived().unwrap();
+        let f = Friction::new(&d, Backbone::Microslip);
+        let sqrt_law = |x: f64| (x.abs() / (2.0 * f.eta3)).sqrt().copysign(x);
+        let (a, n) = (2e-5, 9);
+        let pts = f.loop_points(a, n);
+        assert_eq!(pts.len(), 2 * n - 1);
+        let peak = sqrt_law(a);
+        let close = |p: [f64; 2], q: [f64; 2]| {
+            (p[0] - q[0]).abs() <= 1e-12 * a && (p[1] - q[1]).abs() <= 1e-12 * peak
+        };
+        assert!(close(pts[0], [a, peak]), "{:?}", pts[0]);
+        assert!(close(pts[n - 1], [-a, -peak]), "{:?}", pts[n - 1]);
+        assert!(close(pts[2 * n - 2], [a, peak]), "{:?}", pts[2 * n - 2]);
+        for (i, p) in pts.iter().enumerate() {
+            let (k, down) = if i < n { (i, true) } else { (i - n + 1, false) };
+            let theta = PI * k as f64 / (n - 1) as f64;
+            let phi = (if down { a } else { -a }) * theta.cos();
+            // Masing: M = ±(f(A) − 2 f((A ∓ φ)/2)) on the branch down from A or up from −A
+            let m = if down {
+                peak - 2.0 * sqrt_law((a - phi) / 2.0)
+            } else {
+                -peak + 2.0 * sqrt_law((phi + a) / 2.0)
+            };
+            assert!(close(*p, [phi, m]), "{i}: {p:?} vs {:?}", [phi, m]);
+        }
+    }
+
+    /// The gross-slip share is the part of the period (uniform in θ = ωt) in which the capped
+    /// loop's torque sits at −Ms on the way down: counted here along the loop itself.
+    #[test]
+    fn the_gross_slip_share_is_the_time_the_capped_loop_sits_at_ms() {
+        let d = DamperParams::default().derived().unwrap();
+        let f = Friction::new(&d, Backbone::Capped);
+        let n = 200_000;
+        for ratio in [0.5, 1.0, 1.7, 4.0, 30.0] {
+            let a = ratio * f.phi_s;
+            let pinned = (0..n)
+                .filter(|&i| {
+                    let theta = PI * (i as f64 + 0.5) / n as f64;
+                    let m = f.loop_torque(a, a * theta.cos(), false);
+                    m <= -f.ms * (1.0 - 1e-12)
+                })
+                .count();
+            let counted = pinned as f64 / n as f64;
+            let share = f.gross_slip_share(a);
+            assert!(
+                (share - counted).abs() < 1e-4,
+                "A1 = {ratio} φs: {share} vs {counted} counted"
+            );
+            assert_eq!(f.within_microslip(a), ratio <= 1.0);
+        }
+    }
+
     #[test]
     fn masing_branch_from_rest_is_the_backbone_scaled() {
         let d = DamperParams::default().derived().unwrap();
