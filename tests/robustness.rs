@@ -908,8 +908,7 @@ fn parse_all(text: &str) -> Result<(), TestCaseError> {
             let back = AppState::from_toml(&state.to_toml());
             prop_assert_eq!(back.as_ref(), Ok(&state), "{}", state.to_toml());
         }
-        // (is_line: the numbers it echoes are the ignored test's bug below)
-        Err(e) => prop_assert!(is_line(&e), "not a one-line message: {}", e),
+        Err(e) => prop_assert!(is_message(&e), "not a one-line message: {}", e),
     }
     match sweep::parse_presets(text) {
         Ok(presets) => {
@@ -921,8 +920,7 @@ fn parse_all(text: &str) -> Result<(), TestCaseError> {
     }
     match link::decode(text, &AppState::default()) {
         Ok(state) => showable(&state)?,
-        // (is_line: the numbers it echoes are the ignored test's bug below)
-        Err(e) => prop_assert!(is_line(&e.to_string()), "{}", e),
+        Err(e) => prop_assert!(is_message(&e.to_string()), "{}", e),
     }
     Ok(())
 }
