@@ -6,8 +6,9 @@
 //! twist, less than `tol` of its first harmonic's amplitude and H reaches past the harmonic
 //! that the motion's own stiffness makes resonant (a superharmonic resonance at γ_eff/γ, with
 //! γ_eff the frequency ratio at which the loop's secant stiffness would resonate: below it a
-//! small tail can hide the harmonic that matters); else H grows and Newton goes on from the
-//! solution it has.
+//! small tail can hide the harmonic that matters); with the cap, where the discs stick and
+//! slip, the first harmonic must also have settled (see `first_settled`); else H grows and
+//! Newton goes on from the solution it has.
 
 use nalgebra::{DMatrix, DVector};
 use std::ops::Range;
@@ -133,9 +134,9 @@ pub fn newton(
         if !norm0.is_finite() {
             return Err("the residual is not finite".into());
         }
-        // damped steps that do not halve ‖F‖ in eight iterations are not closing in (where the
-        // torque has corners Newton can crawl for dozens of costly iterations; the slowest
-        // that converged, from cold starts past gross slip, halved it in every eight)
+        // damped steps that do not lower ‖F‖ by a tenth in eight iterations are not closing in
+        // (where the torque has corners Newton can crawl for dozens of costly iterations; the
+        // slowest that converged, from cold starts past gross slip, halved it in every eight)
         if it >= STALL_AFTER && norm0 > STALL_SHARE * history[it - STALL_WINDOW] {
             // below the tolerance that verifies a solution, round-off's floor in the samples
             if norm0 <= RESIDUAL_TOL {
