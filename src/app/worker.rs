@@ -283,7 +283,7 @@ mod tests {
     fn a_cancelled_solve_stops_and_delivers_nothing() {
         let w = SolveWorker::new();
         w.request(job(0.7e5, false));
-        // once it runs (a full multi-harmonic sweep takes far longer than this test waits)
+        // once it runs: cancelled at once, it delivers nothing (left alone, it would)
         for _ in 0..400 {
             if w.shared.queue.lock().unwrap().running.is_some() {
                 break;
