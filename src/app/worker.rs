@@ -109,12 +109,13 @@ impl SolveWorker {
         self.shared.queue.lock().ok()?.done.take()
     }
 
-    /// Whether a solve is running or waiting.
+    /// Whether a solve is running, waiting, or finished and not yet taken (until the next frame
+    /// takes it, the curves shown are still the old ones).
     pub fn busy(&self) -> bool {
         self.shared
             .queue
             .lock()
-            .map(|q| q.running.is_some() || q.next.is_some())
+            .map(|q| q.running.is_some() || q.next.is_some() || q.done.is_some())
             .unwrap_or(false)
     }
 
