@@ -4,7 +4,7 @@
 mod common;
 use common::*;
 
-use damper_explorer::model::closed_form::ClosedForm;
+use damper_explorer::model::closed_form::{ClosedForm, PaperRouteFailure};
 use damper_explorer::model::friction::Friction;
 use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::solver::{SolverSpec, solve_curve};
@@ -353,6 +353,20 @@ fn three_roots_are_found_when_they_exist() {
         .collect();
     assert!(counts.contains(&3), "{counts:?}");
     assert!(counts.iter().all(|&c| c == 1 || c == 3), "{counts:?}");
+    // With three positive roots the quartic's four roots are all real (P(0) = −1 and P → ∞ as
+    // Y → −∞ add a negative one), so Ferrari's resolvent cubic has three real roots: the
+    // paper's Cardano step (3.31) cannot apply, and its route must say so.
+    for (&g, _) in log_spaced(0.05, 5.0, 200)
+        .iter()
+        .zip(&counts)
+        .filter(|&(_, &c)| c == 3)
+    {
+        assert_eq!(
+            cf.paper_route(g),
+            Err(PaperRouteFailure::ThreeRealResolventRoots),
+            "γ = {g}"
+        );
+    }
 }
 
 #[test]

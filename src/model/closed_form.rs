@@ -388,6 +388,44 @@ mod tests {
         r
     }
 
+    /// Every positive root of P(Y) = Y²[(Y − a)² + c²] − 1, against sign changes of P on a fine
+    /// grid refined by bisection; with a large a (two roots near a) and a negative one.
+    #[test]
+    fn positive_roots_are_the_sign_changes_of_p() {
+        for (a, c) in [
+            (10.0, 0.01),
+            (30.0, 0.001),
+            (3.0, 0.2),
+            (0.5, 0.1),
+            (-10.0, 1.0),
+        ] {
+            let p = |y: f64| y * y * ((y - a) * (y - a) + c * c) - 1.0;
+            // every root lies below max(a, 0) + 1
+            let (n, top) = (200_000, a.max(0.0) + 1.0);
+            let mut want = Vec::new();
+            for i in 0..n {
+                let (mut lo, mut hi) = (top * i as f64 / n as f64, top * (i + 1) as f64 / n as f64);
+                if (p(lo) < 0.0) == (p(hi) < 0.0) {
+                    continue;
+                }
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if (p(mid) < 0.0) == (p(lo) < 0.0) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                want.push(0.5 * (lo + hi));
+            }
+            let got = positive_roots(a, c, &Roots::default());
+            assert_eq!(got.len, want.len(), "a = {a}, c = {c}: {got:?} vs {want:?}");
+            for (g, w) in got.as_slice().iter().zip(&want) {
+                assert!((g - w).abs() <= 1e-9 * w, "a = {a}, c = {c}: {g} vs {w}");
+            }
+        }
+    }
+
     /// A sweep's Newton start: the line through the last two root sets, 2·last − prev, where
     /// they have as many roots and the line stays positive (a start must lie in P's bracket
     /// (0, ub]); the last set as it is otherwise.
