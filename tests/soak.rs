@@ -16,6 +16,9 @@ use damper_explorer::model::{Backbone, Coupling, Key};
 use damper_explorer::render::Gpu;
 use damper_explorer::units::{AmpUnit, XUnit};
 
+mod common;
+use common::Rng;
+
 /// The process's resident set size [bytes], from /proc/self/status.
 fn rss() -> usize {
     let status = std::fs::read_to_string("/proc/self/status").expect("Linux's /proc");
@@ -27,33 +30,16 @@ fn rss() -> usize {
     kb * 1024
 }
 
-/// xorshift64*: the same moves on every run.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-    /// A value of `key` anywhere on its slider (SI units), along its rail as the panel spaces it.
-    fn slider(&mut self, key: Key) -> f64 {
-        let s = ui_scale(key);
-        let t = self.unit();
-        let v = if s.log && s.min > 0.0 {
-            (s.min.ln() + t * (s.max.ln() - s.min.ln())).exp()
-        } else {
-            s.min + t * (s.max - s.min)
-        };
-        v / s.factor
-    }
+/// A value of `key` anywhere on its slider (SI units), along its rail as the panel spaces it.
+fn slider(r: &mut Rng, key: Key) -> f64 {
+    let s = ui_scale(key);
+    let t = r.unit();
+    let v = if s.log && s.min > 0.0 {
+        (s.min.ln() + t * (s.max.ln() - s.min.ln())).exp()
+    } else {
+        s.min + t * (s.max - s.min)
+    };
+    v / s.factor
 }
 
 const KEYS_SHOWN: usize = 14;
@@ -86,7 +72,7 @@ fn one_move(r: &mut Rng, s: &mut AppState) {
         // a slider, most of the time
         0..=4 => {
             let k = any_key(r);
-            *s.params.field_mut(k) = r.slider(k);
+            *s.params.field_mut(k) = slider(r, k);
         }
         5 => {
             s.family = if s.family.is_some() && r.below(2) == 0 {
@@ -96,7 +82,7 @@ fn one_move(r: &mut Rng, s: &mut AppState) {
                 let n = 1 + r.below(5);
                 Some(Family {
                     key: key.name().to_string(),
-                    values: (0..n).map(|_| r.slider(key)).collect(),
+                    values: (0..n).map(|_| slider(r, key)).collect(),
                 })
             };
         }
