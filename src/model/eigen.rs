@@ -75,6 +75,7 @@ fn balance(h: &mut [f64], n: usize) {
 /// kept).
 fn hessenberg(h: &mut [f64], n: usize) {
     let mut v = vec![0.0; n];
+    let mut w = vec![0.0; n];
     for m in 1..n.saturating_sub(1) {
         // the reflector that zeroes column m−1 below row m
         let scale: f64 = (m..n).map(|i| h[i * n + m - 1].abs()).sum();
@@ -94,10 +95,19 @@ fn hessenberg(h: &mut [f64], n: usize) {
         let beta = norm2 - v[m] * g;
         v[m] -= g;
         // H ← (I − v vᵀ/β) H (I − v vᵀ/β)
-        for j in (m - 1)..n {
-            let f: f64 = (m..n).map(|i| v[i] * h[i * n + j]).sum::<f64>() / beta;
-            for i in m..n {
-                h[i * n + j] -= f * v[i];
+        // vᵀH row by row, along memory
+        w[m - 1..].fill(0.0);
+        for i in m..n {
+            let row = &h[i * n + m - 1..(i + 1) * n];
+            for (wj, &hij) in w[m - 1..].iter_mut().zip(row) {
+                *wj += v[i] * hij;
+            }
+        }
+        for i in m..n {
+            let f = v[i] / beta;
+            let row = &mut h[i * n + m - 1..(i + 1) * n];
+            for (hij, &wj) in row.iter_mut().zip(&w[m - 1..]) {
+                *hij -= f * wj;
             }
         }
         for i in 0..n {

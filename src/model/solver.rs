@@ -46,9 +46,16 @@ pub trait SweepPlan: Send + Sync {
     }
 }
 
-/// Hands the points of indices 0..n to `sink` in order, a chunk at a time, computing as many
-/// chunks in parallel as there are threads; memory stays bounded whatever n. Stops at the sink's
-/// first error, which is checked between batches (so a cancel is seen within one batch).
+/// Chunks a batch holds for each thread, at most (see [`for_each_chunk`]).
+const BATCH_CHUNKS_PER_THREAD: usize = 4;
+
+/// Points a batch holds, at most, unless one chunk a thread is more.
+const BATCH_POINTS: usize = 2048;
+
+/// Hands the points of indices 0..n to `sink` in order, a chunk at a time, computing a batch of
+/// chunks in parallel (a few a thread, within [`BATCH_POINTS`]); memory stays bounded whatever
+/// n. Stops at the sink's first error, which is checked between batches (so a cancel is seen
+/// within one batch).
 pub fn for_each_chunk<E>(
     plan: &dyn SweepPlan,
     n: usize,
@@ -56,7 +63,10 @@ pub fn for_each_chunk<E>(
 ) -> Result<(), E> {
     use rayon::prelude::*;
     let chunk = plan.chunk().max(1);
-    let batch = chunk * rayon::current_num_threads().max(1);
+    let threads = rayon::current_num_threads().max(1);
+    // a few chunks a thread, so that uneven ones even out (a multi-harmonic point far below the
+    // resonance costs ten of those above it), within a bounded number of points held
+    let batch = (BATCH_CHUNKS_PER_THREAD * chunk * threads).min(BATCH_POINTS.max(chunk * threads));
     let mut start = 0;
     while start < n {
         let end = (start + batch).min(n);

@@ -155,6 +155,7 @@ struct Level {
 }
 
 /// Residual F, its Jacobian, and the torque computed on the way.
+#[derive(Debug)]
 pub struct Evaluation {
     pub f: DVector<f64>,
     pub j: Option<DMatrix<f64>>,
@@ -479,6 +480,18 @@ impl Mhb {
     /// The steady state of a converged solution, with its readouts and the whole motion.
     pub fn state(&self, lay: &Layout, u: &DVector<f64>, omega: f64, residual: f64) -> SteadyState {
         let e = self.evaluate(lay, u, omega, false, true);
+        self.state_with(lay, u, omega, residual, &e)
+    }
+
+    /// `state` from an evaluation at `u` that carries the loop's points.
+    pub fn state_with(
+        &self,
+        lay: &Layout,
+        u: &DVector<f64>,
+        omega: f64,
+        residual: f64,
+        e: &Evaluation,
+    ) -> SteadyState {
         let d = &self.derived;
         let s = d.phi_st;
         let nk = lay.ks.len();

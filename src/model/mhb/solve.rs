@@ -12,8 +12,9 @@
 
 use nalgebra::{DMatrix, DVector};
 use std::ops::Range;
+use std::sync::Arc;
 
-use super::{Layout, Mhb, hill};
+use super::{Evaluation, Layout, Mhb, hill};
 use crate::model::ModelError;
 use crate::model::continuation::{self, Linear, Residual, Segments};
 use crate::model::grid::{GammaGrid, Point, Solver};
@@ -46,6 +47,9 @@ pub struct Solution {
     pub residual: f64,
     /// Amplitude of the friction torque's first harmonic there [N m] (NaN until solved).
     pub m1: f64,
+    /// Newton's last evaluation, at `u`, where it carried the loop's points (what the state
+    /// reports is then not evaluated again).
+    pub at: Option<Arc<Evaluation>>,
 }
 
 /// The balance at one layout, as continuation sees it.
@@ -99,17 +103,19 @@ impl Mhb {
     }
 }
 
-/// Below this ‖F‖ Newton stops: four orders under [`RESIDUAL_TOL`], where the amplitudes are
+/// Below this ‖F‖ Newton stops: two orders under [`RESIDUAL_TOL`], where the amplitudes are
 /// settled to far better than any tolerance of the harmonic choice.
-const CONVERGED: f64 = 1e-12;
+const CONVERGED: f64 = 1e-10;
 
 /// Iterations before Newton's progress is judged, and over how many.
 const STALL_AFTER: usize = 12;
 const STALL_WINDOW: usize = 8;
 const STALL_SHARE: f64 = 0.9;
 
-/// Below this residual Newton's next step is expected to reach [`CONVERGED`].
-const LAST_STEP: f64 = 1e-6;
+/// Below this residual Newton's next step is expected to reach [`CONVERGED`] (it squares the
+/// residual to within a factor of about 0.3 here), so that step is evaluated without its
+/// Jacobian and with the loop's points, which the state then reports.
+const LAST_STEP: f64 = 1e-5;
 
 /// Newton at fixed ω and layout. The full step is evaluated with its Jacobian (it is nearly
 /// always taken, and then that Jacobian serves the next iteration); where it does not lower ‖F‖
@@ -121,11 +127,12 @@ pub fn newton(
     omega: f64,
     max_iter: usize,
 ) -> Result<Solution, String> {
-    let done = |u: DVector<f64>, e: &super::Evaluation| Solution {
+    let done = |u: DVector<f64>, e: Evaluation| Solution {
         lay: lay.clone(),
         u,
         residual: e.f.norm(),
         m1: e.torque.cos[0].hypot(e.torque.sin[0]),
+        at: (!e.torque.points.is_empty()).then(|| Arc::new(e)),
     };
     let mut e = mhb.evaluate(lay, &u, omega, true, false);
     let mut history = Vec::with_capacity(max_iter);
@@ -140,7 +147,7 @@ pub fn newton(
         if it >= STALL_AFTER && norm0 > STALL_SHARE * history[it - STALL_WINDOW] {
             // below the tolerance that verifies a solution, round-off's floor in the samples
             if norm0 <= RESIDUAL_TOL {
-                return Ok(done(u, &e));
+                return Ok(done(u, e));
             }
             return Err(format!(
                 "Newton stalls (residual {norm0:.1e} after {it} iterations)"
@@ -148,7 +155,7 @@ pub fn newton(
         }
         history.push(norm0);
         if norm0 <= CONVERGED {
-            return Ok(done(u, &e));
+            return Ok(done(u, e));
         }
         if e.j.is_none() {
             e = mhb.evaluate(lay, &u, omega, true, false);
@@ -163,8 +170,9 @@ pub fn newton(
         };
         let full = &u + &step;
         // from a residual this small the step nearly always converges: its Jacobian would go
-        // unused
-        let trial = mhb.evaluate(lay, &full, omega, norm0 > LAST_STEP, false);
+        // unused, and its loop is the state's
+        let last = norm0 <= LAST_STEP;
+        let trial = mhb.evaluate(lay, &full, omega, !last, last);
         let small = step.norm() <= 1e-12 * full.norm();
         if trial.f.norm() < norm0 {
             u = full;
@@ -172,7 +180,7 @@ pub fn newton(
         } else if norm0 <= RESIDUAL_TOL {
             // round-off's floor in the torque's samples, below the tolerance that verifies a
             // solution: halving the step only crawls along it
-            return Ok(done(u, &e));
+            return Ok(done(u, e));
         } else {
             let mut t = 0.5;
             let mut next = None;
@@ -195,7 +203,7 @@ pub fn newton(
         if small {
             let residual = e.f.norm();
             return if residual <= RESIDUAL_TOL {
-                Ok(done(u, &e))
+                Ok(done(u, e))
             } else {
                 Err(format!(
                     "Newton stalled at residual {residual:.1e} after {it} iterations"
@@ -205,7 +213,7 @@ pub fn newton(
     }
     let residual = e.f.norm();
     if residual <= RESIDUAL_TOL {
-        return Ok(done(u, &e));
+        return Ok(done(u, e));
     }
     Err(format!(
         "Newton did not converge in {max_iter} iterations (residual {residual:.1e})"
@@ -411,7 +419,10 @@ impl Mhb {
 
     /// The state of a solution, with Hill's verdict.
     fn state_of(&self, s: &Solution, omega: f64) -> SteadyState {
-        let mut st = self.state(&s.lay, &s.u, omega, s.residual);
+        let mut st = match &s.at {
+            Some(e) => self.state_with(&s.lay, &s.u, omega, s.residual, e),
+            None => self.state(&s.lay, &s.u, omega, s.residual),
+        };
         st.stable = hill::stability(self, &s.lay, &s.u, omega, self.resonant_harmonic(s, omega));
         st
     }
@@ -484,6 +495,7 @@ impl Mhb {
                             u,
                             residual: f64::INFINITY,
                             m1: f64::NAN,
+                            at: None,
                         }]
                     })
                     .collect();
@@ -515,6 +527,7 @@ impl Mhb {
                     u,
                     residual: f64::INFINITY,
                     m1: f64::NAN,
+                    at: None,
                 }]
             })
             .collect();
@@ -613,28 +626,30 @@ impl SweepPlan for MhbPlan<'_> {
     /// it (its harmonics and H included) where there is one.
     fn points(&self, range: Range<usize>) -> Vec<Point> {
         let mhb = &self.solver.mhb;
-        // the solutions at the last two γ, for the warm start and its secant predictor
+        // the solutions at the last three γ, for the warm start and its predictor
         let mut last: (f64, Vec<Solution>) = (f64::NAN, Vec::new());
         let mut before: (f64, Vec<Solution>) = (f64::NAN, Vec::new());
+        let mut earlier: (f64, Vec<Solution>) = (f64::NAN, Vec::new());
         let remember = |last: &mut (f64, Vec<Solution>),
                         before: &mut (f64, Vec<Solution>),
+                        earlier: &mut (f64, Vec<Solution>),
                         g: f64,
                         found: Vec<Solution>| {
-            *before = std::mem::replace(last, (g, found));
+            *earlier = std::mem::replace(before, std::mem::replace(last, (g, found)));
         };
         range
             .map(|i| {
                 let g = self.grid.value(i);
                 let Some(seg) = &self.segments else {
                     let (p, found) = mhb.solve_at(g);
-                    remember(&mut last, &mut before, g, found);
+                    remember(&mut last, &mut before, &mut earlier, g, found);
                     return p;
                 };
                 let guesses = seg.guesses(g);
                 if guesses.is_empty() {
                     // no pass of the trace here: every solution from first-harmonic balance's
                     let (p, found) = mhb.solve_at(g);
-                    remember(&mut last, &mut before, g, found);
+                    remember(&mut last, &mut before, &mut earlier, g, found);
                     return p;
                 }
                 let starts: Vec<Vec<Solution>> = guesses
@@ -645,40 +660,61 @@ impl SweepPlan for MhbPlan<'_> {
                             u,
                             residual: f64::INFINITY,
                             m1: f64::NAN,
+                            at: None,
                         };
                         // the neighbour's solution first (its harmonics and H), the trace's
                         // own guess where that fails (across a fold the trace did not resolve)
                         let Some(warm) = nearest(&last.1, &guess) else {
                             return vec![guess];
                         };
-                        match nearest(&before.1, &warm)
-                            .and_then(|old| secant(&old, before.0, &warm, last.0, g))
-                        {
+                        let old = nearest(&before.1, &warm);
+                        let oldest = old.as_ref().and_then(|o| nearest(&earlier.1, o));
+                        let known = [oldest.map(|s| (earlier.0, s)), old.map(|s| (before.0, s))];
+                        match predict(&known, (last.0, &warm), g) {
                             Some(ahead) => vec![ahead, warm, guess],
                             None => vec![warm, guess],
                         }
                     })
                     .collect();
                 let (p, found) = mhb.point(g, starts, true);
-                remember(&mut last, &mut before, g, found);
+                remember(&mut last, &mut before, &mut earlier, g, found);
                 p
             })
             .collect()
     }
 }
 
-/// The start at γ = `g` on the line through `old` (at `g0`) and `warm` (at `g1`), in `warm`'s
-/// layout: a step of the sweep ahead of the warm start, its error second order in the step.
-fn secant(old: &Solution, g0: f64, warm: &Solution, g1: f64, g: f64) -> Option<Solution> {
+/// The start at γ = `g` from the solutions at earlier γ of the sweep (`known`: two before the
+/// warm start, either possibly missing), in `warm`'s layout: the parabola through all three, its
+/// error third order in the step, or the line through the last two; `None` where `g` is not at
+/// most two steps ahead.
+fn predict(
+    known: &[Option<(f64, Solution)>; 2],
+    warm: (f64, &Solution),
+    g: f64,
+) -> Option<Solution> {
+    let (g1, warm) = warm;
+    let Some((g0, old)) = &known[1] else {
+        return None;
+    };
     let t = (g - g1) / (g1 - g0);
     if !(t.is_finite() && t > 0.0 && t <= 2.0) {
         return None;
     }
-    let o = old.lay.convert(&old.u, &warm.lay);
-    Some(Solution {
-        u: &warm.u + (&warm.u - o) * t,
-        ..warm.clone()
-    })
+    let u0 = old.lay.convert(&old.u, &warm.lay);
+    let mut u = &warm.u + (&warm.u - &u0) * t;
+    if let Some((g2, oldest)) = &known[0] {
+        let (g0, g2) = (*g0, *g2);
+        // Lagrange's weights at g over g1, g0, g2 (sweeping one way, evenly or not)
+        let w1 = (g - g0) * (g - g2) / ((g1 - g0) * (g1 - g2));
+        let w0 = (g - g1) * (g - g2) / ((g0 - g1) * (g0 - g2));
+        let w2 = (g - g1) * (g - g0) / ((g2 - g1) * (g2 - g0));
+        if [w0, w1, w2].iter().all(|w| w.is_finite()) && (g0 - g2) * (g1 - g0) > 0.0 {
+            let u2 = oldest.lay.convert(&oldest.u, &warm.lay);
+            u = &warm.u * w1 + u0 * w0 + u2 * w2;
+        }
+    }
+    Some(Solution { u, ..warm.clone() })
 }
 
 /// The solution of `pool` whose first harmonics lie within 20 % of `guess`'s, nearest first.
