@@ -4,7 +4,7 @@
 mod common;
 use common::*;
 
-use damper_explorer::model::closed_form::{ClosedForm, PaperRouteFailure};
+use damper_explorer::model::closed_form::{ClosedForm, PaperRouteFailure, route_on};
 use damper_explorer::model::friction::Friction;
 use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::solver::{SolverSpec, solve_curve};
@@ -291,6 +291,110 @@ fn the_papers_route_against_the_robust_solver() {
     eprintln!(
         "paper's route: agrees at all {checked} points with γ ≤ 100; fails or disagrees at {broken_high} points above"
     );
+}
+
+/// The positive roots of a⁴ + t1 a³ + u a² + m on (0, 100], by sign changes on a fine grid and
+/// bisection: independent of the route's algebra.
+fn positive_quartic_roots(t1: f64, u: f64, m: f64) -> Vec<f64> {
+    let p = |a: f64| ((a + t1) * a + u) * a * a + m;
+    let n = 200_000;
+    let at = |i: usize| 100.0 * i as f64 / n as f64;
+    let mut out = Vec::new();
+    for i in 0..n {
+        let (mut lo, mut hi) = (at(i), at(i + 1));
+        if lo == 0.0 || p(lo).signum() == p(hi).signum() {
+            continue;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if p(mid).signum() == p(lo).signum() {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        out.push(0.5 * (lo + hi));
+    }
+    out
+}
+
+#[test]
+fn the_papers_route_on_quartics_that_reach_each_of_its_branches() {
+    // No data set reaches eq. 3.25 as printed (see the test above); these quartics do. Each
+    // root the route gives must be a positive root of the quartic, and it must hold it in the
+    // factor it names.
+    for (t1, u, m, factor) in [
+        (1.0, 1.0, -1.0, 2),
+        (1.0, 5.0, -1.0, 2),
+        (1.0, -2.0, -1.0, 1),
+    ] {
+        let root = route_on(t1, u, m).unwrap_or_else(|e| panic!("({t1}, {u}, {m}): {e:?}"));
+        let roots = positive_quartic_roots(t1, u, m);
+        assert!(
+            roots.iter().any(|&r| rel(root.a2, r) < 1e-10),
+            "({t1}, {u}, {m}): {} is not among {roots:?}",
+            root.a2
+        );
+        assert_eq!(root.factor, factor, "({t1}, {u}, {m})");
+    }
+    // q0 = 0 (t1 = 0): λ = p0 and eq. 3.24's square root vanishes
+    assert_eq!(
+        route_on(0.0, 1.0, -1.0),
+        Err(PaperRouteFailure::NegativeLambdaMinusP0)
+    );
+    // a positive-definite quartic: the resolvent cubic's three real roots
+    assert_eq!(
+        route_on(1.0, 1.0, 0.5),
+        Err(PaperRouteFailure::ThreeRealResolventRoots)
+    );
+    // two negative roots and a complex pair: 3.25 lands below zero
+    assert_eq!(
+        route_on(1.0, -2.0, 0.5),
+        Err(PaperRouteFailure::NonPositiveRoot)
+    );
+}
+
+#[test]
+fn the_papers_route_never_returns_a_number_that_is_not_a_root() {
+    // Over a grid of quartics, cancelling ones included (t1 → 0 makes q0 vanish and 3.25 divide
+    // by a square root of round-off), every root the route returns is a positive root, and a
+    // quartic with a positive root (m < 0 always has one) that the route misses says why.
+    let mut reached = std::collections::BTreeSet::new();
+    let mut roots_checked = 0;
+    for &t1 in &[-8.0, -1.0, -1e-3, 0.0, 1e-9, 1e-3, 1.0, 8.0] {
+        for &u in &[-20.0, -2.0, 0.0, 0.5, 2.0, 20.0] {
+            for &m in &[-100.0, -1.0, -1e-3, 1e-3, 1.0, 100.0] {
+                match route_on(t1, u, m) {
+                    Ok(root) => {
+                        let roots = positive_quartic_roots(t1, u, m);
+                        assert!(
+                            roots.iter().any(|&r| rel(root.a2, r) < 1e-8),
+                            "({t1}, {u}, {m}): {} is not among {roots:?}",
+                            root.a2
+                        );
+                        roots_checked += 1;
+                        reached.insert(format!("factor {}", root.factor));
+                    }
+                    Err(e) => {
+                        reached.insert(format!("{e:?}"));
+                    }
+                }
+            }
+        }
+    }
+    assert!(roots_checked > 50, "{roots_checked}");
+    // every branch but ComplexRoot: with one real resolvent root the quartic has exactly two real
+    // roots, so one factor of 3.24 is real (only round-off could reach it)
+    for want in [
+        "factor 1",
+        "factor 2",
+        "ThreeRealResolventRoots",
+        "NegativeLambdaMinusP0",
+        "NonPositiveRoot",
+        "NewtonDiverged",
+    ] {
+        assert!(reached.contains(want), "{want} not reached: {reached:?}");
+    }
 }
 
 #[test]

@@ -210,58 +210,69 @@ impl ClosedForm {
         let f = -self.derived.z.powi(2) / w2o4;
         // eq. 3.20
         let phi_st = self.derived.phi_st;
-        let t1 = b / phi_st;
-        let u = e / phi_st.powi(2);
-        let m = f / phi_st.powi(4);
-        // eq. 3.23
-        let p0 = u - 3.0 / 8.0 * t1 * t1;
-        let q0 = 0.5 * t1 * (0.25 * t1 * t1 - u);
-        let r = m + u * t1 * t1 / 16.0 - 3.0 / 256.0 * t1.powi(4);
-        // eq. 3.29–3.31
-        let xi = -p0 * p0 / 3.0 - 4.0 * r;
-        let eta = 2.0 * p0 / 3.0 * (4.0 * r - p0 * p0 / 9.0) - q0 * q0;
-        let disc = eta * eta / 4.0 + xi.powi(3) / 27.0;
-        if disc.is_nan() || disc <= 0.0 {
-            return Err(PaperRouteFailure::ThreeRealResolventRoots);
-        }
-        let sd = disc.sqrt();
-        let z1 = (-eta / 2.0 + sd).cbrt() + (-eta / 2.0 - sd).cbrt();
-        let lambda = z1 + p0 / 3.0;
-        let s2 = lambda - p0;
-        if s2.is_nan() || s2 <= 0.0 {
-            return Err(PaperRouteFailure::NegativeLambdaMinusP0);
-        }
-        let s = s2.sqrt();
-        // eq. 3.25 as printed solves the second factor of 3.24; the text says the real roots are
-        // those of the first, y² + s y + λ/2 − q0/(2s) = 0. Try the printed one first.
-        let printed = -(lambda * lambda - p0 * p0) - 2.0 * q0 * s;
-        let first = -(lambda * lambda - p0 * p0) + 2.0 * q0 * s;
-        let (y, factor) = if printed >= 0.0 {
-            ((s2 + printed.sqrt()) / (2.0 * s), 2)
-        } else if first >= 0.0 {
-            ((-s2 + first.sqrt()) / (2.0 * s), 1)
-        } else {
-            return Err(PaperRouteFailure::ComplexRoot);
-        };
-        let mut a2 = y - t1 / 4.0;
-        if a2.is_nan() || a2 <= 0.0 {
-            return Err(PaperRouteFailure::NonPositiveRoot);
-        }
-        for _ in 0..8 {
-            let pv = ((a2 + t1) * a2 + u) * a2 * a2 + m;
-            let dp = ((4.0 * a2 + 3.0 * t1) * a2 + 2.0 * u) * a2;
-            if dp == 0.0 {
-                break;
-            }
-            a2 -= pv / dp;
-        }
-        if a2.is_finite() && a2 > 0.0 {
-            Ok(PaperRoot { a2, factor })
-        } else {
-            Err(PaperRouteFailure::NewtonDiverged)
-        }
+        route_on(b / phi_st, e / phi_st.powi(2), f / phi_st.powi(4))
     }
 }
+
+/// The paper's route (eqs. 3.21–3.31, then Newton–Raphson on 3.19) on the quartic
+/// a⁴ + t1 a³ + u a² + m = 0 of eq. 3.20. A root it returns is verified on the quartic: where
+/// Newton's eight steps do not close on one (a start far off, as the shifted coefficients
+/// cancel), the route says so instead.
+pub fn route_on(t1: f64, u: f64, m: f64) -> Result<PaperRoot, PaperRouteFailure> {
+    // eq. 3.23
+    let p0 = u - 3.0 / 8.0 * t1 * t1;
+    let q0 = 0.5 * t1 * (0.25 * t1 * t1 - u);
+    let r = m + u * t1 * t1 / 16.0 - 3.0 / 256.0 * t1.powi(4);
+    // eq. 3.29–3.31
+    let xi = -p0 * p0 / 3.0 - 4.0 * r;
+    let eta = 2.0 * p0 / 3.0 * (4.0 * r - p0 * p0 / 9.0) - q0 * q0;
+    let disc = eta * eta / 4.0 + xi.powi(3) / 27.0;
+    if disc.is_nan() || disc <= 0.0 {
+        return Err(PaperRouteFailure::ThreeRealResolventRoots);
+    }
+    let sd = disc.sqrt();
+    let z1 = (-eta / 2.0 + sd).cbrt() + (-eta / 2.0 - sd).cbrt();
+    let lambda = z1 + p0 / 3.0;
+    let s2 = lambda - p0;
+    if s2.is_nan() || s2 <= 0.0 {
+        return Err(PaperRouteFailure::NegativeLambdaMinusP0);
+    }
+    let s = s2.sqrt();
+    // eq. 3.25 as printed solves the second factor of 3.24; the text says the real roots are
+    // those of the first, y² + s y + λ/2 − q0/(2s) = 0. Try the printed one first.
+    let printed = -(lambda * lambda - p0 * p0) - 2.0 * q0 * s;
+    let first = -(lambda * lambda - p0 * p0) + 2.0 * q0 * s;
+    let (y, factor) = if printed >= 0.0 {
+        ((s2 + printed.sqrt()) / (2.0 * s), 2)
+    } else if first >= 0.0 {
+        ((-s2 + first.sqrt()) / (2.0 * s), 1)
+    } else {
+        return Err(PaperRouteFailure::ComplexRoot);
+    };
+    let mut a2 = y - t1 / 4.0;
+    if a2.is_nan() || a2 <= 0.0 {
+        return Err(PaperRouteFailure::NonPositiveRoot);
+    }
+    for _ in 0..8 {
+        let pv = ((a2 + t1) * a2 + u) * a2 * a2 + m;
+        let dp = ((4.0 * a2 + 3.0 * t1) * a2 + 2.0 * u) * a2;
+        if dp == 0.0 {
+            break;
+        }
+        a2 -= pv / dp;
+    }
+    // a root to round-off of the quartic's largest term there
+    let size = ((a2.abs() + t1.abs()) * a2.abs() + u.abs()) * a2 * a2 + m.abs();
+    let residual = (((a2 + t1) * a2 + u) * a2 * a2 + m).abs();
+    if a2.is_finite() && a2 > 0.0 && residual <= ROUTE_TOL * size {
+        Ok(PaperRoot { a2, factor })
+    } else {
+        Err(PaperRouteFailure::NewtonDiverged)
+    }
+}
+
+/// The paper's route accepts a root whose quartic vanishes to this share of its largest term.
+const ROUTE_TOL: f64 = 1e-12;
 
 /// The root the paper's route gives, and which factor of eq. 3.24 held it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -282,6 +293,7 @@ pub enum PaperRouteFailure {
     ComplexRoot,
     /// Eq. 3.25 gives a2 ≤ 0 after the shift 3.21.
     NonPositiveRoot,
+    /// Newton–Raphson on 3.19 does not close on a positive root from the start 3.25 gives.
     NewtonDiverged,
 }
 
