@@ -6,9 +6,10 @@
 //! twist, less than `tol` of its first harmonic's amplitude and H reaches past the harmonic
 //! that the motion's own stiffness makes resonant (a superharmonic resonance at γ_eff/γ, with
 //! γ_eff the frequency ratio at which the loop's secant stiffness would resonate: below it a
-//! small tail can hide the harmonic that matters); with the cap, where the discs stick and
-//! slip, the first harmonic must also have settled (see `first_settled`); else H grows and
-//! Newton goes on from the solution it has.
+//! small tail can hide the harmonic that matters; beyond twice the most harmonics allowed it
+//! cannot be reached, and there, far below the resonance, the tail alone decides); with the
+//! cap, where the discs stick and slip, the first harmonic must also have settled (see
+//! `first_settled`); else H grows and Newton goes on from the solution it has.
 
 use nalgebra::{DMatrix, DVector};
 use std::ops::Range;
@@ -31,6 +32,9 @@ const CHANGE_SHARE: f64 = 5.0;
 
 /// The share of the harmonics a stick phase holds that H must reach (see `stick_harmonic`).
 const STICK_SHARE: f64 = 0.6;
+
+/// A harmonic need beyond this many times the most allowed is not pursued (see `solve`).
+const UNREACHABLE: usize = 2;
 
 /// The most harmonics continuation traces with when H is chosen per point.
 const TRACE_HARMONICS: usize = 3;
@@ -343,7 +347,10 @@ impl Mhb {
             let prev = good.replace(s.clone());
             failures = 0;
             let need = (self.resonant_harmonic(&s, omega) + 2).max(self.stick_harmonic(&s));
-            let short = s.lay.highest() < need.min(self.settings.max_harmonics);
+            // a resonant harmonic beyond twice the most allowed cannot be reached, and so far
+            // below the resonance the motion is quasi-static: the tail alone decides
+            let max = self.settings.max_harmonics;
+            let short = need <= UNREACHABLE * max && s.lay.highest() < need.min(max);
             let tail_met = !short && self.tail(&s) <= self.settings.tol;
             if tail_met && self.first_settled(&s, prev.as_ref(), omega) != Some(false) {
                 return Ok(s);
