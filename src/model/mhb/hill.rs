@@ -135,8 +135,8 @@ pub fn exponents(
 /// Stable where every meaningful Floquet exponent has a negative real part (beyond round-off,
 /// relative to ω); `None` where that cannot be decided. The basis first reaches three past the
 /// harmonic the loop's secant stiffness makes resonant (at least [`HILL_HARMONICS`].0); a
-/// verdict other than stable is checked again with the motion's own harmonics (at most
-/// [`HILL_HARMONICS`].1): the stiffness of discs that barely slip is far above the secant's, and
+/// verdict other than stable is checked again with twice as many, and so on up to the motion's
+/// own harmonics (at most [`HILL_HARMONICS`].1): the stiffness of discs that barely slip is far above the secant's, and
 /// a basis short of it shows spurious exponents (seen: +0.005 ω with 7 harmonics where 13 and
 /// more agree on −0.2 ω).
 pub fn stability(
@@ -148,11 +148,16 @@ pub fn stability(
 ) -> Option<bool> {
     let small = (resonant + 3).max(HILL_HARMONICS.0);
     let large = lay.highest().clamp(HILL_HARMONICS.0, HILL_HARMONICS.1);
-    let first = verdict(mhb, lay, u, omega, small.min(large));
-    if first == Some(true) || small >= large {
-        return first;
+    // doubling on the way: the eigenproblem's cost is the cube of the basis, and a basis that
+    // reaches the stiffness of the discs already agrees with the largest
+    let mut h = small.min(large);
+    loop {
+        let v = verdict(mhb, lay, u, omega, h);
+        if v == Some(true) || h >= large {
+            return v;
+        }
+        h = (2 * h).min(large);
     }
-    verdict(mhb, lay, u, omega, large)
 }
 
 fn verdict(mhb: &Mhb, lay: &Layout, u: &DVector<f64>, omega: f64, h: usize) -> Option<bool> {
