@@ -429,6 +429,7 @@ fn mu_and_p_enter_only_through_their_product() {
             &SolverSpec::from(Some(solver)),
         )
         .unwrap();
+        assert_eq!((ca.points.len(), cb.points.len()), (grid.n, grid.n));
         for (pa, pb) in ca.points.iter().zip(&cb.points) {
             assert_eq!(pa.solutions.len(), pb.solutions.len());
             for (sa, sb) in pa.solutions.iter().zip(&pb.solutions) {
@@ -488,6 +489,7 @@ fn warm_started_sweeps_find_the_same_roots_as_cold_solves() {
             params,
         };
         let curve = solve_curve(&spec, &grid, &SolverSpec::from(Some(Solver::ClosedForm))).unwrap();
+        assert_eq!(curve.points.len(), grid.n);
         let cf = ClosedForm::new(&params).unwrap();
         for p in &curve.points {
             let cold = cf.solve(p.gamma);

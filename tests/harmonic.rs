@@ -71,6 +71,7 @@ fn capped_far_inside_microslip_equals_the_closed_form() {
     .unwrap();
     assert_eq!(curve.solver, Solver::HarmonicBalance);
     let cf = ClosedForm::new(&p).unwrap();
+    assert_eq!(curve.points.len(), grid.n);
     for pt in &curve.points {
         let exact = cf.solve(pt.gamma);
         assert_eq!(pt.solutions.len(), exact.len());
@@ -156,6 +157,7 @@ fn energy_balance_of_every_hb_solution() {
             &SolverSpec::from(Some(Solver::HarmonicBalance)),
         )
         .unwrap();
+        assert_eq!(curve.points.len(), grid.n);
         for pt in &curve.points {
             for s in &pt.solutions {
                 let input = engine_work(s, &p, &hb.friction);
@@ -295,6 +297,7 @@ fn hb_works_for_every_coupling_and_backbone() {
             &SolverSpec::from(Some(Solver::HarmonicBalance)),
         )
         .unwrap();
+        assert_eq!(c.points.len(), grid.n);
         for pt in &c.points {
             assert!(
                 !pt.solutions.is_empty(),

@@ -305,6 +305,7 @@ fn sweeps_find_every_branch_of_the_jump_region() {
     // the closed form counts the first-harmonic roots; the multi-harmonic solutions must count
     // the same away from the folds
     let hb = Hb::new(&p).unwrap();
+    assert_eq!(curve.points.len(), grid.n);
     for pt in &curve.points {
         let n1 = hb.scan(pt.gamma * hb.derived.omega0).len();
         if (0.42..0.78).contains(&pt.gamma) {
