@@ -286,6 +286,35 @@ fn hill_agrees_with_the_simulation_in_the_jump_region() {
 }
 
 #[test]
+fn below_the_jump_region_the_motion_the_simulation_settles_on_is_called_stable() {
+    // Hill's method alone called these unstable (a pair of exponents near (+0.60 ± 0.92i)ω once
+    // its basis passes the resonant harmonic); the simulation from rest settles onto them in a
+    // dozen periods
+    let p = DamperParams {
+        i3: 1.0,
+        c: 1000.0,
+        ..Default::default()
+    };
+    let solver = solver_for(&p, &mhb_spec(None)).unwrap();
+    for g in [0.095, 0.15, 0.2] {
+        let pt = solver.solve_at(g);
+        assert_eq!(pt.solutions.len(), 1, "γ = {g}: {:?}", pt.why);
+        let s = &pt.solutions[0];
+        let r = sim(&p, g);
+        assert!(r.converged, "γ = {g}: the simulation did not settle");
+        assert!(
+            rel(s.a1, r.a1) < 0.02 && rel(s.a2, r.a2) < 0.02,
+            "γ = {g}: balance {} {}, simulation {} {}",
+            s.a1,
+            s.a2,
+            r.a1,
+            r.a2
+        );
+        assert_eq!(s.stable, Some(true), "γ = {g}");
+    }
+}
+
+#[test]
 fn sweeps_find_every_branch_of_the_jump_region() {
     let p = DamperParams {
         i3: 1.0,

@@ -156,7 +156,8 @@
 //! - [`mhb`]: multi-harmonic balance, both couplings and backbones, the mean torque included
 //!   (the ring's drift, the loop's level, ratcheting discs): every harmonic up to H, the friction
 //!   torque by the element played along the motion with its reversals located on it, H chosen
-//!   per point to a tolerance (or fixed), stability by Hill's method. Valid wherever the motion
+//!   per point to a tolerance (or fixed), stability by Hill's method (a verdict other than
+//!   stable checked by a bounded simulation started on the motion). Valid wherever the motion
 //!   is periodic (up to the drifts); it agrees with the simulation within a fraction of a
 //!   percent where the one-harmonic solvers are off by up to 25 % (75 % with the cap). Where the
 //!   mean friction torque reaches Ms it refuses the parameter set (no steady state).

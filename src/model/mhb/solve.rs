@@ -33,6 +33,13 @@ const CHANGE_SHARE: f64 = 5.0;
 /// The share of the harmonics a stick phase holds that H must reach (see `stick_harmonic`).
 const STICK_SHARE: f64 = 0.6;
 
+/// The simulation that checks a verdict other than stable: at most this many periods, and
+/// this many steps a period, and it must settle this near the balance's first harmonics
+/// (their truncation error with the cap is about 1 %).
+const CONFIRM_PERIODS: usize = 200;
+const CONFIRM_STEPS: usize = 5_000;
+const CONFIRM_GAP: f64 = 0.02;
+
 /// A harmonic need beyond this many times the most allowed is not pursued (see `solve`).
 const UNREACHABLE: usize = 2;
 
@@ -431,7 +438,38 @@ impl Mhb {
             None => self.state(&s.lay, &s.u, omega, s.residual),
         };
         st.stable = hill::stability(self, &s.lay, &s.u, omega, self.resonant_harmonic(s, omega));
+        if st.stable != Some(true) && self.settles_on(&st, omega) {
+            st.stable = Some(true);
+        }
         st
+    }
+
+    /// Whether the simulation, started on the first harmonics of `st` (its friction element
+    /// loaded to that loop), settles within a bounded run onto the same motion: an attracting
+    /// motion, whatever Hill's method says. Hill's reading of the friction element (its
+    /// Jacobian taken as if the perturbation were periodic) can show exponents with positive
+    /// real parts that no motion has (measured: +0.60 ω with a heavy ring in very viscous oil,
+    /// where the simulation settles in a dozen periods).
+    fn settles_on(&self, st: &SteadyState, omega: f64) -> bool {
+        use crate::model::time_domain::{SimOptions, Start, simulate};
+        let gamma = omega / self.derived.omega0;
+        let opts = SimOptions {
+            periods_max: CONFIRM_PERIODS,
+            max_steps_per_period: CONFIRM_STEPS,
+            start: Start::Harmonic {
+                a1: st.a1,
+                phase1: st.phase1,
+                a2: st.a2,
+                phase2: st.phase2,
+            },
+            ..SimOptions::default()
+        };
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let Ok(r) = simulate(&self.params, gamma, &opts, &never) else {
+            return false;
+        };
+        let near = |a: f64, b: f64| (a - b).abs() <= CONFIRM_GAP * b.abs();
+        r.converged && near(r.a1, st.a1) && near(r.a2, st.a2)
     }
 
     /// Every distinct solution reached from the starts, as a point.
