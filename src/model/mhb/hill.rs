@@ -136,9 +136,9 @@ pub fn exponents(
 /// relative to ω); `None` where that cannot be decided. The basis first reaches three past the
 /// harmonic the loop's secant stiffness makes resonant (at least [`HILL_HARMONICS`].0); a
 /// verdict other than stable is checked again with twice as many, and so on up to the motion's
-/// own harmonics (at most [`HILL_HARMONICS`].1): the stiffness of discs that barely slip is far above the secant's, and
-/// a basis short of it shows spurious exponents (seen: +0.005 ω with 7 harmonics where 13 and
-/// more agree on −0.2 ω).
+/// own harmonics (at most [`HILL_HARMONICS`].1): the stiffness of discs that barely slip is far
+/// above the secant's, and a basis short of it shows spurious exponents (seen: +0.005 ω with 7
+/// harmonics where 13 and more agree on −0.2 ω).
 pub fn stability(
     mhb: &Mhb,
     lay: &Layout,

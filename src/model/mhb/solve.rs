@@ -759,7 +759,12 @@ fn predict(
             u = &warm.u * w1 + u0 * w0 + u2 * w2;
         }
     }
-    Some(Solution { u, ..warm.clone() })
+    // the warm start's evaluation is not this one's
+    Some(Solution {
+        u,
+        at: None,
+        ..warm.clone()
+    })
 }
 
 /// The solution of `pool` whose first harmonics lie within 20 % of `guess`'s, nearest first.
