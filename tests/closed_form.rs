@@ -4,7 +4,9 @@
 mod common;
 use common::*;
 
-use damper_explorer::model::closed_form::{ClosedForm, PaperRouteFailure, route_on};
+use damper_explorer::model::closed_form::{
+    ClosedForm, PaperRouteFailure, Roots, positive_roots, route_on,
+};
 use damper_explorer::model::friction::Friction;
 use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::solver::{SolverSpec, solve_curve};
@@ -316,6 +318,46 @@ fn positive_quartic_roots(t1: f64, u: f64, m: f64) -> Vec<f64> {
         out.push(0.5 * (lo + hi));
     }
     out
+}
+
+#[test]
+fn the_roots_of_the_scaled_quartic_for_either_sign_of_a() {
+    // P(Y) = Y²[(Y − a)² + c²] − 1: a < 0 (one root) is not reached by the data sets above; every
+    // positive root against sign changes on a fine grid, with and without a hint
+    let mut checked = 0;
+    for &a in &[-8.0, -1.0, -0.05, 0.0, 0.5, 2.0, 3.0, 6.0] {
+        for &c in &[0.05, 0.3, 1.0, 4.0] {
+            let p = |y: f64| y * y * ((y - a) * (y - a) + c * c) - 1.0;
+            let n = 400_000;
+            let at = |i: usize| 20.0 * i as f64 / n as f64;
+            let mut want = Vec::new();
+            for i in 1..n {
+                let (mut lo, mut hi) = (at(i), at(i + 1));
+                if p(lo).signum() == p(hi).signum() {
+                    continue;
+                }
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if p(mid).signum() == p(lo).signum() {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                want.push(0.5 * (lo + hi));
+            }
+            let cold = positive_roots(a, c, &Roots::default());
+            let warm = positive_roots(a, c, &cold);
+            for got in [cold, warm] {
+                assert_eq!(got.len, want.len(), "a = {a}, c = {c}: {got:?} vs {want:?}");
+                for (g, w) in got.as_slice().iter().zip(&want) {
+                    assert!(rel(*g, *w) < 1e-9, "a = {a}, c = {c}: {got:?} vs {want:?}");
+                }
+            }
+            checked += want.len();
+        }
+    }
+    assert!(checked >= 32, "{checked}");
 }
 
 #[test]
