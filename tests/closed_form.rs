@@ -295,29 +295,32 @@ fn the_papers_route_against_the_robust_solver() {
     );
 }
 
-/// The positive roots of a⁴ + t1 a³ + u a² + m on (0, 100], by sign changes on a fine grid and
-/// bisection: independent of the route's algebra.
-fn positive_quartic_roots(t1: f64, u: f64, m: f64) -> Vec<f64> {
-    let p = |a: f64| ((a + t1) * a + u) * a * a + m;
-    let n = 200_000;
-    let at = |i: usize| 100.0 * i as f64 / n as f64;
+/// The zeros of `p` on (0, hi], by sign changes on a grid of n intervals and bisection:
+/// independent of the solvers' algebra.
+fn zeros_by_sign_changes(p: impl Fn(f64) -> f64, hi: f64, n: usize) -> Vec<f64> {
+    let at = |i: usize| hi * i as f64 / n as f64;
     let mut out = Vec::new();
-    for i in 0..n {
-        let (mut lo, mut hi) = (at(i), at(i + 1));
-        if lo == 0.0 || p(lo).signum() == p(hi).signum() {
+    for i in 1..n {
+        let (mut lo, mut up) = (at(i), at(i + 1));
+        if p(lo).signum() == p(up).signum() {
             continue;
         }
         for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
+            let mid = 0.5 * (lo + up);
             if p(mid).signum() == p(lo).signum() {
                 lo = mid;
             } else {
-                hi = mid;
+                up = mid;
             }
         }
-        out.push(0.5 * (lo + hi));
+        out.push(0.5 * (lo + up));
     }
     out
+}
+
+/// The positive roots of a⁴ + t1 a³ + u a² + m on (0, 100].
+fn positive_quartic_roots(t1: f64, u: f64, m: f64) -> Vec<f64> {
+    zeros_by_sign_changes(|a| ((a + t1) * a + u) * a * a + m, 100.0, 200_000)
 }
 
 #[test]
@@ -327,25 +330,8 @@ fn the_roots_of_the_scaled_quartic_for_either_sign_of_a() {
     let mut checked = 0;
     for &a in &[-8.0, -1.0, -0.05, 0.0, 0.5, 2.0, 3.0, 6.0] {
         for &c in &[0.05, 0.3, 1.0, 4.0] {
-            let p = |y: f64| y * y * ((y - a) * (y - a) + c * c) - 1.0;
-            let n = 400_000;
-            let at = |i: usize| 20.0 * i as f64 / n as f64;
-            let mut want = Vec::new();
-            for i in 1..n {
-                let (mut lo, mut hi) = (at(i), at(i + 1));
-                if p(lo).signum() == p(hi).signum() {
-                    continue;
-                }
-                for _ in 0..200 {
-                    let mid = 0.5 * (lo + hi);
-                    if p(mid).signum() == p(lo).signum() {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                want.push(0.5 * (lo + hi));
-            }
+            let want =
+                zeros_by_sign_changes(|y| y * y * ((y - a) * (y - a) + c * c) - 1.0, 20.0, 400_000);
             let cold = positive_roots(a, c, &Roots::default());
             let warm = positive_roots(a, c, &cold);
             for got in [cold, warm] {
