@@ -425,6 +425,34 @@ fn a_point_balance_cannot_close_says_why() {
     );
 }
 
+/// The balance at one γ, H chosen per point, within 1 % of the simulation in a1 and a2; where
+/// `may_refuse`, no answer is allowed if it says why.
+fn within_one_percent_of_the_simulation(p: &DamperParams, g: f64, may_refuse: bool) {
+    let r = sim(p, g);
+    assert!(r.converged);
+    let solver = solver_for(p, &mhb_spec(None)).unwrap();
+    let pts = solver.sweep(&GammaGrid::new(g, g, 1, false).unwrap());
+    if pts[0].solutions.is_empty() && may_refuse {
+        let why = pts[0].why.as_deref().unwrap_or("");
+        assert!(
+            why.contains("harmonics"),
+            "γ = {g}: no answer and no reason: {why:?}"
+        );
+        return;
+    }
+    let s = nearest(&pts[0].solutions, &r);
+    let e = rel(s.a1, r.a1).max(rel(s.a2, r.a2));
+    assert!(
+        e < 0.01,
+        "γ = {g}: mhb {} {} (H = {}) sim {} {}",
+        s.a1,
+        s.a2,
+        s.motion.as_ref().unwrap().harmonics,
+        r.a1,
+        r.a2
+    );
+}
+
 /// With the cap and more pressure (p = 8·10⁴ N/m², Fig. 3's last curve) the discs stick and
 /// slip each half period well below the resonance: the first harmonic converges in H far more
 /// slowly than the highest harmonics shrink (at γ = 0.163, 23 harmonics whose highest carry
@@ -437,21 +465,30 @@ fn where_the_discs_stick_and_slip_h_grows_until_the_first_harmonic_settles() {
         p: 8e4,
         ..Default::default()
     };
-    let solver = solver_for(&p, &mhb_spec(None)).unwrap();
     for g in [0.0902, 0.1629, 0.2939] {
-        let r = sim(&p, g);
-        assert!(r.converged);
-        let pts = solver.sweep(&GammaGrid::new(g, g, 1, false).unwrap());
-        let s = nearest(&pts[0].solutions, &r);
-        let e = rel(s.a1, r.a1).max(rel(s.a2, r.a2));
-        assert!(
-            e < 0.01,
-            "γ = {g}: mhb {} {} (H = {}) sim {} {}",
-            s.a1,
-            s.a2,
-            s.motion.as_ref().unwrap().harmonics,
-            r.a1,
-            r.a2
-        );
+        within_one_percent_of_the_simulation(&p, g, false);
     }
+}
+
+/// With the cap the first harmonic's error is not monotone in H where the discs stick and slip
+/// (Fig. 5's μ = 0.24 at γ = 0.294: +0.84 % at H = 9, +1.26 % at 13, +0.73 % at 15, +0.02 % at
+/// 41), so its change from two thirds as many can fall where the error crosses zero; the change
+/// from half as many must agree. These points are from a 40-point log grid of Figs. 3 and 5,
+/// where the check from two thirds alone left them 1.02–1.26 % off; the last of them may go
+/// without an answer (at most 81 harmonics) if it says why.
+#[test]
+fn where_the_first_harmonic_s_error_changes_sign_in_h_the_answer_still_meets_the_goal() {
+    let fig3 = DamperParams {
+        backbone: Backbone::Capped,
+        p: 8e4,
+        ..Default::default()
+    };
+    let fig5 = DamperParams {
+        backbone: Backbone::Capped,
+        mu: 0.24,
+        ..Default::default()
+    };
+    within_one_percent_of_the_simulation(&fig5, 0.293_94, false);
+    within_one_percent_of_the_simulation(&fig3, 0.183_33, false);
+    within_one_percent_of_the_simulation(&fig3, 0.080_19, true);
 }

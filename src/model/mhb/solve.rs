@@ -30,6 +30,13 @@ pub const DEFAULT_TOL: f64 = 1e-3;
 /// as large where the discs stick and slip (see `first_settled`).
 const CHANGE_SHARE: f64 = 5.0;
 
+/// The change from half as many harmonics allowed, in units of `CHANGE_SHARE`·tol. With the error
+/// going as H⁻² the same error gives 3/1.25 = 2.4 times the change from two thirds; 2.4 rejected
+/// good answers where the error oscillates (housing coupling, γ = 0.05: 0.03–0.9 % off the
+/// simulation from H = 45 to 81, yet a change of 1.2 % from half as many), 4 (an error of
+/// about 0.7 %) keeps them.
+const HALF_SHARE: f64 = 4.0;
+
 /// The share of the harmonics a stick phase holds that H must reach (see `stick_harmonic`).
 const STICK_SHARE: f64 = 0.6;
 
@@ -366,10 +373,12 @@ impl Mhb {
                 if tail_met {
                     return Err(format!(
                         "{} harmonics do not meet the tolerance {}: the first harmonic still \
-                         changes by more than {} of itself from two thirds as many",
+                         changes by more than {} of itself from two thirds as many or {} from \
+                         half as many",
                         self.settings.max_harmonics,
                         self.settings.tol,
-                        CHANGE_SHARE * self.settings.tol
+                        CHANGE_SHARE * self.settings.tol,
+                        HALF_SHARE * CHANGE_SHARE * self.settings.tol
                     ));
                 }
                 return Err(format!(
@@ -397,8 +406,11 @@ impl Mhb {
     /// more slowly than the highest harmonics shrink (corners in the motion; measured: 1.2 % off
     /// the simulation with the highest at 10⁻⁴ of the first, about H⁻² at first): its change
     /// from a layout two thirds as large (about 1.25 times its error there) must stay within
-    /// `CHANGE_SHARE`·tol too (tighter shares reject good answers: the change is not monotone
-    /// in H, measured ±0.3 % around 60 harmonics). `None` where that layout does not converge.
+    /// `CHANGE_SHARE`·tol, and from one half as large within `HALF_SHARE` times that (tighter
+    /// shares reject good answers: the change is not monotone in H, measured ±0.3 % around 60
+    /// harmonics). The error even changes sign as H grows (spurious small inner loops of the
+    /// truncated φ1 come and go), so two thirds alone can fall on a zero crossing: seen 1.26 %
+    /// off with a change of 0.42 %. `None` where either layout does not converge.
     fn first_settled(&self, s: &Solution, prev: Option<&Solution>, omega: f64) -> Option<bool> {
         let h = s.lay.highest();
         if self.friction.backbone != crate::model::Backbone::Capped || h < 5 {
@@ -412,23 +424,32 @@ impl Mhb {
         {
             return Some(true);
         }
-        let target = 2 * h / 3;
-        let other = match prev {
-            // the last H tried, where it was about as far below
-            Some(p) if (h / 2..=target).contains(&p.lay.highest()) => p.clone(),
-            _ => {
-                let lay = self.layout_reaching(target);
-                newton(self, &lay, s.lay.convert(&s.u, &lay), omega, 40).ok()?
-            }
-        };
         let first = |x: &Solution, twist: usize| {
             let a = 2 * twist * x.lay.ks.len();
             x.u[a].hypot(x.u[a + 1])
         };
-        let change = (0..2)
-            .map(|t| (first(s, t) - first(&other, t)).abs() / first(s, t).max(f64::MIN_POSITIVE))
-            .fold(0.0, f64::max);
-        Some(change <= CHANGE_SHARE * self.settings.tol)
+        // two thirds and half as many: with the error about H⁻², their changes are about 1.25
+        // and 3 times the error; both must agree, as one can fall where the error crosses zero
+        for (share, allowed) in [(2.0 / 3.0, CHANGE_SHARE), (0.5, HALF_SHARE * CHANGE_SHARE)] {
+            let target = (share * h as f64) as usize;
+            let other = match prev {
+                // the last H tried, where it was about as far below
+                Some(p) if (target * 3 / 4..=target).contains(&p.lay.highest()) => p.clone(),
+                _ => {
+                    let lay = self.layout_reaching(target);
+                    newton(self, &lay, s.lay.convert(&s.u, &lay), omega, 40).ok()?
+                }
+            };
+            let change = (0..2)
+                .map(|t| {
+                    (first(s, t) - first(&other, t)).abs() / first(s, t).max(f64::MIN_POSITIVE)
+                })
+                .fold(0.0, f64::max);
+            if change > allowed * self.settings.tol {
+                return Some(false);
+            }
+        }
+        Some(true)
     }
 
     /// The state of a solution, with Hill's verdict.
