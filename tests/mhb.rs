@@ -425,21 +425,23 @@ fn a_point_balance_cannot_close_says_why() {
     );
 }
 
-/// The balance at one γ, H chosen per point, within 1 % of the simulation in a1 and a2; where
-/// `may_refuse`, no answer is allowed if it says why.
-fn within_one_percent_of_the_simulation(p: &DamperParams, g: f64, may_refuse: bool) {
+/// Fig. 3's last curve with the cap (p = 8·10⁴ N/m²): the discs stick and slip each half period
+/// well below the resonance.
+fn stick_slip() -> DamperParams {
+    DamperParams {
+        backbone: Backbone::Capped,
+        p: 8e4,
+        ..Default::default()
+    }
+}
+
+/// The balance at one γ, H chosen per point, within 1 % of the simulation in a1 and a2.
+fn within_one_percent_of_the_simulation(p: &DamperParams, g: f64) {
     let r = sim(p, g);
     assert!(r.converged);
     let solver = solver_for(p, &mhb_spec(None)).unwrap();
     let pts = solver.sweep(&GammaGrid::new(g, g, 1, false).unwrap());
-    if pts[0].solutions.is_empty() && may_refuse {
-        let why = pts[0].why.as_deref().unwrap_or("");
-        assert!(
-            why.contains("harmonics"),
-            "γ = {g}: no answer and no reason: {why:?}"
-        );
-        return;
-    }
+    assert!(!pts[0].solutions.is_empty(), "γ = {g}: {:?}", pts[0].why);
     let s = nearest(&pts[0].solutions, &r);
     let e = rel(s.a1, r.a1).max(rel(s.a2, r.a2));
     assert!(
@@ -460,13 +462,9 @@ fn within_one_percent_of_the_simulation(p: &DamperParams, g: f64, may_refuse: bo
 /// settles too.
 #[test]
 fn where_the_discs_stick_and_slip_h_grows_until_the_first_harmonic_settles() {
-    let p = DamperParams {
-        backbone: Backbone::Capped,
-        p: 8e4,
-        ..Default::default()
-    };
+    let p = stick_slip();
     for g in [0.0902, 0.1629, 0.2939] {
-        within_one_percent_of_the_simulation(&p, g, false);
+        within_one_percent_of_the_simulation(&p, g);
     }
 }
 
@@ -474,21 +472,26 @@ fn where_the_discs_stick_and_slip_h_grows_until_the_first_harmonic_settles() {
 /// (Fig. 5's μ = 0.24 at γ = 0.294: +0.84 % at H = 9, +1.26 % at 13, +0.73 % at 15, +0.02 % at
 /// 41), so its change from two thirds as many can fall where the error crosses zero; the change
 /// from half as many must agree. These points are from a 40-point log grid of Figs. 3 and 5,
-/// where the check from two thirds alone left them 1.02–1.26 % off; the last of them may go
-/// without an answer (at most 81 harmonics) if it says why.
+/// where the check from two thirds alone left them 1.02–1.26 % off.
 #[test]
 fn where_the_first_harmonic_s_error_changes_sign_in_h_the_answer_still_meets_the_goal() {
-    let fig3 = DamperParams {
-        backbone: Backbone::Capped,
-        p: 8e4,
-        ..Default::default()
-    };
+    let fig3 = stick_slip();
     let fig5 = DamperParams {
         backbone: Backbone::Capped,
         mu: 0.24,
         ..Default::default()
     };
-    within_one_percent_of_the_simulation(&fig5, 0.293_94, false);
-    within_one_percent_of_the_simulation(&fig3, 0.183_33, false);
-    within_one_percent_of_the_simulation(&fig3, 0.080_19, true);
+    within_one_percent_of_the_simulation(&fig5, 0.293_94);
+    within_one_percent_of_the_simulation(&fig3, 0.183_33);
+    within_one_percent_of_the_simulation(&fig3, 0.080_19);
+}
+
+/// Deep in stick-slip (p = 8·10⁴ N/m², γ = 0.056) Newton closes every step of four harmonics
+/// from 41 to 121 but not the step the harmonic choice takes from 45 to 67: a step up that
+/// fails is halved, from the last solution that converged. Without that the point had no answer
+/// at 81 harmonics.
+#[test]
+fn a_step_up_in_h_that_newton_cannot_close_is_halved() {
+    let p = stick_slip();
+    within_one_percent_of_the_simulation(&p, 0.056_267);
 }

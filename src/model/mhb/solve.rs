@@ -50,6 +50,9 @@ const CONFIRM_GAP: f64 = 0.02;
 /// A harmonic need beyond this many times the most allowed is not pursued (see `solve`).
 const UNREACHABLE: usize = 2;
 
+/// How many times one solve may halve a step up in H that Newton did not close.
+const HALVINGS: usize = 4;
+
 /// The most harmonics continuation traces with when H is chosen per point.
 const TRACE_HARMONICS: usize = 3;
 
@@ -340,12 +343,25 @@ impl Mhb {
         // last solution that converged
         let mut good: Option<Solution> = None;
         let mut failures = 0;
+        let mut halvings = 0;
         for _ in 0..64 {
             let s = match newton(self, &lay, u, omega, 40) {
                 Ok(s) => s,
                 Err(e) => {
-                    failures += 1;
                     let from = good.clone().unwrap_or_else(|| start.clone());
+                    // a step up too far for Newton: half of it, from the last solution that
+                    // converged (seen with the cap at γ = 0.056: every step of 4 harmonics
+                    // from 41 to 121 converges, 45 to 67 does not)
+                    let below = from.lay.highest();
+                    let mid = self.layout_reaching((below + lay.highest()) / 2);
+                    if halvings < HALVINGS && below < mid.highest() && mid.highest() < lay.highest()
+                    {
+                        halvings += 1;
+                        u = from.lay.convert(&from.u, &mid);
+                        lay = mid;
+                        continue;
+                    }
+                    failures += 1;
                     // two failures in a row, each from the last solution that converged: more
                     // harmonics are not bringing Newton closer (seen where the discs slip all
                     // period and the torque has corners)
