@@ -158,15 +158,18 @@ impl Motion {
 /// 16 samples per harmonic, refined by Newton on x′ = 0.
 fn peak(series: &[[f64; 2]]) -> f64 {
     let h = series.len().saturating_sub(1).max(1);
-    // x and its first two derivatives at θ
+    // x and its first two derivatives at θ; kθ by rotation from θ (16 H² sines and cosines
+    // otherwise: most of a 500-point sweep's readouts), its round-off k·ε, far below a readout's
     let eval = |t: f64| {
         let mut d = [0.0; 3];
+        let (s1, c1) = t.sin_cos();
+        let (mut sn, mut cs) = (s1, c1);
         for (k, [c, s]) in series.iter().enumerate().skip(1) {
             let k = k as f64;
-            let (sn, cs) = (k * t).sin_cos();
             d[0] += c * cs + s * sn;
             d[1] += k * (s * cs - c * sn);
             d[2] -= k * k * (c * cs + s * sn);
+            (sn, cs) = (sn * c1 + cs * s1, cs * c1 - sn * s1);
         }
         d
     };
@@ -277,4 +280,44 @@ pub fn engine_work(state: &SteadyState, params: &DamperParams, friction: &Fricti
     let phi11_s = phi1_s - m_s / (params.i2 * w * w);
     // ∮ M0 cos ωt dφ11 = π M0 × (sin ωt part of φ11)
     PI * params.m0 * phi11_s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The peak against a dense scan of the same series summed term by term (2·10⁵ samples, so
+    /// within ½ Σ k²|x_k| (π/2·10⁵)², 10⁻⁸ here, below the true peak), for series whose highest
+    /// harmonics matter.
+    #[test]
+    fn the_peak_of_a_series_equals_a_dense_scan() {
+        for h in [1usize, 3, 9, 41, 81] {
+            // coefficients that fall off slowly, with a phase that turns, and no mean
+            let series: Vec<[f64; 2]> = (0..=h)
+                .map(|k| {
+                    if k == 0 {
+                        return [7.0, 0.0];
+                    }
+                    let a = 1.0 / (k * k) as f64;
+                    [a * (0.7 * k as f64).cos(), a * (1.3 * k as f64).sin()]
+                })
+                .collect();
+            let n = 200_000;
+            let scan = (0..n)
+                .map(|j| {
+                    let t = 2.0 * PI * j as f64 / n as f64;
+                    series
+                        .iter()
+                        .enumerate()
+                        .skip(1)
+                        .map(|(k, [c, s])| c * (k as f64 * t).cos() + s * (k as f64 * t).sin())
+                        .sum::<f64>()
+                        .abs()
+                })
+                .fold(0.0f64, f64::max);
+            let p = peak(&series);
+            assert!(p >= scan - 1e-12, "H = {h}: {p} below the scan's {scan}");
+            assert!(p - scan <= 2e-8 * scan, "H = {h}: {p} vs {scan}");
+        }
+    }
 }
