@@ -446,8 +446,10 @@ impl Mhb {
         };
         // two thirds and half as many: with the error about H⁻², their changes are about 1.25
         // and 3 times the error; both must agree, as one can fall where the error crosses zero
-        for (share, allowed) in [(2.0 / 3.0, CHANGE_SHARE), (0.5, HALF_SHARE * CHANGE_SHARE)] {
-            let target = (share * h as f64) as usize;
+        for (target, allowed) in [
+            (2 * h / 3, CHANGE_SHARE),
+            (h / 2, HALF_SHARE * CHANGE_SHARE),
+        ] {
             let other = match prev {
                 // the last H tried, where it was about as far below
                 Some(p) if (target * 3 / 4..=target).contains(&p.lay.highest()) => p.clone(),
