@@ -178,6 +178,7 @@ pub mod claims;
 pub mod closed_form;
 pub mod continuation;
 pub mod eigen;
+pub mod fourier;
 pub mod friction;
 pub mod grid;
 pub mod harmonic;

@@ -4,6 +4,7 @@ use serde::Serialize;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
+use super::fourier::trig;
 use super::friction::Friction;
 use super::params::{Coupling, DamperParams, Derived};
 
@@ -158,18 +159,16 @@ impl Motion {
 /// 16 samples per harmonic, refined by Newton on x′ = 0.
 fn peak(series: &[[f64; 2]]) -> f64 {
     let h = series.len().saturating_sub(1).max(1);
-    // x and its first two derivatives at θ; kθ by rotation from θ (16 H² sines and cosines
-    // otherwise: most of a 500-point sweep's readouts), its round-off k·ε, far below a readout's
-    let eval = |t: f64| {
+    // x and its first two derivatives at θ, kθ by rotation (16 H² sines and cosines otherwise)
+    let (mut cos, mut sin) = (Vec::with_capacity(h + 1), Vec::with_capacity(h + 1));
+    let mut eval = |t: f64| {
+        trig(t, h, &mut cos, &mut sin);
         let mut d = [0.0; 3];
-        let (s1, c1) = t.sin_cos();
-        let (mut sn, mut cs) = (s1, c1);
         for (k, [c, s]) in series.iter().enumerate().skip(1) {
-            let k = k as f64;
+            let (cs, sn, k) = (cos[k], sin[k], k as f64);
             d[0] += c * cs + s * sn;
             d[1] += k * (s * cs - c * sn);
             d[2] -= k * k * (c * cs + s * sn);
-            (sn, cs) = (sn * c1 + cs * s1, cs * c1 - sn * s1);
         }
         d
     };

@@ -20,7 +20,8 @@
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
-use super::series::{Series, trig};
+use super::series::Series;
+use crate::model::fourier::trig;
 use crate::model::friction::{Friction, gauss_legendre_rule};
 use crate::model::params::Backbone;
 use crate::model::steady::LoopPoint;

@@ -13,26 +13,6 @@ pub struct Series {
     pub drift: f64,
 }
 
-/// cos kτ and sin kτ for k = 0..=kmax by rotation, which is accurate enough for kmax in the
-/// hundreds and far cheaper than a sine and cosine each.
-pub fn trig(tau: f64, kmax: usize, cos: &mut Vec<f64>, sin: &mut Vec<f64>) {
-    cos.clear();
-    sin.clear();
-    let (s1, c1) = tau.sin_cos();
-    let (mut c, mut s) = (1.0, 0.0);
-    for k in 0..=kmax {
-        // re-anchor every 16 steps so round-off cannot accumulate
-        if k % 16 == 0 && k > 0 {
-            let (sk, ck) = (k as f64 * tau).sin_cos();
-            c = ck;
-            s = sk;
-        }
-        cos.push(c);
-        sin.push(s);
-        (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
-    }
-}
-
 impl Series {
     pub fn zeros(ks: Vec<usize>) -> Series {
         let n = ks.len();
@@ -218,19 +198,6 @@ mod tests {
             c: vec![1.0, 0.2, -0.05],
             s: vec![0.3, -0.1, 0.02],
             drift: 0.0,
-        }
-    }
-
-    #[test]
-    fn rotation_matches_sin_and_cos() {
-        let (mut c, mut s) = (Vec::new(), Vec::new());
-        trig(1.234, 300, &mut c, &mut s);
-        for k in [0, 1, 7, 15, 16, 17, 160, 300] {
-            let (sk, ck) = (k as f64 * 1.234f64).sin_cos();
-            assert!(
-                (c[k] - ck).abs() < 1e-13 && (s[k] - sk).abs() < 1e-13,
-                "{k}"
-            );
         }
     }
 
