@@ -3,19 +3,23 @@
 /// cos kτ and sin kτ for k = 0..=kmax by rotation, which is accurate enough for kmax in the
 /// hundreds and far cheaper than a sine and cosine each.
 pub fn trig(tau: f64, kmax: usize, cos: &mut Vec<f64>, sin: &mut Vec<f64>) {
-    cos.clear();
-    sin.clear();
+    cos.resize(kmax + 1, 0.0);
+    sin.resize(kmax + 1, 0.0);
+    trig_into(tau, &mut cos[..=kmax], &mut sin[..=kmax]);
+}
+
+/// [`trig`] into slices of equal length, k = 0..len (the AFT's inner loop, without a length
+/// check a harmonic).
+pub fn trig_into(tau: f64, cos: &mut [f64], sin: &mut [f64]) {
     let (s1, c1) = tau.sin_cos();
     let (mut c, mut s) = (1.0, 0.0);
-    for k in 0..=kmax {
+    for (k, (ck, sk)) in cos.iter_mut().zip(sin.iter_mut()).enumerate() {
         // re-anchor every 16 steps so round-off cannot accumulate
         if k % 16 == 0 && k > 0 {
-            let (sk, ck) = (k as f64 * tau).sin_cos();
-            c = ck;
-            s = sk;
+            (s, c) = (k as f64 * tau).sin_cos();
         }
-        cos.push(c);
-        sin.push(s);
+        *ck = c;
+        *sk = s;
         (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
     }
 }

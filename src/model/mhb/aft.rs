@@ -21,7 +21,7 @@ use std::f64::consts::PI;
 use std::sync::OnceLock;
 
 use super::series::Series;
-use crate::model::fourier::trig;
+use crate::model::fourier::{trig, trig_into};
 use crate::model::friction::{Friction, gauss_legendre_rule};
 use crate::model::params::Backbone;
 use crate::model::steady::LoopPoint;
@@ -274,27 +274,44 @@ impl<'a> Player<'a> {
         if let Some(tr) = rtau {
             trig(0.5 * tr, self.kq, &mut self.rc, &mut self.rs);
         }
+        let len_k = self.kq + 1;
+        for v in [
+            &mut self.qc,
+            &mut self.qs,
+            &mut self.cos,
+            &mut self.sin,
+            &mut self.hc,
+            &mut self.hs,
+            &mut self.mc,
+            &mut self.ms,
+        ] {
+            v.resize(len_k, 0.0);
+        }
         for &(xi, w) in rule(n) {
             let tau = mid + half * xi;
-            trig(0.5 * tau, self.kq, &mut self.qc, &mut self.qs);
-            self.cos.clear();
-            self.sin.clear();
-            for k in 0..=self.kq {
-                let (c, s) = (self.qc[k], self.qs[k]);
-                self.cos.push(c * c - s * s);
-                self.sin.push(2.0 * c * s);
+            trig_into(0.5 * tau, &mut self.qc, &mut self.qs);
+            let half_angles = self.qc.iter().zip(&self.qs);
+            for ((c2, s2), (&c, &s)) in self
+                .cos
+                .iter_mut()
+                .zip(self.sin.iter_mut())
+                .zip(half_angles)
+            {
+                *c2 = c * c - s * s;
+                *s2 = 2.0 * c * s;
             }
             if rtau.is_some() {
-                self.hc.clear();
-                self.hs.clear();
-                self.mc.clear();
-                self.ms.clear();
-                for k in 0..=self.kq {
-                    let (c, s, rc, rs) = (self.qc[k], self.qs[k], self.rc[k], self.rs[k]);
-                    self.hc.push(c * rc + s * rs);
-                    self.hs.push(s * rc - c * rs);
-                    self.mc.push(c * rc - s * rs);
-                    self.ms.push(s * rc + c * rs);
+                let sides = self.hc.iter_mut().zip(self.hs.iter_mut());
+                let means = self.mc.iter_mut().zip(self.ms.iter_mut());
+                let now = self.qc.iter().zip(&self.qs);
+                let origin = self.rc.iter().zip(&self.rs);
+                for (((hc, hs), (mc, ms)), ((&c, &s), (&rc, &rs))) in
+                    sides.zip(means).zip(now.zip(origin))
+                {
+                    *hc = c * rc + s * rs;
+                    *hs = s * rc - c * rs;
+                    *mc = c * rc - s * rs;
+                    *ms = s * rc + c * rs;
                 }
             }
             let (m, saturated) = self.torque_prepared(tau, o);
