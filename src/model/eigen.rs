@@ -258,24 +258,37 @@ fn hqr(a: &mut [f64], n: usize, budget: usize) -> Option<Vec<Complex<f64>>> {
                 q /= p;
                 r /= p;
                 let three = k != e - 1;
-                for j in k..=e {
-                    let mut pp = a[ix(k, j)] + q * a[ix(k + 1, j)];
-                    if three {
-                        pp += r * a[ix(k + 2, j)];
-                        a[ix(k + 2, j)] -= pp * zz;
+                // rows k, k+1 (and k+2), columns k..=e: slices, so no index is checked per entry
+                let (upper, lower) = a.split_at_mut((k + 1) * n);
+                let row_k = &mut upper[k * n + k..=k * n + e];
+                let (next, after) = lower.split_at_mut(n);
+                let row_k1 = &mut next[k..=e];
+                if three {
+                    let row_k2 = &mut after[k..=e];
+                    for ((a0, a1), a2) in row_k.iter_mut().zip(row_k1.iter_mut()).zip(row_k2) {
+                        let pp = *a0 + q * *a1 + r * *a2;
+                        *a2 -= pp * zz;
+                        *a1 -= pp * yy;
+                        *a0 -= pp * xx;
                     }
-                    a[ix(k + 1, j)] -= pp * yy;
-                    a[ix(k, j)] -= pp * xx;
+                } else {
+                    for (a0, a1) in row_k.iter_mut().zip(row_k1.iter_mut()) {
+                        let pp = *a0 + q * *a1;
+                        *a1 -= pp * yy;
+                        *a0 -= pp * xx;
+                    }
                 }
                 let last = e.min(k + 3);
+                let width = if three { 3 } else { 2 };
                 for i in l..=last {
-                    let mut pp = xx * a[ix(i, k)] + yy * a[ix(i, k + 1)];
+                    let c = &mut a[i * n + k..i * n + k + width];
+                    let mut pp = xx * c[0] + yy * c[1];
                     if three {
-                        pp += zz * a[ix(i, k + 2)];
-                        a[ix(i, k + 2)] -= pp * r;
+                        pp += zz * c[2];
+                        c[2] -= pp * r;
                     }
-                    a[ix(i, k + 1)] -= pp * q;
-                    a[ix(i, k)] -= pp;
+                    c[1] -= pp * q;
+                    c[0] -= pp;
                 }
             }
         }
