@@ -317,7 +317,7 @@ impl<'a> Player<'a> {
             let (m, saturated) = self.torque_prepared(tau, o);
             saturated_any |= saturated;
             let wt = w * half;
-            let v = self.x.eval_with(tau, &self.cos, &self.sin)[1];
+            let v = self.x.rate_with(&self.cos, &self.sin);
             let acc = &mut self.acc;
             acc.mean += wt * m;
             acc.work += wt * m * v * self.phi_st;
@@ -326,10 +326,9 @@ impl<'a> Player<'a> {
                 let (c, s) = (self.cos[k] * wt, self.sin[k] * wt);
                 acc.cos[i] += m * c;
                 acc.sin[i] += m * s;
-                for (dc, &d) in acc.d_cos[i].iter_mut().zip(&self.dm) {
+                let rows = acc.d_cos[i].iter_mut().zip(acc.d_sin[i].iter_mut());
+                for ((dc, ds), &d) in rows.zip(&self.dm) {
                     *dc += d * c;
-                }
-                for (ds, &d) in acc.d_sin[i].iter_mut().zip(&self.dm) {
                     *ds += d * s;
                 }
             }

@@ -42,6 +42,16 @@ impl Series {
         d
     }
 
+    /// x′(τ) alone, as [`Series::eval_with`] gives it.
+    pub fn rate_with(&self, cos: &[f64], sin: &[f64]) -> f64 {
+        let mut d = self.drift;
+        for (i, &k) in self.ks.iter().enumerate() {
+            let (c, s) = (self.c[i], self.s[i]);
+            d += k as f64 * (s * cos[k] - c * sin[k]);
+        }
+        d
+    }
+
     /// x(τ) and its first two derivatives (cos kτ, sin kτ by rotation, re-anchored every 16).
     pub fn eval(&self, tau: f64) -> [f64; 3] {
         let mut d = [self.drift * tau, self.drift, 0.0];
