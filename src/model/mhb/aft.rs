@@ -377,12 +377,15 @@ impl<'a> Player<'a> {
             if hi - lo <= 1e-15 * (1.0 + hi.abs()) {
                 break;
             }
-            let next = t - v / dv;
-            let newton_ok = dv > 0.0 && next > lo && next < hi;
-            if newton_ok && (v / dv).abs() < 1e-15 * (1.0 + t.abs()) {
-                // converged: the side where g ≥ 0
-                return Some(if v >= 0.0 { t } else { next.min(hi) });
+            let step = v / dv;
+            // converged: the side where g ≥ 0. Tested before the bracket: where Newton lands on
+            // the root itself (v = 0, so t is the bracket's end and so is the next point), the
+            // bracket test alone sent it on bisecting some fifty times to the same point
+            if dv > 0.0 && step.abs() < 1e-15 * (1.0 + t.abs()) {
+                return Some(if v >= 0.0 { t } else { (t - step).min(hi) });
             }
+            let next = t - step;
+            let newton_ok = dv > 0.0 && next > lo && next < hi;
             t = if newton_ok { next } else { 0.5 * (lo + hi) };
         }
         Some(hi)
