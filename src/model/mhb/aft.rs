@@ -9,12 +9,15 @@
 //! centred at a torque level; for ratcheting discs, the record high of the periodic part, where
 //! the discs are in forward gross slip at Ms (or the record low, backward). From there each
 //! monotone piece follows Masing's rule from the last reversal, and Madelung's rules close inner
-//! loops where the motion returns to an earlier reversal. Between these events, and the onsets
-//! of gross slip, the torque is smooth — on each side of a reversal the √ law's torque grows
-//! like |τ − τr| — so Gauss–Legendre on every piece converges fast. The derivatives follow the
-//! same pieces: a reversal's position and torque carry their own derivatives, and the √ law's
-//! unbounded stiffness at a reversal meets a twist increment that vanishes as fast, so their
-//! product is evaluated as one bounded quotient without cancellation. Where the motion moves a
+//! loops where the motion returns to an earlier reversal. A half-wave symmetric motion on a
+//! loop centred at zero (no mean torque) is played only from its maximum to its minimum: the
+//! other half period is the mirror image, its odd harmonics the same. Between these events,
+//! and the onsets of gross slip, the torque is smooth — on each side of a reversal the √ law's
+//! torque grows like |τ − τr| — so Gauss–Legendre on every piece converges fast. The
+//! derivatives follow the same pieces: a reversal's position and torque carry their own
+//! derivatives, and the √ law's unbounded stiffness at a reversal meets a twist increment that
+//! vanishes as fast, so their product is evaluated as one bounded quotient without
+//! cancellation. Where the motion moves a
 //! reversal, φ1′ = 0 there: its time drops out to first order.
 
 use std::f64::consts::PI;
@@ -621,6 +624,21 @@ pub fn torque(
     } else {
         x.stationary_points(start)
     };
+    // A half-wave symmetric motion, x(τ + π) = −x(τ), on a loop centred at zero with odd
+    // harmonics asked for in odd unknowns only: the second half of the period mirrors the first
+    // (the same memory, every sign turned), and with the minimum half a period after the maximum
+    // it is not played but counted twice. Where the extremes are not half a period apart (two
+    // maxima within round-off of each other) the whole period is played.
+    let odd = |k: usize| k % 2 == 1;
+    let half_wave = matches!(regime, Regime::Closed { level } if level == 0.0)
+        && x.drift == 0.0
+        && x.ks.iter().all(|&k| odd(k))
+        && out.iter().all(|&k| odd(k))
+        && basis
+            .iter()
+            .all(|b| matches!(*b, Basis::Cos(k) | Basis::Sin(k) if odd(k)))
+        && global_min.is_some_and(|m| (m - start - PI).abs() < 1e-9);
+    let mut halved = false;
     let mut t = start;
     for &(tr, _) in &turns {
         if tr <= t {
@@ -629,6 +647,10 @@ pub fn torque(
         p.piece(t, tr);
         t = tr;
         let at_min = global_min.is_some_and(|m| (m - tr).abs() < 1e-9);
+        if at_min && half_wave {
+            halved = true;
+            break;
+        }
         if at_min {
             // every inner loop closed on the way down: the outer loop turns
             p.stack.clear();
@@ -637,8 +659,12 @@ pub fn torque(
             p.reverse(tr);
         }
     }
-    p.piece(t, end);
-    let mut acc = p.acc;
+    let mut acc = if halved {
+        mirrored(p.acc)
+    } else {
+        p.piece(t, end);
+        p.acc
+    };
     acc.mean /= 2.0 * PI;
     for v in acc.d_mean.iter_mut() {
         *v /= 2.0 * PI;
@@ -653,6 +679,38 @@ pub fn torque(
     }
     acc.slip_share /= 2.0 * PI;
     acc.points.sort_by(|a, b| a.tau.total_cmp(&b.tau));
+    acc
+}
+
+/// The sums over half a period, from the maximum to the minimum, as sums over the whole period
+/// of a half-wave symmetric motion: each odd harmonic, its derivatives in odd unknowns, the work
+/// and the share in gross slip count twice, the mean is zero, and the loop's points are those of
+/// the first half and their mirror images half a period on.
+fn mirrored(mut acc: Torque) -> Torque {
+    for v in acc
+        .cos
+        .iter_mut()
+        .chain(acc.sin.iter_mut())
+        .chain(acc.d_cos.iter_mut().flatten())
+        .chain(acc.d_sin.iter_mut().flatten())
+    {
+        *v *= 2.0;
+    }
+    acc.mean = 0.0;
+    acc.d_mean.fill(0.0);
+    acc.work *= 2.0;
+    acc.slip_share *= 2.0;
+    let second: Vec<LoopPoint> = acc
+        .points
+        .iter()
+        .map(|q| LoopPoint {
+            tau: q.tau + PI,
+            phi1: -q.phi1,
+            torque: -q.torque,
+            gross_slip: q.gross_slip,
+        })
+        .collect();
+    acc.points.extend(second);
     acc
 }
 
@@ -705,6 +763,26 @@ mod tests {
                 // a symmetric loop has no even harmonics and no mean
                 assert!(t.cos[1].abs() < 1e-12 * scale && t.mean.abs() < 1e-12 * scale);
                 assert!((t.work - f.energy_per_cycle(amp)).abs() < 1e-10 * f.energy_per_cycle(amp));
+                // odd harmonics only: half the period played and mirrored (its mean is then
+                // exactly zero), the same describing function
+                let h = torque(
+                    &f,
+                    s,
+                    &x,
+                    Regime::Closed { level: 0.0 },
+                    &[1, 3],
+                    &[],
+                    false,
+                );
+                assert!(
+                    (h.cos[0] - want_cos).abs() < 1e-12 * scale
+                        && (h.sin[0] - want_sin).abs() < 1e-12 * scale
+                        && h.mean == 0.0,
+                    "{backbone:?} a1 = {a1}, half a period: {} {} vs {want_cos} {want_sin}",
+                    h.cos[0],
+                    h.sin[0]
+                );
+                assert!((h.work - f.energy_per_cycle(amp)).abs() < 1e-10 * f.energy_per_cycle(amp));
             }
         }
     }
@@ -771,6 +849,81 @@ mod tests {
             .collect()
     }
 
+    /// How far the loop's points of `t` are from the time-domain element driven along `x`.
+    fn off_the_element(f: &Friction, s: f64, x: &Series, level: f64, t: &Torque) -> f64 {
+        let taus: Vec<f64> = t.points.iter().map(|p| p.tau).collect();
+        let want = element_along(f, s, x, level, &taus);
+        t.points
+            .iter()
+            .zip(&want)
+            .map(|(p, w)| (p.torque - w).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// A half-wave symmetric motion with inner loops: odd harmonics only, the third strong
+    /// enough to turn φ1 back twice each half period.
+    fn symmetric_wobbly(a: f64) -> Series {
+        Series {
+            ks: vec![1, 3],
+            c: vec![a, 0.45 * a],
+            s: vec![0.2 * a, -0.1 * a],
+            drift: 0.0,
+        }
+    }
+
+    #[test]
+    fn half_a_period_mirrored_equals_the_whole_period_played() {
+        let out = [1, 3, 5];
+        let basis = [Basis::Cos(1), Basis::Sin(1), Basis::Cos(3), Basis::Sin(3)];
+        let centred = Regime::Closed { level: 0.0 };
+        for backbone in [Backbone::Microslip, Backbone::Capped] {
+            let (f, s) = friction(backbone);
+            for a in [0.02, 0.4] {
+                let x = symmetric_wobbly(a);
+                assert!(x.stationary_points(0.0).len() >= 6, "no inner loop");
+                // the same motion with an even harmonic of zero amplitude is played whole
+                let whole = Series {
+                    ks: vec![1, 2, 3],
+                    c: vec![x.c[0], 0.0, x.c[1]],
+                    s: vec![x.s[0], 0.0, x.s[1]],
+                    drift: 0.0,
+                };
+                let half = torque(&f, s, &x, centred, &out, &basis, true);
+                let full = torque(&f, s, &whole, centred, &out, &basis, true);
+                // the mirrored sum's mean is zero exactly, the played one's only to round-off
+                assert!(
+                    half.mean == 0.0 && full.mean != 0.0,
+                    "the paths were not taken"
+                );
+                let scale = full.peak;
+                let near = |p: f64, q: f64, what: &str| {
+                    assert!(
+                        (p - q).abs() < 1e-10 * scale,
+                        "{backbone:?} a = {a}, {what}: {p} vs {q}"
+                    )
+                };
+                for i in 0..out.len() {
+                    near(half.cos[i], full.cos[i], "cos");
+                    near(half.sin[i], full.sin[i], "sin");
+                    for j in 0..basis.len() {
+                        near(half.d_cos[i][j], full.d_cos[i][j], "d cos");
+                        near(half.d_sin[i][j], full.d_sin[i][j], "d sin");
+                    }
+                }
+                assert!((half.work - full.work).abs() < 1e-10 * full.work.abs());
+                assert!((half.slip_share - full.slip_share).abs() < 1e-12);
+                assert_eq!(half.peak, full.peak);
+                assert_eq!(half.points.len(), full.points.len());
+                // and the mirrored half's loop follows the time-domain element
+                let worst = off_the_element(&f, s, &x, 0.0, &half);
+                assert!(
+                    worst < 1e-9 * scale,
+                    "{backbone:?} a = {a}: off by {worst} of {scale}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn an_inner_loop_follows_the_time_domain_element() {
         for backbone in [Backbone::Microslip, Backbone::Capped] {
@@ -780,15 +933,8 @@ mod tests {
                 assert!(x.stationary_points(0.0).len() >= 4, "no inner loop");
                 let level = 1.5;
                 let t = torque(&f, s, &x, Regime::Closed { level }, &[1], &[], true);
-                let taus: Vec<f64> = t.points.iter().map(|p| p.tau).collect();
-                let want = element_along(&f, s, &x, level, &taus);
                 let scale = t.peak;
-                let worst = t
-                    .points
-                    .iter()
-                    .zip(&want)
-                    .map(|(p, w)| (p.torque - w).abs())
-                    .fold(0.0, f64::max);
+                let worst = off_the_element(&f, s, &x, level, &t);
                 assert!(
                     worst < 1e-9 * scale,
                     "{backbone:?} a = {a}: off by {worst} of {scale}"
