@@ -7,7 +7,9 @@
 //! ones too, so that instabilities that break the motion's symmetry show (for a half-wave
 //! symmetric motion the odd and even ones decouple: two smaller problems), but no mean: the
 //! means of φ1 and φ2 are neutral (the ring's angle is free and a Masing loop can sit anywhere)
-//! and would only add exponents at zero.
+//! and would only add exponents at zero. The ring's free angle still shows, exactly, as the
+//! pair ±ikω of each harmonic k; those rows are split off before the eigenvalues are computed
+//! (a quarter of the rows, see `without_ring_turns`).
 //!
 //! Sorting: each Floquet exponent appears with copies shifted by multiples of iω, accurate near
 //! the middle of the basis and spurious near its edges (with the hysteretic element some of
@@ -38,6 +40,38 @@ pub fn exponents(
     omega: f64,
     harmonics: usize,
 ) -> Option<Vec<Complex<f64>>> {
+    let mut all: Vec<Complex<f64>> = Vec::new();
+    for (m, turns) in sectors(mhb, lay, u, omega, harmonics)? {
+        all.extend(crate::model::eigen::eigenvalues(&without_ring_turns(
+            m, &turns,
+        ))?);
+    }
+    // the neutral means, which the basis holds only as their copies at multiples of iω: on
+    // the imaginary axis there to within the QR iteration's accuracy on them (about
+    // 1e-6 ω near the middle of the basis, 1e-4 ω at its edge)
+    let neutral = |e: &Complex<f64>| {
+        let k = (e.im / omega).round();
+        e.re.abs() <= NEUTRAL * omega && (e.im - k * omega).abs() <= NEUTRAL * omega
+    };
+    let mut rest: Vec<Complex<f64>> = all.into_iter().filter(|e| !neutral(e)).collect();
+    rest.sort_by(|a, b| {
+        a.im.abs()
+            .total_cmp(&b.im.abs())
+            .then(b.re.total_cmp(&a.re))
+    });
+    rest.truncate(4);
+    Some(rest)
+}
+
+/// The first-order matrices of the eigenproblem, one a symmetry sector, each with where the
+/// ring's coefficients sit in it; `None` where an entry is not finite.
+fn sectors(
+    mhb: &Mhb,
+    lay: &Layout,
+    u: &DVector<f64>,
+    omega: f64,
+    harmonics: usize,
+) -> Option<Vec<(DMatrix<f64>, Vec<RingTurn>)>> {
     let d = &mhb.derived;
     let h = lay.highest().min(harmonics);
     let ks: Vec<usize> = (1..=h).collect();
@@ -110,26 +144,78 @@ pub fn exponents(
     } else {
         vec![(0..2 * n).collect()]
     };
-    let mut all: Vec<Complex<f64>> = Vec::new();
-    for idx in sectors.into_iter().filter(|i| !i.is_empty()) {
+    let sectors = sectors.into_iter().filter(|i| !i.is_empty()).map(|idx| {
         let sub = DMatrix::from_fn(idx.len(), idx.len(), |r, c| a[(idx[r], idx[c])]);
-        all.extend(crate::model::eigen::eigenvalues(&sub)?);
-    }
-    // the neutral means, which the basis holds only as their copies at multiples of iω: on
-    // the imaginary axis there to within the QR iteration's accuracy on them (about
-    // 1e-6 ω near the middle of the basis, 1e-4 ω at its edge)
-    let neutral = |e: &Complex<f64>| {
-        let k = (e.im / omega).round();
-        e.re.abs() <= NEUTRAL * omega && (e.im - k * omega).abs() <= NEUTRAL * omega
-    };
-    let mut rest: Vec<Complex<f64>> = all.into_iter().filter(|e| !neutral(e)).collect();
-    rest.sort_by(|a, b| {
-        a.im.abs()
-            .total_cmp(&b.im.abs())
-            .then(b.re.total_cmp(&a.re))
+        // the ring's turning pairs of each harmonic in this sector, in its own indices
+        let local = |g: usize| idx.iter().position(|&i| i == g);
+        let turns: Vec<RingTurn> = ks
+            .iter()
+            .enumerate()
+            .filter_map(|(i, &k)| {
+                let q = at(1, i);
+                Some(RingTurn {
+                    qc: local(q)?,
+                    qs: local(q + 1)?,
+                    pc: local(n + q)?,
+                    ps: local(n + q + 1)?,
+                    rate: k as f64 * omega,
+                })
+            })
+            .collect();
+        (sub, turns)
     });
-    rest.truncate(4);
-    Some(rest)
+    Some(sectors.collect())
+}
+
+/// Where the ring's harmonic-k coefficients sit in a sector's first-order matrix (cos and sin,
+/// displacement q and rate p), and kω [1/s].
+struct RingTurn {
+    qc: usize,
+    qs: usize,
+    pc: usize,
+    ps: usize,
+    rate: f64,
+}
+
+/// The matrix less the exponents of the ring turning as a whole. Nothing holds the ring's angle
+/// (its oil acts on its rate, the friction on φ1 alone), so a constant turn of φ2 is a motion:
+/// in the perturbation's basis, its harmonic-k coefficients turning at kω, the exponents ±ikω
+/// exactly, for every k. They span the invariant plane (e_qc + kω e_ps, e_qs − kω e_pc), which
+/// two plane rotations turn into the coordinates qc and qs; those rows and columns then split
+/// off, and the rest holds every other exponent. The pair is discarded as neutral anyway, and
+/// without it the eigenproblem has three quarters of the rows: (3/4)³ of the work. A harmonic
+/// whose plane is not invariant to round-off (never seen) keeps its rows.
+fn without_ring_turns(mut m: DMatrix<f64>, turns: &[RingTurn]) -> DMatrix<f64> {
+    // the similarity Gᵀ M G with G rotating e_a into c e_a + s e_b
+    let rotate = |m: &mut DMatrix<f64>, a: usize, b: usize, c: f64, s: f64| {
+        for r in 0..m.nrows() {
+            let (x, y) = (m[(r, a)], m[(r, b)]);
+            m[(r, a)] = c * x + s * y;
+            m[(r, b)] = -s * x + c * y;
+        }
+        for col in 0..m.ncols() {
+            let (x, y) = (m[(a, col)], m[(b, col)]);
+            m[(a, col)] = c * x + s * y;
+            m[(b, col)] = -s * x + c * y;
+        }
+    };
+    let scale = m.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+    let mut dropped = vec![false; m.nrows()];
+    for t in turns {
+        let norm = t.rate.hypot(1.0);
+        rotate(&mut m, t.qc, t.ps, 1.0 / norm, t.rate / norm);
+        rotate(&mut m, t.qs, t.pc, 1.0 / norm, -t.rate / norm);
+        let plane = [t.qc, t.qs];
+        let invariant = (0..m.nrows())
+            .filter(|r| !plane.contains(r))
+            .all(|r| plane.iter().all(|&c| m[(r, c)].abs() <= 1e-12 * scale));
+        if invariant {
+            dropped[t.qc] = true;
+            dropped[t.qs] = true;
+        }
+    }
+    let keep: Vec<usize> = (0..m.nrows()).filter(|&i| !dropped[i]).collect();
+    DMatrix::from_fn(keep.len(), keep.len(), |r, c| m[(keep[r], keep[c])])
 }
 
 /// Stable where every meaningful Floquet exponent has a negative real part (beyond round-off,
@@ -173,5 +259,70 @@ fn verdict(mhb: &Mhb, lay: &Layout, u: &DVector<f64>, omega: f64, h: usize) -> O
         Some(false)
     } else {
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::eigen::eigenvalues;
+    use crate::model::mhb::MhbSettings;
+    use crate::model::params::{Backbone, Coupling, DamperParams};
+
+    #[test]
+    fn the_ring_s_turning_pairs_split_off_and_leave_every_other_exponent() {
+        let paper = DamperParams::default();
+        let housing = DamperParams {
+            coupling: Coupling::Housing,
+            ..paper
+        };
+        let ratcheting = DamperParams {
+            backbone: Backbone::Capped,
+            mm: 25.0,
+            ..paper
+        };
+        // two symmetry sectors (no mean torque), and one with the mean torque
+        for (p, gamma) in [
+            (&paper, 0.5),
+            (&paper, 0.08),
+            (&housing, 0.9),
+            (&ratcheting, 0.6),
+        ] {
+            let mhb = Mhb::new(p, MhbSettings::default()).unwrap();
+            let (_, found) = mhb.solve_at(gamma);
+            let s = &found[0];
+            let omega = gamma * mhb.derived.omega0;
+            let all = sectors(&mhb, &s.lay, &s.u, omega, 9).unwrap();
+            assert_eq!(all.len(), if mhb.symmetric { 2 } else { 1 });
+            for (m, turns) in all {
+                let full = eigenvalues(&m).unwrap();
+                let reduced = eigenvalues(&without_ring_turns(m.clone(), &turns)).unwrap();
+                // every plane split off
+                assert!(!turns.is_empty());
+                assert_eq!(reduced.len(), full.len() - 2 * turns.len(), "γ = {gamma}");
+                let scale = full.iter().map(|e| e.norm()).fold(0.0, f64::max);
+                // each exponent left is one of the whole matrix's...
+                let mut matched = vec![false; full.len()];
+                for e in &reduced {
+                    let (j, d) = full
+                        .iter()
+                        .enumerate()
+                        .filter(|(j, _)| !matched[*j])
+                        .map(|(j, f)| (j, (f - e).norm()))
+                        .min_by(|a, b| a.1.total_cmp(&b.1))
+                        .unwrap();
+                    assert!(d < 1e-9 * scale, "γ = {gamma}: {e} is {d:.1e} off");
+                    matched[j] = true;
+                }
+                // ...and those split off are the ring's turns, ±ikω
+                for (f, _) in full.iter().zip(&matched).filter(|(_, m)| !**m) {
+                    let d = turns
+                        .iter()
+                        .map(|t| f.re.hypot(f.im.abs() - t.rate))
+                        .fold(f64::MAX, f64::min);
+                    assert!(d < 1e-9 * scale, "γ = {gamma}: {f} is no ring turn");
+                }
+            }
+        }
     }
 }
