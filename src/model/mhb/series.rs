@@ -125,7 +125,6 @@ impl Series {
         let n = (8 * self.kmax()).max(64);
         let two_pi = 2.0 * std::f64::consts::PI;
         let h = two_pi / n as f64;
-        let slope = self.slopes(t0, h, n);
         let start = self.eval(t0);
         // is t0 itself a turn? then it belongs to the window's end, not its start
         let scale = self
@@ -136,6 +135,30 @@ impl Series {
             .sum::<f64>()
             + self.drift.abs();
         let at_turn = start[1].abs() <= 1e-12 * scale && start[2] != 0.0;
+        // a half-wave symmetric series, x(τ + π) = −x(τ), turns the other way half a period
+        // after each turn: the first half is scanned and mirrored (where t0 is no turn, whose
+        // mirror would fall on the half's end)
+        let half_wave = self.drift == 0.0 && self.ks.iter().all(|k| k % 2 == 1);
+        if half_wave && !at_turn {
+            let first = self.turns_in(t0, h, n / 2, start, false);
+            let pi = std::f64::consts::PI;
+            let second: Vec<(f64, f64)> = first.iter().map(|&(t, d)| (t + pi, -d)).collect();
+            return first.into_iter().chain(second).collect();
+        }
+        self.turns_in(t0, h, n, start, at_turn)
+    }
+
+    /// The turns in (t0, t0 + n h] found on a grid of step h, `start` being x at t0; where
+    /// `at_turn` (n h a period), t0 is a turn and is counted at the window's end.
+    fn turns_in(
+        &self,
+        t0: f64,
+        h: f64,
+        n: usize,
+        start: [f64; 3],
+        at_turn: bool,
+    ) -> Vec<(f64, f64)> {
+        let slope = self.slopes(t0, h, n);
         let mut out = Vec::new();
         let mut prev = if at_turn { start[2] * h } else { start[1] };
         for (i, &v) in slope.iter().enumerate().skip(1) {
@@ -151,7 +174,7 @@ impl Series {
             prev = v;
         }
         if at_turn {
-            out.push((t0 + two_pi, if start[2] < 0.0 { -1.0 } else { 1.0 }));
+            out.push((t0 + h * n as f64, if start[2] < 0.0 { -1.0 } else { 1.0 }));
         }
         out
     }
@@ -223,23 +246,52 @@ mod tests {
         assert!((fd - x.eval(2.0)[2]).abs() < 1e-8);
     }
 
+    /// The sample with an even harmonic: no longer half-wave symmetric.
+    fn with_second(x: &Series, c2: f64) -> Series {
+        Series {
+            ks: vec![1, 2, 3, 5],
+            c: vec![x.c[0], c2, x.c[1], x.c[2]],
+            s: vec![x.s[0], 0.5 * c2, x.s[1], x.s[2]],
+            drift: 0.0,
+        }
+    }
+
     #[test]
     fn stationary_points_are_found_and_typed() {
         let x = sample();
-        let pts = x.stationary_points(0.0);
-        // a dense scan finds the same number of sign changes of x′
-        let n = 100_000;
-        let changes = (0..n)
-            .filter(|&i| {
-                let t = |j: usize| 2.0 * PI * j as f64 / n as f64;
-                (x.eval(t(i))[1] > 0.0) != (x.eval(t(i + 1))[1] > 0.0)
-            })
-            .count();
-        assert_eq!(pts.len(), changes);
-        for &(t, sign) in &pts {
-            assert!(x.eval(t)[1].abs() < 1e-12);
-            assert_eq!(sign, x.eval(t)[2].signum());
-            assert!(t > 0.0 && t <= 2.0 * PI);
+        let turn = x.stationary_points(0.0)[0].0;
+        // symmetric (half a period scanned and mirrored, or, from a turn, the whole period),
+        // and not symmetric; from τ = 0 and from a turn
+        for (y, t0) in [
+            (x.clone(), 0.0),
+            (x.clone(), turn),
+            (with_second(&x, 0.15), 0.0),
+            (with_second(&x, 0.15), 1.0),
+        ] {
+            let pts = y.stationary_points(t0);
+            // a dense scan finds the same number of sign changes of x′
+            let n = 100_000;
+            let t = |j: usize| t0 + 2.0 * PI * j as f64 / n as f64;
+            let changes = (0..n)
+                .filter(|&i| (y.eval(t(i))[1] > 0.0) != (y.eval(t(i + 1))[1] > 0.0))
+                .count();
+            assert_eq!(pts.len(), changes, "t0 = {t0}");
+            for &(t, sign) in &pts {
+                assert!(y.eval(t)[1].abs() < 1e-12);
+                assert_eq!(sign, y.eval(t)[2].signum());
+                assert!(
+                    t > t0 && t <= t0 + 2.0 * PI,
+                    "{t} outside the window from {t0}"
+                );
+            }
+            assert!(pts.windows(2).all(|w| w[0].0 < w[1].0), "not ascending");
+        }
+        // the mirrored half period gives the turns the whole period's scan gives
+        let mirrored = x.stationary_points(0.0);
+        let whole = with_second(&x, 0.0).stationary_points(0.0);
+        assert_eq!(mirrored.len(), whole.len());
+        for (a, b) in mirrored.iter().zip(&whole) {
+            assert!((a.0 - b.0).abs() < 1e-12 && a.1 == b.1, "{a:?} vs {b:?}");
         }
     }
 }
