@@ -624,19 +624,17 @@ pub fn torque(
     } else {
         x.stationary_points(start)
     };
-    // A half-wave symmetric motion, x(τ + π) = −x(τ), on a loop centred at zero with odd
-    // harmonics asked for in odd unknowns only: the second half of the period mirrors the first
-    // (the same memory, every sign turned), and with the minimum half a period after the maximum
-    // it is not played but counted twice. Where the extremes are not half a period apart (two
-    // maxima within round-off of each other) the whole period is played.
-    let odd = |k: usize| k % 2 == 1;
+    // A half-wave symmetric motion, x(τ + π) = −x(τ), on a loop centred at zero: the second
+    // half of the period mirrors the first (the same memory, every sign turned), and with the
+    // minimum half a period after the maximum it is not played but counted from the first (see
+    // `mirrored`). Where the extremes are not half a period apart (two maxima within round-off
+    // of each other) the whole period is played.
     let half_wave = matches!(regime, Regime::Closed { level } if level == 0.0)
         && x.drift == 0.0
-        && x.ks.iter().all(|&k| odd(k))
-        && out.iter().all(|&k| odd(k))
+        && x.ks.iter().all(|&k| k % 2 == 1)
         && basis
             .iter()
-            .all(|b| matches!(*b, Basis::Cos(k) | Basis::Sin(k) if odd(k)))
+            .all(|b| matches!(b, Basis::Cos(_) | Basis::Sin(_)))
         && global_min.is_some_and(|m| (m - start - PI).abs() < 1e-9);
     let mut halved = false;
     let mut t = start;
@@ -660,7 +658,7 @@ pub fn torque(
         }
     }
     let mut acc = if halved {
-        mirrored(p.acc)
+        mirrored(p.acc, out, basis)
     } else {
         p.piece(t, end);
         p.acc
@@ -683,21 +681,29 @@ pub fn torque(
 }
 
 /// The sums over half a period, from the maximum to the minimum, as sums over the whole period
-/// of a half-wave symmetric motion: each odd harmonic, its derivatives in odd unknowns, the work
-/// and the share in gross slip count twice, the mean is zero, and the loop's points are those of
-/// the first half and their mirror images half a period on.
-fn mirrored(mut acc: Torque) -> Torque {
-    for v in acc
-        .cos
-        .iter_mut()
-        .chain(acc.sin.iter_mut())
-        .chain(acc.d_cos.iter_mut().flatten())
-        .chain(acc.d_sin.iter_mut().flatten())
-    {
-        *v *= 2.0;
+/// of a half-wave symmetric motion. Half a period on, the torque is turned, M(τ + π) = −M(τ), and
+/// so is its derivative in an odd harmonic of the motion, while its derivative in an even one
+/// (which moves both halves alike) is the same; cos k(τ + π) = (−1)^k cos kτ. So a harmonic
+/// k of the torque and its derivative in a harmonic j count twice where k and j are both odd
+/// or both even (k = 0 the mean), and not at all otherwise; the work and the share in gross
+/// slip count twice, and the loop's points are those of the first half and their mirror images.
+fn mirrored(mut acc: Torque, out: &[usize], basis: &[Basis]) -> Torque {
+    let even = |b: &Basis| matches!(*b, Basis::Cos(j) | Basis::Sin(j) if j % 2 == 0);
+    let factor = |k_even: bool, b: &Basis| if even(b) == k_even { 2.0 } else { 0.0 };
+    for (i, &k) in out.iter().enumerate() {
+        let k_even = k % 2 == 0;
+        let own = if k_even { 0.0 } else { 2.0 };
+        acc.cos[i] *= own;
+        acc.sin[i] *= own;
+        for (j, b) in basis.iter().enumerate() {
+            acc.d_cos[i][j] *= factor(k_even, b);
+            acc.d_sin[i][j] *= factor(k_even, b);
+        }
     }
     acc.mean = 0.0;
-    acc.d_mean.fill(0.0);
+    for (d, b) in acc.d_mean.iter_mut().zip(basis) {
+        *d *= factor(true, b);
+    }
     acc.work *= 2.0;
     acc.slip_share *= 2.0;
     let second: Vec<LoopPoint> = acc
@@ -873,8 +879,16 @@ mod tests {
 
     #[test]
     fn half_a_period_mirrored_equals_the_whole_period_played() {
-        let out = [1, 3, 5];
-        let basis = [Basis::Cos(1), Basis::Sin(1), Basis::Cos(3), Basis::Sin(3)];
+        // odd and even harmonics, as Hill's method asks for
+        let out = [1, 2, 3, 4, 5];
+        let basis = [
+            Basis::Cos(1),
+            Basis::Sin(1),
+            Basis::Cos(2),
+            Basis::Sin(2),
+            Basis::Cos(3),
+            Basis::Sin(3),
+        ];
         let centred = Regime::Closed { level: 0.0 };
         for backbone in [Backbone::Microslip, Backbone::Capped] {
             let (f, s) = friction(backbone);
@@ -902,6 +916,9 @@ mod tests {
                         "{backbone:?} a = {a}, {what}: {p} vs {q}"
                     )
                 };
+                for j in 0..basis.len() {
+                    near(half.d_mean[j], full.d_mean[j], "d mean");
+                }
                 for i in 0..out.len() {
                     near(half.cos[i], full.cos[i], "cos");
                     near(half.sin[i], full.sin[i], "sin");
