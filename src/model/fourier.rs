@@ -5,11 +5,11 @@
 pub fn trig(tau: f64, kmax: usize, cos: &mut Vec<f64>, sin: &mut Vec<f64>) {
     cos.resize(kmax + 1, 0.0);
     sin.resize(kmax + 1, 0.0);
-    trig_into(tau, &mut cos[..=kmax], &mut sin[..=kmax]);
+    trig_into(tau, cos, sin);
 }
 
-/// [`trig`] into slices of equal length, k = 0..len (the AFT's inner loop, without a length
-/// check a harmonic).
+/// [`trig`] into slices of equal length, k = 0..len: for buffers sized once, as the AFT's
+/// quadrature loop keeps them.
 pub fn trig_into(tau: f64, cos: &mut [f64], sin: &mut [f64]) {
     let (s1, c1) = tau.sin_cos();
     let (mut c, mut s) = (1.0, 0.0);

@@ -630,8 +630,7 @@ pub fn torque(
     // `mirrored`). Where the extremes are not half a period apart (two maxima within round-off
     // of each other) the whole period is played.
     let half_wave = matches!(regime, Regime::Closed { level } if level == 0.0)
-        && x.drift == 0.0
-        && x.ks.iter().all(|&k| k % 2 == 1)
+        && x.half_wave()
         && basis
             .iter()
             .all(|b| matches!(b, Basis::Cos(_) | Basis::Sin(_)))

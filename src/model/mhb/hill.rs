@@ -146,8 +146,9 @@ fn sectors(
     };
     let sectors = sectors.into_iter().filter(|i| !i.is_empty()).map(|idx| {
         let sub = DMatrix::from_fn(idx.len(), idx.len(), |r, c| a[(idx[r], idx[c])]);
-        // the ring's turning pairs of each harmonic in this sector, in its own indices
-        let local = |g: usize| idx.iter().position(|&i| i == g);
+        // the ring's turning pairs of each harmonic in this sector, in its own indices (`idx`
+        // ascends)
+        let local = |g: usize| idx.binary_search(&g).ok();
         let turns: Vec<RingTurn> = ks
             .iter()
             .enumerate()

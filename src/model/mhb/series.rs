@@ -28,6 +28,11 @@ impl Series {
         self.ks.last().copied().unwrap_or(0)
     }
 
+    /// Half-wave symmetric, x(τ + π) = −x(τ): odd harmonics only and no drift.
+    pub fn half_wave(&self) -> bool {
+        self.drift == 0.0 && self.ks.iter().all(|k| k % 2 == 1)
+    }
+
     /// x(τ) and its first two derivatives, with cos kτ, sin kτ given (index k).
     pub fn eval_with(&self, tau: f64, cos: &[f64], sin: &[f64]) -> [f64; 3] {
         let mut d = [self.drift * tau, self.drift, 0.0];
@@ -138,8 +143,7 @@ impl Series {
         // a half-wave symmetric series, x(τ + π) = −x(τ), turns the other way half a period
         // after each turn: the first half is scanned and mirrored (where t0 is no turn, whose
         // mirror would fall on the half's end)
-        let half_wave = self.drift == 0.0 && self.ks.iter().all(|k| k % 2 == 1);
-        if half_wave && !at_turn {
+        if self.half_wave() && !at_turn {
             let first = self.turns_in(t0, h, n / 2, start, false);
             let pi = std::f64::consts::PI;
             let second: Vec<(f64, f64)> = first.iter().map(|&(t, d)| (t + pi, -d)).collect();
