@@ -112,7 +112,9 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
         },
         mhb_workload()?,
         map_workload()?,
+        map_mhb_workload()?,
         optimize_workload()?,
+        optimize_mhb_workload()?,
     ])
 }
 
@@ -144,19 +146,10 @@ fn map_workload() -> Result<Workload, ModelError> {
     let x = MapAxis::new(Key::P, 1e4, 1e6, 256, true, &base)?;
     let y = MapAxis::new(Key::C, 0.1, 10.0, 256, true, &base)?;
     let study = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default())?;
-    let spec = MapSpec::new(x, y, study, base)?;
-    Ok(Workload {
-        name: "map_closed_form_256",
-        run: Box::new(move || {
-            let control = Control::default();
-            let (r, outcome) = map::compute(&spec, Shard::WHOLE, &control, &|_, _| {}, &mut |_| {});
-            if outcome != Outcome::Complete || r.computed() != spec.cells() {
-                return Err("the map did not complete".into());
-            }
-            black_box(r);
-            Ok(())
-        }),
-    })
+    Ok(map_run(
+        "map_closed_form_256",
+        MapSpec::new(x, y, study, base)?,
+    ))
 }
 
 /// The same map with the band scan on the GPU (`gpu_map`). `Err` says why it cannot run here.
@@ -186,16 +179,56 @@ pub fn map_gpu_workload() -> Result<Workload, String> {
 }
 
 /// `optimize --over p=1e4:1e6 --objective work-discs --at 0.3 --backbone capped --solver hb`.
-fn optimize_workload() -> Result<Workload, ModelError> {
+/// peak a1 over γ ∈ [0.05, 5] on 32 × 32 cells of p ∈ [2e4, 2e5] × C ∈ [0.3, 3], both log, the
+/// capped backbone, the paper's data otherwise, multi-harmonic balance at its default tolerance,
+/// the peaks followed from cell to cell, on every core.
+fn map_mhb_workload() -> Result<Workload, ModelError> {
     let base = DamperParams {
         backbone: Backbone::Capped,
         ..DamperParams::default()
     };
-    let hb = SolverSpec::from(Some(Solver::HarmonicBalance));
-    let study = Study::new(Objective::WorkDiscs, Band::At(0.3), hb)?;
+    let x = MapAxis::new(Key::P, 2e4, 2e5, 32, true, &base)?;
+    let y = MapAxis::new(Key::C, 0.3, 3.0, 32, true, &base)?;
+    let mhb = SolverSpec::from(Some(Solver::MultiHarmonic));
+    let study = Study::new(Objective::PeakA1, Band::default(), mhb)?;
+    Ok(map_run("map_mhb_32", MapSpec::new(x, y, study, base)?))
+}
+
+/// A workload that computes the whole map on every core.
+fn map_run(name: &'static str, spec: MapSpec) -> Workload {
+    Workload {
+        name,
+        run: Box::new(move || {
+            let control = Control::default();
+            let (r, outcome) = map::compute(&spec, Shard::WHOLE, &control, &|_, _| {}, &mut |_| {});
+            if outcome != Outcome::Complete || r.computed() != spec.cells() {
+                return Err("the map did not complete".into());
+            }
+            black_box(r);
+            Ok(())
+        }),
+    }
+}
+
+/// `optimize_pressure_capped` by multi-harmonic balance.
+fn optimize_mhb_workload() -> Result<Workload, ModelError> {
+    optimize_by("optimize_pressure_capped_mhb", Solver::MultiHarmonic)
+}
+
+fn optimize_workload() -> Result<Workload, ModelError> {
+    optimize_by("optimize_pressure_capped", Solver::HarmonicBalance)
+}
+
+/// work-discs over p ∈ [1e4, 1e6] at γ = 0.3, capped, the paper's data otherwise.
+fn optimize_by(name: &'static str, solver: Solver) -> Result<Workload, ModelError> {
+    let base = DamperParams {
+        backbone: Backbone::Capped,
+        ..DamperParams::default()
+    };
+    let study = Study::new(Objective::WorkDiscs, Band::At(0.3), Some(solver).into())?;
     let spec = OptimizeSpec::new(Key::P, (1e4, 1e6), None, DEFAULT_SCAN, study, base)?;
     Ok(Workload {
-        name: "optimize_pressure_capped",
+        name,
         run: Box::new(move || {
             black_box(model(optimize::optimize(&spec))?);
             Ok(())
@@ -312,12 +345,24 @@ fn design_frames(
     })
 }
 
-/// Median wall time of `f` over repeated runs: at least 7, and about half a second in all.
+/// A workload whose first run takes longer than this many seconds is timed three times.
+const LONG_RUN: f64 = 5.0;
+
+/// Median wall time of `f` over repeated runs: at least 7, and about half a second in all (3,
+/// the first included, for a workload of more than [`LONG_RUN`] seconds).
 pub fn median_seconds(f: &mut dyn FnMut() -> Result<(), String>) -> Result<(f64, usize), String> {
+    let t = Instant::now();
     f()?; // warm-up
+    let first = t.elapsed().as_secs_f64();
     let mut times = Vec::new();
+    // a workload of many seconds (the multi-harmonic map) warms nothing up: it counts, and
+    // three runs make its median
+    let runs = if first > LONG_RUN { 3 } else { 7 };
+    if first > LONG_RUN {
+        times.push(first);
+    }
     let start = Instant::now();
-    while times.len() < 7 || (start.elapsed().as_secs_f64() < 0.5 && times.len() < 100_000) {
+    while times.len() < runs || (start.elapsed().as_secs_f64() < 0.5 && times.len() < 100_000) {
         let t = Instant::now();
         f()?;
         times.push(t.elapsed().as_secs_f64());

@@ -62,7 +62,8 @@ impl Scan {
     }
 }
 
-fn scan_grid(min: f64, max: f64) -> GammaGrid {
+/// The scan's grid of a band: [`SCAN_POINTS`] log-spaced γ.
+pub fn scan_grid(min: f64, max: f64) -> GammaGrid {
     GammaGrid {
         min,
         max,

@@ -2,15 +2,18 @@
 //! cancellable, one deterministic [`Shard`] of the cells at a time if asked (merged back by
 //! [`super::shards`]).
 //!
-//! Every cell is the objective computed alone for its parameter set ([`MapSpec::evaluate`]):
-//! the base parameters with the two keys set to the cell's values. The driver ([`compute`]) runs
+//! Every cell is the objective for its parameter set: the base parameters with the two keys set
+//! to the cell's values. With the closed form and first-harmonic balance it is computed alone
+//! ([`MapSpec::evaluate`], bit for bit); a multi-harmonic band figure starts from a nearby
+//! cell's peaks ([`MapSpec::evaluate_from`], see `compute_following`), and agrees with the
+//! cell computed alone to the harmonic choice's tolerance. The driver ([`compute`]) runs
 //! on the caller's rayon pool (the model has no threads of its own: a caller that wants fewer
 //! cores installs a smaller pool). Cells are computed in passes of halving stride, so a coarse
 //! picture of the whole map comes first and every cell is still computed exactly once.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use super::objective::{Evaluation, Flags, Study};
+use super::objective::{Evaluation, Flags, Study, Warm};
 use super::params::{DamperParams, Derived, Key};
 use super::{ModelError, short};
 
@@ -196,15 +199,16 @@ impl MapSpec {
 
     /// The objective at cell `index`, computed alone.
     pub fn evaluate(&self, index: usize) -> Evaluation {
+        self.evaluate_from(index, None).0
+    }
+
+    /// The objective at cell `index`, starting from a nearby cell's peaks where the study
+    /// follows them ([`Study::evaluate_from`]).
+    pub fn evaluate_from(&self, index: usize, warm: Option<&Warm>) -> (Evaluation, Option<Warm>) {
         let (i, j) = self.position(index);
         match self.params_at(i, j) {
-            Ok(p) => self.study.evaluate(&p),
-            Err(e) => Evaluation {
-                value: None,
-                gamma: None,
-                flags: Flags::NO_ANSWER,
-                why: Some(e.to_string()),
-            },
+            Ok(p) => self.study.evaluate_from(&p, warm),
+            Err(e) => (Evaluation::none(e.to_string()), None),
         }
     }
 }
@@ -334,6 +338,14 @@ impl MapResult {
         out
     }
 
+    /// Cell `index` from its evaluation, and its reason where it has no value.
+    fn store(&mut self, index: usize, e: &Evaluation) {
+        self.cells[index] = Some(Cell::from(e));
+        if let (None, Some(why)) = (e.value, &e.why) {
+            self.add_reason(index, why);
+        }
+    }
+
     fn add_reason(&mut self, index: usize, why: &str) {
         if self.reasons.len() < MAX_REASONS {
             self.reasons.push((index, why.to_string()));
@@ -344,10 +356,7 @@ impl MapResult {
 /// Passes of cell indices: the first on a coarse sub-grid of about 16 × 16 cells (its stride a
 /// power of two), each next one the cells of the half-stride grid not yet done.
 pub fn passes(nx: usize, ny: usize) -> Vec<Vec<usize>> {
-    let mut stride = 1usize;
-    while stride * 32 <= nx.max(ny) {
-        stride *= 2;
-    }
+    let mut stride = first_stride(nx, ny);
     let mut out = Vec::new();
     let mut coarser = None;
     while stride >= 1 {
@@ -399,6 +408,9 @@ pub fn compute(
     progress: &(dyn Fn(usize, usize) + Sync),
     on_pass: &mut dyn FnMut(&MapResult),
 ) -> (MapResult, Outcome) {
+    if spec.study.follows(&spec.base) {
+        return compute_following(spec, shard, control, progress, on_pass);
+    }
     let mut result = MapResult::empty(*spec, shard);
     let total = (0..spec.cells()).filter(|&k| shard.contains(k)).count();
     for pass in passes(spec.x.n, spec.y.n) {
@@ -411,19 +423,140 @@ pub fn compute(
         });
         for (&k, e) in mine.iter().zip(done) {
             if let Some(e) = e {
-                result.cells[k] = Some(Cell::from(&e));
-                if let (None, Some(why)) = (e.value, &e.why) {
-                    result.add_reason(k, why);
-                }
+                result.store(k, &e);
             }
         }
-        result.reasons.sort_by_key(|(k, _)| *k);
-        on_pass(&result);
-        if control.cancelled() {
+        if pass_done(&mut result, control, on_pass) {
             return (result, Outcome::Cancelled);
         }
     }
     (result, Outcome::Complete)
+}
+
+/// After a pass: the reasons in cell order, the watcher told; whether the map was cancelled.
+fn pass_done(
+    result: &mut MapResult,
+    control: &Control,
+    on_pass: &mut dyn FnMut(&MapResult),
+) -> bool {
+    result.reasons.sort_by_key(|(k, _)| *k);
+    on_pass(result);
+    control.cancelled()
+}
+
+/// [`compute`] for a study that follows peaks from cell to cell: the first pass in chains, one
+/// a row of its coarse grid, each cell from the one before; every later cell from the nearest
+/// cell of an earlier pass (of the same shard). Which cell starts from which depends on the
+/// map and the shard alone, so the numbers do not depend on the number of threads; a sharded
+/// map's cells start from other neighbours than the whole map's, and agree with them to the
+/// solver's tolerance rather than bit for bit.
+fn compute_following(
+    spec: &MapSpec,
+    shard: Shard,
+    control: &Control,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    on_pass: &mut dyn FnMut(&MapResult),
+) -> (MapResult, Outcome) {
+    use std::sync::Arc;
+    let mut result = MapResult::empty(*spec, shard);
+    let total = (0..spec.cells()).filter(|&k| shard.contains(k)).count();
+    let nx = spec.x.n;
+    let mut warms: Vec<Option<Arc<Warm>>> = vec![None; spec.cells()];
+    let count = || {
+        let n = control.done.fetch_add(1, Ordering::Relaxed) + 1;
+        progress(n, total);
+    };
+    for (level, pass) in passes(nx, spec.y.n).into_iter().enumerate() {
+        let mine: Vec<usize> = pass.into_iter().filter(|&k| shard.contains(k)).collect();
+        let done: Vec<(usize, Evaluation, Option<Warm>)> = if level == 0 {
+            let mut rows: Vec<Vec<usize>> = Vec::new();
+            for &k in &mine {
+                match rows.last_mut() {
+                    Some(row) if row[0] / nx == k / nx => row.push(k),
+                    _ => rows.push(vec![k]),
+                }
+            }
+            super::batches::map_until(&rows, &control.cancel, |row| {
+                let mut out = Vec::with_capacity(row.len());
+                let mut warm: Option<Warm> = None;
+                for &k in row {
+                    if control.cancelled() {
+                        break;
+                    }
+                    let (e, w) = spec.evaluate_from(k, warm.as_ref());
+                    count();
+                    if w.is_some() {
+                        warm = w.clone();
+                    }
+                    out.push((k, e, w));
+                }
+                out
+            })
+            .into_iter()
+            .flatten()
+            .flatten()
+            .collect()
+        } else {
+            let from: Vec<Option<Arc<Warm>>> = mine
+                .iter()
+                .map(|&k| nearest_warm(&warms, spec, k, level).cloned())
+                .collect();
+            let items: Vec<(usize, Option<Arc<Warm>>)> = mine.iter().copied().zip(from).collect();
+            super::batches::map_until(&items, &control.cancel, |(k, w)| {
+                let (e, w) = spec.evaluate_from(*k, w.as_deref());
+                count();
+                (*k, e, w)
+            })
+            .into_iter()
+            .flatten()
+            .collect()
+        };
+        for (k, e, w) in done {
+            result.store(k, &e);
+            warms[k] = w.map(Arc::new);
+        }
+        if pass_done(&mut result, control, on_pass) {
+            return (result, Outcome::Cancelled);
+        }
+    }
+    (result, Outcome::Complete)
+}
+
+/// The stride of the first of [`passes`].
+fn first_stride(nx: usize, ny: usize) -> usize {
+    let mut stride = 1usize;
+    while stride * 32 <= nx.max(ny) {
+        stride *= 2;
+    }
+    stride
+}
+
+/// The warm start of the nearest cell that has one (in index steps), searched within twice the
+/// stride of the passes before `level` (level ≥ 1): where the cells done so far lie.
+fn nearest_warm<'a, T>(
+    warms: &'a [Option<T>],
+    spec: &MapSpec,
+    k: usize,
+    level: usize,
+) -> Option<&'a T> {
+    let (nx, ny) = (spec.x.n, spec.y.n);
+    let (i, j) = spec.position(k);
+    let reach = 2 * (first_stride(nx, ny) >> (level.max(1) - 1).min(20)).max(1);
+    let mut best: Option<(usize, usize)> = None;
+    for jj in j.saturating_sub(reach)..(j + reach + 1).min(ny) {
+        for ii in i.saturating_sub(reach)..(i + reach + 1).min(nx) {
+            let kk = jj * nx + ii;
+            if warms[kk].is_none() {
+                continue;
+            }
+            let d = ii.abs_diff(i).pow(2) + jj.abs_diff(j).pow(2);
+            // ties to the lower index, so the choice is the same on any machine
+            if best.is_none_or(|(bd, bk)| d < bd || (d == bd && kk < bk)) {
+                best = Some((d, kk));
+            }
+        }
+    }
+    best.and_then(|(_, kk)| warms[kk].as_ref())
 }
 
 #[cfg(test)]

@@ -10,8 +10,19 @@
 //!
 //! With the closed form the scan and the refinement use the quartic's roots directly (the roots
 //! `solve_at` returns, without its per-point check and stability), which makes a 256 × 256 map
-//! a fraction of a second. The other solvers scan with their `sweep` (which follows every
-//! branch) and refine with `solve_at`.
+//! a fraction of a second. First-harmonic balance scans with its `sweep` (which follows every
+//! branch) and refines with `solve_at`.
+//!
+//! Multi-harmonic balance over a band does not solve points from cold
+//! ([`super::mhb::extremum`]): the band is traced once (a sweep's continuation, without
+//! stability verdicts), each of its best local maxima is climbed along its branch by the secant
+//! method on the objective's rate d/d ln γ (Newton on the balance plus that rate's root), and
+//! Hill's verdict is taken at the answer alone. [`Study::evaluate_from`] then starts a nearby
+//! parameter set (the next map cell, the next scan point of `optimize`) from these peaks: each
+//! is solved from its neighbour's solution and climbed again, and the band is traced afresh
+//! only where the first harmonic's outline of the band has a jump region or no answer, or a
+//! peak cannot be solved ([`Search`] says which). A followed answer carries the `partial` flag
+//! of the trace it descends from.
 
 use super::band_scan::{self, Candidate, FastScan, Scan};
 use super::closed_form::ClosedForm;
@@ -292,6 +303,29 @@ impl Flags {
     }
 }
 
+/// How a band figure was found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Search {
+    /// A scan of the band (or one γ solved).
+    #[default]
+    Scanned,
+    /// The peaks of a neighbouring parameter set followed (multi-harmonic balance).
+    Followed,
+    /// A neighbour's peaks could not be followed (the band's shape changed, or Newton failed):
+    /// the band scanned afresh.
+    Retraced,
+}
+
+impl Search {
+    pub fn name(self) -> &'static str {
+        match self {
+            Search::Scanned => "scanned",
+            Search::Followed => "followed",
+            Search::Retraced => "retraced",
+        }
+    }
+}
+
 /// An objective's answer for one parameter set.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Evaluation {
@@ -302,18 +336,24 @@ pub struct Evaluation {
     pub flags: Flags,
     /// Why there is no answer, or where the band has none.
     pub why: Option<String>,
+    pub search: Search,
 }
 
 impl Evaluation {
-    fn none(why: impl Into<String>) -> Evaluation {
+    pub fn none(why: impl Into<String>) -> Evaluation {
         Evaluation {
             value: None,
             gamma: None,
             flags: Flags::NO_ANSWER,
             why: Some(why.into()),
+            search: Search::Scanned,
         }
     }
 }
+
+/// What one parameter set's band figure leaves for a nearby one to start from (multi-harmonic
+/// balance: its peaks and the band's shape; see [`super::mhb::extremum`]).
+pub type Warm = super::mhb::extremum::Warm;
 
 /// An objective over a band, by a solver: what a map computes for each parameter set.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -377,6 +417,65 @@ impl Study {
         }
     }
 
+    /// Whether [`Study::evaluate_from`] gains from a neighbour's [`Warm`]: a band figure by
+    /// multi-harmonic balance.
+    pub fn follows(&self, params: &DamperParams) -> bool {
+        matches!(self.band, Band::Range { .. })
+            && self.objective != Objective::Solutions
+            && self.solver.resolve(params) == Solver::MultiHarmonic
+    }
+
+    /// [`Study::evaluate`], starting where it can from a nearby parameter set's peaks (`warm`),
+    /// and what this one leaves for the next. Where the study does not follow peaks
+    /// ([`Study::follows`]) it is `evaluate` exactly.
+    pub fn evaluate_from(
+        &self,
+        params: &DamperParams,
+        warm: Option<&Warm>,
+    ) -> (Evaluation, Option<Warm>) {
+        let Band::Range { min, max } = self.band else {
+            return (self.evaluate(params), None);
+        };
+        if !self.follows(params) {
+            return (self.evaluate(params), None);
+        }
+        let solver = match super::mhb::Mhb::new(params, self.solver.mhb)
+            .and_then(super::mhb::solve::MhbSolver::new)
+        {
+            Ok(s) => s,
+            Err(e) => return (Evaluation::none(e.to_string()), None),
+        };
+        if let Err(e) = solver_for(params, &self.solver) {
+            return (Evaluation::none(e.to_string()), None);
+        }
+        let found = super::mhb::extremum::band_peaks(&solver, self.objective, (min, max), warm);
+        let mut flags = Flags::default();
+        if found.partial {
+            flags.insert(Flags::PARTIAL);
+        }
+        if found.most_states > 1 {
+            flags.insert(Flags::JUMP);
+        }
+        let search = if found.retraced {
+            Search::Retraced
+        } else if warm.is_some() {
+            Search::Followed
+        } else {
+            Search::Scanned
+        };
+        let mut e = match &found.point {
+            Some(point) => self.answer(point, params.backbone, flags, found.why.clone()),
+            None => Evaluation::none(
+                found
+                    .why
+                    .clone()
+                    .unwrap_or_else(|| "no steady state anywhere in the band".into()),
+            ),
+        };
+        e.search = search;
+        (e, found.warm)
+    }
+
     /// The answer from candidates (γ, the objective's value there) found by another search
     /// of the band (the GPU's), confirmed as a scan's are. Where several steady states coexist
     /// in the band, that search must say so: this one assumes there is one.
@@ -429,6 +528,7 @@ impl Study {
                     gamma: Some(g),
                     flags,
                     why: scan.why,
+                    search: Search::Scanned,
                 },
                 _ => none(scan.why),
             };
@@ -531,6 +631,7 @@ impl Study {
             gamma: Some(point.gamma),
             flags,
             why,
+            search: Search::Scanned,
         }
     }
 }

@@ -7,7 +7,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::batches::map_until;
-use super::objective::{Direction, Evaluation, Flags, Study};
+use super::objective::{Direction, Evaluation, Study, Warm};
 use super::params::{DamperParams, Key};
 use super::search::{brent_min, local_maxima};
 use super::{ModelError, short};
@@ -21,6 +21,8 @@ pub const MAX_OPTIMA: usize = 8;
 /// Brent's tolerance, relative in the key (absolute in ln of the key on a log scan).
 const KEY_TOL: f64 = 1e-6;
 const BRENT_EVALS: usize = 80;
+/// Scan points a chain holds where the study follows peaks from one point to the next.
+const CHAIN: usize = 8;
 
 /// What to optimise.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -100,14 +102,15 @@ impl OptimizeSpec {
 
     /// The objective with the key at `x`.
     pub fn evaluate(&self, x: f64) -> Evaluation {
+        self.evaluate_from(x, None).0
+    }
+
+    /// The objective with the key at `x`, from a nearby value's peaks where the study follows
+    /// them ([`Study::evaluate_from`]).
+    pub fn evaluate_from(&self, x: f64, warm: Option<&Warm>) -> (Evaluation, Option<Warm>) {
         match self.base.with(self.key, x) {
-            Ok(p) => self.study.evaluate(&p),
-            Err(e) => Evaluation {
-                value: None,
-                gamma: None,
-                flags: Flags::NO_ANSWER,
-                why: Some(e.to_string()),
-            },
+            Ok(p) => self.study.evaluate_from(&p, warm),
+            Err(e) => (Evaluation::none(e.to_string()), None),
         }
     }
 }
@@ -175,10 +178,37 @@ pub fn optimize_until(
 ) -> Option<Result<Optimization, ModelError>> {
     let cancelled = || cancel.load(Ordering::Relaxed);
     let xs: Vec<f64> = (0..spec.scan_points).map(|i| spec.scan_value(i)).collect();
-    let scan: Option<Vec<(f64, Evaluation)>> = map_until(&xs, cancel, |&x| (x, spec.evaluate(x)))
-        .into_iter()
-        .collect();
-    let scan = scan?;
+    let follows = spec.study.follows(&spec.base);
+    // a study that follows peaks scans in chains, each point from the one before (the chains
+    // fixed by the scan alone, so the numbers do not depend on the number of threads)
+    let chains: Vec<Vec<usize>> = if follows {
+        (0..xs.len())
+            .collect::<Vec<_>>()
+            .chunks(CHAIN)
+            .map(<[usize]>::to_vec)
+            .collect()
+    } else {
+        (0..xs.len()).map(|i| vec![i]).collect()
+    };
+    let done: Vec<Vec<(Evaluation, Option<Warm>)>> = map_until(&chains, cancel, |chain| {
+        let mut out: Vec<(Evaluation, Option<Warm>)> = Vec::with_capacity(chain.len());
+        for &i in chain {
+            if cancelled() {
+                break;
+            }
+            let from = out.iter().rev().find_map(|(_, w)| w.as_ref());
+            out.push(spec.evaluate_from(xs[i], from));
+        }
+        out
+    })
+    .into_iter()
+    .collect::<Option<Vec<_>>>()?;
+    if cancelled() || done.iter().map(Vec::len).sum::<usize>() < xs.len() {
+        return None;
+    }
+    let (evaluations, warms): (Vec<Evaluation>, Vec<Option<Warm>>) =
+        done.into_iter().flatten().unzip();
+    let scan: Vec<(f64, Evaluation)> = xs.iter().copied().zip(evaluations).collect();
     let dir = spec.study.objective.direction();
     // the signed value: larger is better
     let signed = |e: &Evaluation| {
@@ -228,7 +258,7 @@ pub fn optimize_until(
                     return f64::INFINITY;
                 }
                 let x = from_t(t).clamp(lo, hi);
-                let e = spec.evaluate(x);
+                let e = spec.evaluate_from(x, warms[i].as_ref()).0;
                 let v = signed(&e);
                 if let Some(v) = v
                     && v > best.0

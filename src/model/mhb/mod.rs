@@ -16,6 +16,7 @@
 //! balance and ‖F‖ reads the same.
 
 pub mod aft;
+pub mod extremum;
 pub mod hill;
 pub mod series;
 pub mod solve;

@@ -56,9 +56,21 @@ const HALVINGS: usize = 4;
 /// The most harmonics continuation traces with when H is chosen per point.
 const TRACE_HARMONICS: usize = 3;
 
+/// What a solve's error says where Newton converged but the most harmonics allowed do not meet
+/// the tolerance (the motion exists; its accuracy cannot be had here).
+pub const UNMET: &str = "do not meet the tolerance";
+
 /// A residual ‖F‖ below this is a solution (F is scaled by the excitation, as for first-harmonic
 /// balance).
 pub const RESIDUAL_TOL: f64 = 1e-8;
+
+/// Whether the states of a point get a stability verdict (Hill's, then a bounded simulation
+/// where Hill does not say stable), or none: a band scan needs one only at its answer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    Hill,
+    Skip,
+}
 
 /// A converged solution in its layout.
 #[derive(Clone, Debug)]
@@ -388,7 +400,7 @@ impl Mhb {
             if lay.highest() >= self.settings.max_harmonics {
                 if tail_met {
                     return Err(format!(
-                        "{} harmonics do not meet the tolerance {}: the first harmonic still \
+                        "{} harmonics {UNMET} {}: the first harmonic still \
                          changes by more than {} of itself from two thirds as many or {} from \
                          half as many",
                         self.settings.max_harmonics,
@@ -398,7 +410,7 @@ impl Mhb {
                     ));
                 }
                 return Err(format!(
-                    "{} harmonics do not meet the tolerance {} (the highest carry {:.1e} of the \
+                    "{} harmonics {UNMET} {} (the highest carry {:.1e} of the \
                      first)",
                     self.settings.max_harmonics,
                     self.settings.tol,
@@ -470,12 +482,17 @@ impl Mhb {
         Some(true)
     }
 
-    /// The state of a solution, with Hill's verdict.
-    fn state_of(&self, s: &Solution, omega: f64) -> SteadyState {
-        let mut st = match &s.at {
+    /// The state of a solution, without a stability verdict.
+    pub(super) fn plain_state(&self, s: &Solution, omega: f64) -> SteadyState {
+        match &s.at {
             Some(e) => self.state_with(&s.lay, &s.u, omega, s.residual, e),
             None => self.state(&s.lay, &s.u, omega, s.residual),
-        };
+        }
+    }
+
+    /// The state of a solution, with Hill's verdict.
+    pub(super) fn state_of(&self, s: &Solution, omega: f64) -> SteadyState {
+        let mut st = self.plain_state(s, omega);
         st.stable = hill::stability(self, &s.lay, &s.u, omega, self.resonant_harmonic(s, omega));
         if st.stable != Some(true) && self.settles_on(&st, omega) {
             st.stable = Some(true);
@@ -547,7 +564,13 @@ impl Mhb {
     /// Every distinct solution reached at γ, each pass of `starts` tried from its alternatives
     /// in turn until one converges; where one fails and `retry`, first-harmonic balance's
     /// solutions are tried too (not when they were the starts: the same failures again).
-    fn point(&self, gamma: f64, starts: Vec<Vec<Solution>>, retry: bool) -> (Point, Vec<Solution>) {
+    fn point(
+        &self,
+        gamma: f64,
+        starts: Vec<Vec<Solution>>,
+        retry: bool,
+        verdict: Verdict,
+    ) -> (Point, Vec<Solution>) {
         let omega = gamma * self.derived.omega0;
         let mut found: Vec<Solution> = Vec::new();
         let mut failure = None;
@@ -585,8 +608,13 @@ impl Mhb {
                     .collect();
             }
         }
-        let mut solutions: Vec<SteadyState> =
-            found.iter().map(|s| self.state_of(s, omega)).collect();
+        let mut solutions: Vec<SteadyState> = found
+            .iter()
+            .map(|s| match verdict {
+                Verdict::Hill => self.state_of(s, omega),
+                Verdict::Skip => self.plain_state(s, omega),
+            })
+            .collect();
         let mut order: Vec<usize> = (0..found.len()).collect();
         order.sort_by(|&a, &b| solutions[a].amp1.total_cmp(&solutions[b].amp1));
         solutions = order.iter().map(|&i| solutions[i].clone()).collect();
@@ -600,6 +628,11 @@ impl Mhb {
 
     /// Every solution at γ, from first-harmonic balance's starts.
     pub fn solve_at(&self, gamma: f64) -> (Point, Vec<Solution>) {
+        self.solve_at_with(gamma, Verdict::Hill)
+    }
+
+    /// [`Mhb::solve_at`], its states with `verdict`.
+    pub fn solve_at_with(&self, gamma: f64, verdict: Verdict) -> (Point, Vec<Solution>) {
         let omega = gamma * self.derived.omega0;
         let lay = self.first_layout();
         let starts = self
@@ -615,7 +648,7 @@ impl Mhb {
                 }]
             })
             .collect();
-        let (p, found) = self.point(gamma, starts, false);
+        let (p, found) = self.point(gamma, starts, false, verdict);
         if p.solutions.is_empty() && p.why.is_none() {
             return (
                 Point::none(
@@ -663,16 +696,9 @@ impl MhbSolver {
     }
 }
 
-impl SteadySolver for MhbSolver {
-    fn kind(&self) -> Solver {
-        Solver::MultiHarmonic
-    }
-
-    fn solve_at(&self, gamma: f64) -> Point {
-        self.mhb.solve_at(gamma).0
-    }
-
-    fn plan<'a>(&'a self, grid: &GammaGrid) -> Box<dyn SweepPlan + 'a> {
+impl MhbSolver {
+    /// The sweep's plan, its states with `verdict`.
+    fn mhb_plan(&self, grid: &GammaGrid, verdict: Verdict) -> MhbPlan<'_> {
         let lay = self.mhb.trace_layout();
         let r = AtLayout {
             mhb: &self.mhb,
@@ -684,12 +710,33 @@ impl SteadySolver for MhbSolver {
         };
         let segments =
             continuation::trace_past_stalls(&r, grid.min, grid.max, &opts).map(Segments::new);
-        Box::new(MhbPlan {
+        MhbPlan {
             solver: self,
             grid: *grid,
             lay,
             segments,
-        })
+            verdict,
+        }
+    }
+
+    /// Every point of the grid with the solutions behind its states (for warm starts), in one
+    /// chain on this thread, the states without a stability verdict.
+    pub fn trace(&self, grid: &GammaGrid) -> Vec<(Point, Vec<Solution>)> {
+        self.mhb_plan(grid, Verdict::Skip).found(0..grid.n)
+    }
+}
+
+impl SteadySolver for MhbSolver {
+    fn kind(&self) -> Solver {
+        Solver::MultiHarmonic
+    }
+
+    fn solve_at(&self, gamma: f64) -> Point {
+        self.mhb.solve_at(gamma).0
+    }
+
+    fn plan<'a>(&'a self, grid: &GammaGrid) -> Box<dyn SweepPlan + 'a> {
+        Box::new(self.mhb_plan(grid, Verdict::Hill))
     }
 }
 
@@ -698,6 +745,7 @@ struct MhbPlan<'a> {
     grid: GammaGrid,
     lay: Layout,
     segments: Option<Segments>,
+    verdict: Verdict,
 }
 
 impl SweepPlan for MhbPlan<'_> {
@@ -706,9 +754,15 @@ impl SweepPlan for MhbPlan<'_> {
         16
     }
 
+    fn points(&self, range: Range<usize>) -> Vec<Point> {
+        self.found(range).into_iter().map(|(p, _)| p).collect()
+    }
+}
+
+impl MhbPlan<'_> {
     /// Each point polishes the trace's passes, each from the last point's solution nearest to
     /// it (its harmonics and H included) where there is one.
-    fn points(&self, range: Range<usize>) -> Vec<Point> {
+    fn found(&self, range: Range<usize>) -> Vec<(Point, Vec<Solution>)> {
         let mhb = &self.solver.mhb;
         // the solutions at the last three γ, for the warm start and its predictor
         let mut last: (f64, Vec<Solution>) = (f64::NAN, Vec::new());
@@ -725,16 +779,16 @@ impl SweepPlan for MhbPlan<'_> {
             .map(|i| {
                 let g = self.grid.value(i);
                 let Some(seg) = &self.segments else {
-                    let (p, found) = mhb.solve_at(g);
-                    remember(&mut last, &mut before, &mut earlier, g, found);
-                    return p;
+                    let (p, found) = mhb.solve_at_with(g, self.verdict);
+                    remember(&mut last, &mut before, &mut earlier, g, found.clone());
+                    return (p, found);
                 };
                 let guesses = seg.guesses(g);
                 if guesses.is_empty() {
                     // no pass of the trace here: every solution from first-harmonic balance's
-                    let (p, found) = mhb.solve_at(g);
-                    remember(&mut last, &mut before, &mut earlier, g, found);
-                    return p;
+                    let (p, found) = mhb.solve_at_with(g, self.verdict);
+                    remember(&mut last, &mut before, &mut earlier, g, found.clone());
+                    return (p, found);
                 }
                 let starts: Vec<Vec<Solution>> = guesses
                     .into_iter()
@@ -760,9 +814,9 @@ impl SweepPlan for MhbPlan<'_> {
                         }
                     })
                     .collect();
-                let (p, found) = mhb.point(g, starts, true);
-                remember(&mut last, &mut before, &mut earlier, g, found);
-                p
+                let (p, found) = mhb.point(g, starts, true, self.verdict);
+                remember(&mut last, &mut before, &mut earlier, g, found.clone());
+                (p, found)
             })
             .collect()
     }

@@ -1,0 +1,524 @@
+//! A band figure by multi-harmonic balance without point solves from cold: the band's peaks
+//! followed along the branch and, across a map or a scan, from one parameter set to the next.
+//!
+//! **The peak of one branch.** At a solution u(γ) the branch's tangent comes from the Jacobian
+//! the solve already has: J·du/d ln γ = −ω ∂F/∂ω. The objective's rate along the branch,
+//! D = dv/d ln γ, is the objective's change along that tangent (exact for the twists' first
+//! harmonics, central differences of the state's figure otherwise). The peak is the root of D,
+//! found by the secant method with a bracket once D has changed sign (bisection where a secant
+//! step leaves it); each step starts Newton from the tangent's prediction, H chosen to the
+//! tolerance as everywhere. That is Newton on the balance augmented by D = 0, with D's own
+//! derivative taken by secants. A peak that reaches an end of the band with D still pointing
+//! out is the end's value (a boundary maximum stays one).
+//!
+//! **The band once.** Where no neighbour is known the band is traced as a sweep traces it (every
+//! branch, warm starts, the states without stability verdicts) on [`SCAN_POINTS`] log-spaced γ,
+//! and each of the best local maxima of the trace is climbed from its own solution.
+//!
+//! **The next parameter set.** A [`Warm`] keeps the peaks found and the band's shape by the
+//! first harmonic (its number of local maxima, where the best one is, how many states coexist):
+//! the next, nearby parameter set solves each peak from the neighbour's solution and climbs it
+//! again, a few Newton solves instead of a band's worth. Where the first harmonic's shape of
+//! the band changed (a peak born or gone, a jump region), or a peak cannot be followed (Newton
+//! fails, or it runs off its bracket), the band is traced afresh: [`Found::retraced`] says so.
+//! Hill's stability is decided once, at the answer.
+
+use nalgebra::DVector;
+
+use super::solve::{MhbSolver, Solution, UNMET, Verdict};
+use super::{Layout, Mhb};
+use crate::model::band_scan::scan_grid;
+use crate::model::grid::{GammaGrid, Point, Solver};
+use crate::model::objective::Objective;
+use crate::model::params::DamperParams;
+use crate::model::search::local_maxima;
+use crate::model::short;
+use crate::model::solver::{SolverSpec, solver_for};
+
+/// Local maxima of the trace climbed.
+const CLIMBED: usize = 3;
+/// A peak is followed to the next parameter set where it was at least this share of the best.
+const FOLLOWED_SHARE: f64 = 0.5;
+/// Steps of one climb, at most (a fold takes about 25 halvings to close in on).
+const CLIMB_STEPS: usize = 60;
+/// A climb has converged once its step in ln γ is below this: the value is then off by about
+/// its square times the peak's curvature, far below any tolerance of the harmonic choice.
+const CLIMB_TOL: f64 = 1e-7;
+/// The first step of a climb without a bracket, in ln γ, doubled while the slope keeps its sign.
+const FIRST_STEP: f64 = 0.01;
+/// How far in ln γ a followed peak may move from the neighbour's before it counts as lost.
+const FOLLOW_RANGE: f64 = 0.4;
+/// Where a solve from a neighbour's solution fails, it is tried again from this many harmonics.
+const FEW_HARMONICS: usize = 3;
+/// A solve that lands farther than this share of the motion from the tangent's prediction has
+/// left the branch (past a fold).
+const BRANCH_GAP: f64 = 0.2;
+/// The central difference's step in ln γ for the slope of a figure read off the state.
+const SLOPE_STEP: f64 = 1e-6;
+
+/// A local maximum of the objective over the band, at one solution.
+#[derive(Clone, Debug)]
+pub struct Peak {
+    pub gamma: f64,
+    pub value: f64,
+    pub solution: Solution,
+    /// The climb stopped where the most harmonics allowed do not meet the tolerance, with the
+    /// objective still rising: the best point it could resolve, and why.
+    pub unresolved: Option<String>,
+}
+
+/// The band by the first harmonic: where its local maxima are, and whether it can be read.
+#[derive(Clone, Debug, PartialEq)]
+struct Outline {
+    /// (γ, figure) of each local maximum, best first.
+    maxima: Vec<(f64, f64)>,
+    most_states: usize,
+    partial: bool,
+}
+
+/// What a parameter set's band figure leaves for the next one to start from.
+#[derive(Clone, Debug)]
+pub struct Warm {
+    peaks: Vec<Peak>,
+    /// The trace it comes from had points without a steady state.
+    partial: bool,
+    why: Option<String>,
+}
+
+/// The answer for one parameter set.
+#[derive(Clone, Debug)]
+pub struct Found {
+    /// The best peak's state, with Hill's verdict (`None`: no peak).
+    pub point: Option<Point>,
+    /// Most coexisting states the trace saw (1 where the peaks were followed).
+    pub most_states: usize,
+    /// Some γ of the trace had no steady state (inherited where the peaks were followed).
+    pub partial: bool,
+    pub why: Option<String>,
+    /// The band was traced although a neighbour was given: its peaks could not be followed.
+    pub retraced: bool,
+    pub warm: Option<Warm>,
+}
+
+impl Mhb {
+    /// [`Mhb::solve`] from a neighbour's solution; where that fails, again from its first few
+    /// harmonics alone. The harmonic choice accepts the first H on its way up that meets the
+    /// tolerance, and from a neighbour's many harmonics it can only go down one step: where the
+    /// neighbour needed more than this point does, the checks at two thirds and half of the
+    /// neighbour's H can fail where the way up from few harmonics succeeds.
+    pub fn solve_near(&self, start: &Solution, omega: f64) -> Result<Solution, String> {
+        let from = |lay: Layout| Solution {
+            u: start.lay.convert(&start.u, &lay),
+            lay,
+            residual: f64::INFINITY,
+            m1: f64::NAN,
+            at: None,
+        };
+        let first = self.solve(start, omega);
+        let few = self.layout(FEW_HARMONICS);
+        if first.is_ok() || start.lay.highest() <= few.highest() {
+            return first;
+        }
+        self.solve(&from(few), omega)
+    }
+
+    /// The objective's figure of the motion `u` at ω (the figure its state reports).
+    pub fn figure(&self, objective: Objective, lay: &Layout, u: &DVector<f64>, omega: f64) -> f64 {
+        let nk = lay.ks.len();
+        match objective {
+            Objective::PeakA1 | Objective::GammaPeakA1 => u[0].hypot(u[1]),
+            Objective::PeakA2 => u[2 * nk].hypot(u[2 * nk + 1]),
+            o => o.of_state(&self.state(lay, u, omega, 0.0)),
+        }
+    }
+
+    /// The figure at a solution, its rate d/d ln γ along the branch, and the branch's tangent
+    /// du/d ln γ; `None` where the Jacobian is singular.
+    fn slope(
+        &self,
+        objective: Objective,
+        s: &Solution,
+        omega: f64,
+    ) -> Option<(f64, f64, DVector<f64>)> {
+        let e = self.evaluate(&s.lay, &s.u, omega, true, false);
+        let j = e.j?;
+        let rhs = -self.d_omega(&s.lay, &s.u, omega) * omega;
+        let t = j.lu().solve(&rhs)?;
+        let v = self.figure(objective, &s.lay, &s.u, omega);
+        let nk = s.lay.ks.len();
+        let d = match objective {
+            // the first harmonic's amplitude: exact
+            Objective::PeakA1 | Objective::GammaPeakA1 => {
+                (s.u[0] * t[0] + s.u[1] * t[1]) / v.max(f64::MIN_POSITIVE)
+            }
+            Objective::PeakA2 => {
+                let (a, b) = (2 * nk, 2 * nk + 1);
+                (s.u[a] * t[a] + s.u[b] * t[b]) / v.max(f64::MIN_POSITIVE)
+            }
+            o => {
+                let h = SLOPE_STEP;
+                let up = self.figure(o, &s.lay, &(&s.u + &t * h), omega * h.exp());
+                let down = self.figure(o, &s.lay, &(&s.u - &t * h), omega * (-h).exp());
+                (up - down) / (2.0 * h)
+            }
+        };
+        (v.is_finite() && d.is_finite()).then_some((v, d, t))
+    }
+
+    /// The local maximum of the objective along the branch of `start` (a solution at γ0),
+    /// within [lo, hi] (ends of the band where they are `band`'s).
+    pub fn climb(
+        &self,
+        objective: Objective,
+        start: &Solution,
+        gamma0: f64,
+        (lo, hi): (f64, f64),
+        band: (f64, f64),
+    ) -> Result<Peak, Climb> {
+        let omega0 = self.derived.omega0;
+        let (xlo, xhi) = (lo.ln(), hi.ln());
+        let gamma_of = |x: f64| {
+            if x <= xlo {
+                lo
+            } else if x >= xhi {
+                hi
+            } else {
+                x.exp()
+            }
+        };
+        let mut x = gamma0.ln().clamp(xlo, xhi);
+        let mut s = start.clone();
+        let mut prev: Option<(f64, f64)> = None;
+        // the last points seen with the slope up and down
+        let (mut up, mut down): (Option<f64>, Option<f64>) = (None, None);
+        // the nearest γ uphill where the branch could not be followed: a fold lies before it
+        let mut wall: Option<f64> = None;
+        let mut step = FIRST_STEP;
+        let mut here = None;
+        for _ in 0..CLIMB_STEPS {
+            let gamma = gamma_of(x);
+            let (v, d, t) = match here.take() {
+                Some(h) => h,
+                None => self.slope(objective, &s, gamma * omega0).ok_or_else(|| {
+                    Climb::Failed(format!("at γ = {}: the Jacobian is singular", short(gamma)))
+                })?,
+            };
+            let peak = || Peak {
+                gamma,
+                value: v,
+                solution: s.clone(),
+                unresolved: None,
+            };
+            // an end with the slope pointing out of the range
+            if (x >= xhi && d >= 0.0) || (x <= xlo && d <= 0.0) {
+                let at_band_end = if x >= xhi { hi == band.1 } else { lo == band.0 };
+                return if at_band_end {
+                    Ok(peak())
+                } else {
+                    Err(Climb::Left)
+                };
+            }
+            if d == 0.0 {
+                return Ok(peak());
+            }
+            if d > 0.0 {
+                up = Some(up.map_or(x, |u: f64| u.max(x)));
+            } else {
+                down = Some(down.map_or(x, |w: f64| w.min(x)));
+            }
+            let secant = prev.and_then(|(xp, dp)| {
+                let m = (d - dp) / (x - xp);
+                (m < 0.0 && m.is_finite()).then(|| x - d / m)
+            });
+            let mut next = match (secant, up, down) {
+                (Some(n), Some(a), Some(b)) if n > a.min(b) && n < a.max(b) => n,
+                (_, Some(a), Some(b)) => 0.5 * (a + b),
+                (Some(n), _, _) => n,
+                _ => {
+                    let n = x + step * d.signum();
+                    step *= 2.0;
+                    n
+                }
+            };
+            if let (Some(a), Some(b)) = (up, down)
+                && (a - b).abs() < CLIMB_TOL
+            {
+                return Ok(peak());
+            }
+            next = next.clamp(xlo, xhi);
+            if let Some(w) = wall {
+                // the branch ends (a fold) between here and the wall: its top is the peak
+                if (w - x).abs() < CLIMB_TOL {
+                    return Ok(peak());
+                }
+                if (next - x) * (w - x) > 0.0 && (next - x).abs() >= (w - x).abs() {
+                    next = 0.5 * (x + w);
+                }
+            }
+            if (next - x).abs() < CLIMB_TOL {
+                return Ok(peak());
+            }
+            let predicted = Solution {
+                u: &s.u + &t * (next - x),
+                at: None,
+                ..s.clone()
+            };
+            let g = gamma_of(next);
+            let solved = self.solve_near(&predicted, g * omega0);
+            // beyond here the motion exists but cannot be resolved to the tolerance: as a scan
+            // would, the band's answer is the best point resolved, marked
+            if let Err(e) = &solved
+                && e.contains(UNMET)
+            {
+                return Ok(Peak {
+                    unresolved: Some(format!("at γ = {}: multi-harmonic balance: {e}", short(g))),
+                    ..peak()
+                });
+            }
+            // past a fold Newton fails, or lands on another branch far from the prediction
+            let followed = solved.ok().and_then(|n| {
+                let size = predicted.u.norm().max(f64::MIN_POSITIVE);
+                let gap = (&n.lay.convert(&n.u, &predicted.lay) - &predicted.u).norm();
+                if gap > BRANCH_GAP * size {
+                    return None;
+                }
+                let next_slope = self.slope(objective, &n, g * omega0)?;
+                Some((n, next_slope))
+            });
+            match followed {
+                Some((n, h)) => {
+                    s = n;
+                    here = Some(h);
+                    prev = Some((x, d));
+                    x = next;
+                }
+                None if (next - x) * d > 0.0 => wall = Some(next),
+                None => {
+                    return Err(Climb::Failed(format!(
+                        "at γ = {}: the branch could not be followed",
+                        short(g)
+                    )));
+                }
+            }
+        }
+        Err(Climb::Failed(format!(
+            "the peak was not located in {CLIMB_STEPS} steps near γ = {}",
+            short(gamma_of(x))
+        )))
+    }
+}
+
+/// Why a climb found no peak.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Climb {
+    /// The objective still rises at an end of the range that is not the band's: the peak is
+    /// elsewhere (or gone).
+    Left,
+    /// Newton failed on the way, or the climb did not settle.
+    Failed(String),
+}
+
+/// The band by the first harmonic, `None` where first-harmonic balance has no solver here.
+fn outline(params: &DamperParams, objective: Objective, grid: &GammaGrid) -> Option<Outline> {
+    let hb = solver_for(params, &SolverSpec::from(Some(Solver::HarmonicBalance))).ok()?;
+    let points = hb.sweep(grid);
+    let values: Vec<Option<f64>> = points
+        .iter()
+        .map(|p| crate::model::band_scan::point_value(objective, p))
+        .collect();
+    let maxima = local_maxima(&values, usize::MAX)
+        .into_iter()
+        .filter_map(|i| Some((points[i].gamma, values[i]?)))
+        .collect();
+    Some(Outline {
+        maxima,
+        most_states: points.iter().map(|p| p.solutions.len()).max().unwrap_or(0),
+        partial: points.iter().any(|p| p.solutions.is_empty()),
+    })
+}
+
+/// The band's peaks of `objective` over [min, max], from a neighbour's where one is given and
+/// its peaks can be followed, else from a trace of the band.
+pub fn band_peaks(
+    solver: &MhbSolver,
+    objective: Objective,
+    (min, max): (f64, f64),
+    warm: Option<&Warm>,
+) -> Found {
+    let mhb = &solver.mhb;
+    if let Some(w) = warm
+        && let Some(o) = outline(&mhb.params, objective, &scan_grid(min, max))
+        && o.most_states <= 1
+        && !o.partial
+        && let Some(found) = follow(mhb, objective, (min, max), w, &o)
+    {
+        return found;
+    }
+    let mut found = trace(solver, objective, (min, max));
+    found.retraced = warm.is_some();
+    found
+}
+
+/// The neighbour's peaks, each solved from its solution and climbed again (a peak that runs
+/// off its range is gone), and every peak of the first harmonic's outline worth having that
+/// none of them is near, climbed from its own solve; `None` where nothing is left.
+fn follow(
+    mhb: &Mhb,
+    objective: Objective,
+    band: (f64, f64),
+    warm: &Warm,
+    outline: &Outline,
+) -> Option<Found> {
+    let omega0 = mhb.derived.omega0;
+    let near = |g: f64| {
+        (
+            (g * (-FOLLOW_RANGE).exp()).max(band.0),
+            (g * FOLLOW_RANGE.exp()).min(band.1),
+        )
+    };
+    let mut peaks = Vec::with_capacity(warm.peaks.len());
+    for p in &warm.peaks {
+        // a peak that cannot be solved may still be there: only a trace can tell
+        let s = mhb.solve_near(&p.solution, p.gamma * omega0).ok()?;
+        match mhb.climb(objective, &s, p.gamma, near(p.gamma), band) {
+            Ok(peak) => peaks.push(peak),
+            Err(Climb::Left) => {}
+            Err(Climb::Failed(_)) => return None,
+        }
+    }
+    let top = outline.maxima.first().map_or(0.0, |m| m.1);
+    for &(g, v) in &outline.maxima {
+        let known = peaks
+            .iter()
+            .any(|p| (p.gamma.ln() - g.ln()).abs() <= 0.5 * FOLLOW_RANGE);
+        if known || v < FOLLOWED_SHARE * top {
+            continue;
+        }
+        // a peak the neighbour did not have
+        let (_, sols) = mhb.solve_at_with(g, Verdict::Skip);
+        let omega = g * omega0;
+        let best = sols
+            .iter()
+            .map(|s| (mhb.figure(objective, &s.lay, &s.u, omega), s))
+            .filter(|(v, _)| v.is_finite())
+            .max_by(|a, b| a.0.total_cmp(&b.0))?;
+        peaks.push(
+            mhb.climb(objective, best.1, g, near(g), band)
+                .unwrap_or_else(|_| Peak {
+                    gamma: g,
+                    value: best.0,
+                    solution: best.1.clone(),
+                    unresolved: None,
+                }),
+        );
+    }
+    if peaks.is_empty() {
+        return None;
+    }
+    Some(answer(mhb, peaks, 1, warm.partial, warm.why.clone()))
+}
+
+/// The band traced once and its best local maxima climbed.
+fn trace(solver: &MhbSolver, objective: Objective, band: (f64, f64)) -> Found {
+    let mhb = &solver.mhb;
+    let omega0 = mhb.derived.omega0;
+    let grid = scan_grid(band.0, band.1);
+    let traced = solver.trace(&grid);
+    let gammas: Vec<f64> = (0..grid.n)
+        .map(|i| match i {
+            0 => band.0,
+            i if i + 1 == grid.n => band.1,
+            i => grid.value(i),
+        })
+        .collect();
+    // each point's best solution and its figure
+    let best: Vec<Option<(f64, &Solution)>> = traced
+        .iter()
+        .zip(&gammas)
+        .map(|((_, sols), &g)| {
+            sols.iter()
+                .map(|s| (mhb.figure(objective, &s.lay, &s.u, g * omega0), s))
+                .filter(|(v, _)| v.is_finite())
+                .max_by(|a, b| a.0.total_cmp(&b.0))
+        })
+        .collect();
+    let values: Vec<Option<f64>> = best.iter().map(|b| b.map(|(v, _)| v)).collect();
+    let partial = traced.iter().any(|(p, _)| p.solutions.is_empty());
+    let why = traced.iter().find_map(|(p, _)| {
+        p.why
+            .as_ref()
+            .map(|w| format!("at γ = {}: {w}", short(p.gamma)))
+    });
+    let most_states = traced
+        .iter()
+        .map(|(p, _)| p.solutions.len())
+        .max()
+        .unwrap_or(0);
+    let n = gammas.len();
+    let mut peaks: Vec<Peak> = Vec::new();
+    for i in local_maxima(&values, CLIMBED) {
+        let Some((v, s)) = best[i] else { continue };
+        let bracket = (gammas[i.saturating_sub(1)], gammas[(i + 1).min(n - 1)]);
+        match mhb.climb(objective, s, gammas[i], bracket, band) {
+            Ok(p) if p.value >= v => peaks.push(p),
+            // a climb that failed or fell below its start: the trace's point stands
+            _ => peaks.push(Peak {
+                gamma: gammas[i],
+                value: v,
+                solution: s.clone(),
+                unresolved: None,
+            }),
+        }
+    }
+    answer(mhb, peaks, most_states, partial, why)
+}
+
+/// The answer from the peaks: the best one's state with Hill's verdict, and the peaks worth
+/// following.
+fn answer(
+    mhb: &Mhb,
+    mut peaks: Vec<Peak>,
+    most_states: usize,
+    mut partial: bool,
+    mut why: Option<String>,
+) -> Found {
+    if let Some(w) = peaks.iter().find_map(|p| p.unresolved.clone()) {
+        partial = true;
+        why = why.or(Some(w));
+    }
+    peaks.sort_by(|a, b| b.value.total_cmp(&a.value));
+    // two maxima of the trace can climb to one peak
+    let mut distinct: Vec<Peak> = Vec::with_capacity(peaks.len());
+    for p in peaks {
+        if !distinct
+            .iter()
+            .any(|q| (q.gamma.ln() - p.gamma.ln()).abs() < 1e3 * CLIMB_TOL)
+        {
+            distinct.push(p);
+        }
+    }
+    let mut peaks = distinct;
+    let point = peaks.first().map(|p| {
+        let omega = p.gamma * mhb.derived.omega0;
+        Point::new(p.gamma, vec![mhb.state_of(&p.solution, omega)])
+    });
+    let top = peaks.first().map_or(0.0, |p| p.value);
+    peaks.retain(|p| p.value >= FOLLOWED_SHARE * top);
+    // the loop's points are not needed to start from
+    for p in &mut peaks {
+        p.solution.at = None;
+    }
+    let warm = (!peaks.is_empty()).then(|| Warm {
+        peaks,
+        partial,
+        why: why.clone(),
+    });
+    Found {
+        point,
+        most_states,
+        partial,
+        why,
+        retraced: false,
+        warm,
+    }
+}

@@ -1,0 +1,190 @@
+//! Band figures by multi-harmonic balance whose peaks are followed from one parameter set to the
+//! next (maps, optimize): each answer against a dense multi-harmonic sweep of its own band,
+//! computed independently (every branch, Hill's verdicts, no peak following).
+
+use damper_explorer::model::band_scan::point_value;
+use damper_explorer::model::grid::{GammaGrid, Solver};
+use damper_explorer::model::map::{self, Control, MapAxis, MapSpec, Shard};
+use damper_explorer::model::objective::{Band, Flags, Objective, Search, Study};
+use damper_explorer::model::optimize::{OptimizeSpec, optimize};
+use damper_explorer::model::solver::{SolverSpec, solver_for};
+use damper_explorer::model::{Backbone, DamperParams, Key};
+
+fn mhb() -> SolverSpec {
+    SolverSpec::from(Some(Solver::MultiHarmonic))
+}
+
+/// peak a1 over [lo, hi] by multi-harmonic balance.
+fn peak_a1((min, max): (f64, f64)) -> Study {
+    Study::new(Objective::PeakA1, Band::Range { min, max }, mhb()).unwrap()
+}
+
+/// The largest figure over every state of a dense log sweep of [lo, hi], and the most states
+/// seen at one γ.
+fn dense(
+    params: &DamperParams,
+    objective: Objective,
+    (lo, hi): (f64, f64),
+    n: usize,
+) -> (f64, usize) {
+    let solver = solver_for(params, &mhb()).unwrap();
+    let points = solver.sweep(&GammaGrid::new(lo, hi, n, true).unwrap());
+    let best = points
+        .iter()
+        .filter_map(|p| point_value(objective, p))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let most = points.iter().map(|p| p.solutions.len()).max().unwrap_or(0);
+    (best, most)
+}
+
+/// Within 0.5 % of the dense sweep, and not below it by more than the harmonic choice's
+/// tolerance (a located peak is at least as high as the sweep's samples of it).
+fn assert_near_dense(what: &str, value: f64, dense: f64) {
+    let gap = (value - dense) / dense;
+    assert!(
+        gap.abs() <= 5e-3 && gap >= -1e-3,
+        "{what}: {value} against the dense sweep's {dense} ({:+.3} %)",
+        100.0 * gap
+    );
+}
+
+#[test]
+fn map_cells_whose_peaks_were_followed_equal_a_dense_sweep_of_their_band() {
+    // the 6 × 4 map where the first harmonic is up to 62 % off: p across the discs' passage
+    // from gross slip to sticking, both backbones
+    for backbone in [Backbone::Capped, Backbone::Microslip] {
+        let base = DamperParams {
+            backbone,
+            ..Default::default()
+        };
+        let x = MapAxis::new(Key::P, 2e4, 2e5, 6, true, &base).unwrap();
+        let y = MapAxis::new(Key::C, 0.3, 3.0, 4, true, &base).unwrap();
+        let band = (0.3, 3.0);
+        let study = peak_a1(band);
+        let spec = MapSpec::new(x, y, study, base).unwrap();
+        let (result, _) = map::compute(
+            &spec,
+            Shard::WHOLE,
+            &Control::default(),
+            &|_, _| {},
+            &mut |_| {},
+        );
+        for k in 0..spec.cells() {
+            let cell = result.cells[k].unwrap();
+            let (i, j) = spec.position(k);
+            let params = spec.params_at(i, j).unwrap();
+            let (d, most) = dense(&params, Objective::PeakA1, band, 301);
+            assert_eq!(most, 1, "{backbone:?} cell {k}: one state at every γ");
+            assert_near_dense(
+                &format!("{backbone:?} cell ({i}, {j})"),
+                cell.value.unwrap(),
+                d,
+            );
+        }
+        // the map's cells after its first did follow: along one row, from one cell to the next
+        let mut warm = None;
+        let mut followed = 0;
+        for i in 0..x.n {
+            let (e, w) = study.evaluate_from(&spec.params_at(i, 1).unwrap(), warm.as_ref());
+            followed += usize::from(e.search == Search::Followed);
+            warm = w.or(warm);
+        }
+        assert!(
+            followed >= x.n - 2,
+            "{backbone:?}: {followed} of {} followed",
+            x.n
+        );
+    }
+}
+
+#[test]
+fn a_peak_that_moves_from_the_band_s_end_inside_is_followed_to_the_right_answer() {
+    // capped, C = 0.3: below p ≈ 9·10⁴ the discs slip and a1 is largest at the band's lower end
+    // (γ = 0.05, a boundary maximum), above it the resonance near γ ≈ 1.1 is the peak: the
+    // number and the place of the peaks change along the chain
+    let study = peak_a1((0.05, 5.0));
+    let mut warm = None;
+    let mut seen_end = false;
+    let mut seen_inside = false;
+    for p in [6.1e4, 7.6e4, 9.5e4, 1.1e5] {
+        let params = DamperParams {
+            p,
+            c: 0.3,
+            backbone: Backbone::Capped,
+            ..Default::default()
+        };
+        let (e, w) = study.evaluate_from(&params, warm.as_ref());
+        warm = w.or(warm);
+        let g = e.gamma.unwrap();
+        seen_end |= g == 0.05;
+        seen_inside |= g > 0.5;
+        let (d, _) = dense(&params, Objective::PeakA1, (0.05, 5.0), 97);
+        assert_near_dense(&format!("p = {p}"), e.value.unwrap(), d);
+    }
+    assert!(
+        seen_end && seen_inside,
+        "the chain crosses from the end to the inside"
+    );
+}
+
+#[test]
+fn in_a_jump_region_the_band_is_traced_and_flagged() {
+    // a heavy ring in viscous oil: three states for γ ≈ 0.39–0.82; the upper branch's peak
+    let study = peak_a1((0.3, 1.2));
+    let mut warm = None;
+    for c in [900.0, 1000.0] {
+        let params = DamperParams {
+            i3: 1.0,
+            c,
+            ..Default::default()
+        };
+        let (e, w) = study.evaluate_from(&params, warm.as_ref());
+        warm = w.or(warm);
+        assert!(e.flags.contains(Flags::JUMP), "C = {c}: {e:?}");
+        assert_ne!(e.search, Search::Followed, "C = {c}");
+        let (d, most) = dense(&params, Objective::PeakA1, (0.3, 1.2), 181);
+        assert_eq!(most, 3);
+        let v = e.value.unwrap();
+        // the climb may follow the upper branch past where a sweep's continuation (traced at
+        // three harmonics) turns back: such a state is a steady state all the same, and unstable
+        if v > d * 1.005 {
+            assert!(
+                e.flags.contains(Flags::UNSTABLE),
+                "C = {c}: {e:?} above {d}"
+            );
+        } else {
+            assert_near_dense(&format!("C = {c}"), v, d);
+        }
+    }
+}
+
+#[test]
+fn an_optimum_over_pressure_of_a_band_figure_equals_a_dense_scan() {
+    // the capped backbone's pressure that minimises peak a1 over γ ∈ [0.3, 3] with thin oil: the scan's
+    // chains follow the peaks, Brent's evaluations start from the nearest scan point's
+    let base = DamperParams {
+        backbone: Backbone::Capped,
+        c: 0.3,
+        ..Default::default()
+    };
+    let band = (0.3, 3.0);
+    let study = peak_a1(band);
+    let spec = OptimizeSpec::new(Key::P, (1e5, 2e5), None, 17, study, base).unwrap();
+    let o = optimize(&spec).unwrap();
+    let best = &o.optima[0];
+    assert!(best.at_bound.is_none(), "{best:?}");
+    let at = |p: f64| {
+        let params = DamperParams { p, ..base };
+        dense(&params, Objective::PeakA1, band, 241).0
+    };
+    // the optimum's value against the dense sweep there, and no better pressure nearby
+    assert_near_dense("the optimum", best.value(), at(best.x));
+    for s in [0.9, 1.1] {
+        assert!(
+            at(best.x * s) >= at(best.x) * (1.0 - 1e-3),
+            "p = {} is better than the optimum {}",
+            best.x * s,
+            best.x
+        );
+    }
+}
