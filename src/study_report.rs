@@ -7,7 +7,8 @@
 //! "solver", "params", "values": [[…]], "gamma": [[…]], "flags": [[…]], "flag_bits",
 //! "best", "best_clean", "reasons"}` with `values[j][i]` the cell at x[i], y[j] (`null` where
 //! there is no answer). A shard's file has the same header, `"shard": {"k", "n"}` and
-//! `"cells": [[index, value, gamma, flags], …]` (its cells only) instead of the three grids.
+//! `"cells": [[index, value, gamma, flags], …]` (its cells only; multi-harmonic maps add each
+//! cell's error estimate as a fifth element) instead of the grids.
 
 use serde_json::{Map, Value, json};
 
@@ -73,14 +74,23 @@ fn header(spec: &MapSpec) -> Map<String, Value> {
     m
 }
 
+/// Whether a map's cells carry an error estimate: multi-harmonic balance's.
+fn estimates(spec: &MapSpec) -> bool {
+    spec.study.solver.resolve(&spec.base) == Solver::MultiHarmonic
+}
+
 fn best_json(r: &MapResult, clean: bool) -> Value {
     match r.best(clean) {
         Some((k, c)) => {
             let (i, j) = r.spec.position(k);
-            json!({
+            let mut b = json!({
                 "x": r.spec.x.value(i), "y": r.spec.y.value(j), "value": c.value,
                 "gamma": c.gamma, "flags": c.flags.names(), "i": i, "j": j,
-            })
+            });
+            if estimates(&r.spec) {
+                b["error_estimate"] = json!(c.error_estimate);
+            }
+            b
         }
         None => Value::Null,
     }
@@ -105,6 +115,9 @@ pub fn map_json(r: &MapResult) -> String {
         m.insert("values".into(), grid(&|c| json!(c.value)));
         m.insert("gamma".into(), grid(&|c| json!(c.gamma)));
         m.insert("flags".into(), grid(&|c| json!(c.flags.0)));
+        if estimates(spec) {
+            m.insert("error_estimate".into(), grid(&|c| json!(c.error_estimate)));
+        }
         m.insert("best".into(), best_json(r, false));
         m.insert("best_clean".into(), best_json(r, true));
     } else {
@@ -113,7 +126,12 @@ pub fn map_json(r: &MapResult) -> String {
             .cells
             .iter()
             .enumerate()
-            .filter_map(|(k, c)| c.map(|c| json!([k, c.value, c.gamma, c.flags.0])))
+            .filter_map(|(k, c)| {
+                c.map(|c| match estimates(spec) {
+                    true => json!([k, c.value, c.gamma, c.flags.0, c.error_estimate]),
+                    false => json!([k, c.value, c.gamma, c.flags.0]),
+                })
+            })
             .collect();
         m.insert("cells".into(), cells.into());
     }
@@ -191,6 +209,7 @@ pub fn read_map(text: &str) -> Result<MapResult, String> {
                 value: opt_f64(&v["values"][j][i], "values")?,
                 gamma: opt_f64(&v["gamma"][j][i], "gamma")?,
                 flags: Flags(u8::try_from(uint(flags, "flags")?).map_err(|_| "bad flags")?),
+                error_estimate: opt_f64(&v["error_estimate"][j][i], "error_estimate")?,
             });
         }
     } else {
@@ -198,8 +217,8 @@ pub fn read_map(text: &str) -> Result<MapResult, String> {
         for c in cells {
             let a = c
                 .as_array()
-                .filter(|a| a.len() == 4)
-                .ok_or("a cell is not [index, value, gamma, flags]")?;
+                .filter(|a| a.len() == 4 || a.len() == 5)
+                .ok_or("a cell is not [index, value, gamma, flags] or [index, value, gamma, flags, error estimate]")?;
             let k = uint(&a[0], "cell index")?;
             if k >= n {
                 return Err(format!(
@@ -213,6 +232,10 @@ pub fn read_map(text: &str) -> Result<MapResult, String> {
                 value: opt_f64(&a[1], "value")?,
                 gamma: opt_f64(&a[2], "gamma")?,
                 flags: Flags(u8::try_from(uint(&a[3], "flags")?).map_err(|_| "bad flags")?),
+                error_estimate: match a.get(4) {
+                    Some(e) => opt_f64(e, "error estimate")?,
+                    None => None,
+                },
             });
         }
     }
@@ -313,7 +336,7 @@ pub fn optimization_json(o: &Optimization) -> String {
             json!({
                 "value": op.x, "objective": op.evaluation.value, "gamma": op.evaluation.gamma,
                 "flags": op.evaluation.flags.names(), "at_bound": op.at_bound.map(|b| b.name()),
-                "why": op.evaluation.why,
+                "why": op.evaluation.why, "error_estimate": op.evaluation.error_estimate,
             })
         })
         .collect();

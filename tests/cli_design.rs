@@ -481,3 +481,86 @@ fn map_on_the_gpu_agrees_with_the_cpu() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--gpu"), "{}", stderr(&o));
 }
+
+#[test]
+fn multi_harmonic_answers_carry_their_error_estimate_through_shards_and_merge() {
+    let d = dir("estimate");
+    let map = [
+        "map",
+        "--x",
+        "p=5e4:2e5:3",
+        "--y",
+        "c=0.5:2:2",
+        "--log-x",
+        "--objective",
+        "peak-a1",
+        "--band",
+        "0.5:3",
+        "--solver",
+        "mhb",
+    ];
+    let o = run(&map);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let whole: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let grid = whole["error_estimate"].as_array().unwrap();
+    for row in grid {
+        for e in row.as_array().unwrap() {
+            let e = e.as_f64().unwrap();
+            assert!(e > 0.0 && e < 0.05, "{e}");
+        }
+    }
+    assert!(whole["best"]["error_estimate"].as_f64().is_some());
+    // the parts keep each cell's estimate, and the merge puts them back in the grid
+    let mut parts = Vec::new();
+    for k in 1..=2 {
+        let out = d.join(format!("part-{k}.json"));
+        let shard = format!("{k}/2");
+        let mut args = map.to_vec();
+        args.extend(["--shard", &shard, "--out", out.to_str().unwrap()]);
+        let o = run(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let part: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        assert!(
+            part["cells"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|c| c[4].as_f64().is_some())
+        );
+        parts.push(out.to_str().unwrap().to_string());
+    }
+    let mut args = vec!["merge"];
+    args.extend(parts.iter().map(String::as_str));
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let merged: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let parts_grid = merged["error_estimate"].as_array().unwrap();
+    assert_eq!(parts_grid.len(), grid.len());
+    assert!(
+        parts_grid
+            .iter()
+            .flat_map(|r| r.as_array().unwrap())
+            .all(|e| e.as_f64().is_some())
+    );
+    // an optimum says it too; the first harmonic makes no estimate
+    let best_estimate = |solver: &str| {
+        let o = run(&[
+            "optimize",
+            "--over",
+            "p=5e4:2e5",
+            "--objective",
+            "peak-a1",
+            "--band",
+            "0.5:3",
+            "--solver",
+            solver,
+            "--scan",
+            "5",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["best"][0]["error_estimate"].as_f64()
+    };
+    assert!(best_estimate("mhb").is_some_and(|e| e > 0.0));
+    assert_eq!(best_estimate("hb"), None);
+}

@@ -495,3 +495,75 @@ fn a_step_up_in_h_that_newton_cannot_close_is_halved() {
     let p = stick_slip();
     within_one_percent_of_the_simulation(&p, 0.056_267);
 }
+
+/// The error estimate against the simulation at every family point: each curve of every preset,
+/// 40 log-spaced γ over 0.05–5, both couplings and both backbones. The estimate must bound the
+/// gap (a1 and a2, the larger) at 95 % of the points in each of the four variants; a point
+/// without an estimate counts as not bounded. (Its factor was chosen on these points: this
+/// checks that it still holds, not that it was derived.)
+#[test]
+fn the_error_estimate_bounds_the_gap_to_the_simulation_at_95_percent_of_the_family_points() {
+    use damper_explorer::model::Coupling;
+    use rayon::prelude::*;
+    let grid = GammaGrid::new(0.05, 5.0, 40, true).unwrap();
+    let mut failures = Vec::new();
+    for coupling in Coupling::ALL {
+        for backbone in Backbone::ALL {
+            let rows: Vec<(f64, f64)> = family_curves()
+                .par_iter()
+                .flat_map(|c| {
+                    let p = DamperParams {
+                        coupling,
+                        backbone,
+                        ..c.params
+                    };
+                    let curve = solve_curve(
+                        &CurveSpec {
+                            label: c.label.clone(),
+                            params: p,
+                        },
+                        &grid,
+                        &mhb_spec(None),
+                    )
+                    .unwrap();
+                    curve
+                        .points
+                        .par_iter()
+                        .filter_map(|pt| {
+                            let r = sim(&p, pt.gamma);
+                            if !r.converged || pt.solutions.is_empty() {
+                                return None;
+                            }
+                            let s = nearest(&pt.solutions, &r);
+                            let gap = rel(s.a1, r.a1).max(rel(s.a2, r.a2));
+                            let est = s.error_estimate.unwrap_or(0.0);
+                            Some((gap, est))
+                        })
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            let bounded = rows.iter().filter(|(gap, est)| gap <= est).count();
+            let share = bounded as f64 / rows.len() as f64;
+            let worst = rows.iter().map(|r| r.0).fold(0.0, f64::max);
+            let mut est: Vec<f64> = rows.iter().map(|r| r.1).collect();
+            est.sort_by(f64::total_cmp);
+            println!(
+                "{coupling:?} + {backbone:?}: {bounded} of {} points bounded ({:.1} %), worst gap \
+                 {:.3} %, median estimate {:.3} %",
+                rows.len(),
+                100.0 * share,
+                100.0 * worst,
+                100.0 * est[est.len() / 2]
+            );
+            failures.push((coupling, backbone, rows.len(), share));
+        }
+    }
+    for (coupling, backbone, n, share) in failures {
+        assert!(n >= 400, "{coupling:?} + {backbone:?}: {n} points");
+        assert!(
+            share >= 0.95,
+            "{coupling:?} + {backbone:?}: {:.1} %",
+            100.0 * share
+        );
+    }
+}

@@ -220,6 +220,8 @@ pub struct Cell {
     /// Where in γ the value is attained.
     pub gamma: Option<f64>,
     pub flags: Flags,
+    /// The solver's relative error estimate (multi-harmonic balance).
+    pub error_estimate: Option<f64>,
 }
 
 impl From<&Evaluation> for Cell {
@@ -228,6 +230,7 @@ impl From<&Evaluation> for Cell {
             value: e.value,
             gamma: e.gamma,
             flags: e.flags,
+            error_estimate: e.error_estimate,
         }
     }
 }

@@ -337,6 +337,9 @@ pub struct Evaluation {
     /// Why there is no answer, or where the band has none.
     pub why: Option<String>,
     pub search: Search,
+    /// The solver's relative error estimate at the answer's state (multi-harmonic balance;
+    /// see `SteadyState::error_estimate`).
+    pub error_estimate: Option<f64>,
 }
 
 impl Evaluation {
@@ -347,6 +350,7 @@ impl Evaluation {
             flags: Flags::NO_ANSWER,
             why: Some(why.into()),
             search: Search::Scanned,
+            error_estimate: None,
         }
     }
 }
@@ -529,6 +533,7 @@ impl Study {
                     flags,
                     why: scan.why,
                     search: Search::Scanned,
+                    error_estimate: None,
                 },
                 _ => none(scan.why),
             };
@@ -632,6 +637,7 @@ impl Study {
             flags,
             why,
             search: Search::Scanned,
+            error_estimate: best.error_estimate,
         }
     }
 }

@@ -48,6 +48,11 @@ pub struct SteadyState {
     /// ‖F‖ of the solver's equations at this state, scaled so that the excitation is 1: the
     /// evidence that it is a solution.
     pub residual: f64,
+    /// Relative error of the first harmonics (a1 and a2, the larger) that the solver estimates
+    /// (multi-harmonic balance: from the change in H; see `mhb::solve`); `None` where it makes
+    /// no estimate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error_estimate: Option<f64>,
     /// The whole periodic motion, where the solver computed more than the first harmonic.
     #[serde(skip)]
     pub motion: Option<Arc<Motion>>,
@@ -228,6 +233,7 @@ impl SteadyState {
             heat_oil: energy_oil * to_power,
             stable: None,
             residual: 0.0,
+            error_estimate: None,
             motion: None,
         }
     }

@@ -56,6 +56,15 @@ const HALVINGS: usize = 4;
 /// The most harmonics continuation traces with when H is chosen per point.
 const TRACE_HARMONICS: usize = 3;
 
+/// The error estimate's factor on the first harmonic's change from fewer harmonics. With an
+/// error going as H⁻² the change from two thirds of H is 1.25 times the error and from half of
+/// it 3 times, but with the √ law's corner at reversals and the cap's stick–slip corners the
+/// error decays more slowly and changes sign in H: against the simulation at every family point
+/// (`tests/mhb.rs`), the gap over the largest change has its 95th percentile at 1.0–1.75 in the
+/// four coupling × backbone variants, so 2 bounds at least 95 % in each (measured there, not
+/// derived).
+pub const ESTIMATE_FACTOR: f64 = 2.0;
+
 /// What a solve's error says where Newton converged but the most harmonics allowed do not meet
 /// the tolerance (the motion exists; its accuracy cannot be had here).
 pub const UNMET: &str = "do not meet the tolerance";
@@ -490,9 +499,37 @@ impl Mhb {
         }
     }
 
-    /// The state of a solution, with Hill's verdict.
+    /// The relative error of a solution's first harmonics, estimated from the change in H:
+    /// [`ESTIMATE_FACTOR`] times the largest, over both twists, of the first harmonic's relative
+    /// change from the same motion solved with two thirds and with half of its harmonics, and at
+    /// least the highest two harmonics' share (the truncation's own size, where the first
+    /// harmonic has long settled). `None` where a smaller layout does not converge.
+    pub fn error_estimate(&self, s: &Solution, omega: f64) -> Option<f64> {
+        let h = s.lay.highest();
+        let first = |x: &Solution, twist: usize| {
+            let a = 2 * twist * x.lay.ks.len();
+            x.u[a].hypot(x.u[a + 1])
+        };
+        let mut change = 0.0f64;
+        for target in [2 * h / 3, h / 2] {
+            let lay = self.layout_reaching(target.max(1));
+            if lay.highest() >= h {
+                continue;
+            }
+            let other = newton(self, &lay, s.lay.convert(&s.u, &lay), omega, 40).ok()?;
+            for t in 0..2 {
+                let a = first(s, t).max(f64::MIN_POSITIVE);
+                change = change.max((first(&other, t) - a).abs() / a);
+            }
+        }
+        let estimate = (ESTIMATE_FACTOR * change).max(self.tail(s));
+        estimate.is_finite().then_some(estimate)
+    }
+
+    /// The state of a solution, with Hill's verdict and the error estimate.
     pub(super) fn state_of(&self, s: &Solution, omega: f64) -> SteadyState {
         let mut st = self.plain_state(s, omega);
+        st.error_estimate = self.error_estimate(s, omega);
         st.stable = hill::stability(self, &s.lay, &s.u, omega, self.resonant_harmonic(s, omega));
         if st.stable != Some(true) && self.settles_on(&st, omega) {
             st.stable = Some(true);
