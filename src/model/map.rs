@@ -448,8 +448,9 @@ fn pass_done(
 }
 
 /// [`compute`] for a study that follows peaks from cell to cell: the first pass in chains, one
-/// a row of its coarse grid, each cell from the one before; every later cell from the nearest
-/// cell of an earlier pass (of the same shard). Which cell starts from which depends on the
+/// along the first row of its coarse grid and then one up each column from its cell there, each
+/// cell from the one before; every later cell from the nearest cell of an earlier pass (of the
+/// same shard). Only the first cell traces its band unless a peak cannot be followed. Which cell starts from which depends on the
 /// map and the shard alone, so the numbers do not depend on the number of threads; a sharded
 /// map's cells start from other neighbours than the whole map's, and agree with them to the
 /// solver's tolerance rather than bit for bit.
@@ -472,17 +473,15 @@ fn compute_following(
     for (level, pass) in passes(nx, spec.y.n).into_iter().enumerate() {
         let mine: Vec<usize> = pass.into_iter().filter(|&k| shard.contains(k)).collect();
         let done: Vec<(usize, Evaluation, Option<Warm>)> = if level == 0 {
-            let mut rows: Vec<Vec<usize>> = Vec::new();
-            for &k in &mine {
-                match rows.last_mut() {
-                    Some(row) if row[0] / nx == k / nx => row.push(k),
-                    _ => rows.push(vec![k]),
-                }
-            }
-            super::batches::map_until(&rows, &control.cancel, |row| {
-                let mut out = Vec::with_capacity(row.len());
-                let mut warm: Option<Warm> = None;
-                for &k in row {
+            // one chain along the first row, then a chain up each column from its cell there
+            let first_row: Vec<usize> = mine
+                .iter()
+                .copied()
+                .take_while(|&k| mine.first().is_some_and(|&f| k / nx == f / nx))
+                .collect();
+            let chain = |cells: &[usize], mut warm: Option<Warm>| {
+                let mut out = Vec::with_capacity(cells.len());
+                for &k in cells {
                     if control.cancelled() {
                         break;
                     }
@@ -494,11 +493,28 @@ fn compute_following(
                     out.push((k, e, w));
                 }
                 out
-            })
-            .into_iter()
-            .flatten()
-            .flatten()
-            .collect()
+            };
+            let mut done = chain(&first_row, None);
+            // every other cell of the pass in its column's chain (a shard's columns need not
+            // all meet the first row: those start afresh)
+            let mut columns: Vec<(Vec<usize>, Option<Warm>)> = Vec::new();
+            for &k in &mine {
+                if first_row.contains(&k) {
+                    continue;
+                }
+                match columns.iter_mut().find(|(up, _)| up[0] % nx == k % nx) {
+                    Some((up, _)) => up.push(k),
+                    None => {
+                        let from = done.iter().find(|(k0, _, _)| k0 % nx == k % nx);
+                        columns.push((vec![k], from.and_then(|(_, _, w)| w.clone())));
+                    }
+                }
+            }
+            let rest = super::batches::map_until(&columns, &control.cancel, |(up, w)| {
+                chain(up, w.clone())
+            });
+            done.extend(rest.into_iter().flatten().flatten());
+            done
         } else {
             let from: Vec<Option<Arc<Warm>>> = mine
                 .iter()
