@@ -12,16 +12,19 @@
 //! out is the end's value (a boundary maximum stays one).
 //!
 //! **The band once.** Where no neighbour is known the band is traced as a sweep traces it (every
-//! branch, warm starts, the states without stability verdicts) on [`SCAN_POINTS`] log-spaced γ,
-//! and each of the best local maxima of the trace is climbed from its own solution.
+//! branch, warm starts, the states without stability verdicts) on
+//! [`SCAN_POINTS`](crate::model::band_scan::SCAN_POINTS) log-spaced γ, and each of the best
+//! local maxima of the trace is climbed from its own solution.
 //!
-//! **The next parameter set.** A [`Warm`] keeps the peaks found and the band's shape by the
-//! first harmonic (its number of local maxima, where the best one is, how many states coexist):
-//! the next, nearby parameter set solves each peak from the neighbour's solution and climbs it
-//! again, a few Newton solves instead of a band's worth. Where the first harmonic's shape of
-//! the band changed (a peak born or gone, a jump region), or a peak cannot be followed (Newton
-//! fails, or it runs off its bracket), the band is traced afresh: [`Found::retraced`] says so.
-//! Hill's stability is decided once, at the answer.
+//! **The next parameter set.** A [`Warm`] keeps the peaks worth following: the next, nearby
+//! parameter set solves each from the neighbour's solution and climbs it again, a few Newton
+//! solves instead of a band's worth. A peak that runs off the range it is followed in is gone;
+//! a peak that the first harmonic's outline of the band shows (its local maxima, a cheap sweep)
+//! and that no followed peak is near is solved there and climbed. The band is traced afresh
+//! ([`Found::retraced`]) where that outline has a jump region or a γ without an answer, or a
+//! followed peak cannot be solved or climbed. A climb that reaches γ where the most harmonics
+//! allowed do not meet the tolerance stops at the best point it resolved and marks the answer
+//! partial, as a trace would. Hill's stability is decided once, at the answer.
 
 use nalgebra::DVector;
 
