@@ -359,7 +359,12 @@ impl MapResult {
 /// Passes of cell indices: the first on a coarse sub-grid of about 16 × 16 cells (its stride a
 /// power of two), each next one the cells of the half-stride grid not yet done.
 pub fn passes(nx: usize, ny: usize) -> Vec<Vec<usize>> {
-    let mut stride = first_stride(nx, ny);
+    passes_from(nx, ny, first_stride(nx, ny, COARSE))
+}
+
+/// [`passes`] from a first pass of the given stride.
+fn passes_from(nx: usize, ny: usize, first: usize) -> Vec<Vec<usize>> {
+    let mut stride = first;
     let mut out = Vec::new();
     let mut coarser = None;
     while stride >= 1 {
@@ -470,7 +475,9 @@ fn compute_following(
         let n = control.done.fetch_add(1, Ordering::Relaxed) + 1;
         progress(n, total);
     };
-    for (level, pass) in passes(nx, spec.y.n).into_iter().enumerate() {
+    let all = passes_from(nx, spec.y.n, first_stride(nx, spec.y.n, COARSE_FOLLOWING));
+    let levels = all.len();
+    for (level, pass) in all.into_iter().enumerate() {
         let mine: Vec<usize> = pass.into_iter().filter(|&k| shard.contains(k)).collect();
         let done: Vec<(usize, Evaluation, Option<Warm>)> = if level == 0 {
             // one chain along the first row, then a chain up each column from its cell there
@@ -532,7 +539,11 @@ fn compute_following(
         };
         for (k, e, w) in done {
             result.store(k, &e);
-            warms[k] = w.map(Arc::new);
+            // the last pass starts no cell: its peaks are not kept (a quarter of the cells
+            // hold theirs, a few kB each at most)
+            if level + 1 < levels {
+                warms[k] = w.map(Arc::new);
+            }
         }
         if pass_done(&mut result, control, on_pass) {
             return (result, Outcome::Cancelled);
@@ -541,10 +552,16 @@ fn compute_following(
     (result, Outcome::Complete)
 }
 
-/// The stride of the first of [`passes`].
-fn first_stride(nx: usize, ny: usize) -> usize {
+/// About how many cells a side the first of [`passes`] has.
+const COARSE: usize = 16;
+/// The same where cells follow their neighbours' peaks: its chains run one after another, and
+/// every later pass is parallel cell by cell, so a smaller first pass balances the cores better.
+const COARSE_FOLLOWING: usize = 8;
+
+/// The stride of a first pass of about `coarse` cells a side: a power of two.
+fn first_stride(nx: usize, ny: usize, coarse: usize) -> usize {
     let mut stride = 1usize;
-    while stride * 32 <= nx.max(ny) {
+    while stride * 2 * coarse <= nx.max(ny) {
         stride *= 2;
     }
     stride
@@ -560,7 +577,7 @@ fn nearest_warm<'a, T>(
 ) -> Option<&'a T> {
     let (nx, ny) = (spec.x.n, spec.y.n);
     let (i, j) = spec.position(k);
-    let reach = 2 * (first_stride(nx, ny) >> (level.max(1) - 1).min(20)).max(1);
+    let reach = 2 * (first_stride(nx, ny, COARSE_FOLLOWING) >> (level.max(1) - 1).min(20)).max(1);
     let mut best: Option<(usize, usize)> = None;
     for jj in j.saturating_sub(reach)..(j + reach + 1).min(ny) {
         for ii in i.saturating_sub(reach)..(i + reach + 1).min(nx) {
