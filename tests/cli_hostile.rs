@@ -546,3 +546,27 @@ fn without_a_display_the_message_names_no_build_path() {
     assert!(e.contains("damper-explorer sweep"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `merge` reads its parts as the state files are read: a FIFO is refused at once (it would
+/// block the open), and so is a part past the size cap (`/dev/zero` never ends).
+#[cfg(unix)]
+#[test]
+fn merge_refuses_a_fifo_and_a_device_as_parts_at_once() {
+    let dir = scratch("merge-parts");
+    let fifo = dir.join("fifo");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    let mut parts = vec!["/dev/zero".to_string()];
+    if made.is_ok_and(|s| s.success()) {
+        parts.push(fifo.to_str().unwrap().to_string());
+    }
+    for part in &parts {
+        let (o, dt) = run_within(&["merge", part, part], Duration::from_secs(20));
+        assert_eq!(o.status.code(), Some(2), "{part}: {}", stderr(&o));
+        assert!(
+            one_line(&o).contains("not a regular file"),
+            "{part}: {}",
+            stderr(&o)
+        );
+        assert!(dt < Duration::from_secs(2), "{part} took {dt:?}");
+    }
+}

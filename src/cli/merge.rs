@@ -23,13 +23,16 @@ pub struct MergeArgs {
     pub picture: PictureArgs,
 }
 
+/// The largest part file read: a shard of the largest map (512 × 512 cells of about 80 bytes
+/// each) fits several times over.
+const PART_LIMIT: u64 = 64 << 20;
+
 pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     let format = MapFormat::parse(&args.format)?;
     let mut parts = Vec::with_capacity(args.parts.len());
     for path in &args.parts {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| CliError::Input(format!("cannot read {name}: {e}")))?;
+        let text = crate::files::read_limited(path, PART_LIMIT).map_err(CliError::Input)?;
         let part = study_report::read_map(&text)
             .map_err(|e| CliError::Input(format!("{name} is not a map file: {e}")))?;
         if part.shard.is_whole() {

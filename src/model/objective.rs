@@ -443,16 +443,18 @@ impl Study {
         if !self.follows(params) {
             return (self.evaluate(params), None);
         }
-        let solver = match super::mhb::Mhb::new(params, self.solver.mhb)
-            .and_then(super::mhb::solve::MhbSolver::new)
-        {
+        let solver = match super::solver::multi_harmonic(params, self.solver.mhb) {
             Ok(s) => s,
             Err(e) => return (Evaluation::none(e.to_string()), None),
         };
-        if let Err(e) = solver_for(params, &self.solver) {
-            return (Evaluation::none(e.to_string()), None);
-        }
-        let found = super::mhb::extremum::band_peaks(&solver, self.objective, (min, max), warm);
+        use super::mhb::extremum::{Figure, band_peaks};
+        let of_state = |s: &SteadyState| self.objective.of_state(s);
+        let figure = match self.objective {
+            Objective::PeakA1 | Objective::GammaPeakA1 => Figure::Twist(0),
+            Objective::PeakA2 => Figure::Twist(1),
+            _ => Figure::State(&of_state),
+        };
+        let found = band_peaks(&solver, figure, (min, max), warm);
         let mut flags = Flags::default();
         if found.partial {
             flags.insert(Flags::PARTIAL);

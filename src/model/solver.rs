@@ -114,6 +114,29 @@ pub fn solver_for(
     params: &DamperParams,
     spec: &SolverSpec,
 ) -> Result<Box<dyn SteadySolver>, ModelError> {
+    let mean = steady_state_exists(params)?;
+    match spec.resolve(params) {
+        Solver::ClosedForm => Ok(Box::new(ClosedFormSolver {
+            cf: ClosedForm::new(params)?,
+            hb: Hb::new(params)?,
+        })),
+        Solver::HarmonicBalance => Ok(Box::new(HbSolver {
+            hb: Hb::new(params)?,
+            mean_torque: mean,
+        })),
+        Solver::MultiHarmonic => Ok(Box::new(multi_harmonic(params, spec.mhb)?)),
+    }
+}
+
+/// The multi-harmonic solver itself (what `solver_for` boxes), for the code that needs its
+/// solutions and not only its points.
+pub fn multi_harmonic(params: &DamperParams, mhb: MhbSettings) -> Result<MhbSolver, ModelError> {
+    steady_state_exists(params)?;
+    MhbSolver::new(Mhb::new(params, mhb)?)
+}
+
+/// The mean friction torque Mm·I2/(I1 + I2 + I3) [N m], or why no steady state exists.
+fn steady_state_exists(params: &DamperParams) -> Result<f64, ModelError> {
     let derived = params.derived()?;
     let mean = params.mm * params.i2 / (params.i1 + params.i2 + params.i3);
     if params.backbone == Backbone::Capped && mean.abs() >= derived.ms {
@@ -125,17 +148,7 @@ pub fn solver_for(
             super::approx(derived.ms)
         )));
     }
-    match spec.resolve(params) {
-        Solver::ClosedForm => Ok(Box::new(ClosedFormSolver {
-            cf: ClosedForm::new(params)?,
-            hb: Hb::new(params)?,
-        })),
-        Solver::HarmonicBalance => Ok(Box::new(HbSolver {
-            hb: Hb::new(params)?,
-            mean_torque: mean,
-        })),
-        Solver::MultiHarmonic => Ok(Box::new(MhbSolver::new(Mhb::new(params, spec.mhb)?)?)),
-    }
+    Ok(mean)
 }
 
 /// Solves one curve on a grid.

@@ -32,11 +32,11 @@ use super::solve::{MhbSolver, Solution, UNMET, Verdict};
 use super::{Layout, Mhb};
 use crate::model::band_scan::scan_grid;
 use crate::model::grid::{GammaGrid, Point, Solver};
-use crate::model::objective::Objective;
 use crate::model::params::DamperParams;
 use crate::model::search::local_maxima;
 use crate::model::short;
 use crate::model::solver::{SolverSpec, solver_for};
+use crate::model::steady::SteadyState;
 
 /// Local maxima of the trace climbed.
 const CLIMBED: usize = 3;
@@ -58,6 +58,26 @@ const FEW_HARMONICS: usize = 3;
 const BRANCH_GAP: f64 = 0.2;
 /// The central difference's step in ln γ for the slope of a figure read off the state.
 const SLOPE_STEP: f64 = 1e-6;
+
+/// What the band's peaks are peaks of.
+#[derive(Clone, Copy)]
+pub enum Figure<'a> {
+    /// The first harmonic's amplitude over φst of twist 0 (φ1, a1) or 1 (φ2, a2).
+    Twist(usize),
+    /// A figure read off the steady state.
+    State(&'a (dyn Fn(&SteadyState) -> f64 + Sync)),
+}
+
+impl Figure<'_> {
+    /// The figure of a state.
+    pub fn of_state(&self, s: &SteadyState) -> f64 {
+        match self {
+            Figure::Twist(0) => s.a1,
+            Figure::Twist(_) => s.a2,
+            Figure::State(f) => f(s),
+        }
+    }
+}
 
 /// A local maximum of the objective over the band, at one solution.
 #[derive(Clone, Debug)]
@@ -125,13 +145,11 @@ impl Mhb {
         self.solve(&from(few), omega)
     }
 
-    /// The objective's figure of the motion `u` at ω (the figure its state reports).
-    pub fn figure(&self, objective: Objective, lay: &Layout, u: &DVector<f64>, omega: f64) -> f64 {
-        let nk = lay.ks.len();
-        match objective {
-            Objective::PeakA1 | Objective::GammaPeakA1 => u[0].hypot(u[1]),
-            Objective::PeakA2 => u[2 * nk].hypot(u[2 * nk + 1]),
-            o => o.of_state(&self.state(lay, u, omega, 0.0)),
+    /// The figure of the motion `u` at ω (what its state reports).
+    pub fn figure(&self, figure: Figure<'_>, lay: &Layout, u: &DVector<f64>, omega: f64) -> f64 {
+        match figure {
+            Figure::Twist(t) => u[lay.at(t, 0)].hypot(u[lay.at(t, 0) + 1]),
+            Figure::State(f) => f(&self.state(lay, u, omega, 0.0)),
         }
     }
 
@@ -139,7 +157,7 @@ impl Mhb {
     /// du/d ln γ; `None` where the Jacobian is singular.
     fn slope(
         &self,
-        objective: Objective,
+        figure: Figure<'_>,
         s: &Solution,
         omega: f64,
     ) -> Option<(f64, f64, DVector<f64>)> {
@@ -147,21 +165,17 @@ impl Mhb {
         let j = e.j?;
         let rhs = -self.d_omega(&s.lay, &s.u, omega) * omega;
         let t = j.lu().solve(&rhs)?;
-        let v = self.figure(objective, &s.lay, &s.u, omega);
-        let nk = s.lay.ks.len();
-        let d = match objective {
+        let v = self.figure(figure, &s.lay, &s.u, omega);
+        let d = match figure {
             // the first harmonic's amplitude: exact
-            Objective::PeakA1 | Objective::GammaPeakA1 => {
-                (s.u[0] * t[0] + s.u[1] * t[1]) / v.max(f64::MIN_POSITIVE)
-            }
-            Objective::PeakA2 => {
-                let (a, b) = (2 * nk, 2 * nk + 1);
+            Figure::Twist(tw) => {
+                let (a, b) = (s.lay.at(tw, 0), s.lay.at(tw, 0) + 1);
                 (s.u[a] * t[a] + s.u[b] * t[b]) / v.max(f64::MIN_POSITIVE)
             }
-            o => {
+            Figure::State(_) => {
                 let h = SLOPE_STEP;
-                let up = self.figure(o, &s.lay, &(&s.u + &t * h), omega * h.exp());
-                let down = self.figure(o, &s.lay, &(&s.u - &t * h), omega * (-h).exp());
+                let up = self.figure(figure, &s.lay, &(&s.u + &t * h), omega * h.exp());
+                let down = self.figure(figure, &s.lay, &(&s.u - &t * h), omega * (-h).exp());
                 (up - down) / (2.0 * h)
             }
         };
@@ -172,7 +186,7 @@ impl Mhb {
     /// within [lo, hi] (ends of the band where they are `band`'s).
     pub fn climb(
         &self,
-        objective: Objective,
+        figure: Figure<'_>,
         start: &Solution,
         gamma0: f64,
         (lo, hi): (f64, f64),
@@ -202,7 +216,7 @@ impl Mhb {
             let gamma = gamma_of(x);
             let (v, d, t) = match here.take() {
                 Some(h) => h,
-                None => self.slope(objective, &s, gamma * omega0).ok_or_else(|| {
+                None => self.slope(figure, &s, gamma * omega0).ok_or_else(|| {
                     Climb::Failed(format!("at γ = {}: the Jacobian is singular", short(gamma)))
                 })?,
             };
@@ -285,7 +299,7 @@ impl Mhb {
                 if gap > BRANCH_GAP * size {
                     return None;
                 }
-                let next_slope = self.slope(objective, &n, g * omega0)?;
+                let next_slope = self.slope(figure, &n, g * omega0)?;
                 Some((n, next_slope))
             });
             match followed {
@@ -322,12 +336,18 @@ pub enum Climb {
 }
 
 /// The band by the first harmonic, `None` where first-harmonic balance has no solver here.
-fn outline(params: &DamperParams, objective: Objective, grid: &GammaGrid) -> Option<Outline> {
+fn outline(params: &DamperParams, figure: Figure<'_>, grid: &GammaGrid) -> Option<Outline> {
     let hb = solver_for(params, &SolverSpec::from(Some(Solver::HarmonicBalance))).ok()?;
     let points = hb.sweep(grid);
     let values: Vec<Option<f64>> = points
         .iter()
-        .map(|p| crate::model::band_scan::point_value(objective, p))
+        .map(|p| {
+            p.solutions
+                .iter()
+                .map(|s| figure.of_state(s))
+                .filter(|v| v.is_finite())
+                .reduce(f64::max)
+        })
         .collect();
     let maxima = local_maxima(&values, usize::MAX)
         .into_iter()
@@ -340,24 +360,24 @@ fn outline(params: &DamperParams, objective: Objective, grid: &GammaGrid) -> Opt
     })
 }
 
-/// The band's peaks of `objective` over [min, max], from a neighbour's where one is given and
+/// The band's peaks of `figure` over [min, max], from a neighbour's where one is given and
 /// its peaks can be followed, else from a trace of the band.
 pub fn band_peaks(
     solver: &MhbSolver,
-    objective: Objective,
+    figure: Figure<'_>,
     (min, max): (f64, f64),
     warm: Option<&Warm>,
 ) -> Found {
     let mhb = &solver.mhb;
     if let Some(w) = warm
-        && let Some(o) = outline(&mhb.params, objective, &scan_grid(min, max))
+        && let Some(o) = outline(&mhb.params, figure, &scan_grid(min, max))
         && o.most_states <= 1
         && !o.partial
-        && let Some(found) = follow(mhb, objective, (min, max), w, &o)
+        && let Some(found) = follow(mhb, figure, (min, max), w, &o)
     {
         return found;
     }
-    let mut found = trace(solver, objective, (min, max));
+    let mut found = trace(solver, figure, (min, max));
     found.retraced = warm.is_some();
     found
 }
@@ -367,7 +387,7 @@ pub fn band_peaks(
 /// none of them is near, climbed from its own solve; `None` where nothing is left.
 fn follow(
     mhb: &Mhb,
-    objective: Objective,
+    figure: Figure<'_>,
     band: (f64, f64),
     warm: &Warm,
     outline: &Outline,
@@ -383,7 +403,7 @@ fn follow(
     for p in &warm.peaks {
         // a peak that cannot be solved may still be there: only a trace can tell
         let s = mhb.solve_near(&p.solution, p.gamma * omega0).ok()?;
-        match mhb.climb(objective, &s, p.gamma, near(p.gamma), band) {
+        match mhb.climb(figure, &s, p.gamma, near(p.gamma), band) {
             Ok(peak) => peaks.push(peak),
             Err(Climb::Left) => {}
             Err(Climb::Failed(_)) => return None,
@@ -402,11 +422,11 @@ fn follow(
         let omega = g * omega0;
         let best = sols
             .iter()
-            .map(|s| (mhb.figure(objective, &s.lay, &s.u, omega), s))
+            .map(|s| (mhb.figure(figure, &s.lay, &s.u, omega), s))
             .filter(|(v, _)| v.is_finite())
             .max_by(|a, b| a.0.total_cmp(&b.0))?;
         peaks.push(
-            mhb.climb(objective, best.1, g, near(g), band)
+            mhb.climb(figure, best.1, g, near(g), band)
                 .unwrap_or_else(|_| Peak {
                     gamma: g,
                     value: best.0,
@@ -422,7 +442,7 @@ fn follow(
 }
 
 /// The band traced once and its best local maxima climbed.
-fn trace(solver: &MhbSolver, objective: Objective, band: (f64, f64)) -> Found {
+fn trace(solver: &MhbSolver, figure: Figure<'_>, band: (f64, f64)) -> Found {
     let mhb = &solver.mhb;
     let omega0 = mhb.derived.omega0;
     let grid = scan_grid(band.0, band.1);
@@ -440,7 +460,7 @@ fn trace(solver: &MhbSolver, objective: Objective, band: (f64, f64)) -> Found {
         .zip(&gammas)
         .map(|((_, sols), &g)| {
             sols.iter()
-                .map(|s| (mhb.figure(objective, &s.lay, &s.u, g * omega0), s))
+                .map(|s| (mhb.figure(figure, &s.lay, &s.u, g * omega0), s))
                 .filter(|(v, _)| v.is_finite())
                 .max_by(|a, b| a.0.total_cmp(&b.0))
         })
@@ -462,7 +482,7 @@ fn trace(solver: &MhbSolver, objective: Objective, band: (f64, f64)) -> Found {
     for i in local_maxima(&values, CLIMBED) {
         let Some((v, s)) = best[i] else { continue };
         let bracket = (gammas[i.saturating_sub(1)], gammas[(i + 1).min(n - 1)]);
-        match mhb.climb(objective, s, gammas[i], bracket, band) {
+        match mhb.climb(figure, s, gammas[i], bracket, band) {
             Ok(p) if p.value >= v => peaks.push(p),
             // a climb that failed or fell below its start: the trace's point stands
             _ => peaks.push(Peak {

@@ -103,7 +103,7 @@ impl Layout {
     }
 
     /// Index of the (cos, sin) pair of harmonic position `i` of twist `twist` (0 or 1).
-    fn at(&self, twist: usize, i: usize) -> usize {
+    pub fn at(&self, twist: usize, i: usize) -> usize {
         2 * (twist * self.ks.len() + i)
     }
 

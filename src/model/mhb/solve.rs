@@ -94,6 +94,14 @@ pub struct Solution {
     pub at: Option<Arc<Evaluation>>,
 }
 
+impl Solution {
+    /// The first harmonic's amplitude of `twist` (0: φ1, 1: φ2), over φst.
+    pub fn first_amplitude(&self, twist: usize) -> f64 {
+        let a = self.lay.at(twist, 0);
+        self.u[a].hypot(self.u[a + 1])
+    }
+}
+
 /// The balance at one layout, as continuation sees it.
 struct AtLayout<'a> {
     mhb: &'a Mhb,
@@ -461,10 +469,7 @@ impl Mhb {
         {
             return Some(true);
         }
-        let first = |x: &Solution, twist: usize| {
-            let a = 2 * twist * x.lay.ks.len();
-            x.u[a].hypot(x.u[a + 1])
-        };
+        let first = |x: &Solution, twist: usize| x.first_amplitude(twist);
         // two thirds and half as many: with the error about H⁻², their changes are about 1.25
         // and 3 times the error; both must agree, as one can fall where the error crosses zero
         for (target, allowed) in [
@@ -506,10 +511,7 @@ impl Mhb {
     /// harmonic has long settled). `None` where a smaller layout does not converge.
     pub fn error_estimate(&self, s: &Solution, omega: f64) -> Option<f64> {
         let h = s.lay.highest();
-        let first = |x: &Solution, twist: usize| {
-            let a = 2 * twist * x.lay.ks.len();
-            x.u[a].hypot(x.u[a + 1])
-        };
+        let first = |x: &Solution, twist: usize| x.first_amplitude(twist);
         let mut change = 0.0f64;
         for target in [2 * h / 3, h / 2] {
             let lay = self.layout_reaching(target.max(1));
