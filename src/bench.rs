@@ -139,13 +139,17 @@ fn mhb_workload() -> Result<Workload, ModelError> {
     })
 }
 
+fn closed_form() -> SolverSpec {
+    SolverSpec::from(Some(Solver::ClosedForm))
+}
+
 /// peak a1 over γ ∈ [0.05, 5] on 256 × 256 cells of p ∈ [1e4, 1e6] × C ∈ [0.1, 10], both log,
 /// the paper's data otherwise, the closed form, on every core.
 fn map_workload() -> Result<Workload, ModelError> {
     let base = DamperParams::default();
     let x = MapAxis::new(Key::P, 1e4, 1e6, 256, true, &base)?;
     let y = MapAxis::new(Key::C, 0.1, 10.0, 256, true, &base)?;
-    let study = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default())?;
+    let study = Study::new(Objective::PeakA1, Band::default(), closed_form())?;
     Ok(map_run(
         "map_closed_form_256",
         MapSpec::new(x, y, study, base)?,
@@ -159,7 +163,7 @@ pub fn map_gpu_workload() -> Result<Workload, String> {
     let spec = (|| {
         let x = MapAxis::new(Key::P, 1e4, 1e6, 256, true, &base)?;
         let y = MapAxis::new(Key::C, 0.1, 10.0, 256, true, &base)?;
-        let study = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default())?;
+        let study = Study::new(Objective::PeakA1, Band::default(), closed_form())?;
         MapSpec::new(x, y, study, base)
     })()
     .map_err(|e| e.to_string())?;

@@ -1,8 +1,11 @@
 //! Every file the program writes goes through here: only regular files, written to a temporary
 //! file beside the target and renamed over it, so a reader never sees half a file and a failure
 //! leaves the old one intact. A symbolic link is followed and its target replaced; a folder, a
-//! device, a FIFO or a socket is refused before any work. Temporary files are removed on every
-//! error path, and on SIGTERM or SIGINT once [`remove_temporaries_on_signal`] is installed.
+//! device, a FIFO or a socket is refused before any work, and so is a read-only file (make it
+//! writable to have it replaced). A replaced file keeps its permissions (and its owner where the
+//! process may set it). Temporary files are removed on every error path, and on every
+//! terminating signal a process can catch once [`remove_temporaries_on_signal`] is installed;
+//! SIGXFSZ (a write past `ulimit -f`) is then ignored, so the write fails and cleans up.
 
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
@@ -119,6 +122,16 @@ impl AtomicFile {
                 path: shown.clone(),
                 why: "it names no file".into(),
             })?;
+        let existing = match fs::metadata(&target) {
+            Ok(m) if m.permissions().readonly() => {
+                return Err(FileError::Refused {
+                    path: shown,
+                    why: "it is read-only (make it writable to have it replaced)".into(),
+                });
+            }
+            Ok(m) => Some(m),
+            Err(_) => None,
+        };
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
         let tmp = parent_dir(&target).join(format!(".{name}.tmp-{}-{n}", std::process::id()));
         let mut pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
@@ -127,6 +140,23 @@ impl AtomicFile {
             source,
         })?;
         pending.push(tmp.clone());
+        drop(pending);
+        let io = |source| FileError::Io {
+            path: shown.clone(),
+            source,
+        };
+        if let Some(m) = existing {
+            // the new file takes the old one's place, so it takes its permissions and owner
+            let kept = keep_owner(&file, &m).and_then(|()| file.set_permissions(m.permissions()));
+            if let Err(e) = kept {
+                let _ = fs::remove_file(&tmp);
+                PENDING
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .retain(|p| p != &tmp);
+                return Err(io(e));
+            }
+        }
         Ok(AtomicFile {
             target,
             tmp,
@@ -163,17 +193,22 @@ impl AtomicFile {
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
         match &mut self.file {
-            Some(f) => f.write(buf),
+            Some(f) => f.write(buf).map_err(|e| named(&self.shown, e)),
             None => Err(io::Error::other("the file is already committed")),
         }
     }
 
     fn flush(&mut self) -> io::Result<()> {
         match &mut self.file {
-            Some(f) => f.flush(),
+            Some(f) => f.flush().map_err(|e| named(&self.shown, e)),
             None => Ok(()),
         }
     }
+}
+
+/// An error of writing `path`, which its message names (a full disk, `ulimit -f`).
+fn named(path: &str, e: io::Error) -> io::Error {
+    io::Error::new(e.kind(), format!("{path}: {e}"))
 }
 
 impl Drop for AtomicFile {
@@ -184,6 +219,23 @@ impl Drop for AtomicFile {
             pending.retain(|p| p != &self.tmp);
         }
     }
+}
+
+/// Gives `file` the owner of `old` where this process may; a user who may not (someone else's
+/// file in a shared folder) keeps ownership of the new file, as with any editor's save.
+#[cfg(unix)]
+fn keep_owner(file: &File, old: &fs::Metadata) -> io::Result<()> {
+    use std::os::unix::fs::MetadataExt;
+    let mine = file.metadata()?;
+    if (mine.uid(), mine.gid()) != (old.uid(), old.gid()) {
+        let _ = std::os::unix::fs::fchown(file, Some(old.uid()), Some(old.gid()));
+    }
+    Ok(())
+}
+
+#[cfg(not(unix))]
+fn keep_owner(_: &File, _: &fs::Metadata) -> io::Result<()> {
+    Ok(())
 }
 
 /// Writes `bytes` to `path` atomically.
@@ -228,12 +280,23 @@ pub fn read_limited(path: &Path, limit: u64) -> Result<String, String> {
     Ok(text)
 }
 
-/// On SIGTERM or SIGINT, removes every temporary file not yet renamed, then exits with
-/// 128 + the signal's number. For the command line; the window closes cleanly instead.
+/// On a terminating signal (SIGTERM, SIGINT, SIGHUP of a closed terminal or dropped ssh
+/// session, SIGQUIT, SIGUSR1/2, SIGALRM, SIGXCPU of a CPU limit), removes every temporary file
+/// not yet renamed, then exits with 128 + the signal's number; SIGXFSZ is ignored so that a write
+/// past the size limit fails as an error and cleans up. For the command line; the window closes
+/// cleanly instead.
 #[cfg(unix)]
 pub fn remove_temporaries_on_signal() {
-    use signal_hook::consts::{SIGINT, SIGTERM};
-    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGTERM, SIGINT]) else {
+    use signal_hook::consts::{
+        SIGALRM, SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGUSR1, SIGUSR2, SIGXCPU, SIGXFSZ,
+    };
+    let _ = signal_hook::flag::register(
+        SIGXFSZ,
+        std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
+    );
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([
+        SIGTERM, SIGINT, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGXCPU,
+    ]) else {
         return;
     };
     std::thread::spawn(move || {

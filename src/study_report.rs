@@ -315,6 +315,7 @@ fn spec_of(v: &Value) -> Result<MapSpec, String> {
     let solver = SolverSpec {
         kind: Some(Solver::parse(solver).map_err(|e| e.to_string())?),
         mhb,
+        ..SolverSpec::default()
     };
     let study = Study::new(objective, band, solver).map_err(|e| e.to_string())?;
     let x = axis_of(v, "x", &base)?;
@@ -411,7 +412,7 @@ mod tests {
             let r = compute(&s, shard, &Control::default(), &|_, _| {}, &mut |_| {}).0;
             let back = read_map(&map_json(&r)).unwrap();
             // the default solver is written as the one it resolves to
-            assert_eq!(back.spec.study.solver.kind, Some(Solver::ClosedForm));
+            assert_eq!(back.spec.study.solver.kind, Some(Solver::MultiHarmonic));
             assert_eq!(back.cells, r.cells);
             assert_eq!(back.shard, shard);
         }

@@ -23,7 +23,8 @@ fn sweep_json_has_the_documented_schema() {
     assert_eq!(curves.len(), 3);
     for c in curves {
         assert!(c["label"].is_string());
-        assert_eq!(c["solver"], "closed-form");
+        // the default solver, named
+        assert_eq!(c["solver"], "mhb");
         for k in [
             "p", "mu", "c", "m0", "mm", "r", "h1", "h2", "l", "d", "i1", "i2", "i3", "g",
         ] {
@@ -67,6 +68,8 @@ fn hb_solver_reports_stability_and_its_name() {
         "capped",
         "--gamma",
         "0.1:3:20",
+        "--solver",
+        "hb",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -436,7 +439,11 @@ fn a_link_from_flags_renders_what_the_flags_render() {
     let dir = scratch("link");
     let flags = ["--preset", "fig3", "--set", "c=2", "--gamma", "1.2"];
     let link = link_rendering_as_flags(&dir, &flags);
-    assert!(link.starts_with("dx2:") && link.len() < 80, "{link}");
+    // the default solver is written: a link without one means the first harmonic
+    assert!(
+        link.starts_with("dx3:") && link.contains("sv=m") && link.len() < 80,
+        "{link}"
+    );
     // the link is the state render builds from the flags
     let state = damper_explorer::app::link::decode(&link, &Default::default()).unwrap();
     assert_eq!(state.family.as_ref().unwrap().values, [0.8e5, 1.2e5, 1.5e5]);
@@ -569,7 +576,7 @@ fn render_writes_an_svg_of_the_resonance_plot() {
         "a = A/φst",
         "a1",
         "a2",
-        "p = 80000 N/m² (closed-form)",
+        "p = 80000 N/m² · multi-harmonic",
         "0.1",
         "1",
     ] {

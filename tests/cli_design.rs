@@ -32,6 +32,16 @@ const MAP: [&str; 7] = [
     "--log-y",
 ];
 
+/// A map's values, row by row (every cell answered).
+fn cells(v: &Value) -> Vec<f64> {
+    v["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r.as_array().unwrap().iter().map(|c| c.as_f64().unwrap()))
+        .collect()
+}
+
 #[test]
 fn objectives_lists_every_name_with_unit_and_direction() {
     let o = run(&["objectives", "--json"]);
@@ -80,7 +90,8 @@ fn map_json_has_the_documented_shape() {
     assert_eq!(v["objective"]["direction"], "minimise");
     assert_eq!(v["band"]["min"], 0.05);
     assert_eq!(v["band"]["max"], 5.0);
-    assert_eq!(v["solver"], "closed-form");
+    // the default solver, named
+    assert_eq!(v["solver"], "mhb");
     let values = v["values"].as_array().unwrap();
     assert_eq!(values.len(), 5);
     assert!(values.iter().all(|row| row.as_array().unwrap().len() == 7));
@@ -105,7 +116,14 @@ fn shards_merge_into_the_unsharded_map_bit_for_bit() {
     let whole = d.join("whole.json");
     let mut args = MAP.to_vec();
     let out = whole.to_str().unwrap();
-    args.extend(["--objective", "peak-heat-oil", "--out", out]);
+    args.extend([
+        "--objective",
+        "peak-heat-oil",
+        "--solver",
+        "closed-form",
+        "--out",
+        out,
+    ]);
     let o = run(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let parts: Vec<PathBuf> = (1..=3).map(|k| d.join(format!("part{k}.json"))).collect();
@@ -115,6 +133,8 @@ fn shards_merge_into_the_unsharded_map_bit_for_bit() {
         a.extend([
             "--objective",
             "peak-heat-oil",
+            "--solver",
+            "closed-form",
             "--shard",
             &shard,
             "--out",
@@ -163,6 +183,8 @@ fn shards_merge_into_the_unsharded_map_bit_for_bit() {
         "--log-y",
         "--objective",
         "peak-heat-oil",
+        "--solver",
+        "closed-form",
         "--shard",
         "3/3",
         "--out",
@@ -400,6 +422,8 @@ fn map_png_is_drawn_at_the_size_asked() {
     args.extend([
         "--objective",
         "peak-a1",
+        "--solver",
+        "closed-form",
         "--format",
         "png",
         "--width",
@@ -428,6 +452,8 @@ fn map_png_is_drawn_at_the_size_asked() {
         a.extend([
             "--objective",
             "peak-a1",
+            "--solver",
+            "closed-form",
             "--shard",
             &shard,
             "--out",
@@ -457,20 +483,16 @@ fn map_png_is_drawn_at_the_size_asked() {
 fn map_on_the_gpu_agrees_with_the_cpu() {
     let mut args = MAP.to_vec();
     args.extend(["--objective", "work-discs"]);
-    let cpu: Value = serde_json::from_slice(&run(&args).stdout).unwrap();
+    let mut closed = args.clone();
+    closed.extend(["--solver", "closed-form"]);
+    let cpu: Value = serde_json::from_slice(&run(&closed).stdout).unwrap();
+    // --gpu alone chooses the closed form, the GPU's solver
     args.push("--gpu");
     let o = run(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let gpu: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(gpu["solver"], "closed-form");
     assert_eq!(cpu["flags"], gpu["flags"]);
-    let cells = |v: &Value| -> Vec<f64> {
-        v["values"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .flat_map(|r| r.as_array().unwrap().iter().map(|c| c.as_f64().unwrap()))
-            .collect()
-    };
     for (c, g) in cells(&cpu).iter().zip(cells(&gpu)) {
         assert!((c - g).abs() <= 1e-9 * c.abs(), "{c} vs {g}");
     }
@@ -534,6 +556,10 @@ fn multi_harmonic_answers_carry_their_error_estimate_through_shards_and_merge() 
     let o = run(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let merged: Value = serde_json::from_slice(&o.stdout).unwrap();
+    // each cell followed from other neighbours: the same answer to far within its estimate
+    for (w, m) in cells(&whole).iter().zip(cells(&merged)) {
+        assert!((w - m).abs() <= 1e-6 * w.abs(), "{w} vs {m}");
+    }
     let parts_grid = merged["error_estimate"].as_array().unwrap();
     assert_eq!(parts_grid.len(), grid.len());
     assert!(

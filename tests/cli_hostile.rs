@@ -296,7 +296,8 @@ fn the_capped_backbone_with_a_mean_torque_is_not_answered_as_without_it() {
         "--gamma",
         "1",
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    // told from the input before any work: bad input, as the README's exit codes say
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(one_line(&o).contains("no steady state"));
     let o = run(&[
         "sweep",
@@ -462,13 +463,22 @@ fn outputs_are_regular_files_and_links_are_followed() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A SIGTERM or SIGINT in the middle of a long write: exit 128 + the signal, the old file
+/// A terminating signal in the middle of a long write: exit 128 + the signal, the old file
 /// intact, no temporary left.
 #[cfg(unix)]
 #[test]
 fn a_signal_during_a_write_leaves_the_old_file_and_no_temporary() {
     let dir = scratch("signal");
-    for (sig, name) in [(15, "TERM"), (2, "INT")] {
+    // a closed terminal or a dropped ssh session (HUP), a quit key (QUIT), a batch system's
+    // warning (USR1) and CPU limit (XCPU) as well as TERM and INT
+    for (sig, name) in [
+        (15, "TERM"),
+        (2, "INT"),
+        (1, "HUP"),
+        (3, "QUIT"),
+        (10, "USR1"),
+        (24, "XCPU"),
+    ] {
         let out = dir.join("big.json");
         std::fs::write(&out, "old").unwrap();
         let mut child = Command::new(BIN)
@@ -478,6 +488,8 @@ fn a_signal_during_a_write_leaves_the_old_file_and_no_temporary() {
                 "0.05:5:1000000",
                 "--preset",
                 "fig3",
+                "--solver",
+                "closed-form",
                 "--out",
             ])
             .arg(&out)
@@ -569,4 +581,123 @@ fn merge_refuses_a_fifo_and_a_device_as_parts_at_once() {
         );
         assert!(dt < Duration::from_secs(2), "{part} took {dt:?}");
     }
+}
+
+/// A write past `ulimit -f` (SIGXFSZ, which would kill the process and leave its temporary):
+/// an error naming the file, the old file intact, no temporary left.
+#[cfg(unix)]
+#[test]
+fn a_write_past_the_file_size_limit_fails_cleanly() {
+    let dir = scratch("xfsz");
+    let out = dir.join("big.json");
+    std::fs::write(&out, "old").unwrap();
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f 64 && exec {BIN} sweep --solver closed-form --gamma 0.05:5:100000 --out {}",
+            out.display()
+        ))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{:?} {}", o.status, stderr(&o));
+    assert!(one_line(&o).contains("big.json"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "old");
+    assert!(leftovers(&dir).is_empty(), "{:?}", leftovers(&dir));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A replaced file keeps its permissions (through a link too); a read-only one is refused.
+#[cfg(unix)]
+#[test]
+fn outputs_keep_their_permissions_and_read_only_ones_are_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("mode");
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    let set = |p: &Path, m: u32| {
+        std::fs::set_permissions(p, std::fs::Permissions::from_mode(m)).unwrap();
+    };
+    let secret = dir.join("secret.json");
+    std::fs::write(&secret, "old").unwrap();
+    set(&secret, 0o600);
+    let o = run(&["sweep", "--gamma", "0.5", "--out", secret.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(mode(&secret), 0o600);
+    assert!(std::fs::read_to_string(&secret).unwrap().contains("curves"));
+    let shared = dir.join("shared.csv");
+    std::fs::write(&shared, "old").unwrap();
+    set(&shared, 0o664);
+    let link = dir.join("link.csv");
+    std::os::unix::fs::symlink(&shared, &link).unwrap();
+    let o = run(&[
+        "sweep",
+        "--gamma",
+        "0.5",
+        "--format",
+        "csv",
+        "--out",
+        link.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(mode(&shared), 0o664);
+    // read-only: refused at once, kept as it was (root may write anyway, the program may not)
+    let kept = dir.join("kept.json");
+    std::fs::write(&kept, "old").unwrap();
+    set(&kept, 0o444);
+    let (o, dt) = run_within(
+        &["sweep", "--gamma", "0.5", "--out", kept.to_str().unwrap()],
+        Duration::from_secs(20),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(one_line(&o).contains("read-only"), "{}", stderr(&o));
+    assert!(dt < Duration::from_secs(2), "{dt:?}");
+    assert_eq!(std::fs::read_to_string(&kept).unwrap(), "old");
+    assert_eq!(mode(&kept), 0o444);
+    assert!(leftovers(&dir).is_empty(), "{:?}", leftovers(&dir));
+    set(&kept, 0o644);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Shard counts are capped where they are parsed, in `map` and in a part read by `merge`, so no
+/// count allocates without bound.
+#[test]
+fn shard_counts_are_capped_where_they_are_parsed() {
+    let dir = scratch("shards");
+    let map = [
+        "map",
+        "--x",
+        "p=1e4:1e6:7",
+        "--y",
+        "c=0.1:10:5",
+        "--objective",
+        "peak-a1",
+    ];
+    for (shard, what) in [
+        ("1/18446744073709551615", "between 1 and 4096"),
+        ("1/1000000000", "between 1 and 4096"),
+        ("1/99999999999999999999999", "K/N"),
+        ("1/36", "35 cells"),
+    ] {
+        let mut a = map.to_vec();
+        a.extend(["--shard", shard]);
+        let (o, dt) = run_within(&a, Duration::from_secs(20));
+        assert_eq!(o.status.code(), Some(2), "{shard}: {}", stderr(&o));
+        assert!(one_line(&o).contains(what), "{shard}: {}", stderr(&o));
+        assert!(dt < Duration::from_secs(2), "{shard}: {dt:?}");
+    }
+    // a part whose count was edited by hand
+    let part = dir.join("part.json");
+    let mut a = map.to_vec();
+    a.extend(["--solver", "closed-form", "--shard", "1/2", "--out"]);
+    a.push(part.to_str().unwrap());
+    let o = run(&a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&part).unwrap()).unwrap();
+    v["shard"]["n"] = Value::from(100_000_000u64);
+    std::fs::write(&part, v.to_string()).unwrap();
+    let p = part.to_str().unwrap();
+    let (o, dt) = run_within(&["merge", p, p], Duration::from_secs(20));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(one_line(&o).contains("4096"), "{}", stderr(&o));
+    assert!(dt < Duration::from_secs(2), "{dt:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

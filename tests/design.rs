@@ -1,6 +1,7 @@
 //! Design studies checked against independent computations: a map cell is the objective alone,
 //! band peaks against dense scans, the near self-similarity of the microslip law in p, and the
-//! interior optimum of the capped law's friction work.
+//! interior optimum of the capped law's friction work. All with the first harmonic (the closed
+//! form where it applies), whose design answers these check; `design_mhb.rs` checks the default.
 
 mod common;
 
@@ -35,7 +36,12 @@ fn bench_map(n: usize) -> MapSpec {
     let base = DamperParams::default();
     let x = MapAxis::new(Key::P, 1e4, 1e6, n, true, &base).unwrap();
     let y = MapAxis::new(Key::C, 0.1, 10.0, n, true, &base).unwrap();
-    let study = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default()).unwrap();
+    let study = Study::new(
+        Objective::PeakA1,
+        Band::default(),
+        SolverSpec::first_harmonic(),
+    )
+    .unwrap();
     MapSpec::new(x, y, study, base).unwrap()
 }
 
@@ -180,8 +186,8 @@ fn harmonic_balance_peaks_against_its_dense_sweep() {
 fn microslip_is_nearly_self_similar_in_pressure() {
     // the peak moves up as √p: a band reaching γ = 10 holds it up to p = 2e6
     let band = Band::parse_range("0.05:10").unwrap();
-    let study = Study::new(Objective::PeakA1, band, SolverSpec::default()).unwrap();
-    let gamma = Study::new(Objective::GammaPeakA1, band, SolverSpec::default()).unwrap();
+    let study = Study::new(Objective::PeakA1, band, SolverSpec::first_harmonic()).unwrap();
+    let gamma = Study::new(Objective::GammaPeakA1, band, SolverSpec::first_harmonic()).unwrap();
     let base = DamperParams::default();
     let ps: Vec<f64> = (0..25)
         .map(|k| 1e4 * 200f64.powf(k as f64 / 24.0))
@@ -301,7 +307,12 @@ fn a_jump_region_is_counted_and_flagged() {
         c: 1000.0,
         ..Default::default()
     };
-    let count = Study::new(Objective::Solutions, Band::default(), SolverSpec::default()).unwrap();
+    let count = Study::new(
+        Objective::Solutions,
+        Band::default(),
+        SolverSpec::first_harmonic(),
+    )
+    .unwrap();
     let e = count.evaluate(&params);
     assert_eq!(e.value, Some(3.0));
     assert!(e.flags.contains(Flags::JUMP));
@@ -311,7 +322,12 @@ fn a_jump_region_is_counted_and_flagged() {
     let g = e.gamma.unwrap();
     assert_eq!(cf.roots(cf.derived().omega(g)).len, 3, "γ = {g}");
     assert_eq!(cf.roots(cf.derived().omega(0.6)).len, 3);
-    let peak = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default()).unwrap();
+    let peak = Study::new(
+        Objective::PeakA1,
+        Band::default(),
+        SolverSpec::first_harmonic(),
+    )
+    .unwrap();
     let e = peak.evaluate(&params);
     assert!(e.flags.contains(Flags::JUMP));
     // the isola's top, against a dense scan of the quartic around it

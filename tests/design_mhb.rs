@@ -98,6 +98,36 @@ fn map_cells_whose_peaks_were_followed_equal_a_dense_sweep_of_their_band() {
 }
 
 #[test]
+fn a_climb_whose_long_step_fails_goes_on_to_the_peak_and_shards_agree_with_the_whole() {
+    // following from p = 5·10⁴ to 10⁵ at C = 0.5 the climb's doubling step once failed to solve
+    // and was taken for a fold: the cell stopped 2.5 % below the peak (11 % at 2·10⁵), while
+    // the shards, followed from other neighbours, were right
+    let base = DamperParams::default();
+    let x = MapAxis::new(Key::P, 5e4, 2e5, 3, true, &base).unwrap();
+    let y = MapAxis::new(Key::C, 0.5, 2.0, 2, false, &base).unwrap();
+    let band = (0.5, 3.0);
+    let spec = MapSpec::new(x, y, peak_a1(band), base).unwrap();
+    let run = |shard| map::compute(&spec, shard, &Control::default(), &|_, _| {}, &mut |_| {}).0;
+    let whole = run(Shard::WHOLE);
+    let halves = [
+        run(Shard::new(1, 2).unwrap()),
+        run(Shard::new(2, 2).unwrap()),
+    ];
+    for k in 0..spec.cells() {
+        let (i, j) = spec.position(k);
+        let value = whole.cells[k].unwrap().value.unwrap();
+        let (d, _) = dense(&spec.params_at(i, j).unwrap(), Objective::PeakA1, band, 601);
+        assert_near_dense(&format!("cell ({i}, {j})"), value, d);
+        // its own harmonics at the answer: the same whichever neighbour it was followed from
+        let shard = halves[k % 2].cells[k].unwrap().value.unwrap();
+        assert!(
+            (shard / value - 1.0).abs() < 1e-7,
+            "cell ({i}, {j}): {value} whole, {shard} in its shard"
+        );
+    }
+}
+
+#[test]
 fn a_peak_that_moves_from_the_band_s_end_inside_is_followed_to_the_right_answer() {
     // capped, C = 0.3: below p ≈ 9·10⁴ the discs slip and a1 is largest at the band's lower end
     // (γ = 0.05, a boundary maximum), above it the resonance near γ ≈ 1.1 is the peak: the

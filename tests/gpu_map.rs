@@ -21,7 +21,7 @@ fn gpu() -> &'static GpuMaps {
 fn spec(base: DamperParams, objective: Objective, y: (Key, f64, f64), n: usize) -> MapSpec {
     let x = MapAxis::new(Key::P, 1e4, 1e6, n, true, &base).unwrap();
     let y = MapAxis::new(y.0, y.1, y.2, n, true, &base).unwrap();
-    let study = Study::new(objective, Band::default(), SolverSpec::default()).unwrap();
+    let study = Study::new(objective, Band::default(), SolverSpec::first_harmonic()).unwrap();
     MapSpec::new(x, y, study, base).unwrap()
 }
 
@@ -108,6 +108,11 @@ fn what_the_gpu_path_does_not_cover_is_refused() {
     let s = spec(base, Objective::PeakHeatOil, (Key::C, 0.1, 10.0), 4);
     assert!(kind_of(&s).is_err());
     let mut at = spec(base, Objective::PeakA1, (Key::C, 0.1, 10.0), 4);
-    at.study = Study::new(Objective::PeakA1, Band::At(0.9), SolverSpec::default()).unwrap();
+    at.study = Study::new(
+        Objective::PeakA1,
+        Band::At(0.9),
+        SolverSpec::first_harmonic(),
+    )
+    .unwrap();
     assert!(kind_of(&at).is_err());
 }

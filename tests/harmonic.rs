@@ -66,7 +66,7 @@ fn capped_far_inside_microslip_equals_the_closed_form() {
             params: capped,
         },
         &grid,
-        &SolverSpec::from(None),
+        &SolverSpec::first_harmonic(),
     )
     .unwrap();
     assert_eq!(curve.solver, Solver::HarmonicBalance);

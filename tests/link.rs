@@ -3,7 +3,7 @@
 
 use damper_explorer::app::Explorer;
 use damper_explorer::app::link::{self, LinkError};
-use damper_explorer::app::state::{AppState, Family, ui_scale};
+use damper_explorer::app::state::{AppState, Family, SolverChoice, ui_scale};
 use damper_explorer::model::{Backbone, Coupling, DamperParams, KEYS, Key};
 use damper_explorer::units::{AmpUnit, XUnit};
 
@@ -130,6 +130,8 @@ fn a_version_1_link_is_still_read() {
         gamma_points: 200,
         log_gamma: true,
         selected_gamma: 0.7,
+        // written when the first harmonic was the default, it opens with it
+        solver: SolverChoice::legacy(),
         ..AppState::default()
     };
     assert_eq!(s, want);

@@ -21,6 +21,7 @@ fn mhb_spec(harmonics: Option<usize>) -> SolverSpec {
             harmonics,
             ..MhbSettings::default()
         },
+        ..SolverSpec::default()
     }
 }
 

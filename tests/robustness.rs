@@ -227,6 +227,7 @@ fn mhb(harmonics: Option<usize>) -> SolverSpec {
             harmonics,
             ..MhbSettings::default()
         },
+        ..SolverSpec::default()
     }
 }
 

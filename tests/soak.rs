@@ -11,7 +11,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use damper_explorer::app::headless::{Rendering, Window};
-use damper_explorer::app::state::{AppState, Family, GROUPS, ui_scale};
+use damper_explorer::app::state::{AppState, Family, GROUPS, SolverChoice, ui_scale};
 use damper_explorer::model::{Backbone, Coupling, Key};
 use damper_explorer::render::Gpu;
 use damper_explorer::units::{AmpUnit, XUnit};
@@ -154,8 +154,11 @@ fn soak(frames: usize) -> Soak {
         1,
         "the handler did not count an error outside every scope"
     );
+    // the first harmonic: the offscreen window solves in the frame, and this soaks the UI and the
+    // renderer (a multi-harmonic solve on the worker is the next test's)
     let state = AppState {
         animate: true,
+        solver: SolverChoice::legacy(),
         ..AppState::default()
     };
     let mut w = Window::new(&gpu, state, 320, 200, Rendering::AsWindow).expect("the window");

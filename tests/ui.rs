@@ -19,6 +19,26 @@ fn harness(state: AppState) -> Harness<'static, ExplorerApp> {
         })
 }
 
+/// Frames until the worker's solve (multi-harmonic balance, the default) has arrived, then until
+/// the UI is still.
+fn settle(h: &mut Harness<'static, ExplorerApp>) {
+    wait_for_solve(h);
+    h.run();
+}
+
+/// Frames until the worker's solve of the current inputs has arrived.
+fn wait_for_solve(h: &mut Harness<'static, ExplorerApp>) {
+    let t = std::time::Instant::now();
+    loop {
+        h.step();
+        if h.state().explorer.settled() {
+            break;
+        }
+        assert!(t.elapsed().as_secs() < 60, "the solve never arrived");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
 /// Animation off, so frames are reproducible and `run` settles.
 fn still() -> AppState {
     AppState {
@@ -73,7 +93,7 @@ fn a1_peak(c: &Curve) -> (f64, f64) {
 #[test]
 fn starts_on_the_papers_data() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     let e = &h.state().explorer;
     assert_eq!(e.state.params, DamperParams::default());
     assert_eq!(e.curves.len(), 1);
@@ -87,19 +107,20 @@ fn starts_on_the_papers_data() {
 #[test]
 fn dragging_the_pressure_slider_moves_the_resonance() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     let (g0, a0) = a1_peak(&h.state().explorer.curves[0]);
     let p0 = h.state().explorer.state.params.p;
     let r = h.get_by_role_and_label(Role::Slider, "p").rect();
     let start = r.center();
+    // while it is dragged the worker keeps previewing
     h.drag_at(start);
-    h.run();
+    h.run_steps(3);
     for dx in [10.0, 20.0, 30.0] {
         h.hover_at(start + egui::vec2(dx, 0.0));
-        h.run();
+        h.run_steps(3);
     }
     h.drop_at(start + egui::vec2(30.0, 0.0));
-    h.run();
+    settle(&mut h);
     let e = &h.state().explorer;
     assert!(
         e.state.params.p > p0,
@@ -116,11 +137,11 @@ fn dragging_the_pressure_slider_moves_the_resonance() {
 #[test]
 fn the_fig3_preset_gives_three_curves() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     h.get_by_label("preset").click();
-    h.run();
+    settle(&mut h);
     h.get_by_label("Fig. 3: unit pressure p").click();
-    h.run();
+    settle(&mut h);
     let e = &h.state().explorer;
     assert_eq!(e.curves.len(), 3);
     let p: Vec<f64> = e.curves.iter().map(|c| c.params.p).collect();
@@ -130,7 +151,7 @@ fn the_fig3_preset_gives_three_curves() {
 #[test]
 fn default_view_snapshot() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     // goldens made on llvmpipe; a small tolerance absorbs rasteriser differences
     h.snapshot_options(
         "default_view",
@@ -176,7 +197,7 @@ fn a_broken_state_file_is_reported_and_kept() {
 #[test]
 fn tiny_and_resized_windows_do_not_panic() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     for (w, hgt) in [
         (2.0, 2.0),
         (40.0, 25.0),
@@ -185,7 +206,7 @@ fn tiny_and_resized_windows_do_not_panic() {
         (1400.0, 900.0),
     ] {
         h.set_size(egui::vec2(w, hgt));
-        h.run();
+        settle(&mut h);
         h.render().expect("renders at every size");
     }
     assert!(h.state().explorer.solve_error.is_none());
@@ -253,7 +274,7 @@ fn values_outside_a_sliders_range_are_kept() {
         ..Default::default()
     };
     let mut h = harness(AppState { params, ..still() });
-    h.run();
+    settle(&mut h);
     let e = &h.state().explorer;
     assert_eq!(e.state.params.p, 5e6);
     assert_eq!(e.state.params.m0, 5000.0);
@@ -266,7 +287,7 @@ fn validation_marks_the_first_curve_of_a_family() {
     state.apply_preset("fig3").unwrap();
     state.gamma_points = 40;
     let mut h = harness(state);
-    h.run();
+    settle(&mut h);
     h.get_by_label("Validate").click();
     // step, not run: the worker's progress keeps asking for frames until it is done
     for _ in 0..600 {
@@ -287,7 +308,8 @@ fn validation_marks_the_first_curve_of_a_family() {
 
 #[test]
 fn an_input_error_clears_when_the_inputs_are_mended() {
-    let mut e = Explorer::new(still(), None);
+    // solving in the call, so the curves are there at once
+    let mut e = Explorer::offscreen(still());
     assert!(e.solve_error.is_none());
     e.state.gamma_points = 0;
     e.solve_if_needed();
@@ -364,7 +386,7 @@ fn png_export_renders_on_a_thread_and_writes_the_file() {
     let dir = std::env::temp_dir().join(format!("damper-explorer-png-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     h.state_mut().explorer.file_path = dir.join("shot").display().to_string();
     h.state_mut().explorer.png_size = [320, 200];
     h.get_by_role_and_label(Role::Button, "PNG").click();
@@ -388,14 +410,15 @@ fn png_export_renders_on_a_thread_and_writes_the_file() {
 /// Drags the slider labelled `label` by `dx` points in several moves (one user gesture).
 fn drag_slider(h: &mut Harness<'static, ExplorerApp>, label: &str, dx: f32) {
     let start = h.get_by_role_and_label(Role::Slider, label).rect().center();
+    // a few frames a move: while it is dragged the worker keeps previewing
     h.drag_at(start);
-    h.run();
+    h.run_steps(3);
     for k in 1..=3 {
         h.hover_at(start + egui::vec2(dx * k as f32 / 3.0, 0.0));
-        h.run();
+        h.run_steps(3);
     }
     h.drop_at(start + egui::vec2(dx, 0.0));
-    h.run();
+    settle(h);
 }
 
 /// The interior local maximum with the largest value among the plot's points of `color`.
@@ -421,11 +444,11 @@ fn plot_peak(
 fn the_rpm_axis_of_order_two_puts_the_resonance_at_the_speed_the_model_predicts() {
     use damper_explorer::app::resonance::curve_colors;
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     h.get_by_label("frequency axis").click();
-    h.run();
+    settle(&mut h);
     h.get_by_label("rpm (engine order)").click();
-    h.run();
+    settle(&mut h);
     let e = &h.state().explorer;
     assert_eq!(e.state.x_unit, damper_explorer::units::XUnit::Rpm);
     assert_eq!(e.state.order, 2.0);
@@ -446,7 +469,7 @@ fn the_rpm_axis_of_order_two_puts_the_resonance_at_the_speed_the_model_predicts(
     assert!((plot.transform.x.max / top - 1.0).abs() < 1e-9);
     // order 4: the same resonance at half the speed
     h.state_mut().explorer.state.order = 4.0;
-    h.run();
+    settle(&mut h);
     let plot = h.state().explorer.resonance_plot().unwrap();
     let [rpm4, _] = plot_peak(&plot, a1_color);
     assert!((rpm4 / (predicted / 2.0) - 1.0).abs() < 1e-9, "{rpm4}");
@@ -455,9 +478,9 @@ fn the_rpm_axis_of_order_two_puts_the_resonance_at_the_speed_the_model_predicts(
 #[test]
 fn a_pinned_curve_stays_through_a_slider_change() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     h.get_by_label("Pin").click();
-    h.run();
+    settle(&mut h);
     drag_slider(&mut h, "p", 30.0);
     let e = &h.state().explorer;
     assert!(e.state.params.p > 0.6e5, "the drag moved p");
@@ -478,7 +501,7 @@ fn a_pinned_curve_stays_through_a_slider_change() {
     h.get_by_label_contains("pinned: current");
     // unpinned, it is gone
     h.get_by_label("Unpin").click();
-    h.run();
+    settle(&mut h);
     assert!(h.state().explorer.pinned.is_empty());
     assert!(h.query_by_label_contains("pinned: current").is_none());
 }
@@ -486,7 +509,7 @@ fn a_pinned_curve_stays_through_a_slider_change() {
 #[test]
 fn undo_restores_the_exact_parameter_set_and_a_drag_is_one_step() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     let paper = h.state().explorer.state.params;
     drag_slider(&mut h, "p", 30.0);
     let after_p = h.state().explorer.state.params;
@@ -496,42 +519,42 @@ fn undo_restores_the_exact_parameter_set_and_a_drag_is_one_step() {
     assert!(after_mu.mu != paper.mu);
     let ctrl = egui::Modifiers::COMMAND;
     h.key_press_modifiers(ctrl, egui::Key::Z);
-    h.run();
+    settle(&mut h);
     assert_eq!(
         h.state().explorer.state.params,
         after_p,
         "one undo, one drag"
     );
     h.key_press_modifiers(ctrl, egui::Key::Z);
-    h.run();
+    settle(&mut h);
     assert_eq!(h.state().explorer.state.params, paper);
     assert_eq!(h.state().explorer.curves[0].params, paper, "re-solved");
     // redo with Ctrl+Shift+Z, then the button
     h.key_press_modifiers(ctrl | egui::Modifiers::SHIFT, egui::Key::Z);
-    h.run();
+    settle(&mut h);
     assert_eq!(h.state().explorer.state.params, after_p);
     h.get_by_label("Redo").click();
-    h.run();
+    settle(&mut h);
     assert_eq!(h.state().explorer.state.params, after_mu);
     h.get_by_label("Undo").click();
-    h.run();
+    settle(&mut h);
     assert_eq!(h.state().explorer.state.params, after_p);
 }
 
 #[test]
 fn the_question_mark_opens_the_shortcut_sheet() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     assert!(h.query_by_label("Keyboard shortcuts").is_none());
     h.key_press(egui::Key::Questionmark);
-    h.run();
+    settle(&mut h);
     h.get_by_label("Keyboard shortcuts");
     h.get_by_label("undo the last change of the design");
     h.key_press(egui::Key::Escape);
-    h.run();
+    settle(&mut h);
     assert!(h.query_by_label("Keyboard shortcuts").is_none());
     h.key_press(egui::Key::F1);
-    h.run();
+    settle(&mut h);
     h.get_by_label("Keyboard shortcuts");
 }
 
@@ -582,7 +605,7 @@ fn tour_step(i: usize) -> TourStep {
 #[test]
 fn the_arrow_advances_the_tour_and_sets_the_steps_parameters() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     h.key_press(egui::Key::F11);
     h.step();
     assert_eq!(h.state().explorer.presenting().map(|p| p.index), Some(0));
@@ -615,6 +638,8 @@ fn the_arrow_advances_the_tour_and_sets_the_steps_parameters() {
     for _ in 0..((seconds / 0.25) as usize + 2) {
         h.step();
     }
+    // previews while it moved; the full answer comes from the worker once it stops
+    wait_for_solve(&mut h);
     let e = &h.state().explorer;
     assert_eq!(e.presenting().map(|p| p.index), Some(2));
     assert_eq!(e.state.family.as_ref().unwrap().values, values);
@@ -645,6 +670,7 @@ fn the_arrow_advances_the_tour_and_sets_the_steps_parameters() {
     for _ in 0..((seconds / 0.25) as usize + 2) {
         h.step();
     }
+    wait_for_solve(&mut h);
     let e = &h.state().explorer;
     assert_eq!(e.presenting().map(|p| p.index), Some(6));
     assert_eq!(e.state.params, params);
@@ -663,9 +689,9 @@ fn the_arrow_advances_the_tour_and_sets_the_steps_parameters() {
 #[test]
 fn the_pressure_tooltip_shows_the_papers_value_as_written() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     h.get_by_role_and_label(Role::Slider, "p").hover();
-    h.run();
+    settle(&mut h);
     h.get_by_label_contains("paper value 0.60 10⁵ N/m²");
     assert!(h.query_by_label_contains("0.6000000000000001").is_none());
 }
@@ -673,16 +699,16 @@ fn the_pressure_tooltip_shows_the_papers_value_as_written() {
 #[test]
 fn the_claims_are_reachable_at_the_default_size() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     h.get_by_label("The paper's claims").click();
-    h.run();
+    settle(&mut h);
     let claims = h.state().explorer.claims.clone();
     assert!(claims.len() >= 4);
     let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1400.0, 900.0));
     for c in &claims {
         let node = h.get_by_label(c.text);
         node.scroll_to_me();
-        h.run();
+        settle(&mut h);
         let r = h.get_by_label(c.text).rect();
         assert!(screen.contains_rect(r), "'{}' at {r:?}", c.text);
     }
@@ -691,7 +717,7 @@ fn the_claims_are_reachable_at_the_default_size() {
 #[test]
 fn energy_readouts_use_one_unit_style() {
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     h.get_by_label("energy: discs");
     h.get_by_label("energy: oil");
     let values: Vec<String> = h
@@ -762,7 +788,7 @@ fn index_mark_row(img: &RgbaImage, x: f32, top: f32, axis: f32) -> f64 {
 fn the_section_draws_its_labelled_parts_where_the_layout_puts_them_and_the_disc_turns() {
     use damper_explorer::render::section::{self, LABELS, Part, SectionFrame};
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     let rect = h
         .state()
         .explorer
@@ -803,7 +829,7 @@ fn the_section_draws_its_labelled_parts_where_the_layout_puts_them_and_the_disc_
     let mut rows = Vec::new();
     for theta in [0.0, std::f64::consts::FRAC_PI_2] {
         h.state_mut().explorer.set_phase(theta);
-        h.run();
+        settle(&mut h);
         let img = rendered(&mut h);
         rows.push((
             index_mark_row(&img, disc_x, top, axis),
@@ -821,7 +847,7 @@ fn the_section_draws_its_labelled_parts_where_the_layout_puts_them_and_the_disc_
     );
     // the front view is the other tab
     h.get_by_label("front view").click();
-    h.run();
+    settle(&mut h);
     assert!(h.state().explorer.section_rect().is_none());
     assert!(h.query_by_label("2 friction discs").is_none());
 }
@@ -831,25 +857,25 @@ fn the_keyboard_and_the_wheel_step_the_sliders_and_a_pasted_link_opens() {
     use damper_explorer::app::state::ui_scale;
     use damper_explorer::model::Key;
     let mut h = harness(still());
-    h.run();
+    settle(&mut h);
     h.get_by_role_and_label(Role::Slider, "p").focus();
-    h.run();
+    settle(&mut h);
     // End: the rail's end (10 × 10⁵ N/m²); PageDown: a tenth of the (log) rail back
     h.key_press(egui::Key::End);
-    h.run();
+    settle(&mut h);
     let sc = ui_scale(Key::P);
     assert_eq!(h.state().explorer.state.params.p, sc.max / sc.factor);
     h.key_press(egui::Key::PageDown);
-    h.run();
+    settle(&mut h);
     let want = sc.max / sc.factor * (sc.min / sc.max).powf(0.1);
     let p = h.state().explorer.state.params.p;
     assert!((p / want - 1.0).abs() < 1e-9, "{p} vs {want}");
     h.key_press(egui::Key::Home);
-    h.run();
+    settle(&mut h);
     assert_eq!(h.state().explorer.state.params.p, sc.min / sc.factor);
     // Tab goes to the next slider, μ, past the value field and the reset button
     h.key_press(egui::Key::Tab);
-    h.run();
+    settle(&mut h);
     assert!(h.get_by_role_and_label(Role::Slider, "μ").is_focused());
     // the wheel over C steps it, without scrolling the panel
     let c0 = h.state().explorer.state.params.c;
@@ -880,9 +906,9 @@ fn the_keyboard_and_the_wheel_step_the_sliders_and_a_pasted_link_opens() {
         ..still()
     });
     h.state_mut().explorer.state.params.p = 0.6e5;
-    h.run();
+    settle(&mut h);
     h.event(egui::Event::Paste(link));
-    h.run();
+    settle(&mut h);
     assert_eq!(
         h.state().explorer.state.params,
         DamperParams {
@@ -891,7 +917,7 @@ fn the_keyboard_and_the_wheel_step_the_sliders_and_a_pasted_link_opens() {
         }
     );
     h.event(egui::Event::Paste("dx2:mu=0.5~000000".into()));
-    h.run();
+    settle(&mut h);
     let e = &h.state().explorer;
     assert_eq!(e.state.params.mu, 0.33);
     assert!(
@@ -929,10 +955,12 @@ fn switching_to_multi_harmonic_balance_moves_the_curve_to_the_simulation() {
         gamma_max: 0.7,
         gamma_points: 21,
         selected_gamma: 0.5,
+        // as a state file written before multi-harmonic balance became the default opens
+        solver: damper_explorer::app::state::SolverChoice::legacy(),
         ..still()
     };
     let mut h = harness(start);
-    h.run();
+    settle(&mut h);
     let a1_at = |c: &Curve| {
         let p = c
             .points
@@ -954,7 +982,7 @@ fn switching_to_multi_harmonic_balance_moves_the_curve_to_the_simulation() {
         (first / sim - 1.0).abs() > 0.1,
         "first harmonic {first} vs {sim}"
     );
-    h.get_by_label("multi-harmonic").click();
+    h.get_by_label("multi-harmonic (accurate)").click();
     // the worker solves; frames go on meanwhile
     let mut frames = 0;
     loop {
@@ -980,5 +1008,5 @@ fn switching_to_multi_harmonic_balance_moves_the_curve_to_the_simulation() {
             .as_ref()
             .is_some_and(|m| m.harmonics > 1 && !m.loop_points.is_empty())
     );
-    h.run();
+    settle(&mut h);
 }

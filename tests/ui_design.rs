@@ -31,6 +31,16 @@ fn harness(set: impl FnOnce(&mut Explorer)) -> H {
             ExplorerApp::new(cc, Explorer::new(state, None)).expect("our pipelines build")
         });
     set(&mut h.state_mut().explorer);
+    // the curves are solved on the worker (multi-harmonic balance, the default)
+    let t = Instant::now();
+    while !h.state().explorer.settled() {
+        h.step();
+        assert!(
+            t.elapsed() < Duration::from_secs(60),
+            "the curves never came"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
     h.run();
     h
 }
@@ -44,7 +54,7 @@ fn settle(h: &mut H) {
         let e = &h.state().explorer;
         let d = &e.design;
         if d.idle()
-            && !e.solving()
+            && e.settled()
             && d.shown().is_some_and(|s| s.complete)
             && !d.stale(&e.state.params, &e.state.solver.spec())
         {
@@ -106,6 +116,8 @@ fn clicking_a_map_cell_sets_both_sliders_to_the_cell_s_values() {
     );
     assert_eq!(near(&img, target, ORANGE, 40), 0);
     click_at(&mut h, target);
+    // the curves of the new design come from the worker
+    settle(&mut h);
     let (p, c) = (spec.x.value(i), spec.y.value(j));
     let e = &h.state().explorer;
     assert_eq!(e.state.params.p, p);
@@ -137,8 +149,10 @@ fn clicking_a_map_cell_sets_both_sliders_to_the_cell_s_values() {
 
 #[test]
 fn a_parameter_change_cancels_the_map_and_the_new_one_belongs_to_the_new_parameters() {
-    // a map that takes far longer than a frame
+    // a map that takes far longer than a frame; the first harmonic, so that a cell equals the
+    // objective computed alone bit for bit
     let mut h = harness(|e| {
+        e.state.solver = damper_explorer::app::state::SolverChoice::legacy();
         e.design.settings.x.n = 256;
         e.design.settings.y.n = 256;
     });
@@ -271,7 +285,9 @@ fn the_sweet_spot_of_p_sits_at_the_upper_end_of_its_slider_and_says_why() {
 #[test]
 fn the_map_and_the_sweet_spot_follow_the_explorer_s_solver_choice() {
     use damper_explorer::model::grid::Solver;
+    // from the first harmonic (as an old state file opens) to the default and back
     let mut h = harness(|e| {
+        e.state.solver = damper_explorer::app::state::SolverChoice::legacy();
         e.design.settings.x.n = 4;
         e.design.settings.y.n = 4;
     });
@@ -279,7 +295,7 @@ fn the_map_and_the_sweet_spot_follow_the_explorer_s_solver_choice() {
     settle(&mut h);
     let first = h.state().explorer.design.shown().unwrap().result.spec;
     assert_eq!(first.study.solver.resolve(&first.base), Solver::ClosedForm);
-    h.get_by_label("multi-harmonic").click();
+    h.get_by_label("multi-harmonic (accurate)").click();
     h.run_steps(2);
     let e = &h.state().explorer;
     assert!(e.state.solver.multi);
@@ -291,7 +307,8 @@ fn the_map_and_the_sweet_spot_follow_the_explorer_s_solver_choice() {
     // the old map is of another solver: stale, and its cells are not the new map's
     assert!(e.design.stale(&e.state.params, &e.state.solver.spec()));
     // back to the first harmonic: the map of the closed form again (computed anew, quickly)
-    h.get_by_label("first harmonic").click();
+    h.get_by_label("first harmonic — the paper's approximation")
+        .click();
     settle(&mut h);
     let d = &h.state().explorer.design;
     assert_eq!(d.shown().unwrap().result.spec, first);

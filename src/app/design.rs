@@ -744,9 +744,9 @@ impl Design {
 mod tests {
     use super::*;
 
-    /// The explorer's default solver choice.
+    /// The first harmonic: these tests are of the view's mechanics, on large maps.
     fn paper() -> SolverSpec {
-        crate::app::state::SolverChoice::default().spec()
+        crate::app::state::SolverChoice::legacy().spec()
     }
 
     #[test]

@@ -778,7 +778,7 @@ mod tests {
         let mut s = DesignSettings::default();
         s.x.n = n;
         s.y.n = n;
-        s.map_spec(&DamperParams::default(), &SolverChoice::default().spec())
+        s.map_spec(&DamperParams::default(), &SolverChoice::legacy().spec())
             .unwrap()
     }
 

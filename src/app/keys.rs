@@ -142,7 +142,11 @@ impl Explorer {
             Ok(s) => {
                 self.state = s;
                 self.family_text = super::panel::family_values_text(&self.state);
-                self.status = Some(Status::Info("opened the link".into()));
+                let said = match self.state.solver.note() {
+                    Some(n) => format!("opened the link, {n}"),
+                    None => "opened the link".into(),
+                };
+                self.status = Some(Status::Info(said));
                 true
             }
             Err(e) => {

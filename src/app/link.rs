@@ -10,12 +10,14 @@
 //! Numbers are written in the shortest form that reads back to the same f64, so a state read
 //! from its string is exactly the state written. A link carries the lowest version that holds its
 //! state, so a link without a solver choice reads in older builds too. Version 3 added `sv` (the solver: `m` for
-//! multi-harmonic, then `,hN` for a fixed highest harmonic N or `,tT` for the tolerance T where it
-//! is not the default); version 1 is without the unit and plot fields (`x`, `o`, `au`, `la`,
+//! multi-harmonic, `f` for the first harmonic, then `,hN` for a fixed highest harmonic N or
+//! `,tT` for the tolerance T where it is not the default). A link without `sv` means the first
+//! harmonic, the default when such links were written, so the explorer's own default
+//! (multi-harmonic) is written `sv=m`; version 1 is without the unit and plot fields (`x`, `o`, `au`, `la`,
 //! `s1`, `s2`), which version 2 added. Both are still read.
 //! The theme and the animation are the reader's own and are not in the string.
 
-use super::state::{AppState, Family};
+use super::state::{AppState, Family, SolverChoice};
 use crate::model::{Backbone, Coupling, KEYS, Key, short};
 use crate::units::{AmpUnit, XUnit};
 
@@ -111,13 +113,15 @@ pub fn encode(state: &AppState) -> String {
     flag(&mut f, "s1", state.show_a1, d.show_a1);
     flag(&mut f, "s2", state.show_a2, d.show_a2);
     let mut version = 2;
-    if state.solver != d.solver {
+    // a link without `sv` meant the first harmonic, the default when it was written
+    let legacy = SolverChoice::legacy();
+    if state.solver != legacy {
         version = 3;
         let mut sv = String::from(if state.solver.multi { "m" } else { "f" });
         if let Some(h) = state.solver.harmonics {
             sv.push_str(&format!(",h{h}"));
         }
-        if !same(state.solver.tol, d.solver.tol) {
+        if !same(state.solver.tol, legacy.tol) {
             sv.push_str(&format!(",t{}", num(state.solver.tol)));
         }
         f.push(format!("sv={sv}"));
@@ -161,6 +165,7 @@ pub fn decode(text: &str, base: &AppState) -> Result<AppState, LinkError> {
     let mut s = AppState {
         dark: base.dark,
         animate: base.animate,
+        solver: SolverChoice::legacy(),
         ..d.clone()
     };
     let mut seen: Vec<&str> = Vec::new();
@@ -295,8 +300,20 @@ mod tests {
     #[test]
     fn the_papers_state_is_a_few_characters() {
         let s = encode(&AppState::default());
-        assert!(s.starts_with("dx2:~") && s.len() == 11, "{s}");
+        assert!(s.starts_with("dx3:sv=m~") && s.len() == 15, "{s}");
         assert_eq!(decode(&s, &AppState::default()), Ok(AppState::default()));
+    }
+
+    #[test]
+    fn a_link_without_a_solver_opens_with_the_first_harmonic_it_meant() {
+        // written before multi-harmonic balance became the default
+        let body = "dx2:p=1.2e5";
+        let old = format!("{body}~{:06x}", check(body) & 0xff_ffff);
+        let st = decode(&old, &AppState::default()).unwrap();
+        assert!(!st.solver.multi);
+        assert_eq!(st.params.p, 1.2e5);
+        // and it is written back as it was
+        assert_eq!(encode(&st), old);
     }
 
     #[test]

@@ -200,6 +200,16 @@ impl Explorer {
         self.worker.as_ref().is_some_and(|w| w.busy()) || self.preview
     }
 
+    /// The curves shown are the full answer to the current inputs (or the inputs cannot be
+    /// solved and say why): nothing is left to wait for.
+    pub fn settled(&self) -> bool {
+        !self.solving()
+            && match self.state.solve_inputs() {
+                Ok(inputs) => self.solved.as_ref() == Some(&inputs),
+                Err(_) => true,
+            }
+    }
+
     /// The resonance plot last drawn (its data in the units shown).
     pub fn resonance_plot(&self) -> Option<std::sync::Arc<crate::render::Plot>> {
         self.resonance.as_ref().map(|(_, r)| r.plot.clone())
@@ -278,7 +288,9 @@ impl Explorer {
             self.applied_dark = Some(self.state.dark);
         }
         let dt = self.frame_time(ui);
-        self.dragging = ui.input(|i| i.pointer.any_down());
+        // a tour's transition moves the parameters as a drag does: previews until it ends
+        self.dragging =
+            ui.input(|i| i.pointer.any_down()) || self.present.as_ref().is_some_and(|p| p.moving());
         if let Some(w) = &self.worker {
             w.set_repaint(ui.ctx());
         }

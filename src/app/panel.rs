@@ -358,17 +358,23 @@ pub fn amp_unit_text(u: AmpUnit) -> &'static str {
 /// its harmonics chosen to a tolerance or fixed.
 fn solver_ui(ui: &mut Ui, state: &mut AppState) {
     let sv = &mut state.solver;
-    ui.horizontal(|ui| {
-        ui.radio_value(&mut sv.multi, false, "first harmonic")
+    ui.vertical(|ui| {
+        ui.radio_value(&mut sv.multi, true, "multi-harmonic (accurate)")
             .on_hover_text(
-                "the paper's closed form where it applies, first-harmonic balance elsewhere \
-                 (fast; off by up to a third near superharmonic resonances)",
+                "multi-harmonic balance, the default: every harmonic the motion needs (within \
+                 1 % of the simulation), stability by Hill's method (solved off the frame; a \
+                 preview while a slider moves)",
             );
-        ui.radio_value(&mut sv.multi, true, "multi-harmonic")
-            .on_hover_text(
-                "multi-harmonic balance: every harmonic the motion needs, stability by Hill's \
-                 method (solved off the frame; a preview while a slider moves)",
-            );
+        ui.radio_value(
+            &mut sv.multi,
+            false,
+            "first harmonic — the paper's approximation",
+        )
+        .on_hover_text(
+            "the paper's its closed form where it applies, first-harmonic \
+                 balance elsewhere (fast; off by up to a third near superharmonic resonances \
+                 and with the cap)",
+        );
     });
     if sv.multi {
         ui.horizontal(|ui| {

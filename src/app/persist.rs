@@ -27,7 +27,11 @@ impl Explorer {
             (Some(p), true) => Some(p.with_extension("recovered.toml")),
             _ => path.clone(),
         };
+        let note = state.solver.note();
         let mut app = Explorer::new(state, persist);
+        if let Some(n) = note {
+            app.status = Some(Status::Info(n.into()));
+        }
         if let Some(s) = status {
             let beside = app.persist.as_ref().map(|p| p.display().to_string());
             app.status = Some(Status::Error(format!(

@@ -449,7 +449,7 @@ fn spread(labels: &mut [EndLabel], gap: f64, height: f64) {
 pub fn legend_entries(curves: &[Curve], pinned: &[Curve]) -> Vec<LegendEntry> {
     let entry = |i: usize, c: &Curve, is_pinned: bool| {
         let (a2, a1) = curve_colors(i, is_pinned);
-        let name = format!("{} ({})", c.label, c.solver.name());
+        let name = format!("{} · {}", c.label, c.solver.legend());
         LegendEntry {
             text: if is_pinned {
                 format!("pinned: {name}")

@@ -150,10 +150,11 @@ mod tests {
     #[test]
     fn cheap_solves_fit_in_a_frame_and_multi_harmonic_ones_do_not() {
         let mut st = AppState::default();
+        // the default, multi-harmonic balance, runs on the worker
+        assert!(expected_seconds(&st.solve_inputs().unwrap()) > 10.0 * FRAME_BUDGET);
+        st.solver.multi = false;
         assert!(expected_seconds(&st.solve_inputs().unwrap()) < FRAME_BUDGET);
         st.params.coupling = crate::model::Coupling::Housing;
         assert!(expected_seconds(&st.solve_inputs().unwrap()) < FRAME_BUDGET);
-        st.solver.multi = true;
-        assert!(expected_seconds(&st.solve_inputs().unwrap()) > 10.0 * FRAME_BUDGET);
     }
 }

@@ -28,8 +28,10 @@ pub enum SchematicTab {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverChoice {
-    /// Multi-harmonic balance; else the first harmonic (the closed form where it applies, and
-    /// multi-harmonic balance anyway where only it is right: the cap with a mean torque).
+    /// Multi-harmonic balance (the default); else the first harmonic (the closed form where it
+    /// applies, and multi-harmonic balance anyway where only it is right: the cap with a mean
+    /// torque). A file without it was written when the first harmonic was the default.
+    #[serde(default)]
     pub multi: bool,
     /// The highest harmonic kept (multi-harmonic only); `None`: chosen per point to `tol`.
     pub harmonics: Option<usize>,
@@ -39,17 +41,36 @@ pub struct SolverChoice {
 impl Default for SolverChoice {
     fn default() -> Self {
         SolverChoice {
-            multi: false,
-            harmonics: None,
-            tol: MhbSettings::default().tol,
+            multi: true,
+            ..SolverChoice::legacy()
         }
     }
 }
 
 impl SolverChoice {
+    /// What a state file or link written before multi-harmonic balance became the default
+    /// meant by saying nothing: the first harmonic.
+    pub fn legacy() -> SolverChoice {
+        SolverChoice {
+            multi: false,
+            harmonics: None,
+            tol: MhbSettings::default().tol,
+        }
+    }
+
+    /// The note for a state opened with the first harmonic (a file or link that chose it, or was
+    /// written when it was the default).
+    pub fn note(&self) -> Option<&'static str> {
+        (!self.multi).then_some(
+            "opened with the first harmonic, as it was saved; multi-harmonic balance, which \
+             agrees with the simulation, is one click away (Solver in the panel)",
+        )
+    }
+
     pub fn spec(&self) -> SolverSpec {
         SolverSpec {
             kind: self.multi.then_some(Solver::MultiHarmonic),
+            first_harmonic: !self.multi,
             mhb: MhbSettings {
                 harmonics: self.harmonics,
                 tol: self.tol,
@@ -86,6 +107,8 @@ pub struct AppState {
     pub order: f64,
     pub amp_unit: AmpUnit,
     pub schematic: SchematicTab,
+    /// Absent from a file written before the solver was saved: the first harmonic it meant.
+    #[serde(default = "SolverChoice::legacy")]
     pub solver: SolverChoice,
 }
 

@@ -274,7 +274,10 @@ impl Explorer {
             ..s
         };
         self.family_text = panel::family_values_text(&self.state);
-        Ok(format!("loaded {}", path.display()))
+        Ok(match self.state.solver.note() {
+            Some(n) => format!("loaded {}, {n}", path.display()),
+            None => format!("loaded {}", path.display()),
+        })
     }
 }
 

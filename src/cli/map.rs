@@ -31,10 +31,12 @@ pub struct MapArgs {
     /// Write here (atomically) instead of to standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Compute only shard K of N (1 ≤ K ≤ N) into a partial JSON file for `merge`.
+    /// Compute only shard K of N (1 ≤ K ≤ N ≤ 4096, N at most the cells) into a partial JSON
+    /// file for `merge`.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
-    /// Scan the band on the GPU (closed form, objectives of the amplitudes, torque and heat in
+    /// Scan the band on the GPU (the closed form, which --gpu chooses where --solver is not
+    /// given; objectives of the amplitudes, torque and heat in
     /// the discs): faster, and equal to the CPU's map to round-off rather than bit for bit.
     #[arg(long)]
     pub gpu: bool,
@@ -113,7 +115,12 @@ pub fn write(
 
 pub fn run(args: &MapArgs) -> Result<(), CliError> {
     let format = MapFormat::parse(&args.format)?;
-    let (study, base) = args.study.study()?;
+    let (mut study, base) = args.study.study()?;
+    if args.gpu && study.solver.kind.is_none() {
+        // the GPU scans the closed form only: asking for it names that solver
+        study.solver.kind = Some(crate::model::grid::Solver::ClosedForm);
+        study.check(&base)?;
+    }
     let x = MapAxis::parse(&args.x, args.log_x, &base)?;
     let y = MapAxis::parse(&args.y, args.log_y, &base)?;
     let spec = MapSpec::new(x, y, study, base)?;
@@ -121,6 +128,14 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
         Some(s) => Shard::parse(s)?,
         None => Shard::WHOLE,
     };
+    if shard.n > spec.cells() {
+        return Err(CliError::Input(format!(
+            "--shard {}/{}: N must not exceed the map's {} cells (some shards would hold none)",
+            shard.k,
+            shard.n,
+            spec.cells()
+        )));
+    }
     if !shard.is_whole() && format != MapFormat::Json {
         return Err(CliError::Input(
             "a shard is written as a partial JSON file (--format json); merge the shards, \

@@ -86,9 +86,9 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
 /// The explorer's solver, as its panel chooses it.
 #[derive(Args, Debug, Clone)]
 pub struct ViewSolverArgs {
-    /// mhb (multi-harmonic balance), or hb or closed-form (the first harmonic: the closed form
-    /// where it applies); default the first harmonic, and mhb anyway for the capped backbone
-    /// with a mean torque.
+    /// mhb (multi-harmonic balance, the default), or hb or closed-form (the first harmonic, the
+    /// paper's approximation: the closed form where it applies, and mhb anyway for the capped
+    /// backbone with a mean torque).
     #[arg(long)]
     pub solver: Option<String>,
     #[command(flatten)]
@@ -98,8 +98,8 @@ pub struct ViewSolverArgs {
 impl ViewSolverArgs {
     fn choice(&self) -> Result<SolverChoice, CliError> {
         let multi = match self.solver.as_deref().map(Solver::parse).transpose()? {
-            Some(Solver::MultiHarmonic) => true,
-            Some(_) | None => false,
+            Some(Solver::MultiHarmonic) | None => true,
+            Some(_) => false,
         };
         let mhb = self.mhb.settings()?;
         Ok(SolverChoice {

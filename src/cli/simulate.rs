@@ -38,10 +38,11 @@ pub struct SimulateArgs {
     pub out: Option<PathBuf>,
 }
 
-/// The steady state nearest to a simulated one, by the default steady-state solver (the closed
-/// form where it applies, first-harmonic balance elsewhere); `None` where it has none.
+/// The steady state nearest to a simulated one by the first harmonic (the closed form where it
+/// applies, first-harmonic balance elsewhere), the paper's approximation beside the simulation
+/// (`hb_a1`, `hb_a2`); `None` where it has none.
 pub fn hb_reference(params: &DamperParams, gamma: f64, a1: f64) -> Option<(f64, f64)> {
-    let solver = solver_for(params, &SolverSpec::default()).ok()?;
+    let solver = solver_for(params, &SolverSpec::first_harmonic()).ok()?;
     solver
         .solve_at(gamma)
         .solutions

@@ -25,7 +25,7 @@ pub struct StudyArgs {
     /// One frequency ratio γ instead of a band.
     #[arg(long, value_name = "G")]
     pub at: Option<String>,
-    /// closed-form (printed + microslip only), hb or mhb; default: as for sweep.
+    /// mhb (the default), hb or closed-form (printed + microslip only), as for sweep.
     #[arg(long)]
     pub solver: Option<String>,
     #[command(flatten)]
@@ -44,6 +44,7 @@ impl StudyArgs {
         let solver = SolverSpec {
             kind: self.solver.as_deref().map(Solver::parse).transpose()?,
             mhb: self.mhb.settings()?,
+            ..SolverSpec::default()
         };
         let study = Study::new(objective, band, solver)?;
         let base = self.params.single()?;

@@ -17,9 +17,8 @@ use crate::units::{self, XUnit};
 pub struct SweepArgs {
     #[command(flatten)]
     pub params: ParamArgs,
-    /// closed-form (printed + microslip only), hb (first harmonic) or mhb (multi-harmonic);
-    /// default: the closed form where it applies, mhb for the capped backbone with a mean
-    /// torque, hb elsewhere.
+    /// mhb (multi-harmonic balance, the default: within 1 % of the simulation), hb (first
+    /// harmonic) or closed-form (the paper's quartic, printed + microslip only).
     #[arg(long)]
     pub solver: Option<String>,
     #[command(flatten)]
@@ -82,6 +81,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let spec = SolverSpec {
         kind: args.solver.as_deref().map(Solver::parse).transpose()?,
         mhb: args.mhb.settings()?,
+        ..SolverSpec::default()
     };
     let curves = args.params.curves()?;
     // every curve's solver before the first byte: a bad one is refused with nothing written

@@ -158,6 +158,15 @@ impl Solver {
         }
     }
 
+    /// In a legend, words a designer reads.
+    pub fn legend(self) -> &'static str {
+        match self {
+            Solver::ClosedForm => "first harmonic, closed form",
+            Solver::HarmonicBalance => "first harmonic",
+            Solver::MultiHarmonic => "multi-harmonic",
+        }
+    }
+
     pub fn parse(text: &str) -> Result<Solver, ModelError> {
         Solver::ALL
             .into_iter()
@@ -169,10 +178,15 @@ impl Solver {
             })
     }
 
-    /// The closed form where it applies, first-harmonic balance elsewhere, and multi-harmonic
-    /// balance for the capped backbone with a mean torque, which the others cannot represent
-    /// where the discs ratchet (model docs §9).
-    pub fn default_for(params: &DamperParams) -> Solver {
+    /// The solver used wherever the user names none: multi-harmonic balance, the one that
+    /// agrees with the simulation (model docs §10).
+    pub const DEFAULT: Solver = Solver::MultiHarmonic;
+
+    /// The paper's approximation, as "first harmonic" chooses it: the closed form where it
+    /// applies, first-harmonic balance elsewhere, and multi-harmonic balance for the capped
+    /// backbone with a mean torque, which the others cannot represent where the discs ratchet
+    /// (model docs §9).
+    pub fn first_harmonic_for(params: &DamperParams) -> Solver {
         if params.backbone == Backbone::Capped && params.mm != 0.0 {
             Solver::MultiHarmonic
         } else if params.coupling == Coupling::Printed && params.backbone == Backbone::Microslip {

@@ -245,9 +245,18 @@ pub struct Shard {
 
 impl Shard {
     pub const WHOLE: Shard = Shard { k: 1, n: 1 };
+    /// The most shards a map is cut into: 64 cells each of the largest map, and a merge's list
+    /// of what is missing stays short.
+    pub const MAX_N: usize = 4096;
 
     pub fn new(k: usize, n: usize) -> Result<Shard, ModelError> {
-        if n == 0 || k == 0 || k > n {
+        if n == 0 || n > Shard::MAX_N {
+            return Err(ModelError::Malformed(format!(
+                "shard {k}/{n}: N must be between 1 and {}",
+                Shard::MAX_N
+            )));
+        }
+        if k == 0 || k > n {
             return Err(ModelError::Malformed(format!(
                 "shard {k}/{n}: K must be between 1 and N"
             )));
@@ -605,7 +614,13 @@ mod tests {
         let base = DamperParams::default();
         let x = MapAxis::new(Key::P, 1e4, 1e6, nx, true, &base).unwrap();
         let y = MapAxis::new(Key::C, 0.1, 10.0, ny, true, &base).unwrap();
-        let study = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default()).unwrap();
+        // the first harmonic: these tests are of the map's mechanics, on maps of 1 600 cells
+        let study = Study::new(
+            Objective::PeakA1,
+            Band::default(),
+            SolverSpec::first_harmonic(),
+        )
+        .unwrap();
         MapSpec::new(x, y, study, base).unwrap()
     }
 

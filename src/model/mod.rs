@@ -285,6 +285,9 @@ pub enum ModelError {
     Unsupported(String),
     #[error("{0}")]
     NoSolution(String),
+    /// The parameters describe a damper without any steady state (told from them alone).
+    #[error("{0}")]
+    NoSteadyState(String),
 }
 
 #[cfg(test)]

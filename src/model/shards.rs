@@ -92,7 +92,14 @@ mod tests {
         let base = DamperParams::default();
         let x = MapAxis::new(Key::P, 1e4, 1e6, nx, true, &base).unwrap();
         let y = MapAxis::new(Key::C, 0.1, 10.0, ny, true, &base).unwrap();
-        let study = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default()).unwrap();
+        // the first harmonic, whose shards equal the whole map bit for bit (a followed
+        // multi-harmonic map's equal it to within the cells' estimates)
+        let study = Study::new(
+            Objective::PeakA1,
+            Band::default(),
+            SolverSpec::first_harmonic(),
+        )
+        .unwrap();
         MapSpec::new(x, y, study, base).unwrap()
     }
 

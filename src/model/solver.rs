@@ -87,8 +87,11 @@ pub fn for_each_chunk<E>(
 /// Which solver, and its settings.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolverSpec {
-    /// `None`: the default for the parameters ([`Solver::default_for`]).
+    /// `None`: [`Solver::DEFAULT`], or the first harmonic where `first_harmonic` is set.
     pub kind: Option<Solver>,
+    /// With `kind` `None`: the paper's approximation ([`Solver::first_harmonic_for`]) instead
+    /// of the default.
+    pub first_harmonic: bool,
     /// How many harmonics multi-harmonic balance keeps.
     pub mhb: MhbSettings,
 }
@@ -103,9 +106,21 @@ impl From<Option<Solver>> for SolverSpec {
 }
 
 impl SolverSpec {
+    /// The first harmonic, as the explorer's "first harmonic" chooses it per parameter set.
+    pub fn first_harmonic() -> SolverSpec {
+        SolverSpec {
+            first_harmonic: true,
+            ..SolverSpec::default()
+        }
+    }
+
     /// The solver this spec picks for `params`.
     pub fn resolve(&self, params: &DamperParams) -> Solver {
-        self.kind.unwrap_or_else(|| Solver::default_for(params))
+        match (self.kind, self.first_harmonic) {
+            (Some(kind), _) => kind,
+            (None, true) => Solver::first_harmonic_for(params),
+            (None, false) => Solver::DEFAULT,
+        }
     }
 }
 
@@ -140,7 +155,7 @@ fn steady_state_exists(params: &DamperParams) -> Result<f64, ModelError> {
     let derived = params.derived()?;
     let mean = params.mm * params.i2 / (params.i1 + params.i2 + params.i3);
     if params.backbone == Backbone::Capped && mean.abs() >= derived.ms {
-        return Err(ModelError::NoSolution(format!(
+        return Err(ModelError::NoSteadyState(format!(
             "no steady state exists: the mean engine torque puts a mean torque of {} N m on the \
              discs (Mm·I2/(I1 + I2 + I3)), at or beyond their slip torque Ms = {} N m, so they \
              slip ever faster (model docs §9)",

@@ -25,6 +25,16 @@
 //! followed peak cannot be solved or climbed. A climb that reaches γ where the most harmonics
 //! allowed do not meet the tolerance stops at the best point it resolved and marks the answer
 //! partial, as a trace would. Hill's stability is decided once, at the answer.
+//!
+//! **Folds and failed steps.** A step uphill that Newton cannot solve (or that lands on another
+//! branch) marks a wall: the climb closes in on it by halving, and once close (within
+//! `WALL_PROBE`) solves at the wall itself from there. A branch that goes on is then followed
+//! past it (the long step's prediction was only poor); one that ends there is a fold, whose top
+//! is the peak.
+//!
+//! **The answer's harmonics.** The answer's state is solved once more with H chosen on the way
+//! up from a few harmonics, as a solve from cold chooses it, so a cell does not depend on the
+//! neighbour it was followed from: a sharded map's cells equal the whole map's to about 10⁻⁸.
 
 use nalgebra::DVector;
 
@@ -51,6 +61,10 @@ const CLIMB_TOL: f64 = 1e-7;
 const FIRST_STEP: f64 = 0.01;
 /// How far in ln γ a followed peak may move from the neighbour's before it counts as lost.
 const FOLLOW_RANGE: f64 = 0.4;
+/// Within this distance in ln γ of a wall the climb solves at the wall itself once: from close
+/// by, a branch that goes on is followed past it (the failure was a long step's poor
+/// prediction), and only one that ends there is closed in on as a fold.
+const WALL_PROBE: f64 = 1e-3;
 /// Where a solve from a neighbour's solution fails, it is tried again from this many harmonics.
 const FEW_HARMONICS: usize = 3;
 /// A solve that lands farther than this share of the motion from the tangent's prediction has
@@ -130,19 +144,34 @@ impl Mhb {
     /// neighbour needed more than this point does, the checks at two thirds and half of the
     /// neighbour's H can fail where the way up from few harmonics succeeds.
     pub fn solve_near(&self, start: &Solution, omega: f64) -> Result<Solution, String> {
-        let from = |lay: Layout| Solution {
+        let first = self.solve(start, omega);
+        if first.is_ok() || start.lay.highest() <= FEW_HARMONICS {
+            return first;
+        }
+        self.solve(&self.few_of(start), omega)
+    }
+
+    /// `start` cut to its first few harmonics, to solve from.
+    fn few_of(&self, start: &Solution) -> Solution {
+        let lay = self.layout(FEW_HARMONICS);
+        Solution {
             u: start.lay.convert(&start.u, &lay),
             lay,
             residual: f64::INFINITY,
             m1: f64::NAN,
             at: None,
-        };
-        let first = self.solve(start, omega);
-        let few = self.layout(FEW_HARMONICS);
-        if first.is_ok() || start.lay.highest() <= few.highest() {
-            return first;
         }
-        self.solve(&from(few), omega)
+    }
+
+    /// The solution at ω with H chosen on the way up from a few harmonics, as a solve from
+    /// cold chooses it: the answer then does not depend on the neighbour it was followed from
+    /// (whose H it would keep). `s` itself where that solve fails.
+    fn with_own_harmonics(&self, s: &Solution, omega: f64) -> Solution {
+        if s.lay.highest() <= FEW_HARMONICS {
+            return s.clone();
+        }
+        self.solve(&self.few_of(s), omega)
+            .unwrap_or_else(|_| s.clone())
     }
 
     /// The figure of the motion `u` at ω (what its state reports).
@@ -208,8 +237,10 @@ impl Mhb {
         let mut prev: Option<(f64, f64)> = None;
         // the last points seen with the slope up and down
         let (mut up, mut down): (Option<f64>, Option<f64>) = (None, None);
-        // the nearest γ uphill where the branch could not be followed: a fold lies before it
+        // the nearest γ uphill where the branch could not be followed: a fold lies before it,
+        // unless a solve from close by gets there (a long step's prediction was only poor)
         let mut wall: Option<f64> = None;
+        let mut probed = false;
         let mut step = FIRST_STEP;
         let mut here = None;
         for _ in 0..CLIMB_STEPS {
@@ -269,7 +300,12 @@ impl Mhb {
                     return Ok(peak());
                 }
                 if (next - x) * (w - x) > 0.0 && (next - x).abs() >= (w - x).abs() {
-                    next = 0.5 * (x + w);
+                    next = if !probed && (w - x).abs() < WALL_PROBE {
+                        probed = true;
+                        w
+                    } else {
+                        0.5 * (x + w)
+                    };
                 }
             }
             if (next - x).abs() < CLIMB_TOL {
@@ -304,12 +340,20 @@ impl Mhb {
             });
             match followed {
                 Some((n, h)) => {
+                    if wall == Some(next) {
+                        wall = None;
+                    }
                     s = n;
                     here = Some(h);
                     prev = Some((x, d));
                     x = next;
                 }
-                None if (next - x) * d > 0.0 => wall = Some(next),
+                None if (next - x) * d > 0.0 => {
+                    if wall != Some(next) {
+                        probed = false;
+                    }
+                    wall = Some(next);
+                }
                 None => {
                     return Err(Climb::Failed(format!(
                         "at γ = {}: the branch could not be followed",
@@ -523,7 +567,8 @@ fn answer(
     let mut peaks = distinct;
     let point = peaks.first().map(|p| {
         let omega = p.gamma * mhb.derived.omega0;
-        Point::new(p.gamma, vec![mhb.state_of(&p.solution, omega)])
+        let own = mhb.with_own_harmonics(&p.solution, omega);
+        Point::new(p.gamma, vec![mhb.state_of(&own, omega)])
     });
     let top = peaks.first().map_or(0.0, |p| p.value);
     peaks.retain(|p| p.value >= FOLLOWED_SHARE * top);
