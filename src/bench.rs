@@ -1,4 +1,99 @@
 //! The standard workloads behind `damper-explorer bench` (criterion runs the same ones).
+//!
+//! `damper-explorer bench` runs them and prints each median; `--only NAME` runs those whose name
+//! contains NAME, and `--json` gives `{"closed_form_sweep_2000": {"median_s": …, "runs": …},
+//! "time_domain_point": {…}, "time_domain_sweep_50": {…}, "hb_continuation": {…},
+//! "render_frame_1600x1000": {…}, "ui_frame_1600x1000": {…}, "ui_frame_1600x1000_egui_wgpu": {…},
+//! "map_closed_form_256": {…}, "map_closed_form_256_gpu": {…}, "map_mhb_32": {…},
+//! "optimize_pressure_capped": {…}, "optimize_pressure_capped_mhb": {…}, "mhb_continuation":
+//! {…}}` (a workload of more than 5 s is timed three times). The render and UI frames and the GPU
+//! map need a GPU adapter and say `{"skipped": why}` without one (`ui_frame_1600x1000_egui_wgpu`
+//! is the same frame with every egui triangle left to egui-wgpu, for comparison). `cargo bench`
+//! runs the same workloads under criterion.
+//!
+//! # What was measured
+//!
+//! Medians on the project's 2-core machine with Mesa llvmpipe as the GPU (median; target):
+//!
+//! - `closed_form_sweep_2000` (2000 γ, every root, a1 and a2): 79 µs; 100 µs.
+//! - `hb_continuation` (housing + capped, 500 γ): 1.7 ms; 5 ms.
+//! - `time_domain_point` (γ = 0.9 from rest to 10⁻⁶): 1.9 ms; 5 ms.
+//! - `time_domain_sweep_50` (50 γ, both cores): 97 ms; 0.5 s.
+//! - `render_frame_1600x1000` (4 × 2000 points, loop, schematic, offscreen): 11 ms; 16 ms.
+//! - `ui_frame_1600x1000` (slider drag: solve, UI, egui's tessellation, our pipelines): 12 ms;
+//!   16 ms.
+//! - `ui_frame_1600x1000_egui_wgpu` (the same, egui's triangles drawn by egui-wgpu): 22 ms; no
+//!   target.
+//! - `map_closed_form_256` (peak a1 over γ ∈ [0.05, 5] on 256 × 256 p × C, both cores): 0.27 s;
+//!   0.5 s.
+//! - `map_closed_form_256_gpu` (the same with `--gpu`, llvmpipe): 0.19 s; no target.
+//! - `optimize_pressure_capped` (work-discs over p at γ = 0.3, capped, hb): 1.3 ms; 100 ms.
+//! - `optimize_pressure_capped_mhb` (the same by multi-harmonic balance, the default): 38 ms
+//!   (load 1.9); 55 ms on 2026-12-21 (the run below); 100 ms.
+//! - `map_mhb_32` (peak a1 over γ ∈ [0.05, 5] on 32 × 32 p ∈ [2·10⁴, 2·10⁵] × C ∈ [0.3, 3],
+//!   capped, mhb, both cores): 44 s (bench, three runs, quiet); on 2026-12-21 114 s (bench), 110 s
+//!   in a single run against 79 s for the build before the climb's fix (below); 10 s.
+//! - `mhb_continuation` (paper's data, 500 γ over 0.05–5, H per point, both cores): 87 ms (85–89,
+//!   three runs interleaved with the build without error estimates: 63–67 ms); 100 ms.
+//! - `ui_frame_design_1600x1000` (the Design view, p dragged, no map computing): 15.4 ms (load
+//!   4.2); 16 ms.
+//! - `ui_frame_design_mapping_1600x1000` (the Design view, M0 dragged: the map restarts beside
+//!   every frame): 16.7 ms (load 4.2); 16 ms.
+//!
+//! `map_mhb_32` misses its target: cells where the discs pass from slip to stick near γ = 0.05
+//! need 50–81 harmonics (0.1–1 s a cell; elsewhere 2–30 ms). Before peaks were followed the same
+//! study on 8 × 8 cells took 69 s, now 2.9 s. On 2026-12-21 (a slower day: `mhb_continuation`
+//! 108 ms in the same `bench` run) two fixes cost 40 %: a climb whose long step failed was taken
+//! for a fold and stopped short of the peak (2.5–11 % low on a microslip map), and the answer's H
+//! is now chosen from a few harmonics up, as a cold solve chooses it, so a shard's cell equals the
+//! whole map's.
+//!
+//! The machine is not the same from day to day: on 2026-12-19, quiet, one run of `bench` gave
+//! every workload 1.15–1.7 times the figures above (`closed_form_sweep_2000` 91 µs,
+//! `hb_continuation` 2.2 ms, `map_closed_form_256` 0.43 s, `ui_frame_1600x1000` 20 ms,
+//! `mhb_continuation` 151 ms; 143–151 ms in three runs), with no change to the code those
+//! workloads run (under callgrind the 500-point multi-harmonic sweep executed the same
+//! instruction count, to 10⁻⁴, before and after that day's solver changes). Compare timings only
+//! within one run. A later session the same day made the multi-harmonic sweep about 2.2 times
+//! faster, every harmonic the same to 2·10⁻¹⁰ (a1 and a2 to 10⁻¹³) and every Hill verdict the
+//! same (2160 solutions: every figure family, both backbones and couplings, the jump region, the
+//! mean torques): five interleaved pairs gave `mhb_continuation` 63–77 ms against 135–153 ms for
+//! the build before (one core: 104–109 ms against 241–244 ms), in an hour when a full `bench` run
+//! gave `closed_form_sweep_2000` 110 µs. What did it: a half-wave symmetric motion is played over
+//! half the period and mirrored (the torque, its Jacobian, Hill's torque, the turns of φ1); the
+//! ring's free turning, exact pairs of Floquet exponents ±ikω, is split off Hill's matrices before
+//! the eigenvalues (a quarter fewer rows); a crossing whose Newton step lands on its root no
+//! longer bisects fifty more times; the quadrature's per-node harmonics are written in place and
+//! the QR sweep runs on slices.
+//!
+//! The two Design rows were measured with another job on the two cores (the same run gave
+//! `ui_frame_1600x1000` 14.5 ms, against 11.6–12.7 ms quiet, and `hb_continuation` 1.36 ms);
+//! neither was measured quiet. The multi-harmonic sweep took 136–156 ms before the following
+//! changes and 100–114 ms after them, minutes apart on this machine: a parabola through the last
+//! three points predicts each one (the start's residual about 30 times smaller), Newton's last
+//! step is evaluated without its Jacobian and with the loop's points, which the state then reports
+//! instead of evaluating again, Hill's basis starts at four harmonics, the Householder updates run
+//! along memory, and a batch holds a few chunks a core, so that the costly low-γ chunks even out.
+//! It cost about 160 ms of CPU single-threaded then (the continuation trace 9 ms, the rest split
+//! over the cores; the two cores give 1.6 times one here, for the closed-form map too); after the
+//! later changes above, about 105 ms in a slower hour, of which Hill's eigenvalues are a quarter
+//! and the friction torque's quadrature a sixth. The 24 points whose Hill basis exceeds 8
+//! harmonics (γ below about 0.2, companion matrices of up to 104 rows before the ring's pairs are
+//! split off) take a large share of the eigenvalues' time, because that cost is the cube of the
+//! basis.
+//!
+//! The map rows are the quietest of five runs, alternating the two (CPU 0.267–0.29 s, GPU
+//! 0.181–0.214 s); with other builds on the two cores both about double (0.42–0.56 s and
+//! 0.35–0.39 s). The two UI frames came from one run (13.3 and 22.1 ms) before the side section,
+//! the curve labels and the larger toolbar; with them the UI frame measured 11.6–12.7 ms in quiet
+//! runs against 10.7–11.8 ms for the build before (and 19.8 against 18.6 ms when both ran under
+//! the same load of other builds): about 0.5 ms of it is the section's shader, which draws each
+//! part as its own quad so that a pixel costs one box and, for the bodies, one pass over eight
+//! precomputed rim marks. With egui-wgpu drawing egui's triangles, those take most of the frame on
+//! llvmpipe: its fragment shader runs the unused manual-filtering branch under a mask on every
+//! pixel. Our plots and schematic take about 5.5 ms, solving and the UI pass about 1.5 ms. The
+//! headless frame gives egui the window's texture limit (8192), so its font atlas is as wide as
+//! the window's; with egui's default (2048) both frames are 1.5 ms faster.
 
 use rayon::prelude::*;
 use std::hint::black_box;

@@ -9,6 +9,110 @@
 //! there is no answer). A shard's file has the same header, `"shard": {"k", "n"}` and
 //! `"cells": [[index, value, gamma, flags], …]` (its cells only; multi-harmonic maps add each
 //! cell's error estimate as a fifth element) instead of the grids.
+//!
+//! A map's JSON also carries `"error_estimate": [[…]]` (multi-harmonic maps only), and `best`
+//! is `{"x", "y", "value", "gamma", "flags", "i", "j"}`. CSV: one row per cell,
+//! `X,Y,OBJECTIVE,gamma,flags`. PNG: the map drawn offscreen by our wgpu pipeline
+//! (`shaders/map.wgsl`: colour map viridis, log where the values span more than a factor 20,
+//! contours, colour bar, ticks, the best cell ringed), labels by egui; it hatches flagged cells.
+//!
+//! The optimum: `{"key", "unit", "range", "objective", "band", "solver", "params", "best":
+//! [{"value", "objective", "gamma", "flags", "at_bound", "why"}], "scan": [[key, objective], …],
+//! "scan_flags"}`, every local optimum best first. `at_bound` says the optimum is an end of the
+//! range (the objective still improves beyond it); each optimum also has `error_estimate`
+//! (multi-harmonic balance's, else `null`).
+//!
+//! # Design studies
+//!
+//! Which pressure (friction torque, oil, ring) should the damper get? `objectives`, `map` and
+//! `optimize` answer with numbers (`src/model/objective.rs`, `map.rs`, `optimize.rs`; the same
+//! code drives the explorer's Design view).
+//!
+//! - Objectives (`damper-explorer objectives` lists them with unit, direction and meaning):
+//!   `peak-a1`, `peak-a2` (largest amplitude in the band), `peak-torque-ratio` (largest loop
+//!   torque over Ms), `peak-heat-discs`, `peak-heat-oil` (W), `work-discs` (largest friction work
+//!   per cycle, J), `gamma-peak-a1` (where a1 peaks), `solutions` (the most coexisting steady
+//!   states: a jump region). Each is the largest over every coexisting steady state, over a band
+//!   `--band GA:GB` (default: the sweep's 0.05:5) or at one `--at G`, by the solver chosen.
+//! - How a peak is found: a log-spaced scan of the band (48 points, both ends), Brent's method on
+//!   its three best local maxima, and, with the closed form, jump regions and isolas located from
+//!   the quartic's turning points even where they are narrower than the scan's spacing. The best
+//!   point is confirmed by the solver's own `solve_at` (for the closed form: its roots checked in
+//!   the four steady-state equations, with the slow flow's stability). On the bench's 256 × 256
+//!   map every cell's peak is at least the maximum of a dense 2000-point scan of the band and
+//!   within 1.6·10⁻⁴ of it; where it is above by more than 10⁻⁴ (801 cells, sharp peaks at low p)
+//!   the dense scan's spacing misses the top, and a second dense scan around its best point
+//!   agrees with ours to 10⁻⁸ (`tests/design.rs`; the whole map is an `--ignored` test).
+//! - With multi-harmonic balance the band is traced once and each peak is followed along its
+//!   branch, and a map cell or `optimize` point starts from its neighbour's peaks
+//!   (`src/model/mhb/extremum.rs` says how); every tested cell is within 0.5 % of a dense
+//!   multi-harmonic sweep of its band (`tests/design_mhb.rs`).
+//! - Flags: a cell is never hidden; its `flags` (bits, named in `flag_bits`) say why it may not
+//!   be what it seems: `no-answer` (no steady state, the first reasons are in `reasons`),
+//!   `partial` (some γ of the band has none), `gross-slip` (the microslip law past its validity:
+//!   the loop torque exceeds Ms at the answer), `jump` (coexisting steady states in the band),
+//!   `unstable` (the answer's state is unstable). `best` is the best cell in the objective's
+//!   direction, `best_clean` the best without any flag.
+//! - Maps over any two keys (linear or log axes, up to 512 × 512) run on every core, a coarse
+//!   16 × 16 pass first, then halving the stride (every cell computed once), cancellable, with a
+//!   progress line on a terminal. Each cell equals the objective computed alone for its parameter
+//!   set, bit for bit, except with multi-harmonic balance over a band, where cells start from
+//!   their neighbours' peaks and agree with the cell computed alone to within its error estimate.
+//!   Keys that enter the model only as a product are refused with the reason: μ and p (the model
+//!   sees μp only), so a map over both would repeat one curve along every line μp = const.
+//! - `map --gpu` runs the closed form's band scan as a compute shader (`src/gpu_map.rs`,
+//!   `shaders/map_closed_form.wgsl`, f32): the same log-spaced scan, the quartic's largest root,
+//!   golden section on the three best maxima and the search for jump regions. The CPU polishes
+//!   each answer by Brent's method in f64 within 3·10⁻³ of the GPU's γ, checks the GPU's figure
+//!   against its own (cells that disagree beyond 10⁻⁴ are recomputed on the CPU) and confirms it
+//!   with the solver, as above; cells with a jump region, two maxima too close to tell apart in
+//!   f32, a non-finite figure or a refused root are computed on the CPU from scratch. It covers
+//!   `peak-a1`, `peak-a2`, `peak-torque-ratio`, `peak-heat-discs`, `work-discs` and
+//!   `gamma-peak-a1` over a band; anything else is refused before any work. Its cells agree with
+//!   the CPU map to about 10⁻¹³ (the γ of a peak to 10⁻⁷: a top is flat), not bit for bit, so the
+//!   CPU map stays the default and the reference. On the project's 2-core machine (llvmpipe, on
+//!   the same two cores) it is about 1.4 times faster.
+//! - Optimize scans the range (41 points, log where it spans more than a decade), refines every
+//!   local optimum by Brent's method to 10⁻⁶ relative in the key, and reports them all, best
+//!   first (the JSON above).
+//!
+//! # What the paper's model can and cannot say
+//!
+//! - With the microslip law the answer is nearly self-similar in p: over p ∈ [10⁴, 2·10⁶] (band
+//!   0.05:10, the first harmonic) peak a1 × p varies by 0.24 % and γ_peak/√p by 0.04 %. So that
+//!   law has no optimal pressure: more pressure always means less slip, and `optimize --over
+//!   p=1e4:2e6 --objective peak-a1 --band 0.05:10` ends at the upper bound (`at_bound:
+//!   "upper"`). Only the oil term breaks the scaling. Most of such a map is also flagged
+//!   `gross-slip`: with the paper's data the loop torque exceeds Ms near resonance, where the law
+//!   does not hold.
+//! - With the gross-slip cap the friction work per cycle has a maximum in p: at γ = 0.3 (paper's
+//!   data, `optimize --over p=1e4:1e6 --objective work-discs --at 0.3 --backbone capped`) it
+//!   rises to 1.4724·10⁻³ J at p = 5.021·10⁴ N/m² (error estimate 1.6 %) and collapses once the
+//!   discs leave gross slip. The simulation (a dense p scan refined by golden section) peaks at
+//!   p ≈ 5.01·10⁴ with 1.472·10⁻³ J, and at p = 5.021·10⁴ gives a1 = 1.6414 against the
+//!   balance's 1.6424. The first harmonic (`--solver hb`) puts the optimum at p = 5.888·10⁴ with
+//!   1.746·10⁻³ J, where the simulation gives 1.357·10⁻³ J: 17 % too much pressure, 29 % too
+//!   much work promised.
+//! - With the jump-region data of model docs §12 (I3 = 1 kg m², C = 1000 N m s) the closed form
+//!   also has a narrow isola near γ = 0.11, with a1 ≈ 2·10⁴ (far past gross slip): `solutions`
+//!   counts it and every figure over a band containing it is flagged `jump`.
+//!
+//! # Shards
+//!
+//! `map … --shard K/N` (N ≤ 4096 and at most the map's cells) computes only the cells whose index
+//! (j·nx + i) is K − 1 modulo N, so every shard gets cells from all over the map and takes about as
+//! long as the others; it writes the partial file above. `merge` joins the parts in any order into
+//! exactly the file the unsharded `map` writes (bit for bit for first-harmonic maps; a
+//! multi-harmonic map's to about 10⁻⁸, each cell being followed from other neighbours), or any of
+//! its formats, and refuses with exit 2 a missing shard, a shard given twice, shards of different
+//! maps (axes, objective, band, solver or parameters) and an incomplete part. A failed task is
+//! simply rerun: its part is written atomically, and `merge` names any part that is missing. Each
+//! task uses the cores it is given (rayon's pool; `RAYON_NUM_THREADS` caps it).
+//!
+//! A 512 × 512 harmonic-balance map over the band takes about 2 ms a cell on one core: some 9 CPU
+//! minutes. A multi-harmonic one (`--solver mhb`) takes about 0.05 s a cell on the bench's map,
+//! and more in shards, whose cells are not neighbours. The README gives the GNU parallel and Slurm
+//! recipes.
 
 use serde_json::{Map, Value, json};
 

@@ -701,3 +701,78 @@ fn shard_counts_are_capped_where_they_are_parsed() {
     assert!(dt < Duration::from_secs(2), "{dt:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A negative number to a numeric flag is that flag's value, refused by its own range; options
+/// of another solver are refused with the reason; a narrowed input is said on stderr.
+#[test]
+fn negative_numbers_and_options_that_do_not_apply_are_refused_by_name() {
+    let map = [
+        "map",
+        "--x",
+        "p=1e4:2e4:2",
+        "--y",
+        "c=1:2:2",
+        "--objective",
+        "peak-a1",
+    ];
+    let refused: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["sweep", "--harmonics", "-1"], "--harmonics"),
+        (vec!["sweep", "--mhb-tol", "-1e-3"], "--mhb-tol"),
+        (
+            vec![
+                "optimize",
+                "--over",
+                "p=1e4:1e5",
+                "--objective",
+                "peak-a1",
+                "--scan",
+                "-5",
+            ],
+            "--scan",
+        ),
+        ([&map[..], &["--contours", "-1"]].concat(), "--contours"),
+        ([&map[..], &["--shard", "-1/3"]].concat(), "shard"),
+        (vec!["render", "--gamma", "-1", "--out", "x.png"], "γ = -1"),
+        (vec!["render", "--width", "-3", "--out", "x.png"], "--width"),
+        (
+            vec!["simulate", "--gamma", "1", "--periods-max", "-1"],
+            "--periods-max",
+        ),
+        (
+            vec!["sweep", "--harmonics", "5", "--solver", "hb"],
+            "--harmonics applies to",
+        ),
+        (
+            vec!["link", "--solver", "closed-form", "--mhb-tol", "1e-4"],
+            "--mhb-tol applies to",
+        ),
+        (vec!["sweep", "--gamma", "0.05:5:1"], "one point"),
+    ];
+    for (args, what) in refused {
+        let (o, dt) = run_within(&args, Duration::from_secs(20));
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = one_line(&o);
+        assert!(e.contains(what), "{args:?}: {e}");
+        assert!(!e.contains("unexpected argument"), "{args:?}: {e}");
+        assert!(dt < Duration::from_secs(2), "{args:?}: {dt:?}");
+    }
+    // ranges are named where a number parses but is out of them
+    let o = run(&["sweep", "--harmonics", "-1"]);
+    assert!(stderr(&o).contains("1..=81"), "{}", stderr(&o));
+    for (args, note) in [
+        (
+            vec![
+                "sweep", "--gamma", "0.5", "--set", "p=1e5", "--set", "p=2e5",
+            ],
+            "--set p is given more than once",
+        ),
+        (
+            vec!["simulate", "--preset", "fig3", "--gamma", "0.9"],
+            "the preset's first curve",
+        ),
+    ] {
+        let o = run(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(note), "{args:?}: {}", stderr(&o));
+    }
+}

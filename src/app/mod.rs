@@ -13,6 +13,138 @@
 //! cache (`solve`), the toolbar and its files (`toolbar`), image exports (`export`), validation
 //! (`validate`), the central view (`central`, `readouts`), the status line (`status`),
 //! persistence (`persist`) and the window (`window`).
+//!
+//! # What each part does
+//!
+//! - Left: every parameter of the model as a slider in engineering units (p in 10⁵ N/m², lengths
+//!   in mm, G in GPa), logarithmic where the range is wide, with typed entry, a tooltip (symbol,
+//!   meaning, the paper's value as written, e.g. "0.60 10⁵ N/m²", whether it is an assumption)
+//!   and a reset; "Reset to the paper"; the coupling and backbone switches; presets (the paper,
+//!   Figs. 3–6); a family builder (the parameter to vary and its values, one curve each); the γ
+//!   range and axes; a1 and a2; the units.
+//! - Units: the frequency axis as the paper's γ = ω/ω0, as the excitation frequency f = γω0/2π
+//!   in Hz, or as the engine speed in rpm at which engine order N excites it, 60 γω0/(2πN) (N
+//!   from 0.5 to 48, 2 by default: a four-stroke four-cylinder engine); amplitudes as a = A/φst,
+//!   in µrad or in degrees. Each curve is converted with its own ω0 and φst (a family of M0 or of
+//!   the shaft's d changes them), and the axis title names the conversion and the ω0 of the
+//!   current parameters. With the paper's data ω0 = 8181 rad/s (the shaft is short and thick):
+//!   the peak of a1, at γ = 0.955, lies at 1243 Hz, about 37 300 rpm in order 2.
+//! - Centre: the resonance curves, drawn by our own wgpu pipelines (`shaders/`). a2 thick, a1
+//!   thinner and in a lighter tone of the same hue, each labelled at its right end; dashed where
+//!   the slow flow says unstable, shaded where a solution leaves the microslip range. The legend
+//!   names a2 and a1 of every curve. Hover for the curve under the pointer ("a2 of p = 120000
+//!   N/m²"), the frequency in γ, Hz and rpm, a1 and a2 in the units shown, the number of
+//!   solutions, stability and why a range is shaded; click or drag to choose the γ the lower row
+//!   shows.
+//! - Design (the tab at the top right of the centre): an objective (`damper-explorer
+//!   objectives`, over a γ band or at one γ) mapped over two parameters, each with its range in
+//!   the slider's units, its points (up to 512) and its spacing: colour map, colour bar,
+//!   contours, ticks in engineering units, flagged cells hatched (gross slip in the microslip
+//!   law, a jump region), the current design in orange, the best unflagged cell in blue (the best
+//!   flagged one, if better, in ink). Hover reads a cell (values, objective, flags and why); a
+//!   click sets both sliders to it (one Undo step; the curves beside the map follow). The map
+//!   runs on background threads below the window's priority, a coarse pass first, with progress
+//!   and time left; any other change (parameter, objective, solver) cancels it and starts again,
+//!   the old map dimmed meanwhile. It uses the Model section's solver (multi-harmonic balance
+//!   takes seconds a cell: use fewer points). μ with p, which enter only as their product, gives
+//!   the reason instead of a map. The sweet spot of one key, over its axis's range (else its
+//!   slider's): a green mark under its slider (tooltip: the value, other local optima, a range
+//!   end that cut it short) and the objective plotted against that key.
+//! - Pin keeps the curves shown, faded and labelled "pinned", behind whatever comes next, until
+//!   Unpin: before and after. Undo / Redo (Ctrl+Z, Ctrl+Shift+Z) walk back and forth through
+//!   every change of the design (parameters, variants, family, γ grid), a slider drag or a typed
+//!   value counting as one step; the view (units, theme, selected γ) is not a step.
+//! - Below: the hysteresis loop at that γ with ±Ms and the moving state; the damper, animated
+//!   (one period ≈ 1.5 s, twists exaggerated), as a side section after the paper's Fig. 1: the
+//!   engine side and the shaft, the plunger (1) filled with oil, the ring (4) floating in it, the
+//!   friction discs (2) pressed against the plunger by the springs (3) on a retainer; the model's
+//!   three bodies on one axis (I1 the plunger with the engine side, I2 the discs, I3 the ring),
+//!   each turning as marks on its rim show, the friction interface coloured stuck / microslip /
+//!   gross slip, the oil shaded by its shear rate, every part labelled, and a legend of the
+//!   colours. The front view (concentric rings) is the second tab. Beside it, the readouts
+//!   (frequency in Hz and rpm, a1 and a2, A1 and A2 in µrad, phase lags, torque against Ms, time
+//!   in gross slip, energy per cycle and mean heat in the discs and the oil, each with an SI
+//!   prefix) and, in their own tab, the paper's claims evaluated on the curves shown.
+//! - The solver (Model section of the panel): multi-harmonic (the default, with H chosen per
+//!   point to a tolerance or fixed) or the first harmonic (the paper's approximation: the closed
+//!   form where it applies, else first-harmonic balance). A solve that does not fit the frame's
+//!   budget (4 ms) runs on a worker: while a slider is dragged the curves follow on a coarser
+//!   grid with fewer harmonics, the full answer replaces them as soon as the drag stops, and the
+//!   previous curves stay on screen meanwhile. With the multi-harmonic solver the loop view draws
+//!   the balance's own loop (inner loops included), the damper animates its multi-harmonic
+//!   motion, and the readouts add the harmonics kept, the peak |φ1|, |φ2| over the period and the
+//!   ratcheting discs' drift per period.
+//! - Toolbar: Validate runs the time-domain simulation over the γ grid (thinned to 40 points) on
+//!   a worker thread with progress and cancel (a parameter change cancels it); the results appear
+//!   as markers and the status line gives the largest gap to the solver chosen (and names it).
+//!   Save / Load a parameter set (TOML), export the curves (CSV, JSON as the CLI writes them; the
+//!   CSV gains the frequency column of the unit shown), an SVG of the resonance plot (axes,
+//!   ticks, labels, legend, dashes, shaded ranges, as the window draws it), or a PNG of the whole
+//!   explorer or of the resonance plot alone, at any size (rendered offscreen on a thread, so the
+//!   window stays live). Every write is atomic. Copy link puts the state on the clipboard (see
+//!   Links). The last state is restored on the next start
+//!   (`$XDG_CONFIG_HOME/damper-explorer/state.toml`, or `$DAMPER_EXPLORER_STATE`); a broken file
+//!   is reported and left untouched.
+//! - Presentation mode (Present, F11, or `damper-explorer --present`): full screen, type and
+//!   lines 1.6× larger, the panel folded to the tour's current step: its caption, the few sliders
+//!   it uses and the step buttons. The guided tour (`assets/tour.toml`, data, not code) has eight
+//!   steps: the machine; the resonance curve in rpm; pressure (Fig. 3); oil (Fig. 4, and why the
+//!   claim fails); friction (Fig. 5); load (Fig. 6, and why the claim fails); the damper in gross
+//!   slip; what the simulation says. Each step moves the parameters smoothly from where they are
+//!   to where it sets them (a family fans out from the current value). Left / Right move between
+//!   steps, Space plays and pauses, Esc or F11 leaves.
+//! - The window sleeps when nothing changes and nothing animates; SIGTERM or SIGINT closes it
+//!   cleanly (the state is kept). Without a display or a GPU adapter the explorer says so in one
+//!   line and exits with status 1.
+//! - egui lays out and tessellates the widgets; the triangles of the window's own layer (panels,
+//!   text, widget frames) are drawn by our pipeline `shaders/ui_mesh.wgsl` (`mesh`), tooltips and
+//!   menus by egui-wgpu. The pictures are the same (a test compares the two; in the window
+//!   egui-wgpu also dithers, by one level), but egui-wgpu's shader carries an optional manual
+//!   texture filter that a software rasteriser pays for on every pixel even when it is off, which
+//!   made the UI frame nearly twice as slow on llvmpipe.
+//!
+//! # Keyboard
+//!
+//! | keys | what they do |
+//! |---|---|
+//! | Tab, Shift+Tab | next, previous slider (past the value fields and reset buttons between) |
+//! | Left, Right | small step of the focused slider |
+//! | PageUp, PageDown | a tenth of the focused slider's range (on its logarithmic rail, if any) |
+//! | Home, End | the ends of the focused slider's range |
+//! | mouse wheel | steps the slider under the pointer (the panel does not scroll meanwhile) |
+//! | Ctrl+Z; Ctrl+Shift+Z or Ctrl+Y | undo; redo |
+//! | Ctrl+S, Ctrl+O | save, load NAME.toml (the toolbar's file name) |
+//! | Ctrl+V over the window | open a link (a text field being edited gets its own paste) |
+//! | F11 | presentation mode on and off |
+//! | Left, Right; Space (presenting) | previous, next step of the tour; play and pause |
+//! | ? or F1 | the sheet of these shortcuts |
+//! | Esc | close the sheet; leave presentation mode |
+//!
+//! # Links
+//!
+//! Copy link writes the whole state (parameters, coupling and backbone, family, γ range, selected
+//! γ, units, what the plot shows; not the theme) as one line that names only what differs from the
+//! paper's data, e.g. `dx2:c=2;fam=p:8e4,1.2e5,1.5e5;sel=1.2~3f9d4c`: the version after `dx`, then
+//! `KEY=VALUE` fields joined by `;` (the parameters by their CLI keys in SI units, `cp` coupling,
+//! `bb` backbone, `fam` KEY:V1,V2,…, `gr` γ MIN,MAX,N, `lg` log γ, `sel` selected γ, `x`
+//! gamma|hz|rpm, `o` engine order, `au` a|urad|deg, `la`, `s1`, `s2` log a, show a1, show a2 as 0
+//! or 1), then `~` and a six-hex-digit check (FNV-1a, 32 bits, of everything before the `~`, low
+//! 24 bits). Numbers are written in the shortest form that reads back as the same f64, so a link
+//! opens exactly the state it was made from (tested on random states). A link is written in the
+//! lowest version that holds its state: version 2 for the first harmonic (a link without `sv`
+//! means it, as when it was the default), else version 3 with `sv=m|f` (multi-harmonic or first
+//! harmonic), `,hN` for a fixed H and `,tTOL` for a tolerance other than the default. Versions 1
+//! (without the unit and plot fields) and 2 are still read. A damaged, foreign or newer link is
+//! refused with a message and changes nothing. Paste it over the window (Ctrl+V), open it with
+//! `damper-explorer --open LINK`, draw it with `render --state LINK`, or make one on the command
+//! line with `link`.
+//!
+//! # Tested under load
+//!
+//! CI also runs the window under Xvfb through a torture (`.ci/window-check`): a storm of 65 sizes,
+//! 1×1, minimise and restore, unmap and map; about 7 s, and it fails unless frames were drawn at
+//! 1×1 and after the restore. The explorer's memory over the offscreen soak: −10.7 MB over 10 000
+//! frames (peak 135 MB), +5.2 MB over CI's 1 000; the limit is 20 MB; no GPU error.
 
 mod central;
 pub mod design;

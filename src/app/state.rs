@@ -63,7 +63,7 @@ impl SolverChoice {
     pub fn note(&self) -> Option<&'static str> {
         (!self.multi).then_some(
             "opened with the first harmonic, as it was saved; multi-harmonic balance, which \
-             agrees with the simulation, is one click away (Solver in the panel)",
+             agrees with the simulation, is one click away (Model: multi-harmonic, in the panel)",
         )
     }
 

@@ -13,7 +13,7 @@ pub struct LinkArgs {
     #[command(flatten)]
     pub solver: super::render::ViewSolverArgs,
     /// The selected γ (the one the loop and the damper show).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub gamma: Option<f64>,
 }
 

@@ -33,7 +33,7 @@ pub struct MapArgs {
     pub out: Option<PathBuf>,
     /// Compute only shard K of N (1 ≤ K ≤ N ≤ 4096, N at most the cells) into a partial JSON
     /// file for `merge`.
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
     /// Scan the band on the GPU (the closed form, which --gpu chooses where --solver is not
     /// given; objectives of the amplitudes, torque and heat in
@@ -48,13 +48,16 @@ pub struct MapArgs {
 #[derive(Args, Debug, Clone)]
 pub struct PictureArgs {
     /// PNG width in pixels.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
     pub width: u32,
     /// PNG height in pixels.
-    #[arg(long, default_value_t = 760)]
+    #[arg(long, default_value_t = 760, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
     pub height: u32,
-    /// Contour lines across the colour scale (0: none).
-    #[arg(long, default_value_t = 10)]
+    /// Contour lines across the colour scale (0: none; at most 1000).
+    #[arg(long, default_value_t = 10, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(0..=1000))]
     pub contours: usize,
     /// Dark background instead of light.
     #[arg(long)]

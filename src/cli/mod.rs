@@ -1,5 +1,159 @@
 //! The headless command line: a stable interface for scripts, tests and CI. One file per
 //! subcommand; this one holds what they share.
+//!
+//! # Synopsis
+//!
+//! ```text
+//! damper-explorer [--present] [--open LINK]
+//! damper-explorer sweep [--preset NAME] [--set KEY=VALUE]... [--coupling printed|housing]
+//!                       [--backbone microslip|capped] [--solver closed-form|hb|mhb]
+//!                       [--harmonics H | --mhb-tol TOL]
+//!                       [--gamma MIN:MAX:N|G] [--log-gamma] [--format json|csv] [--out FILE]
+//!                       [--x-unit gamma|hz|rpm [--order N]]
+//! damper-explorer simulate --gamma G|MIN:MAX:N [same parameter flags as sweep] [--log-gamma]
+//!                          [--periods-max N] [--format json|csv] [--trace FILE.csv] [--out FILE]
+//! damper-explorer render --out FILE [--format png|svg] [--width W --height H] [--plot-only]
+//!                        [--preset NAME] [--gamma G] [--set KEY=VALUE]... [--coupling …]
+//!                        [--backbone …] [--solver …] [--harmonics H | --mhb-tol TOL] [--light]
+//! damper-explorer render --out FILE --state LINK [--format png|svg] [--width W --height H]
+//!                        [--plot-only] [--light]
+//! damper-explorer link [--preset NAME] [--set KEY=VALUE]... [--coupling …] [--backbone …]
+//!                      [--gamma G] [--solver …] [--harmonics H | --mhb-tol TOL]
+//! damper-explorer presets
+//! damper-explorer bench [--json] [--only NAME]
+//! damper-explorer objectives [--json]
+//! damper-explorer map --x KEY=MIN:MAX:N --y KEY=MIN:MAX:N --objective NAME [--band GA:GB | --at G]
+//!                     [--log-x] [--log-y] [same parameter flags as sweep]
+//!                     [--solver closed-form|hb|mhb] [--harmonics H | --mhb-tol TOL]
+//!                     [--format json|csv|png] [--out FILE] [--shard K/N] [--gpu]
+//!                     [--width W --height H] [--contours N] [--dark]
+//! damper-explorer merge PARTS... [--format json|csv|png] [--out FILE] [--width W --height H] [...]
+//! damper-explorer optimize --over KEY=MIN:MAX --objective NAME [--band GA:GB | --at G]
+//!                          [same parameter flags as sweep] [--solver …] [--scan N]
+//!                          [--scale auto|linear|log] [--format json|csv] [--out FILE]
+//! ```
+//!
+//! `map`, `merge`, `optimize` and `objectives` and their files are documented in
+//! `src/study_report.rs`, `bench` and its workloads in `src/bench.rs`.
+//!
+//! # Parameters and solvers
+//!
+//! - `KEY` is one of `p, mu, c, m0, mm, r, h1, h2, l, d, i1, i2, i3, g`, in SI units (accepted
+//!   ranges: model docs §10). A preset sets up a family of curves (`paper`, `fig3`…`fig6`, kept in
+//!   `assets/presets.toml`); `--set` then applies to every curve of it. The default γ grid is
+//!   `0.05:5:500`. `--gamma G` with one value is one point.
+//! - The default solver is multi-harmonic balance (`mhb`). `--solver closed-form` is the paper's
+//!   quartic (`printed` + `microslip` only, Mm ignored: it moves the loop, not the amplitudes;
+//!   another combination is an error that names `hb`), `--solver hb` first-harmonic balance (it
+//!   refuses a point of the capped backbone with a mean torque, where the discs can ratchet, and
+//!   names `mhb`). Multi-harmonic balance: `--harmonics H` keeps exactly the harmonics up to H (1
+//!   to 81; odd ones only where Mm = 0), otherwise H is chosen per point to `--mhb-tol` (default
+//!   10⁻³: the highest two harmonics kept carry less than that share of the first, and H reaches
+//!   past the superharmonic resonance the motion's own stiffness puts at γ_eff/γ, unless that is
+//!   beyond twice the most allowed: so far below the resonance the motion is quasi-static and the
+//!   tail alone decides).
+//!
+//! # `sweep`: JSON and CSV
+//!
+//! - JSON: `{"units": {…}, "curves": [{"label", "solver", "params": {KEY: value, …, "coupling",
+//!   "backbone"}, "derived": {"eta3", "kappa", "ms", "k", "omega0", "phi_st", …}, "points":
+//!   [{"gamma", "solutions": [{"a1", "a2", "phase1", "phase2", "torque_amplitude",
+//!   "within_microslip", "stable", …}]}]}]}`. Each solution also carries the amplitudes in radians
+//!   (`amp1_rad`, `amp2_rad`), `ms`, the share of the period in gross slip, and the energy per
+//!   cycle and mean heat in the discs and in the oil (`energy_discs_j`, `energy_oil_j`,
+//!   `heat_discs_w`, `heat_oil_w`), and, from every solver, `residual` (‖F‖ of the equations
+//!   solved, over the excitation: every solution reported has ≤ 10⁻⁸), `harmonics` `{"a1": […],
+//!   "a2": […]}` (the amplitude of harmonic k over φst at index k; the first-harmonic solvers give
+//!   index 1 only), `harmonics_kept` (the highest harmonic solved), `a1_max`, `a2_max` (max |φ|
+//!   over the period, over φst) and `drift_per_period` (φ1's net slip per period over φst; 0
+//!   without ratcheting), and `error_estimate` (the relative error of a1 and a2 that
+//!   multi-harmonic balance estimates, `null` from the first-harmonic solvers; see model docs
+//!   §13). A point without a solution carries `"why"`. `stable` comes from the slow flow for the
+//!   first-harmonic solvers and from Hill's method for multi-harmonic balance (where Hill's method
+//!   says otherwise, `true` if a bounded simulation started on the motion settles on it); it is
+//!   `null` only where the largest exponent is indistinguishable from zero and that simulation
+//!   does not settle. `units` gives the unit of every number ("rad", "N m", "J per cycle", "1
+//!   (ω/ω0)" for a pure number, …).
+//! - CSV: one row per solution,
+//!   `curve,gamma,branch,a1,a2,phase1,phase2,torque_amplitude,within_microslip,stable` (γ, a1, a2
+//!   pure numbers, phases in rad, torque in N m). `--x-unit hz` adds the column `f_hz` after
+//!   `curve`, `--x-unit rpm --order N` the column `speed_rpm` (the engine speed at which order N
+//!   excites the frequency), each curve with its own ω0; without `--x-unit` the CSV is as before.
+//!
+//! # `simulate`, `render`, `link`
+//!
+//! - `simulate` integrates the equations of motion from rest until the first-harmonic amplitudes
+//!   change by less than 10⁻⁶ per period (at most `--periods-max` periods; `converged` says
+//!   whether that happened). JSON: one object per line, one line per γ: `{"gamma", "a1", "a2",
+//!   "phase1", "phase2", "a1_half_peak_to_peak", "a2_half_peak_to_peak", "harmonics": {"a1_h3",
+//!   "a1_h5", "a1": […], "a2": […]}, "drift_per_period", "periods", "converged", "hb": {"a1",
+//!   "a2"}, "energy_j": {…}, "steps", "events"}`; `hb` is the harmonic-balance answer at the same
+//!   γ (the first harmonic's), so the one-harmonic error shows in one line. `--trace` writes the
+//!   last period of each γ (`gamma,t,phi1,phi2,torque`). A sweep runs in parallel and shows its
+//!   progress on stderr when that is a terminal.
+//! - `render` draws the whole explorer offscreen with the same code as the window (the README's
+//!   screenshot is `render --preset fig3 --out assets/screenshot.png`); `--plot-only` draws the
+//!   resonance plot alone, with its axes, labels and legend; `--format svg` writes the resonance
+//!   plot as SVG (no GPU needed): each run of a curve's amplitude one `<path class="series">` (a
+//!   curve with one stable branch is one path per amplitude; a jump region's branches and their
+//!   dashed unstable runs are paths of their own), the shaded ranges, ticks, titles, end labels
+//!   and legend. `--state LINK` draws the state of a link instead of the parameter flags (it
+//!   cannot be combined with them): `render --state "$(damper-explorer link --preset fig3 --set
+//!   c=2)"` draws what `render --preset fig3 --set c=2` draws.
+//! - `link` prints the link of the state the flags give (the same flags as `render`, `--gamma`
+//!   the selected γ), for scripts and slides. `render` and `link` take the solver flags too, so a
+//!   multi-harmonic picture or link is one command.
+//!
+//! # Exit codes and files
+//!
+//! - 0 on success. Bad input (unknown key, malformed or non-finite value, a value out of its
+//!   range, an empty γ range, an unwritable `--out`, an unknown unit or engine order, a refused
+//!   link, `--state` with parameter flags, no steady state: a mean torque at or beyond the slip
+//!   torque) exits with status 2 and one line on stderr, before any work (`--open` before the
+//!   window opens). A failure while running exits 1 (so does the explorer without a display or a
+//!   GPU adapter); a reader that closed standard output, 141 (as SIGPIPE would, no message).
+//! - `--out` is written atomically (temporary file and rename). `--out`, `--trace` and the
+//!   exports follow a symbolic link (up to 40 levels) and replace its final target atomically (a
+//!   temporary file beside the target, renamed over it); the link stays a link, and a dangling
+//!   link creates the file it names. A folder, a device, a FIFO or a socket is refused.
+//!
+//! # Robustness
+//!
+//! What issue 11's tests try and what they find (`cargo test --release`; the property tests' seeds
+//! are fixed, `DAMPER_FUZZ_CASES=N` multiplies their counts), measured on the project's 2-core
+//! machine with the release build:
+//!
+//! - Random parameter sets: 252 sets, drawn over the accepted range and over the whole box key by
+//!   key, each with every coupling × backbone × solver (closed form, first-harmonic,
+//!   multi-harmonic with H = 3, and with H per point on 12): 7 104 solves at one γ and over short
+//!   sweeps.
+//! - Answers cross-checked: 1 000 sets: the closed form's roots against the quartic's companion
+//!   matrix and first-harmonic balance (596 compared, 109 skipped near a fold, the rest refused by
+//!   name); 60 simulations within their step budget.
+//! - Parsers: 1 500 random byte strings (each through the state file, preset and link parsers),
+//!   1 500 random state files, 1 000 random preset files, 2 000 random links, files above 1 MiB.
+//! - Command lines: 16 inputs the issue named (hangs, wrong answers, messages), 20 ends of the
+//!   accepted ranges (4 models × 5), 11 hostile outputs (device, folder, FIFO, missing folder,
+//!   links, one file twice, SIGTERM and SIGINT mid-write), housing at the largest C, capped with
+//!   a mean torque, no display.
+//! - Hangs: 0 (every solve under a 2 s tripwire, every command under its deadline).
+//! - Silent wrong answers: 0 (every reported solution verified by its residual; a point without
+//!   one says why).
+//! - Damaging writes: 0 (refused with exit 2 before any work, or written atomically; no temporary
+//!   left).
+//! - Peak memory, `sweep --gamma 0.05:5:1000000 --preset fig3`: 8.6 MB maximum resident
+//!   (`/usr/bin/time -v`; 7.6 MB for a one-point sweep); it streams 3.8 GB of JSON in 37 s, the
+//!   CSV in 7.6 s.
+//! - The explorer's memory over the offscreen soak: −10.7 MB over 10 000 frames (peak 135 MB),
+//!   +5.2 MB over CI's 1 000; the limit is 20 MB; no GPU error.
+//! - Longest accepted input: one point: about 0.35 s, multi-harmonic balance with H per point
+//!   where a point needs the most harmonics allowed, 81 (an 11-point sweep of such points about
+//!   1 s, under the property test's 2 s a point); γ = 10⁻⁴ with the robustness test's extreme set
+//!   takes 7 ms (0.8 s while a resonant harmonic beyond twice the most allowed was still
+//!   pursued); a point where Newton cannot close, 2.2 s before its bounds, takes 0.5 s; the
+//!   slowest in the other property runs 0.41 s. A whole input grows with its grid: `sweep
+//!   --backbone capped --set mm=30 --gamma 0.05:5:1000000` (multi-harmonic by default there)
+//!   takes about 35 min, from 4.1 s for 2 000 points.
 
 mod bench;
 mod link;
@@ -161,12 +315,30 @@ impl ParamArgs {
             base.backbone = b.parse::<Backbone>()?;
         }
         let preset = sweep::preset(self.preset.as_deref().unwrap_or("paper"))?;
-        Ok(preset.curves(&base, &self.set)?)
+        let curves = preset.curves(&base, &self.set)?;
+        // a narrowed input is said, not silently taken
+        let keys: Vec<&str> = self
+            .set
+            .iter()
+            .filter_map(|s| s.split_once('=').map(|(k, _)| k.trim()))
+            .collect();
+        for (i, k) in keys.iter().enumerate() {
+            if keys[..i].contains(k) && !keys[i + 1..].contains(k) {
+                eprintln!("note: --set {k} is given more than once; the last value is used");
+            }
+        }
+        Ok(curves)
     }
 
     /// The single parameter set of a command that takes one (the first curve of a family).
     pub fn single(&self) -> Result<DamperParams, CliError> {
         let curves = self.curves()?;
+        if curves.len() > 1 {
+            eprintln!(
+                "note: this command takes one parameter set: the preset's first curve, {}",
+                curves[0].label
+            );
+        }
         curves
             .first()
             .map(|c| c.params)

@@ -18,7 +18,8 @@ pub struct OptimizeArgs {
     #[arg(long, value_name = "KEY=MIN:MAX")]
     pub over: String,
     /// Points of the scan that brackets the optima.
-    #[arg(long, default_value_t = DEFAULT_SCAN)]
+    #[arg(long, default_value_t = DEFAULT_SCAN, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(3..=100_000))]
     pub scan: usize,
     /// auto (log where the range spans more than a decade), linear or log.
     #[arg(long, default_value = "auto")]

@@ -18,12 +18,14 @@ pub struct RenderArgs {
     /// The PNG to write (atomically).
     #[arg(long)]
     pub out: PathBuf,
-    #[arg(long, default_value_t = 1600)]
+    #[arg(long, default_value_t = 1600, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
     pub width: u32,
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
     pub height: u32,
     /// The γ the loop and the schematic show.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub gamma: Option<f64>,
     /// Light theme instead of dark.
     #[arg(long)]
@@ -101,7 +103,7 @@ impl ViewSolverArgs {
             Some(Solver::MultiHarmonic) | None => true,
             Some(_) => false,
         };
-        let mhb = self.mhb.settings()?;
+        let mhb = self.mhb.settings_for(self.solver.as_deref())?;
         Ok(SolverChoice {
             multi,
             harmonics: mhb.harmonics,

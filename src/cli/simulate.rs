@@ -25,7 +25,8 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub log_gamma: bool,
     /// Stop after this many periods (the output says it did not converge).
-    #[arg(long, default_value_t = 5000)]
+    #[arg(long, default_value_t = 5000, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(2..=10_000_000))]
     pub periods_max: usize,
     /// json (one object per line, one line per γ) or csv.
     #[arg(long, default_value = "json")]

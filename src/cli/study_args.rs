@@ -43,7 +43,7 @@ impl StudyArgs {
         };
         let solver = SolverSpec {
             kind: self.solver.as_deref().map(Solver::parse).transpose()?,
-            mhb: self.mhb.settings()?,
+            mhb: self.mhb.settings_for(self.solver.as_deref())?,
             ..SolverSpec::default()
         };
         let study = Study::new(objective, band, solver)?;

@@ -40,7 +40,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "gamma|hz|rpm")]
     pub x_unit: Option<String>,
     /// The engine order for --x-unit rpm (excitations per revolution; 0.5 to 48).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub order: Option<f64>,
 }
 
@@ -48,15 +48,34 @@ pub struct SweepArgs {
 #[derive(Args, Debug, Clone, Default)]
 pub struct MhbArgs {
     /// mhb: keep exactly the harmonics up to H (default: H chosen per point to --mhb-tol).
-    #[arg(long, value_name = "H")]
+    #[arg(long, value_name = "H", allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1..=81))]
     pub harmonics: Option<usize>,
     /// mhb: the tolerance H is chosen to (the highest harmonics' share of the first).
-    #[arg(long, value_name = "TOL")]
+    #[arg(long, value_name = "TOL", allow_hyphen_values = true)]
     pub mhb_tol: Option<f64>,
 }
 
 impl MhbArgs {
-    pub fn settings(&self) -> Result<MhbSettings, CliError> {
+    /// The settings for `solver` (the default where `None`); `--harmonics` and `--mhb-tol` are
+    /// refused with another solver, whose answer they would not change.
+    pub fn settings_for(&self, solver: Option<&str>) -> Result<MhbSettings, CliError> {
+        let given = [
+            ("--harmonics", self.harmonics.is_some()),
+            ("--mhb-tol", self.mhb_tol.is_some()),
+        ];
+        if let Some(s) = solver.filter(|s| *s != Solver::MultiHarmonic.name())
+            && let Some((flag, _)) = given.iter().find(|(_, g)| *g)
+        {
+            return Err(CliError::Input(format!(
+                "{flag} applies to multi-harmonic balance (--solver mhb, the default), not to \
+                 --solver {s}"
+            )));
+        }
+        self.settings()
+    }
+
+    fn settings(&self) -> Result<MhbSettings, CliError> {
         if self.harmonics.is_some() && self.mhb_tol.is_some() {
             return Err(CliError::Input(
                 "--harmonics fixes H and --mhb-tol chooses it: give one of them".into(),
@@ -80,7 +99,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let grid = GammaGrid::parse(&args.gamma, args.log_gamma)?;
     let spec = SolverSpec {
         kind: args.solver.as_deref().map(Solver::parse).transpose()?,
-        mhb: args.mhb.settings()?,
+        mhb: args.mhb.settings_for(args.solver.as_deref())?,
         ..SolverSpec::default()
     };
     let curves = args.params.curves()?;

@@ -61,7 +61,14 @@ impl GammaGrid {
                         c.trim()
                     ))
                 })?;
-                GammaGrid::new(number(a)?, number(b)?, n, log)
+                let (min, max) = (number(a)?, number(b)?);
+                if n == 1 && min != max {
+                    // one point of a range would silently be its MIN alone
+                    return Err(ModelError::Malformed(format!(
+                        "γ range '{text}' has one point: give N ≥ 2 points, or the one γ alone"
+                    )));
+                }
+                GammaGrid::new(min, max, n, log)
             }
             _ => Err(bad()),
         }

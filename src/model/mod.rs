@@ -122,6 +122,9 @@
 //!    k = π G d⁴/(32 l).
 //! 8. (Found here.) Eq. 3.25 as printed is a root of the second factor of eq. 3.24, which has no
 //!    real root for any of the paper's data; the first factor, which the text names, holds it.
+//!    With that factor the paper's route (shift, resolvent cubic by Cardano, Newton polish)
+//!    agrees with the robust solver to 10⁻⁹ for γ ≤ 100, and breaks down by cancellation above
+//!    γ ≈ 300 (`tests/closed_form.rs`).
 //!
 //! # §8 Independent checks (in the tests)
 //!
@@ -168,9 +171,174 @@
 //!   against, valid everywhere, including ratcheting.
 //!
 //! The one-harmonic solvers are approximations: their error against the simulation is measured
-//! and reported (the README gives the figures), not hidden. Every solution any solver reports
+//! and reported (§13 gives the figures), not hidden. Every solution any solver reports
 //! has passed its own residual check (‖F‖ ≤ 10⁻⁸ over the excitation); a point without one says
 //! why.
+//!
+//! Accepted values: one table in `params.rs`, shared by the command line, state files, links and
+//! the panel; anything else is refused with a message naming the key and its range.
+//!
+//! | key | symbol | meaning | unit | accepted | paper |
+//! |---|---|---|---|---|---|
+//! | `p` | p | unit pressure between the discs | N/m² | [10², 10⁸] | 6·10⁴ |
+//! | `mu` | μ | friction coefficient | – | [10⁻³, 2] | 0.2 |
+//! | `c` | C | viscous damping of the ring | N m s | [0, 10⁵] | 1 (assumed) |
+//! | `m0` | M0 | amplitude of the engine torque | N m | [10⁻², 10⁶] | 100 |
+//! | `mm` | Mm | mean engine torque | N m | [−10⁶, 10⁶] | 0 (assumed) |
+//! | `r` | R | outer radius of the discs | m | [10⁻³, 2] | 0.08 |
+//! | `h1` | h1 | thickness of the discs | m | [10⁻⁵, 0.5] | 0.003 |
+//! | `h2` | h2 | thickness of the plunger | m | [10⁻⁵, 0.5] | 0.006 |
+//! | `l` | l | length of the shaft | m | [10⁻⁴, 10] | 0.015 |
+//! | `d` | d | diameter of the shaft | m | [10⁻⁴, 2] | 0.055 |
+//! | `i1` | I1 | inertia of the plunger | kg m² | [10⁻⁶, 10⁴] | 0.35 |
+//! | `i2` | I2 | inertia of the discs | kg m² | [10⁻⁶, 10⁴] | 0.09 |
+//! | `i3` | I3 | inertia of the ring | kg m² | [10⁻⁶, 10⁴] | 0.002 |
+//! | `g` | G | shear modulus | Pa | [10⁸, 10¹²] | 8·10¹⁰ (assumed) |
+//! | γ | ω/ω0 | frequency ratio | – | [10⁻⁴, 10⁴], at most 10⁶ points | 0.05–5 |
+//!
+//! Besides, the set as a whole must give a static twist φst = M0/k of at most 0.01 rad (a model of
+//! small elastic twists) and derived quantities that an f64 carries.
+//!
+//! # §11 How it is solved
+//!
+//! - Closed form (`closed_form.rs`): with X = √A1 the quartic 3.17 becomes
+//!   X²[(ω²X − q)² + r²] = z², scaled to P(Y) = Y²[(Y − a)² + c²] − 1. P′'s positive zeros are
+//!   known in closed form, so each of up to three positive roots sits alone in a monotone bracket;
+//!   safeguarded Newton finds it to round-off from γ = 10⁻³ to 10³.
+//! - Harmonic balance (`harmonic.rs`): Newton with an analytic Jacobian on the four
+//!   first-harmonic equations in Cartesian unknowns, which are the fixed points of the averaged
+//!   slow flow; its Jacobian's eigenvalues give stability. The capped backbone's describing
+//!   function has a closed form too (checked against Gauss–Legendre quadrature split at the
+//!   gross-slip kink).
+//! - Continuation (`continuation.rs`): pseudo-arclength in γ from every solution at the low end;
+//!   folds are where the tangent's γ part changes sign, so jump regions give all their branches.
+//!   It is written once over a residual interface and serves both balances.
+//! - Multi-harmonic balance (`mhb/`): the Fourier coefficients of φ1 and φ2 up to harmonic H (odd
+//!   ones where Mm = 0 makes the motion half-wave symmetric; every one, plus the ring's drift rate
+//!   and the loop's level or the discs' ratchet, where it does not), the Galerkin equations
+//!   divided by the excitation, so that H = 1 is first-harmonic balance (equal to 10⁻⁹, tested).
+//!   The friction torque is found by alternating frequency–time, but not on time samples: the
+//!   reversals of φ1 are located on the motion itself (zeros of its derivative), the element with
+//!   its memory (Masing branches, Madelung's rules for inner loops, gross slip) is played over the
+//!   period from an anchor where its memory is known, and each smooth piece between reversals,
+//!   rejoins and onsets of gross slip is integrated by Gauss–Legendre (for a half-wave symmetric
+//!   motion only the half period from the maximum to the minimum: the other half mirrors it). So
+//!   the loop's corners fall where they are (uniform sampling leaves a 6·10⁻⁵ error in the first
+//!   harmonic at 2048 samples even for H = 1). The Jacobian is analytic, through the same pieces
+//!   (the √ law's unbounded stiffness at a reversal meets a twist increment that vanishes as fast:
+//!   one bounded quotient). Newton at each γ, with H chosen per point (`--mhb-tol`, the command
+//!   line's docs); continuation traces the branches at three harmonics and each grid point is
+//!   polished from its neighbour's solution (the parabola through the last three predicts it), 16
+//!   points a chunk, a few chunks a core at a time. Stability by Hill's method: the eigenvalues of
+//!   the quadratic Floquet eigenproblem built from the balance's Jacobian in a basis of 4 to 25
+//!   harmonics (our own balanced Hessenberg QR, `eigen.rs`, after the ring's free turning, the
+//!   exact pairs ±ikω, is split off by plane rotations: a quarter fewer rows), the physically
+//!   meaningful exponents the four of smallest |Im λ|. A verdict other than stable is checked in
+//!   the time domain: where the simulation started on the solution's first harmonics (at most 200
+//!   periods of at most 5000 steps) settles on the same motion, within 2 %, the solution is stable
+//!   (Hill's reading of the friction element can show instabilities no motion has; see §13). A
+//!   point Newton cannot close says why (`"why"`) after a bounded number of tries: Newton stops
+//!   where eight iterations do not lower the residual by a tenth, and two failures in a row end
+//!   the choice of H.
+//! - Time domain (`time_domain.rs`): Dormand–Prince 5(4) with dense output on the reduced
+//!   equations, in variables scaled by φst and ωt. The friction element keeps its reversal points
+//!   (`hysteresis.rs`, Masing branches with Madelung's rules); each reversal and each rejoin of an
+//!   earlier branch is located on the interpolant and the step is cut there. A reversal counts
+//!   once the velocity against the branch exceeds a dead band of 10⁻⁷ ω φst: below it the √ law's
+//!   unbounded stiffness at a turning point makes the motion chatter. Results do not depend on the
+//!   dead band (tested from 10⁻⁹ to 10⁻⁶). A run has settled when the first harmonics change by
+//!   less than 10⁻⁶ a period and what is left of a geometric approach is as small, or, after 100
+//!   periods, when they stay within a tenth of that around where the calm began (events located
+//!   to round-off scatter the amplitudes by 10⁻⁸–10⁻⁷ a period, which used to keep such a run
+//!   going to its limit).
+//!
+//! # §12 What the simulation shows
+//!
+//! The one-harmonic curves are only an approximation. With the paper's data the simulated a1
+//! differs from the closed form by 34 % at γ = 0.5 (φ1 carries an 11 % third harmonic there), by
+//! 3–4 % around the peak (γ = 0.8–1.0) and by 0.5 % at γ = 2; a2, the larger amplitude, is within
+//! 3 % everywhere tested. In a jump region (a heavy ring in very viscous oil) the slow flow makes
+//! the middle branch a saddle and the upper one lose stability through a Hopf point near its fold:
+//! amplitude-modulated motion rather than a steady state there. The simulation, started on the
+//! upper branch (`Start::Harmonic`), agrees in kind but not in place (I3 = 1 kg m², C = 1000 N m s,
+//! jump region γ ≈ 0.39–0.82, the slow flow's Hopf point at γ ≈ 0.62): it stays on the branch,
+//! within 2.5 %, down to γ = 0.56 (converging ever more slowly as γ falls: 250 periods at 0.62,
+//! 1345 at 0.56), beats without settling at 0.54–0.55, and falls to the lower branch at 0.53 and
+//! below. The averaged method puts the loss of stability about 0.07 too high in γ.
+//!
+//! # §13 How accurate the curves are
+//!
+//! Worst relative gap of a1 and a2 to the time-domain simulation (run to a periodic steady state)
+//! over 40 log-spaced γ from 0.05 to 5, `printed` coupling, paper's data otherwise, by the number
+//! of harmonics H (the last column: H chosen per point, `--mhb-tol 1e-3`):
+//!
+//! | H | 1 | 3 | 5 | 7 | 9 | 11 | 15 | per point |
+//! |---|---|---|---|---|---|---|---|---|
+//! | microslip (the paper's) | 25.4 % | 8.0 % | 4.2 % | 2.7 % | 1.5 % | 1.1 % | 0.66 % | 0.27 % |
+//! | capped | 74 % | 39 % | 25 % | 17 % | 12 % | 8.8 % | 4.9 % | 0.17 % |
+//!
+//! H = 1 is the one-harmonic answer (the closed form, first-harmonic balance). Above γ ≈ 0.4 seven
+//! harmonics are enough; below, the superharmonic resonances of the main peak (γr ≈ 0.955) at
+//! γr/3, γr/5, … need a harmonic near γr/γ, so the H a point needs grows like 1/γ (33 at
+//! γ = 0.05), and with the cap's sharp corners faster still (81, the most allowed, at γ = 0.05).
+//! Where the discs both stick and slip, the first harmonic converges in H far more slowly than the
+//! highest harmonics shrink (with p = 8·10⁴ N/m² at γ = 0.163, 23 harmonics whose highest carry
+//! 10⁻³ of the first left a1 2.7 % below the simulation), so with the cap H also grows until the
+//! first harmonic changes by less than 5·tol from two thirds as many harmonics and by less than
+//! 20·tol from half as many (the error is not monotone in H, below, and one comparison alone can
+//! fall where it crosses zero: with two thirds alone three points per coupling, of Fig. 3's
+//! p = 8·10⁴ N/m² and Fig. 5's μ = 0.24 between γ = 0.08 and 0.29, were 1.0–1.3 % off). With
+//! `housing` coupling the chosen H gives 0.27 % (microslip) and 0.25 % (capped). Over every curve
+//! of every figure family (12 curves, 40 γ each, both couplings), the worst gap is 0.40 % with the
+//! microslip law and 0.86 % with the cap, with an answer at every point (at p = 8·10⁴ N/m²,
+//! γ = 0.056, Newton closes every step of four harmonics from 41 to 121 but not the jump from 45
+//! to 67 that the harmonic choice takes; a step up that fails is now halved, from the last
+//! solution that converged, and the point is 0.56 % off at 71 harmonics where it had no answer).
+//! With the cap and a mean torque (Mm = 25 and 45 N m, ratcheting discs, γ 0.3–1.5) a1, a2 and
+//! the drift per period agree with the simulation within 0.14 %, 0.04 % and 0.16 %; there
+//! first-harmonic balance, which ignores Mm, gave an a2 2.3 times the simulation's (it now refuses
+//! such points).
+//!
+//! Stability. In the jump region of §12, Hill's method puts the upper branch's loss of stability
+//! between γ = 0.50 and 0.53; the simulation stays on the branch down to 0.56, beats without
+//! settling at 0.54–0.55 and falls off at 0.53; the averaged slow flow says 0.62. Below the jump
+//! region, though, Hill's method alone is wrong in that case: over its 12 family curves (40 γ
+//! each), 72 points (all but three between γ ≈ 0.07 and 0.26; two at γ ≈ 4.4–5 with C = 1 N m s,
+//! one at 0.47) were called unstable where the simulation from rest settles onto the same motion
+//! within 2 %. There a pair of exponents near (+0.60 ± 0.92i)ω appears once the basis reaches the
+//! resonant harmonic (15 at γ = 0.15) and does not move as the basis grows to 33 harmonics: Hill's
+//! reading of the friction element (its torque's Jacobian taken as if the perturbation were
+//! periodic) does not hold for that motion. With the check in the time domain (§11) one point is
+//! left (γ = 0.47, whose lower branch the simulation from rest reaches only after 197 periods);
+//! the verdicts in the jump region itself are unchanged. Where the simulation does not settle (35
+//! points there, all with the heavy ring's slow decay: after 5000 periods it sits on the balance's
+//! motion to four digits) Hill says stable. Over the figure families of the paper's data no
+//! verdict contradicts the simulation.
+//!
+//! The first harmonic's slow convergence with the cap is not monotone either. With
+//! p = 8·10⁴ N/m² at γ = 0.080 (simulation a1 = 2.3249, the same to 5·10⁻⁵ with 8 times the
+//! samples and a hundredth of the step tolerance) the balance gives 2.289, 2.300, 2.323, 2.333
+//! and 2.339 for H = 31, 41, 51, 57 and 77: φ1 has five turns a half period in the simulation,
+//! and the truncated series has seven to eleven for H = 13 to 45 (spurious small inner loops,
+//! which the √ law's stiffness at a reversal magnifies) and five from H = 51 on, with its last
+//! small loop larger than the simulation's. With Fig. 5's μ = 0.24 at γ = 0.294 the error is
+//! +0.84 %, +1.26 %, +0.73 %, +0.14 % and +0.02 % at H = 9, 13, 15, 29 and 41: from two thirds as
+//! many harmonics (9) the change at 13 is only 0.42 %, from half as many (7) it is 3.3 %. With
+//! both checks the three points above take H = 29, 35 and 81 and are 0.14 %, 0.72 % and 0.50 %
+//! off.
+//!
+//! How sure each multi-harmonic answer is. Every multi-harmonic answer carries an
+//! `error_estimate` (`Mhb::error_estimate` says how it is made). Against the simulation at every
+//! family point (12 curves × 40 log γ, `tests/mhb.rs`) it bounds the gap of a1 and a2 at
+//!
+//! | coupling, backbone | points | bounded | worst gap | median estimate |
+//! |---|---|---|---|---|
+//! | printed, microslip | 480 | 96.0 % | 0.40 % | 0.32 % |
+//! | printed, capped | 480 | 97.1 % | 0.86 % | 0.36 % |
+//! | housing, microslip | 480 | 96.0 % | 0.40 % | 0.32 % |
+//! | housing, capped | 480 | 96.0 % | 0.86 % | 0.32 % |
+//!
+//! The first-harmonic solvers give `null`.
 
 pub mod band_scan;
 pub mod batches;
