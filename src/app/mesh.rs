@@ -14,7 +14,7 @@
 //!
 //! Contained: behind the default cargo feature `own-ui-meshes` (without it egui-wgpu draws
 //! everything); egui's vertex layout is checked at compile time; the uploads run in error scopes
-//! and a GPU error hands the UI back to egui-wgpu for good ([`super::gpu::GpuHealth`]). The font
+//! and a GPU error hands the UI back to egui-wgpu for good ([`super::gpu_health::GpuHealth`]). The font
 //! atlas is uploaded only when it changed; egui 0.37 tells an eframe app of a change only in the
 //! frame's output, after the UI pass that needs it, so the pass compares egui's copy of the atlas
 //! with ours.
@@ -25,7 +25,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use egui::epaint::{ClippedPrimitive, Primitive, Vertex};
 use egui::{Color32, LayerId, Shape, TextureId};
 
-use super::gpu::{self, GpuHealth};
+use super::gpu_health::{self, GpuHealth};
 
 // `shaders/ui_mesh.wgsl` reads egui's vertices as they are: position, uv, then an sRGBA colour
 const _: () = {
@@ -425,7 +425,7 @@ impl egui_wgpu::CallbackTrait for MeshBatch {
         let Some(res) = resources.get_mut::<MeshResources>() else {
             return Vec::new();
         };
-        let ((), err) = gpu::scoped(device, || self.upload(device, queue, screen, res));
+        let ((), err) = gpu_health::scoped(device, || self.upload(device, queue, screen, res));
         if let Some(err) = err {
             // nothing of ours is drawn this frame; egui-wgpu takes the UI from the next
             res.batches.clear();
@@ -471,7 +471,7 @@ impl MeshBatch {
         screen: &egui_wgpu::ScreenDescriptor,
         res: &mut MeshResources,
     ) {
-        gpu::inject_fault(device, &FAULT);
+        gpu_health::inject_fault(device, &FAULT);
         res.sync_atlas(device, queue, &self.atlas);
         let ppp = screen.pixels_per_point;
         let target = screen.size_in_pixels;

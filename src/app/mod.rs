@@ -154,6 +154,7 @@ pub mod error;
 mod export;
 pub mod figure;
 pub mod gpu;
+pub mod gpu_health;
 pub mod headless;
 pub mod history;
 pub mod hover;

@@ -4,6 +4,7 @@
 use clap::Args;
 use std::path::PathBuf;
 
+use super::map_png::{Painter, PictureArgs};
 use super::study_args::{Progress, StudyArgs, check_writable};
 use super::{CliError, emit};
 use crate::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
@@ -44,26 +45,6 @@ pub struct MapArgs {
     pub picture: PictureArgs,
 }
 
-/// How a map is drawn to a PNG.
-#[derive(Args, Debug, Clone)]
-pub struct PictureArgs {
-    /// PNG width in pixels.
-    #[arg(long, default_value_t = 1000, allow_negative_numbers = true,
-          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
-    pub width: u32,
-    /// PNG height in pixels.
-    #[arg(long, default_value_t = 760, allow_negative_numbers = true,
-          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
-    pub height: u32,
-    /// Contour lines across the colour scale (0: none; at most 1000).
-    #[arg(long, default_value_t = 10, allow_negative_numbers = true,
-          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(0..=1000))]
-    pub contours: usize,
-    /// Dark background instead of light.
-    #[arg(long)]
-    pub dark: bool,
-}
-
 /// What a map command writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MapFormat {
@@ -90,7 +71,7 @@ pub fn prepare_output(
     format: MapFormat,
     out: Option<&PathBuf>,
     picture: &PictureArgs,
-) -> Result<Option<super::map_png::Painter>, CliError> {
+) -> Result<Option<Painter>, CliError> {
     check_writable(out)?;
     if format != MapFormat::Png {
         return Ok(None);
@@ -98,7 +79,7 @@ pub fn prepare_output(
     if out.is_none() {
         return Err(CliError::Input("--format png needs --out FILE.png".into()));
     }
-    super::map_png::Painter::new(picture).map(Some)
+    Painter::new(picture).map(Some)
 }
 
 /// Writes a whole map in `format`.
@@ -106,7 +87,7 @@ pub fn write(
     r: &MapResult,
     format: MapFormat,
     out: Option<&PathBuf>,
-    painter: Option<&mut super::map_png::Painter>,
+    painter: Option<&mut Painter>,
 ) -> Result<(), CliError> {
     match (format, painter, out) {
         (MapFormat::Json, _, _) => emit(out, &study_report::map_json(r)),

@@ -6,7 +6,6 @@ use std::f32::consts::FRAC_PI_2;
 use std::path::Path;
 
 use super::CliError;
-use super::map::PictureArgs;
 use crate::model::map::{MapAxis, MapResult};
 use crate::model::objective::{Band, Flags};
 use crate::model::short;
@@ -14,8 +13,30 @@ use crate::render::{
     Axis, Frame, FrameRenderer, Gpu, MapField, MapFrame, MapPlot, PixelRect, PlotArea,
     PlotTransform, Rgba, Series, View, ViewContent, read_texture, target_texture, write_png_atomic,
 };
+use clap::Args;
 
 const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// How a map is drawn to a PNG.
+#[derive(Args, Debug, Clone)]
+pub struct PictureArgs {
+    /// PNG width in pixels.
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
+    pub width: u32,
+    /// PNG height in pixels.
+    #[arg(long, default_value_t = 760, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
+    pub height: u32,
+    /// Contour lines across the colour scale (0: none; at most 1000).
+    #[arg(long, default_value_t = 10, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(0..=1000))]
+    pub contours: usize,
+    /// Dark background instead of light.
+    #[arg(long)]
+    pub dark: bool,
+}
+
 /// Margins around the map, in pixels: room for the title, tick labels and the colour bar.
 const LEFT: f64 = 88.0;
 const TOP: f64 = 64.0;

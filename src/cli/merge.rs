@@ -4,7 +4,8 @@ use clap::Args;
 use std::path::PathBuf;
 
 use super::CliError;
-use super::map::{MapFormat, PictureArgs, prepare_output, write};
+use super::map::{MapFormat, prepare_output, write};
+use super::map_png::PictureArgs;
 use crate::model::shards;
 use crate::study_report;
 

@@ -169,7 +169,8 @@ mod sweep_cmd;
 
 pub use bench::BenchArgs;
 pub use link::LinkArgs;
-pub use map::{MapArgs, PictureArgs};
+pub use map::MapArgs;
+pub use map_png::PictureArgs;
 pub use merge::MergeArgs;
 pub use objectives::ObjectivesArgs;
 pub use optimize::OptimizeArgs;

@@ -8,9 +8,9 @@
 use std::f64::consts::PI;
 
 use super::closed_form::{ClosedForm, Quartic, Roots};
+use super::figures::Objective;
 use super::friction::Friction;
 use super::grid::{GammaGrid, Point};
-use super::objective::Objective;
 use super::params::DamperParams;
 use super::search::{brent_min, local_maxima};
 use super::short;

@@ -16,6 +16,7 @@ pub mod axis;
 mod bench;
 pub mod blit;
 pub mod curves;
+pub mod instant;
 pub mod map;
 mod offscreen;
 pub mod schematic;
@@ -29,11 +30,12 @@ pub use blit::{BlitPipeline, Picture};
 pub use curves::{
     Band, CurvePipeline, CurvesView, GridStyle, LineStyle, LoopView, MarkerStyle, Plot, Series,
 };
+pub use instant::SchematicState;
 pub use map::{MapField, MapFrame, MapPipeline, MapPlot, MapView, VIRIDIS, colormap};
 pub use offscreen::{
     OffscreenRenderer, RgbaImage, read_png, read_texture, target_texture, write_png_atomic,
 };
-pub use schematic::{SchematicPipeline, SchematicState, SchematicView};
+pub use schematic::{SchematicPipeline, SchematicView};
 pub use section::{SectionFrame, SectionPipeline, SectionView};
 pub use ticks::{Tick, ticks};
 

@@ -13,7 +13,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::schematic::SchematicState;
+use super::instant::SchematicState;
 
 /// A part of the section.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -20,7 +20,7 @@ use crate::model::ModelError;
 use crate::model::continuation::{self, Linear, Residual, Segments};
 use crate::model::grid::{GammaGrid, Point, Solver};
 use crate::model::harmonic::Hb;
-use crate::model::solver::{SteadySolver, SweepPlan};
+use crate::model::solver_api::{SteadySolver, SweepPlan};
 use crate::model::steady::SteadyState;
 
 /// The default tolerance of the harmonic choice (see the module docs).
