@@ -8,7 +8,9 @@
 //! "best", "best_clean", "reasons"}` with `values[j][i]` the cell at x[i], y[j] (`null` where
 //! there is no answer). A shard's file has the same header, `"shard": {"k", "n"}` and
 //! `"cells": [[index, value, gamma, flags], …]` (its cells only; multi-harmonic maps add each
-//! cell's error estimate as a fifth element) instead of the grids.
+//! cell's error estimate as a fifth element) instead of the grids, and `"digest"`: FNV-1a
+//! (64 bits, hex) of the file's JSON without it, which `merge` checks, so that a part edited by
+//! hand or damaged is refused by name (a check against accidents, not a signature).
 //!
 //! A map's JSON also carries `"error_estimate": [[…]]` (multi-harmonic maps only), and `best`
 //! is `{"x", "y", "value", "gamma", "flags", "i", "j"}`. CSV: one row per cell,
@@ -248,9 +250,26 @@ pub fn map_json(r: &MapResult) -> String {
         })
         .collect();
     m.insert("reasons".into(), reasons.into());
+    if !r.shard.is_whole() {
+        let digest = digest(&Value::Object(m.clone()));
+        m.insert("digest".into(), digest.into());
+    }
     let mut s = Value::Object(m).to_string();
     s.push('\n');
     s
+}
+
+/// A part file's digest: FNV-1a (64 bits) of its JSON without the digest, in hex. It catches a
+/// part edited by hand or damaged in transfer (a changed cell would move the best cell without
+/// a word), not a forger who computes it again.
+fn digest(part: &Value) -> String {
+    let h = part
+        .to_string()
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        });
+    format!("{h:016x}")
 }
 
 /// A whole map as CSV: one row per cell, `x`, `y`, the value, γ and the flags' names.
@@ -281,13 +300,26 @@ pub fn map_csv(r: &MapResult) -> String {
 
 /// Reads a map file written by [`map_json`] (whole, or a shard's).
 pub fn read_map(text: &str) -> Result<MapResult, String> {
-    let v: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
-    let spec = spec_of(&v)?;
+    let mut v: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+    // the shard's count first: it is capped before anything is allocated from it
     let shard = match v.get("shard") {
         None => Shard::WHOLE,
         Some(s) => Shard::new(uint(&s["k"], "shard.k")?, uint(&s["n"], "shard.n")?)
             .map_err(|e| e.to_string())?,
     };
+    if v.get("shard").is_some() {
+        let said = v.as_object_mut().and_then(|m| m.remove("digest")).ok_or(
+            "a shard's part has no digest (written by an older damper-explorer?): compute it again",
+        )?;
+        if said.as_str() != Some(digest(&v).as_str()) {
+            return Err(
+                "its contents do not match its digest: the part was edited or damaged; compute \
+                 the shard again"
+                    .into(),
+            );
+        }
+    }
+    let spec = spec_of(&v)?;
     let mut r = MapResult::empty(spec, shard);
     let n = spec.cells();
     if shard.is_whole() {
@@ -535,17 +567,39 @@ mod tests {
         .0;
         let text = map_json(&r);
         let v: Value = serde_json::from_str(&text).unwrap();
+        // each with its digest made again, so that the check under test is the one that refuses
+        let signed = |mut v: Value| {
+            v.as_object_mut().unwrap().remove("digest");
+            let d = digest(&v);
+            v["digest"] = d.into();
+            v.to_string()
+        };
         let with_cells = |cells: Value| {
             let mut v = v.clone();
             v["cells"] = cells;
-            v.to_string()
+            signed(v)
         };
-        assert!(read_map(&with_cells(json!([[0, 1.0, 0.5, 0], [0, 1.0, 0.5, 0]]))).is_err());
-        assert!(read_map(&with_cells(json!([[12, 1.0, 0.5, 0]]))).is_err());
-        assert!(read_map(&with_cells(json!([[0, "x", 0.5, 0]]))).is_err());
+        let refused = |text: &str, why: &str| {
+            let e = read_map(text).unwrap_err();
+            assert!(e.contains(why), "{e}");
+        };
+        refused(
+            &with_cells(json!([[0, 1.0, 0.5, 0], [0, 1.0, 0.5, 0]])),
+            "twice",
+        );
+        refused(&with_cells(json!([[12, 1.0, 0.5, 0]])), "outside");
+        refused(&with_cells(json!([[0, "x", 0.5, 0]])), "value");
         assert!(read_map("{").is_err());
         let mut other = v.clone();
         other["objective"]["name"] = json!("peak-a9");
-        assert!(read_map(&other.to_string()).is_err());
+        refused(&signed(other), "peak-a9");
+        // a value edited by hand, or the digest dropped: refused, saying why
+        let mut forged = v.clone();
+        forged["cells"][0][1] = json!(1e-9);
+        refused(&forged.to_string(), "digest");
+        let mut unsigned = v.clone();
+        unsigned.as_object_mut().unwrap().remove("digest");
+        refused(&unsigned.to_string(), "no digest");
+        assert!(read_map(&text).is_ok());
     }
 }

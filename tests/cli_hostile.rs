@@ -776,3 +776,42 @@ fn negative_numbers_and_options_that_do_not_apply_are_refused_by_name() {
         assert!(stderr(&o).contains(note), "{args:?}: {}", stderr(&o));
     }
 }
+
+/// A part whose cells were edited by hand (a forged value would move the best cell) is refused
+/// by `merge`, which names it; the untouched parts merge.
+#[test]
+fn merge_refuses_a_part_edited_by_hand_naming_it() {
+    let dir = scratch("forged");
+    let map = [
+        "map",
+        "--x",
+        "p=1e4:1e6:7",
+        "--y",
+        "c=0.1:10:5",
+        "--objective",
+        "peak-a1",
+        "--solver",
+        "closed-form",
+    ];
+    let parts: Vec<PathBuf> = (1..=2)
+        .map(|k| dir.join(format!("part-{k}.json")))
+        .collect();
+    for (k, p) in parts.iter().enumerate() {
+        let shard = format!("{}/2", k + 1);
+        let mut a = map.to_vec();
+        a.extend(["--shard", &shard, "--out", p.to_str().unwrap()]);
+        let o = run(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let names: Vec<&str> = parts.iter().map(|p| p.to_str().unwrap()).collect();
+    assert!(run(&["merge", names[0], names[1]]).status.success());
+    let text = std::fs::read_to_string(&parts[1]).unwrap();
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    v["cells"][0][1] = Value::from(1e-9);
+    std::fs::write(&parts[1], v.to_string()).unwrap();
+    let o = run(&["merge", names[0], names[1]]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = one_line(&o);
+    assert!(e.contains("part-2.json") && e.contains("digest"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
