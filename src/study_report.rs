@@ -53,8 +53,9 @@
 //!   be what it seems: `no-answer` (no steady state, the first reasons are in `reasons`),
 //!   `partial` (some γ of the band has none), `gross-slip` (the microslip law past its validity:
 //!   the loop torque exceeds Ms at the answer), `jump` (coexisting steady states in the band),
-//!   `unstable` (the answer's state is unstable). `best` is the best cell in the objective's
-//!   direction, `best_clean` the best without any flag.
+//!   `unstable` (the answer's state is unstable), `stability-unknown` (whether it is cannot be
+//!   told). `best` is the best cell in the objective's direction, `best_clean` the best without
+//!   any flag.
 //! - Maps over any two keys (linear or log axes, up to 512 × 512) run on every core, a coarse
 //!   16 × 16 pass first, then halving the stride (every cell computed once), cancellable, with a
 //!   progress line on a terminal. Each cell equals the objective computed alone for its parameter

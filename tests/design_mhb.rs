@@ -176,10 +176,11 @@ fn in_a_jump_region_the_band_is_traced_and_flagged() {
         assert_eq!(most, 3);
         let v = e.value.unwrap();
         // the climb may follow the upper branch past where a sweep's continuation (traced at
-        // three harmonics) turns back: such a state is a steady state all the same, and unstable
+        // three harmonics) turns back: such a state is a steady state all the same, but not
+        // one the damper is known to settle to, and it says so
         if v > d * 1.005 {
             assert!(
-                e.flags.contains(Flags::UNSTABLE),
+                e.flags.contains(Flags::UNSTABLE) || e.flags.contains(Flags::STABILITY_UNKNOWN),
                 "C = {c}: {e:?} above {d}"
             );
         } else {

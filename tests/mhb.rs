@@ -568,3 +568,34 @@ fn the_error_estimate_bounds_the_gap_to_the_simulation_at_95_percent_of_the_fami
         );
     }
 }
+
+/// A ring that decays too slowly for the bounded check (a thin, short oil gap: l = 10⁻⁴ m,
+/// d = 2 m): the simulation settles on this motion only after thousands of periods, so neither
+/// Hill's method nor the check can tell, and the verdict is `None`, not "unstable"; a design
+/// figure at such a state says so in its flags.
+#[test]
+fn a_verdict_that_cannot_be_told_is_none_and_flagged() {
+    let p = DamperParams {
+        l: 1e-4,
+        d: 2.0,
+        ..Default::default()
+    };
+    let solver = solver_for(&p, &mhb_spec(None)).unwrap();
+    for g in [0.05, 0.275] {
+        let pt = solver.solve_at(g);
+        assert_eq!(pt.solutions.len(), 1, "γ = {g}");
+        assert_eq!(pt.solutions[0].stable, None, "γ = {g}");
+    }
+    let study = damper_explorer::model::objective::Study::new(
+        damper_explorer::model::objective::Objective::PeakA1,
+        damper_explorer::model::objective::Band::At(0.05),
+        mhb_spec(None),
+    )
+    .unwrap();
+    let e = study.evaluate(&p);
+    assert!(
+        e.flags
+            .contains(damper_explorer::model::objective::Flags::STABILITY_UNKNOWN),
+        "{e:?}"
+    );
+}

@@ -107,9 +107,12 @@ impl Flags {
     pub const JUMP: Flags = Flags(8);
     /// The state at the answer is unstable (slow flow): not what the damper settles to.
     pub const UNSTABLE: Flags = Flags(16);
+    /// Neither Hill's method nor a bounded simulation can tell whether the state at the answer
+    /// attracts (a slowly decaying ring): it may not be what the damper settles to.
+    pub const STABILITY_UNKNOWN: Flags = Flags(32);
 
     /// Each flag: its bit, its name in files and its meaning.
-    pub const ALL: [(Flags, &'static str, &'static str); 5] = [
+    pub const ALL: [(Flags, &'static str, &'static str); 6] = [
         (Flags::NO_ANSWER, "no-answer", "no steady state was found"),
         (
             Flags::PARTIAL,
@@ -130,6 +133,11 @@ impl Flags {
             Flags::UNSTABLE,
             "unstable",
             "the state at the answer is unstable",
+        ),
+        (
+            Flags::STABILITY_UNKNOWN,
+            "stability-unknown",
+            "whether the state at the answer is stable cannot be told",
         ),
     ];
 
@@ -481,8 +489,10 @@ impl Study {
             if backbone == Backbone::Microslip && !best.within_microslip {
                 flags.insert(Flags::GROSS_SLIP);
             }
-            if best.stable == Some(false) {
-                flags.insert(Flags::UNSTABLE);
+            match best.stable {
+                Some(false) => flags.insert(Flags::UNSTABLE),
+                None => flags.insert(Flags::STABILITY_UNKNOWN),
+                Some(true) => {}
             }
         }
         Evaluation {

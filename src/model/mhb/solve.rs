@@ -73,6 +73,17 @@ pub const UNMET: &str = "do not meet the tolerance";
 /// balance).
 pub const RESIDUAL_TOL: f64 = 1e-8;
 
+/// What the bounded simulation started on a motion does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Settles {
+    /// It settles onto the motion: attracting.
+    Onto,
+    /// It settles onto another motion: the motion repels.
+    Elsewhere,
+    /// It neither settles nor leaves within its bound (or cannot run).
+    Undecided,
+}
+
 /// Whether the states of a point get a stability verdict (Hill's, then a bounded simulation
 /// where Hill does not say stable), or none: a band scan needs one only at its answer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -532,10 +543,18 @@ impl Mhb {
     pub(super) fn state_of(&self, s: &Solution, omega: f64) -> SteadyState {
         let mut st = self.plain_state(s, omega);
         st.error_estimate = self.error_estimate(s, omega);
-        st.stable = hill::stability(self, &s.lay, &s.u, omega, self.resonant_harmonic(s, omega));
-        if st.stable != Some(true) && self.settles_on(&st, omega) {
-            st.stable = Some(true);
-        }
+        let hill = hill::stability(self, &s.lay, &s.u, omega, self.resonant_harmonic(s, omega));
+        st.stable = match hill {
+            Some(true) => Some(true),
+            // Hill's "unstable" stands only where the simulation leaves the motion; where it
+            // neither settles nor leaves within its bound (a slowly decaying ring) it cannot
+            // be told
+            _ => match self.settles_on(&st, omega) {
+                Settles::Onto => Some(true),
+                Settles::Elsewhere => hill,
+                Settles::Undecided => None,
+            },
+        };
         st
     }
 
@@ -545,7 +564,7 @@ impl Mhb {
     /// Jacobian taken as if the perturbation were periodic) can show exponents with positive
     /// real parts that no motion has (measured: +0.60 ω with a heavy ring in very viscous oil,
     /// where the simulation settles in a dozen periods).
-    fn settles_on(&self, st: &SteadyState, omega: f64) -> bool {
+    fn settles_on(&self, st: &SteadyState, omega: f64) -> Settles {
         use crate::model::time_domain::{SimOptions, Start, simulate};
         let gamma = omega / self.derived.omega0;
         let opts = SimOptions {
@@ -561,10 +580,15 @@ impl Mhb {
         };
         let never = std::sync::atomic::AtomicBool::new(false);
         let Ok(r) = simulate(&self.params, gamma, &opts, &never) else {
-            return false;
+            return Settles::Undecided;
         };
         let near = |a: f64, b: f64| (a - b).abs() <= CONFIRM_GAP * b.abs();
-        r.converged && near(r.a1, st.a1) && near(r.a2, st.a2)
+        match (r.converged, near(r.a1, st.a1) && near(r.a2, st.a2)) {
+            (true, true) => Settles::Onto,
+            // settled, or on its way, away from the motion
+            (_, false) => Settles::Elsewhere,
+            (false, true) => Settles::Undecided,
+        }
     }
 
     /// Every distinct solution reached from the starts, as a point.
