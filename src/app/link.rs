@@ -8,13 +8,13 @@
 //! (KEY:V1,V2,…), `gr` (γ MIN,MAX,N), `lg` (log γ, 0 or 1), `sel` (selected γ), `x` (gamma, hz,
 //! rpm), `o` (engine order), `au` (a, urad, deg), `la`, `s1`, `s2` (log a, show a1, show a2).
 //! Numbers are written in the shortest form that reads back to the same f64, so a state read
-//! from its string is exactly the state written. A link carries the lowest version that holds its
-//! state, so a link without a solver choice reads in older builds too. Version 3 added `sv` (the solver: `m` for
-//! multi-harmonic, `f` for the first harmonic, then `,hN` for a fixed highest harmonic N or
-//! `,tT` for the tolerance T where it is not the default). A link without `sv` means the first
-//! harmonic, the default when such links were written, so the explorer's own default
-//! (multi-harmonic) is written `sv=m`; version 1 is without the unit and plot fields (`x`, `o`, `au`, `la`,
-//! `s1`, `s2`), which version 2 added. Both are still read.
+//! from its string is exactly the state written. A link carries the lowest version that holds
+//! its state, so a link without a solver choice reads in older builds too. Version 3 added `sv`
+//! (the solver: `m` for multi-harmonic, `f` for the first harmonic, then `,hN` for a fixed
+//! highest harmonic N or `,tT` for the tolerance T where it is not the default). A link without
+//! `sv` means the first harmonic, the default when such links were written, so the explorer's
+//! own default (multi-harmonic) is written `sv=m`. Version 1 is without the unit and plot fields
+//! (`x`, `o`, `au`, `la`, `s1`, `s2`), which version 2 added. Both are still read.
 //! The theme and the animation are the reader's own and are not in the string.
 
 use super::state::{AppState, Family, SolverChoice};

@@ -14,10 +14,10 @@
 //!
 //! Contained: behind the default cargo feature `own-ui-meshes` (without it egui-wgpu draws
 //! everything); egui's vertex layout is checked at compile time; the uploads run in error scopes
-//! and a GPU error hands the UI back to egui-wgpu for good ([`super::gpu_health::GpuHealth`]). The font
-//! atlas is uploaded only when it changed; egui 0.37 tells an eframe app of a change only in the
-//! frame's output, after the UI pass that needs it, so the pass compares egui's copy of the atlas
-//! with ours.
+//! and a GPU error hands the UI back to egui-wgpu for good
+//! ([`super::gpu_health::GpuHealth`]). The font atlas is uploaded only when it changed; egui
+//! 0.37 tells an eframe app of a change only in the frame's output, after the UI pass that needs
+//! it, so the pass compares egui's copy of the atlas with ours.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
