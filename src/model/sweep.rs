@@ -155,7 +155,9 @@ pub fn family(base: &DamperParams, key: Key, values: &[f64]) -> Result<Vec<Curve
         .iter()
         .map(|&v| {
             Ok(CurveSpec {
-                label: format!("{} = {} {}", info.symbol, v, info.unit),
+                // four significant digits: a tour's transition passes through values such as
+                // 63962.590614671775, which a legend should not print in full
+                label: format!("{} = {} {}", info.symbol, super::approx(v), info.unit),
                 params: base.with(key, v)?,
             })
         })
