@@ -17,11 +17,14 @@ fn main() -> ExitCode {
     };
     let Some(command) = cli.command else {
         // no command: the explorer window; a bad link is refused before it opens
-        if let Some(link) = &cli.open
-            && let Err(e) = damper_explorer::app::link::decode(link, &Default::default())
-        {
-            eprintln!("error: --open: {e}");
-            return ExitCode::from(2);
+        if let Some(link) = &cli.open {
+            let checked = damper_explorer::app::link::decode(link, &Default::default())
+                .map_err(|e| e.to_string())
+                .and_then(|s| s.check_solvable().map_err(|e| e.to_string()));
+            if let Err(e) = checked {
+                eprintln!("error: --open: {e}");
+                return ExitCode::from(2);
+            }
         }
         let options = damper_explorer::app::WindowOptions {
             present: cli.present,

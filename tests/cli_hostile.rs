@@ -815,3 +815,42 @@ fn merge_refuses_a_part_edited_by_hand_naming_it() {
     assert!(e.contains("part-2.json") && e.contains("digest"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A state every solver refuses is refused where it is made or opened: `link`, `render --state`
+/// (PNG and SVG alike) and `--open`, each with exit 2 and the reason, before any work.
+#[test]
+fn a_state_no_solver_can_answer_is_refused_where_it_is_made_or_opened() {
+    let dir = scratch("unsolvable");
+    let o = run(&["link", "--set", "m0=1e6"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(one_line(&o).contains("φst"), "{}", stderr(&o));
+    // the same state's link, as an older build wrote it
+    let link = "dx3:m0=1e6;sv=m~87a156";
+    for format in ["png", "svg"] {
+        let out = dir.join(format!("x.{format}"));
+        let (o, dt) = run_within(
+            &[
+                "render",
+                "--state",
+                link,
+                "--format",
+                format,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            Duration::from_secs(20),
+        );
+        assert_eq!(o.status.code(), Some(2), "{format}: {}", stderr(&o));
+        assert!(one_line(&o).contains("--state"), "{}", stderr(&o));
+        assert!(dt < Duration::from_secs(2), "{dt:?}");
+        assert!(!out.exists());
+    }
+    let o = Command::new(BIN)
+        .args(["--open", link])
+        .env("DAMPER_EXPLORER_STATE", dir.join("state.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(one_line(&o).contains("--open"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

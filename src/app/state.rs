@@ -184,6 +184,17 @@ impl AppState {
         })
     }
 
+    /// Fails, saying why, where some curve of the state has no solver at all (a shaft twisted
+    /// past the model's small twists, a mean torque beyond Ms): a link or a picture of such a
+    /// state would show nothing but the refusal.
+    pub fn check_solvable(&self) -> Result<(), ModelError> {
+        let inputs = self.solve_inputs()?;
+        for c in &inputs.specs {
+            crate::model::solver::solver_for(&c.params, &inputs.solver)?;
+        }
+        Ok(())
+    }
+
     /// Loads a preset: the paper's data (keeping the variant switches) and its family.
     pub fn apply_preset(&mut self, name: &str) -> Result<(), ModelError> {
         let p = sweep::preset(name)?;

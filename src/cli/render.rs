@@ -62,8 +62,13 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     // file goes as it is dropped)
     drop(crate::files::AtomicFile::create(&args.out).map_err(|e| CliError::Input(e.to_string()))?);
     let mut state = match &args.state {
-        Some(link) => crate::app::link::decode(link, &crate::app::state::AppState::default())
-            .map_err(|e| CliError::Input(e.to_string()))?,
+        Some(link) => {
+            let s = crate::app::link::decode(link, &crate::app::state::AppState::default())
+                .map_err(|e| CliError::Input(e.to_string()))?;
+            s.check_solvable()
+                .map_err(|e| CliError::Input(format!("--state: {e}")))?;
+            s
+        }
         None => state(&args.params, &args.solver, args.gamma)?,
     };
     state.dark = !args.light;
@@ -152,5 +157,6 @@ pub fn state(
         }
         state.selected_gamma = g;
     }
+    state.check_solvable()?;
     Ok(state)
 }
