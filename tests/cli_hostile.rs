@@ -657,20 +657,24 @@ fn outputs_keep_their_permissions_and_read_only_ones_are_refused() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A 7 × 5 map of peak a1, quick to compute.
+const SMALL_MAP: [&str; 8] = [
+    "map",
+    "--x",
+    "p=1e4:1e6:7",
+    "--y",
+    "c=0.1:10:5",
+    "--objective",
+    "peak-a1",
+    "--log-x",
+];
+
 /// Shard counts are capped where they are parsed, in `map` and in a part read by `merge`, so no
 /// count allocates without bound.
 #[test]
 fn shard_counts_are_capped_where_they_are_parsed() {
     let dir = scratch("shards");
-    let map = [
-        "map",
-        "--x",
-        "p=1e4:1e6:7",
-        "--y",
-        "c=0.1:10:5",
-        "--objective",
-        "peak-a1",
-    ];
+    let map = SMALL_MAP;
     for (shard, what) in [
         ("1/18446744073709551615", "between 1 and 4096"),
         ("1/1000000000", "between 1 and 4096"),
@@ -782,17 +786,7 @@ fn negative_numbers_and_options_that_do_not_apply_are_refused_by_name() {
 #[test]
 fn merge_refuses_a_part_edited_by_hand_naming_it() {
     let dir = scratch("forged");
-    let map = [
-        "map",
-        "--x",
-        "p=1e4:1e6:7",
-        "--y",
-        "c=0.1:10:5",
-        "--objective",
-        "peak-a1",
-        "--solver",
-        "closed-form",
-    ];
+    let map = [&SMALL_MAP[..], &["--solver", "closed-form"]].concat();
     let parts: Vec<PathBuf> = (1..=2)
         .map(|k| dir.join(format!("part-{k}.json")))
         .collect();
