@@ -75,13 +75,16 @@ impl SolveWorker {
         }
     }
 
-    /// Asks for `job` unless it is the one running or waiting; a running full solve of other
-    /// inputs is cancelled, a running preview is left to finish.
+    /// Asks for `job` unless it is the one running (and not being cancelled) or waiting; a
+    /// running full solve of other inputs is cancelled, a running preview is left to finish.
     pub fn request(&self, job: Job) {
         let Ok(mut q) = self.shared.queue.lock() else {
             return;
         };
-        if q.running.as_ref() == Some(&job) || q.next.as_ref() == Some(&job) {
+        // a job cancelled for a preview (a click mid-solve) and asked for again once the
+        // pointer is up must run again: it will deliver nothing as it stands
+        let cancelling = self.shared.cancel.load(Ordering::Relaxed);
+        if (q.running.as_ref() == Some(&job) && !cancelling) || q.next.as_ref() == Some(&job) {
             return;
         }
         if q.running.as_ref().is_some_and(|r| !r.preview) {
@@ -278,6 +281,33 @@ mod tests {
             .harmonics;
         assert!(kept <= PREVIEW_HARMONICS, "{kept}");
         assert!(!w.busy());
+    }
+
+    #[test]
+    fn a_full_solve_cancelled_for_a_preview_and_asked_for_again_is_delivered() {
+        // a click while the curves are solved: the full solve gives way to a preview, and the
+        // next frame (pointer up) asks for the same full solve while it is still stopping
+        let w = SolveWorker::new();
+        let full = job(0.7e5, false);
+        w.request(full.clone());
+        for _ in 0..400 {
+            if w.shared.queue.lock().unwrap().running.is_some() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        w.request(job(0.7e5, true));
+        w.request(full.clone());
+        for _ in 0..4000 {
+            if let Some(d) = w.take()
+                && d.job == full
+            {
+                assert_eq!(d.result.unwrap()[0].points.len(), 500);
+                return;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        panic!("the full solve asked for again was never delivered");
     }
 
     #[test]
