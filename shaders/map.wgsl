@@ -91,6 +91,7 @@ fn fs_map(in: Out) -> @location(0) vec4<f32> {
     var t = 0.0;
     var valid = true;
     var marked = false;
+    var shaded = false;
     var on_bar = false;
     if in.which == 1u {
         let h = globals.bar_max.y - globals.bar_min.y;
@@ -109,7 +110,10 @@ fn fs_map(in: Out) -> @location(0) vec4<f32> {
         let c = texel(vec2<i32>(i0.x, i1.y));
         let d = texel(i1);
         let near = texel(vec2<i32>(round(g)));
-        marked = near.y > 0.5;
+        // the marks are bits: 1 hatched, 2 dimmed
+        let bits = u32(near.y + 0.5);
+        marked = (bits & 1u) != 0u;
+        shaded = (bits & 2u) != 0u;
         if min(min(a.x, b.x), min(c.x, d.x)) >= 0.0 {
             t = mix(mix(a.x, b.x, f.x), mix(c.x, d.x, f.x), f.y);
         } else {
@@ -132,6 +136,11 @@ fn fs_map(in: Out) -> @location(0) vec4<f32> {
         rgb = globals.missing.rgb;
     }
     rgb = mix(rgb, globals.contour.rgb, line * globals.contour.a);
+    // a design outside the study's limits: its colour greyed and darkened, still readable
+    if shaded && !on_bar {
+        let grey = dot(rgb, vec3<f32>(0.2126, 0.7152, 0.0722));
+        rgb = mix(rgb, vec3<f32>(grey), 0.75) * 0.55;
+    }
     // hatching over marked cells and cells without a value: thin diagonal lines in pixel space
     if (marked || !valid) && !on_bar {
         let p = in.local.x + in.local.y;

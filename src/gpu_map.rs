@@ -84,6 +84,9 @@ pub fn kind_of(spec: &MapSpec) -> Result<u32, String> {
     if !matches!(study.band, Band::Range { .. }) {
         return Err("the GPU path covers objectives over a band, not at one γ".into());
     }
+    if !study.limits.is_empty() {
+        return Err("the GPU path covers objectives without limits (--subject-to)".into());
+    }
     match study.objective {
         Objective::PeakA1 | Objective::GammaPeakA1 => Ok(0),
         Objective::PeakA2 => Ok(1),

@@ -4,7 +4,7 @@
 //!
 //! A map: `{"x": {"key", "symbol", "unit", "min", "max", "n", "log", "values"}, "y": {…},
 //! "objective": {"name", "unit", "direction", "meaning"}, "band": {"min", "max"} | {"at"},
-//! "solver", "params", "values": [[…]], "gamma": [[…]], "flags": [[…]], "flag_bits",
+//! "subject_to": ["peak-heat-discs<=40", …], "solver", "params", "values": [[…]], "gamma": [[…]], "flags": [[…]], "flag_bits",
 //! "best", "best_clean", "reasons"}` with `values[j][i]` the cell at x[i], y[j] (`null` where
 //! there is no answer). A shard's file has the same header, `"shard": {"k", "n"}` and
 //! `"cells": [[index, value, gamma, flags], …]` (its cells only; multi-harmonic maps add each
@@ -18,11 +18,13 @@
 //! (`shaders/map.wgsl`: colour map viridis, log where the values span more than a factor 20,
 //! contours, colour bar, ticks, the best cell ringed), labels by egui; it hatches flagged cells.
 //!
-//! The optimum: `{"key", "unit", "range", "objective", "band", "solver", "params", "best":
-//! [{"value", "objective", "gamma", "flags", "at_bound", "why"}], "scan": [[key, objective], …],
-//! "scan_flags"}`, every local optimum best first. `at_bound` says the optimum is an end of the
-//! range (the objective still improves beyond it); each optimum also has `error_estimate`
-//! (multi-harmonic balance's, else `null`).
+//! The optimum: `{"key", "unit", "range", "objective", "band", "subject_to", "solver", "params",
+//! "best": [{"value", "objective", "gamma", "flags", "at_bound", "on_limit", "limits", "why"}],
+//! "scan": [[key, objective], …], "scan_flags"}`, every local optimum best first. `at_bound`
+//! says the optimum is an end of the range (the objective still improves beyond it), `on_limit`
+//! the limit whose edge holds it (`null` for neither); `limits` is each limit's `{"limit",
+//! "value", "gamma", "holds"}` there; each optimum also has `error_estimate` (multi-harmonic
+//! balance's, else `null`). A file from before limits has no `subject_to`: it had none.
 //!
 //! # Design studies
 //!
@@ -54,8 +56,16 @@
 //!   `partial` (some γ of the band has none), `gross-slip` (the microslip law past its validity:
 //!   the loop torque exceeds Ms at the answer), `jump` (coexisting steady states in the band),
 //!   `unstable` (the answer's state is unstable), `stability-unknown` (whether it is cannot be
-//!   told). `best` is the best cell in the objective's direction, `best_clean` the best without
-//!   any flag.
+//!   told), `infeasible` (it breaks a limit). `best` is the best cell in the objective's
+//!   direction among the feasible ones, `best_clean` the best without any flag.
+//! - Limits (`--subject-to NAME<=VALUE`, also `<`, `>=`, `>`, repeatable up to 4, and
+//!   `no-gross-slip` for `peak-torque-ratio<1`): other figures over the same band by the same
+//!   solver that a design must keep within bounds, e.g. the lowest peak a1 with
+//!   `peak-heat-discs<=40`. Each limit costs one more figure per cell (its own band search);
+//!   cells that break one are flagged `infeasible` and shaded in the PNG, never chosen as best;
+//!   `optimize` finds an optimum on a limit's edge by bisection to 10⁻⁶ in the key and says so
+//!   (`on_limit`), and where no scan point meets the limits it says which and how close the
+//!   scan came (exit 1, as for a range without any answer). `--gpu` refuses limits.
 //! - Maps over any two keys (linear or log axes, up to 512 × 512) run on every core, a coarse
 //!   16 × 16 pass first, then halving the stride (every cell computed once), cancellable, with a
 //!   progress line on a terminal. Each cell equals the objective computed alone for its parameter
@@ -120,9 +130,10 @@
 use serde_json::{Map, Value, json};
 
 use crate::model::grid::Solver;
+use crate::model::limits::Limits;
 use crate::model::map::{Cell, MapAxis, MapResult, MapSpec, Shard};
 use crate::model::mhb::MhbSettings;
-use crate::model::objective::{Band, Flags, Objective, Study};
+use crate::model::objective::{Band, Evaluation, Flags, Objective, Study};
 use crate::model::optimize::Optimization;
 use crate::model::solver::SolverSpec;
 use crate::model::{DamperParams, Key};
@@ -172,6 +183,7 @@ fn header(spec: &MapSpec) -> Map<String, Value> {
     m.insert("y".into(), axis_json(&spec.y));
     m.insert("objective".into(), objective_json(spec.study.objective));
     m.insert("band".into(), band_json(&spec.study.band));
+    m.insert("subject_to".into(), json!(spec.study.limits.texts()));
     m.insert("solver".into(), json!(solver_name(&spec.study, &spec.base)));
     if spec.study.solver.resolve(&spec.base) == Solver::MultiHarmonic {
         m.insert("mhb".into(), mhb_json(&spec.study.solver.mhb));
@@ -454,7 +466,20 @@ fn spec_of(v: &Value) -> Result<MapSpec, String> {
         mhb,
         ..SolverSpec::default()
     };
-    let study = Study::new(objective, band, solver).map_err(|e| e.to_string())?;
+    // a file from before limits has none
+    let limits = match v.get("subject_to") {
+        None => Limits::NONE,
+        Some(l) => {
+            let texts = l
+                .as_array()
+                .and_then(|a| a.iter().map(Value::as_str).collect::<Option<Vec<_>>>())
+                .ok_or("subject_to is not a list of limits")?;
+            Limits::parse(&texts).map_err(|e| e.to_string())?
+        }
+    };
+    let study = Study::new(objective, band, solver)
+        .and_then(|s| s.with_limits(limits))
+        .map_err(|e| e.to_string())?;
     let x = axis_of(v, "x", &base)?;
     let y = axis_of(v, "y", &base)?;
     MapSpec::new(x, y, study, base).map_err(|e| e.to_string())
@@ -471,9 +496,20 @@ pub fn optimization_json(o: &Optimization) -> String {
         .optima
         .iter()
         .map(|op| {
+            let limits: Vec<Value> = s
+                .study
+                .limits
+                .iter()
+                .zip(&op.evaluation.limits)
+                .map(|(l, v)| {
+                    json!({"limit": l.text(), "value": v.value, "gamma": v.gamma,
+                           "holds": v.holds})
+                })
+                .collect();
             json!({
                 "value": op.x, "objective": op.evaluation.value, "gamma": op.evaluation.gamma,
                 "flags": op.evaluation.flags.names(), "at_bound": op.at_bound.map(|b| b.name()),
+                "on_limit": op.on_limit.map(|l| l.text()), "limits": limits,
                 "why": op.evaluation.why, "error_estimate": op.evaluation.error_estimate,
             })
         })
@@ -485,6 +521,7 @@ pub fn optimization_json(o: &Optimization) -> String {
         "range": {"min": s.min, "max": s.max, "log": s.log},
         "objective": objective_json(s.study.objective),
         "band": band_json(&s.study.band),
+        "subject_to": s.study.limits.texts(),
         "solver": solver_name(&s.study, &s.base),
         "params": s.base,
         "best": best,
@@ -498,33 +535,41 @@ pub fn optimization_json(o: &Optimization) -> String {
 }
 
 /// The optimum's scan as CSV: `KEY,OBJECTIVE,gamma,flags,optimum` (the optimum's rank, 1 the
-/// best, on the rows of the local optima, which follow the scan).
+/// best, on the rows of the local optima, which follow the scan), then one column per limit,
+/// named as the limit is written, with its figure's value.
 pub fn optimization_csv(o: &Optimization) -> String {
     let s = &o.spec;
+    let limits = s.study.limits.texts();
     let mut out = format!(
-        "{},{},gamma,flags,optimum\n",
+        "{},{},gamma,flags,optimum",
         s.key.name(),
         s.study.objective.name()
     );
-    let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
-    for (x, e) in &o.scan {
-        out.push_str(&format!(
-            "{x},{},{},{},\n",
-            opt(e.value),
-            opt(e.gamma),
-            csv_field(&e.flags.names().join("|"))
-        ));
+    for l in &limits {
+        out.push(',');
+        out.push_str(&csv_field(l));
     }
-    for (rank, op) in o.optima.iter().enumerate() {
-        let e = &op.evaluation;
+    out.push('\n');
+    let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+    let row = |out: &mut String, x: f64, e: &Evaluation, rank: Option<usize>| {
         out.push_str(&format!(
-            "{},{},{},{},{}\n",
-            op.x,
+            "{x},{},{},{},{}",
             opt(e.value),
             opt(e.gamma),
             csv_field(&e.flags.names().join("|")),
-            rank + 1
+            rank.map(|r| r.to_string()).unwrap_or_default()
         ));
+        for k in 0..limits.len() {
+            out.push(',');
+            out.push_str(&opt(e.limits.get(k).and_then(|l| l.value)));
+        }
+        out.push('\n');
+    };
+    for (x, e) in &o.scan {
+        row(&mut out, *x, e, None);
+    }
+    for (rank, op) in o.optima.iter().enumerate() {
+        row(&mut out, op.x, &op.evaluation, Some(rank + 1));
     }
     out
 }

@@ -40,6 +40,7 @@ fn ramp(nx: usize, ny: usize) -> MapPlot {
             ny,
             values,
             marked: Vec::new(),
+            shaded: Vec::new(),
         },
     );
     m.scale = Axis::linear(0.0, (nx - 1) as f64);
@@ -145,6 +146,7 @@ fn marked_and_empty_cells_are_hatched_not_hidden() {
             ny: n,
             values,
             marked,
+            shaded: Vec::new(),
         },
     );
     m.scale = Axis::linear(0.0, 1.0);
@@ -181,6 +183,39 @@ fn marked_and_empty_cells_are_hatched_not_hidden() {
             .iter()
             .all(|&c| c[1] == 0 || c == [255, 255, 255, 255])
     );
+}
+
+#[test]
+fn cells_outside_the_limits_are_dimmed_to_grey_not_hidden() {
+    let tr = PlotTransform::new(Axis::linear(0.0, 1.0), Axis::linear(0.0, 1.0), area());
+    let n = 4;
+    let shaded = (0..n * n).map(|k| k % n == 2).collect();
+    let mut m = MapPlot::new(
+        tr,
+        MapField {
+            nx: n,
+            ny: n,
+            values: vec![0.8; n * n],
+            marked: Vec::new(),
+            shaded,
+        },
+    );
+    m.scale = Axis::linear(0.0, 1.0);
+    m.frame = None;
+    let img = render(m);
+    let a = area();
+    let lum = |c: [u8; 4]| u32::from(c[0]) + u32::from(c[1]) + u32::from(c[2]);
+    let plain = u8s(colormap(0.8));
+    let column = |i: f64| (a.left + i / 3.0 * a.width) as u32;
+    for y in 40..70u32 {
+        assert!(close(img.pixel(column(0.0) + 3, y).unwrap(), plain, 2));
+        let dim = img.pixel(column(2.0), y).unwrap();
+        // darker than the colour it stands for, and nearly grey, but not black
+        assert!(lum(dim) * 10 < lum(plain) * 7 && lum(dim) > 20, "{dim:?}");
+        let spread = dim[..3].iter().max().unwrap() - dim[..3].iter().min().unwrap();
+        let plain_spread = plain[..3].iter().max().unwrap() - plain[..3].iter().min().unwrap();
+        assert!(spread * 3 < plain_spread, "{dim:?} against {plain:?}");
+    }
 }
 
 #[test]

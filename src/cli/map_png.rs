@@ -117,7 +117,12 @@ impl Painter {
             marked: r
                 .cells
                 .iter()
-                .map(|c| c.is_some_and(|c| !c.flags.is_empty()))
+                .map(|c| c.is_some_and(|c| c.doubtful()))
+                .collect(),
+            shaded: r
+                .cells
+                .iter()
+                .map(|c| c.is_some_and(|c| c.infeasible()))
                 .collect(),
         };
         let mut plot = MapPlot::new(transform, field);
@@ -290,6 +295,13 @@ impl Labels<'_> {
         let mut seen = Flags::default();
         for c in self.r.cells.iter().flatten() {
             seen.insert(c.flags);
+        }
+        if seen.contains(Flags::INFEASIBLE) {
+            notes.push(format!(
+                "dimmed: outside {}",
+                spec.study.limits.texts().join(", ")
+            ));
+            seen.0 &= !Flags::INFEASIBLE.0;
         }
         if !seen.is_empty() {
             notes.push(format!("hatched: {}", seen.names().join(", ")));

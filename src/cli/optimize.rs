@@ -58,6 +58,25 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     let spec = OptimizeSpec::new(key, (min, max), log, args.scan, study, base)?;
     check_writable(args.out.as_ref())?;
     let o = optimize::optimize(&spec)?;
+    if let Some(best) = o.optima.first() {
+        let name = spec.key.name();
+        if let Some(end) = best.at_bound {
+            eprintln!(
+                "note: the best {name} is the {} end of the range ({}): the objective still \
+                 improves beyond it",
+                end.name(),
+                crate::model::short(best.x)
+            );
+        }
+        if let Some(limit) = best.on_limit {
+            eprintln!(
+                "note: the best {name} ({}) sits on the edge of the limit {}: the objective \
+                 improves beyond it, where the design breaks the limit",
+                crate::model::short(best.x),
+                limit.text()
+            );
+        }
+    }
     let text = match format {
         Format::Json => study_report::optimization_json(&o),
         Format::Csv => study_report::optimization_csv(&o),

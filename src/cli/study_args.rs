@@ -9,6 +9,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use super::{CliError, ParamArgs};
 use crate::model::DamperParams;
 use crate::model::grid::Solver;
+use crate::model::limits::Limits;
 use crate::model::objective::{Band, Objective, Study};
 use crate::model::solver::SolverSpec;
 
@@ -28,6 +29,11 @@ pub struct StudyArgs {
     /// mhb (the default), hb or closed-form (printed + microslip only), as for sweep.
     #[arg(long)]
     pub solver: Option<String>,
+    /// A limit on another figure over the same band: NAME<=VALUE, NAME>=VALUE (or < >), or
+    /// no-gross-slip (peak-torque-ratio<1). Repeatable (at most 4); designs that break one are
+    /// flagged infeasible and never chosen.
+    #[arg(long = "subject-to", value_name = "NAME<=VALUE")]
+    pub subject_to: Vec<String>,
     #[command(flatten)]
     pub mhb: super::sweep_cmd::MhbArgs,
 }
@@ -46,7 +52,8 @@ impl StudyArgs {
             mhb: self.mhb.settings_for(self.solver.as_deref())?,
             ..SolverSpec::default()
         };
-        let study = Study::new(objective, band, solver)?;
+        let limits = Limits::parse(&self.subject_to)?;
+        let study = Study::new(objective, band, solver)?.with_limits(limits)?;
         let base = self.params.single()?;
         study.check(&base)?;
         Ok((study, base))

@@ -224,6 +224,19 @@ pub struct Cell {
     pub error_estimate: Option<f64>,
 }
 
+impl Cell {
+    /// Whether the answer may not be what it seems: any flag but breaking a limit (a picture
+    /// hatches these).
+    pub fn doubtful(&self) -> bool {
+        self.flags.0 & !Flags::INFEASIBLE.0 != 0
+    }
+
+    /// Whether the design breaks a limit of the study (a picture dims these).
+    pub fn infeasible(&self) -> bool {
+        self.flags.contains(Flags::INFEASIBLE)
+    }
+}
+
 impl From<&Evaluation> for Cell {
     fn from(e: &Evaluation) -> Cell {
         Cell {
@@ -323,15 +336,15 @@ impl MapResult {
         self.cells.iter().filter(|c| c.is_some()).count()
     }
 
-    /// The best cell in the objective's direction (index, cell); with `clean`, among cells
-    /// without any flag. Ties go to the lowest index.
+    /// The best cell in the objective's direction (index, cell) among the cells that meet the
+    /// study's limits; with `clean`, among cells without any flag. Ties go to the lowest index.
     pub fn best(&self, clean: bool) -> Option<(usize, Cell)> {
         let dir = self.spec.study.objective.direction();
         let mut best: Option<(usize, Cell, f64)> = None;
         for (k, c) in self.cells.iter().enumerate() {
             let Some(c) = c else { continue };
             let Some(v) = c.value else { continue };
-            if clean && !c.flags.is_empty() {
+            if c.flags.contains(Flags::INFEASIBLE) || (clean && !c.flags.is_empty()) {
                 continue;
             }
             if best.as_ref().is_none_or(|(_, _, b)| dir.better(v, *b)) {

@@ -352,6 +352,7 @@ pub mod friction;
 pub mod grid;
 pub mod harmonic;
 pub mod hysteresis;
+pub mod limits;
 pub mod map;
 pub mod mhb;
 pub mod objective;

@@ -29,6 +29,7 @@ pub use super::figures::{Direction, OBJECTIVES, Objective, ObjectiveInfo};
 use super::band_scan::{self, Candidate, FastScan, Scan};
 use super::closed_form::ClosedForm;
 use super::grid::{GammaGrid, Point, Solver};
+use super::limits::{Limit, LimitValue, Limits};
 use super::params::{Backbone, DamperParams};
 use super::solver::{SolverSpec, SteadySolver, solver_for};
 use super::steady::SteadyState;
@@ -110,9 +111,12 @@ impl Flags {
     /// Neither Hill's method nor a bounded simulation can tell whether the state at the answer
     /// attracts (a slowly decaying ring): it may not be what the damper settles to.
     pub const STABILITY_UNKNOWN: Flags = Flags(32);
+    /// The design breaks a limit of the study (`--subject-to`), or a limit's figure has no
+    /// answer: never chosen as an optimum.
+    pub const INFEASIBLE: Flags = Flags(64);
 
     /// Each flag: its bit, its name in files and its meaning.
-    pub const ALL: [(Flags, &'static str, &'static str); 6] = [
+    pub const ALL: [(Flags, &'static str, &'static str); 7] = [
         (Flags::NO_ANSWER, "no-answer", "no steady state was found"),
         (
             Flags::PARTIAL,
@@ -138,6 +142,11 @@ impl Flags {
             Flags::STABILITY_UNKNOWN,
             "stability-unknown",
             "whether the state at the answer is stable cannot be told",
+        ),
+        (
+            Flags::INFEASIBLE,
+            "infeasible",
+            "the design breaks a limit (--subject-to), or a limit cannot be told",
         ),
     ];
 
@@ -200,6 +209,8 @@ pub struct Evaluation {
     /// The solver's relative error estimate at the answer's state (multi-harmonic balance;
     /// see `SteadyState::error_estimate`).
     pub error_estimate: Option<f64>,
+    /// Each of the study's limits for this design, in the study's order.
+    pub limits: Vec<LimitValue>,
 }
 
 impl Evaluation {
@@ -211,20 +222,37 @@ impl Evaluation {
             why: Some(why.into()),
             search: Search::Scanned,
             error_estimate: None,
+            limits: Vec::new(),
         }
+    }
+
+    /// Whether the design meets every limit of its study (true where there are none).
+    pub fn feasible(&self) -> bool {
+        !self.flags.contains(Flags::INFEASIBLE)
     }
 }
 
-/// What one parameter set's band figure leaves for a nearby one to start from (multi-harmonic
-/// balance: its peaks and the band's shape; see [`super::mhb::extremum`]).
-pub type Warm = super::mhb::extremum::Warm;
+/// What one parameter set's band figures leave for a nearby one to start from (multi-harmonic
+/// balance: the peaks and the band's shape of the objective and of each limit; see
+/// [`super::mhb::extremum`]).
+#[derive(Clone, Debug)]
+pub struct Warm {
+    objective: Option<FigureWarm>,
+    limits: Vec<Option<FigureWarm>>,
+}
 
-/// An objective over a band, by a solver: what a map computes for each parameter set.
+type FigureWarm = super::mhb::extremum::Warm;
+
+/// An objective over a band, by a solver, among the designs that meet its limits: what a map
+/// computes for each parameter set.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Study {
     pub objective: Objective,
     pub band: Band,
     pub solver: SolverSpec,
+    /// Figures that must stay within bounds (`--subject-to`), over the same band by the same
+    /// solver ([`super::limits`]).
+    pub limits: Limits,
 }
 
 impl Study {
@@ -241,7 +269,30 @@ impl Study {
             objective,
             band,
             solver,
+            limits: Limits::NONE,
         })
+    }
+
+    /// The study subject to `limits`; a limit on the γ of a peak needs a band, as the
+    /// objective does.
+    pub fn with_limits(self, limits: Limits) -> Result<Study, ModelError> {
+        if matches!(self.band, Band::At(_))
+            && limits.iter().any(|l| l.objective == Objective::GammaPeakA1)
+        {
+            return Err(ModelError::Malformed(
+                "a limit on gamma-peak-a1 needs a band (--band GA:GB), not --at".into(),
+            ));
+        }
+        Ok(Study { limits, ..self })
+    }
+
+    /// The study of one limit's figure: the same band and solver, no limits of its own.
+    fn of_limit(&self, limit: &Limit) -> Study {
+        Study {
+            objective: limit.objective,
+            limits: Limits::NONE,
+            ..*self
+        }
     }
 
     /// Fails where the chosen solver cannot handle `params` at all (e.g. the closed form with
@@ -254,9 +305,14 @@ impl Study {
         }
     }
 
-    /// The objective for one parameter set. Never panics, finishes in bounded time; where the
-    /// model has no answer the evaluation says why.
+    /// The objective for one parameter set, with its limits. Never panics, finishes in bounded
+    /// time; where the model has no answer the evaluation says why.
     pub fn evaluate(&self, params: &DamperParams) -> Evaluation {
+        self.evaluate_from(params, None).0
+    }
+
+    /// The objective alone, computed afresh.
+    fn figure(&self, params: &DamperParams) -> Evaluation {
         let solver = match solver_for(params, &self.solver) {
             Ok(s) => s,
             Err(e) => return Evaluation::none(e.to_string()),
@@ -291,17 +347,44 @@ impl Study {
 
     /// [`Study::evaluate`], starting where it can from a nearby parameter set's peaks (`warm`),
     /// and what this one leaves for the next. Where the study does not follow peaks
-    /// ([`Study::follows`]) it is `evaluate` exactly.
+    /// ([`Study::follows`]) the warm start is `None` and the answer is computed afresh.
     pub fn evaluate_from(
         &self,
         params: &DamperParams,
         warm: Option<&Warm>,
     ) -> (Evaluation, Option<Warm>) {
+        let (mut e, objective) = self.figure_from(params, warm.and_then(|w| w.objective.as_ref()));
+        let mut limits = Vec::with_capacity(self.limits.len());
+        for (k, limit) in self.limits.iter().enumerate() {
+            let from = warm.and_then(|w| w.limits.get(k)).and_then(Option::as_ref);
+            let (l, w) = self.of_limit(limit).figure_from(params, from);
+            let holds = limit.holds(l.value);
+            if !holds {
+                e.flags.insert(Flags::INFEASIBLE);
+            }
+            e.limits.push(LimitValue {
+                value: l.value,
+                gamma: l.gamma,
+                holds,
+            });
+            limits.push(w);
+        }
+        let warm = (objective.is_some() || limits.iter().any(Option::is_some))
+            .then_some(Warm { objective, limits });
+        (e, warm)
+    }
+
+    /// The objective alone, from a nearby parameter set's peaks where it follows them.
+    fn figure_from(
+        &self,
+        params: &DamperParams,
+        warm: Option<&FigureWarm>,
+    ) -> (Evaluation, Option<FigureWarm>) {
         let Band::Range { min, max } = self.band else {
-            return (self.evaluate(params), None);
+            return (self.figure(params), None);
         };
         if !self.follows(params) {
-            return (self.evaluate(params), None);
+            return (self.figure(params), None);
         }
         let solver = match super::solver::multi_harmonic(params, self.solver.mhb) {
             Ok(s) => s,
@@ -396,6 +479,7 @@ impl Study {
                     why: scan.why,
                     search: Search::Scanned,
                     error_estimate: None,
+                    limits: Vec::new(),
                 },
                 _ => none(scan.why),
             };
@@ -502,6 +586,7 @@ impl Study {
             why,
             search: Search::Scanned,
             error_estimate: best.error_estimate,
+            limits: Vec::new(),
         }
     }
 }

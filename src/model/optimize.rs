@@ -3,10 +3,17 @@
 //! optimum; Brent's method refines each inside its bracket, far below the relative 1e-3 in the
 //! key that is asked for. Every local optimum is reported, best first, with the scan's curve,
 //! so a designer sees a second valley and a flat ridge as well as the winner.
+//!
+//! Subject to limits ([`super::limits`]), only the values that meet every limit count. Where a
+//! local optimum of those lies next to a scan point that breaks a limit and the objective
+//! improves towards it, the limit's edge is found by bisection between the two (to the same
+//! tolerance in the key) before Brent's method searches the feasible part of the bracket; an
+//! optimum found at that edge says which limit holds it there (`on_limit`).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::batches::map_until;
+use super::limits::{Limit, Relation};
 use super::objective::{Direction, Evaluation, Study, Warm};
 use super::params::{DamperParams, Key};
 use super::search::{brent_min, local_maxima};
@@ -21,6 +28,8 @@ pub const MAX_OPTIMA: usize = 8;
 /// Brent's tolerance, relative in the key (absolute in ln of the key on a log scan).
 const KEY_TOL: f64 = 1e-6;
 const BRENT_EVALS: usize = 80;
+/// Most halvings in search of a limit's edge (a scan step to 1e-6 takes about 20).
+const EDGE_STEPS: usize = 60;
 /// Scan points a chain holds where the study follows peaks from one point to the next.
 const CHAIN: usize = 8;
 
@@ -139,6 +148,9 @@ pub struct Optimum {
     pub evaluation: Evaluation,
     /// Set where the optimum is an end of the range: the objective still improves beyond it.
     pub at_bound: Option<Bound>,
+    /// Set where the optimum sits on the edge of a limit: the objective improves beyond it,
+    /// where the design breaks this limit.
+    pub on_limit: Option<Limit>,
 }
 
 impl Optimum {
@@ -217,7 +229,16 @@ pub fn optimize_until(
             Direction::Minimise => -v,
         })
     };
-    let values: Vec<Option<f64>> = scan.iter().map(|(_, e)| signed(e)).collect();
+    let values: Vec<Option<f64>> = scan
+        .iter()
+        .map(|(_, e)| signed(e).filter(|_| e.feasible()))
+        .collect();
+    if values.iter().all(Option::is_none)
+        && scan.iter().any(|(_, e)| e.value.is_some())
+        && let Some(why) = unmet(spec, &scan)
+    {
+        return Some(Err(ModelError::NoSolution(why)));
+    }
     if values.iter().all(Option::is_none) {
         let why = scan
             .iter()
@@ -240,35 +261,72 @@ pub fn optimize_until(
     let last = xs.len() - 1;
     let mut optima: Vec<Optimum> = Vec::new();
     for i in local_maxima(&values, MAX_OPTIMA) {
-        let (lo, hi) = (xs[i.saturating_sub(1)], xs[(i + 1).min(last)]);
+        let (mut lo, mut hi) = (xs[i.saturating_sub(1)], xs[(i + 1).min(last)]);
         let mut best = (
             values[i].unwrap_or(f64::NEG_INFINITY),
             xs[i],
             scan[i].1.clone(),
         );
-        let (tlo, thi) = (to_t(lo), to_t(hi));
         let abs = if spec.log {
             KEY_TOL
         } else {
             KEY_TOL * lo.abs().max(hi.abs())
         };
+        let try_at = |x: f64, best: &mut (f64, f64, Evaluation)| {
+            let e = spec.evaluate_from(x, warms[i].as_ref()).0;
+            let v = signed(&e).filter(|_| e.feasible());
+            if let Some(v) = v
+                && v > best.0
+            {
+                *best = (v, x, e.clone());
+            }
+            (v, e)
+        };
+        // a neighbour that breaks a limit where the objective is better: the edge between
+        let mut edges: Vec<(f64, Limit)> = Vec::new();
+        for n in [i.checked_sub(1), (i < last).then_some(i + 1)]
+            .into_iter()
+            .flatten()
+        {
+            let e = &scan[n].1;
+            let better = signed(e).is_none_or(|v| v > best.0);
+            if e.feasible() || !better {
+                continue;
+            }
+            let (mut ok, mut bad) = (xs[i], xs[n]);
+            let mut broken = first_broken(spec, e);
+            for _ in 0..EDGE_STEPS {
+                if (to_t(bad) - to_t(ok)).abs() <= abs || cancelled() {
+                    break;
+                }
+                let mid = from_t(0.5 * (to_t(ok) + to_t(bad)));
+                let (_, e) = try_at(mid, &mut best);
+                if e.feasible() {
+                    ok = mid;
+                } else {
+                    bad = mid;
+                    broken = first_broken(spec, &e).or(broken);
+                }
+            }
+            if n < i {
+                lo = ok;
+            } else {
+                hi = ok;
+            }
+            if let Some(l) = broken {
+                edges.push((ok, l));
+            }
+        }
         brent_min(
             |t| {
                 if cancelled() {
                     return f64::INFINITY;
                 }
                 let x = from_t(t).clamp(lo, hi);
-                let e = spec.evaluate_from(x, warms[i].as_ref()).0;
-                let v = signed(&e);
-                if let Some(v) = v
-                    && v > best.0
-                {
-                    best = (v, x, e);
-                }
-                v.map_or(f64::INFINITY, |v| -v)
+                try_at(x, &mut best).0.map_or(f64::INFINITY, |v| -v)
             },
-            tlo,
-            thi,
+            to_t(lo),
+            to_t(hi),
             0.0,
             abs,
             BRENT_EVALS,
@@ -277,6 +335,10 @@ pub fn optimize_until(
             return None;
         }
         let (_, x, evaluation) = best;
+        let on_limit = edges
+            .iter()
+            .find(|(edge, _)| (to_t(*edge) - to_t(x)).abs() <= 4.0 * abs)
+            .map(|(_, l)| *l);
         let at_bound = if x == spec.min {
             Some(Bound::Lower)
         } else if x == spec.max {
@@ -293,6 +355,7 @@ pub fn optimize_until(
                 x,
                 evaluation,
                 at_bound,
+                on_limit,
             });
         }
     }
@@ -311,6 +374,66 @@ pub fn optimize_until(
         optima,
         scan,
     }))
+}
+
+/// The first of the study's limits that `e` breaks.
+fn first_broken(spec: &OptimizeSpec, e: &Evaluation) -> Option<Limit> {
+    spec.study
+        .limits
+        .iter()
+        .zip(&e.limits)
+        .find(|(_, v)| !v.holds)
+        .map(|(l, _)| *l)
+}
+
+/// Why no scan point meets the limits: for each limit no scan point meets, the scan's value
+/// closest to meeting it and where.
+fn unmet(spec: &OptimizeSpec, scan: &[(f64, Evaluation)]) -> Option<String> {
+    let mut parts = Vec::new();
+    for (k, limit) in spec.study.limits.iter().enumerate() {
+        let values = scan
+            .iter()
+            .filter_map(|(x, e)| e.limits.get(k).and_then(|l| l.value).map(|v| (*x, v)));
+        let low = matches!(limit.relation, Relation::Below | Relation::AtMost);
+        let closest = values.reduce(|a, b| {
+            if (low && b.1 < a.1) || (!low && b.1 > a.1) {
+                b
+            } else {
+                a
+            }
+        });
+        if scan
+            .iter()
+            .any(|(_, e)| e.limits.get(k).is_some_and(|l| l.holds))
+        {
+            continue;
+        }
+        parts.push(match closest {
+            Some((x, v)) => format!(
+                "{} (the scan's {} is {} at {} = {})",
+                limit.text(),
+                if low { "least" } else { "most" },
+                short(v),
+                spec.key.name(),
+                short(x)
+            ),
+            None => format!("{} (no value of its figure in the scan)", limit.text()),
+        });
+    }
+    let name = spec.key.name();
+    if !parts.is_empty() {
+        return Some(format!(
+            "no value of {name} in the range meets {}",
+            parts.join("; ")
+        ));
+    }
+    let jointly = scan.iter().any(|(_, e)| e.feasible());
+    (!jointly && !spec.study.limits.is_empty()).then(|| {
+        format!(
+            "no value of {name} in the range meets every limit at once ({})",
+            spec.study.limits.texts().join(", ")
+        )
+    })
 }
 
 #[cfg(test)]

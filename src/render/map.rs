@@ -50,6 +50,8 @@ pub struct MapField {
     pub values: Vec<f64>,
     /// Cells to hatch (an answer that cannot be trusted as it stands); empty: none.
     pub marked: Vec<bool>,
+    /// Cells to dim (a design outside the study's limits); empty: none.
+    pub shaded: Vec<bool>,
 }
 
 /// Line and tick colours of a map's frame.
@@ -225,14 +227,17 @@ impl MapPlot {
         plot
     }
 
-    /// The texels: (fraction or −1, mark) per grid point, rows from y[0] up.
+    /// The texels: (fraction or −1, marks) per grid point, rows from y[0] up; the marks are
+    /// bits, 1 hatched and 2 dimmed.
     fn texels(&self) -> Vec<[f32; 2]> {
         let f = &self.field;
         (0..f.nx * f.ny)
             .map(|k| {
                 let t = f.values.get(k).and_then(|&v| self.fraction(v));
                 let marked = f.marked.get(k).copied().unwrap_or(false);
-                [t.map_or(-1.0, |t| t as f32), f32::from(u8::from(marked))]
+                let shaded = f.shaded.get(k).copied().unwrap_or(false);
+                let bits = u8::from(marked) | (u8::from(shaded) << 1);
+                [t.map_or(-1.0, |t| t as f32), f32::from(bits)]
             })
             .collect()
     }
@@ -495,14 +500,15 @@ mod tests {
                 nx: 2,
                 ny: 2,
                 values: vec![1.0, 10.0, f64::NAN, 100.0],
-                marked: vec![false, true, false, false],
+                marked: vec![false, true, false, true],
+                shaded: vec![false, false, true, true],
             },
         );
         m.scale = Axis::log10(1.0, 100.0);
         let t = m.texels();
         assert_eq!(t[0], [0.0, 0.0]);
         assert_eq!(t[1], [0.5, 1.0]);
-        assert_eq!(t[2], [-1.0, 0.0]);
-        assert_eq!(t[3], [1.0, 0.0]);
+        assert_eq!(t[2], [-1.0, 2.0]);
+        assert_eq!(t[3], [1.0, 3.0]);
     }
 }
