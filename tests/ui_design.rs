@@ -193,8 +193,7 @@ fn a_parameter_change_cancels_the_map_and_the_new_one_belongs_to_the_new_paramet
     let p = DamperParams {
         p: spec.x.value(i),
         c: spec.y.value(j),
-        m0: 150.0,
-        ..DamperParams::default()
+        ..spec.base
     };
     assert_eq!(
         shown.result.cell(i, j).unwrap().value,
@@ -253,11 +252,49 @@ fn rendered(h: &mut H) -> RgbaImage {
     }
 }
 
+/// How many pixels of the sweet spot's green marker lie under the p slider's rail at `f`
+/// along it (0 the left end, 1 the right), where egui puts the handle of that fraction (a 2.5th
+/// of the rail's height inside each end).
+fn marker_at(h: &mut H, f: f32) -> usize {
+    let rail = h.get_by_role_and_label(Role::Slider, "p").rect();
+    let img = rendered(h);
+    let inset = rail.height() / 2.5;
+    let x = rail.left() + inset + f * (rail.width() - 2.0 * inset);
+    near(&img, egui::pos2(x, rail.bottom() - 1.0), [44, 160, 44], 40)
+}
+
 #[test]
-fn the_sweet_spot_of_p_sits_at_the_upper_end_of_its_slider_and_says_why() {
+fn the_default_study_s_sweet_spot_of_p_lies_inside_its_slider() {
+    // the friction work at γ = 0.3 under the capped law: the best p is inside the range
     let mut h = harness(|e| {
         e.design.settings.x.n = 8;
         e.design.settings.y.n = 8;
+    });
+    open_design(&mut h);
+    settle(&mut h);
+    h.get_by_role_and_label(Role::Slider, "p").hover();
+    h.run();
+    h.get_by_label_contains("sweet spot of p for work-discs");
+    let (spec, r) = h.state().explorer.design.optimum().unwrap();
+    let best = r.as_ref().unwrap().optima[0].clone();
+    assert!(best.at_bound.is_none(), "{best:?}");
+    // the slider is log over [5·10³, 10⁶] N/m²
+    let f = ((best.x / spec.min).ln() / (spec.max / spec.min).ln()) as f32;
+    assert!((0.3..0.6).contains(&f), "p {} at {f} of the slider", best.x);
+    assert!(marker_at(&mut h, f) >= 4, "no marker at {f} of the rail");
+    assert_eq!(marker_at(&mut h, 1.0), 0);
+    assert_eq!(marker_at(&mut h, 0.0), 0);
+    h.get_by_label("work-discs against p");
+}
+
+#[test]
+fn under_the_microslip_law_the_sweet_spot_of_p_sits_at_the_upper_end_and_says_why() {
+    let mut h = harness(|e| {
+        e.design.settings.x.n = 8;
+        e.design.settings.y.n = 8;
+        e.design.settings.backbone = Some(damper_explorer::model::Backbone::Microslip);
+        e.design.settings.objective = damper_explorer::model::objective::Objective::PeakA1;
+        e.design.settings.at_one_gamma = false;
     });
     open_design(&mut h);
     settle(&mut h);
@@ -294,7 +331,11 @@ fn the_map_and_the_sweet_spot_follow_the_explorer_s_solver_choice() {
     open_design(&mut h);
     settle(&mut h);
     let first = h.state().explorer.design.shown().unwrap().result.spec;
-    assert_eq!(first.study.solver.resolve(&first.base), Solver::ClosedForm);
+    // the default study's capped law: first-harmonic balance (the closed form has no cap)
+    assert_eq!(
+        first.study.solver.resolve(&first.base),
+        Solver::HarmonicBalance
+    );
     h.get_by_label("multi-harmonic (accurate)").click();
     h.run_steps(2);
     let e = &h.state().explorer;

@@ -16,11 +16,12 @@ use std::sync::{Arc, Condvar, Mutex};
 use std::time::Instant;
 
 use super::state::ui_scale;
+use crate::model::limits::{Limit, Limits};
 use crate::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
 use crate::model::objective::{Band, Objective, Study};
 use crate::model::optimize::{self, DEFAULT_SCAN, Optimization, OptimizeSpec};
 use crate::model::solver::SolverSpec;
-use crate::model::{DamperParams, Key, ModelError};
+use crate::model::{Backbone, DamperParams, Key, ModelError};
 use crate::render::{MapPlot, Plot};
 use crate::units;
 
@@ -90,9 +91,18 @@ pub struct DesignSettings {
     pub sweet_key: Key,
     /// Contour lines across the colour scale.
     pub contours: usize,
+    /// A limit on another figure the designs must meet (`--subject-to` on the command line).
+    pub limit: Option<Limit>,
+    /// The friction law of the study; `None`: the panel's.
+    pub backbone: Option<Backbone>,
 }
 
 impl Default for DesignSettings {
+    /// The friction work per cycle at γ = 0.3 over p × C under the capped law: with the paper's
+    /// data it has an optimum inside the pressure range (p ≈ 5.0·10⁴ N/m²), where the discs pass
+    /// from gross slip to sticking. The paper's microslip law has none (more pressure is always
+    /// less slip: model docs §8), and neither has peak a1 over the band under the cap (it falls
+    /// on to the range's end), so neither would answer the question the view is for.
     fn default() -> Self {
         let (min, max) = match Band::default() {
             Band::Range { min, max } => (min, max),
@@ -101,12 +111,14 @@ impl Default for DesignSettings {
         DesignSettings {
             x: AxisChoice::slider_range(Key::P),
             y: AxisChoice::slider_range(Key::C),
-            objective: Objective::PeakA1,
-            at_one_gamma: false,
+            objective: Objective::WorkDiscs,
+            at_one_gamma: true,
             band: (min, max),
-            gamma: 0.9,
+            gamma: 0.3,
             sweet_key: Key::P,
             contours: 10,
+            limit: None,
+            backbone: Some(Backbone::Capped),
         }
     }
 }
@@ -134,14 +146,24 @@ impl DesignSettings {
         }
     }
 
+    /// The study's parameters: the panel's under the study's friction law, its own keys at
+    /// the paper's values.
+    fn base(&self, params: &DamperParams, keys: &[Key]) -> DamperParams {
+        DamperParams {
+            backbone: self.backbone.unwrap_or(params.backbone),
+            ..base_without(params, keys)
+        }
+    }
+
     /// The objective over the band by the explorer's solver (`solver`: the user's choice).
     pub fn study(&self, solver: &SolverSpec) -> Result<Study, ModelError> {
-        Study::new(self.objective, self.band(), *solver)
+        let limits = Limits::new(self.limit.as_slice())?;
+        Study::new(self.objective, self.band(), *solver)?.with_limits(limits)
     }
 
     /// The map for the current parameters and solver, or why there is none (e.g. μ and p).
     pub fn map_spec(&self, params: &DamperParams, solver: &SolverSpec) -> Result<MapSpec, String> {
-        let base = base_without(params, &[self.x.key, self.y.key]);
+        let base = self.base(params, &[self.x.key, self.y.key]);
         let spec = || -> Result<MapSpec, ModelError> {
             let x = self.x.axis(&base)?;
             let y = self.y.axis(&base)?;
@@ -166,7 +188,7 @@ impl DesignSettings {
         solver: &SolverSpec,
     ) -> Result<OptimizeSpec, String> {
         let r = self.sweet_range();
-        let base = base_without(params, &[r.key]);
+        let base = self.base(params, &[r.key]);
         let spec = || -> Result<OptimizeSpec, ModelError> {
             OptimizeSpec::new(
                 r.key,
@@ -855,7 +877,7 @@ mod tests {
         let p = DamperParams {
             p: second.x.value(i),
             c: second.y.value(j),
-            ..b
+            ..second.base
         };
         let e = second.study.evaluate(&p);
         assert_eq!(s.result.cell(i, j).unwrap().value, e.value);
@@ -876,11 +898,24 @@ mod tests {
         let (spec, r) = d.optimum().unwrap();
         assert_eq!(spec.key, Key::P);
         let o = r.as_ref().unwrap();
-        // the microslip law's peak a1 falls with p all the way: the optimum is the upper end
-        assert_eq!(o.optima[0].x, 1e6);
+        // the default study's optimum lies inside the pressure range
+        let best = &o.optima[0];
+        assert!(
+            best.at_bound.is_none() && (2e4..2e5).contains(&best.x),
+            "{best:?}"
+        );
         let b = DamperParams { c: 50.0, ..a };
         d.update(&b, &paper(), &ctx);
         wait(&mut d, &b, &ctx);
         assert_eq!(d.optimum().unwrap().0.base.c, 50.0);
+        // under the paper's microslip law peak a1 falls with p all the way: the upper end
+        d.settings.backbone = Some(Backbone::Microslip);
+        d.settings.objective = Objective::PeakA1;
+        d.settings.at_one_gamma = false;
+        d.update(&a, &paper(), &ctx);
+        wait(&mut d, &a, &ctx);
+        let (spec, r) = d.optimum().unwrap();
+        assert_eq!(spec.base.backbone, Backbone::Microslip);
+        assert_eq!(r.as_ref().unwrap().optima[0].x, 1e6);
     }
 }

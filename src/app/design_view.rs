@@ -17,12 +17,14 @@ use super::state::ui_scale;
 use super::status::ERROR_COLOR;
 use super::sweet_spot;
 use super::views;
+use crate::model::limits::{Limit, Relation};
 use crate::model::map::{Cell, MapAxis, MapResult, MapSpec};
 use crate::model::objective::{Band, Flags, OBJECTIVES};
-use crate::model::{DamperParams, KEYS, Key};
+use crate::model::{Backbone, DamperParams, KEYS, Key};
 use crate::render::{
     Axis, MapField, MapFrame, MapPlot, Plot, PlotArea, PlotTransform, Rgba, Series,
 };
+use crate::units::XUnit;
 
 /// Room around the map's data area (points): tick labels and the x title below, tick labels and
 /// the rotated y title to the left, the colour bar, its labels and title to the right.
@@ -91,8 +93,8 @@ fn drawn_cell(r: &MapResult, i: usize, j: usize) -> Option<&Cell> {
     None
 }
 
-/// The values and marks to draw: flagged cells are marked (hatched), cells not yet computed
-/// show their coarse pass's neighbour.
+/// The values and marks to draw: flagged cells are marked (hatched), cells outside the study's
+/// limits dimmed, cells not yet computed show their coarse pass's neighbour.
 pub fn field(r: &MapResult) -> MapField {
     let (nx, ny) = (r.spec.x.n, r.spec.y.n);
     let cells: Vec<Option<&Cell>> = (0..nx * ny)
@@ -107,7 +109,11 @@ pub fn field(r: &MapResult) -> MapField {
             .collect(),
         marked: cells
             .iter()
-            .map(|c| c.is_some_and(|c| !c.flags.is_empty()))
+            .map(|c| c.is_some_and(Cell::doubtful))
+            .collect(),
+        shaded: cells
+            .iter()
+            .map(|c| c.is_some_and(Cell::infeasible))
             .collect(),
     }
 }
@@ -312,9 +318,16 @@ fn cell_line(r: &MapResult, k: usize, c: &Cell) -> String {
 /// The best cells as a line, and what their markers are.
 pub fn best_lines(r: &MapResult, dark: bool) -> (String, String) {
     let ink = if dark { "white" } else { "black" };
-    let hatch = "hatched: flagged cells (hover for why)";
+    let limits = r.spec.study.limits.texts().join(", ");
+    let hatch = if limits.is_empty() {
+        "hatched: flagged cells (hover for why)".to_string()
+    } else {
+        format!("hatched: flagged cells (hover for why) · dimmed: outside {limits}")
+    };
+    let answered = r.cells.iter().flatten().any(|c| c.value.is_some());
     match (r.best(false), r.best(true)) {
-        (None, _) => ("no cell has an answer".into(), hatch.into()),
+        (None, _) if answered && !limits.is_empty() => (format!("no cell meets {limits}"), hatch),
+        (None, _) => ("no cell has an answer".into(), hatch),
         (Some((k, c)), None) => (
             format!("best: {} · every cell is flagged", cell_line(r, k, &c)),
             format!("markers: orange the current design, {ink} the best cell · {hatch}"),
@@ -335,6 +348,93 @@ pub fn best_lines(r: &MapResult, dark: bool) -> (String, String) {
             ),
         ),
     }
+}
+
+/// The study's limit: off, or a figure, ≤ or ≥, and its bound in the figure's unit. A new
+/// limit starts as "no gross slip".
+fn limit_controls(ui: &mut Ui, limit: &mut Option<Limit>) {
+    let mut on = limit.is_some();
+    ui.checkbox(&mut on, "subject to")
+        .on_hover_text("designs that break the limit are dimmed and never chosen as the best");
+    match (on, limit.as_mut()) {
+        (false, _) => *limit = None,
+        (true, None) => *limit = Some(Limit::NO_GROSS_SLIP),
+        (true, Some(l)) => {
+            egui::ComboBox::new("design-limit", "")
+                .selected_text(l.objective.name())
+                .show_ui(ui, |ui| {
+                    for i in &OBJECTIVES {
+                        ui.selectable_value(&mut l.objective, i.objective, i.name)
+                            .on_hover_text(i.meaning);
+                    }
+                });
+            egui::ComboBox::new("design-limit-relation", "")
+                .selected_text(relation_text(l.relation))
+                .width(40.0)
+                .show_ui(ui, |ui| {
+                    for r in [
+                        Relation::Below,
+                        Relation::AtMost,
+                        Relation::AtLeast,
+                        Relation::Above,
+                    ] {
+                        ui.selectable_value(&mut l.relation, r, relation_text(r));
+                    }
+                });
+            let unit = l.objective.info().unit;
+            let suffix = if unit == "–" {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
+            let speed = (l.bound.abs() * 0.01).max(1e-6);
+            ui.add(
+                egui::DragValue::new(&mut l.bound)
+                    .speed(speed)
+                    .suffix(suffix),
+            );
+        }
+    }
+}
+
+fn relation_text(r: Relation) -> &'static str {
+    match r {
+        Relation::Below => "<",
+        Relation::AtMost => "≤",
+        Relation::AtLeast => "≥",
+        Relation::Above => ">",
+    }
+}
+
+/// A frequency ratio edited in the unit shown (`factor`: the unit's value of γ = 1).
+fn gamma_value(
+    ui: &mut Ui,
+    gamma: &mut f64,
+    factor: f64,
+    unit: XUnit,
+    prefix: &str,
+) -> egui::Response {
+    let mut shown = *gamma * factor;
+    let text = match (unit, prefix) {
+        (XUnit::Gamma, "") => "γ = ",
+        _ => prefix,
+    };
+    let suffix = match unit {
+        XUnit::Gamma => "",
+        XUnit::Hz => " Hz",
+        XUnit::Rpm => " rpm",
+    };
+    let r = ui.add(
+        egui::DragValue::new(&mut shown)
+            .speed(0.01 * factor)
+            .range(1e-3 * factor..=1e3 * factor)
+            .prefix(text)
+            .suffix(suffix),
+    );
+    if shown != *gamma * factor {
+        *gamma = (shown / factor).clamp(1e-3, 1e3);
+    }
+    r
 }
 
 /// The key chooser of one axis, its range in the key's engineering unit, its points and log
@@ -441,6 +541,14 @@ impl Explorer {
     }
 
     fn design_controls(&mut self, ui: &mut Ui) {
+        // γ in the frequency unit the resonance view shows, by the current design's ω0
+        let unit = self.state.x_unit;
+        let omega0 = self.state.params.derived().ok().map(|d| d.omega0);
+        let factor = omega0
+            .map(|w| unit.factor(w, self.state.order))
+            .filter(|f| f.is_finite() && *f > 0.0)
+            .unwrap_or(1.0);
+        let unit = if factor == 1.0 { XUnit::Gamma } else { unit };
         let s = &mut self.design.settings;
         ui.horizontal_wrapped(|ui| {
             axis_controls(ui, &mut s.x, "x");
@@ -460,30 +568,47 @@ impl Explorer {
                 })
                 .response
                 .on_hover_text(o.meaning);
-            ui.radio_value(&mut s.at_one_gamma, false, "over γ");
-            ui.radio_value(&mut s.at_one_gamma, true, "at γ");
+            let (over, at) = match unit {
+                XUnit::Gamma => ("over γ", "at γ"),
+                _ => ("over a band", "at one frequency"),
+            };
+            ui.radio_value(&mut s.at_one_gamma, false, over);
+            ui.radio_value(&mut s.at_one_gamma, true, at);
+            let hover = match (unit, omega0) {
+                (XUnit::Gamma, _) | (_, None) => "the frequency ratio γ = ω/ω0".to_string(),
+                (_, Some(w)) => format!(
+                    "in the resonance view's unit, by the current design's ω0 = {w:.0} rad/s; \
+                     the study holds γ (= {}) fixed where its keys move ω0",
+                    unit.axis_label(None, self.state.order)
+                ),
+            };
             if s.at_one_gamma {
-                ui.add(
-                    egui::DragValue::new(&mut s.gamma)
-                        .speed(0.01)
-                        .range(1e-3..=1e3)
-                        .prefix("γ = "),
-                );
+                gamma_value(ui, &mut s.gamma, factor, unit, "").on_hover_text(&hover);
             } else {
                 let (lo, hi) = &mut s.band;
-                ui.add(
-                    egui::DragValue::new(lo)
-                        .speed(0.01)
-                        .range(1e-3..=1e3)
-                        .prefix("from "),
-                );
-                ui.add(
-                    egui::DragValue::new(hi)
-                        .speed(0.01)
-                        .range(1e-3..=1e3)
-                        .prefix("to "),
-                );
+                gamma_value(ui, lo, factor, unit, "from ").on_hover_text(&hover);
+                gamma_value(ui, hi, factor, unit, "to ").on_hover_text(&hover);
             }
+            ui.separator();
+            let law = |b: Option<Backbone>| match b {
+                Some(Backbone::Capped) => "capped (gross slip at Ms)",
+                Some(Backbone::Microslip) => "microslip (the paper's)",
+                None => "as in the panel",
+            };
+            egui::ComboBox::new("design-law", "friction law")
+                .selected_text(law(s.backbone))
+                .show_ui(ui, |ui| {
+                    for b in [Some(Backbone::Capped), Some(Backbone::Microslip), None] {
+                        ui.selectable_value(&mut s.backbone, b, law(b));
+                    }
+                })
+                .response
+                .on_hover_text(
+                    "the law the study solves; the paper's microslip law has no pressure \
+                     optimum (more pressure is always less slip), the capped one has",
+                );
+            ui.separator();
+            limit_controls(ui, &mut s.limit);
             ui.separator();
             egui::ComboBox::new("design-sweet", "sweet spot of")
                 .selected_text(format!(
@@ -528,9 +653,10 @@ impl Explorer {
                     Band::At(g) => format!("at γ = {g}"),
                 };
                 ui.weak(format!(
-                    "{} × {} cells {band}, solver {solver}, in {:.2} s",
+                    "{} × {} cells {band}, solver {solver}, {} law, in {:.2} s",
                     spec.x.n,
                     spec.y.n,
+                    spec.base.backbone.name(),
                     s.seconds.unwrap_or(0.0)
                 ));
             }

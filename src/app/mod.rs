@@ -45,8 +45,12 @@
 //!   click sets both sliders to it (one Undo step; the curves beside the map follow). The map
 //!   runs on background threads below the window's priority, a coarse pass first, with progress
 //!   and time left; any other change (parameter, objective, solver) cancels it and starts again,
-//!   the old map dimmed meanwhile. It uses the Model section's solver (multi-harmonic balance
-//!   takes seconds a cell: use fewer points). μ with p, which enter only as their product, gives
+//!   the old map dimmed meanwhile. It uses the Model section's solver and its own friction law
+//!   (capped by default; microslip or the panel's on request), and γ in the resonance view's
+//!   unit. "Subject to" adds a limit on another figure (`--subject-to` on the command line):
+//!   cells that break it are dimmed and never the best. It opens on the friction work at
+//!   γ = 0.3 under the capped law, whose best pressure lies inside the range (the microslip
+//!   law has none: model docs §8). μ with p, which enter only as their product, gives
 //!   the reason instead of a map. The sweet spot of one key, over its axis's range (else its
 //!   slider's): a green mark under its slider (tooltip: the value, other local optima, a range
 //!   end that cut it short) and the objective plotted against that key.
