@@ -219,3 +219,21 @@ fn an_optimum_over_pressure_of_a_band_figure_equals_a_dense_scan() {
         );
     }
 }
+
+#[test]
+fn the_capped_torque_ratio_is_not_followed_past_a_new_stretch_of_slip() {
+    // its largest value is a plateau at 1 wherever the discs slip: following p = 8.9·10⁴'s
+    // plateau to p = 10⁵ found 0.956, where a trace of the band finds slip (1) near γ = 0.32
+    let base = DamperParams {
+        backbone: Backbone::Capped,
+        ..Default::default()
+    };
+    let study = Study::new(Objective::PeakTorqueRatio, Band::default(), mhb()).unwrap();
+    let near = base.with(Key::P, 8.9125e4).unwrap();
+    let (_, warm) = study.evaluate_from(&near, None);
+    let at = base.with(Key::P, 1e5).unwrap();
+    let (e, _) = study.evaluate_from(&at, warm.as_ref());
+    let (dense, _) = dense(&at, Objective::PeakTorqueRatio, (0.05, 5.0), 400);
+    assert_eq!(dense, 1.0, "the band slips somewhere");
+    assert_eq!(e.value, Some(1.0), "{e:?}");
+}

@@ -339,9 +339,16 @@ impl Study {
 
     /// Whether [`Study::evaluate_from`] gains from a neighbour's [`Warm`]: a band figure by
     /// multi-harmonic balance.
+    ///
+    /// Not the torque ratio under the capped law: its largest value is a plateau at exactly 1
+    /// wherever the discs slip, which has no peak to climb, and a slipping stretch that opens
+    /// elsewhere in the band is missed by following the old one (0.956 at p = 10⁵ followed from
+    /// p = 8.9·10⁴, against 1 from a fresh trace).
     pub fn follows(&self, params: &DamperParams) -> bool {
         matches!(self.band, Band::Range { .. })
             && self.objective != Objective::Solutions
+            && !(self.objective == Objective::PeakTorqueRatio
+                && params.backbone == Backbone::Capped)
             && self.solver.resolve(params) == Solver::MultiHarmonic
     }
 
