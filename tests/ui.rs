@@ -1010,3 +1010,34 @@ fn switching_to_multi_harmonic_balance_moves_the_curve_to_the_simulation() {
     );
     settle(&mut h);
 }
+
+#[test]
+fn the_readouts_say_which_solver_made_the_numbers_and_how_sure_it_is() {
+    // multi-harmonic balance: its error estimate beside the amplitudes, from the state shown
+    let mut h = harness(still());
+    settle(&mut h);
+    let e = &h.state().explorer;
+    let s = e.curves[0]
+        .points
+        .iter()
+        .min_by(|a, b| {
+            (a.gamma - e.state.selected_gamma)
+                .abs()
+                .total_cmp(&(b.gamma - e.state.selected_gamma).abs())
+        })
+        .and_then(|p| p.solutions.first())
+        .unwrap()
+        .clone();
+    let est = s.error_estimate.expect("multi-harmonic states carry one");
+    let shown = damper_explorer::app::design::plus_minus(Some(est));
+    h.get_by_label_contains(&format!("(A/φst){shown}"));
+    h.get_by_label_contains("multi-harmonic (± from the change in H)");
+    // the first harmonic has no estimate, and says so
+    let mut h = harness(AppState {
+        solver: damper_explorer::app::state::SolverChoice::legacy(),
+        ..still()
+    });
+    settle(&mut h);
+    h.get_by_label_contains("no estimate (see Validate)");
+    assert!(h.query_by_label_contains("(A/φst) ±").is_none());
+}

@@ -203,6 +203,15 @@ impl DesignSettings {
     }
 }
 
+/// How sure a shown number is: " ± 0.3 %" from multi-harmonic balance's error estimate, else
+/// nothing (the first harmonic has none; the solver is named beside the number).
+pub fn plus_minus(estimate: Option<f64>) -> String {
+    match estimate {
+        Some(e) if e.is_finite() && e >= 0.0 => format!(" ± {} %", units::sig(100.0 * e, 2)),
+        _ => String::new(),
+    }
+}
+
 /// An objective's value as a readout shows it, with its unit.
 pub fn show_value(o: Objective, v: f64) -> String {
     if !v.is_finite() {

@@ -11,7 +11,9 @@ use std::f32::consts::FRAC_PI_2;
 use std::sync::Arc;
 
 use super::Explorer;
-use super::design::{AxisChoice, CentralTab, ShownMap, about, show_key, show_value, to_si};
+use super::design::{
+    AxisChoice, CentralTab, ShownMap, about, plus_minus, show_key, show_value, to_si,
+};
 use super::design_gpu::paint_map;
 use super::state::ui_scale;
 use super::status::ERROR_COLOR;
@@ -273,10 +275,12 @@ pub fn cell_text(r: &MapResult, i: usize, j: usize) -> String {
             match c.value {
                 Some(v) => {
                     s.push_str(&format!(
-                        "{} = {} ({})",
+                        "{} = {}{} ({}, {})",
                         o.name,
                         show_value(o.objective, v),
-                        o.direction.name()
+                        plus_minus(c.error_estimate),
+                        o.direction.name(),
+                        spec.study.solver.resolve(&spec.base).legend()
                     ));
                     if let Some(g) = c.gamma {
                         s.push_str(&format!(" at γ = {}", crate::units::sig(g, 3)));
@@ -305,13 +309,14 @@ fn cell_line(r: &MapResult, k: usize, c: &Cell) -> String {
     let (i, j) = spec.position(k);
     let o = spec.study.objective;
     format!(
-        "{} = {}, {} = {}: {} = {}",
+        "{} = {}, {} = {}: {} = {}{}",
         spec.x.key.info().symbol,
         show_key(spec.x.key, spec.x.value(i)),
         spec.y.key.info().symbol,
         show_key(spec.y.key, spec.y.value(j)),
         o.name(),
-        c.value.map_or("–".into(), |v| show_value(o, v))
+        c.value.map_or("–".into(), |v| show_value(o, v)),
+        plus_minus(c.error_estimate)
     )
 }
 

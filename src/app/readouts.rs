@@ -3,6 +3,7 @@
 use egui::{Color32, Ui};
 
 use super::Explorer;
+use super::design::plus_minus;
 use super::status::ERROR_COLOR;
 use crate::model::steady::{Motion, SteadyState};
 use crate::units::{self, AmpUnit, XUnit};
@@ -44,7 +45,26 @@ impl Explorer {
                         ),
                     );
                 }
-                row(ui, "a1, a2", format!("{:.4}, {:.4} (A/φst)", s.a1, s.a2));
+                row(
+                    ui,
+                    "a1, a2",
+                    format!(
+                        "{:.4}, {:.4} (A/φst){}",
+                        s.a1,
+                        s.a2,
+                        plus_minus(s.error_estimate)
+                    ),
+                );
+                if let Some(c) = first {
+                    row(
+                        ui,
+                        "solved by",
+                        match s.error_estimate {
+                            Some(_) => format!("{} (± from the change in H)", c.solver.legend()),
+                            None => format!("{}: no estimate (see Validate)", c.solver.legend()),
+                        },
+                    );
+                }
                 row(
                     ui,
                     "A1, A2",

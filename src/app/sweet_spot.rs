@@ -5,7 +5,7 @@
 use egui::{Rect, Shape, Stroke, Ui, pos2, vec2};
 
 use super::Explorer;
-use super::design::{show_key, show_value};
+use super::design::{plus_minus, show_key, show_value};
 use super::panel::Sliders;
 use super::state::{UiScale, ui_scale};
 use crate::model::objective::Band;
@@ -54,11 +54,18 @@ pub fn marker_text(o: &Optimization) -> String {
         Band::At(g) => format!("at γ = {g}"),
     };
     let mut s = format!(
-        "sweet spot of {} for {} ({}) {band}",
+        "sweet spot of {} for {} ({}) {band}, {}",
         key.info().symbol,
         info.name,
-        info.direction.name()
+        info.direction.name(),
+        spec.study.solver.resolve(&spec.base).legend()
     );
+    if !spec.study.limits.is_empty() {
+        s.push_str(&format!(
+            ", subject to {}",
+            spec.study.limits.texts().join(", ")
+        ));
+    }
     for (k, opt) in o.optima.iter().enumerate() {
         let value = opt
             .evaluation
@@ -69,10 +76,11 @@ pub fn marker_text(o: &Optimization) -> String {
             .gamma
             .map_or(String::new(), |g| format!(" at γ = {}", units::sig(g, 3)));
         let line = format!(
-            "{} = {}: {} = {value}{gamma}",
+            "{} = {}: {} = {value}{}{gamma}",
             key.info().symbol,
             show_key(key, opt.x),
-            info.name
+            info.name,
+            plus_minus(opt.evaluation.error_estimate)
         );
         if k == 0 {
             s.push_str(&format!("\n{line}"));
@@ -86,6 +94,12 @@ pub fn marker_text(o: &Optimization) -> String {
                     },
                     show_key(key, spec.min),
                     show_key(key, spec.max)
+                ));
+            }
+            if let Some(l) = opt.on_limit {
+                s.push_str(&format!(
+                    "\non the edge of the limit {}: the objective improves beyond it",
+                    l.text()
                 ));
             }
             let flags = opt.evaluation.flags.names();
