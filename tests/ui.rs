@@ -1041,3 +1041,45 @@ fn the_readouts_say_which_solver_made_the_numbers_and_how_sure_it_is() {
     h.get_by_label_contains("no estimate (see Validate)");
     assert!(h.query_by_label_contains("(A/φst) ±").is_none());
 }
+
+#[test]
+fn the_paper_s_first_harmonic_can_be_shown_faded_beside_the_accurate_curves() {
+    let mut h = harness(still());
+    settle(&mut h);
+    assert!(h.state().explorer.first_harmonic.is_empty());
+    h.get_by_label("show the first harmonic too (faded)")
+        .click();
+    settle(&mut h);
+    let e = &h.state().explorer;
+    assert_eq!(e.first_harmonic.len(), 1);
+    // the paper's closed form for the paper's data, solved apart from the accurate curves
+    let fh = &e.first_harmonic[0];
+    assert_eq!(fh.solver, damper_explorer::model::grid::Solver::ClosedForm);
+    assert_eq!(
+        e.curves[0].solver,
+        damper_explorer::model::grid::Solver::MultiHarmonic
+    );
+    let a2: Vec<[f64; 2]> = fh
+        .points
+        .iter()
+        .filter(|p| p.solutions.len() == 1)
+        .map(|p| [p.gamma, p.solutions[0].a2])
+        .collect();
+    let plot = e.resonance_plot().unwrap();
+    assert!(
+        plot.series
+            .iter()
+            .any(|s| s.points.len() > 100 && s.points.iter().all(|q| a2.contains(q))),
+        "no series of the first harmonic's a2"
+    );
+    h.get_by_label_contains("(the paper's approximation, faded)");
+    // with the first harmonic chosen as the solver there is nothing to set beside it
+    h.get_by_label("first harmonic — the paper's approximation")
+        .click();
+    settle(&mut h);
+    assert!(h.state().explorer.first_harmonic.is_empty());
+    assert!(
+        h.query_by_label_contains("(the paper's approximation, faded)")
+            .is_none()
+    );
+}

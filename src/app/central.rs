@@ -52,6 +52,7 @@ impl Explorer {
             (st.show_a1, st.show_a2, st.log_amplitude, st.log_gamma).hash(&mut h);
             (st.x_unit, st.order.to_bits(), st.amp_unit).hash(&mut h);
             (self.pin_generation, line_scale.to_bits()).hash(&mut h);
+            self.overlay_generation.hash(&mut h);
             st.selected_gamma.to_bits().hash(&mut h);
             (size[0].to_bits(), size[1].to_bits()).hash(&mut h);
             h.finish()
@@ -59,10 +60,10 @@ impl Explorer {
         let (plot, labels) = match &self.resonance {
             Some((k, r)) if *k == key => (r.plot.clone(), r.labels.clone()),
             _ => {
-                let t = resonance::transform(&self.curves, &self.pinned, &self.state, size);
+                let t = resonance::transform(&self.curves, self.behind(), &self.state, size);
                 let r: Resonance = resonance::build(
                     &self.curves,
-                    &self.pinned,
+                    self.behind(),
                     &self.state,
                     t,
                     validation,
@@ -110,7 +111,7 @@ impl Explorer {
             resp.on_hover_text_at_pointer(text);
         }
         if legend {
-            legend_ui(ui, &resonance::legend_entries(&self.curves, &self.pinned));
+            legend_ui(ui, &resonance::legend_entries(&self.curves, self.behind()));
         }
     }
 

@@ -1,7 +1,7 @@
 //! The resonance plot as a vector picture: the same plot as the window's, laid out the same
 //! way (the plot's margins, its labels, the legend below), for papers and slides.
 
-use super::resonance::{self, LEGEND_NOTE};
+use super::resonance::{self, Behind, LEGEND_NOTE};
 use super::state::AppState;
 use super::validate::shown;
 use super::{Explorer, views};
@@ -20,10 +20,10 @@ fn text_width(text: &str, size: f64) -> f64 {
     0.56 * size * text.chars().count() as f64
 }
 
-/// The resonance plot of `curves` (and `pinned` behind them) as SVG, `width`×`height` pixels.
+/// The resonance plot of `curves` (and those `behind` them) as SVG, `width`×`height` pixels.
 pub fn resonance_svg(
     curves: &[Curve],
-    pinned: &[Curve],
+    behind: Behind,
     state: &AppState,
     validation: Option<&[SimResult]>,
     width: u32,
@@ -45,7 +45,7 @@ pub fn resonance_svg(
         )
     };
     // the legend's rows first, so the plot gets what they leave
-    let entries = resonance::legend_entries(curves, pinned);
+    let entries = resonance::legend_entries(curves, behind);
     let row_h = FONT + 6.0;
     let mut texts = Vec::new();
     let mut swatches = Vec::new();
@@ -104,8 +104,8 @@ pub fn resonance_svg(
             });
         }
     }
-    let t = resonance::transform(curves, pinned, state, area);
-    let r = resonance::build(curves, pinned, state, t, validation, dark, 1.0, false);
+    let t = resonance::transform(curves, behind, state, area);
+    let r = resonance::build(curves, behind, state, t, validation, dark, 1.0, false);
     for l in &r.labels {
         texts.push(Text {
             x: origin[0] + l.px[0] - 3.0,
@@ -138,7 +138,7 @@ impl Explorer {
     pub fn svg(&self, size: [u32; 2]) -> String {
         resonance_svg(
             &self.curves,
-            &self.pinned,
+            self.behind(),
             &self.state,
             shown(&self.validated, &self.curves),
             size[0],

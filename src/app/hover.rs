@@ -119,7 +119,7 @@ pub fn hover_text(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::app::resonance::transform;
+    use crate::app::resonance::{Behind, transform};
     use crate::model::DamperParams;
     use crate::model::grid::{CurveSpec, GammaGrid};
     use crate::model::solver::{SolverSpec, solve_curve};
@@ -141,7 +141,7 @@ mod tests {
         let grid = GammaGrid::new(0.05, 5.0, 200, false).unwrap();
         let curves = [paper(&grid)];
         let state = AppState::default();
-        let t = transform(&curves, &[], &state, [800.0, 400.0]);
+        let t = transform(&curves, Behind::default(), &state, [800.0, 400.0]);
         // at γ = 0.2 a2 lies far above a1
         let p = nearest(&curves[0], 0.2).unwrap();
         let (y1, y2) = (

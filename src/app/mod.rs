@@ -54,6 +54,11 @@
 //!   the reason instead of a map. The sweet spot of one key, over its axis's range (else its
 //!   slider's): a green mark under its slider (tooltip: the value, other local optima, a range
 //!   end that cut it short) and the objective plotted against that key.
+//! - "show the first harmonic too" (Model section, with multi-harmonic balance): the paper's
+//!   first harmonic of the same inputs, solved in the frame, drawn faded behind the accurate
+//!   curves with "first harmonic" labels and a legend row "(the paper's approximation, faded)";
+//!   a curve whose first harmonic would need multi-harmonic balance itself (the cap with a mean
+//!   torque) is left out. Saved with the state, not carried by links.
 //! - Pin keeps the curves shown, faded and labelled "pinned", behind whatever comes next, until
 //!   Unpin: before and after. Undo / Redo (Ctrl+Z, Ctrl+Shift+Z) walk back and forth through
 //!   every change of the design (parameters, variants, family, γ grid), a slider drag or a typed
@@ -224,6 +229,11 @@ pub struct Explorer {
     pub pinned: Vec<Curve>,
     /// Counts pins: part of the resonance plot's key.
     pin_generation: u64,
+    /// The paper's first harmonic of the current inputs, drawn faded behind the curves where
+    /// `first_harmonic_overlay` asks for it, and the inputs it was solved for.
+    pub first_harmonic: Vec<Curve>,
+    first_harmonic_inputs: Option<SolveInputs>,
+    overlay_generation: u64,
     /// Undo and redo of the design.
     history: history::History,
     /// What the column beside the damper shows.
@@ -299,6 +309,9 @@ impl Explorer {
             resonance: None,
             pinned: Vec::new(),
             pin_generation: 0,
+            first_harmonic: Vec::new(),
+            first_harmonic_inputs: None,
+            overlay_generation: 0,
             history,
             info_tab: InfoTab::Readouts,
             present: None,
@@ -330,6 +343,14 @@ impl Explorer {
         };
         app.solve_if_needed();
         app
+    }
+
+    /// What the resonance plot draws faded behind the current curves.
+    pub fn behind(&self) -> resonance::Behind<'_> {
+        resonance::Behind {
+            pinned: &self.pinned,
+            first_harmonic: &self.first_harmonic,
+        }
     }
 
     /// A solve is under way on the worker (the curves shown are older, or a preview).
@@ -444,7 +465,7 @@ impl Explorer {
             self.solve_if_needed();
             // the legend first, so the plot gets what its wrapped lines leave
             egui::Panel::bottom("legend").frame(side).show(ui, |ui| {
-                let entries = resonance::legend_entries(&self.curves, &self.pinned);
+                let entries = resonance::legend_entries(&self.curves, self.behind());
                 central::legend_ui(ui, &entries)
             });
             egui::CentralPanel::default().frame(central).show(ui, |ui| {
@@ -488,6 +509,7 @@ impl Explorer {
             });
         self.sliders = sliders;
         self.solve_if_needed();
+        self.first_harmonic_if_needed();
         self.design
             .update(&self.state.params, &self.state.solver.spec(), &ctx);
         self.poll_validation();

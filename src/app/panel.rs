@@ -371,12 +371,21 @@ fn solver_ui(ui: &mut Ui, state: &mut AppState) {
             "first harmonic — the paper's approximation",
         )
         .on_hover_text(
-            "the paper's its closed form where it applies, first-harmonic \
+            "the paper's closed form where it applies, first-harmonic \
                  balance elsewhere (fast; off by up to a third near superharmonic resonances \
                  and with the cap)",
         );
     });
     if sv.multi {
+        ui.checkbox(
+            &mut state.first_harmonic_overlay,
+            "show the first harmonic too (faded)",
+        )
+        .on_hover_text(
+            "the paper's approximation of the same inputs drawn faded behind the accurate \
+             curves, labelled; where it needs multi-harmonic balance itself (the cap with a \
+             mean torque) it is left out",
+        );
         ui.horizontal(|ui| {
             let mut fixed = sv.harmonics.is_some();
             ui.checkbox(&mut fixed, "fixed H")

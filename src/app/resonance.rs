@@ -272,14 +272,49 @@ pub fn x_label(curves: &[Curve], state: &AppState) -> String {
     s
 }
 
+/// The curves drawn faded behind the current ones: those the user pinned, and the paper's first
+/// harmonic of the current inputs where it is shown beside the accurate curves.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Behind<'a> {
+    pub pinned: &'a [Curve],
+    pub first_harmonic: &'a [Curve],
+}
+
+impl<'a> Behind<'a> {
+    pub fn pinned(pinned: &'a [Curve]) -> Behind<'a> {
+        Behind {
+            pinned,
+            first_harmonic: &[],
+        }
+    }
+}
+
+/// How a set of curves is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Set {
+    Pinned,
+    FirstHarmonic,
+    Current,
+}
+
+/// A first-harmonic overlay curve's colour: the current curve's hue, faded.
+fn overlay_color(c: Rgba) -> Rgba {
+    let [r, g, b, _] = c.0;
+    Rgba::new(r, g, b, 0.4)
+}
+
 /// The resonance plot's transform for a data area of `size` physical pixels.
 pub fn transform(
     curves: &[Curve],
-    pinned: &[Curve],
+    behind: Behind,
     state: &AppState,
     size: [f64; 2],
 ) -> PlotTransform {
-    let all: Vec<&Curve> = curves.iter().chain(pinned).collect();
+    let all: Vec<&Curve> = curves
+        .iter()
+        .chain(behind.pinned)
+        .chain(behind.first_harmonic)
+        .collect();
     let (y0, y1) = y_range(&all, state);
     let y = if state.log_amplitude {
         Axis::log10(y0, y1)
@@ -301,7 +336,8 @@ pub struct EndLabel {
     pub color: Rgba,
 }
 
-/// One legend row: a curve's name, its a2 and a1 colours, whether it is pinned.
+/// One legend row: a curve's name, its a2 and a1 colours, whether it is drawn faded behind
+/// (pinned, or the first harmonic beside the accurate curves).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LegendEntry {
     pub text: String,
@@ -324,7 +360,7 @@ pub struct Resonance {
 #[allow(clippy::too_many_arguments)]
 pub fn build(
     curves: &[Curve],
-    pinned: &[Curve],
+    behind: Behind,
     state: &AppState,
     transform: PlotTransform,
     validation: Option<&[SimResult]>,
@@ -358,12 +394,27 @@ pub fn build(
         })
         .collect();
     let mut labels = Vec::new();
-    let sets = [(pinned, true), (curves, false)];
-    for (set, is_pinned) in sets {
+    let sets = [
+        (behind.pinned, Set::Pinned),
+        (behind.first_harmonic, Set::FirstHarmonic),
+        (curves, Set::Current),
+    ];
+    for (set, kind) in sets {
         for (i, c) in set.iter().enumerate() {
             let scale = Scale::of(c, state);
-            let (c2, c1) = curve_colors(i, is_pinned);
-            let (w2, w1) = if is_pinned { (1.8, 1.2) } else { (2.2, 1.5) };
+            let (c2, c1) = match kind {
+                Set::Pinned => curve_colors(i, true),
+                Set::FirstHarmonic => {
+                    let (a, b) = curve_colors(i, false);
+                    (overlay_color(a), overlay_color(b))
+                }
+                Set::Current => curve_colors(i, false),
+            };
+            let (w2, w1) = if kind == Set::Current {
+                (2.2, 1.5)
+            } else {
+                (1.8, 1.2)
+            };
             for (show, which, col, w) in [
                 (state.show_a2, Amp::A2, c2, w2),
                 (state.show_a1, Amp::A1, c1, w1),
@@ -378,10 +429,10 @@ pub fn build(
                     .filter(|p| transform.to_pixel(**p).is_some())
                     .max_by(|a, b| a[0].total_cmp(&b[0]));
                 if let Some(px) = end.and_then(|p| transform.to_pixel(*p)) {
-                    let text = if is_pinned {
-                        format!("{} pinned", which.name())
-                    } else {
-                        which.name().to_string()
+                    let text = match kind {
+                        Set::Pinned => format!("{} pinned", which.name()),
+                        Set::FirstHarmonic => format!("{} first harmonic", which.name()),
+                        Set::Current => which.name().to_string(),
                     };
                     labels.push(EndLabel {
                         px,
@@ -445,25 +496,42 @@ fn spread(labels: &mut [EndLabel], gap: f64, height: f64) {
     }
 }
 
-/// The legend's rows: the current curves, then the pinned ones.
-pub fn legend_entries(curves: &[Curve], pinned: &[Curve]) -> Vec<LegendEntry> {
-    let entry = |i: usize, c: &Curve, is_pinned: bool| {
-        let (a2, a1) = curve_colors(i, is_pinned);
+/// The legend's rows: the current curves, the first harmonic beside them, then the pinned ones.
+pub fn legend_entries(curves: &[Curve], behind: Behind) -> Vec<LegendEntry> {
+    let entry = |i: usize, c: &Curve, kind: Set| {
         let name = format!("{} · {}", c.label, c.solver.legend());
+        let (a2, a1) = curve_colors(i, kind == Set::Pinned);
+        let (a2, a1, text) = match kind {
+            Set::Current => (a2, a1, name),
+            Set::Pinned => (a2, a1, format!("pinned: {name}")),
+            Set::FirstHarmonic => (
+                overlay_color(a2),
+                overlay_color(a1),
+                format!("{name} (the paper's approximation, faded)"),
+            ),
+        };
         LegendEntry {
-            text: if is_pinned {
-                format!("pinned: {name}")
-            } else {
-                name
-            },
+            text,
             a2,
             a1,
-            pinned: is_pinned,
+            pinned: kind != Set::Current,
         }
     };
-    let current = curves.iter().enumerate().map(|(i, c)| entry(i, c, false));
-    let old = pinned.iter().enumerate().map(|(i, c)| entry(i, c, true));
-    current.chain(old).collect()
+    let current = curves
+        .iter()
+        .enumerate()
+        .map(|(i, c)| entry(i, c, Set::Current));
+    let fh = behind
+        .first_harmonic
+        .iter()
+        .enumerate()
+        .map(|(i, c)| entry(i, c, Set::FirstHarmonic));
+    let old = behind
+        .pinned
+        .iter()
+        .enumerate()
+        .map(|(i, c)| entry(i, c, Set::Pinned));
+    current.chain(fh).chain(old).collect()
 }
 
 /// The axis value at a fraction (0 left, 1 right) of an axis.
@@ -573,8 +641,17 @@ mod tests {
         let grid = GammaGrid::new(0.05, 5.0, 200, false).unwrap();
         let curves = [paper(&grid)];
         let state = AppState::default();
-        let t = transform(&curves, &[], &state, [800.0, 400.0]);
-        let r = build(&curves, &curves, &state, t, None, true, 1.0, true);
+        let t = transform(&curves, Behind::default(), &state, [800.0, 400.0]);
+        let r = build(
+            &curves,
+            Behind::pinned(&curves),
+            &state,
+            t,
+            None,
+            true,
+            1.0,
+            true,
+        );
         let names: Vec<&str> = r.labels.iter().map(|l| l.text.as_str()).collect();
         for n in ["a1", "a2", "a1 pinned", "a2 pinned"] {
             assert!(names.contains(&n), "{names:?}");

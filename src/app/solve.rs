@@ -33,6 +33,42 @@ fn expected_seconds(inputs: &SolveInputs) -> f64 {
 }
 
 impl Explorer {
+    /// The paper's first harmonic of the current inputs, for the faded overlay: solved in the
+    /// frame (it is fast: the closed form, or first-harmonic balance), each curve whose first
+    /// harmonic would itself need multi-harmonic balance (the cap with a mean torque) left out.
+    /// While a slider is dragged it waits for the drag's end where it would not fit a frame.
+    pub fn first_harmonic_if_needed(&mut self) {
+        let wanted = self.state.first_harmonic_overlay && self.state.solver.multi;
+        let inputs = match self.state.solve_inputs() {
+            Ok(mut i) if wanted => {
+                i.solver = crate::model::solver::SolverSpec::first_harmonic();
+                let solver = i.solver;
+                i.specs
+                    .retain(|c| solver.resolve(&c.params) != Solver::MultiHarmonic);
+                Some(i)
+            }
+            _ => None,
+        };
+        if inputs == self.first_harmonic_inputs {
+            return;
+        }
+        let Some(inputs) = inputs else {
+            self.first_harmonic.clear();
+            self.first_harmonic_inputs = None;
+            self.overlay_generation += 1;
+            return;
+        };
+        if self.dragging && expected_seconds(&inputs) > FRAME_BUDGET {
+            return;
+        }
+        // where the paper's approximation has no answer the overlay is simply absent: the
+        // accurate curves and their messages are what the view is about
+        self.first_harmonic =
+            sweep::solve_family(&inputs.specs, &inputs.grid, &inputs.solver).unwrap_or_default();
+        self.first_harmonic_inputs = Some(inputs);
+        self.overlay_generation += 1;
+    }
+
     /// Re-solves when the parameters, the family, the grid or the solver changed; keeps the
     /// last good curves (and says why) when the new inputs cannot be solved.
     pub fn solve_if_needed(&mut self) {

@@ -110,6 +110,9 @@ pub struct AppState {
     /// Absent from a file written before the solver was saved: the first harmonic it meant.
     #[serde(default = "SolverChoice::legacy")]
     pub solver: SolverChoice,
+    /// With multi-harmonic balance: the paper's first harmonic of the same inputs drawn faded
+    /// behind the accurate curves.
+    pub first_harmonic_overlay: bool,
 }
 
 impl Default for AppState {
@@ -132,6 +135,7 @@ impl Default for AppState {
             amp_unit: AmpUnit::Ratio,
             schematic: SchematicTab::Section,
             solver: SolverChoice::default(),
+            first_harmonic_overlay: false,
         }
     }
 }
