@@ -10,7 +10,9 @@ use super::panel::Sliders;
 use super::state::{UiScale, ui_scale};
 use crate::model::objective::Band;
 use crate::model::optimize::{Bound, Optimization};
-use crate::render::{Axis, GridStyle, Plot, PlotArea, PlotTransform, Rgba, Series};
+use crate::render::{
+    Axis, Band as PlotBand, GridStyle, Plot, PlotArea, PlotTransform, Rgba, Series,
+};
 use crate::units;
 
 /// The sweet spot's colour, on the slider and on the curve.
@@ -154,6 +156,40 @@ pub fn objective_plot(o: &Optimization, current: f64, size: [f64; 2], dark: bool
         Rgba::WHITE
     });
     plot.grid = Some(GridStyle::default());
+    // the stretches of the key where the design breaks a limit, shaded: from half-way to the
+    // scan's feasible neighbours (in the scan's own spacing)
+    let mid = |a: f64, b: f64| {
+        if spec.log {
+            (a * b).sqrt()
+        } else {
+            0.5 * (a + b)
+        }
+    };
+    let n = o.scan.len();
+    for (i, (k, e)) in o.scan.iter().enumerate() {
+        if e.feasible() {
+            continue;
+        }
+        let x0 = if i == 0 { *k } else { mid(o.scan[i - 1].0, *k) };
+        let x1 = if i + 1 == n {
+            *k
+        } else {
+            mid(*k, o.scan[i + 1].0)
+        };
+        let shade = if dark {
+            Rgba::new(0.6, 0.6, 0.6, 0.22)
+        } else {
+            Rgba::new(0.3, 0.3, 0.3, 0.18)
+        };
+        match plot.bands.last_mut() {
+            Some(b) if b.x1 == x0 * f => b.x1 = x1 * f,
+            _ => plot.bands.push(PlotBand {
+                x0: x0 * f,
+                x1: x1 * f,
+                color: shade,
+            }),
+        }
+    }
     let line = super::views::color(0);
     let pts: Vec<[f64; 2]> = o
         .scan
@@ -272,5 +308,40 @@ mod tests {
         let rail = Rect::from_min_size(pos2(10.0, 0.0), vec2(100.0, 20.0));
         assert_eq!(rail_x(&p, rail, 10.0), 102.0);
         assert_eq!(rail_x(&p, rail, 0.01), 18.0);
+    }
+
+    #[test]
+    fn the_stretch_of_the_key_that_breaks_the_limit_is_shaded_and_the_tooltip_names_the_edge() {
+        use crate::model::limits::Limits;
+        use crate::model::objective::{Objective, Study};
+        use crate::model::optimize::{OptimizeSpec, optimize};
+        use crate::model::solver::SolverSpec;
+        use crate::model::{Backbone, DamperParams};
+        let base = DamperParams {
+            backbone: Backbone::Capped,
+            ..Default::default()
+        };
+        let study = Study::new(
+            Objective::WorkDiscs,
+            Band::At(0.3),
+            SolverSpec::first_harmonic(),
+        )
+        .unwrap()
+        .with_limits(Limits::parse(&["peak-a1<=1.5"]).unwrap())
+        .unwrap();
+        let spec = OptimizeSpec::new(Key::P, (1e4, 1e6), None, 41, study, base).unwrap();
+        let o = optimize(&spec).unwrap();
+        let plot = objective_plot(&o, 6e4, [400.0, 200.0], true);
+        let f = ui_scale(Key::P).factor;
+        for (k, e) in &o.scan {
+            let shaded = plot.bands.iter().any(|b| b.x0 <= k * f && k * f <= b.x1);
+            assert_eq!(shaded, !e.feasible(), "p = {k}");
+        }
+        // a1 falls with p here: one stretch, from the lower end up to the limit's edge
+        assert_eq!(plot.bands.len(), 1);
+        let best = &o.optima[0];
+        assert!(best.on_limit.is_some());
+        assert!(plot.bands[0].x1 >= best.x * f * 0.9 && plot.bands[0].x1 <= best.x * f * 1.1);
+        assert!(marker_text(&o).contains("on the edge of the limit peak-a1<=1.5"));
     }
 }
