@@ -1083,3 +1083,88 @@ fn the_paper_s_first_harmonic_can_be_shown_faded_beside_the_accurate_curves() {
             .is_none()
     );
 }
+
+#[test]
+fn tour_step_8_shows_the_simulation_and_its_gap_without_any_input() {
+    // from step 7 (the capped backbone) to step 8: its validation must wait for the curves of
+    // its own parameters, not start on the last step's and be cancelled by their arrival
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 720.0))
+        .wgpu()
+        .build_eframe(|cc| {
+            let mut app = ExplorerApp::new(cc, Explorer::new(still(), None)).unwrap();
+            app.explorer.set_presenting(&cc.egui_ctx, true);
+            app
+        });
+    h.run_steps(2);
+    let ctx = h.ctx.clone();
+    h.state_mut().explorer.go_to_step(&ctx, 6);
+    let t = std::time::Instant::now();
+    while h.state().explorer.presenting().unwrap().moving() || !h.state().explorer.settled() {
+        h.step();
+        assert!(t.elapsed().as_secs() < 60, "step 7 never settled");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    h.state_mut().explorer.go_to_step(&ctx, 7);
+    assert_eq!(
+        h.state()
+            .explorer
+            .presenting()
+            .unwrap()
+            .step()
+            .unwrap()
+            .title,
+        "What the simulation says"
+    );
+    let t = std::time::Instant::now();
+    while h.state().explorer.validated.is_none() {
+        h.step();
+        let status = format!("{:?}", h.state().explorer.status());
+        assert!(!status.contains("validation cancelled"), "{status}");
+        assert!(t.elapsed().as_secs() < 240, "no simulation markers came");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let e = &h.state().explorer;
+    let (params, results) = e.validated.as_ref().unwrap();
+    assert_eq!(
+        *params, e.curves[0].params,
+        "the simulation is of the curves shown"
+    );
+    assert!(!results.is_empty());
+    let status = format!("{:?}", e.status());
+    assert!(status.contains("gap"), "{status}");
+}
+
+#[test]
+fn a_presentation_animates_and_gives_the_designer_s_own_state_back_at_the_end() {
+    let mine = AppState {
+        params: DamperParams {
+            p: 0.8e5,
+            ..DamperParams::default()
+        },
+        x_unit: damper_explorer::units::XUnit::Hz,
+        ..still()
+    };
+    let mut h = harness(mine.clone());
+    settle(&mut h);
+    let ctx = h.ctx.clone();
+    h.state_mut().explorer.set_presenting(&ctx, true);
+    h.run_steps(2);
+    assert!(h.state().explorer.state.animate, "the tour animates");
+    // a step that moves the parameters and sets a family of its own
+    let steps = h.state().explorer.presenting().unwrap().steps.clone();
+    let with_family = steps.iter().position(|s| s.family.is_some()).unwrap();
+    h.state_mut().explorer.go_to_step(&ctx, with_family);
+    for _ in 0..400 {
+        h.step();
+        if !h.state().explorer.presenting().unwrap().moving() {
+            break;
+        }
+    }
+    assert_ne!(h.state().explorer.state, mine);
+    h.state_mut().explorer.set_presenting(&ctx, false);
+    h.run_steps(2);
+    let e = &h.state().explorer;
+    assert!(e.presenting().is_none());
+    assert_eq!(e.state, mine);
+}

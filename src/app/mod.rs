@@ -101,7 +101,9 @@
 //!   claim fails); friction (Fig. 5); load (Fig. 6, and why the claim fails); the damper in gross
 //!   slip; what the simulation says. Each step moves the parameters smoothly from where they are
 //!   to where it sets them (a family fans out from the current value). Left / Right move between
-//!   steps, Space plays and pauses, Esc or F11 leaves.
+//!   steps, Space plays and pauses, Esc or F11 leaves. The presentation animates whatever the
+//!   saved state says, and on leaving gives back the state from before it; a step that runs the
+//!   simulation starts it once the step's own curves have come.
 //! - The window sleeps when nothing changes and nothing animates; SIGTERM or SIGINT closes it
 //!   cleanly (the state is kept). Without a display or a GPU adapter the explorer says so in one
 //!   line and exits with status 1.

@@ -222,6 +222,8 @@ pub struct Presenting {
     /// The zoom to go back to.
     zoom: f32,
     validated_step: Option<usize>,
+    /// The designer's own state, given back when the presentation ends.
+    before: AppState,
 }
 
 impl Presenting {
@@ -249,6 +251,9 @@ impl Explorer {
         if !on {
             if let Some(p) = self.present.take() {
                 ctx.set_zoom_factor(p.zoom);
+                // the tour's parameters, family and view were the talk's, not the design's
+                self.state = p.before;
+                self.family_text = panel::family_values_text(&self.state);
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(false));
             return;
@@ -263,6 +268,9 @@ impl Explorer {
         let zoom = ctx.zoom_factor();
         ctx.set_zoom_factor(zoom * SCALE);
         ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(true));
+        let before = self.state.clone();
+        // the section's motion and the interface's colours are what several steps show
+        self.state.animate = true;
         self.present = Some(Presenting {
             steps,
             index: 0,
@@ -271,6 +279,7 @@ impl Explorer {
             settled_at: None,
             zoom,
             validated_step: None,
+            before,
         });
         self.go_to_step(ctx, 0);
     }
@@ -319,8 +328,13 @@ impl Explorer {
             }
             ctx.request_repaint();
         }
+        // the simulation of the curves of the step's own parameters: started on the curves
+        // still shown from before (a solve on the worker takes a moment), it would be
+        // cancelled by their arrival
+        let settled = self.settled();
         let Some(p) = &mut self.present else { return };
         let validate = p.motion.is_none()
+            && settled
             && p.step().is_some_and(|s| s.validate)
             && p.validated_step != Some(p.index);
         if validate {
