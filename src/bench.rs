@@ -5,8 +5,8 @@
 //! "time_domain_point": {…}, "time_domain_sweep_50": {…}, "hb_continuation": {…},
 //! "render_frame_1600x1000": {…}, "ui_frame_1600x1000": {…}, "ui_frame_1600x1000_egui_wgpu": {…},
 //! "map_closed_form_256": {…}, "map_closed_form_256_gpu": {…}, "map_mhb_32": {…},
-//! "optimize_pressure_capped": {…}, "optimize_pressure_capped_mhb": {…}, "mhb_continuation":
-//! {…}}` (a workload of more than 5 s is timed three times). The render and UI frames and the GPU
+//! "optimize_pressure_capped": {…}, "optimize_pressure_capped_mhb": {…},
+//! "optimize_pressure_capped_mhb_limited": {…}, "mhb_continuation": {…}}` (a workload of more than 5 s is timed three times). The render and UI frames and the GPU
 //! map need a GPU adapter and say `{"skipped": why}` without one (`ui_frame_1600x1000_egui_wgpu`
 //! is the same frame with every egui triangle left to egui-wgpu, for comparison). `cargo bench`
 //! runs the same workloads under criterion.
@@ -30,6 +30,9 @@
 //! - `optimize_pressure_capped` (work-discs over p at γ = 0.3, capped, hb): 1.3 ms; 100 ms.
 //! - `optimize_pressure_capped_mhb` (the same by multi-harmonic balance, the default): 38 ms
 //!   (load 1.9); 55 ms on 2026-12-21 (the run below); 100 ms.
+//! - `optimize_pressure_capped_mhb_limited` (the same subject to `peak-a1<=1.5`: the optimum on
+//!   the limit's edge by bisection): 149 ms against 52 ms without the limit, one run, load 1.6,
+//!   2026-12-21; no target.
 //! - `map_mhb_32` (peak a1 over γ ∈ [0.05, 5] on 32 × 32 p ∈ [2·10⁴, 2·10⁵] × C ∈ [0.3, 3],
 //!   capped, mhb, both cores): 44 s (bench, three runs, quiet); on 2026-12-21 114 s (bench), 110 s
 //!   in a single run against 79 s for the build before the climb's fix (below); 10 s.
@@ -210,6 +213,7 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
         map_mhb_workload()?,
         optimize_workload()?,
         optimize_mhb_workload()?,
+        optimize_limited_workload()?,
     ])
 }
 
@@ -311,20 +315,35 @@ fn map_run(name: &'static str, spec: MapSpec) -> Workload {
 
 /// `optimize_pressure_capped` by multi-harmonic balance.
 fn optimize_mhb_workload() -> Result<Workload, ModelError> {
-    optimize_by("optimize_pressure_capped_mhb", Solver::MultiHarmonic)
+    optimize_by("optimize_pressure_capped_mhb", Solver::MultiHarmonic, &[])
+}
+
+/// The same subject to a1 ≤ 1.5 at that γ: the optimum on the limit's edge, by bisection.
+fn optimize_limited_workload() -> Result<Workload, ModelError> {
+    optimize_by(
+        "optimize_pressure_capped_mhb_limited",
+        Solver::MultiHarmonic,
+        &["peak-a1<=1.5"],
+    )
 }
 
 fn optimize_workload() -> Result<Workload, ModelError> {
-    optimize_by("optimize_pressure_capped", Solver::HarmonicBalance)
+    optimize_by("optimize_pressure_capped", Solver::HarmonicBalance, &[])
 }
 
-/// work-discs over p ∈ [1e4, 1e6] at γ = 0.3, capped, the paper's data otherwise.
-fn optimize_by(name: &'static str, solver: Solver) -> Result<Workload, ModelError> {
+/// work-discs over p ∈ [1e4, 1e6] at γ = 0.3, capped, the paper's data otherwise, subject to
+/// `limits`.
+fn optimize_by(
+    name: &'static str,
+    solver: Solver,
+    limits: &[&str],
+) -> Result<Workload, ModelError> {
     let base = DamperParams {
         backbone: Backbone::Capped,
         ..DamperParams::default()
     };
-    let study = Study::new(Objective::WorkDiscs, Band::At(0.3), Some(solver).into())?;
+    let study = Study::new(Objective::WorkDiscs, Band::At(0.3), Some(solver).into())?
+        .with_limits(crate::model::limits::Limits::parse(limits)?)?;
     let spec = OptimizeSpec::new(Key::P, (1e4, 1e6), None, DEFAULT_SCAN, study, base)?;
     Ok(Workload {
         name,

@@ -55,7 +55,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
                 Ok(w) => all.push(w),
                 Err(why) => {
                     results.insert(name.into(), json!({ "skipped": why }));
-                    table.push_str(&format!("{name:<34} skipped: {why}\n"));
+                    table.push_str(&format!("{name:<38} skipped: {why}\n"));
                 }
             }
         }
@@ -67,7 +67,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         let (median, runs) = median_seconds(&mut w.run).map_err(CliError::Run)?;
         results.insert(w.name.into(), json!({"median_s": median, "runs": runs}));
         table.push_str(&format!(
-            "{:<34} median {:>12.3} µs  ({runs} runs)\n",
+            "{:<38} median {:>12.3} µs  ({runs} runs)\n",
             w.name,
             median * 1e6
         ));
