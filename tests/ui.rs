@@ -1168,3 +1168,42 @@ fn a_presentation_animates_and_gives_the_designer_s_own_state_back_at_the_end() 
     assert!(e.presenting().is_none());
     assert_eq!(e.state, mine);
 }
+
+#[test]
+fn reset_to_the_paper_resets_the_design_and_keeps_the_view() {
+    let mut h = harness(AppState {
+        params: DamperParams {
+            p: 1.5e5,
+            mu: 0.3,
+            ..DamperParams::default()
+        },
+        gamma_max: 3.0,
+        x_unit: damper_explorer::units::XUnit::Rpm,
+        order: 3.0,
+        amp_unit: damper_explorer::units::AmpUnit::Degree,
+        log_amplitude: false,
+        first_harmonic_overlay: true,
+        ..still()
+    });
+    settle(&mut h);
+    let before = h.state().explorer.state.clone();
+    h.get_by_label("Reset to the paper").click();
+    settle(&mut h);
+    let s = &h.state().explorer.state;
+    let paper = AppState::default();
+    assert_eq!(s.params, paper.params);
+    assert_eq!(
+        (s.gamma_min, s.gamma_max),
+        (paper.gamma_min, paper.gamma_max)
+    );
+    assert_eq!(
+        (s.x_unit, s.order, s.amp_unit, s.log_amplitude),
+        (
+            before.x_unit,
+            before.order,
+            before.amp_unit,
+            before.log_amplitude
+        )
+    );
+    assert!(s.first_harmonic_overlay && !s.animate && s.dark == before.dark);
+}

@@ -177,11 +177,12 @@ pub fn show_with(
     let mut message = None;
     ui.heading("Damper");
     ui.horizontal(|ui| {
-        if ui.button("Reset to the paper").clicked() {
-            *state = AppState {
-                dark: state.dark,
-                ..AppState::default()
-            };
+        if ui
+            .button("Reset to the paper")
+            .on_hover_text("the paper's data, no family, the default γ range; the view is kept")
+            .clicked()
+        {
+            *state = paper_keeping_view(state);
             family_text.clear();
         }
         egui::ComboBox::new("preset", "preset")
@@ -336,6 +337,23 @@ fn units_ui(ui: &mut Ui, state: &mut AppState) {
                 ui.selectable_value(&mut state.amp_unit, u, amp_unit_text(u));
             }
         });
+}
+
+/// The paper's design (data, no family, the default γ grid and selected γ) in the view the
+/// user has set up: theme, animation, units, axes, the amplitudes shown, the solver and the
+/// overlay stay as they are.
+pub fn paper_keeping_view(state: &AppState) -> AppState {
+    let paper = AppState::default();
+    AppState {
+        params: paper.params,
+        family: paper.family,
+        gamma_min: paper.gamma_min,
+        gamma_max: paper.gamma_max,
+        gamma_points: paper.gamma_points,
+        log_gamma: paper.log_gamma,
+        selected_gamma: paper.selected_gamma,
+        ..state.clone()
+    }
 }
 
 pub fn x_unit_text(u: XUnit) -> &'static str {
