@@ -20,8 +20,9 @@
 //!   in mm, G in GPa), logarithmic where the range is wide, with typed entry, a tooltip (symbol,
 //!   meaning, the paper's value as written, e.g. "0.60 10⁵ N/m²", whether it is an assumption)
 //!   and a reset; "Reset to the paper" (the data, family and γ grid; the view is kept); the
-//!   coupling and backbone switches; presets (the paper, Figs. 3–6); a family builder (the parameter to vary and its values, one curve each); the γ
-//!   range and axes; a1 and a2; the units.
+//!   coupling and backbone switches; presets (the paper, Figs. 3–6); a family builder (the
+//!   parameter to vary and its values, one curve each); the γ range and axes; a1 and a2; the
+//!   units.
 //! - Units: the frequency axis as the paper's γ = ω/ω0, as the excitation frequency f = γω0/2π
 //!   in Hz, or as the engine speed in rpm at which engine order N excites it, 60 γω0/(2πN) (N
 //!   from 0.5 to 48, 2 by default: a four-stroke four-cylinder engine); amplitudes as a = A/φst,
