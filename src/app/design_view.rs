@@ -374,16 +374,11 @@ fn limit_controls(ui: &mut Ui, limit: &mut Option<Limit>) {
                     }
                 });
             egui::ComboBox::new("design-limit-relation", "")
-                .selected_text(relation_text(l.relation))
+                .selected_text(l.relation.sign())
                 .width(40.0)
                 .show_ui(ui, |ui| {
-                    for r in [
-                        Relation::Below,
-                        Relation::AtMost,
-                        Relation::AtLeast,
-                        Relation::Above,
-                    ] {
-                        ui.selectable_value(&mut l.relation, r, relation_text(r));
+                    for r in Relation::ALL {
+                        ui.selectable_value(&mut l.relation, r, r.sign());
                     }
                 });
             let unit = l.objective.info().unit;
@@ -399,15 +394,6 @@ fn limit_controls(ui: &mut Ui, limit: &mut Option<Limit>) {
                     .suffix(suffix),
             );
         }
-    }
-}
-
-fn relation_text(r: Relation) -> &'static str {
-    match r {
-        Relation::Below => "<",
-        Relation::AtMost => "≤",
-        Relation::AtLeast => "≥",
-        Relation::Above => ">",
     }
 }
 

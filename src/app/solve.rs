@@ -39,8 +39,11 @@ impl Explorer {
     /// While a slider is dragged it waits for the drag's end where it would not fit a frame.
     pub fn first_harmonic_if_needed(&mut self) {
         let wanted = self.state.first_harmonic_overlay && self.state.solver.multi;
-        let inputs = match self.state.solve_inputs() {
-            Ok(mut i) if wanted => {
+        if !wanted && self.first_harmonic_inputs.is_none() {
+            return;
+        }
+        let inputs = match wanted.then(|| self.state.solve_inputs()) {
+            Some(Ok(mut i)) => {
                 i.solver = crate::model::solver::SolverSpec::first_harmonic();
                 let solver = i.solver;
                 i.specs

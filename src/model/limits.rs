@@ -25,6 +25,24 @@ pub enum Relation {
 }
 
 impl Relation {
+    pub const ALL: [Relation; 4] = [
+        Relation::Below,
+        Relation::AtMost,
+        Relation::AtLeast,
+        Relation::Above,
+    ];
+
+    /// The sign as a reader writes it: <, ≤, ≥, >.
+    pub fn sign(self) -> &'static str {
+        match self {
+            Relation::Below => "<",
+            Relation::AtMost => "≤",
+            Relation::AtLeast => "≥",
+            Relation::Above => ">",
+        }
+    }
+
+    /// The sign as the command line takes it: <, <=, >=, >.
     pub fn symbol(self) -> &'static str {
         match self {
             Relation::Below => "<",

@@ -391,23 +391,23 @@ fn first_broken(spec: &OptimizeSpec, e: &Evaluation) -> Option<Limit> {
 fn unmet(spec: &OptimizeSpec, scan: &[(f64, Evaluation)]) -> Option<String> {
     let mut parts = Vec::new();
     for (k, limit) in spec.study.limits.iter().enumerate() {
-        let values = scan
-            .iter()
-            .filter_map(|(x, e)| e.limits.get(k).and_then(|l| l.value).map(|v| (*x, v)));
-        let low = matches!(limit.relation, Relation::Below | Relation::AtMost);
-        let closest = values.reduce(|a, b| {
-            if (low && b.1 < a.1) || (!low && b.1 > a.1) {
-                b
-            } else {
-                a
-            }
-        });
         if scan
             .iter()
             .any(|(_, e)| e.limits.get(k).is_some_and(|l| l.holds))
         {
             continue;
         }
+        let low = matches!(limit.relation, Relation::Below | Relation::AtMost);
+        let closest = scan
+            .iter()
+            .filter_map(|(x, e)| e.limits.get(k).and_then(|l| l.value).map(|v| (*x, v)))
+            .reduce(|a, b| {
+                if (low && b.1 < a.1) || (!low && b.1 > a.1) {
+                    b
+                } else {
+                    a
+                }
+            });
         parts.push(match closest {
             Some((x, v)) => format!(
                 "{} (the scan's {} is {} at {} = {})",
