@@ -599,3 +599,41 @@ fn a_verdict_that_cannot_be_told_is_none_and_flagged() {
         "{e:?}"
     );
 }
+
+/// Far above the resonance (γ = 10³, 10⁴) the simulation started on the motion stays on it:
+/// a1 within 10⁻³ over 1 000 periods while a lightly damped slow mode beats in a2 without
+/// growing. Hill's method reads an exponent of +0.008 ω there that no motion shows, and the
+/// bounded check cannot settle the beat, so the verdict must not be "unstable", in every
+/// coupling × backbone variant.
+#[test]
+fn far_above_the_resonance_the_motion_is_not_called_unstable() {
+    use damper_explorer::model::params::Coupling;
+    for coupling in [Coupling::Printed, Coupling::Housing] {
+        for backbone in [Backbone::Microslip, Backbone::Capped] {
+            let p = DamperParams {
+                coupling,
+                backbone,
+                ..Default::default()
+            };
+            let solver = solver_for(&p, &mhb_spec(None)).unwrap();
+            for g in [1e3, 1e4] {
+                let pt = solver.solve_at(g);
+                let s = &pt.solutions[0];
+                let opts = SimOptions {
+                    periods_max: 1000,
+                    start: Start::Harmonic {
+                        a1: s.a1,
+                        phase1: s.phase1,
+                        a2: s.a2,
+                        phase2: s.phase2,
+                    },
+                    ..Default::default()
+                };
+                let r = simulate(&p, g, &opts, &AtomicBool::new(false)).unwrap();
+                let case = format!("{coupling:?} + {backbone:?} at γ = {g}");
+                assert!(rel(r.a1, s.a1) < 1e-3, "{case}: {} vs {}", r.a1, s.a1);
+                assert_ne!(s.stable, Some(false), "{case}");
+            }
+        }
+    }
+}

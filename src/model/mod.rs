@@ -236,7 +236,9 @@
 //!   meaningful exponents the four of smallest |Im λ|. A verdict other than stable is checked in
 //!   the time domain: where the simulation started on the solution's first harmonics (at most 200
 //!   periods of at most 5000 steps) settles on the same motion, within 2 %, the solution is stable
-//!   (Hill's reading of the friction element can show instabilities no motion has; see §13). A
+//!   (Hill's reading of the friction element can show instabilities no motion has; see §13);
+//!   where it has not settled, "unstable" stands only if its gap to the motion grew by half from
+//!   the run's first quarter, and the verdict is otherwise unknown (`null`). A
 //!   point Newton cannot close says why (`"why"`) after a bounded number of tries: Newton stops
 //!   where eight iterations do not lower the residual by a tenth, and two failures in a row end
 //!   the choice of H.
@@ -313,7 +315,10 @@
 //! the verdicts in the jump region itself are unchanged. Where the simulation does not settle (35
 //! points there, all with the heavy ring's slow decay: after 5000 periods it sits on the balance's
 //! motion to four digits) Hill says stable. Over the figure families of the paper's data no
-//! verdict contradicts the simulation.
+//! verdict contradicts the simulation. Far above the resonance (the paper's data at γ = 10³ and
+//! 10⁴) Hill's method reads an exponent of +0.008 ω and +0.002 ω, yet the simulation started on
+//! the motion keeps a1 within 2·10⁻⁴ over 800 periods while a lightly damped slow mode beats in
+//! a2 (a gap of 6–8 % and 17–18 % that neither grows nor settles): the verdict there is `null`.
 //!
 //! The first harmonic's slow convergence with the cap is not monotone either. With
 //! p = 8·10⁴ N/m² at γ = 0.080 (simulation a1 = 2.3249, the same to 5·10⁻⁵ with 8 times the

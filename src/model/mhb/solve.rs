@@ -46,6 +46,9 @@ const STICK_SHARE: f64 = 0.6;
 const CONFIRM_PERIODS: usize = 200;
 const CONFIRM_STEPS: usize = 5_000;
 const CONFIRM_GAP: f64 = 0.02;
+/// A check run that has not settled leaves the motion where its gap grows by more than this
+/// from a quarter of the way in to the end.
+const LEAVING_GROWTH: f64 = 1.5;
 
 /// A harmonic need beyond this many times the most allowed is not pursued (see `solve`).
 const UNREACHABLE: usize = 2;
@@ -567,27 +570,39 @@ impl Mhb {
     fn settles_on(&self, st: &SteadyState, omega: f64) -> Settles {
         use crate::model::time_domain::{SimOptions, Start, simulate};
         let gamma = omega / self.derived.omega0;
-        let opts = SimOptions {
-            periods_max: CONFIRM_PERIODS,
-            max_steps_per_period: CONFIRM_STEPS,
-            start: Start::Harmonic {
-                a1: st.a1,
-                phase1: st.phase1,
-                a2: st.a2,
-                phase2: st.phase2,
-            },
-            ..SimOptions::default()
+        let run = |periods: usize| {
+            let opts = SimOptions {
+                periods_max: periods,
+                max_steps_per_period: CONFIRM_STEPS,
+                start: Start::Harmonic {
+                    a1: st.a1,
+                    phase1: st.phase1,
+                    a2: st.a2,
+                    phase2: st.phase2,
+                },
+                ..SimOptions::default()
+            };
+            let never = std::sync::atomic::AtomicBool::new(false);
+            simulate(&self.params, gamma, &opts, &never).ok()
         };
-        let never = std::sync::atomic::AtomicBool::new(false);
-        let Ok(r) = simulate(&self.params, gamma, &opts, &never) else {
+        let gap = |r: &crate::model::time_domain::SimResult| {
+            let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(f64::MIN_POSITIVE);
+            rel(r.a1, st.a1).max(rel(r.a2, st.a2))
+        };
+        let Some(last) = run(CONFIRM_PERIODS) else {
             return Settles::Undecided;
         };
-        let near = |a: f64, b: f64| (a - b).abs() <= CONFIRM_GAP * b.abs();
-        match (r.converged, near(r.a1, st.a1) && near(r.a2, st.a2)) {
+        match (last.converged, gap(&last) <= CONFIRM_GAP) {
             (true, true) => Settles::Onto,
-            // settled, or on its way, away from the motion
-            (_, false) => Settles::Elsewhere,
+            (true, false) => Settles::Elsewhere,
             (false, true) => Settles::Undecided,
+            // still on its way: leaving only where the gap grows from a quarter of the way in
+            // (a lightly damped slow mode beats about the motion and holds the gap above the
+            // bound without growing: the paper's data at γ 1e3 and 1e4)
+            (false, false) => match run(CONFIRM_PERIODS / 4) {
+                Some(early) if gap(&last) <= LEAVING_GROWTH * gap(&early) => Settles::Undecided,
+                _ => Settles::Elsewhere,
+            },
         }
     }
 
