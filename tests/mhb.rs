@@ -637,3 +637,47 @@ fn far_above_the_resonance_the_motion_is_not_called_unstable() {
         }
     }
 }
+
+/// The answer is continuous in the mean torque: with the cap and |Mm| from 10⁻³⁰⁰ to 10⁻⁷ N m
+/// every point of a sweep through gross slip is answered (Newton stalled at 7 of 12 below
+/// 10⁻¹¹), by multi-harmonic balance and by first-harmonic balance alike, within 10⁻³ of the
+/// answer with Mm = 10⁻⁶ N m (above the negligible share, solved with its mean unknowns), and
+/// within 1 % of the simulation with Mm = 10⁻¹² N m.
+#[test]
+fn a_negligible_mean_torque_gives_the_answer_of_a_small_one() {
+    let at = |mm: f64| DamperParams {
+        backbone: Backbone::Capped,
+        mm,
+        ..Default::default()
+    };
+    let grid = GammaGrid::new(0.05, 5.0, 12, false).unwrap();
+    let small = solver_for(&at(1e-6), &mhb_spec(None)).unwrap().sweep(&grid);
+    for mm in [1e-300, -1e-15, 1e-12, 1e-9] {
+        let pts = solver_for(&at(mm), &mhb_spec(None)).unwrap().sweep(&grid);
+        for (pt, s) in pts.iter().zip(&small) {
+            let (a, b) = (&pt.solutions[0], &s.solutions[0]);
+            assert!(rel(a.a1, b.a1) < 1e-3, "Mm = {mm} γ = {}", pt.gamma);
+        }
+        let hb = SolverSpec {
+            kind: Some(Solver::HarmonicBalance),
+            ..SolverSpec::default()
+        };
+        let first = solver_for(&at(mm), &hb).unwrap().sweep(&grid);
+        assert!(first.iter().all(|pt| !pt.solutions.is_empty()), "Mm = {mm}");
+    }
+    let p = at(1e-12);
+    let solver = solver_for(&p, &mhb_spec(None)).unwrap();
+    for g in [0.5, 1.4, 2.3] {
+        let r = sim(&p, g);
+        assert!(r.converged, "γ = {g}");
+        let s = nearest(&solver.solve_at(g).solutions, &r).clone();
+        assert!(
+            rel(s.a1, r.a1) < 0.01 && rel(s.a2, r.a2) < 0.01,
+            "γ = {g}: mhb {} {} sim {} {}",
+            s.a1,
+            s.a2,
+            r.a1,
+            r.a2
+        );
+    }
+}

@@ -194,7 +194,8 @@ impl Solver {
     /// backbone with a mean torque, which the others cannot represent where the discs ratchet
     /// (model docs §9).
     pub fn first_harmonic_for(params: &DamperParams) -> Solver {
-        if params.backbone == Backbone::Capped && params.mm != 0.0 {
+        let ms = params.derived().map_or(f64::INFINITY, |d| d.ms);
+        if params.backbone == Backbone::Capped && params.mean_disc_torque(ms) != 0.0 {
             Solver::MultiHarmonic
         } else if params.coupling == Coupling::Printed && params.backbone == Backbone::Microslip {
             Solver::ClosedForm

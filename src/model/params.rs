@@ -367,6 +367,13 @@ impl Default for DamperParams {
     }
 }
 
+/// A mean torque on the discs below this share of their slip torque counts as none in the
+/// balances: the drift and the shift of the motion it causes lie far below every solver's
+/// tolerance, while the equations of the mean (and the ratchet's switch at gross slip) grow
+/// singular as it vanishes: Newton stalled below about 10⁻¹² of Ms, where Mm = 0 answers.
+/// The simulation keeps Mm as given.
+pub const NEGLIGIBLE_MEAN_TORQUE: f64 = 1e-9;
+
 impl DamperParams {
     pub fn get(&self, key: Key) -> f64 {
         match key {
@@ -435,6 +442,17 @@ impl DamperParams {
             check(info, self.get(info.key))?;
         }
         Ok(())
+    }
+
+    /// The mean friction torque on the discs, Mm·I2/(I1 + I2 + I3) [N m], as the balances take
+    /// it: zero where it is below [`NEGLIGIBLE_MEAN_TORQUE`] of the slip torque `ms`.
+    pub fn mean_disc_torque(&self, ms: f64) -> f64 {
+        let mean = self.mm * self.i2 / (self.i1 + self.i2 + self.i3);
+        if mean.abs() <= NEGLIGIBLE_MEAN_TORQUE * ms {
+            0.0
+        } else {
+            mean
+        }
     }
 
     /// Validates, then computes every derived quantity.

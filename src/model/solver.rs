@@ -86,7 +86,7 @@ pub fn multi_harmonic(params: &DamperParams, mhb: MhbSettings) -> Result<MhbSolv
 /// The mean friction torque Mm·I2/(I1 + I2 + I3) [N m], or why no steady state exists.
 fn steady_state_exists(params: &DamperParams) -> Result<f64, ModelError> {
     let derived = params.derived()?;
-    let mean = params.mm * params.i2 / (params.i1 + params.i2 + params.i3);
+    let mean = params.mean_disc_torque(derived.ms);
     if params.backbone == Backbone::Capped && mean.abs() >= derived.ms {
         return Err(ModelError::NoSteadyState(format!(
             "no steady state exists: the mean engine torque puts a mean torque of {} N m on the \

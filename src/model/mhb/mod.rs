@@ -8,7 +8,11 @@
 //! the friction loop sits. The loop has room r = Ms − h above and below (h its half height):
 //! for |σ| ≤ r it is closed and centred at the torque σ; past ±r the discs ratchet, forward or
 //! backward, at a drift rate growing with |σ| − r. (The √ law has no cap: σ is its loop's
-//! centre.) The means of φ1 and φ2 themselves enter nothing and are left out.
+//! centre.) The means of φ1 and φ2 themselves enter nothing and are left out. A mean torque on
+//! the discs below 10⁻⁹ of Ms counts as none ([`NEGLIGIBLE_MEAN_TORQUE`]): the mean equations
+//! grow singular as it vanishes, and what it changes lies far below the tolerance.
+//!
+//! [`NEGLIGIBLE_MEAN_TORQUE`]: super::params::NEGLIGIBLE_MEAN_TORQUE
 //!
 //! The equations are the Galerkin projections of the reduced equations of motion (model docs
 //! §2) on each harmonic kept, and their means where the mean unknowns are, divided by the
@@ -169,7 +173,7 @@ impl Mhb {
         settings.validate()?;
         let derived = params.derived()?;
         let friction = Friction::of(params, &derived);
-        let mean_torque = params.mm * params.i2 / (params.i1 + params.i2 + params.i3);
+        let mean_torque = params.mean_disc_torque(derived.ms);
         Ok(Mhb {
             params: *params,
             derived,
@@ -181,7 +185,7 @@ impl Mhb {
                 0.0
             },
             mean_torque,
-            symmetric: params.mm == 0.0,
+            symmetric: mean_torque == 0.0,
             sigma_unit: match params.backbone {
                 Backbone::Capped => derived.ms,
                 Backbone::Microslip => params.m0,
