@@ -774,11 +774,31 @@ fn negative_numbers_and_options_that_do_not_apply_are_refused_by_name() {
             vec!["simulate", "--preset", "fig3", "--gamma", "0.9"],
             "the preset's first curve",
         ),
+        (
+            vec!["sweep", "--gamma", "0.5", "--harmonics", "4"],
+            "odd harmonics only, so those up to 3 are solved",
+        ),
+        (
+            vec!["link", "--harmonics", "2"],
+            "odd harmonics only, so those up to 1 are solved",
+        ),
     ] {
         let o = run(&args);
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));
         assert!(stderr(&o).contains(note), "{args:?}: {}", stderr(&o));
     }
+    // with a mean torque every harmonic is solved, and nothing is said
+    let o = run(&[
+        "sweep",
+        "--gamma",
+        "0.5",
+        "--harmonics",
+        "4",
+        "--set",
+        "mm=5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("odd harmonics"), "{}", stderr(&o));
 }
 
 /// A part whose cells were edited by hand (a forged value would move the best cell) is refused

@@ -126,6 +126,7 @@ pub fn state(
 ) -> Result<AppState, CliError> {
     let args = params;
     let curves = args.curves()?;
+    solver.mhb.note_narrowed(curves.iter().map(|c| &c.params));
     let preset = sweep::preset(args.preset.as_deref().unwrap_or("paper"))?;
     // the panel shows the base parameters; the family varies one of them
     let base = ParamArgs {

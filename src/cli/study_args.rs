@@ -55,6 +55,7 @@ impl StudyArgs {
         let limits = Limits::parse(&self.subject_to)?;
         let study = Study::new(objective, band, solver)?.with_limits(limits)?;
         let base = self.params.single()?;
+        self.mhb.note_narrowed([&base]);
         study.check(&base)?;
         Ok((study, base))
     }

@@ -5,11 +5,11 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use super::{CliError, Format, Output, ParamArgs};
-use crate::model::ModelError;
 use crate::model::grid::{GammaGrid, Point, Solver};
 use crate::model::mhb::MhbSettings;
 use crate::model::solver::{SolverSpec, solver_for};
 use crate::model::sweep;
+use crate::model::{DamperParams, ModelError};
 use crate::report;
 use crate::units::{self, XUnit};
 
@@ -75,6 +75,23 @@ impl MhbArgs {
         self.settings()
     }
 
+    /// Says on stderr where `--harmonics H` is narrowed: with no mean torque the motion is
+    /// half-wave symmetric, so an even H solves the odd harmonics up to H − 1.
+    pub fn note_narrowed<'a>(&self, params: impl IntoIterator<Item = &'a DamperParams>) {
+        let Some(h) = self.harmonics.filter(|h| h % 2 == 0) else {
+            return;
+        };
+        let symmetric =
+            |p: &DamperParams| p.derived().is_ok_and(|d| p.mean_disc_torque(d.ms) == 0.0);
+        if params.into_iter().any(symmetric) {
+            eprintln!(
+                "note: --harmonics {h}: with no mean torque the motion has odd harmonics only, \
+                 so those up to {} are solved",
+                h - 1
+            );
+        }
+    }
+
     fn settings(&self) -> Result<MhbSettings, CliError> {
         if self.harmonics.is_some() && self.mhb_tol.is_some() {
             return Err(CliError::Input(
@@ -103,6 +120,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         ..SolverSpec::default()
     };
     let curves = args.params.curves()?;
+    args.mhb.note_narrowed(curves.iter().map(|c| &c.params));
     // every curve's solver before the first byte: a bad one is refused with nothing written
     let solvers = curves
         .iter()
