@@ -47,11 +47,11 @@
 //!   another combination is an error that names `hb`), `--solver hb` first-harmonic balance (it
 //!   refuses a point of the capped backbone with a mean torque, where the discs can ratchet, and
 //!   names `mhb`). Multi-harmonic balance: `--harmonics H` keeps exactly the harmonics up to H (1
-//!   to 81; odd ones only where Mm = 0, an even H said on stderr), otherwise H is chosen per point to `--mhb-tol` (default
-//!   10⁻³: the highest two harmonics kept carry less than that share of the first, and H reaches
-//!   past the superharmonic resonance the motion's own stiffness puts at γ_eff/γ, unless that is
-//!   beyond twice the most allowed: so far below the resonance the motion is quasi-static and the
-//!   tail alone decides).
+//!   to 81; odd ones only where Mm = 0, which an even H says on stderr), otherwise H is chosen
+//!   per point to `--mhb-tol` (default 10⁻³: the highest two harmonics kept carry less than that
+//!   share of the first, and H reaches past the superharmonic resonance the motion's own
+//!   stiffness puts at γ_eff/γ, unless that is beyond twice the most allowed: so far below the
+//!   resonance the motion is quasi-static and the tail alone decides).
 //!
 //! # `sweep`: JSON and CSV
 //!
