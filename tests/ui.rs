@@ -925,6 +925,17 @@ fn the_keyboard_and_the_wheel_step_the_sliders_and_a_pasted_link_opens() {
         "{:?}",
         e.status()
     );
+    // Ctrl+C (egui's copy event) hands the state's link to the platform's clipboard
+    h.event(egui::Event::Copy);
+    h.step();
+    let want = damper_explorer::app::link::encode(&h.state().explorer.state);
+    let copied: Vec<&egui::OutputCommand> = h.output().platform_output.commands.iter().collect();
+    assert!(
+        copied
+            .iter()
+            .any(|c| matches!(c, egui::OutputCommand::CopyText(t) if *t == want)),
+        "{copied:?}"
+    );
 }
 
 #[test]

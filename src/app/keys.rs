@@ -9,7 +9,7 @@ use super::toolbar::Action;
 use super::{Explorer, link};
 
 /// Every shortcut, as the sheet shows it.
-pub const SHORTCUTS: [(&str, &str); 15] = [
+pub const SHORTCUTS: [(&str, &str); 16] = [
     ("Tab, Shift+Tab", "next, previous slider"),
     ("Left, Right", "small step of the focused slider"),
     ("PageUp, PageDown", "large step of the focused slider"),
@@ -19,6 +19,10 @@ pub const SHORTCUTS: [(&str, &str); 15] = [
     ("Ctrl+Shift+Z, Ctrl+Y", "redo"),
     ("Ctrl+S", "save the parameter set (NAME.toml)"),
     ("Ctrl+O", "load the parameter set (NAME.toml)"),
+    (
+        "Ctrl+C",
+        "copy the link of this state (where no text is selected)",
+    ),
     ("Ctrl+V", "open a link pasted over the window"),
     ("F11", "presentation mode on / off"),
     (
@@ -92,6 +96,14 @@ impl Explorer {
             });
             if let Some(text) = pasted {
                 self.open_link(&text);
+            }
+            // Ctrl+C copies the link, unless it copies a selected label's text
+            let copy = ctx.input(|i| i.events.iter().any(|e| matches!(e, Event::Copy)));
+            let selected = ctx
+                .plugin_opt::<egui::text_selection::LabelSelectionState>()
+                .is_some_and(|p| p.lock().has_selection());
+            if copy && !selected {
+                self.perform(ctx, Action::CopyLink);
             }
         }
         // Tab from a slider goes to the next slider, past the fields and buttons between them

@@ -91,8 +91,9 @@
 //!   CSV gains the frequency column of the unit shown), an SVG of the resonance plot (axes,
 //!   ticks, labels, legend, dashes, shaded ranges, as the window draws it), or a PNG of the whole
 //!   explorer or of the resonance plot alone, at any size (rendered offscreen on a thread, so the
-//!   window stays live). Every write is atomic. Copy link puts the state on the clipboard (see
-//!   Links). The last state is restored on the next start
+//!   window stays live). Every write is atomic. Copy link (or Ctrl+C where no text is selected)
+//!   puts the state on the system clipboard (see Links), which eframe's clipboard feature
+//!   reaches on X11 and Wayland. The last state is restored on the next start
 //!   (`$XDG_CONFIG_HOME/damper-explorer/state.toml`, or `$DAMPER_EXPLORER_STATE`); a broken file
 //!   is reported and left untouched.
 //! - Presentation mode (Present, F11, or `damper-explorer --present`): full screen, type and
