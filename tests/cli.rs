@@ -576,7 +576,7 @@ fn render_writes_an_svg_of_the_resonance_plot() {
         "a = A/φst",
         "a1",
         "a2",
-        "p = 80000 N/m² · multi-harmonic",
+        "p = 0.80 × 10⁵ N/m² · multi-harmonic",
         "0.1",
         "1",
     ] {

@@ -692,7 +692,7 @@ fn the_pressure_tooltip_shows_the_papers_value_as_written() {
     settle(&mut h);
     h.get_by_role_and_label(Role::Slider, "p").hover();
     settle(&mut h);
-    h.get_by_label_contains("paper value 0.60 10⁵ N/m²");
+    h.get_by_label_contains("paper value 0.60 × 10⁵ N/m²");
     assert!(h.query_by_label_contains("0.6000000000000001").is_none());
 }
 

@@ -235,10 +235,10 @@ pub fn about(seconds: f64) -> String {
     }
 }
 
-/// A key's value in its engineering unit, as the sliders show it: "0.600 10⁵ N/m²".
+/// A key's value in its engineering unit, as the sliders show it: "0.600 × 10⁵ N/m²".
 pub fn show_key(key: Key, si: f64) -> String {
     let sc = ui_scale(key);
-    format!("{} {}", units::sig(si * sc.factor, 3), sc.unit)
+    format!("{}{}", units::sig(si * sc.factor, 3), sc.suffix())
 }
 
 type Job = Box<dyn FnOnce() + Send>;

@@ -18,7 +18,7 @@
 //!
 //! - Left: every parameter of the model as a slider in engineering units (p in 10⁵ N/m², lengths
 //!   in mm, G in GPa), logarithmic where the range is wide, with typed entry, a tooltip (symbol,
-//!   meaning, the paper's value as written, e.g. "0.60 10⁵ N/m²", whether it is an assumption)
+//!   meaning, the paper's value as written, e.g. "0.60 × 10⁵ N/m²", whether it is an assumption)
 //!   and a reset; "Reset to the paper" (the data, family and γ grid; the view is kept); the
 //!   coupling and backbone switches; presets (the paper, Figs. 3–6); a family builder (the
 //!   parameter to vary and its values, one curve each); the γ range and axes; a1 and a2; the

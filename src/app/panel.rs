@@ -64,15 +64,19 @@ fn param_slider(
             .clamping(egui::SliderClamping::Never)
             .logarithmic(sc.log)
             .smallest_positive(sc.min.max(1e-3))
-            .suffix(format!(" {}", sc.unit))
+            .suffix(sc.suffix())
             .text(info.symbol);
         let mut tip = format!(
-            "{} ({}), {} · paper value {} {}{}",
+            "{} ({}), {} · paper value {}{}{}",
             info.meaning,
             info.name,
-            sc.unit,
+            if sc.unit == "–" {
+                "dimensionless"
+            } else {
+                sc.unit
+            },
             units::tidy(paper * sc.factor, 2),
-            sc.unit,
+            sc.suffix(),
             if info.from_paper {
                 ""
             } else {

@@ -171,7 +171,14 @@ impl AppState {
         self.params.validate()?;
         match &self.family {
             Some(f) if !f.values.is_empty() => {
-                sweep::family(&self.params, Key::parse(&f.key)?, &f.values)
+                // labelled as the slider shows the value
+                let key = Key::parse(&f.key)?;
+                let sc = ui_scale(key);
+                let mut specs = sweep::family(&self.params, key, &f.values)?;
+                for (c, v) in specs.iter_mut().zip(&f.values) {
+                    c.label = format!("{} = {}", key.info().symbol, sc.show(*v));
+                }
+                Ok(specs)
             }
             _ => Ok(vec![CurveSpec {
                 label: "current".into(),
@@ -310,6 +317,31 @@ pub struct UiScale {
     pub log: bool,
 }
 
+impl UiScale {
+    /// What follows a value in this unit: "× 10⁵ N/m²" for a unit that is a power of ten,
+    /// nothing for a dimensionless one.
+    pub fn suffix(&self) -> String {
+        match self.unit {
+            "–" => String::new(),
+            u if u.starts_with("10") => format!(" × {u}"),
+            u => format!(" {u}"),
+        }
+    }
+
+    /// A value given in SI as its slider shows it, rounded to three significant digits where
+    /// it needs more: "0.60 × 10⁵ N/m²", "0.24", "0.640 × 10⁵ N/m²" for 63962.59 N/m².
+    pub fn show(&self, si: f64) -> String {
+        let v = si * self.factor;
+        let exact = units::tidy(v, 2);
+        let digits = exact
+            .trim_start_matches(['-', '0', '.'])
+            .replace('.', "")
+            .len();
+        let text = if digits <= 3 { exact } else { units::sig(v, 3) };
+        format!("{text}{}", self.suffix())
+    }
+}
+
 pub fn ui_scale(key: Key) -> UiScale {
     let s = |unit, factor, min, max, log| UiScale {
         unit,
@@ -348,6 +380,41 @@ pub const GROUPS: [(&str, &[Key]); 6] = [
 mod tests {
     use super::*;
     use crate::model::KEYS;
+
+    /// A tour's transition passes through values like 63962.590614671775 N/m²: the legend
+    /// shows them rounded, in the slider's unit, with a multiplication sign before a power of
+    /// ten and no unit sign for a dimensionless key.
+    #[test]
+    fn family_labels_are_rounded_in_the_slider_s_units() {
+        let mut s = AppState {
+            family: Some(Family {
+                key: "p".into(),
+                values: vec![63962.590614671775, 0.6e5, 1.25e5],
+            }),
+            ..AppState::default()
+        };
+        let labels = |s: &AppState| -> Vec<String> {
+            s.specs().unwrap().into_iter().map(|c| c.label).collect()
+        };
+        assert_eq!(
+            labels(&s),
+            [
+                "p = 0.640 × 10⁵ N/m²",
+                "p = 0.60 × 10⁵ N/m²",
+                "p = 1.25 × 10⁵ N/m²"
+            ]
+        );
+        s.family = Some(Family {
+            key: "mu".into(),
+            values: vec![0.24, 0.3412345],
+        });
+        assert_eq!(labels(&s), ["μ = 0.24", "μ = 0.341"]);
+        s.family = Some(Family {
+            key: "c".into(),
+            values: vec![1.0691331726639464],
+        });
+        assert_eq!(labels(&s), ["C = 1.07 N m s"]);
+    }
 
     #[test]
     fn state_round_trips_through_toml() {
