@@ -116,6 +116,9 @@
 //!   exports follow a symbolic link (up to 40 levels) and replace its final target atomically (a
 //!   temporary file beside the target, renamed over it); the link stays a link, and a dangling
 //!   link creates the file it names. A folder, a device, a FIFO or a socket is refused.
+//! - Progress of `map` and of `optimize`'s scan goes to stderr: on a terminal one line redrawn
+//!   at each percent; elsewhere (a batch job's log) a line at each tenth, once the run has lasted
+//!   3 s.
 //!
 //! # Robustness
 //!

@@ -57,7 +57,13 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     };
     let spec = OptimizeSpec::new(key, (min, max), log, args.scan, study, base)?;
     check_writable(args.out.as_ref())?;
-    let o = optimize::optimize(&spec)?;
+    let progress = super::study_args::Progress::new("optimize, the scan");
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let o =
+        optimize::optimize_reporting(&spec, &never, &|done, total| progress.update(done, total))
+            .unwrap_or_else(|| Err(crate::model::ModelError::NoSolution("cancelled".into())));
+    progress.finish();
+    let o = o?;
     if let Some(best) = o.optima.first() {
         let name = spec.key.name();
         if let Some(end) = best.at_bound {

@@ -71,13 +71,24 @@ pub fn check_writable(out: Option<&PathBuf>) -> Result<(), CliError> {
     Ok(())
 }
 
-/// A progress line on standard error, where that is a terminal: `label: 42% (n/total)`,
-/// redrawn at each new percent. `finish` ends the line.
+/// Progress on standard error: on a terminal one line `label: 42% (n/total)`, redrawn at each
+/// new percent (`finish` ends it); elsewhere (a batch job's log) a line at each tenth, from
+/// [`QUIET_FOR`] on.
 pub struct Progress {
     label: &'static str,
     show: bool,
     shown: AtomicUsize,
+    start: std::time::Instant,
 }
+
+/// Whether a log gets a line on reaching `tenth` where it had `before` (`usize::MAX`: none):
+/// at each new tenth, the first from 10 % on.
+fn log_line(before: usize, tenth: usize) -> bool {
+    before != tenth && (before != usize::MAX || tenth > 0)
+}
+
+/// Away from a terminal, progress is written only after this long.
+const QUIET_FOR: std::time::Duration = std::time::Duration::from_secs(3);
 
 impl Progress {
     pub fn new(label: &'static str) -> Progress {
@@ -85,16 +96,29 @@ impl Progress {
             label,
             show: std::io::stderr().is_terminal(),
             shown: AtomicUsize::new(usize::MAX),
+            start: std::time::Instant::now(),
         }
     }
 
     pub fn update(&self, done: usize, total: usize) {
-        if !self.show || total == 0 {
+        if total == 0 {
             return;
         }
         let percent = done * 100 / total;
-        if self.shown.swap(percent, Ordering::Relaxed) != percent {
-            eprint!("\r{}: {percent:>3}% ({done}/{total})", self.label);
+        if self.show {
+            if self.shown.swap(percent, Ordering::Relaxed) != percent {
+                eprint!("\r{}: {percent:>3}% ({done}/{total})", self.label);
+            }
+            return;
+        }
+        // a batch log (a file, a pipe) gets a whole line at every tenth, once the run has
+        // lasted long enough for a reader to wonder
+        if self.start.elapsed() < QUIET_FOR {
+            return;
+        }
+        let tenth = percent / 10;
+        if log_line(self.shown.swap(tenth, Ordering::Relaxed), tenth) {
+            eprintln!("{}: {percent}% ({done}/{total})", self.label);
         }
     }
 
@@ -102,5 +126,25 @@ impl Progress {
         if self.show && self.shown.load(Ordering::Relaxed) != usize::MAX {
             eprintln!();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::log_line;
+
+    #[test]
+    fn a_log_gets_one_line_a_tenth() {
+        // percent by percent from 0 to 100: lines at 10, 20, …, 100
+        let mut before = usize::MAX;
+        let mut lines = Vec::new();
+        for percent in 0..=100usize {
+            let tenth = percent / 10;
+            if log_line(before, tenth) {
+                lines.push(percent);
+            }
+            before = tenth;
+        }
+        assert_eq!(lines, (1..=10).map(|t| 10 * t).collect::<Vec<_>>());
     }
 }

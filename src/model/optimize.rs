@@ -188,8 +188,19 @@ pub fn optimize_until(
     spec: &OptimizeSpec,
     cancel: &AtomicBool,
 ) -> Option<Result<Optimization, ModelError>> {
+    optimize_reporting(spec, cancel, &|_, _| {})
+}
+
+/// [`optimize_until`], telling `progress` (scan points evaluated, of the scan's) after each
+/// point of the scan, and (the scan's count, the scan's count) once the search begins.
+pub fn optimize_reporting(
+    spec: &OptimizeSpec,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Option<Result<Optimization, ModelError>> {
     let cancelled = || cancel.load(Ordering::Relaxed);
     let xs: Vec<f64> = (0..spec.scan_points).map(|i| spec.scan_value(i)).collect();
+    let evaluated = std::sync::atomic::AtomicUsize::new(0);
     let follows = spec.study.follows(&spec.base);
     // a study that follows peaks scans in chains, each point from the one before (the chains
     // fixed by the scan alone, so the numbers do not depend on the number of threads)
@@ -210,6 +221,7 @@ pub fn optimize_until(
             }
             let from = out.iter().rev().find_map(|(_, w)| w.as_ref());
             out.push(spec.evaluate_from(xs[i], from));
+            progress(evaluated.fetch_add(1, Ordering::Relaxed) + 1, xs.len());
         }
         out
     })
