@@ -179,6 +179,7 @@ impl Explorer {
         let lt = lp.transform;
         views::paint_plot(&col, col.scope_id().with("loop"), rect, Arc::new(lp), None);
         views::axes(&col, rect, &lt, "φ1 [µrad]", "M [N m]");
+        views::ms_labels(&col, rect, &lt, s.ms);
         let mut col = column(ui, damper_rect);
         self.damper_view(&mut col, &s, &friction, theta);
         if presenting || info_rect.width() < 40.0 {

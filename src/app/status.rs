@@ -59,9 +59,30 @@ impl Explorer {
                         "solving: the curves shown are the last ones".into()
                     });
                 } else if !self.synchronous {
-                    ui.weak(format!("solved in {:.2} ms", self.solve_seconds * 1e3));
+                    ui.weak(format!("solved in {}", duration_text(self.solve_seconds)));
                 }
             });
         });
+    }
+}
+
+/// A solve's time to three significant digits, in ms below a second: "114 ms", "1.08 s".
+fn duration_text(seconds: f64) -> String {
+    // 0.9996 s rounds to 1.00 s, not 1000 ms
+    if seconds < 0.9995 {
+        format!("{} ms", crate::units::sig(seconds * 1e3, 3))
+    } else {
+        format!("{} s", crate::units::sig(seconds, 3))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn durations_read_to_three_digits() {
+        assert_eq!(super::duration_text(0.11380), "114 ms");
+        assert_eq!(super::duration_text(0.0042), "4.20 ms");
+        assert_eq!(super::duration_text(1.07501), "1.08 s");
+        assert_eq!(super::duration_text(0.9996), "1.00 s");
     }
 }

@@ -186,6 +186,31 @@ pub fn section_state(s: &SteadyState, friction: &Friction, theta: f64) -> Schema
     }
 }
 
+/// Names the loop plot's dashed lines at ±Ms, inside the plot at its right edge.
+pub fn ms_labels(ui: &Ui, rect: Rect, t: &PlotTransform, ms: f64) {
+    let ppp = ui.ctx().pixels_per_point() as f64;
+    let color = Color32::from_rgb(230, 102, 77);
+    let font = FontId::proportional(11.0);
+    for (m, text, align) in [
+        (ms, "+Ms, the slip torque", Align2::RIGHT_BOTTOM),
+        (-ms, "−Ms", Align2::RIGHT_TOP),
+    ] {
+        let Some(py) = t.y_to_pixel(m) else {
+            continue;
+        };
+        let y = rect.top() + (py / ppp) as f32;
+        if (rect.top()..=rect.bottom()).contains(&y) {
+            ui.painter().text(
+                Pos2::new(rect.right() - 4.0, y),
+                align,
+                text,
+                font.clone(),
+                color,
+            );
+        }
+    }
+}
+
 /// Draws axis ticks and labels around a plot's data `rect` (points) from its transform (pixels).
 pub fn axes(ui: &Ui, rect: Rect, t: &PlotTransform, x_label: &str, y_label: &str) {
     let ppp = ui.ctx().pixels_per_point() as f64;
