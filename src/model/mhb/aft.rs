@@ -20,6 +20,7 @@
 //! cancellation. Where the motion moves a
 //! reversal, φ1′ = 0 there: its time drops out to first order.
 
+use nalgebra::{DMatrix, DMatrixView};
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
@@ -129,7 +130,18 @@ struct Player<'a> {
     qs: Vec<f64>,
     rc: Vec<f64>,
     rs: Vec<f64>,
+    /// The Jacobian's sums Σ w·(cos kτ, sin kτ)·∂M/∂u over the nodes, as one matrix product a
+    /// block of nodes at a time (rows: the cos parts, then the sin parts; columns: the basis):
+    /// a rank-one update a node cost about a third of a multi-harmonic solve at H ≈ 80.
+    jac: DMatrix<f64>,
+    /// The block's weighted (cos, sin) of each output harmonic, node after node...
+    block_cs: Vec<f64>,
+    /// ...and its ∂M/∂u, node after node.
+    block_dm: Vec<f64>,
 }
+
+/// Nodes a Jacobian block holds before its product is taken.
+const JACOBIAN_BLOCK: usize = 64;
 
 /// b(τ) − b(τr) for a basis element, without cancellation (a Level has no twist).
 fn basis_difference(b: Basis, tau: f64, tr: f64) -> f64 {
@@ -259,6 +271,22 @@ impl<'a> Player<'a> {
         (m, beyond)
     }
 
+    /// Adds the block's nodes to the Jacobian's sums and empties it.
+    fn flush_jacobian(&mut self) {
+        let nb = self.basis.len();
+        if nb == 0 || self.block_dm.is_empty() {
+            return;
+        }
+        let rows = 2 * self.out.len();
+        let nodes = self.block_dm.len() / nb;
+        // (rows × nodes) column-major, and the nodes' ∂M/∂u read as (nodes × nb) row-major
+        let cs = DMatrixView::from_slice(&self.block_cs, rows, nodes);
+        let dm = DMatrixView::from_slice_with_strides(&self.block_dm, nodes, nb, nb, 1);
+        self.jac.gemm(1.0, &cs, &dm, 1.0);
+        self.block_cs.clear();
+        self.block_dm.clear();
+    }
+
     /// Integrates the current branch over [a, b].
     fn integrate(&mut self, a: f64, b: f64) {
         if b <= a {
@@ -325,16 +353,25 @@ impl<'a> Player<'a> {
             acc.mean += wt * m;
             acc.work += wt * m * v * self.phi_st;
             acc.peak = acc.peak.max(m.abs());
+            let block_start = self.block_cs.len();
             for (i, &k) in self.out.iter().enumerate() {
                 let (c, s) = (self.cos[k] * wt, self.sin[k] * wt);
                 acc.cos[i] += m * c;
                 acc.sin[i] += m * s;
-                let rows = acc.d_cos[i].iter_mut().zip(acc.d_sin[i].iter_mut());
-                for ((dc, ds), &d) in rows.zip(&self.dm) {
-                    *dc += d * c;
-                    *ds += d * s;
+                self.block_cs.push(c);
+            }
+            for &k in self.out {
+                self.block_cs.push(self.sin[k] * wt);
+            }
+            if self.dm.is_empty() {
+                self.block_cs.truncate(block_start);
+            } else {
+                self.block_dm.extend_from_slice(&self.dm);
+                if self.block_dm.len() >= JACOBIAN_BLOCK * self.dm.len() {
+                    self.flush_jacobian();
                 }
             }
+            let acc = &mut self.acc;
             for (dmean, &d) in acc.d_mean.iter_mut().zip(&self.dm) {
                 *dmean += wt * d;
             }
@@ -569,6 +606,9 @@ pub fn torque(
         qs: Vec::new(),
         rc: Vec::new(),
         rs: Vec::new(),
+        jac: DMatrix::zeros(2 * out.len(), nb),
+        block_cs: Vec::with_capacity(JACOBIAN_BLOCK * 2 * out.len()),
+        block_dm: Vec::with_capacity(JACOBIAN_BLOCK * nb),
     };
     let (start, global_min) = match regime {
         Regime::Closed { level } => {
@@ -656,10 +696,20 @@ pub fn torque(
             p.reverse(tr);
         }
     }
+    if !halved {
+        p.piece(t, end);
+    }
+    p.flush_jacobian();
+    let k = out.len();
+    for i in 0..k {
+        for j in 0..nb {
+            p.acc.d_cos[i][j] += p.jac[(i, j)];
+            p.acc.d_sin[i][j] += p.jac[(k + i, j)];
+        }
+    }
     let mut acc = if halved {
         mirrored(p.acc, out, basis)
     } else {
-        p.piece(t, end);
         p.acc
     };
     acc.mean /= 2.0 * PI;
