@@ -237,3 +237,35 @@ fn the_capped_torque_ratio_is_not_followed_past_a_new_stretch_of_slip() {
     assert_eq!(dense, 1.0, "the band slips somewhere");
     assert_eq!(e.value, Some(1.0), "{e:?}");
 }
+
+/// With the cap, a1 can rise steeply to the band's lower end where the first harmonic (which
+/// outlines the band for the follower) stays flat: at p = 8.55·10⁴ N/m², C = 0.545 N m s,
+/// multi-harmonic balance gives a1 = 2.47 at γ = 0.05 and the first harmonic 0.074. Followed
+/// along p from a design whose peak is interior (p = 1.18·10⁵, peak 0.11 at γ ≈ 1.4), the
+/// answer was that interior peak, 0.167, without a flag; a dense sweep of the band says 2.47.
+#[test]
+fn a_figure_that_rises_to_the_band_s_end_is_found_when_followed_from_one_that_does_not() {
+    let study = peak_a1((0.05, 5.0));
+    let at = |p: f64| DamperParams {
+        backbone: Backbone::Capped,
+        p,
+        c: 0.5454545454545454,
+        ..Default::default()
+    };
+    let mut warm = None;
+    let mut last = None;
+    for p in [118181.81818181818, 101818.18181818181, 85454.54545454546] {
+        let (e, w) = study.evaluate_from(&at(p), warm.as_ref());
+        warm = w.or(warm);
+        last = Some(e);
+    }
+    let e = last.unwrap();
+    let (best, _) = dense(&at(85454.54545454546), Objective::PeakA1, (0.05, 5.0), 60);
+    let value = e.value.expect("an answer");
+    assert!(
+        (value - best).abs() <= 0.01 * best,
+        "followed {value} at γ = {:?} ({:?}), the dense sweep {best}",
+        e.gamma,
+        e.flags
+    );
+}

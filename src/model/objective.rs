@@ -19,7 +19,9 @@
 //! method on the objective's rate d/d ln γ (Newton on the balance plus that rate's root), and
 //! Hill's verdict is taken at the answer alone. [`Study::evaluate_from`] then starts a nearby
 //! parameter set (the next map cell, the next scan point of `optimize`) from these peaks: each
-//! is solved from its neighbour's solution and climbed again, and the band is traced afresh
+//! is solved from its neighbour's solution and climbed again, the band's two ends are solved
+//! where no peak sits (the figure can rise to an end that neither the neighbour's peaks nor the
+//! first harmonic's outline show), and the band is traced afresh
 //! only where the first harmonic's outline of the band has a jump region or no answer, or a
 //! peak cannot be solved ([`Search`] says which). A followed answer carries the `partial` flag
 //! of the trace it descends from.

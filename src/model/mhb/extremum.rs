@@ -479,6 +479,32 @@ fn follow(
                 }),
         );
     }
+    // the band's ends, where no peak sits already: the figure can rise to an end that the
+    // neighbour's peaks and the first harmonic's outline both miss (with the cap, a1 rising to
+    // 2.47 at γ = 0.05 where the first harmonic says 0.074; followed from a cell without that
+    // rise, the answer was the interior peak, 0.167, unflagged). An end without a steady state
+    // makes the band partial: only a trace can say so
+    for end in [band.0, band.1] {
+        if peaks
+            .iter()
+            .any(|p| (p.gamma.ln() - end.ln()).abs() < 1e3 * CLIMB_TOL)
+        {
+            continue;
+        }
+        let (_, sols) = mhb.solve_at_with(end, Verdict::Skip);
+        let omega = end * omega0;
+        let best = sols
+            .iter()
+            .map(|s| (mhb.figure(figure, &s.lay, &s.u, omega), s))
+            .filter(|(v, _)| v.is_finite())
+            .max_by(|a, b| a.0.total_cmp(&b.0))?;
+        peaks.push(Peak {
+            gamma: end,
+            value: best.0,
+            solution: best.1.clone(),
+            unresolved: None,
+        });
+    }
     if peaks.is_empty() {
         return None;
     }
