@@ -474,9 +474,9 @@ fn pass_done(
     control.cancelled()
 }
 
-/// [`compute`] for a study that follows peaks from cell to cell: the first pass in chains, one
-/// along the first row of its coarse grid and then one up each column from its cell there, each
-/// cell from the one before; every later cell from the nearest cell of an earlier pass (of the
+/// [`compute`] for a study that follows peaks from cell to cell: the first pass in chains, two
+/// along the first row of its coarse grid (outwards from its middle cell, side by side) and then
+/// one up each column from its cell there, each cell from the one before; every later cell from the nearest cell of an earlier pass (of the
 /// same shard). Only the first cell traces its band unless a peak cannot be followed. Which cell starts from which depends on the
 /// map and the shard alone, so the numbers do not depend on the number of threads; a sharded
 /// map's cells start from other neighbours than the whole map's, and agree with them to the
@@ -523,7 +523,21 @@ fn compute_following(
                 }
                 out
             };
-            let mut done = chain(&first_row, None);
+            // the first row from its middle cell outwards, the two halves side by side: one
+            // chain through the row kept a core idle for a third of a 12 × 12 map
+            let mid = first_row.len() / 2;
+            let right = (mid + 1).min(first_row.len());
+            let mut done = chain(&first_row[mid..right], None);
+            let from_mid = done.first().and_then(|(_, _, w)| w.clone());
+            let halves = [
+                (first_row[right..].to_vec(), from_mid.clone()),
+                (first_row[..mid].iter().rev().copied().collect(), from_mid),
+            ];
+            let sides = super::batches::map_until(&halves, &control.cancel, |(cells, w)| {
+                chain(cells, w.clone())
+            });
+            done.extend(sides.into_iter().flatten().flatten());
+            done.sort_by_key(|(k, _, _)| *k);
             // every other cell of the pass in its column's chain (a shard's columns need not
             // all meet the first row: those start afresh)
             let mut columns: Vec<(Vec<usize>, Option<Warm>)> = Vec::new();
