@@ -35,7 +35,13 @@
 //!   2026-12-21; no target.
 //! - `map_mhb_32` (peak a1 over γ ∈ [0.05, 5] on 32 × 32 p ∈ [2·10⁴, 2·10⁵] × C ∈ [0.3, 3],
 //!   capped, mhb, both cores): 44 s (bench, three runs, quiet); on 2026-12-21 114 s (bench), 110 s
-//!   in a single run against 79 s for the build before the climb's fix (below); 10 s.
+//!   in a single run against 79 s for the build before the climb's fix (below); later that day
+//!   75 s against 116 s for the build before (`map` from the command line, one run each, back to
+//!   back, load about 1.7): the AFT Jacobian as a matrix product (0.62 → 0.55 s at one hard
+//!   point), no barrier between a parallel loop's batches, and the first row's chain run from
+//!   its middle outwards in two halves (the cores 1.8 busy of 2, from 1.5); every cell the same
+//!   to 3·10⁻¹², 524 fewer cells flagged `partial` (inherited along the old chain from the
+//!   transition zone's cells); 10 s.
 //! - `mhb_continuation` (paper's data, 500 γ over 0.05–5, H per point, both cores): 87 ms (85–89,
 //!   three runs interleaved with the build without error estimates: 63–67 ms); 100 ms.
 //! - `ui_frame_design_1600x1000` (the Design view, p dragged, no map computing): 15.4 ms (load
