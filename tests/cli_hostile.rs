@@ -782,6 +782,22 @@ fn negative_numbers_and_options_that_do_not_apply_are_refused_by_name() {
             vec!["link", "--harmonics", "2"],
             "odd harmonics only, so those up to 1 are solved",
         ),
+        (
+            vec![
+                "map",
+                "--objective",
+                "peak-a1",
+                "--x",
+                "p=2e4:2e5:2",
+                "--y",
+                "c=0.3:3:2",
+                "--set",
+                "m0=1e6",
+                "--solver",
+                "hb",
+            ],
+            "no cell of the map has an answer",
+        ),
     ] {
         let o = run(&args);
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));

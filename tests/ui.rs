@@ -407,6 +407,26 @@ fn png_export_renders_on_a_thread_and_writes_the_file() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A file written under a relative name is reported with its folder: "wrote damper.csv" did not
+/// say where.
+#[test]
+fn the_status_names_the_folder_a_file_was_written_to() {
+    let rel = format!("target/ui-rel-export-{}", std::process::id());
+    std::fs::create_dir_all(&rel).unwrap();
+    let mut h = harness(still());
+    settle(&mut h);
+    h.state_mut().explorer.file_path = format!("{rel}/damper");
+    h.get_by_role_and_label(Role::Button, "CSV").click();
+    h.run_steps(2);
+    let status = h.state().explorer.status().unwrap_or("").to_owned();
+    let folder = std::fs::canonicalize(&rel).unwrap();
+    assert!(
+        status.starts_with("wrote") && status.contains(&folder.display().to_string()),
+        "{status}"
+    );
+    std::fs::remove_dir_all(&rel).unwrap();
+}
+
 /// Drags the slider labelled `label` by `dx` points in several moves (one user gesture).
 fn drag_slider(h: &mut Harness<'static, ExplorerApp>, label: &str, dx: f32) {
     let start = h.get_by_role_and_label(Role::Slider, label).rect().center();

@@ -69,9 +69,10 @@ impl Explorer {
                 reason: "the export stopped without a result".into(),
             }),
         };
-        self.status = Some(Status::from(
-            r.map(|()| format!("wrote {}", e.path.display())),
-        ));
+        self.status =
+            Some(Status::from(r.map(|()| {
+                format!("wrote {}", super::toolbar::where_written(&e.path))
+            })));
         self.export = None;
     }
 }

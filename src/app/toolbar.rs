@@ -299,10 +299,18 @@ fn plot_png_path(name: &str) -> PathBuf {
     p.with_file_name(format!("{stem}-plot.png"))
 }
 
+/// The path a status line names for a file written: absolute, so that the folder shows.
+pub(super) fn where_written(path: &Path) -> String {
+    std::path::absolute(path)
+        .unwrap_or_else(|_| path.to_path_buf())
+        .display()
+        .to_string()
+}
+
 /// Writes `text` atomically.
 pub(super) fn write(path: &Path, text: &str) -> Result<String, AppError> {
     report::write_atomic(path, text.as_bytes())
-        .map(|_| format!("wrote {}", path.display()))
+        .map(|_| format!("wrote {}", where_written(path)))
         .map_err(|e| AppError::Write {
             path: path.to_path_buf(),
             reason: e.to_string(),

@@ -153,5 +153,17 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
     if outcome != Outcome::Complete {
         return Err(CliError::Run("the map was cancelled".into()));
     }
+    if result.best(false).is_none() {
+        let whose = if shard == Shard::WHOLE {
+            "of the map"
+        } else {
+            "of this shard"
+        };
+        if result.range().is_none() {
+            eprintln!("note: no cell {whose} has an answer (the JSON says why at each)");
+        } else {
+            eprintln!("note: no cell {whose} meets the limits (--subject-to): best is null");
+        }
+    }
     write(&result, format, args.out.as_ref(), painter.as_mut())
 }

@@ -426,13 +426,22 @@ impl DamperParams {
             .split_once('=')
             .ok_or_else(|| ModelError::Malformed(format!("'{text}' is not KEY=VALUE")))?;
         let key = Key::parse(name.trim())?;
-        let value: f64 = value.trim().parse().map_err(|_| {
-            ModelError::Malformed(format!(
-                "'{}' is not a number (for {})",
-                value.trim(),
-                key.name()
-            ))
+        let text = value.trim();
+        let value: f64 = text.parse().map_err(|_| {
+            ModelError::Malformed(format!("'{text}' is not a number (for {})", key.name()))
         })?;
+        // a number too large for f64 is said as written, not as "inf"
+        if value.is_infinite() && !text.to_ascii_lowercase().contains("inf") {
+            let mut shown: String = text.chars().take(24).collect();
+            if shown.len() < text.len() {
+                shown = format!("{shown}… ({} characters)", text.len());
+            }
+            return Err(ModelError::Malformed(format!(
+                "{} = {shown} is beyond any number the model takes; its range is {}",
+                key.name(),
+                range_text(key.info())
+            )));
+        }
         self.set(key, value)
     }
 
@@ -479,17 +488,22 @@ fn check(info: &KeyInfo, value: f64) -> Result<(), ModelError> {
     if value.is_finite() && low_ok && value <= info.max {
         return Ok(());
     }
-    let low = if info.min_exclusive { "(" } else { "[" };
     Err(ModelError::OutOfRange {
         key: info.name,
         value,
-        range: format!(
-            "{low}{}, {}] {}",
-            super::short(info.min),
-            super::short(info.max),
-            info.unit
-        ),
+        range: range_text(info),
     })
+}
+
+/// A key's accepted range as messages write it: "[100, 1e8] N/m²".
+fn range_text(info: &KeyInfo) -> String {
+    let low = if info.min_exclusive { "(" } else { "[" };
+    format!(
+        "{low}{}, {}] {}",
+        super::short(info.min),
+        super::short(info.max),
+        info.unit
+    )
 }
 
 /// Quantities that follow from the parameters (model docs §3–5), SI units.
