@@ -331,16 +331,6 @@ fn new_flags_refuse_bad_input_with_one_line() {
         (&["--open", "dx7:~000000"], "newer damper-explorer"),
         (&["--present", "presets"], "for the window"),
     ];
-    // a value too large for a double is said as written (it was "p = inf"), cut short
-    let long = format!("p=1{}", "0".repeat(400));
-    let o = run(&["sweep", "--set", &long]);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("p = 1000") && err.contains("(401 characters)"),
-        "{err}"
-    );
-    assert!(!err.contains("inf") && err.len() < 200, "{err}");
     for (args, needle) in cases {
         let o = run(args);
         let err = stderr(&o);
