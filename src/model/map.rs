@@ -476,9 +476,10 @@ fn pass_done(
 
 /// [`compute`] for a study that follows peaks from cell to cell: the first pass in chains, two
 /// along the first row of its coarse grid (outwards from its middle cell, side by side) and then
-/// one up each column from its cell there, each cell from the one before; every later cell from the nearest cell of an earlier pass (of the
-/// same shard). Only the first cell traces its band unless a peak cannot be followed. Which cell starts from which depends on the
-/// map and the shard alone, so the numbers do not depend on the number of threads; a sharded
+/// one up each column from its cell there, each cell from the one before; every later cell from
+/// the nearest cell of an earlier pass (of the same shard). Only the first cell traces its band
+/// unless a peak cannot be followed. Which cell starts from which depends on the map and the
+/// shard alone, so the numbers do not depend on the number of threads; a sharded
 /// map's cells start from other neighbours than the whole map's, and agree with them to the
 /// solver's tolerance rather than bit for bit.
 fn compute_following(

@@ -353,19 +353,15 @@ impl<'a> Player<'a> {
             acc.mean += wt * m;
             acc.work += wt * m * v * self.phi_st;
             acc.peak = acc.peak.max(m.abs());
-            let block_start = self.block_cs.len();
             for (i, &k) in self.out.iter().enumerate() {
-                let (c, s) = (self.cos[k] * wt, self.sin[k] * wt);
-                acc.cos[i] += m * c;
-                acc.sin[i] += m * s;
-                self.block_cs.push(c);
+                acc.cos[i] += m * (self.cos[k] * wt);
+                acc.sin[i] += m * (self.sin[k] * wt);
             }
-            for &k in self.out {
-                self.block_cs.push(self.sin[k] * wt);
-            }
-            if self.dm.is_empty() {
-                self.block_cs.truncate(block_start);
-            } else {
+            // no basis: no Jacobian asked for
+            if !self.dm.is_empty() {
+                let (cos, sin) = (&self.cos, &self.sin);
+                self.block_cs.extend(self.out.iter().map(|&k| cos[k] * wt));
+                self.block_cs.extend(self.out.iter().map(|&k| sin[k] * wt));
                 self.block_dm.extend_from_slice(&self.dm);
                 if self.block_dm.len() >= JACOBIAN_BLOCK * self.dm.len() {
                     self.flush_jacobian();
