@@ -14,8 +14,8 @@ pub fn trig_into(tau: f64, cos: &mut [f64], sin: &mut [f64]) {
     let (s1, c1) = tau.sin_cos();
     let (mut c, mut s) = (1.0, 0.0);
     for (k, (ck, sk)) in cos.iter_mut().zip(sin.iter_mut()).enumerate() {
-        // re-anchor every 16 steps so round-off cannot accumulate
-        if k % 16 == 0 && k > 0 {
+        // re-anchor every 64 steps so round-off cannot accumulate (a part in 10¹⁴ at most)
+        if k % 64 == 0 && k > 0 {
             (s, c) = (k as f64 * tau).sin_cos();
         }
         *ck = c;

@@ -57,7 +57,7 @@ impl Series {
         d
     }
 
-    /// x(τ) and its first two derivatives (cos kτ, sin kτ by rotation, re-anchored every 16).
+    /// x(τ) and its first two derivatives (cos kτ, sin kτ by rotation, re-anchored every 64).
     pub fn eval(&self, tau: f64) -> [f64; 3] {
         let mut d = [self.drift * tau, self.drift, 0.0];
         let (s1, c1) = tau.sin_cos();
@@ -66,7 +66,7 @@ impl Series {
         for (i, &kk) in self.ks.iter().enumerate() {
             while k < kk {
                 k += 1;
-                if k % 16 == 0 {
+                if k % 64 == 0 {
                     (s, c) = (k as f64 * tau).sin_cos();
                 } else {
                     (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
