@@ -29,6 +29,21 @@ fn sim(p: &DamperParams, gamma: f64) -> SimResult {
     simulate(p, gamma, &SimOptions::default(), &AtomicBool::new(false)).unwrap()
 }
 
+/// The simulation started on a balance's motion, for at most `periods` periods.
+fn started_on(p: &DamperParams, gamma: f64, s: &SteadyState, periods: usize) -> SimResult {
+    let opts = SimOptions {
+        periods_max: periods,
+        start: Start::Harmonic {
+            a1: s.a1,
+            phase1: s.phase1,
+            a2: s.a2,
+            phase2: s.phase2,
+        },
+        ..Default::default()
+    };
+    simulate(p, gamma, &opts, &AtomicBool::new(false)).unwrap()
+}
+
 /// The solution nearest the simulated one in a1.
 fn nearest<'a>(sols: &'a [SteadyState], r: &SimResult) -> &'a SteadyState {
     sols.iter()
@@ -261,22 +276,7 @@ fn hill_agrees_with_the_simulation_in_the_jump_region() {
         assert_eq!(middle.stable, Some(false), "γ = {g}: middle");
         assert_eq!(upper.stable, Some(upper_stable), "γ = {g}: upper");
         // the simulation started on the upper branch
-        let start = Start::Harmonic {
-            a1: upper.a1,
-            phase1: upper.phase1,
-            a2: upper.a2,
-            phase2: upper.phase2,
-        };
-        let r = simulate(
-            &p,
-            g,
-            &SimOptions {
-                start,
-                ..Default::default()
-            },
-            &AtomicBool::new(false),
-        )
-        .unwrap();
+        let r = started_on(&p, g, upper, SimOptions::default().periods_max);
         let stayed = rel(r.a1, upper.a1) < 0.05 && rel(r.a2, upper.a2) < 0.05;
         assert_eq!(
             stayed, upper_stable,
@@ -619,17 +619,7 @@ fn far_above_the_resonance_the_motion_is_not_called_unstable() {
             for g in [1e3, 1e4] {
                 let pt = solver.solve_at(g);
                 let s = &pt.solutions[0];
-                let opts = SimOptions {
-                    periods_max: 1000,
-                    start: Start::Harmonic {
-                        a1: s.a1,
-                        phase1: s.phase1,
-                        a2: s.a2,
-                        phase2: s.phase2,
-                    },
-                    ..Default::default()
-                };
-                let r = simulate(&p, g, &opts, &AtomicBool::new(false)).unwrap();
+                let r = started_on(&p, g, s, 1000);
                 let case = format!("{coupling:?} + {backbone:?} at γ = {g}");
                 assert!(rel(r.a1, s.a1) < 1e-3, "{case}: {} vs {}", r.a1, s.a1);
                 assert_ne!(s.stable, Some(false), "{case}");

@@ -99,10 +99,11 @@ impl Explorer {
             }
             // Ctrl+C copies the link, unless it copies a selected label's text
             let copy = ctx.input(|i| i.events.iter().any(|e| matches!(e, Event::Copy)));
-            let selected = ctx
-                .plugin_opt::<egui::text_selection::LabelSelectionState>()
-                .is_some_and(|p| p.lock().has_selection());
-            if copy && !selected {
+            let selected = || {
+                ctx.plugin_opt::<egui::text_selection::LabelSelectionState>()
+                    .is_some_and(|p| p.lock().has_selection())
+            };
+            if copy && !selected() {
                 self.perform(ctx, Action::CopyLink);
             }
         }

@@ -462,21 +462,10 @@ fn follow(
             continue;
         }
         // a peak the neighbour did not have
-        let (_, sols) = mhb.solve_at_with(g, Verdict::Skip);
-        let omega = g * omega0;
-        let best = sols
-            .iter()
-            .map(|s| (mhb.figure(figure, &s.lay, &s.u, omega), s))
-            .filter(|(v, _)| v.is_finite())
-            .max_by(|a, b| a.0.total_cmp(&b.0))?;
+        let best = best_solved(mhb, figure, g)?;
         peaks.push(
-            mhb.climb(figure, best.1, g, near(g), band)
-                .unwrap_or_else(|_| Peak {
-                    gamma: g,
-                    value: best.0,
-                    solution: best.1.clone(),
-                    unresolved: None,
-                }),
+            mhb.climb(figure, &best.solution, g, near(g), band)
+                .unwrap_or(best),
         );
     }
     // the band's ends, where no peak sits already: the figure can rise to an end that the
@@ -491,24 +480,29 @@ fn follow(
         {
             continue;
         }
-        let (_, sols) = mhb.solve_at_with(end, Verdict::Skip);
-        let omega = end * omega0;
-        let best = sols
-            .iter()
-            .map(|s| (mhb.figure(figure, &s.lay, &s.u, omega), s))
-            .filter(|(v, _)| v.is_finite())
-            .max_by(|a, b| a.0.total_cmp(&b.0))?;
-        peaks.push(Peak {
-            gamma: end,
-            value: best.0,
-            solution: best.1.clone(),
-            unresolved: None,
-        });
+        peaks.push(best_solved(mhb, figure, end)?);
     }
     if peaks.is_empty() {
         return None;
     }
     Some(answer(mhb, peaks, 1, warm.partial, warm.why.clone()))
+}
+
+/// The solution at γ, solved afresh, with the best finite figure, as an unclimbed peak.
+fn best_solved(mhb: &Mhb, figure: Figure<'_>, gamma: f64) -> Option<Peak> {
+    let (_, sols) = mhb.solve_at_with(gamma, Verdict::Skip);
+    let omega = gamma * mhb.derived.omega0;
+    let (value, s) = sols
+        .iter()
+        .map(|s| (mhb.figure(figure, &s.lay, &s.u, omega), s))
+        .filter(|(v, _)| v.is_finite())
+        .max_by(|a, b| a.0.total_cmp(&b.0))?;
+    Some(Peak {
+        gamma,
+        value,
+        solution: s.clone(),
+        unresolved: None,
+    })
 }
 
 /// The band traced once and its best local maxima climbed.
