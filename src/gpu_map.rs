@@ -20,7 +20,7 @@ use crate::model::band_scan::{FastScan, LN_GAMMA_TOL, SCAN_POINTS};
 use crate::model::closed_form::ClosedForm;
 use crate::model::closed_form::Roots;
 use crate::model::grid::Solver;
-use crate::model::map::{self, Cell, Control, MapResult, MapSpec, Outcome, Shard};
+use crate::model::map::{self, Control, MapResult, MapSpec, Outcome, Shard};
 use crate::model::objective::{Band, Evaluation, Flags, Objective};
 use crate::model::search::brent_min;
 
@@ -207,10 +207,10 @@ impl GpuMaps {
     ) -> Result<(MapResult, Outcome, GpuReport), String> {
         let kind = kind_of(spec)?;
         let mut result = MapResult::empty(*spec, shard);
-        let total = (0..spec.cells()).filter(|&k| shard.contains(k)).count();
+        let total = (0..spec.cells()).filter(|&k| shard.holds(spec, k)).count();
         let mut report = GpuReport::default();
         for pass in map::passes(spec.x.n, spec.y.n) {
-            let mine: Vec<usize> = pass.into_iter().filter(|&k| shard.contains(k)).collect();
+            let mine: Vec<usize> = pass.into_iter().filter(|&k| shard.holds(spec, k)).collect();
             for chunk in mine.chunks(CHUNK) {
                 if control.cancelled() {
                     on_pass(&result);
@@ -235,15 +235,9 @@ impl GpuMaps {
                 for (k, e, on_cpu) in done {
                     report.cells += 1;
                     report.on_cpu += usize::from(on_cpu);
-                    result.cells[k] = Some(Cell::from(&e));
-                    if let (None, Some(why)) = (e.value, &e.why)
-                        && result.reasons.len() < map::MAX_REASONS
-                    {
-                        result.reasons.push((k, why.clone()));
-                    }
+                    result.record(k, &e);
                 }
             }
-            result.reasons.sort_by_key(|(k, _)| *k);
             on_pass(&result);
         }
         Ok((result, Outcome::Complete, report))

@@ -42,6 +42,12 @@ fn main() -> ExitCode {
         eprintln!("error: --present and --open are for the window, not for a command (see --help)");
         return ExitCode::from(2);
     }
+    // Offscreen there is no display to rank GPUs by: Mesa's Vulkan device-selection layer
+    // would look for one and print libwayland's XDG_RUNTIME_DIR error on every headless run.
+    if std::env::var_os("NODEVICE_SELECT").is_none() {
+        // SAFETY: no other thread has started yet (the signal handler's comes next).
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
     damper_explorer::files::remove_temporaries_on_signal();
     match cli::run(&command) {
         Ok(()) => ExitCode::SUCCESS,

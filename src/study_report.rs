@@ -6,11 +6,14 @@
 //! "objective": {"name", "unit", "direction", "meaning"}, "band": {"min", "max"} | {"at"},
 //! "subject_to": ["peak-heat-discs<=40", …], "solver", "params", "values": [[…]], "gamma": [[…]], "flags": [[…]], "flag_bits",
 //! "best", "best_clean", "reasons"}` with `values[j][i]` the cell at x[i], y[j] (`null` where
-//! there is no answer). A shard's file has the same header, `"shard": {"k", "n"}` and
-//! `"cells": [[index, value, gamma, flags], …]` (its cells only; multi-harmonic maps add each
-//! cell's error estimate as a fifth element) instead of the grids, and `"digest"`: FNV-1a
-//! (64 bits, hex) of the file's JSON without it, which `merge` checks, so that a part edited by
-//! hand or damaged is refused by name (a check against accidents, not a signature).
+//! there is no answer). A shard's file has the same header, `"shard": {"k", "n"}`, `"version"`
+//! (the program's), `"definition"` (a digest of the header: equal for the parts of one map),
+//! `"command"` (the `map` arguments that make it, less `--shard`, `--out` and `--resume`) and
+//! `"cells": [[index, value, gamma, flags], …]` (its cells only, all of them or a
+//! checkpoint's; multi-harmonic maps add each cell's error estimate as a fifth element) instead
+//! of the grids, and `"digest"`: FNV-1a (64 bits, hex) of the file's JSON without it, which
+//! `merge` checks, so that a part edited by hand or damaged is refused by name (a check against
+//! accidents, not a signature).
 //!
 //! A map's JSON also carries `"error_estimate": [[…]]` (multi-harmonic maps only), and `best`
 //! is `{"x", "y", "value", "gamma", "flags", "i", "j"}`. CSV: one row per cell,
@@ -112,20 +115,28 @@
 //!
 //! # Shards
 //!
-//! `map … --shard K/N` (N ≤ 4096 and at most the map's cells) computes only the cells whose index
-//! (j·nx + i) is K − 1 modulo N, so every shard gets cells from all over the map and takes about as
-//! long as the others; it writes the partial file above. `merge` joins the parts in any order into
-//! exactly the file the unsharded `map` writes (bit for bit for first-harmonic maps; a
-//! multi-harmonic map's to about 10⁻⁸, each cell being followed from other neighbours), or any of
-//! its formats, and refuses with exit 2 a missing shard, a shard given twice, shards of different
-//! maps (axes, objective, band, solver or parameters) and an incomplete part. A failed task is
-//! simply rerun: its part is written atomically, and `merge` names any part that is missing. Each
-//! task uses the cores it is given (rayon's pool; `RAYON_NUM_THREADS` caps it).
+//! A map is computed in tiles (`src/model/map.rs`): one cell each for the closed form and the
+//! first harmonic, a segment of up to 8 cells of a column where multi-harmonic peaks are
+//! followed from cell to cell (shorter where the map would have fewer than 256 tiles).
+//! `map … --shard K/N` (N ≤ 4096 and at most the map's tiles) computes the tiles (i, s),
+//! segment s of column i, with (i + s·q) mod N = K − 1, q prime to N: a row of tiles goes round
+//! the shards and so do a column's, so a cost concentrated in a few columns (the pressure where
+//! the discs stop slipping) is shared evenly while N is at most a column's tiles. It writes the
+//! partial file above, and with `--out` rewrites it atomically every 5 s (`--checkpoint-every`)
+//! with the tiles done;
+//! `--resume` keeps those and computes the rest, so a task stopped by a time limit loses seconds.
+//! Tiles start afresh, so `merge` joins the parts in any order into exactly the file the
+//! unsharded `map` writes, bit for bit with every solver, or any of its formats. It refuses with
+//! exit 2 a missing shard, a shard given twice, an unfinished part, parts of different maps
+//! (naming the field that differs) and of different program versions (unless
+//! `--allow-versions`). `merge --check` writes nothing: it says what is there and what is
+//! missing, as an `sbatch --array=` list and a GNU parallel line. `cluster-script` prints the
+//! Slurm and GNU parallel scripts. Each task uses the cores it is given (rayon's pool;
+//! `RAYON_NUM_THREADS` caps it).
 //!
 //! A 512 × 512 harmonic-balance map over the band takes about 2 ms a cell on one core: some 9 CPU
-//! minutes. A multi-harmonic one (`--solver mhb`) takes about 0.05 s a cell on the bench's map,
-//! and more in shards, whose cells are not neighbours. The README gives the GNU parallel and Slurm
-//! recipes.
+//! minutes. A multi-harmonic one (the default) takes about 0.15 s a cell on the bench's 32 × 32
+//! map; the README gives the cost of a cluster run and how to choose N and the time limit.
 
 use serde_json::{Map, Value, json};
 
@@ -217,6 +228,13 @@ fn best_json(r: &MapResult, clean: bool) -> Value {
 
 /// A map as JSON: the whole map, or a shard's partial file.
 pub fn map_json(r: &MapResult) -> String {
+    part_json(r, &[])
+}
+
+/// [`map_json`]; a shard's part also names the `map` command that makes it (its arguments
+/// but the shard, the output and `--resume`), so that `merge --check` can say how to make
+/// the missing ones.
+pub fn part_json(r: &MapResult, command: &[String]) -> String {
     let spec = &r.spec;
     let mut m = header(spec);
     if r.shard.is_whole() {
@@ -241,6 +259,12 @@ pub fn map_json(r: &MapResult) -> String {
         m.insert("best_clean".into(), best_json(r, true));
     } else {
         m.insert("shard".into(), json!({"k": r.shard.k, "n": r.shard.n}));
+        m.insert("version".into(), json!(env!("CARGO_PKG_VERSION")));
+        m.insert(
+            "definition".into(),
+            json!(digest(&Value::Object(header(spec)))),
+        );
+        m.insert("command".into(), json!(command));
         let cells: Vec<Value> = r
             .cells
             .iter()
@@ -309,6 +333,90 @@ pub fn map_csv(r: &MapResult) -> String {
         }
     }
     out
+}
+
+/// A shard's part as read back: the map (complete or a checkpoint), the program version that
+/// wrote it, its `map` command, and the fields that define the map (for naming a difference).
+#[derive(Clone, Debug)]
+pub struct Part {
+    pub map: MapResult,
+    pub version: String,
+    pub command: Vec<String>,
+    pub definition: Value,
+}
+
+impl Part {
+    /// The first field that defines the map and differs between `self` and `other`, with both
+    /// values: `mhb.tol: 0.001 and 0.0001`.
+    pub fn difference(&self, other: &Part) -> Option<String> {
+        first_difference(&self.definition, &other.definition, "")
+    }
+
+    /// The definition's digest: equal for the parts of one map.
+    pub fn definition_digest(&self) -> String {
+        digest(&self.definition)
+    }
+}
+
+fn first_difference(a: &Value, b: &Value, at: &str) -> Option<String> {
+    let join = |k: &str| match at {
+        "" => k.to_string(),
+        _ => format!("{at}.{k}"),
+    };
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            keys.into_iter().find_map(|k| {
+                first_difference(
+                    x.get(k).unwrap_or(&Value::Null),
+                    y.get(k).unwrap_or(&Value::Null),
+                    &join(k),
+                )
+            })
+        }
+        _ if a == b => None,
+        _ => Some(format!("{at}: {a} and {b}")),
+    }
+}
+
+/// Reads a shard's part written by [`part_json`]: refuses a whole map, a part without a
+/// version (from before parts were cut into tiles) and one whose digest does not match.
+pub fn read_part(text: &str) -> Result<Part, String> {
+    let mut v: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+    if v.get("shard").is_none() {
+        return Err("it is a whole map, not a shard of one".into());
+    }
+    let version = v["version"]
+        .as_str()
+        .ok_or(
+            "it was written by damper-explorer before 0.2.0, whose shards hold other cells: \
+             compute it again",
+        )?
+        .to_string();
+    let command = v["command"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|s| s.as_str().map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default();
+    let map = read_map(&v.to_string())?;
+    let m = v.as_object_mut().ok_or("not a JSON object")?;
+    let definition = Value::Object(
+        header(&map.spec)
+            .keys()
+            .filter_map(|k| m.remove(k).map(|f| (k.clone(), f)))
+            .collect(),
+    );
+    Ok(Part {
+        map,
+        version,
+        command,
+        definition,
+    })
 }
 
 /// Reads a map file written by [`map_json`] (whole, or a shard's).

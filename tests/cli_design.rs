@@ -143,10 +143,16 @@ fn shards_merge_into_the_unsharded_map_bit_for_bit() {
         let o = run(&a);
         assert!(o.status.success(), "{}", stderr(&o));
         let v: Value = serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap();
-        // a shard holds its own cells only: indices k-1, k-1+3, …
+        // cells alone go round the shards along a row and a column (i + j·(7 mod 3) modulo
+        // 3): 11 or 12 each
         let cells = v["cells"].as_array().unwrap();
-        assert!(cells.iter().all(|c| c[0].as_u64().unwrap() % 3 == k as u64));
-        assert_eq!(cells.len(), (35 + 2 - k) / 3);
+        assert!(cells.iter().all(|c| {
+            let index = c[0].as_u64().unwrap();
+            (index % 7 + index / 7) % 3 == k as u64
+        }));
+        assert!((11..=12).contains(&cells.len()));
+        assert_eq!(v["version"], env!("CARGO_PKG_VERSION"));
+        assert_eq!(v["command"][0], "map");
     }
     let p: Vec<&str> = parts.iter().map(|p| p.to_str().unwrap()).collect();
     let merged = d.join("merged.json");
@@ -556,10 +562,8 @@ fn multi_harmonic_answers_carry_their_error_estimate_through_shards_and_merge() 
     let o = run(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let merged: Value = serde_json::from_slice(&o.stdout).unwrap();
-    // each cell followed from other neighbours: the same answer to far within its estimate
-    for (w, m) in cells(&whole).iter().zip(cells(&merged)) {
-        assert!((w - m).abs() <= 1e-6 * w.abs(), "{w} vs {m}");
-    }
+    // each tile's cells followed from the same neighbours as in the whole map: bit for bit
+    assert_eq!(merged, whole);
     let parts_grid = merged["error_estimate"].as_array().unwrap();
     assert_eq!(parts_grid.len(), grid.len());
     assert!(

@@ -98,33 +98,98 @@ fn map_cells_whose_peaks_were_followed_equal_a_dense_sweep_of_their_band() {
 }
 
 #[test]
-fn a_climb_whose_long_step_fails_goes_on_to_the_peak_and_shards_agree_with_the_whole() {
+fn a_climb_whose_long_step_fails_goes_on_to_the_peak() {
     // following from p = 5·10⁴ to 10⁵ at C = 0.5 the climb's doubling step once failed to solve
-    // and was taken for a fold: the cell stopped 2.5 % below the peak (11 % at 2·10⁵), while
-    // the shards, followed from other neighbours, were right
-    let base = DamperParams::default();
-    let x = MapAxis::new(Key::P, 5e4, 2e5, 3, true, &base).unwrap();
-    let y = MapAxis::new(Key::C, 0.5, 2.0, 2, false, &base).unwrap();
+    // and was taken for a fold: the cell stopped 2.5 % below the peak (11 % at 2·10⁵)
     let band = (0.5, 3.0);
-    let spec = MapSpec::new(x, y, peak_a1(band), base).unwrap();
-    let run = |shard| map::compute(&spec, shard, &Control::default(), &|_, _| {}, &mut |_| {}).0;
-    let whole = run(Shard::WHOLE);
-    let halves = [
-        run(Shard::new(1, 2).unwrap()),
-        run(Shard::new(2, 2).unwrap()),
-    ];
-    for k in 0..spec.cells() {
-        let (i, j) = spec.position(k);
-        let value = whole.cells[k].unwrap().value.unwrap();
-        let (d, _) = dense(&spec.params_at(i, j).unwrap(), Objective::PeakA1, band, 601);
-        assert_near_dense(&format!("cell ({i}, {j})"), value, d);
-        // its own harmonics at the answer: the same whichever neighbour it was followed from
-        let shard = halves[k % 2].cells[k].unwrap().value.unwrap();
-        assert!(
-            (shard / value - 1.0).abs() < 1e-7,
-            "cell ({i}, {j}): {value} whole, {shard} in its shard"
-        );
+    let study = peak_a1(band);
+    let at = |p| DamperParams {
+        p,
+        c: 0.5,
+        ..Default::default()
+    };
+    let (_, mut warm) = study.evaluate_from(&at(5e4), None);
+    for p in [1e5, 2e5] {
+        let (e, w) = study.evaluate_from(&at(p), warm.as_ref());
+        assert_eq!(e.search, Search::Followed, "p = {p}");
+        let (d, _) = dense(&at(p), Objective::PeakA1, band, 601);
+        assert_near_dense(&format!("p = {p}"), e.value.unwrap(), d);
+        warm = w.or(warm);
     }
+}
+
+#[test]
+fn shards_of_followed_peaks_equal_the_whole_map_and_resume_from_a_checkpoint() {
+    // 32 × 16 cells in tiles of two cells of a column (256 tiles); shard 1 of 2 holds 128; its
+    // checkpoint, as a kill leaves it, lacks a tile and a cell of another
+    let base = DamperParams::default();
+    let x = MapAxis::new(Key::P, 5e4, 2e5, 32, true, &base).unwrap();
+    let y = MapAxis::new(Key::C, 0.5, 2.0, 16, false, &base).unwrap();
+    let spec = MapSpec::new(x, y, peak_a1((0.5, 3.0)), base).unwrap();
+    assert_eq!(spec.tile_length(), 2);
+    let quiet = |_, _| {};
+    let (whole, _) = map::compute(
+        &spec,
+        Shard::WHOLE,
+        &Control::default(),
+        &quiet,
+        &mut |_| {},
+    );
+    let shard = Shard::new(1, 2).unwrap();
+    let tiles = shard.tiles(&spec);
+    assert_eq!(tiles.len(), 128);
+    let finished = std::sync::Mutex::new(Vec::new());
+    let on_tile = |cells: &[(usize, damper_explorer::model::objective::Evaluation)]| {
+        let followed = cells.iter().filter(|(_, e)| e.search == Search::Followed);
+        finished
+            .lock()
+            .unwrap()
+            .push((cells.len(), followed.count()));
+    };
+    let resume = map::Resume {
+        from: None,
+        on_tile: &on_tile,
+    };
+    let (part, _) = map::compute_resuming(
+        &spec,
+        shard,
+        &Control::default(),
+        &quiet,
+        &mut |_| {},
+        &resume,
+    );
+    assert!(part.is_complete());
+    // each tile's second cell followed from its first
+    assert_eq!(*finished.lock().unwrap(), vec![(2, 1); 128]);
+    for k in (0..spec.cells()).filter(|&k| shard.holds(&spec, k)) {
+        assert_eq!(part.cells[k], whole.cells[k], "cell {k}");
+    }
+    let mut cut = part.clone();
+    for &k in spec.tile_cells(tiles[1])[1..]
+        .iter()
+        .chain(&spec.tile_cells(tiles[2]))
+    {
+        cut.cells[k] = None;
+    }
+    let redone = std::sync::atomic::AtomicUsize::new(0);
+    let count = |_, _| {
+        redone.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    };
+    let resume = map::Resume {
+        from: Some(&cut),
+        on_tile: &|_| {},
+    };
+    let (resumed, _) = map::compute_resuming(
+        &spec,
+        shard,
+        &Control::default(),
+        &count,
+        &mut |_| {},
+        &resume,
+    );
+    assert_eq!(resumed, part);
+    // both unfinished tiles again, all of them (a first cell's peaks are not kept)
+    assert_eq!(redone.into_inner(), 4);
 }
 
 #[test]

@@ -2,13 +2,16 @@
 //! computes one deterministic share of the cells into a partial file for `merge`.
 
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::map_png::{Painter, PictureArgs};
 use super::study_args::{Progress, StudyArgs, check_writable};
 use super::{CliError, emit};
-use crate::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
+use crate::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Resume, Shard};
+use crate::model::objective::Evaluation;
 use crate::study_report;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 #[derive(Args, Debug)]
 pub struct MapArgs {
@@ -32,10 +35,17 @@ pub struct MapArgs {
     /// Write here (atomically) instead of to standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Compute only shard K of N (1 ≤ K ≤ N ≤ 4096, N at most the cells) into a partial JSON
-    /// file for `merge`.
+    /// Compute only shard K of N (1 ≤ K ≤ N ≤ 4096, N at most the map's tiles) into a partial
+    /// JSON file for `merge`; with --out its finished cells are written there every few seconds.
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
+    /// With --shard and --out: keep the cells that the part at --out already holds (a shard
+    /// stopped by a time limit or a failure) and compute the rest; a new part where none is.
+    #[arg(long)]
+    pub resume: bool,
+    /// With --shard and --out: seconds between the part's rewrites with the tiles done.
+    #[arg(long, value_name = "SECONDS", default_value_t = 5.0)]
+    pub checkpoint_every: f64,
     /// Scan the band on the GPU (the closed form, which --gpu chooses where --solver is not
     /// given; objectives of the amplitudes, torque and heat in
     /// the discs): faster, and equal to the CPU's map to round-off rather than bit for bit.
@@ -97,8 +107,8 @@ pub fn write(
     }
 }
 
-pub fn run(args: &MapArgs) -> Result<(), CliError> {
-    let format = MapFormat::parse(&args.format)?;
+/// The map the flags define, checked.
+pub fn spec_of(args: &MapArgs) -> Result<MapSpec, CliError> {
     let (mut study, base) = args.study.study()?;
     if args.gpu && study.solver.kind.is_none() {
         // the GPU scans the closed form only: asking for it names that solver
@@ -107,18 +117,40 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
     }
     let x = MapAxis::parse(&args.x, args.log_x, &base)?;
     let y = MapAxis::parse(&args.y, args.log_y, &base)?;
-    let spec = MapSpec::new(x, y, study, base)?;
+    Ok(MapSpec::new(x, y, study, base)?)
+}
+
+pub fn run(args: &MapArgs) -> Result<(), CliError> {
+    let format = MapFormat::parse(&args.format)?;
+    let spec = spec_of(args)?;
     let shard = match &args.shard {
         Some(s) => Shard::parse(s)?,
         None => Shard::WHOLE,
     };
-    if shard.n > spec.cells() {
+    if shard.n > spec.tiles() {
+        let tiles = match spec.tile_length() {
+            1 => format!("{} cells", spec.cells()),
+            len => format!(
+                "{} tiles (columns of {} cells in tiles of up to {len})",
+                spec.tiles(),
+                spec.y.n
+            ),
+        };
         return Err(CliError::Input(format!(
-            "--shard {}/{}: N must not exceed the map's {} cells (some shards would hold none)",
-            shard.k,
-            shard.n,
-            spec.cells()
+            "--shard {}/{}: N must not exceed the map's {tiles}: some shards would hold none",
+            shard.k, shard.n
         )));
+    }
+    if !(0.0..=86_400.0).contains(&args.checkpoint_every) {
+        return Err(CliError::Input(format!(
+            "--checkpoint-every {}: give seconds between 0 and 86400",
+            args.checkpoint_every
+        )));
+    }
+    if args.resume && (shard.is_whole() || args.out.is_none()) {
+        return Err(CliError::Input(
+            "--resume goes with --shard K/N and --out PART.json: the part it resumes".into(),
+        ));
     }
     if !shard.is_whole() && format != MapFormat::Json {
         return Err(CliError::Input(
@@ -137,6 +169,18 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
     } else {
         None
     };
+    let from = match (args.resume, &args.out) {
+        (true, Some(out)) => resumed(out, &spec, shard)?,
+        _ => None,
+    };
+    let command = command_words(&["--shard", "--out"], &["--resume"]);
+    let checkpoint = (!shard.is_whole())
+        .then_some(args.out.as_ref())
+        .flatten()
+        .map(|out| {
+            let every = Duration::from_secs_f64(args.checkpoint_every);
+            Checkpoint::new(out, every, &spec, shard, from.as_ref(), &command)
+        });
     let progress = Progress::new("map");
     let control = Control::default();
     let update = |done, total| progress.update(done, total);
@@ -147,9 +191,23 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
                 .map_err(|e| CliError::Run(format!("--gpu: {e}")))?;
             (r, outcome)
         }
-        None => map::compute(&spec, shard, &control, &update, &mut |_| {}),
+        None => {
+            let on_tile = |cells: &[(usize, Evaluation)]| {
+                if let Some(c) = &checkpoint {
+                    c.add(cells);
+                }
+            };
+            let resume = Resume {
+                from: from.as_ref(),
+                on_tile: &on_tile,
+            };
+            map::compute_resuming(&spec, shard, &control, &update, &mut |_| {}, &resume)
+        }
     };
     progress.finish();
+    if let Some(c) = checkpoint {
+        c.failed()?;
+    }
     if outcome != Outcome::Complete {
         return Err(CliError::Run("the map was cancelled".into()));
     }
@@ -165,5 +223,124 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
             eprintln!("note: no cell {whose} meets the limits (--subject-to): best is null");
         }
     }
-    write(&result, format, args.out.as_ref(), painter.as_mut())
+    if shard.is_whole() {
+        return write(&result, format, args.out.as_ref(), painter.as_mut());
+    }
+    emit(
+        args.out.as_ref(),
+        &study_report::part_json(&result, &command),
+    )
+}
+
+/// The part at `out` to resume from: none where there is no file; refused where it holds
+/// another map's or another shard's part.
+fn resumed(out: &Path, spec: &MapSpec, shard: Shard) -> Result<Option<MapResult>, CliError> {
+    if !out.exists() {
+        return Ok(None);
+    }
+    let name = out.display();
+    let text =
+        crate::files::read_limited(out, super::merge::PART_LIMIT).map_err(CliError::Input)?;
+    let part = study_report::read_part(&text)
+        .map_err(|e| CliError::Input(format!("--resume: {name}: {e}")))?;
+    if part.version != env!("CARGO_PKG_VERSION") {
+        return Err(CliError::Input(format!(
+            "--resume: {name} was written by damper-explorer {}, this is {}: compute the \
+             shard again without --resume",
+            part.version,
+            env!("CARGO_PKG_VERSION")
+        )));
+    }
+    if part.map.spec != *spec || part.map.shard != shard {
+        let mine = MapResult::empty(*spec, shard);
+        let ours =
+            study_report::read_part(&study_report::part_json(&mine, &[])).map_err(CliError::Run)?;
+        let what = match ours.difference(&part) {
+            Some(d) => format!("another map's part ({d})"),
+            None => format!("shard {}/{}", part.map.shard.k, part.map.shard.n),
+        };
+        return Err(CliError::Input(format!(
+            "--resume: {name} holds {what}, not this shard {}/{}: give its own --out",
+            shard.k, shard.n
+        )));
+    }
+    Ok(Some(part.map))
+}
+
+/// This command's arguments (after the program's name) but the options `valued` with their
+/// values and the switches `plain`: a part records its `map` command less `--shard`, `--out`
+/// and `--resume`, so that a missing shard can be made again.
+pub fn command_words(valued: &[&str], plain: &[&str]) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let name = a.split('=').next().unwrap_or_default();
+        if valued.contains(&a.as_str()) {
+            args.next();
+        } else if !(plain.contains(&a.as_str()) || a.contains('=') && valued.contains(&name)) {
+            out.push(a);
+        }
+    }
+    out
+}
+
+/// A shard's part, rewritten (atomically) with its finished tiles at most every few seconds,
+/// so that a shard stopped at any moment loses only its last seconds.
+struct Checkpoint<'a> {
+    out: &'a PathBuf,
+    every: Duration,
+    command: &'a [String],
+    state: Mutex<(MapResult, Instant)>,
+    error: Mutex<Option<String>>,
+}
+
+impl<'a> Checkpoint<'a> {
+    fn new(
+        out: &'a PathBuf,
+        every: Duration,
+        spec: &MapSpec,
+        shard: Shard,
+        from: Option<&MapResult>,
+        command: &'a [String],
+    ) -> Checkpoint<'a> {
+        // a resume keeps only whole tiles: so does the checkpoint
+        let kept = from.map_or_else(
+            || MapResult::empty(*spec, shard),
+            |f| MapResult::kept(spec, shard, f),
+        );
+        Checkpoint {
+            out,
+            every,
+            command,
+            state: Mutex::new((kept, Instant::now())),
+            error: Mutex::new(None),
+        }
+    }
+
+    fn add(&self, cells: &[(usize, Evaluation)]) {
+        let Ok(mut state) = self.state.lock() else {
+            return;
+        };
+        for (k, e) in cells {
+            state.0.record(*k, e);
+        }
+        if state.1.elapsed() < self.every {
+            return;
+        }
+        state.1 = Instant::now();
+        let text = study_report::part_json(&state.0, self.command);
+        if let Err(e) = crate::files::write_atomic(self.out, text.as_bytes())
+            && let Ok(mut error) = self.error.lock()
+        {
+            error.get_or_insert(format!("checkpoint of {}: {e}", self.out.display()));
+        }
+    }
+
+    /// The first checkpoint that could not be written, if any.
+    fn failed(&self) -> Result<(), CliError> {
+        match self.error.lock().ok().and_then(|e| e.clone()) {
+            Some(e) => Err(CliError::Run(e)),
+            None => Ok(()),
+        }
+    }
 }

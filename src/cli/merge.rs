@@ -1,4 +1,5 @@
-//! `merge`: joins the partial files of `map --shard K/N` into the whole map.
+//! `merge`: joins the partial files of `map --shard K/N` into the whole map; `merge --check`
+//! says what a set of parts holds and how to make what is missing.
 
 use clap::Args;
 use std::path::PathBuf;
@@ -7,7 +8,7 @@ use super::CliError;
 use super::map::{MapFormat, prepare_output, write};
 use super::map_png::PictureArgs;
 use crate::model::shards;
-use crate::study_report;
+use crate::study_report::{self, Part};
 
 #[derive(Args, Debug)]
 pub struct MergeArgs {
@@ -18,32 +19,192 @@ pub struct MergeArgs {
     #[arg(long, default_value = "json")]
     pub format: String,
     /// Write here (atomically) instead of to standard output.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "check")]
     pub out: Option<PathBuf>,
+    /// Write nothing: say which shards are there, which are unfinished or missing, and how to
+    /// compute those (exit 0 when the set is complete, 2 otherwise).
+    #[arg(long)]
+    pub check: bool,
+    /// Merge parts written by different versions of damper-explorer.
+    #[arg(long)]
+    pub allow_versions: bool,
     #[command(flatten)]
     pub picture: PictureArgs,
 }
 
 /// The largest part file read: a shard of the largest map (512 × 512 cells of about 80 bytes
 /// each) fits several times over.
-const PART_LIMIT: u64 = 64 << 20;
+pub const PART_LIMIT: u64 = 64 << 20;
 
 pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     let format = MapFormat::parse(&args.format)?;
-    let mut parts = Vec::with_capacity(args.parts.len());
-    for path in &args.parts {
+    let parts = read_parts(&args.parts, args.allow_versions)?;
+    if args.check {
+        return check(&parts);
+    }
+    let maps: Vec<(String, _)> = parts.into_iter().map(|(n, p)| (n, p.map)).collect();
+    let merged = shards::merge(&maps).map_err(|e| CliError::Input(e.to_string()))?;
+    let mut painter = prepare_output(format, args.out.as_ref(), &args.picture)?;
+    write(&merged, format, args.out.as_ref(), painter.as_mut())
+}
+
+/// Reads every part, refusing one that is not a part, parts of different maps (naming the
+/// field that differs) and, unless allowed, of different program versions.
+fn read_parts(paths: &[PathBuf], allow_versions: bool) -> Result<Vec<(String, Part)>, CliError> {
+    let mut parts: Vec<(String, Part)> = Vec::with_capacity(paths.len());
+    for path in paths {
         let name = path.display().to_string();
         let text = crate::files::read_limited(path, PART_LIMIT).map_err(CliError::Input)?;
-        let part = study_report::read_map(&text)
-            .map_err(|e| CliError::Input(format!("{name} is not a map file: {e}")))?;
-        if part.shard.is_whole() {
-            return Err(CliError::Input(format!(
-                "{name} is a whole map, not a shard of one"
-            )));
+        let part = study_report::read_part(&text)
+            .map_err(|e| CliError::Input(format!("{name} is not a shard's part: {e}")))?;
+        if let Some((first, p0)) = parts.first() {
+            if let Some(d) = p0.difference(&part) {
+                return Err(CliError::Input(format!(
+                    "{first} and {name} are shards of different maps: {d}"
+                )));
+            }
+            if p0.version != part.version && !allow_versions {
+                return Err(CliError::Input(format!(
+                    "{first} and {name} were written by damper-explorer {} and {}: compute \
+                     them with one version, or merge anyway with --allow-versions",
+                    p0.version, part.version
+                )));
+            }
         }
         parts.push((name, part));
     }
-    let merged = shards::merge(&parts).map_err(|e| CliError::Input(e.to_string()))?;
-    let mut painter = prepare_output(format, args.out.as_ref(), &args.picture)?;
-    write(&merged, format, args.out.as_ref(), painter.as_mut())
+    Ok(parts)
+}
+
+/// `merge --check`: what the parts hold, on standard output; exit 2 where shards are missing
+/// or unfinished.
+fn check(parts: &[(String, Part)]) -> Result<(), CliError> {
+    let Some((first, p0)) = parts.first() else {
+        return Err(CliError::Input("nothing to check".into()));
+    };
+    let spec = p0.map.spec;
+    let n = p0.map.shard.n;
+    let mut by_k: Vec<Option<&str>> = vec![None; n];
+    for (name, p) in parts {
+        if p.map.shard.n != n {
+            return Err(CliError::Input(format!(
+                "{first} and {name} disagree on the number of shards ({n} and {})",
+                p.map.shard.n
+            )));
+        }
+        let slot = &mut by_k[p.map.shard.k - 1];
+        if let Some(other) = slot {
+            return Err(CliError::Input(format!(
+                "{other} and {name} are both shard {}/{n}",
+                p.map.shard.k
+            )));
+        }
+        *slot = Some(name);
+    }
+    let unfinished: Vec<&Part> = parts
+        .iter()
+        .map(|(_, p)| p)
+        .filter(|p| !p.map.is_complete())
+        .collect();
+    let missing: Vec<usize> = (1..=n).filter(|k| by_k[k - 1].is_none()).collect();
+    let complete: Vec<usize> = (1..=n)
+        .filter(|&k| by_k[k - 1].is_some() && !unfinished.iter().any(|p| p.map.shard.k == k))
+        .collect();
+    let mut out = format!(
+        "map: {} over {} ({} cells) × {} ({} cells), {} shards, definition {}, version {}\n",
+        spec.study.objective.name(),
+        spec.x.key.name(),
+        spec.x.n,
+        spec.y.key.name(),
+        spec.y.n,
+        n,
+        p0.definition_digest(),
+        p0.version
+    );
+    out += &format!("complete: {} of {n}: {}\n", complete.len(), list(&complete));
+    for p in &unfinished {
+        let mine = p.map.shard.tiles(&spec);
+        let total: usize = mine.iter().map(|&t| spec.tile_cells(t).len()).sum();
+        out += &format!(
+            "unfinished: shard {} ({} of {total} cells; rerun it with --resume)\n",
+            p.map.shard.k,
+            p.map.computed()
+        );
+    }
+    if !missing.is_empty() {
+        out += &format!("missing: {}\n", list(&missing));
+    }
+    let todo: Vec<usize> = {
+        let mut t: Vec<usize> = missing
+            .iter()
+            .copied()
+            .chain(unfinished.iter().map(|p| p.map.shard.k))
+            .collect();
+        t.sort_unstable();
+        t
+    };
+    if todo.is_empty() {
+        out += "the set is complete: merge it\n";
+        print!("{out}");
+        return Ok(());
+    }
+    let array: Vec<String> = todo.iter().map(usize::to_string).collect();
+    out += &format!(
+        "to compute them:\n  Slurm:        sbatch --array={} map.sh\n",
+        array.join(",")
+    );
+    if !p0.command.is_empty() {
+        let names = parts.iter().map(|(name, p)| (name.as_str(), p.map.shard.k));
+        out += &format!(
+            "  GNU parallel: parallel -q -j 100% env RAYON_NUM_THREADS=1 damper-explorer {} \
+             --shard {{}}/{n} --resume --out {} ::: {}\n",
+            super::shell_words(&p0.command),
+            template(names),
+            array.join(" ")
+        );
+    }
+    print!("{out}");
+    Err(CliError::Input(format!(
+        "{} of {n} shards are missing or unfinished",
+        todo.len()
+    )))
+}
+
+/// `1-4, 6, 9-12`.
+fn list(ks: &[usize]) -> String {
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < ks.len() {
+        let mut j = i;
+        while j + 1 < ks.len() && ks[j + 1] == ks[j] + 1 {
+            j += 1;
+        }
+        out.push(match j - i {
+            0 => ks[i].to_string(),
+            _ => format!("{}-{}", ks[i], ks[j]),
+        });
+        i = j + 1;
+    }
+    match out.is_empty() {
+        true => "none".into(),
+        false => out.join(", "),
+    }
+}
+
+/// The parts' file name with `{}` for the shard number, where every name is one pattern with
+/// its own number in it (`part-3.json` → `part-{}.json`); else `part-{}.json`.
+fn template<'a>(names: impl Iterator<Item = (&'a str, usize)>) -> String {
+    let mut found: Option<String> = None;
+    for (name, k) in names {
+        let k = k.to_string();
+        let Some(at) = name.rfind(&k) else {
+            return "part-{}.json".into();
+        };
+        let t = format!("{}{{}}{}", &name[..at], &name[at + k.len()..]);
+        match &found {
+            Some(f) if *f != t => return "part-{}.json".into(),
+            _ => found = Some(t),
+        }
+    }
+    found.unwrap_or_else(|| "part-{}.json".into())
 }

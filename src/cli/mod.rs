@@ -25,16 +25,21 @@
 //! damper-explorer map --x KEY=MIN:MAX:N --y KEY=MIN:MAX:N --objective NAME [--band GA:GB | --at G]
 //!                     [--log-x] [--log-y] [same parameter flags as sweep]
 //!                     [--solver closed-form|hb|mhb] [--harmonics H | --mhb-tol TOL]
-//!                     [--format json|csv|png] [--out FILE] [--shard K/N] [--gpu]
+//!                     [--format json|csv|png] [--out FILE] [--gpu]
+//!                     [--shard K/N [--resume] [--checkpoint-every SECONDS]]
 //!                     [--width W --height H] [--contours N] [--dark]
 //! damper-explorer merge PARTS... [--format json|csv|png] [--out FILE] [--width W --height H] [...]
+//!                       [--allow-versions]
+//! damper-explorer merge --check PARTS... [--allow-versions]
+//! damper-explorer cluster-script --scheduler slurm|parallel --shards N [--threads T]
+//!                                [--time HH:MM:SS] [--binary PATH] [--merged FILE] [map flags]
 //! damper-explorer optimize --over KEY=MIN:MAX --objective NAME [--band GA:GB | --at G]
 //!                          [same parameter flags as sweep] [--solver …] [--scan N]
 //!                          [--scale auto|linear|log] [--format json|csv] [--out FILE]
 //! ```
 //!
-//! `map`, `merge`, `optimize` and `objectives` and their files are documented in
-//! `src/study_report.rs`, `bench` and its workloads in `src/bench.rs`.
+//! `map`, `merge`, `cluster-script`, `optimize` and `objectives` and their files are documented
+//! in `src/study_report.rs`, `bench` and its workloads in `src/bench.rs`.
 //!
 //! # Parameters and solvers
 //!
@@ -159,6 +164,7 @@
 //!   takes about 35 min, from 4.1 s for 2 000 points.
 
 mod bench;
+mod cluster_script;
 mod link;
 mod map;
 mod map_png;
@@ -226,8 +232,10 @@ pub enum Command {
     Objectives(ObjectivesArgs),
     /// An objective over a grid of two parameters (JSON, CSV or PNG); --shard K/N for one share.
     Map(MapArgs),
-    /// Join the partial files of `map --shard K/N` into the whole map.
+    /// Join the partial files of `map --shard K/N` into the whole map (--check: what is there).
     Merge(MergeArgs),
+    /// Print a script that computes a map in shards with Slurm or GNU parallel, and merges it.
+    ClusterScript(cluster_script::ClusterArgs),
     /// The best value of one parameter for an objective, every local optimum, and the scan.
     Optimize(OptimizeArgs),
 }
@@ -430,6 +438,21 @@ pub fn run(command: &Command) -> Result<(), CliError> {
         Command::Objectives(a) => objectives::run(a),
         Command::Map(a) => map::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::ClusterScript(a) => cluster_script::run(a),
         Command::Optimize(a) => optimize::run(a),
     }
+}
+
+/// Words for a POSIX shell: each quoted where it holds anything but letters, digits and
+/// `_./:=,+-@%`.
+pub fn shell_words(words: &[String]) -> String {
+    let safe = |c: char| c.is_ascii_alphanumeric() || "_./:=,+-@%".contains(c);
+    words
+        .iter()
+        .map(|w| match !w.is_empty() && w.chars().all(safe) {
+            true => w.clone(),
+            false => format!("'{}'", w.replace('\'', r"'\''")),
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
 }

@@ -72,14 +72,18 @@ pub fn check_writable(out: Option<&PathBuf>) -> Result<(), CliError> {
 }
 
 /// Progress on standard error: on a terminal one line `label: 42% (n/total)`, redrawn at each
-/// new percent (`finish` ends it); elsewhere (a batch job's log) a line at each tenth, from
-/// [`QUIET_FOR`] on.
+/// new percent (`finish` ends it); elsewhere (a batch job's log) a line at each tenth and at
+/// least every [`LOG_EVERY`], from [`QUIET_FOR`] on, with the rate and the time left.
 pub struct Progress {
     label: &'static str,
     show: bool,
     shown: AtomicUsize,
     start: std::time::Instant,
+    logged: std::sync::Mutex<std::time::Instant>,
 }
+
+/// A batch log's longest silence while work goes on.
+const LOG_EVERY: std::time::Duration = std::time::Duration::from_secs(60);
 
 /// Whether a log gets a line on reaching `tenth` where it had `before` (`usize::MAX`: none):
 /// at each new tenth, the first from 10 % on.
@@ -97,6 +101,7 @@ impl Progress {
             show: std::io::stderr().is_terminal(),
             shown: AtomicUsize::new(usize::MAX),
             start: std::time::Instant::now(),
+            logged: std::sync::Mutex::new(std::time::Instant::now()),
         }
     }
 
@@ -117,15 +122,40 @@ impl Progress {
             return;
         }
         let tenth = percent / 10;
-        if log_line(self.shown.swap(tenth, Ordering::Relaxed), tenth) {
-            eprintln!("{}: {percent}% ({done}/{total})", self.label);
+        let Ok(mut logged) = self.logged.lock() else {
+            return;
+        };
+        let new_tenth = log_line(self.shown.swap(tenth, Ordering::Relaxed), tenth);
+        if !new_tenth && logged.elapsed() < LOG_EVERY {
+            return;
         }
+        *logged = std::time::Instant::now();
+        let seconds = self.start.elapsed().as_secs_f64();
+        let rate = done as f64 / seconds;
+        let left = total.saturating_sub(done) as f64 / rate.max(1e-9);
+        eprintln!(
+            "{}: {percent}% ({done}/{total}), {rate:.3}/s, {}",
+            self.label,
+            match done < total {
+                true => format!("about {} left", duration(left)),
+                false => "done".into(),
+            }
+        );
     }
 
     pub fn finish(&self) {
         if self.show && self.shown.load(Ordering::Relaxed) != usize::MAX {
             eprintln!();
         }
+    }
+}
+
+/// `45 s`, `12 min`, `3.2 h`.
+fn duration(s: f64) -> String {
+    match s {
+        s if s < 90.0 => format!("{s:.0} s"),
+        s if s < 5400.0 => format!("{:.0} min", s / 60.0),
+        s => format!("{:.1} h", s / 3600.0),
     }
 }
 

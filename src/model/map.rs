@@ -4,12 +4,15 @@
 //!
 //! Every cell is the objective for its parameter set: the base parameters with the two keys set
 //! to the cell's values. With the closed form and first-harmonic balance it is computed alone
-//! ([`MapSpec::evaluate`], bit for bit); a multi-harmonic band figure starts from a nearby
-//! cell's peaks ([`MapSpec::evaluate_from`], see `compute_following`), and agrees with the
-//! cell computed alone to the harmonic choice's tolerance. The driver ([`compute`]) runs
-//! on the caller's rayon pool (the model has no threads of its own: a caller that wants fewer
-//! cores installs a smaller pool). Cells are computed in passes of halving stride, so a coarse
-//! picture of the whole map comes first and every cell is still computed exactly once.
+//! ([`MapSpec::evaluate`]). A multi-harmonic band figure is computed in tiles, segments of up
+//! to [`TILE_LENGTH`] cells of a column ([`MapSpec::tile_cells`]): the middle cell traces its band,
+//! each other cell starts from its neighbour's peaks ([`MapSpec::evaluate_from`]) and agrees
+//! with the cell computed alone to the harmonic choice's tolerance. Tiles depend on the map
+//! alone, so a cell's number is the same bit for bit in the whole map, in any shard, on any
+//! number of threads and after a resume from a checkpoint ([`compute_resuming`]). The driver
+//! ([`compute`]) runs on the caller's rayon pool (the model has no threads of its own: a caller
+//! that wants fewer cores installs a smaller pool), coarse first: a picture of the whole map,
+//! then the cells between.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -211,7 +214,109 @@ impl MapSpec {
             Err(e) => (Evaluation::none(e.to_string()), None),
         }
     }
+
+    /// How many neighbouring cells of a column make one tile: 1 where every cell is computed
+    /// alone; where the study follows peaks from cell to cell the longest up to
+    /// [`TILE_LENGTH`] that leaves the map [`MIN_TILES`] tiles (or 1).
+    pub fn tile_length(&self) -> usize {
+        if !self.study.follows(&self.base) {
+            return 1;
+        }
+        (1..=TILE_LENGTH.min(self.y.n))
+            .rev()
+            .find(|&len| self.x.n * self.y.n.div_ceil(len) >= MIN_TILES)
+            .unwrap_or(1)
+    }
+
+    /// Tiles a column is cut into.
+    pub fn tiles_per_column(&self) -> usize {
+        self.y.n.div_ceil(self.tile_length())
+    }
+
+    /// The tiles: every column cut into [`MapSpec::tiles_per_column`] segments of nearly equal
+    /// length.
+    pub fn tiles(&self) -> usize {
+        self.tiles_per_column() * self.x.n
+    }
+
+    /// The rows [a, b) of segment `s` of a column.
+    fn segment(&self, s: usize) -> (usize, usize) {
+        let ts = self.tiles_per_column();
+        (s * self.y.n / ts, (s + 1) * self.y.n / ts)
+    }
+
+    /// The tile that holds cell `index`: `s · nx + i` for segment s of column i (so with cells
+    /// alone a tile is its cell's index).
+    pub fn tile_of(&self, index: usize) -> usize {
+        let (i, j) = self.position(index);
+        let ts = self.tiles_per_column();
+        let mut s = (j * ts / self.y.n).min(ts - 1);
+        while self.segment(s).1 <= j {
+            s += 1;
+        }
+        while self.segment(s).0 > j {
+            s -= 1;
+        }
+        s * self.x.n + i
+    }
+
+    /// Tile `t`'s cells in the order they are computed: its middle cell afresh, then each cell
+    /// above from the one before, then each below, starting from the middle one.
+    pub fn tile_cells(&self, t: usize) -> Vec<usize> {
+        let (i, s) = (t % self.x.n, t / self.x.n);
+        let (a, b) = self.segment(s);
+        let mid = a + (b - a) / 2;
+        let nx = self.x.n;
+        (mid..b).chain((a..mid).rev()).map(|j| j * nx + i).collect()
+    }
 }
+
+impl MapSpec {
+    /// Tile `t`'s cells in [`MapSpec::tile_cells`]' order, each started from the one before it
+    /// (the first below the middle from the middle cell); `count` after each, stopping early on `cancel`.
+    pub fn compute_tile(
+        &self,
+        t: usize,
+        cancel: &AtomicBool,
+        count: &dyn Fn(),
+    ) -> Vec<(usize, Evaluation)> {
+        let cells = self.tile_cells(t);
+        let upper = cells.iter().take_while(|&&k| k >= cells[0]).count();
+        let mut out = Vec::with_capacity(cells.len());
+        let (mut warm, mut from_middle): (Option<Warm>, Option<Warm>) = (None, None);
+        for (n, &k) in cells.iter().enumerate() {
+            if cancel.load(Ordering::Relaxed) {
+                break;
+            }
+            if n == upper {
+                warm = from_middle.take();
+            }
+            let (e, w) = self.evaluate_from(k, warm.as_ref());
+            count();
+            if w.is_some() {
+                warm = w;
+            }
+            if n == 0 && upper < cells.len() {
+                from_middle.clone_from(&warm);
+            }
+            out.push((k, e));
+        }
+        out
+    }
+}
+
+/// The most cells of a column whose peaks are followed one from the next: every tile's first
+/// cell traces its band, so longer tiles cost less, and shorter ones share out more evenly.
+/// Along a column because the dear cells lie where the discs pass from slip to stick, a line
+/// at nearly one pressure: with p on x (the Design view's map, the README's) a peak followed
+/// along that line costs half as much as one followed across it, which costs as much as one
+/// traced afresh (32 × 32 p × C, capped: 141 against 271 CPU s, 335 with every cell alone).
+pub const TILE_LENGTH: usize = 8;
+
+/// The fewest tiles a map of followed peaks is cut into where it can be: enough for a cluster's
+/// shards to share the dear ones out (the slowest shard against the average: a 16 × 16 map of
+/// single cells in 16 shards 1.23; a 32 × 32 one in tiles of 4, 1.20 in 8 shards, 2.31 in 16).
+pub const MIN_TILES: usize = 256;
 
 /// One computed cell.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -248,8 +353,12 @@ impl From<&Evaluation> for Cell {
     }
 }
 
-/// A deterministic share of a map's cells: shard `k` of `n` (1 ≤ k ≤ n) holds the cells whose
-/// index is k − 1 modulo n, so every shard gets cells from all over the map.
+/// A deterministic share of a map's tiles ([`MapSpec::tile_cells`]): shard `k` of `n`
+/// (1 ≤ k ≤ n) holds tile (s, j), the s-th of row j, where (j + s·q) mod n = k − 1. The tiles
+/// of one column go round the shards one by one, so a cost concentrated in a column (the
+/// pressure where the discs stop slipping) is shared evenly. With q = ny mod n each column
+/// starts where the one before ended, so every shard holds as many tiles as another, give or
+/// take one; where n divides ny, q is a step near n/φ prime to n, which spreads a row's tiles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
     pub k: usize,
@@ -258,7 +367,7 @@ pub struct Shard {
 
 impl Shard {
     pub const WHOLE: Shard = Shard { k: 1, n: 1 };
-    /// The most shards a map is cut into: 64 cells each of the largest map, and a merge's list
+    /// The most shards a map is cut into: 64 tiles each of the largest map, and a merge's list
     /// of what is missing stays short.
     pub const MAX_N: usize = 4096;
 
@@ -286,8 +395,37 @@ impl Shard {
         Shard::new(k, n)
     }
 
-    pub fn contains(&self, index: usize) -> bool {
-        index % self.n == self.k - 1
+    /// Whether tile `t` of `spec` is this shard's: tile (i, s), segment s of column i, goes to
+    /// (i + s·q) mod N, q prime to N (nx mod N where it is, when that is t mod N), so a row of
+    /// tiles goes round the shards and so do a column's tiles.
+    pub fn holds_tile(&self, spec: &MapSpec, t: usize) -> bool {
+        let (i, s) = (t % spec.x.n, t / spec.x.n);
+        let q = match spec.x.n % self.n {
+            r if gcd(r, self.n) == 1 => r,
+            _ => self.step(),
+        };
+        (i + s * q) % self.n == self.k - 1
+    }
+
+    /// Whether cell `index` of `spec` is this shard's.
+    pub fn holds(&self, spec: &MapSpec, index: usize) -> bool {
+        self.holds_tile(spec, spec.tile_of(index))
+    }
+
+    /// The shard's tiles, in index order.
+    pub fn tiles(&self, spec: &MapSpec) -> Vec<usize> {
+        (0..spec.tiles())
+            .filter(|&t| self.holds_tile(spec, t))
+            .collect()
+    }
+
+    /// A step prime to n, near n/φ: neighbouring tiles of a row go to shards far apart.
+    fn step(&self) -> usize {
+        let mut s = ((self.n as f64 * 0.618).round() as usize).max(1);
+        while gcd(s, self.n) != 1 {
+            s += 1;
+        }
+        s
     }
 
     pub fn is_whole(&self) -> bool {
@@ -328,7 +466,7 @@ impl MapResult {
         self.cells
             .iter()
             .enumerate()
-            .all(|(k, c)| c.is_some() == self.shard.contains(k))
+            .all(|(k, c)| c.is_some() == self.shard.holds(&self.spec, k))
     }
 
     /// Cells computed so far.
@@ -363,17 +501,46 @@ impl MapResult {
         out
     }
 
+    /// What a resume keeps of `from`: the whole tiles of `shard`, where `from` is a part of
+    /// the same map and shard (else nothing).
+    pub fn kept(spec: &MapSpec, shard: Shard, from: &MapResult) -> MapResult {
+        let mut out = MapResult::empty(*spec, shard);
+        if from.spec != *spec || from.shard != shard {
+            return out;
+        }
+        let mut whole = vec![false; spec.tiles()];
+        for t in shard.tiles(spec) {
+            let cells = spec.tile_cells(t);
+            if cells.iter().all(|&k| from.cells[k].is_some()) {
+                whole[t] = true;
+                for k in cells {
+                    out.cells[k] = from.cells[k];
+                }
+            }
+        }
+        for (k, why) in &from.reasons {
+            if whole[spec.tile_of(*k)] {
+                out.add_reason(*k, why);
+            }
+        }
+        out
+    }
+
     /// Cell `index` from its evaluation, and its reason where it has no value.
-    fn store(&mut self, index: usize, e: &Evaluation) {
+    pub fn record(&mut self, index: usize, e: &Evaluation) {
         self.cells[index] = Some(Cell::from(e));
         if let (None, Some(why)) = (e.value, &e.why) {
             self.add_reason(index, why);
         }
     }
 
+    /// Keeps the reasons of the [`MAX_REASONS`] lowest cells, whatever the order they come in
+    /// (a resumed shard's part equals an uninterrupted one's).
     fn add_reason(&mut self, index: usize, why: &str) {
-        if self.reasons.len() < MAX_REASONS {
-            self.reasons.push((index, why.to_string()));
+        let at = self.reasons.partition_point(|(k, _)| *k < index);
+        if at < MAX_REASONS {
+            self.reasons.insert(at, (index, why.to_string()));
+            self.reasons.truncate(MAX_REASONS);
         }
     }
 }
@@ -438,162 +605,107 @@ pub fn compute(
     progress: &(dyn Fn(usize, usize) + Sync),
     on_pass: &mut dyn FnMut(&MapResult),
 ) -> (MapResult, Outcome) {
-    if spec.study.follows(&spec.base) {
-        return compute_following(spec, shard, control, progress, on_pass);
-    }
-    let mut result = MapResult::empty(*spec, shard);
-    let total = (0..spec.cells()).filter(|&k| shard.contains(k)).count();
-    for pass in passes(spec.x.n, spec.y.n) {
-        let mine: Vec<usize> = pass.into_iter().filter(|&k| shard.contains(k)).collect();
-        let done = super::batches::map_until(&mine, &control.cancel, |&k| {
-            let e = spec.evaluate(k);
-            let n = control.done.fetch_add(1, Ordering::Relaxed) + 1;
-            progress(n, total);
-            e
-        });
-        for (&k, e) in mine.iter().zip(done) {
-            if let Some(e) = e {
-                result.store(k, &e);
-            }
-        }
-        if pass_done(&mut result, control, on_pass) {
-            return (result, Outcome::Cancelled);
-        }
-    }
-    (result, Outcome::Complete)
+    let resume = Resume {
+        from: None,
+        on_tile: &|_| {},
+    };
+    compute_resuming(spec, shard, control, progress, on_pass, &resume)
 }
 
-/// After a pass: the reasons in cell order, the watcher told; whether the map was cancelled.
-fn pass_done(
-    result: &mut MapResult,
-    control: &Control,
-    on_pass: &mut dyn FnMut(&MapResult),
-) -> bool {
-    result.reasons.sort_by_key(|(k, _)| *k);
-    on_pass(result);
-    control.cancelled()
+/// Told a finished tile's cells (index, evaluation), in the order computed.
+pub type OnTile<'a> = dyn Fn(&[(usize, Evaluation)]) + Sync + 'a;
+
+/// Where a computation starts from, and who hears of each tile it finishes.
+pub struct Resume<'a> {
+    /// What an interrupted computation of the same map and shard left (its checkpoint): its
+    /// whole tiles are kept, the rest computed, so the result equals an uninterrupted one's.
+    pub from: Option<&'a MapResult>,
+    /// Called from worker threads with each finished tile's cells.
+    pub on_tile: &'a OnTile<'a>,
 }
 
-/// [`compute`] for a study that follows peaks from cell to cell: the first pass in chains, two
-/// along the first row of its coarse grid (outwards from its middle cell, side by side) and then
-/// one up each column from its cell there, each cell from the one before; every later cell from
-/// the nearest cell of an earlier pass (of the same shard). Only the first cell traces its band
-/// unless a peak cannot be followed. Which cell starts from which depends on the map and the
-/// shard alone, so the numbers do not depend on the number of threads; a sharded
-/// map's cells start from other neighbours than the whole map's, and agree with them to the
-/// solver's tolerance rather than bit for bit.
-fn compute_following(
+/// [`compute`], resuming from a checkpoint and reporting tiles as they finish. Tiles
+/// ([`MapSpec::tile_cells`]) depend on the map alone and start afresh, so every cell is the same
+/// bit for bit whatever the shard, the order, the number of threads or a resume. The tiles come
+/// in passes of rows, every few rows of the map first and the rows between them after, so a
+/// coarse picture of the whole map comes first.
+pub fn compute_resuming(
     spec: &MapSpec,
     shard: Shard,
     control: &Control,
     progress: &(dyn Fn(usize, usize) + Sync),
     on_pass: &mut dyn FnMut(&MapResult),
+    resume: &Resume,
 ) -> (MapResult, Outcome) {
-    use std::sync::Arc;
-    let mut result = MapResult::empty(*spec, shard);
-    let total = (0..spec.cells()).filter(|&k| shard.contains(k)).count();
-    let nx = spec.x.n;
-    let mut warms: Vec<Option<Arc<Warm>>> = vec![None; spec.cells()];
+    let mut result = match resume.from {
+        Some(from) => MapResult::kept(spec, shard, from),
+        None => MapResult::empty(*spec, shard),
+    };
+    let mine = shard.tiles(spec);
+    let total: usize = mine.iter().map(|&t| spec.tile_cells(t).len()).sum();
+    let kept: Vec<bool> = (0..spec.tiles())
+        .map(|t| result.cells[spec.tile_cells(t)[0]].is_some())
+        .collect();
+    control.done.fetch_add(result.computed(), Ordering::Relaxed);
     let count = || {
         let n = control.done.fetch_add(1, Ordering::Relaxed) + 1;
         progress(n, total);
     };
-    let all = passes_from(nx, spec.y.n, first_stride(nx, spec.y.n, COARSE_FOLLOWING));
-    let levels = all.len();
-    for (level, pass) in all.into_iter().enumerate() {
-        let mine: Vec<usize> = pass.into_iter().filter(|&k| shard.contains(k)).collect();
-        let done: Vec<(usize, Evaluation, Option<Warm>)> = if level == 0 {
-            // one chain along the first row, then a chain up each column from its cell there
-            let first_row: Vec<usize> = mine
-                .iter()
-                .copied()
-                .take_while(|&k| mine.first().is_some_and(|&f| k / nx == f / nx))
-                .collect();
-            let chain = |cells: &[usize], mut warm: Option<Warm>| {
-                let mut out = Vec::with_capacity(cells.len());
-                for &k in cells {
-                    if control.cancelled() {
-                        break;
-                    }
-                    let (e, w) = spec.evaluate_from(k, warm.as_ref());
-                    count();
-                    if w.is_some() {
-                        warm = w.clone();
-                    }
-                    out.push((k, e, w));
-                }
-                out
-            };
-            // the first row from its middle cell outwards, the two halves side by side: one
-            // chain through the row kept a core idle for a third of a 12 × 12 map
-            let mid = first_row.len() / 2;
-            let right = (mid + 1).min(first_row.len());
-            let mut done = chain(&first_row[mid..right], None);
-            let from_mid = done.first().and_then(|(_, _, w)| w.clone());
-            let halves = [
-                (first_row[right..].to_vec(), from_mid.clone()),
-                (first_row[..mid].iter().rev().copied().collect(), from_mid),
-            ];
-            let sides = super::batches::map_until(&halves, &control.cancel, |(cells, w)| {
-                chain(cells, w.clone())
-            });
-            done.extend(sides.into_iter().flatten().flatten());
-            done.sort_by_key(|(k, _, _)| *k);
-            // every other cell of the pass in its column's chain (a shard's columns need not
-            // all meet the first row: those start afresh)
-            let mut columns: Vec<(Vec<usize>, Option<Warm>)> = Vec::new();
-            for &k in &mine {
-                if first_row.contains(&k) {
-                    continue;
-                }
-                match columns.iter_mut().find(|(up, _)| up[0] % nx == k % nx) {
-                    Some((up, _)) => up.push(k),
-                    None => {
-                        let from = done.iter().find(|(k0, _, _)| k0 % nx == k % nx);
-                        columns.push((vec![k], from.and_then(|(_, _, w)| w.clone())));
-                    }
-                }
-            }
-            let rest = super::batches::map_until(&columns, &control.cancel, |(up, w)| {
-                chain(up, w.clone())
-            });
-            done.extend(rest.into_iter().flatten().flatten());
-            done
-        } else {
-            let from: Vec<Option<Arc<Warm>>> = mine
-                .iter()
-                .map(|&k| nearest_warm(&warms, spec, k, level).cloned())
-                .collect();
-            let items: Vec<(usize, Option<Arc<Warm>>)> = mine.iter().copied().zip(from).collect();
-            super::batches::map_until(&items, &control.cancel, |(k, w)| {
-                let (e, w) = spec.evaluate_from(*k, w.as_deref());
-                count();
-                (*k, e, w)
-            })
+    for pass in tile_passes(spec) {
+        let todo: Vec<usize> = pass
             .into_iter()
-            .flatten()
-            .collect()
-        };
-        for (k, e, w) in done {
-            result.store(k, &e);
-            // the last pass starts no cell: its peaks are not kept (a quarter of the cells
-            // hold theirs, a few kB each at most)
-            if level + 1 < levels {
-                warms[k] = w.map(Arc::new);
+            .filter(|&t| shard.holds_tile(spec, t) && !kept[t])
+            .collect();
+        let done = super::batches::map_until(&todo, &control.cancel, |&t| {
+            let out = spec.compute_tile(t, &control.cancel, &count);
+            if out.len() == spec.tile_cells(t).len() {
+                (resume.on_tile)(&out);
             }
+            out
+        });
+        for (k, e) in done.into_iter().flatten().flatten() {
+            result.record(k, &e);
         }
-        if pass_done(&mut result, control, on_pass) {
+        on_pass(&result);
+        if control.cancelled() {
             return (result, Outcome::Cancelled);
         }
     }
     (result, Outcome::Complete)
 }
 
+fn gcd(mut a: usize, mut b: usize) -> usize {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
+}
+
+/// The tiles in passes. Cells computed alone: the coarse-first [`passes`]. Tiles of columns:
+/// every few columns first (a picture of the whole map), then the columns halfway between, and
+/// so on.
+fn tile_passes(spec: &MapSpec) -> Vec<Vec<usize>> {
+    let (nx, ts) = (spec.x.n, spec.tiles_per_column());
+    if ts == spec.y.n {
+        return passes(nx, spec.y.n);
+    }
+    let columns = passes_from(1, nx, first_stride(1, nx, COARSE_COLUMNS));
+    columns
+        .into_iter()
+        .map(|columns| {
+            columns
+                .into_iter()
+                .flat_map(|i| (0..ts).map(move |s| s * nx + i))
+                .collect()
+        })
+        .collect()
+}
+
 /// About how many cells a side the first of [`passes`] has.
 const COARSE: usize = 16;
-/// The same where cells follow their neighbours' peaks: its chains run one after another, and
-/// every later pass is parallel cell by cell, so a smaller first pass balances the cores better.
-const COARSE_FOLLOWING: usize = 8;
+/// About how many columns the first pass of a map of tiles has: each of its tiles is a chain,
+/// so the passes are few.
+const COARSE_COLUMNS: usize = 4;
 
 /// The stride of a first pass of about `coarse` cells a side: a power of two.
 fn first_stride(nx: usize, ny: usize, coarse: usize) -> usize {
@@ -602,34 +714,6 @@ fn first_stride(nx: usize, ny: usize, coarse: usize) -> usize {
         stride *= 2;
     }
     stride
-}
-
-/// The warm start of the nearest cell that has one (in index steps), searched within twice the
-/// stride of the passes before `level` (level ≥ 1): where the cells done so far lie.
-fn nearest_warm<'a, T>(
-    warms: &'a [Option<T>],
-    spec: &MapSpec,
-    k: usize,
-    level: usize,
-) -> Option<&'a T> {
-    let (nx, ny) = (spec.x.n, spec.y.n);
-    let (i, j) = spec.position(k);
-    let reach = 2 * (first_stride(nx, ny, COARSE_FOLLOWING) >> (level.max(1) - 1).min(20)).max(1);
-    let mut best: Option<(usize, usize)> = None;
-    for jj in j.saturating_sub(reach)..(j + reach + 1).min(ny) {
-        for ii in i.saturating_sub(reach)..(i + reach + 1).min(nx) {
-            let kk = jj * nx + ii;
-            if warms[kk].is_none() {
-                continue;
-            }
-            let d = ii.abs_diff(i).pow(2) + jj.abs_diff(j).pow(2);
-            // ties to the lower index, so the choice is the same on any machine
-            if best.is_none_or(|(bd, bk)| d < bd || (d == bd && kk < bk)) {
-                best = Some((d, kk));
-            }
-        }
-    }
-    best.and_then(|(_, kk)| warms[kk].as_ref())
 }
 
 #[cfg(test)]
@@ -702,6 +786,156 @@ mod tests {
         let x = MapAxis::new(Key::Mu, 0.1, 0.5, 4, false, &base).unwrap();
         let e = MapSpec::new(x, s.x, s.study, base).unwrap_err();
         assert!(e.to_string().contains("product μ·p"), "{e}");
+    }
+
+    /// A multi-harmonic band study, whose cells are computed in tiles (none is solved here).
+    fn following(nx: usize, ny: usize) -> MapSpec {
+        let mut s = spec(nx, ny);
+        s.study = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default()).unwrap();
+        assert!(s.study.follows(&s.base));
+        s
+    }
+
+    #[test]
+    fn tiles_cover_each_column_once_middle_first() {
+        for (nx, ny) in [
+            (2, 2),
+            (3, 7),
+            (2, 8),
+            (2, 9),
+            (16, 16),
+            (40, 40),
+            (5, 37),
+            (2, 512),
+        ] {
+            let s = following(nx, ny);
+            let mut seen = vec![0; s.cells()];
+            for t in 0..s.tiles() {
+                let cells = s.tile_cells(t);
+                assert!(!cells.is_empty() && cells.len() <= TILE_LENGTH, "{nx}×{ny}");
+                // neighbours of one column: the middle first, then up, then down
+                let (mut rows, column): (Vec<usize>, usize) =
+                    (cells.iter().map(|&k| k / nx).collect(), cells[0] % nx);
+                assert!(cells.iter().all(|&k| k % nx == column && s.tile_of(k) == t));
+                let first = rows[0];
+                rows.sort_unstable();
+                assert!(rows.windows(2).all(|w| w[1] == w[0] + 1));
+                assert_eq!(first, rows[rows.len() / 2]);
+                for k in cells {
+                    seen[k] += 1;
+                }
+            }
+            assert!(seen.iter().all(|&c| c == 1), "{nx}×{ny}");
+            let lengths: Vec<usize> = (0..s.tiles()).map(|t| s.tile_cells(t).len()).collect();
+            assert!(lengths.iter().max().unwrap() - lengths.iter().min().unwrap() <= 1);
+            // as long as they may be while the map keeps its tiles for the shards
+            let len = s.tile_length();
+            assert!(s.tiles() >= MIN_TILES.min(s.cells()), "{nx}×{ny}");
+            assert!(len == TILE_LENGTH.min(ny) || nx * ny.div_ceil(len + 1) < MIN_TILES);
+        }
+        assert_eq!(following(16, 16).tile_length(), 1);
+        assert_eq!(following(40, 40).tile_length(), 6);
+        assert_eq!(following(512, 512).tile_length(), TILE_LENGTH);
+        // a map of cells computed alone: each cell its own tile
+        let s = spec(5, 3);
+        assert_eq!((s.tile_length(), s.tiles()), (1, 15));
+        assert!((0..15).all(|k| s.tile_of(k) == k && s.tile_cells(k) == vec![k]));
+    }
+
+    #[test]
+    fn shards_share_a_cost_concentrated_in_one_column_evenly() {
+        // a cell of the dear column costs 10, any other 1, and a tile's first cell 3 more
+        // (it traces its band): every shard within 1.3 times the average, N dividing the
+        // map's width or not, for the tiles of followed peaks and for cells alone, wherever a
+        // column holds two dear tiles a shard or more (with fewer, one shard holds one and
+        // another none, whatever the split); and the 16 × 16 map in 16 shards
+        for (nx, ny) in [(16, 16), (24, 16), (37, 20), (48, 48), (100, 37)] {
+            for s in [following(nx, ny), spec(nx, ny)] {
+                let goal = [16].into_iter().filter(|_| (nx, ny) == (16, 16));
+                for n in (2..=s.tiles() / 4)
+                    .filter(|&n| 2 * n <= s.tiles_per_column())
+                    .chain(goal)
+                {
+                    for dear in [0, nx / 3, nx - 1] {
+                        let cost = |t: usize| {
+                            let cells = s.tile_cells(t);
+                            let dear = cells.iter().filter(|&&k| k % nx == dear).count();
+                            3.0 + cells.len() as f64 + 9.0 * dear as f64
+                        };
+                        let per: Vec<f64> = (1..=n)
+                            .map(|k| {
+                                let shard = Shard::new(k, n).unwrap();
+                                shard.tiles(&s).into_iter().map(cost).sum()
+                            })
+                            .collect();
+                        let mean = per.iter().sum::<f64>() / n as f64;
+                        let most = per.iter().cloned().fold(0.0, f64::max);
+                        assert!(
+                            most <= 1.3 * mean,
+                            "{nx}×{ny} length {} in {n}: dear column {dear}: {most} against {mean}",
+                            s.tile_length()
+                        );
+                    }
+                }
+            }
+        }
+        // as many tiles in every shard, give or take one where nx mod N is prime to N (then
+        // tile t goes to t mod N) and a few where the golden step spreads a column's tiles
+        for (nx, ny) in [(16, 16), (24, 16), (37, 20), (48, 48), (512, 512)] {
+            let s = following(nx, ny);
+            for n in [2, 3, 7, 8, 12, 16, 64, 4096.min(s.tiles())] {
+                let counts: Vec<usize> = (1..=n)
+                    .map(|k| Shard::new(k, n).unwrap().tiles(&s).len())
+                    .collect();
+                let (lo, hi) = (counts.iter().min().unwrap(), counts.iter().max().unwrap());
+                assert!(hi - lo <= 3, "{nx}×{ny} in {n}: {lo} to {hi}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_resumed_shard_equals_an_uninterrupted_one() {
+        // cells alone (the first harmonic); tests/design_mhb.rs resumes tiles of followed peaks
+        let s = spec(30, 20);
+        let shard = Shard::new(2, 3).unwrap();
+        let none = Resume {
+            from: None,
+            on_tile: &|_| {},
+        };
+        let run = |from: &Resume| {
+            let computed = AtomicUsize::new(0);
+            let count = |_: usize, _: usize| {
+                computed.fetch_add(1, Ordering::Relaxed);
+            };
+            let control = Control::default();
+            let r = compute_resuming(&s, shard, &control, &count, &mut |_| {}, from);
+            (r.0, computed.into_inner())
+        };
+        let (whole, all) = run(&none);
+        assert!(whole.is_complete());
+        assert_eq!(all, whole.computed());
+        // a part cut after some cells, as a kill leaves its last checkpoint
+        let mut cut = whole.clone();
+        let mine: Vec<usize> = (0..s.cells()).filter(|&k| shard.holds(&s, k)).collect();
+        for &k in &mine[mine.len() / 3..] {
+            cut.cells[k] = None;
+        }
+        cut.reasons.retain(|(k, _)| cut.cells[*k].is_some());
+        let (resumed, redone) = run(&Resume {
+            from: Some(&cut),
+            on_tile: &|_| {},
+        });
+        assert_eq!(resumed, whole);
+        assert_eq!(redone, mine.len() - mine.len() / 3);
+        // another shard's part is not resumed from
+        let other = Resume {
+            from: Some(&whole),
+            on_tile: &|_| {},
+        };
+        let s2 = Shard::new(1, 3).unwrap();
+        let r = compute_resuming(&s, s2, &Control::default(), &|_, _| {}, &mut |_| {}, &other);
+        let fresh = compute(&s, s2, &Control::default(), &|_, _| {}, &mut |_| {});
+        assert_eq!(r.0, fresh.0);
     }
 
     #[test]

@@ -19,7 +19,10 @@ pub enum MergeError {
     Duplicate(String, String, usize, usize),
     #[error("shard {0} of {1} is missing (have {2})")]
     Missing(String, usize, String),
-    #[error("{0} is incomplete (it was cancelled, or written by another program)")]
+    #[error(
+        "{0} is unfinished (the last checkpoint of a shard that was stopped): run its shard again \
+         with --resume"
+    )]
     Incomplete(String),
 }
 
