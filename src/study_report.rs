@@ -26,8 +26,8 @@
 //! "scan": [[key, objective], …], "scan_flags"}`, every local optimum best first. `at_bound`
 //! says the optimum is an end of the range (the objective still improves beyond it), `on_limit`
 //! the limit whose edge holds it (`null` for neither); `limits` is each limit's `{"limit",
-//! "value", "gamma", "holds"}` there; each optimum also has `error_estimate` (multi-harmonic
-//! balance's, else `null`). A file from before limits has no `subject_to`: it had none.
+//! "value", "gamma", "holds"}` there; each optimum also has `error_estimate` (the solver's,
+//! model docs §13). A file from before limits has no `subject_to`: it had none.
 //!
 //! # Design studies
 //!

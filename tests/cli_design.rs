@@ -572,7 +572,7 @@ fn multi_harmonic_answers_carry_their_error_estimate_through_shards_and_merge() 
             .flat_map(|r| r.as_array().unwrap())
             .all(|e| e.as_f64().is_some())
     );
-    // an optimum says it too; the first harmonic makes no estimate
+    // an optimum says it too, by either solver
     let best_estimate = |solver: &str| {
         let o = run(&[
             "optimize",
@@ -592,5 +592,5 @@ fn multi_harmonic_answers_carry_their_error_estimate_through_shards_and_merge() 
         v["best"][0]["error_estimate"].as_f64()
     };
     assert!(best_estimate("mhb").is_some_and(|e| e > 0.0));
-    assert_eq!(best_estimate("hb"), None);
+    assert!(best_estimate("hb").is_some_and(|e| e > 0.0));
 }

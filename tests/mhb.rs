@@ -497,20 +497,28 @@ fn a_step_up_in_h_that_newton_cannot_close_is_halved() {
     within_one_percent_of_the_simulation(&p, 0.056_267);
 }
 
-/// The error estimate against the simulation at every family point: each curve of every preset,
-/// 40 log-spaced γ over 0.05–5, both couplings and both backbones. The estimate must bound the
-/// gap (a1 and a2, the larger) at 95 % of the points in each of the four variants; a point
-/// without an estimate counts as not bounded. (Its factor was chosen on these points: this
+/// The error estimates against the simulation at every family point: each curve of every
+/// preset, 40 log-spaced γ over 0.05–5, both couplings and both backbones. Multi-harmonic
+/// balance's estimate and the first harmonic's (its multi-harmonic check) must each bound their
+/// gap (a1 and a2, the larger) at 95 % of the points in each of the four variants, a point
+/// without an estimate counting as not bounded; the first harmonic's must not be vacuous
+/// (its median within 4 times the median gap). (The factor was chosen on these points: this
 /// checks that it still holds, not that it was derived.)
 #[test]
-fn the_error_estimate_bounds_the_gap_to_the_simulation_at_95_percent_of_the_family_points() {
+fn the_error_estimates_bound_the_gap_to_the_simulation_at_95_percent_of_the_family_points() {
     use damper_explorer::model::Coupling;
     use rayon::prelude::*;
     let grid = GammaGrid::new(0.05, 5.0, 40, true).unwrap();
+    let hb_spec = SolverSpec::from(Some(Solver::HarmonicBalance));
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
     let mut failures = Vec::new();
     for coupling in Coupling::ALL {
         for backbone in Backbone::ALL {
-            let rows: Vec<(f64, f64)> = family_curves()
+            // (gap, estimate) of multi-harmonic balance, then of the first harmonic
+            let rows: Vec<[(f64, f64); 2]> = family_curves()
                 .par_iter()
                 .flat_map(|c| {
                     let p = DamperParams {
@@ -518,54 +526,60 @@ fn the_error_estimate_bounds_the_gap_to_the_simulation_at_95_percent_of_the_fami
                         backbone,
                         ..c.params
                     };
-                    let curve = solve_curve(
-                        &CurveSpec {
-                            label: c.label.clone(),
-                            params: p,
-                        },
-                        &grid,
-                        &mhb_spec(None),
-                    )
-                    .unwrap();
+                    let spec = CurveSpec {
+                        label: c.label.clone(),
+                        params: p,
+                    };
+                    let curve = solve_curve(&spec, &grid, &mhb_spec(None)).unwrap();
+                    let first = solve_curve(&spec, &grid, &hb_spec).unwrap();
                     curve
                         .points
                         .par_iter()
-                        .filter_map(|pt| {
+                        .zip(&first.points)
+                        .filter_map(|(pt, fh)| {
                             let r = sim(&p, pt.gamma);
-                            if !r.converged || pt.solutions.is_empty() {
+                            if !r.converged || pt.solutions.is_empty() || fh.solutions.is_empty() {
                                 return None;
                             }
-                            let s = nearest(&pt.solutions, &r);
-                            let gap = rel(s.a1, r.a1).max(rel(s.a2, r.a2));
-                            let est = s.error_estimate.unwrap_or(0.0);
-                            Some((gap, est))
+                            let row = |sols: &[SteadyState]| {
+                                let s = nearest(sols, &r);
+                                let gap = rel(s.a1, r.a1).max(rel(s.a2, r.a2));
+                                (gap, s.error_estimate.unwrap_or(0.0))
+                            };
+                            Some([row(&pt.solutions), row(&fh.solutions)])
                         })
                         .collect::<Vec<_>>()
                 })
                 .collect();
-            let bounded = rows.iter().filter(|(gap, est)| gap <= est).count();
-            let share = bounded as f64 / rows.len() as f64;
-            let worst = rows.iter().map(|r| r.0).fold(0.0, f64::max);
-            let mut est: Vec<f64> = rows.iter().map(|r| r.1).collect();
-            est.sort_by(f64::total_cmp);
-            println!(
-                "{coupling:?} + {backbone:?}: {bounded} of {} points bounded ({:.1} %), worst gap \
-                 {:.3} %, median estimate {:.3} %",
-                rows.len(),
-                100.0 * share,
-                100.0 * worst,
-                100.0 * est[est.len() / 2]
-            );
-            failures.push((coupling, backbone, rows.len(), share));
+            for (which, solver) in ["multi-harmonic", "first harmonic"].iter().enumerate() {
+                let bounded = rows.iter().filter(|r| r[which].0 <= r[which].1).count();
+                let share = bounded as f64 / rows.len() as f64;
+                let worst = rows.iter().map(|r| r[which].0).fold(0.0, f64::max);
+                let gap = median(rows.iter().map(|r| r[which].0).collect());
+                let est = median(rows.iter().map(|r| r[which].1).collect());
+                println!(
+                    "{solver}, {coupling:?} + {backbone:?}: {bounded} of {} points bounded \
+                     ({:.1} %), worst gap {:.3} %, median gap {:.3} %, median estimate {:.3} %",
+                    rows.len(),
+                    100.0 * share,
+                    100.0 * worst,
+                    100.0 * gap,
+                    100.0 * est
+                );
+                failures.push((*solver, coupling, backbone, rows.len(), share, est / gap));
+            }
         }
     }
-    for (coupling, backbone, n, share) in failures {
-        assert!(n >= 400, "{coupling:?} + {backbone:?}: {n} points");
-        assert!(
-            share >= 0.95,
-            "{coupling:?} + {backbone:?}: {:.1} %",
-            100.0 * share
-        );
+    for (solver, coupling, backbone, n, share, ratio) in failures {
+        let what = format!("{solver}, {coupling:?} + {backbone:?}");
+        assert!(n >= 400, "{what}: {n} points");
+        assert!(share >= 0.95, "{what}: {:.1} %", 100.0 * share);
+        if solver == "first harmonic" {
+            assert!(
+                ratio <= 4.0,
+                "{what}: median estimate {ratio:.1} times the gap"
+            );
+        }
     }
 }
 

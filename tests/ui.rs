@@ -1063,14 +1063,15 @@ fn the_readouts_say_which_solver_made_the_numbers_and_how_sure_it_is() {
     let shown = damper_explorer::app::design::plus_minus(Some(est));
     h.get_by_label_contains(&format!("(A/φst){shown}"));
     h.get_by_label_contains("multi-harmonic (± from the change in H)");
-    // the first harmonic has no estimate, and says so
+    // the first harmonic's, from its multi-harmonic check
     let mut h = harness(AppState {
         solver: damper_explorer::app::state::SolverChoice::legacy(),
         ..still()
     });
     settle(&mut h);
-    h.get_by_label_contains("no estimate (see Validate)");
-    assert!(h.query_by_label_contains("(A/φst) ±").is_none());
+    h.get_by_label_contains("(± from a multi-harmonic check)");
+    assert!(h.query_by_label_contains("no estimate").is_none());
+    assert!(h.query_by_label_contains("(A/φst) ±").is_some());
 }
 
 #[test]

@@ -5,6 +5,7 @@ use egui::{Color32, Ui};
 use super::Explorer;
 use super::design::plus_minus;
 use super::status::ERROR_COLOR;
+use crate::model::grid::Solver;
 use crate::model::steady::{Motion, SteadyState};
 use crate::units::{self, AmpUnit, XUnit};
 
@@ -59,9 +60,16 @@ impl Explorer {
                     row(
                         ui,
                         "solved by",
-                        match s.error_estimate {
-                            Some(_) => format!("{} (± from the change in H)", c.solver.legend()),
-                            None => format!("{}: no estimate (see Validate)", c.solver.legend()),
+                        match (s.error_estimate, c.solver) {
+                            (Some(_), Solver::MultiHarmonic) => {
+                                format!("{} (± from the change in H)", c.solver.legend())
+                            }
+                            (Some(_), _) => {
+                                format!("{} (± from a multi-harmonic check)", c.solver.legend())
+                            }
+                            (None, _) => {
+                                format!("{}: no estimate (see Validate)", c.solver.legend())
+                            }
                         },
                     );
                 }

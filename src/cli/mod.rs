@@ -72,12 +72,13 @@
 //!   index 1 only), `harmonics_kept` (the highest harmonic solved), `a1_max`, `a2_max` (max |φ|
 //!   over the period, over φst) and `drift_per_period` (φ1's net slip per period over φst; 0
 //!   without ratcheting), and `error_estimate` (the relative error of a1 and a2 that
-//!   multi-harmonic balance estimates, `null` from the first-harmonic solvers; see model docs
-//!   §13). A point without a solution carries `"why"`. `stable` comes from the slow flow for the
-//!   first-harmonic solvers and from Hill's method for multi-harmonic balance (where Hill's method
-//!   says otherwise, `true` if a bounded simulation started on the motion settles on it); it is
-//!   `null` only where the largest exponent is indistinguishable from zero and that simulation
-//!   does not settle. `units` gives the unit of every number ("rad", "N m", "J per cycle", "1
+//!   the solver estimates: multi-harmonic balance from its change in H, the first-harmonic
+//!   solvers by a check with 7 harmonics; see model docs §13). A point without a solution
+//!   carries `"why"`. `stable` comes from the slow flow for the first-harmonic solvers and
+//!   from Hill's method for multi-harmonic balance (where Hill's method says otherwise,
+//!   `true` if a bounded simulation started on the motion settles on it); it is `null` only
+//!   where the largest exponent is indistinguishable from zero and that simulation does not
+//!   settle. `units` gives the unit of every number ("rad", "N m", "J per cycle", "1
 //!   (ω/ω0)" for a pure number, …).
 //! - CSV: one row per solution,
 //!   `curve,gamma,branch,a1,a2,phase1,phase2,torque_amplitude,within_microslip,stable` (γ, a1, a2

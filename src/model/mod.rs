@@ -343,7 +343,13 @@
 //! | housing, microslip | 480 | 96.0 % | 0.40 % | 0.32 % |
 //! | housing, capped | 480 | 96.0 % | 0.86 % | 0.32 % |
 //!
-//! The first-harmonic solvers give `null`.
+//! The first-harmonic solvers' answers in a sweep or a figure carry one too: the same motion
+//! solved again by multi-harmonic balance with 7 harmonics, from the first harmonic, and twice
+//! the change taken (`Mhb::first_harmonic_error`; a fraction of a millisecond a state, not made
+//! for the states a band scan passes over). On the same points it bounds the first harmonic's
+//! gap at 97.5 % (both couplings, √ law; median gap 1.7 %, median estimate 3.7 %) and 99.2 %
+//! and 99.0 % (capped, printed and housing; median gap 4.1 % and 4.7 %, estimate 6.8 % and
+//! 8.6 %). Where Newton closes at none of 7, 9 and 5 harmonics it gives `null`.
 
 pub mod band_scan;
 pub mod batches;

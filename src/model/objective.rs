@@ -313,6 +313,24 @@ impl Study {
         self.evaluate_from(params, None).0
     }
 
+    /// `e` with the error estimate of the state it was read off, where the solver makes one
+    /// only on demand (the first harmonic's check would make a closed-form map 4.5 times as
+    /// slow, so maps and scans go without): the state at `e`'s γ solved again.
+    pub fn estimated(&self, params: &DamperParams, mut e: Evaluation) -> Evaluation {
+        let (Some(_), Some(g), None) = (e.value, e.gamma, e.error_estimate) else {
+            return e;
+        };
+        let Ok(solver) = solver_for(params, &self.solver) else {
+            return e;
+        };
+        let point = solver.estimated(solver.solve_at(g));
+        let answer = self.answer(&point, params.backbone, Flags::default(), None);
+        if answer.value == e.value {
+            e.error_estimate = answer.error_estimate;
+        }
+        e
+    }
+
     /// The objective alone, computed afresh.
     fn figure(&self, params: &DamperParams) -> Evaluation {
         let solver = match solver_for(params, &self.solver) {

@@ -347,6 +347,10 @@ pub fn optimize_reporting(
             return None;
         }
         let (_, x, evaluation) = best;
+        let evaluation = match spec.base.with(spec.key, x) {
+            Ok(p) => spec.study.estimated(&p, evaluation),
+            Err(_) => evaluation,
+        };
         let on_limit = edges
             .iter()
             .find(|(edge, _)| (to_t(*edge) - to_t(x)).abs() <= 4.0 * abs)

@@ -67,10 +67,12 @@ pub fn solver_for(
         Solver::ClosedForm => Ok(Box::new(ClosedFormSolver {
             cf: ClosedForm::new(params)?,
             hb: Hb::new(params)?,
+            check: FirstHarmonicCheck::new(params),
         })),
         Solver::HarmonicBalance => Ok(Box::new(HbSolver {
             hb: Hb::new(params)?,
             mean_torque: mean,
+            check: FirstHarmonicCheck::new(params),
         })),
         Solver::MultiHarmonic => Ok(Box::new(multi_harmonic(params, spec.mhb)?)),
     }
@@ -144,9 +146,32 @@ fn verified(mut p: Point) -> Point {
     p
 }
 
+/// How sure a first-harmonic answer is: the same motion solved again by multi-harmonic balance
+/// with a few harmonics ([`Mhb::first_harmonic_error`]). Made for the states a sweep or a
+/// figure reports, not for those a band scan passes over.
+struct FirstHarmonicCheck(Option<Mhb>);
+
+impl FirstHarmonicCheck {
+    fn new(params: &DamperParams) -> FirstHarmonicCheck {
+        FirstHarmonicCheck(Mhb::new(params, MhbSettings::default()).ok())
+    }
+
+    fn estimated(&self, hb: &Hb, mut p: Point) -> Point {
+        let Some(mhb) = &self.0 else {
+            return p;
+        };
+        for s in &mut p.solutions {
+            let u = hb.vector_of(s);
+            s.error_estimate = mhb.first_harmonic_error(&[u[0], u[1], u[2], u[3]], s.omega);
+        }
+        p
+    }
+}
+
 struct ClosedFormSolver {
     cf: ClosedForm,
     hb: Hb,
+    check: FirstHarmonicCheck,
 }
 
 impl ClosedFormSolver {
@@ -193,6 +218,10 @@ impl SteadySolver for ClosedFormSolver {
         self.verified(gamma, self.cf.solve(gamma))
     }
 
+    fn estimated(&self, p: Point) -> Point {
+        self.check.estimated(&self.hb, p)
+    }
+
     fn plan<'a>(&'a self, grid: &GammaGrid) -> Box<dyn SweepPlan + 'a> {
         Box::new(ClosedFormPlan {
             solver: self,
@@ -211,7 +240,7 @@ impl SweepPlan for ClosedFormPlan<'_> {
     fn points(&self, range: Range<usize>) -> Vec<Point> {
         let s = self.solver;
         s.cf.roots_along(range.map(|i| self.grid.value(i)))
-            .map(|(gamma, q, roots)| s.verified(gamma, s.cf.states(&q, &roots)))
+            .map(|(gamma, q, roots)| s.estimated(s.verified(gamma, s.cf.states(&q, &roots))))
             .collect()
     }
 }
@@ -220,6 +249,7 @@ struct HbSolver {
     hb: Hb,
     /// Mean friction torque Mm·I2/(I1 + I2 + I3) [N m].
     mean_torque: f64,
+    check: FirstHarmonicCheck,
 }
 
 impl HbSolver {
@@ -272,6 +302,10 @@ impl SteadySolver for HbSolver {
         self.honest(p)
     }
 
+    fn estimated(&self, p: Point) -> Point {
+        self.check.estimated(&self.hb, p)
+    }
+
     fn plan<'a>(&'a self, grid: &GammaGrid) -> Box<dyn SweepPlan + 'a> {
         Box::new(HbPlan {
             solver: self,
@@ -294,11 +328,11 @@ impl SweepPlan for HbPlan<'_> {
         range
             .map(|i| {
                 let g = self.grid.value(i);
-                match self.segments.as_ref().map(|seg| seg.guesses(g)) {
+                s.estimated(match self.segments.as_ref().map(|seg| seg.guesses(g)) {
                     Some(guesses) if !guesses.is_empty() => s.honest(s.hb.polish(g, guesses)),
                     // no pass of the trace here: every solution from the scan
                     _ => s.solve_at(g),
-                }
+                })
             })
             .collect()
     }

@@ -12,6 +12,12 @@ pub trait SteadySolver: Send + Sync {
     fn kind(&self) -> Solver;
     /// Every steady state at γ; a point without one carries the reason.
     fn solve_at(&self, gamma: f64) -> Point;
+    /// `p`'s states with the solver's error estimate where it makes one only on demand (the
+    /// first harmonic's check costs more than its state: made for what is reported, not for
+    /// every point a scan passes over).
+    fn estimated(&self, p: Point) -> Point {
+        p
+    }
     /// Prepares a sweep over `grid` (continuation runs here); the plan then gives any range of
     /// the grid's points, from any thread.
     fn plan<'a>(&'a self, grid: &GammaGrid) -> Box<dyn SweepPlan + 'a>;

@@ -49,8 +49,9 @@ pub struct SteadyState {
     /// evidence that it is a solution.
     pub residual: f64,
     /// Relative error of the first harmonics (a1 and a2, the larger) that the solver estimates
-    /// (multi-harmonic balance: from the change in H; see `mhb::solve`); `None` where it makes
-    /// no estimate.
+    /// (multi-harmonic balance: from the change in H; the first harmonic: from the motion solved
+    /// again with a few harmonics; see `mhb::solve`); `None` where it makes no estimate (a
+    /// state inside a band scan, or where the check does not close).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error_estimate: Option<f64>,
     /// The whole periodic motion, where the solver computed more than the first harmonic.

@@ -68,6 +68,12 @@ const TRACE_HARMONICS: usize = 3;
 /// derived).
 pub const ESTIMATE_FACTOR: f64 = 2.0;
 
+/// The harmonics the first harmonic's answers are checked with, in turn until Newton closes:
+/// against the simulation at every family point (`tests/mhb.rs`) twice the change to 7 bounds
+/// the first harmonic's gap at 97.5 % of the points with the √ law and 99 % with the cap (to 3:
+/// 85 % and 79–86 %; to 9 about the same as to 7, at 1.5 times the cost).
+pub const CHECK_HARMONICS: [usize; 3] = [7, 9, 5];
+
 /// What a solve's error says where Newton converged but the most harmonics allowed do not meet
 /// the tolerance (the motion exists; its accuracy cannot be had here).
 pub const UNMET: &str = "do not meet the tolerance";
@@ -540,6 +546,33 @@ impl Mhb {
         }
         let estimate = (ESTIMATE_FACTOR * change).max(self.tail(s));
         estimate.is_finite().then_some(estimate)
+    }
+
+    /// How far a first-harmonic answer (in [`super::super::harmonic::Hb`]'s unknowns) is off:
+    /// [`ESTIMATE_FACTOR`] times the larger relative change of a1 and a2 (of the new a1, a2)
+    /// when the same motion is solved with [`CHECK_HARMONICS`] harmonics (the next of them
+    /// where Newton does not close): Newton from the first harmonic at a small layout, about
+    /// 45 µs a state. `None` where none closes.
+    pub fn first_harmonic_error(&self, u4: &[f64; 4], omega: f64) -> Option<f64> {
+        let a = [u4[0].hypot(u4[1]), u4[2].hypot(u4[3])];
+        if !(a[0] > 0.0 && a[1] > 0.0) {
+            return None;
+        }
+        CHECK_HARMONICS.iter().find_map(|&h| {
+            let lay = self.layout(h);
+            let u = self.from_first_harmonic(u4, &lay, omega);
+            let s = newton(self, &lay, u, omega, 40).ok()?;
+            // relative to the check's amplitude, the nearer the truth: a first harmonic twice
+            // too large is 100 % off, not 50 %
+            let change = (0..2)
+                .map(|t| {
+                    let b = s.first_amplitude(t);
+                    (b - a[t]).abs() / b.max(f64::MIN_POSITIVE)
+                })
+                .fold(0.0, f64::max);
+            let e = ESTIMATE_FACTOR * change;
+            e.is_finite().then_some(e)
+        })
     }
 
     /// The state of a solution, with Hill's verdict and the error estimate.
