@@ -42,6 +42,12 @@ pub trait SweepPlan: Send + Sync {
     fn chunk(&self) -> usize {
         1024
     }
+
+    /// The first range's points, where less than [`SweepPlan::chunk`]: that range is a batch
+    /// of its own, so a sweep whose points are dear shows its first after their work alone.
+    fn first_chunk(&self) -> usize {
+        self.chunk()
+    }
 }
 
 /// Chunks a batch holds for each thread, at most (see [`for_each_chunk`]).
@@ -53,7 +59,8 @@ const BATCH_POINTS: usize = 2048;
 /// Hands the points of indices 0..n to `sink` in order, a chunk at a time, computing a batch of
 /// chunks in parallel (a few a thread, within [`BATCH_POINTS`]); memory stays bounded whatever
 /// n. Stops at the sink's first error, which is checked between batches (so a cancel is seen
-/// within one batch).
+/// within one batch). Where the plan's first chunk is short it goes alone, whole chunks after
+/// it (the chunks fixed by the plan alone, whatever the threads).
 pub fn for_each_chunk<E>(
     plan: &dyn SweepPlan,
     n: usize,
@@ -61,23 +68,109 @@ pub fn for_each_chunk<E>(
 ) -> Result<(), E> {
     use rayon::prelude::*;
     let chunk = plan.chunk().max(1);
+    let mut size = plan.first_chunk().clamp(1, chunk);
     let threads = rayon::current_num_threads().max(1);
     // a few chunks a thread, so that uneven ones even out (a multi-harmonic point far below the
     // resonance costs ten of those above it), within a bounded number of points held
     let batch = (BATCH_CHUNKS_PER_THREAD * chunk * threads).min(BATCH_POINTS.max(chunk * threads));
+    let mut budget = if size < chunk { size } else { batch };
     let mut start = 0;
     while start < n {
-        let end = (start + batch).min(n);
-        let chunks: Vec<Vec<Point>> = (start..end)
-            .step_by(chunk)
-            .collect::<Vec<_>>()
-            .par_iter()
-            .map(|&a| plan.points(a..(a + chunk).min(end)))
-            .collect();
+        let mut ranges = Vec::new();
+        let mut held = 0;
+        while start < n && (ranges.is_empty() || held + size <= budget) {
+            let end = (start + size).min(n);
+            ranges.push(start..end);
+            held += end - start;
+            start = end;
+            size = chunk;
+        }
+        let chunks: Vec<Vec<Point>> = ranges.into_par_iter().map(|r| plan.points(r)).collect();
         for c in chunks {
             sink(c)?;
         }
-        start = end;
+        budget = batch;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Mutex;
+
+    /// Records the ranges it is asked for; its points are empty ones at γ = index.
+    struct Ranges {
+        chunk: usize,
+        first: usize,
+        asked: Mutex<Vec<Range<usize>>>,
+    }
+
+    impl SweepPlan for Ranges {
+        fn points(&self, range: Range<usize>) -> Vec<Point> {
+            self.asked.lock().unwrap().push(range.clone());
+            range.map(|i| Point::none(i as f64, "test")).collect()
+        }
+        fn chunk(&self) -> usize {
+            self.chunk
+        }
+        fn first_chunk(&self) -> usize {
+            self.first
+        }
+    }
+
+    /// The chunks `for_each_chunk` cuts 0..n into on `threads` threads, and the sizes the sink
+    /// saw, in its order.
+    fn cut(
+        chunk: usize,
+        first: usize,
+        n: usize,
+        threads: usize,
+    ) -> (Vec<Range<usize>>, Vec<usize>) {
+        let plan = Ranges {
+            chunk,
+            first,
+            asked: Mutex::new(Vec::new()),
+        };
+        let mut seen = Vec::new();
+        let mut next = 0.0;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            for_each_chunk(&plan, n, |c| {
+                for p in &c {
+                    assert_eq!(p.gamma, next, "in order");
+                    next += 1.0;
+                }
+                seen.push(c.len());
+                Ok::<(), ()>(())
+            })
+        })
+        .unwrap();
+        assert_eq!(next as usize, n);
+        let mut asked = plan.asked.into_inner().unwrap();
+        asked.sort_by_key(|r| r.start);
+        (asked, seen)
+    }
+
+    #[test]
+    fn a_short_first_chunk_goes_alone_and_the_cut_does_not_depend_on_the_threads() {
+        let (asked, seen) = cut(16, 1, 100, 2);
+        let sizes: Vec<usize> = asked.iter().map(|r| r.len()).collect();
+        assert_eq!(sizes, [1, 16, 16, 16, 16, 16, 16, 3]);
+        assert_eq!(seen, sizes, "each chunk handed on as it is");
+        for threads in [1, 3, 8] {
+            assert_eq!(cut(16, 1, 100, threads).0, asked, "{threads} threads");
+        }
+        // without a short first chunk: every chunk whole, as before
+        let (asked, _) = cut(16, 16, 100, 2);
+        assert!(
+            asked
+                .iter()
+                .all(|r| r.start % 16 == 0 && r.len() == 16.min(100 - r.start))
+        );
+        assert_eq!(cut(1024, 1024, 5000, 3).0, cut(1024, 1024, 5000, 1).0);
+    }
 }

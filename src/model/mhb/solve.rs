@@ -859,10 +859,26 @@ struct MhbPlan<'a> {
     verdict: Verdict,
 }
 
+/// Points beyond which a sweep's chunks grow from one point (the explorer's curves have 500).
+const LONG_SWEEP: usize = 512;
+
 impl SweepPlan for MhbPlan<'_> {
     /// Small: a point costs about a millisecond, and the two cores should share a sweep.
     fn chunk(&self) -> usize {
         16
+    }
+
+    /// One for a long sweep, whose first chunks lie all far below the resonance, where a point
+    /// can cost half a second (capped, Mm = 30 N m, γ = 0.05; 128 points took 20 s before the
+    /// first was out). A whole chunk up to [`LONG_SWEEP`] points: a chunk's first point is not
+    /// warm-started, and at the family points cold starts fall outside their estimate more
+    /// often (96.0 % of them bounded with chunks of 16, 94.2 % with chunks of 1, 2, 4, 8).
+    fn first_chunk(&self) -> usize {
+        if self.grid.n > LONG_SWEEP {
+            1
+        } else {
+            self.chunk()
+        }
     }
 
     fn points(&self, range: Range<usize>) -> Vec<Point> {
