@@ -316,6 +316,53 @@ fn the_slurm_script_is_sound_shell_and_says_what_a_cluster_needs() {
     ] {
         assert!(script.contains(needed), "{needed} in\n{script}");
     }
+    // run against a stand-in sbatch (a cluster's answers "JOBID;CLUSTER"): the map job is
+    // submitted, then the merge job waiting on its id
+    let d = dir("slurm");
+    let log = d.join("sbatch.log");
+    let fake = d.join("sbatch");
+    std::fs::write(
+        &fake,
+        format!(
+            "#!/bin/sh\necho \"$*\" >> '{}'\nn=$(wc -l < '{}')\necho \"$((41 + n));local\"\n",
+            log.display(),
+            log.display()
+        ),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!(
+        "{}:{}",
+        d.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let ran = Command::new("sh")
+        .args(["-c", &script])
+        .current_dir(&d)
+        .env("PATH", path)
+        .output()
+        .unwrap();
+    assert!(ran.status.success(), "{}", stderr(&ran));
+    let calls = std::fs::read_to_string(&log).unwrap();
+    let calls: Vec<&str> = calls.lines().collect();
+    assert_eq!(
+        calls,
+        [
+            "--parsable map.sh",
+            "--parsable --dependency=afterok:42 --kill-on-invalid-dep=yes merge.sh"
+        ]
+    );
+    assert!(
+        stdout(&ran).contains("map: job 42 (tasks 1-4); merge: job 43, once all succeed"),
+        "{}",
+        stdout(&ran)
+    );
+    let task = std::fs::read_to_string(d.join("map.sh")).unwrap();
+    assert!(
+        task.starts_with("#!/bin/sh\n#SBATCH --job-name=damper-map\n"),
+        "{task}"
+    );
     // refused: the flags the script sets itself, and more shards than tiles
     let o = run(&with(
         &["cluster-script", "--scheduler", "slurm", "--shards", "4"],
@@ -434,4 +481,33 @@ fn more_shards_than_tiles_are_refused_naming_the_tiles() {
         stderr(&o)
     );
     assert!(t0.elapsed() < Duration::from_secs(5));
+}
+
+/// A part of a map with the default solver resumes: the part names its solver (`mhb`), the
+/// command line leaves it unnamed, and both mean the same map (the Slurm trial's rerun of a
+/// cancelled task was refused as "shard 2/4, not this shard 2/4").
+#[test]
+fn a_part_of_the_default_solver_resumes() {
+    let d = dir("default-solver");
+    let map = [
+        "map",
+        "--x",
+        "p=2e4:2e5:3",
+        "--y",
+        "c=0.3:3:2",
+        "--objective",
+        "peak-a1",
+    ];
+    let out = d.join("part-1.json");
+    let out = out.to_str().unwrap();
+    let o = run(&with(&map, &["--shard", "1/2", "--out", out]));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let first = std::fs::read(out).unwrap();
+    let o = run(&with(&map, &["--shard", "1/2", "--resume", "--out", out]));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read(out).unwrap(), first);
+    // another shard's part is still refused, naming it
+    let o = run(&with(&map, &["--shard", "2/2", "--resume", "--out", out]));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("holds shard 1/2"), "{}", stderr(&o));
 }

@@ -151,12 +151,13 @@ exec {bin} merge part-*.json --format {format} --out {merged}
 EOF
 job=$(sbatch --parsable map.sh)
 job=${{job%%;*}}
-sbatch --parsable --dependency=afterok:"$job" --kill-on-invalid-dep=yes merge.sh
-echo "map: job $job (tasks 1-{n}); merge.sh runs once all succeed"
+merge=$(sbatch --parsable --dependency=afterok:"$job" --kill-on-invalid-dep=yes merge.sh)
+merge=${{merge%%;*}}
+echo "map: job $job (tasks 1-{n}); merge: job $merge, once all succeed"
 # If a task fails, the merge job is cancelled. Then:
 #   {bin} merge --check part-*.json     # says which shards, e.g. --array=5,8
 #   job=$(sbatch --parsable --array=5,8 map.sh)
-#   sbatch --dependency=afterok:"$job" merge.sh
+#   sbatch --dependency=afterok:"$job" --kill-on-invalid-dep=yes merge.sh
 "#
     )
 }

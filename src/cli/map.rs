@@ -251,20 +251,26 @@ fn resumed(out: &Path, spec: &MapSpec, shard: Shard) -> Result<Option<MapResult>
             env!("CARGO_PKG_VERSION")
         )));
     }
-    if part.map.spec != *spec || part.map.shard != shard {
-        let mine = MapResult::empty(*spec, shard);
-        let ours =
-            study_report::read_part(&study_report::part_json(&mine, &[])).map_err(CliError::Run)?;
-        let what = match ours.difference(&part) {
-            Some(d) => format!("another map's part ({d})"),
-            None => format!("shard {}/{}", part.map.shard.k, part.map.shard.n),
-        };
-        return Err(CliError::Input(format!(
-            "--resume: {name} holds {what}, not this shard {}/{}: give its own --out",
-            shard.k, shard.n
-        )));
-    }
-    Ok(Some(part.map))
+    // the same test as merge's: the definitions as written (a spec read back names its solver,
+    // where the command line may leave the default unnamed)
+    let mine = MapResult::empty(*spec, shard);
+    let ours =
+        study_report::read_part(&study_report::part_json(&mine, &[])).map_err(CliError::Run)?;
+    let what = match ours.difference(&part) {
+        Some(d) => format!("another map's part ({d})"),
+        None if part.map.shard != shard => {
+            format!("shard {}/{}", part.map.shard.k, part.map.shard.n)
+        }
+        None => {
+            let mut map = part.map;
+            map.spec = *spec;
+            return Ok(Some(map));
+        }
+    };
+    Err(CliError::Input(format!(
+        "--resume: {name} holds {what}, not this shard {}/{}: give its own --out",
+        shard.k, shard.n
+    )))
 }
 
 /// This command's arguments (after the program's name) but the options `valued` with their
