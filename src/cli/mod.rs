@@ -123,8 +123,10 @@
 //!   temporary file beside the target, renamed over it); the link stays a link, and a dangling
 //!   link creates the file it names. A folder, a device, a FIFO or a socket is refused.
 //! - Progress of `map` and of `optimize`'s scan goes to stderr: on a terminal one line redrawn
-//!   at each percent; elsewhere (a batch job's log) a line at each tenth, once the run has lasted
-//!   3 s.
+//!   at each percent; elsewhere (a batch job's log) a line at each tenth or each minute, once the
+//!   run has lasted 3 s. `optimize`'s search (the optima refined from the scan's brackets; how
+//!   many evaluations it takes is not known ahead) counts its evaluations: on a terminal
+//!   redrawn at each, elsewhere a line every 10 s, 3 s after the search began.
 //!
 //! # Robustness
 //!

@@ -57,12 +57,24 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     };
     let spec = OptimizeSpec::new(key, (min, max), log, args.scan, study, base)?;
     check_writable(args.out.as_ref())?;
-    let progress = super::study_args::Progress::new("optimize, the scan");
+    let scan = super::study_args::Progress::new("optimize, the scan");
+    // from the search's start, for its own rate
+    let search = std::sync::OnceLock::new();
     let never = std::sync::atomic::AtomicBool::new(false);
-    let o =
-        optimize::optimize_reporting(&spec, &never, &|done, total| progress.update(done, total))
-            .unwrap_or_else(|| Err(crate::model::ModelError::NoSolution("cancelled".into())));
-    progress.finish();
+    let o = optimize::optimize_reporting(&spec, &never, &|stage| match stage {
+        optimize::Stage::Scan { done, of } => scan.update(done, of),
+        optimize::Stage::Search { evaluations } => {
+            scan.finish();
+            search
+                .get_or_init(|| super::study_args::Progress::new("optimize, refining the optima"))
+                .count(evaluations, "evaluated");
+        }
+    })
+    .unwrap_or_else(|| Err(crate::model::ModelError::NoSolution("cancelled".into())));
+    scan.finish();
+    if let Some(search) = search.get() {
+        search.finish();
+    }
     let o = o?;
     if let Some(best) = o.optima.first() {
         let name = spec.key.name();

@@ -91,6 +91,9 @@ fn log_line(before: usize, tenth: usize) -> bool {
     before != tenth && (before != usize::MAX || tenth > 0)
 }
 
+/// A batch log's longest silence for work whose size is not known ahead.
+const COUNT_EVERY: std::time::Duration = std::time::Duration::from_secs(10);
+
 /// Away from a terminal, progress is written only after this long.
 const QUIET_FOR: std::time::Duration = std::time::Duration::from_secs(3);
 
@@ -143,8 +146,32 @@ impl Progress {
         );
     }
 
+    /// Progress of work whose size is not known ahead: `done` of `what` so far, on a terminal
+    /// in place, in a batch log a line at most every [`COUNT_EVERY`] (after [`QUIET_FOR`]).
+    pub fn count(&self, done: usize, what: &str) {
+        if self.show {
+            self.shown.store(done, Ordering::Relaxed);
+            eprint!("\r{}: {done} {what}", self.label);
+            return;
+        }
+        if self.start.elapsed() < QUIET_FOR {
+            return;
+        }
+        let Ok(mut logged) = self.logged.lock() else {
+            return;
+        };
+        if self.shown.load(Ordering::Relaxed) != usize::MAX && logged.elapsed() < COUNT_EVERY {
+            return;
+        }
+        self.shown.store(done, Ordering::Relaxed);
+        *logged = std::time::Instant::now();
+        let rate = done as f64 / self.start.elapsed().as_secs_f64();
+        eprintln!("{}: {done} {what}, {rate:.3}/s", self.label);
+    }
+
+    /// Ends a terminal's line, once.
     pub fn finish(&self) {
-        if self.show && self.shown.load(Ordering::Relaxed) != usize::MAX {
+        if self.show && self.shown.swap(usize::MAX, Ordering::Relaxed) != usize::MAX {
             eprintln!();
         }
     }

@@ -188,15 +188,25 @@ pub fn optimize_until(
     spec: &OptimizeSpec,
     cancel: &AtomicBool,
 ) -> Option<Result<Optimization, ModelError>> {
-    optimize_reporting(spec, cancel, &|_, _| {})
+    optimize_reporting(spec, cancel, &|_| {})
 }
 
-/// [`optimize_until`], telling `progress` (scan points evaluated, of the scan's) after each
-/// point of the scan, and (the scan's count, the scan's count) once the search begins.
+/// How far an optimisation has come.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stage {
+    /// Points of the scan evaluated, of the scan's.
+    Scan { done: usize, of: usize },
+    /// Evaluations of the search that refines the optima from the scan's brackets (their
+    /// number is not known ahead: a bracket's search ends where its tolerance is met).
+    Search { evaluations: usize },
+}
+
+/// [`optimize_until`], telling `progress` after each point of the scan and each evaluation of
+/// the search.
 pub fn optimize_reporting(
     spec: &OptimizeSpec,
     cancel: &AtomicBool,
-    progress: &(dyn Fn(usize, usize) + Sync),
+    progress: &(dyn Fn(Stage) + Sync),
 ) -> Option<Result<Optimization, ModelError>> {
     let cancelled = || cancel.load(Ordering::Relaxed);
     let xs: Vec<f64> = (0..spec.scan_points).map(|i| spec.scan_value(i)).collect();
@@ -221,7 +231,10 @@ pub fn optimize_reporting(
             }
             let from = out.iter().rev().find_map(|(_, w)| w.as_ref());
             out.push(spec.evaluate_from(xs[i], from));
-            progress(evaluated.fetch_add(1, Ordering::Relaxed) + 1, xs.len());
+            progress(Stage::Scan {
+                done: evaluated.fetch_add(1, Ordering::Relaxed) + 1,
+                of: xs.len(),
+            });
         }
         out
     })
@@ -272,6 +285,7 @@ pub fn optimize_reporting(
     };
     let last = xs.len() - 1;
     let mut optima: Vec<Optimum> = Vec::new();
+    let searched = std::sync::atomic::AtomicUsize::new(0);
     for i in local_maxima(&values, MAX_OPTIMA) {
         let (mut lo, mut hi) = (xs[i.saturating_sub(1)], xs[(i + 1).min(last)]);
         let mut best = (
@@ -286,6 +300,9 @@ pub fn optimize_reporting(
         };
         let try_at = |x: f64, best: &mut (f64, f64, Evaluation)| {
             let e = spec.evaluate_from(x, warms[i].as_ref()).0;
+            progress(Stage::Search {
+                evaluations: searched.fetch_add(1, Ordering::Relaxed) + 1,
+            });
             let v = signed(&e).filter(|_| e.feasible());
             if let Some(v) = v
                 && v > best.0
@@ -471,6 +488,48 @@ mod tests {
         let s = ok((1e4, 1e6), Some(true), 5).unwrap();
         assert_eq!((s.scan_value(0), s.scan_value(4)), (1e4, 1e6));
         assert!((s.scan_value(2) - 1e5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn progress_tells_the_scan_then_every_evaluation_of_the_search() {
+        let base = DamperParams::default();
+        let study = Study::new(
+            Objective::PeakA1,
+            Band::At(0.9),
+            SolverSpec::from(Some(crate::model::grid::Solver::HarmonicBalance)),
+        )
+        .unwrap();
+        let spec = OptimizeSpec::new(Key::C, (0.1, 10.0), None, 9, study, base).unwrap();
+        let told = std::sync::Mutex::new(Vec::new());
+        optimize_reporting(&spec, &AtomicBool::new(false), &|s| {
+            told.lock().unwrap().push(s)
+        })
+        .unwrap()
+        .unwrap();
+        let told = told.into_inner().unwrap();
+        let scans = told
+            .iter()
+            .take_while(|s| matches!(s, Stage::Scan { .. }))
+            .count();
+        let mut done: Vec<usize> = told[..scans]
+            .iter()
+            .map(|s| match s {
+                Stage::Scan { done, of: 9 } => *done,
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        done.sort();
+        assert_eq!(done, (1..=9).collect::<Vec<_>>());
+        // then the search, counted one by one (it evaluates at least a few points)
+        let search: Vec<usize> = told[scans..]
+            .iter()
+            .map(|s| match s {
+                Stage::Search { evaluations } => *evaluations,
+                other => panic!("a scan after the search began: {other:?}"),
+            })
+            .collect();
+        assert!(search.len() >= 3, "{search:?}");
+        assert_eq!(search, (1..=search.len()).collect::<Vec<_>>());
     }
 
     #[test]
