@@ -11,11 +11,22 @@ use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
 
 fn harness(state: AppState) -> Harness<'static, ExplorerApp> {
+    harness_at(state, egui::vec2(1400.0, 900.0), false)
+}
+
+/// The explorer on `state` in a window of `size`, presenting from the first frame where asked
+/// (as `--present` does).
+fn harness_at(state: AppState, size: egui::Vec2, present: bool) -> Harness<'static, ExplorerApp> {
     Harness::builder()
-        .with_size(egui::vec2(1400.0, 900.0))
+        .with_size(size)
         .wgpu()
         .build_eframe(move |cc| {
-            ExplorerApp::new(cc, Explorer::new(state, None)).expect("our pipelines build")
+            let mut app =
+                ExplorerApp::new(cc, Explorer::new(state, None)).expect("our pipelines build");
+            if present {
+                app.explorer.set_presenting(&cc.egui_ctx, true);
+            }
+            app
         })
 }
 
@@ -961,14 +972,7 @@ fn the_keyboard_and_the_wheel_step_the_sliders_and_a_pasted_link_opens() {
 #[test]
 fn the_window_can_open_presenting() {
     // as `damper-explorer --present` does: presentation mode set up before the first frame
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1400.0, 900.0))
-        .wgpu()
-        .build_eframe(|cc| {
-            let mut app = ExplorerApp::new(cc, Explorer::new(still(), None)).unwrap();
-            app.explorer.set_presenting(&cc.egui_ctx, true);
-            app
-        });
+    let mut h = harness_at(still(), egui::vec2(1400.0, 900.0), true);
     h.run_steps(4);
     let e = &h.state().explorer;
     assert_eq!(e.presenting().map(|p| p.index), Some(0));
@@ -1069,7 +1073,7 @@ fn the_readouts_say_which_solver_made_the_numbers_and_how_sure_it_is() {
         ..still()
     });
     settle(&mut h);
-    h.get_by_label_contains("(± from a multi-harmonic check)");
+    h.get_by_label_contains("(± from H = 7)");
     assert!(h.query_by_label_contains("no estimate").is_none());
     assert!(h.query_by_label_contains("(A/φst) ±").is_some());
 }
@@ -1120,14 +1124,7 @@ fn the_paper_s_first_harmonic_can_be_shown_faded_beside_the_accurate_curves() {
 fn tour_step_8_shows_the_simulation_and_its_gap_without_any_input() {
     // from step 7 (the capped backbone) to step 8: its validation must wait for the curves of
     // its own parameters, not start on the last step's and be cancelled by their arrival
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1280.0, 720.0))
-        .wgpu()
-        .build_eframe(|cc| {
-            let mut app = ExplorerApp::new(cc, Explorer::new(still(), None)).unwrap();
-            app.explorer.set_presenting(&cc.egui_ctx, true);
-            app
-        });
+    let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), true);
     h.run_steps(2);
     let ctx = h.ctx.clone();
     h.state_mut().explorer.go_to_step(&ctx, 6);
@@ -1238,4 +1235,27 @@ fn reset_to_the_paper_resets_the_design_and_keeps_the_view() {
         )
     );
     assert!(s.first_harmonic_overlay && !s.animate && s.dark == before.dark);
+}
+
+/// A status longer than the bar is cut with "…" before the solve's time, not written over it
+/// (a link's note ran into "solved in … ms" at 1400 px).
+#[test]
+fn a_long_status_stops_short_of_the_solve_time() {
+    let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), false);
+    settle(&mut h);
+    let state = AppState {
+        solver: damper_explorer::app::state::SolverChoice::legacy(),
+        ..still()
+    };
+    let link = damper_explorer::app::link::encode(&state);
+    assert!(h.state_mut().explorer.open_link(&link));
+    settle(&mut h);
+    let status = h.get_by_label_contains("opened the link").rect();
+    let time = h.get_by_label_contains("solved in").rect();
+    assert!(status.width() > 100.0, "{status:?}");
+    assert!(
+        status.right() <= time.left() && status.left() < time.left(),
+        "status {status:?}, time {time:?}"
+    );
+    assert!(time.right() <= 1280.0, "{time:?}");
 }

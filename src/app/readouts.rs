@@ -65,7 +65,7 @@ impl Explorer {
                                 format!("{} (± from the change in H)", c.solver.legend())
                             }
                             (Some(_), _) => {
-                                format!("{} (± from a multi-harmonic check)", c.solver.legend())
+                                format!("{} (± from H = 7)", c.solver.legend())
                             }
                             (None, _) => {
                                 format!("{}: no estimate (see Validate)", c.solver.legend())

@@ -34,33 +34,38 @@ impl From<Result<String, AppError>> for Status {
 
 impl Explorer {
     pub(super) fn status_line(&mut self, ui: &mut Ui) {
-        ui.horizontal(|ui| {
-            if let Some(e) = &self.solve_error {
-                ui.colored_label(ERROR_COLOR, format!("cannot solve: {e}"));
-            } else if let Some(s) = &self.status {
-                let c = match s {
-                    Status::Error(_) => ERROR_COLOR,
-                    Status::Info(_) => ui.visuals().text_color(),
-                };
-                ui.colored_label(c, s.text());
+        // the time at the right first, then the message in the room left, cut with "…" (the
+        // whole of it on hover) rather than written over the time
+        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+            // an offscreen picture shows no time: the same state gives the same pixels
+            if self.solving() {
+                ui.add(egui::Spinner::new());
+                ui.weak(if self.preview {
+                    format!(
+                        "preview ({} points, H ≤ {}): the full solve follows when the slider \
+                         stops",
+                        super::worker::PREVIEW_POINTS,
+                        super::worker::PREVIEW_HARMONICS
+                    )
+                } else {
+                    "solving: the curves shown are the last ones".into()
+                });
+            } else if !self.synchronous {
+                ui.weak(format!("solved in {}", duration_text(self.solve_seconds)));
             }
-            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                // an offscreen picture shows no time: the same state gives the same pixels
-                if self.solving() {
-                    ui.add(egui::Spinner::new());
-                    ui.weak(if self.preview {
-                        format!(
-                            "preview ({} points, H ≤ {}): the full solve follows when the slider \
-                             stops",
-                            super::worker::PREVIEW_POINTS,
-                            super::worker::PREVIEW_HARMONICS
-                        )
-                    } else {
-                        "solving: the curves shown are the last ones".into()
-                    });
-                } else if !self.synchronous {
-                    ui.weak(format!("solved in {}", duration_text(self.solve_seconds)));
-                }
+            ui.with_layout(egui::Layout::left_to_right(egui::Align::Center), |ui| {
+                let (text, color) = if let Some(e) = &self.solve_error {
+                    (format!("cannot solve: {e}"), ERROR_COLOR)
+                } else if let Some(s) = &self.status {
+                    let c = match s {
+                        Status::Error(_) => ERROR_COLOR,
+                        Status::Info(_) => ui.visuals().text_color(),
+                    };
+                    (s.text().to_string(), c)
+                } else {
+                    return;
+                };
+                ui.add(egui::Label::new(egui::RichText::new(text).color(color)).truncate());
             });
         });
     }
