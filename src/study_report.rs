@@ -226,6 +226,10 @@ fn best_json(r: &MapResult, clean: bool) -> Value {
     }
 }
 
+/// The largest part file read: a shard of the largest map (512 × 512 cells of about 80 bytes
+/// each) fits several times over.
+pub const PART_LIMIT: u64 = 64 << 20;
+
 /// A map as JSON: the whole map, or a shard's partial file.
 pub fn map_json(r: &MapResult) -> String {
     part_json(r, &[])

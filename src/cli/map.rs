@@ -240,7 +240,7 @@ fn resumed(out: &Path, spec: &MapSpec, shard: Shard) -> Result<Option<MapResult>
     }
     let name = out.display();
     let text =
-        crate::files::read_limited(out, super::merge::PART_LIMIT).map_err(CliError::Input)?;
+        crate::files::read_limited(out, study_report::PART_LIMIT).map_err(CliError::Input)?;
     let part = study_report::read_part(&text)
         .map_err(|e| CliError::Input(format!("--resume: {name}: {e}")))?;
     if part.version != env!("CARGO_PKG_VERSION") {

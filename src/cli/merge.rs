@@ -32,10 +32,6 @@ pub struct MergeArgs {
     pub picture: PictureArgs,
 }
 
-/// The largest part file read: a shard of the largest map (512 × 512 cells of about 80 bytes
-/// each) fits several times over.
-pub const PART_LIMIT: u64 = 64 << 20;
-
 pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     let format = MapFormat::parse(&args.format)?;
     let parts = read_parts(&args.parts, args.allow_versions)?;
@@ -54,7 +50,8 @@ fn read_parts(paths: &[PathBuf], allow_versions: bool) -> Result<Vec<(String, Pa
     let mut parts: Vec<(String, Part)> = Vec::with_capacity(paths.len());
     for path in paths {
         let name = path.display().to_string();
-        let text = crate::files::read_limited(path, PART_LIMIT).map_err(CliError::Input)?;
+        let text =
+            crate::files::read_limited(path, study_report::PART_LIMIT).map_err(CliError::Input)?;
         let part = study_report::read_part(&text)
             .map_err(|e| CliError::Input(format!("{name} is not a shard's part: {e}")))?;
         if let Some((first, p0)) = parts.first() {

@@ -164,7 +164,15 @@
 //!   pursued); a point where Newton cannot close, 2.2 s before its bounds, takes 0.5 s; the
 //!   slowest in the other property runs 0.41 s. A whole input grows with its grid: `sweep
 //!   --backbone capped --set mm=30 --gamma 0.05:5:1000000` (multi-harmonic by default there)
-//!   takes about 35 min, from 4.1 s for 2 000 points.
+//!   takes about 35 min, from 4.1 s for 2 000 points; its first point is out after 0.52 s (the
+//!   first chunk of a multi-harmonic sweep over 512 points is one point; it was 10.6 s, 128
+//!   points of up to 0.5 s each at γ ≈ 0.05).
+//! - Stability verdicts: `null` where neither Hill's method nor the bounded check can tell: the
+//!   slow ring of l = 10⁻⁴, d = 2 and the paper's data at γ = 10³, 10⁴, where a slow mode beats
+//!   without growing (tested against 1 000-period simulations).
+//! - Negligible mean torque: a mean torque on the discs below 10⁻⁹ of their slip torque counts
+//!   as none: the capped backbone answers every point of gross slip with Mm = 10⁻³⁰⁰ … 10⁻⁹ N m
+//!   as with Mm = 10⁻⁶ (to 10⁻³).
 
 mod bench;
 mod cluster_script;
