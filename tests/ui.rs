@@ -146,6 +146,35 @@ fn dragging_the_pressure_slider_moves_the_resonance() {
 }
 
 #[test]
+fn a_shift_drag_moves_a_slider_a_tenth_as_far() {
+    use damper_explorer::app::panel::{FINE_DRAG, rail_fraction};
+    use damper_explorer::app::state::ui_scale;
+    use damper_explorer::model::Key;
+    let sc = ui_scale(Key::P);
+    let moved = |shift: bool| {
+        let mut h = harness(still());
+        settle(&mut h);
+        let p0 = h.state().explorer.state.params.p;
+        if shift {
+            h.event(egui::Event::ModifiersChanged(egui::Modifiers::SHIFT));
+        }
+        drag_slider(&mut h, "p", 30.0);
+        let p1 = h.state().explorer.state.params.p;
+        rail_fraction(&sc, p1 * sc.factor) - rail_fraction(&sc, p0 * sc.factor)
+    };
+    let (plain, fine) = (moved(false), moved(true));
+    assert!(
+        plain > 0.1,
+        "a plain drag of 30 points moved {plain} of the rail"
+    );
+    let ratio = fine / plain;
+    assert!(
+        (0.5 * FINE_DRAG..2.0 * FINE_DRAG).contains(&ratio),
+        "Shift-drag {fine}, plain {plain} of the rail"
+    );
+}
+
+#[test]
 fn the_fig3_preset_gives_three_curves() {
     let mut h = harness(still());
     settle(&mut h);
@@ -274,6 +303,33 @@ fn the_plot_alone_fills_the_picture() {
         plot > 100 && explorer < plot / 10,
         "plot {plot}, explorer {explorer}"
     );
+}
+
+#[test]
+fn an_exported_picture_keeps_the_pinned_curves() {
+    use damper_explorer::app::headless::{Picture, render, render_with};
+    let gpu = damper_explorer::render::Gpu::new().expect("a GPU adapter (llvmpipe in CI)");
+    let state = still();
+    // the design pinned before p was halved: its curves lie elsewhere
+    let mut before = Explorer::offscreen(AppState {
+        params: DamperParams {
+            p: 0.3e5,
+            ..Default::default()
+        },
+        ..still()
+    });
+    before.solve_if_needed();
+    let (w, h) = (700, 420);
+    let plain = render(&gpu, &state, w, h, Picture::Plot).unwrap();
+    let pinned = render_with(&gpu, &state, &before.curves, w, h, Picture::Plot).unwrap();
+    let changed = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let (a, b) = (plain.pixel(x, y).unwrap(), pinned.pixel(x, y).unwrap());
+            (0..3).any(|i| a[i].abs_diff(b[i]) > 40)
+        })
+        .count();
+    assert!(changed > 500, "{changed} pixels differ");
 }
 
 #[test]
@@ -529,12 +585,13 @@ fn a_pinned_curve_stays_through_a_slider_change() {
         plot.series.iter().any(|s| s.points == pinned_a2),
         "no series with the pinned a2"
     );
-    h.get_by_label_contains("pinned: current");
+    // named by what differs from the current design
+    h.get_by_label_contains("pinned: p = 0.60 × 10⁵ N/m²");
     // unpinned, it is gone
     h.get_by_label("Unpin").click();
     settle(&mut h);
     assert!(h.state().explorer.pinned.is_empty());
-    assert!(h.query_by_label_contains("pinned: current").is_none());
+    assert!(h.query_by_label_contains("pinned: p =").is_none());
 }
 
 #[test]

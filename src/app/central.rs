@@ -57,8 +57,8 @@ impl Explorer {
             (size[0].to_bits(), size[1].to_bits()).hash(&mut h);
             h.finish()
         };
-        let (plot, labels) = match &self.resonance {
-            Some((k, r)) if *k == key => (r.plot.clone(), r.labels.clone()),
+        let (plot, labels, peaks) = match &self.resonance {
+            Some((k, r)) if *k == key => (r.plot.clone(), r.labels.clone(), r.peaks.clone()),
             _ => {
                 let t = resonance::transform(&self.curves, self.behind(), &self.state, size);
                 let r: Resonance = resonance::build(
@@ -71,7 +71,7 @@ impl Explorer {
                     line_scale,
                     true,
                 );
-                let out = (r.plot.clone(), r.labels.clone());
+                let out = (r.plot.clone(), r.labels.clone(), r.peaks.clone());
                 self.resonance = Some((key, r));
                 out
             }
@@ -94,6 +94,22 @@ impl Explorer {
                 FontId::proportional(12.0),
                 color32(l.color),
             );
+        }
+        for m in &peaks {
+            let at = Pos2::new(
+                rect.left() + (m.label_px[0] / ppp) as f32,
+                rect.top() + (m.label_px[1] / ppp) as f32,
+            );
+            let font = FontId::proportional(12.0);
+            let galley = painter.layout_no_wrap(m.text.clone(), font, color32(m.color));
+            let text_rect = Align2::CENTER_BOTTOM.anchor_size(at, galley.size());
+            // a backing so the label reads over the grid and the other curves
+            painter.rect_filled(
+                text_rect.expand(1.0),
+                2.0,
+                ui.visuals().extreme_bg_color.gamma_multiply(0.8),
+            );
+            painter.galley(text_rect.min, galley, color32(m.color));
         }
         if let Some(pos) = resp.hover_pos().filter(|p| rect.contains(*p)) {
             let x = resonance::value_at(&t.x, fraction(pos.x));

@@ -28,6 +28,7 @@ impl Explorer {
         }
         let (tx, rx) = std::sync::mpsc::channel();
         let state = self.state.clone();
+        let pinned = self.pinned.clone();
         let [width, height] = self.png_size;
         let out = path.clone();
         std::thread::Builder::new()
@@ -45,7 +46,9 @@ impl Explorer {
                 // dropped before `_wake`, so the window wakes to a result or a closed channel
                 let tx = tx;
                 // the receiver may be gone (the explorer closed): nothing to tell then
-                let _ = tx.send(headless::render_png(&state, width, height, picture, &out));
+                let _ = tx.send(headless::render_png_with(
+                    &state, &pinned, width, height, picture, &out,
+                ));
             })
             .map_err(|e| AppError::Worker(format!("cannot start the PNG export: {e}")))?;
         let m = format!("writing {} …", path.display());

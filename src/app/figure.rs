@@ -116,6 +116,16 @@ pub fn resonance_svg(
             size: 12.0,
         });
     }
+    for m in &r.peaks {
+        texts.push(Text {
+            x: origin[0] + m.label_px[0],
+            y: origin[1] + m.label_px[1] - 3.0,
+            text: m.text.clone(),
+            color: m.color,
+            anchor: Anchor::Middle,
+            size: 12.0,
+        });
+    }
     let x_label = resonance::x_label(curves, state);
     svg::svg(&svg::Figure {
         plot: &r.plot,

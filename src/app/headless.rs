@@ -5,6 +5,7 @@ use std::path::Path;
 
 use super::state::AppState;
 use super::{Explorer, gpu};
+use crate::model::grid::Curve;
 use crate::render::{Gpu, RgbaImage, read_texture, target_texture, write_png_atomic};
 
 const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -26,8 +27,20 @@ pub fn render_png(
     picture: Picture,
     out: &Path,
 ) -> Result<(), String> {
+    render_png_with(state, &[], width, height, picture, out)
+}
+
+/// As [`render_png`], with `pinned` curves drawn behind as the window draws them.
+pub fn render_png_with(
+    state: &AppState,
+    pinned: &[Curve],
+    width: u32,
+    height: u32,
+    picture: Picture,
+    out: &Path,
+) -> Result<(), String> {
     let gpu = Gpu::new().map_err(|e| e.to_string())?;
-    let img = render(&gpu, state, width, height, picture)?;
+    let img = render_with(&gpu, state, pinned, width, height, picture)?;
     write_png_atomic(out, &img).map_err(|e| e.to_string())
 }
 
@@ -39,12 +52,25 @@ pub fn render(
     height: u32,
     picture: Picture,
 ) -> Result<RgbaImage, String> {
+    render_with(gpu, state, &[], width, height, picture)
+}
+
+/// As [`render`], with `pinned` curves behind the current ones.
+pub fn render_with(
+    gpu: &Gpu,
+    state: &AppState,
+    pinned: &[Curve],
+    width: u32,
+    height: u32,
+    picture: Picture,
+) -> Result<RgbaImage, String> {
     let still = AppState {
         animate: false,
         ..state.clone()
     };
     let mut w = Window::new(gpu, still, width, height, Rendering::Predictable)?;
     w.explorer.plot_only = picture == Picture::Plot;
+    w.explorer.pinned = pinned.to_vec();
     // the first passes settle the layout (panel sizes, fonts); the last one is read back
     w.frame(gpu)?;
     w.frame(gpu)?;

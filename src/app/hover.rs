@@ -1,7 +1,7 @@
 //! The hover readout of the resonance plot: the curve under the pointer, the frequency in
 //! every unit, and each curve's solutions there, in the units shown.
 
-use super::resonance::{Amp, Scale};
+use super::resonance::{self, Amp, Scale};
 use super::state::AppState;
 use crate::model::grid::{Curve, Point};
 use crate::render::PlotTransform;
@@ -28,7 +28,7 @@ pub fn curve_under(
     let mut best: Option<(f64, String)> = None;
     let sets = [(curves, false), (pinned, true)];
     for (set, is_pinned) in sets {
-        for c in set {
+        for (i, c) in set.iter().enumerate() {
             let k = Scale::of(c, state);
             let Some(p) = nearest(c, x / k.x) else {
                 continue;
@@ -40,8 +40,13 @@ pub fn curve_under(
                     };
                     let d = (py - y_px).abs();
                     if d <= reach && best.as_ref().is_none_or(|(b, _)| d < *b) {
-                        let pin = if is_pinned { "pinned " } else { "" };
-                        best = Some((d, format!("{} of {pin}{}", which.name(), c.label)));
+                        let name = if is_pinned {
+                            let now = resonance::counterpart(curves, i);
+                            format!("pinned {}", resonance::pin_label(c, now))
+                        } else {
+                            c.label.clone()
+                        };
+                        best = Some((d, format!("{} of {name}", which.name())));
                     }
                 }
             }
@@ -67,12 +72,13 @@ pub fn hover_text(
     let sets = [(curves, false), (pinned, true)];
     let mut first_line = true;
     for (set, is_pinned) in sets {
-        for c in set {
+        for (i, c) in set.iter().enumerate() {
             let k = Scale::of(c, state);
             let gamma = x / k.x;
             let Some(p) = nearest(c, gamma) else {
                 continue;
             };
+            let now = resonance::counterpart(curves, i).filter(|_| is_pinned);
             if first_line {
                 let w0 = c.derived.omega0;
                 let f = XUnit::Hz.factor(w0, 1.0) * p.gamma;
@@ -86,13 +92,18 @@ pub fn hover_text(
                 ));
                 first_line = false;
             }
+            let name = match now {
+                Some(n) => format!("pinned: {}", resonance::pin_label(c, Some(n))),
+                None => c.label.clone(),
+            };
             out.push_str(&format!(
-                "\n{}{} ({} solution{})",
-                if is_pinned { "pinned: " } else { "" },
-                c.label,
+                "\n{name} ({} solution{})",
                 p.solutions.len(),
                 if p.solutions.len() == 1 { "" } else { "s" }
             ));
+            if let Some(d) = now.and_then(|n| change_from(c, n, x, state)) {
+                out.push_str(&format!("\n  {d}"));
+            }
             for s in &p.solutions {
                 let stable = match s.stable {
                     Some(true) => "stable",
@@ -114,6 +125,33 @@ pub fn hover_text(
         }
     }
     out
+}
+
+/// The largest solution's amplitudes at plot x `x`, in the units shown.
+fn largest_at(c: &Curve, x: f64, state: &AppState) -> Option<[f64; 2]> {
+    let k = Scale::of(c, state);
+    let p = nearest(c, x / k.x)?;
+    let top = |w: Amp| p.solutions.iter().map(|s| w.of(s) * k.y).reduce(f64::max);
+    Some([top(Amp::A1)?, top(Amp::A2)?])
+}
+
+/// How a pinned curve differs from the current one at plot x `x`: "Δ a1 = +12.0 %, Δ a2 = …"
+/// (pinned against current, its largest solution).
+fn change_from(pinned: &Curve, now: &Curve, x: f64, state: &AppState) -> Option<String> {
+    let (old, new) = (largest_at(pinned, x, state)?, largest_at(now, x, state)?);
+    let pct = |o: f64, n: f64| {
+        let d = 100.0 * (o - n) / n;
+        if d.is_finite() {
+            format!("{d:+.1} %")
+        } else {
+            "—".to_string()
+        }
+    };
+    Some(format!(
+        "Δ a1 = {}, Δ a2 = {} against the current design",
+        pct(old[0], new[0]),
+        pct(old[1], new[1])
+    ))
 }
 
 #[cfg(test)]

@@ -9,8 +9,12 @@ use super::toolbar::Action;
 use super::{Explorer, link};
 
 /// Every shortcut, as the sheet shows it.
-pub const SHORTCUTS: [(&str, &str); 16] = [
+pub const SHORTCUTS: [(&str, &str); 17] = [
     ("Tab, Shift+Tab", "next, previous slider"),
+    (
+        "Shift + drag",
+        "fine control of a slider (a tenth of the travel)",
+    ),
     ("Left, Right", "small step of the focused slider"),
     ("PageUp, PageDown", "large step of the focused slider"),
     ("Home, End", "the focused slider's range ends"),

@@ -23,6 +23,8 @@ pub struct Sliders {
 /// Share of a slider's rail one small step (the wheel) and one large step (PageUp/PageDown) move.
 pub const WHEEL_STEP: f64 = 0.02;
 pub const PAGE_STEP: f64 = 0.10;
+/// What a Shift-drag moves a slider by, against a plain drag: a tenth.
+pub const FINE_DRAG: f64 = 0.1;
 
 /// Where `v` sits along the slider's rail, 0 at its left end and 1 at its right (beyond them
 /// for a value outside the range).
@@ -58,6 +60,7 @@ fn param_slider(
     let sc = ui_scale(key);
     let paper = DamperParams::default().get(key);
     let mut v = params.get(key) * sc.factor;
+    let before = v;
     let mut result = Ok(());
     ui.horizontal(|ui| {
         let slider = egui::Slider::new(&mut v, sc.min..=sc.max)
@@ -90,6 +93,19 @@ fn param_slider(
         sliders.ids.push(r.id);
         sliders.rails.push((key, r.rect));
         let mut to = None;
+        // Shift held: the drag moves the value by a tenth of the pointer's travel, from where it
+        // was (the slider itself puts it under the pointer)
+        // (from the press to the release frame, on each of which it would jump to the pointer)
+        let held = r.dragged() || r.drag_stopped() || r.is_pointer_button_down_on();
+        if held && ui.input(|i| i.modifiers.shift) {
+            let rail = f64::from(ui.spacing().slider_width.max(1.0));
+            let dx = f64::from(r.drag_delta().x);
+            v = before;
+            to = Some(rail_value(
+                &sc,
+                rail_fraction(&sc, before) + FINE_DRAG * dx / rail,
+            ));
+        }
         if r.has_focus() {
             ui.input_mut(|i| {
                 let t = rail_fraction(&sc, v);

@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use super::state::AppState;
+use super::state::{AppState, ui_scale};
 use super::views::color;
 use crate::model::grid::Curve;
 use crate::model::steady::SteadyState;
@@ -349,10 +349,109 @@ pub struct LegendEntry {
 /// What the legend says below the entries.
 pub const LEGEND_NOTE: &str = "dashed: unstable · shaded: outside microslip";
 
+/// A curve's resonance peak marked on the plot: the marker's pixel, and its label's (the
+/// label's bottom centre, moved up where it would cover another).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PeakMark {
+    /// The peak in the plot's units.
+    pub at: [f64; 2],
+    pub px: [f64; 2],
+    pub label_px: [f64; 2],
+    pub text: String,
+    pub color: Rgba,
+}
+
 /// The resonance plot and what is written on it.
 pub struct Resonance {
     pub plot: Arc<Plot>,
     pub labels: Vec<EndLabel>,
+    pub peaks: Vec<PeakMark>,
+}
+
+/// Curves of a family beyond this many get no peak marks: the plot would be all labels.
+const MARKED_CURVES: usize = 4;
+
+/// The highest interior local maximum of `which` along `c` (the largest solution at each γ),
+/// as (γ, a); none where the curve only rises or falls over the range (its top is at an end,
+/// where the range, not the damper, decides it).
+pub fn peak(c: &Curve, which: Amp) -> Option<(f64, f64)> {
+    let v: Vec<(f64, f64)> = c
+        .points
+        .iter()
+        .filter_map(|p| {
+            let a = p.solutions.iter().map(|s| which.of(s)).reduce(f64::max)?;
+            a.is_finite().then_some((p.gamma, a))
+        })
+        .collect();
+    v.windows(3)
+        .filter(|w| w[1].1 >= w[0].1 && w[1].1 > w[2].1)
+        .map(|w| w[1])
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// The peak marks of the current curves: both amplitudes for one curve, a2 (or what is shown)
+/// for each of a family's first few.
+fn peak_marks(
+    curves: &[Curve],
+    state: &AppState,
+    transform: &PlotTransform,
+    scale: f64,
+) -> Vec<PeakMark> {
+    let mut marks: Vec<PeakMark> = Vec::new();
+    let amps: &[Amp] = if curves.len() == 1 {
+        &[Amp::A2, Amp::A1]
+    } else if state.show_a2 {
+        &[Amp::A2]
+    } else {
+        &[Amp::A1]
+    };
+    let line = 15.0 * scale;
+    for (i, c) in curves.iter().enumerate().take(MARKED_CURVES) {
+        let k = Scale::of(c, state);
+        for &which in amps {
+            let shown = match which {
+                Amp::A1 => state.show_a1,
+                Amp::A2 => state.show_a2,
+            };
+            let Some((g, a)) = peak(c, which).filter(|_| shown) else {
+                continue;
+            };
+            let at = [g * k.x, a * k.y];
+            let Some(px) = transform.to_pixel(at) else {
+                continue;
+            };
+            let (c2, c1) = curve_colors(i, false);
+            let text = format!(
+                "{} {} at {}",
+                which.name(),
+                state.amp_unit.show(a * k.y),
+                state.x_unit.show(g * k.x)
+            );
+            // a rough width: the painter's font decides the real one
+            let half = 0.5 * 6.5 * scale * text.chars().count() as f64;
+            let mut label_px = [
+                px[0].clamp(half, (transform.area.width - half).max(half)),
+                (px[1] - 6.0 * scale).max(line),
+            ];
+            // up past every label it would cover
+            while marks.iter().any(|m| {
+                (m.label_px[1] - label_px[1]).abs() < line
+                    && (m.label_px[0] - label_px[0]).abs()
+                        < half + 0.5 * 6.5 * scale * m.text.chars().count() as f64
+            }) && label_px[1] > 2.0 * line
+            {
+                label_px[1] -= line;
+            }
+            marks.push(PeakMark {
+                at,
+                px,
+                label_px,
+                text,
+                color: if which == Amp::A2 { c2 } else { c1 },
+            });
+        }
+    }
+    marks
 }
 
 /// Everything the resonance plot draws, given its transform; `line_scale` widens every line
@@ -472,9 +571,15 @@ pub fn build(
             .push(Series::line(vec![[g, y0], [g, y1]], sel, 1.0 * s));
     }
     spread(&mut labels, 13.0 * f64::from(s), transform.area.height);
+    let peaks = peak_marks(curves, state, &transform, f64::from(s));
+    for m in &peaks {
+        plot.series
+            .push(Series::markers(vec![m.at], m.color, 4.0 * s));
+    }
     Resonance {
         plot: Arc::new(plot),
         labels,
+        peaks,
     }
 }
 
@@ -494,6 +599,47 @@ fn spread(labels: &mut [EndLabel], gap: f64, height: f64) {
             l.px[1] -= over;
         }
     }
+}
+
+/// Most differing parameters a pinned curve's name lists before "and N more".
+const NAMED_DIFFERENCES: usize = 3;
+
+/// A pinned curve's name: which inputs differ from `now` (the current curve it is compared
+/// with), each as its slider shows it: "p = 0.80 × 10⁵ N/m², capped"; "the same design" where
+/// none does (the solver is named beside it).
+pub fn pin_label(pinned: &Curve, now: Option<&Curve>) -> String {
+    let Some(now) = now else {
+        return pinned.label.clone();
+    };
+    let (a, b) = (&pinned.params, &now.params);
+    let mut diffs: Vec<String> = crate::model::KEYS
+        .iter()
+        .filter(|i| {
+            let (x, y) = (a.get(i.key), b.get(i.key));
+            (x - y).abs() > 1e-9 * x.abs().max(y.abs())
+        })
+        .map(|i| format!("{} = {}", i.symbol, ui_scale(i.key).show(a.get(i.key))))
+        .collect();
+    if a.backbone != b.backbone {
+        diffs.push(a.backbone.name().to_string());
+    }
+    if a.coupling != b.coupling {
+        diffs.push(format!("{} coupling", a.coupling.name()));
+    }
+    match diffs.len() {
+        0 => "the same design".to_string(),
+        n if n > NAMED_DIFFERENCES => format!(
+            "{} and {} more",
+            diffs[..NAMED_DIFFERENCES].join(", "),
+            n - NAMED_DIFFERENCES
+        ),
+        _ => diffs.join(", "),
+    }
+}
+
+/// The current curve a pinned curve `i` is compared with: the one in its place, else the first.
+pub fn counterpart(curves: &[Curve], i: usize) -> Option<&Curve> {
+    curves.get(i).or(curves.first())
 }
 
 /// The legend's rows: the current curves, the first harmonic beside them, then the pinned ones.
@@ -526,11 +672,15 @@ pub fn legend_entries(curves: &[Curve], behind: Behind) -> Vec<LegendEntry> {
         .iter()
         .enumerate()
         .map(|(i, c)| entry(i, c, Set::FirstHarmonic));
-    let old = behind
-        .pinned
-        .iter()
-        .enumerate()
-        .map(|(i, c)| entry(i, c, Set::Pinned));
+    let old = behind.pinned.iter().enumerate().map(|(i, c)| {
+        let mut e = entry(i, c, Set::Pinned);
+        e.text = format!(
+            "pinned: {} · {}",
+            pin_label(c, counterpart(curves, i)),
+            c.solver.legend()
+        );
+        e
+    });
     current.chain(fh).chain(old).collect()
 }
 
@@ -663,5 +813,64 @@ mod tests {
         // the current curve's labels sit at its right end
         let a2 = r.labels.iter().find(|l| l.text == "a2").unwrap();
         assert!((a2.px[0] - 800.0).abs() < 1.0, "{a2:?}");
+    }
+
+    #[test]
+    fn peaks_are_marked_where_the_curve_tops_inside_the_range() {
+        let grid = GammaGrid::new(0.05, 5.0, 300, false).unwrap();
+        let c = paper(&grid);
+        // a2 rises towards γ → 0 (the microslip law), so its largest value is at the left end;
+        // the mark is the resonance's top, a local maximum with both neighbours below it
+        let (g, a) = peak(&c, Amp::A2).unwrap();
+        let at = c.points.iter().position(|p| p.gamma == g).unwrap();
+        assert!(at > 0 && at + 1 < c.points.len());
+        let a2 = |i: usize| c.points[i].solutions[0].a2;
+        assert!(
+            a2(at - 1) <= a && a2(at + 1) < a && a2(0) > a,
+            "γ = {g}, a2 = {a}"
+        );
+        assert!((0.8..1.2).contains(&g), "γ = {g}");
+        let state = AppState {
+            x_unit: crate::units::XUnit::Rpm,
+            ..AppState::default()
+        };
+        let curves = [c];
+        let t = transform(&curves, Behind::default(), &state, [800.0, 400.0]);
+        let r = build(&curves, Behind::default(), &state, t, None, true, 1.0, true);
+        assert_eq!(r.peaks.len(), 2, "{:?}", r.peaks);
+        for m in &r.peaks {
+            assert!(m.text.ends_with(" rpm"), "{}", m.text);
+            assert!(
+                m.label_px[1] < m.px[1],
+                "the label sits above its mark: {m:?}"
+            );
+        }
+        // the two peaks lie close; their labels do not share a line
+        assert!((r.peaks[0].label_px[1] - r.peaks[1].label_px[1]).abs() >= 15.0 - 1e-9);
+        // a curve that only falls has no peak
+        let falling = GammaGrid::new(1.5, 5.0, 50, false).unwrap();
+        assert_eq!(peak(&paper(&falling), Amp::A1), None);
+    }
+
+    #[test]
+    fn pinned_curves_are_named_by_what_differs() {
+        let grid = GammaGrid::new(0.5, 2.0, 20, false).unwrap();
+        let now = paper(&grid);
+        assert_eq!(pin_label(&now, Some(&now)), "the same design");
+        let mut old = now.clone();
+        old.params.p = 0.8e5;
+        old.params.backbone = crate::model::Backbone::Capped;
+        assert_eq!(pin_label(&old, Some(&now)), "p = 0.80 × 10⁵ N/m², capped");
+        old.params.mu = 0.3;
+        old.params.c = 2.0;
+        assert_eq!(
+            pin_label(&old, Some(&now)),
+            "p = 0.80 × 10⁵ N/m², μ = 0.30, C = 2.0 N m s and 1 more"
+        );
+        let e = legend_entries(
+            std::slice::from_ref(&now),
+            Behind::pinned(std::slice::from_ref(&old)),
+        );
+        assert!(e[1].text.starts_with("pinned: p = 0.80"), "{}", e[1].text);
     }
 }

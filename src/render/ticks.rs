@@ -99,13 +99,19 @@ fn linear_ticks(lo: f64, hi: f64, target: usize) -> Vec<Tick> {
     let first = (lo / step - 1e-9).ceil() as i64;
     let last = (hi / step + 1e-9).floor() as i64;
     let decimals = (-e).max(0) as usize;
-    let scientific = step < 1e-4 || lo.abs().max(hi.abs()) >= 1e6;
+    let biggest = lo.abs().max(hi.abs());
+    let scientific = step < 1e-4 || biggest >= 1e6;
+    // "50k" reads at a glance on a projector where "50000" has to be counted.
+    let thousands = !scientific && biggest >= 1e4 && e >= 2;
+    let k_decimals = (3 - e).max(0) as usize;
     (first..=last)
         .take(MAX_TICKS)
         .map(|i| {
             let v = scaled(i as f64 * f, e);
             let label = if scientific {
                 format_sci(v, step)
+            } else if thousands && v != 0.0 {
+                format!("{:.k_decimals$}k", v / 1000.0)
             } else {
                 format!("{v:.decimals$}")
             };
@@ -189,6 +195,23 @@ mod tests {
         assert!(t.iter().any(|t| t.value == 0.0 && t.label == "0"));
         assert_eq!(nice_step(0.03), 0.05);
         assert_eq!(nice_step(7.0), 10.0);
+    }
+
+    #[test]
+    fn large_linear_ticks_read_in_thousands() {
+        let labels = |lo, hi, n| -> Vec<String> {
+            ticks(&axis(lo, hi, AxisScale::Linear), n)
+                .into_iter()
+                .map(|t| t.label)
+                .collect()
+        };
+        assert_eq!(labels(0.0, 150_000.0, 3), ["0", "50k", "100k", "150k"]);
+        assert_eq!(
+            labels(10_000.0, 12_000.0, 4),
+            ["10.0k", "10.5k", "11.0k", "11.5k", "12.0k"]
+        );
+        // Below ten thousand the digits are few enough to stay as they are.
+        assert_eq!(labels(0.0, 6000.0, 3), ["0", "2000", "4000", "6000"]);
     }
 
     #[test]
