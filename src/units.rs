@@ -80,6 +80,33 @@ impl XUnit {
         }
     }
 
+    /// Where γ lies, in this unit first, for a design with ω0 [rad/s]: "35276 rpm (γ = 0.953)";
+    /// γ alone where the unit is γ or ω0 is unknown.
+    pub fn at(self, gamma: f64, omega0: Option<f64>, order: f64) -> String {
+        let g = format!("γ = {}", sig(gamma, 3));
+        match omega0.filter(|w| w.is_finite() && *w > 0.0) {
+            Some(w) if self != XUnit::Gamma => {
+                format!("{} ({g})", self.show(gamma * self.factor(w, order)))
+            }
+            _ => g,
+        }
+    }
+
+    /// A band of γ as [`XUnit::at`] gives a point: "17638–176380 rpm (γ 0.5–5)".
+    pub fn band(self, min: f64, max: f64, omega0: Option<f64>, order: f64) -> String {
+        let g = format!("γ {}–{}", sig(min, 3), sig(max, 3));
+        match omega0.filter(|w| w.is_finite() && *w > 0.0) {
+            Some(w) if self != XUnit::Gamma => {
+                let k = self.factor(w, order);
+                let hi = self.show(max * k);
+                let lo = self.show(min * k);
+                let lo = lo.split(' ').next().unwrap_or(&lo);
+                format!("{lo}–{hi} ({g})")
+            }
+            _ => g,
+        }
+    }
+
     /// The CSV column of this unit: `f_hz`, `speed_rpm`; none for γ (already a column).
     pub fn csv_column(self) -> Option<&'static str> {
         match self {
@@ -236,6 +263,20 @@ mod tests {
         }
         assert!(XUnit::parse("rad").is_err());
         assert!(check_order(0.0).is_err() && check_order(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn frequencies_are_reported_in_the_unit_shown() {
+        let w0 = 2.0 * PI * 50.0;
+        assert_eq!(XUnit::Rpm.at(0.5, Some(w0), 2.0), "750 rpm (γ = 0.500)");
+        assert_eq!(XUnit::Hz.at(2.0, Some(w0), 2.0), "100.0 Hz (γ = 2.00)");
+        assert_eq!(XUnit::Rpm.at(0.5, None, 2.0), "γ = 0.500");
+        assert_eq!(XUnit::Gamma.at(0.5, Some(w0), 2.0), "γ = 0.500");
+        assert_eq!(
+            XUnit::Rpm.band(0.5, 3.0, Some(w0), 2.0),
+            "750–4500 rpm (γ 0.500–3.00)"
+        );
+        assert_eq!(XUnit::Gamma.band(0.5, 3.0, Some(w0), 2.0), "γ 0.500–3.00");
     }
 
     #[test]

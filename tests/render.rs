@@ -263,6 +263,7 @@ fn schematic(angles: [f64; 3]) -> RgbaImage {
             angles,
             friction_state: 1.0,
             oil_shear: 0.5,
+            label_row: 0.0,
         })),
         wgpu::TextureFormat::Rgba8Unorm,
     )

@@ -587,6 +587,19 @@ fn a_pinned_curve_stays_through_a_slider_change() {
     );
     // named by what differs from the current design
     h.get_by_label_contains("pinned: p = 0.60 × 10⁵ N/m²");
+    // the compare tab: p's change, and both designs' peaks
+    h.get_by_label("compare with pinned").click();
+    settle(&mut h);
+    let p_now = h.state().explorer.state.params.p;
+    let dp = format!("{:+.1} %", 100.0 * (p_now - 0.6e5) / 0.6e5);
+    h.get_by_label(&dp);
+    h.get_by_label("peak a1");
+    let peak = a1_peak(&h.state().explorer.curves[0]).1;
+    let pinned_peak = a1_peak(&h.state().explorer.pinned[0]).1;
+    h.get_by_label(&format!(
+        "{:+.1} %",
+        100.0 * (peak - pinned_peak) / pinned_peak
+    ));
     // unpinned, it is gone
     h.get_by_label("Unpin").click();
     settle(&mut h);
@@ -873,6 +886,39 @@ fn index_mark_row(img: &RgbaImage, x: f32, top: f32, axis: f32) -> f64 {
 }
 
 #[test]
+fn the_section_s_labels_stay_apart_at_common_window_sizes() {
+    use damper_explorer::render::section::LABELS;
+    for (w, h) in [(1280.0, 720.0), (1366.0, 768.0), (1920.0, 1080.0)] {
+        for present in [false, true] {
+            let mut hs = harness_at(still(), egui::vec2(w, h), present);
+            // presenting animates: frames, not a still UI
+            wait_for_solve(&mut hs);
+            hs.run_steps(3);
+            let Some(section) = hs.state().explorer.section_rect() else {
+                assert!(present, "no section at {w} × {h}");
+                continue;
+            };
+            let rects: Vec<(&str, egui::Rect)> = LABELS
+                .iter()
+                .map(|l| (l.text, hs.get_by_label(l.text).rect()))
+                .collect();
+            for (i, (a, ra)) in rects.iter().enumerate() {
+                assert!(
+                    section.expand(2.0).contains_rect(*ra),
+                    "'{a}' {ra:?} leaves the section {section:?} at {w} × {h}"
+                );
+                for (b, rb) in &rects[i + 1..] {
+                    assert!(
+                        !ra.shrink(0.5).intersects(rb.shrink(0.5)),
+                        "'{a}' {ra:?} and '{b}' {rb:?} overlap at {w} × {h} (presenting: {present})"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
 fn the_section_draws_its_labelled_parts_where_the_layout_puts_them_and_the_disc_turns() {
     use damper_explorer::render::section::{self, LABELS, Part, SectionFrame};
     let mut h = harness(still());
@@ -882,7 +928,8 @@ fn the_section_draws_its_labelled_parts_where_the_layout_puts_them_and_the_disc_
         .explorer
         .section_rect()
         .expect("the section is shown");
-    let frame = SectionFrame::new([rect.width(), rect.height()]);
+    // the harness draws one pixel a point
+    let frame: SectionFrame = h.state().explorer.section_frame(1.0).unwrap();
     let at = |p: [f32; 2]| [rect.min.x + p[0], rect.min.y + p[1]];
     let img = rendered(&mut h);
     for l in &LABELS {

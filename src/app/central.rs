@@ -11,6 +11,7 @@ use super::validate::shown;
 use super::views::{self, color32};
 use super::{Explorer, InfoTab};
 use crate::model::friction::Friction;
+use crate::render::SchematicState;
 use crate::render::section::{LABELS, SectionFrame};
 
 impl Explorer {
@@ -127,7 +128,9 @@ impl Explorer {
             resp.on_hover_text_at_pointer(text);
         }
         if legend {
-            legend_ui(ui, &resonance::legend_entries(&self.curves, self.behind()));
+            let simulated = self.validation_shown().is_some();
+            let entries = resonance::legend_entries(&self.curves, self.behind());
+            legend_ui(ui, &entries, resonance::legend_note(simulated));
         }
     }
 
@@ -207,13 +210,21 @@ impl Explorer {
         ui.horizontal(|ui| {
             ui.selectable_value(&mut self.info_tab, InfoTab::Readouts, "readouts");
             ui.selectable_value(&mut self.info_tab, InfoTab::Claims, "The paper's claims");
+            if !self.pinned.is_empty() {
+                ui.selectable_value(&mut self.info_tab, InfoTab::Compare, "compare with pinned")
+                    .on_hover_text("the current design against the pinned one: what differs, Δ %");
+            }
         });
+        if self.pinned.is_empty() && self.info_tab == InfoTab::Compare {
+            self.info_tab = InfoTab::Readouts;
+        }
         egui::ScrollArea::both()
             .id_salt("info")
             .auto_shrink([false, false])
             .show(ui, |ui| match self.info_tab {
                 InfoTab::Readouts => self.readouts(ui, &s),
                 InfoTab::Claims => self.claims_ui(ui),
+                InfoTab::Compare => self.compare_ui(ui),
             });
     }
 
@@ -237,10 +248,17 @@ impl Explorer {
         match self.state.schematic {
             SchematicTab::Section => {
                 let (rect, _) = ui.allocate_exact_size(Vec2::new(w, h), egui::Sense::hover());
-                let state = views::section_state(s, friction, theta);
+                let ppp = ui.ctx().pixels_per_point();
+                let font = egui::TextStyle::Small.resolve(ui.style());
+                let row = (ui.fonts_mut(|f| f.row_height(&font)) + 2.0) * ppp;
+                let state = SchematicState {
+                    label_row: row,
+                    ..views::section_state(s, friction, theta)
+                };
                 views::paint_section(ui, id, rect, state);
-                section_labels(ui, rect);
+                section_labels(ui, rect, row);
                 self.section_rect = Some(rect);
+                self.section_row = row;
             }
             SchematicTab::Front => {
                 self.section_rect = None;
@@ -255,7 +273,7 @@ impl Explorer {
 }
 
 /// The resonance plot's legend: each curve's a2 and a1 swatches and its name.
-pub fn legend_ui(ui: &mut Ui, entries: &[LegendEntry]) {
+pub fn legend_ui(ui: &mut Ui, entries: &[LegendEntry], note: &str) {
     ui.horizontal_wrapped(|ui| {
         let swatch = |ui: &mut Ui, c, w: f32| {
             let (r, _) = ui.allocate_exact_size(Vec2::new(18.0, 10.0), egui::Sense::hover());
@@ -272,14 +290,14 @@ pub fn legend_ui(ui: &mut Ui, entries: &[LegendEntry]) {
             ui.label(&e.text);
             ui.add_space(10.0);
         }
-        ui.weak(resonance::LEGEND_NOTE);
+        ui.weak(note);
     });
 }
 
 /// The section's part names, each with a leader to the point it names.
-fn section_labels(ui: &mut Ui, rect: Rect) {
+fn section_labels(ui: &mut Ui, rect: Rect, row: f32) {
     let ppp = ui.ctx().pixels_per_point();
-    let frame = SectionFrame::new([rect.width() * ppp, rect.height() * ppp]);
+    let frame = SectionFrame::with_label_row([rect.width() * ppp, rect.height() * ppp], row);
     let to_pt = |p: [f32; 2]| rect.min + Vec2::new(p[0], p[1]) / ppp;
     let stroke = Stroke::new(1.0, ui.visuals().weak_text_color());
     let font = egui::TextStyle::Small.resolve(ui.style());

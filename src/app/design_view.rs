@@ -15,6 +15,7 @@ use super::design::{
     AxisChoice, CentralTab, ShownMap, about, plus_minus, show_key, show_value, to_si,
 };
 use super::design_gpu::paint_map;
+use super::panel::gamma_value;
 use super::state::ui_scale;
 use super::status::ERROR_COLOR;
 use super::sweet_spot;
@@ -258,8 +259,14 @@ pub fn current_marker(
 }
 
 /// What hovering grid point (i, j) reads.
-pub fn cell_text(r: &MapResult, i: usize, j: usize) -> String {
+/// Frequencies in `unit` (engine `order`), each by the cell's own ω0.
+pub fn cell_text(r: &MapResult, i: usize, j: usize, unit: XUnit, order: f64) -> String {
     let spec = &r.spec;
+    let omega0 = spec
+        .params_at(i, j)
+        .ok()
+        .and_then(|p| p.derived().ok())
+        .map(|d| d.omega0);
     let (x, y) = (spec.x.key, spec.y.key);
     let mut s = format!(
         "{} = {}, {} = {}\n",
@@ -283,7 +290,7 @@ pub fn cell_text(r: &MapResult, i: usize, j: usize) -> String {
                         spec.study.solver.resolve(&spec.base).legend()
                     ));
                     if let Some(g) = c.gamma {
-                        s.push_str(&format!(" at γ = {}", crate::units::sig(g, 3)));
+                        s.push_str(&format!(" at {}", unit.at(g, omega0, order)));
                     }
                 }
                 None => s.push_str(&format!("{}: no answer", o.name)),
@@ -395,37 +402,6 @@ fn limit_controls(ui: &mut Ui, limit: &mut Option<Limit>) {
             );
         }
     }
-}
-
-/// A frequency ratio edited in the unit shown (`factor`: the unit's value of γ = 1).
-fn gamma_value(
-    ui: &mut Ui,
-    gamma: &mut f64,
-    factor: f64,
-    unit: XUnit,
-    prefix: &str,
-) -> egui::Response {
-    let mut shown = *gamma * factor;
-    let text = match (unit, prefix) {
-        (XUnit::Gamma, "") => "γ = ",
-        _ => prefix,
-    };
-    let suffix = match unit {
-        XUnit::Gamma => "",
-        XUnit::Hz => " Hz",
-        XUnit::Rpm => " rpm",
-    };
-    let r = ui.add(
-        egui::DragValue::new(&mut shown)
-            .speed(0.01 * factor)
-            .range(1e-3 * factor..=1e3 * factor)
-            .prefix(text)
-            .suffix(suffix),
-    );
-    if shown != *gamma * factor {
-        *gamma = (shown / factor).clamp(1e-3, 1e3);
-    }
-    r
 }
 
 /// The key chooser of one axis, its range in the key's engineering unit, its points and log
@@ -639,9 +615,11 @@ impl Explorer {
             } else if let Some(s) = d.shown().filter(|s| s.complete) {
                 let spec = &s.result.spec;
                 let solver = spec.study.solver.resolve(&spec.base).name();
+                let w0 = spec.base.derived().ok().map(|d| d.omega0);
+                let (unit, order) = (self.state.x_unit, self.state.order);
                 let band = match spec.study.band {
-                    Band::Range { min, max } => format!("over γ from {min} to {max}"),
-                    Band::At(g) => format!("at γ = {g}"),
+                    Band::Range { min, max } => format!("over {}", unit.band(min, max, w0, order)),
+                    Band::At(g) => format!("at {}", unit.at(g, w0, order)),
                 };
                 ui.weak(format!(
                     "{} × {} cells {band}, solver {solver}, {} law, in {:.2} s",
@@ -764,7 +742,8 @@ impl Explorer {
             resp.hover_pos().and_then(|p| cell_at(&spec, layout.map, p)),
             self.design.shown(),
         ) {
-            resp.on_hover_text_at_pointer(cell_text(&shown.result, i, j));
+            let (unit, order) = (self.state.x_unit, self.state.order);
+            resp.on_hover_text_at_pointer(cell_text(&shown.result, i, j, unit, order));
         }
     }
 

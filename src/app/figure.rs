@@ -1,7 +1,7 @@
 //! The resonance plot as a vector picture: the same plot as the window's, laid out the same
 //! way (the plot's margins, its labels, the legend below), for papers and slides.
 
-use super::resonance::{self, Behind, LEGEND_NOTE};
+use super::resonance::{self, Behind};
 use super::state::AppState;
 use super::validate::shown;
 use super::{Explorer, views};
@@ -59,7 +59,11 @@ pub fn resonance_svg(
         items.push((Some((e.a1, 1.5)), "a1".into(), text_color));
         items.push((None, format!("{}   ", e.text), text_color));
     }
-    items.push((None, LEGEND_NOTE.into(), frame));
+    items.push((
+        None,
+        resonance::legend_note(validation.is_some()).into(),
+        frame,
+    ));
     let mut rows: Vec<Vec<(f64, usize)>> = vec![Vec::new()];
     let mut x = 8.0;
     for (i, (sw, t, _)) in items.iter().enumerate() {

@@ -135,12 +135,13 @@ fn largest_at(c: &Curve, x: f64, state: &AppState) -> Option<[f64; 2]> {
     Some([top(Amp::A1)?, top(Amp::A2)?])
 }
 
-/// How a pinned curve differs from the current one at plot x `x`: "Δ a1 = +12.0 %, Δ a2 = …"
-/// (pinned against current, its largest solution).
+/// How the current curve differs from a pinned one at plot x `x`: "Δ a1 = +12.0 %, Δ a2 = …"
+/// (the current design's change from the pinned, their largest solutions), as the compare tab
+/// gives it.
 fn change_from(pinned: &Curve, now: &Curve, x: f64, state: &AppState) -> Option<String> {
     let (old, new) = (largest_at(pinned, x, state)?, largest_at(now, x, state)?);
     let pct = |o: f64, n: f64| {
-        let d = 100.0 * (o - n) / n;
+        let d = 100.0 * (n - o) / o;
         if d.is_finite() {
             format!("{d:+.1} %")
         } else {
@@ -148,7 +149,7 @@ fn change_from(pinned: &Curve, now: &Curve, x: f64, state: &AppState) -> Option<
         }
     };
     Some(format!(
-        "Δ a1 = {}, Δ a2 = {} against the current design",
+        "current against it: Δ a1 = {}, Δ a2 = {}",
         pct(old[0], new[0]),
         pct(old[1], new[1])
     ))

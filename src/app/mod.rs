@@ -212,6 +212,8 @@ use validate::Validation;
 pub enum InfoTab {
     Readouts,
     Claims,
+    /// The current design against the pinned one (offered while one is pinned).
+    Compare,
 }
 
 pub struct Explorer {
@@ -250,6 +252,8 @@ pub struct Explorer {
     sliders: panel::Sliders,
     /// Where the side section was drawn in the last frame (points).
     section_rect: Option<egui::Rect>,
+    /// The least height of the section's rows of labels in the last frame, in pixels.
+    section_row: f32,
     family_text: String,
     status: Option<Status>,
     validation: Option<Validation>,
@@ -322,6 +326,7 @@ impl Explorer {
             shortcuts_open: false,
             sliders: panel::Sliders::default(),
             section_rect: None,
+            section_row: 0.0,
             family_text,
             status: None,
             validation: None,
@@ -380,6 +385,18 @@ impl Explorer {
     /// Where the side section was drawn in the last frame, in points.
     pub fn section_rect(&self) -> Option<egui::Rect> {
         self.section_rect
+    }
+
+    /// The section's frame in the last frame (its rect's size in pixels, its rows of labels).
+    pub fn section_frame(
+        &self,
+        pixels_per_point: f32,
+    ) -> Option<crate::render::section::SectionFrame> {
+        let r = self.section_rect?;
+        Some(crate::render::section::SectionFrame::with_label_row(
+            [r.width() * pixels_per_point, r.height() * pixels_per_point],
+            self.section_row,
+        ))
     }
 
     /// The phase of the animated motion (a picture of one instant).
@@ -470,7 +487,8 @@ impl Explorer {
             // the legend first, so the plot gets what its wrapped lines leave
             egui::Panel::bottom("legend").frame(side).show(ui, |ui| {
                 let entries = resonance::legend_entries(&self.curves, self.behind());
-                central::legend_ui(ui, &entries)
+                let note = resonance::legend_note(self.validation_shown().is_some());
+                central::legend_ui(ui, &entries, note)
             });
             egui::CentralPanel::default().frame(central).show(ui, |ui| {
                 let h = ui.available_height().max(60.0);

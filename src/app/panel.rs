@@ -287,21 +287,35 @@ pub fn show_with(
         }
     }
     ui.separator();
-    ui.label(RichText::new("Frequency ratio γ").strong());
+    // entered in the unit the plot shows, by the current design's ω0; held as γ
+    let omega0 = state.params.derived().ok().map(|d| d.omega0);
+    let factor = omega0
+        .map(|w| state.x_unit.factor(w, state.order))
+        .filter(|f| f.is_finite() && *f > 0.0)
+        .unwrap_or(1.0);
+    let unit = if factor == 1.0 {
+        XUnit::Gamma
+    } else {
+        state.x_unit
+    };
+    let title = match unit {
+        XUnit::Gamma => "Frequency ratio γ",
+        XUnit::Hz => "Frequency range",
+        XUnit::Rpm => "Engine speed range",
+    };
+    ui.label(RichText::new(title).strong());
     ui.horizontal(|ui| {
         let (mut lo, mut hi) = (state.gamma_min, state.gamma_max);
-        ui.add(
-            egui::DragValue::new(&mut lo)
-                .range(1e-3..=1e3)
-                .speed(0.01)
-                .prefix("from "),
-        );
-        ui.add(
-            egui::DragValue::new(&mut hi)
-                .range(1e-3..=1e3)
-                .speed(0.01)
-                .prefix("to "),
-        );
+        let hover = match unit {
+            XUnit::Gamma => "the frequency ratio γ = ω/ω0".to_string(),
+            _ => format!(
+                "in the plot's unit, by the current design's ω0; held as γ ({} to {})",
+                units::sig(lo, 3),
+                units::sig(hi, 3)
+            ),
+        };
+        gamma_value(ui, &mut lo, factor, unit, "from ").on_hover_text(&hover);
+        gamma_value(ui, &mut hi, factor, unit, "to ").on_hover_text(&hover);
         if lo < hi {
             state.gamma_min = lo;
             state.gamma_max = hi;
@@ -492,4 +506,35 @@ pub fn parse_values(text: &str, key: &str, params: &DamperParams) -> Result<Vec<
         return Err(format!("at most {MAX_CURVES} curves in a family"));
     }
     Ok(out)
+}
+
+/// A frequency ratio edited in the unit shown (`factor`: the unit's value of γ = 1).
+pub fn gamma_value(
+    ui: &mut Ui,
+    gamma: &mut f64,
+    factor: f64,
+    unit: XUnit,
+    prefix: &str,
+) -> egui::Response {
+    let mut shown = *gamma * factor;
+    let text = match (unit, prefix) {
+        (XUnit::Gamma, "") => "γ = ",
+        _ => prefix,
+    };
+    let suffix = match unit {
+        XUnit::Gamma => "",
+        XUnit::Hz => " Hz",
+        XUnit::Rpm => " rpm",
+    };
+    let r = ui.add(
+        egui::DragValue::new(&mut shown)
+            .speed(0.01 * factor)
+            .range(1e-3 * factor..=1e3 * factor)
+            .prefix(text)
+            .suffix(suffix),
+    );
+    if shown != *gamma * factor {
+        *gamma = (shown / factor).clamp(1e-3, 1e3);
+    }
+    r
 }

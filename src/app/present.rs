@@ -297,6 +297,9 @@ impl Explorer {
             Ok(to) => {
                 p.index = index;
                 p.settled_at = None;
+                // the last step's messages and simulation are its own, not this one's
+                self.validation = None;
+                self.status = None;
                 p.motion = Some(Motion {
                     from: state,
                     to,
@@ -413,6 +416,10 @@ impl Explorer {
     }
 }
 
+/// Longest caption a step may have: more is not read from a projector.
+#[cfg(test)]
+const CAPTION_CHARS: usize = 320;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -422,6 +429,11 @@ mod tests {
         let t = tour().unwrap();
         assert!((6..=10).contains(&t.len()), "{} steps", t.len());
         assert!(t.iter().all(|s| !s.caption.is_empty()));
+        // a projector's caption: about six lines of the folded panel at 1280 × 720
+        for s in &t {
+            let n = s.caption.chars().count();
+            assert!(n <= CAPTION_CHARS, "{}: {n} characters", s.title);
+        }
     }
 
     #[test]

@@ -4,9 +4,13 @@ use egui::{Color32, Ui};
 
 use super::Explorer;
 use super::design::plus_minus;
+use super::resonance::{self, Amp, Scale};
+use super::state::ui_scale;
 use super::status::ERROR_COLOR;
+use crate::model::grid::Curve;
 use crate::model::grid::Solver;
 use crate::model::steady::{Motion, SteadyState};
+use crate::model::{Backbone, KEYS};
 use crate::units::{self, AmpUnit, XUnit};
 
 /// Work per cycle and mean power, both with an SI prefix and three significant digits.
@@ -18,8 +22,24 @@ pub fn energy(per_cycle: f64, power: f64) -> String {
     )
 }
 
+/// A figure of a steady state compared between designs: its name, its value, its text.
+type Figure = (&'static str, fn(&SteadyState) -> f64, fn(f64) -> String);
+
+/// Why the microslip law's answer is shaded where the torque passes Ms: the law does not limit
+/// the torque, real discs slip as a whole there.
+pub fn gross_slip_note(s: &SteadyState) -> String {
+    format!(
+        "The paper's microslip law lets the friction torque grow past the slip torque \
+         (here {:.1} N m > Ms = {:.1} N m): real discs would slip as a whole for {:.0} % of \
+         the period, which this law leaves out. The capped law models it.",
+        s.torque_amplitude,
+        s.ms,
+        100.0 * s.gross_slip_share
+    )
+}
+
 impl Explorer {
-    pub(super) fn readouts(&self, ui: &mut Ui, s: &SteadyState) {
+    pub(super) fn readouts(&mut self, ui: &mut Ui, s: &SteadyState) {
         let st = &self.state;
         let first = self.curves.first();
         egui::Grid::new("readouts")
@@ -152,6 +172,113 @@ impl Explorer {
                 "the printed coupling feeds energy in through the oil here",
             );
         }
+        if self.state.params.backbone == Backbone::Microslip && s.gross_slip_share > 0.0 {
+            ui.colored_label(Color32::from_rgb(230, 160, 60), gross_slip_note(s));
+            if ui
+                .button("use the capped law")
+                .on_hover_text(Backbone::Capped.explanation())
+                .clicked()
+            {
+                self.state.params.backbone = Backbone::Capped;
+            }
+        }
+    }
+
+    /// The current design against the pinned one (each family's first curve): the inputs that
+    /// differ, the peaks in the units shown, and at the selected γ the amplitudes, the heat and
+    /// the torque against Ms, each with its change in per cent.
+    pub(super) fn compare_ui(&self, ui: &mut Ui) {
+        let (Some(now), Some(old)) = (self.curves.first(), self.pinned.first()) else {
+            return;
+        };
+        let st = &self.state;
+        ui.weak(format!(
+            "pinned: {} · {}",
+            resonance::pin_label(old, Some(now)),
+            old.solver.legend()
+        ));
+        let pct = |o: f64, n: f64| {
+            let d = 100.0 * (n - o) / o;
+            if d.is_finite() {
+                format!("{d:+.1} %")
+            } else {
+                String::new()
+            }
+        };
+        egui::Grid::new("compare")
+            .num_columns(4)
+            .striped(true)
+            .show(ui, |ui| {
+                let row = |ui: &mut Ui, k: &str, a: String, b: String, d: String| {
+                    ui.label(k);
+                    ui.label(a);
+                    ui.label(b);
+                    ui.label(d);
+                    ui.end_row();
+                };
+                for t in ["", "pinned", "current", "Δ"] {
+                    ui.strong(t);
+                }
+                ui.end_row();
+                for i in &KEYS {
+                    let (a, b) = (old.params.get(i.key), now.params.get(i.key));
+                    if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
+                        let sc = ui_scale(i.key);
+                        row(ui, i.symbol, sc.show(a), sc.show(b), pct(a, b));
+                    }
+                }
+                if old.params.backbone != now.params.backbone {
+                    let (a, b) = (old.params.backbone.name(), now.params.backbone.name());
+                    row(ui, "friction law", a.into(), b.into(), String::new());
+                }
+                for which in [Amp::A1, Amp::A2] {
+                    let shown = |c: &Curve| {
+                        let k = Scale::of(c, st);
+                        resonance::peak(c, which).map(|(g, a)| (g * k.x, a * k.y))
+                    };
+                    let text = |p: Option<(f64, f64)>| {
+                        p.map_or("no peak in the range".into(), |(x, a)| {
+                            format!("{} at {}", st.amp_unit.show(a), st.x_unit.show(x))
+                        })
+                    };
+                    let (a, b) = (shown(old), shown(now));
+                    let d = match (a, b) {
+                        (Some(a), Some(b)) => pct(a.1, b.1),
+                        _ => String::new(),
+                    };
+                    row(ui, &format!("peak {}", which.name()), text(a), text(b), d);
+                }
+                let at = |c: &Curve| {
+                    let p = c.points.iter().min_by(|a, b| {
+                        (a.gamma - st.selected_gamma)
+                            .abs()
+                            .total_cmp(&(b.gamma - st.selected_gamma).abs())
+                    })?;
+                    p.solutions
+                        .iter()
+                        .max_by(|a, b| a.a1.total_cmp(&b.a1))
+                        .cloned()
+                };
+                if let (Some(a), Some(b)) = (at(old), at(now)) {
+                    ui.strong(format!("at γ = {:.3}", st.selected_gamma));
+                    ui.end_row();
+                    let figures: [Figure; 5] = [
+                        ("a1", |s| s.a1, |v| units::sig(v, 4)),
+                        ("a2", |s| s.a2, |v| units::sig(v, 4)),
+                        ("heat: discs", |s| s.heat_discs, |v| units::si(v, "W")),
+                        ("heat: oil", |s| s.heat_oil, |v| units::si(v, "W")),
+                        (
+                            "torque / Ms",
+                            |s| s.torque_amplitude / s.ms,
+                            |v| units::sig(v, 3),
+                        ),
+                    ];
+                    for (name, f, show) in figures {
+                        let (x, y) = (f(&a), f(&b));
+                        row(ui, name, show(x), show(y), pct(x, y));
+                    }
+                }
+            });
     }
 
     /// The paper's claims, evaluated on the curves shown.

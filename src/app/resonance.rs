@@ -346,8 +346,14 @@ pub struct LegendEntry {
     pub pinned: bool,
 }
 
-/// What the legend says below the entries.
-pub const LEGEND_NOTE: &str = "dashed: unstable · shaded: outside microslip";
+/// What the legend says after the entries; the dots are named where the simulation is shown.
+pub fn legend_note(simulated: bool) -> &'static str {
+    if simulated {
+        "dots: the time-domain simulation · dashed: unstable · shaded: outside microslip"
+    } else {
+        "dashed: unstable · shaded: outside microslip"
+    }
+}
 
 /// A curve's resonance peak marked on the plot: the marker's pixel, and its label's (the
 /// label's bottom centre, moved up where it would cover another).
@@ -389,15 +395,28 @@ pub fn peak(c: &Curve, which: Amp) -> Option<(f64, f64)> {
         .max_by(|a, b| a.1.total_cmp(&b.1))
 }
 
-/// The peak marks of the current curves: both amplitudes for one curve, a2 (or what is shown)
-/// for each of a family's first few.
+/// The peak marks of the current curves: both amplitudes for one curve (and for the first
+/// pinned one beside it), a2 (or what is shown) for each of a family's first few.
 fn peak_marks(
     curves: &[Curve],
+    pinned: &[Curve],
     state: &AppState,
     transform: &PlotTransform,
     scale: f64,
 ) -> Vec<PeakMark> {
     let mut marks: Vec<PeakMark> = Vec::new();
+    // one design against one pinned: both marked, to be compared
+    let pinned = if curves.len() == 1 {
+        pinned.first()
+    } else {
+        None
+    };
+    let sets = curves
+        .iter()
+        .take(MARKED_CURVES)
+        .enumerate()
+        .map(|(i, c)| (i, c, false))
+        .chain(pinned.map(|c| (0, c, true)));
     let amps: &[Amp] = if curves.len() == 1 {
         &[Amp::A2, Amp::A1]
     } else if state.show_a2 {
@@ -406,7 +425,7 @@ fn peak_marks(
         &[Amp::A1]
     };
     let line = 15.0 * scale;
-    for (i, c) in curves.iter().enumerate().take(MARKED_CURVES) {
+    for (i, c, is_pinned) in sets {
         let k = Scale::of(c, state);
         for &which in amps {
             let shown = match which {
@@ -420,9 +439,10 @@ fn peak_marks(
             let Some(px) = transform.to_pixel(at) else {
                 continue;
             };
-            let (c2, c1) = curve_colors(i, false);
+            let (c2, c1) = curve_colors(i, is_pinned);
             let text = format!(
-                "{} {} at {}",
+                "{}{} {} at {}",
+                if is_pinned { "pinned " } else { "" },
                 which.name(),
                 state.amp_unit.show(a * k.y),
                 state.x_unit.show(g * k.x)
@@ -571,7 +591,7 @@ pub fn build(
             .push(Series::line(vec![[g, y0], [g, y1]], sel, 1.0 * s));
     }
     spread(&mut labels, 13.0 * f64::from(s), transform.area.height);
-    let peaks = peak_marks(curves, state, &transform, f64::from(s));
+    let peaks = peak_marks(curves, behind.pinned, state, &transform, f64::from(s));
     for m in &peaks {
         plot.series
             .push(Series::markers(vec![m.at], m.color, 4.0 * s));

@@ -13,7 +13,7 @@ use crate::model::optimize::{Bound, Optimization};
 use crate::render::{
     Axis, Band as PlotBand, GridStyle, Plot, PlotArea, PlotTransform, Rgba, Series,
 };
-use crate::units;
+use crate::units::XUnit;
 
 /// The sweet spot's colour, on the slider and on the curve.
 pub const MARKER: [u8; 4] = [44, 160, 44, 255];
@@ -47,13 +47,18 @@ pub fn rail_x(sc: &UiScale, rail: Rect, v: f64) -> f32 {
 }
 
 /// What the marker's tooltip says.
-pub fn marker_text(o: &Optimization) -> String {
+/// Frequencies in `unit` (engine `order`), by the ω0 of the design each belongs to.
+pub fn marker_text(o: &Optimization, unit: XUnit, order: f64) -> String {
     let spec = &o.spec;
     let key = spec.key;
     let info = spec.study.objective.info();
+    let w0 = |p: Result<crate::model::DamperParams, _>| {
+        p.ok().and_then(|p| p.derived().ok()).map(|d| d.omega0)
+    };
+    let base = w0(Ok::<_, crate::model::ModelError>(spec.base));
     let band = match spec.study.band {
-        Band::Range { min, max } => format!("over γ from {min} to {max}"),
-        Band::At(g) => format!("at γ = {g}"),
+        Band::Range { min, max } => format!("over {}", unit.band(min, max, base, order)),
+        Band::At(g) => format!("at {}", unit.at(g, base, order)),
     };
     let mut s = format!(
         "sweet spot of {} for {} ({}) {band}, {}",
@@ -73,10 +78,9 @@ pub fn marker_text(o: &Optimization) -> String {
             .evaluation
             .value
             .map_or("–".into(), |v| show_value(info.objective, v));
-        let gamma = opt
-            .evaluation
-            .gamma
-            .map_or(String::new(), |g| format!(" at γ = {}", units::sig(g, 3)));
+        let gamma = opt.evaluation.gamma.map_or(String::new(), |g| {
+            format!(" at {}", unit.at(g, w0(spec.base.with(key, opt.x)), order))
+        });
         let line = format!(
             "{} = {}: {} = {value}{}{gamma}",
             key.info().symbol,
@@ -248,7 +252,10 @@ impl Explorer {
         let Some((o, current)) = self.sweet_spot() else {
             return Vec::new();
         };
-        let mut text = format!("{}\n(the green mark under the rail)", marker_text(o));
+        let mut text = format!(
+            "{}\n(the green mark under the rail)",
+            marker_text(o, self.state.x_unit, self.state.order)
+        );
         if !current {
             text.push_str("\n(the parameters changed: being sought again)");
         }
@@ -342,6 +349,8 @@ mod tests {
         let best = &o.optima[0];
         assert!(best.on_limit.is_some());
         assert!(plot.bands[0].x1 >= best.x * f * 0.9 && plot.bands[0].x1 <= best.x * f * 1.1);
-        assert!(marker_text(&o).contains("on the edge of the limit peak-a1<=1.5"));
+        assert!(
+            marker_text(&o, XUnit::Gamma, 2.0).contains("on the edge of the limit peak-a1<=1.5")
+        );
     }
 }

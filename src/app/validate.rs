@@ -9,6 +9,7 @@ use super::status::Status;
 use crate::model::DamperParams;
 use crate::model::grid::Curve;
 use crate::model::time_domain::{self, SimOptions, SimResult};
+use crate::units::XUnit;
 
 /// Most points a validation simulates: the grid is thinned to this.
 const VALIDATION_POINTS: usize = 40;
@@ -103,7 +104,12 @@ impl Explorer {
             self.validation = None;
             match r {
                 Ok(results) => {
-                    let gap = largest_gap(self.curves.first(), &results);
+                    let gap = largest_gap(
+                        self.curves.first(),
+                        &results,
+                        self.state.x_unit,
+                        self.state.order,
+                    );
                     self.status = Some(Status::Info(gap));
                     self.validated = Some((params, results));
                     self.generation += 1;
@@ -132,7 +138,8 @@ pub(super) fn shown<'a>(
 }
 
 /// The largest relative gap between simulation and the curve's solver, as a sentence.
-fn largest_gap(curve: Option<&Curve>, results: &[SimResult]) -> String {
+/// Where it lies is given in the unit the plot shows (`unit`, engine `order`).
+fn largest_gap(curve: Option<&Curve>, results: &[SimResult], unit: XUnit, order: f64) -> String {
     let Some(curve) = curve else {
         return String::new();
     };
@@ -161,12 +168,12 @@ fn largest_gap(curve: Option<&Curve>, results: &[SimResult]) -> String {
     }
     let unconverged = results.iter().filter(|r| !r.converged).count();
     format!(
-        "validated {} points: largest gap between simulation and {} {:.1} % ({} at γ = {:.3}){}",
+        "validated {} points: largest gap between simulation and {} {:.1} % ({} at {}){}",
         results.len(),
         curve.solver.description(),
         100.0 * worst.0,
         worst.2,
-        worst.1,
+        unit.at(worst.1, Some(curve.derived.omega0), order),
         if unconverged > 0 {
             format!("; {unconverged} did not converge")
         } else {

@@ -151,6 +151,7 @@ pub fn schematic_state(s: &SteadyState, friction: &Friction, theta: f64) -> Sche
             angles: [body1, body1 - k * w.phi1, body1 - k * (w.phi1 + w.phi2)],
             friction_state: state,
             oil_shear: (w.v2.abs() / a2.max(1e-300)).min(1.0) as f32,
+            label_row: 0.0,
         };
     }
     let k = 0.35 / (s.amp1 + s.amp2).max(1e-300);
@@ -172,6 +173,7 @@ pub fn schematic_state(s: &SteadyState, friction: &Friction, theta: f64) -> Sche
         angles: [body1, body1 - k * phi1, body1 - k * (phi1 + phi2)],
         friction_state: state,
         oil_shear: ((v2.abs()) / s.amp2.max(1e-300)).min(1.0) as f32,
+        label_row: 0.0,
     }
 }
 

@@ -100,6 +100,7 @@ pub fn bench_scene(width: u32, height: u32) -> Frame {
                     angles: [0.3, 0.8, 1.7],
                     friction_state: 1.0,
                     oil_shear: 0.6,
+                    label_row: 0.0,
                 }),
             },
         ],

@@ -15,6 +15,9 @@ pub struct SchematicState {
     pub friction_state: f32,
     /// Oil shear rate normalised to 0..1.
     pub oil_shear: f32,
+    /// The section's least height of a row of labels in pixels, so that they stay apart (0:
+    /// the frame's own).
+    pub label_row: f32,
 }
 
 impl Default for SchematicState {
@@ -23,6 +26,7 @@ impl Default for SchematicState {
             angles: [0.0; 3],
             friction_state: STUCK,
             oil_shear: 0.0,
+            label_row: 0.0,
         }
     }
 }

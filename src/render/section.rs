@@ -180,9 +180,20 @@ const ASPECT: f32 = 2.6;
 
 impl SectionFrame {
     pub fn new(viewport: [f32; 2]) -> SectionFrame {
+        SectionFrame::with_label_row(viewport, 0.0)
+    }
+
+    /// As [`SectionFrame::new`], with rows of labels at least `label_row` pixels apart (the
+    /// drawing shrinks to keep them inside).
+    pub fn with_label_row(viewport: [f32; 2], label_row: f32) -> SectionFrame {
         let [w, h] = [viewport[0].max(1.0), viewport[1].max(1.0)];
         let pad = 0.04 * w;
-        let row = (0.075 * h).clamp(4.0, 18.0);
+        let least = if label_row.is_finite() {
+            label_row
+        } else {
+            0.0
+        };
+        let row = (0.075 * h).clamp(4.0, 18.0).max(least.min(0.2 * h));
         // two rows of labels above and below
         let radius = (0.34 * h)
             .min(0.5 * h - 2.1 * row)
@@ -328,7 +339,7 @@ impl SectionView {
         viewport: [u32; 2],
     ) {
         let vp = [viewport[0].max(1) as f32, viewport[1].max(1) as f32];
-        let f = SectionFrame::new(vp);
+        let f = SectionFrame::with_label_row(vp, state.label_row);
         let finite_or = |v: f32, d: f32| if v.is_finite() { v } else { d };
         let mut boxes = [[0.0; 4]; 9];
         let mut colors = [[0.0; 4]; 9];
