@@ -588,7 +588,7 @@ fn a_pinned_curve_stays_through_a_slider_change() {
     // named by what differs from the current design
     h.get_by_label_contains("pinned: p = 0.60 × 10⁵ N/m²");
     // the compare tab: p's change, and both designs' peaks
-    h.get_by_label("compare with pinned").click();
+    h.get_by_label("compare").click();
     settle(&mut h);
     let p_now = h.state().explorer.state.params.p;
     let dp = format!("{:+.1} %", 100.0 * (p_now - 0.6e5) / 0.6e5);
@@ -894,10 +894,22 @@ fn the_section_s_labels_stay_apart_at_common_window_sizes() {
             // presenting animates: frames, not a still UI
             wait_for_solve(&mut hs);
             hs.run_steps(3);
-            let Some(section) = hs.state().explorer.section_rect() else {
-                assert!(present, "no section at {w} × {h}");
-                continue;
-            };
+            let section = hs
+                .state()
+                .explorer
+                .section_rect()
+                .unwrap_or_else(|| panic!("no section at {w} × {h} (presenting: {present})"));
+            // the drawing keeps a size that shows its parts
+            let frame = hs
+                .state()
+                .explorer
+                .section_frame(hs.ctx.pixels_per_point())
+                .unwrap();
+            assert!(
+                frame.radius >= 40.0,
+                "the section is drawn {} pixels high at {w} × {h} (presenting: {present})",
+                2.0 * frame.radius
+            );
             let rects: Vec<(&str, egui::Rect)> = LABELS
                 .iter()
                 .map(|l| (l.text, hs.get_by_label(l.text).rect()))
@@ -1222,6 +1234,69 @@ fn the_paper_s_first_harmonic_can_be_shown_faded_beside_the_accurate_curves() {
         h.query_by_label_contains("(the paper's approximation, faded)")
             .is_none()
     );
+}
+
+/// Presenting at 1280 × 720 from a still saved state, tour step `index` settled: what the section
+/// shows over the next `frames` frames (the animation runs, as presenting turns it on).
+fn section_over_a_step(
+    index: usize,
+    frames: usize,
+) -> Vec<damper_explorer::render::SchematicState> {
+    let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), true);
+    h.run_steps(2);
+    let ctx = h.ctx.clone();
+    h.state_mut().explorer.go_to_step(&ctx, index);
+    let t = std::time::Instant::now();
+    while h.state().explorer.presenting().unwrap().moving() || !h.state().explorer.settled() {
+        h.step();
+        assert!(
+            t.elapsed().as_secs() < 60,
+            "step {} never settled",
+            index + 1
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    (0..frames)
+        .map(|_| {
+            h.step();
+            h.state()
+                .explorer
+                .section_state()
+                .unwrap_or_else(|| panic!("step {}: no section on screen", index + 1))
+        })
+        .collect()
+}
+
+#[test]
+fn tour_steps_1_and_7_show_the_section_moving_and_its_interface_changing_colour() {
+    use damper_explorer::render::schematic::GROSS_SLIP;
+    // a period takes 1.5 s on screen: 120 frames of 1/60 s see all of it; step 7 is about the
+    // discs slipping as a whole (red), step 1 about the section's motion
+    for (index, wanted) in [(0, None), (6, Some(GROSS_SLIP))] {
+        let seen = section_over_a_step(index, 120);
+        let plunger: Vec<f64> = seen.iter().map(|s| s.angles[1] - s.angles[0]).collect();
+        let spread = plunger.iter().cloned().fold(f64::MIN, f64::max)
+            - plunger.iter().cloned().fold(f64::MAX, f64::min);
+        assert!(
+            spread > 1e-3,
+            "step {}: the discs stand still ({spread})",
+            index + 1
+        );
+        let states: Vec<f32> = seen.iter().map(|s| s.friction_state).collect();
+        let changes = states.windows(2).filter(|w| w[0] != w[1]).count();
+        assert!(
+            changes >= 2,
+            "step {}: the interface keeps one colour: {states:?}",
+            index + 1
+        );
+        if let Some(w) = wanted {
+            assert!(
+                states.contains(&w),
+                "step {}: never {w}: {states:?}",
+                index + 1
+            );
+        }
+    }
 }
 
 #[test]

@@ -150,7 +150,9 @@ impl Explorer {
             self.central_tabs(ui, tabs);
             return;
         }
-        self.resonance_view(ui, (ui.available_height() * 0.58).max(160.0), true);
+        // presenting, the lower row gets more: the tour's first step is about the section
+        let share = if self.present.is_some() { 0.48 } else { 0.58 };
+        self.resonance_view(ui, (ui.available_height() * share).max(160.0), true);
         if self.present.is_none() {
             self.central_tabs(ui, tabs);
         }
@@ -211,7 +213,7 @@ impl Explorer {
             ui.selectable_value(&mut self.info_tab, InfoTab::Readouts, "readouts");
             ui.selectable_value(&mut self.info_tab, InfoTab::Claims, "The paper's claims");
             if !self.pinned.is_empty() {
-                ui.selectable_value(&mut self.info_tab, InfoTab::Compare, "compare with pinned")
+                ui.selectable_value(&mut self.info_tab, InfoTab::Compare, "compare")
                     .on_hover_text("the current design against the pinned one: what differs, Δ %");
             }
         });
@@ -240,8 +242,11 @@ impl Explorer {
             ui.selectable_value(&mut self.state.schematic, SchematicTab::Section, "section");
             ui.selectable_value(&mut self.state.schematic, SchematicTab::Front, "front view");
         });
-        // two rows of the legend, each as high as a row of widgets
-        let legend_h = 2.0 * (ui.spacing().interact_size.y + ui.spacing().item_spacing.y) + 2.0;
+        // the legend's rows (presenting, the caption names the bodies), each as high as a row
+        // of widgets
+        let brief = self.present.is_some();
+        let rows = if brief { 1.0 } else { 2.0 };
+        let legend_h = rows * (ui.spacing().interact_size.y + ui.spacing().item_spacing.y) + 2.0;
         let h = (ui.available_height() - legend_h).max(40.0);
         let w = ui.available_width();
         let id = ui.scope_id().with("schematic");
@@ -256,6 +261,7 @@ impl Explorer {
                     ..views::section_state(s, friction, theta)
                 };
                 views::paint_section(ui, id, rect, state);
+                self.section_state = Some(state);
                 section_labels(ui, rect, row);
                 self.section_rect = Some(rect);
                 self.section_row = row;
@@ -268,7 +274,7 @@ impl Explorer {
                 views::paint_schematic(ui, id, sq, views::schematic_state(s, friction, theta));
             }
         }
-        schematic_legend(ui);
+        schematic_legend(ui, brief);
     }
 }
 
@@ -294,6 +300,46 @@ pub fn legend_ui(ui: &mut Ui, entries: &[LegendEntry], note: &str) {
     });
 }
 
+/// Where the section's labels go, in points: each at its place in the frame, then, row by row,
+/// pushed apart where they would touch and kept inside `rect` (at a small size or a large font
+/// the frame's places are closer than the texts are wide). `sizes` are the texts' sizes.
+pub fn section_label_rects(
+    frame: &SectionFrame,
+    rect: Rect,
+    ppp: f32,
+    sizes: &[Vec2],
+) -> Vec<Rect> {
+    const GAP: f32 = 4.0;
+    let to_pt = |p: [f32; 2]| rect.min + Vec2::new(p[0], p[1]) / ppp;
+    let mut rects: Vec<Rect> = LABELS
+        .iter()
+        .zip(sizes)
+        .map(|(l, s)| Rect::from_center_size(to_pt(frame.label_pos(l)), *s))
+        .collect();
+    let mut rows: Vec<f32> = rects.iter().map(|r| r.center().y).collect();
+    rows.sort_by(f32::total_cmp);
+    rows.dedup();
+    for y in rows {
+        let mut row: Vec<usize> = (0..rects.len())
+            .filter(|&i| rects[i].center().y == y)
+            .collect();
+        row.sort_by(|&a, &b| rects[a].center().x.total_cmp(&rects[b].center().x));
+        let mut from = rect.left();
+        for &i in &row {
+            let dx = (from - rects[i].left()).max(0.0);
+            rects[i] = rects[i].translate(Vec2::new(dx, 0.0));
+            from = rects[i].right() + GAP;
+        }
+        let mut to = rect.right();
+        for &i in row.iter().rev() {
+            let dx = (to - rects[i].right()).min(0.0);
+            rects[i] = rects[i].translate(Vec2::new(dx, 0.0));
+            to = rects[i].left() - GAP;
+        }
+    }
+    rects
+}
+
 /// The section's part names, each with a leader to the point it names.
 fn section_labels(ui: &mut Ui, rect: Rect, row: f32) {
     let ppp = ui.ctx().pixels_per_point();
@@ -302,15 +348,19 @@ fn section_labels(ui: &mut Ui, rect: Rect, row: f32) {
     let stroke = Stroke::new(1.0, ui.visuals().weak_text_color());
     let font = egui::TextStyle::Small.resolve(ui.style());
     let color = ui.visuals().text_color();
+    let sizes: Vec<Vec2> = LABELS
+        .iter()
+        .map(|l| {
+            ui.painter()
+                .layout_no_wrap(l.text.to_string(), font.clone(), color)
+                .size()
+        })
+        .collect();
+    let places = section_label_rects(&frame, rect, ppp, &sizes);
     // the labels' own child: placing them must not move the column's layout
     let mut labels = ui.new_child(UiBuilder::new().max_rect(rect));
-    for l in &LABELS {
+    for (l, text_rect) in LABELS.iter().zip(places) {
         let at = to_pt(frame.anchor(l));
-        let centre = to_pt(frame.label_pos(l));
-        let galley = ui
-            .painter()
-            .layout_no_wrap(l.text.to_string(), font.clone(), color);
-        let text_rect = Rect::from_center_size(centre, galley.size());
         // the leader runs from the label's edge nearest the part
         let from = if at.y < text_rect.top() {
             text_rect.center_top()
@@ -327,7 +377,7 @@ fn section_labels(ui: &mut Ui, rect: Rect, row: f32) {
 }
 
 /// What the damper's colours mean.
-fn schematic_legend(ui: &mut Ui) {
+fn schematic_legend(ui: &mut Ui, brief: bool) {
     let text = |ui: &mut Ui, t: &str| {
         ui.add(egui::Label::new(RichText::new(t).small()).wrap_mode(egui::TextWrapMode::Extend));
     };
@@ -346,10 +396,52 @@ fn schematic_legend(ui: &mut Ui) {
         sw(ui, egui::Color32::from_rgb(31, 61, 133), "slow");
         sw(ui, egui::Color32::from_rgb(255, 219, 56), "fast");
     });
-    ui.horizontal(|ui| {
-        text(
-            ui,
-            "bodies: I1 plunger with the engine side, I2 discs, I3 ring",
-        );
-    });
+    if !brief {
+        ui.horizontal(|ui| {
+            text(
+                ui,
+                "bodies: I1 plunger with the engine side, I2 discs, I3 ring",
+            );
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn section_labels_are_pushed_apart_inside_their_rect() {
+        // a section drawn small under large text: the frame's places lie closer than the
+        // texts are wide
+        let rect = Rect::from_min_size(Pos2::new(100.0, 50.0), Vec2::new(260.0, 150.0));
+        let ppp = 1.6;
+        let frame = SectionFrame::with_label_row([rect.width() * ppp, rect.height() * ppp], 24.0);
+        let sizes: Vec<Vec2> = LABELS
+            .iter()
+            .map(|l| Vec2::new(7.5 * l.text.chars().count() as f32, 13.0))
+            .collect();
+        let naive: Vec<Rect> = LABELS
+            .iter()
+            .zip(&sizes)
+            .map(|(l, s)| {
+                let p = frame.label_pos(l);
+                Rect::from_center_size(rect.min + Vec2::new(p[0], p[1]) / ppp, *s)
+            })
+            .collect();
+        let touching = |r: &[Rect]| {
+            (0..r.len())
+                .any(|i| (i + 1..r.len()).any(|j| r[i].shrink(0.5).intersects(r[j].shrink(0.5))))
+        };
+        assert!(touching(&naive), "the case must need spreading");
+        let placed = section_label_rects(&frame, rect, ppp, &sizes);
+        assert!(!touching(&placed), "{placed:?}");
+        for (r, s) in placed.iter().zip(&sizes) {
+            assert!(
+                rect.expand(0.01).contains_rect(*r),
+                "{r:?} outside {rect:?}"
+            );
+            assert_eq!(r.size(), *s);
+        }
+    }
 }

@@ -254,6 +254,8 @@ pub struct Explorer {
     section_rect: Option<egui::Rect>,
     /// The least height of the section's rows of labels in the last frame, in pixels.
     section_row: f32,
+    /// What the section showed in the last frame.
+    section_state: Option<crate::render::SchematicState>,
     family_text: String,
     status: Option<Status>,
     validation: Option<Validation>,
@@ -327,6 +329,7 @@ impl Explorer {
             sliders: panel::Sliders::default(),
             section_rect: None,
             section_row: 0.0,
+            section_state: None,
             family_text,
             status: None,
             validation: None,
@@ -385,6 +388,11 @@ impl Explorer {
     /// Where the side section was drawn in the last frame, in points.
     pub fn section_rect(&self) -> Option<egui::Rect> {
         self.section_rect
+    }
+
+    /// What the side section showed in the last frame (none where it was not drawn).
+    pub fn section_state(&self) -> Option<crate::render::SchematicState> {
+        self.section_rect.and(self.section_state)
     }
 
     /// The section's frame in the last frame (its rect's size in pixels, its rows of labels).

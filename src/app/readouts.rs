@@ -236,17 +236,23 @@ impl Explorer {
                         let k = Scale::of(c, st);
                         resonance::peak(c, which).map(|(g, a)| (g * k.x, a * k.y))
                     };
-                    let text = |p: Option<(f64, f64)>| {
-                        p.map_or("no peak in the range".into(), |(x, a)| {
-                            format!("{} at {}", st.amp_unit.show(a), st.x_unit.show(x))
-                        })
-                    };
                     let (a, b) = (shown(old), shown(now));
-                    let d = match (a, b) {
-                        (Some(a), Some(b)) => pct(a.1, b.1),
-                        _ => String::new(),
+                    let value =
+                        |p: Option<(f64, f64)>| p.map_or("none".into(), |p| st.amp_unit.show(p.1));
+                    let place =
+                        |p: Option<(f64, f64)>| p.map_or(String::new(), |p| st.x_unit.show(p.0));
+                    let (dv, dx) = match (a, b) {
+                        (Some(a), Some(b)) => (pct(a.1, b.1), pct(a.0, b.0)),
+                        _ => (String::new(), String::new()),
                     };
-                    row(ui, &format!("peak {}", which.name()), text(a), text(b), d);
+                    row(
+                        ui,
+                        &format!("peak {}", which.name()),
+                        value(a),
+                        value(b),
+                        dv,
+                    );
+                    row(ui, "  where", place(a), place(b), dx);
                 }
                 let at = |c: &Curve| {
                     let p = c.points.iter().min_by(|a, b| {
@@ -260,7 +266,7 @@ impl Explorer {
                         .cloned()
                 };
                 if let (Some(a), Some(b)) = (at(old), at(now)) {
-                    ui.strong(format!("at γ = {:.3}", st.selected_gamma));
+                    ui.strong(format!("at γ = {:.3}", b.gamma));
                     ui.end_row();
                     let figures: [Figure; 5] = [
                         ("a1", |s| s.a1, |v| units::sig(v, 4)),
