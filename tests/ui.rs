@@ -321,7 +321,18 @@ fn an_exported_picture_keeps_the_pinned_curves() {
     before.solve_if_needed();
     let (w, h) = (700, 420);
     let plain = render(&gpu, &state, w, h, Picture::Plot).unwrap();
-    let pinned = render_with(&gpu, &state, &before.curves, w, h, Picture::Plot).unwrap();
+    let pinned = render_with(
+        &gpu,
+        &state,
+        damper_explorer::app::headless::Scene {
+            pinned: before.curves.clone(),
+            design: None,
+        },
+        w,
+        h,
+        Picture::Plot,
+    )
+    .unwrap();
     let changed = (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
         .filter(|&(x, y)| {
@@ -330,6 +341,31 @@ fn an_exported_picture_keeps_the_pinned_curves() {
         })
         .count();
     assert!(changed > 500, "{changed} pixels differ");
+}
+
+#[test]
+fn the_toolbar_stays_in_place_as_its_buttons_change() {
+    let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), false);
+    settle(&mut h);
+    let at = |h: &Harness<'static, ExplorerApp>| {
+        h.get_by_role_and_label(Role::Button, "Copy link").rect()
+    };
+    let first = at(&h);
+    // one row at 1280 points: the toolbar's last button on the first one's line
+    let dark = h.get_by_label("dark").rect();
+    assert!(
+        (first.center().y - dark.center().y).abs() < 4.0,
+        "{first:?} {dark:?}"
+    );
+    h.get_by_label("Pin").click();
+    h.run_steps(2);
+    assert_eq!(at(&h), first, "Pin → Unpin moved the toolbar");
+    h.get_by_label("Validate").click();
+    h.run_steps(2);
+    assert!(h.state().explorer.validation_running());
+    assert_eq!(at(&h), first, "the validation's progress moved the toolbar");
+    h.get_by_label("Cancel").click();
+    h.run_steps(2);
 }
 
 #[test]
@@ -456,7 +492,10 @@ fn png_export_renders_on_a_thread_and_writes_the_file() {
     settle(&mut h);
     h.state_mut().explorer.file_path = dir.join("shot").display().to_string();
     h.state_mut().explorer.png_size = [320, 200];
-    h.get_by_role_and_label(Role::Button, "PNG").click();
+    h.get_by_role_and_label(Role::Button, "Export").click();
+    h.run_steps(2);
+    let item = format!("PNG ({})", dir.join("shot.png").display());
+    h.get_by_role_and_label(Role::Button, &item).click();
     h.step();
     let status =
         |h: &Harness<'_, ExplorerApp>| h.state().explorer.status().unwrap_or("").to_owned();
@@ -483,7 +522,10 @@ fn the_status_names_the_folder_a_file_was_written_to() {
     let mut h = harness(still());
     settle(&mut h);
     h.state_mut().explorer.file_path = format!("{rel}/damper");
-    h.get_by_role_and_label(Role::Button, "CSV").click();
+    h.get_by_role_and_label(Role::Button, "Export").click();
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Button, &format!("CSV ({rel}/damper.csv)"))
+        .click();
     h.run_steps(2);
     let status = h.state().explorer.status().unwrap_or("").to_owned();
     let folder = std::fs::canonicalize(&rel).unwrap();

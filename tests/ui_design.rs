@@ -365,3 +365,47 @@ fn the_map_and_the_sweet_spot_follow_the_explorer_s_solver_choice() {
     assert_eq!(sweet.study.solver, h.state().explorer.state.solver.spec());
     assert!(!h.state().explorer.state.solver.multi);
 }
+
+#[test]
+fn an_explorer_picture_taken_on_the_design_tab_shows_the_map_it_has() {
+    use damper_explorer::app::headless::{Picture, Scene, render_with};
+    let mut h = harness(|_| {});
+    open_design(&mut h);
+    settle(&mut h);
+    let gpu = damper_explorer::render::Gpu::new().expect("a GPU adapter (llvmpipe in CI)");
+    let e = &h.state().explorer;
+    let still = AppState {
+        animate: false,
+        ..e.state.clone()
+    };
+    let (w, hgt) = (900, 560);
+    let picture = |design| {
+        let scene = Scene {
+            pinned: Vec::new(),
+            design,
+        };
+        render_with(&gpu, &still, scene, w, hgt, Picture::Explorer).unwrap()
+    };
+    let on_design = picture(Some(e.design.for_picture()));
+    let resonance = picture(None);
+    // the central area (right of the panel): the map there, the curves in the other
+    let differ = (0..hgt)
+        .flat_map(|y| (w / 3..w).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let (a, b) = (
+                on_design.pixel(x, y).unwrap(),
+                resonance.pixel(x, y).unwrap(),
+            );
+            (0..3).any(|i| a[i].abs_diff(b[i]) > 40)
+        })
+        .count();
+    let area = (hgt * (w - w / 3)) as usize;
+    assert!(differ > area / 5, "{differ} of {area} pixels differ");
+    // the picture's copy of the view has the finished map and starts no study of its own
+    let copy = e.design.for_picture();
+    assert!(copy.idle());
+    assert_eq!(
+        copy.shown().map(|s| (s.complete, s.result.spec)),
+        e.design.shown().map(|s| (s.complete, s.result.spec))
+    );
+}

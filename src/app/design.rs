@@ -536,6 +536,20 @@ pub struct Design {
 }
 
 impl Design {
+    /// What an exported picture of the explorer shows of this view: the tab, the settings, the
+    /// map and the sweet spot as they are (a finished map is not computed again), no workers.
+    pub fn for_picture(&self) -> Design {
+        Design {
+            tab: self.tab,
+            settings: self.settings,
+            active: self.active,
+            shown: self.shown.clone(),
+            generation: self.generation,
+            optimum: self.optimum.clone(),
+            ..Design::default()
+        }
+    }
+
     /// The map drawn, if any.
     pub fn shown(&self) -> Option<&ShownMap> {
         self.shown.as_ref()

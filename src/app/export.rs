@@ -28,7 +28,10 @@ impl Explorer {
         }
         let (tx, rx) = std::sync::mpsc::channel();
         let state = self.state.clone();
-        let pinned = self.pinned.clone();
+        let scene = headless::Scene {
+            pinned: self.pinned.clone(),
+            design: (picture == Picture::Explorer).then(|| self.design.for_picture()),
+        };
         let [width, height] = self.png_size;
         let out = path.clone();
         std::thread::Builder::new()
@@ -47,7 +50,7 @@ impl Explorer {
                 let tx = tx;
                 // the receiver may be gone (the explorer closed): nothing to tell then
                 let _ = tx.send(headless::render_png_with(
-                    &state, &pinned, width, height, picture, &out,
+                    &state, scene, width, height, picture, &out,
                 ));
             })
             .map_err(|e| AppError::Worker(format!("cannot start the PNG export: {e}")))?;

@@ -64,6 +64,7 @@ pub fn resonance_svg(
         resonance::legend_note(validation.is_some()).into(),
         frame,
     ));
+    items.push((None, resonance::annotation(state), frame));
     let mut rows: Vec<Vec<(f64, usize)>> = vec![Vec::new()];
     let mut x = 8.0;
     for (i, (sw, t, _)) in items.iter().enumerate() {

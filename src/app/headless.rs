@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use super::design::Design;
 use super::state::AppState;
 use super::{Explorer, gpu};
 use crate::model::grid::Curve;
@@ -27,20 +28,28 @@ pub fn render_png(
     picture: Picture,
     out: &Path,
 ) -> Result<(), String> {
-    render_png_with(state, &[], width, height, picture, out)
+    render_png_with(state, Scene::default(), width, height, picture, out)
 }
 
-/// As [`render_png`], with `pinned` curves drawn behind as the window draws them.
+/// What a picture shows beyond the state: the pinned curves, and the Design view as the window
+/// has it (its tab included).
+#[derive(Default)]
+pub struct Scene {
+    pub pinned: Vec<Curve>,
+    pub design: Option<Design>,
+}
+
+/// As [`render_png`], with the window's `scene`.
 pub fn render_png_with(
     state: &AppState,
-    pinned: &[Curve],
+    scene: Scene,
     width: u32,
     height: u32,
     picture: Picture,
     out: &Path,
 ) -> Result<(), String> {
     let gpu = Gpu::new().map_err(|e| e.to_string())?;
-    let img = render_with(&gpu, state, pinned, width, height, picture)?;
+    let img = render_with(&gpu, state, scene, width, height, picture)?;
     write_png_atomic(out, &img).map_err(|e| e.to_string())
 }
 
@@ -52,14 +61,14 @@ pub fn render(
     height: u32,
     picture: Picture,
 ) -> Result<RgbaImage, String> {
-    render_with(gpu, state, &[], width, height, picture)
+    render_with(gpu, state, Scene::default(), width, height, picture)
 }
 
-/// As [`render`], with `pinned` curves behind the current ones.
+/// As [`render`], with the window's `scene`.
 pub fn render_with(
     gpu: &Gpu,
     state: &AppState,
-    pinned: &[Curve],
+    scene: Scene,
     width: u32,
     height: u32,
     picture: Picture,
@@ -70,7 +79,10 @@ pub fn render_with(
     };
     let mut w = Window::new(gpu, still, width, height, Rendering::Predictable)?;
     w.explorer.plot_only = picture == Picture::Plot;
-    w.explorer.pinned = pinned.to_vec();
+    w.explorer.pinned = scene.pinned;
+    if let Some(d) = scene.design {
+        w.explorer.design = d;
+    }
     // the first passes settle the layout (panel sizes, fonts); the last one is read back
     w.frame(gpu)?;
     w.frame(gpu)?;

@@ -390,6 +390,11 @@ impl Explorer {
         self.section_rect
     }
 
+    /// Whether a validation (the simulation of the first curve) is under way.
+    pub fn validation_running(&self) -> bool {
+        self.validation.is_some()
+    }
+
     /// What the side section showed in the last frame (none where it was not drawn).
     pub fn section_state(&self) -> Option<crate::render::SchematicState> {
         self.section_rect.and(self.section_state)
@@ -496,7 +501,9 @@ impl Explorer {
             egui::Panel::bottom("legend").frame(side).show(ui, |ui| {
                 let entries = resonance::legend_entries(&self.curves, self.behind());
                 let note = resonance::legend_note(self.validation_shown().is_some());
-                central::legend_ui(ui, &entries, note)
+                central::legend_ui(ui, &entries, note);
+                // a picture of the plot alone says what it shows
+                ui.weak(resonance::annotation(&self.state));
             });
             egui::CentralPanel::default().frame(central).show(ui, |ui| {
                 let h = ui.available_height().max(60.0);

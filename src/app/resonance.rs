@@ -631,7 +631,34 @@ pub fn pin_label(pinned: &Curve, now: Option<&Curve>) -> String {
     let Some(now) = now else {
         return pinned.label.clone();
     };
-    let (a, b) = (&pinned.params, &now.params);
+    let diffs = differences(&pinned.params, &now.params);
+    match diffs.len() {
+        0 => "the same design".to_string(),
+        n if n > NAMED_DIFFERENCES => format!(
+            "{} and {} more",
+            diffs[..NAMED_DIFFERENCES].join(", "),
+            n - NAMED_DIFFERENCES
+        ),
+        _ => diffs.join(", "),
+    }
+}
+
+/// What an exported picture says it shows: the inputs that differ from the paper's data, the
+/// law and the solver: "the paper's data but p = 0.80 × 10⁵ N/m², capped · multi-harmonic".
+pub fn annotation(state: &AppState) -> String {
+    let diffs = differences(&state.params, &crate::model::DamperParams::default());
+    let data = if diffs.is_empty() {
+        "the paper's data".to_string()
+    } else {
+        format!("the paper's data but {}", diffs.join(", "))
+    };
+    let solver = state.solver.spec().resolve(&state.params).legend();
+    format!("{data} · {solver}")
+}
+
+/// The inputs of `a` that differ from `b`, each as its slider shows it, then the law and the
+/// coupling where they differ.
+fn differences(a: &crate::model::DamperParams, b: &crate::model::DamperParams) -> Vec<String> {
     let mut diffs: Vec<String> = crate::model::KEYS
         .iter()
         .filter(|i| {
@@ -646,15 +673,7 @@ pub fn pin_label(pinned: &Curve, now: Option<&Curve>) -> String {
     if a.coupling != b.coupling {
         diffs.push(format!("{} coupling", a.coupling.name()));
     }
-    match diffs.len() {
-        0 => "the same design".to_string(),
-        n if n > NAMED_DIFFERENCES => format!(
-            "{} and {} more",
-            diffs[..NAMED_DIFFERENCES].join(", "),
-            n - NAMED_DIFFERENCES
-        ),
-        _ => diffs.join(", "),
-    }
+    diffs
 }
 
 /// The current curve a pinned curve `i` is compared with: the one in its place, else the first.
@@ -886,6 +905,14 @@ mod tests {
         assert_eq!(
             pin_label(&old, Some(&now)),
             "p = 0.80 × 10⁵ N/m², μ = 0.30, C = 2.0 N m s and 1 more"
+        );
+        let mut state = AppState::default();
+        assert_eq!(annotation(&state), "the paper's data · multi-harmonic");
+        state.params = old.params;
+        assert_eq!(
+            annotation(&state),
+            "the paper's data but p = 0.80 × 10⁵ N/m², μ = 0.30, C = 2.0 N m s, capped · \
+             multi-harmonic"
         );
         let e = legend_entries(
             std::slice::from_ref(&now),

@@ -41,11 +41,14 @@ pub enum Action {
     Shortcuts,
 }
 
+/// Widths of the toolbar's buttons whose text changes (points).
+const PIN_WIDTH: f32 = 58.0;
+const VALIDATE_WIDTH: f32 = 140.0;
+const CANCEL_WIDTH: f32 = 60.0;
+
 impl Action {
-    /// The file actions, in toolbar order.
-    pub const FILES: [Action; 7] = [
-        Action::Save,
-        Action::Load,
+    /// The exports, in their menu's order.
+    pub const EXPORTS: [Action; 5] = [
         Action::ExportCsv,
         Action::ExportJson,
         Action::ExportSvg,
@@ -127,13 +130,18 @@ impl Explorer {
                     self.perform(ui.ctx(), action);
                 }
             }
+            // buttons that change their text keep one width, so nothing after them moves
+            let h = ui.spacing().interact_size.y;
             let pin = if self.pinned.is_empty() {
                 "Pin"
             } else {
                 "Unpin"
             };
             if ui
-                .selectable_label(!self.pinned.is_empty(), pin)
+                .add_sized(
+                    [PIN_WIDTH, h],
+                    egui::Button::selectable(!self.pinned.is_empty(), pin),
+                )
                 .on_hover_text(Action::Pin.tooltip())
                 .clicked()
             {
@@ -142,18 +150,27 @@ impl Explorer {
             ui.separator();
             match &self.validation {
                 Some(v) => {
+                    let cancel = Action::CancelValidation.label();
                     ui.add(
                         egui::ProgressBar::new(v.progress())
-                            .desired_width(140.0)
+                            .desired_width(
+                                VALIDATE_WIDTH - CANCEL_WIDTH - ui.spacing().item_spacing.x,
+                            )
                             .show_percentage(),
                     );
-                    if ui.button(Action::CancelValidation.label()).clicked() {
+                    if ui
+                        .add_sized([CANCEL_WIDTH, h], egui::Button::new(cancel))
+                        .clicked()
+                    {
                         self.perform(ui.ctx(), Action::CancelValidation);
                     }
                 }
                 None => {
                     if ui
-                        .button(Action::Validate.label())
+                        .add_sized(
+                            [VALIDATE_WIDTH, h],
+                            egui::Button::new(Action::Validate.label()),
+                        )
                         .on_hover_text(Action::Validate.tooltip())
                         .clicked()
                     {
@@ -164,7 +181,7 @@ impl Explorer {
             ui.separator();
             ui.add(egui::TextEdit::singleline(&mut self.file_path).desired_width(110.0))
                 .on_hover_text("file name without extension; each button adds its own");
-            for action in Action::FILES {
+            for action in [Action::Save, Action::Load] {
                 if ui
                     .button(action.label())
                     .on_hover_text(action.tooltip())
@@ -173,16 +190,44 @@ impl Explorer {
                     self.perform(ui.ctx(), action);
                 }
             }
-            ui.add(
-                egui::DragValue::new(&mut self.png_size[0])
-                    .range(64..=8192)
-                    .prefix("PNG "),
-            );
-            ui.add(
-                egui::DragValue::new(&mut self.png_size[1])
-                    .range(64..=8192)
-                    .prefix("× "),
-            );
+            // the exports in one menu: side by side they wrapped the toolbar at 1400 points
+            ui.menu_button("Export", |ui| {
+                for action in Action::EXPORTS {
+                    let text = format!(
+                        "{} ({})",
+                        action.label(),
+                        action
+                            .path(&self.file_path)
+                            .map(|p| p.display().to_string())
+                            .unwrap_or_default()
+                    );
+                    if ui
+                        .add(egui::Button::new(text))
+                        .on_hover_text(action.tooltip())
+                        .clicked()
+                    {
+                        self.perform(ui.ctx(), action);
+                        ui.close();
+                    }
+                }
+                ui.separator();
+                ui.horizontal(|ui| {
+                    ui.label("pictures");
+                    ui.add(
+                        egui::DragValue::new(&mut self.png_size[0])
+                            .range(64..=8192)
+                            .suffix(" px"),
+                    );
+                    ui.add(
+                        egui::DragValue::new(&mut self.png_size[1])
+                            .range(64..=8192)
+                            .prefix("× ")
+                            .suffix(" px"),
+                    );
+                });
+            })
+            .response
+            .on_hover_text("CSV, JSON, SVG and PNG of what is shown");
             ui.separator();
             for action in [Action::CopyLink, Action::Present, Action::Shortcuts] {
                 if ui
