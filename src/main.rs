@@ -29,6 +29,7 @@ fn main() -> ExitCode {
         let options = damper_explorer::app::WindowOptions {
             present: cli.present,
             open: cli.open.clone(),
+            frame_stats: cli.frame_stats,
         };
         return match damper_explorer::app::run_window_with(options) {
             Ok(()) => ExitCode::SUCCESS,
@@ -38,8 +39,11 @@ fn main() -> ExitCode {
             }
         };
     };
-    if cli.present || cli.open.is_some() {
-        eprintln!("error: --present and --open are for the window, not for a command (see --help)");
+    if cli.present || cli.open.is_some() || cli.frame_stats {
+        eprintln!(
+            "error: --present, --open and --frame-stats are for the window, not for a command \
+             (see --help)"
+        );
         return ExitCode::from(2);
     }
     // Offscreen there is no display to rank GPUs by: Mesa's Vulkan device-selection layer

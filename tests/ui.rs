@@ -368,6 +368,29 @@ fn the_toolbar_stays_in_place_as_its_buttons_change() {
     h.run_steps(2);
 }
 
+/// The panel's fields keep their places as the frequency unit changes (the range's fields and
+/// the unit's name change their widths).
+#[test]
+fn the_panel_stays_in_place_as_the_units_change() {
+    use damper_explorer::units::XUnit;
+    let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), false);
+    settle(&mut h);
+    let field = |h: &Harness<'static, ExplorerApp>, prefix: &str| {
+        h.get_by(|n| {
+            n.role() == Role::SpinButton && n.value().is_some_and(|v| v.starts_with(prefix))
+        })
+        .rect()
+    };
+    let places =
+        |h: &Harness<'static, ExplorerApp>| ["to ", "points ", "order "].map(|p| (p, field(h, p)));
+    let first = places(&h);
+    for unit in [XUnit::Hz, XUnit::Rpm, XUnit::Gamma] {
+        h.state_mut().explorer.state.x_unit = unit;
+        h.run_steps(3);
+        assert_eq!(places(&h), first, "in {unit:?}");
+    }
+}
+
 #[test]
 fn values_outside_a_sliders_range_are_kept() {
     // valid for the model, beyond the slider's range (p up to 10 × 10⁵ N/m², M0 up to 2000 N m)
@@ -574,7 +597,7 @@ fn the_rpm_axis_of_order_two_puts_the_resonance_at_the_speed_the_model_predicts(
     use damper_explorer::app::resonance::curve_colors;
     let mut h = harness(still());
     settle(&mut h);
-    h.get_by_label("frequency axis").click();
+    h.get_by_label("x axis").click();
     settle(&mut h);
     h.get_by_label("rpm (engine order)").click();
     settle(&mut h);

@@ -409,3 +409,51 @@ fn an_explorer_picture_taken_on_the_design_tab_shows_the_map_it_has() {
         e.design.shown().map(|s| (s.complete, s.result.spec))
     );
 }
+
+/// A band typed in rpm is the study of the same band in γ: the field converts by the current
+/// design's ω0 and the study holds γ.
+#[test]
+fn a_band_entered_in_rpm_is_the_same_study_as_the_band_in_gamma() {
+    use damper_explorer::model::objective::Band;
+    use damper_explorer::units::XUnit;
+    let mut h = harness(|e| {
+        e.state.x_unit = XUnit::Rpm;
+        e.state.order = 2.0;
+        e.design.settings.at_one_gamma = false;
+        e.design.settings.objective = damper_explorer::model::objective::Objective::PeakA1;
+    });
+    open_design(&mut h);
+    let omega0 = h.state().explorer.state.params.derived().unwrap().omega0;
+    let rpm = XUnit::Rpm.factor(omega0, 2.0);
+    let (lo, hi) = (0.4, 2.5);
+    for (prefix, g) in [("from ", lo), ("to ", hi)] {
+        // the panel's frequency range reads the same: the Design view's field is right of it
+        h.get_all_by(|n| {
+            n.role() == Role::SpinButton
+                && n.value()
+                    .is_some_and(|v| v.starts_with(prefix) && v.ends_with(" rpm"))
+        })
+        .max_by(|a, b| a.rect().left().total_cmp(&b.rect().left()))
+        .expect("the Design view's band field")
+        .set_value_accesskit(g * rpm);
+        h.run_steps(2);
+    }
+    let band = h.state().explorer.design.settings.band();
+    let Band::Range { min, max } = band else {
+        panic!("a band, not {band:?}")
+    };
+    assert!(
+        (min / lo - 1.0).abs() < 1e-12 && (max / hi - 1.0).abs() < 1e-12,
+        "typed {} and {} rpm (γ {lo} and {hi}): the study's band is γ {min}–{max}",
+        lo * rpm,
+        hi * rpm
+    );
+    // and the study itself is the one asked for in γ
+    let e = &h.state().explorer;
+    let spec = e.state.solver.spec();
+    let typed = e.design.settings.study(&spec).unwrap();
+    let mut in_gamma = e.design.settings;
+    in_gamma.band = (lo, hi);
+    let direct = in_gamma.study(&spec).unwrap();
+    assert_eq!(typed, direct);
+}

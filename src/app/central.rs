@@ -135,6 +135,8 @@ impl Explorer {
     }
 
     pub(super) fn central(&mut self, ui: &mut Ui) {
+        // what the Resonance and Design switch takes at the top right, with a gap
+        const TABS_WIDTH: f32 = 160.0;
         let dark = self.state.dark;
         self.section_rect = None;
         // the switch to the Design view, at the top right (over the plot's top margin)
@@ -155,6 +157,24 @@ impl Explorer {
         self.resonance_view(ui, (ui.available_height() * share).max(160.0), true);
         if self.present.is_none() {
             self.central_tabs(ui, tabs);
+            // what the plot shows, left of the switch
+            // clear of the amplitude axis's title at the left; cut where a wide panel leaves
+            // the plot too narrow for the whole row
+            let left = ui.min_rect().left() + 90.0;
+            let strip = Rect::from_min_max(
+                Pos2::new(
+                    (tabs.right() - TABS_WIDTH - super::panel::VIEW_STRIP_WIDTH).max(left),
+                    tabs.top(),
+                ),
+                Pos2::new(tabs.right() - TABS_WIDTH, tabs.bottom() + 4.0),
+            );
+            let mut strip_ui = ui.new_child(
+                egui::UiBuilder::new()
+                    .max_rect(strip)
+                    .layout(egui::Layout::right_to_left(egui::Align::Center)),
+            );
+            strip_ui.set_clip_rect(strip.intersect(ui.clip_rect()));
+            super::panel::view_strip_ui(&mut strip_ui, &mut self.state);
         }
         // the loop, the damper and the readouts at the selected γ
         let Some(s) = views::selected_solution(&self.curves, self.state.selected_gamma).cloned()

@@ -21,22 +21,26 @@
 //!   meaning, the paper's value as written, e.g. "0.60 × 10⁵ N/m²", whether it is an assumption)
 //!   and a reset; "Reset to the paper" (the data, family and γ grid; the view is kept); the
 //!   coupling and backbone switches; presets (the paper, Figs. 3–6); a family builder (the
-//!   parameter to vary and its values, one curve each); the γ range and axes; a1 and a2; the
-//!   units.
-//! - Units: the frequency axis as the paper's γ = ω/ω0, as the excitation frequency f = γω0/2π
-//!   in Hz, or as the engine speed in rpm at which engine order N excites it, 60 γω0/(2πN) (N
-//!   from 0.5 to 48, 2 by default: a four-stroke four-cylinder engine); amplitudes as a = A/φst,
-//!   in µrad or in degrees. Each curve is converted with its own ω0 and φst (a family of M0 or of
-//!   the shaft's d changes them), and the axis title names the conversion and the ω0 of the
-//!   current parameters. With the paper's data ω0 = 8181 rad/s (the shaft is short and thick):
-//!   the peak of a1, at γ = 0.955, lies at 1243 Hz, about 37 300 rpm in order 2.
+//!   parameter to vary and its values, one curve each); the γ range and its points. The whole
+//!   panel fits a 1366 × 768 window; what the plot shows is over the plot.
+//! - Over the plot, left of the Resonance / Design switch: the units, a1 and a2, log a (each
+//!   choice a fixed width, so nothing moves as the units change). The frequency axis as the
+//!   paper's γ = ω/ω0, as the excitation frequency f = γω0/2π in Hz, or as the engine speed in rpm
+//!   at which engine order N excites it, 60 γω0/(2πN) (N from 0.5 to 48, 2 by default: a
+//!   four-stroke four-cylinder engine); amplitudes as a = A/φst, in µrad or in degrees. Each curve
+//!   is converted with its own ω0 and φst (a family of M0 or of the shaft's d changes them), and
+//!   the axis title names the conversion and the ω0 of the current parameters. With the paper's
+//!   data ω0 = 8181 rad/s (the shaft is short and thick): the peak of a1, at γ = 0.955, lies at
+//!   1243 Hz, about 37 300 rpm in order 2.
 //! - Centre: the resonance curves, drawn by our own wgpu pipelines (`shaders/`). a2 thick, a1
 //!   thinner and in a lighter tone of the same hue, each labelled at its right end; dashed where
 //!   the slow flow says unstable, shaded where a solution leaves the microslip range. The legend
 //!   names a2 and a1 of every curve. Hover for the curve under the pointer ("a2 of p = 120000
 //!   N/m²"), the frequency in γ, Hz and rpm, a1 and a2 in the units shown, the number of
 //!   solutions, stability and why a range is shaded; click or drag to choose the γ the lower row
-//!   shows.
+//!   shows. Each curve's resonance (its highest interior maximum: a curve that only rises or
+//!   falls over the range has none) is marked with its value and where it lies in the units
+//!   shown; a family marks its first four curves' a2, one design against one pinned both.
 //! - Design (the tab at the top right of the centre): an objective (`damper-explorer
 //!   objectives`, over a γ band or at one γ) mapped over two parameters, each with its range in
 //!   the slider's units, its points (up to 512) and its spacing: colour map, colour bar,
@@ -60,10 +64,15 @@
 //!   curves with "first harmonic" labels and a legend row "(the paper's approximation, faded)";
 //!   a curve whose first harmonic would need multi-harmonic balance itself (the cap with a mean
 //!   torque) is left out. Saved with the state, not carried by links.
-//! - Pin keeps the curves shown, faded and labelled "pinned", behind whatever comes next, until
-//!   Unpin: before and after. Undo / Redo (Ctrl+Z, Ctrl+Shift+Z) walk back and forth through
-//!   every change of the design (parameters, variants, family, γ grid), a slider drag or a typed
-//!   value counting as one step; the view (units, theme, selected γ) is not a step.
+//! - Pin keeps the curves shown, faded and labelled "pinned" with what differs from the current
+//!   design ("pinned: p = 0.60 × 10⁵ N/m²"; the hover adds the change of a1 and a2 there, in per
+//!   cent), behind whatever comes next, until Unpin: before and after. While a design is pinned
+//!   the "compare" tab beside the readouts lists the inputs that differ, both designs' peaks and
+//!   where they lie, and at the selected γ a1, a2, the heat in the discs and the oil and the
+//!   torque against Ms, each with its change from the pinned design. Undo / Redo (Ctrl+Z,
+//!   Ctrl+Shift+Z) walk back and forth through every change of the design (parameters, variants,
+//!   family, γ grid), a slider drag or a typed value counting as one step; the view (units, theme,
+//!   selected γ) is not a step.
 //! - Below: the hysteresis loop at that γ with ±Ms and the moving state; the damper, animated
 //!   (one period ≈ 1.5 s, twists exaggerated), as a side section after the paper's Fig. 1: the
 //!   engine side and the shaft, the plunger (1) filled with oil, the ring (4) floating in it, the
@@ -84,16 +93,18 @@
 //!   the balance's own loop (inner loops included), the damper animates its multi-harmonic
 //!   motion, and the readouts add the harmonics kept, the peak |φ1|, |φ2| over the period and the
 //!   ratcheting discs' drift per period.
-//! - Toolbar: Validate runs the time-domain simulation over the γ grid (thinned to 40 points) on
-//!   a worker thread with progress and cancel (a parameter change cancels it); the results appear
-//!   as markers and the status line gives the largest gap to the solver chosen (and names it).
-//!   Save / Load a parameter set (TOML), export the curves (CSV, JSON as the CLI writes them; the
-//!   CSV gains the frequency column of the unit shown), an SVG of the resonance plot (axes,
+//! - Toolbar: Validate runs the time-domain simulation over the γ grid (thinned to 40 points) on a
+//!   worker thread with progress and cancel (a parameter change cancels it); the results appear as
+//!   markers and the status line gives the largest gap to the solver chosen (and names it). Save /
+//!   Load a parameter set (TOML); the Export menu: the curves (CSV, JSON as the CLI writes them;
+//!   the CSV gains the frequency column of the unit shown), an SVG of the resonance plot (axes,
 //!   ticks, labels, legend, dashes, shaded ranges, as the window draws it), or a PNG of the whole
-//!   explorer or of the resonance plot alone, at any size (rendered offscreen on a thread, so the
-//!   window stays live). Every write is atomic. Copy link (or Ctrl+C where no text is selected)
-//!   puts the state on the system clipboard (see Links), which eframe's clipboard feature
-//!   reaches on X11 and Wayland. The last state is restored on the next start
+//!   explorer (its tab, the Design view's map and the pinned curves as the window has them) or of
+//!   the resonance plot alone, at any size (rendered offscreen on a thread, so the window stays
+//!   live); plot pictures say what they show (the inputs that differ from the paper's, the
+//!   solver). Every write is atomic. Copy link (or Ctrl+C where no text is selected) puts the
+//!   state on the system clipboard (see Links), which eframe's clipboard feature reaches on X11
+//!   and Wayland. The last state is restored on the next start
 //!   (`$XDG_CONFIG_HOME/damper-explorer/state.toml`, or `$DAMPER_EXPLORER_STATE`); a broken file
 //!   is reported and left untouched.
 //! - Presentation mode (Present, F11, or `damper-explorer --present`): full screen, type and
@@ -106,6 +117,16 @@
 //!   steps, Space plays and pauses, Esc or F11 leaves. The presentation animates whatever the
 //!   saved state says, and on leaving gives back the state from before it; a step that runs the
 //!   simulation starts it once the step's own curves have come.
+//! - Sliders: a drag puts the value under the pointer; Shift-drag moves it by a tenth of the
+//!   pointer's travel. The frequency range (panel) and the Design band are entered in the unit
+//!   the plot shows, by the current design's ω0, and held as γ; status lines and tooltips report
+//!   frequencies the same way ("35276 rpm (γ = 0.955)"). Where the microslip law's torque passes
+//!   Ms, the readouts say what that means and offer the capped law in one click.
+//! - `--frame-stats` prints, on closing, the window's frame rate, the explorer's own work a frame
+//!   and how often new curves arrived: on llvmpipe (1366 × 768, two cores, quiet) 40 frames a
+//!   second animating with 1.4 ms of layout a frame, so the rasteriser, not the pacing, sets it;
+//!   dragging p, 57 frames a second and new curves 9.8 times a second (the worker's preview
+//!   solves set that).
 //! - The window sleeps when nothing changes and nothing animates; SIGTERM or SIGINT closes it
 //!   cleanly (the state is kept). Without a display or a GPU adapter the explorer says so in one
 //!   line and exits with status 1.
@@ -388,6 +409,12 @@ impl Explorer {
     /// Where the side section was drawn in the last frame, in points.
     pub fn section_rect(&self) -> Option<egui::Rect> {
         self.section_rect
+    }
+
+    /// Counts what the plot has been given to show (curves, validations): a change is a new
+    /// picture.
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
 
     /// Whether a validation (the simulation of the first curve) is under way.

@@ -236,14 +236,12 @@ pub fn show_with(
                 .on_hover_text(c.explanation());
         }
     });
-    ui.weak(state.params.coupling.explanation());
     ui.horizontal(|ui| {
         for b in Backbone::ALL {
             ui.radio_value(&mut state.params.backbone, b, b.name())
                 .on_hover_text(b.explanation());
         }
     });
-    ui.weak(state.params.backbone.explanation());
     solver_ui(ui, state);
     ui.separator();
     ui.label(RichText::new("Family").strong());
@@ -303,7 +301,19 @@ pub fn show_with(
         XUnit::Hz => "Frequency range",
         XUnit::Rpm => "Engine speed range",
     };
-    ui.label(RichText::new(title).strong());
+    // the grid's points on the title's row, at its right end: the title's width changes with
+    // the unit
+    ui.horizontal(|ui| {
+        ui.label(RichText::new(title).strong());
+        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+            ui.checkbox(&mut state.log_gamma, "log γ");
+            ui.add(
+                egui::DragValue::new(&mut state.gamma_points)
+                    .range(2..=MAX_POINTS)
+                    .prefix("points "),
+            );
+        });
+    });
     ui.horizontal(|ui| {
         let (mut lo, mut hi) = (state.gamma_min, state.gamma_max);
         let hover = match unit {
@@ -323,55 +333,51 @@ pub fn show_with(
             message = Some("γ: the lower end must stay below the upper".into());
         }
     });
-    ui.horizontal(|ui| {
-        ui.add(
-            egui::DragValue::new(&mut state.gamma_points)
-                .range(2..=MAX_POINTS)
-                .prefix("points "),
-        );
-        ui.checkbox(&mut state.log_gamma, "log γ");
-    });
-    ui.horizontal(|ui| {
-        ui.checkbox(&mut state.show_a2, "a2");
-        ui.checkbox(&mut state.show_a1, "a1");
-        ui.checkbox(&mut state.log_amplitude, "log a");
-    });
-    units_ui(ui, state);
     message
 }
 
-/// The units of the plot's axes.
-fn units_ui(ui: &mut Ui, state: &mut AppState) {
+/// What the resonance plot shows and in which units, in one row over the plot's top margin
+/// (the panel must fit a 768 px window): the frequency unit with the engine order, the
+/// amplitude unit, the amplitudes drawn and their scale. Laid out right to left from the
+/// Design tab's switch, each choice a fixed width so that nothing moves as units change.
+pub fn view_strip_ui(ui: &mut Ui, state: &mut AppState) {
+    ui.checkbox(&mut state.log_amplitude, "log a");
+    ui.checkbox(&mut state.show_a1, "a1");
+    ui.checkbox(&mut state.show_a2, "a2");
     ui.separator();
-    ui.label(RichText::new("Units").strong());
-    ui.horizontal(|ui| {
-        egui::ComboBox::new("x-unit", "frequency axis")
-            .selected_text(x_unit_text(state.x_unit))
-            .show_ui(ui, |ui| {
-                for u in XUnit::ALL {
-                    ui.selectable_value(&mut state.x_unit, u, x_unit_text(u));
-                }
-            });
-        let (lo, hi) = units::ORDER_RANGE;
-        ui.add_enabled(
-            state.x_unit == XUnit::Rpm,
-            egui::DragValue::new(&mut state.order)
-                .range(lo..=hi)
-                .speed(0.05)
-                .prefix("order "),
-        )
-        .on_hover_text(
-            "engine order: excitations per revolution (2 for a four-stroke four-cylinder)",
-        );
-    });
-    egui::ComboBox::new("amp-unit", "amplitude axis")
+    egui::ComboBox::new("amp-unit", "y axis")
+        .width(AMP_CHOICE_WIDTH)
         .selected_text(amp_unit_text(state.amp_unit))
         .show_ui(ui, |ui| {
             for u in AmpUnit::ALL {
                 ui.selectable_value(&mut state.amp_unit, u, amp_unit_text(u));
             }
         });
+    let (lo, hi) = units::ORDER_RANGE;
+    ui.add_enabled(
+        state.x_unit == XUnit::Rpm,
+        egui::DragValue::new(&mut state.order)
+            .range(lo..=hi)
+            .speed(0.05)
+            .prefix("order "),
+    )
+    .on_hover_text("engine order: excitations per revolution (2 for a four-stroke four-cylinder)");
+    let shown = match state.x_unit {
+        XUnit::Rpm => "rpm",
+        u => x_unit_text(u),
+    };
+    egui::ComboBox::new("x-unit", "x axis")
+        .width(UNIT_CHOICE_WIDTH)
+        .selected_text(shown)
+        .show_ui(ui, |ui| {
+            for u in XUnit::ALL {
+                ui.selectable_value(&mut state.x_unit, u, x_unit_text(u));
+            }
+        });
 }
+
+/// Points the row of [`view_strip_ui`] takes.
+pub const VIEW_STRIP_WIDTH: f32 = 560.0;
 
 /// The paper's design (data, no family, the default γ grid and selected γ) in the view the
 /// user has set up: theme, animation, units, axes, the amplitudes shown, the solver and the
@@ -508,6 +514,15 @@ pub fn parse_values(text: &str, key: &str, params: &DamperParams) -> Result<Vec<
     Ok(out)
 }
 
+/// Points of a frequency field: "from 176380 rpm" fits.
+pub const FREQUENCY_FIELD_WIDTH: f32 = 124.0;
+
+/// Points of the frequency unit's choice, the widest ("γ = ω/ω0") fitting.
+const UNIT_CHOICE_WIDTH: f32 = 84.0;
+
+/// Points of the amplitude unit's choice ("a = A/φst").
+const AMP_CHOICE_WIDTH: f32 = 90.0;
+
 /// A frequency ratio edited in the unit shown (`factor`: the unit's value of γ = 1).
 pub fn gamma_value(
     ui: &mut Ui,
@@ -526,7 +541,10 @@ pub fn gamma_value(
         XUnit::Hz => " Hz",
         XUnit::Rpm => " rpm",
     };
-    let r = ui.add(
+    // one width for every unit, so that changing the unit moves nothing after the field
+    let size = egui::vec2(FREQUENCY_FIELD_WIDTH, ui.spacing().interact_size.y);
+    let r = ui.add_sized(
+        size,
         egui::DragValue::new(&mut shown)
             .speed(0.01 * factor)
             .range(1e-3 * factor..=1e3 * factor)

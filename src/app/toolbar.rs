@@ -43,7 +43,7 @@ pub enum Action {
 
 /// Widths of the toolbar's buttons whose text changes (points).
 const PIN_WIDTH: f32 = 58.0;
-const VALIDATE_WIDTH: f32 = 140.0;
+const VALIDATE_WIDTH: f32 = 122.0;
 const CANCEL_WIDTH: f32 = 60.0;
 
 impl Action {
@@ -179,7 +179,7 @@ impl Explorer {
                 }
             }
             ui.separator();
-            ui.add(egui::TextEdit::singleline(&mut self.file_path).desired_width(110.0))
+            ui.add(egui::TextEdit::singleline(&mut self.file_path).desired_width(100.0))
                 .on_hover_text("file name without extension; each button adds its own");
             for action in [Action::Save, Action::Load] {
                 if ui

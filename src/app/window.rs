@@ -11,6 +11,82 @@ pub struct ExplorerApp {
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
     /// CI's window torture, only where its variable asks for it.
     torture: Option<torture::Torture>,
+    /// Frame times, where `--frame-stats` asks for them.
+    stats: Option<FrameStats>,
+}
+
+/// Frames seen by the window: when each began and how long its work took (a bounded record).
+#[derive(Default)]
+pub struct FrameStats {
+    last_start: Option<std::time::Instant>,
+    started: Option<std::time::Instant>,
+    /// Seconds between the starts of consecutive frames.
+    intervals: Vec<f64>,
+    /// Seconds of the explorer's own work in each frame (layout and painting submitted).
+    work: Vec<f64>,
+    /// Frames that brought the plot something new (curves solved, a validation), and the
+    /// last generation seen.
+    updates: usize,
+    generation: Option<u64>,
+}
+
+/// Frames kept in the record: about ten minutes at 60 frames a second.
+const FRAMES_KEPT: usize = 36_000;
+
+impl FrameStats {
+    fn begin(&mut self) -> std::time::Instant {
+        let now = std::time::Instant::now();
+        if let Some(t) = self.last_start
+            && self.intervals.len() < FRAMES_KEPT
+        {
+            self.intervals.push((now - t).as_secs_f64());
+        }
+        self.last_start = Some(now);
+        now
+    }
+
+    fn end(&mut self, began: std::time::Instant, generation: u64) {
+        if self.work.len() < FRAMES_KEPT {
+            self.work.push(began.elapsed().as_secs_f64());
+        }
+        self.started = self.started.or(Some(began));
+        if self.generation.is_some_and(|g| g != generation) {
+            self.updates += 1;
+        }
+        self.generation = Some(generation);
+    }
+
+    /// One line: frames, their rate, and the work of a frame against the interval.
+    pub fn summary(&self) -> String {
+        let pct = |v: &[f64], q: f64| {
+            let mut v = v.to_vec();
+            v.sort_by(f64::total_cmp);
+            v.get(((v.len() as f64 - 1.0) * q).round() as usize)
+                .copied()
+                .unwrap_or(0.0)
+        };
+        let (gap, gap95) = (pct(&self.intervals, 0.5), pct(&self.intervals, 0.95));
+        let (work, work95) = (pct(&self.work, 0.5), pct(&self.work, 0.95));
+        let rate = if gap > 0.0 { 1.0 / gap } else { 0.0 };
+        // the time the window was busy: idle gaps (no input, nothing moving) left out
+        let span = self.intervals.iter().filter(|&&t| t < 0.25).sum::<f64>();
+        let per_second = if span > 0.0 {
+            self.updates as f64 / span
+        } else {
+            0.0
+        };
+        format!(
+            "frames: {}, median interval {:.1} ms ({rate:.1} frames/s), 95th percentile {:.1} ms; \
+             the explorer's layout and solves a frame (not the drawing): median {:.1} ms, 95th \
+             percentile {:.1} ms; new curves {} times ({per_second:.1} a second over {span:.1} s busy)",
+            self.work.len(),
+            1e3 * gap,
+            1e3 * gap95,
+            1e3 * work,
+            1e3 * work95,
+            self.updates
+        )
+    }
 }
 
 impl ExplorerApp {
@@ -29,6 +105,7 @@ impl ExplorerApp {
             explorer,
             stop: Default::default(),
             torture: None,
+            stats: None,
         })
     }
 
@@ -66,7 +143,11 @@ impl eframe::App for ExplorerApp {
     }
 
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        let began = self.stats.as_mut().map(FrameStats::begin);
         self.explorer.ui(ui);
+        if let (Some(s), Some(b)) = (&mut self.stats, began) {
+            s.end(b, self.explorer.generation());
+        }
         if let Some(t) = &mut self.torture {
             t.drawn(ui.ctx(), self.explorer.status());
         }
@@ -79,6 +160,9 @@ impl eframe::App for ExplorerApp {
 
     fn on_exit(&mut self) {
         self.explorer.save_now();
+        if let Some(s) = &self.stats {
+            eprintln!("{}", s.summary());
+        }
     }
 }
 
@@ -89,6 +173,8 @@ pub struct WindowOptions {
     pub present: bool,
     /// On the state of this link, over the restored one.
     pub open: Option<String>,
+    /// Print frame statistics on closing.
+    pub frame_stats: bool,
 }
 
 /// Opens the window; `Err` is one line saying what is missing and what to do.
@@ -123,6 +209,7 @@ pub fn run_window_with(opts: WindowOptions) -> Result<(), String> {
             }
             app.watch_signals(cc.egui_ctx.clone())?;
             app.torture = torture;
+            app.stats = opts.frame_stats.then(FrameStats::default);
             Ok(Box::new(app) as Box<dyn eframe::App>)
         }),
     )
@@ -188,7 +275,32 @@ fn without_source_location(msg: &str) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::without_source_location;
+    use super::{FrameStats, without_source_location};
+
+    #[test]
+    fn frame_statistics_report_the_rate_the_work_and_the_new_curves() {
+        // 40 frames 25 ms apart with 2 ms of work each, new curves every 4th frame, then an
+        // idle gap of 5 s that is not counted as busy
+        let mut s = FrameStats::default();
+        for i in 0..40 {
+            s.intervals.push(0.025);
+            s.work.push(0.002);
+            if i % 4 == 0 {
+                s.updates += 1;
+            }
+        }
+        s.intervals.push(5.0);
+        let line = s.summary();
+        assert!(
+            line.starts_with("frames: 40, median interval 25.0 ms (40.0 frames/s)"),
+            "{line}"
+        );
+        assert!(line.contains("median 2.0 ms"), "{line}");
+        assert!(
+            line.contains("new curves 10 times (10.0 a second over 1.0 s busy)"),
+            "{line}"
+        );
+    }
 
     #[test]
     fn winit_s_source_location_is_cut_and_the_reason_kept() {

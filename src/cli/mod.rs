@@ -4,7 +4,7 @@
 //! # Synopsis
 //!
 //! ```text
-//! damper-explorer [--present] [--open LINK]
+//! damper-explorer [--present] [--open LINK] [--frame-stats]
 //! damper-explorer sweep [--preset NAME] [--set KEY=VALUE]... [--coupling printed|housing]
 //!                       [--backbone microslip|capped] [--solver closed-form|hb|mhb]
 //!                       [--harmonics H | --mhb-tol TOL]
@@ -223,6 +223,10 @@ pub struct Cli {
     /// Open the window on the state of a link (see `link`).
     #[arg(long, value_name = "LINK")]
     pub open: Option<String>,
+    /// On closing the window, print its frame rate and the work of a frame (median, 95th
+    /// percentile) to stderr: whether the work or the window's pacing limits it.
+    #[arg(long)]
+    pub frame_stats: bool,
 }
 
 #[derive(Subcommand, Debug)]
