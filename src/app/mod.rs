@@ -122,11 +122,16 @@
 //!   the plot shows, by the current design's ω0, and held as γ; status lines and tooltips report
 //!   frequencies the same way ("35276 rpm (γ = 0.955)"). Where the microslip law's torque passes
 //!   Ms, the readouts say what that means and offer the capped law in one click.
-//! - `--frame-stats` prints, on closing, the window's frame rate, the explorer's own work a frame
-//!   and how often new curves arrived: on llvmpipe (1366 × 768, two cores, quiet) 40 frames a
-//!   second animating with 1.4 ms of layout a frame, so the rasteriser, not the pacing, sets it;
-//!   dragging p, 57 frames a second and new curves 9.8 times a second (the worker's preview
-//!   solves set that).
+//! - `--frame-stats` prints, on closing, the window's frame rate, the explorer's own work a
+//!   frame, how often new curves arrived, the time from a parameter's change to its curves on
+//!   screen and from the last change to the full answer. On llvmpipe (1366 × 768, two cores):
+//!   on 2026-12-21 (load 1.7) 40 frames a second animating with 1.4 ms of layout a frame, and
+//!   dragging p with the animation off 57 frames a second and new curves 9.8 times a second; on
+//!   2026-12-23 (load 2) 82–87 frames a second animating, 0.7 ms of work a frame, and dragging p
+//!   over 15 s (xdotool, animating) its curves on screen 23 ms after each change (median; 36 ms
+//!   at the 95th percentile), the full multi-harmonic answer 143–169 ms after the drag's end.
+//!   The rasteriser, not the window's pacing, sets the frame rate; the slider's value field is
+//!   drawn in the frame of the change, its curves one or two frames later.
 //! - The window sleeps when nothing changes and nothing animates; SIGTERM or SIGINT closes it
 //!   cleanly (the state is kept). Without a display or a GPU adapter the explorer says so in one
 //!   line and exits with status 1.

@@ -28,10 +28,25 @@ pub struct FrameStats {
     /// last generation seen.
     updates: usize,
     generation: Option<u64>,
+    /// Parameter sets the panel has had, newest last, with when each first appeared (a
+    /// bounded record): a drag's latency is from there to its curves on screen.
+    asked: std::collections::VecDeque<(String, std::time::Instant)>,
+    /// Seconds from a parameter set's first frame to the first curves of it (or of a newer
+    /// one) on screen.
+    latency: Vec<f64>,
+    /// Seconds from the last change of the parameters to the full answer (no preview, nothing
+    /// left to solve): a drag's end to the accurate curves.
+    to_settled: Vec<f64>,
+    /// Whether the last frame's curves were the full answer (none before the first frame).
+    settled: Option<bool>,
+    last_change: Option<std::time::Instant>,
 }
 
 /// Frames kept in the record: about ten minutes at 60 frames a second.
 const FRAMES_KEPT: usize = 36_000;
+
+/// Parameter sets remembered while their curves are awaited.
+const ASKED_KEPT: usize = 512;
 
 impl FrameStats {
     fn begin(&mut self) -> std::time::Instant {
@@ -45,15 +60,43 @@ impl FrameStats {
         now
     }
 
-    fn end(&mut self, began: std::time::Instant, generation: u64) {
+    fn end(&mut self, began: std::time::Instant, explorer: &Explorer) {
         if self.work.len() < FRAMES_KEPT {
             self.work.push(began.elapsed().as_secs_f64());
         }
         self.started = self.started.or(Some(began));
+        let generation = explorer.generation();
+        let now = std::time::Instant::now();
+        let asked = format!("{:?}", explorer.state.params);
+        if self.asked.back().is_none_or(|(k, _)| *k != asked) {
+            if self.asked.len() == ASKED_KEPT {
+                self.asked.pop_front();
+            }
+            self.asked.push_back((asked, began));
+            self.last_change = Some(began);
+        }
         if self.generation.is_some_and(|g| g != generation) {
             self.updates += 1;
+            // the curves shown answer this set: it and every older one are done
+            if let Some(shown) = explorer.curves.first().map(|c| format!("{:?}", c.params))
+                && let Some(k) = self.asked.iter().position(|(a, _)| *a == shown)
+            {
+                if self.latency.len() < FRAMES_KEPT {
+                    self.latency.push((now - self.asked[k].1).as_secs_f64());
+                }
+                self.asked.drain(..=k);
+            }
         }
         self.generation = Some(generation);
+        let settled = explorer.settled();
+        if settled
+            && self.settled == Some(false)
+            && let Some(t) = self.last_change
+            && self.to_settled.len() < FRAMES_KEPT
+        {
+            self.to_settled.push((now - t).as_secs_f64());
+        }
+        self.settled = Some(settled);
     }
 
     /// One line: frames, their rate, and the work of a frame against the interval.
@@ -75,16 +118,32 @@ impl FrameStats {
         } else {
             0.0
         };
+        let ms = |v: &[f64]| {
+            if v.is_empty() {
+                "none".to_string()
+            } else {
+                format!(
+                    "median {:.0} ms, 95th percentile {:.0} ms",
+                    1e3 * pct(v, 0.5),
+                    1e3 * pct(v, 0.95)
+                )
+            }
+        };
         format!(
             "frames: {}, median interval {:.1} ms ({rate:.1} frames/s), 95th percentile {:.1} ms; \
              the explorer's layout and solves a frame (not the drawing): median {:.1} ms, 95th \
-             percentile {:.1} ms; new curves {} times ({per_second:.1} a second over {span:.1} s busy)",
+             percentile {:.1} ms; new curves {} times ({per_second:.1} a second over {span:.1} s \
+             busy); from a parameter's change to its curves on screen: {}; from the last change \
+             to the full answer ({} times): {}",
             self.work.len(),
             1e3 * gap,
             1e3 * gap95,
             1e3 * work,
             1e3 * work95,
-            self.updates
+            self.updates,
+            ms(&self.latency),
+            self.to_settled.len(),
+            ms(&self.to_settled),
         )
     }
 }
@@ -146,7 +205,7 @@ impl eframe::App for ExplorerApp {
         let began = self.stats.as_mut().map(FrameStats::begin);
         self.explorer.ui(ui);
         if let (Some(s), Some(b)) = (&mut self.stats, began) {
-            s.end(b, self.explorer.generation());
+            s.end(b, &self.explorer);
         }
         if let Some(t) = &mut self.torture {
             t.drawn(ui.ctx(), self.explorer.status());
@@ -290,7 +349,18 @@ mod tests {
             }
         }
         s.intervals.push(5.0);
+        assert!(s.summary().ends_with("to the full answer (0 times): none"));
+        s.latency = vec![0.1, 0.3, 0.1];
+        s.to_settled = vec![0.5];
         let line = s.summary();
+        assert!(
+            line.contains("to its curves on screen: median 100 ms, 95th percentile 300 ms"),
+            "{line}"
+        );
+        assert!(
+            line.contains("full answer (1 times): median 500 ms"),
+            "{line}"
+        );
         assert!(
             line.starts_with("frames: 40, median interval 25.0 ms (40.0 frames/s)"),
             "{line}"
