@@ -34,14 +34,8 @@
 //!   the limit's edge by bisection): 149 ms against 52 ms without the limit, one run, load 1.6,
 //!   2026-12-21; no target.
 //! - `map_mhb_32` (peak a1 over γ ∈ [0.05, 5] on 32 × 32 p ∈ [2·10⁴, 2·10⁵] × C ∈ [0.3, 3],
-//!   capped, mhb, both cores): 44 s (bench, three runs, quiet); on 2026-12-21 114 s (bench), 110 s
-//!   in a single run against 79 s for the build before the climb's fix (below); later that day
-//!   75 s against 116 s for the build before (`map` from the command line, one run each, back to
-//!   back, load about 1.7): the AFT Jacobian as a matrix product (0.62 → 0.55 s at one hard
-//!   point), no barrier between a parallel loop's batches, and the first row's chain run from
-//!   its middle outwards in two halves (the cores 1.8 busy of 2, from 1.5); every cell the same
-//!   to 3·10⁻¹², 524 fewer cells flagged `partial` (inherited along the old chain from the
-//!   transition zone's cells); 10 s.
+//!   capped, mhb, both cores): 22.9–23.7 s against 38.6 s for the build before (two `bench`
+//!   runs of each, interleaved, 2026-12-23, `mhb_continuation` 42 ms in the same runs); 10 s.
 //! - `mhb_continuation` (paper's data, 500 γ over 0.05–5, H per point, both cores): 87 ms (85–89,
 //!   three runs interleaved with the build without error estimates: 63–67 ms); 100 ms.
 //! - `ui_frame_design_1600x1000` (the Design view, p dragged, no map computing): 15.4 ms (load
@@ -49,14 +43,20 @@
 //! - `ui_frame_design_mapping_1600x1000` (the Design view, M0 dragged: the map restarts beside
 //!   every frame): 16.7 ms (load 4.2); 16 ms.
 //!
-//! `map_mhb_32` misses its target: cells where the discs pass from slip to stick near γ = 0.05
-//! need 50–81 harmonics (0.1–1 s a cell; elsewhere 2–30 ms). Before peaks were followed the same
-//! study on 8 × 8 cells took 69 s, now 2.9 s. On 2026-12-21 (a slower day: `mhb_continuation`
-//! 108 ms in the same `bench` run) two fixes cost 40 %: a climb whose long step failed was taken
-//! for a fold and stopped short of the peak (2.5–11 % low on a microslip map), and the answer's H
-//! is now chosen from a few harmonics up, as a cold solve chooses it, so a shard's cell equals the
-//! whole map's.
-//!
+//! `map_mhb_32` misses its target. Its time is in the 256 tiles' band traces (a 32 × 32 map is
+//! cut into tiles of 4 cells so that shards share it out; each tile's first cell traces its band,
+//! the others follow its peaks): 262 traces took 37 s of the 46 s of CPU, and the six columns
+//! where the discs pass from slip to stick (p from 6·10⁴ to 9·10⁴ N/m²) three quarters of that,
+//! their points near γ = 0.05 needing 50–81 harmonics. A trace now chooses H to ten times the
+//! tolerance and solves only its maxima and ends to it (9 of the 262 traced again to the
+//! tolerance), and the answer keeps its climb's H instead of a second solve up from a few
+//! harmonics (`model::mhb::extremum`): together 1.66 times faster, every cell the same to
+//! 0.5 % but for cells the build before flagged `partial` (one, 0.85, is now 1.245 between
+//! neighbours of 1.244 and 1.234), and the cells of the hard columns nearer the simulation
+//! (1.2407 and 1.1823 against the simulation's 1.2417 and 1.1835, where the build before gave
+//! 1.2488 and 1.1891). Tried and dropped: a trace with fixed H (9 or 15: more traces failed
+//! and were redone, 27–28 s) or a looser stick rule (21 s, but a hard cell lost its value).
+
 //! The machine is not the same from day to day: on 2026-12-19, quiet, one run of `bench` gave
 //! every workload 1.15–1.7 times the figures above (`closed_form_sweep_2000` 91 µs,
 //! `hb_continuation` 2.2 ms, `map_closed_form_256` 0.43 s, `ui_frame_1600x1000` 20 ms,

@@ -78,6 +78,17 @@ pub fn solver_for(
     }
 }
 
+/// First-harmonic balance without the error check of its states (a multi-harmonic solve each):
+/// for a sweep that only places peaks, as the outline of a band whose peaks are followed.
+pub fn first_harmonic_outline(params: &DamperParams) -> Result<Box<dyn SteadySolver>, ModelError> {
+    let mean = steady_state_exists(params)?;
+    Ok(Box::new(HbSolver {
+        hb: Hb::new(params)?,
+        mean_torque: mean,
+        check: FirstHarmonicCheck(None),
+    }))
+}
+
 /// The multi-harmonic solver itself (what `solver_for` boxes), for the code that needs its
 /// solutions and not only its points.
 pub fn multi_harmonic(params: &DamperParams, mhb: MhbSettings) -> Result<MhbSolver, ModelError> {

@@ -13,8 +13,12 @@
 //!
 //! **The band once.** Where no neighbour is known the band is traced as a sweep traces it (every
 //! branch, warm starts, the states without stability verdicts) on
-//! [`SCAN_POINTS`](crate::model::band_scan::SCAN_POINTS) log-spaced γ, and each of the best
-//! local maxima of the trace is climbed from its own solution.
+//! [`SCAN_POINTS`](crate::model::band_scan::SCAN_POINTS) log-spaced γ, with H chosen to ten
+//! times the tolerance: a trace only places the peaks. Each of its best local maxima, and both
+//! ends of the band, are solved again to the tolerance from the trace's solution, and the
+//! maxima climbed from there. Where one of them cannot be solved so, or the coarse trace has a
+//! γ without an answer or with several states, the band is traced again to the tolerance (the
+//! coarse H can miss a stick–slip motion the fine one finds).
 //!
 //! **The next parameter set.** A [`Warm`] keeps the peaks worth following: the next, nearby
 //! parameter set solves each from the neighbour's solution and climbs it again, a few Newton
@@ -32,22 +36,29 @@
 //! past it (the long step's prediction was only poor); one that ends there is a fold, whose top
 //! is the peak.
 //!
-//! **The answer's harmonics.** The answer's state is solved once more with H chosen on the way
-//! up from a few harmonics, as a solve from cold chooses it, so a cell does not depend on the
-//! neighbour it was followed from: a sharded map's cells equal the whole map's to about 10⁻⁸.
+//! **The answer's harmonics.** The answer keeps the H its climb ended with. Followed from a
+//! neighbour that needed more harmonics, that H can be more than a solve from cold would choose
+//! (a solve from a neighbour's many harmonics goes down one step at a time), so the answer is
+//! then closer to the simulation, not further: with the cap at p = 8.8·10⁴ N/m² and γ = 0.05,
+//! a1 1.2407 and 1.1823 against the simulation's 1.2417 and 1.1835, where a second solve up
+//! from a few harmonics gave 1.2488 and 1.1891 and cost a quarter of a map's time. A cell so
+//! depends on the cells it was followed from, which the map's tiles fix (`model::map`): a
+//! sharded map's cells equal the whole map's bit for bit.
 
 use nalgebra::DVector;
 
 use super::solve::{MhbSolver, Solution, UNMET, Verdict};
 use super::{Layout, Mhb};
 use crate::model::band_scan::scan_grid;
-use crate::model::grid::{GammaGrid, Point, Solver};
+use crate::model::grid::{GammaGrid, Point};
 use crate::model::params::DamperParams;
 use crate::model::search::local_maxima;
 use crate::model::short;
-use crate::model::solver::{SolverSpec, solver_for};
+use crate::model::solver::first_harmonic_outline;
 use crate::model::steady::SteadyState;
 
+/// The trace's tolerance against the answer's.
+const TRACE_TOL_FACTOR: f64 = 10.0;
 /// Local maxima of the trace climbed.
 const CLIMBED: usize = 3;
 /// A peak is followed to the next parameter set where it was at least this share of the best.
@@ -161,17 +172,6 @@ impl Mhb {
             m1: f64::NAN,
             at: None,
         }
-    }
-
-    /// The solution at ω with H chosen on the way up from a few harmonics, as a solve from
-    /// cold chooses it: the answer then does not depend on the neighbour it was followed from
-    /// (whose H it would keep). `s` itself where that solve fails.
-    fn with_own_harmonics(&self, s: &Solution, omega: f64) -> Solution {
-        if s.lay.highest() <= FEW_HARMONICS {
-            return s.clone();
-        }
-        self.solve(&self.few_of(s), omega)
-            .unwrap_or_else(|_| s.clone())
     }
 
     /// The figure of the motion `u` at ω (what its state reports).
@@ -381,7 +381,7 @@ pub enum Climb {
 
 /// The band by the first harmonic, `None` where first-harmonic balance has no solver here.
 fn outline(params: &DamperParams, figure: Figure<'_>, grid: &GammaGrid) -> Option<Outline> {
-    let hb = solver_for(params, &SolverSpec::from(Some(Solver::HarmonicBalance))).ok()?;
+    let hb = first_harmonic_outline(params).ok()?;
     let points = hb.sweep(grid);
     let values: Vec<Option<f64>> = points
         .iter()
@@ -505,12 +505,48 @@ fn best_solved(mhb: &Mhb, figure: Figure<'_>, gamma: f64) -> Option<Peak> {
     })
 }
 
-/// The band traced once and its best local maxima climbed.
+/// The trace's solver: H chosen to a looser tolerance where it is chosen per point.
+fn coarse_of(solver: &MhbSolver) -> Option<MhbSolver> {
+    let settings = solver.mhb.settings;
+    if settings.harmonics.is_some() || TRACE_TOL_FACTOR <= 1.0 {
+        return None;
+    }
+    let mut mhb = solver.mhb.clone();
+    mhb.settings.tol = (settings.tol * TRACE_TOL_FACTOR).min(0.1);
+    Some(MhbSolver { mhb })
+}
+
+/// The band traced once and its best local maxima climbed: first to a looser tolerance, its
+/// maxima and ends then solved to the tolerance; where one of those cannot be, the band traced
+/// again to the tolerance (a stick–slip point the coarse trace misses: with the cap at
+/// p = 8.2·10⁴ N/m², C = 0.40 N m s, a1 of 4.47 at γ = 0.05, as the simulation says, only the
+/// fine trace reaches; the coarse one gave the interior peak, 0.239).
 fn trace(solver: &MhbSolver, figure: Figure<'_>, band: (f64, f64)) -> Found {
+    coarse_of(solver)
+        .and_then(|coarse| trace_with(solver, Some(&coarse), figure, band))
+        .or_else(|| trace_with(solver, None, figure, band))
+        .unwrap_or(Found {
+            point: None,
+            most_states: 0,
+            partial: true,
+            why: Some("the band's trace found no steady state".into()),
+            retraced: false,
+            warm: None,
+        })
+}
+
+/// [`trace`] with the trace's own solver (`coarse`, or the answer's where `None`); `None`
+/// where a coarse trace's maximum or end cannot be solved to the tolerance.
+fn trace_with(
+    solver: &MhbSolver,
+    coarse: Option<&MhbSolver>,
+    figure: Figure<'_>,
+    band: (f64, f64),
+) -> Option<Found> {
     let mhb = &solver.mhb;
     let omega0 = mhb.derived.omega0;
     let grid = scan_grid(band.0, band.1);
-    let traced = solver.trace(&grid);
+    let traced = coarse.unwrap_or(solver).trace(&grid);
     let gammas: Vec<f64> = (0..grid.n)
         .map(|i| match i {
             0 => band.0,
@@ -541,23 +577,54 @@ fn trace(solver: &MhbSolver, figure: Figure<'_>, band: (f64, f64)) -> Found {
         .map(|(p, _)| p.solutions.len())
         .max()
         .unwrap_or(0);
+    // a γ without an answer or with several: the coarse trace cannot tell what the fine one
+    // would, so the fine one says it
+    if coarse.is_some() && (partial || most_states > 1) {
+        return None;
+    }
     let n = gammas.len();
     let mut peaks: Vec<Peak> = Vec::new();
-    for i in local_maxima(&values, CLIMBED) {
+    let maxima = local_maxima(&values, CLIMBED);
+    // the coarse trace's choice of H can miss a rise to the band's end that the tolerance
+    // shows (with the cap, a1 of 4.47 at γ = 0.05 where the coarse trace said less than the
+    // interior peak, 0.239): both ends are solved to the tolerance too
+    let ends = [0, n - 1]
+        .into_iter()
+        .filter(|i| coarse.is_some() && !maxima.contains(i));
+    for (i, climbed) in maxima
+        .iter()
+        .map(|&i| (i, true))
+        .chain(ends.map(|i| (i, false)))
+    {
         let Some((v, s)) = best[i] else { continue };
+        let omega = gammas[i] * omega0;
+        // the coarse trace's point solved to the tolerance, to climb from
+        let fine;
+        let (v, s) = if coarse.is_some() {
+            let f = mhb.solve_near(s, omega).ok()?;
+            fine = f;
+            (mhb.figure(figure, &fine.lay, &fine.u, omega), &fine)
+        } else {
+            (v, s)
+        };
+        let stands = Peak {
+            gamma: gammas[i],
+            value: v,
+            solution: s.clone(),
+            unresolved: None,
+        };
+        if !climbed {
+            peaks.push(stands);
+            continue;
+        }
         let bracket = (gammas[i.saturating_sub(1)], gammas[(i + 1).min(n - 1)]);
         match mhb.climb(figure, s, gammas[i], bracket, band) {
             Ok(p) if p.value >= v => peaks.push(p),
             // a climb that failed or fell below its start: the trace's point stands
-            _ => peaks.push(Peak {
-                gamma: gammas[i],
-                value: v,
-                solution: s.clone(),
-                unresolved: None,
-            }),
+            _ => peaks.push(stands),
         }
     }
-    answer(mhb, peaks, most_states, partial, why)
+    Some(answer(mhb, peaks, most_states, partial, why))
 }
 
 /// The answer from the peaks: the best one's state with Hill's verdict, and the peaks worth
@@ -587,8 +654,7 @@ fn answer(
     let mut peaks = distinct;
     let point = peaks.first().map(|p| {
         let omega = p.gamma * mhb.derived.omega0;
-        let own = mhb.with_own_harmonics(&p.solution, omega);
-        Point::new(p.gamma, vec![mhb.state_of(&own, omega)])
+        Point::new(p.gamma, vec![mhb.state_of(&p.solution, omega)])
     });
     let top = peaks.first().map_or(0.0, |p| p.value);
     peaks.retain(|p| p.value >= FOLLOWED_SHARE * top);
