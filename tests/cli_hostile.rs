@@ -325,8 +325,9 @@ fn the_capped_backbone_with_a_mean_torque_is_not_answered_as_without_it() {
     }
 }
 
-/// The slowest accepted input found: the simulation at the lowest γ is stiff, and its step
-/// budget ends it (not converged, with the reason) in well under a second.
+/// The slowest accepted inputs found: the simulation at the lowest γ is stiff, and its step
+/// budget a period ends it (not converged, with the reason) in well under a second; friction
+/// that chatters is ended by the run's budget (about 3 s here).
 #[test]
 fn the_simulation_at_the_lowest_gamma_is_ended_by_its_step_budget() {
     let (o, dt) = run_within(
@@ -338,6 +339,19 @@ fn the_simulation_at_the_lowest_gamma_is_ended_by_its_step_budget() {
     assert_eq!(j["converged"], false, "{j}");
     assert!(j["why"].as_str().unwrap().contains("steps"), "{j}");
     assert!(dt < Duration::from_secs(10), "{dt:?}");
+    // friction that chatters (10⁴ steps a period, never settling): the run's budget ends it
+    let (o, dt) = run_within(
+        &[
+            "simulate", "--gamma", "0.3", "--set", "p=1e8", "--set", "mu=2",
+        ],
+        Duration::from_secs(60),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["converged"], false, "{j}");
+    assert_eq!(j["steps"], 10_000_000, "{j}");
+    assert!(j["why"].as_str().unwrap().contains("--max-steps"), "{j}");
+    assert!(dt < Duration::from_secs(30), "{dt:?}");
 }
 
 /// The simulation's CSV holds the values of its JSON, read by the columns' names.
@@ -741,6 +755,10 @@ fn negative_numbers_and_options_that_do_not_apply_are_refused_by_name() {
         (
             vec!["simulate", "--gamma", "1", "--periods-max", "-1"],
             "--periods-max",
+        ),
+        (
+            vec!["simulate", "--gamma", "1", "--max-steps", "-1"],
+            "--max-steps",
         ),
         (
             vec!["sweep", "--harmonics", "5", "--solver", "hb"],

@@ -152,6 +152,42 @@ fn a_period_cap_is_reported() {
     assert_eq!(r.periods, 3);
 }
 
+/// The run's step budget stops a simulation whose friction chatters (p = 10⁸ N/m², μ = 2: the
+/// discs stick but for micro-slips, some 10⁴ steps a period) with the reason, after exactly the
+/// budget's steps, and leaves a run that settles within it as it was.
+#[test]
+fn the_step_budget_stops_a_run_and_says_so() {
+    let chatter = DamperParams {
+        p: 1e8,
+        mu: 2.0,
+        ..Default::default()
+    };
+    let budget = SimOptions {
+        max_steps: 200_000,
+        ..Default::default()
+    };
+    let r = simulate(&chatter, 0.3, &budget, &AtomicBool::new(false)).unwrap();
+    assert!(!r.converged);
+    assert_eq!(r.steps, 200_000);
+    let why = r.stopped.as_deref().unwrap_or_default();
+    assert!(
+        why.contains("budget of 200000") && why.contains("--max-steps"),
+        "{why}"
+    );
+    let p = DamperParams::default();
+    let free = sim(&p, 0.9, &SimOptions::default());
+    assert!(
+        free.converged && free.steps < 200_000,
+        "{} steps",
+        free.steps
+    );
+    let within = sim(&p, 0.9, &budget);
+    assert_eq!(
+        (within.a1, within.a2, within.steps),
+        (free.a1, free.a2, free.steps)
+    );
+}
+
 #[test]
 fn cancel_stops_a_simulation() {
     let p = DamperParams::default();

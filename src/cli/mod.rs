@@ -11,7 +11,8 @@
 //!                       [--gamma MIN:MAX:N|G] [--log-gamma] [--format json|csv] [--out FILE]
 //!                       [--x-unit gamma|hz|rpm [--order N]]
 //! damper-explorer simulate --gamma G|MIN:MAX:N [same parameter flags as sweep] [--log-gamma]
-//!                          [--periods-max N] [--format json|csv] [--trace FILE.csv] [--out FILE]
+//!                          [--periods-max N] [--max-steps N] [--format json|csv] [--trace FILE.csv]
+//!                          [--out FILE]
 //! damper-explorer render --out FILE [--format png|svg] [--width W --height H] [--plot-only]
 //!                        [--preset NAME] [--gamma G] [--set KEY=VALUE]... [--coupling …]
 //!                        [--backbone …] [--solver …] [--harmonics H | --mhb-tol TOL] [--light]
@@ -89,8 +90,9 @@
 //! # `simulate`, `render`, `link`
 //!
 //! - `simulate` integrates the equations of motion from rest until the first-harmonic amplitudes
-//!   change by less than 10⁻⁶ per period (at most `--periods-max` periods; `converged` says
-//!   whether that happened). JSON: one object per line, one line per γ: `{"gamma", "a1", "a2",
+//!   change by less than 10⁻⁶ per period (at most `--periods-max` periods, 5 000 by default, and
+//!   `--max-steps` integrator steps, 10⁷ by default: about 3–4 s a γ on the project's machine;
+//!   `converged` says whether it settled, `why` why not). JSON: one object per line, one line per γ: `{"gamma", "a1", "a2",
 //!   "phase1", "phase2", "a1_half_peak_to_peak", "a2_half_peak_to_peak", "harmonics": {"a1_h3",
 //!   "a1_h5", "a1": […], "a2": […]}, "drift_per_period", "periods", "converged", "hb": {"a1",
 //!   "a2"}, "energy_j": {…}, "steps", "events"}`; `hb` is the harmonic-balance answer at the same

@@ -28,6 +28,11 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 5000, allow_negative_numbers = true,
           value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(2..=10_000_000))]
     pub periods_max: usize,
+    /// Stop after this many integrator steps at one γ (the output says it did not converge, and
+    /// why): the run's time budget, about 4 s at the default on a 2-core laptop-class machine.
+    #[arg(long, default_value_t = time_domain::MAX_STEPS, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1_000..=10_000_000_000))]
+    pub max_steps: usize,
     /// json (one object per line, one line per γ) or csv.
     #[arg(long, default_value = "json")]
     pub format: String,
@@ -128,6 +133,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     };
     let opts = SimOptions {
         periods_max: args.periods_max,
+        max_steps: args.max_steps,
         ..SimOptions::default()
     };
     let show = std::io::stderr().is_terminal() && grid.n > 1;

@@ -64,6 +64,9 @@ pub struct SimOptions {
     /// The step budget: give up (not converged, with the reason) once one period takes more
     /// accepted steps than this.
     pub max_steps_per_period: usize,
+    /// The whole run's step budget: give up (not converged, with the reason) after this many
+    /// accepted steps, however many periods that is.
+    pub max_steps: usize,
     /// Highest harmonic reported.
     pub harmonics: usize,
 }
@@ -80,10 +83,17 @@ impl Default for SimOptions {
             average_periods: 4,
             start: Start::Rest,
             max_steps_per_period: 20_000,
+            max_steps: MAX_STEPS,
             harmonics: 15,
         }
     }
 }
+
+/// The default step budget of one run: about 4 s of one core on the project's machine, and
+/// 2 000 steps a period over the default 5 000 periods (a run that settles takes some
+/// thousands). A run whose friction chatters (p = 10⁸ N/m², μ = 2 at γ = 0.3: 10 700 steps a
+/// period) stops there instead of after 20 s.
+pub const MAX_STEPS: usize = 10_000_000;
 
 /// Work per period in the last simulated period [J].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -258,6 +268,17 @@ pub fn simulate(
         };
         run.steps += 1;
         steps_this_period += 1;
+        if run.steps >= opts.max_steps {
+            run.stopped = Some(format!(
+                "the simulation's budget of {} integrator steps ran out after {} periods (about \
+                 {} steps a period at γ = {gamma}) before the motion settled; --max-steps \
+                 raises it",
+                opts.max_steps,
+                run.periods,
+                run.steps / run.periods.max(1)
+            ));
+            break;
+        }
         if steps_this_period > opts.max_steps_per_period {
             run.stopped = Some(format!(
                 "a period needed more than {} integrator steps (the equations are stiff at \
