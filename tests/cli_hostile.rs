@@ -354,6 +354,40 @@ fn the_simulation_at_the_lowest_gamma_is_ended_by_its_step_budget() {
     assert!(dt < Duration::from_secs(30), "{dt:?}");
 }
 
+/// A long multi-harmonic sweep whose first points are dear (capped, Mm = 30 N m from γ = 0.05,
+/// where a point can cost half a second and the first has no steady state) streams its first
+/// rows after their own work, not after a whole batch of chunks (8.8 s before).
+#[test]
+fn a_long_sweep_streams_its_first_rows_as_they_come() {
+    use std::io::{BufRead, BufReader};
+    let t = Instant::now();
+    let mut child = Command::new(BIN)
+        .args([
+            "sweep",
+            "--backbone",
+            "capped",
+            "--set",
+            "mm=30",
+            "--gamma",
+            "0.05:5:1000000",
+            "--format",
+            "csv",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let header = lines.next().unwrap().unwrap();
+    assert!(header.starts_with("curve,gamma"), "{header}");
+    let row = lines.next().unwrap().unwrap();
+    let dt = t.elapsed();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(row.contains(",0.05"), "{row}");
+    assert!(dt < Duration::from_secs(6), "the first row after {dt:?}");
+}
+
 /// The simulation's CSV holds the values of its JSON, read by the columns' names.
 #[test]
 fn simulate_csv_carries_the_json_values() {

@@ -170,6 +170,8 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
                 }
             }
         }
+        // a reader of a long sweep sees each batch as it comes
+        out.flush().map_err(CliError::from_write)?;
         done = end;
         if show {
             eprint!("\rsimulating: {done}/{}", grid.n);

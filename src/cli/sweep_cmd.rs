@@ -140,10 +140,16 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
                     solver: solver.kind().name(),
                 })
                 .map_err(CliError::from_write)?;
-                sweep::for_each_point(solver.as_ref(), &grid, |p| {
-                    count(p);
-                    w.point(p)
-                })
+                let cell = std::cell::RefCell::new(&mut w);
+                sweep::for_each_point(
+                    solver.as_ref(),
+                    &grid,
+                    |p| {
+                        count(p);
+                        cell.borrow_mut().point(p)
+                    },
+                    || cell.borrow_mut().flush(),
+                )
                 .map_err(CliError::from_write)?;
                 w.end_curve().map_err(CliError::from_write)?;
             }
@@ -157,10 +163,16 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
                 let factor = unit
                     .csv_column()
                     .map(|_| unit.factor(derived.omega0, order));
-                sweep::for_each_point(solver.as_ref(), &grid, |p| {
-                    count(p);
-                    report::csv_rows(&mut out, &c.label, factor, p)
-                })
+                let out = std::cell::RefCell::new(&mut out);
+                sweep::for_each_point(
+                    solver.as_ref(),
+                    &grid,
+                    |p| {
+                        count(p);
+                        report::csv_rows(*out.borrow_mut(), &c.label, factor, p)
+                    },
+                    || out.borrow_mut().flush(),
+                )
                 .map_err(CliError::from_write)?;
             }
         }

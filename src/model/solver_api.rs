@@ -73,23 +73,36 @@ pub fn for_each_chunk<E>(
     // a few chunks a thread, so that uneven ones even out (a multi-harmonic point far below the
     // resonance costs ten of those above it), within a bounded number of points held
     let batch = (BATCH_CHUNKS_PER_THREAD * chunk * threads).min(BATCH_POINTS.max(chunk * threads));
-    let mut budget = if size < chunk { size } else { batch };
     let mut start = 0;
+    let mut first = true;
     while start < n {
+        // a short first range goes alone, then the ranges double up to a chunk (by position
+        // alone, so the cut does not depend on the threads), one a thread in a batch: a sweep
+        // whose first points are dear shows them after their own work (capped, Mm = 30 N m from
+        // γ = 0.05, 10⁶ points: the second row after 8.8 s when the second range was a whole
+        // batch of chunks)
+        let ramp = size < chunk;
         let mut ranges = Vec::new();
         let mut held = 0;
-        while start < n && (ranges.is_empty() || held + size <= budget) {
+        while start < n
+            && (ranges.is_empty()
+                || if ramp {
+                    !first && ranges.len() < threads
+                } else {
+                    held + size <= batch
+                })
+        {
             let end = (start + size).min(n);
             ranges.push(start..end);
             held += end - start;
             start = end;
-            size = chunk;
+            size = (size * 2).min(chunk);
         }
+        first = false;
         let chunks: Vec<Vec<Point>> = ranges.into_par_iter().map(|r| plan.points(r)).collect();
         for c in chunks {
             sink(c)?;
         }
-        budget = batch;
     }
     Ok(())
 }
@@ -159,7 +172,7 @@ mod tests {
     fn a_short_first_chunk_goes_alone_and_the_cut_does_not_depend_on_the_threads() {
         let (asked, seen) = cut(16, 1, 100, 2);
         let sizes: Vec<usize> = asked.iter().map(|r| r.len()).collect();
-        assert_eq!(sizes, [1, 16, 16, 16, 16, 16, 16, 3]);
+        assert_eq!(sizes, [1, 2, 4, 8, 16, 16, 16, 16, 16, 5]);
         assert_eq!(seen, sizes, "each chunk handed on as it is");
         for threads in [1, 3, 8] {
             assert_eq!(cut(16, 1, 100, threads).0, asked, "{threads} threads");

@@ -21,15 +21,18 @@ pub fn solve_family(
 }
 
 /// Hands every point of a sweep to `sink` in order, computing chunks of the grid in parallel a
-/// few at a time ([`for_each_chunk`]), so memory stays bounded whatever the grid's size. Stops at
-/// the sink's first error.
+/// few at a time ([`for_each_chunk`]), so memory stays bounded whatever the grid's size, and
+/// calls `chunk_done` after each chunk's points (a streamed output flushes there, so a reader
+/// sees each chunk as it comes). Stops at the first error.
 pub fn for_each_point<E>(
     solver: &dyn SteadySolver,
     grid: &GammaGrid,
     mut sink: impl FnMut(&Point) -> Result<(), E>,
+    mut chunk_done: impl FnMut() -> Result<(), E>,
 ) -> Result<(), E> {
     for_each_chunk(solver.plan(grid).as_ref(), grid.n, |c| {
-        c.iter().try_for_each(&mut sink)
+        c.iter().try_for_each(&mut sink)?;
+        chunk_done()
     })
 }
 
