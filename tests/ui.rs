@@ -391,6 +391,31 @@ fn the_panel_stays_in_place_as_the_units_change() {
     }
 }
 
+/// Presenting at 1280 × 720 the legend stays one row: its note is cut short (the whole in its
+/// tooltip) rather than wrapped onto a second row that pushes the lower row down.
+#[test]
+fn presenting_at_1280_the_legend_stays_one_row() {
+    let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), false);
+    settle(&mut h);
+    let ctx = h.ctx.clone();
+    h.state_mut().explorer.set_presenting(&ctx, true);
+    // presenting animates: frames, not `run`
+    let t = std::time::Instant::now();
+    h.run_steps(3);
+    while !h.state().explorer.settled() {
+        h.step();
+        assert!(t.elapsed() < std::time::Duration::from_secs(60));
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    h.run_steps(3);
+    let entry = h.get_by_label_contains("multi-harmonic").rect();
+    let note = h.get_by_label_contains("dashed: unstable").rect();
+    assert!(
+        (note.center().y - entry.center().y).abs() < 4.0 && note.left() > entry.right(),
+        "entry {entry:?}, note {note:?}"
+    );
+}
+
 #[test]
 fn values_outside_a_sliders_range_are_kept() {
     // valid for the model, beyond the slider's range (p up to 10 × 10⁵ N/m², M0 up to 2000 N m)

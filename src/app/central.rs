@@ -316,7 +316,26 @@ pub fn legend_ui(ui: &mut Ui, entries: &[LegendEntry], note: &str) {
             ui.label(&e.text);
             ui.add_space(10.0);
         }
-        ui.weak(note);
+        // the note on the entries' row where it fits, else cut short with the whole in its
+        // tooltip: a second row pushes the lower row down (presenting at 1280 × 720)
+        let room = ui.available_size_before_wrap().x;
+        let text = RichText::new(note).weak();
+        let whole = egui::WidgetText::from(text.clone())
+            .into_galley(
+                ui,
+                Some(egui::TextWrapMode::Extend),
+                f32::INFINITY,
+                egui::TextStyle::Body,
+            )
+            .size()
+            .x;
+        if whole <= room || room < 120.0 {
+            ui.label(text);
+        } else {
+            let h = ui.text_style_height(&egui::TextStyle::Body);
+            ui.add_sized([room - 1.0, h], egui::Label::new(text).truncate())
+                .on_hover_text(note);
+        }
     });
 }
 
