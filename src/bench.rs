@@ -13,6 +13,16 @@
 //!
 //! # What was measured
 //!
+//! The latest whole run (2026-12-23, load about 2; the README's table): `closed_form_sweep_2000`
+//! 42 µs, `time_domain_point` 1.5 ms, `time_domain_sweep_50` 73 ms, `hb_continuation` 1.2 ms,
+//! `mhb_continuation` 45 ms, `map_closed_form_256` 0.25 s (GPU 0.15 s), `map_mhb_32` 25 s,
+//! `optimize_pressure_capped` 0.39 ms (mhb 24 ms, limited 78 ms), `render_frame_1600x1000`
+//! 5.0 ms, `ui_frame_1600x1000` 51 ms (egui-wgpu 61 ms), the Design frames 51 and 63 ms. The
+//! UI frames solve the dragged design by multi-harmonic balance inside the frame (the offscreen
+//! explorer is synchronous): the 12–17 ms below are from while the first harmonic was the
+//! default. The window solves on its worker: 0.7 ms of work a frame (`--frame-stats`). The
+//! figures below are the earlier runs, each on its day.
+//!
 //! Medians on the project's 2-core machine with Mesa llvmpipe as the GPU (median; target):
 //!
 //! - `closed_form_sweep_2000` (2000 γ, every root, a1 and a2): 79 µs; 100 µs.
