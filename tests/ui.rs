@@ -1389,6 +1389,86 @@ fn tour_steps_1_and_7_show_the_section_moving_and_its_interface_changing_colour(
     }
 }
 
+/// Tour steps 2 to 6, each at 1280 × 720 once its transition is over: the curves on screen do
+/// what the caption says (one resonance at tens of thousands of rpm, the shaded range; the peak
+/// falling and moving right with p and with μ; C barely moving it; M0 raising it and moving it
+/// left). Read off the curves the step shows, by the peak the plot marks.
+#[test]
+fn tour_steps_2_to_6_show_what_their_captions_say() {
+    use damper_explorer::app::resonance::{Amp, peak};
+    use damper_explorer::units::XUnit;
+    let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), true);
+    h.run_steps(2);
+    let ctx = h.ctx.clone();
+    for index in 1..=5 {
+        h.state_mut().explorer.go_to_step(&ctx, index);
+        let t = std::time::Instant::now();
+        while h.state().explorer.presenting().unwrap().moving() || !h.state().explorer.settled() {
+            h.step();
+            assert!(
+                t.elapsed().as_secs() < 120,
+                "step {} never settled",
+                index + 1
+            );
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        let e = &h.state().explorer;
+        let title = e.presenting().unwrap().step().unwrap().title.clone();
+        // each curve's marked peak of a2: (γ, a2)
+        let peaks: Vec<(f64, f64)> = e
+            .curves
+            .iter()
+            .map(|c| peak(c, Amp::A2).unwrap_or_else(|| panic!("{title}: {} has no peak", c.label)))
+            .collect();
+        let values: Vec<String> = e.curves.iter().map(|c| c.label.clone()).collect();
+        let said = format!("{title}: {values:?} peak at {peaks:?}");
+        eprintln!("{said}");
+        let falls_and_moves_right = peaks.windows(2).all(|w| w[1].1 < w[0].1 && w[1].0 > w[0].0);
+        match index {
+            1 => {
+                assert_eq!(e.state.x_unit, XUnit::Rpm, "{said}");
+                let c = &e.curves[0];
+                let rpm = peaks[0].0 * c.derived.omega0 * 60.0
+                    / (2.0 * std::f64::consts::PI * e.state.order);
+                assert!((1e4..1e5).contains(&rpm), "{said}: {rpm} rpm");
+                let shaded = c
+                    .points
+                    .iter()
+                    .flat_map(|p| &p.solutions)
+                    .any(|s| !s.within_microslip);
+                assert!(shaded, "{said}: nothing beyond the microslip law");
+            }
+            2 | 4 => {
+                assert!(e.curves.len() >= 3, "{said}");
+                assert!(falls_and_moves_right, "{said}");
+            }
+            3 => {
+                // the curves barely move; a1's peak rises a little
+                let (lo, hi) = peaks.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+                    (lo.min(p.1), hi.max(p.1))
+                });
+                assert!(hi / lo - 1.0 < 0.05, "{said}");
+                let a1: Vec<f64> = e
+                    .curves
+                    .iter()
+                    .map(|c| peak(c, Amp::A1).unwrap().1)
+                    .collect();
+                assert!(
+                    a1.windows(2).all(|w| w[1] >= w[0]),
+                    "{title}: a1 peaks {a1:?}"
+                );
+            }
+            5 => {
+                assert!(
+                    peaks.windows(2).all(|w| w[1].1 > w[0].1 && w[1].0 < w[0].0),
+                    "{said}"
+                );
+            }
+            _ => unreachable!(),
+        }
+    }
+}
+
 #[test]
 fn tour_step_8_shows_the_simulation_and_its_gap_without_any_input() {
     // from step 7 (the capped backbone) to step 8: its validation must wait for the curves of
