@@ -1469,6 +1469,36 @@ fn tour_steps_2_to_6_show_what_their_captions_say() {
     }
 }
 
+/// The tour's first step is about the damper: presenting at 1280 × 720 the section gets the
+/// larger share of the height there (focus = "below"), and the curves get it back on the next.
+#[test]
+fn the_first_tour_step_gives_the_section_the_room() {
+    let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), true);
+    h.run_steps(2);
+    let ctx = h.ctx.clone();
+    let mut height = |h: &mut Harness<'static, ExplorerApp>, index: usize| {
+        h.state_mut().explorer.go_to_step(&ctx, index);
+        let t = std::time::Instant::now();
+        while h.state().explorer.presenting().unwrap().moving() || !h.state().explorer.settled() {
+            h.step();
+            assert!(
+                t.elapsed().as_secs() < 60,
+                "step {} never settled",
+                index + 1
+            );
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        h.run_steps(2);
+        h.state()
+            .explorer
+            .section_rect()
+            .unwrap_or_else(|| panic!("step {}: no section", index + 1))
+            .height()
+    };
+    let (first, second) = (height(&mut h, 0), height(&mut h, 1));
+    assert!(first > 1.2 * second, "step 1: {first}, step 2: {second}");
+}
+
 #[test]
 fn tour_step_8_shows_the_simulation_and_its_gap_without_any_input() {
     // from step 7 (the capped backbone) to step 8: its validation must wait for the curves of

@@ -152,8 +152,12 @@ impl Explorer {
             self.central_tabs(ui, tabs);
             return;
         }
-        // presenting, the lower row gets more: the tour's first step is about the section
-        let share = if self.present.is_some() { 0.48 } else { 0.58 };
+        // presenting, the lower row gets more, and most on a step about the damper (the first)
+        let share = match self.present.as_ref().map(|p| p.step().map(|s| s.focus)) {
+            None => 0.58,
+            Some(Some(super::present::Focus::Below)) => 0.36,
+            Some(_) => 0.48,
+        };
         self.resonance_view(ui, (ui.available_height() * share).max(160.0), true);
         if self.present.is_none() {
             self.central_tabs(ui, tabs);

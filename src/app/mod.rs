@@ -116,7 +116,9 @@
 //!   to where it sets them (a family fans out from the current value). Left / Right move between
 //!   steps, Space plays and pauses, Esc or F11 leaves. The presentation animates whatever the
 //!   saved state says, and on leaving gives back the state from before it; a step that runs the
-//!   simulation starts it once the step's own curves have come.
+//!   simulation starts it once the step's own curves have come. A step about the damper (`focus
+//!   = "below"`: the first) gives the loop and the section the larger share of the height. Every
+//!   step is tested at 1280 × 720 for what its caption promises (`tests/ui.rs`).
 //! - Sliders: a drag puts the value under the pointer; Shift-drag moves it by a tenth of the
 //!   pointer's travel. The frequency range (panel) and the Design band are entered in the unit
 //!   the plot shows, by the current design's ω0, and held as γ; status lines and tooltips report

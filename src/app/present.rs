@@ -63,6 +63,19 @@ pub struct Step {
     /// How long a playing tour stays on the step, seconds.
     #[serde(default = "default_hold")]
     pub hold: f64,
+    /// What the step is about: the resonance curves (above), or the loop and the damper
+    /// (below), which then get the larger share of the height.
+    #[serde(default)]
+    pub focus: Focus,
+}
+
+/// The row of the central view a step is about.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Focus {
+    #[default]
+    Curves,
+    Below,
 }
 
 fn default_seconds() -> f64 {
