@@ -1326,6 +1326,23 @@ fn the_paper_s_first_harmonic_can_be_shown_faded_beside_the_accurate_curves() {
     );
 }
 
+/// Goes to tour step `index` and runs frames until its transition is over and its curves have
+/// come.
+fn go_to_settled_step(h: &mut Harness<'static, ExplorerApp>, index: usize) {
+    let ctx = h.ctx.clone();
+    h.state_mut().explorer.go_to_step(&ctx, index);
+    let t = std::time::Instant::now();
+    while h.state().explorer.presenting().unwrap().moving() || !h.state().explorer.settled() {
+        h.step();
+        assert!(
+            t.elapsed().as_secs() < 120,
+            "step {} never settled",
+            index + 1
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}
+
 /// Presenting at 1280 × 720 from a still saved state, tour step `index` settled: what the section
 /// shows over the next `frames` frames (the animation runs, as presenting turns it on).
 fn section_over_a_step(
@@ -1334,18 +1351,7 @@ fn section_over_a_step(
 ) -> Vec<damper_explorer::render::SchematicState> {
     let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), true);
     h.run_steps(2);
-    let ctx = h.ctx.clone();
-    h.state_mut().explorer.go_to_step(&ctx, index);
-    let t = std::time::Instant::now();
-    while h.state().explorer.presenting().unwrap().moving() || !h.state().explorer.settled() {
-        h.step();
-        assert!(
-            t.elapsed().as_secs() < 60,
-            "step {} never settled",
-            index + 1
-        );
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
+    go_to_settled_step(&mut h, index);
     (0..frames)
         .map(|_| {
             h.step();
@@ -1399,19 +1405,8 @@ fn tour_steps_2_to_6_show_what_their_captions_say() {
     use damper_explorer::units::XUnit;
     let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), true);
     h.run_steps(2);
-    let ctx = h.ctx.clone();
     for index in 1..=5 {
-        h.state_mut().explorer.go_to_step(&ctx, index);
-        let t = std::time::Instant::now();
-        while h.state().explorer.presenting().unwrap().moving() || !h.state().explorer.settled() {
-            h.step();
-            assert!(
-                t.elapsed().as_secs() < 120,
-                "step {} never settled",
-                index + 1
-            );
-            std::thread::sleep(std::time::Duration::from_millis(2));
-        }
+        go_to_settled_step(&mut h, index);
         let e = &h.state().explorer;
         let title = e.presenting().unwrap().step().unwrap().title.clone();
         // each curve's marked peak of a2: (γ, a2)
@@ -1475,19 +1470,8 @@ fn tour_steps_2_to_6_show_what_their_captions_say() {
 fn the_first_tour_step_gives_the_section_the_room() {
     let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), true);
     h.run_steps(2);
-    let ctx = h.ctx.clone();
-    let mut height = |h: &mut Harness<'static, ExplorerApp>, index: usize| {
-        h.state_mut().explorer.go_to_step(&ctx, index);
-        let t = std::time::Instant::now();
-        while h.state().explorer.presenting().unwrap().moving() || !h.state().explorer.settled() {
-            h.step();
-            assert!(
-                t.elapsed().as_secs() < 60,
-                "step {} never settled",
-                index + 1
-            );
-            std::thread::sleep(std::time::Duration::from_millis(2));
-        }
+    let height = |h: &mut Harness<'static, ExplorerApp>, index: usize| {
+        go_to_settled_step(h, index);
         h.run_steps(2);
         h.state()
             .explorer
