@@ -6,6 +6,7 @@
 //! it is tested without a GPU; the map's texture, contours, hatching, colour bar, frame, ticks
 //! and markers are our pipeline's, the labels egui's.
 
+use crate::model::objective::{Objective, ObjectiveInfo};
 use egui::{Align2, FontId, Pos2, Rect, RichText, Sense, Ui, UiBuilder, Vec2, pos2, vec2};
 use std::f32::consts::FRAC_PI_2;
 use std::sync::Arc;
@@ -525,10 +526,10 @@ impl Explorer {
         ui.horizontal_wrapped(|ui| {
             let o = s.objective.info();
             egui::ComboBox::new("design-objective", "objective")
-                .selected_text(format!("{} [{}], {}", o.name, o.unit, o.direction.name()))
+                .selected_text(format!("{}, {}", objective_title(o), o.direction.name()))
                 .show_ui(ui, |ui| {
                     for i in &OBJECTIVES {
-                        let text = format!("{} [{}], {}", i.name, i.unit, i.direction.name());
+                        let text = format!("{}, {}", objective_title(i), i.direction.name());
                         ui.selectable_value(&mut s.objective, i.objective, text)
                             .on_hover_text(i.meaning);
                     }
@@ -805,13 +806,22 @@ impl Explorer {
         );
         let sc = ui_scale(spec.key);
         let x_label = format!("{} [{}]", spec.key.info().symbol, sc.unit);
-        let y_label = format!(
-            "{} [{}]",
-            o.spec.study.objective.name(),
-            o.spec.study.objective.info().unit
-        );
+        let y_label = objective_title(o.spec.study.objective.info());
         views::axes(ui, rect, &t, &x_label, &y_label);
     }
+}
+
+/// An objective's name and unit as the view writes it: a ratio names what it is a ratio of
+/// ("peak-a1 [A1/φst]"), where files write "–" (which read as a minus sign on screen).
+pub fn objective_title(o: &ObjectiveInfo) -> String {
+    let unit = match o.objective {
+        Objective::PeakA1 => "A1/φst",
+        Objective::PeakA2 => "A2/φst",
+        Objective::PeakTorqueRatio => "M/Ms",
+        Objective::GammaPeakA1 => "ω/ω0",
+        _ => o.unit,
+    };
+    format!("{} [{unit}]", o.name)
 }
 
 /// Tick labels, titles and the colour bar's labels around a map.
@@ -858,7 +868,7 @@ fn map_labels(ui: &Ui, layout: &MapLayout, plot: &MapPlot, spec: &MapSpec) {
     rotated(title(spec.y.key), layout.outer.left() + 2.0);
     let o = spec.study.objective.info();
     rotated(
-        format!("{} [{}]", o.name, o.unit),
+        objective_title(o),
         (layout.bar.right() + 72.0).min(layout.outer.right() - 16.0),
     );
 }
@@ -869,6 +879,22 @@ mod tests {
     use crate::app::design::DesignSettings;
     use crate::app::state::SolverChoice;
     use crate::model::map::{Control, Shard, compute, passes};
+
+    #[test]
+    fn a_ratio_s_title_names_what_it_is_a_ratio_of() {
+        let title = |o: Objective| objective_title(o.info());
+        assert_eq!(title(Objective::PeakA1), "peak-a1 [A1/φst]");
+        assert_eq!(
+            title(Objective::PeakTorqueRatio),
+            "peak-torque-ratio [M/Ms]"
+        );
+        assert_eq!(title(Objective::WorkDiscs), "work-discs [J]");
+        assert!(
+            crate::model::objective::OBJECTIVES
+                .iter()
+                .all(|o| !objective_title(o).contains('–'))
+        );
+    }
 
     fn spec(n: usize) -> MapSpec {
         let mut s = DesignSettings::default();
