@@ -334,3 +334,38 @@ fn a_figure_that_rises_to_the_band_s_end_is_found_when_followed_from_one_that_do
         e.flags
     );
 }
+
+/// Where the discs pass from slip to stick (capped, p = 8.2·10⁴ N/m², C = 0.40 N m s) a1 is
+/// largest at the band's lower end, γ = 0.05, in a motion that needs most of the harmonics
+/// allowed: a band's trace to a looser tolerance misses it (it gave the interior peak, 0.239),
+/// so the study traces the band again to the tolerance and finds it. Against the simulation
+/// at that γ, computed independently.
+#[test]
+fn a_stick_slip_rise_to_the_band_s_end_is_found_and_agrees_with_the_simulation() {
+    use damper_explorer::model::time_domain::{SimOptions, simulate};
+    use std::sync::atomic::AtomicBool;
+    let params = DamperParams {
+        p: 82_022.541_411_026_09,
+        c: 0.403_788_097_246_609_36,
+        backbone: Backbone::Capped,
+        ..Default::default()
+    };
+    let e = peak_a1((0.05, 5.0)).evaluate(&params);
+    let (value, gamma) = (e.value.unwrap(), e.gamma.unwrap());
+    assert_eq!(gamma, 0.05, "{e:?}");
+    let sim = simulate(
+        &params,
+        0.05,
+        &SimOptions::default(),
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    assert!(sim.converged, "{sim:?}");
+    let gap = value / sim.a1 - 1.0;
+    assert!(
+        gap.abs() < 0.01,
+        "peak a1 {value} at γ = {gamma} against the simulation's {} ({:+.2} %)",
+        sim.a1,
+        100.0 * gap
+    );
+}
