@@ -1622,3 +1622,37 @@ fn a_long_status_stops_short_of_the_solve_time() {
     );
     assert!(time.right() <= 1280.0, "{time:?}");
 }
+
+/// A render whose solve is long says so before it starts (the picture comes only at its end);
+/// a quick one says nothing.
+#[test]
+fn a_long_render_says_first_that_it_solves() {
+    use damper_explorer::app::state::Family;
+    let long = AppState {
+        family: Some(Family {
+            key: "p".into(),
+            values: vec![6e4, 8e4],
+        }),
+        gamma_points: 8000,
+        ..AppState::default()
+    };
+    let dir = std::env::temp_dir().join(format!("de-long-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let stderr = |state: Option<&AppState>| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_damper-explorer"));
+        c.arg("render").arg("--out").arg(dir.join("r.png"));
+        if let Some(s) = state {
+            c.arg("--state").arg(damper_explorer::app::link::encode(s));
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let said = stderr(Some(&long));
+    assert!(
+        said.contains("render: solving 2 curve(s) of 8000 points first"),
+        "{said}"
+    );
+    assert!(!stderr(None).contains("render: solving"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

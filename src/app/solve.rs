@@ -18,7 +18,8 @@ const FRAME_BUDGET: f64 = 0.004;
 
 /// A solve's cost before it runs [s], from the bench's medians on this project's 2-core machine
 /// with margin: the closed form 0.04 µs a point, continuation 2.8 µs a point, multi-harmonic
-/// balance 0.5 ms a point.
+/// balance 0.5 ms a point (a point with the cap and a mean torque can cost more: 12 curves of
+/// 20 000 points took 188 s where this says 120 s).
 fn expected_seconds(inputs: &SolveInputs) -> f64 {
     let n = inputs.grid.n as f64;
     inputs
@@ -30,6 +31,13 @@ fn expected_seconds(inputs: &SolveInputs) -> f64 {
             Solver::MultiHarmonic => 5e-4 * n,
         })
         .sum()
+}
+
+impl SolveInputs {
+    /// What solving these takes, about [s] (see `expected_seconds`).
+    pub fn expected_seconds(&self) -> f64 {
+        expected_seconds(self)
+    }
 }
 
 impl Explorer {

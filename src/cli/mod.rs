@@ -107,7 +107,9 @@
 //!   dashed unstable runs are paths of their own), the shaded ranges, ticks, titles, end labels
 //!   and legend. `--state LINK` draws the state of a link instead of the parameter flags (it
 //!   cannot be combined with them): `render --state "$(damper-explorer link --preset fig3 --set
-//!   c=2)"` draws what `render --preset fig3 --set c=2` draws.
+//!   c=2)"` draws what `render --preset fig3 --set c=2` draws. A state whose solve is expected to
+//!   take more than 5 s says so on stderr before it starts ("render: solving 12 curve(s) of 20000
+//!   points first, of the order of 120 s"; that one took 188 s with the cap and a mean torque).
 //! - `link` prints the link of the state the flags give (the same flags as `render`, `--gamma`
 //!   the selected γ), for scripts and slides. `render` and `link` take the solver flags too, so a
 //!   multi-harmonic picture or link is one command.

@@ -72,6 +72,19 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         None => state(&args.params, &args.solver, args.gamma)?,
     };
     state.dark = !args.light;
+    // a long solve is said before it starts: the picture comes only at its end
+    if let Ok(inputs) = state.solve_inputs() {
+        let t = inputs.expected_seconds();
+        if t > LONG_SOLVE_SECONDS {
+            eprintln!(
+                "render: solving {} curve(s) of {} points first, of the order of {} s (the \
+                 picture comes at the end; fewer points in the state's γ grid are faster)",
+                inputs.specs.len(),
+                inputs.grid.n,
+                t.round()
+            );
+        }
+    }
     if svg {
         let explorer = crate::app::Explorer::offscreen(state);
         if let Some(e) = &explorer.solve_error {
@@ -89,6 +102,9 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     crate::app::headless::render_png(&state, args.width, args.height, picture, &args.out)
         .map_err(CliError::Run)
 }
+
+/// A solve expected to take longer than this is announced on stderr [s].
+const LONG_SOLVE_SECONDS: f64 = 5.0;
 
 /// The explorer's solver, as its panel chooses it.
 #[derive(Args, Debug, Clone)]
