@@ -39,6 +39,8 @@ pub struct FrameStats {
     to_settled: Vec<f64>,
     /// Whether the last frame's curves were the full answer (none before the first frame).
     settled: Option<bool>,
+    /// The last frame's parameters, and when they last changed.
+    last_params: Option<String>,
     last_change: Option<std::time::Instant>,
 }
 
@@ -65,30 +67,47 @@ impl FrameStats {
             self.work.push(began.elapsed().as_secs_f64());
         }
         self.started = self.started.or(Some(began));
-        let generation = explorer.generation();
         let now = std::time::Instant::now();
-        let asked = format!("{:?}", explorer.state.params);
-        if self.asked.back().is_none_or(|(k, _)| *k != asked) {
+        self.note_params(format!("{:?}", explorer.state.params), began);
+        let generation = explorer.generation();
+        if self.generation.is_some_and(|g| g != generation) {
+            self.updates += 1;
+            let shown = explorer.curves.first().map(|c| format!("{:?}", c.params));
+            self.note_shown(shown, now);
+        }
+        self.generation = Some(generation);
+        self.note_settled(explorer.settled(), now);
+    }
+
+    /// The parameters of a frame (as text) that began at `began`.
+    fn note_params(&mut self, asked: String, began: std::time::Instant) {
+        // a change since the last frame (not since the last set answered: that one is gone
+        // from `asked` once its curves came)
+        if self.last_params.as_ref() != Some(&asked) {
             if self.asked.len() == ASKED_KEPT {
                 self.asked.pop_front();
             }
-            self.asked.push_back((asked, began));
+            self.asked.push_back((asked.clone(), began));
             self.last_change = Some(began);
+            self.last_params = Some(asked);
         }
-        if self.generation.is_some_and(|g| g != generation) {
-            self.updates += 1;
-            // the curves shown answer this set: it and every older one are done
-            if let Some(shown) = explorer.curves.first().map(|c| format!("{:?}", c.params))
-                && let Some(k) = self.asked.iter().position(|(a, _)| *a == shown)
-            {
-                if self.latency.len() < FRAMES_KEPT {
-                    self.latency.push((now - self.asked[k].1).as_secs_f64());
-                }
-                self.asked.drain(..=k);
+    }
+
+    /// New curves on screen at `now`, of the parameters `shown`: that set and every older one
+    /// are answered.
+    fn note_shown(&mut self, shown: Option<String>, now: std::time::Instant) {
+        if let Some(shown) = shown
+            && let Some(k) = self.asked.iter().position(|(a, _)| *a == shown)
+        {
+            if self.latency.len() < FRAMES_KEPT {
+                self.latency.push((now - self.asked[k].1).as_secs_f64());
             }
+            self.asked.drain(..=k);
         }
-        self.generation = Some(generation);
-        let settled = explorer.settled();
+    }
+
+    /// Whether the curves at `now` are the full answer of the parameters.
+    fn note_settled(&mut self, settled: bool, now: std::time::Instant) {
         if settled
             && self.settled == Some(false)
             && let Some(t) = self.last_change
@@ -370,6 +389,30 @@ mod tests {
             line.contains("new curves 10 times (10.0 a second over 1.0 s busy)"),
             "{line}"
         );
+    }
+
+    #[test]
+    fn a_drag_s_latency_and_its_end_to_the_full_answer_are_timed_from_the_changes() {
+        use std::time::{Duration, Instant};
+        let t0 = Instant::now();
+        let at = |ms: u64| t0 + Duration::from_millis(ms);
+        let mut s = FrameStats::default();
+        s.note_settled(true, at(0));
+        // a drag: A at 0 ms, B at 10 ms; B's preview on screen at 30 ms
+        s.note_params("A".into(), at(0));
+        s.note_settled(false, at(0));
+        s.note_params("B".into(), at(10));
+        s.note_shown(Some("B".into()), at(30));
+        assert_eq!(s.latency, [0.020]);
+        // the drag has ended: B stays, frame after frame, until its full answer at 200 ms
+        for ms in [40, 50, 100] {
+            s.note_params("B".into(), at(ms));
+            s.note_settled(false, at(ms));
+        }
+        s.note_shown(Some("B".into()), at(200));
+        s.note_settled(true, at(200));
+        assert_eq!(s.latency, [0.020], "the full answer is not a new latency");
+        assert_eq!(s.to_settled, [0.190], "from the last change, at 10 ms");
     }
 
     #[test]
