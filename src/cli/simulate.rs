@@ -29,7 +29,7 @@ pub struct SimulateArgs {
           value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(2..=10_000_000))]
     pub periods_max: usize,
     /// Stop after this many integrator steps at one γ (the output says it did not converge, and
-    /// why): the run's time budget, about 4 s at the default on a 2-core laptop-class machine.
+    /// why): the run's time budget, about 3 s at the default on the project's 2-core machine.
     #[arg(long, default_value_t = time_domain::MAX_STEPS, allow_negative_numbers = true,
           value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1_000..=10_000_000_000))]
     pub max_steps: usize,

@@ -89,7 +89,7 @@ impl Default for SimOptions {
     }
 }
 
-/// The default step budget of one run: about 4 s of one core on the project's machine, and
+/// The default step budget of one run: about 3 s of one core on the project's machine, and
 /// 2 000 steps a period over the default 5 000 periods (a run that settles takes some
 /// thousands). A run whose friction chatters (p = 10⁸ N/m², μ = 2 at γ = 0.3: 10 700 steps a
 /// period) stops there instead of after 20 s.
