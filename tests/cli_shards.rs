@@ -384,10 +384,19 @@ fn the_slurm_script_is_sound_shell_and_says_what_a_cluster_needs() {
 }
 
 #[test]
-fn the_readme_s_recipes_are_what_cluster_script_prints() {
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    // the README's example, as its recipes were made
+fn the_documented_recipes_are_what_cluster_script_prints() {
+    let source = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/src/cli/cluster_script.rs"
+    ))
+    .unwrap();
+    // the module docs' text, as rustdoc shows it
+    let docs: String = source
+        .lines()
+        .filter_map(|l| l.strip_prefix("//!"))
+        .map(|l| format!("{}\n", l.strip_prefix(' ').unwrap_or(l)))
+        .collect();
+    // the docs' example, as their recipes were made
     let example = [
         "--x",
         "p=2e4:2e5:512",
@@ -410,8 +419,8 @@ fn the_readme_s_recipes_are_what_cluster_script_prints() {
         let o = run(&args);
         assert!(o.status.success(), "{}", stderr(&o));
         assert!(
-            readme.contains(&stdout(&o)),
-            "the README's {scheduler} recipe is not what `{}` prints:\n{}",
+            docs.contains(&stdout(&o)),
+            "the documented {scheduler} recipe is not what `{}` prints:\n{}",
             args.join(" "),
             stdout(&o)
         );

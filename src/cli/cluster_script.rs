@@ -1,6 +1,78 @@
 //! `cluster-script`: the shell script that computes a map in shards on a cluster and merges
 //! them: a Slurm job array with its merge job, or GNU parallel on this machine or over ssh.
-//! The README's recipes are this command's output for its example.
+//! The recipes below are this command's output for their example (`tests/cli_shards.rs` checks
+//! that they are what it prints).
+//!
+//! `cluster-script --scheduler parallel|slurm --shards N [map flags]` prints the whole recipe for a
+//! map. For a 512 × 512 capped multi-harmonic map, with GNU parallel, here or on many hosts
+//! (`cluster-script --scheduler parallel --shards 64 --x p=2e4:2e5:512 --log-x --y c=0.3:3:512
+//! --log-y --objective peak-a1 --backbone capped`):
+//!
+//! ```sh
+//! #!/bin/sh
+//! # A map in 64 shards with GNU parallel, one single-threaded task per core, then merged.
+//! # Across machines add  --sshloginfile hosts --return part-{}.json --cleanup  after -j 100%
+//! # (rsync on both ends; the program on each host's PATH, or give cluster-script --binary PATH).
+//! # Run again after a failure: only the failed and unrun shards run (--resume-failed), each
+//! # resuming from its part (--resume).
+//! set -eu
+//! seq 1 64 | parallel -q -j 100% --joblog map.joblog --resume-failed \
+//!     env RAYON_NUM_THREADS=1 damper-explorer map --x p=2e4:2e5:512 --log-x \
+//!     --y c=0.3:3:512 --log-y --objective peak-a1 --backbone capped \
+//!     --shard {}/64 --resume --out part-{}.json
+//! damper-explorer merge part-*.json --format json --out map.json
+//! ```
+//!
+//! As a Slurm job array with its merge job (the same with `--scheduler slurm --threads 4 --time
+//! 00:30:00`):
+//!
+//! ```sh
+//! #!/bin/sh
+//! # A map in 64 shards as a Slurm job array, merged by a job that waits for them all.
+//! # Run this script on the login node, in the folder the parts go to. A task stopped by its
+//! # time limit or a node resumes from its part when rerun (--resume): it loses seconds.
+//! # A task's time: as given.
+//! set -eu
+//! cat > map.sh <<'EOF'
+//! #!/bin/sh
+//! #SBATCH --job-name=damper-map
+//! #SBATCH --array=1-64
+//! #SBATCH --cpus-per-task=4
+//! #SBATCH --time=00:30:00
+//! #SBATCH --output=map-%a.log
+//! # the threads follow the cores given, also where Slurm does not bind tasks to them
+//! export RAYON_NUM_THREADS="${SLURM_CPUS_PER_TASK:-4}"
+//! exec damper-explorer map --x p=2e4:2e5:512 --log-x --y c=0.3:3:512 --log-y \
+//!     --objective peak-a1 --backbone capped --shard "$SLURM_ARRAY_TASK_ID/64" \
+//!     --resume --out "part-$SLURM_ARRAY_TASK_ID.json"
+//! EOF
+//! cat > merge.sh <<'EOF'
+//! #!/bin/sh
+//! #SBATCH --job-name=damper-merge
+//! #SBATCH --time=00:10:00
+//! #SBATCH --output=merge.log
+//! exec damper-explorer merge part-*.json --format json --out map.json
+//! EOF
+//! job=$(sbatch --parsable map.sh)
+//! job=${job%%;*}
+//! merge=$(sbatch --parsable --dependency=afterok:"$job" --kill-on-invalid-dep=yes merge.sh)
+//! merge=${merge%%;*}
+//! echo "map: job $job (tasks 1-64); merge: job $merge, once all succeed"
+//! # If a task fails, the merge job is cancelled. Then:
+//! #   damper-explorer merge --check part-*.json     # says which shards, e.g. --array=5,8
+//! #   job=$(sbatch --parsable --array=5,8 map.sh)
+//! #   sbatch --dependency=afterok:"$job" --kill-on-invalid-dep=yes merge.sh
+//! ```
+//!
+//! Cost, N and the time limit. On the map above a multi-harmonic cell costs about 0.085 CPU s
+//! (one shard of 256, 128 tiles of 8: 87 CPU s, 40 MB; the whole map some 6 CPU hours); on a
+//! 16 × 16 one, whose cells lie farther apart, 0.43 CPU s. Take N at most the tiles of a column
+//! (512 / 8 = 64 here), so that every shard gets a share of the dear columns: the slowest shard took
+//! 1.07 times the average in 8 shards of the 16 × 16 map, 1.23 in 16 and 2.16 in 32 (its columns hold
+//! 16 tiles); 1.20 in 8 shards of a 32 × 32 map (8 tiles a column) and 2.31 in 16. Without `--time`,
+//! `cluster-script` times 12 tiles spread over the map and asks for 3 times their mean × a shard's
+//! tiles / its cores, at least 10 min (0.59 s a tile for the map above; the shard took 0.68 s); the
+//! first log lines' rate tells whether that holds.
 
 use clap::Args;
 use std::time::Instant;

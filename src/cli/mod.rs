@@ -1,6 +1,41 @@
 //! The headless command line: a stable interface for scripts, tests and CI. One file per
 //! subcommand; this one holds what they share.
 //!
+//! # Changes
+//!
+//! What changed on purpose for scripts and users, in full (the README lists them short):
+//!
+//! - **Multi-harmonic balance is the default solver** wherever none is named (`sweep`, `map`,
+//!   `optimize`, `render`, `link`, the explorer), so their numbers now agree with the simulation
+//!   (the capped friction-work optimum moves from p = 5.888·10⁴ to 5.021·10⁴ N/m²). The first
+//!   harmonic stays by name: `--solver hb|closed-form`; `map --gpu` scans the closed form. Older
+//!   state files and links open with the first harmonic, as they were made.
+//! - `stable: null` (flag `stability-unknown`) where neither Hill's method nor the bounded
+//!   simulation can tell, e.g. far above the resonance; it was `false`. A mean torque below 10⁻⁹
+//!   of the slip torque counts as none in the balances.
+//! - Exit 2, not 1, for "no steady state"; `--shard K/N` takes N ≤ 4096; parts carry a digest that
+//!   `merge` checks; `--out` keeps a file's permissions and refuses a read-only one.
+//! - `map`/`optimize` take `--subject-to NAME<=VALUE`; JSON gains `subject_to`, the `infeasible`
+//!   flag bit (64), an optimum's `on_limit` and `limits`. Maps of followed peaks start each cell
+//!   from other neighbours than before (the same answer to the solver's tolerance).
+//! - The Design view opens on friction work at γ = 0.3 under the capped law; "Reset to the paper"
+//!   keeps the view; Ctrl+C copies the link to the system clipboard; legends use the sliders' units.
+//! - Version 0.2.0: `--shard K/N` shares out tiles, not every N-th cell, and multi-harmonic maps
+//!   follow peaks only within a tile (their cells differ from 0.1.0's to the solver's tolerance;
+//!   sharded and whole maps now agree bit for bit); parts carry `version`, `definition` and
+//!   `command`, and parts of 0.1.0 are refused. New: `map --resume`, `--checkpoint-every`,
+//!   `merge --check`, `--allow-versions`, `cluster-script`.
+//! - First-harmonic answers (`--solver hb|closed-form`) of `sweep`, `optimize` and the explorer's
+//!   readouts carry an `error_estimate` too, where they gave `null`: the motion solved again with 7
+//!   harmonics (see "How accurate the curves are"); first-harmonic maps still list none.
+//! - Away from a terminal, `map` and `optimize` write a progress line each tenth (after 3 s) or
+//!   each minute, with the rate and the time left; `optimize`'s search after its scan, whose length
+//!   is not known ahead, a line with its count of evaluations every 10 s.
+//! - `simulate` stops a γ after 10⁷ integrator steps (`--max-steps`, about 3 s here), not
+//!   converged and saying why. Multi-harmonic band studies trace the band coarsely and keep the
+//!   climb's harmonics: cells move by up to 0.5 % (nearer the simulation) and fewer are flagged
+//!   `partial`. A long sweep streams its first rows at once (its first ranges are shorter).
+//!
 //! # Synopsis
 //!
 //! ```text
