@@ -162,13 +162,13 @@ impl<W: Write> JsonWriter<W> {
         )
     }
 
-    /// Closes the document (the units come last, as `serde_json` orders the keys) and hands
-    /// the writer back.
     /// Hands what is written so far on (a streamed sweep's reader sees it).
     pub fn flush(&mut self) -> io::Result<()> {
         self.w.flush()
     }
 
+    /// Closes the document (the units come last, as `serde_json` orders the keys) and hands
+    /// the writer back.
     pub fn finish(mut self) -> io::Result<W> {
         let close = if self.curves > 0 { "\n  ]" } else { "]" };
         write!(

@@ -244,6 +244,13 @@ pub fn si(v: f64, unit: &str) -> String {
     format!("{} {prefix}{unit}", sig(v / scale, 3))
 }
 
+/// The change from `old` to `new` in per cent, "+12.0 %"; `None` where it has none (`old` zero
+/// or either not finite).
+pub fn change_pct(old: f64, new: f64) -> Option<String> {
+    let d = 100.0 * (new - old) / old;
+    d.is_finite().then(|| format!("{d:+.1} %"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -84,21 +84,23 @@ fn pixels_of(img: &RgbaImage, c: [u8; 4], columns: u32) -> usize {
 
 /// γ and value of a1's largest interior maximum: the resonance.
 fn a1_peak(c: &Curve) -> (f64, f64) {
+    amp_peak(c, |s| s.a1).expect("a resonance peak")
+}
+
+/// γ and value of an amplitude's largest interior maximum (written here, not the plot's).
+fn amp_peak(
+    c: &Curve,
+    amp: fn(&damper_explorer::model::steady::SteadyState) -> f64,
+) -> Option<(f64, f64)> {
     let top: Vec<(f64, f64)> = c
         .points
         .iter()
-        .map(|p| {
-            (
-                p.gamma,
-                p.solutions.iter().map(|s| s.a1).fold(0.0, f64::max),
-            )
-        })
+        .map(|p| (p.gamma, p.solutions.iter().map(amp).fold(0.0, f64::max)))
         .collect();
     top.windows(3)
         .filter(|w| w[1].1 > w[0].1 && w[1].1 >= w[2].1)
         .map(|w| w[1])
         .max_by(|a, b| a.1.total_cmp(&b.1))
-        .expect("a resonance peak")
 }
 
 #[test]
@@ -1398,10 +1400,9 @@ fn tour_steps_1_and_7_show_the_section_moving_and_its_interface_changing_colour(
 /// Tour steps 2 to 6, each at 1280 × 720 once its transition is over: the curves on screen do
 /// what the caption says (one resonance at tens of thousands of rpm, the shaded range; the peak
 /// falling and moving right with p and with μ; C barely moving it; M0 raising it and moving it
-/// left). Read off the curves the step shows, by the peak the plot marks.
+/// left). Read off the curves the step shows, by this file's own peak search.
 #[test]
 fn tour_steps_2_to_6_show_what_their_captions_say() {
-    use damper_explorer::app::resonance::{Amp, peak};
     use damper_explorer::units::XUnit;
     let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), true);
     h.run_steps(2);
@@ -1413,7 +1414,9 @@ fn tour_steps_2_to_6_show_what_their_captions_say() {
         let peaks: Vec<(f64, f64)> = e
             .curves
             .iter()
-            .map(|c| peak(c, Amp::A2).unwrap_or_else(|| panic!("{title}: {} has no peak", c.label)))
+            .map(|c| {
+                amp_peak(c, |s| s.a2).unwrap_or_else(|| panic!("{title}: {} has no peak", c.label))
+            })
             .collect();
         let values: Vec<String> = e.curves.iter().map(|c| c.label.clone()).collect();
         let said = format!("{title}: {values:?} peak at {peaks:?}");
@@ -1446,7 +1449,7 @@ fn tour_steps_2_to_6_show_what_their_captions_say() {
                 let a1: Vec<f64> = e
                     .curves
                     .iter()
-                    .map(|c| peak(c, Amp::A1).unwrap().1)
+                    .map(|c| amp_peak(c, |s| s.a1).unwrap().1)
                     .collect();
                 assert!(
                     a1.windows(2).all(|w| w[1] >= w[0]),

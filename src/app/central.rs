@@ -161,9 +161,8 @@ impl Explorer {
         self.resonance_view(ui, (ui.available_height() * share).max(160.0), true);
         if self.present.is_none() {
             self.central_tabs(ui, tabs);
-            // what the plot shows, left of the switch
-            // clear of the amplitude axis's title at the left; cut where a wide panel leaves
-            // the plot too narrow for the whole row
+            // what the plot shows, left of the switch and clear of the amplitude axis's title;
+            // cut where a wide panel leaves the plot too narrow for the whole row
             let left = ui.min_rect().left() + 90.0;
             let strip = Rect::from_min_max(
                 Pos2::new(
@@ -337,8 +336,8 @@ pub fn legend_ui(ui: &mut Ui, entries: &[LegendEntry], note: &str) {
             ui.label(text);
         } else {
             let h = ui.text_style_height(&egui::TextStyle::Body);
-            ui.add_sized([room - 1.0, h], egui::Label::new(text).truncate())
-                .on_hover_text(note);
+            // a cut label shows its whole text on hover
+            ui.add_sized([room - 1.0, h], egui::Label::new(text).truncate());
         }
     });
 }

@@ -131,7 +131,7 @@
 //!   dragging p with the animation off 57 frames a second and new curves 9.8 times a second; on
 //!   2026-12-23 (load 2) 82–87 frames a second animating, 0.7 ms of work a frame, and dragging p
 //!   over 15 s (xdotool, animating) its curves on screen 23 ms after each change (median; 36 ms
-//!   at the 95th percentile), the full multi-harmonic answer 201 ms after the drag's end.
+//!   at the 95th percentile), the full multi-harmonic answer 180–201 ms after the drag's end.
 //!   The rasteriser, not the window's pacing, sets the frame rate; the slider's value field is
 //!   drawn in the frame of the change, its curves one or two frames later.
 //! - The window sleeps when nothing changes and nothing animates; SIGTERM or SIGINT closes it

@@ -197,14 +197,7 @@ impl Explorer {
             resonance::pin_label(old, Some(now)),
             old.solver.legend()
         ));
-        let pct = |o: f64, n: f64| {
-            let d = 100.0 * (n - o) / o;
-            if d.is_finite() {
-                format!("{d:+.1} %")
-            } else {
-                String::new()
-            }
-        };
+        let pct = |o: f64, n: f64| crate::units::change_pct(o, n).unwrap_or_default();
         egui::Grid::new("compare")
             .num_columns(4)
             .striped(true)
@@ -231,6 +224,10 @@ impl Explorer {
                     let (a, b) = (old.params.backbone.name(), now.params.backbone.name());
                     row(ui, "friction law", a.into(), b.into(), String::new());
                 }
+                if old.params.coupling != now.params.coupling {
+                    let (a, b) = (old.params.coupling.name(), now.params.coupling.name());
+                    row(ui, "coupling", a.into(), b.into(), String::new());
+                }
                 for which in [Amp::A1, Amp::A2] {
                     let shown = |c: &Curve| {
                         let k = Scale::of(c, st);
@@ -254,15 +251,9 @@ impl Explorer {
                     );
                     row(ui, "  where", place(a), place(b), dx);
                 }
+                // the state the readouts show
                 let at = |c: &Curve| {
-                    let p = c.points.iter().min_by(|a, b| {
-                        (a.gamma - st.selected_gamma)
-                            .abs()
-                            .total_cmp(&(b.gamma - st.selected_gamma).abs())
-                    })?;
-                    p.solutions
-                        .iter()
-                        .max_by(|a, b| a.a1.total_cmp(&b.a1))
+                    super::views::selected_solution(std::slice::from_ref(c), st.selected_gamma)
                         .cloned()
                 };
                 if let (Some(a), Some(b)) = (at(old), at(now)) {

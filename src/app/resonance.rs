@@ -381,18 +381,11 @@ const MARKED_CURVES: usize = 4;
 /// as (γ, a); none where the curve only rises or falls over the range (its top is at an end,
 /// where the range, not the damper, decides it).
 pub fn peak(c: &Curve, which: Amp) -> Option<(f64, f64)> {
-    let v: Vec<(f64, f64)> = c
-        .points
-        .iter()
-        .filter_map(|p| {
-            let a = p.solutions.iter().map(|s| which.of(s)).reduce(f64::max)?;
-            a.is_finite().then_some((p.gamma, a))
-        })
-        .collect();
-    v.windows(3)
-        .filter(|w| w[1].1 >= w[0].1 && w[1].1 > w[2].1)
-        .map(|w| w[1])
-        .max_by(|a, b| a.1.total_cmp(&b.1))
+    let amp: fn(&SteadyState) -> f64 = match which {
+        Amp::A1 => |s| s.a1,
+        Amp::A2 => |s| s.a2,
+    };
+    crate::model::claims::interior_peak(c, amp)
 }
 
 /// The peak marks of the current curves: both amplitudes for one curve (and for the first

@@ -3,6 +3,7 @@
 use egui::Ui;
 
 use super::{Explorer, gpu, torture};
+use crate::model::DamperParams;
 
 /// The eframe application around the explorer.
 pub struct ExplorerApp {
@@ -19,7 +20,6 @@ pub struct ExplorerApp {
 #[derive(Default)]
 pub struct FrameStats {
     last_start: Option<std::time::Instant>,
-    started: Option<std::time::Instant>,
     /// Seconds between the starts of consecutive frames.
     intervals: Vec<f64>,
     /// Seconds of the explorer's own work in each frame (layout and painting submitted).
@@ -30,7 +30,7 @@ pub struct FrameStats {
     generation: Option<u64>,
     /// Parameter sets the panel has had, newest last, with when each first appeared (a
     /// bounded record): a drag's latency is from there to its curves on screen.
-    asked: std::collections::VecDeque<(String, std::time::Instant)>,
+    asked: std::collections::VecDeque<(DamperParams, std::time::Instant)>,
     /// Seconds from a parameter set's first frame to the first curves of it (or of a newer
     /// one) on screen.
     latency: Vec<f64>,
@@ -40,7 +40,7 @@ pub struct FrameStats {
     /// Whether the last frame's curves were the full answer (none before the first frame).
     settled: Option<bool>,
     /// The last frame's parameters, and when they last changed.
-    last_params: Option<String>,
+    last_params: Option<DamperParams>,
     last_change: Option<std::time::Instant>,
 }
 
@@ -66,28 +66,34 @@ impl FrameStats {
         if self.work.len() < FRAMES_KEPT {
             self.work.push(began.elapsed().as_secs_f64());
         }
-        self.started = self.started.or(Some(began));
         let now = std::time::Instant::now();
-        self.note_params(format!("{:?}", explorer.state.params), began);
+        // the first curve's parameters, as the solve will make them (a family's first value)
+        if let Some(asked) = explorer
+            .state
+            .solve_inputs()
+            .ok()
+            .and_then(|i| i.specs.first().map(|s| s.params))
+        {
+            self.note_params(asked, began);
+        }
         let generation = explorer.generation();
         if self.generation.is_some_and(|g| g != generation) {
             self.updates += 1;
-            let shown = explorer.curves.first().map(|c| format!("{:?}", c.params));
-            self.note_shown(shown, now);
+            self.note_shown(explorer.curves.first().map(|c| c.params), now);
         }
         self.generation = Some(generation);
         self.note_settled(explorer.settled(), now);
     }
 
-    /// The parameters of a frame (as text) that began at `began`.
-    fn note_params(&mut self, asked: String, began: std::time::Instant) {
+    /// The parameters of a frame that began at `began`.
+    fn note_params(&mut self, asked: DamperParams, began: std::time::Instant) {
         // a change since the last frame (not since the last set answered: that one is gone
         // from `asked` once its curves came)
-        if self.last_params.as_ref() != Some(&asked) {
+        if self.last_params != Some(asked) {
             if self.asked.len() == ASKED_KEPT {
                 self.asked.pop_front();
             }
-            self.asked.push_back((asked.clone(), began));
+            self.asked.push_back((asked, began));
             self.last_change = Some(began);
             self.last_params = Some(asked);
         }
@@ -95,7 +101,7 @@ impl FrameStats {
 
     /// New curves on screen at `now`, of the parameters `shown`: that set and every older one
     /// are answered.
-    fn note_shown(&mut self, shown: Option<String>, now: std::time::Instant) {
+    fn note_shown(&mut self, shown: Option<DamperParams>, now: std::time::Instant) {
         if let Some(shown) = shown
             && let Some(k) = self.asked.iter().position(|(a, _)| *a == shown)
         {
@@ -353,7 +359,7 @@ fn without_source_location(msg: &str) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::{FrameStats, without_source_location};
+    use super::{DamperParams, FrameStats, without_source_location};
 
     #[test]
     fn frame_statistics_report_the_rate_the_work_and_the_new_curves() {
@@ -396,20 +402,25 @@ mod tests {
         use std::time::{Duration, Instant};
         let t0 = Instant::now();
         let at = |ms: u64| t0 + Duration::from_millis(ms);
+        let set = |p: f64| DamperParams {
+            p,
+            ..DamperParams::default()
+        };
+        let (a, b) = (set(6e4), set(7e4));
         let mut s = FrameStats::default();
         s.note_settled(true, at(0));
         // a drag: A at 0 ms, B at 10 ms; B's preview on screen at 30 ms
-        s.note_params("A".into(), at(0));
+        s.note_params(a, at(0));
         s.note_settled(false, at(0));
-        s.note_params("B".into(), at(10));
-        s.note_shown(Some("B".into()), at(30));
+        s.note_params(b, at(10));
+        s.note_shown(Some(b), at(30));
         assert_eq!(s.latency, [0.020]);
         // the drag has ended: B stays, frame after frame, until its full answer at 200 ms
         for ms in [40, 50, 100] {
-            s.note_params("B".into(), at(ms));
+            s.note_params(b, at(ms));
             s.note_settled(false, at(ms));
         }
-        s.note_shown(Some("B".into()), at(200));
+        s.note_shown(Some(b), at(200));
         s.note_settled(true, at(200));
         assert_eq!(s.latency, [0.020], "the full answer is not a new latency");
         assert_eq!(s.to_settled, [0.190], "from the last change, at 10 ms");

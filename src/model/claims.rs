@@ -14,7 +14,7 @@ pub struct Claim {
 
 /// The resonance peak of one amplitude: its largest interior local maximum (γ, value), if the
 /// curve has one; a curve that only falls from the low end of the range has none.
-fn interior_peak(c: &Curve, amp: fn(&SteadyState) -> f64) -> Option<(f64, f64)> {
+pub fn interior_peak(c: &Curve, amp: fn(&SteadyState) -> f64) -> Option<(f64, f64)> {
     let top: Vec<(f64, f64)> = c
         .points
         .iter()

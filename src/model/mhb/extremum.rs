@@ -508,7 +508,7 @@ fn best_solved(mhb: &Mhb, figure: Figure<'_>, gamma: f64) -> Option<Peak> {
 /// The trace's solver: H chosen to a looser tolerance where it is chosen per point.
 fn coarse_of(solver: &MhbSolver) -> Option<MhbSolver> {
     let settings = solver.mhb.settings;
-    if settings.harmonics.is_some() || TRACE_TOL_FACTOR <= 1.0 {
+    if settings.harmonics.is_some() {
         return None;
     }
     let mut mhb = solver.mhb.clone();
@@ -601,8 +601,7 @@ fn trace_with(
         // the coarse trace's point solved to the tolerance, to climb from
         let fine;
         let (v, s) = if coarse.is_some() {
-            let f = mhb.solve_near(s, omega).ok()?;
-            fine = f;
+            fine = mhb.solve_near(s, omega).ok()?;
             (mhb.figure(figure, &fine.lay, &fine.u, omega), &fine)
         } else {
             (v, s)
