@@ -357,3 +357,27 @@ fn cells_without_a_steady_state_are_marked_with_the_reason() {
     assert!(r.reasons[0].1.contains("slip"), "{:?}", r.reasons);
     assert!(r.cell(3, 0).unwrap().value.is_some());
 }
+
+/// Candidates from another search are confirmed best first, and a later one whose confirmed
+/// value beats the first's wins: a candidate whose claimed value is far too high (γ = 3, where
+/// a1 is small) must not keep the answer from the resonance's.
+#[test]
+fn a_confirmed_candidate_that_beats_the_first_one_wins() {
+    let p = DamperParams::default();
+    let band = Band::parse_range("0.05:5").unwrap();
+    let study = Study::new(Objective::PeakA1, band, hb()).unwrap();
+    let solver = solver_for(&p, &hb()).unwrap();
+    let a1 = |g: f64| {
+        solver
+            .solve_at(g)
+            .solutions
+            .iter()
+            .map(|s| s.a1)
+            .fold(f64::NAN, f64::max)
+    };
+    let e = study.confirm_candidates(&p, &[(3.0, 100.0), (0.9, 50.0), (1.5, 10.0)]);
+    assert_eq!(e.gamma, Some(0.9), "{e:?}");
+    let v = e.value.unwrap();
+    assert!(rel(v, a1(0.9)) < 1e-12, "{v} against {}", a1(0.9));
+    assert!(a1(0.9) > 2.0 * a1(3.0) && a1(0.9) > a1(1.5));
+}

@@ -286,33 +286,119 @@ fn hill_agrees_with_the_simulation_in_the_jump_region() {
     }
 }
 
+/// Cases whose stability the simulation tells: from rest it settles, within a few hundred
+/// periods, on the one motion the balance finds, so that motion is stable and Hill's verdict
+/// must say so (not `None`, not "unstable"): the paper's data through the resonance in both
+/// couplings, a stiff short shaft (its own resonance far above, the discs in microslip), a
+/// light ring, a heavy ring in viscous oil below its jump region, the cap with and without a
+/// mean torque. The unstable side of the set is the
+/// jump region's middle branch and the upper branch below 0.53 (tests above).
 #[test]
-fn below_the_jump_region_the_motion_the_simulation_settles_on_is_called_stable() {
-    // Hill's method alone called these unstable (a pair of exponents near (+0.60 ± 0.92i)ω once
-    // its basis passes the resonant harmonic); the simulation from rest settles onto them in a
-    // dozen periods
-    let p = DamperParams {
-        i3: 1.0,
-        c: 1000.0,
-        ..Default::default()
-    };
-    let solver = solver_for(&p, &mhb_spec(None)).unwrap();
-    for g in [0.095, 0.15, 0.2] {
-        let pt = solver.solve_at(g);
-        assert_eq!(pt.solutions.len(), 1, "γ = {g}: {:?}", pt.why);
-        let s = &pt.solutions[0];
-        let r = sim(&p, g);
-        assert!(r.converged, "γ = {g}: the simulation did not settle");
-        assert!(
-            rel(s.a1, r.a1) < 0.02 && rel(s.a2, r.a2) < 0.02,
-            "γ = {g}: balance {} {}, simulation {} {}",
-            s.a1,
-            s.a2,
-            r.a1,
-            r.a2
-        );
-        assert_eq!(s.stable, Some(true), "γ = {g}");
+fn hill_calls_the_motions_the_simulation_settles_on_stable() {
+    use damper_explorer::model::Coupling;
+    let paper = DamperParams::default();
+    let cases = [
+        ("the paper's data", paper, vec![0.36, 0.89, 1.15, 2.0]),
+        (
+            "the housing coupling",
+            DamperParams {
+                coupling: Coupling::Housing,
+                ..paper
+            },
+            vec![0.89, 1.15],
+        ),
+        (
+            "a stiff short shaft (g = 10¹² N/m², l = 1 mm, d = 0.1 m)",
+            DamperParams {
+                g: 1e12,
+                l: 1e-3,
+                d: 0.1,
+                ..paper
+            },
+            vec![0.36, 1.15],
+        ),
+        (
+            "a light ring (I3 = 10⁻⁶ kg m²)",
+            DamperParams { i3: 1e-6, ..paper },
+            vec![0.89, 1.15],
+        ),
+        (
+            "the cap",
+            DamperParams {
+                backbone: Backbone::Capped,
+                ..paper
+            },
+            vec![0.36, 0.89],
+        ),
+        // Hill's method alone called these unstable (a pair of exponents near
+        // (+0.60 ± 0.92i)ω once its basis passes the resonant harmonic); the simulation from
+        // rest settles onto them in a dozen periods
+        (
+            "a heavy ring in viscous oil below its jump region",
+            DamperParams {
+                i3: 1.0,
+                c: 1000.0,
+                ..paper
+            },
+            vec![0.095, 0.15, 0.2],
+        ),
+        (
+            "the cap with Mm = 20 N m",
+            DamperParams {
+                backbone: Backbone::Capped,
+                mm: 20.0,
+                ..paper
+            },
+            vec![0.36, 0.89],
+        ),
+    ];
+    for (name, p, gammas) in cases {
+        let solver = solver_for(&p, &mhb_spec(None)).unwrap();
+        for g in gammas {
+            let pt = solver.solve_at(g);
+            assert_eq!(pt.solutions.len(), 1, "{name}, γ = {g}: {:?}", pt.why);
+            let s = &pt.solutions[0];
+            let r = sim(&p, g);
+            assert!(
+                r.converged,
+                "{name}, γ = {g}: the simulation did not settle"
+            );
+            assert!(
+                rel(s.a1, r.a1) < 0.02 && rel(s.a2, r.a2) < 0.02,
+                "{name}, γ = {g}: balance {} {}, simulation {} {}",
+                s.a1,
+                s.a2,
+                r.a1,
+                r.a2
+            );
+            assert_eq!(s.stable, Some(true), "{name}, γ = {g}");
+        }
     }
+}
+
+/// A family solved with its progress reported gives the same curves as without, and the
+/// reports count every point once, the last one all of them.
+#[test]
+fn a_reported_family_solve_counts_its_points_and_changes_nothing() {
+    use damper_explorer::model::sweep::{solve_family, solve_family_reporting};
+    use std::sync::Mutex;
+    let specs: Vec<CurveSpec> = family_curves().into_iter().take(3).collect();
+    let grid = GammaGrid::new(0.05, 5.0, 1500, false).unwrap();
+    let spec = mhb_spec(None);
+    let reports = Mutex::new(Vec::new());
+    let reported = solve_family_reporting(&specs, &grid, &spec, &|done, total| {
+        reports.lock().unwrap().push((done, total))
+    })
+    .unwrap();
+    assert_eq!(reported, solve_family(&specs, &grid, &spec).unwrap());
+    let mut reports = reports.into_inner().unwrap();
+    let all = specs.len() * grid.n;
+    assert!(reports.len() > specs.len(), "{} reports", reports.len());
+    assert!(reports.iter().all(|&(_, total)| total == all));
+    reports.sort();
+    reports.dedup();
+    assert!(reports.len() > specs.len(), "each count once: {reports:?}");
+    assert_eq!(reports.last().map(|r| r.0), Some(all));
 }
 
 #[test]

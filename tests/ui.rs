@@ -329,6 +329,7 @@ fn an_exported_picture_keeps_the_pinned_curves() {
         damper_explorer::app::headless::Scene {
             pinned: before.curves.clone(),
             design: None,
+            progress: None,
         },
         w,
         h,
@@ -1631,7 +1632,7 @@ fn a_long_status_stops_short_of_the_solve_time() {
 #[test]
 fn a_long_render_says_first_that_it_solves() {
     use damper_explorer::app::state::Family;
-    let long = AppState {
+    let mut long = AppState {
         family: Some(Family {
             key: "p".into(),
             values: vec![6e4, 8e4],
@@ -1639,6 +1640,7 @@ fn a_long_render_says_first_that_it_solves() {
         gamma_points: 8000,
         ..AppState::default()
     };
+    long.params.backbone = damper_explorer::model::Backbone::Capped;
     let dir = std::env::temp_dir().join(format!("de-long-render-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let stderr = |state: Option<&AppState>| {
@@ -1651,11 +1653,19 @@ fn a_long_render_says_first_that_it_solves() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         String::from_utf8_lossy(&o.stderr).into_owned()
     };
+    let t = std::time::Instant::now();
     let said = stderr(Some(&long));
     assert!(
         said.contains("render: solving 2 curve(s) of 8000 points first"),
         "{said}"
     );
+    // its progress, which a log (not a terminal) gets from 3 s on (4.6 s here)
+    if t.elapsed().as_secs_f64() > 4.0 {
+        assert!(
+            said.contains("render: solving: 100% (16000/16000)"),
+            "{said}"
+        );
+    }
     assert!(!stderr(None).contains("render: solving"));
     let _ = std::fs::remove_dir_all(&dir);
 }

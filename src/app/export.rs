@@ -31,6 +31,7 @@ impl Explorer {
         let scene = headless::Scene {
             pinned: self.pinned.clone(),
             design: (picture == Picture::Explorer).then(|| self.design.for_picture()),
+            progress: None,
         };
         let [width, height] = self.png_size;
         let out = path.clone();

@@ -37,6 +37,8 @@ pub fn render_png(
 pub struct Scene {
     pub pinned: Vec<Curve>,
     pub design: Option<Design>,
+    /// Told (points done, points in all) as the state's curves are solved.
+    pub progress: Option<std::sync::Arc<dyn Fn(usize, usize) + Send + Sync>>,
 }
 
 /// As [`render_png`], with the window's `scene`.
@@ -77,7 +79,17 @@ pub fn render_with(
         animate: false,
         ..state.clone()
     };
-    let mut w = Window::new(gpu, still, width, height, Rendering::Predictable)?;
+    let progress = scene
+        .progress
+        .unwrap_or_else(|| std::sync::Arc::new(|_, _| {}));
+    let mut w = Window::reporting(
+        gpu,
+        still,
+        width,
+        height,
+        Rendering::Predictable,
+        progress.as_ref(),
+    )?;
     w.explorer.plot_only = picture == Picture::Plot;
     w.explorer.pinned = scene.pinned;
     if let Some(d) = scene.design {
@@ -122,6 +134,18 @@ impl Window {
         height: u32,
         rendering: Rendering,
     ) -> Result<Window, String> {
+        Window::reporting(gpu, state, width, height, rendering, &|_, _| {})
+    }
+
+    /// As [`Window::new`], the state's solve telling `progress` (points done, points in all).
+    pub fn reporting(
+        gpu: &Gpu,
+        state: AppState,
+        width: u32,
+        height: u32,
+        rendering: Rendering,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<Window, String> {
         let max = gpu.device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(format!(
@@ -136,7 +160,7 @@ impl Window {
         gpu::install(&gpu.device, FORMAT, &mut egui_renderer)?;
         let texture = target_texture(&gpu.device, "explorer offscreen", width, height, FORMAT);
         let view = texture.create_view(&Default::default());
-        let mut explorer = Explorer::offscreen(state);
+        let mut explorer = Explorer::offscreen_reporting(state, progress);
         explorer.own_ui_meshes();
         Ok(Window {
             explorer,

@@ -331,10 +331,28 @@ impl Explorer {
         Explorer::with_solving(state, None, true)
     }
 
+    /// As [`Explorer::offscreen`], its first solve telling `progress` (points done, points in
+    /// all) as it goes: a long render's progress bar.
+    pub fn offscreen_reporting(
+        state: AppState,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Explorer {
+        let mut app = Explorer::unsolved(state, None, true);
+        app.solve_now(progress);
+        app.solve_if_needed();
+        app
+    }
+
     fn with_solving(state: AppState, persist: Option<PathBuf>, synchronous: bool) -> Explorer {
+        let mut app = Explorer::unsolved(state, persist, synchronous);
+        app.solve_if_needed();
+        app
+    }
+
+    fn unsolved(state: AppState, persist: Option<PathBuf>, synchronous: bool) -> Explorer {
         let family_text = panel::family_values_text(&state);
         let history = history::History::new(&state);
-        let mut app = Explorer {
+        Explorer {
             state,
             curves: Vec::new(),
             solved: None,
@@ -380,9 +398,7 @@ impl Explorer {
             preview: false,
             synchronous,
             dragging: false,
-        };
-        app.solve_if_needed();
-        app
+        }
     }
 
     /// What the resonance plot draws faded behind the current curves.

@@ -80,6 +80,19 @@ impl Explorer {
         self.overlay_generation += 1;
     }
 
+    /// Solves the current inputs here and now, telling `progress` as chunks finish; inputs
+    /// that cannot be solved are left to [`Explorer::solve_if_needed`] to explain.
+    pub(super) fn solve_now(&mut self, progress: &(dyn Fn(usize, usize) + Sync)) {
+        let Ok(inputs) = self.state.solve_inputs() else {
+            return;
+        };
+        let t = Instant::now();
+        let result =
+            sweep::solve_family_reporting(&inputs.specs, &inputs.grid, &inputs.solver, progress)
+                .map_err(|e| e.to_string());
+        self.show(inputs, result, t.elapsed().as_secs_f64(), false);
+    }
+
     /// Re-solves when the parameters, the family, the grid or the solver changed; keeps the
     /// last good curves (and says why) when the new inputs cannot be solved.
     pub fn solve_if_needed(&mut self) {

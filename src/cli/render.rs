@@ -2,7 +2,9 @@
 
 use clap::Args;
 use std::path::PathBuf;
+use std::sync::Arc;
 
+use super::study_args::Progress;
 use super::sweep_cmd::MhbArgs;
 use super::{CliError, ParamArgs};
 use crate::app::state::{AppState, Family, SolverChoice};
@@ -72,7 +74,8 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         None => state(&args.params, &args.solver, args.gamma)?,
     };
     state.dark = !args.light;
-    // a long solve is said before it starts: the picture comes only at its end
+    // a long solve is said before it starts, and its progress shown as it goes: the picture
+    // comes only at its end
     if let Ok(inputs) = state.solve_inputs() {
         let t = inputs.expected_seconds();
         if t > LONG_SOLVE_SECONDS {
@@ -85,8 +88,14 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             );
         }
     }
+    let progress = Arc::new(Progress::new("render: solving"));
+    let report = {
+        let progress = progress.clone();
+        Arc::new(move |done, total| progress.update(done, total))
+    };
     if svg {
-        let explorer = crate::app::Explorer::offscreen(state);
+        let explorer = crate::app::Explorer::offscreen_reporting(state, report.as_ref());
+        progress.finish();
         if let Some(e) = &explorer.solve_error {
             return Err(CliError::Run(format!("cannot solve: {e}")));
         }
@@ -99,8 +108,21 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     } else {
         crate::app::headless::Picture::Explorer
     };
-    crate::app::headless::render_png(&state, args.width, args.height, picture, &args.out)
-        .map_err(CliError::Run)
+    let scene = crate::app::headless::Scene {
+        progress: Some(report),
+        ..Default::default()
+    };
+    let done = crate::app::headless::render_png_with(
+        &state,
+        scene,
+        args.width,
+        args.height,
+        picture,
+        &args.out,
+    )
+    .map_err(CliError::Run);
+    progress.finish();
+    done
 }
 
 /// A solve expected to take longer than this is announced on stderr [s].

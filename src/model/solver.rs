@@ -118,6 +118,16 @@ pub fn solve_curve(
     grid: &GammaGrid,
     solver: &SolverSpec,
 ) -> Result<Curve, ModelError> {
+    solve_curve_reporting(spec, grid, solver, &|_| {})
+}
+
+/// As [`solve_curve`], telling `points_done` the points of each finished chunk.
+pub fn solve_curve_reporting(
+    spec: &CurveSpec,
+    grid: &GammaGrid,
+    solver: &SolverSpec,
+    points_done: &dyn Fn(usize),
+) -> Result<Curve, ModelError> {
     grid.validate()?;
     let derived = spec.params.derived()?;
     let s = solver_for(&spec.params, solver)?;
@@ -126,7 +136,7 @@ pub fn solve_curve(
         params: spec.params,
         derived,
         solver: s.kind(),
-        points: s.sweep(grid),
+        points: s.sweep_reporting(grid, points_done),
     })
 }
 

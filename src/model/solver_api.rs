@@ -23,8 +23,14 @@ pub trait SteadySolver: Send + Sync {
     fn plan<'a>(&'a self, grid: &GammaGrid) -> Box<dyn SweepPlan + 'a>;
     /// Every steady state at each γ of the grid, in order.
     fn sweep(&self, grid: &GammaGrid) -> Vec<Point> {
+        self.sweep_reporting(grid, &|_| {})
+    }
+    /// As [`SteadySolver::sweep`], telling `points_done` how many points each finished chunk
+    /// held (a progress bar's steps; the points are the same).
+    fn sweep_reporting(&self, grid: &GammaGrid, points_done: &dyn Fn(usize)) -> Vec<Point> {
         let mut all = Vec::with_capacity(grid.n);
         let _ = for_each_chunk(self.plan(grid).as_ref(), grid.n, |mut c| {
+            points_done(c.len());
             all.append(&mut c);
             Ok::<(), ()>(())
         });

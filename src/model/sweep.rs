@@ -2,11 +2,12 @@
 
 use rayon::prelude::*;
 use serde::Deserialize;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::ModelError;
 use super::grid::{Curve, CurveSpec, GammaGrid, Point};
 use super::params::{DamperParams, Key};
-use super::solver::{SolverSpec, SteadySolver, for_each_chunk, solve_curve};
+use super::solver::{SolverSpec, SteadySolver, for_each_chunk, solve_curve_reporting};
 
 /// Solves every curve of a family, the curves in parallel.
 pub fn solve_family(
@@ -14,9 +15,23 @@ pub fn solve_family(
     grid: &GammaGrid,
     solver: &SolverSpec,
 ) -> Result<Vec<Curve>, ModelError> {
+    solve_family_reporting(specs, grid, solver, &|_, _| {})
+}
+
+/// As [`solve_family`], telling `progress` (points done, points in all) as each chunk of any
+/// curve finishes: from any thread, the count rising by a chunk at a time.
+pub fn solve_family_reporting(
+    specs: &[CurveSpec],
+    grid: &GammaGrid,
+    solver: &SolverSpec,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<Curve>, ModelError> {
+    let total = specs.len().saturating_mul(grid.n);
+    let done = AtomicUsize::new(0);
+    let points_done = |k: usize| progress(done.fetch_add(k, Ordering::Relaxed) + k, total);
     specs
         .par_iter()
-        .map(|s| solve_curve(s, grid, solver))
+        .map(|s| solve_curve_reporting(s, grid, solver, &points_done))
         .collect()
 }
 
