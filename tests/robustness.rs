@@ -821,7 +821,7 @@ fn preset_text() -> impl Strategy<Value = String> {
     proptest::collection::vec(line, 0..30).prop_map(|v| v.join("\n"))
 }
 
-/// FNV-1a over the text, low 24 bits: the link's documented check (README, "Links"), written
+/// FNV-1a over the text, low 24 bits: the link's documented check (`src/app/link.rs`), written
 /// again here so that random bodies get past it.
 fn signed_link(body: &str) -> String {
     let h = body.bytes().fold(0x811c_9dc5u32, |h, b| {

@@ -3,7 +3,8 @@
 //! names only what differs from the paper's data.
 //!
 //! Format (version 2): `dx2:` then `KEY=VALUE` fields joined by `;`, then `~` and six hex
-//! digits of a check (FNV-1a over everything before the `~`), e.g. `dx2:p=1.2e5;x=rpm~3f09a1`.
+//! digits of a check (the low 24 bits of FNV-1a, 32 bits, over everything before the `~`),
+//! e.g. `dx2:p=1.2e5;x=rpm~3f09a1`.
 //! Fields: the parameters by their CLI keys (SI), `cp` and `bb` (coupling, backbone), `fam`
 //! (KEY:V1,V2,…), `gr` (γ MIN,MAX,N), `lg` (log γ, 0 or 1), `sel` (selected γ), `x` (gamma, hz,
 //! rpm), `o` (engine order), `au` (a, urad, deg), `la`, `s1`, `s2` (log a, show a1, show a2).

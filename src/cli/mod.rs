@@ -35,6 +35,8 @@
 //!   converged and saying why. Multi-harmonic band studies trace the band coarsely and keep the
 //!   climb's harmonics: cells move by up to 0.5 % (nearer the simulation) and fewer are flagged
 //!   `partial`. A long sweep streams its first rows at once (its first ranges are shorter).
+//! - `render` shows the progress of its solve on stderr (`render: solving: 40% (6400/16000)`),
+//!   as `map` does, after announcing a solve expected to pass 5 s.
 //!
 //! # Synopsis
 //!
@@ -212,6 +214,39 @@
 //! - Negligible mean torque: a mean torque on the discs below 10⁻⁹ of their slip torque counts
 //!   as none: the capped backbone answers every point of gross slip with Mm = 10⁻³⁰⁰ … 10⁻⁹ N m
 //!   as with Mm = 10⁻⁶ (to 10⁻³).
+//!
+//! # Budgets
+//!
+//! What bounds each accepted input, and what it costs (CPU seconds, user + system, of the
+//! release build on the project's 2-core machine, 2026-12-24, the other core busy):
+//!
+//! - Counts are capped where they are parsed: γ grids 10⁶ points (`GammaGrid::MAX_POINTS`),
+//!   maps 512 × 512 cells, `optimize --scan` 10⁵, shards 4096, the explorer's families 12
+//!   curves of 20 000 points, `simulate --max-steps` 10¹⁰.
+//! - A γ point: the closed form 0.02 µs (a quartic's roots); first-harmonic balance 3 µs
+//!   (continuation with capped steps and Newton iterations); multi-harmonic balance 0.13 ms on
+//!   the paper's data (`sweep --gamma 0.05:5:100000`: 12.6 s, its CSV included), at most
+//!   H = 81 harmonics and a bounded Newton: the dearest point found, H = 81 with the cap, the
+//!   housing coupling and Mm = 45 N m at γ = 0.05, 0.73 s and "no steady state" with the
+//!   reason. The property tests (`tests/robustness.rs`) hold every point of their random sets
+//!   (over the accepted ranges, and key by key over the whole box) under a 2 s tripwire, and a
+//!   multi-harmonic point with H chosen per point under 20 s alone (2 s within a short sweep).
+//! - A γ of `simulate`: 1.5 ms at γ = 0.9 from rest; the step budget (`--max-steps`, 10⁷ by
+//!   default) stops a run at about 3 s: p = 10⁸, μ = 2 at γ = 0.3, where the friction chatters,
+//!   2.7 s and its reason.
+//! - `sweep`: the points' sum over both cores, streamed (the first rows within a second):
+//!   10⁵ points of the paper's data 12.6 s, by `hb` or the closed form 3.1–3.2 s (the output's
+//!   formatting); the cap with Mm = 30 N m, 2 000 points 3.3 s, so about 30 min at 10⁶.
+//! - `map`: a band study a cell (a trace of the band by the cell's solver): 8 × 8 cells with
+//!   the cap by `hb` 0.64 s; 32 × 32 by multi-harmonic balance 46 s (`bench`'s `map_mhb_32`),
+//!   so about 3 h at 512 × 512, with progress, and shards to spread it (`cluster-script`).
+//! - `optimize`: the scan's points and the refinement, each a band study or a point:
+//!   work-discs at γ = 0.3 with the cap 0.05 s by default, 1.0 s with `--scan 100000 --solver
+//!   hb`; a band study with the cap and a mean torque is dear: peak-a1 over Mm = 1…2 N m with
+//!   `--scan 3` takes 15.4 s, about 5 s a scan point, with progress.
+//! - `render`: the state's curves (`app::solve::expected_seconds` estimates them first and a
+//!   solve over 5 s is announced, then shown by a progress bar): the paper's data 0.2 s; 12
+//!   curves of 20 000 points with the cap and Mm = 10 N m, the largest the state accepts, 188 s.
 
 mod bench;
 mod cluster_script;
