@@ -6,7 +6,7 @@
 //! "render_frame_1600x1000": {…}, "ui_frame_1600x1000": {…}, "ui_frame_1600x1000_egui_wgpu": {…},
 //! "map_closed_form_256": {…}, "map_closed_form_256_gpu": {…}, "map_mhb_32": {…},
 //! "optimize_pressure_capped": {…}, "optimize_pressure_capped_mhb": {…},
-//! "optimize_pressure_capped_mhb_limited": {…}, "mhb_continuation": {…}}` (a workload of more than 5 s is timed three times). The render and UI frames and the GPU
+//! "optimize_pressure_capped_mhb_limited": {…}, "mhb_continuation": {…}, "runup_50s": {…}}` (a workload of more than 5 s is timed three times). The render and UI frames and the GPU
 //! map need a GPU adapter and say `{"skipped": why}` without one (`ui_frame_1600x1000_egui_wgpu`
 //! is the same frame with every egui triangle left to egui-wgpu, for comparison). `cargo bench`
 //! runs the same workloads under criterion.
@@ -224,6 +224,7 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
                 Ok(())
             }),
         },
+        runup_workload()?,
         mhb_workload()?,
         map_workload()?,
         map_mhb_workload()?,
@@ -231,6 +232,26 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
         optimize_mhb_workload()?,
         optimize_limited_workload()?,
     ])
+}
+
+/// A 50 s run-up of the engine preset from 1 000 to 6 000 rpm at 100 rpm/s in order 2 (through
+/// its resonance at about 2 970 rpm), from the steady state at 1 000 rpm, order-tracked.
+fn runup_workload() -> Result<Workload, ModelError> {
+    use crate::model::time_domain::runup::{RunUpSpec, run_up};
+    let engine = crate::model::sweep::preset("engine")?.base(&DamperParams::default())?;
+    let spec = RunUpSpec::new(1_000.0, 6_000.0, 100.0, 2.0);
+    Ok(Workload {
+        name: "runup_50s",
+        run: Box::new(move || {
+            let mut rows = 0usize;
+            let s = model(run_up(&engine, &spec, &AtomicBool::new(false), |_| {
+                rows += 1;
+                std::ops::ControlFlow::Continue(())
+            }))?;
+            black_box((s, rows));
+            Ok(())
+        }),
+    })
 }
 
 /// The explorer's multi-harmonic curve of the paper's data: 500 γ over [0.05, 5], H chosen per

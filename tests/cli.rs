@@ -646,3 +646,108 @@ fn render_writes_an_svg_of_the_resonance_plot() {
     assert!(svg.texts.iter().any(|s| s == "A [µrad]"), "{:?}", svg.texts);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn runup_writes_its_rows_and_a_summary_against_the_steady_state() {
+    let o = run(&[
+        "runup", "--from", "30000", "--to", "48000", "--rate", "10000", "--order", "2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["run"]["order"], 2.0);
+    assert_eq!(v["run"]["start"], "settled");
+    assert_eq!(v["params"]["p"], 6e4);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len() as u64, v["summary"]["rows"].as_u64().unwrap());
+    // a row each revolution after the first window: 18 000 rpm at 10 000 rpm/s, 1.8 s
+    let revs = v["run"]["revolutions"].as_f64().unwrap();
+    assert!(
+        (rows.len() as f64 - (revs - 8.0)).abs() <= 2.0,
+        "{} rows",
+        rows.len()
+    );
+    let rpm: Vec<f64> = rows.iter().map(|r| r["rpm"].as_f64().unwrap()).collect();
+    assert!(rpm.windows(2).all(|w| w[1] > w[0]), "speeds rise");
+    for k in [
+        "time_s",
+        "gamma",
+        "a1",
+        "a2",
+        "a1_half_peak_to_peak",
+        "a2_half_peak_to_peak",
+    ] {
+        assert!(rows[0][k].is_f64(), "rows[0].{k}");
+    }
+    let s = &v["summary"];
+    assert_eq!(s["steady_peak"]["solver"], "mhb");
+    let ratio = s["peak_over_steady"].as_f64().unwrap();
+    assert!(ratio > 0.99 && ratio <= 1.001, "{ratio}");
+    assert!(s["why"].is_null());
+    // the peak is a row's
+    let peak = s["peak"]["a1"].as_f64().unwrap();
+    assert!(rows.iter().any(|r| r["a1"].as_f64() == Some(peak)));
+    // the coast-down runs the range the other way; CSV rows with the summary on stderr
+    let o = run(&[
+        "runup",
+        "--from",
+        "30000",
+        "--to",
+        "48000",
+        "--rate",
+        "10000",
+        "--order",
+        "2",
+        "--coast-down",
+        "--format",
+        "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout.clone()).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("time_s,rpm,gamma,a1,a2,a1_half_peak_to_peak,a2_half_peak_to_peak")
+    );
+    let first: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(first[1] < 48_000.0 && first[1] > 47_000.0, "{first:?}");
+    assert!(stderr(&o).starts_with("runup: {"), "{}", stderr(&o));
+}
+
+#[test]
+fn runup_refuses_bad_input_naming_it() {
+    for (args, word) in [
+        (vec!["--rate", "0"], "rate"),
+        (vec!["--rate", "-5"], "rate"),
+        (vec!["--rate", "nan"], "rate"),
+        (vec!["--order", "100"], "order"),
+        (vec!["--to", "30000"], "two different speeds"),
+        (vec!["--from", "-1"], "from"),
+        (vec!["--rate", "1e-6"], "revolutions"),
+        (vec!["--window", "0"], "--window"),
+        (vec!["--window", "-3"], "--window"),
+        (vec!["--start", "moving"], "--start"),
+        (vec!["--samples-per-rev", "4"], "--samples-per-rev"),
+    ] {
+        let mut all = vec![
+            "runup", "--from", "30000", "--to", "48000", "--rate", "1000", "--order", "2",
+        ];
+        // later flags override: clap takes the last of a repeated flag only where allowed, so
+        // each case replaces its own flag's value
+        for pair in args.chunks(2) {
+            if let Some(i) = all.iter().position(|a| *a == pair[0]) {
+                all[i + 1] = pair[1];
+            } else {
+                all.extend_from_slice(pair);
+            }
+        }
+        let o = run(&all);
+        assert_eq!(o.status.code(), Some(2), "{all:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(word), "{all:?}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "{all:?}");
+    }
+}

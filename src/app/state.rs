@@ -206,16 +206,17 @@ impl AppState {
         Ok(())
     }
 
-    /// Loads a preset: the paper's data (keeping the variant switches) and its family.
+    /// Loads a preset: the paper's data with the preset's parameters (keeping the variant
+    /// switches) and its family.
     pub fn apply_preset(&mut self, name: &str) -> Result<(), ModelError> {
         let p = sweep::preset(name)?;
         let coupling = self.params.coupling;
         let backbone = self.params.backbone;
-        self.params = DamperParams {
+        self.params = p.base(&DamperParams {
             coupling,
             backbone,
             ..DamperParams::default()
-        };
+        })?;
         self.family = p.vary.map(|key| Family {
             key,
             values: p.values.clone(),

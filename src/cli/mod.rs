@@ -35,6 +35,8 @@
 //!   converged and saying why. Multi-harmonic band studies trace the band coarsely and keep the
 //!   climb's harmonics: cells move by up to 0.5 % (nearer the simulation) and fewer are flagged
 //!   `partial`. A long sweep streams its first rows at once (its first ranges are shorter).
+//! - New: `runup` (run-up and coast-down, order-tracked, against the steady state) and the
+//!   `engine` preset.
 //! - `render` shows the progress of its solve on stderr (`render: solving: 40% (6400/16000)`),
 //!   as `map` does, after announcing a solve expected to pass 5 s.
 //!
@@ -74,6 +76,9 @@
 //! damper-explorer optimize --over KEY=MIN:MAX --objective NAME [--band GA:GB | --at G]
 //!                          [same parameter flags as sweep] [--solver …] [--scan N]
 //!                          [--scale auto|linear|log] [--format json|csv] [--out FILE]
+//! damper-explorer runup --from RPM --to RPM --rate RPM_PER_S --order N [--coast-down]
+//!                       [same parameter flags as sweep] [--start settled|rest] [--window REVS]
+//!                       [--samples-per-rev N] [--max-steps N] [--format json|csv] [--out FILE]
 //! ```
 //!
 //! `map`, `merge`, `cluster-script`, `optimize` and `objectives` and their files are documented
@@ -83,7 +88,8 @@
 //!
 //! - `KEY` is one of `p, mu, c, m0, mm, r, h1, h2, l, d, i1, i2, i3, g`, in SI units (accepted
 //!   ranges: model docs §10). A preset sets up a family of curves (`paper`, `fig3`…`fig6`, kept in
-//!   `assets/presets.toml`); `--set` then applies to every curve of it. The default γ grid is
+//!   `assets/presets.toml`; `engine`: the paper's damper scaled to engine speeds, its curves the
+//!   paper's in γ with ω0 = 646.7 rad/s); `--set` then applies to every curve of it. The default γ grid is
 //!   `0.05:5:500`. `--gamma G` with one value is one point.
 //! - The default solver is multi-harmonic balance (`mhb`). `--solver closed-form` is the paper's
 //!   quartic (`printed` + `microslip` only, Mm ignored: it moves the loop, not the amplitudes;
@@ -150,6 +156,28 @@
 //! - `link` prints the link of the state the flags give (the same flags as `render`, `--gamma`
 //!   the selected γ), for scripts and slides. `render` and `link` take the solver flags too, so a
 //!   multi-harmonic picture or link is one command.
+//!
+//! # `runup`
+//!
+//! The engine's speed ramps from `--from` to `--to` (`--coast-down`: the other way) at `--rate`
+//! rpm/s while its order `--order` drives the damper; the response is order-tracked (model:
+//! `model::time_domain::runup`): a row each revolution, over a window of `--window` revolutions
+//! (8). `--start settled` (the default) holds the first speed until the tracked amplitudes settle;
+//! `rest` starts from rest as the ramp begins. At most 10⁶ revolutions; `--max-steps` as
+//! `simulate`.
+//!
+//! - JSON: `{"params": {…}, "run": {"from_rpm", "to_rpm", "rate_rpm_per_s", "order", "start",
+//!   "window_revolutions", "samples_per_revolution", "seconds", "revolutions"}, "rows": [{"time_s",
+//!   "rpm", "gamma", "a1", "a2", "a1_half_peak_to_peak", "a2_half_peak_to_peak"}, …],
+//!   "summary": {"rows", "peak": {"a1", "rpm", "time_s"}, "steady_peak": {"a1", "rpm",
+//!   "solver"}, "peak_over_steady", "peak_shift_rpm", "settle_revolutions", "settled", "steps",
+//!   "events", "why"}}`, the rows streamed as they come. a1, a2: order N's amplitude of φ1, φ2
+//!   over φst; the half peak-to-peak over the window's last revolution. `steady_peak`: the
+//!   largest a1 of the steady states not known to be unstable over the run's speed range (the
+//!   default solver, 400 points, the top by a parabola); `peak_shift_rpm` = the run's peak speed
+//!   minus the steady peak's (positive: later in a run-up, earlier in a coast-down).
+//! - CSV: `time_s,rpm,gamma,a1,a2,a1_half_peak_to_peak,a2_half_peak_to_peak`, the summary's
+//!   JSON on stderr after `runup: `.
 //!
 //! # Exit codes and files
 //!
@@ -257,6 +285,7 @@ mod merge;
 mod objectives;
 mod optimize;
 mod render;
+mod runup;
 mod simulate;
 mod study_args;
 mod sweep_cmd;
@@ -309,6 +338,9 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Integrate the equations of motion from rest to steady state at one γ or a sweep.
     Simulate(SimulateArgs),
+    /// Run the engine up (or coast it down) through a speed range at a constant rate: the
+    /// order-tracked response, against the steady state.
+    Runup(runup::RunUpArgs),
     /// Render the whole explorer (or its resonance plot) offscreen to a PNG, with the window's code.
     Render(RenderArgs),
     /// Print the link of the state the parameter flags give (open it with --open LINK).
@@ -332,7 +364,7 @@ pub enum Command {
 /// Parameter flags shared by every command that solves.
 #[derive(Args, Debug, Clone, Default)]
 pub struct ParamArgs {
-    /// A preset from assets/presets.toml (paper, fig3, fig4, fig5, fig6).
+    /// A preset from assets/presets.toml (paper, fig3, fig4, fig5, fig6, engine).
     #[arg(long)]
     pub preset: Option<String>,
     /// Override a parameter for every curve, SI units: p, mu, c, m0, mm, r, h1, h2, l, d, i1, i2, i3, g.
@@ -520,6 +552,7 @@ pub fn run(command: &Command) -> Result<(), CliError> {
     match command {
         Command::Sweep(a) => sweep_cmd::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Runup(a) => runup::run(a),
         Command::Render(a) => render::run(a),
         Command::Link(a) => link::run(a),
         Command::Presets => presets(),

@@ -57,6 +57,9 @@ pub fn for_each_point<E>(
 pub struct Preset {
     pub name: String,
     pub title: String,
+    /// Parameters set on the paper's data first (`KEY=VALUE`, SI), as `--set` would.
+    #[serde(default)]
+    pub set: Vec<String>,
     /// The parameter the family varies; none for a single curve.
     #[serde(default)]
     pub vary: Option<String>,
@@ -95,6 +98,7 @@ pub fn parse_presets(text: &str) -> Result<Vec<Preset>, ModelError> {
     })?;
     for p in &file.preset {
         p.vary_key()?;
+        p.base(&DamperParams::default())?;
     }
     Ok(file.preset)
 }
@@ -126,8 +130,19 @@ impl Preset {
         }
     }
 
-    /// The curves of this preset, starting from `base` and then applying `overrides`
-    /// (`KEY=VALUE` each) to every curve.
+    /// `base` with the preset's own parameters set.
+    pub fn base(&self, base: &DamperParams) -> Result<DamperParams, ModelError> {
+        let mut p = *base;
+        for a in &self.set {
+            p.apply_assignment(a)
+                .map_err(|e| ModelError::Malformed(format!("preset '{}': {e}", self.name)))?;
+        }
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The curves of this preset, starting from `base` with the preset's own parameters, and
+    /// then applying `overrides` (`KEY=VALUE` each) to every curve.
     pub fn curves(
         &self,
         base: &DamperParams,
@@ -140,6 +155,7 @@ impl Preset {
             params.validate()?;
             Ok(CurveSpec { label, params })
         };
+        let base = &self.base(base)?;
         let vary = self.vary_key()?;
         if let Some(k) = vary {
             // overriding the varied key would give identical curves under the family's labels

@@ -9,11 +9,13 @@ pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
 }
 
-/// Every curve of every shipped preset.
+/// Every curve of the paper's presets (its data and Figs. 3–6; not the engine preset, the
+/// paper's curves again at other speeds).
 pub fn family_curves() -> Vec<CurveSpec> {
     sweep::presets()
         .unwrap()
         .iter()
+        .filter(|p| p.set.is_empty())
         .flat_map(|p| p.curves(&DamperParams::default(), &[]).unwrap())
         .collect()
 }

@@ -11,6 +11,7 @@
 mod analysis;
 mod convergence;
 mod events;
+pub mod runup;
 
 use rayon::prelude::*;
 use std::collections::VecDeque;
@@ -20,7 +21,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use super::ModelError;
 use super::friction::Friction;
 use super::hysteresis::Element;
-use super::ode::{self, State};
+use super::ode::{self, State, Step};
 use super::params::{Coupling, DamperParams, Derived};
 use analysis::{Run, Sample};
 use events::Event;
@@ -138,24 +139,192 @@ pub struct SimResult {
     pub events: usize,
 }
 
+/// The excitation's phase over τ: θ(τ) = order · α(τ), where the crank angle α starts at α0
+/// from τ0 with rate dα/dτ = `rate` and changes that rate by `accel` a unit of τ (a steady
+/// simulation: θ = τ exactly).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Profile {
+    order: f64,
+    tau0: f64,
+    alpha0: f64,
+    rate: f64,
+    accel: f64,
+}
+
+impl Profile {
+    const STEADY: Profile = Profile {
+        order: 1.0,
+        tau0: 0.0,
+        alpha0: 0.0,
+        rate: 1.0,
+        accel: 0.0,
+    };
+
+    fn alpha(&self, tau: f64) -> f64 {
+        let s = tau - self.tau0;
+        self.alpha0 + s * (self.rate + 0.5 * self.accel * s)
+    }
+
+    /// dα/dτ at τ.
+    fn alpha_rate(&self, tau: f64) -> f64 {
+        self.rate + self.accel * (tau - self.tau0)
+    }
+}
+
 struct System<'a> {
     p: &'a DamperParams,
     d: &'a Derived,
     omega: f64,
     housing: f64,
+    profile: Profile,
 }
 
 impl System<'_> {
+    fn new<'a>(p: &'a DamperParams, d: &'a Derived, omega: f64) -> System<'a> {
+        System {
+            p,
+            d,
+            omega,
+            housing: if p.coupling == Coupling::Housing {
+                1.0
+            } else {
+                0.0
+            },
+            profile: Profile::STEADY,
+        }
+    }
+
     fn rhs(&self, tau: f64, y: &State, m: f64) -> State {
         let (d, w) = (self.d, self.omega);
         let s = w * w * d.phi_st;
         let v_oil = w * d.phi_st * (y[3] + self.housing * y[1]);
+        let excitation = (self.profile.order * self.profile.alpha(tau)).cos();
         [
             y[1],
-            (d.z * tau.cos() + d.b - d.p1 * v_oil - m / d.iz) / s,
+            (d.z * excitation + d.b - d.p1 * v_oil - m / d.iz) / s,
             y[3],
             (-d.n * v_oil + m / self.p.i2) / s,
         ]
+    }
+}
+
+/// The integration with the friction element: accepted steps, each cut at the element's first
+/// branch event, which [`Stepper::commit`] then applies.
+struct Stepper<'a> {
+    sys: System<'a>,
+    elem: Element,
+    phi_st: f64,
+    rtol: f64,
+    atol: f64,
+    dead_band: f64,
+    /// The longest step (a sample's spacing: the dense output stays accurate between samples).
+    h_max: f64,
+    tau: f64,
+    y: State,
+    f0: State,
+    h: f64,
+}
+
+impl<'a> Stepper<'a> {
+    fn new(
+        sys: System<'a>,
+        elem: Element,
+        opts: &SimOptions,
+        h_max: f64,
+        tau: f64,
+        y: State,
+    ) -> Self {
+        let phi_st = sys.d.phi_st;
+        let mut st = Stepper {
+            sys,
+            elem,
+            phi_st,
+            rtol: opts.rtol,
+            atol: opts.atol,
+            dead_band: opts.dead_band,
+            h_max,
+            tau,
+            y,
+            f0: [0.0; 4],
+            h: h_max,
+        };
+        st.f0 = st.rhs_now();
+        st
+    }
+
+    fn torque(&self, x: f64) -> f64 {
+        self.elem.torque(x * self.phi_st)
+    }
+
+    fn rhs_now(&self) -> State {
+        self.sys.rhs(self.tau, &self.y, self.torque(self.y[0]))
+    }
+
+    fn step(&self, h: f64) -> Step {
+        ode::step(
+            &|t, yy| self.sys.rhs(t, yy, self.torque(yy[0])),
+            self.tau,
+            &self.y,
+            &self.f0,
+            h,
+            self.rtol,
+            self.atol,
+        )
+    }
+
+    /// The next accepted step and the branch event it ends at; `None` where the step size
+    /// would fall below 10⁻¹⁴ (of τ).
+    fn next(&mut self) -> Option<(Step, Option<Event>)> {
+        loop {
+            let s = self.step(self.h);
+            if s.err > 1.0 || !s.err.is_finite() {
+                self.h = ode::next_h(self.h, if s.err.is_finite() { s.err } else { 1e10 });
+                if self.h < 1e-14 {
+                    return None;
+                }
+                continue;
+            }
+            let event = events::first(&s, &self.elem, self.phi_st, self.dead_band);
+            // cut the step at the event (a step of zero length where it is at the start)
+            let s = match event {
+                Some(e) if e.at() * s.h > 1e-15 => self.step(e.at() * s.h),
+                Some(_) => self.step(0.0),
+                None => s,
+            };
+            return Some((s, event));
+        }
+    }
+
+    /// Moves to the end of `s` and applies its event (samples inside it, taken before, see
+    /// the branch it was taken on).
+    fn commit(&mut self, s: &Step, event: Option<Event>) {
+        let y_old = self.y;
+        self.tau = s.t1();
+        self.y = s.y1;
+        match event {
+            Some(Event::Reversal(_)) => {
+                // the turn: the extreme twist inside this last piece
+                let dir = self.elem.direction();
+                let x_ext = if s.h > 0.0 {
+                    s.at(events::turn(s, dir))[0]
+                } else {
+                    y_old[0]
+                };
+                self.elem.reverse(x_ext * self.phi_st);
+                self.f0 = self.rhs_now();
+            }
+            Some(Event::Rejoin(_)) => {
+                self.elem.rejoin();
+                self.f0 = self.rhs_now();
+            }
+            None => {
+                if self.elem.direction() == 0.0 && self.y[1].abs() > self.dead_band {
+                    self.elem.start_moving(self.y[1]);
+                }
+                self.f0 = s.f1;
+                self.h = ode::next_h(s.h, s.err).min(self.h_max);
+            }
+        }
     }
 }
 
@@ -204,36 +373,12 @@ pub fn simulate(
     }
     let d = params.derived()?;
     let omega = d.omega(gamma);
-    let sys = System {
-        p: params,
-        d: &d,
-        omega,
-        housing: if params.coupling == Coupling::Housing {
-            1.0
-        } else {
-            0.0
-        },
-    };
     let mut elem = Element::new(Friction::of(params, &d));
-    let torque = |e: &Element, x: f64| e.torque(x * d.phi_st);
     let ns = opts.samples;
     let dtau = 2.0 * PI / ns as f64;
-    let eps = opts.dead_band;
     // samples stay on the grid k·dtau, so every block of `ns` of them is one whole period
-    let (mut tau, mut y, mut next_sample) = initial(opts.start, dtau, &mut elem)?;
-    let step = |e: &Element, tau: f64, y: &State, f0: &State, h: f64| {
-        ode::step(
-            &|t, yy| sys.rhs(t, yy, torque(e, yy[0])),
-            tau,
-            y,
-            f0,
-            h,
-            opts.rtol,
-            opts.atol,
-        )
-    };
-    let mut f0 = sys.rhs(tau, &y, torque(&elem, y[0]));
-    let mut h = dtau;
+    let (tau, y, mut next_sample) = initial(opts.start, dtau, &mut elem)?;
+    let mut st = Stepper::new(System::new(params, &d, omega), elem, opts, dtau, tau, y);
     let keep = opts.average_periods.max(1) + 1;
     let mut periods: VecDeque<Vec<Sample>> = VecDeque::with_capacity(keep + 1);
     let mut current: Vec<Sample> = Vec::with_capacity(ns);
@@ -249,22 +394,10 @@ pub fn simulate(
     let mut steps_this_period = 0usize;
 
     while run.periods < opts.periods_max {
-        let s = step(&elem, tau, &y, &f0, h);
-        if s.err > 1.0 || !s.err.is_finite() {
-            h = ode::next_h(h, if s.err.is_finite() { s.err } else { 1e10 });
-            if h < 1e-14 {
-                return Err(ModelError::NoSolution(format!(
-                    "the simulation at γ = {gamma} needs a step below 1e-14 of a period"
-                )));
-            }
-            continue;
-        }
-        let event = events::first(&s, &elem, d.phi_st, eps);
-        // cut the step at the event (a step of zero length where it is at the start)
-        let s = match event {
-            Some(e) if e.at() * s.h > 1e-15 => step(&elem, tau, &y, &f0, e.at() * s.h),
-            Some(_) => step(&elem, tau, &y, &f0, 0.0),
-            None => s,
+        let Some((s, event)) = st.next() else {
+            return Err(ModelError::NoSolution(format!(
+                "the simulation at γ = {gamma} needs a step below 1e-14 of a period"
+            )));
         };
         run.steps += 1;
         steps_this_period += 1;
@@ -296,7 +429,7 @@ pub fn simulate(
             current.push(Sample {
                 tau: ts,
                 y: ys,
-                m: torque(&elem, ys[0]),
+                m: st.torque(ys[0]),
             });
             next_sample += 1;
             if current.len() == ns {
@@ -319,35 +452,10 @@ pub fn simulate(
                 }
             }
         }
-        let y_old = y;
-        tau = s.t1();
-        y = s.y1;
-        match event {
-            Some(Event::Reversal(_)) => {
-                // the turn: the extreme twist inside this last piece
-                let dir = elem.direction();
-                let x_ext = if s.h > 0.0 {
-                    s.at(events::turn(&s, dir))[0]
-                } else {
-                    y_old[0]
-                };
-                elem.reverse(x_ext * d.phi_st);
-                run.events += 1;
-                f0 = sys.rhs(tau, &y, torque(&elem, y[0]));
-            }
-            Some(Event::Rejoin(_)) => {
-                elem.rejoin();
-                run.events += 1;
-                f0 = sys.rhs(tau, &y, torque(&elem, y[0]));
-            }
-            None => {
-                if elem.direction() == 0.0 && y[1].abs() > eps {
-                    elem.start_moving(y[1]);
-                }
-                f0 = s.f1;
-                h = ode::next_h(s.h, s.err).min(dtau);
-            }
+        if event.is_some() {
+            run.events += 1;
         }
+        st.commit(&s, event);
         if converged_at.is_some_and(|c| run.periods >= c + opts.average_periods) {
             break;
         }

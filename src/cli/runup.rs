@@ -1,0 +1,217 @@
+//! `runup`: the engine run up (or coasted down) through a speed range at a constant rate, the
+//! response order-tracked, beside the steady state of the same range.
+
+use clap::Args;
+use serde_json::json;
+use std::io::Write;
+use std::ops::ControlFlow;
+use std::sync::atomic::AtomicBool;
+
+use super::{CliError, Format, Output, ParamArgs};
+use crate::model::DamperParams;
+use crate::model::grid::GammaGrid;
+use crate::model::solver::{SolverSpec, solver_for};
+use crate::model::time_domain::runup::{self, RunStart, RunUpSpec, RunUpSummary, Tracked};
+
+#[derive(Args, Debug)]
+pub struct RunUpArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// The speed the run starts at [rpm].
+    #[arg(long, allow_hyphen_values = true)]
+    pub from: f64,
+    /// The speed it ends at [rpm]; below --from for a coast-down.
+    #[arg(long, allow_hyphen_values = true)]
+    pub to: f64,
+    /// The ramp's rate [rpm/s].
+    #[arg(long, allow_hyphen_values = true)]
+    pub rate: f64,
+    /// The engine order that drives the damper (excitations a revolution; 0.5 to 48).
+    #[arg(long, allow_hyphen_values = true)]
+    pub order: f64,
+    /// Run the same range downwards: from --to to --from.
+    #[arg(long)]
+    pub coast_down: bool,
+    /// settled (the steady state at the first speed, held there until it settles) or rest.
+    #[arg(long, default_value = "settled", value_name = "settled|rest")]
+    pub start: String,
+    /// Revolutions an order-tracking window holds (1 to 256); a row each revolution.
+    #[arg(long, default_value_t = 8, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1..=256))]
+    pub window: usize,
+    /// Samples a revolution (8 to 4096; default 64 an excitation period, at least 32).
+    #[arg(long, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(8..=4096))]
+    pub samples_per_rev: Option<usize>,
+    /// The whole run's step budget (about 3 s at the default here).
+    #[arg(long, default_value_t = crate::model::time_domain::MAX_STEPS, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1_000..=10_000_000_000))]
+    pub max_steps: usize,
+    /// json (the run, its rows and a summary against the steady state) or csv (the rows; the
+    /// summary on stderr).
+    #[arg(long, default_value = "json")]
+    pub format: String,
+    /// Write here (atomically) instead of to standard output.
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+}
+
+/// Points of the steady-state curve the run is compared with.
+const STEADY_POINTS: usize = 400;
+
+/// The steady state's largest a1 over the run's speed range (every branch not known to be
+/// unstable, by the default solver) and where, between grid points by the parabola through
+/// the best one and its neighbours: (a1, rpm, the solver's name).
+fn steady_peak(
+    params: &DamperParams,
+    spec: &RunUpSpec,
+) -> Result<Option<(f64, f64, String)>, CliError> {
+    let d = params.derived()?;
+    let to_gamma = |rpm: f64| spec.order * 2.0 * std::f64::consts::PI * rpm / 60.0 / d.omega0;
+    let (lo, hi) = {
+        let (a, b) = (to_gamma(spec.from_rpm), to_gamma(spec.to_rpm));
+        (a.min(b), a.max(b))
+    };
+    let grid = GammaGrid::new(lo, hi, STEADY_POINTS, false)?;
+    let solver = solver_for(params, &SolverSpec::default())?;
+    let values: Vec<f64> = solver
+        .sweep(&grid)
+        .iter()
+        .map(|p| {
+            p.solutions
+                .iter()
+                .filter(|s| s.stable != Some(false) && s.a1.is_finite())
+                .map(|s| s.a1)
+                .fold(f64::NAN, f64::max)
+        })
+        .collect();
+    let Some(i) = (0..values.len())
+        .filter(|&i| !values[i].is_nan())
+        .max_by(|&i, &j| values[i].total_cmp(&values[j]))
+    else {
+        return Ok(None);
+    };
+    let (mut g, mut a1) = (grid.value(i), values[i]);
+    if i > 0 && i + 1 < values.len() {
+        let (l, m, r) = (values[i - 1], values[i], values[i + 1]);
+        let curv = l - 2.0 * m + r;
+        if curv < 0.0 {
+            // the vertex, within half a grid step of the best point
+            let t = (0.5 * (l - r) / curv).clamp(-0.5, 0.5);
+            g += t * (grid.value(i + 1) - grid.value(i - 1)) / 2.0;
+            a1 = m - 0.25 * (l - r) * t;
+        }
+    }
+    Ok(Some((
+        a1,
+        g / to_gamma(1.0),
+        solver.kind().name().to_string(),
+    )))
+}
+
+fn row_json(r: &Tracked) -> serde_json::Value {
+    json!({
+        "time_s": r.time, "rpm": r.rpm, "gamma": r.gamma, "a1": r.a1, "a2": r.a2,
+        "a1_half_peak_to_peak": r.a1_half_peak_to_peak,
+        "a2_half_peak_to_peak": r.a2_half_peak_to_peak,
+    })
+}
+
+const CSV_HEADER: &str = "time_s,rpm,gamma,a1,a2,a1_half_peak_to_peak,a2_half_peak_to_peak";
+
+fn summary_json(s: &RunUpSummary, steady: &Option<(f64, f64, String)>) -> serde_json::Value {
+    let peak = s
+        .peak
+        .map(|p| json!({"a1": p.a1, "rpm": p.rpm, "time_s": p.time}));
+    let steady_v = steady
+        .as_ref()
+        .map(|(a1, rpm, solver)| json!({"a1": a1, "rpm": rpm, "solver": solver}));
+    let (ratio, delay) = match (s.peak, steady) {
+        (Some(p), Some((a1, rpm, _))) => (Some(p.a1 / a1), Some(p.rpm - rpm)),
+        _ => (None, None),
+    };
+    json!({
+        "rows": s.rows, "peak": peak, "steady_peak": steady_v,
+        "peak_over_steady": ratio, "peak_shift_rpm": delay,
+        "settle_revolutions": s.settle_revs, "settled": s.settled,
+        "steps": s.steps, "events": s.events, "why": s.stopped,
+    })
+}
+
+pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
+    let format = Format::parse(&args.format)?;
+    let start = match args.start.as_str() {
+        "settled" => RunStart::Settled,
+        "rest" => RunStart::Rest,
+        s => {
+            return Err(CliError::Input(format!(
+                "--start {s}: allowed are settled and rest"
+            )));
+        }
+    };
+    let params = args.params.single()?;
+    let (from, to) = if args.coast_down {
+        (args.to, args.from)
+    } else {
+        (args.from, args.to)
+    };
+    let mut spec = RunUpSpec::new(from, to, args.rate, args.order);
+    spec.start = start;
+    spec.window_revs = args.window;
+    if let Some(n) = args.samples_per_rev {
+        spec.samples_per_rev = n;
+    }
+    spec.max_steps = args.max_steps;
+    spec.validate()?;
+    // the steady state first: it refuses what the model refuses, before the run's work
+    let steady = steady_peak(&params, &spec)?;
+    let mut out = Output::open(args.out.as_deref())?;
+    let mut written: Result<(), CliError> = Ok(());
+    match format {
+        Format::Json => {
+            let head = json!({
+                "params": params,
+                "run": {"from_rpm": spec.from_rpm, "to_rpm": spec.to_rpm,
+                        "rate_rpm_per_s": spec.rate, "order": spec.order,
+                        "start": args.start, "window_revolutions": spec.window_revs,
+                        "samples_per_revolution": spec.samples_per_rev,
+                        "seconds": spec.seconds(), "revolutions": spec.revolutions()},
+            });
+            let head = serde_json::to_string(&head).map_err(|e| CliError::Run(e.to_string()))?;
+            // the head's closing brace opens the rows instead
+            write!(out, "{},\"rows\":[", &head[..head.len() - 1]).map_err(CliError::from_write)?;
+        }
+        Format::Csv => writeln!(out, "{CSV_HEADER}").map_err(CliError::from_write)?,
+    }
+    let mut rows = 0usize;
+    let cancel = AtomicBool::new(false);
+    let summary = runup::run_up(&params, &spec, &cancel, |r| {
+        let line = match format {
+            Format::Json => format!("{}\n{}", if rows > 0 { "," } else { "" }, row_json(r)),
+            Format::Csv => format!(
+                "{},{},{},{},{},{},{}\n",
+                r.time, r.rpm, r.gamma, r.a1, r.a2, r.a1_half_peak_to_peak, r.a2_half_peak_to_peak
+            ),
+        };
+        rows += 1;
+        // a reader of a long run sees each row as it comes
+        match out
+            .write_all(line.as_bytes())
+            .and_then(|_| out.flush())
+            .map_err(CliError::from_write)
+        {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                written = Err(e);
+                ControlFlow::Break(())
+            }
+        }
+    })?;
+    written?;
+    let s = summary_json(&summary, &steady);
+    match format {
+        Format::Json => writeln!(out, "],\"summary\":{s}}}").map_err(CliError::from_write)?,
+        Format::Csv => eprintln!("runup: {s}"),
+    }
+    out.finish()
+}

@@ -1,0 +1,488 @@
+//! Run-up and coast-down: the engine's speed n ramps at a constant rate from n_a to n_b while
+//! its order N drives the damper, M(t) = M0 cos(N α(t)) + Mm with the crank angle
+//! α = 2π/60 ∫ n dt. The friction loop keeps its memory through the ramp, so the response is
+//! not the steady-state curve: at a finite rate the peak is lower and comes later, and in a
+//! jump region the run-up and the coast-down follow different branches.
+//!
+//! The equations are those of the steady simulation ([`super::simulate`]) in τ = ω0 t, the
+//! excitation's phase following the ramp. The motion is sampled at constant crank angle
+//! (`samples_per_rev` a revolution) and **order-tracked**: over a sliding window of
+//! `window_revs` whole revolutions, one revolution apart, order N's amplitude of each twist is
+//! read off its rate dx/dα (periodic even where a mean torque makes the twist drift) by a
+//! Hann-weighted Fourier sum at N, divided by N. With N·window_revs a whole number, a steady
+//! motion's other orders (its harmonics, multiples of N) and the drift leak nothing into it;
+//! along a ramp the window averages the amplitude over its revolutions (8 by default: at
+//! 1 000 rpm/s through 3 000 rpm, a window of 160 ms and 160 rpm). Each row also gives half
+//! the peak-to-peak twist over the window's last revolution.
+//!
+//! Bounded as the steady simulation is: a step budget for the whole run (`max_steps`), and at
+//! most [`MAX_REVOLUTIONS`] revolutions, checked before any work.
+
+use std::f64::consts::PI;
+use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::{Element, Profile, SimOptions, Stepper, System, convergence};
+use crate::model::friction::Friction;
+use crate::model::params::DamperParams;
+use crate::model::{ModelError, approx};
+
+/// The most revolutions one run may take (at 6 000 rpm, 2.8 h of engine time).
+pub const MAX_REVOLUTIONS: f64 = 1e6;
+
+/// How a run-up starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RunStart {
+    /// At rest, untwisted, the ramp starting at once (the response first builds up).
+    Rest,
+    /// From the steady state at n_a: the speed is held there until the tracked amplitudes
+    /// settle (as [`super::simulate`] settles), then the ramp starts.
+    #[default]
+    Settled,
+}
+
+/// One run-up or coast-down.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunUpSpec {
+    /// Speed at the start and at the end [rpm]; a coast-down where `to_rpm < from_rpm`.
+    pub from_rpm: f64,
+    pub to_rpm: f64,
+    /// The ramp's rate, its magnitude [rpm/s].
+    pub rate: f64,
+    /// The engine order that drives (excitations a revolution).
+    pub order: f64,
+    pub start: RunStart,
+    /// Revolutions an order-tracking window holds.
+    pub window_revs: usize,
+    /// Samples a revolution (the default: 64 an excitation period, see [`RunUpSpec::new`]).
+    pub samples_per_rev: usize,
+    /// The whole run's step budget (as `SimOptions::max_steps`).
+    pub max_steps: usize,
+}
+
+impl RunUpSpec {
+    /// A run from `from_rpm` to `to_rpm` at `rate` rpm/s driven by `order`, with the defaults:
+    /// from the steady state, windows of 8 revolutions, 64 samples an excitation period.
+    pub fn new(from_rpm: f64, to_rpm: f64, rate: f64, order: f64) -> RunUpSpec {
+        RunUpSpec {
+            from_rpm,
+            to_rpm,
+            rate,
+            order,
+            start: RunStart::Settled,
+            window_revs: 8,
+            samples_per_rev: samples_for(order),
+            max_steps: super::MAX_STEPS,
+        }
+    }
+
+    /// Revolutions the ramp takes: ∫ n dt / 60 = (n_b² − n_a²) / (120 rate).
+    pub fn revolutions(&self) -> f64 {
+        (self.to_rpm * self.to_rpm - self.from_rpm * self.from_rpm).abs() / (120.0 * self.rate)
+    }
+
+    /// Seconds the ramp takes.
+    pub fn seconds(&self) -> f64 {
+        (self.to_rpm - self.from_rpm).abs() / self.rate
+    }
+
+    /// Refuses a spec outside its ranges, naming what is wrong.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let bad = |what: String| Err(ModelError::Malformed(what));
+        for (name, v) in [("from", self.from_rpm), ("to", self.to_rpm)] {
+            if !(v.is_finite() && v > 0.0 && v <= 1e7) {
+                return bad(format!(
+                    "the speed --{name} {v} rpm must be above 0 and at most 1e7"
+                ));
+            }
+        }
+        if self.from_rpm == self.to_rpm {
+            return bad("a run-up needs two different speeds (--from, --to)".into());
+        }
+        if !(self.rate.is_finite() && self.rate > 0.0) {
+            return bad(format!(
+                "the ramp's rate --rate {} rpm/s must be above 0 (a coast-down is --to below \
+                 --from)",
+                self.rate
+            ));
+        }
+        if !(0.5..=48.0).contains(&self.order) {
+            return bad(format!(
+                "the engine order --order {} must be from 0.5 to 48",
+                self.order
+            ));
+        }
+        if !(1..=256).contains(&self.window_revs) {
+            return bad(format!(
+                "a window (--window) of {} revolutions: from 1 to 256",
+                self.window_revs
+            ));
+        }
+        if !(8..=4096).contains(&self.samples_per_rev) {
+            return bad(format!(
+                "{} samples a revolution (--samples-per-rev): from 8 to 4096",
+                self.samples_per_rev
+            ));
+        }
+        let revs = self.revolutions();
+        if revs > MAX_REVOLUTIONS {
+            return bad(format!(
+                "the ramp takes {} revolutions, more than the {} a run may take: a higher rate \
+                 or a narrower speed range",
+                approx(revs),
+                approx(MAX_REVOLUTIONS)
+            ));
+        }
+        if revs < (self.window_revs + 1) as f64 {
+            return bad(format!(
+                "the ramp takes {} revolutions, fewer than one order-tracking window of {} and \
+                 one more: a lower rate or a wider speed range",
+                approx(revs),
+                self.window_revs
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Samples a revolution for order N: 64 an excitation period, at least 32.
+pub fn samples_for(order: f64) -> usize {
+    ((64.0 * order).ceil() as usize).max(32)
+}
+
+/// One order-tracked row: the window's centre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tracked {
+    /// Time since the ramp started [s].
+    pub time: f64,
+    pub rpm: f64,
+    /// The excitation's frequency over ω0 there.
+    pub gamma: f64,
+    /// Order N's amplitude of φ1 and φ2 over φst.
+    pub a1: f64,
+    pub a2: f64,
+    /// Half the peak-to-peak twist over the window's last revolution, over φst.
+    pub a1_half_peak_to_peak: f64,
+    pub a2_half_peak_to_peak: f64,
+}
+
+/// What a run did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunUpSummary {
+    pub rows: usize,
+    /// The row of the largest a1.
+    pub peak: Option<Tracked>,
+    /// Revolutions held at n_a before the ramp (a settled start), and whether they settled.
+    pub settle_revs: usize,
+    pub settled: bool,
+    pub steps: usize,
+    pub events: usize,
+    /// Why the run ended before n_b, where it did.
+    pub stopped: Option<String>,
+}
+
+/// A sample at constant crank angle: the angle, dα/dτ there, the scaled state.
+#[derive(Clone, Copy)]
+struct AngleSample {
+    alpha: f64,
+    alpha_rate: f64,
+    tau: f64,
+    y: crate::model::ode::State,
+}
+
+/// Order `order`'s amplitude of twist `var` (0 or 2) over whole revolutions of samples, from
+/// its rate dx/dα, Hann-weighted.
+fn order_amplitude(samples: &[AngleSample], order: f64, var: usize) -> f64 {
+    let m = samples.len() as f64;
+    let (mut c, mut s, mut wsum) = (0.0, 0.0, 0.0);
+    for (j, smp) in samples.iter().enumerate() {
+        let w = (PI * (j as f64 + 0.5) / m).sin().powi(2);
+        let rate = smp.y[var + 1] / smp.alpha_rate;
+        let (sn, cs) = (order * smp.alpha).sin_cos();
+        c += w * rate * cs;
+        s += w * rate * sn;
+        wsum += w;
+    }
+    2.0 * c.hypot(s) / wsum / order
+}
+
+fn half_peak_to_peak(samples: &[AngleSample], var: usize) -> f64 {
+    let (lo, hi) = samples
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+            (lo.min(s.y[var]), hi.max(s.y[var]))
+        });
+    0.5 * (hi - lo)
+}
+
+/// Runs `spec` on `params`, handing each order-tracked row to `sink` as it comes (a `Break`
+/// ends the run there); `cancel` stops it.
+pub fn run_up(
+    params: &DamperParams,
+    spec: &RunUpSpec,
+    cancel: &AtomicBool,
+    mut sink: impl FnMut(&Tracked) -> ControlFlow<()>,
+) -> Result<RunUpSummary, ModelError> {
+    spec.validate()?;
+    let d = params.derived()?;
+    let omega0 = d.omega0;
+    // dα/dτ at a speed, and the ramp's change of it a unit of τ (τ = ω0 t)
+    let rate_at = |rpm: f64| 2.0 * PI * rpm / 60.0 / omega0;
+    let sign = (spec.to_rpm - spec.from_rpm).signum();
+    let accel = sign * 2.0 * PI * spec.rate / 60.0 / (omega0 * omega0);
+    let (b_from, b_to) = (rate_at(spec.from_rpm), rate_at(spec.to_rpm));
+    // the excitation's γ = N dα/dτ must be one the model accepts
+    for b in [b_from, b_to] {
+        crate::model::grid::GammaGrid::single(spec.order * b)?;
+    }
+    let per_rev = spec.samples_per_rev;
+    let dalpha = 2.0 * PI / per_rev as f64;
+    let h_max = dalpha / b_from.max(b_to);
+    let opts = SimOptions::default();
+    let mut sys = System::new(params, &d, omega0);
+    sys.profile = Profile {
+        order: spec.order,
+        tau0: 0.0,
+        alpha0: 0.0,
+        rate: b_from,
+        accel: if spec.start == RunStart::Rest {
+            accel
+        } else {
+            0.0
+        },
+    };
+    let elem = Element::new(Friction::of(params, &d));
+    let mut st = Stepper::new(sys, elem, &opts, h_max, 0.0, [0.0; 4]);
+    let window = spec.window_revs * per_rev;
+    let mut buf: std::collections::VecDeque<AngleSample> =
+        std::collections::VecDeque::with_capacity(window + per_rev);
+    let mut next_sample = 1usize;
+    let mut ramping = spec.start == RunStart::Rest;
+    let mut summary = RunUpSummary {
+        rows: 0,
+        peak: None,
+        settle_revs: 0,
+        settled: spec.start == RunStart::Rest,
+        steps: 0,
+        events: 0,
+        stopped: None,
+    };
+    let mut monitor = convergence::Monitor::new(opts.tol);
+    // a settled start holds n_a for at most as many excitation periods as a steady simulation
+    let settle_max = (opts.periods_max as f64 / spec.order).ceil() as usize;
+    let ramp_end = |p: &Profile| p.tau0 + (b_to - b_from) / accel;
+    let mut revs_done = 0usize;
+    loop {
+        let Some((s, event)) = st.next() else {
+            return Err(ModelError::NoSolution(format!(
+                "the run-up at {} rpm needs a step below 1e-14",
+                approx(60.0 * omega0 * st.sys.profile.alpha_rate(st.tau) / (2.0 * PI))
+            )));
+        };
+        summary.steps += 1;
+        if summary.steps >= spec.max_steps {
+            summary.stopped = Some(format!(
+                "the run's budget of {} integrator steps ran out after {revs_done} revolutions; \
+                 --max-steps raises it",
+                spec.max_steps
+            ));
+            break;
+        }
+        let mut finished = false;
+        loop {
+            let p = st.sys.profile;
+            let target = next_sample as f64 * dalpha - p.alpha0;
+            // τ where α reaches the sample's angle: ½ a s² + b s = c, without cancellation
+            let ts = p.tau0
+                + 2.0 * target / (p.rate + (p.rate * p.rate + 2.0 * p.accel * target).sqrt());
+            if ramping && ts > ramp_end(&p) {
+                finished = true;
+                break;
+            }
+            if ts > s.t1() {
+                break;
+            }
+            let y = s.at(if s.h > 0.0 { (ts - s.t0) / s.h } else { 1.0 });
+            buf.push_back(AngleSample {
+                alpha: next_sample as f64 * dalpha,
+                alpha_rate: p.alpha_rate(ts),
+                tau: ts,
+                y,
+            });
+            next_sample += 1;
+            if buf.len() > window {
+                buf.pop_front();
+            }
+            if !(next_sample - 1).is_multiple_of(per_rev) {
+                continue;
+            }
+            // a whole revolution more
+            revs_done += 1;
+            if cancel.load(Ordering::Relaxed) {
+                return Err(ModelError::NoSolution("cancelled".into()));
+            }
+            if buf.len() < window {
+                continue;
+            }
+            let samples: Vec<AngleSample> = buf.iter().copied().collect();
+            let (a1, a2) = (
+                order_amplitude(&samples, spec.order, 0),
+                order_amplitude(&samples, spec.order, 2),
+            );
+            if !ramping {
+                summary.settle_revs += 1;
+                let settled = monitor.settled((a1, a2), summary.settle_revs);
+                if settled || summary.settle_revs >= settle_max {
+                    summary.settled = settled;
+                    // the ramp starts here, from the angle and speed reached
+                    st.sys.profile = Profile {
+                        tau0: ts,
+                        alpha0: p.alpha(ts),
+                        accel,
+                        ..p
+                    };
+                    ramping = true;
+                    buf.clear();
+                }
+                continue;
+            }
+            let centre = &samples[samples.len() / 2];
+            let rate = st.sys.profile.alpha_rate(centre.tau);
+            let last = &samples[samples.len() - per_rev..];
+            let row = Tracked {
+                time: (centre.tau - st.sys.profile.tau0) / omega0,
+                rpm: 60.0 * omega0 * rate / (2.0 * PI),
+                gamma: spec.order * rate,
+                a1,
+                a2,
+                a1_half_peak_to_peak: half_peak_to_peak(last, 0),
+                a2_half_peak_to_peak: half_peak_to_peak(last, 2),
+            };
+            summary.rows += 1;
+            if summary.peak.is_none_or(|p| row.a1 > p.a1) {
+                summary.peak = Some(row);
+            }
+            if sink(&row).is_break() {
+                summary.stopped = Some("stopped by its reader".into());
+                return Ok(summary);
+            }
+        }
+        if event.is_some() {
+            summary.events += 1;
+        }
+        st.commit(&s, event);
+        if finished {
+            break;
+        }
+    }
+    Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Samples of a motion given by its rate dx/dα at constant crank angle along a ramp.
+    fn synthetic(
+        revs: usize,
+        per_rev: usize,
+        rate: impl Fn(f64) -> f64,
+        dxda: impl Fn(f64) -> f64,
+    ) -> Vec<AngleSample> {
+        (0..revs * per_rev)
+            .map(|j| {
+                let alpha = (j + 1) as f64 * 2.0 * PI / per_rev as f64;
+                let r = rate(alpha);
+                let mut y = [0.0; 4];
+                // u = dx/dτ = dx/dα · dα/dτ
+                y[1] = dxda(alpha) * r;
+                y[3] = 0.5 * dxda(alpha) * r;
+                AngleSample {
+                    alpha,
+                    alpha_rate: r,
+                    tau: 0.0,
+                    y,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn order_tracking_recovers_known_order_amplitudes_along_a_ramp() {
+        // x = 0.7 cos(2α + 0.3) + 0.2 cos(4α) + 0.05 cos(1.5α) + a drift, the speed
+        // ramping by a factor of three over the window: order 2 reads 0.7, order 4 0.2
+        let dxda = |a: f64| {
+            -1.4 * (2.0 * a + 0.3).sin() - 0.8 * (4.0 * a).sin() - 0.075 * (1.5 * a).sin() + 0.01
+        };
+        let s = synthetic(8, 128, |a| 0.1 + 0.2 * a / (16.0 * PI), dxda);
+        for (order, want) in [(2.0, 0.7), (4.0, 0.2), (1.5, 0.05)] {
+            let got = order_amplitude(&s, order, 0);
+            assert!((got - want).abs() < 1e-9, "order {order}: {got} for {want}");
+            let half = order_amplitude(&s, order, 2);
+            assert!(
+                (half - 0.5 * want).abs() < 1e-9,
+                "order {order}, φ2: {half}"
+            );
+        }
+        // an order that is not there reads nothing
+        assert!(order_amplitude(&s, 3.0, 0) < 1e-9);
+    }
+
+    #[test]
+    fn a_slowly_growing_order_reads_its_amplitude_at_the_window_centre() {
+        // amplitude rising linearly from 1 to 2 over the window: the Hann window, symmetric,
+        // reads the centre's 1.5 up to the second order of the slope
+        let m = 8.0 * 2.0 * PI;
+        let s = synthetic(
+            8,
+            128,
+            |_| 0.3,
+            |a| -(1.0 + a / m) * 2.0 * (2.0 * a).sin() + (1.0 / m) * (2.0 * a).cos(),
+        );
+        let got = order_amplitude(&s, 2.0, 0);
+        assert!((got - 1.5).abs() < 2e-3, "{got}");
+    }
+
+    #[test]
+    fn a_spec_outside_its_ranges_is_refused_by_name() {
+        let ok = RunUpSpec::new(30_000.0, 45_000.0, 1_000.0, 2.0);
+        assert!(ok.validate().is_ok());
+        for (spec, word) in [
+            (RunUpSpec { rate: 0.0, ..ok }, "rate"),
+            (
+                RunUpSpec {
+                    rate: f64::NAN,
+                    ..ok
+                },
+                "rate",
+            ),
+            (
+                RunUpSpec {
+                    to_rpm: 30_000.0,
+                    ..ok
+                },
+                "two different speeds",
+            ),
+            (
+                RunUpSpec {
+                    from_rpm: -1.0,
+                    ..ok
+                },
+                "from",
+            ),
+            (RunUpSpec { order: 0.2, ..ok }, "order"),
+            (RunUpSpec { rate: 1e-6, ..ok }, "revolutions"),
+            (RunUpSpec { rate: 1e12, ..ok }, "fewer than one"),
+            (
+                RunUpSpec {
+                    window_revs: 0,
+                    ..ok
+                },
+                "window",
+            ),
+        ] {
+            let e = spec.validate().unwrap_err().to_string();
+            assert!(e.contains(word), "{spec:?}: {e}");
+        }
+    }
+}

@@ -1,0 +1,229 @@
+//! Run-up and coast-down against the steady state that multi-harmonic balance finds: slow
+//! ramps track it, a jump region's two branches are followed one each way, fast ramps lower
+//! and delay the peak.
+
+mod common;
+use common::rel;
+
+use damper_explorer::model::grid::Solver;
+use damper_explorer::model::solver::{SolverSpec, solver_for};
+use damper_explorer::model::time_domain::runup::{RunStart, RunUpSpec, Tracked, run_up};
+use damper_explorer::model::{Backbone, DamperParams};
+use std::ops::ControlFlow;
+use std::sync::atomic::AtomicBool;
+
+fn rows(p: &DamperParams, spec: &RunUpSpec) -> Vec<Tracked> {
+    let mut out = Vec::new();
+    let s = run_up(p, spec, &AtomicBool::new(false), |r| {
+        out.push(*r);
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert!(s.stopped.is_none(), "{s:?}");
+    assert_eq!(s.rows, out.len());
+    out
+}
+
+/// Every steady a1 at γ by multi-harmonic balance, lowest first.
+fn steady(p: &DamperParams, gamma: f64) -> Vec<f64> {
+    let spec = SolverSpec::from(Some(Solver::MultiHarmonic));
+    let mut a1: Vec<f64> = solver_for(p, &spec)
+        .unwrap()
+        .solve_at(gamma)
+        .solutions
+        .iter()
+        .map(|s| s.a1)
+        .collect();
+    a1.sort_by(f64::total_cmp);
+    a1
+}
+
+/// The paper's data swept by order 2 through its resonance (γ 0.77–1.23) at 1 000 rpm/s up
+/// and down, and with the cap through γ 0.4–1.0: every 40th row within 1 % of the steady state
+/// at its γ (measured: 0.16 % at most).
+#[test]
+fn a_slow_run_up_and_coast_down_track_the_steady_state() {
+    let paper = DamperParams::default();
+    let capped = DamperParams {
+        backbone: Backbone::Capped,
+        ..paper
+    };
+    for (p, from, to) in [(paper, 30_000.0, 48_000.0), (capped, 15_600.0, 39_000.0)] {
+        for (a, b) in [(from, to), (to, from)] {
+            let spec = RunUpSpec::new(a, b, 1_000.0, 2.0);
+            let all = rows(&p, &spec);
+            assert!(all.len() > 1000, "{} rows", all.len());
+            let mut worst: f64 = 0.0;
+            for r in all.iter().step_by(40) {
+                let s = steady(&p, r.gamma);
+                assert_eq!(s.len(), 1, "{:?} at γ = {}", p.backbone, r.gamma);
+                worst = worst.max(rel(r.a1, s[0]));
+                assert!(
+                    rel(r.a1, s[0]) < 0.01,
+                    "{:?} {a} → {b} rpm at γ = {}: run {} steady {}",
+                    p.backbone,
+                    r.gamma,
+                    r.a1,
+                    s[0]
+                );
+            }
+            eprintln!("{:?} {a} → {b}: worst {worst:.2e}", p.backbone);
+        }
+    }
+}
+
+/// The jump region of a heavy ring in viscous oil (I3 = 1 kg m², C = 1000 N m s, three steady
+/// states for γ ≈ 0.39–0.82): the run-up stays on the lower branch and jumps up past its end,
+/// the coast-down stays on the upper one; each within 3 % of the branch balance finds.
+#[test]
+fn run_up_and_coast_down_follow_the_two_branches_of_a_jump_region() {
+    let p = DamperParams {
+        i3: 1.0,
+        c: 1000.0,
+        ..Default::default()
+    };
+    // order 2: γ = 0.3 at 11 720 rpm, 1.0 at 39 066 rpm
+    let up = rows(&p, &RunUpSpec::new(11_720.0, 39_066.0, 2_000.0, 2.0));
+    let down = rows(&p, &RunUpSpec::new(39_066.0, 11_720.0, 2_000.0, 2.0));
+    let at = |rs: &[Tracked], g: f64| {
+        *rs.iter()
+            .min_by(|a, b| (a.gamma - g).abs().total_cmp(&(b.gamma - g).abs()))
+            .unwrap()
+    };
+    for g in [0.6, 0.7, 0.75] {
+        let s = steady(&p, g);
+        assert_eq!(s.len(), 3, "γ = {g}: {s:?}");
+        let (u, d) = (at(&up, g), at(&down, g));
+        let (lower, upper) = (steady(&p, u.gamma)[0], *steady(&p, d.gamma).last().unwrap());
+        assert!(
+            rel(u.a1, lower) < 0.03,
+            "γ = {g}: run-up {} lower {lower}",
+            u.a1
+        );
+        assert!(
+            rel(d.a1, upper) < 0.03,
+            "γ = {g}: coast-down {} upper {upper}",
+            d.a1
+        );
+    }
+    // past the region's ends each has jumped onto the one branch left
+    for g in [0.9, 0.35] {
+        let s = steady(&p, g);
+        assert_eq!(s.len(), 1, "γ = {g}");
+        for (name, rs) in [("run-up", &up), ("coast-down", &down)] {
+            let r = at(rs, g);
+            assert!(
+                rel(r.a1, s[0]) < 0.03,
+                "{name} at γ = {g}: {} for {}",
+                r.a1,
+                s[0]
+            );
+        }
+    }
+}
+
+/// A fast run-up lowers the peak and moves it to a higher speed, more the faster it is; a
+/// fast coast-down meets its peak at a lower speed than the run-up (the paper's data, order 2,
+/// windows of 8 revolutions; measured at 3·10⁵ rpm/s: the run-up's peak 1.8 % lower and 900 rpm
+/// later than the steady state's, the coast-down's 0.04 % lower and 45 rpm earlier: the
+/// softening friction loop carries a falling sweep up its bent peak).
+#[test]
+fn a_fast_ramp_lowers_the_peak_and_moves_it_along_the_ramp() {
+    let p = DamperParams::default();
+    let peak = |a: f64, b: f64, rate: f64| {
+        let all = rows(&p, &RunUpSpec::new(a, b, rate, 2.0));
+        *all.iter().max_by(|x, y| x.a1.total_cmp(&y.a1)).unwrap()
+    };
+    let slow = peak(30_000.0, 48_000.0, 3_000.0);
+    let faster = peak(30_000.0, 48_000.0, 1e5);
+    let fast = peak(30_000.0, 48_000.0, 3e5);
+    let fast_down = peak(48_000.0, 30_000.0, 3e5);
+    assert!(
+        fast.a1 < 0.99 * slow.a1,
+        "fast {} slow {}",
+        fast.a1,
+        slow.a1
+    );
+    assert!(fast.a1 < faster.a1 && faster.a1 < slow.a1);
+    assert!(
+        fast.rpm > faster.rpm + 200.0,
+        "fast at {} faster {}",
+        fast.rpm,
+        faster.rpm
+    );
+    assert!(faster.rpm > slow.rpm, "{} {}", faster.rpm, slow.rpm);
+    assert!(
+        fast_down.rpm < fast.rpm - 500.0,
+        "down at {}",
+        fast_down.rpm
+    );
+}
+
+/// From rest the response builds up within the first windows (the paper's damping is heavy)
+/// and then tracks the run settled at the first speed; the run stops with its reason when the
+/// step budget runs out.
+#[test]
+fn a_run_from_rest_joins_the_settled_one_and_a_budget_stops_it_with_its_reason() {
+    let p = DamperParams::default();
+    let mut spec = RunUpSpec::new(30_000.0, 48_000.0, 10_000.0, 2.0);
+    spec.start = RunStart::Rest;
+    let rest = rows(&p, &spec);
+    spec.start = RunStart::Settled;
+    let settled = rows(&p, &spec);
+    assert_eq!(rest.len(), settled.len());
+    for (r, s) in rest.iter().zip(&settled).skip(16) {
+        assert!(rel(r.rpm, s.rpm) < 1e-9, "{} {}", r.rpm, s.rpm);
+        assert!(
+            rel(r.a1, s.a1) < 1e-3,
+            "at {} rpm: {} {}",
+            r.rpm,
+            r.a1,
+            s.a1
+        );
+    }
+    spec.max_steps = 5_000;
+    let s = run_up(&p, &spec, &AtomicBool::new(false), |_| {
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert!(
+        s.stopped.as_deref().is_some_and(|w| w.contains("budget")),
+        "{s:?}"
+    );
+    assert!(s.steps <= 5_000);
+}
+
+/// The engine preset is the paper's damper scaled to engine speeds: the same curves in γ (every
+/// non-dimensional group kept), ω0 lower by √160, and the explorer's preset menu sets the same
+/// parameters as the command line's `--preset engine`.
+#[test]
+fn the_engine_preset_has_the_papers_curves_at_engine_speeds() {
+    use damper_explorer::model::grid::GammaGrid;
+    let engine = damper_explorer::model::sweep::preset("engine")
+        .unwrap()
+        .base(&DamperParams::default())
+        .unwrap();
+    let paper = DamperParams::default();
+    let (de, dp) = (engine.derived().unwrap(), paper.derived().unwrap());
+    assert!(rel(dp.omega0 / de.omega0, 160f64.sqrt()) < 1e-12);
+    // order 2 at γ = 1 inside an engine's running range
+    let rpm = 60.0 * de.omega0 / (2.0 * std::f64::consts::PI) / 2.0;
+    assert!((800.0..6000.0).contains(&rpm), "{rpm}");
+    let spec = SolverSpec::from(Some(Solver::MultiHarmonic));
+    let grid = GammaGrid::new(0.05, 5.0, 40, false).unwrap();
+    let a = solver_for(&engine, &spec).unwrap().sweep(&grid);
+    let b = solver_for(&paper, &spec).unwrap().sweep(&grid);
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.solutions.len(), y.solutions.len(), "γ = {}", x.gamma);
+        for (s, t) in x.solutions.iter().zip(&y.solutions) {
+            assert!(
+                rel(s.a1, t.a1) < 1e-5 && rel(s.a2, t.a2) < 1e-5,
+                "γ = {}",
+                x.gamma
+            );
+        }
+    }
+    let mut state = damper_explorer::app::state::AppState::default();
+    state.apply_preset("engine").unwrap();
+    assert_eq!(state.params, engine);
+}
