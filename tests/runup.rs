@@ -124,14 +124,18 @@ fn run_up_and_coast_down_follow_the_two_branches_of_a_jump_region() {
 
 /// A fast run-up lowers the peak and moves it to a higher speed, more the faster it is; a
 /// fast coast-down meets its peak at a lower speed than the run-up (the paper's data, order 2,
-/// windows of 8 revolutions; measured at 3·10⁵ rpm/s: the run-up's peak 1.8 % lower and 900 rpm
+/// windows of 8 revolutions, not the default's fewer at fast rates; measured at 3·10⁵ rpm/s: the run-up's peak 1.8 % lower and 900 rpm
 /// later than the steady state's, the coast-down's 0.04 % lower and 45 rpm earlier: the
 /// softening friction loop carries a falling sweep up its bent peak).
 #[test]
 fn a_fast_ramp_lowers_the_peak_and_moves_it_along_the_ramp() {
     let p = DamperParams::default();
     let peak = |a: f64, b: f64, rate: f64| {
-        let all = rows(&p, &RunUpSpec::new(a, b, rate, 2.0));
+        let spec = RunUpSpec {
+            window_revs: 8,
+            ..RunUpSpec::new(a, b, rate, 2.0)
+        };
+        let all = rows(&p, &spec);
         *all.iter().max_by(|x, y| x.a1.total_cmp(&y.a1)).unwrap()
     };
     let slow = peak(30_000.0, 48_000.0, 3_000.0);
@@ -226,4 +230,26 @@ fn the_engine_preset_has_the_papers_curves_at_engine_speeds() {
     let mut state = damper_explorer::app::state::AppState::default();
     state.apply_preset("engine").unwrap();
     assert_eq!(state.params, engine);
+}
+
+/// More rows a revolution add rows between the whole revolutions and leave those unchanged.
+#[test]
+fn rows_between_revolutions_leave_the_whole_revolutions_rows_as_they_were() {
+    let p = DamperParams::default();
+    let one = RunUpSpec::new(30_000.0, 40_000.0, 20_000.0, 2.0);
+    let four = RunUpSpec {
+        rows_per_rev: 4,
+        ..one
+    };
+    let (a, b) = (rows(&p, &one), rows(&p, &four));
+    assert!(
+        b.len() >= 4 * a.len() - 4 && b.len() <= 4 * a.len(),
+        "{} {}",
+        a.len(),
+        b.len()
+    );
+    for (i, r) in a.iter().enumerate() {
+        assert_eq!(*r, b[4 * i], "row {i}");
+    }
+    assert!(b.windows(2).all(|w| w[1].rpm > w[0].rpm));
 }

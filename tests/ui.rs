@@ -1669,3 +1669,62 @@ fn a_long_render_says_first_that_it_solves() {
     assert!(!stderr(None).contains("render: solving"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Run up (the panel's button) simulates the first curve's design through the plot's range in
+/// the units' engine order and draws it over the curves, with its legend entry and its peak
+/// against the steady one in the status line; a change of the design hides it.
+#[test]
+fn a_run_up_is_drawn_over_the_curves_until_the_design_changes() {
+    let mut state = still();
+    state.apply_preset("engine").unwrap();
+    state.gamma_min = 0.5;
+    state.gamma_max = 1.5;
+    state.gamma_points = 60;
+    let mut h = harness_at(state, egui::vec2(1400.0, 1000.0), false);
+    settle(&mut h);
+    let series = |h: &Harness<'static, ExplorerApp>| {
+        h.state()
+            .explorer
+            .resonance_plot()
+            .map_or(0, |p| p.series.len())
+    };
+    let before = series(&h);
+    h.get_by_label("Run up").click();
+    for _ in 0..1000 {
+        h.step();
+        if h.state().explorer.runup_shown().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    h.run();
+    let e = &h.state().explorer;
+    let shown = e.runup_shown().expect("the run-up is on the plot");
+    let spec = shown.key.spec;
+    assert_eq!(spec.order, e.state.order);
+    assert!(spec.from_rpm < spec.to_rpm);
+    assert!(shown.rows.len() > 100, "{} rows", shown.rows.len());
+    assert!(
+        shown
+            .rows
+            .iter()
+            .all(|r| r.gamma >= 0.5 * (1.0 - 1e-9) && r.gamma <= 1.5 * (1.0 + 1e-9))
+    );
+    // both amplitudes shown: two lines more
+    assert_eq!(series(&h), before + 2);
+    let entries =
+        damper_explorer::app::resonance::legend_entries(&e.curves, e.behind(), e.state.dark);
+    assert!(
+        entries.iter().any(|x| x.text.starts_with("run-up at ")),
+        "{entries:?}"
+    );
+    let status = e.status().unwrap_or_default().to_string();
+    assert!(
+        status.starts_with("run-up at ") && status.contains("% of the steady peak"),
+        "{status}"
+    );
+    h.state_mut().explorer.state.params.p *= 1.2;
+    settle(&mut h);
+    assert!(h.state().explorer.runup_shown().is_none());
+    assert_eq!(series(&h), before);
+}

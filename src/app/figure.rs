@@ -45,7 +45,7 @@ pub fn resonance_svg(
         )
     };
     // the legend's rows first, so the plot gets what they leave
-    let entries = resonance::legend_entries(curves, behind);
+    let entries = resonance::legend_entries(curves, behind, dark);
     let row_h = FONT + 6.0;
     let mut texts = Vec::new();
     let mut swatches = Vec::new();

@@ -11,8 +11,8 @@
 //!
 //! `Explorer` owns every piece of state; each concern adds its methods in its own file: the solve
 //! cache (`solve`), the toolbar and its files (`toolbar`), image exports (`export`), validation
-//! (`validate`), the central view (`central`, `readouts`), the status line (`status`),
-//! persistence (`persist`) and the window (`window`).
+//! (`validate`), the run-up overlay (`runup`), the central view (`central`, `readouts`), the
+//! status line (`status`), persistence (`persist`) and the window (`window`).
 //!
 //! # What each part does
 //!
@@ -21,8 +21,12 @@
 //!   meaning, the paper's value as written, e.g. "0.60 × 10⁵ N/m²", whether it is an assumption)
 //!   and a reset; "Reset to the paper" (the data, family and γ grid; the view is kept); the
 //!   coupling and backbone switches; presets (the paper, Figs. 3–6); a family builder (the
-//!   parameter to vary and its values, one curve each); the γ range and its points. The whole
-//!   panel fits a 1366 × 768 window; what the plot shows is over the plot.
+//!   parameter to vary and its values, one curve each); the γ range and its points; below them
+//!   (scrolled to at 768 px) Run-up (`runup`): a rate in rpm/s (first offered: the plot's range in
+//!   20 s), coast down, Run up: the first curve's design run up or coasted down through the
+//!   plot's range in the units' engine order, simulated on a worker and order-tracked, drawn in
+//!   amber over the curves, its peak against the steady one in the status line; a change of the
+//!   design, the range or the order hides it. What the plot shows is over the plot.
 //! - Over the plot, left of the Resonance / Design switch: the units, a1 and a2, log a (each
 //!   choice a fixed width, so nothing moves as the units change). The frequency axis as the
 //!   paper's γ = ω/ω0, as the excitation frequency f = γω0/2π in Hz, or as the engine speed in rpm
@@ -208,6 +212,7 @@ mod persist;
 pub mod present;
 mod readouts;
 pub mod resonance;
+pub mod runup;
 mod solve;
 pub mod state;
 pub mod status;
@@ -288,6 +293,8 @@ pub struct Explorer {
     status: Option<Status>,
     validation: Option<Validation>,
     pub validated: Option<(DamperParams, Vec<SimResult>)>,
+    /// The run-up overlay's controls, its job and its last result.
+    pub runup: runup::RunUpPanel,
     /// The toolbar's file name (each button adds its own extension).
     pub file_path: String,
     /// Size in pixels of the PNG export.
@@ -380,6 +387,7 @@ impl Explorer {
             status: None,
             validation: None,
             validated: None,
+            runup: runup::RunUpPanel::default(),
             file_path: "damper".into(),
             png_size: [1600, 1000],
             export: None,
@@ -406,6 +414,7 @@ impl Explorer {
         resonance::Behind {
             pinned: &self.pinned,
             first_harmonic: &self.first_harmonic,
+            runup: self.runup_shown(),
         }
     }
 
@@ -549,7 +558,8 @@ impl Explorer {
             self.solve_if_needed();
             // the legend first, so the plot gets what its wrapped lines leave
             egui::Panel::bottom("legend").frame(side).show(ui, |ui| {
-                let entries = resonance::legend_entries(&self.curves, self.behind());
+                let entries =
+                    resonance::legend_entries(&self.curves, self.behind(), self.state.dark);
                 let note = resonance::legend_note(self.validation_shown().is_some());
                 central::legend_ui(ui, &entries, note);
                 // a picture of the plot alone says what it shows
@@ -591,6 +601,9 @@ impl Explorer {
                         ) {
                             self.status = Some(Status::Error(m));
                         }
+                        if self.present.is_none() {
+                            self.runup_ui(ui);
+                        }
                         self.sweet_spot_marker(ui, &sliders);
                     });
             });
@@ -600,6 +613,7 @@ impl Explorer {
         self.design
             .update(&self.state.params, &self.state.solver.spec(), &ctx);
         self.poll_validation();
+        self.poll_runup();
         self.poll_export();
         if self.present.is_none() {
             egui::Panel::top("toolbar")

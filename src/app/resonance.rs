@@ -5,6 +5,7 @@
 
 use std::sync::Arc;
 
+use super::runup::RunUpShown;
 use super::state::{AppState, ui_scale};
 use super::views::color;
 use crate::model::grid::Curve;
@@ -278,6 +279,8 @@ pub fn x_label(curves: &[Curve], state: &AppState) -> String {
 pub struct Behind<'a> {
     pub pinned: &'a [Curve],
     pub first_harmonic: &'a [Curve],
+    /// A run-up of the first curve's design, drawn over the curves.
+    pub runup: Option<&'a RunUpShown>,
 }
 
 impl<'a> Behind<'a> {
@@ -285,7 +288,37 @@ impl<'a> Behind<'a> {
         Behind {
             pinned,
             first_harmonic: &[],
+            runup: None,
         }
+    }
+}
+
+/// The run-up's colours (a2, a1): amber, apart from every curve's hue.
+fn runup_colors(dark: bool) -> (Rgba, Rgba) {
+    let a2 = if dark {
+        Rgba::new(1.0, 0.72, 0.2, 0.95)
+    } else {
+        Rgba::new(0.85, 0.45, 0.0, 0.95)
+    };
+    (a2, a1_color(a2))
+}
+
+/// The run-up's legend entry.
+fn runup_legend(r: &RunUpShown, dark: bool) -> LegendEntry {
+    let spec = &r.key.spec;
+    let (a2, a1) = runup_colors(dark);
+    LegendEntry {
+        text: format!(
+            "{} at {} rpm/s, order {} (simulation, order-tracked over {} revolution{})",
+            r.what(),
+            crate::units::sig(spec.rate, 3),
+            crate::model::short(spec.order),
+            spec.window_revs,
+            if spec.window_revs == 1 { "" } else { "s" }
+        ),
+        a2,
+        a1,
+        pinned: false,
     }
 }
 
@@ -315,7 +348,19 @@ pub fn transform(
         .chain(behind.pinned)
         .chain(behind.first_harmonic)
         .collect();
-    let (y0, y1) = y_range(&all, state);
+    let (y0, mut y1) = y_range(&all, state);
+    // a run-up above the steady peak (a coast-down can be) stays inside the plot
+    if let (Some(r), Some(first)) = (behind.runup, curves.first()) {
+        let k = Scale::of(first, state).y;
+        for row in &r.rows {
+            for (show, v) in [(state.show_a1, row.a1), (state.show_a2, row.a2)] {
+                let v = v * k;
+                if show && v.is_finite() && v > y1 {
+                    y1 = v * if state.log_amplitude { 1.5 } else { 1.05 };
+                }
+            }
+        }
+    }
     let y = if state.log_amplitude {
         Axis::log10(y0, y1)
     } else {
@@ -556,6 +601,39 @@ pub fn build(
             }
         }
     }
+    if let (Some(r), Some(first)) = (behind.runup, curves.first()) {
+        let k = Scale::of(first, state);
+        let (c2, c1) = runup_colors(dark);
+        for (show, which, col, w) in [
+            (state.show_a2, Amp::A2, c2, 1.8),
+            (state.show_a1, Amp::A1, c1, 1.2),
+        ] {
+            if !show {
+                continue;
+            }
+            let pts: Vec<[f64; 2]> = r
+                .rows
+                .iter()
+                .map(|row| {
+                    let a = if which == Amp::A2 { row.a2 } else { row.a1 };
+                    [row.gamma * k.x, a * k.y]
+                })
+                .collect();
+            let end = pts
+                .iter()
+                .filter(|p| transform.to_pixel(**p).is_some())
+                .max_by(|a, b| a[0].total_cmp(&b[0]))
+                .and_then(|p| transform.to_pixel(*p));
+            if let Some(px) = end {
+                labels.push(EndLabel {
+                    px,
+                    text: format!("{} {}", which.name(), r.what()),
+                    color: col,
+                });
+            }
+            plot.series.push(Series::line(pts, col, w * s));
+        }
+    }
     if let (Some(v), Some(first)) = (validation, curves.first()) {
         let k = Scale::of(first, state);
         let marker = if dark { Rgba::WHITE } else { Rgba::BLACK };
@@ -675,7 +753,7 @@ pub fn counterpart(curves: &[Curve], i: usize) -> Option<&Curve> {
 }
 
 /// The legend's rows: the current curves, the first harmonic beside them, then the pinned ones.
-pub fn legend_entries(curves: &[Curve], behind: Behind) -> Vec<LegendEntry> {
+pub fn legend_entries(curves: &[Curve], behind: Behind, dark: bool) -> Vec<LegendEntry> {
     let entry = |i: usize, c: &Curve, kind: Set| {
         let name = format!("{} · {}", c.label, c.solver.legend());
         let (a2, a1) = curve_colors(i, kind == Set::Pinned);
@@ -713,7 +791,8 @@ pub fn legend_entries(curves: &[Curve], behind: Behind) -> Vec<LegendEntry> {
         );
         e
     });
-    current.chain(fh).chain(old).collect()
+    let runup = behind.runup.map(|r| runup_legend(r, dark));
+    current.chain(runup).chain(fh).chain(old).collect()
 }
 
 /// The axis value at a fraction (0 left, 1 right) of an axis.
@@ -910,6 +989,7 @@ mod tests {
         let e = legend_entries(
             std::slice::from_ref(&now),
             Behind::pinned(std::slice::from_ref(&old)),
+            true,
         );
         assert!(e[1].text.starts_with("pinned: p = 0.80"), "{}", e[1].text);
     }

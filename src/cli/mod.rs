@@ -78,7 +78,8 @@
 //!                          [--scale auto|linear|log] [--format json|csv] [--out FILE]
 //! damper-explorer runup --from RPM --to RPM --rate RPM_PER_S --order N [--coast-down]
 //!                       [same parameter flags as sweep] [--start settled|rest] [--window REVS]
-//!                       [--samples-per-rev N] [--max-steps N] [--format json|csv] [--out FILE]
+//!                       [--rows-per-rev N] [--samples-per-rev N] [--max-steps N]
+//!                       [--format json|csv] [--out FILE]
 //! ```
 //!
 //! `map`, `merge`, `cluster-script`, `optimize` and `objectives` and their files are documented
@@ -161,13 +162,15 @@
 //!
 //! The engine's speed ramps from `--from` to `--to` (`--coast-down`: the other way) at `--rate`
 //! rpm/s while its order `--order` drives the damper; the response is order-tracked (model:
-//! `model::time_domain::runup`): a row each revolution, over a window of `--window` revolutions
-//! (8). `--start settled` (the default) holds the first speed until the tracked amplitudes settle;
+//! `model::time_domain::runup`): `--rows-per-rev` rows a revolution (1), each over a window of
+//! `--window` revolutions (default: as many as keep the speed within 2 % at the lowest speed, 1
+//! to 8). `--start settled` (the default) holds the first speed until the tracked amplitudes settle;
 //! `rest` starts from rest as the ramp begins. At most 10⁶ revolutions; `--max-steps` as
 //! `simulate`.
 //!
 //! - JSON: `{"params": {…}, "run": {"from_rpm", "to_rpm", "rate_rpm_per_s", "order", "start",
-//!   "window_revolutions", "samples_per_revolution", "seconds", "revolutions"}, "rows": [{"time_s",
+//!   "window_revolutions", "samples_per_revolution", "rows_per_revolution", "seconds",
+//!   "revolutions"}, "rows": [{"time_s",
 //!   "rpm", "gamma", "a1", "a2", "a1_half_peak_to_peak", "a2_half_peak_to_peak"}, …],
 //!   "summary": {"rows", "peak": {"a1", "rpm", "time_s"}, "steady_peak": {"a1", "rpm",
 //!   "solver"}, "peak_over_steady", "peak_shift_rpm", "settle_revolutions", "settled", "steps",
@@ -461,6 +464,24 @@ impl ParamArgs {
             }
         }
         Ok(curves)
+    }
+
+    /// The design before any family: the paper's data, the variant switches, the preset's own
+    /// parameters, then `--set` (what the explorer's sliders show).
+    pub fn base(&self) -> Result<DamperParams, CliError> {
+        let mut base = DamperParams::default();
+        if let Some(c) = &self.coupling {
+            base.coupling = c.parse::<Coupling>()?;
+        }
+        if let Some(b) = &self.backbone {
+            base.backbone = b.parse::<Backbone>()?;
+        }
+        let mut base = sweep::preset(self.preset.as_deref().unwrap_or("paper"))?.base(&base)?;
+        for a in &self.set {
+            base.apply_assignment(a)?;
+        }
+        base.validate()?;
+        Ok(base)
     }
 
     /// The single parameter set of a command that takes one (the first curve of a family).

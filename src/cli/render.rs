@@ -167,11 +167,7 @@ pub fn state(
     solver.mhb.note_narrowed(curves.iter().map(|c| &c.params));
     let preset = sweep::preset(args.preset.as_deref().unwrap_or("paper"))?;
     // the panel shows the base parameters; the family varies one of them
-    let base = ParamArgs {
-        preset: None,
-        ..args.clone()
-    }
-    .single()?;
+    let base = args.base()?;
     let mut state = AppState {
         params: base,
         solver: solver.choice()?,

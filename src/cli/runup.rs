@@ -35,10 +35,15 @@ pub struct RunUpArgs {
     /// settled (the steady state at the first speed, held there until it settles) or rest.
     #[arg(long, default_value = "settled", value_name = "settled|rest")]
     pub start: String,
-    /// Revolutions an order-tracking window holds (1 to 256); a row each revolution.
-    #[arg(long, default_value_t = 8, allow_negative_numbers = true,
+    /// Revolutions an order-tracking window holds (1 to 256; default: as many as keep the speed
+    /// within 2 % at the lowest speed, 1 to 8).
+    #[arg(long, allow_negative_numbers = true,
           value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1..=256))]
-    pub window: usize,
+    pub window: Option<usize>,
+    /// Rows a revolution, each over the whole window before it (1 to 64).
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1..=64))]
+    pub rows_per_rev: usize,
     /// Samples a revolution (8 to 4096; default 64 an excitation period, at least 32).
     #[arg(long, allow_negative_numbers = true,
           value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(8..=4096))]
@@ -157,7 +162,10 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
     };
     let mut spec = RunUpSpec::new(from, to, args.rate, args.order);
     spec.start = start;
-    spec.window_revs = args.window;
+    if let Some(w) = args.window {
+        spec.window_revs = w;
+    }
+    spec.rows_per_rev = args.rows_per_rev;
     if let Some(n) = args.samples_per_rev {
         spec.samples_per_rev = n;
     }
@@ -175,6 +183,7 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
                         "rate_rpm_per_s": spec.rate, "order": spec.order,
                         "start": args.start, "window_revolutions": spec.window_revs,
                         "samples_per_revolution": spec.samples_per_rev,
+                        "rows_per_revolution": spec.rows_per_rev,
                         "seconds": spec.seconds(), "revolutions": spec.revolutions()},
             });
             let head = serde_json::to_string(&head).map_err(|e| CliError::Run(e.to_string()))?;

@@ -1,5 +1,20 @@
 //! The paper's claims about its resonance curves (model docs §6), evaluated on computed curves:
 //! each says whether it holds and shows the numbers behind the verdict.
+//!
+//! # What they give on the paper's data
+//!
+//! With the paper's data and families on γ ∈ [0.05, 5] (the explorer evaluates the same claims live
+//! for whatever family is shown, under "The paper's claims"):
+//!
+//! - Figs. 3 and 5 (p and μ): the resonance peak falls and moves right as p or μ grows, as the paper
+//!   says (peak a1 0.336 → 0.224 → 0.179 at γ = 1.10 → 1.35 → 1.51 for p).
+//! - Fig. 4 (C): the curves barely move: peak a2 0.4297 → 0.4291 → 0.4270 with the peak fixed at
+//!   γ ≈ 0.89; the peak of a1 even rises slightly. The claim does not hold for C.
+//! - Fig. 6 (M0): the non-dimensional peak rises and moves left as M0 grows (a1 0.54 → 0.90 at
+//!   γ = 0.87 → 0.67): the √ law softens with amplitude. The claim does not hold for M0.
+//! - a1 is far below a2 at low γ (0.09 against 41 at γ = 0.05) but not at the resonance, where
+//!   a1/a2 ≈ 1.12.
+//! - After the resonance both amplitudes fall monotonically towards zero.
 
 use super::grid::Curve;
 use super::steady::SteadyState;

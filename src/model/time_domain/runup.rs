@@ -7,13 +7,14 @@
 //! The equations are those of the steady simulation ([`super::simulate`]) in τ = ω0 t, the
 //! excitation's phase following the ramp. The motion is sampled at constant crank angle
 //! (`samples_per_rev` a revolution) and **order-tracked**: over a sliding window of
-//! `window_revs` whole revolutions, one revolution apart, order N's amplitude of each twist is
-//! read off its rate dx/dα (periodic even where a mean torque makes the twist drift) by a
+//! `window_revs` whole revolutions, `rows_per_rev` rows a revolution, order N's amplitude of
+//! each twist is read off its rate dx/dα (periodic even where a mean torque makes the twist
+//! drift) by a
 //! Hann-weighted Fourier sum at N, divided by N. With N·window_revs a whole number, a steady
 //! motion's other orders (its harmonics, multiples of N) and the drift leak nothing into it;
-//! along a ramp the window averages the amplitude over its revolutions (8 by default: at
-//! 1 000 rpm/s through 3 000 rpm, a window of 160 ms and 160 rpm). Each row also gives half
-//! the peak-to-peak twist over the window's last revolution.
+//! along a ramp the window averages the amplitude over its revolutions, so by default it holds
+//! as many as keep the speed within 2 % over it at the lowest speed, 1 to 8 ([`window_for`]).
+//! Each row also gives half the peak-to-peak twist over the window's last revolution.
 //!
 //! Bounded as the steady simulation is: a step budget for the whole run (`max_steps`), and at
 //! most [`MAX_REVOLUTIONS`] revolutions, checked before any work.
@@ -56,13 +57,16 @@ pub struct RunUpSpec {
     pub window_revs: usize,
     /// Samples a revolution (the default: 64 an excitation period, see [`RunUpSpec::new`]).
     pub samples_per_rev: usize,
+    /// Rows a revolution (each over the whole window before it).
+    pub rows_per_rev: usize,
     /// The whole run's step budget (as `SimOptions::max_steps`).
     pub max_steps: usize,
 }
 
 impl RunUpSpec {
     /// A run from `from_rpm` to `to_rpm` at `rate` rpm/s driven by `order`, with the defaults:
-    /// from the steady state, windows of 8 revolutions, 64 samples an excitation period.
+    /// from the steady state, a row a revolution, 64 samples an excitation period, and windows
+    /// of [`window_for`] revolutions.
     pub fn new(from_rpm: f64, to_rpm: f64, rate: f64, order: f64) -> RunUpSpec {
         RunUpSpec {
             from_rpm,
@@ -70,8 +74,9 @@ impl RunUpSpec {
             rate,
             order,
             start: RunStart::Settled,
-            window_revs: 8,
+            window_revs: window_for(from_rpm.min(to_rpm), rate),
             samples_per_rev: samples_for(order),
+            rows_per_rev: 1,
             max_steps: super::MAX_STEPS,
         }
     }
@@ -118,6 +123,12 @@ impl RunUpSpec {
                 self.window_revs
             ));
         }
+        if !(1..=64).contains(&self.rows_per_rev) || self.rows_per_rev > self.samples_per_rev {
+            return bad(format!(
+                "{} rows a revolution (--rows-per-rev): from 1 to 64, at most the samples",
+                self.rows_per_rev
+            ));
+        }
         if !(8..=4096).contains(&self.samples_per_rev) {
             return bad(format!(
                 "{} samples a revolution (--samples-per-rev): from 8 to 4096",
@@ -142,6 +153,21 @@ impl RunUpSpec {
             ));
         }
         Ok(())
+    }
+}
+
+/// The speed's largest change over a default window, relative to the lowest speed.
+const WINDOW_SPEED_CHANGE: f64 = 0.02;
+
+/// The default window: the whole revolutions over which the speed changes by at most
+/// [`WINDOW_SPEED_CHANGE`] at the lowest speed `rpm` (revolutions over Δn: n Δn / (60 rate)),
+/// from 1 to 8: a slow ramp gets 8, a fast one fewer (at 1 000 rpm and 1 000 rpm/s, 1).
+pub fn window_for(rpm: f64, rate: f64) -> usize {
+    let revs = WINDOW_SPEED_CHANGE * rpm * rpm / (60.0 * rate);
+    if revs.is_finite() {
+        revs.floor().clamp(1.0, 8.0) as usize
+    } else {
+        8
     }
 }
 
@@ -254,6 +280,7 @@ pub fn run_up(
     let elem = Element::new(Friction::of(params, &d));
     let mut st = Stepper::new(sys, elem, &opts, h_max, 0.0, [0.0; 4]);
     let window = spec.window_revs * per_rev;
+    let hop = (per_rev / spec.rows_per_rev).max(1);
     let mut buf: std::collections::VecDeque<AngleSample> =
         std::collections::VecDeque::with_capacity(window + per_rev);
     let mut next_sample = 1usize;
@@ -313,15 +340,16 @@ pub fn run_up(
             if buf.len() > window {
                 buf.pop_front();
             }
-            if !(next_sample - 1).is_multiple_of(per_rev) {
-                continue;
+            let taken = next_sample - 1;
+            let whole_rev = taken.is_multiple_of(per_rev);
+            if whole_rev {
+                revs_done += 1;
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(ModelError::NoSolution("cancelled".into()));
+                }
             }
-            // a whole revolution more
-            revs_done += 1;
-            if cancel.load(Ordering::Relaxed) {
-                return Err(ModelError::NoSolution("cancelled".into()));
-            }
-            if buf.len() < window {
+            // a row each hop once a window is full; the settling is judged a revolution apart
+            if !taken.is_multiple_of(hop) || buf.len() < window || (!ramping && !whole_rev) {
                 continue;
             }
             let samples: Vec<AngleSample> = buf.iter().copied().collect();
@@ -444,6 +472,15 @@ mod tests {
     }
 
     #[test]
+    fn the_default_window_keeps_the_speed_within_two_per_cent() {
+        // revolutions over 2 % of 1 000 rpm at 1 000 rpm/s: 1000·20/60000 = 0.33 → 1
+        assert_eq!(window_for(1_000.0, 1_000.0), 1);
+        assert_eq!(window_for(3_000.0, 1_000.0), 3);
+        assert_eq!(window_for(30_000.0, 1_000.0), 8);
+        assert_eq!(window_for(1e4, 0.0), 8);
+    }
+
+    #[test]
     fn a_spec_outside_its_ranges_is_refused_by_name() {
         let ok = RunUpSpec::new(30_000.0, 45_000.0, 1_000.0, 2.0);
         assert!(ok.validate().is_ok());
@@ -479,6 +516,20 @@ mod tests {
                     ..ok
                 },
                 "window",
+            ),
+            (
+                RunUpSpec {
+                    rows_per_rev: 0,
+                    ..ok
+                },
+                "rows",
+            ),
+            (
+                RunUpSpec {
+                    rows_per_rev: 65,
+                    ..ok
+                },
+                "rows",
             ),
         ] {
             let e = spec.validate().unwrap_err().to_string();

@@ -1,0 +1,304 @@
+//! The run-up overlay: the first curve's design run up (or coasted down) at a chosen rate
+//! through the plot's frequency range, in the engine order the units use, simulated on a worker
+//! thread and order-tracked ([`crate::model::time_domain::runup`]); drawn over the steady
+//! curves, its peak against theirs said in the status line. It is a view of the current design,
+//! not part of the state: a change of the design, the range or the order hides it (and cancels
+//! a run under way).
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+use super::Explorer;
+use super::status::Status;
+use crate::model::DamperParams;
+use crate::model::time_domain::runup::{RunUpSpec, RunUpSummary, Tracked, run_up};
+use crate::units;
+
+/// The engine time a run-up over the plot's range takes at the rate first offered [s].
+const DEFAULT_SECONDS: f64 = 20.0;
+
+/// Rows a revolution the overlay draws.
+const ROWS_PER_REV: usize = 4;
+
+/// What a run-up is of: the design and the ramp.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunUpKey {
+    pub params: DamperParams,
+    pub spec: RunUpSpec,
+}
+
+/// A finished run-up: its rows and summary.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunUpShown {
+    pub key: RunUpKey,
+    pub rows: Vec<Tracked>,
+    pub summary: RunUpSummary,
+}
+
+/// The overlay's controls and its job.
+#[derive(Default)]
+pub struct RunUpPanel {
+    /// The ramp's rate [rpm/s]; `None` until first offered (then the plot's range in 20 s).
+    pub rate: Option<f64>,
+    pub down: bool,
+    job: Option<Job>,
+    pub shown: Option<RunUpShown>,
+}
+
+type Outcome = Option<Result<RunUpShown, String>>;
+
+struct Job {
+    key: RunUpKey,
+    cancel: Arc<AtomicBool>,
+    rows: Arc<AtomicUsize>,
+    result: Arc<Mutex<Outcome>>,
+}
+
+impl Drop for Job {
+    fn drop(&mut self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+}
+
+impl Job {
+    fn start(key: RunUpKey, repaint: impl Fn() + Send + Sync + 'static) -> Job {
+        let cancel = Arc::new(AtomicBool::new(false));
+        let rows = Arc::new(AtomicUsize::new(0));
+        let result = Arc::new(Mutex::new(None));
+        let (c, n, r) = (cancel.clone(), rows.clone(), result.clone());
+        std::thread::spawn(move || {
+            let mut out = Vec::new();
+            let summary = run_up(&key.params, &key.spec, &c, |row| {
+                out.push(*row);
+                // a repaint a hundred rows, for the progress shown
+                if n.fetch_add(1, Ordering::Relaxed) % 100 == 0 {
+                    repaint();
+                }
+                std::ops::ControlFlow::Continue(())
+            });
+            let shown = summary
+                .map(|summary| RunUpShown {
+                    key,
+                    rows: out,
+                    summary,
+                })
+                .map_err(|e| e.to_string());
+            if let Ok(mut slot) = r.lock() {
+                *slot = Some(shown);
+            }
+            repaint();
+        });
+        Job {
+            key,
+            cancel,
+            rows,
+            result,
+        }
+    }
+
+    /// The share of the rows done.
+    fn progress(&self) -> f32 {
+        let spec = &self.key.spec;
+        let total =
+            ((spec.revolutions() - spec.window_revs as f64) * spec.rows_per_rev as f64).max(1.0);
+        (self.rows.load(Ordering::Relaxed) as f64 / total).min(1.0) as f32
+    }
+}
+
+/// `v` to two significant digits.
+fn round2(v: f64) -> f64 {
+    if !(v.is_finite() && v > 0.0) {
+        return v;
+    }
+    let e = 10f64.powf(v.log10().floor() - 1.0);
+    (v / e).round() * e
+}
+
+impl RunUpShown {
+    /// "run-up" or "coast-down".
+    pub fn what(&self) -> &'static str {
+        if self.key.spec.to_rpm > self.key.spec.from_rpm {
+            "run-up"
+        } else {
+            "coast-down"
+        }
+    }
+}
+
+/// The peak of a run against the steady state's, as a sentence.
+fn summary_text(shown: &RunUpShown, steady: Option<(f64, f64)>) -> String {
+    let spec = &shown.key.spec;
+    let what = shown.what();
+    let Some(p) = shown.summary.peak else {
+        return format!("{what}: no rows");
+    };
+    let mut text = format!(
+        "{what} at {} rpm/s, order {}: peak a1 {} at {} rpm",
+        units::sig(spec.rate, 3),
+        crate::model::short(spec.order),
+        units::sig(p.a1, 4),
+        units::sig(p.rpm, 4)
+    );
+    if let Some((a1, rpm)) = steady {
+        text += &format!(
+            ", {:.1} % of the steady peak ({} at {} rpm), {:+.0} rpm",
+            100.0 * p.a1 / a1,
+            units::sig(a1, 4),
+            units::sig(rpm, 4),
+            p.rpm - rpm
+        );
+    }
+    if let Some(why) = &shown.summary.stopped {
+        text += &format!("; stopped early: {why}");
+    }
+    text
+}
+
+impl Explorer {
+    /// The run-up the controls ask for on the current design and range, or why there is none.
+    fn runup_key(&self) -> Result<RunUpKey, String> {
+        let curve = self
+            .curves
+            .first()
+            .ok_or("no curve to run up: the design has no steady state here")?;
+        let omega0 = curve.derived.omega0;
+        let order = self.state.order;
+        let rpm = |g: f64| g * omega0 * 60.0 / (2.0 * std::f64::consts::PI * order);
+        let (lo, hi) = (rpm(self.state.gamma_min), rpm(self.state.gamma_max));
+        let rate = self
+            .runup
+            .rate
+            .unwrap_or_else(|| round2((hi - lo) / DEFAULT_SECONDS));
+        let (from, to) = if self.runup.down { (hi, lo) } else { (lo, hi) };
+        // four rows a revolution: a fast ramp's line is drawn smooth
+        let spec = RunUpSpec {
+            rows_per_rev: ROWS_PER_REV,
+            ..RunUpSpec::new(from, to, rate, order)
+        };
+        spec.validate().map_err(|e| e.to_string())?;
+        Ok(RunUpKey {
+            params: curve.params,
+            spec,
+        })
+    }
+
+    /// Starts the run-up the controls ask for (the status line says why where it cannot).
+    pub fn start_runup(&mut self, ctx: egui::Context) {
+        match self.runup_key() {
+            Ok(key) => {
+                self.runup.rate = Some(key.spec.rate);
+                self.runup.job = Some(Job::start(key, move || ctx.request_repaint()));
+            }
+            Err(e) => self.status = Some(Status::Error(format!("run-up: {e}"))),
+        }
+    }
+
+    /// A run-up is under way.
+    pub fn runup_running(&self) -> bool {
+        self.runup.job.is_some()
+    }
+
+    /// Adopts a finished run-up; cancels one whose design or range changed.
+    pub(super) fn poll_runup(&mut self) {
+        let Some(job) = &self.runup.job else { return };
+        if self.runup_key().ok().map(|k| k.params) != Some(job.key.params) {
+            self.runup.job = None;
+            self.status = Some(Status::Info("run-up cancelled: the design changed".into()));
+            return;
+        }
+        let Some(result) = job.result.lock().ok().and_then(|mut r| r.take()) else {
+            return;
+        };
+        self.runup.job = None;
+        match result {
+            Ok(shown) => {
+                // the steady curve's own resonance peak, in the run's speed
+                let steady = self.curves.first().and_then(|c| {
+                    let rpm = c.derived.omega0 * 60.0
+                        / (2.0 * std::f64::consts::PI * shown.key.spec.order);
+                    crate::model::claims::interior_peak(c, |s| s.a1).map(|(g, a1)| (a1, g * rpm))
+                });
+                self.status = Some(Status::Info(summary_text(&shown, steady)));
+                self.runup.shown = Some(shown);
+            }
+            Err(e) => self.status = Some(Status::Error(format!("run-up: {e}"))),
+        }
+    }
+
+    /// The run-up the plot draws: the last finished one, where it is of the current design,
+    /// range and order.
+    pub fn runup_shown(&self) -> Option<&RunUpShown> {
+        let shown = self.runup.shown.as_ref()?;
+        let key = self.runup_key().ok()?;
+        let same = shown.key.params == key.params
+            && shown.key.spec.order == key.spec.order
+            && [shown.key.spec.from_rpm, shown.key.spec.to_rpm]
+                .iter()
+                .all(|r| [key.spec.from_rpm, key.spec.to_rpm].contains(r));
+        same.then_some(shown)
+    }
+
+    /// The controls, under the frequency range: the rate, the direction, Run up (Cancel and the
+    /// progress while it runs) and Clear.
+    pub(super) fn runup_ui(&mut self, ui: &mut egui::Ui) {
+        ui.separator();
+        ui.label(egui::RichText::new("Run-up").strong())
+            .on_hover_text(
+                "the design run up (or coasted down) through the plot's range at a constant rate \
+             in the engine order of the units (simulation, order-tracked), over the steady curves",
+            );
+        let offered = self.runup_key().map(|k| k.spec.rate).ok();
+        ui.horizontal(|ui| {
+            let mut rate = self.runup.rate.or(offered).unwrap_or(1000.0);
+            // a drag moves the rate by a hundredth of itself a point
+            let speed = rate * 0.01;
+            let r = ui
+                .add(
+                    egui::DragValue::new(&mut rate)
+                        .range(1e-3..=1e9)
+                        .speed(speed)
+                        .custom_formatter(|v, _| units::sig(v, 3))
+                        .suffix(" rpm/s"),
+                )
+                .on_hover_text("the ramp's rate; drag or type");
+            if r.changed() {
+                self.runup.rate = Some(rate);
+            }
+            ui.checkbox(&mut self.runup.down, "coast down");
+        });
+        ui.horizontal(|ui| {
+            if let Some(job) = &self.runup.job {
+                let p = job.progress();
+                if ui.button("Cancel").clicked() {
+                    self.runup.job = None;
+                    self.status = Some(Status::Info("run-up cancelled".into()));
+                } else {
+                    ui.add(egui::ProgressBar::new(p).show_percentage());
+                }
+            } else {
+                if ui
+                    .button("Run up")
+                    .on_hover_text("simulate the ramp on a worker thread and draw it")
+                    .clicked()
+                {
+                    self.start_runup(ui.ctx().clone());
+                }
+                if self.runup.shown.is_some() && ui.button("Clear").clicked() {
+                    self.runup.shown = None;
+                }
+            }
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::round2;
+
+    #[test]
+    fn rates_are_offered_to_two_digits() {
+        assert_eq!(round2(9_683.7), 9_700.0);
+        assert_eq!(round2(764.2), 760.0);
+        assert_eq!(round2(0.0123), 0.012);
+    }
+}
