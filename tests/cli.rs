@@ -751,3 +751,20 @@ fn runup_refuses_bad_input_naming_it() {
         assert!(o.stdout.is_empty(), "{all:?}");
     }
 }
+
+/// A preset that sets parameters of its own (engine) carries them into its link, as the
+/// explorer's preset menu sets them.
+#[test]
+fn a_presets_own_parameters_are_in_its_link() {
+    let o = run(&["link", "--preset", "engine"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let link = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        link.contains("g=5e8") && link.contains("c=0.0790569"),
+        "{link}"
+    );
+    // --set still overrides them
+    let o = run(&["link", "--preset", "engine", "--set", "c=0.1"]);
+    let link = String::from_utf8(o.stdout).unwrap();
+    assert!(link.contains("c=0.1;") && link.contains("g=5e8"), "{link}");
+}
