@@ -380,4 +380,58 @@ fn a_confirmed_candidate_that_beats_the_first_one_wins() {
     let v = e.value.unwrap();
     assert!(rel(v, a1(0.9)) < 1e-12, "{v} against {}", a1(0.9));
     assert!(a1(0.9) > 2.0 * a1(3.0) && a1(0.9) > a1(1.5));
+    // another search's candidates carry no count of states: where the confirmed point has
+    // several (the jump region at γ = 0.6), the answer says so itself
+    let heavy = DamperParams {
+        i3: 1.0,
+        c: 1000.0,
+        ..p
+    };
+    let e = study.confirm_candidates(&heavy, &[(0.6, 1.0)]);
+    assert_eq!(
+        solver_for(&heavy, &hb())
+            .unwrap()
+            .solve_at(0.6)
+            .solutions
+            .len(),
+        3
+    );
+    assert!(e.flags.contains(Flags::JUMP), "{e:?}");
+}
+
+/// An answer's flags say exactly what holds at its state, by the first harmonic and by
+/// multi-harmonic balance: the paper's data peaks past the slip torque (gross-slip: the
+/// microslip law beyond its validity) with one stable state (no jump, nothing unstable); the
+/// same design under the cap is clean (the cap is the gross-slip law); a pressure high enough
+/// to keep the paper's law within microslip at its peak is clean too.
+#[test]
+fn an_answers_flags_say_exactly_what_holds_at_its_state() {
+    let mhb = SolverSpec::from(Some(Solver::MultiHarmonic));
+    let paper = DamperParams::default();
+    let capped = DamperParams {
+        backbone: Backbone::Capped,
+        ..paper
+    };
+    let stiff = DamperParams { p: 1e6, ..paper };
+    for spec in [hb(), mhb] {
+        let study = Study::new(Objective::PeakA1, Band::default(), spec).unwrap();
+        let at = |p: &DamperParams| {
+            let e = study.evaluate(p);
+            let point = solver_for(p, &spec).unwrap().solve_at(e.gamma.unwrap());
+            (e, point)
+        };
+        let (e, point) = at(&paper);
+        assert_eq!(point.solutions.len(), 1);
+        assert!(!point.solutions[0].within_microslip);
+        assert_eq!(e.flags, Flags::GROSS_SLIP, "{:?}: {e:?}", spec.kind);
+        let (e, _) = at(&capped);
+        assert_eq!(e.flags, Flags::default(), "{:?}: {e:?}", spec.kind);
+        let (e, point) = at(&stiff);
+        assert!(
+            point.solutions[0].within_microslip,
+            "{:?}",
+            point.solutions[0]
+        );
+        assert_eq!(e.flags, Flags::default(), "{:?}: {e:?}", spec.kind);
+    }
 }
