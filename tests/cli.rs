@@ -768,3 +768,42 @@ fn a_presets_own_parameters_are_in_its_link() {
     let link = String::from_utf8(o.stdout).unwrap();
     assert!(link.contains("c=0.1;") && link.contains("g=5e8"), "{link}");
 }
+
+#[test]
+fn runup_with_an_engine_file_tracks_each_order() {
+    let engine = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/engine-4cyl.toml");
+    let o = run(&[
+        "runup", "--preset", "engine", "--from", "1000", "--to", "3000", "--rate", "500",
+        "--engine", engine,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["run"]["order"], 2.0, "the file's first order reports");
+    assert_eq!(v["params"]["m0"], 100.0, "M0 is order 2's torque");
+    let listed = v["run"]["engine"]["orders"].as_array().unwrap();
+    assert_eq!(listed.len(), 3);
+    assert!((listed[1]["amplitude_over_m0"].as_f64().unwrap() - 0.35).abs() < 1e-12);
+    for r in v["rows"].as_array().unwrap() {
+        let orders = r["orders"].as_array().unwrap();
+        assert_eq!(orders.len(), 3);
+        assert_eq!(orders[0]["a1"], r["a1"]);
+        assert!(orders[2]["a1"].as_f64().unwrap() > 0.0);
+    }
+    // a broken file is refused, naming it
+    let dir = scratch("engine-file");
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "title = \"x\"\n").unwrap();
+    let o = run(&[
+        "runup",
+        "--from",
+        "1000",
+        "--to",
+        "3000",
+        "--rate",
+        "500",
+        "--engine",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("bad.toml"), "{}", stderr(&o));
+}

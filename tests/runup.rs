@@ -253,3 +253,135 @@ fn rows_between_revolutions_leave_the_whole_revolutions_rows_as_they_were() {
     }
     assert!(b.windows(2).all(|w| w[1].rpm > w[0].rpm));
 }
+
+mod orders {
+    use super::*;
+    use damper_explorer::model::time_domain::runup::{EngineFile, EngineOrder, Orders};
+
+    fn engine() -> DamperParams {
+        damper_explorer::model::sweep::preset("engine")
+            .unwrap()
+            .base(&DamperParams::default())
+            .unwrap()
+    }
+
+    /// One order given as an engine's list is the plain run, row for row.
+    #[test]
+    fn one_order_as_a_list_is_the_plain_run() {
+        let p = engine();
+        let plain = RunUpSpec::new(1_000.0, 4_000.0, 500.0, 2.0);
+        let listed = plain.with_excitation(
+            Orders::new(&[EngineOrder {
+                order: 2.0,
+                amplitude: 1.0,
+                phase: 0.0,
+            }])
+            .unwrap(),
+        );
+        assert_eq!(rows(&p, &plain), rows(&p, &listed));
+    }
+
+    /// A second order 10⁻⁶ as strong leaves the first within 10⁻⁵ and is itself tracked as
+    /// the small thing it is; the whole illustrative engine (orders 2, 4 and 6) moves order 2's
+    /// peak by more than 1 % from its run alone (measured: +2.8 % at 100 rpm/s): the friction
+    /// loop is driven by the whole motion, so the orders do not superpose.
+    #[test]
+    fn orders_drive_together_continuously_and_do_not_superpose() {
+        let p = engine();
+        let alone = RunUpSpec::new(1_000.0, 6_000.0, 100.0, 2.0);
+        // the plain run's samples (not the finer ones order 4 is given by default), so that
+        // only the second order differs
+        let small = RunUpSpec {
+            samples_per_rev: alone.samples_per_rev,
+            ..alone.with_excitation(
+                Orders::new(&[
+                    EngineOrder {
+                        order: 2.0,
+                        amplitude: 1.0,
+                        phase: 0.0,
+                    },
+                    EngineOrder {
+                        order: 4.0,
+                        amplitude: 1e-6,
+                        phase: 0.3,
+                    },
+                ])
+                .unwrap(),
+            )
+        };
+        let (a, b) = (rows(&p, &alone), rows(&p, &small));
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                rel(x.a1, y.a1) < 1e-5,
+                "at {} rpm: {} {}",
+                x.rpm,
+                x.a1,
+                y.a1
+            );
+            assert_eq!(y.orders[0][0], y.a1);
+            assert!(y.orders[1][0] > 0.0 && y.orders[1][0] < 1e-4 * y.a1);
+        }
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/assets/engine-4cyl.toml"
+        ))
+        .unwrap();
+        let (orders, m0) = EngineFile::parse(&text).unwrap().orders(2.0).unwrap();
+        assert_eq!(orders.as_slice().len(), 3);
+        let whole = rows(
+            &p.with(damper_explorer::model::Key::M0, m0).unwrap(),
+            &alone.with_excitation(orders),
+        );
+        let top = |rs: &[Tracked]| rs.iter().map(|r| r.a1).fold(0.0, f64::max);
+        assert!(
+            rel(top(&whole), top(&a)) > 0.01,
+            "{} {}",
+            top(&whole),
+            top(&a)
+        );
+    }
+
+    #[test]
+    fn an_engine_file_outside_its_rules_is_refused_by_name() {
+        let ok = "title = \"t\"\norigin = \"o\"\n[[order]]\norder = 2\ntorque = 100\n";
+        assert!(EngineFile::parse(ok).unwrap().orders(2.0).is_ok());
+        for (text, reference, word) in [
+            (
+                "origin = \"o\"\n[[order]]\norder = 2\ntorque = 1\n",
+                2.0,
+                "title",
+            ),
+            (&format!("{ok}speed = 3\n"), 2.0, "speed"),
+            (
+                &format!("{ok}[[order]]\norder = 2\ntorque = 5\n"),
+                2.0,
+                "twice",
+            ),
+            (
+                &format!("{ok}[[order]]\norder = 100\ntorque = 5\n"),
+                2.0,
+                "0.5 to 48",
+            ),
+            (ok, 4.0, "no order 4"),
+            (&ok.replace("torque = 100", "torque = 0"), 2.0, "above 0"),
+            (&ok.replace("torque = 100", "torque = -5"), 2.0, "above 0"),
+        ] {
+            let e = EngineFile::parse(text)
+                .and_then(|f| f.orders(reference))
+                .map(|_| ())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(word), "{text}: {e}");
+        }
+        let many: String = (1..=9)
+            .map(|k| format!("[[order]]\norder = {k}\ntorque = 1\n"))
+            .collect();
+        let e = EngineFile::parse(&format!("title = \"t\"\norigin = \"o\"\n{many}"))
+            .unwrap()
+            .orders(1.0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("1 to 8 orders"), "{e}");
+    }
+}

@@ -76,8 +76,8 @@
 //! damper-explorer optimize --over KEY=MIN:MAX --objective NAME [--band GA:GB | --at G]
 //!                          [same parameter flags as sweep] [--solver …] [--scan N]
 //!                          [--scale auto|linear|log] [--format json|csv] [--out FILE]
-//! damper-explorer runup --from RPM --to RPM --rate RPM_PER_S --order N [--coast-down]
-//!                       [same parameter flags as sweep] [--start settled|rest] [--window REVS]
+//! damper-explorer runup --from RPM --to RPM --rate RPM_PER_S (--order N | --engine FILE)
+//!                       [--coast-down] [same parameter flags as sweep] [--start settled|rest] [--window REVS]
 //!                       [--rows-per-rev N] [--samples-per-rev N] [--max-steps N]
 //!                       [--format json|csv] [--out FILE]
 //! ```
@@ -90,7 +90,8 @@
 //! - `KEY` is one of `p, mu, c, m0, mm, r, h1, h2, l, d, i1, i2, i3, g`, in SI units (accepted
 //!   ranges: model docs §10). A preset sets up a family of curves (`paper`, `fig3`…`fig6`, kept in
 //!   `assets/presets.toml`; `engine`: the paper's damper scaled to engine speeds, its curves the
-//!   paper's in γ with ω0 = 646.7 rad/s); `--set` then applies to every curve of it. The default γ grid is
+//!   paper's in γ with ω0 = 646.7 rad/s); `--set` then applies to every curve of it. The default γ
+//!   grid is
 //!   `0.05:5:500`. `--gamma G` with one value is one point.
 //! - The default solver is multi-harmonic balance (`mhb`). `--solver closed-form` is the paper's
 //!   quartic (`printed` + `microslip` only, Mm ignored: it moves the loop, not the amplitudes;
@@ -164,14 +165,20 @@
 //! rpm/s while its order `--order` drives the damper; the response is order-tracked (model:
 //! `model::time_domain::runup`): `--rows-per-rev` rows a revolution (1), each over a window of
 //! `--window` revolutions (default: as many as keep the speed within 2 % at the lowest speed, 1
-//! to 8). `--start settled` (the default) holds the first speed until the tracked amplitudes settle;
+//! to 8). `--engine FILE.toml` drives with every order an engine file lists at once (title,
+//! origin, `[[order]]` tables of `order`, `torque` [N m], `phase` [rad]; at most 8 orders, 64
+//! KiB; `assets/engine-4cyl.toml` is an illustrative four-cylinder), each tracked; `--order`
+//! then picks the order the rows' a1, a2 report (the file's first by default), and M0 becomes
+//! its torque. `--start settled` (the default) holds the first speed until the tracked amplitudes settle;
 //! `rest` starts from rest as the ramp begins. At most 10⁶ revolutions; `--max-steps` as
 //! `simulate`.
 //!
 //! - JSON: `{"params": {…}, "run": {"from_rpm", "to_rpm", "rate_rpm_per_s", "order", "start",
-//!   "window_revolutions", "samples_per_revolution", "rows_per_revolution", "seconds",
+//!   "window_revolutions", "samples_per_revolution", "rows_per_revolution", "engine": null or
+//!   {"title", "origin", "orders": [{"order", "amplitude_over_m0", "phase"}]}, "seconds",
 //!   "revolutions"}, "rows": [{"time_s",
-//!   "rpm", "gamma", "a1", "a2", "a1_half_peak_to_peak", "a2_half_peak_to_peak"}, …],
+//!   "rpm", "gamma", "a1", "a2", "a1_half_peak_to_peak", "a2_half_peak_to_peak", "orders":
+//!   [{"order", "a1", "a2"}, …]}, …],
 //!   "summary": {"rows", "peak": {"a1", "rpm", "time_s"}, "steady_peak": {"a1", "rpm",
 //!   "solver"}, "peak_over_steady", "peak_shift_rpm", "settle_revolutions", "settled", "steps",
 //!   "events", "why"}}`, the rows streamed as they come. a1, a2: order N's amplitude of φ1, φ2
@@ -179,8 +186,8 @@
 //!   largest a1 of the steady states not known to be unstable over the run's speed range (the
 //!   default solver, 400 points, the top by a parabola); `peak_shift_rpm` = the run's peak speed
 //!   minus the steady peak's (positive: later in a run-up, earlier in a coast-down).
-//! - CSV: `time_s,rpm,gamma,a1,a2,a1_half_peak_to_peak,a2_half_peak_to_peak`, the summary's
-//!   JSON on stderr after `runup: `.
+//! - CSV: `time_s,rpm,gamma,a1,a2,a1_half_peak_to_peak,a2_half_peak_to_peak`, with several
+//!   orders then `order_N_a1,order_N_a2` for each; the summary's JSON on stderr after `runup: `.
 //!
 //! # Exit codes and files
 //!

@@ -26,9 +26,14 @@ pub struct RunUpArgs {
     /// The ramp's rate [rpm/s].
     #[arg(long, allow_hyphen_values = true)]
     pub rate: f64,
-    /// The engine order that drives the damper (excitations a revolution; 0.5 to 48).
-    #[arg(long, allow_hyphen_values = true)]
-    pub order: f64,
+    /// The engine order that drives the damper (excitations a revolution; 0.5 to 48); with
+    /// --engine, the order the rows report and M0 is the torque of (default: the file's first).
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "engine")]
+    pub order: Option<f64>,
+    /// The engine's torque orders from a file (`assets/engine-4cyl.toml` is one): every order
+    /// drives at once, each tracked; M0 becomes the reported order's torque.
+    #[arg(long, value_name = "FILE.toml")]
+    pub engine: Option<std::path::PathBuf>,
     /// Run the same range downwards: from --to to --from.
     #[arg(long)]
     pub coast_down: bool,
@@ -114,11 +119,19 @@ fn steady_peak(
     )))
 }
 
-fn row_json(r: &Tracked) -> serde_json::Value {
+fn row_json(r: &Tracked, spec: &RunUpSpec) -> serde_json::Value {
+    let orders: Vec<serde_json::Value> = spec
+        .excitation
+        .as_slice()
+        .iter()
+        .zip(&r.orders)
+        .map(|(o, [a1, a2])| json!({"order": o.order, "a1": a1, "a2": a2}))
+        .collect();
     json!({
         "time_s": r.time, "rpm": r.rpm, "gamma": r.gamma, "a1": r.a1, "a2": r.a2,
         "a1_half_peak_to_peak": r.a1_half_peak_to_peak,
         "a2_half_peak_to_peak": r.a2_half_peak_to_peak,
+        "orders": orders,
     })
 }
 
@@ -154,13 +167,35 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
             )));
         }
     };
-    let params = args.params.single()?;
+    let mut params = args.params.single()?;
     let (from, to) = if args.coast_down {
         (args.to, args.from)
     } else {
         (args.from, args.to)
     };
-    let mut spec = RunUpSpec::new(from, to, args.rate, args.order);
+    let engine = match &args.engine {
+        Some(path) => {
+            let text = crate::files::read_limited(path, runup::ENGINE_FILE_LIMIT)
+                .map_err(|e| CliError::Input(format!("--engine {}: {e}", path.display())))?;
+            let file = runup::EngineFile::parse(&text)
+                .map_err(|e| CliError::Input(format!("--engine {}: {e}", path.display())))?;
+            Some(file)
+        }
+        None => None,
+    };
+    let order = match (&engine, args.order) {
+        (_, Some(n)) => n,
+        (Some(file), None) => file.order.first().map_or(0.0, |o| o.order),
+        (None, None) => return Err(CliError::Input("--order N is needed".into())),
+    };
+    let mut spec = RunUpSpec::new(from, to, args.rate, order);
+    if let Some(file) = &engine {
+        let (orders, m0) = file
+            .orders(order)
+            .map_err(|e| CliError::Input(format!("--engine: {e}")))?;
+        params = params.with(crate::model::Key::M0, m0)?;
+        spec = spec.with_excitation(orders);
+    }
     spec.start = start;
     if let Some(w) = args.window {
         spec.window_revs = w;
@@ -184,23 +219,57 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
                         "start": args.start, "window_revolutions": spec.window_revs,
                         "samples_per_revolution": spec.samples_per_rev,
                         "rows_per_revolution": spec.rows_per_rev,
+                        "engine": engine.as_ref().map(|f| json!({
+                            "title": f.title, "origin": f.origin,
+                            "orders": spec.excitation.as_slice().iter().map(|o| json!({
+                                "order": o.order, "amplitude_over_m0": o.amplitude,
+                                "phase": o.phase})).collect::<Vec<_>>()})),
                         "seconds": spec.seconds(), "revolutions": spec.revolutions()},
             });
             let head = serde_json::to_string(&head).map_err(|e| CliError::Run(e.to_string()))?;
             // the head's closing brace opens the rows instead
             write!(out, "{},\"rows\":[", &head[..head.len() - 1]).map_err(CliError::from_write)?;
         }
-        Format::Csv => writeln!(out, "{CSV_HEADER}").map_err(CliError::from_write)?,
+        Format::Csv => {
+            // several orders: a column pair each after the documented ones
+            let mut header = CSV_HEADER.to_string();
+            if spec.excitation.as_slice().len() > 1 {
+                for o in spec.excitation.as_slice() {
+                    let n = crate::model::short(o.order);
+                    header += &format!(",order_{n}_a1,order_{n}_a2");
+                }
+            }
+            writeln!(out, "{header}").map_err(CliError::from_write)?
+        }
     }
+    let several = spec.excitation.as_slice().len() > 1;
     let mut rows = 0usize;
     let cancel = AtomicBool::new(false);
     let summary = runup::run_up(&params, &spec, &cancel, |r| {
         let line = match format {
-            Format::Json => format!("{}\n{}", if rows > 0 { "," } else { "" }, row_json(r)),
-            Format::Csv => format!(
-                "{},{},{},{},{},{},{}\n",
-                r.time, r.rpm, r.gamma, r.a1, r.a2, r.a1_half_peak_to_peak, r.a2_half_peak_to_peak
+            Format::Json => format!(
+                "{}\n{}",
+                if rows > 0 { "," } else { "" },
+                row_json(r, &spec)
             ),
+            Format::Csv => {
+                let mut line = format!(
+                    "{},{},{},{},{},{},{}",
+                    r.time,
+                    r.rpm,
+                    r.gamma,
+                    r.a1,
+                    r.a2,
+                    r.a1_half_peak_to_peak,
+                    r.a2_half_peak_to_peak
+                );
+                if several {
+                    for [a1, a2] in &r.orders[..spec.excitation.as_slice().len()] {
+                        line += &format!(",{a1},{a2}");
+                    }
+                }
+                line + "\n"
+            }
         };
         rows += 1;
         // a reader of a long run sees each row as it comes

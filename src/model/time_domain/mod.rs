@@ -139,12 +139,13 @@ pub struct SimResult {
     pub events: usize,
 }
 
-/// The excitation's phase over τ: θ(τ) = order · α(τ), where the crank angle α starts at α0
-/// from τ0 with rate dα/dτ = `rate` and changes that rate by `accel` a unit of τ (a steady
-/// simulation: θ = τ exactly).
+/// The excitation over τ: Σ_j r_j cos(N_j α(τ) + ψ_j) for the engine orders N_j with their
+/// amplitudes r_j (over M0) and phases ψ_j, where the crank angle α starts at α0 from τ0 with
+/// rate dα/dτ = `rate` and changes that rate by `accel` a unit of τ (a steady simulation: one
+/// order 1 of amplitude 1, α = τ: cos τ exactly).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Profile {
-    order: f64,
+    orders: runup::Orders,
     tau0: f64,
     alpha0: f64,
     rate: f64,
@@ -153,12 +154,22 @@ struct Profile {
 
 impl Profile {
     const STEADY: Profile = Profile {
-        order: 1.0,
+        orders: runup::Orders::single(1.0),
         tau0: 0.0,
         alpha0: 0.0,
         rate: 1.0,
         accel: 0.0,
     };
+
+    /// The excitation over M0 at τ.
+    fn excitation(&self, tau: f64) -> f64 {
+        let alpha = self.alpha(tau);
+        self.orders
+            .as_slice()
+            .iter()
+            .map(|o| o.amplitude * (o.order * alpha + o.phase).cos())
+            .sum()
+    }
 
     fn alpha(&self, tau: f64) -> f64 {
         let s = tau - self.tau0;
@@ -198,7 +209,7 @@ impl System<'_> {
         let (d, w) = (self.d, self.omega);
         let s = w * w * d.phi_st;
         let v_oil = w * d.phi_st * (y[3] + self.housing * y[1]);
-        let excitation = (self.profile.order * self.profile.alpha(tau)).cos();
+        let excitation = self.profile.excitation(tau);
         [
             y[1],
             (d.z * excitation + d.b - d.p1 * v_oil - m / d.iz) / s,

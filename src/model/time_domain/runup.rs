@@ -31,6 +31,146 @@ use crate::model::{ModelError, approx};
 /// The most revolutions one run may take (at 6 000 rpm, 2.8 h of engine time).
 pub const MAX_REVOLUTIONS: f64 = 1e6;
 
+/// The most engine orders one excitation holds.
+pub const MAX_ORDERS: usize = 8;
+
+/// One engine order of the torque: N, its amplitude over M0, its phase [rad].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EngineOrder {
+    pub order: f64,
+    pub amplitude: f64,
+    pub phase: f64,
+}
+
+/// The engine torque's orders, M(α) = M0 Σ_j r_j cos(N_j α + ψ_j) (+ Mm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Orders {
+    list: [EngineOrder; MAX_ORDERS],
+    len: usize,
+}
+
+impl Orders {
+    /// One order N of amplitude M0, phase 0: the paper's excitation at N excitations a turn.
+    pub const fn single(order: f64) -> Orders {
+        let none = EngineOrder {
+            order: 0.0,
+            amplitude: 0.0,
+            phase: 0.0,
+        };
+        let mut list = [none; MAX_ORDERS];
+        list[0] = EngineOrder {
+            order,
+            amplitude: 1.0,
+            phase: 0.0,
+        };
+        Orders { list, len: 1 }
+    }
+
+    /// The orders of `list`, refused (naming what is wrong) unless 1 to [`MAX_ORDERS`] of
+    /// them, each N from 0.5 to 48 and no N twice, each amplitude finite, at least 0 and at
+    /// most 10⁶ (over M0), each phase finite.
+    pub fn new(list: &[EngineOrder]) -> Result<Orders, ModelError> {
+        let bad = |what: String| Err(ModelError::Malformed(what));
+        if list.is_empty() || list.len() > MAX_ORDERS {
+            return bad(format!(
+                "an engine torque needs 1 to {MAX_ORDERS} orders, not {}",
+                list.len()
+            ));
+        }
+        for (i, o) in list.iter().enumerate() {
+            if !(0.5..=48.0).contains(&o.order) {
+                return bad(format!("order {} must be from 0.5 to 48", o.order));
+            }
+            if list[..i].iter().any(|p| p.order == o.order) {
+                return bad(format!("order {} is given twice", o.order));
+            }
+            if !(o.amplitude.is_finite() && (0.0..=1e6).contains(&o.amplitude)) {
+                return bad(format!(
+                    "order {}: the amplitude {} over M0 must be from 0 to 1e6",
+                    o.order, o.amplitude
+                ));
+            }
+            if !o.phase.is_finite() {
+                return bad(format!("order {}: the phase must be a number", o.order));
+            }
+        }
+        let mut orders = Orders::single(list[0].order);
+        orders.list[..list.len()].copy_from_slice(list);
+        orders.len = list.len();
+        Ok(orders)
+    }
+
+    pub fn as_slice(&self) -> &[EngineOrder] {
+        &self.list[..self.len]
+    }
+
+    /// The highest N.
+    pub fn highest(&self) -> f64 {
+        self.as_slice().iter().map(|o| o.order).fold(0.0, f64::max)
+    }
+}
+
+/// An engine's torque orders as a file gives them (`assets/engine-4cyl.toml` is one): a title,
+/// where the values come from, and `[[order]]` tables of `order`, `torque` [N m] and `phase`
+/// [rad].
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineFile {
+    pub title: String,
+    pub origin: String,
+    pub order: Vec<EngineFileOrder>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineFileOrder {
+    pub order: f64,
+    pub torque: f64,
+    #[serde(default)]
+    pub phase: f64,
+}
+
+/// The largest engine file read (64 KiB).
+pub const ENGINE_FILE_LIMIT: u64 = 64 << 10;
+
+impl EngineFile {
+    pub fn parse(text: &str) -> Result<EngineFile, ModelError> {
+        toml::from_str(text).map_err(|e| {
+            ModelError::Malformed(format!(
+                "broken engine file: {}",
+                crate::model::tidy_numbers(e.message()).trim()
+            ))
+        })
+    }
+
+    /// The orders over the torque of `reference` (the order whose torque is M0), or why not.
+    pub fn orders(&self, reference: f64) -> Result<(Orders, f64), ModelError> {
+        let m0 = self
+            .order
+            .iter()
+            .find(|o| o.order == reference)
+            .map(|o| o.torque)
+            .ok_or_else(|| {
+                ModelError::Malformed(format!("the engine file has no order {reference}"))
+            })?;
+        if !(m0.is_finite() && m0 > 0.0) {
+            return Err(ModelError::Malformed(format!(
+                "order {reference}: its torque {m0} N m must be above 0"
+            )));
+        }
+        let list: Vec<EngineOrder> = self
+            .order
+            .iter()
+            .map(|o| EngineOrder {
+                order: o.order,
+                amplitude: o.torque / m0,
+                phase: o.phase,
+            })
+            .collect();
+        Ok((Orders::new(&list)?, m0))
+    }
+}
+
 /// How a run-up starts.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum RunStart {
@@ -50,8 +190,11 @@ pub struct RunUpSpec {
     pub to_rpm: f64,
     /// The ramp's rate, its magnitude [rpm/s].
     pub rate: f64,
-    /// The engine order that drives (excitations a revolution).
+    /// The engine order the rows report (a1, a2, γ) and the steady state is compared in
+    /// (excitations a revolution).
     pub order: f64,
+    /// The orders that drive: by default `order` alone, of amplitude M0.
+    pub excitation: Orders,
     pub start: RunStart,
     /// Revolutions an order-tracking window holds.
     pub window_revs: usize,
@@ -73,11 +216,21 @@ impl RunUpSpec {
             to_rpm,
             rate,
             order,
+            excitation: Orders::single(order),
             start: RunStart::Settled,
             window_revs: window_for(from_rpm.min(to_rpm), rate),
             samples_per_rev: samples_for(order),
             rows_per_rev: 1,
             max_steps: super::MAX_STEPS,
+        }
+    }
+
+    /// The same run driven by `orders` (the samples resolving the highest).
+    pub fn with_excitation(self, orders: Orders) -> RunUpSpec {
+        RunUpSpec {
+            excitation: orders,
+            samples_per_rev: samples_for(orders.highest().max(self.order)),
+            ..self
         }
     }
 
@@ -114,6 +267,18 @@ impl RunUpSpec {
         if !(0.5..=48.0).contains(&self.order) {
             return bad(format!(
                 "the engine order --order {} must be from 0.5 to 48",
+                self.order
+            ));
+        }
+        Orders::new(self.excitation.as_slice())?;
+        if !self
+            .excitation
+            .as_slice()
+            .iter()
+            .any(|o| o.order == self.order)
+        {
+            return bad(format!(
+                "the order --order {} reported is not one of the torque's",
                 self.order
             ));
         }
@@ -187,6 +352,8 @@ pub struct Tracked {
     /// Order N's amplitude of φ1 and φ2 over φst.
     pub a1: f64,
     pub a2: f64,
+    /// Each driving order's (a1, a2), in the excitation's order (the rest zero).
+    pub orders: [[f64; 2]; MAX_ORDERS],
     /// Half the peak-to-peak twist over the window's last revolution, over φst.
     pub a1_half_peak_to_peak: f64,
     pub a2_half_peak_to_peak: f64,
@@ -259,7 +426,9 @@ pub fn run_up(
     let (b_from, b_to) = (rate_at(spec.from_rpm), rate_at(spec.to_rpm));
     // the excitation's γ = N dα/dτ must be one the model accepts
     for b in [b_from, b_to] {
-        crate::model::grid::GammaGrid::single(spec.order * b)?;
+        for o in spec.excitation.as_slice() {
+            crate::model::grid::GammaGrid::single(o.order * b)?;
+        }
     }
     let per_rev = spec.samples_per_rev;
     let dalpha = 2.0 * PI / per_rev as f64;
@@ -267,7 +436,7 @@ pub fn run_up(
     let opts = SimOptions::default();
     let mut sys = System::new(params, &d, omega0);
     sys.profile = Profile {
-        order: spec.order,
+        orders: spec.excitation,
         tau0: 0.0,
         alpha0: 0.0,
         rate: b_from,
@@ -357,6 +526,17 @@ pub fn run_up(
                 order_amplitude(&samples, spec.order, 0),
                 order_amplitude(&samples, spec.order, 2),
             );
+            let mut orders = [[0.0; 2]; MAX_ORDERS];
+            for (slot, o) in orders.iter_mut().zip(spec.excitation.as_slice()) {
+                *slot = if o.order == spec.order {
+                    [a1, a2]
+                } else {
+                    [
+                        order_amplitude(&samples, o.order, 0),
+                        order_amplitude(&samples, o.order, 2),
+                    ]
+                };
+            }
             if !ramping {
                 summary.settle_revs += 1;
                 let settled = monitor.settled((a1, a2), summary.settle_revs);
@@ -383,6 +563,7 @@ pub fn run_up(
                 gamma: spec.order * rate,
                 a1,
                 a2,
+                orders,
                 a1_half_peak_to_peak: half_peak_to_peak(last, 0),
                 a2_half_peak_to_peak: half_peak_to_peak(last, 2),
             };
