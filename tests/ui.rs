@@ -329,6 +329,7 @@ fn an_exported_picture_keeps_the_pinned_curves() {
         damper_explorer::app::headless::Scene {
             pinned: before.curves.clone(),
             design: None,
+            runup: None,
             progress: None,
         },
         w,
@@ -1723,6 +1724,26 @@ fn a_run_up_is_drawn_over_the_curves_until_the_design_changes() {
         status.starts_with("run-up at ") && status.contains("% of the steady peak"),
         "{status}"
     );
+    // an exported picture of the window draws it too
+    {
+        use damper_explorer::app::headless::{Picture, Scene, render, render_with};
+        let gpu = damper_explorer::render::Gpu::new().expect("a GPU adapter (llvmpipe in CI)");
+        let (w, hgt) = (700, 420);
+        let plain = render(&gpu, &e.state, w, hgt, Picture::Plot).unwrap();
+        let scene = Scene {
+            runup: Some(shown.clone()),
+            ..Scene::default()
+        };
+        let drawn = render_with(&gpu, &e.state, scene, w, hgt, Picture::Plot).unwrap();
+        let changed = (0..hgt)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let (a, b) = (plain.pixel(x, y).unwrap(), drawn.pixel(x, y).unwrap());
+                (0..3).any(|i| a[i].abs_diff(b[i]) > 40)
+            })
+            .count();
+        assert!(changed > 300, "{changed} pixels changed");
+    }
     h.state_mut().explorer.state.params.p *= 1.2;
     settle(&mut h);
     assert!(h.state().explorer.runup_shown().is_none());

@@ -383,6 +383,7 @@ fn an_explorer_picture_taken_on_the_design_tab_shows_the_map_it_has() {
         let scene = Scene {
             pinned: Vec::new(),
             design,
+            runup: None,
             progress: None,
         };
         render_with(&gpu, &still, scene, w, hgt, Picture::Explorer).unwrap()

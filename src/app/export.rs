@@ -30,6 +30,7 @@ impl Explorer {
         let state = self.state.clone();
         let scene = headless::Scene {
             pinned: self.pinned.clone(),
+            runup: self.runup_shown().cloned(),
             design: (picture == Picture::Explorer).then(|| self.design.for_picture()),
             progress: None,
         };

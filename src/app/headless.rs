@@ -36,6 +36,8 @@ pub fn render_png(
 #[derive(Default)]
 pub struct Scene {
     pub pinned: Vec<Curve>,
+    /// A run-up drawn over the curves, as the window has it.
+    pub runup: Option<super::runup::RunUpShown>,
     pub design: Option<Design>,
     /// Told (points done, points in all) as the state's curves are solved.
     pub progress: Option<std::sync::Arc<dyn Fn(usize, usize) + Send + Sync>>,
@@ -92,6 +94,7 @@ pub fn render_with(
     )?;
     w.explorer.plot_only = picture == Picture::Plot;
     w.explorer.pinned = scene.pinned;
+    w.explorer.runup.shown = scene.runup;
     if let Some(d) = scene.design {
         w.explorer.design = d;
     }
