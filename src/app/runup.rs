@@ -125,6 +125,17 @@ impl RunUpShown {
     }
 }
 
+/// Whether two runs are of the same design, order and speed range (either way, at any rate):
+/// what the overlay stays on while only its controls change.
+fn same_run(a: &RunUpKey, b: &RunUpKey) -> bool {
+    let (x, y) = (&a.spec, &b.spec);
+    a.params == b.params
+        && x.order == y.order
+        && [x.from_rpm, x.to_rpm]
+            .iter()
+            .all(|r| [y.from_rpm, y.to_rpm].contains(r))
+}
+
 /// The peak of a run against the steady state's, as a sentence.
 fn summary_text(shown: &RunUpShown, steady: Option<(f64, f64)>) -> String {
     let spec = &shown.key.spec;
@@ -193,17 +204,15 @@ impl Explorer {
         }
     }
 
-    /// A run-up is under way.
-    pub fn runup_running(&self) -> bool {
-        self.runup.job.is_some()
-    }
-
-    /// Adopts a finished run-up; cancels one whose design or range changed.
+    /// Adopts a finished run-up; cancels one whose design, range or order changed.
     pub(super) fn poll_runup(&mut self) {
         let Some(job) = &self.runup.job else { return };
-        if self.runup_key().ok().map(|k| k.params) != Some(job.key.params) {
+        // (controls that make no run for now, a rate typed half-way, leave it running)
+        if self.runup_key().is_ok_and(|k| !same_run(&k, &job.key)) {
             self.runup.job = None;
-            self.status = Some(Status::Info("run-up cancelled: the design changed".into()));
+            self.status = Some(Status::Info(
+                "run-up cancelled: the design, its range or the order changed".into(),
+            ));
             return;
         }
         let Some(result) = job.result.lock().ok().and_then(|mut r| r.take()) else {
@@ -230,12 +239,7 @@ impl Explorer {
     pub fn runup_shown(&self) -> Option<&RunUpShown> {
         let shown = self.runup.shown.as_ref()?;
         let key = self.runup_key().ok()?;
-        let same = shown.key.params == key.params
-            && shown.key.spec.order == key.spec.order
-            && [shown.key.spec.from_rpm, shown.key.spec.to_rpm]
-                .iter()
-                .all(|r| [key.spec.from_rpm, key.spec.to_rpm].contains(r));
-        same.then_some(shown)
+        same_run(&shown.key, &key).then_some(shown)
     }
 
     /// The controls, under the frequency range: the rate, the direction, Run up (Cancel and the
@@ -293,7 +297,31 @@ impl Explorer {
 
 #[cfg(test)]
 mod tests {
-    use super::round2;
+    use super::{RunUpKey, round2, same_run};
+    use crate::model::DamperParams;
+    use crate::model::time_domain::runup::RunUpSpec;
+
+    #[test]
+    fn a_run_stays_the_same_run_only_while_its_design_range_and_order_do() {
+        let key = |p: f64, from: f64, to: f64, rate: f64, order: f64| RunUpKey {
+            params: DamperParams {
+                p,
+                ..DamperParams::default()
+            },
+            spec: RunUpSpec::new(from, to, rate, order),
+        };
+        let a = key(6e4, 1e3, 5e3, 100.0, 2.0);
+        // the other way, or another rate: the same run
+        assert!(same_run(&a, &key(6e4, 5e3, 1e3, 100.0, 2.0)));
+        assert!(same_run(&a, &key(6e4, 1e3, 5e3, 900.0, 2.0)));
+        for b in [
+            key(7e4, 1e3, 5e3, 100.0, 2.0),
+            key(6e4, 1e3, 6e3, 100.0, 2.0),
+            key(6e4, 1e3, 5e3, 100.0, 4.0),
+        ] {
+            assert!(!same_run(&a, &b), "{b:?}");
+        }
+    }
 
     #[test]
     fn rates_are_offered_to_two_digits() {

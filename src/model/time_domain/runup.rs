@@ -1,6 +1,7 @@
 //! Run-up and coast-down: the engine's speed n ramps at a constant rate from n_a to n_b while
 //! its order N drives the damper, M(t) = M0 cos(N α(t)) + Mm with the crank angle
-//! α = 2π/60 ∫ n dt. The friction loop keeps its memory through the ramp, so the response is
+//! α = 2π/60 ∫ n dt, or several orders at once, M0 Σ_j r_j cos(N_j α + ψ_j) + Mm
+//! ([`Orders`], from an engine file: [`EngineFile`]), each tracked. The friction loop keeps its memory through the ramp, so the response is
 //! not the steady-state curve: at a finite rate the peak is lower and comes later, and in a
 //! jump region the run-up and the coast-down follow different branches.
 //!
