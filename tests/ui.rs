@@ -1749,3 +1749,30 @@ fn a_run_up_is_drawn_over_the_curves_until_the_design_changes() {
     assert!(h.state().explorer.runup_shown().is_none());
     assert_eq!(series(&h), before);
 }
+
+/// The tour's last step scales the damper to engine speeds and runs it up at its end: the
+/// order-tracked run appears over the curves, of the step's own design and speed range, and the
+/// status line compares its peak with the steady one.
+#[test]
+fn the_tours_last_step_runs_the_engine_up() {
+    let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), true);
+    h.run_steps(2);
+    let last = h.state().explorer.presenting().unwrap().steps.len() - 1;
+    go_to_settled_step(&mut h, last);
+    let t = std::time::Instant::now();
+    while h.state().explorer.runup_shown().is_none() {
+        h.step();
+        assert!(t.elapsed().as_secs() < 120, "no run-up came");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let e = &h.state().explorer;
+    let step = e.presenting().unwrap().step().unwrap();
+    assert_eq!(step.title, "A run-up on an engine");
+    let shown = e.runup_shown().unwrap();
+    assert_eq!(shown.key.params, e.curves[0].params);
+    assert_eq!(shown.key.params.g, 5e8);
+    assert_eq!(shown.key.spec.rate, 10_000.0);
+    assert!(shown.key.spec.to_rpm > shown.key.spec.from_rpm);
+    let status = format!("{:?}", e.status());
+    assert!(status.contains("of the steady peak"), "{status}");
+}

@@ -25,6 +25,15 @@ pub struct StepFamily {
     pub values: Vec<f64>,
 }
 
+/// A step's run-up: the rate [rpm/s] and whether it coasts down.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepRunUp {
+    pub rate: f64,
+    #[serde(default)]
+    pub down: bool,
+}
+
 /// One step of the tour.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -43,6 +52,12 @@ pub struct Step {
     /// The selected γ.
     #[serde(default)]
     pub gamma: Option<f64>,
+    /// The plot's γ range, where the step narrows it.
+    #[serde(default)]
+    pub range: Option<[f64; 2]>,
+    /// Amplitudes on a log scale (true) or a linear one.
+    #[serde(default)]
+    pub log_a: Option<bool>,
     #[serde(default)]
     pub x_unit: Option<String>,
     #[serde(default)]
@@ -57,6 +72,9 @@ pub struct Step {
     /// Runs the validation when the step's animation ends.
     #[serde(default)]
     pub validate: bool,
+    /// Runs the design up (or down) at this rate when the step's animation ends.
+    #[serde(default)]
+    pub runup: Option<StepRunUp>,
     /// Length of the animation, seconds.
     #[serde(default = "default_seconds")]
     pub seconds: f64,
@@ -115,6 +133,13 @@ impl Step {
             key: f.key.clone(),
             values: f.values.clone(),
         });
+        if let Some([lo, hi]) = self.range {
+            s.gamma_min = lo;
+            s.gamma_max = hi;
+        }
+        if let Some(l) = self.log_a {
+            s.log_amplitude = l;
+        }
         if let Some(g) = self.gamma {
             s.selected_gamma = g;
         }
@@ -235,6 +260,7 @@ pub struct Presenting {
     /// The zoom to go back to.
     zoom: f32,
     validated_step: Option<usize>,
+    run_up_step: Option<usize>,
     /// The designer's own state, given back when the presentation ends.
     before: AppState,
 }
@@ -292,6 +318,7 @@ impl Explorer {
             settled_at: None,
             zoom,
             validated_step: None,
+            run_up_step: None,
             before,
         });
         self.go_to_step(ctx, 0);
@@ -356,6 +383,17 @@ impl Explorer {
         if validate {
             p.validated_step = Some(p.index);
             self.start_validation(ctx.clone());
+        }
+        let Some(p) = &mut self.present else { return };
+        let run_up = p
+            .step()
+            .and_then(|s| s.runup)
+            .filter(|_| p.motion.is_none() && settled && p.run_up_step != Some(p.index));
+        if let Some(r) = run_up {
+            p.run_up_step = Some(p.index);
+            self.runup.rate = Some(r.rate);
+            self.runup.down = r.down;
+            self.start_runup(ctx.clone());
         }
         let Some(p) = &mut self.present else { return };
         if p.playing {
