@@ -789,6 +789,30 @@ fn runup_with_an_engine_file_tracks_each_order() {
         assert_eq!(orders[0]["a1"], r["a1"]);
         assert!(orders[2]["a1"].as_f64().unwrap() > 0.0);
     }
+    // --alone: the reported order's peak with the others driving too against its run alone
+    let o = run(&[
+        "runup", "--preset", "engine", "--from", "1000", "--to", "6000", "--rate", "100",
+        "--engine", engine, "--alone", "--format", "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let said = stderr(&o);
+    let summary: Value =
+        serde_json::from_str(said.trim().strip_prefix("runup: ").unwrap()).unwrap();
+    let ratio = summary["alone"]["peak_over_alone"].as_f64().unwrap();
+    let (with, alone) = (
+        summary["peak"]["a1"].as_f64().unwrap(),
+        summary["alone"]["peak"]["a1"].as_f64().unwrap(),
+    );
+    assert!((ratio - with / alone).abs() < 1e-12);
+    assert!(
+        ratio > 1.01,
+        "orders 4 and 6 beside it raise order 2's peak: {ratio}"
+    );
+    // without an engine file there is nothing to compare
+    let o = run(&[
+        "runup", "--from", "1000", "--to", "3000", "--rate", "500", "--order", "2", "--alone",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     // a broken file is refused, naming it
     let dir = scratch("engine-file");
     let bad = dir.join("bad.toml");

@@ -77,7 +77,7 @@
 //!                          [same parameter flags as sweep] [--solver …] [--scan N]
 //!                          [--scale auto|linear|log] [--format json|csv] [--out FILE]
 //! damper-explorer runup --from RPM --to RPM --rate RPM_PER_S (--order N | --engine FILE)
-//!                       [--coast-down] [same parameter flags as sweep] [--start settled|rest] [--window REVS]
+//!                       [--alone] [--coast-down] [same parameter flags as sweep] [--start settled|rest] [--window REVS]
 //!                       [--rows-per-rev N] [--samples-per-rev N] [--max-steps N]
 //!                       [--format json|csv] [--out FILE]
 //! ```
@@ -169,7 +169,9 @@
 //! origin, `[[order]]` tables of `order`, `torque` [N m], `phase` [rad]; at most 8 orders, 64
 //! KiB; `assets/engine-4cyl.toml` is an illustrative four-cylinder), each tracked; `--order`
 //! then picks the order the rows' a1, a2 report (the file's first by default), and M0 becomes
-//! its torque. `--start settled` (the default) holds the first speed until the tracked amplitudes settle;
+//! its torque; `--alone` also runs that order alone and adds to the summary `"alone": {"peak":
+//! {"a1", "rpm", "time_s"}, "peak_over_alone", "why"}` (the single-order answer a linear
+//! analysis would add up, against the order's peak with the others driving too). `--start settled` (the default) holds the first speed until the tracked amplitudes settle;
 //! `rest` starts from rest as the ramp begins. At most 10⁶ revolutions; `--max-steps` as
 //! `simulate`.
 //!

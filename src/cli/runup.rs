@@ -34,6 +34,10 @@ pub struct RunUpArgs {
     /// drives at once, each tracked; M0 becomes the reported order's torque.
     #[arg(long, value_name = "FILE.toml")]
     pub engine: Option<std::path::PathBuf>,
+    /// With --engine: also run the reported order alone, as a single-order analysis would,
+    /// and compare the two peaks in the summary (`alone`).
+    #[arg(long, requires = "engine")]
+    pub alone: bool,
     /// Run the same range downwards: from --to to --from.
     #[arg(long)]
     pub coast_down: bool,
@@ -286,7 +290,24 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
         }
     })?;
     written?;
-    let s = summary_json(&summary, &steady);
+    let mut s = summary_json(&summary, &steady);
+    if args.alone {
+        // the same run, samples and windows, the reported order alone: only its peak is kept
+        let single = RunUpSpec {
+            excitation: runup::Orders::single(spec.order),
+            ..spec
+        };
+        let alone = runup::run_up(&params, &single, &cancel, |_| ControlFlow::Continue(()))?;
+        let ratio = match (summary.peak, alone.peak) {
+            (Some(a), Some(b)) => Some(a.a1 / b.a1),
+            _ => None,
+        };
+        s["alone"] = json!({
+            "peak": alone.peak.map(|p| json!({"a1": p.a1, "rpm": p.rpm, "time_s": p.time})),
+            "peak_over_alone": ratio,
+            "why": alone.stopped,
+        });
+    }
     match format {
         Format::Json => writeln!(out, "],\"summary\":{s}}}").map_err(CliError::from_write)?,
         Format::Csv => eprintln!("runup: {s}"),
