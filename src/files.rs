@@ -272,7 +272,7 @@ pub fn read_limited(path: &Path, limit: u64) -> Result<String, String> {
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     if text.len() as u64 > limit {
         return Err(format!(
-            "{} is larger than {} KiB: not a file this program wrote",
+            "{} is larger than {} KiB, the most a file of this kind may have",
             path.display(),
             limit / 1024
         ));
