@@ -125,7 +125,14 @@ impl Explorer {
                 y_px,
                 10.0 * ppp,
             );
-            let text = hover::hover_text(&self.curves, &self.pinned, &self.state, x, under);
+            let mut text = hover::hover_text(&self.curves, &self.pinned, &self.state, x, under);
+            if let (Some(r), Some(first)) = (self.runup_shown(), self.curves.first()) {
+                let k = resonance::Scale::of(first, &self.state);
+                if let Some(line) = r.hover_line(x, k, self.state.amp_unit) {
+                    text.push('\n');
+                    text.push_str(&line);
+                }
+            }
             resp.on_hover_text_at_pointer(text);
         }
         if legend {

@@ -125,6 +125,41 @@ impl RunUpShown {
     }
 }
 
+impl RunUpShown {
+    /// What the hover says of the run at plot x `x` (the plot's units, `k` the first curve's
+    /// scale): its row nearest there, if within the run's speeds.
+    pub fn hover_line(
+        &self,
+        x: f64,
+        k: super::resonance::Scale,
+        amp: units::AmpUnit,
+    ) -> Option<String> {
+        let gamma = x / k.x;
+        let (lo, hi) = self
+            .rows
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+                (a.min(r.gamma), b.max(r.gamma))
+            });
+        if !(lo..=hi).contains(&gamma) {
+            return None;
+        }
+        let r = self
+            .rows
+            .iter()
+            .min_by(|a, b| (a.gamma - gamma).abs().total_cmp(&(b.gamma - gamma).abs()))?;
+        Some(format!(
+            "{} at {} rpm/s (simulation, order-tracked): a1 = {}, a2 = {} at {} rpm, {:.2} s in",
+            self.what(),
+            units::sig(self.key.spec.rate, 3),
+            amp.show(r.a1 * k.y),
+            amp.show(r.a2 * k.y),
+            units::sig(r.rpm, 4),
+            r.time
+        ))
+    }
+}
+
 /// Whether two runs are of the same design, order and speed range (either way, at any rate):
 /// what the overlay stays on while only its controls change.
 fn same_run(a: &RunUpKey, b: &RunUpKey) -> bool {
@@ -321,6 +356,47 @@ mod tests {
         ] {
             assert!(!same_run(&a, &b), "{b:?}");
         }
+    }
+
+    #[test]
+    fn the_hover_reads_the_row_nearest_the_pointer_within_the_run() {
+        use super::RunUpShown;
+        use crate::app::resonance::Scale;
+        use crate::model::time_domain::runup::{RunUpSummary, Tracked};
+        let row = |gamma: f64, a1: f64| Tracked {
+            time: gamma,
+            rpm: 1000.0 * gamma,
+            gamma,
+            a1,
+            a2: 2.0 * a1,
+            orders: [[0.0; 2]; 8],
+            a1_half_peak_to_peak: a1,
+            a2_half_peak_to_peak: a1,
+        };
+        let shown = RunUpShown {
+            key: RunUpKey {
+                params: DamperParams::default(),
+                spec: RunUpSpec::new(500.0, 1500.0, 100.0, 2.0),
+            },
+            rows: vec![row(0.5, 0.1), row(1.0, 0.4), row(1.5, 0.2)],
+            summary: RunUpSummary {
+                rows: 3,
+                peak: None,
+                settle_revs: 0,
+                settled: true,
+                steps: 0,
+                events: 0,
+                stopped: None,
+            },
+        };
+        // plot x in units twice γ
+        let k = Scale { x: 2.0, y: 1.0 };
+        let a = crate::units::AmpUnit::Ratio;
+        let line = shown.hover_line(2.1, k, a).expect("inside the run");
+        assert!(line.starts_with("run-up at 100 rpm/s"), "{line}");
+        assert!(line.contains("a1 = 0.4") && line.contains("1000 rpm"), "{line}");
+        assert!(shown.hover_line(0.9, k, a).is_none());
+        assert!(shown.hover_line(3.2, k, a).is_none());
     }
 
     #[test]
