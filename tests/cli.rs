@@ -831,3 +831,54 @@ fn runup_with_an_engine_file_tracks_each_order() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("bad.toml"), "{}", stderr(&o));
 }
+
+#[test]
+fn campbell_gives_each_orders_crossing_or_why_it_has_none() {
+    let engine = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/engine-4cyl.toml");
+    let o = run(&[
+        "campbell",
+        "--preset",
+        "engine",
+        "--engine",
+        engine,
+        "--running",
+        "800:2800",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let orders = v["orders"].as_array().unwrap();
+    assert_eq!(orders.len(), 3);
+    for c in orders {
+        let (n, hz, rpm) = (
+            c["order"].as_f64().unwrap(),
+            c["resonance_hz"].as_f64().unwrap(),
+            c["crossing_rpm"].as_f64().unwrap(),
+        );
+        assert!((rpm - 60.0 * hz / n).abs() < 1e-9 * rpm, "{c}");
+        assert_eq!(c["in_running_range"], rpm <= 2800.0, "{c}");
+        assert_eq!(c["solver"], "mhb");
+    }
+    let band = v["resonance_hz_band"].as_array().unwrap();
+    assert!(band[0].as_f64().unwrap() < band[1].as_f64().unwrap());
+    // with the cap the curve only falls from the band's low end: no crossing, and why
+    let o = run(&["campbell", "--orders", "2", "--backbone", "capped"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        v["orders"][0]["why"]
+            .as_str()
+            .unwrap()
+            .contains("no resonance peak")
+    );
+    for bad in [
+        vec!["campbell"],
+        vec!["campbell", "--orders", "2,x"],
+        vec!["campbell", "--orders", "100"],
+        vec!["campbell", "--orders", "2", "--running", "6000:800"],
+        vec!["campbell", "--orders", "2", "--band", "0:5"],
+    ] {
+        let o = run(&bad);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "{bad:?}");
+    }
+}

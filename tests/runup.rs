@@ -385,3 +385,43 @@ mod orders {
         assert!(e.contains("1 to 8 orders"), "{e}");
     }
 }
+
+/// The Campbell diagram's crossings (multi-harmonic balance at each order's own torque) are
+/// where a slow run-up of that order alone peaks (the simulation): the engine preset's order 2
+/// at 100 N m and order 4 at 35 N m, whose resonance lies higher (the microslip law stiffens as
+/// the twist shrinks), within 1 %.
+#[test]
+fn each_orders_crossing_is_where_a_slow_run_up_of_it_peaks() {
+    use damper_explorer::model::campbell::crossings;
+    use damper_explorer::model::grid::GammaGrid;
+    let engine = damper_explorer::model::sweep::preset("engine")
+        .unwrap()
+        .base(&DamperParams::default())
+        .unwrap();
+    let grid = GammaGrid::new(0.05, 5.0, 400, true).unwrap();
+    let spec = SolverSpec::from(Some(Solver::MultiHarmonic));
+    let found = crossings(&engine, &[(2.0, 100.0), (4.0, 35.0)], &grid, &spec).unwrap();
+    let (two, four) = (found[0].clone().unwrap(), found[1].clone().unwrap());
+    assert!(four.gamma > 1.2 * two.gamma, "{} {}", four.gamma, two.gamma);
+    for c in [two, four] {
+        let p = engine
+            .with(damper_explorer::model::Key::M0, c.torque)
+            .unwrap();
+        let all = rows(&p, &RunUpSpec::new(1_000.0, 6_000.0, 100.0, c.order));
+        let top = all.iter().max_by(|a, b| a.a1.total_cmp(&b.a1)).unwrap();
+        assert!(
+            rel(top.rpm, c.rpm) < 0.01,
+            "order {}: run-up peak at {} rpm, crossing {}",
+            c.order,
+            top.rpm,
+            c.rpm
+        );
+        assert!(
+            rel(top.a1, c.a1) < 0.01,
+            "order {}: {} {}",
+            c.order,
+            top.a1,
+            c.a1
+        );
+    }
+}

@@ -128,7 +128,7 @@ impl Explorer {
             let mut text = hover::hover_text(&self.curves, &self.pinned, &self.state, x, under);
             if let (Some(r), Some(first)) = (self.runup_shown(), self.curves.first()) {
                 let k = resonance::Scale::of(first, &self.state);
-                if let Some(line) = r.hover_line(x, k, self.state.amp_unit) {
+                if let Some(line) = r.hover_line(x, k.x, k.y, self.state.amp_unit) {
                     text.push('\n');
                     text.push_str(&line);
                 }

@@ -126,15 +126,11 @@ impl RunUpShown {
 }
 
 impl RunUpShown {
-    /// What the hover says of the run at plot x `x` (the plot's units, `k` the first curve's
-    /// scale): its row nearest there, if within the run's speeds.
-    pub fn hover_line(
-        &self,
-        x: f64,
-        k: super::resonance::Scale,
-        amp: units::AmpUnit,
-    ) -> Option<String> {
-        let gamma = x / k.x;
+    /// What the hover says of the run at plot x `x` (the plot's units: `kx`, `ky` convert γ
+    /// and a to them, as the first curve's scale does): its row nearest there, if within the
+    /// run's speeds.
+    pub fn hover_line(&self, x: f64, kx: f64, ky: f64, amp: units::AmpUnit) -> Option<String> {
+        let gamma = x / kx;
         let (lo, hi) = self
             .rows
             .iter()
@@ -152,8 +148,8 @@ impl RunUpShown {
             "{} at {} rpm/s (simulation, order-tracked): a1 = {}, a2 = {} at {} rpm, {:.2} s in",
             self.what(),
             units::sig(self.key.spec.rate, 3),
-            amp.show(r.a1 * k.y),
-            amp.show(r.a2 * k.y),
+            amp.show(r.a1 * ky),
+            amp.show(r.a2 * ky),
             units::sig(r.rpm, 4),
             r.time
         ))
@@ -361,7 +357,6 @@ mod tests {
     #[test]
     fn the_hover_reads_the_row_nearest_the_pointer_within_the_run() {
         use super::RunUpShown;
-        use crate::app::resonance::Scale;
         use crate::model::time_domain::runup::{RunUpSummary, Tracked};
         let row = |gamma: f64, a1: f64| Tracked {
             time: gamma,
@@ -390,13 +385,15 @@ mod tests {
             },
         };
         // plot x in units twice γ
-        let k = Scale { x: 2.0, y: 1.0 };
         let a = crate::units::AmpUnit::Ratio;
-        let line = shown.hover_line(2.1, k, a).expect("inside the run");
+        let line = shown.hover_line(2.1, 2.0, 1.0, a).expect("inside the run");
         assert!(line.starts_with("run-up at 100 rpm/s"), "{line}");
-        assert!(line.contains("a1 = 0.4") && line.contains("1000 rpm"), "{line}");
-        assert!(shown.hover_line(0.9, k, a).is_none());
-        assert!(shown.hover_line(3.2, k, a).is_none());
+        assert!(
+            line.contains("a1 = 0.4") && line.contains("1000 rpm"),
+            "{line}"
+        );
+        assert!(shown.hover_line(0.9, 2.0, 1.0, a).is_none());
+        assert!(shown.hover_line(3.2, 2.0, 1.0, a).is_none());
     }
 
     #[test]

@@ -35,8 +35,8 @@
 //!   converged and saying why. Multi-harmonic band studies trace the band coarsely and keep the
 //!   climb's harmonics: cells move by up to 0.5 % (nearer the simulation) and fewer are flagged
 //!   `partial`. A long sweep streams its first rows at once (its first ranges are shorter).
-//! - New: `runup` (run-up and coast-down, order-tracked, against the steady state) and the
-//!   `engine` preset.
+//! - New: `runup` (run-up and coast-down, order-tracked, against the steady state), `campbell`
+//!   (each order's crossing with the resonance) and the `engine` preset.
 //! - `render` shows the progress of its solve on stderr (`render: solving: 40% (6400/16000)`),
 //!   as `map` does, after announcing a solve expected to pass 5 s.
 //!
@@ -80,6 +80,8 @@
 //!                       [--alone] [--coast-down] [same parameter flags as sweep] [--start settled|rest] [--window REVS]
 //!                       [--rows-per-rev N] [--samples-per-rev N] [--max-steps N]
 //!                       [--format json|csv] [--out FILE]
+//! damper-explorer campbell (--orders N,N,… | --engine FILE) [--running MIN:MAX] [--band GA:GB]
+//!                          [same parameter flags as sweep] [--solver …] [--out FILE]
 //! ```
 //!
 //! `map`, `merge`, `cluster-script`, `optimize` and `objectives` and their files are documented
@@ -191,6 +193,19 @@
 //! - CSV: `time_s,rpm,gamma,a1,a2,a1_half_peak_to_peak,a2_half_peak_to_peak`, with several
 //!   orders then `order_N_a1,order_N_a2` for each; the summary's JSON on stderr after `runup: `.
 //!
+//! # `campbell`
+//!
+//! Where each engine order crosses the damper's resonance (`model::campbell`): the a1 peak of
+//! the steady curve over `--band` (400 log-spaced points, the default solver) at the order's own
+//! torque (`--orders`: the parameters' M0; `--engine`: the file's torques), so the resonance
+//! moves with the order's amplitude. JSON: `{"params", "band", "running_rpm", "resonance_hz_band":
+//! [min, max] or null, "orders": [{"order", "torque_nm", "resonance_gamma", "resonance_hz",
+//! "peak_a1", "crossing_rpm", "in_running_range" (null without --running), "solver"} or
+//! {"order", "torque_nm", "why"}]}`. On the engine preset with the illustrative four-cylinder,
+//! order 2 at 100 N m crosses at 2 964 rpm (99 Hz), order 4 at 35 N m at 2 520 rpm (168 Hz),
+//! order 6 at 12 N m at 2 857 rpm (286 Hz); a slow run-up of each order alone peaks within 1 %
+//! of its crossing (`tests/runup.rs`).
+//!
 //! # Exit codes and files
 //!
 //! - 0 on success. Bad input (unknown key, malformed or non-finite value, a value out of its
@@ -289,6 +304,7 @@
 //!   curves of 20 000 points with the cap and Mm = 10 N m, the largest the state accepts, 188 s.
 
 mod bench;
+mod campbell;
 mod cluster_script;
 mod link;
 mod map;
@@ -353,6 +369,9 @@ pub enum Command {
     /// Run the engine up (or coast it down) through a speed range at a constant rate: the
     /// order-tracked response, against the steady state.
     Runup(runup::RunUpArgs),
+    /// Where each engine order crosses the damper's resonance (the Campbell diagram's
+    /// numbers), at each order's own torque, against the running range.
+    Campbell(campbell::CampbellArgs),
     /// Render the whole explorer (or its resonance plot) offscreen to a PNG, with the window's code.
     Render(RenderArgs),
     /// Print the link of the state the parameter flags give (open it with --open LINK).
@@ -583,6 +602,7 @@ pub fn run(command: &Command) -> Result<(), CliError> {
         Command::Sweep(a) => sweep_cmd::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Runup(a) => runup::run(a),
+        Command::Campbell(a) => campbell::run(a),
         Command::Render(a) => render::run(a),
         Command::Link(a) => link::run(a),
         Command::Presets => presets(),

@@ -70,6 +70,13 @@ pub struct RunUpArgs {
     pub out: Option<std::path::PathBuf>,
 }
 
+/// The engine file `--engine` names, read through the guarded reader, or why not.
+pub(super) fn read_engine(path: &std::path::Path) -> Result<runup::EngineFile, CliError> {
+    let refused = |e: String| CliError::Input(format!("--engine {}: {e}", path.display()));
+    let text = crate::files::read_limited(path, runup::ENGINE_FILE_LIMIT).map_err(refused)?;
+    runup::EngineFile::parse(&text).map_err(|e| refused(e.to_string()))
+}
+
 /// Points of the steady-state curve the run is compared with.
 const STEADY_POINTS: usize = 400;
 
@@ -177,16 +184,7 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
     } else {
         (args.from, args.to)
     };
-    let engine = match &args.engine {
-        Some(path) => {
-            let text = crate::files::read_limited(path, runup::ENGINE_FILE_LIMIT)
-                .map_err(|e| CliError::Input(format!("--engine {}: {e}", path.display())))?;
-            let file = runup::EngineFile::parse(&text)
-                .map_err(|e| CliError::Input(format!("--engine {}: {e}", path.display())))?;
-            Some(file)
-        }
-        None => None,
-    };
+    let engine = args.engine.as_deref().map(read_engine).transpose()?;
     let order = match (&engine, args.order) {
         (_, Some(n)) => n,
         (Some(file), None) => file.order.first().map_or(0.0, |o| o.order),

@@ -353,6 +353,7 @@
 
 pub mod band_scan;
 pub mod batches;
+pub mod campbell;
 pub mod claims;
 pub mod closed_form;
 pub mod continuation;
