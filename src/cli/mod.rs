@@ -175,7 +175,7 @@
 //! {"a1", "rpm", "time_s"}, "peak_over_alone", "why"}` (the single-order answer a linear
 //! analysis would add up, against the order's peak with the others driving too). `--start settled` (the default) holds the first speed until the tracked amplitudes settle;
 //! `rest` starts from rest as the ramp begins. At most 10⁶ revolutions; `--max-steps` as
-//! `simulate`.
+//! `simulate`; progress on stderr as `map`'s.
 //!
 //! - JSON: `{"params": {…}, "run": {"from_rpm", "to_rpm", "rate_rpm_per_s", "order", "start",
 //!   "window_revolutions", "samples_per_revolution", "rows_per_revolution", "engine": null or

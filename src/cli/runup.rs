@@ -246,6 +246,10 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
     }
     let several = spec.excitation.as_slice().len() > 1;
     let mut rows = 0usize;
+    // a long run (a large --max-steps, a slow ramp) shows how far it is, as map does
+    let progress = super::study_args::Progress::new("runup");
+    let expected = ((spec.revolutions() - spec.window_revs as f64) * spec.rows_per_rev as f64)
+        .max(1.0) as usize;
     let cancel = AtomicBool::new(false);
     let summary = runup::run_up(&params, &spec, &cancel, |r| {
         let line = match format {
@@ -274,6 +278,7 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
             }
         };
         rows += 1;
+        progress.update(rows.min(expected), expected);
         // a reader of a long run sees each row as it comes
         match out
             .write_all(line.as_bytes())
@@ -287,6 +292,7 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
             }
         }
     })?;
+    progress.finish();
     written?;
     let mut s = summary_json(&summary, &steady);
     if args.alone {
