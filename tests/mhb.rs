@@ -380,7 +380,7 @@ fn hill_calls_the_motions_the_simulation_settles_on_stable() {
 /// reports count every point once, the last one all of them.
 #[test]
 fn a_reported_family_solve_counts_its_points_and_changes_nothing() {
-    use damper_explorer::model::sweep::{solve_family, solve_family_reporting};
+    use damper_explorer::model::sweep::{for_each_point, solve_family_reporting};
     use std::sync::Mutex;
     let specs: Vec<CurveSpec> = family_curves().into_iter().take(3).collect();
     let grid = GammaGrid::new(0.05, 5.0, 1500, false).unwrap();
@@ -390,7 +390,22 @@ fn a_reported_family_solve_counts_its_points_and_changes_nothing() {
         reports.lock().unwrap().push((done, total))
     })
     .unwrap();
-    assert_eq!(reported, solve_family(&specs, &grid, &spec).unwrap());
+    // against the streamed sweep (`sweep`'s path), not the reporting function again
+    for (curve, s) in reported.iter().zip(&specs) {
+        let solver = solver_for(&s.params, &spec).unwrap();
+        let mut streamed = Vec::new();
+        for_each_point(
+            solver.as_ref(),
+            &grid,
+            |p| {
+                streamed.push(p.clone());
+                Ok::<(), ()>(())
+            },
+            || Ok(()),
+        )
+        .unwrap();
+        assert_eq!(curve.points, streamed, "{}", s.label);
+    }
     let mut reports = reports.into_inner().unwrap();
     let all = specs.len() * grid.n;
     assert!(reports.len() > specs.len(), "{} reports", reports.len());

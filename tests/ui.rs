@@ -1744,6 +1744,29 @@ fn a_run_up_is_drawn_over_the_curves_until_the_design_changes() {
             .count();
         assert!(changed > 300, "{changed} pixels changed");
     }
+    // the coast-down of the same range at the same rate holds as many rows: it is drawn too
+    let up_series = h.state().explorer.resonance_plot().unwrap().series.clone();
+    let up_rows = shown.rows.len();
+    h.state_mut().explorer.runup.down = true;
+    h.get_by_label("Run up").click();
+    let t = std::time::Instant::now();
+    while h
+        .state()
+        .explorer
+        .runup_shown()
+        .is_none_or(|r| r.key.spec.to_rpm > r.key.spec.from_rpm)
+    {
+        h.step();
+        assert!(t.elapsed().as_secs() < 60, "no coast-down came");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    h.run();
+    let e = &h.state().explorer;
+    assert_eq!(e.runup_shown().unwrap().rows.len(), up_rows);
+    assert!(
+        e.resonance_plot().unwrap().series != up_series,
+        "the plot still shows the run-up"
+    );
     h.state_mut().explorer.state.params.p *= 1.2;
     settle(&mut h);
     assert!(h.state().explorer.runup_shown().is_none());

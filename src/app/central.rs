@@ -54,7 +54,7 @@ impl Explorer {
             (st.x_unit, st.order.to_bits(), st.amp_unit).hash(&mut h);
             (self.pin_generation, line_scale.to_bits()).hash(&mut h);
             self.overlay_generation.hash(&mut h);
-            self.runup_shown().map(|r| r.rows.len()).hash(&mut h);
+            (self.runup_shown().is_some(), self.runup.generation()).hash(&mut h);
             st.selected_gamma.to_bits().hash(&mut h);
             (size[0].to_bits(), size[1].to_bits()).hash(&mut h);
             h.finish()

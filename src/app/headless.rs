@@ -94,7 +94,7 @@ pub fn render_with(
     )?;
     w.explorer.plot_only = picture == Picture::Plot;
     w.explorer.pinned = scene.pinned;
-    w.explorer.runup.shown = scene.runup;
+    w.explorer.runup.show(scene.runup);
     if let Some(d) = scene.design {
         w.explorer.design = d;
     }

@@ -42,7 +42,22 @@ pub struct RunUpPanel {
     pub rate: Option<f64>,
     pub down: bool,
     job: Option<Job>,
-    pub shown: Option<RunUpShown>,
+    shown: Option<RunUpShown>,
+    /// Counts the changes of `shown`: the plot is rebuilt when it moves (a run-up and a
+    /// coast-down of one range hold as many rows).
+    generation: u64,
+}
+
+impl RunUpPanel {
+    /// Shows `run` (or nothing) from now on.
+    pub fn show(&mut self, run: Option<RunUpShown>) {
+        self.shown = run;
+        self.generation += 1;
+    }
+
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
 }
 
 type Outcome = Option<Result<RunUpShown, String>>;
@@ -205,8 +220,8 @@ impl Explorer {
             .ok_or("no curve to run up: the design has no steady state here")?;
         let omega0 = curve.derived.omega0;
         let order = self.state.order;
-        let rpm = |g: f64| g * omega0 * 60.0 / (2.0 * std::f64::consts::PI * order);
-        let (lo, hi) = (rpm(self.state.gamma_min), rpm(self.state.gamma_max));
+        let rpm = units::XUnit::Rpm.factor(omega0, order);
+        let (lo, hi) = (rpm * self.state.gamma_min, rpm * self.state.gamma_max);
         let rate = self
             .runup
             .rate
@@ -254,12 +269,11 @@ impl Explorer {
             Ok(shown) => {
                 // the steady curve's own resonance peak, in the run's speed
                 let steady = self.curves.first().and_then(|c| {
-                    let rpm = c.derived.omega0 * 60.0
-                        / (2.0 * std::f64::consts::PI * shown.key.spec.order);
+                    let rpm = units::XUnit::Rpm.factor(c.derived.omega0, shown.key.spec.order);
                     crate::model::claims::interior_peak(c, |s| s.a1).map(|(g, a1)| (a1, g * rpm))
                 });
                 self.status = Some(Status::Info(summary_text(&shown, steady)));
-                self.runup.shown = Some(shown);
+                self.runup.show(Some(shown));
             }
             Err(e) => self.status = Some(Status::Error(format!("run-up: {e}"))),
         }
@@ -319,7 +333,7 @@ impl Explorer {
                     self.start_runup(ui.ctx().clone());
                 }
                 if self.runup.shown.is_some() && ui.button("Clear").clicked() {
-                    self.runup.shown = None;
+                    self.runup.show(None);
                 }
             }
         });

@@ -83,9 +83,13 @@ impl Explorer {
     /// Solves the current inputs here and now, telling `progress` as chunks finish; inputs
     /// that cannot be solved are left to [`Explorer::solve_if_needed`] to explain.
     pub(super) fn solve_now(&mut self, progress: &(dyn Fn(usize, usize) + Sync)) {
-        let Ok(inputs) = self.state.solve_inputs() else {
-            return;
-        };
+        if let Ok(inputs) = self.state.solve_inputs() {
+            self.solve_here(inputs, progress);
+        }
+    }
+
+    /// Solves `inputs` on this thread and shows them, telling `progress` as chunks finish.
+    fn solve_here(&mut self, inputs: SolveInputs, progress: &(dyn Fn(usize, usize) + Sync)) {
         let t = Instant::now();
         let result =
             sweep::solve_family_reporting(&inputs.specs, &inputs.grid, &inputs.solver, progress)
@@ -132,10 +136,7 @@ impl Explorer {
             {
                 w.cancel();
             }
-            let t = Instant::now();
-            let result = sweep::solve_family(&inputs.specs, &inputs.grid, &inputs.solver)
-                .map_err(|e| e.to_string());
-            self.show(inputs, result, t.elapsed().as_secs_f64(), false);
+            self.solve_here(inputs, &|_, _| {});
             return;
         }
         let job = Job {

@@ -8,6 +8,7 @@ use super::sweep_cmd::MhbArgs;
 use super::{CliError, ParamArgs};
 use crate::model::campbell;
 use crate::model::grid::{GammaGrid, Solver};
+use crate::model::objective::Band;
 use crate::model::solver::SolverSpec;
 use crate::model::time_domain::runup;
 
@@ -55,7 +56,10 @@ fn range(text: &str, what: &str) -> Result<(f64, f64), CliError> {
 
 pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
     let params = args.params.single()?;
-    let (lo, hi) = range(&args.band, "--band")?;
+    let (lo, hi) = match Band::parse_range(&args.band)? {
+        Band::Range { min, max } => (min, max),
+        Band::At(g) => (g, g),
+    };
     let grid = GammaGrid::new(lo, hi, BAND_POINTS, true)?;
     let running = args
         .running

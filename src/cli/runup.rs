@@ -88,7 +88,8 @@ fn steady_peak(
     spec: &RunUpSpec,
 ) -> Result<Option<(f64, f64, String)>, CliError> {
     let d = params.derived()?;
-    let to_gamma = |rpm: f64| spec.order * 2.0 * std::f64::consts::PI * rpm / 60.0 / d.omega0;
+    let rpm_per_gamma = crate::units::XUnit::Rpm.factor(d.omega0, spec.order);
+    let to_gamma = |rpm: f64| rpm / rpm_per_gamma;
     let (lo, hi) = {
         let (a, b) = (to_gamma(spec.from_rpm), to_gamma(spec.to_rpm));
         (a.min(b), a.max(b))
@@ -125,7 +126,7 @@ fn steady_peak(
     }
     Ok(Some((
         a1,
-        g / to_gamma(1.0),
+        g * rpm_per_gamma,
         solver.kind().name().to_string(),
     )))
 }

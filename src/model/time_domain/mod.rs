@@ -145,6 +145,9 @@ pub struct SimResult {
 /// order 1 of amplitude 1, α = τ: cos τ exactly).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Profile {
+    /// The steady simulation's profile: the excitation is cos τ, computed as such on the
+    /// integrator's innermost path.
+    steady: bool,
     orders: runup::Orders,
     tau0: f64,
     alpha0: f64,
@@ -154,6 +157,7 @@ struct Profile {
 
 impl Profile {
     const STEADY: Profile = Profile {
+        steady: true,
         orders: runup::Orders::single(1.0),
         tau0: 0.0,
         alpha0: 0.0,
@@ -163,6 +167,17 @@ impl Profile {
 
     /// The excitation over M0 at τ.
     fn excitation(&self, tau: f64) -> f64 {
+        if self.steady {
+            tau.cos()
+        } else {
+            self.ramp_excitation(tau)
+        }
+    }
+
+    /// The general sum, kept out of line: inlined, it kept the integrator's right-hand side
+    /// from being inlined into its steps (`time_domain_point` 2.05 ms against 1.62 ms).
+    #[inline(never)]
+    fn ramp_excitation(&self, tau: f64) -> f64 {
         let alpha = self.alpha(tau);
         self.orders
             .as_slice()

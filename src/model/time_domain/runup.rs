@@ -384,20 +384,22 @@ struct AngleSample {
     y: crate::model::ode::State,
 }
 
-/// Order `order`'s amplitude of twist `var` (0 or 2) over whole revolutions of samples, from
-/// its rate dx/dα, Hann-weighted.
-fn order_amplitude(samples: &[AngleSample], order: f64, var: usize) -> f64 {
+/// Order `order`'s amplitudes of both twists (φ1, φ2 over φst) over whole revolutions of
+/// samples, from their rates dx/dα, Hann-weighted.
+fn order_amplitudes(samples: &[AngleSample], order: f64) -> [f64; 2] {
     let m = samples.len() as f64;
-    let (mut c, mut s, mut wsum) = (0.0, 0.0, 0.0);
+    let (mut c, mut s, mut wsum) = ([0.0; 2], [0.0; 2], 0.0);
     for (j, smp) in samples.iter().enumerate() {
         let w = (PI * (j as f64 + 0.5) / m).sin().powi(2);
-        let rate = smp.y[var + 1] / smp.alpha_rate;
         let (sn, cs) = (order * smp.alpha).sin_cos();
-        c += w * rate * cs;
-        s += w * rate * sn;
+        for (k, var) in [0, 2].into_iter().enumerate() {
+            let rate = smp.y[var + 1] / smp.alpha_rate;
+            c[k] += w * rate * cs;
+            s[k] += w * rate * sn;
+        }
         wsum += w;
     }
-    2.0 * c.hypot(s) / wsum / order
+    [0, 1].map(|k| 2.0 * c[k].hypot(s[k]) / wsum / order)
 }
 
 fn half_peak_to_peak(samples: &[AngleSample], var: usize) -> f64 {
@@ -437,6 +439,7 @@ pub fn run_up(
     let opts = SimOptions::default();
     let mut sys = System::new(params, &d, omega0);
     sys.profile = Profile {
+        steady: false,
         orders: spec.excitation,
         tau0: 0.0,
         alpha0: 0.0,
@@ -522,22 +525,8 @@ pub fn run_up(
             if !taken.is_multiple_of(hop) || buf.len() < window || (!ramping && !whole_rev) {
                 continue;
             }
-            let samples: Vec<AngleSample> = buf.iter().copied().collect();
-            let (a1, a2) = (
-                order_amplitude(&samples, spec.order, 0),
-                order_amplitude(&samples, spec.order, 2),
-            );
-            let mut orders = [[0.0; 2]; MAX_ORDERS];
-            for (slot, o) in orders.iter_mut().zip(spec.excitation.as_slice()) {
-                *slot = if o.order == spec.order {
-                    [a1, a2]
-                } else {
-                    [
-                        order_amplitude(&samples, o.order, 0),
-                        order_amplitude(&samples, o.order, 2),
-                    ]
-                };
-            }
+            let samples: &[AngleSample] = buf.make_contiguous();
+            let [a1, a2] = order_amplitudes(samples, spec.order);
             if !ramping {
                 summary.settle_revs += 1;
                 let settled = monitor.settled((a1, a2), summary.settle_revs);
@@ -554,6 +543,14 @@ pub fn run_up(
                     buf.clear();
                 }
                 continue;
+            }
+            let mut orders = [[0.0; 2]; MAX_ORDERS];
+            for (slot, o) in orders.iter_mut().zip(spec.excitation.as_slice()) {
+                *slot = if o.order == spec.order {
+                    [a1, a2]
+                } else {
+                    order_amplitudes(samples, o.order)
+                };
             }
             let centre = &samples[samples.len() / 2];
             let rate = st.sys.profile.alpha_rate(centre.tau);
@@ -626,16 +623,16 @@ mod tests {
         };
         let s = synthetic(8, 128, |a| 0.1 + 0.2 * a / (16.0 * PI), dxda);
         for (order, want) in [(2.0, 0.7), (4.0, 0.2), (1.5, 0.05)] {
-            let got = order_amplitude(&s, order, 0);
+            let got = order_amplitudes(&s, order)[0];
             assert!((got - want).abs() < 1e-9, "order {order}: {got} for {want}");
-            let half = order_amplitude(&s, order, 2);
+            let half = order_amplitudes(&s, order)[1];
             assert!(
                 (half - 0.5 * want).abs() < 1e-9,
                 "order {order}, φ2: {half}"
             );
         }
         // an order that is not there reads nothing
-        assert!(order_amplitude(&s, 3.0, 0) < 1e-9);
+        assert!(order_amplitudes(&s, 3.0)[0] < 1e-9);
     }
 
     #[test]
@@ -649,7 +646,7 @@ mod tests {
             |_| 0.3,
             |a| -(1.0 + a / m) * 2.0 * (2.0 * a).sin() + (1.0 / m) * (2.0 * a).cos(),
         );
-        let got = order_amplitude(&s, 2.0, 0);
+        let got = order_amplitudes(&s, 2.0)[0];
         assert!((got - 1.5).abs() < 2e-3, "{got}");
     }
 
