@@ -30,7 +30,7 @@
 //! - `time_domain_point` (γ = 0.9 from rest to 10⁻⁶): 1.9 ms; 5 ms.
 //! - `time_domain_sweep_50` (50 γ, both cores): 97 ms; 0.5 s.
 //! - `runup_50s` (the engine preset run up from 1 000 to 6 000 rpm at 100 rpm/s in order 2,
-//!   from the steady state, order-tracked): 0.34 s (2026-12-24, the other core busy); 2 s.
+//!   from the steady state, order-tracked): 0.26 s (2026-12-24; 0.33 s before the steady excitation's fast path); 2 s.
 //! - `render_frame_1600x1000` (4 × 2000 points, loop, schematic, offscreen): 11 ms; 16 ms.
 //! - `ui_frame_1600x1000` (slider drag: solve, UI, egui's tessellation, our pipelines): 12 ms;
 //!   16 ms.
