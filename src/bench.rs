@@ -6,7 +6,8 @@
 //! "render_frame_1600x1000": {…}, "ui_frame_1600x1000": {…}, "ui_frame_1600x1000_egui_wgpu": {…},
 //! "map_closed_form_256": {…}, "map_closed_form_256_gpu": {…}, "map_mhb_32": {…},
 //! "optimize_pressure_capped": {…}, "optimize_pressure_capped_mhb": {…},
-//! "optimize_pressure_capped_mhb_limited": {…}, "mhb_continuation": {…}, "runup_50s": {…}}` (a workload of more than 5 s is timed three times). The render and UI frames and the GPU
+//! "optimize_pressure_capped_mhb_limited": {…}, "mhb_continuation": {…}, "runup_50s": {…},
+//! "tolerance_1024": {…}}` (a workload of more than 5 s is timed three times). The render and UI frames and the GPU
 //! map need a GPU adapter and say `{"skipped": why}` without one (`ui_frame_1600x1000_egui_wgpu`
 //! is the same frame with every egui triangle left to egui-wgpu, for comparison). `cargo bench`
 //! runs the same workloads under criterion.
@@ -230,6 +231,7 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
         mhb_workload()?,
         map_workload()?,
         map_mhb_workload()?,
+        tolerance_workload()?,
         optimize_workload()?,
         optimize_mhb_workload()?,
         optimize_limited_workload()?,
@@ -334,6 +336,46 @@ fn map_mhb_workload() -> Result<Workload, ModelError> {
     let mhb = SolverSpec::from(Some(Solver::MultiHarmonic));
     let study = Study::new(Objective::PeakA1, Band::default(), mhb)?;
     Ok(map_run("map_mhb_32", MapSpec::new(x, y, study, base)?))
+}
+
+/// `tolerance --backbone capped --objective peak-a1 --spread mu=uniform:25% --spread
+/// p=normal:5% --spread h1=uniform:2% --spread h2=uniform:2% --spread c=uniform:15%
+/// --samples 1024`: the band's peak of a1 for 1 024 designs by multi-harmonic balance, on
+/// every core.
+fn tolerance_workload() -> Result<Workload, ModelError> {
+    use crate::model::tolerance::{self, Sampling, Spread, ToleranceSpec};
+    let base = DamperParams {
+        backbone: Backbone::Capped,
+        ..DamperParams::default()
+    };
+    let spreads = Spread::parse_all(&[
+        "mu=uniform:25%",
+        "p=normal:5%",
+        "h1=uniform:2%",
+        "h2=uniform:2%",
+        "c=uniform:15%",
+    ])?;
+    let study = Study::new(Objective::PeakA1, Band::default(), SolverSpec::default())?;
+    let spec = ToleranceSpec::new(
+        base,
+        spreads,
+        vec![study],
+        Vec::new(),
+        1024,
+        Sampling::Sobol,
+        tolerance::DEFAULT_SEED,
+        false,
+    )?;
+    Ok(Workload {
+        name: "tolerance_1024",
+        run: Box::new(move || {
+            let never = AtomicBool::new(false);
+            let r = tolerance::compute(&spec, Shard::WHOLE, &never, &|_, _| {}, &mut |_| {})
+                .ok_or("the study did not complete")?;
+            black_box(r);
+            Ok(())
+        }),
+    })
 }
 
 /// A workload that computes the whole map on every core.

@@ -12,4 +12,5 @@ pub mod model;
 pub mod render;
 pub mod report;
 pub mod study_report;
+pub mod tolerance_report;
 pub mod units;

@@ -158,12 +158,12 @@ fn axis_json(a: &MapAxis) -> Value {
     })
 }
 
-fn objective_json(o: Objective) -> Value {
+pub(crate) fn objective_json(o: Objective) -> Value {
     let i = o.info();
     json!({"name": i.name, "unit": i.unit, "direction": i.direction.name(), "meaning": i.meaning})
 }
 
-fn band_json(b: &Band) -> Value {
+pub(crate) fn band_json(b: &Band) -> Value {
     match *b {
         Band::Range { min, max } => json!({"min": min, "max": max}),
         Band::At(g) => json!({"at": g}),
@@ -171,16 +171,16 @@ fn band_json(b: &Band) -> Value {
 }
 
 /// The solver a study uses for `base` (the default resolved, so a file says what ran).
-fn solver_name(study: &Study, base: &DamperParams) -> &'static str {
+pub(crate) fn solver_name(study: &Study, base: &DamperParams) -> &'static str {
     study.solver.resolve(base).name()
 }
 
 /// The multi-harmonic solver's settings, so that shards of other settings do not merge.
-fn mhb_json(s: &MhbSettings) -> Value {
+pub(crate) fn mhb_json(s: &MhbSettings) -> Value {
     json!({"harmonics": s.harmonics, "tol": s.tol, "max_harmonics": s.max_harmonics})
 }
 
-fn flag_bits() -> Value {
+pub(crate) fn flag_bits() -> Value {
     let mut m = Map::new();
     for (f, name, _) in Flags::ALL {
         m.insert(name.into(), json!(f.0));
@@ -303,7 +303,7 @@ pub fn part_json(r: &MapResult, command: &[String]) -> String {
 /// A part file's digest: FNV-1a (64 bits) of its JSON without the digest, in hex. It catches a
 /// part edited by hand or damaged in transfer (a changed cell would move the best cell without
 /// a word), not a forger who computes it again.
-fn digest(part: &Value) -> String {
+pub(crate) fn digest(part: &Value) -> String {
     let h = part
         .to_string()
         .bytes()
@@ -362,7 +362,7 @@ impl Part {
     }
 }
 
-fn first_difference(a: &Value, b: &Value, at: &str) -> Option<String> {
+pub(crate) fn first_difference(a: &Value, b: &Value, at: &str) -> Option<String> {
     let join = |k: &str| match at {
         "" => k.to_string(),
         _ => format!("{at}.{k}"),
@@ -513,13 +513,13 @@ pub fn read_map(text: &str) -> Result<MapResult, String> {
     Ok(r)
 }
 
-fn uint(v: &Value, what: &str) -> Result<usize, String> {
+pub(crate) fn uint(v: &Value, what: &str) -> Result<usize, String> {
     v.as_u64()
         .and_then(|u| usize::try_from(u).ok())
         .ok_or(format!("{what} is not a whole number"))
 }
 
-fn opt_f64(v: &Value, what: &str) -> Result<Option<f64>, String> {
+pub(crate) fn opt_f64(v: &Value, what: &str) -> Result<Option<f64>, String> {
     match v {
         Value::Null => Ok(None),
         _ => v
@@ -546,7 +546,8 @@ fn axis_of(v: &Value, name: &str, base: &DamperParams) -> Result<MapAxis, String
     .map_err(|e| e.to_string())
 }
 
-fn spec_of(v: &Value) -> Result<MapSpec, String> {
+/// The study and base parameters a file's header names (a map's, a tolerance study's).
+pub(crate) fn study_of(v: &Value) -> Result<(Study, DamperParams), String> {
     let base: DamperParams =
         serde_json::from_value(v["params"].clone()).map_err(|e| format!("params: {e}"))?;
     let objective = v["objective"]["name"]
@@ -592,6 +593,11 @@ fn spec_of(v: &Value) -> Result<MapSpec, String> {
     let study = Study::new(objective, band, solver)
         .and_then(|s| s.with_limits(limits))
         .map_err(|e| e.to_string())?;
+    Ok((study, base))
+}
+
+fn spec_of(v: &Value) -> Result<MapSpec, String> {
+    let (study, base) = study_of(v)?;
     let x = axis_of(v, "x", &base)?;
     let y = axis_of(v, "y", &base)?;
     MapSpec::new(x, y, study, base).map_err(|e| e.to_string())

@@ -9,6 +9,7 @@ use super::map::{MapFormat, prepare_output, write};
 use super::map_png::PictureArgs;
 use crate::model::shards;
 use crate::study_report::{self, Part};
+use crate::tolerance_report::{self, TolerancePart};
 
 #[derive(Args, Debug)]
 pub struct MergeArgs {
@@ -33,6 +34,12 @@ pub struct MergeArgs {
 }
 
 pub fn run(args: &MergeArgs) -> Result<(), CliError> {
+    if let Some(first) = args.parts.first()
+        && let Ok(text) = crate::files::read_limited(first, study_report::PART_LIMIT)
+        && tolerance_report::is_tolerance(&text)
+    {
+        return tolerance(args);
+    }
     let format = MapFormat::parse(&args.format)?;
     let parts = read_parts(&args.parts, args.allow_versions)?;
     if args.check {
@@ -204,4 +211,119 @@ fn template<'a>(names: impl Iterator<Item = (&'a str, usize)>) -> String {
         }
     }
     found.unwrap_or_else(|| "part-{}.json".into())
+}
+
+/// `merge` of a tolerance study's parts: the whole study's summary (json) or designs (csv).
+fn tolerance(args: &MergeArgs) -> Result<(), CliError> {
+    let csv = match args.format.as_str() {
+        "json" => false,
+        "csv" => true,
+        f => {
+            return Err(CliError::Input(format!(
+                "unknown format '{f}' for a tolerance study (allowed: json, csv)"
+            )));
+        }
+    };
+    let mut parts: Vec<(String, TolerancePart)> = Vec::with_capacity(args.parts.len());
+    for path in &args.parts {
+        let name = path.display().to_string();
+        let text =
+            crate::files::read_limited(path, study_report::PART_LIMIT).map_err(CliError::Input)?;
+        let part = tolerance_report::read_part(&text)
+            .map_err(|e| CliError::Input(format!("{name} is not a tolerance shard's part: {e}")))?;
+        if let Some((first, p0)) = parts.first()
+            && p0.version != part.version
+            && !args.allow_versions
+        {
+            return Err(CliError::Input(format!(
+                "{first} and {name} were written by damper-explorer {} and {}: compute them \
+                 with one version, or merge anyway with --allow-versions",
+                p0.version, part.version
+            )));
+        }
+        parts.push((name, part));
+    }
+    if args.check {
+        return tolerance_check(&parts);
+    }
+    let whole = tolerance_report::merge(&parts).map_err(CliError::Input)?;
+    let text = match csv {
+        true => tolerance_report::tolerance_csv(&whole),
+        false => tolerance_report::tolerance_json(&whole, None),
+    };
+    super::emit(args.out.as_ref(), &text)
+}
+
+/// `merge --check` of a tolerance study's parts.
+fn tolerance_check(parts: &[(String, TolerancePart)]) -> Result<(), CliError> {
+    let Some((first, p0)) = parts.first() else {
+        return Err(CliError::Input("nothing to check".into()));
+    };
+    let n = p0.result.shard.n;
+    let mut by_k: Vec<Option<&str>> = vec![None; n];
+    for (name, p) in parts {
+        if let Some(d) = p0.difference(p) {
+            return Err(CliError::Input(format!(
+                "{first} and {name} are shards of different studies: {d}"
+            )));
+        }
+        if p.result.shard.n != n {
+            return Err(CliError::Input(format!(
+                "{first} and {name} disagree on the number of shards ({n} and {})",
+                p.result.shard.n
+            )));
+        }
+        let slot = &mut by_k[p.result.shard.k - 1];
+        if let Some(other) = slot {
+            return Err(CliError::Input(format!(
+                "{other} and {name} are both shard {}/{n}",
+                p.result.shard.k
+            )));
+        }
+        *slot = Some(name);
+    }
+    let missing: Vec<usize> = (1..=n).filter(|k| by_k[k - 1].is_none()).collect();
+    let present: Vec<usize> = (1..=n).filter(|k| by_k[k - 1].is_some()).collect();
+    let spec = &p0.result.spec;
+    let mut out = format!(
+        "tolerance: {} of {} ({} designs), {n} shards, definition {}, version {}\n",
+        spec.objectives
+            .iter()
+            .map(|s| s.objective.name())
+            .collect::<Vec<_>>()
+            .join(","),
+        spec.spreads
+            .iter()
+            .map(|s| s.text())
+            .collect::<Vec<_>>()
+            .join(" "),
+        spec.rows(),
+        p0.definition_digest(),
+        p0.version
+    );
+    out += &format!("complete: {} of {n}: {}\n", present.len(), list(&present));
+    if missing.is_empty() {
+        out += "the set is complete: merge it\n";
+        print!("{out}");
+        return Ok(());
+    }
+    out += &format!("missing: {}\n", list(&missing));
+    if !p0.command.is_empty() {
+        let names = parts
+            .iter()
+            .map(|(name, p)| (name.as_str(), p.result.shard.k));
+        let ks: Vec<String> = missing.iter().map(usize::to_string).collect();
+        out += &format!(
+            "to compute them:\n  GNU parallel: parallel -q -j 100% damper-explorer {} --shard \
+             {{}}/{n} --out {} ::: {}\n",
+            super::shell_words(&p0.command),
+            template(names),
+            ks.join(" ")
+        );
+    }
+    print!("{out}");
+    Err(CliError::Input(format!(
+        "{} of {n} shards are missing",
+        missing.len()
+    )))
 }

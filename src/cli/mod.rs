@@ -317,6 +317,7 @@ mod runup;
 mod simulate;
 mod study_args;
 mod sweep_cmd;
+mod tolerance;
 
 pub use bench::BenchArgs;
 pub use link::LinkArgs;
@@ -390,6 +391,9 @@ pub enum Command {
     ClusterScript(cluster_script::ClusterArgs),
     /// The best value of one parameter for an objective, every local optimum, and the scan.
     Optimize(OptimizeArgs),
+    /// The spread of design figures under the parameters' scatter: percentiles, histograms,
+    /// the probability of breaking limits, Sobol' indices; --shard K/N for one share.
+    Tolerance(tolerance::ToleranceArgs),
 }
 
 /// Parameter flags shared by every command that solves.
@@ -612,6 +616,7 @@ pub fn run(command: &Command) -> Result<(), CliError> {
         Command::Merge(a) => merge::run(a),
         Command::ClusterScript(a) => cluster_script::run(a),
         Command::Optimize(a) => optimize::run(a),
+        Command::Tolerance(a) => tolerance::run(a),
     }
 }
 

@@ -41,7 +41,22 @@ pub struct StudyArgs {
 impl StudyArgs {
     /// The study and the base parameters, checked.
     pub fn study(&self) -> Result<(Study, DamperParams), CliError> {
-        let objective = Objective::parse(&self.objective)?;
+        let (mut studies, base) = self.studies_of(&[self.objective.as_str()])?;
+        Ok((studies.remove(0), base))
+    }
+
+    /// One study for each of the comma-separated objectives, the same band, solver and limits.
+    pub fn studies(&self) -> Result<(Vec<Study>, DamperParams), CliError> {
+        let names: Vec<&str> = self.objective.split(',').map(str::trim).collect();
+        for (i, n) in names.iter().enumerate() {
+            if names[..i].contains(n) {
+                return Err(CliError::Input(format!("--objective names {n} twice")));
+            }
+        }
+        self.studies_of(&names)
+    }
+
+    fn studies_of(&self, names: &[&str]) -> Result<(Vec<Study>, DamperParams), CliError> {
         let band = match (&self.band, &self.at) {
             (_, Some(g)) => Band::parse_at(g)?,
             (Some(b), None) => Band::parse_range(b)?,
@@ -53,11 +68,16 @@ impl StudyArgs {
             ..SolverSpec::default()
         };
         let limits = Limits::parse(&self.subject_to)?;
-        let study = Study::new(objective, band, solver)?.with_limits(limits)?;
+        let studies = names
+            .iter()
+            .map(|n| Study::new(Objective::parse(n)?, band, solver)?.with_limits(limits))
+            .collect::<Result<Vec<_>, _>>()?;
         let base = self.params.single()?;
         self.mhb.note_narrowed([&base]);
-        study.check(&base)?;
-        Ok((study, base))
+        for s in &studies {
+            s.check(&base)?;
+        }
+        Ok((studies, base))
     }
 }
 

@@ -378,6 +378,7 @@ pub mod solver_api;
 pub mod steady;
 pub mod sweep;
 pub mod time_domain;
+pub mod tolerance;
 
 pub use params::{Backbone, Coupling, DamperParams, Derived, KEYS, Key};
 

@@ -208,6 +208,20 @@ pub fn optimize_reporting(
     cancel: &AtomicBool,
     progress: &(dyn Fn(Stage) + Sync),
 ) -> Option<Result<Optimization, ModelError>> {
+    optimize_by(spec, &|x, w| spec.evaluate_from(x, w), cancel, progress)
+}
+
+/// A design's figure with the key at x, from a nearby value's answer.
+pub type Evaluator<'a> = dyn Fn(f64, Option<&Warm>) -> (Evaluation, Option<Warm>) + Sync + 'a;
+
+/// [`optimize_reporting`] of the figure `evaluate` gives (the spec's objective, or a
+/// percentile of it over a tolerance study's samples: [`super::tolerance::robust`]).
+pub fn optimize_by(
+    spec: &OptimizeSpec,
+    evaluate: &Evaluator,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(Stage) + Sync),
+) -> Option<Result<Optimization, ModelError>> {
     let cancelled = || cancel.load(Ordering::Relaxed);
     let xs: Vec<f64> = (0..spec.scan_points).map(|i| spec.scan_value(i)).collect();
     let evaluated = std::sync::atomic::AtomicUsize::new(0);
@@ -230,7 +244,7 @@ pub fn optimize_reporting(
                 break;
             }
             let from = out.iter().rev().find_map(|(_, w)| w.as_ref());
-            out.push(spec.evaluate_from(xs[i], from));
+            out.push(evaluate(xs[i], from));
             progress(Stage::Scan {
                 done: evaluated.fetch_add(1, Ordering::Relaxed) + 1,
                 of: xs.len(),
@@ -299,7 +313,7 @@ pub fn optimize_reporting(
             KEY_TOL * lo.abs().max(hi.abs())
         };
         let try_at = |x: f64, best: &mut (f64, f64, Evaluation)| {
-            let e = spec.evaluate_from(x, warms[i].as_ref()).0;
+            let e = evaluate(x, warms[i].as_ref()).0;
             progress(Stage::Search {
                 evaluations: searched.fetch_add(1, Ordering::Relaxed) + 1,
             });

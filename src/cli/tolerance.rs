@@ -1,0 +1,159 @@
+//! `tolerance`: the spread of design figures under the parameters' scatter (moments,
+//! percentiles, histograms, the probability of breaking limits, Sobol' indices, the envelope of
+//! the resonance curves); `--shard K/N` computes one share of the designs for `merge`.
+
+use clap::Args;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+use super::study_args::{Progress, StudyArgs, check_writable};
+use super::{CliError, emit};
+use crate::model::limits::Limit;
+use crate::model::map::Shard;
+use crate::model::tolerance::{self, Sampling, Spread, ToleranceSpec};
+use crate::tolerance_report;
+
+#[derive(Args, Debug)]
+pub struct ToleranceArgs {
+    #[command(flatten)]
+    pub study: StudyArgs,
+    /// A parameter's scatter: KEY=normal:σ, KEY=uniform:±, KEY=lognormal:σ of ln; a width with
+    /// % is relative to the nominal value (mu=uniform:25%, p=normal:5%, h1=uniform:0.05e-3).
+    /// Repeatable, each key once.
+    #[arg(long = "spread", value_name = "KEY=SHAPE:WIDTH", required = true)]
+    pub spreads: Vec<String>,
+    /// Designs sampled (2 to 65536; a power of two balances the Sobol' points best).
+    #[arg(long, default_value_t = tolerance::DEFAULT_SAMPLES, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(2..=65536))]
+    pub samples: usize,
+    /// sobol (scrambled, the default) or lhs (Latin hypercube).
+    #[arg(long, default_value = "sobol")]
+    pub sampling: String,
+    /// The sequence's seed: the same seed, the same study.
+    #[arg(long, default_value_t = tolerance::DEFAULT_SEED)]
+    pub seed: u32,
+    /// Also the Sobol' sensitivity indices of each spread key (first-order and total, with 95 %
+    /// bootstrap intervals): samples × (keys + 2) designs in all.
+    #[arg(long)]
+    pub indices: bool,
+    /// The probability that a figure breaks a limit: NAME<=VALUE, NAME>=VALUE (or < >), or
+    /// no-gross-slip. Repeatable (at most 4).
+    #[arg(long = "limit", value_name = "NAME<=VALUE")]
+    pub limits: Vec<String>,
+    /// Also the 5–50–95 % envelope of a1(γ) and a2(γ) over the first N samples' resonance
+    /// curves (a sweep each), over the band.
+    #[arg(long, value_name = "N")]
+    pub envelope: Option<usize>,
+    /// json (the summary) or csv (every design: its keys' values and figures).
+    #[arg(long, default_value = "json")]
+    pub format: String,
+    /// Write here (atomically) instead of to standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Compute only shard K of N into a partial JSON file for `merge` (rows go round the
+    /// shards).
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
+    pub shard: Option<String>,
+}
+
+/// The study the flags describe, checked before any work.
+pub fn spec(args: &ToleranceArgs) -> Result<ToleranceSpec, CliError> {
+    if !args.study.subject_to.is_empty() {
+        return Err(CliError::Input(
+            "tolerance reports how often each design breaks a limit: give it as --limit, not \
+             --subject-to"
+                .into(),
+        ));
+    }
+    let (studies, base) = args.study.studies()?;
+    let spreads = Spread::parse_all(&args.spreads)?;
+    if args.limits.len() > 4 {
+        return Err(CliError::Input("at most 4 --limit".into()));
+    }
+    let limits = args
+        .limits
+        .iter()
+        .map(|t| Limit::parse(t))
+        .collect::<Result<Vec<_>, _>>()?;
+    for l in &limits {
+        crate::model::objective::Study::new(l.objective, studies[0].band, studies[0].solver)?;
+    }
+    Ok(ToleranceSpec::new(
+        base,
+        spreads,
+        studies,
+        limits,
+        args.samples,
+        Sampling::parse(&args.sampling)?,
+        args.seed,
+        args.indices,
+    )?)
+}
+
+pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
+    let csv = match args.format.as_str() {
+        "json" => false,
+        "csv" => true,
+        f => {
+            return Err(CliError::Input(format!(
+                "unknown format '{f}' (allowed: json, csv)"
+            )));
+        }
+    };
+    let spec = spec(args)?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
+    if let Some(s) = shard {
+        if args.out.is_none() {
+            return Err(CliError::Input(
+                "--shard needs --out: its part is a file".into(),
+            ));
+        }
+        if csv || args.envelope.is_some() {
+            return Err(CliError::Input(
+                "a shard writes its part as JSON for `merge`, without --envelope: drop --format \
+                 csv and --envelope (merge writes either)"
+                    .into(),
+            ));
+        }
+        if s.n > spec.rows() {
+            return Err(CliError::Input(format!(
+                "shard {}/{}: the study has only {} designs",
+                s.k,
+                s.n,
+                spec.rows()
+            )));
+        }
+    }
+    check_writable(args.out.as_ref())?;
+    let never = AtomicBool::new(false);
+    let progress = Progress::new("tolerance");
+    let result = tolerance::compute(
+        &spec,
+        shard.unwrap_or(Shard::WHOLE),
+        &never,
+        &|done, of| progress.update(done, of),
+        &mut |_| {},
+    )
+    .ok_or_else(|| CliError::Run("cancelled".into()))?;
+    progress.finish();
+    let envelope = match args.envelope {
+        None => None,
+        Some(n) => {
+            let curves = Progress::new("tolerance, the envelope");
+            curves.update(0, 1);
+            let e = tolerance::envelope(&spec, n, &never)
+                .ok_or_else(|| CliError::Run("cancelled".into()))??;
+            curves.finish();
+            Some(e)
+        }
+    };
+    let text = match (shard, csv) {
+        (Some(_), _) => tolerance_report::part_json(
+            &result,
+            &super::map::command_words(&["--shard", "--out"], &[]),
+        ),
+        (None, true) => tolerance_report::tolerance_csv(&result),
+        (None, false) => tolerance_report::tolerance_json(&result, envelope.as_ref()),
+    };
+    emit(args.out.as_ref(), &text)
+}

@@ -1,0 +1,260 @@
+//! `tolerance` and the robust `optimize` as a script runs them: the summary and the designs,
+//! shards merged back and checked, and bad input refused by name before any work.
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_damper-explorer");
+
+fn run(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("damper-tolerance-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A quick study: two objectives at one γ, two spreads, a limit, the indices.
+const STUDY: [&str; 17] = [
+    "tolerance",
+    "--backbone",
+    "capped",
+    "--objective",
+    "work-discs,peak-a1",
+    "--at",
+    "0.3",
+    "--spread",
+    "mu=uniform:25%",
+    "--spread",
+    "p=normal:5%",
+    "--samples",
+    "32",
+    "--indices",
+    "--limit",
+    "peak-torque-ratio<1",
+    "--seed=3",
+];
+
+#[test]
+fn the_summary_and_the_designs_agree() {
+    let o = run(&STUDY);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["kind"], "tolerance");
+    assert_eq!(v["designs"], 32 * 4);
+    assert_eq!(v["spreads"][0], "mu=uniform:25%");
+    let work = &v["figures"][0];
+    assert_eq!(work["name"], "work-discs");
+    assert_eq!(work["answered"], 32);
+    assert_eq!(work["indices"].as_array().unwrap().len(), 2);
+    assert_eq!(v["figures"][2]["role"], "limit");
+    // the CSV's A designs give the summary's mean and percentiles
+    let mut args = STUDY.to_vec();
+    args.extend(["--format", "csv"]);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert_eq!(&header[..5], ["row", "block", "sample", "mu", "p"]);
+    let col = header.iter().position(|h| *h == "work-discs").unwrap();
+    let mut a: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(1) == Some("A"))
+        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(a.len(), 32);
+    a.sort_by(f64::total_cmp);
+    let mean = a.iter().sum::<f64>() / 32.0;
+    assert!((work["mean"].as_f64().unwrap() / mean - 1.0).abs() < 1e-12);
+    assert_eq!(
+        work["percentiles"]["50"].as_f64().unwrap(),
+        (a[15] + a[16]) / 2.0
+    );
+    assert_eq!(work["min"].as_f64().unwrap(), a[0]);
+}
+
+#[test]
+fn shards_merge_into_the_whole_study_and_check_says_what_is_missing() {
+    let d = dir("shards");
+    let whole = d.join("whole.json");
+    let mut args = STUDY.to_vec();
+    let w = whole.to_str().unwrap();
+    args.extend(["--out", w]);
+    assert!(run(&args).status.success());
+    let parts: Vec<String> = (1..=3)
+        .map(|k| {
+            d.join(format!("part-{k}.json"))
+                .to_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    for (k, p) in parts.iter().enumerate() {
+        let shard = format!("{}/3", k + 1);
+        let mut args = STUDY.to_vec();
+        args.extend(["--shard", &shard, "--out", p]);
+        let o = run(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = run(&["merge", &parts[0], &parts[2]]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = run(&["merge", "--check", &parts[0], &parts[2]]);
+    assert_eq!(o.status.code(), Some(2));
+    let said = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(said.contains("missing: 2"), "{said}");
+    assert!(said.contains("--shard {}/3"), "{said}");
+    let merged = d.join("merged.json");
+    let o = run(&[
+        "merge",
+        &parts[2],
+        &parts[0],
+        &parts[1],
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(&merged).unwrap(),
+        std::fs::read(&whole).unwrap()
+    );
+    // a part of another study (another seed) is refused by the field that differs
+    let other = d.join("other.json");
+    let mut args = STUDY.to_vec();
+    args.retain(|a| *a != "--seed=3");
+    args.extend(["--shard", "2/3", "--out", other.to_str().unwrap()]);
+    assert!(run(&args).status.success());
+    let o = run(&["merge", &parts[0], other.to_str().unwrap(), &parts[2]]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("seed"), "{}", stderr(&o));
+    // a whole study is not a part
+    let o = run(&["merge", w, &parts[0]]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn bad_input_is_refused_by_name_before_any_work() {
+    let base = ["tolerance", "--objective", "work-discs", "--at", "0.3"];
+    for (extra, says) in [
+        (vec!["--spread", "mu=gauss:5%"], "unknown shape"),
+        (vec!["--spread", "mu=normal:-5%"], "width"),
+        (vec!["--spread", "zz=normal:5%"], "zz"),
+        (
+            vec!["--spread", "mu=normal:5%", "--spread", "mu=uniform:1%"],
+            "two spreads",
+        ),
+        (vec!["--spread", "mm=lognormal:5%"], "positive"),
+        (
+            vec!["--spread", "mu=normal:5%", "--samples", "1"],
+            "samples",
+        ),
+        (
+            vec!["--spread", "mu=normal:5%", "--samples", "70000"],
+            "samples",
+        ),
+        (
+            vec!["--spread", "mu=normal:5%", "--sampling", "grid"],
+            "sampling",
+        ),
+        (vec!["--spread", "mu=normal:5%", "--shard", "1/2"], "--out"),
+        (
+            vec!["--spread", "mu=normal:5%", "--subject-to", "peak-a1<=2"],
+            "--limit",
+        ),
+        (
+            vec!["--spread", "mu=normal:5%", "--limit", "nothing<=2"],
+            "nothing",
+        ),
+        (
+            vec!["--spread", "mu=normal:5%", "--format", "png"],
+            "format",
+        ),
+        (vec![], "--spread"),
+    ] {
+        let mut args = base.to_vec();
+        args.extend(extra.iter());
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+        assert!(o.stdout.is_empty());
+    }
+    let o = run(&[
+        "tolerance",
+        "--objective",
+        "work-discs,work-discs",
+        "--at",
+        "0.3",
+        "--spread",
+        "mu=normal:5%",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("twice"), "{}", stderr(&o));
+}
+
+#[test]
+fn the_robust_optimum_is_reported_beside_the_nominal_one() {
+    let o = run(&[
+        "optimize",
+        "--over",
+        "p=1e4:1e6",
+        "--objective",
+        "work-discs",
+        "--at",
+        "0.3",
+        "--backbone",
+        "capped",
+        "--solver",
+        "hb",
+        "--spread",
+        "mu=uniform:25%",
+        "--samples",
+        "32",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let r = &v["robust"];
+    assert_eq!(r["percentile"], 5.0);
+    let (nom, rob) = (&r["nominal_optimum"], &r["robust_optimum"]);
+    // each is the best at its own criterion
+    assert!(rob["percentile"].as_f64() >= nom["percentile"].as_f64());
+    assert!(nom["objective"].as_f64() >= rob["objective"].as_f64());
+    assert_eq!(v["best"][0]["value"], rob["value"]);
+    let o = run(&[
+        "optimize",
+        "--over",
+        "p=1e4:1e6",
+        "--objective",
+        "work-discs",
+        "--at",
+        "0.3",
+        "--percentile",
+        "5",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "--percentile without --spread");
+    let o = run(&[
+        "optimize",
+        "--over",
+        "p=1e4:1e6",
+        "--objective",
+        "work-discs",
+        "--at",
+        "0.3",
+        "--spread",
+        "mu=uniform:25%",
+        "--percentile",
+        "100",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("percentile"), "{}", stderr(&o));
+}
