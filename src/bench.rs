@@ -56,6 +56,17 @@
 //! - `ui_frame_design_mapping_1600x1000` (the Design view, M0 dragged: the map restarts beside
 //!   every frame): 16.7 ms (load 4.2); 16 ms.
 //!
+//! - `tolerance_1024` (peak a1 over γ ∈ [0.05, 5] for 1 024 Sobol' samples of μ ±25 % uniform,
+//!   p ±5 % normal, h1 and h2 ±2 % uniform, C ±15 % uniform, capped, the default solver, both
+//!   cores): 57.2 s (median of three, 2026-12-24, nothing else running); 20 s. It misses its
+//!   target for the reason `map_mhb_32` does: the samples whose μp puts the discs between slip
+//!   and stick need 50–81 harmonics near γ = 0.05 (96 samples took 11.2 s on one core, one of
+//!   them 2.2 s). Chains of 8 samples sorted by μp, each from the one before, took 8.0 s
+//!   against the 11.2 s of each from the nominal design (1.4 times), not enough to meet the
+//!   target, and their answers differ from the nominal-started ones by up to 0.5 % (both within
+//!   the band trace's tolerance): not adopted. The 95th percentile of N = 1 024 is within 0.12 %
+//!   of N = 8 192's (56.26 against 56.32; the 5th within 0.8 %, the median 0.07 %).
+//!
 //! `map_mhb_32` misses its target. Its time is in the 256 tiles' band traces (a 32 × 32 map is
 //! cut into tiles of 4 cells so that shards share it out; each tile's first cell traces its band,
 //! the others follow its peaks): 262 traces took 37 s of the 46 s of CPU, and the six columns

@@ -3,7 +3,7 @@
 //! placed, the schematic turns, PNGs round-trip, and a missing adapter is an error, not a panic.
 
 use damper_explorer::render::{
-    Axis, Frame, Gpu, LoopView, OffscreenRenderer, PixelRect, Plot, PlotArea, PlotTransform,
+    Area, Axis, Frame, Gpu, LoopView, OffscreenRenderer, PixelRect, Plot, PlotArea, PlotTransform,
     RenderError, Rgba, RgbaImage, SchematicState, Series, View, ViewContent, read_png,
     write_png_atomic,
 };
@@ -201,6 +201,45 @@ fn dashed_series_has_gaps() {
         on > 80 && off > 50,
         "dash pattern missing: {on} lit, {off} background"
     );
+}
+
+#[test]
+fn an_area_fills_between_its_curves_and_nowhere_else() {
+    // between lo = 1 and hi = 1 + x on a log axis, then a vertical step to a flat top
+    let tr = PlotTransform::new(Axis::linear(0.0, 10.0), Axis::log10(0.1, 100.0), area());
+    let points = vec![
+        [1.0, 1.0, 2.0],
+        [5.0, 1.0, 6.0],
+        [5.0, 1.0, 20.0],
+        [9.0, 1.0, 20.0],
+    ];
+    let mut plot = Plot::new(tr);
+    plot.areas.push(Area { points, color: RED });
+    let img = render(&plot_frame(plot), wgpu::TextureFormat::Rgba8Unorm);
+    let at = |x: f64, y: f64| px(&img, tr.to_pixel([x, y]).unwrap());
+    for (x, inside, outside) in [
+        (2.0, 1.5, 5.0),
+        (3.0, 3.0, 0.5),
+        (4.5, 4.0, 8.0),
+        (6.0, 10.0, 40.0),
+        (8.5, 1.3, 0.6),
+    ] {
+        assert!(is_red(at(x, inside)), "x = {x}: not filled at {inside}");
+        assert!(is_bg(at(x, outside)), "x = {x}: filled at {outside}");
+    }
+    // left of the first point and right of the last: nothing
+    assert!(is_bg(at(0.5, 1.5)));
+    assert!(is_bg(at(9.5, 10.0)));
+    // the columns abut: no seam inside (every pixel of a row across the area is red)
+    let y = tr.y_to_pixel(1.5).unwrap();
+    let (x0, x1) = (tr.x_to_pixel(1.2).unwrap(), tr.x_to_pixel(8.8).unwrap());
+    for x in (x0.ceil() as u32)..(x1.floor() as u32) {
+        assert_eq!(
+            img.pixel(x, y as u32).unwrap(),
+            [255, 0, 0, 255],
+            "seam at x = {x}"
+        );
+    }
 }
 
 #[test]

@@ -348,9 +348,14 @@ fn the_envelope_brackets_its_median_and_zero_spread_is_the_nominal_curve() {
         false,
     )
     .unwrap();
-    let e = tolerance::envelope(&spec, 8, &AtomicBool::new(false))
-        .unwrap()
-        .unwrap();
+    let e = tolerance::envelope(
+        &spec,
+        8,
+        &tolerance::band_grid(Band::default()),
+        &AtomicBool::new(false),
+    )
+    .unwrap()
+    .unwrap();
     assert_eq!(e.curves, 8);
     let mut spread_somewhere = false;
     for k in 0..e.gamma.len() {
@@ -374,9 +379,14 @@ fn the_envelope_brackets_its_median_and_zero_spread_is_the_nominal_curve() {
         false,
     )
     .unwrap();
-    let e = tolerance::envelope(&fixed, 4, &AtomicBool::new(false))
-        .unwrap()
-        .unwrap();
+    let e = tolerance::envelope(
+        &fixed,
+        4,
+        &tolerance::band_grid(Band::default()),
+        &AtomicBool::new(false),
+    )
+    .unwrap()
+    .unwrap();
     let curve = damper_explorer::model::solver::solver_for(&base, &SolverSpec::default())
         .unwrap()
         .sweep(&damper_explorer::model::grid::GammaGrid {
@@ -432,4 +442,42 @@ fn the_study_s_extremes_are_accepted_or_refused_by_name() {
     // two samples: the smallest study
     let two = run(&make(&["mu=uniform:10%"], 2).unwrap(), Shard::WHOLE);
     assert_eq!(two.figure(0).summary.unwrap().answered, 2);
+}
+
+#[test]
+fn the_sampled_designs_agree_with_the_simulation() {
+    // each sample's figure is its design's steady state: the time-domain simulation of that
+    // design, computed independently, within 1 %
+    use damper_explorer::model::time_domain::{SimOptions, simulate};
+    let spec = ToleranceSpec::new(
+        capped(),
+        spreads(&["mu=uniform:25%", "p=normal:5%", "h2=uniform:2%"]),
+        vec![at("peak-a1", 0.5)],
+        Vec::new(),
+        6,
+        Sampling::Sobol,
+        2,
+        false,
+    )
+    .unwrap();
+    let r = run(&spec, Shard::WHOLE);
+    for j in 0..spec.samples {
+        let params = spec.params(j).unwrap();
+        let value = r.rows[j].as_ref().unwrap().values[0].unwrap();
+        let sim = simulate(
+            &params,
+            0.5,
+            &SimOptions::default(),
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        assert!(sim.converged, "{sim:?}");
+        assert!(
+            (value / sim.a1 - 1.0).abs() < 0.01,
+            "sample {j} (μ = {}, p = {}): {value} against the simulation's {}",
+            params.mu,
+            params.p,
+            sim.a1
+        );
+    }
 }

@@ -1799,3 +1799,75 @@ fn the_tours_last_step_runs_the_engine_up() {
     let status = format!("{:?}", e.status());
     assert!(status.contains("of the steady peak"), "{status}");
 }
+
+/// The Tolerance section samples the Design view's objective over the scatter the ± buttons
+/// set, shows its percentiles, histogram and indices, shades the curves' envelope behind them
+/// (with a legend entry) and finds the robust sweet spot; a change of the design hides both.
+#[test]
+fn a_tolerance_study_shades_the_envelope_and_finds_the_robust_sweet_spot() {
+    let mut state = still();
+    state.solver = damper_explorer::app::state::SolverChoice::legacy();
+    state.gamma_points = 80;
+    state.spread.insert("mu".into(), "uniform:25%".into());
+    state.spread.insert("p".into(), "normal:5%".into());
+    let mut h = harness_at(state, egui::vec2(1400.0, 1000.0), false);
+    settle(&mut h);
+    let areas = |h: &Harness<'static, ExplorerApp>| {
+        h.state()
+            .explorer
+            .resonance_plot()
+            .map_or(0, |p| p.areas.len())
+    };
+    assert_eq!(areas(&h), 0);
+    h.get_by_label("Run study").click();
+    let t = std::time::Instant::now();
+    while h
+        .state()
+        .explorer
+        .tolerance_shown()
+        .is_none_or(|s| s.envelope.is_none())
+    {
+        h.step();
+        assert!(t.elapsed().as_secs() < 120, "no tolerance study came");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    h.run();
+    let e = &h.state().explorer;
+    let shown = e.tolerance_shown().unwrap();
+    assert_eq!(shown.figure.solved, 64);
+    let sum = shown.figure.summary.as_ref().unwrap();
+    assert!(sum.at(5.0).unwrap() <= sum.at(50.0).unwrap());
+    assert!(sum.at(50.0).unwrap() <= sum.at(95.0).unwrap());
+    assert_eq!(shown.figure.indices.len(), 2);
+    // a2 and a1: two shaded areas, named in the legend
+    assert_eq!(areas(&h), 2);
+    let entries =
+        damper_explorer::app::resonance::legend_entries(&e.curves, e.behind(), e.state.dark);
+    assert!(
+        entries.iter().any(|x| x.text.starts_with("shaded: 5–95 %")),
+        "{entries:?}"
+    );
+    let status = e.status().unwrap_or_default().to_string();
+    assert!(
+        status.starts_with("tolerance: work-discs over 64 samples"),
+        "{status}"
+    );
+    // the robust sweet spot: better at its own criterion than the nominal one
+    h.get_by_label("Robust sweet spot").click();
+    let t = std::time::Instant::now();
+    while h.state().explorer.robust_shown().is_none() {
+        h.step();
+        assert!(t.elapsed().as_secs() < 120, "no robust sweet spot came");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let r = h.state().explorer.robust_shown().unwrap().clone();
+    let nominal = r.nominal.expect("the nominal optimum beside it");
+    assert!(r.robust.1.unwrap() >= nominal.1.unwrap(), "{r:?}");
+    assert!(nominal.2.unwrap() >= r.robust.2.unwrap(), "{r:?}");
+    assert_ne!(r.robust.0, nominal.0);
+    // a change of the design hides the study
+    h.state_mut().explorer.state.params.i1 *= 1.2;
+    settle(&mut h);
+    assert!(h.state().explorer.tolerance_shown().is_none());
+    assert_eq!(areas(&h), 0);
+}

@@ -11,7 +11,7 @@
 //!
 //! `Explorer` owns every piece of state; each concern adds its methods in its own file: the solve
 //! cache (`solve`), the toolbar and its files (`toolbar`), image exports (`export`), validation
-//! (`validate`), the run-up overlay (`runup`), the central view (`central`, `readouts`), the
+//! (`validate`), the run-up overlay (`runup`), the tolerance study (`tolerance`), the central view (`central`, `readouts`), the
 //! status line (`status`), persistence (`persist`) and the window (`window`).
 //!
 //! # What each part does
@@ -26,7 +26,20 @@
 //!   20 s), coast down, Run up: the first curve's design run up or coasted down through the
 //!   plot's range in the units' engine order, simulated on a worker and order-tracked, drawn in
 //!   amber over the curves, its peak against the steady one in the status line; a change of the
-//!   design, the range or the order hides it. What the plot shows is over the plot.
+//!   design, the range or the order hides it. Below it Tolerance (`tolerance`): the ± beside
+//!   each slider gives the key a scatter (none, uniform, normal or lognormal, its width in per
+//!   cent; saved in the state's `[spread]` table, which also takes absolute widths); Run study
+//!   samples the Design view's objective (under its friction law) for the sliders' design on a
+//!   worker (64, 256 or 1024 scrambled Sobol' samples, with the Sobol' indices unless
+//!   "sensitivity" is off), its percentiles, σ and the share that breaks the Design view's limit
+//!   sharpening as samples arrive, drawn as a histogram (5 and 95 % dashed, the median solid, the
+//!   nominal value orange, the limit red) and the indices as bars; once the samples are in, the
+//!   5–95 % envelope of 16 samples' curves (the curves' own law) is shaded behind the curves,
+//!   with a legend row. Robust sweet spot finds the sweet key's value best at the worst
+//!   twentieth of the objective over 32 samples (`optimize --spread`) and marks it in purple
+//!   under its slider, beside the green nominal one, each at the other's criterion in the text.
+//!   A change of the design, the scatter or the objective hides both. What the plot shows is
+//!   over the plot.
 //! - Over the plot, left of the Resonance / Design switch: the units, a1 and a2, log a (each
 //!   choice a fixed width, so nothing moves as the units change). The frequency axis as the
 //!   paper's γ = ω/ω0, as the excitation frequency f = γω0/2π in Hz, or as the engine speed in rpm
@@ -217,6 +230,7 @@ mod solve;
 pub mod state;
 pub mod status;
 pub mod sweet_spot;
+pub mod tolerance;
 pub mod toolbar;
 mod torture;
 pub mod validate;
@@ -295,6 +309,8 @@ pub struct Explorer {
     pub validated: Option<(DamperParams, Vec<SimResult>)>,
     /// The run-up overlay's controls, its job and its last result.
     pub runup: runup::RunUpPanel,
+    /// The Tolerance section's controls, its study and what it shows.
+    pub tolerance: tolerance::TolerancePanel,
     /// The toolbar's file name (each button adds its own extension).
     pub file_path: String,
     /// Size in pixels of the PNG export.
@@ -388,6 +404,7 @@ impl Explorer {
             validation: None,
             validated: None,
             runup: runup::RunUpPanel::default(),
+            tolerance: tolerance::TolerancePanel::default(),
             file_path: "damper".into(),
             png_size: [1600, 1000],
             export: None,
@@ -415,6 +432,7 @@ impl Explorer {
             pinned: &self.pinned,
             first_harmonic: &self.first_harmonic,
             runup: self.runup_shown(),
+            envelope: self.envelope_shown(),
         }
     }
 
@@ -579,8 +597,15 @@ impl Explorer {
             mouse_wheel: !self.sliders.hovered,
             ..Default::default()
         };
+        let mut notes = self.sweet_spot_notes();
+        for (key, text) in self.robust_notes() {
+            match notes.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, t)) => *t = format!("{t}\n\n{text}"),
+                None => notes.push((key, text)),
+            }
+        }
         let mut sliders = panel::Sliders {
-            notes: self.sweet_spot_notes(),
+            notes,
             ..Default::default()
         };
         egui::Panel::left("parameters")
@@ -603,8 +628,10 @@ impl Explorer {
                         }
                         if self.present.is_none() {
                             self.runup_ui(ui);
+                            self.tolerance_ui(ui);
                         }
                         self.sweet_spot_marker(ui, &sliders);
+                        self.robust_marker(ui, &sliders);
                     });
             });
         self.sliders = sliders;
@@ -614,6 +641,8 @@ impl Explorer {
             .update(&self.state.params, &self.state.solver.spec(), &ctx);
         self.poll_validation();
         self.poll_runup();
+        self.poll_tolerance();
+        self.poll_robust();
         self.poll_export();
         if self.present.is_none() {
             egui::Panel::top("toolbar")

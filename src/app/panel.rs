@@ -4,8 +4,10 @@
 use egui::{Key as K, Modifiers, RichText, Ui};
 
 use super::state::{AppState, Family, GROUPS, MAX_CURVES, MAX_POINTS, UiScale, ui_scale};
+use crate::model::tolerance::{Shape, Spread, Width};
 use crate::model::{Backbone, Coupling, DamperParams, KEYS, Key};
 use crate::units::{self, AmpUnit, XUnit};
+use std::collections::BTreeMap;
 
 /// What the sliders tell the explorer about the keyboard and the wheel: their ids in panel
 /// order (Tab moves between them) and whether the pointer is over one (the wheel steps it
@@ -53,6 +55,7 @@ pub fn rail_value(sc: &UiScale, t: f64) -> f64 {
 fn param_slider(
     ui: &mut Ui,
     params: &mut DamperParams,
+    spread: Option<&mut BTreeMap<String, String>>,
     key: Key,
     sliders: &mut Sliders,
 ) -> Result<(), String> {
@@ -151,8 +154,77 @@ fn param_slider(
         {
             *params.field_mut(key) = paper;
         }
+        if let Some(spread) = spread {
+            spread_button(ui, spread, key);
+        }
     });
     result
+}
+
+/// The shapes a spread takes in the panel.
+const SHAPES: [Shape; 3] = [Shape::Uniform, Shape::Normal, Shape::LogNormal];
+
+/// The ± beside a slider: the key's scatter for the Tolerance study ("±25%" once set), edited
+/// in a popup (shape and width in per cent of the value).
+fn spread_button(ui: &mut Ui, spread: &mut BTreeMap<String, String>, key: Key) {
+    let name = key.info().name;
+    let parsed = spread
+        .get(name)
+        .and_then(|t| Spread::parse(&format!("{name}={t}")).ok());
+    let label = match parsed.map(|s| s.width) {
+        Some(Width::Relative(f)) => format!("±{}%", units::sig(f * 100.0, 2)),
+        Some(Width::Absolute(a)) => format!("±{}", units::sig(a, 2)),
+        None => "±".into(),
+    };
+    let tip = match spread.get(name) {
+        Some(t) => format!("the scatter of {name} in the Tolerance study: {t}; click to change"),
+        None => format!("give {name} a scatter for the Tolerance study (below Run-up)"),
+    };
+    let b = ui
+        .add(egui::Button::new(label).small().selected(parsed.is_some()))
+        .on_hover_text(tip);
+    egui::Popup::menu(&b)
+        .close_behavior(egui::PopupCloseBehavior::CloseOnClickOutside)
+        .show(|ui| {
+            ui.label(format!("scatter of {name}"));
+            let mut shape = parsed.map(|s| s.shape);
+            let mut percent = match parsed.map(|s| s.width) {
+                Some(Width::Relative(f)) => f * 100.0,
+                _ => 10.0,
+            };
+            ui.horizontal(|ui| {
+                ui.radio_value(&mut shape, None, "none");
+                for sh in SHAPES {
+                    ui.radio_value(&mut shape, Some(sh), sh.name());
+                }
+            });
+            let width = ui
+                .add(
+                    egui::DragValue::new(&mut percent)
+                        .range(0.0..=300.0)
+                        .speed(0.2)
+                        .suffix(" %"),
+                )
+                .on_hover_text(
+                    "uniform: ± half-width; normal: σ; lognormal: σ of ln — in per cent of the \
+                     value (absolute widths: the [spread] table of a state file)",
+                );
+            let keep_absolute = matches!(parsed.map(|s| s.width), Some(Width::Absolute(_)))
+                && !width.changed()
+                && shape == parsed.map(|s| s.shape);
+            match shape {
+                None => {
+                    spread.remove(name);
+                }
+                Some(_) if keep_absolute => {}
+                Some(sh) => {
+                    spread.insert(
+                        name.to_string(),
+                        format!("{}:{}%", sh.name(), units::sig(percent, 4)),
+                    );
+                }
+            }
+        });
 }
 
 /// The whole panel; returns a message for the status line where something was refused.
@@ -166,19 +238,21 @@ pub fn show_sliders(
     state: &mut AppState,
     keys: &[Key],
     sliders: &mut Sliders,
+    spreads: bool,
 ) -> Option<String> {
     let varied = state.family.as_ref().and_then(|f| Key::parse(&f.key).ok());
     let mut message = None;
     for &key in keys {
         let r = if varied == Some(key) {
             let r = ui.add_enabled_ui(false, |ui| {
-                param_slider(ui, &mut state.params, key, sliders)
+                param_slider(ui, &mut state.params, None, key, sliders)
             });
             r.response
                 .on_disabled_hover_text("set per curve by the family");
             r.inner
         } else {
-            param_slider(ui, &mut state.params, key, sliders)
+            let spread = spreads.then_some(&mut state.spread);
+            param_slider(ui, &mut state.params, spread, key, sliders)
         };
         if let Err(e) = r {
             message = Some(e);
@@ -223,7 +297,7 @@ pub fn show_with(
     ui.separator();
     for (group, keys) in GROUPS {
         ui.label(RichText::new(group).strong());
-        if let Some(m) = show_sliders(ui, state, keys, sliders) {
+        if let Some(m) = show_sliders(ui, state, keys, sliders, true) {
             message = Some(m);
         }
     }

@@ -430,7 +430,7 @@ impl Explorer {
         let keys = step.slider_keys();
         if !keys.is_empty() {
             ui.separator();
-            if let Some(m) = panel::show_sliders(ui, &mut self.state, &keys, sliders) {
+            if let Some(m) = panel::show_sliders(ui, &mut self.state, &keys, sliders, false) {
                 self.status = Some(Status::Error(m));
             }
         }

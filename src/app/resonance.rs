@@ -11,8 +11,9 @@ use super::views::color;
 use crate::model::grid::Curve;
 use crate::model::steady::SteadyState;
 use crate::model::time_domain::SimResult;
+use crate::model::tolerance::Envelope;
 use crate::render::{
-    Axis, AxisScale, Band, GridStyle, Plot, PlotArea, PlotTransform, Rgba, Series,
+    Area, Axis, AxisScale, Band, GridStyle, Plot, PlotArea, PlotTransform, Rgba, Series,
 };
 
 /// Which amplitude a series shows.
@@ -281,6 +282,8 @@ pub struct Behind<'a> {
     pub first_harmonic: &'a [Curve],
     /// A run-up of the first curve's design, drawn over the curves.
     pub runup: Option<&'a RunUpShown>,
+    /// A tolerance study's 5–95 % envelope about the design, shaded behind the curves.
+    pub envelope: Option<&'a Envelope>,
 }
 
 impl<'a> Behind<'a> {
@@ -289,6 +292,7 @@ impl<'a> Behind<'a> {
             pinned,
             first_harmonic: &[],
             runup: None,
+            envelope: None,
         }
     }
 }
@@ -320,6 +324,33 @@ fn runup_legend(r: &RunUpShown, dark: bool) -> LegendEntry {
         a1,
         pinned: false,
     }
+}
+
+/// The envelope's shaded areas, a2's and a1's, from the 5th to the 95th percentile, in the
+/// first curve's colour, faded (where a γ has no sample's answer the area breaks).
+fn envelope_areas(e: &Envelope, k: Scale, state: &AppState, color: Rgba) -> Vec<Area> {
+    let [r, g, b, _] = color.0;
+    let mut out = Vec::new();
+    for (show, band, alpha) in [(state.show_a2, &e.a2, 0.22), (state.show_a1, &e.a1, 0.15)] {
+        if !show {
+            continue;
+        }
+        let (lo, hi) = (&band[0], &band[2]);
+        let points: Vec<[f64; 3]> = e
+            .gamma
+            .iter()
+            .zip(lo.iter().zip(hi))
+            .map(|(&g, (l, h))| match (l, h) {
+                (Some(l), Some(h)) => [g * k.x, l * k.y, h * k.y],
+                _ => [f64::NAN; 3],
+            })
+            .collect();
+        out.push(Area {
+            points,
+            color: Rgba::new(r, g, b, alpha),
+        });
+    }
+    out
 }
 
 /// How a set of curves is drawn.
@@ -601,6 +632,10 @@ pub fn build(
             }
         }
     }
+    if let (Some(e), Some(first)) = (behind.envelope, curves.first()) {
+        plot.areas
+            .extend(envelope_areas(e, Scale::of(first, state), state, color(0)));
+    }
     if let (Some(r), Some(first)) = (behind.runup, curves.first()) {
         let k = Scale::of(first, state);
         let (c2, c1) = runup_colors(dark);
@@ -792,7 +827,24 @@ pub fn legend_entries(curves: &[Curve], behind: Behind, dark: bool) -> Vec<Legen
         e
     });
     let runup = behind.runup.map(|r| runup_legend(r, dark));
-    current.chain(runup).chain(fh).chain(old).collect()
+    let envelope = behind.envelope.map(|e| {
+        let (a2, a1) = curve_colors(0, false);
+        LegendEntry {
+            text: format!(
+                "shaded: 5–95 % of {} sampled designs' curves (Tolerance)",
+                e.curves
+            ),
+            a2: a2.with_alpha(0.35),
+            a1: a1.with_alpha(0.3),
+            pinned: false,
+        }
+    });
+    current
+        .chain(envelope)
+        .chain(runup)
+        .chain(fh)
+        .chain(old)
+        .collect()
 }
 
 /// The axis value at a fraction (0 left, 1 right) of an axis.

@@ -3,12 +3,14 @@
 //! replaced by the paper's data, never half-applied.
 
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::model::grid::{CurveSpec, GammaGrid, Solver};
 use crate::model::mhb::MhbSettings;
 use crate::model::solver::SolverSpec;
 use crate::model::sweep;
+use crate::model::tolerance::Spread;
 use crate::model::{DamperParams, Key, ModelError};
 use crate::report;
 use crate::units::{self, AmpUnit, XUnit};
@@ -113,6 +115,10 @@ pub struct AppState {
     /// With multi-harmonic balance: the paper's first harmonic of the same inputs drawn faded
     /// behind the accurate curves.
     pub first_harmonic_overlay: bool,
+    /// The parameters' scatter for a tolerance study, by key: `mu = "uniform:25%"` (the
+    /// `[spread]` table; `tolerance --spread mu=uniform:25%` on the command line).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub spread: BTreeMap<String, String>,
 }
 
 impl Default for AppState {
@@ -136,6 +142,7 @@ impl Default for AppState {
             schematic: SchematicTab::Section,
             solver: SolverChoice::default(),
             first_harmonic_overlay: false,
+            spread: BTreeMap::new(),
         }
     }
 }
@@ -185,6 +192,20 @@ impl AppState {
                 params: self.params,
             }]),
         }
+    }
+
+    /// The spreads of the `[spread]` table, checked against the parameters, in key order.
+    pub fn spreads(&self) -> Result<Vec<Spread>, ModelError> {
+        let texts: Vec<String> = self
+            .spread
+            .iter()
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect();
+        let spreads = Spread::parse_all(&texts)?;
+        for s in &spreads {
+            s.marginal(&self.params)?;
+        }
+        Ok(spreads)
     }
 
     pub fn solve_inputs(&self) -> Result<SolveInputs, ModelError> {
@@ -248,6 +269,7 @@ impl AppState {
             .validate()
             .map_err(|e| e.to_string())?;
         state.grid().map_err(|e| e.to_string())?;
+        state.spreads().map_err(|e| format!("[spread]: {e}"))?;
         // the panel's limits: more would stall every frame that solves
         if state.gamma_points > MAX_POINTS {
             return Err(format!(
@@ -381,6 +403,30 @@ pub const GROUPS: [(&str, &[Key]); 6] = [
 mod tests {
     use super::*;
     use crate::model::KEYS;
+
+    #[test]
+    fn spreads_are_saved_as_a_table_and_a_broken_one_refuses_the_file() {
+        let mut s = AppState::default();
+        s.spread.insert("mu".into(), "uniform:25%".into());
+        s.spread.insert("h1".into(), "uniform:0.00005".into());
+        let text = s.to_toml();
+        assert!(text.contains("[spread]"), "{text}");
+        let back = AppState::from_toml(&text).unwrap();
+        assert_eq!(back, s);
+        assert_eq!(back.spreads().unwrap().len(), 2);
+        // a file without the table has no spreads
+        let plain = AppState::from_toml(&AppState::default().to_toml()).unwrap();
+        assert!(plain.spread.is_empty());
+        for bad in [
+            "[spread]\nmu = \"gauss:5%\"\n",
+            "[spread]\nzz = \"normal:5%\"\n",
+            "[spread]\nmm = \"lognormal:5%\"\n",
+            "[spread]\nmu = 5\n",
+        ] {
+            let e = AppState::from_toml(bad).unwrap_err();
+            assert!(!e.is_empty(), "{bad}");
+        }
+    }
 
     /// A tour's transition passes through values like 63962.590614671775 N/m²: the legend
     /// shows them rounded, in the slider's unit, with a multiplication sign before a power of

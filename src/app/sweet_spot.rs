@@ -8,6 +8,7 @@ use super::Explorer;
 use super::design::{plus_minus, show_key, show_value};
 use super::panel::Sliders;
 use super::state::{UiScale, ui_scale};
+use crate::model::Key;
 use crate::model::objective::Band;
 use crate::model::optimize::{Bound, Optimization};
 use crate::render::{
@@ -268,30 +269,34 @@ impl Explorer {
         let Some((o, current)) = self.sweet_spot() else {
             return;
         };
-        let key = o.spec.key;
-        let Some(&(_, row)) = sliders.rails.iter().find(|(k, _)| *k == key) else {
-            return;
-        };
-        let sc = ui_scale(key);
-        let thickness = ui
-            .text_style_height(&egui::TextStyle::Body)
-            .max(ui.spacing().interact_size.y);
-        let rail = Rect::from_min_size(
-            pos2(row.left(), row.center().y - 0.5 * thickness),
-            vec2(ui.spacing().slider_width, thickness),
-        );
-        let x = rail_x(&sc, rail, o.optima[0].x * sc.factor);
         let [r, g, b, _] = MARKER;
         let color = if current {
             egui::Color32::from_rgb(r, g, b)
         } else {
             ui.visuals().weak_text_color()
         };
-        let (tip, base) = (rail.center().y + 4.0, rail.bottom() + 2.0);
-        let triangle = vec![pos2(x, tip), pos2(x + 5.0, base), pos2(x - 5.0, base)];
-        ui.painter()
-            .add(Shape::convex_polygon(triangle, color, Stroke::NONE));
+        rail_marker(ui, sliders, o.spec.key, o.optima[0].x, color);
     }
+}
+
+/// A triangle under `key`'s slider rail at `value` (SI units), pointing up at it.
+pub fn rail_marker(ui: &Ui, sliders: &Sliders, key: Key, value: f64, color: egui::Color32) {
+    let Some(&(_, row)) = sliders.rails.iter().find(|(k, _)| *k == key) else {
+        return;
+    };
+    let sc = ui_scale(key);
+    let thickness = ui
+        .text_style_height(&egui::TextStyle::Body)
+        .max(ui.spacing().interact_size.y);
+    let rail = Rect::from_min_size(
+        pos2(row.left(), row.center().y - 0.5 * thickness),
+        vec2(ui.spacing().slider_width, thickness),
+    );
+    let x = rail_x(&sc, rail, value * sc.factor);
+    let (tip, base) = (rail.center().y + 4.0, rail.bottom() + 2.0);
+    let triangle = vec![pos2(x, tip), pos2(x + 5.0, base), pos2(x - 5.0, base)];
+    ui.painter()
+        .add(Shape::convex_polygon(triangle, color, Stroke::NONE));
 }
 
 #[cfg(test)]

@@ -71,6 +71,11 @@
 //! damper-explorer merge PARTS... [--format json|csv|png] [--out FILE] [--width W --height H] [...]
 //!                       [--allow-versions]
 //! damper-explorer merge --check PARTS... [--allow-versions]
+//! damper-explorer tolerance --spread KEY=SHAPE:WIDTH... --objective NAME[,NAME...]
+//!                   [--band GA:GB | --at G] [parameter and solver flags] [--samples N]
+//!                   [--sampling sobol|lhs] [--seed S] [--indices] [--limit NAME<=VALUE]...
+//!                   [--envelope N] [--format json|csv] [--out FILE] [--shard K/N]
+//! damper-explorer optimize ... --spread KEY=SHAPE:WIDTH... [--percentile Q] [--samples N]
 //! damper-explorer cluster-script --scheduler slurm|parallel --shards N [--threads T]
 //!                                [--time HH:MM:SS] [--binary PATH] [--merged FILE] [map flags]
 //! damper-explorer optimize --over KEY=MIN:MAX --objective NAME [--band GA:GB | --at G]
@@ -205,6 +210,41 @@
 //! order 2 at 100 N m crosses at 2 964 rpm (99 Hz), order 4 at 35 N m at 2 520 rpm (168 Hz),
 //! order 6 at 12 N m at 2 857 rpm (286 Hz); a slow run-up of each order alone peaks within 1 %
 //! of its crossing (`tests/runup.rs`).
+//!
+//! # `tolerance`
+//!
+//! The spread of design figures under the parameters' scatter (model:
+//! `model::tolerance`). `--spread KEY=SHAPE:WIDTH` (repeatable, each key once): `normal:σ`,
+//! `uniform:±half-width`, `lognormal:σ of ln` (the nominal value its median); a width with `%`
+//! is relative to the nominal value, else in the key's SI unit (a lognormal's is a fraction
+//! either way); every distribution is truncated to the key's accepted range. `--samples N` (2
+//! to 65 536, default 256) designs of A, scrambled Sobol' points from `--seed` (1) or a Latin
+//! hypercube (`--sampling lhs`); `--indices` adds Saltelli's B and AB designs, N(d + 2) in all.
+//! Each figure of `--objective` (and of each `--limit`) is solved by the study's solver for
+//! every design.
+//!
+//! - JSON: the definition (`kind: "tolerance"`, `objectives`, `band`, `solver`, `mhb`,
+//!   `params`, `spreads` as canonical texts, `limits`, `samples`, `sampling`, `seed`,
+//!   `indices`), then `designs`, `solved`, `figures: [{name, unit, direction, meaning, role
+//!   ("objective" or "limit"), nominal, solved, answered, no_answer, mean, std, min, max,
+//!   percentiles: {"5", "50", "95"}, histogram: {lo, hi, counts} (32 bins), indices: [{key,
+//!   first, first_ci, total, total_ci, rows}]}]`, `limit_probabilities: [{limit, broken,
+//!   broken_ci, broken_count, of}]` (the share of answered samples that break it, Wilson's 95 %
+//!   interval), `envelope: {curves, gamma, a1: {"5", "50", "95"}, a2: …}` with `--envelope N`
+//!   (the first N samples' sweeps over the band, 200 points; the largest state at a γ), and
+//!   `reasons: [{row, why}]` (the first 100). The statistics are A's rows alone, so they do not
+//!   change with `--indices`.
+//! - CSV: one row per design, `row,block,sample,KEY…,FIGURE,FIGURE_flags…` (block A, B or
+//!   AB_KEY).
+//! - `--shard K/N --out PART` computes rows r with r mod N = K − 1 (JSON only, no envelope);
+//!   `merge PARTS…` (json or csv) joins them into what the unsharded study writes, bit for bit,
+//!   refusing parts of other studies (by the field that differs), repeated, missing or damaged
+//!   ones; `merge --check` lists the missing shards and the command that makes them.
+//! - `optimize --spread …` optimises `--percentile Q` (default 95 for a figure to minimise, 5 for
+//!   one to maximise) of the objective over `--samples` (64) designs about each value instead of
+//!   the nominal objective; the JSON gains `robust: {percentile, samples, sampling, seed,
+//!   spreads, nominal_optimum, robust_optimum}`, each optimum `{value, objective (at the nominal
+//!   design), percentile}`, and `best` and `scan` hold the percentile.
 //!
 //! # Exit codes and files
 //!

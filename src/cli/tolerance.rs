@@ -42,7 +42,8 @@ pub struct ToleranceArgs {
     pub limits: Vec<String>,
     /// Also the 5–50–95 % envelope of a1(γ) and a2(γ) over the first N samples' resonance
     /// curves (a sweep each), over the band.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N",
+          value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1..=65536))]
     pub envelope: Option<usize>,
     /// json (the summary) or csv (every design: its keys' values and figures).
     #[arg(long, default_value = "json")]
@@ -141,7 +142,8 @@ pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
         Some(n) => {
             let curves = Progress::new("tolerance, the envelope");
             curves.update(0, 1);
-            let e = tolerance::envelope(&spec, n, &never)
+            let grid = tolerance::band_grid(spec.objectives[0].band);
+            let e = tolerance::envelope(&spec, n, &grid, &never)
                 .ok_or_else(|| CliError::Run("cancelled".into()))??;
             curves.finish();
             Some(e)

@@ -28,7 +28,8 @@ pub use axis::{Axis, AxisScale, PlotArea, PlotTransform};
 pub use bench::{bench_frame, bench_scene};
 pub use blit::{BlitPipeline, Picture};
 pub use curves::{
-    Band, CurvePipeline, CurvesView, GridStyle, LineStyle, LoopView, MarkerStyle, Plot, Series,
+    Area, Band, CurvePipeline, CurvesView, GridStyle, LineStyle, LoopView, MarkerStyle, Plot,
+    Series,
 };
 pub use instant::SchematicState;
 pub use map::{MapField, MapFrame, MapPipeline, MapPlot, MapView, VIRIDIS, colormap};

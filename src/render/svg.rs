@@ -174,6 +174,38 @@ pub fn svg(fig: &Figure) -> String {
             );
         }
     }
+    for area in &plot.areas {
+        // the upper edge left to right, the lower back: one polygon a run of mapped points
+        let px: Vec<Option<[f64; 3]>> = area
+            .points
+            .iter()
+            .map(|&[x, lo, hi]| Some([tr.x_to_pixel(x)?, tr.y_to_pixel(lo)?, tr.y_to_pixel(hi)?]))
+            .collect();
+        for run in px.split(Option::is_none) {
+            let run: Vec<[f64; 3]> = run.iter().flatten().copied().collect();
+            if run.len() < 2 {
+                continue;
+            }
+            let mut d = String::new();
+            for (i, p) in run.iter().enumerate() {
+                let _ = write!(
+                    d,
+                    "{}{:.2},{:.2}",
+                    if i == 0 { "M" } else { " L" },
+                    p[0],
+                    p[2]
+                );
+            }
+            for p in run.iter().rev() {
+                let _ = write!(d, " L{:.2},{:.2}", p[0], p[1]);
+            }
+            let _ = writeln!(
+                out,
+                "<path class=\"area\" d=\"{d} Z\" {}/>",
+                fill(area.color)
+            );
+        }
+    }
     if let Some(g) = plot.grid {
         let minor = g.color.with_alpha(g.color.0[3] * 0.5);
         let w = f64::from(g.width);
@@ -334,6 +366,49 @@ pub fn svg(fig: &Figure) -> String {
 mod tests {
     use super::*;
     use crate::render::{Axis, PlotArea, PlotTransform, Series};
+
+    #[test]
+    fn an_area_is_a_closed_polygon_per_run_of_mapped_points() {
+        use crate::render::Area;
+        let t = PlotTransform::new(
+            Axis::linear(0.0, 10.0),
+            Axis::linear(0.0, 10.0),
+            PlotArea::new(0.0, 0.0, 100.0, 100.0),
+        );
+        let mut plot = Plot::new(t);
+        // a NaN point splits it into two polygons: the upper edge out, the lower back
+        plot.areas.push(Area {
+            points: vec![
+                [0.0, 1.0, 2.0],
+                [5.0, 1.0, 6.0],
+                [f64::NAN; 3],
+                [6.0, 0.0, 5.0],
+                [10.0, 0.0, 5.0],
+            ],
+            color: Rgba::new(0.0, 0.0, 1.0, 0.25),
+        });
+        let fig = Figure {
+            plot: &plot,
+            width: 120.0,
+            height: 120.0,
+            origin: [10.0, 10.0],
+            background: Rgba::WHITE,
+            text_color: Rgba::BLACK,
+            frame_color: Rgba::BLACK,
+            x_label: "x",
+            y_label: "y",
+            font_size: 11.0,
+            texts: Vec::new(),
+            swatches: Vec::new(),
+        };
+        let s = svg(&fig);
+        assert_eq!(s.matches("<path class=\"area\"").count(), 2, "{s}");
+        assert!(
+            s.contains("d=\"M0.00,80.00 L50.00,40.00 L50.00,90.00 L0.00,90.00 Z\""),
+            "{s}"
+        );
+        assert!(s.contains("fill-opacity=\"0.250\""), "{s}");
+    }
 
     #[test]
     fn a_break_in_the_data_starts_a_subpath_of_the_same_path() {

@@ -507,15 +507,10 @@ pub struct Envelope {
 /// Points of the envelope's γ grid.
 pub const ENVELOPE_POINTS: usize = 200;
 
-/// Solves `curves` samples' resonance curves by the first objective's solver, over its band
-/// (the sweep's default band for an objective at one γ).
-pub fn envelope(
-    spec: &ToleranceSpec,
-    curves: usize,
-    cancel: &AtomicBool,
-) -> Option<Result<Envelope, ModelError>> {
-    let study = spec.objectives[0];
-    let grid = match study.band {
+/// The envelope's γ grid for a band: [`ENVELOPE_POINTS`] over it (over the sweep's default
+/// range for one γ).
+pub fn band_grid(band: Band) -> GammaGrid {
+    match band {
         Band::Range { min, max } => GammaGrid {
             min,
             max,
@@ -526,7 +521,19 @@ pub fn envelope(
             n: ENVELOPE_POINTS,
             ..GammaGrid::default()
         },
-    };
+    }
+}
+
+/// Solves the first `curves` samples' resonance curves over `grid` by the first objective's
+/// solver.
+pub fn envelope(
+    spec: &ToleranceSpec,
+    curves: usize,
+    grid: &GammaGrid,
+    cancel: &AtomicBool,
+) -> Option<Result<Envelope, ModelError>> {
+    let study = spec.objectives[0];
+    let grid = *grid;
     let curves = curves.clamp(1, spec.samples);
     let rows: Vec<usize> = (0..curves).collect();
     let swept = map_until(&rows, cancel, |&r| {

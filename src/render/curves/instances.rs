@@ -78,6 +78,11 @@ pub fn build_instances(plot: &Plot, out: &mut Vec<Instance>) {
             out.push(rect(lo, hi, area.top, area.bottom(), b.color));
         }
     }
+    for a in &plot.areas {
+        for (x0, x1, y0, y1) in area_columns(tr, &a.points) {
+            out.push(rect(x0, x1, y0, y1, a.color));
+        }
+    }
     if let Some(g) = plot.grid {
         let hw = 0.5 * g.width;
         let minor = g.color.with_alpha(g.color.0[3] * 0.5);
@@ -113,6 +118,40 @@ pub fn build_instances(plot: &Plot, out: &mut Vec<Instance>) {
             }
         }
     }
+}
+
+/// An area's pixel columns inside the plot area: (x0, x1, y0, y1) with x1 = x0 + 1, each column
+/// taken by the pair of points whose pixel span holds its centre (a point that does not map,
+/// as 0 on a log axis, breaks the area there).
+pub(crate) fn area_columns(tr: &PlotTransform, points: &[[f64; 3]]) -> Vec<(f64, f64, f64, f64)> {
+    let area = tr.area;
+    let px: Vec<Option<[f64; 3]>> = points
+        .iter()
+        .map(|&[x, lo, hi]| Some([tr.x_to_pixel(x)?, tr.y_to_pixel(lo)?, tr.y_to_pixel(hi)?]))
+        .collect();
+    let mut out = Vec::new();
+    for w in px.windows(2) {
+        let (Some(a), Some(b)) = (w[0], w[1]) else {
+            continue;
+        };
+        if b[0] <= a[0] || b[0].is_nan() {
+            continue;
+        }
+        let first = (a[0] - 0.5).ceil().max(area.left.floor());
+        let last = (b[0] - 0.5).ceil().min(area.right().ceil());
+        let mut c = first;
+        while c < last {
+            let t = (c + 0.5 - a[0]) / (b[0] - a[0]);
+            let lo = a[1] + t * (b[1] - a[1]);
+            let hi = a[2] + t * (b[2] - a[2]);
+            let (y0, y1) = (lo.min(hi).max(area.top), lo.max(hi).min(area.bottom()));
+            if y0 < y1 {
+                out.push((c, c + 1.0, y0, y1));
+            }
+            c += 1.0;
+        }
+    }
+    out
 }
 
 /// Pushes the segment a→b; `s0` is the arclength at a, for dashes.

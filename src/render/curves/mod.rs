@@ -102,6 +102,16 @@ pub struct Band {
     pub color: Rgba,
 }
 
+/// A shaded area between two curves (an envelope, a histogram's bars): (x, lo, hi) in data
+/// units, x ascending; a repeated x is a vertical step. Drawn as one rect a pixel column, lo
+/// and hi interpolated in pixels between the points (so it meets the curves drawn through the
+/// same points), over the bands and under the grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Area {
+    pub points: Vec<[f64; 3]>,
+    pub color: Rgba,
+}
+
 /// Grid lines at the ticks of both axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GridStyle {
@@ -128,6 +138,7 @@ pub struct Plot {
     pub background: Option<Rgba>,
     pub grid: Option<GridStyle>,
     pub bands: Vec<Band>,
+    pub areas: Vec<Area>,
     pub series: Vec<Series>,
 }
 
@@ -138,6 +149,7 @@ impl Plot {
             background: None,
             grid: None,
             bands: Vec::new(),
+            areas: Vec::new(),
             series: Vec::new(),
         }
     }
