@@ -177,8 +177,8 @@ fn bad_input_is_refused_by_name_before_any_work() {
             "nothing",
         ),
         (
-            vec!["--spread", "mu=normal:5%", "--format", "png"],
-            "format",
+            vec!["--spread", "mu=normal:5%", "--format", "svg"],
+            "unknown format",
         ),
         (vec![], "--spread"),
     ] {
@@ -257,4 +257,67 @@ fn the_robust_optimum_is_reported_beside_the_nominal_one() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("percentile"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_png_draws_the_histogram_beside_the_envelope() {
+    let d = dir("png");
+    let out = d.join("study.png");
+    let o = run(&[
+        "tolerance",
+        "--objective",
+        "peak-a1",
+        "--spread",
+        "mu=uniform:25%",
+        "--samples",
+        "32",
+        "--envelope",
+        "4",
+        "--format",
+        "png",
+        "--width",
+        "900",
+        "--height",
+        "400",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = damper_explorer::render::read_png(&out).unwrap();
+    assert_eq!((img.width, img.height), (900, 400));
+    // the bars' blue fills much of the left half; the right half holds the curves
+    let blueish = |x: u32, y: u32| {
+        let p = img.pixel(x, y).unwrap();
+        p[2] > 150 && p[0] < 150
+    };
+    let left = (0..450).flat_map(|x| (0..400).map(move |y| (x, y)));
+    let right = (450..900).flat_map(|x| (0..400).map(move |y| (x, y)));
+    assert!(left.filter(|&(x, y)| blueish(x, y)).count() > 10_000);
+    assert!(right.filter(|&(x, y)| blueish(x, y)).count() > 1_000);
+    for (extra, says) in [
+        (vec!["--format", "png"], "--out"),
+        (
+            vec![
+                "--format",
+                "png",
+                "--width",
+                "100",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            "size",
+        ),
+    ] {
+        let mut args = vec![
+            "tolerance",
+            "--objective",
+            "peak-a1",
+            "--spread",
+            "mu=uniform:5%",
+        ];
+        args.extend(extra.iter());
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(says), "{}", stderr(&o));
+    }
 }

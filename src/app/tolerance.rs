@@ -567,7 +567,6 @@ pub fn indices_plot(indices: &[Option<stats::Indices>], size: [f64; 2], dark: bo
     let area = PlotArea::new(0.0, 0.0, size[0], size[1]);
     let tr = PlotTransform::new(Axis::linear(0.0, 1.0), Axis::linear(n, 0.0), area);
     let mut plot = Plot::new(tr);
-    let row_px = (size[1] / n) as f32;
     let (total, first) = if dark {
         (
             Rgba::new(0.35, 0.6, 1.0, 0.45),
@@ -579,17 +578,19 @@ pub fn indices_plot(indices: &[Option<stats::Indices>], size: [f64; 2], dark: bo
             Rgba::new(0.1, 0.25, 0.65, 1.0),
         )
     };
+    // a bar from 0 to v over rows [y + a, y + b]
+    let bar = |v: f64, y: f64, (a, b): (f64, f64), color: Rgba| Area {
+        points: vec![[0.0, y + a, y + b], [v.clamp(0.0, 1.0), y + a, y + b]],
+        color,
+    };
     for (i, ix) in indices.iter().enumerate() {
         let Some(ix) = ix else { continue };
-        let y = i as f64 + 0.5;
-        let bar = |v: f64| vec![[0.0, y], [v.clamp(0.0, 1.0), y]];
-        plot.series
-            .push(Series::line(bar(ix.total), total, 0.7 * row_px));
-        plot.series
-            .push(Series::line(bar(ix.first), first, 0.3 * row_px));
+        let y = i as f64;
+        plot.areas.push(bar(ix.total, y, (0.15, 0.85), total));
+        plot.areas.push(bar(ix.first, y, (0.35, 0.65), first));
         let (a, b) = ix.total_ci;
         plot.series.push(Series::line(
-            vec![[a.clamp(0.0, 1.0), y], [b.clamp(0.0, 1.0), y]],
+            vec![[a.clamp(0.0, 1.0), y + 0.5], [b.clamp(0.0, 1.0), y + 0.5]],
             ink(dark),
             1.2,
         ));

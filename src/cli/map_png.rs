@@ -178,15 +178,9 @@ impl Painter {
 
     /// Draws the map and its labels and writes the PNG atomically.
     pub fn write(&mut self, r: &MapResult, path: &Path) -> Result<(), CliError> {
-        let run = |e: String| CliError::Run(format!("cannot draw the map: {e}"));
         let (w, h) = (self.picture.width, self.picture.height);
         let plot = self.plot(r);
         let (ink, paper) = self.inks();
-        let g = &self.gpu;
-        let texture = target_texture(&g.device, "map picture", w, h, FORMAT);
-        let view = texture.create_view(&Default::default());
-        let mut frames = FrameRenderer::new(&g.device, FORMAT).map_err(|e| run(e.to_string()))?;
-        let mut encoder = g.device.create_command_encoder(&Default::default());
         let frame = Frame {
             background: paper,
             views: vec![View {
@@ -194,28 +188,52 @@ impl Painter {
                 content: ViewContent::Map(plot.clone()),
             }],
         };
-        frames
-            .encode(&g.device, &g.queue, &mut encoder, &view, (w, h), &frame)
-            .map_err(|e| run(e.to_string()))?;
         let labels = Labels {
             r,
             plot: &plot,
             ink: colour(ink),
         };
-        let buffers = draw_labels(g, &mut encoder, &view, (w, h), &labels)?;
-        let mut all = buffers;
-        all.push(encoder.finish());
-        let index = g.queue.submit(all);
-        g.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: Some(index),
-                timeout: None,
-            })
-            .map_err(|e| run(e.to_string()))?;
-        let img = read_texture(g, &texture).map_err(|e| run(e.to_string()))?;
-        write_png_atomic(path, &img)
-            .map_err(|e| CliError::Run(format!("cannot write {}: {e}", path.display())))
+        write_picture(
+            &self.gpu,
+            &frame,
+            (w, h),
+            &|p| labels.paint(p),
+            path,
+            "the map",
+        )
     }
+}
+
+/// Draws `frame` with the labels `paint` lays out over it (egui, offscreen) and writes the
+/// PNG atomically; `what` names the picture in messages.
+pub fn write_picture(
+    g: &Gpu,
+    frame: &Frame,
+    (w, h): (u32, u32),
+    paint: &dyn Fn(&egui::Painter),
+    path: &Path,
+    what: &str,
+) -> Result<(), CliError> {
+    let run = |e: String| CliError::Run(format!("cannot draw {what}: {e}"));
+    let texture = target_texture(&g.device, "picture", w, h, FORMAT);
+    let view = texture.create_view(&Default::default());
+    let mut frames = FrameRenderer::new(&g.device, FORMAT).map_err(|e| run(e.to_string()))?;
+    let mut encoder = g.device.create_command_encoder(&Default::default());
+    frames
+        .encode(&g.device, &g.queue, &mut encoder, &view, (w, h), frame)
+        .map_err(|e| run(e.to_string()))?;
+    let mut all = draw_labels(g, &mut encoder, &view, (w, h), paint)?;
+    all.push(encoder.finish());
+    let index = g.queue.submit(all);
+    g.device
+        .poll(wgpu::PollType::Wait {
+            submission_index: Some(index),
+            timeout: None,
+        })
+        .map_err(|e| run(e.to_string()))?;
+    let img = read_texture(g, &texture).map_err(|e| run(e.to_string()))?;
+    write_png_atomic(path, &img)
+        .map_err(|e| CliError::Run(format!("cannot write {}: {e}", path.display())))
 }
 
 /// What the labels say and where.
@@ -345,7 +363,7 @@ fn draw_labels(
     encoder: &mut wgpu::CommandEncoder,
     view: &wgpu::TextureView,
     (w, h): (u32, u32),
-    labels: &Labels<'_>,
+    paint: &dyn Fn(&egui::Painter),
 ) -> Result<Vec<wgpu::CommandBuffer>, CliError> {
     let ctx = egui::Context::default();
     let mut renderer =
@@ -359,13 +377,13 @@ fn draw_labels(
         ..Default::default()
     };
     // the first pass loads the fonts; both passes' textures are uploaded, the last is drawn
-    let mut output = ctx.run_ui(input(), |ui| labels.paint(ui.painter()));
+    let mut output = ctx.run_ui(input(), |ui| paint(ui.painter()));
     for (id, deltas) in &output.textures_delta.set {
         for delta in deltas {
             renderer.update_texture(&g.device, &g.queue, *id, delta);
         }
     }
-    output = ctx.run_ui(input(), |ui| labels.paint(ui.painter()));
+    output = ctx.run_ui(input(), |ui| paint(ui.painter()));
     for (id, deltas) in &output.textures_delta.set {
         for delta in deltas {
             renderer.update_texture(&g.device, &g.queue, *id, delta);

@@ -74,7 +74,8 @@
 //! damper-explorer tolerance --spread KEY=SHAPE:WIDTH... --objective NAME[,NAME...]
 //!                   [--band GA:GB | --at G] [parameter and solver flags] [--samples N]
 //!                   [--sampling sobol|lhs] [--seed S] [--indices] [--limit NAME<=VALUE]...
-//!                   [--envelope N] [--format json|csv] [--out FILE] [--shard K/N]
+//!                   [--envelope N] [--format json|csv|png] [--out FILE] [--shard K/N]
+//!                   [--width W --height H] [--dark]
 //! damper-explorer optimize ... --spread KEY=SHAPE:WIDTH... [--percentile Q] [--samples N]
 //! damper-explorer cluster-script --scheduler slurm|parallel --shards N [--threads T]
 //!                                [--time HH:MM:SS] [--binary PATH] [--merged FILE] [map flags]
@@ -236,6 +237,9 @@
 //!   change with `--indices`.
 //! - CSV: one row per design, `row,block,sample,KEY…,FIGURE,FIGURE_flags…` (block A, B or
 //!   AB_KEY).
+//! - PNG (`--out` needed, a GPU adapter): the first objective's histogram (5, 50, 95 % and the
+//!   nominal value marked, a limit on it in red) beside the envelope (with `--envelope`) or the
+//!   indices (with `--indices`), `--width` × `--height` (1200 × 500).
 //! - `--shard K/N --out PART` computes rows r with r mod N = K − 1 (JSON only, no envelope);
 //!   `merge PARTS…` (json or csv) joins them into what the unsharded study writes, bit for bit,
 //!   refusing parts of other studies (by the field that differs), repeated, missing or damaged
@@ -358,6 +362,7 @@ mod simulate;
 mod study_args;
 mod sweep_cmd;
 mod tolerance;
+mod tolerance_png;
 
 pub use bench::BenchArgs;
 pub use link::LinkArgs;

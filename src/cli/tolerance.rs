@@ -45,9 +45,21 @@ pub struct ToleranceArgs {
     #[arg(long, value_name = "N",
           value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1..=65536))]
     pub envelope: Option<usize>,
-    /// json (the summary) or csv (every design: its keys' values and figures).
+    /// json (the summary), csv (every design: its keys' values and figures) or png (the
+    /// histogram beside the envelope or the indices; needs --out and a GPU adapter).
     #[arg(long, default_value = "json")]
     pub format: String,
+    /// PNG width in pixels.
+    #[arg(long, default_value_t = 1200, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
+    pub width: u32,
+    /// PNG height in pixels.
+    #[arg(long, default_value_t = 500, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
+    pub height: u32,
+    /// PNG on a dark background.
+    #[arg(long)]
+    pub dark: bool,
     /// Write here (atomically) instead of to standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -91,16 +103,26 @@ pub fn spec(args: &ToleranceArgs) -> Result<ToleranceSpec, CliError> {
     )?)
 }
 
+/// What `tolerance` writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Output {
+    Json,
+    Csv,
+    Png,
+}
+
 pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
-    let csv = match args.format.as_str() {
-        "json" => false,
-        "csv" => true,
+    let format = match args.format.as_str() {
+        "json" => Output::Json,
+        "csv" => Output::Csv,
+        "png" => Output::Png,
         f => {
             return Err(CliError::Input(format!(
-                "unknown format '{f}' (allowed: json, csv)"
+                "unknown format '{f}' (allowed: json, csv, png)"
             )));
         }
     };
+    let csv = format == Output::Csv;
     let spec = spec(args)?;
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     if let Some(s) = shard {
@@ -109,10 +131,10 @@ pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
                 "--shard needs --out: its part is a file".into(),
             ));
         }
-        if csv || args.envelope.is_some() {
+        if format != Output::Json || args.envelope.is_some() {
             return Err(CliError::Input(
                 "a shard writes its part as JSON for `merge`, without --envelope: drop --format \
-                 csv and --envelope (merge writes either)"
+                 and --envelope (merge writes json or csv)"
                     .into(),
             ));
         }
@@ -125,6 +147,15 @@ pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
             )));
         }
     }
+    let gpu = match format {
+        Output::Png => {
+            if args.out.is_none() {
+                return Err(CliError::Input("--format png needs --out FILE".into()));
+            }
+            Some(super::tolerance_png::prepare(args.width, args.height)?)
+        }
+        _ => None,
+    };
     check_writable(args.out.as_ref())?;
     let never = AtomicBool::new(false);
     let progress = Progress::new("tolerance");
@@ -149,6 +180,16 @@ pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
             Some(e)
         }
     };
+    if let (Some(gpu), Some(out)) = (&gpu, &args.out) {
+        return super::tolerance_png::write(
+            gpu,
+            &result,
+            envelope.as_ref(),
+            (args.width, args.height),
+            args.dark,
+            out,
+        );
+    }
     let text = match (shard, csv) {
         (Some(_), _) => tolerance_report::part_json(
             &result,
