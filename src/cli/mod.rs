@@ -39,6 +39,12 @@
 //!   (each order's crossing with the resonance) and the `engine` preset.
 //! - `render` shows the progress of its solve on stderr (`render: solving: 40% (6400/16000)`),
 //!   as `map` does, after announcing a solve expected to pass 5 s.
+//! - New: `tolerance` (see below) and `merge` of its parts (a tolerance part is recognised by
+//!   its `kind`; a map's merge is unchanged); `optimize --spread … [--percentile Q] [--samples N]
+//!   [--sampling] [--seed]` for the robust optimum, its JSON gaining `robust` (without `--spread`
+//!   `optimize` writes what it wrote); `map`, `optimize` and `tolerance` share `--objective`,
+//!   which `tolerance` alone takes as a comma-separated list. State files take a `[spread]`
+//!   table (`mu = "uniform:25%"`); links do not carry it.
 //!
 //! # Synopsis
 //!

@@ -21,6 +21,19 @@
 //! the same in every shard, on any number of threads. A sample whose parameters equal the
 //! nominal ones bit for bit (every spread of zero width) is the nominal answer itself.
 //!
+//! **Crates.** The points are `sobol_burley`'s (Burley's hash-based Owen scrambling: no
+//! direction tables to keep, any point from its index, so shards need no state), the inverse
+//! CDFs `statrs`' (without its default features: no extra dependencies beyond what nalgebra
+//! already brings), the Latin hypercube's permutations and the bootstrap's draws `rand`'s
+//! Xoshiro256++, a named generator whose stream is fixed, so a seed gives the same study on
+//! every machine.
+//!
+//! **Checks** (`tests/tolerance.rs`): Ishigami's function's indices against the analytic ones;
+//! zero spread against the nominal answer, exactly; μ and p, which enter only as μp, equal
+//! indices; C's index on a1's peak in Fig. 4's range near 0; each sample against the
+//! simulation of its design; shards against the whole study, bit for bit; the robust optimum
+//! against a dense scan of the percentile.
+//!
 //! **Bounds.** At most [`MAX_SAMPLES`] samples (the sequence's length), so at most
 //! 2¹⁶(d + 2) designs; each design's solve is bounded as the solver's is.
 
