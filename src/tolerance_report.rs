@@ -123,6 +123,11 @@ pub fn tolerance_json(r: &ToleranceResult, envelope: Option<&Envelope>) -> Strin
             o["nominal"] = json!(s.nominal);
             o["solved"] = json!(s.solved);
             o["no_answer"] = json!(s.no_answer);
+            let mut flagged = Map::new();
+            for (name, n) in r.flag_counts(f) {
+                flagged.insert(name.into(), json!(n));
+            }
+            o["flagged"] = Value::Object(flagged);
             if let Some(sum) = &s.summary {
                 o["answered"] = json!(sum.answered);
                 o["mean"] = json!(sum.mean);

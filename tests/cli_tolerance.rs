@@ -83,6 +83,51 @@ fn the_summary_and_the_designs_agree() {
         (a[15] + a[16]) / 2.0
     );
     assert_eq!(work["min"].as_f64().unwrap(), a[0]);
+    assert!(work["flagged"].is_object());
+}
+
+#[test]
+fn the_flag_counts_are_the_designs_flags() {
+    // the microslip law passes Ms near the resonance: samples flagged gross-slip
+    let args = [
+        "tolerance",
+        "--objective",
+        "peak-a1",
+        "--spread",
+        "mu=uniform:25%",
+        "--spread",
+        "p=uniform:50%",
+        "--samples",
+        "16",
+    ];
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut csv = args.to_vec();
+    csv.extend(["--format", "csv"]);
+    let text = String::from_utf8(run(&csv).stdout).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "peak-a1_flags").unwrap();
+    let mut counts = std::collections::BTreeMap::<String, u64>::new();
+    for l in text.lines().skip(1) {
+        for name in l
+            .split(',')
+            .nth(col)
+            .unwrap()
+            .split('|')
+            .filter(|n| !n.is_empty())
+        {
+            *counts.entry(name.to_string()).or_default() += 1;
+        }
+    }
+    let flagged: std::collections::BTreeMap<String, u64> = v["figures"][0]["flagged"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, v)| (k.clone(), v.as_u64().unwrap()))
+        .collect();
+    assert_eq!(flagged, counts);
+    assert!(flagged.contains_key("gross-slip"), "{flagged:?}");
 }
 
 #[test]

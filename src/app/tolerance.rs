@@ -55,6 +55,8 @@ pub struct ToleranceShown {
     pub result: ToleranceResult,
     pub figure: FigureSummary,
     pub limits: Vec<(Limit, Proportion)>,
+    /// How many samples carry each flag of the objective.
+    pub flagged: Vec<(&'static str, usize)>,
     pub envelope: Option<Envelope>,
 }
 
@@ -63,6 +65,7 @@ impl ToleranceShown {
         ToleranceShown {
             figure: result.figure(0),
             limits: result.limits(),
+            flagged: result.flag_counts(0),
             key,
             result,
             envelope,
@@ -369,6 +372,15 @@ impl Explorer {
                 .map(|v| format!("; nominal {}", crate::units::sig(v, 4)))
                 .unwrap_or_default()
         ));
+        if !shown.flagged.is_empty() {
+            let list: Vec<String> = shown
+                .flagged
+                .iter()
+                .map(|(name, n)| format!("{name} {n}"))
+                .collect();
+            ui.weak(format!("flagged samples: {}", list.join(", ")))
+                .on_hover_text("`damper-explorer objectives` says what each flag means");
+        }
         for (l, p) in &shown.limits {
             if p.of > 0 {
                 ui.label(format!(

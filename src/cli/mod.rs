@@ -233,7 +233,8 @@
 //! - JSON: the definition (`kind: "tolerance"`, `objectives`, `band`, `solver`, `mhb`,
 //!   `params`, `spreads` as canonical texts, `limits`, `samples`, `sampling`, `seed`,
 //!   `indices`), then `designs`, `solved`, `figures: [{name, unit, direction, meaning, role
-//!   ("objective" or "limit"), nominal, solved, answered, no_answer, mean, std, min, max,
+//!   ("objective" or "limit"), nominal, solved, answered, no_answer, flagged (how many samples
+//!   carry each flag, by name: `partial`, `gross-slip`, …), mean, std, min, max,
 //!   percentiles: {"5", "50", "95"}, histogram: {lo, hi, counts} (32 bins), indices: [{key,
 //!   first, first_ci, total, total_ci, rows}]}]`, `limit_probabilities: [{limit, broken,
 //!   broken_ci, broken_count, of}]` (the share of answered samples that break it, Wilson's 95 %

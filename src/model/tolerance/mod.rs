@@ -327,7 +327,8 @@ pub struct Nominal {
 pub struct Row {
     pub values: Vec<Option<f64>>,
     pub flags: Vec<u8>,
-    /// Why a figure has no answer (the first such figure's reason).
+    /// What a figure's solve said: why it has no answer, or where its band has none (the
+    /// first figure's that said anything).
     pub why: Option<String>,
 }
 
@@ -373,6 +374,20 @@ impl ToleranceResult {
 
     pub fn is_complete(&self) -> bool {
         self.rows.iter().all(Option::is_some)
+    }
+
+    /// How many of A's solved samples carry each flag of figure f, by the flag's name.
+    pub fn flag_counts(&self, f: usize) -> Vec<(&'static str, usize)> {
+        super::objective::Flags::ALL
+            .iter()
+            .filter_map(|&(flag, name, _)| {
+                let n = (0..self.spec.samples)
+                    .filter_map(|j| self.rows[j].as_ref())
+                    .filter(|row| super::objective::Flags(row.flags[f]).contains(flag))
+                    .count();
+                (n > 0).then_some((name, n))
+            })
+            .collect()
     }
 
     /// Figure f of the rows of a block, by sample.
