@@ -366,3 +366,32 @@ fn a_png_draws_the_histogram_beside_the_envelope() {
         assert!(stderr(&o).contains(says), "{}", stderr(&o));
     }
 }
+
+#[test]
+fn a_link_carries_the_scatter_to_the_explorer() {
+    let o = run(&[
+        "link",
+        "--spread",
+        "mu=uniform:25%",
+        "--spread",
+        "c=normal:0.1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let link = String::from_utf8(o.stdout).unwrap();
+    let state = damper_explorer::app::link::decode(
+        link.trim(),
+        &damper_explorer::app::state::AppState::default(),
+    )
+    .unwrap();
+    assert_eq!(
+        state.spread.get("mu").map(String::as_str),
+        Some("uniform:25%")
+    );
+    assert_eq!(
+        state.spread.get("c").map(String::as_str),
+        Some("normal:0.1")
+    );
+    assert_eq!(state.spreads().unwrap().len(), 2);
+    let o = run(&["link", "--spread", "mm=lognormal:5%"]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -23,7 +23,7 @@ use crate::model::{Backbone, Coupling, KEYS, Key, short};
 use crate::units::{AmpUnit, XUnit};
 
 /// The newest version written; versions 1 to this one are read.
-pub const VERSION: u32 = 3;
+pub const VERSION: u32 = 4;
 const PREFIX: &str = "dx";
 
 /// Why a string is not a state.
@@ -126,6 +126,16 @@ pub fn encode(state: &AppState) -> String {
             sv.push_str(&format!(",t{}", num(state.solver.tol)));
         }
         f.push(format!("sv={sv}"));
+    }
+    if !state.spread.is_empty() {
+        // spreads came with version 4: a reader of 3 refuses the link rather than drop them
+        version = 4;
+        let sp: Vec<String> = state
+            .spread
+            .iter()
+            .map(|(k, v)| format!("{k}:{v}"))
+            .collect();
+        f.push(format!("sp={}", sp.join(",")));
     }
     let body = format!("{PREFIX}{version}:{}", f.join(";"));
     format!("{body}~{:06x}", check(&body) & 0xff_ffff)
@@ -275,6 +285,19 @@ pub fn decode(text: &str, base: &AppState) -> Result<AppState, LinkError> {
                     }
                 }
             }
+            "sp" if version >= 4 => {
+                for part in v.split(',').filter(|p| !p.is_empty()) {
+                    let (key, spread) = part
+                        .split_once(':')
+                        .ok_or_else(|| damaged(format!("sp: '{part}' is not KEY:SHAPE:WIDTH")))?;
+                    if s.spread
+                        .insert(key.to_string(), spread.to_string())
+                        .is_some()
+                    {
+                        return Err(damaged(format!("sp: '{key}' is given twice")));
+                    }
+                }
+            }
             name => {
                 let key =
                     Key::parse(name).map_err(|_| damaged(format!("unknown field '{name}'")))?;
@@ -328,6 +351,34 @@ mod tests {
             decode(&bad, &AppState::default()),
             Err(LinkError::Damaged(_))
         ));
+    }
+
+    #[test]
+    fn spreads_travel_in_version_4_and_a_version_3_link_cannot_carry_them() {
+        let mut st = AppState::default();
+        st.spread.insert("mu".into(), "uniform:25%".into());
+        st.spread.insert("h1".into(), "uniform:0.00005".into());
+        let s = encode(&st);
+        assert!(
+            s.starts_with("dx4:") && s.contains("sp=h1:uniform:0.00005,mu:uniform:25%"),
+            "{s}"
+        );
+        assert_eq!(decode(&s, &AppState::default()).unwrap(), st);
+        // without spreads a link stays in the lowest version that holds it
+        assert!(encode(&AppState::default()).starts_with("dx3:"));
+        // a version 3 link with the field: unknown there
+        let body = s.replacen("dx4:", "dx3:", 1);
+        let (body, _) = body.rsplit_once('~').unwrap();
+        let forged = format!("{body}~{:06x}", check(body) & 0xff_ffff);
+        assert!(matches!(
+            decode(&forged, &AppState::default()),
+            Err(LinkError::Damaged(_))
+        ));
+        // a broken spread is refused by name, as a state file's is
+        let body = "dx4:sp=mu:gauss:5%";
+        let bad = format!("{body}~{:06x}", check(body) & 0xff_ffff);
+        let e = decode(&bad, &AppState::default()).unwrap_err().to_string();
+        assert!(e.contains("spread"), "{e}");
     }
 
     #[test]

@@ -191,8 +191,10 @@
 //! opens exactly the state it was made from (tested on random states). A link is written in the
 //! lowest version that holds its state: version 2 for the first harmonic (a link without `sv`
 //! means it, as when it was the default), else version 3 with `sv=m|f` (multi-harmonic or first
-//! harmonic), `,hN` for a fixed H and `,tTOL` for a tolerance other than the default. Versions 1
-//! (without the unit and plot fields) and 2 are still read. A damaged, foreign or newer link is
+//! harmonic), `,hN` for a fixed H and `,tTOL` for a tolerance other than the default; a state
+//! with a Tolerance scatter is version 4, with `sp=KEY:SHAPE:WIDTH,…` (`sp=mu:uniform:25%`, the
+//! `[spread]` table's entries). Versions 1 (without the unit and plot fields) to 3 are still
+//! read. A damaged, foreign or newer link is
 //! refused with a message and changes nothing. Paste it over the window (Ctrl+V), open it with
 //! `damper-explorer --open LINK`, draw it with `render --state LINK`, or make one on the command
 //! line with `link`.

@@ -15,9 +15,19 @@ pub struct LinkArgs {
     /// The selected γ (the one the loop and the damper show).
     #[arg(long, allow_hyphen_values = true)]
     pub gamma: Option<f64>,
+    /// A parameter's scatter for the explorer's Tolerance section, as `tolerance --spread`
+    /// (repeatable).
+    #[arg(long = "spread", value_name = "KEY=SHAPE:WIDTH")]
+    pub spreads: Vec<String>,
 }
 
 pub fn run(args: &LinkArgs) -> Result<(), CliError> {
-    let state = super::render::state(&args.params, &args.solver, args.gamma)?;
+    let mut state = super::render::state(&args.params, &args.solver, args.gamma)?;
+    for s in crate::model::tolerance::Spread::parse_all(&args.spreads)? {
+        let text = s.text();
+        let (key, spread) = text.split_once('=').unwrap_or_default();
+        state.spread.insert(key.to_string(), spread.to_string());
+    }
+    let state = state.validated().map_err(CliError::Input)?;
     emit(None, &format!("{}\n", crate::app::link::encode(&state)))
 }

@@ -44,7 +44,8 @@
 //!   [--sampling] [--seed]` for the robust optimum, its JSON gaining `robust` (without `--spread`
 //!   `optimize` writes what it wrote); `map`, `optimize` and `tolerance` share `--objective`,
 //!   which `tolerance` alone takes as a comma-separated list. State files take a `[spread]`
-//!   table (`mu = "uniform:25%"`); links do not carry it.
+//!   table (`mu = "uniform:25%"`), and links carry it (link version 4, `sp=mu:uniform:25%`;
+//!   `link --spread`); a link without one stays version 3.
 //!
 //! # Synopsis
 //!
