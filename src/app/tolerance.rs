@@ -113,7 +113,8 @@ impl TolerancePanel {
 /// What the worker hands over.
 enum Update {
     Partial(ToleranceResult),
-    Done(Result<(ToleranceResult, Option<Envelope>), String>),
+    /// The samples, and the envelope or why there is none.
+    Done(Result<(ToleranceResult, Result<Envelope, String>), String>),
 }
 
 struct Job {
@@ -172,8 +173,7 @@ impl Job {
             repaint();
             let envelope = match tolerance::envelope(&envelope_spec, ENVELOPE_CURVES, &grid, &c) {
                 None => return,
-                Some(Ok(e)) => Some(e),
-                Some(Err(_)) => None,
+                Some(e) => e.map_err(|e| e.to_string()),
             };
             put(Update::Done(Ok((result, envelope))));
             repaint();
@@ -260,8 +260,12 @@ impl Explorer {
             }
             Update::Done(Ok((result, envelope))) => {
                 self.tolerance.job = None;
+                let mut line = String::new();
+                let envelope = envelope
+                    .map_err(|why| line = format!("; no envelope: {why}"))
+                    .ok();
                 let shown = ToleranceShown::new(key, result, envelope);
-                self.status = Some(Status::Info(summary_line(&shown.figure)));
+                self.status = Some(Status::Info(summary_line(&shown.figure) + &line));
                 self.tolerance.show(Some(Arc::new(shown)));
             }
             Update::Done(Err(e)) => {
