@@ -662,7 +662,7 @@ fn a_pinned_curve_stays_through_a_slider_change() {
     settle(&mut h);
     h.get_by_label("Pin").click();
     settle(&mut h);
-    drag_slider(&mut h, "p", 30.0);
+    drag_slider(&mut h, "p", 24.0);
     let e = &h.state().explorer;
     assert!(e.state.params.p > 0.6e5, "the drag moved p");
     assert_eq!(e.pinned.len(), 1);

@@ -613,7 +613,7 @@ impl Explorer {
         egui::Panel::left("parameters")
             .frame(side)
             .resizable(true)
-            .default_size(if self.present.is_some() { 300.0 } else { 352.0 })
+            .default_size(if self.present.is_some() { 300.0 } else { 330.0 })
             .show(ui, |ui| {
                 egui::ScrollArea::vertical()
                     .scroll_source(wheel)

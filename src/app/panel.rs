@@ -161,6 +161,9 @@ fn param_slider(
     result
 }
 
+/// The parameter sliders' rail in the panel [points].
+pub const PANEL_RAIL: f32 = 80.0;
+
 /// The shapes a spread takes in the panel.
 const SHAPES: [Shape; 3] = [Shape::Uniform, Shape::Normal, Shape::LogNormal];
 
@@ -269,6 +272,8 @@ pub fn show_with(
     sliders: &mut Sliders,
 ) -> Option<String> {
     let mut message = None;
+    // a shorter rail than egui's 100 points: the ± beside each slider fits the panel's 330
+    ui.spacing_mut().slider_width = PANEL_RAIL;
     ui.heading("Damper");
     ui.horizontal(|ui| {
         if ui
