@@ -305,4 +305,30 @@ mod tests {
                 .is_err()
         );
     }
+
+    #[test]
+    fn a_normal_and_a_lognormal_far_from_the_range_s_ends_are_the_textbook_ones() {
+        let base = DamperParams::default();
+        // Φ(1) = 0.841 344 746: one σ above the mean; Φ(−1.96) = 0.025
+        let n = Spread::parse("p=normal:5%")
+            .unwrap()
+            .marginal(&base)
+            .unwrap();
+        let (p, s) = (base.p, 0.05 * base.p);
+        assert!((n.quantile(0.841_344_746_068_543) - (p + s)).abs() < 1e-6 * p);
+        assert!((n.quantile(0.024_997_895_148_220_43) - (p - 1.96 * s)).abs() < 1e-6 * p);
+        let l = Spread::parse("mu=lognormal:10%")
+            .unwrap()
+            .marginal(&base)
+            .unwrap();
+        let m = base.mu;
+        assert!((l.quantile(0.841_344_746_068_543) / (m * 0.1f64.exp()) - 1.0).abs() < 1e-6);
+        // an absolute uniform width is in the key's unit
+        let h = Spread::parse("h1=uniform:0.0001")
+            .unwrap()
+            .marginal(&base)
+            .unwrap();
+        assert!((h.quantile(0.0) - (base.h1 - 1e-4)).abs() < 1e-15);
+        assert!((h.quantile(1.0) - (base.h1 + 1e-4)).abs() < 1e-15);
+    }
 }

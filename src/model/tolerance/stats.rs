@@ -270,6 +270,91 @@ mod tests {
     }
 
     #[test]
+    fn a_summary_of_one_to_ten_is_what_the_textbook_says() {
+        let v: Vec<f64> = (1..=10).rev().map(f64::from).collect();
+        let s = Summary::of(&v, &[25.0, 50.0]).unwrap();
+        assert_eq!((s.answered, s.min, s.max), (10, 1.0, 10.0));
+        assert!((s.mean - 5.5).abs() < 1e-15);
+        // sample variance of 1..10: 55/6
+        assert!((s.std - (55.0f64 / 6.0).sqrt()).abs() < 1e-14);
+        // type 7: h = 9 q
+        for (q, want) in [(5.0, 1.45), (25.0, 3.25), (50.0, 5.5), (95.0, 9.55)] {
+            assert!(
+                (s.at(q).unwrap() - want).abs() < 1e-12,
+                "{q}: {:?}",
+                s.at(q)
+            );
+        }
+        // 50 asked twice, once listed
+        assert_eq!(s.percentiles.len(), 4);
+        assert_eq!(s.at(10.0), None);
+        // each value in the bin of floor((v − 1)/9 · 32), the last in the last
+        let mut want = vec![0; BINS];
+        for x in 1..=10 {
+            let b = ((f64::from(x) - 1.0) / 9.0 * BINS as f64) as usize;
+            want[b.min(BINS - 1)] += 1;
+        }
+        assert_eq!(s.histogram.counts, want);
+        assert_eq!((s.histogram.lo, s.histogram.hi), (1.0, 10.0));
+        assert_eq!(Summary::of(&[], &[]), None);
+    }
+
+    #[test]
+    fn the_wilson_interval_is_the_textbook_s() {
+        // 5 of 100: [0.02154, 0.11175] (Wilson 1927; Newcombe 1998, table I)
+        let p = Proportion::new(5, 100);
+        assert!(
+            (p.lo - 0.02154).abs() < 1e-4 && (p.hi - 0.11175).abs() < 1e-4,
+            "{p:?}"
+        );
+        assert_eq!(p.p, 0.05);
+        let none = Proportion::new(0, 0);
+        assert!(none.p.is_nan() && none.lo == 0.0 && none.hi == 1.0);
+        let all = Proportion::new(20, 20);
+        assert!(
+            all.hi > 1.0 - 1e-12 && all.lo > 0.8 && all.lo < 0.9,
+            "{all:?}"
+        );
+    }
+
+    #[test]
+    fn the_indices_of_an_additive_function_are_its_variance_shares_and_missing_rows_drop() {
+        // f = 2 x1 + x2, x uniform: S = ST = 4/5 and 1/5, every row complete but the ones made
+        // missing below
+        let n = 4096;
+        let u = super::super::unit_points(super::super::Sampling::Sobol, 9, n, 4);
+        let f = |a: f64, b: f64| 2.0 * a + b;
+        let fa: Vec<Option<f64>> = (0..n).map(|j| Some(f(u[4 * j], u[4 * j + 1]))).collect();
+        let mut fb: Vec<Option<f64>> = (0..n)
+            .map(|j| Some(f(u[4 * j + 2], u[4 * j + 3])))
+            .collect();
+        let fab = vec![
+            (0..n)
+                .map(|j| Some(f(u[4 * j + 2], u[4 * j + 1])))
+                .collect::<Vec<_>>(),
+            (0..n)
+                .map(|j| Some(f(u[4 * j], u[4 * j + 3])))
+                .collect::<Vec<_>>(),
+        ];
+        for j in (0..n).step_by(8) {
+            fb[j] = None;
+        }
+        let got = sobol_indices(&fa, &fb, &fab, 1);
+        for (g, share) in got.iter().zip([0.8, 0.2]) {
+            let g = g.unwrap();
+            assert!(
+                (g.first - share).abs() < 0.02 && (g.total - share).abs() < 0.02,
+                "{g:?}"
+            );
+            assert!(g.first_ci.0 < share && share < g.first_ci.1, "{g:?}");
+            assert_eq!(g.rows, n - n / 8);
+        }
+        // a constant figure has no index
+        let c = vec![Some(1.0); 8];
+        assert!(sobol_indices(&c, &c, &[c.clone()], 1)[0].is_none());
+    }
+
+    #[test]
     fn wilson_interval_brackets_the_proportion() {
         let p = Proportion::new(5, 100);
         assert!(p.lo < 0.05 && 0.05 < p.hi && p.hi < 0.12);
