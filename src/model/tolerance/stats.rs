@@ -351,7 +351,7 @@ mod tests {
         }
         // a constant figure has no index
         let c = vec![Some(1.0); 8];
-        assert!(sobol_indices(&c, &c, &[c.clone()], 1)[0].is_none());
+        assert!(sobol_indices(&c, &c, std::slice::from_ref(&c), 1)[0].is_none());
     }
 
     #[test]
