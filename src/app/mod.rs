@@ -11,8 +11,9 @@
 //!
 //! `Explorer` owns every piece of state; each concern adds its methods in its own file: the solve
 //! cache (`solve`), the toolbar and its files (`toolbar`), image exports (`export`), validation
-//! (`validate`), the run-up overlay (`runup`), the tolerance study (`tolerance`), the central view (`central`, `readouts`), the
-//! status line (`status`), persistence (`persist`) and the window (`window`).
+//! (`validate`), the run-up overlay (`runup`), the tolerance study (`tolerance`), the central
+//! view (`central`, `readouts`), the status line (`status`), persistence (`persist`) and the
+//! window (`window`).
 //!
 //! # What each part does
 //!
