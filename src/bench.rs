@@ -8,9 +8,9 @@
 //! "optimize_pressure_capped": {…}, "optimize_pressure_capped_mhb": {…},
 //! "optimize_pressure_capped_mhb_limited": {…}, "mhb_continuation": {…}, "runup_50s": {…},
 //! "tolerance_1024": {…}}` (a workload of more than 5 s is timed three times). The render and
-//! UI frames and the GPU map need a GPU adapter and say `{"skipped": why}` without one (`ui_frame_1600x1000_egui_wgpu`
-//! is the same frame with every egui triangle left to egui-wgpu, for comparison). `cargo bench`
-//! runs the same workloads under criterion.
+//! UI frames and the GPU map need a GPU adapter and say `{"skipped": why}` without one
+//! (`ui_frame_1600x1000_egui_wgpu` is the same frame with every egui triangle left to
+//! egui-wgpu, for comparison). `cargo bench` runs the same workloads under criterion.
 //!
 //! # What was measured
 //!
