@@ -159,7 +159,7 @@ fn shards_merge_into_the_whole_study_and_check_says_what_is_missing() {
     assert_eq!(o.status.code(), Some(2));
     let said = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(said.contains("missing: 2"), "{said}");
-    assert!(said.contains("--shard {}/3"), "{said}");
+    assert!(said.contains("--shard {}/3 --resume"), "{said}");
     let merged = d.join("merged.json");
     let o = run(&[
         "merge",
@@ -394,4 +394,74 @@ fn a_link_carries_the_scatter_to_the_explorer() {
     assert_eq!(state.spreads().unwrap().len(), 2);
     let o = run(&["link", "--spread", "mm=lognormal:5%"]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn a_stopped_shard_resumes_from_its_part_into_the_part_computed_at_once() {
+    use damper_explorer::tolerance_report::{part_json, read_part};
+    let d = dir("resume");
+    let whole = d.join("part-1.json");
+    let stopped = d.join("stopped.json");
+    let with = |out: &std::path::Path, extra: &[&str]| {
+        let mut args = STUDY.to_vec();
+        args.extend(["--shard", "1/2", "--out", out.to_str().unwrap()]);
+        args.extend(extra);
+        run(&args)
+    };
+    let o = with(&whole, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // a checkpoint that holds every other row of the shard, as a stop part-way leaves it
+    let text = std::fs::read_to_string(&whole).unwrap();
+    let mut part = read_part(&text).unwrap();
+    let mut seen = 0;
+    for row in part.result.rows.iter_mut().filter(|r| r.is_some()) {
+        seen += 1;
+        if seen % 2 == 0 {
+            *row = None;
+        }
+    }
+    assert!(seen > 10);
+    std::fs::write(&stopped, part_json(&part.result, &part.command)).unwrap();
+    let o = with(&stopped, &["--resume"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&stopped).unwrap(), text);
+    // a complete part resumes to itself; a missing one is computed afresh
+    let o = with(&stopped, &["--resume"]);
+    assert!(o.status.success());
+    assert_eq!(std::fs::read_to_string(&stopped).unwrap(), text);
+    let fresh = d.join("fresh.json");
+    assert!(with(&fresh, &["--resume"]).status.success());
+    assert_eq!(std::fs::read_to_string(&fresh).unwrap(), text);
+    // another shard's or another study's part is refused by what differs
+    let mut args = STUDY.to_vec();
+    args.extend([
+        "--shard",
+        "2/2",
+        "--resume",
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("shard 1/2"), "{}", stderr(&o));
+    let mut args = STUDY.to_vec();
+    args.retain(|a| *a != "--seed=3");
+    args.extend([
+        "--shard",
+        "1/2",
+        "--resume",
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("another study's part (seed"),
+        "{}",
+        stderr(&o)
+    );
+    // --resume alone is refused
+    let mut args = STUDY.to_vec();
+    args.push("--resume");
+    assert_eq!(run(&args).status.code(), Some(2));
 }

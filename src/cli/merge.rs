@@ -315,7 +315,7 @@ fn tolerance_check(parts: &[(String, TolerancePart)]) -> Result<(), CliError> {
         let ks: Vec<String> = missing.iter().map(usize::to_string).collect();
         out += &format!(
             "to compute them:\n  GNU parallel: parallel -q -j 100% damper-explorer {} --shard \
-             {{}}/{n} --out {} ::: {}\n",
+             {{}}/{n} --resume --out {} ::: {}\n",
             super::shell_words(&p0.command),
             template(names),
             ks.join(" ")

@@ -248,7 +248,9 @@
 //! - PNG (`--out` needed, a GPU adapter): the first objective's histogram (5, 50, 95 % and the
 //!   nominal value marked, a limit on it in red) beside the envelope (with `--envelope`) or the
 //!   indices (with `--indices`), `--width` × `--height` (1200 × 500).
-//! - `--shard K/N --out PART` computes rows r with r mod N = K − 1 (JSON only, no envelope);
+//! - `--shard K/N --out PART` computes rows r with r mod N = K − 1 (JSON only, no envelope),
+//!   rewriting the part after each batch of at most 512 rows (at most every
+//!   `--checkpoint-every` seconds, 5); `--resume` keeps the rows a stopped part holds;
 //!   `merge PARTS…` (json or csv) joins them into what the unsharded study writes, bit for bit,
 //!   refusing parts of other studies (by the field that differs), repeated, missing or damaged
 //!   ones; `merge --check` lists the missing shards and the command that makes them.

@@ -64,9 +64,17 @@ pub struct ToleranceArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Compute only shard K of N into a partial JSON file for `merge` (rows go round the
-    /// shards).
+    /// shards); with --out its solved rows are written there as it goes (each batch, at most
+    /// every --checkpoint-every seconds).
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
+    /// With --shard and --out: keep the rows the part at --out already holds (a shard stopped
+    /// by a time limit or a failure) and solve the rest; a new part where none is.
+    #[arg(long)]
+    pub resume: bool,
+    /// With --shard and --out: the least seconds between the part's rewrites.
+    #[arg(long, value_name = "SECONDS", default_value_t = 5.0)]
+    pub checkpoint_every: f64,
 }
 
 /// The study the flags describe, checked before any work.
@@ -156,18 +164,53 @@ pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
         }
         _ => None,
     };
+    if args.resume && (shard.is_none() || args.out.is_none()) {
+        return Err(CliError::Input(
+            "--resume goes with --shard K/N and --out PART.json: the part it resumes".into(),
+        ));
+    }
+    if !(args.checkpoint_every.is_finite() && args.checkpoint_every >= 0.0) {
+        return Err(CliError::Input(
+            "--checkpoint-every: give a number of seconds, 0 or more".into(),
+        ));
+    }
+    let from = match (args.resume, shard, &args.out) {
+        (true, Some(s), Some(out)) => resumed(out, &spec, s)?,
+        _ => None,
+    };
     check_writable(args.out.as_ref())?;
+    let command =
+        super::map::command_words(&["--shard", "--out", "--checkpoint-every"], &["--resume"]);
     let never = AtomicBool::new(false);
     let progress = Progress::new("tolerance");
-    let result = tolerance::compute(
+    // a shard's part rewritten as it goes: one stopped at any moment loses its last batch
+    let every = std::time::Duration::from_secs_f64(args.checkpoint_every);
+    let mut last = std::time::Instant::now();
+    let mut checkpoint_error: Option<CliError> = None;
+    let mut checkpoint = |r: &tolerance::ToleranceResult| {
+        if let (Some(_), Some(out)) = (shard, &args.out)
+            && last.elapsed() >= every
+            && checkpoint_error.is_none()
+        {
+            last = std::time::Instant::now();
+            if let Err(e) = emit(Some(out), &tolerance_report::part_json(r, &command)) {
+                checkpoint_error = Some(e);
+            }
+        }
+    };
+    let result = tolerance::compute_from(
         &spec,
         shard.unwrap_or(Shard::WHOLE),
+        from.as_ref(),
         &never,
         &|done, of| progress.update(done, of),
-        &mut |_| {},
+        &mut checkpoint,
     )
     .ok_or_else(|| CliError::Run("cancelled".into()))?;
     progress.finish();
+    if let Some(e) = checkpoint_error {
+        return Err(e);
+    }
     let envelope = match args.envelope {
         None => None,
         Some(n) => {
@@ -191,12 +234,50 @@ pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
         );
     }
     let text = match (shard, csv) {
-        (Some(_), _) => tolerance_report::part_json(
-            &result,
-            &super::map::command_words(&["--shard", "--out"], &[]),
-        ),
+        (Some(_), _) => tolerance_report::part_json(&result, &command),
         (None, true) => tolerance_report::tolerance_csv(&result),
         (None, false) => tolerance_report::tolerance_json(&result, envelope.as_ref()),
     };
     emit(args.out.as_ref(), &text)
+}
+
+/// The part at `out` to resume from: none where there is no file; refused where it holds
+/// another study, another shard, or was written by another version.
+fn resumed(
+    out: &std::path::Path,
+    spec: &ToleranceSpec,
+    shard: Shard,
+) -> Result<Option<tolerance::ToleranceResult>, CliError> {
+    if !out.exists() {
+        return Ok(None);
+    }
+    let name = out.display();
+    let text = crate::files::read_limited(out, crate::study_report::PART_LIMIT)
+        .map_err(CliError::Input)?;
+    let part = tolerance_report::read_part(&text)
+        .map_err(|e| CliError::Input(format!("--resume: {name}: {e}")))?;
+    if part.version != env!("CARGO_PKG_VERSION") {
+        return Err(CliError::Input(format!(
+            "--resume: {name} was written by damper-explorer {}, this is {}: compute the shard \
+             again without --resume",
+            part.version,
+            env!("CARGO_PKG_VERSION")
+        )));
+    }
+    // the definitions as written, as merge compares them
+    let mut mine = tolerance::ToleranceResult::empty(spec.clone(), shard);
+    mine.nominal = vec![None; spec.figures().len()];
+    let ours = tolerance_report::read_part(&tolerance_report::part_json(&mine, &[]))
+        .map_err(CliError::Run)?;
+    let what = match ours.difference(&part) {
+        Some(d) => format!("another study's part ({d})"),
+        None if part.result.shard != shard => {
+            format!("shard {}/{}", part.result.shard.k, part.result.shard.n)
+        }
+        None => return Ok(Some(part.result)),
+    };
+    Err(CliError::Input(format!(
+        "--resume: {name} holds {what}, not this shard {}/{}: give its own --out",
+        shard.k, shard.n
+    )))
 }

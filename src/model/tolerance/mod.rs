@@ -473,8 +473,11 @@ pub struct FigureSummary {
     pub indices: Vec<Option<Indices>>,
 }
 
-/// Rows solved between two looks at the result: the Sobol' prefixes of 2^k points are the
-/// balanced ones.
+/// Most rows between two looks at the result (and a shard's checkpoints).
+pub const MAX_BATCH: usize = 512;
+
+/// Rows solved between two looks at the result: doubling from 64 (the Sobol' prefixes of 2^k
+/// points are the balanced ones) up to [`MAX_BATCH`].
 fn batches(rows: &[usize]) -> Vec<&[usize]> {
     let mut out = Vec::new();
     let (mut start, mut size) = (0, 64);
@@ -483,7 +486,7 @@ fn batches(rows: &[usize]) -> Vec<&[usize]> {
         out.push(&rows[start..end]);
         start = end;
         if start >= size {
-            size *= 2;
+            size = (size * 2).min(MAX_BATCH);
         }
     }
     out
@@ -499,10 +502,31 @@ pub fn compute(
     progress: &(dyn Fn(usize, usize) + Sync),
     on_batch: &mut dyn FnMut(&ToleranceResult),
 ) -> Option<ToleranceResult> {
+    compute_from(spec, shard, None, cancel, progress, on_batch)
+}
+
+/// [`compute`], keeping the rows of this shard that `from` holds (a part stopped part-way):
+/// only the others are solved, and since a row's number depends on the study and the row alone
+/// the result is the one computed at once. `progress` counts the rows solved here.
+pub fn compute_from(
+    spec: &ToleranceSpec,
+    shard: Shard,
+    from: Option<&ToleranceResult>,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    on_batch: &mut dyn FnMut(&ToleranceResult),
+) -> Option<ToleranceResult> {
     let mut result = ToleranceResult::empty(spec.clone(), shard);
     let nominal = spec.nominal();
     result.nominal = nominal.evals.iter().map(|e| e.value).collect();
-    let mine: Vec<usize> = (0..spec.rows()).filter(|&r| holds(shard, r)).collect();
+    let kept = |r: usize| from.and_then(|f| f.rows.get(r)).and_then(Option::as_ref);
+    let mut mine = Vec::new();
+    for r in (0..spec.rows()).filter(|&r| holds(shard, r)) {
+        match kept(r) {
+            Some(row) => result.rows[r] = Some(row.clone()),
+            None => mine.push(r),
+        }
+    }
     let done = AtomicUsize::new(0);
     for batch in batches(&mine) {
         let rows = map_until(batch, cancel, |&r| {
