@@ -465,3 +465,33 @@ fn a_stopped_shard_resumes_from_its_part_into_the_part_computed_at_once() {
     args.push("--resume");
     assert_eq!(run(&args).status.code(), Some(2));
 }
+
+#[test]
+fn a_study_without_a_single_answer_says_so_and_why() {
+    // a mean torque beyond every sample's slip torque: no steady state anywhere
+    let o = run(&[
+        "tolerance",
+        "--backbone",
+        "capped",
+        "--set",
+        "mm=100",
+        "--objective",
+        "work-discs",
+        "--at",
+        "0.3",
+        "--spread",
+        "mu=uniform:5%",
+        "--samples",
+        "8",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["figures"][0]["answered"], 0);
+    assert!(v["figures"][0]["mean"].is_null());
+    assert!(stderr(&o).contains("no design of the study has an answer for work-discs"));
+    assert!(
+        stderr(&o).contains("no steady state exists"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -211,6 +211,20 @@ pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
     if let Some(e) = checkpoint_error {
         return Err(e);
     }
+    // said on stderr too: a summary without a single answer is easy to misread
+    for f in 0..spec.figures().len() {
+        let fig = result.figure(f);
+        if fig.solved > 0 && fig.summary.is_none() {
+            let why = result
+                .reasons(1)
+                .first()
+                .map_or(String::new(), |(_, w)| format!(" (the first: {w})"));
+            eprintln!(
+                "note: no design of the study has an answer for {}{why}",
+                fig.study.objective.name()
+            );
+        }
+    }
     let envelope = match args.envelope {
         None => None,
         Some(n) => {
