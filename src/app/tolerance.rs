@@ -83,6 +83,12 @@ pub struct TolerancePanel {
     generation: u64,
     robust_job: Option<RobustJob>,
     robust: Option<RobustShown>,
+    /// Whether `shown` and `robust` are of the current inputs: decided once a frame, when the
+    /// jobs are polled, not by every reader.
+    current: bool,
+    robust_current: bool,
+    /// The section's plots, built when their key moves.
+    plots: [Option<(u64, Arc<Plot>)>; 2],
 }
 
 impl Default for TolerancePanel {
@@ -95,6 +101,9 @@ impl Default for TolerancePanel {
             generation: 0,
             robust_job: None,
             robust: None,
+            current: false,
+            robust_current: false,
+            plots: [None, None],
         }
     }
 }
@@ -102,6 +111,18 @@ impl Default for TolerancePanel {
 impl TolerancePanel {
     pub fn generation(&self) -> u64 {
         self.generation
+    }
+
+    /// Plot `i` of the section, built again only where its key moved.
+    fn plot(&mut self, i: usize, key: u64, build: impl FnOnce() -> Plot) -> Arc<Plot> {
+        match &self.plots[i] {
+            Some((k, p)) if *k == key => p.clone(),
+            _ => {
+                let p = Arc::new(build());
+                self.plots[i] = Some((key, p.clone()));
+                p
+            }
+        }
     }
 
     fn show(&mut self, s: Option<Arc<ToleranceShown>>) {
@@ -236,12 +257,22 @@ impl Explorer {
         }
     }
 
-    /// Adopts what the worker has; cancels a study whose inputs changed.
+    /// Adopts what the worker has; cancels a study whose inputs changed; decides whether
+    /// what is shown is of the current inputs.
     pub(super) fn poll_tolerance(&mut self) {
+        let key = self.tolerance_key().ok();
+        self.adopt_tolerance(key.as_ref());
+        self.tolerance.current = match (&self.tolerance.shown, &key) {
+            (Some(shown), Some(k)) => shown.key == *k,
+            _ => false,
+        };
+    }
+
+    fn adopt_tolerance(&mut self, current: Option<&ToleranceKey>) {
         let Some(job) = &self.tolerance.job else {
             return;
         };
-        if self.tolerance_key().is_ok_and(|k| k != job.key) {
+        if current.is_some_and(|k| *k != job.key) {
             self.tolerance.job = None;
             self.status = Some(Status::Info(
                 "tolerance study cancelled: the design, its scatter or the objective changed"
@@ -277,14 +308,14 @@ impl Explorer {
 
     /// The study shown: the last one, while it is of the current design and settings.
     pub fn tolerance_shown(&self) -> Option<&ToleranceShown> {
-        let shown = self.tolerance.shown.as_deref()?;
-        let key = self.tolerance_key().ok()?;
-        (key == shown.key).then_some(shown)
+        self.tolerance_shown_arc_ref().map(|s| &**s)
     }
 
-    fn tolerance_shown_arc(&self) -> Option<Arc<ToleranceShown>> {
-        self.tolerance_shown()?;
-        self.tolerance.shown.clone()
+    fn tolerance_shown_arc_ref(&self) -> Option<&Arc<ToleranceShown>> {
+        self.tolerance
+            .shown
+            .as_ref()
+            .filter(|_| self.tolerance.current)
     }
 
     /// The envelope the resonance plot shades.
@@ -353,7 +384,7 @@ impl Explorer {
             }
         });
         self.robust_ui(ui);
-        let Some(shown) = self.tolerance_shown_arc() else {
+        let Some(shown) = self.tolerance_shown_arc_ref().cloned() else {
             return;
         };
         let fig = &shown.figure;
@@ -362,15 +393,12 @@ impl Explorer {
             ui.weak(format!("{name}: no sample has an answer yet"));
             return;
         };
-        let q = |p: f64| sum.at(p).map_or("–".into(), |v| crate::units::sig(v, 4));
         let solver = fig.study.solver.resolve(&shown.key.params).legend();
         ui.label(format!(
-            "{name} ({solver}, {} of {} samples): 5 % {}, median {}, 95 % {}; σ {}{}",
+            "{name} ({solver}, {} of {} samples): {}; σ {}{}",
             fig.solved,
             shown.result.spec.samples,
-            q(5.0),
-            q(50.0),
-            q(95.0),
+            percentiles_text(sum),
             crate::units::sig(sum.std, 3),
             fig.nominal
                 .map(|v| format!("; nominal {}", crate::units::sig(v, 4)))
@@ -404,15 +432,17 @@ impl Explorer {
             .key
             .limit
             .filter(|l| l.objective == fig.study.objective);
-        let plot = histogram_plot(sum, fig.nominal, limit.map(|l| l.bound), size, dark);
-        let t = plot.transform;
         let generation = self.tolerance.generation;
         let key = plot_key(generation, size, dark, 1);
+        let plot = self.tolerance.plot(0, key, || {
+            histogram_plot(sum, fig.nominal, limit.map(|l| l.bound), size, dark)
+        });
+        let t = plot.transform;
         views::paint_plot(
             ui,
             ui.scope_id().with("tolerance-hist"),
             rect,
-            Arc::new(plot),
+            plot,
             Some(key),
         );
         views::axes(
@@ -433,13 +463,15 @@ impl Explorer {
                 outer.max - Vec2::new(8.0, 18.0),
             );
             let size = views::area_px(ui, rect);
-            let plot = indices_plot(&fig.indices, size, dark);
             let key = plot_key(generation, size, dark, 2);
+            let plot = self
+                .tolerance
+                .plot(1, key, || indices_plot(&fig.indices, size, dark));
             views::paint_plot(
                 ui,
                 ui.scope_id().with("tolerance-bars"),
                 rect,
-                Arc::new(plot),
+                plot,
                 Some(key),
             );
             let painter = ui.painter();
@@ -475,17 +507,21 @@ impl Explorer {
     }
 }
 
+/// "5 % 0.3497, median 0.4315, 95 % 0.5658", as every view of a study writes it.
+pub fn percentiles_text(s: &stats::Summary) -> String {
+    let q = |p: f64| s.at(p).map_or("–".into(), |v| crate::units::sig(v, 4));
+    format!("5 % {}, median {}, 95 % {}", q(5.0), q(50.0), q(95.0))
+}
+
 /// A study's figures as one status line.
 fn summary_line(f: &FigureSummary) -> String {
     let name = f.study.objective.name();
     match &f.summary {
         None => format!("tolerance: {name} has no answer in any sample"),
         Some(s) => format!(
-            "tolerance: {name} over {} samples: 5 % {}, median {}, 95 % {}",
+            "tolerance: {name} over {} samples: {}",
             s.answered,
-            s.at(5.0).map_or("–".into(), |v| crate::units::sig(v, 4)),
-            s.at(50.0).map_or("–".into(), |v| crate::units::sig(v, 4)),
-            s.at(95.0).map_or("–".into(), |v| crate::units::sig(v, 4)),
+            percentiles_text(s)
         ),
     }
 }
@@ -738,15 +774,28 @@ impl Explorer {
 
     /// The robust sweet spot shown: the last one, while it is of the current settings.
     pub fn robust_shown(&self) -> Option<&RobustShown> {
-        let shown = self.tolerance.robust.as_ref()?;
-        (self.robust_key().ok()? == shown.key).then_some(shown)
+        self.tolerance
+            .robust
+            .as_ref()
+            .filter(|_| self.tolerance.robust_current)
     }
 
+    /// Adopts a finished search, cancels one whose inputs changed, and decides whether the
+    /// one shown is of the current inputs.
     pub(super) fn poll_robust(&mut self) {
+        let key = self.robust_key().ok();
+        self.adopt_robust(key.as_ref());
+        self.tolerance.robust_current = match (&self.tolerance.robust, &key) {
+            (Some(shown), Some(k)) => shown.key == *k,
+            _ => false,
+        };
+    }
+
+    fn adopt_robust(&mut self, current: Option<&RobustKey>) {
         let Some(job) = &self.tolerance.robust_job else {
             return;
         };
-        if self.robust_key().is_ok_and(|k| k != job.key) {
+        if current.is_some_and(|k| *k != job.key) {
             self.tolerance.robust_job = None;
             return;
         }

@@ -64,7 +64,7 @@ pub struct Painter {
     picture: PictureArgs,
 }
 
-fn colour(c: Rgba) -> egui::Color32 {
+pub(super) fn colour(c: Rgba) -> egui::Color32 {
     let [r, g, b, a] = c.0.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
     egui::Color32::from_rgba_unmultiplied(r, g, b, a)
 }
@@ -166,14 +166,7 @@ impl Painter {
     }
 
     fn inks(&self) -> (Rgba, Rgba) {
-        if self.picture.dark {
-            (
-                Rgba::new(0.85, 0.85, 0.85, 1.0),
-                Rgba::new(0.1, 0.1, 0.1, 1.0),
-            )
-        } else {
-            (Rgba::new(0.12, 0.12, 0.12, 1.0), Rgba::WHITE)
-        }
+        inks(self.picture.dark)
     }
 
     /// Draws the map and its labels and writes the PNG atomically.
@@ -201,6 +194,18 @@ impl Painter {
             path,
             "the map",
         )
+    }
+}
+
+/// A picture's ink and paper: light grey on near black, or near black on white.
+pub(super) fn inks(dark: bool) -> (Rgba, Rgba) {
+    if dark {
+        (
+            Rgba::new(0.85, 0.85, 0.85, 1.0),
+            Rgba::new(0.1, 0.1, 0.1, 1.0),
+        )
+    } else {
+        (Rgba::new(0.12, 0.12, 0.12, 1.0), Rgba::WHITE)
     }
 }
 

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use super::CliError;
 use super::map::{MapFormat, prepare_output, write};
 use super::map_png::PictureArgs;
+use crate::model::map::Shard;
 use crate::model::shards;
 use crate::study_report::{self, Part};
 use crate::tolerance_report::{self, TolerancePart};
@@ -83,28 +84,12 @@ fn read_parts(paths: &[PathBuf], allow_versions: bool) -> Result<Vec<(String, Pa
 /// `merge --check`: what the parts hold, on standard output; exit 2 where shards are missing
 /// or unfinished.
 fn check(parts: &[(String, Part)]) -> Result<(), CliError> {
-    let Some((first, p0)) = parts.first() else {
+    let Some((_, p0)) = parts.first() else {
         return Err(CliError::Input("nothing to check".into()));
     };
     let spec = p0.map.spec;
     let n = p0.map.shard.n;
-    let mut by_k: Vec<Option<&str>> = vec![None; n];
-    for (name, p) in parts {
-        if p.map.shard.n != n {
-            return Err(CliError::Input(format!(
-                "{first} and {name} disagree on the number of shards ({n} and {})",
-                p.map.shard.n
-            )));
-        }
-        let slot = &mut by_k[p.map.shard.k - 1];
-        if let Some(other) = slot {
-            return Err(CliError::Input(format!(
-                "{other} and {name} are both shard {}/{n}",
-                p.map.shard.k
-            )));
-        }
-        *slot = Some(name);
-    }
+    let by_k = shard_slots(parts.iter().map(|(name, p)| (name.as_str(), p.map.shard)))?;
     let unfinished: Vec<&Part> = parts
         .iter()
         .map(|(_, p)| p)
@@ -172,6 +157,36 @@ fn check(parts: &[(String, Part)]) -> Result<(), CliError> {
         "{} of {n} shards are missing or unfinished",
         todo.len()
     )))
+}
+
+/// Which part is each shard's (`None`: missing), refusing parts that disagree on the number
+/// of shards or are the same shard twice.
+fn shard_slots<'a>(
+    mut parts: impl Iterator<Item = (&'a str, Shard)>,
+) -> Result<Vec<Option<&'a str>>, CliError> {
+    let Some((first, s0)) = parts.next() else {
+        return Ok(Vec::new());
+    };
+    let n = s0.n;
+    let mut by_k: Vec<Option<&str>> = vec![None; n];
+    by_k[s0.k - 1] = Some(first);
+    for (name, shard) in parts {
+        if shard.n != n {
+            return Err(CliError::Input(format!(
+                "{first} and {name} disagree on the number of shards ({n} and {})",
+                shard.n
+            )));
+        }
+        let slot = &mut by_k[shard.k - 1];
+        if let Some(other) = slot {
+            return Err(CliError::Input(format!(
+                "{other} and {name} are both shard {}/{n}",
+                shard.k
+            )));
+        }
+        *slot = Some(name);
+    }
+    Ok(by_k)
 }
 
 /// `1-4, 6, 9-12`.
@@ -260,28 +275,18 @@ fn tolerance_check(parts: &[(String, TolerancePart)]) -> Result<(), CliError> {
         return Err(CliError::Input("nothing to check".into()));
     };
     let n = p0.result.shard.n;
-    let mut by_k: Vec<Option<&str>> = vec![None; n];
     for (name, p) in parts {
         if let Some(d) = p0.difference(p) {
             return Err(CliError::Input(format!(
                 "{first} and {name} are shards of different studies: {d}"
             )));
         }
-        if p.result.shard.n != n {
-            return Err(CliError::Input(format!(
-                "{first} and {name} disagree on the number of shards ({n} and {})",
-                p.result.shard.n
-            )));
-        }
-        let slot = &mut by_k[p.result.shard.k - 1];
-        if let Some(other) = slot {
-            return Err(CliError::Input(format!(
-                "{other} and {name} are both shard {}/{n}",
-                p.result.shard.k
-            )));
-        }
-        *slot = Some(name);
     }
+    let by_k = shard_slots(
+        parts
+            .iter()
+            .map(|(name, p)| (name.as_str(), p.result.shard)),
+    )?;
     let missing: Vec<usize> = (1..=n).filter(|k| by_k[k - 1].is_none()).collect();
     let present: Vec<usize> = (1..=n).filter(|k| by_k[k - 1].is_some()).collect();
     let spec = &p0.result.spec;

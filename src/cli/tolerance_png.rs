@@ -6,8 +6,8 @@
 use std::path::Path;
 
 use super::CliError;
-use super::map_png::write_picture;
-use crate::app::tolerance::{histogram_plot, indices_plot};
+use super::map_png::{colour, inks, write_picture};
+use crate::app::tolerance::{histogram_plot, indices_plot, percentiles_text};
 use crate::model::tolerance::{Envelope, FigureSummary, ToleranceResult};
 use crate::render::{
     Area, Axis, Frame, Gpu, PixelRect, Plot, PlotArea, PlotTransform, Rgba, Series, View,
@@ -29,11 +29,6 @@ pub fn prepare(width: u32, height: u32) -> Result<Gpu, CliError> {
         )));
     }
     Gpu::new().map_err(|e| CliError::Run(format!("cannot draw the study: {e}")))
-}
-
-fn colour(c: Rgba) -> egui::Color32 {
-    let [r, g, b, a] = c.0.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8);
-    egui::Color32::from_rgba_unmultiplied(r, g, b, a)
 }
 
 /// One panel: where it sits and what it says around its plot.
@@ -64,13 +59,7 @@ pub fn write(
             f.study.objective.name()
         )));
     };
-    let (ink, paper) = match dark {
-        true => (
-            Rgba::new(0.85, 0.85, 0.85, 1.0),
-            Rgba::new(0.1, 0.1, 0.1, 1.0),
-        ),
-        false => (Rgba::new(0.12, 0.12, 0.12, 1.0), Rgba::WHITE),
-    };
+    let (ink, paper) = inks(dark);
     let second = envelope.is_some() || !f.indices.is_empty();
     let half = if second { w / 2 } else { w };
     let inner = |x0: u32, width: u32| {
@@ -152,15 +141,12 @@ fn histogram_title(f: &FigureSummary, r: &ToleranceResult) -> String {
     let Some(s) = &f.summary else {
         return String::new();
     };
-    let q = |p: f64| s.at(p).map_or("–".into(), |v| crate::units::sig(v, 4));
     format!(
-        "{} over {} samples ({}): 5 % {}, median {}, 95 % {}",
+        "{} over {} samples ({}): {}",
         f.study.objective.name(),
         s.answered,
         f.study.solver.resolve(&r.spec.base).legend(),
-        q(5.0),
-        q(50.0),
-        q(95.0)
+        percentiles_text(s)
     )
 }
 

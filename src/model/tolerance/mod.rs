@@ -292,11 +292,11 @@ impl ToleranceSpec {
 
     /// Row r's figures, each from the nominal answer.
     pub fn evaluate(&self, r: usize, nominal: &Nominal) -> Row {
+        let figures = self.figures();
         let params = match self.params(r) {
             Ok(p) => p,
-            Err(e) => return Row::none(self.figures().len(), e.to_string()),
+            Err(e) => return Row::none(figures.len(), e.to_string()),
         };
-        let figures = self.figures();
         let evals: Vec<Evaluation> = figures
             .iter()
             .zip(&nominal.evals)

@@ -60,15 +60,14 @@ impl Robust {
             Ok(t) => t,
             Err(e) => return (Evaluation::none(e.to_string()), nominal_warm),
         };
+        // the samples about x as a tolerance study solves them, from x's own answer
+        let start = super::Nominal {
+            evals: vec![nominal.clone()],
+            warms: vec![nominal_warm.clone()],
+        };
         let values: Vec<Option<f64>> = (0..about.samples)
             .into_par_iter()
-            .map(|j| {
-                let p = about.params(j).ok()?;
-                match p == base {
-                    true => nominal.value,
-                    false => spec.study.evaluate_from(&p, nominal_warm.as_ref()).0.value,
-                }
-            })
+            .map(|j| about.evaluate(j, &start).values[0])
             .collect();
         let mut answered: Vec<f64> = values.into_iter().flatten().collect();
         answered.sort_by(f64::total_cmp);
