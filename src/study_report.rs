@@ -59,8 +59,11 @@
 //!   `partial` (some γ of the band has none), `gross-slip` (the microslip law past its validity:
 //!   the loop torque exceeds Ms at the answer), `jump` (coexisting steady states in the band),
 //!   `unstable` (the answer's state is unstable), `stability-unknown` (whether it is cannot be
-//!   told), `infeasible` (it breaks a limit). `best` is the best cell in the objective's
-//!   direction among the feasible ones, `best_clean` the best without any flag.
+//!   told), `infeasible` (it breaks a limit), `simulated` (bit 128: where the band's best lies
+//!   the cap's stick–slip needs more harmonics than allowed, and the value is the simulation's
+//!   there; `model::mhb::extremum`). `best` is the best cell in the objective's direction among
+//!   the feasible ones, `best_clean` the best without a doubtful flag (any but `infeasible` and
+//!   `simulated`).
 //! - Limits (`--subject-to NAME<=VALUE`, also `<`, `>=`, `>`, repeatable up to 4, and
 //!   `no-gross-slip` for `peak-torque-ratio<1`): other figures over the same band by the same
 //!   solver that a design must keep within bounds, e.g. the lowest peak a1 with

@@ -369,3 +369,92 @@ fn a_stick_slip_rise_to_the_band_s_end_is_found_and_agrees_with_the_simulation()
         100.0 * gap
     );
 }
+
+/// The largest simulated a1 (from rest, the reference) over a dense log grid of [lo, hi].
+fn dense_simulated(params: &DamperParams, (lo, hi): (f64, f64), n: usize) -> (f64, f64) {
+    use damper_explorer::model::time_domain::{SimOptions, simulate};
+    use std::sync::atomic::AtomicBool;
+    let grid = GammaGrid::new(lo, hi, n, true).unwrap();
+    (0..n)
+        .map(|i| {
+            let g = grid.value(i);
+            let r = simulate(params, g, &SimOptions::default(), &AtomicBool::new(false)).unwrap();
+            assert!(r.converged, "γ = {g}: {r:?}");
+            (r.a1, g)
+        })
+        .fold(
+            (f64::NEG_INFINITY, 0.0),
+            |a, b| if b.0 > a.0 { b } else { a },
+        )
+}
+
+/// With the cap at p = 8.2·10⁴ N/m² the discs stick and slip near γ = 0.05 in a way 81
+/// harmonics do not resolve (a dense multi-harmonic sweep has no answer there), and a1 rises
+/// to the band's end: the answer is the simulation's there, flagged so, not a partial one read
+/// off wherever the balance happened to converge (it gave 3.0 and 4.2 in neighbouring cells
+/// of a column whose simulated values lie between 4.42 and 4.37). Against a dense simulated
+/// scan of the band's low end, computed independently; traced and followed alike.
+#[test]
+fn where_the_balance_cannot_resolve_the_band_s_best_the_simulation_gives_it() {
+    let band = (0.05, 5.0);
+    let study = peak_a1(band);
+    let at = |c: f64| DamperParams {
+        p: 8.203e4,
+        c,
+        backbone: Backbone::Capped,
+        ..Default::default()
+    };
+    // the premise: the balance alone has no answer at the band's low end
+    let solver = solver_for(&at(0.7318), &mhb()).unwrap();
+    let low = solver.sweep(&GammaGrid::new(0.05, 0.06, 6, true).unwrap());
+    assert!(
+        low.iter().any(|p| p.solutions.is_empty()),
+        "the balance resolves γ 0.05–0.06 here: the test no longer tests the fallback"
+    );
+    let mut warm = None;
+    for (n, c) in [0.7318, 0.7885, 0.85].into_iter().enumerate() {
+        let params = at(c);
+        let (e, w) = study.evaluate_from(&params, warm.as_ref());
+        assert_eq!(
+            e.search,
+            if n == 0 {
+                Search::Scanned
+            } else {
+                Search::Followed
+            },
+            "C = {c}: {e:?}"
+        );
+        warm = w.or(warm);
+        let (sim, sim_gamma) = dense_simulated(&params, (0.05, 0.08), 12);
+        let value = e.value.unwrap();
+        let gap = value / sim - 1.0;
+        assert!(
+            gap.abs() < 2e-3,
+            "C = {c}: {value} at γ = {:?} against the simulated scan's {sim} at {sim_gamma} \
+             ({:+.3} %)",
+            e.gamma,
+            100.0 * gap
+        );
+        assert!(e.flags.contains(Flags::SIMULATED), "C = {c}: {e:?}");
+        assert!(!e.flags.contains(Flags::PARTIAL), "C = {c}: {e:?}");
+        assert!(!e.flags.doubtful(), "C = {c}: {e:?}");
+        let why = e.why.unwrap();
+        assert!(why.contains("by the simulation"), "C = {c}: {why}");
+        assert!(why.contains("multi-harmonic balance"), "C = {c}: {why}");
+    }
+}
+
+/// The √ law is resolved by the balance everywhere the model accepts it: the fallback to the
+/// simulation is the cap's alone, and the same cell with the √ law never carries its flag.
+#[test]
+fn the_square_root_law_is_never_simulated() {
+    let params = DamperParams {
+        p: 8.203e4,
+        c: 0.7318,
+        backbone: Backbone::Microslip,
+        ..Default::default()
+    };
+    let e = peak_a1((0.05, 5.0)).evaluate(&params);
+    assert!(!e.flags.contains(Flags::SIMULATED), "{e:?}");
+    assert!(e.value.is_some(), "{e:?}");
+}

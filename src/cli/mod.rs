@@ -25,6 +25,10 @@
 //!   sharded and whole maps now agree bit for bit); parts carry `version`, `definition` and
 //!   `command`, and parts of 0.1.0 are refused. New: `map --resume`, `--checkpoint-every`,
 //!   `merge --check`, `--allow-versions`, `cluster-script`.
+//! - Band figures by multi-harmonic balance with the cap: where the band's best lies in
+//!   stick–slip that 81 harmonics do not resolve (p ≈ 8·10⁴ N/m² at γ near 0.05), the value is
+//!   the simulation's there, flagged `simulated` (bit 128), where it was `partial` and read off
+//!   whichever γ the balance converged at (up to 30 % low).
 //! - First-harmonic answers (`--solver hb|closed-form`) of `sweep`, `optimize` and the explorer's
 //!   readouts carry an `error_estimate` too, where they gave `null`: the motion solved again with 7
 //!   harmonics (see "How accurate the curves are"); first-harmonic maps still list none.

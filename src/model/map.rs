@@ -330,10 +330,10 @@ pub struct Cell {
 }
 
 impl Cell {
-    /// Whether the answer may not be what it seems: any flag but breaking a limit (a picture
-    /// hatches these).
+    /// Whether the answer may not be what it seems ([`Flags::doubtful`]; a picture hatches
+    /// these).
     pub fn doubtful(&self) -> bool {
-        self.flags.0 & !Flags::INFEASIBLE.0 != 0
+        self.flags.doubtful()
     }
 
     /// Whether the design breaks a limit of the study (a picture dims these).
@@ -475,14 +475,15 @@ impl MapResult {
     }
 
     /// The best cell in the objective's direction (index, cell) among the cells that meet the
-    /// study's limits; with `clean`, among cells without any flag. Ties go to the lowest index.
+    /// study's limits; with `clean`, among cells without a doubtful flag. Ties go to the lowest
+    /// index.
     pub fn best(&self, clean: bool) -> Option<(usize, Cell)> {
         let dir = self.spec.study.objective.direction();
         let mut best: Option<(usize, Cell, f64)> = None;
         for (k, c) in self.cells.iter().enumerate() {
             let Some(c) = c else { continue };
             let Some(v) = c.value else { continue };
-            if c.flags.contains(Flags::INFEASIBLE) || (clean && !c.flags.is_empty()) {
+            if c.flags.contains(Flags::INFEASIBLE) || (clean && c.flags.doubtful()) {
                 continue;
             }
             if best.as_ref().is_none_or(|(_, _, b)| dir.better(v, *b)) {

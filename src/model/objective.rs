@@ -116,9 +116,12 @@ impl Flags {
     /// The design breaks a limit of the study (`--subject-to`), or a limit's figure has no
     /// answer: never chosen as an optimum.
     pub const INFEASIBLE: Flags = Flags(64);
+    /// Where the band's best lies, multi-harmonic balance has no answer (the cap's stick–slip
+    /// needs more harmonics than allowed): the value is the simulation's there.
+    pub const SIMULATED: Flags = Flags(128);
 
     /// Each flag: its bit, its name in files and its meaning.
-    pub const ALL: [(Flags, &'static str, &'static str); 7] = [
+    pub const ALL: [(Flags, &'static str, &'static str); 8] = [
         (Flags::NO_ANSWER, "no-answer", "no steady state was found"),
         (
             Flags::PARTIAL,
@@ -150,6 +153,11 @@ impl Flags {
             "infeasible",
             "the design breaks a limit (--subject-to), or a limit cannot be told",
         ),
+        (
+            Flags::SIMULATED,
+            "simulated",
+            "the value by the simulation, where multi-harmonic balance has no answer",
+        ),
     ];
 
     pub fn contains(self, other: Flags) -> bool {
@@ -162,6 +170,12 @@ impl Flags {
 
     pub fn is_empty(self) -> bool {
         self.0 == 0
+    }
+
+    /// Whether a flag says the value may not be what it seems: any but breaking a limit and
+    /// being the simulation's (the reference's, so no doubt on the value).
+    pub fn doubtful(self) -> bool {
+        self.0 & !(Flags::INFEASIBLE.0 | Flags::SIMULATED.0) != 0
     }
 
     /// The names of the flags set.
@@ -431,6 +445,9 @@ impl Study {
         }
         if found.most_states > 1 {
             flags.insert(Flags::JUMP);
+        }
+        if found.simulated {
+            flags.insert(Flags::SIMULATED);
         }
         let search = if found.retraced {
             Search::Retraced

@@ -30,6 +30,19 @@
 //! allowed do not meet the tolerance stops at the best point it resolved and marks the answer
 //! partial, as a trace would. Hill's stability is decided once, at the answer.
 //!
+//! **Where the balance cannot resolve the band.** With the cap, stick–slip near the band's low
+//! end can need more harmonics than allowed (p ≈ 8·10⁴ N/m², γ 0.05–0.06: a1's harmonics fall
+//! off as about k⁻²·⁵, and 81 do not settle a1 to the tolerance). There the figure is taken
+//! from the simulation from rest (bounded: `SIM_PERIODS`, `SIM_STEPS`; such a run settles in
+//! 10–35 periods, a few milliseconds): at a trace's γ without an answer, and over the stretch
+//! a climb could not resolve, beyond its last resolved point toward the band's end or
+//! `FOLLOW_RANGE` (Brent's method in ln γ, the stretch's ends included). Where a simulated
+//! value is the band's best, the answer is the simulation's state, flagged
+//! ([`Found::simulated`]) and not partial; only a stretch no run settles on stays partial.
+//! Before, such a cell read its value off whichever γ the balance converged at: 3.0 and 4.2
+//! in neighbouring cells of a column whose simulated values lie between 4.42 and 4.37. The √
+//! law is resolved everywhere and never simulated.
+//!
 //! **Folds and failed steps.** A step uphill that Newton cannot solve (or that lands on another
 //! branch) marks a wall: the climb closes in on it by halving, and once close (within
 //! `WALL_PROBE`) solves at the wall itself from there. A branch that goes on is then followed
@@ -51,11 +64,13 @@ use super::solve::{MhbSolver, Solution, UNMET, Verdict};
 use super::{Layout, Mhb};
 use crate::model::band_scan::scan_grid;
 use crate::model::grid::{GammaGrid, Point};
+use crate::model::params::Backbone;
 use crate::model::params::DamperParams;
-use crate::model::search::local_maxima;
+use crate::model::search::{brent_min, local_maxima};
 use crate::model::short;
 use crate::model::solver::first_harmonic_outline;
 use crate::model::steady::SteadyState;
+use crate::model::time_domain::{SimOptions, simulate};
 
 /// The trace's tolerance against the answer's.
 const TRACE_TOL_FACTOR: f64 = 10.0;
@@ -83,6 +98,14 @@ const FEW_HARMONICS: usize = 3;
 const BRANCH_GAP: f64 = 0.2;
 /// The central difference's step in ln γ for the slope of a figure read off the state.
 const SLOPE_STEP: f64 = 1e-6;
+/// The simulation's run where multi-harmonic balance has no answer: from rest, at most this
+/// many periods and steps (with the cap at p = 8.2·10⁴ N/m² it settles at γ = 0.05 in 10–35
+/// periods, a few milliseconds).
+const SIM_PERIODS: usize = 400;
+const SIM_STEPS: usize = 2_000_000;
+/// Brent's tolerance in ln γ, and its most runs, for the simulated figure's peak on a stretch.
+const SIM_PEAK_TOL: f64 = 1e-3;
+const SIM_PEAK_EVALS: usize = 16;
 
 /// What the band's peaks are peaks of.
 #[derive(Clone, Copy)]
@@ -111,8 +134,50 @@ pub struct Peak {
     pub value: f64,
     pub solution: Solution,
     /// The climb stopped where the most harmonics allowed do not meet the tolerance, with the
-    /// objective still rising: the best point it could resolve, and why.
-    pub unresolved: Option<String>,
+    /// objective still rising: the best point it could resolve, the γ it could not, and why.
+    pub unresolved: Option<(f64, String)>,
+}
+
+/// A band figure's value by the simulation, where multi-harmonic balance has no answer.
+#[derive(Clone, Debug)]
+struct Simulated {
+    gamma: f64,
+    value: f64,
+    state: SteadyState,
+    /// Why multi-harmonic balance has no answer there.
+    why: String,
+}
+
+/// The climbs that stopped short of γ the tolerance resolves, carried on by the simulation over
+/// the stretch beyond: toward the γ not resolved, to the band's end or `FOLLOW_RANGE` in ln γ,
+/// whichever is nearer. A stretch whose simulated figure still rises at a far end short of the
+/// band's leaves its peak unresolved.
+fn simulate_unresolved(
+    mhb: &Mhb,
+    figure: Figure<'_>,
+    band: (f64, f64),
+    peaks: &mut [Peak],
+) -> Vec<Simulated> {
+    let mut out = Vec::new();
+    for p in peaks.iter_mut() {
+        let Some((toward, why)) = &p.unresolved else {
+            continue;
+        };
+        let far = if *toward < p.gamma {
+            (p.gamma * (-FOLLOW_RANGE).exp()).max(band.0)
+        } else {
+            (p.gamma * FOLLOW_RANGE.exp()).min(band.1)
+        };
+        let Some(sim) = mhb.simulated_peak(figure, p.gamma, far, why) else {
+            continue;
+        };
+        let at_far = (sim.gamma.ln() - far.ln()).abs() < 2.0 * SIM_PEAK_TOL;
+        if !at_far || far == band.0 || far == band.1 {
+            p.unresolved = None;
+            out.push(sim);
+        }
+    }
+    out
 }
 
 /// The band by the first harmonic: where its local maxima are, and whether it can be read.
@@ -145,6 +210,9 @@ pub struct Found {
     pub why: Option<String>,
     /// The band was traced although a neighbour was given: its peaks could not be followed.
     pub retraced: bool,
+    /// The answer is the simulation's: where the band's best lies, multi-harmonic balance
+    /// had no answer (`why` says where and why).
+    pub simulated: bool,
     pub warm: Option<Warm>,
 }
 
@@ -172,6 +240,62 @@ impl Mhb {
             m1: f64::NAN,
             at: None,
         }
+    }
+
+    /// The figure by a bounded simulation from rest at γ, where the motion has no answer by
+    /// multi-harmonic balance (`why`); the cap only, whose stick–slip corners are what the
+    /// harmonics resolve slowly. `None` where the run does not settle.
+    fn simulated(&self, figure: Figure<'_>, gamma: f64, why: &str) -> Option<Simulated> {
+        if self.friction.backbone != Backbone::Capped {
+            return None;
+        }
+        let opts = SimOptions {
+            periods_max: SIM_PERIODS,
+            max_steps: SIM_STEPS,
+            ..SimOptions::default()
+        };
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let run = simulate(&self.params, gamma, &opts, &never).ok()?;
+        if !run.converged {
+            return None;
+        }
+        let state = run.steady_state(&self.params, &opts).ok()?;
+        let value = figure.of_state(&state);
+        (value.is_finite() && state.is_finite()).then(|| Simulated {
+            gamma,
+            value,
+            state,
+            why: why.to_string(),
+        })
+    }
+
+    /// The simulated figure's largest value on the stretch between γ `a` and `b`, both ends
+    /// included (Brent's method in ln γ between them); `None` where no run settles.
+    fn simulated_peak(&self, figure: Figure<'_>, a: f64, b: f64, why: &str) -> Option<Simulated> {
+        let mut best: Option<Simulated> = None;
+        let mut keep = |s: Option<Simulated>| match s {
+            Some(s) => {
+                let v = s.value;
+                if best.as_ref().is_none_or(|b| v > b.value) {
+                    best = Some(s);
+                }
+                -v
+            }
+            None => f64::NAN,
+        };
+        keep(self.simulated(figure, a, why));
+        if (a.ln() - b.ln()).abs() > SIM_PEAK_TOL {
+            keep(self.simulated(figure, b, why));
+            brent_min(
+                |x| keep(self.simulated(figure, x.exp(), why)),
+                a.ln(),
+                b.ln(),
+                0.0,
+                SIM_PEAK_TOL,
+                SIM_PEAK_EVALS,
+            );
+        }
+        best
     }
 
     /// The figure of the motion `u` at ω (what its state reports).
@@ -324,7 +448,10 @@ impl Mhb {
                 && e.contains(UNMET)
             {
                 return Ok(Peak {
-                    unresolved: Some(format!("at γ = {}: multi-harmonic balance: {e}", short(g))),
+                    unresolved: Some((
+                        g,
+                        format!("at γ = {}: multi-harmonic balance: {e}", short(g)),
+                    )),
                     ..peak()
                 });
             }
@@ -462,7 +589,7 @@ fn follow(
             continue;
         }
         // a peak the neighbour did not have
-        let best = best_solved(mhb, figure, g)?;
+        let best = best_solved(mhb, figure, g).ok()?;
         peaks.push(
             mhb.climb(figure, &best.solution, g, near(g), band)
                 .unwrap_or(best),
@@ -472,32 +599,46 @@ fn follow(
     // neighbour's peaks and the first harmonic's outline both miss (with the cap, a1 rising to
     // 2.47 at γ = 0.05 where the first harmonic says 0.074; followed from a cell without that
     // rise, the answer was the interior peak, 0.167, unflagged). An end without a steady state
-    // makes the band partial: only a trace can say so
+    // is simulated, from the end inwards; where no run settles only a trace can tell
+    let mut sims = simulate_unresolved(mhb, figure, band, &mut peaks);
     for end in [band.0, band.1] {
-        if peaks
-            .iter()
-            .any(|p| (p.gamma.ln() - end.ln()).abs() < 1e3 * CLIMB_TOL)
-        {
+        let at_end = |g: f64| (g.ln() - end.ln()).abs() < 1e3 * CLIMB_TOL;
+        if peaks.iter().any(|p| at_end(p.gamma)) || sims.iter().any(|s| at_end(s.gamma)) {
             continue;
         }
-        peaks.push(best_solved(mhb, figure, end)?);
+        match best_solved(mhb, figure, end) {
+            Ok(p) => peaks.push(p),
+            Err(why) => {
+                let inward = if end == band.0 {
+                    (end * FOLLOW_RANGE.exp()).min(band.1)
+                } else {
+                    (end * (-FOLLOW_RANGE).exp()).max(band.0)
+                };
+                sims.push(mhb.simulated_peak(figure, end, inward, &why)?);
+            }
+        }
     }
-    if peaks.is_empty() {
+    if peaks.is_empty() && sims.is_empty() {
         return None;
     }
-    Some(answer(mhb, peaks, 1, warm.partial, warm.why.clone()))
+    Some(answer(mhb, peaks, sims, 1, warm.partial, warm.why.clone()))
 }
 
-/// The solution at γ, solved afresh, with the best finite figure, as an unclimbed peak.
-fn best_solved(mhb: &Mhb, figure: Figure<'_>, gamma: f64) -> Option<Peak> {
-    let (_, sols) = mhb.solve_at_with(gamma, Verdict::Skip);
+/// The solution at γ, solved afresh, with the best finite figure, as an unclimbed peak; why
+/// there is none where there is none.
+fn best_solved(mhb: &Mhb, figure: Figure<'_>, gamma: f64) -> Result<Peak, String> {
+    let (point, sols) = mhb.solve_at_with(gamma, Verdict::Skip);
     let omega = gamma * mhb.derived.omega0;
     let (value, s) = sols
         .iter()
         .map(|s| (mhb.figure(figure, &s.lay, &s.u, omega), s))
         .filter(|(v, _)| v.is_finite())
-        .max_by(|a, b| a.0.total_cmp(&b.0))?;
-    Some(Peak {
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .ok_or_else(|| {
+            let why = point.why.unwrap_or_else(|| "no finite figure".into());
+            format!("at γ = {}: {why}", short(gamma))
+        })?;
+    Ok(Peak {
         gamma,
         value,
         solution: s.clone(),
@@ -531,6 +672,7 @@ fn trace(solver: &MhbSolver, figure: Figure<'_>, band: (f64, f64)) -> Found {
             partial: true,
             why: Some("the band's trace found no steady state".into()),
             retraced: false,
+            simulated: false,
             warm: None,
         })
 }
@@ -565,9 +707,27 @@ fn trace_with(
                 .max_by(|a, b| a.0.total_cmp(&b.0))
         })
         .collect();
-    let values: Vec<Option<f64>> = best.iter().map(|b| b.map(|(v, _)| v)).collect();
-    let partial = traced.iter().any(|(p, _)| p.solutions.is_empty());
-    let why = traced.iter().find_map(|(p, _)| {
+    // a γ without a multi-harmonic answer: the simulation's figure there
+    let sim_at: Vec<Option<Simulated>> = traced
+        .iter()
+        .zip(&gammas)
+        .map(|((p, _), &g)| {
+            if !p.solutions.is_empty() {
+                return None;
+            }
+            let why = p.why.as_deref().unwrap_or("no steady state");
+            mhb.simulated(figure, g, &format!("at γ = {}: {why}", short(g)))
+        })
+        .collect();
+    let values: Vec<Option<f64>> = best
+        .iter()
+        .zip(&sim_at)
+        .map(|(b, sim)| b.map(|(v, _)| v).or(sim.as_ref().map(|s| s.value)))
+        .collect();
+    let unanswered = |i: usize| traced[i].0.solutions.is_empty() && sim_at[i].is_none();
+    let partial = (0..traced.len()).any(unanswered);
+    let why = (0..traced.len()).filter(|&i| unanswered(i)).find_map(|i| {
+        let p = &traced[i].0;
         p.why
             .as_ref()
             .map(|w| format!("at γ = {}: {w}", short(p.gamma)))
@@ -584,6 +744,7 @@ fn trace_with(
     }
     let n = gammas.len();
     let mut peaks: Vec<Peak> = Vec::new();
+    let mut sims: Vec<Simulated> = Vec::new();
     let maxima = local_maxima(&values, CLIMBED);
     // the coarse trace's choice of H can miss a rise to the band's end that the tolerance
     // shows (with the cap, a1 of 4.47 at γ = 0.05 where the coarse trace said less than the
@@ -596,12 +757,35 @@ fn trace_with(
         .map(|&i| (i, true))
         .chain(ends.map(|i| (i, false)))
     {
-        let Some((v, s)) = best[i] else { continue };
+        let bracket = (gammas[i.saturating_sub(1)], gammas[(i + 1).min(n - 1)]);
+        // a maximum or an end the balance cannot resolve: the simulation's, on its bracket
+        let simulate_here = |why: &str| {
+            if climbed {
+                mhb.simulated_peak(figure, bracket.0, bracket.1, why)
+            } else {
+                mhb.simulated(figure, gammas[i], why)
+            }
+        };
+        let Some((v, s)) = best[i] else {
+            // the grid point's own run stands where its bracket's search settles nowhere
+            if let Some(sim) = &sim_at[i] {
+                let found = if climbed { simulate_here(&sim.why) } else { None };
+                sims.push(found.unwrap_or_else(|| sim.clone()));
+            }
+            continue;
+        };
         let omega = gammas[i] * omega0;
         // the coarse trace's point solved to the tolerance, to climb from
         let fine;
         let (v, s) = if coarse.is_some() {
-            fine = mhb.solve_near(s, omega).ok()?;
+            match mhb.solve_near(s, omega) {
+                Ok(f) => fine = f,
+                Err(e) => {
+                    let why = format!("at γ = {}: multi-harmonic balance: {e}", short(gammas[i]));
+                    sims.push(simulate_here(&why)?);
+                    continue;
+                }
+            }
             (mhb.figure(figure, &fine.lay, &fine.u, omega), &fine)
         } else {
             (v, s)
@@ -616,26 +800,27 @@ fn trace_with(
             peaks.push(stands);
             continue;
         }
-        let bracket = (gammas[i.saturating_sub(1)], gammas[(i + 1).min(n - 1)]);
         match mhb.climb(figure, s, gammas[i], bracket, band) {
             Ok(p) if p.value >= v => peaks.push(p),
             // a climb that failed or fell below its start: the trace's point stands
             _ => peaks.push(stands),
         }
     }
-    Some(answer(mhb, peaks, most_states, partial, why))
+    sims.extend(simulate_unresolved(mhb, figure, band, &mut peaks));
+    Some(answer(mhb, peaks, sims, most_states, partial, why))
 }
 
-/// The answer from the peaks: the best one's state with Hill's verdict, and the peaks worth
-/// following.
+/// The answer from the peaks and the simulated stretches: the best one's state (Hill's verdict
+/// for a peak of the balance), and the peaks worth following.
 fn answer(
     mhb: &Mhb,
     mut peaks: Vec<Peak>,
+    sims: Vec<Simulated>,
     most_states: usize,
     mut partial: bool,
     mut why: Option<String>,
 ) -> Found {
-    if let Some(w) = peaks.iter().find_map(|p| p.unresolved.clone()) {
+    if let Some((_, w)) = peaks.iter().find_map(|p| p.unresolved.clone()) {
         partial = true;
         why = why.or(Some(w));
     }
@@ -651,11 +836,25 @@ fn answer(
         }
     }
     let mut peaks = distinct;
-    let point = peaks.first().map(|p| {
-        let omega = p.gamma * mhb.derived.omega0;
-        Point::new(p.gamma, vec![mhb.state_of(&p.solution, omega)])
-    });
-    let top = peaks.first().map_or(0.0, |p| p.value);
+    let best_sim = sims.into_iter().max_by(|a, b| a.value.total_cmp(&b.value));
+    let balance_top = peaks.first().map(|p| p.value);
+    let (point, simulated) = match best_sim {
+        Some(sim) if balance_top.is_none_or(|t| sim.value > t) => {
+            why = Some(match why {
+                Some(w) => format!("{}; the value there by the simulation; {w}", sim.why),
+                None => format!("{}; the value there by the simulation", sim.why),
+            });
+            (Some(Point::new(sim.gamma, vec![sim.state])), true)
+        }
+        _ => {
+            let point = peaks.first().map(|p| {
+                let omega = p.gamma * mhb.derived.omega0;
+                Point::new(p.gamma, vec![mhb.state_of(&p.solution, omega)])
+            });
+            (point, false)
+        }
+    };
+    let top = balance_top.unwrap_or(0.0);
     peaks.retain(|p| p.value >= FOLLOWED_SHARE * top);
     // the loop's points are not needed to start from
     for p in &mut peaks {
@@ -672,6 +871,7 @@ fn answer(
         partial,
         why,
         retraced: false,
+        simulated,
         warm,
     }
 }

@@ -139,6 +139,54 @@ pub struct SimResult {
     pub events: usize,
 }
 
+impl SimResult {
+    /// The settled motion as a steady state: its first harmonics, the friction and oil work of
+    /// its last period, the loop's peak torque and the share of the period at Ms (the cap's
+    /// gross slip; the √ law's share is not read off a run). Stable: the motion a run from rest
+    /// settles on attracts. Its `residual` is the run's settling tolerance (the relative change
+    /// of a1 and a2 from one period to the next), and it carries no error estimate: the
+    /// simulation is the reference the other solvers are measured against.
+    pub fn steady_state(
+        &self,
+        params: &DamperParams,
+        opts: &SimOptions,
+    ) -> Result<super::steady::SteadyState, ModelError> {
+        let d = params.derived()?;
+        let f = Friction::new(&d, params.backbone);
+        let omega = self.gamma * d.omega0;
+        let mut st = super::steady::SteadyState::new(
+            params,
+            &d,
+            &f,
+            omega,
+            [self.a1 * d.phi_st, self.a2 * d.phi_st],
+            [self.phase1, self.phase2],
+        );
+        let peak = self.trace.iter().map(|r| r[3].abs()).fold(0.0, f64::max);
+        st.torque_amplitude = peak;
+        st.within_microslip = peak < d.ms;
+        st.gross_slip_share =
+            if params.backbone == super::params::Backbone::Capped && !self.trace.is_empty() {
+                let at_ms = self
+                    .trace
+                    .iter()
+                    .filter(|r| r[3].abs() >= d.ms * (1.0 - 1e-9))
+                    .count();
+                at_ms as f64 / self.trace.len() as f64
+            } else {
+                st.gross_slip_share
+            };
+        st.energy_discs = self.energy.discs;
+        st.energy_oil = self.energy.oil;
+        let to_power = omega / (2.0 * PI);
+        st.heat_discs = st.energy_discs * to_power;
+        st.heat_oil = st.energy_oil * to_power;
+        st.stable = Some(true);
+        st.residual = opts.tol;
+        Ok(st)
+    }
+}
+
 /// The excitation over τ: Σ_j r_j cos(N_j α(τ) + ψ_j) for the engine orders N_j with their
 /// amplitudes r_j (over M0) and phases ψ_j, where the crank angle α starts at α0 from τ0 with
 /// rate dα/dτ = `rate` and changes that rate by `accel` a unit of τ (a steady simulation: one
