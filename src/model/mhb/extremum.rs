@@ -14,7 +14,8 @@
 //! **The band once.** Where no neighbour is known the band is traced as a sweep traces it (every
 //! branch, warm starts, the states without stability verdicts) on
 //! [`SCAN_POINTS`](crate::model::band_scan::SCAN_POINTS) log-spaced γ, with H chosen to ten
-//! times the tolerance: a trace only places the peaks. Each of its best local maxima, and both
+//! times the tolerance, without the loop's resonant harmonic and with half the stick rule's
+//! harmonics (`TRACE_STICK_SHARE`): a trace only places the peaks. Each of its best local maxima, and both
 //! ends of the band, are solved again to the tolerance from the trace's solution, and the
 //! maxima climbed from there. Where one of them cannot be solved so, or the coarse trace has a
 //! γ without an answer or with several states, the band is traced again to the tolerance (the
@@ -74,6 +75,8 @@ use crate::model::time_domain::{SimOptions, simulate};
 
 /// The trace's tolerance against the answer's.
 const TRACE_TOL_FACTOR: f64 = 10.0;
+/// The trace's share of a stick phase's harmonics (the answer's: `solve::STICK_SHARE`).
+const TRACE_STICK_SHARE: f64 = 0.3;
 /// Local maxima of the trace climbed.
 const CLIMBED: usize = 3;
 /// A peak is followed to the next parameter set where it was at least this share of the best.
@@ -646,7 +649,8 @@ fn best_solved(mhb: &Mhb, figure: Figure<'_>, gamma: f64) -> Result<Peak, String
     })
 }
 
-/// The trace's solver: H chosen to a looser tolerance where it is chosen per point.
+/// The trace's solver: H chosen to a looser tolerance and looser rules where it is chosen per
+/// point.
 fn coarse_of(solver: &MhbSolver) -> Option<MhbSolver> {
     let settings = solver.mhb.settings;
     if settings.harmonics.is_some() {
@@ -654,6 +658,8 @@ fn coarse_of(solver: &MhbSolver) -> Option<MhbSolver> {
     }
     let mut mhb = solver.mhb.clone();
     mhb.settings.tol = (settings.tol * TRACE_TOL_FACTOR).min(0.1);
+    mhb.stick_share = TRACE_STICK_SHARE;
+    mhb.resonant_need = false;
     Some(MhbSolver { mhb })
 }
 
@@ -769,7 +775,11 @@ fn trace_with(
         let Some((v, s)) = best[i] else {
             // the grid point's own run stands where its bracket's search settles nowhere
             if let Some(sim) = &sim_at[i] {
-                let found = if climbed { simulate_here(&sim.why) } else { None };
+                let found = if climbed {
+                    simulate_here(&sim.why)
+                } else {
+                    None
+                };
                 sims.push(found.unwrap_or_else(|| sim.clone()));
             }
             continue;

@@ -147,6 +147,12 @@ pub struct Mhb {
     pub symmetric: bool,
     /// Torque unit of σ [N m].
     sigma_unit: f64,
+    /// The harmonic choice's own rules beside the tolerance: the share of a stick phase's
+    /// harmonics H must reach with the cap, and whether H must reach the harmonic the loop
+    /// makes resonant (see `solve::Mhb::solve`); a band's trace, which only places the peaks,
+    /// relaxes both (`extremum`).
+    pub(super) stick_share: f64,
+    pub(super) resonant_need: bool,
 }
 
 /// What the mean unknown σ means at a point: the regime and, ratcheting, the drift of φ1.
@@ -190,6 +196,8 @@ impl Mhb {
                 Backbone::Capped => derived.ms,
                 Backbone::Microslip => params.m0,
             },
+            stick_share: solve::STICK_SHARE,
+            resonant_need: true,
         })
     }
 

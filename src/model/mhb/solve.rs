@@ -38,7 +38,7 @@ const CHANGE_SHARE: f64 = 5.0;
 const HALF_SHARE: f64 = 4.0;
 
 /// The share of the harmonics a stick phase holds that H must reach (see `stick_harmonic`).
-const STICK_SHARE: f64 = 0.6;
+pub(super) const STICK_SHARE: f64 = 0.6;
 
 /// The simulation that checks a verdict other than stable: at most this many periods, and
 /// this many steps a period, and it must settle this near the balance's first harmonics
@@ -325,6 +325,17 @@ impl Mhb {
         (omega_eff / omega).ceil().min(1e6) as usize
     }
 
+    /// The harmonic H must reach at ω beside the tolerance, from a solution there or near: the
+    /// loop's resonant one and two more (where asked for), and with the cap the stick's.
+    fn harmonic_need(&self, s: &Solution, omega: f64) -> usize {
+        let resonant = if self.resonant_need {
+            self.resonant_harmonic(s, omega) + 2
+        } else {
+            1
+        };
+        resonant.max(self.stick_harmonic(s))
+    }
+
     /// The smallest layout whose highest harmonic is at least `h` (odd ones only where the
     /// motion is symmetric), within the most allowed.
     fn layout_reaching(&self, h: usize) -> Layout {
@@ -355,7 +366,7 @@ impl Mhb {
             return 1;
         }
         let dtau = (2.0 * span / curv).sqrt();
-        (STICK_SHARE * 2.0 * std::f64::consts::PI / dtau)
+        (self.stick_share * 2.0 * std::f64::consts::PI / dtau)
             .ceil()
             .min(1e6) as usize
     }
@@ -378,7 +389,7 @@ impl Mhb {
         // from a neighbour's solution whose highest harmonics are far below the tolerance, one
         // step fewer: along a sweep H follows what each point needs, down as well as up
         if start.residual.is_finite() && self.tail(start) < self.settings.tol / 30.0 {
-            let need = (self.resonant_harmonic(start, omega) + 2).max(self.stick_harmonic(start));
+            let need = self.harmonic_need(start, omega);
             let step = if self.symmetric { 2 } else { 1 };
             let h = lay.highest();
             if h > need.max(3) + step {
@@ -425,7 +436,7 @@ impl Mhb {
             };
             let prev = good.replace(s.clone());
             failures = 0;
-            let need = (self.resonant_harmonic(&s, omega) + 2).max(self.stick_harmonic(&s));
+            let need = self.harmonic_need(&s, omega);
             // a resonant harmonic beyond twice the most allowed cannot be reached, and so far
             // below the resonance the motion is quasi-static: the tail alone decides
             let max = self.settings.max_harmonics;
