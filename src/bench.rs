@@ -47,8 +47,10 @@
 //!   the limit's edge by bisection): 149 ms against 52 ms without the limit, one run, load 1.6,
 //!   2026-12-21; no target.
 //! - `map_mhb_32` (peak a1 over γ ∈ [0.05, 5] on 32 × 32 p ∈ [2·10⁴, 2·10⁵] × C ∈ [0.3, 3],
-//!   capped, mhb, both cores): 22.9–23.7 s against 38.6 s for the build before (two `bench`
-//!   runs of each, interleaved, 2026-12-23, `mhb_continuation` 42 ms in the same runs); 10 s.
+//!   capped, mhb, both cores): 13.7–13.9 s against 23.1–23.2 s for the build before the
+//!   simulation's fallback and the trace's looser rules (two `bench` runs of each, interleaved,
+//!   2026-12-24, load 2 from the bench itself); 10 s. (22.9–23.7 s against 38.6 s for the
+//!   build before that, 2026-12-23.)
 //! - `mhb_continuation` (paper's data, 500 γ over 0.05–5, H per point, both cores): 87 ms (85–89,
 //!   three runs interleaved with the build without error estimates: 63–67 ms); 100 ms.
 //! - `ui_frame_design_1600x1000` (the Design view, p dragged, no map computing): 15.4 ms (load
@@ -58,7 +60,8 @@
 //!
 //! - `tolerance_1024` (peak a1 over γ ∈ [0.05, 5] for 1 024 Sobol' samples of μ ±25 % uniform,
 //!   p ±5 % normal, h1 and h2 ±2 % uniform, C ±15 % uniform, capped, the default solver, both
-//!   cores): 57.2 s (median of three, 2026-12-24, nothing else running); 20 s. It misses its
+//!   cores): 35.5 s against 49.3 s for the build before the simulation's fallback, run one after
+//!   the other (2026-12-24; 57.2 s that morning, nothing else running); 20 s. It misses its
 //!   target for the reason `map_mhb_32` does: the samples whose μp puts the discs between slip
 //!   and stick need 50–81 harmonics near γ = 0.05 (96 samples took 11.2 s on one core, one of
 //!   them 2.2 s). Chains of 8 samples sorted by μp, each from the one before, took 8.0 s
@@ -67,7 +70,21 @@
 //!   the band trace's tolerance): not adopted. The 95th percentile of N = 1 024 is within 0.12 %
 //!   of N = 8 192's (56.26 against 56.32; the 5th within 0.8 %, the median 0.07 %).
 //!
-//! `map_mhb_32` misses its target. Its time is in the 256 tiles' band traces (a 32 × 32 map is
+//! `map_mhb_32` misses its target. On 2026-12-24, one thread, 27 CPU s: the two columns at
+//! p = 8.2·10⁴ and 8.8·10⁴ N/m² took 14 s of them, the 28 columns beside the slip–stick
+//! passage 9 s (a trace there costs about ten follows, 0.03 s, and a map of 256 tiles traces
+//! 256 times: longer tiles would halve that but break the balance of a 16 × 16 map in 16
+//! shards that `model::map` keeps). Two changes made it 1.7 times faster: where 81 harmonics
+//! do not resolve the stick–slip at a band's best, the simulation gives the value
+//! (`model::mhb::extremum`; such a cell used to climb and trace to the most harmonics three
+//! times over, and was flagged partial with a value up to 30 % low), and a band's trace places
+//! its peaks without the loop's resonant harmonic and with half the stick rule's harmonics
+//! (its maxima and ends are then solved with every rule). 50 cells against the simulation:
+//! the largest gap 0.81 % (1.01 % before), the median 0.013 % (0.17 %). Tried and dropped:
+//! tiles of 16 (17 CPU s, but see above); an AFT with the rotations in two chains, the slopes'
+//! sum in vector lanes and the outer loop's extremes read once (2.5 %, within the noise).
+//!
+//! Before that (2026-12-23). Its time is in the 256 tiles' band traces (a 32 × 32 map is
 //! cut into tiles of 4 cells so that shards share it out; each tile's first cell traces its band,
 //! the others follow its peaks): 262 traces took 37 s of the 46 s of CPU, and the six columns
 //! where the discs pass from slip to stick (p from 6·10⁴ to 9·10⁴ N/m²) three quarters of that,

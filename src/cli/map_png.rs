@@ -326,8 +326,14 @@ impl Labels<'_> {
             ));
             seen.0 &= !Flags::INFEASIBLE.0;
         }
+        // simulated cells are not doubtful: said, not hatched
+        let simulated = seen.contains(Flags::SIMULATED);
+        seen.0 &= !Flags::SIMULATED.0;
         if !seen.is_empty() {
             notes.push(format!("hatched: {}", seen.names().join(", ")));
+        }
+        if simulated {
+            notes.push("some cells by the simulation (flag simulated)".into());
         }
         let at = |k: usize| {
             let (i, j) = spec.position(k);
