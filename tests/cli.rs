@@ -882,3 +882,98 @@ fn campbell_gives_each_orders_crossing_or_why_it_has_none() {
         assert!(o.stdout.is_empty(), "{bad:?}");
     }
 }
+
+/// The Campbell diagram's picture puts each crossing where the JSON says it is: the markers in
+/// the order of the crossings' speeds across and of their frequencies up, spaced as the speeds
+/// are; a bad picture request is refused before any work.
+#[test]
+fn campbell_draws_each_crossing_where_its_numbers_put_it() {
+    let engine = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/engine-4cyl.toml");
+    let args = [
+        "campbell",
+        "--preset",
+        "engine",
+        "--engine",
+        engine,
+        "--running",
+        "800:6000",
+    ];
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut crossings: Vec<(f64, f64)> = v["orders"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["crossing_rpm"].as_f64().unwrap(),
+                c["resonance_hz"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let dir = scratch("campbell");
+    let out = dir.join("campbell.png");
+    let mut png = args.to_vec();
+    png.extend(["--format", "png", "--width", "900", "--height", "600"]);
+    png.extend(["--out", out.to_str().unwrap()]);
+    let o = run(&png);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = damper_explorer::render::read_png(&out).unwrap();
+    assert_eq!((img.width, img.height), (900, 600));
+    // the markers: red blobs, told apart by where they lie across
+    let mut blobs: Vec<(f64, f64, usize)> = Vec::new();
+    for x in 0..img.width {
+        for y in 0..img.height {
+            let p = img.pixel(x, y).unwrap();
+            if !(p[0] > 180 && p[1] < 70 && p[2] < 70) {
+                continue;
+            }
+            let (xf, yf) = (f64::from(x), f64::from(y));
+            match blobs.iter_mut().find(|b| {
+                (b.0 / b.2 as f64 - xf).abs() < 8.0 && (b.1 / b.2 as f64 - yf).abs() < 8.0
+            }) {
+                Some(b) => *b = (b.0 + xf, b.1 + yf, b.2 + 1),
+                None => blobs.push((xf, yf, 1)),
+            }
+        }
+    }
+    let mut marks: Vec<(f64, f64)> = blobs
+        .iter()
+        .map(|b| (b.0 / b.2 as f64, b.1 / b.2 as f64))
+        .collect();
+    assert_eq!(marks.len(), 3, "{marks:?}");
+    crossings.sort_by(|a, b| a.0.total_cmp(&b.0));
+    marks.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // across: as the speeds, and spaced as they are
+    let share =
+        |v: &[(f64, f64)], f: fn(&(f64, f64)) -> f64| (f(&v[1]) - f(&v[0])) / (f(&v[2]) - f(&v[0]));
+    let (want, got) = (share(&crossings, |c| c.0), share(&marks, |m| m.0));
+    assert!(
+        (want - got).abs() < 0.03,
+        "speeds {crossings:?}, marks {marks:?}"
+    );
+    // up: the higher frequency higher in the picture (smaller y), spaced as the frequencies
+    for (c, m) in crossings.iter().zip(&marks) {
+        for (d, n) in crossings.iter().zip(&marks) {
+            assert_eq!(c.1 > d.1, m.1 < n.1, "{crossings:?} {marks:?}");
+        }
+    }
+    let hz = |v: &[(f64, f64)]| (v[1].1 - v[0].1) / (v[2].1 - v[0].1);
+    assert!(
+        (hz(&crossings) - hz(&marks)).abs() < 0.03,
+        "{crossings:?} {marks:?}"
+    );
+    for (extra, says) in [
+        (vec!["--format", "png"], "--out"),
+        (vec!["--format", "svg"], "unknown format"),
+        (vec!["--speed", "5:1"], "--speed"),
+    ] {
+        let mut bad = args.to_vec();
+        bad.extend(extra);
+        let o = run(&bad);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{bad:?}: {}", stderr(&o));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

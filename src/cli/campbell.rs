@@ -1,5 +1,6 @@
 //! `campbell`: where each engine order crosses the damper's resonance (the Campbell diagram's
-//! numbers, `model::campbell`), against the engine's running range.
+//! numbers, `model::campbell`), against the engine's running range; `--format png` draws the
+//! diagram (`campbell_png`).
 
 use clap::Args;
 use serde_json::json;
@@ -33,6 +34,24 @@ pub struct CampbellArgs {
     pub solver: Option<String>,
     #[command(flatten)]
     pub mhb: MhbArgs,
+    /// The engine speeds the picture spans [rpm], MIN:MAX (default: from 0 to a quarter past
+    /// the last crossing or the running range).
+    #[arg(long, value_name = "MIN:MAX")]
+    pub speed: Option<String>,
+    /// json (the crossings) or png (the Campbell diagram; needs --out and a GPU adapter).
+    #[arg(long, default_value = "json")]
+    pub format: String,
+    /// PNG width in pixels.
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
+    pub width: u32,
+    /// PNG height in pixels.
+    #[arg(long, default_value_t = 640, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
+    pub height: u32,
+    /// PNG on a dark background.
+    #[arg(long)]
+    pub dark: bool,
     /// Write here (atomically) instead of to standard output.
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
@@ -54,6 +73,18 @@ fn range(text: &str, what: &str) -> Result<(f64, f64), CliError> {
     Ok((a, b))
 }
 
+/// The design as the picture's title names it: the preset (or the paper's data) and `--set`.
+fn label(p: &ParamArgs) -> String {
+    let mut s = match &p.preset {
+        Some(name) => format!("preset {name}"),
+        None => "the paper's data".into(),
+    };
+    for a in p.set.iter().chain(&p.backbone).chain(&p.coupling) {
+        s.push_str(&format!(", {a}"));
+    }
+    s
+}
+
 pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
     let params = args.params.single()?;
     let (lo, hi) = match Band::parse_range(&args.band)? {
@@ -66,6 +97,30 @@ pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
         .as_deref()
         .map(|r| range(r, "--running"))
         .transpose()?;
+    let speed = args
+        .speed
+        .as_deref()
+        .map(|r| range(r, "--speed"))
+        .transpose()?;
+    // the picture's inputs and a GPU before any work
+    let gpu = match args.format.as_str() {
+        "json" => None,
+        "png" => {
+            if args.out.is_none() {
+                return Err(CliError::Input("--format png needs --out FILE".into()));
+            }
+            Some(super::map_png::prepare_picture(
+                (args.width, args.height),
+                "a Campbell diagram",
+                "the Campbell diagram",
+            )?)
+        }
+        f => {
+            return Err(CliError::Input(format!(
+                "unknown format '{f}' (allowed: json, png)"
+            )));
+        }
+    };
     let solver = SolverSpec {
         kind: args.solver.as_deref().map(Solver::parse).transpose()?,
         mhb: args.mhb.settings_for(args.solver.as_deref())?,
@@ -103,6 +158,20 @@ pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
         )));
     }
     let found = campbell::crossings(&params, &orders, &grid, &solver)?;
+    if let (Some(gpu), Some(out)) = (&gpu, &args.out) {
+        let pairs: Vec<(f64, Result<campbell::Crossing, String>)> = orders
+            .iter()
+            .map(|o| o.0)
+            .zip(found.iter().cloned())
+            .collect();
+        let d = super::campbell_png::Diagram {
+            orders: &pairs,
+            speed: speed.unwrap_or_else(|| super::campbell_png::default_speed(&pairs, running)),
+            running,
+            label: &label(&args.params),
+        };
+        return super::campbell_png::write(gpu, &d, (args.width, args.height), args.dark, out);
+    }
     let rows: Vec<serde_json::Value> = found
         .iter()
         .zip(&orders)

@@ -198,6 +198,22 @@ impl Painter {
 }
 
 /// A picture's ink and paper: light grey on near black, or near black on white.
+/// Checks a picture's size (480 to 8192 pixels across, 320 to 8192 down) and finds a GPU
+/// before any work; `kind` and `what` name the picture in the refusals.
+pub(super) fn prepare_picture(
+    (width, height): (u32, u32),
+    kind: &str,
+    what: &str,
+) -> Result<Gpu, CliError> {
+    if !(480..=8192).contains(&width) || !(320..=8192).contains(&height) {
+        return Err(CliError::Input(format!(
+            "image size {width}×{height}: {kind} needs 480 to 8192 pixels across and 320 to \
+             8192 down"
+        )));
+    }
+    Gpu::new().map_err(|e| CliError::Run(format!("cannot draw {what}: {e}")))
+}
+
 pub(super) fn inks(dark: bool) -> (Rgba, Rgba) {
     if dark {
         (

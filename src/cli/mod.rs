@@ -363,6 +363,7 @@
 
 mod bench;
 mod campbell;
+mod campbell_png;
 mod cluster_script;
 mod link;
 mod map;

@@ -22,13 +22,7 @@ const BOTTOM: u32 = 52;
 
 /// Checks the picture's size and finds a GPU before any work.
 pub fn prepare(width: u32, height: u32) -> Result<Gpu, CliError> {
-    if !(480..=8192).contains(&width) || !(320..=8192).contains(&height) {
-        return Err(CliError::Input(format!(
-            "image size {width}×{height}: a tolerance picture needs 480 to 8192 pixels across \
-             and 320 to 8192 down"
-        )));
-    }
-    Gpu::new().map_err(|e| CliError::Run(format!("cannot draw the study: {e}")))
+    super::map_png::prepare_picture((width, height), "a tolerance picture", "the study")
 }
 
 /// One panel: where it sits and what it says around its plot.
