@@ -977,3 +977,83 @@ fn campbell_draws_each_crossing_where_its_numbers_put_it() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The order map of a run-up puts order 2's resonance where the run's rows have it: across
+/// the order 2 band the brightest colour lies at the speed of the largest tracked a1, at the
+/// same share of the speed range as in the JSON; a run of one order is refused, as is a PNG
+/// without --out.
+#[test]
+fn the_order_map_draws_order_2_s_resonance_at_its_speed() {
+    let engine = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/engine-4cyl.toml");
+    let args = [
+        "runup", "--preset", "engine", "--from", "1000", "--to", "6000", "--rate", "300",
+        "--engine", engine,
+    ];
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    let rpm = |r: &Value| r["rpm"].as_f64().unwrap();
+    let (lo, hi) = (rpm(&rows[0]), rpm(&rows[rows.len() - 1]));
+    let top = rows
+        .iter()
+        .max_by(|a, b| {
+            a["a1"]
+                .as_f64()
+                .unwrap()
+                .total_cmp(&b["a1"].as_f64().unwrap())
+        })
+        .unwrap();
+    let want = (rpm(top) - lo) / (hi - lo);
+    let dir = scratch("order-map");
+    let out = dir.join("orders.png");
+    let mut png = args.to_vec();
+    png.extend(["--format", "png", "--width", "800", "--height", "360"]);
+    png.extend(["--out", out.to_str().unwrap()]);
+    let o = run(&png);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = damper_explorer::render::read_png(&out).unwrap();
+    assert_eq!((img.width, img.height), (800, 360));
+    // a row through the bottom band (order 2, the first): the frame's edges are the ink's grey,
+    // the brightest viridis colour (yellow: red and green high, blue low) is the peak
+    let y = (0.8 * f64::from(img.height)) as u32;
+    let px = |x: u32| img.pixel(x, y).unwrap();
+    let grey = |p: [u8; 4]| p[0] < 90 && p[0].abs_diff(p[1]) < 12 && p[1].abs_diff(p[2]) < 12;
+    let edges: Vec<u32> = (0..img.width).filter(|&x| grey(px(x))).collect();
+    let (left, right) = (f64::from(edges[0]), f64::from(*edges.last().unwrap()));
+    let bright = |p: [u8; 4]| f64::from(p[0]) + f64::from(p[1]) - f64::from(p[2]);
+    let peak = (edges[0] + 1..*edges.last().unwrap())
+        .max_by(|&a, &b| bright(px(a)).total_cmp(&bright(px(b))))
+        .unwrap();
+    let got = (f64::from(peak) - left) / (right - left);
+    assert!(
+        (got - want).abs() < 0.03,
+        "the peak at {got:.3} of the range in the picture, {want:.3} in the rows"
+    );
+    let single = [
+        "runup",
+        "--preset",
+        "engine",
+        "--from",
+        "1000",
+        "--to",
+        "2000",
+        "--rate",
+        "500",
+        "--order",
+        "2",
+        "--format",
+        "png",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let o = run(&single);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("two or more orders"), "{}", stderr(&o));
+    let mut no_out = args.to_vec();
+    no_out.extend(["--format", "png"]);
+    let o = run(&no_out);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--out"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}

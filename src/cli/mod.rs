@@ -373,6 +373,7 @@ mod objectives;
 mod optimize;
 mod render;
 mod runup;
+mod runup_png;
 mod simulate;
 mod study_args;
 mod sweep_cmd;

@@ -1,5 +1,6 @@
 //! `runup`: the engine run up (or coasted down) through a speed range at a constant rate, the
-//! response order-tracked, beside the steady state of the same range.
+//! response order-tracked, beside the steady state of the same range; `--format png` draws an
+//! `--engine` run's order map (`runup_png`).
 
 use clap::Args;
 use serde_json::json;
@@ -61,10 +62,22 @@ pub struct RunUpArgs {
     #[arg(long, default_value_t = crate::model::time_domain::MAX_STEPS, allow_negative_numbers = true,
           value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1_000..=10_000_000_000))]
     pub max_steps: usize,
-    /// json (the run, its rows and a summary against the steady state) or csv (the rows; the
-    /// summary on stderr).
+    /// json (the run, its rows and a summary against the steady state), csv (the rows; the
+    /// summary on stderr) or png (the order map of an --engine run: speed across, the orders
+    /// down, colour each order's a1; needs --out and a GPU adapter).
     #[arg(long, default_value = "json")]
     pub format: String,
+    /// PNG width in pixels.
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
+    pub width: u32,
+    /// PNG height in pixels.
+    #[arg(long, default_value_t = 420, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
+    pub height: u32,
+    /// PNG on a dark background.
+    #[arg(long)]
+    pub dark: bool,
     /// Write here (atomically) instead of to standard output.
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
@@ -169,7 +182,14 @@ fn summary_json(s: &RunUpSummary, steady: &Option<(f64, f64, String)>) -> serde_
 }
 
 pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
-    let format = Format::parse(&args.format)?;
+    let picture = args.format == "png";
+    if picture && args.out.is_none() {
+        return Err(CliError::Input("--format png needs --out FILE".into()));
+    }
+    let format = match picture {
+        true => Format::Json,
+        false => Format::parse(&args.format)?,
+    };
     let start = match args.start.as_str() {
         "settled" => RunStart::Settled,
         "rest" => RunStart::Rest,
@@ -209,6 +229,9 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
     }
     spec.max_steps = args.max_steps;
     spec.validate()?;
+    if picture {
+        return order_map(args, &params, &spec);
+    }
     // the steady state first: it refuses what the model refuses, before the run's work
     let steady = steady_peak(&params, &spec)?;
     let mut out = Output::open(args.out.as_deref())?;
@@ -318,4 +341,60 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
         Format::Csv => eprintln!("runup: {s}"),
     }
     out.finish()
+}
+
+/// `--format png`: the run's order map, every tracked row kept (one per revolution: at most
+/// 10⁶ rows of a few orders).
+fn order_map(args: &RunUpArgs, params: &DamperParams, spec: &RunUpSpec) -> Result<(), CliError> {
+    let orders: Vec<f64> = spec.excitation.as_slice().iter().map(|o| o.order).collect();
+    if orders.len() < 2 {
+        return Err(CliError::Input(
+            "--format png draws the order map: it needs --engine FILE with two or more orders"
+                .into(),
+        ));
+    }
+    let gpu = super::map_png::prepare_picture(
+        (args.width, args.height),
+        "an order map",
+        "the order map",
+    )?;
+    let progress = super::study_args::Progress::new("runup");
+    let expected = ((spec.revolutions() - spec.window_revs as f64) * spec.rows_per_rev as f64)
+        .max(1.0) as usize;
+    let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
+    let cancel = AtomicBool::new(false);
+    let summary = runup::run_up(params, spec, &cancel, |r| {
+        rows.push((
+            r.rpm,
+            r.orders[..orders.len()].iter().map(|o| o[0]).collect(),
+        ));
+        progress.update(rows.len().min(expected), expected);
+        ControlFlow::Continue(())
+    })?;
+    progress.finish();
+    if rows.len() < 2 {
+        return Err(CliError::Run(format!(
+            "the run tracked {} rows: nothing to draw{}",
+            rows.len(),
+            summary.stopped.map_or(String::new(), |w| format!(" ({w})"))
+        )));
+    }
+    let title = format!(
+        "Order map: {} {} to {} rpm at {} rpm/s",
+        if spec.from_rpm < spec.to_rpm {
+            "run-up"
+        } else {
+            "coast-down"
+        },
+        crate::model::short(spec.from_rpm),
+        crate::model::short(spec.to_rpm),
+        crate::model::short(spec.rate),
+    );
+    let m = super::runup_png::OrderMap {
+        rows: &rows,
+        orders: &orders,
+        title,
+    };
+    let out = args.out.as_deref().expect("checked above");
+    super::runup_png::write(&gpu, &m, (args.width, args.height), args.dark, out)
 }
