@@ -15,11 +15,12 @@
 //! branch, warm starts, the states without stability verdicts) on
 //! [`SCAN_POINTS`](crate::model::band_scan::SCAN_POINTS) log-spaced γ, with H chosen to ten
 //! times the tolerance, without the loop's resonant harmonic and with half the stick rule's
-//! harmonics (`TRACE_STICK_SHARE`): a trace only places the peaks. Each of its best local maxima, and both
-//! ends of the band, are solved again to the tolerance from the trace's solution, and the
-//! maxima climbed from there. Where one of them cannot be solved so, or the coarse trace has a
-//! γ without an answer or with several states, the band is traced again to the tolerance (the
-//! coarse H can miss a stick–slip motion the fine one finds).
+//! harmonics (`TRACE_STICK_SHARE`): a trace only places the peaks. Each of its best local
+//! maxima, and both ends of the band, are solved again to the tolerance from the trace's
+//! solution, and the maxima climbed from there. One that the tolerance cannot resolve, and a
+//! γ of the trace without an answer, are simulated (below); where that fails too, or the
+//! trace has a γ with several states, the band is traced again to the tolerance (the coarse H
+//! can miss a stick–slip motion the fine one finds).
 //!
 //! **The next parameter set.** A [`Warm`] keeps the peaks worth following: the next, nearby
 //! parameter set solves each from the neighbour's solution and climbs it again, a few Newton
@@ -65,8 +66,7 @@ use super::solve::{MhbSolver, Solution, UNMET, Verdict};
 use super::{Layout, Mhb};
 use crate::model::band_scan::scan_grid;
 use crate::model::grid::{GammaGrid, Point};
-use crate::model::params::Backbone;
-use crate::model::params::DamperParams;
+use crate::model::params::{Backbone, DamperParams};
 use crate::model::search::{brent_min, local_maxima};
 use crate::model::short;
 use crate::model::solver::first_harmonic_outline;
@@ -208,7 +208,9 @@ pub struct Found {
     pub point: Option<Point>,
     /// Most coexisting states the trace saw (1 where the peaks were followed).
     pub most_states: usize,
-    /// Some γ of the trace had no steady state (inherited where the peaks were followed).
+    /// Some γ of the trace had no steady state by either the balance or the simulation, or a
+    /// climb stopped short of what the tolerance resolves (inherited where the peaks were
+    /// followed).
     pub partial: bool,
     pub why: Option<String>,
     /// The band was traced although a neighbour was given: its peaks could not be followed.

@@ -152,7 +152,7 @@ impl SimResult {
         opts: &SimOptions,
     ) -> Result<super::steady::SteadyState, ModelError> {
         let d = params.derived()?;
-        let f = Friction::new(&d, params.backbone);
+        let f = Friction::of(params, &d);
         let omega = self.gamma * d.omega0;
         let mut st = super::steady::SteadyState::new(
             params,
