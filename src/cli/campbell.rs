@@ -60,17 +60,27 @@ pub struct CampbellArgs {
 /// Points of the band's curve a crossing is read off.
 const BAND_POINTS: usize = 400;
 
-fn range(text: &str, what: &str) -> Result<(f64, f64), CliError> {
-    let bad = || CliError::Input(format!("{what} '{text}' is not MIN:MAX with 0 < MIN < MAX"));
+/// MIN:MAX with `floor` ≤ MIN < MAX, both finite (`floor` 0 admitted where 0 is).
+fn range_from(text: &str, what: &str, zero: bool) -> Result<(f64, f64), CliError> {
+    let rule = if zero {
+        "0 ≤ MIN < MAX"
+    } else {
+        "0 < MIN < MAX"
+    };
+    let bad = || CliError::Input(format!("{what} '{text}' is not MIN:MAX with {rule}"));
     let (a, b) = text.split_once(':').ok_or_else(bad)?;
     let (a, b): (f64, f64) = (
         a.trim().parse().map_err(|_| bad())?,
         b.trim().parse().map_err(|_| bad())?,
     );
-    if !(a.is_finite() && b.is_finite() && a > 0.0 && a < b) {
+    if !(a.is_finite() && b.is_finite() && (a > 0.0 || (zero && a == 0.0)) && a < b) {
         return Err(bad());
     }
     Ok((a, b))
+}
+
+fn range(text: &str, what: &str) -> Result<(f64, f64), CliError> {
+    range_from(text, what, false)
 }
 
 /// The design as the picture's title names it: the preset (or the paper's data) and `--set`.
@@ -100,7 +110,7 @@ pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
     let speed = args
         .speed
         .as_deref()
-        .map(|r| range(r, "--speed"))
+        .map(|r| range_from(r, "--speed", true))
         .transpose()?;
     // the picture's inputs and a GPU before any work
     let gpu = match args.format.as_str() {
@@ -169,6 +179,7 @@ pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
             speed: speed.unwrap_or_else(|| super::campbell_png::default_speed(&pairs, running)),
             running,
             label: &label(&args.params),
+            solver: solver.resolve(&params).name(),
         };
         return super::campbell_png::write(gpu, &d, (args.width, args.height), args.dark, out);
     }

@@ -33,6 +33,8 @@ pub struct Diagram<'a> {
     pub speed: (f64, f64),
     pub running: Option<(f64, f64)>,
     pub label: &'a str,
+    /// The solver the resonance is found by.
+    pub solver: &'a str,
 }
 
 /// The speeds drawn where none are asked for: from 0 to a quarter past the last crossing or
@@ -132,8 +134,7 @@ pub fn write(
     let ink = colour(ink);
     let title = format!(
         "Campbell diagram: {} (resonance: the a1 peak by {})",
-        d.label,
-        crossings.first().map_or("the solver", |c| c.solver.name())
+        d.label, d.solver
     );
     let lines: Vec<String> = d
         .orders
@@ -150,7 +151,7 @@ pub fn write(
                     None => "",
                 }
             ),
-            Err(_) => format!("order {}: no crossing", crate::model::short(*order)),
+            Err(why) => format!("order {}: no crossing ({why})", crate::model::short(*order)),
         })
         .collect();
     let paint = |painter: &egui::Painter| {
