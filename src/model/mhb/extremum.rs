@@ -41,6 +41,8 @@
 //! `FOLLOW_RANGE` (Brent's method in ln γ, the stretch's ends included). Where a simulated
 //! value is the band's best, the answer is the simulation's state, flagged
 //! ([`Found::simulated`]) and not partial; only a stretch no run settles on stays partial.
+//! A band end the balance could not resolve is simulated at the next design of a chain
+//! without a cold solve there first (its `why` says so): 3.5 % of the 32 × 32 capped map.
 //! Before, such a cell read its value off whichever γ the balance converged at: 3.0 and 4.2
 //! in neighbouring cells of a column whose simulated values lie between 4.42 and 4.37. The √
 //! law is resolved everywhere and never simulated.
@@ -199,6 +201,10 @@ pub struct Warm {
     /// The trace it comes from had points without a steady state.
     partial: bool,
     why: Option<String>,
+    /// The band's ends (low, high) that the balance could not resolve and the simulation gave,
+    /// with the balance's reason: a neighbour simulates them without trying the balance again
+    /// (a cold solve that fails there costs up to 0.4 s).
+    unsolved_ends: [Option<String>; 2],
 }
 
 /// The answer for one parameter set.
@@ -606,12 +612,24 @@ fn follow(
     // rise, the answer was the interior peak, 0.167, unflagged). An end without a steady state
     // is simulated, from the end inwards; where no run settles only a trace can tell
     let mut sims = simulate_unresolved(mhb, figure, band, &mut peaks);
-    for end in [band.0, band.1] {
+    let mut unsolved_ends: [Option<String>; 2] = Default::default();
+    for (k, end) in [band.0, band.1].into_iter().enumerate() {
         let at_end = |g: f64| (g.ln() - end.ln()).abs() < 1e3 * CLIMB_TOL;
         if peaks.iter().any(|p| at_end(p.gamma)) || sims.iter().any(|s| at_end(s.gamma)) {
             continue;
         }
-        match best_solved(mhb, figure, end) {
+        let (solved, shown) = match &warm.unsolved_ends[k] {
+            Some(why) => (
+                Err(why.clone()),
+                format!("{why} (at a neighbouring design)"),
+            ),
+            None => {
+                let solved = best_solved(mhb, figure, end);
+                let shown = solved.as_ref().err().cloned().unwrap_or_default();
+                (solved, shown)
+            }
+        };
+        match solved {
             Ok(p) => peaks.push(p),
             Err(why) => {
                 let inward = if end == band.0 {
@@ -619,14 +637,19 @@ fn follow(
                 } else {
                     (end * (-FOLLOW_RANGE).exp()).max(band.0)
                 };
-                sims.push(mhb.simulated_peak(figure, end, inward, &why)?);
+                sims.push(mhb.simulated_peak(figure, end, inward, &shown)?);
+                unsolved_ends[k] = Some(why);
             }
         }
     }
     if peaks.is_empty() && sims.is_empty() {
         return None;
     }
-    Some(answer(mhb, peaks, sims, 1, warm.partial, warm.why.clone()))
+    let mut found = answer(mhb, peaks, sims, 1, warm.partial, warm.why.clone());
+    if let Some(w) = &mut found.warm {
+        w.unsolved_ends = unsolved_ends;
+    }
+    Some(found)
 }
 
 /// The solution at γ, solved afresh, with the best finite figure, as an unclimbed peak; why
@@ -753,6 +776,7 @@ fn trace_with(
     let n = gammas.len();
     let mut peaks: Vec<Peak> = Vec::new();
     let mut sims: Vec<Simulated> = Vec::new();
+    let mut unsolved_ends: [Option<String>; 2] = Default::default();
     let maxima = local_maxima(&values, CLIMBED);
     // the coarse trace's choice of H can miss a rise to the band's end that the tolerance
     // shows (with the cap, a1 of 4.47 at γ = 0.05 where the coarse trace said less than the
@@ -774,6 +798,7 @@ fn trace_with(
                 mhb.simulated(figure, gammas[i], why)
             }
         };
+        let end = [0, n - 1].iter().position(|&e| e == i);
         let Some((v, s)) = best[i] else {
             // the grid point's own run stands where its bracket's search settles nowhere
             if let Some(sim) = &sim_at[i] {
@@ -783,6 +808,9 @@ fn trace_with(
                     None
                 };
                 sims.push(found.unwrap_or_else(|| sim.clone()));
+                if let Some(k) = end {
+                    unsolved_ends[k] = Some(sim.why.clone());
+                }
             }
             continue;
         };
@@ -795,6 +823,9 @@ fn trace_with(
                 Err(e) => {
                     let why = format!("at γ = {}: multi-harmonic balance: {e}", short(gammas[i]));
                     sims.push(simulate_here(&why)?);
+                    if let Some(k) = end {
+                        unsolved_ends[k] = Some(why);
+                    }
                     continue;
                 }
             }
@@ -819,7 +850,11 @@ fn trace_with(
         }
     }
     sims.extend(simulate_unresolved(mhb, figure, band, &mut peaks));
-    Some(answer(mhb, peaks, sims, most_states, partial, why))
+    let mut found = answer(mhb, peaks, sims, most_states, partial, why);
+    if let Some(w) = &mut found.warm {
+        w.unsolved_ends = unsolved_ends;
+    }
+    Some(found)
 }
 
 /// The answer from the peaks and the simulated stretches: the best one's state (Hill's verdict
@@ -876,6 +911,7 @@ fn answer(
         peaks,
         partial,
         why: why.clone(),
+        unsolved_ends: Default::default(),
     });
     Found {
         point,
