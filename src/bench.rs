@@ -49,8 +49,9 @@
 //! - `map_mhb_32` (peak a1 over γ ∈ [0.05, 5] on 32 × 32 p ∈ [2·10⁴, 2·10⁵] × C ∈ [0.3, 3],
 //!   capped, mhb, both cores): 13.7–13.9 s against 23.1–23.2 s for the build before the
 //!   simulation's fallback and the trace's looser rules (two `bench` runs of each, interleaved,
-//!   2026-12-24, load 2 from the bench itself); 10 s. (22.9–23.7 s against 38.6 s for the
-//!   build before that, 2026-12-23.)
+//!   2026-12-24, load 2 from the bench itself); 13.44–13.47 s against 13.92–13.98 s once a
+//!   chain simulates a band end its neighbour could not resolve (the same way); 10 s.
+//!   (22.9–23.7 s against 38.6 s for the build before that, 2026-12-23.)
 //! - `mhb_continuation` (paper's data, 500 γ over 0.05–5, H per point, both cores): 87 ms (85–89,
 //!   three runs interleaved with the build without error estimates: 63–67 ms); 100 ms.
 //! - `ui_frame_design_1600x1000` (the Design view, p dragged, no map computing): 15.4 ms (load
