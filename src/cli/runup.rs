@@ -272,8 +272,7 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
     let mut rows = 0usize;
     // a long run (a large --max-steps, a slow ramp) shows how far it is, as map does
     let progress = super::study_args::Progress::new("runup");
-    let expected = ((spec.revolutions() - spec.window_revs as f64) * spec.rows_per_rev as f64)
-        .max(1.0) as usize;
+    let expected = expected_rows(&spec);
     let cancel = AtomicBool::new(false);
     let summary = runup::run_up(&params, &spec, &cancel, |r| {
         let line = match format {
@@ -343,8 +342,16 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
     out.finish()
 }
 
-/// `--format png`: the run's order map, every tracked row kept (one per revolution: at most
-/// 10⁶ rows of a few orders).
+/// About how many rows a run tracks, for its progress.
+fn expected_rows(spec: &RunUpSpec) -> usize {
+    ((spec.revolutions() - spec.window_revs as f64) * spec.rows_per_rev as f64).max(1.0) as usize
+}
+
+/// Rows an order map keeps at most: every k-th of a longer run (and the last), many times the
+/// picture's columns, so a run of 10⁶ revolutions at 64 rows each stays a few MB.
+const MAP_ROWS: usize = 20_000;
+
+/// `--format png`: the run's order map.
 fn order_map(args: &RunUpArgs, params: &DamperParams, spec: &RunUpSpec) -> Result<(), CliError> {
     let orders: Vec<f64> = spec.excitation.as_slice().iter().map(|o| o.order).collect();
     if orders.len() < 2 {
@@ -359,18 +366,26 @@ fn order_map(args: &RunUpArgs, params: &DamperParams, spec: &RunUpSpec) -> Resul
         "the order map",
     )?;
     let progress = super::study_args::Progress::new("runup");
-    let expected = ((spec.revolutions() - spec.window_revs as f64) * spec.rows_per_rev as f64)
-        .max(1.0) as usize;
+    let expected = expected_rows(spec);
+    let stride = expected.div_ceil(MAP_ROWS).max(1);
     let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
+    let (mut seen, mut last) = (0usize, None);
     let cancel = AtomicBool::new(false);
     let summary = runup::run_up(params, spec, &cancel, |r| {
-        rows.push((
+        let row = (
             r.rpm,
             r.orders[..orders.len()].iter().map(|o| o[0]).collect(),
-        ));
-        progress.update(rows.len().min(expected), expected);
+        );
+        if seen % stride == 0 {
+            rows.push(row);
+        } else {
+            last = Some(row);
+        }
+        seen += 1;
+        progress.update(seen.min(expected), expected);
         ControlFlow::Continue(())
     })?;
+    rows.extend(last.filter(|_| (seen - 1) % stride != 0));
     progress.finish();
     if rows.len() < 2 {
         return Err(CliError::Run(format!(
