@@ -35,11 +35,12 @@
 //! **Where the balance cannot resolve the band.** With the cap, stick–slip near the band's low
 //! end can need more harmonics than allowed (p ≈ 8·10⁴ N/m², γ 0.05–0.06: a1's harmonics fall
 //! off as about k⁻²·⁵, and 81 do not settle a1 to the tolerance). There the figure is taken
-//! from the simulation from rest (bounded: `SIM_PERIODS`, `SIM_STEPS`; such a run settles in
-//! 10–35 periods, a few milliseconds): at a trace's γ without an answer, and over the stretch
-//! a climb could not resolve, beyond its last resolved point toward the band's end or
-//! `FOLLOW_RANGE` (Brent's method in ln γ, the stretch's ends included). Where a simulated
-//! value is the band's best, the answer is the simulation's state, flagged
+//! from the simulation from rest (bounded: `SIM_PERIODS`, `SIM_STEPS`, and no more runs in a
+//! band once `SIM_FAILURES` have not settled; such a run settles in 10–35 periods, a few
+//! milliseconds, 150–270 with a thousandth of the oil): at a trace's γ without an answer, and
+//! over the stretch a climb could not resolve, beyond its last resolved point toward the
+//! band's end or `FOLLOW_RANGE` (Brent's method in ln γ, the stretch's ends included). Where a
+//! simulated value is the band's best, the answer is the simulation's state, flagged
 //! ([`Found::simulated`]) and not partial; only a stretch no run settles on stays partial.
 //! A band end the balance could not resolve is simulated at the next design of a chain
 //! without a cold solve there first (its `why` says so): 3.5 % of the 32 × 32 capped map.
@@ -153,6 +154,17 @@ struct Simulated {
     why: String,
 }
 
+/// The simulation's share of one band figure: a run that does not settle is the dear one (up
+/// to `SIM_STEPS`, about 0.7 s), so after `SIM_FAILURES` of them the band runs no more and
+/// what is left unresolved stays partial.
+#[derive(Default)]
+struct SimBudget {
+    failures: std::cell::Cell<usize>,
+}
+
+/// Runs that did not settle after which a band figure simulates no more.
+const SIM_FAILURES: usize = 2;
+
 /// The climbs that stopped short of γ the tolerance resolves, carried on by the simulation over
 /// the stretch beyond: toward the γ not resolved, to the band's end or `FOLLOW_RANGE` in ln γ,
 /// whichever is nearer. A stretch whose simulated figure still rises at a far end short of the
@@ -162,6 +174,7 @@ fn simulate_unresolved(
     figure: Figure<'_>,
     band: (f64, f64),
     peaks: &mut [Peak],
+    budget: &SimBudget,
 ) -> Vec<Simulated> {
     let mut out = Vec::new();
     for p in peaks.iter_mut() {
@@ -173,7 +186,7 @@ fn simulate_unresolved(
         } else {
             (p.gamma * FOLLOW_RANGE.exp()).min(band.1)
         };
-        let Some(sim) = mhb.simulated_peak(figure, p.gamma, far, why) else {
+        let Some(sim) = mhb.simulated_peak(figure, p.gamma, far, why, budget) else {
             continue;
         };
         let at_far = (sim.gamma.ln() - far.ln()).abs() < 2.0 * SIM_PEAK_TOL;
@@ -256,8 +269,14 @@ impl Mhb {
     /// The figure by a bounded simulation from rest at γ, where the motion has no answer by
     /// multi-harmonic balance (`why`); the cap only, whose stick–slip corners are what the
     /// harmonics resolve slowly. `None` where the run does not settle.
-    fn simulated(&self, figure: Figure<'_>, gamma: f64, why: &str) -> Option<Simulated> {
-        if self.friction.backbone != Backbone::Capped {
+    fn simulated(
+        &self,
+        figure: Figure<'_>,
+        gamma: f64,
+        why: &str,
+        budget: &SimBudget,
+    ) -> Option<Simulated> {
+        if self.friction.backbone != Backbone::Capped || budget.failures.get() >= SIM_FAILURES {
             return None;
         }
         let opts = SimOptions {
@@ -266,10 +285,11 @@ impl Mhb {
             ..SimOptions::default()
         };
         let never = std::sync::atomic::AtomicBool::new(false);
-        let run = simulate(&self.params, gamma, &opts, &never).ok()?;
-        if !run.converged {
+        let run = simulate(&self.params, gamma, &opts, &never).ok();
+        let Some(run) = run.filter(|r| r.converged) else {
+            budget.failures.set(budget.failures.get() + 1);
             return None;
-        }
+        };
         let state = run.steady_state(&self.params, &opts).ok()?;
         let value = figure.of_state(&state);
         (value.is_finite() && state.is_finite()).then(|| Simulated {
@@ -282,7 +302,14 @@ impl Mhb {
 
     /// The simulated figure's largest value on the stretch between γ `a` and `b`, both ends
     /// included (Brent's method in ln γ between them); `None` where no run settles.
-    fn simulated_peak(&self, figure: Figure<'_>, a: f64, b: f64, why: &str) -> Option<Simulated> {
+    fn simulated_peak(
+        &self,
+        figure: Figure<'_>,
+        a: f64,
+        b: f64,
+        why: &str,
+        budget: &SimBudget,
+    ) -> Option<Simulated> {
         let mut best: Option<Simulated> = None;
         let mut keep = |s: Option<Simulated>| match s {
             Some(s) => {
@@ -294,11 +321,11 @@ impl Mhb {
             }
             None => f64::NAN,
         };
-        keep(self.simulated(figure, a, why));
+        keep(self.simulated(figure, a, why, budget));
         if (a.ln() - b.ln()).abs() > SIM_PEAK_TOL {
-            keep(self.simulated(figure, b, why));
+            keep(self.simulated(figure, b, why, budget));
             brent_min(
-                |x| keep(self.simulated(figure, x.exp(), why)),
+                |x| keep(self.simulated(figure, x.exp(), why, budget)),
                 a.ln(),
                 b.ln(),
                 0.0,
@@ -551,15 +578,16 @@ pub fn band_peaks(
     warm: Option<&Warm>,
 ) -> Found {
     let mhb = &solver.mhb;
+    let budget = SimBudget::default();
     if let Some(w) = warm
         && let Some(o) = outline(&mhb.params, figure, &scan_grid(min, max))
         && o.most_states <= 1
         && !o.partial
-        && let Some(found) = follow(mhb, figure, (min, max), w, &o)
+        && let Some(found) = follow(mhb, figure, (min, max), w, &o, &budget)
     {
         return found;
     }
-    let mut found = trace(solver, figure, (min, max));
+    let mut found = trace(solver, figure, (min, max), &budget);
     found.retraced = warm.is_some();
     found
 }
@@ -573,6 +601,7 @@ fn follow(
     band: (f64, f64),
     warm: &Warm,
     outline: &Outline,
+    budget: &SimBudget,
 ) -> Option<Found> {
     let omega0 = mhb.derived.omega0;
     let near = |g: f64| {
@@ -611,7 +640,7 @@ fn follow(
     // 2.47 at γ = 0.05 where the first harmonic says 0.074; followed from a cell without that
     // rise, the answer was the interior peak, 0.167, unflagged). An end without a steady state
     // is simulated, from the end inwards; where no run settles only a trace can tell
-    let mut sims = simulate_unresolved(mhb, figure, band, &mut peaks);
+    let mut sims = simulate_unresolved(mhb, figure, band, &mut peaks, budget);
     let mut unsolved_ends: [Option<String>; 2] = Default::default();
     for (k, end) in [band.0, band.1].into_iter().enumerate() {
         let at_end = |g: f64| (g.ln() - end.ln()).abs() < 1e3 * CLIMB_TOL;
@@ -637,7 +666,7 @@ fn follow(
                 } else {
                     (end * (-FOLLOW_RANGE).exp()).max(band.0)
                 };
-                sims.push(mhb.simulated_peak(figure, end, inward, &shown)?);
+                sims.push(mhb.simulated_peak(figure, end, inward, &shown, budget)?);
                 unsolved_ends[k] = Some(why);
             }
         }
@@ -693,10 +722,10 @@ fn coarse_of(solver: &MhbSolver) -> Option<MhbSolver> {
 /// again to the tolerance (a stick–slip point the coarse trace misses: with the cap at
 /// p = 8.2·10⁴ N/m², C = 0.40 N m s, a1 of 4.47 at γ = 0.05, as the simulation says, only the
 /// fine trace reaches; the coarse one gave the interior peak, 0.239).
-fn trace(solver: &MhbSolver, figure: Figure<'_>, band: (f64, f64)) -> Found {
+fn trace(solver: &MhbSolver, figure: Figure<'_>, band: (f64, f64), budget: &SimBudget) -> Found {
     coarse_of(solver)
-        .and_then(|coarse| trace_with(solver, Some(&coarse), figure, band))
-        .or_else(|| trace_with(solver, None, figure, band))
+        .and_then(|coarse| trace_with(solver, Some(&coarse), figure, band, budget))
+        .or_else(|| trace_with(solver, None, figure, band, budget))
         .unwrap_or(Found {
             point: None,
             most_states: 0,
@@ -715,6 +744,7 @@ fn trace_with(
     coarse: Option<&MhbSolver>,
     figure: Figure<'_>,
     band: (f64, f64),
+    budget: &SimBudget,
 ) -> Option<Found> {
     let mhb = &solver.mhb;
     let omega0 = mhb.derived.omega0;
@@ -747,7 +777,7 @@ fn trace_with(
                 return None;
             }
             let why = p.why.as_deref().unwrap_or("no steady state");
-            mhb.simulated(figure, g, &format!("at γ = {}: {why}", short(g)))
+            mhb.simulated(figure, g, &format!("at γ = {}: {why}", short(g)), budget)
         })
         .collect();
     let values: Vec<Option<f64>> = best
@@ -793,9 +823,9 @@ fn trace_with(
         // a maximum or an end the balance cannot resolve: the simulation's, on its bracket
         let simulate_here = |why: &str| {
             if climbed {
-                mhb.simulated_peak(figure, bracket.0, bracket.1, why)
+                mhb.simulated_peak(figure, bracket.0, bracket.1, why, budget)
             } else {
-                mhb.simulated(figure, gammas[i], why)
+                mhb.simulated(figure, gammas[i], why, budget)
             }
         };
         let end = [0, n - 1].iter().position(|&e| e == i);
@@ -849,7 +879,7 @@ fn trace_with(
             _ => peaks.push(stands),
         }
     }
-    sims.extend(simulate_unresolved(mhb, figure, band, &mut peaks));
+    sims.extend(simulate_unresolved(mhb, figure, band, &mut peaks, budget));
     let mut found = answer(mhb, peaks, sims, most_states, partial, why);
     if let Some(w) = &mut found.warm {
         w.unsolved_ends = unsolved_ends;
@@ -921,5 +951,37 @@ fn answer(
         retraced: false,
         simulated,
         warm,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::mhb::MhbSettings;
+
+    /// A band figure runs no more simulations once `SIM_FAILURES` runs did not settle: the same
+    /// point a fresh budget simulates is refused at once by a spent one.
+    #[test]
+    fn a_spent_simulation_budget_runs_no_more() {
+        let params = DamperParams {
+            p: 8.203e4,
+            c: 0.7318,
+            backbone: Backbone::Capped,
+            ..Default::default()
+        };
+        let mhb = Mhb::new(&params, MhbSettings::default()).unwrap();
+        let fresh = SimBudget::default();
+        let sim = mhb.simulated(Figure::Twist(0), 0.05, "why", &fresh);
+        assert!(
+            sim.is_some_and(|s| s.value > 4.0),
+            "the stick–slip point simulates"
+        );
+        assert_eq!(fresh.failures.get(), 0);
+        let spent = SimBudget::default();
+        spent.failures.set(SIM_FAILURES);
+        assert!(
+            mhb.simulated(Figure::Twist(0), 0.05, "why", &spent)
+                .is_none()
+        );
     }
 }
