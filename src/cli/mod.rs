@@ -351,12 +351,20 @@
 //!   10⁵ points of the paper's data 12.6 s, by `hb` or the closed form 3.1–3.2 s (the output's
 //!   formatting); the cap with Mm = 30 N m, 2 000 points 3.3 s, so about 30 min at 10⁶.
 //! - `map`: a band study a cell (a trace of the band by the cell's solver): 8 × 8 cells with
-//!   the cap by `hb` 0.64 s; 32 × 32 by multi-harmonic balance 46 s (`bench`'s `map_mhb_32`),
-//!   so about 3 h at 512 × 512, with progress, and shards to spread it (`cluster-script`).
+//!   the cap by `hb` 0.64 s; 32 × 32 by multi-harmonic balance 27 s on one thread (`bench`'s
+//!   `map_mhb_32`), a 512 × 512 one about 1.7 h (a shard of 256: 23.6 s), with progress, and
+//!   shards to spread it (`cluster-script`).
 //! - `optimize`: the scan's points and the refinement, each a band study or a point:
 //!   work-discs at γ = 0.3 with the cap 0.05 s by default, 1.0 s with `--scan 100000 --solver
 //!   hb`; a band study with the cap and a mean torque is dear: peak-a1 over Mm = 1…2 N m with
 //!   `--scan 3` takes 15.4 s, about 5 s a scan point, with progress.
+//! - `tolerance`: one band or point study a sample (× (keys + 2) with `--indices`), at most
+//!   65 536 samples: 256 samples of work-discs at one γ with four spreads 0.5 s; 1 024 of peak
+//!   a1 over the band with the cap about 70 s (35.5 s on both cores, `bench`'s
+//!   `tolerance_1024`), 64 times that at 65 536, with progress and shards.
+//! - `runup`: at most 10⁶ revolutions and the step budget: the bench's 50 s run-up 0.26 s, at
+//!   most about 3 s (`--max-steps`); `--rows-per-rev 64` tracks 64 times the rows (18.7 s for
+//!   that run; its order map keeps at most 20 000 of them).
 //! - `render`: the state's curves (`app::solve::expected_seconds` estimates them first and a
 //!   solve over 5 s is announced, then shown by a progress bar): the paper's data 0.2 s; 12
 //!   curves of 20 000 points with the cap and Mm = 10 N m, the largest the state accepts, 188 s.

@@ -19,6 +19,20 @@
 //!
 //! Bounded as the steady simulation is: a step budget for the whole run (`max_steps`), and at
 //! most [`MAX_REVOLUTIONS`] revolutions, checked before any work.
+//!
+//! What a run-up shows (the `engine` preset, order 2 through 1 000–6 000 rpm, the default
+//! windows of 1 to 3 revolutions; the run's peak against the steady peak of multi-harmonic
+//! balance, 0.4325 at 2 966 rpm; 2026-12-24):
+//!
+//! | rate (rpm/s) | run-up: peak / steady, shift | coast-down: peak / steady, shift |
+//! |---|---|---|
+//! | 100 | 0.9992, +2 rpm | 1.0001, −3 rpm |
+//! | 1 000 | 0.995, +11 rpm | 1.004, −16 rpm |
+//! | 3 000 | 0.984, +51 rpm | 1.011, −58 rpm |
+//! | 10 000 | 0.932, +198 rpm | 1.028, −175 rpm |
+//!
+//! The softening loop carries a falling sweep up its bent peak, so a coast-down peaks above the
+//! steady state; windows of 8 revolutions smooth fast ramps further (10 000 rpm/s: 0.81, 0.90).
 
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
