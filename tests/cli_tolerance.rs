@@ -214,6 +214,19 @@ fn bad_input_is_refused_by_name_before_any_work() {
         ),
         (vec!["--spread", "mu=normal:5%", "--shard", "1/2"], "--out"),
         (
+            vec![
+                "--spread",
+                "mu=normal:5%",
+                "--shard",
+                "1/2",
+                "--out",
+                "/tmp/never-written.json",
+                "--checkpoint-every",
+                "1e30",
+            ],
+            "--checkpoint-every 1e30",
+        ),
+        (
             vec!["--spread", "mu=normal:5%", "--subject-to", "peak-a1<=2"],
             "--limit",
         ),

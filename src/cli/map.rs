@@ -120,6 +120,17 @@ pub fn spec_of(args: &MapArgs) -> Result<MapSpec, CliError> {
     Ok(MapSpec::new(x, y, study, base)?)
 }
 
+/// `--checkpoint-every`'s seconds as an interval: 0 to a day (a part rewritten at least daily).
+pub(super) fn checkpoint_interval(seconds: f64) -> Result<Duration, CliError> {
+    if !(0.0..=86_400.0).contains(&seconds) {
+        return Err(CliError::Input(format!(
+            "--checkpoint-every {}: give seconds between 0 and 86400",
+            crate::model::short(seconds)
+        )));
+    }
+    Ok(Duration::from_secs_f64(seconds))
+}
+
 pub fn run(args: &MapArgs) -> Result<(), CliError> {
     let format = MapFormat::parse(&args.format)?;
     let spec = spec_of(args)?;
@@ -141,12 +152,7 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
             shard.k, shard.n
         )));
     }
-    if !(0.0..=86_400.0).contains(&args.checkpoint_every) {
-        return Err(CliError::Input(format!(
-            "--checkpoint-every {}: give seconds between 0 and 86400",
-            args.checkpoint_every
-        )));
-    }
+    let every = checkpoint_interval(args.checkpoint_every)?;
     if args.resume && (shard.is_whole() || args.out.is_none()) {
         return Err(CliError::Input(
             "--resume goes with --shard K/N and --out PART.json: the part it resumes".into(),
@@ -177,10 +183,7 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
     let checkpoint = (!shard.is_whole())
         .then_some(args.out.as_ref())
         .flatten()
-        .map(|out| {
-            let every = Duration::from_secs_f64(args.checkpoint_every);
-            Checkpoint::new(out, every, &spec, shard, from.as_ref(), &command)
-        });
+        .map(|out| Checkpoint::new(out, every, &spec, shard, from.as_ref(), &command));
     let progress = Progress::new("map");
     let control = Control::default();
     let update = |done, total| progress.update(done, total);

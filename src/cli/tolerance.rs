@@ -169,11 +169,7 @@ pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
             "--resume goes with --shard K/N and --out PART.json: the part it resumes".into(),
         ));
     }
-    if !(args.checkpoint_every.is_finite() && args.checkpoint_every >= 0.0) {
-        return Err(CliError::Input(
-            "--checkpoint-every: give a number of seconds, 0 or more".into(),
-        ));
-    }
+    let every = super::map::checkpoint_interval(args.checkpoint_every)?;
     let from = match (args.resume, shard, &args.out) {
         (true, Some(s), Some(out)) => resumed(out, &spec, s)?,
         _ => None,
@@ -184,7 +180,6 @@ pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
     let never = AtomicBool::new(false);
     let progress = Progress::new("tolerance");
     // a shard's part rewritten as it goes: one stopped at any moment loses its last batch
-    let every = std::time::Duration::from_secs_f64(args.checkpoint_every);
     let mut last = std::time::Instant::now();
     let mut checkpoint_error: Option<CliError> = None;
     let mut checkpoint = |r: &tolerance::ToleranceResult| {
