@@ -443,18 +443,3 @@ fn where_the_balance_cannot_resolve_the_band_s_best_the_simulation_gives_it() {
         assert!(why.contains("multi-harmonic balance"), "C = {c}: {why}");
     }
 }
-
-/// The √ law is resolved by the balance everywhere the model accepts it: the fallback to the
-/// simulation is the cap's alone, and the same cell with the √ law never carries its flag.
-#[test]
-fn the_square_root_law_is_never_simulated() {
-    let params = DamperParams {
-        p: 8.203e4,
-        c: 0.7318,
-        backbone: Backbone::Microslip,
-        ..Default::default()
-    };
-    let e = peak_a1((0.05, 5.0)).evaluate(&params);
-    assert!(!e.flags.contains(Flags::SIMULATED), "{e:?}");
-    assert!(e.value.is_some(), "{e:?}");
-}

@@ -340,15 +340,12 @@ impl Labels<'_> {
                 "dimmed: outside {}",
                 spec.study.limits.texts().join(", ")
             ));
-            seen.0 &= !Flags::INFEASIBLE.0;
         }
         // simulated cells are not doubtful: said, not hatched
-        let simulated = seen.contains(Flags::SIMULATED);
-        seen.0 &= !Flags::SIMULATED.0;
-        if !seen.is_empty() {
-            notes.push(format!("hatched: {}", seen.names().join(", ")));
+        if seen.doubtful() {
+            notes.push(format!("hatched: {}", seen.doubts().names().join(", ")));
         }
-        if simulated {
+        if seen.contains(Flags::SIMULATED) {
             notes.push("some cells by the simulation (flag simulated)".into());
         }
         let at = |k: usize| {

@@ -172,10 +172,15 @@ impl Flags {
         self.0 == 0
     }
 
-    /// Whether a flag says the value may not be what it seems: any but breaking a limit and
+    /// The flags that say the value may not be what it seems: all but breaking a limit and
     /// being the simulation's (the reference's, so no doubt on the value).
+    pub fn doubts(self) -> Flags {
+        Flags(self.0 & !(Flags::INFEASIBLE.0 | Flags::SIMULATED.0))
+    }
+
+    /// Whether any flag says the value may not be what it seems ([`Flags::doubts`]).
     pub fn doubtful(self) -> bool {
-        self.0 & !(Flags::INFEASIBLE.0 | Flags::SIMULATED.0) != 0
+        !self.doubts().is_empty()
     }
 
     /// The names of the flags set.

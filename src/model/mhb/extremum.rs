@@ -154,13 +154,10 @@ struct Simulated {
     why: String,
 }
 
-/// The simulation's share of one band figure: a run that does not settle is the dear one (up
-/// to `SIM_STEPS`, about 0.7 s), so after `SIM_FAILURES` of them the band runs no more and
-/// what is left unresolved stays partial.
-#[derive(Default)]
-struct SimBudget {
-    failures: std::cell::Cell<usize>,
-}
+/// The simulation's share of one band figure, the runs that did not settle: such a run is the
+/// dear one (up to `SIM_STEPS`, about 0.7 s), so after `SIM_FAILURES` of them the band runs no
+/// more and what is left unresolved stays partial.
+type SimBudget = std::cell::Cell<usize>;
 
 /// Runs that did not settle after which a band figure simulates no more.
 const SIM_FAILURES: usize = 2;
@@ -276,7 +273,7 @@ impl Mhb {
         why: &str,
         budget: &SimBudget,
     ) -> Option<Simulated> {
-        if self.friction.backbone != Backbone::Capped || budget.failures.get() >= SIM_FAILURES {
+        if self.friction.backbone != Backbone::Capped || budget.get() >= SIM_FAILURES {
             return None;
         }
         let opts = SimOptions {
@@ -287,7 +284,7 @@ impl Mhb {
         let never = std::sync::atomic::AtomicBool::new(false);
         let run = simulate(&self.params, gamma, &opts, &never).ok();
         let Some(run) = run.filter(|r| r.converged) else {
-            budget.failures.set(budget.failures.get() + 1);
+            budget.set(budget.get() + 1);
             return None;
         };
         let state = run.steady_state(&self.params, &opts).ok()?;
@@ -578,7 +575,7 @@ pub fn band_peaks(
     warm: Option<&Warm>,
 ) -> Found {
     let mhb = &solver.mhb;
-    let budget = SimBudget::default();
+    let budget = SimBudget::new(0);
     if let Some(w) = warm
         && let Some(o) = outline(&mhb.params, figure, &scan_grid(min, max))
         && o.most_states <= 1
@@ -674,11 +671,16 @@ fn follow(
     if peaks.is_empty() && sims.is_empty() {
         return None;
     }
-    let mut found = answer(mhb, peaks, sims, 1, warm.partial, warm.why.clone());
-    if let Some(w) = &mut found.warm {
-        w.unsolved_ends = unsolved_ends;
-    }
-    Some(found)
+    let why = warm.why.clone();
+    Some(answer(
+        mhb,
+        peaks,
+        sims,
+        unsolved_ends,
+        1,
+        warm.partial,
+        why,
+    ))
 }
 
 /// The solution at γ, solved afresh, with the best finite figure, as an unclimbed peak; why
@@ -880,11 +882,15 @@ fn trace_with(
         }
     }
     sims.extend(simulate_unresolved(mhb, figure, band, &mut peaks, budget));
-    let mut found = answer(mhb, peaks, sims, most_states, partial, why);
-    if let Some(w) = &mut found.warm {
-        w.unsolved_ends = unsolved_ends;
-    }
-    Some(found)
+    Some(answer(
+        mhb,
+        peaks,
+        sims,
+        unsolved_ends,
+        most_states,
+        partial,
+        why,
+    ))
 }
 
 /// The answer from the peaks and the simulated stretches: the best one's state (Hill's verdict
@@ -893,6 +899,7 @@ fn answer(
     mhb: &Mhb,
     mut peaks: Vec<Peak>,
     sims: Vec<Simulated>,
+    unsolved_ends: [Option<String>; 2],
     most_states: usize,
     mut partial: bool,
     mut why: Option<String>,
@@ -941,7 +948,7 @@ fn answer(
         peaks,
         partial,
         why: why.clone(),
-        unsolved_ends: Default::default(),
+        unsolved_ends,
     });
     Found {
         point,
@@ -970,15 +977,14 @@ mod tests {
             ..Default::default()
         };
         let mhb = Mhb::new(&params, MhbSettings::default()).unwrap();
-        let fresh = SimBudget::default();
+        let fresh = SimBudget::new(0);
         let sim = mhb.simulated(Figure::Twist(0), 0.05, "why", &fresh);
         assert!(
             sim.is_some_and(|s| s.value > 4.0),
             "the stick–slip point simulates"
         );
-        assert_eq!(fresh.failures.get(), 0);
-        let spent = SimBudget::default();
-        spent.failures.set(SIM_FAILURES);
+        assert_eq!(fresh.get(), 0);
+        let spent = SimBudget::new(SIM_FAILURES);
         assert!(
             mhb.simulated(Figure::Twist(0), 0.05, "why", &spent)
                 .is_none()

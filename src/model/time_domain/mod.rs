@@ -165,17 +165,13 @@ impl SimResult {
         let peak = self.trace.iter().map(|r| r[3].abs()).fold(0.0, f64::max);
         st.torque_amplitude = peak;
         st.within_microslip = peak < d.ms;
-        st.gross_slip_share =
-            if params.backbone == super::params::Backbone::Capped && !self.trace.is_empty() {
-                let at_ms = self
-                    .trace
-                    .iter()
-                    .filter(|r| r[3].abs() >= d.ms * (1.0 - 1e-9))
-                    .count();
-                at_ms as f64 / self.trace.len() as f64
-            } else {
-                st.gross_slip_share
-            };
+        if params.backbone == super::params::Backbone::Capped && !self.trace.is_empty() {
+            let at_ms = self
+                .trace
+                .iter()
+                .filter(|r| r[3].abs() >= d.ms * (1.0 - 1e-9));
+            st.gross_slip_share = at_ms.count() as f64 / self.trace.len() as f64;
+        }
         st.energy_discs = self.energy.discs;
         st.energy_oil = self.energy.oil;
         let to_power = omega / (2.0 * PI);
