@@ -55,7 +55,8 @@ impl Explorer {
             (self.pin_generation, line_scale.to_bits()).hash(&mut h);
             self.overlay_generation.hash(&mut h);
             (self.runup_shown().is_some(), self.runup.generation()).hash(&mut h);
-            (self.envelope_shown().is_some(), self.tolerance.generation()).hash(&mut h);
+            let envelope = self.tolerance.envelope_generation();
+            (self.envelope_shown().is_some(), envelope).hash(&mut h);
             st.selected_gamma.to_bits().hash(&mut h);
             (size[0].to_bits(), size[1].to_bits()).hash(&mut h);
             h.finish()

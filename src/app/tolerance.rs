@@ -81,6 +81,9 @@ pub struct TolerancePanel {
     shown: Option<Arc<ToleranceShown>>,
     /// Counts the changes of `shown` (the plots are rebuilt when it moves).
     generation: u64,
+    /// Moves only when the envelope shown changes (a batch's partial result carries none), so
+    /// the resonance plot under it is not rebuilt at every batch.
+    envelope_generation: u64,
     robust_job: Option<RobustJob>,
     robust: Option<RobustShown>,
     /// Whether `shown` and `robust` are of the current inputs: decided once a frame, when the
@@ -99,6 +102,7 @@ impl Default for TolerancePanel {
             job: None,
             shown: None,
             generation: 0,
+            envelope_generation: 0,
             robust_job: None,
             robust: None,
             current: false,
@@ -111,6 +115,10 @@ impl Default for TolerancePanel {
 impl TolerancePanel {
     pub fn generation(&self) -> u64 {
         self.generation
+    }
+
+    pub fn envelope_generation(&self) -> u64 {
+        self.envelope_generation
     }
 
     /// Plot `i` of the section, built again only where its key moved.
@@ -126,6 +134,11 @@ impl TolerancePanel {
     }
 
     fn show(&mut self, s: Option<Arc<ToleranceShown>>) {
+        let envelope =
+            |s: &Option<Arc<ToleranceShown>>| s.as_ref().is_some_and(|s| s.envelope.is_some());
+        if envelope(&self.shown) || envelope(&s) {
+            self.envelope_generation += 1;
+        }
         self.shown = s;
         self.generation += 1;
     }
