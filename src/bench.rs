@@ -61,15 +61,20 @@
 //!
 //! - `tolerance_1024` (peak a1 over γ ∈ [0.05, 5] for 1 024 Sobol' samples of μ ±25 % uniform,
 //!   p ±5 % normal, h1 and h2 ±2 % uniform, C ±15 % uniform, capped, the default solver, both
-//!   cores): 35.5 s against 49.3 s for the build before the simulation's fallback, run one after
-//!   the other (2026-12-24; 57.2 s that morning, nothing else running); 20 s. It misses its
-//!   target for the reason `map_mhb_32` does: the samples whose μp puts the discs between slip
-//!   and stick need 50–81 harmonics near γ = 0.05 (96 samples took 11.2 s on one core, one of
-//!   them 2.2 s). Chains of 8 samples sorted by μp, each from the one before, took 8.0 s
-//!   against the 11.2 s of each from the nominal design (1.4 times), not enough to meet the
-//!   target, and their answers differ from the nominal-started ones by up to 0.5 % (both within
-//!   the band trace's tolerance): not adopted. The 95th percentile of N = 1 024 is within 0.12 %
-//!   of N = 8 192's (56.26 against 56.32; the 5th within 0.8 %, the median 0.07 %).
+//!   cores): 12.1 s against 35.8–39.4 s for the build before, interleaved (2026-12-24, load
+//!   about 2 from the bench itself); 20 s. The samples lie far from the nominal design (a1 at
+//!   the band's low end, where every sample's peak sits, ranges from 8 to 62 against the
+//!   nominal 30), and Newton from the nominal's 81 harmonics failed in 106 of 128 samples,
+//!   each then solved up again from 3 harmonics or traced over the band (a quarter of them).
+//!   Each now starts from the motion of a short simulation from rest (2–5 ms), projected on
+//!   its harmonics, and converges in a few steps (`model::mhb::extremum`); 128 samples on one
+//!   core 8.6 → 2.7 s, and each within 0.24 % of the simulation run to 10⁻⁹ (0.38 % before).
+//!   Tried first: continuation in the parameters from the nominal design (halving its step
+//!   where Newton failed): 2.8 times slower, Newton at 81 harmonics failing at a sixteenth of
+//!   the way. Chains of samples sorted by μp, each from the one before, had taken 1.4 times
+//!   less and made a sample's answer depend on its neighbours: not adopted. The 95th
+//!   percentile of N = 1 024 is within 0.12 % of N = 8 192's (56.26 against 56.32; the 5th
+//!   within 0.8 %, the median 0.05 %; 8 192 samples took 110 s).
 //!
 //! `map_mhb_32` misses its target. On 2026-12-24, one thread, 27 CPU s: the two columns at
 //! p = 8.2·10⁴ and 8.8·10⁴ N/m² took 14 s of them, the 28 columns beside the slip–stick

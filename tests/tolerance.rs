@@ -444,11 +444,39 @@ fn the_study_s_extremes_are_accepted_or_refused_by_name() {
     assert_eq!(two.figure(0).summary.unwrap().answered, 2);
 }
 
+/// Each sample's a1 against the simulation of its design at the γ `gamma_of` its row gives,
+/// computed independently, within 1 %.
+fn assert_samples_agree_with_the_simulation(
+    spec: &ToleranceSpec,
+    gamma_of: impl Fn(&tolerance::Row) -> f64,
+) {
+    use damper_explorer::model::time_domain::{SimOptions, simulate};
+    let r = run(spec, Shard::WHOLE);
+    for j in 0..spec.samples {
+        let params = spec.params(j).unwrap();
+        let row = r.rows[j].as_ref().unwrap();
+        let (value, gamma) = (row.values[0].unwrap(), gamma_of(row));
+        let sim = simulate(
+            &params,
+            gamma,
+            &SimOptions::default(),
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        assert!(sim.converged, "{sim:?}");
+        assert!(
+            (value / sim.a1 - 1.0).abs() < 0.01,
+            "sample {j} (μ = {}, p = {}) at γ = {gamma}: {value} against the simulation's {}",
+            params.mu,
+            params.p,
+            sim.a1
+        );
+    }
+}
+
 #[test]
 fn the_sampled_designs_agree_with_the_simulation() {
-    // each sample's figure is its design's steady state: the time-domain simulation of that
-    // design, computed independently, within 1 %
-    use damper_explorer::model::time_domain::{SimOptions, simulate};
+    // each sample's figure is its design's steady state
     let spec = ToleranceSpec::new(
         capped(),
         spreads(&["mu=uniform:25%", "p=normal:5%", "h2=uniform:2%"]),
@@ -460,24 +488,29 @@ fn the_sampled_designs_agree_with_the_simulation() {
         false,
     )
     .unwrap();
-    let r = run(&spec, Shard::WHOLE);
-    for j in 0..spec.samples {
-        let params = spec.params(j).unwrap();
-        let value = r.rows[j].as_ref().unwrap().values[0].unwrap();
-        let sim = simulate(
-            &params,
-            0.5,
-            &SimOptions::default(),
-            &AtomicBool::new(false),
-        )
-        .unwrap();
-        assert!(sim.converged, "{sim:?}");
-        assert!(
-            (value / sim.a1 - 1.0).abs() < 0.01,
-            "sample {j} (μ = {}, p = {}): {value} against the simulation's {}",
-            params.mu,
-            params.p,
-            sim.a1
-        );
-    }
+    assert_samples_agree_with_the_simulation(&spec, |_| 0.5);
+}
+
+#[test]
+fn band_figures_followed_from_the_nominal_design_agree_with_the_simulation() {
+    // each sample's largest a1 over the band with the cap, followed from the nominal design's
+    // peak (a quarter more or less friction moves it by up to a half), at the γ found
+    let spec = ToleranceSpec::new(
+        capped(),
+        spreads(&[
+            "mu=uniform:25%",
+            "p=normal:5%",
+            "h1=uniform:2%",
+            "h2=uniform:2%",
+            "c=uniform:15%",
+        ]),
+        vec![band("peak-a1"), band("gamma-peak-a1")],
+        Vec::new(),
+        16,
+        Sampling::Sobol,
+        3,
+        false,
+    )
+    .unwrap();
+    assert_samples_agree_with_the_simulation(&spec, |row| row.values[1].unwrap());
 }

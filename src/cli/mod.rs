@@ -360,7 +360,7 @@
 //!   `--scan 3` takes 15.4 s, about 5 s a scan point, with progress.
 //! - `tolerance`: one band or point study a sample (× (keys + 2) with `--indices`), at most
 //!   65 536 samples: 256 samples of work-discs at one γ with four spreads 0.5 s; 1 024 of peak
-//!   a1 over the band with the cap about 70 s (35.5 s on both cores, `bench`'s
+//!   a1 over the band with the cap about 24 s (12.1 s on both cores, `bench`'s
 //!   `tolerance_1024`), 64 times that at 65 536, with progress and shards.
 //! - `runup`: at most 10⁶ revolutions and the step budget: the bench's 50 s run-up 0.26 s, at
 //!   most about 3 s (`--max-steps`); `--rows-per-rev 64` tracks 64 times the rows (18.7 s for

@@ -24,7 +24,13 @@
 //!
 //! **The next parameter set.** A [`Warm`] keeps the peaks worth following: the next, nearby
 //! parameter set solves each from the neighbour's solution and climbs it again, a few Newton
-//! solves instead of a band's worth. A peak that runs off the range it is followed in is gone;
+//! solves instead of a band's worth. Where the neighbour is far (its motion leaves more than
+//! `FAR_RESIDUAL` of the excitation unbalanced here, as a tolerance study's samples do about
+//! the nominal design), or Newton from it fails, the start is the motion a short simulation
+//! from rest settles on, projected on the harmonics: with the cap near γ = 0.05, Newton from a
+//! design whose amplitude differs by a third stalls in four samples of five, and from the
+//! simulation's motion converges in a few steps (the run itself 2–5 ms). A peak that runs off
+//! the range it is followed in is gone;
 //! a peak that the first harmonic's outline of the band shows (its local maxima, a cheap sweep)
 //! and that no followed peak is near is solved there and climbed. The band is traced afresh
 //! ([`Found::retraced`]) where that outline has a jump region or a γ without an answer, or a
@@ -97,6 +103,12 @@ const FOLLOW_RANGE: f64 = 0.4;
 /// by, a branch that goes on is followed past it (the failure was a long step's poor
 /// prediction), and only one that ends there is closed in on as a fold.
 const WALL_PROBE: f64 = 1e-3;
+/// A neighbour's solution that leaves more than this of the excitation unbalanced (‖F‖, which
+/// reads as a share of z) is far: a simulation gives the start first. Measured with the cap:
+/// in a 32 × 32 map the neighbours' stay below 0.1 and Newton from them nearly always
+/// converges; a tolerance study's samples start 0.03–0.5 from the nominal design, where
+/// Newton from it failed in 106 of 128 and from the simulation's motion in 8.
+const FAR_RESIDUAL: f64 = 0.05;
 /// Where a solve from a neighbour's solution fails, it is tried again from this many harmonics.
 const FEW_HARMONICS: usize = 3;
 /// A solve that lands farther than this share of the motion from the tangent's prediction has
@@ -109,6 +121,9 @@ const SLOPE_STEP: f64 = 1e-6;
 /// periods, a few milliseconds).
 const SIM_PERIODS: usize = 400;
 const SIM_STEPS: usize = 2_000_000;
+/// The step budget of a simulation that only gives Newton a start (about 70 ms; at γ = 0.05
+/// with the cap such runs take 2–5 ms).
+const SEED_STEPS: usize = 200_000;
 /// Brent's tolerance in ln γ, and its most runs, for the simulated figure's peak on a stretch.
 const SIM_PEAK_TOL: f64 = 1e-3;
 const SIM_PEAK_EVALS: usize = 16;
@@ -251,6 +266,92 @@ impl Mhb {
         self.solve(&self.few_of(start), omega)
     }
 
+    /// A neighbouring design's solution at γ solved here. Newton from it, where it is near
+    /// (it leaves at most [`FAR_RESIDUAL`] of the excitation unbalanced here), else first from
+    /// the motion a short simulation from rest settles on: far below the resonance, where the
+    /// loop has corners, Newton from a design whose amplitude differs by a third stalls, and
+    /// from the simulation's motion converges in a few steps. Last from the neighbour's first
+    /// few harmonics alone.
+    fn solve_from(
+        &self,
+        start: &Solution,
+        gamma: f64,
+        budget: &SimBudget,
+    ) -> Result<Solution, String> {
+        let omega = gamma * self.derived.omega0;
+        let far = self
+            .evaluate(&start.lay, &start.u, omega, false, false)
+            .f
+            .norm()
+            > FAR_RESIDUAL;
+        let seeded = || {
+            let seed = self.seed(&start.lay, gamma, budget)?;
+            self.solve(&seed, omega).ok()
+        };
+        if far && let Some(s) = seeded() {
+            return Ok(s);
+        }
+        let first = self.solve(start, omega);
+        if first.is_ok() {
+            return first;
+        }
+        if !far && let Some(s) = seeded() {
+            return Ok(s);
+        }
+        if start.lay.highest() <= FEW_HARMONICS {
+            return first;
+        }
+        self.solve(&self.few_of(start), omega)
+    }
+
+    /// The motion in `lay` of a bounded simulation from rest at γ, projected on its
+    /// harmonics; `None` where the run does not settle (counted against `budget`) or the
+    /// motion drifts (the mean unknowns are not read off a run).
+    fn seed(&self, lay: &Layout, gamma: f64, budget: &SimBudget) -> Option<Solution> {
+        if !self.symmetric || budget.get() >= SIM_FAILURES {
+            return None;
+        }
+        let opts = SimOptions {
+            periods_max: SIM_PERIODS,
+            max_steps: SEED_STEPS,
+            // a few samples a period of the highest harmonic, so that it is not aliased
+            samples: (3 * lay.highest())
+                .next_power_of_two()
+                .max(SimOptions::default().samples),
+            ..SimOptions::default()
+        };
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let run = simulate(&self.params, gamma, &opts, &never).ok();
+        let Some(run) = run.filter(|r| r.converged && !r.trace.is_empty()) else {
+            budget.set(budget.get() + 1);
+            return None;
+        };
+        let omega = gamma * self.derived.omega0;
+        let (phi_st, n) = (self.derived.phi_st, run.trace.len() as f64);
+        let mut u = DVector::zeros(lay.dim());
+        for (i, &k) in lay.ks.iter().enumerate() {
+            for twist in 0..2 {
+                let (mut c, mut s) = (0.0, 0.0);
+                for row in &run.trace {
+                    let (sin, cos) = (k as f64 * omega * row[0]).sin_cos();
+                    let x = row[1 + twist] / phi_st;
+                    c += x * cos;
+                    s += x * sin;
+                }
+                let a = lay.at(twist, i);
+                (u[a], u[a + 1]) = (2.0 * c / n, 2.0 * s / n);
+            }
+        }
+        Some(Solution {
+            lay: lay.clone(),
+            u,
+            residual: f64::INFINITY,
+            m1: f64::NAN,
+            at: None,
+            coarser: None,
+        })
+    }
+
     /// `start` cut to its first few harmonics, to solve from.
     fn few_of(&self, start: &Solution) -> Solution {
         let lay = self.layout(FEW_HARMONICS);
@@ -260,6 +361,7 @@ impl Mhb {
             residual: f64::INFINITY,
             m1: f64::NAN,
             at: None,
+            coarser: None,
         }
     }
 
@@ -473,6 +575,7 @@ impl Mhb {
             let predicted = Solution {
                 u: &s.u + &t * (next - x),
                 at: None,
+                coarser: None,
                 ..s.clone()
             };
             let g = gamma_of(next);
@@ -600,7 +703,6 @@ fn follow(
     outline: &Outline,
     budget: &SimBudget,
 ) -> Option<Found> {
-    let omega0 = mhb.derived.omega0;
     let near = |g: f64| {
         (
             (g * (-FOLLOW_RANGE).exp()).max(band.0),
@@ -610,7 +712,7 @@ fn follow(
     let mut peaks = Vec::with_capacity(warm.peaks.len());
     for p in &warm.peaks {
         // a peak that cannot be solved may still be there: only a trace can tell
-        let s = mhb.solve_near(&p.solution, p.gamma * omega0).ok()?;
+        let s = mhb.solve_from(&p.solution, p.gamma, budget).ok()?;
         match mhb.climb(figure, &s, p.gamma, near(p.gamma), band) {
             Ok(peak) => peaks.push(peak),
             Err(Climb::Left) => {}
@@ -988,6 +1090,44 @@ mod tests {
         assert!(
             mhb.simulated(Figure::Twist(0), 0.05, "why", &spent)
                 .is_none()
+        );
+    }
+
+    /// A design a quarter more friction away from its neighbour, with the cap at γ = 0.05 where
+    /// the loop has corners: solved from the neighbour's solution, by way of the simulation's
+    /// motion (the neighbour is far), it agrees with the simulation of the design itself.
+    #[test]
+    fn a_far_neighbour_s_solution_is_solved_from_the_simulation_s_motion() {
+        let near = DamperParams {
+            backbone: Backbone::Capped,
+            ..Default::default()
+        };
+        let far = DamperParams {
+            mu: 1.25 * near.mu,
+            ..near
+        };
+        let gamma = 0.05;
+        let from = Mhb::new(&near, MhbSettings::default()).unwrap();
+        let (_, sols) = from.solve_at_with(gamma, Verdict::Skip);
+        let start = sols.first().expect("the neighbour solves");
+        let mhb = Mhb::new(&far, MhbSettings::default()).unwrap();
+        let omega = gamma * mhb.derived.omega0;
+        let r0 = mhb
+            .evaluate(&start.lay, &start.u, omega, false, false)
+            .f
+            .norm();
+        assert!(r0 > FAR_RESIDUAL, "the neighbour is near: ‖F‖ = {r0}");
+        let budget = SimBudget::new(0);
+        let s = mhb.solve_from(start, gamma, &budget).unwrap();
+        assert_eq!(budget.get(), 0, "the seed's run settled");
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let sim = simulate(&far, gamma, &SimOptions::default(), &never).unwrap();
+        assert!(sim.converged);
+        let a1 = s.first_amplitude(0);
+        assert!(
+            (a1 / sim.a1 - 1.0).abs() < 5e-3,
+            "a1 {a1} against the simulation's {}",
+            sim.a1
         );
     }
 }

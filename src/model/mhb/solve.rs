@@ -112,6 +112,10 @@ pub struct Solution {
     /// Newton's last evaluation, at `u`, where it carried the loop's points (what the state
     /// reports is then not evaluated again).
     pub at: Option<Arc<Evaluation>>,
+    /// The first harmonics' largest relative change from this motion solved with two thirds
+    /// and with half of its harmonics, where the harmonic choice solved both afresh at `.0`
+    /// = ω: the error estimate reads it instead of solving them again.
+    pub coarser: Option<(f64, f64)>,
 }
 
 impl Solution {
@@ -203,6 +207,7 @@ pub fn newton(
         residual: e.f.norm(),
         m1: e.torque.cos[0].hypot(e.torque.sin[0]),
         at: (!e.torque.points.is_empty()).then(|| Arc::new(e)),
+        coarser: None,
     };
     let mut e = mhb.evaluate(lay, &u, omega, true, false);
     let mut history = Vec::with_capacity(max_iter);
@@ -434,6 +439,7 @@ impl Mhb {
                     continue;
                 }
             };
+            let mut s = s;
             let prev = good.replace(s.clone());
             failures = 0;
             let need = self.harmonic_need(&s, omega);
@@ -442,8 +448,12 @@ impl Mhb {
             let max = self.settings.max_harmonics;
             let short = need <= UNREACHABLE * max && s.lay.highest() < need.min(max);
             let tail_met = !short && self.tail(&s) <= self.settings.tol;
-            if tail_met && self.first_settled(&s, prev.as_ref(), omega) != Some(false) {
-                return Ok(s);
+            if tail_met {
+                let (settled, coarser) = self.first_settled(&s, prev.as_ref(), omega);
+                if settled != Some(false) {
+                    s.coarser = coarser.map(|c| (omega, c));
+                    return Ok(s);
+                }
             }
             if lay.highest() >= self.settings.max_harmonics {
                 if tail_met {
@@ -486,11 +496,18 @@ impl Mhb {
     /// shares reject good answers: the change is not monotone in H, measured ±0.3 % around 60
     /// harmonics). The error even changes sign as H grows (spurious small inner loops of the
     /// truncated φ1 come and go), so two thirds alone can fall on a zero crossing: seen 1.26 %
-    /// off with a change of 0.42 %. `None` where either layout does not converge.
-    fn first_settled(&self, s: &Solution, prev: Option<&Solution>, omega: f64) -> Option<bool> {
+    /// off with a change of 0.42 %. `None` where either layout does not converge. Beside the
+    /// verdict, the largest change where both layouts were solved afresh (what
+    /// [`Mhb::error_estimate`] would solve again).
+    fn first_settled(
+        &self,
+        s: &Solution,
+        prev: Option<&Solution>,
+        omega: f64,
+    ) -> (Option<bool>, Option<f64>) {
         let h = s.lay.highest();
         if self.friction.backbone != crate::model::Backbone::Capped || h < 5 {
-            return Some(true);
+            return (Some(true), None);
         }
         if self
             .evaluate(&s.lay, &s.u, omega, false, false)
@@ -498,9 +515,10 @@ impl Mhb {
             .slip_share
             <= 0.0
         {
-            return Some(true);
+            return (Some(true), None);
         }
         let first = |x: &Solution, twist: usize| x.first_amplitude(twist);
+        let (mut largest, mut fresh) = (0.0f64, true);
         // two thirds and half as many: with the error about H⁻², their changes are about 1.25
         // and 3 times the error; both must agree, as one can fall where the error crosses zero
         for (target, allowed) in [
@@ -509,10 +527,17 @@ impl Mhb {
         ] {
             let other = match prev {
                 // the last H tried, where it was about as far below
-                Some(p) if (target * 3 / 4..=target).contains(&p.lay.highest()) => p.clone(),
+                Some(p) if (target * 3 / 4..=target).contains(&p.lay.highest()) => {
+                    fresh = false;
+                    p.clone()
+                }
                 _ => {
                     let lay = self.layout_reaching(target);
-                    newton(self, &lay, s.lay.convert(&s.u, &lay), omega, 40).ok()?
+                    fresh &= lay.highest() < h;
+                    match newton(self, &lay, s.lay.convert(&s.u, &lay), omega, 40) {
+                        Ok(o) => o,
+                        Err(_) => return (None, None),
+                    }
                 }
             };
             let change = (0..2)
@@ -521,10 +546,11 @@ impl Mhb {
                 })
                 .fold(0.0, f64::max);
             if change > allowed * self.settings.tol {
-                return Some(false);
+                return (Some(false), None);
             }
+            largest = largest.max(change);
         }
-        Some(true)
+        (Some(true), fresh.then_some(largest))
     }
 
     /// The state of a solution, without a stability verdict.
@@ -541,6 +567,12 @@ impl Mhb {
     /// least the highest two harmonics' share (the truncation's own size, where the first
     /// harmonic has long settled). `None` where a smaller layout does not converge.
     pub fn error_estimate(&self, s: &Solution, omega: f64) -> Option<f64> {
+        if let Some((at, change)) = s.coarser
+            && at == omega
+        {
+            let estimate = (ESTIMATE_FACTOR * change).max(self.tail(s));
+            return estimate.is_finite().then_some(estimate);
+        }
         let h = s.lay.highest();
         let first = |x: &Solution, twist: usize| x.first_amplitude(twist);
         let mut change = 0.0f64;
@@ -725,6 +757,7 @@ impl Mhb {
                             residual: f64::INFINITY,
                             m1: f64::NAN,
                             at: None,
+                            coarser: None,
                         }]
                     })
                     .collect();
@@ -767,6 +800,7 @@ impl Mhb {
                     residual: f64::INFINITY,
                     m1: f64::NAN,
                     at: None,
+                    coarser: None,
                 }]
             })
             .collect();
@@ -937,6 +971,7 @@ impl MhbPlan<'_> {
                             residual: f64::INFINITY,
                             m1: f64::NAN,
                             at: None,
+                            coarser: None,
                         };
                         // the neighbour's solution first (its harmonics and H), the trace's
                         // own guess where that fails (across a fold the trace did not resolve)
@@ -994,6 +1029,7 @@ fn predict(
     Some(Solution {
         u,
         at: None,
+        coarser: None,
         ..warm.clone()
     })
 }
@@ -1020,4 +1056,36 @@ fn nearest(pool: &[Solution], guess: &Solution) -> Option<Solution> {
         .filter(|(d, _)| *d <= 0.2 * size)
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .map(|(_, s)| s.clone())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::{Backbone, DamperParams};
+
+    /// Where the harmonic choice solved the two smaller layouts itself, the error estimate read
+    /// off them is the one solved again, bit for bit.
+    #[test]
+    fn the_error_estimate_from_the_choice_s_checks_is_the_one_solved_again() {
+        let params = DamperParams {
+            backbone: Backbone::Capped,
+            ..Default::default()
+        };
+        let mhb = Mhb::new(&params, super::super::MhbSettings::default()).unwrap();
+        let gamma = 0.05;
+        let (_, sols) = mhb.solve_at_with(gamma, Verdict::Skip);
+        let s = sols.first().expect("the point solves");
+        let omega = gamma * mhb.derived.omega0;
+        assert!(s.coarser.is_some(), "the choice checked the first harmonic");
+        let read = mhb.error_estimate(s, omega);
+        let solved = mhb.error_estimate(
+            &Solution {
+                coarser: None,
+                ..s.clone()
+            },
+            omega,
+        );
+        assert!(read.is_some());
+        assert_eq!(read.map(f64::to_bits), solved.map(f64::to_bits));
+    }
 }

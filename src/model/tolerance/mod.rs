@@ -17,9 +17,11 @@
 //!
 //! **Each design from the nominal one.** The nominal design is solved once from cold; each
 //! sample starts from its answer (its peaks followed as a map's cell follows its neighbour's,
-//! see [`super::objective`]), so a sample's number depends on the study and its row alone:
-//! the same in every shard, on any number of threads. A sample whose parameters equal the
-//! nominal ones bit for bit (every spread of zero width) is the nominal answer itself.
+//! see [`super::objective`]; a sample far from the nominal starts Newton from a short
+//! simulation's motion instead, see [`super::mhb::extremum`]), so a sample's number depends on
+//! the study and its row alone: the same in every shard, on any number of threads. A sample
+//! whose parameters equal the nominal ones bit for bit (every spread of zero width) is the
+//! nominal answer itself.
 //!
 //! **Crates.** The points are `sobol_burley`'s (Burley's hash-based Owen scrambling: no
 //! direction tables to keep, any point from its index, so shards need no state), the inverse
