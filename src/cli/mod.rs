@@ -351,7 +351,7 @@
 //!   10⁵ points of the paper's data 12.6 s, by `hb` or the closed form 3.1–3.2 s (the output's
 //!   formatting); the cap with Mm = 30 N m, 2 000 points 3.3 s, so about 30 min at 10⁶.
 //! - `map`: a band study a cell (a trace of the band by the cell's solver): 8 × 8 cells with
-//!   the cap by `hb` 0.64 s; 32 × 32 by multi-harmonic balance 27 s on one thread (`bench`'s
+//!   the cap by `hb` 0.64 s; 32 × 32 by multi-harmonic balance 25 s on one thread (`bench`'s
 //!   `map_mhb_32`), a 512 × 512 one about 1.7 h (a shard of 256: 23.6 s), with progress, and
 //!   shards to spread it (`cluster-script`).
 //! - `optimize`: the scan's points and the refinement, each a band study or a point:

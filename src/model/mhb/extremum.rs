@@ -11,14 +11,15 @@
 //! derivative taken by secants. A peak that reaches an end of the band with D still pointing
 //! out is the end's value (a boundary maximum stays one).
 //!
-//! **The band once.** Where no neighbour is known the band is traced as a sweep traces it (every
-//! branch, warm starts, the states without stability verdicts) on
+//! **The band once.** Where no neighbour is known the band is traced as a sweep traces it
+//! (every branch, warm starts, the states without stability verdicts) on
 //! [`SCAN_POINTS`](crate::model::band_scan::SCAN_POINTS) log-spaced γ, with H chosen to ten
-//! times the tolerance, without the loop's resonant harmonic and with half the stick rule's
-//! harmonics (`TRACE_STICK_SHARE`): a trace only places the peaks. Each of its best local
-//! maxima, and both ends of the band, are solved again to the tolerance from the trace's
-//! solution, and the maxima climbed from there. One that the tolerance cannot resolve, and a
-//! γ of the trace without an answer, are simulated (below); where that fails too, or the
+//! times the tolerance, without the loop's resonant harmonic, with half the stick rule's
+//! harmonics (`TRACE_STICK_SHARE`) and without the cap's check that the first harmonic has
+//! settled in H (two more solves at every point): a trace only places the peaks. Each of its
+//! best local maxima, and both ends of the band, are solved again to the tolerance from the
+//! trace's solution, and the maxima climbed from there. One that the tolerance cannot resolve,
+//! and a γ of the trace without an answer, are simulated (below); where that fails too, or the
 //! trace has a γ with several states, the band is traced again to the tolerance (the coarse H
 //! can miss a stick–slip motion the fine one finds).
 //!
@@ -818,6 +819,7 @@ fn coarse_of(solver: &MhbSolver) -> Option<MhbSolver> {
     mhb.settings.tol = (settings.tol * TRACE_TOL_FACTOR).min(0.1);
     mhb.stick_share = TRACE_STICK_SHARE;
     mhb.resonant_need = false;
+    mhb.settle_check = false;
     Some(MhbSolver { mhb })
 }
 

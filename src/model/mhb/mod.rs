@@ -148,11 +148,13 @@ pub struct Mhb {
     /// Torque unit of σ [N m].
     sigma_unit: f64,
     /// The harmonic choice's own rules beside the tolerance: the share of a stick phase's
-    /// harmonics H must reach with the cap, and whether H must reach the harmonic the loop
-    /// makes resonant (see `solve::Mhb::solve`); a band's trace, which only places the peaks,
-    /// relaxes both (`extremum`).
+    /// harmonics H must reach with the cap, whether H must reach the harmonic the loop makes
+    /// resonant, and whether, with the cap, the first harmonic must have settled from two
+    /// thirds and half of H (see `solve::Mhb::solve`); a band's trace, which only places the
+    /// peaks, relaxes all three (`extremum`).
     pub(super) stick_share: f64,
     pub(super) resonant_need: bool,
+    pub(super) settle_check: bool,
 }
 
 /// What the mean unknown σ means at a point: the regime and, ratcheting, the drift of φ1.
@@ -198,6 +200,7 @@ impl Mhb {
             },
             stick_share: solve::STICK_SHARE,
             resonant_need: true,
+            settle_check: true,
         })
     }
 

@@ -506,7 +506,7 @@ impl Mhb {
         omega: f64,
     ) -> (Option<bool>, Option<f64>) {
         let h = s.lay.highest();
-        if self.friction.backbone != crate::model::Backbone::Capped || h < 5 {
+        if !self.settle_check || self.friction.backbone != crate::model::Backbone::Capped || h < 5 {
             return (Some(true), None);
         }
         if self
