@@ -41,12 +41,6 @@ fn to_clip(pos: vec2<f32>) -> vec4<f32> {
     return vec4<f32>(ndc, 0.0, 1.0);
 }
 
-fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
-    let lo = c / 12.92;
-    let hi = pow((c + vec3<f32>(0.055)) / 1.055, vec3<f32>(2.4));
-    return select(hi, lo, c <= vec3<f32>(0.04045));
-}
-
 // The colour as the target wants it (once per vertex, not per fragment).
 fn target_color(c: vec4<f32>) -> vec4<f32> {
     if globals.srgb_target != 0u {

@@ -38,12 +38,6 @@ struct Out {
     @location(1) @interpolate(flat) which: u32,
 };
 
-fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
-    let lo = c / 12.92;
-    let hi = pow((c + vec3<f32>(0.055)) / 1.055, vec3<f32>(2.4));
-    return select(hi, lo, c <= vec3<f32>(0.04045));
-}
-
 fn target_color(c: vec4<f32>) -> vec4<f32> {
     if globals.srgb_target != 0u {
         return vec4<f32>(srgb_to_linear(c.rgb), c.a);

@@ -82,12 +82,6 @@ const R_RING: f32 = 0.42;
 const R_HOLE: f32 = 0.26;
 const R_HUB: f32 = 0.07;
 
-fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
-    let lo = c / 12.92;
-    let hi = pow((c + vec3<f32>(0.055)) / 1.055, vec3<f32>(2.4));
-    return select(hi, lo, c <= vec3<f32>(0.04045));
-}
-
 // 1 inside radius rb (pixels), 0 outside, one-pixel ramp.
 fn inside(r: f32, rb: f32) -> f32 {
     return clamp(rb - r + 0.5, 0.0, 1.0);
@@ -105,28 +99,6 @@ fn marks(ang: f32, rot: f32, n: f32, r: f32, hw: f32) -> f32 {
 // Coverage of the radial band [a, b] (pixels) with a one-pixel ramp at both edges.
 fn band(r: f32, a: f32, b: f32) -> f32 {
     return clamp(0.5 - max(a - r, r - b), 0.0, 1.0);
-}
-
-fn friction_color(s: f32) -> vec3<f32> {
-    let stuck = vec3<f32>(0.20, 0.66, 0.32);
-    let micro = vec3<f32>(0.96, 0.72, 0.16);
-    let gross = vec3<f32>(0.90, 0.20, 0.16);
-    let t = clamp(s, 0.0, 2.0);
-    if t <= 1.0 {
-        return mix(stuck, micro, t);
-    }
-    return mix(micro, gross, t - 1.0);
-}
-
-fn oil_color(s: f32) -> vec3<f32> {
-    let calm = vec3<f32>(0.12, 0.24, 0.52);
-    let mid = vec3<f32>(0.15, 0.62, 0.78);
-    let hot = vec3<f32>(1.00, 0.86, 0.22);
-    let t = clamp(s, 0.0, 1.0) * 2.0;
-    if t <= 1.0 {
-        return mix(calm, mid, t);
-    }
-    return mix(mid, hot, t - 1.0);
 }
 
 // Direction of the light, from the upper left.

@@ -66,34 +66,6 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
     return out;
 }
 
-fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
-    let lo = c / 12.92;
-    let hi = pow((c + vec3<f32>(0.055)) / 1.055, vec3<f32>(2.4));
-    return select(hi, lo, c <= vec3<f32>(0.04045));
-}
-
-fn friction_color(s: f32) -> vec3<f32> {
-    let stuck = vec3<f32>(0.20, 0.66, 0.32);
-    let micro = vec3<f32>(0.96, 0.72, 0.16);
-    let gross = vec3<f32>(0.90, 0.20, 0.16);
-    let t = clamp(s, 0.0, 2.0);
-    if t <= 1.0 {
-        return mix(stuck, micro, t);
-    }
-    return mix(micro, gross, t - 1.0);
-}
-
-fn oil_color(s: f32) -> vec3<f32> {
-    let calm = vec3<f32>(0.12, 0.24, 0.52);
-    let mid = vec3<f32>(0.15, 0.62, 0.78);
-    let hot = vec3<f32>(1.00, 0.86, 0.22);
-    let t = clamp(s, 0.0, 1.0) * 2.0;
-    if t <= 1.0 {
-        return mix(calm, mid, t);
-    }
-    return mix(mid, hot, t - 1.0);
-}
-
 // Signed distance in pixels from (x, |r|) to box b (negative inside).
 fn box_dist(x: f32, ar: f32, b: vec4<f32>) -> f32 {
     let f = params.frame;

@@ -66,14 +66,20 @@ fn is_bg(c: [u8; 4]) -> bool {
 
 #[test]
 fn shaders_parse_and_validate() {
+    // each as the renderer loads it: the shared colours before it
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let colour = std::fs::read_to_string(dir.join("colour.wgsl")).unwrap();
     let mut n = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|e| e != "wgsl") {
             continue;
         }
-        let src = std::fs::read_to_string(&path).unwrap();
+        let own = std::fs::read_to_string(&path).unwrap();
+        let src = match path.ends_with("colour.wgsl") {
+            true => own,
+            false => format!("{colour}\n{own}"),
+        };
         let module = naga::front::wgsl::parse_str(&src)
             .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.emit_to_string(&src)));
         naga::valid::Validator::new(

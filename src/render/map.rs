@@ -276,10 +276,8 @@ pub struct MapPipeline {
 impl MapPipeline {
     /// Builds the pipeline; errors surface in the caller's error scope (see `Renderer::new`).
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("map.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/map.wgsl").into()),
-        });
+        let shader =
+            super::shader_module(device, "map.wgsl", include_str!("../../shaders/map.wgsl"));
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("map"),
             entries: &[

@@ -40,6 +40,21 @@ pub use schematic::{SchematicPipeline, SchematicView};
 pub use section::{SectionFrame, SectionPipeline, SectionView};
 pub use ticks::{Tick, ticks};
 
+/// The colours every pipeline shares (WGSL has no includes).
+const COLOUR_WGSL: &str = include_str!("../../shaders/colour.wgsl");
+
+/// A shader module from a source of `shaders/`, with [`COLOUR_WGSL`] before it.
+pub(crate) fn shader_module(
+    device: &wgpu::Device,
+    label: &str,
+    source: &str,
+) -> wgpu::ShaderModule {
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(format!("{COLOUR_WGSL}\n{source}").into()),
+    })
+}
+
 /// Errors of the renderer. GPU validation errors are caught in error scopes and returned here
 /// rather than left to wgpu's default handler, which panics.
 #[derive(Debug, thiserror::Error)]

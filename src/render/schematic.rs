@@ -50,10 +50,11 @@ pub struct SchematicPipeline {
 impl SchematicPipeline {
     /// Builds the pipeline; errors surface in the caller's error scope (see `Renderer::new`).
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("schematic.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/schematic.wgsl").into()),
-        });
+        let shader = super::shader_module(
+            device,
+            "schematic.wgsl",
+            include_str!("../../shaders/schematic.wgsl"),
+        );
         let (layout, pipeline_layout) =
             super::uniform_layout(device, "schematic params", size_of::<Params>() as u64);
         let pipeline = super::screen_pipeline(

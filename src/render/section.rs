@@ -289,10 +289,11 @@ pub struct SectionPipeline {
 impl SectionPipeline {
     /// Builds the pipeline; errors surface in the caller's error scope (see `Renderer::new`).
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("section.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/section.wgsl").into()),
-        });
+        let shader = super::shader_module(
+            device,
+            "section.wgsl",
+            include_str!("../../shaders/section.wgsl"),
+        );
         let (layout, pipeline_layout) =
             super::uniform_layout(device, "section params", size_of::<Params>() as u64);
         let pipeline = super::screen_pipeline(

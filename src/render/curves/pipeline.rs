@@ -135,10 +135,11 @@ pub struct CurvePipeline {
 impl CurvePipeline {
     /// Builds the pipelines; errors surface in the caller's error scope (see `Renderer::new`).
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("curves.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../../shaders/curves.wgsl").into()),
-        });
+        let shader = crate::render::shader_module(
+            device,
+            "curves.wgsl",
+            include_str!("../../../shaders/curves.wgsl"),
+        );
         let (layout, pipeline_layout) =
             crate::render::uniform_layout(device, "curves globals", size_of::<Globals>() as u64);
         // The instance's `kind` is not read: each kind has its own pipeline.
