@@ -1,12 +1,43 @@
 //! damper-explorer: Z. Skup's frictional torsion damper, solved and drawn.
 //!
-//! `model` is the physics (pure f64), `report` turns results into the files scripts read, `cli`
-//! is the headless command line, `units` the engineering units the explorer and the CLI show.
+//! # The layers
+//!
+//! Each layer imports only those listed before it, and no two files import each other.
+//!
+//! - [`format`]: every number written for a person (a leaf).
+//! - [`model`]: the physics in plain f64, and the studies built on it: parameters
+//!   (`model::params`), friction and its loop (`friction`, `hysteresis`), the solvers (the
+//!   closed form, first-harmonic and multi-harmonic balance in `closed_form`, `harmonic`,
+//!   `mhb/`, the simulation in `time_domain/`, all behind `solver_api::SteadySolver` and
+//!   picked by `solver`), the design figures (`figures`, `objective`, `band_scan`, `limits`),
+//!   maps, optimisation, tolerance studies, run-ups and Campbell diagrams. It imports nothing
+//!   of the crate but [`format`].
+//! - [`units`]: the engineering units the explorer and the command line show.
+//! - [`files`] (the atomic writer every file goes through), then [`report`], [`study_report`],
+//!   [`tolerance_report`]: the files scripts read (CSV, JSON).
+//! - [`render`]: our wgpu pipelines and their WGSL (`shaders/`), offscreen or in a window;
+//!   [`gpu_map`] computes a closed-form map on the GPU.
+//! - [`app`]: the explorer (egui, winit); [`bench`]: the timed workloads; [`cli`]: the command
+//!   line, headless.
+//!
+//! # Where a change goes
+//!
+//! - **An objective**: its variant and its row in `model/figures.rs` (`Objective`,
+//!   `OBJECTIVES`: name, unit, direction, and `of_state`, its value for one steady state);
+//!   every study, the CLI's `--objective` and the explorer's lists read that table.
+//! - **A solver**: a module in `model/` implementing `model::solver_api::SteadySolver`, its
+//!   variant of `model::grid::Solver`, and its arm in `model::solver::solver_for`.
+//! - **A view**: a pipeline in `render/` (its module and its shader in `shaders/`), its arm in
+//!   `app::gpu::Content` for the window, and what it draws computed in `app/views.rs`.
+//! - **A command-line flag**: the command's arguments in `cli/<command>.rs` (flags that `map`
+//!   and `optimize` share in `cli/study_args.rs`, parameter flags in `cli/mod.rs`), and the
+//!   command's section of the `cli` module docs.
 
 pub mod app;
 pub mod bench;
 pub mod cli;
 pub mod files;
+pub mod format;
 pub mod gpu_map;
 pub mod model;
 pub mod render;

@@ -3,6 +3,7 @@
 //! a = A/φst, in µrad or in degrees. Each conversion takes the curve's own ω0 or φst, so a family
 //! that varies them (M0 changes φst, d or I1 change ω0) is shown as the machine would behave.
 
+use crate::format::sig;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -180,75 +181,9 @@ pub fn check_order(order: f64) -> Result<f64, String> {
     } else {
         Err(format!(
             "engine order {} is outside {lo}..{hi} (a half order is a four-stroke engine's)",
-            crate::model::short(order)
+            crate::format::short(order)
         ))
     }
-}
-
-/// `v` with `digits` significant digits, without an exponent for everyday magnitudes.
-pub fn sig(v: f64, digits: usize) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let mag = v.abs().log10().floor() as i32;
-    if !(-4..7).contains(&mag) {
-        return format!("{:.*e}", digits.saturating_sub(1), v);
-    }
-    let mut decimals = (digits as i32 - 1 - mag).max(0) as usize;
-    // rounding up to the next power of ten (0.99999 → 1.000) leaves one digit too many
-    let rounded: f64 = format!("{v:.decimals$}").parse().unwrap_or(v);
-    if rounded.abs() >= 10f64.powi(mag + 1) {
-        decimals = decimals.saturating_sub(1);
-    }
-    format!("{v:.decimals$}")
-}
-
-/// The shortest way to write `v` with at least `min_digits` significant digits that reads back
-/// as `v` within a part in 10⁹: the paper's 0.6·10⁵ N/m², scaled to 10⁵ N/m², is "0.60", not
-/// "0.6000000000000001".
-pub fn tidy(v: f64, min_digits: usize) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    for digits in min_digits..=15 {
-        let s = sig(v, digits);
-        if s.parse::<f64>()
-            .is_ok_and(|b| (b - v).abs() <= 1e-9 * v.abs())
-        {
-            return s;
-        }
-    }
-    format!("{v}")
-}
-
-/// An energy or a power with an SI prefix and three significant digits: "138 µJ", "1.90 W".
-pub fn si(v: f64, unit: &str) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v} {unit}");
-    }
-    const PREFIXES: [(f64, &str); 7] = [
-        (1e9, "G"),
-        (1e6, "M"),
-        (1e3, "k"),
-        (1.0, ""),
-        (1e-3, "m"),
-        (1e-6, "µ"),
-        (1e-9, "n"),
-    ];
-    let a = v.abs();
-    let (scale, prefix) = PREFIXES
-        .iter()
-        .copied()
-        .find(|(s, _)| a >= *s * 0.9995)
-        .unwrap_or((1e-9, "n"));
-    format!("{} {prefix}{unit}", sig(v / scale, 3))
-}
-
-/// The change from `old` to `new` in per cent, "+12.0 %"; `None` where it has none (`old` zero
-/// or either not finite).
-pub fn change_pct(old: f64, new: f64) -> Option<String> {
-    let d = 100.0 * (new - old) / old;
-    d.is_finite().then(|| format!("{d:+.1} %"))
 }
 
 #[cfg(test)]
@@ -284,19 +219,5 @@ mod tests {
             "750–4500 rpm (γ 0.500–3.00)"
         );
         assert_eq!(XUnit::Gamma.band(0.5, 3.0, Some(w0), 2.0), "γ 0.500–3.00");
-    }
-
-    #[test]
-    fn numbers_read_as_written() {
-        assert_eq!(tidy(0.6e5 * 1e-5, 2), "0.60");
-        assert_eq!(tidy(0.2, 2), "0.20");
-        assert_eq!(tidy(0.123456, 2), "0.123456");
-        assert_eq!(tidy(100.0, 2), "100");
-        assert_eq!(tidy(80.0, 2), "80");
-        assert_eq!(si(1.378e-4, "J"), "138 µJ");
-        assert_eq!(si(0.0021, "W"), "2.10 mW");
-        assert_eq!(si(-3.2, "W"), "-3.20 W");
-        assert_eq!(si(999.99, "W"), "1.00 kW");
-        assert_eq!(sig(1234.4, 3), "1234");
     }
 }

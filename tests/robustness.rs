@@ -1090,8 +1090,8 @@ fn state_and_preset_files_above_a_mebibyte_are_refused_unparsed() {
     assert_eq!(sweep::parse_presets(&big).unwrap().len(), 1);
 }
 
-/// Messages that echo a huge number echo it short (issue 11: "huge values are echoed as
-/// 300-digit decimals"): the state file's TOML errors and the link's γ checks too.
+/// Messages that echo a huge number echo it short, not as a 300-digit decimal: the state
+/// file's TOML errors and the link's γ checks too.
 #[test]
 fn state_and_link_messages_echo_huge_numbers_short() {
     let e = AppState::from_toml("gamma_points = -1.041530639083137e107").unwrap_err();

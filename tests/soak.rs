@@ -241,7 +241,7 @@ fn the_explorer_soaked_with_random_moves_keeps_its_memory_and_raises_no_gpu_erro
 }
 
 #[test]
-#[ignore = "the full 10 000 frames of issue 11 take about a minute on llvmpipe; \
+#[ignore = "the full 10 000 frames take about a minute on llvmpipe; \
             run with --ignored (CI's default run has the 1 000-frame one)"]
 fn the_explorer_soaked_for_ten_thousand_frames() {
     assert_flat(&soak(10_000));

@@ -16,6 +16,7 @@ use std::sync::{Arc, Condvar, Mutex};
 use std::time::Instant;
 
 use super::state::ui_scale;
+use crate::format::{si, sig};
 use crate::model::limits::{Limit, Limits};
 use crate::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
 use crate::model::objective::{Band, Objective, Study};
@@ -23,7 +24,6 @@ use crate::model::optimize::{self, DEFAULT_SCAN, Optimization, OptimizeSpec};
 use crate::model::solver::SolverSpec;
 use crate::model::{Backbone, DamperParams, Key, ModelError};
 use crate::render::{MapPlot, Plot};
-use crate::units;
 
 /// Points on each axis of a new map: quick on two cores with any solver.
 pub const DEFAULT_GRID: usize = 48;
@@ -207,7 +207,7 @@ impl DesignSettings {
 /// nothing (the first harmonic has none; the solver is named beside the number).
 pub fn plus_minus(estimate: Option<f64>) -> String {
     match estimate {
-        Some(e) if e.is_finite() && e >= 0.0 => format!(" ± {} %", units::sig(100.0 * e, 2)),
+        Some(e) if e.is_finite() && e >= 0.0 => format!(" ± {} %", sig(100.0 * e, 2)),
         _ => String::new(),
     }
 }
@@ -219,9 +219,9 @@ pub fn show_value(o: Objective, v: f64) -> String {
     }
     let unit = o.info().unit;
     match unit {
-        "W" | "J" => units::si(v, unit),
+        "W" | "J" => si(v, unit),
         "count" => format!("{v:.0}"),
-        _ => units::sig(v, 4),
+        _ => sig(v, 4),
     }
 }
 
@@ -238,7 +238,7 @@ pub fn about(seconds: f64) -> String {
 /// A key's value in its engineering unit, as the sliders show it: "0.600 × 10⁵ N/m²".
 pub fn show_key(key: Key, si: f64) -> String {
     let sc = ui_scale(key);
-    format!("{}{}", units::sig(si * sc.factor, 3), sc.suffix())
+    format!("{}{}", sig(si * sc.factor, 3), sc.suffix())
 }
 
 type Job = Box<dyn FnOnce() + Send>;

@@ -140,7 +140,7 @@ fn largest_at(c: &Curve, x: f64, state: &AppState) -> Option<[f64; 2]> {
 /// gives it.
 fn change_from(pinned: &Curve, now: &Curve, x: f64, state: &AppState) -> Option<String> {
     let (old, new) = (largest_at(pinned, x, state)?, largest_at(now, x, state)?);
-    let pct = |o: f64, n: f64| crate::units::change_pct(o, n).unwrap_or_else(|| "—".into());
+    let pct = |o: f64, n: f64| crate::format::change_pct(o, n).unwrap_or_else(|| "—".into());
     Some(format!(
         "current against it: Δ a1 = {}, Δ a2 = {}",
         pct(old[0], new[0]),

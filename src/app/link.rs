@@ -19,7 +19,8 @@
 //! The theme and the animation are the reader's own and are not in the string.
 
 use super::state::{AppState, Family, SolverChoice};
-use crate::model::{Backbone, Coupling, KEYS, Key, short};
+use crate::format::short;
+use crate::model::{Backbone, Coupling, KEYS, Key};
 use crate::units::{AmpUnit, XUnit};
 
 /// The newest version written; versions 1 to this one are read.

@@ -4,6 +4,7 @@
 use egui::{Key as K, Modifiers, RichText, Ui};
 
 use super::state::{AppState, Family, GROUPS, MAX_CURVES, MAX_POINTS, UiScale, ui_scale};
+use crate::format::{sig, tidy};
 use crate::model::tolerance::{Shape, Spread, Width};
 use crate::model::{Backbone, Coupling, DamperParams, KEYS, Key};
 use crate::units::{self, AmpUnit, XUnit};
@@ -81,7 +82,7 @@ fn param_slider(
             } else {
                 sc.unit
             },
-            units::tidy(paper * sc.factor, 2),
+            tidy(paper * sc.factor, 2),
             sc.suffix(),
             if info.from_paper {
                 ""
@@ -175,8 +176,8 @@ fn spread_button(ui: &mut Ui, spread: &mut BTreeMap<String, String>, key: Key) {
         .get(name)
         .and_then(|t| Spread::parse(&format!("{name}={t}")).ok());
     let label = match parsed.map(|s| s.width) {
-        Some(Width::Relative(f)) => format!("±{}%", units::sig(f * 100.0, 2)),
-        Some(Width::Absolute(a)) => format!("±{}", units::sig(a, 2)),
+        Some(Width::Relative(f)) => format!("±{}%", sig(f * 100.0, 2)),
+        Some(Width::Absolute(a)) => format!("±{}", sig(a, 2)),
         None => "±".into(),
     };
     let tip = match spread.get(name) {
@@ -223,7 +224,7 @@ fn spread_button(ui: &mut Ui, spread: &mut BTreeMap<String, String>, key: Key) {
                 Some(sh) => {
                     spread.insert(
                         name.to_string(),
-                        format!("{}:{}%", sh.name(), units::sig(percent, 4)),
+                        format!("{}:{}%", sh.name(), sig(percent, 4)),
                     );
                 }
             }
@@ -399,8 +400,8 @@ pub fn show_with(
             XUnit::Gamma => "the frequency ratio γ = ω/ω0".to_string(),
             _ => format!(
                 "in the plot's unit, by the current design's ω0; held as γ ({} to {})",
-                units::sig(lo, 3),
-                units::sig(hi, 3)
+                sig(lo, 3),
+                sig(hi, 3)
             ),
         };
         gamma_value(ui, &mut lo, factor, unit, "from ").on_hover_text(&hover);

@@ -7,6 +7,7 @@ use super::design::plus_minus;
 use super::resonance::{self, Amp, Scale};
 use super::state::ui_scale;
 use super::status::ERROR_COLOR;
+use crate::format::{change_pct, si, sig};
 use crate::model::grid::Curve;
 use crate::model::grid::Solver;
 use crate::model::steady::{Motion, SteadyState};
@@ -15,11 +16,7 @@ use crate::units::{self, AmpUnit, XUnit};
 
 /// Work per cycle and mean power, both with an SI prefix and three significant digits.
 pub fn energy(per_cycle: f64, power: f64) -> String {
-    format!(
-        "{} per cycle, {}",
-        units::si(per_cycle, "J"),
-        units::si(power, "W")
-    )
+    format!("{} per cycle, {}", si(per_cycle, "J"), si(power, "W"))
 }
 
 /// A figure of a steady state compared between designs: its name, its value, its text.
@@ -84,9 +81,7 @@ impl Explorer {
                             (Some(_), Solver::MultiHarmonic) => {
                                 format!("{} (± from the change in H)", c.solver.legend())
                             }
-                            (Some(_), _) => {
-                                format!("{} (± from H = 7)", c.solver.legend())
-                            }
+                            (Some(_), _) => format!("{} (± from H = 7)", c.solver.legend()),
                             (None, _) => {
                                 format!("{}: no estimate (see Validate)", c.solver.legend())
                             }
@@ -104,8 +99,8 @@ impl Explorer {
                         "A1, A2 [°]",
                         format!(
                             "{}, {}",
-                            units::sig(s.amp1.to_degrees(), 3),
-                            units::sig(s.amp2.to_degrees(), 3)
+                            sig(s.amp1.to_degrees(), 3),
+                            sig(s.amp2.to_degrees(), 3)
                         ),
                     );
                 }
@@ -146,7 +141,7 @@ impl Explorer {
                             format!(
                                 "up to {} (harmonic {k}: {} %)",
                                 m.harmonics,
-                                units::sig(100.0 * top / a1, 2)
+                                sig(100.0 * top / a1, 2)
                             )
                         } else {
                             format!("up to {}", m.harmonics)
@@ -197,7 +192,7 @@ impl Explorer {
             resonance::pin_label(old, Some(now)),
             old.solver.legend()
         ));
-        let pct = |o: f64, n: f64| crate::units::change_pct(o, n).unwrap_or_default();
+        let pct = |o: f64, n: f64| change_pct(o, n).unwrap_or_default();
         egui::Grid::new("compare")
             .num_columns(4)
             .striped(true)
@@ -260,15 +255,11 @@ impl Explorer {
                     ui.strong(format!("at γ = {:.3}", b.gamma));
                     ui.end_row();
                     let figures: [Figure; 5] = [
-                        ("a1", |s| s.a1, |v| units::sig(v, 4)),
-                        ("a2", |s| s.a2, |v| units::sig(v, 4)),
-                        ("heat: discs", |s| s.heat_discs, |v| units::si(v, "W")),
-                        ("heat: oil", |s| s.heat_oil, |v| units::si(v, "W")),
-                        (
-                            "torque / Ms",
-                            |s| s.torque_amplitude / s.ms,
-                            |v| units::sig(v, 3),
-                        ),
+                        ("a1", |s| s.a1, |v| sig(v, 4)),
+                        ("a2", |s| s.a2, |v| sig(v, 4)),
+                        ("heat: discs", |s| s.heat_discs, |v| si(v, "W")),
+                        ("heat: oil", |s| s.heat_oil, |v| si(v, "W")),
+                        ("torque / Ms", |s| s.torque_amplitude / s.ms, |v| sig(v, 3)),
                     ];
                     for (name, f, show) in figures {
                         let (x, y) = (f(&a), f(&b));

@@ -315,8 +315,8 @@ fn runup_legend(r: &RunUpShown, dark: bool) -> LegendEntry {
         text: format!(
             "{} at {} rpm/s, order {} (simulation, order-tracked over {} revolution{})",
             r.what(),
-            crate::units::sig(spec.rate, 3),
-            crate::model::short(spec.order),
+            crate::format::sig(spec.rate, 3),
+            crate::format::short(spec.order),
             spec.window_revs,
             if spec.window_revs == 1 { "" } else { "s" }
         ),

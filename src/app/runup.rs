@@ -10,6 +10,7 @@ use std::sync::{Arc, Mutex};
 
 use super::Explorer;
 use super::status::Status;
+use crate::format::{short, sig};
 use crate::model::DamperParams;
 use crate::model::time_domain::runup::{RunUpSpec, RunUpSummary, Tracked, run_up};
 use crate::units;
@@ -162,10 +163,10 @@ impl RunUpShown {
         Some(format!(
             "{} at {} rpm/s (simulation, order-tracked): a1 = {}, a2 = {} at {} rpm, {:.2} s in",
             self.what(),
-            units::sig(self.key.spec.rate, 3),
+            sig(self.key.spec.rate, 3),
             amp.show(r.a1 * ky),
             amp.show(r.a2 * ky),
-            units::sig(r.rpm, 4),
+            sig(r.rpm, 4),
             r.time
         ))
     }
@@ -191,17 +192,17 @@ fn summary_text(shown: &RunUpShown, steady: Option<(f64, f64)>) -> String {
     };
     let mut text = format!(
         "{what} at {} rpm/s, order {}: peak a1 {} at {} rpm",
-        units::sig(spec.rate, 3),
-        crate::model::short(spec.order),
-        units::sig(p.a1, 4),
-        units::sig(p.rpm, 4)
+        sig(spec.rate, 3),
+        short(spec.order),
+        sig(p.a1, 4),
+        sig(p.rpm, 4)
     );
     if let Some((a1, rpm)) = steady {
         text += &format!(
             ", {:.1} % of the steady peak ({} at {} rpm), {:+.0} rpm",
             100.0 * p.a1 / a1,
-            units::sig(a1, 4),
-            units::sig(rpm, 4),
+            sig(a1, 4),
+            sig(rpm, 4),
             p.rpm - rpm
         );
     }
@@ -306,7 +307,7 @@ impl Explorer {
                     egui::DragValue::new(&mut rate)
                         .range(1e-3..=1e9)
                         .speed(speed)
-                        .custom_formatter(|v, _| units::sig(v, 3))
+                        .custom_formatter(|v, _| sig(v, 3))
                         .suffix(" rpm/s"),
                 )
                 .on_hover_text("the ramp's rate; drag or type");

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::format::{sig, tidy, tidy_numbers};
 use crate::model::grid::{CurveSpec, GammaGrid, Solver};
 use crate::model::mhb::MhbSettings;
 use crate::model::solver::SolverSpec;
@@ -251,8 +252,7 @@ impl AppState {
 
     pub fn from_toml(text: &str) -> Result<AppState, String> {
         // toml echoes a number as Display writes it: 1e107 with 108 digits
-        let state: AppState =
-            toml::from_str(text).map_err(|e| crate::model::tidy_numbers(e.message()))?;
+        let state: AppState = toml::from_str(text).map_err(|e| tidy_numbers(e.message()))?;
         state.validated()
     }
 
@@ -355,12 +355,12 @@ impl UiScale {
     /// it needs more: "0.60 × 10⁵ N/m²", "0.24", "0.640 × 10⁵ N/m²" for 63962.59 N/m².
     pub fn show(&self, si: f64) -> String {
         let v = si * self.factor;
-        let exact = units::tidy(v, 2);
+        let exact = tidy(v, 2);
         let digits = exact
             .trim_start_matches(['-', '0', '.'])
             .replace('.', "")
             .len();
-        let text = if digits <= 3 { exact } else { units::sig(v, 3) };
+        let text = if digits <= 3 { exact } else { sig(v, 3) };
         format!("{text}{}", self.suffix())
     }
 }

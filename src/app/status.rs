@@ -75,9 +75,9 @@ impl Explorer {
 fn duration_text(seconds: f64) -> String {
     // 0.9996 s rounds to 1.00 s, not 1000 ms
     if seconds < 0.9995 {
-        format!("{} ms", crate::units::sig(seconds * 1e3, 3))
+        format!("{} ms", crate::format::sig(seconds * 1e3, 3))
     } else {
-        format!("{} s", crate::units::sig(seconds, 3))
+        format!("{} s", crate::format::sig(seconds, 3))
     }
 }
 

@@ -15,6 +15,7 @@ use egui::{FontId, RichText, Ui, Vec2};
 use super::Explorer;
 use super::status::{ERROR_COLOR, Status};
 use super::views;
+use crate::format::{short, sig};
 use crate::model::DamperParams;
 use crate::model::grid::GammaGrid;
 use crate::model::limits::Limit;
@@ -412,9 +413,9 @@ impl Explorer {
             fig.solved,
             shown.result.spec.samples,
             percentiles_text(sum),
-            crate::units::sig(sum.std, 3),
+            sig(sum.std, 3),
             fig.nominal
-                .map(|v| format!("; nominal {}", crate::units::sig(v, 4)))
+                .map(|v| format!("; nominal {}", sig(v, 4)))
                 .unwrap_or_default()
         ));
         if !shown.flagged.is_empty() {
@@ -522,7 +523,7 @@ impl Explorer {
 
 /// "5 % 0.3497, median 0.4315, 95 % 0.5658", as every view of a study writes it.
 pub fn percentiles_text(s: &stats::Summary) -> String {
-    let q = |p: f64| s.at(p).map_or("–".into(), |v| crate::units::sig(v, 4));
+    let q = |p: f64| s.at(p).map_or("–".into(), |v| sig(v, 4));
     format!("5 % {}, median {}, 95 % {}", q(5.0), q(50.0), q(95.0))
 }
 
@@ -862,10 +863,10 @@ impl Explorer {
         if let Some(r) = self.robust_shown() {
             let key = r.key.spec.key;
             let sc = super::state::ui_scale(key);
-            let v = |x: Option<f64>| x.map_or("–".into(), |x| crate::units::sig(x, 4));
-            let show = |x: f64| format!("{}{}", crate::units::sig(x * sc.factor, 4), sc.suffix());
+            let v = |x: Option<f64>| x.map_or("–".into(), |x| sig(x, 4));
+            let show = |x: f64| format!("{}{}", sig(x * sc.factor, 4), sc.suffix());
             let name = r.key.spec.study.objective.name();
-            let q = crate::model::short(r.percentile);
+            let q = short(r.percentile);
             let mut text = format!(
                 "robust {} = {}: {q} % of {name} {}, nominal {}",
                 key.info().symbol,
@@ -898,9 +899,9 @@ impl Explorer {
             format!(
                 "robust sweet spot {}{} (the purple mark): best at the {} % percentile of {} \
                  over {ROBUST_SAMPLES} samples of the scatter",
-                crate::units::sig(r.robust.0 * sc.factor, 4),
+                sig(r.robust.0 * sc.factor, 4),
                 sc.suffix(),
-                crate::model::short(r.percentile),
+                short(r.percentile),
                 r.key.spec.study.objective.name()
             ),
         )]

@@ -1,4 +1,4 @@
-//! The window torture of CI (issue 11): with `DAMPER_EXPLORER_TORTURE=1` the window drives
+//! The window torture of CI: with `DAMPER_EXPLORER_TORTURE=1` the window drives
 //! itself through a resize storm, a 1×1 window, minimise and restore, hide and show, then
 //! closes, and says on stderr what it saw. Not part of the command-line contract: CI's
 //! `.ci/window-check` runs it under Xvfb. The steps advance on frames, not on a clock, so a

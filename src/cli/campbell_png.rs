@@ -7,6 +7,7 @@ use std::path::Path;
 
 use super::CliError;
 use super::map_png::{colour, inks, write_picture};
+use crate::format::short;
 use crate::model::campbell::Crossing;
 use crate::render::{
     Area, Axis, Band, Frame, Gpu, PixelRect, Plot, PlotArea, PlotTransform, Rgba, Series, View,
@@ -142,7 +143,7 @@ pub fn write(
         .map(|(order, c)| match c {
             Ok(c) => format!(
                 "order {}: {:.0} rpm, {:.1} Hz{}",
-                crate::model::short(*order),
+                short(*order),
                 c.rpm,
                 c.hz,
                 match d.running {
@@ -151,7 +152,7 @@ pub fn write(
                     None => "",
                 }
             ),
-            Err(why) => format!("order {}: no crossing ({why})", crate::model::short(*order)),
+            Err(why) => format!("order {}: no crossing ({why})", short(*order)),
         })
         .collect();
     let paint = |painter: &egui::Painter| {
@@ -179,7 +180,7 @@ pub fn write(
             let Some([x, y]) = t.to_pixel([n, f]) else {
                 continue;
             };
-            let name = format!("{}×", crate::model::short(order));
+            let name = format!("{}×", short(order));
             let at = pos2(x0 + x as f32 + 4.0, y0 + y as f32 + 2.0);
             let align = if f >= top {
                 Align2::LEFT_TOP

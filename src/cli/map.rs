@@ -125,7 +125,7 @@ pub(super) fn checkpoint_interval(seconds: f64) -> Result<Duration, CliError> {
     if !(0.0..=86_400.0).contains(&seconds) {
         return Err(CliError::Input(format!(
             "--checkpoint-every {}: give seconds between 0 and 86400",
-            crate::model::short(seconds)
+            crate::format::short(seconds)
         )));
     }
     Ok(Duration::from_secs_f64(seconds))

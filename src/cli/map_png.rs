@@ -6,9 +6,9 @@ use std::f32::consts::FRAC_PI_2;
 use std::path::Path;
 
 use super::CliError;
+use crate::format::{short, sig};
 use crate::model::map::{MapAxis, MapResult};
 use crate::model::objective::{Band, Flags};
-use crate::model::short;
 use crate::render::{
     Axis, Frame, FrameRenderer, Gpu, MapField, MapFrame, MapPlot, PixelRect, PlotArea,
     PlotTransform, Rgba, Series, View, ViewContent, read_texture, target_texture, write_png_atomic,
@@ -43,19 +43,6 @@ const TOP: f64 = 64.0;
 const BOTTOM: f64 = 58.0;
 const RIGHT: f64 = 132.0;
 const BAR_WIDTH: f64 = 18.0;
-
-/// Four significant digits, as a label shows a number.
-fn sig(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() {
-        format!("{v}")
-    } else if !(1e-3..1e5).contains(&a) {
-        format!("{v:.3e}")
-    } else {
-        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
-        format!("{v:.decimals$}")
-    }
-}
 
 /// The GPU and the pictures' settings, opened before any work so that a missing adapter stops
 /// a long map before it starts.
@@ -353,12 +340,12 @@ impl Labels<'_> {
             format!(
                 "{} = {}, {} = {}",
                 spec.x.key.info().symbol,
-                sig(spec.x.value(i)),
+                sig(spec.x.value(i), 4),
                 spec.y.key.info().symbol,
-                sig(spec.y.value(j))
+                sig(spec.y.value(j), 4)
             )
         };
-        let value = |c: &crate::model::map::Cell| c.value.map_or("–".into(), sig);
+        let value = |c: &crate::model::map::Cell| c.value.map_or("–".into(), |v| sig(v, 4));
         if let Some((k, c)) = self.r.best(false) {
             notes.push(format!("best (ring): {}: {}", at(k), value(&c)));
         }

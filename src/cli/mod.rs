@@ -284,9 +284,9 @@
 //!
 //! # Robustness
 //!
-//! What issue 11's tests try and what they find (`cargo test --release`; the property tests' seeds
-//! are fixed, `DAMPER_FUZZ_CASES=N` multiplies their counts), measured on the project's 2-core
-//! machine with the release build:
+//! What the robustness tests try and what they find (`cargo test --release`; the property
+//! tests' seeds are fixed, `DAMPER_FUZZ_CASES=N` multiplies their counts), measured on the
+//! project's 2-core machine with the release build:
 //!
 //! - Random parameter sets: 252 sets, drawn over the accepted range and over the whole box key by
 //!   key, each with every coupling × backbone × solver (closed form, first-harmonic,

@@ -110,14 +110,14 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
                 "note: the best {name} is the {} end of the range ({}): the objective still \
                  improves beyond it",
                 end.name(),
-                crate::model::short(best.x)
+                crate::format::short(best.x)
             );
         }
         if let Some(limit) = best.on_limit {
             eprintln!(
                 "note: the best {name} ({}) sits on the edge of the limit {}: the objective \
                  improves beyond it, where the design breaks the limit",
-                crate::model::short(best.x),
+                crate::format::short(best.x),
                 limit.text()
             );
         }

@@ -8,6 +8,7 @@ use super::study_args::Progress;
 use super::sweep_cmd::MhbArgs;
 use super::{CliError, ParamArgs};
 use crate::app::state::{AppState, Family, SolverChoice};
+use crate::format::short;
 use crate::model::grid::Solver;
 use crate::model::sweep;
 
@@ -185,9 +186,9 @@ pub fn state(
         if !(g.is_finite() && g >= state.gamma_min && g <= state.gamma_max) {
             return Err(CliError::Input(format!(
                 "γ = {} is outside the plotted range {}..{}",
-                crate::model::short(g),
-                crate::model::short(state.gamma_min),
-                crate::model::short(state.gamma_max)
+                short(g),
+                short(state.gamma_min),
+                short(state.gamma_max)
             )));
         }
         state.selected_gamma = g;

@@ -9,6 +9,7 @@ use std::ops::ControlFlow;
 use std::sync::atomic::AtomicBool;
 
 use super::{CliError, Format, Output, ParamArgs};
+use crate::format::short;
 use crate::model::DamperParams;
 use crate::model::grid::GammaGrid;
 use crate::model::solver::{SolverSpec, solver_for};
@@ -261,7 +262,7 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
             let mut header = CSV_HEADER.to_string();
             if spec.excitation.as_slice().len() > 1 {
                 for o in spec.excitation.as_slice() {
-                    let n = crate::model::short(o.order);
+                    let n = short(o.order);
                     header += &format!(",order_{n}_a1,order_{n}_a2");
                 }
             }
@@ -401,9 +402,9 @@ fn order_map(args: &RunUpArgs, params: &DamperParams, spec: &RunUpSpec) -> Resul
         } else {
             "coast-down"
         },
-        crate::model::short(spec.from_rpm),
-        crate::model::short(spec.to_rpm),
-        crate::model::short(spec.rate),
+        short(spec.from_rpm),
+        short(spec.to_rpm),
+        short(spec.rate),
     );
     let m = super::runup_png::OrderMap {
         rows: &rows,

@@ -139,7 +139,7 @@ pub fn write(
         for (j, order) in m.orders.iter().enumerate() {
             let middle = (j * BAND_ROWS) as f64 + 0.5 * (BAND_ROWS - 1) as f64;
             if let Some(y) = plot.transform.y_to_pixel(middle) {
-                let name = format!("order {}", crate::model::short(*order));
+                let name = format!("order {}", crate::format::short(*order));
                 painter.text(
                     p(area.left - 8.0, y),
                     Align2::RIGHT_CENTER,

@@ -12,6 +12,7 @@ use super::claims::interior_peak;
 use super::grid::{CurveSpec, GammaGrid, Solver};
 use super::params::{DamperParams, Key};
 use super::solver::{SolverSpec, solve_curve};
+use crate::format::short;
 
 /// One order's crossing with the resonance.
 #[derive(Clone, Debug, PartialEq)]
@@ -67,9 +68,9 @@ pub fn crossings(
                 None => Err(format!(
                     "at {} N m the curve has no resonance peak inside γ {}..{} (it only \
                      falls from the band's low end)",
-                    super::short(torque),
-                    super::short(grid.min),
-                    super::short(grid.max)
+                    short(torque),
+                    short(grid.min),
+                    short(grid.max)
                 )),
             })
         })

@@ -134,7 +134,7 @@ impl Limit {
             "{}{}{}",
             self.objective.name(),
             self.relation.symbol(),
-            super::short(self.bound)
+            crate::format::short(self.bound)
         )
     }
 }

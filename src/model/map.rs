@@ -16,9 +16,10 @@
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+use super::ModelError;
 use super::objective::{Evaluation, Flags, Study, Warm};
 use super::params::{DamperParams, Derived, Key};
-use super::{ModelError, short};
+use crate::format::short;
 
 /// One axis of a map: a key and its values, linear or log-spaced, both ends exact.
 #[derive(Clone, Copy, Debug, PartialEq)]

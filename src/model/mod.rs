@@ -382,74 +382,12 @@ pub mod tolerance;
 
 pub use params::{Backbone, Coupling, DamperParams, Derived, KEYS, Key};
 
-/// A number as a user reads it: plain where that is short, else in scientific notation (an f64's
-/// `Display` writes 1e300 with 301 digits).
-pub fn short(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-4..1e7).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
-
-/// `msg` with every decimal number of more than 20 characters (a parser's echo of 1e300 has
-/// 301) rewritten as [`short`] writes it, so a message stays one readable line.
-pub fn tidy_numbers(msg: &str) -> String {
-    let mut out = String::with_capacity(msg.len());
-    let mut rest = msg;
-    while let Some(start) = rest.find(|c: char| c.is_ascii_digit()) {
-        out.push_str(&rest[..start]);
-        let tail = &rest[start..];
-        let mut end = tail
-            .find(|c: char| !c.is_ascii_digit())
-            .unwrap_or(tail.len());
-        // a fraction belongs to the number
-        if tail[end..].starts_with('.') {
-            let frac = &tail[end + 1..];
-            let digits = frac
-                .find(|c: char| !c.is_ascii_digit())
-                .unwrap_or(frac.len());
-            if digits > 0 {
-                end += 1 + digits;
-            }
-        }
-        let number = &tail[..end];
-        match number.parse::<f64>() {
-            Ok(v) if number.len() > 20 => out.push_str(&short(v)),
-            _ => out.push_str(number),
-        }
-        rest = &tail[end..];
-    }
-    out.push_str(rest);
-    out
-}
-
-/// A computed number in a message: four significant digits.
-pub fn approx(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    if (1e-3..1e6).contains(&a) {
-        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
-        let t = format!("{v:.decimals$}");
-        if t.contains('.') {
-            t.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            t
-        }
-    } else {
-        format!("{v:.3e}")
-    }
-}
-
 /// Why the model cannot answer; every message names what the user can change.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
     #[error("unknown parameter '{0}' (known: p, mu, c, m0, mm, r, h1, h2, l, d, i1, i2, i3, g)")]
     UnknownKey(String),
-    #[error("{key} = {} is outside its allowed range {range}", short(*value))]
+    #[error("{key} = {} is outside its allowed range {range}", crate::format::short(*value))]
     OutOfRange {
         key: &'static str,
         value: f64,
@@ -472,34 +410,4 @@ pub enum ModelError {
     /// The parameters describe a damper without any steady state (told from them alone).
     #[error("{0}")]
     NoSteadyState(String),
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn long_numbers_in_messages_are_shortened_and_the_rest_kept() {
-        let huge = format!("{}", 1.5e300);
-        assert_eq!(huge.len(), 301);
-        let tiny = format!("{}", -3.25e-81);
-        assert_eq!(
-            tidy_numbers(&format!("value `{huge}` and `{tiny}`, expected usize")),
-            "value `1.5e300` and `-3.25e-81`, expected usize"
-        );
-        // ordinary numbers, versions and dates are left alone
-        for plain in [
-            "line 3, column 14",
-            "0.6 10⁵ N/m² at γ = 0.955",
-            "v1.2.3",
-            "2024-05-27",
-            "",
-        ] {
-            assert_eq!(tidy_numbers(plain), plain);
-        }
-        assert_eq!(
-            tidy_numbers("12345678901234567890123"),
-            "1.2345678901234568e22"
-        );
-    }
 }

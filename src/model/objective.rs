@@ -28,6 +28,7 @@
 
 pub use super::figures::{Direction, OBJECTIVES, Objective, ObjectiveInfo};
 
+use super::ModelError;
 use super::band_scan::{self, Candidate, FastScan, Scan};
 use super::closed_form::ClosedForm;
 use super::grid::{GammaGrid, Point, Solver};
@@ -35,7 +36,7 @@ use super::limits::{Limit, LimitValue, Limits};
 use super::params::{Backbone, DamperParams};
 use super::solver::{SolverSpec, SteadySolver, solver_for};
 use super::steady::SteadyState;
-use super::{ModelError, short};
+use crate::format::short;
 
 /// Where in frequency an objective looks.
 #[derive(Clone, Copy, Debug, PartialEq)]

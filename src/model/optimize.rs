@@ -12,12 +12,13 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use super::ModelError;
 use super::batches::map_until;
 use super::limits::{Limit, Relation};
 use super::objective::{Direction, Evaluation, Study, Warm};
 use super::params::{DamperParams, Key};
 use super::search::{brent_min, local_maxima};
-use super::{ModelError, short};
+use crate::format::short;
 
 /// Points of the scan unless asked otherwise.
 pub const DEFAULT_SCAN: usize = 41;

@@ -5,6 +5,7 @@ use std::f64::consts::PI;
 use std::fmt;
 
 use super::ModelError;
+use crate::format::{approx, short};
 
 /// How the oil torque couples the ring to the rest of the drivetrain (model docs §2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -500,8 +501,8 @@ fn range_text(info: &KeyInfo) -> String {
     let low = if info.min_exclusive { "(" } else { "[" };
     format!(
         "{low}{}, {}] {}",
-        super::short(info.min),
-        super::short(info.max),
+        short(info.min),
+        short(info.max),
         info.unit
     )
 }
@@ -601,7 +602,7 @@ impl Derived {
                 "the shaft twists by φst = M0/k = {} rad under the excitation, beyond the {} rad \
                  of the model's small twists: lower m0, or stiffen the shaft (larger d, \
                  shorter l, larger g)",
-                super::approx(self.phi_st),
+                approx(self.phi_st),
                 Self::MAX_PHI_ST
             )));
         }

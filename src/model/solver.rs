@@ -16,6 +16,7 @@ use super::mhb::solve::MhbSolver;
 use super::mhb::{Mhb, MhbSettings};
 use super::params::{Backbone, DamperParams};
 use super::steady::SteadyState;
+use crate::format::approx;
 
 /// Which solver, and its settings.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -105,8 +106,8 @@ fn steady_state_exists(params: &DamperParams) -> Result<f64, ModelError> {
             "no steady state exists: the mean engine torque puts a mean torque of {} N m on the \
              discs (Mm·I2/(I1 + I2 + I3)), at or beyond their slip torque Ms = {} N m, so they \
              slip ever faster (model docs §9)",
-            super::approx(mean),
-            super::approx(derived.ms)
+            approx(mean),
+            approx(derived.ms)
         )));
     }
     Ok(mean)
@@ -290,7 +291,7 @@ impl HbSolver {
                 "with the mean friction torque {} N m the loop reaches gross slip on one side, so \
                  the discs ratchet (model docs §9), which first-harmonic balance cannot \
                  represent: use --solver mhb, or simulate",
-                super::approx(self.mean_torque)
+                approx(self.mean_torque)
             ));
         }
         p

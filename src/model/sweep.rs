@@ -93,7 +93,7 @@ pub fn parse_presets(text: &str) -> Result<Vec<Preset>, ModelError> {
         )));
     }
     let file: PresetFile = toml::from_str(text).map_err(|e| {
-        let why = super::tidy_numbers(e.message());
+        let why = crate::format::tidy_numbers(e.message());
         ModelError::Malformed(format!("broken preset file: {}", why.trim()))
     })?;
     for p in &file.preset {
@@ -191,7 +191,12 @@ pub fn family(base: &DamperParams, key: Key, values: &[f64]) -> Result<Vec<Curve
             Ok(CurveSpec {
                 // four significant digits: a tour's transition passes through values such as
                 // 63962.590614671775, which a legend should not print in full
-                label: format!("{} = {} {}", info.symbol, super::approx(v), info.unit),
+                label: format!(
+                    "{} = {} {}",
+                    info.symbol,
+                    crate::format::approx(v),
+                    info.unit
+                ),
                 params: base.with(key, v)?,
             })
         })

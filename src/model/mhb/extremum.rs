@@ -74,11 +74,11 @@ use nalgebra::DVector;
 
 use super::solve::{MhbSolver, Solution, UNMET, Verdict};
 use super::{Layout, Mhb};
+use crate::format::short;
 use crate::model::band_scan::scan_grid;
 use crate::model::grid::{GammaGrid, Point};
 use crate::model::params::{Backbone, DamperParams};
 use crate::model::search::{brent_min, local_maxima};
-use crate::model::short;
 use crate::model::solver::first_harmonic_outline;
 use crate::model::steady::SteadyState;
 use crate::model::time_domain::{SimOptions, simulate};

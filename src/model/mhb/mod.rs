@@ -70,7 +70,7 @@ impl MhbSettings {
         if !(self.tol.is_finite() && (1e-8..=0.1).contains(&self.tol)) {
             return Err(ModelError::Malformed(format!(
                 "--mhb-tol {} is outside [1e-8, 0.1]",
-                super::short(self.tol)
+                crate::format::short(self.tol)
             )));
         }
         Ok(())
@@ -213,8 +213,8 @@ impl Mhb {
         let n = lay.ks.len();
         Series {
             ks: lay.ks.clone(),
-            c: (0..n).map(|i| u[2 * i]).collect(),
-            s: (0..n).map(|i| u[2 * i + 1]).collect(),
+            c: (0..n).map(|i| u[lay.at(0, i)]).collect(),
+            s: (0..n).map(|i| u[lay.at(0, i) + 1]).collect(),
             drift: 0.0,
         }
     }

@@ -306,7 +306,7 @@ impl Mhb {
         (0..2)
             .map(|twist| {
                 let amp = |i: usize| {
-                    let a = 2 * (twist * nk + i);
+                    let a = s.lay.at(twist, i);
                     s.u[a].hypot(s.u[a + 1])
                 };
                 amp(nk - 1).hypot(amp(nk - 2)) / amp(0).max(f64::MIN_POSITIVE)

@@ -488,7 +488,7 @@ pub fn simulate(
                  γ = {gamma}: the oil's relaxation rate n/ω is {}, the friction contact far \
                  stiffer than the excitation), so the simulation gave up",
                 opts.max_steps_per_period,
-                super::approx(d.n / omega)
+                crate::format::approx(d.n / omega)
             ));
             break;
         }

@@ -39,9 +39,10 @@ use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::{Element, Profile, SimOptions, Stepper, System, convergence};
+use crate::format::approx;
+use crate::model::ModelError;
 use crate::model::friction::Friction;
 use crate::model::params::DamperParams;
-use crate::model::{ModelError, approx};
 
 /// The most revolutions one run may take (at 6 000 rpm, 2.8 h of engine time).
 pub const MAX_REVOLUTIONS: f64 = 1e6;
@@ -153,7 +154,7 @@ impl EngineFile {
         toml::from_str(text).map_err(|e| {
             ModelError::Malformed(format!(
                 "broken engine file: {}",
-                crate::model::tidy_numbers(e.message()).trim()
+                crate::format::tidy_numbers(e.message()).trim()
             ))
         })
     }

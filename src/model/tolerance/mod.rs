@@ -50,6 +50,7 @@ use rand::rngs::Xoshiro256PlusPlus;
 use rand::seq::SliceRandom;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+use super::ModelError;
 use super::batches::map_until;
 use super::grid::GammaGrid;
 use super::limits::Limit;
@@ -57,7 +58,7 @@ use super::map::Shard;
 use super::objective::{Band, Evaluation, Study, Warm};
 use super::params::{DamperParams, Key};
 use super::solver::solver_for;
-use super::{ModelError, short};
+use crate::format::short;
 use stats::{Indices, Proportion, Summary};
 
 /// Most samples: the Sobol' sequence's length.

@@ -3,8 +3,9 @@
 
 use statrs::distribution::{ContinuousCDF, LogNormal, Normal};
 
+use crate::format::short;
+use crate::model::ModelError;
 use crate::model::params::{DamperParams, Key, KeyInfo};
-use crate::model::{ModelError, short};
 
 /// The distribution's shape.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
