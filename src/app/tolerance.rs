@@ -13,10 +13,12 @@ use std::sync::{Arc, Mutex};
 use egui::{FontId, RichText, Ui, Vec2};
 
 use super::Explorer;
+use super::design::show_value;
 use super::status::{ERROR_COLOR, Status};
 use super::views;
 use crate::format::{short, sig};
 use crate::model::DamperParams;
+use crate::model::figures::Objective;
 use crate::model::grid::GammaGrid;
 use crate::model::limits::Limit;
 use crate::model::map::Shard;
@@ -412,10 +414,10 @@ impl Explorer {
             "{name} ({solver}, {} of {} samples): {}; σ {}{}",
             fig.solved,
             shown.result.spec.samples,
-            percentiles_text(sum),
-            sig(sum.std, 3),
+            percentiles_text(fig.study.objective, sum),
+            show_value(fig.study.objective, sum.std),
             fig.nominal
-                .map(|v| format!("; nominal {}", sig(v, 4)))
+                .map(|v| format!("; nominal {}", show_value(fig.study.objective, v)))
                 .unwrap_or_default()
         ));
         if !shown.flagged.is_empty() {
@@ -521,9 +523,10 @@ impl Explorer {
     }
 }
 
-/// "5 % 0.3497, median 0.4315, 95 % 0.5658", as every view of a study writes it.
-pub fn percentiles_text(s: &stats::Summary) -> String {
-    let q = |p: f64| s.at(p).map_or("–".into(), |v| sig(v, 4));
+/// "5 % 442 µJ, median 1.32 mJ, 95 % 1.47 mJ", as every view of a study writes it: with the
+/// objective's unit, as its readouts show it.
+pub fn percentiles_text(o: Objective, s: &stats::Summary) -> String {
+    let q = |p: f64| s.at(p).map_or("–".into(), |v| show_value(o, v));
     format!("5 % {}, median {}, 95 % {}", q(5.0), q(50.0), q(95.0))
 }
 
@@ -535,7 +538,7 @@ fn summary_line(f: &FigureSummary) -> String {
         Some(s) => format!(
             "tolerance: {name} over {} samples: {}",
             s.answered,
-            percentiles_text(s)
+            percentiles_text(f.study.objective, s)
         ),
     }
 }
@@ -915,5 +918,21 @@ impl Explorer {
         let [cr, cg, cb] = ROBUST_MARKER;
         let color = egui::Color32::from_rgb(cr, cg, cb);
         super::sweet_spot::rail_marker(ui, sliders, r.key.spec.key, r.robust.0, color);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The percentiles carry the objective's unit as its readouts do: work in joules with an
+    /// SI prefix, a ratio bare.
+    #[test]
+    fn percentiles_are_written_in_the_objective_s_unit() {
+        let s = stats::Summary::of(&[4.4e-4, 1.3e-3, 1.5e-3], &[]).unwrap();
+        let work = percentiles_text(Objective::WorkDiscs, &s);
+        assert!(work.contains("µJ") && work.contains("mJ"), "{work}");
+        let ratio = percentiles_text(Objective::PeakA1, &s);
+        assert!(!ratio.contains('J'), "{ratio}");
     }
 }

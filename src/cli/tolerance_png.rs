@@ -140,7 +140,7 @@ fn histogram_title(f: &FigureSummary, r: &ToleranceResult) -> String {
         f.study.objective.name(),
         s.answered,
         f.study.solver.resolve(&r.spec.base).legend(),
-        percentiles_text(s)
+        percentiles_text(f.study.objective, s)
     )
 }
 
