@@ -39,6 +39,32 @@ pub struct Solved {
     pub iterations: usize,
 }
 
+/// Why a Newton solve stopped without a solution: one type for this module's Newton and
+/// multi-harmonic balance's (`mhb::solve::newton`), which words the same reasons alike.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum NewtonFailure {
+    #[error("the residual is not finite")]
+    NotFinite,
+    #[error("Newton left the finite numbers")]
+    LeftFinite,
+    #[error("no Jacobian")]
+    NoJacobian,
+    #[error("the Jacobian is singular (residual {residual:.1e} after {iterations} iterations)")]
+    Singular { residual: f64, iterations: usize },
+    #[error(
+        "Newton found no descent direction (residual {residual:.1e} after {iterations} iterations)"
+    )]
+    NoDescent { residual: f64, iterations: usize },
+    /// Damped steps that stopped lowering ‖F‖ (multi-harmonic balance's stall window).
+    #[error("Newton stalls (residual {residual:.1e} after {iterations} iterations)")]
+    Stalls { residual: f64, iterations: usize },
+    /// A step too small to move the unknowns, short of the residual's tolerance.
+    #[error("Newton stalled at residual {residual:.1e} after {iterations} iterations")]
+    StepTooSmall { residual: f64, iterations: usize },
+    #[error("Newton did not converge in {max_iter} iterations (residual {residual:.1e})")]
+    Budget { max_iter: usize, residual: f64 },
+}
+
 /// Damped Newton at fixed γ: a full step is taken where it lowers ‖F‖, else halved (at most 30
 /// times). Converged when the step is below `1e-13 ‖u‖` (the unknowns' own scale: amplitudes
 /// can be far from 1) or ‖F‖ below 1e-15, within `max_iter` iterations.
@@ -47,18 +73,19 @@ pub fn newton<R: Residual + ?Sized>(
     u0: DVector<f64>,
     gamma: f64,
     max_iter: usize,
-) -> Result<Solved, String> {
+) -> Result<Solved, NewtonFailure> {
     let mut u = u0;
     let mut lin = r.linearise(&u, gamma);
     for it in 0..max_iter {
         let norm0 = lin.f.norm();
         if !norm0.is_finite() {
-            return Err("the residual is not finite".into());
+            return Err(NewtonFailure::NotFinite);
         }
         let Some(step) = lin.j.clone().lu().solve(&(-&lin.f)) else {
-            return Err(format!(
-                "the Jacobian is singular (residual {norm0:.1e} after {it} iterations)"
-            ));
+            return Err(NewtonFailure::Singular {
+                residual: norm0,
+                iterations: it,
+            });
         };
         let mut t = 1.0;
         let mut accepted = false;
@@ -83,13 +110,14 @@ pub fn newton<R: Residual + ?Sized>(
                     iterations: it,
                 });
             }
-            return Err(format!(
-                "Newton found no descent direction (residual {norm0:.1e} after {it} iterations)"
-            ));
+            return Err(NewtonFailure::NoDescent {
+                residual: norm0,
+                iterations: it,
+            });
         }
         if (&step * t).norm() <= 1e-13 * u.norm() || lin.f.norm() < 1e-15 {
             if !u.iter().all(|v| v.is_finite()) {
-                return Err("Newton left the finite numbers".into());
+                return Err(NewtonFailure::LeftFinite);
             }
             return Ok(Solved {
                 residual: lin.f.norm(),
@@ -98,10 +126,10 @@ pub fn newton<R: Residual + ?Sized>(
             });
         }
     }
-    Err(format!(
-        "Newton did not converge in {max_iter} iterations (residual {:.1e})",
-        lin.f.norm()
-    ))
+    Err(NewtonFailure::Budget {
+        max_iter,
+        residual: lin.f.norm(),
+    })
 }
 
 /// One continuous branch: points (u, γ) in order of arclength.
@@ -468,7 +496,7 @@ mod tests {
         }
         fn starts(&self, gamma: f64) -> Result<Vec<DVector<f64>>, ModelError> {
             let s = newton(self, DVector::from_element(1, -2.0), gamma, 50)
-                .map_err(ModelError::NoSolution)?;
+                .map_err(|e| ModelError::NoSolution(e.to_string()))?;
             Ok(vec![s.u])
         }
     }
@@ -509,6 +537,15 @@ mod tests {
         let e = newton(&Cubic, DVector::from_element(1, 1.0 / 3f64.sqrt()), 2.0, 50);
         assert!(e.is_err() || e.unwrap().residual < 1e-12);
         let e = newton(&Cubic, DVector::from_element(1, 3.0), 2.0, 1).unwrap_err();
-        assert!(e.contains("1 iterations"), "{e}");
+        assert!(e.to_string().contains("1 iterations"), "{e}");
+        // the residual written short, as the messages always were
+        let singular = NewtonFailure::Singular {
+            residual: 1.234e-5,
+            iterations: 3,
+        };
+        assert_eq!(
+            singular.to_string(),
+            "the Jacobian is singular (residual 1.2e-5 after 3 iterations)"
+        );
     }
 }

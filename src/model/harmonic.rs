@@ -110,7 +110,8 @@ impl Hb {
 
     /// Newton at fixed ω from `u` (see [`continuation::newton`]).
     pub fn newton(&self, u: Vector4<f64>, omega: f64) -> Result<Solved4, String> {
-        let s = continuation::newton(self, dvec(&u), omega / self.derived.omega0, 50)?;
+        let s = continuation::newton(self, dvec(&u), omega / self.derived.omega0, 50)
+            .map_err(|e| e.to_string())?;
         Ok(Solved4 {
             u: vec4(&s.u),
             residual: s.residual,

@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 use super::{Evaluation, Layout, Mhb, hill};
 use crate::model::ModelError;
-use crate::model::continuation::{self, Linear, Residual, Segments};
+use crate::model::continuation::{self, Linear, NewtonFailure, Residual, Segments};
 use crate::model::grid::{GammaGrid, Point, Solver};
 use crate::model::harmonic::Hb;
 use crate::model::solver_api::{SteadySolver, SweepPlan};
@@ -200,7 +200,7 @@ pub fn newton(
     mut u: DVector<f64>,
     omega: f64,
     max_iter: usize,
-) -> Result<Solution, String> {
+) -> Result<Solution, NewtonFailure> {
     let done = |u: DVector<f64>, e: Evaluation| Solution {
         lay: lay.clone(),
         u,
@@ -214,7 +214,7 @@ pub fn newton(
     for it in 0..max_iter {
         let norm0 = e.f.norm();
         if !norm0.is_finite() {
-            return Err("the residual is not finite".into());
+            return Err(NewtonFailure::NotFinite);
         }
         // damped steps that do not lower ‖F‖ by a tenth in eight iterations are not closing in
         // (where the torque has corners Newton can crawl for dozens of costly iterations; the
@@ -224,9 +224,10 @@ pub fn newton(
             if norm0 <= RESIDUAL_TOL {
                 return Ok(done(u, e));
             }
-            return Err(format!(
-                "Newton stalls (residual {norm0:.1e} after {it} iterations)"
-            ));
+            return Err(NewtonFailure::Stalls {
+                residual: norm0,
+                iterations: it,
+            });
         }
         history.push(norm0);
         if norm0 <= CONVERGED {
@@ -236,12 +237,13 @@ pub fn newton(
             e = mhb.evaluate(lay, &u, omega, true, false);
         }
         let Some(j) = e.j.take() else {
-            return Err("no Jacobian".into());
+            return Err(NewtonFailure::NoJacobian);
         };
         let Some(step) = j.lu().solve(&(-&e.f)) else {
-            return Err(format!(
-                "the Jacobian is singular (residual {norm0:.1e} after {it} iterations)"
-            ));
+            return Err(NewtonFailure::Singular {
+                residual: norm0,
+                iterations: it,
+            });
         };
         let full = &u + &step;
         // from a residual this small the step nearly always converges: its Jacobian would go
@@ -268,9 +270,10 @@ pub fn newton(
                 t *= 0.5;
             }
             let Some(candidate) = next else {
-                return Err(format!(
-                    "Newton found no descent direction (residual {norm0:.1e} after {it} iterations)"
-                ));
+                return Err(NewtonFailure::NoDescent {
+                    residual: norm0,
+                    iterations: it,
+                });
             };
             u = candidate;
             e = mhb.evaluate(lay, &u, omega, true, false);
@@ -280,9 +283,10 @@ pub fn newton(
             return if residual <= RESIDUAL_TOL {
                 Ok(done(u, e))
             } else {
-                Err(format!(
-                    "Newton stalled at residual {residual:.1e} after {it} iterations"
-                ))
+                Err(NewtonFailure::StepTooSmall {
+                    residual,
+                    iterations: it,
+                })
             };
         }
     }
@@ -290,9 +294,7 @@ pub fn newton(
     if residual <= RESIDUAL_TOL {
         return Ok(done(u, e));
     }
-    Err(format!(
-        "Newton did not converge in {max_iter} iterations (residual {residual:.1e})"
-    ))
+    Err(NewtonFailure::Budget { max_iter, residual })
 }
 
 impl Mhb {
@@ -387,7 +389,8 @@ impl Mhb {
     pub fn solve(&self, start: &Solution, omega: f64) -> Result<Solution, String> {
         if let Some(h) = self.settings.harmonics {
             let lay = self.layout(h);
-            return newton(self, &lay, start.lay.convert(&start.u, &lay), omega, 40);
+            return newton(self, &lay, start.lay.convert(&start.u, &lay), omega, 40)
+                .map_err(|e| e.to_string());
         }
         let mut lay = start.lay.clone();
         let mut u = start.u.clone();
