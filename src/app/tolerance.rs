@@ -866,9 +866,10 @@ impl Explorer {
         if let Some(r) = self.robust_shown() {
             let key = r.key.spec.key;
             let sc = super::state::ui_scale(key);
-            let v = |x: Option<f64>| x.map_or("–".into(), |x| sig(x, 4));
+            let objective = r.key.spec.study.objective;
+            let v = |x: Option<f64>| x.map_or("–".into(), |x| show_value(objective, x));
             let show = |x: f64| format!("{}{}", sig(x * sc.factor, 4), sc.suffix());
-            let name = r.key.spec.study.objective.name();
+            let name = objective.name();
             let q = short(r.percentile);
             let mut text = format!(
                 "robust {} = {}: {q} % of {name} {}, nominal {}",

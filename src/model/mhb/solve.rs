@@ -413,7 +413,7 @@ impl Mhb {
         let mut failures = 0;
         let mut halvings = 0;
         for _ in 0..64 {
-            let s = match newton(self, &lay, u, omega, 40) {
+            let mut s = match newton(self, &lay, u, omega, 40) {
                 Ok(s) => s,
                 Err(e) => {
                     let from = good.clone().unwrap_or_else(|| start.clone());
@@ -442,7 +442,6 @@ impl Mhb {
                     continue;
                 }
             };
-            let mut s = s;
             let prev = good.replace(s.clone());
             failures = 0;
             let need = self.harmonic_need(&s, omega);
