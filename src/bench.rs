@@ -71,8 +71,8 @@
 //!   core 8.6 → 2.7 s, and each within 0.24 % of the simulation run to 10⁻⁹ (0.38 % before).
 //!   Tried first: continuation in the parameters from the nominal design (halving its step
 //!   where Newton failed): 2.8 times slower, Newton at 81 harmonics failing at a sixteenth of
-//!   the way. Chains of samples sorted by μp, each from the one before, had taken 1.4 times
-//!   less and made a sample's answer depend on its neighbours: not adopted. The 95th
+//!   the way. Chains of samples sorted by μp, each from the one before, had been 1.4 times
+//!   faster and made a sample's answer depend on its neighbours: not adopted. The 95th
 //!   percentile of N = 1 024 is within 0.12 % of N = 8 192's (56.26 against 56.32; the 5th
 //!   within 0.8 %, the median 0.05 %; 8 192 samples took 110 s).
 //!
