@@ -31,13 +31,14 @@
 //! from rest settles on, projected on the harmonics: with the cap near γ = 0.05, Newton from a
 //! design whose amplitude differs by a third stalls in four samples of five, and from the
 //! simulation's motion converges in a few steps (the run itself 2–5 ms). A peak that runs off
-//! the range it is followed in is gone;
-//! a peak that the first harmonic's outline of the band shows (its local maxima, a cheap sweep)
-//! and that no followed peak is near is solved there and climbed. The band is traced afresh
-//! ([`Found::retraced`]) where that outline has a jump region or a γ without an answer, or a
-//! followed peak cannot be solved or climbed. A climb that reaches γ where the most harmonics
-//! allowed do not meet the tolerance stops at the best point it resolved and marks the answer
-//! partial, as a trace would. Hill's stability is decided once, at the answer.
+//! the range it is followed in is gone; a peak that the first harmonic's outline of the band
+//! shows (its local maxima, a cheap sweep) and that no followed peak is near is solved there
+//! and climbed. The band is traced afresh ([`Found::retraced`]) where that outline has a jump
+//! region or a γ without an answer, or a followed peak cannot be solved or climbed (one at a
+//! band's end that the most harmonics allowed cannot resolve there is simulated instead, as an
+//! end without a peak is). A climb that reaches γ where the most harmonics allowed do not meet
+//! the tolerance stops at the best point it resolved and marks the answer partial, as a trace
+//! would. Hill's stability is decided once, at the answer.
 //!
 //! **Where the balance cannot resolve the band.** With the cap, stick–slip near the band's low
 //! end can need more harmonics than allowed (p ≈ 8·10⁴ N/m², γ 0.05–0.06: a1's harmonics fall
@@ -272,7 +273,8 @@ impl Mhb {
     /// the motion a short simulation from rest settles on: far below the resonance, where the
     /// loop has corners, Newton from a design whose amplitude differs by a third stalls, and
     /// from the simulation's motion converges in a few steps. Last from the neighbour's first
-    /// few harmonics alone.
+    /// few harmonics alone. None of them is tried where Newton converged and the most
+    /// harmonics allowed miss the tolerance.
     fn solve_from(
         &self,
         start: &Solution,
@@ -293,7 +295,9 @@ impl Mhb {
             return Ok(s);
         }
         let first = self.solve(start, omega);
-        if first.is_ok() {
+        // Newton converged there and the most harmonics allowed still miss the tolerance:
+        // another start finds the same motion
+        if first.as_ref().is_ok() || first.as_ref().is_err_and(|e| e.contains(UNMET)) {
             return first;
         }
         if !far && let Some(s) = seeded() {
@@ -710,10 +714,27 @@ fn follow(
             (g * FOLLOW_RANGE.exp()).min(band.1),
         )
     };
+    let at_end = |g: f64, end: f64| (g.ln() - end.ln()).abs() < 1e3 * CLIMB_TOL;
     let mut peaks = Vec::with_capacity(warm.peaks.len());
+    // the band's ends where the neighbour's peak sat and the balance cannot resolve it here
+    let mut failed_ends: [Option<String>; 2] = Default::default();
     for p in &warm.peaks {
-        // a peak that cannot be solved may still be there: only a trace can tell
-        let s = mhb.solve_from(&p.solution, p.gamma, budget).ok()?;
+        let s = match mhb.solve_from(&p.solution, p.gamma, budget) {
+            Ok(s) => s,
+            Err(e) => match [band.0, band.1]
+                .iter()
+                .position(|&end| at_end(p.gamma, end))
+            {
+                // simulated below, as an end without a peak is
+                Some(k) => {
+                    let why = format!("at γ = {}: multi-harmonic balance: {e}", short(p.gamma));
+                    failed_ends[k] = Some(why);
+                    continue;
+                }
+                // a peak that cannot be solved may still be there: only a trace can tell
+                None => return None,
+            },
+        };
         match mhb.climb(figure, &s, p.gamma, near(p.gamma), band) {
             Ok(peak) => peaks.push(peak),
             Err(Climb::Left) => {}
@@ -743,16 +764,16 @@ fn follow(
     let mut sims = simulate_unresolved(mhb, figure, band, &mut peaks, budget);
     let mut unsolved_ends: [Option<String>; 2] = Default::default();
     for (k, end) in [band.0, band.1].into_iter().enumerate() {
-        let at_end = |g: f64| (g.ln() - end.ln()).abs() < 1e3 * CLIMB_TOL;
-        if peaks.iter().any(|p| at_end(p.gamma)) || sims.iter().any(|s| at_end(s.gamma)) {
+        if peaks.iter().any(|p| at_end(p.gamma, end)) || sims.iter().any(|s| at_end(s.gamma, end)) {
             continue;
         }
-        let (solved, shown) = match &warm.unsolved_ends[k] {
-            Some(why) => (
+        let (solved, shown) = match (&failed_ends[k], &warm.unsolved_ends[k]) {
+            (Some(why), _) => (Err(why.clone()), why.clone()),
+            (None, Some(why)) => (
                 Err(why.clone()),
                 format!("{why} (at a neighbouring design)"),
             ),
-            None => {
+            (None, None) => {
                 let solved = best_solved(mhb, figure, end);
                 let shown = solved.as_ref().err().cloned().unwrap_or_default();
                 (solved, shown)
