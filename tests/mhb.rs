@@ -6,7 +6,7 @@ use common::*;
 
 use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::harmonic::Hb;
-use damper_explorer::model::mhb::{Layout, Mhb, MhbSettings};
+use damper_explorer::model::mhb::{Layout, Mhb, MhbSettings, Want};
 use damper_explorer::model::solver::{SolverSpec, solve_curve, solver_for};
 use damper_explorer::model::steady::SteadyState;
 use damper_explorer::model::time_domain::{SimOptions, SimResult, Start, simulate};
@@ -82,7 +82,7 @@ fn one_harmonic_is_first_harmonic_balance() {
 /// The balance's Jacobian against central differences of its residual, at a solution and off
 /// it (where the torque's dependence is a different mix of branches).
 fn check_jacobian(m: &Mhb, lay: &Layout, u: &DVector<f64>, omega: f64, what: &str) {
-    let e = m.evaluate(lay, u, omega, true, false);
+    let e = m.evaluate(lay, u, omega, Want::Jacobian);
     let j = e.j.unwrap();
     let scale = j.norm();
     for col in 0..lay.dim() {
@@ -91,8 +91,8 @@ fn check_jacobian(m: &Mhb, lay: &Layout, u: &DVector<f64>, omega: f64, what: &st
         up[col] += h;
         let mut dn = u.clone();
         dn[col] -= h;
-        let fd = (m.evaluate(lay, &up, omega, false, false).f
-            - m.evaluate(lay, &dn, omega, false, false).f)
+        let fd = (m.evaluate(lay, &up, omega, Want::Residual).f
+            - m.evaluate(lay, &dn, omega, Want::Residual).f)
             / (2.0 * h);
         let err = (fd - j.column(col)).norm();
         assert!(

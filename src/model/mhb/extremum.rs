@@ -74,7 +74,7 @@
 use nalgebra::DVector;
 
 use super::solve::{MhbSolver, Solution, UNMET, Verdict};
-use super::{Layout, Mhb};
+use super::{Layout, Mhb, Want};
 use crate::format::short;
 use crate::model::band_scan::scan_grid;
 use crate::model::grid::{GammaGrid, Point};
@@ -283,7 +283,7 @@ impl Mhb {
     ) -> Result<Solution, String> {
         let omega = gamma * self.derived.omega0;
         let far = self
-            .evaluate(&start.lay, &start.u, omega, false, false)
+            .evaluate(&start.lay, &start.u, omega, Want::Residual)
             .f
             .norm()
             > FAR_RESIDUAL;
@@ -456,7 +456,7 @@ impl Mhb {
         s: &Solution,
         omega: f64,
     ) -> Option<(f64, f64, DVector<f64>)> {
-        let e = self.evaluate(&s.lay, &s.u, omega, true, false);
+        let e = self.evaluate(&s.lay, &s.u, omega, Want::Jacobian);
         let j = e.j?;
         let rhs = -self.d_omega(&s.lay, &s.u, omega) * omega;
         let t = j.lu().solve(&rhs)?;
@@ -1136,7 +1136,7 @@ mod tests {
         let mhb = Mhb::new(&far, MhbSettings::default()).unwrap();
         let omega = gamma * mhb.derived.omega0;
         let r0 = mhb
-            .evaluate(&start.lay, &start.u, omega, false, false)
+            .evaluate(&start.lay, &start.u, omega, Want::Residual)
             .f
             .norm();
         assert!(r0 > FAR_RESIDUAL, "the neighbour is near: ‖F‖ = {r0}");

@@ -157,6 +157,17 @@ pub struct Mhb {
     pub(super) settle_check: bool,
 }
 
+/// What an evaluation of the balance computes beside F.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Want {
+    /// F alone.
+    Residual,
+    /// F and its Jacobian ∂F/∂u.
+    Jacobian,
+    /// F and the friction loop's points, which the state reports.
+    Loop,
+}
+
 /// What the mean unknown σ means at a point: the regime and, ratcheting, the drift of φ1.
 #[derive(Clone, Copy, Debug)]
 struct Level {
@@ -252,15 +263,9 @@ impl Mhb {
         }
     }
 
-    /// F (and, where asked, ∂F/∂u) at ω for unknowns `u` in layout `lay`.
-    pub fn evaluate(
-        &self,
-        lay: &Layout,
-        u: &DVector<f64>,
-        omega: f64,
-        jacobian: bool,
-        points: bool,
-    ) -> Evaluation {
+    /// F, with what `want` asks for beside it, at ω for unknowns `u` in layout `lay`.
+    pub fn evaluate(&self, lay: &Layout, u: &DVector<f64>, omega: f64, want: Want) -> Evaluation {
+        let (jacobian, points) = (want == Want::Jacobian, want == Want::Loop);
         let d = &self.derived;
         let nk = lay.ks.len();
         let dim = lay.dim();
@@ -430,7 +435,7 @@ impl Mhb {
         }
         if lay.mean {
             let nk4 = 4 * nk;
-            let drift1 = self.evaluate(lay, u, omega, false, false).drift1;
+            let drift1 = self.evaluate(lay, u, omega, Want::Residual).drift1;
             let vm = u[nk4 + 1] + hh * drift1;
             f[nk4] = d.p1 * dv * vm / z;
             f[nk4 + 1] = d.n * dv * vm / z;
@@ -495,7 +500,7 @@ impl Mhb {
 
     /// The steady state of a converged solution, with its readouts and the whole motion.
     pub fn state(&self, lay: &Layout, u: &DVector<f64>, omega: f64, residual: f64) -> SteadyState {
-        let e = self.evaluate(lay, u, omega, false, true);
+        let e = self.evaluate(lay, u, omega, Want::Loop);
         self.state_with(lay, u, omega, residual, &e)
     }
 

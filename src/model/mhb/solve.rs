@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, DVector};
 use std::ops::Range;
 use std::sync::Arc;
 
-use super::{Evaluation, Layout, Mhb, hill};
+use super::{Evaluation, Layout, Mhb, Want, hill};
 use crate::model::ModelError;
 use crate::model::continuation::{self, Linear, NewtonFailure, Residual, Segments};
 use crate::model::grid::{GammaGrid, Point, Solver};
@@ -140,7 +140,7 @@ impl Residual for AtLayout<'_> {
     fn linearise(&self, u: &DVector<f64>, gamma: f64) -> Linear {
         let omega0 = self.mhb.derived.omega0;
         let omega = gamma * omega0;
-        let e = self.mhb.evaluate(&self.lay, u, omega, true, false);
+        let e = self.mhb.evaluate(&self.lay, u, omega, Want::Jacobian);
         Linear {
             f: e.f,
             j: e.j.unwrap_or_else(|| DMatrix::zeros(0, 0)),
@@ -209,7 +209,7 @@ pub fn newton(
         at: (!e.torque.points.is_empty()).then(|| Arc::new(e)),
         coarser: None,
     };
-    let mut e = mhb.evaluate(lay, &u, omega, true, false);
+    let mut e = mhb.evaluate(lay, &u, omega, Want::Jacobian);
     let mut history = Vec::with_capacity(max_iter);
     for it in 0..max_iter {
         let norm0 = e.f.norm();
@@ -234,7 +234,7 @@ pub fn newton(
             return Ok(done(u, e));
         }
         if e.j.is_none() {
-            e = mhb.evaluate(lay, &u, omega, true, false);
+            e = mhb.evaluate(lay, &u, omega, Want::Jacobian);
         }
         let Some(j) = e.j.take() else {
             return Err(NewtonFailure::NoJacobian);
@@ -249,7 +249,12 @@ pub fn newton(
         // from a residual this small the step nearly always converges: its Jacobian would go
         // unused, and its loop is the state's
         let last = norm0 <= LAST_STEP;
-        let trial = mhb.evaluate(lay, &full, omega, !last, last);
+        let trial = mhb.evaluate(
+            lay,
+            &full,
+            omega,
+            if last { Want::Loop } else { Want::Jacobian },
+        );
         let small = step.norm() <= 1e-12 * full.norm();
         if trial.f.norm() < norm0 {
             u = full;
@@ -263,7 +268,12 @@ pub fn newton(
             let mut next = None;
             for _ in 0..30 {
                 let candidate = &u + &step * t;
-                if mhb.evaluate(lay, &candidate, omega, false, false).f.norm() < norm0 {
+                if mhb
+                    .evaluate(lay, &candidate, omega, Want::Residual)
+                    .f
+                    .norm()
+                    < norm0
+                {
                     next = Some(candidate);
                     break;
                 }
@@ -276,7 +286,7 @@ pub fn newton(
                 });
             };
             u = candidate;
-            e = mhb.evaluate(lay, &u, omega, true, false);
+            e = mhb.evaluate(lay, &u, omega, Want::Jacobian);
         }
         if small {
             let residual = e.f.norm();
@@ -322,7 +332,7 @@ impl Mhb {
         let m1 = if s.m1.is_finite() {
             s.m1
         } else {
-            let e = self.evaluate(&s.lay, &s.u, omega, false, false);
+            let e = self.evaluate(&s.lay, &s.u, omega, Want::Residual);
             e.torque.cos[0].hypot(e.torque.sin[0])
         };
         if !(a1 > 0.0 && m1.is_finite()) {
@@ -512,7 +522,7 @@ impl Mhb {
             return (Some(true), None);
         }
         if self
-            .evaluate(&s.lay, &s.u, omega, false, false)
+            .evaluate(&s.lay, &s.u, omega, Want::Residual)
             .torque
             .slip_share
             <= 0.0
