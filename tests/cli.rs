@@ -1,18 +1,9 @@
 //! The command line as scripts use it: the JSON schema, CSV, and bad input.
 
+mod common;
+
+use common::cli::{run, stderr};
 use serde_json::Value;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_damper-explorer"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 #[test]
 fn sweep_json_has_the_documented_schema() {

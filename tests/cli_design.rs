@@ -1,26 +1,11 @@
 //! The design commands as scripts use them: `objectives`, `map` (JSON shape, shards and
 //! `merge`, bit for bit), `optimize`, and bad input refused with exit 2 before any work.
 
+mod common;
+
+use common::cli::{dir, run, stderr};
 use serde_json::Value;
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_damper-explorer"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("damper-design-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 const MAP: [&str; 7] = [
     "map",
@@ -112,7 +97,7 @@ fn map_json_has_the_documented_shape() {
 
 #[test]
 fn shards_merge_into_the_unsharded_map_bit_for_bit() {
-    let d = dir("shards");
+    let d = dir("design-shards");
     let whole = d.join("whole.json");
     let mut args = MAP.to_vec();
     let out = whole.to_str().unwrap();
@@ -240,7 +225,7 @@ fn optimize_json_has_the_documented_shape() {
 
 #[test]
 fn bad_input_exits_2_with_one_line_before_any_work() {
-    let d = dir("bad");
+    let d = dir("design-bad");
     let out = d.join("map.json");
     let out = out.to_str().unwrap();
     let cases: Vec<Vec<&str>> = vec![
@@ -422,7 +407,7 @@ fn bad_input_exits_2_with_one_line_before_any_work() {
 
 #[test]
 fn map_png_is_drawn_at_the_size_asked() {
-    let d = dir("png");
+    let d = dir("design-png");
     let out = d.join("map.png");
     let mut args = MAP.to_vec();
     args.extend([
@@ -512,7 +497,7 @@ fn map_on_the_gpu_agrees_with_the_cpu() {
 
 #[test]
 fn multi_harmonic_answers_carry_their_error_estimate_through_shards_and_merge() {
-    let d = dir("estimate");
+    let d = dir("design-estimate");
     let map = [
         "map",
         "--x",

@@ -2,33 +2,16 @@
 //! --check`, parts of other maps and versions, the scripts `cluster-script` prints (run as
 //! printed with GNU parallel), and what a batch log shows.
 
+mod common;
+
+use common::cli::{BIN, dir, run, stderr};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_damper-explorer");
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("damper-shards-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// A first-harmonic map of 8 400 cells: some seconds a shard.
@@ -78,7 +61,7 @@ fn part(d: &Path, base: &[&str], k: usize, n: usize) -> PathBuf {
 
 #[test]
 fn a_shard_killed_at_a_checkpoint_resumes_to_the_same_part() {
-    let d = dir("resume");
+    let d = dir("shards-resume");
     let straight = part(&d, &SLOW, 2, 3);
     let straight_bytes = std::fs::read(&straight).unwrap();
     let cut = d.join("cut.json");
@@ -165,7 +148,7 @@ fn redigest(v: &mut Value) {
 
 #[test]
 fn merge_check_says_what_is_there_and_how_to_make_the_rest() {
-    let d = dir("check");
+    let d = dir("shards-check");
     let parts: Vec<PathBuf> = (1..=4).map(|k| part(&d, &SMALL, k, 4)).collect();
     let names: Vec<&str> = parts.iter().map(|p| p.to_str().unwrap()).collect();
     let o = run(&with(&["merge", "--check"], &names));
@@ -177,7 +160,7 @@ fn merge_check_says_what_is_there_and_how_to_make_the_rest() {
     );
     assert!(stdout(&o).contains("the set is complete"));
     // two missing: a ready array list and a GNU parallel line that makes them
-    let cwd = dir("check-rerun");
+    let cwd = dir("shards-check-rerun");
     std::fs::copy(&parts[0], cwd.join("part-1.json")).unwrap();
     std::fs::copy(&parts[2], cwd.join("part-3.json")).unwrap();
     let o = Command::new(BIN)
@@ -250,7 +233,7 @@ fn the_gnu_parallel_script_runs_as_printed_and_merges_to_the_unsharded_map() {
     if Command::new("parallel").arg("--version").output().is_err() {
         panic!("GNU parallel is needed for this test: apt-get install parallel");
     }
-    let d = dir("parallel");
+    let d = dir("shards-parallel");
     let whole = run(&SMALL);
     assert!(whole.status.success(), "{}", stderr(&whole));
     let args = with(
@@ -318,7 +301,7 @@ fn the_slurm_script_is_sound_shell_and_says_what_a_cluster_needs() {
     }
     // run against a stand-in sbatch (a cluster's answers "JOBID;CLUSTER"): the map job is
     // submitted, then the merge job waiting on its id
-    let d = dir("slurm");
+    let d = dir("shards-slurm");
     let log = d.join("sbatch.log");
     let fake = d.join("sbatch");
     std::fs::write(
@@ -448,7 +431,7 @@ fn a_batch_log_gets_progress_lines_and_no_stray_ones() {
 fn a_headless_png_merge_prints_nothing_without_a_desktop_session() {
     // a batch node: no XDG_RUNTIME_DIR, no display. Where Mesa's Vulkan device-selection layer
     // is installed (mesa-vulkan-drivers) it printed libwayland's error twice on every run.
-    let d = dir("png");
+    let d = dir("shards-png");
     let parts: Vec<PathBuf> = (1..=2).map(|k| part(&d, &SMALL, k, 2)).collect();
     let out = d.join("map.png");
     let o = Command::new(BIN)
@@ -497,7 +480,7 @@ fn more_shards_than_tiles_are_refused_naming_the_tiles() {
 /// cancelled task was refused as "shard 2/4, not this shard 2/4").
 #[test]
 fn a_part_of_the_default_solver_resumes() {
-    let d = dir("default-solver");
+    let d = dir("shards-default-solver");
     let map = [
         "map",
         "--x",

@@ -1,29 +1,10 @@
 //! `tolerance` and the robust `optimize` as a script runs them: the summary and the designs,
 //! shards merged back and checked, and bad input refused by name before any work.
 
+mod common;
+
+use common::cli::{dir, run, stderr};
 use serde_json::Value;
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-const BIN: &str = env!("CARGO_BIN_EXE_damper-explorer");
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("damper-tolerance-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// A quick study: two objectives at one γ, two spreads, a limit, the indices.
 const STUDY: [&str; 17] = [
@@ -132,7 +113,7 @@ fn the_flag_counts_are_the_designs_flags() {
 
 #[test]
 fn shards_merge_into_the_whole_study_and_check_says_what_is_missing() {
-    let d = dir("shards");
+    let d = dir("tolerance-shards");
     let whole = d.join("whole.json");
     let mut args = STUDY.to_vec();
     let w = whole.to_str().unwrap();
@@ -319,7 +300,7 @@ fn the_robust_optimum_is_reported_beside_the_nominal_one() {
 
 #[test]
 fn a_png_draws_the_histogram_beside_the_envelope() {
-    let d = dir("png");
+    let d = dir("tolerance-png");
     let out = d.join("study.png");
     let o = run(&[
         "tolerance",
@@ -412,7 +393,7 @@ fn a_link_carries_the_scatter_to_the_explorer() {
 #[test]
 fn a_stopped_shard_resumes_from_its_part_into_the_part_computed_at_once() {
     use damper_explorer::tolerance_report::{part_json, read_part};
-    let d = dir("resume");
+    let d = dir("tolerance-resume");
     let whole = d.join("part-1.json");
     let stopped = d.join("stopped.json");
     let with = |out: &std::path::Path, extra: &[&str]| {

@@ -1,6 +1,8 @@
 //! Helpers shared by the physics tests (each test binary uses some of them).
 #![allow(dead_code)]
 
+pub mod cli;
+
 use damper_explorer::model::grid::CurveSpec;
 use damper_explorer::model::sweep;
 use damper_explorer::model::{Backbone, Coupling, DamperParams};
