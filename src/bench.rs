@@ -78,26 +78,28 @@
 //!
 //! `map_mhb_32` misses its target: 13.7–14.4 s against 15.5–16.0 s for the build before,
 //! interleaved (2026-12-24, in the afternoon; the same build had taken 13.1 s in the morning),
-//! one thread 29.0 → 25.1 CPU s. The change: a band's trace no longer checks, with the cap,
-//! that the first harmonic has settled from two thirds and half of H (two more solves at each
-//! of its points; its maxima and ends are solved with the check): the slip–stick columns'
-//! traces took 0.3–1.1 s instead of 0.4–1.4 s. Three cells of the 1 024 changed by more than
-//! 10⁻⁹, by 0.6 %, each nearer the simulation (1.2655 against the simulation's 1.2648, where it
-//! was 1.2733). Tried and dropped: a tolerance study's simulation start (above) for every
-//! followed peak (7 % slower: in a map the neighbour is near and Newton from it converges).
-//! Earlier, on 2026-12-24, one thread, 27 CPU s: the two columns at p = 8.2·10⁴ and 8.8·10⁴
-//! N/m² took 14 s of them, the 28 columns beside the slip–stick passage 9 s (a trace there
-//! costs about ten follows, 0.03 s, and a map of 256 tiles traces 256 times: longer tiles would
-//! halve that but break the balance of a 16 × 16 map in 16 shards that `model::map` keeps). Two
-//! changes made it 1.7 times faster: where 81 harmonics do not resolve the stick–slip at a
-//! band's best, the simulation gives the value (`model::mhb::extremum`; such a cell used to
-//! climb and trace to the most harmonics three times over, and was flagged partial with a value
-//! up to 30 % low), and a band's trace places its peaks without the loop's resonant harmonic
-//! and with half the stick rule's harmonics (its maxima and ends are then solved with every
-//! rule). 50 cells against the simulation: the largest gap 0.81 % (1.01 % before), the median
-//! 0.013 % (0.17 %). Tried and dropped: tiles of 16 (17 CPU s, but see above); an AFT with the
-//! rotations in two chains, the slopes' sum in vector lanes and the outer loop's extremes read
-//! once (2.5 %, within the noise).
+//! one thread 29.0 → 25.1 CPU s; then 13.7–14.4 s against 14.7–15.3 s once a followed peak at a
+//! band's end that the balance cannot resolve is simulated there instead of tracing the band
+//! again (three cells, 0.45–0.68 s → 0.08–0.19 s each, their values the same). The first
+//! change: a band's trace no longer checks, with the cap, that the first harmonic has settled
+//! from two thirds and half of H (two more solves at each of its points; its maxima and ends
+//! are solved with the check): the slip–stick columns' traces took 0.3–1.1 s instead of 0.4–1.4
+//! s. Three cells of the 1 024 changed by more than 10⁻⁹, by 0.6 %, each nearer the simulation
+//! (1.2655 against the simulation's 1.2648, where it was 1.2733). Tried and dropped: a
+//! tolerance study's simulation start (above) for every followed peak (7 % slower: in a map the
+//! neighbour is near and Newton from it converges). Earlier, on 2026-12-24, one thread, 27 CPU
+//! s: the two columns at p = 8.2·10⁴ and 8.8·10⁴ N/m² took 14 s of them, the 28 columns beside
+//! the slip–stick passage 9 s (a trace there costs about ten follows, 0.03 s, and a map of 256
+//! tiles traces 256 times: longer tiles would halve that but break the balance of a 16 × 16 map
+//! in 16 shards that `model::map` keeps). Two changes made it 1.7 times faster: where 81
+//! harmonics do not resolve the stick–slip at a band's best, the simulation gives the value
+//! (`model::mhb::extremum`; such a cell used to climb and trace to the most harmonics three
+//! times over, and was flagged partial with a value up to 30 % low), and a band's trace places
+//! its peaks without the loop's resonant harmonic and with half the stick rule's harmonics (its
+//! maxima and ends are then solved with every rule). 50 cells against the simulation: the
+//! largest gap 0.81 % (1.01 % before), the median 0.013 % (0.17 %). Tried and dropped: tiles of
+//! 16 (17 CPU s, but see above); an AFT with the rotations in two chains, the slopes' sum in
+//! vector lanes and the outer loop's extremes read once (2.5 %, within the noise).
 //!
 //! Before that (2026-12-23). Its time is in the 256 tiles' band traces (a 32 × 32 map is
 //! cut into tiles of 4 cells so that shards share it out; each tile's first cell traces its band,
