@@ -83,15 +83,15 @@
 //! again (three cells, 0.45–0.68 s → 0.08–0.19 s each, their values the same). The first
 //! change: a band's trace no longer checks, with the cap, that the first harmonic has settled
 //! from two thirds and half of H (two more solves at each of its points; its maxima and ends
-//! are solved with the check): the slip–stick columns' traces took 0.3–1.1 s instead of 0.4–1.4
-//! s. Three cells of the 1 024 changed by more than 10⁻⁹, by 0.6 %, each nearer the simulation
-//! (1.2655 against the simulation's 1.2648, where it was 1.2733). Tried and dropped: a
-//! tolerance study's simulation start (above) for every followed peak (7 % slower: in a map the
-//! neighbour is near and Newton from it converges). Earlier, on 2026-12-24, one thread, 27 CPU
-//! s: the two columns at p = 8.2·10⁴ and 8.8·10⁴ N/m² took 14 s of them, the 28 columns beside
-//! the slip–stick passage 9 s (a trace there costs about ten follows, 0.03 s, and a map of 256
-//! tiles traces 256 times: longer tiles would halve that but break the balance of a 16 × 16 map
-//! in 16 shards that `model::map` keeps). Two changes made it 1.7 times faster: where 81
+//! are solved with the check): the slip–stick columns' traces took 0.3–1.1 s instead of
+//! 0.4–1.4 s. Three cells of the 1 024 changed by more than 10⁻⁹, by 0.6 %, each nearer the
+//! simulation (1.2655 against the simulation's 1.2648, where it was 1.2733). Tried and dropped:
+//! a tolerance study's simulation start (above) for every followed peak (7 % slower: in a map
+//! the neighbour is near and Newton from it converges). Earlier, on 2026-12-24, one thread,
+//! 27 CPU s: the two columns at p = 8.2·10⁴ and 8.8·10⁴ N/m² took 14 s of them, the 28 columns
+//! beside the slip–stick passage 9 s (a trace there costs about ten follows, 0.03 s, and a map
+//! of 256 tiles traces 256 times: longer tiles would halve that but break the balance of a 16 ×
+//! 16 map in 16 shards that `model::map` keeps). Two changes made it 1.7 times faster: where 81
 //! harmonics do not resolve the stick–slip at a band's best, the simulation gives the value
 //! (`model::mhb::extremum`; such a cell used to climb and trace to the most harmonics three
 //! times over, and was flagged partial with a value up to 30 % low), and a band's trace places
