@@ -874,6 +874,23 @@ fn campbell_gives_each_orders_crossing_or_why_it_has_none() {
     }
 }
 
+/// The command's picture, `--format png` at `size` into `out`, read back.
+fn png_of(
+    args: &[&str],
+    out: &std::path::Path,
+    size: (u32, u32),
+) -> damper_explorer::render::RgbaImage {
+    let (w, h) = (size.0.to_string(), size.1.to_string());
+    let mut png = args.to_vec();
+    png.extend(["--format", "png", "--width", &w, "--height", &h]);
+    png.extend(["--out", out.to_str().unwrap()]);
+    let o = run(&png);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = damper_explorer::render::read_png(out).unwrap();
+    assert_eq!((img.width, img.height), size);
+    img
+}
+
 /// The Campbell diagram's picture puts each crossing where the JSON says it is: the markers in
 /// the order of the crossings' speeds across and of their frequencies up, spaced as the speeds
 /// are; a bad picture request is refused before any work.
@@ -904,14 +921,7 @@ fn campbell_draws_each_crossing_where_its_numbers_put_it() {
         })
         .collect();
     let dir = scratch("campbell");
-    let out = dir.join("campbell.png");
-    let mut png = args.to_vec();
-    png.extend(["--format", "png", "--width", "900", "--height", "600"]);
-    png.extend(["--out", out.to_str().unwrap()]);
-    let o = run(&png);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let img = damper_explorer::render::read_png(&out).unwrap();
-    assert_eq!((img.width, img.height), (900, 600));
+    let img = png_of(&args, &dir.join("campbell.png"), (900, 600));
     // the markers: red blobs, told apart by where they lie across
     let mut blobs: Vec<(f64, f64, usize)> = Vec::new();
     for x in 0..img.width {
@@ -998,13 +1008,7 @@ fn the_order_map_draws_order_2_s_resonance_at_its_speed() {
     let want = (rpm(top) - lo) / (hi - lo);
     let dir = scratch("order-map");
     let out = dir.join("orders.png");
-    let mut png = args.to_vec();
-    png.extend(["--format", "png", "--width", "800", "--height", "360"]);
-    png.extend(["--out", out.to_str().unwrap()]);
-    let o = run(&png);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let img = damper_explorer::render::read_png(&out).unwrap();
-    assert_eq!((img.width, img.height), (800, 360));
+    let img = png_of(&args, &out, (800, 360));
     // a row through the bottom band (order 2, the first): the frame's edges are the ink's grey,
     // the brightest viridis colour (yellow: red and green high, blue low) is the peak
     let y = (0.8 * f64::from(img.height)) as u32;

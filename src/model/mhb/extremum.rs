@@ -82,7 +82,7 @@ use crate::model::params::{Backbone, DamperParams};
 use crate::model::search::{brent_min, local_maxima};
 use crate::model::solver::first_harmonic_outline;
 use crate::model::steady::SteadyState;
-use crate::model::time_domain::{SimOptions, simulate};
+use crate::model::time_domain::{SimOptions, SimResult, simulate};
 
 /// The trace's tolerance against the answer's.
 const TRACE_TOL_FACTOR: f64 = 10.0;
@@ -313,7 +313,7 @@ impl Mhb {
     /// harmonics; `None` where the run does not settle (counted against `budget`) or the
     /// motion drifts (the mean unknowns are not read off a run).
     fn seed(&self, lay: &Layout, gamma: f64, budget: &SimBudget) -> Option<Solution> {
-        if !self.symmetric || budget.get() >= SIM_FAILURES {
+        if !self.symmetric {
             return None;
         }
         let opts = SimOptions {
@@ -325,12 +325,7 @@ impl Mhb {
                 .max(SimOptions::default().samples),
             ..SimOptions::default()
         };
-        let never = std::sync::atomic::AtomicBool::new(false);
-        let run = simulate(&self.params, gamma, &opts, &never).ok();
-        let Some(run) = run.filter(|r| r.converged && !r.trace.is_empty()) else {
-            budget.set(budget.get() + 1);
-            return None;
-        };
+        let run = self.settled_run(gamma, &opts, budget)?;
         let omega = gamma * self.derived.omega0;
         let (phi_st, n) = (self.derived.phi_st, run.trace.len() as f64);
         let mut u = DVector::zeros(lay.dim());
@@ -347,27 +342,28 @@ impl Mhb {
                 (u[a], u[a + 1]) = (2.0 * c / n, 2.0 * s / n);
             }
         }
-        Some(Solution {
-            lay: lay.clone(),
-            u,
-            residual: f64::INFINITY,
-            m1: f64::NAN,
-            at: None,
-            coarser: None,
-        })
+        Some(Solution::guess(lay.clone(), u))
+    }
+
+    /// A simulation from rest at γ that settled; `None` where the band's budget is spent or
+    /// the run does not settle (which spends from it).
+    fn settled_run(&self, gamma: f64, opts: &SimOptions, budget: &SimBudget) -> Option<SimResult> {
+        if budget.get() >= SIM_FAILURES {
+            return None;
+        }
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let run = simulate(&self.params, gamma, opts, &never).ok();
+        if run.as_ref().is_none_or(|r| !r.converged) {
+            budget.set(budget.get() + 1);
+        }
+        run.filter(|r| r.converged)
     }
 
     /// `start` cut to its first few harmonics, to solve from.
     fn few_of(&self, start: &Solution) -> Solution {
         let lay = self.layout(FEW_HARMONICS);
-        Solution {
-            u: start.lay.convert(&start.u, &lay),
-            lay,
-            residual: f64::INFINITY,
-            m1: f64::NAN,
-            at: None,
-            coarser: None,
-        }
+        let u = start.lay.convert(&start.u, &lay);
+        Solution::guess(lay, u)
     }
 
     /// The figure by a bounded simulation from rest at γ, where the motion has no answer by
@@ -380,7 +376,7 @@ impl Mhb {
         why: &str,
         budget: &SimBudget,
     ) -> Option<Simulated> {
-        if self.friction.backbone != Backbone::Capped || budget.get() >= SIM_FAILURES {
+        if self.friction.backbone != Backbone::Capped {
             return None;
         }
         let opts = SimOptions {
@@ -388,12 +384,7 @@ impl Mhb {
             max_steps: SIM_STEPS,
             ..SimOptions::default()
         };
-        let never = std::sync::atomic::AtomicBool::new(false);
-        let run = simulate(&self.params, gamma, &opts, &never).ok();
-        let Some(run) = run.filter(|r| r.converged) else {
-            budget.set(budget.get() + 1);
-            return None;
-        };
+        let run = self.settled_run(gamma, &opts, budget)?;
         let state = run.steady_state(&self.params, &opts).ok()?;
         let value = figure.of_state(&state);
         (value.is_finite() && state.is_finite()).then(|| Simulated {

@@ -119,6 +119,18 @@ pub struct Solution {
 }
 
 impl Solution {
+    /// A start to solve from: motion `u` in `lay`, not yet solved.
+    pub fn guess(lay: Layout, u: DVector<f64>) -> Solution {
+        Solution {
+            lay,
+            u,
+            residual: f64::INFINITY,
+            m1: f64::NAN,
+            at: None,
+            coarser: None,
+        }
+    }
+
     /// The first harmonic's amplitude of `twist` (0: φ1, 1: φ2), over φst.
     pub fn first_amplitude(&self, twist: usize) -> f64 {
         let a = self.lay.at(twist, 0);
@@ -762,16 +774,7 @@ impl Mhb {
                 passes = self
                     .first_harmonic_starts(omega)
                     .into_iter()
-                    .map(|u| {
-                        vec![Solution {
-                            lay: lay.clone(),
-                            u,
-                            residual: f64::INFINITY,
-                            m1: f64::NAN,
-                            at: None,
-                            coarser: None,
-                        }]
-                    })
+                    .map(|u| vec![Solution::guess(lay.clone(), u)])
                     .collect();
             }
         }
@@ -805,16 +808,7 @@ impl Mhb {
         let starts = self
             .first_harmonic_starts(omega)
             .into_iter()
-            .map(|u| {
-                vec![Solution {
-                    lay: lay.clone(),
-                    u,
-                    residual: f64::INFINITY,
-                    m1: f64::NAN,
-                    at: None,
-                    coarser: None,
-                }]
-            })
+            .map(|u| vec![Solution::guess(lay.clone(), u)])
             .collect();
         let (p, found) = self.point(gamma, starts, false, verdict);
         if p.solutions.is_empty() && p.why.is_none() {
@@ -977,14 +971,7 @@ impl MhbPlan<'_> {
                 let starts: Vec<Vec<Solution>> = guesses
                     .into_iter()
                     .map(|u| {
-                        let guess = Solution {
-                            lay: self.lay.clone(),
-                            u,
-                            residual: f64::INFINITY,
-                            m1: f64::NAN,
-                            at: None,
-                            coarser: None,
-                        };
+                        let guess = Solution::guess(self.lay.clone(), u);
                         // the neighbour's solution first (its harmonics and H), the trace's
                         // own guess where that fails (across a fold the trace did not resolve)
                         let Some(warm) = nearest(&last.1, &guess) else {
