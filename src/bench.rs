@@ -7,7 +7,7 @@
 //! "map_closed_form_256": {…}, "map_closed_form_256_gpu": {…}, "map_mhb_32": {…},
 //! "optimize_pressure_capped": {…}, "optimize_pressure_capped_mhb": {…},
 //! "optimize_pressure_capped_mhb_limited": {…}, "mhb_continuation": {…}, "runup_50s": {…},
-//! "tolerance_1024": {…}}` (a workload of more than 5 s is timed three times). The render and
+//! "engine_sweep_500": {…}, "tolerance_1024": {…}}` (a workload of more than 5 s is timed three times). The render and
 //! UI frames and the GPU map need a GPU adapter and say `{"skipped": why}` without one
 //! (`ui_frame_1600x1000_egui_wgpu` is the same frame with every egui triangle left to
 //! egui-wgpu, for comparison). `cargo bench` runs the same workloads under criterion.
@@ -273,6 +273,7 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
             }),
         },
         runup_workload()?,
+        engine_sweep_workload()?,
         mhb_workload()?,
         map_workload()?,
         map_mhb_workload()?,
@@ -298,6 +299,37 @@ fn runup_workload() -> Result<Workload, ModelError> {
                 std::ops::ControlFlow::Continue(())
             }))?;
             black_box((s, rows));
+            Ok(())
+        }),
+    })
+}
+
+/// The engine preset under four orders at once (the illustrative four-cylinder's 2, 4 and 6
+/// with order 8 added at 4 N m), 500 speeds from 1 000 to 6 000 rpm by multi-harmonic balance,
+/// each with every order alone and the linear estimate beside it.
+fn engine_sweep_workload() -> Result<Workload, ModelError> {
+    use crate::model::engine::{EngineOrder, Orders};
+    use crate::model::engine_steady::{EngineSteady, Speeds};
+    let engine = crate::model::sweep::preset("engine")?
+        .base(&DamperParams::default())?
+        .with(crate::model::Key::M0, 100.0)?;
+    let order = |order: f64, torque: f64, phase: f64| EngineOrder {
+        order,
+        amplitude: torque / 100.0,
+        phase,
+    };
+    let orders = Orders::new(&[
+        order(2.0, 100.0, 0.0),
+        order(4.0, 35.0, 0.6),
+        order(6.0, 12.0, 1.3),
+        order(8.0, 4.0, 2.0),
+    ])?;
+    let solver = EngineSteady::new(&engine, &orders, Default::default())?;
+    let speeds = Speeds::new(1_000.0, 6_000.0, 500)?;
+    Ok(Workload {
+        name: "engine_sweep_500",
+        run: Box::new(move || {
+            black_box(model(solver.sweep(&speeds))?);
             Ok(())
         }),
     })

@@ -373,6 +373,7 @@ mod bench;
 mod campbell;
 mod campbell_png;
 mod cluster_script;
+mod engine_sweep;
 mod link;
 mod map;
 mod map_png;
@@ -618,6 +619,26 @@ impl Output {
         }
     }
 
+    /// Writes one line of a streamed result and flushes it, so that a reader of a long run
+    /// sees each as it comes; the first failure is kept in `written` and ends the stream.
+    pub fn stream(
+        &mut self,
+        line: &str,
+        written: &mut Result<(), CliError>,
+    ) -> std::ops::ControlFlow<()> {
+        match self
+            .write_all(line.as_bytes())
+            .and_then(|_| self.flush())
+            .map_err(CliError::from_write)
+        {
+            Ok(()) => std::ops::ControlFlow::Continue(()),
+            Err(e) => {
+                *written = Err(e);
+                std::ops::ControlFlow::Break(())
+            }
+        }
+    }
+
     /// Flushes standard output, or renames the file into place.
     pub fn finish(self) -> Result<(), CliError> {
         match self {
@@ -672,7 +693,10 @@ pub fn presets() -> Result<(), CliError> {
 /// Runs one parsed command line.
 pub fn run(command: &Command) -> Result<(), CliError> {
     match command {
-        Command::Sweep(a) => sweep_cmd::run(a),
+        Command::Sweep(a) => match &a.engine {
+            Some(engine) => engine_sweep::run(a, engine),
+            None => sweep_cmd::run(a),
+        },
         Command::Simulate(a) => simulate::run(a),
         Command::Runup(a) => runup::run(a),
         Command::Campbell(a) => campbell::run(a),

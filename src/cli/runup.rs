@@ -303,18 +303,7 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
         };
         rows += 1;
         progress.update(rows.min(expected), expected);
-        // a reader of a long run sees each row as it comes
-        match out
-            .write_all(line.as_bytes())
-            .and_then(|_| out.flush())
-            .map_err(CliError::from_write)
-        {
-            Ok(()) => ControlFlow::Continue(()),
-            Err(e) => {
-                written = Err(e);
-                ControlFlow::Break(())
-            }
-        }
+        out.stream(&line, &mut written)
     })?;
     progress.finish();
     written?;

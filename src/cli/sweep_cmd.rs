@@ -23,9 +23,9 @@ pub struct SweepArgs {
     pub solver: Option<String>,
     #[command(flatten)]
     pub mhb: MhbArgs,
-    /// γ grid as MIN:MAX:N, or one γ.
-    #[arg(long, default_value = "0.05:5:500", allow_hyphen_values = true)]
-    pub gamma: String,
+    /// γ grid as MIN:MAX:N, or one γ [default: 0.05:5:500].
+    #[arg(long, allow_hyphen_values = true)]
+    pub gamma: Option<String>,
     /// Space the γ grid logarithmically.
     #[arg(long)]
     pub log_gamma: bool,
@@ -39,9 +39,24 @@ pub struct SweepArgs {
     /// engine order given by --order), each curve with its own ω0.
     #[arg(long, value_name = "gamma|hz|rpm")]
     pub x_unit: Option<String>,
-    /// The engine order for --x-unit rpm (excitations per revolution; 0.5 to 48).
+    /// The engine order for --x-unit rpm (excitations per revolution; 0.5 to 48); with
+    /// --engine, the order M0 is the torque of (default: the file's first).
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub order: Option<f64>,
+    /// Sweep engine speed under every order of this engine file at once
+    /// (`assets/engine-4cyl.toml` is one), by multi-harmonic balance: each order's amplitude
+    /// beside the same order alone, and the linear estimate (the single-order answers added)
+    /// beside the total twist and heat.
+    #[arg(long, value_name = "FILE.toml")]
+    pub engine: Option<PathBuf>,
+    /// With --engine: the speeds [rpm], MIN:MAX:N or one speed [default: 800:6000:500].
+    #[arg(
+        long,
+        value_name = "MIN:MAX:N",
+        requires = "engine",
+        allow_hyphen_values = true
+    )]
+    pub speed: Option<String>,
 }
 
 /// The multi-harmonic solver's settings.
@@ -113,7 +128,10 @@ impl MhbArgs {
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let format = Format::parse(&args.format)?;
     let x_unit = x_unit(args, format)?;
-    let grid = GammaGrid::parse(&args.gamma, args.log_gamma)?;
+    let grid = GammaGrid::parse(
+        args.gamma.as_deref().unwrap_or("0.05:5:500"),
+        args.log_gamma,
+    )?;
     let spec = SolverSpec {
         kind: args.solver.as_deref().map(Solver::parse).transpose()?,
         mhb: args.mhb.settings_for(args.solver.as_deref())?,

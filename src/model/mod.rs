@@ -358,6 +358,8 @@ pub mod claims;
 pub mod closed_form;
 pub mod continuation;
 pub mod eigen;
+pub mod engine;
+pub mod engine_steady;
 pub mod figures;
 pub mod fourier;
 pub mod friction;

@@ -155,6 +155,23 @@ pub struct Mhb {
     pub(super) stick_share: f64,
     pub(super) resonant_need: bool,
     pub(super) settle_check: bool,
+    /// The harmonics the engine torque drives: the paper's cos ωt alone, or an engine's orders
+    /// on their common base ([`Mhb::with_orders`]).
+    drives: Vec<Drive>,
+}
+
+/// An order weaker than this share of the strongest is solved to the tolerance of that share of
+/// the strongest, not of itself: on the engine preset under the illustrative engine's orders,
+/// 500 speeds took 0.41 s against 1.14 s where each order was solved to its own tolerance, with
+/// the same largest gap to the simulation at 20 speeds (0.44 %, order 6 at 1 000 rpm).
+pub const WEAK_ORDER: f64 = 0.03;
+
+/// One driven harmonic k: the excitation's part z (c cos kτ + s sin kτ).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Drive {
+    pub k: usize,
+    pub c: f64,
+    pub s: f64,
 }
 
 /// What an evaluation of the balance computes beside F.
@@ -212,11 +229,91 @@ impl Mhb {
             stick_share: solve::STICK_SHARE,
             resonant_need: true,
             settle_check: true,
+            drives: vec![Drive {
+                k: 1,
+                c: 1.0,
+                s: 0.0,
+            }],
         })
     }
 
+    /// The system under an engine's orders, its ω the orders' base ν times the crank's angular
+    /// speed: order N_j, of amplitude r_j M0 and phase ψ_j, drives harmonic N_j/ν with
+    /// r_j cos(kτ + ψ_j). Where every driven harmonic is odd and there is no mean torque the
+    /// motion is half-wave symmetric; otherwise every harmonic and the mean unknowns are kept.
+    /// Layouts always reach the highest driven harmonic.
+    pub fn with_orders(
+        params: &DamperParams,
+        settings: MhbSettings,
+        orders: &crate::model::engine::Orders,
+    ) -> Result<(Mhb, f64), ModelError> {
+        let (base, ks) = orders.base()?;
+        let mut mhb = Mhb::new(params, settings)?;
+        mhb.drives = orders
+            .as_slice()
+            .iter()
+            .zip(ks)
+            .map(|(o, k)| Drive {
+                k,
+                c: o.amplitude * o.phase.cos(),
+                s: -o.amplitude * o.phase.sin(),
+            })
+            .collect();
+        mhb.symmetric &= mhb.drives.iter().all(|d| d.k % 2 == 1);
+        if mhb.highest_drive() > mhb.settings.max_harmonics {
+            return Err(ModelError::Malformed(format!(
+                "the orders drive harmonic {} of their base order {}, beyond the {} harmonics \
+                 allowed",
+                mhb.highest_drive(),
+                crate::format::short(base),
+                mhb.settings.max_harmonics
+            )));
+        }
+        Ok((mhb, base))
+    }
+
+    pub fn drives(&self) -> &[Drive] {
+        &self.drives
+    }
+
+    /// The most strongly driven harmonic (the first of them where several drive alike).
+    pub fn dominant_drive(&self) -> usize {
+        self.drives
+            .iter()
+            .fold((1, -1.0), |(k, r), d| {
+                let a = d.c.hypot(d.s);
+                if a > r { (d.k, a) } else { (k, r) }
+            })
+            .0
+    }
+
+    /// The highest driven harmonic: the fewest harmonics a layout holds.
+    pub fn highest_drive(&self) -> usize {
+        self.drives.iter().map(|d| d.k).max().unwrap_or(1)
+    }
+
+    /// The amplitude of `twist` (0: φ1, 1: φ2, over φst) every relative tolerance of the harmonic
+    /// choice is taken against: the first harmonic's under the paper's excitation; under several
+    /// orders the weakest driven harmonic's, so that each order is solved to the tolerance of
+    /// itself, but at least [`WEAK_ORDER`] of the strongest's.
+    pub fn driven_amplitude(&self, s: &solve::Solution, twist: usize) -> f64 {
+        let (lo, hi) = self
+            .drives
+            .iter()
+            .filter(|d| d.c != 0.0 || d.s != 0.0)
+            .filter_map(|d| s.lay.ks.iter().position(|&k| k == d.k))
+            .map(|i| {
+                let a = s.lay.at(twist, i);
+                s.u[a].hypot(s.u[a + 1])
+            })
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), a| {
+                (lo.min(a), hi.max(a))
+            });
+        lo.max(WEAK_ORDER * hi).min(f64::MAX)
+    }
+
     pub fn layout(&self, h: usize) -> Layout {
-        Layout::new(h, self.symmetric)
+        Layout::new(h.max(self.highest_drive()), self.symmetric)
     }
 
     /// φ1/φst as a series (no drift).
@@ -313,9 +410,13 @@ impl Mhb {
             let (mc, ms) = (t.cos[i], t.sin[i]);
             let vc = kf * (s2 + hh * s1);
             let vs = -kf * (c2 + hh * c1);
-            let force = if k == 1 { z } else { 0.0 };
-            f[a1] = (-w * kf * kf * c1 + d.p1 * v * vc + mc / d.iz - force) / z;
-            f[a1 + 1] = (-w * kf * kf * s1 + d.p1 * v * vs + ms / d.iz) / z;
+            let (fc, fs) = self
+                .drives
+                .iter()
+                .find(|d| d.k == k)
+                .map_or((0.0, 0.0), |d| (d.c * z, d.s * z));
+            f[a1] = (-w * kf * kf * c1 + d.p1 * v * vc + mc / d.iz - fc) / z;
+            f[a1 + 1] = (-w * kf * kf * s1 + d.p1 * v * vs + ms / d.iz - fs) / z;
             f[b1] = (-w * kf * kf * c2 + d.n * v * vc - mc / self.params.i2) / z;
             f[b1 + 1] = (-w * kf * kf * s2 + d.n * v * vs - ms / self.params.i2) / z;
         }
@@ -469,25 +570,31 @@ impl Mhb {
         u[lay.at(0, 0) + 1] = u4[1];
         u[lay.at(1, 0)] = u4[2];
         u[lay.at(1, 0) + 1] = u4[3];
-        if lay.mean {
-            let nk = lay.ks.len();
-            let closed = self.mean_torque / self.sigma_unit;
-            let (h, ..) =
-                aft::half_height(&self.friction, self.derived.phi_st, &self.x1(lay, &u), &[]);
-            let room = (self.friction.ms - h) / self.sigma_unit;
-            let sigma = if self.friction.backbone == Backbone::Capped && closed.abs() > room {
-                // a loop that cannot sit closed ratchets: start at a drift a tenth of the
-                // oscillation's velocity, so that the motion still turns (at a drift past it the
-                // torque would be Ms all period, and its derivatives nothing)
-                closed.signum() * (room + 0.1 * u4[0].hypot(u4[1]))
-            } else {
-                closed
-            };
-            u[4 * nk] = sigma;
-            let d1 = self.level(sigma, h).drift;
-            u[4 * nk + 1] = self.ring_drift(d1, omega);
-        }
+        self.set_mean(lay, &mut u, omega, u4[0].hypot(u4[1]));
         u
+    }
+
+    /// Sets the mean unknowns of `u` (where `lay` has them) to where the loop of its motion
+    /// would sit closed, or, where it cannot, ratchet at a drift a tenth of `amplitude`.
+    pub fn set_mean(&self, lay: &Layout, u: &mut DVector<f64>, omega: f64, amplitude: f64) {
+        if !lay.mean {
+            return;
+        }
+        let nk = lay.ks.len();
+        let closed = self.mean_torque / self.sigma_unit;
+        let (h, ..) = aft::half_height(&self.friction, self.derived.phi_st, &self.x1(lay, u), &[]);
+        let room = (self.friction.ms - h) / self.sigma_unit;
+        let sigma = if self.friction.backbone == Backbone::Capped && closed.abs() > room {
+            // a loop that cannot sit closed ratchets: start at a drift a tenth of the
+            // oscillation's velocity, so that the motion still turns (at a drift past it the
+            // torque would be Ms all period, and its derivatives nothing)
+            closed.signum() * (room + 0.1 * amplitude)
+        } else {
+            closed
+        };
+        u[4 * nk] = sigma;
+        let d1 = self.level(sigma, h).drift;
+        u[4 * nk + 1] = self.ring_drift(d1, omega);
     }
 
     /// The ring's drift rate (φ2/φst per radian of ωt) at which the oil carries the mean

@@ -333,19 +333,26 @@ impl Mhb {
                     let a = s.lay.at(twist, i);
                     s.u[a].hypot(s.u[a + 1])
                 };
-                amp(nk - 1).hypot(amp(nk - 2)) / amp(0).max(f64::MIN_POSITIVE)
+                amp(nk - 1).hypot(amp(nk - 2))
+                    / self.driven_amplitude(s, twist).max(f64::MIN_POSITIVE)
             })
             .fold(0.0, f64::max)
     }
 
     /// The harmonic the loop's secant stiffness makes resonant at ω: γ_eff/γ.
+    /// Under several orders the secant stiffness is read off the most strongly driven harmonic.
     pub fn resonant_harmonic(&self, s: &Solution, omega: f64) -> usize {
-        let a1 = s.u[0].hypot(s.u[1]) * self.derived.phi_st;
-        let m1 = if s.m1.is_finite() {
+        let k = self.dominant_drive();
+        let Some(i) = s.lay.ks.iter().position(|&q| q == k) else {
+            return 1;
+        };
+        let a = s.lay.at(0, i);
+        let a1 = s.u[a].hypot(s.u[a + 1]) * self.derived.phi_st;
+        let m1 = if k == 1 && s.m1.is_finite() {
             s.m1
         } else {
             let e = self.evaluate(&s.lay, &s.u, omega, Want::Residual);
-            e.torque.cos[0].hypot(e.torque.sin[0])
+            e.torque.cos[i].hypot(e.torque.sin[i])
         };
         if !(a1 > 0.0 && m1.is_finite()) {
             return 1;
@@ -541,7 +548,7 @@ impl Mhb {
         {
             return (Some(true), None);
         }
-        let first = |x: &Solution, twist: usize| x.first_amplitude(twist);
+        let first = |x: &Solution, twist: usize| self.driven_amplitude(x, twist);
         let (mut largest, mut fresh) = (0.0f64, true);
         // two thirds and half as many: with the error about H⁻², their changes are about 1.25
         // and 3 times the error; both must agree, as one can fall where the error crosses zero
@@ -578,7 +585,7 @@ impl Mhb {
     }
 
     /// The state of a solution, without a stability verdict.
-    pub(super) fn plain_state(&self, s: &Solution, omega: f64) -> SteadyState {
+    pub(crate) fn plain_state(&self, s: &Solution, omega: f64) -> SteadyState {
         match &s.at {
             Some(e) => self.state_with(&s.lay, &s.u, omega, s.residual, e),
             None => self.state(&s.lay, &s.u, omega, s.residual),
@@ -598,7 +605,7 @@ impl Mhb {
             return estimate.is_finite().then_some(estimate);
         }
         let h = s.lay.highest();
-        let first = |x: &Solution, twist: usize| x.first_amplitude(twist);
+        let first = |x: &Solution, twist: usize| self.driven_amplitude(x, twist);
         let mut change = 0.0f64;
         for target in [2 * h / 3, h / 2] {
             let lay = self.layout_reaching(target.max(1));
@@ -826,10 +833,7 @@ impl Mhb {
 
     /// The first harmonic alone (with the mean unknowns where there are any).
     pub fn first_layout(&self) -> Layout {
-        Layout {
-            ks: vec![1],
-            mean: !self.symmetric,
-        }
+        self.layout(1)
     }
 
     /// The layout continuation traces with.

@@ -44,148 +44,12 @@ use crate::model::ModelError;
 use crate::model::friction::Friction;
 use crate::model::params::DamperParams;
 
+pub use crate::model::engine::{
+    ENGINE_FILE_LIMIT, EngineFile, EngineFileOrder, EngineOrder, MAX_ORDERS, Orders,
+};
+
 /// The most revolutions one run may take (at 6 000 rpm, 2.8 h of engine time).
 pub const MAX_REVOLUTIONS: f64 = 1e6;
-
-/// The most engine orders one excitation holds.
-pub const MAX_ORDERS: usize = 8;
-
-/// One engine order of the torque: N, its amplitude over M0, its phase [rad].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EngineOrder {
-    pub order: f64,
-    pub amplitude: f64,
-    pub phase: f64,
-}
-
-/// The engine torque's orders, M(α) = M0 Σ_j r_j cos(N_j α + ψ_j) (+ Mm).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Orders {
-    list: [EngineOrder; MAX_ORDERS],
-    len: usize,
-}
-
-impl Orders {
-    /// One order N of amplitude M0, phase 0: the paper's excitation at N excitations a turn.
-    pub const fn single(order: f64) -> Orders {
-        let none = EngineOrder {
-            order: 0.0,
-            amplitude: 0.0,
-            phase: 0.0,
-        };
-        let mut list = [none; MAX_ORDERS];
-        list[0] = EngineOrder {
-            order,
-            amplitude: 1.0,
-            phase: 0.0,
-        };
-        Orders { list, len: 1 }
-    }
-
-    /// The orders of `list`, refused (naming what is wrong) unless 1 to [`MAX_ORDERS`] of
-    /// them, each N from 0.5 to 48 and no N twice, each amplitude finite, at least 0 and at
-    /// most 10⁶ (over M0), each phase finite.
-    pub fn new(list: &[EngineOrder]) -> Result<Orders, ModelError> {
-        let bad = |what: String| Err(ModelError::Malformed(what));
-        if list.is_empty() || list.len() > MAX_ORDERS {
-            return bad(format!(
-                "an engine torque needs 1 to {MAX_ORDERS} orders, not {}",
-                list.len()
-            ));
-        }
-        for (i, o) in list.iter().enumerate() {
-            if !(0.5..=48.0).contains(&o.order) {
-                return bad(format!("order {} must be from 0.5 to 48", o.order));
-            }
-            if list[..i].iter().any(|p| p.order == o.order) {
-                return bad(format!("order {} is given twice", o.order));
-            }
-            if !(o.amplitude.is_finite() && (0.0..=1e6).contains(&o.amplitude)) {
-                return bad(format!(
-                    "order {}: the amplitude {} over M0 must be from 0 to 1e6",
-                    o.order, o.amplitude
-                ));
-            }
-            if !o.phase.is_finite() {
-                return bad(format!("order {}: the phase must be a number", o.order));
-            }
-        }
-        let mut orders = Orders::single(list[0].order);
-        orders.list[..list.len()].copy_from_slice(list);
-        orders.len = list.len();
-        Ok(orders)
-    }
-
-    pub fn as_slice(&self) -> &[EngineOrder] {
-        &self.list[..self.len]
-    }
-
-    /// The highest N.
-    pub fn highest(&self) -> f64 {
-        self.as_slice().iter().map(|o| o.order).fold(0.0, f64::max)
-    }
-}
-
-/// An engine's torque orders as a file gives them (`assets/engine-4cyl.toml` is one): a title,
-/// where the values come from, and `[[order]]` tables of `order`, `torque` [N m] and `phase`
-/// [rad].
-#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EngineFile {
-    pub title: String,
-    pub origin: String,
-    pub order: Vec<EngineFileOrder>,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EngineFileOrder {
-    pub order: f64,
-    pub torque: f64,
-    #[serde(default)]
-    pub phase: f64,
-}
-
-/// The largest engine file read (64 KiB).
-pub const ENGINE_FILE_LIMIT: u64 = 64 << 10;
-
-impl EngineFile {
-    pub fn parse(text: &str) -> Result<EngineFile, ModelError> {
-        toml::from_str(text).map_err(|e| {
-            ModelError::Malformed(format!(
-                "broken engine file: {}",
-                crate::format::tidy_numbers(e.message()).trim()
-            ))
-        })
-    }
-
-    /// The orders over the torque of `reference` (the order whose torque is M0), or why not.
-    pub fn orders(&self, reference: f64) -> Result<(Orders, f64), ModelError> {
-        let m0 = self
-            .order
-            .iter()
-            .find(|o| o.order == reference)
-            .map(|o| o.torque)
-            .ok_or_else(|| {
-                ModelError::Malformed(format!("the engine file has no order {reference}"))
-            })?;
-        if !(m0.is_finite() && m0 > 0.0) {
-            return Err(ModelError::Malformed(format!(
-                "order {reference}: its torque {m0} N m must be above 0"
-            )));
-        }
-        let list: Vec<EngineOrder> = self
-            .order
-            .iter()
-            .map(|o| EngineOrder {
-                order: o.order,
-                amplitude: o.torque / m0,
-                phase: o.phase,
-            })
-            .collect();
-        Ok((Orders::new(&list)?, m0))
-    }
-}
 
 /// How a run-up starts.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -598,6 +462,154 @@ pub fn run_up(
         }
     }
     Ok(summary)
+}
+
+/// The steady motion at one constant speed under several orders, by the simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Held {
+    /// Each order's amplitudes of φ1 and φ2 over φst, in the excitation's order.
+    pub orders: Vec<[f64; 2]>,
+    /// Half the peak-to-peak twist of φ1 and φ2 over the last window, over φst.
+    pub half_peak_to_peak: [f64; 2],
+    /// Revolutions run, and whether the amplitudes settled within the bound.
+    pub revolutions: usize,
+    pub settled: bool,
+}
+
+/// Half the peak-to-peak of a twist over samples of whole periods, its drift (the mean rate
+/// over them) taken out: ratcheting discs drift even with no mean torque where the orders make
+/// the motion lopsided.
+fn detrended_half_peak_to_peak(samples: &[AngleSample], var: usize) -> f64 {
+    let n = samples.len() as f64;
+    let drift = samples
+        .iter()
+        .map(|s| s.y[var + 1] / s.alpha_rate)
+        .sum::<f64>()
+        / n;
+    let a0 = samples.first().map_or(0.0, |s| s.alpha);
+    let (lo, hi) = samples
+        .iter()
+        .map(|s| s.y[var] - drift * (s.alpha - a0))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    0.5 * (hi - lo)
+}
+
+/// The revolutions of a window over whole periods of the orders' base ν, at least two of them
+/// (so that the Hann weights leak nothing from one harmonic of the base into the next): the
+/// fewest whole revolutions W with ν W a whole number of at least 2.
+fn base_window(base: f64) -> usize {
+    (1..=8)
+        .find(|&w| {
+            let periods = base * w as f64;
+            periods >= 2.0 - 1e-9 && (periods - periods.round()).abs() < 1e-9
+        })
+        .unwrap_or(8)
+}
+
+/// Holds the engine at `rpm` under `orders` from rest until the orders' amplitudes settle (as
+/// a steady simulation settles, window by window of whole periods of their base), then reads
+/// every order's amplitudes over the last window, as a run-up tracks them. Bounded by the
+/// steady simulation's period limit and `max_steps`.
+pub fn held(
+    params: &DamperParams,
+    orders: &Orders,
+    rpm: f64,
+    max_steps: usize,
+) -> Result<Held, ModelError> {
+    let d = params.derived()?;
+    let (base, _) = orders.base()?;
+    let rate = 2.0 * PI * rpm / 60.0 / d.omega0;
+    for o in orders.as_slice() {
+        crate::model::grid::GammaGrid::single(o.order * rate)?;
+    }
+    let per_rev = samples_for(orders.highest());
+    let revs = base_window(base);
+    let window = revs * per_rev;
+    let dalpha = 2.0 * PI / per_rev as f64;
+    let opts = SimOptions::default();
+    let mut sys = System::new(params, &d, d.omega0);
+    sys.profile = Profile {
+        steady: false,
+        orders: *orders,
+        tau0: 0.0,
+        alpha0: 0.0,
+        rate,
+        accel: 0.0,
+    };
+    let elem = Element::new(Friction::of(params, &d));
+    let mut st = Stepper::new(sys, elem, &opts, dalpha / rate, 0.0, [0.0; 4]);
+    let lead = orders
+        .as_slice()
+        .iter()
+        .enumerate()
+        .fold((0, -1.0), |(j, r), (i, o)| {
+            if o.amplitude > r {
+                (i, o.amplitude)
+            } else {
+                (j, r)
+            }
+        })
+        .0;
+    let lead_order = orders.as_slice()[lead].order;
+    let mut monitor = convergence::Monitor::new(opts.tol);
+    // as many base periods as a steady simulation may take
+    let windows_max = (opts.periods_max as f64 / (base * revs as f64)).ceil() as usize;
+    let mut buf: Vec<AngleSample> = Vec::with_capacity(window);
+    let (mut next_sample, mut steps, mut windows) = (1usize, 0usize, 0usize);
+    loop {
+        let Some((s, event)) = st.next() else {
+            return Err(ModelError::NoSolution(format!(
+                "the run at {} rpm needs a step below 1e-14",
+                approx(rpm)
+            )));
+        };
+        steps += 1;
+        if steps >= max_steps {
+            return Err(ModelError::NoSolution(format!(
+                "the budget of {max_steps} integrator steps ran out after {} revolutions at {} \
+                 rpm",
+                windows * revs,
+                approx(rpm)
+            )));
+        }
+        loop {
+            let p = st.sys.profile;
+            let ts = p.tau0 + (next_sample as f64 * dalpha - p.alpha0) / p.rate;
+            if ts > s.t1() {
+                break;
+            }
+            let y = s.at(if s.h > 0.0 { (ts - s.t0) / s.h } else { 1.0 });
+            buf.push(AngleSample {
+                alpha: next_sample as f64 * dalpha,
+                alpha_rate: p.rate,
+                tau: ts,
+                y,
+            });
+            next_sample += 1;
+            if buf.len() < window {
+                continue;
+            }
+            windows += 1;
+            let [a1, a2] = order_amplitudes(&buf, lead_order);
+            let settled = monitor.settled((a1, a2), windows);
+            if settled || windows >= windows_max {
+                return Ok(Held {
+                    orders: orders
+                        .as_slice()
+                        .iter()
+                        .map(|o| order_amplitudes(&buf, o.order))
+                        .collect(),
+                    half_peak_to_peak: [0, 2].map(|var| detrended_half_peak_to_peak(&buf, var)),
+                    revolutions: windows * revs,
+                    settled,
+                });
+            }
+            buf.clear();
+        }
+        st.commit(&s, event);
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,278 @@
+//! The steady state under several engine orders at once (multi-harmonic balance on the orders'
+//! base) against the simulation driven by the same torque, and against the single-order balance
+//! where one order drives.
+
+mod common;
+use common::rel;
+
+use damper_explorer::model::engine::{EngineFile, EngineOrder, Orders};
+use damper_explorer::model::engine_steady::{EngineSteady, Speeds};
+use damper_explorer::model::mhb::{Mhb, MhbSettings, solve::Verdict};
+use damper_explorer::model::time_domain::runup::held;
+use damper_explorer::model::{Backbone, DamperParams, Key};
+
+fn engine_preset(backbone: Backbone) -> DamperParams {
+    let p = damper_explorer::model::sweep::preset("engine")
+        .unwrap()
+        .base(&DamperParams::default())
+        .unwrap();
+    DamperParams { backbone, ..p }
+}
+
+/// The illustrative four-cylinder's orders (2, 4 and 6, with phases) and M0 = order 2's torque.
+fn four_cylinder(backbone: Backbone) -> (DamperParams, Orders) {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/engine-4cyl.toml"
+    ))
+    .unwrap();
+    let (orders, m0) = EngineFile::parse(&text).unwrap().orders(2.0).unwrap();
+    (engine_preset(backbone).with(Key::M0, m0).unwrap(), orders)
+}
+
+fn order(order: f64, amplitude: f64, phase: f64) -> EngineOrder {
+    EngineOrder {
+        order,
+        amplitude,
+        phase,
+    }
+}
+
+/// One order as an engine's list is today's single-order balance: with H fixed the same
+/// equations, so the same answer to 10⁻⁹, at speeds below, at and above the resonance.
+#[test]
+fn one_order_alone_is_the_single_order_balance() {
+    let p = engine_preset(Backbone::Microslip);
+    let settings = MhbSettings {
+        harmonics: Some(15),
+        ..MhbSettings::default()
+    };
+    let e = EngineSteady::new(&p, &Orders::single(2.0), settings).unwrap();
+    assert_eq!(e.base, 2.0);
+    let single = Mhb::new(&p, settings).unwrap();
+    let omega0 = p.derived().unwrap().omega0;
+    for s in e
+        .sweep(&Speeds::new(1_500.0, 6_000.0, 10).unwrap())
+        .unwrap()
+    {
+        let st = s.state.as_ref().expect("an answer at every speed");
+        let gamma = 2.0 * (2.0 * std::f64::consts::PI * s.rpm / 60.0) / omega0;
+        let (point, _) = single.solve_at_with(gamma, Verdict::Skip);
+        let want = point
+            .solutions
+            .iter()
+            .min_by(|a, b| rel(a.a1, st.orders[0].a1).total_cmp(&rel(b.a1, st.orders[0].a1)))
+            .expect("the single-order balance answers");
+        let o = &st.orders[0];
+        assert!(
+            rel(o.a1, want.a1) < 1e-9 && rel(o.a2, want.a2) < 1e-9,
+            "{} rpm: a1 {} a2 {} against {} {}",
+            s.rpm,
+            o.a1,
+            o.a2,
+            want.a1,
+            want.a2
+        );
+        // and the order alone beside it, by the single-order sweep, is the same answer
+        assert!(rel(o.a1_alone.unwrap(), o.a1) < 1e-9, "{o:?}");
+        assert!(
+            rel(
+                st.linear_a1_half_peak_to_peak.unwrap(),
+                st.a1_half_peak_to_peak
+            ) < 1e-9
+        );
+    }
+}
+
+/// Every order's amplitudes and the total twist at 20 speeds against the simulation run at a
+/// constant speed under the same orders (order-tracked over whole periods of their base), both
+/// backbones, and each order alone against the simulation of that order alone. With the cap
+/// the discs ratchet under these orders though there is no mean torque; the drift is taken out
+/// of the twist. Measured: the largest gap 0.44 % (order 6 at 1 000 rpm, √ law), 0.10 % capped.
+#[test]
+fn several_orders_agree_with_the_simulation_driven_by_the_same_torque() {
+    for backbone in [Backbone::Microslip, Backbone::Capped] {
+        let (p, orders) = four_cylinder(backbone);
+        let e = EngineSteady::new(&p, &orders, MhbSettings::default()).unwrap();
+        let speeds = Speeds::new(1_000.0, 6_000.0, 20).unwrap();
+        for s in e.sweep(&speeds).unwrap() {
+            let st = s.state.as_ref().expect("an answer at every speed");
+            let sim = held(&p, &orders, s.rpm, 50_000_000).unwrap();
+            assert!(sim.settled, "{} rpm", s.rpm);
+            for (o, [a1, a2]) in st.orders.iter().zip(&sim.orders) {
+                assert!(
+                    rel(o.a1, *a1) < 0.01 && rel(o.a2, *a2) < 0.01,
+                    "{backbone:?} {} rpm order {}: a1 {} a2 {} against the simulation's {a1} {a2}",
+                    s.rpm,
+                    o.order,
+                    o.a1,
+                    o.a2
+                );
+            }
+            let [pp1, pp2] = sim.half_peak_to_peak;
+            assert!(
+                rel(st.a1_half_peak_to_peak, pp1) < 0.01
+                    && rel(st.a2_half_peak_to_peak, pp2) < 0.01,
+                "{backbone:?} {} rpm: half peak-to-peak {} {} against {pp1} {pp2}",
+                s.rpm,
+                st.a1_half_peak_to_peak,
+                st.a2_half_peak_to_peak
+            );
+            // the order alone, as a single-order analysis has it
+            let o = &st.orders[1];
+            let alone = Orders::new(&[order(4.0, 1.0, 0.0)]).unwrap();
+            let p4 = p
+                .with(Key::M0, orders.as_slice()[1].amplitude * p.m0)
+                .unwrap();
+            let sim4 = held(&p4, &alone, s.rpm, 50_000_000).unwrap();
+            let want = orders.as_slice()[1].amplitude * sim4.orders[0][0];
+            assert!(
+                rel(o.a1_alone.unwrap(), want) < 0.01,
+                "{backbone:?} {} rpm: order 4 alone {} against {want}",
+                s.rpm,
+                o.a1_alone.unwrap()
+            );
+        }
+    }
+}
+
+/// Half orders: a base of 0.5 (a period of two revolutions) with odd and even harmonics of it
+/// driven, and an order whose torque is nothing, against the simulation.
+#[test]
+fn half_orders_share_a_base_of_two_revolutions() {
+    let p = engine_preset(Backbone::Microslip);
+    let orders = Orders::new(&[
+        order(2.0, 1.0, 0.0),
+        order(0.5, 0.3, 0.4),
+        order(1.5, 0.2, -1.0),
+        order(3.0, 0.0, 0.0),
+    ])
+    .unwrap();
+    let e = EngineSteady::new(&p, &orders, MhbSettings::default()).unwrap();
+    assert_eq!(e.base, 0.5);
+    for rpm in [2_000.0, 3_000.0, 5_000.0] {
+        let s = &e.sweep(&Speeds::new(rpm, rpm, 1).unwrap()).unwrap()[0];
+        let st = s.state.as_ref().expect("an answer");
+        let sim = held(&p, &orders, rpm, 50_000_000).unwrap();
+        for (o, [a1, _]) in st.orders.iter().zip(&sim.orders).take(3) {
+            assert_eq!(o.harmonic, (o.order / 0.5) as usize);
+            assert!(
+                rel(o.a1, *a1) < 0.01,
+                "{rpm} rpm order {}: {} against {a1}",
+                o.order,
+                o.a1
+            );
+        }
+        // an order of no torque has no single-order answer, and leaves the estimate whole
+        assert_eq!(st.orders[3].a1_alone, None);
+        assert!(st.linear_a1_half_peak_to_peak.is_some());
+    }
+}
+
+#[test]
+fn orders_without_a_common_period_or_oil_are_refused_with_the_reason() {
+    let p = engine_preset(Backbone::Microslip);
+    let odd = Orders::new(&[order(2.0, 1.0, 0.0), order(2.3, 0.2, 0.0)]).unwrap();
+    let e = EngineSteady::new(&p, &odd, MhbSettings::default())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("2.3") && e.contains("0.5"), "{e}");
+    let dry = DamperParams { c: 0.0, ..p };
+    let two = Orders::new(&[order(2.0, 1.0, 0.0), order(4.0, 0.3, 0.0)]).unwrap();
+    let e = EngineSteady::new(&dry, &two, MhbSettings::default())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("c = 0"), "{e}");
+    let e = Speeds::new(6_000.0, 800.0, 10).unwrap_err().to_string();
+    assert!(e.contains("MIN < MAX"), "{e}");
+}
+
+/// `sweep --engine`: the JSON names the solver, the orders and their harmonics, and gives every
+/// speed each order's amplitude beside the order alone and the linear estimate; the CSV has
+/// its header's columns; what does not apply to a speed sweep is refused by name.
+#[test]
+fn sweep_engine_on_the_command_line() {
+    use common::cli::{run, stderr};
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/engine-4cyl.toml");
+    let args = [
+        "sweep",
+        "--preset",
+        "engine",
+        "--engine",
+        file,
+        "--speed",
+        "1000:6000:3",
+    ];
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["solver"], "mhb");
+    assert_eq!(v["engine"]["base_order"], 2.0);
+    let harmonics: Vec<u64> = v["engine"]["orders"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["harmonic"].as_u64().unwrap())
+        .collect();
+    assert_eq!(harmonics, [1, 2, 3]);
+    let speeds = v["speeds"].as_array().unwrap();
+    assert_eq!(speeds.len(), 3);
+    for s in speeds {
+        for key in [
+            "a1_half_peak_to_peak",
+            "linear_a1_half_peak_to_peak",
+            "heat_discs",
+        ] {
+            assert!(s[key].as_f64().is_some_and(f64::is_finite), "{key}: {s}");
+        }
+        let orders = s["orders"].as_array().unwrap();
+        assert_eq!(orders.len(), 3);
+        for o in orders {
+            for key in ["a1", "a2", "a1_alone", "linear_a1"] {
+                assert!(o[key].as_f64().is_some_and(|x| x > 0.0), "{key}: {o}");
+            }
+        }
+    }
+    // M0 is order 2's torque: the library's answer at 1 000 rpm
+    let (p, orders) = four_cylinder(Backbone::Microslip);
+    let e = EngineSteady::new(&p, &orders, MhbSettings::default()).unwrap();
+    let lib = &e.sweep(&Speeds::new(1000.0, 1000.0, 1).unwrap()).unwrap()[0];
+    assert_eq!(
+        speeds[0]["orders"][0]["a1"].as_f64().unwrap(),
+        lib.state.as_ref().unwrap().orders[0].a1
+    );
+    let csv = run(&[&args[..], &["--format", "csv"]].concat());
+    assert!(csv.status.success(), "{}", stderr(&csv));
+    let text = String::from_utf8(csv.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 4);
+    let columns = lines[0].split(',').count();
+    assert!(lines.iter().all(|l| l.split(',').count() == columns));
+    assert!(lines[0].contains("order_6_linear_a1"));
+    for (extra, says) in [
+        (&["--solver", "hb"][..], "multi-harmonic balance"),
+        (&["--gamma", "1"][..], "--gamma"),
+        (&["--x-unit", "rpm"][..], "--x-unit"),
+    ] {
+        let o = run(&[&args[..], extra].concat());
+        assert!(
+            !o.status.success() && stderr(&o).contains(says),
+            "{extra:?}: {}",
+            stderr(&o)
+        );
+    }
+    let o = run(&["sweep", "--engine", file, "--speed", "6000:800:4"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("--speed"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["sweep", "--speed", "800:6000:4"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("--engine"),
+        "{}",
+        stderr(&o)
+    );
+}
