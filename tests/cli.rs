@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::cli::{run, stderr};
+use common::cli::{png_of, run, stderr};
 use serde_json::Value;
 
 #[test]
@@ -872,23 +872,6 @@ fn campbell_gives_each_orders_crossing_or_why_it_has_none() {
         assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
         assert!(o.stdout.is_empty(), "{bad:?}");
     }
-}
-
-/// The command's picture, `--format png` at `size` into `out`, read back.
-fn png_of(
-    args: &[&str],
-    out: &std::path::Path,
-    size: (u32, u32),
-) -> damper_explorer::render::RgbaImage {
-    let (w, h) = (size.0.to_string(), size.1.to_string());
-    let mut png = args.to_vec();
-    png.extend(["--format", "png", "--width", &w, "--height", &h]);
-    png.extend(["--out", out.to_str().unwrap()]);
-    let o = run(&png);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let img = damper_explorer::render::read_png(out).unwrap();
-    assert_eq!((img.width, img.height), size);
-    img
 }
 
 /// The Campbell diagram's picture puts each crossing where the JSON says it is: the markers in

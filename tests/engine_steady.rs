@@ -189,25 +189,31 @@ fn orders_without_a_common_period_or_oil_are_refused_with_the_reason() {
     assert!(e.contains("MIN < MAX"), "{e}");
 }
 
+const ENGINE_FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/engine-4cyl.toml");
+
+/// `sweep --preset engine --engine <the four-cylinder> --speed SPEED`, and its JSON.
+fn sweep_engine(speed: &str) -> ([&str; 7], serde_json::Value) {
+    let args = [
+        "sweep",
+        "--preset",
+        "engine",
+        "--engine",
+        ENGINE_FILE,
+        "--speed",
+        speed,
+    ];
+    let o = common::cli::run(&args);
+    assert!(o.status.success(), "{}", common::cli::stderr(&o));
+    (args, serde_json::from_slice(&o.stdout).unwrap())
+}
+
 /// `sweep --engine`: the JSON names the solver, the orders and their harmonics, and gives every
 /// speed each order's amplitude beside the order alone and the linear estimate; the CSV has
 /// its header's columns; what does not apply to a speed sweep is refused by name.
 #[test]
 fn sweep_engine_on_the_command_line() {
     use common::cli::{run, stderr};
-    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/engine-4cyl.toml");
-    let args = [
-        "sweep",
-        "--preset",
-        "engine",
-        "--engine",
-        file,
-        "--speed",
-        "1000:6000:3",
-    ];
-    let o = run(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (args, v) = sweep_engine("1000:6000:3");
     assert_eq!(v["solver"], "mhb");
     assert_eq!(v["engine"]["base_order"], 2.0);
     let harmonics: Vec<u64> = v["engine"]["orders"]
@@ -263,7 +269,7 @@ fn sweep_engine_on_the_command_line() {
             stderr(&o)
         );
     }
-    let o = run(&["sweep", "--engine", file, "--speed", "6000:800:4"]);
+    let o = run(&["sweep", "--engine", ENGINE_FILE, "--speed", "6000:800:4"]);
     assert!(
         !o.status.success() && stderr(&o).contains("--speed"),
         "{}",
@@ -272,6 +278,49 @@ fn sweep_engine_on_the_command_line() {
     let o = run(&["sweep", "--speed", "800:6000:4"]);
     assert!(
         !o.status.success() && stderr(&o).contains("--engine"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// `sweep --engine --format png`: the total twist's curve (solid ink) is highest where the JSON
+/// says the total peaks, within 3 % of the speed range; without --out it is refused.
+#[test]
+fn the_engine_sweeps_picture_peaks_where_its_numbers_do() {
+    use common::cli::{dir, png_of, run, stderr};
+    let (args, v) = sweep_engine("1000:6000:60");
+    let (peak_rpm, _) = v["speeds"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            (
+                s["rpm"].as_f64().unwrap(),
+                s["a1_half_peak_to_peak"].as_f64().unwrap(),
+            )
+        })
+        .fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    let out = dir("engine-png").join("sweep.png");
+    let (w, h) = (1000u32, 480u32);
+    let img = png_of(&args, &out, (w, h));
+    // the plot's inside (margins 70 left and right, 64 above, 52 below), off its frame
+    let (x0, x1, y0, y1) = (73, w - 73, 67, h - 55);
+    let ink = |x: u32, y: u32| {
+        let i = 4 * (y * w + x) as usize;
+        img.pixels[i..i + 3].iter().all(|&c| c < 60)
+    };
+    let top = (y0..y1)
+        .find_map(|y| (x0..x1).find(|&x| ink(x, y)).map(|x| (x, y)))
+        .expect("the total is drawn");
+    let share = f64::from(top.0 - 70) / f64::from(w - 140);
+    let want = (peak_rpm - 1000.0) / 5000.0;
+    assert!(
+        (share - want).abs() < 0.03,
+        "the highest ink at {share:.3} of the range, the JSON's peak at {want:.3} ({peak_rpm} rpm)"
+    );
+    let o = run(&[&args[..], &["--format", "png"]].concat());
+    assert!(
+        !o.status.success() && stderr(&o).contains("--out"),
         "{}",
         stderr(&o)
     );

@@ -83,18 +83,6 @@ fn range(text: &str, what: &str) -> Result<(f64, f64), CliError> {
     range_from(text, what, false)
 }
 
-/// The design as the picture's title names it: the preset (or the paper's data) and `--set`.
-fn label(p: &ParamArgs) -> String {
-    let mut s = match &p.preset {
-        Some(name) => format!("preset {name}"),
-        None => "the paper's data".into(),
-    };
-    for a in p.set.iter().chain(&p.backbone).chain(&p.coupling) {
-        s.push_str(&format!(", {a}"));
-    }
-    s
-}
-
 pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
     let params = args.params.single()?;
     let (lo, hi) = match Band::parse_range(&args.band)? {
@@ -178,7 +166,7 @@ pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
             orders: &pairs,
             speed: speed.unwrap_or_else(|| super::campbell_png::default_speed(&pairs, running)),
             running,
-            label: &label(&args.params),
+            label: &args.params.label(),
             solver: solver.resolve(&params).name(),
         };
         return super::campbell_png::write(gpu, &d, (args.width, args.height), args.dark, out);

@@ -6,13 +6,10 @@
 use std::path::Path;
 
 use super::CliError;
-use super::map_png::{colour, inks, write_picture};
+use super::map_png::{colour, inks, inset, paint_axes, plot_frame, write_picture};
 use crate::format::short;
 use crate::model::campbell::Crossing;
-use crate::render::{
-    Area, Axis, Band, Frame, Gpu, PixelRect, Plot, PlotArea, PlotTransform, Rgba, Series, View,
-    ViewContent,
-};
+use crate::render::{Area, Axis, Band, Gpu, Plot, PlotArea, PlotTransform, Rgba, Series};
 
 /// Margins, in pixels: the title and the crossings above, tick labels left and below, the
 /// orders' names right.
@@ -61,12 +58,7 @@ pub fn write(
     path: &Path,
 ) -> Result<(), CliError> {
     let (ink, paper) = inks(dark);
-    let rect = PixelRect::new(
-        LEFT,
-        TOP,
-        w.saturating_sub(LEFT + RIGHT).max(1),
-        h.saturating_sub(TOP + BOTTOM).max(1),
-    );
+    let rect = inset((w, h), (LEFT, RIGHT, TOP, BOTTOM));
     let crossings: Vec<&Crossing> = d
         .orders
         .iter()
@@ -125,13 +117,7 @@ pub fn write(
     }
     let marks: Vec<[f64; 2]> = crossings.iter().map(|c| [c.rpm, c.hz]).collect();
     plot.series.push(Series::markers(marks, CROSSING, 5.0));
-    let frame = Frame {
-        background: paper,
-        views: vec![View {
-            rect,
-            content: ViewContent::Plot(plot.clone()),
-        }],
-    };
+    let frame = plot_frame(paper, rect, &plot);
     let ink = colour(ink);
     let title = format!(
         "Campbell diagram: {} (resonance: the a1 peak by {})",
@@ -156,26 +142,13 @@ pub fn write(
         })
         .collect();
     let paint = |painter: &egui::Painter| {
-        use egui::{Align2, FontId, Stroke, pos2};
+        use egui::{Align2, FontId, pos2};
         let small = FontId::proportional(12.0);
         let normal = FontId::proportional(14.0);
         let (x0, y0) = (rect.x as f32, rect.y as f32);
         let (pw, ph) = (rect.width as f32, rect.height as f32);
-        let frame = egui::Rect::from_min_size(pos2(x0, y0), egui::vec2(pw, ph));
-        painter.rect_stroke(frame, 0.0, Stroke::new(1.0, ink), egui::StrokeKind::Outside);
         let t = &plot.transform;
-        for (tick, x) in t.x_ticks(6) {
-            if tick.major && !tick.label.is_empty() {
-                let at = pos2(x0 + x as f32, y0 + ph + 4.0);
-                painter.text(at, Align2::CENTER_TOP, &tick.label, small.clone(), ink);
-            }
-        }
-        for (tick, y) in t.y_ticks(6) {
-            if tick.major && !tick.label.is_empty() {
-                let at = pos2(x0 - 6.0, y0 + y as f32);
-                painter.text(at, Align2::RIGHT_CENTER, &tick.label, small.clone(), ink);
-            }
-        }
+        paint_axes(painter, rect, t, ink, Some(6));
         for &(order, n, f, c) in &ends {
             let Some([x, y]) = t.to_pixel([n, f]) else {
                 continue;

@@ -92,7 +92,15 @@ fn csv_row(s: &EngineSpeed, orders: usize) -> String {
 const COLUMNS: usize = 13;
 
 pub fn run(args: &SweepArgs, engine: &std::path::Path) -> Result<(), CliError> {
-    let format = Format::parse(&args.format)?;
+    let picture = args.format == "png";
+    let format = if picture {
+        if args.out.is_none() {
+            return Err(CliError::Input("--format png needs --out FILE.png".into()));
+        }
+        Format::Json
+    } else {
+        Format::parse(&args.format)?
+    };
     if let Some(s) = args.solver.as_deref()
         && Solver::parse(s)? != Solver::MultiHarmonic
     {
@@ -125,6 +133,26 @@ pub fn run(args: &SweepArgs, engine: &std::path::Path) -> Result<(), CliError> {
     let params = args.params.single()?.with(crate::model::Key::M0, m0)?;
     let solver = EngineSteady::new(&params, &orders, settings)?;
     let list = orders.as_slice();
+    if picture {
+        let gpu = super::map_png::prepare_picture(
+            (args.width, args.height),
+            "an engine sweep",
+            "the engine sweep",
+        )?;
+        let all = solver.sweep(&speeds)?;
+        let ns: Vec<f64> = list.iter().map(|o| o.order).collect();
+        let s = super::engine_png::Sweep {
+            speeds: &all,
+            orders: &ns,
+            title: format!(
+                "{} on {}: each order's a1 and the total twist against speed",
+                file.title,
+                args.params.label()
+            ),
+        };
+        let out = args.out.as_deref().expect("checked above");
+        return super::engine_png::write(&gpu, &s, (args.width, args.height), args.dark, out);
+    }
     let mut out = Output::open(args.out.as_deref())?;
     let mut written: Result<(), CliError> = Ok(());
     let mut missing = 0usize;

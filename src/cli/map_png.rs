@@ -212,6 +212,59 @@ pub(super) fn inks(dark: bool) -> (Rgba, Rgba) {
     }
 }
 
+/// The plot's place in a `w` × `h` picture with margins (left, right, top, bottom).
+pub(super) fn inset(
+    (w, h): (u32, u32),
+    (left, right, top, bottom): (u32, u32, u32, u32),
+) -> PixelRect {
+    PixelRect::new(
+        left,
+        top,
+        w.saturating_sub(left + right).max(1),
+        h.saturating_sub(top + bottom).max(1),
+    )
+}
+
+/// A picture of one plot in `rect` on `paper`.
+pub(super) fn plot_frame(paper: Rgba, rect: PixelRect, plot: &crate::render::Plot) -> Frame {
+    Frame {
+        background: paper,
+        views: vec![View {
+            rect,
+            content: ViewContent::Plot(plot.clone()),
+        }],
+    }
+}
+
+/// A plot's frame in `rect` and its major ticks' labels below it and, with `y_ticks`, left of
+/// it: what every picture's plot has around it.
+pub(super) fn paint_axes(
+    painter: &egui::Painter,
+    rect: PixelRect,
+    t: &PlotTransform,
+    ink: egui::Color32,
+    y_ticks: Option<usize>,
+) {
+    use egui::{Align2, FontId, Stroke, pos2};
+    let small = FontId::proportional(12.0);
+    let (x0, y0) = (rect.x as f32, rect.y as f32);
+    let (w, h) = (rect.width as f32, rect.height as f32);
+    let frame = egui::Rect::from_min_size(pos2(x0, y0), egui::vec2(w, h));
+    painter.rect_stroke(frame, 0.0, Stroke::new(1.0, ink), egui::StrokeKind::Outside);
+    for (tick, x) in t.x_ticks(6) {
+        if tick.major && !tick.label.is_empty() {
+            let at = pos2(x0 + x as f32, y0 + h + 4.0);
+            painter.text(at, Align2::CENTER_TOP, &tick.label, small.clone(), ink);
+        }
+    }
+    for (tick, y) in y_ticks.map_or_else(Vec::new, |n| t.y_ticks(n)) {
+        if tick.major && !tick.label.is_empty() {
+            let at = pos2(x0 - 6.0, y0 + y as f32);
+            painter.text(at, Align2::RIGHT_CENTER, &tick.label, small.clone(), ink);
+        }
+    }
+}
+
 /// Draws `frame` with the labels `paint` lays out over it (egui, offscreen) and writes the
 /// PNG atomically; `what` names the picture in messages.
 pub fn write_picture(

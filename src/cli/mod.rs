@@ -373,6 +373,7 @@ mod bench;
 mod campbell;
 mod campbell_png;
 mod cluster_script;
+mod engine_png;
 mod engine_sweep;
 mod link;
 mod map;
@@ -587,6 +588,18 @@ impl ParamArgs {
     }
 
     /// The single parameter set of a command that takes one (the first curve of a family).
+    /// The design as a picture's title names it: the preset (or the paper's data) and `--set`.
+    pub fn label(&self) -> String {
+        let mut s = match &self.preset {
+            Some(name) => format!("preset {name}"),
+            None => "the paper's data".into(),
+        };
+        for a in self.set.iter().chain(&self.backbone).chain(&self.coupling) {
+            s.push_str(&format!(", {a}"));
+        }
+        s
+    }
+
     pub fn single(&self) -> Result<DamperParams, CliError> {
         let curves = self.curves()?;
         if curves.len() > 1 {

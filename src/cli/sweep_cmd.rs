@@ -29,9 +29,21 @@ pub struct SweepArgs {
     /// Space the γ grid logarithmically.
     #[arg(long)]
     pub log_gamma: bool,
-    /// json or csv.
+    /// json or csv; with --engine also png (each order's a1 and the total twist against speed,
+    /// beside the linear estimate; needs --out and a GPU adapter).
     #[arg(long, default_value = "json")]
     pub format: String,
+    /// PNG width in pixels (--engine --format png).
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
+    pub width: u32,
+    /// PNG height in pixels (--engine --format png).
+    #[arg(long, default_value_t = 480, allow_negative_numbers = true,
+          value_parser = clap::builder::RangedI64ValueParser::<u32>::new().range(1..=8192))]
+    pub height: u32,
+    /// PNG on a dark background (--engine --format png).
+    #[arg(long)]
+    pub dark: bool,
     /// Write here (atomically) instead of to standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,

@@ -145,38 +145,13 @@ fn histogram_title(f: &FigureSummary, r: &ToleranceResult) -> String {
 }
 
 fn paint_panel(painter: &egui::Painter, p: &Panel, ink: egui::Color32) {
-    use egui::{Align2, FontId, Stroke, pos2};
+    use egui::{Align2, FontId, pos2};
     let small = FontId::proportional(12.0);
     let normal = FontId::proportional(14.0);
     let (x0, y0) = (p.rect.x as f32, p.rect.y as f32);
     let (w, h) = (p.rect.width as f32, p.rect.height as f32);
-    let rect = egui::Rect::from_min_size(pos2(x0, y0), egui::vec2(w, h));
-    painter.rect_stroke(rect, 0.0, Stroke::new(1.0, ink), egui::StrokeKind::Outside);
     let t = &p.plot.transform;
-    for (tick, x) in t.x_ticks(6) {
-        if tick.major && !tick.label.is_empty() {
-            painter.text(
-                pos2(x0 + x as f32, y0 + h + 4.0),
-                Align2::CENTER_TOP,
-                &tick.label,
-                small.clone(),
-                ink,
-            );
-        }
-    }
-    if p.y_ticks {
-        for (tick, y) in t.y_ticks(5) {
-            if tick.major && !tick.label.is_empty() {
-                painter.text(
-                    pos2(x0 - 6.0, y0 + y as f32),
-                    Align2::RIGHT_CENTER,
-                    &tick.label,
-                    small.clone(),
-                    ink,
-                );
-            }
-        }
-    }
+    super::map_png::paint_axes(painter, p.rect, t, ink, p.y_ticks.then_some(5));
     let n = p.rows.len().max(1) as f32;
     for (i, row) in p.rows.iter().enumerate() {
         painter.text(

@@ -350,6 +350,31 @@
 //! gap at 97.5 % (both couplings, √ law; median gap 1.7 %, median estimate 3.7 %) and 99.2 %
 //! and 99.0 % (capped, printed and housing; median gap 4.1 % and 4.7 %, estimate 6.8 % and
 //! 8.6 %). Where Newton closes at none of 7, 9 and 5 harmonics it gives `null`.
+//!
+//! # §14 Several engine orders at once
+//!
+//! An engine's torque is a sum of orders, M(α) = M0 Σ_j r_j cos(N_j α + ψ_j) (+ Mm) over the
+//! crank angle α = Ω t ([`engine`]). At a constant speed, with every N_j a multiple of 0.5, the
+//! orders share a base ν (the largest order each is a whole multiple of; 0.5 with half orders,
+//! a period of two revolutions), and the steady motion is periodic in ν α. Multi-harmonic
+//! balance solves it at ω = ν Ω with the excitation z r_j (cos ψ_j cos kτ − sin ψ_j sin kτ) on
+//! harmonic k = N_j/ν ([`mhb::Mhb::with_orders`]); one order of amplitude M0 and phase 0 is the
+//! paper's system exactly (the same residual and Jacobian bit for bit). Where a driven harmonic
+//! is even the motion is not half-wave symmetric, so every harmonic and the mean unknowns are
+//! kept even with Mm = 0: the loop's level σ is then set by the mean balance, and with the cap
+//! a lopsided motion can make the discs ratchet with no mean torque at all (measured on the
+//! engine preset under the four-cylinder's orders 2, 4, 6 and confirmed by the simulation). The
+//! harmonic choice measures its tolerances against the weakest driven order's amplitude (at
+//! least 3 % of the strongest's), so each order is resolved to the tolerance of itself.
+//!
+//! Beside it, each order alone (its own torque, the others off) by the single-order balance,
+//! and the **linear estimate**: those motions added with their phases (each with its own
+//! harmonics, so order 2's third harmonic lands on order 6). With a friction loop the two
+//! differ: the loop is driven by the whole motion. Checked against the simulation run at a
+//! constant speed under the same orders, order-tracked over whole periods of the base
+//! (`time_domain::runup::held`): at 20 speeds from 1 000 to 6 000 rpm every order's a1 and a2
+//! and the half peak-to-peak twist agree within 0.44 % (√ law) and 0.10 % (capped).
+//! [`engine_steady`] sweeps the speeds.
 
 pub mod band_scan;
 pub mod batches;

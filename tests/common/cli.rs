@@ -23,3 +23,20 @@ pub fn dir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// The command's picture, `--format png` at `size` into `out`, read back.
+pub fn png_of(
+    args: &[&str],
+    out: &std::path::Path,
+    size: (u32, u32),
+) -> damper_explorer::render::RgbaImage {
+    let (w, h) = (size.0.to_string(), size.1.to_string());
+    let mut png = args.to_vec();
+    png.extend(["--format", "png", "--width", &w, "--height", &h]);
+    png.extend(["--out", out.to_str().unwrap()]);
+    let o = run(&png);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = damper_explorer::render::read_png(out).unwrap();
+    assert_eq!((img.width, img.height), size);
+    img
+}
