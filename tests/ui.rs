@@ -330,6 +330,7 @@ fn an_exported_picture_keeps_the_pinned_curves() {
             pinned: before.curves.clone(),
             design: None,
             runup: None,
+            orders: None,
             progress: None,
         },
         w,
@@ -1671,25 +1672,34 @@ fn a_long_render_says_first_that_it_solves() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The explorer on the engine preset over γ from `gamma_min` to `gamma_max` (60 points),
+/// settled.
+fn engine_harness(gamma_min: f64, gamma_max: f64) -> Harness<'static, ExplorerApp> {
+    let mut state = still();
+    state.apply_preset("engine").unwrap();
+    state.gamma_min = gamma_min;
+    state.gamma_max = gamma_max;
+    state.gamma_points = 60;
+    let mut h = harness_at(state, egui::vec2(1400.0, 1000.0), false);
+    settle(&mut h);
+    h
+}
+
+/// How many series the resonance plot draws.
+fn plot_series(h: &Harness<'static, ExplorerApp>) -> usize {
+    h.state()
+        .explorer
+        .resonance_plot()
+        .map_or(0, |p| p.series.len())
+}
+
 /// Run up (the panel's button) simulates the first curve's design through the plot's range in
 /// the units' engine order and draws it over the curves, with its legend entry and its peak
 /// against the steady one in the status line; a change of the design hides it.
 #[test]
 fn a_run_up_is_drawn_over_the_curves_until_the_design_changes() {
-    let mut state = still();
-    state.apply_preset("engine").unwrap();
-    state.gamma_min = 0.5;
-    state.gamma_max = 1.5;
-    state.gamma_points = 60;
-    let mut h = harness_at(state, egui::vec2(1400.0, 1000.0), false);
-    settle(&mut h);
-    let series = |h: &Harness<'static, ExplorerApp>| {
-        h.state()
-            .explorer
-            .resonance_plot()
-            .map_or(0, |p| p.series.len())
-    };
-    let before = series(&h);
+    let mut h = engine_harness(0.5, 1.5);
+    let before = plot_series(&h);
     h.get_by_label("Run up").click();
     for _ in 0..1000 {
         h.step();
@@ -1712,7 +1722,7 @@ fn a_run_up_is_drawn_over_the_curves_until_the_design_changes() {
             .all(|r| r.gamma >= 0.5 * (1.0 - 1e-9) && r.gamma <= 1.5 * (1.0 + 1e-9))
     );
     // both amplitudes shown: two lines more
-    assert_eq!(series(&h), before + 2);
+    assert_eq!(plot_series(&h), before + 2);
     let entries =
         damper_explorer::app::resonance::legend_entries(&e.curves, e.behind(), e.state.dark);
     assert!(
@@ -1732,6 +1742,7 @@ fn a_run_up_is_drawn_over_the_curves_until_the_design_changes() {
         let plain = render(&gpu, &e.state, w, hgt, Picture::Plot).unwrap();
         let scene = Scene {
             runup: Some(shown.clone()),
+            orders: None,
             ..Scene::default()
         };
         let drawn = render_with(&gpu, &e.state, scene, w, hgt, Picture::Plot).unwrap();
@@ -1770,7 +1781,75 @@ fn a_run_up_is_drawn_over_the_curves_until_the_design_changes() {
     h.state_mut().explorer.state.params.p *= 1.2;
     settle(&mut h);
     assert!(h.state().explorer.runup_shown().is_none());
-    assert_eq!(series(&h), before);
+    assert_eq!(plot_series(&h), before);
+}
+
+/// The engine-orders switch solves the first curve's design under the four-cylinder's orders at
+/// once over the plot's speeds and draws each order's a1, the total and its linear estimate over
+/// the curves, with a legend entry; it follows a change of the design (solved again, the old
+/// answer not drawn meanwhile) and is gone when switched off.
+#[test]
+fn the_engine_orders_follow_the_design_over_the_curves() {
+    let mut h = engine_harness(0.3, 2.0);
+    let before = plot_series(&h);
+    let wait = |h: &mut Harness<'static, ExplorerApp>| {
+        let t = std::time::Instant::now();
+        while h.state().explorer.orders_shown().is_none() {
+            h.step();
+            assert!(t.elapsed().as_secs() < 60, "no engine orders came");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        h.run();
+    };
+    h.get_by_label("engine orders").click();
+    wait(&mut h);
+    let e = &h.state().explorer;
+    let shown = e.orders_shown().unwrap().clone();
+    assert_eq!(shown.orders, [2.0, 4.0, 6.0]);
+    assert_eq!(shown.key.params, e.curves[0].params);
+    // the speeds span the plot's range in the units' order
+    let omega0 = e.curves[0].derived.omega0;
+    let (lo, hi) = (
+        shown.gamma(shown.key.speeds.min, omega0),
+        shown.gamma(shown.key.speeds.max, omega0),
+    );
+    assert!(
+        (lo - 0.3).abs() < 1e-9 && (hi - 2.0).abs() < 1e-9,
+        "{lo} {hi}"
+    );
+    assert!(shown.speeds.iter().all(|s| s.state.is_some()));
+    // three orders, the total and its linear estimate
+    assert_eq!(plot_series(&h), before + 5);
+    let entries =
+        damper_explorer::app::resonance::legend_entries(&e.curves, e.behind(), e.state.dark);
+    assert!(
+        entries
+            .iter()
+            .any(|x| x.text.starts_with("Four-stroke four-cylinder")),
+        "{entries:?}"
+    );
+    // a new design: the overlay drawn is always of the curves drawn, and the new one comes
+    h.state_mut().explorer.state.params.p *= 1.2;
+    let t0 = std::time::Instant::now();
+    let again = loop {
+        h.step();
+        let e = &h.state().explorer;
+        if let Some(s) = e.orders_shown() {
+            assert_eq!(s.key.params, e.curves[0].params);
+            if s.key.params.p != shown.key.params.p {
+                break s.clone();
+            }
+        }
+        assert!(t0.elapsed().as_secs() < 60, "no new engine orders came");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert_eq!(again.key.params.p, shown.key.params.p * 1.2);
+    assert_ne!(again.speeds, shown.speeds);
+    h.run();
+    h.get_by_label("engine orders").click();
+    h.run();
+    assert!(h.state().explorer.orders_shown().is_none());
+    assert_eq!(plot_series(&h), before);
 }
 
 /// The tour's last step scales the damper to engine speeds and runs it up at its end: the

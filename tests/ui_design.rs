@@ -384,6 +384,7 @@ fn an_explorer_picture_taken_on_the_design_tab_shows_the_map_it_has() {
             pinned: Vec::new(),
             design,
             runup: None,
+            orders: None,
             progress: None,
         };
         render_with(&gpu, &still, scene, w, hgt, Picture::Explorer).unwrap()

@@ -55,6 +55,7 @@ impl Explorer {
             (self.pin_generation, line_scale.to_bits()).hash(&mut h);
             self.overlay_generation.hash(&mut h);
             (self.runup_shown().is_some(), self.runup.generation()).hash(&mut h);
+            (self.orders_shown().is_some(), self.orders.generation()).hash(&mut h);
             let envelope = self.tolerance.envelope_generation();
             (self.envelope_shown().is_some(), envelope).hash(&mut h);
             st.selected_gamma.to_bits().hash(&mut h);
@@ -131,6 +132,14 @@ impl Explorer {
             if let (Some(r), Some(first)) = (self.runup_shown(), self.curves.first()) {
                 let k = resonance::Scale::of(first, &self.state);
                 if let Some(line) = r.hover_line(x, k.x, k.y, self.state.amp_unit) {
+                    text.push('\n');
+                    text.push_str(&line);
+                }
+            }
+            if let (Some(o), Some(first)) = (self.orders_shown(), self.curves.first()) {
+                let k = resonance::Scale::of(first, &self.state);
+                let line = o.hover_line(x, first.derived.omega0, k.x, k.y, self.state.amp_unit);
+                if let Some(line) = line {
                     text.push('\n');
                     text.push_str(&line);
                 }
@@ -323,9 +332,9 @@ pub fn legend_ui(ui: &mut Ui, entries: &[LegendEntry], note: &str) {
         };
         for e in entries {
             swatch(ui, e.a2, if e.pinned { 2.0 } else { 2.5 });
-            ui.label("a2");
+            ui.label(e.names[0]);
             swatch(ui, e.a1, 1.5);
-            ui.label("a1");
+            ui.label(e.names[1]);
             ui.label(&e.text);
             ui.add_space(10.0);
         }

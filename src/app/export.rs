@@ -31,6 +31,7 @@ impl Explorer {
         let scene = headless::Scene {
             pinned: self.pinned.clone(),
             runup: self.runup_shown().cloned(),
+            orders: self.orders_shown().cloned(),
             design: (picture == Picture::Explorer).then(|| self.design.for_picture()),
             progress: None,
         };

@@ -53,10 +53,10 @@ pub fn resonance_svg(
     for e in &entries {
         items.push((
             Some((e.a2, if e.pinned { 2.0 } else { 2.5 })),
-            "a2".into(),
+            e.names[0].into(),
             text_color,
         ));
-        items.push((Some((e.a1, 1.5)), "a1".into(), text_color));
+        items.push((Some((e.a1, 1.5)), e.names[1].into(), text_color));
         items.push((None, format!("{}   ", e.text), text_color));
     }
     items.push((

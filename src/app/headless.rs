@@ -38,6 +38,8 @@ pub struct Scene {
     pub pinned: Vec<Curve>,
     /// A run-up drawn over the curves, as the window has it.
     pub runup: Option<super::runup::RunUpShown>,
+    /// The engine-orders overlay, as the window has it.
+    pub orders: Option<super::orders::OrdersShown>,
     pub design: Option<Design>,
     /// Told (points done, points in all) as the state's curves are solved.
     pub progress: Option<std::sync::Arc<dyn Fn(usize, usize) + Send + Sync>>,
@@ -95,6 +97,7 @@ pub fn render_with(
     w.explorer.plot_only = picture == Picture::Plot;
     w.explorer.pinned = scene.pinned;
     w.explorer.runup.show(scene.runup);
+    w.explorer.orders.adopt(scene.orders);
     if let Some(d) = scene.design {
         w.explorer.design = d;
     }

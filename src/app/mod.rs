@@ -27,7 +27,11 @@
 //!   20 s), coast down, Run up: the first curve's design run up or coasted down through the
 //!   plot's range in the units' engine order, simulated on a worker and order-tracked, drawn in
 //!   amber over the curves, its peak against the steady one in the status line; a change of the
-//!   design, the range or the order hides it. Below it Tolerance (`tolerance`): the ± beside
+//!   design, the range or the order hides it. Beside it the engine-orders switch (`orders`):
+//!   the first curve's design under the four-cylinder's orders 2, 4 and 6 at once, over the
+//!   plot's speeds, by multi-harmonic balance on a worker: each order's a1, the total twist and
+//!   its linear estimate drawn over the curves; it follows the design. Below it Tolerance
+//!   (`tolerance`): the ± beside
 //!   each slider gives the key a scatter (none, uniform, normal or lognormal, its width in per
 //!   cent; saved in the state's `[spread]` table, which also takes absolute widths); Run study
 //!   samples the Design view's objective (under its friction law) for the sliders' design on a
@@ -223,6 +227,7 @@ mod keys;
 pub mod link;
 #[cfg(feature = "own-ui-meshes")]
 pub mod mesh;
+pub mod orders;
 pub mod panel;
 mod persist;
 pub mod present;
@@ -312,6 +317,7 @@ pub struct Explorer {
     pub validated: Option<(DamperParams, Vec<SimResult>)>,
     /// The run-up overlay's controls, its job and its last result.
     pub runup: runup::RunUpPanel,
+    pub orders: orders::OrdersPanel,
     /// The Tolerance section's controls, its study and what it shows.
     pub tolerance: tolerance::TolerancePanel,
     /// The toolbar's file name (each button adds its own extension).
@@ -407,6 +413,7 @@ impl Explorer {
             validation: None,
             validated: None,
             runup: runup::RunUpPanel::default(),
+            orders: orders::OrdersPanel::default(),
             tolerance: tolerance::TolerancePanel::default(),
             file_path: "damper".into(),
             png_size: [1600, 1000],
@@ -435,6 +442,7 @@ impl Explorer {
             pinned: &self.pinned,
             first_harmonic: &self.first_harmonic,
             runup: self.runup_shown(),
+            orders: self.orders_shown(),
             envelope: self.envelope_shown(),
         }
     }
@@ -631,6 +639,7 @@ impl Explorer {
                         }
                         if self.present.is_none() {
                             self.runup_ui(ui);
+                            self.orders_ui(ui);
                             self.tolerance_ui(ui);
                         }
                         self.sweet_spot_marker(ui, &sliders);
@@ -644,6 +653,7 @@ impl Explorer {
             .update(&self.state.params, &self.state.solver.spec(), &ctx);
         self.poll_validation();
         self.poll_runup();
+        self.poll_orders(&ctx);
         self.poll_tolerance();
         self.poll_robust();
         self.poll_export();

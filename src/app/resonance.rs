@@ -5,6 +5,7 @@
 
 use std::sync::Arc;
 
+use super::orders::OrdersShown;
 use super::runup::RunUpShown;
 use super::state::{AppState, ui_scale};
 use super::views::color;
@@ -282,6 +283,8 @@ pub struct Behind<'a> {
     pub first_harmonic: &'a [Curve],
     /// A run-up of the first curve's design, drawn over the curves.
     pub runup: Option<&'a RunUpShown>,
+    /// The first curve's design under an engine's orders at once, drawn over the curves.
+    pub orders: Option<&'a OrdersShown>,
     /// A tolerance study's 5–95 % envelope about the design, shaded behind the curves.
     pub envelope: Option<&'a Envelope>,
 }
@@ -292,6 +295,7 @@ impl<'a> Behind<'a> {
             pinned,
             first_harmonic: &[],
             runup: None,
+            orders: None,
             envelope: None,
         }
     }
@@ -323,7 +327,76 @@ fn runup_legend(r: &RunUpShown, dark: bool) -> LegendEntry {
         a2,
         a1,
         pinned: false,
+        names: AMPLITUDES,
     }
+}
+
+/// The engine-orders overlay's colours: one a order, apart from every curve's hue, and the
+/// total's.
+fn order_color(i: usize, dark: bool) -> Rgba {
+    const HUES: [[f32; 3]; 4] = [
+        [0.55, 0.25, 0.75],
+        [0.05, 0.55, 0.55],
+        [0.6, 0.4, 0.15],
+        [0.8, 0.25, 0.5],
+    ];
+    let [r, g, b] = HUES[i % HUES.len()];
+    let c = Rgba::new(r, g, b, 0.9);
+    if dark { a1_color(c) } else { c }
+}
+
+fn orders_total_color(dark: bool) -> Rgba {
+    if dark {
+        Rgba::new(0.9, 0.9, 0.95, 0.95)
+    } else {
+        Rgba::new(0.2, 0.2, 0.28, 0.95)
+    }
+}
+
+/// The overlay's curves in plot units (`k` the first curve's scale, `omega0` its ω0): each
+/// order's a1, the total's half peak-to-peak and its linear estimate, each with its colour, a
+/// name and whether dashed.
+fn orders_curves(
+    o: &OrdersShown,
+    k: Scale,
+    omega0: f64,
+    dark: bool,
+) -> Vec<(Vec<[f64; 2]>, Rgba, String, bool)> {
+    let x = |rpm: f64| o.gamma(rpm, omega0) * k.x;
+    let states: Vec<(f64, &crate::model::engine_steady::EngineState)> = o
+        .speeds
+        .iter()
+        .filter_map(|s| s.state.as_ref().map(|st| (x(s.rpm), st)))
+        .collect();
+    let mut out: Vec<(Vec<[f64; 2]>, Rgba, String, bool)> = o
+        .orders
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            let pts = states
+                .iter()
+                .filter_map(|(x, st)| Some([*x, st.orders.get(i)?.a1 * k.y]))
+                .collect();
+            (
+                pts,
+                order_color(i, dark),
+                format!("a1 {}×", crate::format::short(*n)),
+                false,
+            )
+        })
+        .collect();
+    let total = orders_total_color(dark);
+    let pp = states
+        .iter()
+        .map(|(x, st)| [*x, st.a1_half_peak_to_peak * k.y])
+        .collect();
+    let linear = states
+        .iter()
+        .filter_map(|(x, st)| Some([*x, st.linear_a1_half_peak_to_peak? * k.y]))
+        .collect();
+    out.push((pp, total, "a1 all orders".into(), false));
+    out.push((linear, total.with_alpha(0.6), "linear".into(), true));
+    out
 }
 
 /// The envelope's shaded areas, a2's and a1's, from the 5th to the 95th percentile, in the
@@ -392,6 +465,17 @@ pub fn transform(
             }
         }
     }
+    // so does the engine-orders overlay's total
+    if let (Some(o), Some(first), true) = (behind.orders, curves.first(), state.show_a1) {
+        let k = Scale::of(first, state);
+        for (pts, ..) in orders_curves(o, k, first.derived.omega0, false) {
+            for p in pts {
+                if p[1].is_finite() && p[1] > y1 {
+                    y1 = p[1] * if state.log_amplitude { 1.5 } else { 1.05 };
+                }
+            }
+        }
+    }
     let y = if state.log_amplitude {
         Axis::log10(y0, y1)
     } else {
@@ -420,7 +504,12 @@ pub struct LegendEntry {
     pub a2: Rgba,
     pub a1: Rgba,
     pub pinned: bool,
+    /// What the two swatches stand for: a curve's [`AMPLITUDES`].
+    pub names: [&'static str; 2],
 }
+
+/// A curve's legend swatches: a2, then a1.
+pub const AMPLITUDES: [&str; 2] = ["a2", "a1"];
 
 /// What the legend says after the entries; the dots are named where the simulation is shown.
 pub fn legend_note(simulated: bool) -> &'static str {
@@ -669,6 +758,28 @@ pub fn build(
             plot.series.push(Series::line(pts, col, w * s));
         }
     }
+    if let (Some(o), Some(first), true) = (behind.orders, curves.first(), state.show_a1) {
+        let k = Scale::of(first, state);
+        for (pts, col, name, dashed) in orders_curves(o, k, first.derived.omega0, dark) {
+            let end = pts
+                .iter()
+                .filter(|p| transform.to_pixel(**p).is_some())
+                .max_by(|a, b| a[0].total_cmp(&b[0]))
+                .and_then(|p| transform.to_pixel(*p));
+            if let (Some(px), false) = (end, dashed) {
+                labels.push(EndLabel {
+                    px,
+                    text: name,
+                    color: col,
+                });
+            }
+            plot.series.push(if dashed {
+                Series::dashed(pts, col, 1.3 * s, 6.0 * s, 4.0 * s)
+            } else {
+                Series::line(pts, col, 1.4 * s)
+            });
+        }
+    }
     if let (Some(v), Some(first)) = (validation, curves.first()) {
         let k = Scale::of(first, state);
         let marker = if dark { Rgba::WHITE } else { Rgba::BLACK };
@@ -806,6 +917,7 @@ pub fn legend_entries(curves: &[Curve], behind: Behind, dark: bool) -> Vec<Legen
             a2,
             a1,
             pinned: kind != Set::Current,
+            names: AMPLITUDES,
         }
     };
     let current = curves
@@ -827,6 +939,17 @@ pub fn legend_entries(curves: &[Curve], behind: Behind, dark: bool) -> Vec<Legen
         e
     });
     let runup = behind.runup.map(|r| runup_legend(r, dark));
+    let orders = behind.orders.map(|o| LegendEntry {
+        text: format!(
+            "{} at once (multi-harmonic balance); dashed: the linear estimate, each order alone, \
+             added",
+            o.title
+        ),
+        a2: orders_total_color(dark),
+        a1: order_color(0, dark),
+        pinned: false,
+        names: ["a1 all orders", "each order's a1"],
+    });
     let envelope = behind.envelope.map(|e| {
         let (a2, a1) = curve_colors(0, false);
         LegendEntry {
@@ -837,11 +960,13 @@ pub fn legend_entries(curves: &[Curve], behind: Behind, dark: bool) -> Vec<Legen
             a2: a2.with_alpha(0.35),
             a1: a1.with_alpha(0.3),
             pinned: false,
+            names: AMPLITUDES,
         }
     });
     current
         .chain(envelope)
         .chain(runup)
+        .chain(orders)
         .chain(fh)
         .chain(old)
         .collect()
