@@ -24,6 +24,14 @@ fn rows(p: &DamperParams, spec: &RunUpSpec) -> Vec<Tracked> {
     out
 }
 
+/// The engine preset: the paper's damper at engine speeds.
+fn engine() -> DamperParams {
+    damper_explorer::model::sweep::preset("engine")
+        .unwrap()
+        .base(&DamperParams::default())
+        .unwrap()
+}
+
 /// Every steady a1 at γ by multi-harmonic balance, lowest first.
 fn steady(p: &DamperParams, gamma: f64) -> Vec<f64> {
     let spec = SolverSpec::from(Some(Solver::MultiHarmonic));
@@ -258,13 +266,6 @@ mod orders {
     use super::*;
     use damper_explorer::model::time_domain::runup::{EngineFile, EngineOrder, Orders};
 
-    fn engine() -> DamperParams {
-        damper_explorer::model::sweep::preset("engine")
-            .unwrap()
-            .base(&DamperParams::default())
-            .unwrap()
-    }
-
     /// One order given as an engine's list is the plain run, row for row.
     #[test]
     fn one_order_as_a_list_is_the_plain_run() {
@@ -422,6 +423,94 @@ fn each_orders_crossing_is_where_a_slow_run_up_of_it_peaks() {
             c.order,
             top.a1,
             c.a1
+        );
+    }
+}
+
+mod profiles {
+    use super::*;
+    use damper_explorer::model::time_domain::runup::SpeedProfile;
+
+    /// A profile of two points is the plain ramp, row for row (to round-off: the ramp's rate is
+    /// computed another way).
+    #[test]
+    fn a_profile_of_one_piece_is_the_plain_ramp() {
+        let p = engine();
+        let plain = RunUpSpec::new(1_000.0, 4_000.0, 500.0, 2.0);
+        let along = RunUpSpec::along(
+            SpeedProfile::new(&[(0.0, 1_000.0), (6.0, 4_000.0)]).unwrap(),
+            2.0,
+        );
+        assert_eq!(along.window_revs, plain.window_revs);
+        let (a, b) = (rows(&p, &plain), rows(&p, &along));
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                rel(y.a1, x.a1) < 1e-6 && rel(y.rpm, x.rpm) < 1e-9,
+                "{x:?} {y:?}"
+            );
+        }
+    }
+
+    /// Up to the resonance, held there, up again and back down: the speed of every row follows
+    /// the profile at its time, the dwell settles onto the steady state at that speed (by
+    /// multi-harmonic balance), and the run passes the resonance twice.
+    #[test]
+    fn a_dwell_at_the_resonance_settles_onto_the_steady_state() {
+        let p = engine();
+        let profile = SpeedProfile::parse("0:2000,4:2966,10:2966,12:4000,16:2000").unwrap();
+        let spec = RunUpSpec::along(profile, 2.0);
+        let out = rows(&p, &spec);
+        let at = |t: f64| {
+            let pts = profile.points();
+            let w = pts
+                .windows(2)
+                .find(|w| t <= w[1].0)
+                .unwrap_or(&pts[pts.len() - 2..]);
+            w[0].1 + (w[1].1 - w[0].1) * (t - w[0].0) / (w[1].0 - w[0].0)
+        };
+        for r in &out {
+            // a row stands at its window's centre: the speed there, within the window's spread
+            assert!(
+                rel(r.rpm, at(r.time)) < 0.01,
+                "{r:?} against {}",
+                at(r.time)
+            );
+        }
+        let gamma = 2.0 * 2.0 * std::f64::consts::PI * 2966.0 / 60.0 / p.derived().unwrap().omega0;
+        let want = steady(&p, gamma);
+        let end_of_dwell = out
+            .iter()
+            .rfind(|r| r.time < 9.9)
+            .expect("rows in the dwell");
+        assert!(
+            want.iter().any(|w| rel(end_of_dwell.a1, *w) < 0.005),
+            "a1 {} at the dwell's end against the steady {want:?}",
+            end_of_dwell.a1
+        );
+        let turn = out.iter().map(|r| r.rpm).fold(0.0, f64::max);
+        assert!(rel(turn, 4_000.0) < 0.01, "{turn}");
+        assert!(rel(out.last().unwrap().rpm, 2_000.0) < 0.02);
+    }
+
+    #[test]
+    fn profiles_outside_their_rules_are_refused_by_name() {
+        for (text, says) in [
+            ("0:1000", "2 to"),
+            ("1:1000,5:2000", "time 0"),
+            ("0:1000,5:2000,5:3000", "increase"),
+            ("0:1000,5:-2", "above 0"),
+            ("0:1000,x", "T:RPM"),
+        ] {
+            let e = SpeedProfile::parse(text).unwrap_err().to_string();
+            assert!(e.contains(says), "{text}: {e}");
+        }
+        let flat = RunUpSpec::along(SpeedProfile::parse("0:1000,5:1000").unwrap(), 2.0);
+        assert!(
+            flat.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("never changes")
         );
     }
 }

@@ -20,14 +20,19 @@ pub struct RunUpArgs {
     #[command(flatten)]
     pub params: ParamArgs,
     /// The speed the run starts at [rpm].
-    #[arg(long, allow_hyphen_values = true)]
-    pub from: f64,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "profile")]
+    pub from: Option<f64>,
     /// The speed it ends at [rpm]; below --from for a coast-down.
-    #[arg(long, allow_hyphen_values = true)]
-    pub to: f64,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "profile")]
+    pub to: Option<f64>,
     /// The ramp's rate [rpm/s].
-    #[arg(long, allow_hyphen_values = true)]
-    pub rate: f64,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "profile")]
+    pub rate: Option<f64>,
+    /// A piecewise-linear speed profile instead of --from, --to and --rate: T:RPM points
+    /// (seconds from 0, rpm), the speed ramping at a constant rate between each two, e.g.
+    /// 0:1000,20:3000,30:3000,50:6000 (a dwell at 3 000 rpm).
+    #[arg(long, value_name = "T:RPM,…", conflicts_with_all = ["from", "to", "rate", "coast_down"])]
+    pub profile: Option<String>,
     /// The engine order that drives the damper (excitations a revolution; 0.5 to 48); with
     /// --engine, the order the rows report and M0 is the torque of (default: the file's first).
     #[arg(long, allow_hyphen_values = true, required_unless_present = "engine")]
@@ -105,8 +110,8 @@ fn steady_peak(
     let rpm_per_gamma = crate::units::XUnit::Rpm.factor(d.omega0, spec.order);
     let to_gamma = |rpm: f64| rpm / rpm_per_gamma;
     let (lo, hi) = {
-        let (a, b) = (to_gamma(spec.from_rpm), to_gamma(spec.to_rpm));
-        (a.min(b), a.max(b))
+        let (a, b) = spec.speed_range();
+        (to_gamma(a), to_gamma(b))
     };
     let grid = GammaGrid::new(lo, hi, STEADY_POINTS, false)?;
     let solver = solver_for(params, &SolverSpec::default())?;
@@ -201,18 +206,29 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
         }
     };
     let mut params = args.params.single()?;
-    let (from, to) = if args.coast_down {
-        (args.to, args.from)
-    } else {
-        (args.from, args.to)
-    };
+    let profile = args
+        .profile
+        .as_deref()
+        .map(runup::SpeedProfile::parse)
+        .transpose()?;
     let engine = args.engine.as_deref().map(read_engine).transpose()?;
     let order = match (&engine, args.order) {
         (_, Some(n)) => n,
         (Some(file), None) => file.order.first().map_or(0.0, |o| o.order),
         (None, None) => return Err(CliError::Input("--order N is needed".into())),
     };
-    let mut spec = RunUpSpec::new(from, to, args.rate, order);
+    let mut spec = match (profile, args.from, args.to, args.rate) {
+        (Some(p), ..) => RunUpSpec::along(p, order),
+        (None, Some(from), Some(to), Some(rate)) if args.coast_down => {
+            RunUpSpec::new(to, from, rate, order)
+        }
+        (None, Some(from), Some(to), Some(rate)) => RunUpSpec::new(from, to, rate, order),
+        _ => {
+            return Err(CliError::Input(
+                "give --from, --to and --rate, or --profile".into(),
+            ));
+        }
+    };
     if let Some(file) = &engine {
         let (orders, m0) = file
             .orders(order)
@@ -246,6 +262,9 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
                         "start": args.start, "window_revolutions": spec.window_revs,
                         "samples_per_revolution": spec.samples_per_rev,
                         "rows_per_revolution": spec.rows_per_rev,
+                        "profile": spec.profile.map(|p| p.points().iter()
+                            .map(|&(t, n)| json!({"time_s": t, "rpm": n}))
+                            .collect::<Vec<_>>()),
                         "engine": engine.as_ref().map(|f| json!({
                             "title": f.title, "origin": f.origin,
                             "orders": spec.excitation.as_slice().iter().map(|o| json!({

@@ -1,4 +1,6 @@
-//! Run-up and coast-down: the engine's speed n ramps at a constant rate from n_a to n_b while
+//! Run-up and coast-down: the engine's speed n ramps at a constant rate from n_a to n_b (or
+//! along a piecewise-linear profile, [`SpeedProfile`]: dwells, a run-up and a coast-down in one
+//! run) while
 //! its order N drives the damper, M(t) = M0 cos(N α(t)) + Mm with the crank angle
 //! α = 2π/60 ∫ n dt, or several orders at once, M0 Σ_j r_j cos(N_j α + ψ_j) + Mm
 //! ([`Orders`], from an engine file: [`EngineFile`]), each tracked. The friction loop keeps its memory through the ramp, so the response is
@@ -62,6 +64,105 @@ pub enum RunStart {
     Settled,
 }
 
+/// The most points a speed profile holds.
+pub const MAX_PROFILE_POINTS: usize = 32;
+
+/// A piecewise-linear speed profile: (time [s], speed [rpm]) points from time 0 on, the speed
+/// ramping at a constant rate between each two (held where they are equal): a test bench's
+/// run-up with dwells, or a run-up and coast-down in one run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpeedProfile {
+    points: [(f64, f64); MAX_PROFILE_POINTS],
+    len: usize,
+}
+
+impl SpeedProfile {
+    /// The profile through `points`, refused (naming what is wrong) unless 2 to
+    /// [`MAX_PROFILE_POINTS`] of them, the first at time 0, times increasing, every speed above
+    /// 0 and at most 10⁷ rpm.
+    pub fn new(points: &[(f64, f64)]) -> Result<SpeedProfile, ModelError> {
+        let bad = |what: String| Err(ModelError::Malformed(format!("--profile: {what}")));
+        if !(2..=MAX_PROFILE_POINTS).contains(&points.len()) {
+            return bad(format!(
+                "a speed profile needs 2 to {MAX_PROFILE_POINTS} points, not {}",
+                points.len()
+            ));
+        }
+        if points[0].0 != 0.0 {
+            return bad(format!(
+                "the first point is at time 0, not {} s",
+                points[0].0
+            ));
+        }
+        for (i, &(t, n)) in points.iter().enumerate() {
+            if !(n.is_finite() && n > 0.0 && n <= 1e7) {
+                return bad(format!(
+                    "the speed {n} rpm at {t} s must be above 0 and at most 1e7"
+                ));
+            }
+            if !t.is_finite() || (i > 0 && t <= points[i - 1].0) {
+                return bad(format!(
+                    "the times must increase: {t} s follows {} s",
+                    points[i - 1].0
+                ));
+            }
+        }
+        let mut list = [(0.0, 0.0); MAX_PROFILE_POINTS];
+        list[..points.len()].copy_from_slice(points);
+        Ok(SpeedProfile {
+            points: list,
+            len: points.len(),
+        })
+    }
+
+    /// `T:RPM,T:RPM,…` (seconds, rpm).
+    pub fn parse(text: &str) -> Result<SpeedProfile, ModelError> {
+        let points = text
+            .split(',')
+            .map(|p| {
+                let (t, n) = p.split_once(':')?;
+                Some((t.trim().parse().ok()?, n.trim().parse().ok()?))
+            })
+            .collect::<Option<Vec<(f64, f64)>>>()
+            .ok_or_else(|| {
+                ModelError::Malformed(format!(
+                    "--profile {text}: give T:RPM points, seconds and rpm, e.g. \
+                     0:1000,20:3000,30:3000,50:6000"
+                ))
+            })?;
+        SpeedProfile::new(&points)
+    }
+
+    pub fn points(&self) -> &[(f64, f64)] {
+        &self.points[..self.len]
+    }
+
+    /// The lowest and highest speed [rpm].
+    pub fn range(&self) -> (f64, f64) {
+        self.points()
+            .iter()
+            .fold((f64::INFINITY, 0.0), |(lo, hi), p| {
+                (lo.min(p.1), hi.max(p.1))
+            })
+    }
+
+    /// The largest rate of a piece [rpm/s].
+    pub fn fastest(&self) -> f64 {
+        self.points()
+            .windows(2)
+            .map(|w| ((w[1].1 - w[0].1) / (w[1].0 - w[0].0)).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Revolutions the profile takes: ∫ n dt / 60, a piece at a time.
+    pub fn revolutions(&self) -> f64 {
+        self.points()
+            .windows(2)
+            .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0) / 60.0)
+            .sum()
+    }
+}
+
 /// One run-up or coast-down.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunUpSpec {
@@ -84,6 +185,9 @@ pub struct RunUpSpec {
     pub rows_per_rev: usize,
     /// The whole run's step budget (as `SimOptions::max_steps`).
     pub max_steps: usize,
+    /// A piecewise-linear speed profile instead of the one ramp (`from_rpm` and `to_rpm` are
+    /// then its first and last speed, `rate` its fastest piece's).
+    pub profile: Option<SpeedProfile>,
 }
 
 impl RunUpSpec {
@@ -102,6 +206,31 @@ impl RunUpSpec {
             samples_per_rev: samples_for(order),
             rows_per_rev: 1,
             max_steps: super::MAX_STEPS,
+            profile: None,
+        }
+    }
+
+    /// A run along `profile` driven by `order`, with the defaults of [`RunUpSpec::new`] (the
+    /// window for the profile's lowest speed and fastest piece).
+    pub fn along(profile: SpeedProfile, order: f64) -> RunUpSpec {
+        let points = profile.points();
+        let (first, last) = (points[0].1, points[points.len() - 1].1);
+        let rate = profile.fastest();
+        RunUpSpec {
+            window_revs: window_for(profile.range().0, rate),
+            profile: Some(profile),
+            ..RunUpSpec::new(first, last, rate, order)
+        }
+    }
+
+    /// The lowest and highest speed the run passes [rpm].
+    pub fn speed_range(&self) -> (f64, f64) {
+        match &self.profile {
+            Some(p) => p.range(),
+            None => (
+                self.from_rpm.min(self.to_rpm),
+                self.from_rpm.max(self.to_rpm),
+            ),
         }
     }
 
@@ -116,11 +245,17 @@ impl RunUpSpec {
 
     /// Revolutions the ramp takes: ∫ n dt / 60 = (n_b² − n_a²) / (120 rate).
     pub fn revolutions(&self) -> f64 {
+        if let Some(p) = &self.profile {
+            return p.revolutions();
+        }
         (self.to_rpm * self.to_rpm - self.from_rpm * self.from_rpm).abs() / (120.0 * self.rate)
     }
 
     /// Seconds the ramp takes.
     pub fn seconds(&self) -> f64 {
+        if let Some(p) = &self.profile {
+            return p.points()[p.len - 1].0;
+        }
         (self.to_rpm - self.from_rpm).abs() / self.rate
     }
 
@@ -134,8 +269,13 @@ impl RunUpSpec {
                 ));
             }
         }
-        if self.from_rpm == self.to_rpm {
+        if self.profile.is_none() && self.from_rpm == self.to_rpm {
             return bad("a run-up needs two different speeds (--from, --to)".into());
+        }
+        if self.profile.is_some_and(|p| p.fastest() == 0.0) {
+            return bad(
+                "--profile: the speed never changes; `simulate` gives a steady speed".into(),
+            );
         }
         if !(self.rate.is_finite() && self.rate > 0.0) {
             return bad(format!(
@@ -306,15 +446,28 @@ pub fn run_up(
     let sign = (spec.to_rpm - spec.from_rpm).signum();
     let accel = sign * 2.0 * PI * spec.rate / 60.0 / (omega0 * omega0);
     let (b_from, b_to) = (rate_at(spec.from_rpm), rate_at(spec.to_rpm));
+    // the ramp's pieces: each its length in τ and its change of dα/dτ a unit of τ
+    let pieces: Vec<(f64, f64)> = match &spec.profile {
+        None => vec![((b_to - b_from) / accel, accel)],
+        Some(pr) => pr
+            .points()
+            .windows(2)
+            .map(|w| {
+                let length = (w[1].0 - w[0].0) * omega0;
+                (length, (rate_at(w[1].1) - rate_at(w[0].1)) / length)
+            })
+            .collect(),
+    };
+    let (lowest, highest) = spec.speed_range();
     // the excitation's γ = N dα/dτ must be one the model accepts
-    for b in [b_from, b_to] {
+    for b in [rate_at(lowest), rate_at(highest)] {
         for o in spec.excitation.as_slice() {
             crate::model::grid::GammaGrid::single(o.order * b)?;
         }
     }
     let per_rev = spec.samples_per_rev;
     let dalpha = 2.0 * PI / per_rev as f64;
-    let h_max = dalpha / b_from.max(b_to);
+    let h_max = dalpha / rate_at(highest);
     let opts = SimOptions::default();
     let mut sys = System::new(params, &d, omega0);
     sys.profile = Profile {
@@ -324,7 +477,7 @@ pub fn run_up(
         alpha0: 0.0,
         rate: b_from,
         accel: if spec.start == RunStart::Rest {
-            accel
+            pieces[0].1
         } else {
             0.0
         },
@@ -349,7 +502,9 @@ pub fn run_up(
     let mut monitor = convergence::Monitor::new(opts.tol);
     // a settled start holds n_a for at most as many excitation periods as a steady simulation
     let settle_max = (opts.periods_max as f64 / spec.order).ceil() as usize;
-    let ramp_end = |p: &Profile| p.tau0 + (b_to - b_from) / accel;
+    // the piece under way, its end, and where the ramp began
+    let mut piece = 0usize;
+    let mut ramp_tau0 = 0.0;
     let mut revs_done = 0usize;
     loop {
         let Some((s, event)) = st.next() else {
@@ -374,7 +529,20 @@ pub fn run_up(
             // τ where α reaches the sample's angle: ½ a s² + b s = c, without cancellation
             let ts = p.tau0
                 + 2.0 * target / (p.rate + (p.rate * p.rate + 2.0 * p.accel * target).sqrt());
-            if ramping && ts > ramp_end(&p) {
+            let end = p.tau0 + pieces[piece].0;
+            if ramping && ts > end {
+                if piece + 1 < pieces.len() {
+                    // the next piece, from the angle and speed reached
+                    piece += 1;
+                    st.sys.profile = Profile {
+                        tau0: end,
+                        alpha0: p.alpha(end),
+                        rate: p.alpha_rate(end),
+                        accel: pieces[piece].1,
+                        ..p
+                    };
+                    continue;
+                }
                 finished = true;
                 break;
             }
@@ -415,9 +583,10 @@ pub fn run_up(
                     st.sys.profile = Profile {
                         tau0: ts,
                         alpha0: p.alpha(ts),
-                        accel,
+                        accel: pieces[0].1,
                         ..p
                     };
+                    ramp_tau0 = ts;
                     ramping = true;
                     buf.clear();
                 }
@@ -435,7 +604,7 @@ pub fn run_up(
             let rate = st.sys.profile.alpha_rate(centre.tau);
             let last = &samples[samples.len() - per_rev..];
             let row = Tracked {
-                time: (centre.tau - st.sys.profile.tau0) / omega0,
+                time: (centre.tau - ramp_tau0) / omega0,
                 rpm: 60.0 * omega0 * rate / (2.0 * PI),
                 gamma: spec.order * rate,
                 a1,
