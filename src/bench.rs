@@ -313,11 +313,8 @@ fn engine_sweep_workload() -> Result<Workload, ModelError> {
     let engine = crate::model::sweep::preset("engine")?
         .base(&DamperParams::default())?
         .with(crate::model::Key::M0, 100.0)?;
-    let order = |order: f64, torque: f64, phase: f64| EngineOrder {
-        order,
-        amplitude: torque / 100.0,
-        phase,
-    };
+    let order =
+        |order: f64, torque: f64, phase: f64| EngineOrder::constant(order, torque / 100.0, phase);
     let orders = Orders::new(&[
         order(2.0, 100.0, 0.0),
         order(4.0, 35.0, 0.6),

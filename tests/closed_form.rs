@@ -474,11 +474,7 @@ fn mu_and_p_enter_only_through_their_product() {
 #[test]
 fn three_roots_are_found_when_they_exist() {
     // A heavy ring in very viscous oil (I3 = 1, C = 1000) gives a jump region.
-    let p = DamperParams {
-        i3: 1.0,
-        c: 1000.0,
-        ..Default::default()
-    };
+    let p = common::heavy_ring();
     let cf = ClosedForm::new(&p).unwrap();
     let counts: Vec<usize> = log_spaced(0.05, 5.0, 200)
         .iter()
@@ -506,11 +502,7 @@ fn three_roots_are_found_when_they_exist() {
 fn warm_started_sweeps_find_the_same_roots_as_cold_solves() {
     // Newton starts from the previous γ's roots along a sweep; it must land on the same roots
     let grid = GammaGrid::new(0.05, 5.0, 700, true).unwrap();
-    let heavy = DamperParams {
-        i3: 1.0,
-        c: 1000.0,
-        ..Default::default()
-    };
+    let heavy = common::heavy_ring();
     for params in [DamperParams::default(), heavy] {
         let spec = CurveSpec {
             label: "w".into(),

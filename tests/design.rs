@@ -302,11 +302,7 @@ fn capped_friction_work_has_an_interior_maximum_in_pressure() {
 #[test]
 fn a_jump_region_is_counted_and_flagged() {
     // the README's jump region: a heavy ring in very viscous oil, γ ≈ 0.39–0.82
-    let params = DamperParams {
-        i3: 1.0,
-        c: 1000.0,
-        ..Default::default()
-    };
+    let params = common::heavy_ring();
     let count = Study::new(
         Objective::Solutions,
         Band::default(),

@@ -31,11 +31,7 @@ fn four_cylinder(backbone: Backbone) -> (DamperParams, Orders) {
 }
 
 fn order(order: f64, amplitude: f64, phase: f64) -> EngineOrder {
-    EngineOrder {
-        order,
-        amplitude,
-        phase,
-    }
+    EngineOrder::constant(order, amplitude, phase)
 }
 
 /// One order as an engine's list is today's single-order balance: with H fixed the same
@@ -193,14 +189,13 @@ const ENGINE_FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/engine-4c
 
 /// `sweep --preset engine --engine <the four-cylinder> --speed SPEED`, and its JSON.
 fn sweep_engine(speed: &str) -> ([&str; 7], serde_json::Value) {
+    sweep_engine_file(ENGINE_FILE, speed)
+}
+
+/// `sweep --preset engine --engine FILE --speed SPEED`, and its JSON.
+fn sweep_engine_file<'a>(file: &'a str, speed: &'a str) -> ([&'a str; 7], serde_json::Value) {
     let args = [
-        "sweep",
-        "--preset",
-        "engine",
-        "--engine",
-        ENGINE_FILE,
-        "--speed",
-        speed,
+        "sweep", "--preset", "engine", "--engine", file, "--speed", speed,
     ];
     let o = common::cli::run(&args);
     assert!(o.status.success(), "{}", common::cli::stderr(&o));
@@ -324,4 +319,130 @@ fn the_engine_sweeps_picture_peaks_where_its_numbers_do() {
         "{}",
         stderr(&o)
     );
+}
+
+/// An engine file whose order 2 rises with speed (a table of [rpm, N m]) and whose order 4 is
+/// constant.
+const TABLED: &str = r#"
+title = "tabled"
+origin = "a test"
+[[order]]
+order = 2.0
+torque = [[1000.0, 60.0], [3000.0, 100.0], [6000.0, 80.0]]
+[[order]]
+order = 4.0
+torque = 30.0
+phase = 0.6
+"#;
+
+/// Torques against speed: a flat table is the constant torque (the orders together bit for
+/// bit); a rising one agrees with the simulation held at each speed under the torques there,
+/// each order alone with the simulation of it alone at its torque there, and a slow run-up
+/// under the same table tracks the steady answers.
+#[test]
+fn torques_that_change_with_speed() {
+    let engine = engine_preset(Backbone::Microslip);
+    let file = EngineFile::parse(TABLED).unwrap();
+    let (orders, m0) = file.orders(2.0).unwrap();
+    assert_eq!(m0, 100.0);
+    assert!(orders.tabled());
+    let p = engine.with(Key::M0, m0).unwrap();
+    // flat: the same as constant
+    let flat = EngineFile::parse(&TABLED.replace(
+        "[[1000.0, 60.0], [3000.0, 100.0], [6000.0, 80.0]]",
+        "[[1000.0, 100.0], [6000.0, 100.0]]",
+    ))
+    .unwrap()
+    .orders(2.0)
+    .unwrap()
+    .0;
+    let constant = EngineFile::parse(
+        &TABLED.replace("[[1000.0, 60.0], [3000.0, 100.0], [6000.0, 80.0]]", "100.0"),
+    )
+    .unwrap()
+    .orders(2.0)
+    .unwrap()
+    .0;
+    let speeds = Speeds::new(1_500.0, 5_000.0, 8).unwrap();
+    let run = |o: &Orders| {
+        EngineSteady::new(&p, o, MhbSettings::default())
+            .unwrap()
+            .sweep(&speeds)
+            .unwrap()
+    };
+    let (a, b) = (run(&flat), run(&constant));
+    for (x, y) in a.iter().zip(&b) {
+        let (x, y) = (x.state.as_ref().unwrap(), y.state.as_ref().unwrap());
+        assert_eq!(x.orders[0].a1, y.orders[0].a1);
+        assert!(rel(x.orders[0].a1_alone.unwrap(), y.orders[0].a1_alone.unwrap()) < 2e-3);
+    }
+    // rising: against the simulation at the torques of each speed
+    let e = EngineSteady::new(&p, &orders, MhbSettings::default()).unwrap();
+    let swept = e.sweep(&Speeds::new(1_500.0, 5_000.0, 6).unwrap()).unwrap();
+    for s in &swept {
+        let st = s.state.as_ref().unwrap();
+        let torque2 = orders.as_slice()[0].at(s.rpm);
+        assert!(rel(st.orders[0].amplitude_over_m0, torque2) < 1e-12);
+        let sim = held(&p, &orders, s.rpm, 50_000_000).unwrap();
+        for (o, [a1, _]) in st.orders.iter().zip(&sim.orders) {
+            assert!(
+                rel(o.a1, *a1) < 0.01,
+                "{} rpm order {}: {} against the simulation's {a1}",
+                s.rpm,
+                o.order,
+                o.a1
+            );
+        }
+        let p2 = p.with(Key::M0, torque2 * m0).unwrap();
+        let alone = held(&p2, &Orders::single(2.0), s.rpm, 50_000_000).unwrap();
+        let want = torque2 * alone.orders[0][0];
+        let got = st.orders[0].a1_alone.unwrap();
+        assert!(
+            rel(got, want) < 0.01,
+            "{} rpm: alone {got} against {want}",
+            s.rpm
+        );
+    }
+    // the Campbell diagram takes each order's torque as one value, and says so
+    let dir = common::cli::dir("tabled");
+    let path = dir.join("tabled.toml");
+    std::fs::write(&path, TABLED).unwrap();
+    let o = common::cli::run(&[
+        "campbell",
+        "--preset",
+        "engine",
+        "--engine",
+        path.to_str().unwrap(),
+    ]);
+    let said = common::cli::stderr(&o);
+    assert!(
+        !o.status.success() && said.contains("torque table"),
+        "{said}"
+    );
+    let (_, v) = sweep_engine_file(path.to_str().unwrap(), "2000:3000:2");
+    assert_eq!(v["engine"]["orders"][0]["torque_table"][1][1], 100.0);
+    assert_eq!(v["speeds"][1]["orders"][0]["amplitude_over_m0"], 1.0);
+    // a slow run-up under the same table passes through the same steady answers
+    use damper_explorer::model::time_domain::runup::{RunUpSpec, run_up};
+    let spec = RunUpSpec::new(1_500.0, 5_000.0, 100.0, 2.0).with_excitation(orders);
+    let mut rows = Vec::new();
+    run_up(&p, &spec, &std::sync::atomic::AtomicBool::new(false), |r| {
+        rows.push(*r);
+        std::ops::ControlFlow::Continue(())
+    })
+    .unwrap();
+    for s in &swept[1..5] {
+        let r = rows
+            .iter()
+            .min_by(|a, b| (a.rpm - s.rpm).abs().total_cmp(&(b.rpm - s.rpm).abs()))
+            .unwrap();
+        let want = s.state.as_ref().unwrap().orders[0].a1;
+        assert!(
+            rel(r.orders[0][0], want) < 0.01,
+            "run-up at {} rpm: {} against the steady {want} at {}",
+            r.rpm,
+            r.orders[0][0],
+            s.rpm
+        );
+    }
 }

@@ -256,11 +256,7 @@ fn a_mean_torque_the_discs_cannot_carry_has_no_steady_state() {
 /// below; Hill puts the loss of stability between 0.50 and 0.53).
 #[test]
 fn hill_agrees_with_the_simulation_in_the_jump_region() {
-    let p = DamperParams {
-        i3: 1.0,
-        c: 1000.0,
-        ..Default::default()
-    };
+    let p = common::heavy_ring();
     let solver = solver_for(&p, &mhb_spec(None)).unwrap();
     for (g, upper_stable) in [
         (0.45, false),
@@ -418,11 +414,7 @@ fn a_reported_family_solve_counts_its_points_and_changes_nothing() {
 
 #[test]
 fn sweeps_find_every_branch_of_the_jump_region() {
-    let p = DamperParams {
-        i3: 1.0,
-        c: 1000.0,
-        ..Default::default()
-    };
+    let p = common::heavy_ring();
     let grid = GammaGrid::new(0.3, 1.0, 36, false).unwrap();
     let curve = solve_curve(
         &CurveSpec {

@@ -85,11 +85,7 @@ fn a_slow_run_up_and_coast_down_track_the_steady_state() {
 /// the coast-down stays on the upper one; each within 3 % of the branch balance finds.
 #[test]
 fn run_up_and_coast_down_follow_the_two_branches_of_a_jump_region() {
-    let p = DamperParams {
-        i3: 1.0,
-        c: 1000.0,
-        ..Default::default()
-    };
+    let p = common::heavy_ring();
     // order 2: γ = 0.3 at 11 720 rpm, 1.0 at 39 066 rpm
     let up = rows(&p, &RunUpSpec::new(11_720.0, 39_066.0, 2_000.0, 2.0));
     let down = rows(&p, &RunUpSpec::new(39_066.0, 11_720.0, 2_000.0, 2.0));
@@ -271,14 +267,8 @@ mod orders {
     fn one_order_as_a_list_is_the_plain_run() {
         let p = engine();
         let plain = RunUpSpec::new(1_000.0, 4_000.0, 500.0, 2.0);
-        let listed = plain.with_excitation(
-            Orders::new(&[EngineOrder {
-                order: 2.0,
-                amplitude: 1.0,
-                phase: 0.0,
-            }])
-            .unwrap(),
-        );
+        let listed =
+            plain.with_excitation(Orders::new(&[EngineOrder::constant(2.0, 1.0, 0.0)]).unwrap());
         assert_eq!(rows(&p, &plain), rows(&p, &listed));
     }
 
@@ -296,16 +286,8 @@ mod orders {
             samples_per_rev: alone.samples_per_rev,
             ..alone.with_excitation(
                 Orders::new(&[
-                    EngineOrder {
-                        order: 2.0,
-                        amplitude: 1.0,
-                        phase: 0.0,
-                    },
-                    EngineOrder {
-                        order: 4.0,
-                        amplitude: 1e-6,
-                        phase: 0.3,
-                    },
+                    EngineOrder::constant(2.0, 1.0, 0.0),
+                    EngineOrder::constant(4.0, 1e-6, 0.3),
                 ])
                 .unwrap(),
             )

@@ -201,11 +201,7 @@ fn cancel_stops_a_simulation() {
 /// balance says stable, and leave it, for the lower branch, deep inside the unstable range.
 #[test]
 fn the_upper_branch_of_a_jump_region_in_the_time_domain() {
-    let params = DamperParams {
-        i3: 1.0,
-        c: 1000.0,
-        ..Default::default()
-    };
+    let params = common::heavy_ring();
     for (gamma, stable) in [(0.68, true), (0.76, true), (0.48, false)] {
         let grid = GammaGrid::new(gamma, gamma, 1, false).unwrap();
         let spec = CurveSpec {

@@ -140,7 +140,17 @@ pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
             let first = file.order.first().map_or(0.0, |o| o.order);
             file.orders(first)
                 .map_err(|e| CliError::Input(format!("--engine: {e}")))?;
-            file.order.iter().map(|o| (o.order, o.torque)).collect()
+            file.order
+                .iter()
+                .map(|o| match o.torque {
+                    crate::model::engine::FileTorque::Constant(v) => Ok((o.order, v)),
+                    crate::model::engine::FileTorque::Table(_) => Err(CliError::Input(format!(
+                        "--engine: order {} has a torque table; campbell takes each order's \
+                         torque as one value",
+                        o.order
+                    ))),
+                })
+                .collect::<Result<_, _>>()?
         }
         (None, None) => {
             return Err(CliError::Input(

@@ -172,7 +172,11 @@ pub fn run(args: &SweepArgs, engine: &std::path::Path) -> Result<(), CliError> {
                     "orders": list.iter().zip(solver.mhb.drives()).map(|(o, dr)| json!({
                         "order": o.order, "torque_nm": o.amplitude * m0,
                         "amplitude_over_m0": o.amplitude, "phase": o.phase,
-                        "harmonic": dr.k})).collect::<Vec<_>>(),
+                        "harmonic": dr.k,
+                        // against speed, where it changes: [rpm, N m] (torque_nm its largest)
+                        "torque_table": o.table.map(|t| t.points().iter()
+                            .map(|&(n, a)| [n, a * m0]).collect::<Vec<_>>()),
+                    })).collect::<Vec<_>>(),
                 },
             });
             let head = serde_json::to_string(&head).map_err(|e| CliError::Run(e.to_string()))?;

@@ -9,12 +9,105 @@ use super::ModelError;
 /// The most engine orders one excitation holds.
 pub const MAX_ORDERS: usize = 8;
 
-/// One engine order of the torque: N, its amplitude over M0, its phase [rad].
+/// One engine order of the torque: N, its amplitude over M0, its phase [rad], and where the
+/// amplitude changes with speed, its table (then `amplitude` is the table's largest).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EngineOrder {
     pub order: f64,
     pub amplitude: f64,
     pub phase: f64,
+    pub table: Option<TorqueTable>,
+}
+
+impl EngineOrder {
+    /// Order N of a constant amplitude over M0.
+    pub const fn constant(order: f64, amplitude: f64, phase: f64) -> EngineOrder {
+        EngineOrder {
+            order,
+            amplitude,
+            phase,
+            table: None,
+        }
+    }
+
+    /// The amplitude over M0 at `rpm`.
+    pub fn at(&self, rpm: f64) -> f64 {
+        self.table.map_or(self.amplitude, |t| t.at(rpm))
+    }
+}
+
+/// The most points an order's torque table holds.
+pub const MAX_TABLE_POINTS: usize = 32;
+
+/// An order's amplitude against engine speed: (rpm, amplitude over M0) points, rpm
+/// increasing; linear between them, the end values beyond.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TorqueTable {
+    points: [(f64, f64); MAX_TABLE_POINTS],
+    len: usize,
+}
+
+impl TorqueTable {
+    /// The table of `points` ((rpm, amplitude)), refused (naming what is wrong) unless 2 to
+    /// [`MAX_TABLE_POINTS`] of them, speeds above 0 and increasing, amplitudes finite and at
+    /// least 0.
+    pub fn new(points: &[(f64, f64)]) -> Result<TorqueTable, ModelError> {
+        let bad = |what: String| Err(ModelError::Malformed(what));
+        if !(2..=MAX_TABLE_POINTS).contains(&points.len()) {
+            return bad(format!(
+                "a torque table needs 2 to {MAX_TABLE_POINTS} [rpm, N m] points, not {}",
+                points.len()
+            ));
+        }
+        for (i, &(n, a)) in points.iter().enumerate() {
+            if !(n.is_finite() && n > 0.0) || (i > 0 && n <= points[i - 1].0) {
+                return bad(format!(
+                    "a torque table's speeds must be above 0 and increase: {n} rpm"
+                ));
+            }
+            if !(a.is_finite() && a >= 0.0) {
+                return bad(format!(
+                    "a torque table's torque {a} at {n} rpm must be at least 0"
+                ));
+            }
+        }
+        let mut list = [(0.0, 0.0); MAX_TABLE_POINTS];
+        list[..points.len()].copy_from_slice(points);
+        Ok(TorqueTable {
+            points: list,
+            len: points.len(),
+        })
+    }
+
+    pub fn points(&self) -> &[(f64, f64)] {
+        &self.points[..self.len]
+    }
+
+    /// The amplitude at `rpm`.
+    pub fn at(&self, rpm: f64) -> f64 {
+        let p = self.points();
+        if rpm <= p[0].0 {
+            return p[0].1;
+        }
+        match p.windows(2).find(|w| rpm <= w[1].0) {
+            Some(w) => w[0].1 + (w[1].1 - w[0].1) * (rpm - w[0].0) / (w[1].0 - w[0].0),
+            None => p[p.len() - 1].1,
+        }
+    }
+
+    /// The largest amplitude.
+    pub fn peak(&self) -> f64 {
+        self.points().iter().map(|p| p.1).fold(0.0, f64::max)
+    }
+
+    /// The same table, its amplitudes times `k`.
+    fn scaled(&self, k: f64) -> TorqueTable {
+        let mut t = *self;
+        for p in &mut t.points[..t.len] {
+            p.1 *= k;
+        }
+        t
+    }
 }
 
 /// The engine torque's orders, M(α) = M0 Σ_j r_j cos(N_j α + ψ_j) (+ Mm).
@@ -27,17 +120,8 @@ pub struct Orders {
 impl Orders {
     /// One order N of amplitude M0, phase 0: the paper's excitation at N excitations a turn.
     pub const fn single(order: f64) -> Orders {
-        let none = EngineOrder {
-            order: 0.0,
-            amplitude: 0.0,
-            phase: 0.0,
-        };
-        let mut list = [none; MAX_ORDERS];
-        list[0] = EngineOrder {
-            order,
-            amplitude: 1.0,
-            phase: 0.0,
-        };
+        let mut list = [EngineOrder::constant(0.0, 0.0, 0.0); MAX_ORDERS];
+        list[0] = EngineOrder::constant(order, 1.0, 0.0);
         Orders { list, len: 1 }
     }
 
@@ -117,11 +201,43 @@ impl Orders {
     pub fn highest(&self) -> f64 {
         self.as_slice().iter().map(|o| o.order).fold(0.0, f64::max)
     }
+
+    /// Whether an order's amplitude changes with speed.
+    pub fn tabled(&self) -> bool {
+        self.as_slice().iter().any(|o| o.table.is_some())
+    }
+
+    /// The orders at `rpm`: each amplitude constant, its value there.
+    pub fn at_speed(&self, rpm: f64) -> Orders {
+        let mut o = *self;
+        for x in &mut o.list[..o.len] {
+            *x = EngineOrder::constant(x.order, x.at(rpm), x.phase);
+        }
+        o
+    }
+}
+
+/// An order's torque in an engine file [N m]: one value, or a table of [rpm, N m] points.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(untagged)]
+pub enum FileTorque {
+    Constant(f64),
+    Table(Vec<[f64; 2]>),
+}
+
+impl FileTorque {
+    /// The largest torque [N m].
+    pub fn peak(&self) -> f64 {
+        match self {
+            FileTorque::Constant(v) => *v,
+            FileTorque::Table(t) => t.iter().map(|p| p[1]).fold(f64::NAN, f64::max),
+        }
+    }
 }
 
 /// An engine's torque orders as a file gives them (`assets/engine-4cyl.toml` is one): a title,
-/// where the values come from, and `[[order]]` tables of `order`, `torque` [N m] and `phase`
-/// [rad].
+/// where the values come from, and `[[order]]` tables of `order`, `torque` [N m] (one value,
+/// or `[[rpm, N m], …]` against speed) and `phase` [rad].
 #[derive(Clone, Debug, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EngineFile {
@@ -130,11 +246,11 @@ pub struct EngineFile {
     pub order: Vec<EngineFileOrder>,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EngineFileOrder {
     pub order: f64,
-    pub torque: f64,
+    pub torque: FileTorque,
     #[serde(default)]
     pub phase: f64,
 }
@@ -152,13 +268,14 @@ impl EngineFile {
         })
     }
 
-    /// The orders over the torque of `reference` (the order whose torque is M0), or why not.
+    /// The orders over the torque of `reference` (the order whose torque is M0; its largest,
+    /// where it changes with speed), or why not.
     pub fn orders(&self, reference: f64) -> Result<(Orders, f64), ModelError> {
         let m0 = self
             .order
             .iter()
             .find(|o| o.order == reference)
-            .map(|o| o.torque)
+            .map(|o| o.torque.peak())
             .ok_or_else(|| {
                 ModelError::Malformed(format!("the engine file has no order {reference}"))
             })?;
@@ -170,12 +287,22 @@ impl EngineFile {
         let list: Vec<EngineOrder> = self
             .order
             .iter()
-            .map(|o| EngineOrder {
-                order: o.order,
-                amplitude: o.torque / m0,
-                phase: o.phase,
+            .map(|o| {
+                let named =
+                    |e: ModelError| ModelError::Malformed(format!("order {}: {e}", o.order));
+                Ok(match &o.torque {
+                    FileTorque::Constant(v) => EngineOrder::constant(o.order, v / m0, o.phase),
+                    FileTorque::Table(points) => {
+                        let pts: Vec<(f64, f64)> = points.iter().map(|p| (p[0], p[1])).collect();
+                        let table = TorqueTable::new(&pts).map_err(named)?.scaled(1.0 / m0);
+                        EngineOrder {
+                            table: Some(table),
+                            ..EngineOrder::constant(o.order, table.peak(), o.phase)
+                        }
+                    }
+                })
             })
-            .collect();
+            .collect::<Result<_, ModelError>>()?;
         Ok((Orders::new(&list)?, m0))
     }
 }
@@ -187,13 +314,39 @@ mod tests {
     fn orders(ns: &[f64]) -> Orders {
         let list: Vec<EngineOrder> = ns
             .iter()
-            .map(|&order| EngineOrder {
-                order,
-                amplitude: 1.0,
-                phase: 0.0,
-            })
+            .map(|&order| EngineOrder::constant(order, 1.0, 0.0))
             .collect();
         Orders::new(&list).unwrap()
+    }
+
+    #[test]
+    fn a_torque_table_interpolates_and_holds_its_ends() {
+        let t = TorqueTable::new(&[(1000.0, 0.5), (3000.0, 1.0), (6000.0, 0.8)]).unwrap();
+        assert_eq!(t.at(500.0), 0.5);
+        assert_eq!(t.at(2000.0), 0.75);
+        assert!((t.at(4500.0) - 0.9).abs() < 1e-12);
+        assert_eq!(t.at(9000.0), 0.8);
+        assert_eq!(t.peak(), 1.0);
+        for bad in [
+            &[(1000.0, 0.5)][..],
+            &[(1000.0, 0.5), (900.0, 1.0)],
+            &[(1000.0, 0.5), (2000.0, -1.0)],
+            &[(0.0, 0.5), (2000.0, 1.0)],
+        ] {
+            assert!(TorqueTable::new(bad).is_err(), "{bad:?}");
+        }
+        // in a file: M0 is the reference order's largest torque
+        let file = EngineFile::parse(
+            "title = \"t\"\norigin = \"o\"\n[[order]]\norder = 2.0\n\
+             torque = [[1000.0, 50.0], [3000.0, 100.0]]\n[[order]]\norder = 4.0\ntorque = 20.0\n",
+        )
+        .unwrap();
+        let (orders, m0) = file.orders(2.0).unwrap();
+        assert_eq!(m0, 100.0);
+        assert_eq!(orders.as_slice()[0].at(2000.0), 0.75);
+        assert_eq!(orders.at_speed(1000.0).as_slice()[0].amplitude, 0.5);
+        assert!(!orders.at_speed(1000.0).tabled());
+        assert_eq!(orders.as_slice()[1].at(2000.0), 0.2);
     }
 
     #[test]

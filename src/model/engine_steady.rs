@@ -19,6 +19,7 @@
 use nalgebra::DVector;
 use rayon::prelude::*;
 use serde::Serialize;
+use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
 
@@ -36,6 +37,8 @@ use super::steady::SteadyState;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct OrderPart {
     pub order: f64,
+    /// Its torque at this speed over M0.
+    pub amplitude_over_m0: f64,
     /// The harmonic of the orders' base it drives.
     pub harmonic: usize,
     /// Its amplitudes of φ1 and φ2 over φst (φst of M0, the reference order's torque).
@@ -213,6 +216,7 @@ impl EngineSteady {
             }
         }
         let mut last: Vec<(f64, Solution)> = Vec::new();
+        let mut alone_last: Vec<Option<(f64, Solution)>> = vec![None; self.alone.len()];
         for first in (0..speeds.n).step_by(BLOCK) {
             let block: Vec<f64> = (first..speeds.n.min(first + BLOCK))
                 .map(|i| speeds.at(i))
@@ -220,6 +224,15 @@ impl EngineSteady {
             let (chain, alone) = rayon::join(
                 || self.chain(&block, &mut last),
                 || {
+                    if self.orders.tabled() {
+                        // torques that change with speed: each order alone solved speed by
+                        // speed, from the speed before
+                        return alone_last
+                            .par_iter_mut()
+                            .enumerate()
+                            .map(|(j, last)| Some(self.alone_chain(j, &block, last)))
+                            .collect();
+                    }
                     self.alone
                         .par_iter()
                         .zip(self.orders.as_slice())
@@ -232,10 +245,10 @@ impl EngineSteady {
                                     n: block.len(),
                                     log: false,
                                 };
-                                s.trace(&grid).into_iter().map(|(p, _)| p).collect()
+                                s.trace(&grid).into_iter().map(|(p, _)| Some(p)).collect()
                             })
                         })
-                        .collect::<Vec<Option<Vec<Point>>>>()
+                        .collect::<Vec<Option<Vec<Option<Point>>>>>()
                 },
             );
             // the readouts (the error estimate solves twice more) of the block's speeds at once
@@ -247,11 +260,11 @@ impl EngineSteady {
                     Ok(s) => {
                         let singles: Vec<Option<&Point>> = alone
                             .iter()
-                            .map(|a| a.as_ref().map(|points| &points[i]))
+                            .map(|a| a.as_ref().and_then(|points| points[i].as_ref()))
                             .collect();
                         EngineSpeed {
                             rpm,
-                            state: Some(self.state(&s, self.omega(rpm), &singles)),
+                            state: Some(self.state(&s, rpm, &singles)),
                             why: None,
                         }
                     }
@@ -293,7 +306,7 @@ impl EngineSteady {
                 [.., (_, b)] => Some(b.clone()),
                 [] => None,
             };
-            let solved = self.solve_from(start.as_ref(), omega);
+            let solved = self.solve_from(start.as_ref(), rpm);
             match &solved {
                 Ok(s) => {
                     last.push((omega, s.clone()));
@@ -308,18 +321,40 @@ impl EngineSteady {
         out
     }
 
-    /// The steady state at ω, from `prev` (a neighbour's solution) and else from the orders'
-    /// first-harmonic answers added.
-    pub fn solve_from(&self, prev: Option<&Solution>, omega: f64) -> Result<Solution, String> {
+    /// The system at `rpm`: the orders with their amplitudes there.
+    fn at(&self, rpm: f64) -> AtSpeed<'_> {
+        if !self.orders.tabled() {
+            return AtSpeed {
+                mhb: Cow::Borrowed(&self.mhb),
+                orders: self.orders,
+            };
+        }
+        let orders = self.orders.at_speed(rpm);
+        let mut mhb = self.mhb.clone();
+        // the same orders on the same base: only the amplitudes changed
+        if mhb.set_drives(&orders).is_err() {
+            unreachable!("the orders' base was found when the system was made");
+        }
+        AtSpeed {
+            mhb: Cow::Owned(mhb),
+            orders,
+        }
+    }
+
+    /// The steady state at `rpm`, from `prev` (a neighbour's solution) and else from the
+    /// orders' first-harmonic answers added.
+    pub fn solve_from(&self, prev: Option<&Solution>, rpm: f64) -> Result<Solution, String> {
+        let at = self.at(rpm);
+        let omega = self.omega(rpm);
         let mut why = String::from("no start: first-harmonic balance has no answer here");
         if let Some(p) = prev {
-            match self.mhb.solve(p, omega) {
+            match at.mhb.solve(p, omega) {
                 Ok(s) => return Ok(s),
                 Err(e) => why = e,
             }
         }
-        for start in self.superposed_starts(omega) {
-            match self.mhb.solve(&start, omega) {
+        for start in superposed_starts(&at, omega) {
+            match at.mhb.solve(&start, omega) {
                 Ok(s) => return Ok(s),
                 Err(e) => why = e,
             }
@@ -327,16 +362,68 @@ impl EngineSteady {
         Err(why)
     }
 
-    /// Starts at ω: each order's first-harmonic answer alone, placed at its harmonic with its
-    /// phase, added; one start for each answer of the most strongly driven order (with the
-    /// others' largest).
-    fn superposed_starts(&self, omega: f64) -> Vec<Solution> {
-        let mhb = &self.mhb;
+    /// Order `j` alone at `rpms`, its torque at each speed, each from the speed before (`last`:
+    /// its torque and solution, kept from block to block) and else from first-harmonic
+    /// balance's starts; `None` where it has no torque.
+    fn alone_chain(
+        &self,
+        j: usize,
+        rpms: &[f64],
+        last: &mut Option<(f64, Solution)>,
+    ) -> Vec<Option<Point>> {
+        let o = self.orders.as_slice()[j];
+        let omega0 = self.mhb.derived.omega0;
+        rpms.iter()
+            .map(|&rpm| {
+                let m0 = o.at(rpm) * self.mhb.params.m0;
+                let gamma = o.order * crank(rpm) / omega0;
+                let mhb = self
+                    .mhb
+                    .params
+                    .with(Key::M0, m0)
+                    .and_then(|p| Mhb::new(&p, self.mhb.settings))
+                    .ok()?;
+                let omega = gamma * omega0;
+                // the motion before, over this torque's φst
+                let warm = last.as_ref().and_then(|(m_prev, s)| {
+                    let start = Solution::guess(s.lay.clone(), &s.u * (m_prev / m0));
+                    mhb.solve(&start, omega).ok()
+                });
+                let (point, found) = match warm {
+                    Some(s) => (Point::new(gamma, vec![mhb.plain_state(&s, omega)]), vec![s]),
+                    None => mhb.solve_at_with(gamma, super::mhb::solve::Verdict::Skip),
+                };
+                *last = found.into_iter().next().map(|s| (m0, s));
+                Some(point)
+            })
+            .collect()
+    }
+
+    /// The readouts of a solution at `rpm`, with the single-order answers at the same speed.
+    pub fn state(&self, s: &Solution, rpm: f64, singles: &[Option<&Point>]) -> EngineState {
+        let at = self.at(rpm);
+        state(&at, s, self.omega(rpm), self.base, singles)
+    }
+}
+
+/// The system at one speed: the orders' amplitudes there (they change with speed where a
+/// table gives them), and the balance driven by them.
+struct AtSpeed<'a> {
+    mhb: Cow<'a, Mhb>,
+    orders: Orders,
+}
+
+/// Starts at ω: each order's first-harmonic answer alone, placed at its harmonic with its
+/// phase, added; one start for each answer of the most strongly driven order (with the
+/// others' largest).
+fn superposed_starts(at: &AtSpeed, omega: f64) -> Vec<Solution> {
+    {
+        let mhb = &*at.mhb;
         let lay = mhb.layout(1);
         let phi_st = mhb.derived.phi_st;
         let dominant = mhb.dominant_drive();
         // each order's first-harmonic answers, over this system's φst
-        let answers: Vec<Vec<[f64; 4]>> = self
+        let answers: Vec<Vec<[f64; 4]>> = at
             .orders
             .as_slice()
             .iter()
@@ -369,7 +456,7 @@ impl EngineSteady {
             .map(|pick| {
                 let mut u = DVector::zeros(lay.dim());
                 let mut amplitude = 0.0f64;
-                for (j, (o, d)) in self.orders.as_slice().iter().zip(mhb.drives()).enumerate() {
+                for (j, (o, d)) in at.orders.as_slice().iter().zip(mhb.drives()).enumerate() {
                     let which = if j == lead { pick } else { 0 };
                     let Some(a) = answers[j].get(which) else {
                         continue;
@@ -392,10 +479,19 @@ impl EngineSteady {
             })
             .collect()
     }
+}
 
-    /// The readouts of a solution at ω, with the single-order answers at the same speed.
-    pub fn state(&self, s: &Solution, omega: f64, singles: &[Option<&Point>]) -> EngineState {
-        let mhb = &self.mhb;
+/// The readouts of a solution at ω (the base `base`), with the single-order answers at the
+/// same speed.
+fn state(
+    at: &AtSpeed,
+    s: &Solution,
+    omega: f64,
+    base: f64,
+    singles: &[Option<&Point>],
+) -> EngineState {
+    {
+        let mhb = &*at.mhb;
         let st = mhb.plain_state(s, omega);
         let motion = st
             .motion
@@ -406,7 +502,7 @@ impl EngineSteady {
         let mut linear2: Vec<[f64; 2]> = Vec::new();
         let (mut heat_discs, mut heat_oil) = (Some(0.0), Some(0.0));
         let mut complete = true;
-        let orders: Vec<OrderPart> = self
+        let orders: Vec<OrderPart> = at
             .orders
             .as_slice()
             .iter()
@@ -436,6 +532,7 @@ impl EngineSteady {
                 }
                 OrderPart {
                     order: o.order,
+                    amplitude_over_m0: o.amplitude,
                     harmonic: d.k,
                     a1,
                     a2,
@@ -466,7 +563,7 @@ impl EngineSteady {
             linear_heat_discs: keep(heat_discs),
             linear_heat_oil: keep(heat_oil),
             gross_slip_share: st.gross_slip_share,
-            drift_per_revolution: motion.drift1 * 2.0 * PI * self.base,
+            drift_per_revolution: motion.drift1 * 2.0 * PI * base,
             harmonics: s.lay.highest(),
             residual: s.residual,
             error_estimate: mhb.error_estimate(s, omega),

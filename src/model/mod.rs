@@ -374,7 +374,11 @@
 //! constant speed under the same orders, order-tracked over whole periods of the base
 //! (`time_domain::runup::held`): at 20 speeds from 1 000 to 6 000 rpm every order's a1 and a2
 //! and the half peak-to-peak twist agree within 0.44 % (√ law) and 0.10 % (capped).
-//! [`engine_steady`] sweeps the speeds.
+//! [`engine_steady`] sweeps the speeds. An order's torque may change with speed (a table of
+//! [rpm, N m] points, [`engine::TorqueTable`]): each speed is then solved under the torques
+//! there, each order alone at its own, and a run-up's excitation follows the table as the
+//! speed ramps (checked against the simulation held at each speed, and a slow run-up against
+//! the steady answers, within 1 %).
 
 pub mod band_scan;
 pub mod batches;

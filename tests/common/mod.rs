@@ -22,6 +22,16 @@ pub fn family_curves() -> Vec<CurveSpec> {
         .collect()
 }
 
+/// The jump-region case (model docs §12): a heavy ring in very viscous oil, I3 = 1 kg m² and
+/// C = 1000 N m s, the paper's data otherwise; three steady states for γ ≈ 0.39–0.82.
+pub fn heavy_ring() -> DamperParams {
+    DamperParams {
+        i3: 1.0,
+        c: 1000.0,
+        ..Default::default()
+    }
+}
+
 /// The paper's data with every coupling and every backbone.
 pub fn variants() -> Vec<DamperParams> {
     Coupling::ALL

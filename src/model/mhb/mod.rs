@@ -247,18 +247,9 @@ impl Mhb {
         settings: MhbSettings,
         orders: &crate::model::engine::Orders,
     ) -> Result<(Mhb, f64), ModelError> {
-        let (base, ks) = orders.base()?;
+        let (base, _) = orders.base()?;
         let mut mhb = Mhb::new(params, settings)?;
-        mhb.drives = orders
-            .as_slice()
-            .iter()
-            .zip(ks)
-            .map(|(o, k)| Drive {
-                k,
-                c: o.amplitude * o.phase.cos(),
-                s: -o.amplitude * o.phase.sin(),
-            })
-            .collect();
+        mhb.set_drives(orders)?;
         mhb.symmetric &= mhb.drives.iter().all(|d| d.k % 2 == 1);
         if mhb.highest_drive() > mhb.settings.max_harmonics {
             return Err(ModelError::Malformed(format!(
@@ -270,6 +261,26 @@ impl Mhb {
             )));
         }
         Ok((mhb, base))
+    }
+
+    /// Drives the harmonics of `orders` with their amplitudes (a table's largest where an
+    /// amplitude changes with speed: [`Orders::at_speed`] gives them at one speed), on their
+    /// base; the symmetry stays as [`Mhb::with_orders`] set it, from the harmonics alone.
+    ///
+    /// [`Orders::at_speed`]: crate::model::engine::Orders::at_speed
+    pub fn set_drives(&mut self, orders: &crate::model::engine::Orders) -> Result<(), ModelError> {
+        let (_, ks) = orders.base()?;
+        self.drives = orders
+            .as_slice()
+            .iter()
+            .zip(ks)
+            .map(|(o, k)| Drive {
+                k,
+                c: o.amplitude * o.phase.cos(),
+                s: -o.amplitude * o.phase.sin(),
+            })
+            .collect();
+        Ok(())
     }
 
     pub fn drives(&self) -> &[Drive] {

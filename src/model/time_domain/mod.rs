@@ -188,25 +188,30 @@ impl SimResult {
 /// rate dα/dτ = `rate` and changes that rate by `accel` a unit of τ (a steady simulation: one
 /// order 1 of amplitude 1, α = τ: cos τ exactly).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Profile {
+struct Profile<'a> {
     /// The steady simulation's profile: the excitation is cos τ, computed as such on the
     /// integrator's innermost path.
     steady: bool,
-    orders: runup::Orders,
+    /// Borrowed: a profile is copied at every sample, and the orders with their tables are
+    /// kilobytes (copied, they slowed `runup_50s` by a quarter).
+    orders: &'a runup::Orders,
     tau0: f64,
     alpha0: f64,
     rate: f64,
     accel: f64,
+    /// rpm a unit of dα/dτ (60 ω0/2π), where an order's amplitude changes with speed.
+    rpm_per_rate: f64,
 }
 
-impl Profile {
-    const STEADY: Profile = Profile {
+impl Profile<'_> {
+    const STEADY: Profile<'static> = Profile {
         steady: true,
-        orders: runup::Orders::single(1.0),
+        orders: &runup::Orders::single(1.0),
         tau0: 0.0,
         alpha0: 0.0,
         rate: 1.0,
         accel: 0.0,
+        rpm_per_rate: 0.0,
     };
 
     /// The excitation over M0 at τ.
@@ -223,10 +228,17 @@ impl Profile {
     #[inline(never)]
     fn ramp_excitation(&self, tau: f64) -> f64 {
         let alpha = self.alpha(tau);
+        let rpm = self.rpm_per_rate * self.alpha_rate(tau);
         self.orders
             .as_slice()
             .iter()
-            .map(|o| o.amplitude * (o.order * alpha + o.phase).cos())
+            .map(|o| {
+                let amplitude = match &o.table {
+                    None => o.amplitude,
+                    Some(t) => t.at(rpm),
+                };
+                amplitude * (o.order * alpha + o.phase).cos()
+            })
             .sum()
     }
 
@@ -246,7 +258,7 @@ struct System<'a> {
     d: &'a Derived,
     omega: f64,
     housing: f64,
-    profile: Profile,
+    profile: Profile<'a>,
 }
 
 impl System<'_> {

@@ -472,7 +472,7 @@ pub fn run_up(
     let mut sys = System::new(params, &d, omega0);
     sys.profile = Profile {
         steady: false,
-        orders: spec.excitation,
+        orders: &spec.excitation,
         tau0: 0.0,
         alpha0: 0.0,
         rate: b_from,
@@ -481,6 +481,7 @@ pub fn run_up(
         } else {
             0.0
         },
+        rpm_per_rate: 60.0 * omega0 / (2.0 * PI),
     };
     let elem = Element::new(Friction::of(params, &d));
     let mut st = Stepper::new(sys, elem, &opts, h_max, 0.0, [0.0; 4]);
@@ -699,13 +700,15 @@ pub fn held(
     let dalpha = 2.0 * PI / per_rev as f64;
     let opts = SimOptions::default();
     let mut sys = System::new(params, &d, d.omega0);
+    let at_speed = orders.at_speed(rpm);
     sys.profile = Profile {
         steady: false,
-        orders: *orders,
+        orders: &at_speed,
         tau0: 0.0,
         alpha0: 0.0,
         rate,
         accel: 0.0,
+        rpm_per_rate: 0.0,
     };
     let elem = Element::new(Friction::of(params, &d));
     let mut st = Stepper::new(sys, elem, &opts, dalpha / rate, 0.0, [0.0; 4]);
