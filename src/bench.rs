@@ -32,6 +32,10 @@
 //! - `time_domain_sweep_50` (50 γ, both cores): 97 ms; 0.5 s.
 //! - `runup_50s` (the engine preset run up from 1 000 to 6 000 rpm at 100 rpm/s in order 2,
 //!   from the steady state, order-tracked): 0.26 s (2026-12-24; 0.33 s before the steady excitation's fast path); 2 s.
+//! - `engine_sweep_500` (the engine preset under four orders at once, 2, 4, 6 and 8, 500 speeds
+//!   from 1 000 to 6 000 rpm, each order alone and the linear estimate beside, both cores):
+//!   0.66–0.69 s (2026-12-24, load about 1.5); 1 s. With each order solved to the tolerance of
+//!   itself, however weak (`mhb::WEAK_ORDER` 0): 1.14 s for three orders.
 //! - `render_frame_1600x1000` (4 × 2000 points, loop, schematic, offscreen): 11 ms; 16 ms.
 //! - `ui_frame_1600x1000` (slider drag: solve, UI, egui's tessellation, our pipelines): 12 ms;
 //!   16 ms.

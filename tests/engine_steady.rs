@@ -270,6 +270,38 @@ fn sweep_engine_on_the_command_line() {
         "{}",
         stderr(&o)
     );
+    // --loop: each speed's friction loop, a closed path through its turns
+    let o = run(&[&args[..], &["--loop"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let looped: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let pts = looped["speeds"][0]["loop"].as_array().unwrap();
+    assert!(pts.len() > 50, "{} points", pts.len());
+    let phi: Vec<f64> = pts.iter().map(|p| p[0].as_f64().unwrap()).collect();
+    let (lo, hi) = phi
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    // its twist spans the half peak-to-peak (over φst) times φst = M0/k, k = π G d⁴/(32 l)
+    let par = |k: &str| looped["params"][k].as_f64().unwrap();
+    let k = std::f64::consts::PI * par("g") * par("d").powi(4) / (32.0 * par("l"));
+    let phi_st = par("m0") / k;
+    let want = looped["speeds"][0]["a1_half_peak_to_peak"]
+        .as_f64()
+        .unwrap()
+        * phi_st;
+    assert!(
+        rel(0.5 * (hi - lo), want) < 0.01,
+        "{} against {want}",
+        0.5 * (hi - lo)
+    );
+    assert!(speeds[0].get("loop").is_none());
+    let o = run(&[&args[..], &["--loop", "--format", "csv"]].concat());
+    assert!(
+        !o.status.success() && stderr(&o).contains("--loop"),
+        "{}",
+        stderr(&o)
+    );
     let o = run(&["sweep", "--speed", "800:6000:4"]);
     assert!(
         !o.status.success() && stderr(&o).contains("--engine"),

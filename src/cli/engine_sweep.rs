@@ -131,7 +131,11 @@ pub fn run(args: &SweepArgs, engine: &std::path::Path) -> Result<(), CliError> {
         .orders(reference)
         .map_err(|e| CliError::Input(format!("--engine: {e}")))?;
     let params = args.params.single()?.with(crate::model::Key::M0, m0)?;
-    let solver = EngineSteady::new(&params, &orders, settings)?;
+    if args.with_loop && args.format != "json" {
+        return Err(CliError::Input("--loop applies to --format json".into()));
+    }
+    let mut solver = EngineSteady::new(&params, &orders, settings)?;
+    solver.keep_loop = args.with_loop;
     let list = orders.as_slice();
     if picture {
         let gpu = super::map_png::prepare_picture(

@@ -61,6 +61,10 @@ pub struct SweepArgs {
     /// beside the total twist and heat.
     #[arg(long, value_name = "FILE.toml")]
     pub engine: Option<PathBuf>,
+    /// With --engine (JSON): each speed's friction loop too, [φ1 rad, M N m] points along a
+    /// period, inner loops included.
+    #[arg(long = "loop", requires = "engine")]
+    pub with_loop: bool,
     /// With --engine: the speeds [rpm], MIN:MAX:N or one speed [default: 800:6000:500].
     #[arg(
         long,

@@ -86,6 +86,10 @@ pub struct EngineState {
     /// Relative error of the driven harmonics' amplitudes, from the change in H (as
     /// `SteadyState::error_estimate`).
     pub error_estimate: Option<f64>,
+    /// The friction loop along a period, [φ1 rad, M N m] points in order of time (inner loops
+    /// included), where asked for ([`EngineSteady::keep_loop`]).
+    #[serde(rename = "loop", skip_serializing_if = "Option::is_none")]
+    pub friction_loop: Option<Vec<[f64; 2]>>,
 }
 
 /// One speed of an engine sweep.
@@ -148,6 +152,8 @@ pub struct EngineSteady {
     orders: Orders,
     /// Each order alone, with its own torque (`None` for an order of no torque).
     alone: Vec<Option<MhbSolver>>,
+    /// Whether each speed's state carries its friction loop.
+    pub keep_loop: bool,
 }
 
 impl EngineSteady {
@@ -181,6 +187,7 @@ impl EngineSteady {
             base,
             orders: *orders,
             alone,
+            keep_loop: false,
         })
     }
 
@@ -331,10 +338,7 @@ impl EngineSteady {
         }
         let orders = self.orders.at_speed(rpm);
         let mut mhb = self.mhb.clone();
-        // the same orders on the same base: only the amplitudes changed
-        if mhb.set_drives(&orders).is_err() {
-            unreachable!("the orders' base was found when the system was made");
-        }
+        mhb.set_amplitudes(&orders);
         AtSpeed {
             mhb: Cow::Owned(mhb),
             orders,
@@ -402,7 +406,8 @@ impl EngineSteady {
     /// The readouts of a solution at `rpm`, with the single-order answers at the same speed.
     pub fn state(&self, s: &Solution, rpm: f64, singles: &[Option<&Point>]) -> EngineState {
         let at = self.at(rpm);
-        state(&at, s, self.omega(rpm), self.base, singles)
+        let omega = self.omega(rpm);
+        state(&at, s, omega, self.base, singles, self.keep_loop)
     }
 }
 
@@ -417,157 +422,161 @@ struct AtSpeed<'a> {
 /// phase, added; one start for each answer of the most strongly driven order (with the
 /// others' largest).
 fn superposed_starts(at: &AtSpeed, omega: f64) -> Vec<Solution> {
-    {
-        let mhb = &*at.mhb;
-        let lay = mhb.layout(1);
-        let phi_st = mhb.derived.phi_st;
-        let dominant = mhb.dominant_drive();
-        // each order's first-harmonic answers, over this system's φst
-        let answers: Vec<Vec<[f64; 4]>> = at
-            .orders
-            .as_slice()
-            .iter()
-            .zip(mhb.drives())
-            .map(|(o, d)| {
-                let Ok(p) = mhb.params.with(Key::M0, o.amplitude * mhb.params.m0) else {
-                    return Vec::new();
+    let mhb = &*at.mhb;
+    let lay = mhb.layout(1);
+    let phi_st = mhb.derived.phi_st;
+    let dominant = mhb.dominant_drive();
+    // each order's first-harmonic answers, over this system's φst
+    let answers: Vec<Vec<[f64; 4]>> = at
+        .orders
+        .as_slice()
+        .iter()
+        .zip(mhb.drives())
+        .map(|(o, d)| {
+            let Ok(p) = mhb.params.with(Key::M0, o.amplitude * mhb.params.m0) else {
+                return Vec::new();
+            };
+            let (Ok(hb), Ok(dp)) = (Hb::new(&p), p.derived()) else {
+                return Vec::new();
+            };
+            let scale = dp.phi_st / phi_st;
+            let mut found: Vec<[f64; 4]> = hb
+                .scan(d.k as f64 * omega)
+                .iter()
+                .map(|u| [u[0], u[1], u[2], u[3]].map(|v| v * scale))
+                .collect();
+            found.sort_by(|a, b| b[0].hypot(b[1]).total_cmp(&a[0].hypot(a[1])));
+            found
+        })
+        .collect();
+    let lead = mhb
+        .drives()
+        .iter()
+        .position(|d| d.k == dominant)
+        .unwrap_or(0);
+    let picks: Vec<usize> = (0..answers[lead].len().max(1)).collect();
+    picks
+        .into_iter()
+        .map(|pick| {
+            let mut u = DVector::zeros(lay.dim());
+            let mut amplitude = 0.0f64;
+            for (j, (o, d)) in at.orders.as_slice().iter().zip(mhb.drives()).enumerate() {
+                let which = if j == lead { pick } else { 0 };
+                let Some(a) = answers[j].get(which) else {
+                    continue;
                 };
-                let (Ok(hb), Ok(dp)) = (Hb::new(&p), p.derived()) else {
-                    return Vec::new();
+                let Some(i) = lay.ks.iter().position(|&k| k == d.k) else {
+                    continue;
                 };
-                let scale = dp.phi_st / phi_st;
-                let mut found: Vec<[f64; 4]> = hb
-                    .scan(d.k as f64 * omega)
-                    .iter()
-                    .map(|u| [u[0], u[1], u[2], u[3]].map(|v| v * scale))
-                    .collect();
-                found.sort_by(|a, b| b[0].hypot(b[1]).total_cmp(&a[0].hypot(a[1])));
-                found
-            })
-            .collect();
-        let lead = mhb
-            .drives()
-            .iter()
-            .position(|d| d.k == dominant)
-            .unwrap_or(0);
-        let picks: Vec<usize> = (0..answers[lead].len().max(1)).collect();
-        picks
-            .into_iter()
-            .map(|pick| {
-                let mut u = DVector::zeros(lay.dim());
-                let mut amplitude = 0.0f64;
-                for (j, (o, d)) in at.orders.as_slice().iter().zip(mhb.drives()).enumerate() {
-                    let which = if j == lead { pick } else { 0 };
-                    let Some(a) = answers[j].get(which) else {
-                        continue;
-                    };
-                    let Some(i) = lay.ks.iter().position(|&k| k == d.k) else {
-                        continue;
-                    };
-                    // the answer to cos kτ, shifted to cos(kτ + ψ)
-                    let (sn, cs) = o.phase.sin_cos();
-                    for twist in 0..2 {
-                        let (c, s) = (a[2 * twist], a[2 * twist + 1]);
-                        let at = lay.at(twist, i);
-                        u[at] = c * cs + s * sn;
-                        u[at + 1] = s * cs - c * sn;
-                    }
-                    amplitude = amplitude.max(a[0].hypot(a[1]));
+                // the answer to cos kτ, shifted to cos(kτ + ψ)
+                let (sn, cs) = o.phase.sin_cos();
+                for twist in 0..2 {
+                    let (c, s) = (a[2 * twist], a[2 * twist + 1]);
+                    let at = lay.at(twist, i);
+                    u[at] = c * cs + s * sn;
+                    u[at + 1] = s * cs - c * sn;
                 }
-                mhb.set_mean(&lay, &mut u, omega, amplitude);
-                Solution::guess(lay.clone(), u)
-            })
-            .collect()
-    }
+                amplitude = amplitude.max(a[0].hypot(a[1]));
+            }
+            mhb.set_mean(&lay, &mut u, omega, amplitude);
+            Solution::guess(lay.clone(), u)
+        })
+        .collect()
 }
 
 /// The readouts of a solution at ω (the base `base`), with the single-order answers at the
-/// same speed.
+/// same speed, and the friction loop where `keep_loop`.
 fn state(
     at: &AtSpeed,
     s: &Solution,
     omega: f64,
     base: f64,
     singles: &[Option<&Point>],
+    keep_loop: bool,
 ) -> EngineState {
-    {
-        let mhb = &*at.mhb;
-        let st = mhb.plain_state(s, omega);
-        let motion = st
-            .motion
-            .as_ref()
-            .expect("a multi-harmonic state carries its motion");
-        let amp = |series: &[[f64; 2]], k: usize| series.get(k).map_or(0.0, |p| p[0].hypot(p[1]));
-        let mut linear1: Vec<[f64; 2]> = Vec::new();
-        let mut linear2: Vec<[f64; 2]> = Vec::new();
-        let (mut heat_discs, mut heat_oil) = (Some(0.0), Some(0.0));
-        let mut complete = true;
-        let orders: Vec<OrderPart> = at
-            .orders
-            .as_slice()
-            .iter()
-            .zip(mhb.drives())
-            .zip(singles)
-            .map(|((o, d), single)| {
-                let (a1, a2) = (amp(&motion.phi1, d.k), amp(&motion.phi2, d.k));
-                // the single-order answer nearest this one (a jump region has several)
-                let alone = single.and_then(|p| {
-                    p.solutions.iter().min_by(|x, y| {
-                        let gap = |z: &SteadyState| (o.amplitude * z.a1 - a1).abs();
-                        gap(x).total_cmp(&gap(y))
-                    })
-                });
-                match alone {
-                    Some(z) => {
-                        if let Some(m) = &z.motion {
-                            add_shifted(&mut linear1, &m.phi1, d.k, o.phase, o.amplitude);
-                            add_shifted(&mut linear2, &m.phi2, d.k, o.phase, o.amplitude);
-                        }
-                        heat_discs = heat_discs.map(|h| h + z.heat_discs);
-                        heat_oil = heat_oil.map(|h| h + z.heat_oil);
+    let mhb = &*at.mhb;
+    let st = mhb.plain_state(s, omega);
+    let motion = st
+        .motion
+        .as_ref()
+        .expect("a multi-harmonic state carries its motion");
+    let amp = |series: &[[f64; 2]], k: usize| series.get(k).map_or(0.0, |p| p[0].hypot(p[1]));
+    let mut linear1: Vec<[f64; 2]> = Vec::new();
+    let mut linear2: Vec<[f64; 2]> = Vec::new();
+    let (mut heat_discs, mut heat_oil) = (Some(0.0), Some(0.0));
+    let mut complete = true;
+    let orders: Vec<OrderPart> = at
+        .orders
+        .as_slice()
+        .iter()
+        .zip(mhb.drives())
+        .zip(singles)
+        .map(|((o, d), single)| {
+            let (a1, a2) = (amp(&motion.phi1, d.k), amp(&motion.phi2, d.k));
+            // the single-order answer nearest this one (a jump region has several)
+            let alone = single.and_then(|p| {
+                p.solutions.iter().min_by(|x, y| {
+                    let gap = |z: &SteadyState| (o.amplitude * z.a1 - a1).abs();
+                    gap(x).total_cmp(&gap(y))
+                })
+            });
+            match alone {
+                Some(z) => {
+                    if let Some(m) = &z.motion {
+                        add_shifted(&mut linear1, &m.phi1, d.k, o.phase, o.amplitude);
+                        add_shifted(&mut linear2, &m.phi2, d.k, o.phase, o.amplitude);
                     }
-                    // an order of no torque adds nothing; one with no answer leaves no estimate
-                    None if o.amplitude > 0.0 => complete = false,
-                    None => {}
+                    heat_discs = heat_discs.map(|h| h + z.heat_discs);
+                    heat_oil = heat_oil.map(|h| h + z.heat_oil);
                 }
-                OrderPart {
-                    order: o.order,
-                    amplitude_over_m0: o.amplitude,
-                    harmonic: d.k,
-                    a1,
-                    a2,
-                    a1_alone: alone.map(|z| o.amplitude * z.a1),
-                    a2_alone: alone.map(|z| o.amplitude * z.a2),
-                    linear_a1: None,
-                    linear_a2: None,
-                }
-            })
-            .collect();
-        let keep = |v: Option<f64>| v.filter(|_| complete);
-        let mut orders = orders;
-        for part in &mut orders {
-            part.linear_a1 = keep(Some(amp(&linear1, part.harmonic)));
-            part.linear_a2 = keep(Some(amp(&linear2, part.harmonic)));
-        }
-        let total = half_peak_to_peak(&motion.phi1);
-        let linear = complete.then(|| half_peak_to_peak(&linear1));
-        EngineState {
-            orders,
-            a1_half_peak_to_peak: total,
-            a2_half_peak_to_peak: half_peak_to_peak(&motion.phi2),
-            linear_a1_half_peak_to_peak: linear,
-            linear_gap: linear.map(|l| (l - total) / total),
-            linear_a2_half_peak_to_peak: complete.then(|| half_peak_to_peak(&linear2)),
-            heat_discs: st.heat_discs,
-            heat_oil: st.heat_oil,
-            linear_heat_discs: keep(heat_discs),
-            linear_heat_oil: keep(heat_oil),
-            gross_slip_share: st.gross_slip_share,
-            drift_per_revolution: motion.drift1 * 2.0 * PI * base,
-            harmonics: s.lay.highest(),
-            residual: s.residual,
-            error_estimate: mhb.error_estimate(s, omega),
-        }
+                // an order of no torque adds nothing; one with no answer leaves no estimate
+                None if o.amplitude > 0.0 => complete = false,
+                None => {}
+            }
+            OrderPart {
+                order: o.order,
+                amplitude_over_m0: o.amplitude,
+                harmonic: d.k,
+                a1,
+                a2,
+                a1_alone: alone.map(|z| o.amplitude * z.a1),
+                a2_alone: alone.map(|z| o.amplitude * z.a2),
+                linear_a1: None,
+                linear_a2: None,
+            }
+        })
+        .collect();
+    let keep = |v: Option<f64>| v.filter(|_| complete);
+    let mut orders = orders;
+    for part in &mut orders {
+        part.linear_a1 = keep(Some(amp(&linear1, part.harmonic)));
+        part.linear_a2 = keep(Some(amp(&linear2, part.harmonic)));
+    }
+    let total = half_peak_to_peak(&motion.phi1);
+    let linear = complete.then(|| half_peak_to_peak(&linear1));
+    EngineState {
+        orders,
+        a1_half_peak_to_peak: total,
+        a2_half_peak_to_peak: half_peak_to_peak(&motion.phi2),
+        linear_a1_half_peak_to_peak: linear,
+        linear_gap: linear.map(|l| (l - total) / total),
+        linear_a2_half_peak_to_peak: complete.then(|| half_peak_to_peak(&linear2)),
+        heat_discs: st.heat_discs,
+        heat_oil: st.heat_oil,
+        linear_heat_discs: keep(heat_discs),
+        linear_heat_oil: keep(heat_oil),
+        gross_slip_share: st.gross_slip_share,
+        drift_per_revolution: motion.drift1 * 2.0 * PI * base,
+        harmonics: s.lay.highest(),
+        residual: s.residual,
+        error_estimate: mhb.error_estimate(s, omega),
+        friction_loop: keep_loop.then(|| {
+            motion
+                .loop_points
+                .iter()
+                .map(|p| [p.phi1, p.torque])
+                .collect()
+        }),
     }
 }
 

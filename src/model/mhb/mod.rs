@@ -247,9 +247,13 @@ impl Mhb {
         settings: MhbSettings,
         orders: &crate::model::engine::Orders,
     ) -> Result<(Mhb, f64), ModelError> {
-        let (base, _) = orders.base()?;
+        let (base, ks) = orders.base()?;
         let mut mhb = Mhb::new(params, settings)?;
-        mhb.set_drives(orders)?;
+        mhb.drives = ks
+            .into_iter()
+            .map(|k| Drive { k, c: 0.0, s: 0.0 })
+            .collect();
+        mhb.set_amplitudes(orders);
         mhb.symmetric &= mhb.drives.iter().all(|d| d.k % 2 == 1);
         if mhb.highest_drive() > mhb.settings.max_harmonics {
             return Err(ModelError::Malformed(format!(
@@ -263,24 +267,17 @@ impl Mhb {
         Ok((mhb, base))
     }
 
-    /// Drives the harmonics of `orders` with their amplitudes (a table's largest where an
-    /// amplitude changes with speed: [`Orders::at_speed`] gives them at one speed), on their
-    /// base; the symmetry stays as [`Mhb::with_orders`] set it, from the harmonics alone.
+    /// Drives each harmonic with its order's amplitude and phase, `orders` being those the
+    /// system was made with ([`Mhb::with_orders`]), in their order: their amplitudes (a table's
+    /// largest where an amplitude changes with speed; [`Orders::at_speed`] gives them at one
+    /// speed) may differ, the harmonics and the symmetry stay.
     ///
     /// [`Orders::at_speed`]: crate::model::engine::Orders::at_speed
-    pub fn set_drives(&mut self, orders: &crate::model::engine::Orders) -> Result<(), ModelError> {
-        let (_, ks) = orders.base()?;
-        self.drives = orders
-            .as_slice()
-            .iter()
-            .zip(ks)
-            .map(|(o, k)| Drive {
-                k,
-                c: o.amplitude * o.phase.cos(),
-                s: -o.amplitude * o.phase.sin(),
-            })
-            .collect();
-        Ok(())
+    pub fn set_amplitudes(&mut self, orders: &crate::model::engine::Orders) {
+        for (d, o) in self.drives.iter_mut().zip(orders.as_slice()) {
+            d.c = o.amplitude * o.phase.cos();
+            d.s = -o.amplitude * o.phase.sin();
+        }
     }
 
     pub fn drives(&self) -> &[Drive] {
