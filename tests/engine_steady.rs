@@ -264,6 +264,35 @@ fn sweep_engine_on_the_command_line() {
             stderr(&o)
         );
     }
+    // speeds whose orders fall outside the model's γ range: refused before any output
+    let o = run(&[
+        "sweep",
+        "--engine",
+        ENGINE_FILE,
+        "--speed",
+        "0.001:1:3",
+        "--format",
+        "csv",
+    ]);
+    assert!(!o.status.success() && o.stdout.is_empty(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("order 2 at 0.001 rpm"),
+        "{}",
+        stderr(&o)
+    );
+    let dir = common::cli::dir("engine-broken");
+    let broken = dir.join("broken.toml");
+    std::fs::write(
+        &broken,
+        "title = \"x\"\norigin = \"y\"\n[[order]]\norder = 2.0\ntorque = \"a\"\n",
+    )
+    .unwrap();
+    let o = run(&["sweep", "--engine", broken.to_str().unwrap()]);
+    assert!(
+        stderr(&o).contains("a number [N m] or a table"),
+        "{}",
+        stderr(&o)
+    );
     let o = run(&["sweep", "--engine", ENGINE_FILE, "--speed", "6000:800:4"]);
     assert!(
         !o.status.success() && stderr(&o).contains("--speed"),

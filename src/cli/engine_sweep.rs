@@ -136,6 +136,7 @@ pub fn run(args: &SweepArgs, engine: &std::path::Path) -> Result<(), CliError> {
     }
     let mut solver = EngineSteady::new(&params, &orders, settings)?;
     solver.keep_loop = args.with_loop;
+    solver.check(&speeds)?;
     let list = orders.as_slice();
     if picture {
         let gpu = super::map_png::prepare_picture(

@@ -261,10 +261,14 @@ pub const ENGINE_FILE_LIMIT: u64 = 64 << 10;
 impl EngineFile {
     pub fn parse(text: &str) -> Result<EngineFile, ModelError> {
         toml::from_str(text).map_err(|e| {
-            ModelError::Malformed(format!(
-                "broken engine file: {}",
-                crate::format::tidy_numbers(e.message()).trim()
-            ))
+            let why = crate::format::tidy_numbers(e.message());
+            // serde names its own enum where a torque is neither form
+            let why = if why.contains("FileTorque") {
+                "an order's torque must be a number [N m] or a table [[rpm, N m], …]".to_string()
+            } else {
+                why.trim().to_string()
+            };
+            ModelError::Malformed(format!("broken engine file: {why}"))
         })
     }
 

@@ -191,6 +191,24 @@ impl EngineSteady {
         })
     }
 
+    /// Refuses speeds at which an order's frequency is outside the model's γ range, before any
+    /// work.
+    pub fn check(&self, speeds: &Speeds) -> Result<(), ModelError> {
+        let omega0 = self.mhb.derived.omega0;
+        for rpm in [speeds.min, speeds.max] {
+            for o in self.orders.as_slice() {
+                GammaGrid::single(o.order * crank(rpm) / omega0).map_err(|e| {
+                    ModelError::Malformed(format!(
+                        "order {} at {} rpm: {e}",
+                        crate::format::short(o.order),
+                        crate::format::short(rpm)
+                    ))
+                })?;
+            }
+        }
+        Ok(())
+    }
+
     /// The base's angular frequency at `rpm` [rad/s].
     pub fn omega(&self, rpm: f64) -> f64 {
         self.base * crank(rpm)
@@ -216,12 +234,8 @@ impl EngineSteady {
         speeds: &Speeds,
         mut sink: impl FnMut(EngineSpeed) -> ControlFlow<()>,
     ) -> Result<(), ModelError> {
+        self.check(speeds)?;
         let omega0 = self.mhb.derived.omega0;
-        for rpm in [speeds.min, speeds.max] {
-            for o in self.orders.as_slice() {
-                GammaGrid::single(o.order * crank(rpm) / omega0)?;
-            }
-        }
         let mut last: Vec<(f64, Solution)> = Vec::new();
         let mut alone_last: Vec<Option<(f64, Solution)>> = vec![None; self.alone.len()];
         for first in (0..speeds.n).step_by(BLOCK) {
