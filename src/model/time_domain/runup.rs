@@ -568,6 +568,12 @@ pub fn run_up(
                 if cancel.load(Ordering::Relaxed) {
                     return Err(ModelError::NoSolution("cancelled".into()));
                 }
+                // steps as long as the samples at the speed a revolution ahead are apart (those
+                // at the run's highest speed from the start made a ramp from 1 000 to 10⁷ rpm
+                // spend its whole budget in 7 revolutions)
+                let now = p.alpha_rate(ts);
+                let ahead = now + p.accel.abs() * 2.0 * (2.0 * PI) / now;
+                st.h_max = dalpha / ahead.min(rate_at(highest));
             }
             // a row each hop once a window is full; the settling is judged a revolution apart
             if !taken.is_multiple_of(hop) || buf.len() < window || (!ramping && !whole_rev) {
