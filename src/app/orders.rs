@@ -161,12 +161,7 @@ impl OrdersShown {
 impl Explorer {
     /// The overlay the current design, range and order call for, or why there is none.
     fn orders_key(&self) -> Result<OrdersKey, String> {
-        let curve = self
-            .curves
-            .first()
-            .ok_or("no curve: the design has no steady state here")?;
-        let rpm = units::XUnit::Rpm.factor(curve.derived.omega0, self.state.order);
-        let (lo, hi) = (rpm * self.state.gamma_min, rpm * self.state.gamma_max);
+        let (curve, lo, hi) = self.plot_speeds()?;
         let speeds = Speeds::new(lo, hi, SPEEDS).map_err(|e| e.to_string())?;
         Ok(OrdersKey {
             params: curve.params,

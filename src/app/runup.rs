@@ -213,16 +213,25 @@ fn summary_text(shown: &RunUpShown, steady: Option<(f64, f64)>) -> String {
 }
 
 impl Explorer {
-    /// The run-up the controls ask for on the current design and range, or why there is none.
-    fn runup_key(&self) -> Result<RunUpKey, String> {
+    /// The first curve and the plot's frequency range as engine speeds in the units' order
+    /// [rpm]: what a run-up and the engine orders span.
+    pub(super) fn plot_speeds(&self) -> Result<(&crate::model::grid::Curve, f64, f64), String> {
         let curve = self
             .curves
             .first()
-            .ok_or("no curve to run up: the design has no steady state here")?;
-        let omega0 = curve.derived.omega0;
+            .ok_or("no curve: the design has no steady state here")?;
+        let rpm = units::XUnit::Rpm.factor(curve.derived.omega0, self.state.order);
+        Ok((
+            curve,
+            rpm * self.state.gamma_min,
+            rpm * self.state.gamma_max,
+        ))
+    }
+
+    /// The run-up the controls ask for on the current design and range, or why there is none.
+    fn runup_key(&self) -> Result<RunUpKey, String> {
+        let (curve, lo, hi) = self.plot_speeds()?;
         let order = self.state.order;
-        let rpm = units::XUnit::Rpm.factor(omega0, order);
-        let (lo, hi) = (rpm * self.state.gamma_min, rpm * self.state.gamma_max);
         let rate = self
             .runup
             .rate

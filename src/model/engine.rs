@@ -36,44 +36,48 @@ impl EngineOrder {
     }
 }
 
-/// The most points an order's torque table holds.
-pub const MAX_TABLE_POINTS: usize = 32;
+/// The most points a piecewise-linear function of the engine holds (a torque table, a run-up's
+/// speed profile).
+pub const MAX_POINTS: usize = 32;
 
-/// An order's amplitude against engine speed: (rpm, amplitude over M0) points, rpm
-/// increasing; linear between them, the end values beyond.
+/// A piecewise-linear function through 2 to [`MAX_POINTS`] (x, y) points, x increasing: linear
+/// between them, the end values beyond. Each user checks its own rules on the values first.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TorqueTable {
-    points: [(f64, f64); MAX_TABLE_POINTS],
+pub struct Polyline {
+    points: [(f64, f64); MAX_POINTS],
     len: usize,
 }
 
-impl TorqueTable {
-    /// The table of `points` ((rpm, amplitude)), refused (naming what is wrong) unless 2 to
-    /// [`MAX_TABLE_POINTS`] of them, speeds above 0 and increasing, amplitudes finite and at
-    /// least 0.
-    pub fn new(points: &[(f64, f64)]) -> Result<TorqueTable, ModelError> {
-        let bad = |what: String| Err(ModelError::Malformed(what));
-        if !(2..=MAX_TABLE_POINTS).contains(&points.len()) {
-            return bad(format!(
-                "a torque table needs 2 to {MAX_TABLE_POINTS} [rpm, N m] points, not {}",
+impl Polyline {
+    /// The line through `points`, or why not: `what` names the points ("a torque table's
+    /// speeds"), `x` the abscissa and its unit ("rpm").
+    pub fn new(points: &[(f64, f64)], what: &str, x: &str) -> Result<Polyline, String> {
+        if !(2..=MAX_POINTS).contains(&points.len()) {
+            return Err(format!(
+                "{what}: 2 to {MAX_POINTS} points are needed, not {}",
                 points.len()
             ));
         }
-        for (i, &(n, a)) in points.iter().enumerate() {
-            if !(n.is_finite() && n > 0.0) || (i > 0 && n <= points[i - 1].0) {
-                return bad(format!(
-                    "a torque table's speeds must be above 0 and increase: {n} rpm"
-                ));
-            }
-            if !(a.is_finite() && a >= 0.0) {
-                return bad(format!(
-                    "a torque table's torque {a} at {n} rpm must be at least 0"
+        if let Some(p) = points
+            .iter()
+            .find(|p| !(p.0.is_finite() && p.1.is_finite()))
+        {
+            return Err(format!(
+                "{what}: ({}, {}) is not a pair of numbers",
+                p.0, p.1
+            ));
+        }
+        for w in points.windows(2) {
+            if w[1].0 <= w[0].0 {
+                return Err(format!(
+                    "{what} must increase: {} {x} follows {} {x}",
+                    w[1].0, w[0].0
                 ));
             }
         }
-        let mut list = [(0.0, 0.0); MAX_TABLE_POINTS];
+        let mut list = [(0.0, 0.0); MAX_POINTS];
         list[..points.len()].copy_from_slice(points);
-        Ok(TorqueTable {
+        Ok(Polyline {
             points: list,
             len: points.len(),
         })
@@ -83,16 +87,48 @@ impl TorqueTable {
         &self.points[..self.len]
     }
 
-    /// The amplitude at `rpm`.
-    pub fn at(&self, rpm: f64) -> f64 {
+    /// The value at `x`.
+    pub fn at(&self, x: f64) -> f64 {
         let p = self.points();
-        if rpm <= p[0].0 {
+        if x <= p[0].0 {
             return p[0].1;
         }
-        match p.windows(2).find(|w| rpm <= w[1].0) {
-            Some(w) => w[0].1 + (w[1].1 - w[0].1) * (rpm - w[0].0) / (w[1].0 - w[0].0),
+        match p.windows(2).find(|w| x <= w[1].0) {
+            Some(w) => w[0].1 + (w[1].1 - w[0].1) * (x - w[0].0) / (w[1].0 - w[0].0),
             None => p[p.len() - 1].1,
         }
+    }
+}
+
+/// An order's amplitude against engine speed: (rpm, amplitude over M0) points, rpm
+/// increasing; linear between them, the end values beyond.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TorqueTable {
+    line: Polyline,
+}
+
+impl TorqueTable {
+    /// The table of `points` ((rpm, amplitude)), refused (naming what is wrong) unless 2 to
+    /// [`MAX_POINTS`] of them, speeds above 0 and increasing, amplitudes finite and at least 0.
+    pub fn new(points: &[(f64, f64)]) -> Result<TorqueTable, ModelError> {
+        if let Some(&(n, a)) = points.iter().find(|p| !(p.0 > 0.0 && p.1 >= 0.0)) {
+            return Err(ModelError::Malformed(format!(
+                "a torque table's point ({n} rpm, {a}) needs a speed above 0 and a torque of \
+                 at least 0"
+            )));
+        }
+        Polyline::new(points, "a torque table's speeds", "rpm")
+            .map(|line| TorqueTable { line })
+            .map_err(ModelError::Malformed)
+    }
+
+    pub fn points(&self) -> &[(f64, f64)] {
+        self.line.points()
+    }
+
+    /// The amplitude at `rpm`.
+    pub fn at(&self, rpm: f64) -> f64 {
+        self.line.at(rpm)
     }
 
     /// The largest amplitude.
@@ -103,7 +139,7 @@ impl TorqueTable {
     /// The same table, its amplitudes times `k`.
     fn scaled(&self, k: f64) -> TorqueTable {
         let mut t = *self;
-        for p in &mut t.points[..t.len] {
+        for p in &mut t.line.points[..t.line.len] {
             p.1 *= k;
         }
         t

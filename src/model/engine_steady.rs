@@ -150,7 +150,8 @@ pub struct EngineSteady {
     /// The orders' base ν (a multiple of 0.5).
     pub base: f64,
     orders: Orders,
-    /// Each order alone, with its own torque (`None` for an order of no torque).
+    /// Each order alone, with its own torque (`None` for an order of no torque, and for every
+    /// order where torques change with speed: those are solved speed by speed).
     alone: Vec<Option<MhbSolver>>,
     /// Whether each speed's state carries its friction loop.
     pub keep_loop: bool,
@@ -175,7 +176,7 @@ impl EngineSteady {
             .as_slice()
             .iter()
             .map(|o| {
-                if o.amplitude == 0.0 {
+                if o.amplitude == 0.0 || orders.tabled() {
                     return Ok(None);
                 }
                 let p = params.with(Key::M0, o.amplitude * params.m0)?;

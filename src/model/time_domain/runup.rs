@@ -46,6 +46,7 @@ use crate::model::ModelError;
 use crate::model::friction::Friction;
 use crate::model::params::DamperParams;
 
+use crate::model::engine::Polyline;
 pub use crate::model::engine::{
     ENGINE_FILE_LIMIT, EngineFile, EngineFileOrder, EngineOrder, MAX_ORDERS, Orders,
 };
@@ -64,55 +65,32 @@ pub enum RunStart {
     Settled,
 }
 
-/// The most points a speed profile holds.
-pub const MAX_PROFILE_POINTS: usize = 32;
-
 /// A piecewise-linear speed profile: (time [s], speed [rpm]) points from time 0 on, the speed
 /// ramping at a constant rate between each two (held where they are equal): a test bench's
 /// run-up with dwells, or a run-up and coast-down in one run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpeedProfile {
-    points: [(f64, f64); MAX_PROFILE_POINTS],
-    len: usize,
+    line: Polyline,
 }
 
 impl SpeedProfile {
     /// The profile through `points`, refused (naming what is wrong) unless 2 to
-    /// [`MAX_PROFILE_POINTS`] of them, the first at time 0, times increasing, every speed above
-    /// 0 and at most 10⁷ rpm.
+    /// [`crate::model::engine::MAX_POINTS`] of them, the first at time 0, times increasing,
+    /// every speed above 0 and at most 10⁷ rpm.
     pub fn new(points: &[(f64, f64)]) -> Result<SpeedProfile, ModelError> {
         let bad = |what: String| Err(ModelError::Malformed(format!("--profile: {what}")));
-        if !(2..=MAX_PROFILE_POINTS).contains(&points.len()) {
+        if let Some(&(t, _)) = points.first().filter(|p| p.0 != 0.0) {
+            return bad(format!("the first point is at time 0, not {t} s"));
+        }
+        if let Some(&(t, n)) = points.iter().find(|p| !(p.1 > 0.0 && p.1 <= 1e7)) {
             return bad(format!(
-                "a speed profile needs 2 to {MAX_PROFILE_POINTS} points, not {}",
-                points.len()
+                "the speed {n} rpm at {t} s must be above 0 and at most 1e7"
             ));
         }
-        if points[0].0 != 0.0 {
-            return bad(format!(
-                "the first point is at time 0, not {} s",
-                points[0].0
-            ));
+        match Polyline::new(points, "the times", "s") {
+            Ok(line) => Ok(SpeedProfile { line }),
+            Err(e) => bad(e),
         }
-        for (i, &(t, n)) in points.iter().enumerate() {
-            if !(n.is_finite() && n > 0.0 && n <= 1e7) {
-                return bad(format!(
-                    "the speed {n} rpm at {t} s must be above 0 and at most 1e7"
-                ));
-            }
-            if !t.is_finite() || (i > 0 && t <= points[i - 1].0) {
-                return bad(format!(
-                    "the times must increase: {t} s follows {} s",
-                    points[i - 1].0
-                ));
-            }
-        }
-        let mut list = [(0.0, 0.0); MAX_PROFILE_POINTS];
-        list[..points.len()].copy_from_slice(points);
-        Ok(SpeedProfile {
-            points: list,
-            len: points.len(),
-        })
     }
 
     /// `T:RPM,T:RPM,…` (seconds, rpm).
@@ -134,7 +112,7 @@ impl SpeedProfile {
     }
 
     pub fn points(&self) -> &[(f64, f64)] {
-        &self.points[..self.len]
+        self.line.points()
     }
 
     /// The lowest and highest speed [rpm].
@@ -254,7 +232,7 @@ impl RunUpSpec {
     /// Seconds the ramp takes.
     pub fn seconds(&self) -> f64 {
         if let Some(p) = &self.profile {
-            return p.points()[p.len - 1].0;
+            return p.points()[p.points().len() - 1].0;
         }
         (self.to_rpm - self.from_rpm).abs() / self.rate
     }
