@@ -308,6 +308,60 @@ fn runup_workload() -> Result<Workload, ModelError> {
     })
 }
 
+/// The run-up of `runup_50s` (about 375 000 samples of its twist) drawn as a time signal at
+/// 1600×1000 offscreen: every frame reduces every sample to its column's min and max on the GPU
+/// and draws them (the time axis alternates between the whole run and its second half, so no
+/// frame reuses the last one's reduction), waiting for the GPU.
+pub fn signal_frame_workload() -> Result<Workload, String> {
+    use crate::model::time_domain::runup::{RunUpSpec, run_up_traced};
+    use crate::render::{
+        Axis, Frame, OffscreenRenderer, PixelRect, Plot, PlotArea, PlotTransform, Rgba,
+        SignalBuilder, SignalPlot, View, ViewContent,
+    };
+    let engine = model(crate::model::sweep::preset("engine"))?;
+    let engine = model(engine.base(&DamperParams::default()))?;
+    let spec = RunUpSpec::new(1_000.0, 6_000.0, 100.0, 2.0);
+    let mut b = SignalBuilder::new((spec.revolutions() * spec.samples_per_rev as f64) as usize);
+    let cancel = AtomicBool::new(false);
+    let go_on = |_: &_| std::ops::ControlFlow::Continue(());
+    model(run_up_traced(&engine, &spec, &cancel, go_on, |s| {
+        b.push(s.time, s.phi1)
+    }))?;
+    let signal = std::sync::Arc::new(b.finish());
+    let (t0, t1) = signal.time_range().ok_or("the run traced no samples")?;
+    let gpu = crate::render::Gpu::new().map_err(|e| e.to_string())?;
+    let mut renderer =
+        OffscreenRenderer::new(&gpu, wgpu::TextureFormat::Rgba8Unorm).map_err(|e| e.to_string())?;
+    let (w, h) = (1600u32, 1000u32);
+    let area = PlotArea::new(60.0, 20.0, f64::from(w) - 80.0, f64::from(h) - 70.0);
+    let frame_of = |from: f64| Frame {
+        background: Rgba::BLACK,
+        views: vec![View {
+            rect: PixelRect::new(0, 0, w, h),
+            content: ViewContent::Signal(SignalPlot {
+                plot: Plot::new(PlotTransform::new(
+                    Axis::linear(from, t1),
+                    Axis::linear(-0.5, 0.5),
+                    area,
+                )),
+                signal: signal.clone(),
+                color: Rgba::WHITE,
+            }),
+        }],
+    };
+    let frames = [frame_of(t0), frame_of(0.5 * (t0 + t1))];
+    let mut tick = 0usize;
+    Ok(Workload {
+        name: "signal_frame_1600x1000",
+        run: Box::new(move || {
+            tick += 1;
+            renderer
+                .render_only(&gpu, &frames[tick % 2], w, h)
+                .map_err(|e| e.to_string())
+        }),
+    })
+}
+
 /// The engine preset under four orders at once (the illustrative four-cylinder's 2, 4 and 6
 /// with order 8 added at 4 N m), 500 speeds from 1 000 to 6 000 rpm by multi-harmonic balance,
 /// each with every order alone and the linear estimate beside it.

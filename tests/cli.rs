@@ -710,6 +710,182 @@ fn runup_writes_its_rows_and_a_summary_against_the_steady_state() {
 }
 
 #[test]
+fn runup_s_trace_is_the_time_signal_its_rows_were_tracked_from() {
+    let d = common::cli::dir("runup-trace");
+    let trace = d.join("trace.csv");
+    let args = [
+        "runup",
+        "--preset",
+        "engine",
+        "--from",
+        "2800",
+        "--to",
+        "3100",
+        "--rate",
+        "100",
+        "--order",
+        "2",
+        "--window",
+        "4",
+        "--trace",
+        trace.to_str().unwrap(),
+    ];
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("time_s,rpm,phi1_over_phist,phi2_over_phist")
+    );
+    let samples: Vec<[f64; 4]> = lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            [v[0], v[1], v[2], v[3]]
+        })
+        .collect();
+    let per_rev = v["run"]["samples_per_revolution"].as_u64().unwrap() as usize;
+    let revs = v["run"]["revolutions"].as_f64().unwrap();
+    assert!(
+        (samples.len() as f64 / per_rev as f64 - revs).abs() < 1.0,
+        "{} samples, {revs} revolutions",
+        samples.len()
+    );
+    assert!(
+        samples
+            .windows(2)
+            .all(|w| w[1][0] > w[0][0] && w[1][1] > w[0][1])
+    );
+    // order 2's amplitude of φ1 over a row's four revolutions, by a plain Fourier sum over the
+    // trace at constant crank angle, against the row's (tracked from the twist's rate)
+    let rows = v["rows"].as_array().unwrap();
+    for row in [
+        &rows[rows.len() / 4],
+        &rows[rows.len() / 2],
+        &rows[3 * rows.len() / 4],
+    ] {
+        let t = row["time_s"].as_f64().unwrap();
+        let c = samples.partition_point(|s| s[0] < t);
+        let win = &samples[c - 2 * per_rev..c + 2 * per_rev];
+        let (mut re, mut im) = (0.0, 0.0);
+        for (k, s) in win.iter().enumerate() {
+            let a = 2.0 * std::f64::consts::TAU * k as f64 / per_rev as f64;
+            re += s[2] * a.cos();
+            im += s[2] * a.sin();
+        }
+        let amp = 2.0 * re.hypot(im) / win.len() as f64;
+        let a1 = row["a1"].as_f64().unwrap();
+        assert!(
+            (amp / a1 - 1.0).abs() < 0.01,
+            "at {t} s: {amp} from the trace, {a1} tracked"
+        );
+    }
+    // a run of more samples than the trace takes is refused before any work, as is a picture
+    let long = run(&[
+        "runup",
+        "--preset",
+        "engine",
+        "--from",
+        "1000",
+        "--to",
+        "6000",
+        "--rate",
+        "1",
+        "--order",
+        "2",
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
+    assert!(!long.status.success());
+    assert!(
+        stderr(&long).contains("--samples-per-rev"),
+        "{}",
+        stderr(&long)
+    );
+    let png = run(&[
+        "runup", "--preset", "engine", "--from", "1000", "--to", "6000", "--rate", "100",
+        "--order", "2", "--format", "png", "--out", "x.png", "--trace", "t.csv",
+    ]);
+    assert!(stderr(&png).contains("--trace"), "{}", stderr(&png));
+    // the trace written before is still whole
+    assert_eq!(std::fs::read_to_string(&trace).unwrap(), text);
+}
+
+/// Pixels of `img` within 40 of `c` in each channel.
+fn pixels_near(img: &damper_explorer::render::RgbaImage, c: [u8; 3]) -> usize {
+    (0..img.height)
+        .flat_map(|y| (0..img.width).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let p = img.pixel(x, y).unwrap();
+            (0..3).all(|i| p[i].abs_diff(c[i]) <= 40)
+        })
+        .count()
+}
+
+#[test]
+fn render_draws_each_engine_view_alone() {
+    let d = common::cli::dir("render-views");
+    let (w, h) = (900u32, 520u32);
+    let mut seen = Vec::new();
+    for view in ["runup", "campbell", "orders"] {
+        let out = d.join(format!("{view}.png"));
+        let (ws, hs) = (w.to_string(), h.to_string());
+        let args = [
+            "render",
+            "--preset",
+            "engine",
+            "--view",
+            view,
+            "--width",
+            &ws,
+            "--height",
+            &hs,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let o = run(&args);
+        assert!(o.status.success(), "{view}: {}", stderr(&o));
+        let img = damper_explorer::render::read_png(&out).unwrap();
+        assert_eq!((img.width, img.height), (w, h));
+        seen.push(img);
+    }
+    let area = (w * h) as usize;
+    // the run-up's signal in the first curve's colour fills a good part of its picture; the
+    // Campbell diagram marks its crossings in red; the order map's colour scale reaches yellow
+    let blue = pixels_near(&seen[0], [31, 119, 180]);
+    assert!(blue > area / 20, "{blue} signal pixels");
+    let red = pixels_near(&seen[1], [217, 26, 26]);
+    assert!(red > 50, "{red} crossing pixels");
+    let yellow = pixels_near(&seen[2], [253, 231, 37]);
+    assert!(yellow > 200, "{yellow} yellow pixels");
+    assert!(pixels_near(&seen[1], [31, 119, 180]) < blue / 10);
+    // a view that is not one, or as SVG, is refused naming it
+    let o = run(&[
+        "render",
+        "--view",
+        "loop",
+        "--out",
+        d.join("x.png").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("runup, campbell and orders"));
+    let o = run(&[
+        "render",
+        "--view",
+        "runup",
+        "--format",
+        "svg",
+        "--out",
+        d.join("x.svg").to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("--view"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn runup_refuses_bad_input_naming_it() {
     for (args, word) in [
         (vec!["--rate", "0"], "rate"),

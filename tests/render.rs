@@ -593,3 +593,116 @@ fn profile_bench_frame_parts() {
         println!("{name:<18}{:6.2}", med(&plot(edit)));
     }
 }
+
+/// The least and largest value of the piecewise-linear signal `s` over [ta, tb], by a plain
+/// scan: what the GPU's per-column reduction must give.
+fn envelope(s: &[(f64, f64)], ta: f64, tb: f64) -> Option<(f64, f64)> {
+    let at = |t: f64| {
+        let i = s.partition_point(|p| p.0 < t);
+        (i > 0 && i < s.len()).then(|| {
+            let (a, b) = (s[i - 1], s[i]);
+            a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0)
+        })
+    };
+    let inside = s.iter().filter(|p| p.0 >= ta && p.0 <= tb).map(|p| p.1);
+    let vals: Vec<f64> = inside.chain(at(ta)).chain(at(tb)).collect();
+    let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// Renders `samples` as a signal over times `x` and values −1…1 in [`area`]; for each column of
+/// the area, its lit rows (top, bottom) against those its envelope puts there; the columns
+/// drawn.
+fn check_signal(samples: &[(f64, f64)], x: (f64, f64)) -> usize {
+    use damper_explorer::render::{SignalBuilder, SignalPlot};
+    let mut b = SignalBuilder::new(samples.len());
+    for &(t, v) in samples {
+        b.push(t, v);
+    }
+    let a = area();
+    let plot = Plot::new(PlotTransform::new(
+        Axis::linear(x.0, x.1),
+        Axis::linear(-1.0, 1.0),
+        a,
+    ));
+    let img = render(
+        &single_view(ViewContent::Signal(SignalPlot {
+            plot,
+            signal: std::sync::Arc::new(b.finish()),
+            color: RED,
+        })),
+        wgpu::TextureFormat::Rgba8Unorm,
+    );
+    let y_px = |v: f64| a.top + (1.0 - v) / 2.0 * a.height;
+    let dt = (x.1 - x.0) / a.width;
+    let mut drawn = 0;
+    for px in 0..W {
+        let lit: Vec<u32> = (0..H)
+            .filter(|&y| is_red(img.pixel(px, y).unwrap()))
+            .collect();
+        let col = f64::from(px) - a.left;
+        if !(0.0..a.width).contains(&col) {
+            assert!(
+                lit.is_empty(),
+                "column {px} is outside the area but lit: {lit:?}"
+            );
+            continue;
+        }
+        let ta = x.0 + col * dt;
+        let Some((lo, hi)) = envelope(samples, ta, ta + dt) else {
+            assert!(
+                lit.is_empty(),
+                "column {px} has no signal but is lit: {lit:?}"
+            );
+            continue;
+        };
+        let (top, bottom) = (*lit.first().unwrap_or(&0), *lit.last().unwrap_or(&0));
+        assert!(
+            !lit.is_empty()
+                && (f64::from(top) - y_px(hi)).abs() <= 1.5
+                && (f64::from(bottom) + 1.0 - y_px(lo)).abs() <= 1.5,
+            "column {px} ({ta:.4}…{:.4}): lit rows {top}…{bottom}, the envelope {lo:.4}…{hi:.4} \
+             puts them at {:.1}…{:.1}",
+            ta + dt,
+            y_px(hi),
+            y_px(lo)
+        );
+        drawn += 1;
+    }
+    drawn
+}
+
+/// A chirp of 300 000 samples over 30 s with one sample spiking to 0.95.
+fn chirp() -> Vec<(f64, f64)> {
+    let n = 300_000;
+    (0..n)
+        .map(|i| {
+            let t = 30.0 * i as f64 / (n - 1) as f64;
+            let v = if i == 123_457 {
+                0.95
+            } else {
+                (0.3 + 0.2 * t / 30.0) * (std::f64::consts::TAU * 7.0 * t * t / 30.0).sin()
+            };
+            (t, v)
+        })
+        .collect()
+}
+
+#[test]
+fn a_long_signal_draws_each_columns_min_and_max_and_keeps_a_one_sample_spike() {
+    let s = chirp();
+    assert_eq!(check_signal(&s, (0.0, 30.0)), 220);
+    // the spike is drawn in its column (a stride of 1 364 samples a column would miss it)
+    assert!(envelope(&s, 12.34, 12.35).unwrap().1 > 0.9);
+}
+
+#[test]
+fn a_signal_zoomed_in_between_its_samples_is_drawn_as_its_line() {
+    // 0.01 s across 220 columns: about half a sample a column
+    assert_eq!(check_signal(&chirp(), (10.0, 10.01)), 220);
+    // and a window reaching past both ends of the signal draws only where it has samples
+    // (0.1…0.2 s, 22 of the 220 columns)
+    let drawn = check_signal(&chirp()[1000..2000], (-0.5, 0.5));
+    assert!((21..=23).contains(&drawn), "{drawn} columns drawn");
+}

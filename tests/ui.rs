@@ -1852,6 +1852,77 @@ fn the_engine_orders_follow_the_design_over_the_curves() {
     assert_eq!(plot_series(&h), before);
 }
 
+/// The Engine tab: the Campbell diagram and the order map of the current design come on their
+/// own, and follow a change of it; Run up there fills the time signal with every sample of the
+/// run, whose extremes agree with the order tracking of the same run.
+#[test]
+fn the_engine_tab_shows_the_campbell_diagram_the_order_map_and_the_run_up_s_signal() {
+    let mut h = engine_harness(0.5, 1.5);
+    h.get_by_label("Engine").click();
+    let wait =
+        |h: &mut Harness<'static, ExplorerApp>, what: &str, done: &dyn Fn(&Explorer) -> bool| {
+            let t = std::time::Instant::now();
+            while !done(&h.state().explorer) {
+                h.step();
+                assert!(t.elapsed().as_secs() < 90, "no {what} came");
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            h.run();
+        };
+    wait(&mut h, "Campbell diagram and order map", &|e| {
+        e.campbell_shown().is_some() && e.orders_solved().is_some()
+    });
+    let e = &h.state().explorer;
+    let c = e.campbell_shown().unwrap().clone();
+    assert_eq!(c.key.params, e.curves[0].params);
+    let orders: Vec<f64> = c.orders.iter().map(|o| o.0).collect();
+    assert_eq!(orders, [2.0, 4.0, 6.0]);
+    // order 2 drives at the curve's own torque: its crossing is the curve's resonance, in rpm
+    let two = c.orders[0]
+        .1
+        .as_ref()
+        .expect("order 2 crosses the resonance");
+    let (g, _) = damper_explorer::model::claims::interior_peak(&e.curves[0], |s| s.a1).unwrap();
+    let rpm = damper_explorer::units::XUnit::Rpm.factor(e.curves[0].derived.omega0, 2.0) * g;
+    assert!(
+        (two.rpm / rpm - 1.0).abs() < 1e-9,
+        "{} against {rpm}",
+        two.rpm
+    );
+    assert!(h.query_by_label_contains("order 2: ").is_some());
+    // the order map's solve is the overlay's, drawn whether or not the overlay is on
+    assert!(e.orders_shown().is_none());
+    let o = e.orders_solved().unwrap();
+    assert!(o.speeds.iter().all(|s| s.state.is_some()));
+    // Run up in the pane (the panel has its own button)
+    h.get_all_by_label("Run up").next().unwrap().click();
+    wait(&mut h, "run-up", &|e| e.runup_shown().is_some());
+    let r = h.state().explorer.runup_shown().unwrap().clone();
+    let spec = r.key.spec;
+    let expected = spec.revolutions() * spec.samples_per_rev as f64;
+    assert!(
+        (r.signal.len() as f64 / expected - 1.0).abs() < 0.01,
+        "{} samples, {expected} expected",
+        r.signal.len()
+    );
+    let (t0, t1) = r.signal.time_range().unwrap();
+    let (lo, hi) = r.signal.range_between(t0, t1).unwrap();
+    let peak = r.summary.peak.unwrap().a1;
+    let reach = lo.abs().max(hi);
+    assert!(
+        reach > 0.95 * peak && reach < 1.3 * peak,
+        "{reach} against a1 {peak}"
+    );
+    assert!(h.query_by_label_contains("samples (simulation)").is_some());
+    // a new design: a new Campbell diagram
+    let p = c.key.params.p * 1.2;
+    h.state_mut().explorer.state.params.p = p;
+    wait(&mut h, "new Campbell diagram and order map", &|e| {
+        e.campbell_shown().is_some_and(|c| c.key.params.p == p)
+            && e.orders_solved().is_some_and(|o| o.key.params.p == p)
+    });
+}
+
 /// The tour's last step scales the damper to engine speeds and runs it up at its end: the
 /// order-tracked run appears over the curves, of the step's own design and speed range, and the
 /// status line compares its peak with the steady one.

@@ -154,21 +154,28 @@ impl Explorer {
     }
 
     pub(super) fn central(&mut self, ui: &mut Ui) {
-        // what the Resonance and Design switch takes at the top right, with a gap
-        const TABS_WIDTH: f32 = 160.0;
+        // what the Resonance, Design and Engine switch takes at the top right, with a gap
+        const TABS_WIDTH: f32 = 225.0;
         let dark = self.state.dark;
         self.section_rect = None;
         // the switch to the Design view, at the top right (over the plot's top margin)
         let tabs = {
             let r = ui.available_rect_before_wrap();
             Rect::from_min_max(
-                Pos2::new(r.right() - 200.0, r.top()),
+                Pos2::new(r.right() - 260.0, r.top()),
                 Pos2::new(r.right(), r.top() + 18.0),
             )
         };
         if self.present.is_none() && self.design.tab == super::design::CentralTab::Design {
             self.design_view(ui);
             self.central_tabs(ui, tabs);
+            return;
+        }
+        if self.present.is_none() && self.design.tab == super::design::CentralTab::Engine {
+            self.engine_view(ui);
+            if self.engine.only.is_none() {
+                self.central_tabs(ui, tabs);
+            }
             return;
         }
         // presenting, the lower row gets more, and most on a step about the damper (the first)

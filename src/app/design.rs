@@ -36,6 +36,8 @@ pub enum CentralTab {
     #[default]
     Resonance,
     Design,
+    /// The run-up's signal, the Campbell diagram and the order map ([`super::engine_view`]).
+    Engine,
 }
 
 /// One axis of the map as chosen: a key, its range in SI units, its points and spacing.

@@ -470,6 +470,10 @@ impl Explorer {
                 .layout(egui::Layout::right_to_left(egui::Align::Center)),
         );
         let tab = &mut self.design.tab;
+        ui.selectable_value(tab, CentralTab::Engine, "Engine").on_hover_text(
+            "the run-up's time signal, the Campbell diagram and the order map of the design under \
+             an engine's orders",
+        );
         ui.selectable_value(tab, CentralTab::Design, "Design")
             .on_hover_text("a design figure mapped over two parameters, and the best value of one");
         ui.selectable_value(tab, CentralTab::Resonance, "Resonance");

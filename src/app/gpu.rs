@@ -10,7 +10,9 @@ use std::sync::Arc;
 
 pub use super::gpu_health::{FAULT, GpuHealth, inject_fault, scoped};
 
-use crate::render::{CurvesView, Plot, Renderer, SchematicState, SchematicView, SectionView};
+use crate::render::{
+    CurvesView, Plot, Renderer, SchematicState, SchematicView, SectionView, SignalPlot, SignalView,
+};
 
 /// Pipelines for egui's target format and the buffers of every view, by view id.
 pub struct GpuResources {
@@ -19,6 +21,8 @@ pub struct GpuResources {
     curves: HashMap<egui::Id, (CurvesView, Option<u64>)>,
     schematics: HashMap<egui::Id, SchematicView>,
     sections: HashMap<egui::Id, SectionView>,
+    /// As `curves`: the view and the key of what it holds.
+    signals: HashMap<egui::Id, (SignalView, Option<u64>)>,
 }
 
 impl GpuResources {
@@ -28,6 +32,7 @@ impl GpuResources {
             curves: HashMap::new(),
             schematics: HashMap::new(),
             sections: HashMap::new(),
+            signals: HashMap::new(),
         }
     }
 }
@@ -62,6 +67,8 @@ pub enum Content {
     Schematic(SchematicState),
     /// The side section.
     Section(SchematicState),
+    /// A long time signal (reduced on the GPU before egui's pass).
+    Signal(Arc<SignalPlot>),
 }
 
 pub struct ViewCallback {
@@ -80,17 +87,18 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         _screen: &egui_wgpu::ScreenDescriptor,
-        _encoder: &mut wgpu::CommandEncoder,
+        encoder: &mut wgpu::CommandEncoder,
         resources: &mut egui_wgpu::CallbackResources,
     ) -> Vec<wgpu::CommandBuffer> {
         let Some(res) = resources.get_mut::<GpuResources>() else {
             return Vec::new();
         };
-        let ((), err) = scoped(device, || self.upload(device, queue, res));
-        if let Some(err) = err {
+        let (done, err) = scoped(device, || self.upload(device, queue, encoder, res));
+        if let Some(err) = err.or(done.err().map(|e| e.to_string())) {
             res.curves.remove(&self.id);
             res.schematics.remove(&self.id);
             res.sections.remove(&self.id);
+            res.signals.remove(&self.id);
             self.health.view_failed(err);
         }
         Vec::new()
@@ -121,12 +129,23 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
                     v.paint(res.renderer.schematic.section(), pass);
                 }
             }
+            Content::Signal(_) => {
+                if let Some((v, _)) = res.signals.get(&self.id) {
+                    v.paint((&res.renderer.signal, &res.renderer.curves), pass);
+                }
+            }
         }
     }
 }
 
 impl ViewCallback {
-    fn upload(&self, device: &wgpu::Device, queue: &wgpu::Queue, res: &mut GpuResources) {
+    fn upload(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        res: &mut GpuResources,
+    ) -> Result<(), crate::render::RenderError> {
         inject_fault(device, &FAULT);
         match &self.content {
             Content::Plot(plot) => {
@@ -154,7 +173,20 @@ impl ViewCallback {
                     .or_insert_with(|| SectionView::new(device, pipeline));
                 view.prepare(queue, pipeline, s, self.viewport);
             }
+            Content::Signal(s) => {
+                let r = &res.renderer;
+                let (view, held) = res
+                    .signals
+                    .entry(self.id)
+                    .or_insert_with(|| (SignalView::new(device, &r.curves), None));
+                if self.key.is_none() || *held != self.key {
+                    let pipelines = (&r.signal, &r.curves);
+                    view.prepare(device, queue, encoder, pipelines, s, self.viewport)?;
+                    *held = self.key;
+                }
+            }
         }
+        Ok(())
     }
 }
 

@@ -18,6 +18,8 @@ pub enum Picture {
     Explorer,
     /// The resonance plot alone, with its axes, labels and legend.
     Plot,
+    /// One pane of the Engine view alone (a run-up is run first where the scene has none).
+    Engine(super::engine_view::Pane),
 }
 
 /// Renders `picture` on `state` at `width`×`height` pixels and writes a PNG atomically.
@@ -100,6 +102,16 @@ pub fn render_with(
     w.explorer.orders.adopt(scene.orders);
     if let Some(d) = scene.design {
         w.explorer.design = d;
+    }
+    if let Picture::Engine(pane) = picture {
+        w.explorer.design.tab = super::design::CentralTab::Engine;
+        w.explorer.engine.only = Some(pane);
+        if pane == super::engine_view::Pane::RunUp && w.explorer.runup_shown().is_none() {
+            let key = w.explorer.runup_key().map_err(|e| format!("run-up: {e}"))?;
+            let cancel = std::sync::atomic::AtomicBool::new(false);
+            let shown = super::runup::solve(key, &cancel, || {})?;
+            w.explorer.runup.show(Some(shown));
+        }
     }
     // the first passes settle the layout (panel sizes, fonts); the last one is read back
     w.frame(gpu)?;
@@ -244,29 +256,15 @@ impl Window {
                 .visuals
                 .panel_fill
                 .to_normalized_gamma_f32();
-            let mut pass = encoder
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("explorer"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &self.view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color {
-                                r: f64::from(bg[0]),
-                                g: f64::from(bg[1]),
-                                b: f64::from(bg[2]),
-                                a: 1.0,
-                            }),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: None,
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                })
-                .forget_lifetime();
+            let clear = wgpu::Color {
+                r: f64::from(bg[0]),
+                g: f64::from(bg[1]),
+                b: f64::from(bg[2]),
+                a: 1.0,
+            };
+            let mut pass =
+                crate::render::target_pass(&mut encoder, "explorer", &self.view, Some(clear))
+                    .forget_lifetime();
             self.egui_renderer.render(&mut pass, &prims, &screen);
         }
         for id in &output.textures_delta.free {

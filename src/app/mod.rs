@@ -215,6 +215,7 @@ mod central;
 pub mod design;
 mod design_gpu;
 pub mod design_view;
+pub mod engine_view;
 pub mod error;
 mod export;
 pub mod figure;
@@ -318,6 +319,8 @@ pub struct Explorer {
     /// The run-up overlay's controls, its job and its last result.
     pub runup: runup::RunUpPanel,
     pub orders: orders::OrdersPanel,
+    /// The Engine view's Campbell diagram and its cached pictures.
+    pub engine: engine_view::EnginePanel,
     /// The Tolerance section's controls, its study and what it shows.
     pub tolerance: tolerance::TolerancePanel,
     /// The toolbar's file name (each button adds its own extension).
@@ -414,6 +417,7 @@ impl Explorer {
             validated: None,
             runup: runup::RunUpPanel::default(),
             orders: orders::OrdersPanel::default(),
+            engine: engine_view::EnginePanel::default(),
             tolerance: tolerance::TolerancePanel::default(),
             file_path: "damper".into(),
             png_size: [1600, 1000],
@@ -601,6 +605,16 @@ impl Explorer {
             return;
         }
         let ctx = ui.ctx().clone();
+        if self.engine.only.is_some() {
+            // one pane of the Engine view, filling the picture
+            self.solve_if_needed();
+            self.poll_orders(&ctx);
+            self.poll_engine(&ctx);
+            egui::CentralPanel::default()
+                .frame(central)
+                .show(ui, |ui| self.engine_view(ui));
+            return;
+        }
         self.shortcuts(&ctx);
         self.tour_frame(&ctx);
         // the wheel over a slider steps it: the panel must not scroll then
@@ -654,6 +668,7 @@ impl Explorer {
         self.poll_validation();
         self.poll_runup();
         self.poll_orders(&ctx);
+        self.poll_engine(&ctx);
         self.poll_tolerance();
         self.poll_robust();
         self.poll_export();

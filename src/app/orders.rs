@@ -46,6 +46,8 @@ pub struct OrdersPanel {
     pub on: bool,
     job: Option<Job>,
     shown: Option<OrdersShown>,
+    /// The design whose solve failed (not tried again until the design moves on).
+    failed: Option<OrdersKey>,
     /// Counts the changes of `shown`: the plot is rebuilt when it moves.
     generation: u64,
 }
@@ -74,11 +76,25 @@ struct Job {
 }
 
 /// The engine file's title and orders, M0 its first order's torque.
-fn engine() -> Result<(String, Orders), String> {
+pub(super) fn engine() -> Result<(String, Orders), String> {
     let file = EngineFile::parse(ENGINE).map_err(|e| e.to_string())?;
     let first = file.order.first().map_or(0.0, |o| o.order);
     let (orders, _) = file.orders(first).map_err(|e| e.to_string())?;
     Ok((file.title, orders))
+}
+
+/// Solves `key` on this thread.
+pub fn solve(key: OrdersKey) -> Result<OrdersShown, String> {
+    let (title, orders) = engine()?;
+    let e =
+        EngineSteady::new(&key.params, &orders, Default::default()).map_err(|e| e.to_string())?;
+    let speeds = e.sweep(&key.speeds).map_err(|e| e.to_string())?;
+    Ok(OrdersShown {
+        key,
+        title,
+        orders: orders.as_slice().iter().map(|o| o.order).collect(),
+        speeds,
+    })
 }
 
 impl Job {
@@ -86,17 +102,7 @@ impl Job {
         let result = Arc::new(Mutex::new(None));
         let r = result.clone();
         std::thread::spawn(move || {
-            let solved = engine().and_then(|(title, orders)| {
-                let e = EngineSteady::new(&key.params, &orders, Default::default())
-                    .map_err(|e| e.to_string())?;
-                let speeds = e.sweep(&key.speeds).map_err(|e| e.to_string())?;
-                Ok(OrdersShown {
-                    key,
-                    title,
-                    orders: orders.as_slice().iter().map(|o| o.order).collect(),
-                    speeds,
-                })
-            });
+            let solved = solve(key);
             if let Ok(mut slot) = r.lock() {
                 *slot = Some(solved);
             }
@@ -160,7 +166,7 @@ impl OrdersShown {
 
 impl Explorer {
     /// The overlay the current design, range and order call for, or why there is none.
-    fn orders_key(&self) -> Result<OrdersKey, String> {
+    pub(super) fn orders_key(&self) -> Result<OrdersKey, String> {
         let (curve, lo, hi) = self.plot_speeds()?;
         let speeds = Speeds::new(lo, hi, SPEEDS).map_err(|e| e.to_string())?;
         Ok(OrdersKey {
@@ -173,7 +179,9 @@ impl Explorer {
     /// Adopts a finished overlay, and starts the next where the design moved on (not while a
     /// slider is dragged: the drag's end starts it).
     pub(super) fn poll_orders(&mut self, ctx: &egui::Context) {
-        if !self.orders.on {
+        // the Engine view's order map is drawn from the same solve
+        let engine_open = self.design.tab == super::design::CentralTab::Engine;
+        if !self.orders.on && !engine_open {
             self.orders.job = None;
             if self.orders.shown.is_some() {
                 self.orders.show(None);
@@ -199,6 +207,7 @@ impl Explorer {
                 Err(e) => {
                     self.status = Some(Status::Error(format!("engine orders: {e}")));
                     self.orders.on = false;
+                    self.orders.failed = self.orders_key().ok();
                     return;
                 }
             }
@@ -209,8 +218,14 @@ impl Explorer {
         let Ok(key) = self.orders_key() else {
             return;
         };
-        let current = self.orders.shown.as_ref().is_some_and(|s| s.key == key);
-        if !current {
+        let current = self.orders.shown.as_ref().is_some_and(|s| s.key == key)
+            || self.orders.failed == Some(key);
+        if !current && self.synchronous {
+            match solve(key) {
+                Ok(shown) => self.orders.show(Some(shown)),
+                Err(e) => self.orders.failed = Some(key).filter(|_| !e.is_empty()),
+            }
+        } else if !current {
             let ctx = ctx.clone();
             self.orders.job = Some(Job::start(key, move || ctx.request_repaint()));
         }
@@ -222,6 +237,13 @@ impl Explorer {
         let shown = self.orders.shown.as_ref()?;
         let key = self.orders_key().ok()?;
         (self.orders.on && shown.key == key).then_some(shown)
+    }
+
+    /// The last finished solve, where it is of the current design, range and order, whether
+    /// or not the overlay is on (the Engine view's order map).
+    pub fn orders_solved(&self) -> Option<&OrdersShown> {
+        let shown = self.orders.shown.as_ref()?;
+        (Ok(shown.key) == self.orders_key()).then_some(shown)
     }
 
     /// The switch, under the run-up's controls.

@@ -12,7 +12,8 @@ use super::Explorer;
 use super::status::Status;
 use crate::format::{short, sig};
 use crate::model::DamperParams;
-use crate::model::time_domain::runup::{RunUpSpec, RunUpSummary, Tracked, run_up};
+use crate::model::time_domain::runup::{RunUpSpec, RunUpSummary, Tracked, run_up_traced};
+use crate::render::{Signal, SignalBuilder};
 use crate::units;
 
 /// The engine time a run-up over the plot's range takes at the rate first offered [s].
@@ -28,12 +29,44 @@ pub struct RunUpKey {
     pub spec: RunUpSpec,
 }
 
-/// A finished run-up: its rows and summary.
+/// A finished run-up: its rows, its time signal (φ1 over φst against time, for the Engine
+/// view) and summary.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunUpShown {
     pub key: RunUpKey,
     pub rows: Vec<Tracked>,
+    pub signal: Arc<Signal>,
     pub summary: RunUpSummary,
+}
+
+/// Runs `key` on this thread, telling `on_row` each row as it comes; `cancel` stops it.
+pub fn solve(
+    key: RunUpKey,
+    cancel: &AtomicBool,
+    mut on_row: impl FnMut(),
+) -> Result<RunUpShown, String> {
+    let spec = &key.spec;
+    let mut rows = Vec::new();
+    let mut signal =
+        SignalBuilder::new((spec.revolutions() * spec.samples_per_rev as f64) as usize);
+    let summary = run_up_traced(
+        &key.params,
+        spec,
+        cancel,
+        |row| {
+            rows.push(*row);
+            on_row();
+            std::ops::ControlFlow::Continue(())
+        },
+        |s| signal.push(s.time, s.phi1),
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(RunUpShown {
+        key,
+        rows,
+        signal: Arc::new(signal.finish()),
+        summary,
+    })
 }
 
 /// The overlay's controls and its job.
@@ -83,22 +116,12 @@ impl Job {
         let result = Arc::new(Mutex::new(None));
         let (c, n, r) = (cancel.clone(), rows.clone(), result.clone());
         std::thread::spawn(move || {
-            let mut out = Vec::new();
-            let summary = run_up(&key.params, &key.spec, &c, |row| {
-                out.push(*row);
+            let shown = solve(key, &c, || {
                 // a repaint a hundred rows, for the progress shown
                 if n.fetch_add(1, Ordering::Relaxed) % 100 == 0 {
                     repaint();
                 }
-                std::ops::ControlFlow::Continue(())
             });
-            let shown = summary
-                .map(|summary| RunUpShown {
-                    key,
-                    rows: out,
-                    summary,
-                })
-                .map_err(|e| e.to_string());
             if let Ok(mut slot) = r.lock() {
                 *slot = Some(shown);
             }
@@ -229,7 +252,7 @@ impl Explorer {
     }
 
     /// The run-up the controls ask for on the current design and range, or why there is none.
-    fn runup_key(&self) -> Result<RunUpKey, String> {
+    pub(super) fn runup_key(&self) -> Result<RunUpKey, String> {
         let (curve, lo, hi) = self.plot_speeds()?;
         let order = self.state.order;
         let rate = self
@@ -287,6 +310,11 @@ impl Explorer {
             }
             Err(e) => self.status = Some(Status::Error(format!("run-up: {e}"))),
         }
+    }
+
+    /// Whether a run-up is under way.
+    pub(super) fn runup_busy(&self) -> bool {
+        self.runup.job.is_some()
     }
 
     /// The run-up the plot draws: the last finished one, where it is of the current design,
@@ -398,6 +426,7 @@ mod tests {
                 spec: RunUpSpec::new(500.0, 1500.0, 100.0, 2.0),
             },
             rows: vec![row(0.5, 0.1), row(1.0, 0.4), row(1.5, 0.2)],
+            signal: Default::default(),
             summary: RunUpSummary {
                 rows: 3,
                 peak: None,

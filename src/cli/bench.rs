@@ -5,8 +5,9 @@ use serde_json::{Map, Value, json};
 
 use super::{CliError, emit};
 use crate::bench::{
-    Workload, map_gpu_workload, median_seconds, render_workload, ui_frame_design_mapping_workload,
-    ui_frame_design_workload, ui_frame_egui_wgpu_workload, ui_frame_workload, workloads,
+    Workload, map_gpu_workload, median_seconds, render_workload, signal_frame_workload,
+    ui_frame_design_mapping_workload, ui_frame_design_workload, ui_frame_egui_wgpu_workload,
+    ui_frame_workload, workloads,
 };
 
 #[derive(Args, Debug)]
@@ -26,7 +27,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let wanted = |name: &str| only.is_none_or(|o| name.contains(o));
     let mut all = workloads()?;
     type Make = fn() -> Result<Workload, String>;
-    let gpu_workloads: [(&str, Make); 6] = [
+    let gpu_workloads: [(&str, Make); 7] = [
         ("render_frame_1600x1000", render_workload),
         ("ui_frame_1600x1000", ui_frame_workload),
         ("ui_frame_1600x1000_egui_wgpu", ui_frame_egui_wgpu_workload),
@@ -36,6 +37,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             ui_frame_design_mapping_workload,
         ),
         ("map_closed_form_256_gpu", map_gpu_workload),
+        ("signal_frame_1600x1000", signal_frame_workload),
     ];
     let names: Vec<&str> = all
         .iter()

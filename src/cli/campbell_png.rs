@@ -7,9 +7,10 @@ use std::path::Path;
 
 use super::CliError;
 use super::map_png::{colour, inks, inset, paint_axes, plot_frame, write_picture};
+use crate::app::engine_view::{CampbellPlot, campbell_plot, crossing_lines};
 use crate::format::short;
 use crate::model::campbell::Crossing;
-use crate::render::{Area, Axis, Band, Gpu, Plot, PlotArea, PlotTransform, Rgba, Series};
+use crate::render::{Gpu, PlotArea};
 
 /// Margins, in pixels: the title and the crossings above, tick labels left and below, the
 /// orders' names right.
@@ -17,11 +18,6 @@ const LEFT: u32 = 70;
 const RIGHT: u32 = 80;
 const TOP: u32 = 64;
 const BOTTOM: u32 = 52;
-
-/// The marks' colours: the resonance band, the running range, the crossings.
-const RESONANCE: Rgba = Rgba::new(0.93, 0.55, 0.1, 0.35);
-const RUNNING: Rgba = Rgba::new(0.5, 0.5, 0.5, 0.18);
-const CROSSING: Rgba = Rgba::new(0.85, 0.1, 0.1, 1.0);
 
 /// What the picture shows.
 pub struct Diagram<'a> {
@@ -59,88 +55,15 @@ pub fn write(
 ) -> Result<(), CliError> {
     let (ink, paper) = inks(dark);
     let rect = inset((w, h), (LEFT, RIGHT, TOP, BOTTOM));
-    let crossings: Vec<&Crossing> = d
-        .orders
-        .iter()
-        .filter_map(|(_, c)| c.as_ref().ok())
-        .collect();
-    let hz: Vec<f64> = crossings.iter().map(|c| c.hz).collect();
-    let (lo_hz, hi_hz) = hz
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    let (n0, n1) = d.speed;
-    // room above the highest resonance for the orders to rise through it
-    let top = if hi_hz.is_finite() {
-        1.6 * hi_hz
-    } else {
-        d.orders
-            .iter()
-            .map(|(n, _)| n * n1 / 60.0)
-            .fold(1.0, f64::max)
-    };
     let area = PlotArea::new(0.0, 0.0, f64::from(rect.width), f64::from(rect.height));
-    let mut plot = Plot::new(PlotTransform::new(
-        Axis::linear(n0, n1),
-        Axis::linear(0.0, top),
-        area,
-    ));
-    if let Some((a, b)) = d.running {
-        plot.bands.push(Band {
-            x0: a,
-            x1: b,
-            color: RUNNING,
-        });
-    }
-    if hi_hz.is_finite() {
-        // at least a line's width where every order meets the resonance at one frequency
-        let pad = (0.004 * top).max(0.5 * (hi_hz - lo_hz)) - 0.5 * (hi_hz - lo_hz);
-        plot.areas.push(Area {
-            points: vec![
-                [n0, lo_hz - pad, hi_hz + pad],
-                [n1, lo_hz - pad, hi_hz + pad],
-            ],
-            color: RESONANCE,
-        });
-    }
-    let mut ends = Vec::new();
-    for (i, &(order, _)) in d.orders.iter().enumerate() {
-        // the line up to the plot's edge, right or top
-        let f_end = (order * n1 / 60.0).min(top);
-        let n_end = 60.0 * f_end / order;
-        let (_, c) = crate::app::resonance::curve_colors(i, false);
-        let from = [n0, order * n0 / 60.0];
-        plot.series
-            .push(Series::line(vec![from, [n_end, f_end]], c, 1.6));
-        ends.push((order, n_end, f_end, c));
-    }
-    let marks: Vec<[f64; 2]> = crossings.iter().map(|c| [c.rpm, c.hz]).collect();
-    plot.series.push(Series::markers(marks, CROSSING, 5.0));
+    let CampbellPlot { plot, ends } = campbell_plot(d.orders, d.speed, d.running, area);
     let frame = plot_frame(paper, rect, &plot);
     let ink = colour(ink);
     let title = format!(
         "Campbell diagram: {} (resonance: the a1 peak by {})",
         d.label, d.solver
     );
-    let lines: Vec<String> = d
-        .orders
-        .iter()
-        .map(|(order, c)| match c {
-            Ok(c) => format!(
-                "order {}: {:.0} rpm, {:.1} Hz{}",
-                short(*order),
-                c.rpm,
-                c.hz,
-                match d.running {
-                    Some((a, b)) if (a..=b).contains(&c.rpm) => " (running)",
-                    Some(_) => " (outside the running range)",
-                    None => "",
-                }
-            ),
-            Err(why) => format!("order {}: no crossing ({why})", short(*order)),
-        })
-        .collect();
+    let lines = crossing_lines(d.orders, d.running);
     let paint = |painter: &egui::Painter| {
         use egui::{Align2, FontId, pos2};
         let small = FontId::proportional(12.0);
@@ -149,13 +72,13 @@ pub fn write(
         let (pw, ph) = (rect.width as f32, rect.height as f32);
         let t = &plot.transform;
         paint_axes(painter, rect, t, ink, Some(6));
-        for &(order, n, f, c) in &ends {
+        for &(order, n, f, c, at_top) in &ends {
             let Some([x, y]) = t.to_pixel([n, f]) else {
                 continue;
             };
             let name = format!("{}×", short(order));
             let at = pos2(x0 + x as f32 + 4.0, y0 + y as f32 + 2.0);
-            let align = if f >= top {
+            let align = if at_top {
                 Align2::LEFT_TOP
             } else {
                 Align2::LEFT_CENTER

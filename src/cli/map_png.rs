@@ -460,24 +460,8 @@ fn draw_labels(
     };
     let buffers = renderer.update_buffers(&g.device, &g.queue, encoder, &prims, &screen);
     {
-        let mut pass = encoder
-            .begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("map labels"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            })
-            .forget_lifetime();
+        let mut pass =
+            crate::render::target_pass(encoder, "map labels", view, None).forget_lifetime();
         renderer.render(&mut pass, &prims, &screen);
     }
     Ok(buffers)

@@ -39,6 +39,15 @@ pub struct RenderArgs {
     /// png, or svg (the resonance plot as a vector picture).
     #[arg(long, default_value = "png", value_name = "png|svg")]
     pub format: String,
+    /// One view of the Engine tab alone: runup (a run-up through the plot's speeds at the
+    /// explorer's default rate, its time signal), campbell (the Campbell diagram) or orders
+    /// (the order map), under the engine orders of `assets/engine-4cyl.toml`.
+    #[arg(
+        long,
+        value_name = "runup|campbell|orders",
+        conflicts_with = "plot_only"
+    )]
+    pub view: Option<String>,
     /// The state of a link (see `damper-explorer link`), instead of the parameter flags.
     #[arg(long, value_name = "LINK", conflicts_with_all = ["preset", "set", "coupling", "backbone", "gamma", "solver", "harmonics", "mhb_tol"])]
     pub state: Option<String>,
@@ -54,6 +63,11 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     }
     let svg = match args.format.as_str() {
         "png" => false,
+        "svg" if args.view.is_some() => {
+            return Err(CliError::Input(
+                "--view draws a PNG: the SVG is of the resonance plot".into(),
+            ));
+        }
         "svg" => true,
         f => {
             return Err(CliError::Input(format!(
@@ -104,10 +118,16 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         return crate::report::write_atomic(&args.out, text.as_bytes())
             .map_err(|e| CliError::Input(format!("cannot write {}: {e}", args.out.display())));
     }
-    let picture = if args.plot_only {
-        crate::app::headless::Picture::Plot
-    } else {
-        crate::app::headless::Picture::Explorer
+    let picture = match (&args.view, args.plot_only) {
+        (Some(v), _) => crate::app::headless::Picture::Engine(
+            crate::app::engine_view::Pane::parse(v).ok_or_else(|| {
+                CliError::Input(format!(
+                    "--view {v}: allowed are runup, campbell and orders"
+                ))
+            })?,
+        ),
+        (None, true) => crate::app::headless::Picture::Plot,
+        (None, false) => crate::app::headless::Picture::Explorer,
     };
     let scene = crate::app::headless::Scene {
         progress: Some(report),

@@ -87,7 +87,15 @@ pub struct RunUpArgs {
     /// Write here (atomically) instead of to standard output.
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
+    /// Also write the time signal along the ramp to this CSV (atomically): every sample at
+    /// constant crank angle, `time_s,rpm,phi1_over_phist,phi2_over_phist` (at most 10⁷
+    /// samples: revolutions × --samples-per-rev).
+    #[arg(long, value_name = "FILE.csv")]
+    pub trace: Option<std::path::PathBuf>,
 }
+
+/// The most samples `--trace` writes (about 600 MB of CSV).
+pub const TRACE_LIMIT: f64 = 1e7;
 
 /// The engine file `--engine` names, read through the guarded reader, or why not.
 pub(super) fn read_engine(path: &std::path::Path) -> Result<runup::EngineFile, CliError> {
@@ -246,6 +254,17 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
     }
     spec.max_steps = args.max_steps;
     spec.validate()?;
+    let trace = match &args.trace {
+        Some(_) if picture => {
+            return Err(CliError::Input(
+                "--trace writes the time signal beside the rows (json or csv), not with --format png"
+                    .into(),
+            ));
+        }
+        Some(path) => Some(Trace::open(path, &spec)?),
+        None => None,
+    };
+    let trace = std::cell::RefCell::new(trace);
     if picture {
         return order_map(args, &params, &spec);
     }
@@ -294,38 +313,55 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
     let progress = super::study_args::Progress::new("runup");
     let expected = expected_rows(&spec);
     let cancel = AtomicBool::new(false);
-    let summary = runup::run_up(&params, &spec, &cancel, |r| {
-        let line = match format {
-            Format::Json => format!(
-                "{}\n{}",
-                if rows > 0 { "," } else { "" },
-                row_json(r, &spec)
-            ),
-            Format::Csv => {
-                let mut line = format!(
-                    "{},{},{},{},{},{},{}",
-                    r.time,
-                    r.rpm,
-                    r.gamma,
-                    r.a1,
-                    r.a2,
-                    r.a1_half_peak_to_peak,
-                    r.a2_half_peak_to_peak
-                );
-                if several {
-                    for [a1, a2] in &r.orders[..spec.excitation.as_slice().len()] {
-                        line += &format!(",{a1},{a2}");
+    let summary = runup::run_up_traced(
+        &params,
+        &spec,
+        &cancel,
+        |r| {
+            let line = match format {
+                Format::Json => format!(
+                    "{}\n{}",
+                    if rows > 0 { "," } else { "" },
+                    row_json(r, &spec)
+                ),
+                Format::Csv => {
+                    let mut line = format!(
+                        "{},{},{},{},{},{},{}",
+                        r.time,
+                        r.rpm,
+                        r.gamma,
+                        r.a1,
+                        r.a2,
+                        r.a1_half_peak_to_peak,
+                        r.a2_half_peak_to_peak
+                    );
+                    if several {
+                        for [a1, a2] in &r.orders[..spec.excitation.as_slice().len()] {
+                            line += &format!(",{a1},{a2}");
+                        }
                     }
+                    line + "\n"
                 }
-                line + "\n"
+            };
+            rows += 1;
+            progress.update(rows.min(expected), expected);
+            // a trace that cannot be written stops the run
+            if trace.borrow().as_ref().is_some_and(|t| t.failed.is_some()) {
+                return ControlFlow::Break(());
             }
-        };
-        rows += 1;
-        progress.update(rows.min(expected), expected);
-        out.stream(&line, &mut written)
-    })?;
+            out.stream(&line, &mut written)
+        },
+        |s| {
+            if let Some(t) = trace.borrow_mut().as_mut() {
+                t.write(s);
+            }
+        },
+    )?;
     progress.finish();
     written?;
+    if let Some(t) = trace.into_inner() {
+        t.commit()?;
+    }
     let mut s = summary_json(&summary, &steady);
     if args.alone {
         // the same run, samples and windows, the reported order alone: only its peak is kept
@@ -349,6 +385,60 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
         Format::Csv => eprintln!("runup: {s}"),
     }
     out.finish()
+}
+
+/// `--trace`: the time signal's CSV, written as the run goes and committed at its end (a run
+/// that fails leaves no file).
+struct Trace {
+    file: std::io::BufWriter<crate::files::AtomicFile>,
+    path: std::path::PathBuf,
+    failed: Option<std::io::Error>,
+}
+
+impl Trace {
+    fn open(path: &std::path::Path, spec: &RunUpSpec) -> Result<Trace, CliError> {
+        let samples = spec.revolutions() * spec.samples_per_rev as f64;
+        if samples > TRACE_LIMIT {
+            return Err(CliError::Input(format!(
+                "--trace: the run takes about {} samples ({} revolutions × {} a revolution), \
+                 more than {}: lower --samples-per-rev or shorten the run",
+                crate::format::approx(samples),
+                crate::format::approx(spec.revolutions()),
+                spec.samples_per_rev,
+                crate::format::approx(TRACE_LIMIT)
+            )));
+        }
+        let refused = |e: String| CliError::Input(format!("--trace {}: {e}", path.display()));
+        let file = crate::files::AtomicFile::create(path).map_err(|e| refused(e.to_string()))?;
+        let mut t = Trace {
+            file: std::io::BufWriter::new(file),
+            path: path.to_path_buf(),
+            failed: None,
+        };
+        t.line(format_args!("time_s,rpm,phi1_over_phist,phi2_over_phist"));
+        Ok(t)
+    }
+
+    fn line(&mut self, args: std::fmt::Arguments) {
+        if self.failed.is_none()
+            && let Err(e) = writeln!(self.file, "{args}")
+        {
+            self.failed = Some(e);
+        }
+    }
+
+    fn write(&mut self, s: &runup::TraceSample) {
+        self.line(format_args!("{},{},{},{}", s.time, s.rpm, s.phi1, s.phi2));
+    }
+
+    fn commit(self) -> Result<(), CliError> {
+        let refused = |e: String| CliError::Run(format!("--trace {}: {e}", self.path.display()));
+        if let Some(e) = self.failed {
+            return Err(refused(e.to_string()));
+        }
+        let file = self.file.into_inner().map_err(|e| refused(e.to_string()))?;
+        file.commit().map_err(|e| refused(e.to_string()))
+    }
 }
 
 /// About how many rows a run tracks, for its progress.

@@ -278,22 +278,9 @@ impl MapPipeline {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
         let shader =
             super::shader_module(device, "map.wgsl", include_str!("../../shaders/map.wgsl"));
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("map"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(size_of::<Globals>() as u64),
-                    },
-                    count: None,
-                },
-                super::texture_entry(1),
-            ],
-        });
+        let size = size_of::<Globals>() as u64;
+        let layout =
+            super::uniform_texture_layout(device, "map", size, wgpu::ShaderStages::FRAGMENT);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("map"),
             bind_group_layouts: &[Some(&layout)],
@@ -368,56 +355,24 @@ impl MapView {
         }
         let size = [f.nx, f.ny];
         if self.texture.as_ref().is_none_or(|t| t.2 != size) {
-            let texture = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("map field"),
-                size: wgpu::Extent3d {
-                    width: f.nx as u32,
-                    height: f.ny as u32,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rg32Float,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            });
+            let texture = super::texture_2d(
+                device,
+                "map field",
+                [f.nx as u32, f.ny as u32],
+                wgpu::TextureFormat::Rg32Float,
+                wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            );
             let view = texture.create_view(&Default::default());
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("map"),
-                layout: &pipeline.layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: self.globals.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(&view),
-                    },
-                ],
-            });
+            let bind_group =
+                super::uniform_texture_group(device, &pipeline.layout, &self.globals, &view);
             self.texture = Some((texture, bind_group, size));
         }
         if let Some((texture, _, _)) = &self.texture {
-            queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
+            super::upload_2d(
+                queue,
+                texture,
                 bytemuck::cast_slice(&map.texels()),
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some((f.nx * 8) as u32),
-                    rows_per_image: Some(f.ny as u32),
-                },
-                wgpu::Extent3d {
-                    width: f.nx as u32,
-                    height: f.ny as u32,
-                    depth_or_array_layers: 1,
-                },
+                (f.nx * 8) as u32,
             );
         }
         let a = map.transform.area;

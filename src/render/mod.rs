@@ -1,6 +1,6 @@
 //! The wgpu renderer: plots (thick anti-aliased curves, markers, bands, grid), the hysteresis
-//! loop, the damper schematic and maps (a colour-mapped field with contours and a colour bar),
-//! drawn offscreen or inside someone else's render pass.
+//! loop, the damper schematic, maps (a colour-mapped field with contours and a colour bar) and
+//! long time signals (min/max per pixel column, reduced on the GPU), drawn offscreen or inside someone else's render pass.
 //!
 //! How it works: every view draws in its own local pixel space, `(0, 0)` at the top left of the
 //! viewport the caller set. Offscreen, [`FrameRenderer`] sets one viewport per [`View`]; inside an
@@ -21,6 +21,7 @@ pub mod map;
 mod offscreen;
 pub mod schematic;
 pub mod section;
+pub mod signal;
 pub mod svg;
 pub mod ticks;
 
@@ -38,6 +39,7 @@ pub use offscreen::{
 };
 pub use schematic::{SchematicPipeline, SchematicView};
 pub use section::{SectionFrame, SectionPipeline, SectionView};
+pub use signal::{Signal, SignalBuilder, SignalPipeline, SignalPlot, SignalView};
 pub use ticks::{Tick, ticks};
 
 /// The colours every pipeline shares (WGSL has no includes).
@@ -94,6 +96,20 @@ pub enum RenderError {
     },
 }
 
+/// Binding 0: a uniform block of `size` bytes, seen by both stages.
+fn uniform_entry(size: u64) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding: 0,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: wgpu::BufferSize::new(size),
+        },
+        count: None,
+    }
+}
+
 /// The one bind group layout of our pipelines (a uniform block of `size` bytes, seen by both
 /// stages) and the pipeline layout around it.
 fn uniform_layout(
@@ -103,16 +119,7 @@ fn uniform_layout(
 ) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
     let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some(label),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: wgpu::BufferSize::new(size),
-            },
-            count: None,
-        }],
+        entries: &[uniform_entry(size)],
     });
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(label),
@@ -157,6 +164,118 @@ fn screen_pipeline(
         }),
         multiview_mask: None,
         cache: None,
+    })
+}
+
+/// A 2-D texture of one mip level and one sample.
+pub(crate) fn texture_2d(
+    device: &wgpu::Device,
+    label: &str,
+    [width, height]: [u32; 2],
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
+/// Writes the whole of `texture` from `bytes`, rows of `bytes_per_row` packed tight.
+pub(crate) fn upload_2d(
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    bytes: &[u8],
+    bytes_per_row: u32,
+) {
+    let size = texture.size();
+    queue.write_texture(
+        texture.as_image_copy(),
+        bytes,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(bytes_per_row),
+            rows_per_image: Some(size.height),
+        },
+        size,
+    );
+}
+
+/// A render pass into `target` alone, cleared to `clear` first (kept where `None`).
+pub(crate) fn target_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    target: &wgpu::TextureView,
+    clear: Option<wgpu::Color>,
+) -> wgpu::RenderPass<'e> {
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: clear.map_or(wgpu::LoadOp::Load, wgpu::LoadOp::Clear),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
+}
+
+/// A bind group layout of a uniform block of `size` bytes (both stages) and an unfiltered 2-D
+/// float texture seen by `texture_stage`.
+pub(crate) fn uniform_texture_layout(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    texture_stage: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &[
+            uniform_entry(size),
+            wgpu::BindGroupLayoutEntry {
+                visibility: texture_stage,
+                ..texture_entry(1)
+            },
+        ],
+    })
+}
+
+/// The bind group of [`uniform_texture_layout`]: `uniform` and `texture`.
+pub(crate) fn uniform_texture_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    uniform: &wgpu::Buffer,
+    texture: &wgpu::TextureView,
+) -> wgpu::BindGroup {
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniform.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::TextureView(texture),
+            },
+        ],
     })
 }
 
@@ -355,6 +474,7 @@ pub struct Renderer {
     pub curves: CurvePipeline,
     pub schematic: SchematicPipeline,
     pub map: MapPipeline,
+    pub signal: SignalPipeline,
     format: wgpu::TextureFormat,
 }
 
@@ -365,6 +485,7 @@ impl Renderer {
         let curves = CurvePipeline::new(device, format);
         let schematic = SchematicPipeline::new(device, format);
         let map = MapPipeline::new(device, format);
+        let signal = SignalPipeline::new(device, format);
         if let Some(err) = pollster::block_on(scope.pop()) {
             return Err(RenderError::Gpu(err.to_string()));
         }
@@ -372,6 +493,7 @@ impl Renderer {
             curves,
             schematic,
             map,
+            signal,
             format,
         })
     }
@@ -388,6 +510,7 @@ pub enum ViewContent {
     Loop(LoopView),
     Schematic(SchematicState),
     Map(MapPlot),
+    Signal(SignalPlot),
 }
 
 /// One view of a frame: content and where it goes in the target.
@@ -410,6 +533,7 @@ enum ViewPainter {
     Curves(CurvesView),
     Schematic(SchematicView),
     Map(Box<MapView>),
+    Signal(Box<SignalView>),
 }
 
 /// Draws a [`Frame`] into any texture view of the renderer's format; keeps per-view buffers.
@@ -457,6 +581,7 @@ impl FrameRenderer {
                     ViewContent::Plot(_) | ViewContent::Loop(_)
                 ) | (Some(ViewPainter::Schematic(_)), ViewContent::Schematic(_))
                     | (Some(ViewPainter::Map(_)), ViewContent::Map(_))
+                    | (Some(ViewPainter::Signal(_)), ViewContent::Signal(_))
             );
             if !reuse {
                 let p = match view.content {
@@ -468,6 +593,9 @@ impl FrameRenderer {
                     }
                     ViewContent::Map(_) => {
                         ViewPainter::Map(Box::new(MapView::new(device, &r.curves)))
+                    }
+                    ViewContent::Signal(_) => {
+                        ViewPainter::Signal(Box::new(SignalView::new(device, &r.curves)))
                     }
                 };
                 if i < self.painters.len() {
@@ -489,28 +617,17 @@ impl FrameRenderer {
                 (ViewPainter::Map(p), ViewContent::Map(m)) => {
                     p.prepare(device, queue, (&r.map, &r.curves), m, viewport)?
                 }
+                (ViewPainter::Signal(p), ViewContent::Signal(s)) => {
+                    p.prepare(device, queue, encoder, (&r.signal, &r.curves), s, viewport)?
+                }
                 // Painters were matched to content kinds just above.
                 _ => return Err(RenderError::Gpu("view painter mismatch".into())),
             }
         }
 
         let srgb = self.renderer.format.is_srgb();
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("frame"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(frame.background.to_clear_color(srgb)),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let clear = frame.background.to_clear_color(srgb);
+        let mut pass = target_pass(encoder, "frame", target, Some(clear));
         for (view, painter) in frame.views.iter().zip(&self.painters) {
             let rc = view.rect;
             pass.set_viewport(
@@ -527,6 +644,9 @@ impl FrameRenderer {
                 ViewPainter::Schematic(p) => p.paint(&self.renderer.schematic, &mut pass),
                 ViewPainter::Map(p) => {
                     p.paint((&self.renderer.map, &self.renderer.curves), &mut pass)
+                }
+                ViewPainter::Signal(p) => {
+                    p.paint((&self.renderer.signal, &self.renderer.curves), &mut pass)
                 }
             }
         }

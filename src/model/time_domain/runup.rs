@@ -408,13 +408,37 @@ fn half_peak_to_peak(samples: &[AngleSample], var: usize) -> f64 {
     0.5 * (hi - lo)
 }
 
+/// One sample of the time signal at constant crank angle (`samples_per_rev` a revolution),
+/// along the ramp.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceSample {
+    /// Time since the ramp started [s].
+    pub time: f64,
+    pub rpm: f64,
+    /// The twists φ1 and φ2 over φst (with a mean torque, their drift included).
+    pub phi1: f64,
+    pub phi2: f64,
+}
+
 /// Runs `spec` on `params`, handing each order-tracked row to `sink` as it comes (a `Break`
 /// ends the run there); `cancel` stops it.
 pub fn run_up(
     params: &DamperParams,
     spec: &RunUpSpec,
     cancel: &AtomicBool,
+    sink: impl FnMut(&Tracked) -> ControlFlow<()>,
+) -> Result<RunUpSummary, ModelError> {
+    run_up_traced(params, spec, cancel, sink, |_| {})
+}
+
+/// As [`run_up`], also handing `trace` every sample of the ramp's time signal (the settling
+/// before a settled start is not traced).
+pub fn run_up_traced(
+    params: &DamperParams,
+    spec: &RunUpSpec,
+    cancel: &AtomicBool,
     mut sink: impl FnMut(&Tracked) -> ControlFlow<()>,
+    mut trace: impl FnMut(&TraceSample),
 ) -> Result<RunUpSummary, ModelError> {
     spec.validate()?;
     let d = params.derived()?;
@@ -529,6 +553,14 @@ pub fn run_up(
                 break;
             }
             let y = s.at(if s.h > 0.0 { (ts - s.t0) / s.h } else { 1.0 });
+            if ramping {
+                trace(&TraceSample {
+                    time: (ts - ramp_tau0) / omega0,
+                    rpm: 60.0 * omega0 * p.alpha_rate(ts) / (2.0 * PI),
+                    phi1: y[0],
+                    phi2: y[2],
+                });
+            }
             buf.push_back(AngleSample {
                 alpha: next_sample as f64 * dalpha,
                 alpha_rate: p.alpha_rate(ts),
