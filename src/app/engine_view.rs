@@ -123,7 +123,8 @@ pub fn campbell_plot(
     CampbellPlot { plot, ends }
 }
 
-/// Each order's crossing as a short line: speed, frequency, and whether it falls in `running`.
+/// Each order's crossing as a short line: speed, frequency, the response there (the a1 peak)
+/// and whether it falls in `running`.
 pub fn crossing_lines(
     orders: &[(f64, Result<Crossing, String>)],
     running: Option<(f64, f64)>,
@@ -132,10 +133,11 @@ pub fn crossing_lines(
         .iter()
         .map(|(order, c)| match c {
             Ok(c) => format!(
-                "order {}: {:.0} rpm, {:.1} Hz{}",
+                "order {}: {:.0} rpm, {:.1} Hz, a1 {}{}",
                 short(*order),
                 c.rpm,
                 c.hz,
+                sig(c.a1, 3),
                 match running {
                     Some((a, b)) if (a..=b).contains(&c.rpm) => " (running)",
                     Some(_) => " (outside the running range)",

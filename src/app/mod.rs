@@ -81,6 +81,16 @@
 //!   the reason instead of a map. The sweet spot of one key, over its axis's range (else its
 //!   slider's): a green mark under its slider (tooltip: the value, other local optima, a range
 //!   end that cut it short) and the objective plotted against that key.
+//! - Engine (the third tab): the design as a torsional-vibration report shows it, under the
+//!   illustrative four-cylinder's orders (`engine_view`). Above, the last run-up's time signal
+//!   (φ1/φst against time, every sample reduced to its min and max a pixel column on the GPU,
+//!   ± the order-tracked a1 over it, the speed over the time axis; Run up there or in the
+//!   panel); hover reads the column's range and the tracked row. Below, the Campbell diagram
+//!   (each order's line, the resonance band the orders' torques move it through, each crossing
+//!   with its speed, frequency and a1, the plot's speeds as the running range) and the order
+//!   map (the steady state under all orders at once: speed across, each order's a1 in colour;
+//!   the engine-orders solve, made whether or not the overlay is on). Both are solved on
+//!   workers when the tab is open and the design has moved on.
 //! - "show the first harmonic too" (Model section, with multi-harmonic balance): the paper's
 //!   first harmonic of the same inputs, solved in the frame, drawn faded behind the accurate
 //!   curves with "first harmonic" labels and a legend row "(the paper's approximation, faded)";

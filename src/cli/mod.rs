@@ -63,8 +63,8 @@
 //! damper-explorer simulate --gamma G|MIN:MAX:N [same parameter flags as sweep] [--log-gamma]
 //!                          [--periods-max N] [--max-steps N] [--format json|csv] [--trace FILE.csv]
 //!                          [--out FILE]
-//! damper-explorer render --out FILE [--format png|svg] [--width W --height H] [--plot-only]
-//!                        [--preset NAME] [--gamma G] [--set KEY=VALUE]... [--coupling …]
+//! damper-explorer render --out FILE [--format png|svg] [--width W --height H]
+//!                        [--plot-only | --view runup|campbell|orders] [--preset NAME] [--gamma G] [--set KEY=VALUE]... [--coupling …]
 //!                        [--backbone …] [--solver …] [--harmonics H | --mhb-tol TOL] [--light]
 //! damper-explorer render --out FILE --state LINK [--format png|svg] [--width W --height H]
 //!                        [--plot-only] [--light]
@@ -174,6 +174,10 @@
 //!   c=2)"` draws what `render --preset fig3 --set c=2` draws. A state whose solve is expected to
 //!   take more than 5 s says so on stderr before it starts ("render: solving 12 curve(s) of 20000
 //!   points first, of the order of 120 s"; that one took 188 s with the cap and a mean torque).
+//!   `--view runup|campbell|orders` draws one pane of the explorer's Engine tab alone (PNG):
+//!   the time signal of a run-up through the plot's speeds at the explorer's default rate (the
+//!   range in 20 s), the Campbell diagram, or the order map, of the first curve's design under
+//!   the illustrative four-cylinder's orders (`assets/engine-4cyl.toml`).
 //! - `link` prints the link of the state the flags give (the same flags as `render`, `--gamma`
 //!   the selected γ), for scripts and slides. `render` and `link` take the solver flags too, so a
 //!   multi-harmonic picture or link is one command.
@@ -190,9 +194,13 @@
 //! then picks the order the rows' a1, a2 report (the file's first by default), and M0 becomes
 //! its torque; `--alone` also runs that order alone and adds to the summary `"alone": {"peak":
 //! {"a1", "rpm", "time_s"}, "peak_over_alone", "why"}` (the single-order answer a linear
-//! analysis would add up, against the order's peak with the others driving too). `--start settled` (the default) holds the first speed until the tracked amplitudes settle;
+//! analysis would add up, against the order's peak with the others driving too).
+//! `--start settled` (the default) holds the first speed until the tracked amplitudes settle;
 //! `rest` starts from rest as the ramp begins. At most 10⁶ revolutions; `--max-steps` as
-//! `simulate`; progress on stderr as `map`'s.
+//! `simulate`; progress on stderr as `map`'s. `--trace FILE.csv` also writes the time signal
+//! the rows were tracked from, written atomically as the run goes: every sample at constant
+//! crank angle along the ramp, `time_s,rpm,phi1_over_phist,phi2_over_phist` (at most 10⁷
+//! samples, revolutions × `--samples-per-rev`, refused before any work beyond that).
 //!
 //! - JSON: `{"params": {…}, "run": {"from_rpm", "to_rpm", "rate_rpm_per_s", "order", "start",
 //!   "window_revolutions", "samples_per_revolution", "rows_per_revolution", "engine": null or

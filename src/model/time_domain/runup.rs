@@ -17,7 +17,8 @@
 //! motion's other orders (its harmonics, multiples of N) and the drift leak nothing into it;
 //! along a ramp the window averages the amplitude over its revolutions, so by default it holds
 //! as many as keep the speed within 2 % over it at the lowest speed, 1 to 8 ([`window_for`]).
-//! Each row also gives half the peak-to-peak twist over the window's last revolution.
+//! Each row also gives half the peak-to-peak twist over the window's last revolution;
+//! [`run_up_traced`] also hands over every sample of the time signal itself.
 //!
 //! Bounded as the steady simulation is: a step budget for the whole run (`max_steps`), and at
 //! most [`MAX_REVOLUTIONS`] revolutions, checked before any work.
