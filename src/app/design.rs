@@ -16,6 +16,7 @@ use std::sync::{Arc, Condvar, Mutex};
 use std::time::Instant;
 
 use super::state::ui_scale;
+use super::task::Repaint;
 use crate::format::{si, sig};
 use crate::model::limits::{Limit, Limits};
 use crate::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
@@ -340,8 +341,6 @@ impl Workers {
         })
     }
 }
-
-type Repaint = Arc<dyn Fn() + Send + Sync>;
 
 /// What a map's worker leaves for the UI.
 #[derive(Default)]

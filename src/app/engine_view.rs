@@ -13,10 +13,11 @@
 //! --format png`, `runup --format png`, `render --view`).
 
 use egui::{Align2, FontId, Pos2, Rect, RichText, Ui, Vec2};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use super::Explorer;
 use super::status::Status;
+use super::task::{Poll, Task, repaint_of};
 use super::views::{self, color32};
 use crate::format::{short, sig};
 use crate::model::DamperParams;
@@ -51,12 +52,14 @@ const RESONANCE: Rgba = Rgba::new(0.93, 0.55, 0.1, 0.35);
 const RUNNING: Rgba = Rgba::new(0.5, 0.5, 0.5, 0.18);
 const CROSSING: Rgba = Rgba::new(0.85, 0.1, 0.1, 1.0);
 
+/// Where an order's line ends: the order, the speed and frequency there, its colour, and
+/// whether it ends on the plot's top edge (else its right edge).
+pub type CampbellEnd = (f64, f64, f64, Rgba, bool);
+
 /// A Campbell diagram's plot and where each order's line ends (for its name).
 pub struct CampbellPlot {
     pub plot: Plot,
-    /// Each order, the speed and frequency its line ends at, its colour, and whether it ends
-    /// on the plot's top edge (else its right edge).
-    pub ends: Vec<(f64, f64, f64, Rgba, bool)>,
+    pub ends: Vec<CampbellEnd>,
 }
 
 /// The Campbell diagram over speeds `speed` [rpm] in `area`: each order's line f = N n / 60, the
@@ -257,26 +260,30 @@ pub fn solve_campbell(key: CampbellKey) -> Result<CampbellShown, String> {
     })
 }
 
-type Outcome = Option<Result<CampbellShown, String>>;
-
 /// The Engine view's own state: its Campbell diagram's job and result, and the pictures last
 /// built (rebuilt only when what they show changes).
 #[derive(Default)]
 pub struct EnginePanel {
-    job: Option<(CampbellKey, Arc<Mutex<Outcome>>)>,
+    job: Option<(CampbellKey, Task<Result<CampbellShown, String>>)>,
     campbell: Option<CampbellShown>,
     /// Why the last Campbell diagram failed, for its design.
     failed: Option<(CampbellKey, String)>,
     /// Draws only this pane, filling the view (`render --view`).
     pub only: Option<Pane>,
     signal: Option<(u64, Arc<SignalPlot>)>,
-    map: Option<(u64, Arc<MapPlot>)>,
+    /// The Campbell plot and where its orders' lines end.
+    campbell_plot: Option<(u64, Arc<Plot>, Vec<CampbellEnd>)>,
+    /// The order map, or `None` where the solve has no speeds to map.
+    map: Option<(u64, Option<Arc<MapPlot>>)>,
+    /// Counts the changes of `campbell`: the Campbell plot is rebuilt when it moves.
+    generation: u64,
 }
 
 impl EnginePanel {
     /// Shows `shown` from now on.
     pub fn adopt(&mut self, shown: Option<CampbellShown>) {
         self.campbell = shown;
+        self.generation += 1;
     }
 }
 
@@ -338,17 +345,21 @@ impl Explorer {
     /// Adopts a finished Campbell diagram and starts the next where the design moved on (not
     /// while a slider is dragged); offscreen, solves it in the frame.
     pub(super) fn poll_engine(&mut self, ctx: &egui::Context) {
-        if let Some((key, slot)) = &self.engine.job {
-            let done = slot.lock().ok().and_then(|mut r| r.take());
+        if let Some((key, task)) = &mut self.engine.job {
+            let done = match task.poll() {
+                Poll::Running => return,
+                Poll::Done(r) => r,
+                Poll::Lost => Err("the solve stopped without a result".into()),
+            };
+            let key = *key;
+            self.engine.job = None;
             match done {
-                None => return,
-                Some(Ok(shown)) => self.engine.campbell = Some(shown),
-                Some(Err(e)) => {
+                Ok(shown) => self.engine.adopt(Some(shown)),
+                Err(e) => {
                     self.status = Some(Status::Error(format!("Campbell diagram: {e}")));
-                    self.engine.failed = Some((*key, e));
+                    self.engine.failed = Some((key, e));
                 }
             }
-            self.engine.job = None;
         }
         if self.design.tab != super::design::CentralTab::Engine || self.dragging {
             return;
@@ -363,21 +374,17 @@ impl Explorer {
         }
         if self.synchronous {
             match solve_campbell(key) {
-                Ok(shown) => self.engine.campbell = Some(shown),
+                Ok(shown) => self.engine.adopt(Some(shown)),
                 Err(e) => self.engine.failed = Some((key, e)),
             }
             return;
         }
-        let slot = Arc::new(Mutex::new(None));
-        let (s, ctx) = (slot.clone(), ctx.clone());
-        std::thread::spawn(move || {
-            let r = solve_campbell(key);
-            if let Ok(mut out) = s.lock() {
-                *out = Some(r);
-            }
-            ctx.request_repaint();
-        });
-        self.engine.job = Some((key, slot));
+        match Task::spawn("Campbell diagram", repaint_of(ctx), move |_| {
+            solve_campbell(key)
+        }) {
+            Ok(task) => self.engine.job = Some((key, task)),
+            Err(e) => self.status = Some(Status::Error(format!("Campbell diagram: {e}"))),
+        }
     }
 
     /// The last finished Campbell diagram, where it is of the current design.
@@ -440,20 +447,23 @@ impl Explorer {
 
     fn runup_pane(&mut self, ui: &mut Ui, size: Vec2) {
         let top = ui.cursor().top();
-        let shown = self.runup_shown().cloned();
+        // what the header says, from the run shown (borrowed, not copied: it holds every sample)
+        let header = self.runup_shown().map(|s| {
+            let spec = &s.key.spec;
+            format!(
+                "{} at {} rpm/s, order {} · {} samples (simulation), min and max a pixel column \
+                 · ± the order-tracked a1",
+                s.what(),
+                sig(spec.rate, 3),
+                short(spec.order),
+                s.signal.len()
+            )
+        });
+        let drawable = self.runup_shown().is_some_and(|s| !s.signal.is_empty());
         ui.horizontal(|ui| {
             ui.label(RichText::new("Run-up: the time signal").strong());
-            match &shown {
-                Some(s) => {
-                    let spec = &s.key.spec;
-                    let text = format!(
-                        "{} at {} rpm/s, order {} · {} samples (simulation), min and max a pixel \
-                         column · ± the order-tracked a1",
-                        s.what(),
-                        sig(spec.rate, 3),
-                        short(spec.order),
-                        s.signal.len()
-                    );
+            match header {
+                Some(text) => {
                     ui.add(egui::Label::new(RichText::new(text).weak()).truncate());
                 }
                 None if self.runup_busy() => {
@@ -466,18 +476,18 @@ impl Explorer {
                         .on_hover_text("simulate the run-up the panel's Run-up sets, on a worker")
                         .clicked()
                     {
-                        self.start_runup(ui.ctx().clone());
+                        self.start_runup(ui.ctx());
                     }
                 }
             }
         });
         let used = ui.cursor().top() - top;
         let size = Vec2::new(size.x, (size.y - used).max(60.0));
-        let Some(shown) = shown.filter(|s| !s.signal.is_empty()) else {
+        if !drawable {
             let note = "no run-up yet: Run up (here, or the panel's Run-up) simulates the design \
                         through the plot's speeds";
             return Self::pane_note(ui, size, note);
-        };
+        }
         let (rect, resp) = views::allocate_plot(ui, size);
         let px = views::area_px(ui, rect);
         let dark = self.state.dark;
@@ -487,13 +497,14 @@ impl Explorer {
             px[1].to_bits(),
             dark,
         ));
-        let plot = match &self.engine.signal {
-            Some((k, p)) if *k == key => p.clone(),
-            _ => {
-                let p = Arc::new(signal_plot(&shown, px, dark));
-                self.engine.signal = Some((key, p.clone()));
-                p
-            }
+        if self.engine.signal.as_ref().is_none_or(|(k, _)| *k != key)
+            && let Some(shown) = self.runup_shown()
+        {
+            let p = Arc::new(signal_plot(shown, px, dark));
+            self.engine.signal = Some((key, p));
+        }
+        let (Some((_, plot)), Some(shown)) = (&self.engine.signal, self.runup_shown()) else {
+            return;
         };
         let t = plot.plot.transform;
         super::gpu::paint(
@@ -553,7 +564,6 @@ impl Explorer {
             .plot_speeds()
             .ok()
             .map(|(_, lo, hi)| (lo.min(hi), lo.max(hi)));
-        let shown = self.campbell_shown().cloned();
         ui.label(RichText::new("Campbell diagram").strong())
             .on_hover_text(
                 "each order's excitation frequency against engine speed, the damper's resonance \
@@ -561,53 +571,59 @@ impl Explorer {
                  moves through), each crossing marked, the plot's speeds shaded as the running \
                  range",
             );
-        if let Some(c) = &shown {
-            ui.add(
-                egui::Label::new(
-                    RichText::new(crossing_lines(&c.orders, speeds).join(" · "))
-                        .weak()
-                        .small(),
-                )
-                .wrap(),
-            );
+        if let Some(c) = self.campbell_shown() {
+            let lines = crossing_lines(&c.orders, speeds).join(" · ");
+            ui.add(egui::Label::new(RichText::new(lines).weak().small()).wrap());
         }
         let used = ui.cursor().top() - top;
         let size = Vec2::new(size.x, (size.y - used).max(60.0));
-        let Some(c) = shown else {
+        if self.campbell_shown().is_none() {
             let note = match (&self.engine.failed, self.campbell_key()) {
                 (Some((k, e)), Ok(now)) if *k == now => format!("no Campbell diagram: {e}"),
                 _ => "solving each order's resonance…".into(),
             };
             return Self::pane_note(ui, size, &note);
-        };
+        }
         let (rect, resp) = views::allocate_plot(ui, size);
         let px = views::area_px(ui, rect);
-        let area = PlotArea::new(0.0, 0.0, px[0], px[1]);
-        let last = c
-            .orders
-            .iter()
-            .filter_map(|(_, c)| c.as_ref().ok().map(|c| c.rpm))
-            .chain(speeds.map(|s| s.1))
-            .fold(0.0, f64::max);
-        let speed = (0.0, if last > 0.0 { 1.15 * last } else { 6000.0 });
-        let cp = campbell_plot(&c.orders, speed, speeds, area);
-        let t = cp.plot.transform;
         let key = key_of((
-            format!("{:?}", c.orders),
-            format!("{speeds:?}"),
+            self.engine.generation,
+            speeds.map(|(a, b)| (a.to_bits(), b.to_bits())),
             px[0].to_bits(),
             px[1].to_bits(),
         ));
+        if self
+            .engine
+            .campbell_plot
+            .as_ref()
+            .is_none_or(|(k, ..)| *k != key)
+            && let Some(c) = self.campbell_shown()
+        {
+            let last = c
+                .orders
+                .iter()
+                .filter_map(|(_, c)| c.as_ref().ok().map(|c| c.rpm))
+                .chain(speeds.map(|s| s.1))
+                .fold(0.0, f64::max);
+            let speed = (0.0, if last > 0.0 { 1.15 * last } else { 6000.0 });
+            let area = PlotArea::new(0.0, 0.0, px[0], px[1]);
+            let cp = campbell_plot(&c.orders, speed, speeds, area);
+            self.engine.campbell_plot = Some((key, Arc::new(cp.plot), cp.ends));
+        }
+        let Some((_, plot, ends)) = &self.engine.campbell_plot else {
+            return;
+        };
+        let t = plot.transform;
         views::paint_plot(
             ui,
             ui.scope_id().with("campbell"),
             rect,
-            Arc::new(cp.plot),
+            plot.clone(),
             Some(key),
         );
         views::axes(ui, rect, &t, "engine speed [rpm]", "f [Hz]");
         let ppp = f64::from(ui.ctx().pixels_per_point());
-        for &(order, n, f, colour, at_top) in &cp.ends {
+        for &(order, n, f, colour, at_top) in ends {
             let Some([x, y]) = t.to_pixel([n, f]) else {
                 continue;
             };
@@ -620,21 +636,16 @@ impl Explorer {
             } else {
                 Align2::RIGHT_BOTTOM
             };
-            ui.painter().text(
-                at,
-                align,
-                format!("{}×", short(order)),
-                FontId::proportional(12.0),
-                color32(colour),
-            );
+            let font = FontId::proportional(12.0);
+            let name = format!("{}×", short(order));
+            ui.painter().text(at, align, name, font, color32(colour));
         }
         if let Some(pos) = resp.hover_pos().filter(|p| rect.contains(*p)) {
             let fx = f64::from((pos.x - rect.left()) / rect.width().max(1.0));
             let n = t.x.min + fx * (t.x.max - t.x.min);
-            let parts: Vec<String> = c
-                .orders
+            let parts: Vec<String> = ends
                 .iter()
-                .map(|(order, _)| format!("{}× {:.1} Hz", short(*order), order * n / 60.0))
+                .map(|(order, ..)| format!("{}× {:.1} Hz", short(*order), order * n / 60.0))
                 .collect();
             resp.on_hover_text_at_pointer(format!("{n:.0} rpm: {}", parts.join(", ")));
         }
@@ -648,17 +659,9 @@ impl Explorer {
         );
         let used = ui.cursor().top() - top;
         let size = Vec2::new(size.x, (size.y - used).max(60.0));
-        let Some(o) = self.orders_solved().cloned() else {
+        if self.orders_solved().is_none() {
             return Self::pane_note(ui, size, "solving the steady state under every order…");
-        };
-        let rows: Vec<(f64, Vec<f64>)> = o
-            .speeds
-            .iter()
-            .filter_map(|s| {
-                let st = s.state.as_ref()?;
-                Some((s.rpm, st.orders.iter().map(|x| x.a1).collect()))
-            })
-            .collect();
+        }
         let (outer, resp) = ui.allocate_exact_size(size, egui::Sense::hover());
         // the orders' names left, the colour bar and its ticks right, the speeds below
         let map_rect = Rect::from_min_max(
@@ -681,23 +684,23 @@ impl Explorer {
             )
         };
         let key = key_of((
-            o.speeds.len(),
-            format!("{:?}", o.key),
+            self.orders.generation(),
             outer.width().to_bits(),
             outer.height().to_bits(),
-            self.state.dark,
+            ppp.to_bits(),
         ));
-        let plot = match &self.engine.map {
-            Some((k, p)) if *k == key => Some(p.clone()),
-            _ => order_map_plot(&rows, o.orders.len(), in_px(map_rect)).map(|mut m| {
-                m.colorbar = Some(in_px(bar_rect));
-                m.frame = None;
-                let p = Arc::new(m);
-                self.engine.map = Some((key, p.clone()));
-                p
-            }),
-        };
-        let Some(plot) = plot else {
+        if self.engine.map.as_ref().is_none_or(|(k, _)| *k != key)
+            && let Some(o) = self.orders_solved()
+        {
+            let map =
+                order_map_plot(&order_rows(o), o.orders.len(), in_px(map_rect)).map(|mut m| {
+                    m.colorbar = Some(in_px(bar_rect));
+                    m.frame = None;
+                    Arc::new(m)
+                });
+            self.engine.map = Some((key, map));
+        }
+        let (Some((_, Some(plot))), Some(o)) = (&self.engine.map, self.orders_solved()) else {
             return Self::pane_note(ui, size, "the steady state has no speeds to map");
         };
         super::design_gpu::paint_map(
@@ -711,45 +714,27 @@ impl Explorer {
         let ink = ui.visuals().text_color();
         let weak = ui.visuals().weak_text_color();
         let small = FontId::proportional(11.0);
-        painter.rect_stroke(
-            map_rect,
-            0.0,
-            egui::Stroke::new(1.0, weak),
-            egui::StrokeKind::Outside,
-        );
-        let p =
-            |x: f64, y: f64| Pos2::new(outer.left() + x as f32 / ppp, outer.top() + y as f32 / ppp);
+        let stroke = egui::Stroke::new(1.0, weak);
+        painter.rect_stroke(map_rect, 0.0, stroke, egui::StrokeKind::Outside);
+        let x_at = |x: f64| outer.left() + x as f32 / ppp;
+        let y_at = |y: f64| outer.top() + y as f32 / ppp;
         for (tick, x) in plot.x_ticks() {
             if tick.major && !tick.label.is_empty() {
-                painter.text(
-                    p(x, 0.0) + Vec2::new(0.0, map_rect.bottom() - outer.top() + 4.0),
-                    Align2::CENTER_TOP,
-                    &tick.label,
-                    small.clone(),
-                    ink,
-                );
+                let at = Pos2::new(x_at(x), map_rect.bottom() + 4.0);
+                painter.text(at, Align2::CENTER_TOP, &tick.label, small.clone(), ink);
             }
         }
         for (j, order) in o.orders.iter().enumerate() {
             if let Some(y) = plot.transform.y_to_pixel(order_band_middle(j)) {
-                painter.text(
-                    Pos2::new(map_rect.left() - 6.0, p(0.0, y).y),
-                    Align2::RIGHT_CENTER,
-                    format!("order {}", short(*order)),
-                    small.clone(),
-                    ink,
-                );
+                let at = Pos2::new(map_rect.left() - 6.0, y_at(y));
+                let name = format!("order {}", short(*order));
+                painter.text(at, Align2::RIGHT_CENTER, name, small.clone(), ink);
             }
         }
         for (tick, y) in plot.bar_ticks() {
             if tick.major && !tick.label.is_empty() {
-                painter.text(
-                    Pos2::new(bar_rect.right() + 4.0, p(0.0, y).y),
-                    Align2::LEFT_CENTER,
-                    &tick.label,
-                    small.clone(),
-                    ink,
-                );
+                let at = Pos2::new(bar_rect.right() + 4.0, y_at(y));
+                painter.text(at, Align2::LEFT_CENTER, &tick.label, small.clone(), ink);
             }
         }
         painter.text(
@@ -763,23 +748,36 @@ impl Explorer {
             let fx = f64::from((pos.x - map_rect.left()) / map_rect.width().max(1.0));
             let t = &plot.transform;
             let n = t.x.min + fx * (t.x.max - t.x.min);
-            let row = rows
+            let speed = o
+                .speeds
                 .iter()
-                .min_by(|a, b| (a.0 - n).abs().total_cmp(&(b.0 - n).abs()));
-            if let Some((rpm, a1)) = row {
-                let parts: Vec<String> = o
-                    .orders
-                    .iter()
-                    .zip(a1)
-                    .map(|(k, v)| format!("{}× a1 = {}", short(*k), sig(*v, 4)))
-                    .collect();
+                .filter(|s| s.state.is_some())
+                .min_by(|a, b| (a.rpm - n).abs().total_cmp(&(b.rpm - n).abs()));
+            if let Some(st) = speed.and_then(|s| s.state.as_ref().map(|st| (s.rpm, st))) {
+                let parts: Vec<String> =
+                    st.1.orders
+                        .iter()
+                        .map(|x| format!("{}× a1 = {}", short(x.order), sig(x.a1, 4)))
+                        .collect();
                 resp.on_hover_text_at_pointer(format!(
-                    "{rpm:.0} rpm (multi-harmonic balance, all orders at once): {}",
+                    "{:.0} rpm (multi-harmonic balance, all orders at once): {}",
+                    st.0,
                     parts.join(", ")
                 ));
             }
         }
     }
+}
+
+/// Each speed with a steady state, and each order's a1 there.
+fn order_rows(o: &super::orders::OrdersShown) -> Vec<(f64, Vec<f64>)> {
+    o.speeds
+        .iter()
+        .filter_map(|s| {
+            let st = s.state.as_ref()?;
+            Some((s.rpm, st.orders.iter().map(|x| x.a1).collect()))
+        })
+        .collect()
 }
 
 /// The tracked row nearest time `t`.

@@ -2,17 +2,17 @@
 //! software rasteriser, and the window must not freeze meanwhile.
 
 use std::path::PathBuf;
-use std::sync::mpsc::{Receiver, TryRecvError};
 
 use super::Explorer;
 use super::error::AppError;
 use super::headless::{self, Picture};
 use super::status::Status;
+use super::task::{Poll, Task, repaint_of};
 
 /// An export in progress: where it writes, and the thread's answer once it ends.
 pub(super) struct Export {
     path: PathBuf,
-    done: Receiver<Result<(), String>>,
+    task: Task<Result<(), String>>,
 }
 
 impl Explorer {
@@ -26,7 +26,6 @@ impl Explorer {
         if let Some(e) = &self.export {
             return Err(AppError::ExportBusy(e.path.clone()));
         }
-        let (tx, rx) = std::sync::mpsc::channel();
         let state = self.state.clone();
         let scene = headless::Scene {
             pinned: self.pinned.clone(),
@@ -37,43 +36,28 @@ impl Explorer {
         };
         let [width, height] = self.png_size;
         let out = path.clone();
-        std::thread::Builder::new()
-            .name("png export".into())
-            .spawn(move || {
-                // wakes the window when the thread ends, also by a panic (the result is then
-                // missing, and the window says so)
-                struct Wake(egui::Context);
-                impl Drop for Wake {
-                    fn drop(&mut self) {
-                        self.0.request_repaint();
-                    }
-                }
-                let _wake = Wake(ctx);
-                // dropped before `_wake`, so the window wakes to a result or a closed channel
-                let tx = tx;
-                // the receiver may be gone (the explorer closed): nothing to tell then
-                let _ = tx.send(headless::render_png_with(
-                    &state, scene, width, height, picture, &out,
-                ));
-            })
-            .map_err(|e| AppError::Worker(format!("cannot start the PNG export: {e}")))?;
+        // a panic on the thread ends the task without a result, which the window then says
+        let task = Task::spawn("PNG export", repaint_of(&ctx), move |_| {
+            headless::render_png_with(&state, scene, width, height, picture, &out)
+        })
+        .map_err(AppError::Worker)?;
         let m = format!("writing {} …", path.display());
-        self.export = Some(Export { path, done: rx });
+        self.export = Some(Export { path, task });
         Ok(m)
     }
 
     /// Reports a finished export on the status line.
     pub(super) fn poll_export(&mut self) {
-        let Some(e) = &self.export else {
+        let Some(e) = &mut self.export else {
             return;
         };
-        let r = match e.done.try_recv() {
-            Err(TryRecvError::Empty) => return,
-            Ok(r) => r.map_err(|reason| AppError::Write {
+        let r = match e.task.poll() {
+            Poll::Running => return,
+            Poll::Done(r) => r.map_err(|reason| AppError::Write {
                 path: e.path.clone(),
                 reason,
             }),
-            Err(TryRecvError::Disconnected) => Err(AppError::Write {
+            Poll::Lost => Err(AppError::Write {
                 path: e.path.clone(),
                 reason: "the export stopped without a result".into(),
             }),

@@ -249,6 +249,7 @@ mod solve;
 pub mod state;
 pub mod status;
 pub mod sweet_spot;
+pub mod task;
 pub mod tolerance;
 pub mod toolbar;
 mod torture;

@@ -6,10 +6,9 @@
 //! order), the others in the file's proportions. It follows the design: once the design, the
 //! range or the order changes, the overlay is solved again on a worker (one at a time).
 
-use std::sync::{Arc, Mutex};
-
 use super::Explorer;
 use super::status::Status;
+use super::task::{Poll, Task, repaint_of};
 use crate::format::{short, sig};
 use crate::model::DamperParams;
 use crate::model::engine::{EngineFile, Orders};
@@ -44,7 +43,7 @@ pub struct OrdersShown {
 #[derive(Default)]
 pub struct OrdersPanel {
     pub on: bool,
-    job: Option<Job>,
+    job: Option<Task<Result<OrdersShown, String>>>,
     shown: Option<OrdersShown>,
     /// The design whose solve failed (not tried again until the design moves on).
     failed: Option<OrdersKey>,
@@ -69,12 +68,6 @@ impl OrdersPanel {
     }
 }
 
-type Outcome = Option<Result<OrdersShown, String>>;
-
-struct Job {
-    result: Arc<Mutex<Outcome>>,
-}
-
 /// The engine file's title and orders, M0 its first order's torque.
 pub(super) fn engine() -> Result<(String, Orders), String> {
     let file = EngineFile::parse(ENGINE).map_err(|e| e.to_string())?;
@@ -95,21 +88,6 @@ pub fn solve(key: OrdersKey) -> Result<OrdersShown, String> {
         orders: orders.as_slice().iter().map(|o| o.order).collect(),
         speeds,
     })
-}
-
-impl Job {
-    fn start(key: OrdersKey, repaint: impl Fn() + Send + 'static) -> Job {
-        let result = Arc::new(Mutex::new(None));
-        let r = result.clone();
-        std::thread::spawn(move || {
-            let solved = solve(key);
-            if let Ok(mut slot) = r.lock() {
-                *slot = Some(solved);
-            }
-            repaint();
-        });
-        Job { result }
-    }
 }
 
 impl OrdersShown {
@@ -188,9 +166,11 @@ impl Explorer {
             }
             return;
         }
-        if let Some(job) = &self.orders.job {
-            let Some(result) = job.result.lock().ok().and_then(|mut r| r.take()) else {
-                return;
+        if let Some(job) = &mut self.orders.job {
+            let result = match job.poll() {
+                Poll::Running => return,
+                Poll::Done(r) => r,
+                Poll::Lost => Err("the solve stopped without a result".into()),
             };
             self.orders.job = None;
             match result {
@@ -220,14 +200,22 @@ impl Explorer {
         };
         let current = self.orders.shown.as_ref().is_some_and(|s| s.key == key)
             || self.orders.failed == Some(key);
-        if !current && self.synchronous {
+        if current {
+            return;
+        }
+        if self.synchronous {
             match solve(key) {
                 Ok(shown) => self.orders.show(Some(shown)),
-                Err(e) => self.orders.failed = Some(key).filter(|_| !e.is_empty()),
+                Err(e) => {
+                    self.status = Some(Status::Error(format!("engine orders: {e}")));
+                    self.orders.failed = Some(key);
+                }
             }
-        } else if !current {
-            let ctx = ctx.clone();
-            self.orders.job = Some(Job::start(key, move || ctx.request_repaint()));
+            return;
+        }
+        match Task::spawn("engine orders", repaint_of(ctx), move |_| solve(key)) {
+            Ok(task) => self.orders.job = Some(task),
+            Err(e) => self.status = Some(Status::Error(format!("engine orders: {e}"))),
         }
     }
 

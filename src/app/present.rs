@@ -393,7 +393,7 @@ impl Explorer {
             p.run_up_step = Some(p.index);
             self.runup.rate = Some(r.rate);
             self.runup.down = r.down;
-            self.start_runup(ctx.clone());
+            self.start_runup(ctx);
         }
         let Some(p) = &mut self.present else { return };
         if p.playing {

@@ -5,11 +5,12 @@
 //! not part of the state: a change of the design, the range or the order hides it (and cancels
 //! a run under way).
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 use super::Explorer;
 use super::status::Status;
+use super::task::{Poll, Repaint, Task, repaint_of};
 use crate::format::{short, sig};
 use crate::model::DamperParams;
 use crate::model::time_domain::runup::{RunUpSpec, RunUpSummary, Tracked, run_up_traced};
@@ -94,45 +95,18 @@ impl RunUpPanel {
     }
 }
 
-type Outcome = Option<Result<RunUpShown, String>>;
-
 struct Job {
     key: RunUpKey,
-    cancel: Arc<AtomicBool>,
-    rows: Arc<AtomicUsize>,
-    result: Arc<Mutex<Outcome>>,
-}
-
-impl Drop for Job {
-    fn drop(&mut self) {
-        self.cancel.store(true, Ordering::Relaxed);
-    }
+    task: Task<Result<RunUpShown, String>>,
 }
 
 impl Job {
-    fn start(key: RunUpKey, repaint: impl Fn() + Send + Sync + 'static) -> Job {
-        let cancel = Arc::new(AtomicBool::new(false));
-        let rows = Arc::new(AtomicUsize::new(0));
-        let result = Arc::new(Mutex::new(None));
-        let (c, n, r) = (cancel.clone(), rows.clone(), result.clone());
-        std::thread::spawn(move || {
-            let shown = solve(key, &c, || {
-                // a repaint a hundred rows, for the progress shown
-                if n.fetch_add(1, Ordering::Relaxed) % 100 == 0 {
-                    repaint();
-                }
-            });
-            if let Ok(mut slot) = r.lock() {
-                *slot = Some(shown);
-            }
-            repaint();
-        });
-        Job {
-            key,
-            cancel,
-            rows,
-            result,
-        }
+    fn start(key: RunUpKey, repaint: Repaint) -> Result<Job, String> {
+        let task = Task::spawn("run-up", repaint, move |c| {
+            // a repaint a hundred rows, for the progress shown
+            solve(key, c.flag(), || c.add_one(100))
+        })?;
+        Ok(Job { key, task })
     }
 
     /// The share of the rows done.
@@ -140,7 +114,7 @@ impl Job {
         let spec = &self.key.spec;
         let total =
             ((spec.revolutions() - spec.window_revs as f64) * spec.rows_per_rev as f64).max(1.0);
-        (self.rows.load(Ordering::Relaxed) as f64 / total).min(1.0) as f32
+        (self.task.done() as f64 / total).min(1.0) as f32
     }
 }
 
@@ -273,11 +247,14 @@ impl Explorer {
     }
 
     /// Starts the run-up the controls ask for (the status line says why where it cannot).
-    pub fn start_runup(&mut self, ctx: egui::Context) {
+    pub fn start_runup(&mut self, ctx: &egui::Context) {
         match self.runup_key() {
             Ok(key) => {
                 self.runup.rate = Some(key.spec.rate);
-                self.runup.job = Some(Job::start(key, move || ctx.request_repaint()));
+                match Job::start(key, repaint_of(ctx)) {
+                    Ok(job) => self.runup.job = Some(job),
+                    Err(e) => self.status = Some(Status::Error(format!("run-up: {e}"))),
+                }
             }
             Err(e) => self.status = Some(Status::Error(format!("run-up: {e}"))),
         }
@@ -285,17 +262,24 @@ impl Explorer {
 
     /// Adopts a finished run-up; cancels one whose design, range or order changed.
     pub(super) fn poll_runup(&mut self) {
-        let Some(job) = &self.runup.job else { return };
+        let Some(key) = self.runup.job.as_ref().map(|j| j.key) else {
+            return;
+        };
         // (controls that make no run for now, a rate typed half-way, leave it running)
-        if self.runup_key().is_ok_and(|k| !same_run(&k, &job.key)) {
+        if self.runup_key().is_ok_and(|k| !same_run(&k, &key)) {
             self.runup.job = None;
             self.status = Some(Status::Info(
                 "run-up cancelled: the design, its range or the order changed".into(),
             ));
             return;
         }
-        let Some(result) = job.result.lock().ok().and_then(|mut r| r.take()) else {
+        let Some(job) = &mut self.runup.job else {
             return;
+        };
+        let result = match job.task.poll() {
+            Poll::Running => return,
+            Poll::Done(r) => r,
+            Poll::Lost => Err("the run-up stopped without a result".into()),
         };
         self.runup.job = None;
         match result {
@@ -368,7 +352,7 @@ impl Explorer {
                     .on_hover_text("simulate the ramp on a worker thread and draw it")
                     .clicked()
                 {
-                    self.start_runup(ui.ctx().clone());
+                    self.start_runup(ui.ctx());
                 }
                 if self.runup.shown.is_some() && ui.button("Clear").clicked() {
                     self.runup.show(None);

@@ -15,6 +15,7 @@ use egui::{FontId, RichText, Ui, Vec2};
 use super::Explorer;
 use super::design::show_value;
 use super::status::{ERROR_COLOR, Status};
+use super::task::{Poll, Repaint, Task, repaint_of};
 use super::views;
 use crate::format::{short, sig};
 use crate::model::DamperParams;
@@ -693,19 +694,12 @@ pub struct RobustShown {
 /// The robust search on its worker.
 pub struct RobustJob {
     key: RobustKey,
-    cancel: Arc<AtomicBool>,
-    evaluated: Arc<AtomicUsize>,
-    result: Arc<Mutex<Option<Result<RobustShown, String>>>>,
-}
-
-impl Drop for RobustJob {
-    fn drop(&mut self) {
-        self.cancel.store(true, Ordering::Relaxed);
-    }
+    /// `None` where the search was cancelled.
+    task: Task<Option<Result<RobustShown, String>>>,
 }
 
 impl RobustJob {
-    fn start(key: RobustKey, repaint: impl Fn() + Send + Sync + 'static) -> Result<Self, String> {
+    fn start(key: RobustKey, repaint: Repaint) -> Result<Self, String> {
         use crate::model::objective::Direction;
         use crate::model::tolerance::robust::{Robust, optimize_robust};
         let spec = key.spec;
@@ -725,22 +719,11 @@ impl RobustJob {
         )
         .map_err(|e| e.to_string())?;
         let robust = Robust::new(t, q).map_err(|e| e.to_string())?;
-        let cancel = Arc::new(AtomicBool::new(false));
-        let evaluated = Arc::new(AtomicUsize::new(0));
-        let result = Arc::new(Mutex::new(None));
-        let (c, n, r, k) = (
-            cancel.clone(),
-            evaluated.clone(),
-            result.clone(),
-            key.clone(),
-        );
-        std::thread::spawn(move || {
-            let progress = |_| {
-                n.fetch_add(1, Ordering::Relaxed);
-            };
-            let Some(found) = optimize_robust(&spec, &robust, &c, &progress) else {
-                return;
-            };
+        let k = key.clone();
+        let task = Task::spawn("robust sweet spot", repaint, move |control| {
+            let c = control.flag();
+            let progress = |_| control.add_one(10);
+            let found = optimize_robust(&spec, &robust, c, &progress)?;
             let at = |x: f64| {
                 (
                     x,
@@ -750,7 +733,7 @@ impl RobustJob {
             };
             let out = found.map_err(|e| e.to_string()).and_then(|o| {
                 let best = o.optima.first().ok_or("no optimum in the range")?;
-                let nominal = crate::model::optimize::optimize_until(&spec, &c)
+                let nominal = crate::model::optimize::optimize_until(&spec, c)
                     .and_then(Result::ok)
                     .and_then(|n| n.optima.first().map(|b| at(b.x)));
                 Ok(RobustShown {
@@ -760,19 +743,9 @@ impl RobustJob {
                     nominal,
                 })
             });
-            if !c.load(Ordering::Relaxed)
-                && let Ok(mut slot) = r.lock()
-            {
-                *slot = Some(out);
-            }
-            repaint();
-        });
-        Ok(RobustJob {
-            key,
-            cancel,
-            evaluated,
-            result,
-        })
+            (!c.load(Ordering::Relaxed)).then_some(out)
+        })?;
+        Ok(RobustJob { key, task })
     }
 }
 
@@ -809,15 +782,21 @@ impl Explorer {
     }
 
     fn adopt_robust(&mut self, current: Option<&RobustKey>) {
-        let Some(job) = &self.tolerance.robust_job else {
+        let Some(job) = &mut self.tolerance.robust_job else {
             return;
         };
         if current.is_some_and(|k| *k != job.key) {
             self.tolerance.robust_job = None;
             return;
         }
-        let Some(result) = job.result.lock().ok().and_then(|mut r| r.take()) else {
-            return;
+        let result = match job.task.poll() {
+            Poll::Running => return,
+            Poll::Done(None) => {
+                self.tolerance.robust_job = None;
+                return;
+            }
+            Poll::Done(Some(r)) => r,
+            Poll::Lost => Err("the search stopped without a result".into()),
         };
         self.tolerance.robust_job = None;
         match result {
@@ -830,7 +809,7 @@ impl Explorer {
     fn robust_ui(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
             if let Some(job) = &self.tolerance.robust_job {
-                let n = job.evaluated.load(Ordering::Relaxed);
+                let n = job.task.done();
                 if ui.button("Cancel").clicked() {
                     self.tolerance.robust_job = None;
                 } else {
@@ -855,8 +834,7 @@ impl Explorer {
                     .clicked()
                     && let Ok(k) = key
                 {
-                    let ctx = ui.ctx().clone();
-                    match RobustJob::start(k, move || ctx.request_repaint()) {
+                    match RobustJob::start(k, repaint_of(ui.ctx())) {
                         Ok(j) => self.tolerance.robust_job = Some(j),
                         Err(e) => self.status = Some(Status::Error(format!("robust: {e}"))),
                     }

@@ -1,11 +1,9 @@
 //! Time-domain validation of the current curve on a worker thread: progress, cancel, and a
 //! parameter change cancels it; once done, a one-line summary of its gap to the curve's solver.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
-
 use super::Explorer;
 use super::status::Status;
+use super::task::{Poll, Repaint, Task, repaint_of};
 use crate::model::DamperParams;
 use crate::model::grid::Curve;
 use crate::model::time_domain::{self, SimOptions, SimResult};
@@ -14,15 +12,10 @@ use crate::units::XUnit;
 /// Most points a validation simulates: the grid is thinned to this.
 const VALIDATION_POINTS: usize = 40;
 
-/// What the worker leaves behind: the simulated points, or why they failed.
-type Outcome = Option<Result<Vec<SimResult>, String>>;
-
 pub struct Validation {
     pub params: DamperParams,
     pub gammas: Vec<f64>,
-    cancel: Arc<AtomicBool>,
-    done: Arc<AtomicUsize>,
-    result: Arc<Mutex<Outcome>>,
+    task: Task<Result<Vec<SimResult>, String>>,
 }
 
 impl Validation {
@@ -30,57 +23,43 @@ impl Validation {
     pub fn start(
         params: DamperParams,
         gammas: Vec<f64>,
-        repaint: impl Fn() + Send + Sync + 'static,
-    ) -> Validation {
-        let cancel = Arc::new(AtomicBool::new(false));
-        let done = Arc::new(AtomicUsize::new(0));
-        let result = Arc::new(Mutex::new(None));
-        let (c, d, r, g) = (cancel.clone(), done.clone(), result.clone(), gammas.clone());
-        std::thread::spawn(move || {
-            let progress = |n: usize, _total: usize| {
-                d.store(n, Ordering::Relaxed);
-                repaint();
-            };
+        repaint: Repaint,
+    ) -> Result<Validation, String> {
+        let g = gammas.clone();
+        let task = Task::spawn("validation", repaint, move |c| {
+            let progress = |n: usize, _total: usize| c.set_done(n);
             let run = || {
-                time_domain::sweep(&params, &g, &SimOptions::default(), &c, &progress)
+                time_domain::sweep(&params, &g, &SimOptions::default(), c.flag(), &progress)
                     .map_err(|e| e.to_string())
             };
             // its own workers, so the UI's solves never queue behind long simulations
-            let out = match rayon::ThreadPoolBuilder::new().build() {
+            match rayon::ThreadPoolBuilder::new().build() {
                 Ok(pool) => pool.install(run),
                 Err(_) => run(),
-            };
-            if let Ok(mut slot) = r.lock() {
-                *slot = Some(out);
             }
-            repaint();
-        });
-        Validation {
+        })?;
+        Ok(Validation {
             params,
             gammas,
-            cancel,
-            done,
-            result,
-        }
+            task,
+        })
     }
 
     pub fn cancel(&self) {
-        self.cancel.store(true, Ordering::Relaxed);
+        self.task.cancel();
     }
 
     pub fn progress(&self) -> f32 {
-        self.done.load(Ordering::Relaxed) as f32 / self.gammas.len().max(1) as f32
+        self.task.done() as f32 / self.gammas.len().max(1) as f32
     }
 
     /// The finished result, once.
-    pub fn take(&self) -> Outcome {
-        self.result.lock().ok().and_then(|mut r| r.take())
-    }
-}
-
-impl Drop for Validation {
-    fn drop(&mut self) {
-        self.cancel();
+    fn take(&mut self) -> Option<Result<Vec<SimResult>, String>> {
+        match self.task.poll() {
+            Poll::Running => None,
+            Poll::Done(r) => Some(r),
+            Poll::Lost => Some(Err("the simulation stopped without a result".into())),
+        }
     }
 }
 
@@ -92,13 +71,16 @@ impl Explorer {
         let step = curve.points.len().div_ceil(VALIDATION_POINTS).max(1);
         let gammas: Vec<f64> = curve.points.iter().step_by(step).map(|p| p.gamma).collect();
         self.validated = None;
-        self.validation = Some(Validation::start(curve.params, gammas, move || {
-            ctx.request_repaint()
-        }));
+        match Validation::start(curve.params, gammas, repaint_of(&ctx)) {
+            Ok(v) => self.validation = Some(v),
+            Err(e) => self.status = Some(Status::Error(format!("validation: {e}"))),
+        }
     }
 
     pub(super) fn poll_validation(&mut self) {
-        let Some(v) = &self.validation else { return };
+        let Some(v) = &mut self.validation else {
+            return;
+        };
         if let Some(r) = v.take() {
             let params = v.params;
             self.validation = None;

@@ -1,0 +1,177 @@
+//! One background task: a closure on its own thread, given a [`Control`] (its cancel flag and
+//! a progress count, each update waking the window), its result taken once by [`Task::poll`].
+//! Dropping a task cancels it. A thread that ends without a result (a panic) is told apart from
+//! one still running, so no job is awaited forever. The window is woken when the thread ends,
+//! however it ends.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::{Receiver, TryRecvError};
+
+/// Wakes the window (egui's repaint request, or nothing in tests).
+pub type Repaint = Arc<dyn Fn() + Send + Sync>;
+
+/// What a task's closure is given: whether to stop, and where to count its progress.
+#[derive(Clone)]
+pub struct Control {
+    cancel: Arc<AtomicBool>,
+    done: Arc<AtomicUsize>,
+    repaint: Repaint,
+}
+
+impl Control {
+    /// The flag the model's long functions poll.
+    pub fn flag(&self) -> &AtomicBool {
+        &self.cancel
+    }
+
+    /// Counts `n` units done and wakes the window.
+    pub fn set_done(&self, n: usize) {
+        self.done.store(n, Ordering::Relaxed);
+        (self.repaint)();
+    }
+
+    /// Counts one more unit done; wakes the window every `every` units.
+    pub fn add_one(&self, every: usize) {
+        if self
+            .done
+            .fetch_add(1, Ordering::Relaxed)
+            .is_multiple_of(every.max(1))
+        {
+            (self.repaint)();
+        }
+    }
+}
+
+/// What [`Task::poll`] finds.
+pub enum Poll<T> {
+    Running,
+    Done(T),
+    /// The thread ended without a result.
+    Lost,
+}
+
+pub struct Task<T> {
+    control: Control,
+    result: Receiver<T>,
+}
+
+impl<T: Send + 'static> Task<T> {
+    /// Runs `work` on a thread named `name`; `Err` where no thread can be started.
+    pub fn spawn(
+        name: &str,
+        repaint: Repaint,
+        work: impl FnOnce(&Control) -> T + Send + 'static,
+    ) -> Result<Task<T>, String> {
+        let control = Control {
+            cancel: Arc::new(AtomicBool::new(false)),
+            done: Arc::new(AtomicUsize::new(0)),
+            repaint,
+        };
+        let (tx, rx) = std::sync::mpsc::channel();
+        let c = control.clone();
+        std::thread::Builder::new()
+            .name(name.into())
+            .spawn(move || {
+                // wakes the window as the thread ends, by a panic too
+                struct Wake(Repaint);
+                impl Drop for Wake {
+                    fn drop(&mut self) {
+                        (self.0)();
+                    }
+                }
+                let _wake = Wake(c.repaint.clone());
+                // the task may be gone (its window closed, its job replaced): nobody to tell
+                let _ = tx.send(work(&c));
+            })
+            .map_err(|e| format!("cannot start the {name}: {e}"))?;
+        Ok(Task {
+            control,
+            result: rx,
+        })
+    }
+}
+
+impl<T> Task<T> {
+    /// The result, once it has come.
+    pub fn poll(&mut self) -> Poll<T> {
+        match self.result.try_recv() {
+            Ok(r) => Poll::Done(r),
+            Err(TryRecvError::Empty) => Poll::Running,
+            Err(TryRecvError::Disconnected) => Poll::Lost,
+        }
+    }
+
+    /// The units its closure has counted done.
+    pub fn done(&self) -> usize {
+        self.control.done.load(Ordering::Relaxed)
+    }
+
+    pub fn cancel(&self) {
+        self.control.cancel.store(true, Ordering::Relaxed);
+    }
+}
+
+impl<T> Drop for Task<T> {
+    fn drop(&mut self) {
+        self.cancel();
+    }
+}
+
+/// The window's repaint request as a [`Repaint`].
+pub fn repaint_of(ctx: &egui::Context) -> Repaint {
+    let ctx = ctx.clone();
+    Arc::new(move || ctx.request_repaint())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quiet() -> Repaint {
+        Arc::new(|| {})
+    }
+
+    fn wait<T>(t: &mut Task<T>) -> Poll<T> {
+        let start = std::time::Instant::now();
+        loop {
+            match t.poll() {
+                Poll::Running => {
+                    assert!(start.elapsed().as_secs() < 10, "the task never ended");
+                    std::thread::sleep(std::time::Duration::from_millis(1));
+                }
+                other => return other,
+            }
+        }
+    }
+
+    #[test]
+    fn a_result_is_taken_once_and_progress_counted() {
+        let mut t = Task::spawn("test", quiet(), |c| {
+            for _ in 0..5 {
+                c.add_one(2);
+            }
+            41 + 1
+        })
+        .unwrap();
+        assert!(matches!(wait(&mut t), Poll::Done(42)));
+        assert_eq!(t.done(), 5);
+        assert!(matches!(t.poll(), Poll::Lost));
+    }
+
+    #[test]
+    fn a_panicking_task_is_lost_not_running_and_dropping_one_cancels_it() {
+        let mut t: Task<()> = Task::spawn("test", quiet(), |_| panic!("on purpose")).unwrap();
+        assert!(matches!(wait(&mut t), Poll::Lost));
+        let (tx, rx) = std::sync::mpsc::channel();
+        let t = Task::spawn("test", quiet(), move |c| {
+            while !c.flag().load(Ordering::Relaxed) {
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+            let _ = tx.send(());
+        })
+        .unwrap();
+        drop(t);
+        assert!(rx.recv_timeout(std::time::Duration::from_secs(10)).is_ok());
+    }
+}
