@@ -6,6 +6,8 @@
 //! order), the others in the file's proportions. It follows the design: once the design, the
 //! range or the order changes, the overlay is solved again on a worker (one at a time).
 
+use std::sync::atomic::AtomicBool;
+
 use super::Explorer;
 use super::status::Status;
 use super::task::{Poll, Task, repaint_of};
@@ -43,7 +45,8 @@ pub struct OrdersShown {
 #[derive(Default)]
 pub struct OrdersPanel {
     pub on: bool,
-    job: Option<Task<Result<OrdersShown, String>>>,
+    /// The solve under way, and what it is of.
+    job: Option<(OrdersKey, Task<Result<OrdersShown, String>>)>,
     shown: Option<OrdersShown>,
     /// The design whose solve failed (not tried again until the design moves on).
     failed: Option<OrdersKey>,
@@ -76,12 +79,17 @@ pub(super) fn engine() -> Result<(String, Orders), String> {
     Ok((file.title, orders))
 }
 
-/// Solves `key` on this thread.
-pub fn solve(key: OrdersKey) -> Result<OrdersShown, String> {
+/// Solves `key` on this thread until `cancel` is set.
+pub fn solve(key: OrdersKey, cancel: &AtomicBool) -> Result<OrdersShown, String> {
     let (title, orders) = engine()?;
     let e =
         EngineSteady::new(&key.params, &orders, Default::default()).map_err(|e| e.to_string())?;
-    let speeds = e.sweep(&key.speeds).map_err(|e| e.to_string())?;
+    let mut speeds = Vec::with_capacity(key.speeds.n);
+    e.sweep_until(&key.speeds, cancel, |s| {
+        speeds.push(s);
+        std::ops::ControlFlow::Continue(())
+    })
+    .map_err(|e| e.to_string())?;
     Ok(OrdersShown {
         key,
         title,
@@ -166,7 +174,18 @@ impl Explorer {
             }
             return;
         }
-        if let Some(job) = &mut self.orders.job {
+        // a solve of a design since left is cancelled at once: the current one starts below
+        let now = self.orders_key().ok();
+        if self
+            .orders
+            .job
+            .as_ref()
+            .is_some_and(|(k, _)| Some(*k) != now)
+        {
+            self.orders.job = None;
+        }
+        if let Some((key, job)) = &mut self.orders.job {
+            let key = *key;
             let result = match job.poll() {
                 Poll::Running => return,
                 Poll::Done(r) => r,
@@ -187,7 +206,7 @@ impl Explorer {
                 Err(e) => {
                     self.status = Some(Status::Error(format!("engine orders: {e}")));
                     self.orders.on = false;
-                    self.orders.failed = self.orders_key().ok();
+                    self.orders.failed = Some(key);
                     return;
                 }
             }
@@ -204,7 +223,7 @@ impl Explorer {
             return;
         }
         if self.synchronous {
-            match solve(key) {
+            match solve(key, &AtomicBool::new(false)) {
                 Ok(shown) => self.orders.show(Some(shown)),
                 Err(e) => {
                     self.status = Some(Status::Error(format!("engine orders: {e}")));
@@ -213,8 +232,10 @@ impl Explorer {
             }
             return;
         }
-        match Task::spawn("engine orders", repaint_of(ctx), move |_| solve(key)) {
-            Ok(task) => self.orders.job = Some(task),
+        match Task::spawn("engine orders", repaint_of(ctx), move |c| {
+            solve(key, c.flag())
+        }) {
+            Ok(task) => self.orders.job = Some((key, task)),
             Err(e) => self.status = Some(Status::Error(format!("engine orders: {e}"))),
         }
     }

@@ -22,6 +22,7 @@ use serde::Serialize;
 use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::ModelError;
 use super::engine::Orders;
@@ -233,6 +234,17 @@ impl EngineSteady {
     pub fn sweep_into(
         &self,
         speeds: &Speeds,
+        sink: impl FnMut(EngineSpeed) -> ControlFlow<()>,
+    ) -> Result<(), ModelError> {
+        self.sweep_until(speeds, &AtomicBool::new(false), sink)
+    }
+
+    /// [`EngineSteady::sweep_into`] until `cancel` is set (looked at before each speed of the
+    /// orders together); a cancelled sweep ends in an error saying so.
+    pub fn sweep_until(
+        &self,
+        speeds: &Speeds,
+        cancel: &AtomicBool,
         mut sink: impl FnMut(EngineSpeed) -> ControlFlow<()>,
     ) -> Result<(), ModelError> {
         self.check(speeds)?;
@@ -244,7 +256,7 @@ impl EngineSteady {
                 .map(|i| speeds.at(i))
                 .collect();
             let (chain, alone) = rayon::join(
-                || self.chain(&block, &mut last),
+                || self.chain(&block, &mut last, cancel),
                 || {
                     if self.orders.tabled() {
                         // torques that change with speed: each order alone solved speed by
@@ -273,6 +285,9 @@ impl EngineSteady {
                         .collect::<Vec<Option<Vec<Option<Point>>>>>()
                 },
             );
+            if cancel.load(Ordering::Relaxed) {
+                return Err(ModelError::NoSolution("cancelled".into()));
+            }
             // the readouts (the error estimate solves twice more) of the block's speeds at once
             let states: Vec<EngineSpeed> = chain
                 .into_par_iter()
@@ -312,9 +327,13 @@ impl EngineSteady {
         &self,
         rpms: &[f64],
         last: &mut Vec<(f64, Solution)>,
+        cancel: &AtomicBool,
     ) -> Vec<Result<Solution, String>> {
         let mut out: Vec<Result<Solution, String>> = Vec::with_capacity(rpms.len());
         for &rpm in rpms {
+            if cancel.load(Ordering::Relaxed) {
+                break;
+            }
             let omega = self.omega(rpm);
             let start = match last.as_slice() {
                 [(w0, a), (w1, b)] if a.lay == b.lay && w1 != w0 => {
@@ -647,6 +666,41 @@ fn half_peak_to_peak(series: &[[f64; 2]]) -> f64 {
 mod tests {
     use super::*;
     use crate::model::mhb::Want;
+
+    #[test]
+    fn a_cancelled_sweep_stops_before_its_speeds_and_says_so() {
+        let p = crate::model::sweep::preset("engine")
+            .and_then(|e| e.base(&DamperParams::default()))
+            .unwrap();
+        use crate::model::engine::EngineOrder;
+        let orders = Orders::new(&[
+            EngineOrder::constant(2.0, 1.0, 0.0),
+            EngineOrder::constant(4.0, 0.3, 0.0),
+        ])
+        .unwrap();
+        let e = EngineSteady::new(&p, &orders, MhbSettings::default()).unwrap();
+        let speeds = Speeds::new(1000.0, 6000.0, 400).unwrap();
+        let mut seen = 0;
+        let r = e.sweep_until(&speeds, &AtomicBool::new(true), |_| {
+            seen += 1;
+            ControlFlow::Continue(())
+        });
+        assert!(
+            matches!(&r, Err(ModelError::NoSolution(w)) if w == "cancelled"),
+            "{r:?}"
+        );
+        assert_eq!(seen, 0);
+        // not cancelled, every speed comes
+        let r = e.sweep_until(
+            &Speeds::new(1000.0, 2000.0, 5).unwrap(),
+            &AtomicBool::new(false),
+            |_| {
+                seen += 1;
+                ControlFlow::Continue(())
+            },
+        );
+        assert!(r.is_ok() && seen == 5, "{r:?}, {seen}");
+    }
 
     #[test]
     fn one_order_drives_the_same_equations_bit_for_bit() {
