@@ -22,7 +22,7 @@ use crate::model::closed_form::Roots;
 use crate::model::grid::Solver;
 use crate::model::map::{self, Control, MapResult, MapSpec, Outcome, Shard};
 use crate::model::objective::{Band, Evaluation, Flags, Objective};
-use crate::model::search::brent_min;
+use crate::numerics::search::brent_min;
 
 /// Cells per dispatch: the unit of progress and of cancelling.
 const CHUNK: usize = 16_384;

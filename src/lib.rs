@@ -5,13 +5,16 @@
 //! Each layer imports only those listed before it, and no two files import each other.
 //!
 //! - [`format`]: every number written for a person (a leaf).
+//! - [`numerics`]: generic methods that know nothing of the damper (eigenvalues, the ODE step,
+//!   Brent's search, continuation and its Newton, harmonics of an angle, a cancellable parallel
+//!   loop; a leaf).
 //! - [`model`]: the physics in plain f64, and the studies built on it: parameters
 //!   (`model::params`), friction and its loop (`friction`, `hysteresis`), the solvers (the
 //!   closed form, first-harmonic and multi-harmonic balance in `closed_form`, `harmonic`,
 //!   `mhb/`, the simulation in `time_domain/`, all behind `solver_api::SteadySolver` and
 //!   picked by `solver`), the design figures (`figures`, `objective`, `band_scan`, `limits`),
 //!   maps, optimisation, tolerance studies, run-ups and Campbell diagrams. It imports nothing
-//!   of the crate but [`format`].
+//!   of the crate but [`format`] and [`numerics`].
 //! - [`units`]: the engineering units the explorer and the command line show.
 //! - [`files`] (the atomic writer every file goes through), then [`report`], [`study_report`],
 //!   [`tolerance_report`]: the files scripts read (CSV, JSON).
@@ -27,8 +30,11 @@
 //!   every study, the CLI's `--objective` and the explorer's lists read that table.
 //! - **A solver**: a module in `model/` implementing `model::solver_api::SteadySolver`, its
 //!   variant of `model::grid::Solver`, and its arm in `model::solver::solver_for`.
-//! - **A view**: a pipeline in `render/` (its module and its shader in `shaders/`), its arm in
-//!   `app::gpu::Content` for the window, and what it draws computed in `app/views.rs`.
+//! - **A view**: a pipeline in `render/` (its module and its shader in `shaders/`), its arms in
+//!   `render::ViewContent` (offscreen) and `app::gpu::Content` (the window), and what it draws
+//!   computed in `app/views.rs` (the Engine tab's in `app/engine_view.rs`).
+//! - **A background job in the explorer**: `app::task::Task` (a thread, its cancel flag and
+//!   progress, its result taken once).
 //! - **A command-line flag**: the command's arguments in `cli/<command>.rs` (flags that `map`
 //!   and `optimize` share in `cli/study_args.rs`, parameter flags in `cli/mod.rs`), and the
 //!   command's section of the `cli` module docs.
@@ -40,6 +46,7 @@ pub mod files;
 pub mod format;
 pub mod gpu_map;
 pub mod model;
+pub mod numerics;
 pub mod render;
 pub mod report;
 pub mod study_report;

@@ -5,12 +5,12 @@ mod common;
 use common::*;
 
 use damper_explorer::model::closed_form::ClosedForm;
-use damper_explorer::model::continuation;
 use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::harmonic::{self, Hb};
 use damper_explorer::model::solver::{SolverSpec, solve_curve};
 use damper_explorer::model::steady::engine_work;
 use damper_explorer::model::{Backbone, Coupling, DamperParams};
+use damper_explorer::numerics::continuation;
 use nalgebra::Vector4;
 
 fn assert_matches_closed_form(hb: &Hb, cf: &ClosedForm, grid: &GammaGrid, tol: f64, what: &str) {

@@ -324,7 +324,7 @@ fn probe(spec: &MapSpec, n: usize, threads: usize) -> (String, String) {
     );
     let start = Instant::now();
     let never = std::sync::atomic::AtomicBool::new(false);
-    let seconds: Vec<f64> = crate::model::batches::map_until(&picked, &never, |&t| {
+    let seconds: Vec<f64> = crate::numerics::batches::map_until(&picked, &never, |&t| {
         let t0 = Instant::now();
         spec.compute_tile(t, &never, &|| {});
         t0.elapsed().as_secs_f64()

@@ -12,10 +12,10 @@ use super::figures::Objective;
 use super::friction::Friction;
 use super::grid::{GammaGrid, Point};
 use super::params::DamperParams;
-use super::search::{brent_min, local_maxima};
 use super::solver::SteadySolver;
 use super::steady::oil_work;
 use crate::format::short;
+use crate::numerics::search::{brent_min, local_maxima};
 
 /// Points of the coarse scan of a band (log-spaced, both ends included).
 pub const SCAN_POINTS: usize = 48;

@@ -16,11 +16,11 @@
 use nalgebra::{Complex, DMatrix, DVector, Matrix4, Vector4};
 
 use super::ModelError;
-use super::continuation::{self, Linear, Residual};
 use super::friction::Friction;
 use super::grid::{GammaGrid, Point};
 use super::params::{Coupling, DamperParams, Derived};
 use super::steady::SteadyState;
+use crate::numerics::continuation::{self, Linear, Residual};
 
 /// The harmonic-balance system of one parameter set.
 #[derive(Clone, Copy, Debug)]
@@ -127,7 +127,8 @@ impl Hb {
         if !m.iter().all(|v| v.is_finite()) {
             return None;
         }
-        let e = crate::model::eigen::eigenvalues(&DMatrix::from_iterator(4, 4, m.iter().copied()))?;
+        let e =
+            crate::numerics::eigen::eigenvalues(&DMatrix::from_iterator(4, 4, m.iter().copied()))?;
         Some(Vector4::from_iterator(e))
     }
 
@@ -311,6 +312,7 @@ fn vec4(u: &DVector<f64>) -> Vector4<f64> {
 }
 
 impl Residual for Hb {
+    type Error = ModelError;
     fn dim(&self) -> usize {
         4
     }

@@ -658,7 +658,7 @@ pub fn compute_resuming(
             .into_iter()
             .filter(|&t| shard.holds_tile(spec, t) && !kept[t])
             .collect();
-        let done = super::batches::map_until(&todo, &control.cancel, |&t| {
+        let done = crate::numerics::batches::map_until(&todo, &control.cancel, |&t| {
             let out = spec.compute_tile(t, &control.cancel, &count);
             if out.len() == spec.tile_cells(t).len() {
                 (resume.on_tile)(&out);

@@ -164,7 +164,7 @@
 //!   is periodic (up to the drifts); it agrees with the simulation within a fraction of a
 //!   percent where the one-harmonic solvers are off by up to 25 % (75 % with the cap). Where the
 //!   mean friction torque reaches Ms it refuses the parameter set (no steady state).
-//! - [`continuation`]: pseudo-arclength in γ over any residual, shared by the balance solvers;
+//! - [`crate::numerics::continuation`]: pseudo-arclength in γ over any residual, shared by the balance solvers;
 //!   jump regions give all their branches.
 //! - [`time_domain`]: the equations of motion integrated from rest (or from a given motion) to a
 //!   periodic steady state, the element with its memory: the reference the others are checked
@@ -231,7 +231,7 @@
 //!   polished from its neighbour's solution (the parabola through the last three predicts it), 16
 //!   points a chunk, a few chunks a core at a time. Stability by Hill's method: the eigenvalues of
 //!   the quadratic Floquet eigenproblem built from the balance's Jacobian in a basis of 4 to 25
-//!   harmonics (our own balanced Hessenberg QR, `eigen.rs`, after the ring's free turning, the
+//!   harmonics (our own balanced Hessenberg QR, `numerics/eigen.rs`, after the ring's free turning, the
 //!   exact pairs ±ikω, is split off by plane rotations: a quarter fewer rows), the physically
 //!   meaningful exponents the four of smallest |Im λ|. A verdict other than stable is checked in
 //!   the time domain: where the simulation started on the solution's first harmonics (at most 200
@@ -381,16 +381,12 @@
 //! the steady answers, within 1 %).
 
 pub mod band_scan;
-pub mod batches;
 pub mod campbell;
 pub mod claims;
 pub mod closed_form;
-pub mod continuation;
-pub mod eigen;
 pub mod engine;
 pub mod engine_steady;
 pub mod figures;
-pub mod fourier;
 pub mod friction;
 pub mod grid;
 pub mod harmonic;
@@ -399,10 +395,8 @@ pub mod limits;
 pub mod map;
 pub mod mhb;
 pub mod objective;
-pub mod ode;
 pub mod optimize;
 pub mod params;
-pub mod search;
 pub mod shards;
 pub mod solver;
 pub mod solver_api;
@@ -441,4 +435,10 @@ pub enum ModelError {
     /// The parameters describe a damper without any steady state (told from them alone).
     #[error("{0}")]
     NoSteadyState(String),
+}
+
+impl From<crate::numerics::NoSolution> for ModelError {
+    fn from(e: crate::numerics::NoSolution) -> Self {
+        ModelError::NoSolution(e.0)
+    }
 }

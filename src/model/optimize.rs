@@ -13,12 +13,12 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::ModelError;
-use super::batches::map_until;
 use super::limits::{Limit, Relation};
 use super::objective::{Direction, Evaluation, Study, Warm};
 use super::params::{DamperParams, Key};
-use super::search::{brent_min, local_maxima};
 use crate::format::short;
+use crate::numerics::batches::map_until;
+use crate::numerics::search::{brent_min, local_maxima};
 
 /// Points of the scan unless asked otherwise.
 pub const DEFAULT_SCAN: usize = 41;

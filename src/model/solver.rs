@@ -9,7 +9,6 @@ pub use super::solver_api::{SteadySolver, SweepPlan, for_each_chunk};
 
 use super::ModelError;
 use super::closed_form::ClosedForm;
-use super::continuation::Segments;
 use super::grid::{Curve, CurveSpec, GammaGrid, Point, Solver};
 use super::harmonic::Hb;
 use super::mhb::solve::MhbSolver;
@@ -17,6 +16,7 @@ use super::mhb::{Mhb, MhbSettings};
 use super::params::{Backbone, DamperParams};
 use super::steady::SteadyState;
 use crate::format::approx;
+use crate::numerics::continuation::Segments;
 
 /// Which solver, and its settings.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

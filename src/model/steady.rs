@@ -4,9 +4,9 @@ use serde::Serialize;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-use super::fourier::trig;
 use super::friction::Friction;
 use super::params::{Coupling, DamperParams, Derived};
+use crate::numerics::fourier::trig;
 
 /// A steady state, by its first harmonics: φ1 = A1 cos θ1 + …, φ2 = A2 cos(θ1 − ϕ2) + …,
 /// θ1 = ωt − ϕ1. A multi-harmonic solution carries the whole motion in `motion`.

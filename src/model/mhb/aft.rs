@@ -25,10 +25,10 @@ use std::f64::consts::PI;
 use std::sync::OnceLock;
 
 use super::series::Series;
-use crate::model::fourier::{trig, trig_into};
 use crate::model::friction::{Friction, gauss_legendre_rule};
 use crate::model::params::Backbone;
 use crate::model::steady::LoopPoint;
+use crate::numerics::fourier::{trig, trig_into};
 
 /// What the element's memory holds at the anchor of the period.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -79,10 +79,10 @@ use crate::format::short;
 use crate::model::band_scan::scan_grid;
 use crate::model::grid::{GammaGrid, Point};
 use crate::model::params::{Backbone, DamperParams};
-use crate::model::search::{brent_min, local_maxima};
 use crate::model::solver::first_harmonic_outline;
 use crate::model::steady::SteadyState;
 use crate::model::time_domain::{SimOptions, SimResult, simulate};
+use crate::numerics::search::{brent_min, local_maxima};
 
 /// The trace's tolerance against the answer's.
 const TRACE_TOL_FACTOR: f64 = 10.0;

@@ -42,7 +42,7 @@ pub fn exponents(
 ) -> Option<Vec<Complex<f64>>> {
     let mut all: Vec<Complex<f64>> = Vec::new();
     for (m, turns) in sectors(mhb, lay, u, omega, harmonics)? {
-        all.extend(crate::model::eigen::eigenvalues(&without_ring_turns(
+        all.extend(crate::numerics::eigen::eigenvalues(&without_ring_turns(
             m, &turns,
         ))?);
     }
@@ -266,9 +266,9 @@ fn verdict(mhb: &Mhb, lay: &Layout, u: &DVector<f64>, omega: f64, h: usize) -> O
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::eigen::eigenvalues;
     use crate::model::mhb::MhbSettings;
     use crate::model::params::{Backbone, Coupling, DamperParams};
+    use crate::numerics::eigen::eigenvalues;
 
     #[test]
     fn the_ring_s_turning_pairs_split_off_and_leave_every_other_exponent() {

@@ -17,11 +17,11 @@ use std::sync::Arc;
 
 use super::{Evaluation, Layout, Mhb, Want, hill};
 use crate::model::ModelError;
-use crate::model::continuation::{self, Linear, NewtonFailure, Residual, Segments};
 use crate::model::grid::{GammaGrid, Point, Solver};
 use crate::model::harmonic::Hb;
 use crate::model::solver_api::{SteadySolver, SweepPlan};
 use crate::model::steady::SteadyState;
+use crate::numerics::continuation::{self, Linear, NewtonFailure, Residual, Segments};
 
 /// The default tolerance of the harmonic choice (see the module docs).
 pub const DEFAULT_TOL: f64 = 1e-3;
@@ -145,6 +145,7 @@ struct AtLayout<'a> {
 }
 
 impl Residual for AtLayout<'_> {
+    type Error = ModelError;
     fn dim(&self) -> usize {
         self.lay.dim()
     }

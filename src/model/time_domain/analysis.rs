@@ -12,7 +12,7 @@ use crate::model::params::{Coupling, DamperParams, Derived};
 #[derive(Clone, Copy)]
 pub struct Sample {
     pub tau: f64,
-    pub y: crate::model::ode::State,
+    pub y: crate::numerics::ode::State,
     pub m: f64,
 }
 

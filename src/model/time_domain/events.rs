@@ -3,7 +3,7 @@
 //! rejoin), each located on the step's dense output.
 
 use crate::model::hysteresis::Element;
-use crate::model::ode::Step;
+use crate::numerics::ode::Step;
 
 /// What happens first inside a step.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -21,8 +21,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use super::ModelError;
 use super::friction::Friction;
 use super::hysteresis::Element;
-use super::ode::{self, State, Step};
 use super::params::{Coupling, DamperParams, Derived};
+use crate::numerics::ode::{self, State, Step};
 use analysis::{Run, Sample};
 use events::Event;
 

@@ -379,7 +379,7 @@ struct AngleSample {
     alpha: f64,
     alpha_rate: f64,
     tau: f64,
-    y: crate::model::ode::State,
+    y: crate::numerics::ode::State,
 }
 
 /// Order `order`'s amplitudes of both twists (φ1, φ2 over φst) over whole revolutions of

@@ -51,7 +51,6 @@ use rand::seq::SliceRandom;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use super::ModelError;
-use super::batches::map_until;
 use super::grid::GammaGrid;
 use super::limits::Limit;
 use super::map::Shard;
@@ -59,6 +58,7 @@ use super::objective::{Band, Evaluation, Study, Warm};
 use super::params::{DamperParams, Key};
 use super::solver::solver_for;
 use crate::format::short;
+use crate::numerics::batches::map_until;
 use stats::{Indices, Proportion, Summary};
 
 /// Most samples: the Sobol' sequence's length.

@@ -12,15 +12,17 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::ModelError;
+use super::NoSolution;
 
 /// A residual F(u, γ) = 0 whose solutions are steady states, with its derivatives.
 pub trait Residual {
+    /// The caller's error, which takes this module's [`NoSolution`].
+    type Error: From<NoSolution>;
     fn dim(&self) -> usize;
     /// F, ∂F/∂u and ∂F/∂γ at (u, γ).
     fn linearise(&self, u: &DVector<f64>, gamma: f64) -> Linear;
     /// Every solution at γ to start a branch from (the low end of a sweep).
-    fn starts(&self, gamma: f64) -> Result<Vec<DVector<f64>>, ModelError>;
+    fn starts(&self, gamma: f64) -> Result<Vec<DVector<f64>>, Self::Error>;
 }
 
 /// Residual, Jacobian in the unknowns and derivative in γ.
@@ -240,7 +242,7 @@ pub fn trace<R: Residual + ?Sized>(
     g_min: f64,
     g_max: f64,
     opts: &Options,
-) -> Result<Trace, ModelError> {
+) -> Result<Trace, R::Error> {
     trace_from(r, g_min, (g_min, g_max), false, opts)
 }
 
@@ -252,12 +254,13 @@ pub fn trace_from<R: Residual + ?Sized>(
     (g_min, g_max): (f64, f64),
     downward: bool,
     opts: &Options,
-) -> Result<Trace, ModelError> {
+) -> Result<Trace, R::Error> {
     let starts = r.starts(start)?;
     if starts.is_empty() {
-        return Err(ModelError::NoSolution(format!(
+        return Err(NoSolution(format!(
             "no steady state was found at γ = {start} to start from"
-        )));
+        ))
+        .into());
     }
     let dim = r.dim();
     let mut used = vec![false; starts.len()];
@@ -288,9 +291,9 @@ pub fn trace_from<R: Residual + ?Sized>(
         let mut largest = size_of(&starts[k]);
         let mut sc = Scaled { r, sigma: largest };
         let mut x = sc.coords(&starts[k], start);
-        let mut t = sc.tangent(&x, &along_gamma).ok_or_else(|| {
-            ModelError::NoSolution(format!("singular start of continuation at γ = {start}"))
-        })?;
+        let mut t = sc
+            .tangent(&x, &along_gamma)
+            .ok_or_else(|| NoSolution(format!("singular start of continuation at γ = {start}")))?;
         if (t[dim] < 0.0) != downward {
             t = -t;
         }
@@ -298,12 +301,13 @@ pub fn trace_from<R: Residual + ?Sized>(
         loop {
             steps += 1;
             if steps > opts.max_steps {
-                return Err(ModelError::NoSolution(format!(
+                return Err(NoSolution(format!(
                     "continuation did not reach γ = {g_max} within its budget of {} steps \
                      (stopped at γ = {:.6})",
                     opts.max_steps,
                     x[dim].exp()
-                )));
+                ))
+                .into());
             }
             let x_pred = &x + &t * h;
             let mut y = x_pred.clone();
@@ -483,6 +487,7 @@ mod tests {
     struct Cubic;
 
     impl Residual for Cubic {
+        type Error = NoSolution;
         fn dim(&self) -> usize {
             1
         }
@@ -494,9 +499,9 @@ mod tests {
                 df_dgamma: DVector::from_element(1, -1.0),
             }
         }
-        fn starts(&self, gamma: f64) -> Result<Vec<DVector<f64>>, ModelError> {
+        fn starts(&self, gamma: f64) -> Result<Vec<DVector<f64>>, NoSolution> {
             let s = newton(self, DVector::from_element(1, -2.0), gamma, 50)
-                .map_err(|e| ModelError::NoSolution(e.to_string()))?;
+                .map_err(|e| NoSolution(e.to_string()))?;
             Ok(vec![s.u])
         }
     }
