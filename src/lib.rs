@@ -16,8 +16,8 @@
 //!   maps, optimisation, tolerance studies, run-ups and Campbell diagrams. It imports nothing
 //!   of the crate but [`format`] and [`numerics`].
 //! - [`units`]: the engineering units the explorer and the command line show.
-//! - [`files`] (the atomic writer every file goes through), then [`report`], [`study_report`],
-//!   [`tolerance_report`]: the files scripts read (CSV, JSON).
+//! - [`io`]: the atomic writer every file goes through (`io::files`), then the files scripts
+//!   read (CSV, JSON): `io::report`, `io::study_report`, `io::tolerance_report`.
 //! - [`render`]: our wgpu pipelines and their WGSL (`shaders/`), offscreen or in a window;
 //!   [`gpu_map`] computes a closed-form map on the GPU.
 //! - [`app`]: the explorer (egui, winit); [`bench`]: the timed workloads; [`cli`]: the command
@@ -42,13 +42,10 @@
 pub mod app;
 pub mod bench;
 pub mod cli;
-pub mod files;
 pub mod format;
 pub mod gpu_map;
+pub mod io;
 pub mod model;
 pub mod numerics;
 pub mod render;
-pub mod report;
-pub mod study_report;
-pub mod tolerance_report;
 pub mod units;

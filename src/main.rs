@@ -52,7 +52,7 @@ fn main() -> ExitCode {
         // SAFETY: no other thread has started yet (the signal handler's comes next).
         unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
     }
-    damper_explorer::files::remove_temporaries_on_signal();
+    damper_explorer::io::files::remove_temporaries_on_signal();
     match cli::run(&command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(cli::CliError::BrokenPipe) => ExitCode::from(141),

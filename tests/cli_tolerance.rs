@@ -392,7 +392,7 @@ fn a_link_carries_the_scatter_to_the_explorer() {
 
 #[test]
 fn a_stopped_shard_resumes_from_its_part_into_the_part_computed_at_once() {
-    use damper_explorer::tolerance_report::{part_json, read_part};
+    use damper_explorer::io::tolerance_report::{part_json, read_part};
     let d = dir("tolerance-resume");
     let whole = d.join("part-1.json");
     let stopped = d.join("stopped.json");

@@ -3,6 +3,7 @@
 //! structure fixes (μ and p enter only as μp; C has no effect on a1's peak with the paper's
 //! data), shards against the whole study, and the robust optimum against a dense scan.
 
+use damper_explorer::io::tolerance_report;
 use damper_explorer::model::grid::Solver;
 use damper_explorer::model::map::Shard;
 use damper_explorer::model::objective::{Band, Objective, Study};
@@ -14,7 +15,6 @@ use damper_explorer::model::tolerance::{
     self, Sampling, Spread, ToleranceResult, ToleranceSpec, unit_points,
 };
 use damper_explorer::model::{Backbone, DamperParams, Key};
-use damper_explorer::tolerance_report;
 use std::sync::atomic::AtomicBool;
 
 fn spreads(texts: &[&str]) -> Vec<Spread> {

@@ -169,6 +169,6 @@ impl Explorer {
         let x = unit
             .csv_column()
             .map(|name| (name, &factor as &dyn Fn(&Curve) -> f64));
-        crate::report::curves_csv_with_x(&self.curves, x)
+        crate::io::report::curves_csv_with_x(&self.curves, x)
     }
 }

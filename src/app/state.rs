@@ -7,13 +7,13 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::format::{sig, tidy, tidy_numbers};
+use crate::io::report;
 use crate::model::grid::{CurveSpec, GammaGrid, Solver};
 use crate::model::mhb::MhbSettings;
 use crate::model::solver::SolverSpec;
 use crate::model::sweep;
 use crate::model::tolerance::Spread;
 use crate::model::{DamperParams, Key, ModelError};
-use crate::report;
 use crate::units::{self, AmpUnit, XUnit};
 
 /// Which picture of the damper the lower row shows.
@@ -314,7 +314,7 @@ impl AppState {
 
     /// Reads a state file; one larger than [`STATE_FILE_LIMIT`] is refused unread.
     pub fn load(path: &Path) -> Result<AppState, String> {
-        let text = crate::files::read_limited(path, STATE_FILE_LIMIT)?;
+        let text = crate::io::files::read_limited(path, STATE_FILE_LIMIT)?;
         AppState::from_toml(&text)
             .map_err(|e| format!("{} is not a parameter set: {e}", path.display()))
     }

@@ -9,7 +9,7 @@ use super::headless::Picture;
 use super::state::AppState;
 use super::status::Status;
 use super::{Explorer, panel};
-use crate::report;
+use crate::io::report;
 
 /// What the toolbar can do.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use super::map_png::{Painter, PictureArgs};
 use super::study_args::{Progress, StudyArgs, check_writable};
 use super::{CliError, emit};
+use crate::io::study_report;
 use crate::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Resume, Shard};
 use crate::model::objective::Evaluation;
-use crate::study_report;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -243,7 +243,7 @@ fn resumed(out: &Path, spec: &MapSpec, shard: Shard) -> Result<Option<MapResult>
     }
     let name = out.display();
     let text =
-        crate::files::read_limited(out, study_report::PART_LIMIT).map_err(CliError::Input)?;
+        crate::io::files::read_limited(out, study_report::PART_LIMIT).map_err(CliError::Input)?;
     let part = study_report::read_part(&text)
         .map_err(|e| CliError::Input(format!("--resume: {name}: {e}")))?;
     if part.version != env!("CARGO_PKG_VERSION") {
@@ -338,7 +338,7 @@ impl<'a> Checkpoint<'a> {
         }
         state.1 = Instant::now();
         let text = study_report::part_json(&state.0, self.command);
-        if let Err(e) = crate::files::write_atomic(self.out, text.as_bytes())
+        if let Err(e) = crate::io::files::write_atomic(self.out, text.as_bytes())
             && let Ok(mut error) = self.error.lock()
         {
             error.get_or_insert(format!("checkpoint of {}: {e}", self.out.display()));

@@ -7,10 +7,10 @@ use std::path::PathBuf;
 use super::CliError;
 use super::map::{MapFormat, prepare_output, write};
 use super::map_png::PictureArgs;
+use crate::io::study_report::{self, Part};
+use crate::io::tolerance_report::{self, TolerancePart};
 use crate::model::map::Shard;
 use crate::model::shards;
-use crate::study_report::{self, Part};
-use crate::tolerance_report::{self, TolerancePart};
 
 #[derive(Args, Debug)]
 pub struct MergeArgs {
@@ -36,7 +36,7 @@ pub struct MergeArgs {
 
 pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     if let Some(first) = args.parts.first()
-        && let Ok(text) = crate::files::read_limited(first, study_report::PART_LIMIT)
+        && let Ok(text) = crate::io::files::read_limited(first, study_report::PART_LIMIT)
         && tolerance_report::is_tolerance(&text)
     {
         return tolerance(args);
@@ -58,8 +58,8 @@ fn read_parts(paths: &[PathBuf], allow_versions: bool) -> Result<Vec<(String, Pa
     let mut parts: Vec<(String, Part)> = Vec::with_capacity(paths.len());
     for path in paths {
         let name = path.display().to_string();
-        let text =
-            crate::files::read_limited(path, study_report::PART_LIMIT).map_err(CliError::Input)?;
+        let text = crate::io::files::read_limited(path, study_report::PART_LIMIT)
+            .map_err(CliError::Input)?;
         let part = study_report::read_part(&text)
             .map_err(|e| CliError::Input(format!("{name} is not a shard's part: {e}")))?;
         if let Some((first, p0)) = parts.first() {
@@ -242,8 +242,8 @@ fn tolerance(args: &MergeArgs) -> Result<(), CliError> {
     let mut parts: Vec<(String, TolerancePart)> = Vec::with_capacity(args.parts.len());
     for path in &args.parts {
         let name = path.display().to_string();
-        let text =
-            crate::files::read_limited(path, study_report::PART_LIMIT).map_err(CliError::Input)?;
+        let text = crate::io::files::read_limited(path, study_report::PART_LIMIT)
+            .map_err(CliError::Input)?;
         let part = tolerance_report::read_part(&text)
             .map_err(|e| CliError::Input(format!("{name} is not a tolerance shard's part: {e}")))?;
         if let Some((first, p0)) = parts.first()

@@ -102,7 +102,7 @@
 //! ```
 //!
 //! `map`, `merge`, `cluster-script`, `optimize` and `objectives` and their files are documented
-//! in `src/study_report.rs`, `bench` and its workloads in `src/bench.rs`.
+//! in `src/io/study_report.rs`, `bench` and its workloads in `src/bench.rs`.
 //!
 //! # Parameters and solvers
 //!
@@ -414,7 +414,7 @@ use clap::{Args, Parser, Subcommand};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::files::AtomicFile;
+use crate::io::files::AtomicFile;
 use crate::model::grid::CurveSpec;
 use crate::model::sweep;
 use crate::model::{Backbone, Coupling, DamperParams, ModelError};

@@ -6,12 +6,12 @@ use std::path::PathBuf;
 
 use super::study_args::{StudyArgs, check_writable};
 use super::{CliError, Format, emit};
+use crate::io::study_report;
 use crate::model::Key;
 use crate::model::objective::Direction;
 use crate::model::optimize::{self, DEFAULT_SCAN, OptimizeSpec};
 use crate::model::tolerance::robust::{self, Robust};
 use crate::model::tolerance::{Sampling, Spread, ToleranceSpec};
-use crate::study_report;
 
 #[derive(Args, Debug)]
 pub struct OptimizeArgs {

@@ -77,7 +77,10 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     };
     // a path that cannot be written is refused before anything is drawn (the probe's temporary
     // file goes as it is dropped)
-    drop(crate::files::AtomicFile::create(&args.out).map_err(|e| CliError::Input(e.to_string()))?);
+    drop(
+        crate::io::files::AtomicFile::create(&args.out)
+            .map_err(|e| CliError::Input(e.to_string()))?,
+    );
     let mut state = match &args.state {
         Some(link) => {
             let s = crate::app::link::decode(link, &crate::app::state::AppState::default())
@@ -115,7 +118,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             return Err(CliError::Run(format!("cannot solve: {e}")));
         }
         let text = explorer.svg([args.width, args.height]);
-        return crate::report::write_atomic(&args.out, text.as_bytes())
+        return crate::io::report::write_atomic(&args.out, text.as_bytes())
             .map_err(|e| CliError::Input(format!("cannot write {}: {e}", args.out.display())));
     }
     let picture = match (&args.view, args.plot_only) {

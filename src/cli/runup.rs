@@ -100,7 +100,7 @@ pub const TRACE_LIMIT: f64 = 1e7;
 /// The engine file `--engine` names, read through the guarded reader, or why not.
 pub(super) fn read_engine(path: &std::path::Path) -> Result<runup::EngineFile, CliError> {
     let refused = |e: String| CliError::Input(format!("--engine {}: {e}", path.display()));
-    let text = crate::files::read_limited(path, runup::ENGINE_FILE_LIMIT).map_err(refused)?;
+    let text = crate::io::files::read_limited(path, runup::ENGINE_FILE_LIMIT).map_err(refused)?;
     runup::EngineFile::parse(&text).map_err(|e| refused(e.to_string()))
 }
 
@@ -390,7 +390,7 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
 /// `--trace`: the time signal's CSV, written as the run goes and committed at its end (a run
 /// that fails leaves no file).
 struct Trace {
-    file: std::io::BufWriter<crate::files::AtomicFile>,
+    file: std::io::BufWriter<crate::io::files::AtomicFile>,
     path: std::path::PathBuf,
     failed: Option<std::io::Error>,
 }
@@ -409,7 +409,8 @@ impl Trace {
             )));
         }
         let refused = |e: String| CliError::Input(format!("--trace {}: {e}", path.display()));
-        let file = crate::files::AtomicFile::create(path).map_err(|e| refused(e.to_string()))?;
+        let file =
+            crate::io::files::AtomicFile::create(path).map_err(|e| refused(e.to_string()))?;
         let mut t = Trace {
             file: std::io::BufWriter::new(file),
             path: path.to_path_buf(),

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 use super::{CliError, Format, Output, ParamArgs};
-use crate::files::AtomicFile;
+use crate::io::files::AtomicFile;
 use crate::model::grid::GammaGrid;
 use crate::model::solver::{SolverSpec, solver_for};
 use crate::model::time_domain::{self, SimOptions, SimResult};
@@ -118,7 +118,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     let params = args.params.single()?;
     params.derived()?;
     if let (Some(out), Some(trace)) = (&args.out, &args.trace)
-        && crate::files::same_output(out, trace)
+        && crate::io::files::same_output(out, trace)
     {
         return Err(CliError::Input(format!(
             "--out and --trace both name {}: each needs its own file",

@@ -86,7 +86,10 @@ pub fn check_writable(out: Option<&PathBuf>) -> Result<(), CliError> {
     // the writer's own checks (regular file or new, folder there, writable); its temporary
     // file goes as it is dropped
     if let Some(path) = out {
-        drop(crate::files::AtomicFile::create(path).map_err(|e| CliError::Input(e.to_string()))?);
+        drop(
+            crate::io::files::AtomicFile::create(path)
+                .map_err(|e| CliError::Input(e.to_string()))?,
+        );
     }
     Ok(())
 }

@@ -5,12 +5,12 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use super::{CliError, Format, Output, ParamArgs};
+use crate::io::report;
 use crate::model::grid::{GammaGrid, Point, Solver};
 use crate::model::mhb::MhbSettings;
 use crate::model::solver::{SolverSpec, solver_for};
 use crate::model::sweep;
 use crate::model::{DamperParams, ModelError};
-use crate::report;
 use crate::units::{self, XUnit};
 
 #[derive(Args, Debug)]

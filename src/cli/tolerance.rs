@@ -8,10 +8,10 @@ use std::sync::atomic::AtomicBool;
 
 use super::study_args::{Progress, StudyArgs, check_writable};
 use super::{CliError, emit};
+use crate::io::tolerance_report;
 use crate::model::limits::Limit;
 use crate::model::map::Shard;
 use crate::model::tolerance::{self, Sampling, Spread, ToleranceSpec};
-use crate::tolerance_report;
 
 #[derive(Args, Debug)]
 pub struct ToleranceArgs {
@@ -261,7 +261,7 @@ fn resumed(
         return Ok(None);
     }
     let name = out.display();
-    let text = crate::files::read_limited(out, crate::study_report::PART_LIMIT)
+    let text = crate::io::files::read_limited(out, crate::io::study_report::PART_LIMIT)
         .map_err(CliError::Input)?;
     let part = tolerance_report::read_part(&text)
         .map_err(|e| CliError::Input(format!("--resume: {name}: {e}")))?;

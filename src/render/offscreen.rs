@@ -308,13 +308,13 @@ fn map_unpadded(
     })
 }
 
-/// Writes the image as an RGBA PNG, atomically (see [`crate::files`]).
+/// Writes the image as an RGBA PNG, atomically (see [`crate::io::files`]).
 pub fn write_png_atomic(path: &Path, image: &RgbaImage) -> Result<(), RenderError> {
-    let io = |e: crate::files::FileError| RenderError::Io {
+    let io = |e: crate::io::files::FileError| RenderError::Io {
         path: path.to_path_buf(),
         source: e.into(),
     };
-    let mut file = crate::files::AtomicFile::create(path).map_err(io)?;
+    let mut file = crate::io::files::AtomicFile::create(path).map_err(io)?;
     {
         let mut enc = png::Encoder::new(&mut file, image.width, image.height);
         enc.set_color(png::ColorType::Rgba);

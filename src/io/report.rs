@@ -260,9 +260,9 @@ pub fn curves_csv_with_x(curves: &[Curve], x: Option<XColumn>) -> String {
     String::from_utf8(out).unwrap_or_default()
 }
 
-/// Writes `bytes` to `path` atomically (see [`crate::files`]).
+/// Writes `bytes` to `path` atomically (see [`crate::io::files`]).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    crate::files::write_atomic(path, bytes).map_err(Into::into)
+    crate::io::files::write_atomic(path, bytes).map_err(Into::into)
 }
 
 #[cfg(test)]

@@ -3,16 +3,16 @@
 
 use serde_json::{Map, Value, json};
 
+use crate::io::report::csv_field;
+use crate::io::study_report::{
+    band_json, digest, first_difference, mhb_json, objective_json, opt_f64, solver_name, study_of,
+    uint,
+};
 use crate::model::grid::Solver;
 use crate::model::limits::Limit;
 use crate::model::map::{MAX_REASONS, Shard};
 use crate::model::tolerance::{
     Block, Envelope, Row, Sampling, Spread, ToleranceResult, ToleranceSpec, stats,
-};
-use crate::report::csv_field;
-use crate::study_report::{
-    band_json, digest, first_difference, mhb_json, objective_json, opt_f64, solver_name, study_of,
-    uint,
 };
 
 /// The fields that define a study: equal in every part of one.

@@ -143,6 +143,7 @@
 
 use serde_json::{Map, Value, json};
 
+use crate::io::report::csv_field;
 use crate::model::grid::Solver;
 use crate::model::limits::Limits;
 use crate::model::map::{Cell, MapAxis, MapResult, MapSpec, Shard};
@@ -151,7 +152,6 @@ use crate::model::objective::{Band, Evaluation, Flags, Objective, Study};
 use crate::model::optimize::Optimization;
 use crate::model::solver::SolverSpec;
 use crate::model::{DamperParams, Key};
-use crate::report::csv_field;
 
 fn axis_json(a: &MapAxis) -> Value {
     let info = a.key.info();
