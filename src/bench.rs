@@ -95,7 +95,7 @@
 //! 27 CPU s: the two columns at p = 8.2·10⁴ and 8.8·10⁴ N/m² took 14 s of them, the 28 columns
 //! beside the slip–stick passage 9 s (a trace there costs about ten follows, 0.03 s, and a map
 //! of 256 tiles traces 256 times: longer tiles would halve that but break the balance of a 16 ×
-//! 16 map in 16 shards that `model::map` keeps). Two changes made it 1.7 times faster: where 81
+//! 16 map in 16 shards that `study::map` keeps). Two changes made it 1.7 times faster: where 81
 //! harmonics do not resolve the stick–slip at a band's best, the simulation gives the value
 //! (`model::mhb::extremum`; such a cell used to climb and trace to the most harmonics three
 //! times over, and was flagged partial with a value up to 30 % low), and a band's trace places
@@ -173,12 +173,12 @@ use std::time::Instant;
 use crate::model::closed_form::ClosedForm;
 use crate::model::grid::{CurveSpec, GammaGrid, Solver};
 use crate::model::harmonic;
-use crate::model::map::{self, Control, MapAxis, MapSpec, Outcome, Shard};
-use crate::model::objective::{Band, Objective, Study};
-use crate::model::optimize::{self, DEFAULT_SCAN, OptimizeSpec};
 use crate::model::solver::{SolverSpec, solve_curve};
 use crate::model::time_domain::{self, SimOptions};
 use crate::model::{Backbone, Coupling, DamperParams, Key, ModelError};
+use crate::study::map::{self, Control, MapAxis, MapSpec, Outcome, Shard};
+use crate::study::objective::{Band, Objective, Study};
+use crate::study::optimize::{self, DEFAULT_SCAN, OptimizeSpec};
 use std::sync::atomic::AtomicBool;
 
 /// A named workload: one call does the whole job once.
@@ -292,7 +292,7 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
 /// its resonance at about 2 970 rpm), from the steady state at 1 000 rpm, order-tracked.
 fn runup_workload() -> Result<Workload, ModelError> {
     use crate::model::time_domain::runup::{RunUpSpec, run_up};
-    let engine = crate::model::sweep::preset("engine")?.base(&DamperParams::default())?;
+    let engine = crate::study::sweep::preset("engine")?.base(&DamperParams::default())?;
     let spec = RunUpSpec::new(1_000.0, 6_000.0, 100.0, 2.0);
     Ok(Workload {
         name: "runup_50s",
@@ -318,7 +318,7 @@ pub fn signal_frame_workload() -> Result<Workload, String> {
         Axis, Frame, OffscreenRenderer, PixelRect, Plot, PlotArea, PlotTransform, Rgba,
         SignalBuilder, SignalPlot, View, ViewContent,
     };
-    let engine = model(crate::model::sweep::preset("engine"))?;
+    let engine = model(crate::study::sweep::preset("engine"))?;
     let engine = model(engine.base(&DamperParams::default()))?;
     let spec = RunUpSpec::new(1_000.0, 6_000.0, 100.0, 2.0);
     let mut b = SignalBuilder::new((spec.revolutions() * spec.samples_per_rev as f64) as usize);
@@ -368,7 +368,7 @@ pub fn signal_frame_workload() -> Result<Workload, String> {
 fn engine_sweep_workload() -> Result<Workload, ModelError> {
     use crate::model::engine::{EngineOrder, Orders};
     use crate::model::engine_steady::{EngineSteady, Speeds};
-    let engine = crate::model::sweep::preset("engine")?
+    let engine = crate::study::sweep::preset("engine")?
         .base(&DamperParams::default())?
         .with(crate::model::Key::M0, 100.0)?;
     let order =
@@ -475,7 +475,7 @@ fn map_mhb_workload() -> Result<Workload, ModelError> {
 /// --samples 1024`: the band's peak of a1 for 1 024 designs by multi-harmonic balance, on
 /// every core.
 fn tolerance_workload() -> Result<Workload, ModelError> {
-    use crate::model::tolerance::{self, Sampling, Spread, ToleranceSpec};
+    use crate::study::tolerance::{self, Sampling, Spread, ToleranceSpec};
     let base = DamperParams {
         backbone: Backbone::Capped,
         ..DamperParams::default()
@@ -556,7 +556,7 @@ fn optimize_by(
         ..DamperParams::default()
     };
     let study = Study::new(Objective::WorkDiscs, Band::At(0.3), Some(solver).into())?
-        .with_limits(crate::model::limits::Limits::parse(limits)?)?;
+        .with_limits(crate::study::limits::Limits::parse(limits)?)?;
     let spec = OptimizeSpec::new(Key::P, (1e4, 1e6), None, DEFAULT_SCAN, study, base)?;
     Ok(Workload {
         name,

@@ -1,9 +1,9 @@
 //! The closed form's maps with the band scan on the GPU (`shaders/map_closed_form.wgsl`, a
 //! compute shader, f32), for a map that must come quickly (an interactive view, a large study);
-//! `model::map::compute` stays the reference.
+//! `study::map::compute` stays the reference.
 //!
 //! How it works: the CPU computes each cell's coefficients (f64, then f32), the GPU runs the
-//! same log-spaced scan of the band as the CPU (`model::band_scan`): the quartic's largest root,
+//! same log-spaced scan of the band as the CPU (`study::band_scan`): the quartic's largest root,
 //! the objective's figure, golden section between the best point's neighbours, and a search for
 //! jump regions between the scan's points. The CPU then polishes each answer by Brent's method
 //! in f64 within 3·10⁻³ of the GPU's γ, checks the GPU's figure against its own (cells that
@@ -16,13 +16,14 @@
 use rayon::prelude::*;
 use std::sync::atomic::Ordering;
 
-use crate::model::band_scan::{FastScan, LN_GAMMA_TOL, SCAN_POINTS};
 use crate::model::closed_form::ClosedForm;
 use crate::model::closed_form::Roots;
+use crate::model::grid::SCAN_POINTS;
 use crate::model::grid::Solver;
-use crate::model::map::{self, Control, MapResult, MapSpec, Outcome, Shard};
-use crate::model::objective::{Band, Evaluation, Flags, Objective};
 use crate::numerics::search::brent_min;
+use crate::study::band_scan::{FastScan, LN_GAMMA_TOL};
+use crate::study::map::{self, Control, MapResult, MapSpec, Outcome, Shard};
+use crate::study::objective::{Band, Evaluation, Flags, Objective};
 
 /// Cells per dispatch: the unit of progress and of cancelling.
 const CHUNK: usize = 16_384;
@@ -195,7 +196,7 @@ impl GpuMaps {
         &self.name
     }
 
-    /// As `model::map::compute`, with the band scan on the GPU. `Err` where the GPU path does
+    /// As `study::map::compute`, with the band scan on the GPU. `Err` where the GPU path does
     /// not cover the map ([`kind_of`]) or the GPU fails.
     pub fn compute(
         &self,

@@ -8,13 +8,15 @@
 //! - [`numerics`]: generic methods that know nothing of the damper (eigenvalues, the ODE step,
 //!   Brent's search, continuation and its Newton, harmonics of an angle, a cancellable parallel
 //!   loop; a leaf).
-//! - [`model`]: the physics in plain f64, and the studies built on it: parameters
-//!   (`model::params`), friction and its loop (`friction`, `hysteresis`), the solvers (the
-//!   closed form, first-harmonic and multi-harmonic balance in `closed_form`, `harmonic`,
-//!   `mhb/`, the simulation in `time_domain/`, all behind `solver_api::SteadySolver` and
-//!   picked by `solver`), the design figures (`figures`, `objective`, `band_scan`, `limits`),
-//!   maps, optimisation, tolerance studies, run-ups and Campbell diagrams. It imports nothing
-//!   of the crate but [`format`] and [`numerics`].
+//! - [`model`]: the physics in plain f64: parameters (`model::params`), friction and its loop
+//!   (`friction`, `hysteresis`), the solvers (the closed form, first-harmonic and multi-harmonic
+//!   balance in `closed_form`, `harmonic`, `mhb/`, the simulation and the run-up in
+//!   `time_domain/`, all behind `solver_api::SteadySolver` and picked by `solver`), the engine's
+//!   orders and their steady state (`engine`, `engine_steady`). It imports nothing of the crate
+//!   but [`format`] and [`numerics`].
+//! - [`study`]: the design studies on the model's solvers: the design figures (`figures`,
+//!   `objective`, `band_scan`, `limits`), maps and their shards, optimisation, tolerance studies,
+//!   the paper's claims, the presets and Campbell diagrams.
 //! - [`units`]: the engineering units the explorer and the command line show.
 //! - [`io`]: the atomic writer every file goes through (`io::files`), then the files scripts
 //!   read (CSV, JSON): `io::report`, `io::study_report`, `io::tolerance_report`.
@@ -25,7 +27,7 @@
 //!
 //! # Where a change goes
 //!
-//! - **An objective**: its variant and its row in `model/figures.rs` (`Objective`,
+//! - **An objective**: its variant and its row in `study/figures.rs` (`Objective`,
 //!   `OBJECTIVES`: name, unit, direction, and `of_state`, its value for one steady state);
 //!   every study, the CLI's `--objective` and the explorer's lists read that table.
 //! - **A solver**: a module in `model/` implementing `model::solver_api::SteadySolver`, its
@@ -48,4 +50,5 @@ pub mod io;
 pub mod model;
 pub mod numerics;
 pub mod render;
+pub mod study;
 pub mod units;

@@ -9,11 +9,11 @@ use common::rel;
 use damper_explorer::model::closed_form::ClosedForm;
 use damper_explorer::model::friction::Friction;
 use damper_explorer::model::grid::{GammaGrid, Solver};
-use damper_explorer::model::map::{self, Control, MapAxis, MapResult, MapSpec, Shard};
-use damper_explorer::model::objective::{Band, Flags, Objective, Study};
-use damper_explorer::model::optimize::{self, Bound, OptimizeSpec};
 use damper_explorer::model::solver::{SolverSpec, solver_for};
 use damper_explorer::model::{Backbone, Coupling, DamperParams, Key};
+use damper_explorer::study::map::{self, Control, MapAxis, MapResult, MapSpec, Shard};
+use damper_explorer::study::objective::{Band, Flags, Objective, Study};
+use damper_explorer::study::optimize::{self, Bound, OptimizeSpec};
 use rayon::prelude::*;
 
 fn hb() -> SolverSpec {

@@ -2,13 +2,13 @@
 //! next (maps, optimize): each answer against a dense multi-harmonic sweep of its own band,
 //! computed independently (every branch, Hill's verdicts, no peak following).
 
-use damper_explorer::model::band_scan::point_value;
 use damper_explorer::model::grid::{GammaGrid, Solver};
-use damper_explorer::model::map::{self, Control, MapAxis, MapSpec, Shard};
-use damper_explorer::model::objective::{Band, Flags, Objective, Search, Study};
-use damper_explorer::model::optimize::{OptimizeSpec, optimize};
 use damper_explorer::model::solver::{SolverSpec, solver_for};
 use damper_explorer::model::{Backbone, DamperParams, Key};
+use damper_explorer::study::band_scan::point_value;
+use damper_explorer::study::map::{self, Control, MapAxis, MapSpec, Shard};
+use damper_explorer::study::objective::{Band, Flags, Objective, Search, Study};
+use damper_explorer::study::optimize::{OptimizeSpec, optimize};
 
 fn mhb() -> SolverSpec {
     SolverSpec::from(Some(Solver::MultiHarmonic))
@@ -139,7 +139,7 @@ fn shards_of_followed_peaks_equal_the_whole_map_and_resume_from_a_checkpoint() {
     let tiles = shard.tiles(&spec);
     assert_eq!(tiles.len(), 128);
     let finished = std::sync::Mutex::new(Vec::new());
-    let on_tile = |cells: &[(usize, damper_explorer::model::objective::Evaluation)]| {
+    let on_tile = |cells: &[(usize, damper_explorer::study::objective::Evaluation)]| {
         let followed = cells.iter().filter(|(_, e)| e.search == Search::Followed);
         finished
             .lock()

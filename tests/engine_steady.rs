@@ -12,7 +12,7 @@ use damper_explorer::model::time_domain::runup::held;
 use damper_explorer::model::{Backbone, DamperParams, Key};
 
 fn engine_preset(backbone: Backbone) -> DamperParams {
-    let p = damper_explorer::model::sweep::preset("engine")
+    let p = damper_explorer::study::sweep::preset("engine")
         .unwrap()
         .base(&DamperParams::default())
         .unwrap();
@@ -506,4 +506,35 @@ fn torques_that_change_with_speed() {
             s.rpm
         );
     }
+}
+
+/// A sweep whose cancel flag is set hands over no speed and says it was cancelled; one whose
+/// flag stays down hands over every speed.
+#[test]
+fn a_cancelled_sweep_stops_before_its_speeds_and_says_so() {
+    use std::ops::ControlFlow;
+    use std::sync::atomic::AtomicBool;
+    let p = damper_explorer::study::sweep::preset("engine")
+        .and_then(|e| e.base(&DamperParams::default()))
+        .unwrap();
+    let orders = Orders::new(&[
+        EngineOrder::constant(2.0, 1.0, 0.0),
+        EngineOrder::constant(4.0, 0.3, 0.0),
+    ])
+    .unwrap();
+    let e = EngineSteady::new(&p, &orders, MhbSettings::default()).unwrap();
+    let mut seen = 0;
+    let speeds = Speeds::new(1000.0, 6000.0, 400).unwrap();
+    let r = e.sweep_until(&speeds, &AtomicBool::new(true), |_| {
+        seen += 1;
+        ControlFlow::Continue(())
+    });
+    let why = r.expect_err("a cancelled sweep is an error").to_string();
+    assert_eq!((why.as_str(), seen), ("cancelled", 0));
+    let speeds = Speeds::new(1000.0, 2000.0, 5).unwrap();
+    let r = e.sweep_until(&speeds, &AtomicBool::new(false), |_| {
+        seen += 1;
+        ControlFlow::Continue(())
+    });
+    assert!(r.is_ok() && seen == 5, "{r:?}, {seen}");
 }

@@ -2,10 +2,10 @@
 //! f64 CPU map cell by cell.
 
 use damper_explorer::gpu_map::{GpuMaps, kind_of};
-use damper_explorer::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
-use damper_explorer::model::objective::{Band, Objective, Study};
 use damper_explorer::model::solver::SolverSpec;
 use damper_explorer::model::{DamperParams, Key};
+use damper_explorer::study::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
+use damper_explorer::study::objective::{Band, Objective, Study};
 use std::sync::OnceLock;
 
 fn gpu() -> &'static GpuMaps {

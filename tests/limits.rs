@@ -3,12 +3,12 @@
 //! the limits through shards and `merge`, and "no solution, because …" where nothing is feasible.
 
 use damper_explorer::model::grid::Solver;
-use damper_explorer::model::limits::Limits;
-use damper_explorer::model::map::{self, Control, MapAxis, MapSpec, Shard};
-use damper_explorer::model::objective::{Band, Flags, Objective, Study};
-use damper_explorer::model::optimize::{OptimizeSpec, optimize};
 use damper_explorer::model::solver::{SolverSpec, solver_for};
 use damper_explorer::model::{Backbone, DamperParams, Key, ModelError};
+use damper_explorer::study::limits::Limits;
+use damper_explorer::study::map::{self, Control, MapAxis, MapSpec, Shard};
+use damper_explorer::study::objective::{Band, Flags, Objective, Study};
+use damper_explorer::study::optimize::{OptimizeSpec, optimize};
 use serde_json::Value;
 use std::process::{Command, Output};
 

@@ -376,7 +376,7 @@ fn hill_calls_the_motions_the_simulation_settles_on_stable() {
 /// reports count every point once, the last one all of them.
 #[test]
 fn a_reported_family_solve_counts_its_points_and_changes_nothing() {
-    use damper_explorer::model::sweep::{for_each_point, solve_family_reporting};
+    use damper_explorer::study::sweep::{for_each_point, solve_family_reporting};
     use std::sync::Mutex;
     let specs: Vec<CurveSpec> = family_curves().into_iter().take(3).collect();
     let grid = GammaGrid::new(0.05, 5.0, 1500, false).unwrap();
@@ -693,16 +693,16 @@ fn a_verdict_that_cannot_be_told_is_none_and_flagged() {
         assert_eq!(pt.solutions.len(), 1, "γ = {g}");
         assert_eq!(pt.solutions[0].stable, None, "γ = {g}");
     }
-    let study = damper_explorer::model::objective::Study::new(
-        damper_explorer::model::objective::Objective::PeakA1,
-        damper_explorer::model::objective::Band::At(0.05),
+    let study = damper_explorer::study::objective::Study::new(
+        damper_explorer::study::objective::Objective::PeakA1,
+        damper_explorer::study::objective::Band::At(0.05),
         mhb_spec(None),
     )
     .unwrap();
     let e = study.evaluate(&p);
     assert!(
         e.flags
-            .contains(damper_explorer::model::objective::Flags::STABILITY_UNKNOWN),
+            .contains(damper_explorer::study::objective::Flags::STABILITY_UNKNOWN),
         "{e:?}"
     );
 }

@@ -672,7 +672,7 @@ fn the_simulation_ends_within_its_budget_on_random_sets() {
 
 use damper_explorer::app::link;
 use damper_explorer::app::state::{AppState, STATE_FILE_LIMIT};
-use damper_explorer::model::sweep;
+use damper_explorer::study::sweep;
 
 /// Random text from a short alphabet of TOML's own characters and words, so the parser gets
 /// past its first byte.

@@ -26,7 +26,7 @@ fn rows(p: &DamperParams, spec: &RunUpSpec) -> Vec<Tracked> {
 
 /// The engine preset: the paper's damper at engine speeds.
 fn engine() -> DamperParams {
-    damper_explorer::model::sweep::preset("engine")
+    damper_explorer::study::sweep::preset("engine")
         .unwrap()
         .base(&DamperParams::default())
         .unwrap()
@@ -207,7 +207,7 @@ fn a_run_from_rest_joins_the_settled_one_and_a_budget_stops_it_with_its_reason()
 #[test]
 fn the_engine_preset_has_the_papers_curves_at_engine_speeds() {
     use damper_explorer::model::grid::GammaGrid;
-    let engine = damper_explorer::model::sweep::preset("engine")
+    let engine = damper_explorer::study::sweep::preset("engine")
         .unwrap()
         .base(&DamperParams::default())
         .unwrap();
@@ -375,9 +375,9 @@ mod orders {
 /// the twist shrinks), within 1 %.
 #[test]
 fn each_orders_crossing_is_where_a_slow_run_up_of_it_peaks() {
-    use damper_explorer::model::campbell::crossings;
     use damper_explorer::model::grid::GammaGrid;
-    let engine = damper_explorer::model::sweep::preset("engine")
+    use damper_explorer::study::campbell::crossings;
+    let engine = damper_explorer::study::sweep::preset("engine")
         .unwrap()
         .base(&DamperParams::default())
         .unwrap();

@@ -5,16 +5,16 @@
 
 use damper_explorer::io::tolerance_report;
 use damper_explorer::model::grid::Solver;
-use damper_explorer::model::map::Shard;
-use damper_explorer::model::objective::{Band, Objective, Study};
-use damper_explorer::model::optimize::{OptimizeSpec, Stage};
 use damper_explorer::model::solver::SolverSpec;
-use damper_explorer::model::tolerance::robust::{Robust, optimize_robust};
-use damper_explorer::model::tolerance::stats::sobol_indices;
-use damper_explorer::model::tolerance::{
+use damper_explorer::model::{Backbone, DamperParams, Key};
+use damper_explorer::study::map::Shard;
+use damper_explorer::study::objective::{Band, Objective, Study};
+use damper_explorer::study::optimize::{OptimizeSpec, Stage};
+use damper_explorer::study::tolerance::robust::{Robust, optimize_robust};
+use damper_explorer::study::tolerance::stats::sobol_indices;
+use damper_explorer::study::tolerance::{
     self, Sampling, Spread, ToleranceResult, ToleranceSpec, unit_points,
 };
-use damper_explorer::model::{Backbone, DamperParams, Key};
 use std::sync::atomic::AtomicBool;
 
 fn spreads(texts: &[&str]) -> Vec<Spread> {
@@ -221,7 +221,7 @@ fn shards_merge_into_the_whole_study_bit_for_bit() {
         base,
         spreads(&["mu=uniform:25%", "p=normal:5%", "h1=uniform:2%"]),
         vec![at("work-discs", 0.3), at("peak-a1", 0.3)],
-        vec![damper_explorer::model::limits::Limit::parse("peak-torque-ratio<1").unwrap()],
+        vec![damper_explorer::study::limits::Limit::parse("peak-torque-ratio<1").unwrap()],
         24,
         Sampling::Sobol,
         5,
@@ -322,7 +322,7 @@ fn the_robust_optimum_is_the_best_of_a_dense_scan_of_the_percentile() {
         best.value()
     );
     // the robust pressure differs from the nominal one: the scatter matters
-    let nominal = damper_explorer::model::optimize::optimize(&spec).unwrap();
+    let nominal = damper_explorer::study::optimize::optimize(&spec).unwrap();
     assert!((nominal.optima[0].x / best.x - 1.0).abs() > 0.01);
     // and it is better at its own criterion, the nominal one at the nominal objective
     let at_nominal = robust

@@ -1882,7 +1882,7 @@ fn the_engine_tab_shows_the_campbell_diagram_the_order_map_and_the_run_up_s_sign
         .1
         .as_ref()
         .expect("order 2 crosses the resonance");
-    let (g, _) = damper_explorer::model::claims::interior_peak(&e.curves[0], |s| s.a1).unwrap();
+    let (g, _) = damper_explorer::study::claims::interior_peak(&e.curves[0], |s| s.a1).unwrap();
     let rpm = damper_explorer::units::XUnit::Rpm.factor(e.curves[0].derived.omega0, 2.0) * g;
     assert!(
         (two.rpm / rpm - 1.0).abs() < 1e-9,

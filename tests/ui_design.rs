@@ -8,9 +8,9 @@ use damper_explorer::app::design::AxisChoice;
 use damper_explorer::app::design_view::cell_pos;
 use damper_explorer::app::state::AppState;
 use damper_explorer::app::{Explorer, ExplorerApp};
-use damper_explorer::model::map::Outcome;
 use damper_explorer::model::{DamperParams, Key};
 use damper_explorer::render::RgbaImage;
+use damper_explorer::study::map::Outcome;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
@@ -102,7 +102,7 @@ fn clicking_a_map_cell_sets_both_sliders_to_the_cell_s_values() {
     let (i, j) = (31, 12);
     let target = cell_pos(&spec, map, i, j);
     // the current design's orange marker: at the paper's p and C before the click
-    let frac = |a: &damper_explorer::model::map::MapAxis, v: f64| {
+    let frac = |a: &damper_explorer::study::map::MapAxis, v: f64| {
         ((v / a.min).ln() / (a.max / a.min).ln()) as f32
     };
     let paper = egui::pos2(
@@ -293,7 +293,7 @@ fn under_the_microslip_law_the_sweet_spot_of_p_sits_at_the_upper_end_and_says_wh
         e.design.settings.x.n = 8;
         e.design.settings.y.n = 8;
         e.design.settings.backbone = Some(damper_explorer::model::Backbone::Microslip);
-        e.design.settings.objective = damper_explorer::model::objective::Objective::PeakA1;
+        e.design.settings.objective = damper_explorer::study::objective::Objective::PeakA1;
         e.design.settings.at_one_gamma = false;
     });
     open_design(&mut h);
@@ -417,13 +417,13 @@ fn an_explorer_picture_taken_on_the_design_tab_shows_the_map_it_has() {
 /// design's ω0 and the study holds γ.
 #[test]
 fn a_band_entered_in_rpm_is_the_same_study_as_the_band_in_gamma() {
-    use damper_explorer::model::objective::Band;
+    use damper_explorer::study::objective::Band;
     use damper_explorer::units::XUnit;
     let mut h = harness(|e| {
         e.state.x_unit = XUnit::Rpm;
         e.state.order = 2.0;
         e.design.settings.at_one_gamma = false;
-        e.design.settings.objective = damper_explorer::model::objective::Objective::PeakA1;
+        e.design.settings.objective = damper_explorer::study::objective::Objective::PeakA1;
     });
     open_design(&mut h);
     let omega0 = h.state().explorer.state.params.derived().unwrap().omega0;

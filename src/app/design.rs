@@ -18,13 +18,13 @@ use std::time::Instant;
 use super::state::ui_scale;
 use super::task::Repaint;
 use crate::format::{si, sig};
-use crate::model::limits::{Limit, Limits};
-use crate::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
-use crate::model::objective::{Band, Objective, Study};
-use crate::model::optimize::{self, DEFAULT_SCAN, Optimization, OptimizeSpec};
 use crate::model::solver::SolverSpec;
 use crate::model::{Backbone, DamperParams, Key, ModelError};
 use crate::render::{MapPlot, Plot};
+use crate::study::limits::{Limit, Limits};
+use crate::study::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
+use crate::study::objective::{Band, Objective, Study};
+use crate::study::optimize::{self, DEFAULT_SCAN, Optimization, OptimizeSpec};
 
 /// Points on each axis of a new map: quick on two cores with any solver.
 pub const DEFAULT_GRID: usize = 48;

@@ -6,7 +6,7 @@
 //! it is tested without a GPU; the map's texture, contours, hatching, colour bar, frame, ticks
 //! and markers are our pipeline's, the labels egui's.
 
-use crate::model::objective::{Objective, ObjectiveInfo};
+use crate::study::objective::{Objective, ObjectiveInfo};
 use egui::{Align2, FontId, Pos2, Rect, RichText, Sense, Ui, UiBuilder, Vec2, pos2, vec2};
 use std::f32::consts::FRAC_PI_2;
 use std::sync::Arc;
@@ -21,13 +21,13 @@ use super::state::ui_scale;
 use super::status::ERROR_COLOR;
 use super::sweet_spot;
 use super::views;
-use crate::model::limits::{Limit, Relation};
-use crate::model::map::{Cell, MapAxis, MapResult, MapSpec};
-use crate::model::objective::{Band, Flags, OBJECTIVES};
 use crate::model::{Backbone, DamperParams, KEYS, Key};
 use crate::render::{
     Axis, MapField, MapFrame, MapPlot, Plot, PlotArea, PlotTransform, Rgba, Series,
 };
+use crate::study::limits::{Limit, Relation};
+use crate::study::map::{Cell, MapAxis, MapResult, MapSpec};
+use crate::study::objective::{Band, Flags, OBJECTIVES};
 use crate::units::XUnit;
 
 /// Room around the map's data area (points): tick labels and the x title below, tick labels and
@@ -882,7 +882,7 @@ mod tests {
     use super::*;
     use crate::app::design::DesignSettings;
     use crate::app::state::SolverChoice;
-    use crate::model::map::{Control, Shard, compute, passes};
+    use crate::study::map::{Control, Shard, compute, passes};
 
     #[test]
     fn a_ratio_s_title_names_what_it_is_a_ratio_of() {
@@ -894,7 +894,7 @@ mod tests {
         );
         assert_eq!(title(Objective::WorkDiscs), "work-discs [J]");
         assert!(
-            crate::model::objective::OBJECTIVES
+            crate::study::objective::OBJECTIVES
                 .iter()
                 .all(|o| !objective_title(o).contains('–'))
         );

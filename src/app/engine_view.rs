@@ -4,7 +4,7 @@
 //! ([`crate::render::signal`]), with the order-tracked amplitude over it. Below, the Campbell
 //! diagram of the design under the engine's orders (each order's line, the resonance as it
 //! moves with the orders' torques, the crossings, the plot's speeds shaded as the running
-//! range; [`crate::model::campbell`]) and the order map of its steady state under all orders at
+//! range; [`crate::study::campbell`]) and the order map of its steady state under all orders at
 //! once (speed across, the orders down, colour each order's a1; the engine-orders solve of
 //! [`super::orders`]). The Campbell diagram and the orders are solved on workers while the
 //! view is open and the design has moved on; the run-up is started from the panel or here.
@@ -21,12 +21,12 @@ use super::task::{Poll, Task, repaint_of};
 use super::views::{self, color32};
 use crate::format::{short, sig};
 use crate::model::DamperParams;
-use crate::model::campbell::{Crossing, crossings};
 use crate::model::grid::GammaGrid;
 use crate::model::solver::SolverSpec;
 use crate::render::{
     Area, Axis, Band, MapField, MapPlot, Plot, PlotArea, PlotTransform, Rgba, Series, SignalPlot,
 };
+use crate::study::campbell::{Crossing, crossings};
 
 /// The Engine view's three pictures (each alone: `render --view`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -267,9 +267,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use crate::model::DamperParams;
-use crate::model::claims;
 use crate::model::grid::Curve;
 use crate::model::time_domain::SimResult;
+use crate::study::claims;
 use state::{AppState, SolveInputs};
 use status::Status;
 use validate::Validation;

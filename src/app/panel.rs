@@ -5,8 +5,8 @@ use egui::{Key as K, Modifiers, RichText, Ui};
 
 use super::state::{AppState, Family, GROUPS, MAX_CURVES, MAX_POINTS, UiScale, ui_scale};
 use crate::format::{sig, tidy};
-use crate::model::tolerance::{Shape, Spread, Width};
 use crate::model::{Backbone, Coupling, DamperParams, KEYS, Key};
+use crate::study::tolerance::{Shape, Spread, Width};
 use crate::units::{self, AmpUnit, XUnit};
 use std::collections::BTreeMap;
 
@@ -288,7 +288,7 @@ pub fn show_with(
         egui::ComboBox::new("preset", "preset")
             .selected_text("Preset…")
             .show_ui(ui, |ui| {
-                if let Ok(all) = crate::model::sweep::presets() {
+                if let Ok(all) = crate::study::sweep::presets() {
                     for p in all {
                         if ui.selectable_label(false, &p.title).clicked() {
                             match state.apply_preset(&p.name) {

@@ -12,10 +12,10 @@ use super::views::color;
 use crate::model::grid::Curve;
 use crate::model::steady::SteadyState;
 use crate::model::time_domain::SimResult;
-use crate::model::tolerance::Envelope;
 use crate::render::{
     Area, Axis, AxisScale, Band, GridStyle, Plot, PlotArea, PlotTransform, Rgba, Series,
 };
+use crate::study::tolerance::Envelope;
 
 /// Which amplitude a series shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -550,7 +550,7 @@ pub fn peak(c: &Curve, which: Amp) -> Option<(f64, f64)> {
         Amp::A1 => |s| s.a1,
         Amp::A2 => |s| s.a2,
     };
-    crate::model::claims::interior_peak(c, amp)
+    crate::study::claims::interior_peak(c, amp)
 }
 
 /// The peak marks of the current curves: both amplitudes for one curve (and for the first

@@ -287,7 +287,7 @@ impl Explorer {
                 // the steady curve's own resonance peak, in the run's speed
                 let steady = self.curves.first().and_then(|c| {
                     let rpm = units::XUnit::Rpm.factor(c.derived.omega0, shown.key.spec.order);
-                    crate::model::claims::interior_peak(c, |s| s.a1).map(|(g, a1)| (a1, g * rpm))
+                    crate::study::claims::interior_peak(c, |s| s.a1).map(|(g, a1)| (a1, g * rpm))
                 });
                 self.status = Some(Status::Info(summary_text(&shown, steady)));
                 self.runup.show(Some(shown));

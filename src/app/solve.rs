@@ -9,9 +9,9 @@ use super::Explorer;
 use super::state::SolveInputs;
 use super::status::Status;
 use super::worker::{Job, SolveWorker};
-use crate::model::claims;
 use crate::model::grid::{Curve, Solver};
-use crate::model::sweep;
+use crate::study::claims;
+use crate::study::sweep;
 
 /// The longest solve the frame takes on itself [s]: past it the worker solves.
 const FRAME_BUDGET: f64 = 0.004;

@@ -11,9 +11,9 @@ use crate::io::report;
 use crate::model::grid::{CurveSpec, GammaGrid, Solver};
 use crate::model::mhb::MhbSettings;
 use crate::model::solver::SolverSpec;
-use crate::model::sweep;
-use crate::model::tolerance::Spread;
 use crate::model::{DamperParams, Key, ModelError};
+use crate::study::sweep;
+use crate::study::tolerance::Spread;
 use crate::units::{self, AmpUnit, XUnit};
 
 /// Which picture of the damper the lower row shows.

@@ -9,11 +9,11 @@ use super::design::{plus_minus, show_key, show_value};
 use super::panel::Sliders;
 use super::state::{UiScale, ui_scale};
 use crate::model::Key;
-use crate::model::objective::Band;
-use crate::model::optimize::{Bound, Optimization};
 use crate::render::{
     Axis, Band as PlotBand, GridStyle, Plot, PlotArea, PlotTransform, Rgba, Series,
 };
+use crate::study::objective::Band;
+use crate::study::optimize::{Bound, Optimization};
 use crate::units::XUnit;
 
 /// The sweet spot's colour, on the slider and on the curve.
@@ -324,11 +324,11 @@ mod tests {
 
     #[test]
     fn the_stretch_of_the_key_that_breaks_the_limit_is_shaded_and_the_tooltip_names_the_edge() {
-        use crate::model::limits::Limits;
-        use crate::model::objective::{Objective, Study};
-        use crate::model::optimize::{OptimizeSpec, optimize};
         use crate::model::solver::SolverSpec;
         use crate::model::{Backbone, DamperParams};
+        use crate::study::limits::Limits;
+        use crate::study::objective::{Objective, Study};
+        use crate::study::optimize::{OptimizeSpec, optimize};
         let base = DamperParams {
             backbone: Backbone::Capped,
             ..Default::default()

@@ -19,16 +19,16 @@ use super::task::{Poll, Repaint, Task, repaint_of};
 use super::views;
 use crate::format::{short, sig};
 use crate::model::DamperParams;
-use crate::model::figures::Objective;
 use crate::model::grid::GammaGrid;
-use crate::model::limits::Limit;
-use crate::model::map::Shard;
-use crate::model::objective::Study;
-use crate::model::tolerance::stats::Proportion;
-use crate::model::tolerance::{
+use crate::render::{Area, Axis, Plot, PlotArea, PlotTransform, Rgba, Series};
+use crate::study::figures::Objective;
+use crate::study::limits::Limit;
+use crate::study::map::Shard;
+use crate::study::objective::Study;
+use crate::study::tolerance::stats::Proportion;
+use crate::study::tolerance::{
     self, Envelope, FigureSummary, Sampling, Spread, ToleranceResult, ToleranceSpec, stats,
 };
-use crate::render::{Area, Axis, Plot, PlotArea, PlotTransform, Rgba, Series};
 
 /// The sample counts offered.
 pub const SAMPLE_CHOICES: [usize; 3] = [64, 256, 1024];
@@ -677,7 +677,7 @@ pub const ROBUST_MARKER: [u8; 3] = [150, 70, 200];
 /// What a robust sweet spot is of.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobustKey {
-    pub spec: crate::model::optimize::OptimizeSpec,
+    pub spec: crate::study::optimize::OptimizeSpec,
     pub spreads: Vec<Spread>,
 }
 
@@ -700,8 +700,8 @@ pub struct RobustJob {
 
 impl RobustJob {
     fn start(key: RobustKey, repaint: Repaint) -> Result<Self, String> {
-        use crate::model::objective::Direction;
-        use crate::model::tolerance::robust::{Robust, optimize_robust};
+        use crate::study::objective::Direction;
+        use crate::study::tolerance::robust::{Robust, optimize_robust};
         let spec = key.spec;
         let q = match spec.study.objective.direction() {
             Direction::Minimise => 95.0,
@@ -733,7 +733,7 @@ impl RobustJob {
             };
             let out = found.map_err(|e| e.to_string()).and_then(|o| {
                 let best = o.optima.first().ok_or("no optimum in the range")?;
-                let nominal = crate::model::optimize::optimize_until(&spec, c)
+                let nominal = crate::study::optimize::optimize_until(&spec, c)
                     .and_then(Result::ok)
                     .and_then(|n| n.optima.first().map(|b| at(b.x)));
                 Ok(RobustShown {

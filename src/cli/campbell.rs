@@ -1,5 +1,5 @@
 //! `campbell`: where each engine order crosses the damper's resonance (the Campbell diagram's
-//! numbers, `model::campbell`), against the engine's running range; `--format png` draws the
+//! numbers, `study::campbell`), against the engine's running range; `--format png` draws the
 //! diagram (`campbell_png`).
 
 use clap::Args;
@@ -7,11 +7,11 @@ use serde_json::json;
 
 use super::sweep_cmd::MhbArgs;
 use super::{CliError, ParamArgs};
-use crate::model::campbell;
 use crate::model::grid::{GammaGrid, Solver};
-use crate::model::objective::Band;
 use crate::model::solver::SolverSpec;
 use crate::model::time_domain::runup;
+use crate::study::campbell;
+use crate::study::objective::Band;
 
 #[derive(Args, Debug)]
 pub struct CampbellArgs {

@@ -80,7 +80,7 @@ use std::time::Instant;
 
 use super::CliError;
 use super::map::{MapArgs, command_words, spec_of};
-use crate::model::map::{MapSpec, Shard};
+use crate::study::map::{MapSpec, Shard};
 
 #[derive(Args, Debug)]
 pub struct ClusterArgs {

@@ -23,7 +23,7 @@ pub struct LinkArgs {
 
 pub fn run(args: &LinkArgs) -> Result<(), CliError> {
     let mut state = super::render::state(&args.params, &args.solver, args.gamma)?;
-    for s in crate::model::tolerance::Spread::parse_all(&args.spreads)? {
+    for s in crate::study::tolerance::Spread::parse_all(&args.spreads)? {
         let text = s.text();
         let (key, spread) = text.split_once('=').unwrap_or_default();
         state.spread.insert(key.to_string(), spread.to_string());

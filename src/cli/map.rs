@@ -8,8 +8,8 @@ use super::map_png::{Painter, PictureArgs};
 use super::study_args::{Progress, StudyArgs, check_writable};
 use super::{CliError, emit};
 use crate::io::study_report;
-use crate::model::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Resume, Shard};
-use crate::model::objective::Evaluation;
+use crate::study::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Resume, Shard};
+use crate::study::objective::Evaluation;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 

@@ -7,12 +7,12 @@ use std::path::Path;
 
 use super::CliError;
 use crate::format::{short, sig};
-use crate::model::map::{MapAxis, MapResult};
-use crate::model::objective::{Band, Flags};
 use crate::render::{
     Axis, Frame, FrameRenderer, Gpu, MapField, MapFrame, MapPlot, PixelRect, PlotArea,
     PlotTransform, Rgba, Series, View, ViewContent, read_texture, target_texture, write_png_atomic,
 };
+use crate::study::map::{MapAxis, MapResult};
+use crate::study::objective::{Band, Flags};
 use clap::Args;
 
 const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -398,7 +398,7 @@ impl Labels<'_> {
                 sig(spec.y.value(j), 4)
             )
         };
-        let value = |c: &crate::model::map::Cell| c.value.map_or("–".into(), |v| sig(v, 4));
+        let value = |c: &crate::study::map::Cell| c.value.map_or("–".into(), |v| sig(v, 4));
         if let Some((k, c)) = self.r.best(false) {
             notes.push(format!("best (ring): {}: {}", at(k), value(&c)));
         }

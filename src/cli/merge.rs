@@ -9,8 +9,8 @@ use super::map::{MapFormat, prepare_output, write};
 use super::map_png::PictureArgs;
 use crate::io::study_report::{self, Part};
 use crate::io::tolerance_report::{self, TolerancePart};
-use crate::model::map::Shard;
-use crate::model::shards;
+use crate::study::map::Shard;
+use crate::study::shards;
 
 #[derive(Args, Debug)]
 pub struct MergeArgs {

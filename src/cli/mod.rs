@@ -220,7 +220,7 @@
 //!
 //! # `campbell`
 //!
-//! Where each engine order crosses the damper's resonance (`model::campbell`): the a1 peak of
+//! Where each engine order crosses the damper's resonance (`study::campbell`): the a1 peak of
 //! the steady curve over `--band` (400 log-spaced points, the default solver) at the order's own
 //! torque (`--orders`: the parameters' M0; `--engine`: the file's torques), so the resonance
 //! moves with the order's amplitude. JSON: `{"params", "band", "running_rpm", "resonance_hz_band":
@@ -234,7 +234,7 @@
 //! # `tolerance`
 //!
 //! The spread of design figures under the parameters' scatter (model:
-//! `model::tolerance`). `--spread KEY=SHAPE:WIDTH` (repeatable, each key once): `normal:σ`,
+//! `study::tolerance`). `--spread KEY=SHAPE:WIDTH` (repeatable, each key once): `normal:σ`,
 //! `uniform:±half-width`, `lognormal:σ of ln` (the nominal value its median); a width with `%`
 //! is relative to the nominal value, else in the key's SI unit (a lognormal's is a fraction
 //! either way); every distribution is truncated to the key's accepted range. `--samples N` (2
@@ -416,8 +416,8 @@ use std::path::{Path, PathBuf};
 
 use crate::io::files::AtomicFile;
 use crate::model::grid::CurveSpec;
-use crate::model::sweep;
 use crate::model::{Backbone, Coupling, DamperParams, ModelError};
+use crate::study::sweep;
 
 #[derive(Parser, Debug)]
 #[command(

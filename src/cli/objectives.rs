@@ -4,7 +4,7 @@ use clap::Args;
 use serde_json::json;
 
 use super::{CliError, emit};
-use crate::model::objective::{Flags, OBJECTIVES};
+use crate::study::objective::{Flags, OBJECTIVES};
 
 #[derive(Args, Debug)]
 pub struct ObjectivesArgs {

@@ -8,10 +8,10 @@ use super::study_args::{StudyArgs, check_writable};
 use super::{CliError, Format, emit};
 use crate::io::study_report;
 use crate::model::Key;
-use crate::model::objective::Direction;
-use crate::model::optimize::{self, DEFAULT_SCAN, OptimizeSpec};
-use crate::model::tolerance::robust::{self, Robust};
-use crate::model::tolerance::{Sampling, Spread, ToleranceSpec};
+use crate::study::objective::Direction;
+use crate::study::optimize::{self, DEFAULT_SCAN, OptimizeSpec};
+use crate::study::tolerance::robust::{self, Robust};
+use crate::study::tolerance::{Sampling, Spread, ToleranceSpec};
 
 #[derive(Args, Debug)]
 pub struct OptimizeArgs {
@@ -49,7 +49,7 @@ pub struct OptimizeArgs {
     #[arg(long, default_value = "sobol", requires = "spreads")]
     pub sampling: String,
     /// The samples' seed.
-    #[arg(long, default_value_t = crate::model::tolerance::DEFAULT_SEED, requires = "spreads")]
+    #[arg(long, default_value_t = crate::study::tolerance::DEFAULT_SEED, requires = "spreads")]
     pub seed: u32,
 }
 

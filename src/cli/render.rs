@@ -10,7 +10,7 @@ use super::{CliError, ParamArgs};
 use crate::app::state::{AppState, Family, SolverChoice};
 use crate::format::short;
 use crate::model::grid::Solver;
-use crate::model::sweep;
+use crate::study::sweep;
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {

@@ -9,9 +9,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use super::{CliError, ParamArgs};
 use crate::model::DamperParams;
 use crate::model::grid::Solver;
-use crate::model::limits::Limits;
-use crate::model::objective::{Band, Objective, Study};
 use crate::model::solver::SolverSpec;
+use crate::study::limits::Limits;
+use crate::study::objective::{Band, Objective, Study};
 
 #[derive(Args, Debug, Clone)]
 pub struct StudyArgs {

@@ -9,8 +9,8 @@ use crate::io::report;
 use crate::model::grid::{GammaGrid, Point, Solver};
 use crate::model::mhb::MhbSettings;
 use crate::model::solver::{SolverSpec, solver_for};
-use crate::model::sweep;
 use crate::model::{DamperParams, ModelError};
+use crate::study::sweep;
 use crate::units::{self, XUnit};
 
 #[derive(Args, Debug)]

@@ -9,9 +9,9 @@ use std::sync::atomic::AtomicBool;
 use super::study_args::{Progress, StudyArgs, check_writable};
 use super::{CliError, emit};
 use crate::io::tolerance_report;
-use crate::model::limits::Limit;
-use crate::model::map::Shard;
-use crate::model::tolerance::{self, Sampling, Spread, ToleranceSpec};
+use crate::study::limits::Limit;
+use crate::study::map::Shard;
+use crate::study::tolerance::{self, Sampling, Spread, ToleranceSpec};
 
 #[derive(Args, Debug)]
 pub struct ToleranceArgs {
@@ -97,7 +97,7 @@ pub fn spec(args: &ToleranceArgs) -> Result<ToleranceSpec, CliError> {
         .map(|t| Limit::parse(t))
         .collect::<Result<Vec<_>, _>>()?;
     for l in &limits {
-        crate::model::objective::Study::new(l.objective, studies[0].band, studies[0].solver)?;
+        crate::study::objective::Study::new(l.objective, studies[0].band, studies[0].solver)?;
     }
     Ok(ToleranceSpec::new(
         base,

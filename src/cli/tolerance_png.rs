@@ -8,11 +8,11 @@ use std::path::Path;
 use super::CliError;
 use super::map_png::{colour, inks, write_picture};
 use crate::app::tolerance::{histogram_plot, indices_plot, percentiles_text};
-use crate::model::tolerance::{Envelope, FigureSummary, ToleranceResult};
 use crate::render::{
     Area, Axis, Frame, Gpu, PixelRect, Plot, PlotArea, PlotTransform, Rgba, Series, View,
     ViewContent,
 };
+use crate::study::tolerance::{Envelope, FigureSummary, ToleranceResult};
 
 /// Margins of each panel, in pixels: the title above, tick labels left and below.
 const LEFT: u32 = 70;

@@ -270,7 +270,7 @@ mod tests {
     use super::*;
     use crate::model::grid::{CurveSpec, GammaGrid};
     use crate::model::solver::{SolverSpec, solve_curve};
-    use crate::model::sweep;
+    use crate::study::sweep;
 
     fn curves() -> Vec<Curve> {
         let grid = GammaGrid::new(0.3, 2.0, 7, false).unwrap();

@@ -32,7 +32,7 @@
 //! # Design studies
 //!
 //! Which pressure (friction torque, oil, ring) should the damper get? `objectives`, `map` and
-//! `optimize` answer with numbers (`src/model/objective.rs`, `map.rs`, `optimize.rs`; the same
+//! `optimize` answer with numbers (`src/study/objective.rs`, `map.rs`, `optimize.rs`; the same
 //! code drives the explorer's Design view).
 //!
 //! - Objectives (`damper-explorer objectives` lists them with unit, direction and meaning):
@@ -118,7 +118,7 @@
 //!
 //! # Shards
 //!
-//! A map is computed in tiles (`src/model/map.rs`): one cell each for the closed form and the
+//! A map is computed in tiles (`src/study/map.rs`): one cell each for the closed form and the
 //! first harmonic, a segment of up to 8 cells of a column where multi-harmonic peaks are
 //! followed from cell to cell (shorter where the map would have fewer than 256 tiles).
 //! `map … --shard K/N` (N ≤ 4096 and at most the map's tiles) computes the tiles (i, s),
@@ -145,13 +145,13 @@ use serde_json::{Map, Value, json};
 
 use crate::io::report::csv_field;
 use crate::model::grid::Solver;
-use crate::model::limits::Limits;
-use crate::model::map::{Cell, MapAxis, MapResult, MapSpec, Shard};
 use crate::model::mhb::MhbSettings;
-use crate::model::objective::{Band, Evaluation, Flags, Objective, Study};
-use crate::model::optimize::Optimization;
 use crate::model::solver::SolverSpec;
 use crate::model::{DamperParams, Key};
+use crate::study::limits::Limits;
+use crate::study::map::{Cell, MapAxis, MapResult, MapSpec, Shard};
+use crate::study::objective::{Band, Evaluation, Flags, Objective, Study};
+use crate::study::optimize::Optimization;
 
 fn axis_json(a: &MapAxis) -> Value {
     let info = a.key.info();
@@ -698,7 +698,7 @@ pub fn optimization_csv(o: &Optimization) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::map::{Control, compute};
+    use crate::study::map::{Control, compute};
 
     fn spec() -> MapSpec {
         let base = DamperParams::default();

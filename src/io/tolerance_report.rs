@@ -9,9 +9,9 @@ use crate::io::study_report::{
     uint,
 };
 use crate::model::grid::Solver;
-use crate::model::limits::Limit;
-use crate::model::map::{MAX_REASONS, Shard};
-use crate::model::tolerance::{
+use crate::study::limits::Limit;
+use crate::study::map::{MAX_REASONS, Shard};
+use crate::study::tolerance::{
     Block, Envelope, Row, Sampling, Spread, ToleranceResult, ToleranceSpec, stats,
 };
 
@@ -231,7 +231,7 @@ pub fn tolerance_csv(r: &ToleranceResult) -> String {
             out += &format!(",{}", opt(params.map(|p| p.get(s.key))));
         }
         for (v, fl) in row.values.iter().zip(&row.flags) {
-            let names = crate::model::objective::Flags(*fl).names().join("|");
+            let names = crate::study::objective::Flags(*fl).names().join("|");
             out += &format!(",{},{}", opt(*v), csv_field(&names));
         }
         out.push('\n');
@@ -333,7 +333,7 @@ pub fn read_part(text: &str) -> Result<TolerancePart, String> {
             .filter(|a| a.len() == 3)
             .ok_or("a row is not [index, values, flags]")?;
         let i = uint(&a[0], "row index")?;
-        if i >= n || !crate::model::tolerance::holds(shard, i) {
+        if i >= n || !crate::study::tolerance::holds(shard, i) {
             return Err(format!("row {i} is not one of this shard's"));
         }
         if result.rows[i].is_some() {
@@ -434,7 +434,7 @@ pub fn merge(parts: &[(String, TolerancePart)]) -> Result<ToleranceResult, Strin
         for (i, row) in p.result.rows.iter().enumerate() {
             if let Some(row) = row {
                 whole.rows[i] = Some(row.clone());
-            } else if crate::model::tolerance::holds(p.result.shard, i) {
+            } else if crate::study::tolerance::holds(p.result.shard, i) {
                 return Err(format!(
                     "{name} is unfinished: row {i} of its shard is missing"
                 ));

@@ -668,41 +668,6 @@ mod tests {
     use crate::model::mhb::Want;
 
     #[test]
-    fn a_cancelled_sweep_stops_before_its_speeds_and_says_so() {
-        let p = crate::model::sweep::preset("engine")
-            .and_then(|e| e.base(&DamperParams::default()))
-            .unwrap();
-        use crate::model::engine::EngineOrder;
-        let orders = Orders::new(&[
-            EngineOrder::constant(2.0, 1.0, 0.0),
-            EngineOrder::constant(4.0, 0.3, 0.0),
-        ])
-        .unwrap();
-        let e = EngineSteady::new(&p, &orders, MhbSettings::default()).unwrap();
-        let speeds = Speeds::new(1000.0, 6000.0, 400).unwrap();
-        let mut seen = 0;
-        let r = e.sweep_until(&speeds, &AtomicBool::new(true), |_| {
-            seen += 1;
-            ControlFlow::Continue(())
-        });
-        assert!(
-            matches!(&r, Err(ModelError::NoSolution(w)) if w == "cancelled"),
-            "{r:?}"
-        );
-        assert_eq!(seen, 0);
-        // not cancelled, every speed comes
-        let r = e.sweep_until(
-            &Speeds::new(1000.0, 2000.0, 5).unwrap(),
-            &AtomicBool::new(false),
-            |_| {
-                seen += 1;
-                ControlFlow::Continue(())
-            },
-        );
-        assert!(r.is_ok() && seen == 5, "{r:?}, {seen}");
-    }
-
-    #[test]
     fn one_order_drives_the_same_equations_bit_for_bit() {
         let p = DamperParams::default();
         let settings = MhbSettings::default();

@@ -252,3 +252,16 @@ pub struct Curve {
     pub solver: Solver,
     pub points: Vec<Point>,
 }
+/// Points of the coarse scan of a band (log-spaced, both ends included), which the band
+/// studies and multi-harmonic balance's band extremum share.
+pub const SCAN_POINTS: usize = 48;
+
+/// The scan's grid of a band: [`SCAN_POINTS`] log-spaced γ.
+pub fn scan_grid(min: f64, max: f64) -> GammaGrid {
+    GammaGrid {
+        min,
+        max,
+        n: SCAN_POINTS,
+        log: true,
+    }
+}

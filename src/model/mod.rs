@@ -108,7 +108,7 @@
 //! families: Fig. 3 p ∈ {0.8, 1.2, 1.5}·10⁵ N/m², Fig. 4 C ∈ {1.0, 1.3, 2.0} N m s, Fig. 5
 //! μ ∈ {0.24, 0.34, 0.44}, Fig. 6 M0 ∈ {120, 200} N m. Its claims about them (amplitudes fall and
 //! peaks move right as p, C, μ or M0 grow; a1 an order below a2; a fall towards zero after
-//! resonance) are evaluated on the computed curves ([`claims`]), never assumed.
+//! resonance) are evaluated on the computed curves ([`crate::study::claims`]), never assumed.
 //!
 //! # §7 Corrections to the printed paper
 //!
@@ -380,30 +380,19 @@
 //! speed ramps (checked against the simulation held at each speed, and a slow run-up against
 //! the steady answers, within 1 %).
 
-pub mod band_scan;
-pub mod campbell;
-pub mod claims;
 pub mod closed_form;
 pub mod engine;
 pub mod engine_steady;
-pub mod figures;
 pub mod friction;
 pub mod grid;
 pub mod harmonic;
 pub mod hysteresis;
-pub mod limits;
-pub mod map;
 pub mod mhb;
-pub mod objective;
-pub mod optimize;
 pub mod params;
-pub mod shards;
 pub mod solver;
 pub mod solver_api;
 pub mod steady;
-pub mod sweep;
 pub mod time_domain;
-pub mod tolerance;
 
 pub use params::{Backbone, Coupling, DamperParams, Derived, KEYS, Key};
 

@@ -4,8 +4,8 @@
 pub mod cli;
 
 use damper_explorer::model::grid::CurveSpec;
-use damper_explorer::model::sweep;
 use damper_explorer::model::{Backbone, Coupling, DamperParams};
+use damper_explorer::study::sweep;
 
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)

@@ -13,7 +13,7 @@
 //!
 //! **The band once.** Where no neighbour is known the band is traced as a sweep traces it
 //! (every branch, warm starts, the states without stability verdicts) on
-//! [`SCAN_POINTS`](crate::model::band_scan::SCAN_POINTS) log-spaced γ, with H chosen to ten
+//! [`SCAN_POINTS`](crate::model::grid::SCAN_POINTS) log-spaced γ, with H chosen to ten
 //! times the tolerance, without the loop's resonant harmonic, with half the stick rule's
 //! harmonics (`TRACE_STICK_SHARE`) and without the cap's check that the first harmonic has
 //! settled in H (two more solves at every point): a trace only places the peaks. Each of its
@@ -68,7 +68,7 @@
 //! then closer to the simulation, not further: with the cap at p = 8.8·10⁴ N/m² and γ = 0.05,
 //! a1 1.2407 and 1.1823 against the simulation's 1.2417 and 1.1835, where a second solve up
 //! from a few harmonics gave 1.2488 and 1.1891 and cost a quarter of a map's time. A cell so
-//! depends on the cells it was followed from, which the map's tiles fix (`model::map`): a
+//! depends on the cells it was followed from, which the map's tiles fix (`study::map`): a
 //! sharded map's cells equal the whole map's bit for bit.
 
 use nalgebra::DVector;
@@ -76,8 +76,7 @@ use nalgebra::DVector;
 use super::solve::{MhbSolver, Solution, UNMET, Verdict};
 use super::{Layout, Mhb, Want};
 use crate::format::short;
-use crate::model::band_scan::scan_grid;
-use crate::model::grid::{GammaGrid, Point};
+use crate::model::grid::{GammaGrid, Point, scan_grid};
 use crate::model::params::{Backbone, DamperParams};
 use crate::model::solver::first_harmonic_outline;
 use crate::model::steady::SteadyState;

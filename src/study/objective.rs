@@ -14,7 +14,7 @@
 //! branch) and refines with `solve_at`.
 //!
 //! Multi-harmonic balance over a band does not solve points from cold
-//! ([`super::mhb::extremum`]): the band is traced once (a sweep's continuation, without
+//! ([`crate::model::mhb::extremum`]): the band is traced once (a sweep's continuation, without
 //! stability verdicts), each of its best local maxima is climbed along its branch by the secant
 //! method on the objective's rate d/d ln γ (Newton on the balance plus that rate's root), and
 //! Hill's verdict is taken at the answer alone. [`Study::evaluate_from`] then starts a nearby
@@ -28,15 +28,15 @@
 
 pub use super::figures::{Direction, OBJECTIVES, Objective, ObjectiveInfo};
 
-use super::ModelError;
 use super::band_scan::{self, Candidate, FastScan, Scan};
-use super::closed_form::ClosedForm;
-use super::grid::{GammaGrid, Point, Solver};
 use super::limits::{Limit, LimitValue, Limits};
-use super::params::{Backbone, DamperParams};
-use super::solver::{SolverSpec, SteadySolver, solver_for};
-use super::steady::SteadyState;
 use crate::format::short;
+use crate::model::ModelError;
+use crate::model::closed_form::ClosedForm;
+use crate::model::grid::{GammaGrid, Point, Solver};
+use crate::model::params::{Backbone, DamperParams};
+use crate::model::solver::{SolverSpec, SteadySolver, solver_for};
+use crate::model::steady::SteadyState;
 
 /// Where in frequency an objective looks.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -256,14 +256,14 @@ impl Evaluation {
 
 /// What one parameter set's band figures leave for a nearby one to start from (multi-harmonic
 /// balance: the peaks and the band's shape of the objective and of each limit; see
-/// [`super::mhb::extremum`]).
+/// [`crate::model::mhb::extremum`]).
 #[derive(Clone, Debug)]
 pub struct Warm {
     objective: Option<FigureWarm>,
     limits: Vec<Option<FigureWarm>>,
 }
 
-type FigureWarm = super::mhb::extremum::Warm;
+type FigureWarm = crate::model::mhb::extremum::Warm;
 
 /// An objective over a band, by a solver, among the designs that meet its limits: what a map
 /// computes for each parameter set.
@@ -433,11 +433,11 @@ impl Study {
         if !self.follows(params) {
             return (self.figure(params), None);
         }
-        let solver = match super::solver::multi_harmonic(params, self.solver.mhb) {
+        let solver = match crate::model::solver::multi_harmonic(params, self.solver.mhb) {
             Ok(s) => s,
             Err(e) => return (Evaluation::none(e.to_string()), None),
         };
-        use super::mhb::extremum::{Figure, band_peaks};
+        use crate::model::mhb::extremum::{Figure, band_peaks};
         let of_state = |s: &SteadyState| self.objective.of_state(s);
         let figure = match self.objective {
             Objective::PeakA1 | Objective::GammaPeakA1 => Figure::Twist(0),

@@ -322,7 +322,8 @@ mod tests {
         // f = 2 x1 + x2, x uniform: S = ST = 4/5 and 1/5, every row complete but the ones made
         // missing below
         let n = 4096;
-        let u = super::super::unit_points(super::super::Sampling::Sobol, 9, n, 4);
+        let u =
+            crate::study::tolerance::unit_points(crate::study::tolerance::Sampling::Sobol, 9, n, 4);
         let f = |a: f64, b: f64| 2.0 * a + b;
         let fa: Vec<Option<f64>> = (0..n).map(|j| Some(f(u[4 * j], u[4 * j + 1]))).collect();
         let mut fb: Vec<Option<f64>> = (0..n)

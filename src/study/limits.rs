@@ -12,8 +12,8 @@
 //! locating an optimum that sits on a limit's edge by bisection between the scan's last
 //! feasible point and its first infeasible one.
 
-use super::ModelError;
 use super::figures::Objective;
+use crate::model::ModelError;
 
 /// How a figure is compared with its bound.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

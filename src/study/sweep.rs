@@ -4,10 +4,10 @@ use rayon::prelude::*;
 use serde::Deserialize;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use super::ModelError;
-use super::grid::{Curve, CurveSpec, GammaGrid, Point};
-use super::params::{DamperParams, Key};
-use super::solver::{SolverSpec, SteadySolver, for_each_chunk, solve_curve_reporting};
+use crate::model::ModelError;
+use crate::model::grid::{Curve, CurveSpec, GammaGrid, Point};
+use crate::model::params::{DamperParams, Key};
+use crate::model::solver::{SolverSpec, SteadySolver, for_each_chunk, solve_curve_reporting};
 
 /// Solves every curve of a family, the curves in parallel.
 pub fn solve_family(

@@ -12,11 +12,11 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::ModelError;
 use super::limits::{Limit, Relation};
 use super::objective::{Direction, Evaluation, Study, Warm};
-use super::params::{DamperParams, Key};
 use crate::format::short;
+use crate::model::ModelError;
+use crate::model::params::{DamperParams, Key};
 use crate::numerics::batches::map_until;
 use crate::numerics::search::{brent_min, local_maxima};
 
@@ -487,8 +487,8 @@ fn unmet(spec: &OptimizeSpec, scan: &[(f64, Evaluation)]) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::objective::{Band, Objective};
     use crate::model::solver::SolverSpec;
+    use crate::study::objective::{Band, Objective};
 
     #[test]
     fn ranges_and_scans_are_checked_before_work() {

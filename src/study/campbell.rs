@@ -7,12 +7,12 @@
 //! curve has no interior peak in the band (it only falls from the band's low end, as under the
 //! gross-slip cap) has no crossing, and says so.
 
-use super::ModelError;
 use super::claims::interior_peak;
-use super::grid::{CurveSpec, GammaGrid, Solver};
-use super::params::{DamperParams, Key};
-use super::solver::{SolverSpec, solve_curve};
 use crate::format::short;
+use crate::model::ModelError;
+use crate::model::grid::{CurveSpec, GammaGrid, Solver};
+use crate::model::params::{DamperParams, Key};
+use crate::model::solver::{SolverSpec, solve_curve};
 
 /// One order's crossing with the resonance.
 #[derive(Clone, Debug, PartialEq)]

@@ -16,8 +16,8 @@
 //!   a1/a2 ≈ 1.12.
 //! - After the resonance both amplitudes fall monotonically towards zero.
 
-use super::grid::Curve;
-use super::steady::SteadyState;
+use crate::model::grid::Curve;
+use crate::model::steady::SteadyState;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Claim {
@@ -193,7 +193,7 @@ mod tests {
     use crate::model::DamperParams;
     use crate::model::grid::GammaGrid;
     use crate::model::solver::SolverSpec;
-    use crate::model::sweep;
+    use crate::study::sweep;
 
     #[test]
     fn claims_are_decided_on_the_paper_families() {

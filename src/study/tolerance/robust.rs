@@ -14,8 +14,8 @@ use std::sync::atomic::AtomicBool;
 use super::ToleranceSpec;
 use super::stats::percentile;
 use crate::model::ModelError;
-use crate::model::objective::{Evaluation, Flags, Warm};
-use crate::model::optimize::{self, Optimization, OptimizeSpec, Stage};
+use crate::study::objective::{Evaluation, Flags, Warm};
+use crate::study::optimize::{self, Optimization, OptimizeSpec, Stage};
 
 /// The least share of samples that must have an answer for a percentile to be given.
 pub const MIN_ANSWERED: f64 = 0.9;

@@ -2,8 +2,8 @@
 //! direction a designer wants it to go, and its value for one steady state. How a figure is
 //! found over a band is [`super::band_scan`]'s and [`super::objective`]'s.
 
-use super::ModelError;
-use super::steady::SteadyState;
+use crate::model::ModelError;
+use crate::model::steady::SteadyState;
 
 /// Which way a designer wants an objective to go.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

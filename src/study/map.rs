@@ -16,10 +16,10 @@
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use super::ModelError;
 use super::objective::{Evaluation, Flags, Study, Warm};
-use super::params::{DamperParams, Derived, Key};
 use crate::format::short;
+use crate::model::ModelError;
+use crate::model::params::{DamperParams, Derived, Key};
 
 /// One axis of a map: a key and its values, linear or log-spaced, both ends exact.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -721,8 +721,8 @@ fn first_stride(nx: usize, ny: usize, coarse: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::objective::{Band, Objective};
     use crate::model::solver::SolverSpec;
+    use crate::study::objective::{Band, Objective};
 
     fn spec(nx: usize, ny: usize) -> MapSpec {
         let base = DamperParams::default();

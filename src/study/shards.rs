@@ -86,10 +86,10 @@ pub fn merge(parts: &[(String, MapResult)]) -> Result<MapResult, MergeError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::map::{Control, MapAxis, MapSpec, compute};
-    use crate::model::objective::{Band, Objective, Study};
     use crate::model::solver::SolverSpec;
     use crate::model::{DamperParams, Key};
+    use crate::study::map::{Control, MapAxis, MapSpec, compute};
+    use crate::study::objective::{Band, Objective, Study};
 
     fn spec(nx: usize, ny: usize) -> MapSpec {
         let base = DamperParams::default();

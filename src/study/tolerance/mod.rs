@@ -18,7 +18,7 @@
 //! **Each design from the nominal one.** The nominal design is solved once from cold; each
 //! sample starts from its answer (its peaks followed as a map's cell follows its neighbour's,
 //! see [`super::objective`]; a sample far from the nominal starts Newton from a short
-//! simulation's motion instead, see [`super::mhb::extremum`]), so a sample's number depends on
+//! simulation's motion instead, see [`crate::model::mhb::extremum`]), so a sample's number depends on
 //! the study and its row alone: the same in every shard, on any number of threads. A sample
 //! whose parameters equal the nominal ones bit for bit (every spread of zero width) is the
 //! nominal answer itself.
@@ -50,14 +50,14 @@ use rand::rngs::Xoshiro256PlusPlus;
 use rand::seq::SliceRandom;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use super::ModelError;
-use super::grid::GammaGrid;
 use super::limits::Limit;
 use super::map::Shard;
 use super::objective::{Band, Evaluation, Study, Warm};
-use super::params::{DamperParams, Key};
-use super::solver::solver_for;
 use crate::format::short;
+use crate::model::ModelError;
+use crate::model::grid::GammaGrid;
+use crate::model::params::{DamperParams, Key};
+use crate::model::solver::solver_for;
 use crate::numerics::batches::map_until;
 use stats::{Indices, Proportion, Summary};
 
@@ -599,7 +599,8 @@ pub fn envelope(
     if cancel.load(Ordering::Relaxed) {
         return None;
     }
-    let swept: Vec<Vec<super::grid::Point>> = swept.into_iter().flatten().flatten().collect();
+    let swept: Vec<Vec<crate::model::grid::Point>> =
+        swept.into_iter().flatten().flatten().collect();
     if swept.is_empty() {
         return Some(Err(ModelError::NoSolution(format!(
             "no sample's resonance curve could be solved (the first: {})",
@@ -609,7 +610,7 @@ pub fn envelope(
         ))));
     }
     let grid_gamma = grid.values();
-    let band = |pick: fn(&super::steady::SteadyState) -> f64| -> Vec<Vec<Option<f64>>> {
+    let band = |pick: fn(&crate::model::steady::SteadyState) -> f64| -> Vec<Vec<Option<f64>>> {
         let at: Vec<Vec<f64>> = (0..grid.n)
             .map(|k| {
                 let mut v: Vec<f64> = swept

@@ -7,18 +7,16 @@
 
 use std::f64::consts::PI;
 
-use super::closed_form::{ClosedForm, Quartic, Roots};
 use super::figures::Objective;
-use super::friction::Friction;
-use super::grid::{GammaGrid, Point};
-use super::params::DamperParams;
-use super::solver::SteadySolver;
-use super::steady::oil_work;
 use crate::format::short;
+use crate::model::closed_form::{ClosedForm, Quartic, Roots};
+use crate::model::friction::Friction;
+use crate::model::grid::{Point, scan_grid};
+use crate::model::params::DamperParams;
+use crate::model::solver::SteadySolver;
+use crate::model::steady::oil_work;
 use crate::numerics::search::{brent_min, local_maxima};
 
-/// Points of the coarse scan of a band (log-spaced, both ends included).
-pub const SCAN_POINTS: usize = 48;
 /// Local maxima of the scan refined by Brent's method.
 const REFINED_MAXIMA: usize = 3;
 /// Brent's tolerance in ln γ: far below what moves a smooth peak's value (≈ tol²).
@@ -59,16 +57,6 @@ impl Scan {
                 .total_cmp(&a.value)
                 .then(a.gamma.total_cmp(&b.gamma))
         });
-    }
-}
-
-/// The scan's grid of a band: [`SCAN_POINTS`] log-spaced γ.
-pub fn scan_grid(min: f64, max: f64) -> GammaGrid {
-    GammaGrid {
-        min,
-        max,
-        n: SCAN_POINTS,
-        log: true,
     }
 }
 
@@ -497,7 +485,7 @@ fn jump_margin(q: &Quartic) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::objective::OBJECTIVES;
+    use crate::study::objective::OBJECTIVES;
 
     #[test]
     fn fast_readouts_equal_the_states_of_the_closed_form() {
