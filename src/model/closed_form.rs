@@ -15,6 +15,7 @@ use super::ModelError;
 use super::friction::Friction;
 use super::params::{Backbone, Coupling, DamperParams, Derived};
 use super::steady::SteadyState;
+use crate::numerics::search::bracketed_root;
 
 /// Coefficients of the quartic at one ω, shared by the robust and the paper's route.
 #[derive(Clone, Copy, Debug)]
@@ -347,45 +348,6 @@ pub fn positive_roots(a: f64, c: f64, hint: &Roots) -> Roots {
         out.push(bracketed_root(p, y2, ub, start(k, count, ub), true));
     }
     out
-}
-
-/// The root of a function monotone on [lo, hi] that changes sign there, by Newton safeguarded
-/// by bisection; `p` returns the value and the derivative, `rising` says which way it goes.
-fn bracketed_root(
-    p: impl Fn(f64) -> (f64, f64),
-    lo: f64,
-    hi: f64,
-    start: f64,
-    rising: bool,
-) -> f64 {
-    let (mut lo, mut hi) = (lo, hi);
-    let mut x = start.clamp(lo, hi);
-    for _ in 0..100 {
-        let (fx, dfx) = p(x);
-        if fx == 0.0 {
-            return x;
-        }
-        if (fx > 0.0) == rising {
-            hi = x;
-        } else {
-            lo = x;
-        }
-        let step = fx / dfx;
-        // Newton's error after a step of relative size 1e-8 is ~1e-16: done. (Waiting for a
-        // round-off-sized step would make the bracket test below bisect on noise.)
-        if step.abs() <= 1e-8 * x.abs() {
-            return x - step;
-        }
-        let mut next = x - step;
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        if hi - lo <= 4.0 * f64::EPSILON * hi {
-            return next;
-        }
-        x = next;
-    }
-    x
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
-//! One-dimensional search shared by the design figures: Brent's minimiser on a bracket, and the
-//! local optima of a sampled curve (the brackets to refine).
+//! One-dimensional search: Brent's minimiser on a bracket, the local optima of a sampled curve
+//! (the brackets to refine), and the root of a monotone function in a bracket (Newton
+//! safeguarded by bisection; the closed form's roots and the band scan's largest root).
 //!
 //! Values are `Option<f64>`: a point where the model has no answer is never the optimum, so it
 //! reads as +∞ to the minimiser.
@@ -114,6 +115,45 @@ pub fn local_maxima(values: &[Option<f64>], limit: usize) -> Vec<usize> {
     out.sort_by(|&i, &j| at(j).total_cmp(&at(i)).then(i.cmp(&j)));
     out.truncate(limit);
     out
+}
+
+/// The root of a function monotone on [lo, hi] that changes sign there, by Newton safeguarded
+/// by bisection; `p` returns the value and the derivative, `rising` says which way it goes.
+pub fn bracketed_root(
+    p: impl Fn(f64) -> (f64, f64),
+    lo: f64,
+    hi: f64,
+    start: f64,
+    rising: bool,
+) -> f64 {
+    let (mut lo, mut hi) = (lo, hi);
+    let mut x = start.clamp(lo, hi);
+    for _ in 0..100 {
+        let (fx, dfx) = p(x);
+        if fx == 0.0 {
+            return x;
+        }
+        if (fx > 0.0) == rising {
+            hi = x;
+        } else {
+            lo = x;
+        }
+        let step = fx / dfx;
+        // Newton's error after a step of relative size 1e-8 is ~1e-16: done. (Waiting for a
+        // round-off-sized step would make the bracket test below bisect on noise.)
+        if step.abs() <= 1e-8 * x.abs() {
+            return x - step;
+        }
+        let mut next = x - step;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if hi - lo <= 4.0 * f64::EPSILON * hi {
+            return next;
+        }
+        x = next;
+    }
+    x
 }
 
 #[cfg(test)]

@@ -15,7 +15,7 @@ use crate::model::grid::{Point, scan_grid};
 use crate::model::params::DamperParams;
 use crate::model::solver::SteadySolver;
 use crate::model::steady::oil_work;
-use crate::numerics::search::{brent_min, local_maxima};
+use crate::numerics::search::{bracketed_root, brent_min, local_maxima};
 
 /// Local maxima of the scan refined by Brent's method.
 const REFINED_MAXIMA: usize = 3;
@@ -424,39 +424,14 @@ fn largest_root(a: f64, c: f64, start: Option<f64>) -> f64 {
         2.0 / (s - a)
     };
     let disc = a * a - 8.0 * c * c;
-    let (mut lo, mut hi) = if a <= 0.0 || disc <= 0.0 {
+    let (lo, hi) = if a <= 0.0 || disc <= 0.0 {
         (0.0, ub)
     } else {
         let sd = disc.sqrt();
         let (y1, y2) = (0.25 * (3.0 * a - sd), 0.25 * (3.0 * a + sd));
         if p(y2).0 <= 0.0 { (y2, ub) } else { (0.0, y1) }
     };
-    let mut y = start.unwrap_or(hi).clamp(lo, hi);
-    for _ in 0..100 {
-        let (f, df) = p(y);
-        if f == 0.0 {
-            return y;
-        }
-        if f > 0.0 {
-            hi = y;
-        } else {
-            lo = y;
-        }
-        let step = f / df;
-        // as in `positive_roots`: after a step of relative size 1e-8 Newton's error is ~1e-16
-        if step.abs() <= 1e-8 * y.abs() {
-            return y - step;
-        }
-        let mut next = y - step;
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        if hi - lo <= 4.0 * f64::EPSILON * hi {
-            return next;
-        }
-        y = next;
-    }
-    y
+    bracketed_root(p, lo, hi, start.unwrap_or(hi), true)
 }
 
 /// For the scaled quartic P(Y) = Y²[(Y − a)² + c²] − 1: min(P(Y1), −P(Y2)) at the turning points
