@@ -25,6 +25,12 @@ impl Control {
         &self.cancel
     }
 
+    /// Counts `n` units done, without waking the window (it shows progress as it repaints
+    /// anyway).
+    pub fn note_done(&self, n: usize) {
+        self.done.store(n, Ordering::Relaxed);
+    }
+
     /// Counts `n` units done and wakes the window.
     pub fn set_done(&self, n: usize) {
         self.done.store(n, Ordering::Relaxed);

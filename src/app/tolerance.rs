@@ -7,7 +7,7 @@
 //! pipelines. Like the run-up it is a view of the current design: a change of the design, the
 //! spreads or the objective hides it (and cancels a study under way).
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
 
 use egui::{FontId, RichText, Ui, Vec2};
@@ -148,29 +148,19 @@ impl TolerancePanel {
     }
 }
 
-/// What the worker hands over.
-enum Update {
-    Partial(ToleranceResult),
-    /// The samples, and the envelope or why there is none.
-    Done(Result<(ToleranceResult, Result<Envelope, String>), String>),
-}
+/// The samples and the envelope (or why there is none), or `None` where it was cancelled.
+type Finished = Option<(ToleranceResult, Result<Envelope, String>)>;
 
 struct Job {
     key: ToleranceKey,
-    cancel: Arc<AtomicBool>,
-    done: Arc<AtomicUsize>,
     total: usize,
-    update: Arc<Mutex<Option<Update>>>,
-}
-
-impl Drop for Job {
-    fn drop(&mut self) {
-        self.cancel.store(true, Ordering::Relaxed);
-    }
+    /// The samples solved so far, as the study hands them over.
+    partial: Arc<Mutex<Option<ToleranceResult>>>,
+    task: Task<Finished>,
 }
 
 impl Job {
-    fn start(key: ToleranceKey, repaint: impl Fn() + Send + Sync + 'static) -> Result<Job, String> {
+    fn start(key: ToleranceKey, repaint: Repaint) -> Result<Job, String> {
         let spec = ToleranceSpec::new(
             key.params,
             key.spreads.clone(),
@@ -182,51 +172,39 @@ impl Job {
             key.indices,
         )
         .map_err(|e| e.to_string())?;
-        let cancel = Arc::new(AtomicBool::new(false));
-        let done = Arc::new(AtomicUsize::new(0));
-        let update = Arc::new(Mutex::new(None));
+        let partial = Arc::new(Mutex::new(None));
         let total = spec.rows();
         let envelope_spec = spec.about(key.curve_params).map_err(|e| e.to_string())?;
-        let (c, d, u, grid) = (cancel.clone(), done.clone(), update.clone(), key.grid);
-        std::thread::spawn(move || {
-            let put = |x: Update| {
-                if let Ok(mut slot) = u.lock() {
-                    *slot = Some(x);
+        let (slot, grid, wake) = (partial.clone(), key.grid, repaint.clone());
+        let task = Task::spawn("tolerance study", repaint, move |c| {
+            let publish = |r: &ToleranceResult| {
+                if let Ok(mut s) = slot.lock() {
+                    *s = Some(r.clone());
                 }
+                wake();
             };
             let result = tolerance::compute(
                 &spec,
                 Shard::WHOLE,
-                &c,
-                &|n, _| {
-                    d.store(n, Ordering::Relaxed);
-                },
-                &mut |r| {
-                    put(Update::Partial(r.clone()));
-                    repaint();
-                },
-            );
-            let Some(result) = result else { return };
-            put(Update::Partial(result.clone()));
-            repaint();
-            let envelope = match tolerance::envelope(&envelope_spec, ENVELOPE_CURVES, &grid, &c) {
-                None => return,
-                Some(e) => e.map_err(|e| e.to_string()),
-            };
-            put(Update::Done(Ok((result, envelope))));
-            repaint();
-        });
+                c.flag(),
+                &|n, _| c.note_done(n),
+                &mut |r| publish(r),
+            )?;
+            // every sample shown while the envelope is solved
+            publish(&result);
+            let envelope = tolerance::envelope(&envelope_spec, ENVELOPE_CURVES, &grid, c.flag())?;
+            Some((result, envelope.map_err(|e| e.to_string())))
+        })?;
         Ok(Job {
             key,
-            cancel,
-            done,
             total,
-            update,
+            partial,
+            task,
         })
     }
 
     fn progress(&self) -> f32 {
-        (self.done.load(Ordering::Relaxed) as f32 / self.total.max(1) as f32).min(1.0)
+        (self.task.done() as f32 / self.total.max(1) as f32).min(1.0)
     }
 }
 
@@ -264,7 +242,7 @@ impl Explorer {
     fn start_tolerance(&mut self, ctx: egui::Context) {
         match self
             .tolerance_key()
-            .and_then(|k| Job::start(k, move || ctx.request_repaint()))
+            .and_then(|k| Job::start(k, repaint_of(&ctx)))
         {
             Ok(job) => {
                 self.tolerance.job = Some(job);
@@ -286,7 +264,7 @@ impl Explorer {
     }
 
     fn adopt_tolerance(&mut self, current: Option<&ToleranceKey>) {
-        let Some(job) = &self.tolerance.job else {
+        let Some(job) = &mut self.tolerance.job else {
             return;
         };
         if current.is_some_and(|k| *k != job.key) {
@@ -297,17 +275,26 @@ impl Explorer {
             ));
             return;
         }
-        let Some(update) = job.update.lock().ok().and_then(|mut u| u.take()) else {
-            return;
-        };
         let key = job.key.clone();
-        match update {
-            Update::Partial(result) => {
-                let shown = ToleranceShown::new(key, result, None);
-                self.tolerance.show(Some(Arc::new(shown)));
+        let finished = match job.task.poll() {
+            Poll::Running => {
+                let partial = job.partial.lock().ok().and_then(|mut p| p.take());
+                if let Some(result) = partial {
+                    let shown = ToleranceShown::new(key, result, None);
+                    self.tolerance.show(Some(Arc::new(shown)));
+                }
+                return;
             }
-            Update::Done(Ok((result, envelope))) => {
+            Poll::Done(None) => {
                 self.tolerance.job = None;
+                return;
+            }
+            Poll::Done(Some(f)) => Ok(f),
+            Poll::Lost => Err("the study stopped without a result".to_string()),
+        };
+        self.tolerance.job = None;
+        match finished {
+            Ok((result, envelope)) => {
                 let mut line = String::new();
                 let envelope = envelope
                     .map_err(|why| line = format!("; no envelope: {why}"))
@@ -316,10 +303,7 @@ impl Explorer {
                 self.status = Some(Status::Info(summary_line(&shown.figure) + &line));
                 self.tolerance.show(Some(Arc::new(shown)));
             }
-            Update::Done(Err(e)) => {
-                self.tolerance.job = None;
-                self.status = Some(Status::Error(format!("tolerance: {e}")));
-            }
+            Err(e) => self.status = Some(Status::Error(format!("tolerance: {e}"))),
         }
     }
 
