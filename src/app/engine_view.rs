@@ -450,13 +450,18 @@ impl Explorer {
         // what the header says, from the run shown (borrowed, not copied: it holds every sample)
         let header = self.runup_shown().map(|s| {
             let spec = &s.key.spec;
+            let (held, given) = (s.signal.len(), s.signal.given());
+            let samples = if given > held {
+                format!("{held} of its {given} samples, each block's min and max")
+            } else {
+                format!("{held} samples")
+            };
             format!(
-                "{} at {} rpm/s, order {} · {} samples (simulation), min and max a pixel column \
-                 · ± the order-tracked a1",
+                "{} at {} rpm/s, order {} · {samples} (simulation), min and max a pixel column · \
+                 ± the order-tracked a1",
                 s.what(),
                 sig(spec.rate, 3),
                 short(spec.order),
-                s.signal.len()
             )
         });
         let drawable = self.runup_shown().is_some_and(|s| !s.signal.is_empty());

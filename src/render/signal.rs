@@ -28,6 +28,8 @@ pub struct Signal {
     /// The first sample's time, which the texels' times are relative to.
     t0: f64,
     texels: Vec<[f32; 2]>,
+    /// The samples given to the builder (more than those held where it folded them).
+    given: usize,
     /// Identifies the samples: an unchanged key skips the upload.
     key: u64,
 }
@@ -39,6 +41,12 @@ impl Signal {
 
     pub fn is_empty(&self) -> bool {
         self.texels.is_empty()
+    }
+
+    /// The samples the signal was built from: [`Signal::len`] unless there were more than
+    /// [`MAX_SAMPLES`] and each block's min and max were kept.
+    pub fn given(&self) -> usize {
+        self.given
     }
 
     /// The times of the first and last sample.
@@ -105,6 +113,7 @@ pub struct SignalBuilder {
     block: Vec<(f64, f64)>,
     out: Vec<(f64, f64)>,
     last_time: f64,
+    given: usize,
 }
 
 impl SignalBuilder {
@@ -116,6 +125,7 @@ impl SignalBuilder {
             block: Vec::new(),
             out: Vec::with_capacity(expected.min(MAX_SAMPLES)),
             last_time: f64::NEG_INFINITY,
+            given: 0,
         }
     }
 
@@ -125,6 +135,7 @@ impl SignalBuilder {
             return;
         }
         self.last_time = time;
+        self.given += 1;
         if self.stride == 1 {
             self.keep(time, value);
             return;
@@ -173,7 +184,12 @@ impl SignalBuilder {
             bytemuck::cast_slice::<[f32; 2], u8>(&texels).hash(&mut h);
             h.finish()
         };
-        Signal { t0, texels, key }
+        Signal {
+            t0,
+            texels,
+            given: self.given,
+            key,
+        }
     }
 }
 
@@ -452,6 +468,7 @@ mod tests {
         }
         let s = b.finish();
         assert!(s.len() <= MAX_SAMPLES, "{}", s.len());
+        assert_eq!(s.given(), n);
         assert_eq!(s.value_range().map(|r| r.1), Some(9.0));
         let times: Vec<f64> = s.samples().map(|p| p.0).collect();
         assert!(times.windows(2).all(|w| w[1] >= w[0]));
