@@ -163,11 +163,7 @@ impl GpuMaps {
                 layout_entry(2, uniform),
             ],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("map scan"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
+        let pipeline_layout = crate::render::pipeline_layout(&device, "map scan", &layout);
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("map scan"),
             layout: Some(&pipeline_layout),

@@ -287,14 +287,6 @@ impl EnginePanel {
     }
 }
 
-/// A hash of `parts`, for a picture's key.
-fn key_of(parts: impl std::hash::Hash) -> u64 {
-    use std::hash::Hasher;
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    parts.hash(&mut h);
-    h.finish()
-}
-
 /// The run-up's time signal as the Engine view draws it, in `size` pixels: φ1 over φst against
 /// the time since the ramp began, and (where no mean torque makes the twist drift) ± the
 /// order-tracked a1 over it.
@@ -353,13 +345,7 @@ impl Explorer {
             };
             let key = *key;
             self.engine.job = None;
-            match done {
-                Ok(shown) => self.engine.adopt(Some(shown)),
-                Err(e) => {
-                    self.status = Some(Status::Error(format!("Campbell diagram: {e}")));
-                    self.engine.failed = Some((key, e));
-                }
-            }
+            self.adopt_campbell(key, done);
         }
         if self.design.tab != super::design::CentralTab::Engine || self.dragging {
             return;
@@ -373,10 +359,7 @@ impl Explorer {
             return;
         }
         if self.synchronous {
-            match solve_campbell(key) {
-                Ok(shown) => self.engine.adopt(Some(shown)),
-                Err(e) => self.engine.failed = Some((key, e)),
-            }
+            self.adopt_campbell(key, solve_campbell(key));
             return;
         }
         match Task::spawn("Campbell diagram", repaint_of(ctx), move |_| {
@@ -384,6 +367,18 @@ impl Explorer {
         }) {
             Ok(task) => self.engine.job = Some((key, task)),
             Err(e) => self.status = Some(Status::Error(format!("Campbell diagram: {e}"))),
+        }
+    }
+
+    /// Shows a finished Campbell diagram of `key`, or says why it failed (not tried again for
+    /// that design).
+    fn adopt_campbell(&mut self, key: CampbellKey, result: Result<CampbellShown, String>) {
+        match result {
+            Ok(shown) => self.engine.adopt(Some(shown)),
+            Err(e) => {
+                self.status = Some(Status::Error(format!("Campbell diagram: {e}")));
+                self.engine.failed = Some((key, e));
+            }
         }
     }
 
@@ -496,7 +491,7 @@ impl Explorer {
         let (rect, resp) = views::allocate_plot(ui, size);
         let px = views::area_px(ui, rect);
         let dark = self.state.dark;
-        let key = key_of((
+        let key = views::key_of((
             self.runup.generation(),
             px[0].to_bits(),
             px[1].to_bits(),
@@ -591,7 +586,7 @@ impl Explorer {
         }
         let (rect, resp) = views::allocate_plot(ui, size);
         let px = views::area_px(ui, rect);
-        let key = key_of((
+        let key = views::key_of((
             self.engine.generation,
             speeds.map(|(a, b)| (a.to_bits(), b.to_bits())),
             px[0].to_bits(),
@@ -688,7 +683,7 @@ impl Explorer {
                 f64::from(r.height() * ppp),
             )
         };
-        let key = key_of((
+        let key = views::key_of((
             self.orders.generation(),
             outer.width().to_bits(),
             outer.height().to_bits(),

@@ -192,29 +192,14 @@ impl Explorer {
                 Poll::Lost => Err("the solve stopped without a result".into()),
             };
             self.orders.job = None;
-            match result {
-                Ok(shown) => {
-                    let missing = shown.speeds.iter().filter(|s| s.state.is_none()).count();
-                    if missing > 0 {
-                        self.status = Some(Status::Info(format!(
-                            "engine orders: no steady state at {missing} of {} speeds",
-                            shown.speeds.len()
-                        )));
-                    }
-                    self.orders.show(Some(shown));
-                }
-                Err(e) => {
-                    self.status = Some(Status::Error(format!("engine orders: {e}")));
-                    self.orders.on = false;
-                    self.orders.failed = Some(key);
-                    return;
-                }
+            if !self.adopt_orders(key, result) {
+                return;
             }
         }
         if self.dragging {
             return;
         }
-        let Ok(key) = self.orders_key() else {
+        let Some(key) = now else {
             return;
         };
         let current = self.orders.shown.as_ref().is_some_and(|s| s.key == key)
@@ -223,13 +208,7 @@ impl Explorer {
             return;
         }
         if self.synchronous {
-            match solve(key, &AtomicBool::new(false)) {
-                Ok(shown) => self.orders.show(Some(shown)),
-                Err(e) => {
-                    self.status = Some(Status::Error(format!("engine orders: {e}")));
-                    self.orders.failed = Some(key);
-                }
-            }
+            self.adopt_orders(key, solve(key, &AtomicBool::new(false)));
             return;
         }
         match Task::spawn("engine orders", repaint_of(ctx), move |c| {
@@ -237,6 +216,30 @@ impl Explorer {
         }) {
             Ok(task) => self.orders.job = Some((key, task)),
             Err(e) => self.status = Some(Status::Error(format!("engine orders: {e}"))),
+        }
+    }
+
+    /// Shows a finished solve of `key`, or says why it failed (and switches the overlay off,
+    /// not to try that design again); whether it succeeded.
+    fn adopt_orders(&mut self, key: OrdersKey, result: Result<OrdersShown, String>) -> bool {
+        match result {
+            Ok(shown) => {
+                let missing = shown.speeds.iter().filter(|s| s.state.is_none()).count();
+                if missing > 0 {
+                    self.status = Some(Status::Info(format!(
+                        "engine orders: no steady state at {missing} of {} speeds",
+                        shown.speeds.len()
+                    )));
+                }
+                self.orders.show(Some(shown));
+                true
+            }
+            Err(e) => {
+                self.status = Some(Status::Error(format!("engine orders: {e}")));
+                self.orders.on = false;
+                self.orders.failed = Some(key);
+                false
+            }
         }
     }
 

@@ -529,17 +529,13 @@ fn summary_line(f: &FigureSummary) -> String {
 }
 
 fn plot_key(generation: u64, size: [f64; 2], dark: bool, which: u8) -> u64 {
-    use std::hash::{Hash, Hasher};
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    (
+    views::key_of((
         generation,
         size[0].to_bits(),
         size[1].to_bits(),
         dark,
         which,
-    )
-        .hash(&mut h);
-    h.finish()
+    ))
 }
 
 fn ink(dark: bool) -> Rgba {

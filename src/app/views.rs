@@ -272,6 +272,14 @@ pub fn axes(ui: &Ui, rect: Rect, t: &PlotTransform, x_label: &str, y_label: &str
     );
 }
 
+/// A hash of `parts`, for a picture's key.
+pub fn key_of(parts: impl std::hash::Hash) -> u64 {
+    use std::hash::Hasher;
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    parts.hash(&mut h);
+    h.finish()
+}
+
 /// Margins (points) around a plot's data area for ticks and labels.
 pub const MARGIN: egui::Margin = egui::Margin {
     left: 50,

@@ -298,22 +298,58 @@ pub enum PaperRouteFailure {
     NewtonDiverged,
 }
 
-/// Positive roots of P(Y) = Y²[(Y − a)² + c²] − 1, ascending; `hint` as in `roots_near`.
-pub fn positive_roots(a: f64, c: f64, hint: &Roots) -> Roots {
-    let p = |y: f64| {
+/// P(Y) = Y²[(Y − a)² + c²] − 1 and P′(Y).
+fn quartic(a: f64, c: f64) -> impl Fn(f64) -> (f64, f64) + Copy {
+    move |y: f64| {
         let t = y - a;
         let q = t * t + c * c;
         (y * y * q - 1.0, 2.0 * y * (q + y * t))
-    };
-    let mut out = Roots::default();
-    // Y(Y − a) = 1 bounds every root and makes P ≥ 0 there; written to avoid cancellation.
+    }
+}
+
+/// Y(Y − a) = 1, which bounds every positive root of P and makes P ≥ 0 there; written to avoid
+/// cancellation.
+fn root_bound(a: f64) -> f64 {
     let s = (a * a + 4.0).sqrt();
-    let ub = if a >= 0.0 {
+    if a >= 0.0 {
         0.5 * (a + s)
     } else {
         2.0 / (s - a)
-    };
+    }
+}
+
+/// P's turning points on Y > 0, Y1 < Y2, where it has two: the positive zeros of
+/// P′ = 2Y(2Y² − 3aY + a² + c²), which bound its monotone pieces.
+pub fn turning_points(a: f64, c: f64) -> Option<(f64, f64)> {
     let disc = a * a - 8.0 * c * c;
+    if a <= 0.0 || disc <= 0.0 {
+        return None;
+    }
+    let sd = disc.sqrt();
+    Some((0.25 * (3.0 * a - sd), 0.25 * (3.0 * a + sd)))
+}
+
+/// The largest positive root of P: in [Y2, the bound] where P turns and its minimum P(Y2) is
+/// not above zero, else below its first turning point Y1 (or anywhere up to the bound where it
+/// does not turn); P rises in that bracket, so Newton safeguarded by bisection finds it from
+/// `start` (the bracket's top by default) to round-off, as [`positive_roots`] does for every
+/// root.
+pub fn largest_positive_root(a: f64, c: f64, start: Option<f64>) -> f64 {
+    let p = quartic(a, c);
+    let ub = root_bound(a);
+    let (lo, hi) = match turning_points(a, c) {
+        None => (0.0, ub),
+        Some((_, y2)) if p(y2).0 <= 0.0 => (y2, ub),
+        Some((y1, _)) => (0.0, y1),
+    };
+    bracketed_root(p, lo, hi, start.unwrap_or(hi), true)
+}
+
+/// Positive roots of P(Y) = Y²[(Y − a)² + c²] − 1, ascending; `hint` as in `roots_near`.
+pub fn positive_roots(a: f64, c: f64, hint: &Roots) -> Roots {
+    let p = quartic(a, c);
+    let mut out = Roots::default();
+    let ub = root_bound(a);
     let start = |k: usize, count: usize, default: f64| {
         if hint.len == count {
             hint.sqrt_a1[k]
@@ -321,14 +357,10 @@ pub fn positive_roots(a: f64, c: f64, hint: &Roots) -> Roots {
             default
         }
     };
-    if a <= 0.0 || disc <= 0.0 {
+    let Some((y1, y2)) = turning_points(a, c) else {
         out.push(bracketed_root(p, 0.0, ub, start(0, 1, ub), true));
         return out;
-    }
-    // P′ = 2Y(2Y² − 3aY + a² + c²): its positive zeros bound the monotone pieces
-    let sd = disc.sqrt();
-    let y1 = 0.25 * (3.0 * a - sd);
-    let y2 = 0.25 * (3.0 * a + sd);
+    };
     let (p1, p2) = (p(y1).0, p(y2).0);
     let count = (p1 >= 0.0) as usize + (p1 > 0.0 && p2 < 0.0) as usize + (p2 <= 0.0) as usize;
     if p1 >= 0.0 {

@@ -30,11 +30,7 @@ impl BlitPipeline {
             label: Some("blit"),
             entries: &[super::texture_entry(0)],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("blit"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
+        let pipeline_layout = super::pipeline_layout(device, "blit", &layout);
         let pipeline = super::screen_pipeline(
             device,
             "blit",

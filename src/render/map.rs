@@ -281,11 +281,7 @@ impl MapPipeline {
         let size = size_of::<Globals>() as u64;
         let layout =
             super::uniform_texture_layout(device, "map", size, wgpu::ShaderStages::FRAGMENT);
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("map"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
+        let pipeline_layout = super::pipeline_layout(device, "map", &layout);
         let pipeline = super::screen_pipeline(
             device,
             "map",

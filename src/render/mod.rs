@@ -96,6 +96,19 @@ pub enum RenderError {
     },
 }
 
+/// The pipeline layout of one bind group.
+pub(crate) fn pipeline_layout(
+    device: &wgpu::Device,
+    label: &str,
+    group: &wgpu::BindGroupLayout,
+) -> wgpu::PipelineLayout {
+    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(group)],
+        immediate_size: 0,
+    })
+}
+
 /// Binding 0: a uniform block of `size` bytes, seen by both stages.
 fn uniform_entry(size: u64) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
@@ -121,11 +134,7 @@ fn uniform_layout(
         label: Some(label),
         entries: &[uniform_entry(size)],
     });
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(label),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
+    let pipeline_layout = pipeline_layout(device, label, &layout);
     (layout, pipeline_layout)
 }
 

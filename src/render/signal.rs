@@ -95,13 +95,6 @@ impl Signal {
             });
         (lo <= hi).then(|| (f64::from(lo), f64::from(hi)))
     }
-
-    /// Each sample as (time, value).
-    pub fn samples(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
-        self.texels
-            .iter()
-            .map(|t| (self.t0 + f64::from(t[0]), f64::from(t[1])))
-    }
 }
 
 /// Collects a signal sample by sample. Where more samples come than [`MAX_SAMPLES`], each block
@@ -256,11 +249,7 @@ impl SignalPipeline {
             include_str!("../../shaders/signal.wgsl"),
         );
         let pipeline = |label: &str, layout: &wgpu::BindGroupLayout, entries, target, blend| {
-            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(label),
-                bind_group_layouts: &[Some(layout)],
-                immediate_size: 0,
-            });
+            let pl = super::pipeline_layout(device, label, layout);
             super::screen_pipeline(device, label, &shader, &pl, entries, target, blend)
         };
         let size = size_of::<Globals>() as u64;
@@ -453,6 +442,13 @@ impl SignalView {
 mod tests {
     use super::*;
 
+    /// Each sample as (time, value).
+    fn samples(s: &Signal) -> impl Iterator<Item = (f64, f64)> + '_ {
+        s.texels
+            .iter()
+            .map(|t| (s.t0 + f64::from(t[0]), f64::from(t[1])))
+    }
+
     #[test]
     fn a_long_signal_keeps_every_blocks_extremes_in_their_order() {
         let n = 3 * MAX_SAMPLES;
@@ -470,7 +466,7 @@ mod tests {
         assert!(s.len() <= MAX_SAMPLES, "{}", s.len());
         assert_eq!(s.given(), n);
         assert_eq!(s.value_range().map(|r| r.1), Some(9.0));
-        let times: Vec<f64> = s.samples().map(|p| p.0).collect();
+        let times: Vec<f64> = samples(&s).map(|p| p.0).collect();
         assert!(times.windows(2).all(|w| w[1] >= w[0]));
         assert!(times.contains(&1_234_567.0));
     }
@@ -495,7 +491,7 @@ mod tests {
             b.push(t, v);
         }
         let s = b.finish();
-        let got: Vec<(f64, f64)> = s.samples().collect();
+        let got: Vec<(f64, f64)> = samples(&s).collect();
         assert_eq!(got, vec![(0.0, 1.0), (0.5, 2.0), (2.0, 3.0)]);
         assert_eq!(s.time_range(), Some((0.0, 2.0)));
     }

@@ -9,13 +9,15 @@ use std::f64::consts::PI;
 
 use super::figures::Objective;
 use crate::format::short;
-use crate::model::closed_form::{ClosedForm, Quartic, Roots};
+use crate::model::closed_form::{
+    ClosedForm, Quartic, Roots, largest_positive_root, turning_points,
+};
 use crate::model::friction::Friction;
 use crate::model::grid::{Point, scan_grid};
 use crate::model::params::DamperParams;
 use crate::model::solver::SteadySolver;
 use crate::model::steady::oil_work;
-use crate::numerics::search::{bracketed_root, brent_min, local_maxima};
+use crate::numerics::search::{brent_min, local_maxima};
 
 /// Local maxima of the scan refined by Brent's method.
 const REFINED_MAXIMA: usize = 3;
@@ -223,7 +225,7 @@ impl FastScan {
         }
         let start = hint.as_slice().last().map(|x| x / q.scale);
         Roots {
-            sqrt_a1: [largest_root(q.a, q.c, start) * q.scale, 0.0, 0.0],
+            sqrt_a1: [largest_positive_root(q.a, q.c, start) * q.scale, 0.0, 0.0],
             len: 1,
         }
     }
@@ -406,34 +408,6 @@ impl FastScan {
     }
 }
 
-/// The largest positive root of P(Y) = Y²[(Y − a)² + c²] − 1: in [Y2, Y(Y − a) = 1] where P
-/// turns and its minimum P(Y2) is not above zero, else below its first turning point Y1 (or
-/// anywhere up to the bound where it does not turn); P rises in that bracket, so Newton
-/// safeguarded by bisection finds it from `start` to round-off (as `positive_roots` does for
-/// every root).
-fn largest_root(a: f64, c: f64, start: Option<f64>) -> f64 {
-    let p = |y: f64| {
-        let t = y - a;
-        let q = t * t + c * c;
-        (y * y * q - 1.0, 2.0 * y * (q + y * t))
-    };
-    let s = (a * a + 4.0).sqrt();
-    let ub = if a >= 0.0 {
-        0.5 * (a + s)
-    } else {
-        2.0 / (s - a)
-    };
-    let disc = a * a - 8.0 * c * c;
-    let (lo, hi) = if a <= 0.0 || disc <= 0.0 {
-        (0.0, ub)
-    } else {
-        let sd = disc.sqrt();
-        let (y1, y2) = (0.25 * (3.0 * a - sd), 0.25 * (3.0 * a + sd));
-        if p(y2).0 <= 0.0 { (y2, ub) } else { (0.0, y1) }
-    };
-    bracketed_root(p, lo, hi, start.unwrap_or(hi), true)
-}
-
 /// For the scaled quartic P(Y) = Y²[(Y − a)² + c²] − 1: min(P(Y1), −P(Y2)) at the turning points
 /// Y1 < Y2 of P, positive exactly where P has three positive roots. Where P has no turning
 /// point on Y > 0 it is continued below zero, continuously in (a, c), so that a search can
@@ -447,13 +421,11 @@ fn jump_margin(q: &Quartic) -> f64 {
     if a <= 0.0 {
         return -9.0 + a;
     }
-    let disc = a * a - 8.0 * c * c;
-    if disc <= 0.0 {
-        // at disc = 0 both turning points meet at 3a/4; as a → 0 this tends to −9
+    let Some((y1, y2)) = turning_points(a, c) else {
+        // at a² = 8c² both turning points meet at 3a/4; as a → 0 this tends to −9
+        let disc = a * a - 8.0 * c * c;
         return -p(0.75 * a).abs() + disc / (a * a + c * c);
-    }
-    let sd = disc.sqrt();
-    let (y1, y2) = (0.25 * (3.0 * a - sd), 0.25 * (3.0 * a + sd));
+    };
     p(y1).min(-p(y2))
 }
 
@@ -520,7 +492,7 @@ mod tests {
                 seen_three |= all.len == 3;
                 let want = *all.as_slice().last().unwrap();
                 for start in [None, Some(0.5 * want), Some(3.0 * want)] {
-                    let got = largest_root(a, c, start);
+                    let got = largest_positive_root(a, c, start);
                     assert!(
                         (got - want).abs() <= 1e-13 * want,
                         "a = {a}, c = {c}: {got} vs {want}"
