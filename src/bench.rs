@@ -51,7 +51,11 @@
 //!   the limit's edge by bisection): 149 ms against 52 ms without the limit, one run, load 1.6,
 //!   2026-12-21; no target.
 //! - `map_mhb_32` (peak a1 over γ ∈ [0.05, 5] on 32 × 32 p ∈ [2·10⁴, 2·10⁵] × C ∈ [0.3, 3],
-//!   capped, mhb, both cores): 13.7–13.9 s against 23.1–23.2 s for the build before the
+//!   capped, mhb, both cores): 8.70–9.24 s against 12.46–13.48 s for the build before
+//!   (two runs of each, interleaved, 2026-12-24 evening, load about 2 from the bench itself):
+//!   tiles of 8 (`study::map::MIN_TILES` 128), a climb's steps without a second start from few
+//!   harmonics, and a simulated stretch that falls from its end closed in 4 runs instead of
+//!   about 15 (`numerics::search::max_on_stretch`); 10 s. Earlier: 13.7–13.9 s against 23.1–23.2 s for the build before the
 //!   simulation's fallback and the trace's looser rules (two `bench` runs of each, interleaved,
 //!   2026-12-24, load 2 from the bench itself); 13.44–13.47 s against 13.92–13.98 s once a
 //!   chain simulates a band end its neighbour could not resolve (the same way); 10 s.
@@ -80,7 +84,10 @@
 //!   percentile of N = 1 024 is within 0.12 % of N = 8 192's (56.26 against 56.32; the 5th
 //!   within 0.8 %, the median 0.05 %; 8 192 samples took 110 s).
 //!
-//! `map_mhb_32` misses its target: 13.7–14.4 s against 15.5–16.0 s for the build before,
+//! `map_mhb_32` met its target on 2026-12-24 in the evening (above); three cells still take
+//! more than 0.5 s, tiles' first cells at p = 8.8·10⁴ N/m² whose traces' fine solve at γ = 0.05
+//! climbs the harmonic ladder twice to the same failure before the simulation gives the value.
+//! Before that, the same day: 13.7–14.4 s against 15.5–16.0 s for the build before,
 //! interleaved (2026-12-24, in the afternoon; the same build had taken 13.1 s in the morning),
 //! one thread 29.0 → 25.1 CPU s; then 13.7–14.4 s against 14.7–15.3 s once a followed peak at a
 //! band's end that the balance cannot resolve is simulated there instead of tracing the band

@@ -120,13 +120,13 @@ fn a_climb_whose_long_step_fails_goes_on_to_the_peak() {
 
 #[test]
 fn shards_of_followed_peaks_equal_the_whole_map_and_resume_from_a_checkpoint() {
-    // 32 × 16 cells in tiles of two cells of a column (256 tiles); shard 1 of 2 holds 128; its
-    // checkpoint, as a kill leaves it, lacks a tile and a cell of another
+    // 32 × 16 cells in tiles of four cells of a column (128 tiles of up to 5); shard 1 of 2
+    // holds 64; its checkpoint, as a kill leaves it, lacks a tile and a cell of another
     let base = DamperParams::default();
     let x = MapAxis::new(Key::P, 5e4, 2e5, 32, true, &base).unwrap();
     let y = MapAxis::new(Key::C, 0.5, 2.0, 16, false, &base).unwrap();
     let spec = MapSpec::new(x, y, peak_a1((0.5, 3.0)), base).unwrap();
-    assert_eq!(spec.tile_length(), 2);
+    assert_eq!((spec.tile_length(), spec.tiles()), (5, 128));
     let quiet = |_, _| {};
     let (whole, _) = map::compute(
         &spec,
@@ -137,7 +137,7 @@ fn shards_of_followed_peaks_equal_the_whole_map_and_resume_from_a_checkpoint() {
     );
     let shard = Shard::new(1, 2).unwrap();
     let tiles = shard.tiles(&spec);
-    assert_eq!(tiles.len(), 128);
+    assert_eq!(tiles.len(), 64);
     let finished = std::sync::Mutex::new(Vec::new());
     let on_tile = |cells: &[(usize, damper_explorer::study::objective::Evaluation)]| {
         let followed = cells.iter().filter(|(_, e)| e.search == Search::Followed);
@@ -159,8 +159,8 @@ fn shards_of_followed_peaks_equal_the_whole_map_and_resume_from_a_checkpoint() {
         &resume,
     );
     assert!(part.is_complete());
-    // each tile's second cell followed from its first
-    assert_eq!(*finished.lock().unwrap(), vec![(2, 1); 128]);
+    // each tile's other cells followed from its first
+    assert_eq!(*finished.lock().unwrap(), vec![(4, 3); 64]);
     for k in (0..spec.cells()).filter(|&k| shard.holds(&spec, k)) {
         assert_eq!(part.cells[k], whole.cells[k], "cell {k}");
     }
@@ -189,7 +189,7 @@ fn shards_of_followed_peaks_equal_the_whole_map_and_resume_from_a_checkpoint() {
     );
     assert_eq!(resumed, part);
     // both unfinished tiles again, all of them (a first cell's peaks are not kept)
-    assert_eq!(redone.into_inner(), 4);
+    assert_eq!(redone.into_inner(), 8);
 }
 
 #[test]

@@ -64,13 +64,13 @@
 //! #   sbatch --dependency=afterok:"$job" --kill-on-invalid-dep=yes merge.sh
 //! ```
 //!
-//! Cost, N and the time limit. On the map above a multi-harmonic cell costs about 0.023 CPU s
-//! (one shard of 256, 128 tiles of 8: 23.6 CPU s, 40 MB, against 48 s for the build before the
-//! stick–slip fallback to the simulation, the same day; the whole map some 1.7 CPU hours); on a
-//! 16 × 16 one, whose cells lie farther apart, 0.12 CPU s (30 s in all, against 55 s). Take N at most the tiles of a column
-//! (512 / 8 = 64 here), so that every shard gets a share of the dear columns: the slowest shard took
-//! 1.07 times the average in 8 shards of the 16 × 16 map, 1.23 in 16 and 2.16 in 32 (its columns hold
-//! 16 tiles); 1.20 in 8 shards of a 32 × 32 map (8 tiles a column) and 2.31 in 16. Without `--time`,
+//! Cost, N and the time limit. On the map above a multi-harmonic cell costs about 0.018 CPU s
+//! (one shard of 256, 128 tiles of 8: 18.1 CPU s, 42 MB, against 20.0 s for the build before
+//! the day's last map changes, 2026-12-24; the whole map some 1.3 CPU hours); on a 16 × 16 one,
+//! whose cells lie farther apart, 0.06 CPU s (15 s in all). Take N at most the tiles of a
+//! column (512 / 8 = 64 here), so that every shard gets a share of the dear columns: the
+//! slowest shard took 1.26 times the average in 8 shards of the 16 × 16 map (its columns hold
+//! 8 tiles) and 2.3 times in 16. Without `--time`,
 //! `cluster-script` times 12 tiles spread over the map and asks for 3 times their mean × a shard's
 //! tiles / its cores, at least 10 min (0.14 s a tile for the map above; the shard took 0.18 s); the
 //! first log lines' rate tells whether that holds.

@@ -27,8 +27,8 @@ pub fn brent_min(
     max_evals: usize,
 ) -> Found {
     let value = |v: f64| if v.is_nan() { f64::INFINITY } else { v };
+    let mut x = brent_first(a, b);
     let (mut a, mut b) = if a <= b { (a, b) } else { (b, a) };
-    let mut x = a + GOLDEN * (b - a);
     let (mut w, mut v) = (x, x);
     let mut fx = value(f(x));
     let (mut fw, mut fv) = (fx, fx);
@@ -98,6 +98,55 @@ pub fn brent_min(
         }
     }
     Found { x, value: fx }
+}
+
+/// The largest value of `f` on [a, b], its ends included, for `f` unimodal there (NaN: no
+/// value): both ends, then Brent's method inside, unless the larger end is above Brent's first
+/// point and above the point `tol` inside it. Then `f` falls from that end and the end is the
+/// answer Brent would close in on, for 4 evaluations instead of about 15 (a stretch that peaks
+/// at its end is the common case where the simulation stands in for the balance). `f` is
+/// called at most once at each point; `None` where it has no value anywhere it was called.
+pub fn max_on_stretch(
+    mut f: impl FnMut(f64) -> f64,
+    a: f64,
+    b: f64,
+    tol: f64,
+    max_evals: usize,
+) -> Option<Found> {
+    let mut seen: Vec<(f64, f64)> = Vec::new();
+    // minus the value, as the minimiser wants it
+    let mut at = |x: f64| {
+        if let Some(&(_, v)) = seen.iter().find(|s| s.0 == x) {
+            return v;
+        }
+        let v = -f(x);
+        seen.push((x, v));
+        v
+    };
+    let fa = at(a);
+    if (a - b).abs() > tol {
+        let fb = at(b);
+        let (end, f_end) = if fb < fa || fa.is_nan() {
+            (b, fb)
+        } else {
+            (a, fa)
+        };
+        let inside = end + tol * (a + b - 2.0 * end).signum();
+        let falls = !f_end.is_nan() && at(brent_first(a, b)) > f_end && at(inside) >= f_end;
+        if !falls {
+            brent_min(&mut at, a, b, 0.0, tol, max_evals);
+        }
+    }
+    seen.iter()
+        .filter(|s| !s.1.is_nan())
+        .min_by(|p, q| p.1.total_cmp(&q.1))
+        .map(|&(x, v)| Found { x, value: -v })
+}
+
+/// Where [`brent_min`] on (a, b) evaluates first.
+fn brent_first(a: f64, b: f64) -> f64 {
+    let (a, b) = if a <= b { (a, b) } else { (b, a) };
+    a + GOLDEN * (b - a)
 }
 
 /// Indices of the local maxima of sampled values, best first, at most `limit`: a sample that is
@@ -180,6 +229,100 @@ mod tests {
         assert!((r.x - 0.3).abs() < 1e-7, "{r:?}");
         let r = brent_min(|x| x, 0.0, 1.0, 1e-12, 0.0, 5);
         assert!(r.x > 0.0 && r.x < 1.0);
+    }
+
+    /// The plain search `max_on_stretch` shortens: both ends, then Brent inside.
+    fn ends_then_brent(f: impl Fn(f64) -> f64, a: f64, b: f64) -> (Found, usize) {
+        let mut n = 0;
+        let mut best = Found {
+            x: f64::NAN,
+            value: f64::NEG_INFINITY,
+        };
+        let mut g = |x: f64| {
+            n += 1;
+            let v = f(x);
+            if v > best.value {
+                best = Found { x, value: v };
+            }
+            -v
+        };
+        g(a);
+        g(b);
+        brent_min(&mut g, a, b, 0.0, 1e-3, 16);
+        (best, n)
+    }
+
+    #[test]
+    fn a_stretch_s_maximum_at_its_end_in_four_evaluations_and_inside_as_brent_finds_it() {
+        let counted = |f: &dyn Fn(f64) -> f64, a: f64, b: f64| {
+            let mut n = 0;
+            let found = max_on_stretch(
+                |x| {
+                    n += 1;
+                    f(x)
+                },
+                a,
+                b,
+                1e-3,
+                16,
+            );
+            (found.unwrap(), n)
+        };
+        // falling from either end (given either way round), rising to a kink at an end,
+        // and a peak inside (smooth, and off-centre near an end)
+        let falling = |x: f64| 4.0 - x;
+        let rising = |x: f64| 1.0 - (0.4 - x).abs().sqrt();
+        let inside = |x: f64| -(x - 0.31).powi(2);
+        let near_end = |x: f64| -(x - 0.002).powi(2);
+        type Case<'a> = (&'a dyn Fn(f64) -> f64, f64, f64, bool);
+        let cases: [Case; 6] = [
+            (&falling, 0.0, 0.4, true),
+            (&falling, 0.4, 0.0, true),
+            (&rising, 0.0, 0.4, true),
+            (&rising, 0.4, 0.0, true),
+            (&inside, 0.0, 0.4, false),
+            (&near_end, 0.0, 0.4, false),
+        ];
+        for (f, a, b, at_end) in cases {
+            let (found, n) = counted(f, a, b);
+            let (plain, plain_n) = ends_then_brent(f, a, b);
+            if at_end {
+                assert_eq!(n, 4, "{a}..{b}");
+                assert_eq!((found.x, found.value), (plain.x, plain.value), "{a}..{b}");
+                assert!(plain_n > 10, "{plain_n}");
+            } else {
+                // Brent's own answer, each point run once (its first point is the check's)
+                assert!(
+                    (found.value - plain.value).abs() <= 1e-12,
+                    "{found:?} {plain:?}"
+                );
+                assert!(n < plain_n + 2, "{n} against {plain_n}");
+            }
+        }
+        // no value at an end, or anywhere
+        let holed = |x: f64| {
+            if x < 0.1 {
+                f64::NAN
+            } else {
+                -(x - 0.3).powi(2)
+            }
+        };
+        let found = max_on_stretch(holed, 0.0, 1.0, 1e-3, 16).unwrap();
+        assert!((found.x - 0.3).abs() < 2e-3, "{found:?}");
+        assert!(max_on_stretch(|_| f64::NAN, 0.0, 1.0, 1e-3, 16).is_none());
+        // a stretch within the tolerance: one point
+        let mut n = 0;
+        let found = max_on_stretch(
+            |x| {
+                n += 1;
+                x
+            },
+            0.5,
+            0.5005,
+            1e-3,
+            16,
+        );
+        assert_eq!((found.map(|f| f.x), n), (Some(0.5), 1));
     }
 
     #[test]

@@ -315,9 +315,12 @@ impl MapSpec {
 pub const TILE_LENGTH: usize = 8;
 
 /// The fewest tiles a map of followed peaks is cut into where it can be: enough for a cluster's
-/// shards to share the dear ones out (the slowest shard against the average: a 16 × 16 map of
-/// single cells in 16 shards 1.23; a 32 × 32 one in tiles of 4, 1.20 in 8 shards, 2.31 in 16).
-pub const MIN_TILES: usize = 256;
+/// shards to share the dear ones out. Measured on the 16 × 16 capped p × C map (one thread a
+/// shard, 2026-12-24): in tiles of 2 (128 tiles) 15 CPU s in all, the slowest of 8 shards 1.26
+/// times the average and of 16 shards 2.3 times (2.1 s); as single cells (256 tiles) 34 CPU s,
+/// 2.2 and 3.4 times (7.3 s: one cell's trace alone took 5.5 s). The 32 × 32 map in tiles of 8
+/// instead of 4 costs 21 % less CPU.
+pub const MIN_TILES: usize = 128;
 
 /// One computed cell.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -835,8 +838,9 @@ mod tests {
             assert!(s.tiles() >= MIN_TILES.min(s.cells()), "{nx}×{ny}");
             assert!(len == TILE_LENGTH.min(ny) || nx * ny.div_ceil(len + 1) < MIN_TILES);
         }
-        assert_eq!(following(16, 16).tile_length(), 1);
-        assert_eq!(following(40, 40).tile_length(), 6);
+        assert_eq!(following(16, 16).tile_length(), 2);
+        assert_eq!(following(12, 8).tile_length(), 1);
+        assert_eq!(following(40, 40).tile_length(), TILE_LENGTH);
         assert_eq!(following(512, 512).tile_length(), TILE_LENGTH);
         // a map of cells computed alone: each cell its own tile
         let s = spec(5, 3);

@@ -81,7 +81,7 @@ use crate::model::params::{Backbone, DamperParams};
 use crate::model::solver::first_harmonic_outline;
 use crate::model::steady::SteadyState;
 use crate::model::time_domain::{SimOptions, SimResult, simulate};
-use crate::numerics::search::{brent_min, local_maxima};
+use crate::numerics::search::{local_maxima, max_on_stretch};
 
 /// The trace's tolerance against the answer's.
 const TRACE_TOL_FACTOR: f64 = 10.0;
@@ -395,7 +395,8 @@ impl Mhb {
     }
 
     /// The simulated figure's largest value on the stretch between γ `a` and `b`, both ends
-    /// included (Brent's method in ln γ between them); `None` where no run settles.
+    /// included (`max_on_stretch` in ln γ: Brent's method unless the figure falls from an
+    /// end); `None` where no run settles.
     fn simulated_peak(
         &self,
         figure: Figure<'_>,
@@ -405,28 +406,24 @@ impl Mhb {
         budget: &SimBudget,
     ) -> Option<Simulated> {
         let mut best: Option<Simulated> = None;
-        let mut keep = |s: Option<Simulated>| match s {
+        let (xa, xb) = (a.ln(), b.ln());
+        // the ends exactly as given (exp(ln a) need not be a)
+        let gamma = |x: f64| match x {
+            x if x == xa => a,
+            x if x == xb => b,
+            x => x.exp(),
+        };
+        let run = |x: f64| match self.simulated(figure, gamma(x), why, budget) {
             Some(s) => {
                 let v = s.value;
                 if best.as_ref().is_none_or(|b| v > b.value) {
                     best = Some(s);
                 }
-                -v
+                v
             }
             None => f64::NAN,
         };
-        keep(self.simulated(figure, a, why, budget));
-        if (a.ln() - b.ln()).abs() > SIM_PEAK_TOL {
-            keep(self.simulated(figure, b, why, budget));
-            brent_min(
-                |x| keep(self.simulated(figure, x.exp(), why, budget)),
-                a.ln(),
-                b.ln(),
-                0.0,
-                SIM_PEAK_TOL,
-                SIM_PEAK_EVALS,
-            );
-        }
+        max_on_stretch(run, xa, xb, SIM_PEAK_TOL, SIM_PEAK_EVALS);
         best
     }
 
@@ -497,6 +494,8 @@ impl Mhb {
         // unless a solve from close by gets there (a long step's prediction was only poor)
         let mut wall: Option<f64> = None;
         let mut probed = false;
+        // where the last solve at the wall started from: a probe from there would repeat it
+        let mut failed_from: Option<f64> = None;
         let mut step = FIRST_STEP;
         let mut here = None;
         for _ in 0..CLIMB_STEPS {
@@ -556,7 +555,7 @@ impl Mhb {
                     return Ok(peak());
                 }
                 if (next - x) * (w - x) > 0.0 && (next - x).abs() >= (w - x).abs() {
-                    next = if !probed && (w - x).abs() < WALL_PROBE {
+                    next = if !probed && (w - x).abs() < WALL_PROBE && failed_from != Some(x) {
                         probed = true;
                         w
                     } else {
@@ -574,7 +573,11 @@ impl Mhb {
                 ..s.clone()
             };
             let g = gamma_of(next);
-            let solved = self.solve_near(&predicted, g * omega0);
+            // from the tangent's prediction alone: a step that fails is shortened (the wall
+            // below); a second start from few harmonics climbs H all over again and fails
+            // where this one did (a climb toward a fold near the band's end: 4 s of one
+            // cell's 6.6 s; the answers the same)
+            let solved = self.solve(&predicted, g * omega0);
             // beyond here the motion exists but cannot be resolved to the tolerance: as a scan
             // would, the band's answer is the best point resolved, marked
             if let Err(e) = &solved
@@ -613,6 +616,7 @@ impl Mhb {
                         probed = false;
                     }
                     wall = Some(next);
+                    failed_from = Some(x);
                 }
                 None => {
                     return Err(Climb::Failed(format!(
