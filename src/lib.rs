@@ -4,7 +4,8 @@
 //!
 //! Each layer imports only those listed before it, and no two files import each other.
 //!
-//! - [`format`]: every number written for a person (a leaf).
+//! - [`format`]: every number written for a person, and the engineering units the explorer and
+//!   the command line show them in (`format::units`; a leaf).
 //! - [`numerics`]: generic methods that know nothing of the damper (eigenvalues, the ODE step,
 //!   Brent's search, continuation and its Newton, harmonics of an angle, a cancellable parallel
 //!   loop; a leaf).
@@ -16,14 +17,13 @@
 //!   but [`format`] and [`numerics`].
 //! - [`study`]: the design studies on the model's solvers: the design figures (`figures`,
 //!   `objective`, `band_scan`, `limits`), maps and their shards, optimisation, tolerance studies,
-//!   the paper's claims, the presets and Campbell diagrams.
-//! - [`units`]: the engineering units the explorer and the command line show.
+//!   the paper's claims, the presets and Campbell diagrams; `study::gpu_map` computes a
+//!   closed-form map on the GPU (a wgpu compute shader, the CPU's map its reference).
 //! - [`io`]: the atomic writer every file goes through (`io::files`), then the files scripts
 //!   read (CSV, JSON): `io::report`, `io::study_report`, `io::tolerance_report`.
-//! - [`render`]: our wgpu pipelines and their WGSL (`shaders/`), offscreen or in a window;
-//!   [`gpu_map`] computes a closed-form map on the GPU.
-//! - [`app`]: the explorer (egui, winit); [`bench`]: the timed workloads; [`cli`]: the command
-//!   line, headless.
+//! - [`render`]: our wgpu pipelines and their WGSL (`shaders/`), offscreen or in a window.
+//! - [`app`]: the explorer (egui, winit); [`bench`]: the timed workloads (`bench::scene`, the
+//!   renderer's reference frame); [`cli`]: the command line, headless.
 //!
 //! # Where a change goes
 //!
@@ -45,10 +45,8 @@ pub mod app;
 pub mod bench;
 pub mod cli;
 pub mod format;
-pub mod gpu_map;
 pub mod io;
 pub mod model;
 pub mod numerics;
 pub mod render;
 pub mod study;
-pub mod units;

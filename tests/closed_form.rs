@@ -24,36 +24,35 @@ fn log_spaced(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 fn derived_quantities_of_the_paper_by_hand() {
     let d = DamperParams::default().derived().unwrap();
     // k1 = G h1 = 8e10 · 0.003, k2 = 8e10 · 0.006
-    assert!(rel(d.k1, 2.4e8) < 1e-14);
-    assert!(rel(d.k2, 4.8e8) < 1e-14);
+    assert_rel!(d.k1, 2.4e8, 1e-14);
+    assert_rel!(d.k2, 4.8e8, 1e-14);
     // β = μ p R / 6 = 0.2 · 0.6e5 · 0.08 / 6 = 160
-    assert!(rel(d.beta, 160.0) < 1e-14);
+    assert_rel!(d.beta, 160.0, 1e-14);
     // κ1 = 2β(k1 + k2)/(k1 k2) = 320 · 7.2e8 / 1.152e17 = 2e-6
-    assert!(rel(d.kappa1, 2.0e-6) < 1e-14);
+    assert_rel!(d.kappa1, 2.0e-6, 1e-14);
     // ν = 3/(2π μ p R³) = 3/(2π · 12000 · 5.12e-4) = 3/(12.288 π)
     let nu = 3.0 / (12.288 * PI);
-    assert!(rel(d.nu, nu) < 1e-14);
-    assert!(rel(d.ms, 12.288 * PI / 3.0) < 1e-14); // ≈ 12.868 N m
+    assert_rel!(d.nu, nu, 1e-14);
+    assert_rel!(d.ms, 12.288 * PI / 3.0, 1e-14); // ≈ 12.868 N m
     // η3 = κ1 ν²/6
-    assert!(rel(d.eta3, 2.0e-6 * nu * nu / 6.0) < 1e-14);
-    assert!(rel(d.phi_s, 2.0e-6 / 3.0) < 1e-14);
+    assert_rel!(d.eta3, 2.0e-6 * nu * nu / 6.0, 1e-14);
+    assert_rel!(d.phi_s, 2.0e-6 / 3.0, 1e-14);
     // κ = 2√2/(3π√η3)
-    assert!(
-        rel(
-            d.kappa,
-            2.0 * 2f64.sqrt() / (3.0 * PI * (2.0e-6 * nu * nu / 6.0).sqrt())
-        ) < 1e-14
+    assert_rel!(
+        d.kappa,
+        2.0 * 2f64.sqrt() / (3.0 * PI * (2.0e-6 * nu * nu / 6.0).sqrt()),
+        1e-14
     );
     // Iz = 0.35 · 0.09 / 0.44, p1 = C/I1, n = C/I3, z = M0/I1
-    assert!(rel(d.iz, 0.0315 / 0.44) < 1e-14);
-    assert!(rel(d.p1, 1.0 / 0.35) < 1e-14);
-    assert!(rel(d.n, 1.0 / 0.002) < 1e-14);
-    assert!(rel(d.z, 100.0 / 0.35) < 1e-14);
+    assert_rel!(d.iz, 0.0315 / 0.44, 1e-14);
+    assert_rel!(d.p1, 1.0 / 0.35, 1e-14);
+    assert_rel!(d.n, 1.0 / 0.002, 1e-14);
+    assert_rel!(d.z, 100.0 / 0.35, 1e-14);
     // k = π G d⁴/(32 l) = π · 8e10 · 9.150625e-6 / 0.48
     let k = PI * 8e10 * 9.150625e-6 / 0.48;
-    assert!(rel(d.k, k) < 1e-13);
-    assert!(rel(d.omega0, (k * 0.44 / 0.0315).sqrt()) < 1e-13);
-    assert!(rel(d.phi_st, 100.0 / k) < 1e-13);
+    assert_rel!(d.k, k, 1e-13);
+    assert_rel!(d.omega0, (k * 0.44 / 0.0315).sqrt(), 1e-13);
+    assert_rel!(d.phi_st, 100.0 / k, 1e-13);
 }
 
 /// (1/π)∮ M (cos θ, sin θ) dθ by composite Simpson on each branch, through the public Masing
@@ -96,20 +95,18 @@ fn describing_function_quadrature_equals_closed_form() {
         let (cq, sq) = f.describing_quadrature(a1);
         let (cs, ss) = simpson_describing(&f, a1, &[]);
         let (c_exact, s_exact) = (2.0 * kappa * a1.sqrt(), -kappa * a1.sqrt());
-        assert!(
-            rel(cq, c_exact) < 1e-9,
-            "Cm at A1 = {a1:e}: {cq} vs {c_exact}"
-        );
-        assert!(
-            rel(sq, s_exact) < 1e-9,
-            "Sm at A1 = {a1:e}: {sq} vs {s_exact}"
-        );
-        assert!(
-            rel(cs, c_exact) < 1e-9,
+        assert_rel!(cq, c_exact, 1e-9, "Cm at A1 = {a1:e}: {cq} vs {c_exact}");
+        assert_rel!(sq, s_exact, 1e-9, "Sm at A1 = {a1:e}: {sq} vs {s_exact}");
+        assert_rel!(
+            cs,
+            c_exact,
+            1e-9,
             "Simpson Cm at A1 = {a1:e}: {cs} vs {c_exact}"
         );
-        assert!(
-            rel(ss, s_exact) < 1e-9,
+        assert_rel!(
+            ss,
+            s_exact,
+            1e-9,
             "Simpson Sm at A1 = {a1:e}: {ss} vs {s_exact}"
         );
     }
@@ -135,23 +132,18 @@ fn capped_describing_function_closed_form_equals_quadrature() {
             (cs, c, "Simpson Cm"),
             (ss, s, "Simpson Sm"),
         ] {
-            assert!(
-                rel(got, want) < 1e-9,
-                "{what} at A1 = {a1:e}: {got} vs {want}"
-            );
+            assert_rel!(got, want, 1e-9, "{what} at A1 = {a1:e}: {got} vs {want}");
         }
         let (dc, ds) = f.describing_derivative(a1);
         let (dcq, dsq) = f.describing_derivative_quadrature(a1);
-        assert!(
-            rel(dc, dcq) < 1e-9 && rel(ds, dsq) < 1e-9,
-            "derivative at {a1:e}"
-        );
+        assert_rel!(dc, dcq, 1e-9, "derivative at {a1:e}");
+        assert_rel!(ds, dsq, 1e-9, "derivative at {a1:e}");
         // and against a central difference of the closed form
         let h = 1e-6 * a1;
         let (cp, sp) = f.describing(a1 + h);
         let (cm, sm) = f.describing(a1 - h);
-        assert!(rel(dc, (cp - cm) / (2.0 * h)) < 1e-6, "dCm/dA1 at {a1:e}");
-        assert!(rel(ds, (sp - sm) / (2.0 * h)) < 1e-6, "dSm/dA1 at {a1:e}");
+        assert_rel!(dc, (cp - cm) / (2.0 * h), 1e-6, "dCm/dA1 at {a1:e}");
+        assert_rel!(ds, (sp - sm) / (2.0 * h), 1e-6, "dSm/dA1 at {a1:e}");
         // gross slip: never beyond Ms
         assert!(f.torque_amplitude(a1) <= d.ms * (1.0 + 1e-15));
     }
@@ -192,11 +184,8 @@ fn loop_area_equals_pi_s_a1() {
                     .map(|(p, q)| p[0] * q[1] - q[0] * p[1])
                     .sum::<f64>();
             let want = PI * f.describing_quadrature(a1).1.abs() * a1;
-            assert!(
-                rel(area, want) < 1e-6,
-                "{backbone} A1 = {a1:e}: {area} vs {want}"
-            );
-            assert!(rel(f.energy_per_cycle(a1), want) < 1e-9);
+            assert_rel!(area, want, 1e-6, "{backbone} A1 = {a1:e}: {area} vs {want}");
+            assert_rel!(f.energy_per_cycle(a1), want, 1e-9);
         }
     }
 }
@@ -337,7 +326,7 @@ fn the_roots_of_the_scaled_quartic_for_either_sign_of_a() {
             for got in [cold, warm] {
                 assert_eq!(got.len, want.len(), "a = {a}, c = {c}: {got:?} vs {want:?}");
                 for (g, w) in got.as_slice().iter().zip(&want) {
-                    assert!(rel(*g, *w) < 1e-9, "a = {a}, c = {c}: {got:?} vs {want:?}");
+                    assert_rel!(*g, *w, 1e-9, "a = {a}, c = {c}: {got:?} vs {want:?}");
                 }
             }
             checked += want.len();
@@ -461,11 +450,9 @@ fn mu_and_p_enter_only_through_their_product() {
         for (pa, pb) in ca.points.iter().zip(&cb.points) {
             assert_eq!(pa.solutions.len(), pb.solutions.len());
             for (sa, sb) in pa.solutions.iter().zip(&pb.solutions) {
-                assert!(
-                    rel(sa.a1, sb.a1) < 1e-10 && rel(sa.a2, sb.a2) < 1e-10,
-                    "γ = {}",
-                    pa.gamma
-                );
+                let context = || format!("γ = {}", pa.gamma);
+                assert_rel!(sa.a1, sb.a1, 1e-10, "{}", context());
+                assert_rel!(sa.a2, sb.a2, 1e-10, "{}", context());
             }
         }
     }
@@ -515,12 +502,21 @@ fn warm_started_sweeps_find_the_same_roots_as_cold_solves() {
             let cold = cf.solve(p.gamma);
             assert_eq!(p.solutions.len(), cold.len(), "γ = {}", p.gamma);
             for (w, c) in p.solutions.iter().zip(&cold) {
-                assert!(
-                    rel(w.a1, c.a1) < 1e-13 && rel(w.a2, c.a2) < 1e-13,
-                    "γ = {}",
-                    p.gamma
-                );
+                let context = || format!("γ = {}", p.gamma);
+                assert_rel!(w.a1, c.a1, 1e-13, "{}", context());
+                assert_rel!(w.a2, c.a2, 1e-13, "{}", context());
             }
         }
     }
+}
+
+#[test]
+#[should_panic(expected = "d.ms = 1.5 against 1.0 = 1: relative gap 5.000e-1, allowed 1e-1. at M0")]
+fn assert_rel_says_both_values_their_gap_and_the_context() {
+    struct D {
+        ms: f64,
+    }
+    let d = D { ms: 1.5 };
+    assert_rel!(d.ms, 1.0, 0.2 * 3.0);
+    assert_rel!(d.ms, 1.0, 0.1, "at M{}", 0);
 }

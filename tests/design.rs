@@ -5,7 +5,6 @@
 
 mod common;
 
-use common::rel;
 use damper_explorer::model::closed_form::ClosedForm;
 use damper_explorer::model::friction::Friction;
 use damper_explorer::model::grid::{GammaGrid, Solver};
@@ -127,7 +126,7 @@ fn check_against_dense(n: usize) {
             let zoomed = excess > 1e-4;
             if zoomed {
                 let (z, _) = dense_peak_a1(&p, (at - step).max(0.05), (at + step).min(5.0), dn);
-                assert!(rel(v, z) < 1e-8, "({i}, {j}): {v} vs the zoomed scan's {z}");
+                assert_rel!(v, z, 1e-8, "({i}, {j}): {v} vs the zoomed scan's {z}");
             }
             (excess, (dense - v).max(0.0) / dense, zoomed)
         })
@@ -218,7 +217,7 @@ fn microslip_is_nearly_self_similar_in_pressure() {
         .iter()
         .map(|&p| dense_peak_a1(&base.with(Key::P, p).unwrap(), 0.05, 10.0, 20_000).0 * p)
         .collect();
-    assert!(rel(ends[0], ends[1]) < 0.005, "{ends:?}");
+    assert_rel!(ends[0], ends[1], 0.005, "{ends:?}");
     // so no pressure is best: more always means less slip, up to the range's end
     let spec = OptimizeSpec::new(Key::P, (1e4, 2e6), None, 41, study, base).unwrap();
     let o = optimize::optimize(&spec).unwrap();
@@ -275,9 +274,9 @@ fn capped_friction_work_has_an_interior_maximum_in_pressure() {
         best.value(),
         best.x
     );
-    assert!(rel(best.x, p_ref) < 1e-3, "{} vs {p_ref}", best.x);
+    assert_rel!(best.x, p_ref, 1e-3, "{} vs {p_ref}", best.x);
     assert!(best.value() >= coarse[k].1 * (1.0 - 1e-12));
-    assert!(rel(best.value(), w_ref) < 1e-6);
+    assert_rel!(best.value(), w_ref, 1e-6);
     // the figures: about 1.7e-3 J near 6e4 N/m²
     assert!((1.5e-3..1.9e-3).contains(&best.value()));
     assert!((5e4..7e4).contains(&best.x));
@@ -292,11 +291,7 @@ fn capped_friction_work_has_an_interior_maximum_in_pressure() {
             0.5 * (a[0] * b[1] - b[0] * a[1])
         })
         .sum();
-    assert!(
-        rel(area.abs(), best.value()) < 1e-4,
-        "{area} vs {}",
-        best.value()
-    );
+    assert_rel!(area.abs(), best.value(), 1e-4, "{area} vs {}", best.value());
 }
 
 #[test]
@@ -328,7 +323,7 @@ fn a_jump_region_is_counted_and_flagged() {
     assert!(e.flags.contains(Flags::JUMP));
     // the isola's top, against a dense scan of the quartic around it
     let (dense, _) = dense_peak_a1(&params, 0.09, 0.13, 40_000);
-    assert!(rel(e.value.unwrap(), dense) < 1e-6, "{e:?} vs {dense}");
+    assert_rel!(e.value.unwrap(), dense, 1e-6, "{e:?} vs {dense}");
     // the paper's data has none
     let e = count.evaluate(&DamperParams::default());
     assert_eq!(e.value, Some(1.0));
@@ -374,7 +369,7 @@ fn a_confirmed_candidate_that_beats_the_first_one_wins() {
     let e = study.confirm_candidates(&p, &[(3.0, 100.0), (0.9, 50.0), (1.5, 10.0)]);
     assert_eq!(e.gamma, Some(0.9), "{e:?}");
     let v = e.value.unwrap();
-    assert!(rel(v, a1(0.9)) < 1e-12, "{v} against {}", a1(0.9));
+    assert_rel!(v, a1(0.9), 1e-12, "{v} against {}", a1(0.9));
     assert!(a1(0.9) > 2.0 * a1(3.0) && a1(0.9) > a1(1.5));
     // another search's candidates carry no count of states: where the confirmed point has
     // several (the jump region at γ = 0.6), the answer says so itself

@@ -60,22 +60,15 @@ fn one_order_alone_is_the_single_order_balance() {
             .min_by(|a, b| rel(a.a1, st.orders[0].a1).total_cmp(&rel(b.a1, st.orders[0].a1)))
             .expect("the single-order balance answers");
         let o = &st.orders[0];
-        assert!(
-            rel(o.a1, want.a1) < 1e-9 && rel(o.a2, want.a2) < 1e-9,
-            "{} rpm: a1 {} a2 {} against {} {}",
-            s.rpm,
-            o.a1,
-            o.a2,
-            want.a1,
-            want.a2
-        );
+        let context = || format!("{} rpm", s.rpm);
+        assert_rel!(o.a1, want.a1, 1e-9, "{}", context());
+        assert_rel!(o.a2, want.a2, 1e-9, "{}", context());
         // and the order alone beside it, by the single-order sweep, is the same answer
-        assert!(rel(o.a1_alone.unwrap(), o.a1) < 1e-9, "{o:?}");
-        assert!(
-            rel(
-                st.linear_a1_half_peak_to_peak.unwrap(),
-                st.a1_half_peak_to_peak
-            ) < 1e-9
+        assert_rel!(o.a1_alone.unwrap(), o.a1, 1e-9, "{o:?}");
+        assert_rel!(
+            st.linear_a1_half_peak_to_peak.unwrap(),
+            st.a1_half_peak_to_peak,
+            1e-9
         );
     }
 }
@@ -96,24 +89,24 @@ fn several_orders_agree_with_the_simulation_driven_by_the_same_torque() {
             let sim = held(&p, &orders, s.rpm, 50_000_000).unwrap();
             assert!(sim.settled, "{} rpm", s.rpm);
             for (o, [a1, a2]) in st.orders.iter().zip(&sim.orders) {
-                assert!(
-                    rel(o.a1, *a1) < 0.01 && rel(o.a2, *a2) < 0.01,
-                    "{backbone:?} {} rpm order {}: a1 {} a2 {} against the simulation's {a1} {a2}",
-                    s.rpm,
-                    o.order,
-                    o.a1,
-                    o.a2
-                );
+                let context = || {
+                    format!(
+                        "{backbone:?} {} rpm order {}: a1 {} a2 {} against the simulation's {a1} {a2}",
+                        s.rpm, o.order, o.a1, o.a2
+                    )
+                };
+                assert_rel!(o.a1, *a1, 0.01, "{}", context());
+                assert_rel!(o.a2, *a2, 0.01, "{}", context());
             }
             let [pp1, pp2] = sim.half_peak_to_peak;
-            assert!(
-                rel(st.a1_half_peak_to_peak, pp1) < 0.01
-                    && rel(st.a2_half_peak_to_peak, pp2) < 0.01,
-                "{backbone:?} {} rpm: half peak-to-peak {} {} against {pp1} {pp2}",
-                s.rpm,
-                st.a1_half_peak_to_peak,
-                st.a2_half_peak_to_peak
-            );
+            let context = || {
+                format!(
+                    "{backbone:?} {} rpm: half peak-to-peak {} {} against {pp1} {pp2}",
+                    s.rpm, st.a1_half_peak_to_peak, st.a2_half_peak_to_peak
+                )
+            };
+            assert_rel!(st.a1_half_peak_to_peak, pp1, 0.01, "{}", context());
+            assert_rel!(st.a2_half_peak_to_peak, pp2, 0.01, "{}", context());
             // the order alone, as a single-order analysis has it
             let o = &st.orders[1];
             let alone = Orders::new(&[order(4.0, 1.0, 0.0)]).unwrap();
@@ -122,8 +115,10 @@ fn several_orders_agree_with_the_simulation_driven_by_the_same_torque() {
                 .unwrap();
             let sim4 = held(&p4, &alone, s.rpm, 50_000_000).unwrap();
             let want = orders.as_slice()[1].amplitude * sim4.orders[0][0];
-            assert!(
-                rel(o.a1_alone.unwrap(), want) < 0.01,
+            assert_rel!(
+                o.a1_alone.unwrap(),
+                want,
+                0.01,
                 "{backbone:?} {} rpm: order 4 alone {} against {want}",
                 s.rpm,
                 o.a1_alone.unwrap()
@@ -152,8 +147,10 @@ fn half_orders_share_a_base_of_two_revolutions() {
         let sim = held(&p, &orders, rpm, 50_000_000).unwrap();
         for (o, [a1, _]) in st.orders.iter().zip(&sim.orders).take(3) {
             assert_eq!(o.harmonic, (o.order / 0.5) as usize);
-            assert!(
-                rel(o.a1, *a1) < 0.01,
+            assert_rel!(
+                o.a1,
+                *a1,
+                0.01,
                 "{rpm} rpm order {}: {} against {a1}",
                 o.order,
                 o.a1
@@ -319,8 +316,10 @@ fn sweep_engine_on_the_command_line() {
         .as_f64()
         .unwrap()
         * phi_st;
-    assert!(
-        rel(0.5 * (hi - lo), want) < 0.01,
+    assert_rel!(
+        0.5 * (hi - lo),
+        want,
+        0.01,
         "{} against {want}",
         0.5 * (hi - lo)
     );
@@ -435,7 +434,11 @@ fn torques_that_change_with_speed() {
     for (x, y) in a.iter().zip(&b) {
         let (x, y) = (x.state.as_ref().unwrap(), y.state.as_ref().unwrap());
         assert_eq!(x.orders[0].a1, y.orders[0].a1);
-        assert!(rel(x.orders[0].a1_alone.unwrap(), y.orders[0].a1_alone.unwrap()) < 2e-3);
+        assert_rel!(
+            x.orders[0].a1_alone.unwrap(),
+            y.orders[0].a1_alone.unwrap(),
+            2e-3
+        );
     }
     // rising: against the simulation at the torques of each speed
     let e = EngineSteady::new(&p, &orders, MhbSettings::default()).unwrap();
@@ -443,11 +446,13 @@ fn torques_that_change_with_speed() {
     for s in &swept {
         let st = s.state.as_ref().unwrap();
         let torque2 = orders.as_slice()[0].at(s.rpm);
-        assert!(rel(st.orders[0].amplitude_over_m0, torque2) < 1e-12);
+        assert_rel!(st.orders[0].amplitude_over_m0, torque2, 1e-12);
         let sim = held(&p, &orders, s.rpm, 50_000_000).unwrap();
         for (o, [a1, _]) in st.orders.iter().zip(&sim.orders) {
-            assert!(
-                rel(o.a1, *a1) < 0.01,
+            assert_rel!(
+                o.a1,
+                *a1,
+                0.01,
                 "{} rpm order {}: {} against the simulation's {a1}",
                 s.rpm,
                 o.order,
@@ -458,11 +463,7 @@ fn torques_that_change_with_speed() {
         let alone = held(&p2, &Orders::single(2.0), s.rpm, 50_000_000).unwrap();
         let want = torque2 * alone.orders[0][0];
         let got = st.orders[0].a1_alone.unwrap();
-        assert!(
-            rel(got, want) < 0.01,
-            "{} rpm: alone {got} against {want}",
-            s.rpm
-        );
+        assert_rel!(got, want, 0.01, "{} rpm: alone {got} against {want}", s.rpm);
     }
     // the Campbell diagram takes each order's torque as one value, and says so
     let dir = common::cli::dir("tabled");
@@ -498,8 +499,10 @@ fn torques_that_change_with_speed() {
             .min_by(|a, b| (a.rpm - s.rpm).abs().total_cmp(&(b.rpm - s.rpm).abs()))
             .unwrap();
         let want = s.state.as_ref().unwrap().orders[0].a1;
-        assert!(
-            rel(r.orders[0][0], want) < 0.01,
+        assert_rel!(
+            r.orders[0][0],
+            want,
+            0.01,
             "run-up at {} rpm: {} against the steady {want} at {}",
             r.rpm,
             r.orders[0][0],

@@ -1,9 +1,9 @@
 //! The closed form's map with its band scan on the GPU (llvmpipe in CI), checked against the
 //! f64 CPU map cell by cell.
 
-use damper_explorer::gpu_map::{GpuMaps, kind_of};
 use damper_explorer::model::solver::SolverSpec;
 use damper_explorer::model::{DamperParams, Key};
+use damper_explorer::study::gpu_map::{GpuMaps, kind_of};
 use damper_explorer::study::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
 use damper_explorer::study::objective::{Band, Objective, Study};
 use std::sync::OnceLock;

@@ -19,15 +19,19 @@ fn assert_matches_closed_form(hb: &Hb, cf: &ClosedForm, grid: &GammaGrid, tol: f
         let exact = cf.solve(p.gamma);
         assert_eq!(p.solutions.len(), exact.len(), "{what}: γ = {}", p.gamma);
         for (s, e) in p.solutions.iter().zip(&exact) {
-            assert!(
-                rel(s.a1, e.a1) < tol,
+            assert_rel!(
+                s.a1,
+                e.a1,
+                tol,
                 "{what} γ = {}: a1 {} vs {}",
                 p.gamma,
                 s.a1,
                 e.a1
             );
-            assert!(
-                rel(s.a2, e.a2) < tol,
+            assert_rel!(
+                s.a2,
+                e.a2,
+                tol,
                 "{what} γ = {}: a2 {} vs {}",
                 p.gamma,
                 s.a2,
@@ -77,11 +81,9 @@ fn capped_far_inside_microslip_equals_the_closed_form() {
         assert_eq!(pt.solutions.len(), exact.len());
         for (s, e) in pt.solutions.iter().zip(&exact) {
             assert!(s.within_microslip, "γ = {} left microslip", pt.gamma);
-            assert!(
-                rel(s.a2, e.a2) < 1e-8 && rel(s.a1, e.a1) < 1e-8,
-                "γ = {}",
-                pt.gamma
-            );
+            let context = || format!("γ = {}", pt.gamma);
+            assert_rel!(s.a2, e.a2, 1e-8, "{}", context());
+            assert_rel!(s.a1, e.a1, 1e-8, "{}", context());
         }
     }
 }
@@ -162,8 +164,10 @@ fn energy_balance_of_every_hb_solution() {
             for s in &pt.solutions {
                 let input = engine_work(s, &p, &hb.friction);
                 let out = s.energy_discs + s.energy_oil;
-                assert!(
-                    rel(out, input) < 1e-9,
+                assert_rel!(
+                    out,
+                    input,
+                    1e-9,
                     "{coupling}+{backbone} γ = {}: {out} vs {input}",
                     pt.gamma
                 );
@@ -241,13 +245,7 @@ fn continuation_through_folds_finds_all_three_solutions() {
             );
         }
         for (s, e) in p.solutions.iter().zip(&exact) {
-            assert!(
-                rel(s.a2, e.a2) < 1e-7,
-                "γ = {}: {} vs {}",
-                p.gamma,
-                s.a2,
-                e.a2
-            );
+            assert_rel!(s.a2, e.a2, 1e-7, "γ = {}: {} vs {}", p.gamma, s.a2, e.a2);
         }
         if p.solutions.len() == 3 {
             seen_three += 1;

@@ -4,8 +4,8 @@
 use damper_explorer::app::Explorer;
 use damper_explorer::app::link::{self, LinkError};
 use damper_explorer::app::state::{AppState, Family, SolverChoice, ui_scale};
+use damper_explorer::format::units::{AmpUnit, XUnit};
 use damper_explorer::model::{Backbone, Coupling, DamperParams, KEYS, Key};
-use damper_explorer::units::{AmpUnit, XUnit};
 
 mod common;
 use common::Rng;

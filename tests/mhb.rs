@@ -63,16 +63,9 @@ fn one_harmonic_is_first_harmonic_balance() {
             let (a, b) = (hb.solve_at(g), mhb.solve_at(g));
             assert_eq!(a.solutions.len(), b.solutions.len(), "{p:?} γ = {g}");
             for (x, y) in a.solutions.iter().zip(&b.solutions) {
-                assert!(
-                    rel(y.a1, x.a1) < 1e-9 && rel(y.a2, x.a2) < 1e-9,
-                    "{:?}+{:?} γ = {g}: {} {} vs {} {}",
-                    p.coupling,
-                    p.backbone,
-                    y.a1,
-                    y.a2,
-                    x.a1,
-                    x.a2
-                );
+                let context = || format!("{:?}+{:?} γ = {g}", p.coupling, p.backbone);
+                assert_rel!(y.a1, x.a1, 1e-9, "{}", context());
+                assert_rel!(y.a2, x.a2, 1e-9, "{}", context());
                 assert!((y.phase1 - x.phase1).abs() < 1e-9 && (y.phase2 - x.phase2).abs() < 1e-9);
             }
         }
@@ -186,8 +179,10 @@ fn multi_harmonic_curves_follow_the_simulation() {
             // the harmonics it reports are the simulation's too
             let (h1, _) = s.harmonics();
             if h1.len() > 3 && r.harmonics1[3] > 0.05 * r.a1 {
-                assert!(
-                    rel(h1[3], r.harmonics1[3]) < 0.05,
+                assert_rel!(
+                    h1[3],
+                    r.harmonics1[3],
+                    0.05,
                     "{} γ = {g}: third harmonic {} vs {}",
                     spec.label,
                     h1[3],
@@ -222,18 +217,15 @@ fn ratcheting_discs_drift_as_the_simulation_does() {
                 "Mm = {mm} γ = {}: no ratchet",
                 pt.gamma
             );
-            assert!(
-                rel(s.a1, r.a1) < 0.01
-                    && rel(s.a2, r.a2) < 0.01
-                    && rel(drift, r.drift_per_period) < 0.01,
-                "Mm = {mm} γ = {}: mhb {} {} {drift} sim {} {} {}",
-                pt.gamma,
-                s.a1,
-                s.a2,
-                r.a1,
-                r.a2,
-                r.drift_per_period
-            );
+            let ctx = || {
+                format!(
+                    "Mm = {mm} γ = {}: mhb {} {} {drift} sim {} {} {}",
+                    pt.gamma, s.a1, s.a2, r.a1, r.a2, r.drift_per_period
+                )
+            };
+            assert_rel!(s.a1, r.a1, 0.01, "{}", ctx());
+            assert_rel!(s.a2, r.a2, 0.01, "{}", ctx());
+            assert_rel!(drift, r.drift_per_period, 0.01, "{}", ctx());
         }
     }
 }
@@ -359,14 +351,14 @@ fn hill_calls_the_motions_the_simulation_settles_on_stable() {
                 r.converged,
                 "{name}, γ = {g}: the simulation did not settle"
             );
-            assert!(
-                rel(s.a1, r.a1) < 0.02 && rel(s.a2, r.a2) < 0.02,
-                "{name}, γ = {g}: balance {} {}, simulation {} {}",
-                s.a1,
-                s.a2,
-                r.a1,
-                r.a2
-            );
+            let context = || {
+                format!(
+                    "{name}, γ = {g}: balance {} {}, simulation {} {}",
+                    s.a1, s.a2, r.a1, r.a2
+                )
+            };
+            assert_rel!(s.a1, r.a1, 0.02, "{}", context());
+            assert_rel!(s.a2, r.a2, 0.02, "{}", context());
             assert_eq!(s.stable, Some(true), "{name}, γ = {g}");
         }
     }
@@ -728,7 +720,7 @@ fn far_above_the_resonance_the_motion_is_not_called_unstable() {
                 let s = &pt.solutions[0];
                 let r = started_on(&p, g, s, 1000);
                 let case = format!("{coupling:?} + {backbone:?} at γ = {g}");
-                assert!(rel(r.a1, s.a1) < 1e-3, "{case}: {} vs {}", r.a1, s.a1);
+                assert_rel!(r.a1, s.a1, 1e-3, "{case}: {} vs {}", r.a1, s.a1);
                 assert_ne!(s.stable, Some(false), "{case}");
             }
         }
@@ -753,7 +745,7 @@ fn a_negligible_mean_torque_gives_the_answer_of_a_small_one() {
         let pts = solver_for(&at(mm), &mhb_spec(None)).unwrap().sweep(&grid);
         for (pt, s) in pts.iter().zip(&small) {
             let (a, b) = (&pt.solutions[0], &s.solutions[0]);
-            assert!(rel(a.a1, b.a1) < 1e-3, "Mm = {mm} γ = {}", pt.gamma);
+            assert_rel!(a.a1, b.a1, 1e-3, "Mm = {mm} γ = {}", pt.gamma);
         }
         let hb = SolverSpec {
             kind: Some(Solver::HarmonicBalance),
@@ -768,13 +760,8 @@ fn a_negligible_mean_torque_gives_the_answer_of_a_small_one() {
         let r = sim(&p, g);
         assert!(r.converged, "γ = {g}");
         let s = nearest(&solver.solve_at(g).solutions, &r).clone();
-        assert!(
-            rel(s.a1, r.a1) < 0.01 && rel(s.a2, r.a2) < 0.01,
-            "γ = {g}: mhb {} {} sim {} {}",
-            s.a1,
-            s.a2,
-            r.a1,
-            r.a2
-        );
+        let context = || format!("γ = {g}: mhb {} {} sim {} {}", s.a1, s.a2, r.a1, r.a2);
+        assert_rel!(s.a1, r.a1, 0.01, "{}", context());
+        assert_rel!(s.a2, r.a2, 0.01, "{}", context());
     }
 }

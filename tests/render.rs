@@ -475,14 +475,14 @@ fn no_adapter_is_a_clear_error() {
 fn bench_frame_median() {
     // Also leave the frame as a PNG for a look by eye.
     let g = gpu();
-    let scene = damper_explorer::render::bench_scene(1600, 1000);
+    let scene = damper_explorer::bench::scene::bench_scene(1600, 1000);
     let mut r = OffscreenRenderer::new(g, wgpu::TextureFormat::Rgba8Unorm).unwrap();
     let img = r.render(g, &scene, 1600, 1000).unwrap();
     let path = std::env::temp_dir().join("damper-bench-frame.png");
     write_png_atomic(&path, &img).unwrap();
     println!("bench frame written to {}", path.display());
 
-    let mut frame = damper_explorer::render::bench_frame(1600, 1000).unwrap();
+    let mut frame = damper_explorer::bench::scene::bench_frame(1600, 1000).unwrap();
     frame().unwrap();
     let mut times: Vec<f64> = (0..30)
         .map(|_| {
@@ -522,7 +522,7 @@ fn profile_bench_frame_parts() {
         t.sort_by(f64::total_cmp);
         t[t.len() / 2]
     };
-    let full = damper_explorer::render::bench_scene(w, h);
+    let full = damper_explorer::bench::scene::bench_scene(w, h);
     println!("full frame        {:6.2}", med(&full));
     let only = |views: Vec<View>| Frame {
         background: full.background,

@@ -66,8 +66,10 @@ fn a_slow_run_up_and_coast_down_track_the_steady_state() {
                 let s = steady(&p, r.gamma);
                 assert_eq!(s.len(), 1, "{:?} at γ = {}", p.backbone, r.gamma);
                 worst = worst.max(rel(r.a1, s[0]));
-                assert!(
-                    rel(r.a1, s[0]) < 0.01,
+                assert_rel!(
+                    r.a1,
+                    s[0],
+                    0.01,
                     "{:?} {a} → {b} rpm at γ = {}: run {} steady {}",
                     p.backbone,
                     r.gamma,
@@ -99,13 +101,11 @@ fn run_up_and_coast_down_follow_the_two_branches_of_a_jump_region() {
         assert_eq!(s.len(), 3, "γ = {g}: {s:?}");
         let (u, d) = (at(&up, g), at(&down, g));
         let (lower, upper) = (steady(&p, u.gamma)[0], *steady(&p, d.gamma).last().unwrap());
-        assert!(
-            rel(u.a1, lower) < 0.03,
-            "γ = {g}: run-up {} lower {lower}",
-            u.a1
-        );
-        assert!(
-            rel(d.a1, upper) < 0.03,
+        assert_rel!(u.a1, lower, 0.03, "γ = {g}: run-up {} lower {lower}", u.a1);
+        assert_rel!(
+            d.a1,
+            upper,
+            0.03,
             "γ = {g}: coast-down {} upper {upper}",
             d.a1
         );
@@ -116,12 +116,7 @@ fn run_up_and_coast_down_follow_the_two_branches_of_a_jump_region() {
         assert_eq!(s.len(), 1, "γ = {g}");
         for (name, rs) in [("run-up", &up), ("coast-down", &down)] {
             let r = at(rs, g);
-            assert!(
-                rel(r.a1, s[0]) < 0.03,
-                "{name} at γ = {g}: {} for {}",
-                r.a1,
-                s[0]
-            );
+            assert_rel!(r.a1, s[0], 0.03, "{name} at γ = {g}: {} for {}", r.a1, s[0]);
         }
     }
 }
@@ -180,14 +175,8 @@ fn a_run_from_rest_joins_the_settled_one_and_a_budget_stops_it_with_its_reason()
     let settled = rows(&p, &spec);
     assert_eq!(rest.len(), settled.len());
     for (r, s) in rest.iter().zip(&settled).skip(16) {
-        assert!(rel(r.rpm, s.rpm) < 1e-9, "{} {}", r.rpm, s.rpm);
-        assert!(
-            rel(r.a1, s.a1) < 1e-3,
-            "at {} rpm: {} {}",
-            r.rpm,
-            r.a1,
-            s.a1
-        );
+        assert_rel!(r.rpm, s.rpm, 1e-9, "{} {}", r.rpm, s.rpm);
+        assert_rel!(r.a1, s.a1, 1e-3, "at {} rpm: {} {}", r.rpm, r.a1, s.a1);
     }
     spec.max_steps = 5_000;
     let s = run_up(&p, &spec, &AtomicBool::new(false), |_| {
@@ -213,7 +202,7 @@ fn the_engine_preset_has_the_papers_curves_at_engine_speeds() {
         .unwrap();
     let paper = DamperParams::default();
     let (de, dp) = (engine.derived().unwrap(), paper.derived().unwrap());
-    assert!(rel(dp.omega0 / de.omega0, 160f64.sqrt()) < 1e-12);
+    assert_rel!(dp.omega0 / de.omega0, 160f64.sqrt(), 1e-12);
     // order 2 at γ = 1 inside an engine's running range
     let rpm = 60.0 * de.omega0 / (2.0 * std::f64::consts::PI) / 2.0;
     assert!((800.0..6000.0).contains(&rpm), "{rpm}");
@@ -224,11 +213,9 @@ fn the_engine_preset_has_the_papers_curves_at_engine_speeds() {
     for (x, y) in a.iter().zip(&b) {
         assert_eq!(x.solutions.len(), y.solutions.len(), "γ = {}", x.gamma);
         for (s, t) in x.solutions.iter().zip(&y.solutions) {
-            assert!(
-                rel(s.a1, t.a1) < 1e-5 && rel(s.a2, t.a2) < 1e-5,
-                "γ = {}",
-                x.gamma
-            );
+            let context = || format!("γ = {}", x.gamma);
+            assert_rel!(s.a1, t.a1, 1e-5, "{}", context());
+            assert_rel!(s.a2, t.a2, 1e-5, "{}", context());
         }
     }
     let mut state = damper_explorer::app::state::AppState::default();
@@ -295,13 +282,7 @@ mod orders {
         let (a, b) = (rows(&p, &alone), rows(&p, &small));
         assert_eq!(a.len(), b.len());
         for (x, y) in a.iter().zip(&b) {
-            assert!(
-                rel(x.a1, y.a1) < 1e-5,
-                "at {} rpm: {} {}",
-                x.rpm,
-                x.a1,
-                y.a1
-            );
+            assert_rel!(x.a1, y.a1, 1e-5, "at {} rpm: {} {}", x.rpm, x.a1, y.a1);
             assert_eq!(y.orders[0][0], y.a1);
             assert!(y.orders[1][0] > 0.0 && y.orders[1][0] < 1e-4 * y.a1);
         }
@@ -392,20 +373,16 @@ fn each_orders_crossing_is_where_a_slow_run_up_of_it_peaks() {
             .unwrap();
         let all = rows(&p, &RunUpSpec::new(1_000.0, 6_000.0, 100.0, c.order));
         let top = all.iter().max_by(|a, b| a.a1.total_cmp(&b.a1)).unwrap();
-        assert!(
-            rel(top.rpm, c.rpm) < 0.01,
+        assert_rel!(
+            top.rpm,
+            c.rpm,
+            0.01,
             "order {}: run-up peak at {} rpm, crossing {}",
             c.order,
             top.rpm,
             c.rpm
         );
-        assert!(
-            rel(top.a1, c.a1) < 0.01,
-            "order {}: {} {}",
-            c.order,
-            top.a1,
-            c.a1
-        );
+        assert_rel!(top.a1, c.a1, 0.01, "order {}: {} {}", c.order, top.a1, c.a1);
     }
 }
 
@@ -427,10 +404,8 @@ mod profiles {
         let (a, b) = (rows(&p, &plain), rows(&p, &along));
         assert_eq!(a.len(), b.len());
         for (x, y) in a.iter().zip(&b) {
-            assert!(
-                rel(y.a1, x.a1) < 1e-6 && rel(y.rpm, x.rpm) < 1e-9,
-                "{x:?} {y:?}"
-            );
+            assert_rel!(y.a1, x.a1, 1e-6, "{x:?} {y:?}");
+            assert_rel!(y.rpm, x.rpm, 1e-9, "{x:?} {y:?}");
         }
     }
 
@@ -453,11 +428,7 @@ mod profiles {
         };
         for r in &out {
             // a row stands at its window's centre: the speed there, within the window's spread
-            assert!(
-                rel(r.rpm, at(r.time)) < 0.01,
-                "{r:?} against {}",
-                at(r.time)
-            );
+            assert_rel!(r.rpm, at(r.time), 0.01, "{r:?} against {}", at(r.time));
         }
         let gamma = 2.0 * 2.0 * std::f64::consts::PI * 2966.0 / 60.0 / p.derived().unwrap().omega0;
         let want = steady(&p, gamma);
@@ -471,8 +442,8 @@ mod profiles {
             end_of_dwell.a1
         );
         let turn = out.iter().map(|r| r.rpm).fold(0.0, f64::max);
-        assert!(rel(turn, 4_000.0) < 0.01, "{turn}");
-        assert!(rel(out.last().unwrap().rpm, 2_000.0) < 0.02);
+        assert_rel!(turn, 4_000.0, 0.01, "{turn}");
+        assert_rel!(out.last().unwrap().rpm, 2_000.0, 0.02);
     }
 
     #[test]

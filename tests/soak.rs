@@ -12,9 +12,9 @@ use std::time::Instant;
 
 use damper_explorer::app::headless::{Rendering, Window};
 use damper_explorer::app::state::{AppState, Family, GROUPS, SolverChoice, ui_scale};
+use damper_explorer::format::units::{AmpUnit, XUnit};
 use damper_explorer::model::{Backbone, Coupling, Key};
 use damper_explorer::render::Gpu;
-use damper_explorer::units::{AmpUnit, XUnit};
 
 mod common;
 use common::Rng;

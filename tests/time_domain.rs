@@ -22,14 +22,8 @@ fn sim(p: &DamperParams, gamma: f64, opts: &SimOptions) -> SimResult {
 
 /// a1 and a2 of two simulations agree to `tol` (relative).
 fn assert_same_amplitudes(a: &SimResult, b: &SimResult, tol: f64, gamma: f64) {
-    assert!(
-        rel(a.a1, b.a1) < tol && rel(a.a2, b.a2) < tol,
-        "γ = {gamma}: {} {} vs {} {}",
-        a.a1,
-        a.a2,
-        b.a1,
-        b.a2
-    );
+    assert_rel!(a.a1, b.a1, tol, "γ = {gamma}");
+    assert_rel!(a.a2, b.a2, tol, "γ = {gamma}");
 }
 
 #[test]
@@ -51,8 +45,8 @@ fn simulation_agrees_with_the_closed_form_within_the_one_harmonic_error() {
     for (g, tol1, tol2) in cases {
         let r = sim(&p, g, &SimOptions::default());
         let e = cf.solve(g)[0].clone();
-        assert!(rel(r.a1, e.a1) < tol1, "γ = {g}: a1 {} vs {}", r.a1, e.a1);
-        assert!(rel(r.a2, e.a2) < tol2, "γ = {g}: a2 {} vs {}", r.a2, e.a2);
+        assert_rel!(r.a1, e.a1, tol1, "γ = {g}: a1 {} vs {}", r.a1, e.a1);
+        assert_rel!(r.a2, e.a2, tol2, "γ = {g}: a2 {} vs {}", r.a2, e.a2);
         // the phases too, to within the same order
         assert!(
             (r.phase1 - e.phase1).abs() < 0.35,
@@ -110,8 +104,10 @@ fn energy_balance_over_a_steady_period() {
             let r = sim(&p, g, &SimOptions::default());
             let e = r.energy;
             let out = e.discs + e.oil + e.kinetic_change;
-            assert!(
-                rel(out, e.input) < 1e-3,
+            assert_rel!(
+                out,
+                e.input,
+                1e-3,
                 "{coupling}+{backbone} γ = {g}: in {} out {out}",
                 e.input
             );
@@ -245,12 +241,14 @@ fn the_upper_branch_of_a_jump_region_in_the_time_domain() {
             },
         );
         if stable {
-            assert!(
-                rel(r.a1, upper.a1) < 0.05 && rel(r.a2, upper.a2) < 0.05,
-                "γ = {gamma}: left the upper branch ({} vs {})",
-                r.a1,
-                upper.a1
-            );
+            let context = || {
+                format!(
+                    "γ = {gamma}: left the upper branch ({} vs {})",
+                    r.a1, upper.a1
+                )
+            };
+            assert_rel!(r.a1, upper.a1, 0.05, "{}", context());
+            assert_rel!(r.a2, upper.a2, 0.05, "{}", context());
         } else {
             assert!(
                 r.a1 < 2.0 * lower.a1,

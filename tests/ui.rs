@@ -377,7 +377,7 @@ fn the_toolbar_stays_in_place_as_its_buttons_change() {
 /// the unit's name change their widths).
 #[test]
 fn the_panel_stays_in_place_as_the_units_change() {
-    use damper_explorer::units::XUnit;
+    use damper_explorer::format::units::XUnit;
     let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), false);
     settle(&mut h);
     let field = |h: &Harness<'static, ExplorerApp>, prefix: &str| {
@@ -632,7 +632,7 @@ fn the_rpm_axis_of_order_two_puts_the_resonance_at_the_speed_the_model_predicts(
     h.get_by_label("rpm (engine order)").click();
     settle(&mut h);
     let e = &h.state().explorer;
-    assert_eq!(e.state.x_unit, damper_explorer::units::XUnit::Rpm);
+    assert_eq!(e.state.x_unit, damper_explorer::format::units::XUnit::Rpm);
     assert_eq!(e.state.order, 2.0);
     // the model: ω = γ ω0, and order 2 excites ω at the engine speed ω/2 rad/s = 60 ω/(2π·2) rpm
     let omega0 = DamperParams::default().derived().unwrap().omega0;
@@ -1406,7 +1406,7 @@ fn tour_steps_1_and_7_show_the_section_moving_and_its_interface_changing_colour(
 /// left). Read off the curves the step shows, by this file's own peak search.
 #[test]
 fn tour_steps_2_to_6_show_what_their_captions_say() {
-    use damper_explorer::units::XUnit;
+    use damper_explorer::format::units::XUnit;
     let mut h = harness_at(still(), egui::vec2(1280.0, 720.0), true);
     h.run_steps(2);
     for index in 1..=5 {
@@ -1540,7 +1540,7 @@ fn a_presentation_animates_and_gives_the_designer_s_own_state_back_at_the_end() 
             p: 0.8e5,
             ..DamperParams::default()
         },
-        x_unit: damper_explorer::units::XUnit::Hz,
+        x_unit: damper_explorer::format::units::XUnit::Hz,
         ..still()
     };
     let mut h = harness(mine.clone());
@@ -1576,9 +1576,9 @@ fn reset_to_the_paper_resets_the_design_and_keeps_the_view() {
             ..DamperParams::default()
         },
         gamma_max: 3.0,
-        x_unit: damper_explorer::units::XUnit::Rpm,
+        x_unit: damper_explorer::format::units::XUnit::Rpm,
         order: 3.0,
-        amp_unit: damper_explorer::units::AmpUnit::Degree,
+        amp_unit: damper_explorer::format::units::AmpUnit::Degree,
         log_amplitude: false,
         first_harmonic_overlay: true,
         ..still()
@@ -1883,7 +1883,8 @@ fn the_engine_tab_shows_the_campbell_diagram_the_order_map_and_the_run_up_s_sign
         .as_ref()
         .expect("order 2 crosses the resonance");
     let (g, _) = damper_explorer::study::claims::interior_peak(&e.curves[0], |s| s.a1).unwrap();
-    let rpm = damper_explorer::units::XUnit::Rpm.factor(e.curves[0].derived.omega0, 2.0) * g;
+    let rpm =
+        damper_explorer::format::units::XUnit::Rpm.factor(e.curves[0].derived.omega0, 2.0) * g;
     assert!(
         (two.rpm / rpm - 1.0).abs() < 1e-9,
         "{} against {rpm}",

@@ -417,8 +417,8 @@ fn an_explorer_picture_taken_on_the_design_tab_shows_the_map_it_has() {
 /// design's ω0 and the study holds γ.
 #[test]
 fn a_band_entered_in_rpm_is_the_same_study_as_the_band_in_gamma() {
+    use damper_explorer::format::units::XUnit;
     use damper_explorer::study::objective::Band;
-    use damper_explorer::units::XUnit;
     let mut h = harness(|e| {
         e.state.x_unit = XUnit::Rpm;
         e.state.order = 2.0;

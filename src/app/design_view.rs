@@ -21,6 +21,7 @@ use super::state::ui_scale;
 use super::status::ERROR_COLOR;
 use super::sweet_spot;
 use super::views;
+use crate::format::units::XUnit;
 use crate::model::{Backbone, DamperParams, KEYS, Key};
 use crate::render::{
     Axis, MapField, MapFrame, MapPlot, Plot, PlotArea, PlotTransform, Rgba, Series,
@@ -28,7 +29,6 @@ use crate::render::{
 use crate::study::limits::{Limit, Relation};
 use crate::study::map::{Cell, MapAxis, MapResult, MapSpec};
 use crate::study::objective::{Band, Flags, OBJECTIVES};
-use crate::units::XUnit;
 
 /// Room around the map's data area (points): tick labels and the x title below, tick labels and
 /// the rotated y title to the left, the colour bar, its labels and title to the right.

@@ -3,9 +3,9 @@
 
 use super::resonance::{self, Amp, Scale};
 use super::state::AppState;
+use crate::format::units::{self, XUnit};
 use crate::model::grid::{Curve, Point};
 use crate::render::PlotTransform;
-use crate::units::{self, XUnit};
 
 /// The grid point of `c` nearest `gamma`.
 fn nearest(c: &Curve, gamma: f64) -> Option<&Point> {

@@ -20,8 +20,8 @@
 
 use super::state::{AppState, Family, SolverChoice};
 use crate::format::short;
+use crate::format::units::{AmpUnit, XUnit};
 use crate::model::{Backbone, Coupling, KEYS, Key};
-use crate::units::{AmpUnit, XUnit};
 
 /// The newest version written; versions 1 to this one are read.
 pub const VERSION: u32 = 4;

@@ -11,11 +11,11 @@ use std::sync::atomic::AtomicBool;
 use super::Explorer;
 use super::status::Status;
 use super::task::{Poll, Task, repaint_of};
+use crate::format::units;
 use crate::format::{short, sig};
 use crate::model::DamperParams;
 use crate::model::engine::{EngineFile, Orders};
 use crate::model::engine_steady::{EngineSpeed, EngineSteady, Speeds};
-use crate::units;
 
 /// The engine the overlay drives the design with.
 const ENGINE: &str = include_str!("../../assets/engine-4cyl.toml");

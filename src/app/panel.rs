@@ -4,10 +4,10 @@
 use egui::{Key as K, Modifiers, RichText, Ui};
 
 use super::state::{AppState, Family, GROUPS, MAX_CURVES, MAX_POINTS, UiScale, ui_scale};
+use crate::format::units::{self, AmpUnit, XUnit};
 use crate::format::{sig, tidy};
 use crate::model::{Backbone, Coupling, DamperParams, KEYS, Key};
 use crate::study::tolerance::{Shape, Spread, Width};
-use crate::units::{self, AmpUnit, XUnit};
 use std::collections::BTreeMap;
 
 /// What the sliders tell the explorer about the keyboard and the wheel: their ids in panel

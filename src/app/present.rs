@@ -9,8 +9,8 @@ use std::collections::BTreeMap;
 use super::state::{AppState, Family, SchematicTab};
 use super::status::Status;
 use super::{Explorer, panel};
+use crate::format::units::{AmpUnit, XUnit};
 use crate::model::{Backbone, Coupling, Key};
-use crate::units::{AmpUnit, XUnit};
 
 /// How much larger type and lines are.
 pub const SCALE: f32 = 1.6;

@@ -7,12 +7,12 @@ use super::design::plus_minus;
 use super::resonance::{self, Amp, Scale};
 use super::state::ui_scale;
 use super::status::ERROR_COLOR;
+use crate::format::units::{self, AmpUnit, XUnit};
 use crate::format::{change_pct, si, sig};
 use crate::model::grid::Curve;
 use crate::model::grid::Solver;
 use crate::model::steady::{Motion, SteadyState};
 use crate::model::{Backbone, KEYS};
-use crate::units::{self, AmpUnit, XUnit};
 
 /// Work per cycle and mean power, both with an SI prefix and three significant digits.
 pub fn energy(per_cycle: f64, power: f64) -> String {

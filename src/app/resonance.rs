@@ -1059,8 +1059,8 @@ mod tests {
         let grid = GammaGrid::new(0.5, 2.0, 50, false).unwrap();
         let c = paper(&grid);
         let state = AppState {
-            x_unit: crate::units::XUnit::Hz,
-            amp_unit: crate::units::AmpUnit::Microrad,
+            x_unit: crate::format::units::XUnit::Hz,
+            amp_unit: crate::format::units::AmpUnit::Microrad,
             ..AppState::default()
         };
         let d = DamperParams::default().derived().unwrap();
@@ -1119,7 +1119,7 @@ mod tests {
         );
         assert!((0.8..1.2).contains(&g), "γ = {g}");
         let state = AppState {
-            x_unit: crate::units::XUnit::Rpm,
+            x_unit: crate::format::units::XUnit::Rpm,
             ..AppState::default()
         };
         let curves = [c];

@@ -11,11 +11,11 @@ use std::sync::atomic::AtomicBool;
 use super::Explorer;
 use super::status::Status;
 use super::task::{Poll, Repaint, Task, repaint_of};
+use crate::format::units;
 use crate::format::{short, sig};
 use crate::model::DamperParams;
 use crate::model::time_domain::runup::{RunUpSpec, RunUpSummary, Tracked, run_up_traced};
 use crate::render::{Signal, SignalBuilder};
-use crate::units;
 
 /// The engine time a run-up over the plot's range takes at the rate first offered [s].
 const DEFAULT_SECONDS: f64 = 20.0;
@@ -422,7 +422,7 @@ mod tests {
             },
         };
         // plot x in units twice γ
-        let a = crate::units::AmpUnit::Ratio;
+        let a = crate::format::units::AmpUnit::Ratio;
         let line = shown.hover_line(2.1, 2.0, 1.0, a).expect("inside the run");
         assert!(line.starts_with("run-up at 100 rpm/s"), "{line}");
         assert!(

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::format::units::{self, AmpUnit, XUnit};
 use crate::format::{sig, tidy, tidy_numbers};
 use crate::io::report;
 use crate::model::grid::{CurveSpec, GammaGrid, Solver};
@@ -14,7 +15,6 @@ use crate::model::solver::SolverSpec;
 use crate::model::{DamperParams, Key, ModelError};
 use crate::study::sweep;
 use crate::study::tolerance::Spread;
-use crate::units::{self, AmpUnit, XUnit};
 
 /// Which picture of the damper the lower row shows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

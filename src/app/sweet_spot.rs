@@ -8,13 +8,13 @@ use super::Explorer;
 use super::design::{plus_minus, show_key, show_value};
 use super::panel::Sliders;
 use super::state::{UiScale, ui_scale};
+use crate::format::units::XUnit;
 use crate::model::Key;
 use crate::render::{
     Axis, Band as PlotBand, GridStyle, Plot, PlotArea, PlotTransform, Rgba, Series,
 };
 use crate::study::objective::Band;
 use crate::study::optimize::{Bound, Optimization};
-use crate::units::XUnit;
 
 /// The sweet spot's colour, on the slider and on the curve.
 pub const MARKER: [u8; 4] = [44, 160, 44, 255];

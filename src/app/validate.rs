@@ -4,10 +4,10 @@
 use super::Explorer;
 use super::status::Status;
 use super::task::{Poll, Repaint, Task, repaint_of};
+use crate::format::units::XUnit;
 use crate::model::DamperParams;
 use crate::model::grid::Curve;
 use crate::model::time_domain::{self, SimOptions, SimResult};
-use crate::units::XUnit;
 
 /// Most points a validation simulates: the grid is thinned to this.
 const VALIDATION_POINTS: usize = 40;

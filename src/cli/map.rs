@@ -166,11 +166,13 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
         ));
     }
     if args.gpu {
-        crate::gpu_map::kind_of(&spec).map_err(|e| CliError::Input(format!("--gpu: {e}")))?;
+        crate::study::gpu_map::kind_of(&spec)
+            .map_err(|e| CliError::Input(format!("--gpu: {e}")))?;
     }
     let mut painter = prepare_output(format, args.out.as_ref(), &args.picture)?;
     let gpu = if args.gpu {
-        let g = crate::gpu_map::GpuMaps::new().map_err(|e| CliError::Run(format!("--gpu: {e}")))?;
+        let g = crate::study::gpu_map::GpuMaps::new()
+            .map_err(|e| CliError::Run(format!("--gpu: {e}")))?;
         Some(g)
     } else {
         None

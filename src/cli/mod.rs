@@ -102,7 +102,7 @@
 //! ```
 //!
 //! `map`, `merge`, `cluster-script`, `optimize` and `objectives` and their files are documented
-//! in `src/io/study_report.rs`, `bench` and its workloads in `src/bench.rs`.
+//! in `src/io/study_report.rs`, `bench` and its workloads in `src/bench/mod.rs`.
 //!
 //! # Parameters and solvers
 //!

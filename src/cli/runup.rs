@@ -115,7 +115,7 @@ fn steady_peak(
     spec: &RunUpSpec,
 ) -> Result<Option<(f64, f64, String)>, CliError> {
     let d = params.derived()?;
-    let rpm_per_gamma = crate::units::XUnit::Rpm.factor(d.omega0, spec.order);
+    let rpm_per_gamma = crate::format::units::XUnit::Rpm.factor(d.omega0, spec.order);
     let to_gamma = |rpm: f64| rpm / rpm_per_gamma;
     let (lo, hi) = {
         let (a, b) = spec.speed_range();

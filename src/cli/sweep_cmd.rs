@@ -5,13 +5,13 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use super::{CliError, Format, Output, ParamArgs};
+use crate::format::units::{self, XUnit};
 use crate::io::report;
 use crate::model::grid::{GammaGrid, Point, Solver};
 use crate::model::mhb::MhbSettings;
 use crate::model::solver::{SolverSpec, solver_for};
 use crate::model::{DamperParams, ModelError};
 use crate::study::sweep;
-use crate::units::{self, XUnit};
 
 #[derive(Args, Debug)]
 pub struct SweepArgs {

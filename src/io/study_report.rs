@@ -79,7 +79,7 @@
 //!   their neighbours' peaks and agree with the cell computed alone to within its error estimate.
 //!   Keys that enter the model only as a product are refused with the reason: μ and p (the model
 //!   sees μp only), so a map over both would repeat one curve along every line μp = const.
-//! - `map --gpu` runs the closed form's band scan as a compute shader (`src/gpu_map.rs`,
+//! - `map --gpu` runs the closed form's band scan as a compute shader (`src/study/gpu_map.rs`,
 //!   `shaders/map_closed_form.wgsl`, f32): the same log-spaced scan, the quartic's largest root,
 //!   golden section on the three best maxima and the search for jump regions. The CPU polishes
 //!   each answer by Brent's method in f64 within 3·10⁻³ of the GPU's γ, checks the GPU's figure

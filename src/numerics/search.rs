@@ -103,9 +103,9 @@ pub fn brent_min(
 /// The largest value of `f` on [a, b], its ends included, for `f` unimodal there (NaN: no
 /// value): both ends, then Brent's method inside, unless the larger end is above Brent's first
 /// point and above the point `tol` inside it. Then `f` falls from that end and the end is the
-/// answer Brent would close in on, for 4 evaluations instead of about 15 (a stretch that peaks
-/// at its end is the common case where the simulation stands in for the balance). `f` is
-/// called at most once at each point; `None` where it has no value anywhere it was called.
+/// answer Brent would close in on, for 4 evaluations instead of about 15 (for a costly `f`
+/// whose maximum is most often at an end). `f` is called at most once at each point; `None`
+/// where it has no value anywhere it was called.
 pub fn max_on_stretch(
     mut f: impl FnMut(f64) -> f64,
     a: f64,

@@ -13,7 +13,6 @@
 //! There is no MSAA and no dithering, so offscreen images are deterministic.
 
 pub mod axis;
-mod bench;
 pub mod blit;
 pub mod curves;
 pub mod instant;
@@ -26,7 +25,6 @@ pub mod svg;
 pub mod ticks;
 
 pub use axis::{Axis, AxisScale, PlotArea, PlotTransform};
-pub use bench::{bench_frame, bench_scene};
 pub use blit::{BlitPipeline, Picture};
 pub use curves::{
     Area, Band, CurvePipeline, CurvesView, GridStyle, LineStyle, LoopView, MarkerStyle, Plot,

@@ -7,8 +7,29 @@ use damper_explorer::model::grid::CurveSpec;
 use damper_explorer::model::{Backbone, Coupling, DamperParams};
 use damper_explorer::study::sweep;
 
+/// |a − b| / |b|.
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
+}
+
+/// Asserts `rel(a, b) < tol` and, where it fails, says both values, their gap and the context
+/// given after the tolerance (as `assert!`'s message).
+#[macro_export]
+macro_rules! assert_rel {
+    ($a:expr, $b:expr, $tol:expr $(,)?) => {
+        $crate::assert_rel!($a, $b, $tol, "")
+    };
+    ($a:expr, $b:expr, $tol:expr, $($context:tt)+) => {{
+        let (a, b, tol): (f64, f64, f64) = ($a, $b, $tol);
+        let gap = $crate::common::rel(a, b);
+        assert!(
+            gap < tol,
+            "{} = {a} against {} = {b}: relative gap {gap:.3e}, allowed {tol:e}. {}",
+            stringify!($a),
+            stringify!($b),
+            format_args!($($context)+)
+        );
+    }};
 }
 
 /// Every curve of the paper's presets (its data and Figs. 3–6; not the engine preset, the

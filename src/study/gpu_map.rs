@@ -147,7 +147,7 @@ impl GpuMaps {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("map_closed_form.wgsl"),
             source: wgpu::ShaderSource::Wgsl(
-                include_str!("../shaders/map_closed_form.wgsl").into(),
+                include_str!("../../shaders/map_closed_form.wgsl").into(),
             ),
         });
         let uniform = wgpu::BindingType::Buffer {

@@ -1,7 +1,9 @@
 //! Every number the program shows a person, written one way: in messages ([`short`],
 //! [`approx`], [`tidy_numbers`]), and in labels and readouts ([`sig`], [`tidy`], [`si`],
-//! [`change_pct`]). A leaf: it imports nothing of the crate, so every layer, the model
-//! included, may use it.
+//! [`change_pct`]), and the engineering units they are shown in ([`units`]). A leaf: it imports
+//! nothing of the crate, so every layer, the model included, may use it.
+
+pub mod units;
 
 /// A number as a user reads it: plain where that is short, else in scientific notation (an f64's
 /// `Display` writes 1e300 with 301 digits).

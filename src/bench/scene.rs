@@ -1,7 +1,7 @@
 //! A representative frame for timing the renderer: four plotted curves of 2000 points, a
 //! hysteresis loop and the schematic.
 
-use super::{
+use crate::render::{
     Axis, Band, Frame, Gpu, GridStyle, LoopView, MarkerStyle, OffscreenRenderer, PixelRect, Plot,
     PlotArea, PlotTransform, RenderError, Rgba, SchematicState, Series, View, ViewContent,
 };

@@ -3,7 +3,7 @@
 //! a = A/φst, in µrad or in degrees. Each conversion takes the curve's own ω0 or φst, so a family
 //! that varies them (M0 changes φst, d or I1 change ω0) is shown as the machine would behave.
 
-use crate::format::sig;
+use super::sig;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 

@@ -173,6 +173,8 @@
 //! headless frame gives egui the window's texture limit (8192), so its font atlas is as wide as
 //! the window's; with egui's default (2048) both frames are 1.5 ms faster.
 
+pub mod scene;
+
 use rayon::prelude::*;
 use std::hint::black_box;
 use std::time::Instant;
@@ -437,7 +439,7 @@ fn map_workload() -> Result<Workload, ModelError> {
 
 /// The same map with the band scan on the GPU (`gpu_map`). `Err` says why it cannot run here.
 pub fn map_gpu_workload() -> Result<Workload, String> {
-    let gpu = crate::gpu_map::GpuMaps::new()?;
+    let gpu = crate::study::gpu_map::GpuMaps::new()?;
     let base = DamperParams::default();
     let spec = (|| {
         let x = MapAxis::new(Key::P, 1e4, 1e6, 256, true, &base)?;
@@ -577,7 +579,7 @@ fn optimize_by(
 /// The offscreen frame of the renderer: four curves of 2000 points, the loop and the schematic.
 /// `Err` says why it cannot run here (no adapter).
 pub fn render_workload() -> Result<Workload, String> {
-    let mut frame = crate::render::bench_frame(1600, 1000).map_err(|e| e.to_string())?;
+    let mut frame = scene::bench_frame(1600, 1000).map_err(|e| e.to_string())?;
     Ok(Workload {
         name: "render_frame_1600x1000",
         run: Box::new(move || frame().map_err(|e| e.to_string())),
