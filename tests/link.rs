@@ -65,7 +65,7 @@ fn random_state(r: &mut Rng) -> AppState {
 
 #[test]
 fn random_states_read_back_exactly() {
-    let mut r = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut r = Rng::new(0x9e37_79b9_7f4a_7c15);
     for case in 0..500 {
         let s = random_state(&mut r);
         assert_eq!(

@@ -162,7 +162,7 @@ fn soak(frames: usize) -> Soak {
         ..AppState::default()
     };
     let mut w = Window::new(&gpu, state, 320, 200, Rendering::AsWindow).expect("the window");
-    let mut r = Rng(0x5eed_0011);
+    let mut r = Rng::new(0x5eed_0011);
     let warm = (frames / 10).max(200).min(frames);
     let (mut base, mut peak) = (0usize, 0usize);
     let t = Instant::now();

@@ -67,15 +67,22 @@ pub fn variants() -> Vec<DamperParams> {
         .collect()
 }
 
-/// xorshift64*: reproducible random cases without a dependency.
-pub struct Rng(pub u64);
+/// Reproducible random cases: proptest's generator (XorShift) from a fixed seed, so a failing
+/// case is the same on every run.
+pub struct Rng(proptest::test_runner::TestRng);
 
 impl Rng {
+    pub fn new(seed: u64) -> Rng {
+        let mut bytes = [0u8; 16];
+        bytes[..8].copy_from_slice(&seed.to_le_bytes());
+        bytes[8..].copy_from_slice(&(!seed).to_le_bytes());
+        Rng(proptest::test_runner::TestRng::from_seed(
+            proptest::test_runner::RngAlgorithm::XorShift,
+            &bytes,
+        ))
+    }
     pub fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        rand::Rng::next_u64(&mut self.0)
     }
     /// Uniform in [0, 1).
     pub fn unit(&mut self) -> f64 {
