@@ -55,7 +55,8 @@
 //!   (two runs of each, interleaved, 2026-12-24 evening, load about 2 from the bench itself):
 //!   tiles of 8 (`study::map::MIN_TILES` 128), a climb's steps without a second start from few
 //!   harmonics, and a simulated stretch that falls from its end closed in 4 runs instead of
-//!   about 15 (`numerics::search::max_on_stretch`); 10 s. Earlier: 13.7–13.9 s against 23.1–23.2 s for the build before the
+//!   about 15 (`numerics::search::max_on_stretch`); 10 s. Earlier: 13.7–13.9 s against
+//!   23.1–23.2 s for the build before the
 //!   simulation's fallback and the trace's looser rules (two `bench` runs of each, interleaved,
 //!   2026-12-24, load 2 from the bench itself); 13.44–13.47 s against 13.92–13.98 s once a
 //!   chain simulates a band end its neighbour could not resolve (the same way); 10 s.
