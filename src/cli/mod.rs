@@ -25,6 +25,12 @@
 //!   sharded and whole maps now agree bit for bit); parts carry `version`, `definition` and
 //!   `command`, and parts of 0.1.0 are refused. New: `map --resume`, `--checkpoint-every`,
 //!   `merge --check`, `--allow-versions`, `cluster-script`.
+//! - A map of multi-harmonic band figures is cut into at least 128 tiles of followed peaks where
+//!   it can be (256 before), so small maps have longer tiles: a 32 × 32 map tiles of 8 (was 4),
+//!   a 16 × 16 one tiles of 2 (was single cells), which takes at most 128 shards (`--shard K/N`
+//!   refuses N above the map's tiles, naming them). Cells move by up to 0.9 % (each followed
+//!   from other neighbours): on the 32 × 32 capped map the largest gap to the simulation is
+//!   0.67 %, against 0.90 % before. 21 % less CPU on 32 × 32, half on 16 × 16.
 //! - Band figures by multi-harmonic balance with the cap: where the band's best lies in
 //!   stick–slip that 81 harmonics do not resolve (p ≈ 8·10⁴ N/m² at γ near 0.05), the value is
 //!   the simulation's there, flagged `simulated` (bit 128), where it was `partial` and read off
@@ -359,8 +365,8 @@
 //!   10⁵ points of the paper's data 12.6 s, by `hb` or the closed form 3.1–3.2 s (the output's
 //!   formatting); the cap with Mm = 30 N m, 2 000 points 3.3 s, so about 30 min at 10⁶.
 //! - `map`: a band study a cell (a trace of the band by the cell's solver): 8 × 8 cells with
-//!   the cap by `hb` 0.64 s; 32 × 32 by multi-harmonic balance 25 s on one thread (`bench`'s
-//!   `map_mhb_32`), a 512 × 512 one about 1.7 h (a shard of 256: 23.6 s), with progress, and
+//!   the cap by `hb` 0.64 s; 32 × 32 by multi-harmonic balance 18–21 s on one thread (`bench`'s
+//!   `map_mhb_32`), a 512 × 512 one about 1.3 h (a shard of 256: 18.1 s), with progress, and
 //!   shards to spread it (`cluster-script`).
 //! - `optimize`: the scan's points and the refinement, each a band study or a point:
 //!   work-discs at γ = 0.3 with the cap 0.05 s by default, 1.0 s with `--scan 100000 --solver
