@@ -4,6 +4,7 @@
 
 use damper_explorer::model::grid::{GammaGrid, Solver};
 use damper_explorer::model::solver::{SolverSpec, solver_for};
+use damper_explorer::model::time_domain::{SimOptions, simulate};
 use damper_explorer::model::{Backbone, DamperParams, Key};
 use damper_explorer::study::band_scan::point_value;
 use damper_explorer::study::map::{self, Control, MapAxis, MapSpec, Shard};
@@ -37,6 +38,12 @@ fn dense(
     (best, most)
 }
 
+/// The whole map, on this thread's pool, without progress.
+fn whole_map(spec: &MapSpec) -> map::MapResult {
+    let quiet = |_, _| {};
+    map::compute(spec, Shard::WHOLE, &Control::default(), &quiet, &mut |_| {}).0
+}
+
 /// Within 0.5 % of the dense sweep, and not below it by more than the harmonic choice's
 /// tolerance (a located peak is at least as high as the sweep's samples of it).
 fn assert_near_dense(what: &str, value: f64, dense: f64) {
@@ -62,13 +69,7 @@ fn map_cells_whose_peaks_were_followed_equal_a_dense_sweep_of_their_band() {
         let band = (0.3, 3.0);
         let study = peak_a1(band);
         let spec = MapSpec::new(x, y, study, base).unwrap();
-        let (result, _) = map::compute(
-            &spec,
-            Shard::WHOLE,
-            &Control::default(),
-            &|_, _| {},
-            &mut |_| {},
-        );
+        let result = whole_map(&spec);
         for k in 0..spec.cells() {
             let cell = result.cells[k].unwrap();
             let (i, j) = spec.position(k);
@@ -442,4 +443,56 @@ fn where_the_balance_cannot_resolve_the_band_s_best_the_simulation_gives_it() {
         assert!(why.contains("by the simulation"), "C = {c}: {why}");
         assert!(why.contains("multi-harmonic balance"), "C = {c}: {why}");
     }
+}
+
+#[test]
+fn every_cell_of_the_balance_says_how_sure_it_is_across_the_slip_stick_passage() {
+    // capped, p = 8.2·10⁴ and 8.8·10⁴ N/m², C 0.4–0.5: where the discs pass from slip to stick
+    // the motion solved with fewer harmonics does not converge, and 5 of these 6 balance cells
+    // had no error estimate; each now says its gap to a simulation from rest, which a
+    // simulation here must confirm
+    let base = DamperParams {
+        backbone: Backbone::Capped,
+        ..DamperParams::default()
+    };
+    let x = MapAxis::new(
+        Key::P,
+        82022.54141102609,
+        88346.89406280137,
+        2,
+        false,
+        &base,
+    )
+    .unwrap();
+    let y = MapAxis::new(Key::C, 0.4, 0.5, 4, false, &base).unwrap();
+    let spec = MapSpec::new(x, y, peak_a1((0.05, 5.0)), base).unwrap();
+    let result = whole_map(&spec);
+    let mut balance = 0;
+    for (k, cell) in result.cells.iter().enumerate() {
+        let cell = cell.expect("every cell computed");
+        if cell.flags.contains(Flags::SIMULATED) {
+            continue;
+        }
+        balance += 1;
+        let estimate = cell
+            .error_estimate
+            .unwrap_or_else(|| panic!("cell {k} has no error estimate: {cell:?}"));
+        let (i, j) = (k % 2, k / 2);
+        let p = base
+            .with(Key::P, spec.x.value(i))
+            .unwrap()
+            .with(Key::C, spec.y.value(j))
+            .unwrap();
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let sim = simulate(&p, cell.gamma.unwrap(), &SimOptions::default(), &never).unwrap();
+        assert!(sim.converged);
+        let gap = (cell.value.unwrap() - sim.a1).abs() / sim.a1;
+        assert!(
+            gap <= 1.05 * estimate + 1e-6,
+            "cell {k}: a1 {} against the simulation's {}: gap {gap:.2e}, estimate {estimate:.2e}",
+            cell.value.unwrap(),
+            sim.a1
+        );
+    }
+    assert!(balance >= 4, "{balance} cells by the balance");
 }

@@ -31,6 +31,10 @@
 //!   refuses N above the map's tiles, naming them). Cells move by up to 0.9 % (each followed
 //!   from other neighbours): on the 32 × 32 capped map the largest gap to the simulation is
 //!   0.67 %, against 0.90 % before. 21 % less CPU on 32 × 32, half on 16 × 16.
+//! - With the cap, a band cell by the balance whose motion does not converge with two thirds or
+//!   half of its harmonics (so the change in H cannot be had) gives as `error_estimate` the
+//!   larger gap of a1 and a2 to a bounded simulation from rest at its γ, where it gave `null`
+//!   (25 of the 32 × 32 capped map's 1 024 cells, 0.1–0.6 %).
 //! - Band figures by multi-harmonic balance with the cap: where the band's best lies in
 //!   stick–slip that 81 harmonics do not resolve (p ≈ 8·10⁴ N/m² at γ near 0.05), the value is
 //!   the simulation's there, flagged `simulated` (bit 128), where it was `partial` and read off

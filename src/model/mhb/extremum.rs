@@ -427,6 +427,37 @@ impl Mhb {
         best
     }
 
+    /// `found` with an error estimate where the balance's answer has none (its motion solved
+    /// with two thirds or half of its harmonics did not converge): with the cap, the larger
+    /// relative gap of a1 and a2 to a bounded simulation from rest at the answer's γ (32 × 32
+    /// capped map: 25 cells of 1 024, 6 ms a run). The √ law's answers, simulated ones and
+    /// runs that do not settle are left as they are.
+    fn estimated(&self, mut found: Found, budget: &SimBudget) -> Found {
+        if found.simulated || self.friction.backbone != Backbone::Capped {
+            return found;
+        }
+        let Some(point) = found.point.as_mut() else {
+            return found;
+        };
+        let gamma = point.gamma;
+        for state in point.solutions.iter_mut() {
+            if state.error_estimate.is_some() {
+                continue;
+            }
+            let opts = SimOptions {
+                periods_max: SIM_PERIODS,
+                max_steps: SIM_STEPS,
+                ..SimOptions::default()
+            };
+            if let Some(run) = self.settled_run(gamma, &opts, budget) {
+                let gap = |a: f64, s: f64| (a - s).abs() / s.abs().max(f64::MIN_POSITIVE);
+                let estimate = gap(state.a1, run.a1).max(gap(state.a2, run.a2));
+                state.error_estimate = estimate.is_finite().then_some(estimate);
+            }
+        }
+        found
+    }
+
     /// The figure of the motion `u` at ω (what its state reports).
     pub fn figure(&self, figure: Figure<'_>, lay: &Layout, u: &DVector<f64>, omega: f64) -> f64 {
         match figure {
@@ -684,11 +715,11 @@ pub fn band_peaks(
         && !o.partial
         && let Some(found) = follow(mhb, figure, (min, max), w, &o, &budget)
     {
-        return found;
+        return mhb.estimated(found, &budget);
     }
     let mut found = trace(solver, figure, (min, max), &budget);
     found.retraced = warm.is_some();
-    found
+    mhb.estimated(found, &budget)
 }
 
 /// The neighbour's peaks, each solved from its solution and climbed again (a peak that runs
