@@ -478,6 +478,21 @@ impl DamperParams {
         self.set(key, value)?;
         Ok(self)
     }
+
+    /// A study's range MIN:MAX of `key` on these parameters: both ends allowed, MIN below MAX.
+    pub fn check_range(&self, key: Key, min: f64, max: f64) -> Result<(), ModelError> {
+        self.with(key, min)?;
+        self.with(key, max)?;
+        if min >= max {
+            return Err(ModelError::Malformed(format!(
+                "{} range {}:{} is empty (MIN must be below MAX)",
+                key.name(),
+                short(min),
+                short(max)
+            )));
+        }
+        Ok(())
+    }
 }
 
 fn check(info: &KeyInfo, value: f64) -> Result<(), ModelError> {

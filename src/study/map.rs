@@ -51,15 +51,7 @@ impl MapAxis {
                 Self::MAX_POINTS
             )));
         }
-        base.with(key, min)?;
-        base.with(key, max)?;
-        if min >= max {
-            return Err(ModelError::Malformed(format!(
-                "{name} range {}:{} is empty (MIN must be below MAX)",
-                short(min),
-                short(max)
-            )));
-        }
+        base.check_range(key, min, max)?;
         if log && min <= 0.0 {
             return Err(ModelError::Malformed(format!(
                 "{name}: a log axis needs MIN > 0, not {}",
@@ -722,12 +714,13 @@ fn first_stride(nx: usize, ny: usize, coarse: usize) -> usize {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::model::solver::SolverSpec;
     use crate::study::objective::{Band, Objective};
 
-    fn spec(nx: usize, ny: usize) -> MapSpec {
+    /// A first-harmonic map over p × C: its shards equal the whole map bit for bit.
+    pub(in crate::study) fn spec(nx: usize, ny: usize) -> MapSpec {
         let base = DamperParams::default();
         let x = MapAxis::new(Key::P, 1e4, 1e6, nx, true, &base).unwrap();
         let y = MapAxis::new(Key::C, 0.1, 10.0, ny, true, &base).unwrap();

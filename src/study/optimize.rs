@@ -59,15 +59,7 @@ impl OptimizeSpec {
         base: DamperParams,
     ) -> Result<OptimizeSpec, ModelError> {
         let name = key.name();
-        base.with(key, min)?;
-        base.with(key, max)?;
-        if min >= max {
-            return Err(ModelError::Malformed(format!(
-                "{name} range {}:{} is empty (MIN must be below MAX)",
-                short(min),
-                short(max)
-            )));
-        }
+        base.check_range(key, min, max)?;
         let log = log.unwrap_or(min > 0.0 && max / min > 10.0);
         if log && min <= 0.0 {
             return Err(ModelError::Malformed(format!(

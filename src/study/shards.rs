@@ -86,25 +86,8 @@ pub fn merge(parts: &[(String, MapResult)]) -> Result<MapResult, MergeError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::solver::SolverSpec;
-    use crate::model::{DamperParams, Key};
-    use crate::study::map::{Control, MapAxis, MapSpec, compute};
-    use crate::study::objective::{Band, Objective, Study};
-
-    fn spec(nx: usize, ny: usize) -> MapSpec {
-        let base = DamperParams::default();
-        let x = MapAxis::new(Key::P, 1e4, 1e6, nx, true, &base).unwrap();
-        let y = MapAxis::new(Key::C, 0.1, 10.0, ny, true, &base).unwrap();
-        // the first harmonic, whose shards equal the whole map bit for bit (a followed
-        // multi-harmonic map's equal it to within the cells' estimates)
-        let study = Study::new(
-            Objective::PeakA1,
-            Band::default(),
-            SolverSpec::first_harmonic(),
-        )
-        .unwrap();
-        MapSpec::new(x, y, study, base).unwrap()
-    }
+    use crate::study::map::tests::spec;
+    use crate::study::map::{Control, compute};
 
     #[test]
     fn shards_split_every_cell_once_and_merge_checks_the_set() {

@@ -129,6 +129,15 @@ const SEED_STEPS: usize = 200_000;
 const SIM_PEAK_TOL: f64 = 1e-3;
 const SIM_PEAK_EVALS: usize = 16;
 
+/// A band's simulation from rest, bounded by [`SIM_PERIODS`] and [`SIM_STEPS`].
+fn band_run() -> SimOptions {
+    SimOptions {
+        periods_max: SIM_PERIODS,
+        max_steps: SIM_STEPS,
+        ..SimOptions::default()
+    }
+}
+
 /// What the band's peaks are peaks of.
 #[derive(Clone, Copy)]
 pub enum Figure<'a> {
@@ -378,11 +387,7 @@ impl Mhb {
         if self.friction.backbone != Backbone::Capped {
             return None;
         }
-        let opts = SimOptions {
-            periods_max: SIM_PERIODS,
-            max_steps: SIM_STEPS,
-            ..SimOptions::default()
-        };
+        let opts = band_run();
         let run = self.settled_run(gamma, &opts, budget)?;
         let state = run.steady_state(&self.params, &opts).ok()?;
         let value = figure.of_state(&state);
@@ -444,11 +449,7 @@ impl Mhb {
             if state.error_estimate.is_some() {
                 continue;
             }
-            let opts = SimOptions {
-                periods_max: SIM_PERIODS,
-                max_steps: SIM_STEPS,
-                ..SimOptions::default()
-            };
+            let opts = band_run();
             if let Some(run) = self.settled_run(gamma, &opts, budget) {
                 let gap = |a: f64, s: f64| (a - s).abs() / s.abs().max(f64::MIN_POSITIVE);
                 let estimate = gap(state.a1, run.a1).max(gap(state.a2, run.a2));
