@@ -51,11 +51,14 @@
 //!   the limit's edge by bisection): 149 ms against 52 ms without the limit, one run, load 1.6,
 //!   2026-12-21; no target.
 //! - `map_mhb_32` (peak a1 over γ ∈ [0.05, 5] on 32 × 32 p ∈ [2·10⁴, 2·10⁵] × C ∈ [0.3, 3],
-//!   capped, mhb, both cores): 8.70–9.24 s against 12.46–13.48 s for the build before
-//!   (two runs of each, interleaved, 2026-12-24 evening, load about 2 from the bench itself):
-//!   tiles of 8 (`study::map::MIN_TILES` 128), a climb's steps without a second start from few
-//!   harmonics, and a simulated stretch that falls from its end closed in 4 runs instead of
-//!   about 15 (`numerics::search::max_on_stretch`); 10 s. Earlier: 13.7–13.9 s against
+//!   capped, mhb, both cores): 8.33–8.82 s against 9.35–9.52 s for the build before (two
+//!   runs of each, interleaved, 2026-12-24 20:20, load about 2 from the bench itself): a
+//!   solve from a neighbour that climbed past twice its H before failing is not tried again
+//!   from few harmonics (`Mhb::solve_near`; one thread 19.4 → 16.5 CPU s, the map, a 16 × 16
+//!   one and a 128-sample tolerance CSV the same bit for bit); 10 s. Before that, 8.70–9.24 s
+//!   against 12.46–13.48 s: tiles of 8 (`study::map::MIN_TILES` 128), a climb's steps without
+//!   a second start from few harmonics, and a simulated stretch that falls from its end closed
+//!   in 4 runs instead of about 15 (`numerics::search::max_on_stretch`). Earlier: 13.7–13.9 s against
 //!   23.1–23.2 s for the build before the
 //!   simulation's fallback and the trace's looser rules (two `bench` runs of each, interleaved,
 //!   2026-12-24, load 2 from the bench itself); 13.44–13.47 s against 13.92–13.98 s once a
@@ -86,8 +89,10 @@
 //!   within 0.8 %, the median 0.05 %; 8 192 samples took 110 s).
 //!
 //! `map_mhb_32` met its target on 2026-12-24 in the evening (above); three cells still take
-//! more than 0.5 s, tiles' first cells at p = 8.8·10⁴ N/m² whose traces' fine solve at γ = 0.05
-//! climbs the harmonic ladder twice to the same failure before the simulation gives the value.
+//! more than 0.5 s (0.58–0.80 s on one thread), tiles' first cells at p = 8.8·10⁴ N/m²: their
+//! coarse trace takes 0.22–0.35 s (Newton fails two to six times a γ below 0.07, as H steps up
+//! and back), and the fine solve at γ = 0.05 0.17–0.4 s, climbing to 81 harmonics before the
+//! simulation gives the value where it fails.
 //! Before that, the same day: 13.7–14.4 s against 15.5–16.0 s for the build before,
 //! interleaved (2026-12-24, in the afternoon; the same build had taken 13.1 s in the morning),
 //! one thread 29.0 → 25.1 CPU s; then 13.7–14.4 s against 14.7–15.3 s once a followed peak at a

@@ -112,6 +112,10 @@ const WALL_PROBE: f64 = 1e-3;
 const FAR_RESIDUAL: f64 = 0.05;
 /// Where a solve from a neighbour's solution fails, it is tried again from this many harmonics.
 const FEW_HARMONICS: usize = 3;
+
+/// A solve from a neighbour that climbed this many times its H before failing is not tried again
+/// from few harmonics ([`Mhb::solve_near`]).
+const CLIMBED_PAST: usize = 2;
 /// A solve that lands farther than this share of the motion from the tangent's prediction has
 /// left the branch (past a fold).
 const BRANCH_GAP: f64 = 0.2;
@@ -268,12 +272,17 @@ impl Mhb {
     /// tolerance, and from a neighbour's many harmonics it can only go down one step: where the
     /// neighbour needed more than this point does, the checks at two thirds and half of the
     /// neighbour's H can fail where the way up from few harmonics succeeds.
+    ///
+    /// Where the first solve climbed to at least [`CLIMBED_PAST`] times the neighbour's H before
+    /// it failed, the neighbour's H was not too high, and the way up from few harmonics meets the
+    /// same steps to the same failure (measured: 0.4 s a time at the capped map's dearest cells).
     pub fn solve_near(&self, start: &Solution, omega: f64) -> Result<Solution, String> {
-        let first = self.solve(start, omega);
-        if first.is_ok() || start.lay.highest() <= FEW_HARMONICS {
-            return first;
+        let from = start.lay.highest();
+        match self.solve_reaching(start, omega) {
+            Ok(s) => Ok(s),
+            Err((why, most)) if from <= FEW_HARMONICS || most >= CLIMBED_PAST * from => Err(why),
+            Err(_) => self.solve(&self.few_of(start), omega),
         }
-        self.solve(&self.few_of(start), omega)
     }
 
     /// A neighbouring design's solution at γ solved here. Newton from it, where it is near
@@ -1140,6 +1149,37 @@ mod tests {
             mhb.simulated(Figure::Twist(0), 0.05, "why", &spent)
                 .is_none()
         );
+    }
+
+    /// With the cap at γ = 0.05, where the discs pass from slip to stick (p = 8.83·10⁴ N/m²,
+    /// C = 2.4 N m s, one of the capped map's dearest cells), the harmonic choice from 19
+    /// harmonics climbs to the most allowed before it fails, and says so; the way up from few
+    /// harmonics is then not taken, and fails alike.
+    #[test]
+    fn a_solve_that_climbed_far_before_failing_says_how_far_and_few_harmonics_fail_alike() {
+        let params = DamperParams {
+            backbone: Backbone::Capped,
+            p: 8.8344e4,
+            c: 2.4,
+            ..Default::default()
+        };
+        let fixed = MhbSettings {
+            harmonics: Some(19),
+            ..MhbSettings::default()
+        };
+        let gamma = 0.05;
+        let (_, sols) = Mhb::new(&params, fixed)
+            .unwrap()
+            .solve_at_with(gamma, Verdict::Skip);
+        let start = sols.first().expect("19 harmonics solve");
+        let mhb = Mhb::new(&params, MhbSettings::default()).unwrap();
+        let omega = gamma * mhb.derived.omega0;
+        let (why, most) = mhb.solve_reaching(start, omega).unwrap_err();
+        assert!(most >= CLIMBED_PAST * 19, "climbed to {most}: {why}");
+        assert!(why.contains(&format!("{most} harmonics")), "{most}: {why}");
+        let few = mhb.solve(&mhb.few_of(start), omega);
+        assert!(few.is_err(), "from few harmonics: {few:?}");
+        assert_eq!(mhb.solve_near(start, omega).unwrap_err(), why);
     }
 
     /// A design a quarter more friction away from its neighbour, with the cap at γ = 0.05 where

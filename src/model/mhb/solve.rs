@@ -417,10 +417,19 @@ impl Mhb {
 
     /// Solves at ω from `start` (any layout), choosing H to the tolerance unless fixed.
     pub fn solve(&self, start: &Solution, omega: f64) -> Result<Solution, String> {
+        self.solve_reaching(start, omega).map_err(|(why, _)| why)
+    }
+
+    /// [`Mhb::solve`], and where it fails, beside why, the most harmonics its choice tried.
+    pub(crate) fn solve_reaching(
+        &self,
+        start: &Solution,
+        omega: f64,
+    ) -> Result<Solution, (String, usize)> {
         if let Some(h) = self.settings.harmonics {
             let lay = self.layout(h);
             return newton(self, &lay, start.lay.convert(&start.u, &lay), omega, 40)
-                .map_err(|e| e.to_string());
+                .map_err(|e| (e.to_string(), h));
         }
         let mut lay = start.lay.clone();
         let mut u = start.u.clone();
@@ -442,7 +451,9 @@ impl Mhb {
         let mut good: Option<Solution> = None;
         let mut failures = 0;
         let mut halvings = 0;
+        let mut most = 0;
         for _ in 0..64 {
+            most = most.max(lay.highest());
             let mut s = match newton(self, &lay, u, omega, 40) {
                 Ok(s) => s,
                 Err(e) => {
@@ -464,7 +475,7 @@ impl Mhb {
                     // harmonics are not bringing Newton closer (seen where the discs slip all
                     // period and the torque has corners)
                     if failures >= 2 || lay.highest() >= self.settings.max_harmonics {
-                        return Err(format!("with {} harmonics, {e}", lay.highest()));
+                        return Err((format!("with {} harmonics, {e}", lay.highest()), most));
                     }
                     let next = self.grown(&lay);
                     u = from.lay.convert(&from.u, &next);
@@ -489,22 +500,28 @@ impl Mhb {
             }
             if lay.highest() >= self.settings.max_harmonics {
                 if tail_met {
-                    return Err(format!(
-                        "{} harmonics {UNMET} {}: the first harmonic still \
+                    return Err((
+                        format!(
+                            "{} harmonics {UNMET} {}: the first harmonic still \
                          changes by more than {} of itself from two thirds as many or {} from \
                          half as many",
-                        self.settings.max_harmonics,
-                        self.settings.tol,
-                        CHANGE_SHARE * self.settings.tol,
-                        HALF_SHARE * CHANGE_SHARE * self.settings.tol
+                            self.settings.max_harmonics,
+                            self.settings.tol,
+                            CHANGE_SHARE * self.settings.tol,
+                            HALF_SHARE * CHANGE_SHARE * self.settings.tol
+                        ),
+                        most,
                     ));
                 }
-                return Err(format!(
-                    "{} harmonics {UNMET} {} (the highest carry {:.1e} of the \
+                return Err((
+                    format!(
+                        "{} harmonics {UNMET} {} (the highest carry {:.1e} of the \
                      first)",
-                    self.settings.max_harmonics,
-                    self.settings.tol,
-                    self.tail(&s)
+                        self.settings.max_harmonics,
+                        self.settings.tol,
+                        self.tail(&s)
+                    ),
+                    most,
                 ));
             }
             let next = if short && need <= self.settings.max_harmonics {
@@ -517,7 +534,7 @@ impl Mhb {
             u = s.lay.convert(&s.u, &next);
             lay = next;
         }
-        Err("the harmonic choice did not settle".into())
+        Err(("the harmonic choice did not settle".into(), most))
     }
 
     /// With the cap, where the discs both stick and slip, the first harmonic converges in H far
