@@ -30,6 +30,10 @@
 //! - **An objective**: its variant and its row in `study/figures.rs` (`Objective`,
 //!   `OBJECTIVES`: name, unit, direction, and `of_state`, its value for one steady state);
 //!   every study, the CLI's `--objective` and the explorer's lists read that table.
+//! - **A parameter**: its field of `model::DamperParams` with its arms in `get` and
+//!   `field_mut`, its `Key`, and its row in `model::params::KEYS` (name, symbol, SI unit,
+//!   accepted range, and the panel's unit, scale and slider range) and in `GROUPS` (the panel's
+//!   order); the CLI, state files, links, the panel and the map labels read those tables.
 //! - **A solver**: a module in `model/` implementing `model::solver_api::SteadySolver`, its
 //!   variant of `model::grid::Solver`, and its arm in `model::solver::solver_for`.
 //! - **A view**: a pipeline in `render/` (its module and its shader in `shaders/`), its arms in

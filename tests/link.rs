@@ -3,7 +3,7 @@
 
 use damper_explorer::app::Explorer;
 use damper_explorer::app::link::{self, LinkError};
-use damper_explorer::app::state::{AppState, Family, SolverChoice, ui_scale};
+use damper_explorer::app::state::{AppState, Family, SolverChoice};
 use damper_explorer::format::units::{AmpUnit, XUnit};
 use damper_explorer::model::{Backbone, Coupling, DamperParams, KEYS, Key};
 
@@ -12,7 +12,7 @@ use common::Rng;
 
 /// A valid value of `key`: around its slider's range, any f64 bits.
 fn value(r: &mut Rng, key: Key) -> f64 {
-    let sc = ui_scale(key);
+    let sc = key.ui();
     let (lo, hi) = (sc.min / sc.factor, sc.max / sc.factor);
     let v = if key == Key::Mm {
         r.range(lo, hi)

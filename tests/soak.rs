@@ -11,8 +11,9 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use damper_explorer::app::headless::{Rendering, Window};
-use damper_explorer::app::state::{AppState, Family, GROUPS, SolverChoice, ui_scale};
+use damper_explorer::app::state::{AppState, Family, SolverChoice};
 use damper_explorer::format::units::{AmpUnit, XUnit};
+use damper_explorer::model::params::GROUPS;
 use damper_explorer::model::{Backbone, Coupling, Key};
 use damper_explorer::render::Gpu;
 
@@ -32,7 +33,7 @@ fn rss() -> usize {
 
 /// A value of `key` anywhere on its slider (SI units), along its rail as the panel spaces it.
 fn slider(r: &mut Rng, key: Key) -> f64 {
-    let s = ui_scale(key);
+    let s = key.ui();
     let t = r.unit();
     let v = if s.log && s.min > 0.0 {
         (s.min.ln() + t * (s.max.ln() - s.min.ln())).exp()

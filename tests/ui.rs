@@ -150,9 +150,8 @@ fn dragging_the_pressure_slider_moves_the_resonance() {
 #[test]
 fn a_shift_drag_moves_a_slider_a_tenth_as_far() {
     use damper_explorer::app::panel::{FINE_DRAG, rail_fraction};
-    use damper_explorer::app::state::ui_scale;
     use damper_explorer::model::Key;
-    let sc = ui_scale(Key::P);
+    let sc = Key::P.ui();
     let moved = |shift: bool| {
         let mut h = harness(still());
         settle(&mut h);
@@ -1096,7 +1095,6 @@ fn the_section_draws_its_labelled_parts_where_the_layout_puts_them_and_the_disc_
 
 #[test]
 fn the_keyboard_and_the_wheel_step_the_sliders_and_a_pasted_link_opens() {
-    use damper_explorer::app::state::ui_scale;
     use damper_explorer::model::Key;
     let mut h = harness(still());
     settle(&mut h);
@@ -1105,7 +1103,7 @@ fn the_keyboard_and_the_wheel_step_the_sliders_and_a_pasted_link_opens() {
     // End: the rail's end (10 × 10⁵ N/m²); PageDown: a tenth of the (log) rail back
     h.key_press(egui::Key::End);
     settle(&mut h);
-    let sc = ui_scale(Key::P);
+    let sc = Key::P.ui();
     assert_eq!(h.state().explorer.state.params.p, sc.max / sc.factor);
     h.key_press(egui::Key::PageDown);
     settle(&mut h);

@@ -15,7 +15,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::Instant;
 
-use super::state::ui_scale;
 use super::task::Repaint;
 use crate::format::{si, sig};
 use crate::model::solver::SolverSpec;
@@ -54,14 +53,14 @@ pub struct AxisChoice {
 /// An engineering-unit value in SI, to twelve digits: 10 (10⁵ N/m²) is 1e6 N/m², not
 /// 999999.9999999999.
 pub fn to_si(key: Key, v: f64) -> f64 {
-    let si = v / ui_scale(key).factor;
+    let si = v / key.ui().factor;
     format!("{si:.11e}").parse().unwrap_or(si)
 }
 
 impl AxisChoice {
     /// The key's slider range (SI), log where its slider is; a log range never starts at 0.
     pub fn slider_range(key: Key) -> AxisChoice {
-        let sc = ui_scale(key);
+        let sc = key.ui();
         let (mut min, max) = (to_si(key, sc.min), to_si(key, sc.max));
         if sc.log && min <= 0.0 {
             min = max * 1e-4;
@@ -240,7 +239,7 @@ pub fn about(seconds: f64) -> String {
 
 /// A key's value in its engineering unit, as the sliders show it: "0.600 × 10⁵ N/m²".
 pub fn show_key(key: Key, si: f64) -> String {
-    let sc = ui_scale(key);
+    let sc = key.ui();
     format!("{}{}", sig(si * sc.factor, 3), sc.suffix())
 }
 

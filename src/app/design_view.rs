@@ -17,7 +17,6 @@ use super::design::{
 };
 use super::design_gpu::paint_map;
 use super::panel::gamma_value;
-use super::state::ui_scale;
 use super::status::ERROR_COLOR;
 use super::sweet_spot;
 use super::views;
@@ -123,21 +122,9 @@ pub fn field(r: &MapResult) -> MapField {
 }
 
 /// A map axis in its key's engineering unit.
-fn axis_ui(a: &MapAxis) -> Axis {
-    let f = ui_scale(a.key).factor;
-    if a.log {
-        Axis::log10(a.min * f, a.max * f)
-    } else {
-        Axis::linear(a.min * f, a.max * f)
-    }
-}
-
-/// A grid point in the keys' engineering units.
-fn point_ui(spec: &MapSpec, i: usize, j: usize) -> [f64; 2] {
-    [
-        spec.x.value(i) * ui_scale(spec.x.key).factor,
-        spec.y.value(j) * ui_scale(spec.y.key).factor,
-    ]
+pub(crate) fn axis_ui(a: &MapAxis) -> Axis {
+    let (lo, hi) = a.ui_span();
+    Axis::spaced(lo, hi, a.log)
 }
 
 /// Ink and paper of the map's frame and markers.
@@ -222,7 +209,7 @@ pub fn map_plot(
     });
     let at = |k: usize| {
         let (i, j) = spec.position(k);
-        point_ui(spec, i, j)
+        spec.point_ui(i, j)
     };
     let clean = r.best(true).map(|(k, _)| k);
     // the best cell in ink only where it is flagged, i.e. not also the best unflagged one
@@ -247,8 +234,8 @@ pub fn current_marker(
 ) -> Option<Plot> {
     let t = map_transform(spec, layout, ppp);
     let here = [
-        params.get(spec.x.key) * ui_scale(spec.x.key).factor,
-        params.get(spec.y.key) * ui_scale(spec.y.key).factor,
+        params.get(spec.x.key) * spec.x.key.ui().factor,
+        params.get(spec.y.key) * spec.y.key.ui().factor,
     ];
     let on = |f: Option<f64>| f.is_some_and(|f| (-1e-9..=1.0 + 1e-9).contains(&f));
     if !(on(t.x.fraction(here[0])) && on(t.y.fraction(here[1]))) {
@@ -408,7 +395,7 @@ fn limit_controls(ui: &mut Ui, limit: &mut Option<Limit>) {
 /// The key chooser of one axis, its range in the key's engineering unit, its points and log
 /// spacing; a new key starts on its slider's range.
 fn axis_controls(ui: &mut Ui, axis: &mut AxisChoice, name: &str) {
-    let sc = ui_scale(axis.key);
+    let sc = axis.key.ui();
     let mut key = axis.key;
     egui::ComboBox::new(format!("design-{name}"), name)
         .selected_text(format!("{} ({})", axis.key.info().symbol, axis.key.name()))
@@ -808,7 +795,7 @@ impl Explorer {
             plot,
             Some(plot_key),
         );
-        let sc = ui_scale(spec.key);
+        let sc = spec.key.ui();
         let x_label = format!("{} [{}]", spec.key.info().symbol, sc.unit);
         let y_label = objective_title(o.spec.study.objective.info());
         views::axes(ui, rect, &t, &x_label, &y_label);
@@ -855,7 +842,7 @@ fn map_labels(ui: &Ui, layout: &MapLayout, plot: &MapPlot, spec: &MapSpec) {
             }
         }
     }
-    let title = |k: Key| format!("{} [{}]", k.info().symbol, ui_scale(k).unit);
+    let title = |k: Key| format!("{} [{}]", k.info().symbol, k.ui().unit);
     painter.text(
         pos2(layout.map.center().x, layout.map.bottom() + 20.0),
         Align2::CENTER_TOP,
@@ -969,7 +956,7 @@ mod tests {
         // another (a flagged one), before it
         let at = |k: usize| {
             let (i, j) = s.position(k);
-            point_ui(&s, i, j)
+            s.point_ui(i, j)
         };
         let (clean, _) = shown.result.best(true).unwrap();
         let (best, _) = shown.result.best(false).unwrap();

@@ -3,9 +3,10 @@
 
 use egui::{Key as K, Modifiers, RichText, Ui};
 
-use super::state::{AppState, Family, GROUPS, MAX_CURVES, MAX_POINTS, UiScale, ui_scale};
+use super::state::{AppState, Family, MAX_CURVES, MAX_POINTS};
 use crate::format::units::{self, AmpUnit, XUnit};
 use crate::format::{sig, tidy};
+use crate::model::params::{GROUPS, UiScale};
 use crate::model::{Backbone, Coupling, DamperParams, KEYS, Key};
 use crate::study::tolerance::{Shape, Spread, Width};
 use std::collections::BTreeMap;
@@ -61,7 +62,7 @@ fn param_slider(
     sliders: &mut Sliders,
 ) -> Result<(), String> {
     let info = key.info();
-    let sc = ui_scale(key);
+    let sc = key.ui();
     let paper = DamperParams::default().get(key);
     let mut v = params.get(key) * sc.factor;
     let before = v;

@@ -5,7 +5,6 @@ use egui::{Color32, Ui};
 use super::Explorer;
 use super::design::plus_minus;
 use super::resonance::{self, Amp, Scale};
-use super::state::ui_scale;
 use super::status::ERROR_COLOR;
 use crate::format::units::{self, AmpUnit, XUnit};
 use crate::format::{change_pct, si, sig};
@@ -211,7 +210,7 @@ impl Explorer {
                 for i in &KEYS {
                     let (a, b) = (old.params.get(i.key), now.params.get(i.key));
                     if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
-                        let sc = ui_scale(i.key);
+                        let sc = i.key.ui();
                         row(ui, i.symbol, sc.show(a), sc.show(b), pct(a, b));
                     }
                 }

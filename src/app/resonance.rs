@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use super::orders::OrdersShown;
 use super::runup::RunUpShown;
-use super::state::{AppState, ui_scale};
+use super::state::AppState;
 use super::views::color;
 use crate::model::grid::Curve;
 use crate::model::steady::SteadyState;
@@ -258,11 +258,7 @@ pub fn x_axis(curves: &[Curve], state: &AppState) -> Axis {
         state.gamma_min,
         state.gamma_max.max(state.gamma_min * (1.0 + 1e-9)),
     );
-    if state.log_gamma {
-        Axis::log10(g0 * k0, g1 * k1)
-    } else {
-        Axis::linear(g0 * k0, g1 * k1)
-    }
+    Axis::spaced(g0 * k0, g1 * k1, state.log_gamma)
 }
 
 /// The frequency axis' title: its unit, and the ω0 of the current parameters.
@@ -476,11 +472,7 @@ pub fn transform(
             }
         }
     }
-    let y = if state.log_amplitude {
-        Axis::log10(y0, y1)
-    } else {
-        Axis::linear(y0, y1)
-    };
+    let y = Axis::spaced(y0, y1, state.log_amplitude);
     PlotTransform::new(
         x_axis(curves, state),
         y,
@@ -882,7 +874,7 @@ fn differences(a: &crate::model::DamperParams, b: &crate::model::DamperParams) -
             let (x, y) = (a.get(i.key), b.get(i.key));
             (x - y).abs() > 1e-9 * x.abs().max(y.abs())
         })
-        .map(|i| format!("{} = {}", i.symbol, ui_scale(i.key).show(a.get(i.key))))
+        .map(|i| format!("{} = {}", i.symbol, i.key.ui().show(a.get(i.key))))
         .collect();
     if a.backbone != b.backbone {
         diffs.push(a.backbone.name().to_string());

@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::format::tidy_numbers;
 use crate::format::units::{self, AmpUnit, XUnit};
-use crate::format::{sig, tidy, tidy_numbers};
 use crate::io::report;
 use crate::model::grid::{CurveSpec, GammaGrid, Solver};
 use crate::model::mhb::MhbSettings;
@@ -181,7 +181,7 @@ impl AppState {
             Some(f) if !f.values.is_empty() => {
                 // labelled as the slider shows the value
                 let key = Key::parse(&f.key)?;
-                let sc = ui_scale(key);
+                let sc = key.ui();
                 let mut specs = sweep::family(&self.params, key, &f.values)?;
                 for (c, v) in specs.iter_mut().zip(&f.values) {
                     c.label = format!("{} = {}", key.info().symbol, sc.show(*v));
@@ -331,78 +331,9 @@ pub fn state_path() -> Option<PathBuf> {
     Some(base.join("damper-explorer").join("state.toml"))
 }
 
-/// How a parameter is shown: engineering unit, scale from SI, slider range, log slider.
-pub struct UiScale {
-    pub unit: &'static str,
-    pub factor: f64,
-    pub min: f64,
-    pub max: f64,
-    pub log: bool,
-}
-
-impl UiScale {
-    /// What follows a value in this unit: "× 10⁵ N/m²" for a unit that is a power of ten,
-    /// nothing for a dimensionless one.
-    pub fn suffix(&self) -> String {
-        match self.unit {
-            "–" => String::new(),
-            u if u.starts_with("10") => format!(" × {u}"),
-            u => format!(" {u}"),
-        }
-    }
-
-    /// A value given in SI as its slider shows it, rounded to three significant digits where
-    /// it needs more: "0.60 × 10⁵ N/m²", "0.24", "0.640 × 10⁵ N/m²" for 63962.59 N/m².
-    pub fn show(&self, si: f64) -> String {
-        let v = si * self.factor;
-        let exact = tidy(v, 2);
-        let digits = exact
-            .trim_start_matches(['-', '0', '.'])
-            .replace('.', "")
-            .len();
-        let text = if digits <= 3 { exact } else { sig(v, 3) };
-        format!("{text}{}", self.suffix())
-    }
-}
-
-pub fn ui_scale(key: Key) -> UiScale {
-    let s = |unit, factor, min, max, log| UiScale {
-        unit,
-        factor,
-        min,
-        max,
-        log,
-    };
-    match key {
-        Key::P => s("10⁵ N/m²", 1e-5, 0.05, 10.0, true),
-        Key::Mu => s("–", 1.0, 0.01, 1.0, true),
-        Key::C => s("N m s", 1.0, 0.0, 1000.0, true),
-        Key::M0 => s("N m", 1.0, 1.0, 2000.0, true),
-        Key::Mm => s("N m", 1.0, -500.0, 500.0, false),
-        Key::R => s("mm", 1e3, 10.0, 300.0, true),
-        Key::H1 | Key::H2 => s("mm", 1e3, 0.3, 30.0, true),
-        Key::L => s("mm", 1e3, 1.0, 300.0, true),
-        Key::D => s("mm", 1e3, 5.0, 300.0, true),
-        Key::I1 | Key::I2 => s("kg m²", 1.0, 1e-3, 10.0, true),
-        Key::I3 => s("kg m²", 1.0, 1e-4, 10.0, true),
-        Key::G => s("GPa", 1e-9, 1.0, 400.0, true),
-    }
-}
-
-/// The panel's groups, in order.
-pub const GROUPS: [(&str, &[Key]); 6] = [
-    ("Friction", &[Key::P, Key::Mu]),
-    ("Oil", &[Key::C]),
-    ("Load", &[Key::M0, Key::Mm]),
-    ("Geometry", &[Key::R, Key::H1, Key::H2, Key::D, Key::L]),
-    ("Inertias", &[Key::I1, Key::I2, Key::I3]),
-    ("Material", &[Key::G]),
-];
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::KEYS;
 
     #[test]
     fn spreads_are_saved_as_a_table_and_a_broken_one_refuses_the_file() {
@@ -482,22 +413,6 @@ mod tests {
             "nonsense ===",
         ] {
             assert!(AppState::from_toml(text).is_err(), "{text}");
-        }
-    }
-
-    #[test]
-    fn slider_ranges_lie_inside_the_valid_ranges() {
-        for info in &KEYS {
-            let s = ui_scale(info.key);
-            for v in [s.min / s.factor, s.max / s.factor] {
-                let ok = DamperParams::default().with(info.key, v).is_ok();
-                assert!(ok || (info.key == Key::C && v == 0.0), "{}: {v}", info.name);
-            }
-            assert!(
-                GROUPS.iter().any(|(_, ks)| ks.contains(&info.key)),
-                "{} in no group",
-                info.name
-            );
         }
     }
 }

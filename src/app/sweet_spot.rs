@@ -7,9 +7,9 @@ use egui::{Rect, Shape, Stroke, Ui, pos2, vec2};
 use super::Explorer;
 use super::design::{plus_minus, show_key, show_value};
 use super::panel::Sliders;
-use super::state::{UiScale, ui_scale};
 use crate::format::units::XUnit;
 use crate::model::Key;
+use crate::model::params::UiScale;
 use crate::render::{
     Axis, Band as PlotBand, GridStyle, Plot, PlotArea, PlotTransform, Rgba, Series,
 };
@@ -127,12 +127,8 @@ pub fn marker_text(o: &Optimization, unit: XUnit, order: f64) -> String {
 /// a line at the key's current value `current` (SI); `size` in physical pixels.
 pub fn objective_plot(o: &Optimization, current: f64, size: [f64; 2], dark: bool) -> Plot {
     let spec = &o.spec;
-    let f = ui_scale(spec.key).factor;
-    let x = if spec.log {
-        Axis::log10(spec.min * f, spec.max * f)
-    } else {
-        Axis::linear(spec.min * f, spec.max * f)
-    };
+    let f = spec.key.ui().factor;
+    let x = Axis::spaced(spec.min * f, spec.max * f, spec.log);
     let values: Vec<f64> = o
         .scan
         .iter()
@@ -284,7 +280,7 @@ pub fn rail_marker(ui: &Ui, sliders: &Sliders, key: Key, value: f64, color: egui
     let Some(&(_, row)) = sliders.rails.iter().find(|(k, _)| *k == key) else {
         return;
     };
-    let sc = ui_scale(key);
+    let sc = key.ui();
     let thickness = ui
         .text_style_height(&egui::TextStyle::Body)
         .max(ui.spacing().interact_size.y);
@@ -306,16 +302,16 @@ mod tests {
 
     #[test]
     fn the_marker_follows_egui_s_mapping_of_each_slider() {
-        let p = ui_scale(Key::P);
+        let p = Key::P.ui();
         assert_eq!(slider_fraction(&p, 0.05), 0.0);
         assert_eq!(slider_fraction(&p, 10.0), 1.0);
         // a decade and a bit: log10(0.6/0.05) / log10(200)
         let t = slider_fraction(&p, 0.6);
         assert!((t - (12.0f64).log10() / 200f64.log10()).abs() < 1e-12);
         // C's rail is logarithmic from egui's smallest positive value 1e-3 up to 1000
-        let c = ui_scale(Key::C);
+        let c = Key::C.ui();
         assert!((slider_fraction(&c, 1.0) - 0.5).abs() < 1e-12);
-        let mm = ui_scale(Key::Mm);
+        let mm = Key::Mm.ui();
         assert_eq!(slider_fraction(&mm, 0.0), 0.5);
         let rail = Rect::from_min_size(pos2(10.0, 0.0), vec2(100.0, 20.0));
         assert_eq!(rail_x(&p, rail, 10.0), 102.0);
@@ -344,7 +340,7 @@ mod tests {
         let spec = OptimizeSpec::new(Key::P, (1e4, 1e6), None, 41, study, base).unwrap();
         let o = optimize(&spec).unwrap();
         let plot = objective_plot(&o, 6e4, [400.0, 200.0], true);
-        let f = ui_scale(Key::P).factor;
+        let f = Key::P.ui().factor;
         for (k, e) in &o.scan {
             let shaded = plot.bands.iter().any(|b| b.x0 <= k * f && k * f <= b.x1);
             assert_eq!(shaded, !e.feasible(), "p = {k}");

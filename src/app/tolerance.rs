@@ -823,7 +823,7 @@ impl Explorer {
         });
         if let Some(r) = self.robust_shown() {
             let key = r.key.spec.key;
-            let sc = super::state::ui_scale(key);
+            let sc = key.ui();
             let objective = r.key.spec.study.objective;
             let v = |x: Option<f64>| x.map_or("–".into(), |x| show_value(objective, x));
             let show = |x: f64| format!("{}{}", sig(x * sc.factor, 4), sc.suffix());
@@ -855,7 +855,7 @@ impl Explorer {
             return Vec::new();
         };
         let key = r.key.spec.key;
-        let sc = super::state::ui_scale(key);
+        let sc = key.ui();
         vec![(
             key,
             format!(

@@ -56,17 +56,14 @@ pub(super) fn colour(c: Rgba) -> egui::Color32 {
     egui::Color32::from_rgba_unmultiplied(r, g, b, a)
 }
 
+/// A map axis in its key's engineering unit, as the explorer shows it.
 fn axis_of(a: &MapAxis) -> Axis {
-    if a.log {
-        Axis::log10(a.min, a.max)
-    } else {
-        Axis::linear(a.min, a.max)
-    }
+    let (lo, hi) = a.ui_span();
+    Axis::spaced(lo, hi, a.log)
 }
 
 fn title_of(a: &MapAxis) -> String {
-    let info = a.key.info();
-    format!("{} [{}]", info.symbol, info.unit)
+    format!("{} [{}]", a.key.info().symbol, a.key.ui().unit)
 }
 
 impl Painter {
@@ -134,7 +131,7 @@ impl Painter {
         });
         let at = |k: usize| {
             let (i, j) = spec.position(k);
-            [spec.x.value(i), spec.y.value(j)]
+            spec.point_ui(i, j)
         };
         let ring = |p: [f64; 2], outer: Rgba, inner: Rgba| {
             [
@@ -393,9 +390,9 @@ impl Labels<'_> {
             format!(
                 "{} = {}, {} = {}",
                 spec.x.key.info().symbol,
-                sig(spec.x.value(i), 4),
+                spec.x.key.ui().show(spec.x.value(i)),
                 spec.y.key.info().symbol,
-                sig(spec.y.value(j), 4)
+                spec.y.key.ui().show(spec.y.value(j))
             )
         };
         let value = |c: &crate::study::map::Cell| c.value.map_or("–".into(), |v| sig(v, 4));

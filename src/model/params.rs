@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 use std::fmt;
 
 use super::ModelError;
-use crate::format::{approx, short};
+use crate::format::{approx, short, sig, tidy};
 
 /// How the oil torque couples the ring to the rest of the drivetrain (model docs §2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -135,160 +135,313 @@ pub struct KeyInfo {
     pub max: f64,
     /// True where the value is the paper's; false where model docs §6 chose it.
     pub from_paper: bool,
+    /// How the panel, the map labels and the pictures show it.
+    pub ui: UiScale,
 }
 
-const fn info(
-    key: Key,
-    name: &'static str,
-    symbol: &'static str,
-    unit: &'static str,
-    meaning: &'static str,
-    range: (f64, bool, f64),
-    from_paper: bool,
-) -> KeyInfo {
-    KeyInfo {
-        key,
-        name,
-        symbol,
-        unit,
-        meaning,
-        min: range.0,
-        min_exclusive: range.1,
-        max: range.2,
-        from_paper,
+/// How a parameter is shown: engineering unit, scale from SI, slider range (in that unit), log
+/// slider.
+#[derive(Clone, Copy, Debug)]
+pub struct UiScale {
+    pub unit: &'static str,
+    pub factor: f64,
+    pub min: f64,
+    pub max: f64,
+    pub log: bool,
+}
+
+impl UiScale {
+    /// What follows a value in this unit: "× 10⁵ N/m²" for a unit that is a power of ten,
+    /// nothing for a dimensionless one.
+    pub fn suffix(&self) -> String {
+        match self.unit {
+            "–" => String::new(),
+            u if u.starts_with("10") => format!(" × {u}"),
+            u => format!(" {u}"),
+        }
+    }
+
+    /// A value given in SI as its slider shows it, rounded to three significant digits where
+    /// it needs more: "0.60 × 10⁵ N/m²", "0.24", "0.640 × 10⁵ N/m²" for 63962.59 N/m².
+    pub fn show(&self, si: f64) -> String {
+        let v = si * self.factor;
+        let exact = tidy(v, 2);
+        let digits = exact
+            .trim_start_matches(['-', '0', '.'])
+            .replace('.', "")
+            .len();
+        let text = if digits <= 3 { exact } else { sig(v, 3) };
+        format!("{text}{}", self.suffix())
     }
 }
 
+/// The panel's groups of keys, in its order.
+pub const GROUPS: [(&str, &[Key]); 6] = [
+    ("Friction", &[Key::P, Key::Mu]),
+    ("Oil", &[Key::C]),
+    ("Load", &[Key::M0, Key::Mm]),
+    ("Geometry", &[Key::R, Key::H1, Key::H2, Key::D, Key::L]),
+    ("Inertias", &[Key::I1, Key::I2, Key::I3]),
+    ("Material", &[Key::G]),
+];
+
 /// The accepted ranges (model docs §10): generous for any damper on any engine or test rig, and
 /// such that every solver stays computable in f64 anywhere inside them (a property test samples
-/// the whole box). The CLI, state files and the panel all check against this one table.
+/// the whole box). The CLI, state files and the panel all check against this one table, and the
+/// panel, the map labels and the pictures show each key in its `ui` scale.
 pub const KEYS: [KeyInfo; 14] = [
-    info(
-        Key::P,
-        "p",
-        "p",
-        "N/m²",
-        "unit pressure between the discs",
-        (1e2, false, 1e8),
-        true,
-    ),
-    info(
-        Key::Mu,
-        "mu",
-        "μ",
-        "–",
-        "friction coefficient",
-        (1e-3, false, 2.0),
-        true,
-    ),
-    info(
-        Key::C,
-        "c",
-        "C",
-        "N m s",
-        "viscous damping coefficient of the ring",
-        (0.0, false, 1e5),
-        false,
-    ),
-    info(
-        Key::M0,
-        "m0",
-        "M0",
-        "N m",
-        "amplitude of the engine torque",
-        (1e-2, false, 1e6),
-        true,
-    ),
-    info(
-        Key::Mm,
-        "mm",
-        "Mm",
-        "N m",
-        "mean engine torque",
-        (-1e6, false, 1e6),
-        false,
-    ),
-    info(
-        Key::R,
-        "r",
-        "R",
-        "m",
-        "outer radius of the friction discs",
-        (1e-3, false, 2.0),
-        true,
-    ),
-    info(
-        Key::H1,
-        "h1",
-        "h1",
-        "m",
-        "thickness of the discs",
-        (1e-5, false, 0.5),
-        true,
-    ),
-    info(
-        Key::H2,
-        "h2",
-        "h2",
-        "m",
-        "thickness of the plunger",
-        (1e-5, false, 0.5),
-        true,
-    ),
-    info(
-        Key::L,
-        "l",
-        "l",
-        "m",
-        "length of the damper shaft",
-        (1e-4, false, 10.0),
-        true,
-    ),
-    info(
-        Key::D,
-        "d",
-        "d",
-        "m",
-        "diameter of the damper shaft",
-        (1e-4, false, 2.0),
-        true,
-    ),
-    info(
-        Key::I1,
-        "i1",
-        "I1",
-        "kg m²",
-        "inertia of the driving part (plunger)",
-        (1e-6, false, 1e4),
-        true,
-    ),
-    info(
-        Key::I2,
-        "i2",
-        "I2",
-        "kg m²",
-        "inertia of the friction discs",
-        (1e-6, false, 1e4),
-        true,
-    ),
-    info(
-        Key::I3,
-        "i3",
-        "I3",
-        "kg m²",
-        "inertia of the ring in the oil",
-        (1e-6, false, 1e4),
-        true,
-    ),
-    info(
-        Key::G,
-        "g",
-        "G",
-        "Pa",
-        "shear modulus of the discs and plunger",
-        (1e8, false, 1e12),
-        false,
-    ),
+    KeyInfo {
+        key: Key::P,
+        name: "p",
+        symbol: "p",
+        unit: "N/m²",
+        meaning: "unit pressure between the discs",
+        min: 1e2,
+        min_exclusive: false,
+        max: 1e8,
+        from_paper: true,
+        ui: UiScale {
+            unit: "10⁵ N/m²",
+            factor: 1e-5,
+            min: 0.05,
+            max: 10.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::Mu,
+        name: "mu",
+        symbol: "μ",
+        unit: "–",
+        meaning: "friction coefficient",
+        min: 1e-3,
+        min_exclusive: false,
+        max: 2.0,
+        from_paper: true,
+        ui: UiScale {
+            unit: "–",
+            factor: 1.0,
+            min: 0.01,
+            max: 1.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::C,
+        name: "c",
+        symbol: "C",
+        unit: "N m s",
+        meaning: "viscous damping coefficient of the ring",
+        min: 0.0,
+        min_exclusive: false,
+        max: 1e5,
+        from_paper: false,
+        ui: UiScale {
+            unit: "N m s",
+            factor: 1.0,
+            min: 0.0,
+            max: 1000.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::M0,
+        name: "m0",
+        symbol: "M0",
+        unit: "N m",
+        meaning: "amplitude of the engine torque",
+        min: 1e-2,
+        min_exclusive: false,
+        max: 1e6,
+        from_paper: true,
+        ui: UiScale {
+            unit: "N m",
+            factor: 1.0,
+            min: 1.0,
+            max: 2000.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::Mm,
+        name: "mm",
+        symbol: "Mm",
+        unit: "N m",
+        meaning: "mean engine torque",
+        min: -1e6,
+        min_exclusive: false,
+        max: 1e6,
+        from_paper: false,
+        ui: UiScale {
+            unit: "N m",
+            factor: 1.0,
+            min: -500.0,
+            max: 500.0,
+            log: false,
+        },
+    },
+    KeyInfo {
+        key: Key::R,
+        name: "r",
+        symbol: "R",
+        unit: "m",
+        meaning: "outer radius of the friction discs",
+        min: 1e-3,
+        min_exclusive: false,
+        max: 2.0,
+        from_paper: true,
+        ui: UiScale {
+            unit: "mm",
+            factor: 1e3,
+            min: 10.0,
+            max: 300.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::H1,
+        name: "h1",
+        symbol: "h1",
+        unit: "m",
+        meaning: "thickness of the discs",
+        min: 1e-5,
+        min_exclusive: false,
+        max: 0.5,
+        from_paper: true,
+        ui: UiScale {
+            unit: "mm",
+            factor: 1e3,
+            min: 0.3,
+            max: 30.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::H2,
+        name: "h2",
+        symbol: "h2",
+        unit: "m",
+        meaning: "thickness of the plunger",
+        min: 1e-5,
+        min_exclusive: false,
+        max: 0.5,
+        from_paper: true,
+        ui: UiScale {
+            unit: "mm",
+            factor: 1e3,
+            min: 0.3,
+            max: 30.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::L,
+        name: "l",
+        symbol: "l",
+        unit: "m",
+        meaning: "length of the damper shaft",
+        min: 1e-4,
+        min_exclusive: false,
+        max: 10.0,
+        from_paper: true,
+        ui: UiScale {
+            unit: "mm",
+            factor: 1e3,
+            min: 1.0,
+            max: 300.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::D,
+        name: "d",
+        symbol: "d",
+        unit: "m",
+        meaning: "diameter of the damper shaft",
+        min: 1e-4,
+        min_exclusive: false,
+        max: 2.0,
+        from_paper: true,
+        ui: UiScale {
+            unit: "mm",
+            factor: 1e3,
+            min: 5.0,
+            max: 300.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::I1,
+        name: "i1",
+        symbol: "I1",
+        unit: "kg m²",
+        meaning: "inertia of the driving part (plunger)",
+        min: 1e-6,
+        min_exclusive: false,
+        max: 1e4,
+        from_paper: true,
+        ui: UiScale {
+            unit: "kg m²",
+            factor: 1.0,
+            min: 1e-3,
+            max: 10.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::I2,
+        name: "i2",
+        symbol: "I2",
+        unit: "kg m²",
+        meaning: "inertia of the friction discs",
+        min: 1e-6,
+        min_exclusive: false,
+        max: 1e4,
+        from_paper: true,
+        ui: UiScale {
+            unit: "kg m²",
+            factor: 1.0,
+            min: 1e-3,
+            max: 10.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::I3,
+        name: "i3",
+        symbol: "I3",
+        unit: "kg m²",
+        meaning: "inertia of the ring in the oil",
+        min: 1e-6,
+        min_exclusive: false,
+        max: 1e4,
+        from_paper: true,
+        ui: UiScale {
+            unit: "kg m²",
+            factor: 1.0,
+            min: 1e-4,
+            max: 10.0,
+            log: true,
+        },
+    },
+    KeyInfo {
+        key: Key::G,
+        name: "g",
+        symbol: "G",
+        unit: "Pa",
+        meaning: "shear modulus of the discs and plunger",
+        min: 1e8,
+        min_exclusive: false,
+        max: 1e12,
+        from_paper: false,
+        ui: UiScale {
+            unit: "GPa",
+            factor: 1e-9,
+            min: 1.0,
+            max: 400.0,
+            log: true,
+        },
+    },
 ];
 
 impl Key {
@@ -299,6 +452,10 @@ impl Key {
     }
     pub fn name(self) -> &'static str {
         self.info().name
+    }
+    /// How the explorer and the pictures show this key.
+    pub fn ui(self) -> UiScale {
+        self.info().ui
     }
     pub fn parse(name: &str) -> Result<Key, ModelError> {
         KEYS.iter()
@@ -631,5 +788,26 @@ impl Derived {
     /// Angular frequency for a frequency ratio γ.
     pub fn omega(&self, gamma: f64) -> f64 {
         gamma * self.omega0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slider_ranges_lie_inside_the_valid_ranges_and_every_key_has_a_group() {
+        for info in &KEYS {
+            let s = info.ui;
+            for v in [s.min / s.factor, s.max / s.factor] {
+                let ok = DamperParams::default().with(info.key, v).is_ok();
+                assert!(ok || (info.key == Key::C && v == 0.0), "{}: {v}", info.name);
+            }
+            let groups = GROUPS
+                .iter()
+                .filter(|(_, ks)| ks.contains(&info.key))
+                .count();
+            assert_eq!(groups, 1, "{} in {groups} groups", info.name);
+        }
     }
 }

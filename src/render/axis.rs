@@ -35,6 +35,15 @@ impl Axis {
         }
     }
 
+    /// Logarithmic where `log`, else linear.
+    pub fn spaced(min: f64, max: f64, log: bool) -> Self {
+        if log {
+            Axis::log10(min, max)
+        } else {
+            Axis::linear(min, max)
+        }
+    }
+
     /// Position of `v` as a fraction of the range (0 at min, 1 at max); None when not mappable.
     pub fn fraction(&self, v: f64) -> Option<f64> {
         let f = match self.scale {

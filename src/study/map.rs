@@ -103,6 +103,13 @@ impl MapAxis {
         v.clamp(self.min, self.max)
     }
 
+    /// The axis's ends in its key's engineering unit (the panel's), as the explorer and the
+    /// pictures label it.
+    pub fn ui_span(&self) -> (f64, f64) {
+        let f = self.key.ui().factor;
+        (self.min * f, self.max * f)
+    }
+
     pub fn values(&self) -> Vec<f64> {
         (0..self.n).map(|i| self.value(i)).collect()
     }
@@ -184,6 +191,14 @@ impl MapSpec {
     /// Cell `index` is at x[index % nx], y[index / nx].
     pub fn position(&self, index: usize) -> (usize, usize) {
         (index % self.x.n, index / self.x.n)
+    }
+
+    /// Grid point (i, j) in the keys' engineering units.
+    pub fn point_ui(&self, i: usize, j: usize) -> [f64; 2] {
+        [
+            self.x.value(i) * self.x.key.ui().factor,
+            self.y.value(j) * self.y.key.ui().factor,
+        ]
     }
 
     /// The parameters of cell (i, j).
