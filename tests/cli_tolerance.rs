@@ -408,14 +408,14 @@ fn a_stopped_shard_resumes_from_its_part_into_the_part_computed_at_once() {
     let text = std::fs::read_to_string(&whole).unwrap();
     let mut part = read_part(&text).unwrap();
     let mut seen = 0;
-    for row in part.result.rows.iter_mut().filter(|r| r.is_some()) {
+    for row in part.body.rows.iter_mut().filter(|r| r.is_some()) {
         seen += 1;
         if seen % 2 == 0 {
             *row = None;
         }
     }
     assert!(seen > 10);
-    std::fs::write(&stopped, part_json(&part.result, &part.command)).unwrap();
+    std::fs::write(&stopped, part_json(&part.body, &part.command)).unwrap();
     let o = with(&stopped, &["--resume"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(&stopped).unwrap(), text);

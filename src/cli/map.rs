@@ -263,11 +263,11 @@ fn resumed(out: &Path, spec: &MapSpec, shard: Shard) -> Result<Option<MapResult>
         study_report::read_part(&study_report::part_json(&mine, &[])).map_err(CliError::Run)?;
     let what = match ours.difference(&part) {
         Some(d) => format!("another map's part ({d})"),
-        None if part.map.shard != shard => {
-            format!("shard {}/{}", part.map.shard.k, part.map.shard.n)
+        None if part.body.shard != shard => {
+            format!("shard {}/{}", part.body.shard.k, part.body.shard.n)
         }
         None => {
-            let mut map = part.map;
+            let mut map = part.body;
             map.spec = *spec;
             return Ok(Some(map));
         }

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use super::CliError;
 use super::map::{MapFormat, prepare_output, write};
 use super::map_png::PictureArgs;
-use crate::io::study_report::{self, Part};
+use crate::io::study_report::{self, MapPart};
 use crate::io::tolerance_report::{self, TolerancePart};
 use crate::study::map::Shard;
 use crate::study::shards;
@@ -46,7 +46,7 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     if args.check {
         return check(&parts);
     }
-    let maps: Vec<(String, _)> = parts.into_iter().map(|(n, p)| (n, p.map)).collect();
+    let maps: Vec<(String, _)> = parts.into_iter().map(|(n, p)| (n, p.body)).collect();
     let merged = shards::merge(&maps).map_err(|e| CliError::Input(e.to_string()))?;
     let mut painter = prepare_output(format, args.out.as_ref(), &args.picture)?;
     write(&merged, format, args.out.as_ref(), painter.as_mut())
@@ -54,8 +54,8 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
 
 /// Reads every part, refusing one that is not a part, parts of different maps (naming the
 /// field that differs) and, unless allowed, of different program versions.
-fn read_parts(paths: &[PathBuf], allow_versions: bool) -> Result<Vec<(String, Part)>, CliError> {
-    let mut parts: Vec<(String, Part)> = Vec::with_capacity(paths.len());
+fn read_parts(paths: &[PathBuf], allow_versions: bool) -> Result<Vec<(String, MapPart)>, CliError> {
+    let mut parts: Vec<(String, MapPart)> = Vec::with_capacity(paths.len());
     for path in paths {
         let name = path.display().to_string();
         let text = crate::io::files::read_limited(path, study_report::PART_LIMIT)
@@ -83,21 +83,21 @@ fn read_parts(paths: &[PathBuf], allow_versions: bool) -> Result<Vec<(String, Pa
 
 /// `merge --check`: what the parts hold, on standard output; exit 2 where shards are missing
 /// or unfinished.
-fn check(parts: &[(String, Part)]) -> Result<(), CliError> {
+fn check(parts: &[(String, MapPart)]) -> Result<(), CliError> {
     let Some((_, p0)) = parts.first() else {
         return Err(CliError::Input("nothing to check".into()));
     };
-    let spec = p0.map.spec;
-    let n = p0.map.shard.n;
-    let by_k = shard_slots(parts.iter().map(|(name, p)| (name.as_str(), p.map.shard)))?;
-    let unfinished: Vec<&Part> = parts
+    let spec = p0.body.spec;
+    let n = p0.body.shard.n;
+    let by_k = shard_slots(parts.iter().map(|(name, p)| (name.as_str(), p.body.shard)))?;
+    let unfinished: Vec<&MapPart> = parts
         .iter()
         .map(|(_, p)| p)
-        .filter(|p| !p.map.is_complete())
+        .filter(|p| !p.body.is_complete())
         .collect();
     let missing: Vec<usize> = (1..=n).filter(|k| by_k[k - 1].is_none()).collect();
     let complete: Vec<usize> = (1..=n)
-        .filter(|&k| by_k[k - 1].is_some() && !unfinished.iter().any(|p| p.map.shard.k == k))
+        .filter(|&k| by_k[k - 1].is_some() && !unfinished.iter().any(|p| p.body.shard.k == k))
         .collect();
     let mut out = format!(
         "map: {} over {} ({} cells) × {} ({} cells), {} shards, definition {}, version {}\n",
@@ -112,12 +112,12 @@ fn check(parts: &[(String, Part)]) -> Result<(), CliError> {
     );
     out += &format!("complete: {} of {n}: {}\n", complete.len(), list(&complete));
     for p in &unfinished {
-        let mine = p.map.shard.tiles(&spec);
+        let mine = p.body.shard.tiles(&spec);
         let total: usize = mine.iter().map(|&t| spec.tile_cells(t).len()).sum();
         out += &format!(
             "unfinished: shard {} ({} of {total} cells; rerun it with --resume)\n",
-            p.map.shard.k,
-            p.map.computed()
+            p.body.shard.k,
+            p.body.computed()
         );
     }
     if !missing.is_empty() {
@@ -127,7 +127,7 @@ fn check(parts: &[(String, Part)]) -> Result<(), CliError> {
         let mut t: Vec<usize> = missing
             .iter()
             .copied()
-            .chain(unfinished.iter().map(|p| p.map.shard.k))
+            .chain(unfinished.iter().map(|p| p.body.shard.k))
             .collect();
         t.sort_unstable();
         t
@@ -143,7 +143,9 @@ fn check(parts: &[(String, Part)]) -> Result<(), CliError> {
         array.join(",")
     );
     if !p0.command.is_empty() {
-        let names = parts.iter().map(|(name, p)| (name.as_str(), p.map.shard.k));
+        let names = parts
+            .iter()
+            .map(|(name, p)| (name.as_str(), p.body.shard.k));
         out += &format!(
             "  GNU parallel: parallel -q -j 100% env RAYON_NUM_THREADS=1 damper-explorer {} \
              --shard {{}}/{n} --resume --out {} ::: {}\n",
@@ -274,7 +276,7 @@ fn tolerance_check(parts: &[(String, TolerancePart)]) -> Result<(), CliError> {
     let Some((first, p0)) = parts.first() else {
         return Err(CliError::Input("nothing to check".into()));
     };
-    let n = p0.result.shard.n;
+    let n = p0.body.shard.n;
     for (name, p) in parts {
         if let Some(d) = p0.difference(p) {
             return Err(CliError::Input(format!(
@@ -282,14 +284,10 @@ fn tolerance_check(parts: &[(String, TolerancePart)]) -> Result<(), CliError> {
             )));
         }
     }
-    let by_k = shard_slots(
-        parts
-            .iter()
-            .map(|(name, p)| (name.as_str(), p.result.shard)),
-    )?;
+    let by_k = shard_slots(parts.iter().map(|(name, p)| (name.as_str(), p.body.shard)))?;
     let missing: Vec<usize> = (1..=n).filter(|k| by_k[k - 1].is_none()).collect();
     let present: Vec<usize> = (1..=n).filter(|k| by_k[k - 1].is_some()).collect();
-    let spec = &p0.result.spec;
+    let spec = &p0.body.spec;
     let mut out = format!(
         "tolerance: {} of {} ({} designs), {n} shards, definition {}, version {}\n",
         spec.objectives
@@ -316,7 +314,7 @@ fn tolerance_check(parts: &[(String, TolerancePart)]) -> Result<(), CliError> {
     if !p0.command.is_empty() {
         let names = parts
             .iter()
-            .map(|(name, p)| (name.as_str(), p.result.shard.k));
+            .map(|(name, p)| (name.as_str(), p.body.shard.k));
         let ks: Vec<String> = missing.iter().map(usize::to_string).collect();
         out += &format!(
             "to compute them:\n  GNU parallel: parallel -q -j 100% damper-explorer {} --shard \

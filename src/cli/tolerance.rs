@@ -280,10 +280,10 @@ fn resumed(
         .map_err(CliError::Run)?;
     let what = match ours.difference(&part) {
         Some(d) => format!("another study's part ({d})"),
-        None if part.result.shard != shard => {
-            format!("shard {}/{}", part.result.shard.k, part.result.shard.n)
+        None if part.body.shard != shard => {
+            format!("shard {}/{}", part.body.shard.k, part.body.shard.n)
         }
-        None => return Ok(Some(part.result)),
+        None => return Ok(Some(part.body)),
     };
     Err(CliError::Input(format!(
         "--resume: {name} holds {what}, not this shard {}/{}: give its own --out",

@@ -143,6 +143,7 @@
 
 use serde_json::{Map, Value, json};
 
+use crate::io::part::{Part, check_digest, digest};
 use crate::io::report::csv_field;
 use crate::model::grid::Solver;
 use crate::model::mhb::MhbSettings;
@@ -303,19 +304,6 @@ pub fn part_json(r: &MapResult, command: &[String]) -> String {
     s
 }
 
-/// A part file's digest: FNV-1a (64 bits) of its JSON without the digest, in hex. It catches a
-/// part edited by hand or damaged in transfer (a changed cell would move the best cell without
-/// a word), not a forger who computes it again.
-pub(crate) fn digest(part: &Value) -> String {
-    let h = part
-        .to_string()
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-        });
-    format!("{h:016x}")
-}
-
 /// A whole map as CSV: one row per cell, `x`, `y`, the value, γ and the flags' names.
 pub fn map_csv(r: &MapResult) -> String {
     let spec = &r.spec;
@@ -342,55 +330,12 @@ pub fn map_csv(r: &MapResult) -> String {
     out
 }
 
-/// A shard's part as read back: the map (complete or a checkpoint), the program version that
-/// wrote it, its `map` command, and the fields that define the map (for naming a difference).
-#[derive(Clone, Debug)]
-pub struct Part {
-    pub map: MapResult,
-    pub version: String,
-    pub command: Vec<String>,
-    pub definition: Value,
-}
-
-impl Part {
-    /// The first field that defines the map and differs between `self` and `other`, with both
-    /// values: `mhb.tol: 0.001 and 0.0001`.
-    pub fn difference(&self, other: &Part) -> Option<String> {
-        first_difference(&self.definition, &other.definition, "")
-    }
-
-    /// The definition's digest: equal for the parts of one map.
-    pub fn definition_digest(&self) -> String {
-        digest(&self.definition)
-    }
-}
-
-pub(crate) fn first_difference(a: &Value, b: &Value, at: &str) -> Option<String> {
-    let join = |k: &str| match at {
-        "" => k.to_string(),
-        _ => format!("{at}.{k}"),
-    };
-    match (a, b) {
-        (Value::Object(x), Value::Object(y)) => {
-            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
-            keys.sort();
-            keys.dedup();
-            keys.into_iter().find_map(|k| {
-                first_difference(
-                    x.get(k).unwrap_or(&Value::Null),
-                    y.get(k).unwrap_or(&Value::Null),
-                    &join(k),
-                )
-            })
-        }
-        _ if a == b => None,
-        _ => Some(format!("{at}: {a} and {b}")),
-    }
-}
+/// A map's part as read back.
+pub type MapPart = Part<MapResult>;
 
 /// Reads a shard's part written by [`part_json`]: refuses a whole map, a part without a
 /// version (from before parts were cut into tiles) and one whose digest does not match.
-pub fn read_part(text: &str) -> Result<Part, String> {
+pub fn read_part(text: &str) -> Result<MapPart, String> {
     let mut v: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
     if v.get("shard").is_none() {
         return Err("it is a whole map, not a shard of one".into());
@@ -402,28 +347,9 @@ pub fn read_part(text: &str) -> Result<Part, String> {
              compute it again",
         )?
         .to_string();
-    let command = v["command"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|s| s.as_str().map(str::to_string))
-                .collect()
-        })
-        .unwrap_or_default();
     let map = read_map(&v.to_string())?;
-    let m = v.as_object_mut().ok_or("not a JSON object")?;
-    let definition = Value::Object(
-        header(&map.spec)
-            .keys()
-            .filter_map(|k| m.remove(k).map(|f| (k.clone(), f)))
-            .collect(),
-    );
-    Ok(Part {
-        map,
-        version,
-        command,
-        definition,
-    })
+    let keys: Vec<String> = header(&map.spec).keys().cloned().collect();
+    Part::take(map, version, &mut v, keys)
 }
 
 /// Reads a map file written by [`map_json`] (whole, or a shard's).
@@ -436,16 +362,10 @@ pub fn read_map(text: &str) -> Result<MapResult, String> {
             .map_err(|e| e.to_string())?,
     };
     if v.get("shard").is_some() {
-        let said = v.as_object_mut().and_then(|m| m.remove("digest")).ok_or(
+        check_digest(
+            &mut v,
             "a shard's part has no digest (written by an older damper-explorer?): compute it again",
         )?;
-        if said.as_str() != Some(digest(&v).as_str()) {
-            return Err(
-                "its contents do not match its digest: the part was edited or damaged; compute \
-                 the shard again"
-                    .into(),
-            );
-        }
     }
     let spec = spec_of(&v)?;
     let mut r = MapResult::empty(spec, shard);

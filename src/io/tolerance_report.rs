@@ -3,10 +3,10 @@
 
 use serde_json::{Map, Value, json};
 
+use crate::io::part::{Part, check_digest, digest};
 use crate::io::report::csv_field;
 use crate::io::study_report::{
-    band_json, digest, first_difference, mhb_json, objective_json, opt_f64, solver_name, study_of,
-    uint,
+    band_json, mhb_json, objective_json, opt_f64, solver_name, study_of, uint,
 };
 use crate::model::grid::Solver;
 use crate::study::limits::Limit;
@@ -269,25 +269,8 @@ pub fn part_json(r: &ToleranceResult, command: &[String]) -> String {
     s
 }
 
-/// A part as read back.
-#[derive(Clone, Debug)]
-pub struct TolerancePart {
-    pub result: ToleranceResult,
-    pub version: String,
-    pub command: Vec<String>,
-    pub definition: Value,
-}
-
-impl TolerancePart {
-    /// The first defining field that differs, with both values.
-    pub fn difference(&self, other: &TolerancePart) -> Option<String> {
-        first_difference(&self.definition, &other.definition, "")
-    }
-
-    pub fn definition_digest(&self) -> String {
-        digest(&self.definition)
-    }
-}
+/// A tolerance study's part as read back.
+pub type TolerancePart = Part<ToleranceResult>;
 
 /// Whether a file's JSON is a tolerance study's (a part or a summary).
 pub fn is_tolerance(text: &str) -> bool {
@@ -300,17 +283,7 @@ pub fn read_part(text: &str) -> Result<TolerancePart, String> {
     if v.get("shard").is_none() {
         return Err("it is a whole study, not a shard of one".into());
     }
-    let said = v
-        .as_object_mut()
-        .and_then(|m| m.remove("digest"))
-        .ok_or("a shard's part has no digest")?;
-    if said.as_str() != Some(digest(&v).as_str()) {
-        return Err(
-            "its contents do not match its digest: the part was edited or damaged; compute the \
-             shard again"
-                .into(),
-        );
-    }
+    check_digest(&mut v, "a shard's part has no digest")?;
     let spec = spec_of(&v)?;
     let shard = Shard::new(
         uint(&v["shard"]["k"], "shard.k")?,
@@ -375,66 +348,47 @@ pub fn read_part(text: &str) -> Result<TolerancePart, String> {
         .as_str()
         .ok_or("version is missing")?
         .to_string();
-    let command = v["command"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|s| s.as_str().map(str::to_string))
-                .collect()
-        })
-        .unwrap_or_default();
     let keys: Vec<String> = definition(&result.spec).keys().cloned().collect();
-    let m = v.as_object_mut().ok_or("not a JSON object")?;
-    let definition = Value::Object(
-        keys.iter()
-            .filter_map(|k| m.remove(k).map(|f| (k.clone(), f)))
-            .collect(),
-    );
-    Ok(TolerancePart {
-        result,
-        version,
-        command,
-        definition,
-    })
+    Part::take(result, version, &mut v, keys)
 }
 
 /// Joins the parts of one study (checked to be one: same definition, every shard once, each
 /// complete, one nominal answer) into the whole.
 pub fn merge(parts: &[(String, TolerancePart)]) -> Result<ToleranceResult, String> {
     let (name0, first) = parts.first().ok_or("nothing to merge")?;
-    let n = first.result.shard.n;
+    let n = first.body.shard.n;
     let mut by_k: Vec<Option<&str>> = vec![None; n];
-    let mut whole = ToleranceResult::empty(first.result.spec.clone(), Shard::WHOLE);
-    whole.nominal = first.result.nominal.clone();
+    let mut whole = ToleranceResult::empty(first.body.spec.clone(), Shard::WHOLE);
+    whole.nominal = first.body.nominal.clone();
     for (name, p) in parts {
         if let Some(d) = first.difference(p) {
             return Err(format!(
                 "{name0} and {name} are shards of different studies: {d}"
             ));
         }
-        if p.result.shard.n != n {
+        if p.body.shard.n != n {
             return Err(format!(
                 "{name0} and {name} disagree on the number of shards ({n} and {})",
-                p.result.shard.n
+                p.body.shard.n
             ));
         }
-        let slot = &mut by_k[p.result.shard.k - 1];
+        let slot = &mut by_k[p.body.shard.k - 1];
         if let Some(other) = slot {
             return Err(format!(
                 "{other} and {name} are both shard {}/{n}",
-                p.result.shard.k
+                p.body.shard.k
             ));
         }
         *slot = Some(name);
-        if p.result.nominal != whole.nominal {
+        if p.body.nominal != whole.nominal {
             return Err(format!(
                 "{name0} and {name} disagree on the nominal design's answer"
             ));
         }
-        for (i, row) in p.result.rows.iter().enumerate() {
+        for (i, row) in p.body.rows.iter().enumerate() {
             if let Some(row) = row {
                 whole.rows[i] = Some(row.clone());
-            } else if crate::study::tolerance::holds(p.result.shard, i) {
+            } else if crate::study::tolerance::holds(p.body.shard, i) {
                 return Err(format!(
                     "{name} is unfinished: row {i} of its shard is missing"
                 ));
