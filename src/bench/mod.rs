@@ -1,183 +1,102 @@
 //! The standard workloads behind `damper-explorer bench` (criterion runs the same ones).
 //!
 //! `damper-explorer bench` runs them and prints each median; `--only NAME` runs those whose name
-//! contains NAME, and `--json` gives `{"closed_form_sweep_2000": {"median_s": …, "runs": …},
-//! "time_domain_point": {…}, "time_domain_sweep_50": {…}, "hb_continuation": {…},
-//! "render_frame_1600x1000": {…}, "ui_frame_1600x1000": {…}, "ui_frame_1600x1000_egui_wgpu": {…},
-//! "map_closed_form_256": {…}, "map_closed_form_256_gpu": {…}, "map_mhb_32": {…},
-//! "optimize_pressure_capped": {…}, "optimize_pressure_capped_mhb": {…},
-//! "optimize_pressure_capped_mhb_limited": {…}, "mhb_continuation": {…}, "runup_50s": {…},
-//! "engine_sweep_500": {…}, "tolerance_1024": {…}}` (a workload of more than 5 s is timed three times). The render and
-//! UI frames and the GPU map need a GPU adapter and say `{"skipped": why}` without one
-//! (`ui_frame_1600x1000_egui_wgpu` is the same frame with every egui triangle left to
-//! egui-wgpu, for comparison). `cargo bench` runs the same workloads under criterion.
+//! contains NAME, and `--json` gives one `{"median_s": …, "runs": …}` for each workload by name:
+//! `closed_form_sweep_2000`, `time_domain_point`, `time_domain_sweep_50`, `hb_continuation`,
+//! `runup_50s`, `signal_frame_1600x1000`, `engine_sweep_500`, `mhb_continuation`,
+//! `map_closed_form_256`, `map_closed_form_256_gpu`, `map_mhb_32`, `tolerance_1024`,
+//! `optimize_pressure_capped`, `optimize_pressure_capped_mhb`,
+//! `optimize_pressure_capped_mhb_limited`, `render_frame_1600x1000`, `ui_frame_1600x1000`,
+//! `ui_frame_1600x1000_egui_wgpu`, `ui_frame_design_1600x1000`,
+//! `ui_frame_design_mapping_1600x1000` (a workload of more than 5 s is timed three times). The
+//! render and UI frames and the GPU map need a GPU adapter and say `{"skipped": why}` without
+//! one. `cargo bench` runs the same workloads under criterion.
 //!
 //! # What was measured
 //!
-//! The latest whole run (2026-12-23, load about 2; the README's table): `closed_form_sweep_2000`
-//! 42 µs, `time_domain_point` 1.5 ms, `time_domain_sweep_50` 73 ms, `hb_continuation` 1.2 ms,
-//! `mhb_continuation` 45 ms, `map_closed_form_256` 0.25 s (GPU 0.15 s), `map_mhb_32` 25 s,
-//! `optimize_pressure_capped` 0.39 ms (mhb 24 ms, limited 78 ms), `render_frame_1600x1000`
-//! 5.0 ms, `ui_frame_1600x1000` 51 ms (egui-wgpu 61 ms), the Design frames 51 and 63 ms. The
-//! UI frames solve the dragged design by multi-harmonic balance inside the frame (the offscreen
-//! explorer is synchronous): the 12–17 ms below are from while the first harmonic was the
-//! default. The window solves on its worker: 0.7 ms of work a frame (`--frame-stats`). The
-//! figures below are the earlier runs, each on its day.
+//! One whole run of `bench` on the project's 2-core machine, Mesa llvmpipe as the GPU,
+//! 2026-12-24 20:44 UTC, load about 1.8 from the bench itself (median; target). The README's
+//! table is this run. The machine's speed moves by a third from hour to hour: compare builds
+//! only within one run, interleaved, or by instruction counts (callgrind).
 //!
-//! Medians on the project's 2-core machine with Mesa llvmpipe as the GPU (median; target):
-//!
-//! - `closed_form_sweep_2000` (2000 γ, every root, a1 and a2): 79 µs; 100 µs.
-//! - `hb_continuation` (housing + capped, 500 γ): 1.7 ms; 5 ms.
-//! - `time_domain_point` (γ = 0.9 from rest to 10⁻⁶): 1.9 ms; 5 ms.
-//! - `time_domain_sweep_50` (50 γ, both cores): 97 ms; 0.5 s.
+//! - `closed_form_sweep_2000` (2000 γ, every root, a1 and a2): 51 µs; 100 µs.
+//! - `hb_continuation` (housing + capped, 500 γ): 1.3 ms; 5 ms.
+//! - `time_domain_point` (γ = 0.9 from rest to 10⁻⁶): 1.7 ms; 5 ms.
+//! - `time_domain_sweep_50` (50 γ, both cores): 80 ms; 0.5 s.
 //! - `runup_50s` (the engine preset run up from 1 000 to 6 000 rpm at 100 rpm/s in order 2,
-//!   from the steady state, order-tracked): 0.26 s (2026-12-24; 0.33 s before the steady excitation's fast path); 2 s.
-//! - `engine_sweep_500` (the engine preset under four orders at once, 2, 4, 6 and 8, 500 speeds
-//!   from 1 000 to 6 000 rpm, each order alone and the linear estimate beside, both cores):
-//!   0.66–0.69 s (2026-12-24, load about 1.5); 1 s. With each order solved to the tolerance of
-//!   itself, however weak (`mhb::WEAK_ORDER` 0): 1.14 s for three orders.
-//! - `render_frame_1600x1000` (4 × 2000 points, loop, schematic, offscreen): 11 ms; 16 ms.
-//! - `ui_frame_1600x1000` (slider drag: solve, UI, egui's tessellation, our pipelines): 12 ms;
-//!   16 ms.
-//! - `ui_frame_1600x1000_egui_wgpu` (the same, egui's triangles drawn by egui-wgpu): 22 ms; no
-//!   target.
-//! - `map_closed_form_256` (peak a1 over γ ∈ [0.05, 5] on 256 × 256 p × C, both cores): 0.27 s;
-//!   0.5 s.
-//! - `map_closed_form_256_gpu` (the same with `--gpu`, llvmpipe): 0.19 s; no target.
-//! - `optimize_pressure_capped` (work-discs over p at γ = 0.3, capped, hb): 1.3 ms; 100 ms.
-//! - `optimize_pressure_capped_mhb` (the same by multi-harmonic balance, the default): 38 ms
-//!   (load 1.9); 55 ms on 2026-12-21 (the run below); 100 ms.
-//! - `optimize_pressure_capped_mhb_limited` (the same subject to `peak-a1<=1.5`: the optimum on
-//!   the limit's edge by bisection): 149 ms against 52 ms without the limit, one run, load 1.6,
-//!   2026-12-21; no target.
-//! - `map_mhb_32` (peak a1 over γ ∈ [0.05, 5] on 32 × 32 p ∈ [2·10⁴, 2·10⁵] × C ∈ [0.3, 3],
-//!   capped, mhb, both cores): 8.33–8.82 s against 9.35–9.52 s for the build before (two
-//!   runs of each, interleaved, 2026-12-24 20:20, load about 2 from the bench itself): a
-//!   solve from a neighbour that climbed past twice its H before failing is not tried again
-//!   from few harmonics (`Mhb::solve_near`; one thread 19.4 → 16.5 CPU s, the map, a 16 × 16
-//!   one and a 128-sample tolerance CSV the same bit for bit); 10 s. Before that, 8.70–9.24 s
-//!   against 12.46–13.48 s: tiles of 8 (`study::map::MIN_TILES` 128), a climb's steps without
-//!   a second start from few harmonics, and a simulated stretch that falls from its end closed
-//!   in 4 runs instead of about 15 (`numerics::search::max_on_stretch`). Earlier: 13.7–13.9 s against
-//!   23.1–23.2 s for the build before the
-//!   simulation's fallback and the trace's looser rules (two `bench` runs of each, interleaved,
-//!   2026-12-24, load 2 from the bench itself); 13.44–13.47 s against 13.92–13.98 s once a
-//!   chain simulates a band end its neighbour could not resolve (the same way); 10 s.
-//!   (22.9–23.7 s against 38.6 s for the build before that, 2026-12-23.)
-//! - `mhb_continuation` (paper's data, 500 γ over 0.05–5, H per point, both cores): 87 ms (85–89,
-//!   three runs interleaved with the build without error estimates: 63–67 ms); 100 ms.
-//! - `ui_frame_design_1600x1000` (the Design view, p dragged, no map computing): 15.4 ms (load
-//!   4.2); 16 ms.
-//! - `ui_frame_design_mapping_1600x1000` (the Design view, M0 dragged: the map restarts beside
-//!   every frame): 16.7 ms (load 4.2); 16 ms.
-//!
+//!   from the steady state, order-tracked): 0.27 s; 2 s.
+//! - `mhb_continuation` (paper's data, 500 γ over 0.05–5, H per point and its error estimate,
+//!   both cores): 52 ms; 100 ms.
+//! - `engine_sweep_500` (the engine preset under orders 2, 4, 6 and 8 at once, 500 speeds from
+//!   1 000 to 6 000 rpm, each order alone and the linear estimate beside, both cores): 0.73 s;
+//!   1 s.
+//! - `render_frame_1600x1000` (4 × 2000 points, loop, schematic, offscreen): 9.7 ms; 16 ms.
+//! - `signal_frame_1600x1000` (the `runup_50s` signal, 375 000 samples, reduced on the GPU and
+//!   drawn every frame, the time axis alternating so no frame reuses a reduction): 13 ms; 16 ms.
+//! - `ui_frame_1600x1000` (slider drag: the multi-harmonic solve inside the frame, the UI,
+//!   egui's tessellation, our pipelines): 89 ms; 16 ms. `ui_frame_1600x1000_egui_wgpu` (the same
+//!   with egui's triangles drawn by egui-wgpu): 77 ms; no target. In later runs minutes apart
+//!   the same frames gave 67–80 and 75–92 ms: seven runs of a frame dominated by a solve vary
+//!   that much here.
+//! - `ui_frame_design_1600x1000` (the Design view, p dragged, no map computing): 65 ms; 16 ms.
+//! - `ui_frame_design_mapping_1600x1000` (M0 dragged: the map restarts beside every frame):
+//!   83 ms; 16 ms.
+//! - `map_closed_form_256` (peak a1 over γ ∈ [0.05, 5] on 256 × 256 p × C, both cores): 0.30 s;
+//!   0.5 s. `map_closed_form_256_gpu` (the same with `--gpu`): 0.16 s; no target.
+//! - `optimize_pressure_capped` (work-discs over p at γ = 0.3, capped, hb): 0.41 ms; 100 ms.
+//!   `optimize_pressure_capped_mhb` (the same by multi-harmonic balance, the default): 27 ms;
+//!   100 ms. `optimize_pressure_capped_mhb_limited` (subject to `peak-a1<=1.5`, the optimum on
+//!   the limit's edge by bisection): 84 ms; no target.
+//! - `map_mhb_32` (peak a1 over γ ∈ [0.05, 5] on 32 × 32 p ∈ [2·10⁴, 2·10⁵] × C ∈ [0.3, 3] log,
+//!   capped, mhb, both cores): 8.3 s; 10 s.
 //! - `tolerance_1024` (peak a1 over γ ∈ [0.05, 5] for 1 024 Sobol' samples of μ ±25 % uniform,
 //!   p ±5 % normal, h1 and h2 ±2 % uniform, C ±15 % uniform, capped, the default solver, both
-//!   cores): 12.1 s against 35.8–39.4 s for the build before, interleaved (2026-12-24, load
-//!   about 2 from the bench itself); 20 s. The samples lie far from the nominal design (a1 at
-//!   the band's low end, where every sample's peak sits, ranges from 8 to 62 against the
-//!   nominal 30), and Newton from the nominal's 81 harmonics failed in 106 of 128 samples,
-//!   each then solved up again from 3 harmonics or traced over the band (a quarter of them).
-//!   Each now starts from the motion of a short simulation from rest (2–5 ms), projected on
-//!   its harmonics, and converges in a few steps (`model::mhb::extremum`); 128 samples on one
-//!   core 8.6 → 2.7 s, and each within 0.24 % of the simulation run to 10⁻⁹ (0.38 % before).
-//!   Tried first: continuation in the parameters from the nominal design (halving its step
-//!   where Newton failed): 2.8 times slower, Newton at 81 harmonics failing at a sixteenth of
-//!   the way. Chains of samples sorted by μp, each from the one before, had been 1.4 times
-//!   faster and made a sample's answer depend on its neighbours: not adopted. The 95th
-//!   percentile of N = 1 024 is within 0.12 % of N = 8 192's (56.26 against 56.32; the 5th
-//!   within 0.8 %, the median 0.05 %; 8 192 samples took 110 s).
+//!   cores): 13.0 s; 20 s.
 //!
-//! `map_mhb_32` met its target on 2026-12-24 in the evening (above); three cells still take
-//! more than 0.5 s (0.58–0.80 s on one thread), tiles' first cells at p = 8.8·10⁴ N/m²: their
-//! coarse trace takes 0.22–0.35 s (Newton fails two to six times a γ below 0.07, as H steps up
-//! and back), and the fine solve at γ = 0.05 0.17–0.4 s, climbing to 81 harmonics before the
-//! simulation gives the value where it fails.
-//! Before that, the same day: 13.7–14.4 s against 15.5–16.0 s for the build before,
-//! interleaved (2026-12-24, in the afternoon; the same build had taken 13.1 s in the morning),
-//! one thread 29.0 → 25.1 CPU s; then 13.7–14.4 s against 14.7–15.3 s once a followed peak at a
-//! band's end that the balance cannot resolve is simulated there instead of tracing the band
-//! again (three cells, 0.45–0.68 s → 0.08–0.19 s each, their values the same). The first
-//! change: a band's trace no longer checks, with the cap, that the first harmonic has settled
-//! from two thirds and half of H (two more solves at each of its points; its maxima and ends
-//! are solved with the check): the slip–stick columns' traces took 0.3–1.1 s instead of
-//! 0.4–1.4 s. Three cells of the 1 024 changed by more than 10⁻⁹, by 0.6 %, each nearer the
-//! simulation (1.2655 against the simulation's 1.2648, where it was 1.2733). Tried and dropped:
-//! a tolerance study's simulation start (above) for every followed peak (7 % slower: in a map
-//! the neighbour is near and Newton from it converges). Earlier, on 2026-12-24, one thread,
-//! 27 CPU s: the two columns at p = 8.2·10⁴ and 8.8·10⁴ N/m² took 14 s of them, the 28 columns
-//! beside the slip–stick passage 9 s (a trace there costs about ten follows, 0.03 s, and a map
-//! of 256 tiles traces 256 times: longer tiles would halve that but break the balance of a 16 ×
-//! 16 map in 16 shards that `study::map` keeps). Two changes made it 1.7 times faster: where 81
-//! harmonics do not resolve the stick–slip at a band's best, the simulation gives the value
-//! (`model::mhb::extremum`; such a cell used to climb and trace to the most harmonics three
-//! times over, and was flagged partial with a value up to 30 % low), and a band's trace places
-//! its peaks without the loop's resonant harmonic and with half the stick rule's harmonics (its
-//! maxima and ends are then solved with every rule). 50 cells against the simulation: the
-//! largest gap 0.81 % (1.01 % before), the median 0.013 % (0.17 %). Tried and dropped: tiles of
-//! 16 (17 CPU s, but see above); an AFT with the rotations in two chains, the slopes' sum in
-//! vector lanes and the outer loop's extremes read once (2.5 %, within the noise).
+//! The offscreen explorer of the UI frames is synchronous, so they time the drag's solve; the
+//! window solves on its worker and spends 0.7 ms of work a frame (`--frame-stats`, README). With
+//! egui-wgpu drawing egui's triangles, those take most of a frame on llvmpipe, whose fragment
+//! shader runs the unused manual-filtering branch under a mask on every pixel. The headless
+//! frame gives egui the window's texture limit (8192); with egui's default (2048) both frames are
+//! 1.5 ms faster.
 //!
-//! Before that (2026-12-23). Its time is in the 256 tiles' band traces (a 32 × 32 map is
-//! cut into tiles of 4 cells so that shards share it out; each tile's first cell traces its band,
-//! the others follow its peaks): 262 traces took 37 s of the 46 s of CPU, and the six columns
-//! where the discs pass from slip to stick (p from 6·10⁴ to 9·10⁴ N/m²) three quarters of that,
-//! their points near γ = 0.05 needing 50–81 harmonics. A trace now chooses H to ten times the
-//! tolerance and solves only its maxima and ends to it (9 of the 262 traced again to the
-//! tolerance), and the answer keeps its climb's H instead of a second solve up from a few
-//! harmonics (`model::mhb::extremum`): together 1.66 times faster, every cell the same to
-//! 0.5 % but for cells the build before flagged `partial` (one, 0.85, is now 1.245 between
-//! neighbours of 1.244 and 1.234), and the cells of the hard columns nearer the simulation
-//! (1.2407 and 1.1823 against the simulation's 1.2417 and 1.1835, where the build before gave
-//! 1.2488 and 1.1891). Tried and dropped: a trace with fixed H (9 or 15: more traces failed
-//! and were redone, 27–28 s) or a looser stick rule (21 s, but a hard cell lost its value).
-
-//! The machine is not the same from day to day: on 2026-12-19, quiet, one run of `bench` gave
-//! every workload 1.15–1.7 times the figures above (`closed_form_sweep_2000` 91 µs,
-//! `hb_continuation` 2.2 ms, `map_closed_form_256` 0.43 s, `ui_frame_1600x1000` 20 ms,
-//! `mhb_continuation` 151 ms; 143–151 ms in three runs), with no change to the code those
-//! workloads run (under callgrind the 500-point multi-harmonic sweep executed the same
-//! instruction count, to 10⁻⁴, before and after that day's solver changes). Compare timings only
-//! within one run. A later session the same day made the multi-harmonic sweep about 2.2 times
-//! faster, every harmonic the same to 2·10⁻¹⁰ (a1 and a2 to 10⁻¹³) and every Hill verdict the
-//! same (2160 solutions: every figure family, both backbones and couplings, the jump region, the
-//! mean torques): five interleaved pairs gave `mhb_continuation` 63–77 ms against 135–153 ms for
-//! the build before (one core: 104–109 ms against 241–244 ms), in an hour when a full `bench` run
-//! gave `closed_form_sweep_2000` 110 µs. What did it: a half-wave symmetric motion is played over
-//! half the period and mirrored (the torque, its Jacobian, Hill's torque, the turns of φ1); the
-//! ring's free turning, exact pairs of Floquet exponents ±ikω, is split off Hill's matrices before
-//! the eigenvalues (a quarter fewer rows); a crossing whose Newton step lands on its root no
-//! longer bisects fifty more times; the quadrature's per-node harmonics are written in place and
-//! the QR sweep runs on slices.
+//! # Where the dear workloads spend their time
 //!
-//! The two Design rows were measured with another job on the two cores (the same run gave
-//! `ui_frame_1600x1000` 14.5 ms, against 11.6–12.7 ms quiet, and `hb_continuation` 1.36 ms);
-//! neither was measured quiet. The multi-harmonic sweep took 136–156 ms before the following
-//! changes and 100–114 ms after them, minutes apart on this machine: a parabola through the last
-//! three points predicts each one (the start's residual about 30 times smaller), Newton's last
-//! step is evaluated without its Jacobian and with the loop's points, which the state then reports
-//! instead of evaluating again, Hill's basis starts at four harmonics, the Householder updates run
-//! along memory, and a batch holds a few chunks a core, so that the costly low-γ chunks even out.
-//! It cost about 160 ms of CPU single-threaded then (the continuation trace 9 ms, the rest split
-//! over the cores; the two cores give 1.6 times one here, for the closed-form map too); after the
-//! later changes above, about 105 ms in a slower hour, of which Hill's eigenvalues are a quarter
-//! and the friction torque's quadrature a sixth. The 24 points whose Hill basis exceeds 8
-//! harmonics (γ below about 0.2, companion matrices of up to 104 rows before the ring's pairs are
-//! split off) take a large share of the eigenvalues' time, because that cost is the cube of the
-//! basis.
+//! - `mhb_continuation`: Hill's eigenvalues about a quarter and the friction torque's quadrature
+//!   a sixth of 105 ms of CPU; the 24 points whose Hill basis exceeds 8 harmonics (γ below about
+//!   0.2) most of the eigenvalues' share, as that cost is the cube of the basis. A half-wave
+//!   symmetric motion is played over half the period and mirrored, and the ring's free turning
+//!   (Floquet exponents ±ikω) is split off Hill's matrices before the eigenvalues.
+//! - `map_mhb_32`: on one thread 16.5 CPU s, half of it in the columns where the discs pass from
+//!   slip to stick (p = 6–9·10⁴ N/m²), whose points near γ = 0.05 need 50–81 harmonics. Each of
+//!   the map's 128 tiles of 8 traces its band once (to ten times the tolerance; its maxima and
+//!   ends then to the tolerance) and follows the peaks through the others. Newton solves that
+//!   fail take about a sixth of the CPU. Three cells take more than 0.5 s (0.58–0.80 s), tiles'
+//!   first cells at p = 8.8·10⁴ N/m²: the coarse trace 0.22–0.35 s (Newton fails two to six
+//!   times a γ below 0.07, as H steps up and back), the fine solve at γ = 0.05 0.17–0.4 s,
+//!   climbing to 81 harmonics before the simulation gives the value where it fails.
+//! - `tolerance_1024`: each sample starts from the motion of a short simulation from rest
+//!   (2–5 ms) projected on the nominal's harmonics; Newton from the nominal's own solution failed
+//!   for 106 of 128 samples, which lie far from it (a1 at the band's low end from 8 to 62 against
+//!   the nominal 30). The 95th percentile of 1 024 samples is within 0.12 % of 8 192's.
 //!
-//! The map rows are the quietest of five runs, alternating the two (CPU 0.267–0.29 s, GPU
-//! 0.181–0.214 s); with other builds on the two cores both about double (0.42–0.56 s and
-//! 0.35–0.39 s). The two UI frames came from one run (13.3 and 22.1 ms) before the side section,
-//! the curve labels and the larger toolbar; with them the UI frame measured 11.6–12.7 ms in quiet
-//! runs against 10.7–11.8 ms for the build before (and 19.8 against 18.6 ms when both ran under
-//! the same load of other builds): about 0.5 ms of it is the section's shader, which draws each
-//! part as its own quad so that a pixel costs one box and, for the bodies, one pass over eight
-//! precomputed rim marks. With egui-wgpu drawing egui's triangles, those take most of the frame on
-//! llvmpipe: its fragment shader runs the unused manual-filtering branch under a mask on every
-//! pixel. Our plots and schematic take about 5.5 ms, solving and the UI pass about 1.5 ms. The
-//! headless frame gives egui the window's texture limit (8192), so its font atlas is as wide as
-//! the window's; with egui's default (2048) both frames are 1.5 ms faster.
+//! # Tried and dropped
+//!
+//! - `map_mhb_32`: tiles of 16 (17 CPU s where tiles of 4 took 20, but a 16 × 16 map then no
+//!   longer shares out over shards); a trace with fixed H (9 or 15: more traces failed and were
+//!   redone); a looser stick rule (a dear cell lost its value); a tolerance study's simulation
+//!   start for every followed peak (7 % slower: a map's neighbour is near); stopping a Newton
+//!   whose linear rate predicts no convergence in its budget (replayed on 21 000 Newton
+//!   histories it would have stopped 330–2 100 that converged late); the trace's fine solves
+//!   without the second start from few harmonics at all (13 of 128 tolerance samples farther
+//!   from the simulation); a harmonic ladder stopped where the first harmonic's change, carried
+//!   to 81 harmonics as H⁻¹, would still fail its check twice over (curves lost points that
+//!   settle later, e.g. p = 8·10⁴ N/m² capped at γ = 0.09 and 0.05); an AFT with the rotations in
+//!   two chains and the slopes' sum in vector lanes (2.5 %, within the noise).
+//! - `tolerance_1024`: continuation in the parameters from the nominal design (2.8 times slower,
+//!   Newton at 81 harmonics failing a sixteenth of the way); chains of samples sorted by μp, each
+//!   from the one before (1.4 times faster, but a sample's answer then depends on its
+//!   neighbours).
 
 pub mod scene;
 
