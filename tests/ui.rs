@@ -447,7 +447,7 @@ fn validation_marks_the_first_curve_of_a_family() {
     // step, not run: the worker's progress keeps asking for frames until it is done
     for _ in 0..600 {
         h.step();
-        if h.state().explorer.validated.is_some() {
+        if h.state().explorer.validator.validated.is_some() {
             break;
         }
         std::thread::sleep(std::time::Duration::from_millis(20));
@@ -458,7 +458,10 @@ fn validation_marks_the_first_curve_of_a_family() {
         .expect("the validation's points are on the plot");
     assert_eq!(shown.len(), 40);
     assert!(shown.iter().all(|r| r.converged));
-    assert_eq!(e.validated.as_ref().unwrap().0, e.curves[0].params);
+    assert_eq!(
+        e.validator.validated.as_ref().unwrap().0,
+        e.curves[0].params
+    );
 }
 
 #[test]
@@ -1513,7 +1516,7 @@ fn tour_step_8_shows_the_simulation_and_its_gap_without_any_input() {
         "What the simulation says"
     );
     let t = std::time::Instant::now();
-    while h.state().explorer.validated.is_none() {
+    while h.state().explorer.validator.validated.is_none() {
         h.step();
         let status = format!("{:?}", h.state().explorer.status());
         assert!(!status.contains("validation cancelled"), "{status}");
@@ -1521,7 +1524,7 @@ fn tour_step_8_shows_the_simulation_and_its_gap_without_any_input() {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     let e = &h.state().explorer;
-    let (params, results) = e.validated.as_ref().unwrap();
+    let (params, results) = e.validator.validated.as_ref().unwrap();
     assert_eq!(
         *params, e.curves[0].params,
         "the simulation is of the curves shown"

@@ -7,7 +7,6 @@ use std::sync::Arc;
 use super::hover;
 use super::resonance::{self, LegendEntry, Resonance};
 use super::state::SchematicTab;
-use super::validate::shown;
 use super::views::{self, color32};
 use super::{Explorer, InfoTab};
 use crate::model::friction::Friction;
@@ -41,7 +40,7 @@ impl Explorer {
                 self.state.selected_gamma = g.clamp(self.state.gamma_min, self.state.gamma_max);
             }
         }
-        let validation = shown(&self.validated, &self.curves);
+        let validation = self.validator.shown(&self.curves);
         // what the resonance plot shows changes with a solve, a validation, a pin, a view
         // setting or its size, not with the animation: the plot (and its transform) is rebuilt,
         // and uploaded, only then

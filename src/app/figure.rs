@@ -3,7 +3,6 @@
 
 use super::resonance::{self, Behind};
 use super::state::AppState;
-use super::validate::shown;
 use super::{Explorer, views};
 use crate::model::grid::Curve;
 use crate::model::time_domain::SimResult;
@@ -155,7 +154,7 @@ impl Explorer {
             &self.curves,
             self.behind(),
             &self.state,
-            shown(&self.validated, &self.curves),
+            self.validator.shown(&self.curves),
             size[0],
             size[1],
         )

@@ -266,13 +266,11 @@ use egui::{Color32, Ui};
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::model::DamperParams;
 use crate::model::grid::Curve;
-use crate::model::time_domain::SimResult;
 use crate::study::claims;
 use state::{AppState, SolveInputs};
 use status::Status;
-use validate::Validation;
+use validate::Validator;
 
 /// The column beside the damper.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -325,8 +323,8 @@ pub struct Explorer {
     section_state: Option<crate::render::SchematicState>,
     family_text: String,
     status: Option<Status>,
-    validation: Option<Validation>,
-    pub validated: Option<(DamperParams, Vec<SimResult>)>,
+    /// The time-domain check of the first curve and its last result.
+    pub validator: Validator,
     /// The run-up overlay's controls, its job and its last result.
     pub runup: runup::RunUpPanel,
     pub orders: orders::OrdersPanel,
@@ -424,8 +422,7 @@ impl Explorer {
             section_state: None,
             family_text,
             status: None,
-            validation: None,
-            validated: None,
+            validator: Validator::default(),
             runup: runup::RunUpPanel::default(),
             orders: orders::OrdersPanel::default(),
             engine: engine_view::EnginePanel::default(),
@@ -495,7 +492,7 @@ impl Explorer {
 
     /// Whether a validation (the simulation of the first curve) is under way.
     pub fn validation_running(&self) -> bool {
-        self.validation.is_some()
+        self.validator.running().is_some()
     }
 
     /// What the side section showed in the last frame (none where it was not drawn).

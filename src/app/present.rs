@@ -338,7 +338,7 @@ impl Explorer {
                 p.index = index;
                 p.settled_at = None;
                 // the last step's messages and simulation are its own, not this one's
-                self.validation = None;
+                self.validator.stop();
                 self.status = None;
                 p.motion = Some(Motion {
                     from: state,

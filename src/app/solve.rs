@@ -120,11 +120,11 @@ impl Explorer {
         // cancel first: the validation's workers would otherwise delay this solve
         let first = inputs.specs.first().map(|s| s.params);
         if self
-            .validation
-            .as_ref()
+            .validator
+            .running()
             .is_some_and(|v| Some(v.params) != first)
         {
-            self.validation = None; // dropping cancels it
+            self.validator.stop();
             self.status = Some(Status::Info(
                 "validation cancelled: the parameters changed".into(),
             ));

@@ -148,7 +148,7 @@ impl Explorer {
                 self.perform(ui.ctx(), Action::Pin);
             }
             ui.separator();
-            match &self.validation {
+            match self.validator.running() {
                 Some(v) => {
                     let cancel = Action::CancelValidation.label();
                     ui.add(
@@ -288,7 +288,7 @@ impl Explorer {
                 return;
             }
             (Action::CancelValidation, _) => {
-                self.validation = None;
+                self.validator.stop();
                 Ok("validation cancelled".to_string())
             }
             (_, None) => return,

@@ -63,52 +63,86 @@ impl Validation {
     }
 }
 
+/// The validator: the time-domain check of the first curve on its worker, and its last result.
+#[derive(Default)]
+pub struct Validator {
+    running: Option<Validation>,
+    /// The last validation's simulated points, with the parameters they were simulated for.
+    pub validated: Option<(DamperParams, Vec<SimResult>)>,
+}
+
+impl Validator {
+    /// Starts simulating `curve` at up to [`VALIDATION_POINTS`] of its γ, forgetting the last
+    /// result.
+    pub fn start(&mut self, curve: &Curve, repaint: Repaint) -> Result<(), String> {
+        let step = curve.points.len().div_ceil(VALIDATION_POINTS).max(1);
+        let gammas: Vec<f64> = curve.points.iter().step_by(step).map(|p| p.gamma).collect();
+        self.validated = None;
+        self.running = Some(Validation::start(curve.params, gammas, repaint)?);
+        Ok(())
+    }
+
+    /// The validation under way, if any.
+    pub fn running(&self) -> Option<&Validation> {
+        self.running.as_ref()
+    }
+
+    /// Stops the validation under way (dropping it cancels its task).
+    pub fn stop(&mut self) {
+        self.running = None;
+    }
+
+    /// Where the validation under way has finished: what the status line says of it, and
+    /// whether it brought new points to draw.
+    fn poll(&mut self, first: Option<&Curve>, unit: XUnit, order: f64) -> Option<(Status, bool)> {
+        let v = self.running.as_mut()?;
+        let r = v.take()?;
+        let params = v.params;
+        self.running = None;
+        Some(match r {
+            Ok(results) => {
+                let gap = largest_gap(first, &results, unit, order);
+                self.validated = Some((params, results));
+                (Status::Info(gap), true)
+            }
+            Err(e) => (Status::Error(format!("validation: {e}")), false),
+        })
+    }
+
+    /// The simulated points the plot marks: those of the first curve's parameters (a family's
+    /// first curve, too), once they are ready.
+    pub fn shown<'a>(&'a self, curves: &[Curve]) -> Option<&'a [SimResult]> {
+        shown(&self.validated, curves)
+    }
+}
+
 impl Explorer {
     pub(super) fn start_validation(&mut self, ctx: egui::Context) {
         let Some(curve) = self.curves.first() else {
             return;
         };
-        let step = curve.points.len().div_ceil(VALIDATION_POINTS).max(1);
-        let gammas: Vec<f64> = curve.points.iter().step_by(step).map(|p| p.gamma).collect();
-        self.validated = None;
-        match Validation::start(curve.params, gammas, repaint_of(&ctx)) {
-            Ok(v) => self.validation = Some(v),
-            Err(e) => self.status = Some(Status::Error(format!("validation: {e}"))),
+        if let Err(e) = self.validator.start(curve, repaint_of(&ctx)) {
+            self.status = Some(Status::Error(format!("validation: {e}")));
         }
     }
 
     pub(super) fn poll_validation(&mut self) {
-        let Some(v) = &mut self.validation else {
-            return;
-        };
-        if let Some(r) = v.take() {
-            let params = v.params;
-            self.validation = None;
-            match r {
-                Ok(results) => {
-                    let gap = largest_gap(
-                        self.curves.first(),
-                        &results,
-                        self.state.x_unit,
-                        self.state.order,
-                    );
-                    self.status = Some(Status::Info(gap));
-                    self.validated = Some((params, results));
-                    self.generation += 1;
-                }
-                Err(e) => self.status = Some(Status::Error(format!("validation: {e}"))),
+        let (unit, order) = (self.state.x_unit, self.state.order);
+        if let Some((status, fresh)) = self.validator.poll(self.curves.first(), unit, order) {
+            self.status = Some(status);
+            if fresh {
+                self.generation += 1;
             }
         }
     }
 
-    /// The simulated points the plot marks: those of the first curve's parameters (a family's
-    /// first curve, too), once they are ready.
+    /// The simulated points the plot marks (see [`Validator::shown`]).
     pub fn validation_shown(&self) -> Option<&[SimResult]> {
-        shown(&self.validated, &self.curves)
+        self.validator.shown(&self.curves)
     }
 }
 
-pub(super) fn shown<'a>(
+fn shown<'a>(
     validated: &'a Option<(DamperParams, Vec<SimResult>)>,
     curves: &[Curve],
 ) -> Option<&'a [SimResult]> {
