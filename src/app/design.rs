@@ -2,7 +2,7 @@
 //! best value of one key (its "sweet spot"), each started again when its inputs change.
 //!
 //! How it works: both run on a rayon pool of their own whose threads yield to the UI thread
-//! (`background`), each kind through a [`Runner`] that runs the latest job handed to it: a job
+//! (`background`), each kind through a `Runner` that runs the latest job handed to it: a job
 //! still waiting when a newer one comes is dropped unrun, a job under way is cancelled (a map
 //! stops after the cells in hand; an optimisation, which cannot be stopped, runs out and its
 //! answer is dropped). The UI never waits: once a frame it takes what the workers left, keeps

@@ -72,7 +72,7 @@ pub struct Validator {
 }
 
 impl Validator {
-    /// Starts simulating `curve` at up to [`VALIDATION_POINTS`] of its γ, forgetting the last
+    /// Starts simulating `curve` at up to `VALIDATION_POINTS` of its γ, forgetting the last
     /// result.
     pub fn start(&mut self, curve: &Curve, repaint: Repaint) -> Result<(), String> {
         let step = curve.points.len().div_ceil(VALIDATION_POINTS).max(1);

@@ -614,7 +614,7 @@ fn design_frames(
 const LONG_RUN: f64 = 5.0;
 
 /// Median wall time of `f` over repeated runs: at least 7, and about half a second in all (3,
-/// the first included, for a workload of more than [`LONG_RUN`] seconds).
+/// the first included, for a workload of more than `LONG_RUN` seconds).
 pub fn median_seconds(f: &mut dyn FnMut() -> Result<(), String>) -> Result<(f64, usize), String> {
     let t = Instant::now();
     f()?; // warm-up

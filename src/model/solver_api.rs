@@ -63,7 +63,7 @@ const BATCH_CHUNKS_PER_THREAD: usize = 4;
 const BATCH_POINTS: usize = 2048;
 
 /// Hands the points of indices 0..n to `sink` in order, a chunk at a time, computing a batch of
-/// chunks in parallel (a few a thread, within [`BATCH_POINTS`]); memory stays bounded whatever
+/// chunks in parallel (a few a thread, within `BATCH_POINTS`); memory stays bounded whatever
 /// n. Stops at the sink's first error, which is checked between batches (so a cancel is seen
 /// within one batch). Where the plan's first chunk is short it goes alone and the ranges after
 /// it double up to a chunk (the ranges fixed by the plan alone, whatever the threads).

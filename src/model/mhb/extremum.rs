@@ -273,7 +273,7 @@ impl Mhb {
     /// neighbour needed more than this point does, the checks at two thirds and half of the
     /// neighbour's H can fail where the way up from few harmonics succeeds.
     ///
-    /// Where the first solve climbed to at least [`CLIMBED_PAST`] times the neighbour's H before
+    /// Where the first solve climbed to at least `CLIMBED_PAST` times the neighbour's H before
     /// it failed, the neighbour's H was not too high, and the way up from few harmonics meets the
     /// same steps to the same failure (measured: 0.4 s a time at the capped map's dearest cells).
     pub fn solve_near(&self, start: &Solution, omega: f64) -> Result<Solution, String> {

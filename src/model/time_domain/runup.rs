@@ -324,7 +324,7 @@ impl RunUpSpec {
 const WINDOW_SPEED_CHANGE: f64 = 0.02;
 
 /// The default window: the whole revolutions over which the speed changes by at most
-/// [`WINDOW_SPEED_CHANGE`] at the lowest speed `rpm` (revolutions over Δn: n Δn / (60 rate)),
+/// `WINDOW_SPEED_CHANGE` at the lowest speed `rpm` (revolutions over Δn: n Δn / (60 rate)),
 /// from 1 to 8: a slow ramp gets 8, a fast one fewer (at 1 000 rpm and 1 000 rpm/s, 1).
 pub fn window_for(rpm: f64, rate: f64) -> usize {
     let revs = WINDOW_SPEED_CHANGE * rpm * rpm / (60.0 * rate);
