@@ -74,21 +74,24 @@ fn sectors(
 ) -> Option<Vec<(DMatrix<f64>, Vec<RingTurn>)>> {
     let d = &mhb.derived;
     let h = lay.highest().min(harmonics);
-    let ks: Vec<usize> = (1..=h).collect();
+    // every harmonic up to h, no mean: the perturbation need not be half-wave symmetric
+    let hill = Layout {
+        ks: (1..=h).collect(),
+        mean: false,
+    };
+    let ks = &hill.ks;
     let nk = ks.len();
-    // per twist: (cos, sin) of each harmonic
-    let per = 2 * nk;
-    let n = 2 * per;
+    let n = hill.dim();
     let (x1, regime) = mhb.motion_of(lay, u);
     let basis: Vec<Basis> = ks
         .iter()
         .flat_map(|&k| [Basis::Cos(k), Basis::Sin(k)])
         .collect();
-    let t = aft::torque(&mhb.friction, d.phi_st, &x1, regime, &ks, &basis, false);
+    let t = aft::torque(&mhb.friction, d.phi_st, &x1, regime, ks, &basis, false);
     let (s, z, hh) = (d.phi_st, d.z, mhb.housing());
     let (w, v) = (omega * omega * s, omega * s);
     let i2 = mhb.params.i2;
-    let at = |twist: usize, i: usize| twist * per + 2 * i;
+    let at = |twist: usize, i: usize| hill.at(twist, i);
     let mut j: DMatrix<f64> = DMatrix::zeros(n, n);
     let mut c1: DMatrix<f64> = DMatrix::zeros(n, n);
     let damping = [d.p1, d.n];
@@ -134,7 +137,7 @@ fn sectors(
     // A half-wave symmetric motion does not couple odd-harmonic perturbations with even ones:
     // two smaller problems
     let sectors: Vec<Vec<usize>> = if mhb.symmetric {
-        let odd = |i: usize| ks[(i % per) / 2] % 2 == 1;
+        let odd = |i: usize| ks[(i % (2 * nk)) / 2] % 2 == 1;
         let pick = |want: bool| {
             (0..2 * n)
                 .filter(|&i| odd(i % n) == want)

@@ -103,12 +103,18 @@ impl Layout {
     }
 
     pub fn dim(&self) -> usize {
-        4 * self.ks.len() + if self.mean { 2 } else { 0 }
+        self.mean_at() + if self.mean { 2 } else { 0 }
     }
 
     /// Index of the (cos, sin) pair of harmonic position `i` of twist `twist` (0 or 1).
     pub fn at(&self, twist: usize, i: usize) -> usize {
         2 * (twist * self.ks.len() + i)
+    }
+
+    /// Index of the mean pair (σ, the ring's drift rate), after both twists' harmonics, where
+    /// the layout has one.
+    pub fn mean_at(&self) -> usize {
+        4 * self.ks.len()
     }
 
     /// The same motion in another layout: shared harmonics copied, new ones zero.
@@ -124,7 +130,7 @@ impl Layout {
             }
         }
         if self.mean && to.mean {
-            let (a, b) = (4 * self.ks.len(), 4 * to.ks.len());
+            let (a, b) = (self.mean_at(), to.mean_at());
             v[b] = u[a];
             v[b + 1] = u[a + 1];
         }
@@ -378,7 +384,7 @@ impl Mhb {
         let (w, v) = (omega * omega * s, omega * s);
         let mut x1 = self.x1(lay, u);
         let (sigma, d2) = if lay.mean {
-            (u[4 * nk], u[4 * nk + 1])
+            (u[lay.mean_at()], u[lay.mean_at() + 1])
         } else {
             (0.0, 0.0)
         };
@@ -430,8 +436,9 @@ impl Mhb {
         }
         if lay.mean {
             let vm = d2 + hh * d1;
-            f[4 * nk] = (d.p1 * v * vm + t.mean / d.iz - d.b) / z;
-            f[4 * nk + 1] = (d.n * v * vm - t.mean / self.params.i2) / z;
+            let m = lay.mean_at();
+            f[m] = (d.p1 * v * vm + t.mean / d.iz - d.b) / z;
+            f[m + 1] = (d.n * v * vm - t.mean / self.params.i2) / z;
         }
         let j = jacobian.then(|| {
             let mut j = DMatrix::zeros(dim, dim);
@@ -458,7 +465,7 @@ impl Mhb {
                 let (a1, b1) = (lay.at(0, i), lay.at(1, i));
                 for col in 0..nb {
                     let (dc, ds) = (t.d_cos[i][col], t.d_sin[i][col]);
-                    let target = if col < nx { col } else { 4 * nk };
+                    let target = if col < nx { col } else { lay.mean_at() };
                     let scale = if col < nx {
                         1.0
                     } else if level.d_sigma != 0.0 {
@@ -473,7 +480,7 @@ impl Mhb {
                 }
             }
             if lay.mean {
-                let (r1, r2) = (4 * nk, 4 * nk + 1);
+                let (r1, r2) = (lay.mean_at(), lay.mean_at() + 1);
                 for col in 0..nb {
                     let target = if col < nx { col } else { r1 };
                     let scale = if col < nx {
@@ -527,7 +534,6 @@ impl Mhb {
     /// ∂F/∂ω at `u`: only the linear parts depend on ω (the torque is a function of τ).
     pub fn d_omega(&self, lay: &Layout, u: &DVector<f64>, omega: f64) -> DVector<f64> {
         let d = &self.derived;
-        let nk = lay.ks.len();
         let (s, z, hh) = (d.phi_st, d.z, self.housing);
         let (dw, dv) = (2.0 * omega * s, s);
         let mut f = DVector::zeros(lay.dim());
@@ -543,11 +549,11 @@ impl Mhb {
             f[b1 + 1] = (-dw * kf * kf * s2 + d.n * dv * vs) / z;
         }
         if lay.mean {
-            let nk4 = 4 * nk;
+            let m = lay.mean_at();
             let drift1 = self.evaluate(lay, u, omega, Want::Residual).drift1;
-            let vm = u[nk4 + 1] + hh * drift1;
-            f[nk4] = d.p1 * dv * vm / z;
-            f[nk4 + 1] = d.n * dv * vm / z;
+            let vm = u[m + 1] + hh * drift1;
+            f[m] = d.p1 * dv * vm / z;
+            f[m + 1] = d.n * dv * vm / z;
         }
         f
     }
@@ -560,7 +566,7 @@ impl Mhb {
             return (x1, Regime::Closed { level: 0.0 });
         }
         let (h, ..) = aft::half_height(&self.friction, self.derived.phi_st, &x1, &[]);
-        let level = self.level(u[4 * lay.ks.len()], h);
+        let level = self.level(u[lay.mean_at()], h);
         x1.drift = level.drift;
         (x1, level.regime)
     }
@@ -588,7 +594,6 @@ impl Mhb {
         if !lay.mean {
             return;
         }
-        let nk = lay.ks.len();
         let closed = self.mean_torque / self.sigma_unit;
         let (h, ..) = aft::half_height(&self.friction, self.derived.phi_st, &self.x1(lay, u), &[]);
         let room = (self.friction.ms - h) / self.sigma_unit;
@@ -600,9 +605,9 @@ impl Mhb {
         } else {
             closed
         };
-        u[4 * nk] = sigma;
+        u[lay.mean_at()] = sigma;
         let d1 = self.level(sigma, h).drift;
-        u[4 * nk + 1] = self.ring_drift(d1, omega);
+        u[lay.mean_at() + 1] = self.ring_drift(d1, omega);
     }
 
     /// The ring's drift rate (φ2/φst per radian of ωt) at which the oil carries the mean
@@ -630,7 +635,6 @@ impl Mhb {
     ) -> SteadyState {
         let d = &self.derived;
         let s = d.phi_st;
-        let nk = lay.ks.len();
         let kmax = lay.highest();
         let mut phi1 = vec![[0.0; 2]; kmax + 1];
         let mut phi2 = vec![[0.0; 2]; kmax + 1];
@@ -639,7 +643,7 @@ impl Mhb {
             phi1[k] = [u[a], u[a + 1]];
             phi2[k] = [u[b], u[b + 1]];
         }
-        let drift2 = if lay.mean { u[4 * nk + 1] } else { 0.0 };
+        let drift2 = if lay.mean { u[lay.mean_at() + 1] } else { 0.0 };
         let (c1, s1) = (phi1[1][0], phi1[1][1]);
         let (c2, s2) = (phi2[1][0], phi2[1][1]);
         let phase1 = s1.atan2(c1);

@@ -119,6 +119,12 @@ pub struct Solution {
 }
 
 impl Solution {
+    /// The first harmonic's (cos, sin) of both twists.
+    pub fn first_harmonics(&self) -> [f64; 4] {
+        let (a, b) = (self.lay.at(0, 0), self.lay.at(1, 0));
+        [self.u[a], self.u[a + 1], self.u[b], self.u[b + 1]]
+    }
+
     /// A start to solve from: motion `u` in `lay`, not yet solved.
     pub fn guess(lay: Layout, u: DVector<f64>) -> Solution {
         Solution {
@@ -741,10 +747,7 @@ impl Mhb {
     ) {
         match result {
             Ok(sol) => {
-                let first = |x: &Solution| {
-                    let nk = x.lay.ks.len();
-                    [x.u[0], x.u[1], x.u[2 * nk], x.u[2 * nk + 1]]
-                };
+                let first = Solution::first_harmonics;
                 let f = first(&sol);
                 let size = f.iter().map(|v| v * v).sum::<f64>().sqrt();
                 let dup = found.iter().any(|o| {
@@ -1057,10 +1060,7 @@ fn predict(
 
 /// The solution of `pool` whose first harmonics lie within 20 % of `guess`'s, nearest first.
 fn nearest(pool: &[Solution], guess: &Solution) -> Option<Solution> {
-    let first = |x: &Solution| {
-        let nk = x.lay.ks.len();
-        [x.u[0], x.u[1], x.u[2 * nk], x.u[2 * nk + 1]]
-    };
+    let first = Solution::first_harmonics;
     let g = first(guess);
     let size = g.iter().map(|v| v * v).sum::<f64>().sqrt();
     pool.iter()
