@@ -373,11 +373,7 @@ fn a_confirmed_candidate_that_beats_the_first_one_wins() {
     assert!(a1(0.9) > 2.0 * a1(3.0) && a1(0.9) > a1(1.5));
     // another search's candidates carry no count of states: where the confirmed point has
     // several (the jump region at γ = 0.6), the answer says so itself
-    let heavy = DamperParams {
-        i3: 1.0,
-        c: 1000.0,
-        ..p
-    };
+    let heavy = common::heavy_ring();
     let e = study.confirm_candidates(&heavy, &[(0.6, 1.0)]);
     assert_eq!(
         solver_for(&heavy, &hb())

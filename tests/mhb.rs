@@ -323,11 +323,7 @@ fn hill_calls_the_motions_the_simulation_settles_on_stable() {
         // rest settles onto them in a dozen periods
         (
             "a heavy ring in viscous oil below its jump region",
-            DamperParams {
-                i3: 1.0,
-                c: 1000.0,
-                ..paper
-            },
+            heavy_ring(),
             vec![0.095, 0.15, 0.2],
         ),
         (
