@@ -20,7 +20,8 @@
 //!   the paper's claims, the presets and Campbell diagrams; `study::gpu_map` computes a
 //!   closed-form map on the GPU (a wgpu compute shader, the CPU's map its reference).
 //! - [`io`]: the atomic writer every file goes through (`io::files`), then the files scripts
-//!   read (CSV, JSON): `io::report`, `io::study_report`, `io::tolerance_report`.
+//!   read (CSV, JSON): `io::report`, `io::study_report`, `io::tolerance_report`, and a shard's
+//!   part of either as read back (`io::part`).
 //! - [`render`]: our wgpu pipelines and their WGSL (`shaders/`), offscreen or in a window.
 //! - [`app`]: the explorer (egui, winit); [`bench`]: the timed workloads (`bench::scene`, the
 //!   renderer's reference frame); [`cli`]: the command line, headless.

@@ -45,10 +45,6 @@ impl Validation {
         })
     }
 
-    pub fn cancel(&self) {
-        self.task.cancel();
-    }
-
     pub fn progress(&self) -> f32 {
         self.task.done() as f32 / self.gammas.len().max(1) as f32
     }

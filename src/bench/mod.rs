@@ -16,7 +16,7 @@
 //!
 //! One whole run of `bench` on the project's 2-core machine, Mesa llvmpipe as the GPU,
 //! 2026-12-24 20:44 UTC, load about 1.8 from the bench itself (median; target). The README's
-//! table is this run. The machine's speed moves by a third from hour to hour: compare builds
+//! table is this run, but for its two rows of the window under Xvfb (2026-12-23). The machine's speed moves by a third from hour to hour: compare builds
 //! only within one run, interleaved, or by instruction counts (callgrind).
 //!
 //! - `closed_form_sweep_2000` (2000 γ, every root, a1 and a2): 51 µs; 100 µs.
@@ -54,9 +54,11 @@
 //!   cores): 13.0 s; 20 s.
 //!
 //! The offscreen explorer of the UI frames is synchronous, so they time the drag's solve; the
-//! window solves on its worker and spends 0.7 ms of work a frame (`--frame-stats`, README). With
-//! egui-wgpu drawing egui's triangles, those take most of a frame on llvmpipe, whose fragment
-//! shader runs the unused manual-filtering branch under a mask on every pixel. The headless
+//! window solves on its worker and spends 0.7 ms of work a frame (`--frame-stats`, README). Our
+//! pipeline draws egui's triangles because egui-wgpu's fragment shader runs its unused
+//! manual-filtering branch under a mask on every pixel of llvmpipe: 51 against 61 ms on
+//! 2026-12-23; in this run 89 against 77 ms, within the spread of frames dominated by a solve
+//! (minutes later 67–68 against 75–92 ms). The headless
 //! frame gives egui the window's texture limit (8192); with egui's default (2048) both frames are
 //! 1.5 ms faster.
 //!
@@ -82,7 +84,7 @@
 //!
 //! # Tried and dropped
 //!
-//! - `map_mhb_32`: tiles of 16 (17 CPU s where tiles of 4 took 20, but a 16 × 16 map then no
+//! - `map_mhb_32`: tiles of 16 (17 CPU s where tiles of 4 took 20, in the build of 2026-12-24 morning; but a 16 × 16 map then no
 //!   longer shares out over shards); a trace with fixed H (9 or 15: more traces failed and were
 //!   redone); a looser stick rule (a dear cell lost its value); a tolerance study's simulation
 //!   start for every followed peak (7 % slower: a map's neighbour is near); stopping a Newton
@@ -388,7 +390,7 @@ pub fn map_gpu_workload() -> Result<Workload, String> {
     })
 }
 
-/// `optimize --over p=1e4:1e6 --objective work-discs --at 0.3 --backbone capped --solver hb`.
+/// `map --backbone capped --objective peak-a1 --x p=2e4:2e5:32 --y c=0.3:3:32 --log-x --log-y`:
 /// peak a1 over γ ∈ [0.05, 5] on 32 × 32 cells of p ∈ [2e4, 2e5] × C ∈ [0.3, 3], both log, the
 /// capped backbone, the paper's data otherwise, multi-harmonic balance at its default tolerance,
 /// the peaks followed from cell to cell, on every core.

@@ -32,7 +32,8 @@
 //!   from other neighbours): on the 32 × 32 capped map the largest gap to the simulation is
 //!   0.67 %, against 0.90 % before. 21 % less CPU on 32 × 32, half on 16 × 16.
 //! - `map --format png` labels its axes and its best cells in the explorer's units (p in
-//!   10⁵ N/m², lengths in mm, G in GPa: `model::params::KEYS`' `ui` scale), where it used SI.
+//!   10⁵ N/m², lengths in mm, G in GPa: `model::params::KEYS`' `ui` scale), where it used SI; the
+//!   best cells' keys with 3 significant digits, as the panel shows them (4 before).
 //! - With the cap, a band cell by the balance whose motion does not converge with two thirds or
 //!   half of its harmonics (so the change in H cannot be had) gives as `error_estimate` the
 //!   larger gap of a1 and a2 to a bounded simulation from rest at its γ, where it gave `null`

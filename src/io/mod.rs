@@ -3,7 +3,7 @@
 //! optimisation's ([`study_report`]) and a tolerance study's ([`tolerance_report`]), and a
 //! shard's part of either as read back ([`part`]).
 //!
-//! Imports `format`, `model` and `study`; nothing above them.
+//! Imports `model` and `study`; nothing above them.
 
 pub mod files;
 pub mod part;

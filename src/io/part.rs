@@ -1,7 +1,7 @@
 //! A shard's part, read back: what it computed and the header that says which study it belongs
 //! to. Maps and tolerance studies write their parts alike (`study_report`, `tolerance_report`)
-//! and `merge` checks them alike: a digest over the file, the program version, the command, and
-//! the fields that define the study.
+//! and `merge` checks them alike: a digest over the file, the program version and the fields that
+//! define the study (the command only names what is left to run).
 
 use serde_json::Value;
 
@@ -28,7 +28,8 @@ impl<T> Part<T> {
         digest(&self.definition)
     }
 
-    /// `body` with the command and the defining fields (`keys`) taken out of the part's JSON `v`.
+    /// `body` with the part's command (read from its JSON `v`) and its defining fields (`keys`,
+    /// taken out of `v`).
     pub(crate) fn take(
         body: T,
         version: String,
@@ -71,6 +72,12 @@ pub(crate) fn digest(part: &Value) -> String {
     format!("{h:016x}")
 }
 
+/// Adds a part's digest to its JSON object `m` (the digest of `m` as it stands).
+pub(crate) fn seal(m: &mut serde_json::Map<String, Value>) {
+    let d = digest(&Value::Object(m.clone()));
+    m.insert("digest".into(), d.into());
+}
+
 /// Takes the digest out of a part's JSON and checks it against the rest; `missing` says why
 /// where there is none.
 pub(crate) fn check_digest(v: &mut Value, missing: &str) -> Result<(), String> {
@@ -89,7 +96,7 @@ pub(crate) fn check_digest(v: &mut Value, missing: &str) -> Result<(), String> {
 }
 
 /// The first path where `a` and `b` differ, with both values (`at` the path so far).
-pub(crate) fn first_difference(a: &Value, b: &Value, at: &str) -> Option<String> {
+fn first_difference(a: &Value, b: &Value, at: &str) -> Option<String> {
     let join = |k: &str| match at {
         "" => k.to_string(),
         _ => format!("{at}.{k}"),

@@ -143,7 +143,7 @@
 
 use serde_json::{Map, Value, json};
 
-use crate::io::part::{Part, check_digest, digest};
+use crate::io::part::{Part, check_digest, digest, seal};
 use crate::io::report::csv_field;
 use crate::model::grid::Solver;
 use crate::model::mhb::MhbSettings;
@@ -296,8 +296,7 @@ pub fn part_json(r: &MapResult, command: &[String]) -> String {
         .collect();
     m.insert("reasons".into(), reasons.into());
     if !r.shard.is_whole() {
-        let digest = digest(&Value::Object(m.clone()));
-        m.insert("digest".into(), digest.into());
+        seal(&mut m);
     }
     let mut s = Value::Object(m).to_string();
     s.push('\n');

@@ -3,7 +3,7 @@
 
 use serde_json::{Map, Value, json};
 
-use crate::io::part::{Part, check_digest, digest};
+use crate::io::part::{Part, check_digest, seal};
 use crate::io::report::csv_field;
 use crate::io::study_report::{
     band_json, mhb_json, objective_json, opt_f64, solver_name, study_of, uint,
@@ -262,8 +262,7 @@ pub fn part_json(r: &ToleranceResult, command: &[String]) -> String {
             .collect::<Vec<_>>()
             .into(),
     );
-    let d = digest(&Value::Object(m.clone()));
-    m.insert("digest".into(), d.into());
+    seal(&mut m);
     let mut s = Value::Object(m).to_string();
     s.push('\n');
     s

@@ -1,4 +1,6 @@
-//! Damper parameters in SI units, their validation, and the derived quantities of model docs §3–5.
+//! Damper parameters in SI units, their validation, and the derived quantities of model docs §3–5;
+//! the one table of the keys (`KEYS`: name, symbol, SI unit, accepted range, and how the explorer
+//! shows each, `UiScale`) and the panel's groups (`GROUPS`).
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;

@@ -113,8 +113,8 @@ const FAR_RESIDUAL: f64 = 0.05;
 /// Where a solve from a neighbour's solution fails, it is tried again from this many harmonics.
 const FEW_HARMONICS: usize = 3;
 
-/// A solve from a neighbour that climbed this many times its H before failing is not tried again
-/// from few harmonics ([`Mhb::solve_near`]).
+/// Newton failing after the harmonic choice climbed to this many times the start's H: not tried
+/// again from few harmonics ([`Mhb::solve_near`]).
 const CLIMBED_PAST: usize = 2;
 /// A solve that lands farther than this share of the motion from the tangent's prediction has
 /// left the branch (past a fold).
@@ -273,14 +273,18 @@ impl Mhb {
     /// neighbour needed more than this point does, the checks at two thirds and half of the
     /// neighbour's H can fail where the way up from few harmonics succeeds.
     ///
-    /// Where the first solve climbed to at least `CLIMBED_PAST` times the neighbour's H before
-    /// it failed, the neighbour's H was not too high, and the way up from few harmonics meets the
-    /// same steps to the same failure (measured: 0.4 s a time at the capped map's dearest cells).
+    ///
+    /// Not tried again where Newton itself failed after the choice had climbed to at least
+    /// `CLIMBED_PAST` times the start's H: that is not the case above (there Newton converges and
+    /// the checks fail), and at the capped map's dearest cells the way up from few harmonics was
+    /// seen to climb to the same failure (0.4 s a time; the 32 × 32 and 16 × 16 capped maps and
+    /// a 128-sample tolerance study were the same bit for bit without it).
     pub fn solve_near(&self, start: &Solution, omega: f64) -> Result<Solution, String> {
         let from = start.lay.highest();
         match self.solve_reaching(start, omega) {
             Ok(s) => Ok(s),
-            Err((why, most)) if from <= FEW_HARMONICS || most >= CLIMBED_PAST * from => Err(why),
+            Err((why, _)) if from <= FEW_HARMONICS => Err(why),
+            Err((why, most)) if most >= CLIMBED_PAST * from && !why.contains(UNMET) => Err(why),
             Err(_) => self.solve(&self.few_of(start), omega),
         }
     }
@@ -1153,8 +1157,8 @@ mod tests {
 
     /// With the cap at γ = 0.05, where the discs pass from slip to stick (p = 8.83·10⁴ N/m²,
     /// C = 2.4 N m s, one of the capped map's dearest cells), the harmonic choice from 19
-    /// harmonics climbs to the most allowed before it fails, and says so; the way up from few
-    /// harmonics is then not taken, and fails alike.
+    /// harmonics climbs past twice that before Newton fails, and says how far; the way up from
+    /// few harmonics, which `solve_near` then leaves out, fails too.
     #[test]
     fn a_solve_that_climbed_far_before_failing_says_how_far_and_few_harmonics_fail_alike() {
         let params = DamperParams {
@@ -1176,6 +1180,7 @@ mod tests {
         let omega = gamma * mhb.derived.omega0;
         let (why, most) = mhb.solve_reaching(start, omega).unwrap_err();
         assert!(most >= CLIMBED_PAST * 19, "climbed to {most}: {why}");
+        assert!(why.contains("Newton") && !why.contains(UNMET), "{why}");
         assert!(why.contains(&format!("{most} harmonics")), "{most}: {why}");
         let few = mhb.solve(&mhb.few_of(start), omega);
         assert!(few.is_err(), "from few harmonics: {few:?}");

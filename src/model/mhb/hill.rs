@@ -91,7 +91,6 @@ fn sectors(
     let (s, z, hh) = (d.phi_st, d.z, mhb.housing());
     let (w, v) = (omega * omega * s, omega * s);
     let i2 = mhb.params.i2;
-    let at = |twist: usize, i: usize| hill.at(twist, i);
     let mut j: DMatrix<f64> = DMatrix::zeros(n, n);
     let mut c1: DMatrix<f64> = DMatrix::zeros(n, n);
     let damping = [d.p1, d.n];
@@ -101,12 +100,12 @@ fn sectors(
         let damp = damping[row_twist];
         for (i, &k) in ks.iter().enumerate() {
             let kf = k as f64;
-            let row = at(row_twist, i);
+            let row = hill.at(row_twist, i);
             j[(row, row)] -= w * kf * kf / z;
             j[(row + 1, row + 1)] -= w * kf * kf / z;
             // the velocity's harmonic k, (k s, −k c), of φ2 and, housing, φ1
             for (col_twist, weight) in [(1, 1.0), (0, hh)] {
-                let col = at(col_twist, i);
+                let col = hill.at(col_twist, i);
                 j[(row, col + 1)] += damp * v * kf * weight / z;
                 j[(row + 1, col)] -= damp * v * kf * weight / z;
                 c1[(row, col)] += damp * s * weight / z;
@@ -156,7 +155,7 @@ fn sectors(
             .iter()
             .enumerate()
             .filter_map(|(i, &k)| {
-                let q = at(1, i);
+                let q = hill.at(1, i);
                 Some(RingTurn {
                     qc: local(q)?,
                     qs: local(q + 1)?,

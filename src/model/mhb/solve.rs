@@ -435,7 +435,7 @@ impl Mhb {
         if let Some(h) = self.settings.harmonics {
             let lay = self.layout(h);
             return newton(self, &lay, start.lay.convert(&start.u, &lay), omega, 40)
-                .map_err(|e| (e.to_string(), h));
+                .map_err(|e| (e.to_string(), lay.highest()));
         }
         let mut lay = start.lay.clone();
         let mut u = start.u.clone();
