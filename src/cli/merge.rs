@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use super::CliError;
 use super::map::{MapFormat, prepare_output, write};
 use super::map_png::PictureArgs;
+use crate::io::part::Part;
 use crate::io::study_report::{self, MapPart};
 use crate::io::tolerance_report::{self, TolerancePart};
 use crate::study::map::Shard;
@@ -52,20 +53,41 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     write(&merged, format, args.out.as_ref(), painter.as_mut())
 }
 
-/// Reads every part, refusing one that is not a part, parts of different maps (naming the
+/// Reads every map part, refusing one that is not a part, parts of different maps (naming the
 /// field that differs) and, unless allowed, of different program versions.
 fn read_parts(paths: &[PathBuf], allow_versions: bool) -> Result<Vec<(String, MapPart)>, CliError> {
-    let mut parts: Vec<(String, MapPart)> = Vec::with_capacity(paths.len());
+    read_all(
+        paths,
+        allow_versions,
+        "a shard's part",
+        study_report::read_part,
+        Some("maps"),
+    )
+}
+
+/// Reads every part with `read` (`what` a part is, for the refusal), refusing, where `differ`
+/// names what they are, parts of different ones (naming the field that differs) and, unless
+/// allowed, parts of different program versions.
+fn read_all<T>(
+    paths: &[PathBuf],
+    allow_versions: bool,
+    what: &str,
+    read: impl Fn(&str) -> Result<Part<T>, String>,
+    differ: Option<&str>,
+) -> Result<Vec<(String, Part<T>)>, CliError> {
+    let mut parts: Vec<(String, Part<T>)> = Vec::with_capacity(paths.len());
     for path in paths {
         let name = path.display().to_string();
         let text = crate::io::files::read_limited(path, study_report::PART_LIMIT)
             .map_err(CliError::Input)?;
-        let part = study_report::read_part(&text)
-            .map_err(|e| CliError::Input(format!("{name} is not a shard's part: {e}")))?;
+        let part =
+            read(&text).map_err(|e| CliError::Input(format!("{name} is not {what}: {e}")))?;
         if let Some((first, p0)) = parts.first() {
-            if let Some(d) = p0.difference(&part) {
+            if let Some(kind) = differ
+                && let Some(d) = p0.difference(&part)
+            {
                 return Err(CliError::Input(format!(
-                    "{first} and {name} are shards of different maps: {d}"
+                    "{first} and {name} are shards of different {kind}: {d}"
                 )));
             }
             if p0.version != part.version && !allow_versions {
@@ -241,25 +263,14 @@ fn tolerance(args: &MergeArgs) -> Result<(), CliError> {
             )));
         }
     };
-    let mut parts: Vec<(String, TolerancePart)> = Vec::with_capacity(args.parts.len());
-    for path in &args.parts {
-        let name = path.display().to_string();
-        let text = crate::io::files::read_limited(path, study_report::PART_LIMIT)
-            .map_err(CliError::Input)?;
-        let part = tolerance_report::read_part(&text)
-            .map_err(|e| CliError::Input(format!("{name} is not a tolerance shard's part: {e}")))?;
-        if let Some((first, p0)) = parts.first()
-            && p0.version != part.version
-            && !args.allow_versions
-        {
-            return Err(CliError::Input(format!(
-                "{first} and {name} were written by damper-explorer {} and {}: compute them \
-                 with one version, or merge anyway with --allow-versions",
-                p0.version, part.version
-            )));
-        }
-        parts.push((name, part));
-    }
+    // the studies' definitions are compared by the merge itself, after every part is read
+    let parts = read_all(
+        &args.parts,
+        args.allow_versions,
+        "a tolerance shard's part",
+        tolerance_report::read_part,
+        None,
+    )?;
     if args.check {
         return tolerance_check(&parts);
     }
