@@ -5,6 +5,7 @@ use clap::Args;
 use std::path::{Path, PathBuf};
 
 use super::map_png::{Painter, PictureArgs};
+use super::resume::resume;
 use super::study_args::{Progress, StudyArgs, check_writable};
 use super::{CliError, emit};
 use crate::io::study_report;
@@ -240,42 +241,23 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
 /// The part at `out` to resume from: none where there is no file; refused where it holds
 /// another map's or another shard's part.
 fn resumed(out: &Path, spec: &MapSpec, shard: Shard) -> Result<Option<MapResult>, CliError> {
-    if !out.exists() {
-        return Ok(None);
-    }
-    let name = out.display();
-    let text =
-        crate::io::files::read_limited(out, study_report::PART_LIMIT).map_err(CliError::Input)?;
-    let part = study_report::read_part(&text)
-        .map_err(|e| CliError::Input(format!("--resume: {name}: {e}")))?;
-    if part.version != env!("CARGO_PKG_VERSION") {
-        return Err(CliError::Input(format!(
-            "--resume: {name} was written by damper-explorer {}, this is {}: compute the \
-             shard again without --resume",
-            part.version,
-            env!("CARGO_PKG_VERSION")
-        )));
-    }
-    // the same test as merge's: the definitions as written (a spec read back names its solver,
-    // where the command line may leave the default unnamed)
-    let mine = MapResult::empty(*spec, shard);
-    let ours =
-        study_report::read_part(&study_report::part_json(&mine, &[])).map_err(CliError::Run)?;
-    let what = match ours.difference(&part) {
-        Some(d) => format!("another map's part ({d})"),
-        None if part.body.shard != shard => {
-            format!("shard {}/{}", part.body.shard.k, part.body.shard.n)
-        }
-        None => {
-            let mut map = part.body;
-            map.spec = *spec;
-            return Ok(Some(map));
-        }
+    let ours = || {
+        let mine = MapResult::empty(*spec, shard);
+        study_report::read_part(&study_report::part_json(&mine, &[])).map_err(CliError::Run)
     };
-    Err(CliError::Input(format!(
-        "--resume: {name} holds {what}, not this shard {}/{}: give its own --out",
-        shard.k, shard.n
-    )))
+    let found = resume(
+        out,
+        study_report::read_part,
+        ours,
+        |m| m.shard,
+        shard,
+        "map",
+    )?;
+    // the spec as given here, its solver named as the command line named it
+    Ok(found.map(|mut map| {
+        map.spec = *spec;
+        map
+    }))
 }
 
 /// This command's arguments (after the program's name) but the options `valued` with their

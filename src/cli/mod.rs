@@ -403,6 +403,7 @@ mod merge;
 mod objectives;
 mod optimize;
 mod render;
+mod resume;
 mod runup;
 mod runup_png;
 mod simulate;

@@ -6,6 +6,7 @@ use clap::Args;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
+use super::resume::resume;
 use super::study_args::{Progress, StudyArgs, check_writable};
 use super::{CliError, emit};
 use crate::io::tolerance_report;
@@ -257,36 +258,17 @@ fn resumed(
     spec: &ToleranceSpec,
     shard: Shard,
 ) -> Result<Option<tolerance::ToleranceResult>, CliError> {
-    if !out.exists() {
-        return Ok(None);
-    }
-    let name = out.display();
-    let text = crate::io::files::read_limited(out, crate::io::study_report::PART_LIMIT)
-        .map_err(CliError::Input)?;
-    let part = tolerance_report::read_part(&text)
-        .map_err(|e| CliError::Input(format!("--resume: {name}: {e}")))?;
-    if part.version != env!("CARGO_PKG_VERSION") {
-        return Err(CliError::Input(format!(
-            "--resume: {name} was written by damper-explorer {}, this is {}: compute the shard \
-             again without --resume",
-            part.version,
-            env!("CARGO_PKG_VERSION")
-        )));
-    }
-    // the definitions as written, as merge compares them
-    let mut mine = tolerance::ToleranceResult::empty(spec.clone(), shard);
-    mine.nominal = vec![None; spec.figures().len()];
-    let ours = tolerance_report::read_part(&tolerance_report::part_json(&mine, &[]))
-        .map_err(CliError::Run)?;
-    let what = match ours.difference(&part) {
-        Some(d) => format!("another study's part ({d})"),
-        None if part.body.shard != shard => {
-            format!("shard {}/{}", part.body.shard.k, part.body.shard.n)
-        }
-        None => return Ok(Some(part.body)),
+    let ours = || {
+        let mut mine = tolerance::ToleranceResult::empty(spec.clone(), shard);
+        mine.nominal = vec![None; spec.figures().len()];
+        tolerance_report::read_part(&tolerance_report::part_json(&mine, &[])).map_err(CliError::Run)
     };
-    Err(CliError::Input(format!(
-        "--resume: {name} holds {what}, not this shard {}/{}: give its own --out",
-        shard.k, shard.n
-    )))
+    resume(
+        out,
+        tolerance_report::read_part,
+        ours,
+        |r| r.shard,
+        shard,
+        "study",
+    )
 }
