@@ -130,6 +130,22 @@ fn a_shard_killed_at_a_checkpoint_resumes_to_the_same_part() {
     ));
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("params.m0"), "{}", stderr(&o));
+    // nor one written by another version of the program, though its digest holds
+    let mut v: Value = serde_json::from_slice(&std::fs::read(&cut).unwrap()).unwrap();
+    v["version"] = "0.0.1".into();
+    redigest(&mut v);
+    std::fs::write(&cut, v.to_string()).unwrap();
+    let o = run(&with(
+        &SLOW,
+        &["--shard", "2/3", "--resume", "--out", cut.to_str().unwrap()],
+    ));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("written by damper-explorer 0.0.1")
+            && stderr(&o).contains("without --resume"),
+        "{}",
+        stderr(&o)
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 
