@@ -273,7 +273,6 @@ impl Mhb {
     /// neighbour needed more than this point does, the checks at two thirds and half of the
     /// neighbour's H can fail where the way up from few harmonics succeeds.
     ///
-    ///
     /// Not tried again where Newton itself failed after the choice had climbed to at least
     /// `CLIMBED_PAST` times the start's H: that is not the case above (there Newton converges and
     /// the checks fail), and at the capped map's dearest cells the way up from few harmonics was
