@@ -122,7 +122,7 @@ pub fn field(r: &MapResult) -> MapField {
 }
 
 /// A map axis in its key's engineering unit.
-pub(crate) fn axis_ui(a: &MapAxis) -> Axis {
+fn axis_ui(a: &MapAxis) -> Axis {
     let (lo, hi) = a.ui_span();
     Axis::spaced(lo, hi, a.log)
 }

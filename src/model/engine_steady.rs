@@ -15,6 +15,17 @@
 //! fails, from the orders' first-harmonic answers added. Where neither closes the speed says
 //! why. A stability verdict is not made: the branch reported is the one continued from the
 //! lowest speed upwards.
+//!
+//! # What it shows
+//!
+//! `sweep --preset engine --engine assets/engine-4cyl.toml` (orders 2, 4, 6 drive harmonics 1,
+//! 2, 3 of order 2; half orders a base of 0.5), 500 speeds from 800 to 6 000 rpm: the friction
+//! loop is driven by the whole motion, so the orders do not superpose. At 1 000 rpm orders 4
+//! and 6 are 2.9 and 15 times their answers alone and the linear estimate (the single-order
+//! motions added with their phases) puts the twist 30 % too low, at 2 500 rpm 15 %, at the peak
+//! (about 2 950 rpm) 1 %. With the cap the discs ratchet under these orders though there is no
+//! mean torque (the JSON's `drift_per_revolution`). An order's torque may be a table against
+//! speed (the engine file says how); `--loop` adds each speed's friction loop.
 
 use nalgebra::DVector;
 use rayon::prelude::*;
