@@ -448,9 +448,10 @@ fn where_the_balance_cannot_resolve_the_band_s_best_the_simulation_gives_it() {
 #[test]
 fn every_cell_of_the_balance_says_how_sure_it_is_across_the_slip_stick_passage() {
     // capped, p = 8.2·10⁴ and 8.8·10⁴ N/m², C 0.4–0.5: where the discs pass from slip to stick
-    // the motion solved with fewer harmonics does not converge, and 5 of these 6 balance cells
-    // had no error estimate; each now says its gap to a simulation from rest, which a
-    // simulation here must confirm
+    // the motion solved with fewer harmonics does not converge. Each cell is either the
+    // simulation's (where Newton fails on the way to the tolerance: the column at 8.8·10⁴)
+    // or the balance's with its gap to a simulation from rest, which a simulation here must
+    // confirm
     let base = DamperParams {
         backbone: Backbone::Capped,
         ..DamperParams::default()
@@ -470,13 +471,6 @@ fn every_cell_of_the_balance_says_how_sure_it_is_across_the_slip_stick_passage()
     let mut balance = 0;
     for (k, cell) in result.cells.iter().enumerate() {
         let cell = cell.expect("every cell computed");
-        if cell.flags.contains(Flags::SIMULATED) {
-            continue;
-        }
-        balance += 1;
-        let estimate = cell
-            .error_estimate
-            .unwrap_or_else(|| panic!("cell {k} has no error estimate: {cell:?}"));
         let (i, j) = (k % 2, k / 2);
         let p = base
             .with(Key::P, spec.x.value(i))
@@ -487,6 +481,15 @@ fn every_cell_of_the_balance_says_how_sure_it_is_across_the_slip_stick_passage()
         let sim = simulate(&p, cell.gamma.unwrap(), &SimOptions::default(), &never).unwrap();
         assert!(sim.converged);
         let gap = (cell.value.unwrap() - sim.a1).abs() / sim.a1;
+        if cell.flags.contains(Flags::SIMULATED) {
+            // the band's shorter run and this one settle on the same motion
+            assert!(gap < 2e-3, "cell {k}: {cell:?} against {}", sim.a1);
+            continue;
+        }
+        balance += 1;
+        let estimate = cell
+            .error_estimate
+            .unwrap_or_else(|| panic!("cell {k} has no error estimate: {cell:?}"));
         assert!(
             gap <= 1.05 * estimate + 1e-6,
             "cell {k}: a1 {} against the simulation's {}: gap {gap:.2e}, estimate {estimate:.2e}",
@@ -494,5 +497,5 @@ fn every_cell_of_the_balance_says_how_sure_it_is_across_the_slip_stick_passage()
             sim.a1
         );
     }
-    assert!(balance >= 4, "{balance} cells by the balance");
+    assert!(balance >= 3, "{balance} cells by the balance");
 }

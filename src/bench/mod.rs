@@ -16,8 +16,11 @@
 //!
 //! One whole run of `bench` on the project's 2-core machine, Mesa llvmpipe as the GPU,
 //! 2026-12-24 20:44 UTC, load about 1.8 from the bench itself (median; target). The README's
-//! table is this run, but for its two rows of the window under Xvfb (2026-12-23). The machine's speed moves by a third from hour to hour: compare builds
-//! only within one run, interleaved, or by instruction counts (callgrind).
+//! table is this run, but for its two rows of the window under Xvfb (2026-12-23). Since then
+//! `map_mhb_32` has become faster by an eighth: 7.8–8.0 s against 8.9–9.3 s for the build of
+//! this run (33380c8), two interleaved pairs on 2026-12-25 at 00:25 (load about 1.7). The machine's
+//! speed moves by a third from hour to hour: compare builds only within one run, interleaved,
+//! or by instruction counts (callgrind).
 //!
 //! - `closed_form_sweep_2000` (2000 γ, every root, a1 and a2): 51 µs; 100 µs.
 //! - `hb_continuation` (housing + capped, 500 γ): 1.3 ms; 5 ms.
@@ -69,14 +72,17 @@
 //!   0.2) most of the eigenvalues' share, as that cost is the cube of the basis. A half-wave
 //!   symmetric motion is played over half the period and mirrored, and the ring's free turning
 //!   (Floquet exponents ±ikω) is split off Hill's matrices before the eigenvalues.
-//! - `map_mhb_32`: on one thread 16.5 CPU s, half of it in the columns where the discs pass from
-//!   slip to stick (p = 6–9·10⁴ N/m²), whose points near γ = 0.05 need 50–81 harmonics. Each of
-//!   the map's 128 tiles of 8 traces its band once (to ten times the tolerance; its maxima and
-//!   ends then to the tolerance) and follows the peaks through the others. Newton solves that
-//!   fail take about a sixth of the CPU. Three cells take more than 0.5 s (0.58–0.80 s), tiles'
-//!   first cells at p = 8.8·10⁴ N/m²: the coarse trace 0.22–0.35 s (Newton fails two to six
-//!   times a γ below 0.07, as H steps up and back), the fine solve at γ = 0.05 0.17–0.4 s,
-//!   climbing to 81 harmonics before the simulation gives the value where it fails.
+//! - `map_mhb_32`: on one thread 16.1–18.0 CPU s (2026-12-25 00:22, load 1.7 beside it; the
+//!   build at 33380c8, before the rules of b544625, 19.1–20.0 s between them), half of it in the
+//!   columns where the discs pass from slip to stick (p = 6–9·10⁴ N/m²), whose points near
+//!   γ = 0.05 need 50–81 harmonics. Each of the map's 128 tiles of 8 traces its band once (to
+//!   ten times the tolerance; its maxima and ends then to the tolerance) and follows the peaks
+//!   through the others. The slowest cells, 0.26–0.30 s (0.90–1.01 s before), are tiles' first
+//!   cells at p = 7.1–8.8·10⁴ N/m²: mostly their coarse trace (0.13–0.25 s, where a sweep's
+//!   predicted start failing at its own H used to climb H four times before the neighbour's
+//!   solution converged at once); at their maxima or ends near γ = 0.05, where Newton fails on
+//!   the way up in H, the simulation gives the value (the way up to 81 harmonics took
+//!   0.2–0.6 s).
 //! - `tolerance_1024`: each sample starts from the motion of a short simulation from rest
 //!   (2–5 ms) projected on the nominal's harmonics; Newton from the nominal's own solution failed
 //!   for 106 of 128 samples, which lie far from it (a1 at the band's low end from 8 to 62 against
@@ -94,7 +100,11 @@
 //!   from the simulation); a harmonic ladder stopped where the first harmonic's change, carried
 //!   to 81 harmonics as H⁻¹, would still fail its check twice over (curves lost points that
 //!   settle later, e.g. p = 8·10⁴ N/m² capped at γ = 0.09 and 0.05); an AFT with the rotations in
-//!   two chains and the slopes' sum in vector lanes (2.5 %, within the noise).
+//!   two chains and the slopes' sum in vector lanes (2.5 %, within the noise); the trace's fine
+//!   solves given up after three failures of Newton, or two, not one (cells still 0.66 s, or
+//!   0.52 s in a slow hour); a point's other starts first without that limit and without the
+//!   climb's stop where only the most harmonics fail (a changed trace then climbed toward such
+//!   a "wall" for 3.6 s).
 //! - `tolerance_1024`: continuation in the parameters from the nominal design (2.8 times slower,
 //!   Newton at 81 harmonics failing a sixteenth of the way); chains of samples sorted by μp, each
 //!   from the one before (1.4 times faster, but a sample's answer then depends on its

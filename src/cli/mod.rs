@@ -41,7 +41,10 @@
 //! - Band figures by multi-harmonic balance with the cap: where the band's best lies in
 //!   stick–slip that 81 harmonics do not resolve (p ≈ 8·10⁴ N/m² at γ near 0.05), the value is
 //!   the simulation's there, flagged `simulated` (bit 128), where it was `partial` and read off
-//!   whichever γ the balance converged at (up to 30 % low).
+//!   whichever γ the balance converged at (up to 30 % low). So too where Newton fails on the way
+//!   to the tolerance at a band's maximum or end: 40 more cells of the 32 × 32 capped map are
+//!   the simulation's, moved by up to 0.67 % to its values (within their former error
+//!   estimates, 0.1–2.8 %), and no cell takes more than half a second.
 //! - First-harmonic answers (`--solver hb|closed-form`) of `sweep`, `optimize` and the explorer's
 //!   readouts carry an `error_estimate` too, where they gave `null`: the motion solved again with 7
 //!   harmonics (see "How accurate the curves are"); first-harmonic maps still list none.
@@ -202,7 +205,7 @@
 //! `model::time_domain::runup`): `--rows-per-rev` rows a revolution (1), each over a window of
 //! `--window` revolutions (default: as many as keep the speed within 2 % at the lowest speed, 1
 //! to 8). `--engine FILE.toml` drives with every order an engine file lists at once (title,
-//! origin, `[[order]]` tables of `order`, `torque` [N m], `phase` [rad]; at most 8 orders, 64
+//! origin, `[[order]]` tables of `order`, `torque` [N m], `phase` \[rad\]; at most 8 orders, 64
 //! KiB; `assets/engine-4cyl.toml` is an illustrative four-cylinder), each tracked; `--order`
 //! then picks the order the rows' a1, a2 report (the file's first by default), and M0 becomes
 //! its torque; `--alone` also runs that order alone and adds to the summary `"alone": {"peak":

@@ -18,8 +18,10 @@
 //! harmonics (`TRACE_STICK_SHARE`) and without the cap's check that the first harmonic has
 //! settled in H (two more solves at every point): a trace only places the peaks. Each of its
 //! best local maxima, and both ends of the band, are solved again to the tolerance from the
-//! trace's solution, and the maxima climbed from there. One that the tolerance cannot resolve,
-//! and a γ of the trace without an answer, are simulated (below); where that fails too, or the
+//! trace's solution, and the maxima climbed from there. One that the tolerance cannot resolve
+//! or where Newton fails `FINE_FAILURES` times on the way to it, and a γ of the trace without
+//! an answer, are simulated (below; an end inside a maximum's bracket so simulated is not
+//! solved again: that run included it); where that fails too, or the
 //! trace has a γ with several states, the band is traced again to the tolerance (the coarse H
 //! can miss a stick–slip motion the fine one finds).
 //!
@@ -60,7 +62,9 @@
 //! branch) marks a wall: the climb closes in on it by halving, and once close (within
 //! `WALL_PROBE`) solves at the wall itself from there. A branch that goes on is then followed
 //! past it (the long step's prediction was only poor); one that ends there is a fold, whose top
-//! is the peak.
+//! is the peak. A step where Newton converged on the way up in H and failed only with the most
+//! harmonics allowed is no wall: the motion is there but unresolved, and the climb stops as it
+//! does where the tolerance is not met.
 //!
 //! **The answer's harmonics.** The answer keeps the H its climb ended with. Followed from a
 //! neighbour that needed more harmonics, that H can be more than a solve from cold would choose
@@ -93,6 +97,15 @@ const CLIMBED: usize = 3;
 const FOLLOWED_SHARE: f64 = 0.5;
 /// Steps of one climb, at most (a fold takes about 25 halvings to close in on).
 const CLIMB_STEPS: usize = 60;
+/// Newton's failures after which a coarse trace's maximum or end, solved to the tolerance,
+/// is given up for the simulation (a few milliseconds there, where each failure with many
+/// harmonics costs 40–100 ms). On the 32 × 32 capped map 368 of 382 such solves converged
+/// without a failure; the rest, after 1 to 8, cost 0.2–0.6 s each and were the map's dearest
+/// cells. Given up, they make 40 cells the simulation's (a tile's first cell, whose chain then
+/// simulates that end at the cells it follows): those moved by up to 0.67 %, to the
+/// simulation's value, within 1.05 times the balance's estimates (0.1–2.8 %). Given up at the
+/// second failure instead, two tiles' first cells still took 0.45–0.52 s in a slow hour.
+const FINE_FAILURES: usize = 1;
 /// A climb has converged once its step in ln γ is below this: the value is then off by about
 /// its square times the peak's curvature, far below any tolerance of the harmonic choice.
 const CLIMB_TOL: f64 = 1e-7;
@@ -267,8 +280,9 @@ pub struct Found {
 }
 
 impl Mhb {
-    /// [`Mhb::solve`] from a neighbour's solution; where that fails, again from its first few
-    /// harmonics alone. The harmonic choice accepts the first H on its way up that meets the
+    /// [`Mhb::solve`] from a coarse trace's solution, given up at Newton's `FINE_FAILURES`-th
+    /// failure (the caller then simulates); where that fails, again from its first few harmonics
+    /// alone, as sparingly. The harmonic choice accepts the first H on its way up that meets the
     /// tolerance, and from a neighbour's many harmonics it can only go down one step: where the
     /// neighbour needed more than this point does, the checks at two thirds and half of the
     /// neighbour's H can fail where the way up from few harmonics succeeds.
@@ -276,15 +290,16 @@ impl Mhb {
     /// Not tried again where Newton itself failed after the choice had climbed to at least
     /// `CLIMBED_PAST` times the start's H: that is not the case above (there Newton converges and
     /// the checks fail), and at the capped map's dearest cells the way up from few harmonics was
-    /// seen to climb to the same failure (0.4 s a time; the 32 × 32 and 16 × 16 capped maps and
-    /// a 128-sample tolerance study were the same bit for bit without it).
+    /// seen to climb to the same failure (0.4 s a time, before the failures were limited).
     pub fn solve_near(&self, start: &Solution, omega: f64) -> Result<Solution, String> {
         let from = start.lay.highest();
-        match self.solve_reaching(start, omega) {
+        match self.solve_sparing(start, omega, FINE_FAILURES) {
             Ok(s) => Ok(s),
-            Err((why, _)) if from <= FEW_HARMONICS => Err(why),
-            Err((why, most)) if most >= CLIMBED_PAST * from && !why.contains(UNMET) => Err(why),
-            Err(_) => self.solve(&self.few_of(start), omega),
+            Err(u) if from <= FEW_HARMONICS => Err(u.why),
+            Err(u) if u.most >= CLIMBED_PAST * from && !u.why.contains(UNMET) => Err(u.why),
+            Err(_) => self
+                .solve_sparing(&self.few_of(start), omega, FINE_FAILURES)
+                .map_err(|u| u.why),
         }
     }
 
@@ -621,16 +636,21 @@ impl Mhb {
             // below); a second start from few harmonics climbs H all over again and fails
             // where this one did (a climb toward a fold near the band's end: 4 s of one
             // cell's 6.6 s; the answers the same)
-            let solved = self.solve(&predicted, g * omega0);
+            let solved = self.solve_reaching(&predicted, g * omega0);
             // beyond here the motion exists but cannot be resolved to the tolerance: as a scan
-            // would, the band's answer is the best point resolved, marked
-            if let Err(e) = &solved
-                && e.contains(UNMET)
+            // would, the band's answer is the best point resolved, marked. So too where Newton
+            // converged one step below the most harmonics allowed and failed only above: that
+            // is no fold (seen with the cap at γ = 0.054: 15 steps toward such a "wall", each
+            // converging with 77 harmonics and failing with 79 and 81, 3.6 s of one cell)
+            let max = self.settings.max_harmonics;
+            let below_max = |h: usize| self.grown(&self.layout(h)).highest() >= max;
+            if let Err(u) = &solved
+                && (u.why.contains(UNMET) || (u.most >= max && u.converged.is_some_and(below_max)))
             {
                 return Ok(Peak {
                     unresolved: Some((
                         g,
-                        format!("at γ = {}: multi-harmonic balance: {e}", short(g)),
+                        format!("at γ = {}: multi-harmonic balance: {}", short(g), u.why),
                     )),
                     ..peak()
                 });
@@ -972,6 +992,9 @@ fn trace_with(
     let mut peaks: Vec<Peak> = Vec::new();
     let mut sims: Vec<Simulated> = Vec::new();
     let mut unsolved_ends: [Option<String>; 2] = Default::default();
+    // the brackets of maxima the balance could not resolve, which the simulation gave: the
+    // ends inside them are simulated too
+    let mut simulated_brackets: Vec<((f64, f64), String)> = Vec::new();
     let maxima = local_maxima(&values, CLIMBED);
     // the coarse trace's choice of H can miss a rise to the band's end that the tolerance
     // shows (with the cap, a1 of 4.47 at γ = 0.05 where the coarse trace said less than the
@@ -1002,6 +1025,9 @@ fn trace_with(
                 } else {
                     None
                 };
+                if found.is_some() {
+                    simulated_brackets.push((bracket, sim.why.clone()));
+                }
                 sims.push(found.unwrap_or_else(|| sim.clone()));
                 if let Some(k) = end {
                     unsolved_ends[k] = Some(sim.why.clone());
@@ -1009,6 +1035,23 @@ fn trace_with(
             }
             continue;
         };
+        // an end inside the bracket of a maximum the balance could not resolve: simulated
+        // (a few milliseconds) where the balance would likely fail the same way (0.2 s)
+        if let Some(k) = end
+            && let Some((_, beside)) = simulated_brackets
+                .iter()
+                .find(|((lo, hi), _)| (*lo..=*hi).contains(&gammas[i]))
+        {
+            let why = format!(
+                "at γ = {}: simulated with the maximum beside it, where {beside}",
+                short(gammas[i])
+            );
+            if let Some(sim) = mhb.simulated(figure, gammas[i], &why, budget) {
+                sims.push(sim);
+                unsolved_ends[k] = Some(why);
+                continue;
+            }
+        }
         let omega = gammas[i] * omega0;
         // the coarse trace's point solved to the tolerance, to climb from
         let fine;
@@ -1018,6 +1061,9 @@ fn trace_with(
                 Err(e) => {
                     let why = format!("at γ = {}: multi-harmonic balance: {e}", short(gammas[i]));
                     sims.push(simulate_here(&why)?);
+                    if climbed {
+                        simulated_brackets.push((bracket, why.clone()));
+                    }
                     if let Some(k) = end {
                         unsolved_ends[k] = Some(why);
                     }
@@ -1128,6 +1174,7 @@ fn answer(
 mod tests {
     use super::*;
     use crate::model::mhb::MhbSettings;
+    use crate::model::mhb::solve::Unsolved;
 
     /// A band figure runs no more simulations once `SIM_FAILURES` runs did not settle: the same
     /// point a fresh budget simulates is refused at once by a spent one.
@@ -1157,33 +1204,21 @@ mod tests {
     /// With the cap at γ = 0.05, where the discs pass from slip to stick (p = 8.83·10⁴ N/m²,
     /// C = 2.4 N m s, one of the capped map's dearest cells), the harmonic choice from 19
     /// harmonics climbs past twice that before Newton fails, and says how far; the way up from
-    /// few harmonics, which `solve_near` then leaves out, fails too.
+    /// few harmonics fails too. `solve_near` gives up once Newton has failed `FINE_FAILURES`
+    /// times and says so.
     #[test]
     fn a_solve_that_climbed_far_before_failing_says_how_far_and_few_harmonics_fail_alike() {
-        let params = DamperParams {
-            backbone: Backbone::Capped,
-            p: 8.8344e4,
-            c: 2.4,
-            ..Default::default()
-        };
-        let fixed = MhbSettings {
-            harmonics: Some(19),
-            ..MhbSettings::default()
-        };
-        let gamma = 0.05;
-        let (_, sols) = Mhb::new(&params, fixed)
-            .unwrap()
-            .solve_at_with(gamma, Verdict::Skip);
-        let start = sols.first().expect("19 harmonics solve");
-        let mhb = Mhb::new(&params, MhbSettings::default()).unwrap();
-        let omega = gamma * mhb.derived.omega0;
-        let (why, most) = mhb.solve_reaching(start, omega).unwrap_err();
+        let (mhb, start, omega) = crate::model::mhb::solve::dearest_cell();
+        let start = &start;
+        let Unsolved { why, most, .. } = mhb.solve_reaching(start, omega).unwrap_err();
         assert!(most >= CLIMBED_PAST * 19, "climbed to {most}: {why}");
         assert!(why.contains("Newton") && !why.contains(UNMET), "{why}");
         assert!(why.contains(&format!("{most} harmonics")), "{most}: {why}");
         let few = mhb.solve(&mhb.few_of(start), omega);
         assert!(few.is_err(), "from few harmonics: {few:?}");
-        assert_eq!(mhb.solve_near(start, omega).unwrap_err(), why);
+        let near = mhb.solve_near(start, omega).unwrap_err();
+        let spent = format!("gave up after {FINE_FAILURES} failure");
+        assert!(near.contains(&spent), "{near}");
     }
 
     /// A design a quarter more friction away from its neighbour, with the cap at γ = 0.05 where

@@ -9,7 +9,10 @@
 //! small tail can hide the harmonic that matters; beyond twice the most harmonics allowed it
 //! cannot be reached, and there, far below the resonance, the tail alone decides); with the
 //! cap, where the discs stick and slip, the first harmonic must also have settled (see
-//! `first_settled`); else H grows and Newton goes on from the solution it has.
+//! `first_settled`); else H grows and Newton goes on from the solution it has. Where a point
+//! has several starts (a sweep's prediction, the neighbour's solution, the trace's guess), each
+//! is first tried only as far as Newton converges at its own H; the way up in H from a start
+//! that failed there is taken only where no other start converged.
 
 use nalgebra::{DMatrix, DVector};
 use std::ops::Range;
@@ -326,6 +329,57 @@ pub fn newton(
     Err(NewtonFailure::Budget { max_iter, residual })
 }
 
+/// Where a harmonic ladder begins.
+enum Rung {
+    /// At the start's H (or one step fewer), to its end.
+    Whole,
+    /// As `Whole`, but given up where Newton fails at the first H, before any converged: a
+    /// point's other starts are tried first.
+    Quick,
+    /// Where a `Quick` ladder gave up (the layout Newton failed at, and why), on to its end.
+    Past(Layout, String),
+}
+
+/// How far a harmonic choice got where it found no solution.
+#[derive(Clone, Debug)]
+pub(crate) struct Unsolved {
+    pub why: String,
+    /// The most harmonics tried.
+    pub most: usize,
+    /// The harmonics of the last layout Newton converged with on the way, if any.
+    pub converged: Option<usize>,
+}
+
+/// Why a harmonic ladder ended without a solution.
+enum Missed {
+    /// It ran to its end without a solution.
+    After(Unsolved),
+    /// A `Quick` ladder gave up at its first layout.
+    AtStart(Layout, String),
+}
+
+/// A ladder's failure, `good` the last solution it converged on.
+fn missed(why: String, most: usize, good: &Option<Solution>) -> Missed {
+    Missed::After(Unsolved {
+        why,
+        most,
+        converged: good.as_ref().map(|s| s.lay.highest()),
+    })
+}
+
+impl Missed {
+    fn unsolved(self) -> Unsolved {
+        match self {
+            Missed::After(u) => u,
+            Missed::AtStart(lay, e) => Unsolved {
+                why: format!("with {} harmonics, {e}", lay.highest()),
+                most: lay.highest(),
+                converged: None,
+            },
+        }
+    }
+}
+
 impl Mhb {
     /// The larger, over both twists, of the highest two harmonics' amplitude relative to the
     /// first harmonic's.
@@ -415,7 +469,7 @@ impl Mhb {
     }
 
     /// The next layout up from `lay`: half as many harmonics again, at least two more.
-    fn grown(&self, lay: &Layout) -> Layout {
+    pub(super) fn grown(&self, lay: &Layout) -> Layout {
         let h = lay.highest();
         let step = if self.symmetric { 4 } else { 2 };
         self.layout_reaching(h + step.max(h / 2))
@@ -423,25 +477,79 @@ impl Mhb {
 
     /// Solves at ω from `start` (any layout), choosing H to the tolerance unless fixed.
     pub fn solve(&self, start: &Solution, omega: f64) -> Result<Solution, String> {
-        self.solve_reaching(start, omega).map_err(|(why, _)| why)
+        self.solve_reaching(start, omega).map_err(|u| u.why)
     }
 
-    /// [`Mhb::solve`], and where it fails, beside why, the most harmonics its choice tried.
+    /// [`Mhb::solve`], and where it fails, how far its choice of H got.
     pub(crate) fn solve_reaching(
         &self,
         start: &Solution,
         omega: f64,
-    ) -> Result<Solution, (String, usize)> {
+    ) -> Result<Solution, Unsolved> {
+        self.solve_sparing(start, omega, usize::MAX)
+    }
+
+    /// [`Mhb::solve_reaching`], given up where Newton has failed `failures` times on the way
+    /// (for a solve that has a cheaper way to its answer where the balance is hard).
+    pub(crate) fn solve_sparing(
+        &self,
+        start: &Solution,
+        omega: f64,
+        failures: usize,
+    ) -> Result<Solution, Unsolved> {
+        self.ladder(start, omega, Rung::Whole, failures)
+            .map_err(Missed::unsolved)
+    }
+
+    /// The harmonic choice from `start`, begun as `rung` says, given up at the `spare`-th
+    /// failure of Newton.
+    fn ladder(
+        &self,
+        start: &Solution,
+        omega: f64,
+        rung: Rung,
+        spare: usize,
+    ) -> Result<Solution, Missed> {
         if let Some(h) = self.settings.harmonics {
             let lay = self.layout(h);
-            return newton(self, &lay, start.lay.convert(&start.u, &lay), omega, 40)
-                .map_err(|e| (e.to_string(), lay.highest()));
+            return newton(self, &lay, start.lay.convert(&start.u, &lay), omega, 40).map_err(|e| {
+                Missed::After(Unsolved {
+                    why: e.to_string(),
+                    most: lay.highest(),
+                    converged: None,
+                })
+            });
         }
         let mut lay = start.lay.clone();
         let mut u = start.u.clone();
-        // from a neighbour's solution whose highest harmonics are far below the tolerance, one
-        // step fewer: along a sweep H follows what each point needs, down as well as up
-        if start.residual.is_finite() && self.tail(start) < self.settings.tol / 30.0 {
+        // where Newton fails at one H (the √ law's torque is continuous but not smooth where an
+        // inner loop is born, and a start far off can land there), the next H is tried from the
+        // last solution that converged
+        let mut good: Option<Solution> = None;
+        let mut failures = 0;
+        let mut halvings = 0;
+        let mut most = 0;
+        let mut spent = 0;
+        let mut rounds = 64;
+        let quick = matches!(rung, Rung::Quick);
+        if let Rung::Past(failed, e) = rung {
+            // as the whole ladder goes on from its first failure: one failure, one step up
+            most = failed.highest();
+            spent = 1;
+            rounds -= 1;
+            if failed.highest() >= self.settings.max_harmonics {
+                return Err(missed(
+                    format!("with {} harmonics, {e}", failed.highest()),
+                    most,
+                    &good,
+                ));
+            }
+            failures = 1;
+            lay = self.grown(&failed);
+            u = start.lay.convert(&start.u, &lay);
+        } else if start.residual.is_finite() && self.tail(start) < self.settings.tol / 30.0 {
+            // from a neighbour's solution whose highest harmonics are far below the tolerance,
+            // one step fewer: along a sweep H follows what each point needs, down as well as up
             let need = self.harmonic_need(start, omega);
             let step = if self.symmetric { 2 } else { 1 };
             let h = lay.highest();
@@ -451,18 +559,27 @@ impl Mhb {
                 lay = smaller;
             }
         }
-        // where Newton fails at one H (the √ law's torque is continuous but not smooth where an
-        // inner loop is born, and a start far off can land there), the next H is tried from the
-        // last solution that converged
-        let mut good: Option<Solution> = None;
-        let mut failures = 0;
-        let mut halvings = 0;
-        let mut most = 0;
-        for _ in 0..64 {
+        for _ in 0..rounds {
             most = most.max(lay.highest());
             let mut s = match newton(self, &lay, u, omega, 40) {
                 Ok(s) => s,
                 Err(e) => {
+                    if quick && good.is_none() {
+                        return Err(Missed::AtStart(lay, e.to_string()));
+                    }
+                    spent += 1;
+                    if spent >= spare {
+                        return Err(missed(
+                            format!(
+                                "with {} harmonics, {e} (the choice of H gave up after \
+                                 {spent} failure{} of Newton)",
+                                lay.highest(),
+                                if spent == 1 { "" } else { "s" }
+                            ),
+                            most,
+                            &good,
+                        ));
+                    }
                     let from = good.clone().unwrap_or_else(|| start.clone());
                     // a step up too far for Newton: half of it, from the last solution that
                     // converged (seen with the cap at γ = 0.056: every step of 4 harmonics
@@ -481,7 +598,11 @@ impl Mhb {
                     // harmonics are not bringing Newton closer (seen where the discs slip all
                     // period and the torque has corners)
                     if failures >= 2 || lay.highest() >= self.settings.max_harmonics {
-                        return Err((format!("with {} harmonics, {e}", lay.highest()), most));
+                        return Err(missed(
+                            format!("with {} harmonics, {e}", lay.highest()),
+                            most,
+                            &good,
+                        ));
                     }
                     let next = self.grown(&lay);
                     u = from.lay.convert(&from.u, &next);
@@ -506,7 +627,7 @@ impl Mhb {
             }
             if lay.highest() >= self.settings.max_harmonics {
                 if tail_met {
-                    return Err((
+                    return Err(missed(
                         format!(
                             "{} harmonics {UNMET} {}: the first harmonic still \
                          changes by more than {} of itself from two thirds as many or {} from \
@@ -517,9 +638,10 @@ impl Mhb {
                             HALF_SHARE * CHANGE_SHARE * self.settings.tol
                         ),
                         most,
+                        &good,
                     ));
                 }
-                return Err((
+                return Err(missed(
                     format!(
                         "{} harmonics {UNMET} {} (the highest carry {:.1e} of the \
                      first)",
@@ -528,6 +650,7 @@ impl Mhb {
                         self.tail(&s)
                     ),
                     most,
+                    &good,
                 ));
             }
             let next = if short && need <= self.settings.max_harmonics {
@@ -540,7 +663,11 @@ impl Mhb {
             u = s.lay.convert(&s.u, &next);
             lay = next;
         }
-        Err(("the harmonic choice did not settle".into(), most))
+        Err(missed(
+            "the harmonic choice did not settle".into(),
+            most,
+            &good,
+        ))
     }
 
     /// With the cap, where the discs both stick and slip, the first harmonic converges in H far
@@ -767,6 +894,37 @@ impl Mhb {
         }
     }
 
+    /// The first of `alternatives` whose harmonic choice converges at ω. Each is tried first
+    /// only as far as Newton converges at its own H: where a predicted start fails there, the
+    /// ladder up from it was seen to fail four times more (75 ms with the cap at γ = 0.074)
+    /// before the neighbour's own solution converged at once. The ladders given up go on to
+    /// their ends, in turn, where no alternative converged so.
+    /// Where none converges, the last alternative's failure is the one said, as when each was
+    /// tried whole in turn.
+    fn first_of(&self, alternatives: &[Solution], omega: f64) -> Result<Solution, String> {
+        let mut why = vec![String::from("no start"); alternatives.len().max(1)];
+        let mut given_up = Vec::new();
+        for (i, s) in alternatives.iter().enumerate() {
+            let rung = if alternatives.len() > 1 {
+                Rung::Quick
+            } else {
+                Rung::Whole
+            };
+            match self.ladder(s, omega, rung, usize::MAX) {
+                Ok(sol) => return Ok(sol),
+                Err(Missed::AtStart(lay, e)) => given_up.push((i, lay, e)),
+                Err(missed) => why[i] = missed.unsolved().why,
+            }
+        }
+        for (i, lay, e) in given_up {
+            match self.ladder(&alternatives[i], omega, Rung::Past(lay, e), usize::MAX) {
+                Ok(sol) => return Ok(sol),
+                Err(missed) => why[i] = missed.unsolved().why,
+            }
+        }
+        Err(why.pop().unwrap_or_default())
+    }
+
     /// Every distinct solution reached at γ, each pass of `starts` tried from its alternatives
     /// in turn until one converges; where one fails and `retry`, first-harmonic balance's
     /// solutions are tried too (not when they were the starts: the same failures again).
@@ -785,13 +943,7 @@ impl Mhb {
         let mut round = 0;
         while round < 2 {
             for alternatives in std::mem::take(&mut passes) {
-                let mut result = Err("no start".to_string());
-                for s in &alternatives {
-                    result = self.solve(s, omega);
-                    if result.is_ok() {
-                        break;
-                    }
-                }
+                let result = self.first_of(&alternatives, omega);
                 failed |= result.is_err();
                 self.keep(result, &mut found, &mut failure);
             }
@@ -1079,6 +1231,31 @@ fn nearest(pool: &[Solution], guess: &Solution) -> Option<Solution> {
         .map(|(_, s)| s.clone())
 }
 
+/// One of the capped map's dearest cells (p = 8.83·10⁴ N/m², C = 2.4 N m s, γ = 0.05, where the
+/// discs pass from slip to stick): the balance at the default settings, its solution with 19
+/// harmonics, and ω.
+#[cfg(test)]
+pub(super) fn dearest_cell() -> (Mhb, Solution, f64) {
+    let params = crate::model::params::DamperParams {
+        backbone: crate::model::params::Backbone::Capped,
+        p: 8.8344e4,
+        c: 2.4,
+        ..Default::default()
+    };
+    let fixed = super::MhbSettings {
+        harmonics: Some(19),
+        ..Default::default()
+    };
+    let gamma = 0.05;
+    let (_, sols) = Mhb::new(&params, fixed)
+        .unwrap()
+        .solve_at_with(gamma, Verdict::Skip);
+    let start = sols.first().expect("19 harmonics solve").clone();
+    let mhb = Mhb::new(&params, super::MhbSettings::default()).unwrap();
+    let omega = gamma * mhb.derived.omega0;
+    (mhb, start, omega)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1108,5 +1285,84 @@ mod tests {
         );
         assert!(read.is_some());
         assert_eq!(read.map(f64::to_bits), solved.map(f64::to_bits));
+    }
+
+    /// A start whose Newton fails at its own H gives way to the point's next start, which
+    /// converges as it would alone; where it is the only one left, its ladder goes on past that
+    /// failure exactly as the whole ladder from it would.
+    #[test]
+    fn a_start_that_fails_at_its_own_h_gives_way_and_its_ladder_goes_on_as_the_whole_one() {
+        let params = DamperParams {
+            backbone: Backbone::Capped,
+            p: 8.8e4,
+            c: 2.4,
+            ..Default::default()
+        };
+        let settings = super::super::MhbSettings {
+            tol: 0.01,
+            ..Default::default()
+        };
+        let mhb = Mhb::new(&params, settings).unwrap();
+        let gamma = 0.3;
+        let omega = gamma * mhb.derived.omega0;
+        let (_, found) = mhb.solve_at_with(gamma, Verdict::Skip);
+        let good = found.first().expect("a solution at γ = 0.3").clone();
+        // starts off the solution by a growing factor, until one fails at its own H
+        let bad = [1.3, 1.6, 2.0, 3.0, 5.0]
+            .into_iter()
+            .map(|k| Solution::guess(good.lay.clone(), &good.u * k))
+            .find(|s| {
+                matches!(
+                    mhb.ladder(s, omega, Rung::Quick, usize::MAX),
+                    Err(Missed::AtStart(..))
+                )
+            })
+            .expect("a start off by some factor fails at its own H");
+        let Err(Missed::AtStart(lay, e)) = mhb.ladder(&bad, omega, Rung::Quick, usize::MAX) else {
+            unreachable!()
+        };
+        let whole = mhb.ladder(&bad, omega, Rung::Whole, usize::MAX);
+        let past = mhb.ladder(&bad, omega, Rung::Past(lay, e), usize::MAX);
+        // the way up from that failure reaches a solution, the same both ways
+        let whole = whole.ok().expect("the whole ladder converges higher up");
+        let past = past
+            .ok()
+            .expect("the ladder past its first failure converges");
+        assert_eq!(whole.lay.highest(), past.lay.highest());
+        assert_eq!(whole.u, past.u);
+        let alone = mhb.solve(&good, omega).expect("the solution itself solves");
+        let first = mhb
+            .first_of(&[bad, good], omega)
+            .expect("the second start solves");
+        assert_eq!(first.u, alone.u);
+        // where the bad start's whole ladder had been taken first, the answer would differ
+        assert!(whole.lay.highest() != alone.lay.highest() || whole.u != alone.u);
+    }
+
+    /// Where the whole ladder from a start fails (with the cap at γ = 0.05, p = 8.83·10⁴ N/m²,
+    /// C = 2.4 N m s, one of the capped map's dearest cells), the ladder given up at its own H
+    /// and taken on past it fails alike: the same words, the same most harmonics tried.
+    #[test]
+    fn a_ladder_taken_on_past_its_first_failure_fails_as_the_whole_one() {
+        let (mhb, near, omega) = dearest_cell();
+        let (bad, lay, e) = [1.3, 1.6, 2.0, 3.0, 5.0]
+            .into_iter()
+            .find_map(|k| {
+                let s = Solution::guess(near.lay.clone(), &near.u * k);
+                match mhb.ladder(&s, omega, Rung::Quick, usize::MAX) {
+                    Err(Missed::AtStart(lay, e)) => Some((s, lay, e)),
+                    _ => None,
+                }
+            })
+            .expect("a start off by some factor fails at its own H");
+        let whole = mhb.ladder(&bad, omega, Rung::Whole, usize::MAX);
+        let past = mhb.ladder(&bad, omega, Rung::Past(lay, e), usize::MAX);
+        let (Err(whole), Err(past)) = (whole, past) else {
+            panic!("both ladders should fail here");
+        };
+        let (whole, past) = (whole.unsolved(), past.unsolved());
+        assert_eq!(whole.why, past.why);
+        assert_eq!(whole.most, past.most);
+        assert_eq!(whole.converged, past.converged);
     }
 }
