@@ -4,8 +4,8 @@
 //!
 //! Each layer imports only those listed before it, and no two files import each other.
 //!
-//! - [`format`]: every number written for a person, and the engineering units the explorer and
-//!   the command line show them in (`format::units`; a leaf).
+//! - [`format`](mod@format): every number written for a person, and the engineering units the
+//!   explorer and the command line show them in (`format::units`; a leaf).
 //! - [`numerics`]: generic methods that know nothing of the damper (eigenvalues, the ODE step,
 //!   Brent's search, continuation and its Newton, harmonics of an angle, a cancellable parallel
 //!   loop; a leaf).
@@ -14,7 +14,7 @@
 //!   balance in `closed_form`, `harmonic`, `mhb/`, the simulation and the run-up in
 //!   `time_domain/`, all behind `solver_api::SteadySolver` and picked by `solver`), the engine's
 //!   orders and their steady state (`engine`, `engine_steady`). It imports nothing of the crate
-//!   but [`format`] and [`numerics`].
+//!   but [`format`](mod@format) and [`numerics`].
 //! - [`study`]: the design studies on the model's solvers: the design figures (`figures`,
 //!   `objective`, `band_scan`, `limits`), maps and their shards, optimisation, tolerance studies,
 //!   the paper's claims, the presets and Campbell diagrams; `study::gpu_map` computes a
@@ -23,8 +23,8 @@
 //!   read (CSV, JSON): `io::report`, `io::study_report`, `io::tolerance_report`, and a shard's
 //!   part of either as read back (`io::part`).
 //! - [`render`]: our wgpu pipelines and their WGSL (`shaders/`), offscreen or in a window.
-//! - [`app`]: the explorer (egui, winit); [`bench`]: the timed workloads (`bench::scene`, the
-//!   renderer's reference frame); [`cli`]: the command line, headless.
+//! - [`app`]: the explorer (egui, winit); [`bench`](mod@bench): the timed workloads
+//!   (`bench::scene`, the renderer's reference frame); [`cli`]: the command line, headless.
 //!
 //! # Where a change goes
 //!

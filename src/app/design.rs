@@ -237,12 +237,6 @@ pub fn about(seconds: f64) -> String {
     }
 }
 
-/// A key's value in its engineering unit, as the sliders show it: "0.600 × 10⁵ N/m²".
-pub fn show_key(key: Key, si: f64) -> String {
-    let sc = key.ui();
-    format!("{}{}", sig(si * sc.factor, 3), sc.suffix())
-}
-
 type Job = Box<dyn FnOnce() + Send>;
 
 #[derive(Default)]

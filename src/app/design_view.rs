@@ -12,9 +12,7 @@ use std::f32::consts::FRAC_PI_2;
 use std::sync::Arc;
 
 use super::Explorer;
-use super::design::{
-    AxisChoice, CentralTab, ShownMap, about, plus_minus, show_key, show_value, to_si,
-};
+use super::design::{AxisChoice, CentralTab, ShownMap, about, plus_minus, show_value, to_si};
 use super::design_gpu::paint_map;
 use super::panel::gamma_value;
 use super::status::ERROR_COLOR;
@@ -259,9 +257,9 @@ pub fn cell_text(r: &MapResult, i: usize, j: usize, unit: XUnit, order: f64) -> 
     let mut s = format!(
         "{} = {}, {} = {}\n",
         x.info().symbol,
-        show_key(x, spec.x.value(i)),
+        x.ui().sig(spec.x.value(i), 3),
         y.info().symbol,
-        show_key(y, spec.y.value(j))
+        y.ui().sig(spec.y.value(j), 3)
     );
     let o = spec.study.objective.info();
     match r.cell(i, j) {
@@ -306,9 +304,9 @@ fn cell_line(r: &MapResult, k: usize, c: &Cell) -> String {
     format!(
         "{} = {}, {} = {}: {} = {}{}",
         spec.x.key.info().symbol,
-        show_key(spec.x.key, spec.x.value(i)),
+        spec.x.key.ui().sig(spec.x.value(i), 3),
         spec.y.key.info().symbol,
-        show_key(spec.y.key, spec.y.value(j)),
+        spec.y.key.ui().sig(spec.y.value(j), 3),
         o.name(),
         c.value.map_or("–".into(), |v| show_value(o, v)),
         plus_minus(c.error_estimate)

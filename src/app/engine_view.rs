@@ -62,7 +62,7 @@ pub struct CampbellPlot {
     pub ends: Vec<CampbellEnd>,
 }
 
-/// The Campbell diagram over speeds `speed` [rpm] in `area`: each order's line f = N n / 60, the
+/// The Campbell diagram over speeds `speed` \[rpm\] in `area`: each order's line f = N n / 60, the
 /// band of frequencies the resonance takes at the orders' torques, each crossing marked where
 /// its numbers put it, and the running range shaded.
 pub fn campbell_plot(
@@ -187,7 +187,7 @@ fn resample(rows: &[(f64, Vec<f64>)], orders: usize) -> (f64, f64, Vec<f64>) {
     (lo, hi, values)
 }
 
-/// The order map of `rows` (speed [rpm], each order's a1) in `area`: speed across, the orders
+/// The order map of `rows` (speed \[rpm\], each order's a1) in `area`: speed across, the orders
 /// down in bands of [`BAND_ROWS`] field rows, a log colour scale where the amplitudes span
 /// decades; `None` where the rows span no speed.
 pub fn order_map_plot(rows: &[(f64, Vec<f64>)], orders: usize, area: PlotArea) -> Option<MapPlot> {

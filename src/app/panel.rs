@@ -163,7 +163,7 @@ fn param_slider(
     result
 }
 
-/// The parameter sliders' rail in the panel [points].
+/// The parameter sliders' rail in the panel \[points\].
 pub const PANEL_RAIL: f32 = 80.0;
 
 /// The shapes a spread takes in the panel.

@@ -5,7 +5,7 @@
 use egui::{Rect, Shape, Stroke, Ui, pos2, vec2};
 
 use super::Explorer;
-use super::design::{plus_minus, show_key, show_value};
+use super::design::{plus_minus, show_value};
 use super::panel::Sliders;
 use crate::format::units::XUnit;
 use crate::model::Key;
@@ -85,7 +85,7 @@ pub fn marker_text(o: &Optimization, unit: XUnit, order: f64) -> String {
         let line = format!(
             "{} = {}: {} = {value}{}{gamma}",
             key.info().symbol,
-            show_key(key, opt.x),
+            key.ui().sig(opt.x, 3),
             info.name,
             plus_minus(opt.evaluation.error_estimate)
         );
@@ -99,8 +99,8 @@ pub fn marker_text(o: &Optimization, unit: XUnit, order: f64) -> String {
                         Bound::Lower => "lower",
                         Bound::Upper => "upper",
                     },
-                    show_key(key, spec.min),
-                    show_key(key, spec.max)
+                    key.ui().sig(spec.min, 3),
+                    key.ui().sig(spec.max, 3)
                 ));
             }
             if let Some(l) = opt.on_limit {

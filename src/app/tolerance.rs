@@ -17,7 +17,7 @@ use super::design::show_value;
 use super::status::{ERROR_COLOR, Status};
 use super::task::{Poll, Repaint, Task, repaint_of};
 use super::views;
-use crate::format::{short, sig};
+use crate::format::short;
 use crate::model::DamperParams;
 use crate::model::grid::GammaGrid;
 use crate::render::{Area, Axis, Plot, PlotArea, PlotTransform, Rgba, Series};
@@ -826,7 +826,7 @@ impl Explorer {
             let sc = key.ui();
             let objective = r.key.spec.study.objective;
             let v = |x: Option<f64>| x.map_or("–".into(), |x| show_value(objective, x));
-            let show = |x: f64| format!("{}{}", sig(x * sc.factor, 4), sc.suffix());
+            let show = |x: f64| sc.sig(x, 4);
             let name = objective.name();
             let q = short(r.percentile);
             let mut text = format!(
@@ -859,10 +859,9 @@ impl Explorer {
         vec![(
             key,
             format!(
-                "robust sweet spot {}{} (the purple mark): best at the {} % percentile of {} \
+                "robust sweet spot {} (the purple mark): best at the {} % percentile of {} \
                  over {ROBUST_SAMPLES} samples of the scatter",
-                sig(r.robust.0 * sc.factor, 4),
-                sc.suffix(),
+                sc.sig(r.robust.0, 4),
                 short(r.percentile),
                 r.key.spec.study.objective.name()
             ),

@@ -65,7 +65,7 @@ pub struct SweepArgs {
     /// period, inner loops included.
     #[arg(long = "loop", requires = "engine")]
     pub with_loop: bool,
-    /// With --engine: the speeds [rpm], MIN:MAX:N or one speed [default: 800:6000:500].
+    /// With --engine: the speeds \[rpm\], MIN:MAX:N or one speed [default: 800:6000:500].
     #[arg(
         long,
         value_name = "MIN:MAX:N",

@@ -136,7 +136,7 @@ impl AmpUnit {
             .ok_or_else(|| format!("unknown amplitude unit '{s}' (allowed: a, urad, deg)"))
     }
 
-    /// The axis value of a = 1 for a curve with φst [rad].
+    /// The axis value of a = 1 for a curve with φst \[rad\].
     pub fn factor(self, phi_st: f64) -> f64 {
         match self {
             AmpUnit::Ratio => 1.0,

@@ -5,7 +5,7 @@
 //! A map: `{"x": {"key", "symbol", "unit", "min", "max", "n", "log", "values"}, "y": {…},
 //! "objective": {"name", "unit", "direction", "meaning"}, "band": {"min", "max"} | {"at"},
 //! "subject_to": ["peak-heat-discs<=40", …], "solver", "params", "values": [[…]], "gamma": [[…]], "flags": [[…]], "flag_bits",
-//! "best", "best_clean", "reasons"}` with `values[j][i]` the cell at x[i], y[j] (`null` where
+//! "best", "best_clean", "reasons"}` with `values[j][i]` the cell at x\[i\], y\[j\] (`null` where
 //! there is no answer). A shard's file has the same header, `"shard": {"k", "n"}`, `"version"`
 //! (the program's), `"definition"` (a digest of the header: equal for the parts of one map),
 //! `"command"` (the `map` arguments that make it, less `--shard`, `--out` and `--resume`) and

@@ -9,7 +9,7 @@ use super::ModelError;
 /// The most engine orders one excitation holds.
 pub const MAX_ORDERS: usize = 8;
 
-/// One engine order of the torque: N, its amplitude over M0, its phase [rad], and where the
+/// One engine order of the torque: N, its amplitude over M0, its phase \[rad\], and where the
 /// amplitude changes with speed, its table (then `amplitude` is the table's largest).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EngineOrder {
@@ -273,7 +273,7 @@ impl FileTorque {
 
 /// An engine's torque orders as a file gives them (`assets/engine-4cyl.toml` is one): a title,
 /// where the values come from, and `[[order]]` tables of `order`, `torque` [N m] (one value,
-/// or `[[rpm, N m], …]` against speed) and `phase` [rad].
+/// or `[[rpm, N m], …]` against speed) and `phase` \[rad\].
 #[derive(Clone, Debug, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EngineFile {

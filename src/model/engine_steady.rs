@@ -81,7 +81,7 @@ pub struct EngineState {
     /// How far the linear estimate of φ1's half peak-to-peak is off the answer, relative to
     /// the answer (negative: the linear estimate is too low).
     pub linear_gap: Option<f64>,
-    /// Mean power dissipated in the discs and taken by the oil [W].
+    /// Mean power dissipated in the discs and taken by the oil \[W\].
     pub heat_discs: f64,
     pub heat_oil: f64,
     /// The single-order heats added.

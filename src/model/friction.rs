@@ -17,7 +17,7 @@ pub struct Friction {
     pub eta3: f64,
     /// Full-slip torque Ms [N m].
     pub ms: f64,
-    /// Twist where the √ law reaches Ms [rad].
+    /// Twist where the √ law reaches Ms \[rad\].
     pub phi_s: f64,
     /// κ = 2√2/(3π√η3) [N m/√rad].
     pub kappa: f64,
@@ -39,7 +39,7 @@ impl Friction {
         Friction::new(derived, params.backbone)
     }
 
-    /// First-loading torque f(x) [N m] for a twist x [rad]; odd in x.
+    /// First-loading torque f(x) [N m] for a twist x \[rad\]; odd in x.
     pub fn backbone(&self, x: f64) -> f64 {
         let m = (x.abs() / (2.0 * self.eta3)).sqrt();
         let m = match self.backbone {
@@ -202,7 +202,7 @@ impl Friction {
         (2.0 * c / PI, 2.0 * s / PI)
     }
 
-    /// Work dissipated in one steady cycle of amplitude A1, the loop area ∮ M dφ1 = −π A1 Sm [J].
+    /// Work dissipated in one steady cycle of amplitude A1, the loop area ∮ M dφ1 = −π A1 Sm \[J\].
     pub fn energy_per_cycle(&self, a1: f64) -> f64 {
         -PI * a1 * self.describing(a1).1
     }

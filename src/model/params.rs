@@ -175,6 +175,12 @@ impl UiScale {
         let text = if digits <= 3 { exact } else { sig(v, 3) };
         format!("{text}{}", self.suffix())
     }
+
+    /// A value given in SI in this unit, to `digits` significant digits: "0.600 × 10⁵ N/m²"
+    /// for 6·10⁴ N/m² to 3.
+    pub fn sig(&self, si: f64, digits: usize) -> String {
+        format!("{}{}", sig(si * self.factor, digits), self.suffix())
+    }
 }
 
 /// The panel's groups of keys, in its order.
@@ -481,15 +487,15 @@ pub struct DamperParams {
     pub m0: f64,
     /// Mean engine torque Mm [N m].
     pub mm: f64,
-    /// Outer disc radius R [m].
+    /// Outer disc radius R \[m\].
     pub r: f64,
-    /// Disc thickness h1 [m].
+    /// Disc thickness h1 \[m\].
     pub h1: f64,
-    /// Plunger thickness h2 [m].
+    /// Plunger thickness h2 \[m\].
     pub h2: f64,
-    /// Damper shaft length l [m].
+    /// Damper shaft length l \[m\].
     pub l: f64,
-    /// Damper shaft diameter d [m].
+    /// Damper shaft diameter d \[m\].
     pub d: f64,
     /// Inertia of the driving part I1 [kg m²].
     pub i1: f64,
@@ -497,7 +503,7 @@ pub struct DamperParams {
     pub i2: f64,
     /// Inertia of the ring I3 [kg m²].
     pub i3: f64,
-    /// Shear modulus G [Pa].
+    /// Shear modulus G \[Pa\].
     pub g: f64,
     pub coupling: Coupling,
     pub backbone: Backbone,
@@ -690,7 +696,7 @@ pub struct Derived {
     pub k2: f64,
     /// β = μ p R / 6 [N/m].
     pub beta: f64,
-    /// κ1 = 2β(k1 + k2)/(k1 k2) [rad].
+    /// κ1 = 2β(k1 + k2)/(k1 k2) \[rad\].
     pub kappa1: f64,
     /// ν = 3/(2π μ p R³) [1/(N m)].
     pub nu: f64,
@@ -698,7 +704,7 @@ pub struct Derived {
     pub eta3: f64,
     /// Full-slip torque Ms = 1/ν [N m].
     pub ms: f64,
-    /// Twist at which the microslip backbone reaches Ms, φs = κ1/3 [rad].
+    /// Twist at which the microslip backbone reaches Ms, φs = κ1/3 \[rad\].
     pub phi_s: f64,
     /// Describing-function coefficient κ = 2√2/(3π√η3) [N m/√rad].
     pub kappa: f64,
@@ -716,7 +722,7 @@ pub struct Derived {
     pub k: f64,
     /// ω0 = √(k/Iz) [rad/s].
     pub omega0: f64,
-    /// φst = M0/k [rad].
+    /// φst = M0/k \[rad\].
     pub phi_st: f64,
 }
 
@@ -783,7 +789,7 @@ impl Derived {
         Ok(())
     }
 
-    /// The largest static twist φst the model accepts [rad] (model docs §10): it is a model of
+    /// The largest static twist φst the model accepts \[rad\] (model docs §10): it is a model of
     /// small elastic twists, and past this its solvers are not verified.
     pub const MAX_PHI_ST: f64 = 0.01;
 
@@ -796,6 +802,19 @@ impl Derived {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A key's value as the panel shows it: its unit's scale and suffix, the digits asked for
+    /// (or, for `show`, three where the slider's own rounding would need more).
+    #[test]
+    fn a_key_s_value_reads_in_its_unit_to_the_digits_asked() {
+        let p = Key::P.ui();
+        assert_eq!(p.sig(6e4, 3), "0.600 × 10⁵ N/m²");
+        assert_eq!(p.sig(63962.59, 4), "0.6396 × 10⁵ N/m²");
+        assert_eq!(p.show(6e4), "0.60 × 10⁵ N/m²");
+        assert_eq!(p.show(63962.59), "0.640 × 10⁵ N/m²");
+        assert_eq!(Key::H1.ui().sig(3e-3, 3), "3.00 mm");
+        assert_eq!(Key::Mu.ui().sig(0.2, 3), "0.200");
+    }
 
     #[test]
     fn slider_ranges_lie_inside_the_valid_ranges_and_every_key_has_a_group() {

@@ -15,13 +15,13 @@ pub struct SteadyState {
     pub gamma: f64,
     /// Angular frequency ω [rad/s].
     pub omega: f64,
-    /// Amplitude of the disc twist A1 [rad].
+    /// Amplitude of the disc twist A1 \[rad\].
     pub amp1: f64,
-    /// Amplitude of the oil-gap twist A2 [rad].
+    /// Amplitude of the oil-gap twist A2 \[rad\].
     pub amp2: f64,
-    /// Lag of φ1 behind the excitation ϕ1 [rad], in (−π, π].
+    /// Lag of φ1 behind the excitation ϕ1 \[rad\], in (−π, π].
     pub phase1: f64,
-    /// Lag of φ2 behind φ1, ϕ2 [rad], in (−π, π].
+    /// Lag of φ2 behind φ1, ϕ2 \[rad\], in (−π, π].
     pub phase2: f64,
     /// a1 = A1/φst.
     pub a1: f64,
@@ -34,13 +34,13 @@ pub struct SteadyState {
     pub within_microslip: bool,
     /// Share of the period the discs spend in gross slip (Masing increment past 2Ms).
     pub gross_slip_share: f64,
-    /// Work dissipated per period in the friction discs [J].
+    /// Work dissipated per period in the friction discs \[J\].
     pub energy_discs: f64,
-    /// Work done per period on the oil [J]; negative where the coupling feeds energy in.
+    /// Work done per period on the oil \[J\]; negative where the coupling feeds energy in.
     pub energy_oil: f64,
-    /// Mean power dissipated in the discs [W].
+    /// Mean power dissipated in the discs \[W\].
     pub heat_discs: f64,
-    /// Mean power taken by the oil [W].
+    /// Mean power taken by the oil \[W\].
     pub heat_oil: f64,
     /// From the slow flow (first harmonic) or Hill's method (multi-harmonic); `None` where it
     /// cannot be decided.
@@ -81,7 +81,7 @@ pub struct Motion {
 pub struct LoopPoint {
     /// ωt, in [0, 2π).
     pub tau: f64,
-    /// φ1 [rad], its drift taken out.
+    /// φ1 \[rad\], its drift taken out.
     pub phi1: f64,
     /// The friction torque M [N m].
     pub torque: f64,
@@ -263,7 +263,7 @@ impl SteadyState {
     }
 }
 
-/// First-harmonic work done on the oil in one period (model docs §4a) [J].
+/// First-harmonic work done on the oil in one period (model docs §4a) \[J\].
 pub fn oil_work(coupling: Coupling, c: f64, omega: f64, a1: f64, a2: f64, phase2: f64) -> f64 {
     let cross = a1 * a2 * phase2.cos();
     match coupling {
@@ -272,7 +272,7 @@ pub fn oil_work(coupling: Coupling, c: f64, omega: f64, a1: f64, a2: f64, phase2
     }
 }
 
-/// Work of the engine torque M0 cos ωt over one period of the first-harmonic state [J].
+/// Work of the engine torque M0 cos ωt over one period of the first-harmonic state \[J\].
 ///
 /// The engine drives body 1, so its work needs the absolute φ11 = φ22 + φ1, whose first harmonic
 /// follows from I2 φ22'' = M. A check of the energy readouts: it must equal their sum.

@@ -1,5 +1,5 @@
 //! Axes, scales, the plot area and the data-to-pixel transform: a leaf that every plot (the
-//! curves, the map) builds on. Tick selection lives in [`super::ticks`], which also gives a
+//! curves, the map) builds on. Tick selection lives in [`super::ticks`](mod@super::ticks), which also gives a
 //! transform its ticks with their pixel positions.
 
 /// Linear or base-10 logarithmic axis.

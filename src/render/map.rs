@@ -42,7 +42,7 @@ pub fn colormap(t: f64) -> Rgba {
     Rgba::new(c(0), c(1), c(2), 1.0)
 }
 
-/// The values of a grid: `values[j * nx + i]` at x[i], y[j]; NaN where there is none.
+/// The values of a grid: `values[j * nx + i]` at x\[i\], y\[j\]; NaN where there is none.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MapField {
     pub nx: usize,

@@ -20,11 +20,11 @@ pub struct Crossing {
     pub order: f64,
     /// The order's torque amplitude [N m] (the curve's M0).
     pub torque: f64,
-    /// The resonance at that torque: γ of the a1 peak, its frequency [Hz], the peak a1.
+    /// The resonance at that torque: γ of the a1 peak, its frequency \[Hz\], the peak a1.
     pub gamma: f64,
     pub hz: f64,
     pub a1: f64,
-    /// The engine speed of the crossing [rpm].
+    /// The engine speed of the crossing \[rpm\].
     pub rpm: f64,
     pub solver: Solver,
 }

@@ -452,7 +452,7 @@ pub const MAX_REASONS: usize = 100;
 pub struct MapResult {
     pub spec: MapSpec,
     pub shard: Shard,
-    /// Row-major: index j·nx + i is the cell at x[i], y[j]; `None` where not computed.
+    /// Row-major: index j·nx + i is the cell at x\[i\], y\[j\]; `None` where not computed.
     pub cells: Vec<Option<Cell>>,
     /// (cell index, why) of the first cells without an answer, ascending.
     pub reasons: Vec<(usize, String)>,

@@ -70,7 +70,7 @@ pub struct Torque {
     /// Share of the period in gross slip (for the √ law: where the discs would be in it, the
     /// Masing increment past 2Ms).
     pub slip_share: f64,
-    /// ∮ M dφ1 over the period [J].
+    /// ∮ M dφ1 over the period \[J\].
     pub work: f64,
     /// The loop along the period, in order of τ, where asked for.
     pub points: Vec<LoopPoint>,

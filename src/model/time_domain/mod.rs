@@ -96,7 +96,7 @@ impl Default for SimOptions {
 /// period) stops there instead of after 20 s.
 pub const MAX_STEPS: usize = 10_000_000;
 
-/// Work per period in the last simulated period [J].
+/// Work per period in the last simulated period \[J\].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EnergyBalance {
     pub input: f64,
@@ -113,7 +113,7 @@ pub struct SimResult {
     /// First-harmonic a1 = A1/φst, a2 = A2/φst, averaged over the last periods.
     pub a1: f64,
     pub a2: f64,
-    /// Phases as in the steady state of harmonic balance [rad].
+    /// Phases as in the steady state of harmonic balance \[rad\].
     pub phase1: f64,
     pub phase2: f64,
     pub a1_half_peak_to_peak: f64,
@@ -132,7 +132,7 @@ pub struct SimResult {
     /// Why the run stopped before converging, where it did for another reason than the period cap.
     pub stopped: Option<String>,
     pub energy: EnergyBalance,
-    /// (t [s], φ1 [rad], φ2 [rad], M [N m]) over the last period.
+    /// (t \[s\], φ1 \[rad\], φ2 \[rad\], M [N m]) over the last period.
     pub trace: Vec<[f64; 4]>,
     /// Accepted steps and branch events (reversals, rejoins).
     pub steps: usize,

@@ -66,7 +66,7 @@ pub enum RunStart {
     Settled,
 }
 
-/// A piecewise-linear speed profile: (time [s], speed [rpm]) points from time 0 on, the speed
+/// A piecewise-linear speed profile: (time \[s\], speed \[rpm\]) points from time 0 on, the speed
 /// ramping at a constant rate between each two (held where they are equal): a test bench's
 /// run-up with dwells, or a run-up and coast-down in one run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -116,7 +116,7 @@ impl SpeedProfile {
         self.line.points()
     }
 
-    /// The lowest and highest speed [rpm].
+    /// The lowest and highest speed \[rpm\].
     pub fn range(&self) -> (f64, f64) {
         self.points()
             .iter()
@@ -145,7 +145,7 @@ impl SpeedProfile {
 /// One run-up or coast-down.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunUpSpec {
-    /// Speed at the start and at the end [rpm]; a coast-down where `to_rpm < from_rpm`.
+    /// Speed at the start and at the end \[rpm\]; a coast-down where `to_rpm < from_rpm`.
     pub from_rpm: f64,
     pub to_rpm: f64,
     /// The ramp's rate, its magnitude [rpm/s].
@@ -202,7 +202,7 @@ impl RunUpSpec {
         }
     }
 
-    /// The lowest and highest speed the run passes [rpm].
+    /// The lowest and highest speed the run passes \[rpm\].
     pub fn speed_range(&self) -> (f64, f64) {
         match &self.profile {
             Some(p) => p.range(),
@@ -343,7 +343,7 @@ pub fn samples_for(order: f64) -> usize {
 /// One order-tracked row: the window's centre.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tracked {
-    /// Time since the ramp started [s].
+    /// Time since the ramp started \[s\].
     pub time: f64,
     pub rpm: f64,
     /// The excitation's frequency over ω0 there.
@@ -413,7 +413,7 @@ fn half_peak_to_peak(samples: &[AngleSample], var: usize) -> f64 {
 /// along the ramp.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TraceSample {
-    /// Time since the ramp started [s].
+    /// Time since the ramp started \[s\].
     pub time: f64,
     pub rpm: f64,
     /// The twists φ1 and φ2 over φst (with a mean torque, their drift included).
