@@ -3,9 +3,9 @@
 //! UI mesh upload hands the UI to egui-wgpu. One test, alone in its binary: the faults are
 //! injected through process-wide switches.
 
+use damper_explorer::app::gpu_health::{Fault, arm, armed};
 use damper_explorer::app::headless::{Rendering, Window};
 use damper_explorer::app::state::AppState;
-use std::sync::atomic::Ordering;
 
 /// Pixels of the plot area that differ from its background: the curves and the grid.
 fn plot_ink(img: &damper_explorer::render::RgbaImage) -> usize {
@@ -46,12 +46,9 @@ fn gpu_errors_in_callbacks_are_caught_and_said() {
     assert!(healthy > 500, "the plot was drawn ({healthy})");
 
     // a view's upload fails: said, and drawn again on the next frame
-    damper_explorer::app::gpu::FAULT.store(true, Ordering::Relaxed);
+    arm(Fault::View);
     w.frame(&gpu).unwrap();
-    assert!(
-        !damper_explorer::app::gpu::FAULT.load(Ordering::Relaxed),
-        "no upload ran"
-    );
+    assert!(!armed(Fault::View), "no upload ran");
     w.frame(&gpu).unwrap();
     let status = w.explorer.status().unwrap_or_default().to_string();
     assert!(status.contains("the GPU refused a view"), "{status}");
@@ -76,9 +73,9 @@ fn gpu_errors_in_callbacks_are_caught_and_said() {
     let map = w.explorer.design.map_rect().expect("the map is drawn");
     let drawn = map_ink(&w.image(&gpu).unwrap(), map);
     assert!(drawn > 1000, "the map was drawn ({drawn})");
-    damper_explorer::app::gpu::FAULT.store(true, Ordering::Relaxed);
+    arm(Fault::View);
     w.frame(&gpu).unwrap();
-    assert!(!damper_explorer::app::gpu::FAULT.load(Ordering::Relaxed));
+    assert!(!armed(Fault::View));
     // the map's was the upload that failed: its view dropped, nothing drawn there this frame
     let gone = map_ink(&w.image(&gpu).unwrap(), map);
     assert!(
@@ -97,7 +94,7 @@ fn gpu_errors_in_callbacks_are_caught_and_said() {
     #[cfg(feature = "own-ui-meshes")]
     {
         assert!(w.explorer.ui_meshes.is_some());
-        damper_explorer::app::mesh::FAULT.store(true, Ordering::Relaxed);
+        arm(Fault::Mesh);
         w.frame(&gpu).unwrap();
         w.frame(&gpu).unwrap();
         assert!(w.explorer.ui_meshes.is_none(), "the take-over stopped");

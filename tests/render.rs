@@ -469,42 +469,11 @@ fn no_adapter_is_a_clear_error() {
     }
 }
 
-/// Median frame time of `bench_frame` (1600×1000): `cargo test --release --test render -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn bench_frame_median() {
-    // Also leave the frame as a PNG for a look by eye.
-    let g = gpu();
-    let scene = damper_explorer::bench::scene::bench_scene(1600, 1000);
-    let mut r = OffscreenRenderer::new(g, wgpu::TextureFormat::Rgba8Unorm).unwrap();
-    let img = r.render(g, &scene, 1600, 1000).unwrap();
-    let path = std::env::temp_dir().join("damper-bench-frame.png");
-    write_png_atomic(&path, &img).unwrap();
-    println!("bench frame written to {}", path.display());
-
-    let mut frame = damper_explorer::bench::scene::bench_frame(1600, 1000).unwrap();
-    frame().unwrap();
-    let mut times: Vec<f64> = (0..30)
-        .map(|_| {
-            let t = std::time::Instant::now();
-            frame().unwrap();
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    times.sort_by(f64::total_cmp);
-    println!(
-        "bench_frame 1600x1000 on {}: median {:.2} ms (min {:.2}, max {:.2})",
-        gpu().describe(),
-        times[times.len() / 2],
-        times[0],
-        times[times.len() - 1]
-    );
-}
-
 /// Where the benchmark frame's time goes, part by part (medians in ms):
-/// `cargo test --release --test render profile_bench_frame_parts -- --ignored --nocapture`.
+/// `cargo test --release --test render profile_bench_frame_parts -- --ignored --nocapture`
+/// (the whole frame's median is `bench --only render_frame_1600x1000`).
 #[test]
-#[ignore]
+#[ignore = "a profile, not a check: it prints each part's median and asserts nothing"]
 fn profile_bench_frame_parts() {
     use damper_explorer::render::LineStyle;
     let g = gpu();

@@ -7,7 +7,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use super::gpu::{FAULT, GpuHealth, GpuResources, inject_fault, scoped, viewport_px};
+use super::gpu::{Fault, GpuHealth, GpuResources, inject_fault, scoped, viewport_px};
 use crate::render::{BlitPipeline, MapPlot, MapView, Picture, Renderer};
 
 /// One map view's GPU buffers, its cached picture and the key of what they hold.
@@ -98,7 +98,7 @@ impl MapCallback {
         r: &Renderer,
         maps: &mut MapViews,
     ) -> Option<wgpu::CommandBuffer> {
-        inject_fault(device, &FAULT);
+        inject_fault(device, Fault::View);
         let blit = maps
             .blit
             .get_or_insert_with(|| blit_pipeline(device, r.format()))

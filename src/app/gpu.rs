@@ -8,7 +8,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-pub use super::gpu_health::{FAULT, GpuHealth, inject_fault, scoped};
+pub use super::gpu_health::{Fault, GpuHealth, inject_fault, scoped};
 
 use crate::render::{
     CurvesView, Plot, Renderer, SchematicState, SchematicView, SectionView, SignalPlot, SignalView,
@@ -146,7 +146,7 @@ impl ViewCallback {
         encoder: &mut wgpu::CommandEncoder,
         res: &mut GpuResources,
     ) -> Result<(), crate::render::RenderError> {
-        inject_fault(device, &FAULT);
+        inject_fault(device, Fault::View);
         match &self.content {
             Content::Plot(plot) => {
                 let (view, held) = res

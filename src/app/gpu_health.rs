@@ -1,6 +1,7 @@
 //! What goes wrong on the GPU inside egui's paint callbacks, which cannot return an error: the
 //! error scopes every upload runs in, the record of what they caught for the explorer to show,
-//! and the fault a test injects to check that a scope catches it.
+//! and the fault a test injects to check that a scope catches it (only in a build with the
+//! feature `fault-injection`; elsewhere `inject_fault` does nothing).
 
 use std::sync::{Arc, Mutex};
 
@@ -51,15 +52,39 @@ impl GpuHealth {
     }
 }
 
-/// Set by tests: the next view upload also makes an invalid buffer, which its scope must catch.
-#[doc(hidden)]
-pub static FAULT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+/// The uploads a test can make fail (feature `fault-injection`; `tests/gpu_faults.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fault {
+    /// A view's upload in its paint callback (the plots, the Design view's map).
+    View,
+    /// A batch of our pipeline's UI meshes.
+    Mesh,
+}
 
-/// Where `switch` is set (by a test), clears it and makes an invalid buffer (mapped for reading
-/// and used as vertices): a GPU error for the scope around the caller to catch.
-#[doc(hidden)]
-pub fn inject_fault(device: &wgpu::Device, switch: &std::sync::atomic::AtomicBool) {
-    if switch.swap(false, std::sync::atomic::Ordering::Relaxed) {
+#[cfg(feature = "fault-injection")]
+static ARMED: [std::sync::atomic::AtomicBool; 2] = [
+    std::sync::atomic::AtomicBool::new(false),
+    std::sync::atomic::AtomicBool::new(false),
+];
+
+/// The next upload of `kind` also makes an invalid buffer, which its scope must catch.
+#[cfg(feature = "fault-injection")]
+pub fn arm(kind: Fault) {
+    ARMED[kind as usize].store(true, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Whether a fault armed for `kind` still waits for its upload.
+#[cfg(feature = "fault-injection")]
+pub fn armed(kind: Fault) -> bool {
+    ARMED[kind as usize].load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Where a test armed `kind`, disarms it and makes an invalid buffer (mapped for reading and
+/// used as vertices): a GPU error for the scope around the caller to catch. Nothing without
+/// the feature `fault-injection`.
+pub fn inject_fault(device: &wgpu::Device, kind: Fault) {
+    #[cfg(feature = "fault-injection")]
+    if ARMED[kind as usize].swap(false, std::sync::atomic::Ordering::Relaxed) {
         drop(device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("injected fault"),
             size: 16,
@@ -67,6 +92,8 @@ pub fn inject_fault(device: &wgpu::Device, switch: &std::sync::atomic::AtomicBoo
             mapped_at_creation: false,
         }));
     }
+    #[cfg(not(feature = "fault-injection"))]
+    let _ = (device, kind);
 }
 
 /// Runs `f` (allocations, uploads) inside out-of-memory and validation error scopes; its result

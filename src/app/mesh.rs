@@ -36,11 +36,6 @@ const _: () = {
     assert!(std::mem::size_of::<Color32>() == 4);
 };
 
-/// Set by tests: the next batch's upload also makes an invalid buffer, which its scope must
-/// catch.
-#[doc(hidden)]
-pub static FAULT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
 /// Versions of atlas copies, unique in the process: the GPU side keeps its texture while the
 /// version it was made from is current, whichever `UiMeshes` made it.
 static ATLAS_VERSIONS: AtomicU64 = AtomicU64::new(0);
@@ -467,7 +462,7 @@ impl MeshBatch {
         screen: &egui_wgpu::ScreenDescriptor,
         res: &mut MeshResources,
     ) {
-        gpu_health::inject_fault(device, &FAULT);
+        gpu_health::inject_fault(device, gpu_health::Fault::Mesh);
         res.sync_atlas(device, queue, &self.atlas);
         let ppp = screen.pixels_per_point;
         let target = screen.size_in_pixels;
