@@ -668,12 +668,12 @@ fn a_pinned_curve_stays_through_a_slider_change() {
     drag_slider(&mut h, "p", 24.0);
     let e = &h.state().explorer;
     assert!(e.state.params.p > 0.6e5, "the drag moved p");
-    assert_eq!(e.pinned.len(), 1);
-    assert_eq!(e.pinned[0].params, DamperParams::default());
+    assert_eq!(e.pins.curves().len(), 1);
+    assert_eq!(e.pins.curves()[0].params, DamperParams::default());
     assert_eq!(e.curves[0].params.p, e.state.params.p);
     // the plot draws the pinned curve's points, as solved before the change
     let plot = e.resonance_plot().unwrap();
-    let pinned_a2: Vec<[f64; 2]> = e.pinned[0]
+    let pinned_a2: Vec<[f64; 2]> = e.pins.curves()[0]
         .points
         .iter()
         .map(|p| [p.gamma, p.solutions[0].a2])
@@ -692,7 +692,7 @@ fn a_pinned_curve_stays_through_a_slider_change() {
     h.get_by_label(&dp);
     h.get_by_label("peak a1");
     let peak = a1_peak(&h.state().explorer.curves[0]).1;
-    let pinned_peak = a1_peak(&h.state().explorer.pinned[0]).1;
+    let pinned_peak = a1_peak(&h.state().explorer.pins.curves()[0]).1;
     h.get_by_label(&format!(
         "{:+.1} %",
         100.0 * (peak - pinned_peak) / pinned_peak
@@ -700,7 +700,7 @@ fn a_pinned_curve_stays_through_a_slider_change() {
     // unpinned, it is gone
     h.get_by_label("Unpin").click();
     settle(&mut h);
-    assert!(h.state().explorer.pinned.is_empty());
+    assert!(h.state().explorer.pins.is_empty());
     assert!(h.query_by_label_contains("pinned: p =").is_none());
 }
 
@@ -1294,14 +1294,14 @@ fn the_readouts_say_which_solver_made_the_numbers_and_how_sure_it_is() {
 fn the_paper_s_first_harmonic_can_be_shown_faded_beside_the_accurate_curves() {
     let mut h = harness(still());
     settle(&mut h);
-    assert!(h.state().explorer.first_harmonic.is_empty());
+    assert!(h.state().explorer.first_harmonic.curves().is_empty());
     h.get_by_label("show the first harmonic too (faded)")
         .click();
     settle(&mut h);
     let e = &h.state().explorer;
-    assert_eq!(e.first_harmonic.len(), 1);
+    assert_eq!(e.first_harmonic.curves().len(), 1);
     // the paper's closed form for the paper's data, solved apart from the accurate curves
-    let fh = &e.first_harmonic[0];
+    let fh = &e.first_harmonic.curves()[0];
     assert_eq!(fh.solver, damper_explorer::model::grid::Solver::ClosedForm);
     assert_eq!(
         e.curves[0].solver,
@@ -1325,7 +1325,7 @@ fn the_paper_s_first_harmonic_can_be_shown_faded_beside_the_accurate_curves() {
     h.get_by_label("first harmonic — the paper's approximation")
         .click();
     settle(&mut h);
-    assert!(h.state().explorer.first_harmonic.is_empty());
+    assert!(h.state().explorer.first_harmonic.curves().is_empty());
     assert!(
         h.query_by_label_contains("(the paper's approximation, faded)")
             .is_none()

@@ -51,8 +51,8 @@ impl Explorer {
             (self.generation, validation.map(<[_]>::len), dark).hash(&mut h);
             (st.show_a1, st.show_a2, st.log_amplitude, st.log_gamma).hash(&mut h);
             (st.x_unit, st.order.to_bits(), st.amp_unit).hash(&mut h);
-            (self.pin_generation, line_scale.to_bits()).hash(&mut h);
-            self.overlay_generation.hash(&mut h);
+            (self.pins.generation(), line_scale.to_bits()).hash(&mut h);
+            self.first_harmonic.generation().hash(&mut h);
             (self.runup_shown().is_some(), self.runup.generation()).hash(&mut h);
             (self.orders_shown().is_some(), self.orders.generation()).hash(&mut h);
             let envelope = self.tolerance.envelope_generation();
@@ -120,14 +120,15 @@ impl Explorer {
             let y_px = f64::from(pos.y - rect.top()) * ppp;
             let under = hover::curve_under(
                 &self.curves,
-                &self.pinned,
+                self.pins.curves(),
                 &self.state,
                 &t,
                 x,
                 y_px,
                 10.0 * ppp,
             );
-            let mut text = hover::hover_text(&self.curves, &self.pinned, &self.state, x, under);
+            let mut text =
+                hover::hover_text(&self.curves, self.pins.curves(), &self.state, x, under);
             if let (Some(r), Some(first)) = (self.runup_shown(), self.curves.first()) {
                 let k = resonance::Scale::of(first, &self.state);
                 if let Some(line) = r.hover_line(x, k.x, k.y, self.state.amp_unit) {
@@ -260,12 +261,12 @@ impl Explorer {
         ui.horizontal(|ui| {
             ui.selectable_value(&mut self.info_tab, InfoTab::Readouts, "readouts");
             ui.selectable_value(&mut self.info_tab, InfoTab::Claims, "The paper's claims");
-            if !self.pinned.is_empty() {
+            if !self.pins.is_empty() {
                 ui.selectable_value(&mut self.info_tab, InfoTab::Compare, "compare")
                     .on_hover_text("the current design against the pinned one: what differs, Δ %");
             }
         });
-        if self.pinned.is_empty() && self.info_tab == InfoTab::Compare {
+        if self.pins.is_empty() && self.info_tab == InfoTab::Compare {
             self.info_tab = InfoTab::Readouts;
         }
         egui::ScrollArea::both()

@@ -28,7 +28,7 @@ impl Explorer {
         }
         let state = self.state.clone();
         let scene = headless::Scene {
-            pinned: self.pinned.clone(),
+            pinned: self.pins.curves().to_vec(),
             runup: self.runup_shown().cloned(),
             orders: self.orders_shown().cloned(),
             design: (picture == Picture::Explorer).then(|| self.design.for_picture()),

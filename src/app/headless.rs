@@ -97,7 +97,7 @@ pub fn render_with(
         progress.as_ref(),
     )?;
     w.explorer.plot_only = picture == Picture::Plot;
-    w.explorer.pinned = scene.pinned;
+    w.explorer.pins.set(scene.pinned);
     w.explorer.runup.show(scene.runup);
     w.explorer.orders.adopt(scene.orders);
     if let Some(d) = scene.design {

@@ -9,11 +9,13 @@
 //! (multi-harmonic balance, large grids) runs on a worker (`worker`) with the last curves on
 //! screen meanwhile, and so does the time-domain validation.
 //!
-//! `Explorer` owns every piece of state; each concern adds its methods in its own file: the solve
-//! cache (`solve`), the toolbar and its files (`toolbar`), image exports (`export`), validation
-//! (`validate`), the run-up overlay (`runup`), the tolerance study (`tolerance`), the central
-//! view (`central`, `readouts`), the status line (`status`), persistence (`persist`) and the
-//! window (`window`).
+//! `Explorer` holds every piece of state; each concern has its own file. Components own their
+//! state and the Explorer calls them: the validation (`validate::Validator`), the pins
+//! (`pins::Pins`), the first-harmonic overlay (`solve::FirstHarmonicOverlay`), where the state
+//! is kept (`persist::Keeper`), the run-up, orders, Engine and tolerance panels, the Design
+//! study (`design`). Others still add methods to `Explorer`: the solve cache (`solve`), the
+//! toolbar and its files (`toolbar`), image exports (`export`), the central view (`central`,
+//! `readouts`), the status line (`status`) and the window (`window`).
 //!
 //! # What each part does
 //!
@@ -241,6 +243,7 @@ pub mod mesh;
 pub mod orders;
 pub mod panel;
 mod persist;
+pub mod pins;
 pub mod present;
 mod readouts;
 pub mod resonance;
@@ -264,7 +267,6 @@ pub use window::{ExplorerApp, WindowOptions, run_window, run_window_with};
 
 use egui::{Color32, Ui};
 use std::path::PathBuf;
-use std::time::Instant;
 
 use crate::model::grid::Curve;
 use crate::study::claims;
@@ -297,14 +299,9 @@ pub struct Explorer {
     /// The resonance plot last built, with its key.
     resonance: Option<(u64, resonance::Resonance)>,
     /// Curves kept for comparison ("Pin"), drawn faded behind the current ones.
-    pub pinned: Vec<Curve>,
-    /// Counts pins: part of the resonance plot's key.
-    pin_generation: u64,
-    /// The paper's first harmonic of the current inputs, drawn faded behind the curves where
-    /// `first_harmonic_overlay` asks for it, and the inputs it was solved for.
-    pub first_harmonic: Vec<Curve>,
-    first_harmonic_inputs: Option<SolveInputs>,
-    overlay_generation: u64,
+    pub pins: pins::Pins,
+    /// The paper's first harmonic of the current inputs, drawn faded behind the curves.
+    pub first_harmonic: solve::FirstHarmonicOverlay,
     /// Undo and redo of the design.
     history: history::History,
     /// What the column beside the damper shows.
@@ -338,9 +335,8 @@ pub struct Explorer {
     pub png_size: [u32; 2],
     /// The PNG export in progress: it renders offscreen on its own thread.
     export: Option<export::Export>,
-    persist: Option<PathBuf>,
-    saved: Option<AppState>,
-    last_save: Instant,
+    /// Where the state is kept between sessions.
+    keeper: persist::Keeper,
     phase: f64,
     last_frame: Option<f64>,
     applied_dark: Option<bool>,
@@ -407,11 +403,8 @@ impl Explorer {
             claims: Vec::new(),
             generation: 0,
             resonance: None,
-            pinned: Vec::new(),
-            pin_generation: 0,
-            first_harmonic: Vec::new(),
-            first_harmonic_inputs: None,
-            overlay_generation: 0,
+            pins: Default::default(),
+            first_harmonic: Default::default(),
             history,
             info_tab: InfoTab::Readouts,
             present: None,
@@ -430,9 +423,7 @@ impl Explorer {
             file_path: "damper".into(),
             png_size: [1600, 1000],
             export: None,
-            persist,
-            saved: None,
-            last_save: Instant::now(),
+            keeper: persist::Keeper::at(persist),
             phase: 0.0,
             last_frame: None,
             applied_dark: None,
@@ -451,8 +442,8 @@ impl Explorer {
     /// What the resonance plot draws faded behind the current curves.
     pub fn behind(&self) -> resonance::Behind<'_> {
         resonance::Behind {
-            pinned: &self.pinned,
-            first_harmonic: &self.first_harmonic,
+            pinned: self.pins.curves(),
+            first_harmonic: self.first_harmonic.curves(),
             runup: self.runup_shown(),
             orders: self.orders_shown(),
             envelope: self.envelope_shown(),

@@ -182,7 +182,7 @@ impl Explorer {
     /// differ, the peaks in the units shown, and at the selected γ the amplitudes, the heat and
     /// the torque against Ms, each with its change in per cent.
     pub(super) fn compare_ui(&self, ui: &mut Ui) {
-        let (Some(now), Some(old)) = (self.curves.first(), self.pinned.first()) else {
+        let (Some(now), Some(old)) = (self.curves.first(), self.pins.curves().first()) else {
             return;
         };
         let st = &self.state;

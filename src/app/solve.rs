@@ -6,7 +6,7 @@
 use std::time::Instant;
 
 use super::Explorer;
-use super::state::SolveInputs;
+use super::state::{AppState, SolveInputs};
 use super::status::Status;
 use super::worker::{Job, SolveWorker};
 use crate::model::grid::{Curve, Solver};
@@ -34,23 +34,42 @@ fn expected_seconds(inputs: &SolveInputs) -> f64 {
 }
 
 impl SolveInputs {
-    /// What solving these takes, about [s] (see `expected_seconds`).
+    /// What solving these takes, about \[s\] (see `expected_seconds`).
     pub fn expected_seconds(&self) -> f64 {
         expected_seconds(self)
     }
 }
 
-impl Explorer {
-    /// The paper's first harmonic of the current inputs, for the faded overlay: solved in the
-    /// frame (it is fast: the closed form, or first-harmonic balance), each curve whose first
-    /// harmonic would itself need multi-harmonic balance (the cap with a mean torque) left out.
-    /// While a slider is dragged it waits for the drag's end where it would not fit a frame.
-    pub fn first_harmonic_if_needed(&mut self) {
-        let wanted = self.state.first_harmonic_overlay && self.state.solver.multi;
-        if !wanted && self.first_harmonic_inputs.is_none() {
+/// The paper's first harmonic of the current inputs, drawn faded behind the curves where
+/// `first_harmonic_overlay` asks for it.
+#[derive(Default)]
+pub struct FirstHarmonicOverlay {
+    curves: Vec<Curve>,
+    /// The inputs the curves were solved for.
+    inputs: Option<SolveInputs>,
+    /// Counts changes of the curves: part of the resonance plot's key.
+    generation: u64,
+}
+
+impl FirstHarmonicOverlay {
+    pub fn curves(&self) -> &[Curve] {
+        &self.curves
+    }
+
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// Solves the overlay of `state` where it changed: in the frame (it is fast: the closed
+    /// form, or first-harmonic balance), each curve whose first harmonic would itself need
+    /// multi-harmonic balance (the cap with a mean torque) left out. While a slider is dragged
+    /// it waits for the drag's end where it would not fit a frame.
+    fn update(&mut self, state: &AppState, dragging: bool) {
+        let wanted = state.first_harmonic_overlay && state.solver.multi;
+        if !wanted && self.inputs.is_none() {
             return;
         }
-        let inputs = match wanted.then(|| self.state.solve_inputs()) {
+        let inputs = match wanted.then(|| state.solve_inputs()) {
             Some(Ok(mut i)) => {
                 i.solver = crate::model::solver::SolverSpec::first_harmonic();
                 let solver = i.solver;
@@ -60,24 +79,31 @@ impl Explorer {
             }
             _ => None,
         };
-        if inputs == self.first_harmonic_inputs {
+        if inputs == self.inputs {
             return;
         }
         let Some(inputs) = inputs else {
-            self.first_harmonic.clear();
-            self.first_harmonic_inputs = None;
-            self.overlay_generation += 1;
+            self.curves.clear();
+            self.inputs = None;
+            self.generation += 1;
             return;
         };
-        if self.dragging && expected_seconds(&inputs) > FRAME_BUDGET {
+        if dragging && expected_seconds(&inputs) > FRAME_BUDGET {
             return;
         }
         // where the paper's approximation has no answer the overlay is simply absent: the
         // accurate curves and their messages are what the view is about
-        self.first_harmonic =
+        self.curves =
             sweep::solve_family(&inputs.specs, &inputs.grid, &inputs.solver).unwrap_or_default();
-        self.first_harmonic_inputs = Some(inputs);
-        self.overlay_generation += 1;
+        self.inputs = Some(inputs);
+        self.generation += 1;
+    }
+}
+
+impl Explorer {
+    /// The first-harmonic overlay of the current inputs, where it changed.
+    pub fn first_harmonic_if_needed(&mut self) {
+        self.first_harmonic.update(&self.state, self.dragging);
     }
 
     /// Solves the current inputs here and now, telling `progress` as chunks finish; inputs
@@ -206,7 +232,6 @@ impl Explorer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::app::state::AppState;
 
     #[test]
     fn cheap_solves_fit_in_a_frame_and_multi_harmonic_ones_do_not() {

@@ -132,15 +132,11 @@ impl Explorer {
             }
             // buttons that change their text keep one width, so nothing after them moves
             let h = ui.spacing().interact_size.y;
-            let pin = if self.pinned.is_empty() {
-                "Pin"
-            } else {
-                "Unpin"
-            };
+            let pin = if self.pins.is_empty() { "Pin" } else { "Unpin" };
             if ui
                 .add_sized(
                     [PIN_WIDTH, h],
-                    egui::Button::selectable(!self.pinned.is_empty(), pin),
+                    egui::Button::selectable(!self.pins.is_empty(), pin),
                 )
                 .on_hover_text(Action::Pin.tooltip())
                 .clicked()
@@ -260,20 +256,7 @@ impl Explorer {
                 }
                 return;
             }
-            (Action::Pin, _) => {
-                self.pin_generation += 1;
-                if self.pinned.is_empty() {
-                    self.pinned = self.curves.clone();
-                    Ok(format!(
-                        "pinned {} curve{}: they stay, faded, until unpinned",
-                        self.pinned.len(),
-                        if self.pinned.len() == 1 { "" } else { "s" }
-                    ))
-                } else {
-                    self.pinned.clear();
-                    Ok("unpinned".to_string())
-                }
-            }
+            (Action::Pin, _) => Ok(self.pins.toggle(&self.curves)),
             (Action::CopyLink, _) => {
                 let text = super::link::encode(&self.state);
                 ctx.copy_text(text.clone());
