@@ -21,7 +21,7 @@ use super::views;
 use crate::format::units::XUnit;
 use crate::model::{Backbone, DamperParams, KEYS, Key};
 use crate::render::{
-    Axis, MapField, MapFrame, MapPlot, Plot, PlotArea, PlotTransform, Rgba, Series,
+    Axis, MapField, MapFrame, MapPlot, Plot, PlotArea, PlotTransform, Rgba, Series, inks,
 };
 use crate::study::limits::{Limit, Relation};
 use crate::study::map::{Cell, MapAxis, MapResult, MapSpec};
@@ -97,10 +97,18 @@ fn drawn_cell(r: &MapResult, i: usize, j: usize) -> Option<&Cell> {
 /// The values and marks to draw: flagged cells are marked (hatched), cells outside the study's
 /// limits dimmed, cells not yet computed show their coarse pass's neighbour.
 pub fn field(r: &MapResult) -> MapField {
+    let nx = r.spec.x.n;
+    field_of(r, |k| drawn_cell(r, k % nx, k / nx))
+}
+
+/// As [`field`], of the computed cells alone (a finished map's picture: no stand-ins).
+pub fn computed_field(r: &MapResult) -> MapField {
+    field_of(r, |k| r.cells[k].as_ref())
+}
+
+fn field_of<'a>(r: &'a MapResult, cell: impl Fn(usize) -> Option<&'a Cell>) -> MapField {
     let (nx, ny) = (r.spec.x.n, r.spec.y.n);
-    let cells: Vec<Option<&Cell>> = (0..nx * ny)
-        .map(|k| drawn_cell(r, k % nx, k / nx))
-        .collect();
+    let cells: Vec<Option<&Cell>> = (0..nx * ny).map(cell).collect();
     MapField {
         nx,
         ny,
@@ -125,21 +133,9 @@ fn axis_ui(a: &MapAxis) -> Axis {
     Axis::spaced(lo, hi, a.log)
 }
 
-/// Ink and paper of the map's frame and markers.
-fn inks(dark: bool) -> (Rgba, Rgba) {
-    if dark {
-        (
-            Rgba::new(0.85, 0.85, 0.85, 1.0),
-            Rgba::new(0.1, 0.1, 0.1, 1.0),
-        )
-    } else {
-        (Rgba::new(0.12, 0.12, 0.12, 1.0), Rgba::WHITE)
-    }
-}
-
 /// The current design's marker colour (orange: apart from viridis' blues, greens and yellow).
 const CURRENT: Rgba = Rgba([1.0, 0.5, 0.05, 1.0]);
-/// The best unflagged cell's (as the CLI's PNG marks it).
+/// The best unflagged cell's.
 const BEST_CLEAN: Rgba = Rgba([0.1, 0.75, 0.95, 1.0]);
 
 /// Physical pixels of `rect` relative to the callback covering `layout.outer`.
@@ -174,9 +170,9 @@ fn ring(p: [f64; 2], outer: Rgba, inner: Rgba, ppp: f32) -> [Series; 2] {
 }
 
 /// Everything the map pipeline draws for `shown` in `layout` (the callback covers
-/// `layout.outer`): the field, the colour bar, contours, frame, ticks in engineering units and
-/// the best cells marked. Not the current design: that marker moves with every drag of a
-/// slider, and redrawing the map for it would cost a software rasteriser a frame's time
+/// `layout.outer`): as [`result_plot`], the cells not yet computed showing their coarse
+/// neighbour's value. Not the current design: that marker moves with every drag of a slider,
+/// and redrawing the map for it would cost a software rasteriser a frame's time
 /// ([`current_marker`]).
 pub fn map_plot(
     shown: &ShownMap,
@@ -186,8 +182,42 @@ pub fn map_plot(
     contours: usize,
 ) -> MapPlot {
     let r = &shown.result;
+    let look = MapLook {
+        ppp,
+        dark,
+        contours,
+    };
+    let map = area_in(layout, layout.map, ppp);
+    result_plot(r, field(r), map, area_in(layout, layout.bar, ppp), look)
+}
+
+/// How a map's picture looks: physical pixels per point (its lines and markers), dark or
+/// light, contour lines across the colour scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MapLook {
+    pub ppp: f32,
+    pub dark: bool,
+    pub contours: usize,
+}
+
+/// The map of `r` as the window and the CLI's PNG draw it: `field` in `area`, the colour bar
+/// in `bar`, contours, frame, ticks in engineering units, and the best unflagged cell marked in
+/// blue, the best cell in ink where it is another (a flagged one).
+pub fn result_plot(
+    r: &MapResult,
+    field: MapField,
+    area: PlotArea,
+    bar: PlotArea,
+    look: MapLook,
+) -> MapPlot {
+    let MapLook {
+        ppp,
+        dark,
+        contours,
+    } = look;
     let spec = &r.spec;
-    let mut plot = MapPlot::new(map_transform(spec, layout, ppp), field(r));
+    let transform = PlotTransform::new(axis_ui(&spec.x), axis_ui(&spec.y), area);
+    let mut plot = MapPlot::new(transform, field);
     if let Some((lo, hi)) = r.range()
         && lo > 0.0
         && hi / lo > 20.0
@@ -196,7 +226,7 @@ pub fn map_plot(
         plot.scale = Axis::log10(lo, hi);
     }
     plot.contours = contours;
-    plot.colorbar = Some(area_in(layout, layout.bar, ppp));
+    plot.colorbar = Some(bar);
     let (ink, paper) = inks(dark);
     let s = ppp.max(0.5);
     plot.frame = Some(MapFrame {

@@ -131,11 +131,68 @@ pub enum Rendering {
     AsWindow,
 }
 
+/// egui drawn offscreen: its context and egui-wgpu's renderer, for the explorer without a
+/// window and for the labels over the command line's pictures.
+pub struct OffscreenEgui {
+    pub ctx: egui::Context,
+    pub renderer: egui_wgpu::Renderer,
+}
+
+impl OffscreenEgui {
+    pub fn new(device: &wgpu::Device, options: egui_wgpu::RendererOptions) -> OffscreenEgui {
+        OffscreenEgui {
+            ctx: egui::Context::default(),
+            renderer: egui_wgpu::Renderer::new(device, FORMAT, options),
+        }
+    }
+
+    /// Uploads the textures a pass of egui set (the fonts, on its first).
+    pub fn upload(&mut self, gpu: &Gpu, delta: &egui::TexturesDelta) {
+        for (id, deltas) in &delta.set {
+            for delta in deltas {
+                self.renderer
+                    .update_texture(&gpu.device, &gpu.queue, *id, delta);
+            }
+        }
+    }
+
+    /// Records `output` drawn over the `[w, h]` pixels of `target` (cleared to `clear` where
+    /// given) in a pass named `label`, its textures and buffers uploaded first and the textures
+    /// it let go freed; returns the uploads' command buffers, to submit before `encoder`'s.
+    pub fn encode(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        target: (&wgpu::TextureView, [u32; 2]),
+        clear: Option<wgpu::Color>,
+        label: &str,
+        output: egui::FullOutput,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let prims = self.ctx.tessellate(output.shapes, output.pixels_per_point);
+        self.upload(gpu, &output.textures_delta);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: target.1,
+            pixels_per_point: output.pixels_per_point,
+        };
+        let buffers =
+            self.renderer
+                .update_buffers(&gpu.device, &gpu.queue, encoder, &prims, &screen);
+        {
+            let mut pass =
+                crate::render::target_pass(encoder, label, target.0, clear).forget_lifetime();
+            self.renderer.render(&mut pass, &prims, &screen);
+        }
+        for id in &output.textures_delta.free {
+            self.renderer.free_texture(id);
+        }
+        buffers
+    }
+}
+
 /// A window without a window: the explorer, egui and a target texture.
 pub struct Window {
     pub explorer: Explorer,
-    ctx: egui::Context,
-    egui_renderer: egui_wgpu::Renderer,
+    egui: OffscreenEgui,
     texture: wgpu::Texture,
     view: wgpu::TextureView,
     size: [u32; 2],
@@ -174,16 +231,15 @@ impl Window {
             Rendering::Predictable => egui_wgpu::RendererOptions::PREDICTABLE,
             Rendering::AsWindow => egui_wgpu::RendererOptions::default(),
         };
-        let mut egui_renderer = egui_wgpu::Renderer::new(&gpu.device, FORMAT, options);
-        gpu::install(&gpu.device, FORMAT, &mut egui_renderer)?;
+        let mut egui = OffscreenEgui::new(&gpu.device, options);
+        gpu::install(&gpu.device, FORMAT, &mut egui.renderer)?;
         let texture = target_texture(&gpu.device, "explorer offscreen", width, height, FORMAT);
         let view = texture.create_view(&Default::default());
         let mut explorer = Explorer::offscreen_reporting(state, progress);
         explorer.own_ui_meshes();
         Ok(Window {
             explorer,
-            ctx: egui::Context::default(),
-            egui_renderer,
+            egui,
             texture,
             view,
             size: [width, height],
@@ -195,7 +251,7 @@ impl Window {
 
     /// The window's egui context (for what the explorer needs one for: presentation mode).
     pub fn context(&self) -> &egui::Context {
-        &self.ctx
+        &self.egui.ctx
     }
 
     /// Physical pixels per egui point (a HiDPI display's scale); 1 unless set.
@@ -214,7 +270,7 @@ impl Window {
         let [width, height] = self.size;
         let ppp = self.pixels_per_point;
         // as a window integration does: the zoom (presentation mode) scales points to pixels
-        let points_per_px = 1.0 / (ppp * self.ctx.zoom_factor());
+        let points_per_px = 1.0 / (ppp * self.egui.ctx.zoom_factor());
         let mut input = egui::RawInput {
             screen_rect: Some(egui::Rect::from_min_size(
                 egui::Pos2::ZERO,
@@ -229,47 +285,24 @@ impl Window {
             .or_default()
             .native_pixels_per_point = Some(ppp);
         let explorer = &mut self.explorer;
-        let output = self.ctx.run_ui(input, |ui| explorer.ui(ui));
-        let prims = self.ctx.tessellate(output.shapes, output.pixels_per_point);
-        for (id, deltas) in &output.textures_delta.set {
-            for delta in deltas {
-                self.egui_renderer
-                    .update_texture(&gpu.device, &gpu.queue, *id, delta);
-            }
-        }
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [width, height],
-            pixels_per_point: output.pixels_per_point,
+        let output = self.egui.ctx.run_ui(input, |ui| explorer.ui(ui));
+        let bg = self.egui.ctx.global_style().visuals.panel_fill;
+        let bg = bg.to_normalized_gamma_f32();
+        let clear = wgpu::Color {
+            r: f64::from(bg[0]),
+            g: f64::from(bg[1]),
+            b: f64::from(bg[2]),
+            a: 1.0,
         };
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        let mut buffers = self.egui_renderer.update_buffers(
-            &gpu.device,
-            &gpu.queue,
+        let mut buffers = self.egui.encode(
+            gpu,
             &mut encoder,
-            &prims,
-            &screen,
+            (&self.view, [width, height]),
+            Some(clear),
+            "explorer",
+            output,
         );
-        {
-            let bg = self
-                .ctx
-                .global_style()
-                .visuals
-                .panel_fill
-                .to_normalized_gamma_f32();
-            let clear = wgpu::Color {
-                r: f64::from(bg[0]),
-                g: f64::from(bg[1]),
-                b: f64::from(bg[2]),
-                a: 1.0,
-            };
-            let mut pass =
-                crate::render::target_pass(&mut encoder, "explorer", &self.view, Some(clear))
-                    .forget_lifetime();
-            self.egui_renderer.render(&mut pass, &prims, &screen);
-        }
-        for id in &output.textures_delta.free {
-            self.egui_renderer.free_texture(id);
-        }
         buffers.push(encoder.finish());
         let index = gpu.queue.submit(buffers);
         gpu.device

@@ -6,10 +6,10 @@
 use std::path::Path;
 
 use super::CliError;
-use super::map_png::{colour, inks, inset, paint_axes, plot_frame, write_picture};
+use super::map_png::{colour, inset, paint_axes, plot_frame, write_picture};
 use crate::app::engine_view::{CampbellPlot, campbell_plot, crossing_lines};
 use crate::format::short;
-use crate::render::{Gpu, PlotArea};
+use crate::render::{Gpu, PlotArea, inks};
 use crate::study::campbell::Crossing;
 
 /// Margins, in pixels: the title and the crossings above, tick labels left and below, the

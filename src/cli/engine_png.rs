@@ -5,10 +5,10 @@
 use std::path::Path;
 
 use super::CliError;
-use super::map_png::{colour, inks, inset, paint_axes, plot_frame, write_picture};
+use super::map_png::{colour, inset, paint_axes, plot_frame, write_picture};
 use crate::format::short;
 use crate::model::engine_steady::EngineSpeed;
-use crate::render::{Axis, Gpu, Plot, PlotArea, PlotTransform, Rgba, Series};
+use crate::render::{Axis, Gpu, Plot, PlotArea, PlotTransform, Rgba, Series, inks};
 
 /// Margins, in pixels: the title and the legend above, tick labels left and below, the
 /// curves' names right.

@@ -1,15 +1,17 @@
-//! A map drawn to a PNG: the renderer's map view (colour-mapped field, contours, hatching over
-//! flagged cells, colour bar, frame and ticks, the best cell marked) with its labels laid out
-//! and drawn by egui on top, offscreen.
+//! A map drawn to a PNG: the explorer's map view (`app::design_view::result_plot`: colour-mapped
+//! field, contours, hatching over flagged cells, colour bar, frame and ticks, the best cells
+//! marked) with its labels laid out and drawn by egui on top, offscreen.
 
 use std::f32::consts::FRAC_PI_2;
 use std::path::Path;
 
 use super::CliError;
+use crate::app::design_view::{MapLook, computed_field, result_plot};
+use crate::app::headless::OffscreenEgui;
 use crate::format::{short, sig};
 use crate::render::{
-    Axis, Frame, FrameRenderer, Gpu, MapField, MapFrame, MapPlot, PixelRect, PlotArea,
-    PlotTransform, Rgba, Series, View, ViewContent, read_texture, target_texture, write_png_atomic,
+    Frame, FrameRenderer, Gpu, MapPlot, PixelRect, PlotArea, PlotTransform, Rgba, View,
+    ViewContent, inks, read_texture, target_texture, write_png_atomic,
 };
 use crate::study::map::{MapAxis, MapResult};
 use crate::study::objective::{Band, Flags};
@@ -56,12 +58,6 @@ pub(super) fn colour(c: Rgba) -> egui::Color32 {
     egui::Color32::from_rgba_unmultiplied(r, g, b, a)
 }
 
-/// A map axis in its key's engineering unit, as the explorer shows it.
-fn axis_of(a: &MapAxis) -> Axis {
-    let (lo, hi) = a.ui_span();
-    Axis::spaced(lo, hi, a.log)
-}
-
 fn title_of(a: &MapAxis) -> String {
     format!("{} [{}]", a.key.info().symbol, a.key.ui().unit)
 }
@@ -81,83 +77,27 @@ impl Painter {
         })
     }
 
-    /// The map view of a result, laid out for the picture's size.
+    /// The map view of a result, laid out for the picture's size, as the explorer draws it.
     pub fn plot(&self, r: &MapResult) -> MapPlot {
-        let spec = &r.spec;
         let (w, h) = (
             f64::from(self.picture.width),
             f64::from(self.picture.height),
         );
         let area = PlotArea::new(LEFT, TOP, w - LEFT - RIGHT, h - TOP - BOTTOM);
-        let transform = PlotTransform::new(axis_of(&spec.x), axis_of(&spec.y), area);
-        let field = MapField {
-            nx: spec.x.n,
-            ny: spec.y.n,
-            values: r
-                .cells
-                .iter()
-                .map(|c| c.and_then(|c| c.value).unwrap_or(f64::NAN))
-                .collect(),
-            marked: r
-                .cells
-                .iter()
-                .map(|c| c.is_some_and(|c| c.doubtful()))
-                .collect(),
-            shaded: r
-                .cells
-                .iter()
-                .map(|c| c.is_some_and(|c| c.infeasible()))
-                .collect(),
+        let bar = PlotArea::new(area.right() + 16.0, area.top, BAR_WIDTH, area.height);
+        let look = MapLook {
+            ppp: 1.0,
+            dark: self.picture.dark,
+            contours: self.picture.contours,
         };
-        let mut plot = MapPlot::new(transform, field);
-        if let Some((lo, hi)) = r.range()
-            && lo > 0.0
-            && hi / lo > 20.0
-        {
-            // a range over decades reads in decades
-            plot.scale = Axis::log10(lo, hi);
-        }
-        plot.contours = self.picture.contours;
-        plot.colorbar = Some(PlotArea::new(
-            area.right() + 16.0,
-            area.top,
-            BAR_WIDTH,
-            area.height,
-        ));
-        let (ink, paper) = self.inks();
-        plot.frame = Some(MapFrame {
-            color: ink,
-            ..MapFrame::default()
-        });
-        let at = |k: usize| {
-            let (i, j) = spec.position(k);
-            spec.point_ui(i, j)
-        };
-        let ring = |p: [f64; 2], outer: Rgba, inner: Rgba| {
-            [
-                Series::markers(vec![p], outer, 6.0),
-                Series::markers(vec![p], inner, 3.5),
-            ]
-        };
-        if let Some((k, _)) = r.best(true) {
-            plot.overlay
-                .extend(ring(at(k), paper, Rgba::new(0.1, 0.75, 0.95, 1.0)));
-        }
-        if let Some((k, _)) = r.best(false) {
-            plot.overlay.extend(ring(at(k), paper, ink));
-        }
-        plot
-    }
-
-    fn inks(&self) -> (Rgba, Rgba) {
-        inks(self.picture.dark)
+        result_plot(r, computed_field(r), area, bar, look)
     }
 
     /// Draws the map and its labels and writes the PNG atomically.
     pub fn write(&mut self, r: &MapResult, path: &Path) -> Result<(), CliError> {
         let (w, h) = (self.picture.width, self.picture.height);
         let plot = self.plot(r);
-        let (ink, paper) = self.inks();
+        let (ink, paper) = inks(self.picture.dark);
         let frame = Frame {
             background: paper,
             views: vec![View {
@@ -181,7 +121,6 @@ impl Painter {
     }
 }
 
-/// A picture's ink and paper: light grey on near black, or near black on white.
 /// Checks a picture's size (480 to 8192 pixels across, 320 to 8192 down) and finds a GPU
 /// before any work; `kind` and `what` name the picture in the refusals.
 pub(super) fn prepare_picture(
@@ -196,17 +135,6 @@ pub(super) fn prepare_picture(
         )));
     }
     Gpu::new().map_err(|e| CliError::Run(format!("cannot draw {what}: {e}")))
-}
-
-pub(super) fn inks(dark: bool) -> (Rgba, Rgba) {
-    if dark {
-        (
-            Rgba::new(0.85, 0.85, 0.85, 1.0),
-            Rgba::new(0.1, 0.1, 0.1, 1.0),
-        )
-    } else {
-        (Rgba::new(0.12, 0.12, 0.12, 1.0), Rgba::WHITE)
-    }
 }
 
 /// The plot's place in a `w` × `h` picture with margins (left, right, top, bottom).
@@ -280,7 +208,7 @@ pub fn write_picture(
     frames
         .encode(&g.device, &g.queue, &mut encoder, &view, (w, h), frame)
         .map_err(|e| run(e.to_string()))?;
-    let mut all = draw_labels(g, &mut encoder, &view, (w, h), paint)?;
+    let mut all = draw_labels(g, &mut encoder, &view, (w, h), paint);
     all.push(encoder.finish());
     let index = g.queue.submit(all);
     g.device
@@ -396,17 +324,22 @@ impl Labels<'_> {
             )
         };
         let value = |c: &crate::study::map::Cell| c.value.map_or("–".into(), |v| sig(v, 4));
-        if let Some((k, c)) = self.r.best(false) {
-            notes.push(format!("best (ring): {}: {}", at(k), value(&c)));
-        }
-        if let Some((k, c)) = self.r.best(true)
-            && self.r.best(false).is_some_and(|(b, _)| b != k)
-        {
-            notes.push(format!(
-                "best unflagged (blue dot): {}: {}",
-                at(k),
-                value(&c)
-            ));
+        let clean = self.r.best(true);
+        match self.r.best(false) {
+            Some((k, c)) if clean.is_some_and(|(b, _)| b == k) => {
+                notes.push(format!("best (blue dot): {}: {}", at(k), value(&c)));
+            }
+            Some((k, c)) => {
+                notes.push(format!("best (ink dot, flagged): {}: {}", at(k), value(&c)));
+                if let Some((k, c)) = clean {
+                    notes.push(format!(
+                        "best unflagged (blue dot): {}: {}",
+                        at(k),
+                        value(&c)
+                    ));
+                }
+            }
+            None => {}
         }
         text(
             p(a.left, 32.0),
@@ -425,10 +358,8 @@ fn draw_labels(
     view: &wgpu::TextureView,
     (w, h): (u32, u32),
     paint: &dyn Fn(&egui::Painter),
-) -> Result<Vec<wgpu::CommandBuffer>, CliError> {
-    let ctx = egui::Context::default();
-    let mut renderer =
-        egui_wgpu::Renderer::new(&g.device, FORMAT, egui_wgpu::RendererOptions::PREDICTABLE);
+) -> Vec<wgpu::CommandBuffer> {
+    let mut egui = OffscreenEgui::new(&g.device, egui_wgpu::RendererOptions::PREDICTABLE);
     let input = || egui::RawInput {
         screen_rect: Some(egui::Rect::from_min_size(
             egui::Pos2::ZERO,
@@ -438,28 +369,8 @@ fn draw_labels(
         ..Default::default()
     };
     // the first pass loads the fonts; both passes' textures are uploaded, the last is drawn
-    let mut output = ctx.run_ui(input(), |ui| paint(ui.painter()));
-    for (id, deltas) in &output.textures_delta.set {
-        for delta in deltas {
-            renderer.update_texture(&g.device, &g.queue, *id, delta);
-        }
-    }
-    output = ctx.run_ui(input(), |ui| paint(ui.painter()));
-    for (id, deltas) in &output.textures_delta.set {
-        for delta in deltas {
-            renderer.update_texture(&g.device, &g.queue, *id, delta);
-        }
-    }
-    let prims = ctx.tessellate(output.shapes, output.pixels_per_point);
-    let screen = egui_wgpu::ScreenDescriptor {
-        size_in_pixels: [w, h],
-        pixels_per_point: output.pixels_per_point,
-    };
-    let buffers = renderer.update_buffers(&g.device, &g.queue, encoder, &prims, &screen);
-    {
-        let mut pass =
-            crate::render::target_pass(encoder, "map labels", view, None).forget_lifetime();
-        renderer.render(&mut pass, &prims, &screen);
-    }
-    Ok(buffers)
+    let first = egui.ctx.run_ui(input(), |ui| paint(ui.painter()));
+    egui.upload(g, &first.textures_delta);
+    let output = egui.ctx.run_ui(input(), |ui| paint(ui.painter()));
+    egui.encode(g, encoder, (view, [w, h]), None, "map labels", output)
 }

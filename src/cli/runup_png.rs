@@ -5,9 +5,9 @@
 use std::path::Path;
 
 use super::CliError;
-use super::map_png::{colour, inks, write_picture};
+use super::map_png::{colour, write_picture};
 use crate::app::engine_view::{order_band_middle, order_map_plot};
-use crate::render::{Frame, Gpu, PixelRect, PlotArea, View, ViewContent};
+use crate::render::{Frame, Gpu, PixelRect, PlotArea, View, ViewContent, inks};
 
 /// Margins, in pixels: the title above, tick labels below, the orders' names left, the colour
 /// bar and its label right.

@@ -6,11 +6,11 @@
 use std::path::Path;
 
 use super::CliError;
-use super::map_png::{colour, inks, write_picture};
+use super::map_png::{colour, write_picture};
 use crate::app::tolerance::{histogram_plot, indices_plot, percentiles_text};
 use crate::render::{
     Area, Axis, Frame, Gpu, PixelRect, Plot, PlotArea, PlotTransform, Rgba, Series, View,
-    ViewContent,
+    ViewContent, inks,
 };
 use crate::study::tolerance::{Envelope, FigureSummary, ToleranceResult};
 
