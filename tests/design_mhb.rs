@@ -6,8 +6,9 @@ use damper_explorer::model::grid::{GammaGrid, Solver};
 use damper_explorer::model::solver::{SolverSpec, solver_for};
 use damper_explorer::model::time_domain::{SimOptions, simulate};
 use damper_explorer::model::{Backbone, DamperParams, Key};
+use damper_explorer::numerics::control::Control;
 use damper_explorer::study::band_scan::point_value;
-use damper_explorer::study::map::{self, Control, MapAxis, MapSpec, Shard};
+use damper_explorer::study::map::{self, MapAxis, MapSpec, Shard};
 use damper_explorer::study::objective::{Band, Flags, Objective, Search, Study};
 use damper_explorer::study::optimize::{OptimizeSpec, optimize};
 

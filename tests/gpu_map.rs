@@ -3,8 +3,9 @@
 
 use damper_explorer::model::solver::SolverSpec;
 use damper_explorer::model::{DamperParams, Key};
+use damper_explorer::numerics::control::Control;
 use damper_explorer::study::gpu_map::{GpuMaps, kind_of};
-use damper_explorer::study::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
+use damper_explorer::study::map::{self, MapAxis, MapResult, MapSpec, Outcome, Shard};
 use damper_explorer::study::objective::{Band, Objective, Study};
 use std::sync::OnceLock;
 

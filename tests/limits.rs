@@ -5,8 +5,9 @@
 use damper_explorer::model::grid::Solver;
 use damper_explorer::model::solver::{SolverSpec, solver_for};
 use damper_explorer::model::{Backbone, DamperParams, Key, ModelError};
+use damper_explorer::numerics::control::Control;
 use damper_explorer::study::limits::Limits;
-use damper_explorer::study::map::{self, Control, MapAxis, MapSpec, Shard};
+use damper_explorer::study::map::{self, MapAxis, MapSpec, Shard};
 use damper_explorer::study::objective::{Band, Flags, Objective, Study};
 use damper_explorer::study::optimize::{OptimizeSpec, optimize};
 use serde_json::Value;

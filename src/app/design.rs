@@ -2,26 +2,25 @@
 //! best value of one key (its "sweet spot"), each started again when its inputs change.
 //!
 //! How it works: both run on a rayon pool of their own whose threads yield to the UI thread
-//! (`background`), each kind through a `Runner` that runs the latest job handed to it: a job
-//! still waiting when a newer one comes is dropped unrun, a job under way is cancelled (a map
-//! stops after the cells in hand; an optimisation, which cannot be stopped, runs out and its
-//! answer is dropped). The UI never waits: once a frame it takes what the workers left, keeps
+//! (`background`), each job a [`Task`] that installs itself on the pool: a job whose inputs are
+//! no longer the current ones is cancelled (a map stops after the cells in hand, an
+//! optimisation between its evaluations) and its answer dropped. The UI never waits: once a
+//! frame it takes what the tasks left, keeps
 //! the last map drawn (marked stale) until the new one's coarse pass arrives, and never shows
 //! a pass of a job it has replaced. The map runs while the Design tab is shown; the sweet spot,
 //! once that tab has been opened, follows every change so that its marker on the slider stays
 //! true.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Condvar, Mutex};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use super::task::Repaint;
+use super::task::{Poll, Repaint, Task};
 use crate::format::{si, sig};
 use crate::model::solver::SolverSpec;
 use crate::model::{Backbone, DamperParams, Key, ModelError};
 use crate::render::{MapPlot, Plot};
 use crate::study::limits::{Limit, Limits};
-use crate::study::map::{self, Control, MapAxis, MapResult, MapSpec, Outcome, Shard};
+use crate::study::map::{self, MapAxis, MapResult, MapSpec, Outcome, Shard};
 use crate::study::objective::{Band, Objective, Study};
 use crate::study::optimize::{self, DEFAULT_SCAN, Optimization, OptimizeSpec};
 
@@ -237,70 +236,6 @@ pub fn about(seconds: f64) -> String {
     }
 }
 
-type Job = Box<dyn FnOnce() + Send>;
-
-#[derive(Default)]
-struct Slot {
-    next: Option<Job>,
-    quit: bool,
-}
-
-/// A thread that runs the latest job handed to it on a pool; a job still waiting when a newer
-/// one comes is dropped unrun.
-struct Runner {
-    slot: Arc<(Mutex<Slot>, Condvar)>,
-}
-
-impl Runner {
-    fn new(name: &str, pool: Arc<rayon::ThreadPool>) -> Result<Runner, String> {
-        let slot = Arc::new((Mutex::new(Slot::default()), Condvar::new()));
-        let shared = slot.clone();
-        std::thread::Builder::new()
-            .name(name.into())
-            .spawn(move || {
-                while let Some(job) = next_job(&shared) {
-                    pool.install(job);
-                }
-            })
-            .map_err(|e| format!("cannot start the {name} worker: {e}"))?;
-        Ok(Runner { slot })
-    }
-
-    fn submit(&self, job: Job) {
-        let (lock, wake) = &*self.slot;
-        if let Ok(mut s) = lock.lock() {
-            s.next = Some(job);
-            wake.notify_one();
-        }
-    }
-}
-
-/// Waits for the next job; `None` once the runner is gone.
-fn next_job(slot: &(Mutex<Slot>, Condvar)) -> Option<Job> {
-    let (lock, wake) = slot;
-    let mut s = lock.lock().ok()?;
-    loop {
-        if s.quit {
-            return None;
-        }
-        if let Some(job) = s.next.take() {
-            return Some(job);
-        }
-        s = wake.wait(s).ok()?;
-    }
-}
-
-impl Drop for Runner {
-    fn drop(&mut self) {
-        let (lock, wake) = &*self.slot;
-        if let Ok(mut s) = lock.lock() {
-            s.quit = true;
-            s.next = None;
-        }
-        wake.notify_all();
-    }
-}
-
 /// Lowers the calling thread's scheduling priority, so that a study never takes the cores
 /// from the UI thread (nor from the software rasteriser's threads).
 fn background() {
@@ -312,10 +247,10 @@ fn background() {
     }
 }
 
-/// The pool and the two runners, started the first time the Design tab opens.
+/// The pool the Design view's maps and sweet spots run on, below the window's priority,
+/// started the first time the Design tab opens.
 struct Workers {
-    maps: Runner,
-    optima: Runner,
+    pool: Arc<rayon::ThreadPool>,
 }
 
 impl Workers {
@@ -327,38 +262,38 @@ impl Workers {
             .start_handler(|_| background())
             .build()
             .map_err(|e| format!("cannot start the design workers: {e}"))?;
-        let pool = Arc::new(pool);
         Ok(Workers {
-            maps: Runner::new("design-map", pool.clone())?,
-            optima: Runner::new("design-optimum", pool)?,
+            pool: Arc::new(pool),
         })
     }
 }
 
-/// What a map's worker leaves for the UI.
+/// What a map's task leaves for the UI as it goes.
 #[derive(Default)]
 struct MapSlot {
     /// The result after the latest pass, until the UI takes it.
     latest: Option<MapResult>,
-    /// How it ended and how long it ran (s).
-    ended: Option<(Outcome, f64)>,
-    /// When a worker took it up (it may wait for the map before it to wind down).
+    /// When the task began.
     began: Option<Instant>,
 }
 
-/// A map being computed.
+/// A map being computed (a [`Task`] on the design pool); cancelled once dropped.
 struct MapJob {
     spec: MapSpec,
-    control: Arc<Control>,
+    /// How the map ended and how long it ran (s).
+    task: Task<(Outcome, f64)>,
     slot: Arc<Mutex<MapSlot>>,
 }
 
 impl MapJob {
-    fn start(runner: &Runner, spec: MapSpec, repaint: Repaint) -> MapJob {
-        let control = Arc::new(Control::default());
+    fn start(
+        pool: &Arc<rayon::ThreadPool>,
+        spec: MapSpec,
+        repaint: Repaint,
+    ) -> Result<MapJob, String> {
         let slot = Arc::new(Mutex::new(MapSlot::default()));
-        let (c, s) = (control.clone(), slot.clone());
-        runner.submit(Box::new(move || {
+        let (s, pool) = (slot.clone(), pool.clone());
+        let task = Task::spawn("design map", repaint, move |c| {
             let t = Instant::now();
             if let Ok(mut slot) = s.lock() {
                 slot.began = Some(t);
@@ -367,61 +302,49 @@ impl MapJob {
             let step = (spec.cells() / 50).max(1);
             let progress = |n: usize, _: usize| {
                 if n.is_multiple_of(step) {
-                    repaint();
+                    c.wake();
                 }
             };
-            let (_, outcome) = map::compute(&spec, Shard::WHOLE, &c, &progress, &mut |r| {
+            let on_pass = &mut |r: &MapResult| {
                 if let Ok(mut slot) = s.lock() {
                     slot.latest = Some(r.clone());
                 }
-                repaint();
-            });
-            if let Ok(mut slot) = s.lock() {
-                slot.ended = Some((outcome, t.elapsed().as_secs_f64()));
-            }
-            repaint();
-        }));
-        MapJob {
-            spec,
-            control,
-            slot,
-        }
+                c.wake();
+            };
+            let shared = c.shared();
+            let (_, outcome) =
+                pool.install(|| map::compute(&spec, Shard::WHOLE, shared, &progress, on_pass));
+            (outcome, t.elapsed().as_secs_f64())
+        })?;
+        Ok(MapJob { spec, task, slot })
     }
 
     fn cancel(&self) {
-        self.control.cancel.store(true, Ordering::Relaxed);
+        self.task.cancel();
     }
 
     fn progress(&self) -> f32 {
-        self.control.done.load(Ordering::Relaxed) as f32 / self.spec.cells().max(1) as f32
+        self.task.done() as f32 / self.spec.cells().max(1) as f32
     }
 
     /// Seconds left at the pace so far, once a cell is done.
     fn remaining(&self) -> Option<f64> {
         let began = self.slot.lock().ok()?.began?;
-        let done = self.control.done.load(Ordering::Relaxed);
+        let done = self.task.done();
         let left = self.spec.cells().saturating_sub(done);
         (done > 0).then(|| began.elapsed().as_secs_f64() * left as f64 / done as f64)
     }
 
-    /// The latest pass not yet taken, and how the job ended if it has; a job dropped unrun
-    /// ended cancelled, with no time.
-    fn take(&self) -> (Option<MapResult>, Option<(Outcome, f64)>) {
-        let unrun = Arc::strong_count(&self.slot) == 1;
-        match self.slot.lock() {
-            Ok(mut s) => {
-                let ended = s.ended.or(unrun.then_some((Outcome::Cancelled, 0.0)));
-                (s.latest.take(), ended)
-            }
-            Err(_) => (None, Some((Outcome::Cancelled, 0.0))),
-        }
-    }
-}
-
-impl Drop for MapJob {
-    /// Nobody reads its cells any more.
-    fn drop(&mut self) {
-        self.cancel();
+    /// How the job ended, if it has (a task lost ended cancelled, with no time), and the latest
+    /// pass not yet taken: asked in that order, so an ended job's last pass is taken with it.
+    fn take(&mut self) -> (Option<MapResult>, Option<(Outcome, f64)>) {
+        let ended = match self.task.poll() {
+            Poll::Running => None,
+            Poll::Done(end) => Some(end),
+            Poll::Lost => Some((Outcome::Cancelled, 0.0)),
+        };
+        let latest = self.slot.lock().ok().and_then(|mut s| s.latest.take());
+        (latest, ended)
     }
 }
 
@@ -444,47 +367,35 @@ pub struct ShownMap {
     pub seconds: Option<f64>,
 }
 
-type OptimumSlot = Arc<Mutex<Option<Result<Optimization, String>>>>;
-
-/// A sweet spot being sought; cancelled once dropped (replaced by a newer one).
+/// A sweet spot being sought (a [`Task`] on the design pool; `None` where it was cancelled);
+/// cancelled once dropped (replaced by a newer one).
 struct OptimumJob {
     spec: OptimizeSpec,
-    slot: OptimumSlot,
-    cancel: Arc<AtomicBool>,
+    task: Task<Option<Result<Optimization, String>>>,
 }
 
 impl OptimumJob {
-    fn start(runner: &Runner, spec: OptimizeSpec, repaint: Repaint) -> OptimumJob {
-        let slot: OptimumSlot = Arc::default();
-        let cancel = Arc::new(AtomicBool::new(false));
-        let (s, c) = (slot.clone(), cancel.clone());
-        runner.submit(Box::new(move || {
-            // cancelled: no answer, and the job reads as ended unanswered
-            if let Some(r) = optimize::optimize_until(&spec, &c)
-                && let Ok(mut slot) = s.lock()
-            {
-                *slot = Some(r.map_err(|e| e.to_string()));
-            }
-            repaint();
-        }));
-        OptimumJob { spec, slot, cancel }
+    fn start(
+        pool: &Arc<rayon::ThreadPool>,
+        spec: OptimizeSpec,
+        repaint: Repaint,
+    ) -> Result<OptimumJob, String> {
+        let pool = pool.clone();
+        let task = Task::spawn("design optimum", repaint, move |c| {
+            let found = pool.install(|| optimize::optimize_until(&spec, c.flag()));
+            found.map(|r| r.map_err(|e| e.to_string()))
+        })?;
+        Ok(OptimumJob { spec, task })
     }
 
-    /// The answer once there is one; `Err(())` where the job ended without one (dropped unrun
-    /// or cancelled).
-    fn take(&self) -> Result<Option<Result<Optimization, String>>, ()> {
-        let ended = Arc::strong_count(&self.slot) == 1;
-        let got = self.slot.lock().ok().and_then(|mut s| s.take());
-        match got {
-            None if ended => Err(()),
-            got => Ok(got),
+    /// The answer once there is one; `Err(())` where the job ended without one (cancelled, or
+    /// its thread lost).
+    fn take(&mut self) -> Result<Option<Result<Optimization, String>>, ()> {
+        match self.task.poll() {
+            Poll::Running => Ok(None),
+            Poll::Done(Some(r)) => Ok(Some(r)),
+            Poll::Done(None) | Poll::Lost => Err(()),
         }
-    }
-}
-
-impl Drop for OptimumJob {
-    fn drop(&mut self) {
-        self.cancel.store(true, Ordering::Relaxed);
     }
 }
 
@@ -673,7 +584,10 @@ impl Design {
                         && !done
                         && let Some(w) = self.workers()
                     {
-                        self.job = Some(MapJob::start(&w.maps, spec, repaint.clone()));
+                        match MapJob::start(&w.pool, spec, repaint.clone()) {
+                            Ok(job) => self.job = Some(job),
+                            Err(e) => self.map_error = Some(e),
+                        }
                     }
                 }
             }
@@ -695,7 +609,10 @@ impl Design {
                     && !done
                     && let Some(w) = self.workers()
                 {
-                    self.optimum_job = Some(OptimumJob::start(&w.optima, spec, repaint));
+                    match OptimumJob::start(&w.pool, spec, repaint) {
+                        Ok(job) => self.optimum_job = Some(job),
+                        Err(e) => self.optimum_error = Some(e),
+                    }
                 }
             }
         }
@@ -726,7 +643,7 @@ impl Design {
     }
 
     fn poll(&mut self) {
-        if let Some(j) = &self.job {
+        if let Some(j) = &mut self.job {
             let (latest, ended) = j.take();
             let spec = j.spec;
             if let Some(r) = latest {
@@ -751,7 +668,7 @@ impl Design {
             }
         }
         let mut ended = Vec::new();
-        self.retired.retain(|j| {
+        self.retired.retain_mut(|j| {
             // the cells a cancelled job had done are counted, not shown
             let (latest, end) = j.take();
             let computed = latest.map_or(0, |r| r.computed());
@@ -766,7 +683,7 @@ impl Design {
         for (spec, outcome, seconds, computed) in ended {
             self.record(spec, outcome, seconds, computed);
         }
-        if let Some(j) = &self.optimum_job {
+        if let Some(j) = &mut self.optimum_job {
             match j.take() {
                 Ok(Some(r)) => {
                     self.optimum = Some((j.spec, r));

@@ -897,7 +897,8 @@ mod tests {
     use super::*;
     use crate::app::design::DesignSettings;
     use crate::app::state::SolverChoice;
-    use crate::study::map::{Control, Shard, compute, passes};
+    use crate::numerics::control::Control;
+    use crate::study::map::{Shard, compute, passes};
 
     #[test]
     fn a_ratio_s_title_names_what_it_is_a_ratio_of() {

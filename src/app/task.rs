@@ -1,12 +1,18 @@
-//! One background task: a closure on its own thread, given a [`Control`] (its cancel flag and
-//! a progress count, each update waking the window), its result taken once by [`Task::poll`].
+//! One background task: a closure on its own thread, given a [`Control`] (the model's
+//! [`control::Control`] of a cancel flag and a progress count, with the window to wake), its
+//! result taken once by [`Task::poll`]. Every job of the explorer's that does not fit in a
+//! frame runs as one (validation, exports, the Design view's maps and sweet spots, tolerance
+//! studies, the engine's views) but the curves' solve, whose worker keeps a queue of its own
+//! (`app::worker`: a preview runs to its end while the drag goes on).
 //! Dropping a task cancels it. A thread that ends without a result (a panic) is told apart from
 //! one still running, so no job is awaited forever. The window is woken when the thread ends,
 //! however it ends.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, TryRecvError};
+
+use crate::numerics::control;
 
 /// Wakes the window (egui's repaint request, or nothing in tests).
 pub type Repaint = Arc<dyn Fn() + Send + Sync>;
@@ -14,37 +20,43 @@ pub type Repaint = Arc<dyn Fn() + Send + Sync>;
 /// What a task's closure is given: whether to stop, and where to count its progress.
 #[derive(Clone)]
 pub struct Control {
-    cancel: Arc<AtomicBool>,
-    done: Arc<AtomicUsize>,
+    shared: Arc<control::Control>,
     repaint: Repaint,
 }
 
 impl Control {
     /// The flag the model's long functions poll.
     pub fn flag(&self) -> &AtomicBool {
-        &self.cancel
+        &self.shared.cancel
+    }
+
+    /// The flag and the count, for a model function that counts its own progress (a map).
+    pub fn shared(&self) -> &control::Control {
+        &self.shared
+    }
+
+    /// Wakes the window.
+    pub fn wake(&self) {
+        (self.repaint)();
     }
 
     /// Counts `n` units done, without waking the window (it shows progress as it repaints
     /// anyway).
     pub fn note_done(&self, n: usize) {
-        self.done.store(n, Ordering::Relaxed);
+        self.shared.done.store(n, Ordering::Relaxed);
     }
 
     /// Counts `n` units done and wakes the window.
     pub fn set_done(&self, n: usize) {
-        self.done.store(n, Ordering::Relaxed);
-        (self.repaint)();
+        self.note_done(n);
+        self.wake();
     }
 
     /// Counts one more unit done; wakes the window every `every` units.
     pub fn add_one(&self, every: usize) {
-        if self
-            .done
-            .fetch_add(1, Ordering::Relaxed)
-            .is_multiple_of(every.max(1))
-        {
-            (self.repaint)();
+        let before = self.shared.done.fetch_add(1, Ordering::Relaxed);
+        if before.is_multiple_of(every.max(1)) {
+            self.wake();
         }
     }
 }
@@ -70,8 +82,7 @@ impl<T: Send + 'static> Task<T> {
         work: impl FnOnce(&Control) -> T + Send + 'static,
     ) -> Result<Task<T>, String> {
         let control = Control {
-            cancel: Arc::new(AtomicBool::new(false)),
-            done: Arc::new(AtomicUsize::new(0)),
+            shared: Arc::default(),
             repaint,
         };
         let (tx, rx) = std::sync::mpsc::channel();
@@ -110,11 +121,11 @@ impl<T> Task<T> {
 
     /// The units its closure has counted done.
     pub fn done(&self) -> usize {
-        self.control.done.load(Ordering::Relaxed)
+        self.control.shared.done()
     }
 
     pub fn cancel(&self) {
-        self.control.cancel.store(true, Ordering::Relaxed);
+        self.control.shared.stop();
     }
 }
 

@@ -617,7 +617,8 @@ pub fn optimization_csv(o: &Optimization) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::study::map::{Control, compute};
+    use crate::numerics::control::Control;
+    use crate::study::map::compute;
 
     fn spec() -> MapSpec {
         let base = DamperParams::default();

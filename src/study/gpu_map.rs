@@ -20,9 +20,10 @@ use crate::model::closed_form::ClosedForm;
 use crate::model::closed_form::Roots;
 use crate::model::grid::SCAN_POINTS;
 use crate::model::grid::Solver;
+use crate::numerics::control::Control;
 use crate::numerics::search::brent_min;
 use crate::study::band_scan::{FastScan, LN_GAMMA_TOL};
-use crate::study::map::{self, Control, MapResult, MapSpec, Outcome, Shard};
+use crate::study::map::{self, MapResult, MapSpec, Outcome, Shard};
 use crate::study::objective::{Band, Evaluation, Flags, Objective};
 
 /// Cells per dispatch: the unit of progress and of cancelling.

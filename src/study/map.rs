@@ -14,12 +14,13 @@
 //! that wants fewer cores installs a smaller pool), coarse first: a picture of the whole map,
 //! then the cells between.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::objective::{Evaluation, Flags, Study, Warm};
 use crate::format::short;
 use crate::model::ModelError;
 use crate::model::params::{DamperParams, Derived, Key};
+use crate::numerics::control::Control;
 
 /// One axis of a map: a key and its values, linear or log-spaced, both ends exact.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -585,25 +586,11 @@ fn passes_from(nx: usize, ny: usize, first: usize) -> Vec<Vec<usize>> {
     out
 }
 
-/// Shared by a map's computation and whoever watches it: set `cancel` to stop (cells under way
-/// finish; no new one starts); `done` counts the cells computed.
-#[derive(Debug, Default)]
-pub struct Control {
-    pub cancel: AtomicBool,
-    pub done: AtomicUsize,
-}
-
-impl Control {
-    pub fn cancelled(&self) -> bool {
-        self.cancel.load(Ordering::Relaxed)
-    }
-}
-
 /// How a computation ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Outcome {
     Complete,
-    /// Stopped by [`Control::cancel`]: the result holds the cells done by then.
+    /// Stopped by the control's `cancel`: the result holds the cells done by then.
     Cancelled,
 }
 
@@ -917,7 +904,7 @@ pub(super) mod tests {
             on_tile: &|_| {},
         };
         let run = |from: &Resume| {
-            let computed = AtomicUsize::new(0);
+            let computed = std::sync::atomic::AtomicUsize::new(0);
             let count = |_: usize, _: usize| {
                 computed.fetch_add(1, Ordering::Relaxed);
             };

@@ -86,8 +86,9 @@ pub fn merge(parts: &[(String, MapResult)]) -> Result<MapResult, MergeError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::numerics::control::Control;
+    use crate::study::map::compute;
     use crate::study::map::tests::spec;
-    use crate::study::map::{Control, compute};
 
     #[test]
     fn shards_split_every_cell_once_and_merge_checks_the_set() {
