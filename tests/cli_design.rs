@@ -412,12 +412,25 @@ fn map_png_marks_an_unflagged_best_cell_in_blue_as_the_explorer_does() {
     let d = dir("design-png-best");
     let out = d.join("map.png");
     let mut args = MAP.to_vec();
-    args.extend(["--objective", "peak-a1", "--solver", "hb", "--backbone", "capped"]);
+    args.extend([
+        "--objective",
+        "peak-a1",
+        "--solver",
+        "hb",
+        "--backbone",
+        "capped",
+    ]);
     let o = run(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["best"], v["best_clean"], "the case has an unflagged best cell");
-    let (i, j) = (v["best"]["i"].as_f64().unwrap(), v["best"]["j"].as_f64().unwrap());
+    assert_eq!(
+        v["best"], v["best_clean"],
+        "the case has an unflagged best cell"
+    );
+    let (i, j) = (
+        v["best"]["i"].as_f64().unwrap(),
+        v["best"]["j"].as_f64().unwrap(),
+    );
     let (nx, ny) = (v["x"]["n"].as_f64().unwrap(), v["y"]["n"].as_f64().unwrap());
     args.extend(["--format", "png", "--width", "480", "--height", "360"]);
     args.extend(["--out", out.to_str().unwrap()]);
@@ -429,7 +442,11 @@ fn map_png_marks_an_unflagged_best_cell_in_blue_as_the_explorer_does() {
     let x = 88.0 + i / (nx - 1.0) * (480.0 - 220.0);
     let y = 64.0 + (1.0 - j / (ny - 1.0)) * (360.0 - 122.0);
     let [r, g, b, _] = img.pixel(x.round() as u32, y.round() as u32).unwrap();
-    assert!(r < 90 && g > 150 && b > 200, "at ({x}, {y}): {:?}", [r, g, b]);
+    assert!(
+        r < 90 && g > 150 && b > 200,
+        "at ({x}, {y}): {:?}",
+        [r, g, b]
+    );
 }
 
 #[test]
