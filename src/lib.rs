@@ -40,8 +40,13 @@
 //! - **A view**: a pipeline in `render/` (its module and its shader in `shaders/`), its arms in
 //!   `render::ViewContent` (offscreen) and `app::gpu::Content` (the window), and what it draws
 //!   computed in `app/views.rs` (the Engine tab's in `app/engine_view.rs`).
-//! - **A background job in the explorer**: `app::task::Task` (a thread, its cancel flag and
-//!   progress, its result taken once).
+//! - **A background job in the explorer**: `app::task::Task` (a thread, its
+//!   `numerics::control::Control` of cancel flag and progress, its result taken once); the
+//!   curves' solves, the Design view's maps and every other long job run as one.
+//! - **A picture on the command line**: a `cli/*_png.rs` beside the others, drawing the
+//!   explorer's own plot of it (`app::design_view::result_plot`, `app::engine_view`, …) and its
+//!   labels with `cli::map_png::write_picture`, which draws egui offscreen as the explorer's
+//!   `app::headless` does.
 //! - **A command-line flag**: the command's arguments in `cli/<command>.rs` (flags that `map`
 //!   and `optimize` share in `cli/study_args.rs`, parameter flags in `cli/mod.rs`), and the
 //!   command's section of the `cli` module docs.

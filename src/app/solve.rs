@@ -158,7 +158,7 @@ impl Explorer {
         if self.synchronous || expected_seconds(&inputs) <= FRAME_BUDGET {
             // a slower solve of older inputs (another solver, say) would keep the spinner on
             if self.requested.take().is_some()
-                && let Some(w) = &self.worker
+                && let Some(w) = &mut self.worker
             {
                 w.cancel();
             }
@@ -188,7 +188,7 @@ impl Explorer {
     /// Takes the worker's finished solve: shown if it is of the current inputs (a preview until
     /// the full one comes), dropped if they have changed since.
     fn adopt_finished(&mut self, inputs: &SolveInputs) {
-        let Some(done) = self.worker.as_ref().and_then(|w| w.take()) else {
+        let Some(done) = self.worker.as_mut().and_then(SolveWorker::take) else {
             return;
         };
         if &done.job.inputs != inputs {

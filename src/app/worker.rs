@@ -1,15 +1,17 @@
-//! The curves solved off the UI thread, for solves that do not fit in a frame (multi-harmonic
-//! balance, large grids): the latest request wins, a newer full solve cancels a running one
-//! (between batches of the sweep's chunks), and the window keeps drawing the curves it has meanwhile.
+//! The curves solved off the UI thread, each solve a [`Task`], for solves that do not fit in a
+//! frame (multi-harmonic balance, large grids): the latest request wins, a newer full solve
+//! cancels a running one (between batches of the sweep's chunks), and the window keeps drawing
+//! the curves it has meanwhile.
 //! While a slider is dragged the explorer asks for a preview (a thinned grid, few harmonics),
 //! which runs to its end so that the picture follows the drag, and the full answer after it.
 
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Condvar, Mutex};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use super::state::SolveInputs;
+use super::task::{Poll, Repaint, Task};
 use crate::model::grid::{Curve, GammaGrid, Solver};
 use crate::model::solver::{SolverSpec, for_each_chunk, solver_for};
 
@@ -32,159 +34,134 @@ pub struct Done {
     pub seconds: f64,
 }
 
+/// The solve under way.
+struct Running {
+    job: Job,
+    task: Task<(Result<Vec<Curve>, String>, f64)>,
+    /// Cancelled: what it delivers is dropped.
+    cancelled: bool,
+}
+
+/// The latest solve asked for, as a [`Task`] at a time: the one running, the one waiting for
+/// it to end (the latest asked for), and the last delivered until taken. The next starts as the
+/// UI thread next looks (its frame, which the ending task wakes).
 #[derive(Default)]
-struct Queue {
-    next: Option<Job>,
-    running: Option<Job>,
-    done: Option<Done>,
-    quit: bool,
-}
-
-struct Shared {
-    queue: Mutex<Queue>,
-    wake: Condvar,
-    cancel: AtomicBool,
-    repaint: Mutex<Option<egui::Context>>,
-}
-
 pub struct SolveWorker {
-    shared: Arc<Shared>,
-    thread: Option<std::thread::JoinHandle<()>>,
+    /// The window to wake, read as a solve ends (the worker may be made before it is known).
+    window: Arc<Mutex<Option<egui::Context>>>,
+    running: Option<Running>,
+    next: Option<Job>,
+    done: Option<Done>,
+    /// Why the last solve's thread could not be started, if it could not.
+    unavailable: Option<String>,
 }
 
 impl SolveWorker {
     pub fn new() -> SolveWorker {
-        let shared = Arc::new(Shared {
-            queue: Mutex::new(Queue::default()),
-            wake: Condvar::new(),
-            cancel: AtomicBool::new(false),
-            repaint: Mutex::new(None),
-        });
-        let s = shared.clone();
-        let thread = std::thread::Builder::new()
-            .name("solve".into())
-            .spawn(move || run(&s))
-            .ok();
-        SolveWorker { shared, thread }
+        SolveWorker::default()
     }
 
     /// The window to wake when a solve finishes.
     pub fn set_repaint(&self, ctx: &egui::Context) {
-        if let Ok(mut r) = self.shared.repaint.lock() {
-            *r = Some(ctx.clone());
+        if let Ok(mut w) = self.window.lock()
+            && w.is_none()
+        {
+            *w = Some(ctx.clone());
         }
     }
 
     /// Asks for `job` unless it is the one running (and not being cancelled) or waiting; a
     /// running full solve of other inputs is cancelled, a running preview is left to finish.
-    pub fn request(&self, job: Job) {
-        let Ok(mut q) = self.shared.queue.lock() else {
-            return;
-        };
+    pub fn request(&mut self, job: Job) {
+        self.pump();
         // a job cancelled for a preview (a click mid-solve) and asked for again once the
         // pointer is up must run again: it will deliver nothing as it stands
-        let cancelling = self.shared.cancel.load(Ordering::Relaxed);
-        if (q.running.as_ref() == Some(&job) && !cancelling) || q.next.as_ref() == Some(&job) {
+        let same = self
+            .running
+            .as_ref()
+            .is_some_and(|r| r.job == job && !r.cancelled);
+        if same || self.next.as_ref() == Some(&job) {
             return;
         }
-        if q.running.as_ref().is_some_and(|r| !r.preview) {
-            self.shared.cancel.store(true, Ordering::Relaxed);
+        if let Some(r) = self.running.as_mut().filter(|r| !r.job.preview) {
+            r.task.cancel();
+            r.cancelled = true;
         }
-        q.next = Some(job);
-        self.shared.wake.notify_one();
+        self.next = Some(job);
+        self.pump();
     }
 
     /// Drops the waiting job and cancels the running one, whatever it is (the frame has solved
     /// newer inputs itself); busy until it has stopped, within one batch of chunks.
-    pub fn cancel(&self) {
-        let Ok(mut q) = self.shared.queue.lock() else {
-            return;
-        };
-        q.next = None;
-        q.done = None;
-        if q.running.is_some() {
-            self.shared.cancel.store(true, Ordering::Relaxed);
+    pub fn cancel(&mut self) {
+        self.next = None;
+        self.done = None;
+        if let Some(r) = &mut self.running {
+            r.task.cancel();
+            r.cancelled = true;
         }
     }
 
     /// The last finished solve, once.
-    pub fn take(&self) -> Option<Done> {
-        self.shared.queue.lock().ok()?.done.take()
+    pub fn take(&mut self) -> Option<Done> {
+        self.pump();
+        self.done.take()
     }
 
     /// Whether a solve is running, waiting, or finished and not yet taken (until the next frame
     /// takes it, the curves shown are still the old ones).
     pub fn busy(&self) -> bool {
-        self.shared
-            .queue
-            .lock()
-            .map(|q| q.running.is_some() || q.next.is_some() || q.done.is_some())
-            .unwrap_or(false)
+        self.running.is_some() || self.next.is_some() || self.done.is_some()
     }
 
-    /// Whether the thread could be started (without it every solve runs in the frame).
+    /// Whether a solve's thread could be started (without one every solve runs in the frame).
     pub fn available(&self) -> bool {
-        self.thread.is_some()
+        self.unavailable.is_none()
     }
-}
 
-impl Default for SolveWorker {
-    fn default() -> Self {
-        SolveWorker::new()
-    }
-}
-
-impl Drop for SolveWorker {
-    fn drop(&mut self) {
-        if let Ok(mut q) = self.shared.queue.lock() {
-            q.quit = true;
-        }
-        self.shared.cancel.store(true, Ordering::Relaxed);
-        self.shared.wake.notify_one();
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
-    }
-}
-
-fn run(shared: &Shared) {
-    loop {
-        let job = {
-            let Ok(mut q) = shared.queue.lock() else {
-                return;
+    /// Collects the running solve if it has ended and starts the waiting one if none runs.
+    fn pump(&mut self) {
+        if let Some(r) = &mut self.running {
+            let result = match r.task.poll() {
+                Poll::Running => return,
+                Poll::Done((result, seconds)) => (result, seconds),
+                Poll::Lost => (Err("the solve stopped unexpectedly".into()), 0.0),
             };
-            loop {
-                if q.quit {
-                    return;
-                }
-                if let Some(job) = q.next.take() {
-                    q.running = Some(job.clone());
-                    break job;
-                }
-                q = match shared.wake.wait(q) {
-                    Ok(q) => q,
-                    Err(_) => return,
-                };
-            }
-        };
-        shared.cancel.store(false, Ordering::Relaxed);
-        let t = Instant::now();
-        let result = solve(&job, &shared.cancel);
-        let cancelled = shared.cancel.load(Ordering::Relaxed);
-        if let Ok(mut q) = shared.queue.lock() {
-            q.running = None;
-            if !cancelled {
-                q.done = Some(Done {
-                    job,
-                    result,
-                    seconds: t.elapsed().as_secs_f64(),
+            if !r.cancelled {
+                self.done = Some(Done {
+                    job: r.job.clone(),
+                    result: result.0,
+                    seconds: result.1,
                 });
             }
+            self.running = None;
         }
-        if let Ok(r) = shared.repaint.lock()
-            && let Some(ctx) = r.as_ref()
-        {
-            ctx.request_repaint();
+        let Some(job) = self.next.take() else {
+            return;
+        };
+        let window = self.window.clone();
+        let repaint: Repaint = Arc::new(move || {
+            if let Ok(w) = window.lock()
+                && let Some(ctx) = w.as_ref()
+            {
+                ctx.request_repaint();
+            }
+        });
+        let j = job.clone();
+        let started = Task::spawn("solve", repaint, move |c| {
+            let t = Instant::now();
+            let result = solve(&j, c.flag());
+            (result, t.elapsed().as_secs_f64())
+        });
+        match started {
+            Ok(task) => {
+                self.running = Some(Running {
+                    job,
+                    task,
+                    cancelled: false,
+                })
+            }
+            Err(e) => self.unavailable = Some(e),
         }
     }
 }
@@ -247,7 +224,7 @@ mod tests {
         }
     }
 
-    fn wait(w: &SolveWorker) -> Done {
+    fn wait(w: &mut SolveWorker) -> Done {
         for _ in 0..2000 {
             if let Some(d) = w.take() {
                 return d;
@@ -259,19 +236,19 @@ mod tests {
 
     #[test]
     fn the_latest_request_wins_and_a_preview_is_thinned() {
-        let w = SolveWorker::new();
+        let mut w = SolveWorker::new();
         assert!(w.available());
         w.request(job(0.7e5, false));
         // asked again before it ends: the first full solve is cancelled, the second delivered
         w.request(job(0.9e5, false));
-        let d = wait(&w);
+        let d = wait(&mut w);
         assert_eq!(d.job, job(0.9e5, false));
         let curves = d.result.unwrap();
         assert_eq!(curves[0].params.p, 0.9e5);
         assert_eq!(curves[0].points.len(), 500);
         assert_eq!(curves[0].solver, Solver::MultiHarmonic);
         w.request(job(1.1e5, true));
-        let d = wait(&w);
+        let d = wait(&mut w);
         let curves = d.result.unwrap();
         assert_eq!(curves[0].points.len(), PREVIEW_POINTS);
         let kept = curves[0].points[40].solutions[0]
@@ -287,15 +264,13 @@ mod tests {
     fn a_full_solve_cancelled_for_a_preview_and_asked_for_again_is_delivered() {
         // a click while the curves are solved: the full solve gives way to a preview, and the
         // next frame (pointer up) asks for the same full solve while it is still stopping
-        let w = SolveWorker::new();
+        let mut w = SolveWorker::new();
         let full = job(0.7e5, false);
         w.request(full.clone());
-        for _ in 0..400 {
-            if w.shared.queue.lock().unwrap().running.is_some() {
-                break;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(5));
-        }
+        assert!(
+            w.running.is_some(),
+            "a request starts at once where none runs"
+        );
         w.request(job(0.7e5, true));
         w.request(full.clone());
         for _ in 0..4000 {
@@ -312,23 +287,19 @@ mod tests {
 
     #[test]
     fn a_cancelled_solve_stops_and_delivers_nothing() {
-        let w = SolveWorker::new();
+        let mut w = SolveWorker::new();
         w.request(job(0.7e5, false));
         // once it runs: cancelled at once, it delivers nothing (left alone, it would)
-        for _ in 0..400 {
-            if w.shared.queue.lock().unwrap().running.is_some() {
-                break;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(5));
-        }
+        assert!(w.running.is_some());
         w.cancel();
         for _ in 0..2000 {
+            // what the frame does: takes what came (nothing), which collects the ended task
+            assert!(w.take().is_none());
             if !w.busy() {
                 break;
             }
             std::thread::sleep(std::time::Duration::from_millis(5));
         }
         assert!(!w.busy(), "the cancelled solve is still running");
-        assert!(w.take().is_none());
     }
 }
