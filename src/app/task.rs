@@ -1,9 +1,9 @@
 //! One background task: a closure on its own thread, given a [`Control`] (the model's
 //! [`control::Control`] of a cancel flag and a progress count, with the window to wake), its
 //! result taken once by [`Task::poll`]. Every job of the explorer's that does not fit in a
-//! frame runs as one (validation, exports, the Design view's maps and sweet spots, tolerance
-//! studies, the engine's views) but the curves' solve, whose worker keeps a queue of its own
-//! (`app::worker`: a preview runs to its end while the drag goes on).
+//! frame runs as one: the curves' solves (`app::worker` keeps the latest asked for waiting
+//! while a preview runs to its end), validation, exports, the Design view's maps and sweet
+//! spots, tolerance studies, the engine's views.
 //! Dropping a task cancels it. A thread that ends without a result (a panic) is told apart from
 //! one still running, so no job is awaited forever. The window is woken when the thread ends,
 //! however it ends.
