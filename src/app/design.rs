@@ -4,17 +4,19 @@
 //! How it works: both run on a rayon pool of their own whose threads yield to the UI thread
 //! (`background`), each job a [`Task`] that installs itself on the pool: a job whose inputs are
 //! no longer the current ones is cancelled (a map stops after the cells in hand, an
-//! optimisation between its evaluations) and its answer dropped. The UI never waits: once a
-//! frame it takes what the tasks left, keeps
-//! the last map drawn (marked stale) until the new one's coarse pass arrives, and never shows
-//! a pass of a job it has replaced. The map runs while the Design tab is shown; the sweet spot,
+//! optimisation between its evaluations) and its answer dropped, and the next of its kind
+//! starts once it has wound down (a drag starts no thread a frame; the inputs then current are
+//! the ones computed). A job whose thread ends without an answer (a panic: a bug) is said and
+//! not started again until an input changes. The UI never waits: once a frame it takes what
+//! the tasks left, keeps the last map drawn (marked stale) until the new one's coarse pass
+//! arrives, and never shows a pass of a job it has replaced. The map runs while the Design tab is shown; the sweet spot,
 //! once that tab has been opened, follows every change so that its marker on the slider stays
 //! true.
 
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use super::task::{Poll, Repaint, Task};
+use super::task::{Poll, Repaint, Task, repaint_of};
 use crate::format::{si, sig};
 use crate::model::solver::SolverSpec;
 use crate::model::{Backbone, DamperParams, Key, ModelError};
@@ -268,12 +270,16 @@ impl Workers {
     }
 }
 
+/// Said in place of a map or a sweet spot whose thread ended without an answer.
+const LOST: &str =
+    "the study stopped without an answer (a fault in the program): change an input to try again";
+
 /// What a map's task leaves for the UI as it goes.
 #[derive(Default)]
 struct MapSlot {
     /// The result after the latest pass, until the UI takes it.
     latest: Option<MapResult>,
-    /// When the task began.
+    /// When the pool took it up.
     began: Option<Instant>,
 }
 
@@ -283,6 +289,8 @@ struct MapJob {
     /// How the map ended and how long it ran (s).
     task: Task<(Outcome, f64)>,
     slot: Arc<Mutex<MapSlot>>,
+    /// Its thread ended without an answer.
+    lost: bool,
 }
 
 impl MapJob {
@@ -294,10 +302,6 @@ impl MapJob {
         let slot = Arc::new(Mutex::new(MapSlot::default()));
         let (s, pool) = (slot.clone(), pool.clone());
         let task = Task::spawn("design map", repaint, move |c| {
-            let t = Instant::now();
-            if let Ok(mut slot) = s.lock() {
-                slot.began = Some(t);
-            }
             // a repaint every 2 % of the cells: the progress bar moves, the UI is not flooded
             let step = (spec.cells() / 50).max(1);
             let progress = |n: usize, _: usize| {
@@ -312,11 +316,22 @@ impl MapJob {
                 c.wake();
             };
             let shared = c.shared();
-            let (_, outcome) =
-                pool.install(|| map::compute(&spec, Shard::WHOLE, shared, &progress, on_pass));
-            (outcome, t.elapsed().as_secs_f64())
+            pool.install(|| {
+                // timed from when the pool takes it up
+                let t = Instant::now();
+                if let Ok(mut slot) = s.lock() {
+                    slot.began = Some(t);
+                }
+                let (_, outcome) = map::compute(&spec, Shard::WHOLE, shared, &progress, on_pass);
+                (outcome, t.elapsed().as_secs_f64())
+            })
         })?;
-        Ok(MapJob { spec, task, slot })
+        Ok(MapJob {
+            spec,
+            task,
+            slot,
+            lost: false,
+        })
     }
 
     fn cancel(&self) {
@@ -341,7 +356,10 @@ impl MapJob {
         let ended = match self.task.poll() {
             Poll::Running => None,
             Poll::Done(end) => Some(end),
-            Poll::Lost => Some((Outcome::Cancelled, 0.0)),
+            Poll::Lost => {
+                self.lost = true;
+                Some((Outcome::Cancelled, 0.0))
+            }
         };
         let latest = self.slot.lock().ok().and_then(|mut s| s.latest.take());
         (latest, ended)
@@ -388,13 +406,14 @@ impl OptimumJob {
         Ok(OptimumJob { spec, task })
     }
 
-    /// The answer once there is one; `Err(())` where the job ended without one (cancelled, or
-    /// its thread lost).
-    fn take(&mut self) -> Result<Option<Result<Optimization, String>>, ()> {
+    /// The answer once there is one; `Err(lost)` where the job ended without one, cancelled or
+    /// (`lost`) its thread ended without an answer.
+    fn take(&mut self) -> Result<Option<Result<Optimization, String>>, bool> {
         match self.task.poll() {
             Poll::Running => Ok(None),
             Poll::Done(Some(r)) => Ok(Some(r)),
-            Poll::Done(None) | Poll::Lost => Err(()),
+            Poll::Done(None) => Err(false),
+            Poll::Lost => Err(true),
         }
     }
 }
@@ -422,14 +441,23 @@ pub struct Design {
     active: bool,
     workers: Option<Result<Workers, String>>,
     job: Option<MapJob>,
-    /// Replaced jobs still winding down: their passes are never shown.
+    /// Replaced jobs still winding down (their passes are never shown), and the map to start
+    /// once they have.
     retired: Vec<MapJob>,
+    pending: Option<MapSpec>,
     shown: Option<ShownMap>,
     /// Counts changes of `shown`: part of the map picture's key.
     pub(super) generation: u64,
     /// Why the current settings give no map (e.g. μ and p), if so.
     map_error: Option<String>,
     optimum_job: Option<OptimumJob>,
+    /// Replaced sweet spots still winding down, and the one to start once they have.
+    optimum_winding: Vec<OptimumJob>,
+    optimum_pending: Option<OptimizeSpec>,
+    /// The inputs of a map or a sweet spot whose thread ended without an answer: not started
+    /// again for them.
+    lost_map: Option<MapSpec>,
+    lost_optimum: Option<OptimizeSpec>,
     optimum: Option<(OptimizeSpec, Result<Optimization, String>)>,
     optimum_error: Option<String>,
     log: Vec<MapRecord>,
@@ -468,9 +496,13 @@ impl Design {
         })
     }
 
-    /// The spec of the map under way, and its progress (0 to 1).
+    /// The spec of the map under way (or about to start), and its progress (0 to 1).
     pub fn computing(&self) -> Option<(&MapSpec, f32)> {
-        self.job.as_ref().map(|j| (&j.spec, j.progress()))
+        let waiting = self.pending.as_ref().map(|s| (s, 0.0));
+        self.job
+            .as_ref()
+            .map(|j| (&j.spec, j.progress()))
+            .or(waiting)
     }
 
     /// Seconds the map under way has left at its pace so far, once it has begun.
@@ -480,7 +512,12 @@ impl Design {
 
     /// Whether nothing is being computed or winding down.
     pub fn idle(&self) -> bool {
-        self.job.is_none() && self.retired.is_empty() && self.optimum_job.is_none()
+        self.job.is_none()
+            && self.pending.is_none()
+            && self.retired.is_empty()
+            && self.optimum_job.is_none()
+            && self.optimum_pending.is_none()
+            && self.optimum_winding.is_empty()
     }
 
     /// Maps finished or cancelled, oldest first (the last few).
@@ -493,9 +530,10 @@ impl Design {
         self.optimum.as_ref()
     }
 
-    /// The sweet spot being sought, if one is.
+    /// The sweet spot being sought (or about to be), if one is.
     pub fn seeking(&self) -> Option<&OptimizeSpec> {
-        self.optimum_job.as_ref().map(|j| &j.spec)
+        let job = self.optimum_job.as_ref().map(|j| &j.spec);
+        job.or(self.optimum_pending.as_ref())
     }
 
     /// Why no sweet spot can be sought for the current settings, if so.
@@ -558,15 +596,13 @@ impl Design {
         if !self.active {
             return;
         }
-        let repaint: Repaint = {
-            let ctx = ctx.clone();
-            Arc::new(move || ctx.request_repaint())
-        };
+        let repaint = repaint_of(ctx);
         if self.tab == CentralTab::Design {
             match self.settings.map_spec(params, solver) {
                 Err(e) => {
                     self.map_error = Some(e);
                     self.retire();
+                    self.pending = None;
                 }
                 Ok(spec) => {
                     self.map_error = None;
@@ -580,7 +616,13 @@ impl Design {
                     if !running {
                         self.retire();
                     }
-                    if !running
+                    self.pending = None;
+                    if self.lost_map == Some(spec) {
+                        self.map_error = Some(LOST.into());
+                    } else if !running && !done && !self.retired.is_empty() {
+                        // started once the replaced maps have wound down
+                        self.pending = Some(spec);
+                    } else if !running
                         && !done
                         && let Some(w) = self.workers()
                     {
@@ -591,21 +633,29 @@ impl Design {
                     }
                 }
             }
+        } else {
+            // a map not yet begun is not begun once the tab is left
+            self.pending = None;
         }
         match self.settings.optimize_spec(params, solver) {
             Err(e) => {
                 self.optimum_error = Some(e);
-                self.optimum_job = None;
+                self.wind_down_optimum();
+                self.optimum_pending = None;
             }
             Ok(spec) => {
                 self.optimum_error = None;
                 let running = self.optimum_job.as_ref().is_some_and(|j| j.spec == spec);
                 let done = self.optimum.as_ref().is_some_and(|(s, _)| *s == spec);
                 if !running {
-                    // dropped: cancelled
-                    self.optimum_job = None;
+                    self.wind_down_optimum();
                 }
-                if !running
+                self.optimum_pending = None;
+                if self.lost_optimum == Some(spec) {
+                    self.optimum_error = Some(LOST.into());
+                } else if !running && !done && !self.optimum_winding.is_empty() {
+                    self.optimum_pending = Some(spec);
+                } else if !running
                     && !done
                     && let Some(w) = self.workers()
                 {
@@ -620,6 +670,14 @@ impl Design {
 
     fn workers(&mut self) -> Option<&Workers> {
         self.workers.get_or_insert_with(Workers::new).as_ref().ok()
+    }
+
+    /// Cancels the sweet spot under way; its answer is dropped.
+    fn wind_down_optimum(&mut self) {
+        if let Some(j) = self.optimum_job.take() {
+            j.task.cancel();
+            self.optimum_winding.push(j);
+        }
     }
 
     /// Cancels the map under way; its passes are no longer shown.
@@ -655,6 +713,9 @@ impl Design {
                 self.generation += 1;
             }
             if let Some((outcome, seconds)) = ended {
+                if j.lost {
+                    self.lost_map = Some(spec);
+                }
                 let mut computed = 0;
                 if let Some(s) = self.shown.as_mut().filter(|s| s.result.spec == spec) {
                     computed = s.result.computed();
@@ -690,9 +751,16 @@ impl Design {
                     self.optimum_job = None;
                 }
                 Ok(None) => {}
-                Err(()) => self.optimum_job = None,
+                Err(lost) => {
+                    if lost {
+                        self.lost_optimum = Some(j.spec);
+                    }
+                    self.optimum_job = None;
+                }
             }
         }
+        self.optimum_winding
+            .retain_mut(|j| matches!(j.take(), Ok(None)));
     }
 }
 

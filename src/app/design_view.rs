@@ -103,7 +103,7 @@ pub fn field(r: &MapResult) -> MapField {
 
 /// As [`field`], of the computed cells alone (a finished map's picture: no stand-ins).
 pub fn computed_field(r: &MapResult) -> MapField {
-    field_of(r, |k| r.cells[k].as_ref())
+    field_of(r, |k| r.cells.get(k).and_then(Option::as_ref))
 }
 
 fn field_of<'a>(r: &'a MapResult, cell: impl Fn(usize) -> Option<&'a Cell>) -> MapField {
@@ -240,7 +240,8 @@ pub fn result_plot(
         spec.point_ui(i, j)
     };
     let clean = r.best(true).map(|(k, _)| k);
-    // the best cell in ink only where it is flagged, i.e. not also the best unflagged one
+    // the best cell's ink ring only where it is another cell: drawn over the blue one it would
+    // hide it
     if let Some((k, _)) = r.best(false).filter(|(k, _)| Some(*k) != clean) {
         plot.overlay.extend(ring(at(k), paper, ink, ppp));
     }

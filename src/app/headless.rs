@@ -1,5 +1,6 @@
 //! The explorer rendered offscreen: the same `Explorer::ui`, egui-wgpu and our pipelines, into a
-//! texture instead of a window. Used by `render`, the PNG export, the frame benchmark and tests.
+//! texture instead of a window. Used by `render`, the PNG export, the frame benchmark and tests;
+//! its [`OffscreenEgui`] also draws the labels of the command line's pictures.
 
 use std::path::Path;
 
@@ -139,10 +140,15 @@ pub struct OffscreenEgui {
 }
 
 impl OffscreenEgui {
-    pub fn new(device: &wgpu::Device, options: egui_wgpu::RendererOptions) -> OffscreenEgui {
+    /// For targets of `format`.
+    pub fn new(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        options: egui_wgpu::RendererOptions,
+    ) -> OffscreenEgui {
         OffscreenEgui {
             ctx: egui::Context::default(),
-            renderer: egui_wgpu::Renderer::new(device, FORMAT, options),
+            renderer: egui_wgpu::Renderer::new(device, format, options),
         }
     }
 
@@ -231,7 +237,7 @@ impl Window {
             Rendering::Predictable => egui_wgpu::RendererOptions::PREDICTABLE,
             Rendering::AsWindow => egui_wgpu::RendererOptions::default(),
         };
-        let mut egui = OffscreenEgui::new(&gpu.device, options);
+        let mut egui = OffscreenEgui::new(&gpu.device, FORMAT, options);
         gpu::install(&gpu.device, FORMAT, &mut egui.renderer)?;
         let texture = target_texture(&gpu.device, "explorer offscreen", width, height, FORMAT);
         let view = texture.create_view(&Default::default());

@@ -98,6 +98,9 @@ impl<T: Send + 'static> Task<T> {
                     }
                 }
                 let _wake = Wake(c.repaint.clone());
+                // dropped before the wake (locals drop in reverse): a window woken by a panic
+                // finds the task lost, not running
+                let tx = tx;
                 // the task may be gone (its window closed, its job replaced): nobody to tell
                 let _ = tx.send(work(&c));
             })
@@ -174,6 +177,32 @@ mod tests {
         assert!(matches!(wait(&mut t), Poll::Done(42)));
         assert_eq!(t.done(), 5);
         assert!(matches!(t.poll(), Poll::Lost));
+    }
+
+    /// The wake comes after the result (or its loss): the frame it starts finds the task ended.
+    #[test]
+    fn a_window_woken_as_a_task_ends_finds_it_ended() {
+        for round in 0..20 {
+            let (tx, woken) = std::sync::mpsc::channel();
+            let repaint: Repaint = Arc::new(move || {
+                let _ = tx.send(());
+            });
+            let mut t: Task<usize> = Task::spawn("test", repaint, move |_| {
+                if round % 2 == 1 {
+                    panic!("on purpose");
+                }
+                round
+            })
+            .unwrap();
+            woken
+                .recv_timeout(std::time::Duration::from_secs(10))
+                .unwrap();
+            match t.poll() {
+                Poll::Done(r) => assert_eq!(r, round),
+                Poll::Lost => assert_eq!(round % 2, 1, "round {round} lost its answer"),
+                Poll::Running => panic!("round {round}: woken while still running"),
+            }
+        }
     }
 
     #[test]

@@ -42,7 +42,7 @@ struct Running {
     cancelled: bool,
 }
 
-/// The latest solve asked for, as a [`Task`] at a time: the one running, the one waiting for
+/// The latest solve asked for, one [`Task`] at a time: the one running, the one waiting for
 /// it to end (the latest asked for), and the last delivered until taken. The next starts as the
 /// UI thread next looks (its frame, which the ending task wakes).
 #[derive(Default)]
@@ -52,7 +52,7 @@ pub struct SolveWorker {
     running: Option<Running>,
     next: Option<Job>,
     done: Option<Done>,
-    /// Why the last solve's thread could not be started, if it could not.
+    /// Why a solve's thread could not be started, once one could not.
     unavailable: Option<String>,
 }
 
@@ -61,7 +61,8 @@ impl SolveWorker {
         SolveWorker::default()
     }
 
-    /// The window to wake when a solve finishes.
+    /// The window to wake when a solve finishes: the first one given (a window has one
+    /// context for its life; the frame gives it every time, as the worker may be new).
     pub fn set_repaint(&self, ctx: &egui::Context) {
         if let Ok(mut w) = self.window.lock()
             && w.is_none()
@@ -122,16 +123,16 @@ impl SolveWorker {
     /// Collects the running solve if it has ended and starts the waiting one if none runs.
     fn pump(&mut self) {
         if let Some(r) = &mut self.running {
-            let result = match r.task.poll() {
+            let (result, seconds) = match r.task.poll() {
                 Poll::Running => return,
-                Poll::Done((result, seconds)) => (result, seconds),
+                Poll::Done(r) => r,
                 Poll::Lost => (Err("the solve stopped unexpectedly".into()), 0.0),
             };
             if !r.cancelled {
                 self.done = Some(Done {
                     job: r.job.clone(),
-                    result: result.0,
-                    seconds: result.1,
+                    result,
+                    seconds,
                 });
             }
             self.running = None;
@@ -161,7 +162,15 @@ impl SolveWorker {
                     cancelled: false,
                 })
             }
-            Err(e) => self.unavailable = Some(e),
+            Err(e) => {
+                // said as the solve's answer; later solves run in the frame (`available`)
+                self.done = Some(Done {
+                    job,
+                    result: Err(e.clone()),
+                    seconds: 0.0,
+                });
+                self.unavailable = Some(e);
+            }
         }
     }
 }
@@ -237,8 +246,8 @@ mod tests {
     #[test]
     fn the_latest_request_wins_and_a_preview_is_thinned() {
         let mut w = SolveWorker::new();
-        assert!(w.available());
         w.request(job(0.7e5, false));
+        assert!(w.available(), "the solve's thread started");
         // asked again before it ends: the first full solve is cancelled, the second delivered
         w.request(job(0.9e5, false));
         let d = wait(&mut w);

@@ -359,7 +359,8 @@ fn draw_labels(
     (w, h): (u32, u32),
     paint: &dyn Fn(&egui::Painter),
 ) -> Vec<wgpu::CommandBuffer> {
-    let mut egui = OffscreenEgui::new(&g.device, egui_wgpu::RendererOptions::PREDICTABLE);
+    let options = egui_wgpu::RendererOptions::PREDICTABLE;
+    let mut egui = OffscreenEgui::new(&g.device, FORMAT, options);
     let input = || egui::RawInput {
         screen_rect: Some(egui::Rect::from_min_size(
             egui::Pos2::ZERO,

@@ -33,7 +33,11 @@
 //!   0.67 %, against 0.90 % before. 21 % less CPU on 32 × 32, half on 16 × 16.
 //! - `map --format png` labels its axes and its best cells in the explorer's units (p in
 //!   10⁵ N/m², lengths in mm, G in GPa: `model::params::KEYS`' `ui` scale), where it used SI; the
-//!   best cells' keys with 3 significant digits, as the panel shows them (4 before).
+//!   best cells' keys with 3 significant digits, as the panel shows them (4 before). It is
+//!   drawn by the explorer's own map code, and so marks the best cells as the Design view does:
+//!   the best unflagged cell in blue, the best cell in ink only where it is another (a flagged
+//!   one). Before, the ink ring was drawn over the blue one where they were the same cell; the
+//!   note above the map says "best (blue dot)" there (it said "best (ring)").
 //! - With the cap, a band cell by the balance whose motion does not converge with two thirds or
 //!   half of its harmonics (so the change in H cannot be had) gives as `error_estimate` the
 //!   larger gap of a1 and a2 to a bounded simulation from rest at its γ, where it gave `null`

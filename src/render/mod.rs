@@ -328,19 +328,6 @@ fn uniform_binding(
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rgba(pub [f32; 4]);
 
-/// A picture's ink and paper, dark or light: light grey on near black, or near black on white
-/// (every picture, in the window or written to a file).
-pub fn inks(dark: bool) -> (Rgba, Rgba) {
-    if dark {
-        (
-            Rgba::new(0.85, 0.85, 0.85, 1.0),
-            Rgba::new(0.1, 0.1, 0.1, 1.0),
-        )
-    } else {
-        (Rgba::new(0.12, 0.12, 0.12, 1.0), Rgba::WHITE)
-    }
-}
-
 impl Rgba {
     pub const TRANSPARENT: Rgba = Rgba([0.0, 0.0, 0.0, 0.0]);
     pub const WHITE: Rgba = Rgba([1.0, 1.0, 1.0, 1.0]);
@@ -379,6 +366,19 @@ impl Rgba {
             b: f64::from(b),
             a: f64::from(a),
         }
+    }
+}
+
+/// A picture's ink (frames, ticks, labels, markers' rings) and paper, dark or light: light grey
+/// on near black, or near black on white; the Design view's map and every CLI picture use it.
+pub fn inks(dark: bool) -> (Rgba, Rgba) {
+    if dark {
+        (
+            Rgba::new(0.85, 0.85, 0.85, 1.0),
+            Rgba::new(0.1, 0.1, 0.1, 1.0),
+        )
+    } else {
+        (Rgba::new(0.12, 0.12, 0.12, 1.0), Rgba::WHITE)
     }
 }
 
