@@ -545,8 +545,8 @@ fn png_export_renders_on_a_thread_and_writes_the_file() {
     std::fs::create_dir_all(&dir).unwrap();
     let mut h = harness(still());
     settle(&mut h);
-    h.state_mut().explorer.file_path = dir.join("shot").display().to_string();
-    h.state_mut().explorer.png_size = [320, 200];
+    h.state_mut().explorer.exporter.file_path = dir.join("shot").display().to_string();
+    h.state_mut().explorer.exporter.png_size = [320, 200];
     h.get_by_role_and_label(Role::Button, "Export").click();
     h.run_steps(2);
     let item = format!("PNG ({})", dir.join("shot.png").display());
@@ -576,7 +576,7 @@ fn the_status_names_the_folder_a_file_was_written_to() {
     std::fs::create_dir_all(&rel).unwrap();
     let mut h = harness(still());
     settle(&mut h);
-    h.state_mut().explorer.file_path = format!("{rel}/damper");
+    h.state_mut().explorer.exporter.file_path = format!("{rel}/damper");
     h.get_by_role_and_label(Role::Button, "Export").click();
     h.run_steps(2);
     h.get_by_role_and_label(Role::Button, &format!("CSV ({rel}/damper.csv)"))

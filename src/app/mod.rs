@@ -12,10 +12,11 @@
 //! `Explorer` holds every piece of state; each concern has its own file. Components own their
 //! state and the Explorer calls them: the validation (`validate::Validator`), the pins
 //! (`pins::Pins`), the first-harmonic overlay (`solve::FirstHarmonicOverlay`), where the state
-//! is kept (`persist::Keeper`), the run-up, orders, Engine and tolerance panels, the Design
-//! study (`design`). Others still add methods to `Explorer`: the solve cache (`solve`), the
-//! toolbar and its files (`toolbar`), image exports (`export`), the central view (`central`,
-//! `readouts`), the status line (`status`) and the window (`window`).
+//! is kept (`persist::Keeper`), the toolbar's file row and its exports (`export::Exporter`,
+//! whose `file_ui` returns the action clicked), the run-up, orders, Engine and tolerance
+//! panels, the Design study (`design`). Others still add methods to `Explorer`: the solve cache
+//! (`solve`), the toolbar (`toolbar`), the central view (`central`, `readouts`), the status
+//! line (`status`) and the window (`window`).
 //!
 //! # What each part does
 //!
@@ -229,7 +230,7 @@ mod design_gpu;
 pub mod design_view;
 pub mod engine_view;
 pub mod error;
-mod export;
+pub mod export;
 pub mod figure;
 pub mod gpu;
 pub mod gpu_health;
@@ -329,12 +330,8 @@ pub struct Explorer {
     pub engine: engine_view::EnginePanel,
     /// The Tolerance section's controls, its study and what it shows.
     pub tolerance: tolerance::TolerancePanel,
-    /// The toolbar's file name (each button adds its own extension).
-    pub file_path: String,
-    /// Size in pixels of the PNG export.
-    pub png_size: [u32; 2],
-    /// The PNG export in progress: it renders offscreen on its own thread.
-    export: Option<export::Export>,
+    /// The toolbar's file row: the file name, the pictures' size, the export under way.
+    pub exporter: export::Exporter,
     /// Where the state is kept between sessions.
     keeper: persist::Keeper,
     phase: f64,
@@ -420,9 +417,7 @@ impl Explorer {
             orders: orders::OrdersPanel::default(),
             engine: engine_view::EnginePanel::default(),
             tolerance: tolerance::TolerancePanel::default(),
-            file_path: "damper".into(),
-            png_size: [1600, 1000],
-            export: None,
+            exporter: export::Exporter::default(),
             keeper: persist::Keeper::at(persist),
             phase: 0.0,
             last_frame: None,

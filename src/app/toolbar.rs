@@ -175,55 +175,9 @@ impl Explorer {
                 }
             }
             ui.separator();
-            ui.add(egui::TextEdit::singleline(&mut self.file_path).desired_width(100.0))
-                .on_hover_text("file name without extension; each button adds its own");
-            for action in [Action::Save, Action::Load] {
-                if ui
-                    .button(action.label())
-                    .on_hover_text(action.tooltip())
-                    .clicked()
-                {
-                    self.perform(ui.ctx(), action);
-                }
+            if let Some(action) = self.exporter.file_ui(ui) {
+                self.perform(ui.ctx(), action);
             }
-            // the exports in one menu: side by side they wrapped the toolbar at 1400 points
-            ui.menu_button("Export", |ui| {
-                for action in Action::EXPORTS {
-                    let text = format!(
-                        "{} ({})",
-                        action.label(),
-                        action
-                            .path(&self.file_path)
-                            .map(|p| p.display().to_string())
-                            .unwrap_or_default()
-                    );
-                    if ui
-                        .add(egui::Button::new(text))
-                        .on_hover_text(action.tooltip())
-                        .clicked()
-                    {
-                        self.perform(ui.ctx(), action);
-                        ui.close();
-                    }
-                }
-                ui.separator();
-                ui.horizontal(|ui| {
-                    ui.label("pictures");
-                    ui.add(
-                        egui::DragValue::new(&mut self.png_size[0])
-                            .range(64..=8192)
-                            .suffix(" px"),
-                    );
-                    ui.add(
-                        egui::DragValue::new(&mut self.png_size[1])
-                            .range(64..=8192)
-                            .prefix("× ")
-                            .suffix(" px"),
-                    );
-                });
-            })
-            .response
-            .on_hover_text("CSV, JSON, SVG and PNG of what is shown");
             ui.separator();
             for action in [Action::CopyLink, Action::Present, Action::Shortcuts] {
                 if ui
@@ -239,7 +193,7 @@ impl Explorer {
 
     /// Does what the toolbar's `action` button does; the outcome goes to the status line.
     pub fn perform(&mut self, ctx: &egui::Context, action: Action) {
-        let path = action.path(&self.file_path);
+        let path = action.path(&self.exporter.file_path);
         let outcome = match (action, path) {
             (Action::Validate, _) => {
                 self.start_validation(ctx.clone());
@@ -287,10 +241,10 @@ impl Explorer {
                 Err(AppError::StaleCurves)
             }
             (Action::ExportCsv, Some(p)) => write(&p, &self.csv()),
-            (Action::ExportSvg, Some(p)) => write(&p, &self.svg(self.png_size)),
+            (Action::ExportSvg, Some(p)) => write(&p, &self.svg(self.exporter.png_size)),
             (Action::ExportJson, Some(p)) => write(&p, &report::curves_json(&self.curves)),
-            (Action::ExportPng, Some(p)) => self.start_export(ctx.clone(), p, Picture::Explorer),
-            (Action::ExportPlotPng, Some(p)) => self.start_export(ctx.clone(), p, Picture::Plot),
+            (Action::ExportPng, Some(p)) => self.start_export(ctx, p, Picture::Explorer),
+            (Action::ExportPlotPng, Some(p)) => self.start_export(ctx, p, Picture::Plot),
         };
         self.status = Some(Status::from(outcome));
     }
