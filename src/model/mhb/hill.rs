@@ -19,7 +19,7 @@
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::aft::{self, Basis};
-use super::{Layout, Mhb};
+use super::{Layout, LinearTerms, Mhb};
 
 /// The fewest and the most harmonics of the perturbation basis (see [`stability`]); the
 /// eigenproblem's cost grows as the cube of the basis. The fewest, 4, is three past the first
@@ -89,10 +89,14 @@ fn sectors(
         .collect();
     let t = aft::torque(&mhb.friction, d.phi_st, &x1, regime, ks, &basis, false);
     let (s, z, hh) = (d.phi_st, d.z, mhb.housing());
-    let (w, v) = (omega * omega * s, omega * s);
     let i2 = mhb.params.i2;
     let mut j: DMatrix<f64> = DMatrix::zeros(n, n);
     let mut c1: DMatrix<f64> = DMatrix::zeros(n, n);
+    // the balance's own linear terms: J's part at the motion's harmonics
+    let lin = LinearTerms::at(mhb, omega);
+    for (i, &k) in ks.iter().enumerate() {
+        lin.add_to(&mut j, k as f64, hill.at(0, i), hill.at(1, i));
+    }
     let damping = [d.p1, d.n];
     // the torque acts on twist 1's rows as +M/Iz, on twist 2's as −M/I2
     let torque_on = [1.0 / d.iz, -1.0 / i2];
@@ -101,13 +105,9 @@ fn sectors(
         for (i, &k) in ks.iter().enumerate() {
             let kf = k as f64;
             let row = hill.at(row_twist, i);
-            j[(row, row)] -= w * kf * kf / z;
-            j[(row + 1, row + 1)] -= w * kf * kf / z;
-            // the velocity's harmonic k, (k s, −k c), of φ2 and, housing, φ1
+            // the oil's damping of the perturbation's rate, of φ2 and, housing, φ1
             for (col_twist, weight) in [(1, 1.0), (0, hh)] {
                 let col = hill.at(col_twist, i);
-                j[(row, col + 1)] += damp * v * kf * weight / z;
-                j[(row + 1, col)] -= damp * v * kf * weight / z;
                 c1[(row, col)] += damp * s * weight / z;
                 c1[(row + 1, col + 1)] += damp * s * weight / z;
             }

@@ -210,6 +210,71 @@ pub struct Evaluation {
     pub drift1: f64,
 }
 
+/// The balance's linear terms (the inertias and the oil) at one ω, written once for the
+/// residual, its Jacobian, ∂F/∂ω and Hill's matrices. Each row's term is the numerator before
+/// the torque and the drive are added and the whole divided by z, so that every caller sums in
+/// the same order.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct LinearTerms {
+    /// ω²φst and ωφst; for ∂F/∂ω their derivatives 2ωφst and φst.
+    w: f64,
+    v: f64,
+    housing: f64,
+    /// The oil's damping on twist 1's rows and twist 2's.
+    damping: [f64; 2],
+    z: f64,
+}
+
+impl LinearTerms {
+    /// The terms at ω [1/s].
+    pub(super) fn at(mhb: &Mhb, omega: f64) -> LinearTerms {
+        let s = mhb.derived.phi_st;
+        mhb.linear_terms(omega * omega * s, omega * s)
+    }
+
+    /// Their derivatives in ω (ω² and ω are all they depend on).
+    pub(super) fn d_omega(mhb: &Mhb, omega: f64) -> LinearTerms {
+        let s = mhb.derived.phi_st;
+        mhb.linear_terms(2.0 * omega * s, s)
+    }
+
+    /// The numerators of harmonic k's four rows (twist 1's cos and sin, twist 2's) at its
+    /// coefficients (c1, s1, c2, s2): the inertia's −k²ω²φst and the oil's damping of the
+    /// velocity v_c = k(s2 + h s1), v_s = −k(c2 + h c1).
+    pub(super) fn rows(&self, k: f64, [c1, s1, c2, s2]: [f64; 4]) -> [f64; 4] {
+        let (w, v, hh) = (self.w, self.v, self.housing);
+        let [p1, n] = self.damping;
+        let vc = k * (s2 + hh * s1);
+        let vs = -k * (c2 + hh * c1);
+        [
+            -w * k * k * c1 + p1 * v * vc,
+            -w * k * k * s1 + p1 * v * vs,
+            -w * k * k * c2 + n * v * vc,
+            -w * k * k * s2 + n * v * vs,
+        ]
+    }
+
+    /// The numerators of the two mean rows at the mean velocity `vm` of the oil's shear.
+    pub(super) fn mean_rows(&self, vm: f64) -> [f64; 2] {
+        let [p1, n] = self.damping;
+        [p1 * self.v * vm, n * self.v * vm]
+    }
+
+    /// Adds harmonic k's linear terms, divided by z, to the Jacobian `j`, whose rows and
+    /// columns of twist 1's cos part sit at `a` and twist 2's at `b` (each sin one past).
+    pub(super) fn add_to(&self, j: &mut DMatrix<f64>, k: f64, a: usize, b: usize) {
+        let (w, v, hh, z) = (self.w, self.v, self.housing, self.z);
+        for (r, damp) in [(a, self.damping[0]), (b, self.damping[1])] {
+            j[(r, r)] -= w * k * k / z;
+            j[(r + 1, r + 1)] -= w * k * k / z;
+            j[(r, b + 1)] += damp * v * k / z;
+            j[(r + 1, b)] -= damp * v * k / z;
+            j[(r, a + 1)] += damp * v * k * hh / z;
+            j[(r + 1, a)] -= damp * v * k * hh / z;
+        }
+    }
+}
+
 impl Mhb {
     pub fn new(params: &DamperParams, settings: MhbSettings) -> Result<Mhb, ModelError> {
         settings.validate()?;
@@ -381,7 +446,7 @@ impl Mhb {
         let nk = lay.ks.len();
         let dim = lay.dim();
         let (s, z, hh) = (d.phi_st, d.z, self.housing);
-        let (w, v) = (omega * omega * s, omega * s);
+        let v = omega * s;
         let mut x1 = self.x1(lay, u);
         let (sigma, d2) = if lay.mean {
             (u[lay.mean_at()], u[lay.mean_at() + 1])
@@ -416,47 +481,32 @@ impl Mhb {
             points,
         );
         let d1 = level.drift;
+        let lin = LinearTerms::at(self, omega);
         let mut f = DVector::zeros(dim);
         for (i, &k) in lay.ks.iter().enumerate() {
-            let kf = k as f64;
             let (a1, b1) = (lay.at(0, i), lay.at(1, i));
-            let (c1, s1, c2, s2) = (u[a1], u[a1 + 1], u[b1], u[b1 + 1]);
+            let [r1, r2, r3, r4] = lin.rows(k as f64, [u[a1], u[a1 + 1], u[b1], u[b1 + 1]]);
             let (mc, ms) = (t.cos[i], t.sin[i]);
-            let vc = kf * (s2 + hh * s1);
-            let vs = -kf * (c2 + hh * c1);
             let (fc, fs) = self
                 .drives
                 .iter()
                 .find(|d| d.k == k)
                 .map_or((0.0, 0.0), |d| (d.c * z, d.s * z));
-            f[a1] = (-w * kf * kf * c1 + d.p1 * v * vc + mc / d.iz - fc) / z;
-            f[a1 + 1] = (-w * kf * kf * s1 + d.p1 * v * vs + ms / d.iz - fs) / z;
-            f[b1] = (-w * kf * kf * c2 + d.n * v * vc - mc / self.params.i2) / z;
-            f[b1 + 1] = (-w * kf * kf * s2 + d.n * v * vs - ms / self.params.i2) / z;
+            f[a1] = (r1 + mc / d.iz - fc) / z;
+            f[a1 + 1] = (r2 + ms / d.iz - fs) / z;
+            f[b1] = (r3 - mc / self.params.i2) / z;
+            f[b1 + 1] = (r4 - ms / self.params.i2) / z;
         }
         if lay.mean {
-            let vm = d2 + hh * d1;
+            let [r1, r2] = lin.mean_rows(d2 + hh * d1);
             let m = lay.mean_at();
-            f[m] = (d.p1 * v * vm + t.mean / d.iz - d.b) / z;
-            f[m + 1] = (d.n * v * vm - t.mean / self.params.i2) / z;
+            f[m] = (r1 + t.mean / d.iz - d.b) / z;
+            f[m + 1] = (r2 - t.mean / self.params.i2) / z;
         }
         let j = jacobian.then(|| {
             let mut j = DMatrix::zeros(dim, dim);
-            // the linear parts
             for (i, &k) in lay.ks.iter().enumerate() {
-                let kf = k as f64;
-                let (a1, b1) = (lay.at(0, i), lay.at(1, i));
-                let rows = [(a1, d.p1, -1.0 / d.iz), (b1, d.n, 1.0 / self.params.i2)];
-                for (twist, &(r, damp, _)) in rows.iter().enumerate() {
-                    let own = if twist == 0 { a1 } else { b1 };
-                    j[(r, own)] -= w * kf * kf / z;
-                    j[(r + 1, own + 1)] -= w * kf * kf / z;
-                    // v_c = k(s2 + h s1), v_s = −k(c2 + h c1)
-                    j[(r, b1 + 1)] += damp * v * kf / z;
-                    j[(r + 1, b1)] -= damp * v * kf / z;
-                    j[(r, a1 + 1)] += damp * v * kf * hh / z;
-                    j[(r + 1, a1)] -= damp * v * kf * hh / z;
-                }
+                lin.add_to(&mut j, k as f64, lay.at(0, i), lay.at(1, i));
             }
             // the torque's parts: through x1's coefficients and σ
             let nb = basis.len();
@@ -531,29 +581,34 @@ impl Mhb {
         }
     }
 
+    fn linear_terms(&self, w: f64, v: f64) -> LinearTerms {
+        LinearTerms {
+            w,
+            v,
+            housing: self.housing,
+            damping: [self.derived.p1, self.derived.n],
+            z: self.derived.z,
+        }
+    }
+
     /// ∂F/∂ω at `u`: only the linear parts depend on ω (the torque is a function of τ).
     pub fn d_omega(&self, lay: &Layout, u: &DVector<f64>, omega: f64) -> DVector<f64> {
-        let d = &self.derived;
-        let (s, z, hh) = (d.phi_st, d.z, self.housing);
-        let (dw, dv) = (2.0 * omega * s, s);
+        let z = self.derived.z;
+        let lin = LinearTerms::d_omega(self, omega);
         let mut f = DVector::zeros(lay.dim());
         for (i, &k) in lay.ks.iter().enumerate() {
-            let kf = k as f64;
             let (a1, b1) = (lay.at(0, i), lay.at(1, i));
-            let (c1, s1, c2, s2) = (u[a1], u[a1 + 1], u[b1], u[b1 + 1]);
-            let vc = kf * (s2 + hh * s1);
-            let vs = -kf * (c2 + hh * c1);
-            f[a1] = (-dw * kf * kf * c1 + d.p1 * dv * vc) / z;
-            f[a1 + 1] = (-dw * kf * kf * s1 + d.p1 * dv * vs) / z;
-            f[b1] = (-dw * kf * kf * c2 + d.n * dv * vc) / z;
-            f[b1 + 1] = (-dw * kf * kf * s2 + d.n * dv * vs) / z;
+            let rows = lin.rows(k as f64, [u[a1], u[a1 + 1], u[b1], u[b1 + 1]]);
+            for (r, row) in [a1, a1 + 1, b1, b1 + 1].into_iter().zip(rows) {
+                f[r] = row / z;
+            }
         }
         if lay.mean {
             let m = lay.mean_at();
             let drift1 = self.evaluate(lay, u, omega, Want::Residual).drift1;
-            let vm = u[m + 1] + hh * drift1;
-            f[m] = d.p1 * dv * vm / z;
-            f[m + 1] = d.n * dv * vm / z;
+            let [r1, r2] = lin.mean_rows(u[m + 1] + self.housing * drift1);
+            f[m] = r1 / z;
+            f[m + 1] = r2 / z;
         }
         f
     }
