@@ -166,12 +166,12 @@ impl Explorer {
                 Pos2::new(r.right(), r.top() + 18.0),
             )
         };
-        if self.present.is_none() && self.design.tab == super::design::CentralTab::Design {
+        if !self.tour.is_on() && self.design.tab == super::design::CentralTab::Design {
             self.design_view(ui);
             self.central_tabs(ui, tabs);
             return;
         }
-        if self.present.is_none() && self.design.tab == super::design::CentralTab::Engine {
+        if !self.tour.is_on() && self.design.tab == super::design::CentralTab::Engine {
             self.engine_view(ui);
             if self.engine.only.is_none() {
                 self.central_tabs(ui, tabs);
@@ -179,13 +179,13 @@ impl Explorer {
             return;
         }
         // presenting, the lower row gets more, and most on a step about the damper (the first)
-        let share = match self.present.as_ref().map(|p| p.step().map(|s| s.focus)) {
-            None => 0.58,
-            Some(Some(super::present::Focus::Below)) => 0.36,
-            Some(_) => 0.48,
+        let share = match (self.tour.is_on(), self.tour.focus()) {
+            (false, _) => 0.58,
+            (true, Some(super::present::Focus::Below)) => 0.36,
+            (true, _) => 0.48,
         };
         self.resonance_view(ui, (ui.available_height() * share).max(160.0), true);
-        if self.present.is_none() {
+        if !self.tour.is_on() {
             self.central_tabs(ui, tabs);
             // what the plot shows, left of the switch and clear of the amplitude axis's title;
             // cut where a wide panel leaves the plot too narrow for the whole row
@@ -221,7 +221,7 @@ impl Explorer {
         // (presenting, the damper takes the readouts' room)
         let (row, _) =
             ui.allocate_exact_size(Vec2::new(ui.available_width(), h), egui::Sense::hover());
-        let presenting = self.present.is_some();
+        let presenting = self.tour.is_on();
         let shares = if presenting {
             [0.34, 0.66]
         } else {
@@ -293,7 +293,7 @@ impl Explorer {
         });
         // the legend's rows (presenting, the caption names the bodies), each as high as a row
         // of widgets
-        let brief = self.present.is_some();
+        let brief = self.tour.is_on();
         let rows = if brief { 1.0 } else { 2.0 };
         let legend_h = rows * (ui.spacing().interact_size.y + ui.spacing().item_spacing.y) + 2.0;
         let h = (ui.available_height() - legend_h).max(40.0);

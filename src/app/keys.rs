@@ -48,7 +48,7 @@ impl Explorer {
         let typing = ctx.text_edit_focused();
         let focused = ctx.memory(|m| m.focused());
         if ctx.input_mut(|i| i.consume_key(Modifiers::NONE, Key::F11)) {
-            self.set_presenting(ctx, self.present.is_none());
+            self.set_presenting(ctx, !self.tour.is_on());
         }
         if ctx.input_mut(|i| i.consume_key(Modifiers::NONE, Key::F1)) {
             self.shortcuts_open = !self.shortcuts_open;
@@ -69,7 +69,7 @@ impl Explorer {
         if ctx.input_mut(|i| i.consume_key(Modifiers::NONE, Key::Escape)) {
             if self.shortcuts_open {
                 self.shortcuts_open = false;
-            } else if self.present.is_some() {
+            } else if self.tour.is_on() {
                 self.set_presenting(ctx, false);
             }
         }
@@ -131,7 +131,7 @@ impl Explorer {
             }
         }
         // presenting, with nothing focused: the arrows and Space drive the tour
-        if let Some(p) = &self.present
+        if let Some(p) = self.tour.presenting()
             && focused.is_none()
         {
             let index = p.index;
@@ -148,7 +148,7 @@ impl Explorer {
                 self.go_to_step(ctx, index.saturating_sub(1));
             }
             if space {
-                self.toggle_play();
+                self.tour.toggle_play();
             }
         }
     }

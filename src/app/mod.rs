@@ -307,8 +307,8 @@ pub struct Explorer {
     history: history::History,
     /// What the column beside the damper shows.
     info_tab: InfoTab,
-    /// The tour, while presenting.
-    present: Option<present::Presenting>,
+    /// Presentation mode and its tour.
+    tour: present::Tour,
     /// Whether the keyboard shortcut sheet is open.
     pub shortcuts_open: bool,
     /// The panel's sliders in the last frame (Tab moves between them).
@@ -404,7 +404,7 @@ impl Explorer {
             first_harmonic: Default::default(),
             history,
             info_tab: InfoTab::Readouts,
-            present: None,
+            tour: present::Tour::default(),
             shortcuts_open: false,
             sliders: panel::Sliders::default(),
             section_rect: None,
@@ -567,8 +567,7 @@ impl Explorer {
         }
         let dt = self.frame_time(ui);
         // a tour's transition moves the parameters as a drag does: previews until it ends
-        self.dragging =
-            ui.input(|i| i.pointer.any_down()) || self.present.as_ref().is_some_and(|p| p.moving());
+        self.dragging = ui.input(|i| i.pointer.any_down()) || self.tour.moving();
         if let Some(w) = &self.worker {
             w.set_repaint(ui.ctx());
         }
@@ -630,12 +629,12 @@ impl Explorer {
         egui::Panel::left("parameters")
             .frame(side)
             .resizable(true)
-            .default_size(if self.present.is_some() { 300.0 } else { 330.0 })
+            .default_size(if self.tour.is_on() { 300.0 } else { 330.0 })
             .show(ui, |ui| {
                 egui::ScrollArea::vertical()
                     .scroll_source(wheel)
                     .show(ui, |ui| {
-                        if self.present.is_some() {
+                        if self.tour.is_on() {
                             self.tour_panel(ui, &mut sliders);
                         } else if let Some(m) = panel::show_with(
                             ui,
@@ -645,7 +644,7 @@ impl Explorer {
                         ) {
                             self.status = Some(Status::Error(m));
                         }
-                        if self.present.is_none() {
+                        if !self.tour.is_on() {
                             self.runup_ui(ui);
                             self.orders_ui(ui);
                             self.tolerance_ui(ui);
@@ -666,7 +665,7 @@ impl Explorer {
         self.poll_tolerance();
         self.poll_robust();
         self.poll_export();
-        if self.present.is_none() {
+        if !self.tour.is_on() {
             egui::Panel::top("toolbar")
                 .frame(side)
                 .show(ui, |ui| self.toolbar(ui));
@@ -686,7 +685,7 @@ impl Explorer {
         let dragging = ui.input(|i| i.pointer.any_down());
         // a change is one undo step once it is finished: not mid-drag, not mid-typing, not
         // while the tour moves the parameters
-        let moving = self.present.as_ref().is_some_and(|p| p.moving());
+        let moving = self.tour.moving();
         if !dragging && !moving && !ctx.text_edit_focused() {
             self.history.commit(&self.state);
         }

@@ -276,41 +276,67 @@ impl Presenting {
     }
 }
 
-impl Explorer {
-    /// Whether presentation mode is on.
+/// Presentation mode as a component: whether it is on, the tour's step, its motion and what
+/// the step has started. It moves the design's state itself and says in [`TourEvent`]s what
+/// the rest of the explorer must do.
+#[derive(Debug, Default)]
+pub struct Tour {
+    on: Option<Presenting>,
+}
+
+/// What the tour asks of the explorer.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TourEvent {
+    /// The parameters moved (the panel's family text follows them).
+    Moved,
+    /// A new step began: the last step's messages and simulation were its own.
+    StepBegun,
+    /// The step's own curves have come: simulate them.
+    Validate,
+    /// The step's own curves have come: run the design up or down.
+    RunUp(StepRunUp),
+    /// Something the status line says.
+    Error(String),
+    /// Leave presentation mode.
+    Leave,
+}
+
+impl Tour {
+    /// The tour being presented, if presentation mode is on.
     pub fn presenting(&self) -> Option<&Presenting> {
-        self.present.as_ref()
+        self.on.as_ref()
     }
 
-    /// Turns presentation mode on (at the tour's first step) or off.
-    pub fn set_presenting(&mut self, ctx: &egui::Context, on: bool) {
-        if on == self.present.is_some() {
-            return;
-        }
-        if !on {
-            if let Some(p) = self.present.take() {
-                ctx.set_zoom_factor(p.zoom);
-                // the tour's parameters, family and view were the talk's, not the design's
-                self.state = p.before;
-                self.family_text = panel::family_values_text(&self.state);
-            }
-            ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(false));
-            return;
+    pub fn is_on(&self) -> bool {
+        self.on.is_some()
+    }
+
+    /// Whether a step's motion is moving the parameters (as a drag does).
+    pub fn moving(&self) -> bool {
+        self.on.as_ref().is_some_and(Presenting::moving)
+    }
+
+    /// The current step's focus, while presenting.
+    pub fn focus(&self) -> Option<Focus> {
+        self.on.as_ref().and_then(|p| p.step().map(|s| s.focus))
+    }
+
+    /// Turns presentation mode on at the tour's first step: full screen, larger, animating.
+    pub fn start(&mut self, ctx: &egui::Context, state: &mut AppState) -> Vec<TourEvent> {
+        if self.on.is_some() {
+            return Vec::new();
         }
         let steps = match tour() {
             Ok(s) => s,
-            Err(e) => {
-                self.status = Some(Status::Error(e));
-                return;
-            }
+            Err(e) => return vec![TourEvent::Error(e)],
         };
         let zoom = ctx.zoom_factor();
         ctx.set_zoom_factor(zoom * SCALE);
         ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(true));
-        let before = self.state.clone();
+        let before = state.clone();
         // the section's motion and the interface's colours are what several steps show
-        self.state.animate = true;
-        self.present = Some(Presenting {
+        state.animate = true;
+        self.on = Some(Presenting {
             steps,
             index: 0,
             playing: false,
@@ -321,88 +347,102 @@ impl Explorer {
             run_up_step: None,
             before,
         });
-        self.go_to_step(ctx, 0);
+        self.go_to(ctx, 0, state)
     }
 
-    /// Moves the tour to step `index` (clamped), animating there from the current state.
-    pub fn go_to_step(&mut self, ctx: &egui::Context, index: usize) {
+    /// Turns presentation mode off; the designer's own state from before it, to give back (the
+    /// tour's parameters, family and view were the talk's, not the design's).
+    pub fn stop(&mut self, ctx: &egui::Context) -> Option<AppState> {
+        let p = self.on.take()?;
+        ctx.set_zoom_factor(p.zoom);
+        ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(false));
+        Some(p.before)
+    }
+
+    /// Moves the tour to step `index` (clamped), animating there from `state`.
+    pub fn go_to(&mut self, ctx: &egui::Context, index: usize, state: &AppState) -> Vec<TourEvent> {
         let now = ctx.input(|i| i.time);
-        let state = self.state.clone();
-        let Some(p) = &mut self.present else { return };
+        let Some(p) = &mut self.on else {
+            return Vec::new();
+        };
         let index = index.min(p.steps.len().saturating_sub(1));
         let Some(step) = p.steps.get(index) else {
-            return;
+            return Vec::new();
         };
-        match step.target(&state) {
+        ctx.request_repaint();
+        match step.target(state) {
             Ok(to) => {
                 p.index = index;
                 p.settled_at = None;
-                // the last step's messages and simulation are its own, not this one's
-                self.validator.stop();
-                self.status = None;
                 p.motion = Some(Motion {
-                    from: state,
+                    from: state.clone(),
                     to,
                     start: now,
                     seconds: step.seconds,
                 });
+                vec![TourEvent::StepBegun]
             }
-            Err(e) => self.status = Some(Status::Error(e)),
+            Err(e) => vec![TourEvent::Error(e)],
         }
-        ctx.request_repaint();
     }
 
-    /// Advances the tour's motion and its playing; called once a frame before the panels.
-    pub(super) fn tour_frame(&mut self, ctx: &egui::Context) {
+    /// Moves the parameters along the step's motion; once a frame, before the panels.
+    pub fn motion_frame(&mut self, ctx: &egui::Context, state: &mut AppState) -> Vec<TourEvent> {
         let now = ctx.input(|i| i.time);
-        let Some(p) = &mut self.present else { return };
-        if let Some(m) = &p.motion {
-            let s = m.at(now);
-            let done = now - m.start >= m.seconds;
-            self.state = AppState {
-                dark: self.state.dark,
-                animate: self.state.animate,
-                ..s
-            };
-            self.family_text = panel::family_values_text(&self.state);
-            if done {
-                p.motion = None;
-                p.settled_at = Some(now);
-            }
-            ctx.request_repaint();
+        let Some(p) = &mut self.on else {
+            return Vec::new();
+        };
+        let Some(m) = &p.motion else {
+            return Vec::new();
+        };
+        let s = m.at(now);
+        let done = now - m.start >= m.seconds;
+        *state = AppState {
+            dark: state.dark,
+            animate: state.animate,
+            ..s
+        };
+        if done {
+            p.motion = None;
+            p.settled_at = Some(now);
         }
-        // the simulation of the curves of the step's own parameters: started on the curves
-        // still shown from before (a solve on the worker takes a moment), it would be
-        // cancelled by their arrival
-        let settled = self.settled();
-        let Some(p) = &mut self.present else { return };
-        let validate = p.motion.is_none()
-            && settled
-            && p.step().is_some_and(|s| s.validate)
-            && p.validated_step != Some(p.index);
-        if validate {
+        ctx.request_repaint();
+        vec![TourEvent::Moved]
+    }
+
+    /// What the step starts once its motion has ended and its curves have come (`settled`): the
+    /// simulation, a run-up, and, playing, the next step after the step's hold. A simulation
+    /// started on the curves still shown from before would be cancelled by their arrival.
+    pub fn step_frame(
+        &mut self,
+        ctx: &egui::Context,
+        settled: bool,
+        state: &AppState,
+    ) -> Vec<TourEvent> {
+        let now = ctx.input(|i| i.time);
+        let Some(p) = &mut self.on else {
+            return Vec::new();
+        };
+        let mut events = Vec::new();
+        let ready = p.motion.is_none() && settled;
+        if ready && p.step().is_some_and(|s| s.validate) && p.validated_step != Some(p.index) {
             p.validated_step = Some(p.index);
-            self.start_validation(ctx.clone());
+            events.push(TourEvent::Validate);
         }
-        let Some(p) = &mut self.present else { return };
-        let run_up = p
-            .step()
-            .and_then(|s| s.runup)
-            .filter(|_| p.motion.is_none() && settled && p.run_up_step != Some(p.index));
-        if let Some(r) = run_up {
+        if let Some(r) = p.step().and_then(|s| s.runup)
+            && ready
+            && p.run_up_step != Some(p.index)
+        {
             p.run_up_step = Some(p.index);
-            self.runup.rate = Some(r.rate);
-            self.runup.down = r.down;
-            self.start_runup(ctx);
+            events.push(TourEvent::RunUp(r));
         }
-        let Some(p) = &mut self.present else { return };
         if p.playing {
             let hold = p.step().map_or(0.0, |s| s.hold);
             match p.settled_at {
                 Some(t) if now - t >= hold => {
                     if p.index + 1 < p.steps.len() {
                         let next = p.index + 1;
-                        self.go_to_step(ctx, next);
+                        events.extend(self.go_to(ctx, next, state));
                     } else {
                         p.playing = false;
                     }
@@ -414,14 +454,23 @@ impl Explorer {
                 None => {}
             }
         }
+        events
     }
 
     /// The folded panel: the step's caption, its sliders and the step buttons.
-    pub(super) fn tour_panel(&mut self, ui: &mut Ui, sliders: &mut panel::Sliders) {
-        let Some(p) = &self.present else { return };
+    pub fn panel_ui(
+        &mut self,
+        ui: &mut Ui,
+        state: &mut AppState,
+        sliders: &mut panel::Sliders,
+    ) -> Vec<TourEvent> {
+        let mut events = Vec::new();
+        let Some(p) = &self.on else {
+            return events;
+        };
         let (index, n, playing) = (p.index, p.steps.len(), p.playing);
         let Some(step) = p.step().cloned() else {
-            return;
+            return events;
         };
         ui.label(RichText::new(format!("{} / {n}", index + 1)).weak());
         ui.heading(&step.title);
@@ -430,8 +479,8 @@ impl Explorer {
         let keys = step.slider_keys();
         if !keys.is_empty() {
             ui.separator();
-            if let Some(m) = panel::show_sliders(ui, &mut self.state, &keys, sliders, false) {
-                self.status = Some(Status::Error(m));
+            if let Some(m) = panel::show_sliders(ui, state, &keys, sliders, false) {
+                events.push(TourEvent::Error(m));
             }
         }
         ui.separator();
@@ -441,7 +490,7 @@ impl Explorer {
                 .add_enabled(index > 0, egui::Button::new("< back"))
                 .clicked()
             {
-                self.go_to_step(&ctx, index.saturating_sub(1));
+                events.extend(self.go_to(&ctx, index.saturating_sub(1), state));
             }
             let play = if playing { "pause" } else { "play" };
             if ui.button(play).on_hover_text("Space").clicked() {
@@ -451,18 +500,84 @@ impl Explorer {
                 .add_enabled(index + 1 < n, egui::Button::new("next >"))
                 .clicked()
             {
-                self.go_to_step(&ctx, index + 1);
+                events.extend(self.go_to(&ctx, index + 1, state));
             }
         });
         ui.weak("Left, Right: steps · Space: play, pause · F11 or Esc: leave");
         if ui.button("leave presentation").clicked() {
-            self.set_presenting(&ctx, false);
+            events.push(TourEvent::Leave);
+        }
+        events
+    }
+
+    pub fn toggle_play(&mut self) {
+        if let Some(p) = &mut self.on {
+            p.playing = !p.playing;
+        }
+    }
+}
+
+impl Explorer {
+    /// Whether presentation mode is on.
+    pub fn presenting(&self) -> Option<&Presenting> {
+        self.tour.presenting()
+    }
+
+    /// Turns presentation mode on (at the tour's first step) or off.
+    pub fn set_presenting(&mut self, ctx: &egui::Context, on: bool) {
+        if on == self.tour.is_on() {
+            return;
+        }
+        if on {
+            let events = self.tour.start(ctx, &mut self.state);
+            self.on_tour(ctx, events);
+        } else if let Some(before) = self.tour.stop(ctx) {
+            self.state = before;
+            self.family_text = panel::family_values_text(&self.state);
         }
     }
 
-    pub(super) fn toggle_play(&mut self) {
-        if let Some(p) = &mut self.present {
-            p.playing = !p.playing;
+    /// Moves the tour to step `index` (clamped), animating there from the current state.
+    pub fn go_to_step(&mut self, ctx: &egui::Context, index: usize) {
+        let events = self.tour.go_to(ctx, index, &self.state);
+        self.on_tour(ctx, events);
+    }
+
+    /// Advances the tour's motion and its playing; called once a frame before the panels.
+    pub(super) fn tour_frame(&mut self, ctx: &egui::Context) {
+        let moved = self.tour.motion_frame(ctx, &mut self.state);
+        self.on_tour(ctx, moved);
+        // settled on the state the motion has just set
+        let settled = self.settled();
+        let events = self.tour.step_frame(ctx, settled, &self.state);
+        self.on_tour(ctx, events);
+    }
+
+    /// The folded panel while presenting.
+    pub(super) fn tour_panel(&mut self, ui: &mut Ui, sliders: &mut panel::Sliders) {
+        let events = self.tour.panel_ui(ui, &mut self.state, sliders);
+        let ctx = ui.ctx().clone();
+        self.on_tour(&ctx, events);
+    }
+
+    /// Does what the tour asked.
+    fn on_tour(&mut self, ctx: &egui::Context, events: Vec<TourEvent>) {
+        for e in events {
+            match e {
+                TourEvent::Moved => self.family_text = panel::family_values_text(&self.state),
+                TourEvent::StepBegun => {
+                    self.validator.stop();
+                    self.status = None;
+                }
+                TourEvent::Validate => self.start_validation(ctx.clone()),
+                TourEvent::RunUp(r) => {
+                    self.runup.rate = Some(r.rate);
+                    self.runup.down = r.down;
+                    self.start_runup(ctx);
+                }
+                TourEvent::Error(e) => self.status = Some(Status::Error(e)),
+                TourEvent::Leave => self.set_presenting(ctx, false),
+            }
         }
     }
 }

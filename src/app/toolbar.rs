@@ -217,7 +217,7 @@ impl Explorer {
                 Ok(format!("copied the link: {text}"))
             }
             (Action::Present, _) => {
-                self.set_presenting(ctx, self.present.is_none());
+                self.set_presenting(ctx, !self.tour.is_on());
                 return;
             }
             (Action::Shortcuts, _) => {
