@@ -4,14 +4,12 @@
 use egui::{Align2, FontId, Pos2, Rect, RichText, Stroke, Ui, UiBuilder, Vec2};
 use std::sync::Arc;
 
+use super::Explorer;
 use super::hover;
+use super::readouts;
 use super::resonance::{self, LegendEntry, Resonance};
-use super::state::SchematicTab;
 use super::views::{self, color32};
-use super::{Explorer, InfoTab};
 use crate::model::friction::Friction;
-use crate::render::SchematicState;
-use crate::render::section::{LABELS, SectionFrame};
 
 impl Explorer {
     /// The line widths' scale: the display's pixels per point (larger in presentation mode).
@@ -157,7 +155,7 @@ impl Explorer {
         // what the Resonance, Design and Engine switch takes at the top right, with a gap
         const TABS_WIDTH: f32 = 225.0;
         let dark = self.state.dark;
-        self.section_rect = None;
+        self.damper.begin_frame();
         // the switch to the Design view, at the top right (over the plot's top margin)
         let tabs = {
             let r = ui.available_rect_before_wrap();
@@ -214,7 +212,7 @@ impl Explorer {
             return;
         };
         let friction = Friction::of(&curve.params, &curve.derived);
-        let theta = self.phase;
+        let theta = self.damper.phase();
         let h = (ui.available_height() - 6.0).max(120.0);
         let label = curve.label.clone();
         // three columns, each clipped to its own rect: the loop, the damper, the readouts
@@ -251,79 +249,23 @@ impl Explorer {
         views::axes(&col, rect, &lt, "φ1 [µrad]", "M [N m]");
         views::ms_labels(&col, rect, &lt, s.ms);
         let mut col = column(ui, damper_rect);
-        self.damper_view(&mut col, &s, &friction, theta);
+        self.damper.ui(
+            &mut col,
+            &s,
+            &friction,
+            &mut self.state.schematic,
+            presenting,
+        );
         if presenting || info_rect.width() < 40.0 {
             return;
         }
         let mut ui = column(ui, info_rect);
-        let ui = &mut ui;
-        ui.label(RichText::new(format!("γ = {:.3} · {label}", s.gamma)).strong());
-        ui.horizontal(|ui| {
-            ui.selectable_value(&mut self.info_tab, InfoTab::Readouts, "readouts");
-            ui.selectable_value(&mut self.info_tab, InfoTab::Claims, "The paper's claims");
-            if !self.pins.is_empty() {
-                ui.selectable_value(&mut self.info_tab, InfoTab::Compare, "compare")
-                    .on_hover_text("the current design against the pinned one: what differs, Δ %");
-            }
-        });
-        if self.pins.is_empty() && self.info_tab == InfoTab::Compare {
-            self.info_tab = InfoTab::Readouts;
-        }
-        egui::ScrollArea::both()
-            .id_salt("info")
-            .auto_shrink([false, false])
-            .show(ui, |ui| match self.info_tab {
-                InfoTab::Readouts => self.readouts(ui, &s),
-                InfoTab::Claims => self.claims_ui(ui),
-                InfoTab::Compare => self.compare_ui(ui),
-            });
-    }
-
-    /// The damper at phase θ: tabs, the picture and its legend.
-    fn damper_view(
-        &mut self,
-        ui: &mut Ui,
-        s: &crate::model::steady::SteadyState,
-        friction: &Friction,
-        theta: f64,
-    ) {
-        ui.horizontal(|ui| {
-            ui.selectable_value(&mut self.state.schematic, SchematicTab::Section, "section");
-            ui.selectable_value(&mut self.state.schematic, SchematicTab::Front, "front view");
-        });
-        // the legend's rows (presenting, the caption names the bodies), each as high as a row
-        // of widgets
-        let brief = self.tour.is_on();
-        let rows = if brief { 1.0 } else { 2.0 };
-        let legend_h = rows * (ui.spacing().interact_size.y + ui.spacing().item_spacing.y) + 2.0;
-        let h = (ui.available_height() - legend_h).max(40.0);
-        let w = ui.available_width();
-        let id = ui.scope_id().with("schematic");
-        match self.state.schematic {
-            SchematicTab::Section => {
-                let (rect, _) = ui.allocate_exact_size(Vec2::new(w, h), egui::Sense::hover());
-                let ppp = ui.ctx().pixels_per_point();
-                let font = egui::TextStyle::Small.resolve(ui.style());
-                let row = (ui.fonts_mut(|f| f.row_height(&font)) + 2.0) * ppp;
-                let state = SchematicState {
-                    label_row: row,
-                    ..views::section_state(s, friction, theta)
-                };
-                views::paint_section(ui, id, rect, state);
-                self.section_state = Some(state);
-                section_labels(ui, rect, row);
-                self.section_rect = Some(rect);
-                self.section_row = row;
-            }
-            SchematicTab::Front => {
-                self.section_rect = None;
-                let side = h.min(w);
-                let (rect, _) = ui.allocate_exact_size(Vec2::new(w, side), egui::Sense::hover());
-                let sq = Rect::from_center_size(rect.center(), Vec2::splat(side));
-                views::paint_schematic(ui, id, sq, views::schematic_state(s, friction, theta));
-            }
-        }
-        schematic_legend(ui, brief);
+        let shown = readouts::Shown {
+            curves: &self.curves,
+            pins: &self.pins,
+            claims: &self.claims,
+        };
+        self.info.ui(&mut ui, &s, &label, &mut self.state, shown);
     }
 }
 
@@ -366,150 +308,4 @@ pub fn legend_ui(ui: &mut Ui, entries: &[LegendEntry], note: &str) {
             ui.add_sized([room - 1.0, h], egui::Label::new(text).truncate());
         }
     });
-}
-
-/// Where the section's labels go, in points: each at its place in the frame, then, row by row,
-/// pushed apart where they would touch and kept inside `rect` (at a small size or a large font
-/// the frame's places are closer than the texts are wide). `sizes` are the texts' sizes.
-pub fn section_label_rects(
-    frame: &SectionFrame,
-    rect: Rect,
-    ppp: f32,
-    sizes: &[Vec2],
-) -> Vec<Rect> {
-    const GAP: f32 = 4.0;
-    let to_pt = |p: [f32; 2]| rect.min + Vec2::new(p[0], p[1]) / ppp;
-    let mut rects: Vec<Rect> = LABELS
-        .iter()
-        .zip(sizes)
-        .map(|(l, s)| Rect::from_center_size(to_pt(frame.label_pos(l)), *s))
-        .collect();
-    let mut rows: Vec<f32> = rects.iter().map(|r| r.center().y).collect();
-    rows.sort_by(f32::total_cmp);
-    rows.dedup();
-    for y in rows {
-        let mut row: Vec<usize> = (0..rects.len())
-            .filter(|&i| rects[i].center().y == y)
-            .collect();
-        row.sort_by(|&a, &b| rects[a].center().x.total_cmp(&rects[b].center().x));
-        let mut from = rect.left();
-        for &i in &row {
-            let dx = (from - rects[i].left()).max(0.0);
-            rects[i] = rects[i].translate(Vec2::new(dx, 0.0));
-            from = rects[i].right() + GAP;
-        }
-        let mut to = rect.right();
-        for &i in row.iter().rev() {
-            let dx = (to - rects[i].right()).min(0.0);
-            rects[i] = rects[i].translate(Vec2::new(dx, 0.0));
-            to = rects[i].left() - GAP;
-        }
-    }
-    rects
-}
-
-/// The section's part names, each with a leader to the point it names.
-fn section_labels(ui: &mut Ui, rect: Rect, row: f32) {
-    let ppp = ui.ctx().pixels_per_point();
-    let frame = SectionFrame::with_label_row([rect.width() * ppp, rect.height() * ppp], row);
-    let to_pt = |p: [f32; 2]| rect.min + Vec2::new(p[0], p[1]) / ppp;
-    let stroke = Stroke::new(1.0, ui.visuals().weak_text_color());
-    let font = egui::TextStyle::Small.resolve(ui.style());
-    let color = ui.visuals().text_color();
-    let sizes: Vec<Vec2> = LABELS
-        .iter()
-        .map(|l| {
-            ui.painter()
-                .layout_no_wrap(l.text.to_string(), font.clone(), color)
-                .size()
-        })
-        .collect();
-    let places = section_label_rects(&frame, rect, ppp, &sizes);
-    // the labels' own child: placing them must not move the column's layout
-    let mut labels = ui.new_child(UiBuilder::new().max_rect(rect));
-    for (l, text_rect) in LABELS.iter().zip(places) {
-        let at = to_pt(frame.anchor(l));
-        // the leader runs from the label's edge nearest the part
-        let from = if at.y < text_rect.top() {
-            text_rect.center_top()
-        } else {
-            text_rect.center_bottom()
-        };
-        ui.painter().line_segment([from, at], stroke);
-        ui.painter().circle_filled(at, 1.5, color);
-        labels.put(
-            text_rect.expand(1.0),
-            egui::Label::new(RichText::new(l.text).small()).selectable(false),
-        );
-    }
-}
-
-/// What the damper's colours mean.
-fn schematic_legend(ui: &mut Ui, brief: bool) {
-    let text = |ui: &mut Ui, t: &str| {
-        ui.add(egui::Label::new(RichText::new(t).small()).wrap_mode(egui::TextWrapMode::Extend));
-    };
-    let sw = |ui: &mut Ui, c: egui::Color32, t: &str| {
-        let (r, _) = ui.allocate_exact_size(Vec2::new(10.0, 10.0), egui::Sense::hover());
-        ui.painter().rect_filled(r, 2.0, c);
-        text(ui, t);
-    };
-    ui.horizontal(|ui| {
-        ui.spacing_mut().item_spacing.x = 4.0;
-        text(ui, "discs:");
-        sw(ui, egui::Color32::from_rgb(51, 168, 82), "stuck");
-        sw(ui, egui::Color32::from_rgb(245, 184, 41), "microslip");
-        sw(ui, egui::Color32::from_rgb(230, 51, 41), "gross slip");
-        text(ui, "  oil shear:");
-        sw(ui, egui::Color32::from_rgb(31, 61, 133), "slow");
-        sw(ui, egui::Color32::from_rgb(255, 219, 56), "fast");
-    });
-    if !brief {
-        ui.horizontal(|ui| {
-            text(
-                ui,
-                "bodies: I1 plunger with the engine side, I2 discs, I3 ring",
-            );
-        });
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn section_labels_are_pushed_apart_inside_their_rect() {
-        // a section drawn small under large text: the frame's places lie closer than the
-        // texts are wide
-        let rect = Rect::from_min_size(Pos2::new(100.0, 50.0), Vec2::new(260.0, 150.0));
-        let ppp = 1.6;
-        let frame = SectionFrame::with_label_row([rect.width() * ppp, rect.height() * ppp], 24.0);
-        let sizes: Vec<Vec2> = LABELS
-            .iter()
-            .map(|l| Vec2::new(7.5 * l.text.chars().count() as f32, 13.0))
-            .collect();
-        let naive: Vec<Rect> = LABELS
-            .iter()
-            .zip(&sizes)
-            .map(|(l, s)| {
-                let p = frame.label_pos(l);
-                Rect::from_center_size(rect.min + Vec2::new(p[0], p[1]) / ppp, *s)
-            })
-            .collect();
-        let touching = |r: &[Rect]| {
-            (0..r.len())
-                .any(|i| (i + 1..r.len()).any(|j| r[i].shrink(0.5).intersects(r[j].shrink(0.5))))
-        };
-        assert!(touching(&naive), "the case must need spreading");
-        let placed = section_label_rects(&frame, rect, ppp, &sizes);
-        assert!(!touching(&placed), "{placed:?}");
-        for (r, s) in placed.iter().zip(&sizes) {
-            assert!(
-                rect.expand(0.01).contains_rect(*r),
-                "{r:?} outside {rect:?}"
-            );
-            assert_eq!(r.size(), *s);
-        }
-    }
 }

@@ -13,10 +13,13 @@
 //! state and the Explorer calls them: the validation (`validate::Validator`), the pins
 //! (`pins::Pins`), the first-harmonic overlay (`solve::FirstHarmonicOverlay`), where the state
 //! is kept (`persist::Keeper`), the toolbar's file row and its exports (`export::Exporter`,
-//! whose `file_ui` returns the action clicked), the run-up, orders, Engine and tolerance
-//! panels, the Design study (`design`). Others still add methods to `Explorer`: the solve cache
-//! (`solve`), the toolbar (`toolbar`), the central view (`central`, `readouts`), the status
-//! line (`status`) and the window (`window`).
+//! whose `file_ui` returns the action clicked), presentation mode (`present::Tour`, whose
+//! methods return the `TourEvent`s the Explorer acts on), the damper and its animation
+//! (`damper::DamperPane`), the column beside it (`readouts::InfoColumn`), the run-up, orders,
+//! Engine and tolerance panels, the Design study (`design`). Others still add methods to
+//! `Explorer`: the solve cache (`solve`), the toolbar (`toolbar`), the central view and its
+//! resonance plot (`central`, `resonance`), the status line (`status`) and the window
+//! (`window`).
 //!
 //! # What each part does
 //!
@@ -144,10 +147,10 @@
 //!   is reported and left untouched.
 //! - Presentation mode (Present, F11, or `damper-explorer --present`): full screen, type and
 //!   lines 1.6× larger, the panel folded to the tour's current step: its caption, the few sliders
-//!   it uses and the step buttons. The guided tour (`assets/tour.toml`, data, not code) has eight
+//!   it uses and the step buttons. The guided tour (`assets/tour.toml`, data, not code) has nine
 //!   steps: the machine; the resonance curve in rpm; pressure (Fig. 3); oil (Fig. 4, and why the
 //!   claim fails); friction (Fig. 5); load (Fig. 6, and why the claim fails); the damper in gross
-//!   slip; what the simulation says. Each step moves the parameters smoothly from where they are
+//!   slip; what the simulation says; a run-up on an engine. Each step moves the parameters smoothly from where they are
 //!   to where it sets them (a family fans out from the current value). Left / Right move between
 //!   steps, Space plays and pauses, Esc or F11 leaves. The presentation animates whatever the
 //!   saved state says, and on leaving gives back the state from before it; a step that runs the
@@ -225,6 +228,7 @@
 //! frames (peak 135 MB), +5.2 MB over CI's 1 000; the limit is 20 MB; no GPU error.
 
 mod central;
+pub mod damper;
 pub mod design;
 mod design_gpu;
 pub mod design_view;
@@ -275,15 +279,6 @@ use state::{AppState, SolveInputs};
 use status::Status;
 use validate::Validator;
 
-/// The column beside the damper.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum InfoTab {
-    Readouts,
-    Claims,
-    /// The current design against the pinned one (offered while one is pinned).
-    Compare,
-}
-
 pub struct Explorer {
     pub state: AppState,
     pub curves: Vec<Curve>,
@@ -305,20 +300,16 @@ pub struct Explorer {
     pub first_harmonic: solve::FirstHarmonicOverlay,
     /// Undo and redo of the design.
     history: history::History,
-    /// What the column beside the damper shows.
-    info_tab: InfoTab,
+    /// The column beside the damper: readouts, claims, the comparison with a pin.
+    info: readouts::InfoColumn,
     /// Presentation mode and its tour.
     tour: present::Tour,
     /// Whether the keyboard shortcut sheet is open.
     pub shortcuts_open: bool,
     /// The panel's sliders in the last frame (Tab moves between them).
     sliders: panel::Sliders,
-    /// Where the side section was drawn in the last frame (points).
-    section_rect: Option<egui::Rect>,
-    /// The least height of the section's rows of labels in the last frame, in pixels.
-    section_row: f32,
-    /// What the section showed in the last frame.
-    section_state: Option<crate::render::SchematicState>,
+    /// The damper beside the loop: its animation and the section it drew.
+    damper: damper::DamperPane,
     family_text: String,
     status: Option<Status>,
     /// The time-domain check of the first curve and its last result.
@@ -334,8 +325,6 @@ pub struct Explorer {
     pub exporter: export::Exporter,
     /// Where the state is kept between sessions.
     keeper: persist::Keeper,
-    phase: f64,
-    last_frame: Option<f64>,
     applied_dark: Option<bool>,
     /// Where set, egui's triangles of the main layer are drawn by our pipeline (see `mesh`);
     /// only where its GPU resources were installed.
@@ -403,13 +392,11 @@ impl Explorer {
             pins: Default::default(),
             first_harmonic: Default::default(),
             history,
-            info_tab: InfoTab::Readouts,
+            info: readouts::InfoColumn::default(),
             tour: present::Tour::default(),
             shortcuts_open: false,
             sliders: panel::Sliders::default(),
-            section_rect: None,
-            section_row: 0.0,
-            section_state: None,
+            damper: damper::DamperPane::default(),
             family_text,
             status: None,
             validator: Validator::default(),
@@ -419,8 +406,6 @@ impl Explorer {
             tolerance: tolerance::TolerancePanel::default(),
             exporter: export::Exporter::default(),
             keeper: persist::Keeper::at(persist),
-            phase: 0.0,
-            last_frame: None,
             applied_dark: None,
             #[cfg(feature = "own-ui-meshes")]
             ui_meshes: None,
@@ -467,7 +452,7 @@ impl Explorer {
 
     /// Where the side section was drawn in the last frame, in points.
     pub fn section_rect(&self) -> Option<egui::Rect> {
-        self.section_rect
+        self.damper.section_rect()
     }
 
     /// Counts what the plot has been given to show (curves, validations): a change is a new
@@ -483,7 +468,7 @@ impl Explorer {
 
     /// What the side section showed in the last frame (none where it was not drawn).
     pub fn section_state(&self) -> Option<crate::render::SchematicState> {
-        self.section_rect.and(self.section_state)
+        self.damper.section_state()
     }
 
     /// The section's frame in the last frame (its rect's size in pixels, its rows of labels).
@@ -491,30 +476,17 @@ impl Explorer {
         &self,
         pixels_per_point: f32,
     ) -> Option<crate::render::section::SectionFrame> {
-        let r = self.section_rect?;
-        Some(crate::render::section::SectionFrame::with_label_row(
-            [r.width() * pixels_per_point, r.height() * pixels_per_point],
-            self.section_row,
-        ))
+        self.damper.section_frame(pixels_per_point)
     }
 
     /// The phase of the animated motion (a picture of one instant).
     pub fn set_phase(&mut self, theta: f64) {
-        if theta.is_finite() {
-            self.phase = theta.rem_euclid(std::f64::consts::TAU);
-        }
+        self.damper.set_phase(theta);
     }
 
     /// The status line's message, if any (solve errors are shown instead of it).
     pub fn status(&self) -> Option<&str> {
         self.status.as_ref().map(Status::text)
-    }
-
-    fn frame_time(&mut self, ui: &Ui) -> f64 {
-        let now = ui.input(|i| i.time);
-        let dt = self.last_frame.map_or(0.0, |t| (now - t).clamp(0.0, 0.1));
-        self.last_frame = Some(now);
-        dt
     }
 
     /// The whole UI, for the window, the tests and the offscreen render alike.
@@ -565,15 +537,12 @@ impl Explorer {
             });
             self.applied_dark = Some(self.state.dark);
         }
-        let dt = self.frame_time(ui);
+        self.damper
+            .advance(ui.input(|i| i.time), self.state.animate);
         // a tour's transition moves the parameters as a drag does: previews until it ends
         self.dragging = ui.input(|i| i.pointer.any_down()) || self.tour.moving();
         if let Some(w) = &self.worker {
             w.set_repaint(ui.ctx());
-        }
-        if self.state.animate {
-            // one period in 1.5 s on screen
-            self.phase = (self.phase + dt * std::f64::consts::TAU / 1.5) % std::f64::consts::TAU;
         }
         // Panels draw no fill of their own: the target is cleared to the panel colour already, and
         // on a software rasteriser every full-window fill costs several milliseconds.
