@@ -7,8 +7,9 @@
 //! - [`format`](mod@format): every number written for a person, and the engineering units the
 //!   explorer and the command line show them in (`format::units`; a leaf).
 //! - [`numerics`]: generic methods that know nothing of the damper (eigenvalues, the ODE step,
-//!   Brent's search, continuation and its Newton, harmonics of an angle, a cancellable parallel
-//!   loop, the control (cancel, progress) a long computation shares with its caller; a leaf).
+//!   Brent's search, continuation, the one damped Newton (`numerics::newton`), harmonics of an
+//!   angle, a cancellable parallel loop, the control (cancel, progress) a long computation
+//!   shares with its caller; a leaf).
 //! - [`model`]: the physics in plain f64: parameters (`model::params`), friction and its loop
 //!   (`friction`, `hysteresis`), the solvers (the closed form, first-harmonic and multi-harmonic
 //!   balance in `closed_form`, `harmonic`, `mhb/`, the simulation and the run-up in

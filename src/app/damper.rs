@@ -36,7 +36,7 @@ struct Drawn {
 }
 
 impl DamperPane {
-    /// Steps the animation to the frame at time `now` [s] (it holds still unless `animate`).
+    /// Steps the animation to the frame at time `now`, in seconds (it holds still unless `animate`).
     pub fn advance(&mut self, now: f64, animate: bool) {
         // a long pause (a sleeping window) is not a jump in the motion
         let dt = self.last_frame.map_or(0.0, |t| (now - t).clamp(0.0, 0.1));

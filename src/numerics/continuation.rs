@@ -1,5 +1,6 @@
-//! Pseudo-arclength continuation in γ, and the damped Newton every balance solver corrects with,
-//! written once over [`Residual`] and shared by first-harmonic and multi-harmonic balance.
+//! Pseudo-arclength continuation in γ over a [`Residual`], shared by first-harmonic and
+//! multi-harmonic balance, and the first harmonic's Newton at fixed γ (on
+//! [`numerics::newton`](super::newton)).
 //!
 //! The path lives in x = (u, γ). Each step predicts along the unit tangent (the null vector of
 //! [J_u | J_γ], oriented like the last one) and corrects with Newton on the equations plus the
@@ -13,6 +14,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::NoSolution;
+use super::newton::{self, NewtonFailure};
 
 /// A residual F(u, γ) = 0 whose solutions are steady states, with its derivatives.
 pub trait Residual {
@@ -41,96 +43,55 @@ pub struct Solved {
     pub iterations: usize,
 }
 
-/// Why a Newton solve stopped without a solution: one type for this module's Newton and
-/// multi-harmonic balance's (`mhb::solve::newton`), which words the same reasons alike.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum NewtonFailure {
-    #[error("the residual is not finite")]
-    NotFinite,
-    #[error("Newton left the finite numbers")]
-    LeftFinite,
-    #[error("no Jacobian")]
-    NoJacobian,
-    #[error("the Jacobian is singular (residual {residual:.1e} after {iterations} iterations)")]
-    Singular { residual: f64, iterations: usize },
-    #[error(
-        "Newton found no descent direction (residual {residual:.1e} after {iterations} iterations)"
-    )]
-    NoDescent { residual: f64, iterations: usize },
-    /// Damped steps that stopped lowering ‖F‖ (multi-harmonic balance's stall window).
-    #[error("Newton stalls (residual {residual:.1e} after {iterations} iterations)")]
-    Stalls { residual: f64, iterations: usize },
-    /// A step too small to move the unknowns, short of the residual's tolerance.
-    #[error("Newton stalled at residual {residual:.1e} after {iterations} iterations")]
-    StepTooSmall { residual: f64, iterations: usize },
-    #[error("Newton did not converge in {max_iter} iterations (residual {residual:.1e})")]
-    Budget { max_iter: usize, residual: f64 },
+/// Newton's stops for continuation's systems (the first harmonic's four equations): converged
+/// at ‖F‖ ≤ 1e-15 or at a step below `1e-13 ‖u‖` (the unknowns' own scale: amplitudes can be
+/// far from 1), a trial below 1e-14 taken as round-off's floor, a residual below 1e-10 a
+/// solution where no step lowers it.
+const NEWTON: newton::Options = newton::Options {
+    max_iter: 50,
+    converged: 1e-15,
+    accept: 1e-10,
+    floor: 1e-14,
+    step_tol: 1e-13,
+    stall: None,
+    last_step: 0.0,
+    halvings: 30,
+};
+
+/// The residual at a fixed γ, as Newton sees it (F and J come together: they are cheap here).
+struct AtGamma<'a, R: ?Sized> {
+    r: &'a R,
+    gamma: f64,
 }
 
-/// Damped Newton at fixed γ: a full step is taken where it lowers ‖F‖, else halved (at most 30
-/// times). Converged when the step is below `1e-13 ‖u‖` (the unknowns' own scale: amplitudes
-/// can be far from 1) or ‖F‖ below 1e-15, within `max_iter` iterations.
+impl<R: Residual + ?Sized> newton::System for AtGamma<'_, R> {
+    type Eval = (DVector<f64>, Option<DMatrix<f64>>);
+    fn eval(&self, u: &DVector<f64>, _: newton::Need) -> Self::Eval {
+        let l = self.r.linearise(u, self.gamma);
+        (l.f, Some(l.j))
+    }
+    fn residual(e: &Self::Eval) -> &DVector<f64> {
+        &e.0
+    }
+    fn take_jacobian(e: &mut Self::Eval) -> Option<DMatrix<f64>> {
+        e.1.take()
+    }
+}
+
+/// Damped Newton at fixed γ ([`newton::solve`] under the first harmonic's stops, `NEWTON`)
+/// within `max_iter` iterations.
 pub fn newton<R: Residual + ?Sized>(
     r: &R,
     u0: DVector<f64>,
     gamma: f64,
     max_iter: usize,
 ) -> Result<Solved, NewtonFailure> {
-    let mut u = u0;
-    let mut lin = r.linearise(&u, gamma);
-    for it in 0..max_iter {
-        let norm0 = lin.f.norm();
-        if !norm0.is_finite() {
-            return Err(NewtonFailure::NotFinite);
-        }
-        let Some(step) = lin.j.clone().lu().solve(&(-&lin.f)) else {
-            return Err(NewtonFailure::Singular {
-                residual: norm0,
-                iterations: it,
-            });
-        };
-        let mut t = 1.0;
-        let mut accepted = false;
-        for _ in 0..30 {
-            let trial = &u + &step * t;
-            let l = r.linearise(&trial, gamma);
-            let n = l.f.norm();
-            if n < norm0 || n < 1e-14 {
-                u = trial;
-                lin = l;
-                accepted = true;
-                break;
-            }
-            t *= 0.5;
-        }
-        if !accepted {
-            // at the round-off floor no step lowers ‖F‖ any more: that is convergence
-            if norm0 < 1e-10 && u.iter().all(|v| v.is_finite()) {
-                return Ok(Solved {
-                    residual: norm0,
-                    u,
-                    iterations: it,
-                });
-            }
-            return Err(NewtonFailure::NoDescent {
-                residual: norm0,
-                iterations: it,
-            });
-        }
-        if (&step * t).norm() <= 1e-13 * u.norm() || lin.f.norm() < 1e-15 {
-            if !u.iter().all(|v| v.is_finite()) {
-                return Err(NewtonFailure::LeftFinite);
-            }
-            return Ok(Solved {
-                residual: lin.f.norm(),
-                u,
-                iterations: it + 1,
-            });
-        }
-    }
-    Err(NewtonFailure::Budget {
-        max_iter,
-        residual: lin.f.norm(),
+    let opts = newton::Options { max_iter, ..NEWTON };
+    let s = newton::solve(&AtGamma { r, gamma }, u0, &opts)?;
+    Ok(Solved {
+        u: s.u,
+        residual: s.residual,
+        iterations: s.iterations,
     })
 }
 

@@ -1,6 +1,6 @@
 //! Generic numerics, with no knowledge of the damper: the bounded eigenvalue routine, the
 //! Dormand–Prince step, Brent's minimiser and the local optima of a sampled curve,
-//! pseudo-arclength continuation with the damped Newton every balance solver corrects with, the
+//! pseudo-arclength continuation, the damped Newton every balance solver corrects with, the
 //! harmonics of one angle, a cancellable parallel loop and the control (cancel, progress) every
 //! long computation shares with its caller. Every loop here has a budget.
 //!
@@ -11,6 +11,7 @@ pub mod continuation;
 pub mod control;
 pub mod eigen;
 pub mod fourier;
+pub mod newton;
 pub mod ode;
 pub mod search;
 

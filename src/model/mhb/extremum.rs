@@ -15,7 +15,7 @@
 //! (every branch, warm starts, the states without stability verdicts) on
 //! [`SCAN_POINTS`](crate::model::grid::SCAN_POINTS) log-spaced γ, with H chosen to ten
 //! times the tolerance, without the loop's resonant harmonic, with half the stick rule's
-//! harmonics (`TRACE_STICK_SHARE`) and without the cap's check that the first harmonic has
+//! harmonics (`HarmonicChoice::TRACE`) and without the cap's check that the first harmonic has
 //! settled in H (two more solves at every point): a trace only places the peaks. Each of its
 //! best local maxima, and both ends of the band, are solved again to the tolerance from the
 //! trace's solution, and the maxima climbed from there. One that the tolerance cannot resolve
@@ -89,8 +89,6 @@ use crate::numerics::search::{local_maxima, max_on_stretch};
 
 /// The trace's tolerance against the answer's.
 const TRACE_TOL_FACTOR: f64 = 10.0;
-/// The trace's share of a stick phase's harmonics (the answer's: `solve::STICK_SHARE`).
-const TRACE_STICK_SHARE: f64 = 0.3;
 /// Local maxima of the trace climbed.
 const CLIMBED: usize = 3;
 /// A peak is followed to the next parameter set where it was at least this share of the best.
@@ -896,9 +894,7 @@ fn coarse_of(solver: &MhbSolver) -> Option<MhbSolver> {
     }
     let mut mhb = solver.mhb.clone();
     mhb.settings.tol = (settings.tol * TRACE_TOL_FACTOR).min(0.1);
-    mhb.stick_share = TRACE_STICK_SHARE;
-    mhb.resonant_need = false;
-    mhb.settle_check = false;
+    mhb.choice = super::solve::HarmonicChoice::TRACE;
     Some(MhbSolver { mhb })
 }
 

@@ -153,14 +153,9 @@ pub struct Mhb {
     pub symmetric: bool,
     /// Torque unit of σ [N m].
     sigma_unit: f64,
-    /// The harmonic choice's own rules beside the tolerance: the share of a stick phase's
-    /// harmonics H must reach with the cap, whether H must reach the harmonic the loop makes
-    /// resonant, and whether, with the cap, the first harmonic must have settled from two
-    /// thirds and half of H (see `solve::Mhb::solve`); a band's trace, which only places the
-    /// peaks, relaxes all three (`extremum`).
-    pub(super) stick_share: f64,
-    pub(super) resonant_need: bool,
-    pub(super) settle_check: bool,
+    /// The harmonic choice's own rules beside the tolerance (a band's trace, which only places
+    /// the peaks, relaxes them: `extremum`).
+    pub(super) choice: solve::HarmonicChoice,
     /// The harmonics the engine torque drives: the paper's cos ωt alone, or an engine's orders
     /// on their common base ([`Mhb::with_orders`]).
     drives: Vec<Drive>,
@@ -297,9 +292,7 @@ impl Mhb {
                 Backbone::Capped => derived.ms,
                 Backbone::Microslip => params.m0,
             },
-            stick_share: solve::STICK_SHARE,
-            resonant_need: true,
-            settle_check: true,
+            choice: solve::HarmonicChoice::ANSWER,
             drives: vec![Drive {
                 k: 1,
                 c: 1.0,

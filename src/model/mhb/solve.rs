@@ -24,24 +24,81 @@ use crate::model::grid::{GammaGrid, Point, Solver};
 use crate::model::harmonic::Hb;
 use crate::model::solver_api::{SteadySolver, SweepPlan};
 use crate::model::steady::SteadyState;
-use crate::numerics::continuation::{self, Linear, NewtonFailure, Residual, Segments};
+use crate::numerics::continuation::{self, Linear, Residual, Segments};
+use crate::numerics::newton::{self, NewtonFailure};
 
 /// The default tolerance of the harmonic choice (see the module docs).
 pub const DEFAULT_TOL: f64 = 1e-3;
 
-/// How much, in units of the tolerance, the first harmonic may change from a layout two thirds
-/// as large where the discs stick and slip (see `first_settled`).
-const CHANGE_SHARE: f64 = 5.0;
+/// The harmonic choice's rules beside the tolerance (see the module docs), in one place: how
+/// far H must reach, how much the first harmonic may still change in H, how H climbs, and how
+/// the error estimate is made. [`HarmonicChoice::ANSWER`] is every answer's;
+/// [`HarmonicChoice::TRACE`] a band's trace's, which only places the peaks. Each figure is
+/// measured, not derived; the measurement is beside it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HarmonicChoice {
+    /// How much, in units of the tolerance, the first harmonic may change from a layout two
+    /// thirds as large where the discs stick and slip (see `first_settled`).
+    pub change_share: f64,
+    /// The change from half as many harmonics allowed, in units of `change_share`·tol. With the
+    /// error going as H⁻² the same error gives 3/1.25 = 2.4 times the change from two thirds;
+    /// 2.4 rejected good answers where the error oscillates (housing coupling, γ = 0.05:
+    /// 0.03–0.9 % off the simulation from H = 45 to 81, yet a change of 1.2 % from half as
+    /// many), 4 (an error of about 0.7 %) keeps them.
+    pub half_share: f64,
+    /// The share of the harmonics a stick phase holds that H must reach (see
+    /// `stick_harmonic`).
+    pub stick_share: f64,
+    /// Whether H must reach past the harmonic that the loop's own stiffness makes resonant.
+    pub resonant_need: bool,
+    /// Whether, with the cap, the first harmonic must have settled from two thirds and half of H
+    /// (`first_settled`).
+    pub settle_check: bool,
+    /// A harmonic need beyond this many times the most allowed is not pursued (see `solve`).
+    pub unreachable: usize,
+    /// How many times one solve may halve a step up in H that Newton did not close.
+    pub halvings: usize,
+    /// The most harmonics continuation traces with when H is chosen per point.
+    pub trace_harmonics: usize,
+    /// The error estimate's factor on the first harmonic's change from fewer harmonics. With an
+    /// error going as H⁻² the change from two thirds of H is 1.25 times the error and from half
+    /// of it 3 times, but with the √ law's corner at reversals and the cap's stick–slip corners
+    /// the error decays more slowly and changes sign in H: against the simulation at every
+    /// family point (`tests/mhb.rs`), the gap over the largest change has its 95th percentile at
+    /// 1.0–1.75 in the four coupling × backbone variants, so 2 bounds at least 95 % in each.
+    pub estimate_factor: f64,
+    /// The harmonics the first harmonic's answers are checked with, in turn until Newton
+    /// closes: against the simulation at every family point (`tests/mhb.rs`) twice the change to
+    /// 7 bounds the first harmonic's gap at 97.5 % of the points with the √ law and 99 % with the
+    /// cap (to 3: 85 % and 79–86 %; to 9 about the same as to 7, at 1.5 times the cost).
+    pub check_harmonics: [usize; 3],
+}
 
-/// The change from half as many harmonics allowed, in units of `CHANGE_SHARE`·tol. With the error
-/// going as H⁻² the same error gives 3/1.25 = 2.4 times the change from two thirds; 2.4 rejected
-/// good answers where the error oscillates (housing coupling, γ = 0.05: 0.03–0.9 % off the
-/// simulation from H = 45 to 81, yet a change of 1.2 % from half as many), 4 (an error of
-/// about 0.7 %) keeps them.
-const HALF_SHARE: f64 = 4.0;
+impl HarmonicChoice {
+    /// Every answer's rules.
+    pub const ANSWER: HarmonicChoice = HarmonicChoice {
+        change_share: 5.0,
+        half_share: 4.0,
+        stick_share: 0.6,
+        resonant_need: true,
+        settle_check: true,
+        unreachable: 2,
+        halvings: 4,
+        trace_harmonics: 3,
+        estimate_factor: 2.0,
+        check_harmonics: [7, 9, 5],
+    };
 
-/// The share of the harmonics a stick phase holds that H must reach (see `stick_harmonic`).
-pub(super) const STICK_SHARE: f64 = 0.6;
+    /// A band's trace (`extremum`): half the stick rule's harmonics, without the loop's resonant
+    /// harmonic and without the cap's check that the first harmonic has settled (two more solves
+    /// at every point); its maxima are then solved again by [`HarmonicChoice::ANSWER`].
+    pub const TRACE: HarmonicChoice = HarmonicChoice {
+        stick_share: 0.3,
+        resonant_need: false,
+        settle_check: false,
+        ..HarmonicChoice::ANSWER
+    };
+}
 
 /// The simulation that checks a verdict other than stable: at most this many periods, and
 /// this many steps a period, and it must settle this near the balance's first harmonics
@@ -52,30 +109,6 @@ const CONFIRM_GAP: f64 = 0.02;
 /// A check run that has not settled leaves the motion where its gap grows by more than this
 /// from a quarter of the way in to the end.
 const LEAVING_GROWTH: f64 = 1.5;
-
-/// A harmonic need beyond this many times the most allowed is not pursued (see `solve`).
-const UNREACHABLE: usize = 2;
-
-/// How many times one solve may halve a step up in H that Newton did not close.
-const HALVINGS: usize = 4;
-
-/// The most harmonics continuation traces with when H is chosen per point.
-const TRACE_HARMONICS: usize = 3;
-
-/// The error estimate's factor on the first harmonic's change from fewer harmonics. With an
-/// error going as H⁻² the change from two thirds of H is 1.25 times the error and from half of
-/// it 3 times, but with the √ law's corner at reversals and the cap's stick–slip corners the
-/// error decays more slowly and changes sign in H: against the simulation at every family point
-/// (`tests/mhb.rs`), the gap over the largest change has its 95th percentile at 1.0–1.75 in the
-/// four coupling × backbone variants, so 2 bounds at least 95 % in each (measured there, not
-/// derived).
-pub const ESTIMATE_FACTOR: f64 = 2.0;
-
-/// The harmonics the first harmonic's answers are checked with, in turn until Newton closes:
-/// against the simulation at every family point (`tests/mhb.rs`) twice the change to 7 bounds
-/// the first harmonic's gap at 97.5 % of the points with the √ law and 99 % with the cap (to 3:
-/// 85 % and 79–86 %; to 9 about the same as to 7, at 1.5 times the cost).
-pub const CHECK_HARMONICS: [usize; 3] = [7, 9, 5];
 
 /// What a solve's error says where Newton converged but the most harmonics allowed do not meet
 /// the tolerance (the motion exists; its accuracy cannot be had here).
@@ -199,134 +232,75 @@ impl Mhb {
     }
 }
 
-/// Below this ‖F‖ Newton stops: two orders under [`RESIDUAL_TOL`], where the amplitudes are
-/// settled to far better than any tolerance of the harmonic choice.
-const CONVERGED: f64 = 1e-10;
+/// Newton's stops for the balance: converged below ‖F‖ = 1e-10, two orders under
+/// [`RESIDUAL_TOL`], where the amplitudes are settled to far better than any tolerance of the
+/// harmonic choice; below [`RESIDUAL_TOL`] a solution where it can go no further. Damped steps
+/// that do not lower ‖F‖ by a tenth in eight iterations, from the twelfth on, are not closing in
+/// (where the torque has corners Newton can crawl for dozens of costly iterations; the slowest
+/// that converged, from cold starts past gross slip, halved it in every eight). Below ‖F‖ =
+/// 1e-5 the next step is expected to converge (it squares the residual to within a factor of
+/// about 0.3 there), so it is evaluated without its Jacobian and with the loop's points, which
+/// the state then reports.
+const NEWTON: newton::Options = newton::Options {
+    max_iter: 40,
+    converged: 1e-10,
+    accept: RESIDUAL_TOL,
+    floor: 0.0,
+    step_tol: 1e-12,
+    stall: Some(newton::Stall {
+        after: 12,
+        window: 8,
+        share: 0.9,
+    }),
+    last_step: 1e-5,
+    halvings: 30,
+};
 
-/// Iterations before Newton's progress is judged, and over how many.
-const STALL_AFTER: usize = 12;
-const STALL_WINDOW: usize = 8;
-const STALL_SHARE: f64 = 0.9;
+/// The balance at fixed ω and layout, as Newton sees it.
+struct AtOmega<'a> {
+    mhb: &'a Mhb,
+    lay: &'a Layout,
+    omega: f64,
+}
 
-/// Below this residual Newton's next step is expected to reach [`CONVERGED`] (it squares the
-/// residual to within a factor of about 0.3 here), so that step is evaluated without its
-/// Jacobian and with the loop's points, which the state then reports.
-const LAST_STEP: f64 = 1e-5;
+impl newton::System for AtOmega<'_> {
+    type Eval = Evaluation;
+    fn eval(&self, u: &DVector<f64>, need: newton::Need) -> Evaluation {
+        let want = match need {
+            newton::Need::Residual => Want::Residual,
+            newton::Need::Jacobian => Want::Jacobian,
+            newton::Need::Final => Want::Loop,
+        };
+        self.mhb.evaluate(self.lay, u, self.omega, want)
+    }
+    fn residual(e: &Evaluation) -> &DVector<f64> {
+        &e.f
+    }
+    fn take_jacobian(e: &mut Evaluation) -> Option<DMatrix<f64>> {
+        e.j.take()
+    }
+}
 
-/// Newton at fixed ω and layout. The full step is evaluated with its Jacobian (it is nearly
-/// always taken, and then that Jacobian serves the next iteration); where it does not lower ‖F‖
-/// the step is halved, on residuals alone.
+/// Newton at fixed ω and layout ([`newton::solve`] under the balance's stops, `NEWTON`) within
+/// `max_iter` iterations.
 pub fn newton(
     mhb: &Mhb,
     lay: &Layout,
-    mut u: DVector<f64>,
+    u: DVector<f64>,
     omega: f64,
     max_iter: usize,
 ) -> Result<Solution, NewtonFailure> {
-    let done = |u: DVector<f64>, e: Evaluation| Solution {
+    let opts = newton::Options { max_iter, ..NEWTON };
+    let s = newton::solve(&AtOmega { mhb, lay, omega }, u, &opts)?;
+    let e = s.eval;
+    Ok(Solution {
         lay: lay.clone(),
-        u,
-        residual: e.f.norm(),
+        u: s.u,
+        residual: s.residual,
         m1: e.torque.cos[0].hypot(e.torque.sin[0]),
         at: (!e.torque.points.is_empty()).then(|| Arc::new(e)),
         coarser: None,
-    };
-    let mut e = mhb.evaluate(lay, &u, omega, Want::Jacobian);
-    let mut history = Vec::with_capacity(max_iter);
-    for it in 0..max_iter {
-        let norm0 = e.f.norm();
-        if !norm0.is_finite() {
-            return Err(NewtonFailure::NotFinite);
-        }
-        // damped steps that do not lower ‖F‖ by a tenth in eight iterations are not closing in
-        // (where the torque has corners Newton can crawl for dozens of costly iterations; the
-        // slowest that converged, from cold starts past gross slip, halved it in every eight)
-        if it >= STALL_AFTER && norm0 > STALL_SHARE * history[it - STALL_WINDOW] {
-            // below the tolerance that verifies a solution, round-off's floor in the samples
-            if norm0 <= RESIDUAL_TOL {
-                return Ok(done(u, e));
-            }
-            return Err(NewtonFailure::Stalls {
-                residual: norm0,
-                iterations: it,
-            });
-        }
-        history.push(norm0);
-        if norm0 <= CONVERGED {
-            return Ok(done(u, e));
-        }
-        if e.j.is_none() {
-            e = mhb.evaluate(lay, &u, omega, Want::Jacobian);
-        }
-        let Some(j) = e.j.take() else {
-            return Err(NewtonFailure::NoJacobian);
-        };
-        let Some(step) = j.lu().solve(&(-&e.f)) else {
-            return Err(NewtonFailure::Singular {
-                residual: norm0,
-                iterations: it,
-            });
-        };
-        let full = &u + &step;
-        // from a residual this small the step nearly always converges: its Jacobian would go
-        // unused, and its loop is the state's
-        let last = norm0 <= LAST_STEP;
-        let trial = mhb.evaluate(
-            lay,
-            &full,
-            omega,
-            if last { Want::Loop } else { Want::Jacobian },
-        );
-        let small = step.norm() <= 1e-12 * full.norm();
-        if trial.f.norm() < norm0 {
-            u = full;
-            e = trial;
-        } else if norm0 <= RESIDUAL_TOL {
-            // round-off's floor in the torque's samples, below the tolerance that verifies a
-            // solution: halving the step only crawls along it
-            return Ok(done(u, e));
-        } else {
-            let mut t = 0.5;
-            let mut next = None;
-            for _ in 0..30 {
-                let candidate = &u + &step * t;
-                if mhb
-                    .evaluate(lay, &candidate, omega, Want::Residual)
-                    .f
-                    .norm()
-                    < norm0
-                {
-                    next = Some(candidate);
-                    break;
-                }
-                t *= 0.5;
-            }
-            let Some(candidate) = next else {
-                return Err(NewtonFailure::NoDescent {
-                    residual: norm0,
-                    iterations: it,
-                });
-            };
-            u = candidate;
-            e = mhb.evaluate(lay, &u, omega, Want::Jacobian);
-        }
-        if small {
-            let residual = e.f.norm();
-            return if residual <= RESIDUAL_TOL {
-                Ok(done(u, e))
-            } else {
-                Err(NewtonFailure::StepTooSmall {
-                    residual,
-                    iterations: it,
-                })
-            };
-        }
-    }
-    let residual = e.f.norm();
-    if residual <= RESIDUAL_TOL {
-        return Ok(done(u, e));
-    }
-    Err(NewtonFailure::Budget { max_iter, residual })
+    })
 }
 
 /// Where a harmonic ladder begins.
@@ -425,7 +399,7 @@ impl Mhb {
     /// The harmonic H must reach at ω beside the tolerance, from a solution there or near: the
     /// loop's resonant one and two more (where asked for), and with the cap the stick's.
     fn harmonic_need(&self, s: &Solution, omega: f64) -> usize {
-        let resonant = if self.resonant_need {
+        let resonant = if self.choice.resonant_need {
             self.resonant_harmonic(s, omega) + 2
         } else {
             1
@@ -446,7 +420,7 @@ impl Mhb {
     }
 
     /// With the cap, the harmonic that resolves the stick after a reversal: the discs go from
-    /// the reversal to gross slip over a twist of 2φs, in Δτ = √(2·2φs/|φ1″|); `STICK_SHARE`
+    /// the reversal to gross slip over a twist of 2φs, in Δτ = √(2·2φs/|φ1″|); `stick_share`
     /// of the harmonics that period holds, 2π/Δτ, resolve it.
     fn stick_harmonic(&self, s: &Solution) -> usize {
         if self.friction.backbone != crate::model::Backbone::Capped {
@@ -463,7 +437,7 @@ impl Mhb {
             return 1;
         }
         let dtau = (2.0 * span / curv).sqrt();
-        (self.stick_share * 2.0 * std::f64::consts::PI / dtau)
+        (self.choice.stick_share * 2.0 * std::f64::consts::PI / dtau)
             .ceil()
             .min(1e6) as usize
     }
@@ -586,7 +560,9 @@ impl Mhb {
                     // from 41 to 121 converges, 45 to 67 does not)
                     let below = from.lay.highest();
                     let mid = self.layout_reaching((below + lay.highest()) / 2);
-                    if halvings < HALVINGS && below < mid.highest() && mid.highest() < lay.highest()
+                    if halvings < self.choice.halvings
+                        && below < mid.highest()
+                        && mid.highest() < lay.highest()
                     {
                         halvings += 1;
                         u = from.lay.convert(&from.u, &mid);
@@ -616,7 +592,7 @@ impl Mhb {
             // a resonant harmonic beyond twice the most allowed cannot be reached, and so far
             // below the resonance the motion is quasi-static: the tail alone decides
             let max = self.settings.max_harmonics;
-            let short = need <= UNREACHABLE * max && s.lay.highest() < need.min(max);
+            let short = need <= self.choice.unreachable * max && s.lay.highest() < need.min(max);
             let tail_met = !short && self.tail(&s) <= self.settings.tol;
             if tail_met {
                 let (settled, coarser) = self.first_settled(&s, prev.as_ref(), omega);
@@ -634,8 +610,8 @@ impl Mhb {
                          half as many",
                             self.settings.max_harmonics,
                             self.settings.tol,
-                            CHANGE_SHARE * self.settings.tol,
-                            HALF_SHARE * CHANGE_SHARE * self.settings.tol
+                            self.choice.change_share * self.settings.tol,
+                            self.choice.half_share * self.choice.change_share * self.settings.tol
                         ),
                         most,
                         &good,
@@ -674,7 +650,7 @@ impl Mhb {
     /// more slowly than the highest harmonics shrink (corners in the motion; measured: 1.2 % off
     /// the simulation with the highest at 10⁻⁴ of the first, about H⁻² at first): its change
     /// from a layout two thirds as large (about 1.25 times its error there) must stay within
-    /// `CHANGE_SHARE`·tol, and from one half as large within `HALF_SHARE` times that (tighter
+    /// `change_share`·tol, and from one half as large within `half_share` times that (tighter
     /// shares reject good answers: the change is not monotone in H, measured ±0.3 % around 60
     /// harmonics). The error even changes sign as H grows (spurious small inner loops of the
     /// truncated φ1 come and go), so two thirds alone can fall on a zero crossing: seen 1.26 %
@@ -688,7 +664,10 @@ impl Mhb {
         omega: f64,
     ) -> (Option<bool>, Option<f64>) {
         let h = s.lay.highest();
-        if !self.settle_check || self.friction.backbone != crate::model::Backbone::Capped || h < 5 {
+        if !self.choice.settle_check
+            || self.friction.backbone != crate::model::Backbone::Capped
+            || h < 5
+        {
             return (Some(true), None);
         }
         if self
@@ -704,8 +683,8 @@ impl Mhb {
         // two thirds and half as many: with the error about H⁻², their changes are about 1.25
         // and 3 times the error; both must agree, as one can fall where the error crosses zero
         for (target, allowed) in [
-            (2 * h / 3, CHANGE_SHARE),
-            (h / 2, HALF_SHARE * CHANGE_SHARE),
+            (2 * h / 3, self.choice.change_share),
+            (h / 2, self.choice.half_share * self.choice.change_share),
         ] {
             let other = match prev {
                 // the last H tried, where it was about as far below
@@ -744,7 +723,7 @@ impl Mhb {
     }
 
     /// The relative error of a solution's first harmonics, estimated from the change in H:
-    /// [`ESTIMATE_FACTOR`] times the largest, over both twists, of the first harmonic's relative
+    /// `estimate_factor` times the largest, over both twists, of the first harmonic's relative
     /// change from the same motion solved with two thirds and with half of its harmonics, and at
     /// least the highest two harmonics' share (the truncation's own size, where the first
     /// harmonic has long settled). `None` where a smaller layout does not converge.
@@ -752,7 +731,7 @@ impl Mhb {
         if let Some((at, change)) = s.coarser
             && at == omega
         {
-            let estimate = (ESTIMATE_FACTOR * change).max(self.tail(s));
+            let estimate = (self.choice.estimate_factor * change).max(self.tail(s));
             return estimate.is_finite().then_some(estimate);
         }
         let h = s.lay.highest();
@@ -769,13 +748,13 @@ impl Mhb {
                 change = change.max((first(&other, t) - a).abs() / a);
             }
         }
-        let estimate = (ESTIMATE_FACTOR * change).max(self.tail(s));
+        let estimate = (self.choice.estimate_factor * change).max(self.tail(s));
         estimate.is_finite().then_some(estimate)
     }
 
     /// How far a first-harmonic answer (in [`super::super::harmonic::Hb`]'s unknowns) is off:
-    /// [`ESTIMATE_FACTOR`] times the larger relative change of a1 and a2 (of the new a1, a2)
-    /// when the same motion is solved with [`CHECK_HARMONICS`] harmonics (the next of them
+    /// `estimate_factor` times the larger relative change of a1 and a2 (of the new a1, a2)
+    /// when the same motion is solved with `check_harmonics` harmonics (the next of them
     /// where Newton does not close): Newton from the first harmonic at a small layout, about
     /// 45 µs a state. `None` where none closes.
     pub fn first_harmonic_error(&self, u4: &[f64; 4], omega: f64) -> Option<f64> {
@@ -783,7 +762,7 @@ impl Mhb {
         if !(a[0] > 0.0 && a[1] > 0.0) {
             return None;
         }
-        CHECK_HARMONICS.iter().find_map(|&h| {
+        self.choice.check_harmonics.iter().find_map(|&h| {
             let lay = self.layout(h);
             let u = self.from_first_harmonic(u4, &lay, omega);
             let s = newton(self, &lay, u, omega, 40).ok()?;
@@ -795,7 +774,7 @@ impl Mhb {
                     (b - a[t]).abs() / b.max(f64::MIN_POSITIVE)
                 })
                 .fold(0.0, f64::max);
-            let e = ESTIMATE_FACTOR * change;
+            let e = self.choice.estimate_factor * change;
             e.is_finite().then_some(e)
         })
     }
@@ -1011,7 +990,11 @@ impl Mhb {
 
     /// The layout continuation traces with.
     fn trace_layout(&self) -> Layout {
-        self.layout(self.settings.harmonics.unwrap_or(TRACE_HARMONICS))
+        self.layout(
+            self.settings
+                .harmonics
+                .unwrap_or(self.choice.trace_harmonics),
+        )
     }
 }
 
