@@ -39,8 +39,10 @@
 //! - **A solver**: a module in `model/` implementing `model::solver_api::SteadySolver`, its
 //!   variant of `model::grid::Solver`, and its arm in `model::solver::solver_for`.
 //! - **A view**: a pipeline in `render/` (its module and its shader in `shaders/`), its arms in
-//!   `render::ViewContent` (offscreen) and `app::gpu::Content` (the window), and what it draws
-//!   computed in `app/views.rs` (the Engine tab's in `app/engine_view.rs`).
+//!   `render::view` (`ViewRef` and `Painter`: new, prepare, paint, which the offscreen
+//!   renderer and the window's egui callbacks both draw through), in `render::ViewContent`
+//!   (what an offscreen frame holds) and `app::gpu::Content` (what a window's callback holds),
+//!   and what it draws computed in `app/views.rs` (the Engine tab's in `app/engine_view.rs`).
 //! - **A background job in the explorer**: `app::task::Task` (a thread, its
 //!   `numerics::control::Control` of cancel flag and progress, its result taken once); the
 //!   curves' solves, the Design view's maps and every other long job run as one.

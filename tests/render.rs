@@ -675,3 +675,55 @@ fn a_signal_zoomed_in_between_its_samples_is_drawn_as_its_line() {
     let drawn = check_signal(&chirp()[1000..2000], (-0.5, 0.5));
     assert!((21..=23).contains(&drawn), "{drawn} columns drawn");
 }
+
+fn section(friction_state: f32) -> RgbaImage {
+    render(
+        &single_view(ViewContent::Section(SchematicState {
+            friction_state,
+            label_row: 24.0,
+            ..SchematicState::default()
+        })),
+        wgpu::TextureFormat::Rgba8Unorm,
+    )
+}
+
+/// Pixels for which `hue` holds.
+fn count(img: &RgbaImage, hue: impl Fn([u8; 4]) -> bool) -> usize {
+    (0..H)
+        .flat_map(|y| (0..W).map(move |x| (x, y)))
+        .filter(|&(x, y)| hue(img.pixel(x, y).unwrap()))
+        .count()
+}
+
+fn greenish(p: [u8; 4]) -> bool {
+    p[1] > p[0].saturating_add(50) && p[1] > p[2].saturating_add(50)
+}
+
+fn reddish(p: [u8; 4]) -> bool {
+    p[0] > p[1].saturating_add(100) && p[0] > p[2].saturating_add(100)
+}
+
+#[test]
+fn the_side_section_draws_offscreen_with_the_interface_coloured_by_its_state() {
+    // the explorer's section view through the same painter as every offscreen view
+    let stuck = section(0.0);
+    let slipping = section(2.0);
+    let drawn = count(&stuck, |p| !is_bg(p));
+    // the damper in the middle, the rows of labels (drawn by egui) left free above and below
+    let all = (W * H) as usize;
+    assert!(
+        drawn > all / 25 && drawn < all / 2,
+        "{drawn} of {all} pixels drawn"
+    );
+    // the interface in the legend's colours: stuck green, gross slip red
+    let (green, red) = (count(&stuck, greenish), count(&stuck, reddish));
+    assert!(
+        green > 8 && red == 0,
+        "stuck: {green} green, {red} red pixels"
+    );
+    let (green, red) = (count(&slipping, greenish), count(&slipping, reddish));
+    assert!(
+        red > 8 && green == 0,
+        "slipping: {green} green, {red} red pixels"
+    );
+}

@@ -1,5 +1,6 @@
 //! Our pipelines inside egui: paint callbacks whose `prepare` uploads into per-view buffers kept
-//! in egui-wgpu's callback resources and whose `paint` only draws. Every allocation and upload
+//! in egui-wgpu's callback resources and whose `paint` only draws, both through
+//! `render::view::Painter` as the offscreen renderer does. Every allocation and upload
 //! in a callback runs inside error scopes: a callback cannot return an error, and wgpu's default
 //! for an error outside a scope is a panic. What a scope catches goes to [`GpuHealth`], the
 //! failed view is dropped (painting nothing rather than an invalid buffer) and the explorer says
@@ -10,29 +11,20 @@ use std::sync::Arc;
 
 pub use super::gpu_health::{Fault, GpuHealth, inject_fault, scoped};
 
-use crate::render::{
-    CurvesView, Plot, Renderer, SchematicState, SchematicView, SectionView, SignalPlot, SignalView,
-};
+use crate::render::{Painter, Plot, Renderer, SchematicState, SignalPlot, ViewRef};
 
 /// Pipelines for egui's target format and the buffers of every view, by view id.
 pub struct GpuResources {
     pub renderer: Renderer,
-    /// The view and the key of what it holds: an unchanged key skips the upload.
-    curves: HashMap<egui::Id, (CurvesView, Option<u64>)>,
-    schematics: HashMap<egui::Id, SchematicView>,
-    sections: HashMap<egui::Id, SectionView>,
-    /// As `curves`: the view and the key of what it holds.
-    signals: HashMap<egui::Id, (SignalView, Option<u64>)>,
+    /// Each view's buffers and the key of what they hold: an unchanged key skips the upload.
+    views: HashMap<egui::Id, (Painter, Option<u64>)>,
 }
 
 impl GpuResources {
     pub fn new(renderer: Renderer) -> GpuResources {
         GpuResources {
             renderer,
-            curves: HashMap::new(),
-            schematics: HashMap::new(),
-            sections: HashMap::new(),
-            signals: HashMap::new(),
+            views: HashMap::new(),
         }
     }
 }
@@ -71,6 +63,17 @@ pub enum Content {
     Signal(Arc<SignalPlot>),
 }
 
+impl Content {
+    fn as_view(&self) -> ViewRef<'_> {
+        match self {
+            Content::Plot(p) => ViewRef::Plot(p),
+            Content::Schematic(s) => ViewRef::Schematic(s),
+            Content::Section(s) => ViewRef::Section(s),
+            Content::Signal(s) => ViewRef::Signal(s),
+        }
+    }
+}
+
 pub struct ViewCallback {
     pub id: egui::Id,
     pub content: Content,
@@ -95,10 +98,7 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
         };
         let (done, err) = scoped(device, || self.upload(device, queue, encoder, res));
         if let Some(err) = err.or(done.err().map(|e| e.to_string())) {
-            res.curves.remove(&self.id);
-            res.schematics.remove(&self.id);
-            res.sections.remove(&self.id);
-            res.signals.remove(&self.id);
+            res.views.remove(&self.id);
             self.health.view_failed(err);
         }
         Vec::new()
@@ -113,27 +113,8 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
         let Some(res) = resources.get::<GpuResources>() else {
             return;
         };
-        match &self.content {
-            Content::Plot(_) => {
-                if let Some((v, _)) = res.curves.get(&self.id) {
-                    v.paint(&res.renderer.curves, pass);
-                }
-            }
-            Content::Schematic(_) => {
-                if let Some(v) = res.schematics.get(&self.id) {
-                    v.paint(&res.renderer.schematic, pass);
-                }
-            }
-            Content::Section(_) => {
-                if let Some(v) = res.sections.get(&self.id) {
-                    v.paint(res.renderer.schematic.section(), pass);
-                }
-            }
-            Content::Signal(_) => {
-                if let Some((v, _)) = res.signals.get(&self.id) {
-                    v.paint((&res.renderer.signal, &res.renderer.curves), pass);
-                }
-            }
+        if let Some((painter, _)) = res.views.get(&self.id) {
+            painter.paint(&res.renderer, pass);
         }
     }
 }
@@ -147,44 +128,19 @@ impl ViewCallback {
         res: &mut GpuResources,
     ) -> Result<(), crate::render::RenderError> {
         inject_fault(device, Fault::View);
-        match &self.content {
-            Content::Plot(plot) => {
-                let (view, held) = res
-                    .curves
-                    .entry(self.id)
-                    .or_insert_with(|| (CurvesView::new(device, &res.renderer.curves), None));
-                if self.key.is_none() || *held != self.key {
-                    view.prepare(device, queue, &res.renderer.curves, plot, self.viewport);
-                    *held = self.key;
-                }
-            }
-            Content::Schematic(s) => {
-                let view = res
-                    .schematics
-                    .entry(self.id)
-                    .or_insert_with(|| SchematicView::new(device, &res.renderer.schematic));
-                view.prepare(queue, &res.renderer.schematic, s, self.viewport);
-            }
-            Content::Section(s) => {
-                let pipeline = res.renderer.schematic.section();
-                let view = res
-                    .sections
-                    .entry(self.id)
-                    .or_insert_with(|| SectionView::new(device, pipeline));
-                view.prepare(queue, pipeline, s, self.viewport);
-            }
-            Content::Signal(s) => {
-                let r = &res.renderer;
-                let (view, held) = res
-                    .signals
-                    .entry(self.id)
-                    .or_insert_with(|| (SignalView::new(device, &r.curves), None));
-                if self.key.is_none() || *held != self.key {
-                    let pipelines = (&r.signal, &r.curves);
-                    view.prepare(device, queue, encoder, pipelines, s, self.viewport)?;
-                    *held = self.key;
-                }
-            }
+        let v = self.content.as_view();
+        let r = &res.renderer;
+        let (painter, held) = res
+            .views
+            .entry(self.id)
+            .or_insert_with(|| (Painter::new(device, r, v), None));
+        if !painter.fits(v) {
+            *painter = Painter::new(device, r, v);
+            *held = None;
+        }
+        if self.key.is_none() || *held != self.key {
+            painter.prepare(device, queue, encoder, r, v, self.viewport)?;
+            *held = self.key;
         }
         Ok(())
     }

@@ -23,6 +23,7 @@ pub mod section;
 pub mod signal;
 pub mod svg;
 pub mod ticks;
+pub mod view;
 
 pub use axis::{Axis, AxisScale, PlotArea, PlotTransform};
 pub use blit::{BlitPipeline, Picture};
@@ -39,6 +40,7 @@ pub use schematic::{SchematicPipeline, SchematicView};
 pub use section::{SectionFrame, SectionPipeline, SectionView};
 pub use signal::{Signal, SignalBuilder, SignalPipeline, SignalPlot, SignalView};
 pub use ticks::{Tick, ticks};
+pub use view::{Painter, ViewRef};
 
 /// The colours every pipeline shares (WGSL has no includes).
 const COLOUR_WGSL: &str = include_str!("../../shaders/colour.wgsl");
@@ -528,9 +530,25 @@ impl Renderer {
 pub enum ViewContent {
     Plot(Plot),
     Loop(LoopView),
+    /// The damper's front view.
     Schematic(SchematicState),
+    /// The damper's side section.
+    Section(SchematicState),
     Map(MapPlot),
     Signal(SignalPlot),
+}
+
+impl ViewContent {
+    pub fn as_view(&self) -> ViewRef<'_> {
+        match self {
+            ViewContent::Plot(p) => ViewRef::Plot(p),
+            ViewContent::Loop(l) => ViewRef::Loop(l),
+            ViewContent::Schematic(s) => ViewRef::Schematic(s),
+            ViewContent::Section(s) => ViewRef::Section(s),
+            ViewContent::Map(m) => ViewRef::Map(m),
+            ViewContent::Signal(s) => ViewRef::Signal(s),
+        }
+    }
 }
 
 /// One view of a frame: content and where it goes in the target.
@@ -547,20 +565,11 @@ pub struct Frame {
     pub views: Vec<View>,
 }
 
-/// GPU buffers of one view, kept between frames.
-#[derive(Debug)]
-enum ViewPainter {
-    Curves(CurvesView),
-    Schematic(SchematicView),
-    Map(Box<MapView>),
-    Signal(Box<SignalView>),
-}
-
 /// Draws a [`Frame`] into any texture view of the renderer's format; keeps per-view buffers.
 #[derive(Debug)]
 pub struct FrameRenderer {
     renderer: Renderer,
-    painters: Vec<ViewPainter>,
+    painters: Vec<Painter>,
 }
 
 impl FrameRenderer {
@@ -594,55 +603,16 @@ impl FrameRenderer {
         self.painters.truncate(frame.views.len());
         for (i, view) in frame.views.iter().enumerate() {
             let viewport = [view.rect.width, view.rect.height];
-            let reuse = matches!(
-                (self.painters.get(i), &view.content),
-                (
-                    Some(ViewPainter::Curves(_)),
-                    ViewContent::Plot(_) | ViewContent::Loop(_)
-                ) | (Some(ViewPainter::Schematic(_)), ViewContent::Schematic(_))
-                    | (Some(ViewPainter::Map(_)), ViewContent::Map(_))
-                    | (Some(ViewPainter::Signal(_)), ViewContent::Signal(_))
-            );
-            if !reuse {
-                let p = match view.content {
-                    ViewContent::Plot(_) | ViewContent::Loop(_) => {
-                        ViewPainter::Curves(CurvesView::new(device, &r.curves))
-                    }
-                    ViewContent::Schematic(_) => {
-                        ViewPainter::Schematic(SchematicView::new(device, &r.schematic))
-                    }
-                    ViewContent::Map(_) => {
-                        ViewPainter::Map(Box::new(MapView::new(device, &r.curves)))
-                    }
-                    ViewContent::Signal(_) => {
-                        ViewPainter::Signal(Box::new(SignalView::new(device, &r.curves)))
-                    }
-                };
+            let v = view.content.as_view();
+            if !self.painters.get(i).is_some_and(|p| p.fits(v)) {
+                let p = Painter::new(device, r, v);
                 if i < self.painters.len() {
                     self.painters[i] = p;
                 } else {
                     self.painters.push(p);
                 }
             }
-            match (&mut self.painters[i], &view.content) {
-                (ViewPainter::Curves(p), ViewContent::Plot(plot)) => {
-                    p.prepare(device, queue, &r.curves, plot, viewport)
-                }
-                (ViewPainter::Curves(p), ViewContent::Loop(lv)) => {
-                    p.prepare(device, queue, &r.curves, &lv.to_plot(), viewport)
-                }
-                (ViewPainter::Schematic(p), ViewContent::Schematic(s)) => {
-                    p.prepare(queue, &r.schematic, s, viewport)
-                }
-                (ViewPainter::Map(p), ViewContent::Map(m)) => {
-                    p.prepare(device, queue, (&r.map, &r.curves), m, viewport)?
-                }
-                (ViewPainter::Signal(p), ViewContent::Signal(s)) => {
-                    p.prepare(device, queue, encoder, (&r.signal, &r.curves), s, viewport)?
-                }
-                // Painters were matched to content kinds just above.
-                _ => return Err(RenderError::Gpu("view painter mismatch".into())),
-            }
+            self.painters[i].prepare(device, queue, encoder, r, v, viewport)?;
         }
 
         let srgb = self.renderer.format.is_srgb();
@@ -659,16 +629,7 @@ impl FrameRenderer {
                 1.0,
             );
             pass.set_scissor_rect(rc.x, rc.y, rc.width, rc.height);
-            match painter {
-                ViewPainter::Curves(p) => p.paint(&self.renderer.curves, &mut pass),
-                ViewPainter::Schematic(p) => p.paint(&self.renderer.schematic, &mut pass),
-                ViewPainter::Map(p) => {
-                    p.paint((&self.renderer.map, &self.renderer.curves), &mut pass)
-                }
-                ViewPainter::Signal(p) => {
-                    p.paint((&self.renderer.signal, &self.renderer.curves), &mut pass)
-                }
-            }
+            painter.paint(&self.renderer, &mut pass);
         }
         Ok(())
     }
