@@ -15,11 +15,11 @@
 //! is kept (`persist::Keeper`), the toolbar's file row and its exports (`export::Exporter`,
 //! whose `file_ui` returns the action clicked), presentation mode (`present::Tour`, whose
 //! methods return the `TourEvent`s the Explorer acts on), the damper and its animation
-//! (`damper::DamperPane`), the column beside it (`readouts::InfoColumn`), the run-up, orders,
+//! (`damper::DamperPane`), the column beside it (`readouts::InfoColumn`), the resonance plot
+//! (`resonance_view::ResonanceView`, which returns the γ a click selects), the run-up, orders,
 //! Engine and tolerance panels, the Design study (`design`). Others still add methods to
-//! `Explorer`: the solve cache (`solve`), the toolbar (`toolbar`), the central view and its
-//! resonance plot (`central`, `resonance`), the status line (`status`) and the window
-//! (`window`).
+//! `Explorer`: the solve cache (`solve`), the toolbar (`toolbar`), the central view's layout
+//! (`central`), the status line (`status`) and the window (`window`).
 //!
 //! # What each part does
 //!
@@ -252,6 +252,7 @@ pub mod pins;
 pub mod present;
 mod readouts;
 pub mod resonance;
+pub mod resonance_view;
 pub mod runup;
 mod solve;
 pub mod state;
@@ -292,8 +293,8 @@ pub struct Explorer {
     pub claims: Vec<claims::Claim>,
     /// Counts solves and validation results: part of the resonance plot's key.
     generation: u64,
-    /// The resonance plot last built, with its key.
-    resonance: Option<(u64, resonance::Resonance)>,
+    /// The resonance plot and its last build.
+    resonance: resonance_view::ResonanceView,
     /// Curves kept for comparison ("Pin"), drawn faded behind the current ones.
     pub pins: pins::Pins,
     /// The paper's first harmonic of the current inputs, drawn faded behind the curves.
@@ -388,7 +389,7 @@ impl Explorer {
             solve_seconds: 0.0,
             claims: Vec::new(),
             generation: 0,
-            resonance: None,
+            resonance: resonance_view::ResonanceView::default(),
             pins: Default::default(),
             first_harmonic: Default::default(),
             history,
@@ -447,7 +448,7 @@ impl Explorer {
 
     /// The resonance plot last drawn (its data in the units shown).
     pub fn resonance_plot(&self) -> Option<std::sync::Arc<crate::render::Plot>> {
-        self.resonance.as_ref().map(|(_, r)| r.plot.clone())
+        self.resonance.plot()
     }
 
     /// Where the side section was drawn in the last frame, in points.
@@ -556,7 +557,7 @@ impl Explorer {
                 let entries =
                     resonance::legend_entries(&self.curves, self.behind(), self.state.dark);
                 let note = resonance::legend_note(self.validation_shown().is_some());
-                central::legend_ui(ui, &entries, note);
+                resonance_view::legend_ui(ui, &entries, note);
                 // a picture of the plot alone says what it shows
                 ui.weak(resonance::annotation(&self.state));
             });
