@@ -14,6 +14,8 @@ impl Explorer {
     /// The resonance curves `height` points high across the available width, with their axes,
     /// labels, hover readout and (where `legend`) the legend below; a click or drag selects γ.
     pub(super) fn resonance_view(&mut self, ui: &mut Ui, height: f32, legend: bool) {
+        let mut view = std::mem::take(&mut self.resonance);
+        let behind = self.behind();
         // what the plot shows beside the state changes with a solve, a validation, a pin or an
         // overlay, each of which counts its changes
         let generations = {
@@ -21,16 +23,15 @@ impl Explorer {
             let mut h = std::collections::hash_map::DefaultHasher::new();
             (self.generation, self.pins.generation()).hash(&mut h);
             self.first_harmonic.generation().hash(&mut h);
-            (self.runup_shown().is_some(), self.runup.generation()).hash(&mut h);
-            (self.orders_shown().is_some(), self.orders.generation()).hash(&mut h);
+            (behind.runup.is_some(), self.runup.generation()).hash(&mut h);
+            (behind.orders.is_some(), self.orders.generation()).hash(&mut h);
             let envelope = self.tolerance.envelope_generation();
-            (self.envelope_shown().is_some(), envelope).hash(&mut h);
+            (behind.envelope.is_some(), envelope).hash(&mut h);
             h.finish()
         };
-        let mut view = std::mem::take(&mut self.resonance);
         let shown = resonance_view::Shown {
             curves: &self.curves,
-            behind: self.behind(),
+            behind,
             validation: self.validator.shown(&self.curves),
             generations,
         };

@@ -34,14 +34,8 @@ pub struct Linear {
     pub df_dgamma: DVector<f64>,
 }
 
-/// A converged Newton solve.
-#[derive(Clone, Debug)]
-pub struct Solved {
-    pub u: DVector<f64>,
-    /// ‖F‖ at `u`.
-    pub residual: f64,
-    pub iterations: usize,
-}
+/// An evaluation at fixed γ as Newton holds it: F, and J until a step takes it.
+pub type AtPoint = (DVector<f64>, Option<DMatrix<f64>>);
 
 /// Newton's stops for continuation's systems (the first harmonic's four equations): converged
 /// at ‖F‖ ≤ 1e-15 or at a step below `1e-13 ‖u‖` (the unknowns' own scale: amplitudes can be
@@ -65,8 +59,8 @@ struct AtGamma<'a, R: ?Sized> {
 }
 
 impl<R: Residual + ?Sized> newton::System for AtGamma<'_, R> {
-    type Eval = (DVector<f64>, Option<DMatrix<f64>>);
-    fn eval(&self, u: &DVector<f64>, _: newton::Need) -> Self::Eval {
+    type Eval = AtPoint;
+    fn eval(&self, u: &DVector<f64>, _: newton::Need) -> AtPoint {
         let l = self.r.linearise(u, self.gamma);
         (l.f, Some(l.j))
     }
@@ -85,14 +79,9 @@ pub fn newton<R: Residual + ?Sized>(
     u0: DVector<f64>,
     gamma: f64,
     max_iter: usize,
-) -> Result<Solved, NewtonFailure> {
+) -> Result<newton::Solved<AtPoint>, NewtonFailure> {
     let opts = newton::Options { max_iter, ..NEWTON };
-    let s = newton::solve(&AtGamma { r, gamma }, u0, &opts)?;
-    Ok(Solved {
-        u: s.u,
-        residual: s.residual,
-        iterations: s.iterations,
-    })
+    newton::solve(&AtGamma { r, gamma }, u0, &opts)
 }
 
 /// One continuous branch: points (u, γ) in order of arclength.
