@@ -136,34 +136,55 @@ pub fn generic(solver: &dyn SteadySolver, objective: Objective, min: f64, max: f
     if objective == Objective::Solutions {
         return scan;
     }
-    for i in local_maxima(&values, REFINED_MAXIMA) {
-        if let Some(v) = values[i] {
-            scan.candidates.push(Candidate {
-                gamma: gammas[i],
-                value: v,
-                point: Some(points[i].clone()),
+    scan.candidates = maxima(
+        &gammas,
+        &values,
+        |i| Some(points[i].clone()),
+        |_, lo, hi| {
+            let mut tried: Option<Candidate> = None;
+            maximise(lo, hi, |g| {
+                let p = solver.solve_at(g);
+                let v = point_value(objective, &p);
+                if let Some(v) = v
+                    && tried.as_ref().is_none_or(|t| v > t.value)
+                {
+                    tried = Some(Candidate {
+                        gamma: g,
+                        value: v,
+                        point: Some(p),
+                    });
+                }
+                v
             });
-        }
-        let (lo, hi) = bracket(&gammas, i);
-        let mut tried: Option<Candidate> = None;
-        maximise(lo, hi, |g| {
-            let p = solver.solve_at(g);
-            let v = point_value(objective, &p);
-            if let Some(v) = v
-                && tried.as_ref().is_none_or(|t| v > t.value)
-            {
-                tried = Some(Candidate {
-                    gamma: g,
-                    value: v,
-                    point: Some(p),
-                });
-            }
-            v
-        });
-        scan.candidates.extend(tried);
-    }
+            tried
+        },
+    );
     scan.sort();
     scan
+}
+
+/// The candidates of a scan's values: each local maximum (the best `REFINED_MAXIMA`), and what
+/// `refine(i, lo, hi)` finds between the scan point `i`'s neighbours, in that order. `point(i)`
+/// is the scan point's state where the scan kept one.
+fn maxima(
+    gammas: &[f64],
+    values: &[Option<f64>],
+    point: impl Fn(usize) -> Option<Point>,
+    mut refine: impl FnMut(usize, f64, f64) -> Option<Candidate>,
+) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    for i in local_maxima(values, REFINED_MAXIMA) {
+        if let Some(value) = values[i] {
+            out.push(Candidate {
+                gamma: gammas[i],
+                value,
+                point: point(i),
+            });
+        }
+        let (lo, hi) = bracket(gammas, i);
+        out.extend(refine(i, lo, hi));
+    }
+    out
 }
 
 /// The closed form's scan: the quartic's roots along the band, each root's figure read off the
@@ -362,27 +383,23 @@ impl FastScan {
         if self.objective == Objective::Solutions {
             return scan;
         }
-        for i in local_maxima(&values, REFINED_MAXIMA) {
-            if let Some(v) = values[i] {
-                scan.candidates.push(Candidate {
-                    gamma: gammas[i],
-                    value: v,
-                    point: None,
+        scan.candidates = maxima(
+            &gammas,
+            &values,
+            |_| None,
+            |i, lo, hi| {
+                let hint = roots_at[i];
+                let refined = maximise(lo, hi, |g| {
+                    let q = self.quartic_at(g);
+                    self.value(&q, &self.roots_of(&q, &hint))
                 });
-            }
-            let hint = roots_at[i];
-            let (lo, hi) = bracket(&gammas, i);
-            let refined = maximise(lo, hi, |g| {
-                let q = self.quartic_at(g);
-                self.value(&q, &self.roots_of(&q, &hint))
-            });
-            scan.candidates
-                .extend(refined.map(|(gamma, value)| Candidate {
+                refined.map(|(gamma, value)| Candidate {
                     gamma,
                     value,
                     point: None,
-                }));
-        }
+                })
+            },
+        );
         for (lo, hi) in regions {
             // inside the region the upper roots are smooth in γ; outside they do not exist
             let refined = maximise(lo, hi, |g| {
