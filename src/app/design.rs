@@ -16,7 +16,7 @@
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use super::task::{Poll, Repaint, Task, repaint_of};
+use super::task::{Job, Latest, Poll, Repaint, Task, repaint_of};
 use crate::format::{si, sig};
 use crate::model::solver::SolverSpec;
 use crate::model::{Backbone, DamperParams, Key, ModelError};
@@ -270,10 +270,6 @@ impl Workers {
     }
 }
 
-/// Said in place of a map or a sweet spot whose thread ended without an answer.
-const LOST: &str =
-    "the study stopped without an answer (a fault in the program): change an input to try again";
-
 /// What a map's task leaves for the UI as it goes.
 #[derive(Default)]
 struct MapSlot {
@@ -334,10 +330,6 @@ impl MapJob {
         })
     }
 
-    fn cancel(&self) {
-        self.task.cancel();
-    }
-
     fn progress(&self) -> f32 {
         self.task.done() as f32 / self.spec.cells().max(1) as f32
     }
@@ -363,6 +355,16 @@ impl MapJob {
         };
         let latest = self.slot.lock().ok().and_then(|mut s| s.latest.take());
         (latest, ended)
+    }
+}
+
+impl Job for MapJob {
+    type Inputs = MapSpec;
+    fn inputs(&self) -> &MapSpec {
+        &self.spec
+    }
+    fn cancel(&self) {
+        self.task.cancel();
     }
 }
 
@@ -418,6 +420,16 @@ impl OptimumJob {
     }
 }
 
+impl Job for OptimumJob {
+    type Inputs = OptimizeSpec;
+    fn inputs(&self) -> &OptimizeSpec {
+        &self.spec
+    }
+    fn cancel(&self) {
+        self.task.cancel();
+    }
+}
+
 /// Most often a map's picture is rebuilt while its passes come in.
 pub const PASS_INTERVAL: std::time::Duration = std::time::Duration::from_millis(120);
 
@@ -440,24 +452,14 @@ pub struct Design {
     /// Set once the Design tab has been opened: the studies run from then on.
     active: bool,
     workers: Option<Result<Workers, String>>,
-    job: Option<MapJob>,
-    /// Replaced jobs still winding down (their passes are never shown), and the map to start
-    /// once they have.
-    retired: Vec<MapJob>,
-    pending: Option<MapSpec>,
+    /// The map under way, and those it replaced (their passes are never shown).
+    maps: Latest<MapJob>,
     shown: Option<ShownMap>,
     /// Counts changes of `shown`: part of the map picture's key.
     pub(super) generation: u64,
     /// Why the current settings give no map (e.g. μ and p), if so.
     map_error: Option<String>,
-    optimum_job: Option<OptimumJob>,
-    /// Replaced sweet spots still winding down, and the one to start once they have.
-    optimum_winding: Vec<OptimumJob>,
-    optimum_pending: Option<OptimizeSpec>,
-    /// The inputs of a map or a sweet spot whose thread ended without an answer: not started
-    /// again for them.
-    lost_map: Option<MapSpec>,
-    lost_optimum: Option<OptimizeSpec>,
+    optima: Latest<OptimumJob>,
     optimum: Option<(OptimizeSpec, Result<Optimization, String>)>,
     optimum_error: Option<String>,
     log: Vec<MapRecord>,
@@ -498,26 +500,21 @@ impl Design {
 
     /// The spec of the map under way (or about to start), and its progress (0 to 1).
     pub fn computing(&self) -> Option<(&MapSpec, f32)> {
-        let waiting = self.pending.as_ref().map(|s| (s, 0.0));
-        self.job
-            .as_ref()
+        let waiting = self.maps.waiting().map(|s| (s, 0.0));
+        self.maps
+            .running()
             .map(|j| (&j.spec, j.progress()))
             .or(waiting)
     }
 
     /// Seconds the map under way has left at its pace so far, once it has begun.
     pub fn remaining(&self) -> Option<f64> {
-        self.job.as_ref().and_then(MapJob::remaining)
+        self.maps.running().and_then(MapJob::remaining)
     }
 
     /// Whether nothing is being computed or winding down.
     pub fn idle(&self) -> bool {
-        self.job.is_none()
-            && self.pending.is_none()
-            && self.retired.is_empty()
-            && self.optimum_job.is_none()
-            && self.optimum_pending.is_none()
-            && self.optimum_winding.is_empty()
+        self.maps.is_idle() && self.optima.is_idle()
     }
 
     /// Maps finished or cancelled, oldest first (the last few).
@@ -532,8 +529,8 @@ impl Design {
 
     /// The sweet spot being sought (or about to be), if one is.
     pub fn seeking(&self) -> Option<&OptimizeSpec> {
-        let job = self.optimum_job.as_ref().map(|j| &j.spec);
-        job.or(self.optimum_pending.as_ref())
+        let job = self.optima.running().map(|j| &j.spec);
+        job.or(self.optima.waiting())
     }
 
     /// Why no sweet spot can be sought for the current settings, if so.
@@ -597,95 +594,42 @@ impl Design {
             return;
         }
         let repaint = repaint_of(ctx);
+        let workers = &mut self.workers;
+        let mut pool = move || match workers.get_or_insert_with(Workers::new) {
+            Ok(w) => Ok(w.pool.clone()),
+            Err(e) => Err(e.clone()),
+        };
         if self.tab == CentralTab::Design {
-            match self.settings.map_spec(params, solver) {
+            self.map_error = match self.settings.map_spec(params, solver) {
                 Err(e) => {
-                    self.map_error = Some(e);
-                    self.retire();
-                    self.pending = None;
+                    self.maps.ask_none();
+                    Some(e)
                 }
                 Ok(spec) => {
-                    self.map_error = None;
-                    let running = self.job.as_ref().is_some_and(|j| j.spec == spec);
                     let done = self
                         .shown
                         .as_ref()
                         .is_some_and(|s| s.complete && s.result.spec == spec);
-                    // a map of other inputs under way is of no use now, even where the one
-                    // asked for is already drawn (back to earlier inputs)
-                    if !running {
-                        self.retire();
-                    }
-                    self.pending = None;
-                    if self.lost_map == Some(spec) {
-                        self.map_error = Some(LOST.into());
-                    } else if !running && !done && !self.retired.is_empty() {
-                        // started once the replaced maps have wound down
-                        self.pending = Some(spec);
-                    } else if !running
-                        && !done
-                        && let Some(w) = self.workers()
-                    {
-                        match MapJob::start(&w.pool, spec, repaint.clone()) {
-                            Ok(job) => self.job = Some(job),
-                            Err(e) => self.map_error = Some(e),
-                        }
-                    }
+                    let r = repaint.clone();
+                    let start = |spec| MapJob::start(&pool()?, spec, r);
+                    self.maps.ask(spec, done, start).err()
                 }
-            }
+            };
         } else {
             // a map not yet begun is not begun once the tab is left
-            self.pending = None;
+            self.maps.forget_waiting();
         }
-        match self.settings.optimize_spec(params, solver) {
+        self.optimum_error = match self.settings.optimize_spec(params, solver) {
             Err(e) => {
-                self.optimum_error = Some(e);
-                self.wind_down_optimum();
-                self.optimum_pending = None;
+                self.optima.ask_none();
+                Some(e)
             }
             Ok(spec) => {
-                self.optimum_error = None;
-                let running = self.optimum_job.as_ref().is_some_and(|j| j.spec == spec);
                 let done = self.optimum.as_ref().is_some_and(|(s, _)| *s == spec);
-                if !running {
-                    self.wind_down_optimum();
-                }
-                self.optimum_pending = None;
-                if self.lost_optimum == Some(spec) {
-                    self.optimum_error = Some(LOST.into());
-                } else if !running && !done && !self.optimum_winding.is_empty() {
-                    self.optimum_pending = Some(spec);
-                } else if !running
-                    && !done
-                    && let Some(w) = self.workers()
-                {
-                    match OptimumJob::start(&w.pool, spec, repaint) {
-                        Ok(job) => self.optimum_job = Some(job),
-                        Err(e) => self.optimum_error = Some(e),
-                    }
-                }
+                let start = |spec| OptimumJob::start(&pool()?, spec, repaint);
+                self.optima.ask(spec, done, start).err()
             }
-        }
-    }
-
-    fn workers(&mut self) -> Option<&Workers> {
-        self.workers.get_or_insert_with(Workers::new).as_ref().ok()
-    }
-
-    /// Cancels the sweet spot under way; its answer is dropped.
-    fn wind_down_optimum(&mut self) {
-        if let Some(j) = self.optimum_job.take() {
-            j.task.cancel();
-            self.optimum_winding.push(j);
-        }
-    }
-
-    /// Cancels the map under way; its passes are no longer shown.
-    fn retire(&mut self) {
-        if let Some(j) = self.job.take() {
-            j.cancel();
-            self.retired.push(j);
-        }
+        };
     }
 
     fn record(&mut self, spec: MapSpec, outcome: Outcome, seconds: f64, computed: usize) {
@@ -701,7 +645,7 @@ impl Design {
     }
 
     fn poll(&mut self) {
-        if let Some(j) = &mut self.job {
+        if let Some(j) = self.maps.running_mut() {
             let (latest, ended) = j.take();
             let spec = j.spec;
             if let Some(r) = latest {
@@ -713,9 +657,8 @@ impl Design {
                 self.generation += 1;
             }
             if let Some((outcome, seconds)) = ended {
-                if j.lost {
-                    self.lost_map = Some(spec);
-                }
+                let lost = j.lost;
+                self.maps.end(lost);
                 let mut computed = 0;
                 if let Some(s) = self.shown.as_mut().filter(|s| s.result.spec == spec) {
                     computed = s.result.computed();
@@ -725,11 +668,10 @@ impl Design {
                     }
                 }
                 self.record(spec, outcome, seconds, computed);
-                self.job = None;
             }
         }
         let mut ended = Vec::new();
-        self.retired.retain_mut(|j| {
+        self.maps.retain_winding(|j| {
             // the cells a cancelled job had done are counted, not shown
             let (latest, end) = j.take();
             let computed = latest.map_or(0, |r| r.computed());
@@ -744,23 +686,19 @@ impl Design {
         for (spec, outcome, seconds, computed) in ended {
             self.record(spec, outcome, seconds, computed);
         }
-        if let Some(j) = &mut self.optimum_job {
+        if let Some(j) = self.optima.running_mut() {
             match j.take() {
                 Ok(Some(r)) => {
                     self.optimum = Some((j.spec, r));
-                    self.optimum_job = None;
+                    self.optima.end(false);
                 }
                 Ok(None) => {}
                 Err(lost) => {
-                    if lost {
-                        self.lost_optimum = Some(j.spec);
-                    }
-                    self.optimum_job = None;
+                    self.optima.end(lost);
                 }
             }
         }
-        self.optimum_winding
-            .retain_mut(|j| matches!(j.take(), Ok(None)));
+        self.optima.retain_winding(|j| matches!(j.take(), Ok(None)));
     }
 }
 
