@@ -44,8 +44,10 @@
 //!   (what an offscreen frame holds) and `app::gpu::Content` (what a window's callback holds),
 //!   and what it draws computed in `app/views.rs` (the Engine tab's in `app/engine_view.rs`).
 //! - **A background job in the explorer**: `app::task::Task` (a thread, its
-//!   `numerics::control::Control` of cancel flag and progress, its result taken once); the
-//!   curves' solves, the Design view's maps and every other long job run as one.
+//!   `numerics::control::Control` of cancel flag, progress count and the window to wake, its
+//!   result taken once), held by `app::task::Latest` where newer inputs replace it on a shared
+//!   pool; the curves' solves, the Design view's maps and every other long job run as one, and
+//!   every long function of the model and the studies takes that `&Control`.
 //! - **A picture on the command line**: a `cli/*_png.rs` beside the others, drawing the
 //!   explorer's own plot of it (`app::design_view::result_plot`, `app::engine_view`, …) and its
 //!   labels with `cli::map_png::write_picture`, which draws egui offscreen as the explorer's

@@ -21,14 +21,7 @@ fn hb() -> SolverSpec {
 }
 
 fn compute(spec: &MapSpec) -> MapResult {
-    map::compute(
-        spec,
-        Shard::WHOLE,
-        &Control::default(),
-        &|_, _| {},
-        &mut |_| {},
-    )
-    .0
+    map::compute(spec, Shard::WHOLE, &Control::default(), &mut |_| {}).0
 }
 
 /// The bench's map: p ∈ [1e4, 1e6] × C ∈ [0.1, 10], both log, peak a1 over γ ∈ [0.05, 5].

@@ -41,8 +41,7 @@ fn dense(
 
 /// The whole map, on this thread's pool, without progress.
 fn whole_map(spec: &MapSpec) -> map::MapResult {
-    let quiet = |_, _| {};
-    map::compute(spec, Shard::WHOLE, &Control::default(), &quiet, &mut |_| {}).0
+    map::compute(spec, Shard::WHOLE, &Control::default(), &mut |_| {}).0
 }
 
 /// Within 0.5 % of the dense sweep, and not below it by more than the harmonic choice's
@@ -129,14 +128,7 @@ fn shards_of_followed_peaks_equal_the_whole_map_and_resume_from_a_checkpoint() {
     let y = MapAxis::new(Key::C, 0.5, 2.0, 16, false, &base).unwrap();
     let spec = MapSpec::new(x, y, peak_a1((0.5, 3.0)), base).unwrap();
     assert_eq!((spec.tile_length(), spec.tiles()), (5, 128));
-    let quiet = |_, _| {};
-    let (whole, _) = map::compute(
-        &spec,
-        Shard::WHOLE,
-        &Control::default(),
-        &quiet,
-        &mut |_| {},
-    );
+    let (whole, _) = map::compute(&spec, Shard::WHOLE, &Control::default(), &mut |_| {});
     let shard = Shard::new(1, 2).unwrap();
     let tiles = shard.tiles(&spec);
     assert_eq!(tiles.len(), 64);
@@ -152,14 +144,7 @@ fn shards_of_followed_peaks_equal_the_whole_map_and_resume_from_a_checkpoint() {
         from: None,
         on_tile: &on_tile,
     };
-    let (part, _) = map::compute_resuming(
-        &spec,
-        shard,
-        &Control::default(),
-        &quiet,
-        &mut |_| {},
-        &resume,
-    );
+    let (part, _) = map::compute_resuming(&spec, shard, &Control::default(), &mut |_| {}, &resume);
     assert!(part.is_complete());
     // each tile's other cells followed from its first
     assert_eq!(*finished.lock().unwrap(), vec![(4, 3); 64]);
@@ -173,25 +158,15 @@ fn shards_of_followed_peaks_equal_the_whole_map_and_resume_from_a_checkpoint() {
     {
         cut.cells[k] = None;
     }
-    let redone = std::sync::atomic::AtomicUsize::new(0);
-    let count = |_, _| {
-        redone.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    };
+    let control = Control::default();
     let resume = map::Resume {
         from: Some(&cut),
         on_tile: &|_| {},
     };
-    let (resumed, _) = map::compute_resuming(
-        &spec,
-        shard,
-        &Control::default(),
-        &count,
-        &mut |_| {},
-        &resume,
-    );
+    let (resumed, _) = map::compute_resuming(&spec, shard, &control, &mut |_| {}, &resume);
     assert_eq!(resumed, part);
     // both unfinished tiles again, all of them (a first cell's peaks are not kept)
-    assert_eq!(redone.into_inner(), 8);
+    assert_eq!(control.done(), 8, "cells computed again");
 }
 
 #[test]
@@ -345,7 +320,6 @@ fn a_figure_that_rises_to_the_band_s_end_is_found_when_followed_from_one_that_do
 #[test]
 fn a_stick_slip_rise_to_the_band_s_end_is_found_and_agrees_with_the_simulation() {
     use damper_explorer::model::time_domain::{SimOptions, simulate};
-    use std::sync::atomic::AtomicBool;
     let params = DamperParams {
         p: 82_022.541_411_026_09,
         c: 0.403_788_097_246_609_36,
@@ -355,13 +329,7 @@ fn a_stick_slip_rise_to_the_band_s_end_is_found_and_agrees_with_the_simulation()
     let e = peak_a1((0.05, 5.0)).evaluate(&params);
     let (value, gamma) = (e.value.unwrap(), e.gamma.unwrap());
     assert_eq!(gamma, 0.05, "{e:?}");
-    let sim = simulate(
-        &params,
-        0.05,
-        &SimOptions::default(),
-        &AtomicBool::new(false),
-    )
-    .unwrap();
+    let sim = simulate(&params, 0.05, &SimOptions::default(), &Control::default()).unwrap();
     assert!(sim.converged, "{sim:?}");
     let gap = value / sim.a1 - 1.0;
     assert!(
@@ -375,12 +343,11 @@ fn a_stick_slip_rise_to_the_band_s_end_is_found_and_agrees_with_the_simulation()
 /// The largest simulated a1 (from rest, the reference) over a dense log grid of [lo, hi].
 fn dense_simulated(params: &DamperParams, (lo, hi): (f64, f64), n: usize) -> (f64, f64) {
     use damper_explorer::model::time_domain::{SimOptions, simulate};
-    use std::sync::atomic::AtomicBool;
     let grid = GammaGrid::new(lo, hi, n, true).unwrap();
     (0..n)
         .map(|i| {
             let g = grid.value(i);
-            let r = simulate(params, g, &SimOptions::default(), &AtomicBool::new(false)).unwrap();
+            let r = simulate(params, g, &SimOptions::default(), &Control::default()).unwrap();
             assert!(r.converged, "γ = {g}: {r:?}");
             (r.a1, g)
         })
@@ -478,7 +445,7 @@ fn every_cell_of_the_balance_says_how_sure_it_is_across_the_slip_stick_passage()
             .unwrap()
             .with(Key::C, spec.y.value(j))
             .unwrap();
-        let never = std::sync::atomic::AtomicBool::new(false);
+        let never = Control::default();
         let sim = simulate(&p, cell.gamma.unwrap(), &SimOptions::default(), &never).unwrap();
         assert!(sim.converged);
         let gap = (cell.value.unwrap() - sim.a1).abs() / sim.a1;

@@ -4,6 +4,7 @@
 
 mod common;
 use common::rel;
+use damper_explorer::numerics::control::Control;
 
 use damper_explorer::model::engine::{EngineFile, EngineOrder, Orders};
 use damper_explorer::model::engine_steady::{EngineSteady, Speeds};
@@ -488,7 +489,7 @@ fn torques_that_change_with_speed() {
     use damper_explorer::model::time_domain::runup::{RunUpSpec, run_up};
     let spec = RunUpSpec::new(1_500.0, 5_000.0, 100.0, 2.0).with_excitation(orders);
     let mut rows = Vec::new();
-    run_up(&p, &spec, &std::sync::atomic::AtomicBool::new(false), |r| {
+    run_up(&p, &spec, &Control::default(), |r| {
         rows.push(*r);
         std::ops::ControlFlow::Continue(())
     })
@@ -516,7 +517,6 @@ fn torques_that_change_with_speed() {
 #[test]
 fn a_cancelled_sweep_stops_before_its_speeds_and_says_so() {
     use std::ops::ControlFlow;
-    use std::sync::atomic::AtomicBool;
     let p = damper_explorer::study::sweep::preset("engine")
         .and_then(|e| e.base(&DamperParams::default()))
         .unwrap();
@@ -528,14 +528,16 @@ fn a_cancelled_sweep_stops_before_its_speeds_and_says_so() {
     let e = EngineSteady::new(&p, &orders, MhbSettings::default()).unwrap();
     let mut seen = 0;
     let speeds = Speeds::new(1000.0, 6000.0, 400).unwrap();
-    let r = e.sweep_until(&speeds, &AtomicBool::new(true), |_| {
+    let cancelled = Control::default();
+    cancelled.stop();
+    let r = e.sweep_until(&speeds, &cancelled, |_| {
         seen += 1;
         ControlFlow::Continue(())
     });
     let why = r.expect_err("a cancelled sweep is an error").to_string();
     assert_eq!((why.as_str(), seen), ("cancelled", 0));
     let speeds = Speeds::new(1000.0, 2000.0, 5).unwrap();
-    let r = e.sweep_until(&speeds, &AtomicBool::new(false), |_| {
+    let r = e.sweep_until(&speeds, &Control::default(), |_| {
         seen += 1;
         ControlFlow::Continue(())
     });

@@ -27,22 +27,9 @@ fn spec(base: DamperParams, objective: Objective, y: (Key, f64, f64), n: usize) 
 }
 
 fn both(spec: &MapSpec) -> (MapResult, MapResult, usize) {
-    let cpu = map::compute(
-        spec,
-        Shard::WHOLE,
-        &Control::default(),
-        &|_, _| {},
-        &mut |_| {},
-    )
-    .0;
+    let cpu = map::compute(spec, Shard::WHOLE, &Control::default(), &mut |_| {}).0;
     let (g, outcome, report) = gpu()
-        .compute(
-            spec,
-            Shard::WHOLE,
-            &Control::default(),
-            &|_, _| {},
-            &mut |_| {},
-        )
+        .compute(spec, Shard::WHOLE, &Control::default(), &mut |_| {})
         .unwrap();
     assert_eq!(outcome, Outcome::Complete);
     assert_eq!(report.cells, spec.cells());

@@ -107,14 +107,7 @@ fn a_constrained_map_flags_exactly_the_cells_whose_limit_figure_breaks_it() {
     let plain = |objective| {
         let s = Study::new(objective, Band::default(), hb).unwrap();
         let spec = MapSpec::new(x, y, s, base).unwrap();
-        map::compute(
-            &spec,
-            Shard::WHOLE,
-            &Control::default(),
-            &|_, _| {},
-            &mut |_| {},
-        )
-        .0
+        map::compute(&spec, Shard::WHOLE, &Control::default(), &mut |_| {}).0
     };
     let a1 = plain(Objective::PeakA1);
     let heat = plain(Objective::PeakHeatDiscs);
@@ -131,13 +124,7 @@ fn a_constrained_map_flags_exactly_the_cells_whose_limit_figure_breaks_it() {
         .with_limits(Limits::parse(&[limit.as_str()]).unwrap())
         .unwrap();
     let spec = MapSpec::new(x, y, study, base).unwrap();
-    let (r, _) = map::compute(
-        &spec,
-        Shard::WHOLE,
-        &Control::default(),
-        &|_, _| {},
-        &mut |_| {},
-    );
+    let (r, _) = map::compute(&spec, Shard::WHOLE, &Control::default(), &mut |_| {});
     let mut expected_best: Option<(usize, f64)> = None;
     for k in 0..spec.cells() {
         let c = r.cells[k].unwrap();

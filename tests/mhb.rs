@@ -3,6 +3,7 @@
 
 mod common;
 use common::*;
+use damper_explorer::numerics::control::Control;
 
 use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::harmonic::Hb;
@@ -12,7 +13,6 @@ use damper_explorer::model::steady::SteadyState;
 use damper_explorer::model::time_domain::{SimOptions, SimResult, Start, simulate};
 use damper_explorer::model::{Backbone, DamperParams};
 use nalgebra::DVector;
-use std::sync::atomic::AtomicBool;
 
 fn mhb_spec(harmonics: Option<usize>) -> SolverSpec {
     SolverSpec {
@@ -26,7 +26,7 @@ fn mhb_spec(harmonics: Option<usize>) -> SolverSpec {
 }
 
 fn sim(p: &DamperParams, gamma: f64) -> SimResult {
-    simulate(p, gamma, &SimOptions::default(), &AtomicBool::new(false)).unwrap()
+    simulate(p, gamma, &SimOptions::default(), &Control::default()).unwrap()
 }
 
 /// The simulation started on a balance's motion, for at most `periods` periods.
@@ -41,7 +41,7 @@ fn started_on(p: &DamperParams, gamma: f64, s: &SteadyState, periods: usize) -> 
         },
         ..Default::default()
     };
-    simulate(p, gamma, &opts, &AtomicBool::new(false)).unwrap()
+    simulate(p, gamma, &opts, &Control::default()).unwrap()
 }
 
 /// The solution nearest the simulated one in a1.

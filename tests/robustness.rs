@@ -9,9 +9,10 @@
 //! loop shows up as minutes), not benchmarks: they hold with a wide margin on a loaded 2-core
 //! machine.
 
+use damper_explorer::numerics::control::Control;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
-use std::sync::atomic::AtomicBool;
+
 use std::time::{Duration, Instant};
 
 use damper_explorer::model::grid::{GammaGrid, Point, Solver};
@@ -580,7 +581,7 @@ fn the_closed_form_finds_every_positive_root_and_harmonic_balance_agrees() {
 /// converged has no NaN; one it does not says why or ran out of periods.
 #[test]
 fn the_simulation_ends_within_its_budget_on_random_sets() {
-    let cancel = AtomicBool::new(false);
+    let cancel = Control::default();
     let opts = SimOptions {
         periods_max: 6,
         ..SimOptions::default()

@@ -4,17 +4,17 @@
 
 mod common;
 use common::rel;
+use damper_explorer::numerics::control::Control;
 
 use damper_explorer::model::grid::Solver;
 use damper_explorer::model::solver::{SolverSpec, solver_for};
 use damper_explorer::model::time_domain::runup::{RunStart, RunUpSpec, Tracked, run_up};
 use damper_explorer::model::{Backbone, DamperParams};
 use std::ops::ControlFlow;
-use std::sync::atomic::AtomicBool;
 
 fn rows(p: &DamperParams, spec: &RunUpSpec) -> Vec<Tracked> {
     let mut out = Vec::new();
-    let s = run_up(p, spec, &AtomicBool::new(false), |r| {
+    let s = run_up(p, spec, &Control::default(), |r| {
         out.push(*r);
         ControlFlow::Continue(())
     })
@@ -179,9 +179,12 @@ fn a_run_from_rest_joins_the_settled_one_and_a_budget_stops_it_with_its_reason()
         assert_rel!(r.a1, s.a1, 1e-3, "at {} rpm: {} {}", r.rpm, r.a1, s.a1);
     }
     spec.max_steps = 5_000;
-    let s = run_up(&p, &spec, &AtomicBool::new(false), |_| {
-        ControlFlow::Continue(())
-    })
+    let s = run_up(
+        &p,
+        &spec,
+        &Control::default(),
+        |_| ControlFlow::Continue(()),
+    )
     .unwrap();
     assert!(
         s.stopped.as_deref().is_some_and(|w| w.contains("budget")),

@@ -2,16 +2,16 @@
 
 mod common;
 use common::*;
+use damper_explorer::numerics::control::Control;
 
 use damper_explorer::model::closed_form::ClosedForm;
 use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::solver::{SolverSpec, solve_curve};
 use damper_explorer::model::time_domain::{SimOptions, SimResult, Start, simulate};
 use damper_explorer::model::{Backbone, DamperParams};
-use std::sync::atomic::AtomicBool;
 
 fn sim(p: &DamperParams, gamma: f64, opts: &SimOptions) -> SimResult {
-    let r = simulate(p, gamma, opts, &AtomicBool::new(false)).unwrap();
+    let r = simulate(p, gamma, opts, &Control::default()).unwrap();
     assert!(
         r.converged,
         "γ = {gamma}: not converged in {} periods",
@@ -141,7 +141,7 @@ fn a_period_cap_is_reported() {
             periods_max: 3,
             ..Default::default()
         },
-        &AtomicBool::new(false),
+        &Control::default(),
     )
     .unwrap();
     assert!(!r.converged);
@@ -162,7 +162,7 @@ fn the_step_budget_stops_a_run_and_says_so() {
         max_steps: 200_000,
         ..Default::default()
     };
-    let r = simulate(&chatter, 0.3, &budget, &AtomicBool::new(false)).unwrap();
+    let r = simulate(&chatter, 0.3, &budget, &Control::default()).unwrap();
     assert!(!r.converged);
     assert_eq!(r.steps, 200_000);
     let why = r.stopped.as_deref().unwrap_or_default();
@@ -187,7 +187,9 @@ fn the_step_budget_stops_a_run_and_says_so() {
 #[test]
 fn cancel_stops_a_simulation() {
     let p = DamperParams::default();
-    let r = simulate(&p, 0.9, &SimOptions::default(), &AtomicBool::new(true));
+    let cancelled = Control::default();
+    cancelled.stop();
+    let r = simulate(&p, 0.9, &SimOptions::default(), &cancelled);
     assert!(r.is_err());
 }
 
@@ -284,7 +286,7 @@ fn a_harmonic_start_starts_on_the_motion_given() {
             &p,
             g,
             &on(rest.a1, rest.phase1, rest.a2, rest.phase2, 3),
-            &AtomicBool::new(false),
+            &Control::default(),
         )
         .unwrap();
         let from_rest = simulate(
@@ -294,7 +296,7 @@ fn a_harmonic_start_starts_on_the_motion_given() {
                 periods_max: 3,
                 ..Default::default()
             },
-            &AtomicBool::new(false),
+            &Control::default(),
         )
         .unwrap();
         let off = |r: &SimResult| {
@@ -347,7 +349,7 @@ fn a_start_off_any_motion_is_refused() {
                 },
                 ..Default::default()
             },
-            &AtomicBool::new(false),
+            &Control::default(),
         );
         assert!(r.is_err(), "{a1} {phase1} {a2} {phase2}");
     }

@@ -7,6 +7,7 @@ use damper_explorer::io::tolerance_report;
 use damper_explorer::model::grid::Solver;
 use damper_explorer::model::solver::SolverSpec;
 use damper_explorer::model::{Backbone, DamperParams, Key};
+use damper_explorer::numerics::control::Control;
 use damper_explorer::study::map::Shard;
 use damper_explorer::study::objective::{Band, Objective, Study};
 use damper_explorer::study::optimize::{OptimizeSpec, Stage};
@@ -15,7 +16,6 @@ use damper_explorer::study::tolerance::stats::sobol_indices;
 use damper_explorer::study::tolerance::{
     self, Sampling, Spread, ToleranceResult, ToleranceSpec, unit_points,
 };
-use std::sync::atomic::AtomicBool;
 
 fn spreads(texts: &[&str]) -> Vec<Spread> {
     Spread::parse_all(texts).unwrap()
@@ -47,14 +47,7 @@ fn capped() -> DamperParams {
 }
 
 fn run(spec: &ToleranceSpec, shard: Shard) -> ToleranceResult {
-    tolerance::compute(
-        spec,
-        shard,
-        &AtomicBool::new(false),
-        &|_, _| {},
-        &mut |_| {},
-    )
-    .unwrap()
+    tolerance::compute(spec, shard, &Control::default(), &mut |_| {}).unwrap()
 }
 
 #[test]
@@ -287,7 +280,7 @@ fn the_robust_optimum_is_the_best_of_a_dense_scan_of_the_percentile() {
     )
     .unwrap();
     let robust = Robust::new(tol, 5.0).unwrap();
-    let never = AtomicBool::new(false);
+    let never = Control::default();
     let o = optimize_robust(&spec, &robust, &never, &|_: Stage| {})
         .unwrap()
         .unwrap();
@@ -352,7 +345,7 @@ fn the_envelope_brackets_its_median_and_zero_spread_is_the_nominal_curve() {
         &spec,
         8,
         &tolerance::band_grid(Band::default()),
-        &AtomicBool::new(false),
+        &Control::default(),
     )
     .unwrap()
     .unwrap();
@@ -383,7 +376,7 @@ fn the_envelope_brackets_its_median_and_zero_spread_is_the_nominal_curve() {
         &fixed,
         4,
         &tolerance::band_grid(Band::default()),
-        &AtomicBool::new(false),
+        &Control::default(),
     )
     .unwrap()
     .unwrap();
@@ -456,13 +449,7 @@ fn assert_samples_agree_with_the_simulation(
         let params = spec.params(j).unwrap();
         let row = r.rows[j].as_ref().unwrap();
         let (value, gamma) = (row.values[0].unwrap(), gamma_of(row));
-        let sim = simulate(
-            &params,
-            gamma,
-            &SimOptions::default(),
-            &AtomicBool::new(false),
-        )
-        .unwrap();
+        let sim = simulate(&params, gamma, &SimOptions::default(), &Control::default()).unwrap();
         assert!(sim.converged, "{sim:?}");
         assert!(
             (value / sim.a1 - 1.0).abs() < 0.01,

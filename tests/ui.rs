@@ -5,6 +5,7 @@ use damper_explorer::app::views::PALETTE;
 use damper_explorer::app::{Explorer, ExplorerApp};
 use damper_explorer::model::DamperParams;
 use damper_explorer::model::grid::Curve;
+use damper_explorer::numerics::control::Control;
 use damper_explorer::render::RgbaImage;
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
@@ -1220,7 +1221,7 @@ fn switching_to_multi_harmonic_balance_moves_the_curve_to_the_simulation() {
         &DamperParams::default(),
         0.5,
         &SimOptions::default(),
-        &std::sync::atomic::AtomicBool::new(false),
+        &Control::default(),
     )
     .unwrap()
     .a1;

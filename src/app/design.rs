@@ -299,26 +299,20 @@ impl MapJob {
         let (s, pool) = (slot.clone(), pool.clone());
         let task = Task::spawn("design map", repaint, move |c| {
             // a repaint every 2 % of the cells: the progress bar moves, the UI is not flooded
-            let step = (spec.cells() / 50).max(1);
-            let progress = |n: usize, _: usize| {
-                if n.is_multiple_of(step) {
-                    c.wake();
-                }
-            };
+            c.report_every(spec.cells() / 50);
             let on_pass = &mut |r: &MapResult| {
                 if let Ok(mut slot) = s.lock() {
                     slot.latest = Some(r.clone());
                 }
-                c.wake();
+                c.report();
             };
-            let shared = c.shared();
             pool.install(|| {
                 // timed from when the pool takes it up
                 let t = Instant::now();
                 if let Ok(mut slot) = s.lock() {
                     slot.began = Some(t);
                 }
-                let (_, outcome) = map::compute(&spec, Shard::WHOLE, shared, &progress, on_pass);
+                let (_, outcome) = map::compute(&spec, Shard::WHOLE, c, on_pass);
                 (outcome, t.elapsed().as_secs_f64())
             })
         })?;
@@ -402,7 +396,7 @@ impl OptimumJob {
     ) -> Result<OptimumJob, String> {
         let pool = pool.clone();
         let task = Task::spawn("design optimum", repaint, move |c| {
-            let found = pool.install(|| optimize::optimize_until(&spec, c.flag()));
+            let found = pool.install(|| optimize::optimize_until(&spec, c));
             found.map(|r| r.map_err(|e| e.to_string()))
         })?;
         Ok(OptimumJob { spec, task })

@@ -950,7 +950,7 @@ mod tests {
         let s = spec(40);
         let control = Control::default();
         let mut first = None;
-        compute(&s, Shard::WHOLE, &control, &|_, _| {}, &mut |r| {
+        compute(&s, Shard::WHOLE, &control, &mut |r| {
             if first.is_none() {
                 first = Some(r.clone());
             }

@@ -109,8 +109,7 @@ pub fn render_with(
         w.explorer.engine.only = Some(pane);
         if pane == super::engine_view::Pane::RunUp && w.explorer.runup_shown().is_none() {
             let key = w.explorer.runup_key().map_err(|e| format!("run-up: {e}"))?;
-            let cancel = std::sync::atomic::AtomicBool::new(false);
-            let shown = super::runup::solve(key, &cancel, || {})?;
+            let shown = super::runup::solve(key, &crate::numerics::control::Control::default())?;
             w.explorer.runup.show(Some(shown));
         }
     }

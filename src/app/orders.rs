@@ -6,7 +6,7 @@
 //! order), the others in the file's proportions. It follows the design: once the design, the
 //! range or the order changes, the overlay is solved again on a worker (one at a time).
 
-use std::sync::atomic::AtomicBool;
+use crate::numerics::control::Control;
 
 use super::Explorer;
 use super::status::Status;
@@ -79,13 +79,13 @@ pub(super) fn engine() -> Result<(String, Orders), String> {
     Ok((file.title, orders))
 }
 
-/// Solves `key` on this thread until `cancel` is set.
-pub fn solve(key: OrdersKey, cancel: &AtomicBool) -> Result<OrdersShown, String> {
+/// Solves `key` on this thread until `control` is cancelled.
+pub fn solve(key: OrdersKey, control: &Control) -> Result<OrdersShown, String> {
     let (title, orders) = engine()?;
     let e =
         EngineSteady::new(&key.params, &orders, Default::default()).map_err(|e| e.to_string())?;
     let mut speeds = Vec::with_capacity(key.speeds.n);
-    e.sweep_until(&key.speeds, cancel, |s| {
+    e.sweep_until(&key.speeds, control, |s| {
         speeds.push(s);
         std::ops::ControlFlow::Continue(())
     })
@@ -208,12 +208,10 @@ impl Explorer {
             return;
         }
         if self.synchronous {
-            self.adopt_orders(key, solve(key, &AtomicBool::new(false)));
+            self.adopt_orders(key, solve(key, &Control::default()));
             return;
         }
-        match Task::spawn("engine orders", repaint_of(ctx), move |c| {
-            solve(key, c.flag())
-        }) {
+        match Task::spawn("engine orders", repaint_of(ctx), move |c| solve(key, c)) {
             Ok(task) => self.orders.job = Some((key, task)),
             Err(e) => self.status = Some(Status::Error(format!("engine orders: {e}"))),
         }

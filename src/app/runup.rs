@@ -5,8 +5,8 @@
 //! not part of the state: a change of the design, the range or the order hides it (and cancels
 //! a run under way).
 
+use crate::numerics::control::Control;
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
 
 use super::Explorer;
 use super::status::Status;
@@ -40,12 +40,8 @@ pub struct RunUpShown {
     pub summary: RunUpSummary,
 }
 
-/// Runs `key` on this thread, telling `on_row` each row as it comes; `cancel` stops it.
-pub fn solve(
-    key: RunUpKey,
-    cancel: &AtomicBool,
-    mut on_row: impl FnMut(),
-) -> Result<RunUpShown, String> {
+/// Runs `key` on this thread, counting each row by `control`, which stops it.
+pub fn solve(key: RunUpKey, control: &Control) -> Result<RunUpShown, String> {
     let spec = &key.spec;
     let mut rows = Vec::new();
     let mut signal =
@@ -53,10 +49,10 @@ pub fn solve(
     let summary = run_up_traced(
         &key.params,
         spec,
-        cancel,
+        control,
         |row| {
             rows.push(*row);
-            on_row();
+            control.count(1);
             std::ops::ControlFlow::Continue(())
         },
         |s| signal.push(s.time, s.phi1),
@@ -104,7 +100,8 @@ impl Job {
     fn start(key: RunUpKey, repaint: Repaint) -> Result<Job, String> {
         let task = Task::spawn("run-up", repaint, move |c| {
             // a repaint a hundred rows, for the progress shown
-            solve(key, c.flag(), || c.add_one(100))
+            c.report_every(100);
+            solve(key, c)
         })?;
         Ok(Job { key, task })
     }

@@ -1,6 +1,6 @@
 //! One background task: a closure on its own thread, given a [`Control`] (the model's
-//! [`control::Control`] of a cancel flag and a progress count, with the window to wake), its
-//! result taken once by [`Task::poll`]. Every job of the explorer's that does not fit in a
+//! [`control::Control`] of a cancel flag and a progress count, which wakes the window as it
+//! counts), its result taken once by [`Task::poll`]. Every job of the explorer's that does not fit in a
 //! frame runs as one: the curves' solves (`app::worker` keeps the latest asked for waiting
 //! while a preview runs to its end), validation, exports, the Design view's maps and sweet
 //! spots, tolerance studies, the engine's views.
@@ -11,7 +11,7 @@
 //! however it ends.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+
 use std::sync::mpsc::{Receiver, TryRecvError};
 
 use crate::numerics::control;
@@ -19,49 +19,10 @@ use crate::numerics::control;
 /// Wakes the window (egui's repaint request, or nothing in tests).
 pub type Repaint = Arc<dyn Fn() + Send + Sync>;
 
-/// What a task's closure is given: whether to stop, and where to count its progress.
-#[derive(Clone)]
-pub struct Control {
-    shared: Arc<control::Control>,
-    repaint: Repaint,
-}
-
-impl Control {
-    /// The flag the model's long functions poll.
-    pub fn flag(&self) -> &AtomicBool {
-        &self.shared.cancel
-    }
-
-    /// The flag and the count, for a model function that counts its own progress (a map).
-    pub fn shared(&self) -> &control::Control {
-        &self.shared
-    }
-
-    /// Wakes the window.
-    pub fn wake(&self) {
-        (self.repaint)();
-    }
-
-    /// Counts `n` units done, without waking the window (it shows progress as it repaints
-    /// anyway).
-    pub fn note_done(&self, n: usize) {
-        self.shared.done.store(n, Ordering::Relaxed);
-    }
-
-    /// Counts `n` units done and wakes the window.
-    pub fn set_done(&self, n: usize) {
-        self.note_done(n);
-        self.wake();
-    }
-
-    /// Counts one more unit done; wakes the window every `every` units.
-    pub fn add_one(&self, every: usize) {
-        let before = self.shared.done.fetch_add(1, Ordering::Relaxed);
-        if before.is_multiple_of(every.max(1)) {
-            self.wake();
-        }
-    }
-}
+/// What a task's closure is given: whether to stop, and where to count its progress, which
+/// wakes the window (at every unit, unless the closure asks for fewer with
+/// [`Control::report_every`]).
+pub type Control = control::Control<'static>;
 
 /// What [`Task::poll`] finds.
 pub enum Poll<T> {
@@ -72,7 +33,7 @@ pub enum Poll<T> {
 }
 
 pub struct Task<T> {
-    control: Control,
+    control: Arc<Control>,
     result: Receiver<T>,
 }
 
@@ -83,10 +44,8 @@ impl<T: Send + 'static> Task<T> {
         repaint: Repaint,
         work: impl FnOnce(&Control) -> T + Send + 'static,
     ) -> Result<Task<T>, String> {
-        let control = Control {
-            shared: Arc::default(),
-            repaint,
-        };
+        let wake = repaint.clone();
+        let control = Arc::new(Control::reporting(move |_, _| wake()));
         let (tx, rx) = std::sync::mpsc::channel();
         let c = control.clone();
         std::thread::Builder::new()
@@ -99,7 +58,7 @@ impl<T: Send + 'static> Task<T> {
                         (self.0)();
                     }
                 }
-                let _wake = Wake(c.repaint.clone());
+                let _wake = Wake(repaint);
                 // dropped before the wake (locals drop in reverse): a window woken by a panic
                 // finds the task lost, not running
                 let tx = tx;
@@ -126,11 +85,11 @@ impl<T> Task<T> {
 
     /// The units its closure has counted done.
     pub fn done(&self) -> usize {
-        self.control.shared.done()
+        self.control.done()
     }
 
     pub fn cancel(&self) {
-        self.control.shared.stop();
+        self.control.stop();
     }
 }
 
@@ -285,8 +244,9 @@ mod tests {
     #[test]
     fn a_result_is_taken_once_and_progress_counted() {
         let mut t = Task::spawn("test", quiet(), |c| {
+            c.report_every(2);
             for _ in 0..5 {
-                c.add_one(2);
+                c.count(1);
             }
             41 + 1
         })
@@ -341,7 +301,7 @@ mod tests {
     fn until(inputs: u32, started: &mut Vec<u32>) -> Result<Until, String> {
         started.push(inputs);
         let task = Task::spawn("test", quiet(), |c| {
-            while !c.flag().load(Ordering::Relaxed) {
+            while !c.cancelled() {
                 std::thread::sleep(std::time::Duration::from_millis(1));
             }
         })?;
@@ -407,7 +367,7 @@ mod tests {
         assert!(matches!(wait(&mut t), Poll::Lost));
         let (tx, rx) = std::sync::mpsc::channel();
         let t = Task::spawn("test", quiet(), move |c| {
-            while !c.flag().load(Ordering::Relaxed) {
+            while !c.cancelled() {
                 std::thread::sleep(std::time::Duration::from_millis(1));
             }
             let _ = tx.send(());

@@ -7,7 +7,6 @@
 //! pipelines. Like the run-up it is a view of the current design: a change of the design, the
 //! spreads or the objective hides it (and cancels a study under way).
 
-use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
 
 use egui::{FontId, RichText, Ui, Vec2};
@@ -175,24 +174,20 @@ impl Job {
         let partial = Arc::new(Mutex::new(None));
         let total = spec.rows();
         let envelope_spec = spec.about(key.curve_params).map_err(|e| e.to_string())?;
-        let (slot, grid, wake) = (partial.clone(), key.grid, repaint.clone());
+        let (slot, grid) = (partial.clone(), key.grid);
         let task = Task::spawn("tolerance study", repaint, move |c| {
+            // each batch wakes the window with what it solved; the count alone need not
+            c.report_every(usize::MAX);
             let publish = |r: &ToleranceResult| {
                 if let Ok(mut s) = slot.lock() {
                     *s = Some(r.clone());
                 }
-                wake();
+                c.report();
             };
-            let result = tolerance::compute(
-                &spec,
-                Shard::WHOLE,
-                c.flag(),
-                &|n, _| c.note_done(n),
-                &mut |r| publish(r),
-            )?;
+            let result = tolerance::compute(&spec, Shard::WHOLE, c, &mut |r| publish(r))?;
             // every sample shown while the envelope is solved
             publish(&result);
-            let envelope = tolerance::envelope(&envelope_spec, ENVELOPE_CURVES, &grid, c.flag())?;
+            let envelope = tolerance::envelope(&envelope_spec, ENVELOPE_CURVES, &grid, c)?;
             Some((result, envelope.map_err(|e| e.to_string())))
         })?;
         Ok(Job {
@@ -700,9 +695,9 @@ impl RobustJob {
         .map_err(|e| e.to_string())?;
         let robust = Robust::new(t, q).map_err(|e| e.to_string())?;
         let k = key.clone();
-        let task = Task::spawn("robust sweet spot", repaint, move |control| {
-            let c = control.flag();
-            let progress = |_| control.add_one(10);
+        let task = Task::spawn("robust sweet spot", repaint, move |c| {
+            c.report_every(10);
+            let progress = |_| c.count(1);
             let found = optimize_robust(&spec, &robust, c, &progress)?;
             let at = |x: f64| {
                 (
@@ -723,7 +718,7 @@ impl RobustJob {
                     nominal,
                 })
             });
-            (!c.load(Ordering::Relaxed)).then_some(out)
+            (!c.cancelled()).then_some(out)
         })?;
         Ok(RobustJob { key, task })
     }

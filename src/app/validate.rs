@@ -27,9 +27,9 @@ impl Validation {
     ) -> Result<Validation, String> {
         let g = gammas.clone();
         let task = Task::spawn("validation", repaint, move |c| {
-            let progress = |n: usize, _total: usize| c.set_done(n);
+            // the control wakes the window at each point simulated
             let run = || {
-                time_domain::sweep(&params, &g, &SimOptions::default(), c.flag(), &progress)
+                time_domain::sweep(&params, &g, &SimOptions::default(), c)
                     .map_err(|e| e.to_string())
             };
             // its own workers, so the UI's solves never queue behind long simulations

@@ -6,7 +6,7 @@
 //! which runs to its end so that the picture follows the drag, and the full answer after it.
 
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
+
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -14,6 +14,7 @@ use super::state::SolveInputs;
 use super::task::{Poll, Repaint, Task};
 use crate::model::grid::{Curve, GammaGrid, Solver};
 use crate::model::solver::{SolverSpec, for_each_chunk, solver_for};
+use crate::numerics::control::Control;
 
 /// Points of a preview, and the most harmonics it keeps.
 pub const PREVIEW_POINTS: usize = 80;
@@ -151,7 +152,7 @@ impl SolveWorker {
         let j = job.clone();
         let started = Task::spawn("solve", repaint, move |c| {
             let t = Instant::now();
-            let result = solve(&j, c.flag());
+            let result = solve(&j, c);
             (result, t.elapsed().as_secs_f64())
         });
         match started {
@@ -188,9 +189,9 @@ pub fn plan(job: &Job) -> (GammaGrid, SolverSpec) {
     (job.inputs.grid.thinned(PREVIEW_POINTS), spec)
 }
 
-/// Solves every curve of a job, the curves in parallel, each in chunks of the grid with the
-/// cancel flag read between them.
-pub fn solve(job: &Job, cancel: &AtomicBool) -> Result<Vec<Curve>, String> {
+/// Solves every curve of a job, the curves in parallel, each in chunks of the grid with
+/// `control` read between them.
+pub fn solve(job: &Job, control: &Control) -> Result<Vec<Curve>, String> {
     let (grid, spec) = plan(job);
     job.inputs
         .specs
@@ -201,7 +202,7 @@ pub fn solve(job: &Job, cancel: &AtomicBool) -> Result<Vec<Curve>, String> {
             let mut points = Vec::with_capacity(grid.n);
             // the sweep's own chunks, so the numbers are the command line's
             for_each_chunk(solver.plan(&grid).as_ref(), grid.n, |mut c| {
-                if cancel.load(Ordering::Relaxed) {
+                if control.cancelled() {
                     return Err("cancelled".to_string());
                 }
                 points.append(&mut c);

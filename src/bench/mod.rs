@@ -126,7 +126,6 @@ use crate::numerics::control::Control;
 use crate::study::map::{self, MapAxis, MapSpec, Outcome, Shard};
 use crate::study::objective::{Band, Objective, Study};
 use crate::study::optimize::{self, DEFAULT_SCAN, OptimizeSpec};
-use std::sync::atomic::AtomicBool;
 
 /// A named workload: one call does the whole job once.
 pub struct Workload {
@@ -195,7 +194,7 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
                     &paper,
                     0.9,
                     &opts,
-                    &AtomicBool::new(false),
+                    &Control::default(),
                 ))?);
                 Ok(())
             }),
@@ -205,13 +204,11 @@ pub fn workloads() -> Result<Vec<Workload>, ModelError> {
             run: Box::new(move || {
                 let gammas = model(GammaGrid::new(0.05, 5.0, 50, false))?.values();
                 let opts = SimOptions::default();
-                let none = |_: usize, _: usize| {};
                 black_box(model(time_domain::sweep(
                     &paper,
                     &gammas,
                     &opts,
-                    &AtomicBool::new(false),
-                    &none,
+                    &Control::default(),
                 ))?);
                 Ok(())
             }),
@@ -245,7 +242,7 @@ fn runup_workload() -> Result<Workload, ModelError> {
         name: "runup_50s",
         run: Box::new(move || {
             let mut rows = 0usize;
-            let s = model(run_up(&engine, &spec, &AtomicBool::new(false), |_| {
+            let s = model(run_up(&engine, &spec, &Control::default(), |_| {
                 rows += 1;
                 std::ops::ControlFlow::Continue(())
             }))?;
@@ -269,7 +266,7 @@ pub fn signal_frame_workload() -> Result<Workload, String> {
     let engine = model(engine.base(&DamperParams::default()))?;
     let spec = RunUpSpec::new(1_000.0, 6_000.0, 100.0, 2.0);
     let mut b = SignalBuilder::new((spec.revolutions() * spec.samples_per_rev as f64) as usize);
-    let cancel = AtomicBool::new(false);
+    let cancel = Control::default();
     let go_on = |_: &_| std::ops::ControlFlow::Continue(());
     model(run_up_traced(&engine, &spec, &cancel, go_on, |s| {
         b.push(s.time, s.phi1)
@@ -390,8 +387,7 @@ pub fn map_gpu_workload() -> Result<Workload, String> {
         name: "map_closed_form_256_gpu",
         run: Box::new(move || {
             let control = Control::default();
-            let (r, outcome, _) =
-                gpu.compute(&spec, Shard::WHOLE, &control, &|_, _| {}, &mut |_| {})?;
+            let (r, outcome, _) = gpu.compute(&spec, Shard::WHOLE, &control, &mut |_| {})?;
             if outcome != Outcome::Complete || r.computed() != spec.cells() {
                 return Err("the map did not complete".into());
             }
@@ -448,8 +444,8 @@ fn tolerance_workload() -> Result<Workload, ModelError> {
     Ok(Workload {
         name: "tolerance_1024",
         run: Box::new(move || {
-            let never = AtomicBool::new(false);
-            let r = tolerance::compute(&spec, Shard::WHOLE, &never, &|_, _| {}, &mut |_| {})
+            let never = Control::default();
+            let r = tolerance::compute(&spec, Shard::WHOLE, &never, &mut |_| {})
                 .ok_or("the study did not complete")?;
             black_box(r);
             Ok(())
@@ -463,7 +459,7 @@ fn map_run(name: &'static str, spec: MapSpec) -> Workload {
         name,
         run: Box::new(move || {
             let control = Control::default();
-            let (r, outcome) = map::compute(&spec, Shard::WHOLE, &control, &|_, _| {}, &mut |_| {});
+            let (r, outcome) = map::compute(&spec, Shard::WHOLE, &control, &mut |_| {});
             if outcome != Outcome::Complete || r.computed() != spec.cells() {
                 return Err("the map did not complete".into());
             }

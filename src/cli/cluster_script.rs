@@ -75,6 +75,7 @@
 //! tiles / its cores, at least 10 min (0.14 s a tile for the map above; the shard took 0.18 s); the
 //! first log lines' rate tells whether that holds.
 
+use crate::numerics::control::Control;
 use clap::Args;
 use std::time::Instant;
 
@@ -323,10 +324,10 @@ fn probe(spec: &MapSpec, n: usize, threads: usize) -> (String, String) {
         picked.len()
     );
     let start = Instant::now();
-    let never = std::sync::atomic::AtomicBool::new(false);
-    let seconds: Vec<f64> = crate::numerics::batches::map_until(&picked, &never, |&t| {
+    let never = Control::default();
+    let seconds: Vec<f64> = crate::numerics::batches::map_until(&picked, never.flag(), |&t| {
         let t0 = Instant::now();
-        spec.compute_tile(t, &never, &|| {});
+        spec.compute_tile(t, &never);
         t0.elapsed().as_secs_f64()
     })
     .into_iter()

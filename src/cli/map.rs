@@ -189,12 +189,11 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
         .flatten()
         .map(|out| Checkpoint::new(out, every, &spec, shard, from.as_ref(), &command));
     let progress = Progress::new("map");
-    let control = Control::default();
-    let update = |done, total| progress.update(done, total);
+    let control = Control::reporting(|done, total| progress.update(done, total));
     let (result, outcome) = match &gpu {
         Some(g) => {
             let (r, outcome, _) = g
-                .compute(&spec, shard, &control, &update, &mut |_| {})
+                .compute(&spec, shard, &control, &mut |_| {})
                 .map_err(|e| CliError::Run(format!("--gpu: {e}")))?;
             (r, outcome)
         }
@@ -208,7 +207,7 @@ pub fn run(args: &MapArgs) -> Result<(), CliError> {
                 from: from.as_ref(),
                 on_tile: &on_tile,
             };
-            map::compute_resuming(&spec, shard, &control, &update, &mut |_| {}, &resume)
+            map::compute_resuming(&spec, shard, &control, &mut |_| {}, &resume)
         }
     };
     progress.finish();

@@ -1,6 +1,7 @@
 //! `optimize`: the best value of one parameter for an objective, every local optimum, and the
 //! objective's curve against the parameter.
 
+use crate::numerics::control::Control;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -82,7 +83,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     let scan = super::study_args::Progress::new("optimize, the scan");
     // from the search's start, for its own rate
     let search = std::sync::OnceLock::new();
-    let never = std::sync::atomic::AtomicBool::new(false);
+    let never = Control::default();
     let report = |stage| match stage {
         optimize::Stage::Scan { done, of } => scan.update(done, of),
         optimize::Stage::Search { evaluations } => {

@@ -2,11 +2,11 @@
 //! response order-tracked, beside the steady state of the same range; `--format png` draws an
 //! `--engine` run's order map (`runup_png`).
 
+use crate::numerics::control::Control;
 use clap::Args;
 use serde_json::json;
 use std::io::Write;
 use std::ops::ControlFlow;
-use std::sync::atomic::AtomicBool;
 
 use super::{CliError, Format, Output, ParamArgs};
 use crate::format::short;
@@ -312,7 +312,7 @@ pub fn run(args: &RunUpArgs) -> Result<(), CliError> {
     // a long run (a large --max-steps, a slow ramp) shows how far it is, as map does
     let progress = super::study_args::Progress::new("runup");
     let expected = expected_rows(&spec);
-    let cancel = AtomicBool::new(false);
+    let cancel = Control::default();
     let summary = runup::run_up_traced(
         &params,
         &spec,
@@ -470,7 +470,7 @@ fn order_map(args: &RunUpArgs, params: &DamperParams, spec: &RunUpSpec) -> Resul
     let stride = expected.div_ceil(MAP_ROWS).max(1);
     let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
     let (mut seen, mut last) = (0usize, None);
-    let cancel = AtomicBool::new(false);
+    let cancel = Control::default();
     let summary = runup::run_up(params, spec, &cancel, |r| {
         let row = (
             r.rpm,

@@ -1,11 +1,11 @@
 //! `simulate`: the equations of motion integrated to steady state.
 
+use crate::numerics::control::Control;
 use clap::Args;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
 
 use super::{CliError, Format, Output, ParamArgs};
 use crate::io::files::AtomicFile;
@@ -143,7 +143,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     if let Some(t) = &mut trace {
         writeln!(t, "gamma,t,phi1,phi2,torque").map_err(CliError::from_write)?;
     }
-    let cancel = AtomicBool::new(false);
+    let cancel = Control::default();
     // a few γ at a time, in parallel, written in order
     let batch = 4 * rayon::current_num_threads().max(1);
     let mut done = 0;

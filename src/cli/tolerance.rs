@@ -2,9 +2,9 @@
 //! percentiles, histograms, the probability of breaking limits, Sobol' indices, the envelope of
 //! the resonance curves); `--shard K/N` computes one share of the designs for `merge`.
 
+use crate::numerics::control::Control;
 use clap::Args;
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
 
 use super::resume::resume;
 use super::study_args::{Progress, StudyArgs, check_writable};
@@ -178,7 +178,7 @@ pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
     check_writable(args.out.as_ref())?;
     let command =
         super::map::command_words(&["--shard", "--out", "--checkpoint-every"], &["--resume"]);
-    let never = AtomicBool::new(false);
+    let never = Control::default();
     let progress = Progress::new("tolerance");
     // a shard's part rewritten as it goes: one stopped at any moment loses its last batch
     let mut last = std::time::Instant::now();
@@ -198,8 +198,7 @@ pub fn run(args: &ToleranceArgs) -> Result<(), CliError> {
         &spec,
         shard.unwrap_or(Shard::WHOLE),
         from.as_ref(),
-        &never,
-        &|done, of| progress.update(done, of),
+        &Control::reporting(|done, of| progress.update(done, of)),
         &mut checkpoint,
     )
     .ok_or_else(|| CliError::Run("cancelled".into()))?;

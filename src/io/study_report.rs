@@ -632,7 +632,7 @@ mod tests {
     fn maps_and_shards_read_back_as_written() {
         let s = spec();
         for shard in [Shard::WHOLE, Shard::new(2, 5).unwrap()] {
-            let r = compute(&s, shard, &Control::default(), &|_, _| {}, &mut |_| {}).0;
+            let r = compute(&s, shard, &Control::default(), &mut |_| {}).0;
             let back = read_map(&map_json(&r)).unwrap();
             // the default solver is written as the one it resolves to
             assert_eq!(back.spec.study.solver.kind, Some(Solver::MultiHarmonic));
@@ -648,7 +648,6 @@ mod tests {
             &s,
             Shard::new(1, 2).unwrap(),
             &Control::default(),
-            &|_, _| {},
             &mut |_| {},
         )
         .0;

@@ -27,13 +27,13 @@
 //! mean torque (the JSON's `drift_per_revolution`). An order's torque may be a table against
 //! speed (the engine file says how); `--loop` adds each speed's friction loop.
 
+use crate::numerics::control::Control;
 use nalgebra::DVector;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::ModelError;
 use super::engine::Orders;
@@ -247,7 +247,7 @@ impl EngineSteady {
         speeds: &Speeds,
         sink: impl FnMut(EngineSpeed) -> ControlFlow<()>,
     ) -> Result<(), ModelError> {
-        self.sweep_until(speeds, &AtomicBool::new(false), sink)
+        self.sweep_until(speeds, &Control::default(), sink)
     }
 
     /// [`EngineSteady::sweep_into`] until `cancel` is set (looked at before each speed of the
@@ -255,7 +255,7 @@ impl EngineSteady {
     pub fn sweep_until(
         &self,
         speeds: &Speeds,
-        cancel: &AtomicBool,
+        control: &Control,
         mut sink: impl FnMut(EngineSpeed) -> ControlFlow<()>,
     ) -> Result<(), ModelError> {
         self.check(speeds)?;
@@ -267,7 +267,7 @@ impl EngineSteady {
                 .map(|i| speeds.at(i))
                 .collect();
             let (chain, alone) = rayon::join(
-                || self.chain(&block, &mut last, cancel),
+                || self.chain(&block, &mut last, control),
                 || {
                     if self.orders.tabled() {
                         // torques that change with speed: each order alone solved speed by
@@ -296,7 +296,7 @@ impl EngineSteady {
                         .collect::<Vec<Option<Vec<Option<Point>>>>>()
                 },
             );
-            if cancel.load(Ordering::Relaxed) {
+            if control.cancelled() {
                 return Err(ModelError::NoSolution("cancelled".into()));
             }
             // the readouts (the error estimate solves twice more) of the block's speeds at once
@@ -338,11 +338,11 @@ impl EngineSteady {
         &self,
         rpms: &[f64],
         last: &mut Vec<(f64, Solution)>,
-        cancel: &AtomicBool,
+        control: &Control,
     ) -> Vec<Result<Solution, String>> {
         let mut out: Vec<Result<Solution, String>> = Vec::with_capacity(rpms.len());
         for &rpm in rpms {
-            if cancel.load(Ordering::Relaxed) {
+            if control.cancelled() {
                 break;
             }
             let omega = self.omega(rpm);

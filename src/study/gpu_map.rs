@@ -14,7 +14,6 @@
 //! from another search).
 
 use rayon::prelude::*;
-use std::sync::atomic::Ordering;
 
 use crate::model::closed_form::ClosedForm;
 use crate::model::closed_form::Roots;
@@ -200,12 +199,11 @@ impl GpuMaps {
         spec: &MapSpec,
         shard: Shard,
         control: &Control,
-        progress: &(dyn Fn(usize, usize) + Sync),
         on_pass: &mut dyn FnMut(&MapResult),
     ) -> Result<(MapResult, Outcome, GpuReport), String> {
         let kind = kind_of(spec)?;
         let mut result = MapResult::empty(*spec, shard);
-        let total = (0..spec.cells()).filter(|&k| shard.holds(spec, k)).count();
+        control.begin((0..spec.cells()).filter(|&k| shard.holds(spec, k)).count());
         let mut report = GpuReport::default();
         for pass in map::passes(spec.x.n, spec.y.n) {
             let mine: Vec<usize> = pass.into_iter().filter(|&k| shard.holds(spec, k)).collect();
@@ -225,8 +223,7 @@ impl GpuMaps {
                         let answer = cell.and_then(|_| finish(spec, k, *gpu));
                         let on_cpu = answer.is_none();
                         let e = answer.unwrap_or_else(|| spec.evaluate(k));
-                        let n = control.done.fetch_add(1, Ordering::Relaxed) + 1;
-                        progress(n, total);
+                        control.count(1);
                         (k, e, on_cpu)
                     })
                     .collect();

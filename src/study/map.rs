@@ -14,8 +14,6 @@
 //! that wants fewer cores installs a smaller pool), coarse first: a picture of the whole map,
 //! then the cells between.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-
 use super::objective::{Evaluation, Flags, Study, Warm};
 use crate::format::short;
 use crate::model::ModelError;
@@ -282,26 +280,22 @@ impl MapSpec {
 
 impl MapSpec {
     /// Tile `t`'s cells in [`MapSpec::tile_cells`]' order, each started from the one before it
-    /// (the first below the middle from the middle cell); `count` after each, stopping early on `cancel`.
-    pub fn compute_tile(
-        &self,
-        t: usize,
-        cancel: &AtomicBool,
-        count: &dyn Fn(),
-    ) -> Vec<(usize, Evaluation)> {
+    /// (the first below the middle from the middle cell), each counted by `control`, stopping
+    /// early where it is cancelled.
+    pub fn compute_tile(&self, t: usize, control: &Control) -> Vec<(usize, Evaluation)> {
         let cells = self.tile_cells(t);
         let upper = cells.iter().take_while(|&&k| k >= cells[0]).count();
         let mut out = Vec::with_capacity(cells.len());
         let (mut warm, mut from_middle): (Option<Warm>, Option<Warm>) = (None, None);
         for (n, &k) in cells.iter().enumerate() {
-            if cancel.load(Ordering::Relaxed) {
+            if control.cancelled() {
                 break;
             }
             if n == upper {
                 warm = from_middle.take();
             }
             let (e, w) = self.evaluate_from(k, warm.as_ref());
-            count();
+            control.count(1);
             if w.is_some() {
                 warm = w;
             }
@@ -594,21 +588,20 @@ pub enum Outcome {
     Cancelled,
 }
 
-/// Computes the cells of `shard`, pass by pass, in parallel on the caller's rayon pool.
-/// `progress(done, total)` is called after each cell (from worker threads), `on_pass` after
-/// each pass with the result so far (on the calling thread).
+/// Computes the cells of `shard`, pass by pass, in parallel on the caller's rayon pool. The
+/// control counts each cell (from worker threads; its total is the shard's cells), `on_pass`
+/// is called after each pass with the result so far (on the calling thread).
 pub fn compute(
     spec: &MapSpec,
     shard: Shard,
     control: &Control,
-    progress: &(dyn Fn(usize, usize) + Sync),
     on_pass: &mut dyn FnMut(&MapResult),
 ) -> (MapResult, Outcome) {
     let resume = Resume {
         from: None,
         on_tile: &|_| {},
     };
-    compute_resuming(spec, shard, control, progress, on_pass, &resume)
+    compute_resuming(spec, shard, control, on_pass, &resume)
 }
 
 /// Told a finished tile's cells (index, evaluation), in the order computed.
@@ -632,7 +625,6 @@ pub fn compute_resuming(
     spec: &MapSpec,
     shard: Shard,
     control: &Control,
-    progress: &(dyn Fn(usize, usize) + Sync),
     on_pass: &mut dyn FnMut(&MapResult),
     resume: &Resume,
 ) -> (MapResult, Outcome) {
@@ -640,23 +632,19 @@ pub fn compute_resuming(
         Some(from) => MapResult::kept(spec, shard, from),
         None => MapResult::empty(*spec, shard),
     };
-    let mine = shard.tiles(spec);
-    let total: usize = mine.iter().map(|&t| spec.tile_cells(t).len()).sum();
     let kept: Vec<bool> = (0..spec.tiles())
         .map(|t| result.cells[spec.tile_cells(t)[0]].is_some())
         .collect();
-    control.done.fetch_add(result.computed(), Ordering::Relaxed);
-    let count = || {
-        let n = control.done.fetch_add(1, Ordering::Relaxed) + 1;
-        progress(n, total);
-    };
+    // the control counts what this run computes, not what it kept
+    let mine = shard.tiles(spec).into_iter().filter(|&t| !kept[t]);
+    control.begin(mine.map(|t| spec.tile_cells(t).len()).sum());
     for pass in tile_passes(spec) {
         let todo: Vec<usize> = pass
             .into_iter()
             .filter(|&t| shard.holds_tile(spec, t) && !kept[t])
             .collect();
         let done = crate::numerics::batches::map_until(&todo, &control.cancel, |&t| {
-            let out = spec.compute_tile(t, &control.cancel, &count);
+            let out = spec.compute_tile(t, control);
             if out.len() == spec.tile_cells(t).len() {
                 (resume.on_tile)(&out);
             }
@@ -904,13 +892,9 @@ pub(super) mod tests {
             on_tile: &|_| {},
         };
         let run = |from: &Resume| {
-            let computed = std::sync::atomic::AtomicUsize::new(0);
-            let count = |_: usize, _: usize| {
-                computed.fetch_add(1, Ordering::Relaxed);
-            };
             let control = Control::default();
-            let r = compute_resuming(&s, shard, &control, &count, &mut |_| {}, from);
-            (r.0, computed.into_inner())
+            let r = compute_resuming(&s, shard, &control, &mut |_| {}, from);
+            (r.0, control.done())
         };
         let (whole, all) = run(&none);
         assert!(whole.is_complete());
@@ -934,8 +918,8 @@ pub(super) mod tests {
             on_tile: &|_| {},
         };
         let s2 = Shard::new(1, 3).unwrap();
-        let r = compute_resuming(&s, s2, &Control::default(), &|_, _| {}, &mut |_| {}, &other);
-        let fresh = compute(&s, s2, &Control::default(), &|_, _| {}, &mut |_| {});
+        let r = compute_resuming(&s, s2, &Control::default(), &mut |_| {}, &other);
+        let fresh = compute(&s, s2, &Control::default(), &mut |_| {});
         assert_eq!(r.0, fresh.0);
     }
 
@@ -944,9 +928,9 @@ pub(super) mod tests {
         let s = spec(40, 40);
         let control = Control::default();
         let mut passes_seen = 0;
-        let (r, outcome) = compute(&s, Shard::WHOLE, &control, &|_, _| {}, &mut |_| {
+        let (r, outcome) = compute(&s, Shard::WHOLE, &control, &mut |_| {
             passes_seen += 1;
-            control.cancel.store(true, Ordering::Relaxed);
+            control.stop();
         });
         assert_eq!(outcome, Outcome::Cancelled);
         assert_eq!(passes_seen, 1);

@@ -10,7 +10,8 @@
 //! tolerance in the key) before Brent's method searches the feasible part of the bracket; an
 //! optimum found at that edge says which limit holds it there (`on_limit`).
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use crate::numerics::control::Control;
+use std::sync::atomic::Ordering;
 
 use super::limits::{Limit, Relation};
 use super::objective::{Direction, Evaluation, Study, Warm};
@@ -171,7 +172,7 @@ impl Optimization {
 /// Finds every local optimum of the objective over the key. Where no scan point has a value,
 /// `Err` says why (the first reason of the scan).
 pub fn optimize(spec: &OptimizeSpec) -> Result<Optimization, ModelError> {
-    optimize_until(spec, &AtomicBool::new(false))
+    optimize_until(spec, &Control::default())
         .unwrap_or_else(|| Err(ModelError::NoSolution("cancelled".into())))
 }
 
@@ -179,9 +180,9 @@ pub fn optimize(spec: &OptimizeSpec) -> Result<Optimization, ModelError> {
 /// between the search's evaluations.
 pub fn optimize_until(
     spec: &OptimizeSpec,
-    cancel: &AtomicBool,
+    control: &Control,
 ) -> Option<Result<Optimization, ModelError>> {
-    optimize_reporting(spec, cancel, &|_| {})
+    optimize_reporting(spec, control, &|_| {})
 }
 
 /// How far an optimisation has come.
@@ -198,10 +199,10 @@ pub enum Stage {
 /// the search.
 pub fn optimize_reporting(
     spec: &OptimizeSpec,
-    cancel: &AtomicBool,
+    control: &Control,
     progress: &(dyn Fn(Stage) + Sync),
 ) -> Option<Result<Optimization, ModelError>> {
-    optimize_by(spec, &|x, w| spec.evaluate_from(x, w), cancel, progress)
+    optimize_by(spec, &|x, w| spec.evaluate_from(x, w), control, progress)
 }
 
 /// A design's figure with the key at x, from a nearby value's answer.
@@ -212,10 +213,10 @@ pub type Evaluator<'a> = dyn Fn(f64, Option<&Warm>) -> (Evaluation, Option<Warm>
 pub fn optimize_by(
     spec: &OptimizeSpec,
     evaluate: &Evaluator,
-    cancel: &AtomicBool,
+    control: &Control,
     progress: &(dyn Fn(Stage) + Sync),
 ) -> Option<Result<Optimization, ModelError>> {
-    let cancelled = || cancel.load(Ordering::Relaxed);
+    let cancelled = || control.cancelled();
     let xs: Vec<f64> = (0..spec.scan_points).map(|i| spec.scan_value(i)).collect();
     let evaluated = std::sync::atomic::AtomicUsize::new(0);
     let follows = spec.study.follows(&spec.base);
@@ -230,7 +231,7 @@ pub fn optimize_by(
     } else {
         (0..xs.len()).map(|i| vec![i]).collect()
     };
-    let done: Vec<Vec<(Evaluation, Option<Warm>)>> = map_until(&chains, cancel, |chain| {
+    let done: Vec<Vec<(Evaluation, Option<Warm>)>> = map_until(&chains, control.flag(), |chain| {
         let mut out: Vec<(Evaluation, Option<Warm>)> = Vec::with_capacity(chain.len());
         for &i in chain {
             if cancelled() {
@@ -508,7 +509,7 @@ mod tests {
         .unwrap();
         let spec = OptimizeSpec::new(Key::C, (0.1, 10.0), None, 9, study, base).unwrap();
         let told = std::sync::Mutex::new(Vec::new());
-        optimize_reporting(&spec, &AtomicBool::new(false), &|s| {
+        optimize_reporting(&spec, &Control::default(), &|s| {
             told.lock().unwrap().push(s)
         })
         .unwrap()

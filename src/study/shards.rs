@@ -94,11 +94,11 @@ mod tests {
     fn shards_split_every_cell_once_and_merge_checks_the_set() {
         let s = spec(5, 3);
         let control = Control::default();
-        let whole = compute(&s, Shard::WHOLE, &control, &|_, _| {}, &mut |_| {}).0;
+        let whole = compute(&s, Shard::WHOLE, &control, &mut |_| {}).0;
         let parts: Vec<(String, MapResult)> = (1..=4)
             .map(|k| {
                 let shard = Shard::new(k, 4).unwrap();
-                let r = compute(&s, shard, &Control::default(), &|_, _| {}, &mut |_| {}).0;
+                let r = compute(&s, shard, &Control::default(), &mut |_| {}).0;
                 assert!(r.is_complete());
                 (format!("part{k}"), r)
             })

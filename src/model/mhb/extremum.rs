@@ -75,6 +75,7 @@
 //! depends on the cells it was followed from, which the map's tiles fix (`study::map`): a
 //! sharded map's cells equal the whole map's bit for bit.
 
+use crate::numerics::control::Control;
 use nalgebra::DVector;
 
 use super::solve::{MhbSolver, Solution, UNMET, Verdict};
@@ -384,7 +385,7 @@ impl Mhb {
         if budget.get() >= SIM_FAILURES {
             return None;
         }
-        let never = std::sync::atomic::AtomicBool::new(false);
+        let never = Control::default();
         let run = simulate(&self.params, gamma, opts, &never).ok();
         if run.as_ref().is_none_or(|r| !r.converged) {
             budget.set(budget.get() + 1);
@@ -1244,7 +1245,7 @@ mod tests {
         let budget = SimBudget::new(0);
         let s = mhb.solve_from(start, gamma, &budget).unwrap();
         assert_eq!(budget.get(), 0, "the seed's run settled");
-        let never = std::sync::atomic::AtomicBool::new(false);
+        let never = Control::default();
         let sim = simulate(&far, gamma, &SimOptions::default(), &never).unwrap();
         assert!(sim.converged);
         let a1 = s.first_amplitude(0);

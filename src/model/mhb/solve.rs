@@ -14,6 +14,7 @@
 //! is first tried only as far as Newton converges at its own H; the way up in H from a start
 //! that failed there is taken only where no other start converged.
 
+use crate::numerics::control::Control;
 use nalgebra::{DMatrix, DVector};
 use std::ops::Range;
 use std::sync::Arc;
@@ -819,7 +820,7 @@ impl Mhb {
                 },
                 ..SimOptions::default()
             };
-            let never = std::sync::atomic::AtomicBool::new(false);
+            let never = Control::default();
             simulate(&self.params, gamma, &opts, &never).ok()
         };
         let gap = |r: &crate::model::time_domain::SimResult| {

@@ -13,10 +13,10 @@ mod convergence;
 mod events;
 pub mod runup;
 
+use crate::numerics::control::Control;
 use rayon::prelude::*;
 use std::collections::VecDeque;
 use std::f64::consts::PI;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use super::ModelError;
 use super::friction::Friction;
@@ -445,7 +445,7 @@ pub fn simulate(
     params: &DamperParams,
     gamma: f64,
     opts: &SimOptions,
-    cancel: &AtomicBool,
+    control: &Control,
 ) -> Result<SimResult, ModelError> {
     super::grid::GammaGrid::single(gamma)?;
     if opts.samples < 8 || opts.average_periods == 0 || opts.periods_max < 2 {
@@ -529,7 +529,7 @@ pub fn simulate(
                 {
                     converged_at = Some(run.periods);
                 }
-                if cancel.load(Ordering::Relaxed) {
+                if control.cancelled() {
                     return Err(ModelError::NoSolution("cancelled".into()));
                 }
             }
@@ -553,20 +553,19 @@ pub fn simulate(
     ))
 }
 
-/// Simulates every γ in parallel; `progress(done, total)` after each, `cancel` stops them.
+/// Simulates every γ in parallel, each counted by `control`, which stops them.
 pub fn sweep(
     params: &DamperParams,
     gammas: &[f64],
     opts: &SimOptions,
-    cancel: &AtomicBool,
-    progress: &(dyn Fn(usize, usize) + Sync),
+    control: &Control,
 ) -> Result<Vec<SimResult>, ModelError> {
-    let done = AtomicUsize::new(0);
+    control.begin(gammas.len());
     gammas
         .par_iter()
         .map(|&g| {
-            let r = simulate(params, g, opts, cancel);
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, gammas.len());
+            let r = simulate(params, g, opts, control);
+            control.count(1);
             r
         })
         .collect()

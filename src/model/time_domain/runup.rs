@@ -37,9 +37,9 @@
 //! The softening loop carries a falling sweep up its bent peak, so a coast-down peaks above the
 //! steady state; windows of 8 revolutions smooth fast ramps further (10 000 rpm/s: 0.81, 0.90).
 
+use crate::numerics::control::Control;
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::{Element, Profile, SimOptions, Stepper, System, convergence};
 use crate::format::approx;
@@ -426,10 +426,10 @@ pub struct TraceSample {
 pub fn run_up(
     params: &DamperParams,
     spec: &RunUpSpec,
-    cancel: &AtomicBool,
+    control: &Control,
     sink: impl FnMut(&Tracked) -> ControlFlow<()>,
 ) -> Result<RunUpSummary, ModelError> {
-    run_up_traced(params, spec, cancel, sink, |_| {})
+    run_up_traced(params, spec, control, sink, |_| {})
 }
 
 /// As [`run_up`], also handing `trace` every sample of the ramp's time signal (the settling
@@ -437,7 +437,7 @@ pub fn run_up(
 pub fn run_up_traced(
     params: &DamperParams,
     spec: &RunUpSpec,
-    cancel: &AtomicBool,
+    control: &Control,
     mut sink: impl FnMut(&Tracked) -> ControlFlow<()>,
     mut trace: impl FnMut(&TraceSample),
 ) -> Result<RunUpSummary, ModelError> {
@@ -576,7 +576,7 @@ pub fn run_up_traced(
             let whole_rev = taken.is_multiple_of(per_rev);
             if whole_rev {
                 revs_done += 1;
-                if cancel.load(Ordering::Relaxed) {
+                if control.cancelled() {
                     return Err(ModelError::NoSolution("cancelled".into()));
                 }
                 // steps as long as the samples at the speed a revolution ahead are apart (those

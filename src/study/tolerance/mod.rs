@@ -45,10 +45,10 @@ pub mod stats;
 
 pub use spread::{Marginal, Shape, Spread, Width};
 
+use crate::numerics::control::Control;
 use rand::SeedableRng;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::seq::SliceRandom;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use super::limits::Limit;
 use super::map::Shard;
@@ -495,28 +495,26 @@ fn batches(rows: &[usize]) -> Vec<&[usize]> {
     out
 }
 
-/// Solves the rows of `shard` on the caller's rayon pool, the nominal design first; `progress`
-/// after each design, `on_batch` with the result so far after each batch (on the calling
-/// thread). `None` where `cancel` stopped it.
+/// Solves the rows of `shard` on the caller's rayon pool, the nominal design first; `control`
+/// counts each design (its total the rows solved here), `on_batch` is called with the result so
+/// far after each batch (on the calling thread). `None` where `control` stopped it.
 pub fn compute(
     spec: &ToleranceSpec,
     shard: Shard,
-    cancel: &AtomicBool,
-    progress: &(dyn Fn(usize, usize) + Sync),
+    control: &Control,
     on_batch: &mut dyn FnMut(&ToleranceResult),
 ) -> Option<ToleranceResult> {
-    compute_from(spec, shard, None, cancel, progress, on_batch)
+    compute_from(spec, shard, None, control, on_batch)
 }
 
 /// [`compute`], keeping the rows of this shard that `from` holds (a part stopped part-way):
 /// only the others are solved, and since a row's number depends on the study and the row alone
-/// the result is the one computed at once. `progress` counts the rows solved here.
+/// the result is the one computed at once.
 pub fn compute_from(
     spec: &ToleranceSpec,
     shard: Shard,
     from: Option<&ToleranceResult>,
-    cancel: &AtomicBool,
-    progress: &(dyn Fn(usize, usize) + Sync),
+    control: &Control,
     on_batch: &mut dyn FnMut(&ToleranceResult),
 ) -> Option<ToleranceResult> {
     let mut result = ToleranceResult::empty(spec.clone(), shard);
@@ -530,18 +528,18 @@ pub fn compute_from(
             None => mine.push(r),
         }
     }
-    let done = AtomicUsize::new(0);
+    control.begin(mine.len());
     for batch in batches(&mine) {
-        let rows = map_until(batch, cancel, |&r| {
+        let rows = map_until(batch, control.flag(), |&r| {
             let row = spec.evaluate(r, &nominal);
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, mine.len());
+            control.count(1);
             row
         });
         for (&r, row) in batch.iter().zip(rows) {
             result.rows[r] = row;
         }
         on_batch(&result);
-        if cancel.load(Ordering::Relaxed) {
+        if control.cancelled() {
             return None;
         }
     }
@@ -585,18 +583,18 @@ pub fn envelope(
     spec: &ToleranceSpec,
     curves: usize,
     grid: &GammaGrid,
-    cancel: &AtomicBool,
+    control: &Control,
 ) -> Option<Result<Envelope, ModelError>> {
     let study = spec.objectives[0];
     let grid = *grid;
     let curves = curves.clamp(1, spec.samples);
     let rows: Vec<usize> = (0..curves).collect();
-    let swept = map_until(&rows, cancel, |&r| {
+    let swept = map_until(&rows, control.flag(), |&r| {
         let params = spec.params(r).ok()?;
         let solver = solver_for(&params, &study.solver).ok()?;
         Some(solver.sweep(&grid))
     });
-    if cancel.load(Ordering::Relaxed) {
+    if control.cancelled() {
         return None;
     }
     let swept: Vec<Vec<crate::model::grid::Point>> =

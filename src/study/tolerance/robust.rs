@@ -8,8 +8,8 @@
 //! objective's and Brent's method refines it as it does the nominal one. A relative spread of
 //! the optimised key follows x. The study's limits apply to the design about x.
 
+use crate::numerics::control::Control;
 use rayon::prelude::*;
-use std::sync::atomic::AtomicBool;
 
 use super::ToleranceSpec;
 use super::stats::percentile;
@@ -101,13 +101,13 @@ impl Robust {
 pub fn optimize_robust(
     spec: &OptimizeSpec,
     robust: &Robust,
-    cancel: &AtomicBool,
+    control: &Control,
     progress: &(dyn Fn(Stage) + Sync),
 ) -> Option<Result<Optimization, ModelError>> {
     optimize::optimize_by(
         spec,
         &|x, w| robust.evaluate_from(spec, x, w),
-        cancel,
+        control,
         progress,
     )
 }
