@@ -13,7 +13,7 @@ use crate::model::friction::Friction;
 impl Explorer {
     /// The resonance curves `height` points high across the available width, with their axes,
     /// labels, hover readout and (where `legend`) the legend below; a click or drag selects γ.
-    pub(super) fn resonance_view(&mut self, ui: &mut Ui, height: f32, legend: bool) {
+    pub(super) fn resonance_ui(&mut self, ui: &mut Ui, height: f32, legend: bool) {
         let mut view = std::mem::take(&mut self.resonance);
         let behind = self.behind();
         // what the plot shows beside the state changes with a solve, a validation, a pin or an
@@ -42,7 +42,7 @@ impl Explorer {
         }
     }
 
-    pub(super) fn central(&mut self, ui: &mut Ui) {
+    pub(super) fn central_ui(&mut self, ui: &mut Ui) {
         // what the Resonance, Design and Engine switch takes at the top right, with a gap
         const TABS_WIDTH: f32 = 225.0;
         let dark = self.state.dark;
@@ -56,14 +56,14 @@ impl Explorer {
             )
         };
         if !self.tour.is_on() && self.design.tab == super::design::CentralTab::Design {
-            self.design_view(ui);
-            self.central_tabs(ui, tabs);
+            self.design_ui(ui);
+            self.central_tabs_ui(ui, tabs);
             return;
         }
         if !self.tour.is_on() && self.design.tab == super::design::CentralTab::Engine {
-            self.engine_view(ui);
+            self.engine_ui(ui);
             if self.engine.only.is_none() {
-                self.central_tabs(ui, tabs);
+                self.central_tabs_ui(ui, tabs);
             }
             return;
         }
@@ -73,9 +73,9 @@ impl Explorer {
             (true, Some(super::present::Focus::Below)) => 0.36,
             (true, _) => 0.48,
         };
-        self.resonance_view(ui, (ui.available_height() * share).max(160.0), true);
+        self.resonance_ui(ui, (ui.available_height() * share).max(160.0), true);
         if !self.tour.is_on() {
-            self.central_tabs(ui, tabs);
+            self.central_tabs_ui(ui, tabs);
             // what the plot shows, left of the switch and clear of the amplitude axis's title;
             // cut where a wide panel leaves the plot too narrow for the whole row
             let left = ui.min_rect().left() + 90.0;

@@ -117,7 +117,7 @@ impl DamperPane {
                     ..views::section_state(s, friction, self.phase)
                 };
                 views::paint_section(ui, id, rect, state);
-                section_labels(ui, rect, row);
+                section_labels_ui(ui, rect, row);
                 self.drawn = Some(Drawn { rect, row, state });
             }
             SchematicTab::Front => {
@@ -128,7 +128,7 @@ impl DamperPane {
                 views::paint_schematic(ui, id, sq, views::schematic_state(s, friction, self.phase));
             }
         }
-        schematic_legend(ui, brief);
+        schematic_legend_ui(ui, brief);
     }
 }
 
@@ -173,7 +173,7 @@ pub fn section_label_rects(
 }
 
 /// The section's part names, each with a leader to the point it names.
-fn section_labels(ui: &mut Ui, rect: Rect, row: f32) {
+fn section_labels_ui(ui: &mut Ui, rect: Rect, row: f32) {
     let ppp = ui.ctx().pixels_per_point();
     let frame = SectionFrame::with_label_row([rect.width() * ppp, rect.height() * ppp], row);
     let to_pt = |p: [f32; 2]| rect.min + Vec2::new(p[0], p[1]) / ppp;
@@ -209,7 +209,7 @@ fn section_labels(ui: &mut Ui, rect: Rect, row: f32) {
 }
 
 /// What the damper's colours mean.
-fn schematic_legend(ui: &mut Ui, brief: bool) {
+fn schematic_legend_ui(ui: &mut Ui, brief: bool) {
     let text = |ui: &mut Ui, t: &str| {
         ui.add(egui::Label::new(RichText::new(t).small()).wrap_mode(egui::TextWrapMode::Extend));
     };

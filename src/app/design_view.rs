@@ -14,7 +14,7 @@ use std::sync::Arc;
 use super::Explorer;
 use super::design::{AxisChoice, CentralTab, ShownMap, about, plus_minus, show_value, to_si};
 use super::design_gpu::paint_map;
-use super::panel::gamma_value;
+use super::panel::gamma_value_ui;
 use super::status::ERROR_COLOR;
 use super::sweet_spot;
 use super::views;
@@ -128,7 +128,7 @@ fn field_of<'a>(r: &'a MapResult, cell: impl Fn(usize) -> Option<&'a Cell>) -> M
 }
 
 /// A map axis in its key's engineering unit.
-fn axis_ui(a: &MapAxis) -> Axis {
+fn plot_axis(a: &MapAxis) -> Axis {
     let (lo, hi) = a.ui_span();
     Axis::spaced(lo, hi, a.log)
 }
@@ -154,8 +154,8 @@ fn area_in(layout: &MapLayout, rect: Rect, ppp: f32) -> PlotArea {
 /// The map's data transform: keys in engineering units to the callback's pixels.
 fn map_transform(spec: &MapSpec, layout: &MapLayout, ppp: f32) -> PlotTransform {
     PlotTransform::new(
-        axis_ui(&spec.x),
-        axis_ui(&spec.y),
+        plot_axis(&spec.x),
+        plot_axis(&spec.y),
         area_in(layout, layout.map, ppp),
     )
 }
@@ -216,7 +216,7 @@ pub fn result_plot(
         contours,
     } = look;
     let spec = &r.spec;
-    let transform = PlotTransform::new(axis_ui(&spec.x), axis_ui(&spec.y), area);
+    let transform = PlotTransform::new(plot_axis(&spec.x), plot_axis(&spec.y), area);
     let mut plot = MapPlot::new(transform, field);
     if let Some((lo, hi)) = r.range()
         && lo > 0.0
@@ -381,7 +381,7 @@ pub fn best_lines(r: &MapResult, dark: bool) -> (String, String) {
 
 /// The study's limit: off, or a figure, ≤ or ≥, and its bound in the figure's unit. A new
 /// limit starts as "no gross slip".
-fn limit_controls(ui: &mut Ui, limit: &mut Option<Limit>) {
+fn limits_ui(ui: &mut Ui, limit: &mut Option<Limit>) {
     let mut on = limit.is_some();
     ui.checkbox(&mut on, "subject to")
         .on_hover_text("designs that break the limit are dimmed and never chosen as the best");
@@ -423,7 +423,7 @@ fn limit_controls(ui: &mut Ui, limit: &mut Option<Limit>) {
 
 /// The key chooser of one axis, its range in the key's engineering unit, its points and log
 /// spacing; a new key starts on its slider's range.
-fn axis_controls(ui: &mut Ui, axis: &mut AxisChoice, name: &str) {
+fn axis_ui(ui: &mut Ui, axis: &mut AxisChoice, name: &str) {
     let sc = axis.key.ui();
     let mut key = axis.key;
     egui::ComboBox::new(format!("design-{name}"), name)
@@ -479,7 +479,7 @@ fn axis_controls(ui: &mut Ui, axis: &mut AxisChoice, name: &str) {
 impl Explorer {
     /// The switch between the resonance plot and the Design view, at `rect` (the top right of
     /// the central view, in both).
-    pub(super) fn central_tabs(&mut self, ui: &mut Ui, rect: Rect) {
+    pub(super) fn central_tabs_ui(&mut self, ui: &mut Ui, rect: Rect) {
         let mut ui = ui.new_child(
             UiBuilder::new()
                 .max_rect(rect)
@@ -497,12 +497,12 @@ impl Explorer {
 
     /// The Design view: controls, the map, and beside it the resonance curves and the
     /// objective against the sweet spot's key.
-    pub(super) fn design_view(&mut self, ui: &mut Ui) {
+    pub(super) fn design_ui(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
             ui.label(RichText::new("Design study").strong());
             ui.weak("hover the map for a cell, click to set both parameters");
         });
-        self.design_controls(ui);
+        self.design_controls_ui(ui);
         let readout_h = 2.0 * ui.text_style_height(&egui::TextStyle::Body) + 8.0;
         let h = (ui.available_height() - readout_h).max(160.0);
         let (row, _) = ui.allocate_exact_size(vec2(ui.available_width(), h), Sense::hover());
@@ -510,7 +510,7 @@ impl Explorer {
         let map_w = (row.width() * 0.58).max(200.0).min(row.width());
         let outer = Rect::from_min_size(row.min, vec2(map_w, h));
         let side = Rect::from_min_max(pos2(outer.right() + gap, row.top()), row.max);
-        self.map_widget(ui, outer);
+        self.map_ui(ui, outer);
         if side.width() > 80.0 {
             let mut col = ui.new_child(
                 UiBuilder::new()
@@ -518,8 +518,8 @@ impl Explorer {
                     .layout(egui::Layout::top_down(egui::Align::Min)),
             );
             col.set_clip_rect(side.intersect(ui.clip_rect()));
-            self.resonance_view(&mut col, (h * 0.52).max(80.0), false);
-            self.sweet_spot_plot(&mut col);
+            self.resonance_ui(&mut col, (h * 0.52).max(80.0), false);
+            self.sweet_spot_plot_ui(&mut col);
         }
         if let Some(r) = self.design.shown().map(|s| &s.result) {
             let (best, legend) = best_lines(r, self.state.dark);
@@ -528,7 +528,7 @@ impl Explorer {
         }
     }
 
-    fn design_controls(&mut self, ui: &mut Ui) {
+    fn design_controls_ui(&mut self, ui: &mut Ui) {
         // γ in the frequency unit the resonance view shows, by the current design's ω0
         let unit = self.state.x_unit;
         let omega0 = self.state.params.derived().ok().map(|d| d.omega0);
@@ -539,9 +539,9 @@ impl Explorer {
         let unit = if factor == 1.0 { XUnit::Gamma } else { unit };
         let s = &mut self.design.settings;
         ui.horizontal_wrapped(|ui| {
-            axis_controls(ui, &mut s.x, "x");
+            axis_ui(ui, &mut s.x, "x");
             ui.separator();
-            axis_controls(ui, &mut s.y, "y");
+            axis_ui(ui, &mut s.y, "y");
         });
         ui.horizontal_wrapped(|ui| {
             let o = s.objective.info();
@@ -571,11 +571,11 @@ impl Explorer {
                 ),
             };
             if s.at_one_gamma {
-                gamma_value(ui, &mut s.gamma, factor, unit, "").on_hover_text(&hover);
+                gamma_value_ui(ui, &mut s.gamma, factor, unit, "").on_hover_text(&hover);
             } else {
                 let (lo, hi) = &mut s.band;
-                gamma_value(ui, lo, factor, unit, "from ").on_hover_text(&hover);
-                gamma_value(ui, hi, factor, unit, "to ").on_hover_text(&hover);
+                gamma_value_ui(ui, lo, factor, unit, "from ").on_hover_text(&hover);
+                gamma_value_ui(ui, hi, factor, unit, "to ").on_hover_text(&hover);
             }
             ui.separator();
             let law = |b: Option<Backbone>| match b {
@@ -596,7 +596,7 @@ impl Explorer {
                      optimum (more pressure is always less slip), the capped one has",
                 );
             ui.separator();
-            limit_controls(ui, &mut s.limit);
+            limits_ui(ui, &mut s.limit);
             ui.separator();
             egui::ComboBox::new("design-sweet", "sweet spot of")
                 .selected_text(format!(
@@ -654,7 +654,7 @@ impl Explorer {
     }
 
     /// The map with its labels, hover readout and click; the reason instead where there is none.
-    fn map_widget(&mut self, ui: &mut Ui, outer: Rect) {
+    fn map_ui(&mut self, ui: &mut Ui, outer: Rect) {
         let layout = map_layout(outer);
         self.design.map_rect = None;
         if let Some(e) = self.design.map_error() {
@@ -769,7 +769,7 @@ impl Explorer {
     }
 
     /// The objective against the sweet spot's key, with its optima and the current value.
-    fn sweet_spot_plot(&mut self, ui: &mut Ui) {
+    fn sweet_spot_plot_ui(&mut self, ui: &mut Ui) {
         let key = self.design.settings.sweet_key;
         let o = self.design.settings.objective.info();
         ui.label(RichText::new(format!("{} against {}", o.name, key.info().symbol)).strong());

@@ -390,12 +390,12 @@ impl Explorer {
 
     /// The Engine view: the run-up's signal above, the Campbell diagram and the order map
     /// below (or the one pane `engine.only` names, filling it).
-    pub(super) fn engine_view(&mut self, ui: &mut Ui) {
+    pub(super) fn engine_ui(&mut self, ui: &mut Ui) {
         let full = ui.available_size();
         match self.engine.only {
-            Some(Pane::RunUp) => return self.runup_pane(ui, full),
-            Some(Pane::Campbell) => return self.campbell_pane(ui, full),
-            Some(Pane::Orders) => return self.orders_pane(ui, full),
+            Some(Pane::RunUp) => return self.runup_pane_ui(ui, full),
+            Some(Pane::Campbell) => return self.campbell_pane_ui(ui, full),
+            Some(Pane::Orders) => return self.orders_pane_ui(ui, full),
             None => {}
         }
         ui.horizontal(|ui| {
@@ -406,7 +406,7 @@ impl Explorer {
             );
         });
         let top = (ui.available_height() * 0.48).max(120.0);
-        self.runup_pane(ui, Vec2::new(ui.available_width(), top));
+        self.runup_pane_ui(ui, Vec2::new(ui.available_width(), top));
         let h = (ui.available_height() - 4.0).max(120.0);
         let w = ui.available_width();
         let gap = ui.spacing().item_spacing.x;
@@ -422,14 +422,14 @@ impl Explorer {
             );
             c.set_clip_rect(r.intersect(ui.clip_rect()));
             match pane {
-                Pane::Campbell => self.campbell_pane(&mut c, r.size()),
-                _ => self.orders_pane(&mut c, r.size()),
+                Pane::Campbell => self.campbell_pane_ui(&mut c, r.size()),
+                _ => self.orders_pane_ui(&mut c, r.size()),
             }
         }
     }
 
     /// A pane's message where it has nothing to draw yet.
-    fn pane_note(ui: &mut Ui, size: Vec2, text: &str) {
+    fn pane_note_ui(ui: &mut Ui, size: Vec2, text: &str) {
         let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
         ui.painter().text(
             rect.center(),
@@ -440,7 +440,7 @@ impl Explorer {
         );
     }
 
-    fn runup_pane(&mut self, ui: &mut Ui, size: Vec2) {
+    fn runup_pane_ui(&mut self, ui: &mut Ui, size: Vec2) {
         let top = ui.cursor().top();
         // what the header says, from the run shown (borrowed, not copied: it holds every sample)
         let header = self.runup_shown().map(|s| {
@@ -486,7 +486,7 @@ impl Explorer {
         if !drawable {
             let note = "no run-up yet: Run up (here, or the panel's Run-up) simulates the design \
                         through the plot's speeds";
-            return Self::pane_note(ui, size, note);
+            return Self::pane_note_ui(ui, size, note);
         }
         let (rect, resp) = views::allocate_plot(ui, size);
         let px = views::area_px(ui, rect);
@@ -558,7 +558,7 @@ impl Explorer {
         }
     }
 
-    fn campbell_pane(&mut self, ui: &mut Ui, size: Vec2) {
+    fn campbell_pane_ui(&mut self, ui: &mut Ui, size: Vec2) {
         let top = ui.cursor().top();
         let speeds = self
             .plot_speeds()
@@ -582,7 +582,7 @@ impl Explorer {
                 (Some((k, e)), Ok(now)) if *k == now => format!("no Campbell diagram: {e}"),
                 _ => "solving each order's resonance…".into(),
             };
-            return Self::pane_note(ui, size, &note);
+            return Self::pane_note_ui(ui, size, &note);
         }
         let (rect, resp) = views::allocate_plot(ui, size);
         let px = views::area_px(ui, rect);
@@ -651,7 +651,7 @@ impl Explorer {
         }
     }
 
-    fn orders_pane(&mut self, ui: &mut Ui, size: Vec2) {
+    fn orders_pane_ui(&mut self, ui: &mut Ui, size: Vec2) {
         let top = ui.cursor().top();
         ui.label(RichText::new("Order map").strong()).on_hover_text(
             "the design's steady state under all the engine's orders at once (multi-harmonic \
@@ -660,7 +660,7 @@ impl Explorer {
         let used = ui.cursor().top() - top;
         let size = Vec2::new(size.x, (size.y - used).max(60.0));
         if self.orders_solved().is_none() {
-            return Self::pane_note(ui, size, "solving the steady state under every order…");
+            return Self::pane_note_ui(ui, size, "solving the steady state under every order…");
         }
         let (outer, resp) = ui.allocate_exact_size(size, egui::Sense::hover());
         // the orders' names left, the colour bar and its ticks right, the speeds below
@@ -701,7 +701,7 @@ impl Explorer {
             self.engine.map = Some((key, map));
         }
         let (Some((_, Some(plot))), Some(o)) = (&self.engine.map, self.orders_solved()) else {
-            return Self::pane_note(ui, size, "the steady state has no speeds to map");
+            return Self::pane_note_ui(ui, size, "the steady state has no speeds to map");
         };
         super::design_gpu::paint_map(
             ui,

@@ -174,7 +174,7 @@ impl Explorer {
     }
 
     /// The shortcut sheet, while it is open.
-    pub(super) fn shortcut_sheet(&mut self, ctx: &Context) {
+    pub(super) fn shortcut_sheet_ui(&mut self, ctx: &Context) {
         let mut open = self.shortcuts_open;
         egui::Window::new("Keyboard shortcuts")
             .open(&mut open)

@@ -563,7 +563,7 @@ impl Explorer {
             });
             egui::CentralPanel::default().frame(central).show(ui, |ui| {
                 let h = ui.available_height().max(60.0);
-                self.resonance_view(ui, h, false);
+                self.resonance_ui(ui, h, false);
             });
             return;
         }
@@ -575,7 +575,7 @@ impl Explorer {
             self.poll_engine(&ctx);
             egui::CentralPanel::default()
                 .frame(central)
-                .show(ui, |ui| self.engine_view(ui));
+                .show(ui, |ui| self.engine_ui(ui));
             return;
         }
         self.shortcuts(&ctx);
@@ -605,8 +605,8 @@ impl Explorer {
                     .scroll_source(wheel)
                     .show(ui, |ui| {
                         if self.tour.is_on() {
-                            self.tour_panel(ui, &mut sliders);
-                        } else if let Some(m) = panel::show_with(
+                            self.tour_panel_ui(ui, &mut sliders);
+                        } else if let Some(m) = panel::panel_with_ui(
                             ui,
                             &mut self.state,
                             &mut self.family_text,
@@ -638,16 +638,16 @@ impl Explorer {
         if !self.tour.is_on() {
             egui::Panel::top("toolbar")
                 .frame(side)
-                .show(ui, |ui| self.toolbar(ui));
+                .show(ui, |ui| self.toolbar_ui(ui));
         }
         egui::Panel::bottom("status")
             .frame(side)
-            .show(ui, |ui| self.status_line(ui));
+            .show(ui, |ui| self.status_line_ui(ui));
         egui::CentralPanel::default()
             .frame(central)
-            .show(ui, |ui| self.central(ui));
+            .show(ui, |ui| self.central_ui(ui));
         if self.shortcuts_open {
-            self.shortcut_sheet(&ctx);
+            self.shortcut_sheet_ui(&ctx);
         }
         if self.state.animate {
             ui.ctx().request_repaint();

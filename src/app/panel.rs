@@ -54,7 +54,7 @@ pub fn rail_value(sc: &UiScale, t: f64) -> f64 {
 /// a value it is shown (a loaded or typed value outside its range stays as it is); a typed
 /// value the model rejects is refused with the reason. Focused, PageUp/PageDown move it by a
 /// tenth of its rail, Home/End to its ends; hovered, the wheel steps it.
-fn param_slider(
+fn param_slider_ui(
     ui: &mut Ui,
     params: &mut DamperParams,
     spread: Option<&mut BTreeMap<String, String>>,
@@ -157,7 +157,7 @@ fn param_slider(
             *params.field_mut(key) = paper;
         }
         if let Some(spread) = spread {
-            spread_button(ui, spread, key);
+            spread_button_ui(ui, spread, key);
         }
     });
     result
@@ -171,7 +171,7 @@ const SHAPES: [Shape; 3] = [Shape::Uniform, Shape::Normal, Shape::LogNormal];
 
 /// The ± beside a slider: the key's scatter for the Tolerance study ("±25%" once set), edited
 /// in a popup (shape and width in per cent of the value).
-fn spread_button(ui: &mut Ui, spread: &mut BTreeMap<String, String>, key: Key) {
+fn spread_button_ui(ui: &mut Ui, spread: &mut BTreeMap<String, String>, key: Key) {
     let name = key.info().name;
     let parsed = spread
         .get(name)
@@ -233,12 +233,12 @@ fn spread_button(ui: &mut Ui, spread: &mut BTreeMap<String, String>, key: Key) {
 }
 
 /// The whole panel; returns a message for the status line where something was refused.
-pub fn show(ui: &mut Ui, state: &mut AppState, family_text: &mut String) -> Option<String> {
-    show_with(ui, state, family_text, &mut Sliders::default())
+pub fn panel_ui(ui: &mut Ui, state: &mut AppState, family_text: &mut String) -> Option<String> {
+    panel_with_ui(ui, state, family_text, &mut Sliders::default())
 }
 
 /// The sliders of `keys` alone (presentation mode); a family's key stays greyed out.
-pub fn show_sliders(
+pub fn sliders_ui(
     ui: &mut Ui,
     state: &mut AppState,
     keys: &[Key],
@@ -250,14 +250,14 @@ pub fn show_sliders(
     for &key in keys {
         let r = if varied == Some(key) {
             let r = ui.add_enabled_ui(false, |ui| {
-                param_slider(ui, &mut state.params, None, key, sliders)
+                param_slider_ui(ui, &mut state.params, None, key, sliders)
             });
             r.response
                 .on_disabled_hover_text("set per curve by the family");
             r.inner
         } else {
             let spread = spreads.then_some(&mut state.spread);
-            param_slider(ui, &mut state.params, spread, key, sliders)
+            param_slider_ui(ui, &mut state.params, spread, key, sliders)
         };
         if let Err(e) = r {
             message = Some(e);
@@ -267,7 +267,7 @@ pub fn show_sliders(
 }
 
 /// [`show`], telling the explorer about its sliders.
-pub fn show_with(
+pub fn panel_with_ui(
     ui: &mut Ui,
     state: &mut AppState,
     family_text: &mut String,
@@ -304,7 +304,7 @@ pub fn show_with(
     ui.separator();
     for (group, keys) in GROUPS {
         ui.label(RichText::new(group).strong());
-        if let Some(m) = show_sliders(ui, state, keys, sliders, true) {
+        if let Some(m) = sliders_ui(ui, state, keys, sliders, true) {
             message = Some(m);
         }
     }
@@ -405,8 +405,8 @@ pub fn show_with(
                 sig(hi, 3)
             ),
         };
-        gamma_value(ui, &mut lo, factor, unit, "from ").on_hover_text(&hover);
-        gamma_value(ui, &mut hi, factor, unit, "to ").on_hover_text(&hover);
+        gamma_value_ui(ui, &mut lo, factor, unit, "from ").on_hover_text(&hover);
+        gamma_value_ui(ui, &mut hi, factor, unit, "to ").on_hover_text(&hover);
         if lo < hi {
             state.gamma_min = lo;
             state.gamma_max = hi;
@@ -605,7 +605,7 @@ const UNIT_CHOICE_WIDTH: f32 = 84.0;
 const AMP_CHOICE_WIDTH: f32 = 90.0;
 
 /// A frequency ratio edited in the unit shown (`factor`: the unit's value of γ = 1).
-pub fn gamma_value(
+pub fn gamma_value_ui(
     ui: &mut Ui,
     gamma: &mut f64,
     factor: f64,

@@ -479,7 +479,7 @@ impl Tour {
         let keys = step.slider_keys();
         if !keys.is_empty() {
             ui.separator();
-            if let Some(m) = panel::show_sliders(ui, state, &keys, sliders, false) {
+            if let Some(m) = panel::sliders_ui(ui, state, &keys, sliders, false) {
                 events.push(TourEvent::Error(m));
             }
         }
@@ -554,7 +554,7 @@ impl Explorer {
     }
 
     /// The folded panel while presenting.
-    pub(super) fn tour_panel(&mut self, ui: &mut Ui, sliders: &mut panel::Sliders) {
+    pub(super) fn tour_panel_ui(&mut self, ui: &mut Ui, sliders: &mut panel::Sliders) {
         let events = self.tour.panel_ui(ui, &mut self.state, sliders);
         let ctx = ui.ctx().clone();
         self.on_tour(&ctx, events);

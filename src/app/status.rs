@@ -33,7 +33,7 @@ impl From<Result<String, AppError>> for Status {
 }
 
 impl Explorer {
-    pub(super) fn status_line(&mut self, ui: &mut Ui) {
+    pub(super) fn status_line_ui(&mut self, ui: &mut Ui) {
         // the time at the right first, then the message in the room left, cut with "…" (the
         // whole of it on hover) rather than written over the time
         ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {

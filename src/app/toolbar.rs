@@ -114,7 +114,7 @@ impl Action {
 }
 
 impl Explorer {
-    pub(super) fn toolbar(&mut self, ui: &mut Ui) {
+    pub(super) fn toolbar_ui(&mut self, ui: &mut Ui) {
         ui.horizontal_wrapped(|ui| {
             ui.checkbox(&mut self.state.dark, "dark");
             ui.checkbox(&mut self.state.animate, "animate");
