@@ -271,7 +271,7 @@ fn a_frame_that_needs_multi_harmonic_balance_does_not_block() {
         std::thread::sleep(std::time::Duration::from_millis(20));
         w.frame(&gpu).unwrap();
     }
-    let c = &w.explorer.curves[0];
+    let c = &w.explorer.curves()[0];
     assert_eq!(
         c.solver,
         damper_explorer::model::grid::Solver::MultiHarmonic

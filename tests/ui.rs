@@ -110,9 +110,9 @@ fn starts_on_the_papers_data() {
     settle(&mut h);
     let e = &h.state().explorer;
     assert_eq!(e.state.params, DamperParams::default());
-    assert_eq!(e.curves.len(), 1);
-    assert!(e.solve_error.is_none());
-    assert_eq!(e.curves[0].points.len(), 500);
+    assert_eq!(e.curves().len(), 1);
+    assert!(e.solve_error().is_none());
+    assert_eq!(e.curves()[0].points.len(), 500);
     // under eframe too, our pipeline draws egui's triangles of the window's layer
     #[cfg(feature = "own-ui-meshes")]
     assert!(e.ui_meshes.as_ref().is_some_and(|m| m.batches() >= 2));
@@ -122,7 +122,7 @@ fn starts_on_the_papers_data() {
 fn dragging_the_pressure_slider_moves_the_resonance() {
     let mut h = harness(still());
     settle(&mut h);
-    let (g0, a0) = a1_peak(&h.state().explorer.curves[0]);
+    let (g0, a0) = a1_peak(&h.state().explorer.curves()[0]);
     let p0 = h.state().explorer.state.params.p;
     let r = h.get_by_role_and_label(Role::Slider, "p").rect();
     let start = r.center();
@@ -142,7 +142,7 @@ fn dragging_the_pressure_slider_moves_the_resonance() {
         p0,
         e.state.params.p
     );
-    let (g1, a1) = a1_peak(&e.curves[0]);
+    let (g1, a1) = a1_peak(&e.curves()[0]);
     // the paper: a higher pressure lowers the resonance and moves it right
     assert!(g1 > g0, "peak γ {g0} → {g1}");
     assert!(a1 < a0, "peak a1 {a0} → {a1}");
@@ -185,8 +185,8 @@ fn the_fig3_preset_gives_three_curves() {
     h.get_by_label("Fig. 3: unit pressure p").click();
     settle(&mut h);
     let e = &h.state().explorer;
-    assert_eq!(e.curves.len(), 3);
-    let p: Vec<f64> = e.curves.iter().map(|c| c.params.p).collect();
+    assert_eq!(e.curves().len(), 3);
+    let p: Vec<f64> = e.curves().iter().map(|c| c.params.p).collect();
     assert_eq!(p, [0.8e5, 1.2e5, 1.5e5]);
 }
 
@@ -251,7 +251,7 @@ fn tiny_and_resized_windows_do_not_panic() {
         settle(&mut h);
         h.render().expect("renders at every size");
     }
-    assert!(h.state().explorer.solve_error.is_none());
+    assert!(h.state().explorer.solve_error().is_none());
 }
 
 #[test]
@@ -327,7 +327,7 @@ fn an_exported_picture_keeps_the_pinned_curves() {
         &gpu,
         &state,
         damper_explorer::app::headless::Scene {
-            pinned: before.curves.clone(),
+            pinned: before.curves().to_vec(),
             design: None,
             runup: None,
             orders: None,
@@ -434,7 +434,7 @@ fn values_outside_a_sliders_range_are_kept() {
     let e = &h.state().explorer;
     assert_eq!(e.state.params.p, 5e6);
     assert_eq!(e.state.params.m0, 5000.0);
-    assert_eq!(e.curves[0].params.p, 5e6);
+    assert_eq!(e.curves()[0].params.p, 5e6);
 }
 
 #[test]
@@ -461,7 +461,7 @@ fn validation_marks_the_first_curve_of_a_family() {
     assert!(shown.iter().all(|r| r.converged));
     assert_eq!(
         e.validator.validated.as_ref().unwrap().0,
-        e.curves[0].params
+        e.curves()[0].params
     );
 }
 
@@ -469,18 +469,14 @@ fn validation_marks_the_first_curve_of_a_family() {
 fn an_input_error_clears_when_the_inputs_are_mended() {
     // solving in the call, so the curves are there at once
     let mut e = Explorer::offscreen(still());
-    assert!(e.solve_error.is_none());
+    assert!(e.solve_error().is_none());
     e.state.gamma_points = 0;
     e.solve_if_needed();
-    assert!(
-        e.solve_error
-            .as_deref()
-            .is_some_and(|m| m.contains("points"))
-    );
-    assert_eq!(e.curves[0].points.len(), 500, "the last good curves stay");
+    assert!(e.solve_error().is_some_and(|m| m.contains("points")));
+    assert_eq!(e.curves()[0].points.len(), 500, "the last good curves stay");
     e.state.gamma_points = 500;
     e.solve_if_needed();
-    assert!(e.solve_error.is_none());
+    assert!(e.solve_error().is_none());
 }
 
 /// egui's own triangles of the panels are drawn by our pipeline (`app::mesh`), not egui-wgpu's:
@@ -639,7 +635,7 @@ fn the_rpm_axis_of_order_two_puts_the_resonance_at_the_speed_the_model_predicts(
     assert_eq!(e.state.order, 2.0);
     // the model: ω = γ ω0, and order 2 excites ω at the engine speed ω/2 rad/s = 60 ω/(2π·2) rpm
     let omega0 = DamperParams::default().derived().unwrap().omega0;
-    let (gamma, a1) = a1_peak(&e.curves[0]);
+    let (gamma, a1) = a1_peak(&e.curves()[0]);
     let predicted = 60.0 * gamma * omega0 / (2.0 * std::f64::consts::PI * 2.0);
     let a1_color = curve_colors(0, false).1;
     let plot = e.resonance_plot().expect("the plot was drawn");
@@ -671,7 +667,7 @@ fn a_pinned_curve_stays_through_a_slider_change() {
     assert!(e.state.params.p > 0.6e5, "the drag moved p");
     assert_eq!(e.pins.curves().len(), 1);
     assert_eq!(e.pins.curves()[0].params, DamperParams::default());
-    assert_eq!(e.curves[0].params.p, e.state.params.p);
+    assert_eq!(e.curves()[0].params.p, e.state.params.p);
     // the plot draws the pinned curve's points, as solved before the change
     let plot = e.resonance_plot().unwrap();
     let pinned_a2: Vec<[f64; 2]> = e.pins.curves()[0]
@@ -692,7 +688,7 @@ fn a_pinned_curve_stays_through_a_slider_change() {
     let dp = format!("{:+.1} %", 100.0 * (p_now - 0.6e5) / 0.6e5);
     h.get_by_label(&dp);
     h.get_by_label("peak a1");
-    let peak = a1_peak(&h.state().explorer.curves[0]).1;
+    let peak = a1_peak(&h.state().explorer.curves()[0]).1;
     let pinned_peak = a1_peak(&h.state().explorer.pins.curves()[0]).1;
     h.get_by_label(&format!(
         "{:+.1} %",
@@ -727,7 +723,7 @@ fn undo_restores_the_exact_parameter_set_and_a_drag_is_one_step() {
     h.key_press_modifiers(ctrl, egui::Key::Z);
     settle(&mut h);
     assert_eq!(h.state().explorer.state.params, paper);
-    assert_eq!(h.state().explorer.curves[0].params, paper, "re-solved");
+    assert_eq!(h.state().explorer.curves()[0].params, paper, "re-solved");
     // redo with Ctrl+Shift+Z, then the button
     h.key_press_modifiers(ctrl | egui::Modifiers::SHIFT, egui::Key::Z);
     settle(&mut h);
@@ -842,7 +838,7 @@ fn the_arrow_advances_the_tour_and_sets_the_steps_parameters() {
     let e = &h.state().explorer;
     assert_eq!(e.presenting().map(|p| p.index), Some(2));
     assert_eq!(e.state.family.as_ref().unwrap().values, values);
-    assert_eq!(e.curves.len(), values.len());
+    assert_eq!(e.curves().len(), values.len());
     // the panel is folded to the step's sliders, and the caption is the step's
     let sliders: Vec<&str> = step["sliders"]
         .as_array()
@@ -875,7 +871,7 @@ fn the_arrow_advances_the_tour_and_sets_the_steps_parameters() {
     assert_eq!(e.state.params, params);
     assert_eq!(e.state.family, None);
     assert_eq!(Some(e.state.selected_gamma), gamma);
-    assert_eq!(e.curves[0].params, params);
+    assert_eq!(e.curves()[0].params, params);
     // ← goes back, Esc leaves
     h.key_press(egui::Key::ArrowLeft);
     h.step();
@@ -901,7 +897,7 @@ fn the_claims_are_reachable_at_the_default_size() {
     settle(&mut h);
     h.get_by_label("The paper's claims").click();
     settle(&mut h);
-    let claims = h.state().explorer.claims.clone();
+    let claims = h.state().explorer.claims().to_vec();
     assert!(claims.len() >= 4);
     let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1400.0, 900.0));
     for c in &claims {
@@ -1225,7 +1221,7 @@ fn switching_to_multi_harmonic_balance_moves_the_curve_to_the_simulation() {
     )
     .unwrap()
     .a1;
-    let first = a1_at(&h.state().explorer.curves[0]);
+    let first = a1_at(&h.state().explorer.curves()[0]);
     assert!(
         (first / sim - 1.0).abs() > 0.1,
         "first harmonic {first} vs {sim}"
@@ -1237,20 +1233,20 @@ fn switching_to_multi_harmonic_balance_moves_the_curve_to_the_simulation() {
         h.step();
         frames += 1;
         let e = &h.state().explorer;
-        if !e.solving() && e.curves[0].solver == Solver::MultiHarmonic {
+        if !e.solving() && e.curves()[0].solver == Solver::MultiHarmonic {
             break;
         }
         assert!(frames < 3000, "the multi-harmonic solve never arrived");
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     let e = &h.state().explorer;
-    let multi = a1_at(&e.curves[0]);
+    let multi = a1_at(&e.curves()[0]);
     assert!(
         (multi / sim - 1.0).abs() < 0.01,
         "multi-harmonic {multi} vs {sim}"
     );
     // the loop and the damper follow the whole motion
-    let s = damper_explorer::app::views::selected_solution(&e.curves, 0.5).unwrap();
+    let s = damper_explorer::app::views::selected_solution(e.curves(), 0.5).unwrap();
     assert!(
         s.motion
             .as_ref()
@@ -1265,7 +1261,7 @@ fn the_readouts_say_which_solver_made_the_numbers_and_how_sure_it_is() {
     let mut h = harness(still());
     settle(&mut h);
     let e = &h.state().explorer;
-    let s = e.curves[0]
+    let s = e.curves()[0]
         .points
         .iter()
         .min_by(|a, b| {
@@ -1305,7 +1301,7 @@ fn the_paper_s_first_harmonic_can_be_shown_faded_beside_the_accurate_curves() {
     let fh = &e.first_harmonic.curves()[0];
     assert_eq!(fh.solver, damper_explorer::model::grid::Solver::ClosedForm);
     assert_eq!(
-        e.curves[0].solver,
+        e.curves()[0].solver,
         damper_explorer::model::grid::Solver::MultiHarmonic
     );
     let a2: Vec<[f64; 2]> = fh
@@ -1417,20 +1413,20 @@ fn tour_steps_2_to_6_show_what_their_captions_say() {
         let title = e.presenting().unwrap().step().unwrap().title.clone();
         // each curve's marked peak of a2: (γ, a2)
         let peaks: Vec<(f64, f64)> = e
-            .curves
+            .curves()
             .iter()
             .map(|c| {
                 amp_peak(c, |s| s.a2).unwrap_or_else(|| panic!("{title}: {} has no peak", c.label))
             })
             .collect();
-        let values: Vec<String> = e.curves.iter().map(|c| c.label.clone()).collect();
+        let values: Vec<String> = e.curves().iter().map(|c| c.label.clone()).collect();
         let said = format!("{title}: {values:?} peak at {peaks:?}");
         eprintln!("{said}");
         let falls_and_moves_right = peaks.windows(2).all(|w| w[1].1 < w[0].1 && w[1].0 > w[0].0);
         match index {
             1 => {
                 assert_eq!(e.state.x_unit, XUnit::Rpm, "{said}");
-                let c = &e.curves[0];
+                let c = &e.curves()[0];
                 let rpm = peaks[0].0 * c.derived.omega0 * 60.0
                     / (2.0 * std::f64::consts::PI * e.state.order);
                 assert!((1e4..1e5).contains(&rpm), "{said}: {rpm} rpm");
@@ -1442,7 +1438,7 @@ fn tour_steps_2_to_6_show_what_their_captions_say() {
                 assert!(shaded, "{said}: nothing beyond the microslip law");
             }
             2 | 4 => {
-                assert!(e.curves.len() >= 3, "{said}");
+                assert!(e.curves().len() >= 3, "{said}");
                 assert!(falls_and_moves_right, "{said}");
             }
             3 => {
@@ -1452,7 +1448,7 @@ fn tour_steps_2_to_6_show_what_their_captions_say() {
                 });
                 assert!(hi / lo - 1.0 < 0.05, "{said}");
                 let a1: Vec<f64> = e
-                    .curves
+                    .curves()
                     .iter()
                     .map(|c| amp_peak(c, |s| s.a1).unwrap().1)
                     .collect();
@@ -1527,7 +1523,8 @@ fn tour_step_8_shows_the_simulation_and_its_gap_without_any_input() {
     let e = &h.state().explorer;
     let (params, results) = e.validator.validated.as_ref().unwrap();
     assert_eq!(
-        *params, e.curves[0].params,
+        *params,
+        e.curves()[0].params,
         "the simulation is of the curves shown"
     );
     assert!(!results.is_empty());
@@ -1726,7 +1723,7 @@ fn a_run_up_is_drawn_over_the_curves_until_the_design_changes() {
     // both amplitudes shown: two lines more
     assert_eq!(plot_series(&h), before + 2);
     let entries =
-        damper_explorer::app::resonance::legend_entries(&e.curves, e.behind(), e.state.dark);
+        damper_explorer::app::resonance::legend_entries(e.curves(), e.behind(), e.state.dark);
     assert!(
         entries.iter().any(|x| x.text.starts_with("run-up at ")),
         "{entries:?}"
@@ -1808,9 +1805,9 @@ fn the_engine_orders_follow_the_design_over_the_curves() {
     let e = &h.state().explorer;
     let shown = e.orders_shown().unwrap().clone();
     assert_eq!(shown.orders, [2.0, 4.0, 6.0]);
-    assert_eq!(shown.key.params, e.curves[0].params);
+    assert_eq!(shown.key.params, e.curves()[0].params);
     // the speeds span the plot's range in the units' order
-    let omega0 = e.curves[0].derived.omega0;
+    let omega0 = e.curves()[0].derived.omega0;
     let (lo, hi) = (
         shown.gamma(shown.key.speeds.min, omega0),
         shown.gamma(shown.key.speeds.max, omega0),
@@ -1823,7 +1820,7 @@ fn the_engine_orders_follow_the_design_over_the_curves() {
     // three orders, the total and its linear estimate
     assert_eq!(plot_series(&h), before + 5);
     let entries =
-        damper_explorer::app::resonance::legend_entries(&e.curves, e.behind(), e.state.dark);
+        damper_explorer::app::resonance::legend_entries(e.curves(), e.behind(), e.state.dark);
     assert!(
         entries
             .iter()
@@ -1837,7 +1834,7 @@ fn the_engine_orders_follow_the_design_over_the_curves() {
         h.step();
         let e = &h.state().explorer;
         if let Some(s) = e.orders_shown() {
-            assert_eq!(s.key.params, e.curves[0].params);
+            assert_eq!(s.key.params, e.curves()[0].params);
             if s.key.params.p != shown.key.params.p {
                 break s.clone();
             }
@@ -1876,7 +1873,7 @@ fn the_engine_tab_shows_the_campbell_diagram_the_order_map_and_the_run_up_s_sign
     });
     let e = &h.state().explorer;
     let c = e.campbell_shown().unwrap().clone();
-    assert_eq!(c.key.params, e.curves[0].params);
+    assert_eq!(c.key.params, e.curves()[0].params);
     let orders: Vec<f64> = c.orders.iter().map(|o| o.0).collect();
     assert_eq!(orders, [2.0, 4.0, 6.0]);
     // order 2 drives at the curve's own torque: its crossing is the curve's resonance, in rpm
@@ -1884,9 +1881,9 @@ fn the_engine_tab_shows_the_campbell_diagram_the_order_map_and_the_run_up_s_sign
         .1
         .as_ref()
         .expect("order 2 crosses the resonance");
-    let (g, _) = damper_explorer::study::claims::interior_peak(&e.curves[0], |s| s.a1).unwrap();
+    let (g, _) = damper_explorer::study::claims::interior_peak(&e.curves()[0], |s| s.a1).unwrap();
     let rpm =
-        damper_explorer::format::units::XUnit::Rpm.factor(e.curves[0].derived.omega0, 2.0) * g;
+        damper_explorer::format::units::XUnit::Rpm.factor(e.curves()[0].derived.omega0, 2.0) * g;
     assert!(
         (two.rpm / rpm - 1.0).abs() < 1e-9,
         "{} against {rpm}",
@@ -1945,7 +1942,7 @@ fn the_tours_last_step_runs_the_engine_up() {
     let step = e.presenting().unwrap().step().unwrap();
     assert_eq!(step.title, "A run-up on an engine");
     let shown = e.runup_shown().unwrap();
-    assert_eq!(shown.key.params, e.curves[0].params);
+    assert_eq!(shown.key.params, e.curves()[0].params);
     assert_eq!(shown.key.params.g, 5e8);
     assert_eq!(shown.key.spec.rate, 10_000.0);
     assert!(shown.key.spec.to_rpm > shown.key.spec.from_rpm);
@@ -1995,7 +1992,7 @@ fn a_tolerance_study_shades_the_envelope_and_finds_the_robust_sweet_spot() {
     // a2 and a1: two shaded areas, named in the legend
     assert_eq!(areas(&h), 2);
     let entries =
-        damper_explorer::app::resonance::legend_entries(&e.curves, e.behind(), e.state.dark);
+        damper_explorer::app::resonance::legend_entries(e.curves(), e.behind(), e.state.dark);
     assert!(
         entries.iter().any(|x| x.text.starts_with("shaded: 5–95 %")),
         "{entries:?}"

@@ -128,7 +128,7 @@ fn clicking_a_map_cell_sets_both_sliders_to_the_cell_s_values() {
         "nothing else moved"
     );
     // the curves follow, and the sliders show the cell's values in their units
-    assert_eq!(e.curves[0].params, e.state.params);
+    assert_eq!(e.curves()[0].params, e.state.params);
     assert!((slider_value(&h, "p") - p * 1e-5).abs() < 1e-12 * p);
     assert!((slider_value(&h, "C") - c).abs() < 1e-12 * c);
     // the marker moved to the cell clicked

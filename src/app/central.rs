@@ -21,7 +21,12 @@ impl Explorer {
         let generations = {
             use std::hash::{Hash, Hasher};
             let mut h = std::collections::hash_map::DefaultHasher::new();
-            (self.generation, self.pins.generation()).hash(&mut h);
+            (
+                self.validations,
+                self.solves.generation(),
+                self.pins.generation(),
+            )
+                .hash(&mut h);
             self.first_harmonic.generation().hash(&mut h);
             (behind.runup.is_some(), self.runup.generation()).hash(&mut h);
             (behind.orders.is_some(), self.orders.generation()).hash(&mut h);
@@ -30,9 +35,9 @@ impl Explorer {
             h.finish()
         };
         let shown = resonance_view::Shown {
-            curves: &self.curves,
+            curves: self.solves.curves(),
             behind,
-            validation: self.validator.shown(&self.curves),
+            validation: self.validator.shown(self.solves.curves()),
             generations,
         };
         let selected = view.ui(ui, height, legend, &self.state, shown);
@@ -95,11 +100,12 @@ impl Explorer {
             super::panel::view_strip_ui(&mut strip_ui, &mut self.state);
         }
         // the loop, the damper and the readouts at the selected γ
-        let Some(s) = views::selected_solution(&self.curves, self.state.selected_gamma).cloned()
+        let Some(s) =
+            views::selected_solution(self.solves.curves(), self.state.selected_gamma).cloned()
         else {
             return;
         };
-        let Some(curve) = self.curves.first() else {
+        let Some(curve) = self.solves.curves().first() else {
             return;
         };
         let friction = Friction::of(&curve.params, &curve.derived);
@@ -152,9 +158,9 @@ impl Explorer {
         }
         let mut ui = column(ui, info_rect);
         let shown = readouts::Shown {
-            curves: &self.curves,
+            curves: self.solves.curves(),
             pins: &self.pins,
-            claims: &self.claims,
+            claims: self.solves.claims(),
         };
         self.info.ui(&mut ui, &s, &label, &mut self.state, shown);
     }

@@ -326,7 +326,11 @@ pub fn signal_plot(shown: &super::runup::RunUpShown, size: [f64; 2], dark: bool)
 impl Explorer {
     /// The Campbell diagram the current design calls for, or why there is none.
     fn campbell_key(&self) -> Result<CampbellKey, String> {
-        let curve = self.curves.first().ok_or("no curve to draw it for")?;
+        let curve = self
+            .solves
+            .curves()
+            .first()
+            .ok_or("no curve to draw it for")?;
         Ok(CampbellKey {
             params: curve.params,
             grid: self.state.grid().map_err(|e| e.to_string())?,

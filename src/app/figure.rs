@@ -151,10 +151,10 @@ impl Explorer {
     /// The resonance plot shown, as SVG of `size` pixels.
     pub fn svg(&self, size: [u32; 2]) -> String {
         resonance_svg(
-            &self.curves,
+            self.solves.curves(),
             self.behind(),
             &self.state,
-            self.validator.shown(&self.curves),
+            self.validator.shown(self.solves.curves()),
             size[0],
             size[1],
         )
@@ -168,6 +168,6 @@ impl Explorer {
         let x = unit
             .csv_column()
             .map(|name| (name, &factor as &dyn Fn(&Curve) -> f64));
-        crate::io::report::curves_csv_with_x(&self.curves, x)
+        crate::io::report::curves_csv_with_x(self.solves.curves(), x)
     }
 }

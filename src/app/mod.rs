@@ -16,10 +16,12 @@
 //! whose `file_ui` returns the action clicked), presentation mode (`present::Tour`, whose
 //! methods return the `TourEvent`s the Explorer acts on), the damper and its animation
 //! (`damper::DamperPane`), the column beside it (`readouts::InfoColumn`), the resonance plot
-//! (`resonance_view::ResonanceView`, which returns the γ a click selects), the run-up, orders,
-//! Engine and tolerance panels, the Design study (`design`). Others still add methods to
-//! `Explorer`: the solve cache (`solve`), the toolbar (`toolbar`), the central view's layout
-//! (`central`), the status line (`status`) and the window (`window`).
+//! (`resonance_view::ResonanceView`, which returns the γ a click selects), the curves and their
+//! solve cache (`solve::Solves`, which says what is to be solved and solves it in the frame or
+//! on the worker), the run-up, orders, Engine and tolerance panels, the Design study (`design`).
+//! Where a concern reads or writes several components (the toolbar's actions, the central view's
+//! layout, the status line, the panels' keys from the state, the window), its file adds the
+//! glue to `Explorer` as an `impl Explorer` block.
 //!
 //! # What each part does
 //!
@@ -276,23 +278,16 @@ use std::path::PathBuf;
 
 use crate::model::grid::Curve;
 use crate::study::claims;
-use state::{AppState, SolveInputs};
+use state::AppState;
 use status::Status;
 use validate::Validator;
 
 pub struct Explorer {
     pub state: AppState,
-    pub curves: Vec<Curve>,
-    solved: Option<SolveInputs>,
-    pub solve_error: Option<String>,
-    /// The error of the last solve itself, and whether the inputs now cannot be solved at all.
-    last_solve_error: Option<String>,
-    inputs_invalid: bool,
-    pub solve_seconds: f64,
-    /// The paper's claims on the current curves, evaluated once per solve.
-    pub claims: Vec<claims::Claim>,
-    /// Counts solves and validation results: part of the resonance plot's key.
-    generation: u64,
+    /// The curves shown, their solve and its worker.
+    solves: solve::Solves,
+    /// Counts validation results: with the solves', part of the resonance plot's key.
+    validations: u64,
     /// The resonance plot and its last build.
     resonance: resonance_view::ResonanceView,
     /// Curves kept for comparison ("Pin"), drawn faded behind the current ones.
@@ -335,11 +330,6 @@ pub struct Explorer {
     pub plot_only: bool,
     /// The Design view: its settings, its studies on workers and what they found.
     pub design: design::Design,
-    /// Solves that do not fit in a frame, off the UI thread (started at the first such solve).
-    worker: Option<worker::SolveWorker>,
-    /// What the worker was last asked for, and whether the curves shown are a preview of it.
-    requested: Option<worker::Job>,
-    pub preview: bool,
     /// Every solve in the frame (offscreen pictures, benchmarks): the same picture every time.
     pub synchronous: bool,
     /// A pointer is down: a slider may be moving.
@@ -381,14 +371,8 @@ impl Explorer {
         let history = history::History::new(&state);
         Explorer {
             state,
-            curves: Vec::new(),
-            solved: None,
-            solve_error: None,
-            last_solve_error: None,
-            inputs_invalid: false,
-            solve_seconds: 0.0,
-            claims: Vec::new(),
-            generation: 0,
+            solves: solve::Solves::default(),
+            validations: 0,
             resonance: resonance_view::ResonanceView::default(),
             pins: Default::default(),
             first_harmonic: Default::default(),
@@ -412,9 +396,6 @@ impl Explorer {
             ui_meshes: None,
             plot_only: false,
             design: design::Design::default(),
-            worker: None,
-            requested: None,
-            preview: false,
             synchronous,
             dragging: false,
         }
@@ -431,19 +412,41 @@ impl Explorer {
         }
     }
 
+    /// The curves shown (the current inputs', or the last good ones where those cannot be
+    /// solved).
+    pub fn curves(&self) -> &[Curve] {
+        self.solves.curves()
+    }
+
+    /// Why the current inputs have no curves of their own, if so.
+    pub fn solve_error(&self) -> Option<&str> {
+        self.solves.error()
+    }
+
+    /// How long the last solve took [s].
+    pub fn solve_seconds(&self) -> f64 {
+        self.solves.seconds()
+    }
+
+    /// The paper's claims on the curves shown.
+    pub fn claims(&self) -> &[claims::Claim] {
+        self.solves.claims()
+    }
+
+    /// The curves shown are a preview (a slider is being dragged).
+    pub fn preview(&self) -> bool {
+        self.solves.preview()
+    }
+
     /// A solve is under way on the worker (the curves shown are older, or a preview).
     pub fn solving(&self) -> bool {
-        self.worker.as_ref().is_some_and(|w| w.busy()) || self.preview
+        self.solves.solving()
     }
 
     /// The curves shown are the full answer to the current inputs (or the inputs cannot be
     /// solved and say why): nothing is left to wait for.
     pub fn settled(&self) -> bool {
-        !self.solving()
-            && match self.state.solve_inputs() {
-                Ok(inputs) => self.solved.as_ref() == Some(&inputs),
-                Err(_) => true,
-            }
+        self.solves.settled(&self.state)
     }
 
     /// The resonance plot last drawn (its data in the units shown).
@@ -459,7 +462,7 @@ impl Explorer {
     /// Counts what the plot has been given to show (curves, validations): a change is a new
     /// picture.
     pub fn generation(&self) -> u64 {
-        self.generation
+        self.validations + self.solves.generation()
     }
 
     /// Whether a validation (the simulation of the first curve) is under way.
@@ -542,9 +545,7 @@ impl Explorer {
             .advance(ui.input(|i| i.time), self.state.animate);
         // a tour's transition moves the parameters as a drag does: previews until it ends
         self.dragging = ui.input(|i| i.pointer.any_down()) || self.tour.moving();
-        if let Some(w) = &self.worker {
-            w.set_repaint(ui.ctx());
-        }
+        self.solves.set_repaint(ui.ctx());
         // Panels draw no fill of their own: the target is cleared to the panel colour already, and
         // on a software rasteriser every full-window fill costs several milliseconds.
         let style = ui.style().clone();
@@ -555,7 +556,7 @@ impl Explorer {
             // the legend first, so the plot gets what its wrapped lines leave
             egui::Panel::bottom("legend").frame(side).show(ui, |ui| {
                 let entries =
-                    resonance::legend_entries(&self.curves, self.behind(), self.state.dark);
+                    resonance::legend_entries(self.solves.curves(), self.behind(), self.state.dark);
                 let note = resonance::legend_note(self.validation_shown().is_some());
                 resonance_view::legend_ui(ui, &entries, note);
                 // a picture of the plot alone says what it shows

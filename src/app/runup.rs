@@ -211,7 +211,7 @@ impl Explorer {
     /// [rpm]: what a run-up and the engine orders span.
     pub(super) fn plot_speeds(&self) -> Result<(&crate::model::grid::Curve, f64, f64), String> {
         let curve = self
-            .curves
+            .curves()
             .first()
             .ok_or("no curve: the design has no steady state here")?;
         let rpm = units::XUnit::Rpm.factor(curve.derived.omega0, self.state.order);
@@ -282,7 +282,7 @@ impl Explorer {
         match result {
             Ok(shown) => {
                 // the steady curve's own resonance peak, in the run's speed
-                let steady = self.curves.first().and_then(|c| {
+                let steady = self.solves.curves().first().and_then(|c| {
                     let rpm = units::XUnit::Rpm.factor(c.derived.omega0, shown.key.spec.order);
                     crate::study::claims::interior_peak(c, |s| s.a1).map(|(g, a1)| (a1, g * rpm))
                 });

@@ -100,6 +100,196 @@ impl FirstHarmonicOverlay {
     }
 }
 
+/// The curves shown and how they came: the solve cache. It re-solves only when the inputs of a
+/// solve change, in the frame where that fits one and on the worker where not (a preview while
+/// a slider is dragged, the full answer after); the last good curves stay shown, with the reason,
+/// where new inputs cannot be solved.
+#[derive(Default)]
+pub struct Solves {
+    curves: Vec<Curve>,
+    /// The inputs the curves answer (not a preview's).
+    solved: Option<SolveInputs>,
+    error: Option<String>,
+    /// The error of the last solve itself, and whether the inputs now cannot be solved at all.
+    last_error: Option<String>,
+    inputs_invalid: bool,
+    seconds: f64,
+    /// The paper's claims on the curves, evaluated once per solve.
+    claims: Vec<claims::Claim>,
+    /// Counts solves: part of the resonance plot's key.
+    generation: u64,
+    /// Solves that do not fit in a frame, off the UI thread (started at the first such solve).
+    worker: Option<SolveWorker>,
+    /// What the worker was last asked for.
+    requested: Option<Job>,
+    /// The curves shown are a preview of it.
+    preview: bool,
+}
+
+impl Solves {
+    pub fn curves(&self) -> &[Curve] {
+        &self.curves
+    }
+
+    /// Why the current inputs have no curves of their own, if so.
+    pub fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+
+    /// How long the last solve took [s].
+    pub fn seconds(&self) -> f64 {
+        self.seconds
+    }
+
+    pub fn claims(&self) -> &[claims::Claim] {
+        &self.claims
+    }
+
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    pub fn preview(&self) -> bool {
+        self.preview
+    }
+
+    /// A solve is under way on the worker (the curves shown are older, or a preview).
+    pub fn solving(&self) -> bool {
+        self.worker.as_ref().is_some_and(|w| w.busy()) || self.preview
+    }
+
+    /// The curves shown are the full answer to `state`'s inputs (or they cannot be solved and
+    /// say why).
+    pub fn settled(&self, state: &AppState) -> bool {
+        !self.solving()
+            && match state.solve_inputs() {
+                Ok(inputs) => self.solved.as_ref() == Some(&inputs),
+                Err(_) => true,
+            }
+    }
+
+    /// The window the worker wakes as a solve ends.
+    pub fn set_repaint(&self, ctx: &egui::Context) {
+        if let Some(w) = &self.worker {
+            w.set_repaint(ctx);
+        }
+    }
+
+    /// What is to be solved for `state` now, having taken the worker's finished solve: `None`
+    /// where the curves shown answer it (back to inputs already solved: their error is said
+    /// again), or where it cannot be solved (the error says why).
+    pub fn wanted(&mut self, state: &AppState) -> Option<SolveInputs> {
+        let inputs = match state.solve_inputs() {
+            Ok(i) => i,
+            Err(e) => {
+                self.error = Some(e.to_string());
+                self.inputs_invalid = true;
+                return None;
+            }
+        };
+        self.adopt_finished(&inputs, state);
+        if self.solved.as_ref() == Some(&inputs) {
+            if std::mem::take(&mut self.inputs_invalid) {
+                self.error = self.last_error.clone();
+            }
+            return None;
+        }
+        self.inputs_invalid = false;
+        Some(inputs)
+    }
+
+    /// Solves `inputs` (of `state`): in the frame where `in_frame` or where it fits one, else on
+    /// the worker, a preview where `dragging`.
+    pub fn start(&mut self, inputs: SolveInputs, state: &AppState, in_frame: bool, dragging: bool) {
+        if in_frame || expected_seconds(&inputs) <= FRAME_BUDGET {
+            // a slower solve of older inputs (another solver, say) would keep the spinner on
+            if self.requested.take().is_some()
+                && let Some(w) = &mut self.worker
+            {
+                w.cancel();
+            }
+            self.solve_here(inputs, state, &|_, _| {});
+            return;
+        }
+        let job = Job {
+            inputs,
+            preview: dragging,
+        };
+        if self.requested.as_ref() != Some(&job) {
+            let w = self.worker.get_or_insert_with(SolveWorker::new);
+            if !w.available() {
+                // no thread to be had: in the frame, as before
+                let t = Instant::now();
+                let result =
+                    sweep::solve_family(&job.inputs.specs, &job.inputs.grid, &job.inputs.solver)
+                        .map_err(|e| e.to_string());
+                self.show(job.inputs, state, result, t.elapsed().as_secs_f64(), false);
+                return;
+            }
+            w.request(job.clone());
+            self.requested = Some(job);
+        }
+    }
+
+    /// Solves `inputs` on this thread and shows them, telling `progress` as chunks finish.
+    pub fn solve_here(
+        &mut self,
+        inputs: SolveInputs,
+        state: &AppState,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) {
+        let t = Instant::now();
+        let result =
+            sweep::solve_family_reporting(&inputs.specs, &inputs.grid, &inputs.solver, progress)
+                .map_err(|e| e.to_string());
+        self.show(inputs, state, result, t.elapsed().as_secs_f64(), false);
+    }
+
+    /// Takes the worker's finished solve: shown if it is of the current inputs (a preview until
+    /// the full one comes), dropped if they have changed since.
+    fn adopt_finished(&mut self, inputs: &SolveInputs, state: &AppState) {
+        let Some(done) = self.worker.as_mut().and_then(SolveWorker::take) else {
+            return;
+        };
+        if &done.job.inputs != inputs {
+            return;
+        }
+        let preview = done.job.preview;
+        if !preview && self.requested.as_ref() == Some(&done.job) {
+            self.requested = None;
+        }
+        self.show(done.job.inputs, state, done.result, done.seconds, preview);
+    }
+
+    /// Shows a solve's curves (or keeps the last ones and says why there are none).
+    fn show(
+        &mut self,
+        inputs: SolveInputs,
+        state: &AppState,
+        result: Result<Vec<Curve>, String>,
+        seconds: f64,
+        preview: bool,
+    ) {
+        match result {
+            Ok(c) => {
+                self.curves = c;
+                self.error = None;
+            }
+            Err(e) => self.error = Some(e),
+        }
+        self.last_error = self.error.clone();
+        self.seconds = seconds;
+        self.preview = preview;
+        // a preview leaves the inputs unsolved: the full solve follows once the drag ends
+        self.solved = (!preview).then_some(inputs);
+        self.generation += 1;
+        self.claims = claims::evaluate(
+            &self.curves,
+            state.family.as_ref().map(|f| f.values.as_slice()),
+        );
+    }
+}
+
 impl Explorer {
     /// The first-harmonic overlay of the current inputs, where it changed.
     pub fn first_harmonic_if_needed(&mut self) {
@@ -110,40 +300,16 @@ impl Explorer {
     /// that cannot be solved are left to [`Explorer::solve_if_needed`] to explain.
     pub(super) fn solve_now(&mut self, progress: &(dyn Fn(usize, usize) + Sync)) {
         if let Ok(inputs) = self.state.solve_inputs() {
-            self.solve_here(inputs, progress);
+            self.solves.solve_here(inputs, &self.state, progress);
         }
     }
 
-    /// Solves `inputs` on this thread and shows them, telling `progress` as chunks finish.
-    fn solve_here(&mut self, inputs: SolveInputs, progress: &(dyn Fn(usize, usize) + Sync)) {
-        let t = Instant::now();
-        let result =
-            sweep::solve_family_reporting(&inputs.specs, &inputs.grid, &inputs.solver, progress)
-                .map_err(|e| e.to_string());
-        self.show(inputs, result, t.elapsed().as_secs_f64(), false);
-    }
-
-    /// Re-solves when the parameters, the family, the grid or the solver changed; keeps the
-    /// last good curves (and says why) when the new inputs cannot be solved.
+    /// Re-solves when the parameters, the family, the grid or the solver changed; a validation
+    /// of other parameters is cancelled first (its workers would otherwise delay the solve).
     pub fn solve_if_needed(&mut self) {
-        let inputs = match self.state.solve_inputs() {
-            Ok(i) => i,
-            Err(e) => {
-                self.solve_error = Some(e.to_string());
-                self.inputs_invalid = true;
-                return;
-            }
-        };
-        self.adopt_finished(&inputs);
-        if self.solved.as_ref() == Some(&inputs) {
-            // back to inputs already solved: their curves are the ones shown
-            if std::mem::take(&mut self.inputs_invalid) {
-                self.solve_error = self.last_solve_error.clone();
-            }
+        let Some(inputs) = self.solves.wanted(&self.state) else {
             return;
-        }
-        self.inputs_invalid = false;
-        // cancel first: the validation's workers would otherwise delay this solve
+        };
         let first = inputs.specs.first().map(|s| s.params);
         if self
             .validator
@@ -155,77 +321,8 @@ impl Explorer {
                 "validation cancelled: the parameters changed".into(),
             ));
         }
-        if self.synchronous || expected_seconds(&inputs) <= FRAME_BUDGET {
-            // a slower solve of older inputs (another solver, say) would keep the spinner on
-            if self.requested.take().is_some()
-                && let Some(w) = &mut self.worker
-            {
-                w.cancel();
-            }
-            self.solve_here(inputs, &|_, _| {});
-            return;
-        }
-        let job = Job {
-            inputs,
-            preview: self.dragging,
-        };
-        if self.requested.as_ref() != Some(&job) {
-            let w = self.worker.get_or_insert_with(SolveWorker::new);
-            if !w.available() {
-                // no thread to be had: in the frame, as before
-                let t = Instant::now();
-                let result =
-                    sweep::solve_family(&job.inputs.specs, &job.inputs.grid, &job.inputs.solver)
-                        .map_err(|e| e.to_string());
-                self.show(job.inputs, result, t.elapsed().as_secs_f64(), false);
-                return;
-            }
-            w.request(job.clone());
-            self.requested = Some(job);
-        }
-    }
-
-    /// Takes the worker's finished solve: shown if it is of the current inputs (a preview until
-    /// the full one comes), dropped if they have changed since.
-    fn adopt_finished(&mut self, inputs: &SolveInputs) {
-        let Some(done) = self.worker.as_mut().and_then(SolveWorker::take) else {
-            return;
-        };
-        if &done.job.inputs != inputs {
-            return;
-        }
-        let preview = done.job.preview;
-        if !preview && self.requested.as_ref() == Some(&done.job) {
-            self.requested = None;
-        }
-        self.show(done.job.inputs, done.result, done.seconds, preview);
-    }
-
-    /// Shows a solve's curves (or keeps the last ones and says why there are none).
-    fn show(
-        &mut self,
-        inputs: SolveInputs,
-        result: Result<Vec<Curve>, String>,
-        seconds: f64,
-        preview: bool,
-    ) {
-        match result {
-            Ok(c) => {
-                self.curves = c;
-                self.solve_error = None;
-            }
-            Err(e) => self.solve_error = Some(e),
-        }
-        self.last_solve_error = self.solve_error.clone();
-        self.solve_seconds = seconds;
-        self.preview = preview;
-        // a preview leaves the inputs unsolved: the full solve follows once the drag ends
-        self.solved = (!preview).then_some(inputs);
-        self.generation += 1;
-        self.claims = claims::evaluate(
-            &self.curves,
-            self.state.family.as_ref().map(|f| f.values.as_slice()),
-        );
+        self.solves
+            .start(inputs, &self.state, self.synchronous, self.dragging);
     }
 }
 

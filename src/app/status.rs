@@ -40,7 +40,7 @@ impl Explorer {
             // an offscreen picture shows no time: the same state gives the same pixels
             if self.solving() {
                 ui.add(egui::Spinner::new());
-                ui.weak(if self.preview {
+                ui.weak(if self.solves.preview() {
                     format!(
                         "preview ({} points, H ≤ {}): the full solve follows when the slider \
                          stops",
@@ -51,10 +51,13 @@ impl Explorer {
                     "solving: the curves shown are the last ones".into()
                 });
             } else if !self.synchronous {
-                ui.weak(format!("solved in {}", duration_text(self.solve_seconds)));
+                ui.weak(format!(
+                    "solved in {}",
+                    duration_text(self.solves.seconds())
+                ));
             }
             ui.with_layout(egui::Layout::left_to_right(egui::Align::Center), |ui| {
-                let (text, color) = if let Some(e) = &self.solve_error {
+                let (text, color) = if let Some(e) = self.solves.error() {
                     (format!("cannot solve: {e}"), ERROR_COLOR)
                 } else if let Some(s) = &self.status {
                     let c = match s {

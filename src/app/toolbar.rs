@@ -210,7 +210,7 @@ impl Explorer {
                 }
                 return;
             }
-            (Action::Pin, _) => Ok(self.pins.toggle(&self.curves)),
+            (Action::Pin, _) => Ok(self.pins.toggle(self.solves.curves())),
             (Action::CopyLink, _) => {
                 let text = super::link::encode(&self.state);
                 ctx.copy_text(text.clone());
@@ -236,13 +236,13 @@ impl Explorer {
                 .map_err(AppError::State),
             (Action::Load, Some(p)) => self.load(&p),
             (Action::ExportCsv | Action::ExportJson | Action::ExportSvg, Some(_))
-                if self.solve_error.is_some() =>
+                if self.solves.error().is_some() =>
             {
                 Err(AppError::StaleCurves)
             }
             (Action::ExportCsv, Some(p)) => write(&p, &self.csv()),
             (Action::ExportSvg, Some(p)) => write(&p, &self.svg(self.exporter.png_size)),
-            (Action::ExportJson, Some(p)) => write(&p, &report::curves_json(&self.curves)),
+            (Action::ExportJson, Some(p)) => write(&p, &report::curves_json(self.solves.curves())),
             (Action::ExportPng, Some(p)) => self.start_export(ctx, p, Picture::Explorer),
             (Action::ExportPlotPng, Some(p)) => self.start_export(ctx, p, Picture::Plot),
         };

@@ -114,7 +114,7 @@ impl Validator {
 
 impl Explorer {
     pub(super) fn start_validation(&mut self, ctx: egui::Context) {
-        let Some(curve) = self.curves.first() else {
+        let Some(curve) = self.solves.curves().first() else {
             return;
         };
         if let Err(e) = self.validator.start(curve, repaint_of(&ctx)) {
@@ -124,17 +124,20 @@ impl Explorer {
 
     pub(super) fn poll_validation(&mut self) {
         let (unit, order) = (self.state.x_unit, self.state.order);
-        if let Some((status, fresh)) = self.validator.poll(self.curves.first(), unit, order) {
+        if let Some((status, fresh)) =
+            self.validator
+                .poll(self.solves.curves().first(), unit, order)
+        {
             self.status = Some(status);
             if fresh {
-                self.generation += 1;
+                self.validations += 1;
             }
         }
     }
 
     /// The simulated points the plot marks (see [`Validator::shown`]).
     pub fn validation_shown(&self) -> Option<&[SimResult]> {
-        self.validator.shown(&self.curves)
+        self.validator.shown(self.solves.curves())
     }
 }
 

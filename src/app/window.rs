@@ -79,7 +79,7 @@ impl FrameStats {
         let generation = explorer.generation();
         if self.generation.is_some_and(|g| g != generation) {
             self.updates += 1;
-            self.note_shown(explorer.curves.first().map(|c| c.params), now);
+            self.note_shown(explorer.curves().first().map(|c| c.params), now);
         }
         self.generation = Some(generation);
         self.note_settled(explorer.settled(), now);

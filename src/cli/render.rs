@@ -114,7 +114,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     if svg {
         let explorer = crate::app::Explorer::offscreen_reporting(state, report.as_ref());
         progress.finish();
-        if let Some(e) = &explorer.solve_error {
+        if let Some(e) = explorer.solve_error() {
             return Err(CliError::Run(format!("cannot solve: {e}")));
         }
         let text = explorer.svg([args.width, args.height]);

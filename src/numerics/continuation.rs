@@ -8,6 +8,12 @@
 //! as one path that passes the same γ several times; [`Segments::guesses`] reads every such pass
 //! off at any γ, for the solver to polish.
 //!
+//! The corrector is not [`newton::solve`]: it takes every full step (no halving: a step that
+//! does not close in is a step too long, which the step control halves instead), stops on the
+//! step's size relative to 1 + ‖x‖ rather than on ‖F‖, and its iteration count is the step
+//! control's signal (at most 3 grows the step). Those are the properties of a corrector on a
+//! bordered system, not options of a damped Newton at fixed γ.
+//!
 //! Every loop here has a budget: Newton's iterations, the corrector's, and the number of steps,
 //! which the caller sizes to its problem.
 
@@ -51,6 +57,9 @@ const NEWTON: newton::Options = newton::Options {
     last_step: 0.0,
     halvings: 30,
 };
+
+/// Most corrector iterations of one step: past them the step is halved.
+const CORRECTOR_STEPS: usize = 8;
 
 /// The residual at a fixed γ, as Newton sees it (F and J come together: they are cheap here).
 struct AtGamma<'a, R: ?Sized> {
@@ -262,7 +271,7 @@ pub fn trace_from<R: Residual + ?Sized>(
             let x_pred = &x + &t * h;
             let mut y = x_pred.clone();
             let mut converged = None;
-            for it in 0..8 {
+            for it in 0..CORRECTOR_STEPS {
                 let (m, res) = sc.bordered(&y, &t, &x_pred);
                 let Some(dx) = m.lu().solve(&(-res)) else {
                     break;
