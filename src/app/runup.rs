@@ -182,7 +182,11 @@ fn summary_text(shown: &RunUpShown, steady: Option<(f64, f64)>) -> String {
     let spec = &shown.key.spec;
     let what = shown.what();
     let Some(p) = shown.summary.peak else {
-        return format!("{what}: no rows");
+        // a run with no row is worth nothing without why it stopped
+        return match &shown.summary.stopped {
+            Some(why) => format!("{what}: no rows, it stopped early: {why}"),
+            None => format!("{what}: no rows"),
+        };
     };
     let mut text = format!(
         "{what} at {} rpm/s, order {}: peak a1 {} at {} rpm",
@@ -428,6 +432,15 @@ mod tests {
         );
         assert!(shown.hover_line(0.9, 2.0, 1.0, a).is_none());
         assert!(shown.hover_line(3.2, 2.0, 1.0, a).is_none());
+        // a run that stopped before its first row says why
+        let mut empty = shown;
+        empty.rows.clear();
+        empty.summary.stopped = Some("the step budget ran out at 612 rpm".into());
+        let text = super::summary_text(&empty, None);
+        assert_eq!(
+            text,
+            "run-up: no rows, it stopped early: the step budget ran out at 612 rpm"
+        );
     }
 
     #[test]
