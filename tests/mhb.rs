@@ -370,10 +370,8 @@ fn a_reported_family_solve_counts_its_points_and_changes_nothing() {
     let grid = GammaGrid::new(0.05, 5.0, 1500, false).unwrap();
     let spec = mhb_spec(None);
     let reports = Mutex::new(Vec::new());
-    let reported = solve_family_reporting(&specs, &grid, &spec, &|done, total| {
-        reports.lock().unwrap().push((done, total))
-    })
-    .unwrap();
+    let control = Control::reporting(|done, total| reports.lock().unwrap().push((done, total)));
+    let reported = solve_family_reporting(&specs, &grid, &spec, &control).unwrap();
     // against the streamed sweep (`sweep`'s path), not the reporting function again
     for (curve, s) in reported.iter().zip(&specs) {
         let solver = solver_for(&s.params, &spec).unwrap();
@@ -390,6 +388,7 @@ fn a_reported_family_solve_counts_its_points_and_changes_nothing() {
         .unwrap();
         assert_eq!(curve.points, streamed, "{}", s.label);
     }
+    drop(control);
     let mut reports = reports.into_inner().unwrap();
     let all = specs.len() * grid.n;
     assert!(reports.len() > specs.len(), "{} reports", reports.len());

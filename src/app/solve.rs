@@ -10,6 +10,7 @@ use super::state::{AppState, SolveInputs};
 use super::status::Status;
 use super::worker::{Job, SolveWorker};
 use crate::model::grid::{Curve, Solver};
+use crate::numerics::control::Control;
 use crate::study::claims;
 use crate::study::sweep;
 
@@ -208,7 +209,7 @@ impl Solves {
             {
                 w.cancel();
             }
-            self.solve_here(inputs, state, &|_, _| {});
+            self.solve_here(inputs, state, &Control::default());
             return;
         }
         let job = Job {
@@ -231,16 +232,11 @@ impl Solves {
         }
     }
 
-    /// Solves `inputs` on this thread and shows them, telling `progress` as chunks finish.
-    pub fn solve_here(
-        &mut self,
-        inputs: SolveInputs,
-        state: &AppState,
-        progress: &(dyn Fn(usize, usize) + Sync),
-    ) {
+    /// Solves `inputs` on this thread and shows them, counting the points by `control`.
+    pub fn solve_here(&mut self, inputs: SolveInputs, state: &AppState, control: &Control) {
         let t = Instant::now();
         let result =
-            sweep::solve_family_reporting(&inputs.specs, &inputs.grid, &inputs.solver, progress)
+            sweep::solve_family_reporting(&inputs.specs, &inputs.grid, &inputs.solver, control)
                 .map_err(|e| e.to_string());
         self.show(inputs, state, result, t.elapsed().as_secs_f64(), false);
     }
@@ -300,7 +296,8 @@ impl Explorer {
     /// that cannot be solved are left to [`Explorer::solve_if_needed`] to explain.
     pub(super) fn solve_now(&mut self, progress: &(dyn Fn(usize, usize) + Sync)) {
         if let Ok(inputs) = self.state.solve_inputs() {
-            self.solves.solve_here(inputs, &self.state, progress);
+            let control = Control::reporting(progress);
+            self.solves.solve_here(inputs, &self.state, &control);
         }
     }
 

@@ -1,8 +1,8 @@
 //! Frequency sweeps and parameter families (the paper's Figs. 3–6).
 
+use crate::numerics::control::Control;
 use rayon::prelude::*;
 use serde::Deserialize;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::model::ModelError;
 use crate::model::grid::{Curve, CurveSpec, GammaGrid, Point};
@@ -15,20 +15,20 @@ pub fn solve_family(
     grid: &GammaGrid,
     solver: &SolverSpec,
 ) -> Result<Vec<Curve>, ModelError> {
-    solve_family_reporting(specs, grid, solver, &|_, _| {})
+    solve_family_reporting(specs, grid, solver, &Control::default())
 }
 
-/// As [`solve_family`], telling `progress` (points done, points in all) as each chunk of any
-/// curve finishes: from any thread, the count rising by a chunk at a time.
+/// As [`solve_family`], counting the points by `control` as each chunk of any curve finishes:
+/// from any thread, the count rising by a chunk at a time (its total: the points of every
+/// curve).
 pub fn solve_family_reporting(
     specs: &[CurveSpec],
     grid: &GammaGrid,
     solver: &SolverSpec,
-    progress: &(dyn Fn(usize, usize) + Sync),
+    control: &Control,
 ) -> Result<Vec<Curve>, ModelError> {
-    let total = specs.len().saturating_mul(grid.n);
-    let done = AtomicUsize::new(0);
-    let points_done = |k: usize| progress(done.fetch_add(k, Ordering::Relaxed) + k, total);
+    control.begin(specs.len().saturating_mul(grid.n));
+    let points_done = |k: usize| control.count(k);
     specs
         .par_iter()
         .map(|s| solve_curve_reporting(s, grid, solver, &points_done))
