@@ -208,6 +208,31 @@ fn refine(cell: Cell, k: u32, vk: f32) -> vec2<f32> {
     return out;
 }
 
+// The indices of the (at most) three largest local maxima of a[0..n], largest first (a plateau
+// once, at its first point), and how many local maxima there are in all.
+fn top_maxima(a: ptr<function, array<f32, 64>>, n: u32) -> vec4<u32> {
+    var top = array<u32, 3>(0u, 0u, 0u);
+    var found = 0u;
+    for (var k = 0u; k < n; k++) {
+        let up = k == 0u || (*a)[k] > (*a)[k - 1u];
+        let down = k + 1u == n || (*a)[k] >= (*a)[k + 1u];
+        if up && down {
+            var pos = min(found, 3u);
+            while pos > 0u && (*a)[top[pos - 1u]] < (*a)[k] {
+                if pos < 3u {
+                    top[pos] = top[pos - 1u];
+                }
+                pos -= 1u;
+            }
+            if pos < 3u {
+                top[pos] = k;
+            }
+            found += 1u;
+        }
+    }
+    return vec4<u32>(top[0], top[1], top[2], found);
+}
+
 @compute @workgroup_size(64)
 fn scan(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.count {
@@ -229,46 +254,14 @@ fn scan(@builtin(global_invocation_id) id: vec3<u32>) {
         jump = jump || margins[k] > 0.0;
     }
     // the three best local maxima of the figure, as the CPU refines them
-    var top = array<u32, 3>(0u, 0u, 0u);
-    var found = 0u;
-    for (var k = 0u; k < n; k++) {
-        let up = k == 0u || values[k] > values[k - 1u];
-        let down = k + 1u == n || values[k] >= values[k + 1u];
-        if up && down {
-            var pos = min(found, 3u);
-            while pos > 0u && values[top[pos - 1u]] < values[k] {
-                if pos < 3u {
-                    top[pos] = top[pos - 1u];
-                }
-                pos -= 1u;
-            }
-            if pos < 3u {
-                top[pos] = k;
-            }
-            found += 1u;
-        }
-    }
+    let maxima = top_maxima(&values, n);
+    var top = array<u32, 3>(maxima.x, maxima.y, maxima.z);
+    let found = maxima.w;
     // jump regions narrower than the spacing: climb the margin near its three best local
     // maxima, stopping at the first positive margin
-    var mtop = array<u32, 3>(0u, 0u, 0u);
-    var mfound = 0u;
-    for (var k = 0u; k < n; k++) {
-        let up = k == 0u || margins[k] > margins[k - 1u];
-        let down = k + 1u == n || margins[k] >= margins[k + 1u];
-        if up && down {
-            var pos = min(mfound, 3u);
-            while pos > 0u && margins[mtop[pos - 1u]] < margins[k] {
-                if pos < 3u {
-                    mtop[pos] = mtop[pos - 1u];
-                }
-                pos -= 1u;
-            }
-            if pos < 3u {
-                mtop[pos] = k;
-            }
-            mfound += 1u;
-        }
-    }
+    let mmaxima = top_maxima(&margins, n);
+    var mtop = array<u32, 3>(mmaxima.x, mmaxima.y, mmaxima.z);
+    let mfound = mmaxima.w;
     for (var m = 0u; m < min(mfound, 3u) && !jump; m++) {
         let k = mtop[m];
         var lo = ln_at(max(k, 1u) - 1u);
