@@ -423,7 +423,7 @@ impl Explorer {
         self.solves.error()
     }
 
-    /// How long the last solve took [s].
+    /// How long the last solve took, in seconds.
     pub fn solve_seconds(&self) -> f64 {
         self.solves.seconds()
     }

@@ -266,7 +266,7 @@ pub fn sliders_ui(
     message
 }
 
-/// [`show`], telling the explorer about its sliders.
+/// [`panel_ui`], telling the explorer about its sliders.
 pub fn panel_with_ui(
     ui: &mut Ui,
     state: &mut AppState,

@@ -137,7 +137,7 @@ impl Solves {
         self.error.as_deref()
     }
 
-    /// How long the last solve took [s].
+    /// How long the last solve took, in seconds.
     pub fn seconds(&self) -> f64 {
         self.seconds
     }
