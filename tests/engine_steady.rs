@@ -4,13 +4,13 @@
 
 mod common;
 use common::rel;
-use damper_explorer::numerics::control::Control;
 
 use damper_explorer::model::engine::{EngineFile, EngineOrder, Orders};
 use damper_explorer::model::engine_steady::{EngineSteady, Speeds};
 use damper_explorer::model::mhb::{Mhb, MhbSettings, solve::Verdict};
 use damper_explorer::model::time_domain::runup::held;
 use damper_explorer::model::{Backbone, DamperParams, Key};
+use damper_explorer::numerics::control::Control;
 
 fn engine_preset(backbone: Backbone) -> DamperParams {
     let p = damper_explorer::study::sweep::preset("engine")

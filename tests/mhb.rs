@@ -3,7 +3,6 @@
 
 mod common;
 use common::*;
-use damper_explorer::numerics::control::Control;
 
 use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::harmonic::Hb;
@@ -12,6 +11,7 @@ use damper_explorer::model::solver::{SolverSpec, solve_curve, solver_for};
 use damper_explorer::model::steady::SteadyState;
 use damper_explorer::model::time_domain::{SimOptions, SimResult, Start, simulate};
 use damper_explorer::model::{Backbone, DamperParams};
+use damper_explorer::numerics::control::Control;
 use nalgebra::DVector;
 
 fn mhb_spec(harmonics: Option<usize>) -> SolverSpec {

@@ -9,7 +9,6 @@
 //! loop shows up as minutes), not benchmarks: they hold with a wide margin on a loaded 2-core
 //! machine.
 
-use damper_explorer::numerics::control::Control;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
 
@@ -22,6 +21,7 @@ use damper_explorer::model::solver::{SolverSpec, solver_for};
 use damper_explorer::model::steady::SteadyState;
 use damper_explorer::model::time_domain::{self, SimOptions};
 use damper_explorer::model::{Backbone, Coupling, DamperParams, KEYS, Key};
+use damper_explorer::numerics::control::Control;
 
 /// Longest one solve (one γ, or one short sweep) may take before the test calls it a hang.
 const SOLVE_BOUND: Duration = Duration::from_secs(2);

@@ -4,12 +4,12 @@
 
 mod common;
 use common::rel;
-use damper_explorer::numerics::control::Control;
 
 use damper_explorer::model::grid::Solver;
 use damper_explorer::model::solver::{SolverSpec, solver_for};
 use damper_explorer::model::time_domain::runup::{RunStart, RunUpSpec, Tracked, run_up};
 use damper_explorer::model::{Backbone, DamperParams};
+use damper_explorer::numerics::control::Control;
 use std::ops::ControlFlow;
 
 fn rows(p: &DamperParams, spec: &RunUpSpec) -> Vec<Tracked> {

@@ -2,13 +2,13 @@
 
 mod common;
 use common::*;
-use damper_explorer::numerics::control::Control;
 
 use damper_explorer::model::closed_form::ClosedForm;
 use damper_explorer::model::grid::{CurveSpec, GammaGrid, Solver};
 use damper_explorer::model::solver::{SolverSpec, solve_curve};
 use damper_explorer::model::time_domain::{SimOptions, SimResult, Start, simulate};
 use damper_explorer::model::{Backbone, DamperParams};
+use damper_explorer::numerics::control::Control;
 
 fn sim(p: &DamperParams, gamma: f64, opts: &SimOptions) -> SimResult {
     let r = simulate(p, gamma, opts, &Control::default()).unwrap();

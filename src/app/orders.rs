@@ -6,8 +6,6 @@
 //! order), the others in the file's proportions. It follows the design: once the design, the
 //! range or the order changes, the overlay is solved again on a worker (one at a time).
 
-use crate::numerics::control::Control;
-
 use super::Explorer;
 use super::status::Status;
 use super::task::{Poll, Task, repaint_of};
@@ -16,6 +14,7 @@ use crate::format::{short, sig};
 use crate::model::DamperParams;
 use crate::model::engine::{EngineFile, Orders};
 use crate::model::engine_steady::{EngineSpeed, EngineSteady, Speeds};
+use crate::numerics::control::Control;
 
 /// The engine the overlay drives the design with.
 const ENGINE: &str = include_str!("../../assets/engine-4cyl.toml");

@@ -5,7 +5,6 @@
 //! not part of the state: a change of the design, the range or the order hides it (and cancels
 //! a run under way).
 
-use crate::numerics::control::Control;
 use std::sync::Arc;
 
 use super::Explorer;
@@ -15,6 +14,7 @@ use crate::format::units;
 use crate::format::{short, sig};
 use crate::model::DamperParams;
 use crate::model::time_domain::runup::{RunUpSpec, RunUpSummary, Tracked, run_up_traced};
+use crate::numerics::control::Control;
 use crate::render::{Signal, SignalBuilder};
 
 /// The engine time a run-up over the plot's range takes at the rate first offered [s].

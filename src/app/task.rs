@@ -11,7 +11,6 @@
 //! however it ends.
 
 use std::sync::Arc;
-
 use std::sync::mpsc::{Receiver, TryRecvError};
 
 use crate::numerics::control;

@@ -75,12 +75,12 @@
 //! tiles / its cores, at least 10 min (0.14 s a tile for the map above; the shard took 0.18 s); the
 //! first log lines' rate tells whether that holds.
 
-use crate::numerics::control::Control;
 use clap::Args;
 use std::time::Instant;
 
 use super::CliError;
 use super::map::{MapArgs, command_words, spec_of};
+use crate::numerics::control::Control;
 use crate::study::map::{MapSpec, Shard};
 
 #[derive(Args, Debug)]

@@ -1,7 +1,6 @@
 //! `optimize`: the best value of one parameter for an objective, every local optimum, and the
 //! objective's curve against the parameter.
 
-use crate::numerics::control::Control;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -9,6 +8,7 @@ use super::study_args::{StudyArgs, check_writable};
 use super::{CliError, Format, emit};
 use crate::io::study_report;
 use crate::model::Key;
+use crate::numerics::control::Control;
 use crate::study::objective::Direction;
 use crate::study::optimize::{self, DEFAULT_SCAN, OptimizeSpec};
 use crate::study::tolerance::robust::{self, Robust};

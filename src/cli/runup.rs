@@ -2,7 +2,6 @@
 //! response order-tracked, beside the steady state of the same range; `--format png` draws an
 //! `--engine` run's order map (`runup_png`).
 
-use crate::numerics::control::Control;
 use clap::Args;
 use serde_json::json;
 use std::io::Write;
@@ -14,6 +13,7 @@ use crate::model::DamperParams;
 use crate::model::grid::GammaGrid;
 use crate::model::solver::{SolverSpec, solver_for};
 use crate::model::time_domain::runup::{self, RunStart, RunUpSpec, RunUpSummary, Tracked};
+use crate::numerics::control::Control;
 
 #[derive(Args, Debug)]
 pub struct RunUpArgs {

@@ -1,6 +1,5 @@
 //! `simulate`: the equations of motion integrated to steady state.
 
-use crate::numerics::control::Control;
 use clap::Args;
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -13,6 +12,7 @@ use crate::model::grid::GammaGrid;
 use crate::model::solver::{SolverSpec, solver_for};
 use crate::model::time_domain::{self, SimOptions, SimResult};
 use crate::model::{DamperParams, ModelError};
+use crate::numerics::control::Control;
 
 #[derive(Args, Debug)]
 pub struct SimulateArgs {

@@ -2,7 +2,6 @@
 //! percentiles, histograms, the probability of breaking limits, Sobol' indices, the envelope of
 //! the resonance curves); `--shard K/N` computes one share of the designs for `merge`.
 
-use crate::numerics::control::Control;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -10,6 +9,7 @@ use super::resume::resume;
 use super::study_args::{Progress, StudyArgs, check_writable};
 use super::{CliError, emit};
 use crate::io::tolerance_report;
+use crate::numerics::control::Control;
 use crate::study::limits::Limit;
 use crate::study::map::Shard;
 use crate::study::tolerance::{self, Sampling, Spread, ToleranceSpec};

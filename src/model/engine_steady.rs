@@ -27,7 +27,6 @@
 //! mean torque (the JSON's `drift_per_revolution`). An order's torque may be a table against
 //! speed (the engine file says how); `--loop` adds each speed's friction loop.
 
-use crate::numerics::control::Control;
 use nalgebra::DVector;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -44,6 +43,7 @@ use super::mhb::solve::{MhbSolver, Solution};
 use super::mhb::{Mhb, MhbSettings};
 use super::params::{DamperParams, Key};
 use super::steady::SteadyState;
+use crate::numerics::control::Control;
 
 /// One order's share of a steady state under several orders.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]

@@ -10,7 +10,6 @@
 //! tolerance in the key) before Brent's method searches the feasible part of the bracket; an
 //! optimum found at that edge says which limit holds it there (`on_limit`).
 
-use crate::numerics::control::Control;
 use std::sync::atomic::Ordering;
 
 use super::limits::{Limit, Relation};
@@ -19,6 +18,7 @@ use crate::format::short;
 use crate::model::ModelError;
 use crate::model::params::{DamperParams, Key};
 use crate::numerics::batches::map_until;
+use crate::numerics::control::Control;
 use crate::numerics::search::{brent_min, local_maxima};
 
 /// Points of the scan unless asked otherwise.

@@ -1,6 +1,5 @@
 //! Frequency sweeps and parameter families (the paper's Figs. 3–6).
 
-use crate::numerics::control::Control;
 use rayon::prelude::*;
 use serde::Deserialize;
 
@@ -8,6 +7,7 @@ use crate::model::ModelError;
 use crate::model::grid::{Curve, CurveSpec, GammaGrid, Point};
 use crate::model::params::{DamperParams, Key};
 use crate::model::solver::{SolverSpec, SteadySolver, for_each_chunk, solve_curve_reporting};
+use crate::numerics::control::Control;
 
 /// Solves every curve of a family, the curves in parallel.
 pub fn solve_family(

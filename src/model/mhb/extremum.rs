@@ -75,7 +75,6 @@
 //! depends on the cells it was followed from, which the map's tiles fix (`study::map`): a
 //! sharded map's cells equal the whole map's bit for bit.
 
-use crate::numerics::control::Control;
 use nalgebra::DVector;
 
 use super::solve::{MhbSolver, Solution, UNMET, Verdict};
@@ -86,6 +85,7 @@ use crate::model::params::{Backbone, DamperParams};
 use crate::model::solver::first_harmonic_outline;
 use crate::model::steady::SteadyState;
 use crate::model::time_domain::{SimOptions, SimResult, simulate};
+use crate::numerics::control::Control;
 use crate::numerics::search::{local_maxima, max_on_stretch};
 
 /// The trace's tolerance against the answer's.

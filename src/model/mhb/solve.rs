@@ -14,7 +14,6 @@
 //! is first tried only as far as Newton converges at its own H; the way up in H from a start
 //! that failed there is taken only where no other start converged.
 
-use crate::numerics::control::Control;
 use nalgebra::{DMatrix, DVector};
 use std::ops::Range;
 use std::sync::Arc;
@@ -26,6 +25,7 @@ use crate::model::harmonic::Hb;
 use crate::model::solver_api::{SteadySolver, SweepPlan};
 use crate::model::steady::SteadyState;
 use crate::numerics::continuation::{self, Linear, Residual, Segments};
+use crate::numerics::control::Control;
 use crate::numerics::newton::{self, NewtonFailure};
 
 /// The default tolerance of the harmonic choice (see the module docs).

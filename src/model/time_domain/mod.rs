@@ -13,7 +13,6 @@ mod convergence;
 mod events;
 pub mod runup;
 
-use crate::numerics::control::Control;
 use rayon::prelude::*;
 use std::collections::VecDeque;
 use std::f64::consts::PI;
@@ -22,6 +21,7 @@ use super::ModelError;
 use super::friction::Friction;
 use super::hysteresis::Element;
 use super::params::{Coupling, DamperParams, Derived};
+use crate::numerics::control::Control;
 use crate::numerics::ode::{self, State, Step};
 use analysis::{Run, Sample};
 use events::Event;

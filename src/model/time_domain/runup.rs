@@ -37,7 +37,6 @@
 //! The softening loop carries a falling sweep up its bent peak, so a coast-down peaks above the
 //! steady state; windows of 8 revolutions smooth fast ramps further (10 000 rpm/s: 0.81, 0.90).
 
-use crate::numerics::control::Control;
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
 
@@ -46,6 +45,7 @@ use crate::format::approx;
 use crate::model::ModelError;
 use crate::model::friction::Friction;
 use crate::model::params::DamperParams;
+use crate::numerics::control::Control;
 
 use crate::model::engine::Polyline;
 pub use crate::model::engine::{

@@ -45,7 +45,6 @@ pub mod stats;
 
 pub use spread::{Marginal, Shape, Spread, Width};
 
-use crate::numerics::control::Control;
 use rand::SeedableRng;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::seq::SliceRandom;
@@ -59,6 +58,7 @@ use crate::model::grid::GammaGrid;
 use crate::model::params::{DamperParams, Key};
 use crate::model::solver::solver_for;
 use crate::numerics::batches::map_until;
+use crate::numerics::control::Control;
 use stats::{Indices, Proportion, Summary};
 
 /// Most samples: the Sobol' sequence's length.

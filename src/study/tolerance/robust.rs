@@ -8,12 +8,12 @@
 //! objective's and Brent's method refines it as it does the nominal one. A relative spread of
 //! the optimised key follows x. The study's limits apply to the design about x.
 
-use crate::numerics::control::Control;
 use rayon::prelude::*;
 
 use super::ToleranceSpec;
 use super::stats::percentile;
 use crate::model::ModelError;
+use crate::numerics::control::Control;
 use crate::study::objective::{Evaluation, Flags, Warm};
 use crate::study::optimize::{self, Optimization, OptimizeSpec, Stage};
 
