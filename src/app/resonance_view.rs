@@ -96,32 +96,39 @@ impl ResonanceView {
             (size[0].to_bits(), size[1].to_bits()).hash(&mut h);
             h.finish()
         };
-        let (plot, labels, peaks) = match &self.built {
-            Some((k, r)) if *k == key => (r.plot.clone(), r.labels.clone(), r.peaks.clone()),
-            _ => {
-                let t = resonance::transform(curves, shown.behind, state, size);
-                let r: Resonance = resonance::build(
-                    curves,
-                    shown.behind,
-                    state,
-                    t,
-                    validation,
-                    dark,
-                    line_scale,
-                    true,
-                );
-                let out = (r.plot.clone(), r.labels.clone(), r.peaks.clone());
-                self.built = Some((key, r));
-                out
-            }
+        if self.built.as_ref().is_none_or(|(k, _)| *k != key) {
+            let t = resonance::transform(curves, shown.behind, state, size);
+            let r: Resonance = resonance::build(
+                curves,
+                shown.behind,
+                state,
+                t,
+                validation,
+                dark,
+                line_scale,
+                true,
+            );
+            self.built = Some((key, r));
+        }
+        let Some((
+            _,
+            Resonance {
+                plot,
+                labels,
+                peaks,
+            },
+        )) = &self.built
+        else {
+            return selected;
         };
         let t = plot.transform;
-        views::paint_plot(ui, ui.scope_id().with("resonance"), rect, plot, Some(key));
+        let id = ui.scope_id().with("resonance");
+        views::paint_plot(ui, id, rect, plot.clone(), Some(key));
         let x_label = resonance::x_label(curves, state);
         views::axes(ui, rect, &t, &x_label, state.amp_unit.axis_label());
         let ppp = f64::from(ui.ctx().pixels_per_point());
         let painter = ui.painter_at(rect);
-        for l in &labels {
+        for l in labels {
             let at = Pos2::new(
                 rect.left() + (l.px[0] / ppp) as f32 - 3.0,
                 rect.top() + (l.px[1] / ppp) as f32 - 2.0,
@@ -134,7 +141,7 @@ impl ResonanceView {
                 color32(l.color),
             );
         }
-        for m in &peaks {
+        for m in peaks {
             let at = Pos2::new(
                 rect.left() + (m.label_px[0] / ppp) as f32,
                 rect.top() + (m.label_px[1] / ppp) as f32,
@@ -156,17 +163,15 @@ impl ResonanceView {
             let pinned = shown.behind.pinned;
             let under = hover::curve_under(curves, pinned, state, &t, x, y_px, 10.0 * ppp);
             let mut text = hover::hover_text(curves, pinned, state, x, under);
-            if let (Some(r), Some(first)) = (shown.behind.runup, curves.first()) {
+            if let Some(first) = curves.first() {
                 let k = resonance::Scale::of(first, state);
-                if let Some(line) = r.hover_line(x, k.x, k.y, state.amp_unit) {
-                    text.push('\n');
-                    text.push_str(&line);
-                }
-            }
-            if let (Some(o), Some(first)) = (shown.behind.orders, curves.first()) {
-                let k = resonance::Scale::of(first, state);
-                let line = o.hover_line(x, first.derived.omega0, k.x, k.y, state.amp_unit);
-                if let Some(line) = line {
+                let runup = shown.behind.runup;
+                let runup = runup.and_then(|r| r.hover_line(x, k.x, k.y, state.amp_unit));
+                let orders = shown
+                    .behind
+                    .orders
+                    .and_then(|o| o.hover_line(x, first.derived.omega0, k.x, k.y, state.amp_unit));
+                for line in runup.into_iter().chain(orders) {
                     text.push('\n');
                     text.push_str(&line);
                 }

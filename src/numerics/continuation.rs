@@ -44,9 +44,10 @@ pub struct Linear {
 pub type AtPoint = (DVector<f64>, Option<DMatrix<f64>>);
 
 /// Newton's stops for continuation's systems (the first harmonic's four equations): converged
-/// at ‖F‖ ≤ 1e-15 or at a step below `1e-13 ‖u‖` (the unknowns' own scale: amplitudes can be
-/// far from 1), a trial below 1e-14 taken as round-off's floor, a residual below 1e-10 a
-/// solution where no step lowers it.
+/// at ‖F‖ ≤ 1e-15; a trial below 1e-14 taken as round-off's floor; ‖F‖ ≤ 1e-10 a solution
+/// where Newton can go no further (a full step that does not lower it, a step below
+/// `1e-13 ‖u‖`, the unknowns' own scale as amplitudes can be far from 1, or the budget), and a
+/// failure above it.
 const NEWTON: newton::Options = newton::Options {
     max_iter: 50,
     converged: 1e-15,

@@ -212,7 +212,7 @@ impl Residual for AtLayout<'_> {
             .into_iter()
             .filter_map(|u| {
                 let u = self.mhb.first_layout().convert(&u, &self.lay);
-                newton(self.mhb, &self.lay, u, omega, 40).ok().map(|s| s.u)
+                newton(self.mhb, &self.lay, u, omega).ok().map(|s| s.u)
             })
             .collect())
     }
@@ -282,17 +282,14 @@ impl newton::System for AtOmega<'_> {
     }
 }
 
-/// Newton at fixed ω and layout ([`newton::solve`] under the balance's stops, `NEWTON`) within
-/// `max_iter` iterations.
+/// Newton at fixed ω and layout ([`newton::solve`] under the balance's stops, `NEWTON`).
 pub fn newton(
     mhb: &Mhb,
     lay: &Layout,
     u: DVector<f64>,
     omega: f64,
-    max_iter: usize,
 ) -> Result<Solution, NewtonFailure> {
-    let opts = newton::Options { max_iter, ..NEWTON };
-    let s = newton::solve(&AtOmega { mhb, lay, omega }, u, &opts)?;
+    let s = newton::solve(&AtOmega { mhb, lay, omega }, u, &NEWTON)?;
     let e = s.eval;
     Ok(Solution {
         lay: lay.clone(),
@@ -487,7 +484,7 @@ impl Mhb {
     ) -> Result<Solution, Missed> {
         if let Some(h) = self.settings.harmonics {
             let lay = self.layout(h);
-            return newton(self, &lay, start.lay.convert(&start.u, &lay), omega, 40).map_err(|e| {
+            return newton(self, &lay, start.lay.convert(&start.u, &lay), omega).map_err(|e| {
                 Missed::After(Unsolved {
                     why: e.to_string(),
                     most: lay.highest(),
@@ -536,7 +533,7 @@ impl Mhb {
         }
         for _ in 0..rounds {
             most = most.max(lay.highest());
-            let mut s = match newton(self, &lay, u, omega, 40) {
+            let mut s = match newton(self, &lay, u, omega) {
                 Ok(s) => s,
                 Err(e) => {
                     if quick && good.is_none() {
@@ -696,7 +693,7 @@ impl Mhb {
                 _ => {
                     let lay = self.layout_reaching(target);
                     fresh &= lay.highest() < h;
-                    match newton(self, &lay, s.lay.convert(&s.u, &lay), omega, 40) {
+                    match newton(self, &lay, s.lay.convert(&s.u, &lay), omega) {
                         Ok(o) => o,
                         Err(_) => return (None, None),
                     }
@@ -743,7 +740,7 @@ impl Mhb {
             if lay.highest() >= h {
                 continue;
             }
-            let other = newton(self, &lay, s.lay.convert(&s.u, &lay), omega, 40).ok()?;
+            let other = newton(self, &lay, s.lay.convert(&s.u, &lay), omega).ok()?;
             for t in 0..2 {
                 let a = first(s, t).max(f64::MIN_POSITIVE);
                 change = change.max((first(&other, t) - a).abs() / a);
@@ -766,7 +763,7 @@ impl Mhb {
         self.choice.check_harmonics.iter().find_map(|&h| {
             let lay = self.layout(h);
             let u = self.from_first_harmonic(u4, &lay, omega);
-            let s = newton(self, &lay, u, omega, 40).ok()?;
+            let s = newton(self, &lay, u, omega).ok()?;
             // relative to the check's amplitude, the nearer the truth: a first harmonic twice
             // too large is 100 % off, not 50 %
             let change = (0..2)
